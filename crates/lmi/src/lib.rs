@@ -1,0 +1,1 @@
+//! lpvev-lmi

@@ -1,0 +1,1 @@
+//! SDPA sparse format reader and writer.
