@@ -1,0 +1,414 @@
+//! Cross-check backend: solves an SDPA-form [`Problem`] with Clarabel
+//! (Goulart & Chen, "Clarabel: an interior-point solver for conic programs
+//! with quadratic objectives", 2024).
+//!
+//! Clarabel solves
+//!
+//! ```text
+//!  minimise   ½ xᵀPx + qᵀx   subject to   A x + s = b,   s ∈ K
+//!  maximise  −½ xᵀPx − bᵀz   subject to   P x + q + Aᵀz = 0,   z ∈ K*
+//! ```
+//!
+//! and (P) of [`crate::problem`] is mapped to it with P = 0, q = c,
+//! A = −[svec F₁ … svec Fₘ], b = −svec F₀, so that s = svec F(x), one
+//! `PSDTriangleConeT(n)` per PSD block and one `NonnegativeConeT(n)` per
+//! diagonal block.  `svec` is Clarabel's convention: the upper triangle by
+//! columns, off-diagonal entries scaled by √2, so that svec(X)ᵀsvec(Y) =
+//! tr(XY).  Clarabel's dual z then satisfies ⟨Fᵢ, smat z⟩ = cᵢ and
+//! −bᵀz = tr(F₀ smat z): Y = smat z is the dual matrix of (D).
+//!
+//! Chordal decomposition is disabled: with it, clarabel 0.11.1 reports
+//! `Solved` at 18.08 on SDPLIB control1 (published optimum 17.78463).
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use faer::Mat;
+
+use crate::{Block, BlockValue, Info, Problem, Settings, Solution, Status};
+
+/// Why Clarabel refused the problem before iterating.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ClarabelError {
+    #[error("clarabel rejected the settings or the problem data: {0}")]
+    Setup(String),
+}
+
+/// Solves `problem` with Clarabel (see the module documentation for the
+/// mapping).  A problem Clarabel refuses to set up is reported as
+/// [`Status::NumericalError`] with zero iterates; use [`try_solve`] to get
+/// the reason.
+///
+/// `info.solve_seconds` is the wall-clock time of the whole call: building
+/// Clarabel's data, its setup (equilibration, KKT symbolic factorisation)
+/// and its iterations.
+pub fn solve(problem: &Problem, settings: &Settings) -> Solution {
+    try_solve(problem, settings).unwrap_or_else(|_| zero_solution(problem))
+}
+
+/// As [`solve`], but returns Clarabel's setup error instead of a
+/// [`Status::NumericalError`] solution.
+///
+/// Status mapping: `Solved`, `AlmostSolved` → [`Status::Optimal`];
+/// `PrimalInfeasible`, `AlmostPrimalInfeasible` → [`Status::PrimalInfeasible`]
+/// (Y normalised to tr(F₀Y) = 1); `DualInfeasible`, `AlmostDualInfeasible`
+/// → [`Status::DualInfeasible`] (x normalised to cᵀx = −1, `s` = Σ xᵢFᵢ);
+/// `MaxIterations`, `MaxTime` → [`Status::MaxIterations`]; anything else →
+/// [`Status::NumericalError`].
+pub fn try_solve(problem: &Problem, settings: &Settings) -> Result<Solution, ClarabelError> {
+    let start = Instant::now();
+    let layout = Layout::new(problem.blocks());
+    let data = ConicData::new(problem, &layout);
+
+    let m = problem.num_vars();
+    let p = CscMatrix::<f64>::zeros((m, m));
+    let mut solver = DefaultSolver::new(
+        &p,
+        problem.c(),
+        &data.a,
+        &data.b,
+        &data.cones,
+        clarabel_settings(settings),
+    )
+    .map_err(|e| ClarabelError::Setup(e.to_string()))?;
+    solver.solve();
+    let sol = &solver.solution;
+
+    let status = match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Status::Optimal,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            Status::PrimalInfeasible
+        }
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => Status::DualInfeasible,
+        SolverStatus::MaxIterations | SolverStatus::MaxTime => Status::MaxIterations,
+        _ => Status::NumericalError,
+    };
+
+    let mut x = sol.x.clone();
+    let mut z = sol.z.clone();
+    let mut s = sol.s.clone();
+    match status {
+        Status::PrimalInfeasible => {
+            // Farkas: Aᵀz = 0, bᵀz < 0  ⇒  tr(F₀ Y) = −bᵀz > 0; scale it to 1.
+            let f0y = -dot(&data.b, &z);
+            if f0y > 0.0 {
+                z.iter_mut().for_each(|v| *v /= f0y);
+            }
+        }
+        Status::DualInfeasible => {
+            // qᵀx < 0 and −A x ∈ K  ⇒  Σ xᵢFᵢ ⪰ 0; scale to cᵀx = −1.
+            let cx = -dot(problem.c(), &x);
+            if cx > 0.0 {
+                x.iter_mut().for_each(|v| *v /= cx);
+            }
+            s = data.a_times(&x).iter().map(|v| -v).collect();
+        }
+        _ => {}
+    }
+
+    let y = layout.unpack(&z);
+    let s = layout.unpack(&s);
+    let primal_objective = dot(problem.c(), &x);
+    let dual_objective = problem.f0().parts.iter().fold(0.0, |acc, (k, f)| {
+        acc + f.inner_with(|i, j| y[*k].get(i, j))
+    });
+    let info = Info {
+        iterations: sol.iterations as usize,
+        solve_seconds: start.elapsed().as_secs_f64(),
+        primal_residual: primal_residual(problem, &x, &s),
+        dual_residual: dual_residual(problem, &y),
+        relative_gap: (primal_objective - dual_objective).abs()
+            / 1f64.max(primal_objective.abs()).max(dual_objective.abs()),
+    };
+    Ok(Solution {
+        status,
+        x,
+        y,
+        s,
+        primal_objective,
+        dual_objective,
+        info,
+    })
+}
+
+/// Clarabel settings from ours: same tolerances, iteration and time limits
+/// and step fraction; silent; chordal decomposition off.
+fn clarabel_settings(settings: &Settings) -> DefaultSettings<f64> {
+    DefaultSettings {
+        max_iter: u32::try_from(settings.max_iterations).unwrap_or(u32::MAX),
+        time_limit: settings.time_limit.unwrap_or(f64::INFINITY),
+        verbose: settings.verbose,
+        max_step_fraction: settings.step_fraction,
+        tol_gap_abs: settings.tol_gap_abs,
+        tol_gap_rel: settings.tol_gap_rel,
+        tol_feas: settings.tol_feas,
+        tol_infeas_abs: settings.tol_infeas,
+        tol_infeas_rel: settings.tol_infeas,
+        chordal_decomposition_enable: false,
+        ..DefaultSettings::default()
+    }
+}
+
+/// Where each block of the problem sits in Clarabel's stacked slack vector.
+struct Layout {
+    blocks: Vec<Block>,
+    offsets: Vec<usize>,
+    len: usize,
+}
+
+impl Layout {
+    fn new(blocks: &[Block]) -> Self {
+        let mut offsets = Vec::with_capacity(blocks.len());
+        let mut len = 0;
+        for b in blocks {
+            offsets.push(len);
+            len += match *b {
+                Block::Psd(n) => n * (n + 1) / 2,
+                Block::Diagonal(n) => n,
+            };
+        }
+        Layout {
+            blocks: blocks.to_vec(),
+            offsets,
+            len,
+        }
+    }
+
+    /// Row of entry `(row, col)`, `row ≤ col`, of block `block`, and the
+    /// factor (1 or √2) that svec applies to it.
+    fn index(&self, block: usize, row: usize, col: usize) -> (usize, f64) {
+        let off = self.offsets[block];
+        match self.blocks[block] {
+            Block::Psd(_) => {
+                let scale = if row == col {
+                    1.0
+                } else {
+                    std::f64::consts::SQRT_2
+                };
+                (off + col * (col + 1) / 2 + row, scale)
+            }
+            Block::Diagonal(_) => (off + row, 1.0),
+        }
+    }
+
+    /// smat per block: the symmetric block-diagonal matrix whose svec is `v`.
+    fn unpack(&self, v: &[f64]) -> Vec<BlockValue> {
+        self.blocks
+            .iter()
+            .zip(&self.offsets)
+            .map(|(b, &off)| match *b {
+                Block::Psd(n) => {
+                    let mut m = Mat::<f64>::zeros(n, n);
+                    for col in 0..n {
+                        for row in 0..=col {
+                            let w = v[off + col * (col + 1) / 2 + row];
+                            if row == col {
+                                m[(row, col)] = w;
+                            } else {
+                                let w = w * std::f64::consts::FRAC_1_SQRT_2;
+                                m[(row, col)] = w;
+                                m[(col, row)] = w;
+                            }
+                        }
+                    }
+                    BlockValue::Psd(m)
+                }
+                Block::Diagonal(n) => BlockValue::Diagonal(v[off..off + n].to_vec()),
+            })
+            .collect()
+    }
+}
+
+/// A, b and the cones of Clarabel's form.
+struct ConicData {
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+}
+
+impl ConicData {
+    fn new(problem: &Problem, layout: &Layout) -> Self {
+        let mut b = vec![0.0; layout.len];
+        for (k, f) in &problem.f0().parts {
+            for &(i, j, v) in &f.entries {
+                let (r, scale) = layout.index(*k, i, j);
+                b[r] = -scale * v;
+            }
+        }
+
+        let m = problem.num_vars();
+        let nnz: usize = problem.constraints().iter().map(|f| f.nnz()).sum();
+        let mut colptr = Vec::with_capacity(m + 1);
+        let mut rowval = Vec::with_capacity(nnz);
+        let mut nzval = Vec::with_capacity(nnz);
+        let mut column: Vec<(usize, f64)> = Vec::new();
+        colptr.push(0);
+        for fi in problem.constraints() {
+            column.clear();
+            for (k, f) in &fi.parts {
+                for &(i, j, v) in &f.entries {
+                    let (r, scale) = layout.index(*k, i, j);
+                    column.push((r, -scale * v));
+                }
+            }
+            // Blocks are stored row-major within the upper triangle; svec is by columns.
+            column.sort_unstable_by_key(|e| e.0);
+            rowval.extend(column.iter().map(|e| e.0));
+            nzval.extend(column.iter().map(|e| e.1));
+            colptr.push(rowval.len());
+        }
+        let a = CscMatrix::new(layout.len, m, colptr, rowval, nzval);
+
+        let cones = problem
+            .blocks()
+            .iter()
+            .map(|b| match *b {
+                Block::Psd(n) => SupportedConeT::PSDTriangleConeT(n),
+                Block::Diagonal(n) => SupportedConeT::NonnegativeConeT(n),
+            })
+            .collect();
+        ConicData { a, b, cones }
+    }
+
+    /// A x.
+    fn a_times(&self, x: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.a.m];
+        for (col, &xc) in x.iter().enumerate() {
+            for p in self.a.colptr[col]..self.a.colptr[col + 1] {
+                out[self.a.rowval[p]] += self.a.nzval[p] * xc;
+            }
+        }
+        out
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(u, v)| u * v).sum()
+}
+
+/// ‖F(x) − S‖_F / (1 + ‖F₀‖_F).
+fn primal_residual(problem: &Problem, x: &[f64], s: &[BlockValue]) -> f64 {
+    let mut r: Vec<Mat<f64>> = problem
+        .blocks()
+        .iter()
+        .zip(s)
+        .map(|(b, sb)| {
+            let n = b.size();
+            Mat::from_fn(n, n, |i, j| -sb.get(i, j))
+        })
+        .collect();
+    let mut add = |scale: f64, f: &crate::BlockSparse| {
+        for (k, part) in &f.parts {
+            for &(i, j, v) in &part.entries {
+                r[*k][(i, j)] += scale * v;
+                if i != j {
+                    r[*k][(j, i)] += scale * v;
+                }
+            }
+        }
+    };
+    add(-1.0, problem.f0());
+    for (xi, fi) in x.iter().zip(problem.constraints()) {
+        add(*xi, fi);
+    }
+    let norm = r.iter().map(|m| m.norm_l2().powi(2)).sum::<f64>().sqrt();
+    norm / (1.0
+        + problem
+            .f0()
+            .parts
+            .iter()
+            .map(|(_, f)| f.frobenius_norm().powi(2))
+            .sum::<f64>()
+            .sqrt())
+}
+
+/// ‖(tr(Fᵢ Y) − cᵢ)ᵢ‖₂ / (1 + ‖c‖₂).
+fn dual_residual(problem: &Problem, y: &[BlockValue]) -> f64 {
+    let r2: f64 = problem
+        .constraints()
+        .iter()
+        .zip(problem.c())
+        .map(|(fi, ci)| {
+            let t = fi.parts.iter().fold(0.0, |acc, (k, f)| {
+                acc + f.inner_with(|i, j| y[*k].get(i, j))
+            });
+            (t - ci).powi(2)
+        })
+        .sum();
+    r2.sqrt() / (1.0 + dot(problem.c(), problem.c()).sqrt())
+}
+
+/// All-zero iterate with [`Status::NumericalError`].
+fn zero_solution(problem: &Problem) -> Solution {
+    let zeros = || {
+        problem
+            .blocks()
+            .iter()
+            .map(|b| match *b {
+                Block::Psd(n) => BlockValue::Psd(Mat::zeros(n, n)),
+                Block::Diagonal(n) => BlockValue::Diagonal(vec![0.0; n]),
+            })
+            .collect()
+    };
+    Solution {
+        status: Status::NumericalError,
+        x: vec![0.0; problem.num_vars()],
+        y: zeros(),
+        s: zeros(),
+        primal_objective: 0.0,
+        dual_objective: 0.0,
+        info: Info::default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn svec_inner_product_is_trace() {
+        // svec(X)ᵀ svec(Y) = tr(XY) for the layout used to build A and b.
+        let layout = Layout::new(&[Block::Diagonal(2), Block::Psd(3)]);
+        let x = [[1.0, 2.0, 3.0], [2.0, 4.0, 5.0], [3.0, 5.0, 6.0]];
+        let y = [[7.0, -1.0, 0.5], [-1.0, 2.0, 1.5], [0.5, 1.5, -3.0]];
+        let svec = |m: &[[f64; 3]; 3]| {
+            let mut v = vec![0.0; layout.len];
+            for col in 0..3 {
+                for row in 0..=col {
+                    let (r, s) = layout.index(1, row, col);
+                    v[r] = s * m[row][col];
+                }
+            }
+            v
+        };
+        let trace: f64 = (0..3)
+            .flat_map(|i| (0..3).map(move |j| (i, j)))
+            .map(|(i, j)| x[i][j] * y[j][i])
+            .sum();
+        assert!((dot(&svec(&x), &svec(&y)) - trace).abs() < 1e-12);
+        let back = layout.unpack(&svec(&x));
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((back[1].get(i, j) - x[i][j]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn tiny_lp_and_sdp() {
+        // min x₁ + x₂  s.t.  [x₁ 1; 1 x₂] ⪰ 0, x₁ ≥ 0: optimum 2 at x = (1, 1).
+        let mut p = Problem::new(vec![Block::Psd(2), Block::Diagonal(1)], vec![1.0, 1.0]).unwrap();
+        p.add_entry(0, 0, 0, 1, -1.0).unwrap();
+        p.add_entry(1, 0, 0, 0, 1.0).unwrap();
+        p.add_entry(2, 0, 1, 1, 1.0).unwrap();
+        p.add_entry(1, 1, 0, 0, 1.0).unwrap();
+        let p = p.finish();
+        let sol = solve(&p, &Settings::default());
+        assert_eq!(sol.status, Status::Optimal);
+        assert!((sol.primal_objective - 2.0).abs() < 1e-6);
+        assert!((sol.dual_objective - 2.0).abs() < 1e-6);
+        assert!((sol.x[0] - 1.0).abs() < 1e-5 && (sol.x[1] - 1.0).abs() < 1e-5);
+        assert!(sol.info.primal_residual < 1e-7 && sol.info.dual_residual < 1e-7);
+    }
+}
