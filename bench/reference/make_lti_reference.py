@@ -55,12 +55,14 @@ def main():
                 "c": c.tolist(),
                 "d": d.tolist(),
                 "hinf": float(gpeak),
-                "hinf_peak_frequency": float(fpeak),
+                # JSON has no infinity: a peak at ω = ∞ (σ̄(D)) is null.
+                "hinf_peak_frequency": float(fpeak) if np.isfinite(fpeak) else None,
                 "hinf_norm_inf": float(hinf),
                 "h2_strictly_proper": float(h2),
             }
         )
     out = {
+        "schema": "cases[k]: a, b, c, d (row-major lists), hinf = linfnorm(tol=1e-10), hinf_norm_inf = norm(sys, 'inf'), h2_strictly_proper",
         "generator": "bench/reference/make_lti_reference.py",
         "python_control_version": control.__version__,
         "numpy_version": np.__version__,
@@ -71,7 +73,7 @@ def main():
     root = pathlib.Path(__file__).resolve().parents[2]
     path = root / "crates" / "lpv" / "tests" / "data" / "lti_reference.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, indent=1) + "\n")
+    path.write_text(json.dumps(out, indent=1, allow_nan=False) + "\n")
     print(f"wrote {len(cases)} cases to {path.relative_to(root)}")
 
 
