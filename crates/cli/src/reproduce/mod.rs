@@ -1,0 +1,110 @@
+//! `lpvev reproduce`: re-run the experiments of the project and write their
+//! reports.
+//!
+//! Each experiment is an [`Experiment`] in [`EXPERIMENTS`]; it computes its
+//! results, judges them against published numbers, and returns an
+//! [`Outcome`] with its files and a section of the report index.  All
+//! files are written into a temporary folder renamed to `--out` at the end,
+//! so a failed run leaves no partial report.
+
+mod acceptance;
+mod report_dir;
+mod sdplib;
+mod sdplib_files;
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use crate::error::CliError;
+
+/// One reproducible experiment.
+pub struct Experiment {
+    /// Name used on the command line (`lpvev reproduce NAME`).
+    pub name: &'static str,
+    /// One-line description for `lpvev reproduce list` and the report.
+    pub title: &'static str,
+    /// Runs the experiment on its built-in defaults.
+    pub run: fn() -> Result<Outcome, CliError>,
+}
+
+/// What an experiment produced.
+pub struct Outcome {
+    /// Whether every acceptance check passed.
+    pub passed: bool,
+    /// Text printed to stdout when the run ends.
+    pub summary: String,
+    /// Markdown section of `index.md` (without its heading).
+    pub markdown: String,
+    /// Files of the report folder: (file name, contents).
+    pub files: Vec<(String, String)>,
+}
+
+/// Every experiment, in the order `reproduce all` runs them.
+pub const EXPERIMENTS: &[Experiment] = &[sdplib::EXPERIMENT];
+
+/// Runs `what` (`all`, `list` or an experiment name), writing into `out`.
+/// Exit code 0 when every experiment passed, 1 otherwise.
+pub fn run(what: &str, out: &Path) -> Result<ExitCode, CliError> {
+    let selected: Vec<&Experiment> = match what {
+        "list" => {
+            for e in EXPERIMENTS {
+                println!("{:<12} {}", e.name, e.title);
+            }
+            return Ok(ExitCode::SUCCESS);
+        }
+        "all" => EXPERIMENTS.iter().collect(),
+        name => match EXPERIMENTS.iter().find(|e| e.name == name) {
+            Some(e) => vec![e],
+            None => {
+                return Err(CliError::UnknownExperiment {
+                    name: name.to_string(),
+                    known: EXPERIMENTS
+                        .iter()
+                        .map(|e| e.name)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })
+            }
+        },
+    };
+
+    let mut files = Vec::new();
+    let mut index = String::from("# lpvev reproduction report\n\n");
+    let mut summaries = Vec::new();
+    let mut all_passed = true;
+    for experiment in selected {
+        eprintln!("running {} — {}", experiment.name, experiment.title);
+        let outcome = (experiment.run)()?;
+        all_passed &= outcome.passed;
+        index.push_str(&format!(
+            "## {} — {} ({})\n\n{}\n",
+            experiment.name,
+            experiment.title,
+            verdict(outcome.passed),
+            outcome.markdown
+        ));
+        summaries.push(outcome.summary);
+        files.extend(outcome.files);
+    }
+    files.push(("index.md".to_string(), index));
+    report_dir::write_atomically(out, &files)?;
+
+    for summary in summaries {
+        println!("{summary}");
+    }
+    println!("report written to {}", out.display());
+    Ok(if all_passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// "pass" or "FAIL".
+pub fn verdict(passed: bool) -> &'static str {
+    if passed {
+        "pass"
+    } else {
+        "FAIL"
+    }
+}

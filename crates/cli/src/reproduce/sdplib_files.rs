@@ -1,0 +1,97 @@
+//! The SDPLIB test files and their published optima, embedded in the binary
+//! so that `lpvev reproduce` needs no data folder.
+
+/// (name, SDPA text) of every SDPLIB file of the test data.
+pub const FILES: &[(&str, &str)] = &[
+    (
+        "truss1",
+        include_str!("../../../sdp/tests/data/sdplib/truss1.dat-s"),
+    ),
+    (
+        "truss3",
+        include_str!("../../../sdp/tests/data/sdplib/truss3.dat-s"),
+    ),
+    (
+        "truss4",
+        include_str!("../../../sdp/tests/data/sdplib/truss4.dat-s"),
+    ),
+    (
+        "hinf1",
+        include_str!("../../../sdp/tests/data/sdplib/hinf1.dat-s"),
+    ),
+    (
+        "hinf2",
+        include_str!("../../../sdp/tests/data/sdplib/hinf2.dat-s"),
+    ),
+    (
+        "hinf3",
+        include_str!("../../../sdp/tests/data/sdplib/hinf3.dat-s"),
+    ),
+    (
+        "hinf4",
+        include_str!("../../../sdp/tests/data/sdplib/hinf4.dat-s"),
+    ),
+    (
+        "hinf5",
+        include_str!("../../../sdp/tests/data/sdplib/hinf5.dat-s"),
+    ),
+    (
+        "hinf6",
+        include_str!("../../../sdp/tests/data/sdplib/hinf6.dat-s"),
+    ),
+    (
+        "hinf7",
+        include_str!("../../../sdp/tests/data/sdplib/hinf7.dat-s"),
+    ),
+    (
+        "hinf8",
+        include_str!("../../../sdp/tests/data/sdplib/hinf8.dat-s"),
+    ),
+    (
+        "hinf9",
+        include_str!("../../../sdp/tests/data/sdplib/hinf9.dat-s"),
+    ),
+    (
+        "control1",
+        include_str!("../../../sdp/tests/data/sdplib/control1.dat-s"),
+    ),
+    (
+        "control2",
+        include_str!("../../../sdp/tests/data/sdplib/control2.dat-s"),
+    ),
+    (
+        "theta1",
+        include_str!("../../../sdp/tests/data/sdplib/theta1.dat-s"),
+    ),
+    (
+        "mcp100",
+        include_str!("../../../sdp/tests/data/sdplib/mcp100.dat-s"),
+    ),
+    (
+        "arch0",
+        include_str!("../../../sdp/tests/data/sdplib/arch0.dat-s"),
+    ),
+    (
+        "qap5",
+        include_str!("../../../sdp/tests/data/sdplib/qap5.dat-s"),
+    ),
+    (
+        "infp1",
+        include_str!("../../../sdp/tests/data/sdplib/infp1.dat-s"),
+    ),
+    (
+        "infp2",
+        include_str!("../../../sdp/tests/data/sdplib/infp2.dat-s"),
+    ),
+    (
+        "infd1",
+        include_str!("../../../sdp/tests/data/sdplib/infd1.dat-s"),
+    ),
+    (
+        "infd2",
+        include_str!("../../../sdp/tests/data/sdplib/infd2.dat-s"),
+    ),
+];
+
+/// `name,optimum,significant_digits,expect` for every file of [`FILES`].
+pub const OPTIMA_CSV: &str = include_str!("../../../sdp/tests/data/sdplib/optima.csv");

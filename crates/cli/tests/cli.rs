@@ -1,0 +1,245 @@
+//! The `lpvev` binary as a user meets it: exit codes, stdout/stderr
+//! discipline, the JSON report and the reproduction report folder.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn lpvev(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lpvev"))
+        .args(args)
+        .output()
+        .expect("the lpvev binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh scratch folder for one test.
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lpvev-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write test file");
+    path.to_string_lossy().into_owned()
+}
+
+fn sdplib(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../sdp/tests/data/sdplib")
+        .join(format!("{name}.dat-s"))
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// minimise x subject to [[x, 1], [1, x]] ⪰ 0, whose optimum is x = 1:
+/// F₁ = I, F₀ = −[[0, 1], [1, 0]].
+const TINY_SDP: &str =
+    "\"min x s.t. [[x,1],[1,x]] >= 0\n1\n1\n2\n1.0\n0 1 1 2 -1\n1 1 1 1 1\n1 1 2 2 1\n";
+
+const JSON_KEYS: &[&str] = &[
+    "status",
+    "objective",
+    "dual_objective",
+    "iterations",
+    "solve_seconds",
+    "primal_residual",
+    "dual_residual",
+    "relative_gap",
+];
+
+#[test]
+fn malformed_file_fails_with_the_line_and_nothing_on_stdout() {
+    let dir = scratch("malformed");
+    let file = write(
+        &dir,
+        "bad.dat-s",
+        "2\n3\n2 2 -3\n1.0 2.0\n0 1 1 1 1\n1 4 1 1 1\n",
+    );
+    for extra in [&[][..], &["--json"][..]] {
+        let mut args = vec!["sdp", file.as_str()];
+        args.extend_from_slice(extra);
+        let out = lpvev(&args);
+        assert_eq!(out.status.code(), Some(2), "stderr: {}", stderr(&out));
+        assert!(stdout(&out).is_empty(), "stdout: {}", stdout(&out));
+        assert!(
+            stderr(&out).contains("line 6: block index 4 out of range 1..=3"),
+            "stderr: {}",
+            stderr(&out)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unreadable_file_fails_with_nothing_on_stdout() {
+    let out = lpvev(&["sdp", "no/such/file.dat-s", "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stdout(&out).is_empty());
+    assert!(
+        stderr(&out).contains("cannot read no/such/file.dat-s"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[cfg(not(feature = "clarabel"))]
+#[test]
+fn clarabel_backend_without_the_feature_is_a_clear_error() {
+    let dir = scratch("clarabel");
+    let file = write(&dir, "tiny.dat-s", TINY_SDP);
+    let out = lpvev(&["sdp", &file, "--backend", "clarabel", "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stdout(&out).is_empty());
+    let err = stderr(&out);
+    assert!(err.contains("clarabel backend is not compiled"), "{err}");
+    assert!(err.contains("--features clarabel"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unknown_backend_is_rejected_by_the_argument_parser() {
+    let out = lpvev(&["sdp", "x.dat-s", "--backend", "mosek"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stdout(&out).is_empty());
+}
+
+/// Parses stdout as exactly one JSON object carrying every key.
+fn one_json_object(text: &str) -> serde_json::Map<String, serde_json::Value> {
+    let mut stream = serde_json::Deserializer::from_str(text).into_iter::<serde_json::Value>();
+    let first = stream.next().expect("one JSON value").expect("valid JSON");
+    assert!(
+        stream.next().is_none(),
+        "more than one JSON value in {text:?}"
+    );
+    let serde_json::Value::Object(map) = first else {
+        panic!("not a JSON object: {text}");
+    };
+    for key in JSON_KEYS {
+        assert!(map.contains_key(*key), "missing key {key} in {text}");
+    }
+    map
+}
+
+#[test]
+fn json_output_is_one_object_with_the_optimum_of_a_tiny_sdp() {
+    let dir = scratch("json");
+    let file = write(&dir, "tiny.dat-s", TINY_SDP);
+    let out = lpvev(&["sdp", &file, "--json"]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let map = one_json_object(&stdout(&out));
+    assert_eq!(map["status"], "optimal");
+    let objective = map["objective"].as_f64().expect("number");
+    let dual = map["dual_objective"].as_f64().expect("number");
+    assert!((objective - 1.0).abs() < 1e-6, "objective {objective}");
+    assert!((dual - 1.0).abs() < 1e-6, "dual objective {dual}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn json_output_on_sdplib_truss1_matches_the_published_optimum() {
+    let out = lpvev(&["sdp", &sdplib("truss1"), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let map = one_json_object(&stdout(&out));
+    assert_eq!(map["status"], "optimal");
+    let objective = map["objective"].as_f64().expect("number");
+    // SDPLIB 1.2: truss1 optimum −8.999996.
+    assert!(
+        (objective + 8.999996).abs() <= 8.999996e-6,
+        "objective {objective}"
+    );
+}
+
+#[test]
+fn an_infeasible_file_is_solved_with_exit_code_zero() {
+    let out = lpvev(&["sdp", &sdplib("infp1"), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let map = one_json_object(&stdout(&out));
+    assert_eq!(map["status"], "primal_infeasible");
+}
+
+#[test]
+fn text_output_names_status_objectives_iterations_and_time() {
+    let dir = scratch("text");
+    let file = write(&dir, "tiny.dat-s", TINY_SDP);
+    let out = lpvev(&["sdp", &file]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let text = stdout(&out);
+    for word in [
+        "status",
+        "optimal",
+        "primal objective",
+        "dual objective",
+        "iterations",
+        "solve time",
+    ] {
+        assert!(text.contains(word), "missing '{word}' in {text}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn reproduce_list_names_the_sdplib_experiment() {
+    let out = lpvev(&["reproduce", "list"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(stdout(&out).contains("sdplib"), "{}", stdout(&out));
+}
+
+#[test]
+fn reproduce_unknown_experiment_is_an_error_and_writes_nothing() {
+    let dir = scratch("unknown");
+    let report = dir.join("report");
+    let out = lpvev(&["reproduce", "nosuch", "--out", &report.to_string_lossy()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("unknown experiment 'nosuch'"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!report.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn reproduce_sdplib_writes_a_complete_report() {
+    let dir = scratch("reproduce");
+    let report = dir.join("report");
+    let out = lpvev(&["reproduce", "sdplib", "--out", &report.to_string_lossy()]);
+    let code = out.status.code();
+    assert!(
+        matches!(code, Some(0) | Some(1)),
+        "stderr: {}",
+        stderr(&out)
+    );
+
+    let json = std::fs::read_to_string(report.join("sdplib.json")).expect("sdplib.json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    let problems = value["problems"].as_array().expect("problems array");
+    assert_eq!(problems.len(), 22);
+    let all_passed = problems.iter().all(|p| p["passed"] == true);
+    assert_eq!(value["passed"], all_passed);
+    assert_eq!(code == Some(0), all_passed, "exit code follows the verdict");
+
+    let index = std::fs::read_to_string(report.join("index.md")).expect("index.md");
+    for name in [
+        "truss1", "hinf3", "control1", "arch0", "qap5", "infp1", "infd2",
+    ] {
+        assert!(
+            index.contains(&format!("| {name} |")),
+            "{name} missing from index.md"
+        );
+    }
+    assert!(stdout(&out).contains("sdplib:"), "{}", stdout(&out));
+    // Only the report folder is left beside it.
+    assert_eq!(std::fs::read_dir(&dir).expect("list").count(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
