@@ -570,7 +570,7 @@ mod tests {
             -1.7976931348623157e308,
             123456789012345680.0,
             1e-5,
-            9.999999999999999e15,
+            f64::from_bits(1e16f64.to_bits() - 1),
         ] {
             let text = format_f64(v);
             assert_eq!(text.parse::<f64>().ok(), Some(v), "{v} written as {text}");

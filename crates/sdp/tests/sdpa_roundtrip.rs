@@ -98,6 +98,7 @@ fn block_structures_match_the_files() {
 }
 
 #[test]
+#[allow(clippy::excessive_precision)] // values copied verbatim from the files
 fn entries_match_lines_of_the_files() {
     // hinf1 line 5: "0 1 1 4 3.190383014044817500e-01"
     let hinf1 = read("hinf1");
