@@ -139,10 +139,10 @@ impl BlockSparse {
 /// A semidefinite program in SDPA form (see the module documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Problem {
-    blocks: Vec<Block>,
-    c: Vec<f64>,
-    f0: BlockSparse,
-    f: Vec<BlockSparse>,
+    pub(crate) blocks: Vec<Block>,
+    pub(crate) c: Vec<f64>,
+    pub(crate) f0: BlockSparse,
+    pub(crate) f: Vec<BlockSparse>,
 }
 
 impl Problem {

@@ -16,6 +16,14 @@ pub struct Settings {
     pub tol_feas: f64,
     /// Tolerance of the Farkas certificates of infeasibility. Default 1e-8.
     pub tol_infeas: f64,
+    /// Reduced tolerances: when the method stalls or hits the iteration
+    /// limit, the best iterate is returned as `Optimal` with
+    /// `Info::reduced_accuracy` set if it meets these. Defaults 5e-5
+    /// (relative gap), 5e-5 (absolute gap), 1e-4 (feasibility) — the values
+    /// Clarabel uses for its `AlmostSolved` status.
+    pub reduced_tol_gap_rel: f64,
+    pub reduced_tol_gap_abs: f64,
+    pub reduced_tol_feas: f64,
     /// Fraction of the step to the boundary of the cone taken. Default 0.99.
     pub step_fraction: f64,
     /// Wall-clock limit in seconds; `None` (default) for no limit.
@@ -32,6 +40,9 @@ impl Default for Settings {
             tol_gap_abs: 1e-8,
             tol_feas: 1e-8,
             tol_infeas: 1e-8,
+            reduced_tol_gap_rel: 5e-5,
+            reduced_tol_gap_abs: 5e-5,
+            reduced_tol_feas: 1e-4,
             step_fraction: 0.99,
             time_limit: None,
             verbose: false,

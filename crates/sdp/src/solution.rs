@@ -63,12 +63,21 @@ impl BlockValue {
 pub struct Info {
     pub iterations: usize,
     pub solve_seconds: f64,
-    /// ‖F(x) − S‖ / (1 + ‖F₀‖) at the returned point.
+    /// ‖F(x) − S‖ / (1 + ‖F₀‖) at the returned point, on the equilibrated
+    /// problem (every Fᵢ scaled to unit Frobenius norm, F₀ and c to norm ≤ 1):
+    /// the quantity the tolerances apply to.
     pub primal_residual: f64,
-    /// ‖tr(Fᵢ Y) − cᵢ‖ / (1 + ‖c‖) at the returned point.
+    /// ‖tr(Fᵢ Y) − cᵢ‖ / (1 + ‖c‖) at the returned point, equilibrated.
     pub dual_residual: f64,
+    /// As `primal_residual` on the original data.
+    pub primal_residual_unscaled: f64,
+    /// As `dual_residual` on the original data.
+    pub dual_residual_unscaled: f64,
     /// |cᵀx − tr(F₀Y)| / max(1, |cᵀx|, |tr(F₀Y)|).
     pub relative_gap: f64,
+    /// `true` when the status is `Optimal` only at the reduced tolerances of
+    /// [`crate::Settings`] (the iterates stalled before full accuracy).
+    pub reduced_accuracy: bool,
 }
 
 /// Result of [`crate::solve`].

@@ -1,0 +1,312 @@
+//! Assembly of the Schur complement `M_ij = Σ_blocks ⟨F_i, G F_j G⟩`,
+//! `G = W⁻¹`, exploiting the sparsity of the data matrices.
+//!
+//! Per PSD block the constraint matrices are sorted by decreasing number of
+//! nonzeros, and row `j` of `M` is computed against the sparser `F_i`
+//! (`i` after `j`) by the cheapest of the three formulas of Fujisawa, Kojima
+//! & Nakata, "Exploiting sparsity in primal-dual interior-point methods for
+//! semidefinite programming", Math. Programming 79 (1997):
+//!
+//! * **F1** (dense `F_j`): `G F_j G` formed in full with one dense product,
+//!   then `⟨F_i, ·⟩` read off the nonzeros of `F_i` — `O(nnz_j·n + n³ + Σnnz_i)`;
+//! * **F2**: `F_j G` formed (`O(nnz_j·n)`), then each needed entry of
+//!   `G F_j G` as one length-`n` dot product — `O(nnz_j·n + n·Σnnz_i)`;
+//! * **F3** (both sparse): each needed entry as a sum over the nonzeros of
+//!   `F_j` — `O(nnz_j·Σnnz_i)`.
+//!
+//! The choice depends only on the sparsity pattern and is made once.
+//! Diagonal blocks contribute `Σ_k F_i[k] F_j[k] / w_k²`, summed row by row.
+
+use super::cone::Scaling;
+use crate::problem::{Block, Problem, SparseSym};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Formula {
+    F1,
+    F2,
+    F3,
+}
+
+struct PsdPlan {
+    n: usize,
+    /// `(constraint index, matrix)` by decreasing nnz.
+    cons: Vec<(usize, SparseSym)>,
+    formula: Vec<Formula>,
+}
+
+struct DiagPlan {
+    /// For each diagonal entry `k`, the constraints `(i, F_i[k])` touching it.
+    rows: Vec<Vec<(usize, f64)>>,
+}
+
+enum BlockPlan {
+    Psd(PsdPlan),
+    Diag(DiagPlan),
+}
+
+/// The sparsity-driven plan for assembling the Schur complement.
+pub struct SchurPlan {
+    m: usize,
+    blocks: Vec<BlockPlan>,
+}
+
+impl SchurPlan {
+    pub fn new(problem: &Problem) -> SchurPlan {
+        Self::with_formula(problem, None)
+    }
+
+    /// As [`SchurPlan::new`], optionally forcing one formula for every block (tests).
+    fn with_formula(problem: &Problem, force: Option<Formula>) -> SchurPlan {
+        let m = problem.num_vars();
+        let mut blocks = Vec::with_capacity(problem.blocks().len());
+        for (b, kind) in problem.blocks().iter().enumerate() {
+            match *kind {
+                Block::Psd(n) => {
+                    let mut cons: Vec<(usize, SparseSym)> = (0..m)
+                        .filter_map(|i| problem.f(i).block(b).map(|s| (i, s.clone())))
+                        .collect();
+                    cons.sort_by(|a, b| b.1.nnz().cmp(&a.1.nnz()).then(a.0.cmp(&b.0)));
+                    let mut suffix = vec![0usize; cons.len() + 1];
+                    for k in (0..cons.len()).rev() {
+                        suffix[k] = suffix[k + 1] + cons[k].1.nnz();
+                    }
+                    let nf = n as f64;
+                    let formula = cons
+                        .iter()
+                        .enumerate()
+                        .map(|(k, (_, fj))| {
+                            let nnz_j = fj.nnz() as f64;
+                            let rest = suffix[k] as f64;
+                            let c1 = nnz_j * nf + nf * nf * nf + rest;
+                            let c2 = nnz_j * nf + nf * rest;
+                            let c3 = 2.0 * nnz_j * rest;
+                            if let Some(f) = force {
+                                f
+                            } else if c3 <= c1 && c3 <= c2 {
+                                Formula::F3
+                            } else if c2 <= c1 {
+                                Formula::F2
+                            } else {
+                                Formula::F1
+                            }
+                        })
+                        .collect();
+                    blocks.push(BlockPlan::Psd(PsdPlan { n, cons, formula }));
+                }
+                Block::Diagonal(n) => {
+                    let mut rows = vec![Vec::new(); n];
+                    for i in 0..m {
+                        if let Some(s) = problem.f(i).block(b) {
+                            for &(k, _, v) in &s.entries {
+                                rows[k].push((i, v));
+                            }
+                        }
+                    }
+                    blocks.push(BlockPlan::Diag(DiagPlan { rows }));
+                }
+            }
+        }
+        SchurPlan { m, blocks }
+    }
+
+    /// Assembles the full symmetric `M` for the given per-block scalings.
+    pub fn assemble(&self, scalings: &[Scaling]) -> Mat<f64> {
+        let m = self.m;
+        let mut out = Mat::<f64>::zeros(m, m);
+        for (plan, scaling) in self.blocks.iter().zip(scalings) {
+            match (plan, scaling) {
+                (BlockPlan::Psd(p), Scaling::Psd { g, .. }) => assemble_psd(p, g, &mut out),
+                (BlockPlan::Diag(p), Scaling::Diag { w, .. }) => {
+                    for (k, row) in p.rows.iter().enumerate() {
+                        let d = 1.0 / (w[k] * w[k]);
+                        for (a, &(i, vi)) in row.iter().enumerate() {
+                            for &(j, vj) in &row[..=a] {
+                                let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+                                out[(hi, lo)] += d * vi * vj;
+                            }
+                        }
+                    }
+                }
+                _ => unreachable!("plan and scaling kinds always match"),
+            }
+        }
+        for j in 0..m {
+            for i in 0..j {
+                out[(i, j)] = out[(j, i)];
+            }
+        }
+        out
+    }
+}
+
+/// Adds `v` to the lower-triangle slot of the (unordered) pair `(i, j)`.
+#[inline]
+fn add_lower(out: &mut Mat<f64>, i: usize, j: usize, v: f64) {
+    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+    out[(hi, lo)] += v;
+}
+
+fn assemble_psd(plan: &PsdPlan, g: &Mat<f64>, out: &mut Mat<f64>) {
+    let n = plan.n;
+    let mut qt = Mat::<f64>::zeros(n, n);
+    let mut gj = Mat::<f64>::zeros(n, n);
+    for (k, (j, fj)) in plan.cons.iter().enumerate() {
+        let formula = plan.formula[k];
+        if formula != Formula::F3 {
+            // Qt = F_j G, column by column: Qt[:, s] = F_j G[:, s].
+            for s in 0..n {
+                let gs = g.col_as_slice(s);
+                let col = qt.col_as_slice_mut(s);
+                col.iter_mut().for_each(|v| *v = 0.0);
+                for &(p, q, v) in &fj.entries {
+                    col[p] += v * gs[q];
+                    if p != q {
+                        col[q] += v * gs[p];
+                    }
+                }
+            }
+        }
+        match formula {
+            Formula::F1 => {
+                matmul(
+                    gj.as_mut(),
+                    Accum::Replace,
+                    g.as_ref(),
+                    qt.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                for (i, fi) in &plan.cons[k..] {
+                    let v = fi.inner_with(|r, s| gj[(r, s)]);
+                    add_lower(out, *i, *j, v);
+                }
+            }
+            Formula::F2 => {
+                for (i, fi) in &plan.cons[k..] {
+                    let mut acc = 0.0;
+                    for &(r, s, v) in &fi.entries {
+                        let e = dot(g.col_as_slice(r), qt.col_as_slice(s));
+                        acc += if r == s { v * e } else { 2.0 * v * e };
+                    }
+                    add_lower(out, *i, *j, acc);
+                }
+            }
+            Formula::F3 => {
+                for (i, fi) in &plan.cons[k..] {
+                    let mut acc = 0.0;
+                    for &(r, s, v) in &fi.entries {
+                        let mut e = 0.0;
+                        for &(p, q, u) in &fj.entries {
+                            if p == q {
+                                e += u * g[(r, p)] * g[(p, s)];
+                            } else {
+                                e += u * (g[(r, p)] * g[(q, s)] + g[(r, q)] * g[(p, s)]);
+                            }
+                        }
+                        acc += if r == s { v * e } else { 2.0 * v * e };
+                    }
+                    add_lower(out, *i, *j, acc);
+                }
+            }
+        }
+    }
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s0 = 0.0;
+    let mut s1 = 0.0;
+    let mut s2 = 0.0;
+    let mut s3 = 0.0;
+    let chunks = a.len() / 4;
+    for c in 0..chunks {
+        let k = 4 * c;
+        s0 += a[k] * b[k];
+        s1 += a[k + 1] * b[k + 1];
+        s2 += a[k + 2] * b[k + 2];
+        s3 += a[k + 3] * b[k + 3];
+    }
+    for k in 4 * chunks..a.len() {
+        s0 += a[k] * b[k];
+    }
+    (s0 + s1) + (s2 + s3)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::cone::{BlockMat, Scaling};
+
+    /// All three formulas agree with the dense definition ⟨F_i, G F_j G⟩.
+    #[test]
+    fn formulas_match_dense_definition() {
+        let n = 5;
+        let blocks = vec![Block::Psd(n), Block::Diagonal(3)];
+        let m = 4;
+        let mut p = Problem::new(blocks, vec![1.0; m]).unwrap();
+        // F1: dense, F2/F3: sparse patterns.
+        for r in 0..n {
+            for c in r..n {
+                p.add_entry(1, 0, r, c, 1.0 + (r * 7 + c * 3) as f64 * 0.1)
+                    .unwrap();
+            }
+        }
+        p.add_entry(2, 0, 0, 3, 2.0).unwrap();
+        p.add_entry(2, 0, 1, 1, -1.0).unwrap();
+        p.add_entry(3, 0, 4, 4, 0.5).unwrap();
+        p.add_entry(4, 0, 2, 3, 1.5).unwrap();
+        p.add_entry(4, 0, 0, 0, 1.0).unwrap();
+        p.add_entry(1, 1, 0, 0, 1.0).unwrap();
+        p.add_entry(3, 1, 0, 0, 2.0).unwrap();
+        p.add_entry(3, 1, 2, 2, -1.0).unwrap();
+        let p = p.finish();
+        // Some SPD S and Y.
+        let s = Mat::from_fn(n, n, |i, j| if i == j { 3.0 + i as f64 } else { 0.3 });
+        let y = Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                2.0
+            } else {
+                0.1 * (i + j) as f64 / 5.0
+            }
+        });
+        let sc = vec![
+            Scaling::new(&BlockMat::Psd(s), &BlockMat::Psd(y)).unwrap(),
+            Scaling::new(
+                &BlockMat::Diag(vec![1.0, 2.0, 3.0]),
+                &BlockMat::Diag(vec![0.5, 1.0, 4.0]),
+            )
+            .unwrap(),
+        ];
+        for force in [
+            None,
+            Some(Formula::F1),
+            Some(Formula::F2),
+            Some(Formula::F3),
+        ] {
+            let plan = SchurPlan::with_formula(&p, force);
+            let mat = plan.assemble(&sc);
+            for i in 0..m {
+                for j in 0..m {
+                    let mut want = 0.0;
+                    for (b, scb) in sc.iter().enumerate() {
+                        let (Some(fi), Some(fj)) = (p.f(i).block(b), p.f(j).block(b)) else {
+                            continue;
+                        };
+                        let mut bj = match scb {
+                            Scaling::Psd { .. } => BlockMat::Psd(Mat::zeros(n, n)),
+                            Scaling::Diag { .. } => BlockMat::Diag(vec![0.0; 3]),
+                        };
+                        bj.add_sparse(1.0, fj);
+                        want += scb.apply_inv(&bj).inner_sparse(fi);
+                    }
+                    assert!(
+                        (mat[(i, j)] - want).abs() < 1e-10 * (1.0 + want.abs()),
+                        "M[{i},{j}] with {force:?}"
+                    );
+                }
+            }
+        }
+    }
+}
