@@ -9,7 +9,7 @@
 //! block at the mirrored position `(j, i)`; a [`Zero`] is a zero block.
 //! Block row heights and column widths are inferred from the other entries
 //! (a `Star` contributes the transposed shape of its mirror), so neither
-//! needs a size.  The assembled expression is exactly symmetric whenever the
+//! needs a size.  A `Star` mirroring a `Zero` is a zero block.  The assembled expression is exactly symmetric whenever the
 //! diagonal blocks are, because every `∗` is the transpose of the same
 //! affine data.
 
@@ -187,9 +187,9 @@ fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
                     })?)
                 }
                 Entry::Star => {
-                    if j >= nr || i >= nc || !matches!(rows[j][i], Entry::Block(_)) {
+                    if j >= nr || i >= nc || matches!(rows[j][i], Entry::Star) {
                         return Err(LmiError::BlockStructure(format!(
-                            "∗ at block ({}, {}) needs an expression at the mirrored block ({}, {})",
+                            "∗ at block ({}, {}) needs an expression or Zero at the mirrored block ({}, {})",
                             i + 1,
                             j + 1,
                             j + 1,

@@ -39,7 +39,7 @@
 //!   ⎣    ∗        ∗   −γI ⎦
 //! ```
 //!
-//! ```no_run
+//! ```
 //! use faer::Mat;
 //! use lpvev_lmi::{block, Expr, Problem, Settings, Star};
 //!

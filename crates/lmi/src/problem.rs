@@ -382,6 +382,26 @@ impl Problem {
         self.constrain(name, &(lhs - rhs), Relation::Zero)
     }
 
+    /// `F(x)` of constraint `index` (in the order added) at the decision vector `x`.
+    pub fn constraint_value(&self, index: usize, x: &[f64]) -> Result<Mat<f64>, LmiError> {
+        let c = self
+            .constraints
+            .get(index)
+            .ok_or_else(|| LmiError::BadShape {
+                op: format!("constraint index {index}"),
+                expected: "index below the number of constraints",
+                shape: (self.constraints.len(), 1),
+            })?;
+        if x.len() != self.num_scalars {
+            return Err(LmiError::mismatch(
+                "constraint_value: decision vector",
+                (x.len(), 1),
+                (self.num_scalars, 1),
+            ));
+        }
+        Ok(c.expr.evaluate(x))
+    }
+
     fn set_objective(&mut self, f: &Expr, sense: Sense) -> Result<(), LmiError> {
         let a = self.owned(f, "objective")?;
         if a.shape() != (1, 1) {
