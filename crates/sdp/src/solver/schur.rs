@@ -34,6 +34,10 @@ struct PsdPlan {
     /// `(constraint index, matrix)` by decreasing nnz.
     cons: Vec<(usize, SparseSym)>,
     formula: Vec<Formula>,
+    /// Small blocks use the Gram form `M_ij = ⟨R⁻¹FᵢR⁻ᵀ, R⁻¹FⱼR⁻ᵀ⟩`, which is
+    /// positive semidefinite by construction and keeps its accuracy when
+    /// `W⁻¹` has a huge spread near the boundary of the cone.
+    gram: bool,
 }
 
 struct DiagPlan {
@@ -73,7 +77,7 @@ impl SchurPlan {
                         suffix[k] = suffix[k + 1] + cons[k].1.nnz();
                     }
                     let nf = n as f64;
-                    let formula = cons
+                    let formula: Vec<Formula> = cons
                         .iter()
                         .enumerate()
                         .map(|(k, (_, fj))| {
@@ -93,7 +97,33 @@ impl SchurPlan {
                             }
                         })
                         .collect();
-                    blocks.push(BlockPlan::Psd(PsdPlan { n, cons, formula }));
+                    // Cost model of both routes, in flops.
+                    let formula_cost: f64 = cons
+                        .iter()
+                        .zip(&formula)
+                        .enumerate()
+                        .map(|(k, ((_, fj), f))| {
+                            let nnz_j = fj.nnz() as f64;
+                            let rest = suffix[k] as f64;
+                            match f {
+                                Formula::F1 => nnz_j * nf + 2.0 * nf * nf * nf + rest,
+                                Formula::F2 => nnz_j * nf + 2.0 * nf * rest,
+                                Formula::F3 => 4.0 * nnz_j * rest,
+                            }
+                        })
+                        .sum();
+                    let kf = cons.len() as f64;
+                    let nnz_total = suffix[0] as f64;
+                    let gram_cost =
+                        2.0 * nnz_total * nf + 2.0 * kf * nf * nf * nf + kf * kf * nf * nf;
+                    // GEMM runs several times faster per flop than the scalar loops.
+                    let gram = force.is_none() && gram_cost <= 3.0 * formula_cost;
+                    blocks.push(BlockPlan::Psd(PsdPlan {
+                        n,
+                        cons,
+                        formula,
+                        gram,
+                    }));
                 }
                 Block::Diagonal(n) => {
                     let mut rows = vec![Vec::new(); n];
@@ -117,7 +147,13 @@ impl SchurPlan {
         let mut out = Mat::<f64>::zeros(m, m);
         for (plan, scaling) in self.blocks.iter().zip(scalings) {
             match (plan, scaling) {
-                (BlockPlan::Psd(p), Scaling::Psd { g, .. }) => assemble_psd(p, g, &mut out),
+                (BlockPlan::Psd(p), Scaling::Psd { g, rinv, .. }) => {
+                    if p.gram {
+                        assemble_psd_gram(p, rinv, &mut out)
+                    } else {
+                        assemble_psd(p, g, &mut out)
+                    }
+                }
                 (BlockPlan::Diag(p), Scaling::Diag { w, .. }) => {
                     for (k, row) in p.rows.iter().enumerate() {
                         let d = 1.0 / (w[k] * w[k]);
@@ -210,6 +246,55 @@ fn assemble_psd(plan: &PsdPlan, g: &Mat<f64>, out: &mut Mat<f64>) {
                     add_lower(out, *i, *j, acc);
                 }
             }
+        }
+    }
+}
+
+fn assemble_psd_gram(plan: &PsdPlan, rinv: &Mat<f64>, out: &mut Mat<f64>) {
+    let n = plan.n;
+    // F̃ᵢ = R⁻¹ Fᵢ R⁻ᵀ, stored as columns of one n² × k matrix.
+    let k = plan.cons.len();
+    let mut tilde = Mat::<f64>::zeros(n * n, k);
+    let mut t = Mat::<f64>::zeros(n, n);
+    let mut tr = Mat::<f64>::zeros(n, n);
+    for (c, (_, fi)) in plan.cons.iter().enumerate() {
+        // t = R⁻¹ Fᵢ, column by column: t[:, q] = Σ_p R⁻¹[:, p] Fᵢ[p, q].
+        for q in 0..n {
+            t.col_as_slice_mut(q).iter_mut().for_each(|v| *v = 0.0);
+        }
+        for &(p, q, v) in &fi.entries {
+            for r in 0..n {
+                t[(r, q)] += v * rinv[(r, p)];
+                if p != q {
+                    t[(r, p)] += v * rinv[(r, q)];
+                }
+            }
+        }
+        matmul(
+            tr.as_mut(),
+            Accum::Replace,
+            t.as_ref(),
+            rinv.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        let col = tilde.col_as_slice_mut(c);
+        for j in 0..n {
+            col[j * n..(j + 1) * n].copy_from_slice(tr.col_as_slice(j));
+        }
+    }
+    let mut gram = Mat::<f64>::zeros(k, k);
+    matmul(
+        gram.as_mut(),
+        Accum::Replace,
+        tilde.transpose(),
+        tilde.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    for (a, (i, _)) in plan.cons.iter().enumerate() {
+        for (b, (j, _)) in plan.cons[..=a].iter().enumerate() {
+            add_lower(out, *i, *j, gram[(a, b)]);
         }
     }
 }
