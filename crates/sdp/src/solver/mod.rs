@@ -637,16 +637,27 @@ impl<'a> Ipm<'a> {
         };
         let mut dir = self.solve_reduced(scalings, chol, col, &rhs);
         let rhs_norm = rhs.norm();
-        for _ in 0..3 {
-            let r = self.newton_residual(scalings, &rhs, &dir);
+        let mut r = self.newton_residual(scalings, &rhs, &dir);
+        let mut r_norm = r.norm();
+        // Refine while it helps; a correction that increases the residual
+        // (an inaccurate factorisation near the boundary) is discarded.
+        for _ in 0..4 {
             if self.settings.verbose {
-                eprintln!("    refine {:.2e}", r.norm() / rhs_norm);
+                eprintln!("    refine {:.2e}", r_norm / rhs_norm);
             }
-            if !(r.norm() > 1e-14 * rhs_norm) {
+            if !(r_norm > 1e-14 * rhs_norm) {
                 break;
             }
-            let corr = self.solve_reduced(scalings, chol, col, &r);
-            dir.add(&corr);
+            let mut trial = self.solve_reduced(scalings, chol, col, &r);
+            trial.add(&dir);
+            let r_trial = self.newton_residual(scalings, &rhs, &trial);
+            let n_trial = r_trial.norm();
+            if !(n_trial < 0.5 * r_norm) {
+                break;
+            }
+            dir = trial;
+            r = r_trial;
+            r_norm = n_trial;
         }
         dir
     }
