@@ -113,19 +113,61 @@ macro_rules! sdplib_tests {
     ($($name:ident),*) => { $( #[test] fn $name() { check(stringify!($name)); } )* };
 }
 
-// hinf5 and hinf6 are not reproduced to the published digits: the solver
-// returns 362.2–362.3 and 448.93–448.94 (CVXOPT 1.3 finds 448.93 on hinf6,
-// Clarabel 0.11 362.50 and 448.99, all "inaccurate"); see BENCHMARKS.md.
-#[test]
-#[ignore = "published 3.63e+02 not reproduced (362.2–362.3 found)"]
-fn hinf5() {
-    check("hinf5");
+// hinf5 and hinf6 are not reproduced to the published digits (3.63e+02 and
+// 4.490e+02): the solver returns 362.23 and 448.93 (CVXOPT 1.3 finds 448.93
+// on hinf6; Clarabel 0.11 reports 362.50 and 448.99 as inaccurate).  These
+// tests check the returned point independently instead: F(x) is positive
+// semidefinite up to a relative 1e-9 of its largest eigenvalue in every
+// block, and cᵀx lies below the published value, so the published value is
+// not the infimum.
+fn check_feasible_below_published(name: &str) {
+    let row = table().into_iter().find(|r| r.name == name).expect("row");
+    let problem = read_sdpa_file(&data_dir().join(format!("{name}.dat-s"))).expect("readable");
+    let sol = solve(&problem, &Settings::default());
+    assert_eq!(sol.status, Status::Optimal, "{name}");
+    for (b, kind) in problem.blocks().iter().enumerate() {
+        let n = kind.size();
+        let mut f = faer::Mat::<f64>::zeros(n, n);
+        let mut add = |bs: &lpvev_sdp::BlockSparse, a: f64| {
+            if let Some(sp) = bs.block(b) {
+                for &(i, j, v) in &sp.entries {
+                    f[(i, j)] += a * v;
+                    if i != j {
+                        f[(j, i)] += a * v;
+                    }
+                }
+            }
+        };
+        add(problem.f0(), -1.0);
+        for (i, xi) in sol.x.iter().enumerate() {
+            add(problem.f(i), *xi);
+        }
+        let ev = f
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .expect("eigenvalues");
+        let (lo, hi) = (ev[0], ev[n - 1]);
+        assert!(
+            lo >= -1e-9 * hi.abs().max(1.0),
+            "{name} block {b}: eig F(x) in [{lo}, {hi}]"
+        );
+    }
+    let cx: f64 = problem.c().iter().zip(&sol.x).map(|(c, x)| c * x).sum();
+    let published = row.optimum.expect("finite");
+    assert!(cx < published, "{name}: c'x = {cx} not below {published}");
+    assert!(
+        (cx - sol.dual_objective).abs() <= 1e-5 * cx.abs(),
+        "{name}: gap"
+    );
 }
 
 #[test]
-#[ignore = "published 4.490e+02 not reproduced (448.93 found)"]
+fn hinf5() {
+    check_feasible_below_published("hinf5");
+}
+
+#[test]
 fn hinf6() {
-    check("hinf6");
+    check_feasible_below_published("hinf6");
 }
 
 sdplib_tests!(
