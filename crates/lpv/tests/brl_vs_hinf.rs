@@ -88,27 +88,24 @@ fn brl_sdpa(g: &StateSpace) -> Problem {
     sdp.finish()
 }
 
-#[test]
-fn bounded_real_lemma_in_sdpa_form_gives_the_hinf_norm() {
+/// Runs `brl` (γ* of the bounded-real LMI, or why it failed) on every
+/// system and checks it against the Bruinsma–Steinbuch norm and the sweep,
+/// reporting all failures at once.
+fn check_against_hinf(brl: impl Fn(&StateSpace) -> Result<f64, String>) {
     let mut failures = Vec::new();
     for (k, g) in systems().iter().enumerate() {
         let hinf = g.hinf_norm().unwrap();
         let (sweep, _) = g.hinf_lower_bound_sweep(2000).unwrap();
-        let sol = lpvev_sdp::solve(&brl_sdpa(g), &Settings::default());
-        let gamma = sol.x[sol.x.len() - 1];
-        if sol.status != Status::Optimal {
-            failures.push(format!(
-                "system {k}: status {} (γ = {gamma}, H∞ = {hinf}), {:?}",
-                sol.status.as_str(),
-                sol.info
-            ));
-        } else if !rel_close(gamma, hinf, 1e-6) {
-            failures.push(format!(
+        match brl(g) {
+            Err(why) => failures.push(format!("system {k} (H∞ = {hinf}): {why}")),
+            Ok(gamma) if !rel_close(gamma, hinf, 1e-6) => failures.push(format!(
                 "system {k} (n = {}): LMI γ* = {gamma}, Bruinsma–Steinbuch {hinf}",
                 g.nstates()
-            ));
-        } else if gamma < sweep * (1.0 - 1e-7) {
-            failures.push(format!("system {k}: γ* = {gamma} below the sweep {sweep}"));
+            )),
+            Ok(gamma) if gamma < sweep * (1.0 - 1e-7) => {
+                failures.push(format!("system {k}: γ* = {gamma} below the sweep {sweep}"))
+            }
+            Ok(_) => {}
         }
     }
     assert!(
@@ -120,50 +117,45 @@ fn bounded_real_lemma_in_sdpa_form_gives_the_hinf_norm() {
 }
 
 #[test]
+fn bounded_real_lemma_in_sdpa_form_gives_the_hinf_norm() {
+    check_against_hinf(|g| {
+        let sol = lpvev_sdp::solve(&brl_sdpa(g), &Settings::default());
+        let gamma = sol.x[sol.x.len() - 1];
+        if sol.status == Status::Optimal {
+            Ok(gamma)
+        } else {
+            Err(format!(
+                "status {} at γ = {gamma}, {:?}",
+                sol.status.as_str(),
+                sol.info
+            ))
+        }
+    });
+}
+
+#[test]
 fn bounded_real_lemma_through_the_lmi_layer_gives_the_hinf_norm() {
     use lpvev_lmi::{block, Star};
-    let mut failures = Vec::new();
-    for (k, g) in systems().iter().enumerate() {
-        let hinf = g.hinf_norm().unwrap();
-        let (sweep, _) = g.hinf_lower_bound_sweep(2000).unwrap();
+    check_against_hinf(|g| {
         let (a, b, c, d) = (g.a(), g.b(), g.c(), g.d());
         let (n, m, p) = (g.nstates(), g.ninputs(), g.noutputs());
-
         let mut lmi = lpvev_lmi::Problem::new();
         let pm = lmi.symmetric("P", n);
         let gamma = lmi.scalar("γ");
+        #[rustfmt::skip]
         let brl = block![
-            [(&pm * a).he(), &pm * b, c.transpose().to_owned()],
-            [
-                Star,
-                -gamma.times(&Mat::identity(m, m)),
-                d.transpose().to_owned()
-            ],
-            [Star, Star, -gamma.times(&Mat::identity(p, p))],
+            [(&pm * a).he(), &pm * b,                            c.transpose().to_owned()],
+            [Star,           -gamma.times(&Mat::identity(m, m)), d.transpose().to_owned()],
+            [Star,           Star,                               -gamma.times(&Mat::identity(p, p))],
         ];
-        lmi.negative_definite("bounded real", &brl).unwrap();
-        lmi.positive_definite("P ≻ 0", &pm).unwrap();
-        lmi.minimise(&gamma).unwrap();
-        let sol = match lmi.solve(&lpvev_lmi::Settings::default()) {
-            Ok(sol) => sol,
-            Err(e) => {
-                failures.push(format!("system {k} (H∞ = {hinf}): {e}"));
-                continue;
-            }
-        };
-        let gamma = sol.scalar(&gamma).unwrap();
-        if !rel_close(gamma, hinf, 1e-6) {
-            failures.push(format!(
-                "system {k} (n = {n}): LMI γ* = {gamma}, Bruinsma–Steinbuch {hinf}"
-            ));
-        } else if gamma < sweep * (1.0 - 1e-7) {
-            failures.push(format!("system {k}: γ* = {gamma} below the sweep {sweep}"));
-        }
-    }
-    assert!(
-        failures.is_empty(),
-        "{} of {SYSTEMS} systems failed:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+        lmi.negative_definite("bounded real", &brl)
+            .map_err(|e| e.to_string())?;
+        lmi.positive_definite("P ≻ 0", &pm)
+            .map_err(|e| e.to_string())?;
+        lmi.minimise(&gamma).map_err(|e| e.to_string())?;
+        let sol = lmi
+            .solve(&lpvev_lmi::Settings::default())
+            .map_err(|e| e.to_string())?;
+        sol.scalar(&gamma).map_err(|e| e.to_string())
+    });
 }

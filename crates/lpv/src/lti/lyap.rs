@@ -79,7 +79,7 @@ pub fn lyap(a: &Mat<f64>, q: &Mat<f64>) -> Result<Mat<f64>, LtiError> {
         x = Mat::from_fn(n, n, |i, j| 0.5 * (x[(i, j)] + x[(j, i)]));
     }
     let residual = lyap_residual(a, &x, q);
-    if !(residual <= 1e-10) {
+    if residual.is_nan() || residual > 1e-10 {
         return Err(LtiError::LyapunovSingular { residual });
     }
     Ok(x)
