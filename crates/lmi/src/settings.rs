@@ -26,7 +26,10 @@ impl Backend {
 pub struct Settings {
     /// Solver to use. Default [`Backend::Builtin`].
     pub backend: Backend,
-    /// Settings passed to the SDP solver. Default `lpvev_sdp::Settings::default()`.
+    /// Settings passed to the SDP solver.  Default: `lpvev_sdp::Settings`
+    /// defaults tightened to `tol_feas = 1e-10`, `tol_gap_rel = 1e-9`,
+    /// `tol_gap_abs = 1e-10`, so that the solver's residual stays well below
+    /// [`Settings::strict_margin`] and the certificate of strict LMIs holds.
     pub solver: lpvev_sdp::Settings,
     /// `ε` of the strict LMIs when an objective is present: `F ≺ 0` is imposed
     /// as `F ⪯ −εI` and `F ≻ 0` as `F ⪰ εI`, an absolute margin in the units
@@ -42,6 +45,10 @@ pub struct Settings {
     /// `F ⪯ 0` holds if `λmax(F) ≤ tol·(1 + ‖F‖max)`; likewise for `⪰`, `≥`
     /// and (with the coefficient scale) `= 0`. Default 1e-7.
     pub certificate_tolerance: f64,
+    /// When a strict LMI fails its certificate only because the solver's
+    /// residual exceeded the margin, the problem is solved again with the
+    /// margin multiplied by 10, at most this many times. Default 2.
+    pub margin_retries: usize,
     /// Relative singular-value threshold that decides the rank of the
     /// equality system. Default 1e-10.
     pub equality_rank_tolerance: f64,
@@ -51,8 +58,14 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             backend: Backend::Builtin,
-            solver: lpvev_sdp::Settings::default(),
+            solver: lpvev_sdp::Settings {
+                tol_feas: 1e-10,
+                tol_gap_rel: 1e-9,
+                tol_gap_abs: 1e-10,
+                ..lpvev_sdp::Settings::default()
+            },
             strict_margin: 1e-8,
+            margin_retries: 2,
             feasibility_floor: 1.0,
             certificate_tolerance: 1e-7,
             equality_rank_tolerance: 1e-10,
@@ -121,6 +134,13 @@ mod tests {
         assert_eq!(s.feasibility_floor, 1.0);
         assert_eq!(s.certificate_tolerance, 1e-7);
         assert_eq!(s.equality_rank_tolerance, 1e-10);
+        assert_eq!(s.margin_retries, 2);
+        assert_eq!(s.solver.tol_feas, 1e-10);
+        assert_eq!(s.solver.tol_gap_rel, 1e-9);
+        assert_eq!(
+            s.solver.max_iterations,
+            lpvev_sdp::Settings::default().max_iterations
+        );
         assert!(s.validate().is_ok());
         let bad = Settings {
             strict_margin: f64::NAN,

@@ -89,7 +89,10 @@ impl Problem {
     /// Compiles, solves with `settings.backend`, maps back and certifies.
     ///
     /// * With an objective: `min f(x)` (or `max`) with strict LMIs imposed
-    ///   with the margin `ε` = [`Settings::strict_margin`].
+    ///   with the margin `ε` = [`Settings::strict_margin`]; if the solver's
+    ///   residual makes a strict LMI fail its certificate by less than `10ε`,
+    ///   the solve is repeated with `10ε` (at most
+    ///   [`Settings::margin_retries`] times).
     /// * Without: a feasibility problem in the style of LMI Lab's `feasp`
     ///   (see [`crate::compile`]); success iff the optimal margin `t* ≤ −ε`.
     ///
@@ -98,6 +101,32 @@ impl Problem {
     /// [`LmiError::SolverFailed`], and [`LmiError::CertificateFailed`] when
     /// the returned point does not satisfy a constraint when re-checked.
     pub fn solve(&self, settings: &Settings) -> Result<Solution, LmiError> {
+        let mut attempt = settings.clone();
+        let mut retries = 0;
+        loop {
+            match self.solve_once(&attempt) {
+                Err(LmiError::CertificateFailed {
+                    constraint, value, ..
+                }) if retries < settings.margin_retries
+                    && self.objective.is_some()
+                    && self.is_strict(&constraint)
+                    && value.abs() <= attempt.strict_margin * 10.0 =>
+                {
+                    retries += 1;
+                    attempt.strict_margin *= 10.0;
+                }
+                other => return other,
+            }
+        }
+    }
+
+    fn is_strict(&self, name: &str) -> bool {
+        self.constraints
+            .iter()
+            .any(|c| c.name == name && c.relation.is_strict())
+    }
+
+    fn solve_once(&self, settings: &Settings) -> Result<Solution, LmiError> {
         let compiled = self.compile(settings)?;
         let sdp_solution = if compiled.sdp.num_vars() == 0 || compiled.sdp.degree() == 0 {
             None
