@@ -4,8 +4,10 @@
 //! on: validated [`lti::StateSpace`] models, frequency response, the H∞ norm
 //! (Bruinsma & Steinbuch 1990, with a Hamiltonian bisection and a frequency
 //! sweep as independent checks), the H2 norm and the continuous Lyapunov
-//! equation.
+//! equation.  [`linalg`] holds the dense factorisations faer keeps private
+//! (the complex Schur form).
 
+pub mod linalg;
 pub mod lti;
 
 pub use lti::{LtiError, StateSpace, TimeDomain};

@@ -9,7 +9,7 @@
 //! | [`StateSpace::hinf_norm_band`] | peak of σ̄ over `[ω₁, ω₂]` |
 //! | [`StateSpace::hinf_norm_bisection`] | H∞ norm, Boyd–Balakrishnan–Kabamba bisection |
 //! | [`StateSpace::h2_norm`] | H2 norm via the controllability Gramian |
-//! | [`lyap`] | `A X + X Aᵀ + Q = 0` |
+//! | [`lyap`] | `A X + X Aᵀ + Q = 0` (Bartels–Stewart) |
 
 pub mod error;
 pub mod freqresp;
@@ -24,5 +24,5 @@ pub use error::LtiError;
 pub use freqresp::logspace;
 pub use hamiltonian::hamiltonian;
 pub use hinf::{Peak, HINF_REL_TOL};
-pub use lyap::{lyap, lyap_residual};
+pub use lyap::{lyap, lyap_kronecker, lyap_residual};
 pub use state_space::{mat_from_rows, StateSpace, TimeDomain};
