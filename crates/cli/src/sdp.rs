@@ -20,6 +20,8 @@ pub struct Report<'a> {
     pub primal_residual: f64,
     pub dual_residual: f64,
     pub relative_gap: f64,
+    /// `true` when `optimal` holds only at the solver's reduced tolerances.
+    pub reduced_accuracy: bool,
 }
 
 impl<'a> Report<'a> {
@@ -33,6 +35,7 @@ impl<'a> Report<'a> {
             primal_residual: solution.info.primal_residual,
             dual_residual: solution.info.dual_residual,
             relative_gap: solution.info.relative_gap,
+            reduced_accuracy: solution.info.reduced_accuracy,
         }
     }
 }
@@ -51,7 +54,12 @@ pub fn run(file: &Path, json: bool, backend: Backend, verbose: bool) -> Result<E
     if json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
-        println!("status           {}", report.status);
+        let accuracy = if report.reduced_accuracy {
+            " (reduced accuracy)"
+        } else {
+            ""
+        };
+        println!("status           {}{accuracy}", report.status);
         println!("primal objective {:.10e}", report.objective);
         println!("dual objective   {:.10e}", report.dual_objective);
         println!("relative gap     {:.3e}", report.relative_gap);

@@ -11,6 +11,7 @@
 
 pub mod error;
 pub mod problem;
+pub mod reference;
 pub mod sdpa;
 pub mod settings;
 pub mod solution;

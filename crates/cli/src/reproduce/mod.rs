@@ -7,7 +7,6 @@
 //! files are written into a temporary folder renamed to `--out` at the end,
 //! so a failed run leaves no partial report.
 
-mod acceptance;
 mod report_dir;
 mod sdplib;
 mod sdplib_files;

@@ -5,10 +5,10 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use lpvev_sdp::reference::{judge, parse_optima, relative_error, Expectation, Published, Rule};
 use lpvev_sdp::sdpa::read_sdpa;
-use lpvev_sdp::{Problem, Settings, Solution, Status};
+use lpvev_sdp::{Problem, Settings, Solution};
 
-use super::acceptance::{agrees_with_published, relative_error};
 use super::sdplib_files::{FILES, OPTIMA_CSV};
 use super::{verdict, Experiment, Outcome};
 use crate::error::CliError;
@@ -18,88 +18,6 @@ pub const EXPERIMENT: Experiment = Experiment {
     title: "SDPLIB 1.2 optima reproduced by the built-in SDP solver",
     run,
 };
-
-/// What SDPLIB says about a problem.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Expectation {
-    /// Optimal with the published objective, printed with `digits` significant digits.
-    Optimal {
-        optimum: f64,
-        digits: u32,
-    },
-    PrimalInfeasible,
-    DualInfeasible,
-}
-
-impl Expectation {
-    fn as_str(&self) -> &'static str {
-        match self {
-            Expectation::Optimal { .. } => "optimal",
-            Expectation::PrimalInfeasible => "primal_infeasible",
-            Expectation::DualInfeasible => "dual_infeasible",
-        }
-    }
-
-    /// Whether a solve ending in `status` with primal objective `objective` meets it.
-    pub fn is_met(&self, status: Status, objective: f64) -> bool {
-        match *self {
-            Expectation::Optimal { optimum, digits } => {
-                status == Status::Optimal && agrees_with_published(objective, optimum, digits)
-            }
-            Expectation::PrimalInfeasible => status == Status::PrimalInfeasible,
-            Expectation::DualInfeasible => status == Status::DualInfeasible,
-        }
-    }
-}
-
-/// One row of `optima.csv`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Published {
-    pub name: String,
-    pub expect: Expectation,
-}
-
-/// Parses `name,optimum,significant_digits,expect` lines (with a header
-/// line); `optimum` and `significant_digits` are empty for infeasible problems.
-pub fn parse_optima(csv: &str) -> Result<Vec<Published>, CliError> {
-    let mut rows = Vec::new();
-    for (index, line) in csv.lines().enumerate().skip(1) {
-        let line_no = index + 1;
-        let bad = |message: String| CliError::Optima {
-            line: line_no,
-            message,
-        };
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let &[name, optimum, digits, expect] = fields.as_slice() else {
-            return Err(bad(format!("expected 4 fields, found {}", fields.len())));
-        };
-        let expect = match expect {
-            "optimal" => {
-                let optimum: f64 = optimum
-                    .parse()
-                    .map_err(|_| bad(format!("optimum '{optimum}' is not a number")))?;
-                let digits: u32 = digits
-                    .parse()
-                    .map_err(|_| bad(format!("significant_digits '{digits}' is not a count")))?;
-                if !optimum.is_finite() || digits == 0 {
-                    return Err(bad(format!("bad optimum {optimum} or digits {digits}")));
-                }
-                Expectation::Optimal { optimum, digits }
-            }
-            "primal_infeasible" => Expectation::PrimalInfeasible,
-            "dual_infeasible" => Expectation::DualInfeasible,
-            other => return Err(bad(format!("unknown expectation '{other}'"))),
-        };
-        rows.push(Published {
-            name: name.to_string(),
-            expect,
-        });
-    }
-    Ok(rows)
-}
 
 /// The result for one problem, as written to `sdplib.json`.
 #[derive(Debug, serde::Serialize)]
@@ -113,12 +31,15 @@ struct Row {
     dual_objective: f64,
     published: Option<f64>,
     significant_digits: Option<u32>,
+    rule: Option<&'static str>,
     relative_error: Option<f64>,
     iterations: usize,
     solve_seconds: f64,
     primal_residual: f64,
     dual_residual: f64,
     relative_gap: f64,
+    /// Optimal only at the solver's reduced tolerances.
+    reduced_accuracy: bool,
     passed: bool,
 }
 
@@ -142,9 +63,13 @@ fn evaluate(published: &Published, text: &str) -> Result<Row, CliError> {
         name: published.name.clone(),
         source,
     })?;
-    let (optimum, digits) = match published.expect {
-        Expectation::Optimal { optimum, digits } => (Some(optimum), Some(digits)),
-        _ => (None, None),
+    let (optimum, digits, rule) = match published.expect {
+        Expectation::Optimal {
+            optimum,
+            digits,
+            rule,
+        } => (Some(optimum), Some(digits), Some(rule)),
+        _ => (None, None, None),
     };
     let mut row = Row {
         name: published.name.clone(),
@@ -156,12 +81,14 @@ fn evaluate(published: &Published, text: &str) -> Result<Row, CliError> {
         dual_objective: f64::NAN,
         published: optimum,
         significant_digits: digits,
+        rule: rule.map(rule_name),
         relative_error: None,
         iterations: 0,
         solve_seconds: 0.0,
         primal_residual: f64::NAN,
         dual_residual: f64::NAN,
         relative_gap: f64::NAN,
+        reduced_accuracy: false,
         passed: false,
     };
     match solve(&problem) {
@@ -175,17 +102,26 @@ fn evaluate(published: &Published, text: &str) -> Result<Row, CliError> {
             row.primal_residual = s.info.primal_residual;
             row.dual_residual = s.info.dual_residual;
             row.relative_gap = s.info.relative_gap;
-            row.passed = published.expect.is_met(s.status, s.primal_objective);
+            row.reduced_accuracy = s.info.reduced_accuracy;
+            row.passed = judge(&problem, &s, &published.expect);
         }
         Err(message) => row.status = format!("panic: {message}"),
     }
     Ok(row)
 }
 
+fn rule_name(rule: Rule) -> &'static str {
+    match rule {
+        Rule::Published => "published",
+        Rule::Digits => "digits",
+        Rule::FeasibleBelow => "feasible_below",
+    }
+}
+
 fn markdown_table(rows: &[Row]) -> String {
     let mut md = String::from(
-        "| problem | m | blocks | expected | status | objective | published | rel. error | iterations | seconds | pass/fail |\n\
-         |---|---:|---|---|---|---:|---:|---:|---:|---:|---|\n",
+        "| problem | m | blocks | expected | status | objective | published | rule | rel. error | iterations | seconds | pass/fail |\n\
+         |---|---:|---|---|---|---:|---:|---|---:|---:|---:|---|\n",
     );
     for r in rows {
         let blocks: Vec<String> = r.blocks.iter().map(i64::to_string).collect();
@@ -197,14 +133,19 @@ fn markdown_table(rows: &[Row]) -> String {
             .relative_error
             .map_or_else(|| "—".to_string(), |e| format!("{e:.1e}"));
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.9e} | {} | {} | {} | {:.3} | {} |\n",
+            "| {} | {} | {} | {} | {} | {:.9e} | {} | {} | {} | {} | {:.3} | {} |\n",
             r.name,
             r.m,
             blocks.join(" "),
             r.expected,
-            r.status,
+            if r.reduced_accuracy {
+                format!("{} (reduced accuracy)", r.status)
+            } else {
+                r.status.clone()
+            },
             r.objective,
             published,
+            r.rule.unwrap_or("—"),
             rel,
             r.iterations,
             r.solve_seconds,
@@ -215,7 +156,10 @@ fn markdown_table(rows: &[Row]) -> String {
 }
 
 fn run() -> Result<Outcome, CliError> {
-    let optima = parse_optima(OPTIMA_CSV)?;
+    let optima = parse_optima(OPTIMA_CSV).map_err(|e| CliError::Optima {
+        line: e.line,
+        message: e.message,
+    })?;
     let mut rows = Vec::new();
     for published in &optima {
         let Some(&(_, text)) = FILES.iter().find(|(name, _)| *name == published.name) else {
@@ -247,8 +191,12 @@ fn run() -> Result<Outcome, CliError> {
         summary.push_str(&format!("; failing: {}", failed.join(", ")));
     }
     let markdown = format!(
-        "Acceptance: status as published; objective within relative error 1e-6 when \
-         SDPLIB gives ≥ 6 significant digits, else within half a unit of the last digit given.\n\n{}",
+        "Acceptance (rule column): `published` — status as published, objective within \
+         relative error 1e-6 when SDPLIB gives ≥ 6 significant digits, else within half a \
+         unit of the last digit given; `digits` — within half a unit of the last digit \
+         given (hinf family, whose optima were published to limited accuracy); \
+         `feasible_below` — the published value is not reproduced: the returned x is \
+         feasible (eigenvalues of F(x)) with an objective below the published value.\n\n{}",
         markdown_table(&rows)
     );
     Ok(Outcome {
@@ -290,41 +238,19 @@ mod tests {
             find("hinf3"),
             Some(Expectation::Optimal {
                 optimum: 56.9,
-                digits: 3
+                digits: 3,
+                rule: Rule::Digits,
             })
         );
         assert_eq!(
             find("control1"),
             Some(Expectation::Optimal {
                 optimum: 17.78463,
-                digits: 7
+                digits: 7,
+                rule: Rule::Published,
             })
         );
         assert_eq!(find("infp1"), Some(Expectation::PrimalInfeasible));
         assert_eq!(find("infd2"), Some(Expectation::DualInfeasible));
-    }
-
-    #[test]
-    fn expectations_need_the_status_and_the_digits() {
-        let hinf3 = Expectation::Optimal {
-            optimum: 56.9,
-            digits: 3,
-        };
-        assert!(hinf3.is_met(Status::Optimal, 56.94));
-        assert!(!hinf3.is_met(Status::Optimal, 57.0));
-        assert!(!hinf3.is_met(Status::MaxIterations, 56.9));
-        assert!(Expectation::DualInfeasible.is_met(Status::DualInfeasible, f64::NAN));
-        assert!(!Expectation::DualInfeasible.is_met(Status::PrimalInfeasible, 0.0));
-    }
-
-    #[test]
-    fn malformed_optima_are_errors_with_line_numbers() {
-        let bad = "name,optimum,significant_digits,expect\nx,1.0,3,optimal\ny,abc,3,optimal\n";
-        match parse_optima(bad) {
-            Err(CliError::Optima { line, .. }) => assert_eq!(line, 3),
-            other => panic!("expected an error, got {other:?}"),
-        }
-        assert!(parse_optima("h\nx,1,3,maybe\n").is_err());
-        assert!(parse_optima("h\nx,1,3\n").is_err());
     }
 }

@@ -1,0 +1,344 @@
+//! Published reference optima (SDPLIB-style tables) and the rule by which a
+//! computed solution is held to them.
+//!
+//! A table row (`optima.csv`: `name,optimum,significant_digits,expect,rule`)
+//! names the expected status and, for optimal problems, the published value
+//! and how many significant digits it was printed with.  The `rule` column
+//! says how the value is checked:
+//!
+//! * `published` — relative error ≤ 1e-6 when ≥ 6 digits are given, else
+//!   agreement to the digits given (half a unit in the last printed place);
+//! * `digits` — agreement to the digits given whatever their number (for
+//!   problems whose published optima carry limited accuracy);
+//! * `feasible_below` — the published value is not reproduced; instead the
+//!   returned `x` must be feasible (F(x) ⪰ 0 up to 1e-9 of its largest
+//!   eigenvalue, block by block) with `cᵀx` below the published value and a
+//!   duality gap ≤ 1e-5 relative: independent evidence that the published
+//!   value is not the infimum.
+
+use crate::problem::Problem;
+use crate::solution::{Solution, Status};
+use faer::{Mat, Side};
+
+/// Relative error |x − p| / |p| of `computed` against `published`
+/// (the absolute error when `published` is 0).
+pub fn relative_error(computed: f64, published: f64) -> f64 {
+    let error = (computed - published).abs();
+    if published == 0.0 {
+        error
+    } else {
+        error / published.abs()
+    }
+}
+
+/// Whether `computed` agrees with `published`, a value printed with
+/// `digits` significant digits.
+///
+/// With 6 or more digits the relative error must be ≤ 1e-6.  With fewer,
+/// `computed` must agree to the digits given: |x − p| ≤ ½·10^(e−d+1), where
+/// e = ⌊log₁₀|p|⌋ is the decimal exponent of `p` and d = `digits` (half a
+/// unit in the last printed place).  A non-finite `computed` never agrees.
+pub fn agrees(computed: f64, published: f64, digits: u32) -> bool {
+    if !computed.is_finite() || !published.is_finite() {
+        return false;
+    }
+    if digits >= 6 {
+        return relative_error(computed, published) <= 1e-6;
+    }
+    agrees_to_digits(computed, published, digits)
+}
+
+/// Agreement to the `digits` significant digits given: |x − p| ≤ ½·10^(e−d+1).
+pub fn agrees_to_digits(computed: f64, published: f64, digits: u32) -> bool {
+    if !computed.is_finite() || !published.is_finite() {
+        return false;
+    }
+    if published == 0.0 {
+        return computed == 0.0;
+    }
+    let e = decimal_exponent(published);
+    let tolerance = 0.5 * 10f64.powi(e - digits as i32 + 1);
+    (computed - published).abs() <= tolerance
+}
+
+/// ⌊log₁₀|v|⌋ for finite nonzero `v`, corrected for rounding of `log10`
+/// near powers of ten.
+fn decimal_exponent(v: f64) -> i32 {
+    let a = v.abs();
+    let mut e = a.log10().floor() as i32;
+    if 10f64.powi(e) > a {
+        e -= 1;
+    } else if 10f64.powi(e + 1) <= a {
+        e += 1;
+    }
+    e
+}
+
+/// How the objective of an optimal problem is checked (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rule {
+    Published,
+    Digits,
+    FeasibleBelow,
+}
+
+/// What the table says about a problem.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Expectation {
+    /// Optimal with the published objective, printed with `digits` significant digits.
+    Optimal {
+        optimum: f64,
+        digits: u32,
+        rule: Rule,
+    },
+    PrimalInfeasible,
+    DualInfeasible,
+}
+
+impl Expectation {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Expectation::Optimal { .. } => "optimal",
+            Expectation::PrimalInfeasible => "primal_infeasible",
+            Expectation::DualInfeasible => "dual_infeasible",
+        }
+    }
+}
+
+/// One row of a reference table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Published {
+    pub name: String,
+    pub expect: Expectation,
+}
+
+/// A malformed reference table.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("optima table line {line}: {message}")]
+pub struct OptimaError {
+    pub line: usize,
+    pub message: String,
+}
+
+/// Parses `name,optimum,significant_digits,expect,rule` lines after a header
+/// line; `optimum` and `significant_digits` are empty for infeasible problems
+/// and `rule` may be empty (meaning `published`).
+pub fn parse_optima(csv: &str) -> Result<Vec<Published>, OptimaError> {
+    let mut rows = Vec::new();
+    for (index, line) in csv.lines().enumerate().skip(1) {
+        let line_no = index + 1;
+        let bad = |message: String| OptimaError {
+            line: line_no,
+            message,
+        };
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let (name, optimum, digits, expect, rule) = match fields.as_slice() {
+            &[a, b, c, d] => (a, b, c, d, ""),
+            &[a, b, c, d, e] => (a, b, c, d, e),
+            _ => return Err(bad(format!("expected 5 fields, found {}", fields.len()))),
+        };
+        let rule = match rule {
+            "" | "published" => Rule::Published,
+            "digits" => Rule::Digits,
+            "feasible_below" => Rule::FeasibleBelow,
+            other => return Err(bad(format!("unknown rule '{other}'"))),
+        };
+        let expect = match expect {
+            "optimal" => {
+                let optimum: f64 = optimum
+                    .parse()
+                    .map_err(|_| bad(format!("optimum '{optimum}' is not a number")))?;
+                let digits: u32 = digits
+                    .parse()
+                    .map_err(|_| bad(format!("significant_digits '{digits}' is not a count")))?;
+                if !optimum.is_finite() || digits == 0 {
+                    return Err(bad(format!("bad optimum {optimum} or digits {digits}")));
+                }
+                Expectation::Optimal {
+                    optimum,
+                    digits,
+                    rule,
+                }
+            }
+            "primal_infeasible" => Expectation::PrimalInfeasible,
+            "dual_infeasible" => Expectation::DualInfeasible,
+            other => return Err(bad(format!("unknown expectation '{other}'"))),
+        };
+        rows.push(Published {
+            name: name.to_string(),
+            expect,
+        });
+    }
+    Ok(rows)
+}
+
+/// Smallest eigenvalue of F(x) = Σ xᵢFᵢ − F₀ relative to its largest
+/// magnitude (≥ 1), minimised over blocks; computed densely from `x` alone.
+pub fn relative_feasibility(problem: &Problem, x: &[f64]) -> f64 {
+    let mut worst = f64::INFINITY;
+    for (b, kind) in problem.blocks().iter().enumerate() {
+        let n = kind.size();
+        let mut f = Mat::<f64>::zeros(n, n);
+        let mut add = |coefficient: f64, part: Option<&crate::SparseSym>| {
+            if let Some(sp) = part {
+                for &(i, j, v) in &sp.entries {
+                    f[(i, j)] += coefficient * v;
+                    if i != j {
+                        f[(j, i)] += coefficient * v;
+                    }
+                }
+            }
+        };
+        add(-1.0, problem.f0().block(b));
+        for (i, xi) in x.iter().enumerate() {
+            add(*xi, problem.f(i).block(b));
+        }
+        let Ok(ev) = f.self_adjoint_eigenvalues(Side::Lower) else {
+            return f64::NEG_INFINITY;
+        };
+        let (lo, hi) = (ev[0], ev[n - 1]);
+        worst = worst.min(lo / hi.abs().max(lo.abs()).max(1.0));
+    }
+    worst
+}
+
+/// Whether `solution` of `problem` meets the published expectation.
+pub fn judge(problem: &Problem, solution: &Solution, expect: &Expectation) -> bool {
+    match *expect {
+        Expectation::Optimal {
+            optimum,
+            digits,
+            rule,
+        } => {
+            if solution.status != Status::Optimal {
+                return false;
+            }
+            let value = solution.primal_objective;
+            match rule {
+                Rule::Published => agrees(value, optimum, digits),
+                Rule::Digits => agrees_to_digits(value, optimum, digits),
+                Rule::FeasibleBelow => {
+                    let gap = (value - solution.dual_objective).abs();
+                    value < optimum
+                        && gap <= 1e-5 * value.abs().max(1.0)
+                        && relative_feasibility(problem, &solution.x) >= -1e-9
+                }
+            }
+        }
+        Expectation::PrimalInfeasible => solution.status == Status::PrimalInfeasible,
+        Expectation::DualInfeasible => solution.status == Status::DualInfeasible,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn three_digits_means_half_a_unit_in_the_third_digit() {
+        // hinf3: 5.69e+01, three digits, tolerance 0.05.
+        assert!(agrees(56.94, 56.9, 3));
+        assert!(agrees(56.86, 56.9, 3));
+        assert!(!agrees(57.0, 56.9, 3));
+        assert!(!agrees(56.84, 56.9, 3));
+    }
+
+    #[test]
+    fn four_and_five_digits() {
+        // hinf6: 4.490e+02, tolerance 0.05; qap5: -4.360e+02.
+        assert!(agrees(449.04, 449.0, 4));
+        assert!(!agrees(449.06, 449.0, 4));
+        assert!(agrees(-436.04, -436.0, 4));
+        assert!(!agrees(-436.1, -436.0, 4));
+        // hinf1: 2.0326e+00, tolerance 5e-5.
+        assert!(agrees(2.03264, 2.0326, 5));
+        assert!(!agrees(2.0327, 2.0326, 5));
+    }
+
+    #[test]
+    fn six_or_more_digits_means_relative_error_1e_6() {
+        // control1: 1.778463e+01.
+        assert!(agrees(17.78463 * (1.0 + 9e-7), 17.78463, 7));
+        assert!(!agrees(17.78463 * (1.0 + 1.1e-6), 17.78463, 7));
+        // arch0: 5.66517e-01, six digits.
+        assert!(agrees(0.5665174, 0.566517, 6));
+        assert!(!agrees(0.566518, 0.566517, 6));
+        // truss1: negative optimum.
+        assert!(agrees(-8.999996 - 5e-6, -8.999996, 7));
+        assert!(!agrees(-9.000006, -8.999996, 7));
+    }
+
+    #[test]
+    fn non_finite_values_never_agree() {
+        assert!(!agrees(f64::NAN, 1.0, 3));
+        assert!(!agrees(f64::INFINITY, 1.0, 7));
+    }
+
+    #[test]
+    fn exponent_is_exact_at_powers_of_ten() {
+        assert_eq!(decimal_exponent(100.0), 2);
+        assert_eq!(decimal_exponent(99.99), 1);
+        assert_eq!(decimal_exponent(1000.0), 3);
+        assert_eq!(decimal_exponent(0.001), -3);
+        assert_eq!(decimal_exponent(-363.0), 2);
+        assert_eq!(decimal_exponent(0.566517), -1);
+    }
+
+    #[test]
+    fn relative_error_of_zero_is_absolute() {
+        assert_eq!(relative_error(0.5, 0.0), 0.5);
+        assert_eq!(relative_error(11.0, 10.0), 0.1);
+    }
+
+    #[test]
+    fn digits_rule_ignores_the_six_digit_threshold() {
+        // hinf4: 2.74764e+02 printed with 6 digits, compared to the digits.
+        assert!(!agrees(274.7645, 274.764, 6));
+        assert!(agrees_to_digits(274.7645, 274.764, 6));
+        assert!(!agrees_to_digits(274.7656, 274.764, 6));
+    }
+
+    #[test]
+    fn optima_parse_with_rules_and_line_numbers() {
+        let ok = "h\nhinf5,3.63e+02,3,optimal,feasible_below\nx,1,3,optimal\ninfp1,,,primal_infeasible,\n";
+        let rows = parse_optima(ok).expect("valid");
+        assert_eq!(
+            rows[0].expect,
+            Expectation::Optimal {
+                optimum: 363.0,
+                digits: 3,
+                rule: Rule::FeasibleBelow
+            }
+        );
+        assert_eq!(
+            rows[1].expect,
+            Expectation::Optimal {
+                optimum: 1.0,
+                digits: 3,
+                rule: Rule::Published
+            }
+        );
+        assert_eq!(rows[2].expect, Expectation::PrimalInfeasible);
+        let bad = "h\nx,1.0,3,optimal\ny,abc,3,optimal\n";
+        assert_eq!(parse_optima(bad).map_err(|e| e.line), Err(3));
+        assert!(parse_optima("h\nx,1,3,maybe\n").is_err());
+        assert!(parse_optima("h\nx,1,3\n").is_err());
+        assert!(parse_optima("h\nx,1,3,optimal,sometimes\n").is_err());
+    }
+
+    #[test]
+    fn feasibility_of_a_hand_case() {
+        // F(x) = diag(x − 1, 2 − x): feasible for x in [1, 2].
+        let mut p = Problem::new(vec![crate::Block::Diagonal(2)], vec![1.0]).unwrap();
+        p.add_entry(1, 0, 0, 0, 1.0).unwrap();
+        p.add_entry(1, 0, 1, 1, -1.0).unwrap();
+        p.add_entry(0, 0, 0, 0, 1.0).unwrap();
+        p.add_entry(0, 0, 1, 1, -2.0).unwrap();
+        let p = p.finish();
+        assert!(relative_feasibility(&p, &[1.5]) > 0.0);
+        assert!(relative_feasibility(&p, &[2.5]) < 0.0);
+    }
+}
