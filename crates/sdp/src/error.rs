@@ -19,7 +19,11 @@ pub enum ProblemError {
         size: usize,
     },
     #[error("off-diagonal entry ({}, {}) in diagonal block {}", row + 1, col + 1, block + 1)]
-    OffDiagonal { block: usize, row: usize, col: usize },
+    OffDiagonal {
+        block: usize,
+        row: usize,
+        col: usize,
+    },
     #[error("{what} is not finite: {value}")]
     NonFinite { what: String, value: f64 },
 }
