@@ -10,7 +10,10 @@ fn random(rng: &mut StdRng, r: usize, c: usize) -> Mat<f64> {
     Mat::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0))
 }
 
-fn build(vertices: &[(Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>)]) -> Problem {
+/// `(A, B, C, D)` of one vertex.
+type Vertex = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>);
+
+fn build(vertices: &[Vertex]) -> Problem {
     let (n, m, p) = (
         vertices[0].0.nrows(),
         vertices[0].1.ncols(),

@@ -159,6 +159,34 @@ impl Expr {
     }
 }
 
+/// The inferred sizes, or an error naming the first that could not be inferred.
+fn resolved(sizes: &[Option<usize>], what: &str) -> Result<Vec<usize>, LmiError> {
+    sizes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            s.ok_or_else(|| {
+                LmiError::BlockStructure(format!(
+                    "the {what} {} cannot be inferred (only Zero entries)",
+                    i + 1
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Exclusive prefix sums: the first row (column) of every block.
+fn offsets(sizes: &[usize]) -> Vec<usize> {
+    sizes
+        .iter()
+        .scan(0, |s, n| {
+            let o = *s;
+            *s += n;
+            Some(o)
+        })
+        .collect()
+}
+
 fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
     let nr = rows.len();
     if nr == 0 {
@@ -228,46 +256,10 @@ fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
             set_size(&mut widths[j], shape.1, "column", j, (i, j))?;
         }
     }
-    let heights: Vec<usize> = heights
-        .iter()
-        .enumerate()
-        .map(|(i, h)| {
-            h.ok_or_else(|| {
-                LmiError::BlockStructure(format!(
-                    "the height of block row {} cannot be inferred (only Zero entries)",
-                    i + 1
-                ))
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    let widths: Vec<usize> = widths
-        .iter()
-        .enumerate()
-        .map(|(j, w)| {
-            w.ok_or_else(|| {
-                LmiError::BlockStructure(format!(
-                    "the width of block column {} cannot be inferred (only Zero entries)",
-                    j + 1
-                ))
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    let row_off: Vec<usize> = heights
-        .iter()
-        .scan(0, |s, h| {
-            let o = *s;
-            *s += h;
-            Some(o)
-        })
-        .collect();
-    let col_off: Vec<usize> = widths
-        .iter()
-        .scan(0, |s, w| {
-            let o = *s;
-            *s += w;
-            Some(o)
-        })
-        .collect();
+    let heights = resolved(&heights, "height of block row")?;
+    let widths = resolved(&widths, "width of block column")?;
+    let row_off = offsets(&heights);
+    let col_off = offsets(&widths);
     let total_r: usize = heights.iter().sum();
     let total_c: usize = widths.iter().sum();
     let mut constant = Mat::zeros(total_r, total_c);

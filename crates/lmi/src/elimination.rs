@@ -41,6 +41,9 @@ impl Reduction {
     }
 }
 
+/// `(constraint index, (local column, coefficient) list, right-hand side)`.
+type EqualityRow = (usize, Vec<(usize, f64)>, f64);
+
 /// Builds the reduction for `num_scalars` decision scalars and the
 /// [`Relation::Zero`] constraints among `constraints`.
 pub(crate) fn reduce(
@@ -63,7 +66,7 @@ pub(crate) fn reduce(
         }
     }
     // One row per entry of every equality: Σₖ Mₖ[i,j] xₖ = −C[i,j].
-    let mut rows: Vec<(usize, Vec<(usize, f64)>, f64)> = Vec::new();
+    let mut rows: Vec<EqualityRow> = Vec::new();
     for (ci, c) in equalities.iter().enumerate() {
         let (r, cols) = c.expr.shape();
         let first = rows.len();
@@ -80,8 +83,7 @@ pub(crate) fn reduce(
     }
     let n = involved.len();
     let nrows = rows.len();
-    let a = Mat::from_fn(nrows, n, |_, _| 0.0);
-    let mut a = a;
+    let mut a = Mat::zeros(nrows, n);
     let mut b = vec![0.0; nrows];
     for (r, (_, coeffs, rhs)) in rows.iter().enumerate() {
         for &(j, v) in coeffs {
@@ -102,8 +104,7 @@ pub(crate) fn reduce(
     let b_norm = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let tol = 1e-9 * (1.0 + b_norm + sigma_scale * x0_norm);
     let mut worst: Option<(usize, f64)> = None;
-    for (r, (ci, coeffs, rhs)) in rows.iter().enumerate() {
-        let _ = r;
+    for (ci, coeffs, rhs) in &rows {
         let lhs: f64 = coeffs.iter().map(|&(j, v)| v * x0_local[j]).sum();
         let res = (lhs - rhs).abs();
         if res > tol && worst.is_none_or(|(_, w)| res > w) {

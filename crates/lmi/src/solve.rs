@@ -128,13 +128,12 @@ impl Problem {
 
     fn solve_once(&self, settings: &Settings) -> Result<Solution, LmiError> {
         let compiled = self.compile(settings)?;
-        let sdp_solution = if compiled.sdp.num_vars() == 0 || compiled.sdp.degree() == 0 {
-            None
-        } else if self
-            .constraints
-            .iter()
-            .all(|c| c.relation == Relation::Zero)
-        {
+        let nothing_to_solve = compiled.sdp.num_vars() == 0
+            || self
+                .constraints
+                .iter()
+                .all(|c| c.relation == Relation::Zero);
+        let sdp_solution = if nothing_to_solve {
             None
         } else {
             Some(run_backend(

@@ -48,7 +48,7 @@ impl Pattern {
 impl Sparse {
     /// Sorts, sums duplicates and drops exact zeros.
     pub fn from_triplets(rows: usize, cols: usize, mut entries: Vec<(usize, usize, f64)>) -> Self {
-        entries.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        entries.sort_unstable_by_key(|e| (e.0, e.1));
         let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(entries.len());
         for (i, j, v) in entries {
             match out.last_mut() {
