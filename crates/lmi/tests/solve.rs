@@ -275,3 +275,46 @@ fn check_reports_eigenvalues_of_hand_points() {
     assert_eq!(cert[0].requirement(), "λmax < 0");
     assert!(p.check(&x[..2], 1e-7).is_err());
 }
+
+#[test]
+fn polytopic_bounded_real_at_book_size_is_certified_and_bounds_dc_gains() {
+    // Four stable vertices, n = 8: a common-P bound γ* must exceed every
+    // vertex's DC gain σmax(D − C A⁻¹ B) (a lower bound of its H∞ norm).
+    use faer::linalg::solvers::Solve;
+    let mut rng = StdRng::seed_from_u64(8);
+    let (n, m, q) = (8, 2, 2);
+    let mut lmi = Problem::new();
+    let pm = lmi.symmetric("P", n);
+    let gamma = lmi.scalar("γ");
+    let mut dc_gain: f64 = 0.0;
+    for v in 0..4 {
+        let a = &random(&mut rng, n, n) - faer::Scale(3.5) * Mat::<f64>::identity(n, n);
+        assert!(spectral_abscissa(&a) < 0.0);
+        let b = random(&mut rng, n, m);
+        let c = random(&mut rng, q, n);
+        let d = faer::Scale(0.1) * random(&mut rng, q, m);
+        let g0 = &d - &c * a.partial_piv_lu().solve(&b);
+        dc_gain = dc_gain.max(g0.singular_values().unwrap()[0]);
+        let brl = block![
+            [(&pm * &a).he(), &pm * &b, c.transpose().to_owned()],
+            [
+                Star,
+                -gamma.times(&Mat::identity(m, m)),
+                d.transpose().to_owned()
+            ],
+            [Star, Star, -gamma.times(&Mat::identity(q, q))],
+        ];
+        lmi.negative_definite(&format!("vertex {} bounded-real", v + 1), &brl)
+            .unwrap();
+    }
+    lmi.positive_definite("P ≻ 0", &pm).unwrap();
+    lmi.minimise(&gamma).unwrap();
+    let sol = lmi.solve(&Settings::default()).unwrap();
+    let g = sol.scalar(&gamma).unwrap();
+    assert!(sol.certificate().holds());
+    assert!(
+        g >= dc_gain * (1.0 - 1e-9),
+        "γ* = {g} below the DC gain {dc_gain}"
+    );
+    assert_eq!(sol.certificate().entries.len(), 5);
+}
