@@ -37,7 +37,7 @@
 //! system is not stable.
 
 use super::error::LtiError;
-use super::freqresp::{check_frequency, logspace, singular_values_desc};
+use super::freqresp::{check_frequency, logspace};
 use super::hamiltonian::imaginary_axis_frequencies;
 use super::state_space::StateSpace;
 
@@ -49,11 +49,6 @@ pub const HINF_REL_TOL: f64 = 1e-9;
 /// Iteration limit of Bruinsma–Steinbuch; it converges quadratically and
 /// needs well under 20 steps in practice.
 const MAX_ITERATIONS: usize = 100;
-
-/// Relative distance, in σ, under which a frequency flagged by the
-/// Hamiltonian is accepted as a crossing of the level γ by the bisection
-/// (`|σₖ(G(jω)) − γ| ≤ CROSSING_CHECK_TOL·γ` for some k).
-const CROSSING_CHECK_TOL: f64 = 1e-6;
 
 /// The peak of σ̄(G(jω)) over a frequency range, with its certificate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -130,10 +125,9 @@ impl StateSpace {
     ///
     /// Starts from a lower bound of attained σ̄ values, doubles an upper
     /// bound until `H(γ)` has no imaginary eigenvalue, then halves the bracket
-    /// until `upper − lower ≤ 2·tol·lower`.  A frequency flagged imaginary
-    /// counts as a crossing only if some singular value of `G(jω)` is within
-    /// 1e-6 (relative) of γ, which rejects eigenvalues of nearly undamped
-    /// modes that the tolerance of [`super::hamiltonian`] lets through.
+    /// until `upper − lower ≤ 2·tol·lower`.  "H(γ) has imaginary
+    /// eigenvalues" is confirmed by a witness frequency where σ̄ > γ (see
+    /// `crosses`), so every lower bound is exceeded by an attained value.
     pub fn hinf_norm_bisection(&self, tol: f64) -> Result<f64, LtiError> {
         self.require_continuous("hinf_norm_bisection")?;
         if !self.is_stable()? {
@@ -284,14 +278,20 @@ fn initial_lower_bound(sys: &StateSpace, low: f64, high: f64) -> Result<(f64, f6
     Ok(best)
 }
 
-/// Whether some σ-curve of `G(jω)` crosses the level `γ` (bisection test).
+/// The bisection test "some σ-curve exceeds `γ`", decided by a witness.
+///
+/// The frequencies flagged by `H(γ)` split the axis into intervals on each
+/// of which the number of singular values above `γ` is constant; if `γ` is
+/// below the norm, σ̄ > γ on one of them, in particular at its midpoint.  So
+/// the test is "σ̄ > γ at the midpoint of two consecutive flagged
+/// frequencies".  Requiring the witness (rather than trusting the mere
+/// presence of near-imaginary eigenvalues) keeps the lower bound attained
+/// when the tolerance of [`super::hamiltonian`] lets through the perturbed
+/// double eigenvalue of a γ just above a sharp peak.
 fn crosses(sys: &StateSpace, gamma: f64) -> Result<bool, LtiError> {
-    for w in imaginary_axis_frequencies(sys, gamma)? {
-        let sigma = singular_values_desc(&sys.freqresp(w)?)?;
-        if sigma
-            .iter()
-            .any(|s| (s - gamma).abs() <= CROSSING_CHECK_TOL * gamma)
-        {
+    let omegas = imaginary_axis_frequencies(sys, gamma)?;
+    for pair in omegas.windows(2) {
+        if sys.sigma_max(midpoint(pair[0], pair[1]))? > gamma {
             return Ok(true);
         }
     }
