@@ -7,6 +7,32 @@
 //! equation.  [`linalg`] holds the dense factorisations faer keeps private
 //! (the complex Schur form).
 
+//! ```
+//! use lpvev_lpv::lti::mat_from_rows;
+//! use lpvev_lpv::StateSpace;
+//!
+//! # fn main() -> Result<(), lpvev_lpv::LtiError> {
+//! // ω²/(s² + 2ζωs + ω²) with ζ = 0.1, ω = 2: resonance peak 1/(2ζ√(1 − ζ²)).
+//! let (zeta, omega) = (0.1, 2.0);
+//! let g = StateSpace::new(
+//!     mat_from_rows("A", &[[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])?,
+//!     mat_from_rows("B", &[[0.0], [1.0]])?,
+//!     mat_from_rows("C", &[[omega * omega, 0.0]])?,
+//!     mat_from_rows("D", &[[0.0]])?,
+//! )?;
+//! assert!(g.is_stable()?);
+//! let peak = g.linf_peak()?; // Bruinsma & Steinbuch (1990)
+//! let expected = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta as f64).sqrt());
+//! assert!((peak.value() - expected).abs() < 1e-8 * expected);
+//! assert!((g.hinf_norm_bisection(1e-10)? - expected).abs() < 1e-8 * expected);
+//! // ‖G‖₂² = ω/(4ζ) from the controllability Gramian.
+//! assert!((g.h2_norm()? - (omega / (4.0 * zeta)).sqrt()).abs() < 1e-10);
+//! // The band [0, 1] rad/s stays below the resonance at ω√(1 − 2ζ²) ≈ 1.98.
+//! assert!(g.hinf_norm_band(0.0, 1.0)? < 2.0);
+//! # Ok(())
+//! # }
+//! ```
+
 pub mod linalg;
 pub mod lti;
 
