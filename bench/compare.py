@@ -232,7 +232,12 @@ def worker_cvxpy(path):
     cons = []
     for k, b in enumerate(blocks):
         if b > 0:
-            cons.append(cp.reshape(a[k] @ x - f0[k], (b, b), order="F") >> 0)
+            # Σᵢ xᵢ Fᵢ − F₀ with sparse Fᵢ: CVXPY keeps sparse constants
+            # sparse (a reshaped A x makes it build dense tensors: 9 GB on arch0).
+            ak = a[k].tocsc()
+            terms = [x[i] * ak[:, i].reshape((b, b), order="F").tocsc()
+                     for i in range(len(c)) if ak.indptr[i + 1] > ak.indptr[i]]
+            cons.append(cp.sum(terms) - f0[k].reshape((b, b), order="F") >> 0)
         else:
             cons.append(a[k] @ x - f0[k] >= 0)
     prob = cp.Problem(cp.Minimize(np.array(c) @ x), cons)
@@ -244,7 +249,7 @@ def worker_cvxpy(path):
     stats = prob.solver_stats
     print(json.dumps({
         "status": prob.status,
-        "objective": float(prob.value) if prob.value is not None else None,
+        "objective": float(prob.value) if prob.value is not None and abs(prob.value) < float("inf") else None,
         "iterations": stats.num_iters,
         "solver_seconds": stats.solve_time,
         "in_process_seconds": t_end - t_import,

@@ -59,6 +59,7 @@ impl SplitMix64 {
 /// and P = I proves quadratic stability: the LMI is strictly feasible.
 /// Variables: x₁ = γ, then pᵢⱼ (i ≤ j, row by row); blocks: one PSD block of
 /// order n + nw + nz per vertex (F = −LMI), then P (order n).
+#[allow(clippy::needless_range_loop)] // indices as in the formulas
 pub fn bounded_real_lmi(n: usize, nw: usize, nz: usize, vertices: usize, seed: u64) -> Problem {
     let mut rng = SplitMix64(seed);
     let order = n + nw + nz;

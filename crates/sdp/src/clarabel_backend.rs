@@ -26,7 +26,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use faer::Mat;
 
-use crate::{Block, BlockValue, Info, Problem, Settings, Solution, Status};
+use crate::{Block, BlockSparse, BlockValue, Info, Problem, Settings, Solution, Status};
 
 /// Why Clarabel refused the problem before iterating.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -110,16 +110,18 @@ pub fn try_solve(problem: &Problem, settings: &Settings) -> Result<Solution, Cla
     let y = layout.unpack(&z);
     let s = layout.unpack(&s);
     let primal_objective = dot(problem.c(), &x);
-    let dual_objective = problem.f0().parts.iter().fold(0.0, |acc, (k, f)| {
-        acc + f.inner_with(|i, j| y[*k].get(i, j))
-    });
+    let dual_objective = block_inner(problem.f0(), &y);
+    let residuals = Residuals::new(problem, &x, &y, &s);
     let info = Info {
         iterations: sol.iterations as usize,
         solve_seconds: start.elapsed().as_secs_f64(),
-        primal_residual: primal_residual(problem, &x, &s),
-        dual_residual: dual_residual(problem, &y),
+        primal_residual: residuals.primal_equilibrated,
+        dual_residual: residuals.dual_equilibrated,
+        primal_residual_unscaled: residuals.primal,
+        dual_residual_unscaled: residuals.dual,
         relative_gap: (primal_objective - dual_objective).abs()
             / 1f64.max(primal_objective.abs()).max(dual_objective.abs()),
+        reduced_accuracy: sol.status == SolverStatus::AlmostSolved,
     };
     Ok(Solution {
         status,
@@ -132,8 +134,9 @@ pub fn try_solve(problem: &Problem, settings: &Settings) -> Result<Solution, Cla
     })
 }
 
-/// Clarabel settings from ours: same tolerances, iteration and time limits
-/// and step fraction; silent; chordal decomposition off.
+/// Clarabel settings from ours: same tolerances (full and reduced; Clarabel's
+/// `AlmostSolved` is our `reduced_accuracy`), iteration and time limits and
+/// step fraction; chordal decomposition off.
 fn clarabel_settings(settings: &Settings) -> DefaultSettings<f64> {
     DefaultSettings {
         max_iter: u32::try_from(settings.max_iterations).unwrap_or(u32::MAX),
@@ -145,6 +148,9 @@ fn clarabel_settings(settings: &Settings) -> DefaultSettings<f64> {
         tol_feas: settings.tol_feas,
         tol_infeas_abs: settings.tol_infeas,
         tol_infeas_rel: settings.tol_infeas,
+        reduced_tol_gap_abs: settings.reduced_tol_gap_abs,
+        reduced_tol_gap_rel: settings.reduced_tol_gap_rel,
+        reduced_tol_feas: settings.reduced_tol_feas,
         chordal_decomposition_enable: false,
         ..DefaultSettings::default()
     }
@@ -287,56 +293,98 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(u, v)| u * v).sum()
 }
 
-/// ‖F(x) − S‖_F / (1 + ‖F₀‖_F).
-fn primal_residual(problem: &Problem, x: &[f64], s: &[BlockValue]) -> f64 {
-    let mut r: Vec<Mat<f64>> = problem
-        .blocks()
-        .iter()
-        .zip(s)
-        .map(|(b, sb)| {
-            let n = b.size();
-            Mat::from_fn(n, n, |i, j| -sb.get(i, j))
-        })
-        .collect();
-    let mut add = |scale: f64, f: &crate::BlockSparse| {
-        for (k, part) in &f.parts {
-            for &(i, j, v) in &part.entries {
-                r[*k][(i, j)] += scale * v;
-                if i != j {
-                    r[*k][(j, i)] += scale * v;
-                }
-            }
-        }
-    };
-    add(-1.0, problem.f0());
-    for (xi, fi) in x.iter().zip(problem.constraints()) {
-        add(*xi, fi);
-    }
-    let norm = r.iter().map(|m| m.norm_l2().powi(2)).sum::<f64>().sqrt();
-    norm / (1.0
-        + problem
-            .f0()
-            .parts
-            .iter()
-            .map(|(_, f)| f.frobenius_norm().powi(2))
-            .sum::<f64>()
-            .sqrt())
+/// The residuals of [`Info`] at (x, Y, S), both on the original data and on
+/// the problem equilibrated as the built-in solver does (Fᵢ scaled to unit
+/// Frobenius norm, F₀ and c divided by max(1, ‖·‖)), so that the two
+/// backends report comparable numbers.
+struct Residuals {
+    primal: f64,
+    dual: f64,
+    primal_equilibrated: f64,
+    dual_equilibrated: f64,
 }
 
-/// ‖(tr(Fᵢ Y) − cᵢ)ᵢ‖₂ / (1 + ‖c‖₂).
-fn dual_residual(problem: &Problem, y: &[BlockValue]) -> f64 {
-    let r2: f64 = problem
-        .constraints()
+impl Residuals {
+    fn new(problem: &Problem, x: &[f64], y: &[BlockValue], s: &[BlockValue]) -> Self {
+        // R = F(x) − S, per block.
+        let mut r: Vec<Mat<f64>> = problem
+            .blocks()
+            .iter()
+            .zip(s)
+            .map(|(b, sb)| {
+                let n = b.size();
+                Mat::from_fn(n, n, |i, j| -sb.get(i, j))
+            })
+            .collect();
+        let mut add = |scale: f64, f: &BlockSparse| {
+            for (k, part) in &f.parts {
+                for &(i, j, v) in &part.entries {
+                    r[*k][(i, j)] += scale * v;
+                    if i != j {
+                        r[*k][(j, i)] += scale * v;
+                    }
+                }
+            }
+        };
+        add(-1.0, problem.f0());
+        for (xi, fi) in x.iter().zip(problem.constraints()) {
+            add(*xi, fi);
+        }
+        let r_norm = r.iter().map(|m| m.norm_l2().powi(2)).sum::<f64>().sqrt();
+
+        // tr(Fᵢ Y) − cᵢ and the equilibration d, β, ζ.
+        let rd: Vec<f64> = problem
+            .constraints()
+            .iter()
+            .zip(problem.c())
+            .map(|(fi, ci)| block_inner(fi, y) - ci)
+            .collect();
+        let d: Vec<f64> = problem
+            .constraints()
+            .iter()
+            .map(|fi| {
+                let n = block_norm(fi);
+                if n > 0.0 {
+                    1.0 / n
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let norm_f0 = block_norm(problem.f0());
+        let beta = norm_f0.max(1.0);
+        let dc: Vec<f64> = problem.c().iter().zip(&d).map(|(c, d)| c * d).collect();
+        let zeta = norm(&dc).max(1.0);
+        let rd_scaled: Vec<f64> = rd.iter().zip(&d).map(|(r, d)| r * d / zeta).collect();
+
+        Residuals {
+            primal: r_norm / (1.0 + norm_f0),
+            dual: norm(&rd) / (1.0 + norm(problem.c())),
+            primal_equilibrated: (r_norm / beta) / (1.0 + norm_f0 / beta),
+            dual_equilibrated: norm(&rd_scaled) / (1.0 + norm(&dc) / zeta),
+        }
+    }
+}
+
+/// tr(F Y) for block-sparse F.
+fn block_inner(f: &BlockSparse, y: &[BlockValue]) -> f64 {
+    f.parts
         .iter()
-        .zip(problem.c())
-        .map(|(fi, ci)| {
-            let t = fi.parts.iter().fold(0.0, |acc, (k, f)| {
-                acc + f.inner_with(|i, j| y[*k].get(i, j))
-            });
-            (t - ci).powi(2)
-        })
-        .sum();
-    r2.sqrt() / (1.0 + dot(problem.c(), problem.c()).sqrt())
+        .map(|(k, part)| part.inner_with(|i, j| y[*k].get(i, j)))
+        .sum()
+}
+
+/// Frobenius norm of a block-sparse symmetric matrix.
+fn block_norm(f: &BlockSparse) -> f64 {
+    f.parts
+        .iter()
+        .map(|(_, part)| part.frobenius_norm().powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+fn norm(v: &[f64]) -> f64 {
+    dot(v, v).sqrt()
 }
 
 /// All-zero iterate with [`Status::NumericalError`].
@@ -367,6 +415,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // indices as in the formulas
     fn svec_inner_product_is_trace() {
         // svec(X)ᵀ svec(Y) = tr(XY) for the layout used to build A and b.
         let layout = Layout::new(&[Block::Diagonal(2), Block::Psd(3)]);
