@@ -882,6 +882,9 @@ fn scaled_dirs(scalings: &[Scaling], dir: &Direction) -> (Vec<BlockMat>, Vec<Blo
     (s, y)
 }
 
+/// Diagonal shift added to the equilibrated Schur complement (unit diagonal).
+const STATIC_REGULARISATION: f64 = 1e-12;
+
 /// Cholesky factorisation of the Schur complement, equilibrated by its
 /// diagonal (`M̃ = D M D`, `D = diag(M)^{-1/2}`), with a diagonal
 /// regularisation fallback; solves are refined against the unregularised `M`.
@@ -906,16 +909,12 @@ impl SchurSolver {
             })
             .collect();
         let scaled = Mat::from_fn(n, n, |i, j| d[i] * m[(i, j)] * d[j]);
-        if let Ok(llt) = scaled.llt(Side::Lower) {
-            return Some(SchurSolver {
-                m,
-                d,
-                llt,
-                regularised: false,
-            });
-        }
-        let mut delta = 1e-14;
-        for _ in 0..10 {
+        // A small static regularisation of the equilibrated matrix bounds its
+        // condition number near the optimum, where M becomes singular on
+        // degenerate problems; refinement against the true M removes its effect
+        // on well-determined directions.  Grown tenfold while Cholesky fails.
+        let mut delta = STATIC_REGULARISATION;
+        for attempt in 0..10 {
             let mut r = scaled.clone();
             for i in 0..n {
                 r[(i, i)] += delta;
@@ -925,7 +924,7 @@ impl SchurSolver {
                     m,
                     d,
                     llt,
-                    regularised: true,
+                    regularised: attempt > 0,
                 });
             }
             delta *= 10.0;
@@ -947,16 +946,10 @@ impl SchurSolver {
         let n = rhs.len();
         let b = Mat::from_fn(n, 1, |i, _| rhs[i]);
         let mut x = self.solve_scaled(&b);
-        let refinements = if self.regularised { 4 } else { 2 };
+        let refinements = if self.regularised { 6 } else { 3 };
         for _ in 0..refinements {
             let r = &b - &self.m * &x;
             x += self.solve_scaled(&r);
-        }
-        if std::env::var_os("LPVEV_SDP_DEBUG").is_some() {
-            let r = &b - &self.m * &x;
-            let rn = (0..n).map(|i| r[(i, 0)].powi(2)).sum::<f64>().sqrt();
-            let bn = rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
-            eprintln!("      M-solve rel residual {:.1e}", rn / bn);
         }
         let out: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
         out.iter().all(|v| v.is_finite()).then_some(out)

@@ -22,6 +22,10 @@ use crate::problem::{Block, Problem, SparseSym};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 
+/// How many scalar-loop flops one dense matrix-product flop is worth in the
+/// cost model (measured: faer's GEMM kernels against the sparse loops below).
+const GEMM_SPEEDUP: f64 = 4.0;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Formula {
     F1,
@@ -83,9 +87,9 @@ impl SchurPlan {
                         .map(|(k, (_, fj))| {
                             let nnz_j = fj.nnz() as f64;
                             let rest = suffix[k] as f64;
-                            let c1 = nnz_j * nf + nf * nf * nf + rest;
-                            let c2 = nnz_j * nf + nf * rest;
-                            let c3 = 2.0 * nnz_j * rest;
+                            let c1 = nnz_j * nf + 2.0 * nf * nf * nf / GEMM_SPEEDUP + rest;
+                            let c2 = nnz_j * nf + 2.0 * nf * rest;
+                            let c3 = 4.0 * nnz_j * rest;
                             if let Some(f) = force {
                                 f
                             } else if c3 <= c1 && c3 <= c2 {
@@ -106,7 +110,9 @@ impl SchurPlan {
                             let nnz_j = fj.nnz() as f64;
                             let rest = suffix[k] as f64;
                             match f {
-                                Formula::F1 => nnz_j * nf + 2.0 * nf * nf * nf + rest,
+                                Formula::F1 => {
+                                    nnz_j * nf + 2.0 * nf * nf * nf / GEMM_SPEEDUP + rest
+                                }
                                 Formula::F2 => nnz_j * nf + 2.0 * nf * rest,
                                 Formula::F3 => 4.0 * nnz_j * rest,
                             }
@@ -114,10 +120,12 @@ impl SchurPlan {
                         .sum();
                     let kf = cons.len() as f64;
                     let nnz_total = suffix[0] as f64;
-                    let gram_cost =
-                        2.0 * nnz_total * nf + 2.0 * kf * nf * nf * nf + kf * kf * nf * nf;
-                    // GEMM runs several times faster per flop than the scalar loops.
-                    let gram = force.is_none() && gram_cost <= 3.0 * formula_cost;
+                    let gram_cost = 2.0 * nnz_total * nf
+                        + (2.0 * kf * nf * nf * nf + kf * kf * nf * nf) / GEMM_SPEEDUP;
+                    // The Gram form is preferred for its accuracy when it costs
+                    // at most a little more, or little in absolute terms.
+                    let gram =
+                        force.is_none() && (gram_cost <= 1.5 * formula_cost || gram_cost <= 1e6);
                     blocks.push(BlockPlan::Psd(PsdPlan {
                         n,
                         cons,
@@ -184,28 +192,30 @@ fn add_lower(out: &mut Mat<f64>, i: usize, j: usize, v: f64) {
     out[(hi, lo)] += v;
 }
 
+/// Writes `F G` (= (G F)ᵀ for symmetric `F`, `G`) into `dst[:, offset..offset + n]`.
+fn fill_fg(f: &SparseSym, g: &Mat<f64>, dst: &mut Mat<f64>, offset: usize) {
+    let n = g.nrows();
+    for s in 0..n {
+        let gs = g.col_as_slice(s);
+        let col = dst.col_as_slice_mut(offset + s);
+        col.iter_mut().for_each(|v| *v = 0.0);
+        for &(p, q, v) in &f.entries {
+            col[p] += v * gs[q];
+            if p != q {
+                col[q] += v * gs[p];
+            }
+        }
+    }
+}
+
 fn assemble_psd(plan: &PsdPlan, g: &Mat<f64>, out: &mut Mat<f64>) {
     let n = plan.n;
     let mut qt = Mat::<f64>::zeros(n, n);
     let mut gj = Mat::<f64>::zeros(n, n);
     for (k, (j, fj)) in plan.cons.iter().enumerate() {
-        let formula = plan.formula[k];
-        if formula != Formula::F3 {
-            // Qt = F_j G, column by column: Qt[:, s] = F_j G[:, s].
-            for s in 0..n {
-                let gs = g.col_as_slice(s);
-                let col = qt.col_as_slice_mut(s);
-                col.iter_mut().for_each(|v| *v = 0.0);
-                for &(p, q, v) in &fj.entries {
-                    col[p] += v * gs[q];
-                    if p != q {
-                        col[q] += v * gs[p];
-                    }
-                }
-            }
-        }
-        match formula {
+        match plan.formula[k] {
             Formula::F1 => {
+                fill_fg(fj, g, &mut qt, 0);
                 matmul(
                     gj.as_mut(),
                     Accum::Replace,
@@ -220,6 +230,7 @@ fn assemble_psd(plan: &PsdPlan, g: &Mat<f64>, out: &mut Mat<f64>) {
                 }
             }
             Formula::F2 => {
+                fill_fg(fj, g, &mut qt, 0);
                 for (i, fi) in &plan.cons[k..] {
                     let mut acc = 0.0;
                     for &(r, s, v) in &fi.entries {
@@ -250,48 +261,40 @@ fn assemble_psd(plan: &PsdPlan, g: &Mat<f64>, out: &mut Mat<f64>) {
     }
 }
 
+/// Gram form: `M_ij += ⟨F̃ᵢ, F̃ⱼ⟩` with `F̃ᵢ = R⁻¹ Fᵢ R⁻ᵀ`.  The `F̃ᵢ` of a
+/// batch are formed with one product `[R⁻¹F₁; R⁻¹F₂; …] · R⁻ᵀ`; with that
+/// stacked result `T`, column `j` of every `F̃ᵢ` is the `i`-th length-`n`
+/// piece of `T[:, j]`, so the Gram matrix is `Σⱼ Xⱼᵀ Xⱼ`, `Xⱼ = T[:, j]`
+/// viewed as `n × k`.
 fn assemble_psd_gram(plan: &PsdPlan, rinv: &Mat<f64>, out: &mut Mat<f64>) {
     let n = plan.n;
-    // F̃ᵢ = R⁻¹ Fᵢ R⁻ᵀ, stored as columns of one n² × k matrix.
     let k = plan.cons.len();
-    let mut tilde = Mat::<f64>::zeros(n * n, k);
-    let mut t = Mat::<f64>::zeros(n, n);
-    let mut tr = Mat::<f64>::zeros(n, n);
+    let mut stacked = Mat::<f64>::zeros(n * k, n);
     for (c, (_, fi)) in plan.cons.iter().enumerate() {
-        // t = R⁻¹ Fᵢ, column by column: t[:, q] = Σ_p R⁻¹[:, p] Fᵢ[p, q].
-        for q in 0..n {
-            t.col_as_slice_mut(q).iter_mut().for_each(|v| *v = 0.0);
-        }
+        // Rows c·n.. of `stacked` = R⁻¹ Fᵢ: column q = Σ_p R⁻¹[:, p] Fᵢ[p, q].
         for &(p, q, v) in &fi.entries {
             for r in 0..n {
-                t[(r, q)] += v * rinv[(r, p)];
+                stacked[(c * n + r, q)] += v * rinv[(r, p)];
                 if p != q {
-                    t[(r, p)] += v * rinv[(r, q)];
+                    stacked[(c * n + r, p)] += v * rinv[(r, q)];
                 }
             }
         }
-        matmul(
-            tr.as_mut(),
-            Accum::Replace,
-            t.as_ref(),
-            rinv.transpose(),
-            1.0,
-            Par::Seq,
-        );
-        let col = tilde.col_as_slice_mut(c);
-        for j in 0..n {
-            col[j * n..(j + 1) * n].copy_from_slice(tr.col_as_slice(j));
-        }
     }
-    let mut gram = Mat::<f64>::zeros(k, k);
+    let mut tilde = Mat::<f64>::zeros(n * k, n);
     matmul(
-        gram.as_mut(),
+        tilde.as_mut(),
         Accum::Replace,
-        tilde.transpose(),
-        tilde.as_ref(),
+        stacked.as_ref(),
+        rinv.transpose(),
         1.0,
         Par::Seq,
     );
+    let mut gram = Mat::<f64>::zeros(k, k);
+    for j in 0..n {
+        let x = faer::MatRef::from_column_major_slice(tilde.col_as_slice(j), n, k);
+        matmul(gram.as_mut(), Accum::Add, x.transpose(), x, 1.0, Par::Seq);
+    }
     for (a, (i, _)) in plan.cons.iter().enumerate() {
         for (b, (j, _)) in plan.cons[..=a].iter().enumerate() {
             add_lower(out, *i, *j, gram[(a, b)]);
