@@ -8,17 +8,16 @@
 //! (the complex Schur form).
 
 //! ```
-//! use lpvev_lpv::lti::mat_from_rows;
-//! use lpvev_lpv::StateSpace;
+//! use lpvev_lpv::lti::ss;
 //!
 //! # fn main() -> Result<(), lpvev_lpv::LtiError> {
 //! // ω²/(s² + 2ζωs + ω²) with ζ = 0.1, ω = 2: resonance peak 1/(2ζ√(1 − ζ²)).
 //! let (zeta, omega) = (0.1, 2.0);
-//! let g = StateSpace::new(
-//!     mat_from_rows("A", &[[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])?,
-//!     mat_from_rows("B", &[[0.0], [1.0]])?,
-//!     mat_from_rows("C", &[[omega * omega, 0.0]])?,
-//!     mat_from_rows("D", &[[0.0]])?,
+//! let g = ss(
+//!     &[[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]],
+//!     &[[0.0], [1.0]],
+//!     &[[omega * omega, 0.0]],
+//!     &[[0.0]],
 //! )?;
 //! assert!(g.is_stable()?);
 //! let peak = g.linf_peak()?; // Bruinsma & Steinbuch (1990)

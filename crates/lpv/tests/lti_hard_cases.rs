@@ -4,9 +4,9 @@
 
 mod common;
 
-use common::rel_close;
+use common::{rel_close, sweep_max};
 use faer::Mat;
-use lpvev_lpv::lti::mat_from_rows;
+use lpvev_lpv::lti::{mat_from_rows, ss};
 use lpvev_lpv::{LtiError, StateSpace};
 
 /// Block-diagonal sum of second-order modes `kᵢ ωᵢ²/(s² + 2ζᵢωᵢs + ωᵢ²)`.
@@ -64,11 +64,7 @@ fn separated_time_scales_and_several_resonances() {
         let grid: Vec<f64> = (0..=4000)
             .map(|i| lo * (hi / lo).powf(i as f64 / 4000.0))
             .collect();
-        let sweep = g
-            .sigma_sweep(&grid)
-            .unwrap()
-            .into_iter()
-            .fold(0.0, f64::max);
+        let sweep = sweep_max(&g, &grid);
         assert!(
             sweep <= band.upper,
             "band [{lo}, {hi}]: sweep {sweep} above {band:?}"
@@ -90,13 +86,7 @@ fn peak_just_above_the_feedthrough() {
     // G = 1 + ε/(s + 1) with tiny ε: ‖G‖∞ = 1 + ε at ω = 0, barely above
     // σ̄(D) = 1, so R = γ²I − DᵀD is nearly singular along the iteration.
     for eps in [1e-3, 1e-6, 1e-8] {
-        let g = StateSpace::new(
-            mat_from_rows("A", &[[-1.0]]).unwrap(),
-            mat_from_rows("B", &[[1.0]]).unwrap(),
-            mat_from_rows("C", &[[eps]]).unwrap(),
-            mat_from_rows("D", &[[1.0]]).unwrap(),
-        )
-        .unwrap();
+        let g = ss(&[[-1.0]], &[[1.0]], &[[eps]], &[[1.0]]).unwrap();
         assert!(
             rel_close(g.hinf_norm().unwrap(), 1.0 + eps, 2e-9),
             "ε = {eps}"

@@ -2,20 +2,14 @@
 
 mod common;
 
-use common::{random_stable, rel_close};
-use lpvev_lpv::lti::mat_from_rows;
+use common::{random_stable, rel_close, sweep_max};
+use lpvev_lpv::lti::{mat_from_rows, ss};
 use lpvev_lpv::StateSpace;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 
 fn siso(a: &[&[f64]], b: &[&[f64]], c: &[&[f64]], d: f64) -> StateSpace {
-    StateSpace::new(
-        mat_from_rows("A", a).unwrap(),
-        mat_from_rows("B", b).unwrap(),
-        mat_from_rows("C", c).unwrap(),
-        mat_from_rows("D", &[[d]]).unwrap(),
-    )
-    .unwrap()
+    ss(a, b, c, &[[d]]).unwrap()
 }
 
 /// ω²/(s² + 2ζωs + ω²) in controllable canonical form.
@@ -193,11 +187,7 @@ fn three_hinf_algorithms_agree_on_random_systems() {
             let grid: Vec<f64> = (0..=2000)
                 .map(|i| lo + (hi - lo) * i as f64 / 2000.0)
                 .collect();
-            let sweep = g
-                .sigma_sweep(&grid)
-                .unwrap()
-                .into_iter()
-                .fold(0.0, f64::max);
+            let sweep = sweep_max(&g, &grid);
             assert!(
                 sweep <= band.upper * (1.0 + 1e-12),
                 "system {k} band [{lo}, {hi}]"

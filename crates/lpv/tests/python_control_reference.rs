@@ -6,7 +6,7 @@ mod common;
 
 use common::rel_close;
 use faer::Mat;
-use lpvev_lpv::lti::mat_from_rows;
+use lpvev_lpv::lti::ss;
 use lpvev_lpv::StateSpace;
 
 #[derive(serde::Deserialize)]
@@ -35,13 +35,7 @@ fn cases() -> Vec<Case> {
 #[test]
 fn hinf_and_h2_norms_match_python_control() {
     for case in cases() {
-        let g = StateSpace::new(
-            mat_from_rows("A", &case.a).unwrap(),
-            mat_from_rows("B", &case.b).unwrap(),
-            mat_from_rows("C", &case.c).unwrap(),
-            mat_from_rows("D", &case.d).unwrap(),
-        )
-        .unwrap();
+        let g = ss(&case.a, &case.b, &case.c, &case.d).unwrap();
         let hinf = g.hinf_norm().unwrap();
         assert!(
             rel_close(hinf, case.hinf, 1e-6),

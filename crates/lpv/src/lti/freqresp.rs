@@ -116,18 +116,12 @@ pub fn logspace(start_exp: f64, stop_exp: f64, n: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::state_space::mat_from_rows;
+    use crate::lti::state_space::ss;
 
     #[test]
     fn first_order_lag_response() {
         // G(s) = 2 / (s + 3): G(jω) = 2 (3 − jω) / (9 + ω²).
-        let g = StateSpace::new(
-            mat_from_rows("A", &[[-3.0]]).unwrap(),
-            mat_from_rows("B", &[[2.0]]).unwrap(),
-            mat_from_rows("C", &[[1.0]]).unwrap(),
-            mat_from_rows("D", &[[0.0]]).unwrap(),
-        )
-        .unwrap();
+        let g = ss(&[[-3.0]], &[[2.0]], &[[1.0]], &[[0.0]]).unwrap();
         let w = 4.0;
         let h = g.freqresp(w).unwrap();
         let expected = c64::new(6.0 / 25.0, -8.0 / 25.0);
@@ -140,13 +134,7 @@ mod tests {
     #[test]
     fn pole_on_the_axis_is_reported() {
         // 1/s at ω = 0.
-        let g = StateSpace::new(
-            mat_from_rows("A", &[[0.0]]).unwrap(),
-            mat_from_rows("B", &[[1.0]]).unwrap(),
-            mat_from_rows("C", &[[1.0]]).unwrap(),
-            mat_from_rows("D", &[[0.0]]).unwrap(),
-        )
-        .unwrap();
+        let g = ss(&[[0.0]], &[[1.0]], &[[1.0]], &[[0.0]]).unwrap();
         assert!(matches!(
             g.freqresp(0.0),
             Err(LtiError::SingularResolvent { .. })

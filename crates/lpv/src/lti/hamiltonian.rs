@@ -107,18 +107,12 @@ pub fn imaginary_axis_frequencies(sys: &StateSpace, gamma: f64) -> Result<Vec<f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::state_space::mat_from_rows;
+    use crate::lti::state_space::ss;
 
     #[test]
     fn crossings_of_a_first_order_lag() {
         // G = 1/(s + 1): |G(jω)| = γ at ω = √(1/γ² − 1).
-        let g = StateSpace::new(
-            mat_from_rows("A", &[[-1.0]]).unwrap(),
-            mat_from_rows("B", &[[1.0]]).unwrap(),
-            mat_from_rows("C", &[[1.0]]).unwrap(),
-            mat_from_rows("D", &[[0.0]]).unwrap(),
-        )
-        .unwrap();
+        let g = ss(&[[-1.0]], &[[1.0]], &[[1.0]], &[[0.0]]).unwrap();
         let w = imaginary_axis_frequencies(&g, 0.5).unwrap();
         assert_eq!(w.len(), 1);
         assert!((w[0] - 3f64.sqrt()).abs() < 1e-12);
@@ -127,13 +121,7 @@ mod tests {
 
     #[test]
     fn gamma_equal_to_feedthrough_is_rejected() {
-        let g = StateSpace::new(
-            mat_from_rows("A", &[[-1.0]]).unwrap(),
-            mat_from_rows("B", &[[1.0]]).unwrap(),
-            mat_from_rows("C", &[[1.0]]).unwrap(),
-            mat_from_rows("D", &[[2.0]]).unwrap(),
-        )
-        .unwrap();
+        let g = ss(&[[-1.0]], &[[1.0]], &[[1.0]], &[[2.0]]).unwrap();
         assert!(matches!(
             hamiltonian(&g, 2.0),
             Err(LtiError::HamiltonianUndefined { .. })

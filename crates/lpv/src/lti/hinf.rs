@@ -301,16 +301,10 @@ fn crosses(sys: &StateSpace, gamma: f64) -> Result<bool, LtiError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::state_space::mat_from_rows;
+    use crate::lti::state_space::ss;
 
     fn lag(a: f64) -> StateSpace {
-        StateSpace::new(
-            mat_from_rows("A", &[[-a]]).unwrap(),
-            mat_from_rows("B", &[[1.0]]).unwrap(),
-            mat_from_rows("C", &[[1.0]]).unwrap(),
-            mat_from_rows("D", &[[0.0]]).unwrap(),
-        )
-        .unwrap()
+        ss(&[[-a]], &[[1.0]], &[[1.0]], &[[0.0]]).unwrap()
     }
 
     #[test]

@@ -25,4 +25,4 @@ pub use freqresp::logspace;
 pub use hamiltonian::hamiltonian;
 pub use hinf::{Peak, HINF_REL_TOL};
 pub use lyap::{lyap, lyap_kronecker, lyap_residual};
-pub use state_space::{mat_from_rows, StateSpace, TimeDomain};
+pub use state_space::{mat_from_rows, ss, StateSpace, TimeDomain};

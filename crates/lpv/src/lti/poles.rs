@@ -53,16 +53,10 @@ impl StateSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lti::state_space::mat_from_rows;
+    use crate::lti::state_space::ss;
 
     fn sys(a: &[[f64; 2]; 2]) -> StateSpace {
-        StateSpace::new(
-            mat_from_rows("A", a).unwrap(),
-            mat_from_rows("B", &[[0.0], [1.0]]).unwrap(),
-            mat_from_rows("C", &[[1.0, 0.0]]).unwrap(),
-            mat_from_rows("D", &[[0.0]]).unwrap(),
-        )
-        .unwrap()
+        ss(a, &[[0.0], [1.0]], &[[1.0, 0.0]], &[[0.0]]).unwrap()
     }
 
     #[test]

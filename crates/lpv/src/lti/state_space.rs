@@ -166,6 +166,26 @@ pub(crate) fn check_finite(field: &'static str, mat: &Mat<f64>) -> Result<(), Lt
     Ok(())
 }
 
+/// A continuous-time system from the rows of its matrices, python-control's
+/// `ss(A, B, C, D)`: `ss(&[[-1.0]], &[[1.0]], &[[1.0]], &[[0.0]])` is
+/// `1/(s + 1)`.  Errors name the matrix with ragged rows, a wrong shape or
+/// a non-finite entry.  (A system without states has empty `B` and `C`
+/// whose shapes rows cannot express: use [`StateSpace::static_gain`].)
+pub fn ss<RA, RB, RC, RD>(a: &[RA], b: &[RB], c: &[RC], d: &[RD]) -> Result<StateSpace, LtiError>
+where
+    RA: AsRef<[f64]>,
+    RB: AsRef<[f64]>,
+    RC: AsRef<[f64]>,
+    RD: AsRef<[f64]>,
+{
+    StateSpace::new(
+        mat_from_rows("A", a)?,
+        mat_from_rows("B", b)?,
+        mat_from_rows("C", c)?,
+        mat_from_rows("D", d)?,
+    )
+}
+
 /// A matrix from its rows; every row must have the same length.
 ///
 /// Convenient for literals and for data read from files:

@@ -36,3 +36,8 @@ pub fn random_stable(rng: &mut StdRng) -> StateSpace {
 pub fn rel_close(x: f64, y: f64, tol: f64) -> bool {
     (x - y).abs() <= tol * x.abs().max(y.abs())
 }
+
+/// `max σ̄(G(jω))` over `grid`.
+pub fn sweep_max(g: &StateSpace, grid: &[f64]) -> f64 {
+    g.sigma_sweep(grid).unwrap().into_iter().fold(0.0, f64::max)
+}
