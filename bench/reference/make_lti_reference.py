@@ -11,6 +11,7 @@ crates/lpv/tests/data/lti_reference.json (relative to the repository root).
 H-infinity: control.linfnorm (SLICOT AB13DD when slycot is installed, which
 implements the Bruinsma-Steinbuch iteration) and control.norm(sys, 'inf').
 H2: control.norm(sys, 2) (a Lyapunov solve).
+Riccati: scipy.linalg.solve_continuous_are(A, B, I, I).
 """
 
 import json
@@ -18,6 +19,7 @@ import pathlib
 
 import control
 import numpy as np
+import scipy.linalg
 
 SEED = 20240611
 COUNT = 20
@@ -47,6 +49,8 @@ def main():
         hinf = control.norm(sys, "inf")
         # H2 is finite only for strictly proper systems.
         h2 = control.norm(control.ss(a, b, c, np.zeros((p, m))), 2)
+        # LQR Riccati AᵀX + XA − XBR⁻¹BᵀX + Q = 0 with Q = I, R = I.
+        care_x = scipy.linalg.solve_continuous_are(a, b, np.eye(n), np.eye(m))
         cases.append(
             {
                 "name": f"random_{k:02}",
@@ -59,10 +63,11 @@ def main():
                 "hinf_peak_frequency": float(fpeak) if np.isfinite(fpeak) else None,
                 "hinf_norm_inf": float(hinf),
                 "h2_strictly_proper": float(h2),
+                "care_identity_weights": care_x.tolist(),
             }
         )
     out = {
-        "schema": "cases[k]: a, b, c, d (row-major lists), hinf = linfnorm(tol=1e-10), hinf_norm_inf = norm(sys, 'inf'), h2_strictly_proper",
+        "schema": "cases[k]: a, b, c, d (row-major lists), hinf = linfnorm(tol=1e-10), hinf_norm_inf = norm(sys, 'inf'), h2_strictly_proper, care_identity_weights = X of AᵀX + XA − XBBᵀX + I = 0",
         "generator": "bench/reference/make_lti_reference.py",
         "python_control_version": control.__version__,
         "numpy_version": np.__version__,

@@ -23,6 +23,48 @@ pub struct ComplexSchur {
     pub t: Mat<c64>,
 }
 
+impl ComplexSchur {
+    /// Reorders the Schur form so that the eigenvalues for which `select`
+    /// holds come first on the diagonal, keeping `A = U T U*`; returns how
+    /// many were selected.  The leading columns of `U` then span the
+    /// invariant subspace of those eigenvalues.
+    ///
+    /// Adjacent diagonal entries are swapped by one Givens rotation each
+    /// (LAPACK `ztrexc`; Golub & Van Loan §7.6.2), bubbling selected
+    /// eigenvalues upwards: at most N² swaps of O(N) each.
+    pub fn reorder(&mut self, select: impl Fn(c64) -> bool) -> usize {
+        let n = self.t.nrows();
+        let selected: Vec<bool> = (0..n).map(|i| select(self.t[(i, i)])).collect();
+        let count = selected.iter().filter(|&&s| s).count();
+        let mut flags = selected;
+        loop {
+            let mut swapped = false;
+            for k in 0..n.saturating_sub(1) {
+                if !flags[k] && flags[k + 1] {
+                    self.swap(k);
+                    flags.swap(k, k + 1);
+                    swapped = true;
+                }
+            }
+            if !swapped {
+                return count;
+            }
+        }
+    }
+
+    /// Swaps the diagonal entries `k` and `k + 1` of `T`.
+    fn swap(&mut self, k: usize) {
+        let n = self.t.nrows();
+        let (t11, t22) = (self.t[(k, k)], self.t[(k + 1, k + 1)]);
+        let g = Givens::zeroing(self.t[(k, k + 1)], t22 - t11);
+        g.rows(&mut self.t, k, k + 2..n);
+        g.cols(&mut self.t, k, 0..k);
+        g.cols(&mut self.u, k, 0..n);
+        self.t[(k, k)] = t22;
+        self.t[(k + 1, k + 1)] = t11;
+    }
+}
+
 /// Iterations allowed per eigenvalue before giving up (LAPACK uses 30).
 const ITERATIONS_PER_EIGENVALUE: usize = 30;
 
@@ -251,6 +293,22 @@ mod tests {
         for n in [1, 2, 3, 5, 8, 13, 30] {
             for _ in 0..5 {
                 check(&Mat::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0)));
+            }
+        }
+    }
+
+    #[test]
+    fn reordering_keeps_the_decomposition() {
+        let mut rng = StdRng::seed_from_u64(9);
+        for n in [2, 5, 12] {
+            let a = Mat::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+            let mut schur = schur_complex(&a).unwrap();
+            let stable = schur.reorder(|l| l.re < 0.0);
+            let ac = Mat::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0));
+            let recon = &schur.u * &schur.t * schur.u.adjoint();
+            assert!((&recon - &ac).norm_l2() <= 1e-13 * n as f64);
+            for i in 0..n {
+                assert_eq!(schur.t[(i, i)].re < 0.0, i < stable, "n = {n}, i = {i}");
             }
         }
     }

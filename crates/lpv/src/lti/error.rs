@@ -52,6 +52,10 @@ pub enum LtiError {
         "the Lyapunov equation has no unique solution: λᵢ(A) + λⱼ(A) ≈ 0 (residual {residual:e})"
     )]
     LyapunovSingular { residual: f64 },
+    /// The Riccati equation has no stabilising solution (or it could not be
+    /// computed reliably); `reason` says which check failed.
+    #[error("the Riccati equation has no stabilising solution: {reason}")]
+    RiccatiNoStabilizingSolution { reason: &'static str },
     /// The problem is too large for a dense method.
     #[error("{what} of order {n} exceeds the limit {max} of the dense method")]
     TooLarge {

@@ -10,6 +10,7 @@
 //! | [`StateSpace::hinf_norm_bisection`] | H∞ norm, Boyd–Balakrishnan–Kabamba bisection |
 //! | [`StateSpace::h2_norm`] | H2 norm via the controllability Gramian |
 //! | [`lyap`] | `A X + X Aᵀ + Q = 0` (Bartels–Stewart) |
+//! | [`care`] | `AᵀX + XA − XBR⁻¹BᵀX + Q = 0`, stabilising solution (Laub's Schur method) |
 
 pub mod error;
 pub mod freqresp;
@@ -18,6 +19,7 @@ pub mod hamiltonian;
 pub mod hinf;
 pub mod lyap;
 pub mod poles;
+pub mod riccati;
 pub mod state_space;
 
 pub use error::LtiError;
@@ -25,4 +27,5 @@ pub use freqresp::logspace;
 pub use hamiltonian::hamiltonian;
 pub use hinf::{Peak, HINF_REL_TOL};
 pub use lyap::{lyap, lyap_kronecker, lyap_residual};
+pub use riccati::care;
 pub use state_space::{mat_from_rows, ss, StateSpace, TimeDomain};
