@@ -104,4 +104,3 @@ pub use lpvev_sdp::{Info, Status};
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
-
