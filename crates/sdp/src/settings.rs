@@ -49,3 +49,31 @@ impl Default for Settings {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Settings;
+
+    /// The defaults are the values the field documentation states.
+    #[test]
+    fn defaults_are_as_documented() {
+        let s = Settings::default();
+        assert_eq!(s.max_iterations, 100);
+        assert_eq!(
+            (s.tol_gap_rel, s.tol_gap_abs, s.tol_feas),
+            (1e-8, 1e-8, 1e-8)
+        );
+        assert_eq!(s.tol_infeas, 1e-8);
+        assert_eq!(
+            (
+                s.reduced_tol_gap_rel,
+                s.reduced_tol_gap_abs,
+                s.reduced_tol_feas
+            ),
+            (5e-5, 5e-5, 1e-4)
+        );
+        assert_eq!(s.step_fraction, 0.99);
+        assert_eq!(s.time_limit, None);
+        assert!(!s.verbose);
+    }
+}

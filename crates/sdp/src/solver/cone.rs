@@ -83,6 +83,18 @@ impl BlockMat {
         }
     }
 
+    /// `self ← a·self`.
+    pub fn scale(&mut self, a: f64) {
+        match self {
+            BlockMat::Psd(x) => {
+                for j in 0..x.ncols() {
+                    x.col_as_slice_mut(j).iter_mut().for_each(|v| *v *= a);
+                }
+            }
+            BlockMat::Diag(x) => x.iter_mut().for_each(|v| *v *= a),
+        }
+    }
+
     pub fn inner(&self, other: &BlockMat) -> f64 {
         match (self, other) {
             (BlockMat::Psd(x), BlockMat::Psd(y)) => dense::inner(x.as_ref(), y.as_ref()),

@@ -262,7 +262,10 @@ struct Ipm<'a> {
     sp: &'a ScaledProblem<'a>,
     settings: &'a Settings,
     plan: SchurPlan,
+    /// F̂₀ of the scaled problem, dense per block.
     f0: Vec<BlockMat>,
+    /// F₀ of the original problem, dense per block.
+    f0_original: Vec<BlockMat>,
     nu: f64,
     it: Iterate,
     measures: Measures,
@@ -292,6 +295,7 @@ impl<'a> Ipm<'a> {
         Ipm {
             plan: SchurPlan::new(p),
             f0: dense_blocks(p, &p.f0),
+            f0_original: dense_blocks(sp.original, &sp.original.f0),
             nu: p.degree() as f64,
             it,
             measures: Measures::default(),
@@ -337,17 +341,8 @@ impl<'a> Ipm<'a> {
                 .zip(&sp.d)
                 .map(|(x, d)| x * d * sp.beta / it.tau)
                 .collect();
-        let scale = |v: &[BlockMat], a: f64| -> Vec<BlockMat> {
-            v.iter()
-                .map(|b| {
-                    let mut c = b.clone();
-                    c.axpby(a, 0.0, b);
-                    c
-                })
-                .collect()
-        };
-        let s = scale(&it.s, sp.beta / it.tau);
-        let y = scale(&it.y, sp.zeta / it.tau);
+        let s = it.s.iter().map(|b| scaled(b, sp.beta / it.tau)).collect();
+        let y = it.y.iter().map(|b| scaled(b, sp.zeta / it.tau)).collect();
         (x, s, y)
     }
 
@@ -358,11 +353,11 @@ impl<'a> Ipm<'a> {
         let orig = self.sp.original;
         let (x, s, y) = self.unscaled();
         let pobj = dot(&orig.c, &x);
-        let f0 = dense_blocks(orig, &orig.f0);
-        let dobj = inner_blocks(&f0, &y);
+        let f0 = &self.f0_original;
+        let dobj = inner_blocks(f0, &y);
         let ax = apply_a(orig, &x, &s);
         let mut pres_sq = 0.0;
-        for ((a, f0b), sb) in ax.iter().zip(&f0).zip(&s) {
+        for ((a, f0b), sb) in ax.iter().zip(f0).zip(&s) {
             let mut r = a.clone();
             r.axpby(1.0, -1.0, f0b);
             r.axpby(1.0, -1.0, sb);
@@ -509,14 +504,7 @@ impl<'a> Ipm<'a> {
             .ok_or("degenerate tau equation")?;
 
         // Predictor (affine scaling): ξ = −S, d_κ = τκ, η = 1.
-        let xi_aff: Vec<BlockMat> =
-            it.s.iter()
-                .map(|s| {
-                    let mut v = s.clone();
-                    v.axpby(-1.0, 0.0, s);
-                    v
-                })
-                .collect();
+        let xi_aff: Vec<BlockMat> = it.s.iter().map(|s| scaled(s, -1.0)).collect();
         let aff = self.direction(
             &scalings,
             &chol,
@@ -816,8 +804,7 @@ impl<'a> Ipm<'a> {
             Status::PrimalInfeasible => {
                 // Y ⪰ 0 with 𝒜*Y ≈ 0, normalised to ⟨F₀, Y⟩ = 1 on the original data.
                 let orig = sp.original;
-                let f0 = dense_blocks(orig, &orig.f0);
-                let t = inner_blocks(&f0, &it.y);
+                let t = inner_blocks(&self.f0_original, &it.y);
                 let y: Vec<BlockMat> = it.y.iter().map(|b| scaled(b, 1.0 / t)).collect();
                 Solution {
                     status,
@@ -862,9 +849,10 @@ impl<'a> Ipm<'a> {
     }
 }
 
+/// `a · b`.
 fn scaled(b: &BlockMat, a: f64) -> BlockMat {
     let mut c = b.clone();
-    c.axpby(a, 0.0, b);
+    c.scale(a);
     c
 }
 
