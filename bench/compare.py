@@ -327,16 +327,27 @@ def median(values):
     return statistics.median(values) if values else None
 
 
-def fmt(v, digits=3):
+def ms(v):
+    """Seconds as milliseconds with three significant figures or so."""
     if v is None:
         return "—"
-    if isinstance(v, float):
-        return f"{v:.{digits}f}" if v >= 0.01 else f"{v:.2e}"
-    return str(v)
+    v *= 1000.0
+    return f"{v:.0f}" if v >= 100 else f"{v:.1f}" if v >= 10 else f"{v:.2f}"
+
+
+def short_error(err):
+    """'exit 1: cvxpy.error.SolverError: Solver ...' -> 'exit 1: SolverError'."""
+    parts = err.split(":")
+    if len(parts) < 2:
+        return err
+    return f"{parts[0]}: {parts[1].strip().split('.')[-1]}"
 
 
 def ratio(a, b):
-    return f"{a / b:.2f}" if a is not None and b not in (None, 0) else "—"
+    if a is None or b in (None, 0):
+        return "—"
+    r = a / b
+    return f"{r:.2f}" if r < 10 else f"{r:.1f}" if r < 100 else f"{r:.0f}"
 
 
 METHODS = ["builtin", "clarabel", "cvxpy", "cvxopt"]
@@ -357,14 +368,14 @@ def run(args):
     for rep in range(args.repeats):
         for name, f in zip(names, args.files):
             for meth in METHODS:
-                if meth in args.skip:
+                if meth in args.skip or f"{name}:{meth}" in args.skip_on:
                     continue
                 wall, out, err = timed(commands[meth](f), args.timeout)
                 if err:
                     errors.setdefault((name, meth), err)
                 res[(name, meth)].append((wall, out))
                 print(f"[{rep + 1}/{args.repeats}] {name:>9} {meth:>8}: "
-                      f"{fmt(wall)} s {'' if out is None else out.get('status')} {err or ''}",
+                      f"{'—' if wall is None else f'{wall:.3f}'} s {'' if out is None else out.get('status')} {err or ''}",
                       file=sys.stderr, flush=True)
 
     def med(name, meth, key):
@@ -377,41 +388,54 @@ def run(args):
         outs = [o for _, o in res[(name, meth)] if o]
         return outs[-1].get(key) if outs else None
 
-    lines = []
-    lines.append("| problem | builtin it | builtin solve s | Clarabel it | Clarabel solve s "
-                 "| Clarabel/builtin | CVXPY+Clarabel process s | CVXPY in-process s "
-                 "| CVXPY solver s | CVXPY/builtin (process) | CVXOPT solve s "
-                 "| builtin process s |")
-    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    tot = {k: 0.0 for k in ["b", "c", "pe", "pi", "ps", "o", "be"]}
-    complete = {k: True for k in tot}
+    cols = ["b", "c", "pe", "pi", "ps", "o", "be"]
+    rows = {}
     for name in names:
-        b = med(name, "builtin", "solve_seconds")
-        cl = med(name, "clarabel", "solve_seconds")
-        pe = med_wall(name, "cvxpy")
-        pi = med(name, "cvxpy", "in_process_seconds")
-        ps = med(name, "cvxpy", "solver_seconds")
-        o = med(name, "cvxopt", "solver_seconds")
-        be = med_wall(name, "builtin")
-        for key, v in zip(["b", "c", "pe", "pi", "ps", "o", "be"], [b, cl, pe, pi, ps, o, be]):
-            if v is None:
-                complete[key] = False
-            else:
-                tot[key] += v
+        rows[name] = dict(zip(cols, [
+            med(name, "builtin", "solve_seconds"),
+            med(name, "clarabel", "solve_seconds"),
+            med_wall(name, "cvxpy"),
+            med(name, "cvxpy", "in_process_seconds"),
+            med(name, "cvxpy", "solver_seconds"),
+            med(name, "cvxopt", "solver_seconds"),
+            med_wall(name, "builtin"),
+        ]))
+
+    def iters(name, meth):
+        v = med(name, meth, "iterations")
+        return "—" if v is None else f"{v:g}"
+
+    lines = []
+    lines.append("Times are medians in milliseconds; ratios are ratios of medians "
+                 "(> 1: the other method is slower than the built-in solver).")
+    lines.append("")
+    lines.append("| problem | builtin it | builtin solve | Clarabel it | Clarabel solve "
+                 "| Clarabel/builtin | CVXPY+Clarabel process | CVXPY in-process "
+                 "| CVXPY solver | CVXPY/builtin process | CVXPY solver/builtin solve "
+                 "| CVXOPT solve | CVXOPT/builtin | builtin process |")
+    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name in names:
+        r = rows[name]
         lines.append(
-            f"| {name} | {fmt(med(name, 'builtin', 'iterations'))} | {fmt(b)} "
-            f"| {fmt(med(name, 'clarabel', 'iterations'))} | {fmt(cl)} | {ratio(cl, b)} "
-            f"| {fmt(pe)} | {fmt(pi)} | {fmt(ps)} | {ratio(pe, be)} | {fmt(o)} | {fmt(be)} |")
-
-    def t(key):
-        return fmt(tot[key]) if complete[key] else "—"
-
+            f"| {name} | {iters(name, 'builtin')} | {ms(r['b'])} "
+            f"| {iters(name, 'clarabel')} | {ms(r['c'])} | {ratio(r['c'], r['b'])} "
+            f"| {ms(r['pe'])} | {ms(r['pi'])} | {ms(r['ps'])} | {ratio(r['pe'], r['be'])} "
+            f"| {ratio(r['ps'], r['b'])} | {ms(r['o'])} | {ratio(r['o'], r['b'])} | {ms(r['be'])} |")
+    measured = [c for c in cols if any(rows[n][c] is not None for n in names)]
+    common = [n for n in names if all(rows[n][c] is not None for c in measured)]
+    tot = {c: sum(rows[n][c] for n in common) if common else None for c in measured}
+    for c in cols:
+        tot.setdefault(c, None)
     lines.append(
-        f"| **total** | | {t('b')} | | {t('c')} "
-        f"| {ratio(tot['c'], tot['b']) if complete['b'] and complete['c'] else '—'} "
-        f"| {t('pe')} | {t('pi')} | {t('ps')} "
-        f"| {ratio(tot['pe'], tot['be']) if complete['pe'] and complete['be'] else '—'} "
-        f"| {t('o')} | {t('be')} |")
+        f"| **total ({len(common)} of {len(names)})** | | {ms(tot['b'])} | | {ms(tot['c'])} "
+        f"| {ratio(tot['c'], tot['b'])} | {ms(tot['pe'])} | {ms(tot['pi'])} | {ms(tot['ps'])} "
+        f"| {ratio(tot['pe'], tot['be'])} | {ratio(tot['ps'], tot['b'])} | {ms(tot['o'])} "
+        f"| {ratio(tot['o'], tot['b'])} | {ms(tot['be'])} |")
+    left_out = [n for n in names if n not in common]
+    lines.append("")
+    lines.append(f"Totals are sums of medians over the {len(common)} problems on which every "
+                 "method measured returned"
+                 + (f" (left out: {', '.join(left_out)})." if left_out else "."))
     lines.append("")
     lines.append("Status and objective (last run) per method:")
     lines.append("")
@@ -423,7 +447,8 @@ def run(args):
             st = last(name, meth, "status")
             obj = last(name, meth, "objective")
             if st is None:
-                cells.append(errors.get((name, meth), "skipped" if meth in args.skip else "—"))
+                skipped = meth in args.skip or f"{name}:{meth}" in args.skip_on
+                cells.append(short_error(errors.get((name, meth), "skipped" if skipped else "—")))
             else:
                 cells.append(f"{st} {obj:.8g}" if isinstance(obj, (int, float)) else str(st))
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
@@ -447,6 +472,8 @@ def main():
     r.add_argument("--repeats", type=int, default=5)
     r.add_argument("--timeout", type=float, default=600.0, help="seconds per single run")
     r.add_argument("--skip", action="append", default=[], choices=METHODS)
+    r.add_argument("--skip-on", action="append", default=[], metavar="PROBLEM:METHOD",
+                   help="do not run METHOD on PROBLEM (e.g. arch0:clarabel)")
     r.add_argument("--out")
     r.add_argument("files", nargs="+")
     args = ap.parse_args()
