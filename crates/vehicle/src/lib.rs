@@ -1,0 +1,10 @@
+//! `lpvev-vehicle`: the nonlinear vehicle simulator that stands in for CarSim
+//! and the book's test cars, and the linear design models derived from the
+//! same parameters (spec `vehicle-simulator.md`).
+
+pub mod error;
+pub mod params;
+pub mod tyre;
+
+pub use error::VehicleError;
+pub use params::{presets, VehicleParams};

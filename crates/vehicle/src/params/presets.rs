@@ -1,0 +1,270 @@
+//! The book vehicles as parameter sets (spec `vehicle-simulator.md` §8).
+//!
+//! Values the book prints are marked **B** in the spec; the others are the
+//! spec's assumptions (**AS**), repeated in each function's doc.  All presets
+//! use the book-matched tyre calibration AS-10: the PC-ADAMS Magic Formula
+//! shape with `pDx1 = pDy1 = μref = 1` and `cKy = C/(2 F_z0)`, so the small-slip
+//! axle stiffness equals the book's `C_f`, `C_r`.
+
+use super::{
+    BrakeParams, LowSpeedParams, MotorParams, SteeringMode, SteeringParams, VehicleParams,
+};
+use crate::tyre::TyreParams;
+
+fn steering(mode: SteeringMode, steering_ratio: f64) -> SteeringParams {
+    SteeringParams {
+        mode,
+        delta_max: 0.6,
+        tau_actuator: 0.05,
+        // AS-11: 3350 rpm through 55:1 gives 6.38 rad/s at the column.
+        rate_max: 6.38 / steering_ratio,
+        j_eff: 1.5,
+        b_eff: 100.0,
+        r_sigma: 0.04,
+        mech_trail: 0.0,
+        tau_friction: 2.0,
+        k_stop: 1.0e4,
+        c_stop: 100.0,
+    }
+}
+
+fn low_speed() -> LowSpeedParams {
+    LowSpeedParams {
+        v_eps: 0.5,
+        v_low: 1.0,
+        zeta_low: 0.5,
+    }
+}
+
+/// Chapters 2–4: the Ohio State electric ground vehicle (EGV), 880 kg.
+///
+/// **B**: m = 880 kg, l_f/l_r = 1.082/0.808 m, 4 × 7.5 kW in-wheel motors.
+/// **AS**: I_z = 769 kg·m² (≈ m l_f l_r); track 1.372 m (the book's "l_s", read
+/// as the full track, which is uncertain); h_CG = 0.50 m; R_e = 0.29 m;
+/// I_w = 1.0 kg·m²; T_max = 150 N·m; brakes 600 N·m; C_dA = 0.8 m²; f_r = 0.015;
+/// cKy = 15 /rad front and rear (the identified stiffnesses are not printed,
+/// so C_f ≈ 55 400 and C_r ≈ 74 100 N/rad). Steering mode K (chapter 4 uses A,
+/// see [`egv_ch4`]).
+pub fn egv_ch2() -> VehicleParams {
+    VehicleParams {
+        name: "egv_ch2".into(),
+        m: 880.0,
+        iz: 769.0,
+        lf: 1.082,
+        lr: 0.808,
+        tf: 1.372,
+        tr: 1.372,
+        width: 1.6,
+        h_cg: 0.50,
+        re: 0.29,
+        iw: 1.0,
+        steering_ratio: 18.0,
+        cd_a: 0.8,
+        rho_air: 1.2,
+        fr: 0.015,
+        grade: 0.0,
+        tau_load_transfer: 0.05,
+        aligning_moment_in_yaw: true,
+        tyre_front: TyreParams::pc_adams_book(15.0),
+        tyre_rear: TyreParams::pc_adams_book(15.0),
+        motor: MotorParams {
+            t_max: 150.0,
+            t_min: -150.0,
+            p_max: 7.5e3,
+            tau: 0.010,
+            gain: 1.0,
+        },
+        brake: BrakeParams {
+            t_max_front: 600.0,
+            t_max_rear: 600.0,
+            tau: 0.050,
+        },
+        steering: steering(SteeringMode::Kinematic, 18.0),
+        low_speed: low_speed(),
+        cornering_uncertainty: 0.0,
+    }
+}
+
+/// Chapter 4: the EGV with the position-controlled AFS actuator (steering mode A).
+pub fn egv_ch4() -> VehicleParams {
+    let mut p = egv_ch2();
+    p.name = "egv_ch4".into();
+    p.steering.mode = SteeringMode::Actuator;
+    p
+}
+
+fn car_1500(name: &str, iz: f64, c: f64, mode: SteeringMode, uncertainty: f64) -> VehicleParams {
+    VehicleParams {
+        name: name.into(),
+        m: 1500.0,
+        iz,
+        lf: 1.3,
+        lr: 1.4,
+        tf: 2.0,
+        tr: 2.0,
+        width: 2.2,
+        h_cg: 0.55,
+        re: 0.31,
+        iw: 1.2,
+        steering_ratio: 16.0,
+        cd_a: 0.66,
+        rho_air: 1.2,
+        fr: 0.012,
+        grade: 0.0,
+        tau_load_transfer: 0.05,
+        aligning_moment_in_yaw: true,
+        tyre_front: TyreParams::pc_adams_book(1.0),
+        tyre_rear: TyreParams::pc_adams_book(1.0),
+        motor: MotorParams {
+            t_max: 500.0,
+            t_min: -500.0,
+            p_max: 30.0e3,
+            tau: 0.010,
+            gain: 1.0,
+        },
+        brake: BrakeParams {
+            t_max_front: 2000.0,
+            t_max_rear: 1000.0,
+            tau: 0.050,
+        },
+        steering: steering(mode, 16.0),
+        low_speed: low_speed(),
+        cornering_uncertainty: uncertainty,
+    }
+    .with_axle_stiffness(c, c)
+}
+
+/// Chapter 5: 1500 kg car with differential steering (steering mode D).
+///
+/// **B**: m = 1500 kg, I_z = 2000 kg·m², l_f/l_r = 1.3/1.4 m, C_f = C_r = 80 000 N/rad
+/// (±40 %), b_eff = 100 N·m·s/rad (printed as "N·s/(m·rad)").
+/// **AS**: track 2.0 m (the chapter-6 l_s = 1 m reused: the book gives none),
+/// J_eff = 1.5 kg·m², r_σ = 0.04 m, τ_f = 2 N·m, a = 0.07 m, h_CG = 0.55 m,
+/// R_e = 0.31 m, I_w = 1.2 kg·m², motors 4 × 30 kW / 500 N·m, brakes 2000/1000 N·m.
+pub fn car_ch5() -> VehicleParams {
+    car_1500("car_ch5", 2000.0, 80_000.0, SteeringMode::Kingpin, 0.4)
+}
+
+/// Chapter 6: 1500 kg car for networked path following (steering mode K, AFS command).
+///
+/// **B**: m = 1500 kg, I_z = 2500 kg·m², l_f/l_r = 1.3/1.4 m, C_f = C_r = 40 000 N/rad
+/// (±20 %), l_s = 1 m (track 2 m, unusually wide for this mass, as printed).
+/// **AS**: as [`car_ch5`] otherwise.
+pub fn car_ch6() -> VehicleParams {
+    car_1500("car_ch6", 2500.0, 40_000.0, SteeringMode::Kinematic, 0.2)
+}
+
+/// Chapter 7: the four-wheel-independently-actuated (FWIA) EV, nominal 900 kg.
+///
+/// **B** (Table 7.1): m = 900 kg, I_z = 1200 kg·m², l_f = l_r = 1.0 m, l_s = 0.8 m,
+/// C_f/C_r = 22 000/25 000 N/rad, R_e = 0.30 m, I_w = 1.1 kg·m²; motor gain k = 1.
+/// **AS**: unified torque actuator per wheel in [−1500, +500] N·m with a 10 ms lag
+/// and no power limit (the friction brakes are folded into it, so `brake` is 0);
+/// h_CG = 0.50 m; C_dA = 0.60 m²; f_r = 0.010; ±30 % stiffness uncertainty.
+/// The chapter's scenarios use 1.2 × the mass: `fwia_ch7().with_mass_scaled(1.2)`.
+pub fn fwia_ch7() -> VehicleParams {
+    VehicleParams {
+        name: "fwia_ch7".into(),
+        m: 900.0,
+        iz: 1200.0,
+        lf: 1.0,
+        lr: 1.0,
+        tf: 1.6,
+        tr: 1.6,
+        width: 1.75,
+        h_cg: 0.50,
+        re: 0.30,
+        iw: 1.1,
+        steering_ratio: 16.0,
+        cd_a: 0.60,
+        rho_air: 1.2,
+        fr: 0.010,
+        grade: 0.0,
+        tau_load_transfer: 0.05,
+        aligning_moment_in_yaw: true,
+        tyre_front: TyreParams::pc_adams_book(1.0),
+        tyre_rear: TyreParams::pc_adams_book(1.0),
+        motor: MotorParams {
+            t_max: 500.0,
+            t_min: -1500.0,
+            p_max: f64::INFINITY,
+            tau: 0.010,
+            gain: 1.0,
+        },
+        brake: BrakeParams {
+            t_max_front: 0.0,
+            t_max_rear: 0.0,
+            tau: 0.050,
+        },
+        steering: steering(SteeringMode::Kinematic, 16.0),
+        low_speed: low_speed(),
+        cornering_uncertainty: 0.3,
+    }
+    .with_axle_stiffness(22_000.0, 25_000.0)
+}
+
+/// CommonRoad `parameters_vehicle2` compatibility preset (V-20 only): unmodified
+/// PC-ADAMS tyres, no aerodynamics and no rolling resistance.
+pub fn cr_vehicle2() -> VehicleParams {
+    VehicleParams {
+        name: "cr_vehicle2".into(),
+        m: 1093.295,
+        iz: 1791.6,
+        lf: 1.15620,
+        lr: 1.42272,
+        tf: 1.38684,
+        tr: 1.36398,
+        width: 1.674,
+        h_cg: 0.57487,
+        re: 0.344,
+        iw: 1.7,
+        steering_ratio: 16.0,
+        cd_a: 0.0,
+        fr: 0.0,
+        tyre_front: TyreParams::pc_adams(),
+        tyre_rear: TyreParams::pc_adams(),
+        cornering_uncertainty: 0.0,
+        ..car_ch6()
+    }
+}
+
+/// Every preset, for sweeps over all vehicles.
+pub fn all() -> Vec<VehicleParams> {
+    vec![
+        egv_ch2(),
+        egv_ch4(),
+        car_ch5(),
+        car_ch6(),
+        fwia_ch7(),
+        fwia_ch7().with_mass_scaled(1.2),
+        cr_vehicle2(),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Static loads, book-matched cKy and stability factors of §8 / V-10.
+    #[test]
+    fn derived_quantities_match_the_spec_tables() {
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        let p = egv_ch2();
+        assert!(rel(p.fz_static_front(), 1845.3) < 1e-4);
+        assert!(rel(p.fz_static_rear(), 2471.1) < 1e-4);
+        assert!(rel(p.cf(), 55_400.0) < 2e-3 && rel(p.cr(), 74_100.0) < 2e-3);
+        let p = car_ch5();
+        assert!(rel(p.fz_static_front(), 3815.0) < 1e-4);
+        assert!(rel(p.tyre_front.cky, 10.49) < 1e-3 && rel(p.tyre_rear.cky, 11.29) < 1e-3);
+        assert!(rel(p.stability_factor(), 2.572e-4) < 1e-3);
+        let p = car_ch6();
+        assert!(rel(p.tyre_front.cky, 5.24) < 1e-3 && rel(p.tyre_rear.cky, 5.65) < 1e-3);
+        assert!(rel(p.stability_factor(), 5.144e-4) < 1e-3);
+        let p = fwia_ch7();
+        assert!(rel(p.fz_static_front(), 2207.25) < 1e-6);
+        assert!(rel(p.tyre_front.cky, 4.984) < 1e-3 && rel(p.tyre_rear.cky, 5.663) < 1e-3);
+        assert!(rel(p.cf(), 22_000.0) < 1e-12 && rel(p.cr(), 25_000.0) < 1e-12);
+        assert!(rel(p.stability_factor(), 1.227e-3) < 1e-3);
+        assert!(rel(p.understeer_gradient(), 2.455e-3) < 1e-3);
+    }
+}
