@@ -1,4 +1,11 @@
-//! `lpvev-lpv`: state-space (LTI) and, later, polytopic LPV systems.
+//! `lpvev-lpv`: state-space (LTI) and polytopic LPV systems, their LMI
+//! analysis and the chapter-1 synthesis recipes.
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`lti`] | the LTI toolkit (norms, Lyapunov, Riccati) |
+//! | [`polytope`] | [`PolytopicSystem`] and the scheduling maps |
+//! | [`model`] | bicycle and ACC design models from physical parameters |
 //!
 //! [`lti`] holds the linear time-invariant toolkit every design recipe leans
 //! on: validated [`lti::StateSpace`] models, frequency response, the H∞ norm
@@ -32,7 +39,12 @@
 //! # }
 //! ```
 
+pub mod error;
 pub mod linalg;
 pub mod lti;
+pub mod model;
+pub mod polytope;
 
+pub use error::LpvError;
 pub use lti::{LtiError, StateSpace, TimeDomain};
+pub use polytope::{PolytopicSystem, SchedulingMap, VertexSystem};
