@@ -8,3 +8,8 @@ pub mod tyre;
 
 pub use error::VehicleError;
 pub use params::{presets, VehicleParams};
+pub mod integrator;
+pub mod plant;
+
+pub use plant::{Plant, PlantInput, VehicleState};
+pub mod linear;

@@ -1,0 +1,267 @@
+//! Right-hand side of the planar two-track model (§2.2–2.8).
+//!
+//! Body (ISO 8855, CG origin), with `F_X,i = F_x,i cos δ_i − F_y,i sin δ_i`,
+//! `F_Y,i = F_x,i sin δ_i + F_y,i cos δ_i`:
+//!
+//! * `m(v̇_x − r v_y) = Σ F_X,i − ½ρ C_dA v_x|v_x| − m g sin θ + f_ext,x`
+//! * `m(v̇_y + r v_x) = Σ F_Y,i + f_ext,y`
+//! * `I_z ṙ = Σ (x_i F_Y,i − y_i F_X,i) + Σ M_al,i + m_ext,z`
+//! * `Ẋ = v_x cos ψ − v_y sin ψ`, `Ẏ = v_x sin ψ + v_y cos ψ`, `ψ̇ = r`
+//!
+//! Transient slips (relaxation lengths, R-08) — nothing is divided by v:
+//! `σκ κ̇' + |v_cx| κ' = ω R_e − v_cx`, `σα α̇' + |v_cx| α' = −v_cy`, and the
+//! forces use `κ'` and `α_eff = atan α'`.  Below `v_low` the tyre springs get
+//! the damping `−k_low(v) V_s` of R-09.
+//!
+//! Wheels: `I_w ω̇ = T_m − T_b − R_e F_x − f_r F_z R_e tanh(ω/ω_rr)`; motor and
+//! brake torques follow first-order lags; a slowly turning braked wheel is
+//! held by the stick model of R-13.
+//!
+//! Steering mode D: `J_eff δ̈ + b_eff δ̇ = r_σ(F_x2 − F_x1) + M_al1 + M_al2
+//! − t_m(F_y1 + F_y2) − τ_f tanh(δ̇/δ̇_ε) + τ_act − τ_stop`.
+
+use super::loads::normal_loads;
+use super::state::{idx, NX};
+use crate::params::{SteeringMode, VehicleParams, G};
+use crate::tyre::FZ_MIN;
+
+/// Wheel-spin speed scale of the rolling-resistance sign smoothing ω_rr [rad/s].
+pub const OMEGA_RR: f64 = 0.5;
+/// Below this wheel speed [rad/s] a braked wheel may stick (ω_s of R-13).
+pub const OMEGA_STICK: f64 = 0.1;
+/// Steer-rate scale of the Coulomb friction smoothing δ̇_ε [rad/s].
+pub const DELTA_DOT_EPS: f64 = 0.01;
+
+/// Everything held constant over one step (decided at the step start).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepContext {
+    /// Effective road-wheel command [rad] after faults.
+    pub delta_cmd: f64,
+    /// Effective mode-D actuator torque [N·m].
+    pub tau_act: f64,
+    /// δ frozen by a fault.
+    pub stuck: bool,
+    /// Extra steer-rate limit [rad/s].
+    pub rate_limit: f64,
+    /// Motor torque targets after clamp and power limit [N·m].
+    pub tm_target: [f64; 4],
+    /// Brake torque magnitude targets [N·m].
+    pub tb_target: [f64; 4],
+    /// Road friction per wheel.
+    pub mu: [f64; 4],
+    /// External force x, force y, yaw moment.
+    pub ext: [f64; 3],
+    /// Wheels in the brake stick mode.
+    pub stick: [bool; 4],
+    /// Stick time constant τ_s = 10 h [s].
+    pub tau_stick: f64,
+}
+
+/// Per-wheel quantities, for sensors and logs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelOutputs {
+    /// Normal load [N].
+    pub fz: f64,
+    /// Longitudinal tyre force, wheel frame [N].
+    pub fx: f64,
+    /// Lateral tyre force, wheel frame [N].
+    pub fy: f64,
+    /// Aligning moment [N·m].
+    pub mal: f64,
+    /// Reported steady-state slip κ (floor v_ε).
+    pub kappa: f64,
+    /// Reported slip angle α [rad].
+    pub alpha: f64,
+    /// Wheel-centre velocity along the wheel [m/s].
+    pub vcx: f64,
+    /// Wheel-centre velocity across the wheel [m/s].
+    pub vcy: f64,
+    /// Signed brake torque acting [N·m].
+    pub tb: f64,
+    /// Whether the wheel is lifted (F_z < F_z,min).
+    pub lifted: bool,
+}
+
+/// Body-level quantities evaluated together with the derivative.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantOutputs {
+    /// CG longitudinal acceleration `a_x = v̇_x − r v_y` [m/s²].
+    pub ax: f64,
+    /// CG lateral acceleration `a_y = v̇_y + r v_x` [m/s²].
+    pub ay: f64,
+    /// Sideslip `atan2(v_y, max(v_x, v_ε))`, 0 below v_ε [rad].
+    pub beta: f64,
+    /// Per-wheel quantities fl, fr, rl, rr.
+    pub wheels: [WheelOutputs; 4],
+    /// Kingpin moment from the scrub radius `r_σ(F_x2 − F_x1)` [N·m].
+    pub tau_kingpin: f64,
+    /// Sum of the front aligning moments [N·m].
+    pub tau_align: f64,
+    /// Yaw moment of the longitudinal forces, book form `l_s Σ(−1)^i F_x,i` [N·m].
+    pub mz_long: f64,
+}
+
+/// Constants derived once from the parameters.
+#[derive(Clone, Debug)]
+pub struct Derived {
+    pub(crate) pos: [(f64, f64); 4],
+    pub(crate) k_low: [(f64, f64); 4],
+}
+
+impl Derived {
+    /// Precomputes wheel positions and low-speed damping gains.
+    pub fn new(p: &VehicleParams) -> Self {
+        Self {
+            pos: p.wheel_positions(),
+            k_low: [0, 1, 2, 3].map(|i| p.low_speed_damping(i)),
+        }
+    }
+}
+
+/// Evaluates `ẋ = f(x)` and, when `out` is given, the outputs at `x`.
+pub fn rhs(
+    p: &VehicleParams,
+    d: &Derived,
+    x: &[f64; NX],
+    c: &StepContext,
+    mut out: Option<&mut PlantOutputs>,
+) -> [f64; NX] {
+    let mut dx = [0.0; NX];
+    let (vx, vy, r, psi) = (x[idx::VX], x[idx::VY], x[idx::R], x[idx::PSI]);
+    let delta = x[idx::DELTA];
+    let (sd, cd) = delta.sin_cos();
+    let fz = normal_loads(p, x[idx::AXF], x[idx::AYF]);
+    let v_eps = p.low_speed.v_eps;
+    let v_low = p.low_speed.v_low;
+
+    let (mut sum_fx, mut sum_fy, mut mz) = (0.0, 0.0, 0.0);
+    let mut fx_w = [0.0; 4];
+    let mut fy_w = [0.0; 4];
+    let mut mal_w = [0.0; 4];
+    for i in 0..4 {
+        let (xi, yi) = d.pos[i];
+        let (s, co) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
+        let vxi = vx - r * yi;
+        let vyi = vy + r * xi;
+        let vcx = vxi * co + vyi * s;
+        let vcy = -vxi * s + vyi * co;
+        let omega = x[idx::OMEGA + i];
+        let kappa_t = x[idx::KAPPA + i];
+        let alpha_t = x[idx::ALPHA + i];
+        let tyre = p.tyre(i);
+        let vsx = vcx - omega * p.re;
+        let abs_vcx = vcx.abs();
+
+        let lifted = fz[i] < FZ_MIN;
+        let (mut fx, mut fy, mal) = if lifted {
+            (0.0, 0.0, 0.0)
+        } else {
+            let f = tyre.forces(kappa_t, alpha_t.atan(), fz[i], c.mu[i]);
+            (f.fx, f.fy, f.mal)
+        };
+        if !lifted && abs_vcx < v_low {
+            let w = 0.5 * (1.0 + (std::f64::consts::PI * abs_vcx / v_low).cos());
+            fx -= w * d.k_low[i].0 * vsx;
+            fy -= w * d.k_low[i].1 * vcy;
+        }
+        fx_w[i] = fx;
+        fy_w[i] = fy;
+        mal_w[i] = mal;
+        let fxb = fx * co - fy * s;
+        let fyb = fx * s + fy * co;
+        sum_fx += fxb;
+        sum_fy += fyb;
+        mz += xi * fyb - yi * fxb;
+        if p.aligning_moment_in_yaw {
+            mz += mal;
+        }
+
+        dx[idx::KAPPA + i] = (-vsx - abs_vcx * kappa_t) / tyre.sigma_kappa;
+        dx[idx::ALPHA + i] = (-vcy - abs_vcx * alpha_t) / tyre.sigma_alpha;
+
+        let m_rr = p.fr * fz[i] * p.re * (omega / OMEGA_RR).tanh();
+        let tm = x[idx::TM + i];
+        let tb_mag = x[idx::TB + i].max(0.0);
+        let tb = if c.stick[i] {
+            (tm - p.re * fx - m_rr + p.iw * omega / c.tau_stick).clamp(-tb_mag, tb_mag)
+        } else {
+            tb_mag * omega.signum()
+        };
+        dx[idx::OMEGA + i] = (tm - tb - p.re * fx - m_rr) / p.iw;
+        dx[idx::TM + i] = (c.tm_target[i] - tm) / p.motor.tau;
+        dx[idx::TB + i] = (c.tb_target[i] - tb_mag) / p.brake.tau;
+
+        if let Some(o) = out.as_deref_mut() {
+            let floor = abs_vcx.max(v_eps);
+            o.wheels[i] = super::two_track::WheelOutputs {
+                fz: fz[i],
+                fx,
+                fy,
+                mal,
+                kappa: (omega * p.re - vcx) / floor,
+                alpha: (-vcy).atan2(floor),
+                vcx,
+                vcy,
+                tb,
+                lifted,
+            };
+        }
+    }
+
+    let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
+    let f_grade = p.m * G * p.grade.sin();
+    let ax = (sum_fx - f_aero - f_grade + c.ext[0]) / p.m;
+    let ay = (sum_fy + c.ext[1]) / p.m;
+    let (spsi, cpsi) = psi.sin_cos();
+    dx[idx::X] = vx * cpsi - vy * spsi;
+    dx[idx::Y] = vx * spsi + vy * cpsi;
+    dx[idx::PSI] = r;
+    dx[idx::VX] = ax + r * vy;
+    dx[idx::VY] = ay - r * vx;
+    dx[idx::R] = (mz + c.ext[2]) / p.iz;
+    dx[idx::AXF] = (ax - x[idx::AXF]) / p.tau_load_transfer;
+    dx[idx::AYF] = (ay - x[idx::AYF]) / p.tau_load_transfer;
+
+    let st = &p.steering;
+    let tau_kingpin = st.r_sigma * (fx_w[1] - fx_w[0]);
+    let tau_align = mal_w[0] + mal_w[1];
+    if !c.stuck {
+        match st.mode {
+            SteeringMode::Kinematic => {}
+            SteeringMode::Actuator => {
+                let lim = st.rate_max.min(c.rate_limit);
+                dx[idx::DELTA] = ((c.delta_cmd - delta) / st.tau_actuator).clamp(-lim, lim);
+            }
+            SteeringMode::Kingpin => {
+                let dd = x[idx::DELTA_DOT];
+                let over = delta.abs() - st.delta_max;
+                let tau_stop = if over > 0.0 {
+                    st.k_stop * over * delta.signum() + st.c_stop * dd
+                } else {
+                    0.0
+                };
+                let torque = tau_kingpin + tau_align
+                    - st.mech_trail * (fy_w[0] + fy_w[1])
+                    - st.tau_friction * (dd / DELTA_DOT_EPS).tanh()
+                    + c.tau_act
+                    - tau_stop;
+                dx[idx::DELTA] = dd;
+                dx[idx::DELTA_DOT] = (torque - st.b_eff * dd) / st.j_eff;
+            }
+        }
+    }
+
+    if let Some(o) = out {
+        o.ax = ax;
+        o.ay = ay;
+        o.beta = if vx.hypot(vy) < v_eps {
+            0.0
+        } else {
+            vy.atan2(vx.max(v_eps))
+        };
+        o.tau_kingpin = tau_kingpin;
+        o.tau_align = tau_align;
+        o.mz_long = 0.25 * (p.tf + p.tr) * (-fx_w[0] + fx_w[1] - fx_w[2] + fx_w[3]);
+    }
+    dx
+}
