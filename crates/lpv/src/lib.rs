@@ -39,6 +39,7 @@
 //! # }
 //! ```
 
+pub mod analysis;
 pub mod error;
 pub mod linalg;
 pub mod lti;

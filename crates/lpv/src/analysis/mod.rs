@@ -1,0 +1,24 @@
+//! LMI analysis of polytopic LPV systems (spec ch. 1 §2.1–§2.2) and the
+//! a-posteriori grid verification every design carries.
+//!
+//! | function | theorem | guarantee |
+//! |---|---|---|
+//! | [`quadratic_stability`] | Thm 1.1 | stability for arbitrarily fast `θ(t)` |
+//! | [`poly_quadratic_stability`] | Thm 1.2 (implementable form) | stability for the given rate bounds |
+//! | [`l2_gain`] | bounded-real lemma, common `P` | `‖y‖₂ < γ‖w‖₂`, any `θ(t)` |
+//! | [`d_stability`] | Chilali–Gahinet | frozen poles in an LMI region |
+//! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |
+
+pub mod grid;
+pub mod l2_gain;
+pub mod pole_region;
+pub mod poly_quadratic;
+pub mod quadratic;
+pub mod rate_vertices;
+
+pub use grid::{verify_on_grid, GridLocation, GridPoint, GridReport, BOUND_REL_TOL};
+pub use l2_gain::{l2_gain, L2Gain};
+pub use pole_region::{d_stability, DStability, PoleRegion};
+pub use poly_quadratic::{poly_quadratic_stability, PolyQuadraticStability};
+pub use quadratic::{quadratic_stability, QuadraticStability};
+pub use rate_vertices::{RateVertex, RateVertices};
