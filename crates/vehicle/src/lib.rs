@@ -13,3 +13,5 @@ pub mod plant;
 
 pub use plant::{Plant, PlantInput, VehicleState};
 pub mod linear;
+pub mod manoeuvre;
+pub mod rng;
