@@ -63,6 +63,30 @@ pub fn bicycle_steady_state(p: &VehicleParams, v: f64, cf: f64, cr: f64) -> Stea
     }
 }
 
+/// Steady state when the tyres carry a pneumatic trail `t_p` [m] whose aligning
+/// moments act on the body (the plant with `aligning_moment_in_yaw`): the slip
+/// kinematics keep `l_f`, `l_r`, but the lateral forces act at `l_f − t_p` and
+/// `l_r + t_p`. Moment balance gives `F_yf = m v r l_r'/L`, `F_yr = m v r l_f'/L`, so
+/// `r/δ = v/(L(1 + K' v²))`, `K' = m(l_r' C_r − l_f' C_f)/(L² C_f C_r)`, and
+/// `β/δ = (r/δ)(l_r/v − m v l_f'/(L C_r))`. With `t_p = 0` this is [`bicycle_steady_state`].
+pub fn bicycle_steady_state_with_trail(
+    p: &VehicleParams,
+    v: f64,
+    cf: f64,
+    cr: f64,
+    trail: f64,
+) -> SteadyState {
+    let l = p.wheelbase();
+    let (lf_m, lr_m) = (p.lf - trail, p.lr + trail);
+    let k = p.m * (lr_m * cr - lf_m * cf) / (l * l * cf * cr);
+    let r_gain = v / (l * (1.0 + k * v * v));
+    SteadyState {
+        yaw_rate_gain: r_gain,
+        sideslip_gain: r_gain * (p.lr / v - p.m * v * lf_m / (l * cr)),
+        stability_factor: k,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

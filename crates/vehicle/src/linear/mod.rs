@@ -8,7 +8,9 @@ pub mod bicycle;
 pub mod differential_steering;
 pub mod path_following;
 
-pub use bicycle::{bicycle, bicycle_steady_state, Bicycle, SteadyState};
+pub use bicycle::{
+    bicycle, bicycle_steady_state, bicycle_steady_state_with_trail, Bicycle, SteadyState,
+};
 pub use differential_steering::{
     differential_steering, AligningSign, DifferentialSteering, Kappa1Mode,
 };
