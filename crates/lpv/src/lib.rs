@@ -45,6 +45,7 @@ pub mod linalg;
 pub mod lti;
 pub mod model;
 pub mod polytope;
+pub mod synthesis;
 
 pub use error::LpvError;
 pub use lti::{LtiError, StateSpace, TimeDomain};

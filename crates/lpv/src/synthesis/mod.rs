@@ -1,0 +1,194 @@
+//! Gain-scheduled synthesis recipes of chapter 1, one module per theorem.
+//!
+//! | recipe | theorem | module |
+//! |---|---|---|
+//! | [`state_feedback_quadratic`] | Thm 1.3 | [`mod@state_feedback_quadratic`] |
+//! | [`state_feedback_poly_quadratic`] | Thm 1.4 | [`mod@state_feedback_poly_quadratic`] |
+//! | [`observer`] | Thm 1.5, Cor 1.1 | [`mod@observer`] |
+//!
+//! Each returns a [`Design`]: the vertex gains, the scheduling map, `γ*`,
+//! and the certificate — the LMI margins recomputed in f64 at the solver's
+//! point (from `lpvev-lmi`) and the grid verification of the frozen closed
+//! loops.  A design whose certificate fails is an `Err`, never a value.
+
+pub mod observer;
+pub mod relaxation;
+pub mod state_feedback_poly_quadratic;
+pub mod state_feedback_quadratic;
+
+use std::fmt;
+
+use faer::Mat;
+use lpvev_lmi::{Certificate, Settings};
+
+use crate::analysis::{GridReport, RateVertices};
+use crate::error::LpvError;
+use crate::polytope::{blend, SchedulingMap};
+
+pub use observer::observer;
+pub use relaxation::Relaxation;
+pub use state_feedback_poly_quadratic::state_feedback_poly_quadratic;
+pub use state_feedback_quadratic::state_feedback_quadratic;
+
+/// Tunables shared by the recipes, with documented defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignOptions {
+    /// Double-sum relaxation. Default [`Relaxation::Standard`] (1.37).
+    pub relaxation: Relaxation,
+    /// Vertices of `Ṗ` for Thm 1.4. Default [`RateVertices::Exact`].
+    pub rate_vertices: RateVertices,
+    /// Fixed values of the scalar `τ` of Thm 1.4 tried in turn (it
+    /// multiplies decision variables, so it cannot be one); the best `γ`
+    /// is kept.  Default `10⁻³ … 10` (five decades, one point each).
+    pub taus: Vec<f64>,
+    /// Grid points per scheduling parameter of the verification. Default 101.
+    pub grid_points: usize,
+    /// LMI layer settings. Default `Settings::default()`.
+    pub settings: Settings,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        DesignOptions {
+            relaxation: Relaxation::Standard,
+            rate_vertices: RateVertices::Exact,
+            taus: vec![1e-3, 1e-2, 1e-1, 1.0, 10.0],
+            grid_points: 101,
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// A certified gain-scheduled design.
+#[derive(Clone, Debug)]
+pub struct Design {
+    /// Which theorem produced it.
+    pub recipe: &'static str,
+    /// Vertex gains: `Kⱼ` (state feedback, `u = Σ ηⱼ Kⱼ x`) or `Lⱼ`
+    /// (observer, `L(θ) = Σ ηⱼ Lⱼ`).
+    pub gains: Vec<Mat<f64>>,
+    /// The scheduling map the gains are blended with.
+    pub map: SchedulingMap,
+    /// The certified bound `γ*` (the `L₂` gain from `w` to the performance output).
+    pub gamma: f64,
+    /// The relaxation used.
+    pub relaxation: Relaxation,
+    /// `τ` of Thm 1.4 at the optimum.
+    pub tau: Option<f64>,
+    /// The LMI certificate at the returned point.
+    pub lmi: Certificate,
+    /// Frozen closed loops on the grid and at the vertices.
+    pub grid: GridReport,
+}
+
+impl Design {
+    /// The blended gain `Σ ηⱼ(θ) Gⱼ`.
+    pub fn gain(&self, theta: &[f64]) -> Result<Mat<f64>, LpvError> {
+        Ok(blend(&self.gains, &self.map.weights(theta)?))
+    }
+
+    /// The tightest strict-LMI margin: `min` over the strict constraints of
+    /// `−λmax` (for `≺ 0`) or `λmin` (for `≻ 0`); positive when certified.
+    pub fn lmi_margin(&self) -> f64 {
+        self.lmi
+            .entries
+            .iter()
+            .filter(|e| e.relation.is_strict())
+            .map(|e| match e.measure {
+                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
+                _ => e.value,
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Errors unless both halves of the certificate hold.
+    pub(crate) fn certified(self) -> Result<Design, LpvError> {
+        if !self.lmi.holds() {
+            return Err(LpvError::CertificateFailed {
+                recipe: self.recipe,
+                reason: format!("LMI {:?}", self.lmi.first_failure().map(|e| &e.name)),
+            });
+        }
+        if let Some(why) = self.grid.failure() {
+            return Err(LpvError::CertificateFailed {
+                recipe: self.recipe,
+                reason: why,
+            });
+        }
+        Ok(self)
+    }
+}
+
+impl fmt::Display for Design {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "{}", self.recipe)?;
+        writeln!(f, "  γ* = {:.6}", self.gamma)?;
+        writeln!(f, "  relaxation: {:?}", self.relaxation)?;
+        if let Some(t) = self.tau {
+            writeln!(f, "  τ = {t:e}")?;
+        }
+        for (j, g) in self.gains.iter().enumerate() {
+            let rows: Vec<String> = (0..g.nrows())
+                .map(|r| {
+                    let cols: Vec<String> = (0..g.ncols())
+                        .map(|c| format!("{:+.5e}", g[(r, c)]))
+                        .collect();
+                    format!("[{}]", cols.join(", "))
+                })
+                .collect();
+            writeln!(f, "  gain {}: [{}]", j + 1, rows.join(", "))?;
+        }
+        writeln!(
+            f,
+            "  LMI certificate: {} constraints, solver {} in {} iterations, tightest strict margin {:.3e}",
+            self.lmi.entries.len(),
+            self.lmi.status.as_str(),
+            self.lmi.info.iterations,
+            self.lmi_margin()
+        )?;
+        write!(
+            f,
+            "  grid verification: {} frozen loops, worst spectral abscissa {:.4e}, worst H∞ {:.6} (≤ γ*: {})",
+            self.grid.points.len(),
+            self.grid.worst_abscissa,
+            self.grid.worst_hinf,
+            self.grid.holds()
+        )
+    }
+}
+
+/// `X = Y M⁻¹` by an LU solve of `Mᵀ Xᵀ = Yᵀ` (gain recovery without an
+/// explicit inverse); errors when `M` is numerically singular.
+pub(crate) fn right_divide(
+    recipe: &'static str,
+    y: &Mat<f64>,
+    m: &Mat<f64>,
+) -> Result<Mat<f64>, LpvError> {
+    use faer::linalg::solvers::Solve;
+    let lu = m.transpose().to_owned().partial_piv_lu();
+    let xt = lu.solve(y.transpose().to_owned());
+    finite_or(recipe, xt.transpose().to_owned(), "Y M⁻¹")
+}
+
+/// `X = M⁻¹ Y` by an LU solve.
+pub(crate) fn left_divide(
+    recipe: &'static str,
+    m: &Mat<f64>,
+    y: &Mat<f64>,
+) -> Result<Mat<f64>, LpvError> {
+    use faer::linalg::solvers::Solve;
+    let x = m.partial_piv_lu().solve(y);
+    finite_or(recipe, x, "M⁻¹ Y")
+}
+
+fn finite_or(recipe: &'static str, x: Mat<f64>, what: &str) -> Result<Mat<f64>, LpvError> {
+    let ok = (0..x.ncols()).all(|j| (0..x.nrows()).all(|i| x[(i, j)].is_finite()));
+    if ok {
+        Ok(x)
+    } else {
+        Err(LpvError::GainRecovery {
+            recipe,
+            reason: format!("{what} is not finite (singular Lyapunov or slack matrix)"),
+        })
+    }
+}

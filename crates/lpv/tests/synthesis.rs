@@ -1,0 +1,310 @@
+//! Chapter-1 synthesis recipes against independent truth: hand-solved
+//! optima (spec ch. 1 §7.3–§7.5), the H∞ norm of the returned closed loop
+//! (Bruinsma–Steinbuch), and the book's Remark 1.6 on the bicycle model.
+
+mod common;
+
+use common::rel_close;
+use faer::Mat;
+use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::synthesis::observer::error_system;
+use lpvev_lpv::synthesis::state_feedback_quadratic::closed_loop;
+use lpvev_lpv::synthesis::{
+    observer, state_feedback_poly_quadratic, state_feedback_quadratic, DesignOptions, Relaxation,
+};
+use lpvev_lpv::{PolytopicSystem, SchedulingMap, VertexSystem};
+
+fn mat(rows: &[&[f64]]) -> Mat<f64> {
+    Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+}
+
+fn scalar_plant(b: f64, c: &[&[f64]], d: &[&[f64]], f: &[&[f64]]) -> PolytopicSystem {
+    PolytopicSystem::lti(VertexSystem {
+        a: mat(&[&[-1.0]]),
+        b: mat(&[&[b]]),
+        e: mat(&[&[1.0]]),
+        c: mat(c),
+        d: mat(d),
+        f: mat(f),
+    })
+    .unwrap()
+}
+
+#[test]
+fn theorem_1_3_hand_cases() {
+    let opts = DesignOptions::default();
+    // B = 0: γ* = |C E/1 + F| = 1.5 at ω = 0.
+    let d = state_feedback_quadratic(&scalar_plant(0.0, &[&[1.0]], &[&[0.0]], &[&[0.5]]), &opts)
+        .unwrap();
+    assert!(rel_close(d.gamma, 1.5, 1e-5), "{}", d.gamma);
+    // y = [x; u]: ‖T‖∞ = √(1 + k²)/(1 − k), minimised at k* = −1, γ* = 1/√2.
+    let d = state_feedback_quadratic(
+        &scalar_plant(1.0, &[&[1.0], &[0.0]], &[&[0.0], &[1.0]], &[&[0.0], &[0.0]]),
+        &opts,
+    )
+    .unwrap();
+    assert!(
+        rel_close(d.gamma, std::f64::consts::FRAC_1_SQRT_2, 1e-5),
+        "{}",
+        d.gamma
+    );
+    assert!(
+        (d.gains[0][(0, 0)] + 1.0).abs() < 1e-3,
+        "K = {:?}",
+        d.gains[0]
+    );
+    assert!(d.grid.holds() && d.lmi_margin() > 0.0);
+}
+
+#[test]
+fn theorem_1_4_hand_cases_for_every_tau() {
+    // Spec §7.4: γ* = 1.5 (the printed +Eᵀ sign would give 0.50–0.71) and
+    // the D_u case 1/√2 with K = −1, for τ ∈ {0.01, 0.1, 1}.
+    for tau in [0.01, 0.1, 1.0] {
+        let opts = DesignOptions {
+            taus: vec![tau],
+            ..DesignOptions::default()
+        };
+        let d = state_feedback_poly_quadratic(
+            &scalar_plant(0.0, &[&[1.0]], &[&[0.0]], &[&[0.5]]),
+            &opts,
+        )
+        .unwrap();
+        assert!(rel_close(d.gamma, 1.5, 1e-5), "τ = {tau}: {}", d.gamma);
+        let d = state_feedback_poly_quadratic(
+            &scalar_plant(1.0, &[&[1.0], &[0.0]], &[&[0.0], &[1.0]], &[&[0.0], &[0.0]]),
+            &opts,
+        )
+        .unwrap();
+        assert!(
+            rel_close(d.gamma, std::f64::consts::FRAC_1_SQRT_2, 1e-5),
+            "τ = {tau}: {}",
+            d.gamma
+        );
+        assert!((d.gains[0][(0, 0)] + 1.0).abs() < 1e-3);
+    }
+}
+
+/// `A(k) = [[0, 1], [−k, 0.1]]` (open-loop unstable), `k ∈ [1, 9]`,
+/// `|k̇| ≤ ν`, `B = [0, 1]ᵀ`, `E = [1, 0]ᵀ`, `y = [x₁; 0.1 u]` (spec §7.4).
+fn unstable_oscillator(nu: f64) -> PolytopicSystem {
+    let map = SchedulingMap::Box {
+        lower: vec![1.0],
+        upper: vec![9.0],
+    };
+    PolytopicSystem::from_premises(map, |k| {
+        Ok(VertexSystem {
+            a: mat(&[&[0.0, 1.0], &[-k[0], 0.1]]),
+            b: mat(&[&[0.0], &[1.0]]),
+            e: mat(&[&[1.0], &[0.0]]),
+            c: mat(&[&[1.0, 0.0], &[0.0, 0.0]]),
+            d: mat(&[&[0.0], &[0.1]]),
+            f: mat(&[&[0.0], &[0.0]]),
+        })
+    })
+    .unwrap()
+    .with_parameter_rates(&[(-nu, nu)])
+    .unwrap()
+}
+
+#[test]
+fn theorem_1_4_lpv_regression_and_frozen_norms() {
+    // Spec §7.4 [CHECKED] with τ = 0.05: γ = 0.376 (ν = 0), 0.380 (ν = 2),
+    // 0.401 (ν = 20); every frozen loop at most γ (max frozen 0.3766).
+    let opts = DesignOptions {
+        taus: vec![0.05],
+        ..DesignOptions::default()
+    };
+    let mut last = 0.0;
+    for (nu, want) in [(0.0, 0.376), (2.0, 0.380), (20.0, 0.401)] {
+        let sys = unstable_oscillator(nu);
+        let d = state_feedback_poly_quadratic(&sys, &opts).unwrap();
+        assert!(
+            (d.gamma - want).abs() < 0.02 * want,
+            "ν = {nu}: γ = {}",
+            d.gamma
+        );
+        assert!(d.gamma >= last * (1.0 - 1e-4), "γ must not decrease with ν");
+        last = d.gamma;
+        // Independent check of the returned gains: dense frozen sweep.
+        for k in 0..=200 {
+            let kk = 1.0 + 8.0 * k as f64 / 200.0;
+            let eta = sys.weights(&[kk]).unwrap();
+            let hinf = closed_loop(&sys, &d.gains, &eta)
+                .unwrap()
+                .hinf_norm()
+                .unwrap();
+            assert!(
+                hinf <= d.gamma * (1.0 + 1e-6),
+                "ν = {nu}, k = {kk}: {hinf} > {}",
+                d.gamma
+            );
+        }
+    }
+}
+
+#[test]
+fn bicycle_poly_quadratic_is_never_worse_than_quadratic() {
+    // Remark 1.6 (corrected): W = 0, Qᵢ = Q, M = −Q, small τ reproduce
+    // Thm 1.3, so min over τ of the Thm 1.4 optimum ≤ the Thm 1.3 optimum.
+    // EGV bicycle (spec §6.1), vx ∈ [1, 10] m/s, |v̇x| ≤ 3 m/s², triangle.
+    let sys = BicycleParams::egv()
+        .state_feedback_polytope(
+            SchedulingMap::InverseSpeedTriangle {
+                v_min: 1.0,
+                v_max: 10.0,
+            },
+            1e-3,
+        )
+        .unwrap()
+        .with_parameter_rates(&[(-3.0, 3.0)])
+        .unwrap();
+    for relaxation in [Relaxation::Standard, Relaxation::Tuan] {
+        let opts = DesignOptions {
+            relaxation,
+            ..DesignOptions::default()
+        };
+        let quad = state_feedback_quadratic(&sys, &opts).unwrap();
+        let pq = state_feedback_poly_quadratic(&sys, &opts).unwrap();
+        println!(
+            "{relaxation:?}: quadratic γ* = {}, poly-quadratic γ* = {} (τ = {:?})",
+            quad.gamma, pq.gamma, pq.tau
+        );
+        assert!(
+            pq.gamma <= quad.gamma * (1.0 + 1e-4),
+            "{relaxation:?}: {} > {}",
+            pq.gamma,
+            quad.gamma
+        );
+        assert!(quad.grid.holds() && pq.grid.holds());
+    }
+}
+
+#[test]
+fn tuan_relaxation_is_never_worse_than_standard() {
+    let sys = BicycleParams::passenger_car()
+        .state_feedback_polytope(
+            SchedulingMap::InverseSpeedRectangle {
+                v_min: 10.0,
+                v_max: 30.0,
+            },
+            1e-3,
+        )
+        .unwrap();
+    let std = state_feedback_quadratic(&sys, &DesignOptions::default()).unwrap();
+    let tuan = state_feedback_quadratic(
+        &sys,
+        &DesignOptions {
+            relaxation: Relaxation::Tuan,
+            ..DesignOptions::default()
+        },
+    )
+    .unwrap();
+    let polya = state_feedback_quadratic(
+        &sys,
+        &DesignOptions {
+            relaxation: Relaxation::Polya { degree: 1 },
+            ..DesignOptions::default()
+        },
+    )
+    .unwrap();
+    println!(
+        "standard {}, Tuan {}, Pólya(1) {}",
+        std.gamma, tuan.gamma, polya.gamma
+    );
+    assert!(tuan.gamma <= std.gamma * (1.0 + 1e-5));
+    assert!(polya.gamma <= std.gamma * (1.0 + 1e-5));
+}
+
+#[test]
+fn observer_hand_case_decoupled_error() {
+    // Spec §7.5: A = diag(−1, −2), C = [1 0], E = [0, 1]ᵀ, H_z = I: w reaches
+    // e₂ only and e₁ ≡ 0, so γ* = ‖1/(s + 2)‖∞ = 0.5 for any stabilising L.
+    let sys = PolytopicSystem::lti(VertexSystem {
+        a: mat(&[&[-1.0, 0.0], &[0.0, -2.0]]),
+        b: mat(&[&[0.0], &[0.0]]),
+        e: mat(&[&[0.0], &[1.0]]),
+        c: mat(&[&[1.0, 0.0]]),
+        d: mat(&[&[0.0]]),
+        f: mat(&[&[0.0]]),
+    })
+    .unwrap();
+    let d = observer(&sys, &Mat::identity(2, 2), &DesignOptions::default()).unwrap();
+    assert!(rel_close(d.gamma, 0.5, 1e-5), "{}", d.gamma);
+}
+
+#[test]
+fn single_vertex_observer_gamma_is_the_hinf_norm_of_its_error_system() {
+    // Hand case with a finite optimal gain: ẋ = −x + w₁, y = x + w₂,
+    // H_z = 1.  Error ė = −(1 + l)e + w₁ − l w₂ has ‖T‖∞ = √(1 + l²)/(1 + l)
+    // (first order, peak at ω = 0), minimised at l* = 1 with γ* = 1/√2.
+    let scalar = PolytopicSystem::lti(VertexSystem {
+        a: mat(&[&[-1.0]]),
+        b: mat(&[&[0.0]]),
+        e: mat(&[&[1.0, 0.0]]),
+        c: mat(&[&[1.0]]),
+        d: mat(&[&[0.0]]),
+        f: mat(&[&[0.0, 1.0]]),
+    })
+    .unwrap();
+    let hz = Mat::identity(1, 1);
+    let d = observer(&scalar, &hz, &DesignOptions::default()).unwrap();
+    let hinf = error_system(&scalar, &d.gains, &hz, &[1.0])
+        .unwrap()
+        .hinf_norm()
+        .unwrap();
+    assert!(
+        rel_close(d.gamma, std::f64::consts::FRAC_1_SQRT_2, 1e-6),
+        "{}",
+        d.gamma
+    );
+    assert!(
+        (d.gains[0][(0, 0)] - 1.0).abs() < 1e-3,
+        "L = {:?}",
+        d.gains[0]
+    );
+    assert!(
+        rel_close(d.gamma, hinf, 1e-6),
+        "γ* = {} vs H∞ {hinf}",
+        d.gamma
+    );
+
+    // Two states, noise on the measurement, H_z = I: whatever gain the
+    // solver returns, γ* must be the H∞ norm of the error system it gives.
+    let sys = PolytopicSystem::lti(VertexSystem {
+        a: mat(&[&[0.0, 1.0], &[-2.0, -0.5]]),
+        b: mat(&[&[0.0], &[1.0]]),
+        e: mat(&[&[0.3, 0.0], &[1.0, 0.0]]),
+        c: mat(&[&[1.0, 0.0]]),
+        d: mat(&[&[0.0]]),
+        f: mat(&[&[0.0, 0.2]]),
+    })
+    .unwrap();
+    let hz = Mat::identity(2, 2);
+    let d = observer(&sys, &hz, &DesignOptions::default()).unwrap();
+    let err = error_system(&sys, &d.gains, &hz, &[1.0]).unwrap();
+    let hinf = err.hinf_norm().unwrap();
+    assert!(
+        rel_close(d.gamma, hinf, 1e-6),
+        "γ* = {} vs H∞ {hinf}",
+        d.gamma
+    );
+    // Sign convention (spec FIX 11): A − L C is Hurwitz.
+    assert!(err.is_stable().unwrap());
+}
+
+#[test]
+fn bicycle_observer_is_certified_on_the_grid() {
+    let sys = BicycleParams::egv()
+        .observer_polytope(SchedulingMap::InverseSpeedRectangle {
+            v_min: 1.0,
+            v_max: 10.0,
+        })
+        .unwrap();
+    let d = observer(&sys, &Mat::identity(2, 2), &DesignOptions::default()).unwrap();
+    println!("{d}");
+    assert!(d.grid.holds());
+    assert!(d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6));
+    let l = d.gain(&[5.0]).unwrap();
+    assert_eq!((l.nrows(), l.ncols()), (2, 1));
+}
