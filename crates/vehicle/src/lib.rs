@@ -14,4 +14,6 @@ pub mod plant;
 pub use plant::{Plant, PlantInput, VehicleState};
 pub mod linear;
 pub mod manoeuvre;
+pub mod network;
 pub mod rng;
+pub mod sensors;

@@ -1,0 +1,343 @@
+//! Sensors (R-17, AS-13), sampled every plant step unless stated, each with
+//! its own seeded noise stream:
+//!
+//! * yaw-rate gyro `r_m = r + b_r + n_r`, bias `b_r = b_0 +` random walk
+//!   (`σ_rw √h` per step), optional first-order low-pass;
+//! * accelerometers `a_m = a + b + n`;
+//! * wheel speeds `ω_m = ω + n`, and `v̂_x = R_e mean(ω_m)` over a chosen set
+//!   of wheels, whose slip-induced error emerges from the plant;
+//! * the chapter-2 "uncertain v_x": `v̂_x = v_x (1 + u_k)`, `u_k ~ U[−0.05, 0.05]`
+//!   redrawn every 0.1 s and held (Simulink "Uniform Random Number");
+//! * GPS/INS at 10 Hz with 50 ms latency: body-frame v_x, v_y, position and
+//!   heading with white noise; `β_m = v_y,m/v_x,m` for `v_x,m > 0.5 m/s`, else 0;
+//! * hand-wheel encoder, `δ_sw = i_s δ` quantised to 0.1°.
+//!
+//! Not modelled yet: sensor latency other than GPS, wheel-encoder period
+//! counting, per-sensor rates below the plant rate (except GPS).
+
+use std::collections::VecDeque;
+
+use crate::manoeuvre::PathErrors;
+use crate::plant::Plant;
+use crate::rng::{source, Stream};
+
+/// Gyro settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GyroConfig {
+    /// White-noise standard deviation [rad/s] (0.003).
+    pub sigma: f64,
+    /// Initial bias b_0 [rad/s] (0.002).
+    pub bias0: f64,
+    /// Bias random walk [rad/s/√s] (1e-4).
+    pub bias_walk: f64,
+    /// Optional first-order low-pass cut-off [Hz] (chapter 3 filtered the yaw rate).
+    pub lowpass_hz: Option<f64>,
+}
+
+/// Which wheels the wheel-speed v_x estimate averages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VxFromWheels {
+    /// Mean of all four.
+    MeanAll,
+    /// Mean of the front wheels.
+    MeanFront,
+    /// Mean of the rear wheels.
+    MeanRear,
+}
+
+/// GPS/INS settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpsConfig {
+    /// Output rate [Hz] (10).
+    pub rate_hz: f64,
+    /// Latency [s] (0.05).
+    pub latency: f64,
+    /// Velocity noise σ [m/s] (0.03).
+    pub sigma_v: f64,
+    /// Position noise σ [m] (0.02 RTK, 1.5 standalone).
+    pub sigma_pos: f64,
+    /// Heading noise σ [rad] (0.2°).
+    pub sigma_psi: f64,
+}
+
+/// All sensor settings; `Default` gives the AS-13 values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorConfig {
+    /// Global seed of the sensor noise streams.
+    pub seed: u64,
+    /// Yaw-rate gyro.
+    pub gyro: GyroConfig,
+    /// Accelerometer noise σ [m/s²] (0.05).
+    pub accel_sigma: f64,
+    /// Accelerometer bias [m/s²] (0.02).
+    pub accel_bias: f64,
+    /// Wheel-speed noise σ [rad/s] (0.05).
+    pub wheel_sigma: f64,
+    /// Wheels used for v̂_x.
+    pub vx_from_wheels: VxFromWheels,
+    /// Half width of the chapter-2 uniform factor (0.05).
+    pub vx_factor_half_width: f64,
+    /// Hold time of that factor [s] (0.1).
+    pub vx_factor_hold: f64,
+    /// GPS/INS.
+    pub gps: GpsConfig,
+    /// Hand-wheel encoder quantum [rad] (0.1°).
+    pub encoder_quantum: f64,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            gyro: GyroConfig {
+                sigma: 0.003,
+                bias0: 0.002,
+                bias_walk: 1e-4,
+                lowpass_hz: None,
+            },
+            accel_sigma: 0.05,
+            accel_bias: 0.02,
+            wheel_sigma: 0.05,
+            vx_from_wheels: VxFromWheels::MeanAll,
+            vx_factor_half_width: 0.05,
+            vx_factor_hold: 0.1,
+            gps: GpsConfig {
+                rate_hz: 10.0,
+                latency: 0.05,
+                sigma_v: 0.03,
+                sigma_pos: 0.02,
+                sigma_psi: 0.2f64.to_radians(),
+            },
+            encoder_quantum: 0.1f64.to_radians(),
+        }
+    }
+}
+
+impl SensorConfig {
+    /// Noise-free sensors (every σ, bias and factor 0; GPS without latency).
+    pub fn ideal() -> Self {
+        let mut c = Self::default();
+        c.gyro = GyroConfig {
+            sigma: 0.0,
+            bias0: 0.0,
+            bias_walk: 0.0,
+            lowpass_hz: None,
+        };
+        c.accel_sigma = 0.0;
+        c.accel_bias = 0.0;
+        c.wheel_sigma = 0.0;
+        c.vx_factor_half_width = 0.0;
+        c.gps.latency = 0.0;
+        c.gps.sigma_v = 0.0;
+        c.gps.sigma_pos = 0.0;
+        c.gps.sigma_psi = 0.0;
+        c.encoder_quantum = 0.0;
+        c
+    }
+}
+
+/// True signals at the sampling instant (for state-feedback designs and metrics).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Truth {
+    /// Time [s].
+    pub t: f64,
+    /// Inertial pose X [m], Y [m], ψ [rad].
+    pub pose: (f64, f64, f64),
+    /// v_x [m/s].
+    pub vx: f64,
+    /// v_y [m/s].
+    pub vy: f64,
+    /// r [rad/s].
+    pub r: f64,
+    /// β [rad].
+    pub beta: f64,
+    /// a_x, a_y [m/s²].
+    pub accel: (f64, f64),
+    /// δ [rad].
+    pub delta: f64,
+    /// Wheel speeds [rad/s].
+    pub omega: [f64; 4],
+    /// Normal loads [N].
+    pub fz: [f64; 4],
+    /// Longitudinal tyre forces [N].
+    pub fx: [f64; 4],
+    /// Path errors, when the manoeuvre follows a path.
+    pub path: Option<PathErrors>,
+}
+
+/// One sample of every sensor.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurement {
+    /// Sampling time [s].
+    pub t: f64,
+    /// Yaw rate [rad/s].
+    pub r: f64,
+    /// Longitudinal acceleration [m/s²].
+    pub ax: f64,
+    /// Lateral acceleration [m/s²].
+    pub ay: f64,
+    /// Wheel speeds [rad/s].
+    pub omega: [f64; 4],
+    /// v_x from the wheel speeds [m/s].
+    pub vx_wheel: f64,
+    /// Chapter-2 v_x with the uniform random factor [m/s].
+    pub vx_factor: f64,
+    /// GPS v_x, v_y [m/s] (held between GPS updates).
+    pub v_gps: (f64, f64),
+    /// GPS pose X, Y [m], ψ [rad].
+    pub pose_gps: (f64, f64, f64),
+    /// Measured sideslip `v_y,m/v_x,m` [rad].
+    pub beta_gps: f64,
+    /// Hand-wheel angle [rad].
+    pub delta_sw: f64,
+    /// The truth at the same instant.
+    pub truth: Truth,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct GpsSample {
+    v: (f64, f64),
+    pose: (f64, f64, f64),
+}
+
+/// The sensor set with its noise streams and held outputs.
+#[derive(Clone, Debug)]
+pub struct SensorSuite {
+    cfg: SensorConfig,
+    gyro: Stream,
+    accel: Stream,
+    wheel: Stream,
+    factor: Stream,
+    gps: Stream,
+    gyro_bias: f64,
+    gyro_filtered: Option<f64>,
+    factor_value: f64,
+    factor_next: f64,
+    gps_next: f64,
+    gps_queue: VecDeque<(f64, GpsSample)>,
+    gps_held: GpsSample,
+}
+
+impl SensorSuite {
+    /// Sensors with the given configuration.
+    pub fn new(cfg: SensorConfig) -> Self {
+        let s = cfg.seed;
+        Self {
+            gyro: Stream::new(s, source::GYRO),
+            accel: Stream::new(s, source::ACCEL),
+            wheel: Stream::new(s, source::WHEEL),
+            factor: Stream::new(s, source::VX_FACTOR),
+            gps: Stream::new(s, source::GPS),
+            gyro_bias: cfg.gyro.bias0,
+            gyro_filtered: None,
+            factor_value: 0.0,
+            factor_next: 0.0,
+            gps_next: 0.0,
+            gps_queue: VecDeque::new(),
+            gps_held: GpsSample::default(),
+            cfg,
+        }
+    }
+
+    /// Samples every sensor at the plant's current time; `dt` is the time since
+    /// the previous sample [s].
+    pub fn sample(&mut self, plant: &Plant, path: Option<PathErrors>, dt: f64) -> Measurement {
+        let c = &self.cfg;
+        let s = plant.state();
+        let o = plant.outputs();
+        let p = plant.params();
+        let t = plant.time();
+        let eps = 1e-9;
+        let truth = Truth {
+            t,
+            pose: (s.x(), s.y(), s.psi()),
+            vx: s.vx(),
+            vy: s.vy(),
+            r: s.r(),
+            beta: o.beta,
+            accel: (o.ax, o.ay),
+            delta: s.delta(),
+            omega: [0, 1, 2, 3].map(|i| s.omega(i)),
+            fz: o.wheels.map(|w| w.fz),
+            fx: o.wheels.map(|w| w.fx),
+            path,
+        };
+
+        self.gyro_bias += c.gyro.bias_walk * dt.sqrt() * self.gyro.normal();
+        let r_raw = s.r() + self.gyro_bias + c.gyro.sigma * self.gyro.normal();
+        let r = match c.gyro.lowpass_hz {
+            Some(fc) => {
+                let a = 1.0 - (-2.0 * std::f64::consts::PI * fc * dt).exp();
+                let f = self.gyro_filtered.get_or_insert(r_raw);
+                *f += a * (r_raw - *f);
+                *f
+            }
+            None => r_raw,
+        };
+        let ax = o.ax + c.accel_bias + c.accel_sigma * self.accel.normal();
+        let ay = o.ay + c.accel_bias + c.accel_sigma * self.accel.normal();
+        let omega = [0, 1, 2, 3].map(|i| s.omega(i) + c.wheel_sigma * self.wheel.normal());
+        let used: &[usize] = match c.vx_from_wheels {
+            VxFromWheels::MeanAll => &[0, 1, 2, 3],
+            VxFromWheels::MeanFront => &[0, 1],
+            VxFromWheels::MeanRear => &[2, 3],
+        };
+        let vx_wheel = p.re * used.iter().map(|&i| omega[i]).sum::<f64>() / used.len() as f64;
+
+        if t + eps >= self.factor_next {
+            let w = c.vx_factor_half_width;
+            self.factor_value = if w > 0.0 {
+                self.factor.uniform(-w, w)
+            } else {
+                0.0
+            };
+            self.factor_next += c.vx_factor_hold;
+        }
+        let vx_factor = s.vx() * (1.0 + self.factor_value);
+
+        if t + eps >= self.gps_next {
+            let g = &c.gps;
+            let sample = GpsSample {
+                v: (
+                    s.vx() + g.sigma_v * self.gps.normal(),
+                    s.vy() + g.sigma_v * self.gps.normal(),
+                ),
+                pose: (
+                    s.x() + g.sigma_pos * self.gps.normal(),
+                    s.y() + g.sigma_pos * self.gps.normal(),
+                    s.psi() + g.sigma_psi * self.gps.normal(),
+                ),
+            };
+            self.gps_queue.push_back((t + g.latency, sample));
+            self.gps_next += 1.0 / g.rate_hz;
+        }
+        while let Some(&(ready, sample)) = self.gps_queue.front() {
+            if ready <= t + eps {
+                self.gps_held = sample;
+                self.gps_queue.pop_front();
+            } else {
+                break;
+            }
+        }
+        let (vxg, vyg) = self.gps_held.v;
+        let beta_gps = if vxg > 0.5 { vyg / vxg } else { 0.0 };
+        let mut delta_sw = p.steering_ratio * s.delta();
+        if c.encoder_quantum > 0.0 {
+            delta_sw = (delta_sw / c.encoder_quantum).round() * c.encoder_quantum;
+        }
+        Measurement {
+            t,
+            r,
+            ax,
+            ay,
+            omega,
+            vx_wheel,
+            vx_factor,
+            v_gps: self.gps_held.v,
+            pose_gps: self.gps_held.pose,
+            beta_gps,
+            delta_sw,
+            truth,
+        }
+    }
+}
