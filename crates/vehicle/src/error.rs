@@ -31,7 +31,7 @@ pub enum VehicleError {
         /// Simulation time [s].
         t: f64,
         /// Which quantity.
-        what: &'static str,
+        what: String,
     },
     /// The vehicle started to roll backwards (out of scope, R-23).
     #[error("vehicle reversing at t = {t} s (vx = {vx} m/s)")]

@@ -12,7 +12,9 @@ pub mod integrator;
 pub mod plant;
 
 pub use plant::{Plant, PlantInput, VehicleState};
+pub mod closed_loop;
 pub mod linear;
+pub mod log;
 pub mod manoeuvre;
 pub mod network;
 pub mod rng;

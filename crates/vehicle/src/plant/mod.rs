@@ -14,6 +14,7 @@ pub mod state;
 pub mod steering;
 pub mod two_track;
 
+pub use crate::manoeuvre::path::wrap_angle as path_wrap;
 pub use input::PlantInput;
 pub use state::{idx, VehicleState, NX};
 pub use steering::{ScheduledFault, SteeringFault};
@@ -235,7 +236,7 @@ impl Plant {
         if let Some(i) = VehicleState(next).first_non_finite() {
             return Err(VehicleError::NonFinite {
                 t: self.t,
-                what: state_name(i),
+                what: state_name(i).to_string(),
             });
         }
         if next[idx::VX] < -0.1 {
