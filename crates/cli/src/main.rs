@@ -3,6 +3,7 @@
 //! ```text
 //! lpvev sdp FILE.dat-s [--json] [--backend builtin|clarabel] [--verbose]
 //! lpvev reproduce all|list|NAME [--out DIR]
+//! lpvev norm SYSTEM.json [--json]
 //! ```
 //!
 //! Exit codes: 0 on success (a solved SDP file whatever its status), 1 when
@@ -10,6 +11,7 @@
 
 mod backend;
 mod error;
+mod norm;
 mod reproduce;
 mod sdp;
 
@@ -53,6 +55,15 @@ enum Command {
         #[arg(long, default_value = "report")]
         out: PathBuf,
     },
+    /// Poles, H∞ and H2 norms of a continuous-time system given as JSON
+    /// `{"a": [[..]], "b": [[..]], "c": [[..]], "d": [[..]]}`.
+    Norm {
+        /// The system file.
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -65,6 +76,7 @@ fn main() -> ExitCode {
             verbose,
         } => sdp::run(&file, json, backend, verbose),
         Command::Reproduce { what, out } => reproduce::run(&what, &out),
+        Command::Norm { file, json } => Ok(norm::run(&file, json)),
     };
     match result {
         Ok(code) => code,
