@@ -9,7 +9,7 @@
 # plus brl_n10 and brl_n20.  Needs libopenblas-dev and libgfortran-12-dev
 # (for the clarabel feature) and the Python packages of
 # bench/requirements.txt.  The table is also written to
-# $RESULTS (default bench/results.md).
+# $RESULTS (default target/bench-results.md).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -52,4 +52,4 @@ done
 # arch0 in 300 s and peaked at 8.7 GB on the 161 x 161 block: not repeated here.
 "$python" "$here/compare.py" run --lpvev "$lpvev" --repeats "$repeats" \
     --skip-on arch0:clarabel --skip-on arch0:cvxpy \
-    ${COMPARE_ARGS:-} --out "${RESULTS:-$here/results.md}" "${files[@]}"
+    ${COMPARE_ARGS:-} --out "${RESULTS:-$target/bench-results.md}" "${files[@]}"
