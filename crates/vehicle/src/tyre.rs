@@ -266,9 +266,10 @@ impl TyreParams {
                 // ellipse by 32 % at μ = 0.2).
                 let c = lambda_mu / self.lambda_k(mu);
                 let (kw, aw) = (kappa / c, alpha / c);
-                let bxa = self.rbx1 * (self.rbx2 * kw).atan().cos();
+                // cos(atan x) = 1/√(1 + x²)
+                let bxa = self.rbx1 / (1.0 + (self.rbx2 * kw).powi(2)).sqrt();
                 let gxa = weighting(aw, bxa, self.rcx1, self.rex1.min(1.0));
-                let byk = self.rby1 * (self.rby2 * aw).atan().cos();
+                let byk = self.rby1 / (1.0 + (self.rby2 * aw).powi(2)).sqrt();
                 let gyk = weighting(kw, byk, self.rcy1, self.rey1.min(1.0));
                 (gxa * fx0, gyk * fy0, gyk)
             }

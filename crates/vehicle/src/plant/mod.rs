@@ -60,7 +60,10 @@ pub struct Plant {
     h: f64,
     t: f64,
     state: VehicleState,
-    outputs: PlantOutputs,
+    // Outputs are evaluated on demand: one extra right-hand side per step
+    // only when someone reads them.
+    outputs: std::cell::OnceCell<PlantOutputs>,
+    ctx: StepContext,
     faults: Vec<steering::ScheduledFault>,
     fault_logged: Vec<bool>,
     stuck_delta: Option<f64>,
@@ -90,7 +93,8 @@ impl Plant {
             h,
             t: 0.0,
             state: initial,
-            outputs: PlantOutputs::default(),
+            outputs: std::cell::OnceCell::new(),
+            ctx: StepContext::idle(),
             faults: Vec::new(),
             fault_logged: Vec::new(),
             stuck_delta: None,
@@ -128,7 +132,17 @@ impl Plant {
     }
     /// Outputs (accelerations, tyre forces, loads …) at the current state.
     pub fn outputs(&self) -> &PlantOutputs {
-        &self.outputs
+        self.outputs.get_or_init(|| {
+            let mut out = PlantOutputs::default();
+            rhs(
+                &self.params,
+                &self.derived,
+                &self.state.0,
+                &self.ctx,
+                Some(&mut out),
+            );
+            out
+        })
     }
     /// Whether the vehicle is in the stopped state.
     pub fn is_stopped(&self) -> bool {
@@ -254,8 +268,10 @@ impl Plant {
             self.state = VehicleState(x);
         }
         self.refresh_outputs_with(&ctx);
-        for i in 0..4 {
-            let lifted = self.outputs.wheels[i].lifted;
+        // Lift detection needs only the loads, not a full evaluation.
+        let fz = loads::normal_loads(&self.params, self.state.0[idx::AXF], self.state.0[idx::AYF]);
+        for (i, f) in fz.iter().enumerate() {
+            let lifted = *f < crate::tyre::FZ_MIN;
             if lifted && !self.lifted[i] {
                 self.events.push(PlantEvent::WheelLift {
                     t: self.t,
@@ -308,15 +324,8 @@ impl Plant {
     }
 
     fn refresh_outputs_with(&mut self, ctx: &StepContext) {
-        let mut out = PlantOutputs::default();
-        rhs(
-            &self.params,
-            &self.derived,
-            &self.state.0,
-            ctx,
-            Some(&mut out),
-        );
-        self.outputs = out;
+        self.ctx = *ctx;
+        self.outputs = std::cell::OnceCell::new();
     }
 
     /// Overrides the state (for scenario set-up).

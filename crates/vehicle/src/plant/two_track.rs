@@ -57,6 +57,24 @@ pub struct StepContext {
     pub tau_stick: f64,
 }
 
+impl StepContext {
+    /// No commands, μ = 1 (used before the first step).
+    pub fn idle() -> Self {
+        Self {
+            delta_cmd: 0.0,
+            tau_act: 0.0,
+            stuck: false,
+            rate_limit: f64::INFINITY,
+            tm_target: [0.0; 4],
+            tb_target: [0.0; 4],
+            mu: [1.0; 4],
+            ext: [0.0; 3],
+            stick: [false; 4],
+            tau_stick: 0.01,
+        }
+    }
+}
+
 /// Per-wheel quantities, for sensors and logs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WheelOutputs {
