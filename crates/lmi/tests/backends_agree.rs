@@ -6,30 +6,12 @@ mod common;
 
 use common::{random, spectral_abscissa};
 use faer::Mat;
-use lpvev_lmi::{block, Backend, Problem, Settings, Star};
+use lpvev_lmi::{Backend, Settings};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
 fn brl_gamma(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>, backend: Backend) -> f64 {
-    let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
-    let mut lmi = Problem::new();
-    let pm = lmi.symmetric("P", n);
-    let gamma = lmi.scalar("γ");
-    let brl = block![
-        [(&pm * a).he(), &pm * b, c.transpose().to_owned()],
-        [
-            Star,
-            -gamma.times(&Mat::identity(m, m)),
-            d.transpose().to_owned()
-        ],
-        [Star, Star, -gamma.times(&Mat::identity(p, p))],
-    ];
-    lmi.negative_definite("bounded real", &brl).expect("lmi");
-    lmi.positive_definite("P ≻ 0", &pm).expect("lmi");
-    lmi.minimise(&gamma).expect("objective");
-    let sol = lmi
-        .solve(&Settings::with_backend(backend))
-        .unwrap_or_else(|e| panic!("{backend:?}: {e}"));
-    sol.scalar(&gamma).expect("scalar")
+    common::brl_gamma(a, b, c, d, &Settings::with_backend(backend))
+        .unwrap_or_else(|e| panic!("{backend:?}: {e}"))
 }
 
 #[test]

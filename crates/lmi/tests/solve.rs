@@ -164,24 +164,7 @@ fn bounded_real_lemma_first_order_systems() {
 }
 
 fn brl(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>) -> Result<f64, LmiError> {
-    let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
-    let mut lmi = Problem::new();
-    let pm = lmi.symmetric("P", n);
-    let gamma = lmi.scalar("γ");
-    let brl = block![
-        [(&pm * a).he(), &pm * b, c.transpose().to_owned()],
-        [
-            Star,
-            -gamma.times(&Mat::identity(m, m)),
-            d.transpose().to_owned()
-        ],
-        [Star, Star, -gamma.times(&Mat::identity(p, p))],
-    ];
-    lmi.negative_definite("bounded real", &brl)?;
-    lmi.positive_definite("P ≻ 0", &pm)?;
-    lmi.minimise(&gamma)?;
-    let sol = lmi.solve(&Settings::default())?;
-    sol.scalar(&gamma)
+    common::brl_gamma(a, b, c, d, &Settings::default())
 }
 
 #[test]

@@ -49,3 +49,32 @@ pub fn spectral_abscissa(a: &Mat<f64>) -> f64 {
         .map(|z| z.re)
         .fold(f64::NEG_INFINITY, f64::max)
 }
+
+/// γ* of the bounded-real lemma: min γ s.t. P ≻ 0 and
+/// [[AᵀP + PA, PB, Cᵀ], [∗, −γI, Dᵀ], [∗, ∗, −γI]] ≺ 0.
+pub fn brl_gamma(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    c: &Mat<f64>,
+    d: &Mat<f64>,
+    settings: &lpvev_lmi::Settings,
+) -> Result<f64, lpvev_lmi::LmiError> {
+    use lpvev_lmi::{block, Problem, Star};
+    let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
+    let mut lmi = Problem::new();
+    let pm = lmi.symmetric("P", n);
+    let gamma = lmi.scalar("γ");
+    let brl = block![
+        [(&pm * a).he(), &pm * b, c.transpose().to_owned()],
+        [
+            Star,
+            -gamma.times(&Mat::identity(m, m)),
+            d.transpose().to_owned()
+        ],
+        [Star, Star, -gamma.times(&Mat::identity(p, p))],
+    ];
+    lmi.negative_definite("bounded real", &brl)?;
+    lmi.positive_definite("P ≻ 0", &pm)?;
+    lmi.minimise(&gamma)?;
+    lmi.solve(settings)?.scalar(&gamma)
+}
