@@ -12,7 +12,7 @@ cvxpy FILE / cvxopt FILE
     Worker: parse FILE, solve it, print one JSON line (run in a fresh
     process so that the driver can time the whole process).
 run --lpvev BIN [--repeats N] [--out FILE] FILE...
-    Driver: for every repeat, for every file, run the five measurements one
+    Driver: for every repeat, for every file, run the four methods one
     after the other (interleaved, so that drift of the machine's speed hits
     every method alike) and print a markdown table of per-problem medians.
 
@@ -266,7 +266,6 @@ def worker_cvxopt(path):
 
     c, blocks, entries = read_sdpa(path)
     a, f0 = assemble(c, blocks, entries)
-    m = len(c)
 
     def cvx_sparse(mat):
         coo = mat.tocoo()
