@@ -6,6 +6,32 @@
 //! | [`lti`] | the LTI toolkit (norms, Lyapunov, Riccati) |
 //! | [`polytope`] | [`PolytopicSystem`] and the scheduling maps |
 //! | [`model`] | bicycle and ACC design models from physical parameters |
+//! | [`analysis`] | Thm 1.1, Thm 1.2, `L₂` gain, pole regions, grid verification |
+//! | [`synthesis`] | Thm 1.3, Thm 1.4, Thm 1.5/Cor 1.1, each returning a certified `Design` |
+//!
+//! From vehicle parameters to a certified gain-scheduled observer (the
+//! electric ground vehicle of chapters 2–4, `vx ∈ [1, 10]` m/s, the chord
+//! polytope of chapter 3):
+//!
+//! ```
+//! use faer::Mat;
+//! use lpvev_lpv::model::BicycleParams;
+//! use lpvev_lpv::synthesis::{observer, DesignOptions};
+//! use lpvev_lpv::SchedulingMap;
+//!
+//! # fn main() -> Result<(), lpvev_lpv::LpvError> {
+//! let plant = BicycleParams::egv().observer_polytope(SchedulingMap::chord_polytope(1.0, 10.0)?)?;
+//! let design = observer(&plant, &Mat::identity(2, 2), &DesignOptions::default())?;
+//! // Certified: LMI margins recomputed in f64, frozen error systems on a
+//! // dense speed grid and at the vertices all below γ*.
+//! assert!(design.lmi_margin() > 0.0 && design.grid.holds());
+//! assert!(design.grid.worst_hinf <= design.gamma * (1.0 + 1e-6));
+//! let l = design.gain(&[4.2])?; // L(vx) = Σ ηⱼ(vx) Lⱼ, 2 × 1
+//! assert_eq!((l.nrows(), l.ncols()), (2, 1));
+//! println!("{design}");
+//! # Ok(())
+//! # }
+//! ```
 //!
 //! [`lti`] holds the linear time-invariant toolkit every design recipe leans
 //! on: validated [`lti::StateSpace`] models, frequency response, the H∞ norm
@@ -13,7 +39,7 @@
 //! sweep as independent checks), the H2 norm and the continuous Lyapunov
 //! equation.  [`linalg`] holds the dense factorisations faer keeps private
 //! (the complex Schur form).
-
+//!
 //! ```
 //! use lpvev_lpv::lti::ss;
 //!

@@ -126,6 +126,18 @@ fn theorem_1_4_lpv_regression_and_frozen_norms() {
         );
         assert!(d.gamma >= last * (1.0 - 1e-4), "γ must not decrease with ν");
         last = d.gamma;
+        if nu == 0.0 {
+            // Slowly varying k: the parameter-dependent Lyapunov function pays.
+            let quad = state_feedback_quadratic(&sys, &opts).unwrap();
+            println!(
+                "oscillator: quadratic γ* = {}, poly-quadratic (ν = 0) γ* = {}",
+                quad.gamma, d.gamma
+            );
+            assert!(
+                d.gamma < 0.95 * quad.gamma,
+                "expected a strict improvement at ν = 0"
+            );
+        }
         // Independent check of the returned gains: dense frozen sweep.
         for k in 0..=200 {
             let kk = 1.0 + 8.0 * k as f64 / 200.0;

@@ -192,3 +192,58 @@ fn finite_or(recipe: &'static str, x: Mat<f64>, what: &str) -> Result<Mat<f64>, 
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::{GridLocation, GridPoint};
+
+    fn design_with(point: GridPoint, bound: f64) -> Design {
+        Design {
+            recipe: "test",
+            gains: vec![Mat::zeros(1, 1)],
+            map: SchedulingMap::Single,
+            gamma: bound,
+            relaxation: Relaxation::Standard,
+            tau: None,
+            lmi: Certificate {
+                status: lpvev_lmi::Status::Optimal,
+                objective: Some(bound),
+                margin: None,
+                entries: vec![],
+                info: Default::default(),
+            },
+            grid: GridReport {
+                points: vec![point],
+                bound: Some(bound),
+                region: None,
+                worst_abscissa: -1.0,
+                worst_hinf: 0.0,
+            },
+        }
+    }
+
+    #[test]
+    fn a_failing_grid_verification_is_an_error() {
+        let ok = GridPoint {
+            location: GridLocation::Vertex(1),
+            spectral_abscissa: -1.0,
+            hinf: 0.9,
+            poles_in_region: true,
+        };
+        assert!(design_with(ok.clone(), 1.0).certified().is_ok());
+        let above = GridPoint {
+            hinf: 1.01,
+            ..ok.clone()
+        };
+        let err = design_with(above, 1.0).certified().unwrap_err();
+        assert!(err.to_string().contains("above the certified"), "{err}");
+        let unstable = GridPoint {
+            spectral_abscissa: 0.1,
+            hinf: f64::INFINITY,
+            ..ok
+        };
+        let err = design_with(unstable, 1.0).certified().unwrap_err();
+        assert!(err.to_string().contains("unstable"), "{err}");
+    }
+}

@@ -98,3 +98,77 @@ impl Relaxation {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    /// Constant symmetric Γᵢⱼ (Γᵢⱼ ≠ Γⱼᵢ) from a simple hash of (i, j).
+    fn gamma(i: usize, j: usize) -> Expr {
+        let v = |k: usize| ((7 * i + 13 * j + 5 * k) % 11) as f64 - 5.0;
+        Expr::from(Mat::from_fn(2, 2, |r, c| if r == c { v(r) } else { v(2) }))
+    }
+
+    fn gamma_at(eta: &[f64]) -> Mat<f64> {
+        let mut g = Mat::<f64>::zeros(2, 2);
+        for (i, ei) in eta.iter().enumerate() {
+            for (j, ej) in eta.iter().enumerate() {
+                g += faer::Scale(ei * ej) * gamma(i, j).evaluate(&[]).unwrap();
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn counts_of_the_relaxations() {
+        for (relax, count) in [
+            (Relaxation::Standard, 6),
+            (Relaxation::Tuan, 3 + 6),
+            (Relaxation::Polya { degree: 1 }, 10),
+            (Relaxation::Polya { degree: 2 }, 15),
+        ] {
+            let mut lmi = Problem::new();
+            relax.impose(&mut lmi, "Γ", 3, gamma).unwrap();
+            assert_eq!(lmi.num_constraints(), count, "{relax:?}");
+        }
+    }
+
+    #[test]
+    fn polya_coefficients_sum_back_to_the_double_sum() {
+        // Σ_{|a| = d+2} ηᵃ C_a = (Σ η)ᵈ Γ(η) = Γ(η) on the simplex.
+        let n = 3;
+        for degree in [0, 1, 2] {
+            let mut lmi = Problem::new();
+            Relaxation::Polya { degree }
+                .impose(&mut lmi, "Γ", n, gamma)
+                .unwrap();
+            let names: Vec<String> = lmi.constraint_names().map(|(s, _)| s.to_string()).collect();
+            for eta in [[0.2, 0.3, 0.5], [0.6, 0.1, 0.3], [1.0, 0.0, 0.0]] {
+                let mut sum = Mat::<f64>::zeros(2, 2);
+                for (idx, name) in names.iter().enumerate() {
+                    let c = lmi.constraint_value(idx, &[]).unwrap();
+                    let weight: f64 = if let Some(list) = name.split('[').nth(1) {
+                        list.trim_end_matches(']')
+                            .split(',')
+                            .map(|k| eta[k.parse::<usize>().unwrap() - 1])
+                            .product()
+                    } else {
+                        // degree 0 uses the standard names: Γᵢᵢ and Γᵢⱼ + Γⱼᵢ
+                        let digits: Vec<usize> = name
+                            .chars()
+                            .filter_map(|ch| ch.to_digit(10).map(|d| d as usize - 1))
+                            .collect();
+                        eta[digits[0]] * eta[digits[1]]
+                    };
+                    sum += faer::Scale(weight) * c;
+                }
+                let want = gamma_at(&eta);
+                assert!(
+                    (&sum - &want).norm_max() < 1e-12,
+                    "degree {degree}, η {eta:?}"
+                );
+            }
+        }
+    }
+}
