@@ -26,6 +26,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use faer::Mat;
 
+use crate::solver::Equilibration;
 use crate::{Block, BlockSparse, BlockValue, Info, Problem, Settings, Solution, Status};
 
 /// Why Clarabel refused the problem before iterating.
@@ -339,22 +340,9 @@ impl Residuals {
             .zip(problem.c())
             .map(|(fi, ci)| block_inner(fi, y) - ci)
             .collect();
-        let d: Vec<f64> = problem
-            .constraints()
-            .iter()
-            .map(|fi| {
-                let n = block_norm(fi);
-                if n > 0.0 {
-                    1.0 / n
-                } else {
-                    1.0
-                }
-            })
-            .collect();
-        let norm_f0 = block_norm(problem.f0());
-        let beta = norm_f0.max(1.0);
+        let Equilibration { d, beta, zeta } = Equilibration::of(problem);
+        let norm_f0 = problem.f0().frobenius_norm();
         let dc: Vec<f64> = problem.c().iter().zip(&d).map(|(c, d)| c * d).collect();
-        let zeta = norm(&dc).max(1.0);
         let rd_scaled: Vec<f64> = rd.iter().zip(&d).map(|(r, d)| r * d / zeta).collect();
 
         Residuals {
@@ -372,15 +360,6 @@ fn block_inner(f: &BlockSparse, y: &[BlockValue]) -> f64 {
         .iter()
         .map(|(k, part)| part.inner_with(|i, j| y[*k].get(i, j)))
         .sum()
-}
-
-/// Frobenius norm of a block-sparse symmetric matrix.
-fn block_norm(f: &BlockSparse) -> f64 {
-    f.parts
-        .iter()
-        .map(|(_, part)| part.frobenius_norm().powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 fn norm(v: &[f64]) -> f64 {

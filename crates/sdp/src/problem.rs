@@ -107,6 +107,15 @@ impl BlockSparse {
         self.parts.iter().map(|(_, s)| s.nnz()).sum()
     }
 
+    /// Frobenius norm of the whole block-diagonal matrix.
+    pub fn frobenius_norm(&self) -> f64 {
+        self.parts
+            .iter()
+            .map(|(_, s)| s.frobenius_norm().powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
     pub fn block(&self, b: usize) -> Option<&SparseSym> {
         self.parts
             .binary_search_by_key(&b, |(k, _)| *k)

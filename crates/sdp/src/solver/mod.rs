@@ -68,13 +68,21 @@ struct ScaledProblem<'a> {
     zeta: f64,
 }
 
-impl<'a> ScaledProblem<'a> {
-    fn new(original: &'a Problem) -> Self {
-        let mut p = original.clone();
+/// The scaling that equilibrates a problem: `F̂ᵢ = dᵢFᵢ` (unit Frobenius
+/// norm), `F̂₀ = F₀/β`, `ĉ = d ⊙ c / ζ`, so that `x = β d ⊙ x̂`, `S = βŜ`,
+/// `Y = ζŶ`.
+pub(crate) struct Equilibration {
+    pub d: Vec<f64>,
+    pub beta: f64,
+    pub zeta: f64,
+}
+
+impl Equilibration {
+    pub(crate) fn of(p: &Problem) -> Self {
         let d: Vec<f64> =
             p.f.iter()
                 .map(|fi| {
-                    let n = block_sparse_norm(fi);
+                    let n = fi.frobenius_norm();
                     if n > 0.0 {
                         1.0 / n
                     } else {
@@ -82,14 +90,22 @@ impl<'a> ScaledProblem<'a> {
                     }
                 })
                 .collect();
+        let beta = p.f0.frobenius_norm().max(1.0);
+        let dc: Vec<f64> = p.c.iter().zip(&d).map(|(c, d)| c * d).collect();
+        let zeta = norm(&dc).max(1.0);
+        Equilibration { d, beta, zeta }
+    }
+}
+
+impl<'a> ScaledProblem<'a> {
+    fn new(original: &'a Problem) -> Self {
+        let Equilibration { d, beta, zeta } = Equilibration::of(original);
+        let mut p = original.clone();
         for (fi, di) in p.f.iter_mut().zip(&d) {
             scale_block_sparse(fi, *di);
         }
-        let beta = block_sparse_norm(&p.f0).max(1.0);
         scale_block_sparse(&mut p.f0, 1.0 / beta);
-        let dc: Vec<f64> = p.c.iter().zip(&d).map(|(c, d)| c * d).collect();
-        let zeta = norm(&dc).max(1.0);
-        p.c = dc.iter().map(|v| v / zeta).collect();
+        p.c = p.c.iter().zip(&d).map(|(c, d)| c * d / zeta).collect();
         ScaledProblem {
             original,
             p,
@@ -98,14 +114,6 @@ impl<'a> ScaledProblem<'a> {
             zeta,
         }
     }
-}
-
-fn block_sparse_norm(f: &BlockSparse) -> f64 {
-    f.parts
-        .iter()
-        .map(|(_, s)| s.frobenius_norm().powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 fn scale_block_sparse(f: &mut BlockSparse, alpha: f64) {
@@ -299,7 +307,7 @@ impl<'a> Ipm<'a> {
             nu: p.degree() as f64,
             it,
             measures: Measures::default(),
-            norm_f0: block_sparse_norm(&sp.original.f0),
+            norm_f0: sp.original.f0.frobenius_norm(),
             norm_c: norm(&sp.original.c),
             reduced_accuracy: false,
             sp,
@@ -371,7 +379,7 @@ impl<'a> Ipm<'a> {
         Measures {
             pobj,
             dobj,
-            pres: norm_blocks(&res.rz) / tau / (1.0 + block_sparse_norm(&p.f0)),
+            pres: norm_blocks(&res.rz) / tau / (1.0 + p.f0.frobenius_norm()),
             dres: norm(&res.rx) / tau / (1.0 + norm(&p.c)),
             pres_unscaled: pres_sq.sqrt() / (1.0 + self.norm_f0),
             dres_unscaled: norm(&dres_v) / (1.0 + self.norm_c),
