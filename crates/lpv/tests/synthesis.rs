@@ -320,3 +320,69 @@ fn bicycle_observer_is_certified_on_the_grid() {
     let l = d.gain(&[5.0]).unwrap();
     assert_eq!((l.nrows(), l.ncols()), (2, 1));
 }
+
+#[test]
+fn pole_regions_are_imposed_by_the_designs() {
+    use lpvev_lpv::analysis::PoleRegion;
+    // Thm 1.3 on the unstable oscillator with Re λ < −1: every frozen
+    // closed loop (eigenvalues recomputed here) obeys it, and the bound can
+    // only get worse than without the region.
+    let sys = unstable_oscillator(0.0);
+    let free = state_feedback_quadratic(&sys, &DesignOptions::default()).unwrap();
+    let region = PoleRegion::Intersection(vec![
+        PoleRegion::HalfPlane { alpha: 1.0 },
+        PoleRegion::Disk {
+            center: 0.0,
+            radius: 30.0,
+        },
+    ]);
+    let opts = DesignOptions {
+        pole_region: Some(region.clone()),
+        ..DesignOptions::default()
+    };
+    let placed = state_feedback_quadratic(&sys, &opts).unwrap();
+    assert!(placed.gamma >= free.gamma * (1.0 - 1e-6));
+    for k in 0..=100 {
+        let kk = 1.0 + 8.0 * k as f64 / 100.0;
+        let eta = sys.weights(&[kk]).unwrap();
+        for z in closed_loop(&sys, &placed.gains, &eta)
+            .unwrap()
+            .poles()
+            .unwrap()
+        {
+            assert!(region.contains(z), "k = {kk}: pole {z:?}");
+        }
+    }
+    assert!(placed.grid.points.iter().all(|p| p.poles_in_region));
+
+    // Observer error poles of the bicycle in a disk around −40.
+    let plant = BicycleParams::egv()
+        .observer_polytope(SchedulingMap::InverseSpeedTriangle {
+            v_min: 1.0,
+            v_max: 10.0,
+        })
+        .unwrap();
+    let disk = PoleRegion::Disk {
+        center: -40.0,
+        radius: 38.0,
+    };
+    let opts = DesignOptions {
+        pole_region: Some(disk.clone()),
+        ..DesignOptions::default()
+    };
+    let hz = Mat::identity(2, 2);
+    let d = observer(&plant, &hz, &opts).unwrap();
+    for theta in plant.map().grid(201) {
+        let eta = plant.weights(&theta).unwrap();
+        for z in error_system(&plant, &d.gains, &hz, &eta)
+            .unwrap()
+            .poles()
+            .unwrap()
+        {
+            assert!(disk.contains(z), "vx = {theta:?}: pole {z:?}");
+        }
+    }
+    // Thm 1.4 refuses a region rather than ignoring it.
+    let err = state_feedback_poly_quadratic(&unstable_oscillator(1.0), &opts).unwrap_err();
+    assert!(err.to_string().contains("pole_region"), "{err}");
+}

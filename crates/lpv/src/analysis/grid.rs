@@ -41,6 +41,8 @@ pub struct GridPoint {
     pub hinf: f64,
     /// All poles in the region (true when no region is checked).
     pub poles_in_region: bool,
+    /// The poles of the frozen loop.
+    pub poles: Vec<c64>,
 }
 
 /// The grid verification of a design.
@@ -81,9 +83,17 @@ impl GridReport {
                 }
             }
             if !p.poles_in_region {
+                let outside: Vec<String> = p
+                    .poles
+                    .iter()
+                    .filter(|&&z| !self.region.as_ref().is_some_and(|r| r.contains(z)))
+                    .map(|z| format!("{:.6e}{:+.6e}i", z.re, z.im))
+                    .collect();
                 return Some(format!(
-                    "frozen loop at {:?} has a pole outside the region {:?}",
-                    p.location, self.region
+                    "frozen loop at {:?} has the poles {} outside the region {:?}",
+                    p.location,
+                    outside.join(", "),
+                    self.region
                 ));
             }
         }
@@ -128,6 +138,7 @@ pub fn verify_on_grid(
             spectral_abscissa: abscissa,
             hinf,
             poles_in_region,
+            poles,
         });
     }
     let worst_abscissa = out

@@ -82,10 +82,23 @@ impl PoleRegion {
         }
     }
 
+    /// The elementary regions (an intersection flattened).
+    pub fn leaves(&self) -> Vec<&PoleRegion> {
+        match self {
+            PoleRegion::Intersection(rs) => rs.iter().flat_map(PoleRegion::leaves).collect(),
+            r => vec![r],
+        }
+    }
+
     /// The LMIs `L ⊗ X + He(M ⊗ (A X)) ≺ 0` of the region for one `A`
     /// (one per component of an intersection), named after the region.
     pub fn lmis(&self, x: &Expr, a: &Mat<f64>) -> Vec<(String, Expr)> {
-        let ax = a * x;
+        self.lmis_of_product(x, &(a * x))
+    }
+
+    /// The same LMIs with the product `A X` given as an expression (affine
+    /// in the decision variables, e.g. `A Q + B Y` in a synthesis).
+    pub fn lmis_of_product(&self, x: &Expr, ax: &Expr) -> Vec<(String, Expr)> {
         match self {
             PoleRegion::HalfPlane { alpha } => {
                 vec![(format!("Re λ < −{alpha}"), ax.he() + (2.0 * alpha) * x)]
@@ -94,19 +107,21 @@ impl PoleRegion {
                 let (c, r) = (*center, *radius);
                 vec![(
                     format!("|λ − ({c})| < {r}"),
-                    block![[-r * x, &ax - c * x], [Star, -r * x],],
+                    block![[-r * x, ax - c * x], [Star, -r * x],],
                 )]
             }
             PoleRegion::Sector { half_angle } => {
                 let (s, c) = half_angle.sin_cos();
                 let sym = ax.he();
-                let skew = &ax - ax.transpose();
+                let skew = ax - ax.transpose();
                 vec![(
                     format!("|arg(−λ)| < {half_angle}"),
                     block![[s * &sym, c * &skew], [Star, s * &sym],],
                 )]
             }
-            PoleRegion::Intersection(rs) => rs.iter().flat_map(|r| r.lmis(x, a)).collect(),
+            PoleRegion::Intersection(rs) => {
+                rs.iter().flat_map(|r| r.lmis_of_product(x, ax)).collect()
+            }
         }
     }
 }

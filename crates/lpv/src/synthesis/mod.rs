@@ -21,7 +21,7 @@ use std::fmt;
 use faer::Mat;
 use lpvev_lmi::{Certificate, Settings};
 
-use crate::analysis::{GridReport, RateVertices};
+use crate::analysis::{GridReport, PoleRegion, RateVertices};
 use crate::error::LpvError;
 use crate::polytope::{blend, SchedulingMap};
 
@@ -43,6 +43,10 @@ pub struct DesignOptions {
     pub taus: Vec<f64>,
     /// Grid points per scheduling parameter of the verification. Default 101.
     pub grid_points: usize,
+    /// Closed-loop (or error-dynamics) poles required in this LMI region,
+    /// imposed with the Lyapunov matrix of the design (Chilali & Gahinet
+    /// 1996) and checked on the grid; Thms 1.3 and 1.5 only. Default `None`.
+    pub pole_region: Option<PoleRegion>,
     /// LMI layer settings. Default `Settings::default()`.
     pub settings: Settings,
 }
@@ -54,6 +58,7 @@ impl Default for DesignOptions {
             rate_vertices: RateVertices::Exact,
             taus: vec![1e-3, 1e-2, 1e-1, 1.0, 10.0],
             grid_points: 101,
+            pole_region: None,
             settings: Settings::default(),
         }
     }
@@ -126,6 +131,9 @@ impl fmt::Display for Design {
         writeln!(f, "  relaxation: {:?}", self.relaxation)?;
         if let Some(t) = self.tau {
             writeln!(f, "  τ = {t:e}")?;
+        }
+        if let Some(r) = &self.grid.region {
+            writeln!(f, "  pole region: {r:?}")?;
         }
         for (j, g) in self.gains.iter().enumerate() {
             let rows: Vec<String> = (0..g.nrows())
@@ -230,6 +238,7 @@ mod tests {
             spectral_abscissa: -1.0,
             hinf: 0.9,
             poles_in_region: true,
+            poles: vec![],
         };
         assert!(design_with(ok.clone(), 1.0).certified().is_ok());
         let above = GridPoint {

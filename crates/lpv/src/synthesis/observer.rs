@@ -15,6 +15,8 @@
 //! ```
 //!
 //! The book's form is `Σᵢⱼ + Σⱼᵢ ≺ 0` for `i ≤ j` — [`super::Relaxation::Standard`].
+//! A pole region (options) adds `L ⊗ P + He(M ⊗ (P Aᵢ − Kⱼ Cᵢ)ᵀ) ≺ 0`,
+//! the Chilali–Gahinet condition for `(A − LC)ᵀ` (same spectrum).
 //! Gain recovery `Lⱼ = P⁻¹ Kⱼ`; Corollary 1.1: `γ* = √μ*`.  Guarantee:
 //! `‖z‖₂ < γ‖w‖₂` from zero initial error and asymptotic stability of `e`
 //! for arbitrarily fast `θ(t)`.
@@ -74,6 +76,19 @@ pub fn observer(
         .relaxation
         .impose(&mut lmi, "Σ", n, sigma)
         .map_err(wrap)?;
+    if let Some(region) = &options.pole_region {
+        region.validate()?;
+        for (r, leaf) in region.leaves().into_iter().enumerate() {
+            let d = |i: usize, j: usize| {
+                let ax = (&p * &v[i].a - &k[j] * &v[i].c).transpose();
+                leaf.lmis_of_product(&p, &ax).remove(0).1
+            };
+            options
+                .relaxation
+                .impose(&mut lmi, &format!("region {}", r + 1), n, d)
+                .map_err(wrap)?;
+        }
+    }
     lmi.minimise(&mu).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
 
@@ -84,9 +99,13 @@ pub fn observer(
         .collect::<Result<Vec<_>, _>>()?;
     let gamma = sol.scalar(&mu).map_err(wrap)?.max(0.0).sqrt();
 
-    let grid = verify_on_grid(sys, options.grid_points, Some(gamma), None, |eta| {
-        error_system(sys, &gains, hz, eta)
-    })?;
+    let grid = verify_on_grid(
+        sys,
+        options.grid_points,
+        Some(gamma),
+        options.pole_region.as_ref(),
+        |eta| error_system(sys, &gains, hz, eta),
+    )?;
     Design {
         recipe: RECIPE,
         gains,

@@ -39,6 +39,13 @@ pub fn state_feedback_poly_quadratic(
     sys: &PolytopicSystem,
     options: &DesignOptions,
 ) -> Result<Design, LpvError> {
+    if options.pole_region.is_some() {
+        return Err(LpvError::Parameter {
+            field: "pole_region",
+            value: f64::NAN,
+            reason: "is not supported by Thm 1.4 (its Lyapunov matrix is not common); use Thm 1.3",
+        });
+    }
     if options.taus.is_empty() {
         return Err(LpvError::Count {
             what: "values of τ",

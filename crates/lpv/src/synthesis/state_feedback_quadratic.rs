@@ -12,6 +12,10 @@
 //!          ⎣ Cᵢ Q + Dᵢ Yⱼ          Fᵢ     −γ I ⎦       Σᵢ Σⱼ ηᵢ ηⱼ Πᵢⱼ ≺ 0 (relaxed).
 //! ```
 //!
+//! With a pole region `L + Mz + Mᵀz̄ ≺ 0` (options), also
+//! `L ⊗ Q + He(M ⊗ (Aᵢ Q + Bᵢ Yⱼ))` relaxed the same way (Chilali &
+//! Gahinet 1996), which places the poles of every frozen `A(η) + B(η)K(η)`.
+//!
 //! Gain recovery `Kⱼ = Yⱼ Q⁻¹` (a linear solve).  Guarantee: quadratic
 //! stability and `‖y‖₂ < γ‖w‖₂` for arbitrarily fast `θ(t)`.
 
@@ -57,6 +61,19 @@ pub fn state_feedback_quadratic(
         .relaxation
         .impose(&mut lmi, "Π", n, pi)
         .map_err(wrap)?;
+    if let Some(region) = &options.pole_region {
+        region.validate()?;
+        for (k, leaf) in region.leaves().into_iter().enumerate() {
+            let d = |i: usize, j: usize| {
+                let ax = &v[i].a * &q + &v[i].b * &y[j];
+                leaf.lmis_of_product(&q, &ax).remove(0).1
+            };
+            options
+                .relaxation
+                .impose(&mut lmi, &format!("region {}", k + 1), n, d)
+                .map_err(wrap)?;
+        }
+    }
     lmi.minimise(&gamma).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
 
@@ -67,9 +84,13 @@ pub fn state_feedback_quadratic(
         .collect::<Result<Vec<_>, _>>()?;
     let gamma_val = sol.scalar(&gamma).map_err(wrap)?;
 
-    let grid = verify_on_grid(sys, options.grid_points, Some(gamma_val), None, |eta| {
-        closed_loop(sys, &gains, eta)
-    })?;
+    let grid = verify_on_grid(
+        sys,
+        options.grid_points,
+        Some(gamma_val),
+        options.pole_region.as_ref(),
+        |eta| closed_loop(sys, &gains, eta),
+    )?;
     Design {
         recipe: RECIPE,
         gains,
