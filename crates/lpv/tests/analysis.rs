@@ -265,3 +265,47 @@ fn bad_region_parameters_are_named() {
     .unwrap_err();
     assert!(err.to_string().contains("radius"), "{err}");
 }
+
+#[test]
+fn robust_stability_of_a_scalar_is_the_small_gain_bound() {
+    // ẋ = (−1 + δ N(t)) x, |N| ≤ 1: quadratically stable iff δ < 1
+    // (P = 1 gives −2 + 2δN < 0; at δ = 1, N = 1 gives ẋ = 0).
+    use lpvev_lpv::analysis::robust_quadratic_stability;
+    use lpvev_lpv::polytope::NormBounded;
+    let sys = autonomous(vec![Mat::from_fn(1, 1, |_, _| -1.0); 2], 0.0, 1.0);
+    let s = Settings::default();
+    for (delta, ok) in [(0.5, true), (0.99, true), (1.01, false), (2.0, false)] {
+        let unc = NormBounded::common(
+            Mat::from_fn(1, 1, |_, _| 1.0),
+            Mat::from_fn(1, 1, |_, _| delta),
+            &sys,
+        )
+        .unwrap();
+        let r = robust_quadratic_stability(&sys, &unc, &s);
+        assert_eq!(r.is_ok(), ok, "δ = {delta}: {r:?}");
+    }
+}
+
+#[test]
+fn weight_error_bounds_follow_the_definitions() {
+    use lpvev_lpv::polytope::WeightError;
+    let w = WeightError::new(vec![0.9, 0.8], vec![1.05, 1.3]).unwrap();
+    let d3 = w.delta3();
+    assert!(
+        (d3[0] - 0.1).abs() < 1e-15 && (d3[1] - 0.3).abs() < 1e-15,
+        "{d3:?}"
+    );
+    assert!((w.delta2(2.0) - 2.6).abs() < 1e-15);
+    // ζᵢ = δ₃ᵢ ‖Aᵢ‖₂; ‖diag(3, −4)‖₂ = 4.
+    let sys = autonomous(
+        vec![m2([[3.0, 0.0], [0.0, -4.0]]), m2([[1.0, 0.0], [0.0, 1.0]])],
+        0.0,
+        1.0,
+    );
+    let z = w.zeta(&sys).unwrap();
+    assert!((z[0] - 0.4).abs() < 1e-12 && (z[1] - 0.3).abs() < 1e-12);
+    assert!(WeightError::new(vec![1.2], vec![1.1])
+        .unwrap_err()
+        .to_string()
+        .contains("k upper"));
+}

@@ -147,3 +147,29 @@ fn vertex_systems_are_validated() {
     .unwrap_err();
     assert!(err.to_string().contains("got 1, expected 2"), "{err}");
 }
+
+#[test]
+fn two_vertex_polytope_plus_its_remainder_is_the_exact_model() {
+    // Spec §4.6(d): A(vx) = Σ ηᵢ Aᵢ + E_Δ N₂ F_Δ with N₂ = 1 − 8 s(1 − s) ∈ [−1, 1].
+    let p = BicycleParams::egv();
+    let (v_min, v_max) = (1.0, 10.0);
+    let sys = p
+        .observer_polytope(SchedulingMap::InverseSpeedTwoVertex { v_min, v_max })
+        .unwrap();
+    let rem = p.two_vertex_remainder(&sys).unwrap();
+    let (e, f) = (&rem.e()[0], &rem.f()[0]);
+    let (a, b) = (1.0 / v_max, 1.0 / v_min);
+    for k in 0..GRID {
+        let vx = v_min + (v_max - v_min) * k as f64 / (GRID - 1) as f64;
+        let s = (1.0 / vx - a) / (b - a);
+        let n2 = 1.0 - 8.0 * s * (1.0 - s);
+        assert!(n2.abs() <= 1.0 + 1e-15);
+        let frozen = sys.at(&[vx]).unwrap();
+        let model = &frozen.a + faer::Scale(n2) * (e * f);
+        let truth = p.matrices_at_speed(vx).unwrap().a;
+        assert!(
+            max_abs_diff(&model, &truth) < 1e-12 * truth.norm_max(),
+            "vx = {vx}"
+        );
+    }
+}

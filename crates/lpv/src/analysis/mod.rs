@@ -7,6 +7,7 @@
 //! | [`poly_quadratic_stability`] | Thm 1.2 (implementable form) | stability for the given rate bounds |
 //! | [`l2_gain`] | bounded-real lemma, common `P` | `‖y‖₂ < γ‖w‖₂`, any `θ(t)` |
 //! | [`d_stability`] | Chilali–Gahinet | frozen poles in an LMI region |
+//! | [`robust_quadratic_stability`] | Petersen / S-procedure | stability for every `‖N(t)‖ ≤ 1` |
 //! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |
 
 pub mod grid;
@@ -15,6 +16,7 @@ pub mod pole_region;
 pub mod poly_quadratic;
 pub mod quadratic;
 pub mod rate_vertices;
+pub mod robust;
 
 pub use grid::{verify_on_grid, GridLocation, GridPoint, GridReport, BOUND_REL_TOL};
 pub use l2_gain::{l2_gain, L2Gain};
@@ -22,3 +24,4 @@ pub use pole_region::{d_stability, DStability, PoleRegion};
 pub use poly_quadratic::{poly_quadratic_stability, PolyQuadraticStability};
 pub use quadratic::{quadratic_stability, QuadraticStability};
 pub use rate_vertices::{RateVertex, RateVertices};
+pub use robust::{robust_quadratic_stability, RobustQuadraticStability};

@@ -17,7 +17,7 @@ use faer::Mat;
 
 use super::positive;
 use crate::error::LpvError;
-use crate::polytope::{PolytopicSystem, SchedulingMap, VertexSystem};
+use crate::polytope::{NormBounded, PolytopicSystem, SchedulingMap, VertexSystem};
 
 /// `(A, B₁, B₂)` of the bicycle model at one operating point.
 #[derive(Clone, Debug, PartialEq)]
@@ -156,6 +156,29 @@ impl BicycleParams {
             d: Mat::zeros(1, 1),
             f: Mat::zeros(1, 1),
         })
+    }
+
+    /// The remainder of the two-vertex polytope (spec §4.6(d)) as a
+    /// norm-bounded term: `A(vx) = Σᵢ ηᵢ Aᵢ + E_Δ N₂(t) F_Δ`, `|N₂| ≤ 1`, with
+    /// `E_Δ = [d (C_r l_r − C_f l_f)/(2m), 0]ᵀ`, `F_Δ = [0, 1]`,
+    /// `d = (1/v_min − 1/v_max)²/4`; `sys` must use
+    /// [`SchedulingMap::InverseSpeedTwoVertex`].
+    pub fn two_vertex_remainder(&self, sys: &PolytopicSystem) -> Result<NormBounded, LpvError> {
+        let SchedulingMap::InverseSpeedTwoVertex { v_min, v_max } = *sys.map() else {
+            return Err(LpvError::Parameter {
+                field: "scheduling map",
+                value: f64::NAN,
+                reason: "the two-vertex remainder needs SchedulingMap::InverseSpeedTwoVertex",
+            });
+        };
+        self.validate()?;
+        let d = 0.25 * (1.0 / v_min - 1.0 / v_max).powi(2);
+        let k = self.cr * self.lr - self.cf * self.lf;
+        NormBounded::common(
+            mat(&[&[0.5 * d * k / self.m], &[0.0]]),
+            mat(&[&[0.0, 1.0]]),
+            sys,
+        )
     }
 
     fn polytope(

@@ -11,11 +11,13 @@
 //! observer theorem.
 
 pub mod scheduling;
+pub mod uncertainty;
 
 use faer::Mat;
 
 use crate::error::LpvError;
 pub use scheduling::SchedulingMap;
+pub use uncertainty::{NormBounded, WeightError};
 
 /// The data of one vertex: `ẋ = A x + B u + E w`, `y = C x + D u + F w`.
 ///
