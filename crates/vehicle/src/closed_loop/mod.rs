@@ -157,6 +157,11 @@ impl Simulation {
         self
     }
 
+    /// The manoeuvre driver (to tune the preview driver or the speed controller).
+    pub fn driver_mut(&mut self) -> &mut ManoeuvreDriver {
+        &mut self.driver
+    }
+
     /// The plant.
     pub fn plant(&self) -> &Plant {
         &self.plant
