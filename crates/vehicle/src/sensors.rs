@@ -116,23 +116,28 @@ impl Default for SensorConfig {
 impl SensorConfig {
     /// Noise-free sensors (every σ, bias and factor 0; GPS without latency).
     pub fn ideal() -> Self {
-        let mut c = Self::default();
-        c.gyro = GyroConfig {
-            sigma: 0.0,
-            bias0: 0.0,
-            bias_walk: 0.0,
-            lowpass_hz: None,
-        };
-        c.accel_sigma = 0.0;
-        c.accel_bias = 0.0;
-        c.wheel_sigma = 0.0;
-        c.vx_factor_half_width = 0.0;
-        c.gps.latency = 0.0;
-        c.gps.sigma_v = 0.0;
-        c.gps.sigma_pos = 0.0;
-        c.gps.sigma_psi = 0.0;
-        c.encoder_quantum = 0.0;
-        c
+        let d = Self::default();
+        Self {
+            gyro: GyroConfig {
+                sigma: 0.0,
+                bias0: 0.0,
+                bias_walk: 0.0,
+                lowpass_hz: None,
+            },
+            accel_sigma: 0.0,
+            accel_bias: 0.0,
+            wheel_sigma: 0.0,
+            vx_factor_half_width: 0.0,
+            gps: GpsConfig {
+                latency: 0.0,
+                sigma_v: 0.0,
+                sigma_pos: 0.0,
+                sigma_psi: 0.0,
+                ..d.gps
+            },
+            encoder_quantum: 0.0,
+            ..d
+        }
     }
 }
 

@@ -269,10 +269,9 @@ fn load_transfer_in_a_steady_turn() {
 fn steering_faults() {
     let p = presets::egv_ch4();
     let mk = |fault| {
-        let plant = Plant::new(p.clone(), H, VehicleState::straight(8.0, p.re))
+        Plant::new(p.clone(), H, VehicleState::straight(8.0, p.re))
             .unwrap()
-            .with_faults(vec![ScheduledFault { at: 1.0, fault }]);
-        plant
+            .with_faults(vec![ScheduledFault { at: 1.0, fault }])
     };
     let mut u = PlantInput::coast(1.0);
     let mut plant = mk(SteeringFault::Stuck);

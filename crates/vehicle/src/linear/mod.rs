@@ -45,10 +45,11 @@ impl<const N: usize, const M: usize> LinearModel<N, M> {
             }
             a.swap(col, piv);
             rhs.swap(col, piv);
+            let pivot_row = a[col];
             for row in col + 1..N {
-                let f = a[row][col] / a[col][col];
-                for k in col..N {
-                    a[row][k] -= f * a[col][k];
+                let f = a[row][col] / pivot_row[col];
+                for (x, p) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
+                    *x -= f * p;
                 }
                 rhs[row] -= f * rhs[col];
             }
