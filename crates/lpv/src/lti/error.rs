@@ -56,6 +56,12 @@ pub enum LtiError {
     /// computed reliably); `reason` says which check failed.
     #[error("the Riccati equation has no stabilising solution: {reason}")]
     RiccatiNoStabilizingSolution { reason: &'static str },
+    /// `I + D₁D₂` of a feedback interconnection is singular (algebraic loop).
+    #[error("the feedback loop is ill-posed: I + D₁·D₂ is singular")]
+    IllPosedFeedback,
+    /// Two systems of an interconnection live in different time domains.
+    #[error("{operation}: the systems have different time domains")]
+    TimeDomainMismatch { operation: &'static str },
     /// The problem is too large for a dense method.
     #[error("{what} of order {n} exceeds the limit {max} of the dense method")]
     TooLarge {
