@@ -110,13 +110,6 @@ pub fn magic_formula(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
     d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
 }
 
-/// MF 5.2 weighting `cos(C atan(Bx − E(Bx − atan Bx)))`.
-#[inline]
-fn weighting(x: f64, b: f64, c: f64, e: f64) -> f64 {
-    let bx = b * x;
-    (c * (bx - e * (bx - bx.atan())).atan()).cos()
-}
-
 impl TyreParams {
     /// The PC-ADAMS passenger-car set, symmetric variant, with `pDx1 = pDy1 = μref = 1`
     /// (book presets, §2.5.8) and the given cornering stiffness per unit load `cky` [1/rad].
@@ -248,55 +241,25 @@ impl TyreParams {
     /// `τa = Dy a θy σ (1 − 3|θyσ| + 3(θyσ)² − |θyσ|³)` for `|θyσ| < 1`, else 0,
     /// and `Mal = −Gyκ τa` (restoring). For small slip `Mal ≈ −(a/3) Ky α`.
     pub fn forces(&self, kappa: f64, alpha: f64, fz: f64, mu: f64) -> TyreForces {
-        let lambda_mu = mu / self.mu_ref;
-        let dx = lambda_mu * self.pdx1 * fz;
-        let dy = lambda_mu * self.pdy1 * fz;
-        if fz < FZ_MIN || dx <= 0.0 || dy <= 0.0 {
-            return TyreForces::default();
-        }
-        let fx0 = self.fx_pure(kappa, fz, mu);
-        let fy0 = self.fy_pure(alpha, fz, mu);
-        let (fx, fy, gyk) = match self.combined {
-            CombinedSlip::MagicFormula => {
-                // Stiffness-preserving μ scaling compresses the pure-slip curves in
-                // slip by c = λμ/λK: F0(s; μ) = λμ F0(s/c; μref). The weighting
-                // functions are evaluated at the same compressed slips, so the whole
-                // combined map scales that way and stays inside the friction ellipse
-                // as well at μ = 0.2 as at μref (uncompressed weights overshoot the
-                // ellipse by 32 % at μ = 0.2).
-                let c = lambda_mu / self.lambda_k(mu);
-                let (kw, aw) = (kappa / c, alpha / c);
-                // cos(atan x) = 1/√(1 + x²)
-                let bxa = self.rbx1 / (1.0 + (self.rbx2 * kw).powi(2)).sqrt();
-                let gxa = weighting(aw, bxa, self.rcx1, self.rex1.min(1.0));
-                let byk = self.rby1 / (1.0 + (self.rby2 * aw).powi(2)).sqrt();
-                let gyk = weighting(kw, byk, self.rcy1, self.rey1.min(1.0));
-                (gxa * fx0, gyk * fy0, gyk)
-            }
-            CombinedSlip::FrictionEllipse => {
-                let n = ((fx0 / dx).powi(2) + (fy0 / dy).powi(2)).sqrt();
-                if n > 1.0 {
-                    (fx0 / n, fy0 / n, 1.0 / n)
-                } else {
-                    (fx0, fy0, 1.0)
-                }
-            }
-        };
-        let theta_y = self.ky(fz, mu) / (3.0 * dy);
-        let ts = theta_y * alpha.tan();
-        let a_ts = ts.abs();
-        let tau_a = if a_ts < 1.0 {
-            dy * self.half_contact_length * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)
-        } else {
-            0.0
-        };
-        TyreForces {
-            fx,
-            fy,
-            mal: -gyk * tau_a,
-            dx,
-            dy,
-        }
+        self.forces_with_tan(kappa, alpha, alpha.tan(), fz, mu)
+    }
+
+    /// [`TyreParams::forces`] for the transient slip state `α'` of the plant
+    /// (`α_eff = atan α'`, and `tan α_eff = α'` needs no evaluation).
+    #[inline]
+    pub fn forces_transient(&self, kappa: f64, alpha_t: f64, fz: f64, mu: f64) -> TyreForces {
+        self.forces_with_tan(kappa, alpha_t.atan(), alpha_t, fz, mu)
+    }
+
+    fn forces_with_tan(
+        &self,
+        kappa: f64,
+        alpha: f64,
+        tan_alpha: f64,
+        fz: f64,
+        mu: f64,
+    ) -> TyreForces {
+        forces_batch([self], [kappa], [alpha], [tan_alpha], [fz], [mu])[0]
     }
 
     /// Slip κ at the peak of the pure longitudinal curve (golden-section search on (0, 1]).
@@ -308,6 +271,130 @@ impl TyreParams {
     pub fn peak_slip_y(&self, fz: f64, mu: f64) -> f64 {
         argmax(|a| self.fy_pure(a, fz, mu), 1e-4, 1.5)
     }
+}
+
+/// Combined-slip forces of `N` tyres at once (the plant passes its four wheels).
+///
+/// Each tyre needs four curves of the form `S(C atan(Bx − E(Bx − atan Bx)))`
+/// (pure Fx0, pure Fy0, and the weights Gxα, Gyκ, with `S = sin`, and
+/// `cos(y) = sin(y + π/2)` for the weights). They are evaluated stage by stage
+/// over all 4N curves, so the independent transcendental calls overlap in the
+/// CPU instead of forming one long dependency chain per tyre; this halves the
+/// cost of a right-hand side. Arguments as in [`TyreParams::forces`], plus
+/// `tan_alpha = tan α`.
+pub fn forces_batch<const N: usize>(
+    tyres: [&TyreParams; N],
+    kappa: [f64; N],
+    alpha: [f64; N],
+    tan_alpha: [f64; N],
+    fz: [f64; N],
+    mu: [f64; N],
+) -> [TyreForces; N] {
+    use std::f64::consts::FRAC_PI_2;
+    // Curve inputs: [curve][lane] with curves Fx0, Fy0, Gxα, Gyκ.
+    let mut b = [[0.0; N]; 4];
+    let mut c = [[0.0; N]; 4];
+    let mut e = [[0.0; N]; 4];
+    let mut x = [[0.0; N]; 4];
+    let mut active = [false; N];
+    let mut dxs = [0.0; N];
+    let mut dys = [0.0; N];
+    for k in 0..N {
+        let t = tyres[k];
+        let lambda_mu = mu[k] / t.mu_ref;
+        let dx = lambda_mu * t.pdx1 * fz[k];
+        let dy = lambda_mu * t.pdy1 * fz[k];
+        dxs[k] = dx;
+        dys[k] = dy;
+        active[k] = fz[k] >= FZ_MIN && dx > 0.0 && dy > 0.0;
+        if !active[k] {
+            continue;
+        }
+        let lambda_k = t.lambda_k(mu[k]);
+        b[0][k] = lambda_k * t.pkx1 * fz[k] / (t.pcx1 * dx);
+        c[0][k] = t.pcx1;
+        e[0][k] = t.pex1.min(1.0);
+        x[0][k] = kappa[k];
+        b[1][k] = lambda_k * t.cky * fz[k] / (t.pcy1 * dy);
+        c[1][k] = t.pcy1;
+        e[1][k] = t.pey1.min(1.0);
+        x[1][k] = alpha[k];
+        if t.combined == CombinedSlip::MagicFormula {
+            // Stiffness-preserving μ scaling compresses the pure-slip curves in
+            // slip by s = λμ/λK: F0(x; μ) = λμ F0(x/s; μref). The weights are
+            // evaluated at the same compressed slips, so the whole combined map
+            // scales that way and stays inside the friction ellipse as well at
+            // μ = 0.2 as at μref (uncompressed weights overshoot it by 32 %).
+            let s = lambda_mu / lambda_k;
+            let (kw, aw) = (kappa[k] / s, alpha[k] / s);
+            // cos(atan y) = 1/√(1 + y²)
+            b[2][k] = t.rbx1 / (1.0 + (t.rbx2 * kw).powi(2)).sqrt();
+            c[2][k] = t.rcx1;
+            e[2][k] = t.rex1.min(1.0);
+            x[2][k] = aw;
+            b[3][k] = t.rby1 / (1.0 + (t.rby2 * aw).powi(2)).sqrt();
+            c[3][k] = t.rcy1;
+            e[3][k] = t.rey1.min(1.0);
+            x[3][k] = kw;
+        }
+    }
+    let mut inner = [[0.0; N]; 4];
+    for j in 0..4 {
+        for k in 0..N {
+            inner[j][k] = (b[j][k] * x[j][k]).atan();
+        }
+    }
+    let mut outer = [[0.0; N]; 4];
+    for j in 0..4 {
+        for k in 0..N {
+            let bx = b[j][k] * x[j][k];
+            outer[j][k] = (bx - e[j][k] * (bx - inner[j][k])).atan();
+        }
+    }
+    let mut y = [[0.0; N]; 4];
+    for j in 0..4 {
+        let phase = if j < 2 { 0.0 } else { FRAC_PI_2 };
+        for k in 0..N {
+            y[j][k] = (c[j][k] * outer[j][k] + phase).sin();
+        }
+    }
+    let mut out = [TyreForces::default(); N];
+    for k in 0..N {
+        if !active[k] {
+            continue;
+        }
+        let t = tyres[k];
+        let (dx, dy) = (dxs[k], dys[k]);
+        let fx0 = dx * y[0][k];
+        let fy0 = dy * y[1][k];
+        let (fx, fy, gyk) = match t.combined {
+            CombinedSlip::MagicFormula => (y[2][k] * fx0, y[3][k] * fy0, y[3][k]),
+            CombinedSlip::FrictionEllipse => {
+                let n = ((fx0 / dx).powi(2) + (fy0 / dy).powi(2)).sqrt();
+                if n > 1.0 {
+                    (fx0 / n, fy0 / n, 1.0 / n)
+                } else {
+                    (fx0, fy0, 1.0)
+                }
+            }
+        };
+        let theta_y = t.ky(fz[k], mu[k]) / (3.0 * dy);
+        let ts = theta_y * tan_alpha[k];
+        let a_ts = ts.abs();
+        let tau_a = if a_ts < 1.0 {
+            dy * t.half_contact_length * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)
+        } else {
+            0.0
+        };
+        out[k] = TyreForces {
+            fx,
+            fy,
+            mal: -gyk * tau_a,
+            dx,
+            dy,
+        };
+    }
+    out
 }
 
 /// Maximiser of a unimodal function on `[lo, hi]`: coarse scan, then golden section.

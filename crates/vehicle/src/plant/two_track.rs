@@ -23,7 +23,7 @@
 use super::loads::normal_loads;
 use super::state::{idx, NX};
 use crate::params::{SteeringMode, VehicleParams, G};
-use crate::tyre::FZ_MIN;
+use crate::tyre::{forces_batch, FZ_MIN};
 
 /// Wheel-spin speed scale of the rolling-resistance sign smoothing ω_rr [rad/s].
 pub const OMEGA_RR: f64 = 0.5;
@@ -156,6 +156,18 @@ pub fn rhs(
     let mut fx_w = [0.0; 4];
     let mut fy_w = [0.0; 4];
     let mut mal_w = [0.0; 4];
+    // All four tyres are evaluated in one batch (see `tyre::forces_batch`).
+    let kappa_t: [f64; 4] = std::array::from_fn(|i| x[idx::KAPPA + i]);
+    let alpha_t: [f64; 4] = std::array::from_fn(|i| x[idx::ALPHA + i]);
+    let alpha_eff = alpha_t.map(f64::atan);
+    let tyre_f = forces_batch(
+        [p.tyre(0), p.tyre(1), p.tyre(2), p.tyre(3)],
+        kappa_t,
+        alpha_eff,
+        alpha_t,
+        fz,
+        c.mu,
+    );
     for i in 0..4 {
         let (xi, yi) = d.pos[i];
         let (s, co) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
@@ -164,19 +176,14 @@ pub fn rhs(
         let vcx = vxi * co + vyi * s;
         let vcy = -vxi * s + vyi * co;
         let omega = x[idx::OMEGA + i];
-        let kappa_t = x[idx::KAPPA + i];
-        let alpha_t = x[idx::ALPHA + i];
+        let (kappa_t, alpha_t) = (kappa_t[i], alpha_t[i]);
         let tyre = p.tyre(i);
         let vsx = vcx - omega * p.re;
         let abs_vcx = vcx.abs();
 
         let lifted = fz[i] < FZ_MIN;
-        let (mut fx, mut fy, mal) = if lifted {
-            (0.0, 0.0, 0.0)
-        } else {
-            let f = tyre.forces(kappa_t, alpha_t.atan(), fz[i], c.mu[i]);
-            (f.fx, f.fy, f.mal)
-        };
+        let f = tyre_f[i];
+        let (mut fx, mut fy, mal) = (f.fx, f.fy, f.mal);
         if !lifted && abs_vcx < v_low {
             let w = 0.5 * (1.0 + (std::f64::consts::PI * abs_vcx / v_low).cos());
             fx -= w * d.k_low[i].0 * vsx;
@@ -197,7 +204,14 @@ pub fn rhs(
         dx[idx::KAPPA + i] = (-vsx - abs_vcx * kappa_t) / tyre.sigma_kappa;
         dx[idx::ALPHA + i] = (-vcy - abs_vcx * alpha_t) / tyre.sigma_alpha;
 
-        let m_rr = p.fr * fz[i] * p.re * (omega / OMEGA_RR).tanh();
+        // tanh saturates to ±1 in f64 beyond |x| ≈ 19.1; skip the call there.
+        let w_rr = omega / OMEGA_RR;
+        let sign_rr = if w_rr.abs() > 20.0 {
+            w_rr.signum()
+        } else {
+            w_rr.tanh()
+        };
+        let m_rr = p.fr * fz[i] * p.re * sign_rr;
         let tm = x[idx::TM + i];
         let tb_mag = x[idx::TB + i].max(0.0);
         let tb = if c.stick[i] {
