@@ -22,6 +22,10 @@ use super::pole_region::PoleRegion;
 /// SDP solver's accuracy; H∞ norms are computed to 1e-9).
 pub const BOUND_REL_TOL: f64 = 1e-6;
 
+/// Most frozen systems evaluated on the tensor grid of a box: with `p`
+/// parameters the points per axis are reduced to `⌊MAX_GRID^{1/p}⌋`.
+pub const MAX_GRID: usize = 20_000;
+
 /// Where a frozen system was evaluated.
 #[derive(Clone, Debug, PartialEq)]
 pub enum GridLocation {
@@ -102,7 +106,8 @@ impl GridReport {
 }
 
 /// Evaluates `frozen(η)` (the closed loop at weights `η`) on `points`
-/// values per scheduling parameter and at every vertex.
+/// values per scheduling parameter (fewer when the tensor grid would exceed
+/// [`MAX_GRID`]) and at every vertex.
 pub fn verify_on_grid(
     sys: &PolytopicSystem,
     points: usize,
@@ -112,7 +117,9 @@ pub fn verify_on_grid(
 ) -> Result<GridReport, LpvError> {
     let n = sys.nvertices();
     let mut locations: Vec<(GridLocation, Vec<f64>)> = Vec::new();
-    for theta in sys.map().grid(points) {
+    let p = sys.map().nparameters().max(1) as i32;
+    let cap = (MAX_GRID as f64).powf(1.0 / p as f64).floor() as usize;
+    for theta in sys.map().grid(points.min(cap.max(2))) {
         let eta = sys.weights(&theta)?;
         locations.push((GridLocation::Theta(theta), eta));
     }

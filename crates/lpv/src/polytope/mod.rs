@@ -48,28 +48,7 @@ impl VertexSystem {
             ("F", &self.f, ny, nw),
         ];
         for (field, m, rows, cols) in shapes {
-            if m.nrows() != rows || m.ncols() != cols {
-                return Err(LpvError::Shape {
-                    vertex,
-                    field,
-                    rows: m.nrows(),
-                    cols: m.ncols(),
-                    expected: format!("{rows}×{cols}"),
-                });
-            }
-            for j in 0..m.ncols() {
-                for i in 0..m.nrows() {
-                    if !m[(i, j)].is_finite() {
-                        return Err(LpvError::NonFinite {
-                            vertex,
-                            field,
-                            row: i,
-                            col: j,
-                            value: m[(i, j)],
-                        });
-                    }
-                }
-            }
+            check_matrix(vertex, field, m, rows, cols)?;
         }
         Ok(())
     }
@@ -128,24 +107,22 @@ impl PolytopicSystem {
                 expected: map.nvertices(),
             });
         }
-        let dims = vertices[0].dims();
+        let first = &vertices[0];
         for (i, v) in vertices.iter().enumerate() {
             v.check(i + 1)?;
-            let (nx, nu, nw, ny) = v.dims();
-            let first = [dims.0, dims.1, dims.2, dims.3];
             for (field, got, want) in [
-                ("A", nx, first[0]),
-                ("B", nu, first[1]),
-                ("E", nw, first[2]),
-                ("C", ny, first[3]),
+                ("A", &v.a, &first.a),
+                ("B", &v.b, &first.b),
+                ("E", &v.e, &first.e),
+                ("C", &v.c, &first.c),
             ] {
-                if got != want {
+                if (got.nrows(), got.ncols()) != (want.nrows(), want.ncols()) {
                     return Err(LpvError::Shape {
                         vertex: i + 1,
                         field,
-                        rows: if field == "C" { got } else { v.a.nrows() },
-                        cols: if field == "C" { v.c.ncols() } else { got },
-                        expected: format!("the dimensions of vertex 1 (nx, nu, nw, ny) = {dims:?}"),
+                        rows: got.nrows(),
+                        cols: got.ncols(),
+                        expected: format!("{}×{} as at vertex 1", want.nrows(), want.ncols()),
                     });
                 }
             }
@@ -246,6 +223,40 @@ impl PolytopicSystem {
     pub fn at(&self, theta: &[f64]) -> Result<VertexSystem, LpvError> {
         self.at_weights(&self.weights(theta)?)
     }
+}
+
+/// Errors unless `m` is `rows × cols` with finite entries; `vertex` and
+/// `field` name it in the error.
+pub(crate) fn check_matrix(
+    vertex: usize,
+    field: &'static str,
+    m: &Mat<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), LpvError> {
+    if m.nrows() != rows || m.ncols() != cols {
+        return Err(LpvError::Shape {
+            vertex,
+            field,
+            rows: m.nrows(),
+            cols: m.ncols(),
+            expected: format!("{rows}×{cols}"),
+        });
+    }
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            if !m[(i, j)].is_finite() {
+                return Err(LpvError::NonFinite {
+                    vertex,
+                    field,
+                    row: i,
+                    col: j,
+                    value: m[(i, j)],
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `Σᵢ ηᵢ Mᵢ` of equally shaped matrices (gains, slack matrices).

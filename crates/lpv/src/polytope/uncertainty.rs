@@ -9,7 +9,7 @@
 
 use faer::Mat;
 
-use super::PolytopicSystem;
+use super::{check_matrix, PolytopicSystem};
 use crate::error::LpvError;
 
 /// `ΔAᵢ = Eᵢ N(t) Fᵢ` with `‖N(t)‖ ≤ 1`, per vertex.
@@ -43,30 +43,8 @@ impl NormBounded {
         let (nx, ..) = sys.dims();
         let (q, r) = (e[0].ncols(), f[0].nrows());
         for i in 0..n {
-            for (field, m, rows, cols) in [("E_Δ", &e[i], nx, q), ("F_Δ", &f[i], r, nx)] {
-                if m.nrows() != rows || m.ncols() != cols {
-                    return Err(LpvError::Shape {
-                        vertex: i + 1,
-                        field,
-                        rows: m.nrows(),
-                        cols: m.ncols(),
-                        expected: format!("{rows}×{cols}"),
-                    });
-                }
-                for jj in 0..m.ncols() {
-                    for ii in 0..m.nrows() {
-                        if !m[(ii, jj)].is_finite() {
-                            return Err(LpvError::NonFinite {
-                                vertex: i + 1,
-                                field,
-                                row: ii,
-                                col: jj,
-                                value: m[(ii, jj)],
-                            });
-                        }
-                    }
-                }
-            }
+            check_matrix(i + 1, "E_Δ", &e[i], nx, q)?;
+            check_matrix(i + 1, "F_Δ", &f[i], r, nx)?;
         }
         Ok(NormBounded { e, f })
     }

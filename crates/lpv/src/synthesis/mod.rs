@@ -165,6 +165,66 @@ impl fmt::Display for Design {
     }
 }
 
+/// The certificate half every recipe shares: the grid verification of the
+/// frozen loops `frozen(η)` against `γ` (and the options' pole region),
+/// then the [`Design`], an `Err` unless LMI and grid certificates hold.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn certify(
+    recipe: &'static str,
+    sys: &crate::polytope::PolytopicSystem,
+    gains: Vec<Mat<f64>>,
+    gamma: f64,
+    tau: Option<f64>,
+    lmi: Certificate,
+    options: &DesignOptions,
+    frozen: impl Fn(&[f64], &[Mat<f64>]) -> Result<crate::lti::StateSpace, LpvError>,
+) -> Result<Design, LpvError> {
+    let grid = crate::analysis::verify_on_grid(
+        sys,
+        options.grid_points,
+        Some(gamma),
+        options.pole_region.as_ref(),
+        |eta| frozen(eta, &gains),
+    )?;
+    Design {
+        recipe,
+        gains,
+        map: sys.map().clone(),
+        gamma,
+        relaxation: options.relaxation,
+        tau,
+        lmi,
+        grid,
+    }
+    .certified()
+}
+
+/// Adds the options' pole region as `L ⊗ X + He(M ⊗ AXᵢⱼ) ≺ 0`, relaxed
+/// like the performance LMIs, with `ax(i, j)` the vertex product.
+pub(crate) fn impose_pole_region(
+    lmi: &mut lpvev_lmi::Problem,
+    options: &DesignOptions,
+    n: usize,
+    x: &lpvev_lmi::Expr,
+    ax: impl Fn(usize, usize) -> lpvev_lmi::Expr,
+) -> Result<(), LpvError> {
+    let Some(region) = &options.pole_region else {
+        return Ok(());
+    };
+    region.validate()?;
+    for (r, leaf) in region.leaves().into_iter().enumerate() {
+        let d = |i: usize, j: usize| {
+            let mut lmis = leaf.lmis_of_product(x, &ax(i, j));
+            lmis.swap_remove(0).1
+        };
+        options
+            .relaxation
+            .impose(lmi, &format!("region {}", r + 1), n, d)
+            .map_err(|e| LpvError::from_lmi("pole region", e))?;
+    }
+    Ok(())
+}
+
 /// `X = Y M⁻¹` by an LU solve of `Mᵀ Xᵀ = Yᵀ` (gain recovery without an
 /// explicit inverse); errors when `M` is numerically singular.
 pub(crate) fn right_divide(

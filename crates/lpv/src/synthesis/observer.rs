@@ -24,8 +24,7 @@
 use faer::Mat;
 use lpvev_lmi::{block, Expr, Problem, Star};
 
-use super::{left_divide, Design, DesignOptions};
-use crate::analysis::verify_on_grid;
+use super::{certify, impose_pole_region, left_divide, Design, DesignOptions};
 use crate::error::LpvError;
 use crate::lti::StateSpace;
 use crate::polytope::{blend, PolytopicSystem};
@@ -76,19 +75,9 @@ pub fn observer(
         .relaxation
         .impose(&mut lmi, "Σ", n, sigma)
         .map_err(wrap)?;
-    if let Some(region) = &options.pole_region {
-        region.validate()?;
-        for (r, leaf) in region.leaves().into_iter().enumerate() {
-            let d = |i: usize, j: usize| {
-                let ax = (&p * &v[i].a - &k[j] * &v[i].c).transpose();
-                leaf.lmis_of_product(&p, &ax).remove(0).1
-            };
-            options
-                .relaxation
-                .impose(&mut lmi, &format!("region {}", r + 1), n, d)
-                .map_err(wrap)?;
-        }
-    }
+    impose_pole_region(&mut lmi, options, n, &p, |i, j| {
+        (&p * &v[i].a - &k[j] * &v[i].c).transpose()
+    })?;
     lmi.minimise(&mu).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
 
@@ -99,24 +88,16 @@ pub fn observer(
         .collect::<Result<Vec<_>, _>>()?;
     let gamma = sol.scalar(&mu).map_err(wrap)?.max(0.0).sqrt();
 
-    let grid = verify_on_grid(
+    certify(
+        RECIPE,
         sys,
-        options.grid_points,
-        Some(gamma),
-        options.pole_region.as_ref(),
-        |eta| error_system(sys, &gains, hz, eta),
-    )?;
-    Design {
-        recipe: RECIPE,
         gains,
-        map: sys.map().clone(),
         gamma,
-        relaxation: options.relaxation,
-        tau: None,
-        lmi: sol.certificate().clone(),
-        grid,
-    }
-    .certified()
+        None,
+        sol.certificate().clone(),
+        options,
+        |eta, gains| error_system(sys, gains, hz, eta),
+    )
 }
 
 /// The frozen error system `(A − L C, E − L F, H_z, 0)` at weights `η`.

@@ -25,9 +25,8 @@ use faer::Mat;
 use lpvev_lmi::{block, Expr, Problem, Star};
 
 use super::state_feedback_quadratic::closed_loop;
-use super::{right_divide, Design, DesignOptions};
+use super::{certify, right_divide, Design, DesignOptions};
 use crate::analysis::poly_quadratic::rate_vertex_expr;
-use crate::analysis::verify_on_grid;
 use crate::error::LpvError;
 use crate::polytope::PolytopicSystem;
 
@@ -142,18 +141,14 @@ pub fn design_at_tau(
         .collect::<Result<Vec<_>, _>>()?;
     let gamma_val = sol.scalar(&gamma).map_err(wrap)?;
 
-    let grid = verify_on_grid(sys, options.grid_points, Some(gamma_val), None, |eta| {
-        closed_loop(sys, &gains, eta)
-    })?;
-    Design {
-        recipe: RECIPE,
+    certify(
+        RECIPE,
+        sys,
         gains,
-        map: sys.map().clone(),
-        gamma: gamma_val,
-        relaxation: options.relaxation,
-        tau: Some(tau),
-        lmi: sol.certificate().clone(),
-        grid,
-    }
-    .certified()
+        gamma_val,
+        Some(tau),
+        sol.certificate().clone(),
+        options,
+        |eta, gains| closed_loop(sys, gains, eta),
+    )
 }

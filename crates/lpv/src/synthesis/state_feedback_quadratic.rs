@@ -22,8 +22,7 @@
 use faer::Mat;
 use lpvev_lmi::{block, Expr, Problem, Star};
 
-use super::{right_divide, Design, DesignOptions};
-use crate::analysis::verify_on_grid;
+use super::{certify, impose_pole_region, right_divide, Design, DesignOptions};
 use crate::error::LpvError;
 use crate::lti::StateSpace;
 use crate::polytope::{blend, PolytopicSystem};
@@ -61,19 +60,9 @@ pub fn state_feedback_quadratic(
         .relaxation
         .impose(&mut lmi, "Π", n, pi)
         .map_err(wrap)?;
-    if let Some(region) = &options.pole_region {
-        region.validate()?;
-        for (k, leaf) in region.leaves().into_iter().enumerate() {
-            let d = |i: usize, j: usize| {
-                let ax = &v[i].a * &q + &v[i].b * &y[j];
-                leaf.lmis_of_product(&q, &ax).remove(0).1
-            };
-            options
-                .relaxation
-                .impose(&mut lmi, &format!("region {}", k + 1), n, d)
-                .map_err(wrap)?;
-        }
-    }
+    impose_pole_region(&mut lmi, options, n, &q, |i, j| {
+        &v[i].a * &q + &v[i].b * &y[j]
+    })?;
     lmi.minimise(&gamma).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
 
@@ -84,24 +73,16 @@ pub fn state_feedback_quadratic(
         .collect::<Result<Vec<_>, _>>()?;
     let gamma_val = sol.scalar(&gamma).map_err(wrap)?;
 
-    let grid = verify_on_grid(
+    certify(
+        RECIPE,
         sys,
-        options.grid_points,
-        Some(gamma_val),
-        options.pole_region.as_ref(),
-        |eta| closed_loop(sys, &gains, eta),
-    )?;
-    Design {
-        recipe: RECIPE,
         gains,
-        map: sys.map().clone(),
-        gamma: gamma_val,
-        relaxation: options.relaxation,
-        tau: None,
-        lmi: sol.certificate().clone(),
-        grid,
-    }
-    .certified()
+        gamma_val,
+        None,
+        sol.certificate().clone(),
+        options,
+        |eta, gains| closed_loop(sys, gains, eta),
+    )
 }
 
 /// The frozen closed loop `(A + B K, E, C + D K, F)` at weights `η`, with
