@@ -386,3 +386,63 @@ fn pole_regions_are_imposed_by_the_designs() {
     let err = state_feedback_poly_quadratic(&unstable_oscillator(1.0), &opts).unwrap_err();
     assert!(err.to_string().contains("pole_region"), "{err}");
 }
+
+#[test]
+fn observer_bound_holds_for_a_fast_varying_speed() {
+    // The LPV guarantee, not only the frozen one: with vx(t) jumping between
+    // 1 and 10 m/s at 2 Hz (arbitrarily fast variation is covered by the
+    // common P of Thm 1.5), the simulated error energy from zero initial
+    // error obeys ‖z‖₂ < γ*‖w‖₂.  RK4 at 0.1 ms on the error dynamics.
+    let plant = BicycleParams::egv()
+        .observer_polytope(SchedulingMap::chord_polytope(1.0, 10.0).unwrap())
+        .unwrap();
+    let hz = Mat::identity(2, 2);
+    let d = observer(&plant, &hz, &DesignOptions::default()).unwrap();
+    let vx = |t: f64| {
+        if (2.0 * t).floor() as i64 % 2 == 0 {
+            1.0
+        } else {
+            10.0
+        }
+    };
+    let w = |t: f64| {
+        if t < 6.0 {
+            (3.0 * t).sin() + 0.5 * (17.0 * t).sin()
+        } else {
+            0.0
+        }
+    };
+    let rhs = |t: f64, e: [f64; 2]| -> [f64; 2] {
+        let eta = plant.weights(&[vx(t)]).unwrap();
+        let sys = error_system(&plant, &d.gains, &hz, &eta).unwrap();
+        let (a, b) = (sys.a(), sys.b());
+        let wt = w(t);
+        [
+            a[(0, 0)] * e[0] + a[(0, 1)] * e[1] + b[(0, 0)] * wt,
+            a[(1, 0)] * e[0] + a[(1, 1)] * e[1] + b[(1, 0)] * wt,
+        ]
+    };
+    let (dt, t_end) = (1e-4, 10.0);
+    let (mut t, mut e) = (0.0, [0.0, 0.0]);
+    let (mut ez, mut ew) = (0.0, 0.0);
+    while t < t_end {
+        let add = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + s * k[0], x[1] + s * k[1]];
+        let k1 = rhs(t, e);
+        let k2 = rhs(t + dt / 2.0, add(e, k1, dt / 2.0));
+        let k3 = rhs(t + dt / 2.0, add(e, k2, dt / 2.0));
+        let k4 = rhs(t + dt, add(e, k3, dt));
+        for i in 0..2 {
+            e[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        t += dt;
+        ez += dt * (e[0] * e[0] + e[1] * e[1]);
+        ew += dt * w(t).powi(2);
+    }
+    let ratio = (ez / ew).sqrt();
+    println!("simulated ‖z‖/‖w‖ = {ratio}, γ* = {}", d.gamma);
+    assert!(ratio < d.gamma, "{ratio} ≥ γ* = {}", d.gamma);
+    assert!(
+        ratio > 1e-3 * d.gamma,
+        "the disturbance must actually excite the error"
+    );
+}
