@@ -123,6 +123,29 @@ fn theorem_1_2_has_the_rate_threshold_of_the_spec() {
 }
 
 #[test]
+fn theorem_1_2_rate_threshold_by_bisection() {
+    // Feasibility is monotone in ν; bisection must land in the spec's
+    // bracket 0.456–0.459 (spec §7.2, found there with CVXPY + Clarabel).
+    let s = Settings::default();
+    let feasible =
+        |nu: f64| poly_quadratic_stability(&rate_example(nu), RateVertices::Exact, &s).is_ok();
+    for nu in [0.1, 0.2, 0.3] {
+        assert!(feasible(nu), "ν = {nu}");
+    }
+    let (mut lo, mut hi) = (0.40, 0.50);
+    for _ in 0..10 {
+        let mid = 0.5 * (lo + hi);
+        if feasible(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    println!("Thm 1.2 rate threshold ν* ∈ [{lo}, {hi}]");
+    assert!(lo > 0.45 && hi < 0.465, "threshold in [{lo}, {hi}]");
+}
+
+#[test]
 fn theorem_1_2_is_never_more_conservative_than_theorem_1_1() {
     // Remark 1.5, at any rate bound.
     let s = Settings::default();

@@ -319,6 +319,17 @@ fn bicycle_observer_is_certified_on_the_grid() {
     assert!(d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6));
     let l = d.gain(&[5.0]).unwrap();
     assert_eq!((l.nrows(), l.ncols()), (2, 1));
+    let tuan = observer(
+        &sys,
+        &Mat::identity(2, 2),
+        &DesignOptions {
+            relaxation: Relaxation::Tuan,
+            ..DesignOptions::default()
+        },
+    )
+    .unwrap();
+    println!("observer γ*: standard {}, Tuan {}", d.gamma, tuan.gamma);
+    assert!(tuan.gamma <= d.gamma * (1.0 + 1e-5));
 }
 
 #[test]
