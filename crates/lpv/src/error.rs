@@ -34,6 +34,13 @@ pub enum LpvError {
         value: f64,
         reason: &'static str,
     },
+    /// A setting or input the recipe cannot use (missing rate bounds, an
+    /// option it does not support, the wrong scheduling map).
+    #[error("{what}: {reason}")]
+    Unsupported {
+        what: &'static str,
+        reason: &'static str,
+    },
     /// Mismatched counts (vertices vs weights, gains vs vertices, θ length…).
     #[error("{what}: got {got}, expected {expected}")]
     Count {

@@ -457,3 +457,18 @@ fn observer_bound_holds_for_a_fast_varying_speed() {
         "the disturbance must actually excite the error"
     );
 }
+
+#[test]
+fn poly_quadratic_design_without_rate_bounds_is_refused() {
+    let sys = BicycleParams::egv()
+        .state_feedback_polytope(
+            SchedulingMap::InverseSpeedTriangle {
+                v_min: 1.0,
+                v_max: 10.0,
+            },
+            1e-3,
+        )
+        .unwrap();
+    let err = state_feedback_poly_quadratic(&sys, &DesignOptions::default()).unwrap_err();
+    assert!(err.to_string().contains("weight rates"), "{err}");
+}

@@ -9,6 +9,11 @@
 //! given.  For frozen parameters (`θ̇ = 0`, admissible whenever the rate box
 //! contains 0) the LPV `L₂` gain bound implies each of these, so a failure
 //! means the certificate is wrong.
+//!
+//! The frozen loops are those of the *polytopic* model `Σ ηᵢ Vᵢ`.  For the
+//! two approximate maps (two-vertex chord, Taylor) that is not the physical
+//! plant: their remainder must be carried separately (e.g. as a
+//! [`crate::polytope::NormBounded`] term) for a guarantee on the vehicle.
 
 use faer::c64;
 

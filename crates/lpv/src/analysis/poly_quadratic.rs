@@ -55,9 +55,8 @@ pub fn poly_quadratic_stability(
     rate_vertices: RateVertices,
     settings: &Settings,
 ) -> Result<PolyQuadraticStability, LpvError> {
-    let rates = sys.weight_rates().ok_or(LpvError::Parameter {
-        field: "weight rates",
-        value: f64::NAN,
+    let rates = sys.weight_rates().ok_or(LpvError::Unsupported {
+        what: "weight rates",
         reason: "poly-quadratic analysis needs the bounds on η̇ (with_parameter_rates)",
     })?;
     let (nx, ..) = sys.dims();

@@ -165,9 +165,8 @@ impl BicycleParams {
     /// [`SchedulingMap::InverseSpeedTwoVertex`].
     pub fn two_vertex_remainder(&self, sys: &PolytopicSystem) -> Result<NormBounded, LpvError> {
         let SchedulingMap::InverseSpeedTwoVertex { v_min, v_max } = *sys.map() else {
-            return Err(LpvError::Parameter {
-                field: "scheduling map",
-                value: f64::NAN,
+            return Err(LpvError::Unsupported {
+                what: "scheduling map",
                 reason: "the two-vertex remainder needs SchedulingMap::InverseSpeedTwoVertex",
             });
         };

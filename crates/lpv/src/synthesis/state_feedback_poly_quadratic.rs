@@ -39,10 +39,9 @@ pub fn state_feedback_poly_quadratic(
     options: &DesignOptions,
 ) -> Result<Design, LpvError> {
     if options.pole_region.is_some() {
-        return Err(LpvError::Parameter {
-            field: "pole_region",
-            value: f64::NAN,
-            reason: "is not supported by Thm 1.4 (its Lyapunov matrix is not common); use Thm 1.3",
+        return Err(LpvError::Unsupported {
+            what: "pole_region",
+            reason: "not supported by Thm 1.4 (its Lyapunov matrix is not common); use Thm 1.3",
         });
     }
     if options.taus.is_empty() {
@@ -84,9 +83,8 @@ pub fn design_at_tau(
             reason: "must be finite and > 0",
         });
     }
-    let rates = sys.weight_rates().ok_or(LpvError::Parameter {
-        field: "weight rates",
-        value: f64::NAN,
+    let rates = sys.weight_rates().ok_or(LpvError::Unsupported {
+        what: "weight rates",
         reason: "Thm 1.4 needs the bounds on η̇ (with_parameter_rates)",
     })?;
     let (nx, nu, nw, ny) = sys.dims();
