@@ -472,3 +472,47 @@ fn poly_quadratic_design_without_rate_bounds_is_refused() {
     let err = state_feedback_poly_quadratic(&sys, &DesignOptions::default()).unwrap_err();
     assert!(err.to_string().contains("weight rates"), "{err}");
 }
+
+#[test]
+fn observer_written_as_the_book_writes_it_converges() {
+    // Sign-convention regression (spec §7.5): simulate the plant and the
+    // observer x̂̇ = A x̂ + B u + L(y − C x̂) separately — not the error
+    // system — at a frozen vx = 5 m/s; x − x̂ must decay.
+    let plant = BicycleParams::egv()
+        .observer_polytope(SchedulingMap::InverseSpeedRectangle {
+            v_min: 1.0,
+            v_max: 10.0,
+        })
+        .unwrap();
+    let d = observer(&plant, &Mat::identity(2, 2), &DesignOptions::default()).unwrap();
+    let v = plant.at(&[5.0]).unwrap();
+    let l = d.gain(&[5.0]).unwrap();
+    let (mut x, mut xh) = ([0.05, 0.3], [0.0, 0.0]);
+    let dt = 1e-4;
+    for k in 0..20_000 {
+        let t = k as f64 * dt;
+        let (u, delta) = (200.0 * (2.0 * t).sin(), 0.05 * (3.0 * t).cos());
+        let y = v.c[(0, 0)] * x[0] + v.c[(0, 1)] * x[1];
+        let yh = v.c[(0, 0)] * xh[0] + v.c[(0, 1)] * xh[1];
+        let xd: Vec<f64> = (0..2)
+            .map(|i| {
+                v.a[(i, 0)] * x[0] + v.a[(i, 1)] * x[1] + v.b[(i, 0)] * u + v.e[(i, 0)] * delta
+            })
+            .collect();
+        let xhd: Vec<f64> = (0..2)
+            .map(|i| {
+                v.a[(i, 0)] * xh[0]
+                    + v.a[(i, 1)] * xh[1]
+                    + v.b[(i, 0)] * u
+                    + v.e[(i, 0)] * delta
+                    + l[(i, 0)] * (y - yh)
+            })
+            .collect();
+        for i in 0..2 {
+            x[i] += dt * xd[i];
+            xh[i] += dt * xhd[i];
+        }
+    }
+    let err = ((x[0] - xh[0]).powi(2) + (x[1] - xh[1]).powi(2)).sqrt();
+    assert!(err < 1e-6, "estimation error {err} after 2 s");
+}
