@@ -119,6 +119,10 @@ fn theorem_1_4_lpv_regression_and_frozen_norms() {
     for (nu, want) in [(0.0, 0.376), (2.0, 0.380), (20.0, 0.401)] {
         let sys = unstable_oscillator(nu);
         let d = state_feedback_poly_quadratic(&sys, &opts).unwrap();
+        println!(
+            "oscillator ν = {nu}: poly-quadratic γ* = {} (spec {want})",
+            d.gamma
+        );
         assert!(
             (d.gamma - want).abs() < 0.02 * want,
             "ν = {nu}: γ = {}",
