@@ -39,7 +39,8 @@ pub struct DesignOptions {
     pub rate_vertices: RateVertices,
     /// Fixed values of the scalar `τ` of Thm 1.4 tried in turn (it
     /// multiplies decision variables, so it cannot be one); the best `γ`
-    /// is kept.  Default `10⁻³ … 10` (five decades, one point each).
+    /// is kept.  Default `10⁻⁴ … 10` (one point per decade).  Remark 1.6
+    /// (never worse than Thm 1.3) needs a small enough `τ` in the list.
     pub taus: Vec<f64>,
     /// Grid points per scheduling parameter of the verification. Default 101.
     pub grid_points: usize,
@@ -56,7 +57,7 @@ impl Default for DesignOptions {
         DesignOptions {
             relaxation: Relaxation::Standard,
             rate_vertices: RateVertices::Exact,
-            taus: vec![1e-3, 1e-2, 1e-1, 1.0, 10.0],
+            taus: vec![1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0],
             grid_points: 101,
             pole_region: None,
             settings: Settings::default(),
