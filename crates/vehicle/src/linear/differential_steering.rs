@@ -70,3 +70,52 @@ pub fn differential_steering(
         inputs: ["delta_m1 [N*m]"],
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::presets;
+
+    /// Chapter-5 spec §C.1 vertex matrices (independent prototype), with the
+    /// chapter's own defaults l = 0.10 m, r_σ = 0.05 m, l_s = 0.80 m.
+    #[test]
+    fn reproduces_chapter5_reference_vertices() {
+        let mut p = presets::car_ch5();
+        p.tyre_front.half_contact_length = 0.10;
+        p.steering.r_sigma = 0.05;
+        p.tf = 1.6;
+        let (cf, cr) = (p.cf(), p.cr());
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * b.abs().max(1.0);
+        let book40 = differential_steering(&p, 40.0, cf, cr, Kappa1Mode::Book, AligningSign::Book);
+        let book20 = differential_steering(&p, 20.0, cf, cr, Kappa1Mode::Book, AligningSign::Book);
+        let phys40 = differential_steering(
+            &p,
+            40.0,
+            cf,
+            cr,
+            Kappa1Mode::Physical,
+            AligningSign::Restoring,
+        );
+        let phys20 = differential_steering(
+            &p,
+            20.0,
+            cf,
+            cr,
+            Kappa1Mode::Physical,
+            AligningSign::Restoring,
+        );
+        for (m, a) in [
+            (&book40, [[2.6667, -0.08667], [52.0, -3.65]]),
+            (&book20, [[2.6667, -0.17333], [52.0, -7.3]]),
+            (&phys40, [[-26.667, 0.86667], [52.0, -3.65]]),
+            (&phys20, [[-26.667, 1.7333], [52.0, -7.3]]),
+        ] {
+            for i in 0..2 {
+                for j in 0..2 {
+                    assert!(close(m.a[i][j], a[i][j]), "{:?} vs {:?}", m.a, a);
+                }
+            }
+            assert!(close(m.b[0][0], 6.25e-4) && close(m.b[1][0], 5e-4));
+        }
+    }
+}

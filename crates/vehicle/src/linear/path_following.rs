@@ -34,3 +34,28 @@ pub fn path_following(p: &VehicleParams, vx: f64, cf: f64, cr: f64) -> PathFollo
         inputs: ["delta_f [rad]"],
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::presets;
+
+    /// (6.10) at 25 m/s for the chapter-6 car: kinematic rows and the bicycle block.
+    #[test]
+    fn structure_and_bicycle_block() {
+        let p = presets::car_ch6();
+        let m = path_following(&p, 25.0, p.cf(), p.cr());
+        let (cf, cr, mass, iz) = (40_000.0, 40_000.0, 1500.0, 2500.0);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+        assert_eq!(m.a[0], [0.0, 25.0, 25.0, 0.0]);
+        assert_eq!(m.a[1], [0.0, 0.0, 0.0, 1.0]);
+        assert!(close(m.a[2][2], -(cf + cr) / (mass * 25.0)));
+        assert!(close(
+            m.a[2][3],
+            -1.0 - (1.3 * cf - 1.4 * cr) / (mass * 625.0)
+        ));
+        assert!(close(m.a[3][2], (1.4 * cr - 1.3 * cf) / iz));
+        assert!(close(m.a[3][3], -(1.69 * cf + 1.96 * cr) / (iz * 25.0)));
+        assert!(close(m.b[2][0], cf / (mass * 25.0)) && close(m.b[3][0], 1.3 * cf / iz));
+    }
+}

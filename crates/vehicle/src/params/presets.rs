@@ -141,6 +141,12 @@ fn car_1500(name: &str, iz: f64, c: f64, mode: SteeringMode, uncertainty: f64) -
 /// **AS**: track 2.0 m (the chapter-6 l_s = 1 m reused: the book gives none),
 /// J_eff = 1.5 kg·m², r_σ = 0.04 m, τ_f = 2 N·m, a = 0.07 m, h_CG = 0.55 m,
 /// R_e = 0.31 m, I_w = 1.2 kg·m², motors 4 × 30 kW / 500 N·m, brakes 2000/1000 N·m.
+///
+/// Uncertain: the chapter-5 spec (§A.12) assumes different steering defaults
+/// for its own prototype — half contact length 0.10 m, r_σ = 0.05 m,
+/// l_s = 0.80 m, J_eff = 0.5 kg·m², τ_f = 5 N·m (κ2 = 0.0625). This preset
+/// follows the simulator spec §8; set those fields to reproduce the chapter's
+/// reference matrices (as the `linear::differential_steering` test does).
 pub fn car_ch5() -> VehicleParams {
     car_1500("car_ch5", 2000.0, 80_000.0, SteeringMode::Kingpin, 0.4)
 }
