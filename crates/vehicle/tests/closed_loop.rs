@@ -249,3 +249,23 @@ fn channel_age_reaches_the_strict_bound() {
     assert!(max <= bound + 1e-9);
     assert!(max >= bound - H - 1e-9);
 }
+
+/// Chapter-7 scenarios, uncontrolled baseline (spec ch7 §5.4–5.5): in S1 the
+/// equal brake split overloads the unloaded rear tyres and the car spins
+/// (|β| > 1 rad before 4 s; prototype ≈ 3.1 s); in S2 it understeers (β small).
+#[test]
+fn ch7_uncontrolled_scenarios() {
+    let p = presets::fwia_ch7().with_mass_scaled(1.2);
+    let mut s1 = Simulation::new(p.clone(), Manoeuvre::ch7_s1(&p, 20f64.to_radians()), H)
+        .unwrap()
+        .stop_on_spin(true);
+    let r1 = s1.run().unwrap();
+    let mut s2 = Simulation::new(p.clone(), Manoeuvre::ch7_s2(&p, 90f64.to_radians()), H).unwrap();
+    let r2 = s2.run().unwrap();
+    println!(
+        "S1: spun out {} at t = {:.2} s; S2: max |beta| {:.3} rad, final vx {:.2} m/s",
+        r1.spun_out, r1.t_end, r2.max_abs_beta, r2.final_vx
+    );
+    assert!(r1.spun_out && r1.t_end < 4.0);
+    assert!(r2.max_abs_beta < 0.1);
+}

@@ -228,6 +228,55 @@ impl Manoeuvre {
         })
     }
 
+    /// Chapter-7 scenario S1 (A7-27): 100 km/h, μ = 0.6, hand-wheel
+    /// `A sin(2π(t − 1)/3)` for t ∈ [1, 4] s (A = 20° default), F_D ramped to
+    /// −5500 N over 0.2 s from t = 1 s and held, released below 2 m/s; 6 s.
+    /// Use with `presets::fwia_ch7().with_mass_scaled(1.2)`.
+    pub fn ch7_s1(p: &VehicleParams, amplitude_sw: f64) -> Self {
+        Self {
+            name: "ch7_s1".into(),
+            steering: Steering::OpenLoop(
+                SteerProfile::SineOnce {
+                    t0: 1.0,
+                    amplitude: amplitude_sw,
+                    period: 3.0,
+                }
+                .from_hand_wheel(p.steering_ratio),
+            ),
+            speed: SpeedProfile::Force {
+                points: vec![(1.0, 0.0), (1.2, -5500.0)],
+                cutoff_speed: 2.0,
+            },
+            mu: 0.6,
+            initial_speed: 27.78,
+            duration: 6.0,
+        }
+    }
+
+    /// Chapter-7 scenario S2 (A7-28): 20 km/h, μ = 0.2, hand-wheel ramp from
+    /// 0 at 2 s to `amplitude_sw` (90° default) at 2.5 s, F_D ramped from 0 at
+    /// 5 s to +1200 N at 5.5 s; 12 s.
+    pub fn ch7_s2(p: &VehicleParams, amplitude_sw: f64) -> Self {
+        Self {
+            name: "ch7_s2".into(),
+            steering: Steering::OpenLoop(
+                SteerProfile::Step {
+                    t0: 2.0,
+                    amplitude: amplitude_sw,
+                    rate: amplitude_sw.abs() / 0.5,
+                }
+                .from_hand_wheel(p.steering_ratio),
+            ),
+            speed: SpeedProfile::Force {
+                points: vec![(5.0, 0.0), (5.5, 1200.0)],
+                cutoff_speed: 0.0,
+            },
+            mu: 0.2,
+            initial_speed: 5.556,
+            duration: 12.0,
+        }
+    }
+
     /// Band-limited random steering at constant speed `v` (chapters 2–4).
     pub fn random_steer(config: &RandomSteerConfig, v: f64, mu: f64) -> Result<Self, VehicleError> {
         Ok(Self {

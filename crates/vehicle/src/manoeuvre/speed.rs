@@ -28,6 +28,16 @@ pub enum SpeedProfile {
     Coast,
     /// Constant total wheel torque split equally over the four motors [N·m] (open loop).
     Torque(f64),
+    /// Open-loop total longitudinal force F_D(t) [N], piecewise linear through
+    /// `(t, F)` breakpoints (held outside), split equally over the wheels
+    /// (`T_i = R_e F_D/4`, chapter 7's uncontrolled baseline), and cut to 0
+    /// for good once v_x drops below `cutoff_speed` [m/s].
+    Force {
+        /// Breakpoints `(t [s], F_D [N])`, increasing in t.
+        points: Vec<(f64, f64)>,
+        /// Speed below which the force is released [m/s].
+        cutoff_speed: f64,
+    },
     /// Hard braking: coast until `t0`, then the given brake torque on every wheel [N·m].
     Brake {
         /// Brake start [s].
@@ -83,6 +93,25 @@ pub struct SpeedController {
     /// Driven wheels.
     pub layout: DriveLayout,
     integral: f64,
+    released: bool,
+}
+
+/// Piecewise-linear interpolation through `(t, y)` points, held outside.
+pub fn interpolate(points: &[(f64, f64)], t: f64) -> f64 {
+    match points {
+        [] => 0.0,
+        [(t0, y0), ..] if t <= *t0 => *y0,
+        _ => {
+            for w in points.windows(2) {
+                let ((ta, ya), (tb, yb)) = (w[0], w[1]);
+                if t <= tb {
+                    let u = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
+                    return ya + u * (yb - ya);
+                }
+            }
+            points[points.len() - 1].1
+        }
+    }
 }
 
 impl Default for SpeedController {
@@ -92,6 +121,7 @@ impl Default for SpeedController {
             ki: 0.1,
             layout: DriveLayout::AllWheel,
             integral: 0.0,
+            released: false,
         }
     }
 }
@@ -122,6 +152,23 @@ impl SpeedController {
                 motor: [total / (4.0 * p.motor.gain); 4],
                 brake: [0.0; 4],
             },
+            SpeedProfile::Force {
+                ref points,
+                cutoff_speed,
+            } => {
+                if vx < cutoff_speed {
+                    self.released = true;
+                }
+                let f = if self.released {
+                    0.0
+                } else {
+                    interpolate(points, t)
+                };
+                WheelTorques {
+                    motor: [f * p.re / (4.0 * p.motor.gain); 4],
+                    brake: [0.0; 4],
+                }
+            }
             SpeedProfile::Brake { t0, torque } => WheelTorques {
                 motor: [0.0; 4],
                 brake: if t >= t0 { [torque; 4] } else { [0.0; 4] },
