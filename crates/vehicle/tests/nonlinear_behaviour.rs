@@ -329,3 +329,22 @@ fn differential_steering_kingpin_balance() {
     assert!(plant.state().delta_dot().abs() < 1e-2);
     assert!((o.tau_kingpin + o.tau_align).abs() <= p.steering.tau_friction + 0.05);
 }
+
+/// Mode K with the 10 Hz, ζ = 0.7 steering filter: a step command settles to
+/// the commanded angle with the second-order overshoot e^(−πζ/√(1−ζ²)) = 4.6 %.
+#[test]
+fn kinematic_steering_filter() {
+    let mut p = presets::car_ch6();
+    p.steering.kinematic_filter_hz = Some(10.0);
+    let mut plant = Plant::new(p.clone(), H, VehicleState::straight(10.0, p.re)).unwrap();
+    let mut u = PlantInput::coast(1.0);
+    u.delta_cmd = 0.02;
+    let mut peak: f64 = 0.0;
+    for _ in 0..500 {
+        plant.step(&u).unwrap();
+        peak = peak.max(plant.state().delta());
+    }
+    let overshoot = peak / 0.02 - 1.0;
+    assert!((plant.state().delta() / 0.02 - 1.0).abs() < 1e-4);
+    assert!((overshoot - 0.046).abs() < 0.003, "{overshoot}");
+}

@@ -75,6 +75,9 @@ pub struct SteeringParams {
     pub k_stop: f64,
     /// End-stop damping `c_stop` [N·m·s/rad].
     pub c_stop: f64,
+    /// Mode K: optional second-order filter of δ_cmd with this natural
+    /// frequency [Hz] and damping 0.7 (§2.8: 10 Hz); `None` is the ideal angle.
+    pub kinematic_filter_hz: Option<f64>,
 }
 
 /// Low-speed handling of the tyre slips (§2.5.1–2.5.3).
@@ -216,6 +219,9 @@ impl VehicleParams {
             1.2,
             "road-wheel angle limit must be in (0, 1.2] rad",
         )?;
+        if let Some(f) = self.steering.kinematic_filter_hz {
+            check_positive("steering.kinematic_filter_hz", f)?;
+        }
         self.tyre_front.validate("tyre_front")?;
         self.tyre_rear.validate("tyre_rear")?;
         // A CG so high that a 1 g manoeuvre lifts a whole axle is a typo, not a car.
@@ -378,6 +384,11 @@ impl VehicleParams {
                 f64::INFINITY
             });
         consider(1.0 / tau_min, "shortest actuator lag");
+        if let (SteeringMode::Kinematic, Some(f)) =
+            (self.steering.mode, self.steering.kinematic_filter_hz)
+        {
+            consider(2.0 * std::f64::consts::PI * f, "steering filter");
+        }
         if self.steering.mode == SteeringMode::Kingpin {
             consider(
                 self.steering.b_eff / self.steering.j_eff,

@@ -25,6 +25,7 @@ fn steering(mode: SteeringMode, steering_ratio: f64) -> SteeringParams {
         tau_friction: 2.0,
         k_stop: 1.0e4,
         c_stop: 100.0,
+        kinematic_filter_hz: None,
     }
 }
 

@@ -218,7 +218,7 @@ impl Plant {
             x[idx::DELTA_DOT] = 0.0;
         } else {
             self.stuck_delta = None;
-            if st.mode == SteeringMode::Kinematic {
+            if st.mode == SteeringMode::Kinematic && st.kinematic_filter_hz.is_none() {
                 let target = ctx.delta_cmd.clamp(-st.delta_max, st.delta_max);
                 let max_change = ctx.rate_limit * self.h;
                 let prev = x[idx::DELTA];

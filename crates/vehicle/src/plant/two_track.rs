@@ -259,7 +259,16 @@ pub fn rhs(
     let tau_align = mal_w[0] + mal_w[1];
     if !c.stuck {
         match st.mode {
-            SteeringMode::Kinematic => {}
+            SteeringMode::Kinematic => {
+                if let Some(f) = st.kinematic_filter_hz {
+                    // δ̈ = ω_n²(δ_cmd − δ) − 2ζω_n δ̇, ζ = 0.7, then the angle limit.
+                    let wn = 2.0 * std::f64::consts::PI * f;
+                    let target = c.delta_cmd.clamp(-st.delta_max, st.delta_max);
+                    let dd = x[idx::DELTA_DOT];
+                    dx[idx::DELTA] = dd;
+                    dx[idx::DELTA_DOT] = wn * wn * (target - delta) - 1.4 * wn * dd;
+                }
+            }
             SteeringMode::Actuator => {
                 let lim = st.rate_max.min(c.rate_limit);
                 dx[idx::DELTA] = ((c.delta_cmd - delta) / st.tau_actuator).clamp(-lim, lim);
