@@ -13,7 +13,7 @@ pub use driver::PreviewDriver;
 pub use iso3888::IsoDoubleLaneChange;
 pub use path::{Path, Projection};
 pub use random_steer::{RandomSteer, RandomSteerConfig};
-pub use speed::{DriveLayout, SpeedController, SpeedProfile, WheelTorques};
+pub use speed::{random_speed_profile, DriveLayout, SpeedController, SpeedProfile, WheelTorques};
 pub use steer::SteerProfile;
 
 use crate::error::VehicleError;

@@ -24,6 +24,9 @@ pub enum SpeedProfile {
         /// Ramp duration [s].
         duration: f64,
     },
+    /// Speed-controlled reference through `(t [s], v [m/s])` breakpoints
+    /// (piecewise linear, held outside); e.g. from [`random_speed_profile`].
+    Table(Vec<(f64, f64)>),
     /// Pedal released: no torque at all (coasting).
     Coast,
     /// Constant total wheel torque split equally over the four motors [N·m] (open loop).
@@ -67,6 +70,7 @@ impl SpeedProfile {
                 };
                 Some(v0 + u * (v1 - v0))
             }
+            SpeedProfile::Table(ref points) => Some(interpolate(points, t)),
             _ => None,
         }
     }
@@ -94,6 +98,50 @@ pub struct SpeedController {
     pub layout: DriveLayout,
     integral: f64,
     released: bool,
+}
+
+/// A smooth random speed profile in `[v_min, v_max]` (§5.8): seeded white
+/// noise through the same 4th-order Butterworth as the random steering, at
+/// cut-off `cutoff_hz` (0.02 Hz), mapped affinely so that its extremes fill the
+/// range, sampled every 0.5 s.
+pub fn random_speed_profile(
+    v_min: f64,
+    v_max: f64,
+    cutoff_hz: f64,
+    duration: f64,
+    seed: u64,
+) -> Result<SpeedProfile, crate::error::VehicleError> {
+    use super::random_steer::{RandomSteer, RandomSteerConfig};
+    if !(v_max > v_min && v_min >= 0.0) {
+        return Err(crate::error::VehicleError::InvalidManoeuvre {
+            field: "random_speed_profile",
+            reason: format!("need 0 <= v_min < v_max, got {v_min}, {v_max}"),
+        });
+    }
+    // A distinct seed space from the steering (the generator draws from the
+    // steering stream); large clip keeps the filtered noise linear.
+    let raw = RandomSteer::generate(&RandomSteerConfig {
+        cutoff_hz,
+        rms: 1.0,
+        clip: 1e6,
+        duration,
+        seed: seed ^ 0x5EED_5EED_0000_0009,
+    })?;
+    let (lo, hi) = raw
+        .samples
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let n = (duration / 0.5).ceil() as usize;
+    let points = (0..=n)
+        .map(|k| {
+            let t = k as f64 * 0.5;
+            let u = (raw.delta(t) - lo) / (hi - lo).max(1e-12);
+            (t, v_min + u * (v_max - v_min))
+        })
+        .collect();
+    Ok(SpeedProfile::Table(points))
 }
 
 /// Piecewise-linear interpolation through `(t, y)` points, held outside.
@@ -218,5 +266,28 @@ impl SpeedController {
             saturated = rest > cap;
         }
         (out, saturated)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_and_random_profile() {
+        let pts = [(0.0, 1.0), (2.0, 3.0)];
+        assert_eq!(interpolate(&pts, -1.0), 1.0);
+        assert_eq!(interpolate(&pts, 1.0), 2.0);
+        assert_eq!(interpolate(&pts, 5.0), 3.0);
+        let a = random_speed_profile(1.0, 10.0, 0.02, 200.0, 4).unwrap();
+        assert_eq!(a, random_speed_profile(1.0, 10.0, 0.02, 200.0, 4).unwrap());
+        let SpeedProfile::Table(p) = a else {
+            panic!("table expected")
+        };
+        let (lo, hi) = p
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), q| (a.min(q.1), b.max(q.1)));
+        assert!(lo >= 1.0 - 1e-9 && hi <= 10.0 + 1e-9 && hi - lo > 8.0);
+        assert!(random_speed_profile(5.0, 1.0, 0.02, 10.0, 1).is_err());
     }
 }
