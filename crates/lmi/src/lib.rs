@@ -99,8 +99,3 @@ pub use solve::Solution;
 
 /// Re-exported so callers can name the solver's status and statistics.
 pub use lpvev_sdp::{Info, Status};
-
-/// The README's code blocks, compiled and run as doctests.
-#[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-pub struct ReadmeDoctests;

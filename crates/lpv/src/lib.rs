@@ -76,3 +76,8 @@ pub mod synthesis;
 pub use error::LpvError;
 pub use lti::{LtiError, StateSpace, TimeDomain};
 pub use polytope::{PolytopicSystem, SchedulingMap, VertexSystem};
+
+/// The README's Rust code blocks, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
