@@ -244,6 +244,11 @@ impl SensorSuite {
         }
     }
 
+    /// The settings.
+    pub fn config(&self) -> &SensorConfig {
+        &self.cfg
+    }
+
     /// Samples every sensor at the plant's current time; `dt` is the time since
     /// the previous sample [s].
     pub fn sample(&mut self, plant: &Plant, path: Option<PathErrors>, dt: f64) -> Measurement {

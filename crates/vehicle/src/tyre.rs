@@ -28,7 +28,7 @@
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 
 /// How the longitudinal and lateral forces share the friction budget.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum CombinedSlip {
     /// MF 5.2 cosine weighting functions `Gxα`, `Gyκ` (default, R-10).
     MagicFormula,
@@ -37,7 +37,7 @@ pub enum CombinedSlip {
 }
 
 /// Magic Formula coefficients of one tyre (dimensionless unless stated).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TyreParams {
     /// Longitudinal shape factor `pCx1`.
     pub pcx1: f64,

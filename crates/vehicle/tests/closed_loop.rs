@@ -212,9 +212,17 @@ fn random_steering_run_and_csv() {
         s.max_abs_beta, rmax
     );
     assert!(s.max_abs_beta < 0.15 && rmax < 1.05 * G / 10.0 && rmax > 0.1);
-    let mut csv = Vec::new();
-    sim.trace().write_csv(&mut csv).unwrap();
-    let text = String::from_utf8(csv).unwrap();
+    let dir = std::env::temp_dir().join(format!("lpvev-vehicle-test-{}", std::process::id()));
+    sim.write_outputs(&dir, "random_steer").unwrap();
+    let text = std::fs::read_to_string(dir.join("random_steer.csv")).unwrap();
+    let meta = std::fs::read_to_string(dir.join("random_steer.json")).unwrap();
+    assert!(
+        meta.contains("\"preset\"") && meta.contains("egv_ch2") && meta.contains("\"derived\"")
+    );
+    assert!(std::fs::read_to_string(dir.join("random_steer_events.csv"))
+        .unwrap()
+        .starts_with("t_s,event,detail"));
+    std::fs::remove_dir_all(&dir).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("t_s,x_m,y_m,psi_rad,vx_mps"));

@@ -267,6 +267,43 @@ impl Simulation {
         Ok(s)
     }
 
+    /// Writes `<dir>/<name>.csv` (the trace), `<dir>/<name>_events.csv` and the
+    /// JSON sidecar `<dir>/<name>.json` (preset, derived quantities, seeds,
+    /// channel settings, software version). A non-finite value in the trace
+    /// fails before anything is written.
+    pub fn write_outputs(&self, dir: &std::path::Path, name: &str) -> Result<(), VehicleError> {
+        let mut csv = Vec::new();
+        self.trace.write_csv(&mut csv)?;
+        let mut events = Vec::new();
+        crate::log::write_events_csv(&self.events(), &mut events)?;
+        let p = self.plant.params();
+        let channel = self.sensor_channel.as_ref().map(|c| {
+            let c = c.config();
+            serde_json::json!({
+                "period_s": c.period,
+                "delay": format!("{:?}", c.delay),
+                "dropout": format!("{:?}", c.dropout),
+                "seed": c.seed,
+            })
+        });
+        let meta = serde_json::json!({
+            "software": format!("lpvev-vehicle {}", env!("CARGO_PKG_VERSION")),
+            "manoeuvre": self.driver.manoeuvre.name,
+            "step_s": self.plant.step_size(),
+            "preset": p,
+            "derived": p.derived(),
+            "sensor_seed": self.sensors.config().seed,
+            "sensor_channel": channel,
+            "columns": self.trace.columns,
+        });
+        let json = serde_json::to_vec_pretty(&meta).map_err(|e| VehicleError::Io(e.to_string()))?;
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(dir.join(format!("{name}.csv")), csv)?;
+        std::fs::write(dir.join(format!("{name}_events.csv")), events)?;
+        std::fs::write(dir.join(format!("{name}.json")), json)?;
+        Ok(())
+    }
+
     /// Events of the run as `(t_s, event, detail)` rows for `events.csv`.
     pub fn events(&self) -> Vec<(f64, String, String)> {
         self.plant

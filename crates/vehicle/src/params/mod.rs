@@ -5,7 +5,10 @@
 //! [`VehicleParams::validate`] checks every field and names the offending one;
 //! the book presets live in [`presets`].
 
+pub mod derived;
 pub mod presets;
+
+pub use derived::DerivedQuantities;
 
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::tyre::TyreParams;
@@ -14,7 +17,7 @@ use crate::tyre::TyreParams;
 pub const G: f64 = 9.81;
 
 /// In-wheel motor (or unified torque actuator) parameters, identical on all four wheels.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MotorParams {
     /// Maximum (drive) torque `T_m,max` [N·m].
     pub t_max: f64,
@@ -29,7 +32,7 @@ pub struct MotorParams {
 }
 
 /// Friction brakes (torque magnitude per wheel).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct BrakeParams {
     /// Maximum brake torque of each front wheel [N·m].
     pub t_max_front: f64,
@@ -40,7 +43,7 @@ pub struct BrakeParams {
 }
 
 /// Which steering model drives the front road-wheel angle δ.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum SteeringMode {
     /// Mode K: δ = δ_cmd (ideal), limited to `delta_max`.
     Kinematic,
@@ -51,7 +54,7 @@ pub enum SteeringMode {
 }
 
 /// Steering-system parameters (§2.8).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SteeringParams {
     /// Steering model.
     pub mode: SteeringMode,
@@ -81,7 +84,7 @@ pub struct SteeringParams {
 }
 
 /// Low-speed handling of the tyre slips (§2.5.1–2.5.3).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct LowSpeedParams {
     /// Speed floor `v_ε` of the reported slips and sideslip [m/s] (0.5).
     pub v_eps: f64,
@@ -92,7 +95,7 @@ pub struct LowSpeedParams {
 }
 
 /// Complete parameter set of one vehicle.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct VehicleParams {
     /// Preset name (written to log headers).
     pub name: String,
