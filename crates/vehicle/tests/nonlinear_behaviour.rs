@@ -348,3 +348,28 @@ fn kinematic_steering_filter() {
     assert!((plant.state().delta() / 0.02 - 1.0).abs() < 1e-4);
     assert!((overshoot - 0.046).abs() < 0.003, "{overshoot}");
 }
+
+/// R-12 power limits on the EGV (7.5 kW per motor, 40 kW battery): at
+/// 20 m/s, 150 N·m commanded on every wheel is cut to P_max/ω per motor
+/// (7.5 kW ≥ the battery share), and the total motor power never exceeds
+/// the battery limit; with a 20 kW battery it is held at 20 kW.
+#[test]
+fn motor_and_battery_power_limits() {
+    for battery in [40.0e3, 20.0e3] {
+        let mut p = presets::egv_ch2().without_resistances();
+        p.motor.battery_power = battery;
+        let mut plant = Plant::new(p.clone(), H, VehicleState::straight(20.0, p.re)).unwrap();
+        let mut u = PlantInput::coast(1.0);
+        u.t_cmd = [150.0; 4];
+        let mut max_power: f64 = 0.0;
+        for _ in 0..500 {
+            plant.step(&u).unwrap();
+            let s = plant.state();
+            max_power = max_power.max((0..4).map(|i| (s.tm(i) * s.omega(i)).abs()).sum());
+        }
+        let expected = battery.min(4.0 * p.motor.p_max);
+        println!("battery {battery} W: max motor power {max_power:.0} W");
+        assert!(max_power <= expected * 1.001);
+        assert!(max_power >= expected * 0.98);
+    }
+}

@@ -29,6 +29,8 @@ pub struct MotorParams {
     pub tau: f64,
     /// Motor gain `k` of chapter 7, `T = k·u` [N·m per unit command].
     pub gain: f64,
+    /// Battery power limit `Σ|T_m,i ω_i| ≤ P_batt` [W] (`f64::INFINITY`: none).
+    pub battery_power: f64,
 }
 
 /// Friction brakes (torque magnitude per wheel).
@@ -168,6 +170,7 @@ impl VehicleParams {
             ("motor.tau", self.motor.tau),
             ("motor.gain", self.motor.gain),
             ("motor.p_max", self.motor.p_max),
+            ("motor.battery_power", self.motor.battery_power),
             ("brake.tau", self.brake.tau),
             ("steering.delta_max", self.steering.delta_max),
             ("steering.tau_actuator", self.steering.tau_actuator),
@@ -177,8 +180,8 @@ impl VehicleParams {
             ("low_speed.v_eps", self.low_speed.v_eps),
             ("low_speed.v_low", self.low_speed.v_low),
         ] {
-            // p_max may be +∞ (no power limit).
-            if name == "motor.p_max" && v == f64::INFINITY {
+            // p_max and battery_power may be +∞ (no limit).
+            if (name == "motor.p_max" || name == "motor.battery_power") && v == f64::INFINITY {
                 continue;
             }
             check_positive(name, v)?;

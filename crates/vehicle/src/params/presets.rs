@@ -42,7 +42,7 @@ fn low_speed() -> LowSpeedParams {
 /// **B**: m = 880 kg, l_f/l_r = 1.082/0.808 m, 4 × 7.5 kW in-wheel motors.
 /// **AS**: I_z = 769 kg·m² (≈ m l_f l_r); track 1.372 m (the book's "l_s", read
 /// as the full track, which is uncertain); h_CG = 0.50 m; R_e = 0.29 m;
-/// I_w = 1.0 kg·m²; T_max = 150 N·m; brakes 600 N·m; C_dA = 0.8 m²; f_r = 0.015;
+/// I_w = 1.0 kg·m²; T_max = 150 N·m; battery 40 kW peak (**B**); brakes 600 N·m; C_dA = 0.8 m²; f_r = 0.015;
 /// cKy = 15 /rad front and rear (the identified stiffnesses are not printed,
 /// so C_f ≈ 55 400 and C_r ≈ 74 100 N/rad). Steering mode K (chapter 4 uses A,
 /// see [`egv_ch4`]).
@@ -74,6 +74,8 @@ pub fn egv_ch2() -> VehicleParams {
             p_max: 7.5e3,
             tau: 0.010,
             gain: 1.0,
+            // B: 72 V pack, 40 kW peak.
+            battery_power: 40.0e3,
         },
         brake: BrakeParams {
             t_max_front: 600.0,
@@ -122,6 +124,7 @@ fn car_1500(name: &str, iz: f64, c: f64, mode: SteeringMode, uncertainty: f64) -
             p_max: 30.0e3,
             tau: 0.010,
             gain: 1.0,
+            battery_power: f64::INFINITY,
         },
         brake: BrakeParams {
             t_max_front: 2000.0,
@@ -197,6 +200,7 @@ pub fn fwia_ch7() -> VehicleParams {
             p_max: f64::INFINITY,
             tau: 0.010,
             gain: 1.0,
+            battery_power: f64::INFINITY,
         },
         brake: BrakeParams {
             t_max_front: 0.0,

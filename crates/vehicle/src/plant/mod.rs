@@ -185,6 +185,12 @@ impl Plant {
             };
             stick[i] = omega.abs() <= OMEGA_STICK;
         }
+        // Battery limit: scale all motor targets together when Σ|T ω| > P_batt.
+        let demand: f64 = (0..4).map(|i| (tm_target[i] * self.state.omega(i)).abs()).sum();
+        if demand > p.motor.battery_power {
+            let k = p.motor.battery_power / demand;
+            tm_target.iter_mut().for_each(|t| *t *= k);
+        }
         let mu = u.mu.map(|m| if m.is_finite() { m.max(0.0) } else { 0.0 });
         StepContext {
             delta_cmd: cmd.delta_cmd,
