@@ -5,7 +5,8 @@
 //! start of each step the plant decides everything that must stay frozen over
 //! the RK4 stages: the effective steering command after faults, the motor
 //! torque targets (clamp to `[t_min, t_max]` and the power limit
-//! `|T| ≤ P_max/max(|ω|, ω_base)`, `ω_base = P_max/T_max`), and the brake
+//! `|T| ≤ P_max/max(|ω|, ω_base)`, `ω_base = P_max/T_max`, then all four
+//! scaled together to the battery limit `Σ|T ω| ≤ P_batt`), and the brake
 //! stick/slip mode of every wheel.
 
 pub mod input;
@@ -186,7 +187,9 @@ impl Plant {
             stick[i] = omega.abs() <= OMEGA_STICK;
         }
         // Battery limit: scale all motor targets together when Σ|T ω| > P_batt.
-        let demand: f64 = (0..4).map(|i| (tm_target[i] * self.state.omega(i)).abs()).sum();
+        let demand: f64 = (0..4)
+            .map(|i| (tm_target[i] * self.state.omega(i)).abs())
+            .sum();
         if demand > p.motor.battery_power {
             let k = p.motor.battery_power / demand;
             tm_target.iter_mut().for_each(|t| *t *= k);
