@@ -69,7 +69,8 @@ pub fn solve<R: Real, const N: usize, const M: usize>(
         }
     }
     let tol = R::from_f64(N as f64) * R::EPSILON * scale;
-    if !(scale > R::ZERO) {
+    // Entries are finite here, so the comparisons below see no NaN.
+    if scale <= R::ZERO {
         return Err(RtError::Singular);
     }
     for k in 0..N {
@@ -79,7 +80,7 @@ pub fn solve<R: Real, const N: usize, const M: usize>(
                 p = i;
             }
         }
-        if !(a[p][k].abs() > tol) {
+        if a[p][k].abs() <= tol {
             return Err(RtError::Singular);
         }
         a.swap(k, p);
