@@ -102,11 +102,17 @@ fn box_weights_match_scheduling_map_box_in_vertex_order() {
             let got: Vec<f64> = match p {
                 1 => rt1.weights(&[theta[0]]).unwrap().to_vec(),
                 2 => rt2.weights(&[theta[0], theta[1]]).unwrap().to_vec(),
-                _ => rt3.weights(&[theta[0], theta[1], theta[2]]).unwrap().to_vec(),
+                _ => rt3
+                    .weights(&[theta[0], theta[1], theta[2]])
+                    .unwrap()
+                    .to_vec(),
             };
             assert_eq!(got.len(), want.len());
             for (g, w) in got.iter().zip(&want) {
-                assert!((g - w).abs() < 1e-14, "p {p} θ {theta:?}: {got:?} vs {want:?}");
+                assert!(
+                    (g - w).abs() < 1e-14,
+                    "p {p} θ {theta:?}: {got:?} vs {want:?}"
+                );
             }
         }
     }
@@ -120,7 +126,10 @@ fn speed_weights_match_inverse_speed_and_chord_polytope() {
     let rt_two = InverseSpeedWeights::new(v_min, v_max).unwrap();
     let rt_chord = ChordWeights::new(v_min, v_max).unwrap();
     for theta in two.grid(501) {
-        let (a, b) = (two.weights(&theta).unwrap(), rt_two.weights(theta[0]).unwrap());
+        let (a, b) = (
+            two.weights(&theta).unwrap(),
+            rt_two.weights(theta[0]).unwrap(),
+        );
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-14));
         let (a, b) = (
             chord.weights(&theta).unwrap(),
@@ -144,7 +153,9 @@ fn weights_lie_on_the_simplex_and_clip_outside_the_range() {
             let t = j as f64 * 0.5;
             let eta = bx.weights(&[v, t]).unwrap();
             assert!(simplex(&eta), "{v} {t} {eta:?}");
-            let clipped = bx.weights(&[v.clamp(5.0, 30.0), t.clamp(-1.0, 2.0)]).unwrap();
+            let clipped = bx
+                .weights(&[v.clamp(5.0, 30.0), t.clamp(-1.0, 2.0)])
+                .unwrap();
             assert_eq!(eta, clipped);
         }
         assert!(simplex(&two.weights(v).unwrap()));
@@ -175,7 +186,10 @@ fn non_finite_parameters_and_bad_ranges_are_flagged() {
         Err(RtError::InvalidData)
     );
     assert_eq!(ChordWeights::new(0.0, 30.0), Err(RtError::InvalidData));
-    assert_eq!(InverseSpeedWeights::new(30.0, 5.0), Err(RtError::InvalidData));
+    assert_eq!(
+        InverseSpeedWeights::new(30.0, 5.0),
+        Err(RtError::InvalidData)
+    );
     assert_eq!(
         InverseSpeedWeights::new(5.0, f64::NAN),
         Err(RtError::InvalidData)
@@ -209,7 +223,10 @@ fn blend_matches_the_dense_sum() {
     let got = blend(&gains, &eta);
     let want = dense_blend(&gains.iter().map(dense).collect::<Vec<_>>(), &eta);
     assert_eq!(dense(&got), want);
-    assert_eq!(blend_checked(&gains, &[f64::NAN, 0.0, 0.0, 1.0]), Err(RtError::NonFinite));
+    assert_eq!(
+        blend_checked(&gains, &[f64::NAN, 0.0, 0.0, 1.0]),
+        Err(RtError::NonFinite)
+    );
 }
 
 fn check_solve<const N: usize>(seed: &mut u64) {
@@ -222,7 +239,10 @@ fn check_solve<const N: usize>(seed: &mut u64) {
     let want = dense_solve(&dense(&f), &dense(&y));
     for i in 0..N {
         for j in 0..3 {
-            assert!(close(x[i][j], want[i][j], 1e-11), "N {N}: {x:?} vs {want:?}");
+            assert!(
+                close(x[i][j], want[i][j], 1e-11),
+                "N {N}: {x:?} vs {want:?}"
+            );
         }
     }
 }
@@ -250,7 +270,10 @@ fn singular_and_non_finite_systems_are_flagged() {
         solve(&[[1.0, 2.0], [1.0, 2.0 + 1e-17]], &y),
         Err(RtError::Singular)
     );
-    assert_eq!(solve(&[[1.0, 0.0], [0.0, f64::NAN]], &y), Err(RtError::NonFinite));
+    assert_eq!(
+        solve(&[[1.0, 0.0], [0.0, f64::NAN]], &y),
+        Err(RtError::NonFinite)
+    );
     assert_eq!(
         solve(&[[1.0, 0.0], [0.0, 1.0]], &[[f64::INFINITY], [0.0]]),
         Err(RtError::NonFinite)
@@ -281,7 +304,10 @@ fn slack_gain_is_f_inverse_l_hat_of_the_blends() {
             assert!(close(got[i][j], want[i][j], 1e-12));
         }
     }
-    assert_eq!(slack_gain(&f, &l_hat, &[f64::NAN, 0.5, 0.5]), Err(RtError::NonFinite));
+    assert_eq!(
+        slack_gain(&f, &l_hat, &[f64::NAN, 0.5, 0.5]),
+        Err(RtError::NonFinite)
+    );
 }
 
 // ---------------------------------------------------------------- observer
@@ -294,9 +320,19 @@ fn vehicle_like(form: Form<f64>) -> ObserverData<f64, 2, 1, 1, 4> {
             [[-1.5, 0.6], [-0.8, -3.5]],
             [[-3.0, 0.3], [-1.1, -2.5]],
         ],
-        b: [[[1.0], [0.5]], [[1.1], [0.4]], [[0.9], [0.6]], [[1.2], [0.3]]],
+        b: [
+            [[1.0], [0.5]],
+            [[1.1], [0.4]],
+            [[0.9], [0.6]],
+            [[1.2], [0.3]],
+        ],
         c: [[[0.0, 1.0]], [[0.1, 1.0]], [[0.0, 0.9]], [[0.05, 1.1]]],
-        l: [[[0.3], [2.0]], [[0.2], [1.8]], [[0.4], [2.2]], [[0.1], [1.5]]],
+        l: [
+            [[0.3], [2.0]],
+            [[0.2], [1.8]],
+            [[0.4], [2.2]],
+            [[0.1], [1.5]],
+        ],
         form,
     }
 }
@@ -365,7 +401,10 @@ fn observer_errors_leave_the_estimate_unchanged() {
     let mut obs = Observer::new(data, [1.0, 2.0]).unwrap();
     let eta = [0.25; 4];
     assert_eq!(obs.step(&eta, &[f64::NAN], &[0.0]), Err(RtError::NonFinite));
-    assert_eq!(obs.step(&eta, &[0.0], &[f64::INFINITY]), Err(RtError::NonFinite));
+    assert_eq!(
+        obs.step(&eta, &[0.0], &[f64::INFINITY]),
+        Err(RtError::NonFinite)
+    );
     assert_eq!(
         obs.step(&[f64::NAN, 0.0, 0.0, 1.0], &[0.0], &[0.0]),
         Err(RtError::NonFinite)
@@ -379,9 +418,15 @@ fn observer_errors_leave_the_estimate_unchanged() {
     assert_eq!(obs.state(), &[1.0, 2.0]);
     let mut bad = data;
     bad.a[2][1][0] = f64::NAN;
-    assert_eq!(Observer::new(bad, [0.0; 2]).err(), Some(RtError::InvalidData));
+    assert_eq!(
+        Observer::new(bad, [0.0; 2]).err(),
+        Some(RtError::InvalidData)
+    );
     let bad = vehicle_like(Form::Euler { h: 0.0 });
-    assert_eq!(Observer::new(bad, [0.0; 2]).err(), Some(RtError::InvalidData));
+    assert_eq!(
+        Observer::new(bad, [0.0; 2]).err(),
+        Some(RtError::InvalidData)
+    );
 }
 
 // ---------------------------------------------------------------- detector
@@ -412,7 +457,10 @@ fn check_detector<const W: usize>(evaluation: Evaluation) {
         let nu = [0.1 * (7.0 * t).sin() + fault, 0.05 * (3.0 * t).cos()];
         let dec = det.update(&nu).unwrap();
         let r = matvec(&dense(&v), &nu);
-        assert!(r.iter().zip(&dec.residual).all(|(a, b)| close(*a, *b, 1e-15)));
+        assert!(r
+            .iter()
+            .zip(&dec.residual)
+            .all(|(a, b)| close(*a, *b, 1e-15)));
         history.push(r.iter().map(|x| x * x).sum::<f64>());
         let j = dense_j(&history, W, evaluation == Evaluation::Rms);
         assert!(close(dec.j, j, 1e-12), "W {W} k {k}: {} vs {j}", dec.j);
@@ -476,7 +524,10 @@ fn controller_step_matches_the_dense_formula_and_saturates() {
         saw_saturation |= clipped;
     }
     assert!(saw_saturation);
-    assert_eq!(ctl.step(&[0.25; 4], &[f64::NAN, 0.0, 0.0]), Err(RtError::NonFinite));
+    assert_eq!(
+        ctl.step(&[0.25; 4], &[f64::NAN, 0.0, 0.0]),
+        Err(RtError::NonFinite)
+    );
     assert_eq!(
         Feedback::new(k, [1.0, 0.0], [0.0, 1.0]).err(),
         Some(RtError::InvalidData)
