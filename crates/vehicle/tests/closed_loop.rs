@@ -277,3 +277,55 @@ fn ch7_uncontrolled_scenarios() {
     assert!(r1.spun_out && r1.t_end < 4.0);
     assert!(r2.max_abs_beta < 0.1);
 }
+
+/// Sine with dwell (FMVSS 126), smoke test: the slowly increasing steer and
+/// δ_sw,0.3g fit run, and the sine with dwell at 5 × δ_0.3g gives finite
+/// yaw-rate ratios (printed; the book-matched car is not expected to pass).
+///
+/// Open: the a_y/δ_sw slope of the slow ramp in 0.5–1.5 m/s² is 7.49 m/s²/rad
+/// against the bicycle steady-state 9.61 (−22 %) and δ_sw,0.3g is 28.6°
+/// against a linear 17.6°, while steady step steers match the bicycle within
+/// 1 %. Candidates: the slow yaw response of the soft book tyres at 22 m/s
+/// (ramp lag ≈ 0.6 s) not settled in the fit window, and the second-order
+/// pitch transfer `m h (−r v_y)/L` near the characteristic speed (28.5 m/s).
+#[test]
+fn sine_with_dwell_calibration_and_run() {
+    use lpvev_vehicle::manoeuvre::delta_sw_at_ay;
+    let mut p = presets::fwia_ch7();
+    p.aligning_moment_in_yaw = false;
+    let m = Manoeuvre::slowly_increasing_steer(&p, 13.5f64.to_radians(), 1.0, 8.0);
+    let mut sim = Simulation::new(p.clone(), m, H).unwrap();
+    sim.run().unwrap();
+    let tr = sim.trace();
+    let (dsw, ay) = (
+        tr.column("delta_sw_rad").unwrap(),
+        tr.column("ay_mps2").unwrap(),
+    );
+    let (_, slope) = delta_sw_at_ay(&dsw, &ay, (0.5, 1.5), 1.0).unwrap();
+    let v = 80.0 / 3.6;
+    let predicted = 1.0 / (p.steering_ratio * (p.wheelbase() / (v * v) + p.understeer_gradient()));
+    let (d03, _) = delta_sw_at_ay(&dsw, &ay, (0.0, 0.3 * G), 0.3 * G).unwrap();
+    println!(
+        "a_y/δ_sw slope {slope:.3} (bicycle {predicted:.3}) m/s²/rad; delta_sw(0.3 g) = {:.2}° (linear steady state {:.2}°)",
+        d03.to_degrees(),
+        (0.3 * G / predicted).to_degrees()
+    );
+    assert!(slope > 0.0 && d03 > 0.0);
+
+    let swd = Manoeuvre::sine_with_dwell(&p, 5.0 * d03, 1.0);
+    let mut sim = Simulation::new(p.clone(), swd, H)
+        .unwrap()
+        .with_log_rate(None);
+    sim.run().unwrap();
+    let tr = sim.trace();
+    let (t, r) = (tr.column("t_s").unwrap(), tr.column("r_radps").unwrap());
+    let cos_t = 1.0 + 0.75 / 0.7 + 0.5 + 0.25 / 0.7;
+    let at = |tq: f64| r[t.iter().position(|&x| x >= tq).unwrap()];
+    let peak = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let (r1, r175) = (at(cos_t + 1.0).abs() / peak, at(cos_t + 1.75).abs() / peak);
+    println!(
+        "sine with dwell: yaw ratio 1.0 s after COS {:.3}, 1.75 s after {:.3}",
+        r1, r175
+    );
+    assert!(r1.is_finite() && r175.is_finite() && peak > 0.1);
+}

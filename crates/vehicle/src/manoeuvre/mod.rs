@@ -188,6 +188,33 @@ impl Manoeuvre {
         }
     }
 
+    /// Slowly increasing steer at 80 km/h (the sine-with-dwell calibration, §5.6):
+    /// hand-wheel ramp at `rate_sw` [rad/s] (13.5 °/s) from t = 1 s, speed held.
+    /// [`delta_sw_at_ay`] on its trace gives δ_sw,0.3g.
+    pub fn slowly_increasing_steer(
+        p: &VehicleParams,
+        rate_sw: f64,
+        mu: f64,
+        duration: f64,
+    ) -> Self {
+        let v = 80.0 / 3.6;
+        Self {
+            name: "slowly_increasing_steer".into(),
+            steering: Steering::OpenLoop(
+                SteerProfile::Step {
+                    t0: 1.0,
+                    amplitude: rate_sw * duration,
+                    rate: rate_sw,
+                }
+                .from_hand_wheel(p.steering_ratio),
+            ),
+            speed: SpeedProfile::Constant(v),
+            mu,
+            initial_speed: v,
+            duration,
+        }
+    }
+
     /// Constant-radius circle (ISO 4138 style, §5.7): radius `radius` [m], speed
     /// ramped at `accel` [m/s²] from `v0` to `v1`.
     pub fn constant_radius(
@@ -288,6 +315,36 @@ impl Manoeuvre {
             duration: config.duration,
         })
     }
+}
+
+/// Linear fit `a_y = slope δ_sw + intercept` over `lo < a_y ≤ hi` [m/s²];
+/// returns `(hand-wheel angle at ay_target, slope)`. The FMVSS 126 calibration
+/// uses `(0, 0.3 g]` and `ay_target = 0.3 g`. `None` if fewer than 10 samples
+/// lie in the window or the slope is 0.
+pub fn delta_sw_at_ay(
+    delta_sw: &[f64],
+    ay: &[f64],
+    window: (f64, f64),
+    ay_target: f64,
+) -> Option<(f64, f64)> {
+    let pts: Vec<(f64, f64)> = delta_sw
+        .iter()
+        .zip(ay)
+        .filter(|(_, a)| **a > window.0 && **a <= window.1)
+        .map(|(d, a)| (*d, *a))
+        .collect();
+    if pts.len() < 10 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx;
+    let intercept = my - slope * mx;
+    (slope != 0.0).then(|| ((ay_target - intercept) / slope, slope))
 }
 
 /// Path-tracking quantities of the current pose (logged as `s_path_m` …).
