@@ -2,6 +2,9 @@
 //! here with `Vec<f64>`, and the weights against `lpvev-lpv`'s
 //! `SchedulingMap::weights` (the offline code the gains were designed with).
 
+// Index loops mirror the matrix formulas of the dense references.
+#![allow(clippy::needless_range_loop)]
+
 use lpvev_lpv::polytope::SchedulingMap;
 use lpvev_rt::blend::{blend, blend_checked, slack_gain, solve};
 use lpvev_rt::controller::Feedback;
