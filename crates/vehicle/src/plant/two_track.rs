@@ -124,6 +124,14 @@ pub struct PlantOutputs {
 pub struct Derived {
     pub(crate) pos: [(f64, f64); 4],
     pub(crate) k_low: [(f64, f64); 4],
+    // Reciprocals, so the right-hand side multiplies instead of dividing.
+    inv_sigma: [(f64, f64); 4],
+    inv_m: f64,
+    inv_iz: f64,
+    inv_iw: f64,
+    inv_tau_m: f64,
+    inv_tau_b: f64,
+    inv_tau_lt: f64,
 }
 
 impl Derived {
@@ -132,6 +140,14 @@ impl Derived {
         Self {
             pos: p.wheel_positions(),
             k_low: [0, 1, 2, 3].map(|i| p.low_speed_damping(i)),
+            inv_sigma: [0, 1, 2, 3]
+                .map(|i| (1.0 / p.tyre(i).sigma_kappa, 1.0 / p.tyre(i).sigma_alpha)),
+            inv_m: 1.0 / p.m,
+            inv_iz: 1.0 / p.iz,
+            inv_iw: 1.0 / p.iw,
+            inv_tau_m: 1.0 / p.motor.tau,
+            inv_tau_b: 1.0 / p.brake.tau,
+            inv_tau_lt: 1.0 / p.tau_load_transfer,
         }
     }
 }
@@ -177,7 +193,6 @@ pub fn rhs(
         let vcy = -vxi * s + vyi * co;
         let omega = x[idx::OMEGA + i];
         let (kappa_t, alpha_t) = (kappa_t[i], alpha_t[i]);
-        let tyre = p.tyre(i);
         let vsx = vcx - omega * p.re;
         let abs_vcx = vcx.abs();
 
@@ -201,8 +216,8 @@ pub fn rhs(
             mz += mal;
         }
 
-        dx[idx::KAPPA + i] = (-vsx - abs_vcx * kappa_t) / tyre.sigma_kappa;
-        dx[idx::ALPHA + i] = (-vcy - abs_vcx * alpha_t) / tyre.sigma_alpha;
+        dx[idx::KAPPA + i] = (-vsx - abs_vcx * kappa_t) * d.inv_sigma[i].0;
+        dx[idx::ALPHA + i] = (-vcy - abs_vcx * alpha_t) * d.inv_sigma[i].1;
 
         // tanh saturates to ±1 in f64 beyond |x| ≈ 19.1; skip the call there.
         let w_rr = omega / OMEGA_RR;
@@ -219,9 +234,9 @@ pub fn rhs(
         } else {
             tb_mag * omega.signum()
         };
-        dx[idx::OMEGA + i] = (tm - tb - p.re * fx - m_rr) / p.iw;
-        dx[idx::TM + i] = (c.tm_target[i] - tm) / p.motor.tau;
-        dx[idx::TB + i] = (c.tb_target[i] - tb_mag) / p.brake.tau;
+        dx[idx::OMEGA + i] = (tm - tb - p.re * fx - m_rr) * d.inv_iw;
+        dx[idx::TM + i] = (c.tm_target[i] - tm) * d.inv_tau_m;
+        dx[idx::TB + i] = (c.tb_target[i] - tb_mag) * d.inv_tau_b;
 
         if let Some(o) = out.as_deref_mut() {
             let floor = abs_vcx.max(v_eps);
@@ -242,17 +257,17 @@ pub fn rhs(
 
     let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
     let f_grade = p.m * G * p.grade.sin();
-    let ax = (sum_fx - f_aero - f_grade + c.ext[0]) / p.m;
-    let ay = (sum_fy + c.ext[1]) / p.m;
+    let ax = (sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m;
+    let ay = (sum_fy + c.ext[1]) * d.inv_m;
     let (spsi, cpsi) = psi.sin_cos();
     dx[idx::X] = vx * cpsi - vy * spsi;
     dx[idx::Y] = vx * spsi + vy * cpsi;
     dx[idx::PSI] = r;
     dx[idx::VX] = ax + r * vy;
     dx[idx::VY] = ay - r * vx;
-    dx[idx::R] = (mz + c.ext[2]) / p.iz;
-    dx[idx::AXF] = (ax - x[idx::AXF]) / p.tau_load_transfer;
-    dx[idx::AYF] = (ay - x[idx::AYF]) / p.tau_load_transfer;
+    dx[idx::R] = (mz + c.ext[2]) * d.inv_iz;
+    dx[idx::AXF] = (ax - x[idx::AXF]) * d.inv_tau_lt;
+    dx[idx::AYF] = (ay - x[idx::AYF]) * d.inv_tau_lt;
 
     let st = &p.steering;
     let tau_kingpin = st.r_sigma * (fx_w[1] - fx_w[0]);
