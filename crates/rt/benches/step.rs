@@ -1,8 +1,12 @@
 //! One observer step (2 states, 4 vertices, 1 input, 1 output, weights
-//! included) and one controller step (2 states, 4 vertices, 1 input), f64.
+//! included) and one controller step (2 states, 4 vertices, 1 input), f64;
+//! then the same observer in f32, with the `F(η)⁻¹ L̂(η)` gain, and one
+//! detector update.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use lpvev_rt::blend::slack_gain;
 use lpvev_rt::controller::Feedback;
+use lpvev_rt::detector::{Detector, Evaluation};
 use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::weights::BoxWeights;
 
@@ -30,7 +34,17 @@ fn bench(c: &mut Criterion) {
         ],
         form: Form::Euler { h: 1e-3 },
     };
+    let data32 = ObserverData {
+        a: data.a.map(|m| m.map(|r| r.map(|v| v as f32))),
+        b: data.b.map(|m| m.map(|r| r.map(|v| v as f32))),
+        c: data.c.map(|m| m.map(|r| r.map(|v| v as f32))),
+        l: data.l.map(|m| m.map(|r| r.map(|v| v as f32))),
+        form: Form::Euler { h: 1e-3f32 },
+    };
     let mut obs = Observer::new(data, [0.0, 0.0]).unwrap();
+    let mut obs_slack = obs;
+    let mut obs32 = Observer::new(data32, [0.0, 0.0]).unwrap();
+    let map32 = BoxWeights::<f32, 2, 4>::new([5.0, 0.3], [30.0, 1.0]).unwrap();
     c.bench_function(
         "observer step (2 states, 4 vertices, with weights)",
         |bch| {
@@ -40,6 +54,46 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    c.bench_function(
+        "observer step f32 (2 states, 4 vertices, with weights)",
+        |bch| {
+            bch.iter(|| {
+                let eta = map32.weights(black_box(&[12.0, 0.7])).unwrap_or([0.25; 4]);
+                black_box(obs32.step(&eta, black_box(&[0.1]), black_box(&[0.02])))
+            })
+        },
+    );
+    let f = [
+        [[1.0, 0.2], [0.1, 1.5]],
+        [[1.3, 0.0], [0.2, 0.9]],
+        [[1.1, 0.1], [0.0, 1.2]],
+        [[0.9, 0.3], [0.1, 1.0]],
+    ];
+    let l_hat = [
+        [[0.4], [2.5]],
+        [[0.2], [1.9]],
+        [[0.3], [2.1]],
+        [[0.5], [1.7]],
+    ];
+    c.bench_function(
+        "observer step with F(η)⁻¹L̂(η) (2 states, 4 vertices)",
+        |bch| {
+            bch.iter(|| {
+                let eta = map.weights(black_box(&[12.0, 0.7])).unwrap_or([0.25; 4]);
+                let gain = slack_gain(&f, &l_hat, &eta).unwrap_or([[0.0], [0.0]]);
+                black_box(obs_slack.step_with_gain(
+                    &eta,
+                    &gain,
+                    black_box(&[0.1]),
+                    black_box(&[0.02]),
+                ))
+            })
+        },
+    );
+    let mut det = Detector::<f64, 1, 1, 1000>::new([[2.0]], 0.05, 100, Evaluation::Rms).unwrap();
+    c.bench_function("detector update (1 residual, window 1000)", |bch| {
+        bch.iter(|| black_box(det.update(black_box(&[0.01]))))
+    });
     let k = Feedback::new(
         [
             [[-1.0, -2.0]],

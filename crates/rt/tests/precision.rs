@@ -85,6 +85,7 @@ fn f32_and_f64_agree_to_1e_5() {
         .zip(&b)
         .flat_map(|(p, q)| p.iter().zip(q).map(|(x, y)| (x - y).abs()))
         .fold(0.0, f64::max);
+    eprintln!("largest f32/f64 difference {worst:.2e}");
     assert!(worst < 1e-5, "largest f32/f64 difference {worst}");
     assert!(
         b.iter().any(|s| s[0].abs() > 1e-3),
