@@ -195,8 +195,24 @@ pub struct Measurement {
     pub beta_gps: f64,
     /// Hand-wheel angle [rad].
     pub delta_sw: f64,
+    /// The driver's commands of this step (reference signals for a controller:
+    /// δ_d of chapter 5, F_D of chapter 7); filled in by the closed loop.
+    pub driver: DriverCommand,
     /// The truth at the same instant.
     pub truth: Truth,
+}
+
+/// The driver's commands at a sampling instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriverCommand {
+    /// Road-wheel angle command δ_d [rad].
+    pub delta_cmd: f64,
+    /// Motor commands `u_i`.
+    pub motor: [f64; 4],
+    /// Brake torques [N·m].
+    pub brake: [f64; 4],
+    /// Total longitudinal force requested `F_D = Σ k u_i / R_e` [N] (motors only).
+    pub force: f64,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -347,6 +363,7 @@ impl SensorSuite {
             pose_gps: self.gps_held.pose,
             beta_gps,
             delta_sw,
+            driver: DriverCommand::default(),
             truth,
         }
     }

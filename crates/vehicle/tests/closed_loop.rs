@@ -329,3 +329,62 @@ fn sine_with_dwell_calibration_and_run() {
     );
     assert!(r1.is_finite() && r175.is_finite() && peak > 0.1);
 }
+
+/// Chapter 5, mode D with the steering motor failed: a controller that sees
+/// the driver's δ_d (through `Measurement::driver`) steers the car with the
+/// front torque difference alone, `ΔF = k_p (δ_d − δ)` on the front motors;
+/// δ follows δ_d in the double lane change (RMS error below 45 % of the RMS of
+/// δ_d; measured 36 %, the P law leaves the aligning-moment offset) while the
+/// speed ramps 25 → 40 m/s. Without the controller δ stays ≈ 0.
+#[test]
+fn ch5_differential_steering_follows_the_driver() {
+    struct SteerByTorque {
+        re: f64,
+    }
+    impl Controller for SteerByTorque {
+        fn period(&self) -> f64 {
+            1e-3
+        }
+        fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
+            // Kingpin moment r_σ ΔF must beat the aligning moment (≈ (a/3) C_f α).
+            let df = 4.0e5 * (y.driver.delta_cmd - y.truth.delta);
+            let t = 0.5 * df.clamp(-3000.0, 3000.0) * self.re;
+            ControlOutput {
+                motor: [-t, t, 0.0, 0.0],
+                ..Default::default()
+            }
+        }
+    }
+    let p = presets::car_ch5();
+    let faults = vec![lpvev_vehicle::plant::ScheduledFault {
+        at: 0.0,
+        fault: lpvev_vehicle::plant::SteeringFault::CompleteFailure,
+    }];
+    let run = |controlled: bool| {
+        let mut sim = Simulation::new(p.clone(), Manoeuvre::ch5_double_lane_change(1.0), H)
+            .unwrap()
+            .with_faults(faults.clone());
+        if controlled {
+            sim = sim.with_controller(Box::new(SteerByTorque { re: p.re }));
+        }
+        sim.run().unwrap();
+        let tr = sim.trace();
+        let (d, dc) = (
+            tr.column("delta_rad").unwrap(),
+            tr.column("delta_cmd_rad").unwrap(),
+        );
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        let err: Vec<f64> = d.iter().zip(&dc).map(|(a, b)| a - b).collect();
+        (
+            rms(&err) / rms(&dc),
+            rms(&d),
+            tr.column("vx_mps").unwrap().last().copied().unwrap(),
+        )
+    };
+    let (e_on, _, v_end) = run(true);
+    let (_, d_off, _) = run(false);
+    println!("ch5 DLC: relative RMS steer error {e_on:.3} controlled; uncontrolled RMS δ {d_off:.2e} rad; final vx {v_end:.1} m/s");
+    assert!(e_on < 0.45);
+    assert!(d_off < 1e-3);
+    assert!(v_end > 35.0);
+}

@@ -188,7 +188,13 @@ impl Simulation {
         let mut u = self.driver.input(&p, t, self.plant.state(), h);
         // 2. sensors
         let path = self.driver.path_errors(self.plant.state());
-        let meas = self.sensors.sample(&self.plant, path, h);
+        let mut meas = self.sensors.sample(&self.plant, path, h);
+        meas.driver = crate::sensors::DriverCommand {
+            delta_cmd: u.delta_cmd,
+            motor: u.t_cmd,
+            brake: u.t_brk_cmd,
+            force: p.motor.gain * u.t_cmd.iter().sum::<f64>() / p.re,
+        };
         self.last_path = path;
         // 3. sensor channel
         let delivered = match self.sensor_channel.as_mut() {

@@ -304,6 +304,54 @@ impl Manoeuvre {
         }
     }
 
+    /// Chapter-5 double lane change (§5.4): driver command (front-wheel
+    /// equivalent) `δ_d = 1.5° sin(2π(t − 1)/2.5)` for t ∈ [1, 6] s, speed
+    /// ramped 25 → 40 m/s over 8 s from t = 1 s; 10 s. Run it in steering mode D
+    /// with a `complete_failure` fault: δ_d then reaches the plant only through
+    /// the controller (`Measurement::driver.delta_cmd` is its reference).
+    pub fn ch5_double_lane_change(mu: f64) -> Self {
+        Self {
+            name: "ch5_dlc".into(),
+            steering: Steering::OpenLoop(SteerProfile::Sine {
+                t0: 1.0,
+                amplitude: 1.5f64.to_radians(),
+                period: 2.5,
+                cycles: 2.0,
+            }),
+            speed: SpeedProfile::Ramp {
+                v0: 25.0,
+                v1: 40.0,
+                t0: 1.0,
+                duration: 8.0,
+            },
+            mu,
+            initial_speed: 25.0,
+            duration: 10.0,
+        }
+    }
+
+    /// Chapter-5 J-turn (§5.5): δ_d ramps to 1.5° over 0.5 s at t = 1 s and is
+    /// held; speed 20 → 30 m/s over 10 s; 12 s; steering mode D.
+    pub fn ch5_j_turn(mu: f64) -> Self {
+        Self {
+            name: "ch5_j_turn".into(),
+            steering: Steering::OpenLoop(SteerProfile::Step {
+                t0: 1.0,
+                amplitude: 1.5f64.to_radians(),
+                rate: 1.5f64.to_radians() / 0.5,
+            }),
+            speed: SpeedProfile::Ramp {
+                v0: 20.0,
+                v1: 30.0,
+                t0: 1.0,
+                duration: 10.0,
+            },
+            mu,
+            initial_speed: 20.0,
+            duration: 12.0,
+        }
+    }
+
     /// Band-limited random steering at constant speed `v` (chapters 2–4).
     pub fn random_steer(config: &RandomSteerConfig, v: f64, mu: f64) -> Result<Self, VehicleError> {
         Ok(Self {

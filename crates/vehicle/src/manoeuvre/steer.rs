@@ -27,6 +27,17 @@ pub enum SteerProfile {
         /// Period T [s].
         period: f64,
     },
+    /// `cycles` periods of `A sin(2π(t − t0)/T)` from `t0`, 0 outside.
+    Sine {
+        /// Start [s].
+        t0: f64,
+        /// Amplitude [rad].
+        amplitude: f64,
+        /// Period T [s].
+        period: f64,
+        /// Number of periods.
+        cycles: f64,
+    },
     /// Sine with dwell (FMVSS 126, §5.6): `A sin(2πf(t − t0))`, held at −A for `dwell`
     /// from the second peak, then the last quarter-cycle back to 0.
     SineWithDwell {
@@ -67,6 +78,18 @@ impl SteerProfile {
                 period,
             } => {
                 if t < *t0 || t > t0 + period {
+                    0.0
+                } else {
+                    amplitude * (2.0 * PI * (t - t0) / period).sin()
+                }
+            }
+            SteerProfile::Sine {
+                t0,
+                amplitude,
+                period,
+                cycles,
+            } => {
+                if t < *t0 || t > t0 + cycles * period {
                     0.0
                 } else {
                     amplitude * (2.0 * PI * (t - t0) / period).sin()
@@ -117,6 +140,17 @@ impl SteerProfile {
                 t0,
                 amplitude: amplitude * k,
                 period,
+            },
+            SteerProfile::Sine {
+                t0,
+                amplitude,
+                period,
+                cycles,
+            } => SteerProfile::Sine {
+                t0,
+                amplitude: amplitude * k,
+                period,
+                cycles,
             },
             SteerProfile::SineWithDwell {
                 t0,
