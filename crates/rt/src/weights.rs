@@ -33,7 +33,8 @@ pub struct BoxWeights<R: Real, const P: usize, const N: usize> {
 
 impl<R: Real, const P: usize, const N: usize> BoxWeights<R, P, N> {
     /// Errors ([`RtError::InvalidData`]) unless `N = 2ᴾ`, `P ≥ 1` and every
-    /// range is finite with `lower < upper`.
+    /// range is finite with `lower < upper` and a finite width whose
+    /// reciprocal is finite.
     pub fn new(lower: [R; P], upper: [R; P]) -> Result<Self, RtError> {
         if P == 0 || P >= usize::BITS as usize || N != 1usize << P {
             return Err(RtError::InvalidData);
@@ -44,8 +45,9 @@ impl<R: Real, const P: usize, const N: usize> BoxWeights<R, P, N> {
             if !(lo.is_finite() && hi.is_finite() && hi > lo) {
                 return Err(RtError::InvalidData);
             }
-            inv_width[j] = R::ONE / (hi - lo);
-            if !inv_width[j].is_finite() {
+            let width = hi - lo;
+            inv_width[j] = R::ONE / width;
+            if !(width.is_finite() && inv_width[j].is_finite()) {
                 return Err(RtError::InvalidData);
             }
         }

@@ -188,6 +188,10 @@ fn non_finite_parameters_and_bad_ranges_are_flagged() {
         BoxWeights::<f64, 1, 2>::new([1.0], [1.0]),
         Err(RtError::InvalidData)
     );
+    assert_eq!(
+        BoxWeights::<f64, 1, 2>::new([-f64::MAX], [f64::MAX]),
+        Err(RtError::InvalidData)
+    );
     assert_eq!(ChordWeights::new(0.0, 30.0), Err(RtError::InvalidData));
     assert_eq!(
         InverseSpeedWeights::new(30.0, 5.0),
