@@ -373,3 +373,31 @@ fn motor_and_battery_power_limits() {
         assert!(max_power >= expected * 0.98);
     }
 }
+
+/// a high CG in a hard dry turn lifts the inner front wheel; the event
+/// is logged, the lifted tyre carries no force, and the run stays finite.
+#[test]
+fn wheel_lift_is_detected() {
+    let mut p = presets::egv_ch2();
+    p.h_cg = 1.2;
+    let mut lifted_seen = false;
+    let plant = run(
+        &p,
+        Manoeuvre::step_steer(15.0, 0.15, 0.5, 1.0, 4.0),
+        |_, pl| {
+            let o = pl.outputs();
+            for w in &o.wheels {
+                if w.lifted {
+                    lifted_seen = true;
+                    assert_eq!((w.fx, w.fy), (0.0, 0.0));
+                }
+            }
+        },
+    );
+    assert!(lifted_seen);
+    assert!(plant.events().iter().any(|e| matches!(
+        e,
+        lpvev_vehicle::plant::PlantEvent::WheelLift { wheel: 0, .. }
+    )));
+    assert!(plant.state().first_non_finite().is_none());
+}
