@@ -183,9 +183,9 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), VehicleError> {
         let h = self.plant.step_size();
         let t = self.plant.time();
-        let p = self.plant.params().clone();
+        let p = self.plant.params();
         // 1. driver
-        let mut u = self.driver.input(&p, t, self.plant.state(), h);
+        let mut u = self.driver.input(p, t, self.plant.state(), h);
         // 2. sensors
         let path = self.driver.path_errors(self.plant.state());
         let mut meas = self.sensors.sample(&self.plant, path, h);
