@@ -17,6 +17,8 @@ pub enum CliError {
     BackendUnavailable,
     #[error("unknown experiment '{name}'; known: all, list, {known}")]
     UnknownExperiment { name: String, known: String },
+    #[error("experiment {name}: {message}")]
+    Experiment { name: &'static str, message: String },
     #[error("optima.csv line {line}: {message}")]
     Optima { line: usize, message: String },
     #[error("cannot write {}: {source}", path.display())]

@@ -188,10 +188,11 @@ fn text_output_names_status_objectives_iterations_and_time() {
 }
 
 #[test]
-fn reproduce_list_names_the_sdplib_experiment() {
+fn reproduce_list_names_the_experiments() {
     let out = lpvev(&["reproduce", "list"]);
     assert_eq!(out.status.code(), Some(0));
     assert!(stdout(&out).contains("sdplib"), "{}", stdout(&out));
+    assert!(stdout(&out).contains("ch1"), "{}", stdout(&out));
 }
 
 #[test]
@@ -241,5 +242,34 @@ fn reproduce_sdplib_writes_a_complete_report() {
     assert!(stdout(&out).contains("sdplib:"), "{}", stdout(&out));
     // Only the report folder is left beside it.
     assert_eq!(std::fs::read_dir(&dir).expect("list").count(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn reproduce_ch1_certifies_every_design_and_remark_1_6() {
+    let dir = scratch("ch1");
+    let report = dir.join("report");
+    let out = lpvev(&["reproduce", "ch1", "--out", &report.to_string_lossy()]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let json = std::fs::read_to_string(report.join("ch1.json")).expect("ch1.json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    assert_eq!(value["passed"], true);
+    let designs = value["designs"].as_array().expect("designs");
+    assert_eq!(designs.len(), 3);
+    for d in designs {
+        // The certified bound dominates every frozen loop on the grid.
+        let gamma = d["gamma"].as_f64().expect("gamma");
+        let worst = d["grid_worst_hinf"].as_f64().expect("worst frozen H∞");
+        assert!(worst <= gamma * (1.0 + 1e-6), "{d}");
+        assert!(d["lmi_margin"].as_f64().expect("margin") > 0.0);
+        assert_eq!(
+            d["gains"].as_array().expect("gains").len(),
+            3,
+            "one gain per vertex"
+        );
+    }
+    let quadratic = designs[1]["gamma"].as_f64().expect("quadratic γ*");
+    let poly = designs[2]["gamma"].as_f64().expect("poly-quadratic γ*");
+    assert!(poly <= quadratic * (1.0 + 1e-6), "Remark 1.6");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -7,6 +7,7 @@
 //! files are written into a temporary folder renamed to `--out` at the end,
 //! so a failed run leaves no partial report.
 
+mod ch1;
 mod report_dir;
 mod sdplib;
 mod sdplib_files;
@@ -39,7 +40,7 @@ pub struct Outcome {
 }
 
 /// Every experiment, in the order `reproduce all` runs them.
-pub const EXPERIMENTS: &[Experiment] = &[sdplib::EXPERIMENT];
+pub const EXPERIMENTS: &[Experiment] = &[sdplib::EXPERIMENT, ch1::EXPERIMENT];
 
 /// Runs `what` (`all`, `list` or an experiment name), writing into `out`.
 /// Exit code 0 when every experiment passed, 1 otherwise.
