@@ -1,18 +1,30 @@
-//! Gain-scheduled synthesis recipes of chapter 1, one module per theorem.
+//! Gain-scheduled synthesis recipes, one module per family.
 //!
 //! | recipe | theorem | module |
 //! |---|---|---|
 //! | [`state_feedback_quadratic`] | Thm 1.3 | [`mod@state_feedback_quadratic`] |
 //! | [`state_feedback_poly_quadratic`] | Thm 1.4 | [`mod@state_feedback_poly_quadratic`] |
 //! | [`observer`] | Thm 1.5, Cor 1.1 | [`mod@observer`] |
+//! | sliding-mode H∞ observer | Thms 2.1–2.4, Cor 2.1 | [`mod@sliding_mode_observer`] |
+//! | finite-frequency H∞ observer | Thm 3.2, Cor 3.1 | [`mod@finite_frequency_observer`] |
+//! | H−/H∞ fault detector | Thms 4.2, 4.4, 4.6, Cor 4.1 | [`mod@fault_detector`] |
+//! | dynamic output feedback | Thms 5.1, 5.2 | [`mod@output_feedback`] |
+//! | delayed state feedback | Thm 6.1, Cor 6.1 | [`mod@delayed_feedback`] |
+//! | input-constrained state feedback | Thm 7.2, Lemma 7.3 | [`mod@input_constrained`] |
 //!
 //! Each returns a [`Design`]: the vertex gains, the scheduling map, `γ*`,
 //! and the certificate — the LMI margins recomputed in f64 at the solver's
 //! point (from `lpvev-lmi`) and the grid verification of the frozen closed
 //! loops.  A design whose certificate fails is an `Err`, never a value.
 
+pub mod delayed_feedback;
+pub mod fault_detector;
+pub mod finite_frequency_observer;
+pub mod input_constrained;
 pub mod observer;
+pub mod output_feedback;
 pub mod relaxation;
+pub mod sliding_mode_observer;
 pub mod state_feedback_poly_quadratic;
 pub mod state_feedback_quadratic;
 
