@@ -156,6 +156,6 @@ fn run() -> Result<Outcome, CliError> {
         passed,
         summary,
         markdown: md,
-        files: vec![("ch1.json".to_string(), json)],
+        files: vec![("ch1.json".to_string(), json.into_bytes())],
     })
 }

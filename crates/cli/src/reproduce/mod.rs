@@ -8,6 +8,7 @@
 //! so a failed run leaves no partial report.
 
 mod ch1;
+mod chapters;
 mod report_dir;
 mod sdplib;
 mod sdplib_files;
@@ -36,7 +37,7 @@ pub struct Outcome {
     /// Markdown section of `index.md` (without its heading).
     pub markdown: String,
     /// Files of the report folder: (file name, contents).
-    pub files: Vec<(String, String)>,
+    pub files: Vec<(String, Vec<u8>)>,
 }
 
 /// Every experiment, in the order `reproduce all` runs them.
@@ -86,7 +87,7 @@ pub fn run(what: &str, out: &Path) -> Result<ExitCode, CliError> {
         summaries.push(outcome.summary);
         files.extend(outcome.files);
     }
-    files.push(("index.md".to_string(), index));
+    files.push(("index.md".to_string(), index.into_bytes()));
     report_dir::write_atomically(out, &files)?;
 
     for summary in summaries {

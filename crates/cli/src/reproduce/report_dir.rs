@@ -16,7 +16,7 @@ fn write_error(path: &Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
 /// previous folder there.  The files go into a hidden sibling folder first,
 /// which is renamed to `out` only when every file has been written, so a
 /// failure leaves `out` as it was and no partial folder behind.
-pub fn write_atomically(out: &Path, files: &[(String, String)]) -> Result<(), CliError> {
+pub fn write_atomically(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
     let Some(name) = out.file_name() else {
         return Err(CliError::Write {
             path: out.to_path_buf(),
@@ -43,6 +43,9 @@ pub fn write_atomically(out: &Path, files: &[(String, String)]) -> Result<(), Cl
         fs::create_dir(&staging).map_err(write_error(&staging))?;
         for (file, contents) in files {
             let path = staging.join(file);
+            if let Some(folder) = path.parent() {
+                fs::create_dir_all(folder).map_err(write_error(folder))?;
+            }
             fs::write(&path, contents).map_err(write_error(&path))?;
         }
         if out.exists() {
@@ -84,7 +87,7 @@ mod tests {
         let out = root.join("report");
         fs::create_dir_all(&out).expect("create");
         fs::write(out.join("stale.txt"), "old").expect("write");
-        let files = vec![("a.md".to_string(), "hello".to_string())];
+        let files = vec![("a.md".to_string(), b"hello".to_vec())];
         write_atomically(&out, &files).expect("written");
         assert_eq!(fs::read_to_string(out.join("a.md")).expect("read"), "hello");
         assert!(!out.join("stale.txt").exists());
@@ -99,8 +102,11 @@ mod tests {
         let out = root.join("report");
         fs::create_dir_all(&out).expect("create");
         fs::write(out.join("keep.txt"), "old").expect("write");
-        // A file name with a folder that does not exist cannot be written.
-        let files = vec![("missing/x.md".to_string(), "x".to_string())];
+        // A file name that is an existing folder cannot be written.
+        let files = vec![
+            ("sub/x.md".to_string(), b"x".to_vec()),
+            ("sub".to_string(), b"y".to_vec()),
+        ];
         assert!(write_atomically(&out, &files).is_err());
         assert_eq!(
             fs::read_to_string(out.join("keep.txt")).expect("read"),

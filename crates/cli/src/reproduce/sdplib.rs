@@ -203,7 +203,7 @@ fn run() -> Result<Outcome, CliError> {
         passed,
         summary,
         markdown,
-        files: vec![("sdplib.json".to_string(), json)],
+        files: vec![("sdplib.json".to_string(), json.into_bytes())],
     })
 }
 

@@ -1,0 +1,104 @@
+//! Chapters 2–7: the applications of `lpvev-apps`, each written into its
+//! own sub-folder `chN/` of the report (CSV traces, SVG/PNG figures,
+//! `summary.md`, `summary.json`).
+
+use lpvev_apps::{ChapterOutput, RunOptions};
+
+use super::{verdict, Outcome};
+use crate::error::CliError;
+
+/// Runs one chapter application and turns its output into report files.
+pub fn run_chapter(
+    name: &'static str,
+    run: fn(&RunOptions) -> Result<ChapterOutput, lpvev_apps::AppError>,
+    options: &RunOptions,
+) -> Result<Outcome, CliError> {
+    let output = run(options).map_err(|e| CliError::Experiment {
+        name,
+        message: e.to_string(),
+    })?;
+    Ok(outcome(output))
+}
+
+fn outcome(output: ChapterOutput) -> Outcome {
+    let passed = output.passed();
+    let chapter = output.chapter.clone();
+    let failed: Vec<&str> = output
+        .checks
+        .iter()
+        .filter(|c| !c.passed)
+        .map(|c| c.name.as_str())
+        .collect();
+    let summary = if failed.is_empty() {
+        format!(
+            "{chapter}: {} — all {} checks pass",
+            verdict(passed),
+            output.checks.len()
+        )
+    } else {
+        format!(
+            "{chapter}: {} — failed: {}",
+            verdict(passed),
+            failed.join(", ")
+        )
+    };
+    let checks = output.checks_markdown();
+    let markdown = format!(
+        "{}\n\n### Checks\n\n{checks}\nFiles: [`{chapter}/`]({chapter}/), numbers in [`{chapter}/summary.json`]({chapter}/summary.json).\n",
+        output.markdown.trim_end()
+    );
+    let json = serde_json::json!({
+        "chapter": chapter,
+        "title": output.title,
+        "passed": passed,
+        "checks": output.checks,
+        "summary": output.summary,
+    });
+    let mut files: Vec<(String, Vec<u8>)> = output
+        .files
+        .into_iter()
+        .map(|a| (format!("{chapter}/{}", a.name), a.bytes))
+        .collect();
+    files.push((
+        format!("{chapter}/summary.json"),
+        serde_json::to_vec_pretty(&json).unwrap_or_default(),
+    ));
+    files.push((
+        format!("{chapter}/summary.md"),
+        format!("# {} — {}\n\n{markdown}", chapter, output.title).into_bytes(),
+    ));
+    Outcome {
+        passed,
+        summary,
+        markdown,
+        files,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_go_into_the_chapter_folder_with_a_summary() {
+        let mut out = ChapterOutput::new("chX", "a test chapter");
+        out.add_text("trace.csv", "t_s\n0\n");
+        out.check("claim", true, "1 < 2");
+        out.summary = serde_json::json!({ "gamma": 0.5 });
+        let o = outcome(out.clone());
+        assert!(o.passed);
+        let names: Vec<&str> = o.files.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(
+            names,
+            ["chX/trace.csv", "chX/summary.json", "chX/summary.md"]
+        );
+        let json: serde_json::Value = serde_json::from_slice(&o.files[1].1).expect("json");
+        assert_eq!(json["summary"]["gamma"], 0.5);
+        assert_eq!(json["checks"][0]["name"], "claim");
+
+        out.check("second", false, "3 > 2");
+        let o = outcome(out);
+        assert!(!o.passed);
+        assert!(o.summary.contains("failed: second"), "{}", o.summary);
+    }
+}
