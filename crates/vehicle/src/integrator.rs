@@ -5,7 +5,7 @@
 //! Local error O(h⁵), global O(h⁴); real-axis stability limit h·λ ≤ 2.785.
 
 /// One RK4 step of `ẋ = f(x)` over `h` seconds; `f` is called four times.
-#[inline]
+#[inline(always)]
 pub fn rk4_step<const N: usize>(
     x: &[f64; N],
     h: f64,
@@ -23,7 +23,7 @@ pub fn rk4_step<const N: usize>(
     out
 }
 
-#[inline]
+#[inline(always)]
 fn axpy<const N: usize>(x: &[f64; N], a: f64, k: &[f64; N]) -> [f64; N] {
     let mut out = *x;
     for i in 0..N {

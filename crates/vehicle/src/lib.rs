@@ -48,6 +48,7 @@
 
 pub mod closed_loop;
 pub mod error;
+pub mod fastmath;
 pub mod integrator;
 pub mod linear;
 pub mod log;

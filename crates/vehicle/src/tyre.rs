@@ -26,6 +26,7 @@
 //! vehicle-models package (§2.5.8), symmetric variant (no camber or shifts).
 
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
+use crate::fastmath;
 
 /// How the longitudinal and lateral forces share the friction budget.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -193,18 +194,18 @@ impl TyreParams {
     }
 
     /// Longitudinal slip stiffness `Kx = λK pKx1 Fz` [N per unit slip].
-    #[inline]
+    #[inline(always)]
     pub fn kx(&self, fz: f64, mu: f64) -> f64 {
         self.lambda_k(mu) * self.pkx1 * fz
     }
 
     /// Cornering stiffness `Ky = λK cKy Fz` [N/rad].
-    #[inline]
+    #[inline(always)]
     pub fn ky(&self, fz: f64, mu: f64) -> f64 {
         self.lambda_k(mu) * self.cky * fz
     }
 
-    #[inline]
+    #[inline(always)]
     fn lambda_k(&self, mu: f64) -> f64 {
         if self.stiffness_mu_exponent == 0.0 {
             1.0
@@ -248,7 +249,7 @@ impl TyreParams {
     /// (`α_eff = atan α'`, and `tan α_eff = α'` needs no evaluation).
     #[inline]
     pub fn forces_transient(&self, kappa: f64, alpha_t: f64, fz: f64, mu: f64) -> TyreForces {
-        self.forces_with_tan(kappa, alpha_t.atan(), alpha_t, fz, mu)
+        self.forces_with_tan(kappa, fastmath::atan(alpha_t), alpha_t, fz, mu)
     }
 
     fn forces_with_tan(
@@ -290,85 +291,162 @@ pub fn forces_batch<const N: usize>(
     fz: [f64; N],
     mu: [f64; N],
 ) -> [TyreForces; N] {
-    use std::f64::consts::FRAC_PI_2;
-    // Curve inputs: [curve][lane] with curves Fx0, Fy0, Gxα, Gyκ.
+    forces_batch_inline(tyres, kappa, alpha, tan_alpha, fz, mu)
+}
+
+/// [`forces_batch`], always inlined (the plant's integrator loop is compiled
+/// as a whole for the widest available vector unit).
+#[inline(always)]
+pub(crate) fn forces_batch_inline<const N: usize>(
+    tyres: [&TyreParams; N],
+    kappa: [f64; N],
+    alpha: [f64; N],
+    tan_alpha: [f64; N],
+    fz: [f64; N],
+    mu: [f64; N],
+) -> [TyreForces; N] {
+    let coeffs: [CurveCoeffs; N] = std::array::from_fn(|k| CurveCoeffs::new(tyres[k], mu[k]));
+    forces_with_coeffs(&coeffs, kappa, alpha, tan_alpha, fz)
+}
+
+/// The load- and slip-independent part of one tyre's curves at one road
+/// friction μ. Every Magic Formula factor except the peak is independent of
+/// the load (`B = K/(C D) = λK pK/(C λμ pD)`, and `θy = Ky/(3 Dy)`), so the
+/// plant computes these once per step and wheel instead of in every
+/// right-hand side.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CurveCoeffs {
+    /// The road friction these coefficients belong to.
+    pub(crate) mu: f64,
+    dx_per_fz: f64,
+    dy_per_fz: f64,
+    // [Fx0, Fy0, Gxα, Gyκ]: stiffness factors (B of the weights: r·1, the
+    // slip-dependent factor is applied per call), shape C, curvature E.
+    b: [f64; 2],
+    c: [f64; 4],
+    e: [f64; 4],
+    rbx2: f64,
+    rby2: f64,
+    rbx1: f64,
+    rby1: f64,
+    // 1/s, with s = λμ/λK the slip compression of the combined weights.
+    inv_s: f64,
+    theta_y: f64,
+    half_contact_length: f64,
+    combined: CombinedSlip,
+}
+
+impl CurveCoeffs {
+    /// Coefficients of tyre `t` at road friction `mu`.
+    pub(crate) fn new(t: &TyreParams, mu: f64) -> Self {
+        let lambda_mu = mu / t.mu_ref;
+        let lambda_k = t.lambda_k(mu);
+        let magic = t.combined == CombinedSlip::MagicFormula;
+        Self {
+            mu,
+            dx_per_fz: lambda_mu * t.pdx1,
+            dy_per_fz: lambda_mu * t.pdy1,
+            b: [
+                lambda_k * t.pkx1 / (t.pcx1 * lambda_mu * t.pdx1),
+                lambda_k * t.cky / (t.pcy1 * lambda_mu * t.pdy1),
+            ],
+            c: [t.pcx1, t.pcy1, t.rcx1, t.rcy1],
+            e: [
+                t.pex1.min(1.0),
+                t.pey1.min(1.0),
+                t.rex1.min(1.0),
+                t.rey1.min(1.0),
+            ],
+            rbx1: if magic { t.rbx1 } else { 0.0 },
+            rby1: if magic { t.rby1 } else { 0.0 },
+            rbx2: t.rbx2,
+            rby2: t.rby2,
+            inv_s: lambda_k / lambda_mu,
+            theta_y: lambda_k * t.cky / (3.0 * lambda_mu * t.pdy1),
+            half_contact_length: t.half_contact_length,
+            combined: t.combined,
+        }
+    }
+}
+
+/// The combined-slip forces of `N` tyres from their per-step coefficients;
+/// arguments as in [`forces_batch`].
+#[inline(always)]
+pub(crate) fn forces_with_coeffs<const N: usize>(
+    k: &[CurveCoeffs; N],
+    kappa: [f64; N],
+    alpha: [f64; N],
+    tan_alpha: [f64; N],
+    fz: [f64; N],
+) -> [TyreForces; N] {
+    // Curve inputs: [curve][lane] with curves Fx0, Fy0, Gxα, Gyκ. Every lane
+    // is computed (branch-free, so the loops vectorise); lifted tyres and
+    // μ = 0 are zeroed at the end.
     let mut b = [[0.0; N]; 4];
     let mut c = [[0.0; N]; 4];
     let mut e = [[0.0; N]; 4];
     let mut x = [[0.0; N]; 4];
-    let mut active = [false; N];
-    let mut dxs = [0.0; N];
-    let mut dys = [0.0; N];
-    for k in 0..N {
-        let t = tyres[k];
-        let lambda_mu = mu[k] / t.mu_ref;
-        let dx = lambda_mu * t.pdx1 * fz[k];
-        let dy = lambda_mu * t.pdy1 * fz[k];
-        dxs[k] = dx;
-        dys[k] = dy;
-        active[k] = fz[k] >= FZ_MIN && dx > 0.0 && dy > 0.0;
-        if !active[k] {
-            continue;
-        }
-        let lambda_k = t.lambda_k(mu[k]);
-        b[0][k] = lambda_k * t.pkx1 * fz[k] / (t.pcx1 * dx);
-        c[0][k] = t.pcx1;
-        e[0][k] = t.pex1.min(1.0);
-        x[0][k] = kappa[k];
-        b[1][k] = lambda_k * t.cky * fz[k] / (t.pcy1 * dy);
-        c[1][k] = t.pcy1;
-        e[1][k] = t.pey1.min(1.0);
-        x[1][k] = alpha[k];
-        if t.combined == CombinedSlip::MagicFormula {
-            // Stiffness-preserving μ scaling compresses the pure-slip curves in
-            // slip by s = λμ/λK: F0(x; μ) = λμ F0(x/s; μref). The weights are
-            // evaluated at the same compressed slips, so the whole combined map
-            // scales that way and stays inside the friction ellipse as well at
-            // μ = 0.2 as at μref (uncompressed weights overshoot it by 32 %).
-            let s = lambda_mu / lambda_k;
-            let (kw, aw) = (kappa[k] / s, alpha[k] / s);
-            // cos(atan y) = 1/√(1 + y²)
-            b[2][k] = t.rbx1 / (1.0 + (t.rbx2 * kw).powi(2)).sqrt();
-            c[2][k] = t.rcx1;
-            e[2][k] = t.rex1.min(1.0);
-            x[2][k] = aw;
-            b[3][k] = t.rby1 / (1.0 + (t.rby2 * aw).powi(2)).sqrt();
-            c[3][k] = t.rcy1;
-            e[3][k] = t.rey1.min(1.0);
-            x[3][k] = kw;
+    for l in 0..N {
+        let q = &k[l];
+        b[0][l] = q.b[0];
+        b[1][l] = q.b[1];
+        x[0][l] = kappa[l];
+        x[1][l] = alpha[l];
+        // Stiffness-preserving μ scaling compresses the pure-slip curves in
+        // slip by s = λμ/λK: F0(x; μ) = λμ F0(x/s; μref). The weights are
+        // evaluated at the same compressed slips, so the whole combined map
+        // scales that way and stays inside the friction ellipse as well at
+        // μ = 0.2 as at μref (uncompressed weights overshoot it by 32 %).
+        let (kw, aw) = (kappa[l] * q.inv_s, alpha[l] * q.inv_s);
+        x[2][l] = aw;
+        x[3][l] = kw;
+        // Bxα = rBx1 cos(atan(rBx2 κ)) with cos(atan y) = 1/√(1 + y²); the
+        // friction-ellipse option has rB·1 = 0, i.e. unit weights.
+        let (yx, yy) = (q.rbx2 * kw, q.rby2 * aw);
+        b[2][l] = q.rbx1 / (1.0 + yx * yx).sqrt();
+        b[3][l] = q.rby1 / (1.0 + yy * yy).sqrt();
+        for j in 0..4 {
+            c[j][l] = q.c[j];
+            e[j][l] = q.e[j];
         }
     }
-    let mut inner = [[0.0; N]; 4];
-    for j in 0..4 {
-        for k in 0..N {
-            inner[j][k] = (b[j][k] * x[j][k]).atan();
-        }
-    }
-    let mut outer = [[0.0; N]; 4];
-    for j in 0..4 {
-        for k in 0..N {
-            let bx = b[j][k] * x[j][k];
-            outer[j][k] = (bx - e[j][k] * (bx - inner[j][k])).atan();
-        }
-    }
+    // The three transcendental stages run over all 4N curves as flat loops of
+    // branch-free code (`fastmath`), which the compiler vectorises.
     let mut y = [[0.0; N]; 4];
-    for j in 0..4 {
-        let phase = if j < 2 { 0.0 } else { FRAC_PI_2 };
-        for k in 0..N {
-            y[j][k] = (c[j][k] * outer[j][k] + phase).sin();
+    {
+        let bf = b.as_flattened();
+        let xf = x.as_flattened();
+        let ef = e.as_flattened();
+        let cf = c.as_flattened();
+        let yf = y.as_flattened_mut();
+        let mut bx = [[0.0; N]; 4];
+        let bxf = bx.as_flattened_mut();
+        for i in 0..4 * N {
+            bxf[i] = bf[i] * xf[i];
+        }
+        for i in 0..4 * N {
+            yf[i] = fastmath::atan(bxf[i]);
+        }
+        for i in 0..4 * N {
+            yf[i] = fastmath::atan(bxf[i] - ef[i] * (bxf[i] - yf[i]));
+        }
+        // Curves 0, 1 (Fx0, Fy0) take the sine; 2, 3 (Gxα, Gyκ) the cosine,
+        // as a quarter-turn shift of the quadrant.
+        for i in 0..4 * N {
+            yf[i] = fastmath::sin_quarter_shifted(cf[i] * yf[i], (i >= 2 * N) as u64);
         }
     }
     let mut out = [TyreForces::default(); N];
-    for k in 0..N {
-        if !active[k] {
+    for l in 0..N {
+        let q = &k[l];
+        let (dx, dy) = (q.dx_per_fz * fz[l], q.dy_per_fz * fz[l]);
+        if !(fz[l] >= FZ_MIN && dx > 0.0 && dy > 0.0) {
             continue;
         }
-        let t = tyres[k];
-        let (dx, dy) = (dxs[k], dys[k]);
-        let fx0 = dx * y[0][k];
-        let fy0 = dy * y[1][k];
-        let (fx, fy, gyk) = match t.combined {
-            CombinedSlip::MagicFormula => (y[2][k] * fx0, y[3][k] * fy0, y[3][k]),
+        let fx0 = dx * y[0][l];
+        let fy0 = dy * y[1][l];
+        let (fx, fy, gyk) = match q.combined {
+            CombinedSlip::MagicFormula => (y[2][l] * fx0, y[3][l] * fy0, y[3][l]),
             CombinedSlip::FrictionEllipse => {
                 let n = ((fx0 / dx).powi(2) + (fy0 / dy).powi(2)).sqrt();
                 if n > 1.0 {
@@ -378,15 +456,14 @@ pub fn forces_batch<const N: usize>(
                 }
             }
         };
-        let theta_y = t.ky(fz[k], mu[k]) / (3.0 * dy);
-        let ts = theta_y * tan_alpha[k];
+        let ts = q.theta_y * tan_alpha[l];
         let a_ts = ts.abs();
         let tau_a = if a_ts < 1.0 {
-            dy * t.half_contact_length * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)
+            dy * q.half_contact_length * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)
         } else {
             0.0
         };
-        out[k] = TyreForces {
+        out[l] = TyreForces {
             fx,
             fy,
             mal: -gyk * tau_a,

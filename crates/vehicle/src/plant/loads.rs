@@ -15,8 +15,14 @@ use crate::params::{VehicleParams, G};
 /// Road grade θ reduces the normal force to `m g cos θ`.
 #[inline]
 pub fn normal_loads(p: &VehicleParams, axf: f64, ayf: f64) -> [f64; 4] {
+    normal_loads_cos(p, p.grade.cos(), axf, ayf)
+}
+
+/// [`normal_loads`] with `cos θ` precomputed.
+#[inline(always)]
+pub(crate) fn normal_loads_cos(p: &VehicleParams, cos_grade: f64, axf: f64, ayf: f64) -> [f64; 4] {
     let l = p.wheelbase();
-    let mg = p.m * G * p.grade.cos();
+    let mg = p.m * G * cos_grade;
     let chi_f = p.lr / l;
     let long = p.m * p.h_cg * axf / (2.0 * l);
     let lat_f = chi_f * p.m * p.h_cg * ayf / p.tf;

@@ -24,7 +24,8 @@ pub use two_track::{PlantOutputs, WheelOutputs};
 use crate::error::VehicleError;
 use crate::integrator::rk4_step;
 use crate::params::{SteeringMode, VehicleParams};
-use two_track::{rhs, Derived, StepContext, OMEGA_STICK};
+use crate::tyre::CurveCoeffs;
+use two_track::{rhs, rhs_inline, Derived, StepContext, OMEGA_STICK};
 
 /// Speed below which a held vehicle counts as stopped, v_stop [m/s].
 pub const V_STOP: f64 = 0.05;
@@ -72,6 +73,10 @@ pub struct Plant {
     lifted: [bool; 4],
     events: Vec<PlantEvent>,
     last_input: PlantInput,
+    // Load-independent tyre coefficients at the current road friction.
+    coeffs: [CurveCoeffs; 4],
+    // Whether the CPU has AVX2 (detected once; see `integrate`).
+    wide_simd: bool,
 }
 
 impl Plant {
@@ -88,6 +93,7 @@ impl Plant {
             });
         }
         let derived = Derived::new(&params);
+        let coeffs = two_track::curve_coeffs(&params, &[1.0; 4]);
         let mut plant = Self {
             params,
             derived,
@@ -103,6 +109,8 @@ impl Plant {
             lifted: [false; 4],
             events: Vec::new(),
             last_input: PlantInput::coast(1.0),
+            wide_simd: wide_simd_available(),
+            coeffs,
         };
         plant.refresh_outputs();
         Ok(plant)
@@ -250,7 +258,12 @@ impl Plant {
         }
 
         let d = &self.derived;
-        let mut next = rk4_step(&x, self.h, |s| rhs(p, d, s, &ctx, None));
+        for (i, k) in self.coeffs.iter_mut().enumerate() {
+            if k.mu.to_bits() != ctx.mu[i].to_bits() {
+                *k = CurveCoeffs::new(p.tyre(i), ctx.mu[i]);
+            }
+        }
+        let mut next = integrate(p, d, &self.coeffs, &x, self.h, &ctx, self.wide_simd);
         if st.mode == SteeringMode::Kingpin && ctx.stuck {
             next[idx::DELTA] = x[idx::DELTA];
             next[idx::DELTA_DOT] = 0.0;
@@ -360,5 +373,85 @@ fn state_name(i: usize) -> &'static str {
         20 | 21 => "steering",
         22..=25 => "motor_torque",
         _ => "brake_torque",
+    }
+}
+
+/// One RK4 step of the plant. The same code is compiled twice: for the
+/// baseline target and, on x86-64 CPUs that have it, for AVX2, where the
+/// batched tyre curves run four lanes wide. No fused multiply-add is enabled,
+/// and every operation involved (+, −, ×, ÷, √, bit selects) is correctly
+/// rounded in IEEE 754, so both versions give bit-identical results.
+#[inline(always)]
+fn integrate(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &[CurveCoeffs; 4],
+    x: &[f64; NX],
+    h: f64,
+    ctx: &StepContext,
+    wide_simd: bool,
+) -> [f64; NX] {
+    #[cfg(target_arch = "x86_64")]
+    if wide_simd {
+        // SAFETY: `wide_simd` is true only when the running CPU reports AVX2
+        // (`wide_simd_available`).
+        return unsafe { integrate_avx2(p, d, k, x, h, ctx) };
+    }
+    let _ = wide_simd;
+    rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_avx2(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &[CurveCoeffs; 4],
+    x: &[f64; NX],
+    h: f64,
+    ctx: &StepContext,
+) -> [f64; NX] {
+    rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+}
+
+fn wide_simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::presets;
+
+    /// The AVX2 build of the integrator and the baseline one give the same
+    /// bits (no FMA, only correctly rounded operations), over a manoeuvre that
+    /// exercises combined slip, load transfer and low speed.
+    #[test]
+    fn vectorised_and_baseline_integrators_agree_bit_for_bit() {
+        let p = presets::fwia_ch7().with_mass_scaled(1.2);
+        let run = |wide: bool| {
+            let mut plant =
+                Plant::new(p.clone(), 1e-3, VehicleState::straight(15.0, p.re)).expect("preset");
+            plant.wide_simd = wide && wide_simd_available();
+            let mut u = PlantInput::coast(0.7);
+            let mut trace = Vec::new();
+            for k in 0..3000 {
+                let t = k as f64 * 1e-3;
+                u.delta_cmd = 0.08 * (2.0 * std::f64::consts::PI * 0.7 * t).sin();
+                u.t_cmd = if t < 1.5 { [150.0; 4] } else { [-400.0; 4] };
+                u.mu = [0.6, 0.6, 0.5, 0.5];
+                plant.step(&u).expect("no failure");
+                trace.push(plant.state().0.map(f64::to_bits));
+            }
+            trace
+        };
+        assert!(run(true) == run(false));
     }
 }

@@ -20,10 +20,11 @@
 //! Steering mode D: `J_eff δ̈ + b_eff δ̇ = r_σ(F_x2 − F_x1) + M_al1 + M_al2
 //! − t_m(F_y1 + F_y2) − τ_f tanh(δ̇/δ̇_ε) + τ_act − τ_stop`.
 
-use super::loads::normal_loads;
+use super::loads::normal_loads_cos;
 use super::state::{idx, NX};
+use crate::fastmath;
 use crate::params::{SteeringMode, VehicleParams, G};
-use crate::tyre::{forces_batch, FZ_MIN};
+use crate::tyre::{forces_with_coeffs, CurveCoeffs, FZ_MIN};
 
 /// Wheel-spin speed scale of the rolling-resistance sign smoothing ω_rr [rad/s].
 pub const OMEGA_RR: f64 = 0.5;
@@ -132,6 +133,8 @@ pub struct Derived {
     inv_tau_m: f64,
     inv_tau_b: f64,
     inv_tau_lt: f64,
+    sin_grade: f64,
+    cos_grade: f64,
 }
 
 impl Derived {
@@ -148,6 +151,8 @@ impl Derived {
             inv_tau_m: 1.0 / p.motor.tau,
             inv_tau_b: 1.0 / p.brake.tau,
             inv_tau_lt: 1.0 / p.tau_load_transfer,
+            sin_grade: p.grade.sin(),
+            cos_grade: p.grade.cos(),
         }
     }
 }
@@ -158,13 +163,33 @@ pub fn rhs(
     d: &Derived,
     x: &[f64; NX],
     c: &StepContext,
+    out: Option<&mut PlantOutputs>,
+) -> [f64; NX] {
+    let k = curve_coeffs(p, &c.mu);
+    rhs_inline(p, d, &k, x, c, out)
+}
+
+/// The per-step tyre coefficients of the four wheels at road friction `mu`.
+pub(crate) fn curve_coeffs(p: &VehicleParams, mu: &[f64; 4]) -> [CurveCoeffs; 4] {
+    std::array::from_fn(|i| CurveCoeffs::new(p.tyre(i), mu[i]))
+}
+
+/// [`rhs`], always inlined, so that the integrator loop can be compiled for
+/// a wider instruction set as a whole (see `Plant::step`).
+#[inline(always)]
+pub(crate) fn rhs_inline(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &[CurveCoeffs; 4],
+    x: &[f64; NX],
+    c: &StepContext,
     mut out: Option<&mut PlantOutputs>,
 ) -> [f64; NX] {
     let mut dx = [0.0; NX];
     let (vx, vy, r, psi) = (x[idx::VX], x[idx::VY], x[idx::R], x[idx::PSI]);
     let delta = x[idx::DELTA];
-    let (sd, cd) = delta.sin_cos();
-    let fz = normal_loads(p, x[idx::AXF], x[idx::AYF]);
+    let (sd, cd) = sin_cos(delta);
+    let fz = normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]);
     let v_eps = p.low_speed.v_eps;
     let v_low = p.low_speed.v_low;
 
@@ -173,17 +198,17 @@ pub fn rhs(
     let mut fy_w = [0.0; 4];
     let mut mal_w = [0.0; 4];
     // All four tyres are evaluated in one batch (see `tyre::forces_batch`).
-    let kappa_t: [f64; 4] = std::array::from_fn(|i| x[idx::KAPPA + i]);
-    let alpha_t: [f64; 4] = std::array::from_fn(|i| x[idx::ALPHA + i]);
-    let alpha_eff = alpha_t.map(f64::atan);
-    let tyre_f = forces_batch(
-        [p.tyre(0), p.tyre(1), p.tyre(2), p.tyre(3)],
-        kappa_t,
-        alpha_eff,
-        alpha_t,
-        fz,
-        c.mu,
-    );
+    // Plain loops rather than `array::map`, so that everything inlines into
+    // the vectorised integrator.
+    let mut kappa_t = [0.0; 4];
+    let mut alpha_t = [0.0; 4];
+    let mut alpha_eff = [0.0; 4];
+    for i in 0..4 {
+        kappa_t[i] = x[idx::KAPPA + i];
+        alpha_t[i] = x[idx::ALPHA + i];
+        alpha_eff[i] = fastmath::atan(alpha_t[i]);
+    }
+    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, fz);
     for i in 0..4 {
         let (xi, yi) = d.pos[i];
         let (s, co) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
@@ -256,10 +281,10 @@ pub fn rhs(
     }
 
     let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
-    let f_grade = p.m * G * p.grade.sin();
+    let f_grade = p.m * G * d.sin_grade;
     let ax = (sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m;
     let ay = (sum_fy + c.ext[1]) * d.inv_m;
-    let (spsi, cpsi) = psi.sin_cos();
+    let (spsi, cpsi) = sin_cos(psi);
     dx[idx::X] = vx * cpsi - vy * spsi;
     dx[idx::Y] = vx * spsi + vy * cpsi;
     dx[idx::PSI] = r;
@@ -320,4 +345,16 @@ pub fn rhs(
         o.mz_long = 0.25 * (p.tf + p.tr) * (-fx_w[0] + fx_w[1] - fx_w[2] + fx_w[3]);
     }
     dx
+}
+
+/// `(sin x, cos x)` through the branch-free [`fastmath`] functions (the
+/// angles here are δ and ψ; ψ is unwrapped and falls back to libm beyond
+/// the fast functions' range of 10⁶ rad).
+#[inline(always)]
+fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() <= 1e6 {
+        (fastmath::sin(x), fastmath::cos(x))
+    } else {
+        x.sin_cos()
+    }
 }
