@@ -5,7 +5,7 @@
 
 use lpvev_vehicle::closed_loop::{ControlOutput, Controller, Simulation};
 use lpvev_vehicle::linear::bicycle_steady_state;
-use lpvev_vehicle::manoeuvre::{IsoDoubleLaneChange, Manoeuvre, RandomSteerConfig};
+use lpvev_vehicle::manoeuvre::{IsoDoubleLaneChange, Manoeuvre, RandomSteerConfig, Steering};
 use lpvev_vehicle::network::{ChannelConfig, DelayModel, DropoutModel};
 use lpvev_vehicle::params::G;
 use lpvev_vehicle::sensors::{Measurement, SensorConfig};
@@ -387,4 +387,71 @@ fn ch5_differential_steering_follows_the_driver() {
     assert!(e_on < 0.45);
     assert!(d_off < 1e-3);
     assert!(v_end > 35.0);
+}
+
+/// ISO 3888-2 with the planned path and MacAdam's optimal preview driver:
+/// every body corner stays inside the lanes at every 1 ms step (the corner
+/// check `lane_violation` is independent of the planner's grid) at 60 km/h
+/// on μ = 1, where the pure-pursuit driver on the lane-centre path leaves
+/// them. At the standard's 80 km/h no driver can pass with μ = 1 tyres: the
+/// smallest peak path curvature through the lanes (computed by the planner's
+/// reachability search) needs `v² κ > g`.
+#[test]
+fn iso_double_lane_change_planned_path_and_preview_driver() {
+    use lpvev_vehicle::manoeuvre::{OptimalPreview, PreviewDriver};
+    let p = presets::egv_ch2();
+    let layout = IsoDoubleLaneChange {
+        width: p.width,
+        x0: 30.0,
+    };
+    let length = IsoDoubleLaneChange::body_length(&p);
+    let worst = |sim: &Simulation| {
+        let tr = sim.trace();
+        let (x, y, psi) = (
+            tr.column("x_m").unwrap(),
+            tr.column("y_m").unwrap(),
+            tr.column("psi_rad").unwrap(),
+        );
+        (0..x.len())
+            .map(|k| layout.lane_violation(length, p.width, (x[k], y[k], psi[k])))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let v = 60.0 / 3.6;
+    let m = Manoeuvre::iso_double_lane_change_planned(&p, v, 1.0, 0.05).unwrap();
+    let Steering::FollowPath(path) = &m.steering else {
+        panic!("the planned manoeuvre follows a path")
+    };
+    // The planned path itself keeps the margin (body at the path heading).
+    let plan_worst = (0..path.s.len())
+        .map(|k| layout.lane_violation(length, p.width, (path.x[k], path.y[k], path.psi[k])))
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(plan_worst <= -0.05, "{plan_worst}");
+    let mut sim = Simulation::new(p.clone(), m, H)
+        .unwrap()
+        .with_log_rate(None);
+    sim.driver_mut().preview = PreviewDriver::optimal_preview(OptimalPreview::default());
+    let s = sim.run().unwrap();
+    let preview = worst(&sim);
+
+    let m = Manoeuvre::iso_double_lane_change(&p, v, 1.0).unwrap();
+    let mut sim = Simulation::new(p.clone(), m, H)
+        .unwrap()
+        .with_log_rate(None);
+    sim.run().unwrap();
+    let pursuit = worst(&sim);
+
+    let (_, kappa_min) = layout.plan_path(length, 0.0, 30.0).unwrap();
+    let v80 = 80.0 / 3.6;
+    println!(
+        "ISO 3888-2 at 60 km/h: worst corner beyond a lane edge {preview:+.3} m (optimal preview, planned path), \
+         {pursuit:+.3} m (pure pursuit, lane centres); max |a_y| {:.2} m/s², exit {:.1} km/h; \
+         smallest peak curvature {kappa_min:.4} 1/m -> {:.2} m/s² at 80 km/h",
+        s.max_abs_ay,
+        s.final_vx * 3.6,
+        v80 * v80 * kappa_min
+    );
+    assert!(preview <= 0.0, "a corner left the lanes by {preview} m");
+    assert!(pursuit > 0.0);
+    assert!(s.max_abs_ay > 6.0, "the lane change must actually happen");
+    assert!(v80 * v80 * kappa_min > G);
 }

@@ -9,7 +9,7 @@ pub mod random_steer;
 pub mod speed;
 pub mod steer;
 
-pub use driver::PreviewDriver;
+pub use driver::{DriverModel, OptimalPreview, PreviewDriver};
 pub use iso3888::IsoDoubleLaneChange;
 pub use path::{Path, Projection};
 pub use random_steer::{RandomSteer, RandomSteerConfig};
@@ -78,6 +78,33 @@ impl Manoeuvre {
         Ok(Self {
             name: "iso3888_2".into(),
             steering: Steering::FollowPath(layout.path(30.0)?),
+            speed: SpeedProfile::Coast,
+            mu,
+            initial_speed: v,
+            duration: 111.0 / v.max(1.0),
+        })
+    }
+
+    /// ISO 3888-2 double lane change at `v` [m/s] along the path of smallest
+    /// peak curvature through the lanes ([`IsoDoubleLaneChange::plan_path`],
+    /// every body corner `margin` [m] inside the lane edges), pedal released;
+    /// the layout starts at x0 = 30 m. Body length: wheelbase + 1.6 m
+    /// ([`IsoDoubleLaneChange::body_length`]). Drive it with
+    /// [`PreviewDriver::optimal_preview`] (set through `Simulation::driver_mut`).
+    pub fn iso_double_lane_change_planned(
+        p: &VehicleParams,
+        v: f64,
+        mu: f64,
+        margin: f64,
+    ) -> Result<Self, VehicleError> {
+        let layout = IsoDoubleLaneChange {
+            width: p.width,
+            x0: 30.0,
+        };
+        let (path, _) = layout.plan_path(IsoDoubleLaneChange::body_length(p), margin, 30.0)?;
+        Ok(Self {
+            name: "iso3888_2_planned".into(),
+            steering: Steering::FollowPath(path),
             speed: SpeedProfile::Coast,
             mu,
             initial_speed: v,
@@ -441,10 +468,13 @@ impl ManoeuvreDriver {
         let mut u = PlantInput::coast(self.manoeuvre.mu);
         u.delta_cmd = match &self.manoeuvre.steering {
             Steering::OpenLoop(profile) => profile.delta(t),
-            Steering::FollowPath(path) => {
-                self.preview
-                    .steer(p, path, (s.x(), s.y(), s.psi()), s.vx(), dt)
-            }
+            Steering::FollowPath(path) => self.preview.steer_state(
+                p,
+                path,
+                (s.x(), s.y(), s.psi()),
+                (s.vx(), s.vy(), s.r()),
+                dt,
+            ),
         };
         let w = self.speed.update(p, &self.manoeuvre.speed, t, s.vx(), dt);
         u.t_cmd = w.motor;
