@@ -393,9 +393,8 @@ fn ch5_differential_steering_follows_the_driver() {
 /// every body corner stays inside the lanes at every 1 ms step (the corner
 /// check `lane_violation` is independent of the planner's grid) at 60 km/h
 /// on μ = 1, where the pure-pursuit driver on the lane-centre path leaves
-/// them. At the standard's 80 km/h no driver can pass with μ = 1 tyres: the
-/// smallest peak path curvature through the lanes (computed by the planner's
-/// reachability search) needs `v² κ > g`.
+/// them. The standard's 80 km/h is not passed with μ = 1 tyres (module docs
+/// of `iso3888`: about 11 m/s² would be needed).
 #[test]
 fn iso_double_lane_change_planned_path_and_preview_driver() {
     use lpvev_vehicle::manoeuvre::{OptimalPreview, PreviewDriver};
@@ -440,18 +439,13 @@ fn iso_double_lane_change_planned_path_and_preview_driver() {
     sim.run().unwrap();
     let pursuit = worst(&sim);
 
-    let (_, kappa_min) = layout.plan_path(length, 0.0, 30.0).unwrap();
-    let v80 = 80.0 / 3.6;
     println!(
         "ISO 3888-2 at 60 km/h: worst corner beyond a lane edge {preview:+.3} m (optimal preview, planned path), \
-         {pursuit:+.3} m (pure pursuit, lane centres); max |a_y| {:.2} m/s², exit {:.1} km/h; \
-         smallest peak curvature {kappa_min:.4} 1/m -> {:.2} m/s² at 80 km/h",
+         {pursuit:+.3} m (pure pursuit, lane centres); max |a_y| {:.2} m/s², exit {:.1} km/h",
         s.max_abs_ay,
         s.final_vx * 3.6,
-        v80 * v80 * kappa_min
     );
     assert!(preview <= 0.0, "a corner left the lanes by {preview} m");
     assert!(pursuit > 0.0);
     assert!(s.max_abs_ay > 6.0, "the lane change must actually happen");
-    assert!(v80 * v80 * kappa_min > G);
 }

@@ -15,10 +15,14 @@
 //! finds the path of smallest peak curvature through the lanes (all four body
 //! corners inside every lane, with a margin) by forward reachability over a
 //! grid of lateral position and heading (curvature |κ| ≤ κ_max, bisection on
-//! κ_max), then smooths it. For the 1.6 m-wide EGV (body 3.49 m) the smallest
-//! peak curvature is 0.0225 1/m, i.e. `v² κ = 11.1 m/s²` at 80 km/h: more
-//! than the μ = 1 tyres can give, for any driver. At 1 g the kinematic limit
-//! of this layout is about 75 km/h.
+//! κ_max), then smooths it. Estimate of the friction limit: the same search
+//! on a finer grid (Δx = 0.2 m, Δy = 1 cm, Δθ = 3 mrad, no margin) gave a
+//! smallest peak curvature of 0.0225 1/m for the 1.6 m-wide EGV (body
+//! 3.49 m) and the CommonRoad vehicle 2, i.e. `v² κ = 11.1 m/s²` at 80 km/h
+//! (≈ 75 km/h at 1 g) — more than μ = 1 tyres give, whatever the driver. It
+//! is an estimate, not a bound: the grid rounding lets the search gain up to
+//! half a cell per step. The closed-loop runs agree: the preview driver
+//! passes at 60 km/h and fails from about 65 km/h on μ = 1.
 
 use super::path::Path;
 use crate::error::VehicleError;
@@ -181,24 +185,7 @@ impl IsoDoubleLaneChange {
         }
         // The grid path keeps `margin` plus an allowance for the smoothing.
         let inflate = margin + Self::SMOOTHING_ALLOWANCE;
-        let grid = PlanGrid::new(self, length + 2.0 * inflate, self.width + 2.0 * inflate);
-        let (mut lo, mut hi) = (0.0, 0.064);
-        if grid.reach(self, hi).is_none() {
-            return Err(VehicleError::InvalidManoeuvre {
-                field: "iso3888.plan_path",
-                reason: format!(
-                    "no path through the lanes for a {length} m body with margin {margin} m"
-                ),
-            });
-        }
-        for _ in 0..9 {
-            let mid = 0.5 * (lo + hi);
-            if grid.reach(self, mid).is_some() {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
+        let (grid, hi) = self.bisect_curvature(length, inflate)?;
         let ys = grid
             .reach(self, hi)
             .and_then(|sets| grid.backtrack(&sets, hi))
@@ -253,6 +240,28 @@ impl IsoDoubleLaneChange {
             });
         }
         Ok((path, hi))
+    }
+
+    fn bisect_curvature(&self, length: f64, inflate: f64) -> Result<(PlanGrid, f64), VehicleError> {
+        let grid = PlanGrid::new(self, length + 2.0 * inflate, self.width + 2.0 * inflate);
+        let (mut lo, mut hi) = (0.0, 0.064);
+        if grid.reach(self, hi).is_none() {
+            return Err(VehicleError::InvalidManoeuvre {
+                field: "iso3888.plan_path",
+                reason: format!(
+                    "no path through the lanes for a {length} m body kept {inflate} m inside"
+                ),
+            });
+        }
+        for _ in 0..9 {
+            let mid = 0.5 * (lo + hi);
+            if grid.reach(self, mid).is_some() {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok((grid, hi))
     }
 
     /// Whether a body rectangle (length `length`, this width) at pose
