@@ -449,3 +449,112 @@ fn iso_double_lane_change_planned_path_and_preview_driver() {
     assert!(pursuit > 0.0);
     assert!(s.max_abs_ay > 6.0, "the lane change must actually happen");
 }
+
+/// Sine with dwell (FMVSS 126 / UN R140) on the CommonRoad vehicle 2 (the
+/// unmodified PC-ADAMS tyres), μ = 1, 80 km/h, pedal released, both initial
+/// directions, amplitudes k δ_0.3g with δ_0.3g from the slowly increasing
+/// steer of the same car (13.5 °/s, linear fit of a_y against δ_sw):
+///
+/// * input shape measured from the logged hand-wheel angle (every step):
+///   amplitude A, first peak a quarter period (1/(4f) = 0.357 s) after BOS,
+///   sign change at 1/(2f), dwell at −A lasting 0.5 s, COS at
+///   BOS + 1/f + dwell; the frequency follows as 1/(4 t_peak);
+/// * the response as the standard defines it: ψ̇_peak is the first peak of
+///   the yaw rate after the steering angle changes sign; the yaw rate 1.0 s
+///   and 1.75 s after COS is at most 35 % and 20 % of it for k = 1.5, 3, 4
+///   (the yaw motion dies out), and the lateral displacement 1.07 s after BOS
+///   exceeds 1.83 m at k = 4;
+/// * at k = 5 the uncontrolled car spins (ratio > 0.35 at 1.0 s after COS,
+///   |β| > 0.5 rad): without stability control it fails the standard's
+///   series, which goes up to 6.5 δ_0.3g — as many cars without ESC did, the
+///   reason the standard exists.
+#[test]
+fn sine_with_dwell_shape_and_stability_criteria() {
+    use lpvev_vehicle::manoeuvre::delta_sw_at_ay;
+    let p = presets::cr_vehicle2();
+    let m = Manoeuvre::slowly_increasing_steer(&p, 13.5f64.to_radians(), 1.0, 6.0);
+    let mut sim = Simulation::new(p.clone(), m, H).unwrap();
+    sim.run().unwrap();
+    let tr = sim.trace();
+    let (d03, _) = delta_sw_at_ay(
+        &tr.column("delta_sw_rad").unwrap(),
+        &tr.column("ay_mps2").unwrap(),
+        (0.0, 0.3 * G),
+        0.3 * G,
+    )
+    .unwrap();
+    let (f, dwell, bos) = (0.7, 0.5, 1.0);
+    for k_amp in [1.5, 3.0, 4.0, 5.0] {
+        for sign in [1.0, -1.0] {
+            let a = sign * k_amp * d03;
+            let mut m = Manoeuvre::sine_with_dwell(&p, a, 1.0);
+            m.duration = bos + 1.0 / f + dwell + 2.0;
+            let mut sim = Simulation::new(p.clone(), m, H)
+                .unwrap()
+                .with_log_rate(None);
+            let summary = sim.run().unwrap();
+            let tr = sim.trace();
+            let (t, dsw, r, y) = (
+                tr.column("t_s").unwrap(),
+                tr.column("delta_sw_rad").unwrap(),
+                tr.column("r_radps").unwrap(),
+                tr.column("y_m").unwrap(),
+            );
+            // Input shape.
+            let amp = dsw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!((amp / a.abs() - 1.0).abs() < 1e-6, "amplitude {amp} vs {a}");
+            let k_peak = (0..t.len())
+                .filter(|&k| t[k] < bos + 0.5 / f)
+                .max_by(|&i, &j| (dsw[i] * sign).total_cmp(&(dsw[j] * sign)))
+                .unwrap();
+            let t_peak = t[k_peak] - bos;
+            let k_cross = (k_peak..t.len()).find(|&k| dsw[k] * a < 0.0).unwrap();
+            let t_cross = t[k_cross] - bos;
+            let at_dwell: Vec<f64> = (0..t.len())
+                .filter(|&k| (dsw[k] + a).abs() < 1e-9 * a.abs())
+                .map(|k| t[k])
+                .collect();
+            let dwell_measured = at_dwell.last().unwrap() - at_dwell[0];
+            let k_cos = (0..t.len()).rev().find(|&k| dsw[k].abs() > 1e-9).unwrap();
+            let t_cos = t[k_cos + 1];
+            let freq = 0.25 / t_peak;
+            assert!((t_peak - 0.25 / f).abs() < 2e-3, "first peak at {t_peak}");
+            assert!((t_cross - 0.5 / f).abs() < 2e-3, "sign change at {t_cross}");
+            assert!(
+                (dwell_measured - dwell).abs() < 2e-3,
+                "dwell {dwell_measured}"
+            );
+            assert!(
+                (t_cos - bos - (1.0 / f + dwell)).abs() < 2e-3,
+                "COS at {t_cos}"
+            );
+            assert!((freq / f - 1.0).abs() < 0.01);
+
+            // Response (FMVSS 126 S5.2): ψ̇_peak after the steering sign change.
+            let mut k = k_cross;
+            while k + 1 < t.len() && (r[k + 1] * -sign) >= (r[k] * -sign) {
+                k += 1;
+            }
+            let r_peak = r[k];
+            assert!(r_peak * sign < 0.0 && r_peak.abs() > 0.2, "peak {r_peak}");
+            let at = |v: &[f64], tq: f64| v[t.iter().position(|&x| x >= tq).unwrap()];
+            let (r1, r175) = (at(&r, t_cos + 1.0) / r_peak, at(&r, t_cos + 1.75) / r_peak);
+            let lateral = (at(&y, bos + 1.07) - at(&y, bos)) * sign;
+            println!(
+                "sine with dwell {k_amp} δ_0.3g = {:+.1}° (δ_0.3g = {:.2}°): ψ̇_peak {r_peak:+.3} rad/s, \
+                 ratio 1.0 s after COS {r1:.3}, 1.75 s {r175:.3}, lateral displacement {lateral:.2} m, max |β| {:.3} rad",
+                a.to_degrees(),
+                d03.to_degrees(),
+                summary.max_abs_beta
+            );
+            if k_amp < 5.0 {
+                assert!(r1.abs() <= 0.35 && r175.abs() <= 0.20);
+            } else {
+                assert!(r1 > 0.35 && summary.max_abs_beta > 0.5);
+            }
+            if k_amp == 4.0 {
+                assert!(lateral >= 1.83);
+            }
+        }
+    }
+}
