@@ -47,6 +47,7 @@
 //! ```
 
 pub mod closed_loop;
+pub mod config;
 pub mod error;
 pub mod fastmath;
 pub mod integrator;

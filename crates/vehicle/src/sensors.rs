@@ -22,7 +22,8 @@ use crate::plant::Plant;
 use crate::rng::{source, Stream};
 
 /// Gyro settings.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GyroConfig {
     /// White-noise standard deviation [rad/s] (0.003).
     pub sigma: f64,
@@ -35,7 +36,8 @@ pub struct GyroConfig {
 }
 
 /// Which wheels the wheel-speed v_x estimate averages.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum VxFromWheels {
     /// Mean of all four.
     MeanAll,
@@ -46,7 +48,8 @@ pub enum VxFromWheels {
 }
 
 /// GPS/INS settings.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GpsConfig {
     /// Output rate [Hz] (10).
     pub rate_hz: f64,
@@ -61,7 +64,8 @@ pub struct GpsConfig {
 }
 
 /// All sensor settings; `Default` gives the AS-13 values.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SensorConfig {
     /// Global seed of the sensor noise streams.
     pub seed: u64,

@@ -29,7 +29,8 @@ use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::fastmath;
 
 /// How the longitudinal and lateral forces share the friction budget.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum CombinedSlip {
     /// MF 5.2 cosine weighting functions `Gxα`, `Gyκ` (default, R-10).
     MagicFormula,
@@ -38,7 +39,8 @@ pub enum CombinedSlip {
 }
 
 /// Magic Formula coefficients of one tyre (dimensionless unless stated).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TyreParams {
     /// Longitudinal shape factor `pCx1`.
     pub pcx1: f64,

@@ -22,7 +22,8 @@ use super::path::{Path, Projection};
 use crate::params::VehicleParams;
 
 /// Settings of MacAdam's optimal preview driver (see the module docs).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct OptimalPreview {
     /// Preview time `T_p` [s].
     pub preview_time: f64,

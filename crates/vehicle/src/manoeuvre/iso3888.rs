@@ -28,7 +28,8 @@ use super::path::Path;
 use crate::error::VehicleError;
 
 /// A cone position [m].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Cone {
     /// x [m].
     pub x: f64,
@@ -37,7 +38,8 @@ pub struct Cone {
 }
 
 /// The ISO 3888-2 layout for a vehicle of width `width`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct IsoDoubleLaneChange {
     /// Vehicle width W [m].
     pub width: f64,

@@ -21,7 +21,8 @@ use crate::plant::{PlantInput, VehicleState};
 use crate::VehicleParams;
 
 /// Where the steering comes from.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Steering {
     /// A function of time.
     OpenLoop(SteerProfile),
@@ -30,7 +31,8 @@ pub enum Steering {
 }
 
 /// One test manoeuvre.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Manoeuvre {
     /// Name (log file names, reports).
     pub name: String,

@@ -8,7 +8,8 @@
 use crate::error::VehicleError;
 
 /// A sampled planar path.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Path {
     /// Arc length of each sample [m].
     pub s: Vec<f64>,

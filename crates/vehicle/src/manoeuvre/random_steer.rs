@@ -12,14 +12,16 @@ use crate::rng::{source, Stream};
 pub const RATE_HZ: f64 = 100.0;
 
 /// A generated random steering sequence.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RandomSteer {
     /// Samples of δ [rad] every 1/RATE_HZ s from t = 0.
     pub samples: Vec<f64>,
 }
 
 /// Settings of [`RandomSteer::generate`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RandomSteerConfig {
     /// Cut-off f_c [Hz] (0.4 in chapter 3, 0.5 in chapter 4).
     pub cutoff_hz: f64,

@@ -9,7 +9,8 @@
 use crate::params::VehicleParams;
 
 /// A reference speed v_ref(t) [m/s], or open-loop pedal settings.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SpeedProfile {
     /// Hold a constant speed.
     Constant(f64),
@@ -77,7 +78,8 @@ impl SpeedProfile {
 }
 
 /// Which wheels a drive force goes to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum DriveLayout {
     /// All four in-wheel motors.
     AllWheel,

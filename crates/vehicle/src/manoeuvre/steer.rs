@@ -5,7 +5,8 @@
 use super::random_steer::RandomSteer;
 
 /// A road-wheel steering angle as a function of time.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SteerProfile {
     /// δ = 0.
     Straight,

@@ -18,7 +18,8 @@ use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::rng::{source, Stream};
 
 /// Distribution of the per-packet delay [s].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum DelayModel {
     /// τ_k = τ.
     Constant(f64),
@@ -52,7 +53,8 @@ impl DelayModel {
 }
 
 /// Packet-loss process.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum DropoutModel {
     /// Every packet arrives.
     None,
@@ -61,14 +63,24 @@ pub enum DropoutModel {
     Bernoulli {
         /// Loss probability.
         p: f64,
-        /// Bound N_max on consecutive losses.
+        /// Bound N_max on consecutive losses (in a file: omitted = no bound).
+        #[serde(default = "unbounded", skip_serializing_if = "is_unbounded")]
         max_consecutive: usize,
     },
 }
 
+fn unbounded() -> usize {
+    usize::MAX
+}
+
+fn is_unbounded(n: &usize) -> bool {
+    *n == usize::MAX
+}
+
 /// Channel settings; `Default` is the chapter-6 set (h_s = 2.5 ms, 30 ms
 /// constant delay, p_drop = 0.1, N_max = 4).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ChannelConfig {
     /// Sampling period h_s [s].
     pub period: f64,

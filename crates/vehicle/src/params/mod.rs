@@ -17,7 +17,8 @@ use crate::tyre::TyreParams;
 pub const G: f64 = 9.81;
 
 /// In-wheel motor (or unified torque actuator) parameters, identical on all four wheels.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MotorParams {
     /// Maximum (drive) torque `T_m,max` [N·m].
     pub t_max: f64,
@@ -34,7 +35,8 @@ pub struct MotorParams {
 }
 
 /// Friction brakes (torque magnitude per wheel).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BrakeParams {
     /// Maximum brake torque of each front wheel [N·m].
     pub t_max_front: f64,
@@ -45,7 +47,8 @@ pub struct BrakeParams {
 }
 
 /// Which steering model drives the front road-wheel angle δ.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SteeringMode {
     /// Mode K: δ = δ_cmd (ideal), limited to `delta_max`.
     Kinematic,
@@ -56,7 +59,8 @@ pub enum SteeringMode {
 }
 
 /// Steering-system parameters (§2.8).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SteeringParams {
     /// Steering model.
     pub mode: SteeringMode,
@@ -86,7 +90,8 @@ pub struct SteeringParams {
 }
 
 /// Low-speed handling of the tyre slips (§2.5.1–2.5.3).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LowSpeedParams {
     /// Speed floor `v_ε` of the reported slips and sideslip [m/s] (0.5).
     pub v_eps: f64,
@@ -97,7 +102,8 @@ pub struct LowSpeedParams {
 }
 
 /// Complete parameter set of one vehicle.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct VehicleParams {
     /// Preset name (written to log headers).
     pub name: String,

@@ -7,7 +7,8 @@
 //! injects `stuck` (case 1) or `gain_loss(0.95)` (case 2) at t_f = 58.3 s.
 
 /// One kind of steering fault.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SteeringFault {
     /// The road-wheel angle is frozen at its value when the fault starts.
     Stuck,
@@ -22,7 +23,8 @@ pub enum SteeringFault {
 }
 
 /// A fault and the time it starts [s].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ScheduledFault {
     /// Start time t_f [s].
     pub at: f64,
