@@ -47,7 +47,9 @@
 //! ```
 
 pub mod closed_loop;
+pub mod config;
 pub mod error;
+pub mod fastmath;
 pub mod integrator;
 pub mod linear;
 pub mod log;
