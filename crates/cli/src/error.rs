@@ -29,14 +29,55 @@ pub enum CliError {
     },
     #[error("cannot encode JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// An input file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A spec or design file is not valid TOML/JSON or has an unknown field
+    /// or a wrong type (the message names the line and the key).
+    #[error("{}: {message}", path.display())]
+    Parse { path: PathBuf, message: String },
+    /// A field of a spec has a bad value.
+    #[error("{}: {source}", path.display())]
+    Spec {
+        path: PathBuf,
+        #[source]
+        source: crate::spec::SpecError,
+    },
+    /// A data file (CSV log, design file) is inconsistent.
+    #[error("{}: {message}", path.display())]
+    Input { path: PathBuf, message: String },
+    /// Bad command-line arguments that clap cannot check.
+    #[error("{0}")]
+    Usage(String),
+    /// The design recipe failed or its certificate does not hold.
+    #[error("design failed: {0}")]
+    DesignFailed(String),
+    /// The simulator stopped with an error.
+    #[error("simulation failed: {0}")]
+    Simulation(String),
+    /// The online runtime rejected data or overflowed.
+    #[error("runtime: {0}")]
+    Runtime(String),
+    /// Plotting failed.
+    #[error("plot: {0}")]
+    Plot(String),
 }
 
 impl CliError {
     /// Exit code: 2 for bad input or a missing feature, 1 for failures
-    /// while producing output.
+    /// while producing output (including a design whose certificate fails).
     pub fn exit_code(&self) -> u8 {
         match self {
-            CliError::Write { .. } | CliError::Json(_) => 1,
+            CliError::Write { .. }
+            | CliError::Json(_)
+            | CliError::DesignFailed(_)
+            | CliError::Simulation(_)
+            | CliError::Runtime(_)
+            | CliError::Plot(_) => 1,
             _ => 2,
         }
     }

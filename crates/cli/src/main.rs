@@ -4,16 +4,38 @@
 //! lpvev sdp FILE.dat-s [--json] [--backend builtin|clarabel] [--verbose]
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
+//! lpvev design SPEC.toml -o design.json
+//! lpvev simulate SCENARIO.toml --design design.json -o RUN/
+//! lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/
+//! lpvev report RUN/
+//! lpvev export design.json --c design.h | --rust design.rs
+//! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] -o OUT/
 //! ```
 //!
 //! Exit codes: 0 on success (a solved SDP file whatever its status), 1 when
-//! a reproduced experiment fails its acceptance check, 2 on bad input.
+//! a reproduced experiment fails its acceptance check, a design's
+//! certificate fails or a simulation stops, 2 on bad input (the message
+//! names the file, the field and the value; no output is left behind).
+//! `--quiet` hides progress bars and text; `--json` prints one JSON object
+//! on stdout; progress goes to stderr only, and only to a terminal.
 
 mod backend;
+mod campaign;
+mod csv_log;
+mod design;
+mod design_file;
 mod error;
+mod export;
 mod norm;
+mod online;
+mod output_dir;
+mod progress;
+mod replay;
+mod report;
 mod reproduce;
 mod sdp;
+mod simulate;
+mod spec;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,6 +51,9 @@ use crate::backend::Backend;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// No progress bars and no text on stdout (errors still go to stderr).
+    #[arg(long, short, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -55,6 +80,88 @@ enum Command {
         #[arg(long, default_value = "report")]
         out: PathBuf,
     },
+    /// Design a certified gain-scheduled observer or state feedback from a
+    /// TOML spec and write the design file.
+    Design {
+        /// The design spec (see examples/ch1_observer.toml).
+        spec: PathBuf,
+        /// The design file to write.
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a design in closed loop with the nonlinear vehicle simulator.
+    Simulate {
+        /// The scenario (see examples/scenario_sine.toml).
+        scenario: PathBuf,
+        /// The design file.
+        #[arg(long)]
+        design: PathBuf,
+        /// The run folder to write (replaced as a whole).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Print the metrics as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a design's observer on a recorded CSV log.
+    Replay {
+        /// The log.
+        log: PathBuf,
+        /// The design file (an observer).
+        #[arg(long)]
+        design: PathBuf,
+        /// The column map (see examples/replay_columns.toml).
+        #[arg(long)]
+        map: PathBuf,
+        /// The run folder to write (replaced as a whole).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Print the metrics as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write RUN/report.html (self-contained) for a run folder.
+    Report {
+        /// A folder written by simulate, replay or campaign.
+        run: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Export gains and scheduling constants for an embedded target.
+    Export {
+        /// The design file.
+        design: PathBuf,
+        /// Write a C99 header with the constants and step functions.
+        #[arg(long)]
+        c: Option<PathBuf>,
+        /// Write a Rust module using the lpvev-rt crate.
+        #[arg(long)]
+        rust: Option<PathBuf>,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Robustness sweep of a scenario (speed, μ, mass, seeds) in parallel.
+    Campaign {
+        /// The campaign spec (see examples/campaign.toml).
+        spec: PathBuf,
+        /// The design file (overrides the spec's `design`).
+        #[arg(long)]
+        design: Option<PathBuf>,
+        /// Run only shard i of N (cases k with k mod N = i − 1).
+        #[arg(long)]
+        shard: Option<campaign::Shard>,
+        /// The output folder (replaced as a whole).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Poles, H∞ and H2 norms of a continuous-time system given as JSON
     /// `{"a": [[..]], "b": [[..]], "c": [[..]], "d": [[..]]}`.
     Norm {
@@ -77,6 +184,34 @@ fn main() -> ExitCode {
         } => sdp::run(&file, json, backend, verbose),
         Command::Reproduce { what, out } => reproduce::run(&what, &out),
         Command::Norm { file, json } => Ok(norm::run(&file, json)),
+        Command::Design { spec, out, json } => design::run(&spec, &out, json, cli.quiet),
+        Command::Simulate {
+            scenario,
+            design,
+            out,
+            json,
+        } => simulate::run(&scenario, &design, &out, json, cli.quiet),
+        Command::Replay {
+            log,
+            design,
+            map,
+            out,
+            json,
+        } => replay::run(&log, &design, &map, &out, json, cli.quiet),
+        Command::Report { run, json } => report::run(&run, json, cli.quiet),
+        Command::Export {
+            design,
+            c,
+            rust,
+            json,
+        } => export::run(&design, c.as_deref(), rust.as_deref(), json, cli.quiet),
+        Command::Campaign {
+            spec,
+            design,
+            shard,
+            out,
+            json,
+        } => campaign::run(&spec, design.as_deref(), shard, &out, json, cli.quiet),
     };
     match result {
         Ok(code) => code,

@@ -8,7 +8,6 @@
 //! so a failed run leaves no partial report.
 
 mod ch1;
-mod report_dir;
 mod sdplib;
 mod sdplib_files;
 
@@ -16,6 +15,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use crate::error::CliError;
+use crate::output_dir as report_dir;
 
 /// One reproducible experiment.
 pub struct Experiment {

@@ -1,4 +1,6 @@
-//! Writing a report folder all at once.
+//! Writing an output folder all at once: every command that writes a
+//! folder (`reproduce`, `simulate`, `replay`, `campaign`) goes through
+//! [`write_atomically`], so bad input or a failure leaves no partial folder.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -16,7 +18,7 @@ fn write_error(path: &Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
 /// previous folder there.  The files go into a hidden sibling folder first,
 /// which is renamed to `out` only when every file has been written, so a
 /// failure leaves `out` as it was and no partial folder behind.
-pub fn write_atomically(out: &Path, files: &[(String, String)]) -> Result<(), CliError> {
+pub fn write_atomically<C: AsRef<[u8]>>(out: &Path, files: &[(String, C)]) -> Result<(), CliError> {
     let Some(name) = out.file_name() else {
         return Err(CliError::Write {
             path: out.to_path_buf(),
@@ -43,7 +45,7 @@ pub fn write_atomically(out: &Path, files: &[(String, String)]) -> Result<(), Cl
         fs::create_dir(&staging).map_err(write_error(&staging))?;
         for (file, contents) in files {
             let path = staging.join(file);
-            fs::write(&path, contents).map_err(write_error(&path))?;
+            fs::write(&path, contents.as_ref()).map_err(write_error(&path))?;
         }
         if out.exists() {
             fs::rename(out, &previous).map_err(write_error(out))?;
@@ -66,6 +68,34 @@ pub fn write_atomically(out: &Path, files: &[(String, String)]) -> Result<(), Cl
             Err(e)
         }
     }
+}
+
+/// Writes one file atomically: into a hidden sibling first, renamed over
+/// `out` when complete, so `out` is either the old file or the new one.
+pub fn write_file_atomically(out: &Path, contents: &[u8]) -> Result<(), CliError> {
+    let Some(name) = out.file_name() else {
+        return Err(CliError::Write {
+            path: out.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "must name a file"),
+        });
+    };
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    fs::create_dir_all(&parent).map_err(write_error(&parent))?;
+    let staging = parent.join(format!(
+        ".{}.partial-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = fs::write(&staging, contents)
+        .map_err(write_error(&staging))
+        .and_then(|()| fs::rename(&staging, out).map_err(write_error(out)));
+    if result.is_err() {
+        let _ = fs::remove_file(&staging);
+    }
+    result
 }
 
 #[cfg(test)]

@@ -1,0 +1,252 @@
+//! `lpvev campaign SPEC [--design design.json] [--shard i/N] -o OUT/`: a
+//! robustness sweep of one scenario and one design over speeds, road
+//! friction, mass scales and seeds ([`crate::spec::campaign`]), run in
+//! parallel with rayon.
+//!
+//! Every case is a deterministic function of the spec and its index (its
+//! seed sets the sensor noise and the random steering), so results do not
+//! depend on the thread count or the sharding: `--shard i/N` runs the
+//! cases `k` with `k mod N = i − 1`, and the union of the `N` shards' lines
+//! is the full run's.
+//!
+//! `OUT/results.jsonl`: one JSON object per case, in case order:
+//! `{"case": k, "speed_mps", "mu", "mass_scale", "seed", "metrics": {…}}`
+//! (the keys of `simulate`'s metrics.json), or `"error": "…"` instead of
+//! `metrics` when that case's simulation failed.  `OUT/summary.json`:
+//! `metric`, `cases`, `failed`, `min`, `max`, `mean`, `worst_case`; the
+//! figure `summary.svg`/`.png` plots the metric against the speed, one
+//! series per (μ, mass scale); `OUT/design.json` is the design used.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use lpvev_apps::plot::{Figure, Panel, Series};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+
+use crate::design_file::{BlockKind, DesignFile};
+use crate::error::CliError;
+use crate::output_dir::write_atomically;
+use crate::simulate::{figure_files, run_case};
+use crate::spec::campaign::CampaignSpec;
+use crate::spec::scenario::{Overrides, ScenarioSpec};
+use crate::spec::{in_file, read_toml, SpecError};
+
+/// A shard `i/N` (1 ≤ i ≤ N).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Index, from 1.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}`: expected i/N with 1 ≤ i ≤ N, e.g. 2/4");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+fn relative(base: &Path, p: &str) -> PathBuf {
+    let p = Path::new(p);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base.parent().unwrap_or(Path::new(".")).join(p)
+    }
+}
+
+fn case_line(
+    k: usize,
+    o: &Overrides,
+    outcome: Result<serde_json::Map<String, Value>, String>,
+) -> Value {
+    let mut v = json!({
+        "case": k,
+        "speed_mps": o.speed,
+        "mu": o.mu,
+        "mass_scale": o.mass_scale,
+        "seed": o.seed,
+    });
+    match outcome {
+        Ok(m) => v["metrics"] = Value::Object(m),
+        Err(e) => v["error"] = json!(e),
+    }
+    v
+}
+
+/// Runs the subcommand.
+pub fn run(
+    spec_path: &Path,
+    design: Option<&Path>,
+    shard: Option<Shard>,
+    out: &Path,
+    json: bool,
+    quiet: bool,
+) -> Result<ExitCode, CliError> {
+    let spec: CampaignSpec = read_toml(spec_path)?;
+    let cases = spec.sweep.cases().map_err(in_file(spec_path))?;
+    let scenario_path = relative(spec_path, &spec.scenario);
+    let scenario: ScenarioSpec = read_toml(&scenario_path)?;
+    let design_path = match (design, &spec.design) {
+        (Some(p), _) => p.to_path_buf(),
+        (None, Some(p)) => relative(spec_path, p),
+        (None, None) => {
+            return Err(CliError::Spec {
+                path: spec_path.to_path_buf(),
+                source: SpecError::field(
+                    "design",
+                    "(missing)",
+                    "give `design = \"design.json\"` or --design",
+                ),
+            })
+        }
+    };
+    let d = DesignFile::read(&design_path)?;
+    let metric = spec.metric.clone().unwrap_or_else(|| match d.kind {
+        BlockKind::Observer => "beta_error_rms_rad".into(),
+        BlockKind::StateFeedback => "max_abs_beta_rad".into(),
+    });
+    // Every case must resolve before anything runs (bad input is exit 2).
+    let selected: Vec<(usize, Overrides)> = cases
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(k, _)| shard.is_none_or(|s| k % s.count == s.index - 1))
+        .collect();
+    let resolved = selected
+        .iter()
+        .map(|(k, o)| {
+            scenario.resolve_with(o).map_err(|e| CliError::Spec {
+                path: scenario_path.clone(),
+                source: SpecError {
+                    reason: format!("{} (campaign case {k})", e.reason),
+                    ..e
+                },
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let progress = crate::progress::bar(quiet, selected.len() as u64, "campaign");
+    let lines: Vec<Value> = selected
+        .par_iter()
+        .zip(resolved.par_iter())
+        .map(|((k, o), s)| {
+            let outcome = run_case(s, &d)
+                .map(|c| c.metrics)
+                .map_err(|e| e.to_string());
+            progress.inc(1);
+            case_line(*k, o, outcome)
+        })
+        .collect();
+    progress.finish_and_clear();
+
+    let mut jsonl = String::new();
+    for l in &lines {
+        jsonl.push_str(&serde_json::to_string(l)?);
+        jsonl.push('\n');
+    }
+    let values: Vec<(usize, f64)> = lines
+        .iter()
+        .filter_map(|l| {
+            Some((
+                l["case"].as_u64()? as usize,
+                l["metrics"][&metric].as_f64()?,
+            ))
+        })
+        .collect();
+    let failed = lines.iter().filter(|l| l.get("error").is_some()).count();
+    if values.is_empty() && failed < lines.len() {
+        return Err(CliError::Usage(format!(
+            "metric `{metric}` is not among the run metrics of a {:?} design",
+            d.kind
+        )));
+    }
+    let worst = values
+        .iter()
+        .copied()
+        .fold(None, |w: Option<(usize, f64)>, (k, v)| match w {
+            Some((_, wv)) if wv >= v => w,
+            _ => Some((k, v)),
+        });
+    let n = values.len().max(1) as f64;
+    let summary = json!({
+        "metric": metric,
+        "cases": lines.len(),
+        "total_cases": cases.len(),
+        "shard": shard.map(|s| format!("{}/{}", s.index, s.count)),
+        "failed": failed,
+        "min": values.iter().map(|v| v.1).fold(f64::INFINITY, f64::min),
+        "max": values.iter().map(|v| v.1).fold(f64::NEG_INFINITY, f64::max),
+        "mean": values.iter().map(|v| v.1).sum::<f64>() / n,
+        "worst_case": worst.map(|w| w.0),
+    });
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("results.jsonl".into(), jsonl.into_bytes()),
+        ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
+        ("design.json".into(), serde_json::to_vec_pretty(&d)?),
+        (
+            "run.json".into(),
+            serde_json::to_vec_pretty(&json!({
+                "command": "campaign",
+                "campaign": spec_path.display().to_string(),
+                "scenario": scenario_path.display().to_string(),
+                "design": design_path.display().to_string(),
+                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+            }))?,
+        ),
+    ];
+    files.extend(figure_files(
+        "summary",
+        &summary_figure(&metric, &lines, &cases),
+    )?);
+    write_atomically(out, &files)?;
+    if json {
+        println!("{summary}");
+    } else if !quiet {
+        println!(
+            "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
+            lines.len(),
+            failed,
+            summary["min"],
+            summary["max"],
+            summary["mean"],
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The metric against the speed, one series per (μ, mass scale).
+fn summary_figure(metric: &str, lines: &[Value], cases: &[Overrides]) -> Figure {
+    let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for l in lines {
+        let (Some(k), Some(v)) = (l["case"].as_u64(), l["metrics"][metric].as_f64()) else {
+            continue;
+        };
+        let o = &cases[k as usize];
+        let label = format!(
+            "μ = {}, mass × {}",
+            o.mu.map_or("spec".into(), |m| m.to_string()),
+            o.mass_scale.map_or("1".into(), |m| m.to_string())
+        );
+        let x = o.speed.map_or(k as f64, |v| v * 3.6);
+        match groups.iter_mut().find(|g| g.0 == label) {
+            Some(g) => g.1.push((x, v)),
+            None => groups.push((label, vec![(x, v)])),
+        }
+    }
+    let mut panel = Panel::new("speed [km/h] (case index without a speed axis)", metric)
+        .title(format!("{metric} over the sweep (every seed)"));
+    for (label, pts) in groups {
+        panel = panel.series(Series::points(label, pts));
+    }
+    Figure::new("campaign summary").panel(panel)
+}

@@ -1,0 +1,358 @@
+//! `lpvev design SPEC -o design.json`: builds the bicycle LPV model from the
+//! spec's vehicle and scheduling, runs the recipe, checks the certificate
+//! (and the `[uncertainty]` robustness check), and writes the design file.
+//!
+//! | recipe (`[recipe] kind`) | theorem | plant |
+//! |---|---|---|
+//! | `observer` | Thm 1.5 / Cor 1.1 | `BicycleParams::observer_polytope`: `y = r`, `w = δ` |
+//! | `state_feedback_quadratic` | Thm 1.3 | `BicycleParams::state_feedback_polytope`: `u = M_z`, `w = δ`, `z = [β, r, ρ_u M_z]` |
+//! | `state_feedback_poly_quadratic` | Thm 1.4 | the same with `|v̇x| ≤ rate_max` |
+//!
+//! A recipe error or a failing certificate is exit code 1 and no file.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use faer::Mat;
+use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::synthesis::{
+    observer, state_feedback_poly_quadratic, state_feedback_quadratic, Design,
+};
+use lpvev_lpv::{LpvError, PolytopicSystem, SchedulingMap, StateSpace};
+
+use crate::design_file::{
+    rows_of, BlockKind, CertificateJson, DesignFile, RobustnessJson, SchedulingJson, VehicleJson,
+    VertexJson, FORMAT,
+};
+use crate::error::CliError;
+use crate::output_dir::write_file_atomically;
+use crate::spec::design::{DesignSpec, ObserverOutput, RecipeSpec, SteeringInput, Uncertainty};
+use crate::spec::vehicle::bicycle_of;
+use crate::spec::{in_file, read_toml};
+
+/// Default weight `ρ_u` of `M_z` in the state-feedback performance output.
+const INPUT_WEIGHT: f64 = 1e-3;
+
+/// Grid speeds of the robustness check.
+const ROBUST_GRID: usize = 41;
+
+/// Runs the subcommand.
+pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<ExitCode, CliError> {
+    let spec: DesignSpec = read_toml(spec_path)?;
+    spec.validate().map_err(in_file(spec_path))?;
+    let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
+    let file = design(&spec)?;
+    progress.finish_and_clear();
+    let text = serde_json::to_string_pretty(&file)?;
+    write_file_atomically(out, text.as_bytes())?;
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "design": out.display().to_string(),
+                "recipe": file.recipe,
+                "gamma": file.gamma,
+                "lmi_margin": file.certificate.lmi_margin,
+                "grid_worst_hinf": file.certificate.grid_worst_hinf,
+                "certified": file.certificate.holds,
+            })
+        );
+    } else if !quiet {
+        println!(
+            "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen H∞ {:.6} on {} loops — certified; written to {}",
+            file.theorem,
+            file.gamma,
+            file.certificate.lmi_margin,
+            file.certificate.grid_worst_hinf,
+            file.certificate.grid_points,
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn failed(e: LpvError) -> CliError {
+    CliError::DesignFailed(e.to_string())
+}
+
+/// Builds the model, runs the recipe and assembles the design file.
+pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
+    let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
+    let params = spec.vehicle.resolve().map_err(bad)?;
+    let bicycle = bicycle_of(&params);
+    let sched = spec.scheduling.resolve().map_err(bad)?;
+    let uncertainty = spec.uncertainty.resolve().map_err(bad)?;
+    let mut options = spec.options.resolve().map_err(bad)?;
+    let map = sched.map.clone();
+
+    let (kind, plant, design, online, hz, steering_known, weight) = match &spec.recipe {
+        RecipeSpec::Observer { output, steering } => {
+            let plant = bicycle.observer_polytope(map.clone()).map_err(failed)?;
+            let hz = match output {
+                ObserverOutput::FullState => Mat::identity(2, 2),
+                ObserverOutput::Sideslip => {
+                    Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 })
+                }
+            };
+            let d = observer(&plant, &hz, &options).map_err(failed)?;
+            let known = *steering == SteeringInput::Known;
+            let online = plant
+                .vertices()
+                .iter()
+                .map(|v| VertexJson {
+                    a: rows_of(&v.a),
+                    b: (0..2)
+                        .map(|i| vec![v.b[(i, 0)], if known { v.e[(i, 0)] } else { 0.0 }])
+                        .collect(),
+                    c: rows_of(&v.c),
+                })
+                .collect();
+            (BlockKind::Observer, plant, d, online, hz, known, 0.0)
+        }
+        RecipeSpec::StateFeedbackQuadratic { input_weight } => {
+            let w = input_weight.unwrap_or(INPUT_WEIGHT);
+            let plant = bicycle
+                .state_feedback_polytope(map.clone(), w)
+                .map_err(failed)?;
+            let d = state_feedback_quadratic(&plant, &options).map_err(failed)?;
+            let online = feedback_vertices(&plant);
+            (
+                BlockKind::StateFeedback,
+                plant,
+                d,
+                online,
+                Mat::identity(2, 2),
+                true,
+                w,
+            )
+        }
+        RecipeSpec::StateFeedbackPolyQuadratic { input_weight, taus } => {
+            let w = input_weight.unwrap_or(INPUT_WEIGHT);
+            if let Some(t) = taus {
+                options.taus = t.clone();
+            }
+            let plant = bicycle
+                .state_feedback_polytope(map.clone(), w)
+                .and_then(|p| p.with_parameter_rates(&[(-sched.rate_max, sched.rate_max)]))
+                .map_err(failed)?;
+            let d = state_feedback_poly_quadratic(&plant, &options).map_err(failed)?;
+            let online = feedback_vertices(&plant);
+            (
+                BlockKind::StateFeedback,
+                plant,
+                d,
+                online,
+                Mat::identity(2, 2),
+                true,
+                w,
+            )
+        }
+    };
+    // The recipes return Err unless the certificate holds; re-check what is written.
+    let holds = design.lmi_margin() > 0.0 && design.lmi.holds() && design.grid.holds();
+    if !holds {
+        return Err(CliError::DesignFailed(format!(
+            "{}: certificate does not hold",
+            design.recipe
+        )));
+    }
+    let robustness = if uncertainty.is_some() {
+        let r = robustness(
+            &bicycle,
+            &plant,
+            &design,
+            kind,
+            &hz,
+            steering_known,
+            weight,
+            &uncertainty,
+        )?;
+        if !r.holds {
+            return Err(CliError::DesignFailed(format!(
+                "robustness check of [uncertainty] failed: a frozen system is unstable (spectral abscissa {:e})",
+                r.worst_spectral_abscissa
+            )));
+        }
+        Some(r)
+    } else {
+        None
+    };
+    let (v_min, v_max) = map.speed_range().unwrap_or((0.0, 0.0));
+    let (states, inputs, outputs) = match kind {
+        BlockKind::Observer => (
+            vec!["beta_hat_rad".into(), "r_hat_radps".into()],
+            vec!["mz_nm".into(), "delta_rad".into()],
+            vec!["r_meas_radps".into()],
+        ),
+        BlockKind::StateFeedback => (
+            vec!["beta_rad".into(), "r_radps".into()],
+            vec!["mz_nm".into(), "delta_rad".into()],
+            vec!["beta_rad".into(), "r_radps".into()],
+        ),
+    };
+    Ok(DesignFile {
+        format: FORMAT.into(),
+        software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+        recipe: spec.recipe.name().into(),
+        theorem: design.recipe.into(),
+        kind,
+        spec: spec.clone(),
+        vehicle: VehicleJson {
+            preset: params.name.clone(),
+            m: bicycle.m,
+            iz: bicycle.iz,
+            lf: bicycle.lf,
+            lr: bicycle.lr,
+            cf: bicycle.cf,
+            cr: bicycle.cr,
+        },
+        scheduling: SchedulingJson {
+            polytope: spec.scheduling.polytope,
+            v_min_mps: v_min,
+            v_max_mps: v_max,
+            rate_max_mps2: sched.rate_max,
+        },
+        states,
+        inputs,
+        outputs,
+        vertices: online,
+        gains: design.gains.iter().map(rows_of).collect(),
+        gamma: design.gamma,
+        certificate: CertificateJson {
+            holds,
+            lmi_margin: design.lmi_margin(),
+            lmi_constraints: design.lmi.entries.len(),
+            solver_status: design.lmi.status.as_str().to_string(),
+            solver_iterations: design.lmi.info.iterations,
+            grid_points: design.grid.points.len(),
+            grid_worst_hinf: design.grid.worst_hinf,
+            grid_worst_spectral_abscissa: design.grid.worst_abscissa,
+            tau: design.tau,
+            relaxation: format!("{:?}", design.relaxation),
+            robustness,
+        },
+    })
+}
+
+/// The online model of a state feedback: `A`, `B = [B₁ E]`, `C = I`-rows
+/// (kept for the exported header; the feedback step uses only the gains).
+fn feedback_vertices(plant: &PolytopicSystem) -> Vec<VertexJson> {
+    plant
+        .vertices()
+        .iter()
+        .map(|v| VertexJson {
+            a: rows_of(&v.a),
+            b: (0..2).map(|i| vec![v.b[(i, 0)], v.e[(i, 0)]]).collect(),
+            c: vec![vec![0.0, 1.0]],
+        })
+        .collect()
+}
+
+/// Frozen-parameter robustness check at every corner of the deviation box
+/// and every grid speed (module doc of `spec::design::UncertaintySpec`).
+///
+/// With `A_p, B_p, E_p` the perturbed plant at `vx` and `A_n, E_n` the
+/// nominal polytopic model at `η(vx)`:
+/// * state feedback: `ẋ = (A_p + B_p K(η)) x + E_p δ`, `z = (C + D K) x`;
+/// * observer (plant + nominal observer, `e = x − x̂`):
+///   `d/dt [x; e] = [A_p 0; A_p − A_n  A_n − L C] [x; e] + [E_p; E_p − E_n] δ`
+///   (`E_n` dropped when the steering is unknown), `z = H_z e`.
+#[allow(clippy::too_many_arguments)]
+fn robustness(
+    nominal: &BicycleParams,
+    plant: &PolytopicSystem,
+    design: &Design,
+    kind: BlockKind,
+    hz: &Mat<f64>,
+    steering_known: bool,
+    weight: f64,
+    u: &Uncertainty,
+) -> Result<RobustnessJson, CliError> {
+    let corners = |d: f64| {
+        if d > 0.0 {
+            vec![1.0 - d, 1.0 + d]
+        } else {
+            vec![1.0]
+        }
+    };
+    let map: &SchedulingMap = plant.map();
+    let mut worst_a = f64::NEG_INFINITY;
+    let mut worst_h: f64 = 0.0;
+    let mut points = 0;
+    for &cs in &corners(u.cornering_stiffness) {
+        for &ms in &corners(u.mass) {
+            let p = BicycleParams {
+                cf: nominal.cf * cs,
+                cr: nominal.cr * cs,
+                m: nominal.m * ms,
+                iz: nominal.iz * ms,
+                ..*nominal
+            };
+            for theta in map.grid(ROBUST_GRID) {
+                let vx = theta[0];
+                let eta = map.weights(&theta).map_err(failed)?;
+                let n = plant.at_weights(&eta).map_err(failed)?;
+                let pm = p.matrices_at_speed(vx).map_err(failed)?;
+                let gain = design.gain(&theta).map_err(failed)?;
+                let sys = match kind {
+                    BlockKind::StateFeedback => {
+                        let c = Mat::from_fn(3, 2, |i, j| if i == j { 1.0 } else { 0.0 });
+                        let d = Mat::from_fn(3, 1, |i, _| if i == 2 { weight } else { 0.0 });
+                        StateSpace::new(
+                            &pm.a + &pm.b1 * &gain,
+                            pm.b2.clone(),
+                            &c + &d * &gain,
+                            Mat::zeros(3, 1),
+                        )
+                    }
+                    BlockKind::Observer => {
+                        let ae = &n.a - &gain * &n.c;
+                        let a = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
+                            (true, true) => pm.a[(i, j)],
+                            (true, false) => 0.0,
+                            (false, true) => pm.a[(i - 2, j)] - n.a[(i - 2, j)],
+                            (false, false) => ae[(i - 2, j - 2)],
+                        });
+                        let b = Mat::from_fn(4, 1, |i, _| {
+                            if i < 2 {
+                                pm.b2[(i, 0)]
+                            } else if steering_known {
+                                pm.b2[(i - 2, 0)] - n.e[(i - 2, 0)]
+                            } else {
+                                pm.b2[(i - 2, 0)]
+                            }
+                        });
+                        let c =
+                            Mat::from_fn(
+                                hz.nrows(),
+                                4,
+                                |i, j| if j < 2 { 0.0 } else { hz[(i, j - 2)] },
+                            );
+                        StateSpace::new(a, b, c, Mat::zeros(hz.nrows(), 1))
+                    }
+                }
+                .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+                let abscissa = sys
+                    .spectral_abscissa()
+                    .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+                worst_a = worst_a.max(abscissa);
+                if abscissa < 0.0 {
+                    let h = sys
+                        .hinf_norm()
+                        .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+                    worst_h = worst_h.max(h);
+                } else {
+                    worst_h = f64::INFINITY;
+                }
+                points += 1;
+            }
+        }
+    }
+    Ok(RobustnessJson {
+        uncertainty: *u,
+        points,
+        worst_spectral_abscissa: worst_a,
+        worst_hinf: worst_h,
+        holds: worst_a < 0.0,
+    })
+}

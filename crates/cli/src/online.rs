@@ -1,0 +1,308 @@
+//! The online part of a design, run with `lpvev-rt`: scheduling weights
+//! from the measured speed, the observer step and the state-feedback step.
+//! `simulate`, `replay` and `campaign` all go through these types, so the
+//! CLI's simulations execute the same code an ECU would.
+//!
+//! Weights per polytope (vertex order of `lpvev_lpv::SchedulingMap`):
+//!
+//! | polytope | runtime weights |
+//! |---|---|
+//! | `chord` | `ChordWeights` `((1−s)², 2s(1−s), s²)` |
+//! | `two_vertex` | `InverseSpeedWeights` `(1 − s, s)` |
+//! | `taylor` | `InverseSpeedWeights` reversed, `(s, 1 − s)` |
+//! | `rectangle` | `BoxWeights` on `(1/vx, 1/vx²)` of the speed clipped to the range |
+
+use lpvev_rt::controller::Feedback;
+use lpvev_rt::observer::{Form, Observer, ObserverData};
+use lpvev_rt::weights::{BoxWeights, ChordWeights, InverseSpeedWeights};
+use lpvev_rt::RtError;
+
+use crate::design_file::{fixed, BlockKind, DesignFile, SchedulingJson, NU, NX, NY};
+use crate::error::CliError;
+use crate::spec::design::Polytope;
+
+fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
+    move |e| CliError::Runtime(format!("{what}: {e:?}"))
+}
+
+/// Scheduling weights `η(vx)`.
+#[derive(Clone, Copy, Debug)]
+pub enum Weights {
+    /// Chord polytope, 3 vertices.
+    Chord(ChordWeights<f64>),
+    /// `(1 − s, s)` or, reversed, `(s, 1 − s)`.
+    TwoVertex(InverseSpeedWeights<f64>, bool),
+    /// Rectangle in `(1/vx, 1/vx²)`.
+    Rectangle(BoxWeights<f64, 2, 4>, f64, f64),
+}
+
+impl Weights {
+    /// The runtime weights of a design's scheduling.
+    pub fn new(s: &SchedulingJson) -> Result<Self, CliError> {
+        let (lo, hi) = (s.v_min_mps, s.v_max_mps);
+        Ok(match s.polytope {
+            Polytope::Chord => Weights::Chord(ChordWeights::new(lo, hi).map_err(rt("weights"))?),
+            Polytope::TwoVertex => Weights::TwoVertex(
+                InverseSpeedWeights::new(lo, hi).map_err(rt("weights"))?,
+                false,
+            ),
+            Polytope::Taylor => Weights::TwoVertex(
+                InverseSpeedWeights::new(lo, hi).map_err(rt("weights"))?,
+                true,
+            ),
+            Polytope::Rectangle => {
+                let (a, b) = (1.0 / hi, 1.0 / lo);
+                Weights::Rectangle(
+                    BoxWeights::new([a, a * a], [b, b * b]).map_err(rt("weights"))?,
+                    lo,
+                    hi,
+                )
+            }
+        })
+    }
+
+    /// Number of vertices.
+    pub fn nv(&self) -> usize {
+        match self {
+            Weights::Chord(_) => 3,
+            Weights::TwoVertex(..) => 2,
+            Weights::Rectangle(..) => 4,
+        }
+    }
+
+    /// `η(vx)` in the first `nv()` entries (out-of-range speeds are clipped).
+    pub fn eta(&self, vx: f64) -> Result<[f64; 4], RtError> {
+        let mut out = [0.0; 4];
+        match self {
+            Weights::Chord(w) => out[..3].copy_from_slice(&w.weights(vx)?),
+            Weights::TwoVertex(w, reversed) => {
+                let e = w.weights(vx)?;
+                out[..2].copy_from_slice(&if *reversed { [e[1], e[0]] } else { e });
+            }
+            Weights::Rectangle(w, lo, hi) => {
+                if !vx.is_finite() {
+                    return Err(RtError::NonFinite);
+                }
+                let v = vx.clamp(*lo, *hi);
+                out = w.weights(&[1.0 / v, 1.0 / (v * v)])?;
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn observer_data<const NV: usize>(d: &DesignFile, h: f64) -> ObserverData<f64, NX, NU, NY, NV> {
+    ObserverData {
+        a: core::array::from_fn(|j| fixed(&d.vertices[j].a)),
+        b: core::array::from_fn(|j| fixed(&d.vertices[j].b)),
+        c: core::array::from_fn(|j| fixed(&d.vertices[j].c)),
+        l: core::array::from_fn(|j| fixed(&d.gains[j])),
+        form: Form::Euler { h },
+    }
+}
+
+/// A runtime observer for 2, 3 or 4 vertices.
+#[derive(Clone, Copy, Debug)]
+enum AnyObserver {
+    V2(Observer<f64, NX, NU, NY, 2>),
+    V3(Observer<f64, NX, NU, NY, 3>),
+    V4(Observer<f64, NX, NU, NY, 4>),
+}
+
+macro_rules! each {
+    ($value:expr, $o:ident => $body:expr) => {
+        match $value {
+            AnyObserver::V2($o) => $body,
+            AnyObserver::V3($o) => $body,
+            AnyObserver::V4($o) => $body,
+        }
+    };
+}
+
+/// The gain-scheduled observer of a design: `η` from the measured speed,
+/// then `lpvev_rt::observer::Observer::step` (explicit Euler with step `h`).
+#[derive(Clone, Copy, Debug)]
+pub struct OnlineObserver {
+    weights: Weights,
+    inner: AnyObserver,
+    h: f64,
+}
+
+impl OnlineObserver {
+    /// Errors unless `d` is an observer design; `h` is the Euler step [s].
+    pub fn new(d: &DesignFile, h: f64) -> Result<Self, CliError> {
+        if d.kind != BlockKind::Observer {
+            return Err(CliError::Usage(format!(
+                "the design is a {} ({:?}), not an observer",
+                d.recipe, d.kind
+            )));
+        }
+        let weights = Weights::new(&d.scheduling)?;
+        if weights.nv() != d.nv() {
+            return Err(CliError::Runtime(format!(
+                "{} vertex gains for a {}-vertex map",
+                d.nv(),
+                weights.nv()
+            )));
+        }
+        let x0 = [0.0; NX];
+        let inner = match d.nv() {
+            2 => AnyObserver::V2(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
+            3 => AnyObserver::V3(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
+            _ => AnyObserver::V4(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
+        };
+        Ok(OnlineObserver { weights, inner, h })
+    }
+
+    /// The estimate `x̂ = [β̂, r̂]`.
+    pub fn state(&self) -> [f64; NX] {
+        each!(&self.inner, o => *o.state())
+    }
+
+    /// Changes the Euler step (keeping `x̂`).
+    pub fn set_step(&mut self, h: f64) -> Result<(), CliError> {
+        if h == self.h {
+            return Ok(());
+        }
+        let x = self.state();
+        self.inner = each!(&self.inner, o => {
+            let data = ObserverData { form: Form::Euler { h }, ..*o.data() };
+            Observer::new(data, x).map_err(rt("observer"))?.into()
+        });
+        self.h = h;
+        Ok(())
+    }
+
+    /// One step with the measured speed `vx`, inputs `u = [M_z, δ]` and
+    /// measurement `y = [r]`; returns the innovation and `η`.
+    pub fn step(
+        &mut self,
+        vx: f64,
+        u: [f64; NU],
+        y: [f64; NY],
+    ) -> Result<([f64; NY], [f64; 4]), RtError> {
+        let eta = self.weights.eta(vx)?;
+        let nu = each!(&mut self.inner, o => o.step(&first(&eta), &u, &y)?);
+        Ok((nu, eta))
+    }
+}
+
+impl From<Observer<f64, NX, NU, NY, 2>> for AnyObserver {
+    fn from(o: Observer<f64, NX, NU, NY, 2>) -> Self {
+        AnyObserver::V2(o)
+    }
+}
+impl From<Observer<f64, NX, NU, NY, 3>> for AnyObserver {
+    fn from(o: Observer<f64, NX, NU, NY, 3>) -> Self {
+        AnyObserver::V3(o)
+    }
+}
+impl From<Observer<f64, NX, NU, NY, 4>> for AnyObserver {
+    fn from(o: Observer<f64, NX, NU, NY, 4>) -> Self {
+        AnyObserver::V4(o)
+    }
+}
+
+/// The first `N` weights.
+fn first<const N: usize>(eta: &[f64; 4]) -> [f64; N] {
+    core::array::from_fn(|i| eta[i])
+}
+
+/// The gain-scheduled state feedback `M_z = K(η) [β, r]ᵀ` of a design.
+#[derive(Clone, Copy, Debug)]
+pub struct OnlineFeedback {
+    weights: Weights,
+    inner: AnyFeedback,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum AnyFeedback {
+    V2(Feedback<f64, 1, NX, 2>),
+    V3(Feedback<f64, 1, NX, 3>),
+    V4(Feedback<f64, 1, NX, 4>),
+}
+
+fn gains<const NV: usize>(d: &DesignFile) -> [[[f64; NX]; 1]; NV] {
+    core::array::from_fn(|j| fixed(&d.gains[j]))
+}
+
+impl OnlineFeedback {
+    /// Errors unless `d` is a state-feedback design; `limit` bounds |M_z| [N·m].
+    pub fn new(d: &DesignFile, limit: f64) -> Result<Self, CliError> {
+        if d.kind != BlockKind::StateFeedback {
+            return Err(CliError::Usage(format!(
+                "the design is a {} ({:?}), not a state feedback",
+                d.recipe, d.kind
+            )));
+        }
+        let weights = Weights::new(&d.scheduling)?;
+        let (lo, hi) = ([-limit], [limit]);
+        let inner = match d.nv() {
+            2 => AnyFeedback::V2(Feedback::new(gains(d), lo, hi).map_err(rt("feedback"))?),
+            3 => AnyFeedback::V3(Feedback::new(gains(d), lo, hi).map_err(rt("feedback"))?),
+            _ => AnyFeedback::V4(Feedback::new(gains(d), lo, hi).map_err(rt("feedback"))?),
+        };
+        Ok(OnlineFeedback { weights, inner })
+    }
+
+    /// `(M_z, saturated)` for the measured speed and `z = [β, r]`.
+    pub fn step(&self, vx: f64, z: [f64; NX]) -> Result<(f64, bool), RtError> {
+        let eta = self.weights.eta(vx)?;
+        let c = match &self.inner {
+            AnyFeedback::V2(f) => {
+                let c = f.step(&first(&eta), &z)?;
+                (c.u[0], c.saturated)
+            }
+            AnyFeedback::V3(f) => {
+                let c = f.step(&first(&eta), &z)?;
+                (c.u[0], c.saturated)
+            }
+            AnyFeedback::V4(f) => {
+                let c = f.step(&first(&eta), &z)?;
+                (c.u[0], c.saturated)
+            }
+        };
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runtime_weights_match_the_design_maps() {
+        // Independent truth: lpvev-lpv's SchedulingMap, the map the LMIs used.
+        for polytope in [
+            Polytope::Chord,
+            Polytope::TwoVertex,
+            Polytope::Taylor,
+            Polytope::Rectangle,
+        ] {
+            let s = SchedulingJson {
+                polytope,
+                v_min_mps: 2.0,
+                v_max_mps: 25.0,
+                rate_max_mps2: 3.0,
+            };
+            let map = polytope.map(2.0, 25.0);
+            let w = Weights::new(&s).unwrap();
+            assert_eq!(w.nv(), map.nvertices());
+            for theta in map.grid(301) {
+                let want = map.weights(&theta).unwrap();
+                let got = w.eta(theta[0]).unwrap();
+                for (i, x) in want.iter().enumerate() {
+                    assert!(
+                        (x - got[i]).abs() < 1e-12,
+                        "{polytope:?} vx {} vertex {i}: {x} vs {}",
+                        theta[0],
+                        got[i]
+                    );
+                }
+            }
+            // Out of range: the weights of the nearest bound.
+            assert_eq!(w.eta(0.0).unwrap(), w.eta(2.0).unwrap());
+            assert_eq!(w.eta(99.0).unwrap(), w.eta(25.0).unwrap());
+        }
+    }
+}

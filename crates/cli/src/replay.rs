@@ -1,0 +1,317 @@
+//! `lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/`:
+//! runs a design's observer (the `lpvev-rt` step, [`crate::online`]) on a
+//! recorded log, real or simulated.
+//!
+//! The column map ([`crate::spec::columns`]) names the time, yaw-rate,
+//! speed and steering columns and their units; values are converted to SI
+//! once, on reading.  The inputs of row `k` are held over `[t_k, t_{k+1})`
+//! and integrated with `n_k = ⌈(t_{k+1} − t_k)/1 ms⌉` Euler steps of
+//! `h_k = (t_{k+1} − t_k)/n_k`; the estimate written on row `k` is `x̂(t_k)`
+//! (zero on the first row), *before* row `k`'s inputs are used.
+//!
+//! `RUN/replay.csv` columns: `t_s, vx_mps, mz_nm, delta_rad, r_meas_radps,
+//! h_s, substeps, beta_hat_rad, r_hat_radps, innovation_radps` (the
+//! innovation `y − C x̂` of the row's first step), then `beta_ref_rad,
+//! beta_error_rad` and `r_ref_radps, r_error_radps` when the map has
+//! references.  Also `metrics.json`, `design.json`, `columns.toml`,
+//! `run.json` and `traces.svg`/`.png`.
+//!
+//! # metrics.json keys
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `rows` | data rows | — |
+//! | `duration_s` | last minus first time stamp | s |
+//! | `innovation_rms_radps` | RMS of the innovation | rad/s |
+//! | `beta_error_rms_rad`, `beta_error_max_rad` | RMS / max of β_ref − β̂ (with a reference) | rad |
+//! | `beta_ref_rms_rad` | RMS of β_ref (scale of the error) | rad |
+//! | `r_error_rms_radps` | RMS of r_ref − r̂ (with a reference) | rad/s |
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::process::ExitCode;
+
+use lpvev_apps::metrics::rms;
+use lpvev_apps::plot::{Figure, Panel, Series};
+use serde_json::{json, Map, Value};
+
+use crate::csv_log::{check_time, line_of_row, read_columns};
+use crate::design_file::DesignFile;
+use crate::error::CliError;
+use crate::online::OnlineObserver;
+use crate::output_dir::write_atomically;
+use crate::spec::columns::{ColumnMap, Columns};
+use crate::spec::design::{RecipeSpec, SteeringInput};
+use crate::spec::{in_file, read_toml};
+
+/// Largest Euler step [s].
+pub const H_MAX: f64 = 1e-3;
+
+/// Largest gap between two rows [s].
+const MAX_GAP: f64 = 1.0;
+
+/// The replayed signals, one entry per row.
+pub struct Replay {
+    /// Column names of `replay.csv`.
+    pub columns: Vec<String>,
+    /// Rows of `replay.csv`.
+    pub rows: Vec<Vec<f64>>,
+    /// `metrics.json`.
+    pub metrics: Map<String, Value>,
+}
+
+fn uses_steering(d: &DesignFile) -> bool {
+    matches!(
+        d.spec.recipe,
+        RecipeSpec::Observer {
+            steering: SteeringInput::Known,
+            ..
+        }
+    )
+}
+
+/// Replays `text` (the log read from `log`) with the map `cols`.
+pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<Replay, CliError> {
+    let input = |message: String| CliError::Input {
+        path: log.to_path_buf(),
+        message,
+    };
+    let mut obs = OnlineObserver::new(d, H_MAX)?;
+    let steering = match (&cols.steering, uses_steering(d)) {
+        (Some(c), _) => Some(c),
+        (None, false) => None,
+        (None, true) => return Err(CliError::Usage(
+            "the design uses the measured steering angle: the column map needs a [steering] table"
+                .into(),
+        )),
+    };
+    let mut wanted = vec![
+        (cols.time.name.as_str(), "time", cols.time.factor),
+        (cols.speed.name.as_str(), "speed", cols.speed.factor),
+        (
+            cols.yaw_rate.name.as_str(),
+            "yaw_rate",
+            cols.yaw_rate.factor,
+        ),
+    ];
+    let optional = [
+        (steering, "steering"),
+        (cols.yaw_moment.as_ref(), "yaw_moment"),
+        (cols.ref_sideslip.as_ref(), "reference.sideslip"),
+        (cols.ref_yaw_rate.as_ref(), "reference.yaw_rate"),
+    ];
+    let mut slot = [None; 4];
+    for (k, (c, role)) in optional.iter().enumerate() {
+        if let Some(c) = c {
+            slot[k] = Some(wanted.len());
+            wanted.push((c.name.as_str(), role, c.factor));
+        }
+    }
+    let v = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    let (t, vx, r) = (&v[0], &v[1], &v[2]);
+    check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
+    let get = |k: usize, i: usize| slot[k].map(|s| v[s][i]);
+    let n = t.len();
+    let mut columns: Vec<String> = [
+        "t_s",
+        "vx_mps",
+        "mz_nm",
+        "delta_rad",
+        "r_meas_radps",
+        "h_s",
+        "substeps",
+        "beta_hat_rad",
+        "r_hat_radps",
+        "innovation_radps",
+    ]
+    .map(String::from)
+    .to_vec();
+    if slot[2].is_some() {
+        columns.extend(["beta_ref_rad".into(), "beta_error_rad".into()]);
+    }
+    if slot[3].is_some() {
+        columns.extend(["r_ref_radps".into(), "r_error_radps".into()]);
+    }
+    let mut rows = Vec::with_capacity(n);
+    let (mut innov, mut eb, mut er, mut bref) = (vec![], vec![], vec![], vec![]);
+    for i in 0..n {
+        let x = obs.state();
+        let delta = get(0, i).unwrap_or(0.0);
+        let mz = get(1, i).unwrap_or(0.0);
+        let (h, steps) = if i + 1 < n {
+            let dt = t[i + 1] - t[i];
+            if dt > MAX_GAP {
+                return Err(input(format!(
+                    "row {} (line {}): gap of {dt} s to the next row exceeds {MAX_GAP} s",
+                    i + 1,
+                    line_of_row(text, i + 1)
+                )));
+            }
+            let steps = ((dt / H_MAX) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+            (dt / steps as f64, steps)
+        } else {
+            (0.0, 0)
+        };
+        let mut nu0 = f64::NAN;
+        if steps > 0 {
+            obs.set_step(h)?;
+            for s in 0..steps {
+                let (nu, _) = obs.step(vx[i], [mz, delta], [r[i]]).map_err(|e| {
+                    input(format!(
+                        "row {} (line {}): the observer step failed ({e:?})",
+                        i + 1,
+                        line_of_row(text, i + 1)
+                    ))
+                })?;
+                if s == 0 {
+                    nu0 = nu[0];
+                }
+            }
+        } else {
+            nu0 = r[i] - obs_output(d, x);
+        }
+        innov.push(nu0);
+        let mut row = vec![
+            t[i],
+            vx[i],
+            mz,
+            delta,
+            r[i],
+            h,
+            steps as f64,
+            x[0],
+            x[1],
+            nu0,
+        ];
+        if let Some(b) = get(2, i) {
+            row.extend([b, b - x[0]]);
+            eb.push(b - x[0]);
+            bref.push(b);
+        }
+        if let Some(rr) = get(3, i) {
+            row.extend([rr, rr - x[1]]);
+            er.push(rr - x[1]);
+        }
+        rows.push(row);
+    }
+    let mut m = Map::new();
+    m.insert("rows".into(), json!(n));
+    m.insert("duration_s".into(), json!(t[n - 1] - t[0]));
+    m.insert("innovation_rms_radps".into(), json!(rms(&innov)));
+    if !eb.is_empty() {
+        m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
+        m.insert(
+            "beta_error_max_rad".into(),
+            json!(eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
+        );
+        m.insert("beta_ref_rms_rad".into(), json!(rms(&bref)));
+    }
+    if !er.is_empty() {
+        m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+    }
+    Ok(Replay {
+        columns,
+        rows,
+        metrics: m,
+    })
+}
+
+/// `C x̂` with the (vertex-independent) output row of the bicycle observer.
+fn obs_output(d: &DesignFile, x: [f64; 2]) -> f64 {
+    let c = &d.vertices[0].c[0];
+    c[0] * x[0] + c[1] * x[1]
+}
+
+/// CSV text of a table (shortest round-trip numbers).
+pub fn csv_text(columns: &[String], rows: &[Vec<f64>]) -> String {
+    let mut s = columns.join(",");
+    s.push('\n');
+    for r in rows {
+        for (k, v) in r.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{v}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn figure(d: &DesignFile, rp: &Replay) -> Figure {
+    let col = |name: &str| rp.columns.iter().position(|c| c == name);
+    let series = |k: usize| rp.rows.iter().map(move |r| (r[0], r[k].to_degrees()));
+    let mut beta = Panel::new("t [s]", "β [deg]").title("sideslip estimate");
+    if let Some(k) = col("beta_ref_rad") {
+        beta = beta.series(Series::line("β (reference)", series(k)));
+    }
+    beta = beta.series(Series::dashed("β̂ (observer)", series(7)));
+    let mut r = Panel::new("t [s]", "r [deg/s]")
+        .title("yaw rate")
+        .series(Series::line("r (measured)", series(4)))
+        .series(Series::dashed("r̂ (observer)", series(8)));
+    if let Some(k) = col("r_ref_radps") {
+        r = r.series(Series::line("r (reference)", series(k)));
+    }
+    Figure::new(format!("{} — log replay", d.theorem))
+        .panel(beta)
+        .panel(r)
+        .panel(
+            Panel::new("t [s]", "vx [m/s]")
+                .title("speed (scheduling parameter)")
+                .series(Series::line("vx", rp.rows.iter().map(|r| (r[0], r[1])))),
+        )
+}
+
+/// Runs the subcommand.
+pub fn run(
+    log: &Path,
+    design: &Path,
+    map: &Path,
+    out: &Path,
+    json: bool,
+    quiet: bool,
+) -> Result<ExitCode, CliError> {
+    let d = DesignFile::read(design)?;
+    let spec: ColumnMap = read_toml(map)?;
+    let cols = spec.resolve().map_err(in_file(map))?;
+    let text = std::fs::read_to_string(log).map_err(|source| CliError::Read {
+        path: log.to_path_buf(),
+        source,
+    })?;
+    let progress = crate::progress::spinner(quiet, "replaying");
+    let rp = replay(log, &text, &cols, &d)?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        (
+            "replay.csv".into(),
+            csv_text(&rp.columns, &rp.rows).into_bytes(),
+        ),
+        (
+            "metrics.json".into(),
+            serde_json::to_vec_pretty(&Value::Object(rp.metrics.clone()))?,
+        ),
+        ("design.json".into(), serde_json::to_vec_pretty(&d)?),
+        (
+            "columns.toml".into(),
+            std::fs::read(map).map_err(|source| CliError::Read {
+                path: map.to_path_buf(),
+                source,
+            })?,
+        ),
+        (
+            "run.json".into(),
+            serde_json::to_vec_pretty(&json!({
+                "command": "replay",
+                "log": log.display().to_string(),
+                "design": design.display().to_string(),
+                "map": map.display().to_string(),
+                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+            }))?,
+        ),
+    ];
+    files.extend(crate::simulate::figure_files("traces", &figure(&d, &rp))?);
+    write_atomically(out, &files)?;
+    progress.finish_and_clear();
+    crate::simulate::print_metrics(&rp.metrics, out, json, quiet);
+    Ok(ExitCode::SUCCESS)
+}

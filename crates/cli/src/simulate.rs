@@ -1,0 +1,403 @@
+//! `lpvev simulate SCENARIO --design design.json -o RUN/`: the design's
+//! online block (from `lpvev-rt`, see [`crate::online`]) in closed loop with
+//! the nonlinear two-track simulator (`lpvev_vehicle::closed_loop`).
+//!
+//! * **Observer** designs estimate `[β, r]` every plant step from the
+//!   measured yaw rate (gyro), the wheel-speed `vx` (scheduling) and the
+//!   hand-wheel encoder angle divided by the steering ratio (the known
+//!   input `δ`, when the design uses it); `M_z = 0`.  They do not act on
+//!   the vehicle.
+//! * **State-feedback** designs apply `M_z = K(vx) [β_m, r_m]ᵀ` every plant
+//!   step with the measured sideslip `β_m` (GPS/INS, 10 Hz) and yaw rate,
+//!   as differential in-wheel motor torques `±M_z R_e/(t_f + t_r)` (left
+//!   wheels −, right +), saturated at the motors' torque limit.  The same
+//!   scenario is also run uncontrolled for comparison.
+//!
+//! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
+//! `beta_hat_rad, r_hat_radps, innovation_radps` or `mz_cmd_nm,
+//! mz_saturated`, and `rt_error`), `metrics.json`, `design.json`,
+//! `scenario.toml`, and the figures `traces.svg`/`.png`.
+//!
+//! # metrics.json keys
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `t_end_s` | simulated time | s |
+//! | `max_abs_beta_rad` | largest \|β\| | rad |
+//! | `max_abs_r_radps` | largest \|r\| | rad/s |
+//! | `max_abs_ay_mps2` | largest \|a_y\| | m/s² |
+//! | `final_vx_mps` | final speed | m/s |
+//! | `spun_out` | \|β\| exceeded 1 rad | — |
+//! | `rt_errors` | runtime steps rejected (non-finite data; state kept) | — |
+//! | `beta_rms_rad` | RMS of β (scale of the errors below) | rad |
+//! | `beta_error_rms_rad`, `beta_error_max_rad` | observer: RMS / max of β − β̂ | rad |
+//! | `r_error_rms_radps` | observer: RMS of r − r̂ | rad/s |
+//! | `max_abs_mz_nm`, `saturated_fraction` | feedback: largest \|M_z\|, share of saturated steps | N·m, — |
+//! | `uncontrolled_max_abs_beta_rad`, `uncontrolled_max_abs_r_radps` | feedback: the same scenario without the block | rad, rad/s |
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use lpvev_apps::metrics::rms;
+use lpvev_apps::plot::{Figure, Panel, Series};
+use lpvev_vehicle::closed_loop::{ControlOutput, Controller, Simulation};
+use lpvev_vehicle::log::Trace;
+use lpvev_vehicle::sensors::Measurement;
+use serde_json::{json, Map, Value};
+
+use crate::design_file::{BlockKind, DesignFile};
+use crate::error::CliError;
+use crate::online::{OnlineFeedback, OnlineObserver};
+use crate::output_dir::write_atomically;
+use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
+use crate::spec::{in_file, read_toml};
+
+/// The observer as a simulator block.
+struct ObserverBlock {
+    obs: OnlineObserver,
+    period: f64,
+    steering_ratio: f64,
+    innovation: f64,
+    error: bool,
+}
+
+impl Controller for ObserverBlock {
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
+        let delta = y.delta_sw / self.steering_ratio;
+        match self.obs.step(y.vx_wheel, [0.0, delta], [y.r]) {
+            Ok((nu, _)) => {
+                self.innovation = nu[0];
+                self.error = false;
+            }
+            Err(_) => self.error = true,
+        }
+        ControlOutput::default()
+    }
+    fn log_columns(&self) -> Vec<String> {
+        [
+            "beta_hat_rad",
+            "r_hat_radps",
+            "innovation_radps",
+            "rt_error",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+    fn log_values(&self, out: &mut Vec<f64>) {
+        let x = self.obs.state();
+        out.extend_from_slice(&[x[0], x[1], self.innovation, f64::from(u8::from(self.error))]);
+    }
+}
+
+/// The state feedback as a simulator block.
+struct FeedbackBlock {
+    fb: OnlineFeedback,
+    period: f64,
+    /// Wheel torque per N·m of yaw moment, divided by the motor gain.
+    command_per_nm: f64,
+    mz: f64,
+    saturated: bool,
+    error: bool,
+}
+
+impl Controller for FeedbackBlock {
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
+        match self.fb.step(y.vx_wheel, [y.beta_gps, y.r]) {
+            Ok((mz, sat)) => {
+                self.mz = mz;
+                self.saturated = sat;
+                self.error = false;
+            }
+            Err(_) => {
+                // Fallback of a rejected step: no yaw moment.
+                self.mz = 0.0;
+                self.error = true;
+            }
+        }
+        let u = self.mz * self.command_per_nm;
+        ControlOutput {
+            motor: [-u, u, -u, u],
+            ..Default::default()
+        }
+    }
+    fn log_columns(&self) -> Vec<String> {
+        ["mz_cmd_nm", "mz_saturated", "rt_error"]
+            .map(String::from)
+            .to_vec()
+    }
+    fn log_values(&self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&[
+            self.mz,
+            f64::from(u8::from(self.saturated)),
+            f64::from(u8::from(self.error)),
+        ]);
+    }
+}
+
+/// One simulated case: its metrics and, on request, its trace.
+pub struct CaseResult {
+    /// `metrics.json` (keys in the module doc).
+    pub metrics: Map<String, Value>,
+    /// The trace with the block's columns.
+    pub trace: Trace,
+    /// The uncontrolled run (state feedback only).
+    pub baseline: Option<Trace>,
+}
+
+fn simulation(s: &Scenario) -> Result<Simulation, CliError> {
+    let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
+    let mut sim = Simulation::new(s.params.clone(), s.manoeuvre.clone(), s.step)
+        .map_err(sim_err)?
+        .with_sensors(s.sensors.clone())
+        .with_faults(s.faults.clone())
+        .stop_on_spin(true);
+    if let Some(c) = &s.channel {
+        sim = sim.with_sensor_channel(c.clone()).map_err(sim_err)?;
+    }
+    Ok(sim)
+}
+
+fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
+    trace
+        .column(name)
+        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
+
+/// Runs one scenario with the design's block (and, for a feedback, the
+/// uncontrolled baseline).
+pub fn run_case(s: &Scenario, d: &DesignFile) -> Result<CaseResult, CliError> {
+    let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
+    let block: Box<dyn Controller> = match d.kind {
+        BlockKind::Observer => Box::new(ObserverBlock {
+            obs: OnlineObserver::new(d, s.step)?,
+            period: s.step,
+            steering_ratio: s.params.steering_ratio,
+            innovation: 0.0,
+            error: false,
+        }),
+        BlockKind::StateFeedback => {
+            let p = &s.params;
+            let limit = p.motor.t_max * (p.tf + p.tr) / p.re;
+            Box::new(FeedbackBlock {
+                fb: OnlineFeedback::new(d, limit)?,
+                period: s.step,
+                command_per_nm: p.re / ((p.tf + p.tr) * p.motor.gain),
+                mz: 0.0,
+                saturated: false,
+                error: false,
+            })
+        }
+    };
+    let mut sim = simulation(s)?.with_controller(block);
+    let summary = sim.run().map_err(sim_err)?;
+    let trace = sim.trace().clone();
+    let beta = col(&trace, "beta_rad")?;
+    let r = col(&trace, "r_radps")?;
+    let mut m = Map::new();
+    m.insert("t_end_s".into(), json!(summary.t_end));
+    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
+    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
+    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
+    m.insert("final_vx_mps".into(), json!(summary.final_vx));
+    m.insert("spun_out".into(), json!(summary.spun_out));
+    m.insert("beta_rms_rad".into(), json!(rms(&beta)));
+    let rt_errors = col(&trace, "rt_error")?
+        .iter()
+        .filter(|&&e| e != 0.0)
+        .count();
+    m.insert("rt_errors".into(), json!(rt_errors));
+    let mut baseline = None;
+    match d.kind {
+        BlockKind::Observer => {
+            let bh = col(&trace, "beta_hat_rad")?;
+            let rh = col(&trace, "r_hat_radps")?;
+            let eb: Vec<f64> = beta.iter().zip(&bh).map(|(a, b)| a - b).collect();
+            let er: Vec<f64> = r.iter().zip(&rh).map(|(a, b)| a - b).collect();
+            m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
+            m.insert("beta_error_max_rad".into(), json!(max_abs(&eb)));
+            m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+        }
+        BlockKind::StateFeedback => {
+            let mz = col(&trace, "mz_cmd_nm")?;
+            let sat = col(&trace, "mz_saturated")?;
+            m.insert("max_abs_mz_nm".into(), json!(max_abs(&mz)));
+            let frac = sat.iter().filter(|&&x| x != 0.0).count() as f64 / sat.len().max(1) as f64;
+            m.insert("saturated_fraction".into(), json!(frac));
+            let mut base = simulation(s)?;
+            base.run().map_err(sim_err)?;
+            let bt = base.trace().clone();
+            m.insert(
+                "uncontrolled_max_abs_beta_rad".into(),
+                json!(max_abs(&col(&bt, "beta_rad")?)),
+            );
+            m.insert(
+                "uncontrolled_max_abs_r_radps".into(),
+                json!(max_abs(&col(&bt, "r_radps")?)),
+            );
+            baseline = Some(bt);
+        }
+    }
+    Ok(CaseResult {
+        metrics: m,
+        trace,
+        baseline,
+    })
+}
+
+/// The trace figure of a run.
+pub fn figure(d: &DesignFile, c: &CaseResult) -> Result<Figure, CliError> {
+    let t = col(&c.trace, "t_s")?;
+    let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
+    let beta = deg(col(&c.trace, "beta_rad")?);
+    let r = deg(col(&c.trace, "r_radps")?);
+    let vx = col(&c.trace, "vx_mps")?;
+    let fig = match d.kind {
+        BlockKind::Observer => Figure::new(format!("{} — closed-loop simulation", d.theorem))
+            .panel(
+                Panel::new("t [s]", "β [deg]")
+                    .title("sideslip: true and estimated")
+                    .series(Series::trace("β (simulator)", &t, &beta))
+                    .series(Series::dashed(
+                        "β̂ (observer)",
+                        t.iter().copied().zip(deg(col(&c.trace, "beta_hat_rad")?)),
+                    )),
+            )
+            .panel(
+                Panel::new("t [s]", "r [deg/s]")
+                    .title("yaw rate")
+                    .series(Series::trace("r (simulator)", &t, &r))
+                    .series(Series::dashed(
+                        "r̂ (observer)",
+                        t.iter().copied().zip(deg(col(&c.trace, "r_hat_radps")?)),
+                    )),
+            ),
+        BlockKind::StateFeedback => {
+            let base = c
+                .baseline
+                .as_ref()
+                .ok_or_else(|| CliError::Simulation("no uncontrolled run".into()))?;
+            let tb = col(base, "t_s")?;
+            Figure::new(format!("{} — closed-loop simulation", d.theorem))
+                .panel(
+                    Panel::new("t [s]", "β [deg]")
+                        .title("sideslip")
+                        .series(Series::trace("controlled", &t, &beta))
+                        .series(Series::dashed(
+                            "uncontrolled",
+                            tb.iter().copied().zip(deg(col(base, "beta_rad")?)),
+                        )),
+                )
+                .panel(
+                    Panel::new("t [s]", "r [deg/s]")
+                        .title("yaw rate")
+                        .series(Series::trace("controlled", &t, &r))
+                        .series(Series::dashed(
+                            "uncontrolled",
+                            tb.iter().copied().zip(deg(col(base, "r_radps")?)),
+                        )),
+                )
+                .panel(
+                    Panel::new("t [s]", "M_z [N·m]")
+                        .title("yaw moment command")
+                        .series(Series::trace("M_z", &t, &col(&c.trace, "mz_cmd_nm")?)),
+                )
+        }
+    };
+    Ok(fig.panel(
+        Panel::new("t [s]", "vx [m/s]")
+            .title("speed (scheduling parameter)")
+            .series(Series::trace("vx", &t, &vx)),
+    ))
+}
+
+/// SVG and PNG files of a figure.
+pub fn figure_files(stem: &str, fig: &Figure) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let plot = |e: lpvev_apps::AppError| CliError::Plot(e.to_string());
+    Ok(vec![
+        (
+            format!("{stem}.svg"),
+            fig.to_svg().map_err(plot)?.into_bytes(),
+        ),
+        (format!("{stem}.png"), fig.to_png().map_err(plot)?),
+    ])
+}
+
+/// Reads a scenario file and resolves it.
+pub fn read_scenario(path: &Path, o: &Overrides) -> Result<(ScenarioSpec, Scenario), CliError> {
+    let spec: ScenarioSpec = read_toml(path)?;
+    let s = spec.resolve_with(o).map_err(in_file(path))?;
+    Ok((spec, s))
+}
+
+/// Runs the subcommand.
+pub fn run(
+    scenario: &Path,
+    design: &Path,
+    out: &Path,
+    json: bool,
+    quiet: bool,
+) -> Result<ExitCode, CliError> {
+    let (_, s) = read_scenario(scenario, &Overrides::default())?;
+    let d = DesignFile::read(design)?;
+    let progress = crate::progress::spinner(quiet, "simulating");
+    let c = run_case(&s, &d)?;
+    let mut csv = Vec::new();
+    c.trace
+        .write_csv(&mut csv)
+        .map_err(|e| CliError::Simulation(e.to_string()))?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("trace.csv".into(), csv),
+        (
+            "metrics.json".into(),
+            serde_json::to_vec_pretty(&Value::Object(c.metrics.clone()))?,
+        ),
+        ("design.json".into(), serde_json::to_vec_pretty(&d)?),
+        (
+            "scenario.toml".into(),
+            std::fs::read(scenario).map_err(|source| CliError::Read {
+                path: scenario.to_path_buf(),
+                source,
+            })?,
+        ),
+        (
+            "run.json".into(),
+            serde_json::to_vec_pretty(&json!({
+                "command": "simulate",
+                "scenario": scenario.display().to_string(),
+                "design": design.display().to_string(),
+                "manoeuvre": s.manoeuvre.name,
+                "vehicle": s.params.name,
+                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+            }))?,
+        ),
+    ];
+    files.extend(figure_files("traces", &figure(&d, &c)?)?);
+    write_atomically(out, &files)?;
+    progress.finish_and_clear();
+    print_metrics(&c.metrics, out, json, quiet);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints the metrics (one JSON object with `--json`).
+pub fn print_metrics(m: &Map<String, Value>, out: &Path, json: bool, quiet: bool) {
+    if json {
+        let mut o = m.clone();
+        o.insert("out".into(), json!(out.display().to_string()));
+        println!("{}", Value::Object(o));
+    } else if !quiet {
+        for (k, v) in m {
+            println!("{k:<32} {v}");
+        }
+        println!("written to {}", out.display());
+    }
+}

@@ -1,0 +1,147 @@
+//! The campaign spec of `lpvev campaign SPEC`: a scenario and a design run
+//! over the Cartesian product of the sweep axes.
+//!
+//! ```toml
+//! scenario = "scenario_sine.toml"   # relative to this file
+//! design = "design.json"            # relative to this file (or --design)
+//! metric = "beta_error_rms_rad"
+//!
+//! [sweep]
+//! speed = ["20 km/h", "30 km/h", "36 km/h"]
+//! mu = [0.5, 0.9]
+//! mass_scale = [1.0, 1.2]
+//! seeds = [1, 2]
+//! ```
+//!
+//! Case `k` (from 0) enumerates the axes with `seeds` fastest, then
+//! `mass_scale`, `mu`, `speed`; an empty or absent axis keeps the
+//! scenario's value.
+
+use serde::{Deserialize, Serialize};
+
+use super::quantity::{positive, Dim, Quantity};
+use super::scenario::Overrides;
+use super::SpecError;
+
+/// A campaign.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignSpec {
+    /// Path of the scenario TOML, relative to the campaign file.
+    pub scenario: String,
+    /// Path of the design JSON, relative to the campaign file (`--design`
+    /// on the command line takes precedence).
+    pub design: Option<String>,
+    /// Metric plotted in the summary figure (a key of the run metrics,
+    /// e.g. `beta_error_rms_rad` for an observer, `max_abs_beta_rad` for a
+    /// state feedback); default by design kind.
+    pub metric: Option<String>,
+    /// The sweep axes.
+    pub sweep: SweepSpec,
+}
+
+/// `[sweep]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Manoeuvre speeds [m/s].
+    #[serde(default)]
+    pub speed: Vec<Quantity>,
+    /// Road friction coefficients.
+    #[serde(default)]
+    pub mu: Vec<f64>,
+    /// Mass and yaw-inertia scale factors.
+    #[serde(default)]
+    pub mass_scale: Vec<f64>,
+    /// Seeds of the sensor noise (and random steering).
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+}
+
+/// Most cases one campaign may hold.
+pub const MAX_CASES: usize = 100_000;
+
+impl SweepSpec {
+    /// The cases in campaign order (see the module doc).
+    pub fn cases(&self) -> Result<Vec<Overrides>, SpecError> {
+        let speeds = self
+            .speed
+            .iter()
+            .enumerate()
+            .map(|(i, q)| positive(q, &format!("sweep.speed[{i}]"), Dim::Speed).map(Some))
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, &mu) in self.mu.iter().enumerate() {
+            if !(mu.is_finite() && mu > 0.0 && mu <= 1.5) {
+                return Err(SpecError::field(
+                    &format!("sweep.mu[{i}]"),
+                    format!("{mu}"),
+                    "must lie in (0, 1.5]",
+                ));
+            }
+        }
+        for (i, &k) in self.mass_scale.iter().enumerate() {
+            if !(k.is_finite() && (0.5..=2.0).contains(&k)) {
+                return Err(SpecError::field(
+                    &format!("sweep.mass_scale[{i}]"),
+                    format!("{k}"),
+                    "must lie in [0.5, 2]",
+                ));
+            }
+        }
+        let axis = |v: Vec<Option<f64>>| if v.is_empty() { vec![None] } else { v };
+        let speeds = axis(speeds);
+        let mus = axis(self.mu.iter().map(|&m| Some(m)).collect());
+        let masses = axis(self.mass_scale.iter().map(|&m| Some(m)).collect());
+        let seeds: Vec<Option<u64>> = if self.seeds.is_empty() {
+            vec![None]
+        } else {
+            self.seeds.iter().map(|&s| Some(s)).collect()
+        };
+        let total = speeds.len() * mus.len() * masses.len() * seeds.len();
+        if total > MAX_CASES {
+            return Err(SpecError::field(
+                "sweep",
+                format!("{total} cases"),
+                format!("at most {MAX_CASES} cases"),
+            ));
+        }
+        let mut cases = Vec::with_capacity(total);
+        for &speed in &speeds {
+            for &mu in &mus {
+                for &mass_scale in &masses {
+                    for &seed in &seeds {
+                        cases.push(Overrides {
+                            speed,
+                            mu,
+                            mass_scale,
+                            seed,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(cases)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_enumerate_the_product_seeds_fastest() {
+        let s = SweepSpec {
+            speed: vec![Quantity::Si(10.0), Quantity::Text("72 km/h".into())],
+            mu: vec![0.5, 0.9],
+            mass_scale: vec![],
+            seeds: vec![1, 2, 3],
+        };
+        let c = s.cases().unwrap();
+        assert_eq!(c.len(), 12);
+        assert_eq!(c[0].seed, Some(1));
+        assert_eq!(c[1].seed, Some(2));
+        assert_eq!(c[3].mu, Some(0.9));
+        assert_eq!(c[6].speed, Some(20.0));
+        assert!(c.iter().all(|o| o.mass_scale.is_none()));
+    }
+}

@@ -1,0 +1,193 @@
+//! The column map of `lpvev replay LOG.csv --map columns.toml`: which CSV
+//! column holds each signal the observer needs, and in which unit.
+//!
+//! ```toml
+//! [time]
+//! column = "t_s"
+//! unit = "s"
+//!
+//! [yaw_rate]
+//! column = "r_meas_radps"
+//! unit = "rad/s"
+//!
+//! [speed]
+//! column = "vx_wheel_mps"
+//! unit = "m/s"
+//!
+//! [steering]
+//! column = "delta_sw_meas_rad"
+//! unit = "rad"
+//! hand_wheel_ratio = 16.0
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use super::quantity::Dim;
+use super::SpecError;
+
+/// One signal: the column's header name and the unit of its numbers.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnSpec {
+    /// Header name of the column (exact match).
+    pub column: String,
+    /// Unit of the values (see the quantity table; default the SI unit).
+    pub unit: Option<String>,
+}
+
+/// `[steering]`: a road-wheel or hand-wheel angle.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringColumnSpec {
+    /// Header name of the column.
+    pub column: String,
+    /// Unit of the values: `rad` (default) or `deg`.
+    pub unit: Option<String>,
+    /// When the column is the hand-wheel angle: the steering ratio
+    /// `i_s = δ_sw/δ` that turns it into the road-wheel angle.  Omit for a
+    /// road-wheel angle.
+    pub hand_wheel_ratio: Option<f64>,
+}
+
+/// `[reference]`: optional true signals (from a simulation or a reference
+/// sensor) the estimates are compared with.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// True sideslip angle `β` [rad].
+    pub sideslip: Option<ColumnSpec>,
+    /// True yaw rate `r` [rad/s].
+    pub yaw_rate: Option<ColumnSpec>,
+}
+
+/// The whole column map.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnMap {
+    /// Time stamps [s], strictly increasing.
+    pub time: ColumnSpec,
+    /// Measured yaw rate [rad/s] (the observer's output `y`).
+    pub yaw_rate: ColumnSpec,
+    /// Measured longitudinal speed [m/s] (the scheduling parameter).
+    pub speed: ColumnSpec,
+    /// Measured steering angle; required when the design uses it (`steering = "known"`).
+    pub steering: Option<SteeringColumnSpec>,
+    /// Measured external yaw moment `M_z` [N·m] (default 0).
+    pub yaw_moment: Option<ColumnSpec>,
+    /// True signals for error metrics (optional).
+    #[serde(default)]
+    pub reference: ReferenceSpec,
+}
+
+/// A resolved column: name and factor to SI.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    /// Header name.
+    pub name: String,
+    /// Multiplier to SI.
+    pub factor: f64,
+}
+
+fn factor(field: &str, unit: &Option<String>, dim: Dim) -> Result<f64, SpecError> {
+    let Some(unit) = unit else { return Ok(1.0) };
+    super::Quantity::Text(format!("1 {unit}"))
+        .si(field, dim)
+        .map_err(|_| {
+            SpecError::field(
+                field,
+                format!("\"{unit}\""),
+                format!("unknown unit; accepted: {}", dim.accepted()),
+            )
+        })
+}
+
+impl ColumnSpec {
+    fn resolve(&self, field: &str, dim: Dim) -> Result<Column, SpecError> {
+        if self.column.trim().is_empty() {
+            return Err(SpecError::field(
+                &format!("{field}.column"),
+                "\"\"",
+                "must name a column",
+            ));
+        }
+        Ok(Column {
+            name: self.column.clone(),
+            factor: factor(&format!("{field}.unit"), &self.unit, dim)?,
+        })
+    }
+}
+
+/// The resolved map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Columns {
+    /// Time [s].
+    pub time: Column,
+    /// Yaw rate [rad/s].
+    pub yaw_rate: Column,
+    /// Speed [m/s].
+    pub speed: Column,
+    /// Road-wheel angle [rad] (factor includes the steering ratio).
+    pub steering: Option<Column>,
+    /// Yaw moment [N·m].
+    pub yaw_moment: Option<Column>,
+    /// True sideslip [rad].
+    pub ref_sideslip: Option<Column>,
+    /// True yaw rate [rad/s].
+    pub ref_yaw_rate: Option<Column>,
+}
+
+impl ColumnMap {
+    /// Validates names, units and the steering ratio.
+    pub fn resolve(&self) -> Result<Columns, SpecError> {
+        let steering = match &self.steering {
+            None => None,
+            Some(s) => {
+                let mut f = factor("steering.unit", &s.unit, Dim::Angle)?;
+                if let Some(i) = s.hand_wheel_ratio {
+                    if !(i.is_finite() && i > 0.0) {
+                        return Err(SpecError::field(
+                            "steering.hand_wheel_ratio",
+                            format!("{i}"),
+                            "must be finite and > 0",
+                        ));
+                    }
+                    f /= i;
+                }
+                if s.column.trim().is_empty() {
+                    return Err(SpecError::field(
+                        "steering.column",
+                        "\"\"",
+                        "must name a column",
+                    ));
+                }
+                Some(Column {
+                    name: s.column.clone(),
+                    factor: f,
+                })
+            }
+        };
+        Ok(Columns {
+            time: self.time.resolve("time", Dim::Time)?,
+            yaw_rate: self.yaw_rate.resolve("yaw_rate", Dim::AngularRate)?,
+            speed: self.speed.resolve("speed", Dim::Speed)?,
+            steering,
+            yaw_moment: self
+                .yaw_moment
+                .as_ref()
+                .map(|c| c.resolve("yaw_moment", Dim::Torque))
+                .transpose()?,
+            ref_sideslip: self
+                .reference
+                .sideslip
+                .as_ref()
+                .map(|c| c.resolve("reference.sideslip", Dim::Angle))
+                .transpose()?,
+            ref_yaw_rate: self
+                .reference
+                .yaw_rate
+                .as_ref()
+                .map(|c| c.resolve("reference.yaw_rate", Dim::AngularRate))
+                .transpose()?,
+        })
+    }
+}

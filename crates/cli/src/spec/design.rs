@@ -1,0 +1,443 @@
+//! The design spec of `lpvev design SPEC -o design.json`: vehicle,
+//! scheduling range and polytope, uncertainty, design recipe and options.
+//!
+//! ```toml
+//! [vehicle]
+//! preset = "egv_ch2"
+//!
+//! [scheduling]
+//! v_min = "1 m/s"
+//! v_max = "10 m/s"
+//! polytope = "chord"
+//!
+//! [recipe]
+//! kind = "observer"
+//! ```
+//!
+//! [`RecipeSpec`] has one variant per design recipe of `lpvev_lpv::synthesis`;
+//! a recipe of a later chapter is one more variant here and one more arm in
+//! `crate::design`.
+
+use lpvev_lpv::analysis::PoleRegion;
+use lpvev_lpv::synthesis::{DesignOptions, Relaxation};
+use lpvev_lpv::SchedulingMap;
+use serde::{Deserialize, Serialize};
+
+use super::quantity::{nonneg, positive, Dim, Quantity};
+use super::vehicle::VehicleSpec;
+use super::SpecError;
+
+/// A whole design spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// The vehicle whose bicycle model is designed for.
+    pub vehicle: VehicleSpec,
+    /// The scheduling parameter's range and the polytope around it.
+    pub scheduling: SchedulingSpec,
+    /// Parameter uncertainty the design is checked against (optional).
+    #[serde(default)]
+    pub uncertainty: UncertaintySpec,
+    /// The design recipe and its own settings.
+    pub recipe: RecipeSpec,
+    /// Settings shared by the recipes (optional).
+    #[serde(default)]
+    pub options: OptionsSpec,
+}
+
+/// The polytopes a design can use (vertex order as `lpvev_lpv::SchedulingMap`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Polytope {
+    /// The 3-vertex chord polytope of chapter 3 (exact), the default.
+    Chord,
+    /// The 4-vertex rectangle in `(1/vx, 1/vx²)` (exact).
+    Rectangle,
+    /// Two vertices, `1/vx²` approximated by a shifted chord (approximate).
+    TwoVertex,
+    /// The first-order Taylor model (1.56)–(1.57) (approximate).
+    Taylor,
+}
+
+impl Polytope {
+    /// The scheduling map for `vx ∈ [v_min, v_max]`.
+    pub fn map(self, v_min: f64, v_max: f64) -> SchedulingMap {
+        match self {
+            Polytope::Chord => SchedulingMap::InverseSpeedTriangle { v_min, v_max },
+            Polytope::Rectangle => SchedulingMap::InverseSpeedRectangle { v_min, v_max },
+            Polytope::TwoVertex => SchedulingMap::InverseSpeedTwoVertex { v_min, v_max },
+            Polytope::Taylor => SchedulingMap::Taylor { v_min, v_max },
+        }
+    }
+}
+
+/// `[scheduling]`: the design is scheduled on the measured speed `vx`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SchedulingSpec {
+    /// Lowest speed of the range [m/s], > 0.
+    pub v_min: Quantity,
+    /// Highest speed of the range [m/s], > `v_min`.
+    pub v_max: Quantity,
+    /// Polytope around the premises `(1/vx, 1/vx²)`: `chord` (default),
+    /// `rectangle`, `two_vertex`, `taylor`.
+    #[serde(default = "default_polytope")]
+    pub polytope: Polytope,
+    /// Bound on `|v̇x|` [m/s²] used by the poly-quadratic recipe (Thm 1.4);
+    /// default 3 m/s².
+    pub rate_max: Option<Quantity>,
+}
+
+fn default_polytope() -> Polytope {
+    Polytope::Chord
+}
+
+/// The resolved scheduling: map (validated) and `|v̇x|` bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scheduling {
+    /// The scheduling map.
+    pub map: SchedulingMap,
+    /// `|v̇x| ≤ rate_max` [m/s²].
+    pub rate_max: f64,
+}
+
+impl SchedulingSpec {
+    /// Validates the range (`0 < v_min < v_max`) and builds the map.
+    pub fn resolve(&self) -> Result<Scheduling, SpecError> {
+        let v_min = positive(&self.v_min, "scheduling.v_min", Dim::Speed)?;
+        let v_max = positive(&self.v_max, "scheduling.v_max", Dim::Speed)?;
+        if v_max <= v_min {
+            return Err(SpecError::field(
+                "scheduling.v_max",
+                self.v_max.as_written(),
+                format!("must be > scheduling.v_min = {v_min} m/s"),
+            ));
+        }
+        let rate_max = match &self.rate_max {
+            Some(q) => positive(q, "scheduling.rate_max", Dim::Acceleration)?,
+            None => 3.0,
+        };
+        Ok(Scheduling {
+            map: self.polytope.map(v_min, v_max),
+            rate_max,
+        })
+    }
+}
+
+/// `[uncertainty]`: relative parameter deviations the design is verified
+/// against — the frozen closed loops (state feedback) or the frozen
+/// plant-plus-nominal-observer systems (observer) at every corner of the
+/// deviation box and every grid speed must be stable; the worst H∞ norm is
+/// reported.  A frozen-parameter check, not an LMI guarantee.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintySpec {
+    /// Relative deviation of both axle cornering stiffnesses, e.g. `0.2` or
+    /// `"20 %"` for ±20 % (0 ≤ value < 1); default none.
+    pub cornering_stiffness: Option<Quantity>,
+    /// Relative deviation of mass and yaw inertia (scaled together),
+    /// 0 ≤ value < 1; default none.
+    pub mass: Option<Quantity>,
+}
+
+/// Resolved uncertainty: relative deviations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Uncertainty {
+    /// ± relative deviation of `C_f`, `C_r`.
+    pub cornering_stiffness: f64,
+    /// ± relative deviation of `m`, `I_z`.
+    pub mass: f64,
+}
+
+impl Uncertainty {
+    /// Whether any deviation is set.
+    pub fn is_some(&self) -> bool {
+        self.cornering_stiffness > 0.0 || self.mass > 0.0
+    }
+}
+
+impl UncertaintySpec {
+    /// Validates `0 ≤ deviation < 1`.
+    pub fn resolve(&self) -> Result<Uncertainty, SpecError> {
+        let rel = |q: &Option<Quantity>, name: &str| -> Result<f64, SpecError> {
+            let Some(q) = q else { return Ok(0.0) };
+            let field = format!("uncertainty.{name}");
+            let v = nonneg(q, &field, Dim::Ratio)?;
+            if v >= 1.0 {
+                return Err(SpecError::field(
+                    &field,
+                    q.as_written(),
+                    "must be < 1 (relative deviation)",
+                ));
+            }
+            Ok(v)
+        };
+        Ok(Uncertainty {
+            cornering_stiffness: rel(&self.cornering_stiffness, "cornering_stiffness")?,
+            mass: rel(&self.mass, "mass")?,
+        })
+    }
+}
+
+/// What the observer's performance output weighs (`z = H_z e`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObserverOutput {
+    /// `H_z = I`: both the sideslip and the yaw-rate error (the book's choice).
+    FullState,
+    /// `H_z = [1 0]`: the sideslip error only.
+    Sideslip,
+}
+
+/// Whether the observer runs with the measured steering angle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SteeringInput {
+    /// The measured road-wheel angle enters the observer as a known input;
+    /// the design's disturbance `w` is then its measurement error.
+    Known,
+    /// The observer does not use the steering angle (it is the unknown `w`).
+    Unknown,
+}
+
+/// `[recipe]`: which theorem designs the gains, with its own settings.
+/// `kind` selects the variant.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RecipeSpec {
+    /// Gain-scheduled H∞ Luenberger observer of `[β, r]` from the yaw rate
+    /// (Thm 1.5 / Cor 1.1), disturbance `w = δ`.
+    Observer {
+        /// `full_state` (default) or `sideslip`.
+        #[serde(default = "default_output")]
+        output: ObserverOutput,
+        /// `known` (default) or `unknown`.
+        #[serde(default = "default_steering")]
+        steering: SteeringInput,
+    },
+    /// Quadratic gain-scheduled yaw-moment state feedback `M_z = K(vx) [β, r]ᵀ`
+    /// (Thm 1.3), performance `[β, r, ρ_u M_z]` against `w = δ`.
+    StateFeedbackQuadratic {
+        /// Weight `ρ_u` of `M_z` in the performance output [1/(N·m)]; default 1e-3.
+        input_weight: Option<f64>,
+    },
+    /// Poly-quadratic gain-scheduled yaw-moment state feedback (Thm 1.4) for
+    /// `|v̇x| ≤ scheduling.rate_max`.
+    StateFeedbackPolyQuadratic {
+        /// Weight `ρ_u` of `M_z` [1/(N·m)]; default 1e-3.
+        input_weight: Option<f64>,
+        /// Values of the scalar `τ` tried in turn; default 1e-4 … 10 (one per decade).
+        taus: Option<Vec<f64>>,
+    },
+}
+
+fn default_output() -> ObserverOutput {
+    ObserverOutput::FullState
+}
+fn default_steering() -> SteeringInput {
+    SteeringInput::Known
+}
+
+impl RecipeSpec {
+    /// The recipe's name in the design file.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RecipeSpec::Observer { .. } => "observer",
+            RecipeSpec::StateFeedbackQuadratic { .. } => "state_feedback_quadratic",
+            RecipeSpec::StateFeedbackPolyQuadratic { .. } => "state_feedback_poly_quadratic",
+        }
+    }
+
+    /// Validates the recipe's own numbers.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let weight = |w: &Option<f64>| match w {
+            Some(w) if !(w.is_finite() && *w > 0.0) => Err(SpecError::field(
+                "recipe.input_weight",
+                format!("{w}"),
+                "must be finite and > 0",
+            )),
+            _ => Ok(()),
+        };
+        match self {
+            RecipeSpec::Observer { .. } => Ok(()),
+            RecipeSpec::StateFeedbackQuadratic { input_weight } => weight(input_weight),
+            RecipeSpec::StateFeedbackPolyQuadratic { input_weight, taus } => {
+                weight(input_weight)?;
+                if let Some(taus) = taus {
+                    if taus.is_empty() {
+                        return Err(SpecError::field(
+                            "recipe.taus",
+                            "[]",
+                            "needs at least one value",
+                        ));
+                    }
+                    if let Some(t) = taus.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
+                        return Err(SpecError::field(
+                            "recipe.taus",
+                            format!("{t}"),
+                            "every τ must be finite and > 0",
+                        ));
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The double-sum relaxation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RelaxationSpec {
+    /// The book's (1.37) (default).
+    Standard,
+    /// Tuan et al. (2001).
+    Tuan,
+    /// Pólya coefficients of degree `options.polya_degree`.
+    Polya,
+}
+
+/// `[options]`: settings shared by the recipes.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptionsSpec {
+    /// `standard` (default), `tuan` or `polya`.
+    pub relaxation: Option<RelaxationSpec>,
+    /// Degree of the Pólya relaxation (1–4); default 1.
+    pub polya_degree: Option<usize>,
+    /// Grid points of the verification over the speed range (2–10000);
+    /// default 101.
+    pub grid_points: Option<usize>,
+    /// Pole region of the closed loop / error dynamics (Thms 1.3 and 1.5).
+    pub pole_region: Option<PoleRegionSpec>,
+}
+
+/// `[options.pole_region]`: the intersection of the regions given.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoleRegionSpec {
+    /// Minimum decay rate `α`: poles with `Re z < −α` [1/s].
+    pub decay_rate: Option<f64>,
+    /// Disk `|z − c| < radius`: its radius [1/s] (centre `disk_center`, default 0).
+    pub disk_radius: Option<f64>,
+    /// Centre of the disk on the real axis [1/s].
+    pub disk_center: Option<f64>,
+    /// Sector half-angle around the negative real axis (damping ≥ cos angle),
+    /// in (0, 90) deg.
+    pub sector_half_angle: Option<Quantity>,
+}
+
+impl OptionsSpec {
+    /// The recipe options.
+    pub fn resolve(&self) -> Result<DesignOptions, SpecError> {
+        let mut o = DesignOptions::default();
+        let degree = self.polya_degree.unwrap_or(1);
+        if !(1..=4).contains(&degree) {
+            return Err(SpecError::field(
+                "options.polya_degree",
+                format!("{degree}"),
+                "must be 1–4",
+            ));
+        }
+        o.relaxation = match self.relaxation.unwrap_or(RelaxationSpec::Standard) {
+            RelaxationSpec::Standard => Relaxation::Standard,
+            RelaxationSpec::Tuan => Relaxation::Tuan,
+            RelaxationSpec::Polya => Relaxation::Polya { degree },
+        };
+        if let Some(n) = self.grid_points {
+            if !(2..=10_000).contains(&n) {
+                return Err(SpecError::field(
+                    "options.grid_points",
+                    format!("{n}"),
+                    "must be 2–10000",
+                ));
+            }
+            o.grid_points = n;
+        }
+        if let Some(r) = &self.pole_region {
+            o.pole_region = Some(r.resolve()?);
+        }
+        Ok(o)
+    }
+}
+
+impl PoleRegionSpec {
+    fn resolve(&self) -> Result<PoleRegion, SpecError> {
+        let finite = |v: f64, field: &str| {
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(SpecError::field(field, format!("{v}"), "must be finite"))
+            }
+        };
+        let mut parts = Vec::new();
+        if let Some(a) = self.decay_rate {
+            parts.push(PoleRegion::HalfPlane {
+                alpha: finite(a, "options.pole_region.decay_rate")?,
+            });
+        }
+        if let Some(r) = self.disk_radius {
+            let r = finite(r, "options.pole_region.disk_radius")?;
+            if r <= 0.0 {
+                return Err(SpecError::field(
+                    "options.pole_region.disk_radius",
+                    format!("{r}"),
+                    "must be > 0",
+                ));
+            }
+            let center = finite(
+                self.disk_center.unwrap_or(0.0),
+                "options.pole_region.disk_center",
+            )?;
+            parts.push(PoleRegion::Disk { center, radius: r });
+        } else if let Some(c) = self.disk_center {
+            return Err(SpecError::field(
+                "options.pole_region.disk_center",
+                format!("{c}"),
+                "needs options.pole_region.disk_radius",
+            ));
+        }
+        if let Some(q) = &self.sector_half_angle {
+            let field = "options.pole_region.sector_half_angle";
+            let a = q.si(field, Dim::Angle)?;
+            if !(a > 0.0 && a < std::f64::consts::FRAC_PI_2) {
+                return Err(SpecError::field(
+                    field,
+                    q.as_written(),
+                    "must lie in (0, 90) deg",
+                ));
+            }
+            parts.push(PoleRegion::Sector { half_angle: a });
+        }
+        match parts.len() {
+            0 => Err(SpecError::field(
+                "options.pole_region",
+                "{}",
+                "give at least one of decay_rate, disk_radius, sector_half_angle",
+            )),
+            1 => Ok(parts.remove(0)),
+            _ => Ok(PoleRegion::Intersection(parts)),
+        }
+    }
+}
+
+impl DesignSpec {
+    /// Validates every section (errors name the field and value).
+    pub fn validate(&self) -> Result<(), SpecError> {
+        self.vehicle.resolve()?;
+        self.scheduling.resolve()?;
+        self.uncertainty.resolve()?;
+        self.recipe.validate()?;
+        let options = self.options.resolve()?;
+        if options.pole_region.is_some()
+            && matches!(self.recipe, RecipeSpec::StateFeedbackPolyQuadratic { .. })
+        {
+            return Err(SpecError::field(
+                "options.pole_region",
+                "(set)",
+                "not supported by state_feedback_poly_quadratic (Thm 1.4); use state_feedback_quadratic",
+            ));
+        }
+        Ok(())
+    }
+}
