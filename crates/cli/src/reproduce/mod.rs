@@ -9,7 +9,6 @@
 
 mod ch1;
 mod chapters;
-mod report_dir;
 mod sdplib;
 mod sdplib_files;
 
@@ -17,6 +16,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use crate::error::CliError;
+use crate::output_dir as report_dir;
 
 /// One reproducible experiment.
 pub struct Experiment {
