@@ -85,7 +85,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
     let mut options = spec.options.resolve().map_err(bad)?;
     let map = sched.map.clone();
 
-    let (kind, plant, design, online, hz, steering_known, weight) = match &spec.recipe {
+    let (kind, plant, design, online, hz, steering_known, weight): Parts = match &spec.recipe {
         RecipeSpec::Observer { output, steering } => {
             let plant = bicycle.observer_polytope(map.clone()).map_err(failed)?;
             let hz = match output {
@@ -115,16 +115,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
                 .state_feedback_polytope(map.clone(), w)
                 .map_err(failed)?;
             let d = state_feedback_quadratic(&plant, &options).map_err(failed)?;
-            let online = feedback_vertices(&plant);
-            (
-                BlockKind::StateFeedback,
-                plant,
-                d,
-                online,
-                Mat::identity(2, 2),
-                true,
-                w,
-            )
+            feedback_parts(plant, d, w)
         }
         RecipeSpec::StateFeedbackPolyQuadratic { input_weight, taus } => {
             let w = input_weight.unwrap_or(INPUT_WEIGHT);
@@ -136,16 +127,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
                 .and_then(|p| p.with_parameter_rates(&[(-sched.rate_max, sched.rate_max)]))
                 .map_err(failed)?;
             let d = state_feedback_poly_quadratic(&plant, &options).map_err(failed)?;
-            let online = feedback_vertices(&plant);
-            (
-                BlockKind::StateFeedback,
-                plant,
-                d,
-                online,
-                Mat::identity(2, 2),
-                true,
-                w,
-            )
+            feedback_parts(plant, d, w)
         }
     };
     // The recipes return Err unless the certificate holds; re-check what is written.
@@ -232,6 +214,32 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             robustness,
         },
     })
+}
+
+/// What a recipe arm returns: block kind, plant, design, online model,
+/// `H_z`, whether the steering is a known input, and `ρ_u`.
+type Parts = (
+    BlockKind,
+    PolytopicSystem,
+    Design,
+    Vec<VertexJson>,
+    Mat<f64>,
+    bool,
+    f64,
+);
+
+/// The parts of a state-feedback design with input weight `w`.
+fn feedback_parts(plant: PolytopicSystem, d: Design, w: f64) -> Parts {
+    let online = feedback_vertices(&plant);
+    (
+        BlockKind::StateFeedback,
+        plant,
+        d,
+        online,
+        Mat::identity(2, 2),
+        true,
+        w,
+    )
 }
 
 /// The online model of a state feedback: `A`, `B = [B₁ E]`, `C = I`-rows
@@ -355,4 +363,122 @@ fn robustness(
         worst_hinf: worst_h,
         holds: worst_a < 0.0,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(text: &str) -> DesignSpec {
+        toml::from_str(text).expect("example spec")
+    }
+
+    #[test]
+    fn the_design_file_round_trips_exactly() {
+        let f = design(&spec(include_str!("../../../examples/ch1_observer.toml"))).unwrap();
+        let text = serde_json::to_string_pretty(&f).unwrap();
+        let back: DesignFile = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, f, "every f64 reads back bit for bit");
+        assert!(back.check().is_ok());
+    }
+
+    #[test]
+    fn robustness_check_is_exact_without_deviation_and_grows_with_it() {
+        // With no deviation and the exact chord map, plant and observer model
+        // coincide and the steering is known: the error is not excited at all.
+        let mut s = spec(include_str!("../../../examples/ch1_observer.toml"));
+        s.uncertainty = Default::default();
+        let f = design(&s).unwrap();
+        assert!(f.certificate.robustness.is_none());
+        let params = s.vehicle.resolve().unwrap();
+        let b = bicycle_of(&params);
+        let map = s.scheduling.resolve().unwrap().map;
+        let plant = b.observer_polytope(map).unwrap();
+        let d = observer(&plant, &Mat::identity(2, 2), &s.options.resolve().unwrap()).unwrap();
+        let none = Uncertainty::default();
+        let r0 = robustness(
+            &b,
+            &plant,
+            &d,
+            BlockKind::Observer,
+            &Mat::identity(2, 2),
+            true,
+            0.0,
+            &none,
+        )
+        .unwrap();
+        assert!(r0.holds && r0.worst_hinf < 1e-9, "{r0:?}");
+        let some = Uncertainty {
+            cornering_stiffness: 0.1,
+            mass: 0.0,
+        };
+        let small = robustness(
+            &b,
+            &plant,
+            &d,
+            BlockKind::Observer,
+            &Mat::identity(2, 2),
+            true,
+            0.0,
+            &some,
+        )
+        .unwrap();
+        let larger = robustness(
+            &b,
+            &plant,
+            &d,
+            BlockKind::Observer,
+            &Mat::identity(2, 2),
+            true,
+            0.0,
+            &Uncertainty {
+                cornering_stiffness: 0.3,
+                ..some
+            },
+        )
+        .unwrap();
+        assert!(
+            small.worst_hinf > 1e-6 && larger.worst_hinf > small.worst_hinf,
+            "{small:?} {larger:?}"
+        );
+        assert_eq!(small.points, 2 * ROBUST_GRID);
+    }
+
+    #[test]
+    fn nominal_feedback_robustness_stays_within_the_certified_bound() {
+        // Δ = 0: the frozen closed loops are those of the grid verification,
+        // so their H∞ norms are bounded by γ*.
+        let s = spec(include_str!("../../../examples/ch1_state_feedback.toml"));
+        let params = s.vehicle.resolve().unwrap();
+        let b = bicycle_of(&params);
+        let sched = s.scheduling.resolve().unwrap();
+        let plant = b
+            .state_feedback_polytope(sched.map, 1e-4)
+            .unwrap()
+            .with_parameter_rates(&[(-3.0, 3.0)])
+            .unwrap();
+        let d = state_feedback_quadratic(&plant, &lpvev_lpv::synthesis::DesignOptions::default())
+            .unwrap();
+        let r = robustness(
+            &b,
+            &plant,
+            &d,
+            BlockKind::StateFeedback,
+            &Mat::identity(2, 2),
+            true,
+            1e-4,
+            &Uncertainty::default(),
+        )
+        .unwrap();
+        assert!(
+            r.holds && r.worst_hinf <= d.gamma * (1.0 + 1e-6),
+            "{r:?} vs γ {}",
+            d.gamma
+        );
+        assert!(
+            r.worst_hinf > 0.5 * d.grid.worst_hinf,
+            "{r:?} vs grid {}",
+            d.grid.worst_hinf
+        );
+    }
 }

@@ -57,13 +57,20 @@ fn c_array(ms: &[&[Vec<f64>]]) -> String {
     )
 }
 
+/// `[Aⱼ], [Bⱼ], [Cⱼ], [gainⱼ]` of a design.
+fn matrices(d: &DesignFile) -> [Vec<&[Vec<f64>]>; 4] {
+    [
+        d.vertices.iter().map(|v| v.a.as_slice()).collect(),
+        d.vertices.iter().map(|v| v.b.as_slice()).collect(),
+        d.vertices.iter().map(|v| v.c.as_slice()).collect(),
+        d.gains.iter().map(|m| m.as_slice()).collect(),
+    ]
+}
+
 /// The C header of a design.
 pub fn c_header(d: &DesignFile) -> String {
     let nv = d.nv();
-    let a: Vec<&[Vec<f64>]> = d.vertices.iter().map(|v| v.a.as_slice()).collect();
-    let b: Vec<&[Vec<f64>]> = d.vertices.iter().map(|v| v.b.as_slice()).collect();
-    let c: Vec<&[Vec<f64>]> = d.vertices.iter().map(|v| v.c.as_slice()).collect();
-    let g: Vec<&[Vec<f64>]> = d.gains.iter().map(|m| m.as_slice()).collect();
+    let [a, b, c, g] = matrices(d);
     let mut h = String::new();
     let _ = write!(
         h,
@@ -233,10 +240,7 @@ fn rs_array(ms: &[&[Vec<f64>]]) -> String {
 /// The Rust module of a design.
 pub fn rust_module(d: &DesignFile) -> String {
     let nv = d.nv();
-    let a: Vec<&[Vec<f64>]> = d.vertices.iter().map(|v| v.a.as_slice()).collect();
-    let b: Vec<&[Vec<f64>]> = d.vertices.iter().map(|v| v.b.as_slice()).collect();
-    let c: Vec<&[Vec<f64>]> = d.vertices.iter().map(|v| v.c.as_slice()).collect();
-    let g: Vec<&[Vec<f64>]> = d.gains.iter().map(|m| m.as_slice()).collect();
+    let [a, b, c, g] = matrices(d);
     let mut s = String::new();
     let _ = write!(
         s,

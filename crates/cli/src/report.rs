@@ -147,10 +147,10 @@ pub fn render(run: &Path) -> Result<String, CliError> {
                 "<span class=\"fail\">FAILS</span>"
             }
         };
-        let _ = write!(
+        let _ = writeln!(
             html,
             "<p>Certificate: {}. {} LMI constraints, solver {} in {} iterations, tightest strict margin {:.3e}; \
-             {} frozen loops on the grid and at the vertices, worst spectral abscissa {:.4e} 1/s, worst H∞ {:.6} ≤ γ*.</p>\n",
+             {} frozen loops on the grid and at the vertices, worst spectral abscissa {:.4e} 1/s, worst H∞ {:.6} ≤ γ*.</p>",
             verdict(c.holds),
             c.lmi_constraints,
             escape(&c.solver_status),

@@ -197,7 +197,14 @@ fn state_feedback_design_and_simulation_on_a_lossy_channel() {
     ]));
     let m = json(&run.join("metrics.json"));
     assert!(num(&m, "max_abs_mz_nm") > 0.0);
-    assert!(m["uncontrolled_max_abs_beta_rad"].is_number());
+    // The design attenuates the steering → yaw-rate transfer (z = [β, r, ρ_u M_z],
+    // w = δ): on the nonlinear vehicle the peak yaw rate drops well below
+    // that of the same run without the block.
+    assert!(
+        num(&m, "max_abs_r_radps") < 0.8 * num(&m, "uncontrolled_max_abs_r_radps"),
+        "{m}"
+    );
+    assert_eq!(num(&m, "rt_errors"), 0.0);
     let trace = std::fs::read_to_string(run.join("trace.csv")).expect("trace");
     let header = trace.lines().next().unwrap();
     assert!(header.contains("mz_cmd_nm") && header.contains("net_dropped"));
@@ -340,6 +347,7 @@ fn replay_of_a_simulated_log_with_unit_conversion_and_export_to_c() {
             "gain {g:?} not in the Rust module"
         );
     }
+    compile_rust_module(&dir, &module);
     let Some(cc) = find_cc() else {
         eprintln!("SKIPPED: no `cc` on PATH, the exported C header was not compiled");
         let _ = std::fs::remove_dir_all(&dir);
@@ -347,6 +355,56 @@ fn replay_of_a_simulated_log_with_unit_conversion_and_export_to_c() {
     };
     compare_c_step(&cc, &dir, &header, &a, &h1);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Type-checks the exported Rust module against the `lpvev-rt` library the
+/// binary was built with (skipped with a message when it cannot be found).
+fn compile_rust_module(dir: &Path, module: &Path) {
+    let deps = Path::new(env!("CARGO_BIN_EXE_lpvev"))
+        .parent()
+        .unwrap()
+        .join("deps");
+    let rlib = std::fs::read_dir(&deps).ok().and_then(|entries| {
+        entries
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().into_owned();
+                n.starts_with("liblpvev_rt-") && n.ends_with(".rlib")
+            })
+            .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
+            .map(|e| e.path())
+    });
+    let Some(rlib) = rlib else {
+        eprintln!("SKIPPED: no lpvev_rt rlib next to the binary, the Rust module was not compiled");
+        return;
+    };
+    let out = Command::new("rustc")
+        .args([
+            "--edition",
+            "2021",
+            "--crate-type",
+            "lib",
+            "--emit",
+            "metadata",
+            "-D",
+            "warnings",
+            "-o",
+        ])
+        .arg(dir.join("design.rmeta"))
+        .arg("-L")
+        .arg(format!("dependency={}", deps.display()))
+        .arg("--extern")
+        .arg(format!("lpvev_rt={}", rlib.display()))
+        .arg(module)
+        .output();
+    match out {
+        Ok(o) => assert!(
+            o.status.success(),
+            "the exported Rust module does not compile: {}",
+            stderr(&o)
+        ),
+        Err(e) => eprintln!("SKIPPED: rustc not runnable ({e}), the Rust module was not compiled"),
+    }
 }
 
 fn find_cc() -> Option<String> {
@@ -472,6 +530,23 @@ fn campaign_shards_union_equals_the_full_run() {
     };
     let all = lines(&full);
     assert_eq!(all.len(), 3 * 2 * 2 * 2);
+    // One thread gives the same lines as the default pool.
+    let single = dir.join("single");
+    let o = Command::new(env!("CARGO_BIN_EXE_lpvev"))
+        .args([
+            "campaign",
+            &example("campaign.toml"),
+            "--design",
+            &s(&design),
+            "-o",
+            &s(&single),
+            "--quiet",
+        ])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .expect("runs");
+    ok(&o);
+    assert_eq!(lines(&single), all, "independent of the thread count");
     let mut union = Vec::new();
     for i in 1..=3 {
         let out = dir.join(format!("shard{i}"));

@@ -18,8 +18,11 @@ use serde::{Deserialize, Serialize};
 use super::quantity::{positive, Dim, Quantity};
 use super::SpecError;
 
+/// A preset's constructor.
+type Preset = fn() -> VehicleParams;
+
 /// The preset names and their constructors.
-const PRESETS: &[(&str, fn() -> VehicleParams)] = &[
+const PRESETS: &[(&str, Preset)] = &[
     ("egv_ch2", presets::egv_ch2),
     ("egv_ch4", presets::egv_ch4),
     ("car_ch5", presets::car_ch5),
