@@ -315,3 +315,91 @@ pub fn run(
     crate::simulate::print_metrics(&rp.metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::columns::Column;
+    use proptest::prelude::*;
+    use std::sync::OnceLock;
+
+    fn design() -> &'static DesignFile {
+        static D: OnceLock<DesignFile> = OnceLock::new();
+        D.get_or_init(|| {
+            let spec =
+                toml::from_str(include_str!("../../../examples/ch1_observer.toml")).expect("spec");
+            crate::design::design(&spec).expect("design")
+        })
+    }
+
+    fn cols() -> Columns {
+        let c = |name: &str, factor| Column {
+            name: name.into(),
+            factor,
+        };
+        Columns {
+            time: c("t", 1.0),
+            yaw_rate: c("r", 1.0),
+            speed: c("v", 1.0),
+            steering: Some(c("d", 1.0)),
+            yaw_moment: None,
+            ref_sideslip: Some(c("b", 1.0)),
+            ref_yaw_rate: None,
+        }
+    }
+
+    #[test]
+    fn a_constant_steer_log_converges_to_the_model_steady_state() {
+        // Independent truth: the steady state x = −A⁻¹ E δ of the linear
+        // bicycle model at the log's speed (here a vertex speed, where
+        // A(η) = A_j exactly); the observer fed that model's yaw rate
+        // converges to the same β.
+        let d = design();
+        let v = d.scheduling.v_max_mps;
+        let a = &d.vertices[0].a;
+        let e: Vec<f64> = d.vertices[0].b.iter().map(|r| r[1]).collect();
+        let delta = 0.02;
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let beta = -(a[1][1] * e[0] - a[0][1] * e[1]) * delta / det;
+        let r = -(-a[1][0] * e[0] + a[0][0] * e[1]) * delta / det;
+        let mut text = String::from("t,r,v,d,b\n");
+        for k in 0..300 {
+            text.push_str(&format!("{},{r},{v},{delta},{beta}\n", k as f64 * 0.01));
+        }
+        let rp = replay(Path::new("log.csv"), &text, &cols(), d).unwrap();
+        let last = rp.rows.last().unwrap();
+        assert!(
+            (last[7] - beta).abs() < 1e-9 * (1.0 + beta.abs()),
+            "{} vs {beta}",
+            last[7]
+        );
+        assert!((last[8] - r).abs() < 1e-9, "{} vs {r}", last[8]);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn arbitrary_numeric_logs_never_panic(rows in proptest::collection::vec(
+            (any::<f64>(), -1e6f64..1e6, any::<f64>(), any::<f64>(), any::<f64>()), 0..40)) {
+            let mut text = String::from("t,r,v,d,b\n");
+            for (t, r, v, dl, b) in &rows {
+                text.push_str(&format!("{t},{r},{v},{dl},{b}\n"));
+            }
+            let _ = replay(Path::new("log.csv"), &text, &cols(), design());
+        }
+
+        #[test]
+        fn increasing_logs_with_wild_values_give_finite_estimates_or_an_error(
+            steps in proptest::collection::vec((1e-4f64..0.5, -1e3f64..1e3, -50f64..100.0, -1e2f64..1e2), 2..60)) {
+            let mut text = String::from("t,r,v,d,b\n");
+            let mut t = 0.0;
+            for (dt, r, v, dl) in &steps {
+                text.push_str(&format!("{t},{r},{v},{dl},0\n"));
+                t += dt;
+            }
+            if let Ok(rp) = replay(Path::new("log.csv"), &text, &cols(), design()) {
+                prop_assert!(rp.rows.iter().flatten().all(|x| x.is_finite()));
+            }
+        }
+    }
+}

@@ -125,6 +125,11 @@ fn observer_design_simulate_report_end_to_end() {
     ok(&o);
     // --json: exactly one JSON object on stdout, nothing else.
     let printed: Value = serde_json::from_slice(&o.stdout).expect("one JSON object on stdout");
+    assert!(
+        o.stderr.is_empty(),
+        "no progress output when stderr is not a terminal: {}",
+        stderr(&o)
+    );
     assert!(printed["beta_error_rms_rad"].is_number());
     for f in [
         "trace.csv",
