@@ -139,7 +139,7 @@ pub fn run(
         .par_iter()
         .zip(resolved.par_iter())
         .map(|((k, o), s)| {
-            let outcome = run_case(s, &d)
+            let outcome = run_case(s, &d, None)
                 .map(|c| c.metrics)
                 .map_err(|e| e.to_string());
             progress.inc(1);

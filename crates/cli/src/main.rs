@@ -5,7 +5,7 @@
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
 //! lpvev design SPEC.toml -o design.json
-//! lpvev simulate SCENARIO.toml --design design.json -o RUN/
+//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] -o RUN/
 //! lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
@@ -99,6 +99,9 @@ enum Command {
         /// The design file.
         #[arg(long)]
         design: PathBuf,
+        /// An observer design making a state feedback observer-based (M_z = K x̂).
+        #[arg(long)]
+        observer: Option<PathBuf>,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -188,9 +191,17 @@ fn main() -> ExitCode {
         Command::Simulate {
             scenario,
             design,
+            observer,
             out,
             json,
-        } => simulate::run(&scenario, &design, &out, json, cli.quiet),
+        } => simulate::run(
+            &scenario,
+            &design,
+            observer.as_deref(),
+            &out,
+            json,
+            cli.quiet,
+        ),
         Command::Replay {
             log,
             design,

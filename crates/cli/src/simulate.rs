@@ -11,7 +11,9 @@
 //!   step with the measured sideslip `β_m` (GPS/INS, 10 Hz) and yaw rate,
 //!   as differential in-wheel motor torques `±M_z R_e/(t_f + t_r)` (left
 //!   wheels −, right +), saturated at the motors' torque limit.  The same
-//!   scenario is also run uncontrolled for comparison.
+//!   scenario is also run uncontrolled for comparison.  With
+//!   `--observer design_observer.json` the feedback is observer-based:
+//!   `M_z = K(vx) x̂`, `x̂` from that observer fed with the applied `M_z`.
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
 //! `beta_hat_rad, r_hat_radps, innovation_radps` or `mz_cmd_nm,
@@ -32,6 +34,7 @@
 //! | `beta_rms_rad` | RMS of β (scale of the errors below) | rad |
 //! | `beta_error_rms_rad`, `beta_error_max_rad` | observer: RMS / max of β − β̂ | rad |
 //! | `r_error_rms_radps` | observer: RMS of r − r̂ | rad/s |
+//! | `beta_error_rms_rad` | observer-based feedback: RMS of β − β̂ | rad |
 //! | `max_abs_mz_nm`, `saturated_fraction` | feedback: largest \|M_z\|, share of saturated steps | N·m, — |
 //! | `uncontrolled_max_abs_beta_rad`, `uncontrolled_max_abs_r_radps` | feedback: the same scenario without the block | rad, rad/s |
 
@@ -95,6 +98,9 @@ impl Controller for ObserverBlock {
 /// The state feedback as a simulator block.
 struct FeedbackBlock {
     fb: OnlineFeedback,
+    /// Observer-based feedback: `z = x̂` of this observer instead of `[β_m, r_m]`.
+    observer: Option<OnlineObserver>,
+    steering_ratio: f64,
     period: f64,
     /// Wheel torque per N·m of yaw moment, divided by the motor gain.
     command_per_nm: f64,
@@ -108,7 +114,18 @@ impl Controller for FeedbackBlock {
         self.period
     }
     fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
-        match self.fb.step(y.vx_wheel, [y.beta_gps, y.r]) {
+        let z = match self.observer.as_mut() {
+            Some(o) => {
+                // The estimate after the step with the yaw moment being applied.
+                let delta = y.delta_sw / self.steering_ratio;
+                if o.step(y.vx_wheel, [self.mz, delta], [y.r]).is_err() {
+                    self.error = true;
+                }
+                o.state()
+            }
+            None => [y.beta_gps, y.r],
+        };
+        match self.fb.step(y.vx_wheel, z) {
             Ok((mz, sat)) => {
                 self.mz = mz;
                 self.saturated = sat;
@@ -127,16 +144,24 @@ impl Controller for FeedbackBlock {
         }
     }
     fn log_columns(&self) -> Vec<String> {
-        ["mz_cmd_nm", "mz_saturated", "rt_error"]
+        let mut c: Vec<String> = ["mz_cmd_nm", "mz_saturated", "rt_error"]
             .map(String::from)
-            .to_vec()
+            .to_vec();
+        if self.observer.is_some() {
+            c.extend(["beta_hat_rad".into(), "r_hat_radps".into()]);
+        }
+        c
     }
     fn log_values(&self, out: &mut Vec<f64>) {
+        let x = self.observer.as_ref().map(|o| o.state());
         out.extend_from_slice(&[
             self.mz,
             f64::from(u8::from(self.saturated)),
             f64::from(u8::from(self.error)),
         ]);
+        if let Some(x) = x {
+            out.extend_from_slice(&x);
+        }
     }
 }
 
@@ -175,7 +200,18 @@ fn max_abs(v: &[f64]) -> f64 {
 
 /// Runs one scenario with the design's block (and, for a feedback, the
 /// uncontrolled baseline).
-pub fn run_case(s: &Scenario, d: &DesignFile) -> Result<CaseResult, CliError> {
+/// `observer` (a state-feedback design only) makes the feedback
+/// observer-based: `M_z = K(vx) x̂`.
+pub fn run_case(
+    s: &Scenario,
+    d: &DesignFile,
+    observer: Option<&DesignFile>,
+) -> Result<CaseResult, CliError> {
+    if observer.is_some() && d.kind != BlockKind::StateFeedback {
+        return Err(CliError::Usage(
+            "--observer needs a state-feedback --design".into(),
+        ));
+    }
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let block: Box<dyn Controller> = match d.kind {
         BlockKind::Observer => Box::new(ObserverBlock {
@@ -190,6 +226,10 @@ pub fn run_case(s: &Scenario, d: &DesignFile) -> Result<CaseResult, CliError> {
             let limit = p.motor.t_max * (p.tf + p.tr) / p.re;
             Box::new(FeedbackBlock {
                 fb: OnlineFeedback::new(d, limit)?,
+                observer: observer
+                    .map(|o| OnlineObserver::new(o, s.step))
+                    .transpose()?,
+                steering_ratio: p.steering_ratio,
                 period: s.step,
                 command_per_nm: p.re / ((p.tf + p.tr) * p.motor.gain),
                 mz: 0.0,
@@ -233,6 +273,10 @@ pub fn run_case(s: &Scenario, d: &DesignFile) -> Result<CaseResult, CliError> {
             m.insert("max_abs_mz_nm".into(), json!(max_abs(&mz)));
             let frac = sat.iter().filter(|&&x| x != 0.0).count() as f64 / sat.len().max(1) as f64;
             m.insert("saturated_fraction".into(), json!(frac));
+            if let Some(bh) = trace.column("beta_hat_rad") {
+                let eb: Vec<f64> = beta.iter().zip(&bh).map(|(a, b)| a - b).collect();
+                m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
+            }
             let mut base = simulation(s)?;
             base.run().map_err(sim_err)?;
             let bt = base.trace().clone();
@@ -343,14 +387,16 @@ pub fn read_scenario(path: &Path, o: &Overrides) -> Result<(ScenarioSpec, Scenar
 pub fn run(
     scenario: &Path,
     design: &Path,
+    observer: Option<&Path>,
     out: &Path,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let d = DesignFile::read(design)?;
+    let obs = observer.map(DesignFile::read).transpose()?;
     let progress = crate::progress::spinner(quiet, "simulating");
-    let c = run_case(&s, &d)?;
+    let c = run_case(&s, &d, obs.as_ref())?;
     let mut csv = Vec::new();
     c.trace
         .write_csv(&mut csv)
@@ -375,6 +421,7 @@ pub fn run(
                 "command": "simulate",
                 "scenario": scenario.display().to_string(),
                 "design": design.display().to_string(),
+                "observer": observer.map(|p| p.display().to_string()),
                 "manoeuvre": s.manoeuvre.name,
                 "vehicle": s.params.name,
                 "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),

@@ -213,6 +213,43 @@ fn state_feedback_design_and_simulation_on_a_lossy_channel() {
     let trace = std::fs::read_to_string(run.join("trace.csv")).expect("trace");
     let header = trace.lines().next().unwrap();
     assert!(header.contains("mz_cmd_nm") && header.contains("net_dropped"));
+    // Observer-based: M_z = K(vx) x̂ with the chapter-1 observer in the loop.
+    let obs = observer_design(&dir);
+    let run2 = dir.join("run_observer_based");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_channel.toml"),
+        "--design",
+        &s(&design),
+        "--observer",
+        &s(&obs),
+        "-o",
+        &s(&run2),
+        "--quiet",
+    ]));
+    let m2 = json(&run2.join("metrics.json"));
+    assert!(
+        num(&m2, "max_abs_r_radps") < 0.8 * num(&m2, "uncontrolled_max_abs_r_radps"),
+        "{m2}"
+    );
+    assert!(
+        num(&m2, "beta_error_rms_rad") < 0.5 * num(&m2, "beta_rms_rad"),
+        "{m2}"
+    );
+    // The observer alone cannot be the --design of an observer-based loop.
+    let o = lpvev(&[
+        "simulate",
+        &example("scenario_channel.toml"),
+        "--design",
+        &s(&obs),
+        "--observer",
+        &s(&obs),
+        "-o",
+        &s(&dir.join("x")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("state-feedback"), "{}", stderr(&o));
+    assert!(!dir.join("x").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
