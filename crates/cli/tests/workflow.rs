@@ -125,6 +125,11 @@ fn observer_design_simulate_report_end_to_end() {
     ok(&o);
     // --json: exactly one JSON object on stdout, nothing else.
     let printed: Value = serde_json::from_slice(&o.stdout).expect("one JSON object on stdout");
+    assert!(
+        o.stderr.is_empty(),
+        "no progress output when stderr is not a terminal: {}",
+        stderr(&o)
+    );
     assert!(printed["beta_error_rms_rad"].is_number());
     for f in [
         "trace.csv",
@@ -197,10 +202,54 @@ fn state_feedback_design_and_simulation_on_a_lossy_channel() {
     ]));
     let m = json(&run.join("metrics.json"));
     assert!(num(&m, "max_abs_mz_nm") > 0.0);
-    assert!(m["uncontrolled_max_abs_beta_rad"].is_number());
+    // The design attenuates the steering → yaw-rate transfer (z = [β, r, ρ_u M_z],
+    // w = δ): on the nonlinear vehicle the peak yaw rate drops well below
+    // that of the same run without the block.
+    assert!(
+        num(&m, "max_abs_r_radps") < 0.8 * num(&m, "uncontrolled_max_abs_r_radps"),
+        "{m}"
+    );
+    assert_eq!(num(&m, "rt_errors"), 0.0);
     let trace = std::fs::read_to_string(run.join("trace.csv")).expect("trace");
     let header = trace.lines().next().unwrap();
     assert!(header.contains("mz_cmd_nm") && header.contains("net_dropped"));
+    // Observer-based: M_z = K(vx) x̂ with the chapter-1 observer in the loop.
+    let obs = observer_design(&dir);
+    let run2 = dir.join("run_observer_based");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_channel.toml"),
+        "--design",
+        &s(&design),
+        "--observer",
+        &s(&obs),
+        "-o",
+        &s(&run2),
+        "--quiet",
+    ]));
+    let m2 = json(&run2.join("metrics.json"));
+    assert!(
+        num(&m2, "max_abs_r_radps") < 0.8 * num(&m2, "uncontrolled_max_abs_r_radps"),
+        "{m2}"
+    );
+    assert!(
+        num(&m2, "beta_error_rms_rad") < 0.5 * num(&m2, "beta_rms_rad"),
+        "{m2}"
+    );
+    // The observer alone cannot be the --design of an observer-based loop.
+    let o = lpvev(&[
+        "simulate",
+        &example("scenario_channel.toml"),
+        "--design",
+        &s(&obs),
+        "--observer",
+        &s(&obs),
+        "-o",
+        &s(&dir.join("x")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("state-feedback"), "{}", stderr(&o));
+    assert!(!dir.join("x").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -340,6 +389,7 @@ fn replay_of_a_simulated_log_with_unit_conversion_and_export_to_c() {
             "gain {g:?} not in the Rust module"
         );
     }
+    compile_rust_module(&dir, &module);
     let Some(cc) = find_cc() else {
         eprintln!("SKIPPED: no `cc` on PATH, the exported C header was not compiled");
         let _ = std::fs::remove_dir_all(&dir);
@@ -347,6 +397,56 @@ fn replay_of_a_simulated_log_with_unit_conversion_and_export_to_c() {
     };
     compare_c_step(&cc, &dir, &header, &a, &h1);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Type-checks the exported Rust module against the `lpvev-rt` library the
+/// binary was built with (skipped with a message when it cannot be found).
+fn compile_rust_module(dir: &Path, module: &Path) {
+    let deps = Path::new(env!("CARGO_BIN_EXE_lpvev"))
+        .parent()
+        .unwrap()
+        .join("deps");
+    let rlib = std::fs::read_dir(&deps).ok().and_then(|entries| {
+        entries
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().into_owned();
+                n.starts_with("liblpvev_rt-") && n.ends_with(".rlib")
+            })
+            .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
+            .map(|e| e.path())
+    });
+    let Some(rlib) = rlib else {
+        eprintln!("SKIPPED: no lpvev_rt rlib next to the binary, the Rust module was not compiled");
+        return;
+    };
+    let out = Command::new("rustc")
+        .args([
+            "--edition",
+            "2021",
+            "--crate-type",
+            "lib",
+            "--emit",
+            "metadata",
+            "-D",
+            "warnings",
+            "-o",
+        ])
+        .arg(dir.join("design.rmeta"))
+        .arg("-L")
+        .arg(format!("dependency={}", deps.display()))
+        .arg("--extern")
+        .arg(format!("lpvev_rt={}", rlib.display()))
+        .arg(module)
+        .output();
+    match out {
+        Ok(o) => assert!(
+            o.status.success(),
+            "the exported Rust module does not compile: {}",
+            stderr(&o)
+        ),
+        Err(e) => eprintln!("SKIPPED: rustc not runnable ({e}), the Rust module was not compiled"),
+    }
 }
 
 fn find_cc() -> Option<String> {
@@ -472,6 +572,23 @@ fn campaign_shards_union_equals_the_full_run() {
     };
     let all = lines(&full);
     assert_eq!(all.len(), 3 * 2 * 2 * 2);
+    // One thread gives the same lines as the default pool.
+    let single = dir.join("single");
+    let o = Command::new(env!("CARGO_BIN_EXE_lpvev"))
+        .args([
+            "campaign",
+            &example("campaign.toml"),
+            "--design",
+            &s(&design),
+            "-o",
+            &s(&single),
+            "--quiet",
+        ])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .expect("runs");
+    ok(&o);
+    assert_eq!(lines(&single), all, "independent of the thread count");
     let mut union = Vec::new();
     for i in 1..=3 {
         let out = dir.join(format!("shard{i}"));
