@@ -249,3 +249,80 @@ fn bad_shapes_are_named() {
     .to_string();
     assert!(e.contains("B0"), "{e}");
 }
+
+/// T6.3(e): the L₂ gain claimed by the analysis LMI holds for a
+/// time-varying network delay.  Linear plant at λ ∈ {−1, 0, 1}, a 2 s
+/// constant burst of w along the top right-singular vector of T(0), then
+/// 20 s of w = 0; the state is sampled every 2.5 ms, delayed 30 ms and only
+/// every 5th packet delivered (age 30 … 42.5 ms, the worst deterministic
+/// case), held in between.  ∫zᵀz / ∫wᵀw must stay below γ_cert(42.5 ms)².
+#[test]
+fn time_domain_l2_gain_under_network_delay() {
+    let p = plant();
+    let d = delayed_state_feedback(&p, Thm61::Book, &DelayOptions::default()).unwrap();
+    let k = d.gain().clone();
+    let gamma = d.delay.analyses[1].gamma;
+    assert_eq!(d.delay.analyses[1].tau_max, 0.0425);
+    for lambda in [-1.0, 0.0, 1.0] {
+        let (a, b) = (p.a(lambda), p.b(lambda));
+        let acl = &a + &b * &k;
+        // T(0) = −(A + BK)⁻¹; top right-singular vector by power iteration on TᵀT.
+        use faer::linalg::solvers::Solve;
+        let t0 = (-&acl).partial_piv_lu().solve(Mat::<f64>::identity(4, 4));
+        let tt = t0.transpose() * &t0;
+        let mut v = [1.0, 1.0, 1.0, 1.0];
+        for _ in 0..200 {
+            let nv: [f64; 4] = std::array::from_fn(|i| (0..4).map(|j| tt[(i, j)] * v[j]).sum());
+            let n = nv.iter().map(|x| x * x).sum::<f64>().sqrt();
+            v = std::array::from_fn(|i| nv[i] / n);
+        }
+        let h = 2.5e-4;
+        let (period, delay) = (10usize, 120usize); // 2.5 ms, 30 ms in steps
+        let steps = (22.0 / h) as usize;
+        let mut x = [0.0; 4];
+        let mut samples: Vec<[f64; 4]> = Vec::new();
+        let mut held: Option<[f64; 4]> = None;
+        let (mut zz, mut ww) = (0.0, 0.0);
+        let mut max_age_steps = 0usize;
+        let mut last_sample_step = 0usize;
+        for s in 0..steps {
+            if s % period == 0 {
+                samples.push(x);
+            }
+            // Packet k (sampled at step k·period) arrives at k·period + delay
+            // and is delivered only when k is a multiple of 5.
+            if s >= delay && (s - delay) % (5 * period) == 0 {
+                held = Some(samples[(s - delay) / period]);
+                last_sample_step = s - delay;
+            }
+            if held.is_some() {
+                max_age_steps = max_age_steps.max(s - last_sample_step);
+            }
+            let u: f64 = held.map_or(0.0, |xs| (0..4).map(|j| k[(0, j)] * xs[j]).sum());
+            let w = if (s as f64) * h < 2.0 { v } else { [0.0; 4] };
+            let f = |x: &[f64; 4]| -> [f64; 4] {
+                std::array::from_fn(|i| {
+                    (0..4).map(|j| a[(i, j)] * x[j]).sum::<f64>() + b[(i, 0)] * u + w[i]
+                })
+            };
+            let add = |x: &[f64; 4], k: &[f64; 4], c: f64| -> [f64; 4] {
+                std::array::from_fn(|i| x[i] + c * k[i])
+            };
+            let k1 = f(&x);
+            let k2 = f(&add(&x, &k1, 0.5 * h));
+            let k3 = f(&add(&x, &k2, 0.5 * h));
+            let k4 = f(&add(&x, &k3, h));
+            x = std::array::from_fn(|i| {
+                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+            zz += h * x.iter().map(|v| v * v).sum::<f64>();
+            ww += h * w.iter().map(|v| v * v).sum::<f64>();
+        }
+        let ratio = (zz / ww).sqrt();
+        println!("λ = {lambda}: ‖z‖/‖w‖ = {ratio:.3} (γ_cert = {gamma:.3}), max age {} ms, final |x| {:e}",
+            max_age_steps as f64 * h * 1e3, x.iter().map(|v| v * v).sum::<f64>().sqrt());
+        assert!(max_age_steps as f64 * h <= 0.0425 + 1e-9);
+        assert!(ratio < gamma, "λ = {lambda}: {ratio} ≥ {gamma}");
+        assert!(x.iter().map(|v| v * v).sum::<f64>().sqrt() < 1e-3 * ratio);
+    }
+}

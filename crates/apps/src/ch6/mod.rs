@@ -114,7 +114,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
 
     // Scenario runs.
     let mut runs_json = serde_json::Map::new();
-    let mut all_runs: Vec<(Road, Vec<(&'static str, &'static str, Run)>)> = Vec::new();
+    let mut all_runs: Vec<RoadRuns> = Vec::new();
     for road in [Road::SingleLaneChange, Road::DoubleLaneChange] {
         let mut road_runs = Vec::new();
         let mut rj = serde_json::Map::new();
@@ -274,7 +274,10 @@ fn design_checks(out: &mut ChapterOutput, d: &Designs) {
     );
 }
 
+/// One road's runs: `(key, title, run)`.
 type RoadRuns = (Road, Vec<(&'static str, &'static str, Run)>);
+/// One road's bisection brackets for Controllers 1 and 2 [s].
+type Tolerated = (Road, (f64, f64), (f64, f64));
 
 fn find<'a>(runs: &'a [(&'static str, &'static str, Run)], key: &str) -> &'a Run {
     &runs
@@ -287,7 +290,7 @@ fn find<'a>(runs: &'a [(&'static str, &'static str, Run)], key: &str) -> &'a Run
 fn scenario_checks(
     out: &mut ChapterOutput,
     all: &[RoadRuns],
-    tolerated: &[(Road, (f64, f64), (f64, f64))],
+    tolerated: &[Tolerated],
     d: &Designs,
 ) {
     for (road, runs) in all {
@@ -387,6 +390,7 @@ fn time_figure(road: Road, runs: &[(&'static str, &'static str, Run)]) -> Figure
     let mut pe = Panel::new("t [s]", "lateral offset e [m]").title("lateral offset");
     let mut pp = Panel::new("t [s]", "heading error ψ [deg]").title("heading error");
     let mut pd = Panel::new("t [s]", "front-wheel angle δ_f [deg]").title("steering angle");
+    let mut pz = Panel::new("t [s]", "front-wheel angle δ_f [deg]").title("steering angle (zoom)");
     let mut pr =
         Panel::new("t [s]", "curvature ρ [1/km]").title("road curvature at the projection");
     for (i, key) in shown.iter().enumerate() {
@@ -395,6 +399,7 @@ fn time_figure(road: Road, runs: &[(&'static str, &'static str, Run)]) -> Figure
         pe = pe.series(Series::trace(*title, &tr.t, &tr.e).colour(i));
         pp = pp.series(Series::trace(*title, &tr.t, &deg(&tr.psi)).colour(i));
         pd = pd.series(Series::trace(*title, &tr.t, &deg(&tr.delta)).colour(i));
+        pz = pz.series(Series::trace(*title, &tr.t, &deg(&tr.delta)).colour(i));
         if i == 0 {
             let k: Vec<f64> = tr.kappa.iter().map(|v| v * 1e3).collect();
             pr = pr.series(Series::trace("ρ(σ)", &tr.t, &k));
@@ -405,12 +410,17 @@ fn time_figure(road: Road, runs: &[(&'static str, &'static str, Run)]) -> Figure
         .hline(-0.5 * LANE_WIDTH, "")
         .y_range(-3.0, 3.0);
     pp = pp.y_range(-10.0, 10.0);
-    pd = pd.y_range(-10.0, 10.0);
+    let zoom = match road {
+        Road::SingleLaneChange => 1.0,
+        Road::DoubleLaneChange => 5.0,
+    };
+    pz = pz.y_range(-zoom, zoom);
     Figure::new(format!("Chapter 6, {}", road.title()))
         .panel(pr)
         .panel(pe)
         .panel(pp)
         .panel(pd)
+        .panel(pz)
 }
 
 fn trajectory_figure(
@@ -446,8 +456,8 @@ fn trajectory_figure(
             )
             .colour(7),
         )
-        .series(Series::line("lane edges", border(1.0)).colour(6))
-        .series(Series::line("", border(-1.0)).colour(6));
+        .series(Series::line("lane edge (left)", border(1.0)).colour(6))
+        .series(Series::line("lane edge (right)", border(-1.0)).colour(5));
     for (i, key) in ["c1_tau40", "c2_tau40", "c2_tau0"].iter().enumerate() {
         let (_, title, r) = runs.iter().find(|x| x.0 == *key).expect("run present");
         panel = panel.series(
@@ -460,18 +470,13 @@ fn trajectory_figure(
     }
     for (s, off) in road.cones() {
         let (x, y, psi, _) = path.at(s);
-        panel = panel.circle(x - off * psi.sin(), y + off * psi.cos(), 0.5, "cone");
+        panel = panel.circle(x - off * psi.sin(), y + off * psi.cos(), 0.3, "cone");
     }
     panel = panel.y_range(-3.0, 7.0);
     Ok(Figure::new(format!("Chapter 6, {}: trajectory", road.title())).panel(panel))
 }
 
-fn markdown(
-    d: &Designs,
-    all: &[RoadRuns],
-    tolerated: &[(Road, (f64, f64), (f64, f64))],
-    iterations: usize,
-) -> String {
+fn markdown(d: &Designs, all: &[RoadRuns], tolerated: &[Tolerated], iterations: usize) -> String {
     let mut s = String::from(
         "# Chapter 6 — robust H∞ path following with network delay and packet dropout\n\n",
     );
@@ -503,11 +508,11 @@ fn markdown(
     ));
     s.push_str("The book's LMI (6.26) is not a valid proof (spec §B.7); Controller 1 is therefore certified by the rigorous Jensen-based analysis LMI of spec §B.8, which is feasible at 40 ms and 42.5 ms with a γ below the book LMI's own γ. The sound synthesis (Thm 6.1-J) gives a gain about ten times smaller, hence its larger γ, and is not used in the simulations.\n\n");
     for (road, runs) in all {
-        s.push_str(&format!("## {}\n\n| run | e RMS [m] | e peak [m] | ψ RMS [deg] | ψ peak [deg] | δ_f peak [deg] | steering TV [deg] | RMS δ̇_f [deg/s] | max data age [ms] | stable | in lane |\n|---|---|---|---|---|---|---|---|---|---|---|\n", road.title()));
+        s.push_str(&format!("## {}\n\n| run | e RMS [m] | e peak [m] | ψ RMS [deg] | ψ peak [deg] | δ_f peak [deg] | steering TV [deg] | RMS δ̇_f [deg/s] | max data age [ms] | cone clearance [m] | stable | in lane |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", road.title()));
         for (_, title, r) in runs {
             let m = &r.metrics;
             s.push_str(&format!(
-                "| {title} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} | {:.1} | {} | {} |\n",
+                "| {title} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} | {:.1} | {} | {} | {} |\n",
                 m.e_rms_m,
                 m.e_peak_m,
                 m.psi_rms_rad.to_degrees(),
@@ -516,6 +521,7 @@ fn markdown(
                 m.steer_total_variation_rad.to_degrees(),
                 m.steer_rate_rms_radps.to_degrees(),
                 1e3 * m.max_age_s,
+                if m.cone_clearance_m.is_nan() { "—".to_string() } else { format!("{:.3}", m.cone_clearance_m) },
                 if m.stable { "yes" } else if m.diverged { "no (diverged)" } else { "no (oscillates)" },
                 if m.in_lane { "yes" } else { "no" },
             ));

@@ -118,11 +118,13 @@ impl Road {
             Road::DoubleLaneChange => 175.0,
         }
     }
-    /// Cone positions `(σ, lateral offset)` [m] (the book's cone at 135 m).
+    /// Cone positions `(σ, lateral offset from the path)` [m]: the book's
+    /// cone at 135 m, placed [A] on the left lane edge of the return
+    /// section (the side a lagging vehicle drifts to).
     pub fn cones(&self) -> Vec<(f64, f64)> {
         match self {
             Road::SingleLaneChange => vec![],
-            Road::DoubleLaneChange => vec![(135.0, 0.0)],
+            Road::DoubleLaneChange => vec![(135.0, 0.5 * LANE_WIDTH)],
         }
     }
     /// The manoeuvre: path, constant speed, μ, duration.
@@ -245,7 +247,8 @@ pub struct RunMetrics {
     pub ay_peak_mps2: f64,
     /// Peak |v_x − 25| [m/s].
     pub vx_deviation_mps: f64,
-    /// Clearance of the body edge to the cone (DLC only, `NaN` otherwise) [m].
+    /// Least lateral clearance between the body edge and the cone while
+    /// passing it (DLC only, `NaN` otherwise; negative: the cone is hit) [m].
     pub cone_clearance_m: f64,
     /// Divergence limit hit (run stopped).
     pub diverged: bool,

@@ -94,7 +94,7 @@ fn solve(
     ];
     lmi.negative_definite("(6.32)", &big).map_err(wrap)?;
     lmi.positive_definite("ε₃ > 0", &e3).map_err(wrap)?;
-    let mu = if gamma1.is_some() {
+    if gamma1.is_some() {
         let mu = lmi.scalar("μ");
         let gain = block![[&mu, &x], [Star, &pb]];
         lmi.positive_semidefinite("[μ X₁; X₁ᵀ P̄₁] ⪰ 0", &gain)
@@ -103,13 +103,10 @@ fn solve(
         lmi.positive_semidefinite("P̄₁ ⪰ 10⁻⁶ I", &floor)
             .map_err(wrap)?;
         lmi.minimise(&mu).map_err(wrap)?;
-        Some(mu)
     } else {
         lmi.positive_definite("P̄₁ ≻ 0", &pb).map_err(wrap)?;
         lmi.minimise(&g2).map_err(wrap)?;
-        None
-    };
-    let _ = mu;
+    }
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
     let gamma = match gamma1 {
         Some(g) => g,

@@ -61,7 +61,6 @@ pub fn delay_margin(
     omegas: &[f64],
 ) -> Result<f64, LpvError> {
     check_gain(a, b, k)?;
-    let n = a.nrows();
     let closed = StateSpace::new(a + b * k, b.clone(), k.clone(), Mat::zeros(1, 1))?;
     if closed.spectral_abscissa()? >= 0.0 {
         return Ok(0.0);
@@ -104,7 +103,6 @@ pub fn delay_margin(
         }
         prev = Some((w, g));
     }
-    let _ = n;
     Ok(margin)
 }
 

@@ -359,13 +359,13 @@ impl DelayCertificate {
     /// The first violated item, as text.
     pub fn failure(&self) -> Option<String> {
         for c in &self.checks {
-            if !(c.delay_margin > c.bound) {
+            if c.delay_margin.is_nan() || c.delay_margin <= c.bound {
                 return Some(format!(
                     "λ = {}: delay margin {} s is not above the bound {} s",
                     c.lambda, c.delay_margin, c.bound
                 ));
             }
-            if !(c.sampled_radius < 1.0) {
+            if c.sampled_radius.is_nan() || c.sampled_radius >= 1.0 {
                 return Some(format!(
                     "λ = {}: lifted sampled-data loop has spectral radius {} ≥ 1 at bound {} s",
                     c.lambda, c.sampled_radius, c.bound
