@@ -19,6 +19,36 @@
 //! * The largest delay each controller tolerates, by bisection of
 //!   constant-delay runs with that rule (the book gives no number).
 //!
+//! # Deviations from the book and the spec, with the evidence
+//!
+//! * **Controller 1's γ.** The book's LMI (6.26) is solved as printed
+//!   (γ = 24.29, spec §C.2: ≈ 24.3) but its proof does not hold (spec §B.7),
+//!   so its γ is not used as a bound: the reported certified γ is that of
+//!   the rigorous analysis LMI of §B.8 at 40 ms (20.77; 20.90 at 42.5 ms;
+//!   spec §C.2: ≈ 20.8), checked against the constant-delay H∞ norm (≤ 17.2)
+//!   and, in the `lpvev-lpv` tests, against a time-domain L₂ gain under
+//!   the worst-case saw-tooth network delay (≤ 15.1).  The sound synthesis
+//!   Thm 6.1-J (γ = 76.1) gives a gain ten times smaller; it is reported,
+//!   not simulated.
+//! * **Controller 2** is the least-gain solution of Cor. 6.1 at
+//!   `1.03 γ₁,min` (spec §B.9 [A]); the `γ₁,min` gain (~10⁴) is unusable.
+//! * **Tolerated delays.** The simulated Controller 2 tolerates about
+//!   10 ms, not the 17.5 ms Nyquist margin of the design model: the
+//!   simulator's tyres have a lateral relaxation length of 0.3 m (12 ms at
+//!   25 m/s) that the design model lacks.  Adding it to the linear model
+//!   predicts 12.1 ms (− h/2 sampling age = 10.9 ms), matching the
+//!   bisection; the same model predicts Controller 1's 168 ms.
+//! * **Roads** follow spec §B.11 (single lane change over 150 m, double
+//!   lane change with ±3.5/25² m⁻¹ steps) rather than the simulator's
+//!   `Manoeuvre::double_lane_change_ch6` (20 m steps of 3.5/20², 5.5 m/s²,
+//!   close to μg on μ = 0.6); both continue straight for 150 m so that the
+//!   stability rule has a settling phase.  The cone at 135 m is placed
+//!   [A] on the left lane edge of the return section.
+//! * **τ = 40 ms** is a constant 40 ms channel delay at 2.5 ms sampling
+//!   (data age 40–42.5 ms); the random network of spec §B.11 is run in
+//!   addition.  The state is fed back noise-free (the book assumes full
+//!   state measurement).
+//!
 //! # summary.json keys
 //!
 //! | key | meaning | unit |
@@ -31,6 +61,8 @@
 //! | `design.c1.delay_margin_min_s` | least Nyquist delay margin over the λ grid | s |
 //! | `design.c1.delayed_hinf_max` | largest constant-delay H∞ norm over λ grid, τ ∈ {0, 20, 40} ms | — |
 //! | `design.c1.sampled_radius_max` | largest spectral radius of the lifted ZOH loop, D ≤ 17 | — |
+//! | `design.c1.lmi_margin` | tightest strict margin of the synthesis LMI at the solution | — |
+//! | `design.c1.delay_margins_s` | `[λ, τ_dm]` pairs, Nyquist margin per λ of the grid | —, s |
 //! | `design.c1_jensen.*` | the same for Thm 6.1-J | |
 //! | `design.c2_min.gamma`, `design.c2_min.gain` | Cor. 6.1 min γ₁ and its gain | —, as above |
 //! | `design.c2.gamma` | γ₁ of Controller 2 (= 1.03 γ₁,min) | — |
@@ -96,6 +128,13 @@ fn delayed_json(d: &DelayedDesign) -> serde_json::Value {
         "delayed_hinf_max": d.delay.worst_delayed_hinf(tau),
         "sampled_radius_max": d.delay.worst_sampled_radius(),
         "lmi_margin": d.design.lmi_margin(),
+        "delay_margins_s": d
+            .delay
+            .checks
+            .iter()
+            .filter(|c| c.bound == tau)
+            .map(|c| [c.lambda, c.delay_margin])
+            .collect::<Vec<_>>(),
     })
 }
 
@@ -541,7 +580,13 @@ fn markdown(d: &Designs, all: &[RoadRuns], tolerated: &[Tolerated], iterations: 
     }
     s.push_str(&format!(
         "\nFor reference, the Nyquist constant-delay margins of the linear design model at λ = 0 are {:.1} ms (Controller 1: ≥ {:.1} ms over λ) and {:.1} ms (Controller 2); with the simulator's lateral tyre relaxation (σ_α = 0.3 m, 12 ms at 25 m/s) added to the model they become {:.1} ms and {:.1} ms, which is what the nonlinear loop tolerates (less about h/2 = 1.25 ms of sampling age).\n\nStability rule: a run is unstable if it diverges (|e| > 5 m, |ψ| > 0.6 rad or |β| > 0.3 rad) or if, on the final straight, the peak |δ_f| or |e| over the last 2 s is not below 0.9 × the peak over the 2 s before (floors 0.05° and 0.02 m).\n",
-        1e3 * d.c1.delay.checks.iter().find(|c| c.lambda == 0.0).map_or(f64::NAN, |c| c.delay_margin),
+        1e3 * d
+            .c1
+            .delay
+            .checks
+            .iter()
+            .find(|c| c.lambda == 0.0)
+            .map_or(f64::NAN, |c| c.delay_margin),
         1e3 * d.c1.delay.worst_delay_margin(),
         1e3 * d.c2_delay_margins[1],
         1e3 * d.c1_relaxation_margin,
