@@ -18,7 +18,7 @@
 use faer::Mat;
 use lpvev_lpv::synthesis::delayed_feedback::{
     delay_free_least_gain, delay_free_state_feedback, delay_margin, delayed_state_feedback,
-    DelayOptions, DelayedDesign, Thm61, UncertainPlant,
+    omega_grid, DelayOptions, DelayedDesign, Thm61, UncertainPlant,
 };
 use lpvev_lpv::synthesis::Design;
 use lpvev_vehicle::linear::path_following;
@@ -106,9 +106,7 @@ pub fn designs(p: &VehicleParams) -> Result<Designs, AppError> {
         .map_err(AppError::design("chapter 6, Cor. 6.1 min γ₁"))?;
     let c2 = delay_free_least_gain(&plant, GAMMA1_FACTOR * c2_min.gamma, &opts.design)
         .map_err(AppError::design("chapter 6, Controller 2 (Cor. 6.1)"))?;
-    let omegas: Vec<f64> = (0..=4000)
-        .map(|i| 10f64.powf(-3.0 + 7.0 * i as f64 / 4000.0))
-        .collect();
+    let omegas = omega_grid(4000);
     let mut c2_delay_margins = [0.0; 3];
     for (slot, lambda) in c2_delay_margins.iter_mut().zip([-1.0, 0.0, 1.0]) {
         *slot = delay_margin(&plant.a(lambda), &plant.b(lambda), &c2.gains[0], &omegas)
@@ -155,9 +153,7 @@ pub fn relaxation_delay_margin(p: &VehicleParams, k: [f64; 4]) -> Result<f64, Ap
     let a = Mat::from_fn(6, 6, |i, j| rows[i][j]);
     let b = Mat::from_fn(6, 1, |i, _| if i == 4 { gf } else { 0.0 });
     let kk = Mat::from_fn(1, 6, |_, j| if j < 4 { k[j] } else { 0.0 });
-    let omegas: Vec<f64> = (0..=4000)
-        .map(|i| 10f64.powf(-3.0 + 7.0 * i as f64 / 4000.0))
-        .collect();
+    let omegas = omega_grid(4000);
     delay_margin(&a, &b, &kk, &omegas)
         .map_err(AppError::design("chapter 6, relaxation model delay margin"))
 }

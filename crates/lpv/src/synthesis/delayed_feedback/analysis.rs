@@ -63,13 +63,7 @@ pub fn delay_analysis(
             expected: format!("{m}×{n}"),
         });
     }
-    if !(tau_max.is_finite() && tau_max > 0.0) {
-        return Err(LpvError::Parameter {
-            field: "tau_max",
-            value: tau_max,
-            reason: "must be finite and > 0",
-        });
-    }
+    crate::model::positive("tau_max", tau_max)?;
     let wrap = |e| LpvError::from_lmi(RECIPE, e);
     let t = tau_max;
     let (a0, b0, h, c) = (&plant.a0, &plant.b0, &plant.h, &plant.c);

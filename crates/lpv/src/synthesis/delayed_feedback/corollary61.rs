@@ -47,13 +47,7 @@ pub fn delay_free_least_gain(
     gamma1: f64,
     options: &DesignOptions,
 ) -> Result<Design, LpvError> {
-    if !(gamma1.is_finite() && gamma1 > 0.0) {
-        return Err(LpvError::Parameter {
-            field: "gamma1",
-            value: gamma1,
-            reason: "must be finite and > 0",
-        });
-    }
+    crate::model::positive("gamma1", gamma1)?;
     solve(plant, Some(gamma1), options)
 }
 

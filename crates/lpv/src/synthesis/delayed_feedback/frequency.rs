@@ -21,8 +21,9 @@ use crate::error::LpvError;
 use crate::lti::freqresp::logspace;
 use crate::lti::StateSpace;
 
-/// `ω = 0` followed by `n` log-spaced frequencies `10⁻³ … 10⁴` rad/s.
-pub(crate) fn omega_grid(n: usize) -> Vec<f64> {
+/// `ω = 0` followed by `n` log-spaced frequencies `10⁻³ … 10⁴` rad/s: the
+/// grid of the delay tests (the delay margin skips `ω = 0`).
+pub fn omega_grid(n: usize) -> Vec<f64> {
     let mut w = vec![0.0];
     w.extend(logspace(-3.0, 4.0, n));
     w

@@ -48,7 +48,7 @@
 //!   `τ ∈ [0, bound]`;
 //! * (b) the lifted ZOH sampled-data loop `x_{k+1} = Φ x_k + Γ₀ K x_{k−D}`
 //!   has spectral radius < 1 for `D = 0 … ⌈bound/h⌉`;
-//! * (c) the constant-delay H∞ norm `sup_ω σ̄((jωI − A − B K e^{−jωτ})⁻¹ C ...)`
+//! * (c) the constant-delay H∞ norm `sup_ω σ̄(C (jωI − A − B K e^{−jωτ})⁻¹)`
 //!   at `τ ∈ {0, bound/2, bound}` does not exceed `γ_cert` (a constant
 //!   delay is one admissible `τ(t)`, so this checks the analysis LMI);
 //! * (d) the analysis LMI is feasible at the bound.
@@ -62,7 +62,7 @@ mod theorem61;
 
 pub use analysis::{delay_analysis, DelayAnalysis};
 pub use corollary61::{delay_free_least_gain, delay_free_state_feedback};
-pub use frequency::{delay_margin, delayed_hinf, sampled_delay_radius};
+pub use frequency::{delay_margin, delayed_hinf, omega_grid, sampled_delay_radius};
 pub use theorem61::delayed_state_feedback;
 
 use faer::Mat;
@@ -240,17 +240,7 @@ impl Default for DelayOptions {
 
 impl DelayOptions {
     pub(crate) fn validate(&self) -> Result<(), LpvError> {
-        let positive = |field: &'static str, value: f64| {
-            if value.is_finite() && value > 0.0 {
-                Ok(())
-            } else {
-                Err(LpvError::Parameter {
-                    field,
-                    value,
-                    reason: "must be finite and > 0",
-                })
-            }
-        };
+        use crate::model::positive;
         positive("tau_max", self.tau_max)?;
         positive("sample_period", self.sample_period)?;
         if let Some(t) = self.tau_strict {
