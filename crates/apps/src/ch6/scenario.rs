@@ -12,7 +12,9 @@
 //! the stability rule has a settling phase.
 //!
 //! **Loop**: the two-track simulator (`car_ch6`, Pacejka tyres scaled to
-//! the road's μ, kinematic steering with its rate limit) at 0.5 ms; the
+//! the road's μ, lateral relaxation 0.3 m, kinematic steering: the
+//! road-wheel angle follows the command within a step, clipped at
+//! ±0.6 rad — the simulator applies no rate limit in this mode) at 0.5 ms; the
 //! state `x = [e, ψ, β, r]` is sampled every 2.5 ms (noise-free, as the book
 //! assumes full state measurement), sent through the networked channel of
 //! `lpvev_vehicle::network` and the held packet drives `δ_f = sat(K x̂)`
@@ -27,8 +29,8 @@
 //! lateral offset does not decay: with `A₁`, `A₂` the peaks of `|δ_f|`
 //! (resp. `|e|`) over the second-to-last and the last 2 s of the run,
 //! stable requires `A₂ < 0.9 A₁` or `A₂` below a floor (0.05° for `δ_f`,
-//! 0.02 m for `e`).  A sustained or growing oscillation (limit cycle under
-//! the steering rate limit included) fails.
+//! 0.02 m for `e`).  A sustained or growing oscillation (a limit cycle
+//! bounded by the ±0.6 rad steering limit included) fails.
 
 use lpvev_rt::controller::Feedback;
 use lpvev_vehicle::closed_loop::{ControlOutput, Controller, Simulation};
