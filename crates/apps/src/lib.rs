@@ -23,15 +23,9 @@ pub use error::AppError;
 pub use output::{Artifact, ChapterOutput, Check};
 
 /// Options shared by every chapter's run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunOptions {
     /// Fewer seeds and shorter sweeps (for tests); the acceptance checks
     /// stay the same.  Default `false`.
     pub quick: bool,
-}
-
-impl Default for RunOptions {
-    fn default() -> Self {
-        RunOptions { quick: false }
-    }
 }

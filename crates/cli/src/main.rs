@@ -77,8 +77,11 @@ enum Command {
         /// `all`, `list`, or the name of one experiment (see `list`).
         what: String,
         /// Folder the reports are written to (replaced as a whole).
-        #[arg(long, default_value = "report")]
+        #[arg(short, long, default_value = "report")]
         out: PathBuf,
+        /// Fewer seeds and shorter sweeps (same acceptance checks).
+        #[arg(long)]
+        quick: bool,
     },
     /// Design a certified gain-scheduled observer or state feedback from a
     /// TOML spec and write the design file.
@@ -185,7 +188,9 @@ fn main() -> ExitCode {
             backend,
             verbose,
         } => sdp::run(&file, json, backend, verbose),
-        Command::Reproduce { what, out } => reproduce::run(&what, &out),
+        Command::Reproduce { what, out, quick } => {
+            reproduce::run(&what, &out, &lpvev_apps::RunOptions { quick })
+        }
         Command::Norm { file, json } => Ok(norm::run(&file, json)),
         Command::Design { spec, out, json } => design::run(&spec, &out, json, cli.quiet),
         Command::Simulate {

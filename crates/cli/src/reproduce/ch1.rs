@@ -16,6 +16,7 @@ use lpvev_lpv::{LpvError, SchedulingMap};
 
 use super::{verdict, Experiment, Outcome};
 use crate::error::CliError;
+use lpvev_apps::RunOptions;
 
 pub const EXPERIMENT: Experiment = Experiment {
     name: "ch1",
@@ -97,7 +98,7 @@ fn designs() -> Result<Vec<Row>, LpvError> {
     ])
 }
 
-fn run() -> Result<Outcome, CliError> {
+fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
     eprintln!("  designing the chapter-1 observer and state feedbacks");
     let rows = designs().map_err(|e| CliError::Experiment {
         name: EXPERIMENT.name,

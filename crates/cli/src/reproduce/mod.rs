@@ -15,6 +15,8 @@ mod sdplib_files;
 use std::path::Path;
 use std::process::ExitCode;
 
+use lpvev_apps::RunOptions;
+
 use crate::error::CliError;
 use crate::output_dir as report_dir;
 
@@ -25,7 +27,7 @@ pub struct Experiment {
     /// One-line description for `lpvev reproduce list` and the report.
     pub title: &'static str,
     /// Runs the experiment on its built-in defaults.
-    pub run: fn() -> Result<Outcome, CliError>,
+    pub run: fn(&RunOptions) -> Result<Outcome, CliError>,
 }
 
 /// What an experiment produced.
@@ -41,11 +43,19 @@ pub struct Outcome {
 }
 
 /// Every experiment, in the order `reproduce all` runs them.
-pub const EXPERIMENTS: &[Experiment] = &[sdplib::EXPERIMENT, ch1::EXPERIMENT];
+pub const EXPERIMENTS: &[Experiment] = &[
+    sdplib::EXPERIMENT,
+    ch1::EXPERIMENT,
+    Experiment {
+        name: "ch6",
+        title: "Chapter 6: robust H∞ path following with network delay and packet dropout",
+        run: |o| chapters::run_chapter("ch6", lpvev_apps::ch6::run, o),
+    },
+];
 
 /// Runs `what` (`all`, `list` or an experiment name), writing into `out`.
 /// Exit code 0 when every experiment passed, 1 otherwise.
-pub fn run(what: &str, out: &Path) -> Result<ExitCode, CliError> {
+pub fn run(what: &str, out: &Path, options: &RunOptions) -> Result<ExitCode, CliError> {
     let selected: Vec<&Experiment> = match what {
         "list" => {
             for e in EXPERIMENTS {
@@ -75,7 +85,7 @@ pub fn run(what: &str, out: &Path) -> Result<ExitCode, CliError> {
     let mut all_passed = true;
     for experiment in selected {
         eprintln!("running {} — {}", experiment.name, experiment.title);
-        let outcome = (experiment.run)()?;
+        let outcome = (experiment.run)(options)?;
         all_passed &= outcome.passed;
         index.push_str(&format!(
             "## {} — {} ({})\n\n{}\n",

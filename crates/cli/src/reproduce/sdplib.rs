@@ -12,6 +12,7 @@ use lpvev_sdp::{Problem, Settings, Solution};
 use super::sdplib_files::{FILES, OPTIMA_CSV};
 use super::{verdict, Experiment, Outcome};
 use crate::error::CliError;
+use lpvev_apps::RunOptions;
 
 pub const EXPERIMENT: Experiment = Experiment {
     name: "sdplib",
@@ -155,7 +156,7 @@ fn markdown_table(rows: &[Row]) -> String {
     md
 }
 
-fn run() -> Result<Outcome, CliError> {
+fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
     let optima = parse_optima(OPTIMA_CSV).map_err(|e| CliError::Optima {
         line: e.line,
         message: e.message,
