@@ -9,7 +9,9 @@
 //! | [`d_stability`] | Chilali–Gahinet | frozen poles in an LMI region |
 //! | [`robust_quadratic_stability`] | Petersen / S-procedure | stability for every `‖N(t)‖ ≤ 1` |
 //! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |
+//! | [`finite_frequency`] | generalised KYP (Iwasaki–Hara), spec ch. 3–4 §0.4–0.5 | band-limited H∞ / H− bounds; builders for synthesis |
 
+pub mod finite_frequency;
 pub mod grid;
 pub mod l2_gain;
 pub mod pole_region;
