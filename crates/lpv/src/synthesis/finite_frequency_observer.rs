@@ -1,1 +1,662 @@
-//! Finite-frequency H∞ observer by the generalised KYP lemma (chapter 3, Theorem 3.2, Corollary 3.1).
+//! Finite-frequency H∞ sideslip observer by the generalised KYP lemma —
+//! **Theorem 3.2** and **Corollary 3.1** (3.18)–(3.24); spec ch. 3 §3.2–§3.11.
+//!
+//! Plant (3.2) with norm-bounded stiffness uncertainty
+//! `c̄_f = c_f + Δc_f N(t)`, `c̄_r = c_r + Δc_r N(t)`, `|N| ≤ 1`, scheduled by
+//! `vx ∈ [v̲, v̄]` through the three-vertex triangle in `(1/vx, 1/vx²)`
+//! ([`SchedulingMap::InverseSpeedTriangle`], vertex 1 at `v̄`).  Observer
+//! `x̂̇ = Ā(α)x̂ + B̄(α)δ + L(α)(y − Cx̂)`, `C = [0 1]`, error `e = x − x̂`,
+//! augmented state `ξ = [e; x]`, performance output `z = Gξ = β − β̂`.
+//!
+//! Decision variables: `Q = diag(Q₁, Q₂) ≻ 0`, `P` (4 × 4 symmetric),
+//! `Dᵢ = [Q₁ D₁ᵢ; Q₁ D₂ᵢ]`, `Hᵢ`, `L̂ᵢ = Q₁Lᵢ`, `φ₁ᵢ, φ₂ᵢ, φ₃ᵢ`, `γ²`.
+//! The vertex LMIs are assembled from the shared builders of
+//! [`crate::analysis::finite_frequency`]:
+//!
+//! * `Θᵢⱼ = NB(𝓕ᵢⱼ; (Ĝ₁, Ĥ₁, φ₁ᵢ), (Ĝ₂, Ĥ₂, φ₂ᵢ))` with `𝓕ᵢⱼ` the
+//!   Finsler form of spec §0.5 for `X₂₁ = Dᵢ`, `X₃₂ = Hᵢ`, `X₂₁A = 𝔇ᵢⱼ`,
+//!   `X₂₁B = Ψ₃ᵢⱼ`, `Ĝ₁ = [0; Ψ₄ᵢⱼ; 0; 0]`, `Ĝ₂ = [0; Ψ₅ᵢⱼ; 0; 0]`,
+//!   `Ĥ₁ = [0 F̃₁ 0 0]`, `Ĥ₂ = [0 0 0 F̃₂]`; condition (3.23)
+//!   `Θᵢⱼ + Θⱼᵢ ≺ 0`, `i ≤ j`;
+//! * `Γᵢ = NB([−rQ  QÃᵢ + kQ; ∗  −rQ]; ([QẼ₁ᵢ; 0], [0 F̃₁], φ₃ᵢ)) ≺ 0`
+//!   (3.24), the disk `𝒟(−k, r)` for the augmented poles.
+//!
+//! Corrections of the printed statement (spec Part C): the (1,2) block is
+//! `P − Dᵢᵀ` (C3-3), row 4 / column 8 carry `φ₂ᵢ` (C3-4), `Γᵢ` uses
+//! `F̃₁ᵀ = [0; I₂]` (C3-5).  Gain recovery `Lᵢ = Q₁⁻¹L̂ᵢ`,
+//! `L(α) = Σ αᵢLᵢ`; Corollary 3.1: `γ* = √min γ²`.
+//!
+//! Variants ([`GkypCoupling`]): `AsPrinted` uses the Lyapunov matrix `Q`
+//! as GKYP multiplier, which forces `Re λ(Āᵢ − LᵢC) < −ϖ²/2` (spec §3.11)
+//! and makes `γ*` grow fast with `ϖ`; `Decoupled` uses a separate
+//! multiplier `Q_f ⪰ 0` (not in the book, never a larger `γ*`).  The
+//! entire frequency range ([`Band::Entire`]) is the bounded-real lemma
+//! with the same structured `Q` and elimination (spec §3.11), one LMI per
+//! vertex.  SI units (seconds) throughout: the as-printed `γ*` depends on
+//! the time unit (spec §F.2).
+//!
+//! Certificate: the LMI margins recomputed at the solver's point, plus a
+//! frozen verification on a grid of speeds and uncertainty values `N`: the
+//! band peak (Bruinsma–Steinbuch on the band) of the augmented system
+//! `(Ã + ΔÃ, B̃ + ΔB̃, G)` must be `≤ γ*` and its poles inside the disk.
+
+use faer::{c64, Mat};
+use lpvev_lmi::{block, Certificate, Expr, Problem, Settings, Star};
+
+use super::left_divide;
+use crate::analysis::finite_frequency::{
+    declare_multipliers, finsler_lmi, norm_bounded, Band, Finsler, GkypMultipliers,
+    NormBoundedTerm, Performance,
+};
+use crate::error::LpvError;
+use crate::lti::StateSpace;
+use crate::polytope::SchedulingMap;
+
+const RECIPE: &str = "finite-frequency H∞ observer (Thm 3.2, Cor 3.1)";
+
+/// The lateral bicycle model with norm-bounded stiffness uncertainty (3.1)–(3.7).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UncertainBicycle {
+    /// Mass `m` [kg].
+    pub m: f64,
+    /// CG to front axle `l_f` [m].
+    pub lf: f64,
+    /// CG to rear axle `l_r` [m].
+    pub lr: f64,
+    /// Yaw inertia `I_z` [kg·m²].
+    pub iz: f64,
+    /// Nominal front axle stiffness `c_f` [N/rad].
+    pub cf: f64,
+    /// Nominal rear axle stiffness `c_r` [N/rad].
+    pub cr: f64,
+    /// Front stiffness deviation `Δc_f ≥ 0` [N/rad].
+    pub dcf: f64,
+    /// Rear stiffness deviation `Δc_r ≥ 0` [N/rad].
+    pub dcr: f64,
+}
+
+impl UncertainBicycle {
+    /// Nominal and deviation from maximum stiffnesses with `c_min = κ c_max`
+    /// (spec Part D): `c = (c_max + c_min)/2`, `Δc = (c_max − c_min)/2`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_max_stiffness(
+        m: f64,
+        lf: f64,
+        lr: f64,
+        iz: f64,
+        cf_max: f64,
+        cr_max: f64,
+        kappa: f64,
+    ) -> Self {
+        UncertainBicycle {
+            m,
+            lf,
+            lr,
+            iz,
+            cf: 0.5 * (1.0 + kappa) * cf_max,
+            cr: 0.5 * (1.0 + kappa) * cr_max,
+            dcf: 0.5 * (1.0 - kappa) * cf_max,
+            dcr: 0.5 * (1.0 - kappa) * cr_max,
+        }
+    }
+
+    /// Errors unless every number is finite, `m, l_f, l_r, I_z, c_f, c_r > 0`
+    /// and `Δc ≥ 0`.
+    pub fn validate(&self) -> Result<(), LpvError> {
+        for (field, value, positive) in [
+            ("m", self.m, true),
+            ("lf", self.lf, true),
+            ("lr", self.lr, true),
+            ("iz", self.iz, true),
+            ("cf", self.cf, true),
+            ("cr", self.cr, true),
+            ("dcf", self.dcf, false),
+            ("dcr", self.dcr, false),
+        ] {
+            let ok = value.is_finite() && if positive { value > 0.0 } else { value >= 0.0 };
+            if !ok {
+                return Err(LpvError::Parameter {
+                    field,
+                    value,
+                    reason: if positive {
+                        "must be finite and > 0"
+                    } else {
+                        "must be finite and ≥ 0"
+                    },
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// `𝒜(c₁, c₂; ρ₁, ρ₂; μ)` of spec §0.2.
+    pub fn a_block(&self, c1: f64, c2: f64, rho1: f64, rho2: f64, mu: f64) -> Mat<f64> {
+        let (m, lf, lr, iz) = (self.m, self.lf, self.lr, self.iz);
+        let k = lr * c2 - lf * c1;
+        Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => -(c1 + c2) * rho1 / m,
+            (0, 1) => k * rho2 / m - mu,
+            (1, 0) => k / iz,
+            _ => -(lf * lf * c1 + lr * lr * c2) * rho1 / iz,
+        })
+    }
+
+    /// `𝔟(c₁; ρ₁)` of spec §0.2.
+    pub fn b_block(&self, c1: f64, rho1: f64) -> Mat<f64> {
+        Mat::from_fn(2, 1, |i, _| {
+            if i == 0 {
+                c1 * rho1 / self.m
+            } else {
+                self.lf * c1 / self.iz
+            }
+        })
+    }
+
+    /// `(A(vx), B(vx))` of (3.2) with `c̄ = c + Δc·N`.
+    pub fn matrices(&self, vx: f64, n: f64) -> (Mat<f64>, Mat<f64>) {
+        let (cf, cr) = (self.cf + self.dcf * n, self.cr + self.dcr * n);
+        (
+            self.a_block(cf, cr, 1.0 / vx, 1.0 / (vx * vx), 1.0),
+            self.b_block(cf, 1.0 / vx),
+        )
+    }
+}
+
+/// Which multiplier the GKYP part of Theorem 3.2 uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GkypCoupling {
+    /// The Lyapunov matrix `Q = diag(Q₁, Q₂)` of (3.19) (the book's choice).
+    AsPrinted,
+    /// A separate `Q_f ⪰ 0` (spec §3.11 option; never a larger `γ*`).
+    Decoupled,
+}
+
+/// Settings of [`finite_frequency_observer`], with documented defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FfObserverOptions {
+    /// Performance band. Default `Low { omega: 0.8π }` (0.4 Hz, §3.7 O2).
+    pub band: Band,
+    /// Disk centre `−k` [1/s]. Default 500 (spec Part D).
+    pub k: f64,
+    /// Disk radius `r` [1/s]. Default 500.
+    pub r: f64,
+    /// GKYP multiplier. Default [`GkypCoupling::AsPrinted`].
+    pub coupling: GkypCoupling,
+    /// Speeds of the frozen verification. Default 41.
+    pub grid_speeds: usize,
+    /// Uncertainty values `N` of the frozen verification, equally spaced in
+    /// `[−1, 1]`. Default 5.
+    pub grid_uncertainty: usize,
+    /// LMI settings. Default: strict margin 1e-6 (spec Part D, SI units).
+    pub settings: Settings,
+}
+
+impl Default for FfObserverOptions {
+    fn default() -> Self {
+        FfObserverOptions {
+            band: Band::Low {
+                omega: 0.8 * std::f64::consts::PI,
+            },
+            k: 500.0,
+            r: 500.0,
+            coupling: GkypCoupling::AsPrinted,
+            grid_speeds: 41,
+            grid_uncertainty: 5,
+            settings: Settings {
+                strict_margin: 1e-6,
+                ..Settings::default()
+            },
+        }
+    }
+}
+
+/// One frozen point of the verification.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrozenCheck {
+    /// Speed [m/s].
+    pub vx: f64,
+    /// Uncertainty value `N`.
+    pub n: f64,
+    /// Band peak of `z/δ` (Bruinsma–Steinbuch on the band).
+    pub band_gain: f64,
+    /// Largest `|λ + k| − r` over the augmented poles (< 0: inside the disk).
+    pub disk_excess: f64,
+}
+
+/// A certified finite-frequency observer design.
+#[derive(Clone, Debug)]
+pub struct FfObserverDesign {
+    /// The model designed for.
+    pub model: UncertainBicycle,
+    /// Speed range `[v̲, v̄]` [m/s].
+    pub v_min: f64,
+    pub v_max: f64,
+    /// Band, disk and multiplier used.
+    pub options: FfObserverOptions,
+    /// Certified `γ*`.
+    pub gamma: f64,
+    /// Vertex gains `L₁, L₂, L₃` (2 × 1; vertex 1 at `v̄`, 3 at `v̲`).
+    pub gains: Vec<Mat<f64>>,
+    /// `Q₁` at the optimum.
+    pub q1: Mat<f64>,
+    /// LMI certificate at the solver's point.
+    pub certificate: Certificate,
+    /// Frozen verification points.
+    pub frozen: Vec<FrozenCheck>,
+}
+
+impl FfObserverDesign {
+    /// The scheduling map (vertex weights of `vx`).
+    pub fn map(&self) -> SchedulingMap {
+        SchedulingMap::InverseSpeedTriangle {
+            v_min: self.v_min,
+            v_max: self.v_max,
+        }
+    }
+
+    /// `L(vx) = Σ αᵢ(vx) Lᵢ` with `vx` clamped to the range.
+    pub fn gain(&self, vx: f64) -> Result<Mat<f64>, LpvError> {
+        let vx = clamp_speed(vx, self.v_min, self.v_max)?;
+        let w = self.map().weights(&[vx])?;
+        Ok(crate::polytope::blend(&self.gains, &w))
+    }
+
+    /// The nominal observer matrices `(Ā(α), B̄(α)) = Σαᵢ(Āᵢ, B̄ᵢ)` at `vx`
+    /// (clamped); the triangle polytope is exact, so these are `A`, `B` of
+    /// (3.2) at the nominal stiffnesses.
+    pub fn nominal(&self, vx: f64) -> Result<(Mat<f64>, Mat<f64>), LpvError> {
+        let vx = clamp_speed(vx, self.v_min, self.v_max)?;
+        Ok(self.model.matrices(vx, 0.0))
+    }
+
+    /// The frozen augmented system `(Ã + ΔÃ, B̃ + ΔB̃, G, 0)` at speed `vx`
+    /// and uncertainty `N` (state `[e; x]`, input `δ`, output `β − β̂`).
+    pub fn augmented_system(&self, vx: f64, n: f64) -> Result<StateSpace, LpvError> {
+        augmented(&self.model, &self.gain(vx)?, vx, n)
+    }
+
+    /// Worst frozen band gain of the verification.
+    pub fn worst_band_gain(&self) -> f64 {
+        self.frozen.iter().map(|f| f.band_gain).fold(0.0, f64::max)
+    }
+
+    /// Worst disk excess of the verification (< 0: all poles in the disk).
+    pub fn worst_disk_excess(&self) -> f64 {
+        self.frozen
+            .iter()
+            .map(|f| f.disk_excess)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+fn clamp_speed(vx: f64, v_min: f64, v_max: f64) -> Result<f64, LpvError> {
+    if !vx.is_finite() {
+        return Err(LpvError::Parameter {
+            field: "vx",
+            value: vx,
+            reason: "must be finite",
+        });
+    }
+    Ok(vx.clamp(v_min, v_max))
+}
+
+fn augmented(
+    model: &UncertainBicycle,
+    l: &Mat<f64>,
+    vx: f64,
+    n: f64,
+) -> Result<StateSpace, LpvError> {
+    let (abar, bbar) = model.matrices(vx, 0.0);
+    let (a, b) = model.matrices(vx, n);
+    let c = [0.0, 1.0];
+    // ė = (Ā − LC)e + (A − Ā)x + (B − B̄)δ,  ẋ = Ax + Bδ.
+    let aa = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
+        (true, true) => abar[(i, j)] - l[(i, 0)] * c[j],
+        (true, false) => a[(i, j - 2)] - abar[(i, j - 2)],
+        (false, true) => 0.0,
+        (false, false) => a[(i - 2, j - 2)],
+    });
+    let bb = Mat::from_fn(4, 1, |i, _| {
+        if i < 2 {
+            b[(i, 0)] - bbar[(i, 0)]
+        } else {
+            b[(i - 2, 0)]
+        }
+    });
+    let g = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
+    Ok(StateSpace::new(aa, bb, g, Mat::zeros(1, 1))?)
+}
+
+/// Vertex data of (3.5)–(3.7): `(Āₗ, B̄ₗ, E₁ₗ, E₂ₗ)`.
+struct VertexData {
+    a: Mat<f64>,
+    b: Mat<f64>,
+    e1: Mat<f64>,
+    e2: Mat<f64>,
+}
+
+fn vertex_data(model: &UncertainBicycle, v_min: f64, v_max: f64) -> Vec<VertexData> {
+    let (a, b) = (1.0 / v_max, 1.0 / v_min);
+    [(a, a * a), (0.5 * (a + b), a * b), (b, b * b)]
+        .into_iter()
+        .map(|(r1, r2)| {
+            let db = model.b_block(model.dcf, r1);
+            VertexData {
+                a: model.a_block(model.cf, model.cr, r1, r2, 1.0),
+                b: model.b_block(model.cf, r1),
+                e1: model.a_block(model.dcf, model.dcr, r1, r2, 0.0),
+                e2: Mat::from_fn(2, 2, |i, j| if j == 0 { db[(i, 0)] } else { 0.0 }),
+            }
+        })
+        .collect()
+}
+
+fn stack2(top: &Expr, bottom: &Expr) -> Expr {
+    Expr::vstack(&[top, bottom])
+}
+
+/// Solves Corollary 3.1 (minimal `γ` subject to (3.23), (3.24)) for the
+/// speed range `[v_min, v_max]` and returns the certified design.
+pub fn finite_frequency_observer(
+    model: &UncertainBicycle,
+    v_min: f64,
+    v_max: f64,
+    options: &FfObserverOptions,
+) -> Result<FfObserverDesign, LpvError> {
+    model.validate()?;
+    options.band.validate()?;
+    SchedulingMap::InverseSpeedTriangle { v_min, v_max }.validate()?;
+    for (field, value) in [("k", options.k), ("r", options.r)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(LpvError::Parameter {
+                field,
+                value,
+                reason: "must be finite and > 0",
+            });
+        }
+    }
+    if options.r > options.k {
+        return Err(LpvError::Parameter {
+            field: "r",
+            value: options.r,
+            reason: "must not exceed k (the disk must lie in the left half plane)",
+        });
+    }
+    if options.band.is_complex() {
+        return Err(LpvError::Unsupported {
+            what: RECIPE,
+            reason: "Theorem 3.2 is implemented for the low and high bands and the entire range",
+        });
+    }
+    let wrap = |e| LpvError::from_lmi(RECIPE, e);
+    let verts = vertex_data(model, v_min, v_max);
+    let nv = verts.len();
+    let (k, r) = (options.k, options.r);
+
+    let mut lmi = Problem::new();
+    let q1 = lmi.symmetric("Q1", 2);
+    let q2 = lmi.symmetric("Q2", 2);
+    lmi.positive_definite("Q1 ≻ 0", &q1).map_err(wrap)?;
+    lmi.positive_definite("Q2 ≻ 0", &q2).map_err(wrap)?;
+    let q = Expr::block_diag(&[&q1, &q2]);
+    let mu = lmi.scalar("γ²");
+    let lhat: Vec<Expr> = (0..nv)
+        .map(|i| lmi.full(&format!("L̂{}", i + 1), 2, 1))
+        .collect();
+    let phi3: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("φ3,{}", i + 1)))
+        .collect();
+    let c = Mat::from_fn(1, 2, |_, j| j as f64);
+    let g = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
+    let f1t = Mat::from_fn(2, 4, |i, j| if j == i + 2 { 1.0 } else { 0.0 }); // F̃₁ = [0 I₂]
+    let f2t = Mat::from_fn(2, 1, |_, _| 1.0); // F̃₂ = [1 1]ᵀ
+
+    // Ξ₁ᵢ = QÃᵢ, Ξ₂ᵢ = QẼ₁ᵢ.
+    let q1_err = |i: usize| &q1 * &verts[i].a - &lhat[i] * &c;
+    let xi1 = |i: usize| Expr::block_diag(&[&q1_err(i), &(&q2 * &verts[i].a)]);
+    let xi2 = |i: usize| stack2(&(&q1 * &verts[i].e1), &(&q2 * &verts[i].e1));
+
+    match options.band {
+        Band::Entire => {
+            let phi1: Vec<Expr> = (0..nv)
+                .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
+                .collect();
+            let phi2: Vec<Expr> = (0..nv)
+                .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
+                .collect();
+            for i in 0..nv {
+                let qb = stack2(&Expr::zeros(2, 1), &(&q2 * &verts[i].b));
+                let qe2 = stack2(&(&q1 * &verts[i].e2), &(&q2 * &verts[i].e2));
+                #[rustfmt::skip]
+                let base = block![
+                    [xi1(i).he(), qb,                      g.transpose().to_owned()],
+                    [Star,        -mu.times(&Mat::identity(1, 1)), Mat::zeros(1, 1)],
+                    [Star,        Star,                    -Expr::identity(1)],
+                ];
+                let h1 = Mat::from_fn(2, 6, |a, b| if b < 4 { f1t[(a, b)] } else { 0.0 });
+                let h2 = Mat::from_fn(2, 6, |a, b| if b == 4 { f2t[(a, 0)] } else { 0.0 });
+                let pad = |e: Expr| Expr::vstack(&[&e, &Expr::zeros(2, 2)]);
+                let nb = norm_bounded(
+                    &base,
+                    &[
+                        NormBoundedTerm {
+                            g: pad(xi2(i)),
+                            h: h1,
+                            phi: phi1[i].clone(),
+                        },
+                        NormBoundedTerm {
+                            g: pad(qe2),
+                            h: h2,
+                            phi: phi2[i].clone(),
+                        },
+                    ],
+                )
+                .map_err(wrap)?;
+                lmi.negative_definite(
+                    &format!("bounded real (entire range), vertex {}", i + 1),
+                    &nb,
+                )
+                .map_err(wrap)?;
+            }
+        }
+        band => {
+            let mult = match options.coupling {
+                GkypCoupling::AsPrinted => GkypMultipliers {
+                    band,
+                    p: lmi.symmetric("P", 4),
+                    q: q.clone(),
+                    p_im: None,
+                    q_im: None,
+                },
+                GkypCoupling::Decoupled => {
+                    declare_multipliers(&mut lmi, "f", 4, &band, false).map_err(wrap)?
+                }
+            };
+            let d1: Vec<Expr> = (0..nv)
+                .map(|i| lmi.full(&format!("D1,{}", i + 1), 2, 2))
+                .collect();
+            let d2: Vec<Expr> = (0..nv)
+                .map(|i| lmi.full(&format!("D2,{}", i + 1), 2, 2))
+                .collect();
+            let h: Vec<Expr> = (0..nv)
+                .map(|i| lmi.scalar(&format!("H{}", i + 1)))
+                .collect();
+            let phi1: Vec<Expr> = (0..nv)
+                .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
+                .collect();
+            let phi2: Vec<Expr> = (0..nv)
+                .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
+                .collect();
+            // Θᵢⱼ of (3.23).
+            let theta = |i: usize, j: usize| -> Result<Expr, lpvev_lmi::LmiError> {
+                let di = block![[&q1, &d1[i]], [&q1, &d2[i]]];
+                let err = q1_err(i);
+                // 𝔇ᵢⱼ = [Q₁Āᵢ − L̂ᵢC, D₁ᵢĀⱼ; Q₁Āᵢ − L̂ᵢC, D₂ᵢĀⱼ].
+                let dij = block![[&err, &d1[i] * &verts[j].a], [&err, &d2[i] * &verts[j].a]];
+                let psi3 = stack2(&(&d1[i] * &verts[j].b), &(&d2[i] * &verts[j].b));
+                let q1e1 = &q1 * &verts[i].e1;
+                let q1e2 = &q1 * &verts[i].e2;
+                let psi4 = stack2(
+                    &(&q1e1 + &d1[i] * &verts[j].e1),
+                    &(&q1e1 + &d2[i] * &verts[j].e1),
+                );
+                let psi5 = stack2(
+                    &(&q1e2 + &d1[i] * &verts[j].e2),
+                    &(&q1e2 + &d2[i] * &verts[j].e2),
+                );
+                let f = Finsler {
+                    c: g.clone(),
+                    x12: None,
+                    x21: di,
+                    x21_a: dij,
+                    x21_b: psi3,
+                    x22: None,
+                    x32: Some(h[i].clone()),
+                    x41: None,
+                    x41_a: None,
+                    x41_b: None,
+                    x42: None,
+                };
+                let base = finsler_lmi(&mult, &f, Performance::Hinf, &mu)?;
+                // ζ = (ξ̇, ξ, z, w): sizes 4, 4, 1, 1.
+                let pad_g = |e: Expr| Expr::vstack(&[&Expr::zeros(4, 2), &e, &Expr::zeros(2, 2)]);
+                let h1 = Mat::from_fn(2, 10, |a, b| {
+                    if (4..8).contains(&b) {
+                        f1t[(a, b - 4)]
+                    } else {
+                        0.0
+                    }
+                });
+                let h2 = Mat::from_fn(2, 10, |a, b| if b == 9 { f2t[(a, 0)] } else { 0.0 });
+                norm_bounded(
+                    &base,
+                    &[
+                        NormBoundedTerm {
+                            g: pad_g(psi4),
+                            h: h1,
+                            phi: phi1[i].clone(),
+                        },
+                        NormBoundedTerm {
+                            g: pad_g(psi5),
+                            h: h2,
+                            phi: phi2[i].clone(),
+                        },
+                    ],
+                )
+            };
+            for i in 0..nv {
+                for j in i..nv {
+                    let s = theta(i, j).map_err(wrap)? + theta(j, i).map_err(wrap)?;
+                    lmi.negative_definite(
+                        &format!("Θ{}{} + Θ{}{} (3.23)", i + 1, j + 1, j + 1, i + 1),
+                        &s,
+                    )
+                    .map_err(wrap)?;
+                }
+            }
+        }
+    }
+    // Γᵢ of (3.24).
+    for (i, phi3_i) in phi3.iter().enumerate() {
+        let base = block![[-r * &q, xi1(i) + k * &q], [Star, -r * &q]];
+        let gg = Expr::vstack(&[&xi2(i), &Expr::zeros(4, 2)]);
+        let hh = Mat::from_fn(2, 8, |a, b| if b >= 4 { f1t[(a, b - 4)] } else { 0.0 });
+        let gamma_i = norm_bounded(
+            &base,
+            &[NormBoundedTerm {
+                g: gg,
+                h: hh,
+                phi: phi3_i.clone(),
+            }],
+        )
+        .map_err(wrap)?;
+        lmi.negative_definite(&format!("Γ{} (3.24)", i + 1), &gamma_i)
+            .map_err(wrap)?;
+    }
+    lmi.minimise(&mu).map_err(wrap)?;
+    let sol = lmi.solve(&options.settings).map_err(wrap)?;
+
+    let q1v = sol.value(&q1).map_err(wrap)?;
+    let gains = lhat
+        .iter()
+        .map(|l| left_divide(RECIPE, &q1v, &sol.value(l).map_err(wrap)?))
+        .collect::<Result<Vec<_>, _>>()?;
+    let gamma = sol.scalar(&mu).map_err(wrap)?.max(0.0).sqrt();
+    let mut design = FfObserverDesign {
+        model: model.clone(),
+        v_min,
+        v_max,
+        options: options.clone(),
+        gamma,
+        gains,
+        q1: q1v,
+        certificate: sol.certificate().clone(),
+        frozen: Vec::new(),
+    };
+    design.frozen = verify(&design)?;
+    if !design.certificate.holds() {
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE,
+            reason: format!(
+                "LMI {:?}",
+                design.certificate.first_failure().map(|e| &e.name)
+            ),
+        });
+    }
+    if let Some(bad) = design
+        .frozen
+        .iter()
+        .find(|f| f.band_gain > gamma * (1.0 + 1e-6))
+    {
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE,
+            reason: format!(
+                "frozen band gain {} at vx = {}, N = {} above the certified γ* = {gamma}",
+                bad.band_gain, bad.vx, bad.n
+            ),
+        });
+    }
+    if let Some(bad) = design.frozen.iter().find(|f| f.disk_excess >= 0.0) {
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE,
+            reason: format!(
+                "augmented poles leave the disk D(−{k}, {r}) at vx = {}, N = {} (excess {})",
+                bad.vx, bad.n, bad.disk_excess
+            ),
+        });
+    }
+    Ok(design)
+}
+
+/// The frozen verification of a design on its speed × uncertainty grid.
+fn verify(d: &FfObserverDesign) -> Result<Vec<FrozenCheck>, LpvError> {
+    let o = &d.options;
+    let (lo, hi) = o.band.interval();
+    let ns = o.grid_speeds.max(2);
+    let nn = o.grid_uncertainty.max(1);
+    let mut out = Vec::with_capacity(ns * nn);
+    for s in 0..ns {
+        let vx = d.v_min + (d.v_max - d.v_min) * s as f64 / (ns - 1) as f64;
+        for t in 0..nn {
+            let n = if nn == 1 {
+                0.0
+            } else {
+                -1.0 + 2.0 * t as f64 / (nn - 1) as f64
+            };
+            let sys = d.augmented_system(vx, n)?;
+            let band_gain = sys.hinf_norm_band(lo, hi)?;
+            let disk_excess = sys
+                .poles()?
+                .into_iter()
+                .map(|z: c64| (z + c64::new(o.k, 0.0)).norm() - o.r)
+                .fold(f64::NEG_INFINITY, f64::max);
+            out.push(FrozenCheck {
+                vx,
+                n,
+                band_gain,
+                disk_excess,
+            });
+        }
+    }
+    Ok(out)
+}
