@@ -1,0 +1,133 @@
+//! Chapter 3 end to end (quick mode): identification, Corollary 3.1 over
+//! the bands, independent frequency sweeps and the estimation runs.  The
+//! comparative claims are re-asserted from the summary numbers, and the
+//! reported gains are checked independently: the frozen error systems are
+//! rebuilt here from the summary's model and gains, and their band peaks
+//! (Bruinsma–Steinbuch on the band) compared with γ*.
+
+use faer::Mat;
+use lpvev_apps::{ch3, RunOptions};
+use lpvev_lpv::StateSpace;
+use serde_json::Value;
+use std::f64::consts::PI;
+
+fn num(v: &Value, path: &[&str]) -> f64 {
+    let mut x = v;
+    for p in path {
+        x = &x[*p];
+    }
+    x.as_f64()
+        .unwrap_or_else(|| panic!("summary key {path:?} is not a number: {x}"))
+}
+
+#[test]
+fn chapter_3_runs_and_its_claims_hold() {
+    let out = ch3::run(&RunOptions { quick: true }).expect("chapter 3 run");
+    for c in &out.checks {
+        eprintln!(
+            "{} {}: {}",
+            if c.passed { "pass" } else { "FAIL" },
+            c.name,
+            c.detail
+        );
+    }
+    assert!(out.passed(), "a chapter-3 check failed");
+    let s = &out.summary;
+
+    // Identification: stiffnesses within 5 % on noise-free measurements.
+    for k in ["cf_error_pct", "cr_error_pct"] {
+        assert!(
+            num(s, &["identification", "noise_free", k]).abs() < 5.0,
+            "{k}"
+        );
+    }
+    assert!(num(s, &["identification", "cost"]) <= num(s, &["identification", "cost_at_truth"]));
+
+    // Table 3.2: non-decreasing with the band; decoupled never above as printed.
+    let printed: Vec<f64> = ["w0_1", "w1", "w0_8pi", "w10"]
+        .iter()
+        .map(|k| num(s, &["gamma", "as_printed", k]))
+        .collect();
+    let decoupled: Vec<f64> = ["w0_1", "w1", "w0_8pi", "w10", "w100"]
+        .iter()
+        .map(|k| num(s, &["gamma", "decoupled", k]))
+        .collect();
+    assert!(
+        printed.windows(2).all(|w| w[1] >= w[0] * (1.0 - 1e-6)),
+        "{printed:?}"
+    );
+    assert!(
+        decoupled.windows(2).all(|w| w[1] >= w[0] * (1.0 - 1e-6)),
+        "{decoupled:?}"
+    );
+    for k in 0..4 {
+        assert!(decoupled[k] <= printed[k] * (1.0 + 1e-5));
+    }
+    let gamma = printed[2];
+    assert!(num(s, &["design", "sweep_peak"]) <= gamma);
+
+    // Independent: rebuild the frozen error systems from the summary.
+    let m = &s["model"];
+    let (cf, cr, dcf, dcr, iz) = (
+        num(m, &["cf"]),
+        num(m, &["cr"]),
+        num(m, &["dcf"]),
+        num(m, &["dcr"]),
+        num(m, &["iz"]),
+    );
+    let (mass, lf, lr) = (880.0, 1.082, 0.808);
+    let gains: Vec<[f64; 2]> = s["design"]["gains"]
+        .as_array()
+        .expect("gains")
+        .iter()
+        .map(|g| [g[0].as_f64().unwrap(), g[1].as_f64().unwrap()])
+        .collect();
+    let ab = |vx: f64, cf: f64, cr: f64| {
+        let k = lr * cr - lf * cf;
+        (
+            [
+                [-(cf + cr) / (mass * vx), k / (mass * vx * vx) - 1.0],
+                [k / iz, -(lf * lf * cf + lr * lr * cr) / (iz * vx)],
+            ],
+            [cf / (mass * vx), lf * cf / iz],
+        )
+    };
+    let mut worst: f64 = 0.0;
+    for i in 0..12 {
+        let vx = 1.0 + 9.0 * i as f64 / 11.0;
+        // Triangle weights in s = (1/vx − 1/10)/(1 − 1/10).
+        let t = (1.0 / vx - 0.1) / 0.9;
+        let w = [(1.0 - t) * (1.0 - t), 2.0 * t * (1.0 - t), t * t];
+        let l = [0, 1].map(|r| (0..3).map(|j| w[j] * gains[j][r]).sum::<f64>());
+        for n in [-1.0, 0.0, 1.0] {
+            let (a0, b0) = ab(vx, cf, cr);
+            let (a1, b1) = ab(vx, cf + n * dcf, cr + n * dcr);
+            let a = Mat::from_fn(4, 4, |r, c| match (r < 2, c < 2) {
+                (true, true) => a0[r][c] - if c == 1 { l[r] } else { 0.0 },
+                (true, false) => a1[r][c - 2] - a0[r][c - 2],
+                (false, true) => 0.0,
+                (false, false) => a1[r - 2][c - 2],
+            });
+            let b = Mat::from_fn(4, 1, |r, _| if r < 2 { b1[r] - b0[r] } else { b1[r - 2] });
+            let c = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
+            let g = StateSpace::new(a, b, c, Mat::zeros(1, 1)).unwrap();
+            for z in g.poles().unwrap() {
+                assert!(
+                    (z.re + 500.0).hypot(z.im) < 500.0,
+                    "pole {z} outside the disk at vx = {vx}"
+                );
+            }
+            worst = worst.max(g.hinf_norm_band(0.0, 0.8 * PI).unwrap());
+        }
+    }
+    assert!(worst <= gamma, "rebuilt band peak {worst} > γ* {gamma}");
+
+    // Estimation: the observer follows the true sideslip.
+    for test in ["random_steer", "slalom"] {
+        let e = num(s, &["estimation", test, "observer", "rms_rad"]);
+        let b = num(s, &["estimation", test, "beta_rms_rad"]);
+        assert!(e < 0.5 * b, "{test}: {e} vs {b}");
+    }
+    assert!(out.files.iter().any(|f| f.name == "fig_poles.png"));
+    assert!(out.markdown.contains("Table 3.2"));
+}
