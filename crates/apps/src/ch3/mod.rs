@@ -603,9 +603,9 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         let fig = Figure::new(format!("Chapter 3 estimation, {name} (cf. Figs 3.11–3.14)"))
             .panel(
                 Panel::new("t [s]", "sideslip β [rad]")
-                    .series(Series::trace("true (simulator)", t, &run.beta_true))
-                    .series(Series::trace("measured v_y/v_x (GPS)", t, &run.log.beta))
-                    .series(Series::trace("estimated β̂ (observer)", t, &bh))
+                    .series(Series::trace("measured v_y/v_x (GPS)", t, &run.log.beta).colour(1))
+                    .series(Series::trace("true (simulator)", t, &run.beta_true).colour(0))
+                    .series(Series::trace("estimated β̂ (observer)", t, &bh).colour(2))
                     .series(Series::dashed(
                         "nominal model, L = 0",
                         t.iter().copied().zip(bo.iter().copied()),
@@ -733,14 +733,17 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         &Figure::new("Frozen error systems: σ̄ over frequency, certified γ* and the design band")
             .panel(sig_panel),
     )?;
-    let mut gam_panel = Panel::new("band upper bound ϖ [rad/s]", "γ*").log_x();
+    // The as-printed ϖ = 10 value (hundreds) is listed in the table, not drawn.
+    let mut gam_panel = Panel::new("band upper bound ϖ [rad/s]", "γ*")
+        .log_x()
+        .y_range(0.0, 3.5);
     gam_panel = gam_panel
         .series(Series::points(
-            "Theorem 3.2 as printed",
+            "Theorem 3.2 as printed (ϖ = 10 off scale, see table)",
             printed_bands
                 .iter()
                 .zip(&printed)
-                .filter_map(|(w, g)| g.map(|g| (*w, g))),
+                .filter_map(|(w, g)| g.filter(|g| *g < 3.5).map(|g| (*w, g))),
         ))
         .series(Series::points(
             "decoupled multiplier",
@@ -840,7 +843,13 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         main.gamma
     ));
     md.push_str(&est_md);
-    md.push('\n');
+    md.push_str(
+        "\nThe observer follows the true sideslip within a small fraction of its RMS on both tests. It does not beat the nominal \
+         model run open loop (L = 0) on the β error here: with the simulator's small-slip tyres the nominal model (5/6 of the \
+         identified maximum stiffness) is already close, and the observer feeds the measured yaw rate — gyro noise, bias and the \
+         32 ms lag of the 5 Hz low-pass filter the book applies — into β̂ (without the filter the observer's errors drop by about \
+         5 %, still not below the open-loop model's). The book makes no such comparison.\n",
+    );
     md.push_str(&out.markdown.clone());
     let mut gam_printed = serde_json::Map::new();
     for (w, g) in printed_bands.iter().zip(&printed) {
