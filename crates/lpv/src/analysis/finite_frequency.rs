@@ -72,9 +72,13 @@ pub enum Band {
 /// The entries of `Ψ = [ψ₁₁ ψ₁₂; ψ̄₁₂ ψ₂₂]` of a band (`ψ₁₂ = re + j·im`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Psi {
+    /// `ψ₁₁`.
     pub p11: f64,
+    /// `Re ψ₁₂`.
     pub p12_re: f64,
+    /// `Im ψ₁₂` (non-zero only for the middle band).
     pub p12_im: f64,
+    /// `ψ₂₂`.
     pub p22: f64,
 }
 
@@ -182,10 +186,15 @@ impl Performance {
 /// (`P_im`, `Q_im` skew; `None` when restricted to real matrices).
 #[derive(Clone, Debug)]
 pub struct GkypMultipliers {
+    /// The band the multipliers belong to.
     pub band: Band,
+    /// `Re P` (symmetric, sign-indefinite).
     pub p: Expr,
+    /// `Re Q` (the zero matrix for [`Band::Entire`]).
     pub q: Expr,
+    /// `Im P` (skew), if Hermitian.
     pub p_im: Option<Expr>,
+    /// `Im Q` (skew), if Hermitian.
     pub q_im: Option<Expr>,
 }
 
@@ -430,8 +439,11 @@ pub fn finsler_lmi(
 /// the `−φI` diagonal blocks of the result).
 #[derive(Clone, Debug)]
 pub struct NormBoundedTerm {
+    /// `Ĝ` (N × q).
     pub g: Expr,
+    /// `Ĥ` (p × N), constant.
     pub h: Mat<f64>,
+    /// `φ` (1 × 1).
     pub phi: Expr,
 }
 
@@ -476,8 +488,9 @@ pub struct FiniteFrequencyBound {
     pub value: f64,
     /// The band it holds on.
     pub band: Band,
-    /// `Re P`, `Re Q` at the optimum.
+    /// `Re P` at the optimum.
     pub p: Mat<f64>,
+    /// `Re Q` at the optimum.
     pub q: Mat<f64>,
     /// The LMI certificate at the returned point.
     pub certificate: Certificate,

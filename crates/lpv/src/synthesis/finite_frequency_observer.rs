@@ -228,8 +228,9 @@ pub struct FrozenCheck {
 pub struct FfObserverDesign {
     /// The model designed for.
     pub model: UncertainBicycle,
-    /// Speed range `[v̲, v̄]` [m/s].
+    /// Lower end `v̲` of the speed range [m/s].
     pub v_min: f64,
+    /// Upper end `v̄` of the speed range [m/s].
     pub v_max: f64,
     /// Band, disk and multiplier used.
     pub options: FfObserverOptions,
