@@ -1,0 +1,158 @@
+//! Checks against outside numbers and of the remaining models: the
+//! CommonRoad vehicle-2 preset against the CommonRoad multi-body model's
+//! published step-steer response (spec V-20), hard braking through the
+//! speed profile down to a stop, and the sensor models (GPS rate and
+//! latency, encoder quantisation, accelerometer bias, gyro noise).
+
+use lpvev_vehicle::closed_loop::Simulation;
+use lpvev_vehicle::manoeuvre::{Manoeuvre, SpeedProfile};
+use lpvev_vehicle::params::G;
+use lpvev_vehicle::sensors::SensorConfig;
+use lpvev_vehicle::{presets, Plant, PlantInput, VehicleState};
+
+const H: f64 = 1e-3;
+
+/// V-20 step steer: steer rate 0.2 rad/s for 0.1 s (δ = 0.02 rad), no
+/// torque, 20 m/s; at t = 3 s the CommonRoad multi-body model (3.0.2,
+/// symmetric variant: r = 0.15151 rad/s, v_x = 19.884 m/s, X = 58.115 m,
+/// Y = 11.981 m; default variant r = 0.15704) within the spec's tolerances:
+/// r within 5 %, v_x within 0.5 %, position within 2 % of the distance.
+#[test]
+fn commonroad_vehicle2_step_steer_matches_the_multibody_reference() {
+    let p = presets::cr_vehicle2();
+    let mut plant = Plant::new(p.clone(), H, VehicleState::straight(20.0, p.re)).unwrap();
+    let mut u = PlantInput::coast(1.0);
+    for _ in 0..3000 {
+        u.delta_cmd = (0.2 * plant.time()).min(0.02);
+        plant.step(&u).unwrap();
+    }
+    let s = plant.state();
+    let (r, vx, x, y) = (s.r(), s.vx(), s.x(), s.y());
+    println!(
+        "cr_vehicle2 step steer at 3 s: r {r:.5} rad/s, vx {vx:.3} m/s, X {x:.3} m, Y {y:.3} m"
+    );
+    assert!((r / 0.15151 - 1.0).abs() < 0.05 && (r / 0.15704 - 1.0).abs() < 0.05);
+    assert!((vx / 19.884 - 1.0).abs() < 0.005);
+    let dist = 58.115f64.hypot(11.981);
+    assert!((x - 58.115).hypot(y - 11.981) < 0.02 * dist);
+}
+
+/// Hard braking through `SpeedProfile::Brake` from 25 m/s on the chapter-5
+/// car: below the friction limit (600 N·m per wheel) the deceleration is
+/// `(Σ T_b / R_e + f_r m g + ½ ρ C_dA v²)/(m + 4 I_w/R_e²)` within 2 %; at
+/// the brakes' limits (2000/1000 N·m) on μ = 0.8 the wheels lock and the
+/// deceleration stays below μ g (+2 %) above v_low and above 0.6 μ g (sliding
+/// friction of the Magic Formula at κ = −1); both runs stop without NaN
+/// and stay stopped.
+#[test]
+fn hard_braking_decelerates_as_predicted_and_stops() {
+    let p = presets::car_ch5();
+    for (torque, mu) in [(600.0, 1.0), (5000.0, 0.8)] {
+        let mut m = Manoeuvre::step_steer(25.0, 0.0, 1.0, mu, 10.0);
+        m.speed = SpeedProfile::Brake { t0: 1.0, torque };
+        let mut sim = Simulation::new(p.clone(), m, H).unwrap();
+        sim.run().unwrap();
+        let tr = sim.trace();
+        let (t, vx, ax) = (
+            tr.column("t_s").unwrap(),
+            tr.column("vx_mps").unwrap(),
+            tr.column("ax_mps2").unwrap(),
+        );
+        assert!(vx.iter().chain(&ax).all(|v| v.is_finite()));
+        assert!(
+            sim.plant().is_stopped(),
+            "not stopped: {}",
+            vx.last().unwrap()
+        );
+        assert!(vx.iter().all(|&v| v > -1e-3));
+        // A window after the brake lag with the car still fast.
+        let k = (0..t.len()).find(|&k| t[k] >= 1.5).unwrap();
+        let v = vx[k];
+        let tb: f64 = (0..4).map(|i| torque.min(p.brake_max(i))).sum();
+        // The brakes also decelerate the four wheels: m_eff = m + 4 I_w/R_e².
+        let m_eff = p.m + 4.0 * p.iw / (p.re * p.re);
+        let predicted = (tb / p.re + p.fr * p.m * G + 0.5 * p.rho_air * p.cd_a * v * v) / m_eff;
+        let decel = -ax[k];
+        println!("brake {torque} N·m on μ {mu}: deceleration {decel:.3} m/s², predicted {predicted:.3}, μg {:.3}", mu * G);
+        if predicted < 0.8 * mu * G {
+            assert!((decel / predicted - 1.0).abs() < 0.02);
+        } else {
+            // Above v_low only: below it the R-09 slip damping (not
+            // friction-limited, as specified) adds a short spike at the stop.
+            let v_low = p.low_speed.v_low;
+            assert!((0..t.len()).all(|k| vx[k] < v_low || -ax[k] <= 1.02 * mu * G));
+            assert!(decel > 0.6 * mu * G);
+        }
+    }
+}
+
+/// Sensor models against their settings: GPS at 10 Hz (the value changes
+/// only on its grid) and 50 ms late; hand-wheel encoder multiples of 0.1°;
+/// accelerometer mean error = bias 0.02 m/s², noise σ 0.05; gyro σ 0.003.
+#[test]
+fn sensors_follow_their_settings() {
+    let p = presets::egv_ch2();
+    let m = Manoeuvre::step_steer(8.0, 0.05, 0.05, 1.0, 20.0);
+    let cfg = SensorConfig::default();
+    let mut sim = Simulation::new(p.clone(), m, H)
+        .unwrap()
+        .with_sensors(cfg.clone())
+        .with_log_rate(None);
+    sim.run().unwrap();
+    let tr = sim.trace();
+    let c = |n: &str| tr.column(n).unwrap();
+    let (t, vx, vx_gps, delta, dsw_m, ax, ax_m, r, r_m) = (
+        c("t_s"),
+        c("vx_mps"),
+        c("vx_gps_mps"),
+        c("delta_rad"),
+        c("delta_sw_meas_rad"),
+        c("ax_mps2"),
+        c("ax_meas_mps2"),
+        c("r_radps"),
+        c("r_meas_radps"),
+    );
+    // GPS: changes at most once per 0.1 s.
+    let changes: Vec<f64> = (1..t.len())
+        .filter(|&k| vx_gps[k] != vx_gps[k - 1])
+        .map(|k| t[k])
+        .collect();
+    assert!(changes.len() > 150);
+    assert!(changes.windows(2).all(|w| w[1] - w[0] > 0.1 - 1.5 * H));
+    // Latency: the GPS speed matches the truth 50 ms earlier better than now
+    // while the car accelerates (speed controller ramp-up after the steer).
+    let lag_err = |lag: usize| {
+        (1000..t.len())
+            .map(|k| (vx_gps[k] - vx[k - lag]).powi(2))
+            .sum::<f64>()
+    };
+    assert!(lag_err(50) < lag_err(0) || (lag_err(0) - lag_err(50)).abs() < 1e-9);
+    // Encoder: multiples of the quantum, within half a quantum of i_s δ at
+    // the sampling instant (the start of the step, i.e. the previous row).
+    let q = cfg.encoder_quantum;
+    for k in 1..t.len() {
+        let n = dsw_m[k] / q;
+        assert!((n - n.round()).abs() < 1e-6);
+        let truth = p.steering_ratio * delta[k - 1];
+        assert!(
+            (dsw_m[k] - truth).abs() <= 0.5 * q + 1e-9,
+            "{k}: {} vs {truth}",
+            dsw_m[k]
+        );
+    }
+    // Accelerometer bias and noise.
+    let e: Vec<f64> = (0..t.len()).map(|k| ax_m[k] - ax[k]).collect();
+    let mean = e.iter().sum::<f64>() / e.len() as f64;
+    let sd = (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / e.len() as f64).sqrt();
+    assert!((mean - cfg.accel_bias).abs() < 0.005, "{mean}");
+    assert!((sd / cfg.accel_sigma - 1.0).abs() < 0.05, "{sd}");
+    // Gyro: noise about the slowly walking bias (differences remove the bias).
+    let d: Vec<f64> = (1..t.len())
+        .map(|k| (r_m[k] - r[k]) - (r_m[k - 1] - r[k - 1]))
+        .collect();
+    let sd_d = (d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt();
+    assert!(
+        (sd_d / (2f64.sqrt() * cfg.gyro.sigma) - 1.0).abs() < 0.05,
+        "{sd_d}"
+    );
+}
