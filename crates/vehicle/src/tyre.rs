@@ -308,7 +308,7 @@ pub(crate) fn forces_batch_inline<const N: usize>(
     mu: [f64; N],
 ) -> [TyreForces; N] {
     let coeffs: [CurveCoeffs; N] = std::array::from_fn(|k| CurveCoeffs::new(tyres[k], mu[k]));
-    forces_with_coeffs(&coeffs, kappa, alpha, tan_alpha, fz)
+    forces_with_coeffs(&CurveBatch::new(&coeffs), kappa, alpha, tan_alpha, fz)
 }
 
 /// The load- and slip-independent part of one tyre's curves at one road
@@ -371,11 +371,47 @@ impl CurveCoeffs {
     }
 }
 
+/// The coefficients of `N` tyres laid out curve by curve (`[curve][tyre]`,
+/// curves Fx0, Fy0, Gxα, Gyκ), ready for the vectorised evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CurveBatch<const N: usize> {
+    b01: [[f64; N]; 2],
+    c: [[f64; N]; 4],
+    e: [[f64; N]; 4],
+    rb1: [[f64; N]; 2],
+    rb2: [[f64; N]; 2],
+    inv_s: [f64; N],
+    dx_per_fz: [f64; N],
+    dy_per_fz: [f64; N],
+    theta_y: [f64; N],
+    half_contact_length: [f64; N],
+    combined: [CombinedSlip; N],
+}
+
+impl<const N: usize> CurveBatch<N> {
+    /// Transposes the per-tyre coefficients.
+    pub(crate) fn new(k: &[CurveCoeffs; N]) -> Self {
+        Self {
+            b01: std::array::from_fn(|j| std::array::from_fn(|l| k[l].b[j])),
+            c: std::array::from_fn(|j| std::array::from_fn(|l| k[l].c[j])),
+            e: std::array::from_fn(|j| std::array::from_fn(|l| k[l].e[j])),
+            rb1: [k.map(|q| q.rbx1), k.map(|q| q.rby1)],
+            rb2: [k.map(|q| q.rbx2), k.map(|q| q.rby2)],
+            inv_s: k.map(|q| q.inv_s),
+            dx_per_fz: k.map(|q| q.dx_per_fz),
+            dy_per_fz: k.map(|q| q.dy_per_fz),
+            theta_y: k.map(|q| q.theta_y),
+            half_contact_length: k.map(|q| q.half_contact_length),
+            combined: k.map(|q| q.combined),
+        }
+    }
+}
+
 /// The combined-slip forces of `N` tyres from their per-step coefficients;
 /// arguments as in [`forces_batch`].
 #[inline(always)]
 pub(crate) fn forces_with_coeffs<const N: usize>(
-    k: &[CurveCoeffs; N],
+    k: &CurveBatch<N>,
     kappa: [f64; N],
     alpha: [f64; N],
     tan_alpha: [f64; N],
@@ -385,33 +421,27 @@ pub(crate) fn forces_with_coeffs<const N: usize>(
     // is computed (branch-free, so the loops vectorise); lifted tyres and
     // μ = 0 are zeroed at the end.
     let mut b = [[0.0; N]; 4];
-    let mut c = [[0.0; N]; 4];
-    let mut e = [[0.0; N]; 4];
     let mut x = [[0.0; N]; 4];
+    b[0] = k.b01[0];
+    b[1] = k.b01[1];
+    x[0] = kappa;
+    x[1] = alpha;
     for l in 0..N {
-        let q = &k[l];
-        b[0][l] = q.b[0];
-        b[1][l] = q.b[1];
-        x[0][l] = kappa[l];
-        x[1][l] = alpha[l];
         // Stiffness-preserving μ scaling compresses the pure-slip curves in
         // slip by s = λμ/λK: F0(x; μ) = λμ F0(x/s; μref). The weights are
         // evaluated at the same compressed slips, so the whole combined map
         // scales that way and stays inside the friction ellipse as well at
         // μ = 0.2 as at μref (uncompressed weights overshoot it by 32 %).
-        let (kw, aw) = (kappa[l] * q.inv_s, alpha[l] * q.inv_s);
+        let (kw, aw) = (kappa[l] * k.inv_s[l], alpha[l] * k.inv_s[l]);
         x[2][l] = aw;
         x[3][l] = kw;
         // Bxα = rBx1 cos(atan(rBx2 κ)) with cos(atan y) = 1/√(1 + y²); the
         // friction-ellipse option has rB·1 = 0, i.e. unit weights.
-        let (yx, yy) = (q.rbx2 * kw, q.rby2 * aw);
-        b[2][l] = q.rbx1 / (1.0 + yx * yx).sqrt();
-        b[3][l] = q.rby1 / (1.0 + yy * yy).sqrt();
-        for j in 0..4 {
-            c[j][l] = q.c[j];
-            e[j][l] = q.e[j];
-        }
+        let (yx, yy) = (k.rb2[0][l] * kw, k.rb2[1][l] * aw);
+        b[2][l] = k.rb1[0][l] / (1.0 + yx * yx).sqrt();
+        b[3][l] = k.rb1[1][l] / (1.0 + yy * yy).sqrt();
     }
+    let (c, e) = (&k.c, &k.e);
     // The three transcendental stages run over all 4N curves as flat loops of
     // branch-free code (`fastmath`), which the compiler vectorises.
     let mut y = [[0.0; N]; 4];
@@ -440,14 +470,13 @@ pub(crate) fn forces_with_coeffs<const N: usize>(
     }
     let mut out = [TyreForces::default(); N];
     for l in 0..N {
-        let q = &k[l];
-        let (dx, dy) = (q.dx_per_fz * fz[l], q.dy_per_fz * fz[l]);
+        let (dx, dy) = (k.dx_per_fz[l] * fz[l], k.dy_per_fz[l] * fz[l]);
         if !(fz[l] >= FZ_MIN && dx > 0.0 && dy > 0.0) {
             continue;
         }
         let fx0 = dx * y[0][l];
         let fy0 = dy * y[1][l];
-        let (fx, fy, gyk) = match q.combined {
+        let (fx, fy, gyk) = match k.combined[l] {
             CombinedSlip::MagicFormula => (y[2][l] * fx0, y[3][l] * fy0, y[3][l]),
             CombinedSlip::FrictionEllipse => {
                 let n = ((fx0 / dx).powi(2) + (fy0 / dy).powi(2)).sqrt();
@@ -458,10 +487,10 @@ pub(crate) fn forces_with_coeffs<const N: usize>(
                 }
             }
         };
-        let ts = q.theta_y * tan_alpha[l];
+        let ts = k.theta_y[l] * tan_alpha[l];
         let a_ts = ts.abs();
         let tau_a = if a_ts < 1.0 {
-            dy * q.half_contact_length * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)
+            dy * k.half_contact_length[l] * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)
         } else {
             0.0
         };

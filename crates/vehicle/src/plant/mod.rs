@@ -24,7 +24,7 @@ pub use two_track::{PlantOutputs, WheelOutputs};
 use crate::error::VehicleError;
 use crate::integrator::rk4_step;
 use crate::params::{SteeringMode, VehicleParams};
-use crate::tyre::CurveCoeffs;
+use crate::tyre::{CurveBatch, CurveCoeffs};
 use two_track::{rhs, rhs_inline, Derived, StepContext, OMEGA_STICK};
 
 /// Speed below which a held vehicle counts as stopped, v_stop [m/s].
@@ -75,6 +75,7 @@ pub struct Plant {
     last_input: PlantInput,
     // Load-independent tyre coefficients at the current road friction.
     coeffs: [CurveCoeffs; 4],
+    batch: CurveBatch<4>,
     // Whether the CPU has AVX2 (detected once; see `integrate`).
     wide_simd: bool,
 }
@@ -94,6 +95,7 @@ impl Plant {
         }
         let derived = Derived::new(&params);
         let coeffs = two_track::curve_coeffs(&params, &[1.0; 4]);
+        let batch = CurveBatch::new(&coeffs);
         let mut plant = Self {
             params,
             derived,
@@ -111,6 +113,7 @@ impl Plant {
             last_input: PlantInput::coast(1.0),
             wide_simd: wide_simd_available(),
             coeffs,
+            batch,
         };
         plant.refresh_outputs();
         Ok(plant)
@@ -258,12 +261,11 @@ impl Plant {
         }
 
         let d = &self.derived;
-        for (i, k) in self.coeffs.iter_mut().enumerate() {
-            if k.mu.to_bits() != ctx.mu[i].to_bits() {
-                *k = CurveCoeffs::new(p.tyre(i), ctx.mu[i]);
-            }
+        if (0..4).any(|i| self.coeffs[i].mu.to_bits() != ctx.mu[i].to_bits()) {
+            self.coeffs = two_track::curve_coeffs(p, &ctx.mu);
+            self.batch = CurveBatch::new(&self.coeffs);
         }
-        let mut next = integrate(p, d, &self.coeffs, &x, self.h, &ctx, self.wide_simd);
+        let mut next = integrate(p, d, &self.batch, &x, self.h, &ctx, self.wide_simd);
         if st.mode == SteeringMode::Kingpin && ctx.stuck {
             next[idx::DELTA] = x[idx::DELTA];
             next[idx::DELTA_DOT] = 0.0;
@@ -385,7 +387,7 @@ fn state_name(i: usize) -> &'static str {
 fn integrate(
     p: &VehicleParams,
     d: &Derived,
-    k: &[CurveCoeffs; 4],
+    k: &CurveBatch<4>,
     x: &[f64; NX],
     h: f64,
     ctx: &StepContext,
@@ -406,7 +408,7 @@ fn integrate(
 unsafe fn integrate_avx2(
     p: &VehicleParams,
     d: &Derived,
-    k: &[CurveCoeffs; 4],
+    k: &CurveBatch<4>,
     x: &[f64; NX],
     h: f64,
     ctx: &StepContext,

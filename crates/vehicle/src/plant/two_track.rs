@@ -24,7 +24,7 @@ use super::loads::normal_loads_cos;
 use super::state::{idx, NX};
 use crate::fastmath;
 use crate::params::{SteeringMode, VehicleParams, G};
-use crate::tyre::{forces_with_coeffs, CurveCoeffs, FZ_MIN};
+use crate::tyre::{forces_with_coeffs, CurveBatch, CurveCoeffs, FZ_MIN};
 
 /// Wheel-spin speed scale of the rolling-resistance sign smoothing ω_rr [rad/s].
 pub const OMEGA_RR: f64 = 0.5;
@@ -165,7 +165,7 @@ pub fn rhs(
     c: &StepContext,
     out: Option<&mut PlantOutputs>,
 ) -> [f64; NX] {
-    let k = curve_coeffs(p, &c.mu);
+    let k = CurveBatch::new(&curve_coeffs(p, &c.mu));
     rhs_inline(p, d, &k, x, c, out)
 }
 
@@ -180,7 +180,7 @@ pub(crate) fn curve_coeffs(p: &VehicleParams, mu: &[f64; 4]) -> [CurveCoeffs; 4]
 pub(crate) fn rhs_inline(
     p: &VehicleParams,
     d: &Derived,
-    k: &[CurveCoeffs; 4],
+    k: &CurveBatch<4>,
     x: &[f64; NX],
     c: &StepContext,
     mut out: Option<&mut PlantOutputs>,
