@@ -110,7 +110,7 @@ impl SteerProfile {
                 finite(&f("t0"), t0)?;
                 angle("amplitude", amplitude)?;
                 // An ideal step is rate = +∞.
-                if !(rate > 0.0) {
+                if rate.is_nan() || rate <= 0.0 {
                     return Err(VehicleError::InvalidParameter {
                         field: f("rate"),
                         value: rate,
@@ -386,7 +386,7 @@ impl ScheduledFault {
             }
             SteeringFault::RateLimit(x) => {
                 // +∞ is allowed (no limit).
-                if !(x >= 0.0) {
+                if x.is_nan() || x < 0.0 {
                     return Err(VehicleError::InvalidParameter {
                         field: "fault.RateLimit".into(),
                         value: x,

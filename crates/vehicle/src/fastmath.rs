@@ -19,8 +19,8 @@
 //! * [`sin`], [`cos`], [`sin_quarter_shifted`]: reduction `x = k π/2 + r`,
 //!   `|r| ≤ π/4`, with a three-part Cody–Waite constant (fdlibm's `pio2_1..3`,
 //!   exact products for `|k| < 2²⁰`), then the Cephes minimax polynomials for
-//!   `sin r` (degree 13) and `cos r` (degree 14), both evaluated and the
-//!   quadrant `k mod 4` selecting one with its sign. Valid for
+//!   `sin r` (degree 13) and `cos r` (degree 14), the quadrant `k mod 4`
+//!   selecting the coefficients and the sign. Valid for
 //!   `|x| ≤ 10⁶` (the tyre arguments stay below 5); measured at most 2 ulp
 //!   (relative to max(|sin x|, 2⁻¹⁰⁰⁰)) against `f64::sin` away from the zeros,
 //!   and an absolute error below 2.3e−16 everywhere on the grid.
@@ -29,6 +29,9 @@
 //! `round` call (SSE4.1 only) breaks vectorisation on baseline x86-64.
 //! No fused multiply-adds are used, so results are bit-identical on every
 //! target.
+
+// The coefficients are quoted to the digits their sources publish.
+#![allow(clippy::excessive_precision)]
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
@@ -137,16 +140,14 @@ pub fn sin_quarter_shifted(x: f64, q: u64) -> f64 {
     let quadrant = kb.to_bits().wrapping_add(q);
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
-    let s = r + r
-        * z
-        * (((((SINCOF[0] * z + SINCOF[1]) * z + SINCOF[2]) * z + SINCOF[3]) * z + SINCOF[4]) * z
-            + SINCOF[5]);
-    let c = 1.0 - 0.5 * z
-        + z * z
-            * (((((COSCOF[0] * z + COSCOF[1]) * z + COSCOF[2]) * z + COSCOF[3]) * z + COSCOF[4])
-                * z
-                + COSCOF[5]);
-    let v = if quadrant & 1 == 0 { s } else { c };
+    // One polynomial per lane: the quadrant selects the sine or the cosine
+    // coefficients, `sin r = r + (r z) P_s(z)`, `cos r = (1 − z/2) + z² P_c(z)`.
+    let odd = quadrant & 1 == 1;
+    let k = |i: usize| if odd { COSCOF[i] } else { SINCOF[i] };
+    let poly = ((((k(0) * z + k(1)) * z + k(2)) * z + k(3)) * z + k(4)) * z + k(5);
+    let base = if odd { 1.0 - 0.5 * z } else { r };
+    let scale = if odd { z * z } else { r * z };
+    let v = base + scale * poly;
     if quadrant & 2 == 0 {
         v
     } else {

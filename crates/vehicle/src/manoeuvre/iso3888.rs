@@ -179,7 +179,7 @@ impl IsoDoubleLaneChange {
         margin: f64,
         run_in: f64,
     ) -> Result<(Path, f64), VehicleError> {
-        if !(length > 0.0 && margin >= 0.0 && margin < 0.5 && run_in >= 0.0) {
+        if !(length > 0.0 && (0.0..0.5).contains(&margin) && run_in >= 0.0) {
             return Err(VehicleError::InvalidManoeuvre {
                 field: "iso3888.plan_path",
                 reason: format!("need length > 0, 0 <= margin < 0.5, run_in >= 0; got {length}, {margin}, {run_in}"),
@@ -201,9 +201,9 @@ impl IsoDoubleLaneChange {
         let mut smooth = ys.clone();
         for _ in 0..2 {
             let prev = smooth.clone();
-            for k in 0..prev.len() {
+            for (k, out) in smooth.iter_mut().enumerate() {
                 let (a, b) = (k.saturating_sub(half), (k + half).min(prev.len() - 1));
-                smooth[k] = prev[a..=b].iter().sum::<f64>() / (b - a + 1) as f64;
+                *out = prev[a..=b].iter().sum::<f64>() / (b - a + 1) as f64;
             }
         }
         let (x_start, dx) = (grid.x_start, grid.dx);

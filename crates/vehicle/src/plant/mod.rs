@@ -25,7 +25,7 @@ use crate::error::VehicleError;
 use crate::integrator::rk4_step;
 use crate::params::{SteeringMode, VehicleParams};
 use crate::tyre::{CurveBatch, CurveCoeffs};
-use two_track::{rhs, rhs_inline, Derived, StepContext, OMEGA_STICK};
+use two_track::{rhs_inline, Derived, StepContext, OMEGA_STICK};
 
 /// Speed below which a held vehicle counts as stopped, v_stop [m/s].
 pub const V_STOP: f64 = 0.05;
@@ -145,15 +145,21 @@ impl Plant {
     /// Outputs (accelerations, tyre forces, loads …) at the current state.
     pub fn outputs(&self) -> &PlantOutputs {
         self.outputs.get_or_init(|| {
-            let mut out = PlantOutputs::default();
-            rhs(
+            let fresh;
+            let batch = if (0..4).all(|i| self.coeffs[i].mu.to_bits() == self.ctx.mu[i].to_bits()) {
+                &self.batch
+            } else {
+                fresh = CurveBatch::new(&two_track::curve_coeffs(&self.params, &self.ctx.mu));
+                &fresh
+            };
+            evaluate_outputs(
                 &self.params,
                 &self.derived,
+                batch,
                 &self.state.0,
                 &self.ctx,
-                Some(&mut out),
-            );
-            out
+                self.wide_simd,
+            )
         })
     }
     /// Whether the vehicle is in the stopped state.
@@ -414,6 +420,41 @@ unsafe fn integrate_avx2(
     ctx: &StepContext,
 ) -> [f64; NX] {
     rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+}
+
+/// The outputs at state `x` (one right-hand side), in the same two builds as
+/// [`integrate`].
+fn evaluate_outputs(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &CurveBatch<4>,
+    x: &[f64; NX],
+    ctx: &StepContext,
+    wide_simd: bool,
+) -> PlantOutputs {
+    #[cfg(target_arch = "x86_64")]
+    if wide_simd {
+        // SAFETY: `wide_simd` is true only when the running CPU reports AVX2.
+        return unsafe { evaluate_outputs_avx2(p, d, k, x, ctx) };
+    }
+    let _ = wide_simd;
+    let mut out = PlantOutputs::default();
+    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn evaluate_outputs_avx2(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &CurveBatch<4>,
+    x: &[f64; NX],
+    ctx: &StepContext,
+) -> PlantOutputs {
+    let mut out = PlantOutputs::default();
+    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    out
 }
 
 fn wide_simd_available() -> bool {
