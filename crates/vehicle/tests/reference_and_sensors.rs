@@ -1,11 +1,13 @@
 //! Checks against outside numbers and of the remaining models: the
 //! CommonRoad vehicle-2 preset against the CommonRoad multi-body model's
 //! published step-steer response (spec V-20), hard braking through the
-//! speed profile down to a stop, and the sensor models (GPS rate and
-//! latency, encoder quantisation, accelerometer bias, gyro noise).
+//! speed profile down to a stop, the motor-gain model, the sensor models
+//! (GPS rate and latency, encoder quantisation, accelerometer bias, gyro
+//! noise, wheel-speed v_x and the chapter-2 uniform factor), and an
+//! open-loop path test with the preview driver.
 
 use lpvev_vehicle::closed_loop::Simulation;
-use lpvev_vehicle::manoeuvre::{Manoeuvre, SpeedProfile};
+use lpvev_vehicle::manoeuvre::{Manoeuvre, OptimalPreview, PreviewDriver, SpeedProfile};
 use lpvev_vehicle::params::G;
 use lpvev_vehicle::sensors::SensorConfig;
 use lpvev_vehicle::{presets, Plant, PlantInput, VehicleState};
@@ -155,4 +157,119 @@ fn sensors_follow_their_settings() {
         (sd_d / (2f64.sqrt() * cfg.gyro.sigma) - 1.0).abs() < 0.05,
         "{sd_d}"
     );
+}
+
+/// Chapter-7 motor-gain model `T = k u` with the first-order lag: with
+/// k = 2.5 a command u = 40 settles at T = 100 N·m, reaching 1 − e⁻¹ of it
+/// after one time constant τ_m.
+#[test]
+fn motor_gain_and_lag() {
+    let mut p = presets::fwia_ch7().without_resistances();
+    p.motor.gain = 2.5;
+    let mut plant = Plant::new(p.clone(), H, VehicleState::straight(10.0, p.re)).unwrap();
+    let mut u = PlantInput::coast(1.0);
+    u.t_cmd = [40.0; 4];
+    let n_tau = (p.motor.tau / H).round() as usize;
+    for _ in 0..n_tau {
+        plant.step(&u).unwrap();
+    }
+    let at_tau = plant.state().tm(0);
+    for _ in 0..20 * n_tau {
+        plant.step(&u).unwrap();
+    }
+    let settled = plant.state().tm(0);
+    println!("motor torque after τ {at_tau:.3} N·m, settled {settled:.4} N·m");
+    assert!((settled - 100.0).abs() < 1e-3);
+    assert!((at_tau / 100.0 - (1.0 - (-1.0f64).exp())).abs() < 2e-3);
+}
+
+/// Speed sensors: v̂_x from the wheel speeds over-reads while driving hard and
+/// under-reads while braking (the slip-induced error of chapters 2–4), and
+/// the chapter-2 uniform factor `v̂_x = v_x(1 + u)` stays within ±5 %, is
+/// held for 0.1 s, and has the moments of U[−0.05, 0.05].
+#[test]
+fn speed_sensors_slip_error_and_uniform_factor() {
+    let p = presets::egv_ch2();
+    let mut ideal = SensorConfig::ideal();
+    ideal.vx_factor_half_width = 0.05;
+    let run = |speed: SpeedProfile| {
+        let mut m = Manoeuvre::step_steer(8.0, 0.0, 1.0, 1.0, 6.0);
+        m.speed = speed;
+        let mut sim = Simulation::new(p.clone(), m, H)
+            .unwrap()
+            .with_sensors(ideal.clone())
+            .with_log_rate(None);
+        sim.run().unwrap();
+        let tr = sim.trace();
+        (
+            tr.column("t_s").unwrap(),
+            tr.column("vx_mps").unwrap(),
+            tr.column("vx_wheel_mps").unwrap(),
+            tr.column("vx_factor_mps").unwrap(),
+        )
+    };
+    let (t, vx, vw, _) = run(SpeedProfile::Torque(4.0 * 140.0));
+    let k = t.iter().position(|&x| x >= 3.0).unwrap();
+    assert!(vw[k] > vx[k] * 1.001, "driving: {} vs {}", vw[k], vx[k]);
+    let (t, vx, vw, vf) = run(SpeedProfile::Brake {
+        t0: 1.0,
+        torque: 300.0,
+    });
+    let k = t.iter().position(|&x| x >= 2.0).unwrap();
+    assert!(vw[k] < vx[k] * 0.999, "braking: {} vs {}", vw[k], vx[k]);
+    // The sensors sample at the start of a step, i.e. the truth of the
+    // previous logged row.
+    let u: Vec<f64> = (1..t.len())
+        .filter(|&k| vx[k - 1] > 0.5)
+        .map(|k| vf[k] / vx[k - 1] - 1.0)
+        .collect();
+    assert!(u.len() > 1000);
+    assert!(u.iter().all(|x| x.abs() <= 0.05 + 1e-9));
+    let (t2, vx2, _, vf2) = run(SpeedProfile::Constant(8.0));
+    let t2 = &t2[1..];
+    let u2: Vec<f64> = (1..vx2.len()).map(|k| vf2[k] / vx2[k - 1] - 1.0).collect();
+    // Held: at most one change per 0.1 s.
+    let changes: Vec<f64> = (1..u2.len())
+        .filter(|&k| (u2[k] - u2[k - 1]).abs() > 1e-9)
+        .map(|k| t2[k])
+        .collect();
+    assert!(changes.windows(2).all(|w| w[1] - w[0] > 0.1 - 1.5 * H));
+    let draws: Vec<f64> = changes
+        .iter()
+        .map(|&tc| u2[t2.iter().position(|&x| x >= tc).unwrap()])
+        .collect();
+    let n = draws.len() as f64;
+    let mean = draws.iter().sum::<f64>() / n;
+    let var = draws.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    println!(
+        "uniform factor: {n} draws, mean {mean:.4}, var {var:.3e} (U: 0, {:.3e})",
+        0.1f64.powi(2) / 12.0
+    );
+    assert!(n >= 50.0 && mean.abs() < 0.012);
+    assert!((var / (0.1f64.powi(2) / 12.0) - 1.0).abs() < 0.35);
+}
+
+/// Open-loop path test (chapter 6): MacAdam's optimal preview driver follows
+/// the curvature-defined single lane change `κ(s) = 2πY/L² sin(2π(s − s0)/L)`
+/// (Y = 3.5 m, L = 100 m) at 25 m/s on μ = 0.2: the car ends 3.5 m to the
+/// left (the path's closed-form offset) with a tracking error below 5 cm
+/// (measured 2.3 cm). The default pure-pursuit driver overshoots here
+/// (max |e| 5.6 m: on μ = 0.2 its look-ahead geometry saturates the tyres).
+#[test]
+fn path_following_single_lane_change() {
+    let p = presets::car_ch6();
+    let m = Manoeuvre::single_lane_change_path(3.5, 100.0, 50.0, 25.0, 0.2).unwrap();
+    let mut sim = Simulation::new(p, m, H).unwrap();
+    sim.driver_mut().preview = PreviewDriver::optimal_preview(OptimalPreview::default());
+    let s = sim.run().unwrap();
+    let tr = sim.trace();
+    let (x, y) = (tr.column("x_m").unwrap(), tr.column("y_m").unwrap());
+    let k = x.iter().position(|&v| v >= 180.0).unwrap();
+    println!(
+        "path SLC: max |e| {:.3} m, y at x = 180 m {:.3} m, max |a_y| {:.2}",
+        s.max_abs_lateral_error, y[k], s.max_abs_ay
+    );
+    assert!(s.max_abs_lateral_error < 0.05);
+    assert!((y[k] - 3.5).abs() < 0.05);
+    assert!(s.max_abs_ay < 0.2 * G);
 }
