@@ -1,9 +1,12 @@
 //! Real-time factor of the full nonlinear model at 1 kHz.
 //!
-//! `cargo bench -p lpvev-vehicle --bench simulate`. Each iteration simulates
-//! one second (1000 RK4 steps of the 30-state two-track plant, four
-//! combined-slip tyres evaluated four times per step plus once for the
-//! outputs); the real-time factor is 1 s divided by the time per iteration.
+//! `cargo bench -p lpvev-vehicle --bench simulate -- --warm-up-time 1
+//! --measurement-time 3`. Each iteration simulates one second (1000 RK4
+//! steps of the 30-state two-track plant, four combined-slip tyres evaluated
+//! four times per step, plus once for the outputs in the closed loop); the
+//! real-time factor is 1 s divided by the time per iteration. On a shared
+//! machine the wall clock includes waiting for the CPU; `examples/rtf` under
+//! `perf stat` gives the CPU time as well.
 //! `plant_1s` is the plant alone under a sinusoidal steer; `closed_loop_1s`
 //! adds the driver, all sensors, the chapter-6 channel and 100 Hz logging.
 

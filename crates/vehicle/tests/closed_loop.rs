@@ -113,11 +113,12 @@ fn yaw_controller_through_the_channel_prevents_the_spin() {
     assert!(stats.max_consecutive_drops <= 4);
 }
 
-/// ISO 3888-2 at 50 km/h on a dry road: the preview driver keeps every body
-/// corner of the EGV inside the cone lanes (checked from the logged poses at
-/// 100 Hz). The plain pure-pursuit driver of §5.1 does not pass the standard's
-/// 80 km/h (max |e| ≈ 5 m, also with the stiffer EGV tyres): a driver-model
-/// limitation, recorded here so that a better driver shows up as progress.
+/// ISO 3888-2 at 50 km/h on a dry road: the pure-pursuit driver of §5.1 on
+/// the lane-centre path keeps every body corner of the EGV inside the cone
+/// lanes (checked from the logged poses at 100 Hz). It fails from about
+/// 60 km/h; the planned path with the optimal preview driver (next test)
+/// passes 60 km/h, and 80 km/h is beyond μ = 1 for any driver (see the
+/// `iso3888` module docs).
 #[test]
 fn iso_double_lane_change_is_passed() {
     let p = presets::egv_ch2();
