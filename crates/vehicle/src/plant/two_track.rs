@@ -271,7 +271,8 @@ pub(crate) fn rhs_inline(
                 fy,
                 mal,
                 kappa: (omega * p.re - vcx) / floor,
-                alpha: (-vcy).atan2(floor),
+                // atan2(−v_cy, floor) with floor ≥ v_ε > 0.
+                alpha: fastmath::atan(-vcy / floor),
                 vcx,
                 vcy,
                 tb,
@@ -335,10 +336,11 @@ pub(crate) fn rhs_inline(
     if let Some(o) = out {
         o.ax = ax;
         o.ay = ay;
-        o.beta = if vx.hypot(vy) < v_eps {
+        o.beta = if vx * vx + vy * vy < v_eps * v_eps {
             0.0
         } else {
-            vy.atan2(vx.max(v_eps))
+            // atan2(v_y, max(v_x, v_ε)), first argument of atan2 positive.
+            fastmath::atan(vy / vx.max(v_eps))
         };
         o.tau_kingpin = tau_kingpin;
         o.tau_align = tau_align;
