@@ -24,8 +24,8 @@ pub use two_track::{PlantOutputs, WheelOutputs};
 use crate::error::VehicleError;
 use crate::integrator::rk4_step;
 use crate::params::{SteeringMode, VehicleParams};
-use crate::tyre::CurveCoeffs;
-use two_track::{rhs, rhs_inline, Derived, StepContext, OMEGA_STICK};
+use crate::tyre::{CurveBatch, CurveCoeffs};
+use two_track::{rhs_inline, Derived, StepContext, OMEGA_STICK};
 
 /// Speed below which a held vehicle counts as stopped, v_stop [m/s].
 pub const V_STOP: f64 = 0.05;
@@ -75,6 +75,7 @@ pub struct Plant {
     last_input: PlantInput,
     // Load-independent tyre coefficients at the current road friction.
     coeffs: [CurveCoeffs; 4],
+    batch: CurveBatch<4>,
     // Whether the CPU has AVX2 (detected once; see `integrate`).
     wide_simd: bool,
 }
@@ -94,6 +95,7 @@ impl Plant {
         }
         let derived = Derived::new(&params);
         let coeffs = two_track::curve_coeffs(&params, &[1.0; 4]);
+        let batch = CurveBatch::new(&coeffs);
         let mut plant = Self {
             params,
             derived,
@@ -111,6 +113,7 @@ impl Plant {
             last_input: PlantInput::coast(1.0),
             wide_simd: wide_simd_available(),
             coeffs,
+            batch,
         };
         plant.refresh_outputs();
         Ok(plant)
@@ -142,15 +145,21 @@ impl Plant {
     /// Outputs (accelerations, tyre forces, loads …) at the current state.
     pub fn outputs(&self) -> &PlantOutputs {
         self.outputs.get_or_init(|| {
-            let mut out = PlantOutputs::default();
-            rhs(
+            let fresh;
+            let batch = if (0..4).all(|i| self.coeffs[i].mu.to_bits() == self.ctx.mu[i].to_bits()) {
+                &self.batch
+            } else {
+                fresh = CurveBatch::new(&two_track::curve_coeffs(&self.params, &self.ctx.mu));
+                &fresh
+            };
+            evaluate_outputs(
                 &self.params,
                 &self.derived,
+                batch,
                 &self.state.0,
                 &self.ctx,
-                Some(&mut out),
-            );
-            out
+                self.wide_simd,
+            )
         })
     }
     /// Whether the vehicle is in the stopped state.
@@ -258,12 +267,11 @@ impl Plant {
         }
 
         let d = &self.derived;
-        for (i, k) in self.coeffs.iter_mut().enumerate() {
-            if k.mu.to_bits() != ctx.mu[i].to_bits() {
-                *k = CurveCoeffs::new(p.tyre(i), ctx.mu[i]);
-            }
+        if (0..4).any(|i| self.coeffs[i].mu.to_bits() != ctx.mu[i].to_bits()) {
+            self.coeffs = two_track::curve_coeffs(p, &ctx.mu);
+            self.batch = CurveBatch::new(&self.coeffs);
         }
-        let mut next = integrate(p, d, &self.coeffs, &x, self.h, &ctx, self.wide_simd);
+        let mut next = integrate(p, d, &self.batch, &x, self.h, &ctx, self.wide_simd);
         if st.mode == SteeringMode::Kingpin && ctx.stuck {
             next[idx::DELTA] = x[idx::DELTA];
             next[idx::DELTA_DOT] = 0.0;
@@ -385,7 +393,7 @@ fn state_name(i: usize) -> &'static str {
 fn integrate(
     p: &VehicleParams,
     d: &Derived,
-    k: &[CurveCoeffs; 4],
+    k: &CurveBatch<4>,
     x: &[f64; NX],
     h: f64,
     ctx: &StepContext,
@@ -406,12 +414,47 @@ fn integrate(
 unsafe fn integrate_avx2(
     p: &VehicleParams,
     d: &Derived,
-    k: &[CurveCoeffs; 4],
+    k: &CurveBatch<4>,
     x: &[f64; NX],
     h: f64,
     ctx: &StepContext,
 ) -> [f64; NX] {
     rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+}
+
+/// The outputs at state `x` (one right-hand side), in the same two builds as
+/// [`integrate`].
+fn evaluate_outputs(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &CurveBatch<4>,
+    x: &[f64; NX],
+    ctx: &StepContext,
+    wide_simd: bool,
+) -> PlantOutputs {
+    #[cfg(target_arch = "x86_64")]
+    if wide_simd {
+        // SAFETY: `wide_simd` is true only when the running CPU reports AVX2.
+        return unsafe { evaluate_outputs_avx2(p, d, k, x, ctx) };
+    }
+    let _ = wide_simd;
+    let mut out = PlantOutputs::default();
+    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn evaluate_outputs_avx2(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &CurveBatch<4>,
+    x: &[f64; NX],
+    ctx: &StepContext,
+) -> PlantOutputs {
+    let mut out = PlantOutputs::default();
+    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    out
 }
 
 fn wide_simd_available() -> bool {

@@ -24,7 +24,7 @@ use super::loads::normal_loads_cos;
 use super::state::{idx, NX};
 use crate::fastmath;
 use crate::params::{SteeringMode, VehicleParams, G};
-use crate::tyre::{forces_with_coeffs, CurveCoeffs, FZ_MIN};
+use crate::tyre::{forces_with_coeffs, CurveBatch, CurveCoeffs, FZ_MIN};
 
 /// Wheel-spin speed scale of the rolling-resistance sign smoothing ω_rr [rad/s].
 pub const OMEGA_RR: f64 = 0.5;
@@ -165,7 +165,7 @@ pub fn rhs(
     c: &StepContext,
     out: Option<&mut PlantOutputs>,
 ) -> [f64; NX] {
-    let k = curve_coeffs(p, &c.mu);
+    let k = CurveBatch::new(&curve_coeffs(p, &c.mu));
     rhs_inline(p, d, &k, x, c, out)
 }
 
@@ -180,7 +180,7 @@ pub(crate) fn curve_coeffs(p: &VehicleParams, mu: &[f64; 4]) -> [CurveCoeffs; 4]
 pub(crate) fn rhs_inline(
     p: &VehicleParams,
     d: &Derived,
-    k: &[CurveCoeffs; 4],
+    k: &CurveBatch<4>,
     x: &[f64; NX],
     c: &StepContext,
     mut out: Option<&mut PlantOutputs>,
@@ -271,7 +271,8 @@ pub(crate) fn rhs_inline(
                 fy,
                 mal,
                 kappa: (omega * p.re - vcx) / floor,
-                alpha: (-vcy).atan2(floor),
+                // atan2(−v_cy, floor) with floor ≥ v_ε > 0.
+                alpha: fastmath::atan(-vcy / floor),
                 vcx,
                 vcy,
                 tb,
@@ -335,10 +336,11 @@ pub(crate) fn rhs_inline(
     if let Some(o) = out {
         o.ax = ax;
         o.ay = ay;
-        o.beta = if vx.hypot(vy) < v_eps {
+        o.beta = if vx * vx + vy * vy < v_eps * v_eps {
             0.0
         } else {
-            vy.atan2(vx.max(v_eps))
+            // atan2(v_y, max(v_x, v_ε)), first argument of atan2 positive.
+            fastmath::atan(vy / vx.max(v_eps))
         };
         o.tau_kingpin = tau_kingpin;
         o.tau_align = tau_align;
