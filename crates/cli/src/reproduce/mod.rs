@@ -47,6 +47,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
     sdplib::EXPERIMENT,
     ch1::EXPERIMENT,
     Experiment {
+        name: "ch3",
+        title: "Chapter 3: model identification and the finite-frequency H∞ sideslip observer",
+        run: |o| chapters::run_chapter("ch3", lpvev_apps::ch3::run, o),
+    },
+    Experiment {
         name: "ch6",
         title: "Chapter 6: robust H∞ path following with network delay and packet dropout",
         run: |o| chapters::run_chapter("ch6", lpvev_apps::ch6::run, o),
