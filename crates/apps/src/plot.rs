@@ -302,9 +302,12 @@ impl Figure {
     pub fn to_png(&self) -> Result<Vec<u8>, AppError> {
         let (w, h) = (self.width, self.height());
         let mut buffer = vec![0u8; (w as usize) * (h as usize) * 3];
+        // The raster text renderer places glyphs one by one and cannot
+        // stack combining accents (β̂, σ̄, ẋ); they become spacing accents.
+        let raster = self.map_text(spacing_accents);
         {
             let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-            self.draw(&root)?;
+            raster.draw(&root)?;
             root.present().map_err(plot_error)?;
         }
         let mut png_bytes = Vec::new();
@@ -320,6 +323,30 @@ impl Figure {
                 .map_err(|e| AppError::Plot(e.to_string()))?;
         }
         Ok(png_bytes)
+    }
+
+    /// The same figure with every text passed through `f`.
+    fn map_text(&self, f: fn(&str) -> String) -> Figure {
+        let mut fig = self.clone();
+        fig.title = f(&fig.title);
+        for p in &mut fig.panels {
+            p.title = f(&p.title);
+            p.x_label = f(&p.x_label);
+            p.y_label = f(&p.y_label);
+            for s in &mut p.series {
+                s.label = f(&s.label);
+            }
+            for l in p.hlines.iter_mut().chain(p.vlines.iter_mut()) {
+                l.label = f(&l.label);
+            }
+            for c in &mut p.circles {
+                c.label = f(&c.label);
+            }
+            if let Some(band) = &mut p.band {
+                band.2 = f(&band.2);
+            }
+        }
+        fig
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), AppError>
@@ -355,6 +382,20 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(86, 180, 233),
     RGBColor(120, 120, 120),
 ];
+
+/// Replaces combining accents by their spacing forms (β̂ → βˆ, σ̄ → σ¯).
+fn spacing_accents(text: &str) -> String {
+    text.chars()
+        .map(|c| match c {
+            '\u{0302}' => '\u{02C6}',
+            '\u{0303}' => '\u{02DC}',
+            '\u{0304}' | '\u{0305}' => '\u{00AF}',
+            '\u{0307}' => '\u{02D9}',
+            '\u{0308}' => '\u{00A8}',
+            other => other,
+        })
+        .collect()
+}
 
 fn register_fonts() {
     static ONCE: Once = Once::new();
@@ -699,6 +740,11 @@ mod tests {
     fn log_axis_drops_nonpositive_x() {
         let s = split_finite(&[(-1.0, 1.0), (1.0, 2.0), (10.0, 3.0)], f64::log10);
         assert_eq!(s, vec![vec![(0.0, 2.0), (1.0, 3.0)]]);
+    }
+
+    #[test]
+    fn combining_accents_become_spacing_accents() {
+        assert_eq!(spacing_accents("β\u{0302} σ\u{0304} x\u{0307}"), "βˆ σ¯ x˙");
     }
 
     #[test]
