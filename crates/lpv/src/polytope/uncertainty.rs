@@ -105,6 +105,11 @@ impl WeightError {
         WeightError::new(vec![lo; n], vec![hi; n])
     }
 
+    /// The bounds `(k̲, k̄)`.
+    pub fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lower, &self.upper)
+    }
+
     /// `δ₃ᵢ = max(|k̄ᵢ − 1|, |k̲ᵢ − 1|)` (2.6).
     pub fn delta3(&self) -> Vec<f64> {
         self.lower

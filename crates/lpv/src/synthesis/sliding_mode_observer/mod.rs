@@ -1,0 +1,697 @@
+//! Gain-scheduled sliding-mode H∞ observer with uncertain scheduling
+//! measurements — **Theorems 2.1–2.4** and **Corollary 2.1**, (2.8)–(2.33);
+//! spec ch. 2 §5.
+//!
+//! Plant (2.1)–(2.3), in this module's [`PolytopicSystem`] convention
+//! (chapter 2 roles, spec FIX 16):
+//!
+//! ```text
+//!   ẋ = Σᵢ αᵢ (Aᵢ x + B₁ᵢ u + B₂ᵢ ω),   y = C x + D v,
+//!   vertex fields:  a = Aᵢ,  b = B₁ᵢ (known input u),  e = B₂ᵢ (unknown ω),
+//!                   c = C,   f = D (noise v),  d = 0   (C, D constant).
+//! ```
+//!
+//! The weights are measured with a multiplicative error `αᵢ = kᵢ α̂ᵢ`,
+//! `kᵢ ∈ [k̲ᵢ, k̄ᵢ]` (2.4) ([`WeightError`]): `δ₃ᵢ = max|kᵢ − 1|`,
+//! `ζᵢ = δ₃ᵢ‖Aᵢ‖`, `δ₂ = δ₁ max k̄ᵢ` (2.6)–(2.7).  Observer (2.8):
+//!
+//! ```text
+//!   x̂̇ = A(α̂) x̂ + B₁(α̂) u + L(α̂)(y − C x̂) + φ₁(α̂) + φ₂(α̂),
+//!   L(α̂) = F(α̂)⁻¹ L̂(α̂)  (2.30),   F = Σ α̂ᵢ Fᵢ,  L̂ = Σ α̂ᵢ L̂ᵢ,
+//! ```
+//!
+//! with the discontinuous terms (2.16) and the dead zone of Remark 2.3 in
+//! [`online`].  The design is **Theorem 2.4** with the spec's fixes: for
+//! `1 ≤ i ≤ j ≤ N`, `Ψᵢⱼ + Ψⱼᵢ ≺ 0` ([`crate::synthesis::Relaxation`]) with
+//!
+//! ```text
+//!         ⎡ Λ₂ᵢⱼ  Λ₃ᵢⱼ          [0  −L̂ᵢD]   Gᵀ   P      δ₃ⱼFᵢ    0        ⎤
+//!         ⎢  ∗   −λ(Fᵢ+Fᵢᵀ)     [0 −λL̂ᵢD]   0    0     λδ₃ⱼFᵢ    0        ⎥
+//!         ⎢  ∗     ∗            −μ I        0    0      0      ψ₅ᵢB̃₁ⱼᵀ    ⎥
+//!   Ψᵢⱼ = ⎢  ∗     ∗             ∗         −I    0      0        0        ⎥
+//!         ⎢  ∗     ∗             ∗          ∗  −ψ₁I     0        0        ⎥
+//!         ⎢  ∗     ∗             ∗          ∗    ∗    −ψ₅ᵢI      0        ⎥
+//!         ⎣  ∗     ∗             ∗          ∗    ∗      ∗     −ψ₅ᵢI       ⎦
+//!   Λ₂ᵢⱼ = He(FᵢAⱼ − L̂ᵢC) + ψ₂ζᵢ²I + ψ₃I (+ 2α_d P),
+//!   Λ₃ᵢⱼ = P − Fᵢ + λ(AⱼᵀFᵢᵀ − CᵀL̂ᵢᵀ),      B̃₁ⱼ = [B₁ⱼ  0],
+//! ```
+//!
+//! `P ≻ 0`, `ψ₁, ψ₃, ψ₅ᵢ > 0`, `ψ₂ > ψ₁`; Corollary 2.1: `γ* = √μ*`.
+//!
+//! # Deviations from the printed theorem (spec §5.6, §8)
+//!
+//! * One common `λ` (FIX 23): with vertex-dependent `λᵢ` the vertex blocks
+//!   are not the expansion of Thm 2.3's `Ψ(α̂)`.  `λ` multiplies decision
+//!   variables, so it is fixed per LMI solve and tuned outside: a grid
+//!   (default `{1, 0.3, 0.1, 0.03, 0.01, 0.003}`), then a Nelder–Mead
+//!   search on `log₁₀ λ` ([`nelder_mead`]) — the book's `fminsearch`.
+//! * `λ AⱼᵀFᵢᵀ` with the transpose (FIX 24).
+//! * `ψ₂ > ψ₁` (FIX 19), needed for `ψ₄ = ψ₁/(ψ₂ − ψ₁) > 0` in `φ₂`.  Left
+//!   free the solver drives `ψ₂ ↓ ψ₁` (`ψ₄ → ∞`, a huge `φ₂`), so by default
+//!   `ψ₄` is fixed (1) and `ψ₂ = (1 + 1/ψ₄) ψ₁` imposed ([`SmoOptions::psi4`]).
+//! * `ψ₃ ≥ ψ₃,min` (default 1e-3): `c₁ ∝ 1/ψ₃`, and the LMI alone would push
+//!   `ψ₃ → 0`.
+//! * Optional decay rate `α_d` (`+2α_d P` in block (1,1), `V̇ ≤ −2α_d V`).
+//!   With `kᵢ = 1` (Observer 2) the only channel to `z` is `v → −L D v`,
+//!   so the optimum is `L → 0` (an open-loop model copy, `γ* ≈ 0`, spec
+//!   §5.6 item 4); the decay rate gives both observers of the chapter the
+//!   same non-trivial convergence requirement.
+//! * Reduced forms: block 5 (`ψ₁`) and the `ψ₂` term are dropped when every
+//!   `ζᵢ = 0`, blocks 6–7 when every `δ₃ⱼ = 0`.
+//! * The single `Δ` of (2.7) in `ΔB₁ = Δ₃ΔB₁(α̂)` exists when the `B₁ᵢ`
+//!   lie in one closed orthant and the `δ₃ᵢ` are equal (spec §5.2 caveat 2);
+//!   the design checks this and errors otherwise.
+//!
+//! # Certificate
+//!
+//! The LMI eigenvalues at the solver's point (every `Ψᵢⱼ + Ψⱼᵢ`, `P`, the
+//! scalar bounds), and a grid verification that does not use the LMI: for
+//! every corner `k ∈ {k̲ᵢ, k̄ᵢ}ᴺ` (and `k = 1`) and every speed of a dense
+//! grid plus the vertices, the frozen error system
+//!
+//! ```text
+//!   ė = (Σ α̂ᵢ kᵢ Aᵢ − L(α̂) C) e + [Σ α̂ᵢ (kᵢ − 1) B₁ᵢ,  −L(α̂) D] ν,   z = G e
+//! ```
+//!
+//! must be stable with `‖·‖∞ ≤ γ*` (Bruinsma–Steinbuch).  This is what
+//! the LMI implies for frozen `α̂` and `k` (the `x̂`-part of `ΔA x` and `ω`
+//! are the switching terms' job, so they are not part of it).
+
+pub mod nelder_mead;
+pub mod online;
+
+use faer::Mat;
+use lpvev_lmi::{Certificate, Entry, Expr, Problem, Settings};
+
+use super::Relaxation;
+use crate::analysis::{verify_on_grid, GridReport};
+use crate::error::LpvError;
+use crate::lti::StateSpace;
+use crate::model::BicycleParams;
+use crate::polytope::{blend, PolytopicSystem, SchedulingMap, VertexSystem, WeightError};
+
+pub use nelder_mead::{nelder_mead, Minimum};
+pub use online::{SlidingModeObserver, Switching};
+
+const RECIPE: &str = "sliding-mode H∞ observer, uncertain scheduling (Thm 2.4, Cor 2.1)";
+
+/// How `λ` of Thm 2.4 is chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LambdaSearch {
+    /// Exactly this value (the book's "simple" choice is 1).
+    Fixed(f64),
+    /// The best `γ*` over the grid, then (if `refine`) a Nelder–Mead search
+    /// on `log₁₀ λ` from the best grid point with at most `refine`
+    /// further LMI solves.
+    GridThenNelderMead { grid: Vec<f64>, refine: usize },
+}
+
+/// Tunables of the design, with documented defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmoOptions {
+    /// `λ` search. Default grid `{1, 0.3, 0.1, 0.03, 0.01, 0.003}` refined
+    /// by 12 Nelder–Mead evaluations.
+    pub lambda: LambdaSearch,
+    /// `Some(ψ₄)`: impose `ψ₂ = (1 + 1/ψ₄) ψ₁`; `None`: `ψ₂ − ψ₁ ≥ 1e-6`
+    /// (free, spec §7.6 first row).  Default `Some(1.0)`.
+    pub psi4: Option<f64>,
+    /// Lower bound of `ψ₃`. Default 1e-3.
+    pub psi3_min: f64,
+    /// Lower bound of every `ψ₅ᵢ` (strictness). Default 1e-6.
+    pub psi5_min: f64,
+    /// Decay rate `α_d ≥ 0` [1/s] of `V = eᵀPe`. Default 0 (the book).
+    pub decay_rate: f64,
+    /// Double-sum relaxation. Default [`Relaxation::Standard`] (the book's (2.33)).
+    pub relaxation: Relaxation,
+    /// Speeds of the grid verification. Default 101.
+    pub grid_points: usize,
+    /// LMI layer settings.
+    pub settings: Settings,
+}
+
+impl Default for SmoOptions {
+    fn default() -> Self {
+        SmoOptions {
+            lambda: LambdaSearch::GridThenNelderMead {
+                grid: vec![1.0, 0.3, 0.1, 0.03, 0.01, 0.003],
+                refine: 12,
+            },
+            psi4: Some(1.0),
+            psi3_min: 1e-3,
+            psi5_min: 1e-6,
+            decay_rate: 0.0,
+            relaxation: Relaxation::Standard,
+            grid_points: 101,
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// The data of a chapter-2 design problem.
+#[derive(Clone, Debug)]
+pub struct SmoProblem {
+    /// Vertices in the convention of the module doc.
+    pub sys: PolytopicSystem,
+    /// Weight-error bounds `kᵢ`; `None` means exact weights (`kᵢ = 1`).
+    pub weight_error: Option<WeightError>,
+    /// `δ₁ ≥ ‖ω‖` (for `φ₁`).
+    pub delta1: f64,
+    /// Performance output `z = G e` (nz × n).
+    pub g: Mat<f64>,
+}
+
+/// A certified Theorem 2.4 design: everything the online observer needs.
+#[derive(Clone, Debug)]
+pub struct SlidingModeDesign {
+    /// The design problem it solves.
+    pub problem: SmoProblem,
+    /// `P ≻ 0`.
+    pub p: Mat<f64>,
+    /// Slack matrices `Fᵢ`.
+    pub f: Vec<Mat<f64>>,
+    /// `L̂ᵢ = Fᵢ Lᵢ`-type vertex data; `L(α̂) = F(α̂)⁻¹ L̂(α̂)`.
+    pub l_hat: Vec<Mat<f64>>,
+    /// `ψ₁`, `ψ₂`, `ψ₃` (`ψ₁ = ψ₂ = 0` in the reduced form without `ζ`).
+    pub psi: [f64; 3],
+    /// `ψ₄ = ψ₁/(ψ₂ − ψ₁)` (0 in the reduced form).
+    pub psi4: f64,
+    /// `ψ₅ᵢ` (empty in the reduced form without `δ₃`).
+    pub psi5: Vec<f64>,
+    /// The `λ` of the returned solve.
+    pub lambda: f64,
+    /// `γ* = √μ*`.
+    pub gamma: f64,
+    /// `ζᵢ = δ₃ᵢ‖Aᵢ‖`.
+    pub zeta: Vec<f64>,
+    /// `δ₃ᵢ`.
+    pub delta3: Vec<f64>,
+    /// `δ₂ = δ₁ max k̄ᵢ`.
+    pub delta2: f64,
+    /// Every `(λ, γ*)` tried (`γ* = ∞`: infeasible), in order.
+    pub lambda_trials: Vec<(f64, f64)>,
+    /// LMI certificate at the returned point.
+    pub lmi: Certificate,
+    /// Grid verification, all `k` corners merged.
+    pub grid: GridReport,
+    /// Number of `k` corners verified.
+    pub k_corners: usize,
+    /// Decay rate imposed.
+    pub decay_rate: f64,
+}
+
+impl SlidingModeDesign {
+    /// `L(α̂) = F(α̂)⁻¹ L̂(α̂)` (2.30) at the weights `alpha_hat`.
+    pub fn gain(&self, alpha_hat: &[f64]) -> Result<Mat<f64>, LpvError> {
+        check_weights(alpha_hat, self.f.len())?;
+        super::left_divide(RECIPE, &blend(&self.f, alpha_hat), &blend(&self.l_hat, alpha_hat))
+    }
+
+    /// The tightest strict-LMI margin (positive when certified).
+    pub fn lmi_margin(&self) -> f64 {
+        self.lmi
+            .entries
+            .iter()
+            .filter(|e| e.relation.is_strict())
+            .map(|e| match e.measure {
+                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
+                _ => e.value,
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// `c₁(α̂) = δ₂²/ψ₃ Σ α̂ᵢ ‖P B₂ᵢ‖²` (2.16).
+    pub fn c1(&self, alpha_hat: &[f64]) -> f64 {
+        let v = self.problem.sys.vertices();
+        let s: f64 = alpha_hat
+            .iter()
+            .zip(v)
+            .map(|(&a, vi)| a * spectral_norm(&(&self.p * &vi.e)).powi(2))
+            .sum();
+        self.delta2 * self.delta2 / self.psi[2] * s
+    }
+
+    /// `c₂(α̂) = ψ₁(1 + ψ₄) Σ α̂ᵢ ζᵢ²` (2.16).
+    pub fn c2(&self, alpha_hat: &[f64]) -> f64 {
+        let s: f64 = alpha_hat
+            .iter()
+            .zip(&self.zeta)
+            .map(|(&a, z)| a * z * z)
+            .sum();
+        self.psi[0] * (1.0 + self.psi4) * s
+    }
+
+    /// The frozen error system of the module doc at weights `α̂` and weight
+    /// errors `k`.
+    pub fn frozen_error_system(&self, alpha_hat: &[f64], k: &[f64]) -> Result<StateSpace, LpvError> {
+        frozen(&self.problem, &self.f, &self.l_hat, alpha_hat, k)
+    }
+}
+
+impl std::fmt::Display for SlidingModeDesign {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{RECIPE}")?;
+        writeln!(f, "  γ* = {:.6} at λ = {:.4e}", self.gamma, self.lambda)?;
+        writeln!(
+            f,
+            "  ψ₁ = {:.4e}, ψ₂ = {:.4e}, ψ₃ = {:.4e}, ψ₄ = {:.4e}, ψ₅ = {:?}",
+            self.psi[0], self.psi[1], self.psi[2], self.psi4, self.psi5
+        )?;
+        writeln!(
+            f,
+            "  LMI: {} constraints, tightest strict margin {:.3e}",
+            self.lmi.entries.len(),
+            self.lmi_margin()
+        )?;
+        write!(
+            f,
+            "  grid: {} frozen error systems over {} k-corners, worst abscissa {:.4e}, worst H∞ {:.6} (≤ γ*: {})",
+            self.grid.points.len(),
+            self.k_corners,
+            self.grid.worst_abscissa,
+            self.grid.worst_hinf,
+            self.grid.holds()
+        )
+    }
+}
+
+/// The chapter-2 EGV polytope (2.35) on the rectangle in `(1/vx, 1/vx²)`
+/// ([`SchedulingMap::InverseSpeedRectangle`], canonical vertex order; the
+/// book's vertex `i` is canonical `5 − i`): `u = δ` (`B₁ = [c_f/(m vx), l_f c_f/I_z]ᵀ`),
+/// `ω = M_z` (`B₂ = [0, 1/I_z]ᵀ`), `y = r + v` (`C = [0 1]`, `D = 1`).
+pub fn egv_polytope(params: &BicycleParams, v_min: f64, v_max: f64) -> Result<PolytopicSystem, LpvError> {
+    let map = SchedulingMap::InverseSpeedRectangle { v_min, v_max };
+    PolytopicSystem::from_premises(map, |rho| {
+        let m = params.matrices(rho)?;
+        Ok(VertexSystem {
+            a: m.a,
+            b: m.b2,
+            e: m.b1,
+            c: Mat::from_fn(1, 2, |_, j| j as f64),
+            d: Mat::zeros(1, 1),
+            f: Mat::from_fn(1, 1, |_, _| 1.0),
+        })
+    })
+}
+
+/// Designs the observer: Theorem 2.4 minimising `μ = γ²` (Corollary 2.1)
+/// with `λ` chosen as [`SmoOptions::lambda`] says; errors when no `λ` is
+/// feasible or the certificate fails.
+pub fn sliding_mode_observer(problem: &SmoProblem, options: &SmoOptions) -> Result<SlidingModeDesign, LpvError> {
+    validate(problem, options)?;
+    let sys = &problem.sys;
+    let n = sys.nvertices();
+    let (delta3, zeta, delta2) = match &problem.weight_error {
+        Some(w) => (w.delta3(), w.zeta(sys)?, w.delta2(problem.delta1)),
+        None => (vec![0.0; n], vec![0.0; n], problem.delta1),
+    };
+    check_common_delta(sys, &delta3)?;
+
+    let mut trials: Vec<(f64, f64)> = Vec::new();
+    let mut best: Option<Solved> = None;
+    let attempt = |lambda: f64, trials: &mut Vec<(f64, f64)>, best: &mut Option<Solved>| -> f64 {
+        match solve_fixed_lambda(problem, options, &delta3, &zeta, lambda) {
+            Ok(s) => {
+                let g = s.gamma;
+                trials.push((lambda, g));
+                if best.as_ref().is_none_or(|b| g < b.gamma) {
+                    *best = Some(s);
+                }
+                g
+            }
+            Err(_) => {
+                trials.push((lambda, f64::INFINITY));
+                f64::INFINITY
+            }
+        }
+    };
+    match &options.lambda {
+        LambdaSearch::Fixed(l) => {
+            attempt(*l, &mut trials, &mut best);
+        }
+        LambdaSearch::GridThenNelderMead { grid, refine } => {
+            for &l in grid {
+                attempt(l, &mut trials, &mut best);
+            }
+            if *refine > 0 {
+                if let Some(start) = best.as_ref().map(|b| b.lambda.log10()) {
+                    nelder_mead(
+                        |x| attempt(10f64.powf(x[0]), &mut trials, &mut best),
+                        &[start],
+                        0.25,
+                        1e-4,
+                        *refine,
+                    );
+                }
+            }
+        }
+    }
+    let Some(s) = best else {
+        return Err(LpvError::Unsupported {
+            what: RECIPE,
+            reason: "the LMIs of Theorem 2.4 are infeasible for every λ tried",
+        });
+    };
+    certify(problem, options, s, delta3, zeta, delta2, trials)
+}
+
+/// One LMI solution at a fixed `λ`.
+struct Solved {
+    lambda: f64,
+    gamma: f64,
+    p: Mat<f64>,
+    f: Vec<Mat<f64>>,
+    l_hat: Vec<Mat<f64>>,
+    psi: [f64; 3],
+    psi5: Vec<f64>,
+    lmi: Certificate,
+}
+
+/// Theorem 2.4 at a fixed `λ` (Corollary 2.1's convex problem).
+fn solve_fixed_lambda(
+    problem: &SmoProblem,
+    options: &SmoOptions,
+    delta3: &[f64],
+    zeta: &[f64],
+    lambda: f64,
+) -> Result<Solved, LpvError> {
+    let wrap = |e| LpvError::from_lmi(RECIPE, e);
+    let sys = &problem.sys;
+    let v = sys.vertices();
+    let n = sys.nvertices();
+    let (nx, nu, _, ny) = sys.dims();
+    let nv = v[0].f.ncols();
+    let nnu = nu + nv;
+    let nz = problem.g.nrows();
+    let with_zeta = zeta.iter().any(|&z| z > 0.0);
+    let with_delta3 = delta3.iter().any(|&d| d > 0.0);
+    let (c, d) = (&v[0].c, &v[0].f);
+
+    let mut lmi = Problem::new();
+    let p = lmi.symmetric("P", nx);
+    let f: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("F{}", i + 1), nx, nx)).collect();
+    let lh: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("L̂{}", i + 1), nx, ny)).collect();
+    let mu = lmi.scalar("μ = γ²");
+    let psi3 = lmi.scalar("ψ₃");
+    let (psi1, psi2) = if with_zeta {
+        let psi1 = lmi.scalar("ψ₁");
+        let psi2 = match options.psi4 {
+            Some(psi4) => psi1.scale(1.0 + 1.0 / psi4),
+            None => {
+                let psi2 = lmi.scalar("ψ₂");
+                lmi.greater_equal("ψ₂ − ψ₁ ≥ 1e-6", &(&psi2 - &psi1), &Expr::scalar(1e-6))
+                    .map_err(wrap)?;
+                psi2
+            }
+        };
+        lmi.greater_equal("ψ₁ ≥ 1e-9", &psi1, &Expr::scalar(1e-9)).map_err(wrap)?;
+        (Some(psi1), Some(psi2))
+    } else {
+        (None, None)
+    };
+    let psi5: Vec<Expr> = if with_delta3 {
+        (0..n).map(|i| lmi.scalar(&format!("ψ₅,{}", i + 1))).collect()
+    } else {
+        vec![]
+    };
+    lmi.positive_definite("P ≻ 0", &p).map_err(wrap)?;
+    lmi.greater_equal("ψ₃ ≥ ψ₃,min", &psi3, &Expr::scalar(options.psi3_min))
+        .map_err(wrap)?;
+    for (i, s) in psi5.iter().enumerate() {
+        lmi.greater_equal(&format!("ψ₅,{} ≥ min", i + 1), s, &Expr::scalar(options.psi5_min))
+            .map_err(wrap)?;
+    }
+
+    let eye = |k: usize| Mat::<f64>::identity(k, k);
+    let gt = problem.g.transpose().to_owned();
+    let ct = c.transpose().to_owned();
+    let psi_ij = |i: usize, j: usize| -> Expr {
+        let aj = &v[j].a;
+        let mut l2 = (&f[i] * aj - &lh[i] * c).he() + psi3.times(&eye(nx));
+        if let Some(psi2) = &psi2 {
+            l2 = l2 + psi2.times(&eye(nx)).scale(zeta[i] * zeta[i]);
+        }
+        if options.decay_rate > 0.0 {
+            l2 = l2 + p.scale(2.0 * options.decay_rate);
+        }
+        let l3 = &p - &f[i] + (&aj.transpose().to_owned() * &f[i].transpose() - &ct * &lh[i].transpose()).scale(lambda);
+        let lhd = &lh[i] * d;
+        let b13 = Expr::hstack(&[&Expr::zeros(nx, nu), &(-&lhd)]);
+        let b23 = Expr::hstack(&[&Expr::zeros(nx, nu), &lhd.scale(-lambda)]);
+        let blk = |e: Expr| Entry::Block(e);
+        let z = || Entry::Zero;
+        let s = || Entry::Star;
+        let (b16, b26, b37, m6) = if with_delta3 {
+            let b1t = Mat::from_fn(nnu, nx, |r, col| if r < nu { v[j].b[(col, r)] } else { 0.0 });
+            (
+                blk(f[i].scale(delta3[j])),
+                blk(f[i].scale(lambda * delta3[j])),
+                blk(psi5[i].times(&b1t)),
+                blk(-psi5[i].times(&eye(nx))),
+            )
+        } else {
+            (z(), z(), z(), z())
+        };
+        let m5 = match &psi1 {
+            Some(psi1) => blk(-psi1.times(&eye(nx))),
+            None => z(),
+        };
+        let rows: Vec<Vec<Entry>> = vec![
+            vec![blk(l2), blk(l3), blk(b13), blk(Expr::from(&gt)), blk(p.clone()), b16, z()],
+            vec![s(), blk(-(&f[i] + f[i].transpose()).scale(lambda)), blk(b23), z(), z(), b26, z()],
+            vec![s(), s(), blk(-mu.times(&eye(nnu))), z(), z(), z(), b37],
+            vec![s(), s(), s(), blk(-Expr::identity(nz)), z(), z(), z()],
+            vec![s(), s(), s(), s(), m5, z(), z()],
+            vec![s(), s(), s(), s(), s(), m6.clone(), z()],
+            vec![s(), s(), s(), s(), s(), s(), m6],
+        ];
+        let keep: Vec<usize> = (0..7)
+            .filter(|&k| (k != 4 || with_zeta) && (k < 5 || with_delta3))
+            .collect();
+        let rows = keep
+            .iter()
+            .map(|&r| keep.iter().map(|&col| rows[r][col].clone()).collect())
+            .collect();
+        Expr::blocks(rows)
+    };
+    options.relaxation.impose(&mut lmi, "Ψ", n, psi_ij).map_err(wrap)?;
+    lmi.minimise(&mu).map_err(wrap)?;
+    let sol = lmi.solve(&options.settings).map_err(wrap)?;
+    let val = |e: &Expr| sol.value(e).map_err(wrap);
+    let sc = |e: &Expr| sol.scalar(e).map_err(wrap);
+    Ok(Solved {
+        lambda,
+        gamma: sc(&mu)?.max(0.0).sqrt(),
+        p: val(&p)?,
+        f: f.iter().map(val).collect::<Result<_, _>>()?,
+        l_hat: lh.iter().map(val).collect::<Result<_, _>>()?,
+        psi: [
+            psi1.as_ref().map_or(Ok(0.0), sc)?,
+            psi2.as_ref().map_or(Ok(0.0), sc)?,
+            sc(&psi3)?,
+        ],
+        psi5: psi5.iter().map(sc).collect::<Result<_, _>>()?,
+        lmi: sol.certificate().clone(),
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn certify(
+    problem: &SmoProblem,
+    options: &SmoOptions,
+    s: Solved,
+    delta3: Vec<f64>,
+    zeta: Vec<f64>,
+    delta2: f64,
+    lambda_trials: Vec<(f64, f64)>,
+) -> Result<SlidingModeDesign, LpvError> {
+    if !s.lmi.holds() {
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE,
+            reason: format!("LMI {:?}", s.lmi.first_failure().map(|e| &e.name)),
+        });
+    }
+    let n = problem.sys.nvertices();
+    let corners: Vec<Vec<f64>> = match &problem.weight_error {
+        Some(w) => {
+            let (lo, hi) = w.bounds();
+            let mut c: Vec<Vec<f64>> = (0..1usize << n)
+                .map(|code| (0..n).map(|i| if code >> i & 1 == 1 { hi[i] } else { lo[i] }).collect())
+                .collect();
+            c.push(vec![1.0; n]);
+            c
+        }
+        None => vec![vec![1.0; n]],
+    };
+    let mut merged: Option<GridReport> = None;
+    for k in &corners {
+        let report = verify_on_grid(&problem.sys, options.grid_points, Some(s.gamma), None, |eta| {
+            frozen(problem, &s.f, &s.l_hat, eta, k)
+        })?;
+        merged = Some(match merged {
+            None => report,
+            Some(mut m) => {
+                m.worst_abscissa = m.worst_abscissa.max(report.worst_abscissa);
+                m.worst_hinf = m.worst_hinf.max(report.worst_hinf);
+                m.points.extend(report.points);
+                m
+            }
+        });
+    }
+    let grid = merged.unwrap_or(GridReport {
+        points: vec![],
+        bound: Some(s.gamma),
+        region: None,
+        worst_abscissa: f64::NEG_INFINITY,
+        worst_hinf: 0.0,
+    });
+    if let Some(why) = grid.failure() {
+        return Err(LpvError::CertificateFailed { recipe: RECIPE, reason: why });
+    }
+    let psi4 = if s.psi[1] > s.psi[0] { s.psi[0] / (s.psi[1] - s.psi[0]) } else { 0.0 };
+    Ok(SlidingModeDesign {
+        problem: problem.clone(),
+        p: s.p,
+        f: s.f,
+        l_hat: s.l_hat,
+        psi: s.psi,
+        psi4,
+        psi5: s.psi5,
+        lambda: s.lambda,
+        gamma: s.gamma,
+        zeta,
+        delta3,
+        delta2,
+        lambda_trials,
+        lmi: s.lmi,
+        grid,
+        k_corners: corners.len(),
+        decay_rate: options.decay_rate,
+    })
+}
+
+/// `(Σ α̂ᵢ kᵢ Aᵢ − L C, [Σ α̂ᵢ (kᵢ − 1) B₁ᵢ, −L D], G, 0)`.
+fn frozen(
+    problem: &SmoProblem,
+    f: &[Mat<f64>],
+    l_hat: &[Mat<f64>],
+    alpha_hat: &[f64],
+    k: &[f64],
+) -> Result<StateSpace, LpvError> {
+    let v = problem.sys.vertices();
+    check_weights(alpha_hat, v.len())?;
+    if k.len() != v.len() {
+        return Err(LpvError::Count { what: "weight errors k", got: k.len(), expected: v.len() });
+    }
+    let l = super::left_divide(RECIPE, &blend(f, alpha_hat), &blend(l_hat, alpha_hat))?;
+    let ak: Vec<f64> = alpha_hat.iter().zip(k).map(|(a, k)| a * k).collect();
+    let dk: Vec<f64> = alpha_hat.iter().zip(k).map(|(a, k)| a * (k - 1.0)).collect();
+    let a_true = blend(&v.iter().map(|x| x.a.clone()).collect::<Vec<_>>(), &ak);
+    let db1 = blend(&v.iter().map(|x| x.b.clone()).collect::<Vec<_>>(), &dk);
+    let (c, d) = (&v[0].c, &v[0].f);
+    let (nx, nu) = (db1.nrows(), db1.ncols());
+    let ld = &l * d;
+    let nv = ld.ncols();
+    let b = Mat::from_fn(nx, nu + nv, |r, col| if col < nu { db1[(r, col)] } else { -ld[(r, col - nu)] });
+    let nz = problem.g.nrows();
+    Ok(StateSpace::new(&a_true - &l * c, b, problem.g.clone(), Mat::zeros(nz, nu + nv))?)
+}
+
+fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(), LpvError> {
+    let v = problem.sys.vertices();
+    let (nx, ..) = problem.sys.dims();
+    for (i, vi) in v.iter().enumerate() {
+        for (field, got, want) in [("C", &vi.c, &v[0].c), ("D (vertex field f)", &vi.f, &v[0].f)] {
+            if (got - want).norm_max() != 0.0 {
+                return Err(LpvError::Shape {
+                    vertex: i + 1,
+                    field,
+                    rows: got.nrows(),
+                    cols: got.ncols(),
+                    expected: "the same matrix at every vertex (chapter 2 assumes constant C, D)".into(),
+                });
+            }
+        }
+    }
+    crate::polytope::check_matrix(0, "G", &problem.g, problem.g.nrows(), nx)?;
+    if problem.g.nrows() == 0 {
+        return Err(LpvError::Shape {
+            vertex: 0,
+            field: "G",
+            rows: 0,
+            cols: problem.g.ncols(),
+            expected: format!("nz×{nx} with nz ≥ 1"),
+        });
+    }
+    let positive = |field: &'static str, value: f64, ok: bool| {
+        if ok && value.is_finite() {
+            Ok(())
+        } else {
+            Err(LpvError::Parameter { field, value, reason: "must be finite and in range" })
+        }
+    };
+    positive("delta1", problem.delta1, problem.delta1 >= 0.0)?;
+    positive("psi3_min", options.psi3_min, options.psi3_min > 0.0)?;
+    positive("psi5_min", options.psi5_min, options.psi5_min > 0.0)?;
+    positive("decay_rate", options.decay_rate, options.decay_rate >= 0.0)?;
+    if let Some(p4) = options.psi4 {
+        positive("psi4", p4, p4 > 0.0)?;
+    }
+    match &options.lambda {
+        LambdaSearch::Fixed(l) => positive("lambda", *l, *l > 0.0)?,
+        LambdaSearch::GridThenNelderMead { grid, .. } => {
+            if grid.is_empty() {
+                return Err(LpvError::Count { what: "λ grid", got: 0, expected: 1 });
+            }
+            for &l in grid {
+                positive("lambda grid", l, l > 0.0)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The common `Δ` of (2.7) needs, per input column, every `B₁ᵢ` column in
+/// one closed orthant, and equal `δ₃ᵢ` (spec §5.2 caveat 2).
+fn check_common_delta(sys: &PolytopicSystem, delta3: &[f64]) -> Result<(), LpvError> {
+    if delta3.iter().all(|&d| d == 0.0) {
+        return Ok(());
+    }
+    if delta3.iter().any(|&d| (d - delta3[0]).abs() > 1e-12 * (1.0 + d.abs())) {
+        return Err(LpvError::Unsupported {
+            what: RECIPE,
+            reason: "the common Δ of (2.7) needs equal δ₃ᵢ at every vertex",
+        });
+    }
+    let v = sys.vertices();
+    let b0 = &v[0].b;
+    for col in 0..b0.ncols() {
+        for row in 0..b0.nrows() {
+            let signs: Vec<f64> = v.iter().map(|x| x.b[(row, col)]).filter(|&x| x != 0.0).collect();
+            if signs.iter().any(|&x| x.signum() != signs.first().map_or(1.0, |s| s.signum())) {
+                return Err(LpvError::Unsupported {
+                    what: RECIPE,
+                    reason: "the common Δ of (2.7) needs every B₁ᵢ column in one closed orthant",
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_weights(alpha_hat: &[f64], n: usize) -> Result<(), LpvError> {
+    if alpha_hat.len() != n {
+        return Err(LpvError::Count { what: "weights α̂", got: alpha_hat.len(), expected: n });
+    }
+    if let Some(&a) = alpha_hat.iter().find(|a| !a.is_finite()) {
+        return Err(LpvError::Parameter { field: "α̂", value: a, reason: "must be finite" });
+    }
+    Ok(())
+}
+
+/// Largest singular value (0 for an empty matrix).
+pub(crate) fn spectral_norm(m: &Mat<f64>) -> f64 {
+    m.singular_values().ok().and_then(|s| s.first().copied()).unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests;

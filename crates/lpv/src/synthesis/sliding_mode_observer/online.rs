@@ -1,0 +1,204 @@
+//! The observer (2.8) online: weights from the measured scheduling
+//! parameters, `L(α̂) = F(α̂)⁻¹ L̂(α̂)` (2.30), the discontinuous terms
+//! (2.16) with the dead zone of Remark 2.3, and a fixed-step integrator
+//! (spec §5.4).
+//!
+//! ```text
+//!   e_y = y − C x̂,   W = P⁻¹Cᵀ,
+//!   φ₁ = c₁(α̂)/(2 e_yᵀe_y) W e_y,   φ₂ = c₂(α̂) x̂ᵀx̂/(2 e_yᵀe_y) W e_y,
+//!   c₁ = δ₂²/ψ₃ Σ α̂ᵢ‖PB₂ᵢ‖²,        c₂ = ψ₁(1 + ψ₄) Σ α̂ᵢ ζᵢ²,
+//! ```
+//!
+//! switched off when `‖e_y‖ ≤ ε_y` ([`Switching::DeadZone`], the book's
+//! Remark 2.3), or with `e_yᵀe_y` replaced by `max(e_yᵀe_y, ε_y²)`
+//! ([`Switching::BoundaryLayer`], the continuous variant of spec §5.4).
+//!
+//! **Integration.** Both forms are an output injection `φ₁ + φ₂ = κ W e_y`
+//! with a scalar gain `κ = (c₁ + c₂x̂ᵀx̂)/(2 max(e_yᵀe_y, ·))` that is very
+//! large (for the EGV, `δ₂‖PB₂‖ ≈ 6 rad/s²` over `ψ₃ = 10⁻³` and
+//! `‖e_y‖ ≈ 10⁻²` gives `κ ≈ 10⁶` 1/s): explicit Euler would need
+//! `h κ CW < 2`, i.e. `h < 10⁻⁶` s.  The step is therefore linearly
+//! implicit in the injection — `x̂⁺ = x̂ + h(f(x̂) + κ W (y − C x̂⁺))`,
+//! `f = A(α̂)x̂ + B₁(α̂)u + L(α̂)e_y`, one `n × n` solve — which is stable for
+//! every `κ ≥ 0` and reduces to explicit Euler when `κ = 0`.
+
+use faer::Mat;
+
+use super::{spectral_norm, SlidingModeDesign};
+use crate::error::LpvError;
+
+/// How the discontinuous terms treat small residuals (Remark 2.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Switching {
+    /// `φ₁ = φ₂ = 0` while `‖e_y‖ ≤ ε_y` (the book).
+    DeadZone {
+        /// `ε_y > 0`, in the units of `y`.
+        eps_y: f64,
+    },
+    /// `e_yᵀe_y → max(e_yᵀe_y, ε_y²)` (continuous, Lipschitz).
+    BoundaryLayer {
+        /// `ε_y > 0`.
+        eps_y: f64,
+    },
+    /// No switching terms (the Luenberger part only; for comparisons).
+    Off,
+}
+
+/// What one step used, for logging.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepInfo {
+    /// `e_y = y − C x̂` before the step.
+    pub innovation: Vec<f64>,
+    /// The switching gain `κ` (0 inside the dead zone).
+    pub kappa: f64,
+}
+
+/// The observer (2.8) with the vertex data of a [`SlidingModeDesign`].
+#[derive(Clone, Debug)]
+pub struct SlidingModeObserver {
+    n: usize,
+    ny: usize,
+    a: Vec<Mat<f64>>,
+    b1: Vec<Mat<f64>>,
+    f: Vec<Mat<f64>>,
+    l_hat: Vec<Mat<f64>>,
+    c: Mat<f64>,
+    w: Mat<f64>,
+    pb2_sq: Vec<f64>,
+    zeta_sq: Vec<f64>,
+    delta2_sq_over_psi3: f64,
+    c2_scale: f64,
+    switching: Switching,
+    x: Mat<f64>,
+}
+
+impl SlidingModeObserver {
+    /// The observer of `design` from the estimate `x0` (length `n`).
+    pub fn new(design: &SlidingModeDesign, switching: Switching, x0: &[f64]) -> Result<Self, LpvError> {
+        let v = design.problem.sys.vertices();
+        let (n, _, _, ny) = design.problem.sys.dims();
+        if x0.len() != n {
+            return Err(LpvError::Count { what: "initial estimate x̂₀", got: x0.len(), expected: n });
+        }
+        if let Some(&bad) = x0.iter().find(|x| !x.is_finite()) {
+            return Err(LpvError::Parameter { field: "x̂₀", value: bad, reason: "must be finite" });
+        }
+        match switching {
+            Switching::DeadZone { eps_y } | Switching::BoundaryLayer { eps_y } if !(eps_y.is_finite() && eps_y > 0.0) => {
+                return Err(LpvError::Parameter { field: "eps_y", value: eps_y, reason: "must be finite and > 0" });
+            }
+            _ => {}
+        }
+        let c = v[0].c.clone();
+        let w = super::super::left_divide("sliding-mode observer (2.16)", &design.p, &c.transpose().to_owned())?;
+        Ok(SlidingModeObserver {
+            n,
+            ny,
+            a: v.iter().map(|x| x.a.clone()).collect(),
+            b1: v.iter().map(|x| x.b.clone()).collect(),
+            f: design.f.clone(),
+            l_hat: design.l_hat.clone(),
+            c,
+            w,
+            pb2_sq: v.iter().map(|x| spectral_norm(&(&design.p * &x.e)).powi(2)).collect(),
+            zeta_sq: design.zeta.iter().map(|z| z * z).collect(),
+            delta2_sq_over_psi3: if design.psi[2] > 0.0 { design.delta2 * design.delta2 / design.psi[2] } else { 0.0 },
+            c2_scale: design.psi[0] * (1.0 + design.psi4),
+            switching,
+            x: Mat::from_fn(n, 1, |i, _| x0[i]),
+        })
+    }
+
+    /// The estimate `x̂`.
+    pub fn state(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.x[(i, 0)]).collect()
+    }
+
+    /// `φ₁` and `φ₂` of (2.16) at the current `x̂` for a residual `e_y`
+    /// (without dead zone or boundary layer; zero when `e_y = 0`).
+    pub fn switching_terms(&self, alpha_hat: &[f64], e_y: &[f64]) -> Result<(Vec<f64>, Vec<f64>), LpvError> {
+        self.check(alpha_hat, e_y.len())?;
+        let ey = Mat::from_fn(self.ny, 1, |i, _| e_y[i]);
+        let n2 = ey.squared_norm_l2();
+        if n2 == 0.0 {
+            return Ok((vec![0.0; self.n], vec![0.0; self.n]));
+        }
+        let (c1, c2) = self.c12(alpha_hat);
+        let we = &self.w * &ey;
+        let xx = self.x.squared_norm_l2();
+        let col = |s: f64| (0..self.n).map(|i| s * we[(i, 0)]).collect();
+        Ok((col(c1 / (2.0 * n2)), col(c2 * xx / (2.0 * n2))))
+    }
+
+    fn c12(&self, alpha_hat: &[f64]) -> (f64, f64) {
+        let c1 = self.delta2_sq_over_psi3 * alpha_hat.iter().zip(&self.pb2_sq).map(|(a, s)| a * s).sum::<f64>();
+        let c2 = self.c2_scale * alpha_hat.iter().zip(&self.zeta_sq).map(|(a, s)| a * s).sum::<f64>();
+        (c1, c2)
+    }
+
+    fn check(&self, alpha_hat: &[f64], ny: usize) -> Result<(), LpvError> {
+        if alpha_hat.len() != self.a.len() {
+            return Err(LpvError::Count { what: "weights α̂", got: alpha_hat.len(), expected: self.a.len() });
+        }
+        if ny != self.ny {
+            return Err(LpvError::Count { what: "measurement y", got: ny, expected: self.ny });
+        }
+        if let Some(&bad) = alpha_hat.iter().find(|a| !a.is_finite()) {
+            return Err(LpvError::Parameter { field: "α̂", value: bad, reason: "must be finite" });
+        }
+        Ok(())
+    }
+
+    /// One step of length `h` with weights `α̂` (from the *measured*
+    /// scheduling parameters), known input `u` and measurement `y`.  On an
+    /// error the estimate is unchanged.
+    pub fn step(&mut self, h: f64, alpha_hat: &[f64], u: &[f64], y: &[f64]) -> Result<StepInfo, LpvError> {
+        self.check(alpha_hat, y.len())?;
+        let nu = self.b1[0].ncols();
+        if u.len() != nu {
+            return Err(LpvError::Count { what: "known input u", got: u.len(), expected: nu });
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(LpvError::Parameter { field: "h", value: h, reason: "must be finite and > 0" });
+        }
+        if let Some(&bad) = u.iter().chain(y).find(|x| !x.is_finite()) {
+            return Err(LpvError::Parameter { field: "u or y", value: bad, reason: "must be finite" });
+        }
+        let blend = crate::polytope::blend;
+        let a = blend(&self.a, alpha_hat);
+        let b1 = blend(&self.b1, alpha_hat);
+        let l = super::super::left_divide("sliding-mode observer (2.30)", &blend(&self.f, alpha_hat), &blend(&self.l_hat, alpha_hat))?;
+        let ym = Mat::from_fn(self.ny, 1, |i, _| y[i]);
+        let um = Mat::from_fn(nu, 1, |i, _| u[i]);
+        let ey = &ym - &self.c * &self.x;
+        let f0 = &a * &self.x + &b1 * &um + &l * &ey;
+        let n2 = ey.squared_norm_l2();
+        let (c1, c2) = self.c12(alpha_hat);
+        let c = c1 + c2 * self.x.squared_norm_l2();
+        let kappa = match self.switching {
+            Switching::Off => 0.0,
+            Switching::DeadZone { eps_y } => {
+                if n2.sqrt() > eps_y {
+                    c / (2.0 * n2)
+                } else {
+                    0.0
+                }
+            }
+            Switching::BoundaryLayer { eps_y } => c / (2.0 * n2.max(eps_y * eps_y)),
+        };
+        let rhs = &self.x + faer::Scale(h) * &f0;
+        let next = if kappa > 0.0 {
+            let hk = h * kappa;
+            let m = Mat::<f64>::identity(self.n, self.n) + faer::Scale(hk) * (&self.w * &self.c);
+            let rhs = rhs + faer::Scale(hk) * (&self.w * &ym);
+            super::super::left_divide("sliding-mode observer step", &m, &rhs)?
+        } else {
+            rhs
+        };
+        if (0..self.n).any(|i| !next[(i, 0)].is_finite()) {
+            return Err(LpvError::Parameter { field: "x̂⁺", value: f64::NAN, reason: "the step overflowed" });
+        }
+        self.x = next;
+        Ok(StepInfo { innovation: (0..self.ny).map(|i| ey[(i, 0)]).collect(), kappa })
+    }
+}
