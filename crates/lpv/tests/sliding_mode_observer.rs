@@ -37,8 +37,15 @@ fn observer1_with_psi4_fixed_matches_the_reference_values() {
     for (lambda, want) in [(0.1, 1.292), (0.03, 0.726), (0.01, 0.725)] {
         let d = sliding_mode_observer(&problem(true), &fixed(lambda)).unwrap();
         println!("λ = {lambda}: γ* = {}", d.gamma);
-        assert!(close(d.gamma, want, 0.02), "λ = {lambda}: γ* = {} vs {want}", d.gamma);
-        assert!((d.psi[1] - 2.0 * d.psi[0]).abs() < 1e-9 * d.psi[1], "ψ₂ = (1 + 1/ψ₄)ψ₁ with ψ₄ = 1");
+        assert!(
+            close(d.gamma, want, 0.02),
+            "λ = {lambda}: γ* = {} vs {want}",
+            d.gamma
+        );
+        assert!(
+            (d.psi[1] - 2.0 * d.psi[0]).abs() < 1e-9 * d.psi[1],
+            "ψ₂ = (1 + 1/ψ₄)ψ₁ with ψ₄ = 1"
+        );
         assert!(d.psi[2] >= 1e-3 * (1.0 - 1e-9));
         assert!(d.lmi_margin() > 0.0 && d.grid.holds());
         assert_eq!(d.k_corners, 17);
@@ -94,7 +101,11 @@ fn the_lambda_search_is_no_worse_than_its_grid_and_the_certificate_is_independen
             let k: Vec<f64> = (0..4)
                 .map(|i| 0.9 + 0.2 * (((s * 31 + r * 17 + i * 7) % 13) as f64 / 12.0))
                 .collect();
-            let h = d.frozen_error_system(&alpha, &k).unwrap().hinf_norm().unwrap();
+            let h = d
+                .frozen_error_system(&alpha, &k)
+                .unwrap()
+                .hinf_norm()
+                .unwrap();
             worst = worst.max(h);
         }
     }

@@ -203,7 +203,11 @@ impl SlidingModeDesign {
     /// `L(α̂) = F(α̂)⁻¹ L̂(α̂)` (2.30) at the weights `alpha_hat`.
     pub fn gain(&self, alpha_hat: &[f64]) -> Result<Mat<f64>, LpvError> {
         check_weights(alpha_hat, self.f.len())?;
-        super::left_divide(RECIPE, &blend(&self.f, alpha_hat), &blend(&self.l_hat, alpha_hat))
+        super::left_divide(
+            RECIPE,
+            &blend(&self.f, alpha_hat),
+            &blend(&self.l_hat, alpha_hat),
+        )
     }
 
     /// The tightest strict-LMI margin (positive when certified).
@@ -242,7 +246,11 @@ impl SlidingModeDesign {
 
     /// The frozen error system of the module doc at weights `α̂` and weight
     /// errors `k`.
-    pub fn frozen_error_system(&self, alpha_hat: &[f64], k: &[f64]) -> Result<StateSpace, LpvError> {
+    pub fn frozen_error_system(
+        &self,
+        alpha_hat: &[f64],
+        k: &[f64],
+    ) -> Result<StateSpace, LpvError> {
         frozen(&self.problem, &self.f, &self.l_hat, alpha_hat, k)
     }
 }
@@ -278,7 +286,11 @@ impl std::fmt::Display for SlidingModeDesign {
 /// ([`SchedulingMap::InverseSpeedRectangle`], canonical vertex order; the
 /// book's vertex `i` is canonical `5 − i`): `u = δ` (`B₁ = [c_f/(m vx), l_f c_f/I_z]ᵀ`),
 /// `ω = M_z` (`B₂ = [0, 1/I_z]ᵀ`), `y = r + v` (`C = [0 1]`, `D = 1`).
-pub fn egv_polytope(params: &BicycleParams, v_min: f64, v_max: f64) -> Result<PolytopicSystem, LpvError> {
+pub fn egv_polytope(
+    params: &BicycleParams,
+    v_min: f64,
+    v_max: f64,
+) -> Result<PolytopicSystem, LpvError> {
     let map = SchedulingMap::InverseSpeedRectangle { v_min, v_max };
     PolytopicSystem::from_premises(map, |rho| {
         let m = params.matrices(rho)?;
@@ -296,7 +308,10 @@ pub fn egv_polytope(params: &BicycleParams, v_min: f64, v_max: f64) -> Result<Po
 /// Designs the observer: Theorem 2.4 minimising `μ = γ²` (Corollary 2.1)
 /// with `λ` chosen as [`SmoOptions::lambda`] says; errors when no `λ` is
 /// feasible or the certificate fails.
-pub fn sliding_mode_observer(problem: &SmoProblem, options: &SmoOptions) -> Result<SlidingModeDesign, LpvError> {
+pub fn sliding_mode_observer(
+    problem: &SmoProblem,
+    options: &SmoOptions,
+) -> Result<SlidingModeDesign, LpvError> {
     validate(problem, options)?;
     let sys = &problem.sys;
     let n = sys.nvertices();
@@ -388,8 +403,12 @@ fn solve_fixed_lambda(
 
     let mut lmi = Problem::new();
     let p = lmi.symmetric("P", nx);
-    let f: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("F{}", i + 1), nx, nx)).collect();
-    let lh: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("L̂{}", i + 1), nx, ny)).collect();
+    let f: Vec<Expr> = (0..n)
+        .map(|i| lmi.full(&format!("F{}", i + 1), nx, nx))
+        .collect();
+    let lh: Vec<Expr> = (0..n)
+        .map(|i| lmi.full(&format!("L̂{}", i + 1), nx, ny))
+        .collect();
     let mu = lmi.scalar("μ = γ²");
     let psi3 = lmi.scalar("ψ₃");
     let (psi1, psi2) = if with_zeta {
@@ -403,13 +422,16 @@ fn solve_fixed_lambda(
                 psi2
             }
         };
-        lmi.greater_equal("ψ₁ ≥ 1e-9", &psi1, &Expr::scalar(1e-9)).map_err(wrap)?;
+        lmi.greater_equal("ψ₁ ≥ 1e-9", &psi1, &Expr::scalar(1e-9))
+            .map_err(wrap)?;
         (Some(psi1), Some(psi2))
     } else {
         (None, None)
     };
     let psi5: Vec<Expr> = if with_delta3 {
-        (0..n).map(|i| lmi.scalar(&format!("ψ₅,{}", i + 1))).collect()
+        (0..n)
+            .map(|i| lmi.scalar(&format!("ψ₅,{}", i + 1)))
+            .collect()
     } else {
         vec![]
     };
@@ -417,8 +439,12 @@ fn solve_fixed_lambda(
     lmi.greater_equal("ψ₃ ≥ ψ₃,min", &psi3, &Expr::scalar(options.psi3_min))
         .map_err(wrap)?;
     for (i, s) in psi5.iter().enumerate() {
-        lmi.greater_equal(&format!("ψ₅,{} ≥ min", i + 1), s, &Expr::scalar(options.psi5_min))
-            .map_err(wrap)?;
+        lmi.greater_equal(
+            &format!("ψ₅,{} ≥ min", i + 1),
+            s,
+            &Expr::scalar(options.psi5_min),
+        )
+        .map_err(wrap)?;
     }
 
     let eye = |k: usize| Mat::<f64>::identity(k, k);
@@ -433,7 +459,9 @@ fn solve_fixed_lambda(
         if options.decay_rate > 0.0 {
             l2 = l2 + p.scale(2.0 * options.decay_rate);
         }
-        let l3 = &p - &f[i] + (&aj.transpose().to_owned() * &f[i].transpose() - &ct * &lh[i].transpose()).scale(lambda);
+        let l3 = &p - &f[i]
+            + (&aj.transpose().to_owned() * &f[i].transpose() - &ct * &lh[i].transpose())
+                .scale(lambda);
         let lhd = &lh[i] * d;
         let b13 = Expr::hstack(&[&Expr::zeros(nx, nu), &(-&lhd)]);
         let b23 = Expr::hstack(&[&Expr::zeros(nx, nu), &lhd.scale(-lambda)]);
@@ -441,7 +469,11 @@ fn solve_fixed_lambda(
         let z = || Entry::Zero;
         let s = || Entry::Star;
         let (b16, b26, b37, m6) = if with_delta3 {
-            let b1t = Mat::from_fn(nnu, nx, |r, col| if r < nu { v[j].b[(col, r)] } else { 0.0 });
+            let b1t = Mat::from_fn(
+                nnu,
+                nx,
+                |r, col| if r < nu { v[j].b[(col, r)] } else { 0.0 },
+            );
             (
                 blk(f[i].scale(delta3[j])),
                 blk(f[i].scale(lambda * delta3[j])),
@@ -456,8 +488,24 @@ fn solve_fixed_lambda(
             None => z(),
         };
         let rows: Vec<Vec<Entry>> = vec![
-            vec![blk(l2), blk(l3), blk(b13), blk(Expr::from(&gt)), blk(p.clone()), b16, z()],
-            vec![s(), blk(-(&f[i] + f[i].transpose()).scale(lambda)), blk(b23), z(), z(), b26, z()],
+            vec![
+                blk(l2),
+                blk(l3),
+                blk(b13),
+                blk(Expr::from(&gt)),
+                blk(p.clone()),
+                b16,
+                z(),
+            ],
+            vec![
+                s(),
+                blk(-(&f[i] + f[i].transpose()).scale(lambda)),
+                blk(b23),
+                z(),
+                z(),
+                b26,
+                z(),
+            ],
             vec![s(), s(), blk(-mu.times(&eye(nnu))), z(), z(), z(), b37],
             vec![s(), s(), s(), blk(-Expr::identity(nz)), z(), z(), z()],
             vec![s(), s(), s(), s(), m5, z(), z()],
@@ -473,7 +521,10 @@ fn solve_fixed_lambda(
             .collect();
         Expr::blocks(rows)
     };
-    options.relaxation.impose(&mut lmi, "Ψ", n, psi_ij).map_err(wrap)?;
+    options
+        .relaxation
+        .impose(&mut lmi, "Ψ", n, psi_ij)
+        .map_err(wrap)?;
     lmi.minimise(&mu).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
     let val = |e: &Expr| sol.value(e).map_err(wrap);
@@ -515,7 +566,11 @@ fn certify(
         Some(w) => {
             let (lo, hi) = w.bounds();
             let mut c: Vec<Vec<f64>> = (0..1usize << n)
-                .map(|code| (0..n).map(|i| if code >> i & 1 == 1 { hi[i] } else { lo[i] }).collect())
+                .map(|code| {
+                    (0..n)
+                        .map(|i| if code >> i & 1 == 1 { hi[i] } else { lo[i] })
+                        .collect()
+                })
                 .collect();
             c.push(vec![1.0; n]);
             c
@@ -524,9 +579,13 @@ fn certify(
     };
     let mut merged: Option<GridReport> = None;
     for k in &corners {
-        let report = verify_on_grid(&problem.sys, options.grid_points, Some(s.gamma), None, |eta| {
-            frozen(problem, &s.f, &s.l_hat, eta, k)
-        })?;
+        let report = verify_on_grid(
+            &problem.sys,
+            options.grid_points,
+            Some(s.gamma),
+            None,
+            |eta| frozen(problem, &s.f, &s.l_hat, eta, k),
+        )?;
         merged = Some(match merged {
             None => report,
             Some(mut m) => {
@@ -545,9 +604,16 @@ fn certify(
         worst_hinf: 0.0,
     });
     if let Some(why) = grid.failure() {
-        return Err(LpvError::CertificateFailed { recipe: RECIPE, reason: why });
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE,
+            reason: why,
+        });
     }
-    let psi4 = if s.psi[1] > s.psi[0] { s.psi[0] / (s.psi[1] - s.psi[0]) } else { 0.0 };
+    let psi4 = if s.psi[1] > s.psi[0] {
+        s.psi[0] / (s.psi[1] - s.psi[0])
+    } else {
+        0.0
+    };
     Ok(SlidingModeDesign {
         problem: problem.clone(),
         p: s.p,
@@ -580,34 +646,57 @@ fn frozen(
     let v = problem.sys.vertices();
     check_weights(alpha_hat, v.len())?;
     if k.len() != v.len() {
-        return Err(LpvError::Count { what: "weight errors k", got: k.len(), expected: v.len() });
+        return Err(LpvError::Count {
+            what: "weight errors k",
+            got: k.len(),
+            expected: v.len(),
+        });
     }
     let l = super::left_divide(RECIPE, &blend(f, alpha_hat), &blend(l_hat, alpha_hat))?;
     let ak: Vec<f64> = alpha_hat.iter().zip(k).map(|(a, k)| a * k).collect();
-    let dk: Vec<f64> = alpha_hat.iter().zip(k).map(|(a, k)| a * (k - 1.0)).collect();
+    let dk: Vec<f64> = alpha_hat
+        .iter()
+        .zip(k)
+        .map(|(a, k)| a * (k - 1.0))
+        .collect();
     let a_true = blend(&v.iter().map(|x| x.a.clone()).collect::<Vec<_>>(), &ak);
     let db1 = blend(&v.iter().map(|x| x.b.clone()).collect::<Vec<_>>(), &dk);
     let (c, d) = (&v[0].c, &v[0].f);
     let (nx, nu) = (db1.nrows(), db1.ncols());
     let ld = &l * d;
     let nv = ld.ncols();
-    let b = Mat::from_fn(nx, nu + nv, |r, col| if col < nu { db1[(r, col)] } else { -ld[(r, col - nu)] });
+    let b = Mat::from_fn(nx, nu + nv, |r, col| {
+        if col < nu {
+            db1[(r, col)]
+        } else {
+            -ld[(r, col - nu)]
+        }
+    });
     let nz = problem.g.nrows();
-    Ok(StateSpace::new(&a_true - &l * c, b, problem.g.clone(), Mat::zeros(nz, nu + nv))?)
+    Ok(StateSpace::new(
+        &a_true - &l * c,
+        b,
+        problem.g.clone(),
+        Mat::zeros(nz, nu + nv),
+    )?)
 }
 
 fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(), LpvError> {
     let v = problem.sys.vertices();
     let (nx, ..) = problem.sys.dims();
     for (i, vi) in v.iter().enumerate() {
-        for (field, got, want) in [("C", &vi.c, &v[0].c), ("D (vertex field f)", &vi.f, &v[0].f)] {
+        for (field, got, want) in [
+            ("C", &vi.c, &v[0].c),
+            ("D (vertex field f)", &vi.f, &v[0].f),
+        ] {
             if (got - want).norm_max() != 0.0 {
                 return Err(LpvError::Shape {
                     vertex: i + 1,
                     field,
                     rows: got.nrows(),
                     cols: got.ncols(),
-                    expected: "the same matrix at every vertex (chapter 2 assumes constant C, D)".into(),
+                    expected: "the same matrix at every vertex (chapter 2 assumes constant C, D)"
+                        .into(),
                 });
             }
         }
@@ -626,7 +715,11 @@ fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(), LpvError> 
         if ok && value.is_finite() {
             Ok(())
         } else {
-            Err(LpvError::Parameter { field, value, reason: "must be finite and in range" })
+            Err(LpvError::Parameter {
+                field,
+                value,
+                reason: "must be finite and in range",
+            })
         }
     };
     positive("delta1", problem.delta1, problem.delta1 >= 0.0)?;
@@ -640,7 +733,11 @@ fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(), LpvError> 
         LambdaSearch::Fixed(l) => positive("lambda", *l, *l > 0.0)?,
         LambdaSearch::GridThenNelderMead { grid, .. } => {
             if grid.is_empty() {
-                return Err(LpvError::Count { what: "λ grid", got: 0, expected: 1 });
+                return Err(LpvError::Count {
+                    what: "λ grid",
+                    got: 0,
+                    expected: 1,
+                });
             }
             for &l in grid {
                 positive("lambda grid", l, l > 0.0)?;
@@ -656,7 +753,10 @@ fn check_common_delta(sys: &PolytopicSystem, delta3: &[f64]) -> Result<(), LpvEr
     if delta3.iter().all(|&d| d == 0.0) {
         return Ok(());
     }
-    if delta3.iter().any(|&d| (d - delta3[0]).abs() > 1e-12 * (1.0 + d.abs())) {
+    if delta3
+        .iter()
+        .any(|&d| (d - delta3[0]).abs() > 1e-12 * (1.0 + d.abs()))
+    {
         return Err(LpvError::Unsupported {
             what: RECIPE,
             reason: "the common Δ of (2.7) needs equal δ₃ᵢ at every vertex",
@@ -666,8 +766,15 @@ fn check_common_delta(sys: &PolytopicSystem, delta3: &[f64]) -> Result<(), LpvEr
     let b0 = &v[0].b;
     for col in 0..b0.ncols() {
         for row in 0..b0.nrows() {
-            let signs: Vec<f64> = v.iter().map(|x| x.b[(row, col)]).filter(|&x| x != 0.0).collect();
-            if signs.iter().any(|&x| x.signum() != signs.first().map_or(1.0, |s| s.signum())) {
+            let signs: Vec<f64> = v
+                .iter()
+                .map(|x| x.b[(row, col)])
+                .filter(|&x| x != 0.0)
+                .collect();
+            if signs
+                .iter()
+                .any(|&x| x.signum() != signs.first().map_or(1.0, |s| s.signum()))
+            {
                 return Err(LpvError::Unsupported {
                     what: RECIPE,
                     reason: "the common Δ of (2.7) needs every B₁ᵢ column in one closed orthant",
@@ -680,17 +787,28 @@ fn check_common_delta(sys: &PolytopicSystem, delta3: &[f64]) -> Result<(), LpvEr
 
 fn check_weights(alpha_hat: &[f64], n: usize) -> Result<(), LpvError> {
     if alpha_hat.len() != n {
-        return Err(LpvError::Count { what: "weights α̂", got: alpha_hat.len(), expected: n });
+        return Err(LpvError::Count {
+            what: "weights α̂",
+            got: alpha_hat.len(),
+            expected: n,
+        });
     }
     if let Some(&a) = alpha_hat.iter().find(|a| !a.is_finite()) {
-        return Err(LpvError::Parameter { field: "α̂", value: a, reason: "must be finite" });
+        return Err(LpvError::Parameter {
+            field: "α̂",
+            value: a,
+            reason: "must be finite",
+        });
     }
     Ok(())
 }
 
 /// Largest singular value (0 for an empty matrix).
 pub(crate) fn spectral_norm(m: &Mat<f64>) -> f64 {
-    m.singular_values().ok().and_then(|s| s.first().copied()).unwrap_or(0.0)
+    m.singular_values()
+        .ok()
+        .and_then(|s| s.first().copied())
+        .unwrap_or(0.0)
 }
 
 #[cfg(test)]

@@ -74,23 +74,45 @@ pub struct SlidingModeObserver {
 
 impl SlidingModeObserver {
     /// The observer of `design` from the estimate `x0` (length `n`).
-    pub fn new(design: &SlidingModeDesign, switching: Switching, x0: &[f64]) -> Result<Self, LpvError> {
+    pub fn new(
+        design: &SlidingModeDesign,
+        switching: Switching,
+        x0: &[f64],
+    ) -> Result<Self, LpvError> {
         let v = design.problem.sys.vertices();
         let (n, _, _, ny) = design.problem.sys.dims();
         if x0.len() != n {
-            return Err(LpvError::Count { what: "initial estimate x̂₀", got: x0.len(), expected: n });
+            return Err(LpvError::Count {
+                what: "initial estimate x̂₀",
+                got: x0.len(),
+                expected: n,
+            });
         }
         if let Some(&bad) = x0.iter().find(|x| !x.is_finite()) {
-            return Err(LpvError::Parameter { field: "x̂₀", value: bad, reason: "must be finite" });
+            return Err(LpvError::Parameter {
+                field: "x̂₀",
+                value: bad,
+                reason: "must be finite",
+            });
         }
         match switching {
-            Switching::DeadZone { eps_y } | Switching::BoundaryLayer { eps_y } if !(eps_y.is_finite() && eps_y > 0.0) => {
-                return Err(LpvError::Parameter { field: "eps_y", value: eps_y, reason: "must be finite and > 0" });
+            Switching::DeadZone { eps_y } | Switching::BoundaryLayer { eps_y }
+                if !(eps_y.is_finite() && eps_y > 0.0) =>
+            {
+                return Err(LpvError::Parameter {
+                    field: "eps_y",
+                    value: eps_y,
+                    reason: "must be finite and > 0",
+                });
             }
             _ => {}
         }
         let c = v[0].c.clone();
-        let w = super::super::left_divide("sliding-mode observer (2.16)", &design.p, &c.transpose().to_owned())?;
+        let w = super::super::left_divide(
+            "sliding-mode observer (2.16)",
+            &design.p,
+            &c.transpose().to_owned(),
+        )?;
         Ok(SlidingModeObserver {
             n,
             ny,
@@ -100,9 +122,16 @@ impl SlidingModeObserver {
             l_hat: design.l_hat.clone(),
             c,
             w,
-            pb2_sq: v.iter().map(|x| spectral_norm(&(&design.p * &x.e)).powi(2)).collect(),
+            pb2_sq: v
+                .iter()
+                .map(|x| spectral_norm(&(&design.p * &x.e)).powi(2))
+                .collect(),
             zeta_sq: design.zeta.iter().map(|z| z * z).collect(),
-            delta2_sq_over_psi3: if design.psi[2] > 0.0 { design.delta2 * design.delta2 / design.psi[2] } else { 0.0 },
+            delta2_sq_over_psi3: if design.psi[2] > 0.0 {
+                design.delta2 * design.delta2 / design.psi[2]
+            } else {
+                0.0
+            },
             c2_scale: design.psi[0] * (1.0 + design.psi4),
             switching,
             x: Mat::from_fn(n, 1, |i, _| x0[i]),
@@ -116,7 +145,11 @@ impl SlidingModeObserver {
 
     /// `φ₁` and `φ₂` of (2.16) at the current `x̂` for a residual `e_y`
     /// (without dead zone or boundary layer; zero when `e_y = 0`).
-    pub fn switching_terms(&self, alpha_hat: &[f64], e_y: &[f64]) -> Result<(Vec<f64>, Vec<f64>), LpvError> {
+    pub fn switching_terms(
+        &self,
+        alpha_hat: &[f64],
+        e_y: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>), LpvError> {
         self.check(alpha_hat, e_y.len())?;
         let ey = Mat::from_fn(self.ny, 1, |i, _| e_y[i]);
         let n2 = ey.squared_norm_l2();
@@ -131,20 +164,42 @@ impl SlidingModeObserver {
     }
 
     fn c12(&self, alpha_hat: &[f64]) -> (f64, f64) {
-        let c1 = self.delta2_sq_over_psi3 * alpha_hat.iter().zip(&self.pb2_sq).map(|(a, s)| a * s).sum::<f64>();
-        let c2 = self.c2_scale * alpha_hat.iter().zip(&self.zeta_sq).map(|(a, s)| a * s).sum::<f64>();
+        let c1 = self.delta2_sq_over_psi3
+            * alpha_hat
+                .iter()
+                .zip(&self.pb2_sq)
+                .map(|(a, s)| a * s)
+                .sum::<f64>();
+        let c2 = self.c2_scale
+            * alpha_hat
+                .iter()
+                .zip(&self.zeta_sq)
+                .map(|(a, s)| a * s)
+                .sum::<f64>();
         (c1, c2)
     }
 
     fn check(&self, alpha_hat: &[f64], ny: usize) -> Result<(), LpvError> {
         if alpha_hat.len() != self.a.len() {
-            return Err(LpvError::Count { what: "weights α̂", got: alpha_hat.len(), expected: self.a.len() });
+            return Err(LpvError::Count {
+                what: "weights α̂",
+                got: alpha_hat.len(),
+                expected: self.a.len(),
+            });
         }
         if ny != self.ny {
-            return Err(LpvError::Count { what: "measurement y", got: ny, expected: self.ny });
+            return Err(LpvError::Count {
+                what: "measurement y",
+                got: ny,
+                expected: self.ny,
+            });
         }
         if let Some(&bad) = alpha_hat.iter().find(|a| !a.is_finite()) {
-            return Err(LpvError::Parameter { field: "α̂", value: bad, reason: "must be finite" });
+            return Err(LpvError::Parameter {
+                field: "α̂",
+                value: bad,
+                reason: "must be finite",
+            });
         }
         Ok(())
     }
@@ -152,22 +207,44 @@ impl SlidingModeObserver {
     /// One step of length `h` with weights `α̂` (from the *measured*
     /// scheduling parameters), known input `u` and measurement `y`.  On an
     /// error the estimate is unchanged.
-    pub fn step(&mut self, h: f64, alpha_hat: &[f64], u: &[f64], y: &[f64]) -> Result<StepInfo, LpvError> {
+    pub fn step(
+        &mut self,
+        h: f64,
+        alpha_hat: &[f64],
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<StepInfo, LpvError> {
         self.check(alpha_hat, y.len())?;
         let nu = self.b1[0].ncols();
         if u.len() != nu {
-            return Err(LpvError::Count { what: "known input u", got: u.len(), expected: nu });
+            return Err(LpvError::Count {
+                what: "known input u",
+                got: u.len(),
+                expected: nu,
+            });
         }
         if !(h.is_finite() && h > 0.0) {
-            return Err(LpvError::Parameter { field: "h", value: h, reason: "must be finite and > 0" });
+            return Err(LpvError::Parameter {
+                field: "h",
+                value: h,
+                reason: "must be finite and > 0",
+            });
         }
         if let Some(&bad) = u.iter().chain(y).find(|x| !x.is_finite()) {
-            return Err(LpvError::Parameter { field: "u or y", value: bad, reason: "must be finite" });
+            return Err(LpvError::Parameter {
+                field: "u or y",
+                value: bad,
+                reason: "must be finite",
+            });
         }
         let blend = crate::polytope::blend;
         let a = blend(&self.a, alpha_hat);
         let b1 = blend(&self.b1, alpha_hat);
-        let l = super::super::left_divide("sliding-mode observer (2.30)", &blend(&self.f, alpha_hat), &blend(&self.l_hat, alpha_hat))?;
+        let l = super::super::left_divide(
+            "sliding-mode observer (2.30)",
+            &blend(&self.f, alpha_hat),
+            &blend(&self.l_hat, alpha_hat),
+        )?;
         let ym = Mat::from_fn(self.ny, 1, |i, _| y[i]);
         let um = Mat::from_fn(nu, 1, |i, _| u[i]);
         let ey = &ym - &self.c * &self.x;
@@ -196,9 +273,16 @@ impl SlidingModeObserver {
             rhs
         };
         if (0..self.n).any(|i| !next[(i, 0)].is_finite()) {
-            return Err(LpvError::Parameter { field: "x̂⁺", value: f64::NAN, reason: "the step overflowed" });
+            return Err(LpvError::Parameter {
+                field: "x̂⁺",
+                value: f64::NAN,
+                reason: "the step overflowed",
+            });
         }
         self.x = next;
-        Ok(StepInfo { innovation: (0..self.ny).map(|i| ey[(i, 0)]).collect(), kappa })
+        Ok(StepInfo {
+            innovation: (0..self.ny).map(|i| ey[(i, 0)]).collect(),
+            kappa,
+        })
     }
 }

@@ -36,9 +36,16 @@ fn scalar_hand_case_without_a_uncertainty() {
     let zeta = vec![0.0; n];
     for lambda in [1.0, 0.1, 0.01] {
         // ψ₃ only adds conservatism; its floor is lowered to reach the hand value.
-        let o = SmoOptions { psi3_min: 1e-8, ..SmoOptions::default() };
+        let o = SmoOptions {
+            psi3_min: 1e-8,
+            ..SmoOptions::default()
+        };
         let s = solve_fixed_lambda(&p, &o, &delta3, &zeta, lambda).unwrap();
-        assert!((s.gamma - 0.5f64.sqrt()).abs() < 2e-4, "λ = {lambda}: γ = {}", s.gamma);
+        assert!(
+            (s.gamma - 0.5f64.sqrt()).abs() < 2e-4,
+            "λ = {lambda}: γ = {}",
+            s.gamma
+        );
         let l = s.l_hat[0][(0, 0)] / s.f[0][(0, 0)];
         assert!((l - 1.0).abs() < 0.05, "λ = {lambda}: L = {l}");
         // Independent check of the returned gain: the hand formula.
@@ -66,18 +73,81 @@ fn thm23_congruence_reproduces_thm22() {
     let l2 = he(&(&f * &a)) + faer::Scale(psi2 * zeta * zeta + psi3) * &i2;
     let l3 = &p - &f + a.transpose() * &es;
     let blocks_psi: Vec<Vec<Mat<f64>>> = vec![
-        vec![l2.clone(), l3.clone(), &f * &b1bar, g.transpose().to_owned(), p.clone(), faer::Scale(d3) * &f, z(2, 2)],
-        vec![l3.transpose().to_owned(), -he(&es), es.transpose() * &b1bar, z(2, 1), z(2, 2), faer::Scale(d3) * es.transpose(), z(2, 2)],
-        vec![(&f * &b1bar).transpose().to_owned(), (es.transpose() * &b1bar).transpose().to_owned(), faer::Scale(-mu) * Mat::<f64>::identity(2, 2), z(2, 1), z(2, 2), z(2, 2), faer::Scale(psi5) * b1t.transpose()],
-        vec![g.clone(), z(1, 2), z(1, 2), faer::Scale(-1.0) * Mat::<f64>::identity(1, 1), z(1, 2), z(1, 2), z(1, 2)],
-        vec![p.clone(), z(2, 2), z(2, 2), z(2, 1), faer::Scale(-psi1) * &i2, z(2, 2), z(2, 2)],
-        vec![faer::Scale(d3) * f.transpose(), faer::Scale(d3) * &es, z(2, 2), z(2, 1), z(2, 2), faer::Scale(-psi5) * &i2, z(2, 2)],
-        vec![z(2, 2), z(2, 2), faer::Scale(psi5) * &b1t, z(2, 1), z(2, 2), z(2, 2), faer::Scale(-psi5) * &i2],
+        vec![
+            l2.clone(),
+            l3.clone(),
+            &f * &b1bar,
+            g.transpose().to_owned(),
+            p.clone(),
+            faer::Scale(d3) * &f,
+            z(2, 2),
+        ],
+        vec![
+            l3.transpose().to_owned(),
+            -he(&es),
+            es.transpose() * &b1bar,
+            z(2, 1),
+            z(2, 2),
+            faer::Scale(d3) * es.transpose(),
+            z(2, 2),
+        ],
+        vec![
+            (&f * &b1bar).transpose().to_owned(),
+            (es.transpose() * &b1bar).transpose().to_owned(),
+            faer::Scale(-mu) * Mat::<f64>::identity(2, 2),
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            faer::Scale(psi5) * b1t.transpose(),
+        ],
+        vec![
+            g.clone(),
+            z(1, 2),
+            z(1, 2),
+            faer::Scale(-1.0) * Mat::<f64>::identity(1, 1),
+            z(1, 2),
+            z(1, 2),
+            z(1, 2),
+        ],
+        vec![
+            p.clone(),
+            z(2, 2),
+            z(2, 2),
+            z(2, 1),
+            faer::Scale(-psi1) * &i2,
+            z(2, 2),
+            z(2, 2),
+        ],
+        vec![
+            faer::Scale(d3) * f.transpose(),
+            faer::Scale(d3) * &es,
+            z(2, 2),
+            z(2, 1),
+            z(2, 2),
+            faer::Scale(-psi5) * &i2,
+            z(2, 2),
+        ],
+        vec![
+            z(2, 2),
+            z(2, 2),
+            faer::Scale(psi5) * &b1t,
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            faer::Scale(-psi5) * &i2,
+        ],
     ];
     let sizes = [2usize, 2, 2, 1, 2, 2, 2];
     let assemble = |b: &Vec<Vec<Mat<f64>>>, sz: &[usize]| {
         let tot: usize = sz.iter().sum();
-        let off: Vec<usize> = sz.iter().scan(0, |s, &k| { let o = *s; *s += k; Some(o) }).collect();
+        let off: Vec<usize> = sz
+            .iter()
+            .scan(0, |s, &k| {
+                let o = *s;
+                *s += k;
+                Some(o)
+            })
+            .collect();
         Mat::from_fn(tot, tot, |r, c| {
             let bi = off.iter().rposition(|&o| o <= r).unwrap();
             let bj = off.iter().rposition(|&o| o <= c).unwrap();
@@ -88,16 +158,78 @@ fn thm23_congruence_reproduces_thm22() {
     // Φ: rows (n, nν, nz, n, n, n), columns as Ψ.
     let abar = &a; // L = 0 without loss of generality for the algebra
     let phi_blocks: Vec<Vec<Mat<f64>>> = vec![
-        vec![i2.clone(), abar.transpose().to_owned(), z(2, 2), z(2, 1), z(2, 2), z(2, 2), z(2, 2)],
-        vec![z(2, 2), b1bar.transpose().to_owned(), Mat::identity(2, 2), z(2, 1), z(2, 2), z(2, 2), z(2, 2)],
-        vec![z(1, 2), z(1, 2), z(1, 2), Mat::identity(1, 1), z(1, 2), z(1, 2), z(1, 2)],
-        vec![z(2, 2), z(2, 2), z(2, 2), z(2, 1), i2.clone(), z(2, 2), z(2, 2)],
-        vec![z(2, 2), faer::Scale(d3) * &i2, z(2, 2), z(2, 1), z(2, 2), i2.clone(), z(2, 2)],
-        vec![z(2, 2), z(2, 2), z(2, 2), z(2, 1), z(2, 2), z(2, 2), i2.clone()],
+        vec![
+            i2.clone(),
+            abar.transpose().to_owned(),
+            z(2, 2),
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            z(2, 2),
+        ],
+        vec![
+            z(2, 2),
+            b1bar.transpose().to_owned(),
+            Mat::identity(2, 2),
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            z(2, 2),
+        ],
+        vec![
+            z(1, 2),
+            z(1, 2),
+            z(1, 2),
+            Mat::identity(1, 1),
+            z(1, 2),
+            z(1, 2),
+            z(1, 2),
+        ],
+        vec![
+            z(2, 2),
+            z(2, 2),
+            z(2, 2),
+            z(2, 1),
+            i2.clone(),
+            z(2, 2),
+            z(2, 2),
+        ],
+        vec![
+            z(2, 2),
+            faer::Scale(d3) * &i2,
+            z(2, 2),
+            z(2, 1),
+            z(2, 2),
+            i2.clone(),
+            z(2, 2),
+        ],
+        vec![
+            z(2, 2),
+            z(2, 2),
+            z(2, 2),
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            i2.clone(),
+        ],
     ];
     let rs = [2usize, 2, 1, 2, 2, 2];
-    let roff: Vec<usize> = rs.iter().scan(0, |s, &k| { let o = *s; *s += k; Some(o) }).collect();
-    let coff: Vec<usize> = sizes.iter().scan(0, |s, &k| { let o = *s; *s += k; Some(o) }).collect();
+    let roff: Vec<usize> = rs
+        .iter()
+        .scan(0, |s, &k| {
+            let o = *s;
+            *s += k;
+            Some(o)
+        })
+        .collect();
+    let coff: Vec<usize> = sizes
+        .iter()
+        .scan(0, |s, &k| {
+            let o = *s;
+            *s += k;
+            Some(o)
+        })
+        .collect();
     let phi = Mat::from_fn(11, 13, |r, c| {
         let bi = roff.iter().rposition(|&o| o <= r).unwrap();
         let bj = coff.iter().rposition(|&o| o <= c).unwrap();
@@ -107,15 +239,61 @@ fn thm23_congruence_reproduces_thm22() {
     // (2.25) with Λ₁ = He(PA) + ψ₂ζ² + ψ₃, P B̄₁, Gᵀ, P, PΔ₃.
     let l1 = he(&(&p * &a)) + faer::Scale(psi2 * zeta * zeta + psi3) * &i2;
     let b225: Vec<Vec<Mat<f64>>> = vec![
-        vec![l1, &p * &b1bar, g.transpose().to_owned(), p.clone(), faer::Scale(d3) * &p, z(2, 2)],
-        vec![(&p * &b1bar).transpose().to_owned(), faer::Scale(-mu) * Mat::<f64>::identity(2, 2), z(2, 1), z(2, 2), z(2, 2), faer::Scale(psi5) * b1t.transpose()],
-        vec![g.clone(), z(1, 2), faer::Scale(-1.0) * Mat::<f64>::identity(1, 1), z(1, 2), z(1, 2), z(1, 2)],
-        vec![p.clone(), z(2, 2), z(2, 1), faer::Scale(-psi1) * &i2, z(2, 2), z(2, 2)],
-        vec![faer::Scale(d3) * &p, z(2, 2), z(2, 1), z(2, 2), faer::Scale(-psi5) * &i2, z(2, 2)],
-        vec![z(2, 2), faer::Scale(psi5) * &b1t, z(2, 1), z(2, 2), z(2, 2), faer::Scale(-psi5) * &i2],
+        vec![
+            l1,
+            &p * &b1bar,
+            g.transpose().to_owned(),
+            p.clone(),
+            faer::Scale(d3) * &p,
+            z(2, 2),
+        ],
+        vec![
+            (&p * &b1bar).transpose().to_owned(),
+            faer::Scale(-mu) * Mat::<f64>::identity(2, 2),
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            faer::Scale(psi5) * b1t.transpose(),
+        ],
+        vec![
+            g.clone(),
+            z(1, 2),
+            faer::Scale(-1.0) * Mat::<f64>::identity(1, 1),
+            z(1, 2),
+            z(1, 2),
+            z(1, 2),
+        ],
+        vec![
+            p.clone(),
+            z(2, 2),
+            z(2, 1),
+            faer::Scale(-psi1) * &i2,
+            z(2, 2),
+            z(2, 2),
+        ],
+        vec![
+            faer::Scale(d3) * &p,
+            z(2, 2),
+            z(2, 1),
+            z(2, 2),
+            faer::Scale(-psi5) * &i2,
+            z(2, 2),
+        ],
+        vec![
+            z(2, 2),
+            faer::Scale(psi5) * &b1t,
+            z(2, 1),
+            z(2, 2),
+            z(2, 2),
+            faer::Scale(-psi5) * &i2,
+        ],
     ];
     let want = assemble(&b225, &rs);
-    assert!((&lhs - &want).norm_max() < 1e-12, "{}", (&lhs - &want).norm_max());
+    assert!(
+        (&lhs - &want).norm_max() < 1e-12,
+        "{}",
+        (&lhs - &want).norm_max()
+    );
 }
 
 #[test]
@@ -130,7 +308,11 @@ fn switching_terms_cancel_as_in_the_proof() {
         delta1: 5922.0,
         g: mat(&[&[1.0, 0.0]]),
     };
-    let options = SmoOptions { lambda: LambdaSearch::Fixed(0.03), grid_points: 11, ..SmoOptions::default() };
+    let options = SmoOptions {
+        lambda: LambdaSearch::Fixed(0.03),
+        grid_points: 11,
+        ..SmoOptions::default()
+    };
     let d = sliding_mode_observer(&problem, &options).unwrap();
     let alpha = [0.1, 0.2, 0.3, 0.4];
     let xh = [0.03, -0.2];
@@ -138,13 +320,25 @@ fn switching_terms_cancel_as_in_the_proof() {
     let e = [0.011, -0.004];
     let ey = [e[1]]; // C = [0 1]
     let (phi1, phi2) = obs.switching_terms(&alpha, &ey).unwrap();
-    let pe = [d.p[(0, 0)] * e[0] + d.p[(0, 1)] * e[1], d.p[(1, 0)] * e[0] + d.p[(1, 1)] * e[1]];
+    let pe = [
+        d.p[(0, 0)] * e[0] + d.p[(0, 1)] * e[1],
+        d.p[(1, 0)] * e[0] + d.p[(1, 1)] * e[1],
+    ];
     let dot = |a: &[f64]| a[0] * pe[0] + a[1] * pe[1];
     let c1 = d.c1(&alpha);
     let c2 = d.c2(&alpha) * (xh[0] * xh[0] + xh[1] * xh[1]);
-    assert!((-2.0 * dot(&phi1) + c1).abs() < 1e-9 * c1, "{} vs {c1}", 2.0 * dot(&phi1));
+    assert!(
+        (-2.0 * dot(&phi1) + c1).abs() < 1e-9 * c1,
+        "{} vs {c1}",
+        2.0 * dot(&phi1)
+    );
     assert!((-2.0 * dot(&phi2) + c2).abs() < 1e-9 * c2.max(1e-300));
-    assert!(obs.switching_terms(&alpha, &[0.0]).unwrap().0.iter().all(|&v| v == 0.0));
+    assert!(obs
+        .switching_terms(&alpha, &[0.0])
+        .unwrap()
+        .0
+        .iter()
+        .all(|&v| v == 0.0));
 }
 
 #[test]
@@ -152,8 +346,18 @@ fn implicit_step_is_euler_without_switching() {
     // With κ = 0 the step is x̂ + h(A x̂ + B₁u + L e_y), computed by hand.
     let params = BicycleParams::egv();
     let sys = egv_polytope(&params, 1.0, 10.0).unwrap();
-    let problem = SmoProblem { sys, weight_error: None, delta1: 0.0, g: mat(&[&[1.0, 0.0]]) };
-    let options = SmoOptions { lambda: LambdaSearch::Fixed(0.1), decay_rate: 1.0, grid_points: 11, ..SmoOptions::default() };
+    let problem = SmoProblem {
+        sys,
+        weight_error: None,
+        delta1: 0.0,
+        g: mat(&[&[1.0, 0.0]]),
+    };
+    let options = SmoOptions {
+        lambda: LambdaSearch::Fixed(0.1),
+        decay_rate: 1.0,
+        grid_points: 11,
+        ..SmoOptions::default()
+    };
     let d = sliding_mode_observer(&problem, &options).unwrap();
     let alpha = [0.25, 0.25, 0.25, 0.25];
     let x0 = [0.02, 0.1];
@@ -164,7 +368,8 @@ fn implicit_step_is_euler_without_switching() {
     let l = d.gain(&alpha).unwrap();
     let ey = y - x0[1];
     for i in 0..2 {
-        let fi = sysv.a[(i, 0)] * x0[0] + sysv.a[(i, 1)] * x0[1] + sysv.b[(i, 0)] * u + l[(i, 0)] * ey;
+        let fi =
+            sysv.a[(i, 0)] * x0[0] + sysv.a[(i, 1)] * x0[1] + sysv.b[(i, 0)] * u + l[(i, 0)] * ey;
         assert!((obs.state()[i] - (x0[i] + h * fi)).abs() < 1e-14);
     }
     // Bad data is an error and leaves the state alone.
@@ -181,7 +386,10 @@ fn bad_inputs_are_named() {
     let err = sliding_mode_observer(&p, &SmoOptions::default()).unwrap_err();
     assert!(err.to_string().contains("delta1"), "{err}");
     let p = scalar_problem();
-    let o = SmoOptions { lambda: LambdaSearch::Fixed(-0.1), ..SmoOptions::default() };
+    let o = SmoOptions {
+        lambda: LambdaSearch::Fixed(-0.1),
+        ..SmoOptions::default()
+    };
     let err = sliding_mode_observer(&p, &o).unwrap_err();
     assert!(err.to_string().contains("lambda"), "{err}");
 }
