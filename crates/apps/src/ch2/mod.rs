@@ -71,10 +71,13 @@ use crate::{AppError, ChapterOutput, RunOptions};
 use estimate::{ErrorNorms, Estimates};
 use scenario::{Sample, Test, TestConfig};
 
-/// Tables 2.1 and 2.2 of the book: (test, observer 2 norms, observer 1 norms)
-/// as `(‖e_β‖₂, ‖e_β‖∞)`.  Table 2.1's printed 21.94 % does not follow from
-/// its rows (20.23 %, spec FIX 26).
-pub const BOOK_TABLES: [(Test, (f64, f64), (f64, f64)); 2] = [
+/// `(‖e_β‖₂, ‖e_β‖∞)` of one observer in one test.
+pub type Norms = (f64, f64);
+
+/// Tables 2.1 and 2.2 of the book: (test, observer 2 norms, observer 1 norms).
+/// Table 2.1's printed 21.94 % does not follow from its rows (20.23 %,
+/// spec FIX 26).
+pub const BOOK_TABLES: [(Test, Norms, Norms); 2] = [
     (Test::One, (0.7673, 0.0742), (0.6121, 0.0642)),
     (Test::Two, (0.6533, 0.0456), (0.5295, 0.0418)),
 ];
@@ -231,9 +234,9 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     let mut wins = [[0usize; 3]; 2];
     let mut tables = serde_json::Map::new();
     let mut md = String::new();
-    md.push_str(&format!(
-        "## Designs (Theorem 2.4, Corollary 2.1)\n\n| observer | k range | γ* | λ | ψ₁ | ψ₂ | ψ₃ | LMI margin | frozen systems (k corners) | worst frozen H∞ |\n|---|---|---|---|---|---|---|---|---|---|\n"
-    ));
+    md.push_str(
+        "## Designs (Theorem 2.4, Corollary 2.1)\n\n| observer | k range | γ* | λ | ψ₁ | ψ₂ | ψ₃ | LMI margin | frozen systems (k corners) | worst frozen H∞ |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     for (name, k, d) in [
         (
             "Observer 1",
@@ -501,47 +504,47 @@ fn report_test(
         .panel(
             Panel::new("t [s]", "v_x [m/s]")
                 .title("longitudinal speed")
-                .series(Series::line("measured (uncertain factor)", pick(&vxm)))
-                .series(Series::dashed("actual", pick(&vx))),
+                .series(Series::line("measured (uncertain factor)", pick(&vxm)).colour(0))
+                .series(Series::dashed("actual", pick(&vx)).colour(3)),
         );
     out.add_figure(&format!("{}_inputs", test.key()), &fig)?;
     let fig = Figure::new(format!("{title}: yaw rate"))
         .panel(
             Panel::new("t [s]", "r [rad/s]")
                 .title("yaw rate")
-                .series(Series::line("measured", pick(&rm)))
-                .series(Series::dashed("Observer 1", pick(&r1)))
-                .series(Series::dashed("Observer 2", pick(&r2))),
+                .series(Series::line("measured", pick(&rm)).colour(0))
+                .series(Series::dashed("Observer 1", pick(&r1)).colour(1))
+                .series(Series::dashed("Observer 2", pick(&r2)).colour(2)),
         )
         .panel(
             Panel::new("t [s]", "r [rad/s]")
                 .title(format!("zoom {}–{} s", zoom.0, zoom.1))
-                .series(Series::line("measured", zpick(&rm)))
-                .series(Series::dashed("Observer 1", zpick(&r1)))
-                .series(Series::dashed("Observer 2", zpick(&r2))),
+                .series(Series::line("measured", zpick(&rm)).colour(0))
+                .series(Series::dashed("Observer 1", zpick(&r1)).colour(1))
+                .series(Series::dashed("Observer 2", zpick(&r2)).colour(2)),
         );
     out.add_figure(&format!("{}_yaw_rate", test.key()), &fig)?;
     let fig = Figure::new(format!("{title}: sideslip angle"))
         .panel(
             Panel::new("t [s]", "β [rad]")
                 .title("sideslip angle")
-                .series(Series::line("measured (INS v_y/v_x)", pick(&bm)))
-                .series(Series::line("Observer 1", pick(&b1)))
-                .series(Series::line("Observer 2", pick(&b2))),
+                .series(Series::line("measured (INS v_y/v_x)", pick(&bm)).colour(0))
+                .series(Series::line("Observer 1", pick(&b1)).colour(1))
+                .series(Series::line("Observer 2", pick(&b2)).colour(2)),
         )
         .panel(
             Panel::new("t [s]", "β [rad]")
                 .title(format!("zoom {}–{} s", zoom.0, zoom.1))
-                .series(Series::line("measured (INS v_y/v_x)", zpick(&bm)))
-                .series(Series::dashed("true", zpick(&bt)))
-                .series(Series::line("Observer 1", zpick(&b1)))
-                .series(Series::line("Observer 2", zpick(&b2))),
+                .series(Series::line("measured (INS v_y/v_x)", zpick(&bm)).colour(0))
+                .series(Series::dashed("true", zpick(&bt)).colour(3))
+                .series(Series::line("Observer 1", zpick(&b1)).colour(1))
+                .series(Series::line("Observer 2", zpick(&b2)).colour(2)),
         )
         .panel(
             Panel::new("t [s]", "e_β [rad]")
                 .title("sideslip estimation error e_β = β_meas − β̂")
-                .series(Series::line("Observer 1", pick(&e1)))
-                .series(Series::line("Observer 2", pick(&e2))),
+                .series(Series::line("Observer 1", pick(&e1)).colour(1))
+                .series(Series::line("Observer 2", pick(&e2)).colour(2)),
         );
     out.add_figure(&format!("{}_sideslip", test.key()), &fig)?;
     Ok(())
