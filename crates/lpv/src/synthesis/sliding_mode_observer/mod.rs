@@ -103,7 +103,12 @@ pub enum LambdaSearch {
     /// The best `γ*` over the grid, then (if `refine`) a Nelder–Mead search
     /// on `log₁₀ λ` from the best grid point with at most `refine`
     /// further LMI solves.
-    GridThenNelderMead { grid: Vec<f64>, refine: usize },
+    GridThenNelderMead {
+        /// The `λ` values tried first.
+        grid: Vec<f64>,
+        /// Most Nelder–Mead evaluations after the grid (0: grid only).
+        refine: usize,
+    },
 }
 
 /// Tunables of the design, with documented defaults.
