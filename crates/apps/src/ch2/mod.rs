@@ -56,7 +56,7 @@
 //! | `design.observerN.grid_worst_hinf` | largest frozen H∞ norm over grid × k corners | – |
 //! | `design.observerN.k_corners` | number of `k` corners verified | – |
 //! | `design.observerN.psi` | `[ψ₁, ψ₂, ψ₃]` | – |
-//! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s·… |
+//! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s |
 //! | `tables.testT.observerN.norm2` | `‖e_β‖₂` (Tables 2.1/2.2 column 2), primary seed | rad |
 //! | `tables.testT.observerN.norm_inf` | `‖e_β‖∞` (column 3) | rad |
 //! | `tables.testT.improvement_percent.norm2` / `.norm_inf` | `100 (J₂ − J₁)/J₂` | % |
