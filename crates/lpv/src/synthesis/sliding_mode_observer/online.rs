@@ -15,9 +15,10 @@
 //!
 //! **Integration.** Both forms are an output injection `φ₁ + φ₂ = κ W e_y`
 //! with a scalar gain `κ = (c₁ + c₂x̂ᵀx̂)/(2 max(e_yᵀe_y, ·))` that is very
-//! large (for the EGV, `δ₂‖PB₂‖ ≈ 6 rad/s²` over `ψ₃ = 10⁻³` and
-//! `‖e_y‖ ≈ 10⁻²` gives `κ ≈ 10⁶` 1/s): explicit Euler would need
-//! `h κ CW < 2`, i.e. `h < 10⁻⁶` s.  The step is therefore linearly
+//! large (for the EGV, `δ₂ ≈ 6.5 kN·m`, `‖PB₂‖ ≈ 10⁻³‖P‖`,
+//! `ψ₃ = 10⁻³` and `‖e_y‖ ≈ 10⁻²` give `κ` of order 10⁶–10⁸ 1/s):
+//! explicit Euler would need `h κ CW < 2`, far below a microsecond.  The
+//! step is therefore linearly
 //! implicit in the injection — `x̂⁺ = x̂ + h(f(x̂) + κ W (y − C x̂⁺))`,
 //! `f = A(α̂)x̂ + B₁(α̂)u + L(α̂)e_y`, one `n × n` solve — which is stable for
 //! every `κ ≥ 0` and reduces to explicit Euler when `κ = 0`.
