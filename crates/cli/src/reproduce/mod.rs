@@ -47,6 +47,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
     sdplib::EXPERIMENT,
     ch1::EXPERIMENT,
     Experiment {
+        name: "ch2",
+        title: "Chapter 2: sliding-mode H∞ sideslip observer with uncertain scheduling (Tables 2.1, 2.2)",
+        run: |o| chapters::run_chapter("ch2", lpvev_apps::ch2::run, o),
+    },
+    Experiment {
         name: "ch3",
         title: "Chapter 3: model identification and the finite-frequency H∞ sideslip observer",
         run: |o| chapters::run_chapter("ch3", lpvev_apps::ch3::run, o),
