@@ -29,6 +29,7 @@
 // Index loops read like the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod allocation;
 pub mod blend;
 pub mod controller;
 pub mod detector;
@@ -36,6 +37,7 @@ pub mod error;
 pub mod observer;
 pub mod real;
 pub mod weights;
+pub mod wheel_force;
 
 pub use blend::Mat;
 pub use error::RtError;

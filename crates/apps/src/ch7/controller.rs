@@ -1,0 +1,242 @@
+//! The chapter-7 controller stack run inside the simulator, every 1 ms
+//! (A7-09): the gain-scheduled yaw-moment law `M_z = K(ρ)ξ` (7.39), the
+//! closed-form allocation (7.48) with the slip-circle weights (7.49)–(7.50)
+//! and the load-proportional split (7.42)–(7.43), the tyre-force observer
+//! (7.53) and the boundary-layer sliding-mode motor law (7.61) on each
+//! wheel.  Online blocks come from `lpvev-rt`.
+//!
+//! Sensing is ideal (A7-11): the simulator's true β, r, vx, a_x, a_y, ω
+//! and the steer angle.  The wheel slips of the weights are computed from
+//! the wheel-centre velocities as in A7-14.
+
+use lpvev_rt::allocation::{AllocationParams, Allocator};
+use lpvev_rt::controller::Feedback;
+use lpvev_rt::weights::BoxWeights;
+use lpvev_rt::wheel_force::{ForceObserver, SlidingModeTorque};
+use lpvev_vehicle::closed_loop::{ControlOutput, Controller};
+use lpvev_vehicle::sensors::Measurement;
+use lpvev_vehicle::VehicleParams;
+
+use super::model::DesignData;
+use crate::AppError;
+
+/// Tunables of the lower level (defaults: A7-16, A7-19, A7-20, A7-21).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LowerLevel {
+    /// Observer rate `ϑ` [1/s].
+    pub theta: f64,
+    /// SMC switching gain `L` [N·m].
+    pub l_gain: f64,
+    /// Boundary layer `Φ` [N].
+    pub phi: f64,
+    /// Time constant of the prefilter on `F_x0` [s].
+    pub prefilter: f64,
+    /// Anti-reverse guard speed [rad/s].
+    pub omega_guard: f64,
+    /// Floor `ψ_min` of the slip-circle margin (A7-14: 0.05).
+    pub psi_min: f64,
+}
+
+impl Default for LowerLevel {
+    fn default() -> Self {
+        LowerLevel {
+            theta: 100.0,
+            l_gain: 100.0,
+            phi: 100.0,
+            prefilter: 0.02,
+            omega_guard: 0.5,
+            psi_min: 0.05,
+        }
+    }
+}
+
+/// Wheel-centre slip ratio and slip angle (A7-14) of the four wheels from
+/// the body velocities and the front steer angle.
+pub fn wheel_slips(p: &VehicleParams, vx: f64, vy: f64, r: f64, delta: f64, omega: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    let pos = p.wheel_positions();
+    let mut s = [0.0; 4];
+    let mut b = [0.0; 4];
+    for i in 0..4 {
+        let (x, y) = pos[i];
+        let (vxb, vyb) = (vx - r * y, vy + r * x);
+        let d = if i < 2 { delta } else { 0.0 };
+        let vcx = d.cos() * vxb + d.sin() * vyb;
+        let vcy = -d.sin() * vxb + d.cos() * vyb;
+        let den = vcx.abs().max(0.5);
+        s[i] = (omega[i] * p.re - vcx) / den;
+        b[i] = (-vcy).atan2(den);
+    }
+    (s, b)
+}
+
+/// The full stack of §2.9, §3.6 and §4 as a [`Controller`].
+pub struct LateralController {
+    data: DesignData,
+    params: VehicleParams,
+    mu: f64,
+    weights: BoxWeights<f64, 2, 4>,
+    feedback: Feedback<f64, 1, 2, 4>,
+    allocator: Allocator<f64>,
+    observers: [ForceObserver<f64>; 4],
+    smc: SlidingModeTorque<f64>,
+    lower: LowerLevel,
+    started: bool,
+    fx0_filtered: [f64; 4],
+    // logged
+    r_ref: f64,
+    mz: f64,
+    fx0: [f64; 4],
+    f_hat: [f64; 4],
+    psi: [f64; 4],
+    u_m: [f64; 4],
+}
+
+impl LateralController {
+    /// The stack for the vehicle `params` on a road of friction `mu`, with
+    /// the vertex gains `gains` (N·m per rad, N·m per rad/s) in the vertex
+    /// order of `data.map()`.
+    pub fn new(
+        data: &DesignData,
+        params: &VehicleParams,
+        mu: f64,
+        gains: &[[f64; 2]; 4],
+        lower: LowerLevel,
+    ) -> Result<Self, AppError> {
+        let rt_err = |what: &str| {
+            let what = what.to_string();
+            move |e: lpvev_rt::RtError| AppError::Runtime {
+                what,
+                message: e.to_string(),
+            }
+        };
+        let (v_min, v_max) = data.v_range;
+        let (a, b) = (1.0 / v_max, 1.0 / v_min);
+        let weights = BoxWeights::new([a, a * a], [b, b * b]).map_err(rt_err("scheduling weights"))?;
+        let k = gains.map(|g| [g]);
+        let feedback = Feedback::new(k, [-data.u_max], [data.u_max]).map_err(rt_err("yaw-moment law"))?;
+        let mut s_peak = [0.0; 4];
+        let mut beta_peak = [0.0; 4];
+        for i in 0..4 {
+            let fz = if i < 2 { params.fz_static_front() } else { params.fz_static_rear() };
+            s_peak[i] = params.tyre(i).peak_slip_x(fz, mu);
+            beta_peak[i] = params.tyre(i).peak_slip_y(fz, mu);
+        }
+        let ap = AllocationParams {
+            psi_min: lower.psi_min,
+            ..AllocationParams::new(data.ls, data.lf, data.lr, data.h_cg, s_peak, beta_peak)
+        };
+        let allocator = Allocator::new(ap).map_err(rt_err("allocation"))?;
+        let obs = ForceObserver::new(params.iw, params.re, params.motor.gain, lower.theta, 1e-3)
+            .map_err(rt_err("tyre-force observer"))?;
+        let smc = SlidingModeTorque {
+            rt: params.re,
+            k: params.motor.gain,
+            l_gain: lower.l_gain,
+            phi: lower.phi,
+            t_min: params.motor.t_min,
+            t_max: params.motor.t_max,
+            omega_guard: lower.omega_guard,
+        };
+        smc.validate().map_err(rt_err("sliding-mode law"))?;
+        Ok(LateralController {
+            data: data.clone(),
+            params: params.clone(),
+            mu,
+            weights,
+            feedback,
+            allocator,
+            observers: [obs; 4],
+            smc,
+            lower,
+            started: false,
+            fx0_filtered: [0.0; 4],
+            r_ref: 0.0,
+            mz: 0.0,
+            fx0: [0.0; 4],
+            f_hat: [0.0; 4],
+            psi: [1.0; 4],
+            u_m: [0.0; 4],
+        })
+    }
+
+    /// The peak slips `(s^peak, β^peak)` used by the weights (A7-15).
+    pub fn peak_slips(&self) -> ([f64; 4], [f64; 4]) {
+        let p = self.allocator.params();
+        (p.s_peak, p.beta_peak)
+    }
+
+    fn try_update(&mut self, y: &Measurement) -> Result<[f64; 4], lpvev_rt::RtError> {
+        let tr = &y.truth;
+        let h = self.period();
+        if !self.started {
+            for i in 0..4 {
+                self.observers[i].reset(tr.omega[i]);
+            }
+            self.started = true;
+        }
+        // Higher level (7.39) with the online clamp and the low-speed fade.
+        let (v_min, v_max) = self.data.v_range;
+        let v = tr.vx.clamp(v_min, v_max);
+        let eta = self.weights.weights(&[1.0 / v, 1.0 / (v * v)])?;
+        self.r_ref = self.data.yaw_reference(tr.vx, y.driver.delta_cmd, Some(self.mu));
+        let xi = [tr.beta, tr.r - self.r_ref];
+        let fade = ((tr.vx - 1.0) / 2.0).clamp(0.0, 1.0);
+        self.mz = fade * self.feedback.step(&eta, &xi)?.u[0];
+        // Allocation (7.48).
+        let (s, b) = wheel_slips(&self.params, tr.vx, tr.vy, tr.r, tr.delta, &tr.omega);
+        let (ax, ay) = tr.accel;
+        let alloc = self.allocator.step(y.driver.force, self.mz, ax, ay, &s, &b)?;
+        self.fx0 = alloc.fx0;
+        self.psi = alloc.psi;
+        let a = h / (self.lower.prefilter + h);
+        for i in 0..4 {
+            self.fx0_filtered[i] += a * (alloc.fx0[i] - self.fx0_filtered[i]);
+        }
+        // Observer and sliding-mode law per wheel.
+        let mut u = [0.0; 4];
+        for i in 0..4 {
+            self.f_hat[i] = self.observers[i].estimate(tr.omega[i]);
+            u[i] = self.smc.command(self.f_hat[i], self.fx0_filtered[i], tr.omega[i])?;
+        }
+        for i in 0..4 {
+            self.observers[i].propagate(tr.omega[i], u[i])?;
+        }
+        self.u_m = u;
+        Ok(u)
+    }
+}
+
+impl Controller for LateralController {
+    fn period(&self) -> f64 {
+        1e-3
+    }
+
+    fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
+        // On a rejected input the wheels fall back to the driver's torques.
+        let u = self.try_update(y).unwrap_or(y.driver.motor);
+        let mut out = ControlOutput::default();
+        for i in 0..4 {
+            out.motor[i] = u[i] - y.driver.motor[i];
+        }
+        out
+    }
+
+    fn log_columns(&self) -> Vec<String> {
+        let mut c = vec!["r_ref_radps".to_string(), "mz_cmd_nm".to_string()];
+        for w in ["fl", "fr", "rl", "rr"] {
+            c.push(format!("fx0_{w}_n"));
+            c.push(format!("fx_hat_{w}_n"));
+            c.push(format!("psi_{w}"));
+            c.push(format!("um_{w}_nm"));
+        }
+        c
+    }
+
+    fn log_values(&self, out: &mut Vec<f64>) {
+        out.push(self.r_ref);
+        out.push(self.mz);
+        for i in 0..4 {
+            out.extend_from_slice(&[self.fx0_filtered[i], self.f_hat[i], self.psi[i], self.u_m[i]]);
+        }
+    }
+}

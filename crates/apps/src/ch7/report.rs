@@ -1,0 +1,551 @@
+//! The body of [`super::run`]: checks, CSV traces, figures, markdown and
+//! the summary of the chapter.
+
+use lpvev_rt::allocation::{allocate, load_fractions, AllocationParams, Allocator};
+use lpvev_vehicle::log::Trace;
+use lpvev_vehicle::manoeuvre::Manoeuvre;
+use lpvev_vehicle::presets;
+use rand::{Rng, SeedableRng};
+use serde_json::json;
+
+use super::controller::{LateralController, LowerLevel};
+use super::model::DesignData;
+use super::scenarios::{self, column, Metrics, WHEELS};
+use super::{allocation_check, wheel, PROTOTYPE_GAMMA1_STAR, PROTOTYPE_GAMMA2};
+use crate::plot::{Figure, Panel, Series};
+use crate::{AppError, ChapterOutput, RunOptions};
+
+const CTL: usize = 0;
+const UNC: usize = 1;
+const REF: usize = 2;
+
+pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
+    let mut out = ChapterOutput::new(
+        "ch7",
+        "LPV lateral control of a four-wheel-independently-actuated EV with input constraint and control allocation",
+    );
+    let data = DesignData::default();
+    let grid = if opts.quick { 41 } else { 101 };
+
+    // ---- higher level -------------------------------------------------
+    let (g1_star, des) = super::design(&data, grid)?;
+    let gains = super::gain_array(&des);
+    out.check(
+        "design_lmi_certificate",
+        des.lmi.holds() && des.lmi_margin() > 0.0,
+        format!("{} LMIs, tightest strict margin {:.3e}", des.lmi.entries.len(), des.lmi_margin()),
+    );
+    out.check(
+        "design_hinf_d_bound",
+        des.grid_d.holds() && des.grid_d.worst_hinf <= des.gamma1,
+        format!(
+            "27 corner plants × {} frozen loops: worst ‖T_dz‖∞ = {:.4} ≤ γ₁ = {:.4}, worst abscissa {:.3}",
+            des.grid_d.points.len() / 27,
+            des.grid_d.worst_hinf,
+            des.gamma1,
+            des.grid_d.worst_abscissa
+        ),
+    );
+    out.check(
+        "design_hinf_w_bound",
+        des.grid_w.holds() && des.grid_w.worst_hinf <= des.gamma2,
+        format!("worst ‖T_wz‖∞ = {:.4} ≤ γ₂ = {:.4}", des.grid_w.worst_hinf, des.gamma2),
+    );
+    out.check(
+        "design_input_bound_on_ellipsoid",
+        des.input_peak <= data.u_max * (1.0 + 1e-6),
+        format!("max √(ζ K Q Kᵀ) = {:.2} N·m ≤ u_max = {} N·m", des.input_peak, data.u_max),
+    );
+    let (ex_abs, ex_hd, ex_hw) = super::exact_family_check(&data, &des, if opts.quick { 16 } else { 61 })?;
+    out.check(
+        "design_exact_plant_family",
+        ex_abs < 0.0 && ex_hd <= des.gamma1 && ex_hw <= des.gamma2,
+        format!(
+            "exact bilinear plants: worst Re λ = {ex_abs:.3} 1/s, ‖T_dz‖∞ ≤ {ex_hd:.4}, ‖T_wz‖∞ ≤ {ex_hw:.4}"
+        ),
+    );
+    let rel1 = g1_star / PROTOTYPE_GAMMA1_STAR - 1.0;
+    let rel2 = des.gamma2 / PROTOTYPE_GAMMA2 - 1.0;
+    out.check(
+        "design_gammas_match_prototype",
+        rel1.abs() < 0.02 && rel2.abs() < 0.02,
+        format!(
+            "γ₁* = {g1_star:.4} (prototype {PROTOTYPE_GAMMA1_STAR}, {:+.2} %), γ₂ = {:.4} (prototype {PROTOTYPE_GAMMA2}, {:+.2} %)",
+            100.0 * rel1,
+            des.gamma2,
+            100.0 * rel2
+        ),
+    );
+    let ib = super::input_bound_simulation(&data, &des)?;
+    out.check(
+        "input_bound_linear_simulation",
+        ib.disturbance_max_u_ratio <= 1.0
+            && ib.boundary_max_u_ratio <= 1.0 + 1e-9
+            && ib.disturbance_max_v_over_zeta <= 1.0
+            && ib.boundary_max_v_over_zeta <= 1.0 + 1e-9,
+        format!(
+            "{} runs: energy-bounded disturbances max |u|/u_max = {:.3e}, ξᵀPξ/ζ ≤ {:.3e}; from the ellipsoid boundary max |u|/u_max = {:.4}, ξᵀPξ/ζ ≤ {:.6}",
+            ib.runs,
+            ib.disturbance_max_u_ratio,
+            ib.disturbance_max_v_over_zeta,
+            ib.boundary_max_u_ratio,
+            ib.boundary_max_v_over_zeta
+        ),
+    );
+
+    // ---- allocation ---------------------------------------------------
+    let ap = AllocationParams::new(data.ls, data.lf, data.lr, data.h_cg, [0.0768; 4], [0.359, 0.359, 0.319, 0.319]);
+    let cases = if opts.quick { 300 } else { 1000 };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let mut qp_err = 0.0f64;
+    for _ in 0..cases {
+        let f_d = rng.gen_range(-6000.0..3000.0);
+        let m_z = rng.gen_range(-3000.0..3000.0);
+        let c = load_fractions(&ap, rng.gen_range(-6.0..4.0), rng.gen_range(-6.0..6.0))
+            .map_err(|e| AppError::Other(format!("load fractions: {e}")))?;
+        let w: [f64; 4] = std::array::from_fn(|_| ap.w0 / rng.gen_range(0.05f64..1.0).powi(2));
+        let cf = allocate(&ap, f_d, m_z, &c, &w).map_err(|e| AppError::Other(format!("allocation: {e}")))?;
+        let qp = allocation_check::minimise(&ap, f_d, m_z, &c, &w);
+        let diff = (0..4).map(|i| (cf[i] - qp[i]).powi(2)).sum::<f64>().sqrt();
+        let norm = qp.iter().map(|x| x * x).sum::<f64>().sqrt().max(1.0);
+        qp_err = qp_err.max(diff / norm);
+    }
+    out.check(
+        "allocation_equals_qp_minimiser",
+        qp_err < 1e-9,
+        format!("{cases} random cases: max ‖F_(7.48) − F_QP‖/‖F_QP‖ = {qp_err:.2e} (QP by finite-difference Newton on (7.44))"),
+    );
+    let w1 = [ap.w0; 4];
+    let f709 = allocate(&ap, -4000.0, 1500.0, &[0.25; 4], &w1).map_err(|e| AppError::Other(e.to_string()))?;
+    let sum709: f64 = f709.iter().sum();
+    let mz709 = data.ls * (-f709[0] + f709[1] - f709[2] + f709[3]);
+    out.check(
+        "allocation_meets_demands",
+        (sum709 + 4000.0).abs() < 0.03 * 4000.0 && (mz709 - 1500.0).abs() < 0.03 * 1500.0,
+        format!("F_D = −4000 N, M_z = 1500 N·m, ψ = 1: Σ F_x = {sum709:.1} N, M_z = {mz709:.1} N·m (spec prototype −3990, 1466)"),
+    );
+    let c710 = [0.27, 0.23, 0.27, 0.23];
+    let mut fx3 = Vec::new();
+    let mut sums = Vec::new();
+    let mut f710_02 = [0.0; 4];
+    for k in 0..=19 {
+        let psi3 = 1.0 - 0.05 * k as f64;
+        let mut w = [ap.w0; 4];
+        w[2] = ap.w0 / (psi3 * psi3);
+        let f = allocate(&ap, -4000.0, 1500.0, &c710, &w).map_err(|e| AppError::Other(e.to_string()))?;
+        if (psi3 - 0.2).abs() < 1e-9 {
+            f710_02 = f;
+        }
+        fx3.push(f[2]);
+        sums.push(f.iter().sum::<f64>());
+    }
+    let monotone = fx3.windows(2).all(|p| p[1].abs() <= p[0].abs());
+    // ψ₃ ≥ 0.2 (the first 17 points); at the floor the sum drifts further.
+    let sum_ok = sums[..17].iter().all(|s| (s + 4000.0).abs() < 0.02 * 4000.0);
+    out.check(
+        "allocation_slip_circle_moves_force",
+        monotone && sum_ok,
+        format!(
+            "ψ₃: 1 → 0.05: |F_x3| {:.0} → {:.0} N monotone = {monotone}, Σ F_x within 2 % for ψ₃ ≥ 0.2 = {sum_ok} (at ψ₃ = 0.05: {:.0} N); at ψ₃ = 0.2: F_x1 = {:.0}, F_x3 = {:.0}, Σ = {:.0} N (prototype −2185, −687, −3950)",
+            fx3[0].abs(),
+            fx3[fx3.len() - 1].abs(),
+            sums[sums.len() - 1],
+            f710_02[0],
+            f710_02[2],
+            f710_02.iter().sum::<f64>()
+        ),
+    );
+
+    // ---- wheel level --------------------------------------------------
+    let p_veh = presets::fwia_ch7().with_mass_scaled(1.2);
+    let lower = LowerLevel::default();
+    let hold = wheel::run(&p_veh, &lower, 0.6, 20.0, 5000.0)?;
+    let viol = wheel::run(&p_veh, &lower, 0.6, 20.0, 60000.0)?;
+    let reached = hold.reach_s.is_some_and(|t| t <= hold.predicted_reach_s + 2e-3);
+    out.check(
+        "smc_conditions_imply_convergence",
+        hold.design_margin_n_per_s > 0.0
+            && hold.max_omega_dot_in_layer <= wheel::OMEGA_DOT_BOUND
+            && hold.min_margin_in_layer_n_per_s > 0.0
+            && reached
+            && hold.max_sigma_after_reach_n <= 1.05 * lower.phi,
+        format!(
+            "ramps 5 kN/s: η = (ϑ/R)(L − IΩ) − max|Ḟ_x0| = {:.0} N/s > 0 (Ω = {} rad/s², max |ω̇| in the layer {:.1}); |σ| ≤ Φ at {:?} s ≤ |σ₀|/η = {:.4} s; max |σ| afterwards {:.1} N ≤ 1.05 Φ; max |F_x − F_x0| {:.1} N",
+            hold.design_margin_n_per_s,
+            wheel::OMEGA_DOT_BOUND,
+            hold.max_omega_dot_in_layer,
+            hold.reach_s,
+            hold.predicted_reach_s,
+            hold.max_sigma_after_reach_n,
+            hold.max_force_error_after_reach_n
+        ),
+    );
+    out.check(
+        "smc_violated_conditions_lose_tracking",
+        viol.design_margin_n_per_s < 0.0 && viol.max_sigma_after_reach_n > 2.0 * lower.phi,
+        format!(
+            "ramps 60 kN/s: η = {:.0} N/s < 0, max |σ| after entry {:.0} N > 2Φ",
+            viol.design_margin_n_per_s, viol.max_sigma_after_reach_n
+        ),
+    );
+
+    // ---- scenarios ----------------------------------------------------
+    let s1 = Manoeuvre::ch7_s1(&p_veh, 20f64.to_radians());
+    let s2 = Manoeuvre::ch7_s2(&p_veh, 90f64.to_radians());
+    let mut summary_scen = serde_json::Map::new();
+    let mut scen_metrics = Vec::new();
+    for (key, m) in [("s1", &s1), ("s2", &s2)] {
+        let lc = LateralController::new(&data, &p_veh, m.mu, &gains, lower)?;
+        let peaks = lc.peak_slips();
+        let (tc, spin_c) = scenarios::simulate(&data, &p_veh, m, Some(&gains), lower)?;
+        let (tu, spin_u) = scenarios::simulate(&data, &p_veh, m, None, lower)?;
+        let (rr_c, _) = scenarios::metrics(&data, &tc, m.mu, &peaks, spin_c, None)?;
+        let path = scenarios::desired_path(&column(&tc, "t_s")?, &column(&tc, "vx_mps")?, &rr_c);
+        let (_, mc) = scenarios::metrics(&data, &tc, m.mu, &peaks, spin_c, Some(&path))?;
+        let (rr_u, mu_) = scenarios::metrics(&data, &tu, m.mu, &peaks, spin_u, Some(&path))?;
+        add_csv(&mut out, &format!("{key}_controlled.csv"), &tc, &rr_c, true)?;
+        add_csv(&mut out, &format!("{key}_uncontrolled.csv"), &tu, &rr_u, false)?;
+        figures(&mut out, key, &tc, &tu, &rr_c, &path, &peaks)?;
+        summary_scen.insert(
+            key.into(),
+            json!({
+                "controlled": mc,
+                "uncontrolled": mu_,
+                "peak_slips": { "kappa": peaks.0, "alpha_rad": peaks.1 },
+            }),
+        );
+        scen_metrics.push((mc, mu_));
+    }
+    let (s1c, s1u) = &scen_metrics[0];
+    let (s2c, s2u) = &scen_metrics[1];
+    out.check(
+        "s1_uncontrolled_spins",
+        s1u.spin_time_s.is_some_and(|t| t < 4.0),
+        format!("uncontrolled: |β| > 0.5 rad at {:?} s, max |β| = {:.2} rad, run stopped (|β| > 1) = {}", s1u.spin_time_s, s1u.max_abs_beta_rad, s1u.spun_out),
+    );
+    out.check(
+        "s1_controlled_stable",
+        s1c.spin_time_s.is_none() && s1c.max_abs_beta_rad < 0.1,
+        format!("controlled: max |β| = {:.3} rad < 0.1, no spin", s1c.max_abs_beta_rad),
+    );
+    out.check(
+        "s1_controlled_tracks_yaw_rate",
+        s1c.max_abs_yaw_error_radps < 0.5 * s1u.max_abs_yaw_error_radps,
+        format!("max |r − r_r|: controlled {:.3} vs uncontrolled {:.3} rad/s", s1c.max_abs_yaw_error_radps, s1u.max_abs_yaw_error_radps),
+    );
+    out.check(
+        "s2_controlled_beta_near_zero",
+        s2c.max_abs_beta_rad < 0.06,
+        format!("controlled max |β| = {:.3} rad < 0.06", s2c.max_abs_beta_rad),
+    );
+    out.check(
+        "s2_uncontrolled_understeers",
+        s2u.rms_yaw_error_radps > 1.5 * s2c.rms_yaw_error_radps
+            && s2u.mean_yaw_deficit_radps > 0.0
+            && s2u.mean_yaw_deficit_radps > 2.0 * s2c.mean_yaw_deficit_radps.abs()
+            && s2u.max_abs_beta_rad < s2c.max_abs_beta_rad,
+        format!(
+            "RMS(r − r_r): uncontrolled {:.4} vs controlled {:.4} rad/s; mean yaw-rate deficit (understeer > 0) {:.4} vs {:.4} rad/s; β stays small uncontrolled ({:.3} rad)",
+            s2u.rms_yaw_error_radps, s2c.rms_yaw_error_radps, s2u.mean_yaw_deficit_radps, s2c.mean_yaw_deficit_radps, s2u.max_abs_beta_rad
+        ),
+    );
+    out.check(
+        "s2_controlled_ends_slower",
+        s2c.final_vx_mps < s2u.final_vx_mps,
+        format!("final speed: controlled {:.2} vs uncontrolled {:.2} m/s", s2c.final_vx_mps, s2u.final_vx_mps),
+    );
+    out.check(
+        "s1_controlled_slips_near_stable_region",
+        s1c.max_slip_circle < 0.05 * s1u.max_slip_circle && s1c.max_abs_slip_angle_rad < 0.5 * s1c_peak_alpha(&summary_scen),
+        format!(
+            "max √((κ/κ^peak)² + (α/α^peak)²) while vx > 5 m/s: controlled {:.3} (slightly past the braking peak at the end of the stop), uncontrolled {:.2} (locked wheels); controlled max |κ| = {:.3}, max |α| = {:.3} rad",
+            s1c.max_slip_circle, s1u.max_slip_circle, s1c.max_abs_slip_ratio, s1c.max_abs_slip_angle_rad
+        ),
+    );
+    out.check(
+        "s2_controlled_slips_below_uncontrolled",
+        s2c.max_slip_circle < s2u.max_slip_circle && s2c.max_abs_slip_angle_rad < s2c_peak_alpha(&summary_scen),
+        format!(
+            "slip-circle radius while vx > 5 m/s: controlled {:.2} vs uncontrolled {:.2} (both > 1: the inner wheels spin up under the driving force on μ = 0.2); controlled max |α| = {:.3} rad below the front α^peak",
+            s2c.max_slip_circle, s2u.max_slip_circle, s2c.max_abs_slip_angle_rad
+        ),
+    );
+
+    // ---- summary and markdown -----------------------------------------
+    let g: Vec<[f64; 2]> = gains.to_vec();
+    let mut summary = json!({
+        "design": {
+            "gamma1_star": g1_star,
+            "gamma1": des.gamma1,
+            "gamma2": des.gamma2,
+            "gains": g,
+            "q": super::rows2(&des.q),
+            "lmi_margin": des.lmi_margin(),
+            "worst_hinf_d": des.grid_d.worst_hinf,
+            "worst_hinf_w": des.grid_w.worst_hinf,
+            "exact_worst_abscissa": ex_abs,
+            "exact_worst_hinf_d": ex_hd,
+            "exact_worst_hinf_w": ex_hw,
+            "input_peak_nm": des.input_peak,
+            "u_max_nm": data.u_max,
+            "zeta": data.zeta,
+            "prototype_gamma1_star": PROTOTYPE_GAMMA1_STAR,
+            "prototype_gamma2": PROTOTYPE_GAMMA2,
+        },
+        "input_bound": ib,
+        "allocation": {
+            "qp_max_rel_error": qp_err,
+            "cases": cases,
+            "t709_sum_fx_n": sum709,
+            "t709_mz_n": mz709,
+            "t710_fx1_n": f710_02[0],
+            "t710_fx3_n": f710_02[2],
+            "t710_sum_fx_n": f710_02.iter().sum::<f64>(),
+            "t710_sum_fx_psi005_n": sums[sums.len() - 1],
+        },
+        "wheel": {
+            "holds": strip_samples(&hold),
+            "violated": strip_samples(&viol),
+        },
+    });
+    if let Some(obj) = summary.as_object_mut() {
+        obj.extend(summary_scen);
+    }
+    out.summary = summary;
+    wheel_figure(&mut out, &hold, &viol)?;
+    let _ = Allocator::new(ap).map_err(|e| AppError::Other(e.to_string()))?;
+    out.markdown = markdown(&out, g1_star, &des, &scen_metrics) + &out.markdown;
+    Ok(out)
+}
+
+/// Front `α^peak` of S1 from the stored summary.
+fn s1c_peak_alpha(scen: &serde_json::Map<String, serde_json::Value>) -> f64 {
+    peak_alpha(scen, "s1")
+}
+
+/// Front `α^peak` of S2 from the stored summary.
+fn s2c_peak_alpha(scen: &serde_json::Map<String, serde_json::Value>) -> f64 {
+    peak_alpha(scen, "s2")
+}
+
+fn peak_alpha(scen: &serde_json::Map<String, serde_json::Value>, key: &str) -> f64 {
+    scen.get(key)
+        .and_then(|v| v["peak_slips"]["alpha_rad"][0].as_f64())
+        .unwrap_or(0.0)
+}
+
+fn strip_samples(w: &wheel::WheelRun) -> serde_json::Value {
+    json!({
+        "design_margin_n_per_s": w.design_margin_n_per_s,
+        "max_omega_dot_in_layer": w.max_omega_dot_in_layer,
+        "min_margin_in_layer_n_per_s": w.min_margin_in_layer_n_per_s,
+        "predicted_reach_s": w.predicted_reach_s,
+        "reach_s": w.reach_s,
+        "max_sigma_after_reach_n": w.max_sigma_after_reach_n,
+        "max_force_error_after_reach_n": w.max_force_error_after_reach_n,
+        "phi_n": w.phi_n,
+    })
+}
+
+fn markdown(
+    out: &ChapterOutput,
+    g1_star: f64,
+    des: &lpvev_lpv::synthesis::input_constrained::InputConstrainedDesign,
+    scen: &[(Metrics, Metrics)],
+) -> String {
+    let mut s = String::from("# Chapter 7 — LPV lateral control of an FWIA EV\n\n");
+    s.push_str("## Higher-level design (Theorem 7.2, Lemma 7.3)\n\n");
+    s.push_str(&format!(
+        "γ₁* = {g1_star:.4}, prescribed γ₁ = 1.5 γ₁* = {:.4}, minimised γ₂ = {:.4}; worst frozen H∞ norms {:.4} (d → z) and {:.4} (w → z); input peak on the ellipsoid {:.1} N·m of u_max = {:.0} N·m.\n\n",
+        des.gamma1, des.gamma2, des.grid_d.worst_hinf, des.grid_w.worst_hinf, des.input_peak, des.constraint.u_max
+    ));
+    s.push_str("| vertex (1/vx, 1/vx²) | k_β [N·m/rad] | k_r [N·m·s/rad] |\n|---|---|---|\n");
+    for (i, (k, rho)) in des.gains.iter().zip(des.map.vertex_premises()).enumerate() {
+        s.push_str(&format!(
+            "| {} ({:.4}, {:.5}) | {:.0} | {:.0} |\n",
+            i + 1,
+            rho[0],
+            rho[1],
+            k[(0, 0)],
+            k[(0, 1)]
+        ));
+    }
+    s.push_str("\n## Scenarios (controlled vs uncontrolled, same driver inputs)\n\n");
+    s.push_str("| metric | S1 ctl | S1 unc | S2 ctl | S2 unc |\n|---|---|---|---|---|\n");
+    let rows: [(&str, fn(&Metrics) -> String); 10] = [
+        ("RMS(r − r_r) [rad/s]", |m| format!("{:.4}", m.rms_yaw_error_radps)),
+        ("max |r − r_r| [rad/s]", |m| format!("{:.3}", m.max_abs_yaw_error_radps)),
+        ("max |β| [rad]", |m| format!("{:.3}", m.max_abs_beta_rad)),
+        ("max |αᵢ| [rad]", |m| format!("{:.3}", m.max_abs_slip_angle_rad)),
+        ("max |κᵢ| (vx > 3 m/s)", |m| format!("{:.3}", m.max_abs_slip_ratio)),
+        ("max slip-circle radius", |m| format!("{:.2}", m.max_slip_circle)),
+        ("max a_sum [g]", |m| format!("{:.2}", m.max_asum_g)),
+        ("spin-out (|β| > 0.5) [s]", |m| m.spin_time_s.map_or("—".into(), |t| format!("{t:.2}"))),
+        ("final Y [m] / vx [m/s]", |m| format!("{:.1} / {:.2}", m.final_y_m, m.final_vx_mps)),
+        ("max distance to desired path [m]", |m| format!("{:.2}", m.max_path_deviation_m)),
+    ];
+    for (name, f) in rows {
+        s.push_str(&format!(
+            "| {name} | {} | {} | {} | {} |\n",
+            f(&scen[0].0),
+            f(&scen[0].1),
+            f(&scen[1].0),
+            f(&scen[1].1)
+        ));
+    }
+    s.push_str("\nS1: without control the rear wheels lock under the equal brake split and the car spins; the controlled car keeps β small and follows the desired yaw rate. S2: on μ = 0.2 the uncontrolled car understeers (large yaw-rate error, small β); the controlled car tracks the friction-limited reference, keeps β near zero and ends slower because the allocation cuts the driving forces of saturated tyres.\n\n## Checks\n\n");
+    s.push_str(&out.checks_markdown());
+    s
+}
+
+/// Writes a scenario trace with the documented columns.
+fn add_csv(out: &mut ChapterOutput, name: &str, tr: &Trace, r_ref: &[f64], controlled: bool) -> Result<(), AppError> {
+    let mut names: Vec<String> = [
+        "t_s", "x_m", "y_m", "psi_rad", "vx_mps", "r_radps", "beta_rad", "ax_mps2", "ay_mps2", "asum_g", "delta_sw_rad",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for w in WHEELS {
+        for q in ["kappa_{}", "alpha_{}_rad", "fx_{}_n", "fz_{}_n", "tm_{}_nm"] {
+            names.push(q.replace("{}", w));
+        }
+    }
+    if controlled {
+        names.push("mz_cmd_nm".into());
+        for w in WHEELS {
+            for q in ["fx0_{}_n", "fx_hat_{}_n", "psi_{}", "um_{}_nm"] {
+                names.push(q.replace("{}", w));
+            }
+        }
+    }
+    let mut cols: Vec<(String, Vec<f64>)> = Vec::new();
+    for n in &names {
+        cols.push((n.clone(), column(tr, n)?));
+    }
+    cols.insert(6, ("r_ref_radps".into(), r_ref.to_vec()));
+    let fx: Vec<Vec<f64>> = WHEELS.iter().map(|w| column(tr, &format!("fx_{w}_n"))).collect::<Result<_, _>>()?;
+    let ls = DesignData::default().ls;
+    let mz_ach: Vec<f64> = (0..fx[0].len()).map(|k| ls * (-fx[0][k] + fx[1][k] - fx[2][k] + fx[3][k])).collect();
+    cols.push(("mz_tyres_nm".into(), mz_ach));
+    let refs: Vec<(&str, &[f64])> = cols.iter().map(|(n, v)| (n.as_str(), v.as_slice())).collect();
+    out.add_csv(name, &refs)
+}
+
+fn series(label: &str, t: &[f64], y: &[f64], colour: usize) -> Series {
+    Series::trace(label, t, y).colour(colour)
+}
+
+fn figures(
+    out: &mut ChapterOutput,
+    key: &str,
+    tc: &Trace,
+    tu: &Trace,
+    rr_c: &[f64],
+    path: &(Vec<f64>, Vec<f64>),
+    peaks: &([f64; 4], [f64; 4]),
+) -> Result<(), AppError> {
+    let name = if key == "s1" {
+        "S1 lane change with braking, μ = 0.6"
+    } else {
+        "S2 J-turn, μ = 0.2"
+    };
+    let t_c = column(tc, "t_s")?;
+    let t_u = column(tu, "t_s")?;
+    let c = |n: &str| column(tc, n);
+    let u = |n: &str| column(tu, n);
+    // yaw rate and sideslip
+    let fig = Figure::new(format!("{name}: yaw rate and sideslip"))
+        .panel(
+            Panel::new("t [s]", "r [rad/s]")
+                .title("yaw rate: reference vs controlled vs uncontrolled")
+                .series(Series::dashed("reference r_r", t_c.iter().copied().zip(rr_c.iter().copied())).colour(REF))
+                .series(series("controlled", &t_c, &c("r_radps")?, CTL))
+                .series(series("uncontrolled", &t_u, &u("r_radps")?, UNC)),
+        )
+        .panel(
+            Panel::new("t [s]", "β [rad]")
+                .title("sideslip angle")
+                .series(series("controlled", &t_c, &c("beta_rad")?, CTL))
+                .series(series("uncontrolled", &t_u, &u("beta_rad")?, UNC)),
+        );
+    out.add_figure(&format!("{key}_yaw_sideslip"), &fig)?;
+    // slip ratios and slip angles
+    let mut fig = Figure::new(format!("{name}: wheel slip ratios and slip angles"));
+    for (what, col, unit, peak) in [
+        ("slip ratio", "kappa_{}", "κ [-]", peaks.0[0]),
+        ("slip angle", "alpha_{}_rad", "α [rad]", peaks.1[0]),
+    ] {
+        for (run, tr, t) in [("controlled", tc, &t_c), ("uncontrolled", tu, &t_u)] {
+            let mut p = Panel::new("t [s]", unit)
+                .title(format!("{what}, {run}"))
+                .hline(peak, "front peak")
+                .hline(-peak, "");
+            for (i, w) in WHEELS.iter().enumerate() {
+                p = p.series(series(&w.to_uppercase(), t, &column(tr, &col.replace("{}", w))?, i + 3));
+            }
+            if run == "uncontrolled" {
+                p = p.y_range(-1.0, 1.0);
+            }
+            fig = fig.panel(p);
+        }
+    }
+    out.add_figure(&format!("{key}_slips"), &fig.size(900, 230))?;
+    // torques
+    let mut fig = Figure::new(format!("{name}: wheel torques and yaw moment"));
+    for (run, tr, t) in [("controlled", tc, &t_c), ("uncontrolled", tu, &t_u)] {
+        let mut p = Panel::new("t [s]", "T [N·m]").title(format!("motor torques, {run}"));
+        for (i, w) in WHEELS.iter().enumerate() {
+            p = p.series(series(&w.to_uppercase(), t, &column(tr, &format!("tm_{w}_nm"))?, i + 3));
+        }
+        fig = fig.panel(p);
+    }
+    let fx: Vec<Vec<f64>> = WHEELS.iter().map(|w| c(&format!("fx_{w}_n"))).collect::<Result<_, _>>()?;
+    let ls = DesignData::default().ls;
+    let mz_ach: Vec<f64> = (0..fx[0].len()).map(|k| ls * (-fx[0][k] + fx[1][k] - fx[2][k] + fx[3][k])).collect();
+    fig = fig.panel(
+        Panel::new("t [s]", "M_z [N·m]")
+            .title("yaw moment, controlled: commanded (7.39) vs from the tyre forces")
+            .series(series("commanded", &t_c, &c("mz_cmd_nm")?, CTL))
+            .series(Series::dashed("from tyre forces", t_c.iter().copied().zip(mz_ach)).colour(REF)),
+    );
+    out.add_figure(&format!("{key}_torques"), &fig)?;
+    // trajectory and driver inputs
+    let fig = Figure::new(format!("{name}: trajectories"))
+        .panel(
+            Panel::new("X [m]", "Y [m]")
+                .series(Series::dashed("desired (integrated r_r)", path.0.iter().copied().zip(path.1.iter().copied())).colour(REF))
+                .series(Series::line("controlled", c("x_m")?.into_iter().zip(c("y_m")?)).colour(CTL))
+                .series(Series::line("uncontrolled", u("x_m")?.into_iter().zip(u("y_m")?)).colour(UNC)),
+        );
+    out.add_figure(&format!("{key}_trajectory"), &fig)?;
+    let deg: Vec<f64> = c("delta_sw_rad")?.iter().map(|d| d.to_degrees()).collect();
+    let fig = Figure::new(format!("{name}: driver input, speed, acceleration"))
+        .panel(Panel::new("t [s]", "δ_sw [deg]").series(series("hand-wheel angle", &t_c, &deg, REF)))
+        .panel(
+            Panel::new("t [s]", "vx [m/s]")
+                .series(series("controlled", &t_c, &c("vx_mps")?, CTL))
+                .series(series("uncontrolled", &t_u, &u("vx_mps")?, UNC)),
+        )
+        .panel(
+            Panel::new("t [s]", "a_sum [g]")
+                .series(series("controlled", &t_c, &c("asum_g")?, CTL))
+                .series(series("uncontrolled", &t_u, &u("asum_g")?, UNC)),
+        );
+    out.add_figure(&format!("{key}_inputs"), &fig)
+}
+
+fn wheel_figure(out: &mut ChapterOutput, hold: &wheel::WheelRun, viol: &wheel::WheelRun) -> Result<(), AppError> {
+    let mut fig = Figure::new("Tyre-force observer (7.53) and sliding-mode law (7.61), quarter car, μ = 0.6");
+    for (title, w) in [("gain conditions (7.62) hold: ramps 5 kN/s", hold), ("violated: ramps 60 kN/s", viol)] {
+        let pick = |j: usize| w.samples.iter().map(move |s| (s[0], s[j]));
+        fig = fig.panel(
+            Panel::new("t [s]", "F_x [N]")
+                .title(title)
+                .series(Series::dashed("reference F_x0", pick(1)).colour(REF))
+                .series(Series::line("estimate F̂_x", pick(2)).colour(CTL))
+                .series(Series::line("tyre force F_x", pick(3)).colour(UNC)),
+        );
+    }
+    out.add_figure("wheel_smc", &fig)
+}

@@ -1,0 +1,162 @@
+//! Quarter-car simulation of one driven wheel with the tyre-force
+//! observer (7.53) and the sliding-mode law (7.61) at 1 kHz — the check
+//! that the gain conditions (7.62) imply convergence of the sliding
+//! variable `σ = F̂ − F_x0` into the boundary layer (spec T7-12).
+//!
+//! Plant: wheel spin `I ω̇ = T − F_x R_T` and body `m_q v̇ = F_x` (a quarter
+//! of the vehicle mass), `F_x = F_x0,tyre(κ)` from the simulator's pure-slip
+//! Magic Formula at the static load, `κ = (ω R_T − v)/max(v, 0.5)`,
+//! integrated by RK4 at 0.1 ms; ideal actuator (`T = k u_m`), the
+//! conditions being stated for it.
+//!
+//! The conditions are checked the way a designer can: with the bound
+//! `|ω̇| ≤ Ω = 30 rad/s²` of spec A7-20 and the reference's largest slope,
+//! `η = (ϑ/R_T)(L − IΩ) − max|Ḟ_x0|`; the run then confirms that `|ω̇| ≤ Ω`
+//! held inside the layer.  (During the reaching phase the law itself sets
+//! `I ω̇ ≈ −L sat(σ/Φ)`, so `L > I|ω̇|` cannot be read pointwise there: the
+//! book's argument treats `ω̇` as an exogenous bounded signal.)
+
+use lpvev_rt::wheel_force::{gain_margin, ForceObserver, SlidingModeTorque};
+use lpvev_vehicle::VehicleParams;
+
+use super::controller::LowerLevel;
+use crate::AppError;
+
+/// The bound `Ω` on `|ω̇|` assumed in (7.62) (spec A7-20) [rad/s²].
+pub const OMEGA_DOT_BOUND: f64 = 30.0;
+
+/// Outcome of one quarter-car run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct WheelRun {
+    /// `η = (ϑ/R_T)(L − IΩ) − max|Ḟ_x0|` [N/s] (> 0: (7.62) holds).
+    pub design_margin_n_per_s: f64,
+    /// `max |ω̇|` after the first entry into the layer [rad/s²].
+    pub max_omega_dot_in_layer: f64,
+    /// `min (ϑ/R_T)(L − I|ω̇|) − |Ḟ_x0|` along the run after the first
+    /// entry, with the plant's `ω̇` [N/s].
+    pub min_margin_in_layer_n_per_s: f64,
+    /// Predicted reaching-time bound `|σ(0)|/η` [s] (∞ if `η ≤ 0`).
+    pub predicted_reach_s: f64,
+    /// First time with `|σ| ≤ Φ` [s].
+    pub reach_s: Option<f64>,
+    /// `max |σ|` after the first entry into the layer [N].
+    pub max_sigma_after_reach_n: f64,
+    /// `max |F_x − F_x0|` after the first entry (true tracking error) [N].
+    pub max_force_error_after_reach_n: f64,
+    /// `Φ` [N].
+    pub phi_n: f64,
+    /// Time, `F_x0`, `F̂`, `F_x`, `u_m` at 1 kHz.
+    pub samples: Vec<[f64; 5]>,
+}
+
+/// The reference force `F_x0(t)`: `f0` until 0.3 s, a ramp of slope
+/// `rate` [N/s] to −1200 N (braking), from 0.8 s a ramp to +600 N (driving).
+pub fn reference(t: f64, f0: f64, rate: f64) -> f64 {
+    let seg = |from: f64, to: f64, t0: f64, t: f64| {
+        let step = rate * (t - t0).max(0.0);
+        if to > from {
+            (from + step).min(to)
+        } else {
+            (from - step).max(to)
+        }
+    };
+    if t < 0.8 {
+        seg(f0, -1200.0, 0.3, t)
+    } else {
+        seg(seg(f0, -1200.0, 0.3, 0.8), 600.0, 0.8, t)
+    }
+}
+
+/// Runs 1.5 s of the quarter car at speed `v0` on friction `mu` with the
+/// reference of [`reference`] (`f0` = −600 N, slope `rate`).
+pub fn run(params: &VehicleParams, lower: &LowerLevel, mu: f64, v0: f64, rate: f64) -> Result<WheelRun, AppError> {
+    let err = |e: lpvev_rt::RtError| AppError::Runtime {
+        what: "quarter-car wheel".into(),
+        message: e.to_string(),
+    };
+    let (iw, rt, k) = (params.iw, params.re, params.motor.gain);
+    let tyre = params.tyre(0);
+    let fz = params.fz_static_front();
+    let mq = params.m / 4.0;
+    let mut obs = ForceObserver::new(iw, rt, k, lower.theta, 1e-3).map_err(err)?;
+    let smc = SlidingModeTorque {
+        rt,
+        k,
+        l_gain: lower.l_gain,
+        phi: lower.phi,
+        t_min: params.motor.t_min,
+        t_max: params.motor.t_max,
+        omega_guard: lower.omega_guard,
+    };
+    smc.validate().map_err(err)?;
+    let force = |omega: f64, v: f64| {
+        let kappa = (omega * rt - v) / v.abs().max(0.5);
+        tyre.fx_pure(kappa, fz, mu)
+    };
+    let rhs = |s: [f64; 2], torque: f64| {
+        let f = force(s[0], s[1]);
+        [(torque - f * rt) / iw, f / mq]
+    };
+    let f0 = -600.0;
+    let mut s = [v0 / rt, v0];
+    obs.reset(s[0]);
+    let h = 1e-4;
+    let sub = 10;
+    let mut samples = Vec::new();
+    let mut min_margin = f64::INFINITY;
+    let mut max_wdot = 0.0f64;
+    let mut max_slope = 0.0f64;
+    let mut reach: Option<f64> = None;
+    let (mut max_sigma, mut max_ferr) = (0.0f64, 0.0f64);
+    let mut sigma0 = None;
+    for n in 0..1500 {
+        let t = n as f64 * 1e-3;
+        let fx0 = reference(t, f0, rate);
+        let fx0_dot = (reference(t + 1e-3, f0, rate) - fx0) / 1e-3;
+        let f_hat = obs.estimate(s[0]);
+        let u = smc.command(f_hat, fx0, s[0]).map_err(err)?;
+        obs.propagate(s[0], u).map_err(err)?;
+        let sigma = f_hat - fx0;
+        let f_true = force(s[0], s[1]);
+        sigma0.get_or_insert(sigma.abs());
+        let omega_dot = rhs(s, k * u)[0];
+        max_slope = max_slope.max(fx0_dot.abs());
+        if reach.is_none() && sigma.abs() <= lower.phi {
+            reach = Some(t);
+        }
+        if reach.is_some() {
+            min_margin = min_margin.min(gain_margin(lower.theta, rt, lower.l_gain, iw, omega_dot, fx0_dot));
+            max_wdot = max_wdot.max(omega_dot.abs());
+            max_sigma = max_sigma.max(sigma.abs());
+            max_ferr = max_ferr.max((f_true - fx0).abs());
+        }
+        samples.push([t, fx0, f_hat, f_true, u]);
+        for _ in 0..sub {
+            let torque = k * u;
+            let k1 = rhs(s, torque);
+            let k2 = rhs([s[0] + 0.5 * h * k1[0], s[1] + 0.5 * h * k1[1]], torque);
+            let k3 = rhs([s[0] + 0.5 * h * k2[0], s[1] + 0.5 * h * k2[1]], torque);
+            let k4 = rhs([s[0] + h * k3[0], s[1] + h * k3[1]], torque);
+            for j in 0..2 {
+                s[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+    }
+    let design = gain_margin(lower.theta, rt, lower.l_gain, iw, OMEGA_DOT_BOUND, max_slope);
+    let predicted = if design > 0.0 {
+        sigma0.unwrap_or(0.0) / design
+    } else {
+        f64::INFINITY
+    };
+    Ok(WheelRun {
+        design_margin_n_per_s: design,
+        max_omega_dot_in_layer: max_wdot,
+        min_margin_in_layer_n_per_s: min_margin,
+        predicted_reach_s: predicted,
+        reach_s: reach,
+        max_sigma_after_reach_n: max_sigma,
+        max_force_error_after_reach_n: max_ferr,
+        phi_n: lower.phi,
+        samples,
+    })
+}
