@@ -10,9 +10,19 @@
 //!   F̂ = −(I/R_T)(ζ + ϑ ω),    ζ̇ = −ϑ ζ − ϑ² ω − ϑ k u_m / I,
 //! ```
 //!
-//! so that `dF̂/dt = −ϑ (F̂ − F_x)` whatever the torque.  Discretised by
-//! the exact zero-order hold with period `T` (A7-18):
-//! `ζₖ₊₁ = a ζₖ − (1 − a)(ϑ ωₖ + k u_m,ₖ/I)`, `a = e^{−ϑT}`.
+//! so that `dF̂/dt = −ϑ (F̂ − F_x)` whatever the torque.
+//!
+//! **Discretisation (deviation from spec A7-18).** The spec's "exact ZOH"
+//! of the ζ-form, `ζₖ₊₁ = a ζₖ − (1 − a)(ϑ ωₖ + k u_m,ₖ/I)`, is not exact:
+//! eliminating ζ gives `F̂ₖ₊₁ = a F̂ₖ + (1 − a)F̄ₖ + δ (F̄ₖ − k uₖ/R_T)` with
+//! `δ = ϑT − (1 − a) ≈ (ϑT)²/2`, a bias that grows with the torque (for
+//! `ϑ = 100 s⁻¹`, `T = 1 ms`, a constant 800 N with 100 N·m applied, the
+//! error after 50 ms is +18.2 N instead of the −5.39 N of `e₀e^{−ϑt}`).
+//! Here the error dynamics are discretised exactly instead:
+//! `F̂ₖ₊₁ = a F̂ₖ + (1 − a) F̄ₖ`, `a = e^{−ϑT}`, with the step's mean tyre
+//! force `F̄ₖ = (k uₖ − I(ωₖ₊₁ − ωₖ)/T)/R_T` from the wheel equation (7.51)
+//! — the same signals (wheel speed and commanded torque) as (7.53), and
+//! the same continuous-time limit.
 //!
 //! **Motor law (7.61)** with the boundary layer `Φ`:
 //! `u_m = (R_T F̂ − L sat((F̂ − F_x0)/Φ))/k`.  With `σ = F̂ − F_x0` it gives
@@ -31,18 +41,18 @@
 use crate::error::RtError;
 use crate::real::Real;
 
-/// The observer (7.53) of one wheel.
+/// The observer (7.53) of one wheel, discretised exactly (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForceObserver<R: Real> {
-    /// `I/R_T` [kg·m].
-    i_over_r: R,
-    /// `k/I`.
-    k_over_i: R,
-    /// `ϑ` [1/s].
-    theta: R,
+    /// `I/(R_T T)` [kg·m/s].
+    i_over_rt: R,
+    /// `k/R_T` [1/m].
+    k_over_r: R,
     /// `a = e^{−ϑT}`.
     a: R,
-    zeta: R,
+    f_hat: R,
+    /// `(ωₖ, u_m,ₖ)` of the step in progress.
+    prev: Option<(R, R)>,
 }
 
 impl<R: Real> ForceObserver<R> {
@@ -55,36 +65,45 @@ impl<R: Real> ForceObserver<R> {
         }
         let a = R::from_f64(libm::exp(-(theta * period).to_f64()));
         Ok(ForceObserver {
-            i_over_r: iw / rt,
-            k_over_i: k / iw,
-            theta,
+            i_over_rt: iw / (rt * period),
+            k_over_r: k / rt,
             a,
-            zeta: R::ZERO,
+            f_hat: R::ZERO,
+            prev: None,
         })
     }
 
-    /// `ζ = −ϑ ω₀`, so that `F̂ = 0`.
-    pub fn reset(&mut self, omega0: R) {
-        self.zeta = -self.theta * omega0;
+    /// Starts from `F̂ = 0` with no step in progress (`omega0` unused, kept
+    /// for the ζ-form's initialisation `ζ₀ = −ϑω₀`, which also gives 0).
+    pub fn reset(&mut self, _omega0: R) {
+        self.f_hat = R::ZERO;
+        self.prev = None;
     }
 
-    /// `F̂ = −(I/R_T)(ζ + ϑ ω)` [N].
+    /// `F̂ₖ` [N] at the wheel speed `omega = ωₖ`, completing the step in
+    /// progress: `a F̂ₖ₋₁ + (1 − a) F̄ₖ₋₁`.
     pub fn estimate(&self, omega: R) -> R {
-        -self.i_over_r * (self.zeta + self.theta * omega)
+        match self.prev {
+            Some((w, u)) => {
+                let f_bar = self.k_over_r * u - self.i_over_rt * (omega - w);
+                self.a * self.f_hat + (R::ONE - self.a) * f_bar
+            }
+            None => self.f_hat,
+        }
     }
 
-    /// One ZOH step with the wheel speed `omega` and the command `u_m`
-    /// applied over the coming period.  Leaves the state unchanged on a
-    /// non-finite input.
+    /// Commits `F̂ₖ` and starts the step with `ωₖ = omega` and the command
+    /// `u_m,ₖ = u_m`.  Leaves the state unchanged on a non-finite input.
     pub fn propagate(&mut self, omega: R, u_m: R) -> Result<(), RtError> {
         if !(omega.is_finite() && u_m.is_finite()) {
             return Err(RtError::NonFinite);
         }
-        let next = self.a * self.zeta - (R::ONE - self.a) * (self.theta * omega + self.k_over_i * u_m);
+        let next = self.estimate(omega);
         if !next.is_finite() {
             return Err(RtError::Overflow);
         }
-        self.zeta = next;
+        self.f_hat = next;
+        self.prev = Some((omega, u_m));
         Ok(())
     }
 }

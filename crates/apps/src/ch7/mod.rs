@@ -51,7 +51,7 @@
 //! | `allocation.t709_sum_fx_n`, `allocation.t709_mz_n` | `Σ F_x` and achieved `M_z` for `F_D` = −4000 N, `M_z` = 1500 N·m, ψ = 1 | N, N·m |
 //! | `allocation.t710_fx1_n`, `allocation.t710_fx3_n`, `allocation.t710_sum_fx_n` | at `ψ₃ = 0.2`, `c = [0.27, 0.23, 0.27, 0.23]` | N |
 //! | `allocation.t710_sum_fx_psi005_n` | `Σ F_x` at `ψ₃ = 0.05` | N |
-//! | `wheel.holds.*`, `wheel.violated.*` | quarter-car runs (ramp 5 kN/s and 60 kN/s): `design_margin_n_per_s` (η with Ω = 30 rad/s²), `max_omega_dot_in_layer` (rad/s²), `min_margin_in_layer_n_per_s`, `predicted_reach_s`, `reach_s`, `max_sigma_after_reach_n`, `max_force_error_after_reach_n`, `phi_n` | N/s, s, N |
+//! | `wheel.holds.*`, `wheel.violated.*` | quarter-car runs (ramp 5 kN/s and 60 kN/s): `design_margin_n_per_s` (η with Ω = 30 rad/s²), `max_omega_dot_in_layer` (rad/s²), `posterior_margin_n_per_s` (η with the observed max |ω̇|), `min_margin_in_layer_n_per_s`, `predicted_reach_s`, `reach_s`, `max_sigma_after_reach_n`, `max_force_error_after_reach_n`, `phi_n` | N/s, s, N |
 //! | `s1.controlled.*`, `s1.uncontrolled.*`, `s2.*` | scenario metrics: `rms_yaw_error_radps`, `max_abs_yaw_error_radps`, `max_abs_beta_rad`, `mean_yaw_deficit_radps` (understeer > 0), `max_abs_slip_angle_rad`, `max_abs_slip_ratio`, `max_slip_circle` (vx > 5 m/s), `max_asum_g`, `spin_time_s` (null: none), `spun_out`, `final_y_m`, `final_vx_mps`, `t_end_s`, `max_abs_mz_nm`, `max_path_deviation_m` | rad/s, rad, –, g, s, m, m/s, N·m |
 //! | `s1.peak_slips`, `s2.peak_slips` | `κ^peak` and `α^peak` per wheel used by the weights (A7-15) | –, rad |
 

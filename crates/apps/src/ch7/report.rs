@@ -338,6 +338,7 @@ fn strip_samples(w: &wheel::WheelRun) -> serde_json::Value {
     json!({
         "design_margin_n_per_s": w.design_margin_n_per_s,
         "max_omega_dot_in_layer": w.max_omega_dot_in_layer,
+        "posterior_margin_n_per_s": w.posterior_margin_n_per_s,
         "min_margin_in_layer_n_per_s": w.min_margin_in_layer_n_per_s,
         "predicted_reach_s": w.predicted_reach_s,
         "reach_s": w.reach_s,

@@ -30,6 +30,9 @@ pub const OMEGA_DOT_BOUND: f64 = 30.0;
 pub struct WheelRun {
     /// `η = (ϑ/R_T)(L − IΩ) − max|Ḟ_x0|` [N/s] (> 0: (7.62) holds).
     pub design_margin_n_per_s: f64,
+    /// `(ϑ/R_T)(L − I max|ω̇|) − max|Ḟ_x0|` with the `max |ω̇|` observed in
+    /// the layer: (7.62) checked a posteriori on the run [N/s].
+    pub posterior_margin_n_per_s: f64,
     /// `max |ω̇|` after the first entry into the layer [rad/s²].
     pub max_omega_dot_in_layer: f64,
     /// `min (ϑ/R_T)(L − I|ω̇|) − |Ḟ_x0|` along the run after the first
@@ -150,6 +153,7 @@ pub fn run(params: &VehicleParams, lower: &LowerLevel, mu: f64, v0: f64, rate: f
     };
     Ok(WheelRun {
         design_margin_n_per_s: design,
+        posterior_margin_n_per_s: gain_margin(lower.theta, rt, lower.l_gain, iw, max_wdot, max_slope),
         max_omega_dot_in_layer: max_wdot,
         min_margin_in_layer_n_per_s: min_margin,
         predicted_reach_s: predicted,
