@@ -13,7 +13,8 @@ fn num(v: &serde_json::Value, path: &str) -> f64 {
     for k in path.split('.') {
         x = &x[k];
     }
-    x.as_f64().unwrap_or_else(|| panic!("summary key {path} missing or not a number: {x}"))
+    x.as_f64()
+        .unwrap_or_else(|| panic!("summary key {path} missing or not a number: {x}"))
 }
 
 #[test]
@@ -22,7 +23,12 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
     let out = ch7::run(&RunOptions { quick: true }).expect("chapter 7 runs");
     eprintln!("ch7 run in {:?}", t.elapsed());
     for c in &out.checks {
-        eprintln!("{} {}: {}", if c.passed { "ok  " } else { "FAIL" }, c.name, c.detail);
+        eprintln!(
+            "{} {}: {}",
+            if c.passed { "ok  " } else { "FAIL" },
+            c.name,
+            c.detail
+        );
     }
     assert!(out.passed());
     let s = &out.summary;
@@ -42,22 +48,45 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
     assert!(s["s1"]["controlled"]["spin_time_s"].is_null());
     assert!(num(s, "s1.controlled.max_abs_beta_rad") < 0.1);
     assert!(num(s, "s1.uncontrolled.max_abs_beta_rad") > 0.5);
-    assert!(num(s, "s1.controlled.max_abs_yaw_error_radps") < num(s, "s1.uncontrolled.max_abs_yaw_error_radps"));
+    assert!(
+        num(s, "s1.controlled.max_abs_yaw_error_radps")
+            < num(s, "s1.uncontrolled.max_abs_yaw_error_radps")
+    );
     assert!(num(s, "s1.controlled.max_abs_mz_nm") <= 3000.0 + 1e-9);
 
     // S2: the controlled car keeps β near zero and tracks; uncontrolled understeers
     assert!(num(s, "s2.controlled.max_abs_beta_rad") < 0.06);
-    assert!(num(s, "s2.uncontrolled.rms_yaw_error_radps") > num(s, "s2.controlled.rms_yaw_error_radps"));
+    assert!(
+        num(s, "s2.uncontrolled.rms_yaw_error_radps") > num(s, "s2.controlled.rms_yaw_error_radps")
+    );
     assert!(num(s, "s2.uncontrolled.mean_yaw_deficit_radps") > 0.0);
     assert!(num(s, "s2.controlled.final_vx_mps") < num(s, "s2.uncontrolled.final_vx_mps"));
 
     // artifacts
-    for name in ["s1_controlled.csv", "s2_uncontrolled.csv", "s1_yaw_sideslip.png", "s2_trajectory.svg", "wheel_smc.png"] {
+    for name in [
+        "s1_controlled.csv",
+        "s2_uncontrolled.csv",
+        "s1_yaw_sideslip.png",
+        "s2_trajectory.svg",
+        "wheel_smc.png",
+    ] {
         assert!(out.files.iter().any(|f| f.name == name), "missing {name}");
     }
-    let csv = out.files.iter().find(|f| f.name == "s1_controlled.csv").unwrap();
-    let header = String::from_utf8_lossy(&csv.bytes).lines().next().unwrap_or_default().to_string();
-    assert!(header.starts_with("t_s,") && header.contains("r_ref_radps") && header.contains("mz_cmd_nm"));
+    let csv = out
+        .files
+        .iter()
+        .find(|f| f.name == "s1_controlled.csv")
+        .unwrap();
+    let header = String::from_utf8_lossy(&csv.bytes)
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .to_string();
+    assert!(
+        header.starts_with("t_s,")
+            && header.contains("r_ref_radps")
+            && header.contains("mz_cmd_nm")
+    );
 }
 
 #[test]
@@ -70,14 +99,29 @@ fn design_bounds_hold_on_a_dense_frequency_sweep_of_the_exact_plants() {
     let w = logspace(-2.0, 3.0, 2000);
     for &v in &[5.0, 12.0, 27.78, 35.0] {
         let k = d.gain(&[v]).unwrap();
-        for &(nc, nm) in &[(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0), (0.0, 0.0)] {
+        for &(nc, nm) in &[
+            (-1.0, -1.0),
+            (-1.0, 1.0),
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (0.0, 0.0),
+        ] {
             let (a, b1, b2) = exact_plant(&data, v, nc, nm);
             let acl = &a + &b1 * &k;
-            let td = StateSpace::new(acl.clone(), faer::Mat::identity(2, 2), c.clone(), faer::Mat::zeros(2, 2)).unwrap();
+            let td = StateSpace::new(
+                acl.clone(),
+                faer::Mat::identity(2, 2),
+                c.clone(),
+                faer::Mat::zeros(2, 2),
+            )
+            .unwrap();
             let tw = StateSpace::new(acl, b2, c.clone(), faer::Mat::zeros(2, 1)).unwrap();
             for (sys, bound) in [(&td, d.gamma1), (&tw, d.gamma2)] {
                 let peak = sys.sigma_sweep(&w).unwrap().into_iter().fold(0.0, f64::max);
-                assert!(peak <= bound, "v {v}, N ({nc}, {nm}): sweep {peak} > γ {bound}");
+                assert!(
+                    peak <= bound,
+                    "v {v}, N ({nc}, {nm}): sweep {peak} > γ {bound}"
+                );
             }
         }
     }

@@ -9,13 +9,26 @@ use lpvev_rt::allocation::{allocate, load_fractions, AllocationParams};
 use rand::{Rng, SeedableRng};
 
 fn params() -> AllocationParams<f64> {
-    AllocationParams::new(0.8, 1.0, 1.0, 0.5, [0.0768; 4], [0.359, 0.359, 0.319, 0.319])
+    AllocationParams::new(
+        0.8,
+        1.0,
+        1.0,
+        0.5,
+        [0.0768; 4],
+        [0.359, 0.359, 0.319, 0.319],
+    )
 }
 
 /// min t s.t. t ≥ ½‖G F − g‖² (a 2 × 2-block LMI), G, g stacking the
 /// square roots of the three weighted terms of (7.44); solved by the SDP
 /// solver of the workspace.
-fn sdp_minimiser(p: &AllocationParams<f64>, f_d: f64, m_z: f64, c: &[f64; 4], w: &[f64; 4]) -> [f64; 4] {
+fn sdp_minimiser(
+    p: &AllocationParams<f64>,
+    f_d: f64,
+    m_z: f64,
+    c: &[f64; 4],
+    w: &[f64; 4],
+) -> [f64; 4] {
     let mut g = Mat::<f64>::zeros(10, 4);
     let mut h = Mat::<f64>::zeros(10, 1);
     for i in 0..4 {
@@ -33,7 +46,10 @@ fn sdp_minimiser(p: &AllocationParams<f64>, f_d: f64, m_z: f64, c: &[f64; 4], w:
     let f = lmi.full("F", 4, 1);
     let t = lmi.scalar("t");
     let resid = &g * &f - lpvev_lmi::Expr::from(faer::Scale(1.0 / s) * &h);
-    let m = block![[t.clone(), resid.transpose()], [resid, lpvev_lmi::Expr::identity(10).scale(2.0)]];
+    let m = block![
+        [t.clone(), resid.transpose()],
+        [resid, lpvev_lmi::Expr::identity(10).scale(2.0)]
+    ];
     lmi.positive_semidefinite("epigraph", &m).unwrap();
     lmi.minimise(&t).unwrap();
     let sol = lmi.solve(&Settings::default()).unwrap();
@@ -41,7 +57,10 @@ fn sdp_minimiser(p: &AllocationParams<f64>, f_d: f64, m_z: f64, c: &[f64; 4], w:
     std::array::from_fn(|i| s * v[(i, 0)])
 }
 
-fn random_case(rng: &mut rand::rngs::StdRng, p: &AllocationParams<f64>) -> (f64, f64, [f64; 4], [f64; 4]) {
+fn random_case(
+    rng: &mut rand::rngs::StdRng,
+    p: &AllocationParams<f64>,
+) -> (f64, f64, [f64; 4], [f64; 4]) {
     let f_d = rng.gen_range(-6000.0..3000.0);
     let m_z = rng.gen_range(-3000.0..3000.0);
     let c = load_fractions(p, rng.gen_range(-6.0..4.0), rng.gen_range(-6.0..6.0)).unwrap();
@@ -100,7 +119,10 @@ fn positive_yaw_moment_alone_turns_the_simulated_car_left() {
             1e-3
         }
         fn update(&mut self, _t: f64, _y: &Measurement, _a: f64) -> ControlOutput {
-            ControlOutput { motor: self.0, ..Default::default() }
+            ControlOutput {
+                motor: self.0,
+                ..Default::default()
+            }
         }
     }
     let p = params();

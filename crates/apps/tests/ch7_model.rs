@@ -8,7 +8,11 @@ use lpvev_apps::ch7::model::{inverse_midpoint, DesignData};
 fn close(m: &faer::Mat<f64>, want: &[[f64; 2]], tol: f64) {
     for (i, row) in want.iter().enumerate() {
         for (j, &w) in row.iter().enumerate() {
-            assert!((m[(i, j)] - w).abs() <= tol * w.abs().max(1.0), "({i},{j}): {} vs {w}", m[(i, j)]);
+            assert!(
+                (m[(i, j)] - w).abs() <= tol * w.abs().max(1.0),
+                "({i},{j}): {} vs {w}",
+                m[(i, j)]
+            );
         }
     }
 }
@@ -93,7 +97,11 @@ fn bicycle_steady_state_and_poles_match_the_closed_forms() {
     assert!((tr / 2.0 + 2.28).abs() < 0.01 && ((-disc).sqrt() - 1.54).abs() < 0.01);
     // the reference (7.64) is this steady state; the friction limit caps it
     assert_relative_eq!(d.yaw_reference(v, 1.0, None), r, max_relative = 1e-12);
-    assert_relative_eq!(d.yaw_reference(v, 1.0, Some(0.2)), 0.85 * 0.2 * 9.81 / v, max_relative = 1e-12);
+    assert_relative_eq!(
+        d.yaw_reference(v, 1.0, Some(0.2)),
+        0.85 * 0.2 * 9.81 / v,
+        max_relative = 1e-12
+    );
 }
 
 #[test]

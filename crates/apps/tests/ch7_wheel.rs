@@ -25,7 +25,10 @@ fn observer_lags_a_force_ramp_by_rate_over_theta() {
         omega += (u * h - rt * (f0 * h + fdot * (t * h + 0.5 * h * h))) / iw;
     }
     let want = -fdot / theta;
-    assert!((e - want).abs() < 0.06 * want.abs(), "e = {e}, −Ḟ/ϑ = {want}");
+    assert!(
+        (e - want).abs() < 0.06 * want.abs(),
+        "e = {e}, −Ḟ/ϑ = {want}"
+    );
 }
 
 #[test]
@@ -35,13 +38,29 @@ fn gain_conditions_decide_whether_sigma_stays_in_the_layer() {
     for (mu, v0) in [(1.0, 10.0), (0.6, 25.0)] {
         let ok = wheel::run(&p, &lower, mu, v0, 3000.0).unwrap();
         assert!(ok.design_margin_n_per_s > 0.0);
-        assert!(ok.posterior_margin_n_per_s > 0.0, "{}", ok.max_omega_dot_in_layer);
+        assert!(
+            ok.posterior_margin_n_per_s > 0.0,
+            "{}",
+            ok.max_omega_dot_in_layer
+        );
         let reach = ok.reach_s.expect("reaches the layer");
-        assert!(reach <= ok.predicted_reach_s + 2e-3, "{reach} > {}", ok.predicted_reach_s);
-        assert!(ok.max_sigma_after_reach_n <= 1.05 * lower.phi, "{}", ok.max_sigma_after_reach_n);
+        assert!(
+            reach <= ok.predicted_reach_s + 2e-3,
+            "{reach} > {}",
+            ok.predicted_reach_s
+        );
+        assert!(
+            ok.max_sigma_after_reach_n <= 1.05 * lower.phi,
+            "{}",
+            ok.max_sigma_after_reach_n
+        );
         let bad = wheel::run(&p, &lower, mu, v0, 80_000.0).unwrap();
         assert!(bad.design_margin_n_per_s < 0.0);
-        assert!(bad.max_sigma_after_reach_n > 2.0 * lower.phi, "{}", bad.max_sigma_after_reach_n);
+        assert!(
+            bad.max_sigma_after_reach_n > 2.0 * lower.phi,
+            "{}",
+            bad.max_sigma_after_reach_n
+        );
     }
 }
 
@@ -51,11 +70,31 @@ fn the_boundary_layer_removes_chattering() {
     // Φ → 0 (the sign law) the command switches at the control rate.
     let p = presets::fwia_ch7().with_mass_scaled(1.2);
     let reversals = |phi: f64| {
-        let run = wheel::run(&p, &LowerLevel { phi, ..LowerLevel::default() }, 1.0, 15.0, 3000.0).unwrap();
-        let u: Vec<f64> = run.samples.iter().filter(|s| s[0] > 0.1 && s[0] < 0.3).map(|s| s[4]).collect();
-        u.windows(3).filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0 && (w[1] - w[0]).abs() > 1.0).count()
+        let run = wheel::run(
+            &p,
+            &LowerLevel {
+                phi,
+                ..LowerLevel::default()
+            },
+            1.0,
+            15.0,
+            3000.0,
+        )
+        .unwrap();
+        let u: Vec<f64> = run
+            .samples
+            .iter()
+            .filter(|s| s[0] > 0.1 && s[0] < 0.3)
+            .map(|s| s[4])
+            .collect();
+        u.windows(3)
+            .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0 && (w[1] - w[0]).abs() > 1.0)
+            .count()
     };
     let layer = reversals(100.0);
     let sign = reversals(1e-3);
-    assert!(sign > 100 && layer < 5, "reversals: sign law {sign}, boundary layer {layer}");
+    assert!(
+        sign > 100 && layer < 5,
+        "reversals: sign law {sign}, boundary layer {layer}"
+    );
 }

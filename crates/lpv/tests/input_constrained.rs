@@ -46,7 +46,10 @@ fn opts() -> DesignOptions {
     }
 }
 
-const CONSTRAINT: InputConstraint = InputConstraint { u_max: 10.0, zeta: 1.0 };
+const CONSTRAINT: InputConstraint = InputConstraint {
+    u_max: 10.0,
+    zeta: 1.0,
+};
 
 #[test]
 fn bounds_hold_for_random_admissible_uncertainty() {
@@ -70,7 +73,13 @@ fn bounds_hold_for_random_admissible_uncertainty() {
         let b2 = m(&[&[1.0 + 0.1 * n3], &[th]]);
         let k = d.gain(&[th]).unwrap();
         let acl = &a + &b1 * &k;
-        let td = StateSpace::new(acl.clone(), Mat::identity(2, 2), Mat::identity(2, 2), Mat::zeros(2, 2)).unwrap();
+        let td = StateSpace::new(
+            acl.clone(),
+            Mat::identity(2, 2),
+            Mat::identity(2, 2),
+            Mat::zeros(2, 2),
+        )
+        .unwrap();
         let tw = StateSpace::new(acl, b2, Mat::identity(2, 2), Mat::zeros(2, 1)).unwrap();
         assert!(td.spectral_abscissa().unwrap() < 0.0);
         for (sys, bound) in [(&td, d.gamma1), (&tw, d.gamma2)] {
@@ -89,31 +98,85 @@ fn gamma1_star_is_the_infimum() {
     let g1 = gamma1_min(&p, &CONSTRAINT, &opts()).unwrap();
     assert!(input_constrained(&p, &CONSTRAINT, 1.02 * g1, &opts()).is_ok());
     let below = input_constrained(&p, &CONSTRAINT, 0.97 * g1, &opts());
-    assert!(matches!(below, Err(ref e) if e.is_infeasible()), "{below:?}");
+    assert!(
+        matches!(below, Err(ref e) if e.is_infeasible()),
+        "{below:?}"
+    );
 }
 
 #[test]
 fn a_tighter_input_bound_costs_performance_and_binds() {
     let p = plant();
-    let g1 = gamma1_min(&p, &InputConstraint { u_max: 1e3, zeta: 1.0 }, &opts()).unwrap();
-    let loose = input_constrained(&p, &InputConstraint { u_max: 1e3, zeta: 1.0 }, 2.0 * g1, &opts()).unwrap();
-    let tight_c = InputConstraint { u_max: 2.0, zeta: 1.0 };
+    let g1 = gamma1_min(
+        &p,
+        &InputConstraint {
+            u_max: 1e3,
+            zeta: 1.0,
+        },
+        &opts(),
+    )
+    .unwrap();
+    let loose = input_constrained(
+        &p,
+        &InputConstraint {
+            u_max: 1e3,
+            zeta: 1.0,
+        },
+        2.0 * g1,
+        &opts(),
+    )
+    .unwrap();
+    let tight_c = InputConstraint {
+        u_max: 2.0,
+        zeta: 1.0,
+    };
     let g1t = gamma1_min(&p, &tight_c, &opts()).unwrap();
     assert!(g1t >= g1 * (1.0 - 1e-6));
     let tight = input_constrained(&p, &tight_c, 2.0 * g1t.max(g1), &opts()).unwrap();
-    assert!(tight.gamma2 > loose.gamma2, "{} vs {}", tight.gamma2, loose.gamma2);
+    assert!(
+        tight.gamma2 > loose.gamma2,
+        "{} vs {}",
+        tight.gamma2,
+        loose.gamma2
+    );
     // the constraint is active: the peak sits at u_max
-    assert!(tight.input_peak > 0.99 * tight_c.u_max && tight.input_peak <= tight_c.u_max * (1.0 + 1e-6));
+    assert!(
+        tight.input_peak > 0.99 * tight_c.u_max && tight.input_peak <= tight_c.u_max * (1.0 + 1e-6)
+    );
 }
 
 #[test]
 fn bad_inputs_are_errors_naming_the_field() {
     let p = plant();
-    let e = input_constrained(&p, &InputConstraint { u_max: 0.0, zeta: 1.0 }, 5.0, &opts()).unwrap_err();
-    assert!(matches!(e, LpvError::Parameter { field: "u_max", .. }), "{e}");
+    let e = input_constrained(
+        &p,
+        &InputConstraint {
+            u_max: 0.0,
+            zeta: 1.0,
+        },
+        5.0,
+        &opts(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, LpvError::Parameter { field: "u_max", .. }),
+        "{e}"
+    );
     let e = input_constrained(&p, &CONSTRAINT, f64::NAN, &opts()).unwrap_err();
-    assert!(matches!(e, LpvError::Parameter { field: "gamma1", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            LpvError::Parameter {
+                field: "gamma1",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let mut short = plant();
     short.vertices.pop();
-    assert!(matches!(input_constrained(&short, &CONSTRAINT, 5.0, &opts()), Err(LpvError::Count { .. })));
+    assert!(matches!(
+        input_constrained(&short, &CONSTRAINT, 5.0, &opts()),
+        Err(LpvError::Count { .. })
+    ));
 }

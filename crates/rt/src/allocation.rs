@@ -81,7 +81,14 @@ impl<R: Real> AllocationParams<R> {
     /// Checks positivity and finiteness of every field.
     pub fn validate(&self) -> Result<(), RtError> {
         let pos = [
-            self.ls, self.lf, self.lr, self.g, self.r1, self.r2, self.w0, self.psi_min,
+            self.ls,
+            self.lf,
+            self.lr,
+            self.g,
+            self.r1,
+            self.r2,
+            self.w0,
+            self.psi_min,
         ];
         let nonneg = [self.h_cg, self.w_star];
         let ok_pos = pos.iter().all(|&x| x.is_finite() && x > R::ZERO);
@@ -126,7 +133,8 @@ pub fn load_fractions<R: Real>(p: &AllocationParams<R>, ax: R, ay: R) -> Result<
         }
         sum += *ci;
     }
-    if !(sum > R::ZERO) {
+    // `sum` is NaN-free here (finite inputs), so `<=` is the negation of `>`.
+    if sum <= R::ZERO {
         return Err(RtError::Overflow);
     }
     for ci in c.iter_mut() {
@@ -197,16 +205,18 @@ pub fn allocate<R: Real>(
 /// In-place `M x = b` for a symmetric positive definite 4 × 4 `M`
 /// (`M = L Lᵀ`, forward and back substitution); `b` becomes `x`.
 fn cholesky_solve<R: Real>(m: &mut [[R; 4]; 4], b: &mut [R; 4]) -> Result<(), RtError> {
-    let scale = m
-        .iter()
-        .flat_map(|row| row.iter())
-        .fold(R::ZERO, |a, &x| if x.abs() > a { x.abs() } else { a });
+    let scale =
+        m.iter()
+            .flat_map(|row| row.iter())
+            .fold(R::ZERO, |a, &x| if x.abs() > a { x.abs() } else { a });
     for j in 0..4 {
         let mut d = m[j][j];
         for k in 0..j {
             d -= m[j][k] * m[j][k];
         }
-        if !(d > R::from_f64(16.0) * R::EPSILON * scale) {
+        if d.partial_cmp(&(R::from_f64(16.0) * R::EPSILON * scale))
+            != Some(core::cmp::Ordering::Greater)
+        {
             return Err(RtError::Singular);
         }
         let ljj = d.sqrt();
@@ -298,7 +308,14 @@ mod tests {
     use super::*;
 
     fn params() -> AllocationParams<f64> {
-        AllocationParams::new(0.8, 1.0, 1.0, 0.5, [0.0768; 4], [0.359, 0.359, 0.319, 0.319])
+        AllocationParams::new(
+            0.8,
+            1.0,
+            1.0,
+            0.5,
+            [0.0768; 4],
+            [0.359, 0.359, 0.319, 0.319],
+        )
     }
 
     #[test]
@@ -317,7 +334,10 @@ mod tests {
         // T7-13: M_z > 0, F_D = 0 ⇒ F_x2, F_x4 > 0 and F_x1, F_x3 < 0.
         let p = params();
         let f = allocate(&p, 0.0, 1000.0, &[0.25; 4], &[0.01; 4]).unwrap();
-        assert!(f[1] > 0.0 && f[3] > 0.0 && f[0] < 0.0 && f[2] < 0.0, "{f:?}");
+        assert!(
+            f[1] > 0.0 && f[3] > 0.0 && f[0] < 0.0 && f[2] < 0.0,
+            "{f:?}"
+        );
     }
 
     #[test]

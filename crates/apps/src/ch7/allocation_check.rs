@@ -7,19 +7,37 @@
 //! elimination with partial pivoting.  Nothing of the closed form (`M`, the
 //! right-hand side, Cholesky) is reused.
 
+// Wheel and matrix indices are the mathematics here; iterators would hide them.
+#![allow(clippy::needless_range_loop)]
+
 use lpvev_rt::allocation::AllocationParams;
 
 /// `J(F_x)` of (7.44).
-pub fn cost(p: &AllocationParams<f64>, f_d: f64, m_z: f64, c: &[f64; 4], w_dag: &[f64; 4], fx: &[f64; 4]) -> f64 {
+pub fn cost(
+    p: &AllocationParams<f64>,
+    f_d: f64,
+    m_z: f64,
+    c: &[f64; 4],
+    w_dag: &[f64; 4],
+    fx: &[f64; 4],
+) -> f64 {
     let energy: f64 = (0..4).map(|i| w_dag[i] * fx[i] * fx[i]).sum();
-    let split: f64 = (0..4).map(|i| p.w_star * (fx[i] - c[i] * f_d).powi(2)).sum();
+    let split: f64 = (0..4)
+        .map(|i| p.w_star * (fx[i] - c[i] * f_d).powi(2))
+        .sum();
     let total = fx.iter().sum::<f64>() - f_d;
     let yaw = p.ls * (-fx[0] + fx[1] - fx[2] + fx[3]) - m_z;
     0.5 * (energy + split + p.r1 * total * total + p.r2 * yaw * yaw)
 }
 
 /// The minimiser of [`cost`] by three finite-difference Newton steps from 0.
-pub fn minimise(p: &AllocationParams<f64>, f_d: f64, m_z: f64, c: &[f64; 4], w_dag: &[f64; 4]) -> [f64; 4] {
+pub fn minimise(
+    p: &AllocationParams<f64>,
+    f_d: f64,
+    m_z: f64,
+    c: &[f64; 4],
+    w_dag: &[f64; 4],
+) -> [f64; 4] {
     let j = |x: &[f64; 4]| cost(p, f_d, m_z, c, w_dag, x);
     let h = 10.0;
     let shift = |x: &[f64; 4], k: usize, d: f64| {

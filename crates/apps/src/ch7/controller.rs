@@ -9,6 +9,9 @@
 //! and the steer angle.  The wheel slips of the weights are computed from
 //! the wheel-centre velocities as in A7-14.
 
+// Wheel and matrix indices are the mathematics here; iterators would hide them.
+#![allow(clippy::needless_range_loop)]
+
 use lpvev_rt::allocation::{AllocationParams, Allocator};
 use lpvev_rt::controller::Feedback;
 use lpvev_rt::weights::BoxWeights;
@@ -52,7 +55,14 @@ impl Default for LowerLevel {
 
 /// Wheel-centre slip ratio and slip angle (A7-14) of the four wheels from
 /// the body velocities and the front steer angle.
-pub fn wheel_slips(p: &VehicleParams, vx: f64, vy: f64, r: f64, delta: f64, omega: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+pub fn wheel_slips(
+    p: &VehicleParams,
+    vx: f64,
+    vy: f64,
+    r: f64,
+    delta: f64,
+    omega: &[f64; 4],
+) -> ([f64; 4], [f64; 4]) {
     let pos = p.wheel_positions();
     let mut s = [0.0; 4];
     let mut b = [0.0; 4];
@@ -111,13 +121,19 @@ impl LateralController {
         };
         let (v_min, v_max) = data.v_range;
         let (a, b) = (1.0 / v_max, 1.0 / v_min);
-        let weights = BoxWeights::new([a, a * a], [b, b * b]).map_err(rt_err("scheduling weights"))?;
+        let weights =
+            BoxWeights::new([a, a * a], [b, b * b]).map_err(rt_err("scheduling weights"))?;
         let k = gains.map(|g| [g]);
-        let feedback = Feedback::new(k, [-data.u_max], [data.u_max]).map_err(rt_err("yaw-moment law"))?;
+        let feedback =
+            Feedback::new(k, [-data.u_max], [data.u_max]).map_err(rt_err("yaw-moment law"))?;
         let mut s_peak = [0.0; 4];
         let mut beta_peak = [0.0; 4];
         for i in 0..4 {
-            let fz = if i < 2 { params.fz_static_front() } else { params.fz_static_rear() };
+            let fz = if i < 2 {
+                params.fz_static_front()
+            } else {
+                params.fz_static_rear()
+            };
             s_peak[i] = params.tyre(i).peak_slip_x(fz, mu);
             beta_peak[i] = params.tyre(i).peak_slip_y(fz, mu);
         }
@@ -178,14 +194,18 @@ impl LateralController {
         let (v_min, v_max) = self.data.v_range;
         let v = tr.vx.clamp(v_min, v_max);
         let eta = self.weights.weights(&[1.0 / v, 1.0 / (v * v)])?;
-        self.r_ref = self.data.yaw_reference(tr.vx, y.driver.delta_cmd, Some(self.mu));
+        self.r_ref = self
+            .data
+            .yaw_reference(tr.vx, y.driver.delta_cmd, Some(self.mu));
         let xi = [tr.beta, tr.r - self.r_ref];
         let fade = ((tr.vx - 1.0) / 2.0).clamp(0.0, 1.0);
         self.mz = fade * self.feedback.step(&eta, &xi)?.u[0];
         // Allocation (7.48).
         let (s, b) = wheel_slips(&self.params, tr.vx, tr.vy, tr.r, tr.delta, &tr.omega);
         let (ax, ay) = tr.accel;
-        let alloc = self.allocator.step(y.driver.force, self.mz, ax, ay, &s, &b)?;
+        let alloc = self
+            .allocator
+            .step(y.driver.force, self.mz, ax, ay, &s, &b)?;
         self.fx0 = alloc.fx0;
         self.psi = alloc.psi;
         let a = h / (self.lower.prefilter + h);
@@ -196,7 +216,9 @@ impl LateralController {
         let mut u = [0.0; 4];
         for i in 0..4 {
             self.f_hat[i] = self.observers[i].estimate(tr.omega[i]);
-            u[i] = self.smc.command(self.f_hat[i], self.fx0_filtered[i], tr.omega[i])?;
+            u[i] = self
+                .smc
+                .command(self.f_hat[i], self.fx0_filtered[i], tr.omega[i])?;
         }
         for i in 0..4 {
             self.observers[i].propagate(tr.omega[i], u[i])?;
@@ -236,7 +258,12 @@ impl Controller for LateralController {
         out.push(self.r_ref);
         out.push(self.mz);
         for i in 0..4 {
-            out.extend_from_slice(&[self.fx0_filtered[i], self.f_hat[i], self.psi[i], self.u_m[i]]);
+            out.extend_from_slice(&[
+                self.fx0_filtered[i],
+                self.f_hat[i],
+                self.psi[i],
+                self.u_m[i],
+            ]);
         }
     }
 }

@@ -80,7 +80,10 @@ pub const PROTOTYPE_GAMMA1_STAR: f64 = 4.093;
 pub const PROTOTYPE_GAMMA2: f64 = 20.38;
 
 /// The certified higher-level design of the chapter (default data).
-pub fn design(data: &DesignData, grid_points: usize) -> Result<(f64, InputConstrainedDesign), AppError> {
+pub fn design(
+    data: &DesignData,
+    grid_points: usize,
+) -> Result<(f64, InputConstrainedDesign), AppError> {
     let plant = data.plant();
     let c = InputConstraint {
         u_max: data.u_max,
@@ -130,8 +133,13 @@ pub fn exact_family_check(
             for &nm in &ns {
                 let (a, b1, b2) = exact_plant(data, v, nc, nm);
                 let acl = &a + &b1 * &kv;
-                let td = StateSpace::new(acl.clone(), Mat::identity(2, 2), c.clone(), Mat::zeros(2, 2))
-                    .map_err(lti)?;
+                let td = StateSpace::new(
+                    acl.clone(),
+                    Mat::identity(2, 2),
+                    c.clone(),
+                    Mat::zeros(2, 2),
+                )
+                .map_err(lti)?;
                 let tw = StateSpace::new(acl, b2, c.clone(), Mat::zeros(2, 1)).map_err(lti)?;
                 absc = absc.max(td.spectral_abscissa().map_err(lti)?);
                 hd = hd.max(td.hinf_norm().map_err(lti)?);
@@ -164,7 +172,10 @@ pub struct InputBoundSim {
 /// sines of 0.2, 1 and 3 Hz, energy all in `w`, all in `d`, or split.
 /// (b) No disturbance, `ξ(0)` on the ellipsoid boundary in the direction
 /// maximising `|K(ρ(0))ξ|` (where Lemma 7.3 is tight).
-pub fn input_bound_simulation(data: &DesignData, d: &InputConstrainedDesign) -> Result<InputBoundSim, AppError> {
+pub fn input_bound_simulation(
+    data: &DesignData,
+    d: &InputConstrainedDesign,
+) -> Result<InputBoundSim, AppError> {
     let p = d.p().map_err(AppError::design("chapter 7, P = Q⁻¹"))?;
     let zeta = data.zeta;
     let (v0, v1) = data.v_range;
@@ -176,7 +187,9 @@ pub fn input_bound_simulation(data: &DesignData, d: &InputConstrainedDesign) -> 
         x[0] * (p[(0, 0)] * x[0] + p[(0, 1)] * x[1]) + x[1] * (p[(1, 0)] * x[0] + p[(1, 1)] * x[1])
     };
     let gain = |v: f64| -> Result<[f64; 2], AppError> {
-        let k = d.gain(&[v.clamp(v0, v1)]).map_err(AppError::design("chapter 7, K(ρ)"))?;
+        let k = d
+            .gain(&[v.clamp(v0, v1)])
+            .map_err(AppError::design("chapter 7, K(ρ)"))?;
         Ok([k[(0, 0)], k[(0, 1)]])
     };
     let mut out = InputBoundSim {
@@ -187,7 +200,11 @@ pub fn input_bound_simulation(data: &DesignData, d: &InputConstrainedDesign) -> 
         runs: 0,
     };
     // One run: returns (max |u|/u_max, max V/ζ).
-    let simulate = |nc: f64, nm: f64, x0: [f64; 2], dist: &dyn Fn(f64) -> ([f64; 2], f64)| -> Result<(f64, f64), AppError> {
+    let simulate = |nc: f64,
+                    nm: f64,
+                    x0: [f64; 2],
+                    dist: &dyn Fn(f64) -> ([f64; 2], f64)|
+     -> Result<(f64, f64), AppError> {
         let f = |t: f64, x: [f64; 2]| -> Result<([f64; 2], f64), AppError> {
             let v = speed(t);
             let (a, b1, b2) = exact_plant(data, v, nc, nm);

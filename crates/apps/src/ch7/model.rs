@@ -19,7 +19,7 @@ pub const G: f64 = lpvev_vehicle::params::G;
 /// The nominal data of Table 7.1 and the design assumptions A7-01…A7-05.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignData {
-    /// CG to front / rear axle [m].
+    /// CG to front axle [m].
     pub lf: f64,
     /// CG to rear axle [m].
     pub lr: f64,
@@ -143,7 +143,11 @@ impl DesignData {
             _ => -(cf * lf * lf + cr * lr * lr) / (iz * vx),
         });
         let b1 = Mat::from_fn(2, 1, |i, _| if i == 0 { 0.0 } else { 1.0 / iz });
-        let b2 = Mat::from_fn(2, 1, |i, _| if i == 0 { cf / (m * vx) } else { cf * lf / iz });
+        let b2 = Mat::from_fn(
+            2,
+            1,
+            |i, _| if i == 0 { cf / (m * vx) } else { cf * lf / iz },
+        );
         (a, b1, b2)
     }
 

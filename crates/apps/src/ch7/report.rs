@@ -33,7 +33,11 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "design_lmi_certificate",
         des.lmi.holds() && des.lmi_margin() > 0.0,
-        format!("{} LMIs, tightest strict margin {:.3e}", des.lmi.entries.len(), des.lmi_margin()),
+        format!(
+            "{} LMIs, tightest strict margin {:.3e}",
+            des.lmi.entries.len(),
+            des.lmi_margin()
+        ),
     );
     out.check(
         "design_hinf_d_bound",
@@ -49,14 +53,21 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "design_hinf_w_bound",
         des.grid_w.holds() && des.grid_w.worst_hinf <= des.gamma2,
-        format!("worst ‖T_wz‖∞ = {:.4} ≤ γ₂ = {:.4}", des.grid_w.worst_hinf, des.gamma2),
+        format!(
+            "worst ‖T_wz‖∞ = {:.4} ≤ γ₂ = {:.4}",
+            des.grid_w.worst_hinf, des.gamma2
+        ),
     );
     out.check(
         "design_input_bound_on_ellipsoid",
         des.input_peak <= data.u_max * (1.0 + 1e-6),
-        format!("max √(ζ K Q Kᵀ) = {:.2} N·m ≤ u_max = {} N·m", des.input_peak, data.u_max),
+        format!(
+            "max √(ζ K Q Kᵀ) = {:.2} N·m ≤ u_max = {} N·m",
+            des.input_peak, data.u_max
+        ),
     );
-    let (ex_abs, ex_hd, ex_hw) = super::exact_family_check(&data, &des, if opts.quick { 16 } else { 61 })?;
+    let (ex_abs, ex_hd, ex_hw) =
+        super::exact_family_check(&data, &des, if opts.quick { 16 } else { 61 })?;
     out.check(
         "design_exact_plant_family",
         ex_abs < 0.0 && ex_hd <= des.gamma1 && ex_hw <= des.gamma2,
@@ -94,7 +105,14 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     );
 
     // ---- allocation ---------------------------------------------------
-    let ap = AllocationParams::new(data.ls, data.lf, data.lr, data.h_cg, [0.0768; 4], [0.359, 0.359, 0.319, 0.319]);
+    let ap = AllocationParams::new(
+        data.ls,
+        data.lf,
+        data.lr,
+        data.h_cg,
+        [0.0768; 4],
+        [0.359, 0.359, 0.319, 0.319],
+    );
     let cases = if opts.quick { 300 } else { 1000 };
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     let mut qp_err = 0.0f64;
@@ -104,7 +122,8 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         let c = load_fractions(&ap, rng.gen_range(-6.0..4.0), rng.gen_range(-6.0..6.0))
             .map_err(|e| AppError::Other(format!("load fractions: {e}")))?;
         let w: [f64; 4] = std::array::from_fn(|_| ap.w0 / rng.gen_range(0.05f64..1.0).powi(2));
-        let cf = allocate(&ap, f_d, m_z, &c, &w).map_err(|e| AppError::Other(format!("allocation: {e}")))?;
+        let cf = allocate(&ap, f_d, m_z, &c, &w)
+            .map_err(|e| AppError::Other(format!("allocation: {e}")))?;
         let qp = allocation_check::minimise(&ap, f_d, m_z, &c, &w);
         let diff = (0..4).map(|i| (cf[i] - qp[i]).powi(2)).sum::<f64>().sqrt();
         let norm = qp.iter().map(|x| x * x).sum::<f64>().sqrt().max(1.0);
@@ -116,7 +135,8 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         format!("{cases} random cases: max ‖F_(7.48) − F_QP‖/‖F_QP‖ = {qp_err:.2e} (QP by finite-difference Newton on (7.44))"),
     );
     let w1 = [ap.w0; 4];
-    let f709 = allocate(&ap, -4000.0, 1500.0, &[0.25; 4], &w1).map_err(|e| AppError::Other(e.to_string()))?;
+    let f709 = allocate(&ap, -4000.0, 1500.0, &[0.25; 4], &w1)
+        .map_err(|e| AppError::Other(e.to_string()))?;
     let sum709: f64 = f709.iter().sum();
     let mz709 = data.ls * (-f709[0] + f709[1] - f709[2] + f709[3]);
     out.check(
@@ -132,7 +152,8 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         let psi3 = 1.0 - 0.05 * k as f64;
         let mut w = [ap.w0; 4];
         w[2] = ap.w0 / (psi3 * psi3);
-        let f = allocate(&ap, -4000.0, 1500.0, &c710, &w).map_err(|e| AppError::Other(e.to_string()))?;
+        let f = allocate(&ap, -4000.0, 1500.0, &c710, &w)
+            .map_err(|e| AppError::Other(e.to_string()))?;
         if (psi3 - 0.2).abs() < 1e-9 {
             f710_02 = f;
         }
@@ -141,7 +162,9 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     }
     let monotone = fx3.windows(2).all(|p| p[1].abs() <= p[0].abs());
     // ψ₃ ≥ 0.2 (the first 17 points); at the floor the sum drifts further.
-    let sum_ok = sums[..17].iter().all(|s| (s + 4000.0).abs() < 0.02 * 4000.0);
+    let sum_ok = sums[..17]
+        .iter()
+        .all(|s| (s + 4000.0).abs() < 0.02 * 4000.0);
     out.check(
         "allocation_slip_circle_moves_force",
         monotone && sum_ok,
@@ -161,7 +184,9 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let lower = LowerLevel::default();
     let hold = wheel::run(&p_veh, &lower, 0.6, 20.0, 5000.0)?;
     let viol = wheel::run(&p_veh, &lower, 0.6, 20.0, 60000.0)?;
-    let reached = hold.reach_s.is_some_and(|t| t <= hold.predicted_reach_s + 2e-3);
+    let reached = hold
+        .reach_s
+        .is_some_and(|t| t <= hold.predicted_reach_s + 2e-3);
     out.check(
         "smc_conditions_imply_convergence",
         hold.design_margin_n_per_s > 0.0
@@ -204,7 +229,13 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         let (_, mc) = scenarios::metrics(&data, &tc, m.mu, &peaks, spin_c, Some(&path))?;
         let (rr_u, mu_) = scenarios::metrics(&data, &tu, m.mu, &peaks, spin_u, Some(&path))?;
         add_csv(&mut out, &format!("{key}_controlled.csv"), &tc, &rr_c, true)?;
-        add_csv(&mut out, &format!("{key}_uncontrolled.csv"), &tu, &rr_u, false)?;
+        add_csv(
+            &mut out,
+            &format!("{key}_uncontrolled.csv"),
+            &tu,
+            &rr_u,
+            false,
+        )?;
         figures(&mut out, key, &tc, &tu, &rr_c, &path, &peaks)?;
         summary_scen.insert(
             key.into(),
@@ -226,17 +257,26 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "s1_controlled_stable",
         s1c.spin_time_s.is_none() && s1c.max_abs_beta_rad < 0.1,
-        format!("controlled: max |β| = {:.3} rad < 0.1, no spin", s1c.max_abs_beta_rad),
+        format!(
+            "controlled: max |β| = {:.3} rad < 0.1, no spin",
+            s1c.max_abs_beta_rad
+        ),
     );
     out.check(
         "s1_controlled_tracks_yaw_rate",
         s1c.max_abs_yaw_error_radps < 0.5 * s1u.max_abs_yaw_error_radps,
-        format!("max |r − r_r|: controlled {:.3} vs uncontrolled {:.3} rad/s", s1c.max_abs_yaw_error_radps, s1u.max_abs_yaw_error_radps),
+        format!(
+            "max |r − r_r|: controlled {:.3} vs uncontrolled {:.3} rad/s",
+            s1c.max_abs_yaw_error_radps, s1u.max_abs_yaw_error_radps
+        ),
     );
     out.check(
         "s2_controlled_beta_near_zero",
         s2c.max_abs_beta_rad < 0.06,
-        format!("controlled max |β| = {:.3} rad < 0.06", s2c.max_abs_beta_rad),
+        format!(
+            "controlled max |β| = {:.3} rad < 0.06",
+            s2c.max_abs_beta_rad
+        ),
     );
     out.check(
         "s2_uncontrolled_understeers",
@@ -252,7 +292,10 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "s2_controlled_ends_slower",
         s2c.final_vx_mps < s2u.final_vx_mps,
-        format!("final speed: controlled {:.2} vs uncontrolled {:.2} m/s", s2c.final_vx_mps, s2u.final_vx_mps),
+        format!(
+            "final speed: controlled {:.2} vs uncontrolled {:.2} m/s",
+            s2c.final_vx_mps, s2u.final_vx_mps
+        ),
     );
     out.check(
         "s1_controlled_slips_near_stable_region",
@@ -348,6 +391,9 @@ fn strip_samples(w: &wheel::WheelRun) -> serde_json::Value {
     })
 }
 
+/// Formats one metric of a run for the markdown table.
+type MetricCell = fn(&Metrics) -> String;
+
 fn markdown(
     out: &ChapterOutput,
     g1_star: f64,
@@ -373,17 +419,33 @@ fn markdown(
     }
     s.push_str("\n## Scenarios (controlled vs uncontrolled, same driver inputs)\n\n");
     s.push_str("| metric | S1 ctl | S1 unc | S2 ctl | S2 unc |\n|---|---|---|---|---|\n");
-    let rows: [(&str, fn(&Metrics) -> String); 10] = [
-        ("RMS(r − r_r) [rad/s]", |m| format!("{:.4}", m.rms_yaw_error_radps)),
-        ("max |r − r_r| [rad/s]", |m| format!("{:.3}", m.max_abs_yaw_error_radps)),
+    let rows: [(&str, MetricCell); 10] = [
+        ("RMS(r − r_r) [rad/s]", |m| {
+            format!("{:.4}", m.rms_yaw_error_radps)
+        }),
+        ("max |r − r_r| [rad/s]", |m| {
+            format!("{:.3}", m.max_abs_yaw_error_radps)
+        }),
         ("max |β| [rad]", |m| format!("{:.3}", m.max_abs_beta_rad)),
-        ("max |αᵢ| [rad]", |m| format!("{:.3}", m.max_abs_slip_angle_rad)),
-        ("max |κᵢ| (vx > 3 m/s)", |m| format!("{:.3}", m.max_abs_slip_ratio)),
-        ("max slip-circle radius", |m| format!("{:.2}", m.max_slip_circle)),
+        ("max |αᵢ| [rad]", |m| {
+            format!("{:.3}", m.max_abs_slip_angle_rad)
+        }),
+        ("max |κᵢ| (vx > 3 m/s)", |m| {
+            format!("{:.3}", m.max_abs_slip_ratio)
+        }),
+        ("max slip-circle radius", |m| {
+            format!("{:.2}", m.max_slip_circle)
+        }),
         ("max a_sum [g]", |m| format!("{:.2}", m.max_asum_g)),
-        ("spin-out (|β| > 0.5) [s]", |m| m.spin_time_s.map_or("—".into(), |t| format!("{t:.2}"))),
-        ("final Y [m] / vx [m/s]", |m| format!("{:.1} / {:.2}", m.final_y_m, m.final_vx_mps)),
-        ("max distance to desired path [m]", |m| format!("{:.2}", m.max_path_deviation_m)),
+        ("spin-out (|β| > 0.5) [s]", |m| {
+            m.spin_time_s.map_or("—".into(), |t| format!("{t:.2}"))
+        }),
+        ("final Y [m] / vx [m/s]", |m| {
+            format!("{:.1} / {:.2}", m.final_y_m, m.final_vx_mps)
+        }),
+        ("max distance to desired path [m]", |m| {
+            format!("{:.2}", m.max_path_deviation_m)
+        }),
     ];
     for (name, f) in rows {
         s.push_str(&format!(
@@ -400,9 +462,25 @@ fn markdown(
 }
 
 /// Writes a scenario trace with the documented columns.
-fn add_csv(out: &mut ChapterOutput, name: &str, tr: &Trace, r_ref: &[f64], controlled: bool) -> Result<(), AppError> {
+fn add_csv(
+    out: &mut ChapterOutput,
+    name: &str,
+    tr: &Trace,
+    r_ref: &[f64],
+    controlled: bool,
+) -> Result<(), AppError> {
     let mut names: Vec<String> = [
-        "t_s", "x_m", "y_m", "psi_rad", "vx_mps", "r_radps", "beta_rad", "ax_mps2", "ay_mps2", "asum_g", "delta_sw_rad",
+        "t_s",
+        "x_m",
+        "y_m",
+        "psi_rad",
+        "vx_mps",
+        "r_radps",
+        "beta_rad",
+        "ax_mps2",
+        "ay_mps2",
+        "asum_g",
+        "delta_sw_rad",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -425,11 +503,19 @@ fn add_csv(out: &mut ChapterOutput, name: &str, tr: &Trace, r_ref: &[f64], contr
         cols.push((n.clone(), column(tr, n)?));
     }
     cols.insert(6, ("r_ref_radps".into(), r_ref.to_vec()));
-    let fx: Vec<Vec<f64>> = WHEELS.iter().map(|w| column(tr, &format!("fx_{w}_n"))).collect::<Result<_, _>>()?;
+    let fx: Vec<Vec<f64>> = WHEELS
+        .iter()
+        .map(|w| column(tr, &format!("fx_{w}_n")))
+        .collect::<Result<_, _>>()?;
     let ls = DesignData::default().ls;
-    let mz_ach: Vec<f64> = (0..fx[0].len()).map(|k| ls * (-fx[0][k] + fx[1][k] - fx[2][k] + fx[3][k])).collect();
+    let mz_ach: Vec<f64> = (0..fx[0].len())
+        .map(|k| ls * (-fx[0][k] + fx[1][k] - fx[2][k] + fx[3][k]))
+        .collect();
     cols.push(("mz_tyres_nm".into(), mz_ach));
-    let refs: Vec<(&str, &[f64])> = cols.iter().map(|(n, v)| (n.as_str(), v.as_slice())).collect();
+    let refs: Vec<(&str, &[f64])> = cols
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
     out.add_csv(name, &refs)
 }
 
@@ -460,7 +546,13 @@ fn figures(
         .panel(
             Panel::new("t [s]", "r [rad/s]")
                 .title("yaw rate: reference vs controlled vs uncontrolled")
-                .series(Series::dashed("reference r_r", t_c.iter().copied().zip(rr_c.iter().copied())).colour(REF))
+                .series(
+                    Series::dashed(
+                        "reference r_r",
+                        t_c.iter().copied().zip(rr_c.iter().copied()),
+                    )
+                    .colour(REF),
+                )
                 .series(series("controlled", &t_c, &c("r_radps")?, CTL))
                 .series(series("uncontrolled", &t_u, &u("r_radps")?, UNC)),
         )
@@ -483,7 +575,12 @@ fn figures(
                 .hline(peak, "front peak")
                 .hline(-peak, "");
             for (i, w) in WHEELS.iter().enumerate() {
-                p = p.series(series(&w.to_uppercase(), t, &column(tr, &col.replace("{}", w))?, i + 3));
+                p = p.series(series(
+                    &w.to_uppercase(),
+                    t,
+                    &column(tr, &col.replace("{}", w))?,
+                    i + 3,
+                ));
             }
             if run == "uncontrolled" {
                 p = p.y_range(-1.0, 1.0);
@@ -497,32 +594,54 @@ fn figures(
     for (run, tr, t) in [("controlled", tc, &t_c), ("uncontrolled", tu, &t_u)] {
         let mut p = Panel::new("t [s]", "T [N·m]").title(format!("motor torques, {run}"));
         for (i, w) in WHEELS.iter().enumerate() {
-            p = p.series(series(&w.to_uppercase(), t, &column(tr, &format!("tm_{w}_nm"))?, i + 3));
+            p = p.series(series(
+                &w.to_uppercase(),
+                t,
+                &column(tr, &format!("tm_{w}_nm"))?,
+                i + 3,
+            ));
         }
         fig = fig.panel(p);
     }
-    let fx: Vec<Vec<f64>> = WHEELS.iter().map(|w| c(&format!("fx_{w}_n"))).collect::<Result<_, _>>()?;
+    let fx: Vec<Vec<f64>> = WHEELS
+        .iter()
+        .map(|w| c(&format!("fx_{w}_n")))
+        .collect::<Result<_, _>>()?;
     let ls = DesignData::default().ls;
-    let mz_ach: Vec<f64> = (0..fx[0].len()).map(|k| ls * (-fx[0][k] + fx[1][k] - fx[2][k] + fx[3][k])).collect();
+    let mz_ach: Vec<f64> = (0..fx[0].len())
+        .map(|k| ls * (-fx[0][k] + fx[1][k] - fx[2][k] + fx[3][k]))
+        .collect();
     fig = fig.panel(
         Panel::new("t [s]", "M_z [N·m]")
             .title("yaw moment, controlled: commanded (7.39) vs from the tyre forces")
             .series(series("commanded", &t_c, &c("mz_cmd_nm")?, CTL))
-            .series(Series::dashed("from tyre forces", t_c.iter().copied().zip(mz_ach)).colour(REF)),
+            .series(
+                Series::dashed("from tyre forces", t_c.iter().copied().zip(mz_ach)).colour(REF),
+            ),
     );
     out.add_figure(&format!("{key}_torques"), &fig)?;
     // trajectory and driver inputs
-    let fig = Figure::new(format!("{name}: trajectories"))
-        .panel(
-            Panel::new("X [m]", "Y [m]")
-                .series(Series::dashed("desired (integrated r_r)", path.0.iter().copied().zip(path.1.iter().copied())).colour(REF))
-                .series(Series::line("controlled", c("x_m")?.into_iter().zip(c("y_m")?)).colour(CTL))
-                .series(Series::line("uncontrolled", u("x_m")?.into_iter().zip(u("y_m")?)).colour(UNC)),
-        );
+    let fig = Figure::new(format!("{name}: trajectories")).panel(
+        Panel::new("X [m]", "Y [m]")
+            .series(
+                Series::dashed(
+                    "desired (integrated r_r)",
+                    path.0.iter().copied().zip(path.1.iter().copied()),
+                )
+                .colour(REF),
+            )
+            .series(Series::line("controlled", c("x_m")?.into_iter().zip(c("y_m")?)).colour(CTL))
+            .series(Series::line("uncontrolled", u("x_m")?.into_iter().zip(u("y_m")?)).colour(UNC)),
+    );
     out.add_figure(&format!("{key}_trajectory"), &fig)?;
     let deg: Vec<f64> = c("delta_sw_rad")?.iter().map(|d| d.to_degrees()).collect();
     let fig = Figure::new(format!("{name}: driver input, speed, acceleration"))
-        .panel(Panel::new("t [s]", "δ_sw [deg]").series(series("hand-wheel angle", &t_c, &deg, REF)))
+        .panel(Panel::new("t [s]", "δ_sw [deg]").series(series(
+            "hand-wheel angle",
+            &t_c,
+            &deg,
+            REF,
+        )))
         .panel(
             Panel::new("t [s]", "vx [m/s]")
                 .series(series("controlled", &t_c, &c("vx_mps")?, CTL))
@@ -536,9 +655,17 @@ fn figures(
     out.add_figure(&format!("{key}_inputs"), &fig)
 }
 
-fn wheel_figure(out: &mut ChapterOutput, hold: &wheel::WheelRun, viol: &wheel::WheelRun) -> Result<(), AppError> {
-    let mut fig = Figure::new("Tyre-force observer (7.53) and sliding-mode law (7.61), quarter car, μ = 0.6");
-    for (title, w) in [("gain conditions (7.62) hold: ramps 5 kN/s", hold), ("violated: ramps 60 kN/s", viol)] {
+fn wheel_figure(
+    out: &mut ChapterOutput,
+    hold: &wheel::WheelRun,
+    viol: &wheel::WheelRun,
+) -> Result<(), AppError> {
+    let mut fig =
+        Figure::new("Tyre-force observer (7.53) and sliding-mode law (7.61), quarter car, μ = 0.6");
+    for (title, w) in [
+        ("gain conditions (7.62) hold: ramps 5 kN/s", hold),
+        ("violated: ramps 60 kN/s", viol),
+    ] {
         let pick = |j: usize| w.samples.iter().map(move |s| (s[0], s[j]));
         fig = fig.panel(
             Panel::new("t [s]", "F_x [N]")

@@ -79,7 +79,15 @@ pub fn simulate(
     gains: Option<&[[f64; 2]; 4]>,
     lower: LowerLevel,
 ) -> Result<(Trace, bool), AppError> {
-    let what = format!("{} ({})", manoeuvre.name, if gains.is_some() { "controlled" } else { "uncontrolled" });
+    let what = format!(
+        "{} ({})",
+        manoeuvre.name,
+        if gains.is_some() {
+            "controlled"
+        } else {
+            "uncontrolled"
+        }
+    );
     let mut sim = Simulation::new(params.clone(), manoeuvre.clone(), 1e-3)
         .map_err(AppError::simulation(what.clone()))?
         .with_sensors(SensorConfig::ideal())
@@ -158,7 +166,11 @@ pub fn metrics(
             }
         }
     }
-    let spin_time_s = t.iter().zip(&beta).find(|(_, b)| b.abs() > SPIN_BETA).map(|(&t, _)| t);
+    let spin_time_s = t
+        .iter()
+        .zip(&beta)
+        .find(|(_, b)| b.abs() > SPIN_BETA)
+        .map(|(&t, _)| t);
     let max_abs_mz_nm = trace.column("mz_cmd_nm").map(|m| maxabs(&m)).unwrap_or(0.0);
     let max_path_deviation_m = match path {
         Some((xd, yd)) => (0..t.len().min(xd.len()))

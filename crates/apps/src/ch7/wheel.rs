@@ -72,7 +72,13 @@ pub fn reference(t: f64, f0: f64, rate: f64) -> f64 {
 
 /// Runs 1.5 s of the quarter car at speed `v0` on friction `mu` with the
 /// reference of [`reference`] (`f0` = −600 N, slope `rate`).
-pub fn run(params: &VehicleParams, lower: &LowerLevel, mu: f64, v0: f64, rate: f64) -> Result<WheelRun, AppError> {
+pub fn run(
+    params: &VehicleParams,
+    lower: &LowerLevel,
+    mu: f64,
+    v0: f64,
+    rate: f64,
+) -> Result<WheelRun, AppError> {
     let err = |e: lpvev_rt::RtError| AppError::Runtime {
         what: "quarter-car wheel".into(),
         message: e.to_string(),
@@ -128,7 +134,14 @@ pub fn run(params: &VehicleParams, lower: &LowerLevel, mu: f64, v0: f64, rate: f
             reach = Some(t);
         }
         if reach.is_some() {
-            min_margin = min_margin.min(gain_margin(lower.theta, rt, lower.l_gain, iw, omega_dot, fx0_dot));
+            min_margin = min_margin.min(gain_margin(
+                lower.theta,
+                rt,
+                lower.l_gain,
+                iw,
+                omega_dot,
+                fx0_dot,
+            ));
             max_wdot = max_wdot.max(omega_dot.abs());
             max_sigma = max_sigma.max(sigma.abs());
             max_ferr = max_ferr.max((f_true - fx0).abs());
@@ -145,7 +158,14 @@ pub fn run(params: &VehicleParams, lower: &LowerLevel, mu: f64, v0: f64, rate: f
             }
         }
     }
-    let design = gain_margin(lower.theta, rt, lower.l_gain, iw, OMEGA_DOT_BOUND, max_slope);
+    let design = gain_margin(
+        lower.theta,
+        rt,
+        lower.l_gain,
+        iw,
+        OMEGA_DOT_BOUND,
+        max_slope,
+    );
     let predicted = if design > 0.0 {
         sigma0.unwrap_or(0.0) / design
     } else {
@@ -153,7 +173,14 @@ pub fn run(params: &VehicleParams, lower: &LowerLevel, mu: f64, v0: f64, rate: f
     };
     Ok(WheelRun {
         design_margin_n_per_s: design,
-        posterior_margin_n_per_s: gain_margin(lower.theta, rt, lower.l_gain, iw, max_wdot, max_slope),
+        posterior_margin_n_per_s: gain_margin(
+            lower.theta,
+            rt,
+            lower.l_gain,
+            iw,
+            max_wdot,
+            max_slope,
+        ),
         max_omega_dot_in_layer: max_wdot,
         min_margin_in_layer_n_per_s: min_margin,
         predicted_reach_s: predicted,

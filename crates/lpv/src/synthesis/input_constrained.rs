@@ -142,7 +142,11 @@ impl InputConstrainedDesign {
 
     /// `P = Q⁻¹`, the Lyapunov matrix of `V = ξᵀ P ξ`.
     pub fn p(&self) -> Result<Mat<f64>, LpvError> {
-        right_divide(RECIPE, &Mat::identity(self.q.nrows(), self.q.nrows()), &self.q)
+        right_divide(
+            RECIPE,
+            &Mat::identity(self.q.nrows(), self.q.nrows()),
+            &self.q,
+        )
     }
 
     /// The tightest strict-LMI margin (positive when certified).
@@ -276,14 +280,13 @@ pub fn input_constrained(
 
     let q = sol.value(&f.q).map_err(wrap)?;
     let u_max = constraint.u_max;
-    let gains = f
-        .h
-        .iter()
-        .map(|hi| {
-            let k = right_divide(RECIPE, &sol.value(hi).map_err(wrap)?, &q)?;
-            Ok(faer::Scale(u_max) * &k)
-        })
-        .collect::<Result<Vec<_>, LpvError>>()?;
+    let gains =
+        f.h.iter()
+            .map(|hi| {
+                let k = right_divide(RECIPE, &sol.value(hi).map_err(wrap)?, &q)?;
+                Ok(faer::Scale(u_max) * &k)
+            })
+            .collect::<Result<Vec<_>, LpvError>>()?;
     let gamma2 = sol.scalar(&g2).map_err(wrap)?.sqrt();
     let lmi = sol.certificate().clone();
     if !lmi.holds() {
