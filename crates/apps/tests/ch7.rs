@@ -60,6 +60,10 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
         num(s, "s2.uncontrolled.rms_yaw_error_radps") > num(s, "s2.controlled.rms_yaw_error_radps")
     );
     assert!(num(s, "s2.uncontrolled.mean_yaw_deficit_radps") > 0.0);
+    assert!(
+        num(s, "s2.uncontrolled.max_path_deviation_m")
+            > 5.0 * num(s, "s2.controlled.max_path_deviation_m")
+    );
     assert!(num(s, "s2.controlled.final_vx_mps") < num(s, "s2.uncontrolled.final_vx_mps"));
 
     // artifacts

@@ -25,6 +25,33 @@
 //! `(1/v_min, 1/v_max²)`, `(1/v_max, 1/v_min²)`, `(1/v_min, 1/v_min²)` —
 //! the spec's §2.7 table lists the same four vertices in another order.
 //!
+//! # Deviations and findings (with the numbers that justified them)
+//!
+//! * Tyre-force observer: the spec's ζ-form ZOH (A7-18) is biased by the
+//!   torque (module docs of `lpvev_rt::wheel_force`); the error dynamics
+//!   are discretised exactly instead (same signals, same continuous limit).
+//! * Gain conditions (7.62): during the reaching phase the law itself sets
+//!   `I ω̇ ≈ −L sat(σ/Φ)`, so `L > I|ω̇|` cannot hold pointwise there; the
+//!   conditions are evaluated with the bound `Ω = 30 rad/s²` of A7-20 (and
+//!   a posteriori with the `max |ω̇|` observed in the layer) — see [`wheel`].
+//! * Slip circle (T7-10): `Σ F_x` stays within 2 % of `F_D` for `ψ₃ ≥ 0.2`
+//!   (−3950 N at 0.2, as the prototype) but not at the floor `ψ₃ = 0.05`
+//!   (−3918 N, 2.05 %).
+//! * Stable slip region: with the default weights the controlled car is not
+//!   kept inside the normalised slip circle everywhere — S1 reaches radius
+//!   1.27 near the end of the stop (vs 104 for the locked uncontrolled
+//!   wheels), S2 ≈ 5 on the inner wheels under the driving force on μ = 0.2
+//!   (uncontrolled 6.6).  The checks assert the comparison, not the circle.
+//!   A floor `ψ_min = 0.01` instead of 0.05 lowered S2's `max |κ|` only from
+//!   0.138 to 0.113.
+//! * With `Φ = 100 N`, `L = 100 N·m` (A7-20) the force loop's time constant
+//!   `R_TΦ/(ϑL)` = 3 ms is below the 10 ms actuator lag, and the slip ratios
+//!   oscillate at ≈ 10 Hz (sum of |Δκ_RL| over 1–4.5 s of S1: 2.62);
+//!   `Φ = 1000 N` removes it (0.15) but brakes less (final speed 5.39 vs
+//!   3.53 m/s).  The spec's defaults are kept.
+//! * The uncontrolled S1 run stops at `|β| > 1` rad (the simulator's spin
+//!   stop; continuing, the spinning car reverses and the plant errors).
+//!
 //! # summary.json keys
 //!
 //! | key | meaning | unit |

@@ -283,10 +283,12 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         s2u.rms_yaw_error_radps > 1.5 * s2c.rms_yaw_error_radps
             && s2u.mean_yaw_deficit_radps > 0.0
             && s2u.mean_yaw_deficit_radps > 2.0 * s2c.mean_yaw_deficit_radps.abs()
-            && s2u.max_abs_beta_rad < s2c.max_abs_beta_rad,
+            && s2u.max_abs_beta_rad < s2c.max_abs_beta_rad
+            && s2u.max_path_deviation_m > 5.0 * s2c.max_path_deviation_m,
         format!(
-            "RMS(r − r_r): uncontrolled {:.4} vs controlled {:.4} rad/s; mean yaw-rate deficit (understeer > 0) {:.4} vs {:.4} rad/s; β stays small uncontrolled ({:.3} rad)",
-            s2u.rms_yaw_error_radps, s2c.rms_yaw_error_radps, s2u.mean_yaw_deficit_radps, s2c.mean_yaw_deficit_radps, s2u.max_abs_beta_rad
+            "RMS(r − r_r): uncontrolled {:.4} vs controlled {:.4} rad/s; mean yaw-rate deficit (understeer > 0) {:.4} vs {:.4} rad/s; β stays small uncontrolled ({:.3} rad); the radius grows: distance to the desired path {:.2} vs {:.2} m",
+            s2u.rms_yaw_error_radps, s2c.rms_yaw_error_radps, s2u.mean_yaw_deficit_radps, s2c.mean_yaw_deficit_radps, s2u.max_abs_beta_rad,
+            s2u.max_path_deviation_m, s2c.max_path_deviation_m
         ),
     );
     out.check(
@@ -423,21 +425,23 @@ fn markdown(
         ("RMS(r − r_r) [rad/s]", |m| {
             format!("{:.4}", m.rms_yaw_error_radps)
         }),
-        ("max |r − r_r| [rad/s]", |m| {
+        ("max \\|r − r_r\\| [rad/s]", |m| {
             format!("{:.3}", m.max_abs_yaw_error_radps)
         }),
-        ("max |β| [rad]", |m| format!("{:.3}", m.max_abs_beta_rad)),
-        ("max |αᵢ| [rad]", |m| {
+        ("max \\|β\\| [rad]", |m| {
+            format!("{:.3}", m.max_abs_beta_rad)
+        }),
+        ("max \\|αᵢ\\| [rad]", |m| {
             format!("{:.3}", m.max_abs_slip_angle_rad)
         }),
-        ("max |κᵢ| (vx > 3 m/s)", |m| {
+        ("max \\|κᵢ\\| (vx > 5 m/s)", |m| {
             format!("{:.3}", m.max_abs_slip_ratio)
         }),
-        ("max slip-circle radius", |m| {
+        ("max slip-circle radius (vx > 5 m/s)", |m| {
             format!("{:.2}", m.max_slip_circle)
         }),
         ("max a_sum [g]", |m| format!("{:.2}", m.max_asum_g)),
-        ("spin-out (|β| > 0.5) [s]", |m| {
+        ("spin-out (\\|β\\| > 0.5) [s]", |m| {
             m.spin_time_s.map_or("—".into(), |t| format!("{t:.2}"))
         }),
         ("final Y [m] / vx [m/s]", |m| {
