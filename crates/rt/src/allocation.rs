@@ -7,7 +7,7 @@
 //!
 //! ```text
 //!   J = ½ [ F_xᵀ W† F_x + (F_x − c F_D)ᵀ W* (F_x − c F_D) + (B F_x − u†)ᵀ R (B F_x − u†) ],
-//!   B = ⎡  1    1    1    1  ⎤ ,   u† = [F_D, M_z]ᵀ,   R = diag(r₁, r₂),
+//!   B = ⎡  1    1    1    1  ⎤ ,   u† = \[F_D, M_z\]ᵀ,   R = diag(r₁, r₂),
 //!       ⎣ −l_s  l_s −l_s  l_s ⎦
 //! ```
 //!
@@ -30,15 +30,15 @@ use crate::real::Real;
 /// Geometry and weights of the allocation (defaults: spec A7-13, A7-14).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AllocationParams<R: Real> {
-    /// Half track `l_s` [m].
+    /// Half track `l_s` \[m\].
     pub ls: R,
-    /// CG to front axle [m].
+    /// CG to front axle \[m\].
     pub lf: R,
-    /// CG to rear axle [m].
+    /// CG to rear axle \[m\].
     pub lr: R,
-    /// CG height [m].
+    /// CG height \[m\].
     pub h_cg: R,
-    /// Gravity [m/s²].
+    /// Gravity \[m/s²\].
     pub g: R,
     /// `r₁` (total-force error weight).
     pub r1: R,
@@ -54,7 +54,7 @@ pub struct AllocationParams<R: Real> {
     pub psi_min: R,
     /// `sᵢ^peak` per wheel (slip ratio of maximum `F_x`).
     pub s_peak: [R; 4],
-    /// `βᵢ^peak` per wheel (slip angle of maximum `F_y`) [rad].
+    /// `βᵢ^peak` per wheel (slip angle of maximum `F_y`) \[rad\].
     pub beta_peak: [R; 4],
 }
 
@@ -107,7 +107,7 @@ impl<R: Real> AllocationParams<R> {
 }
 
 /// `cᵢ = F_zᵢ/Σ F_z` (7.42)–(7.43), corrected, from the body
-/// accelerations `a_x`, `a_y` [m/s²]; independent of the mass.  Negative
+/// accelerations `a_x`, `a_y` \[m/s²\]; independent of the mass.  Negative
 /// fractions (a lifted wheel) are clamped at 0 and the rest renormalised.
 pub fn load_fractions<R: Real>(p: &AllocationParams<R>, ax: R, ay: R) -> Result<[R; 4], RtError> {
     if !(ax.is_finite() && ay.is_finite()) {
@@ -249,7 +249,7 @@ fn cholesky_solve<R: Real>(m: &mut [[R; 4]; 4], b: &mut [R; 4]) -> Result<(), Rt
 /// Everything one allocation step computed (for logging).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Allocation<R: Real> {
-    /// `F_x⁰` [N].
+    /// `F_x⁰` \[N\].
     pub fx0: [R; 4],
     /// Load fractions `c`.
     pub c: [R; 4],

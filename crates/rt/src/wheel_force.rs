@@ -44,9 +44,9 @@ use crate::real::Real;
 /// The observer (7.53) of one wheel, discretised exactly (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForceObserver<R: Real> {
-    /// `I/(R_T T)` [kg·m/s].
+    /// `I/(R_T T)` \[kg·m/s\].
     i_over_rt: R,
-    /// `k/R_T` [1/m].
+    /// `k/R_T` \[1/m\].
     k_over_r: R,
     /// `a = e^{−ϑT}`.
     a: R,
@@ -56,8 +56,8 @@ pub struct ForceObserver<R: Real> {
 }
 
 impl<R: Real> ForceObserver<R> {
-    /// `iw` wheel inertia [kg·m²], `rt` rolling radius [m], `k` motor gain,
-    /// `theta` the observer rate `ϑ` [1/s], `period` the sample time [s].
+    /// `iw` wheel inertia \[kg·m²\], `rt` rolling radius \[m\], `k` motor gain,
+    /// `theta` the observer rate `ϑ` \[1/s\], `period` the sample time \[s\].
     pub fn new(iw: R, rt: R, k: R, theta: R, period: R) -> Result<Self, RtError> {
         let all = [iw, rt, k, theta, period];
         if !all.iter().all(|&x| x.is_finite() && x > R::ZERO) {
@@ -80,7 +80,7 @@ impl<R: Real> ForceObserver<R> {
         self.prev = None;
     }
 
-    /// `F̂ₖ` [N] at the wheel speed `omega = ωₖ`, completing the step in
+    /// `F̂ₖ` \[N\] at the wheel speed `omega = ωₖ`, completing the step in
     /// progress: `a F̂ₖ₋₁ + (1 − a) F̄ₖ₋₁`.
     pub fn estimate(&self, omega: R) -> R {
         match self.prev {
@@ -111,19 +111,19 @@ impl<R: Real> ForceObserver<R> {
 /// The boundary-layer sliding-mode law (7.61) of one wheel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlidingModeTorque<R: Real> {
-    /// Rolling radius `R_T` [m].
+    /// Rolling radius `R_T` \[m\].
     pub rt: R,
     /// Motor gain `k` (torque = `k u_m`).
     pub k: R,
-    /// Switching gain `L` [N·m].
+    /// Switching gain `L` \[N·m\].
     pub l_gain: R,
-    /// Boundary-layer width `Φ` [N].
+    /// Boundary-layer width `Φ` \[N\].
     pub phi: R,
-    /// Lowest actuator torque [N·m] (≤ 0).
+    /// Lowest actuator torque \[N·m\] (≤ 0).
     pub t_min: R,
-    /// Highest actuator torque [N·m] (≥ 0).
+    /// Highest actuator torque \[N·m\] (≥ 0).
     pub t_max: R,
-    /// Braking torques are dropped below this wheel speed [rad/s].
+    /// Braking torques are dropped below this wheel speed \[rad/s\].
     pub omega_guard: R,
 }
 

@@ -26,15 +26,15 @@ use crate::AppError;
 /// Tunables of the lower level (defaults: A7-16, A7-19, A7-20, A7-21).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowerLevel {
-    /// Observer rate `ϑ` [1/s].
+    /// Observer rate `ϑ` \[1/s\].
     pub theta: f64,
-    /// SMC switching gain `L` [N·m].
+    /// SMC switching gain `L` \[N·m\].
     pub l_gain: f64,
-    /// Boundary layer `Φ` [N].
+    /// Boundary layer `Φ` \[N\].
     pub phi: f64,
-    /// Time constant of the prefilter on `F_x0` [s].
+    /// Time constant of the prefilter on `F_x0` \[s\].
     pub prefilter: f64,
-    /// Anti-reverse guard speed [rad/s].
+    /// Anti-reverse guard speed \[rad/s\].
     pub omega_guard: f64,
     /// Floor `ψ_min` of the slip-circle margin (A7-14: 0.05).
     pub psi_min: f64,

@@ -13,37 +13,37 @@ use faer::Mat;
 use lpvev_lpv::synthesis::input_constrained::{UncertainPlant, UncertainVertex};
 use lpvev_lpv::SchedulingMap;
 
-/// Gravity [m/s²] (the simulator's value).
+/// Gravity \[m/s²\] (the simulator's value).
 pub const G: f64 = lpvev_vehicle::params::G;
 
 /// The nominal data of Table 7.1 and the design assumptions A7-01…A7-05.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignData {
-    /// CG to front axle [m].
+    /// CG to front axle \[m\].
     pub lf: f64,
-    /// CG to rear axle [m].
+    /// CG to rear axle \[m\].
     pub lr: f64,
-    /// Half track [m].
+    /// Half track \[m\].
     pub ls: f64,
-    /// CG height [m].
+    /// CG height \[m\].
     pub h_cg: f64,
-    /// Nominal axle cornering stiffness, front [N/rad].
+    /// Nominal axle cornering stiffness, front \[N/rad\].
     pub cf0: f64,
-    /// Nominal axle cornering stiffness, rear [N/rad].
+    /// Nominal axle cornering stiffness, rear \[N/rad\].
     pub cr0: f64,
     /// Relative stiffness uncertainty `C̃ₖ/Cₖ₀` (A7-02: 0.3).
     pub c_rel: f64,
-    /// Mass range [kg] (A7-02: 900…1200).
+    /// Mass range \[kg\] (A7-02: 900…1200).
     pub m_range: (f64, f64),
-    /// Yaw-inertia range [kg·m²] (A7-02: 1200…1600).
+    /// Yaw-inertia range \[kg·m²\] (A7-02: 1200…1600).
     pub iz_range: (f64, f64),
-    /// Nominal mass of Table 7.1 [kg] (for `k_us`).
+    /// Nominal mass of Table 7.1 \[kg\] (for `k_us`).
     pub m_nom: f64,
-    /// Speed range of the polytope [m/s] (A7-01: 5…35).
+    /// Speed range of the polytope \[m/s\] (A7-01: 5…35).
     pub v_range: (f64, f64),
     /// Controlled-output weights `C = diag(c_beta, c_r)` (A7-03: 5, 1).
     pub c_out: (f64, f64),
-    /// Yaw-moment bound [N·m] (A7-05: 3000).
+    /// Yaw-moment bound \[N·m\] (A7-05: 3000).
     pub u_max: f64,
     /// Ellipsoid level (A7-04: 1).
     pub zeta: f64,
@@ -83,7 +83,7 @@ impl DesignData {
         self.lf + self.lr
     }
 
-    /// Stability factor `k_us = m(l_r C_r − l_f C_f)/(l² C_f C_r)` [s²/m²] (A7-22).
+    /// Stability factor `k_us = m(l_r C_r − l_f C_f)/(l² C_f C_r)` \[s²/m²\] (A7-22).
     pub fn k_us(&self) -> f64 {
         self.m_nom * (self.lr * self.cr0 - self.lf * self.cf0)
             / (self.l() * self.l() * self.cf0 * self.cr0)

@@ -19,7 +19,7 @@ use crate::AppError;
 /// Wheel names in the simulator's order (FL, FR, RL, RR).
 pub const WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
-/// `|β|` above which the car is counted as spun out [rad] (spec §5.6).
+/// `|β|` above which the car is counted as spun out \[rad\] (spec §5.6).
 pub const SPIN_BETA: f64 = 0.5;
 
 /// One run's traces and metrics.
@@ -28,7 +28,7 @@ pub struct Run {
     /// The simulator trace (100 Hz).
     pub trace: Trace,
     /// Desired yaw rate (7.64) with the friction limit, from the run's own
-    /// `vx` and the driver's steer command [rad/s].
+    /// `vx` and the driver's steer command \[rad/s\].
     pub r_ref: Vec<f64>,
     /// The metrics of spec §5.6.
     pub metrics: Metrics,
@@ -37,16 +37,16 @@ pub struct Run {
 /// Scalar metrics of spec §5.6.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
-    /// RMS of `r − r_r` over the run [rad/s].
+    /// RMS of `r − r_r` over the run \[rad/s\].
     pub rms_yaw_error_radps: f64,
-    /// `max |r − r_r|` [rad/s].
+    /// `max |r − r_r|` \[rad/s\].
     pub max_abs_yaw_error_radps: f64,
-    /// `max |β|` [rad].
+    /// `max |β|` \[rad\].
     pub max_abs_beta_rad: f64,
-    /// `max |αᵢ|` over the wheels [rad].
+    /// `max |αᵢ|` over the wheels \[rad\].
     pub max_abs_slip_angle_rad: f64,
     /// Mean of `sign(r_r)(r_r − r)` where `|r_r| > 0.02` rad/s: positive
-    /// when the car turns less than desired (understeer) [rad/s].
+    /// when the car turns less than desired (understeer) \[rad/s\].
     pub mean_yaw_deficit_radps: f64,
     /// `max |κᵢ|` over the wheels while `vx > 5` m/s.
     pub max_abs_slip_ratio: f64,
@@ -55,19 +55,19 @@ pub struct Metrics {
     pub max_slip_circle: f64,
     /// `max a_sum/g`.
     pub max_asum_g: f64,
-    /// First time with `|β| > 0.5` rad [s], `None` if never.
+    /// First time with `|β| > 0.5` rad \[s\], `None` if never.
     pub spin_time_s: Option<f64>,
     /// Whether the run was stopped because `|β| > 1` rad.
     pub spun_out: bool,
-    /// Final lateral position `Y` [m].
+    /// Final lateral position `Y` \[m\].
     pub final_y_m: f64,
-    /// Final speed [m/s].
+    /// Final speed \[m/s\].
     pub final_vx_mps: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t_end_s: f64,
-    /// `max |M_z|` commanded [N·m] (0 uncontrolled).
+    /// `max |M_z|` commanded \[N·m\] (0 uncontrolled).
     pub max_abs_mz_nm: f64,
-    /// Largest distance from the desired path (A7-29) at equal times [m].
+    /// Largest distance from the desired path (A7-29) at equal times \[m\].
     pub max_path_deviation_m: f64,
 }
 

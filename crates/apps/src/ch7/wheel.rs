@@ -22,38 +22,38 @@ use lpvev_vehicle::VehicleParams;
 use super::controller::LowerLevel;
 use crate::AppError;
 
-/// The bound `Ω` on `|ω̇|` assumed in (7.62) (spec A7-20) [rad/s²].
+/// The bound `Ω` on `|ω̇|` assumed in (7.62) (spec A7-20) \[rad/s²\].
 pub const OMEGA_DOT_BOUND: f64 = 30.0;
 
 /// Outcome of one quarter-car run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct WheelRun {
-    /// `η = (ϑ/R_T)(L − IΩ) − max|Ḟ_x0|` [N/s] (> 0: (7.62) holds).
+    /// `η = (ϑ/R_T)(L − IΩ) − max|Ḟ_x0|` \[N/s\] (> 0: (7.62) holds).
     pub design_margin_n_per_s: f64,
     /// `(ϑ/R_T)(L − I max|ω̇|) − max|Ḟ_x0|` with the `max |ω̇|` observed in
-    /// the layer: (7.62) checked a posteriori on the run [N/s].
+    /// the layer: (7.62) checked a posteriori on the run \[N/s\].
     pub posterior_margin_n_per_s: f64,
-    /// `max |ω̇|` after the first entry into the layer [rad/s²].
+    /// `max |ω̇|` after the first entry into the layer \[rad/s²\].
     pub max_omega_dot_in_layer: f64,
     /// `min (ϑ/R_T)(L − I|ω̇|) − |Ḟ_x0|` along the run after the first
-    /// entry, with the plant's `ω̇` [N/s].
+    /// entry, with the plant's `ω̇` \[N/s\].
     pub min_margin_in_layer_n_per_s: f64,
-    /// Predicted reaching-time bound `|σ(0)|/η` [s] (∞ if `η ≤ 0`).
+    /// Predicted reaching-time bound `|σ(0)|/η` \[s\] (∞ if `η ≤ 0`).
     pub predicted_reach_s: f64,
-    /// First time with `|σ| ≤ Φ` [s].
+    /// First time with `|σ| ≤ Φ` \[s\].
     pub reach_s: Option<f64>,
-    /// `max |σ|` after the first entry into the layer [N].
+    /// `max |σ|` after the first entry into the layer \[N\].
     pub max_sigma_after_reach_n: f64,
-    /// `max |F_x − F_x0|` after the first entry (true tracking error) [N].
+    /// `max |F_x − F_x0|` after the first entry (true tracking error) \[N\].
     pub max_force_error_after_reach_n: f64,
-    /// `Φ` [N].
+    /// `Φ` \[N\].
     pub phi_n: f64,
     /// Time, `F_x0`, `F̂`, `F_x`, `u_m` at 1 kHz.
     pub samples: Vec<[f64; 5]>,
 }
 
 /// The reference force `F_x0(t)`: `f0` until 0.3 s, a ramp of slope
-/// `rate` [N/s] to −1200 N (braking), from 0.8 s a ramp to +600 N (driving).
+/// `rate` \[N/s\] to −1200 N (braking), from 0.8 s a ramp to +600 N (driving).
 pub fn reference(t: f64, f0: f64, rate: f64) -> f64 {
     let seg = |from: f64, to: f64, t0: f64, t: f64| {
         let step = rate * (t - t0).max(0.0);
@@ -71,7 +71,7 @@ pub fn reference(t: f64, f0: f64, rate: f64) -> f64 {
 }
 
 /// Runs 1.5 s of the quarter car at speed `v0` on friction `mu` with the
-/// reference of [`reference`] (`f0` = −600 N, slope `rate`).
+/// reference of [`reference()`] (`f0` = −600 N, slope `rate`).
 pub fn run(
     params: &VehicleParams,
     lower: &LowerLevel,
