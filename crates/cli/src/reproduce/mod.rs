@@ -61,6 +61,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         title: "Chapter 6: robust H∞ path following with network delay and packet dropout",
         run: |o| chapters::run_chapter("ch6", lpvev_apps::ch6::run, o),
     },
+    Experiment {
+        name: "ch7",
+        title: "Chapter 7: LPV lateral control of a four-wheel-independently-actuated EV with input constraint and allocation",
+        run: |o| chapters::run_chapter("ch7", lpvev_apps::ch7::run, o),
+    },
 ];
 
 /// Runs `what` (`all`, `list` or an experiment name), writing into `out`.
