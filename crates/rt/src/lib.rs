@@ -34,6 +34,7 @@ pub mod controller;
 pub mod detector;
 pub mod error;
 pub mod observer;
+pub mod output_feedback;
 pub mod real;
 pub mod weights;
 
