@@ -1,0 +1,582 @@
+//! Chapter 5: robust H∞ gain-scheduled dynamic output-feedback yaw control
+//! by differential steering after a steering-motor failure (J-turn, double
+//! lane change).
+//!
+//! * Design ([`model`], `lpvev_lpv::synthesis::output_feedback`): the
+//!   two-state model (5.13) `x = [δ, Ω_z]`, `u = ΔM₁`, polytope in `1/vx`
+//!   over `[20, 40]` m/s, 40 % cornering-stiffness uncertainty as the
+//!   norm-bounded term (5.22), Theorem 5.2 with the spec's reference
+//!   regularisation (effort weight `w_u = 0.1` per kN·m, pole disk
+//!   `r_d = 200` rad/s), `ε₁` line search, reconstruction (5.41) by SVD.
+//!   Certificates: the Theorem 5.2 LMIs, Theorem 5.1 at the reconstructed
+//!   `P`, Theorem 5.1 re-solved as an analysis SDP for the reconstructed
+//!   controller (its `γ` ≤ the synthesis `γ`), and the frozen closed loops
+//!   on a `vx` grid × `λ ∈ {−1, −½, 0, ½, 1}` (Hurwitz, H∞ norm ≤ `γ`).
+//! * Simulation ([`sim`]): the simulator's `car_ch5` preset (Table 5.1
+//!   values; steering mode D) with `SteeringFault::CompleteFailure`; the
+//!   online law (5.42) runs at 1 kHz in `lpvev_rt::output_feedback` on the
+//!   tracking error `Ω_z − r_r` (5.43); `ΔM₁` is realised by equal and
+//!   opposite front motor forces; speed held by the rear motors.  Each
+//!   manoeuvre is run controlled with `C_f, C_r` scaled by `1 + 0.4 λ`,
+//!   `λ ∈ {−1, 0, 1}`, and uncontrolled (same failure) at `λ = 0`.
+//!
+//! Deviations and assumptions (spec ch. 5 §A/§E): the aligning moment is
+//! restoring and `κ₁ = a/3` (the book's `+τ_a`, `κ₁ = l²/3` are
+//! inconsistent, spec §A.2); the manoeuvres are the simulator's
+//! `ch5_j_turn` (δ_h ramp to 1.5°, 20 → 30 m/s, 12 s) and
+//! `ch5_double_lane_change` (1.5° sine, two cycles, 25 → 40 m/s, 10 s)
+//! — the book prints only their plots; the gyro is the bias-free
+//! σ = 5·10⁻⁴ rad/s sensor of [`sim::GYRO_SIGMA`]; the steering parameters
+//! are the preset's (`r_σ` = 0.04 m, `l_s` = 1.0 m, `a` = 0.07 m,
+//! `J_eff` = 1.5 kg·m²), not the spec prototype's, so `γ` differs from the
+//! prototype's 0.187.
+//!
+//! # summary.json keys
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `design.gamma` | certified γ of Theorem 5.2 | – |
+//! | `design.epsilon1` | ε₁ of the kept design | – |
+//! | `design.sweep` | `[ε₁, γ or null]` of the line search | – |
+//! | `design.lmi_min_margin` | smallest strict margin of the Thm 5.2 LMIs (−λmax / λmin) | – |
+//! | `design.thm51_a_posteriori_worst_lambda_max` | largest λmax of Thm 5.1 at the reconstructed (P, ε₁, γ) | – |
+//! | `design.thm51_p_min_eigenvalue` | λmin of the reconstructed P | – |
+//! | `design.thm51_analysis_gamma` | γ of Thm 5.1 re-solved for the reconstructed controller | – |
+//! | `design.grid_points` | number of frozen loops checked (vx × λ) | – |
+//! | `design.grid_worst_hinf` | largest frozen H∞ norm on the grid | – |
+//! | `design.grid_worst_abscissa` | largest closed-loop spectral abscissa on the grid | 1/s |
+//! | `design.max_nominal_pole_modulus` | largest |pole| of the nominal frozen loops | rad/s |
+//! | `design.max_pole_modulus` | largest |pole| over the grid | rad/s |
+//! | `design.pole_disk_radius` | r_d of X5.2 | rad/s |
+//! | `design.cond_i_minus_sr` | condition number of I − S R | – |
+//! | `design.dk` | D_k | N·m/(rad/s) |
+//! | `design.kappa1_m`, `design.kappa2` | κ₁ [m], κ₂ [–] used | |
+//! | `design.solve_time_s` | wall time of design + certificates | s |
+//! | `<m>.<case>.rms_tracking_error_radps` | RMS of Ω_z − r_r over the run | rad/s |
+//! | `<m>.<case>.peak_tracking_error_radps` | max \|Ω_z − r_r\| | rad/s |
+//! | `<m>.<case>.relative_rms_tracking_error` | RMS(Ω_z − r_r)/RMS(r_r) | – |
+//! | `<m>.<case>.final_relative_error` | mean \|Ω_z − r_r\|/mean \|r_r\| over the last 1 s | – |
+//! | `<m>.<case>.rms_delta_rad`, `peak_delta_rad` | RMS and peak of the front-wheel angle δ | rad |
+//! | `<m>.<case>.corr_delta_delta_h` | correlation coefficient of δ(t) with δ_h(t) | – |
+//! | `<m>.<case>.peak_force_cmd_n` | max \|ΔM₁\|/(2 l_s) commanded per front wheel | N |
+//! | `<m>.<case>.peak_fx_fl_n`, `peak_fx_fr_n` | max \|F_x\| of the front tyres | N |
+//! | `<m>.<case>.force_asymmetry` | max \|F_xfl + F_xfr\| / max \|F_xfr − F_xfl\| (tyre forces) | – |
+//! | `<m>.<case>.moment_realisation_error` | RMS((F_xfr − F_xfl) l_s − ΔM₁)/RMS(ΔM₁) | – |
+//! | `<m>.<case>.peak_r_radps`, `peak_r_ref_radps` | peaks of Ω_z and r_r | rad/s |
+//! | `<m>.<case>.final_vx_mps` | speed at the end | m/s |
+//!
+//! `<m>` ∈ {`j_turn`, `double_lane_change`}; `<case>` ∈ {`controlled`
+//! (λ = 0), `controlled_lambda_m1`, `controlled_lambda_p1`, `uncontrolled`}.
+
+pub mod model;
+pub mod sim;
+
+use std::time::Instant;
+
+use lpvev_lpv::analysis::GridLocation;
+use lpvev_lpv::synthesis::output_feedback::{
+    output_feedback, OutputFeedbackDesign, OutputFeedbackOptions, ANALYSIS_REL_TOL,
+};
+use lpvev_vehicle::{presets, VehicleParams};
+use serde_json::{json, Map, Value};
+
+use crate::error::AppError;
+use crate::metrics::rms;
+use crate::output::ChapterOutput;
+use crate::plot::{Figure, Panel, Series};
+use crate::RunOptions;
+
+use sim::Run;
+
+/// Tracking-error reduction the controller must achieve over the
+/// uncontrolled car with the same failure (RMS ratio).
+pub const MIN_IMPROVEMENT_FACTOR: f64 = 3.0;
+/// T5.12: relative steady-state yaw-rate error of the J-turn.
+pub const MAX_FINAL_RELATIVE_ERROR: f64 = 0.15;
+/// Minimal correlation of δ(t) with the driver's δ_h(t).  δ follows the
+/// shape of δ_h with a phase lead and about half its amplitude (the direct
+/// yaw moment does part of the yawing, and the reference (5.43) with
+/// `k_us = 0.001` is more understeering than the car, `K ≈ 2.6·10⁻⁴`),
+/// so the correlation is 0.65–0.92 over the runs, against ≈ 0 for the
+/// unsteered uncontrolled car.
+pub const MIN_DELTA_CORRELATION: f64 = 0.6;
+
+/// `w_u` of X5.1 per kN·m.  The spec's reference 0.1 leaves a J-turn
+/// steady-state error of 17 % with this vehicle (T5.12 asks < 15 % and
+/// says to lower `w_u` otherwise).
+pub const EFFORT_WEIGHT: f64 = 0.05;
+
+/// The design options of the run (`quick`: 4 values of ε₁, 41 speeds).
+pub fn design_options(quick: bool) -> OutputFeedbackOptions {
+    let mut o = OutputFeedbackOptions {
+        effort_weight: EFFORT_WEIGHT,
+        ..OutputFeedbackOptions::default()
+    };
+    if quick {
+        o.epsilons = vec![1.0, 10f64.sqrt(), 10.0, 1000f64.sqrt()];
+        o.grid_points = 41;
+    }
+    o
+}
+
+/// Runs the chapter: design and certificates, the two manoeuvres, files.
+pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
+    let mut out = ChapterOutput::new(
+        "ch5",
+        "Robust H∞ dynamic output-feedback yaw control with differential steering",
+    );
+    let params = presets::car_ch5();
+    let plant = model::design_plant(&params)?;
+    let options = design_options(opts.quick);
+    let t0 = Instant::now();
+    let design =
+        output_feedback(&plant, &options).map_err(AppError::design("chapter 5, Theorem 5.2"))?;
+    let solve_time = t0.elapsed().as_secs_f64();
+    let mut summary = Map::new();
+    summary.insert(
+        "design".into(),
+        design_summary(&design, &params, &options, solve_time),
+    );
+    design_checks(&mut out, &design, &options);
+    out.add_figure("ch5_design", &design_figure(&design))?;
+
+    let mut md = format!(
+        "## Chapter 5 — robust H∞ dynamic output-feedback yaw control\n\n\
+         Design: γ = {:.4} at ε₁ = {:.3} (Theorem 5.2, w_u = {} per kN·m, pole disk {} rad/s); \
+         Theorem 5.1 re-solved for the reconstructed controller gives γ = {:.4}; \
+         worst frozen H∞ norm over {} grid loops {:.4}.\n\n\
+         | manoeuvre | case | RMS(Ω_z − r_r) [deg/s] | peak [deg/s] | RMS/RMS(r_r) | final rel. error | corr(δ, δ_h) | peak F_x cmd [N] |\n\
+         |---|---|---|---|---|---|---|---|\n",
+        design.gamma,
+        design.epsilon1,
+        options.effort_weight,
+        options.pole_disk.unwrap_or(f64::INFINITY),
+        design.analysis.gamma,
+        design.grid.points.len(),
+        design.grid.worst_hinf,
+    );
+    for (name, manoeuvre) in sim::manoeuvres() {
+        let scaled = |lambda: f64| -> VehicleParams {
+            let u = params.cornering_uncertainty * lambda;
+            params
+                .clone()
+                .with_axle_stiffness(params.cf() * (1.0 + u), params.cr() * (1.0 + u))
+        };
+        let k = Some(&design.controller);
+        let ctrl = sim::simulate(&params, &manoeuvre, k, &format!("{name}, controlled"))?;
+        let minus = sim::simulate(&scaled(-1.0), &manoeuvre, k, &format!("{name}, λ = −1"))?;
+        let plus = sim::simulate(&scaled(1.0), &manoeuvre, k, &format!("{name}, λ = +1"))?;
+        let unc = sim::simulate(&params, &manoeuvre, None, &format!("{name}, uncontrolled"))?;
+        let cases = [
+            ("controlled", &ctrl),
+            ("controlled_lambda_m1", &minus),
+            ("controlled_lambda_p1", &plus),
+            ("uncontrolled", &unc),
+        ];
+        let mut block = Map::new();
+        let mut metrics = Vec::new();
+        for (case, r) in cases {
+            let m = Metrics::of(r, &params);
+            md.push_str(&format!(
+                "| {name} | {case} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} |\n",
+                m.rms_err.to_degrees(),
+                m.peak_err.to_degrees(),
+                m.rel_rms_err,
+                m.final_rel_err,
+                m.corr_delta,
+                m.peak_force_cmd
+            ));
+            block.insert(case.into(), m.to_json());
+            metrics.push((case, m));
+        }
+        manoeuvre_checks(&mut out, name, &metrics);
+        summary.insert(name.into(), Value::Object(block));
+        write_csv(&mut out, name, &ctrl, &minus, &plus, &unc)?;
+        out.add_figure(
+            &format!("ch5_{name}"),
+            &manoeuvre_figure(name, &ctrl, &minus, &plus, &unc),
+        )?;
+    }
+    md.push_str(&format!(
+        "\nThe controlled car tracks the yaw-rate reference (5.43) with the steering motor failed, \
+         by at least {MIN_IMPROVEMENT_FACTOR}× lower RMS error than the uncontrolled car with the same failure; \
+         the front-wheel angle follows the driver's δ_h (correlation ≥ {MIN_DELTA_CORRELATION}); \
+         the commanded front forces are equal and opposite by construction, and the tyre forces realise \
+         the commanded yaw moment (see `moment_realisation_error`).\n\n"
+    ));
+    md.push_str(&out.checks_markdown());
+    out.markdown = md + &out.markdown;
+    out.summary = Value::Object(summary);
+    Ok(out)
+}
+
+fn design_summary(
+    d: &OutputFeedbackDesign,
+    p: &VehicleParams,
+    o: &OutputFeedbackOptions,
+    solve_time: f64,
+) -> Value {
+    let margin = d
+        .lmi
+        .entries
+        .iter()
+        .filter(|e| e.relation.is_strict())
+        .map(|e| match e.measure {
+            lpvev_lmi::Measure::MaxEigenvalue => -e.value,
+            _ => e.value,
+        })
+        .fold(f64::INFINITY, f64::min);
+    json!({
+        "gamma": d.gamma,
+        "epsilon1": d.epsilon1,
+        "sweep": d.sweep.iter().map(|s| json!([s.epsilon1, s.gamma])).collect::<Vec<_>>(),
+        "lmi_min_margin": margin,
+        "thm51_a_posteriori_worst_lambda_max": d.a_posteriori.worst(),
+        "thm51_p_min_eigenvalue": d.a_posteriori.p_min_eigenvalue,
+        "thm51_analysis_gamma": d.analysis.gamma,
+        "grid_points": d.grid.points.len(),
+        "grid_worst_hinf": d.grid.worst_hinf,
+        "grid_worst_abscissa": d.grid.worst_abscissa,
+        "max_nominal_pole_modulus": d.max_nominal_pole_modulus,
+        "max_pole_modulus": d.max_pole_modulus,
+        "pole_disk_radius": o.pole_disk,
+        "cond_i_minus_sr": d.reconstruction.cond_i_minus_sr,
+        "dk": d.controller.dk[(0, 0)],
+        "kappa1_m": model::kappa1(p),
+        "kappa2": model::kappa2(p),
+        "solve_time_s": solve_time,
+    })
+}
+
+fn design_checks(out: &mut ChapterOutput, d: &OutputFeedbackDesign, o: &OutputFeedbackOptions) {
+    out.check(
+        "thm52_lmi_certificate",
+        d.lmi.holds(),
+        format!("{} constraints re-checked in f64", d.lmi.entries.len()),
+    );
+    out.check(
+        "thm51_at_reconstructed_p",
+        d.a_posteriori.holds(),
+        format!(
+            "worst λmax {:.3e} < 0, λmin(P) {:.3e} > 0",
+            d.a_posteriori.worst(),
+            d.a_posteriori.p_min_eigenvalue
+        ),
+    );
+    out.check(
+        "thm51_analysis_gamma_le_synthesis_gamma",
+        d.analysis.gamma <= d.gamma * (1.0 + ANALYSIS_REL_TOL),
+        format!(
+            "analysis γ {:.6} ≤ synthesis γ {:.6}",
+            d.analysis.gamma, d.gamma
+        ),
+    );
+    out.check(
+        "grid_frozen_loops_stable_and_below_gamma",
+        d.grid.holds() && d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6),
+        format!(
+            "{} loops (vx × λ), worst H∞ {:.5} ≤ γ {:.5}, worst abscissa {:.3}",
+            d.grid.points.len(),
+            d.grid.worst_hinf,
+            d.gamma,
+            d.grid.worst_abscissa
+        ),
+    );
+    if let Some(r) = o.pole_disk {
+        out.check(
+            "nominal_poles_in_disk",
+            d.max_nominal_pole_modulus < r,
+            format!("max |pole| {:.1} < {r} rad/s", d.max_nominal_pole_modulus),
+        );
+    }
+}
+
+/// The numbers reported per run.
+#[derive(Clone, Debug)]
+struct Metrics {
+    rms_err: f64,
+    peak_err: f64,
+    rel_rms_err: f64,
+    final_rel_err: f64,
+    rms_delta: f64,
+    peak_delta: f64,
+    corr_delta: f64,
+    peak_force_cmd: f64,
+    peak_fx_fl: f64,
+    peak_fx_fr: f64,
+    force_asymmetry: f64,
+    moment_error: f64,
+    peak_r: f64,
+    peak_r_ref: f64,
+    final_vx: f64,
+}
+
+fn peak(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len()) as f64;
+    if n < 2.0 {
+        return 0.0;
+    }
+    let ma = a.iter().sum::<f64>() / n;
+    let mb = b.iter().sum::<f64>() / n;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    if saa <= 0.0 || sbb <= 0.0 {
+        0.0
+    } else {
+        sab / (saa * sbb).sqrt()
+    }
+}
+
+impl Metrics {
+    fn of(r: &Run, p: &VehicleParams) -> Metrics {
+        let err: Vec<f64> = r.r.iter().zip(&r.r_ref).map(|(a, b)| a - b).collect();
+        let t_end = r.t.last().copied().unwrap_or(0.0);
+        let last: Vec<usize> = (0..r.t.len()).filter(|&i| r.t[i] >= t_end - 1.0).collect();
+        let mean_abs =
+            |v: &[f64]| last.iter().map(|&i| v[i].abs()).sum::<f64>() / last.len().max(1) as f64;
+        let ls = 0.5 * p.tf;
+        let realised: Vec<f64> = r
+            .fx_fr
+            .iter()
+            .zip(&r.fx_fl)
+            .map(|(fr, fl)| (fr - fl) * ls)
+            .collect();
+        let diff: Vec<f64> = realised
+            .iter()
+            .zip(&r.dm1_cmd)
+            .map(|(a, b)| a - b)
+            .collect();
+        let sum: Vec<f64> = r
+            .fx_fr
+            .iter()
+            .zip(&r.fx_fl)
+            .map(|(fr, fl)| fr + fl)
+            .collect();
+        let dif: Vec<f64> = r
+            .fx_fr
+            .iter()
+            .zip(&r.fx_fl)
+            .map(|(fr, fl)| fr - fl)
+            .collect();
+        let cmd_rms = rms(&r.dm1_cmd);
+        Metrics {
+            rms_err: rms(&err),
+            peak_err: peak(&err),
+            rel_rms_err: rms(&err) / rms(&r.r_ref),
+            final_rel_err: mean_abs(&err) / mean_abs(&r.r_ref).max(1e-12),
+            rms_delta: rms(&r.delta),
+            peak_delta: peak(&r.delta),
+            corr_delta: correlation(&r.delta, &r.delta_h),
+            peak_force_cmd: peak(&r.dm1_cmd) / (2.0 * ls),
+            peak_fx_fl: peak(&r.fx_fl),
+            peak_fx_fr: peak(&r.fx_fr),
+            force_asymmetry: peak(&sum) / peak(&dif).max(1e-12),
+            moment_error: if cmd_rms > 0.0 {
+                rms(&diff) / cmd_rms
+            } else {
+                f64::NAN
+            },
+            peak_r: peak(&r.r),
+            peak_r_ref: peak(&r.r_ref),
+            final_vx: r.vx.last().copied().unwrap_or(0.0),
+        }
+    }
+
+    fn to_json(&self) -> Value {
+        let f = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+        json!({
+            "rms_tracking_error_radps": f(self.rms_err),
+            "peak_tracking_error_radps": f(self.peak_err),
+            "relative_rms_tracking_error": f(self.rel_rms_err),
+            "final_relative_error": f(self.final_rel_err),
+            "rms_delta_rad": f(self.rms_delta),
+            "peak_delta_rad": f(self.peak_delta),
+            "corr_delta_delta_h": f(self.corr_delta),
+            "peak_force_cmd_n": f(self.peak_force_cmd),
+            "peak_fx_fl_n": f(self.peak_fx_fl),
+            "peak_fx_fr_n": f(self.peak_fx_fr),
+            "force_asymmetry": f(self.force_asymmetry),
+            "moment_realisation_error": f(self.moment_error),
+            "peak_r_radps": f(self.peak_r),
+            "peak_r_ref_radps": f(self.peak_r_ref),
+            "final_vx_mps": f(self.final_vx),
+        })
+    }
+}
+
+fn manoeuvre_checks(out: &mut ChapterOutput, name: &str, m: &[(&str, Metrics)]) {
+    let get = |case: &str| m.iter().find(|(c, _)| *c == case).map(|(_, x)| x.clone());
+    let (Some(c), Some(u)) = (get("controlled"), get("uncontrolled")) else {
+        out.check(format!("{name}_runs"), false, "missing runs");
+        return;
+    };
+    out.check(
+        format!("{name}_controlled_beats_uncontrolled"),
+        c.rms_err * MIN_IMPROVEMENT_FACTOR <= u.rms_err,
+        format!(
+            "RMS tracking error {:.4} vs {:.4} deg/s (factor {:.1} ≥ {MIN_IMPROVEMENT_FACTOR})",
+            c.rms_err.to_degrees(),
+            u.rms_err.to_degrees(),
+            u.rms_err / c.rms_err
+        ),
+    );
+    for (case, x) in m.iter().filter(|(c, _)| c.starts_with("controlled")) {
+        out.check(
+            format!("{name}_{case}_delta_follows_driver"),
+            x.corr_delta >= MIN_DELTA_CORRELATION,
+            format!("corr(δ, δ_h) = {:.3}", x.corr_delta),
+        );
+        out.check(
+            format!("{name}_{case}_tracks_reference"),
+            x.rel_rms_err * MIN_IMPROVEMENT_FACTOR <= u.rel_rms_err,
+            format!(
+                "RMS(Ω_z − r_r)/RMS(r_r) = {:.3} vs uncontrolled {:.3}",
+                x.rel_rms_err, u.rel_rms_err
+            ),
+        );
+        if name == "j_turn" {
+            out.check(
+                format!("{name}_{case}_steady_state_error"),
+                x.final_rel_err < MAX_FINAL_RELATIVE_ERROR,
+                format!(
+                    "mean |Ω_z − r_r|/|r_r| over the last 1 s = {:.3} < {MAX_FINAL_RELATIVE_ERROR}",
+                    x.final_rel_err
+                ),
+            );
+        }
+    }
+}
+
+fn write_csv(
+    out: &mut ChapterOutput,
+    name: &str,
+    c: &Run,
+    minus: &Run,
+    plus: &Run,
+    u: &Run,
+) -> Result<(), AppError> {
+    let n = [c.t.len(), minus.t.len(), plus.t.len(), u.t.len()]
+        .into_iter()
+        .min()
+        .unwrap_or(0);
+    let cut = |v: &[f64]| v[..n].to_vec();
+    let cols: Vec<(&str, Vec<f64>)> = vec![
+        ("t_s", cut(&c.t)),
+        ("vx_mps", cut(&c.vx)),
+        ("delta_h_rad", cut(&c.delta_h)),
+        ("r_ref_radps", cut(&c.r_ref)),
+        ("r_controlled_radps", cut(&c.r)),
+        ("r_controlled_lambda_m1_radps", cut(&minus.r)),
+        ("r_controlled_lambda_p1_radps", cut(&plus.r)),
+        ("r_uncontrolled_radps", cut(&u.r)),
+        ("delta_controlled_rad", cut(&c.delta)),
+        ("delta_uncontrolled_rad", cut(&u.delta)),
+        ("dm1_cmd_nm", cut(&c.dm1_cmd)),
+        ("fx_fl_controlled_n", cut(&c.fx_fl)),
+        ("fx_fr_controlled_n", cut(&c.fx_fr)),
+        ("x_controlled_m", cut(&c.x)),
+        ("y_controlled_m", cut(&c.y)),
+        ("x_uncontrolled_m", cut(&u.x)),
+        ("y_uncontrolled_m", cut(&u.y)),
+    ];
+    let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (*k, v.as_slice())).collect();
+    out.add_csv(format!("ch5_{name}.csv"), &refs)
+}
+
+fn deg(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| x.to_degrees()).collect()
+}
+
+fn manoeuvre_figure(name: &str, c: &Run, minus: &Run, plus: &Run, u: &Run) -> Figure {
+    let title = match name {
+        "j_turn" => "Chapter 5, J-turn (steering motor failed)",
+        _ => "Chapter 5, double lane change (steering motor failed)",
+    };
+    let yaw = Panel::new("t [s]", "yaw rate [deg/s]")
+        .title("yaw rate: reference (5.43) vs controlled vs uncontrolled")
+        .series(Series::dashed("reference r_r", c.t.iter().copied().zip(deg(&c.r_ref))).colour(0))
+        .series(Series::trace("controlled (λ = 0)", &c.t, &deg(&c.r)).colour(1))
+        .series(Series::trace("controlled, C −40 % (λ = −1)", &minus.t, &deg(&minus.r)).colour(3))
+        .series(Series::trace("controlled, C +40 % (λ = +1)", &plus.t, &deg(&plus.r)).colour(4))
+        .series(Series::trace("uncontrolled", &u.t, &deg(&u.r)).colour(2));
+    let steer = Panel::new("t [s]", "angle [deg]")
+        .title("front-wheel angle δ vs driver's intent δ_h")
+        .series(Series::dashed("driver δ_h", c.t.iter().copied().zip(deg(&c.delta_h))).colour(0))
+        .series(Series::trace("δ controlled", &c.t, &deg(&c.delta)).colour(1))
+        .series(Series::trace("δ uncontrolled", &u.t, &deg(&u.delta)).colour(2));
+    let forces = Panel::new("t [s]", "F_x [N]")
+        .title("front longitudinal tyre forces (controlled, λ = 0)")
+        .series(Series::trace("F_xfl", &c.t, &c.fx_fl).colour(5))
+        .series(Series::trace("F_xfr", &c.t, &c.fx_fr).colour(6))
+        .series(
+            Series::dashed(
+                "F_xfr commanded = ΔM₁/(2 l_s) (F_xfl = −F_xfr)",
+                c.t.iter().zip(&c.dm1_cmd).map(|(&t, &m)| (t, m / 2.0)),
+            )
+            .colour(0),
+        );
+    let speed = Panel::new("t [s]", "v_x [m/s]")
+        .title("longitudinal speed")
+        .series(Series::trace("controlled", &c.t, &c.vx).colour(1))
+        .series(Series::trace("uncontrolled", &u.t, &u.vx).colour(2));
+    let traj = Panel::new("X [m]", "Y [m]")
+        .title("trajectory")
+        .series(Series::line("controlled", c.x.iter().copied().zip(c.y.iter().copied())).colour(1))
+        .series(
+            Series::line("uncontrolled", u.x.iter().copied().zip(u.y.iter().copied())).colour(2),
+        );
+    Figure::new(title)
+        .panel(yaw)
+        .panel(steer)
+        .panel(forces)
+        .panel(speed)
+        .panel(traj)
+        .size(1000, 300)
+}
+
+fn design_figure(d: &OutputFeedbackDesign) -> Figure {
+    let sweep = Panel::new("ε₁", "γ")
+        .title("ε₁ line search of Theorem 5.2")
+        .series(Series::points(
+            "certified γ",
+            d.sweep
+                .iter()
+                .filter_map(|s| s.gamma.map(|g| (s.epsilon1, g))),
+        ))
+        .log_x();
+    let mut grid = Panel::new("v_x [m/s]", "‖T_zd‖∞")
+        .title("frozen closed loops: H∞ norm vs speed for each λ")
+        .hline(d.gamma, "certified γ");
+    let mut lambdas: Vec<f64> = Vec::new();
+    for p in &d.grid.points {
+        if let GridLocation::Theta(t) = &p.location {
+            if t.len() == 2 && !lambdas.contains(&t[1]) {
+                lambdas.push(t[1]);
+            }
+        }
+    }
+    for (k, &l) in lambdas.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = d
+            .grid
+            .points
+            .iter()
+            .filter_map(|p| match &p.location {
+                GridLocation::Theta(t) if t.len() == 2 && t[1] == l => Some((t[0], p.hinf)),
+                _ => None,
+            })
+            .collect();
+        grid = grid.series(Series::line(format!("λ = {l:+.1}"), pts).colour(k));
+    }
+    Figure::new("Chapter 5 design: γ line search and grid verification")
+        .panel(sweep)
+        .panel(grid)
+        .size(900, 320)
+}
