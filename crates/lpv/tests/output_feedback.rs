@@ -72,9 +72,9 @@ fn plant_matrices_match_the_prototype_vertices() {
         [[-26.667, 1.7333], [52.0, -7.3]],
     ];
     for (i, w) in want.iter().enumerate() {
-        for r in 0..2 {
-            for c in 0..2 {
-                assert!((p.a0(i)[(r, c)] - w[r][c]).abs() < 1e-3 * w[r][c].abs().max(1.0));
+        for (r, row) in w.iter().enumerate() {
+            for (c, &want) in row.iter().enumerate() {
+                assert!((p.a0(i)[(r, c)] - want).abs() < 1e-3 * want.abs().max(1.0));
             }
         }
     }

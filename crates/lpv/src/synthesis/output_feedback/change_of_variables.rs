@@ -117,7 +117,7 @@ pub fn reconstruct(
     })?;
     let sv = svd.S().column_vector();
     let (smax, smin) = (sv[0], sv[nx - 1]);
-    if !(smin > f64::EPSILON * smax * nx as f64) {
+    if smin.is_nan() || smin <= f64::EPSILON * smax * nx as f64 {
         return Err(LpvError::GainRecovery {
             recipe: RECIPE,
             reason: format!("I − S R is singular (σ = {smax:e} … {smin:e})"),

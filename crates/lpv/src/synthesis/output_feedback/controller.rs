@@ -68,9 +68,9 @@ impl DynamicController {
         Ok(self.at_weights(&self.map.weights(theta)?))
     }
 
-    /// The same input–output map with the output scaled, `C_kj → s C_kj`,
-    /// `D_k → s D_k` (back to SI after designing with `B → B/s`… i.e. with
-    /// [`OutputFeedbackPlant::with_input_scale`]`(s)`).
+    /// The controller with its output scaled, `C_kj → s C_kj`, `D_k → s D_k`:
+    /// a controller designed for [`OutputFeedbackPlant::with_input_scale`]`(s)`
+    /// becomes the same closed loop for the unscaled plant.
     pub fn with_output_scale(&self, s: f64) -> Self {
         let mut c = self.clone();
         for ck in &mut c.ck {

@@ -57,6 +57,8 @@ pub(crate) struct Theorem52Solution {
 }
 
 impl Theorem52Problem<'_> {
+    // The vertex indices (i, j) are the mathematics here.
+    #[allow(clippy::needless_range_loop)]
     pub(crate) fn solve(&self, settings: &Settings) -> Result<Theorem52Solution, LpvError> {
         let wrap = |e| LpvError::from_lmi(RECIPE, e);
         let plant = self.plant;
