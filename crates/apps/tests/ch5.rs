@@ -177,3 +177,15 @@ fn frozen_norms_agree_with_a_frequency_sweep() {
         }
     }
 }
+
+/// The full run (13 values of ε₁, 101 speeds): the same claims hold.
+#[test]
+#[ignore = "full ε₁ line search; run with --ignored"]
+fn chapter5_full_run_passes() {
+    let out = ch5::run(&RunOptions { quick: false }).unwrap();
+    for c in out.checks.iter().filter(|c| !c.passed) {
+        println!("FAIL {}: {}", c.name, c.detail);
+    }
+    println!("γ = {}", out.summary["design"]["gamma"]);
+    assert!(out.passed());
+}

@@ -55,7 +55,7 @@
 //! | `<m>.<case>.rms_tracking_error_radps` | RMS of Ω_z − r_r over the run | rad/s |
 //! | `<m>.<case>.peak_tracking_error_radps` | max \|Ω_z − r_r\| | rad/s |
 //! | `<m>.<case>.relative_rms_tracking_error` | RMS(Ω_z − r_r)/RMS(r_r) | – |
-//! | `<m>.<case>.final_relative_error` | mean \|Ω_z − r_r\|/mean \|r_r\| over the last 1 s | – |
+//! | `<m>.<case>.final_relative_error` | mean \|Ω_z − r_r\|/mean \|r_r\| over the last 1 s (null when r_r ≈ 0 there: DLC) | – |
 //! | `<m>.<case>.rms_delta_rad`, `peak_delta_rad` | RMS and peak of the front-wheel angle δ | rad |
 //! | `<m>.<case>.corr_delta_delta_h` | correlation coefficient of δ(t) with δ_h(t) | – |
 //! | `<m>.<case>.peak_force_cmd_n` | max \|ΔM₁\|/(2 l_s) commanded per front wheel | N |
@@ -178,11 +178,15 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         for (case, r) in cases {
             let m = Metrics::of(r, &params);
             md.push_str(&format!(
-                "| {name} | {case} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} |\n",
+                "| {name} | {case} | {:.3} | {:.3} | {:.3} | {} | {:.3} | {:.0} |\n",
                 m.rms_err.to_degrees(),
                 m.peak_err.to_degrees(),
                 m.rel_rms_err,
-                m.final_rel_err,
+                if m.final_rel_err.is_finite() {
+                    format!("{:.3}", m.final_rel_err)
+                } else {
+                    "–".to_string()
+                },
                 m.corr_delta,
                 m.peak_force_cmd
             ));
@@ -371,7 +375,13 @@ impl Metrics {
             rms_err: rms(&err),
             peak_err: peak(&err),
             rel_rms_err: rms(&err) / rms(&r.r_ref),
-            final_rel_err: mean_abs(&err) / mean_abs(&r.r_ref).max(1e-12),
+            // Only meaningful while the reference is held (J-turn), not
+            // after the lane change has returned it to 0.
+            final_rel_err: if mean_abs(&r.r_ref) > 1e-3 {
+                mean_abs(&err) / mean_abs(&r.r_ref)
+            } else {
+                f64::NAN
+            },
             rms_delta: rms(&r.delta),
             peak_delta: peak(&r.delta),
             corr_delta: correlation(&r.delta, &r.delta_h),
