@@ -5,9 +5,11 @@
 //! * Design ([`model`], `lpvev_lpv::synthesis::output_feedback`): the
 //!   two-state model (5.13) `x = [δ, Ω_z]`, `u = ΔM₁`, polytope in `1/vx`
 //!   over `[20, 40]` m/s, 40 % cornering-stiffness uncertainty as the
-//!   norm-bounded term (5.22), Theorem 5.2 with the spec's reference
-//!   regularisation (effort weight `w_u = 0.1` per kN·m, pole disk
-//!   `r_d = 200` rad/s), `ε₁` line search, reconstruction (5.41) by SVD.
+//!   norm-bounded term (5.22), Theorem 5.2 with the spec's regularisation
+//!   (pole disk `r_d = 200` rad/s; effort weight `w_u` = [`EFFORT_WEIGHT`]
+//!   = 0.05 per kN·m, half the spec's reference 0.1, which left a 17 %
+//!   J-turn steady-state error against T5.12's 15 %, measured γ = 0.291),
+//!   `ε₁` line search, reconstruction (5.41) by SVD.
 //!   Certificates: the Theorem 5.2 LMIs, Theorem 5.1 at the reconstructed
 //!   `P`, Theorem 5.1 re-solved as an analysis SDP for the reconstructed
 //!   controller (its `γ` ≤ the synthesis `γ`), and the frozen closed loops
@@ -50,7 +52,7 @@
 //! | `design.pole_disk_radius` | r_d of X5.2 | rad/s |
 //! | `design.cond_i_minus_sr` | condition number of I − S R | – |
 //! | `design.dk` | D_k | N·m/(rad/s) |
-//! | `design.kappa1_m`, `design.kappa2` | κ₁ [m], κ₂ [–] used | |
+//! | `design.kappa1_m`, `design.kappa2` | κ₁ \[m\], κ₂ \[–\] used | |
 //! | `design.solve_time_s` | wall time of design + certificates | s |
 //! | `<m>.<case>.rms_tracking_error_radps` | RMS of Ω_z − r_r over the run | rad/s |
 //! | `<m>.<case>.peak_tracking_error_radps` | max \|Ω_z − r_r\| | rad/s |

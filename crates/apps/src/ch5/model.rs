@@ -16,11 +16,11 @@ use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
 
-/// Lower end of the speed polytope [m/s] (Table 5.1).
+/// Lower end of the speed polytope \[m/s\] (Table 5.1).
 pub const VX_MIN: f64 = 20.0;
-/// Upper end of the speed polytope [m/s] (Table 5.1).
+/// Upper end of the speed polytope \[m/s\] (Table 5.1).
 pub const VX_MAX: f64 = 40.0;
-/// Stability factor of the yaw-rate reference (5.43) [s²/m²] (Table 5.1).
+/// Stability factor of the yaw-rate reference (5.43) \[s²/m²\] (Table 5.1).
 pub const K_US: f64 = 0.001;
 
 /// The physical modes used for design and simulation (spec §A.2 defaults).
@@ -28,7 +28,7 @@ pub const KAPPA1: Kappa1Mode = Kappa1Mode::Physical;
 /// Restoring aligning moment, as in the simulator's brush/MF tyre.
 pub const SIGN: AligningSign = AligningSign::Restoring;
 
-/// `κ₁` [m] of the mode in use (the pneumatic trail `a/3`).
+/// `κ₁` \[m\] of the mode in use (the pneumatic trail `a/3`).
 pub fn kappa1(p: &VehicleParams) -> f64 {
     let l = p.tyre_front.half_contact_length;
     match KAPPA1 {
@@ -99,7 +99,7 @@ pub fn design_plant(p: &VehicleParams) -> Result<OutputFeedbackPlant, AppError> 
     .map_err(AppError::design("chapter 5 design plant"))
 }
 
-/// The desired yaw rate (5.43) `r_r = vx δ_h / (L (1 + k_us vx²))` [rad/s].
+/// The desired yaw rate (5.43) `r_r = vx δ_h / (L (1 + k_us vx²))` \[rad/s\].
 pub fn yaw_rate_reference(p: &VehicleParams, vx: f64, delta_h: f64) -> f64 {
     vx * delta_h / ((p.lf + p.lr) * (1.0 + K_US * vx * vx))
 }

@@ -19,11 +19,11 @@ use lpvev_lpv::synthesis::output_feedback::DynamicController;
 use super::model::{yaw_rate_reference, VX_MAX, VX_MIN};
 use crate::error::AppError;
 
-/// Plant integration step [s] (spec §A.12: RK4, 0.5 ms).
+/// Plant integration step \[s\] (spec §A.12: RK4, 0.5 ms).
 pub const PLANT_STEP: f64 = 5e-4;
-/// Controller period [s] (spec §A.10 item 6: 1 ms, exact ZOH).
+/// Controller period \[s\] (spec §A.10 item 6: 1 ms, exact ZOH).
 pub const CONTROL_PERIOD: f64 = 1e-3;
-/// Yaw-rate gyro noise σ [rad/s] of the runs [A]: the controller's
+/// Yaw-rate gyro noise σ \[rad/s\] of the runs \[A\]: the controller's
 /// proportional gain is ~2.5·10⁵ N·m/(rad/s), so the simulator's default
 /// consumer-grade gyro (σ = 3·10⁻³, bias 2·10⁻³) would put ±750 N·m of
 /// noise on `ΔM₁`; a calibrated (bias-free) gyro with σ = 5·10⁻⁴ is assumed.
@@ -132,27 +132,27 @@ impl Controller for YawController {
 /// One manoeuvre's traces (100 Hz log).
 #[derive(Clone, Debug, Default)]
 pub struct Run {
-    /// Time [s].
+    /// Time \[s\].
     pub t: Vec<f64>,
-    /// Longitudinal speed [m/s].
+    /// Longitudinal speed \[m/s\].
     pub vx: Vec<f64>,
-    /// Driver's front-wheel-equivalent command δ_h [rad].
+    /// Driver's front-wheel-equivalent command δ_h \[rad\].
     pub delta_h: Vec<f64>,
-    /// Reference (5.43) computed from the true speed [rad/s].
+    /// Reference (5.43) computed from the true speed \[rad/s\].
     pub r_ref: Vec<f64>,
-    /// Yaw rate [rad/s].
+    /// Yaw rate \[rad/s\].
     pub r: Vec<f64>,
-    /// Front-wheel angle δ [rad].
+    /// Front-wheel angle δ \[rad\].
     pub delta: Vec<f64>,
-    /// Front-left / front-right tyre longitudinal forces [N].
+    /// Front-left tyre longitudinal force \[N\].
     pub fx_fl: Vec<f64>,
-    /// Front-right tyre longitudinal force [N].
+    /// Front-right tyre longitudinal force \[N\].
     pub fx_fr: Vec<f64>,
-    /// Commanded yaw moment ΔM₁ [N·m] (0 without controller).
+    /// Commanded yaw moment ΔM₁ \[N·m\] (0 without controller).
     pub dm1_cmd: Vec<f64>,
-    /// Global position X [m].
+    /// Global position X \[m\].
     pub x: Vec<f64>,
-    /// Global position Y [m].
+    /// Global position Y \[m\].
     pub y: Vec<f64>,
 }
 
