@@ -200,6 +200,26 @@ fn reference_design_is_certified_and_matches_the_prototype() {
     assert!(d.grid.holds() && d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6));
     assert!(d.max_nominal_pole_modulus < 200.0);
 
+    // T5.9: the M = I factorisation gives another state basis of the same
+    // controller: identical frozen closed-loop responses.
+    let alt = reconstruct(
+        &plant.with_input_scale(1000.0),
+        &d.hats,
+        Factorisation::IdentityM,
+    )
+    .unwrap()
+    .controller
+    .with_output_scale(1000.0);
+    for vx in [20.0, 31.0, 40.0] {
+        let eta = plant.map().weights(&[vx]).unwrap();
+        let a = closed_loop(&plant, &d.controller, &eta, -1.0, d.effort_weight_si).unwrap();
+        let b = closed_loop(&plant, &alt, &eta, -1.0, d.effort_weight_si).unwrap();
+        for w in [0.0, 1.0, 10.0, 100.0] {
+            let (ga, gb) = (a.sigma_max(w).unwrap(), b.sigma_max(w).unwrap());
+            assert!((ga - gb).abs() <= 1e-7 * ga, "vx {vx} ω {w}: {ga} vs {gb}");
+        }
+    }
+
     // T5.10: the book's ordering at (P/γ², ε₁ γ²) holds exactly when the
     // corrected one holds at (P, ε₁).
     let g = d.gamma;
