@@ -27,7 +27,8 @@
 //! inconsistent, spec §A.2); the manoeuvres are the simulator's
 //! `ch5_j_turn` (δ_h ramp to 1.5°, 20 → 30 m/s, 12 s) and
 //! `ch5_double_lane_change` (1.5° sine, two cycles, 25 → 40 m/s, 10 s)
-//! — the book prints only their plots; the gyro is the bias-free
+//! — the book prints only their plots; the rear motors alone hold the
+//! speed, so the power limit stops the DLC ramp at ≈ 33 m/s (both cars); the gyro is the bias-free
 //! σ = 5·10⁻⁴ rad/s sensor of [`sim::GYRO_SIGMA`]; the steering parameters
 //! are the preset's (`r_σ` = 0.04 m, `l_s` = 1.0 m, `a` = 0.07 m,
 //! `J_eff` = 1.5 kg·m²), not the spec prototype's, so `γ` differs from the
@@ -390,7 +391,12 @@ impl Metrics {
             peak_force_cmd: peak(&r.dm1_cmd) / (2.0 * ls),
             peak_fx_fl: peak(&r.fx_fl),
             peak_fx_fr: peak(&r.fx_fr),
-            force_asymmetry: peak(&sum) / peak(&dif).max(1e-12),
+            // Undefined without a differential force (uncontrolled car).
+            force_asymmetry: if peak(&dif) > 1.0 {
+                peak(&sum) / peak(&dif)
+            } else {
+                f64::NAN
+            },
             moment_error: if cmd_rms > 0.0 {
                 rms(&diff) / cmd_rms
             } else {
