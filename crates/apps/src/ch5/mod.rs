@@ -28,8 +28,9 @@
 //! `ch5_j_turn` (δ_h ramp to 1.5°, 20 → 30 m/s, 12 s) and
 //! `ch5_double_lane_change` (1.5° sine, two cycles, 25 → 40 m/s, 10 s)
 //! — the book prints only their plots; the rear motors alone hold the
-//! speed, so the power limit stops the DLC ramp at ≈ 33 m/s (both cars); the gyro is the bias-free
-//! σ = 5·10⁻⁴ rad/s sensor of [`sim::GYRO_SIGMA`]; the steering parameters
+//! speed, so their power limit stops the DLC ramp at ≈ 33 m/s (both
+//! cars); the gyro is the bias-free σ = 5·10⁻⁴ rad/s sensor of
+//! [`sim::GYRO_SIGMA`]; the steering parameters
 //! are the preset's (`r_σ` = 0.04 m, `l_s` = 1.0 m, `a` = 0.07 m,
 //! `J_eff` = 1.5 kg·m²), not the spec prototype's, so `γ` differs from the
 //! prototype's 0.187.
@@ -63,7 +64,7 @@
 //! | `<m>.<case>.corr_delta_delta_h` | correlation coefficient of δ(t) with δ_h(t) | – |
 //! | `<m>.<case>.peak_force_cmd_n` | max \|ΔM₁\|/(2 l_s) commanded per front wheel | N |
 //! | `<m>.<case>.peak_fx_fl_n`, `peak_fx_fr_n` | max \|F_x\| of the front tyres | N |
-//! | `<m>.<case>.force_asymmetry` | max \|F_xfl + F_xfr\| / max \|F_xfr − F_xfl\| (tyre forces) | – |
+//! | `<m>.<case>.force_asymmetry` | max \|F_xfl + F_xfr\| / max \|F_xfr − F_xfl\| (tyre forces; the common part is the front rolling resistance; null without control) | – |
 //! | `<m>.<case>.moment_realisation_error` | RMS((F_xfr − F_xfl) l_s − ΔM₁)/RMS(ΔM₁) | – |
 //! | `<m>.<case>.peak_r_radps`, `peak_r_ref_radps` | peaks of Ω_z and r_r | rad/s |
 //! | `<m>.<case>.final_vx_mps` | speed at the end | m/s |
