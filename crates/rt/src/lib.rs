@@ -35,6 +35,7 @@ pub mod controller;
 pub mod detector;
 pub mod error;
 pub mod observer;
+pub mod output_feedback;
 pub mod real;
 pub mod weights;
 pub mod wheel_force;
