@@ -57,6 +57,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         run: |o| chapters::run_chapter("ch3", lpvev_apps::ch3::run, o),
     },
     Experiment {
+        name: "ch5",
+        title: "Chapter 5: robust H∞ dynamic output-feedback yaw control by differential steering",
+        run: |o| chapters::run_chapter("ch5", lpvev_apps::ch5::run, o),
+    },
+    Experiment {
         name: "ch6",
         title: "Chapter 6: robust H∞ path following with network delay and packet dropout",
         run: |o| chapters::run_chapter("ch6", lpvev_apps::ch6::run, o),
