@@ -1,0 +1,249 @@
+//! The LMIs of Theorems 4.2, 4.4 and 4.6 in vertex form (spec §4.10–§4.11),
+//! built block by block as printed (with the corrections C4-6 … C4-16).
+//!
+//! Everything here is in the time-scaled units of spec §F.2: the caller
+//! passes vertex data, disks and band already divided by `s₀`.
+
+use faer::Mat;
+use lpvev_lmi::{block, Entry, Expr, LmiError, Problem, Star};
+
+use super::model::{c_r, c_y, f1, f2, DetectorVertex};
+use crate::synthesis::Relaxation;
+
+/// `NB(Ω; (Ĝ₁, Ĥ₁, ψ₁), …)` of spec §0.3: the norm-bounded elimination
+/// lemma applied once per term (`Ĝₖ` is `n × q`, `Ĥₖ` is `p × n`).
+pub(crate) fn nb(omega: Expr, terms: &[(Expr, Mat<f64>, Expr)]) -> Expr {
+    let k = terms.len();
+    let size = 1 + 2 * k;
+    let mut rows: Vec<Vec<Entry>> = vec![Vec::with_capacity(size); size];
+    rows[0].push(Entry::Block(omega));
+    for (g, h, psi) in terms {
+        rows[0].push(Entry::Block(g.clone()));
+        rows[0].push(Entry::Block(psi.times(&h.transpose().to_owned())));
+    }
+    for (t, (g, h, psi)) in terms.iter().enumerate() {
+        let q = g.shape().map(|s| s.1).unwrap_or(0);
+        let p = h.nrows();
+        for (r, dim) in [(1 + 2 * t, q), (2 + 2 * t, p)] {
+            for c in 0..size {
+                let e = if c < r {
+                    Entry::Star
+                } else if c == r {
+                    Entry::Block(-psi.times(&Mat::identity(dim, dim)))
+                } else {
+                    Entry::Zero
+                };
+                rows[r].push(e);
+            }
+        }
+    }
+    Expr::blocks(rows)
+}
+
+/// Scalars fixed by the designer (spec §4.13).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Fixed {
+    /// `ς₁, r₁, ς₂, r₂` (scaled).
+    pub disks: [f64; 4],
+    /// `λ₁ … λ₆`.
+    pub lambdas: [f64; 6],
+    /// `ϖ` (scaled).
+    pub band: f64,
+    /// `κ`.
+    pub kappa: f64,
+    /// `γ²`.
+    pub gamma2: f64,
+}
+
+/// The decision variables shared by the three theorems (vertex `i`).
+pub(crate) struct Shared {
+    pub g2: Vec<Expr>,
+    pub l_tilde: Vec<Expr>,
+    pub p1: Expr,
+    pub p2: Expr,
+    pub beta2: Expr,
+}
+
+fn zeros(r: usize, c: usize) -> Mat<f64> {
+    Mat::zeros(r, c)
+}
+
+fn hstack(parts: &[Mat<f64>]) -> Mat<f64> {
+    let rows = parts[0].nrows();
+    let cols: usize = parts.iter().map(|p| p.ncols()).sum();
+    let mut m = Mat::zeros(rows, cols);
+    let mut off = 0;
+    for p in parts {
+        for i in 0..rows {
+            for j in 0..p.ncols() {
+                m[(i, off + j)] = p[(i, j)];
+            }
+        }
+        off += p.ncols();
+    }
+    m
+}
+
+/// Adds the variables and the constraints of Theorems 4.2, 4.4 and 4.6
+/// (conditions (4.31), (4.41), (4.49), `Φᵢⱼ + Φⱼᵢ ≺ 0` for `i ≤ j`) and
+/// `P₁, P₂, Q₁, Q₃ ≻ 0`; returns the shared variables.
+pub(crate) fn build(
+    lmi: &mut Problem,
+    v: &[DetectorVertex],
+    fx: &Fixed,
+) -> Result<Shared, LmiError> {
+    let n = v.len();
+    let cy = c_y();
+    let cr = c_r();
+    let hs = Mat::from_fn(1, 2, |_, _| 1.0);
+    let k = Mat::<f64>::identity(2, 2) * faer::Scale(fx.kappa);
+    let [s1, r1, s2, r2] = fx.disks;
+    let lam = fx.lambdas;
+
+    let p1 = lmi.symmetric("P1", 2);
+    let p2 = lmi.symmetric("P2", 2);
+    let g1: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("G1,{}", i + 1), 2, 2)).collect();
+    let g2: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("G2,{}", i + 1), 2, 2)).collect();
+    let lt: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("L~{}", i + 1), 2, 1)).collect();
+    let psi = |lmi: &mut Problem, k: usize| -> Vec<Expr> {
+        (0..n).map(|i| lmi.scalar(&format!("ψ{k},{}", i + 1))).collect()
+    };
+    let psi1 = psi(lmi, 1);
+    let psi2 = psi(lmi, 2);
+    let psi3 = psi(lmi, 3);
+    let beta2 = lmi.scalar("β²");
+    lmi.positive_definite("P1 ≻ 0", &p1)?;
+    lmi.positive_definite("P2 ≻ 0", &p2)?;
+
+    // ---- Theorem 4.2: two-disk D-stability, Φ₁,ᵢⱼ (20 × 20).
+    let rmat = Mat::from_fn(4, 4, |i, j| if i != j { 0.0 } else if i < 2 { r1 } else { r2 });
+    let pcal = Expr::block_diag(&[&p1, &p2]);
+    let rp = &rmat * &pcal;
+    let phi1 = |i: usize, j: usize| -> Expr {
+        let gcal = Expr::block_diag(&[&g1[i], &g2[i]]);
+        let rg = &rmat * &gcal;
+        let gj2 = block![[&g1[i]], [&g2[i]]];
+        let err = &g2[i] * &v[j].a - &lt[i] * &cy + s2 * &g2[i];
+        let plant = &g1[i] * &v[j].a + s1 * &g1[i];
+        let phi2bar = Expr::block_diag(&[&plant, &err]);
+        let omega = block![
+            [&rp - &rg - rg.transpose(), phi2bar],
+            [Star,                       -&rp],
+        ];
+        let pad = |g: Expr| block![[g], [Expr::zeros(4, 2)]];
+        let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2)]);
+        let h_a = hstack(&[zeros(2, 4), v[j].a.clone(), zeros(2, 2)]);
+        nb(
+            omega,
+            &[
+                (pad(&gj2 * &v[j].e1), h_f1.clone(), psi1[i].clone()),
+                (pad(&gj2 * &(&k * &v[j].e1)), h_f1, psi2[i].clone()),
+                (pad(&gj2 * &k), h_a, psi3[i].clone()),
+            ],
+        )
+    };
+    Relaxation::Standard.impose(lmi, "Thm 4.2 (4.31)", n, phi1)?;
+
+    // ---- Theorems 4.4 (H−, fault channel) and 4.6 (H∞, δ_d channel).
+    for (theorem, sensitive) in [("Thm 4.4 (4.41)", true), ("Thm 4.6 (4.49)", false)] {
+        let tag = if sensitive { ["Q1", "Q2", "S1", "S2", "H1..4"] } else { ["Q3", "Q4", "S3", "S4", "H5..8"] };
+        let q1 = lmi.symmetric(tag[0], 4);
+        let q2 = lmi.symmetric(tag[1], 4);
+        lmi.positive_definite(&format!("{} ≻ 0", tag[0]), &q1)?;
+        let full = |lmi: &mut Problem, name: &str, r: usize, c: usize| -> Vec<Expr> {
+            (0..n).map(|i| lmi.full(&format!("{name},{}", i + 1), r, c)).collect()
+        };
+        let sa = full(lmi, &format!("{}1", tag[2]), 2, 2);
+        let sb = full(lmi, &format!("{}2", tag[2]), 2, 2);
+        let sc = full(lmi, &format!("{}1", tag[3]), 1, 2);
+        let ha = full(lmi, &format!("{} a", tag[4]), 4, 1);
+        let hb = full(lmi, &format!("{} b", tag[4]), 4, 1);
+        let hc = full(lmi, &format!("{} c", tag[4]), 1, 1);
+        let hd = full(lmi, &format!("{} d", tag[4]), 1, 1);
+        let base = if sensitive { 4 } else { 10 };
+        let psis: Vec<Vec<Expr>> = (0..6).map(|t| psi(lmi, base + t)).collect();
+        let (la, lb, lc) = if sensitive { (lam[0], lam[1], lam[2]) } else { (lam[3], lam[4], lam[5]) };
+        let (pi_z, pi_w) = if sensitive { (-1.0, beta2.clone()) } else { (1.0, Expr::scalar(-fx.gamma2)) };
+        let phi = |i: usize, j: usize| -> Expr {
+            let (a, b) = (&v[j].a, &v[j].b);
+            let s1m = block![[&sa[i], la * &g2[i]], [&sb[i], lb * &g2[i]]];
+            let s2m = block![[&sc[i], lc * (&hs * &g2[i])]];
+            let err = &g2[i] * a - &lt[i] * &cy;
+            let frak1 = block![[&sa[i] * a, la * &err], [&sb[i] * a, lb * &err]];
+            let frak2 = block![[&sc[i] * a, lc * (&hs * &err)]];
+            let u = block![[&sa[i] + la * &g2[i]], [&sb[i] + lb * &g2[i]]];
+            let w = &sc[i] + lc * (&hs * &g2[i]);
+            // X₂₁𝓑 and X₄₁𝓑: 𝓑 = J₂B̄ (fault) or [B̄; 0] (δ_d).
+            let (x21b, x41b) = if sensitive {
+                (&u * b, &w * b)
+            } else {
+                (block![[&sa[i] * b], [&sb[i] * b]], &sc[i] * b)
+            };
+            let phi1 = &q2 + &ha[i] * &cr - s1m.transpose();
+            let phi2 = fx.band * fx.band * &q1 + frak1.he() + (&hb[i] * &cr).he();
+            let phi3 = x21b + frak2.transpose() + (&hd[i] * &cr).transpose();
+            let phi4 = &pi_w + x41b.he();
+            let omega = block![
+                [-&q1, phi1,  -&ha[i],                                 -s2m.transpose()],
+                [Star, phi2,  -&hb[i] + (&hc[i] * &cr).transpose(),    phi3],
+                [Star, Star,  Expr::scalar(pi_z) - hc[i].scale(2.0),   -&hd[i]],
+                [Star, Star,  Star,                                    phi4],
+            ];
+            let ucal = block![[Expr::zeros(4, 2)], [&u], [Expr::zeros(1, 2)], [&w]];
+            let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
+            let h_a = hstack(&[zeros(2, 4), a.clone(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
+            let h_f2 = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), f2()]);
+            let h_b = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), b.clone()]);
+            nb(
+                omega,
+                &[
+                    (&ucal * &v[j].e1, h_f1.clone(), psis[0][i].clone()),
+                    (&ucal * &(&k * &v[j].e1), h_f1, psis[1][i].clone()),
+                    (&ucal * &k, h_a, psis[2][i].clone()),
+                    (&ucal * &v[j].e2, h_f2.clone(), psis[3][i].clone()),
+                    (&ucal * &(&k * &v[j].e2), h_f2, psis[4][i].clone()),
+                    (&ucal * &k, h_b, psis[5][i].clone()),
+                ],
+            )
+        };
+        Relaxation::Standard.impose(lmi, theorem, n, phi)?;
+    }
+    Ok(Shared {
+        g2,
+        l_tilde: lt,
+        p1,
+        p2,
+        beta2,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nb_is_the_schur_form_of_the_lemma() {
+        // Ω + ψ⁻¹ĜĜᵀ + ψĤᵀĤ ≺ 0  ⇔  NB ≺ 0 (congruence + Schur): for a
+        // constant case, compare the signs of both at several ψ.
+        let omega = Mat::from_fn(2, 2, |i, j| if i == j { -3.0 } else { 0.5 });
+        let g = Mat::from_fn(2, 1, |i, _| [1.0, 0.4][i]);
+        let h = Mat::from_fn(1, 2, |_, j| [0.3, 1.2][j]);
+        for psi in [0.2, 0.7, 1.5, 4.0] {
+            let m = nb(
+                Expr::from(&omega),
+                &[(Expr::from(&g), h.clone(), Expr::scalar(psi))],
+            )
+            .evaluate(&[])
+            .unwrap();
+            assert_eq!((m.nrows(), m.ncols()), (4, 4));
+            let lam_nb = m.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+            let red = &omega
+                + faer::Scale(1.0 / psi) * (&g * g.transpose())
+                + faer::Scale(psi) * (h.transpose() * &h);
+            let lam_red = red.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+            let nb_neg = lam_nb.iter().all(|&l| l < 0.0);
+            let red_neg = lam_red.iter().all(|&l| l < 0.0);
+            assert_eq!(nb_neg, red_neg, "ψ = {psi}");
+        }
+    }
+}
