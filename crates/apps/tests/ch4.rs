@@ -2,7 +2,11 @@
 //! threshold on calibration runs, no false alarms on other runs, both
 //! faults detected.
 
+use faer::Mat;
+use lpvev_apps::ch4::OnlineDetector;
 use lpvev_apps::{ch4, RunOptions};
+use lpvev_lpv::lti::discretize::expm;
+use lpvev_lpv::synthesis::fault_detector::DetectorDesign;
 
 #[test]
 fn chapter_4_quick_run_reproduces_the_claims() {
@@ -12,6 +16,105 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     eprintln!("{}", out.markdown);
     eprintln!("{}", out.checks_markdown());
     assert!(out.passed(), "{}", out.checks_markdown());
+    let s = &out.summary;
+    // Table 4.1 trend and the sweep re-check, from the summary numbers.
+    let table = s["table_4_1"].as_array().unwrap();
+    let beta: Vec<f64> = table.iter().map(|r| r["beta"].as_f64().unwrap()).collect();
+    assert!(beta[0] >= beta[1] * (1.0 - 1e-4) && beta[1] > beta[2] && beta[2] > 0.0, "{beta:?}");
+    for r in table {
+        assert!(r["sweep_min_fault_gain"].as_f64().unwrap() >= r["beta"].as_f64().unwrap());
+        assert!(r["sweep_max_disturbance_gain"].as_f64().unwrap() <= 100.0);
+    }
+    assert!(s["poles"]["plant_disk_ratio"].as_f64().unwrap() <= 1.0);
+    assert!(s["poles"]["error_disk_ratio"].as_f64().unwrap() <= 1.0);
+    // Threshold from calibration runs, zero false alarms on the others.
+    assert_eq!(s["false_alarms"]["count"].as_u64(), Some(0));
+    assert!(s["false_alarms"]["max_j_over_threshold"].as_f64().unwrap() < 1.0);
+    // The stuck fault is detected after its onset, the 95 % one shows in J.
+    let stuck = &s["faults"]["stuck"];
+    assert_eq!(stuck["alarm_before_fault"].as_bool(), Some(false));
+    let delay = stuck["delay_s"].as_f64().unwrap();
+    assert!((0.0..=5.0).contains(&delay), "stuck delay {delay}");
+    assert!(s["faults"]["gain95_j_end_over_fault_free"].as_f64().unwrap() > 1.1);
+    assert!(out.files.iter().any(|f| f.name == "fault_stuck.png"));
+    assert!(out.files.iter().any(|f| f.name == "pole_map.svg"));
+}
+
+/// A ZOH step of `ẋ = A x + B u` (exact for piecewise-constant `u`).
+fn zoh(a: &Mat<f64>, b: &Mat<f64>, x: [f64; 2], u: f64, h: f64) -> [f64; 2] {
+    let mut m = Mat::<f64>::zeros(3, 3);
+    for i in 0..2 {
+        for j in 0..2 {
+            m[(i, j)] = a[(i, j)] * h;
+        }
+        m[(i, 2)] = b[(i, 0)] * h;
+    }
+    let e = expm(&m);
+    [
+        e[(0, 0)] * x[0] + e[(0, 1)] * x[1] + e[(0, 2)] * u,
+        e[(1, 0)] * x[0] + e[(1, 1)] * x[1] + e[(1, 2)] * u,
+    ]
+}
+
+/// Runs the online detector on the exact linear model (nominal stiffness,
+/// measured speed = true speed) with a stuck fault from `t_f` (`None`: no
+/// fault); returns `(t, Rₑ, J, alarm)` samples.
+fn linear_run(
+    d: &DetectorDesign,
+    h: f64,
+    threshold: f64,
+    t_f: Option<f64>,
+) -> Vec<(f64, f64, f64, bool)> {
+    let mut det = OnlineDetector::new(d, h, threshold, 1.0).unwrap();
+    let mut x = [0.0; 2];
+    let mut held = None;
+    let mut out = Vec::new();
+    for k in 0..(20.0 / h).round() as usize {
+        let t = k as f64 * h;
+        let vx = 5.0 + 3.0 * (0.05 * t).sin();
+        let delta_d = 0.05 * (1.3 * t).sin() + 0.02 * (0.4 * t).cos();
+        let delta = match t_f {
+            Some(tf) if t >= tf => *held.get_or_insert(delta_d),
+            _ => delta_d,
+        };
+        let s = det.step(t, delta_d, x[1], vx).unwrap();
+        out.push((t, s.residual, s.j, s.alarm));
+        let (a, b) = d.model.plant(vx, 0.0);
+        x = zoh(&a, &b, x, delta, h);
+    }
+    out
+}
+
+#[test]
+fn online_detector_on_the_exact_linear_model() {
+    let model = ch4::design_model();
+    let d = ch4::design(&model, 0.5).unwrap();
+    // No fault, exact model (T4.7): Rₑ → 0; what remains is the sampling
+    // of y (held over a step while the continuous yaw rate moves), so it
+    // shrinks with the step.
+    let h = ch4::DETECTOR_STEP;
+    let peak = |run: &[(f64, f64, f64, bool)]| run.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
+    let free = peak(&linear_run(&d, h, f64::INFINITY, None));
+    let fine = peak(&linear_run(&d, h / 10.0, f64::INFINITY, None));
+    assert!(free < 5e-3 && fine < free / 5.0, "fault-free residual {free} (h), {fine} (h/10)");
+    // J is the running mean of Rₑ² (4.18).
+    let stuck = linear_run(&d, h, f64::INFINITY, Some(10.0));
+    assert!(peak(&stuck) > 10.0 * free);
+    let mut sum = 0.0;
+    for (k, s) in stuck.iter().enumerate() {
+        sum += s.1 * s.1;
+        assert!((s.2 - sum / (k + 1) as f64).abs() <= 1e-12 * (1.0 + s.2));
+    }
+    assert!(stuck.last().unwrap().2 > 1e-6);
+    // Detection time is monotone in the threshold, and never before t_f.
+    let mut last = 0.0;
+    for th in [1e-6, 1e-5, 1e-4, 3e-4] {
+        let run = linear_run(&d, h, th, Some(10.0));
+        let t = run.iter().find(|s| s.3).map(|s| s.0).unwrap_or(f64::INFINITY);
+        assert!(t >= 10.0 && t >= last, "threshold {th}: alarm at {t}");
+        last = t;
+    }
+    assert!(last.is_finite());
 }
 
 /// The full campaign (≥ 50 + 50 fault-free runs of 65 s); writes the

@@ -77,6 +77,12 @@ fn lcg(state: &mut u64) -> f64 {
     ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
+/// The 0.5 Hz design, solved once for all tests of this file.
+fn half_hertz() -> &'static DetectorDesign {
+    static D: std::sync::OnceLock<DetectorDesign> = std::sync::OnceLock::new();
+    D.get_or_init(|| design(std::f64::consts::PI))
+}
+
 fn design(band: f64) -> DetectorDesign {
     let settings = DetectorSettings {
         band,
@@ -88,7 +94,7 @@ fn design(band: f64) -> DetectorDesign {
 #[test]
 fn half_hertz_design_meets_its_h_minus_and_h_inf_claims_on_a_dense_sweep() {
     let model = placeholder_model();
-    let d = design(std::f64::consts::PI);
+    let d = half_hertz();
     // The spec's prototype solved the same problem: β* ≈ 0.2625 (s₀ = 100).
     assert!((d.beta - 0.2625).abs() < 0.01, "β* = {}", d.beta);
     assert!(d.lmi_margin() > 0.0);
@@ -103,7 +109,7 @@ fn half_hertz_design_meets_its_h_minus_and_h_inf_claims_on_a_dense_sweep() {
         // 20 001 frequencies on [0, ϖ], band edges included.
         for q in 0..=20_000 {
             let w = d.band * q as f64 / 20_000.0;
-            let (gf, gd) = gains(&model, &d, &p, w);
+            let (gf, gd) = gains(&model, d, &p, w);
             worst_f = worst_f.min(gf);
             worst_d = worst_d.max(gd);
         }
@@ -124,9 +130,31 @@ fn half_hertz_design_meets_its_h_minus_and_h_inf_claims_on_a_dense_sweep() {
 }
 
 #[test]
+fn frozen_residual_systems_pass_the_exact_gkyp_analysis() {
+    // A second algorithm: the (lossless) GKYP LMI of each frozen residual
+    // system gives its exact band index / gain, which must respect β*, γ.
+    use lpvev_lpv::analysis::finite_frequency::{finite_frequency_gain, finite_frequency_index, Band};
+    use lpvev_lpv::synthesis::fault_detector::verify::residual_channels;
+    let model = placeholder_model();
+    let d = half_hertz();
+    let band = Band::Low { omega: d.band };
+    let settings = lpvev_lmi::Settings::default();
+    for p in [
+        FrozenPoint { vx_hat: 1.0, n1: 1.0, m1: -1.0 },
+        FrozenPoint { vx_hat: 3.3, n1: -1.0, m1: 1.0 },
+        FrozenPoint { vx_hat: 10.0, n1: 0.4, m1: 0.9 },
+    ] {
+        let (gf, gd) = residual_channels(&model, d, &p).unwrap();
+        let beta = finite_frequency_index(&gf, &band, &settings).unwrap().value;
+        let gamma = finite_frequency_gain(&gd, &band, &settings).unwrap().value;
+        assert!(beta >= d.beta && gamma <= d.gamma, "{p:?}: β {beta}, γ {gamma}");
+    }
+}
+
+#[test]
 fn beta_decreases_as_the_band_widens_like_table_4_1() {
     let pi = std::f64::consts::PI;
-    let betas: Vec<f64> = [0.2 * pi, pi, 20.0 * pi].iter().map(|&w| design(w).beta).collect();
+    let betas = [design(0.2 * pi).beta, half_hertz().beta, design(20.0 * pi).beta];
     assert!(betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2], "{betas:?}");
     assert!(betas[2] > 0.0);
 }
@@ -135,14 +163,14 @@ fn beta_decreases_as_the_band_widens_like_table_4_1() {
 fn without_uncertainty_the_residual_ignores_the_driver_command() {
     // Exact model (N₁ = m₁ = 0): G_d ≡ 0, while G_f(0) = C_y(−Ā + L C_y)⁻¹ B̄ ≠ 0.
     let model = placeholder_model();
-    let d = design(std::f64::consts::PI);
+    let d = half_hertz();
     let p = FrozenPoint {
         vx_hat: 4.0,
         n1: 0.0,
         m1: 0.0,
     };
     for w in [0.0, 0.5, 3.0] {
-        let (gf, gd) = gains(&model, &d, &p, w);
+        let (gf, gd) = gains(&model, d, &p, w);
         assert!(gd < 1e-12 && gf > d.beta, "ω = {w}: |G_f| = {gf}, |G_d| = {gd}");
     }
 }

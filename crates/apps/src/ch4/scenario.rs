@@ -34,6 +34,8 @@ pub struct RunSpec {
     pub duration: f64,
     /// RMS of the random road-wheel angle [rad].
     pub steer_rms: f64,
+    /// Soft-clip level of the random road-wheel angle [rad].
+    pub clip: f64,
     /// Cut-off of the random steering [Hz].
     pub cutoff_hz: f64,
     /// Speed range of the random speed profile [m/s].
@@ -43,9 +45,10 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
-    /// The `k`-th member of a family of varied fault-free manoeuvres: RMS
-    /// steering 0.03–0.07 rad, cut-off 0.3–0.5 Hz, speed windows inside
-    /// [2, 9.5] m/s, all drawn from `seed`.
+    /// A member of the family of varied fault-free manoeuvres, drawn from
+    /// `seed`: speed window inside [2, 9.5] m/s, cut-off 0.3–0.5 Hz, RMS
+    /// steering 0.02–0.06 rad capped by [`linear_range`] at the window's
+    /// top speed (the detector's model is the linear-tyre bicycle).
     pub fn varied(name: impl Into<String>, seed: u64, duration: f64) -> RunSpec {
         let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
         let mut u = || {
@@ -56,16 +59,35 @@ impl RunSpec {
         };
         let lo = 2.0 + 3.0 * u();
         let hi = (lo + 2.0 + 3.0 * u()).min(9.5);
+        let (rms_cap, clip) = linear_range(hi);
         RunSpec {
             name: name.into(),
             seed,
             duration,
-            steer_rms: 0.03 + 0.04 * u(),
+            steer_rms: (0.02 + 0.04 * u()).min(rms_cap),
+            clip,
             cutoff_hz: 0.3 + 0.2 * u(),
             speed: (lo, hi),
             fault: None,
         }
     }
+}
+
+/// Wheelbase of the `egv_ch4` preset [m].
+fn wheelbase() -> f64 {
+    let p = presets::egv_ch4();
+    p.lf + p.lr
+}
+
+/// `(RMS cap, clip)` of the road-wheel angle [rad] keeping the kinematic
+/// lateral acceleration `v² δ / l` at the top speed `v_top` of a run below
+/// 1.5 m/s² RMS and 4 m/s² peak (the linear range of the tyres on a dry
+/// road, where the bicycle model of the design holds); the clip is at most
+/// the simulator's default 0.28 rad.
+pub fn linear_range(v_top: f64) -> (f64, f64) {
+    let l = wheelbase();
+    let v2 = v_top * v_top;
+    (1.5 * l / v2, (4.0 * l / v2).min(0.28))
 }
 
 /// The signals of one run at the detector rate.
@@ -170,7 +192,7 @@ fn manoeuvre(spec: &RunSpec) -> Result<Manoeuvre, AppError> {
     let steer = RandomSteer::generate(&RandomSteerConfig {
         cutoff_hz: spec.cutoff_hz,
         rms: spec.steer_rms,
-        clip: 0.28,
+        clip: spec.clip,
         duration: spec.duration,
         seed: spec.seed,
     })

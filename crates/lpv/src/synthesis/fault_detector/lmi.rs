@@ -3,41 +3,33 @@
 //!
 //! Everything here is in the time-scaled units of spec §F.2: the caller
 //! passes vertex data, disks and band already divided by `s₀`.
+//!
+//! The GKYP multipliers, the Finsler matrix `𝓕 = Λ + He(X𝔅)` of Theorems
+//! 4.3/4.5 and the elimination operator `NB` are the shared builders of
+//! [`crate::analysis::finite_frequency`]; this module supplies the
+//! chapter-4 slack structure and the vertex products.
 
 use faer::Mat;
-use lpvev_lmi::{block, Entry, Expr, LmiError, Problem, Star};
+use lpvev_lmi::{block, Expr, LmiError, Problem, Star};
 
 use super::model::{c_r, c_y, f1, f2, DetectorVertex};
+use crate::analysis::finite_frequency::{
+    declare_multipliers, finsler_lmi, norm_bounded, Band, Finsler, NormBoundedTerm, Performance,
+};
 use crate::synthesis::Relaxation;
 
-/// `NB(Ω; (Ĝ₁, Ĥ₁, ψ₁), …)` of spec §0.3: the norm-bounded elimination
-/// lemma applied once per term (`Ĝₖ` is `n × q`, `Ĥₖ` is `p × n`).
-pub(crate) fn nb(omega: Expr, terms: &[(Expr, Mat<f64>, Expr)]) -> Expr {
-    let k = terms.len();
-    let size = 1 + 2 * k;
-    let mut rows: Vec<Vec<Entry>> = vec![Vec::with_capacity(size); size];
-    rows[0].push(Entry::Block(omega));
-    for (g, h, psi) in terms {
-        rows[0].push(Entry::Block(g.clone()));
-        rows[0].push(Entry::Block(psi.times(&h.transpose().to_owned())));
-    }
-    for (t, (g, h, psi)) in terms.iter().enumerate() {
-        let q = g.shape().map(|s| s.1).unwrap_or(0);
-        let p = h.nrows();
-        for (r, dim) in [(1 + 2 * t, q), (2 + 2 * t, p)] {
-            for c in 0..size {
-                let e = if c < r {
-                    Entry::Star
-                } else if c == r {
-                    Entry::Block(-psi.times(&Mat::identity(dim, dim)))
-                } else {
-                    Entry::Zero
-                };
-                rows[r].push(e);
-            }
-        }
-    }
-    Expr::blocks(rows)
+/// `NB(Ω; (Ĝ₁, Ĥ₁, ψ₁), …)` of spec §0.3 (the shared builder
+/// [`norm_bounded`]): the elimination lemma once per term.
+fn nb(omega: Expr, terms: &[(Expr, Mat<f64>, Expr)]) -> Result<Expr, LmiError> {
+    let terms: Vec<NormBoundedTerm> = terms
+        .iter()
+        .map(|(g, h, phi)| NormBoundedTerm {
+            g: g.clone(),
+            h: h.clone(),
+            phi: phi.clone(),
+        })
+        .collect();
+    norm_bounded(&omega, &terms)
 }
 
 /// Scalars fixed by the designer (spec §4.13).
@@ -84,9 +76,24 @@ fn hstack(parts: &[Mat<f64>]) -> Mat<f64> {
     m
 }
 
+/// `Φᵢⱼ + Φⱼᵢ ≺ 0`, `i ≤ j` (spec §0.6), for fallible vertex builders.
+fn impose(
+    lmi: &mut Problem,
+    name: &str,
+    n: usize,
+    phi: impl Fn(usize, usize) -> Result<Expr, LmiError>,
+) -> Result<(), LmiError> {
+    let mut all = Vec::with_capacity(n);
+    for i in 0..n {
+        let row = (0..n).map(|j| phi(i, j)).collect::<Result<Vec<_>, _>>()?;
+        all.push(row);
+    }
+    Relaxation::Standard.impose(lmi, name, n, |i, j| all[i][j].clone())
+}
+
 /// Adds the variables and the constraints of Theorems 4.2, 4.4 and 4.6
 /// (conditions (4.31), (4.41), (4.49), `Φᵢⱼ + Φⱼᵢ ≺ 0` for `i ≤ j`) and
-/// `P₁, P₂, Q₁, Q₃ ≻ 0`; returns the shared variables.
+/// `P₁, P₂ ≻ 0`, `Q₁, Q₃ ⪰ 0` (⚠ C4-10); returns the shared variables.
 pub(crate) fn build(
     lmi: &mut Problem,
     v: &[DetectorVertex],
@@ -119,7 +126,7 @@ pub(crate) fn build(
     let rmat = Mat::from_fn(4, 4, |i, j| if i != j { 0.0 } else if i < 2 { r1 } else { r2 });
     let pcal = Expr::block_diag(&[&p1, &p2]);
     let rp = &rmat * &pcal;
-    let phi1 = |i: usize, j: usize| -> Expr {
+    let phi1 = |i: usize, j: usize| -> Result<Expr, LmiError> {
         let gcal = Expr::block_diag(&[&g1[i], &g2[i]]);
         let rg = &rmat * &gcal;
         let gj2 = block![[&g1[i]], [&g2[i]]];
@@ -142,32 +149,38 @@ pub(crate) fn build(
             ],
         )
     };
-    Relaxation::Standard.impose(lmi, "Thm 4.2 (4.31)", n, phi1)?;
+    impose(lmi, "Thm 4.2 (4.31)", n, phi1)?;
 
-    // ---- Theorems 4.4 (H−, fault channel) and 4.6 (H∞, δ_d channel).
+    // ---- Theorems 4.4 (H−, fault channel) and 4.6 (H∞, δ_d channel):
+    // the Finsler form of the low-band GKYP with the structured slacks
+    // X₁₂ = H₁, X₂₁ = S₁, X₂₂ = H₂, X₃₂ = H₃, X₄₁ = S₂, X₄₂ = H₄ (resp. H₅…H₈, S₃, S₄).
+    let band = Band::Low { omega: fx.band };
     for (theorem, sensitive) in [("Thm 4.4 (4.41)", true), ("Thm 4.6 (4.49)", false)] {
-        let tag = if sensitive { ["Q1", "Q2", "S1", "S2", "H1..4"] } else { ["Q3", "Q4", "S3", "S4", "H5..8"] };
-        let q1 = lmi.symmetric(tag[0], 4);
-        let q2 = lmi.symmetric(tag[1], 4);
-        lmi.positive_definite(&format!("{} ≻ 0", tag[0]), &q1)?;
+        let tag = if sensitive { ["1", "S1", "S2", "H1..4"] } else { ["3", "S3", "S4", "H5..8"] };
+        let mult = declare_multipliers(lmi, tag[0], 4, &band, false)?;
         let full = |lmi: &mut Problem, name: &str, r: usize, c: usize| -> Vec<Expr> {
             (0..n).map(|i| lmi.full(&format!("{name},{}", i + 1), r, c)).collect()
         };
-        let sa = full(lmi, &format!("{}1", tag[2]), 2, 2);
-        let sb = full(lmi, &format!("{}2", tag[2]), 2, 2);
-        let sc = full(lmi, &format!("{}1", tag[3]), 1, 2);
-        let ha = full(lmi, &format!("{} a", tag[4]), 4, 1);
-        let hb = full(lmi, &format!("{} b", tag[4]), 4, 1);
-        let hc = full(lmi, &format!("{} c", tag[4]), 1, 1);
-        let hd = full(lmi, &format!("{} d", tag[4]), 1, 1);
+        let sa = full(lmi, &format!("{}1", tag[1]), 2, 2);
+        let sb = full(lmi, &format!("{}2", tag[1]), 2, 2);
+        let sc = full(lmi, &format!("{}1", tag[2]), 1, 2);
+        let ha = full(lmi, &format!("{} a", tag[3]), 4, 1);
+        let hb = full(lmi, &format!("{} b", tag[3]), 4, 1);
+        let hc = full(lmi, &format!("{} c", tag[3]), 1, 1);
+        let hd = full(lmi, &format!("{} d", tag[3]), 1, 1);
         let base = if sensitive { 4 } else { 10 };
         let psis: Vec<Vec<Expr>> = (0..6).map(|t| psi(lmi, base + t)).collect();
         let (la, lb, lc) = if sensitive { (lam[0], lam[1], lam[2]) } else { (lam[3], lam[4], lam[5]) };
-        let (pi_z, pi_w) = if sensitive { (-1.0, beta2.clone()) } else { (1.0, Expr::scalar(-fx.gamma2)) };
-        let phi = |i: usize, j: usize| -> Expr {
+        let (perf, level) = if sensitive {
+            (Performance::Hminus, beta2.clone())
+        } else {
+            (Performance::Hinf, Expr::scalar(fx.gamma2))
+        };
+        let phi = |i: usize, j: usize| -> Result<Expr, LmiError> {
             let (a, b) = (&v[j].a, &v[j].b);
             let s1m = block![[&sa[i], la * &g2[i]], [&sb[i], lb * &g2[i]]];
             let s2m = block![[&sc[i], lc * (&hs * &g2[i])]];
+            // S𝐀ⱼ with 𝐀 = diag(Ā, Ā − L C_y) and G₂L = L̃ (Theorem 4.4's structure).
             let err = &g2[i] * a - &lt[i] * &cy;
             let frak1 = block![[&sa[i] * a, la * &err], [&sb[i] * a, lb * &err]];
             let frak2 = block![[&sc[i] * a, lc * (&hs * &err)]];
@@ -179,16 +192,24 @@ pub(crate) fn build(
             } else {
                 (block![[&sa[i] * b], [&sb[i] * b]], &sc[i] * b)
             };
-            let phi1 = &q2 + &ha[i] * &cr - s1m.transpose();
-            let phi2 = fx.band * fx.band * &q1 + frak1.he() + (&hb[i] * &cr).he();
-            let phi3 = x21b + frak2.transpose() + (&hd[i] * &cr).transpose();
-            let phi4 = &pi_w + x41b.he();
-            let omega = block![
-                [-&q1, phi1,  -&ha[i],                                 -s2m.transpose()],
-                [Star, phi2,  -&hb[i] + (&hc[i] * &cr).transpose(),    phi3],
-                [Star, Star,  Expr::scalar(pi_z) - hc[i].scale(2.0),   -&hd[i]],
-                [Star, Star,  Star,                                    phi4],
-            ];
+            let omega = finsler_lmi(
+                &mult,
+                &Finsler {
+                    c: cr.clone(),
+                    x12: Some(ha[i].clone()),
+                    x21: s1m,
+                    x21_a: frak1,
+                    x21_b: x21b,
+                    x22: Some(hb[i].clone()),
+                    x32: Some(hc[i].clone()),
+                    x41: Some(s2m),
+                    x41_a: Some(frak2),
+                    x41_b: Some(x41b),
+                    x42: Some(hd[i].clone()),
+                },
+                perf,
+                &level,
+            )?;
             let ucal = block![[Expr::zeros(4, 2)], [&u], [Expr::zeros(1, 2)], [&w]];
             let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
             let h_a = hstack(&[zeros(2, 4), a.clone(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
@@ -206,7 +227,7 @@ pub(crate) fn build(
                 ],
             )
         };
-        Relaxation::Standard.impose(lmi, theorem, n, phi)?;
+        impose(lmi, theorem, n, phi)?;
     }
     Ok(Shared {
         g2,
@@ -233,6 +254,7 @@ mod tests {
                 Expr::from(&omega),
                 &[(Expr::from(&g), h.clone(), Expr::scalar(psi))],
             )
+            .unwrap()
             .evaluate(&[])
             .unwrap();
             assert_eq!((m.nrows(), m.ncols()), (4, 4));
