@@ -20,7 +20,10 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     // Table 4.1 trend and the sweep re-check, from the summary numbers.
     let table = s["table_4_1"].as_array().unwrap();
     let beta: Vec<f64> = table.iter().map(|r| r["beta"].as_f64().unwrap()).collect();
-    assert!(beta[0] >= beta[1] * (1.0 - 1e-4) && beta[1] > beta[2] && beta[2] > 0.0, "{beta:?}");
+    assert!(
+        beta[0] >= beta[1] * (1.0 - 1e-4) && beta[1] > beta[2] && beta[2] > 0.0,
+        "{beta:?}"
+    );
     for r in table {
         assert!(r["sweep_min_fault_gain"].as_f64().unwrap() >= r["beta"].as_f64().unwrap());
         assert!(r["sweep_max_disturbance_gain"].as_f64().unwrap() <= 100.0);
@@ -35,7 +38,12 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     assert_eq!(stuck["alarm_before_fault"].as_bool(), Some(false));
     let delay = stuck["delay_s"].as_f64().unwrap();
     assert!((0.0..=5.0).contains(&delay), "stuck delay {delay}");
-    assert!(s["faults"]["gain95_j_end_over_fault_free"].as_f64().unwrap() > 1.1);
+    assert!(
+        s["faults"]["gain95_j_end_over_fault_free"]
+            .as_f64()
+            .unwrap()
+            > 1.1
+    );
     assert!(out.files.iter().any(|f| f.name == "fault_stuck.png"));
     assert!(out.files.iter().any(|f| f.name == "pole_map.svg"));
 }
@@ -96,7 +104,10 @@ fn online_detector_on_the_exact_linear_model() {
     let peak = |run: &[(f64, f64, f64, bool)]| run.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
     let free = peak(&linear_run(&d, h, f64::INFINITY, None));
     let fine = peak(&linear_run(&d, h / 10.0, f64::INFINITY, None));
-    assert!(free < 5e-3 && fine < free / 5.0, "fault-free residual {free} (h), {fine} (h/10)");
+    assert!(
+        free < 5e-3 && fine < free / 5.0,
+        "fault-free residual {free} (h), {fine} (h/10)"
+    );
     // J is the running mean of Rₑ² (4.18).
     let stuck = linear_run(&d, h, f64::INFINITY, Some(10.0));
     assert!(peak(&stuck) > 10.0 * free);
@@ -110,7 +121,11 @@ fn online_detector_on_the_exact_linear_model() {
     let mut last = 0.0;
     for th in [1e-6, 1e-5, 1e-4, 3e-4] {
         let run = linear_run(&d, h, th, Some(10.0));
-        let t = run.iter().find(|s| s.3).map(|s| s.0).unwrap_or(f64::INFINITY);
+        let t = run
+            .iter()
+            .find(|s| s.3)
+            .map(|s| s.0)
+            .unwrap_or(f64::INFINITY);
         assert!(t >= 10.0 && t >= last, "threshold {th}: alarm at {t}");
         last = t;
     }

@@ -48,7 +48,11 @@ fn gains(model: &DetectorModel, d: &DetectorDesign, p: &FrozenPoint, w: f64) -> 
     let mut ae = an.clone();
     ae[(0, 1)] -= l[(0, 0)];
     ae[(1, 1)] -= l[(1, 0)];
-    let x = resolvent(&ap, w, [c64::new(bp[(0, 0)], 0.0), c64::new(bp[(1, 0)], 0.0)]);
+    let x = resolvent(
+        &ap,
+        w,
+        [c64::new(bp[(0, 0)], 0.0), c64::new(bp[(1, 0)], 0.0)],
+    );
     let coupling = |i: usize| (ap[(i, 0)] - an[(i, 0)]) * x[0] + (ap[(i, 1)] - an[(i, 1)]) * x[1];
     let chan = |b: [f64; 2]| {
         let e = resolvent(&ae, w, [coupling(0) + b[0], coupling(1) + b[1]]);
@@ -65,15 +69,20 @@ fn disk_ratio(m: &Mat<f64>, centre: f64, radius: f64) -> f64 {
     let tr = m[(0, 0)] + m[(1, 1)];
     let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
     let disc = c64::new(tr * tr / 4.0 - det, 0.0).sqrt();
-    [c64::new(tr / 2.0, 0.0) + disc, c64::new(tr / 2.0, 0.0) - disc]
-        .iter()
-        .map(|l| (l + centre).norm() / radius)
-        .fold(0.0, f64::max)
+    [
+        c64::new(tr / 2.0, 0.0) + disc,
+        c64::new(tr / 2.0, 0.0) - disc,
+    ]
+    .iter()
+    .map(|l| (l + centre).norm() / radius)
+    .fold(0.0, f64::max)
 }
 
 /// Deterministic pseudo-random numbers in [−1, 1].
 fn lcg(state: &mut u64) -> f64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
@@ -119,11 +128,18 @@ fn half_hertz_design_meets_its_h_minus_and_h_inf_claims_on_a_dense_sweep() {
         let mut ae = an.clone();
         ae[(0, 1)] -= l[(0, 0)];
         ae[(1, 1)] -= l[(1, 0)];
-        assert!(disk_ratio(&ap, 1000.0, 1000.0) <= 1.0, "plant poles at {p:?}");
+        assert!(
+            disk_ratio(&ap, 1000.0, 1000.0) <= 1.0,
+            "plant poles at {p:?}"
+        );
         assert!(disk_ratio(&ae, 800.0, 800.0) <= 1.0, "error poles at {p:?}");
     }
     assert!(worst_f >= d.beta, "min |G_f| = {worst_f} < β* = {}", d.beta);
-    assert!(worst_d <= d.gamma, "max |G_d| = {worst_d} > γ = {}", d.gamma);
+    assert!(
+        worst_d <= d.gamma,
+        "max |G_d| = {worst_d} > γ = {}",
+        d.gamma
+    );
     // The library's own verification saw the same picture.
     let v = &d.verification;
     assert!((v.worst_fault_gain - worst_f).abs() < 0.05 * worst_f.max(v.worst_fault_gain));
@@ -133,29 +149,53 @@ fn half_hertz_design_meets_its_h_minus_and_h_inf_claims_on_a_dense_sweep() {
 fn frozen_residual_systems_pass_the_exact_gkyp_analysis() {
     // A second algorithm: the (lossless) GKYP LMI of each frozen residual
     // system gives its exact band index / gain, which must respect β*, γ.
-    use lpvev_lpv::analysis::finite_frequency::{finite_frequency_gain, finite_frequency_index, Band};
+    use lpvev_lpv::analysis::finite_frequency::{
+        finite_frequency_gain, finite_frequency_index, Band,
+    };
     use lpvev_lpv::synthesis::fault_detector::verify::residual_channels;
     let model = placeholder_model();
     let d = half_hertz();
     let band = Band::Low { omega: d.band };
     let settings = lpvev_lmi::Settings::default();
     for p in [
-        FrozenPoint { vx_hat: 1.0, n1: 1.0, m1: -1.0 },
-        FrozenPoint { vx_hat: 3.3, n1: -1.0, m1: 1.0 },
-        FrozenPoint { vx_hat: 10.0, n1: 0.4, m1: 0.9 },
+        FrozenPoint {
+            vx_hat: 1.0,
+            n1: 1.0,
+            m1: -1.0,
+        },
+        FrozenPoint {
+            vx_hat: 3.3,
+            n1: -1.0,
+            m1: 1.0,
+        },
+        FrozenPoint {
+            vx_hat: 10.0,
+            n1: 0.4,
+            m1: 0.9,
+        },
     ] {
         let (gf, gd) = residual_channels(&model, d, &p).unwrap();
         let beta = finite_frequency_index(&gf, &band, &settings).unwrap().value;
         let gamma = finite_frequency_gain(&gd, &band, &settings).unwrap().value;
-        assert!(beta >= d.beta && gamma <= d.gamma, "{p:?}: β {beta}, γ {gamma}");
+        assert!(
+            beta >= d.beta && gamma <= d.gamma,
+            "{p:?}: β {beta}, γ {gamma}"
+        );
     }
 }
 
 #[test]
 fn beta_decreases_as_the_band_widens_like_table_4_1() {
     let pi = std::f64::consts::PI;
-    let betas = [design(0.2 * pi).beta, half_hertz().beta, design(20.0 * pi).beta];
-    assert!(betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2], "{betas:?}");
+    let betas = [
+        design(0.2 * pi).beta,
+        half_hertz().beta,
+        design(20.0 * pi).beta,
+    ];
+    assert!(
+        betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2],
+        "{betas:?}"
+    );
     assert!(betas[2] > 0.0);
 }
 
@@ -171,7 +211,10 @@ fn without_uncertainty_the_residual_ignores_the_driver_command() {
     };
     for w in [0.0, 0.5, 3.0] {
         let (gf, gd) = gains(&model, d, &p, w);
-        assert!(gd < 1e-12 && gf > d.beta, "ω = {w}: |G_f| = {gf}, |G_d| = {gd}");
+        assert!(
+            gd < 1e-12 && gf > d.beta,
+            "ω = {w}: |G_f| = {gf}, |G_d| = {gd}"
+        );
     }
 }
 
@@ -186,6 +229,8 @@ fn bad_settings_are_errors_naming_the_field() {
     assert!(e.contains("error_disk.1"), "{e}");
     let mut m = model.clone();
     m.kappa = 1.5;
-    let e = fault_detector(&m, &DetectorSettings::default()).unwrap_err().to_string();
+    let e = fault_detector(&m, &DetectorSettings::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("kappa"), "{e}");
 }

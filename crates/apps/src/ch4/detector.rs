@@ -64,10 +64,16 @@ fn arr1(m: &Mat<f64>) -> [[f64; 1]; 2] {
 impl OnlineDetector {
     /// From a certified design, the step `h` [s], the threshold `J_th`
     /// (`+∞`: never alarms) and the warm-up `t_w` [s].
-    pub fn new(design: &DetectorDesign, h: f64, threshold: f64, warmup: f64) -> Result<Self, AppError> {
+    pub fn new(
+        design: &DetectorDesign,
+        h: f64,
+        threshold: f64,
+        warmup: f64,
+    ) -> Result<Self, AppError> {
         let md = &design.model;
         let (a, b) = md.rho_range();
-        let weights = BoxWeights::new([a, a * a], [b, b * b]).map_err(|e| runtime(format!("weights: {e:?}")))?;
+        let weights = BoxWeights::new([a, a * a], [b, b * b])
+            .map_err(|e| runtime(format!("weights: {e:?}")))?;
         let verts = md.vertices();
         if verts.len() != 4 || design.g2.len() != 4 || design.l_tilde.len() != 4 {
             return Err(runtime("expected four vertices"));
@@ -82,8 +88,13 @@ impl OnlineDetector {
             g2[i] = arr2(&design.g2[i]);
             lt[i] = arr1(&design.l_tilde[i]);
         }
-        let eval = Detector::new([[1.0]], threshold, (warmup / h).round() as u64, Evaluation::MeanSquare)
-            .map_err(|e| runtime(format!("evaluation: {e:?}")))?;
+        let eval = Detector::new(
+            [[1.0]],
+            threshold,
+            (warmup / h).round() as u64,
+            Evaluation::MeanSquare,
+        )
+        .map_err(|e| runtime(format!("evaluation: {e:?}")))?;
         Ok(OnlineDetector {
             weights,
             a: av,
@@ -101,14 +112,17 @@ impl OnlineDetector {
     /// measured yaw rate `y` [rad/s] and the measured speed `v̂x` [m/s].
     pub fn step(&mut self, t: f64, delta_d: f64, y: f64, vx_hat: f64) -> Result<Sample, AppError> {
         if !(delta_d.is_finite() && y.is_finite() && vx_hat.is_finite()) {
-            return Err(runtime(format!("non-finite input at t = {t}: δ_d = {delta_d}, y = {y}, v̂x = {vx_hat}")));
+            return Err(runtime(format!(
+                "non-finite input at t = {t}: δ_d = {delta_d}, y = {y}, v̂x = {vx_hat}"
+            )));
         }
         let v = vx_hat.clamp(self.v_range.0, self.v_range.1);
         let alpha = self
             .weights
             .weights(&[1.0 / v, 1.0 / (v * v)])
             .map_err(|e| runtime(format!("weights at v̂x = {v}: {e:?}")))?;
-        let l = slack_gain(&self.g2, &self.l_tilde, &alpha).map_err(|e| runtime(format!("gain at v̂x = {v}: {e:?}")))?;
+        let l = slack_gain(&self.g2, &self.l_tilde, &alpha)
+            .map_err(|e| runtime(format!("gain at v̂x = {v}: {e:?}")))?;
         let a = blend(&self.a, &alpha);
         let b = blend(&self.b, &alpha);
         let r_hat = self.x[1];

@@ -129,7 +129,8 @@ pub fn design(model: &DetectorModel, band_hz: f64) -> Result<DetectorDesign, App
         band: 2.0 * std::f64::consts::PI * band_hz,
         ..DetectorSettings::default()
     };
-    fault_detector(model, &settings).map_err(AppError::design(format!("chapter 4, band {band_hz} Hz")))
+    fault_detector(model, &settings)
+        .map_err(AppError::design(format!("chapter 4, band {band_hz} Hz")))
 }
 
 /// Dense sweep (`points` frequencies on `[0, ϖ]`) of `|G_f|` and `|G_d|`
@@ -142,13 +143,23 @@ pub fn dense_sweep(
     let err = AppError::design("chapter 4 dense sweep");
     let mut lo = f64::INFINITY;
     let mut hi = 0.0f64;
-    let corners = [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0), (0.0, 0.0), (0.5, -0.3)];
+    let corners = [
+        (-1.0, -1.0),
+        (-1.0, 1.0),
+        (1.0, -1.0),
+        (1.0, 1.0),
+        (0.0, 0.0),
+        (0.5, -0.3),
+    ];
     for (k, &(n1, m1)) in corners.iter().enumerate() {
         for vx_hat in [1.0, 1.7 + 0.3 * k as f64, 4.5, 10.0] {
             let p = FrozenPoint { vx_hat, n1, m1 };
-            let (gf, gd) = verify::residual_channels(model, d, &p).map_err(AppError::design("chapter 4 dense sweep"))?;
-            let (f_lo, _) = verify::band_extremes(&gf, d.band, points).map_err(AppError::design("chapter 4 dense sweep"))?;
-            let (_, d_hi) = verify::band_extremes(&gd, d.band, points).map_err(AppError::design("chapter 4 dense sweep"))?;
+            let (gf, gd) = verify::residual_channels(model, d, &p)
+                .map_err(AppError::design("chapter 4 dense sweep"))?;
+            let (f_lo, _) = verify::band_extremes(&gf, d.band, points)
+                .map_err(AppError::design("chapter 4 dense sweep"))?;
+            let (_, d_hi) = verify::band_extremes(&gd, d.band, points)
+                .map_err(AppError::design("chapter 4 dense sweep"))?;
             lo = lo.min(f_lo);
             hi = hi.max(d_hi);
         }
@@ -181,12 +192,19 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         out.check(
             format!("certificate_{band_hz}hz"),
             d.lmi_margin() > 0.0 && d.lmi.holds(),
-            format!("LMI margin {:.3e}; {} frozen points verified", d.lmi_margin(), d.verification.points.len()),
+            format!(
+                "LMI margin {:.3e}; {} frozen points verified",
+                d.lmi_margin(),
+                d.verification.points.len()
+            ),
         );
         out.check(
             format!("h_minus_sweep_{band_hz}hz"),
             min_f >= d.beta,
-            format!("min |G_f| over the band = {min_f:.4} ≥ β* = {:.4} ({sweep_points} frequencies)", d.beta),
+            format!(
+                "min |G_f| over the band = {min_f:.4} ≥ β* = {:.4} ({sweep_points} frequencies)",
+                d.beta
+            ),
         );
         out.check(
             format!("h_inf_sweep_{band_hz}hz"),
@@ -208,7 +226,10 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "beta_decreases_with_band",
         betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2],
-        format!("β*(0.1 Hz) = {:.4}, β*(0.5 Hz) = {:.4}, β*(10 Hz) = {:.4}", betas[0], betas[1], betas[2]),
+        format!(
+            "β*(0.1 Hz) = {:.4}, β*(0.5 Hz) = {:.4}, β*(10 Hz) = {:.4}",
+            betas[0], betas[1], betas[2]
+        ),
     );
     let d = designs.swap_remove(1);
     let v = &d.verification;
@@ -222,7 +243,11 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     );
 
     // ---- Threshold from calibration runs, false alarms on other runs.
-    let (n_cal, n_eval, dur_free) = if opts.quick { (6, 6, 30.0) } else { (50, 50, 65.0) };
+    let (n_cal, n_eval, dur_free) = if opts.quick {
+        (6, 6, 30.0)
+    } else {
+        (50, 50, 65.0)
+    };
     let (mut j_th, mut j_th_raw) = (0.0f64, 0.0f64);
     for k in 0..n_cal {
         let spec = RunSpec::varied(format!("calibration_{k}"), 1000 + k as u64, dur_free);
@@ -301,10 +326,14 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "stuck_detected_quickly",
         !early_stuck && t_stuck.is_some_and(|t| t - FAULT_TIME <= 5.0),
-        format!("alarm at {:?} s (fault at {FAULT_TIME} s; book: immediate)", t_stuck),
+        format!(
+            "alarm at {:?} s (fault at {FAULT_TIME} s; book: immediate)",
+            t_stuck
+        ),
     );
     let (_, _, t_gain, early_gain) = &records[1];
-    let j_ratio_gain = records[1].1.j.last().copied().unwrap_or(0.0) / free.j.last().copied().unwrap_or(f64::INFINITY);
+    let j_ratio_gain = records[1].1.j.last().copied().unwrap_or(0.0)
+        / free.j.last().copied().unwrap_or(f64::INFINITY);
     out.check(
         "gain95_raises_j",
         !early_gain && j_ratio_gain > 1.1,
@@ -321,7 +350,11 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
 
     // ---- Files.
     for (name, rec, _, _) in &records {
-        let alarm: Vec<f64> = rec.alarm.iter().map(|&a| if a { 1.0 } else { 0.0 }).collect();
+        let alarm: Vec<f64> = rec
+            .alarm
+            .iter()
+            .map(|&a| if a { 1.0 } else { 0.0 })
+            .collect();
         out.add_csv(
             format!("fault_{name}.csv"),
             &[
@@ -340,7 +373,10 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     }
     let bands: Vec<f64> = BOOK_TABLE_4_1.iter().map(|b| b.0).collect();
     let book: Vec<f64> = BOOK_TABLE_4_1.iter().map(|b| b.1).collect();
-    out.add_csv("table_4_1.csv", &[("band_hz", &bands), ("beta", &betas), ("book_beta", &book)])?;
+    out.add_csv(
+        "table_4_1.csv",
+        &[("band_hz", &bands), ("beta", &betas), ("book_beta", &book)],
+    )?;
     figures(&mut out, &model, &d, &records, j_th)?;
 
     // ---- Markdown and summary.
@@ -353,8 +389,22 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     };
     md.push_str(&row("β* (this vehicle)", &|k| format!("{:.4}", betas[k])));
     md.push_str(&row("β* (book)", &|k| format!("{:.4}", book[k])));
-    md.push_str(&row("min |G_f| on the band (sweep)", &|k| format!("{:.4}", table[k]["sweep_min_fault_gain"].as_f64().unwrap_or(f64::NAN))));
-    md.push_str(&row("max |G_d| on the band (sweep)", &|k| format!("{:.4}", table[k]["sweep_max_disturbance_gain"].as_f64().unwrap_or(f64::NAN))));
+    md.push_str(&row("min |G_f| on the band (sweep)", &|k| {
+        format!(
+            "{:.4}",
+            table[k]["sweep_min_fault_gain"]
+                .as_f64()
+                .unwrap_or(f64::NAN)
+        )
+    }));
+    md.push_str(&row("max |G_d| on the band (sweep)", &|k| {
+        format!(
+            "{:.4}",
+            table[k]["sweep_max_disturbance_gain"]
+                .as_f64()
+                .unwrap_or(f64::NAN)
+        )
+    }));
     md.push_str(&format!(
         "\nβ* decreases as the band widens, as in Table 4.1. The 0.5 Hz design is used online.\n\n\
          Threshold J_th = {j_th:.4e} (rad/s)² = {THRESHOLD_FACTOR} × max of J(t), t ≥ {WARMUP} s, over {n_cal} fault-free calibration runs of {dur_free} s; \
@@ -365,7 +415,9 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     ));
     md.push_str("| fault from 58.3 s | detection time [s] | delay [s] | book delay [s] | book-literal detector [s] |\n|---|---|---|---|---|\n");
     for ((name, _, t, _), (_, book_delay)) in records.iter().zip(BOOK_DELAYS) {
-        let raw = fault_json.get(*name).and_then(|f| f["raw_input_detection_time_s"].as_f64());
+        let raw = fault_json
+            .get(*name)
+            .and_then(|f| f["raw_input_detection_time_s"].as_f64());
         md.push_str(&format!(
             "| {name} | {} | {} | {book_delay} | {} |\n",
             t.map_or("not detected".into(), |t| format!("{t:.2}")),
@@ -451,7 +503,10 @@ fn figures(
             .panel(
                 Panel::new("t [s]", "δ [rad]")
                     .series(Series::trace("commanded δ_d", &rec.t, &rec.delta_d))
-                    .series(Series::dashed("actual δ", rec.t.iter().copied().zip(rec.delta.iter().copied())))
+                    .series(Series::dashed(
+                        "actual δ",
+                        rec.t.iter().copied().zip(rec.delta.iter().copied()),
+                    ))
                     .vline(FAULT_TIME, "fault onset"),
             );
         out.add_figure(&format!("fault_{name}"), &fig)?;
@@ -461,9 +516,17 @@ fn figures(
     let mut error = Vec::new();
     for k in 0..=30 {
         let vx = model.v_min + (model.v_max - model.v_min) * k as f64 / 30.0;
-        for (n1, m1) in [(-1.0, -1.0), (1.0, 1.0), (0.0, 0.0), (-1.0, 1.0), (1.0, -1.0)] {
+        for (n1, m1) in [
+            (-1.0, -1.0),
+            (1.0, 1.0),
+            (0.0, 0.0),
+            (-1.0, 1.0),
+            (1.0, -1.0),
+        ] {
             let p = FrozenPoint { vx_hat: vx, n1, m1 };
-            let (ap, _) = model.uncertain_plant(&p).map_err(AppError::design("pole map"))?;
+            let (ap, _) = model
+                .uncertain_plant(&p)
+                .map_err(AppError::design("pole map"))?;
             let (an, _) = model.nominal(vx).map_err(AppError::design("pole map"))?;
             let l = d.gain(vx).map_err(AppError::design("pole map"))?;
             let ae = &an - &l * lpvev_lpv::synthesis::fault_detector::model::c_y();
@@ -475,15 +538,16 @@ fn figures(
         }
     }
     let [s1, r1, s2, r2] = d.disks;
-    let fig = Figure::new("Pole map of the 0.5 Hz design over v̂x ∈ [1, 10] m/s and the uncertainty set")
-        .panel(
-            Panel::new("Re λ [1/s]", "Im λ [1/s]")
-                .series(Series::crosses("plant poles (disk 1)", plant))
-                .series(Series::points("error poles λ(Ā − L C_y) (disk 2)", error))
-                .circle(-s1, 0.0, r1, "disk 1: centre −1000, radius 1000")
-                .circle(-s2, 0.0, r2, "disk 2: centre −800, radius 800")
-                .equal_aspect(),
-        );
+    let fig =
+        Figure::new("Pole map of the 0.5 Hz design over v̂x ∈ [1, 10] m/s and the uncertainty set")
+            .panel(
+                Panel::new("Re λ [1/s]", "Im λ [1/s]")
+                    .series(Series::crosses("plant poles (disk 1)", plant))
+                    .series(Series::points("error poles λ(Ā − L C_y) (disk 2)", error))
+                    .circle(-s1, 0.0, r1, "disk 1: centre −1000, radius 1000")
+                    .circle(-s2, 0.0, r2, "disk 2: centre −800, radius 800")
+                    .equal_aspect(),
+            );
     out.add_figure("pole_map", &fig)?;
     Ok(())
 }

@@ -197,8 +197,10 @@ fn manoeuvre(spec: &RunSpec) -> Result<Manoeuvre, AppError> {
         seed: spec.seed,
     })
     .map_err(sim_err)?;
-    let speed = random_speed_profile(spec.speed.0, spec.speed.1, 0.02, spec.duration, spec.seed)
-        .map_err(AppError::simulation(format!("speed profile of {}", spec.name)))?;
+    let speed =
+        random_speed_profile(spec.speed.0, spec.speed.1, 0.02, spec.duration, spec.seed).map_err(
+            AppError::simulation(format!("speed profile of {}", spec.name)),
+        )?;
     let mut steer = steer;
     let n_fade = (FADE_IN * lpvev_vehicle::manoeuvre::random_steer::RATE_HZ) as usize;
     for (k, v) in steer.samples.iter_mut().take(n_fade).enumerate() {
@@ -253,7 +255,8 @@ pub fn simulate(
     let n = (spec.duration / PLANT_STEP).round() as usize;
     let mut rec = RunRecord::default();
     for k in 0..n {
-        sim.step().map_err(AppError::simulation(spec.name.clone()))?;
+        sim.step()
+            .map_err(AppError::simulation(spec.name.clone()))?;
         let y = sim.measurement();
         let delta_m = actuator.delta;
         actuator.step(y.driver.delta_cmd, PLANT_STEP);

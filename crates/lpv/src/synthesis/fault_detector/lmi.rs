@@ -109,11 +109,19 @@ pub(crate) fn build(
 
     let p1 = lmi.symmetric("P1", 2);
     let p2 = lmi.symmetric("P2", 2);
-    let g1: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("G1,{}", i + 1), 2, 2)).collect();
-    let g2: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("G2,{}", i + 1), 2, 2)).collect();
-    let lt: Vec<Expr> = (0..n).map(|i| lmi.full(&format!("L~{}", i + 1), 2, 1)).collect();
+    let g1: Vec<Expr> = (0..n)
+        .map(|i| lmi.full(&format!("G1,{}", i + 1), 2, 2))
+        .collect();
+    let g2: Vec<Expr> = (0..n)
+        .map(|i| lmi.full(&format!("G2,{}", i + 1), 2, 2))
+        .collect();
+    let lt: Vec<Expr> = (0..n)
+        .map(|i| lmi.full(&format!("L~{}", i + 1), 2, 1))
+        .collect();
     let psi = |lmi: &mut Problem, k: usize| -> Vec<Expr> {
-        (0..n).map(|i| lmi.scalar(&format!("ψ{k},{}", i + 1))).collect()
+        (0..n)
+            .map(|i| lmi.scalar(&format!("ψ{k},{}", i + 1)))
+            .collect()
     };
     let psi1 = psi(lmi, 1);
     let psi2 = psi(lmi, 2);
@@ -123,7 +131,15 @@ pub(crate) fn build(
     lmi.positive_definite("P2 ≻ 0", &p2)?;
 
     // ---- Theorem 4.2: two-disk D-stability, Φ₁,ᵢⱼ (20 × 20).
-    let rmat = Mat::from_fn(4, 4, |i, j| if i != j { 0.0 } else if i < 2 { r1 } else { r2 });
+    let rmat = Mat::from_fn(4, 4, |i, j| {
+        if i != j {
+            0.0
+        } else if i < 2 {
+            r1
+        } else {
+            r2
+        }
+    });
     let pcal = Expr::block_diag(&[&p1, &p2]);
     let rp = &rmat * &pcal;
     let phi1 = |i: usize, j: usize| -> Result<Expr, LmiError> {
@@ -133,10 +149,7 @@ pub(crate) fn build(
         let err = &g2[i] * &v[j].a - &lt[i] * &cy + s2 * &g2[i];
         let plant = &g1[i] * &v[j].a + s1 * &g1[i];
         let phi2bar = Expr::block_diag(&[&plant, &err]);
-        let omega = block![
-            [&rp - &rg - rg.transpose(), phi2bar],
-            [Star,                       -&rp],
-        ];
+        let omega = block![[&rp - &rg - rg.transpose(), phi2bar], [Star, -&rp],];
         let pad = |g: Expr| block![[g], [Expr::zeros(4, 2)]];
         let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2)]);
         let h_a = hstack(&[zeros(2, 4), v[j].a.clone(), zeros(2, 2)]);
@@ -156,10 +169,16 @@ pub(crate) fn build(
     // X₁₂ = H₁, X₂₁ = S₁, X₂₂ = H₂, X₃₂ = H₃, X₄₁ = S₂, X₄₂ = H₄ (resp. H₅…H₈, S₃, S₄).
     let band = Band::Low { omega: fx.band };
     for (theorem, sensitive) in [("Thm 4.4 (4.41)", true), ("Thm 4.6 (4.49)", false)] {
-        let tag = if sensitive { ["1", "S1", "S2", "H1..4"] } else { ["3", "S3", "S4", "H5..8"] };
+        let tag = if sensitive {
+            ["1", "S1", "S2", "H1..4"]
+        } else {
+            ["3", "S3", "S4", "H5..8"]
+        };
         let mult = declare_multipliers(lmi, tag[0], 4, &band, false)?;
         let full = |lmi: &mut Problem, name: &str, r: usize, c: usize| -> Vec<Expr> {
-            (0..n).map(|i| lmi.full(&format!("{name},{}", i + 1), r, c)).collect()
+            (0..n)
+                .map(|i| lmi.full(&format!("{name},{}", i + 1), r, c))
+                .collect()
         };
         let sa = full(lmi, &format!("{}1", tag[1]), 2, 2);
         let sb = full(lmi, &format!("{}2", tag[1]), 2, 2);
@@ -170,7 +189,11 @@ pub(crate) fn build(
         let hd = full(lmi, &format!("{} d", tag[3]), 1, 1);
         let base = if sensitive { 4 } else { 10 };
         let psis: Vec<Vec<Expr>> = (0..6).map(|t| psi(lmi, base + t)).collect();
-        let (la, lb, lc) = if sensitive { (lam[0], lam[1], lam[2]) } else { (lam[3], lam[4], lam[5]) };
+        let (la, lb, lc) = if sensitive {
+            (lam[0], lam[1], lam[2])
+        } else {
+            (lam[3], lam[4], lam[5])
+        };
         let (perf, level) = if sensitive {
             (Performance::Hminus, beta2.clone())
         } else {
@@ -212,7 +235,13 @@ pub(crate) fn build(
             )?;
             let ucal = block![[Expr::zeros(4, 2)], [&u], [Expr::zeros(1, 2)], [&w]];
             let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
-            let h_a = hstack(&[zeros(2, 4), a.clone(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
+            let h_a = hstack(&[
+                zeros(2, 4),
+                a.clone(),
+                zeros(2, 2),
+                zeros(2, 1),
+                zeros(2, 1),
+            ]);
             let h_f2 = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), f2()]);
             let h_b = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), b.clone()]);
             nb(

@@ -158,7 +158,11 @@ fn check_settings(s: &DetectorSettings) -> Result<(), LpvError> {
         ("error_disk.1", r2, r2.is_finite() && r2 > 0.0 && r2 <= s2),
         ("gamma", s.gamma, s.gamma.is_finite() && s.gamma > 0.0),
         ("band", s.band, s.band.is_finite() && s.band > 0.0),
-        ("time_scale", s.time_scale, s.time_scale.is_finite() && s.time_scale > 0.0),
+        (
+            "time_scale",
+            s.time_scale,
+            s.time_scale.is_finite() && s.time_scale > 0.0,
+        ),
     ];
     for (field, value, ok) in checks {
         if !ok {

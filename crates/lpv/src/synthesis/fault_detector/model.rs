@@ -323,7 +323,9 @@ mod tests {
         assert!((a[(0, 1)] - ((lr * cr - lf * cf) / (m * v * v) - 1.0)).abs() < 1e-12);
         assert!((a[(1, 0)] - (lr * cr - lf * cf) / iz).abs() < 1e-12);
         assert!((a[(1, 1)] + (lf * lf * cf + lr * lr * cr) / (iz * v)).abs() < 1e-9);
-        assert!((b[(0, 0)] - cf / (m * v)).abs() < 1e-12 && (b[(1, 0)] - lf * cf / iz).abs() < 1e-12);
+        assert!(
+            (b[(0, 0)] - cf / (m * v)).abs() < 1e-12 && (b[(1, 0)] - lf * cf / iz).abs() < 1e-12
+        );
     }
 
     #[test]
@@ -342,7 +344,10 @@ mod tests {
                 b += faer::Scale(w) * &v.b;
             }
             let (ap, bp) = md.plant(vx, 0.0);
-            assert!(max_abs(&(&a - &ap)) < 1e-12 * (1.0 + max_abs(&ap)) * 10.0, "vx {vx}");
+            assert!(
+                max_abs(&(&a - &ap)) < 1e-12 * (1.0 + max_abs(&ap)) * 10.0,
+                "vx {vx}"
+            );
             assert!(max_abs(&(&b - &bp)) < 1e-10);
         }
         assert_eq!(md.weights(10.0).unwrap(), [1.0, 0.0, 0.0, 0.0]);

@@ -83,7 +83,10 @@ impl Verification {
             ));
         }
         if self.worst_disks.0 > 1.0 + tol || self.worst_disks.1 > 1.0 + tol {
-            return Some(format!("poles outside their disks: ratios {:?}", self.worst_disks));
+            return Some(format!(
+                "poles outside their disks: ratios {:?}",
+                self.worst_disks
+            ));
         }
         if !(self.worst_lyapunov < 0.0) {
             return Some(format!(
