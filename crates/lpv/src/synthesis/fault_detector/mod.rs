@@ -221,7 +221,7 @@ pub fn fault_detector(
     problem.maximise(&shared.beta2).map_err(wrap)?;
     let sol = problem.solve(&settings.settings).map_err(wrap)?;
     let beta2 = sol.scalar(&shared.beta2).map_err(wrap)?;
-    if !(beta2 > 0.0) {
+    if beta2.is_nan() || beta2 <= 0.0 {
         return Err(LpvError::CertificateFailed {
             recipe: RECIPE,
             reason: format!("β*² = {beta2:.3e} ≤ 0: no fault sensitivity can be certified"),

@@ -88,7 +88,7 @@ impl Verification {
                 self.worst_disks
             ));
         }
-        if !(self.worst_lyapunov < 0.0) {
+        if self.worst_lyapunov.is_nan() || self.worst_lyapunov >= 0.0 {
             return Some(format!(
                 "Lyapunov function of Thm 4.1 not decreasing: λmax = {:.3e}",
                 self.worst_lyapunov
