@@ -46,7 +46,10 @@ pub struct RunSpec {
 
 impl RunSpec {
     /// A member of the family of varied fault-free manoeuvres, drawn from
-    /// `seed`: speed window inside [2, 9.5] m/s, cut-off 0.3–0.5 Hz, RMS
+    /// `seed`: speed window inside [3, 9.5] m/s (the validation run's
+    /// range; below 3 m/s the residual of the linear model grows: a
+    /// calibration run reaching 1.97 m/s gave `max J` = 5.0e-4 against
+    /// ≤ 1.5e-4 for the 49 others), cut-off 0.3–0.5 Hz, RMS
     /// steering 0.02–0.06 rad capped by [`linear_range`] at the window's
     /// top speed (the detector's model is the linear-tyre bicycle).
     pub fn varied(name: impl Into<String>, seed: u64, duration: f64) -> RunSpec {
@@ -57,7 +60,7 @@ impl RunSpec {
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        let lo = 2.0 + 3.0 * u();
+        let lo = 3.0 + 2.5 * u();
         let hi = (lo + 2.0 + 3.0 * u()).min(9.5);
         let (rms_cap, clip) = linear_range(hi);
         RunSpec {
