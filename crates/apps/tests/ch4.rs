@@ -13,6 +13,12 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     let t = std::time::Instant::now();
     let out = ch4::run(&RunOptions { quick: true }).unwrap();
     eprintln!("ch4 quick run: {:.1} s", t.elapsed().as_secs_f64());
+    if let Ok(dir) = std::env::var("CH4_QUICK_OUT") {
+        std::fs::create_dir_all(&dir).unwrap();
+        for f in &out.files {
+            std::fs::write(std::path::Path::new(&dir).join(&f.name), &f.bytes).unwrap();
+        }
+    }
     eprintln!("{}", out.markdown);
     eprintln!("{}", out.checks_markdown());
     assert!(out.passed(), "{}", out.checks_markdown());

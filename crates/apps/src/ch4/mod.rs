@@ -538,15 +538,39 @@ fn figures(
         }
     }
     let [s1, r1, s2, r2] = d.disks;
+    let zoom_lo = plant
+        .iter()
+        .chain(&error)
+        .map(|p| p.0)
+        .fold(0.0f64, f64::min)
+        * 1.1;
+    let zoom_im = plant
+        .iter()
+        .chain(&error)
+        .map(|p| p.1.abs())
+        .fold(1.0f64, f64::max)
+        * 1.5;
     let fig =
         Figure::new("Pole map of the 0.5 Hz design over v̂x ∈ [1, 10] m/s and the uncertainty set")
             .panel(
                 Panel::new("Re λ [1/s]", "Im λ [1/s]")
-                    .series(Series::crosses("plant poles (disk 1)", plant))
-                    .series(Series::points("error poles λ(Ā − L C_y) (disk 2)", error))
+                    .title("the two disks of Theorem 4.2")
+                    .series(Series::crosses("plant poles (disk 1)", plant.clone()))
+                    .series(Series::points(
+                        "error poles λ(Ā − L C_y) (disk 2)",
+                        error.clone(),
+                    ))
                     .circle(-s1, 0.0, r1, "disk 1: centre −1000, radius 1000")
                     .circle(-s2, 0.0, r2, "disk 2: centre −800, radius 800")
                     .equal_aspect(),
+            )
+            .panel(
+                Panel::new("Re λ [1/s]", "Im λ [1/s]")
+                    .title("zoom on the poles")
+                    .series(Series::crosses("plant poles", plant))
+                    .series(Series::points("error poles", error))
+                    .x_range(zoom_lo, -0.02 * zoom_lo)
+                    .y_range(-zoom_im, zoom_im),
             );
     out.add_figure("pole_map", &fig)?;
     Ok(())
