@@ -41,6 +41,20 @@ fn chapter2_observer1_beats_observer2_in_both_tests() {
             assert!(rms < 0.03, "{test} {obs}: RMS e_β {rms}");
         }
     }
+    // The design-model mismatch note: the simulator's parameter set is the
+    // preset's (stiffness = 2 × slope of its lateral tyre force at small
+    // slip and static load), and the design model differs from it.
+    let mm = &s["design_model_mismatch"];
+    let p = lpvev_vehicle::presets::egv_ch2();
+    let h = 1e-5;
+    let t = &p.tyre_front;
+    let fz = p.fz_static_front();
+    let cf_fd = (t.fy_pure(h, fz, t.mu_ref) - t.fy_pure(-h, fz, t.mu_ref)) / h;
+    assert!((num(&mm["simulator"]["cf"]) - cf_fd).abs() < 1e-6 * cf_fd);
+    assert_eq!(num(&mm["simulator"]["iz"]), p.iz);
+    assert!(num(&mm["simulator"]["a21"]).abs() < 1e-6);
+    assert!((num(&mm["design"]["cf"]) - num(&mm["simulator"]["cf"])).abs() > 1e3);
+    assert!(out.markdown.contains("## Design-model mismatch"));
     assert!(out.files.iter().any(|f| f.name == "test1.csv"));
     assert!(out.files.iter().any(|f| f.name == "test2_sideslip.png"));
     let csv = String::from_utf8(
