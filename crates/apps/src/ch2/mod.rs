@@ -80,7 +80,6 @@
 //! | `design.observerN.psi` | `[ψ₁, ψ₂, ψ₃]` | – |
 //! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s |
 //! | `design_model_mismatch.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model and of the preset's consistent model | kg, kg·m², m, N/rad, s⁻² |
-//! | `design_model_mismatch.consistent_model_measured` | recorded results with the consistent model (module doc): `gamma1`, `gamma2`, per test `[O1, O2]` of `norm2`, `norm_inf` (seed 1) | –, rad |
 //! | `tables.testT.observerN.norm2` | `‖e_β‖₂` (Tables 2.1/2.2 column 2), primary seed | rad |
 //! | `tables.testT.observerN.norm_inf` | `‖e_β‖∞` (column 3) | rad |
 //! | `tables.testT.improvement_percent.norm2` / `.norm_inf` | `100 (J₂ − J₁)/J₂` | % |
@@ -436,21 +435,6 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     Ok(out)
 }
 
-/// Results recorded with the consistent model (`DesignConfig::for_vehicle`
-/// of `egv_ch2`, full run, seed 1; module doc "Design-model mismatch"):
-/// `(γ*₁, γ*₂, [(test, [O1, O2] 2-norm, [O1, O2] ∞-norm)])`.
-const CONSISTENT_MODEL_MEASURED: (f64, f64, [MeasuredTest; 2]) = (
-    0.6239,
-    0.0001,
-    [
-        ("test1", [0.3249, 0.3114], [0.0653, 0.0608]),
-        ("test2", [0.1077, 0.1086], [0.0117, 0.0106]),
-    ],
-);
-
-/// `(test, [O1, O2] 2-norm, [O1, O2] ∞-norm)` of one recorded test.
-type MeasuredTest = (&'static str, [f64; 2], [f64; 2]);
-
 fn model_json(m: &lpvev_lpv::model::BicycleParams) -> Value {
     json!({
         "m": m.m, "iz": m.iz, "lf": m.lf, "lr": m.lr, "cf": m.cf, "cr": m.cr,
@@ -458,22 +442,14 @@ fn model_json(m: &lpvev_lpv::model::BicycleParams) -> Value {
     })
 }
 
-/// Both parameter sets (computed) and the recorded consistent-model results.
+/// Both parameter sets, computed from the design model and the preset.
 fn mismatch_json(
     design: &lpvev_lpv::model::BicycleParams,
     sim: &lpvev_lpv::model::BicycleParams,
 ) -> Value {
-    let (g1, g2, tests) = CONSISTENT_MODEL_MEASURED;
-    let mut measured = serde_json::Map::new();
-    measured.insert("gamma1".into(), json!(g1));
-    measured.insert("gamma2".into(), json!(g2));
-    for (t, n2, ninf) in tests {
-        measured.insert(t.into(), json!({"norm2": n2, "norm_inf": ninf}));
-    }
     json!({
         "design": model_json(design),
         "simulator": model_json(sim),
-        "consistent_model_measured": Value::Object(measured),
     })
 }
 
@@ -498,25 +474,12 @@ fn mismatch_markdown(m: &Value) -> String {
             g("simulator", k)
         ));
     }
-    let r = &m["consistent_model_measured"];
-    let v = |t: &str, k: &str, i: usize| r[t][k][i].as_f64().unwrap_or(f64::NAN);
-    s.push_str(&format!(
+    s.push_str(
         "\nThe simulator's stiffnesses are twice the small-slip slope of its Magic Formula at the static load; the preset is exactly neutral-steer \
-         (A₂₁ = 0), so the yaw rate carries no sideslip information in the consistent model.  Recorded with the consistent model (same options; \
-         γ*₁ = {:.4}, γ*₂ = {:.4}; certificates and yaw tracking hold): test 1 ‖e_β‖₂ Obs. 1 {:.4} vs Obs. 2 {:.4}, ‖e_β‖∞ {:.4} vs {:.4}; \
-         test 2 ‖e_β‖₂ {:.4} vs {:.4}, ‖e_β‖∞ {:.4} vs {:.4} (seed 1; test 1's 2-norm is lost on 5 of 5 seeds).  \
-         Observer 1 does not beat Observer 2 there, so the tables above use the spec's identified model.\n",
-        r["gamma1"].as_f64().unwrap_or(f64::NAN),
-        r["gamma2"].as_f64().unwrap_or(f64::NAN),
-        v("test1", "norm2", 0),
-        v("test1", "norm2", 1),
-        v("test1", "norm_inf", 0),
-        v("test1", "norm_inf", 1),
-        v("test2", "norm2", 0),
-        v("test2", "norm2", 1),
-        v("test2", "norm_inf", 0),
-        v("test2", "norm_inf", 1),
-    ));
+         (A₂₁ = 0), so the yaw rate carries no sideslip information in the consistent model (`DesignConfig::for_vehicle`).  With that model \
+         the certificates and yaw tracking hold but Observer 1 does not beat Observer 2 (module documentation, \"Design-model mismatch\"), \
+         so the tables above use the spec's identified model.\n",
+    );
     s
 }
 

@@ -57,6 +57,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         run: |o| chapters::run_chapter("ch3", lpvev_apps::ch3::run, o),
     },
     Experiment {
+        name: "ch4",
+        title: "Chapter 4: steering-actuator fault detection with the mixed finite-frequency H−/H∞ detector",
+        run: |o| chapters::run_chapter("ch4", lpvev_apps::ch4::run, o),
+    },
+    Experiment {
         name: "ch5",
         title: "Chapter 5: robust H∞ dynamic output-feedback yaw control by differential steering",
         run: |o| chapters::run_chapter("ch5", lpvev_apps::ch5::run, o),
