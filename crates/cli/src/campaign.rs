@@ -1,7 +1,8 @@
 //! `lpvev campaign SPEC [--design design.json] [--shard i/N] -o OUT/`: a
 //! robustness sweep of one scenario and one design over speeds, road
-//! friction, mass scales and seeds ([`crate::spec::campaign`]), run in
-//! parallel with rayon.
+//! friction, mass scales, channel delay bounds and seeds
+//! ([`crate::spec::campaign`]), run in parallel with rayon.  A `[channel]`
+//! of the campaign replaces the scenario's.
 //!
 //! Every case is a deterministic function of the spec and its index (its
 //! seed sets the sensor noise and the random steering), so results do not
@@ -10,12 +11,16 @@
 //! is the full run's.
 //!
 //! `OUT/results.jsonl`: one JSON object per case, in case order:
-//! `{"case": k, "speed_mps", "mu", "mass_scale", "seed", "metrics": {…}}`
+//! `{"case": k, "speed_mps", "mu", "mass_scale", "delay_s", "seed", "metrics": {…}}`
 //! (the keys of `simulate`'s metrics.json), or `"error": "…"` instead of
 //! `metrics` when that case's simulation failed.  `OUT/summary.json`:
 //! `metric`, `cases`, `failed`, `min`, `max`, `mean`, `worst_case`; the
 //! figure `summary.svg`/`.png` plots the metric against the speed, one
-//! series per (μ, mass scale); `OUT/design.json` is the design used.
+//! series per (μ, mass scale, delay); `OUT/design.json` is the design used.
+//!
+//! `--jsonl` streams the same lines to stdout as the cases finish (in
+//! completion order, which depends on the threads; each line carries its
+//! `case`), and prints nothing else there; the file keeps case order.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -74,6 +79,7 @@ fn case_line(
         "speed_mps": o.speed,
         "mu": o.mu,
         "mass_scale": o.mass_scale,
+        "delay_s": o.delay,
         "seed": o.seed,
     });
     match outcome {
@@ -90,12 +96,18 @@ pub fn run(
     shard: Option<Shard>,
     out: &Path,
     json: bool,
+    jsonl: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
     let spec: CampaignSpec = read_toml(spec_path)?;
     let cases = spec.sweep.cases().map_err(in_file(spec_path))?;
     let scenario_path = relative(spec_path, &spec.scenario);
-    let scenario: ScenarioSpec = read_toml(&scenario_path)?;
+    let mut scenario: ScenarioSpec = read_toml(&scenario_path)?;
+    if let Some(c) = &spec.channel {
+        // Checked here so that its errors name the campaign file.
+        c.resolve(None).map_err(in_file(spec_path))?;
+        scenario.channel = Some(c.clone());
+    }
     let design_path = match (design, &spec.design) {
         (Some(p), _) => p.to_path_buf(),
         (None, Some(p)) => relative(spec_path, p),
@@ -143,15 +155,22 @@ pub fn run(
                 .map(|c| c.metrics)
                 .map_err(|e| e.to_string());
             progress.inc(1);
-            case_line(*k, o, outcome)
+            let line = case_line(*k, o, outcome);
+            if jsonl {
+                use std::io::Write;
+                let mut stdout = std::io::stdout().lock();
+                let _ = writeln!(stdout, "{line}");
+                let _ = stdout.flush();
+            }
+            line
         })
         .collect();
     progress.finish_and_clear();
 
-    let mut jsonl = String::new();
+    let mut results = String::new();
     for l in &lines {
-        jsonl.push_str(&serde_json::to_string(l)?);
-        jsonl.push('\n');
+        results.push_str(&serde_json::to_string(l)?);
+        results.push('\n');
     }
     let values: Vec<(usize, f64)> = lines
         .iter()
@@ -189,7 +208,7 @@ pub fn run(
         "worst_case": worst.map(|w| w.0),
     });
     let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("results.jsonl".into(), jsonl.into_bytes()),
+        ("results.jsonl".into(), results.into_bytes()),
         ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
         ("design.json".into(), serde_json::to_vec_pretty(&d)?),
         (
@@ -210,7 +229,7 @@ pub fn run(
     write_atomically(out, &files)?;
     if json {
         println!("{summary}");
-    } else if !quiet {
+    } else if !quiet && !jsonl {
         println!(
             "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
             lines.len(),
@@ -232,11 +251,14 @@ fn summary_figure(metric: &str, lines: &[Value], cases: &[Overrides]) -> Figure 
             continue;
         };
         let o = &cases[k as usize];
-        let label = format!(
+        let mut label = format!(
             "μ = {}, mass × {}",
             o.mu.map_or("spec".into(), |m| m.to_string()),
             o.mass_scale.map_or("1".into(), |m| m.to_string())
         );
+        if let Some(d) = o.delay {
+            label.push_str(&format!(", τ ≤ {} ms", d * 1e3));
+        }
         let x = o.speed.map_or(k as f64, |v| v * 3.6);
         match groups.iter_mut().find(|g| g.0 == label) {
             Some(g) => g.1.push((x, v)),

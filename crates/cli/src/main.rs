@@ -9,7 +9,7 @@
 //! lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
-//! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] -o OUT/
+//! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] -o OUT/
 //! ```
 //!
 //! Exit codes: 0 on success (a solved SDP file whatever its status), 1 when
@@ -148,7 +148,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Robustness sweep of a scenario (speed, μ, mass, seeds) in parallel.
+    /// Robustness sweep of a scenario (speed, μ, mass, delay, seeds) in parallel.
     Campaign {
         /// The campaign spec (see examples/campaign.toml).
         spec: PathBuf,
@@ -162,8 +162,11 @@ enum Command {
         #[arg(short, long)]
         out: PathBuf,
         /// Print the summary as one JSON object.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "jsonl")]
         json: bool,
+        /// Stream one JSON line per case to stdout as it finishes.
+        #[arg(long)]
+        jsonl: bool,
     },
     /// Poles, H∞ and H2 norms of a continuous-time system given as JSON
     /// `{"a": [[..]], "b": [[..]], "c": [[..]], "d": [[..]]}`.
@@ -222,7 +225,16 @@ fn main() -> ExitCode {
             shard,
             out,
             json,
-        } => campaign::run(&spec, design.as_deref(), shard, &out, json, cli.quiet),
+            jsonl,
+        } => campaign::run(
+            &spec,
+            design.as_deref(),
+            shard,
+            &out,
+            json,
+            jsonl,
+            cli.quiet,
+        ),
     };
     match result {
         Ok(code) => code,

@@ -185,6 +185,9 @@ fn simulation(s: &Scenario) -> Result<Simulation, CliError> {
     if let Some(c) = &s.channel {
         sim = sim.with_sensor_channel(c.clone()).map_err(sim_err)?;
     }
+    if let Some(d) = &s.driver {
+        sim.driver_mut().preview = d.clone();
+    }
     Ok(sim)
 }
 

@@ -10,17 +10,22 @@
 //! speed = ["20 km/h", "30 km/h", "36 km/h"]
 //! mu = [0.5, 0.9]
 //! mass_scale = [1.0, 1.2]
+//! delay = ["10 ms", "30 ms"]        # needs a [channel] (scenario or campaign)
 //! seeds = [1, 2]
+//!
+//! [channel]                         # replaces the scenario's channel
+//! delay = "30 ms"
+//! dropout = 0.1
 //! ```
 //!
 //! Case `k` (from 0) enumerates the axes with `seeds` fastest, then
-//! `mass_scale`, `mu`, `speed`; an empty or absent axis keeps the
+//! `delay`, `mass_scale`, `mu`, `speed`; an empty or absent axis keeps the
 //! scenario's value.
 
 use serde::{Deserialize, Serialize};
 
 use super::quantity::{positive, Dim, Quantity};
-use super::scenario::Overrides;
+use super::scenario::{ChannelSpec, Overrides};
 use super::SpecError;
 
 /// A campaign.
@@ -38,6 +43,8 @@ pub struct CampaignSpec {
     pub metric: Option<String>,
     /// The sweep axes.
     pub sweep: SweepSpec,
+    /// Sensor → block channel replacing the scenario's (optional).
+    pub channel: Option<ChannelSpec>,
 }
 
 /// `[sweep]`.
@@ -53,6 +60,9 @@ pub struct SweepSpec {
     /// Mass and yaw-inertia scale factors.
     #[serde(default)]
     pub mass_scale: Vec<f64>,
+    /// Upper bounds τ_hi of the channel delay [s] (0–1 s).
+    #[serde(default)]
+    pub delay: Vec<Quantity>,
     /// Seeds of the sensor noise (and random steering).
     #[serde(default)]
     pub seeds: Vec<u64>,
@@ -88,6 +98,23 @@ impl SweepSpec {
                 ));
             }
         }
+        let delays = self
+            .delay
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                let field = format!("sweep.delay[{i}]");
+                let d = super::quantity::nonneg(q, &field, Dim::Time)?;
+                if d > 1.0 {
+                    return Err(SpecError::field(
+                        &field,
+                        q.as_written(),
+                        "must be at most 1 s",
+                    ));
+                }
+                Ok(Some(d))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let axis = |v: Vec<Option<f64>>| if v.is_empty() { vec![None] } else { v };
         let speeds = axis(speeds);
         let mus = axis(self.mu.iter().map(|&m| Some(m)).collect());
@@ -97,7 +124,8 @@ impl SweepSpec {
         } else {
             self.seeds.iter().map(|&s| Some(s)).collect()
         };
-        let total = speeds.len() * mus.len() * masses.len() * seeds.len();
+        let delays = axis(delays);
+        let total = speeds.len() * mus.len() * masses.len() * delays.len() * seeds.len();
         if total > MAX_CASES {
             return Err(SpecError::field(
                 "sweep",
@@ -109,13 +137,16 @@ impl SweepSpec {
         for &speed in &speeds {
             for &mu in &mus {
                 for &mass_scale in &masses {
-                    for &seed in &seeds {
-                        cases.push(Overrides {
-                            speed,
-                            mu,
-                            mass_scale,
-                            seed,
-                        });
+                    for &delay in &delays {
+                        for &seed in &seeds {
+                            cases.push(Overrides {
+                                speed,
+                                mu,
+                                mass_scale,
+                                delay,
+                                seed,
+                            });
+                        }
                     }
                 }
             }
@@ -134,6 +165,7 @@ mod tests {
             speed: vec![Quantity::Si(10.0), Quantity::Text("72 km/h".into())],
             mu: vec![0.5, 0.9],
             mass_scale: vec![],
+            delay: vec![],
             seeds: vec![1, 2, 3],
         };
         let c = s.cases().unwrap();
@@ -142,6 +174,37 @@ mod tests {
         assert_eq!(c[1].seed, Some(2));
         assert_eq!(c[3].mu, Some(0.9));
         assert_eq!(c[6].speed, Some(20.0));
-        assert!(c.iter().all(|o| o.mass_scale.is_none()));
+        assert!(c
+            .iter()
+            .all(|o| o.mass_scale.is_none() && o.delay.is_none()));
+    }
+
+    #[test]
+    fn the_delay_axis_sits_between_mass_and_seeds_and_is_bounded() {
+        let s = SweepSpec {
+            mass_scale: vec![1.0, 1.2],
+            delay: vec![Quantity::Text("10 ms".into()), Quantity::Si(0.05)],
+            seeds: vec![1, 2],
+            ..Default::default()
+        };
+        let c = s.cases().unwrap();
+        assert_eq!(c.len(), 8);
+        assert_eq!((c[1].delay, c[1].seed), (Some(0.01), Some(2)));
+        assert_eq!((c[2].delay, c[2].mass_scale), (Some(0.05), Some(1.0)));
+        assert_eq!(c[4].mass_scale, Some(1.2));
+        for bad in [
+            Quantity::Si(-0.01),
+            Quantity::Text("2 s".into()),
+            Quantity::Text("3 km/h".into()),
+        ] {
+            let e = SweepSpec {
+                delay: vec![Quantity::Si(0.0), bad.clone()],
+                ..Default::default()
+            }
+            .cases()
+            .unwrap_err();
+            assert_eq!(e.field, "sweep.delay[1]", "{bad:?}");
+            assert_eq!(e.value, bad.as_written());
+        }
     }
 }

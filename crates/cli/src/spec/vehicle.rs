@@ -31,64 +31,187 @@ const PRESETS: &[(&str, Preset)] = &[
     ("cr_vehicle2", presets::cr_vehicle2),
 ];
 
-/// A vehicle: a preset of the simulator and overrides of its bicycle-model
-/// parameters.  An override of `m`, `lf` or `lr` changes the static axle
-/// loads; the tyres keep their stiffness per unit load, so `C_f`, `C_r`
-/// follow unless `cf`, `cr` are given too.
+/// A vehicle: a preset of the simulator with overrides, or a full
+/// parameter table.
+///
+/// * `preset = "…"`: the unit-aware overrides `m`, `iz`, `lf`, `lr`, `cf`,
+///   `cr` below, plus any other field of the simulator's `VehicleParams`
+///   (SI, its field names and sub-tables: `h_cg = 0.5`,
+///   `[vehicle.tyre_front] …`) replacing the preset's value.  An override of
+///   `m`, `lf` or `lr` changes the static axle loads; the tyres keep their
+///   stiffness per unit load, so `C_f`, `C_r` follow unless `cf`, `cr` are
+///   given too.
+/// * no `preset`: every field of `VehicleParams` (the simulator's TOML
+///   form of a preset); `m`, `iz`, `lf`, `lr` may carry units.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Preset name: `egv_ch2` (chapters 2–3 electric ground vehicle, 880 kg),
     /// `egv_ch4`, `car_ch5`, `car_ch6` (1500 kg passenger car), `fwia_ch7`
     /// (four-wheel-independent-actuated EV), `cr_vehicle2` (CommonRoad).
-    pub preset: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
     /// Mass `m` [kg].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub m: Option<Quantity>,
     /// Yaw inertia `I_z` [kg·m²].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub iz: Option<Quantity>,
     /// CG to front axle `l_f` [m].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lf: Option<Quantity>,
     /// CG to rear axle `l_r` [m].
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lr: Option<Quantity>,
     /// Front axle cornering stiffness `C_f` [N/rad] (both tyres).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub cf: Option<Quantity>,
     /// Rear axle cornering stiffness `C_r` [N/rad] (both tyres).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub cr: Option<Quantity>,
+    /// Any other field of `VehicleParams` (SI).
+    #[serde(flatten)]
+    pub fields: toml::Table,
+}
+
+/// Replaces fields of `base` by those of `top` (tables merge key by key,
+/// a one-key table — an enum variant — is replaced whole) and reads the
+/// result back as `T`; errors are named `{prefix}.…`.
+pub fn overlay<T>(prefix: &str, base: &T, top: &toml::Table) -> Result<T, SpecError>
+where
+    T: Serialize + serde::de::DeserializeOwned + Clone,
+{
+    if top.is_empty() {
+        return Ok(base.clone());
+    }
+    let text =
+        toml::to_string(base).map_err(|e| SpecError::field(prefix, "(table)", e.to_string()))?;
+    let mut table: toml::Table =
+        toml::from_str(&text).map_err(|e| SpecError::field(prefix, "(table)", e.to_string()))?;
+    merge(&mut table, top);
+    from_table(prefix, table, top)
+}
+
+fn merge(base: &mut toml::Table, top: &toml::Table) {
+    for (k, v) in top {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(t))
+                if b.len() > 1 || t.keys().all(|k| b.contains_key(k)) =>
+            {
+                merge(b, t)
+            }
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// The dotted path of `key` inside `t`, if present.
+fn locate(t: &toml::Table, key: &str) -> Option<String> {
+    if t.contains_key(key) {
+        return Some(key.to_string());
+    }
+    t.iter().find_map(|(k, v)| match v {
+        toml::Value::Table(sub) => locate(sub, key).map(|p| format!("{k}.{p}")),
+        _ => None,
+    })
+}
+
+/// The value at a dotted path of `t`, as written.
+fn lookup(t: &toml::Table, path: &str) -> Option<String> {
+    let (head, rest) = match path.split_once('.') {
+        Some((h, r)) => (h, Some(r)),
+        None => (path, None),
+    };
+    match (t.get(head)?, rest) {
+        (toml::Value::Table(sub), Some(r)) => lookup(sub, r),
+        (toml::Value::Table(_), None) => Some("(table)".into()),
+        (v, None) => Some(v.to_string()),
+        _ => None,
+    }
+}
+
+fn from_table<T: serde::de::DeserializeOwned>(
+    prefix: &str,
+    table: toml::Table,
+    written: &toml::Table,
+) -> Result<T, SpecError> {
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            let msg = e.message().trim().to_string();
+            // Name the offending key when the message quotes one.
+            let key = msg
+                .split('`')
+                .nth(1)
+                .and_then(|k| locate(written, k))
+                .map(|p| format!("{prefix}.{p}"))
+                .unwrap_or_else(|| prefix.to_string());
+            let value = key
+                .strip_prefix(&format!("{prefix}."))
+                .and_then(|p| lookup(written, p))
+                .unwrap_or_else(|| "(table)".to_string());
+            SpecError::field(&key, value, msg)
+        })
 }
 
 impl VehicleSpec {
     /// The simulator's parameter set with the overrides applied and validated.
     pub fn resolve(&self) -> Result<VehicleParams, SpecError> {
-        let Some((_, make)) = PRESETS.iter().find(|(n, _)| *n == self.preset) else {
-            return Err(SpecError::field(
-                "vehicle.preset",
-                format!("\"{}\"", self.preset),
-                format!(
-                    "unknown preset; known: {}",
-                    PRESETS
-                        .iter()
-                        .map(|(n, _)| *n)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        };
-        let mut p = make();
         let get = |q: &Option<Quantity>, name: &str, dim| -> Result<Option<f64>, SpecError> {
             q.as_ref()
                 .map(|q| positive(q, &format!("vehicle.{name}"), dim))
                 .transpose()
         };
-        if let Some(m) = get(&self.m, "m", Dim::Mass)? {
+        let m = get(&self.m, "m", Dim::Mass)?;
+        let iz = get(&self.iz, "iz", Dim::Inertia)?;
+        let lf = get(&self.lf, "lf", Dim::Length)?;
+        let lr = get(&self.lr, "lr", Dim::Length)?;
+        let mut p = match &self.preset {
+            Some(name) => {
+                let Some((_, make)) = PRESETS.iter().find(|(n, _)| n == name) else {
+                    return Err(SpecError::field(
+                        "vehicle.preset",
+                        format!("\"{name}\""),
+                        format!(
+                            "unknown preset; known: {}",
+                            PRESETS
+                                .iter()
+                                .map(|(n, _)| *n)
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ));
+                };
+                overlay("vehicle", &make(), &self.fields)?
+            }
+            None => {
+                if self.fields.is_empty() {
+                    return Err(SpecError::field(
+                        "vehicle.preset",
+                        "(missing)",
+                        "give a preset or every field of the parameter set",
+                    ));
+                }
+                let mut t = self.fields.clone();
+                for (k, v) in [("m", m), ("iz", iz), ("lf", lf), ("lr", lr)] {
+                    if let Some(v) = v {
+                        t.insert(k.into(), toml::Value::Float(v));
+                    }
+                }
+                from_table("vehicle", t, &self.fields)?
+            }
+        };
+        if let Some(m) = m {
             p.m = m;
         }
-        if let Some(iz) = get(&self.iz, "iz", Dim::Inertia)? {
+        if let Some(iz) = iz {
             p.iz = iz;
         }
-        if let Some(lf) = get(&self.lf, "lf", Dim::Length)? {
+        if let Some(lf) = lf {
             p.lf = lf;
         }
-        if let Some(lr) = get(&self.lr, "lr", Dim::Length)? {
+        if let Some(lr) = lr {
             p.lr = lr;
         }
         let cf = get(&self.cf, "cf", Dim::Stiffness)?;
@@ -103,7 +226,7 @@ impl VehicleSpec {
                 value,
                 reason,
             } => SpecError::field(&format!("vehicle.{field}"), format!("{value}"), reason),
-            other => SpecError::field("vehicle", self.preset.clone(), other.to_string()),
+            other => SpecError::field("vehicle", p.name.clone(), other.to_string()),
         })?;
         Ok(p)
     }
@@ -129,7 +252,7 @@ mod tests {
     #[test]
     fn overrides_reach_the_design_model() {
         let spec = VehicleSpec {
-            preset: "car_ch6".into(),
+            preset: Some("car_ch6".into()),
             m: Some(Quantity::Text("1.6 t".into())),
             cf: Some(Quantity::Si(50_000.0)),
             ..Default::default()
@@ -146,7 +269,7 @@ mod tests {
     #[test]
     fn unknown_presets_and_bad_values_are_named() {
         let e = VehicleSpec {
-            preset: "tesla".into(),
+            preset: Some("tesla".into()),
             ..Default::default()
         }
         .resolve()
@@ -154,7 +277,7 @@ mod tests {
         assert_eq!(e.field, "vehicle.preset");
         assert!(e.reason.contains("egv_ch2"));
         let e = VehicleSpec {
-            preset: "egv_ch2".into(),
+            preset: Some("egv_ch2".into()),
             iz: Some(Quantity::Si(-3.0)),
             ..Default::default()
         }
