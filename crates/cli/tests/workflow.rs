@@ -213,6 +213,21 @@ fn state_feedback_design_and_simulation_on_a_lossy_channel() {
     let trace = std::fs::read_to_string(run.join("trace.csv")).expect("trace");
     let header = trace.lines().next().unwrap();
     assert!(header.contains("mz_cmd_nm") && header.contains("net_dropped"));
+    // Export: the C feedback step reproduces the lpvev-rt step on the
+    // recorded measurements (vx, β_m, r_m of the trace).
+    let (h, rows) = table(&trace);
+    let c_header = dir.join("design.h");
+    ok(&lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&c_header),
+        "--quiet",
+    ]));
+    match find_cc() {
+        Some(cc) => compare_c_feedback(&cc, &dir, &d, &rows, &h),
+        None => eprintln!("SKIPPED: no `cc` on PATH, the exported C header was not compiled"),
+    }
     // Observer-based: M_z = K(vx) x̂ with the chapter-1 observer in the loop.
     let obs = observer_design(&dir);
     let run2 = dir.join("run_observer_based");
@@ -943,4 +958,241 @@ fn an_infeasible_design_is_exit_1_and_writes_nothing() {
     assert!(stderr(&o).contains("design failed"), "{}", stderr(&o));
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_path_with_the_preview_driver_braking_and_a_uniform_delay_channel() {
+    let dir = scratch("path");
+    let design = observer_design(&dir);
+    let run = dir.join("run");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_path.toml"),
+        "--design",
+        &s(&design),
+        "-o",
+        &s(&run),
+        "--quiet",
+    ]));
+    let m = json(&run.join("metrics.json"));
+    // Kinematics of the curve: r = v κ = 10 m/s · 0.025 1/m = 0.25 rad/s once
+    // the driver follows it (small overshoot allowed).
+    let r = num(&m, "max_abs_r_radps");
+    assert!((0.2..0.35).contains(&r), "{m}");
+    // Hard braking from 6 s: the car slows, never faster than μ g allows.
+    let vx = num(&m, "final_vx_mps");
+    assert!(
+        vx < 10.0 - 2.0 && vx >= 10.0 - 0.9 * 9.81 * 2.0 - 0.5,
+        "{m}"
+    );
+    let trace = std::fs::read_to_string(run.join("trace.csv")).unwrap();
+    let (h, rows) = table(&trace);
+    // The channel's age of data stays within its bound τ_hi + N_max h_s + h_s
+    // (+ one plant step).
+    let age = column(&h, "net_age_s");
+    let worst = rows.iter().map(|r| r[age]).fold(0.0, f64::max);
+    assert!(
+        worst <= 0.020 + 3.0 * 2.5e-3 + 2.5e-3 + 1e-3 + 1e-9,
+        "{worst}"
+    );
+    assert!(worst >= 0.005, "{worst}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn campaign_delay_axis_streams_json_lines_and_quiet_silences_everything() {
+    let dir = scratch("delay");
+    let design = dir.join("design_observer.json");
+    // Off a terminal and without --quiet: a text summary on stdout, no progress on stderr.
+    let o = lpvev(&["design", &example("ch1_observer.toml"), "-o", &s(&design)]);
+    ok(&o);
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
+    assert!(!o.stdout.is_empty());
+    let out = dir.join("run");
+    let o = lpvev(&[
+        "campaign",
+        &example("campaign_delay.toml"),
+        "--design",
+        &s(&design),
+        "--jsonl",
+        "-o",
+        &s(&out),
+    ]);
+    ok(&o);
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
+    let mut streamed: Vec<Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("every stdout line is JSON"))
+        .collect();
+    let file: Vec<Value> = std::fs::read_to_string(out.join("results.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(file.len(), 4);
+    let cases: Vec<u64> = file.iter().map(|l| l["case"].as_u64().unwrap()).collect();
+    assert_eq!(cases, vec![0, 1, 2, 3], "the file is in case order");
+    streamed.sort_by_key(|l| l["case"].as_u64());
+    assert_eq!(streamed, file, "the stream holds the same lines");
+    let delays: Vec<f64> = file.iter().map(|l| num(l, "delay_s")).collect();
+    assert_eq!(delays, vec![0.0, 0.0, 0.1, 0.1]);
+    // The observer sees the yaw rate 100 ms late: its estimate of the
+    // current sideslip gets worse (physics of the stale data, seed by seed).
+    for k in 0..2 {
+        let (fresh, stale) = (
+            num(&file[k]["metrics"], "beta_error_rms_rad"),
+            num(&file[k + 2]["metrics"], "beta_error_rms_rad"),
+        );
+        assert!(stale > 1.2 * fresh, "seed {k}: {stale} vs {fresh}");
+    }
+    // --quiet: nothing on stdout or stderr.
+    let q = dir.join("quiet");
+    let o = lpvev(&[
+        "campaign",
+        &example("campaign_delay.toml"),
+        "--design",
+        &s(&design),
+        "--shard",
+        "1/2",
+        "-o",
+        &s(&q),
+        "--quiet",
+    ]);
+    ok(&o);
+    assert!(o.stdout.is_empty() && o.stderr.is_empty(), "{}", stderr(&o));
+    let o = lpvev(&[
+        "design",
+        &example("ch1_observer.toml"),
+        "-o",
+        &s(&dir.join("d2.json")),
+        "--quiet",
+    ]);
+    ok(&o);
+    assert!(o.stdout.is_empty() && o.stderr.is_empty(), "{}", stderr(&o));
+    // --json and --jsonl exclude each other; a delay axis needs a channel.
+    let o = lpvev(&[
+        "campaign",
+        &example("campaign_delay.toml"),
+        "--design",
+        &s(&design),
+        "--json",
+        "--jsonl",
+        "-o",
+        &s(&dir.join("x")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let c = std::fs::read_to_string(example("campaign_delay.toml")).unwrap();
+    let bad = dir.join("no_channel.toml");
+    let cut = c.find("[channel]").unwrap();
+    std::fs::write(
+        &bad,
+        c[..cut].replace("scenario_sine.toml", &example("scenario_sine.toml")),
+    )
+    .unwrap();
+    let x = dir.join("x");
+    fails_with(
+        &["campaign", &s(&bad), "--design", &s(&design), "-o", &s(&x)],
+        &x,
+        &["scenario_sine.toml", "sweep.delay", "[channel]"],
+    );
+    std::fs::write(
+        &bad,
+        c.replace("scenario_sine.toml", &example("scenario_sine.toml"))
+            .replace("delay = \"30 ms\"", "delay = \"30 ms\"\ndropout = 2.0"),
+    )
+    .unwrap();
+    fails_with(
+        &["campaign", &s(&bad), "--design", &s(&design), "-o", &s(&x)],
+        &x,
+        &["no_channel.toml", "channel.dropout", "2"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+const DRIVER_FEEDBACK: &str = r#"
+#include <stdio.h>
+#include "design.h"
+/* stdin: "vx beta r limit" per line; stdout: "mz saturated". */
+int main(void) {
+    double vx, z[LPVEV_NX], limit, eta[LPVEV_NV], mz;
+    int sat;
+    while (scanf("%lf %lf %lf %lf", &vx, &z[0], &z[1], &limit) == 4) {
+        if (lpvev_weights(vx, eta) != 0) return 3;
+        if (lpvev_feedback_step(eta, z, -limit, limit, &mz, &sat) != 0) return 4;
+        printf("%.17g %d\n", mz, sat);
+    }
+    return 0;
+}
+"#;
+
+fn compare_c_feedback(cc: &str, dir: &Path, d: &Value, rows: &[Vec<f64>], h: &[String]) {
+    std::fs::write(dir.join("driver_fb.c"), DRIVER_FEEDBACK).unwrap();
+    let exe = dir.join("driver_fb");
+    let build = Command::new(cc)
+        .args(["-std=c99", "-Wall", "-Werror", "-O2", "-o"])
+        .arg(&exe)
+        .arg(dir.join("driver_fb.c"))
+        .arg("-lm")
+        .current_dir(dir)
+        .output()
+        .expect("cc runs");
+    assert!(build.status.success(), "cc failed: {}", stderr(&build));
+    assert_eq!(d["scheduling"]["polytope"], "chord");
+    let gains: Vec<Vec<Vec<f64>>> = d["gains"].as_array().unwrap().iter().map(mat).collect();
+    assert_eq!(gains.len(), 3);
+    let k: [[[f64; 2]; 1]; 3] = std::array::from_fn(|j| [[gains[j][0][0], gains[j][0][1]]]);
+    let weights = lpvev_rt::weights::ChordWeights::new(
+        num(&d["scheduling"], "v_min_mps"),
+        num(&d["scheduling"], "v_max_mps"),
+    )
+    .unwrap();
+    let (cv, cb, cr) = (
+        column(h, "vx_wheel_mps"),
+        column(h, "beta_meas_rad"),
+        column(h, "r_meas_radps"),
+    );
+    // Two limits: one that never binds and one that often does.
+    let mut input = String::new();
+    let mut want = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let limit = if i % 2 == 0 { 1e9 } else { 150.0 };
+        input.push_str(&format!(
+            "{:?} {:?} {:?} {:?}\n",
+            r[cv], r[cb], r[cr], limit
+        ));
+        let fb = lpvev_rt::controller::Feedback::new(k, [-limit], [limit]).unwrap();
+        let eta = weights.weights(r[cv]).unwrap();
+        let u = fb.step(&eta, &[r[cb], r[cr]]).unwrap();
+        want.push((u.u[0], u.saturated));
+    }
+    use std::io::Write;
+    let mut child = Command::new(&exe)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("driver runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "driver exit {:?}", out.status);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut n = 0;
+    for (line, (mz, sat)) in text.lines().zip(&want) {
+        let mut it = line.split(' ');
+        let c: f64 = it.next().unwrap().parse().unwrap();
+        let cs = it.next().unwrap() == "1";
+        assert!(
+            (c - mz).abs() <= 1e-12 * (1.0 + mz.abs()),
+            "C {c:e} vs Rust {mz:e} at row {n}"
+        );
+        assert_eq!(cs, *sat, "saturation flag at row {n}");
+        n += 1;
+    }
+    assert_eq!(n, rows.len(), "one output line per row");
+    assert!(want.iter().any(|w| w.1) && want.iter().any(|w| !w.1 && w.0.abs() > 10.0));
 }

@@ -104,12 +104,20 @@ mod tests {
             include_str!("../../../../examples/scenario_channel.toml"),
         ),
         (
+            "scenario",
+            include_str!("../../../../examples/scenario_path.toml"),
+        ),
+        (
             "columns",
             include_str!("../../../../examples/replay_columns.toml"),
         ),
         (
             "campaign",
             include_str!("../../../../examples/campaign.toml"),
+        ),
+        (
+            "campaign",
+            include_str!("../../../../examples/campaign_delay.toml"),
         ),
     ];
 
@@ -128,11 +136,13 @@ mod tests {
                 .resolve()
                 .map(|_| ())
                 .map_err(in_file(p)),
-            _ => parse_toml::<CampaignSpec>(p, text)?
-                .sweep
-                .cases()
-                .map(|_| ())
-                .map_err(in_file(p)),
+            _ => {
+                let c = parse_toml::<CampaignSpec>(p, text)?;
+                if let Some(ch) = &c.channel {
+                    ch.resolve(None).map_err(in_file(p))?;
+                }
+                c.sweep.cases().map(|_| ()).map_err(in_file(p))
+            }
         }
     }
 
@@ -182,12 +192,12 @@ mod tests {
 
     proptest! {
         #[test]
-        fn arbitrary_text_never_panics(text in "\\PC{0,400}", k in 0usize..6) {
+        fn arbitrary_text_never_panics(text in "\\PC{0,400}", k in 0usize..8) {
             let _ = check(EXAMPLES[k].0, &text);
         }
 
         #[test]
-        fn arbitrary_field_values_never_panic(k in 0usize..6, n in 0usize..40, v in value()) {
+        fn arbitrary_field_values_never_panic(k in 0usize..8, n in 0usize..40, v in value()) {
             let (kind, text) = EXAMPLES[k];
             let _ = check(kind, &mutate(text, n, &v));
         }

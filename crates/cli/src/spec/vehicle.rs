@@ -117,6 +117,15 @@ fn locate(t: &toml::Table, key: &str) -> Option<String> {
     })
 }
 
+/// The dotted path of a string value `v` inside `t`, if present.
+fn locate_string(t: &toml::Table, v: &str) -> Option<String> {
+    t.iter().find_map(|(k, x)| match x {
+        toml::Value::String(s) if s == v => Some(k.clone()),
+        toml::Value::Table(sub) => locate_string(sub, v).map(|p| format!("{k}.{p}")),
+        _ => None,
+    })
+}
+
 /// The value at a dotted path of `t`, as written.
 fn lookup(t: &toml::Table, path: &str) -> Option<String> {
     let (head, rest) = match path.split_once('.') {
@@ -145,6 +154,12 @@ fn from_table<T: serde::de::DeserializeOwned>(
                 .split('`')
                 .nth(1)
                 .and_then(|k| locate(written, k))
+                // Or a string value of the wrong type.
+                .or_else(|| {
+                    msg.split('"')
+                        .nth(1)
+                        .and_then(|v| locate_string(written, v))
+                })
                 .map(|p| format!("{prefix}.{p}"))
                 .unwrap_or_else(|| prefix.to_string());
             let value = key
