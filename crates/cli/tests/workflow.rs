@@ -982,7 +982,7 @@ fn a_path_with_the_preview_driver_braking_and_a_uniform_delay_channel() {
     // Hard braking from 6 s: the car slows, never faster than μ g allows.
     let vx = num(&m, "final_vx_mps");
     assert!(
-        vx < 10.0 - 2.0 && vx >= 10.0 - 0.9 * 9.81 * 2.0 - 0.5,
+        (10.0 - 0.9 * 9.81 * 2.0 - 0.5..10.0 - 2.0).contains(&vx),
         "{m}"
     );
     let trace = std::fs::read_to_string(run.join("trace.csv")).unwrap();
