@@ -1,6 +1,17 @@
 //! The scenario of `lpvev simulate` and `lpvev campaign`: vehicle,
-//! manoeuvre, road friction, sensors, steering faults and the networked
-//! channel, mapped onto the simulator's API (`lpvev_vehicle`).
+//! manoeuvre, speed profile, path-following driver, road friction,
+//! sensors, steering faults and the networked channel, mapped onto the
+//! simulator's API (`lpvev_vehicle`).
+//!
+//! Every manoeuvre of the simulator is reachable: the named kinds of
+//! [`ManoeuvreSpec`] take quantities with units and the simulator's
+//! defaults, and `kind = "custom"` embeds the simulator's own
+//! [`Manoeuvre`] type.  Sensor settings and vehicle parameters accept any
+//! field of the simulator's `SensorConfig` / `VehicleParams` (SI) over a
+//! base set ([`super::vehicle::overlay`]).  After building, every object is
+//! checked with the simulator's `validate()`, whose errors name the field
+//! and the value.  The reference of every field (unit, default, range) is
+//! `crates/cli/SPECS.md`.
 //!
 //! ```toml
 //! [vehicle]
