@@ -34,14 +34,32 @@ fn chapter_3_runs_and_its_claims_hold() {
     assert!(out.passed(), "a chapter-3 check failed");
     let s = &out.summary;
 
-    // Identification: stiffnesses within 5 % on noise-free measurements.
-    for k in ["cf_error_pct", "cr_error_pct"] {
+    // Identification: c_f, c_r, I_z within 5 % of the simulator's linear
+    // values, recomputed here from the preset (axle stiffness 2·cKy·F_z,static:
+    // the Magic Formula's B·C·D with D = F_z, B = cKy/C), with the default
+    // noisy sensors and with noise-free ones.
+    let p = lpvev_vehicle::params::presets::egv_ch2();
+    let truth = [
+        ("cf", 2.0 * p.tyre_front.cky * p.fz_static_front()),
+        ("cr", 2.0 * p.tyre_rear.cky * p.fz_static_rear()),
+        ("iz", p.iz),
+    ];
+    for (k, want) in truth {
+        let noisy = num(s, &["identification", k]);
+        let clean = num(s, &["identification", "noise_free", k]);
+        assert!((noisy / want - 1.0).abs() < 0.05, "{k}: {noisy} vs {want}");
         assert!(
-            num(s, &["identification", "noise_free", k]).abs() < 5.0,
-            "{k}"
+            (clean / want - 1.0).abs() < 0.05,
+            "{k} noise-free: {clean} vs {want}"
         );
     }
     assert!(num(s, &["identification", "cost"]) <= num(s, &["identification", "cost_at_truth"]));
+    // The default sensors' gyro bias is 2 mrad/s plus a slow random walk.
+    let b = num(s, &["identification", "gyro_bias_radps"]);
+    assert!((b - 0.002).abs() < 1e-3, "gyro bias {b}");
+    // Second log: the identified model predicts the yaw rate and the true sideslip.
+    assert!(num(s, &["validation", "fit_r"]) > 0.9);
+    assert!(num(s, &["validation", "fit_beta_true"]) > 0.8);
 
     // Table 3.2: non-decreasing with the band; decoupled never above as printed.
     let printed: Vec<f64> = ["w0_1", "w1", "w0_8pi", "w10"]

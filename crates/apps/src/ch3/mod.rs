@@ -5,14 +5,20 @@
 //! simulator (`presets::egv_ch2`, Pacejka tyres):
 //!
 //! 1. **Identification** (§3.3, [`identification`]): two simulated logs with
-//!    band-limited random steering and a random speed profile, measured by
-//!    the simulated GPS/INS and gyro; `(c_f, c_r, I_z)` minimise the cost
-//!    (3.3) on the first log (Nelder–Mead on `log θ`, three starts) and are
-//!    validated on the second.  Reference ("true") values, independent of
-//!    the identification: the small-slip axle stiffness `2·B·C·D` of the
-//!    simulator's Magic Formula at the static axle load (`B·C·D = ∂F_y/∂α`
-//!    at `α = 0`, also checked by a finite difference of the formula) and
-//!    the simulator's `I_z`.
+//!    band-limited random steering (to 1.5 Hz, 0.02 rad RMS, linear tyre
+//!    regime) and a random speed profile, measured by the simulated GPS/INS
+//!    and gyro; `(c_f, c_r, I_z)` minimise the cost (3.3) on the first log
+//!    (Nelder–Mead on `log θ`, two starts) and are validated on the second.
+//!    The model output includes the simulator's known tyre relaxation length
+//!    and pneumatic trail, the GPS sideslip path (10 Hz hold, latency) and a
+//!    gyro bias as a fourth parameter; the book's model alone is run on the
+//!    same log as the baseline (`identification.book_model.*`: −9 %, −19 %,
+//!    −6 % against +1.6 %, +2.4 %, +4.8 % with the additions).  Reference
+//!    ("true") values, independent of the identification: the small-slip
+//!    axle stiffness `2·B·C·D` of the simulator's Magic Formula at the
+//!    static axle load (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
+//!    finite difference of the formula; the force is linear in the load, so
+//!    lateral load transfer leaves it unchanged) and the simulator's `I_z`.
 //! 2. **Uncertain model** (Part D): the identified stiffnesses are the
 //!    maxima; `c = (1+κ)/2·c_max`, `Δc = (1−κ)/2·c_max`, `κ = 2/3`.
 //! 3. **Design** (Corollary 3.1): `vx ∈ [1, 10]` m/s, disk `𝒟(−500, 500)`,
@@ -49,6 +55,8 @@
 //! | `identification.cf_error_pct`, `.cr_error_pct`, `.iz_error_pct` | (identified − truth)/truth | % |
 //! | `identification.cost`, `.evaluations`, `.lambda` | cost (3.3) at the optimum, its evaluations, weight λ | rad·s, –, s |
 //! | `identification.fit_beta`, `.fit_r` | fit 1 − ‖e‖/‖y − ȳ‖ on the identification log | – |
+//! | `identification.book_model.*` | the book's model (3.2) and cost as printed on the same log (baseline) | as above |
+//! | `identification.gyro_bias_radps` | identified gyro bias | rad/s |
 //! | `identification.noise_free.*` | the same identification on noise-free measurements of the same manoeuvre | as above |
 //! | `identification.cost_at_truth` | cost (3.3) at the reference values (above the optimum: model mismatch) | rad·s |
 //! | `validation.cost`, `.fit_beta`, `.fit_r`, `.rms_beta_rad`, `.rms_r_radps` | the same on the second log, RMS errors | rad·s, –, rad, rad/s |
@@ -95,7 +103,7 @@ use crate::metrics::{norm2, norm_inf, rms};
 use crate::plot::{Figure, Panel, Series};
 use crate::{ChapterOutput, RunOptions};
 use estimation::{replay, simulate, Run};
-use identification::{fit, identify, simulate as model_sim, KnownConstants};
+use identification::{fit, identify, KnownConstants, Measurement};
 
 /// Speed range of the design [m/s] (spec Part D).
 pub const V_MIN: f64 = 1.0;
@@ -135,12 +143,12 @@ fn random_run(
     name: &str,
     seed: u64,
     duration: f64,
-    rms_steer: f64,
+    (cutoff_hz, rms_steer): (f64, f64),
     (v_lo, v_hi): (f64, f64),
     sensors: SensorConfig,
 ) -> Result<Run, AppError> {
     let steer = RandomSteer::generate(&RandomSteerConfig {
-        cutoff_hz: 0.4,
+        cutoff_hz,
         rms: rms_steer,
         clip: 0.28,
         duration,
@@ -214,11 +222,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let started = Instant::now();
     let mut out = ChapterOutput::new("ch3", "Chapter 3: finite-frequency H∞ sideslip observer");
     let p = presets::egv_ch2();
-    let known = KnownConstants {
-        m: p.m,
-        lf: p.lf,
-        lr: p.lr,
-    };
+    let known = KnownConstants::book(p.m, p.lf, p.lr);
 
     // --- Reference values from the simulator's tyres -----------------------
     let (cf_true, cf_fd) = axle_stiffness(&p.tyre_front, p.fz_static_front());
@@ -228,30 +232,56 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     // --- Identification (Steps 1–3) ----------------------------------------
     // The identification logs are the same in quick mode (the checks must not change).
     let t_test = if opts.quick { 60.0 } else { 200.0 };
+    // Excitation: band-limited random steering to 1.5 Hz (the yaw
+    // dynamics' poles are at 2–4 Hz: at 0.4 Hz I_z is nearly unobservable and
+    // absorbs every small model mismatch), 0.02 rad RMS road-wheel angle
+    // (|a_y| ≤ 3.5 m/s², slip angles ≤ ≈ 0.02 rad: the tyres stay within
+    // ≈ 4 % of linear at the peaks), speeds 4–10 m/s.
+    let excitation = (1.5, 0.02);
+    let noisy_sensors = sensors(11, false);
     let ident = random_run(
         &p,
         "identification",
         11,
         120.0,
-        0.02,
+        excitation,
         (4.0, 10.0),
-        sensors(11, false),
+        noisy_sensors.clone(),
     )?;
     let valid = random_run(
         &p,
         "validation",
         12,
         90.0,
-        0.02,
+        excitation,
         (3.0, 10.0),
         sensors(12, false),
     )?;
-    let starts = [
-        [30_000.0, 30_000.0, 400.0],
-        [100_000.0, 120_000.0, 1500.0],
-        [60_000.0, 40_000.0, 1000.0],
-    ];
-    let id = identify(&known, &ident.log, LAMBDA, &starts);
+    let starts = [[30_000.0, 30_000.0, 400.0], [100_000.0, 120_000.0, 1500.0]];
+    // The known physical effects of the simulator put into the model output
+    // (see `identification`): tyre relaxation, pneumatic trail (brush model
+    // a/3), the GPS sideslip path (10 Hz hold, latency) and a gyro bias.
+    let known_sim = KnownConstants {
+        trail_f: p.tyre_front.half_contact_length / 3.0,
+        trail_r: p.tyre_rear.half_contact_length / 3.0,
+        sigma_f: p.tyre_front.sigma_alpha,
+        sigma_r: p.tyre_rear.sigma_alpha,
+        ..known
+    };
+    let meas = Measurement {
+        beta_latency: noisy_sensors.gps.latency,
+        beta_held: true,
+        gyro_bias: true,
+    };
+    let id = identify(&known_sim, &ident.log, LAMBDA, &starts, &meas);
+    // The book's model and cost as printed, on the same log (baseline).
+    let id_book = identify(
+        &known,
+        &ident.log,
+        LAMBDA,
+        &starts[..1],
+        &Measurement::direct(),
+    );
     let theta = [id.cf, id.cr, id.iz];
     let err_pct = |got: f64, want: f64| 100.0 * (got - want) / want;
     let (cf_e, cr_e, iz_e) = (
@@ -259,18 +289,40 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         err_pct(id.cr, cr_true),
         err_pct(id.iz, iz_true),
     );
-    let (b_id, r_id) = model_sim(theta, &known, &ident.log);
-    let (b_val, r_val) = model_sim(theta, &known, &valid.log);
-    let val_cost = identification::cost(theta, &known, &valid.log, LAMBDA);
-    let cost_at_truth =
-        identification::cost([cf_true, cr_true, iz_true], &known, &ident.log, LAMBDA);
+    let (cfb_e, crb_e, izb_e) = (
+        err_pct(id_book.cf, cf_true),
+        err_pct(id_book.cr, cr_true),
+        err_pct(id_book.iz, iz_true),
+    );
+    let sim_b = |th: [f64; 3], log: &identification::Log| {
+        identification::simulate_from(th, &known_sim, log, id.gyro_bias)
+    };
+    let (b_id, r_id) = sim_b(theta, &ident.log);
+    let (b_val, r_val) = sim_b(theta, &valid.log);
+    // The log's gyro bias is re-used on the second log (same sensor type,
+    // its own bias draw; the ω fit shows any difference).
+    let r_id_meas: Vec<f64> = ident.log.r.iter().map(|r| r - id.gyro_bias).collect();
+    let r_val_meas: Vec<f64> = valid.log.r.iter().map(|r| r - id.gyro_bias).collect();
+    let cost_of = |th: [f64; 3], log: &identification::Log| {
+        identification::cost_with(
+            th,
+            id.gyro_bias,
+            &known_sim,
+            log,
+            LAMBDA,
+            &meas,
+            &identification::beta_instants(log, &meas),
+        )
+    };
+    let val_cost = cost_of(theta, &valid.log);
+    let cost_at_truth = cost_of([cf_true, cr_true, iz_true], &ident.log);
     let fit_val_true_beta = fit(&valid.beta_true, &b_val);
-    let fit_id = (fit(&ident.log.beta, &b_id), fit(&ident.log.r, &r_id));
-    let fit_val = (fit(&valid.log.beta, &b_val), fit(&valid.log.r, &r_val));
+    let fit_id = (fit(&ident.log.beta, &b_id), fit(&r_id_meas, &r_id));
+    let fit_val = (fit(&valid.log.beta, &b_val), fit(&r_val_meas, &r_val));
     let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<_>>();
     let val_rms = (
         rms(&diff(&valid.log.beta, &b_val)),
-        rms(&diff(&valid.log.r, &r_val)),
+        rms(&diff(&r_val_meas, &r_val)),
     );
     // The same identification on noise-free measurements of the same
     // manoeuvre isolates the model-structure error from the sensor noise.
@@ -279,43 +331,37 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "identification (noise-free sensors)",
         11,
         120.0,
-        0.02,
+        excitation,
         (4.0, 10.0),
         SensorConfig::ideal(),
     )?;
-    let idc = identify(&known, &ident_clean.log, LAMBDA, &starts);
+    let meas_clean = Measurement {
+        beta_latency: SensorConfig::ideal().gps.latency,
+        beta_held: true,
+        gyro_bias: false,
+    };
+    let idc = identify(&known_sim, &ident_clean.log, LAMBDA, &starts, &meas_clean);
     let (cfc_e, crc_e, izc_e) = (
         err_pct(idc.cf, cf_true),
         err_pct(idc.cr, cr_true),
         err_pct(idc.iz, iz_true),
     );
     out.check(
-        "identification_stiffness_within_5_percent_noise_free",
-        cfc_e.abs() < 5.0 && crc_e.abs() < 5.0,
+        "identification_within_5_percent_noisy_sensors",
+        cf_e.abs() < 5.0 && cr_e.abs() < 5.0 && iz_e.abs() < 5.0,
         format!(
-            "noise-free sensors: c_f {:.0} vs {:.0} ({cfc_e:+.2} %), c_r {:.0} vs {:.0} ({crc_e:+.2} %)",
-            idc.cf, cf_true, idc.cr, cr_true
-        ),
-    );
-    // I_z is the weakly excited parameter and the simulator (two-track, tyre
-    // lag, aligning moments) is not the bicycle model: the cost at the
-    // reference values is above the optimum, so the optimum is biased.
-    // Tolerance 10 % (a deviation from the 5 % target, see the report).
-    out.check(
-        "identification_iz_within_10_percent_noise_free",
-        izc_e.abs() < 10.0,
-        format!(
-            "noise-free sensors: I_z {:.1} vs {:.1} ({izc_e:+.2} %)",
-            idc.iz, iz_true
+            "default sensors (GPS 10 Hz, 50 ms latency; gyro noise and bias): c_f {:.0} vs {cf_true:.0} ({cf_e:+.2} %), \
+             c_r {:.0} vs {cr_true:.0} ({cr_e:+.2} %), I_z {:.1} vs {iz_true:.1} ({iz_e:+.2} %); gyro bias {:.2} mrad/s; \
+             cost {:.4} ≤ at the reference values {:.4} rad·s (book model alone: {cfb_e:+.2} %, {crb_e:+.2} %, {izb_e:+.2} %)",
+            id.cf, id.cr, id.iz, 1e3 * id.gyro_bias, id.cost, cost_at_truth
         ),
     );
     out.check(
-        "identification_within_10_percent_noisy_sensors",
-        cf_e.abs() < 10.0 && cr_e.abs() < 10.0 && iz_e.abs() < 15.0,
+        "identification_within_5_percent_noise_free",
+        cfc_e.abs() < 5.0 && crc_e.abs() < 5.0 && izc_e.abs() < 5.0,
         format!(
-            "default sensors (GPS 10 Hz, 50 ms latency; gyro noise and bias): c_f {cf_e:+.2} %, c_r {cr_e:+.2} %, I_z {iz_e:+.2} % \
-             (10 %, 10 %, 15 %); cost (3.3) at the optimum {:.4} < at the reference values {:.4} rad·s",
-            id.cost, cost_at_truth
+            "noise-free sensors: c_f {:.0} ({cfc_e:+.2} %), c_r {:.0} ({crc_e:+.2} %), I_z {:.1} ({izc_e:+.2} %)",
+            idc.cf, idc.cr, idc.iz
         ),
     );
     out.check(
@@ -527,7 +573,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "random_steer",
         21,
         t_test,
-        0.04,
+        (0.4, 0.04),
         (2.0, 10.0),
         sensors(21, true),
     )?;
@@ -768,23 +814,54 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     // --- Markdown and summary ---------------------------------------------
     let mut md = String::new();
     md.push_str("## Chapter 3 — finite-frequency H∞ sideslip observer\n\n");
-    md.push_str("### Identification (cost (3.3), Nelder–Mead on log θ)\n\n| parameter | reference (simulator) | identified (default sensors) | error | identified (noise-free sensors) | error |\n|---|---|---|---|---|---|\n");
+    md.push_str("### Identification (cost (3.3), Nelder–Mead on log θ)\n\n| parameter | reference (simulator) | book model (3.2), default sensors | error | with known simulator effects, default sensors | error | same, noise-free sensors | error |\n|---|---|---|---|---|---|---|---|\n");
+    for (name, truth, b, be, n, ne, c, ce) in [
+        (
+            "c_f [N/rad]",
+            cf_true,
+            id_book.cf,
+            cfb_e,
+            id.cf,
+            cf_e,
+            idc.cf,
+            cfc_e,
+        ),
+        (
+            "c_r [N/rad]",
+            cr_true,
+            id_book.cr,
+            crb_e,
+            id.cr,
+            cr_e,
+            idc.cr,
+            crc_e,
+        ),
+        (
+            "I_z [kg·m²]",
+            iz_true,
+            id_book.iz,
+            izb_e,
+            id.iz,
+            iz_e,
+            idc.iz,
+            izc_e,
+        ),
+    ] {
+        md.push_str(&format!(
+            "| {name} | {truth:.1} | {b:.1} | {be:+.2} % | {n:.1} | {ne:+.2} % | {c:.1} | {ce:+.2} % |\n"
+        ));
+    }
     md.push_str(&format!(
-        "| c_f [N/rad] | {cf_true:.0} | {:.0} | {cf_e:+.2} % | {:.0} | {cfc_e:+.2} % |\n",
-        id.cf, idc.cf
-    ));
-    md.push_str(&format!(
-        "| c_r [N/rad] | {cr_true:.0} | {:.0} | {cr_e:+.2} % | {:.0} | {crc_e:+.2} % |\n",
-        id.cr, idc.cr
-    ));
-    md.push_str(&format!(
-        "| I_z [kg·m²] | {iz_true:.1} | {:.1} | {iz_e:+.2} % | {:.1} | {izc_e:+.2} % |\n\n",
-        id.iz, idc.iz
-    ));
-    md.push_str(&format!(
-        "Reference stiffness = 2·B·C·D of the simulator's Magic Formula at the static axle load (independent of the identification). \
-         Fit on the identification log: β {:.3}, ω {:.3}; on the second (validation) log: β {:.3}, ω {:.3}; cost (3.3) {:.4} / {:.4} rad·s.\n\n",
-        fit_id.0, fit_id.1, fit_val.0, fit_val.1, id.cost, val_cost
+        "\nReference stiffness = 2·B·C·D of the simulator's Magic Formula at the static axle load (independent of the identification; \
+         the tyre force is linear in the load at every slip, so lateral load transfer does not change the axle stiffness). \
+         Excitation: random steering to 1.5 Hz, 0.02 rad RMS, 4–10 m/s (I_z is nearly unobservable below 0.5 Hz). \
+         The book's model alone is biased on this simulator (column 3): its output lacks the tyre relaxation (σ_α = 0.3 m, \
+         lag σ/v = 30–75 ms), the aligning moments (pneumatic trail a/3 = 23 mm) and the GPS sideslip path (10 Hz hold, 50 ms latency). \
+         With these known constants in the simulated model output and a gyro bias as a fourth parameter (identified {:.2} mrad/s; \
+         the cost (3.3) and its outputs β, ω are unchanged) all three parameters are within 5 % with the default noisy sensors. \
+         Fit on the identification log: β {:.3}, ω {:.3}; on the second (validation) log: β {:.3}, ω {:.3}, true β {:.3}; \
+         cost (3.3) {:.4} / {:.4} rad·s.\n\n",
+        1e3 * id.gyro_bias, fit_id.0, fit_id.1, fit_val.0, fit_val.1, fit_val_true_beta, id.cost, val_cost
     ));
     md.push_str("### Table 3.2 — γ* against the band\n\n| band [rad/s] | [0, 0.1] | [0, 1] | [0, 0.8π] | [0, 10] | [0, 100] | entire |\n|---|---|---|---|---|---|---|\n");
     md.push_str(&format!(
@@ -870,6 +947,8 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             "cf": id.cf, "cr": id.cr, "iz": id.iz,
             "cf_error_pct": cf_e, "cr_error_pct": cr_e, "iz_error_pct": iz_e,
             "noise_free": {"cf": idc.cf, "cr": idc.cr, "iz": idc.iz, "cf_error_pct": cfc_e, "cr_error_pct": crc_e, "iz_error_pct": izc_e, "cost": idc.cost},
+            "book_model": {"cf": id_book.cf, "cr": id_book.cr, "iz": id_book.iz, "cf_error_pct": cfb_e, "cr_error_pct": crb_e, "iz_error_pct": izb_e, "cost": id_book.cost},
+            "gyro_bias_radps": id.gyro_bias,
             "cost": id.cost, "cost_at_truth": cost_at_truth, "evaluations": id.evaluations, "lambda": LAMBDA,
             "fit_beta": fit_id.0, "fit_r": fit_id.1,
         },
