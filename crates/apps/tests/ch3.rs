@@ -54,9 +54,14 @@ fn chapter_3_runs_and_its_claims_hold() {
         );
     }
     assert!(num(s, &["identification", "cost"]) <= num(s, &["identification", "cost_at_truth"]));
-    // The default sensors' gyro bias is 2 mrad/s plus a slow random walk.
+    // The default sensors' gyro bias is b0 plus a random walk σ_rw: its mean
+    // over the T = 300 s log has the standard deviation σ_rw √(T/3).
+    let g = lpvev_vehicle::sensors::SensorConfig::default().gyro;
     let b = num(s, &["identification", "gyro_bias_radps"]);
-    assert!((b - 0.002).abs() < 1e-3, "gyro bias {b}");
+    assert!(
+        (b - g.bias0).abs() < 3.0 * g.bias_walk * (300.0f64 / 3.0).sqrt(),
+        "gyro bias {b}"
+    );
     // Second log: the identified model predicts the yaw rate and the true sideslip.
     assert!(num(s, &["validation", "fit_r"]) > 0.9);
     assert!(num(s, &["validation", "fit_beta_true"]) > 0.8);

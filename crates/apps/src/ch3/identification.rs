@@ -3,7 +3,7 @@
 //! The nominal bicycle model (3.2) is simulated along a recorded log
 //! (measured `vx(t)`, road-wheel angle `δ(t)`, linearly interpolated
 //! between samples;
-//! `vx` clamped to `≥ 1` m/s; RK4 with four sub-steps per 10 ms sample,
+//! `vx` clamped to `≥ 1` m/s; RK4 with [`SUBSTEPS`] sub-steps per 10 ms sample,
 //! stable for the fastest pole ≈ −190 s⁻¹ at 1 m/s) from `x(0) =
 //! [β_m(0); ω_m(0)]`, and the cost
 //!
@@ -112,6 +112,10 @@ impl Measurement {
     }
 }
 
+/// RK4 sub-steps per sample (5 ms at 100 Hz: `|hλ| ≤ 0.95` for the fastest
+/// pole ≈ −190 s⁻¹ at 1 m/s, inside RK4's stability interval 2.78).
+pub const SUBSTEPS: usize = 2;
+
 /// Lowest speed used by the model [m/s] (the model has `1/vx` terms).
 pub const V_MIN: f64 = 1.0;
 
@@ -176,18 +180,19 @@ pub fn simulate_from(
         if i + 1 == n {
             break;
         }
-        let h = (log.t[i + 1] - log.t[i]) / 4.0;
+        let h = (log.t[i + 1] - log.t[i]) / SUBSTEPS as f64;
         // Inputs linearly interpolated between samples (first-order hold):
         // holding them would delay δ by half a sample (5 ms), which the
         // fit reads as a smaller yaw inertia.
         let (v0, v1) = (log.vx[i].max(V_MIN), log.vx[i + 1].max(V_MIN));
         let (d0, d1) = (log.delta[i], log.delta[i + 1]);
         let u = |s: f64| (v0 + s * (v1 - v0), d0 + s * (d1 - d0));
-        for q in 0..4 {
-            let s0 = q as f64 / 4.0;
+        let ds = 1.0 / SUBSTEPS as f64;
+        for q in 0..SUBSTEPS {
+            let s0 = q as f64 * ds;
             let (va, da) = u(s0);
-            let (vm, dm) = u(s0 + 0.125);
-            let (vb, db) = u(s0 + 0.25);
+            let (vm, dm) = u(s0 + 0.5 * ds);
+            let (vb, db) = u(s0 + ds);
             let k1 = f(x, va, da);
             let k2 = f(add(x, 0.5 * h, k1), vm, dm);
             let k3 = f(add(x, 0.5 * h, k2), vm, dm);

@@ -12,8 +12,8 @@
 //!    The model output includes the simulator's known tyre relaxation length
 //!    and pneumatic trail, the GPS sideslip path (10 Hz hold, latency) and a
 //!    gyro bias as a fourth parameter; the book's model alone is run on the
-//!    same log as the baseline (`identification.book_model.*`: −9 %, −19 %,
-//!    −6 % against +1.6 %, +2.4 %, +4.8 % with the additions).  Reference
+//!    same log as the baseline (`identification.book_model.*`: −21 %, −29 %,
+//!    −17 % against +1.7 %, +3.4 %, +4.7 % with the additions).  Reference
 //!    ("true") values, independent of the identification: the small-slip
 //!    axle stiffness `2·B·C·D` of the simulator's Magic Formula at the
 //!    static axle load (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
@@ -239,11 +239,15 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     // ≈ 4 % of linear at the peaks), speeds 4–10 m/s.
     let excitation = (1.5, 0.02);
     let noisy_sensors = sensors(11, false);
+    // 300 s: the GPS sideslip noise (σ_v = 0.03 m/s, i.e. 3–8 mrad of β
+    // against a β of ≈ 10 mrad RMS) dominates the spread of the estimates;
+    // with 120 s the errors over seeds 11, 13, 14, 15 spread to ±6.6 %, with
+    // 300 s over seeds 11, 13, 14 to ±4.7 % (noise-free: ±2 % at 120 s).
     let ident = random_run(
         &p,
         "identification",
         11,
-        120.0,
+        300.0,
         excitation,
         (4.0, 10.0),
         noisy_sensors.clone(),
@@ -854,11 +858,13 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     md.push_str(&format!(
         "\nReference stiffness = 2·B·C·D of the simulator's Magic Formula at the static axle load (independent of the identification; \
          the tyre force is linear in the load at every slip, so lateral load transfer does not change the axle stiffness). \
-         Excitation: random steering to 1.5 Hz, 0.02 rad RMS, 4–10 m/s (I_z is nearly unobservable below 0.5 Hz). \
+         Excitation: random steering to 1.5 Hz, 0.02 rad RMS, 4–10 m/s, 300 s (noise-free: 120 s) (I_z is nearly unobservable below 0.5 Hz). \
          The book's model alone is biased on this simulator (column 3): its output lacks the tyre relaxation (σ_α = 0.3 m, \
          lag σ/v = 30–75 ms), the aligning moments (pneumatic trail a/3 = 23 mm) and the GPS sideslip path (10 Hz hold, 50 ms latency). \
          With these known constants in the simulated model output and a gyro bias as a fourth parameter (identified {:.2} mrad/s; \
-         the cost (3.3) and its outputs β, ω are unchanged) all three parameters are within 5 % with the default noisy sensors. \
+         the cost (3.3) and its outputs β, ω are unchanged) the errors are those of columns 5–8. \
+         With the default sensors the GPS sideslip noise (σ_v = 0.03 m/s) sets the spread: on other seeds of the 300 s log the \
+         errors stayed within ±4.7 % (seeds 13, 14), on 120 s logs they reached 6.6 %; noise-free, within ±2 % at 120 s. \
          Fit on the identification log: β {:.3}, ω {:.3}; on the second (validation) log: β {:.3}, ω {:.3}, true β {:.3}; \
          cost (3.3) {:.4} / {:.4} rad·s.\n\n",
         1e3 * id.gyro_bias, fit_id.0, fit_id.1, fit_val.0, fit_val.1, fit_val_true_beta, id.cost, val_cost
