@@ -14,7 +14,8 @@ operations on all cases; rounds are interleaved so that drift of the
 machine's speed hits both sides alike.  Both sides time in-process (Rust:
 std::time::Instant; Python: time.perf_counter), repeating each call until
 MIN_SECONDS have elapsed and reporting the mean per call; interpreter and
-process start-up are excluded.  The table gives per-case medians over the
+process start-up are excluded.  BLAS threads are limited to 1 (faer
+runs single-threaded here too).  The table gives per-case medians over the
 rounds and the ratio python / lpvev (> 1: lpvev faster).
 
 Python counterparts:
@@ -38,10 +39,16 @@ import sys
 import tempfile
 import time
 
-import numpy as np
-import scipy
-import scipy.linalg as sla
-import control
+# Single-threaded BLAS on the Python side, like faer without rayon on the
+# Rust side; an oversubscribed multi-threaded OpenBLAS on a loaded 2-core
+# machine made small SciPy calls up to 1000x slower in a first run.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+import scipy.linalg as sla  # noqa: E402
+import control  # noqa: E402
 
 SEED = 20261213
 SIZES = [2, 4, 8, 16, 32]
