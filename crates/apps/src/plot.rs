@@ -490,7 +490,8 @@ fn format_tick(v: f64, log: bool) -> String {
         } else {
             format!("{p:.2}")
         }
-    } else if v == 0.0 {
+    } else if v.abs() < 1e-12 {
+        // Exact zero and rounding residue of a tick at zero.
         "0".to_string()
     } else if v.abs() >= 1e4 || v.abs() < 1e-3 {
         format!("{v:.1e}")
@@ -752,5 +753,6 @@ mod tests {
         assert_eq!(format_tick(0.25, false), "0.25");
         assert_eq!(format_tick(2.0, true), "1e2");
         assert_eq!(format_tick(12345.0, false), "1.2e4");
+        assert_eq!(format_tick(-2.2e-16, false), "0");
     }
 }

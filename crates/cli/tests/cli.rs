@@ -192,7 +192,47 @@ fn reproduce_list_names_the_experiments() {
     let out = lpvev(&["reproduce", "list"]);
     assert_eq!(out.status.code(), Some(0));
     assert!(stdout(&out).contains("sdplib"), "{}", stdout(&out));
-    assert!(stdout(&out).contains("ch1"), "{}", stdout(&out));
+    for name in ["ch1", "ch2", "ch3", "ch4", "ch5", "ch6", "ch7"] {
+        assert!(stdout(&out).contains(name), "{name}: {}", stdout(&out));
+    }
+}
+
+#[test]
+fn reproduce_a_chapter_writes_its_folder_with_summary_and_figures() {
+    let dir = scratch("ch7");
+    let report = dir.join("report");
+    let out = lpvev(&[
+        "reproduce",
+        "ch7",
+        "--quick",
+        "-o",
+        &report.to_string_lossy(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let json = std::fs::read_to_string(report.join("ch7/summary.json")).expect("summary.json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    assert_eq!(value["chapter"], "ch7");
+    assert_eq!(value["passed"], true);
+    let checks = value["checks"].as_array().expect("checks");
+    assert!(!checks.is_empty() && checks.iter().all(|c| c["passed"] == true));
+    assert!(value["summary"]["design"]["gamma2"].as_f64().is_some());
+    let files: Vec<String> = std::fs::read_dir(report.join("ch7"))
+        .expect("ch7 folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    for ext in [".csv", ".svg", ".png"] {
+        assert!(
+            files.iter().any(|f| f.ends_with(ext)),
+            "no {ext} in {files:?}"
+        );
+    }
+    let png = files.iter().find(|f| f.ends_with(".png")).expect("png");
+    let bytes = std::fs::read(report.join("ch7").join(png)).expect("read png");
+    assert_eq!(&bytes[1..4], b"PNG");
+    let index = std::fs::read_to_string(report.join("index.md")).expect("index.md");
+    assert!(index.contains("## ch7"), "{index}");
+    assert!(index.contains("(ch7/"), "figure links: {index}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
