@@ -41,6 +41,38 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
     let spec: DesignSpec = read_toml(spec_path)?;
     spec.validate().map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
+    if spec.recipe.is_book() {
+        let file = book::design(&spec)?;
+        progress.finish_and_clear();
+        let text = serde_json::to_string_pretty(&file)?;
+        write_file_atomically(out, text.as_bytes())?;
+        if json {
+            println!(
+                "{}",
+                serde_json::json!({
+                    "design": out.display().to_string(),
+                    "recipe": file.recipe,
+                    "gamma": file.gamma,
+                    "beta": file.beta,
+                    "lmi_margin": file.certificate.lmi_margin,
+                    "certified": file.certificate.holds,
+                })
+            );
+        } else if !quiet {
+            println!(
+                "{}: γ* = {:.6}{}, LMI margin {:.3e}, {} — certified; written to {}",
+                file.theorem,
+                file.gamma,
+                file.beta
+                    .map(|b| format!(", β* = {b:.6}"))
+                    .unwrap_or_default(),
+                file.certificate.lmi_margin,
+                file.certificate.grid_summary,
+                out.display()
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let file = design(&spec)?;
     progress.finish_and_clear();
     let text = serde_json::to_string_pretty(&file)?;
@@ -128,6 +160,12 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
                 .map_err(failed)?;
             let d = state_feedback_poly_quadratic(&plant, &options).map_err(failed)?;
             feedback_parts(plant, d, w)
+        }
+        _ => {
+            return Err(CliError::DesignFailed(format!(
+                "{}: a chapter 2–7 recipe writes a different design file",
+                spec.recipe.name()
+            )))
         }
     };
     // The recipes return Err unless the certificate holds; re-check what is written.
@@ -480,5 +518,269 @@ mod tests {
             "{r:?} vs grid {}",
             d.grid.worst_hinf
         );
+    }
+}
+
+/// The recipes of chapters 2–7 (`[recipe] kind` of
+/// [`RecipeSpec::is_book`]), each run with the chapter application's
+/// design model and the book's settings unless the spec overrides them:
+///
+/// | recipe | theorem | model | speed range |
+/// |---|---|---|---|
+/// | `sliding_mode_observer` | Thm 2.1 (Observer 1, `kᵢ ∈ [k_min, k_max]`) | `ch2::design::design_model` of `[vehicle]` | `[scheduling]` |
+/// | `fault_detector` | Cor 4.1 | `ch4::design_model` (egv_ch4, ±20 % stiffness) | `[scheduling]` |
+/// | `delayed_feedback` | Thm 6.1 | `ch6::design::plant` of `[vehicle]` at 25 m/s | fixed speed (not scheduled) |
+/// | `input_constrained` | Thm 7.2, `γ₁ = factor · γ₁*` | `ch7::model::DesignData` (Table 7.1) | the data's own range |
+mod book {
+    use lpvev_apps::{ch2, ch4, ch6, ch7};
+    use lpvev_lmi::Certificate;
+    use lpvev_lpv::synthesis::delayed_feedback::{delayed_state_feedback, DelayOptions, Thm61};
+    use lpvev_lpv::synthesis::fault_detector::{fault_detector, DetectorSettings};
+    use lpvev_lpv::synthesis::input_constrained::{gamma1_min, input_constrained, InputConstraint};
+    use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
+    use lpvev_lpv::synthesis::DesignOptions;
+    use serde_json::json;
+
+    use super::{rows_of, CliError, DesignSpec, RecipeSpec};
+    use crate::design_file::{BookCertificateJson, BookDesignFile, BookSchedulingJson, FORMAT};
+    use crate::spec::design::DelayVariant;
+    use crate::spec::quantity::Dim;
+
+    fn failed<E: std::fmt::Display>(e: E) -> CliError {
+        CliError::DesignFailed(e.to_string())
+    }
+
+    /// Tightest strict-LMI margin of a certificate (as `Design::lmi_margin`).
+    fn margin(c: &Certificate) -> f64 {
+        c.entries
+            .iter()
+            .filter(|e| e.relation.is_strict())
+            .map(|e| match e.measure {
+                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
+                _ => e.value,
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    struct Parts {
+        theorem: String,
+        map: String,
+        range: (f64, f64),
+        gains_meaning: &'static str,
+        gains: Vec<Vec<Vec<f64>>>,
+        gamma: f64,
+        beta: Option<f64>,
+        details: serde_json::Value,
+        lmi: Certificate,
+        grid_holds: bool,
+        grid_points: usize,
+        grid_summary: String,
+    }
+
+    /// Runs a chapter 2–7 recipe and assembles its design file.
+    pub fn design(spec: &DesignSpec) -> Result<BookDesignFile, CliError> {
+        let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
+        let params = spec.vehicle.resolve().map_err(bad)?;
+        let sched = spec.scheduling.resolve().map_err(bad)?;
+        let options = spec.options.resolve().map_err(bad)?;
+        let (v_min, v_max) = sched.map.speed_range().unwrap_or((0.0, 0.0));
+        let p = match &spec.recipe {
+            RecipeSpec::SlidingModeObserver { k_min, k_max } => {
+                let mut cfg = ch2::design::DesignConfig::for_vehicle(&params);
+                cfg.v_range = (v_min, v_max);
+                cfg.k_range = (k_min.unwrap_or(0.9), k_max.unwrap_or(1.1));
+                let problem = ch2::design::problem(&cfg, true).map_err(failed)?;
+                let d = sliding_mode_observer(&problem, &cfg.options).map_err(failed)?;
+                Parts {
+                    theorem: "Theorem 2.1 (sliding-mode observer, Observer 1)".into(),
+                    map: format!("{:?}", d.problem.sys.map()),
+                    range: (v_min, v_max),
+                    gains_meaning: "L̂ⱼ per vertex of the chapter-2 polytope".into(),
+                    gains: d.l_hat.iter().map(rows_of).collect(),
+                    gamma: d.gamma,
+                    beta: None,
+                    details: json!({
+                        "k_range": [cfg.k_range.0, cfg.k_range.1],
+                        "lambda": d.lambda,
+                        "delta1_nm": cfg.delta1,
+                        "delta2": d.delta2,
+                        "f": d.f.iter().map(rows_of).collect::<Vec<_>>(),
+                        "p": rows_of(&d.p),
+                    }),
+                    grid_holds: d.grid.holds(),
+                    grid_points: d.grid.points.len(),
+                    grid_summary: format!(
+                        "frozen error dynamics: worst spectral abscissa {:e} 1/s, worst H∞ {}",
+                        d.grid.worst_abscissa, d.grid.worst_hinf
+                    ),
+                    lmi: d.lmi,
+                }
+            }
+            RecipeSpec::FaultDetector { band_hz } => {
+                let band_hz = band_hz.unwrap_or(0.5);
+                let mut model = ch4::design_model();
+                model.v_min = v_min;
+                model.v_max = v_max;
+                let settings = DetectorSettings {
+                    band: 2.0 * std::f64::consts::PI * band_hz,
+                    ..DetectorSettings::default()
+                };
+                let d = fault_detector(&model, &settings).map_err(failed)?;
+                let v = &d.verification;
+                let ok = v.points.iter().all(|c| {
+                    c.min_gain_fault >= d.beta * (1.0 - 1e-6)
+                        && c.max_gain_disturbance <= d.gamma * (1.0 + 1e-6)
+                });
+                Parts {
+                    theorem: "Corollary 4.1 (finite-frequency H−/H∞ fault detector)".into(),
+                    map: format!("inverse speed 1/vx, vx ∈ [{v_min}, {v_max}] m/s"),
+                    range: (v_min, v_max),
+                    gains_meaning: "L̃ⱼ per vertex",
+                    gains: d.l_tilde.iter().map(rows_of).collect(),
+                    gamma: d.gamma,
+                    beta: Some(d.beta),
+                    details: json!({
+                        "band_hz": band_hz,
+                        "band_radps": d.band,
+                        "g2": d.g2.iter().map(rows_of).collect::<Vec<_>>(),
+                        "worst_fault_gain": v.worst_fault_gain,
+                        "worst_disturbance_gain": v.worst_disturbance_gain,
+                    }),
+                    grid_holds: ok,
+                    grid_points: v.points.len(),
+                    grid_summary: format!(
+                        "frozen (speed, stiffness) points, dense in-band sweep: min |G_f| {} ≥ β*, max |G_d| {} ≤ γ*",
+                        v.worst_fault_gain, v.worst_disturbance_gain
+                    ),
+                    lmi: d.lmi,
+                }
+            }
+            RecipeSpec::DelayedFeedback { tau_max, variant } => {
+                let (plant, _) = ch6::design::plant(&params).map_err(failed)?;
+                let mut opts = DelayOptions::default();
+                if let Some(q) = tau_max {
+                    let t = q.si("recipe.tau_max", Dim::Time).map_err(bad)?;
+                    let ratio = opts.tau_strict.map(|s| s / opts.tau_max);
+                    opts.tau_max = t;
+                    opts.tau_strict = ratio.map(|r| r * t);
+                }
+                opts.design = DesignOptions {
+                    grid_points: options.grid_points,
+                    ..opts.design
+                };
+                let thm = match variant.unwrap_or(DelayVariant::Book) {
+                    DelayVariant::Book => Thm61::Book,
+                    DelayVariant::Jensen => Thm61::Jensen,
+                };
+                let d = delayed_state_feedback(&plant, thm, &opts).map_err(failed)?;
+                let checks = &d.delay.checks;
+                let worst_margin = checks
+                    .iter()
+                    .map(|c| c.delay_margin)
+                    .fold(f64::INFINITY, f64::min);
+                Parts {
+                    theorem: format!("Theorem 6.1 ({thm:?}), τ ≤ {} s", d.tau_max),
+                    map: format!("{:?}", d.design.map),
+                    range: (ch6::design::DESIGN_SPEED, ch6::design::DESIGN_SPEED),
+                    gains_meaning: "K (1 × 4, [e_y, ė_y, e_ψ, ė_ψ])",
+                    gains: d.design.gains.iter().map(rows_of).collect(),
+                    gamma: d.design.gamma,
+                    beta: None,
+                    details: json!({
+                        "tau_max_s": d.tau_max,
+                        "gamma_lmi": d.gamma_lmi,
+                        "worst_delay_margin_s": worst_margin,
+                        "lambdas": checks.iter().map(|c| c.lambda).collect::<Vec<_>>(),
+                    }),
+                    grid_holds: d.design.grid.holds() && worst_margin > d.tau_max,
+                    grid_points: d.design.grid.points.len() + checks.len(),
+                    grid_summary: format!(
+                        "frozen loops: worst spectral abscissa {:e} 1/s; Nyquist delay margin {} s > τ_max at every λ",
+                        d.design.grid.worst_abscissa, worst_margin
+                    ),
+                    lmi: d.design.lmi,
+                }
+            }
+            RecipeSpec::InputConstrained {
+                u_max,
+                gamma1_factor,
+            } => {
+                let mut data = ch7::model::DesignData::default();
+                if let Some(u) = u_max {
+                    data.u_max = *u;
+                }
+                let factor = gamma1_factor.unwrap_or(1.5);
+                let plant = data.plant();
+                let c = InputConstraint {
+                    u_max: data.u_max,
+                    zeta: data.zeta,
+                };
+                let g1 = gamma1_min(&plant, &c, &options).map_err(failed)?;
+                let d = input_constrained(&plant, &c, factor * g1, &options).map_err(failed)?;
+                let range = d.map.speed_range().unwrap_or((0.0, 0.0));
+                Parts {
+                    theorem: "Theorem 7.2 (input-constrained gain scheduling)".into(),
+                    map: format!("{:?}", d.map),
+                    range,
+                    gains_meaning: "Kⱼ per vertex ([k_β, k_r])",
+                    gains: d.gains.iter().map(rows_of).collect(),
+                    gamma: d.gamma2,
+                    beta: None,
+                    details: json!({
+                        "gamma1_star": g1,
+                        "gamma1": d.gamma1,
+                        "gamma1_factor": factor,
+                        "u_max": data.u_max,
+                        "input_peak": d.input_peak,
+                    }),
+                    grid_holds: d.grid_d.holds() && d.grid_w.holds(),
+                    grid_points: d.grid_d.points.len() + d.grid_w.points.len(),
+                    grid_summary: format!(
+                        "frozen loops: worst H∞ from d {} (≤ γ₁), from w {} (≤ γ₂); input peak {} ≤ u_max",
+                        d.grid_d.worst_hinf, d.grid_w.worst_hinf, d.input_peak
+                    ),
+                    lmi: d.lmi,
+                }
+            }
+            _ => {
+                return Err(CliError::DesignFailed(format!(
+                    "{} is a chapter-1 recipe",
+                    spec.recipe.name()
+                )))
+            }
+        };
+        let lmi_margin = margin(&p.lmi);
+        let holds = lmi_margin > 0.0 && p.lmi.holds() && p.grid_holds && p.gamma.is_finite();
+        if !holds {
+            return Err(CliError::DesignFailed(format!(
+                "{}: certificate does not hold (LMI margin {lmi_margin:e}; {})",
+                p.theorem, p.grid_summary
+            )));
+        }
+        Ok(BookDesignFile {
+            format: FORMAT.into(),
+            software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+            recipe: spec.recipe.name().into(),
+            theorem: p.theorem,
+            spec: spec.clone(),
+            scheduling: BookSchedulingJson {
+                map: p.map,
+                v_min_mps: p.range.0,
+                v_max_mps: p.range.1,
+            },
+            gains_meaning: p.gains_meaning.into(),
+            gains: p.gains,
+            gamma: p.gamma,
+            beta: p.beta,
+            details: p.details,
+            certificate: BookCertificateJson {
+                holds,
+                lmi_margin,
+                lmi_constraints: p.lmi.entries.len(),
+                solver_status: p.lmi.status.as_str().to_string(),
+                grid_points: p.grid_points,
+                grid_summary: p.grid_summary,
+            },
+        })
     }
 }

@@ -184,6 +184,7 @@ impl DesignFile {
             path: path.to_path_buf(),
             source,
         })?;
+        reject_book_recipe(path, &text)?;
         let d: DesignFile = serde_json::from_str(&text).map_err(|e| CliError::Parse {
             path: path.to_path_buf(),
             message: format!("not a design file: {e}"),
@@ -272,4 +273,93 @@ pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
     core::array::from_fn(|i| {
         core::array::from_fn(|j| m.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0))
     })
+}
+
+/// Recipe names of chapters 2–7: their design file is a [`BookDesignFile`],
+/// which `simulate`, `replay` and `export` do not run yet.
+pub const BOOK_RECIPES: [&str; 4] = [
+    "sliding_mode_observer",
+    "fault_detector",
+    "delayed_feedback",
+    "input_constrained",
+];
+
+/// The certificate of a chapter 2–7 design as written.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BookCertificateJson {
+    /// LMI margins and the frozen-parameter verification hold (always true
+    /// in a written file).
+    pub holds: bool,
+    /// Tightest strict-LMI margin (> 0).
+    pub lmi_margin: f64,
+    /// Number of LMI constraints checked.
+    pub lmi_constraints: usize,
+    /// Solver status.
+    pub solver_status: String,
+    /// Frozen-parameter systems of the grid verification.
+    pub grid_points: usize,
+    /// What the grid verification checked, with its worst numbers.
+    pub grid_summary: String,
+}
+
+/// The scheduling of a chapter 2–7 design.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BookSchedulingJson {
+    /// The scheduling map (`lpvev_lpv::SchedulingMap`, as text).
+    pub map: String,
+    /// Lowest speed [m/s].
+    pub v_min_mps: f64,
+    /// Highest speed [m/s].
+    pub v_max_mps: f64,
+}
+
+/// `design.json` of a chapter 2–7 recipe (same `format` tag; told apart by
+/// `recipe` ∈ [`BOOK_RECIPES`]).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BookDesignFile {
+    /// [`FORMAT`].
+    pub format: String,
+    /// Software that wrote it.
+    pub software: String,
+    /// Recipe name of the spec.
+    pub recipe: String,
+    /// Theorem text.
+    pub theorem: String,
+    /// The spec, echoed.
+    pub spec: DesignSpec,
+    /// Scheduling map and range.
+    pub scheduling: BookSchedulingJson,
+    /// What `gains` holds (e.g. "L̂ⱼ per vertex").
+    pub gains_meaning: String,
+    /// Gains per vertex (rows).
+    pub gains: Vec<Vec<Vec<f64>>>,
+    /// Certified `γ*`.
+    pub gamma: f64,
+    /// Certified `β*` (fault detector: the H− index), if the recipe has one.
+    pub beta: Option<f64>,
+    /// Further numbers of the recipe under stable keys.
+    pub details: serde_json::Value,
+    /// The certificate.
+    pub certificate: BookCertificateJson,
+}
+
+/// `Err` naming the recipe when the design file at `text` is of a chapter
+/// 2–7 recipe, which `simulate`, `replay` and `export` do not run yet.
+pub fn reject_book_recipe(path: &Path, text: &str) -> Result<(), CliError> {
+    let value: serde_json::Value = match serde_json::from_str(text) {
+        Ok(v) => v,
+        Err(_) => return Ok(()),
+    };
+    match value.get("recipe").and_then(|r| r.as_str()) {
+        Some(r) if BOOK_RECIPES.contains(&r) => Err(CliError::Input {
+            path: path.to_path_buf(),
+            message: format!(
+                "not supported for recipe {r} yet (simulate, replay and export run the chapter-1 recipes)"
+            ),
+        }),
+        _ => Ok(()),
+    }
 }

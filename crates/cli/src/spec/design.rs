@@ -229,6 +229,48 @@ pub enum RecipeSpec {
         /// Values of the scalar `τ` tried in turn; default 1e-4 … 10 (one per decade).
         taus: Option<Vec<f64>>,
     },
+    /// Chapter 2: the two sliding-mode observers of sideslip (Thm 2.1 with
+    /// the λ search), Observer 1 robust to the tyre-weight errors
+    /// `kᵢ ∈ [k_min, k_max]`; design model from `[vehicle]`, speed range
+    /// from `[scheduling]`.
+    SlidingModeObserver {
+        /// Lower end of the weight-error range `kᵢ` (0 < k_min ≤ 1); default 0.9.
+        k_min: Option<f64>,
+        /// Upper end of the weight-error range `kᵢ` (≥ 1); default 1.1.
+        k_max: Option<f64>,
+    },
+    /// Chapter 4: the finite-frequency H−/H∞ fault detector (Cor 4.1) of the
+    /// `egv_ch4` design model over `[scheduling]`'s speed range.
+    FaultDetector {
+        /// Half-width `f` of the design band `[−f, f]` [Hz] (> 0); default 0.5 Hz (Table 4.1).
+        band_hz: Option<f64>,
+    },
+    /// Chapter 6: the delay-robust path-following state feedback (Thm 6.1)
+    /// of the `[vehicle]` at 25 m/s for input delays `τ ≤ tau_max`.
+    DelayedFeedback {
+        /// Largest input delay `τ_max` [s] (e.g. `"40 ms"`, > 0); default 40 ms.
+        tau_max: Option<Quantity>,
+        /// `book` (6.26 as printed, default) or `jensen` (sound Jensen-bound LMI).
+        variant: Option<DelayVariant>,
+    },
+    /// Chapter 7: the input-constrained gain-scheduled yaw controller
+    /// (Thm 7.2) of the Table 7.1 vehicle: `γ₁ = gamma1_factor · γ₁*`.
+    InputConstrained {
+        /// Input bound `u_max` (> 0, in the design's input units); default Table 7.1's.
+        u_max: Option<f64>,
+        /// `γ₁` relative to the smallest feasible `γ₁*` (≥ 1); default 1.5.
+        gamma1_factor: Option<f64>,
+    },
+}
+
+/// Which Theorem 6.1 LMI the delayed-feedback recipe solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DelayVariant {
+    /// (6.26) as printed.
+    Book,
+    /// The Jensen-bound form (a sound synthesis LMI).
+    Jensen,
 }
 
 fn default_output() -> ObserverOutput {
@@ -245,7 +287,22 @@ impl RecipeSpec {
             RecipeSpec::Observer { .. } => "observer",
             RecipeSpec::StateFeedbackQuadratic { .. } => "state_feedback_quadratic",
             RecipeSpec::StateFeedbackPolyQuadratic { .. } => "state_feedback_poly_quadratic",
+            RecipeSpec::SlidingModeObserver { .. } => "sliding_mode_observer",
+            RecipeSpec::FaultDetector { .. } => "fault_detector",
+            RecipeSpec::DelayedFeedback { .. } => "delayed_feedback",
+            RecipeSpec::InputConstrained { .. } => "input_constrained",
         }
+    }
+
+    /// Whether the recipe is one of chapters 2–7 (written as a
+    /// [`crate::design_file::BookDesignFile`]).
+    pub fn is_book(&self) -> bool {
+        !matches!(
+            self,
+            RecipeSpec::Observer { .. }
+                | RecipeSpec::StateFeedbackQuadratic { .. }
+                | RecipeSpec::StateFeedbackPolyQuadratic { .. }
+        )
     }
 
     /// Validates the recipe's own numbers.
@@ -258,8 +315,61 @@ impl RecipeSpec {
             )),
             _ => Ok(()),
         };
+        let number = |v: &Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
+            Some(x) if !(x.is_finite() && ok(*x)) => Err(SpecError::field(
+                &format!("recipe.{field}"),
+                format!("{x}"),
+                why.to_string(),
+            )),
+            _ => Ok(()),
+        };
         match self {
             RecipeSpec::Observer { .. } => Ok(()),
+            RecipeSpec::SlidingModeObserver { k_min, k_max } => {
+                number(
+                    k_min,
+                    "k_min",
+                    |x| x > 0.0 && x <= 1.0,
+                    "must lie in (0, 1]",
+                )?;
+                number(
+                    k_max,
+                    "k_max",
+                    |x| (1.0..10.0).contains(&x),
+                    "must lie in [1, 10)",
+                )
+            }
+            RecipeSpec::FaultDetector { band_hz } => number(
+                band_hz,
+                "band_hz",
+                |x| x > 0.0 && x <= 1e3,
+                "must lie in (0, 1000] Hz",
+            ),
+            RecipeSpec::DelayedFeedback { tau_max, .. } => {
+                if let Some(q) = tau_max {
+                    let t = positive(q, "recipe.tau_max", Dim::Time)?;
+                    if t > 1.0 {
+                        return Err(SpecError::field(
+                            "recipe.tau_max",
+                            q.as_written(),
+                            "must be ≤ 1 s",
+                        ));
+                    }
+                }
+                Ok(())
+            }
+            RecipeSpec::InputConstrained {
+                u_max,
+                gamma1_factor,
+            } => {
+                number(u_max, "u_max", |x| x > 0.0, "must be finite and > 0")?;
+                number(
+                    gamma1_factor,
+                    "gamma1_factor",
+                    |x| x >= 1.0,
+                    "must be finite and ≥ 1",
+                )
+            }
             RecipeSpec::StateFeedbackQuadratic { input_weight } => weight(input_weight),
             RecipeSpec::StateFeedbackPolyQuadratic { input_weight, taus } => {
                 weight(input_weight)?;
