@@ -595,7 +595,7 @@ mod book {
                     theorem: "Theorem 2.1 (sliding-mode observer, Observer 1)".into(),
                     map: format!("{:?}", d.problem.sys.map()),
                     range: (v_min, v_max),
-                    gains_meaning: "L̂ⱼ per vertex of the chapter-2 polytope".into(),
+                    gains_meaning: "L̂ⱼ per vertex of the chapter-2 polytope",
                     gains: d.l_hat.iter().map(rows_of).collect(),
                     gamma: d.gamma,
                     beta: None,
