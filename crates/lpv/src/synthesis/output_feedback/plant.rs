@@ -9,6 +9,7 @@
 //! in `1/vx`).  `B` carries no uncertainty (spec ch. 5 §A.4, Remark 5.2:
 //! `ΔB = 0`).
 
+use crate::polytope::check_matrix;
 use faer::Mat;
 
 use crate::error::LpvError;
@@ -28,38 +29,6 @@ pub struct OutputFeedbackPlant {
     h: Mat<f64>,
     e1: Vec<Mat<f64>>,
     map: SchedulingMap,
-}
-
-fn shape(
-    vertex: usize,
-    field: &'static str,
-    m: &Mat<f64>,
-    rows: usize,
-    cols: usize,
-) -> Result<(), LpvError> {
-    if m.nrows() != rows || m.ncols() != cols {
-        return Err(LpvError::Shape {
-            vertex,
-            field,
-            rows: m.nrows(),
-            cols: m.ncols(),
-            expected: format!("{rows}×{cols}"),
-        });
-    }
-    for j in 0..cols {
-        for i in 0..rows {
-            if !m[(i, j)].is_finite() {
-                return Err(LpvError::NonFinite {
-                    vertex,
-                    field,
-                    row: i,
-                    col: j,
-                    value: m[(i, j)],
-                });
-            }
-        }
-    }
-    Ok(())
 }
 
 impl OutputFeedbackPlant {
@@ -98,14 +67,14 @@ impl OutputFeedbackPlant {
         }
         let (m, nd, ny, nz, q) = (b.ncols(), b1.ncols(), c1.nrows(), c2.nrows(), h.ncols());
         for (i, (a, e)) in a0.iter().zip(&e1).enumerate() {
-            shape(i + 1, "A₀ᵢ", a, n, n)?;
-            shape(i + 1, "E₁ᵢ", e, q, n)?;
+            check_matrix(i + 1, "A₀ᵢ", a, n, n)?;
+            check_matrix(i + 1, "E₁ᵢ", e, q, n)?;
         }
-        shape(0, "B", &b, n, m)?;
-        shape(0, "B₁", &b1, n, nd)?;
-        shape(0, "C₁", &c1, ny, n)?;
-        shape(0, "C₂", &c2, nz, n)?;
-        shape(0, "H", &h, n, q)?;
+        check_matrix(0, "B", &b, n, m)?;
+        check_matrix(0, "B₁", &b1, n, nd)?;
+        check_matrix(0, "C₁", &c1, ny, n)?;
+        check_matrix(0, "C₂", &c2, nz, n)?;
+        check_matrix(0, "H", &h, n, q)?;
         for (what, got) in [
             ("inputs (columns of B)", m),
             ("disturbances (columns of B₁)", nd),
