@@ -43,9 +43,17 @@ fn low_speed() -> LowSpeedParams {
 /// **AS**: I_z = 769 kg·m² (≈ m l_f l_r); track 1.372 m (the book's "l_s", read
 /// as the full track, which is uncertain); h_CG = 0.50 m; R_e = 0.29 m;
 /// I_w = 1.0 kg·m²; T_max = 150 N·m; battery 40 kW peak (**B**); brakes 600 N·m; C_dA = 0.8 m²; f_r = 0.015;
-/// cKy = 15 /rad front and rear (the identified stiffnesses are not printed,
-/// so C_f ≈ 55 400 and C_r ≈ 74 100 N/rad). Steering mode K (chapter 4 uses A,
-/// see [`egv_ch4`]).
+/// C_f = 55 400 and C_r = 80 000 N/rad (the identified stiffnesses are not
+/// printed; these are the chapter-3 spec's values, chosen there so that the
+/// poles of A(v_x) over 1–10 m/s resemble the book's Fig. 3.9).
+///
+/// The simulator spec's first assumption, cKy = 15 /rad on both axles, gives
+/// C_r ≈ 74 100 N/rad and with it `l_r C_r = l_f C_f` to 0.05 %: an exactly
+/// neutral-steer car, for which the yaw rate carries no information about the
+/// sideslip (`A₂₁ = 0`, Assumption A1 of chapter 2 fails). The rear tyres are
+/// therefore 8 % stiffer per unit load (cKy 15.01 / 16.19 /rad), which makes
+/// the car understeer with `A₂₁ = (l_r C_r − l_f C_f)/I_z ≈ 6.1 s⁻²` and a
+/// stability factor of about 2.6·10⁻⁴ s²/m². Steering mode K (chapter 4 uses A, see [`egv_ch4`]).
 pub fn egv_ch2() -> VehicleParams {
     VehicleParams {
         name: "egv_ch2".into(),
@@ -86,6 +94,7 @@ pub fn egv_ch2() -> VehicleParams {
         low_speed: low_speed(),
         cornering_uncertainty: 0.0,
     }
+    .with_axle_stiffness(55_400.0, 80_000.0)
 }
 
 /// Chapter 4: the EGV with the position-controlled AFS actuator (steering mode A).
@@ -263,7 +272,10 @@ mod tests {
         let p = egv_ch2();
         assert!(rel(p.fz_static_front(), 1845.3) < 1e-4);
         assert!(rel(p.fz_static_rear(), 2471.1) < 1e-4);
-        assert!(rel(p.cf(), 55_400.0) < 2e-3 && rel(p.cr(), 74_100.0) < 2e-3);
+        assert!(rel(p.cf(), 55_400.0) < 1e-9 && rel(p.cr(), 80_000.0) < 1e-9);
+        // Not neutral-steer: the yaw rate observes the sideslip (A₂₁ ≠ 0).
+        let a21 = (p.lr * p.cr() - p.lf * p.cf()) / p.iz;
+        assert!(a21 > 5.0, "A21 = {a21}");
         let p = car_ch5();
         assert!(rel(p.fz_static_front(), 3815.0) < 1e-4);
         assert!(rel(p.tyre_front.cky, 10.49) < 1e-3 && rel(p.tyre_rear.cky, 11.29) < 1e-3);
