@@ -82,7 +82,7 @@ impl SparseSym {
 
     /// Sorts, merges duplicates by summation and drops exact zeros.
     fn normalise(&mut self) {
-        self.entries.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        self.entries.sort_by_key(|&(i, j, _)| (i, j));
         let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(self.entries.len());
         for &(i, j, v) in &self.entries {
             match out.last_mut() {

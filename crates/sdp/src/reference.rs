@@ -136,8 +136,8 @@ pub fn parse_optima(csv: &str) -> Result<Vec<Published>, OptimaError> {
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         let (name, optimum, digits, expect, rule) = match fields.as_slice() {
-            &[a, b, c, d] => (a, b, c, d, ""),
-            &[a, b, c, d, e] => (a, b, c, d, e),
+            [a, b, c, d] => (*a, *b, *c, *d, ""),
+            [a, b, c, d, e] => (*a, *b, *c, *d, *e),
             _ => return Err(bad(format!("expected 5 fields, found {}", fields.len()))),
         };
         let rule = match rule {

@@ -153,7 +153,7 @@ impl Scaling {
                 let svd = t.svd().ok()?;
                 let n = s.nrows();
                 let lambda: Vec<f64> = (0..n).map(|i| svd.S()[i]).collect();
-                if lambda.iter().any(|&l| !(l > 0.0) || !l.is_finite()) {
+                if !lambda.iter().all(|&l| l.is_finite() && l > 0.0) {
                     return None;
                 }
                 let isq: Vec<f64> = lambda.iter().map(|l| 1.0 / l.sqrt()).collect();
@@ -186,10 +186,7 @@ impl Scaling {
                 })
             }
             (BlockMat::Diag(s), BlockMat::Diag(y)) => {
-                if s.iter()
-                    .chain(y.iter())
-                    .any(|&v| !(v > 0.0) || !v.is_finite())
-                {
+                if !s.iter().chain(y.iter()).all(|&v| v.is_finite() && v > 0.0) {
                     return None;
                 }
                 let w = s.iter().zip(y).map(|(a, b)| (a / b).sqrt()).collect();

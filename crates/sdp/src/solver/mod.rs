@@ -559,7 +559,8 @@ impl<'a> Ipm<'a> {
                 "    mu {mu:.2e} sigma {sigma:.2e} alpha_aff {alpha_aff:.3} alpha {alpha:.3} centrality [{lo:.1e}, {hi:.1e}]"
             );
         }
-        if !(alpha > 1e-12) {
+        // NaN-safe: a NaN step length fails here too.
+        if alpha.is_nan() || alpha <= 1e-12 {
             return Err("step length below 1e-12");
         }
 
@@ -641,14 +642,14 @@ impl<'a> Ipm<'a> {
             if self.settings.verbose {
                 eprintln!("    refine {:.2e}", r_norm / rhs_norm);
             }
-            if !(r_norm > 1e-14 * rhs_norm) {
+            if r_norm.is_nan() || rhs_norm.is_nan() || r_norm <= 1e-14 * rhs_norm {
                 break;
             }
             let mut trial = self.solve_reduced(scalings, chol, col, &r);
             trial.add(&dir);
             let r_trial = self.newton_residual(scalings, &rhs, &trial);
             let n_trial = r_trial.norm();
-            if !(n_trial < 0.5 * r_norm) {
+            if n_trial.is_nan() || n_trial >= 0.5 * r_norm {
                 break;
             }
             dir = trial;
