@@ -530,15 +530,30 @@ fn solve_bound(
     let theta = performance_theta(sys.c(), sys.d(), perf, &level);
     let f = gkyp_lmi(sys.a(), sys.b(), &mult, &theta);
     lmi.negative_definite("generalised KYP", &f).map_err(wrap)?;
+    optimise_level(lmi, &mult, &level, perf, band, settings, recipe)
+}
+
+/// Optimises the squared level (`γ²` down, `β²` up) of a bound LMI already
+/// added to `lmi` and returns the bound with its multipliers and certificate.
+fn optimise_level(
+    mut lmi: Problem,
+    mult: &GkypMultipliers,
+    level: &Expr,
+    perf: Performance,
+    band: &Band,
+    settings: &Settings,
+    recipe: &'static str,
+) -> Result<FiniteFrequencyBound, LpvError> {
+    let wrap = |e| LpvError::from_lmi(recipe, e);
     match perf {
-        Performance::Hinf => lmi.minimise(&level),
+        Performance::Hinf => lmi.minimise(level),
         // The LMI implies the frequency-domain inequality, so β² stays below
         // the band minimum of σ_min² (and tends to 0⁻ for wide G).
-        Performance::Hminus => lmi.maximise(&level),
+        Performance::Hminus => lmi.maximise(level),
     }
     .map_err(wrap)?;
     let sol = lmi.solve(settings).map_err(wrap)?;
-    let v = sol.scalar(&level).map_err(wrap)?;
+    let v = sol.scalar(level).map_err(wrap)?;
     Ok(FiniteFrequencyBound {
         value: v.max(0.0).sqrt(),
         band: *band,
@@ -643,20 +658,7 @@ pub fn finsler_gain(
     };
     let fm = finsler_lmi(&mult, &f, perf, &level).map_err(wrap)?;
     lmi.negative_definite("Finsler GKYP", &fm).map_err(wrap)?;
-    match perf {
-        Performance::Hinf => lmi.minimise(&level),
-        Performance::Hminus => lmi.maximise(&level),
-    }
-    .map_err(wrap)?;
-    let sol = lmi.solve(settings).map_err(wrap)?;
-    let v = sol.scalar(&level).map_err(wrap)?;
-    Ok(FiniteFrequencyBound {
-        value: v.max(0.0).sqrt(),
-        band: *band,
-        p: sol.value(&mult.p).map_err(wrap)?,
-        q: sol.value(&mult.q).map_err(wrap)?,
-        certificate: sol.certificate().clone(),
-    })
+    optimise_level(lmi, &mult, &level, perf, band, settings, RECIPE_FINSLER)
 }
 
 #[cfg(test)]
