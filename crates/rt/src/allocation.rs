@@ -23,6 +23,19 @@
 //!   `ψᵢ = √(1 − β̄ᵢ²) − |s̄ᵢ|` floored at `ψ_min`, `w†ᵢ = w₀/ψᵢᵏ`
 //!   (`κ` a positive integer here, the default 2 of A7-13).
 //! * [`Allocator::step`]: the per-step algorithm of spec §3.6.
+//!
+//! **Force bounds (addition, not in the book).** (7.48) must return
+//! `Σ F_x ≈ F_D`; when every tyre is near its limit the slip-circle
+//! weights have nowhere to move force and the wheels are driven past the
+//! peak slip.  [`feasible_demand`] first limits `(F_D, M_z)` to what
+//! per-wheel bounds `lo ≤ F_x ≤ hi` can deliver, the yaw moment first
+//! (stability before the driver's deceleration), the total force with
+//! what is left; [`allocate_bounded`] is then the exact minimiser of
+//! (7.44) on the box (strictly convex QP, solved by enumerating the
+//! 3⁴ = 81 faces of the box: on each face the minimiser is a 4 × 4
+//! Cholesky solve, and the global minimiser is the feasible face
+//! minimiser of least cost).  [`Allocator::step_bounded`] chains both.
+//! Without active bounds the result equals (7.48).
 
 use crate::error::RtError;
 use crate::real::Real;
@@ -246,6 +259,164 @@ fn cholesky_solve<R: Real>(m: &mut [[R; 4]; 4], b: &mut [R; 4]) -> Result<(), Rt
     Ok(())
 }
 
+/// `(F_D', M_z')`: the demands limited to what the box `lo ≤ F_x ≤ hi`
+/// can deliver exactly (ignoring the weights).  With `d = M_z/l_s`, left
+/// and right sums `S_L = F_x1 + F_x3`, `S_R = F_x2 + F_x4`:
+/// `d' = clamp(d, lo_R − hi_L, hi_R − lo_L)` first, then
+/// `F_D' = clamp(F_D, max(2 lo_R − d', 2 lo_L + d'), min(2 hi_R − d', 2 hi_L + d'))`
+/// (the interval is non-empty because `d'` is feasible).  Errors on
+/// non-finite data or `lo > hi`.
+pub fn feasible_demand<R: Real>(
+    p: &AllocationParams<R>,
+    f_d: R,
+    m_z: R,
+    lo: &[R; 4],
+    hi: &[R; 4],
+) -> Result<(R, R), RtError> {
+    check_bounds(lo, hi)?;
+    if !(f_d.is_finite() && m_z.is_finite()) {
+        return Err(RtError::NonFinite);
+    }
+    let two = R::from_f64(2.0);
+    let (lo_l, hi_l) = (lo[0] + lo[2], hi[0] + hi[2]);
+    let (lo_r, hi_r) = (lo[1] + lo[3], hi[1] + hi[3]);
+    let d = (m_z / p.ls).clip(lo_r - hi_l, hi_r - lo_l);
+    let a = two * lo_r - d;
+    let b = two * lo_l + d;
+    let f_lo = if a > b { a } else { b };
+    let a = two * hi_r - d;
+    let b = two * hi_l + d;
+    let f_hi = if a < b { a } else { b };
+    let f = if f_d < f_lo {
+        f_lo
+    } else if f_d > f_hi {
+        f_hi
+    } else {
+        f_d
+    };
+    Ok((f, d * p.ls))
+}
+
+fn check_bounds<R: Real>(lo: &[R; 4], hi: &[R; 4]) -> Result<(), RtError> {
+    if !lo.iter().chain(hi.iter()).all(|x| x.is_finite()) {
+        return Err(RtError::NonFinite);
+    }
+    if (0..4).any(|i| lo[i] > hi[i]) {
+        return Err(RtError::InvalidData);
+    }
+    Ok(())
+}
+
+/// The minimiser of (7.44) subject to `lo ≤ F_x ≤ hi` (module docs):
+/// equals [`allocate`] when that is inside the box.
+pub fn allocate_bounded<R: Real>(
+    p: &AllocationParams<R>,
+    f_d: R,
+    m_z: R,
+    c: &[R; 4],
+    w_dag: &[R; 4],
+    lo: &[R; 4],
+    hi: &[R; 4],
+) -> Result<[R; 4], RtError> {
+    check_bounds(lo, hi)?;
+    let free = allocate(p, f_d, m_z, c, w_dag)?;
+    if (0..4).all(|i| free[i] >= lo[i] && free[i] <= hi[i]) {
+        return Ok(free);
+    }
+    // J(F) = ½ Fᵀ M F − bᵀ F (+ const), the same M, b as (7.48).
+    let b2 = [-p.ls, p.ls, -p.ls, p.ls];
+    let mut m = [[R::ZERO; 4]; 4];
+    let mut b = [R::ZERO; 4];
+    for k in 0..4 {
+        for l in 0..4 {
+            m[k][l] = p.r1 + p.r2 * b2[k] * b2[l];
+        }
+        m[k][k] += w_dag[k] + p.w_star;
+        b[k] = p.r1 * f_d + p.r2 * b2[k] * m_z + p.w_star * c[k] * f_d;
+    }
+    let cost = |x: &[R; 4]| {
+        let mut j = R::ZERO;
+        for k in 0..4 {
+            let mut mx = R::ZERO;
+            for l in 0..4 {
+                mx += m[k][l] * x[l];
+            }
+            j += R::from_f64(0.5) * x[k] * mx - b[k] * x[k];
+        }
+        j
+    };
+    let mut best: Option<([R; 4], R)> = None;
+    for pattern in 0..81u32 {
+        // state of wheel k: 0 free, 1 at lo, 2 at hi
+        let mut code = pattern;
+        let mut state = [0u32; 4];
+        for s in state.iter_mut() {
+            *s = code % 3;
+            code /= 3;
+        }
+        let mut fixed = [R::ZERO; 4];
+        for k in 0..4 {
+            fixed[k] = match state[k] {
+                1 => lo[k],
+                2 => hi[k],
+                _ => R::ZERO,
+            };
+        }
+        // Reduced system with identity rows for the fixed wheels.
+        let mut a = [[R::ZERO; 4]; 4];
+        let mut rhs = [R::ZERO; 4];
+        for k in 0..4 {
+            if state[k] == 0 {
+                rhs[k] = b[k];
+                for l in 0..4 {
+                    if state[l] == 0 {
+                        a[k][l] = m[k][l];
+                    } else {
+                        rhs[k] -= m[k][l] * fixed[l];
+                    }
+                }
+            } else {
+                a[k][k] = R::ONE;
+                rhs[k] = fixed[k];
+            }
+        }
+        cholesky_solve(&mut a, &mut rhs)?;
+        let x = rhs;
+        let scale = lo
+            .iter()
+            .chain(hi.iter())
+            .fold(R::ONE, |a, &v| if v.abs() > a { v.abs() } else { a });
+        let tol = R::from_f64(1e3) * R::EPSILON * scale;
+        let inside = (0..4).all(|k| x[k] >= lo[k] - tol && x[k] <= hi[k] + tol);
+        if !inside {
+            continue;
+        }
+        let xc: [R; 4] = core::array::from_fn(|k| x[k].clip(lo[k], hi[k]));
+        let j = cost(&xc);
+        match best {
+            Some((_, jb)) if jb <= j => {}
+            _ => best = Some((xc, j)),
+        }
+    }
+    match best {
+        Some((x, _)) if x.iter().all(|v| v.is_finite()) => Ok(x),
+        Some(_) => Err(RtError::Overflow),
+        // the all-fixed vertices are always inside the box
+        None => Err(RtError::Singular),
+    }
+}
+
+/// One bounded allocation step: the limited demands and the allocation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundedAllocation<R: Real> {
+    /// Loads, margins, weights and the forces (on the box).
+    pub alloc: Allocation<R>,
+    /// `F_D'` actually allocated \[N\].
+    pub f_d: R,
+    /// `M_z'` actually allocated \[N·m\].
+    pub m_z: R,
+}
+
 /// Everything one allocation step computed (for logging).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Allocation<R: Real> {
@@ -301,6 +472,31 @@ impl<R: Real> Allocator<R> {
         let fx0 = allocate(p, f_d, m_z, &c, &w_dag)?;
         Ok(Allocation { fx0, c, psi, w_dag })
     }
+
+    /// [`Allocator::step`] with per-wheel force bounds `lo ≤ F_x ≤ hi`
+    /// \[N\]: [`feasible_demand`], then [`allocate_bounded`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_bounded(
+        &self,
+        f_d: R,
+        m_z: R,
+        ax: R,
+        ay: R,
+        slip: &[R; 4],
+        beta: &[R; 4],
+        lo: &[R; 4],
+        hi: &[R; 4],
+    ) -> Result<BoundedAllocation<R>, RtError> {
+        let p = &self.params;
+        let (f_d, m_z) = feasible_demand(p, f_d, m_z, lo, hi)?;
+        let a = self.step(f_d, m_z, ax, ay, slip, beta)?;
+        let fx0 = allocate_bounded(p, f_d, m_z, &a.c, &a.w_dag, lo, hi)?;
+        Ok(BoundedAllocation {
+            alloc: Allocation { fx0, ..a },
+            f_d,
+            m_z,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -338,6 +534,100 @@ mod tests {
             f[1] > 0.0 && f[3] > 0.0 && f[0] < 0.0 && f[2] < 0.0,
             "{f:?}"
         );
+    }
+
+    /// Projected gradient on the box, an independent minimiser of (7.44).
+    fn projected_gradient(
+        p: &AllocationParams<f64>,
+        f_d: f64,
+        m_z: f64,
+        c: &[f64; 4],
+        w: &[f64; 4],
+        lo: &[f64; 4],
+        hi: &[f64; 4],
+    ) -> [f64; 4] {
+        let b2 = [-p.ls, p.ls, -p.ls, p.ls];
+        let grad = |x: &[f64; 4]| -> [f64; 4] {
+            let s: f64 = x.iter().sum();
+            let mz: f64 = (0..4).map(|k| b2[k] * x[k]).sum();
+            core::array::from_fn(|k| {
+                w[k] * x[k]
+                    + p.w_star * (x[k] - c[k] * f_d)
+                    + p.r1 * (s - f_d)
+                    + p.r2 * b2[k] * (mz - m_z)
+            })
+        };
+        // step 1/L with L ≥ λ_max(M) (Gershgorin bound)
+        let lmax =
+            4.0 * (p.r1 + p.r2 * p.ls * p.ls) + p.w_star + w.iter().cloned().fold(0.0, f64::max);
+        let mut x = [0.0; 4];
+        for _ in 0..200_000 {
+            let g = grad(&x);
+            for k in 0..4 {
+                x[k] = (x[k] - g[k] / lmax).clamp(lo[k], hi[k]);
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn bounded_allocation_is_the_box_minimiser() {
+        let p = params();
+        let c = load_fractions(&p, -4.0, 3.0).unwrap();
+        let cases = [
+            (
+                -4000.0,
+                1500.0,
+                [0.01, 0.2, 0.01, 4.0],
+                [-900.0, -1200.0, -400.0, -800.0],
+                [300.0, 300.0, 100.0, 300.0],
+            ),
+            (
+                1200.0,
+                600.0,
+                [4.0, 0.01, 0.5, 0.01],
+                [-100.0, -500.0, -300.0, -500.0],
+                [50.0, 400.0, 300.0, 250.0],
+            ),
+            (-2000.0, -800.0, [0.01; 4], [-600.0; 4], [600.0; 4]),
+        ];
+        for (f_d, m_z, w, lo, hi) in cases {
+            let x = allocate_bounded(&p, f_d, m_z, &c, &w, &lo, &hi).unwrap();
+            let y = projected_gradient(&p, f_d, m_z, &c, &w, &lo, &hi);
+            for k in 0..4 {
+                assert!(x[k] >= lo[k] && x[k] <= hi[k]);
+                assert!(
+                    (x[k] - y[k]).abs() < 1e-6 * (1.0 + y[k].abs()),
+                    "{x:?} vs {y:?}"
+                );
+            }
+        }
+        // inactive bounds: exactly (7.48)
+        let w = [0.01; 4];
+        let free = allocate(&p, -1000.0, 300.0, &c, &w).unwrap();
+        let x = allocate_bounded(&p, -1000.0, 300.0, &c, &w, &[-1e4; 4], &[1e4; 4]).unwrap();
+        assert_eq!(free, x);
+    }
+
+    #[test]
+    fn feasible_demand_prefers_the_yaw_moment() {
+        let p = params();
+        let lo = [-500.0, -800.0, -300.0, -900.0];
+        let hi = [100.0, 200.0, 50.0, 150.0];
+        // reachable: unchanged
+        assert_eq!(
+            feasible_demand(&p, -1000.0, 200.0, &lo, &hi).unwrap(),
+            (-1000.0, 200.0)
+        );
+        // too much braking with a yaw moment: M_z kept, F_D limited
+        let (f, m) = feasible_demand(&p, -5000.0, 400.0, &lo, &hi).unwrap();
+        assert_eq!(m, 400.0);
+        // most braking with S_R − S_L = 500 N: S_L = −800 (its floor), S_R = −300
+        assert!((f + 1100.0).abs() < 1e-9, "{f}");
+        // an unreachable moment is limited to hi_R − lo_L
+        let (_, m) = feasible_demand(&p, 0.0, 1e5, &lo, &hi).unwrap();
+        assert!((m - p.ls * (350.0 + 800.0)).abs() < 1e-9);
+        assert!(feasible_demand(&p, 0.0, 0.0, &hi, &lo).is_err());
     }
 
     #[test]
