@@ -8,6 +8,23 @@
 //! Sensing is ideal (A7-11): the simulator's true β, r, vx, a_x, a_y, ω
 //! and the steer angle.  The wheel slips of the weights are computed from
 //! the wheel-centre velocities as in A7-14.
+//!
+//! **Force bounds (addition to the book's allocation).**  Each step the
+//! wheel loads are estimated from the measured accelerations, `F̂_zᵢ =
+//! cᵢ(a_x, a_y) m g` with the load fractions (7.42) (longitudinal and
+//! lateral transfer), and each wheel's longitudinal force is bounded by
+//! what its tyre gives on the slip-circle radius `η` at the current slip
+//! angle: `κ_limᵢ = η κᵢ^peak √(1 − (αᵢ/αᵢ^peak)²)` (0 past `α^peak`),
+//! `hiᵢ = F_x(+κ_limᵢ, αᵢ, F̂_zᵢ)`, `loᵢ = F_x(−κ_limᵢ, αᵢ, F̂_zᵢ)` from the
+//! combined-slip tyre curves at the scenario μ (the same model knowledge
+//! as the peak slips of A7-15), within the motor's torque range.  The
+//! demands are limited to the box (the yaw moment before the driver's
+//! force) and (7.44) is minimised on it (`lpvev_rt::allocation::
+//! Allocator::step_bounded`).  Without the bounds (`force_bounds: None`,
+//! the book's allocation) the allocation keeps asking saturated tyres for
+//! the driver's force: the wheels pass the peak slip and the slip weights
+//! switch between the floor `ψ_min` and ≈ 0.18 in a ≈ 14 Hz relay cycle
+//! (the motor-torque oscillation of the unbounded stack).
 
 // Wheel and matrix indices are the mathematics here; iterators would hide them.
 #![allow(clippy::needless_range_loop)]
@@ -23,7 +40,10 @@ use lpvev_vehicle::VehicleParams;
 use super::model::DesignData;
 use crate::AppError;
 
-/// Tunables of the lower level (defaults: A7-16, A7-19, A7-20, A7-21).
+/// Tunables of the lower level (defaults: A7-16, A7-19, A7-20, A7-21,
+/// except `Φ = 250 N` instead of A7-20's 100 N: with the 10 ms motor lag
+/// the boundary-layer loop of 100 N is unstable at low speed, see
+/// `super::wheel::layer_loop_poles`; and the force bounds).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowerLevel {
     /// Observer rate `ϑ` \[1/s\].
@@ -38,6 +58,9 @@ pub struct LowerLevel {
     pub omega_guard: f64,
     /// Floor `ψ_min` of the slip-circle margin (A7-14: 0.05).
     pub psi_min: f64,
+    /// Radius `η` of the slip circle the force bounds aim at (module
+    /// docs); `None`: the book's unbounded allocation (7.48).
+    pub force_bounds: Option<f64>,
 }
 
 impl Default for LowerLevel {
@@ -45,10 +68,11 @@ impl Default for LowerLevel {
         LowerLevel {
             theta: 100.0,
             l_gain: 100.0,
-            phi: 100.0,
+            phi: 250.0,
             prefilter: 0.02,
             omega_guard: 0.5,
             psi_min: 0.05,
+            force_bounds: Some(0.8),
         }
     }
 }
@@ -99,6 +123,10 @@ pub struct LateralController {
     f_hat: [f64; 4],
     psi: [f64; 4],
     u_m: [f64; 4],
+    f_d_alloc: f64,
+    mz_alloc: f64,
+    lo: [f64; 4],
+    hi: [f64; 4],
 }
 
 impl LateralController {
@@ -172,6 +200,10 @@ impl LateralController {
             f_hat: [0.0; 4],
             psi: [1.0; 4],
             u_m: [0.0; 4],
+            f_d_alloc: 0.0,
+            mz_alloc: 0.0,
+            lo: [0.0; 4],
+            hi: [0.0; 4],
         })
     }
 
@@ -179,6 +211,34 @@ impl LateralController {
     pub fn peak_slips(&self) -> ([f64; 4], [f64; 4]) {
         let p = self.allocator.params();
         (p.s_peak, p.beta_peak)
+    }
+
+    /// Per-wheel bounds `(lo, hi)` on `F_x` \[N\] on the slip circle of
+    /// radius `eta` at the slip angles `alpha` (module docs).
+    pub fn force_bounds(
+        &self,
+        eta: f64,
+        ax: f64,
+        ay: f64,
+        alpha: &[f64; 4],
+    ) -> Result<([f64; 4], [f64; 4]), lpvev_rt::RtError> {
+        let ap = self.allocator.params();
+        let c = lpvev_rt::allocation::load_fractions(ap, ax, ay)?;
+        let (f_min, f_max) = (
+            self.params.motor.t_min / self.params.re,
+            self.params.motor.t_max / self.params.re,
+        );
+        let mut lo = [0.0; 4];
+        let mut hi = [0.0; 4];
+        for i in 0..4 {
+            let fz = c[i] * self.params.m * ap.g;
+            let a = (alpha[i] / ap.beta_peak[i]).abs();
+            let k = eta * ap.s_peak[i] * (1.0 - a * a).max(0.0).sqrt();
+            let tyre = self.params.tyre(i);
+            hi[i] = tyre.forces(k, alpha[i], fz, self.mu).fx.clamp(0.0, f_max);
+            lo[i] = tyre.forces(-k, alpha[i], fz, self.mu).fx.clamp(f_min, 0.0);
+        }
+        Ok((lo, hi))
     }
 
     fn try_update(&mut self, y: &Measurement) -> Result<[f64; 4], lpvev_rt::RtError> {
@@ -203,9 +263,31 @@ impl LateralController {
         // Allocation (7.48).
         let (s, b) = wheel_slips(&self.params, tr.vx, tr.vy, tr.r, tr.delta, &tr.omega);
         let (ax, ay) = tr.accel;
-        let alloc = self
-            .allocator
-            .step(y.driver.force, self.mz, ax, ay, &s, &b)?;
+        let alloc = match self.lower.force_bounds {
+            None => {
+                let a = self
+                    .allocator
+                    .step(y.driver.force, self.mz, ax, ay, &s, &b)?;
+                (self.f_d_alloc, self.mz_alloc) = (y.driver.force, self.mz);
+                a
+            }
+            Some(eta) => {
+                let (lo, hi) = self.force_bounds(eta, ax, ay, &b)?;
+                (self.lo, self.hi) = (lo, hi);
+                let a = self.allocator.step_bounded(
+                    y.driver.force,
+                    self.mz,
+                    ax,
+                    ay,
+                    &s,
+                    &b,
+                    &lo,
+                    &hi,
+                )?;
+                (self.f_d_alloc, self.mz_alloc) = (a.f_d, a.m_z);
+                a.alloc
+            }
+        };
         self.fx0 = alloc.fx0;
         self.psi = alloc.psi;
         let a = h / (self.lower.prefilter + h);
@@ -244,25 +326,33 @@ impl Controller for LateralController {
     }
 
     fn log_columns(&self) -> Vec<String> {
-        let mut c = vec!["r_ref_radps".to_string(), "mz_cmd_nm".to_string()];
+        let mut c = vec![
+            "r_ref_radps".to_string(),
+            "mz_cmd_nm".to_string(),
+            "fd_alloc_n".to_string(),
+            "mz_alloc_nm".to_string(),
+        ];
         for w in ["fl", "fr", "rl", "rr"] {
             c.push(format!("fx0_{w}_n"));
             c.push(format!("fx_hat_{w}_n"));
             c.push(format!("psi_{w}"));
             c.push(format!("um_{w}_nm"));
+            c.push(format!("fx_lo_{w}_n"));
+            c.push(format!("fx_hi_{w}_n"));
         }
         c
     }
 
     fn log_values(&self, out: &mut Vec<f64>) {
-        out.push(self.r_ref);
-        out.push(self.mz);
+        out.extend_from_slice(&[self.r_ref, self.mz, self.f_d_alloc, self.mz_alloc]);
         for i in 0..4 {
             out.extend_from_slice(&[
                 self.fx0_filtered[i],
                 self.f_hat[i],
                 self.psi[i],
                 self.u_m[i],
+                self.lo[i],
+                self.hi[i],
             ]);
         }
     }

@@ -5,6 +5,7 @@ use lpvev_rt::allocation::{allocate, load_fractions, AllocationParams, Allocator
 use lpvev_vehicle::log::Trace;
 use lpvev_vehicle::manoeuvre::Manoeuvre;
 use lpvev_vehicle::presets;
+use lpvev_vehicle::VehicleParams;
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
@@ -18,6 +19,8 @@ use crate::{AppError, ChapterOutput, RunOptions};
 const CTL: usize = 0;
 const UNC: usize = 1;
 const REF: usize = 2;
+/// The boundary layer of spec A7-20 \[N\].
+const SPEC_PHI: f64 = 100.0;
 
 pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let mut out = ChapterOutput::new(
@@ -214,20 +217,92 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         ),
     );
 
+    // ---- boundary-layer loop (why Φ = 250 N rather than A7-20's 100 N) ---
+    let (v_lo, v_hi) = data.v_range;
+    let layer = wheel::scan_layer_loop(&p_veh, &lower, v_lo, v_hi)?;
+    let spec_lower = LowerLevel {
+        phi: SPEC_PHI,
+        ..lower
+    };
+    let layer_spec = wheel::scan_layer_loop(&p_veh, &spec_lower, v_lo, v_hi)?;
+    out.check(
+        "smc_boundary_layer_loop_stable",
+        layer.worst_abscissa < 0.0 && layer_spec.worst_abscissa > 0.0,
+        format!(
+            "linearised layer loop (wheel, tyre relaxation, 10 ms motor lag, observer, ½-period hold) over vx ∈ [{v_lo}, {v_hi}] m/s × F_z ∈ {{0.5, 1, 1.5}} F_z0: Φ = {} N worst Re λ = {:.1} 1/s (stable); A7-20's Φ = {} N: {:+.1} 1/s at {:.1} m/s, {:.0} N, {:.1} Hz (unstable)",
+            layer.phi_n,
+            layer.worst_abscissa,
+            layer_spec.phi_n,
+            layer_spec.worst_abscissa,
+            layer_spec.at_speed_mps,
+            layer_spec.at_load_n,
+            layer_spec.freq_hz
+        ),
+    );
+
     // ---- scenarios ----------------------------------------------------
     let s1 = Manoeuvre::ch7_s1(&p_veh, 20f64.to_radians());
     let s2 = Manoeuvre::ch7_s2(&p_veh, 90f64.to_radians());
     let mut summary_scen = serde_json::Map::new();
     let mut scen_metrics = Vec::new();
+    let mut variant_metrics = Vec::new();
+    let variants = [
+        (
+            "book",
+            LowerLevel {
+                phi: SPEC_PHI,
+                force_bounds: None,
+                ..lower
+            },
+        ),
+        (
+            "bounds_only",
+            LowerLevel {
+                phi: SPEC_PHI,
+                ..lower
+            },
+        ),
+        (
+            "phi_only",
+            LowerLevel {
+                force_bounds: None,
+                ..lower
+            },
+        ),
+    ];
     for (key, m) in [("s1", &s1), ("s2", &s2)] {
         let lc = LateralController::new(&data, &p_veh, m.mu, &gains, lower)?;
         let peaks = lc.peak_slips();
         let (tc, spin_c) = scenarios::simulate(&data, &p_veh, m, Some(&gains), lower)?;
         let (tu, spin_u) = scenarios::simulate(&data, &p_veh, m, None, lower)?;
-        let (rr_c, _) = scenarios::metrics(&data, &tc, m.mu, &peaks, spin_c, None)?;
+        let (rr_c, _) = scenarios::metrics(&data, &p_veh, &tc, m.mu, spin_c, None)?;
         let path = scenarios::desired_path(&column(&tc, "t_s")?, &column(&tc, "vx_mps")?, &rr_c);
-        let (_, mc) = scenarios::metrics(&data, &tc, m.mu, &peaks, spin_c, Some(&path))?;
-        let (rr_u, mu_) = scenarios::metrics(&data, &tu, m.mu, &peaks, spin_u, Some(&path))?;
+        let (_, mc) = scenarios::metrics(&data, &p_veh, &tc, m.mu, spin_c, Some(&path))?;
+        let (rr_u, mu_) = scenarios::metrics(&data, &p_veh, &tu, m.mu, spin_u, Some(&path))?;
+        let mut vmap = serde_json::Map::new();
+        let mut vm = Vec::new();
+        let mut book_trace = None;
+        for (vname, vl) in variants {
+            let (tv, spin_v) = scenarios::simulate(&data, &p_veh, m, Some(&gains), vl)?;
+            let (_, mv) = scenarios::metrics(&data, &p_veh, &tv, m.mu, spin_v, None)?;
+            vmap.insert(
+                vname.into(),
+                json!({
+                    "phi_n": vl.phi,
+                    "force_bounds": vl.force_bounds,
+                    "max_slip_circle": mv.max_slip_circle,
+                    "rms_yaw_error_radps": mv.rms_yaw_error_radps,
+                    "max_abs_beta_rad": mv.max_abs_beta_rad,
+                    "torque_hf_rms_nm": mv.torque_hf_rms_nm,
+                    "torque_hf_freq_hz": mv.torque_hf_freq_hz,
+                    "spin_time_s": mv.spin_time_s,
+                }),
+            );
+            if vname == "book" {
+                book_trace = Some(tv);
+            }
+            vm.push((vname, mv));
+        }
         add_csv(&mut out, &format!("{key}_controlled.csv"), &tc, &rr_c, true)?;
         add_csv(
             &mut out,
@@ -236,16 +311,30 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             &rr_u,
             false,
         )?;
-        figures(&mut out, key, &tc, &tu, &rr_c, &path, &peaks)?;
+        let book_trace =
+            book_trace.ok_or_else(|| AppError::Other("book variant not run".into()))?;
+        figures(
+            &mut out,
+            key,
+            &p_veh,
+            m.mu,
+            &tc,
+            &tu,
+            &book_trace,
+            &rr_c,
+            &path,
+        )?;
         summary_scen.insert(
             key.into(),
             json!({
                 "controlled": mc,
                 "uncontrolled": mu_,
                 "peak_slips": { "kappa": peaks.0, "alpha_rad": peaks.1 },
+                "variants": vmap,
             }),
         );
         scen_metrics.push((mc, mu_));
+        variant_metrics.push(vm);
     }
     let (s1c, s1u) = &scen_metrics[0];
     let (s2c, s2u) = &scen_metrics[1];
@@ -264,10 +353,11 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     );
     out.check(
         "s1_controlled_tracks_yaw_rate",
-        s1c.max_abs_yaw_error_radps < 0.5 * s1u.max_abs_yaw_error_radps,
+        s1c.max_abs_yaw_error_radps < 0.5 * s1u.max_abs_yaw_error_radps
+            && s1c.rms_yaw_error_radps < 0.5 * s1u.rms_yaw_error_radps,
         format!(
-            "max |r − r_r|: controlled {:.3} vs uncontrolled {:.3} rad/s",
-            s1c.max_abs_yaw_error_radps, s1u.max_abs_yaw_error_radps
+            "max |r − r_r|: controlled {:.3} vs uncontrolled {:.3} rad/s; RMS {:.4} vs {:.4} rad/s (uncontrolled until its spin stop at {:.2} s)",
+            s1c.max_abs_yaw_error_radps, s1u.max_abs_yaw_error_radps, s1c.rms_yaw_error_radps, s1u.rms_yaw_error_radps, s1u.t_end_s
         ),
     );
     out.check(
@@ -283,10 +373,10 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         s2u.rms_yaw_error_radps > 1.5 * s2c.rms_yaw_error_radps
             && s2u.mean_yaw_deficit_radps > 0.0
             && s2u.mean_yaw_deficit_radps > 2.0 * s2c.mean_yaw_deficit_radps.abs()
-            && s2u.max_abs_beta_rad < s2c.max_abs_beta_rad
+            && s2u.max_abs_beta_rad < 0.06
             && s2u.max_path_deviation_m > 5.0 * s2c.max_path_deviation_m,
         format!(
-            "RMS(r − r_r): uncontrolled {:.4} vs controlled {:.4} rad/s; mean yaw-rate deficit (understeer > 0) {:.4} vs {:.4} rad/s; β stays small uncontrolled ({:.3} rad); the radius grows: distance to the desired path {:.2} vs {:.2} m",
+            "RMS(r − r_r): uncontrolled {:.4} vs controlled {:.4} rad/s; mean yaw-rate deficit (understeer > 0) {:.4} vs {:.4} rad/s; β stays small uncontrolled ({:.3} rad < 0.06); the radius grows: distance to the desired path {:.2} vs {:.2} m",
             s2u.rms_yaw_error_radps, s2c.rms_yaw_error_radps, s2u.mean_yaw_deficit_radps, s2c.mean_yaw_deficit_radps, s2u.max_abs_beta_rad,
             s2u.max_path_deviation_m, s2c.max_path_deviation_m
         ),
@@ -299,20 +389,52 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             s2c.final_vx_mps, s2u.final_vx_mps
         ),
     );
+    for (key, c, u) in [("s1", s1c, s1u), ("s2", s2c, s2u)] {
+        let per_wheel: Vec<String> = WHEELS
+            .iter()
+            .zip(&c.wheels)
+            .map(|(w, s)| {
+                format!(
+                    "{} λ {:.3} (|κ|/κᵖ {:.3}, |α|/αᵖ {:.3})",
+                    w.to_uppercase(),
+                    s.max_radius,
+                    s.max_kappa_ratio,
+                    s.max_alpha_ratio
+                )
+            })
+            .collect();
+        out.check(
+            format!("{key}_controlled_slips_in_stable_region"),
+            c.wheels.iter().all(|w| w.max_radius <= 1.0) && u.max_slip_circle > 1.0,
+            format!(
+                "λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1 on every wheel while vx > 2 m/s (peaks of the Magic-Formula curves at each sample's load, by scan): controlled {}; uncontrolled max λ = {:.2} (outside for {:.2} s)",
+                per_wheel.join(", "),
+                u.max_slip_circle,
+                u.wheels.iter().fold(0.0f64, |m, w| m.max(w.time_outside_s))
+            ),
+        );
+    }
+    let book_osc: Vec<f64> = variant_metrics
+        .iter()
+        .map(|vm| vm[0].1.torque_hf_rms_nm)
+        .collect();
+    let book_circle: Vec<f64> = variant_metrics
+        .iter()
+        .map(|vm| vm[0].1.max_slip_circle)
+        .collect();
     out.check(
-        "s1_controlled_slips_near_stable_region",
-        s1c.max_slip_circle < 0.05 * s1u.max_slip_circle && s1c.max_abs_slip_angle_rad < 0.5 * s1c_peak_alpha(&summary_scen),
+        "motor_torque_oscillation_removed",
+        s1c.torque_hf_rms_nm < 0.2 * book_osc[0] && s2c.torque_hf_rms_nm < 0.2 * book_osc[1],
         format!(
-            "max √((κ/κ^peak)² + (α/α^peak)²) while vx > 5 m/s: controlled {:.3} (slightly past the braking peak at the end of the stop), uncontrolled {:.2} (locked wheels); controlled max |κ| = {:.3}, max |α| = {:.3} rad",
-            s1c.max_slip_circle, s1u.max_slip_circle, s1c.max_abs_slip_ratio, s1c.max_abs_slip_angle_rad
-        ),
-    );
-    out.check(
-        "s2_controlled_slips_below_uncontrolled",
-        s2c.max_slip_circle < s2u.max_slip_circle && s2c.max_abs_slip_angle_rad < s2c_peak_alpha(&summary_scen),
-        format!(
-            "slip-circle radius while vx > 5 m/s: controlled {:.2} vs uncontrolled {:.2} (both > 1: the inner wheels spin up under the driving force on μ = 0.2); controlled max |α| = {:.3} rad below the front α^peak",
-            s2c.max_slip_circle, s2u.max_slip_circle, s2c.max_abs_slip_angle_rad
+            "high-pass RMS of the motor torques (worst wheel, > ≈ 9 Hz): S1 {:.1} N·m vs {:.1} N·m at {:.1} Hz with the book's stack (unbounded (7.48), Φ = {SPEC_PHI} N; max λ {:.2}); S2 {:.1} vs {:.1} N·m at {:.1} Hz (max λ {:.2})",
+            s1c.torque_hf_rms_nm,
+            book_osc[0],
+            variant_metrics[0][0].1.torque_hf_freq_hz,
+            book_circle[0],
+            s2c.torque_hf_rms_nm,
+            book_osc[1],
+            variant_metrics[1][0].1.torque_hf_freq_hz,
+            book_circle[1]
         ),
     );
 
@@ -361,22 +483,6 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let _ = Allocator::new(ap).map_err(|e| AppError::Other(e.to_string()))?;
     out.markdown = markdown(&out, g1_star, &des, &scen_metrics) + &out.markdown;
     Ok(out)
-}
-
-/// Front `α^peak` of S1 from the stored summary.
-fn s1c_peak_alpha(scen: &serde_json::Map<String, serde_json::Value>) -> f64 {
-    peak_alpha(scen, "s1")
-}
-
-/// Front `α^peak` of S2 from the stored summary.
-fn s2c_peak_alpha(scen: &serde_json::Map<String, serde_json::Value>) -> f64 {
-    peak_alpha(scen, "s2")
-}
-
-fn peak_alpha(scen: &serde_json::Map<String, serde_json::Value>, key: &str) -> f64 {
-    scen.get(key)
-        .and_then(|v| v["peak_slips"]["alpha_rad"][0].as_f64())
-        .unwrap_or(0.0)
 }
 
 fn strip_samples(w: &wheel::WheelRun) -> serde_json::Value {
@@ -434,10 +540,10 @@ fn markdown(
         ("max \\|αᵢ\\| [rad]", |m| {
             format!("{:.3}", m.max_abs_slip_angle_rad)
         }),
-        ("max \\|κᵢ\\| (vx > 5 m/s)", |m| {
+        ("max \\|κᵢ\\| (vx > 2 m/s)", |m| {
             format!("{:.3}", m.max_abs_slip_ratio)
         }),
-        ("max slip-circle radius (vx > 5 m/s)", |m| {
+        ("max slip-circle radius (vx > 2 m/s)", |m| {
             format!("{:.2}", m.max_slip_circle)
         }),
         ("max a_sum [g]", |m| format!("{:.2}", m.max_asum_g)),
@@ -496,8 +602,17 @@ fn add_csv(
     }
     if controlled {
         names.push("mz_cmd_nm".into());
+        names.push("fd_alloc_n".into());
+        names.push("mz_alloc_nm".into());
         for w in WHEELS {
-            for q in ["fx0_{}_n", "fx_hat_{}_n", "psi_{}", "um_{}_nm"] {
+            for q in [
+                "fx0_{}_n",
+                "fx_hat_{}_n",
+                "psi_{}",
+                "um_{}_nm",
+                "fx_lo_{}_n",
+                "fx_hi_{}_n",
+            ] {
                 names.push(q.replace("{}", w));
             }
         }
@@ -527,14 +642,17 @@ fn series(label: &str, t: &[f64], y: &[f64], colour: usize) -> Series {
     Series::trace(label, t, y).colour(colour)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn figures(
     out: &mut ChapterOutput,
     key: &str,
+    params: &VehicleParams,
+    mu: f64,
     tc: &Trace,
     tu: &Trace,
+    book: &Trace,
     rr_c: &[f64],
     path: &(Vec<f64>, Vec<f64>),
-    peaks: &([f64; 4], [f64; 4]),
 ) -> Result<(), AppError> {
     let name = if key == "s1" {
         "S1 lane change with braking, μ = 0.6"
@@ -567,17 +685,60 @@ fn figures(
                 .series(series("uncontrolled", &t_u, &u("beta_rad")?, UNC)),
         );
     out.add_figure(&format!("{key}_yaw_sideslip"), &fig)?;
-    // slip ratios and slip angles
-    let mut fig = Figure::new(format!("{name}: wheel slip ratios and slip angles"));
-    for (what, col, unit, peak) in [
-        ("slip ratio", "kappa_{}", "κ [-]", peaks.0[0]),
-        ("slip angle", "alpha_{}_rad", "α [rad]", peaks.1[0]),
+    // the stable slip region: λ(t), slips with the peaks, the slip plane
+    let lam_c = scenarios::normalised_slips(params, tc, mu)?;
+    let lam_u = scenarios::normalised_slips(params, tu, mu)?;
+    let (kp_f, ap_f) = scenarios::peak_slips_scan(params.tyre(0), params.fz_static_front(), mu);
+    let (_, ap_r) = scenarios::peak_slips_scan(params.tyre(2), params.fz_static_rear(), mu);
+    let mut fig = Figure::new(format!("{name}: slips and the stable region λ ≤ 1"));
+    for (run, lam, clip) in [
+        ("controlled", &lam_c, None),
+        ("uncontrolled (axis clipped at 3)", &lam_u, Some(3.0)),
+    ] {
+        let mut p = Panel::new("t [s]", "λ [-]")
+            .title(format!(
+                "λ = √((κ/κ^peak)² + (α/α^peak)²) per wheel, {run}, vx > 2 m/s"
+            ))
+            .hline(1.0, "stable-region boundary λ = 1");
+        for (i, w) in WHEELS.iter().enumerate() {
+            p = p.series(
+                Series::line(w.to_uppercase(), lam[i].iter().map(|s| (s.0, s.1))).colour(i + 3),
+            );
+        }
+        p = match clip {
+            Some(c) => p.y_range(0.0, c),
+            None => p.y_range(0.0, 1.2),
+        };
+        fig = fig.panel(p);
+    }
+    for (what, col, unit, lines) in [
+        (
+            "slip ratio κ",
+            "kappa_{}",
+            "κ [-]",
+            vec![(kp_f, "±κ^peak (all wheels)")],
+        ),
+        (
+            "slip angle α",
+            "alpha_{}_rad",
+            "α [rad]",
+            vec![(ap_f, "±α^peak front"), (ap_r, "±α^peak rear")],
+        ),
     ] {
         for (run, tr, t) in [("controlled", tc, &t_c), ("uncontrolled", tu, &t_u)] {
-            let mut p = Panel::new("t [s]", unit)
-                .title(format!("{what}, {run}"))
-                .hline(peak, "front peak")
-                .hline(-peak, "");
+            let mut p = Panel::new("t [s]", unit).title(format!("{what}, {run}"));
+            let (t0, t1) = (t[0], t[t.len() - 1]);
+            for (j, (at, label)) in lines.iter().enumerate() {
+                // both signs in one dashed series (a NaN gap between them)
+                let pts = [
+                    (t0, *at),
+                    (t1, *at),
+                    (f64::NAN, f64::NAN),
+                    (t0, -*at),
+                    (t1, -*at),
+                ];
+                p = p.series(Series::dashed(*label, pts).colour(if j == 0 { 0 } else { 7 }));
+            }
             for (i, w) in WHEELS.iter().enumerate() {
                 p = p.series(series(
                     &w.to_uppercase(),
@@ -587,20 +748,49 @@ fn figures(
                 ));
             }
             if run == "uncontrolled" {
-                p = p.y_range(-1.0, 1.0);
+                let lim = 3.0 * lines[0].0;
+                p = p
+                    .y_range(-lim, lim)
+                    .title(format!("{what}, {run} (axis clipped at ±3 × peak)"));
+            } else {
+                let lim = 1.3 * lines[0].0;
+                p = p.y_range(-lim, lim);
             }
             fig = fig.panel(p);
         }
     }
     out.add_figure(&format!("{key}_slips"), &fig.size(900, 230))?;
+    let mut fig = Figure::new(format!(
+        "{name}: normalised slip plane, stable region = unit disc"
+    ));
+    for (run, lam) in [("controlled", &lam_c), ("uncontrolled", &lam_u)] {
+        let mut p = Panel::new("κ/κ^peak [-]", "α/α^peak [-]")
+            .title(format!("{run} (vx > 2 m/s; axes clipped at ±2)"))
+            .circle(0.0, 0.0, 1.0, "λ = 1")
+            .equal_aspect()
+            .x_range(-2.0, 2.0)
+            .y_range(-2.0, 2.0);
+        for (i, w) in WHEELS.iter().enumerate() {
+            p = p.series(
+                Series::line(w.to_uppercase(), lam[i].iter().map(|s| (s.2, s.3))).colour(i + 3),
+            );
+        }
+        fig = fig.panel(p);
+    }
+    out.add_figure(&format!("{key}_slip_plane"), &fig.size(640, 560))?;
     // torques
     let mut fig = Figure::new(format!("{name}: wheel torques and yaw moment"));
-    for (run, tr, t) in [("controlled", tc, &t_c), ("uncontrolled", tu, &t_u)] {
+    for (run, tr) in [
+        ("controlled", tc),
+        ("uncontrolled", tu),
+        ("book's stack: unbounded (7.48), Φ = 100 N (A7-20)", book),
+    ] {
+        let t = column(tr, "t_s")?;
         let mut p = Panel::new("t [s]", "T [N·m]").title(format!("motor torques, {run}"));
         for (i, w) in WHEELS.iter().enumerate() {
             p = p.series(series(
                 &w.to_uppercase(),
-                t,
+                &t,
                 &column(tr, &format!("tm_{w}_nm"))?,
                 i + 3,
             ));

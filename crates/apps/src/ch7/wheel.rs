@@ -191,3 +191,100 @@ pub fn run(
         samples,
     })
 }
+
+/// Inside the boundary layer the law (7.61) is linear,
+/// `T_cmd = R_T F̂ − (L/Φ)(F̂ − F_x0)`, and the wheel loop it closes is a
+/// linear system: wheel `I ω̇ = T − R_T F_x`, tyre force with the
+/// relaxation length `σ_κ` (`(σ_κ/v) Ḟ_x = K_x (R_T ω − v)/v − F_x`,
+/// `K_x` the slip stiffness at load `F_z`), motor lag `τ_m Ṫ = T_cmd − T`,
+/// observer `dF̂/dt = ϑ(F_x − F̂)` (7.54), and the sample-and-hold delay of
+/// half a control period (first-order Padé).  (7.62) is a reaching
+/// condition for an ideal actuator and says nothing about this loop: its
+/// gain `ϑL/(R_TΦ)` must stay compatible with `τ_m` and the tyre mode.
+///
+/// Returns the poles \[1/s\] of that loop at speed `v` \[m/s\] and load `fz`.
+pub fn layer_loop_poles(
+    params: &VehicleParams,
+    lower: &LowerLevel,
+    v: f64,
+    fz: f64,
+    period: f64,
+) -> Result<Vec<faer::c64>, AppError> {
+    let (iw, rt) = (params.iw, params.re);
+    let tyre = params.tyre(0);
+    let kw = tyre.kx(fz, 1.0) * rt / v;
+    let tr = tyre.sigma_kappa / v;
+    let tm = params.motor.tau;
+    let g = lower.l_gain / lower.phi;
+    let th = lower.theta;
+    let tau = 0.5 * period;
+    // states ω, F_x, T, F̂, Padé state
+    let mut a = faer::Mat::<f64>::zeros(5, 5);
+    a[(0, 1)] = -rt / iw;
+    a[(0, 2)] = 1.0 / iw;
+    a[(1, 0)] = kw / tr;
+    a[(1, 1)] = -1.0 / tr;
+    a[(2, 2)] = -1.0 / tm;
+    a[(2, 3)] = -(rt - g) / tm;
+    a[(2, 4)] = 2.0 / tm;
+    a[(3, 1)] = th;
+    a[(3, 3)] = -th;
+    a[(4, 3)] = 2.0 / tau * (rt - g);
+    a[(4, 4)] = -2.0 / tau;
+    let ss = lpvev_lpv::StateSpace::new(
+        a,
+        faer::Mat::zeros(5, 1),
+        faer::Mat::zeros(1, 5),
+        faer::Mat::zeros(1, 1),
+    )
+    .map_err(|e| AppError::Other(format!("boundary-layer loop: {e}")))?;
+    ss.poles()
+        .map_err(|e| AppError::Other(format!("boundary-layer loop poles: {e}")))
+}
+
+/// The least stable pole of [`layer_loop_poles`] over a speed × load grid.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LayerLoopScan {
+    /// `Φ` \[N\].
+    pub phi_n: f64,
+    /// Largest real part \[1/s\] (< 0: the linearised layer loop is stable).
+    pub worst_abscissa: f64,
+    /// Its speed \[m/s\].
+    pub at_speed_mps: f64,
+    /// Its load \[N\].
+    pub at_load_n: f64,
+    /// Its frequency \[Hz\].
+    pub freq_hz: f64,
+}
+
+/// Scans `v ∈ [v_lo, v_hi]` (33 points) × loads `{0.5, 1, 1.5} F_z,static`
+/// (the rear static load of `params`).
+pub fn scan_layer_loop(
+    params: &VehicleParams,
+    lower: &LowerLevel,
+    v_lo: f64,
+    v_hi: f64,
+) -> Result<LayerLoopScan, AppError> {
+    let fz0 = params.fz_static_rear();
+    let mut out = LayerLoopScan {
+        phi_n: lower.phi,
+        worst_abscissa: f64::NEG_INFINITY,
+        at_speed_mps: 0.0,
+        at_load_n: 0.0,
+        freq_hz: 0.0,
+    };
+    for k in 0..=32 {
+        let v = v_lo + (v_hi - v_lo) * k as f64 / 32.0;
+        for s in [0.5, 1.0, 1.5] {
+            for p in layer_loop_poles(params, lower, v, s * fz0, 1e-3)? {
+                if p.re > out.worst_abscissa {
+                    out.worst_abscissa = p.re;
+                    out.at_speed_mps = v;
+                    out.at_load_n = s * fz0;
+                    out.freq_hz = p.im.abs() / (2.0 * std::f64::consts::PI);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
