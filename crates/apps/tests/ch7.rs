@@ -66,6 +66,80 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
     );
     assert!(num(s, "s2.controlled.final_vx_mps") < num(s, "s2.uncontrolled.final_vx_mps"));
 
+    // Stable slip region: every controlled wheel inside (λ ≤ 1) in both
+    // scenarios, the uncontrolled car outside, the book's stack outside.
+    for sc in ["s1", "s2"] {
+        let wheels = s[sc]["controlled"]["wheels"]
+            .as_array()
+            .expect("per-wheel slip statistics");
+        assert_eq!(wheels.len(), 4);
+        for (i, w) in wheels.iter().enumerate() {
+            let lam = w["max_radius"].as_f64().unwrap();
+            assert!(lam <= 1.0 && lam > 0.3, "{sc} wheel {i}: max λ {lam}");
+            assert!(w["max_kappa_ratio"].as_f64().unwrap() <= 1.0);
+            assert!(w["max_alpha_ratio"].as_f64().unwrap() <= 1.0);
+            assert_eq!(w["time_outside_s"].as_f64().unwrap(), 0.0);
+        }
+        assert!(num(s, &format!("{sc}.uncontrolled.max_slip_circle")) > 1.0);
+        assert!(num(s, &format!("{sc}.variants.book.max_slip_circle")) > 1.0);
+        // the torque oscillation of the book's stack is gone
+        assert!(
+            num(s, &format!("{sc}.controlled.torque_hf_rms_nm"))
+                < 0.2 * num(s, &format!("{sc}.variants.book.torque_hf_rms_nm"))
+        );
+        // tracking at least as good as the book's stack, better than none
+        assert!(
+            num(s, &format!("{sc}.controlled.rms_yaw_error_radps"))
+                < num(s, &format!("{sc}.uncontrolled.rms_yaw_error_radps"))
+        );
+        assert!(
+            num(s, &format!("{sc}.controlled.rms_yaw_error_radps"))
+                <= 1.05 * num(s, &format!("{sc}.variants.book.rms_yaw_error_radps"))
+        );
+    }
+    assert!(num(s, "wheel.layer_loop.worst_abscissa") < 0.0);
+    assert!(num(s, "wheel.layer_loop_spec_phi.worst_abscissa") > 0.0);
+
+    // Independent recomputation of λ from the CSV traces, with the
+    // tyre's golden-section peaks instead of the chapter's scan.
+    let p = lpvev_vehicle::presets::fwia_ch7().with_mass_scaled(1.2);
+    for (sc, mu) in [("s1", 0.6), ("s2", 0.2)] {
+        let f = out
+            .files
+            .iter()
+            .find(|f| f.name == format!("{sc}_controlled.csv"))
+            .unwrap();
+        let text = String::from_utf8_lossy(&f.bytes);
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        for (i, w) in ["fl", "fr", "rl", "rr"].iter().enumerate() {
+            let (ck, ca, cz) = (
+                col(&format!("kappa_{w}")),
+                col(&format!("alpha_{w}_rad")),
+                col(&format!("fz_{w}_n")),
+            );
+            let mut lam_max = 0.0f64;
+            for r in rows.iter().filter(|r| r[col("vx_mps")] > 2.0) {
+                let fz = r[cz];
+                let kp = p.tyre(i).peak_slip_x(fz, mu);
+                let ap = p.tyre(i).peak_slip_y(fz, mu);
+                lam_max = lam_max.max((r[ck] / kp).hypot(r[ca] / ap));
+            }
+            let reported = s[sc]["controlled"]["wheels"][i]["max_radius"]
+                .as_f64()
+                .unwrap();
+            assert!(lam_max <= 1.0, "{sc} {w}: recomputed max λ {lam_max}");
+            assert!(
+                (lam_max - reported).abs() < 2e-3 * reported.max(1.0),
+                "{sc} {w}: recomputed {lam_max} vs reported {reported}"
+            );
+        }
+    }
+
     // artifacts
     for name in [
         "s1_controlled.csv",
@@ -73,6 +147,9 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
         "s1_yaw_sideslip.png",
         "s2_trajectory.svg",
         "wheel_smc.png",
+        "s1_slips.png",
+        "s2_slip_plane.png",
+        "s2_torques.png",
     ] {
         assert!(out.files.iter().any(|f| f.name == name), "missing {name}");
     }
@@ -129,4 +206,79 @@ fn design_bounds_hold_on_a_dense_frequency_sweep_of_the_exact_plants() {
             }
         }
     }
+}
+
+/// Quarter car at low speed with the 10 ms motor lag and the tyre's
+/// longitudinal relaxation, the observer (7.53) and the law (7.61) at
+/// 1 kHz from `lpvev-rt`: returns the standard deviation of the actual
+/// torque over 0.5–1.5 s while tracking a constant 150 N on μ = 0.2 at
+/// 5 m/s and half the static rear load (the least damped point of the
+/// chapter's scan).
+/// A nonlinear, discrete-time confirmation of the linearised layer-loop
+/// analysis of the chapter (not the same model: Magic-Formula force,
+/// sampled controller, exact observer discretisation).
+fn quarter_car_torque_std(phi: f64) -> f64 {
+    use lpvev_rt::wheel_force::{ForceObserver, SlidingModeTorque};
+    let p = lpvev_vehicle::presets::fwia_ch7().with_mass_scaled(1.2);
+    let (iw, rt, tau_m) = (p.iw, p.re, p.motor.tau);
+    let tyre = p.tyre(2).clone();
+    let (fz, mu, mq, sigma) = (0.5 * p.fz_static_rear(), 0.2, p.m / 4.0, tyre.sigma_kappa);
+    let smc = SlidingModeTorque {
+        rt,
+        k: 1.0,
+        l_gain: 100.0,
+        phi,
+        t_min: p.motor.t_min,
+        t_max: p.motor.t_max,
+        omega_guard: 0.5,
+    };
+    let mut obs = ForceObserver::new(iw, rt, 1.0, 100.0, 1e-3).unwrap();
+    // state: ω, v, κ_t (relaxed slip), T (actual torque)
+    let v0 = 5.0;
+    let mut s = [v0 / rt, v0, 0.0, 0.0];
+    obs.reset(s[0]);
+    let rhs = |s: [f64; 4], u: f64| {
+        let f = tyre.fx_pure(s[2], fz, mu);
+        [
+            (s[3] - f * rt) / iw,
+            f / mq,
+            ((s[0] * rt - s[1]) - s[1].abs() * s[2]) / sigma,
+            (u - s[3]) / tau_m,
+        ]
+    };
+    let mut torques = Vec::new();
+    for n in 0..1500 {
+        let f_hat = obs.estimate(s[0]);
+        let u = smc.command(f_hat, 150.0, s[0]).unwrap();
+        obs.propagate(s[0], u).unwrap();
+        let h = 1e-4;
+        for _ in 0..10 {
+            let k1 = rhs(s, u);
+            let a =
+                |k: &[f64; 4], c: f64| std::array::from_fn::<f64, 4, _>(|j| s[j] + c * h * k[j]);
+            let k2 = rhs(a(&k1, 0.5), u);
+            let k3 = rhs(a(&k2, 0.5), u);
+            let k4 = rhs(a(&k3, 1.0), u);
+            for j in 0..4 {
+                s[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+        if n >= 500 {
+            torques.push(s[3]);
+        }
+    }
+    let mean = torques.iter().sum::<f64>() / torques.len() as f64;
+    (torques.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / torques.len() as f64).sqrt()
+}
+
+#[test]
+fn boundary_layer_of_the_spec_oscillates_at_low_speed_and_the_chosen_one_does_not() {
+    let spec = quarter_car_torque_std(100.0);
+    let chosen = quarter_car_torque_std(lpvev_apps::ch7::controller::LowerLevel::default().phi);
+    eprintln!("torque std: Φ = 100 N {spec:.2} N·m, chosen {chosen:.3} N·m");
+    assert!(spec > 5.0, "Φ = 100 N: torque std {spec}");
+    assert!(
+        chosen < 0.1 * spec,
+        "chosen Φ: torque std {chosen} vs {spec}"
+    );
 }

@@ -42,7 +42,8 @@ use crate::AppError;
 
 /// Tunables of the lower level (defaults: A7-16, A7-19, A7-20, A7-21,
 /// except `Φ = 250 N` instead of A7-20's 100 N: with the 10 ms motor lag
-/// the boundary-layer loop of 100 N is unstable at low speed, see
+/// the boundary-layer loop of 100 N is unstable below ≈ 5.5 m/s and
+/// barely damped below 8 m/s, see
 /// `super::wheel::layer_loop_poles`; and the force bounds).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowerLevel {

@@ -37,18 +37,41 @@
 //! * Slip circle (T7-10): `Σ F_x` stays within 2 % of `F_D` for `ψ₃ ≥ 0.2`
 //!   (−3950 N at 0.2, as the prototype) but not at the floor `ψ₃ = 0.05`
 //!   (−3918 N, 2.05 %).
-//! * Stable slip region: with the default weights the controlled car is not
-//!   kept inside the normalised slip circle everywhere — S1 reaches radius
-//!   1.27 near the end of the stop (vs 104 for the locked uncontrolled
-//!   wheels), S2 ≈ 5 on the inner wheels under the driving force on μ = 0.2
-//!   (uncontrolled 6.6).  The checks assert the comparison, not the circle.
-//!   A floor `ψ_min = 0.01` instead of 0.05 lowered S2's `max |κ|` only from
-//!   0.138 to 0.113.
-//! * With `Φ = 100 N`, `L = 100 N·m` (A7-20) the force loop's time constant
-//!   `R_TΦ/(ϑL)` = 3 ms is below the 10 ms actuator lag, and the slip ratios
-//!   oscillate at ≈ 10 Hz (sum of |Δκ_RL| over 1–4.5 s of S1: 2.62);
-//!   `Φ = 1000 N` removes it (0.15) but brakes less (final speed 5.39 vs
-//!   3.53 m/s).  The spec's defaults are kept.
+//! * Stable slip region (definition in [`scenarios`]: every wheel's
+//!   `λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1` with the Magic-Formula peaks
+//!   at its load, while `vx > 2` m/s).  The book's allocation (7.48) must
+//!   return `Σ F_x ≈ F_D`; with every tyre near its limit the slip-circle
+//!   weights have nowhere to move force and the wheels pass their peak
+//!   slip: with the spec's stack (`Φ` = 100 N, no bounds) S1 reaches
+//!   λ = 1.69 and S2 4.99 (inner wheels spinning up under the driving force
+//!   on μ = 0.2, where at `α ≈ 0.7 α^peak` the combined-slip tyre gives
+//!   almost no longitudinal force inside the circle).  Added: per-wheel
+//!   force bounds from the slip circle of radius η = 0.8 at the measured
+//!   slip angle and the load estimated from `a_x, a_y` (7.42), the yaw
+//!   moment served before the driver's force, and the exact box-constrained
+//!   minimiser of (7.44) ([`controller`] docs).  Both scenarios then stay
+//!   inside (S1 max λ 0.78, S2 0.77), with the yaw-rate RMS error of S1
+//!   0.040 rad/s (book stack 0.048) and S2 0.012 (0.014).  Bounds alone
+//!   (Φ = 100 N) leave S1 at 1.22 and S2 at 2.77.
+//! * Motor-torque oscillation of the spec's stack (≈ 10–15 Hz, high-pass
+//!   RMS 61 N·m in S1, 42 N·m in S2): two causes.  (i) The allocation's
+//!   relay cycle above: a wheel past its peak gets `ψ = ψ_min`, its force
+//!   is moved off, it recovers to `ψ ≈ 0.18`, the force comes back (period
+//!   ≈ 70 ms in S1).  (ii) With `Φ = 100 N`, `L = 100 N·m` (A7-20) the
+//!   boundary-layer gain `ϑL/(R_TΦ)` = 333 1/s is too high for the 10 ms
+//!   motor lag (the observer assumes the commanded torque acts): the
+//!   linearised layer loop ([`wheel::layer_loop_poles`]) has a 24 Hz
+//!   wheel–tyre mode that is unstable below ≈ 5.5 m/s (Re λ = +2.7 1/s at
+//!   5 m/s and half load) and damped by less than 0.06 below 8 m/s — S2
+//!   runs at 5–8.5 m/s.  A quarter car with the motor lag and the tyre
+//!   relaxation (integration test) confirms it: a sustained 12 N·m torque
+//!   oscillation at 5 m/s with Φ = 100 N, none with 250 N.  (7.62) is a
+//!   reaching condition for an ideal actuator and cannot see this.
+//!   `Φ = 250 N` is stable over the design speed range (worst Re λ =
+//!   −18.1 1/s, damping ≥ 0.083) and still passes the quarter-car checks
+//!   of (7.62); with the bounds as well the high-pass RMS of the motor
+//!   torques drops to 2.5 N·m (S1) and 0.3 N·m (S2).  The spec's
+//!   `Φ = 100 N` is kept as the "book" variant.
 //! * The uncontrolled S1 run stops at `|β| > 1` rad (the simulator's spin
 //!   stop; continuing, the spinning car reverses and the plant errors).
 //!
@@ -79,8 +102,12 @@
 //! | `allocation.t710_fx1_n`, `allocation.t710_fx3_n`, `allocation.t710_sum_fx_n` | at `ψ₃ = 0.2`, `c = [0.27, 0.23, 0.27, 0.23]` | N |
 //! | `allocation.t710_sum_fx_psi005_n` | `Σ F_x` at `ψ₃ = 0.05` | N |
 //! | `wheel.holds.*`, `wheel.violated.*` | quarter-car runs (ramp 5 kN/s and 60 kN/s): `design_margin_n_per_s` (η with Ω = 30 rad/s²), `max_omega_dot_in_layer` (rad/s²), `posterior_margin_n_per_s` (η with the observed max |ω̇|), `min_margin_in_layer_n_per_s`, `predicted_reach_s`, `reach_s`, `max_sigma_after_reach_n`, `max_force_error_after_reach_n`, `phi_n` | N/s, s, N |
-//! | `s1.controlled.*`, `s1.uncontrolled.*`, `s2.*` | scenario metrics: `rms_yaw_error_radps`, `max_abs_yaw_error_radps`, `max_abs_beta_rad`, `mean_yaw_deficit_radps` (understeer > 0), `max_abs_slip_angle_rad`, `max_abs_slip_ratio`, `max_slip_circle` (vx > 5 m/s), `max_asum_g`, `spin_time_s` (null: none), `spun_out`, `final_y_m`, `final_vx_mps`, `t_end_s`, `max_abs_mz_nm`, `max_path_deviation_m` | rad/s, rad, –, g, s, m, m/s, N·m |
-//! | `s1.peak_slips`, `s2.peak_slips` | `κ^peak` and `α^peak` per wheel used by the weights (A7-15) | –, rad |
+//! | `s1.controlled.*`, `s1.uncontrolled.*`, `s2.*` | scenario metrics: `rms_yaw_error_radps`, `max_abs_yaw_error_radps`, `max_abs_beta_rad`, `mean_yaw_deficit_radps` (understeer > 0), `max_abs_slip_angle_rad`, `max_abs_slip_ratio`, `max_slip_circle` (max λ over the wheels, vx > 2 m/s), `max_asum_g`, `spin_time_s` (null: none), `spun_out`, `final_y_m`, `final_vx_mps`, `t_end_s`, `max_abs_mz_nm`, `max_path_deviation_m` | rad/s, rad, –, g, s, m, m/s, N·m |
+//! | `s1.controlled.wheels`, … | per wheel (FL, FR, RL, RR): `max_radius` (max λ), `max_kappa_ratio` (max \|κ\|/κ^peak), `max_alpha_ratio` (max \|α\|/α^peak), `time_outside_s` (time with λ > 1), `t_max_s` (time of max λ), all while vx > 2 m/s | –, s |
+//! | `s1.controlled.torque_hf_rms_nm`, `…torque_hf_freq_hz` | high-pass (> ≈ 9 Hz) RMS of the motor torques, worst wheel, and its largest spectral line | N·m, Hz |
+//! | `s1.variants.<v>`, `s2.variants.<v>` | controlled runs with other lower levels, `v` ∈ `book` (no bounds, Φ = 100 N), `bounds_only` (Φ = 100 N), `phi_only` (no bounds, Φ = 250 N): `phi_n`, `force_bounds` (η or null), `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `torque_hf_rms_nm`, `torque_hf_freq_hz`, `spin_time_s` | N, –, –, rad/s, rad, N·m, Hz, s |
+//! | `s1.peak_slips`, `s2.peak_slips` | `κ^peak` and `α^peak` per wheel used by the weights and the bounds (A7-15, static load) | –, rad |
+//! | `wheel.layer_loop`, `wheel.layer_loop_spec_phi` | linearised boundary-layer loop over vx ∈ [5, 35] m/s × loads, for Φ = 250 N and Φ = 100 N: `phi_n`, `worst_abscissa` (largest Re λ), `at_speed_mps`, `at_load_n`, `freq_hz` | N, 1/s, m/s, N, Hz |
 
 pub mod allocation_check;
 pub mod controller;

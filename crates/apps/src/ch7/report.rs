@@ -229,11 +229,13 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "smc_boundary_layer_loop_stable",
         layer.worst_abscissa < 0.0 && layer_spec.worst_abscissa > 0.0,
         format!(
-            "linearised layer loop (wheel, tyre relaxation, 10 ms motor lag, observer, ½-period hold) over vx ∈ [{v_lo}, {v_hi}] m/s × F_z ∈ {{0.5, 1, 1.5}} F_z0: Φ = {} N worst Re λ = {:.1} 1/s (stable); A7-20's Φ = {} N: {:+.1} 1/s at {:.1} m/s, {:.0} N, {:.1} Hz (unstable)",
+            "linearised layer loop (wheel, tyre relaxation, 10 ms motor lag, observer, ½-period hold) over vx ∈ [{v_lo}, {v_hi}] m/s × F_z ∈ {{0.5, 1, 1.5}} F_z0: Φ = {} N worst Re λ = {:.1} 1/s, min damping {:.3} (stable); A7-20's Φ = {} N: {:+.1} 1/s (min damping {:+.3}) at {:.1} m/s, {:.0} N, {:.1} Hz (unstable)",
             layer.phi_n,
             layer.worst_abscissa,
+            layer.min_damping,
             layer_spec.phi_n,
             layer_spec.worst_abscissa,
+            layer_spec.min_damping,
             layer_spec.at_speed_mps,
             layer_spec.at_load_n,
             layer_spec.freq_hz
@@ -473,6 +475,8 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "wheel": {
             "holds": strip_samples(&hold),
             "violated": strip_samples(&viol),
+            "layer_loop": layer,
+            "layer_loop_spec_phi": layer_spec,
         },
     });
     if let Some(obj) = summary.as_object_mut() {
@@ -481,8 +485,15 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.summary = summary;
     wheel_figure(&mut out, &hold, &viol)?;
     let _ = Allocator::new(ap).map_err(|e| AppError::Other(e.to_string()))?;
-    out.markdown = markdown(&out, g1_star, &des, &scen_metrics) + &out.markdown;
+    out.markdown =
+        markdown(&out, g1_star, &des, &scen_metrics, &variant_metrics, &lower) + &out.markdown;
     Ok(out)
+}
+
+fn eta_text(lower: &LowerLevel) -> String {
+    lower
+        .force_bounds
+        .map_or_else(|| "none".to_string(), |e| format!("{e}"))
 }
 
 fn strip_samples(w: &wheel::WheelRun) -> serde_json::Value {
@@ -507,6 +518,8 @@ fn markdown(
     g1_star: f64,
     des: &lpvev_lpv::synthesis::input_constrained::InputConstrainedDesign,
     scen: &[(Metrics, Metrics)],
+    variants: &[Vec<(&str, Metrics)>],
+    lower: &LowerLevel,
 ) -> String {
     let mut s = String::from("# Chapter 7 — LPV lateral control of an FWIA EV\n\n");
     s.push_str("## Higher-level design (Theorem 7.2, Lemma 7.3)\n\n");
@@ -527,7 +540,7 @@ fn markdown(
     }
     s.push_str("\n## Scenarios (controlled vs uncontrolled, same driver inputs)\n\n");
     s.push_str("| metric | S1 ctl | S1 unc | S2 ctl | S2 unc |\n|---|---|---|---|---|\n");
-    let rows: [(&str, MetricCell); 10] = [
+    let rows: [(&str, MetricCell); 12] = [
         ("RMS(r − r_r) [rad/s]", |m| {
             format!("{:.4}", m.rms_yaw_error_radps)
         }),
@@ -543,8 +556,22 @@ fn markdown(
         ("max \\|κᵢ\\| (vx > 2 m/s)", |m| {
             format!("{:.3}", m.max_abs_slip_ratio)
         }),
-        ("max slip-circle radius (vx > 2 m/s)", |m| {
-            format!("{:.2}", m.max_slip_circle)
+        ("max λ FL / FR / RL / RR (vx > 2 m/s)", |m| {
+            let w: Vec<String> = m
+                .wheels
+                .iter()
+                .map(|w| format!("{:.2}", w.max_radius))
+                .collect();
+            w.join(" / ")
+        }),
+        ("time with some λ > 1 [s]", |m| {
+            format!(
+                "{:.2}",
+                m.wheels.iter().fold(0.0f64, |a, w| a.max(w.time_outside_s))
+            )
+        }),
+        ("motor-torque high-pass RMS [N·m] @ [Hz]", |m| {
+            format!("{:.1} @ {:.1}", m.torque_hf_rms_nm, m.torque_hf_freq_hz)
         }),
         ("max a_sum [g]", |m| format!("{:.2}", m.max_asum_g)),
         ("spin-out (\\|β\\| > 0.5) [s]", |m| {
@@ -566,7 +593,41 @@ fn markdown(
             f(&scen[1].1)
         ));
     }
-    s.push_str("\nS1: without control the rear wheels lock under the equal brake split and the car spins; the controlled car keeps β small and follows the desired yaw rate. S2: on μ = 0.2 the uncontrolled car understeers (large yaw-rate error, small β); the controlled car tracks the friction-limited reference, keeps β near zero and ends slower because the allocation cuts the driving forces of saturated tyres.\n\n## Checks\n\n");
+    s.push_str(&format!("\nS1: without control the rear wheels lock under the equal brake split and the car spins; the controlled car keeps β small and follows the desired yaw rate. S2: on μ = 0.2 the uncontrolled car understeers (large yaw-rate error, small β) and its driven inner wheels spin up; the controlled car tracks the friction-limited reference, keeps β near zero and ends slower because the bounded allocation cuts the driving force to what the tyres give inside the slip circle. Stable region: λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1 with the peaks of each tyre's Magic-Formula curves at its load; the controlled wheels stay inside in both scenarios (force bounds at λ = η = {}), the uncontrolled ones do not.\n\n", eta_text(lower)));
+    s.push_str("### Lower-level variants (controlled, same design)\n\n| stack | S1 max λ | S1 RMS(r − r_r) | S1 torque HF RMS [N·m] | S2 max λ | S2 RMS(r − r_r) | S2 torque HF RMS [N·m] |\n|---|---|---|---|---|---|---|\n");
+    let mut all: Vec<(String, &Metrics, &Metrics)> = vec![(
+        format!(
+            "this stack: bounds η = {}, Φ = {} N",
+            eta_text(lower),
+            lower.phi
+        ),
+        &scen[0].0,
+        &scen[1].0,
+    )];
+    let names = [
+        ("book", "book: unbounded (7.48), Φ = 100 N"),
+        ("bounds_only", "bounds, Φ = 100 N"),
+        ("phi_only", "unbounded (7.48), Φ = 250 N"),
+    ];
+    for (k, (name, _)) in variants[0].iter().enumerate() {
+        let label = names
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(name.to_string(), |(_, l)| l.to_string());
+        all.push((label, &variants[0][k].1, &variants[1][k].1));
+    }
+    for (label, a, b) in all {
+        s.push_str(&format!(
+            "| {label} | {:.2} | {:.4} | {:.1} | {:.2} | {:.4} | {:.1} |\n",
+            a.max_slip_circle,
+            a.rms_yaw_error_radps,
+            a.torque_hf_rms_nm,
+            b.max_slip_circle,
+            b.rms_yaw_error_radps,
+            b.torque_hf_rms_nm
+        ));
+    }
+    s.push_str("\nThe book's allocation keeps asking saturated tyres for the driver's force, so the wheels pass their peak slip and the slip weights switch in a relay cycle; with Φ = 100 N the linearised boundary-layer loop is also unstable below ≈ 5.5 m/s and barely damped below 8 m/s (S2 runs at 5–8.5 m/s). Both cause the motor-torque oscillation; the bounds keep the slips inside, Φ = 250 N stabilises the layer loop.\n\n## Checks\n\n");
     s.push_str(&out.checks_markdown());
     s
 }

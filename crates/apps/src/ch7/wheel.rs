@@ -196,9 +196,11 @@ pub fn run(
 /// `T_cmd = R_T F̂ − (L/Φ)(F̂ − F_x0)`, and the wheel loop it closes is a
 /// linear system: wheel `I ω̇ = T − R_T F_x`, tyre force with the
 /// relaxation length `σ_κ` (`(σ_κ/v) Ḟ_x = K_x (R_T ω − v)/v − F_x`,
-/// `K_x` the slip stiffness at load `F_z`), motor lag `τ_m Ṫ = T_cmd − T`,
-/// observer `dF̂/dt = ϑ(F_x − F̂)` (7.54), and the sample-and-hold delay of
-/// half a control period (first-order Padé).  (7.62) is a reaching
+/// `K_x` the slip stiffness at load `F_z`, independent of μ for this
+/// tyre), motor lag `τ_m Ṫ = T_cmd − T`, the sample-and-hold delay of half
+/// a control period (first-order Padé, output `u` = the command being
+/// applied), and the observer as implemented: it assumes the commanded
+/// torque acts, `dF̂/dt = ϑ((u − I ω̇)/R_T − F̂) = ϑ(F_x + (u − T)/R_T − F̂)`.  (7.62) is a reaching
 /// condition for an ideal actuator and says nothing about this loop: its
 /// gain `ϑL/(R_TΦ)` must stay compatible with `τ_m` and the tyre mode.
 ///
@@ -227,8 +229,11 @@ pub fn layer_loop_poles(
     a[(2, 2)] = -1.0 / tm;
     a[(2, 3)] = -(rt - g) / tm;
     a[(2, 4)] = 2.0 / tm;
+    // F̂' = ϑ(F_x + (y − T)/R_T − F̂), y = 2p − (R_T − g)F̂ (Padé output)
     a[(3, 1)] = th;
-    a[(3, 3)] = -th;
+    a[(3, 2)] = -th / rt;
+    a[(3, 3)] = -th - th * (rt - g) / rt;
+    a[(3, 4)] = 2.0 * th / rt;
     a[(4, 3)] = 2.0 / tau * (rt - g);
     a[(4, 4)] = -2.0 / tau;
     let ss = lpvev_lpv::StateSpace::new(
@@ -255,6 +260,8 @@ pub struct LayerLoopScan {
     pub at_load_n: f64,
     /// Its frequency \[Hz\].
     pub freq_hz: f64,
+    /// Smallest damping ratio `−Re λ/|λ|` of the oscillatory poles.
+    pub min_damping: f64,
 }
 
 /// Scans `v ∈ [v_lo, v_hi]` (33 points) × loads `{0.5, 1, 1.5} F_z,static`
@@ -272,11 +279,15 @@ pub fn scan_layer_loop(
         at_speed_mps: 0.0,
         at_load_n: 0.0,
         freq_hz: 0.0,
+        min_damping: f64::INFINITY,
     };
     for k in 0..=32 {
         let v = v_lo + (v_hi - v_lo) * k as f64 / 32.0;
         for s in [0.5, 1.0, 1.5] {
             for p in layer_loop_poles(params, lower, v, s * fz0, 1e-3)? {
+                if p.im.abs() > 1e-9 {
+                    out.min_damping = out.min_damping.min(-p.re / p.re.hypot(p.im));
+                }
                 if p.re > out.worst_abscissa {
                     out.worst_abscissa = p.re;
                     out.at_speed_mps = v;
