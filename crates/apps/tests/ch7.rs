@@ -97,6 +97,16 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
                 <= 1.05 * num(s, &format!("{sc}.variants.book.rms_yaw_error_radps"))
         );
     }
+    for sc in ["s1_30deg", "s2_60deg"] {
+        let c = format!("sensitivity.{sc}.controlled");
+        let u = format!("sensitivity.{sc}.uncontrolled");
+        assert!(num(s, &format!("{c}.max_slip_circle")) <= 1.0);
+        assert!(num(s, &format!("{u}.max_slip_circle")) > 1.0);
+        assert!(
+            num(s, &format!("{c}.rms_yaw_error_radps"))
+                < num(s, &format!("{u}.rms_yaw_error_radps"))
+        );
+    }
     assert!(num(s, "wheel.layer_loop.worst_abscissa") < 0.0);
     assert!(num(s, "wheel.layer_loop_spec_phi.worst_abscissa") > 0.0);
 

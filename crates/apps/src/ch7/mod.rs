@@ -107,7 +107,8 @@
 //! | `s1.controlled.torque_hf_rms_nm`, `…torque_hf_freq_hz` | high-pass (> ≈ 9 Hz) RMS of the motor torques, worst wheel, and its largest spectral line | N·m, Hz |
 //! | `s1.variants.<v>`, `s2.variants.<v>` | controlled runs with other lower levels, `v` ∈ `book` (no bounds, Φ = 100 N), `bounds_only` (Φ = 100 N), `phi_only` (no bounds, Φ = 250 N): `phi_n`, `force_bounds` (η or null), `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `torque_hf_rms_nm`, `torque_hf_freq_hz`, `spin_time_s` | N, –, –, rad/s, rad, N·m, Hz, s |
 //! | `s1.peak_slips`, `s2.peak_slips` | `κ^peak` and `α^peak` per wheel used by the weights and the bounds (A7-15, static load) | –, rad |
-//! | `wheel.layer_loop`, `wheel.layer_loop_spec_phi` | linearised boundary-layer loop over vx ∈ [5, 35] m/s × loads, for Φ = 250 N and Φ = 100 N: `phi_n`, `worst_abscissa` (largest Re λ), `at_speed_mps`, `at_load_n`, `freq_hz` | N, 1/s, m/s, N, Hz |
+//! | `sensitivity.s1_30deg`, `sensitivity.s2_60deg` | S1 with a 30° and S2 with a 60° hand-wheel amplitude (spec §5.4/§5.5), `controlled` and `uncontrolled`: `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `spin_time_s` | –, rad/s, rad, s |
+//! | `wheel.layer_loop`, `wheel.layer_loop_spec_phi` | linearised boundary-layer loop over vx ∈ [5, 35] m/s × loads, for Φ = 250 N and Φ = 100 N: `phi_n`, `worst_abscissa` (largest Re λ), `at_speed_mps`, `at_load_n`, `freq_hz` (of that pole), `min_damping` (smallest damping ratio of the oscillatory poles) | N, 1/s, m/s, N, Hz, – |
 
 pub mod allocation_check;
 pub mod controller;
