@@ -41,6 +41,7 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
     assert!(num(s, "design.input_peak_nm") <= 3000.0 * (1.0 + 1e-6));
     assert!(num(s, "input_bound.boundary_max_u_ratio") <= 1.0 + 1e-9);
     assert!(num(s, "allocation.qp_max_rel_error") < 1e-9);
+    assert!(num(s, "allocation.box_max_rel_error") < 1e-6);
 
     // S1: the uncontrolled car spins before 4 s, the controlled one does not
     let spin = num(s, "s1.uncontrolled.spin_time_s");

@@ -90,3 +90,52 @@ fn gauss(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> [f64; 4] {
     }
     x
 }
+
+/// The minimiser of [`cost`] on the box `lo ≤ F_x ≤ hi`, by projected
+/// gradient descent (gradient by central differences of [`cost`], step
+/// `1/L` with `L` a bound on the Hessian's largest eigenvalue from
+/// finite differences, accelerated by FISTA momentum, 20 000 iterations):
+/// an independent check of `lpvev_rt::allocation::allocate_bounded`.
+#[allow(clippy::too_many_arguments)]
+pub fn minimise_box(
+    p: &AllocationParams<f64>,
+    f_d: f64,
+    m_z: f64,
+    c: &[f64; 4],
+    w_dag: &[f64; 4],
+    lo: &[f64; 4],
+    hi: &[f64; 4],
+) -> [f64; 4] {
+    let grad = |x: &[f64; 4]| -> [f64; 4] {
+        std::array::from_fn(|i| {
+            let h = 1e-3 * (1.0 + x[i].abs());
+            let (mut a, mut b) = (*x, *x);
+            a[i] += h;
+            b[i] -= h;
+            (cost(p, f_d, m_z, c, w_dag, &a) - cost(p, f_d, m_z, c, w_dag, &b)) / (2.0 * h)
+        })
+    };
+    // Gershgorin bound of the Hessian from finite differences of the gradient
+    let g0 = grad(&[0.0; 4]);
+    let mut lmax = 0.0f64;
+    for i in 0..4 {
+        let mut e = [0.0; 4];
+        e[i] = 1.0;
+        let gi = grad(&e);
+        let row: f64 = (0..4).map(|k| (gi[k] - g0[k]).abs()).sum();
+        lmax = lmax.max(row);
+    }
+    let proj = |x: [f64; 4]| -> [f64; 4] { std::array::from_fn(|i| x[i].clamp(lo[i], hi[i])) };
+    let mut x = proj([0.0; 4]);
+    let mut y = x;
+    let mut t = 1.0f64;
+    for _ in 0..20_000 {
+        let g = grad(&y);
+        let xn = proj(std::array::from_fn(|i| y[i] - g[i] / lmax));
+        let tn = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+        y = std::array::from_fn(|i| xn[i] + (t - 1.0) / tn * (xn[i] - x[i]));
+        x = xn;
+        t = tn;
+    }
+    x
+}

@@ -11,8 +11,10 @@
 //!
 //! **Force bounds (addition to the book's allocation).**  Each step the
 //! wheel loads are estimated from the measured accelerations, `F̂_zᵢ =
-//! cᵢ(a_x, a_y) m g` with the load fractions (7.42) (longitudinal and
-//! lateral transfer), and each wheel's longitudinal force is bounded by
+//! cᵢ(a_x, a_y) m₀ g` with the load fractions (7.42) (longitudinal and
+//! lateral transfer) and the design model's mass `m₀` = 1028.6 kg (the
+//! harmonic midpoint of A7-02's range, not the simulated car's 1080 kg),
+//! and each wheel's longitudinal force is bounded by
 //! what its tyre gives on the slip-circle radius `η` at the current slip
 //! angle: `κ_limᵢ = η κᵢ^peak √(1 − (αᵢ/αᵢ^peak)²)` (0 past `α^peak`),
 //! `hiᵢ = F_x(+κ_limᵢ, αᵢ, F̂_zᵢ)`, `loᵢ = F_x(−κ_limᵢ, αᵢ, F̂_zᵢ)` from the
@@ -115,6 +117,8 @@ pub struct LateralController {
     observers: [ForceObserver<f64>; 4],
     smc: SlidingModeTorque<f64>,
     lower: LowerLevel,
+    /// Mass of the load estimate: the design's `m₀` \[kg\].
+    mass_estimate: f64,
     started: bool,
     fx0_filtered: [f64; 4],
     // logged
@@ -193,6 +197,7 @@ impl LateralController {
             observers: [obs; 4],
             smc,
             lower,
+            mass_estimate: 1.0 / super::model::inverse_midpoint(data.m_range).0,
             started: false,
             fx0_filtered: [0.0; 4],
             r_ref: 0.0,
@@ -232,7 +237,7 @@ impl LateralController {
         let mut lo = [0.0; 4];
         let mut hi = [0.0; 4];
         for i in 0..4 {
-            let fz = c[i] * self.params.m * ap.g;
+            let fz = c[i] * self.mass_estimate * ap.g;
             let a = (alpha[i] / ap.beta_peak[i]).abs();
             let k = eta * ap.s_peak[i] * (1.0 - a * a).max(0.0).sqrt();
             let tyre = self.params.tyre(i);

@@ -47,12 +47,16 @@
 //!   on μ = 0.2, where at `α ≈ 0.7 α^peak` the combined-slip tyre gives
 //!   almost no longitudinal force inside the circle).  Added: per-wheel
 //!   force bounds from the slip circle of radius η = 0.8 at the measured
-//!   slip angle and the load estimated from `a_x, a_y` (7.42), the yaw
+//!   slip angle and the load estimated from `a_x, a_y` (7.42) with the
+//!   design mass `m₀`, the yaw
 //!   moment served before the driver's force, and the exact box-constrained
 //!   minimiser of (7.44) ([`controller`] docs).  Both scenarios then stay
-//!   inside (S1 max λ 0.78, S2 0.77), with the yaw-rate RMS error of S1
-//!   0.040 rad/s (book stack 0.048) and S2 0.012 (0.014).  Bounds alone
-//!   (Φ = 100 N) leave S1 at 1.22 and S2 at 2.77.
+//!   inside (S1 max λ 0.74, S2 0.75; also at the sensitivity amplitudes
+//!   S1 30°: 0.77, S2 60°: 0.71), with the yaw-rate RMS error of S1
+//!   0.038 rad/s (book stack 0.048) and S2 0.012 (0.014).  Bounds alone
+//!   (Φ = 100 N) bring S1 inside (0.75) but leave S2 at 2.77, whose
+//!   wheels then oscillate (cause (ii) below).  The bounded allocation is
+//!   checked against an independent box-constrained minimiser.
 //! * Motor-torque oscillation of the spec's stack (≈ 10–15 Hz, high-pass
 //!   RMS 61 N·m in S1, 42 N·m in S2): two causes.  (i) The allocation's
 //!   relay cycle above: a wheel past its peak gets `ψ = ψ_min`, its force
@@ -70,7 +74,7 @@
 //!   `Φ = 250 N` is stable over the design speed range (worst Re λ =
 //!   −18.1 1/s, damping ≥ 0.083) and still passes the quarter-car checks
 //!   of (7.62); with the bounds as well the high-pass RMS of the motor
-//!   torques drops to 2.5 N·m (S1) and 0.3 N·m (S2).  The spec's
+//!   torques drops to 2.6 N·m (S1) and 0.2 N·m (S2).  The spec's
 //!   `Φ = 100 N` is kept as the "book" variant.
 //! * The uncontrolled S1 run stops at `|β| > 1` rad (the simulator's spin
 //!   stop; continuing, the spinning car reverses and the plant errors).
@@ -101,6 +105,7 @@
 //! | `allocation.t709_sum_fx_n`, `allocation.t709_mz_n` | `Σ F_x` and achieved `M_z` for `F_D` = −4000 N, `M_z` = 1500 N·m, ψ = 1 | N, N·m |
 //! | `allocation.t710_fx1_n`, `allocation.t710_fx3_n`, `allocation.t710_sum_fx_n` | at `ψ₃ = 0.2`, `c = [0.27, 0.23, 0.27, 0.23]` | N |
 //! | `allocation.t710_sum_fx_psi005_n` | `Σ F_x` at `ψ₃ = 0.05` | N |
+//! | `allocation.box_max_rel_error`, `allocation.box_cases` | bounded allocation vs an accelerated projected-gradient minimiser of (7.44) on random boxes: max relative difference, number of cases | –, – |
 //! | `wheel.holds.*`, `wheel.violated.*` | quarter-car runs (ramp 5 kN/s and 60 kN/s): `design_margin_n_per_s` (η with Ω = 30 rad/s²), `max_omega_dot_in_layer` (rad/s²), `posterior_margin_n_per_s` (η with the observed max |ω̇|), `min_margin_in_layer_n_per_s`, `predicted_reach_s`, `reach_s`, `max_sigma_after_reach_n`, `max_force_error_after_reach_n`, `phi_n` | N/s, s, N |
 //! | `s1.controlled.*`, `s1.uncontrolled.*`, `s2.*` | scenario metrics: `rms_yaw_error_radps`, `max_abs_yaw_error_radps`, `max_abs_beta_rad`, `mean_yaw_deficit_radps` (understeer > 0), `max_abs_slip_angle_rad`, `max_abs_slip_ratio`, `max_slip_circle` (max λ over the wheels, vx > 2 m/s), `max_asum_g`, `spin_time_s` (null: none), `spun_out`, `final_y_m`, `final_vx_mps`, `t_end_s`, `max_abs_mz_nm`, `max_path_deviation_m` | rad/s, rad, –, g, s, m, m/s, N·m |
 //! | `s1.controlled.wheels`, … | per wheel (FL, FR, RL, RR): `max_radius` (max λ), `max_kappa_ratio` (max \|κ\|/κ^peak), `max_alpha_ratio` (max \|α\|/α^peak), `time_outside_s` (time with λ > 1), `t_max_s` (time of max λ), all while vx > 2 m/s | –, s |

@@ -1,7 +1,9 @@
 //! The body of [`super::run`]: checks, CSV traces, figures, markdown and
 //! the summary of the chapter.
 
-use lpvev_rt::allocation::{allocate, load_fractions, AllocationParams, Allocator};
+use lpvev_rt::allocation::{
+    allocate, allocate_bounded, feasible_demand, load_fractions, AllocationParams, Allocator,
+};
 use lpvev_vehicle::log::Trace;
 use lpvev_vehicle::manoeuvre::Manoeuvre;
 use lpvev_vehicle::presets;
@@ -180,6 +182,41 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             f710_02[2],
             f710_02.iter().sum::<f64>()
         ),
+    );
+
+    // bounded allocation (addition): the exact box minimiser vs FISTA
+    let mut box_err = 0.0f64;
+    let mut demand_ok = true;
+    let box_cases = if opts.quick { 60 } else { 300 };
+    for _ in 0..box_cases {
+        let f_d = rng.gen_range(-6000.0..3000.0);
+        let m_z = rng.gen_range(-3000.0..3000.0);
+        let c = load_fractions(&ap, rng.gen_range(-6.0..4.0), rng.gen_range(-6.0..6.0))
+            .map_err(|e| AppError::Other(format!("load fractions: {e}")))?;
+        let w: [f64; 4] = std::array::from_fn(|_| ap.w0 / rng.gen_range(0.05f64..1.0).powi(2));
+        let lo: [f64; 4] = std::array::from_fn(|_| -rng.gen_range(0.0..1500.0));
+        let hi: [f64; 4] = std::array::from_fn(|_| rng.gen_range(0.0..800.0));
+        let (fd2, mz2) = feasible_demand(&ap, f_d, m_z, &lo, &hi)
+            .map_err(|e| AppError::Other(format!("feasible demand: {e}")))?;
+        // the limited demand is met exactly by some forces in the box
+        let d = mz2 / ap.ls;
+        let (sr, sl) = (0.5 * (fd2 + d), 0.5 * (fd2 - d));
+        let tol = 1e-9 * (1.0 + f_d.abs() + m_z.abs());
+        demand_ok &= sl >= lo[0] + lo[2] - tol
+            && sl <= hi[0] + hi[2] + tol
+            && sr >= lo[1] + lo[3] - tol
+            && sr <= hi[1] + hi[3] + tol;
+        let x = allocate_bounded(&ap, fd2, mz2, &c, &w, &lo, &hi)
+            .map_err(|e| AppError::Other(format!("bounded allocation: {e}")))?;
+        let y = allocation_check::minimise_box(&ap, fd2, mz2, &c, &w, &lo, &hi);
+        let diff = (0..4).map(|i| (x[i] - y[i]).powi(2)).sum::<f64>().sqrt();
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+        box_err = box_err.max(diff / norm);
+    }
+    out.check(
+        "bounded_allocation_equals_box_minimiser",
+        box_err < 1e-6 && demand_ok,
+        format!("{box_cases} random cases with random boxes: limited demands reachable in the box = {demand_ok}; max ‖F_box − F_FISTA‖/‖F_FISTA‖ = {box_err:.2e} (projected accelerated gradient on (7.44), 20 000 iterations)"),
     );
 
     // ---- wheel level --------------------------------------------------
@@ -520,6 +557,8 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             "t710_fx3_n": f710_02[2],
             "t710_sum_fx_n": f710_02.iter().sum::<f64>(),
             "t710_sum_fx_psi005_n": sums[sums.len() - 1],
+            "box_max_rel_error": box_err,
+            "box_cases": box_cases,
         },
         "wheel": {
             "holds": strip_samples(&hold),
