@@ -610,6 +610,34 @@ mod tests {
     }
 
     #[test]
+    fn bounded_allocation_in_f32_matches_f64() {
+        let p64 = params();
+        let p32 = AllocationParams::<f32>::new(
+            0.8,
+            1.0,
+            1.0,
+            0.5,
+            [0.0768; 4],
+            [0.359, 0.359, 0.319, 0.319],
+        );
+        let (lo, hi) = (
+            [-900.0, -1200.0, -400.0, -800.0],
+            [300.0, 300.0, 100.0, 300.0],
+        );
+        let w = [0.01, 0.2, 0.01, 4.0];
+        let c = [0.3, 0.3, 0.2, 0.2];
+        let x = allocate_bounded(&p64, -4000.0, 1500.0, &c, &w, &lo, &hi).unwrap();
+        let f = |a: [f64; 4]| a.map(|v| v as f32);
+        let y = allocate_bounded(&p32, -4000.0, 1500.0, &f(c), &f(w), &f(lo), &f(hi)).unwrap();
+        for k in 0..4 {
+            assert!(
+                (x[k] - y[k] as f64).abs() < 1e-3 * (1.0 + x[k].abs()),
+                "{x:?} vs {y:?}"
+            );
+        }
+    }
+
+    #[test]
     fn feasible_demand_prefers_the_yaw_moment() {
         let p = params();
         let lo = [-500.0, -800.0, -300.0, -900.0];
