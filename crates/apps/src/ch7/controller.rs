@@ -187,6 +187,13 @@ impl LateralController {
             omega_guard: lower.omega_guard,
         };
         smc.validate().map_err(rt_err("sliding-mode law"))?;
+        if let Some(eta) = lower.force_bounds {
+            if !(eta.is_finite() && eta > 0.0 && eta <= 1.0) {
+                return Err(AppError::Other(format!(
+                    "lower level: force_bounds = {eta} must be a slip-circle radius in (0, 1]"
+                )));
+            }
+        }
         Ok(LateralController {
             data: data.clone(),
             params: params.clone(),

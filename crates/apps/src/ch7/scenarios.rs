@@ -19,6 +19,9 @@
 //! golden-section search the controller's weights use), cached per
 //! 10 N of load.  The region is evaluated while `vx > 2` m/s: the slip
 //! ratio of a car coming to rest (S1's end) is ill-conditioned.
+//! (The transient slip states the forces use, `kappa_tr_w` and
+//! `atan alpha_tr_w`, give the same controlled maxima within 0.002 in
+//! S1 and S2.)
 
 use lpvev_vehicle::closed_loop::Simulation;
 use lpvev_vehicle::log::Trace;
