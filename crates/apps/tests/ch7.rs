@@ -293,3 +293,22 @@ fn boundary_layer_of_the_spec_oscillates_at_low_speed_and_the_chosen_one_does_no
         "chosen Φ: torque std {chosen} vs {spec}"
     );
 }
+
+#[test]
+fn a_force_bound_radius_outside_the_circle_is_rejected_by_name() {
+    use lpvev_apps::ch7::controller::{LateralController, LowerLevel};
+    let data = DesignData::default();
+    let p = lpvev_vehicle::presets::fwia_ch7();
+    let gains = [[1000.0, -5000.0]; 4];
+    for eta in [1.5, 0.0, f64::NAN] {
+        let lower = LowerLevel {
+            force_bounds: Some(eta),
+            ..LowerLevel::default()
+        };
+        match LateralController::new(&data, &p, 0.6, &gains, lower) {
+            Err(e) => assert!(e.to_string().contains("force_bounds"), "{e}"),
+            Ok(_) => panic!("η = {eta} accepted"),
+        }
+    }
+    assert!(LateralController::new(&data, &p, 0.6, &gains, LowerLevel::default()).is_ok());
+}
