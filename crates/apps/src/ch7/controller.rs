@@ -128,6 +128,7 @@ pub struct LateralController {
     f_hat: [f64; 4],
     psi: [f64; 4],
     u_m: [f64; 4],
+    f_d_driver: f64,
     f_d_alloc: f64,
     mz_alloc: f64,
     lo: [f64; 4],
@@ -213,6 +214,7 @@ impl LateralController {
             f_hat: [0.0; 4],
             psi: [1.0; 4],
             u_m: [0.0; 4],
+            f_d_driver: 0.0,
             f_d_alloc: 0.0,
             mz_alloc: 0.0,
             lo: [0.0; 4],
@@ -276,6 +278,7 @@ impl LateralController {
         // Allocation (7.48).
         let (s, b) = wheel_slips(&self.params, tr.vx, tr.vy, tr.r, tr.delta, &tr.omega);
         let (ax, ay) = tr.accel;
+        self.f_d_driver = y.driver.force;
         let alloc = match self.lower.force_bounds {
             None => {
                 let a = self
@@ -342,6 +345,7 @@ impl Controller for LateralController {
         let mut c = vec![
             "r_ref_radps".to_string(),
             "mz_cmd_nm".to_string(),
+            "fd_driver_n".to_string(),
             "fd_alloc_n".to_string(),
             "mz_alloc_nm".to_string(),
         ];
@@ -357,7 +361,13 @@ impl Controller for LateralController {
     }
 
     fn log_values(&self, out: &mut Vec<f64>) {
-        out.extend_from_slice(&[self.r_ref, self.mz, self.f_d_alloc, self.mz_alloc]);
+        out.extend_from_slice(&[
+            self.r_ref,
+            self.mz,
+            self.f_d_driver,
+            self.f_d_alloc,
+            self.mz_alloc,
+        ]);
         for i in 0..4 {
             out.extend_from_slice(&[
                 self.fx0_filtered[i],

@@ -628,7 +628,7 @@ fn markdown(
     }
     s.push_str("\n## Scenarios (controlled vs uncontrolled, same driver inputs)\n\n");
     s.push_str("| metric | S1 ctl | S1 unc | S2 ctl | S2 unc |\n|---|---|---|---|---|\n");
-    let rows: [(&str, MetricCell); 12] = [
+    let rows: [(&str, MetricCell); 13] = [
         ("RMS(r − r_r) [rad/s]", |m| {
             format!("{:.4}", m.rms_yaw_error_radps)
         }),
@@ -662,6 +662,10 @@ fn markdown(
             format!("{:.1} @ {:.1}", m.torque_hf_rms_nm, m.torque_hf_freq_hz)
         }),
         ("max a_sum [g]", |m| format!("{:.2}", m.max_asum_g)),
+        ("share of the driver's force allocated", |m| {
+            m.driver_force_ratio
+                .map_or("—".into(), |r| format!("{:.0} %", 100.0 * r))
+        }),
         ("spin-out (\\|β\\| > 0.5) [s]", |m| {
             m.spin_time_s.map_or("—".into(), |t| format!("{t:.2}"))
         }),
@@ -751,6 +755,7 @@ fn add_csv(
     }
     if controlled {
         names.push("mz_cmd_nm".into());
+        names.push("fd_driver_n".into());
         names.push("fd_alloc_n".into());
         names.push("mz_alloc_nm".into());
         for w in WHEELS {

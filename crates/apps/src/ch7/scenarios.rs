@@ -243,6 +243,10 @@ pub struct Metrics {
     pub torque_hf_rms_nm: f64,
     /// Frequency of its largest spectral line \[Hz\].
     pub torque_hf_freq_hz: f64,
+    /// `Σ F_D' / Σ F_D` over the samples with `|F_D| > 100 N`: the share of
+    /// the driver's force the bounded allocation passed on (`None`
+    /// uncontrolled).
+    pub driver_force_ratio: Option<f64>,
     /// `max a_sum/g`.
     pub max_asum_g: f64,
     /// First time with `|β| > 0.5` rad \[s\], `None` if never.
@@ -357,6 +361,17 @@ pub fn metrics(
     let wheels = slip_region(params, trace, mu)?;
     let max_circle = wheels.iter().fold(0.0f64, |m, w| m.max(w.max_radius));
     let (torque_hf_rms_nm, torque_hf_freq_hz) = torque_oscillation(trace)?;
+    let driver_force_ratio = match (trace.column("fd_driver_n"), trace.column("fd_alloc_n")) {
+        (Some(d), Some(a)) => {
+            let (sd, sa) = d
+                .iter()
+                .zip(&a)
+                .filter(|(d, _)| d.abs() > 100.0)
+                .fold((0.0, 0.0), |(x, y), (d, a)| (x + d, y + a));
+            (sd != 0.0).then(|| sa / sd)
+        }
+        _ => None,
+    };
     let spin_time_s = t
         .iter()
         .zip(&beta)
@@ -392,6 +407,7 @@ pub fn metrics(
         wheels,
         torque_hf_rms_nm,
         torque_hf_freq_hz,
+        driver_force_ratio,
         max_asum_g: maxabs(&asum),
         spin_time_s,
         spun_out,
