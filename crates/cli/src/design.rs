@@ -109,6 +109,9 @@ fn failed(e: LpvError) -> CliError {
 
 /// Builds the model, runs the recipe and assembles the design file.
 pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
+    if let RecipeSpec::FiniteFrequencyObserver { .. } = spec.recipe {
+        return crate::design_ch3::design(spec);
+    }
     let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
     let params = spec.vehicle.resolve().map_err(bad)?;
     let bicycle = bicycle_of(&params);
@@ -250,6 +253,9 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             tau: design.tau,
             relaxation: format!("{:?}", design.relaxation),
             robustness,
+            band_radps: None,
+            disk: None,
+            worst_disk_excess: None,
         },
     })
 }
@@ -521,24 +527,32 @@ mod tests {
     }
 }
 
-/// The recipes of chapters 2–7 (`[recipe] kind` of
+/// The recipes of chapters 2, 4–7 (`[recipe] kind` of
 /// [`RecipeSpec::is_book`]), each run with the chapter application's
-/// design model and the book's settings unless the spec overrides them:
+/// design model and the book's settings unless the spec overrides them
+/// (chapter 3 is [`crate::design_ch3`]):
 ///
 /// | recipe | theorem | model | speed range |
 /// |---|---|---|---|
 /// | `sliding_mode_observer` | Thm 2.1 (Observer 1, `kᵢ ∈ [k_min, k_max]`) | `ch2::design::design_model` of `[vehicle]` | `[scheduling]` |
 /// | `fault_detector` | Cor 4.1 | `ch4::design_model` (egv_ch4, ±20 % stiffness) | `[scheduling]` |
-/// | `delayed_feedback` | Thm 6.1 | `ch6::design::plant` of `[vehicle]` at 25 m/s | fixed speed (not scheduled) |
-/// | `input_constrained` | Thm 7.2, `γ₁ = factor · γ₁*` | `ch7::model::DesignData` (Table 7.1) | the data's own range |
-mod book {
-    use lpvev_apps::{ch2, ch4, ch6, ch7};
+/// | `output_feedback` | Thms 5.1/5.2 | `ch5::model::design_plant_in` of `[vehicle]` | `[scheduling]` (2 vertices in `1/vx`) |
+/// | `delayed_feedback` | Thm 6.1 | the chapter-6 plant of `[vehicle]` at the middle speed | one gain, delay margin verified on 11 frozen speeds of `[scheduling]` |
+/// | `input_constrained` | Thm 7.2, `γ₁ = factor · γ₁*` | `ch7::model::DesignData` (Table 7.1) | `[scheduling]` (rectangle) |
+pub(crate) mod book {
+    use faer::Mat;
+    use lpvev_apps::{ch2, ch4, ch5, ch7};
     use lpvev_lmi::Certificate;
-    use lpvev_lpv::synthesis::delayed_feedback::{delayed_state_feedback, DelayOptions, Thm61};
+    use lpvev_lpv::synthesis::delayed_feedback::{
+        delay_margin, delayed_state_feedback, omega_grid, DelayOptions, Thm61, UncertainPlant,
+    };
     use lpvev_lpv::synthesis::fault_detector::{fault_detector, DetectorSettings};
     use lpvev_lpv::synthesis::input_constrained::{gamma1_min, input_constrained, InputConstraint};
+    use lpvev_lpv::synthesis::output_feedback::output_feedback;
     use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
     use lpvev_lpv::synthesis::DesignOptions;
+    use lpvev_vehicle::linear::path_following;
+    use lpvev_vehicle::VehicleParams;
     use serde_json::json;
 
     use super::{rows_of, CliError, DesignSpec, RecipeSpec};
@@ -551,7 +565,7 @@ mod book {
     }
 
     /// Tightest strict-LMI margin of a certificate (as `Design::lmi_margin`).
-    fn margin(c: &Certificate) -> f64 {
+    pub fn margin(c: &Certificate) -> f64 {
         c.entries
             .iter()
             .filter(|e| e.relation.is_strict())
@@ -575,6 +589,50 @@ mod book {
         grid_holds: bool,
         grid_points: usize,
         grid_summary: String,
+    }
+
+    /// Frozen speeds of the chapter-6 range verification.
+    pub const RANGE_SPEEDS: usize = 11;
+
+    fn path_model(p: &VehicleParams, vx: f64, c: f64) -> (Mat<f64>, Mat<f64>) {
+        let m = path_following(p, vx, p.cf() * c, p.cr() * c);
+        (
+            Mat::from_fn(4, 4, |i, j| m.a[i][j]),
+            Mat::from_fn(4, 1, |i, _| m.b[i][0]),
+        )
+    }
+
+    /// The chapter-6 uncertain plant (spec §B.4 factorisation, as
+    /// `ch6::design::plant`) of `p` at the speed `vx`.
+    pub fn ch6_plant(p: &VehicleParams, vx: f64) -> Result<UncertainPlant, CliError> {
+        let u = p.cornering_uncertainty;
+        let (a0, b0) = path_model(p, vx, 1.0);
+        let (ap, bp) = path_model(p, vx, 1.0 + u);
+        let h = Mat::from_fn(4, 2, |i, j| if i == j + 2 { 1.0 } else { 0.0 });
+        let e1 = Mat::from_fn(2, 4, |i, j| ap[(i + 2, j)] - a0[(i + 2, j)]);
+        let e2 = Mat::from_fn(2, 1, |i, _| bp[(i + 2, 0)] - b0[(i + 2, 0)]);
+        UncertainPlant::new(a0, b0, h, e1, e2, Mat::identity(4, 4)).map_err(failed)
+    }
+
+    /// `(vx, delay margin, λ)` of the gain `k` on [`RANGE_SPEEDS`] frozen
+    /// speeds of `range` × `λ ∈ {−1, 0, 1}` (0 when `A + BK` is not Hurwitz).
+    pub fn ch6_range_check(
+        p: &VehicleParams,
+        range: (f64, f64),
+        k: &Mat<f64>,
+    ) -> Result<Vec<(f64, f64, f64)>, CliError> {
+        let omegas = omega_grid(4000);
+        let mut out = Vec::new();
+        for i in 0..RANGE_SPEEDS {
+            let vx = range.0 + (range.1 - range.0) * i as f64 / (RANGE_SPEEDS - 1) as f64;
+            let plant = ch6_plant(p, vx)?;
+            for lambda in [-1.0, 0.0, 1.0] {
+                let m =
+                    delay_margin(&plant.a(lambda), &plant.b(lambda), k, &omegas).map_err(failed)?;
+                out.push((vx, m, lambda));
+            }
+        }
+        Ok(out)
     }
 
     /// Runs a chapter 2–7 recipe and assembles its design file.
@@ -642,6 +700,10 @@ mod book {
                     details: json!({
                         "band_hz": band_hz,
                         "band_radps": d.band,
+                        "vertices": d.model.vertices().iter().map(|v| json!({
+                            "a": rows_of(&v.a),
+                            "b": rows_of(&v.b),
+                        })).collect::<Vec<_>>(),
                         "g2": d.g2.iter().map(rows_of).collect::<Vec<_>>(),
                         "worst_fault_gain": v.worst_fault_gain,
                         "worst_disturbance_gain": v.worst_disturbance_gain,
@@ -655,8 +717,85 @@ mod book {
                     lmi: d.lmi,
                 }
             }
+            RecipeSpec::OutputFeedback {
+                effort_weight,
+                pole_disk,
+                epsilons,
+            } => {
+                let plant = ch5::model::design_plant_in(&params, v_min, v_max).map_err(failed)?;
+                let mut o = ch5::design_options(true);
+                o.effort_weight = effort_weight.unwrap_or(ch5::EFFORT_WEIGHT);
+                if let Some(r) = pole_disk {
+                    o.pole_disk = Some(*r);
+                }
+                if let Some(e) = epsilons {
+                    o.epsilons = e.clone();
+                }
+                o.grid_points = options.grid_points;
+                let d = output_feedback(&plant, &o).map_err(failed)?;
+                let k = &d.controller;
+                let nv = k.bk.len();
+                let gains = (0..nv)
+                    .map(|j| {
+                        let (nk, ny) = (k.bk[j].nrows(), k.bk[j].ncols());
+                        let m = k.ck[j].nrows();
+                        rows_of(&Mat::from_fn(nk + m, nk + ny, |r, c| {
+                            match (r < nk, c < nk) {
+                                (true, true) => k.ak[j][j][(r, c)],
+                                (true, false) => k.bk[j][(r, c - nk)],
+                                (false, true) => k.ck[j][(r - nk, c)],
+                                (false, false) => k.dk[(r - nk, c - nk)],
+                            }
+                        }))
+                    })
+                    .collect();
+                let all = |ms: Vec<&Mat<f64>>| ms.into_iter().map(rows_of).collect::<Vec<_>>();
+                Parts {
+                    theorem: format!(
+                        "Theorems 5.1/5.2 (robust H∞ dynamic output feedback), ε₁ = {}",
+                        d.epsilon1
+                    ),
+                    map: format!("{:?}", plant.map()),
+                    range: (v_min, v_max),
+                    gains_meaning: "controller vertex j: [A_k,jj B_kj; C_kj D_k] (A_k,ij for i ≠ j in details.ak)",
+                    gains,
+                    gamma: d.gamma,
+                    beta: None,
+                    details: json!({
+                        "epsilon1": d.epsilon1,
+                        "effort_weight_per_knm": o.effort_weight,
+                        "effort_weight_si": d.effort_weight_si,
+                        "pole_disk_radps": o.pole_disk,
+                        "lambdas": o.lambdas,
+                        "ak": k.ak.iter().map(|row| all(row.iter().collect())).collect::<Vec<_>>(),
+                        "bk": all(k.bk.iter().collect()),
+                        "ck": all(k.ck.iter().collect()),
+                        "dk": rows_of(&k.dk),
+                        "analysis_gamma": d.analysis.gamma,
+                        "max_nominal_pole_modulus_radps": d.max_nominal_pole_modulus,
+                        "plant": {
+                            "a0": all((0..plant.nvertices()).map(|i| plant.a0(i)).collect()),
+                            "e1": all((0..plant.nvertices()).map(|i| plant.e1(i)).collect()),
+                            "b": rows_of(plant.b()),
+                            "b1": rows_of(plant.b1()),
+                            "c1": rows_of(plant.c1()),
+                            "c2": rows_of(plant.c2()),
+                            "h": rows_of(plant.h()),
+                        },
+                        "sweep": d.sweep.iter().map(|t| json!({"epsilon1": t.epsilon1, "gamma": t.gamma})).collect::<Vec<_>>(),
+                    }),
+                    grid_holds: d.grid.failure().is_none() && d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6),
+                    grid_points: d.grid.points.len(),
+                    grid_summary: format!(
+                        "frozen (vx, λ) loops: worst spectral abscissa {:e} 1/s, worst H∞ {} ≤ γ*; Theorem 5.1 re-solved for the controller: γ {}",
+                        d.grid.worst_abscissa, d.grid.worst_hinf, d.analysis.gamma
+                    ),
+                    lmi: d.lmi,
+                }
+            }
             RecipeSpec::DelayedFeedback { tau_max, variant } => {
-                let (plant, _) = ch6::design::plant(&params).map_err(failed)?;
+                let speed = 0.5 * (v_min + v_max);
+                let plant = ch6_plant(&params, speed)?;
                 let mut opts = DelayOptions::default();
                 if let Some(q) = tau_max {
                     let t = q.si("recipe.tau_max", Dim::Time).map_err(bad)?;
@@ -678,25 +817,51 @@ mod book {
                     .iter()
                     .map(|c| c.delay_margin)
                     .fold(f64::INFINITY, f64::min);
+                let over_range = ch6_range_check(&params, (v_min, v_max), d.gain())?;
+                let range_margin = over_range.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+                if range_margin <= d.tau_max {
+                    let (vx, m, lambda) =
+                        over_range
+                            .iter()
+                            .copied()
+                            .fold(
+                                (0.0, f64::INFINITY, 0.0),
+                                |a, c| if c.1 < a.1 { c } else { a },
+                            );
+                    return Err(CliError::DesignFailed(format!(
+                        "scheduling: the gain designed at {speed} m/s (middle of [{v_min}, {v_max}] m/s) has delay margin {m} s ≤ τ_max = {} s at vx = {vx} m/s, λ = {lambda}: narrow scheduling.v_min / scheduling.v_max",
+                        d.tau_max
+                    )));
+                }
                 Parts {
-                    theorem: format!("Theorem 6.1 ({thm:?}), τ ≤ {} s", d.tau_max),
-                    map: format!("{:?}", d.design.map),
-                    range: (ch6::design::DESIGN_SPEED, ch6::design::DESIGN_SPEED),
+                    theorem: format!("Theorem 6.1 ({thm:?}), τ ≤ {} s, designed at {speed} m/s", d.tau_max),
+                    map: format!(
+                        "one gain, designed at vx = {speed} m/s, delay margin verified at {} frozen speeds of [{v_min}, {v_max}] m/s",
+                        RANGE_SPEEDS
+                    ),
+                    range: (v_min, v_max),
                     gains_meaning: "K (1 × 4, [e_y, ė_y, e_ψ, ė_ψ])",
                     gains: d.design.gains.iter().map(rows_of).collect(),
                     gamma: d.design.gamma,
                     beta: None,
                     details: json!({
                         "tau_max_s": d.tau_max,
+                        "design_speed_mps": speed,
                         "gamma_lmi": d.gamma_lmi,
                         "worst_delay_margin_s": worst_margin,
+                        "range_delay_margins": over_range.iter().map(|c| json!({
+                            "vx_mps": c.0, "delay_margin_s": c.1, "lambda": c.2,
+                        })).collect::<Vec<_>>(),
+                        "worst_range_delay_margin_s": range_margin,
                         "lambdas": checks.iter().map(|c| c.lambda).collect::<Vec<_>>(),
                     }),
-                    grid_holds: d.design.grid.holds() && worst_margin > d.tau_max,
-                    grid_points: d.design.grid.points.len() + checks.len(),
+                    grid_holds: d.design.grid.holds()
+                        && worst_margin > d.tau_max
+                        && range_margin > d.tau_max,
+                    grid_points: d.design.grid.points.len() + checks.len() + over_range.len(),
                     grid_summary: format!(
-                        "frozen loops: worst spectral abscissa {:e} 1/s; Nyquist delay margin {} s > τ_max at every λ",
-                        d.design.grid.worst_abscissa, worst_margin
+                        "frozen loops: worst spectral abscissa {:e} 1/s; Nyquist delay margin {} s > τ_max at every λ; over the speed range {} s > τ_max",
+                        d.design.grid.worst_abscissa, worst_margin, range_margin
                     ),
                     lmi: d.design.lmi,
                 }
@@ -705,7 +870,10 @@ mod book {
                 u_max,
                 gamma1_factor,
             } => {
-                let mut data = ch7::model::DesignData::default();
+                let mut data = ch7::model::DesignData {
+                    v_range: (v_min, v_max),
+                    ..ch7::model::DesignData::default()
+                };
                 if let Some(u) = u_max {
                     data.u_max = *u;
                 }

@@ -117,7 +117,8 @@ pub struct CertificateJson {
     pub solver_iterations: usize,
     /// Frozen loops of the grid verification.
     pub grid_points: usize,
-    /// Worst frozen H∞ norm (≤ γ*).
+    /// Worst frozen H∞ norm (≤ γ*); for `finite_frequency_observer` the
+    /// worst band peak over the frozen `(vx, N)` points.
     pub grid_worst_hinf: f64,
     /// Worst frozen spectral abscissa (< 0).
     pub grid_worst_spectral_abscissa: f64,
@@ -127,6 +128,17 @@ pub struct CertificateJson {
     pub relaxation: String,
     /// The `[uncertainty]` check, when requested.
     pub robustness: Option<RobustnessJson>,
+    /// `finite_frequency_observer`: the band `[0, ω̄]`'s `ω̄` [rad/s]
+    /// (absent: every frequency).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band_radps: Option<f64>,
+    /// `finite_frequency_observer`: the pole disk `[centre, radius]` [1/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disk: Option<[f64; 2]>,
+    /// `finite_frequency_observer`: largest `|λ − centre| − radius` over
+    /// the frozen augmented poles (< 0: all in the disk).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_disk_excess: Option<f64>,
 }
 
 /// The whole design file.
@@ -277,9 +289,10 @@ pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
 
 /// Recipe names of chapters 2–7: their design file is a [`BookDesignFile`],
 /// which `simulate`, `replay` and `export` do not run yet.
-pub const BOOK_RECIPES: [&str; 4] = [
+pub const BOOK_RECIPES: [&str; 5] = [
     "sliding_mode_observer",
     "fault_detector",
+    "output_feedback",
     "delayed_feedback",
     "input_constrained",
 ];

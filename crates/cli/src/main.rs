@@ -23,6 +23,7 @@ mod backend;
 mod campaign;
 mod csv_log;
 mod design;
+mod design_ch3;
 mod design_file;
 mod error;
 mod export;

@@ -53,8 +53,19 @@ fn to_mat<const N: usize, const M: usize>(a: &[[f64; M]; N]) -> Mat<f64> {
     Mat::from_fn(N, M, |i, j| a[i][j])
 }
 
-/// The polytopic design plant (5.23) with `y = z = Ω_z`.
+/// The polytopic design plant (5.23) with `y = z = Ω_z` on the book's
+/// speed range `[VX_MIN, VX_MAX]`.
 pub fn design_plant(p: &VehicleParams) -> Result<OutputFeedbackPlant, AppError> {
+    design_plant_in(p, VX_MIN, VX_MAX)
+}
+
+/// The polytopic design plant (5.23) with `y = z = Ω_z` on the speed range
+/// `[v_min, v_max]` (vertices at `v_max`, `v_min`; `0 < v_min < v_max`).
+pub fn design_plant_in(
+    p: &VehicleParams,
+    v_min: f64,
+    v_max: f64,
+) -> Result<OutputFeedbackPlant, AppError> {
     let (cf0, cr0) = (p.cf(), p.cr());
     let unc = p.cornering_uncertainty;
     let (cft, crt) = (unc * cf0, unc * cr0);
@@ -63,7 +74,7 @@ pub fn design_plant(p: &VehicleParams) -> Result<OutputFeedbackPlant, AppError> 
     let mut a0 = Vec::new();
     let mut e1 = Vec::new();
     let mut b = None;
-    for vx in [VX_MAX, VX_MIN] {
+    for vx in [v_max, v_min] {
         let th = 1.0 / vx;
         let m = differential_steering(p, vx, cf0, cr0, KAPPA1, SIGN);
         a0.push(to_mat(&m.a));
@@ -91,10 +102,7 @@ pub fn design_plant(p: &VehicleParams) -> Result<OutputFeedbackPlant, AppError> 
         c,
         h,
         e1,
-        SchedulingMap::InverseSpeed {
-            v_min: VX_MIN,
-            v_max: VX_MAX,
-        },
+        SchedulingMap::InverseSpeed { v_min, v_max },
     )
     .map_err(AppError::design("chapter 5 design plant"))
 }

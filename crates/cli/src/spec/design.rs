@@ -239,14 +239,54 @@ pub enum RecipeSpec {
         /// Upper end of the weight-error range `kᵢ` (≥ 1); default 1.1.
         k_max: Option<f64>,
     },
+    /// Chapter 3: the finite-frequency H∞ sideslip observer (Thm 3.2 /
+    /// Cor 3.1) of the `[vehicle]` bicycle model with the norm-bounded
+    /// stiffness uncertainty `c ± stiffness_deviation · c`, on the chord
+    /// (triangle) polytope of `[scheduling]`'s speed range, performance
+    /// `β − β̂` over the band `[0, ω̄]`, augmented poles in the disk
+    /// `|s − disk_center| < disk_radius`.  Written as an observer design
+    /// (same file format and online block as `observer`).
+    FiniteFrequencyObserver {
+        /// Upper edge `ω̄` of the band `[0, ω̄]`, `"0.4 Hz"` or `"2.5 rad/s"`
+        /// (> 0), or `"entire"` for every frequency (bounded-real lemma);
+        /// default 0.4 Hz (= 0.8π rad/s, §3.7).
+        band: Option<Quantity>,
+        /// Centre of the pole disk on the real axis [1/s] (< 0); default −500.
+        disk_center: Option<f64>,
+        /// Radius of the pole disk [1/s] (> 0, ≤ −disk_center); default 500.
+        disk_radius: Option<f64>,
+        /// Relative deviation `Δc/c` of both axle stiffnesses (0 ≤ value < 1,
+        /// e.g. `"20 %"`); default 20 % (the book's `c_min = ⅔ c_max`).
+        stiffness_deviation: Option<Quantity>,
+        /// GKYP multiplier: `as_printed` (the Lyapunov matrix, default) or
+        /// `decoupled` (a separate multiplier, never a larger γ*).
+        coupling: Option<Coupling>,
+    },
     /// Chapter 4: the finite-frequency H−/H∞ fault detector (Cor 4.1) of the
     /// `egv_ch4` design model over `[scheduling]`'s speed range.
     FaultDetector {
         /// Half-width `f` of the design band `[−f, f]` [Hz] (> 0); default 0.5 Hz (Table 4.1).
         band_hz: Option<f64>,
     },
+    /// Chapter 5: robust H∞ gain-scheduled dynamic output feedback of the
+    /// yaw rate with differential steering (Thms 5.1/5.2, `ε₁` line
+    /// search), the chapter-5 model of `[vehicle]` on the 2-vertex polytope
+    /// in `1/vx` over `[scheduling]`'s speed range.
+    OutputFeedback {
+        /// Effort weight `w_u` per kN·m (≥ 0); default 0.05 (chapter 5).
+        effort_weight: Option<f64>,
+        /// Radius of the pole disk of the nominal frozen loops [rad/s] (> 0);
+        /// default 200.
+        pole_disk: Option<f64>,
+        /// Values of `ε₁` tried (one SDP each, every value > 0); default
+        /// `1, √10, 10, √1000`.
+        epsilons: Option<Vec<f64>>,
+    },
     /// Chapter 6: the delay-robust path-following state feedback (Thm 6.1)
-    /// of the `[vehicle]` at 25 m/s for input delays `τ ≤ tau_max`.
+    /// of the `[vehicle]` designed at the middle speed of `[scheduling]`
+    /// (20–30 m/s: the book's 25 m/s) for input delays `τ ≤ tau_max`,
+    /// verified at frozen speeds over the whole range (delay margin and
+    /// closed-loop stability at every `λ`; a failure names the speed).
     DelayedFeedback {
         /// Largest input delay `τ_max` [s] (e.g. `"40 ms"`, > 0); default 40 ms.
         tau_max: Option<Quantity>,
@@ -254,13 +294,24 @@ pub enum RecipeSpec {
         variant: Option<DelayVariant>,
     },
     /// Chapter 7: the input-constrained gain-scheduled yaw controller
-    /// (Thm 7.2) of the Table 7.1 vehicle: `γ₁ = gamma1_factor · γ₁*`.
+    /// (Thm 7.2) of the Table 7.1 vehicle on the rectangle polytope of
+    /// `[scheduling]`'s speed range: `γ₁ = gamma1_factor · γ₁*`.
     InputConstrained {
         /// Input bound `u_max` (> 0, in the design's input units); default Table 7.1's.
         u_max: Option<f64>,
         /// `γ₁` relative to the smallest feasible `γ₁*` (≥ 1); default 1.5.
         gamma1_factor: Option<f64>,
     },
+}
+
+/// The GKYP multiplier of the finite-frequency observer (Thm 3.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coupling {
+    /// The Lyapunov matrix `Q` (the book's choice).
+    AsPrinted,
+    /// A separate multiplier `Q_f ⪰ 0`.
+    Decoupled,
 }
 
 /// Which Theorem 6.1 LMI the delayed-feedback recipe solves.
@@ -289,19 +340,23 @@ impl RecipeSpec {
             RecipeSpec::StateFeedbackPolyQuadratic { .. } => "state_feedback_poly_quadratic",
             RecipeSpec::SlidingModeObserver { .. } => "sliding_mode_observer",
             RecipeSpec::FaultDetector { .. } => "fault_detector",
+            RecipeSpec::FiniteFrequencyObserver { .. } => "finite_frequency_observer",
+            RecipeSpec::OutputFeedback { .. } => "output_feedback",
             RecipeSpec::DelayedFeedback { .. } => "delayed_feedback",
             RecipeSpec::InputConstrained { .. } => "input_constrained",
         }
     }
 
-    /// Whether the recipe is one of chapters 2–7 (written as a
-    /// [`crate::design_file::BookDesignFile`]).
+    /// Whether the recipe is one of chapters 2, 4–7 (written as a
+    /// [`crate::design_file::BookDesignFile`]; the chapter-3 observer is
+    /// written as an observer [`crate::design_file::DesignFile`]).
     pub fn is_book(&self) -> bool {
         !matches!(
             self,
             RecipeSpec::Observer { .. }
                 | RecipeSpec::StateFeedbackQuadratic { .. }
                 | RecipeSpec::StateFeedbackPolyQuadratic { .. }
+                | RecipeSpec::FiniteFrequencyObserver { .. }
         )
     }
 
@@ -345,6 +400,83 @@ impl RecipeSpec {
                 |x| x > 0.0 && x <= 1e3,
                 "must lie in (0, 1000] Hz",
             ),
+            RecipeSpec::FiniteFrequencyObserver {
+                band,
+                disk_center,
+                disk_radius,
+                stiffness_deviation,
+                ..
+            } => {
+                if let Some(q) = band {
+                    band_omega(q)?;
+                }
+                number(
+                    disk_center,
+                    "disk_center",
+                    |x| x < 0.0,
+                    "must be finite and < 0",
+                )?;
+                number(
+                    disk_radius,
+                    "disk_radius",
+                    |x| x > 0.0,
+                    "must be finite and > 0",
+                )?;
+                let (c, r) = (disk_center.unwrap_or(-500.0), disk_radius.unwrap_or(500.0));
+                if r > -c {
+                    return Err(SpecError::field(
+                        "recipe.disk_radius",
+                        format!("{r}"),
+                        format!("must be ≤ −disk_center = {} (the disk must lie in the left half plane)", -c),
+                    ));
+                }
+                if let Some(q) = stiffness_deviation {
+                    let v = nonneg(q, "recipe.stiffness_deviation", Dim::Ratio)?;
+                    if v >= 1.0 {
+                        return Err(SpecError::field(
+                            "recipe.stiffness_deviation",
+                            q.as_written(),
+                            "must be < 1 (relative deviation)",
+                        ));
+                    }
+                }
+                Ok(())
+            }
+            RecipeSpec::OutputFeedback {
+                effort_weight,
+                pole_disk,
+                epsilons,
+            } => {
+                number(
+                    effort_weight,
+                    "effort_weight",
+                    |x| x >= 0.0,
+                    "must be finite and ≥ 0",
+                )?;
+                number(
+                    pole_disk,
+                    "pole_disk",
+                    |x| x > 0.0,
+                    "must be finite and > 0",
+                )?;
+                if let Some(e) = epsilons {
+                    if e.is_empty() {
+                        return Err(SpecError::field(
+                            "recipe.epsilons",
+                            "[]",
+                            "needs at least one value",
+                        ));
+                    }
+                    if let Some(x) = e.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                        return Err(SpecError::field(
+                            "recipe.epsilons",
+                            format!("{x}"),
+                            "every ε₁ must be finite and > 0",
+                        ));
+                    }
+                }
+                Ok(())
+            }
             RecipeSpec::DelayedFeedback { tau_max, .. } => {
                 if let Some(q) = tau_max {
                     let t = positive(q, "recipe.tau_max", Dim::Time)?;
@@ -393,6 +525,28 @@ impl RecipeSpec {
             }
         }
     }
+}
+
+/// `recipe.band` of the finite-frequency observer: `Some(ω̄)` [rad/s] of
+/// the band `[0, ω̄]` (`"… Hz"` is multiplied by 2π, a bare number or
+/// `"… rad/s"` is taken as is), `None` for `"entire"`.
+pub fn band_omega(q: &Quantity) -> Result<Option<f64>, SpecError> {
+    let field = "recipe.band";
+    let w = match q {
+        Quantity::Text(t) if t.trim() == "entire" => return Ok(None),
+        Quantity::Text(t) if t.trim_end().ends_with("Hz") => {
+            2.0 * std::f64::consts::PI * q.si(field, Dim::Frequency)?
+        }
+        _ => q.si(field, Dim::AngularRate)?,
+    };
+    if !(w > 0.0 && w <= 1e5) {
+        return Err(SpecError::field(
+            field,
+            q.as_written(),
+            "must lie in (0, 1e5] rad/s, or be \"entire\"",
+        ));
+    }
+    Ok(Some(w))
 }
 
 /// The double-sum relaxation.
@@ -546,6 +700,39 @@ impl DesignSpec {
                 "options.pole_region",
                 "(set)",
                 "not supported by state_feedback_poly_quadratic (Thm 1.4); use state_feedback_quadratic",
+            ));
+        }
+        if let RecipeSpec::FiniteFrequencyObserver { .. } = self.recipe {
+            if self.scheduling.polytope != Polytope::Chord {
+                return Err(SpecError::field(
+                    "scheduling.polytope",
+                    format!("{:?}", self.scheduling.polytope).to_lowercase(),
+                    "the finite-frequency observer (Thm 3.2) is designed on the chord (triangle) polytope: use \"chord\"",
+                ));
+            }
+            if options.pole_region.is_some() {
+                return Err(SpecError::field(
+                    "options.pole_region",
+                    "(set)",
+                    "not used by finite_frequency_observer: set recipe.disk_center and recipe.disk_radius",
+                ));
+            }
+            if self.uncertainty.resolve()?.is_some() {
+                return Err(SpecError::field(
+                    "uncertainty",
+                    "(set)",
+                    "finite_frequency_observer designs for the stiffness deviation recipe.stiffness_deviation; remove [uncertainty]",
+                ));
+            }
+        }
+        if self.recipe.is_book() && self.uncertainty.resolve()?.is_some() {
+            return Err(SpecError::field(
+                "uncertainty",
+                "(set)",
+                format!(
+                    "the robustness check of [uncertainty] runs for the chapter-1 recipes only, not {}",
+                    self.recipe.name()
+                ),
             ));
         }
         Ok(())
