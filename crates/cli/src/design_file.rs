@@ -360,19 +360,71 @@ pub struct BookDesignFile {
 }
 
 /// `Err` naming the recipe when the design file at `text` is of a chapter
-/// 2–7 recipe, which `simulate`, `replay` and `export` do not run yet.
+/// 2, 4–7 recipe, which this command does not run.
 pub fn reject_book_recipe(path: &Path, text: &str) -> Result<(), CliError> {
     let value: serde_json::Value = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(_) => return Ok(()),
     };
     match value.get("recipe").and_then(|r| r.as_str()) {
-        Some(r) if BOOK_RECIPES.contains(&r) => Err(CliError::Input {
-            path: path.to_path_buf(),
-            message: format!(
-                "not supported for recipe {r} yet (simulate, replay and export run the chapter-1 recipes)"
-            ),
-        }),
+        Some(r) if BOOK_RECIPES.contains(&r) => Err(not_applicable(path, r)),
         _ => Ok(()),
+    }
+}
+
+/// The error of a command that does not run a design of recipe `recipe`.
+pub fn not_applicable(path: &Path, recipe: &str) -> CliError {
+    let extra = if recipe == "fault_detector" {
+        "; a fault_detector design runs with simulate, replay and export"
+    } else {
+        ""
+    };
+    CliError::Input {
+        path: path.to_path_buf(),
+        message: format!(
+            "this command does not apply to a {recipe} design: it runs the observer and state_feedback designs (recipes observer, finite_frequency_observer, state_feedback_quadratic, state_feedback_poly_quadratic){extra}"
+        ),
+    }
+}
+
+/// A design file of any recipe.
+#[derive(Clone, Debug)]
+pub enum AnyDesign {
+    /// An observer or state-feedback design (chapters 1 and 3).
+    Block(Box<DesignFile>),
+    /// A chapter 2, 4–7 design.
+    Book(Box<BookDesignFile>),
+}
+
+impl AnyDesign {
+    /// Reads and checks a design file of any recipe.
+    pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let recipe = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from));
+        match recipe {
+            Some(r) if BOOK_RECIPES.contains(&r.as_str()) => {
+                let d: BookDesignFile =
+                    serde_json::from_str(&text).map_err(|e| CliError::Parse {
+                        path: path.to_path_buf(),
+                        message: format!("not a {r} design file: {e}"),
+                    })?;
+                if d.format != FORMAT {
+                    return Err(CliError::Input {
+                        path: path.to_path_buf(),
+                        message: format!(
+                            "field `format` = \"{}\": expected \"{FORMAT}\"",
+                            d.format
+                        ),
+                    });
+                }
+                Ok(AnyDesign::Book(Box::new(d)))
+            }
+            _ => DesignFile::read(path).map(|d| AnyDesign::Block(Box::new(d))),
+        }
     }
 }

@@ -5,8 +5,8 @@
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
 //! lpvev design SPEC.toml -o design.json
-//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] -o RUN/
-//! lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/
+//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] -o RUN/
+//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
 //! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] -o OUT/
@@ -29,13 +29,16 @@ mod error;
 mod export;
 mod norm;
 mod online;
+mod online_detector;
 mod output_dir;
 mod progress;
 mod replay;
+mod replay_detector;
 mod report;
 mod reproduce;
 mod sdp;
 mod simulate;
+mod simulate_detector;
 mod spec;
 
 use std::path::PathBuf;
@@ -106,6 +109,12 @@ enum Command {
         /// An observer design making a state feedback observer-based (M_z = K x̂).
         #[arg(long)]
         observer: Option<PathBuf>,
+        /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
+        #[arg(long)]
+        threshold: Option<f64>,
+        /// Fault detector: warm-up before an alarm may be raised [s].
+        #[arg(long, default_value_t = 1.0)]
+        warmup: f64,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -117,12 +126,18 @@ enum Command {
     Replay {
         /// The log.
         log: PathBuf,
-        /// The design file (an observer).
+        /// The design file (an observer or a fault_detector).
         #[arg(long)]
         design: PathBuf,
         /// The column map (see examples/replay_columns.toml).
         #[arg(long)]
         map: PathBuf,
+        /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
+        #[arg(long)]
+        threshold: Option<f64>,
+        /// Fault detector: warm-up before an alarm may be raised [s].
+        #[arg(long, default_value_t = 1.0)]
+        warmup: f64,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -201,6 +216,8 @@ fn main() -> ExitCode {
             scenario,
             design,
             observer,
+            threshold,
+            warmup,
             out,
             json,
         } => simulate::run(
@@ -208,6 +225,7 @@ fn main() -> ExitCode {
             &design,
             observer.as_deref(),
             &out,
+            replay_detector::DetectorArgs { threshold, warmup },
             json,
             cli.quiet,
         ),
@@ -215,9 +233,19 @@ fn main() -> ExitCode {
             log,
             design,
             map,
+            threshold,
+            warmup,
             out,
             json,
-        } => replay::run(&log, &design, &map, &out, json, cli.quiet),
+        } => replay::run(
+            &log,
+            &design,
+            &map,
+            &out,
+            replay_detector::DetectorArgs { threshold, warmup },
+            json,
+            cli.quiet,
+        ),
         Command::Report { run, json } => report::run(&run, json, cli.quiet),
         Command::Export {
             design,

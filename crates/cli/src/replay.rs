@@ -1,6 +1,8 @@
 //! `lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/`:
 //! runs a design's observer (the `lpvev-rt` step, [`crate::online`]) on a
-//! recorded log, real or simulated.
+//! recorded log, real or simulated.  A `fault_detector` design runs the
+//! chapter-4 detector instead ([`crate::replay_detector`]); the other
+//! chapter 2, 4–7 designs are refused by name (exit 2).
 //!
 //! The column map ([`crate::spec::columns`]) names the time, yaw-rate,
 //! speed and steering columns and their units; values are converted to SI
@@ -36,10 +38,11 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use serde_json::{json, Map, Value};
 
 use crate::csv_log::{check_time, line_of_row, read_columns};
-use crate::design_file::DesignFile;
+use crate::design_file::{not_applicable, AnyDesign, DesignFile};
 use crate::error::CliError;
 use crate::online::OnlineObserver;
 use crate::output_dir::write_atomically;
+use crate::replay_detector::DetectorArgs;
 use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
 use crate::spec::{in_file, read_toml};
@@ -66,7 +69,7 @@ fn uses_steering(d: &DesignFile) -> bool {
         RecipeSpec::Observer {
             steering: SteeringInput::Known,
             ..
-        }
+        } | RecipeSpec::FiniteFrequencyObserver { .. }
     )
 }
 
@@ -269,10 +272,12 @@ pub fn run(
     design: &Path,
     map: &Path,
     out: &Path,
+    detector: DetectorArgs,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
-    let d = DesignFile::read(design)?;
+    let any = AnyDesign::read(design)?;
+    detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;
     let cols = spec.resolve().map_err(in_file(map))?;
     let text = std::fs::read_to_string(log).map_err(|source| CliError::Read {
@@ -280,7 +285,25 @@ pub fn run(
         source,
     })?;
     let progress = crate::progress::spinner(quiet, "replaying");
-    let rp = replay(log, &text, &cols, &d)?;
+    let (rp, design_json, figure) = match &any {
+        AnyDesign::Block(d) => {
+            let rp = replay(log, &text, &cols, d)?;
+            let fig = figure(d, &rp);
+            (rp, serde_json::to_vec_pretty(d)?, ("traces", fig))
+        }
+        AnyDesign::Book(d) if d.recipe == "fault_detector" => {
+            let rp = crate::replay_detector::replay(log, &text, &cols, d, detector)?;
+            let fig = crate::replay_detector::figure(
+                &d.theorem,
+                &rp.rows,
+                detector.threshold,
+                crate::replay_detector::first_alarm(&rp.metrics),
+                None,
+            );
+            (rp, serde_json::to_vec_pretty(d)?, ("detector", fig))
+        }
+        AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
+    };
     let mut files: Vec<(String, Vec<u8>)> = vec![
         (
             "replay.csv".into(),
@@ -290,7 +313,7 @@ pub fn run(
             "metrics.json".into(),
             serde_json::to_vec_pretty(&Value::Object(rp.metrics.clone()))?,
         ),
-        ("design.json".into(), serde_json::to_vec_pretty(&d)?),
+        ("design.json".into(), design_json),
         (
             "columns.toml".into(),
             std::fs::read(map).map_err(|source| CliError::Read {
@@ -309,7 +332,7 @@ pub fn run(
             }))?,
         ),
     ];
-    files.extend(crate::simulate::figure_files("traces", &figure(&d, &rp))?);
+    files.extend(crate::simulate::figure_files(figure.0, &figure.1)?);
     write_atomically(out, &files)?;
     progress.finish_and_clear();
     crate::simulate::print_metrics(&rp.metrics, out, json, quiet);

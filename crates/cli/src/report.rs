@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use serde_json::Value;
 
-use crate::design_file::DesignFile;
+use crate::design_file::AnyDesign;
 use crate::error::CliError;
 use crate::output_dir::write_file_atomically;
 
@@ -83,15 +83,18 @@ pub fn render(run: &Path) -> Result<String, CliError> {
         });
     }
     let design_path = run.join("design.json");
-    let design = if design_path.exists() {
-        Some(DesignFile::read(&design_path)?)
+    let (design, book) = if design_path.exists() {
+        match AnyDesign::read(&design_path)? {
+            AnyDesign::Block(d) => (Some(*d), None),
+            AnyDesign::Book(b) => (None, Some(*b)),
+        }
     } else {
-        None
+        (None, None)
     };
     let meta = read_json(&run.join("run.json"))?;
     let metrics = read_json(&run.join("metrics.json"))?;
     let summary = read_json(&run.join("summary.json"))?;
-    if design.is_none() && metrics.is_none() && summary.is_none() {
+    if design.is_none() && book.is_none() && metrics.is_none() && summary.is_none() {
         return Err(CliError::Input {
             path: run.to_path_buf(),
             message: "holds none of design.json, metrics.json, summary.json".into(),
@@ -173,6 +176,45 @@ pub fn render(run: &Path) -> Result<String, CliError> {
                 r.worst_hinf
             );
         }
+    }
+    if let Some(d) = &book {
+        let c = &d.certificate;
+        let _ = write!(
+            html,
+            "<h2>Design</h2>\n<p>{} (recipe <code>{}</code>), scheduling: {}; v<sub>x</sub> ∈ [{}, {}] m/s.</p>\n\
+             <p>γ* = <b>{:.6}</b>{}</p>\n<p>Gains: {}.</p>\n<table><tr><th>vertex</th><th>gain</th></tr>\n",
+            escape(&d.theorem),
+            escape(&d.recipe),
+            escape(&d.scheduling.map),
+            d.scheduling.v_min_mps,
+            d.scheduling.v_max_mps,
+            d.gamma,
+            d.beta.map(|b| format!(", β* = <b>{b:.6}</b>")).unwrap_or_default(),
+            escape(&d.gains_meaning),
+        );
+        for (j, g) in d.gains.iter().enumerate() {
+            let _ = writeln!(
+                html,
+                "<tr><td>{}</td><td><code>{}</code></td></tr>",
+                j + 1,
+                matrix(g)
+            );
+        }
+        let _ = writeln!(
+            html,
+            "</table>\n<h2>Certificate</h2>\n<p>Certificate: {}. {} LMI constraints, solver {}, tightest strict margin {:.3e}; \
+             {} frozen-parameter checks: {}.</p>",
+            if c.holds {
+                "<span class=\"pass\">holds</span>"
+            } else {
+                "<span class=\"fail\">FAILS</span>"
+            },
+            c.lmi_constraints,
+            escape(&c.solver_status),
+            c.lmi_margin,
+            c.grid_points,
+            escape(&c.grid_summary)
+        );
     }
     if let Some(m) = &metrics {
         html.push_str("<h2>Metrics</h2>\n");

@@ -15,6 +15,10 @@
 //!   `--observer design_observer.json` the feedback is observer-based:
 //!   `M_z = K(vx) x̂`, `x̂` from that observer fed with the applied `M_z`.
 //!
+//! * **Fault detector** designs (`fault_detector`, Cor 4.1) run the
+//!   chapter-4 detector on the measurements, see [`crate::simulate_detector`].
+//!   The other chapter 2, 4–7 designs are refused by name (exit 2).
+//!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
 //! `beta_hat_rad, r_hat_radps, innovation_radps` or `mz_cmd_nm,
 //! mz_saturated`, and `rt_error`), `metrics.json`, `design.json`,
@@ -48,10 +52,11 @@ use lpvev_vehicle::log::Trace;
 use lpvev_vehicle::sensors::Measurement;
 use serde_json::{json, Map, Value};
 
-use crate::design_file::{BlockKind, DesignFile};
+use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineFeedback, OnlineObserver};
 use crate::output_dir::write_atomically;
+use crate::replay_detector::DetectorArgs;
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
 use crate::spec::{in_file, read_toml};
 
@@ -175,7 +180,8 @@ pub struct CaseResult {
     pub baseline: Option<Trace>,
 }
 
-fn simulation(s: &Scenario) -> Result<Simulation, CliError> {
+/// The scenario's simulation, without a block.
+pub(crate) fn simulation(s: &Scenario) -> Result<Simulation, CliError> {
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let mut sim = Simulation::new(s.params.clone(), s.manoeuvre.clone(), s.step)
         .map_err(sim_err)?
@@ -392,25 +398,59 @@ pub fn run(
     design: &Path,
     observer: Option<&Path>,
     out: &Path,
+    detector: DetectorArgs,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
-    let d = DesignFile::read(design)?;
+    let any = AnyDesign::read(design)?;
     let obs = observer.map(DesignFile::read).transpose()?;
     let progress = crate::progress::spinner(quiet, "simulating");
-    let c = run_case(&s, &d, obs.as_ref())?;
+    let (trace, metrics, design_json, figure) = match &any {
+        AnyDesign::Block(d) => {
+            let c = run_case(&s, d, obs.as_ref())?;
+            let fig = figure(d, &c)?;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", fig),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "fault_detector" => {
+            if observer.is_some() {
+                return Err(CliError::Usage(
+                    "--observer needs a state-feedback --design, not a fault_detector".into(),
+                ));
+            }
+            let c = crate::simulate_detector::run_case(&s, d, detector)?;
+            let fig = crate::replay_detector::figure(
+                &d.theorem,
+                &c.rows,
+                detector.threshold,
+                crate::replay_detector::first_alarm(&c.metrics),
+                c.metrics.get("fault_time_s").and_then(Value::as_f64),
+            );
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("detector", fig),
+            )
+        }
+        AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
+    };
     let mut csv = Vec::new();
-    c.trace
+    trace
         .write_csv(&mut csv)
         .map_err(|e| CliError::Simulation(e.to_string()))?;
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("trace.csv".into(), csv),
         (
             "metrics.json".into(),
-            serde_json::to_vec_pretty(&Value::Object(c.metrics.clone()))?,
+            serde_json::to_vec_pretty(&Value::Object(metrics.clone()))?,
         ),
-        ("design.json".into(), serde_json::to_vec_pretty(&d)?),
+        ("design.json".into(), design_json),
         (
             "scenario.toml".into(),
             std::fs::read(scenario).map_err(|source| CliError::Read {
@@ -431,10 +471,10 @@ pub fn run(
             }))?,
         ),
     ];
-    files.extend(figure_files("traces", &figure(&d, &c)?)?);
+    files.extend(figure_files(figure.0, &figure.1)?);
     write_atomically(out, &files)?;
     progress.finish_and_clear();
-    print_metrics(&c.metrics, out, json, quiet);
+    print_metrics(&metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)
 }
 

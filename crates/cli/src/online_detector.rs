@@ -1,0 +1,241 @@
+//! The online part of a `fault_detector` design (Corollary 4.1), run with
+//! `lpvev-rt`: `replay` and `simulate` go through [`OnlineDetector`].
+//!
+//! Per sample (the chapter-4 detector (4.16) with the evaluation (4.18)
+//! and decision (4.20)):
+//!
+//! 1. `v̂x` clipped to the design range, weights `α̂` of the 4-vertex box
+//!    in `(1/v̂x, 1/v̂x²)` (`lpvev_rt::weights::BoxWeights`);
+//! 2. gain `L(α̂) = G₂(α̂)⁻¹ L̃(α̂)` (`lpvev_rt::blend::slack_gain`),
+//!    `Ā(α̂)`, `B̄(α̂)` (`lpvev_rt::blend::blend`);
+//! 3. residual `Rₑ = y − C_y x̂` (`C_y = [0 1]`, the yaw rate) into
+//!    `lpvev_rt::detector::Detector` (growing window, mean square:
+//!    `J_k = (1/k) Σ Rₑ²`; alarm when `k ≥ warm-up` and `J_k > J_th`);
+//! 4. `x̂` propagated over the step `h` with the inputs held, by the exact
+//!    ZOH of the frozen `(Ā − L C_y, [B̄ L])` (`lpvev_rt::output_feedback::zoh`):
+//!    `x̂⁺ = Φ x̂ + Ψ (B̄ δ + L y)`, `Φ = e^{(Ā − L C_y) h}`,
+//!    `Ψ = ∫₀ʰ e^{(Ā − L C_y) s} ds`.  Explicit Euler would be unstable
+//!    for the error poles (down to about −1600 1/s).
+//!
+//! The steering input `δ` is the nominal actuator response to the
+//! commanded road-wheel angle (`lpvev_apps::ch4::ActuatorModel`, the
+//! design vehicle's servo lag and rate limit), as in chapter 4: the
+//! detector compares the yaw rate with what a healthy actuator would do.
+
+use lpvev_apps::ch4::ActuatorModel;
+use lpvev_rt::blend::{blend, slack_gain};
+use lpvev_rt::detector::{Detector, Evaluation};
+use lpvev_rt::output_feedback::zoh;
+use lpvev_rt::weights::BoxWeights;
+use lpvev_rt::RtError;
+use serde_json::Value;
+
+use crate::design_file::BookDesignFile;
+use crate::error::CliError;
+
+/// One detector output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectorSample {
+    /// Residual `Rₑ = y − r̂` [rad/s].
+    pub residual: f64,
+    /// `J` [(rad/s)²].
+    pub j: f64,
+    /// Alarm of (4.20).
+    pub alarm: bool,
+    /// `r̂` before the step [rad/s].
+    pub r_hat: f64,
+    /// `δ` fed to the detector (actuator-model output) [rad].
+    pub delta: f64,
+}
+
+/// The detector of a `fault_detector` design file.
+#[derive(Clone, Debug)]
+pub struct OnlineDetector {
+    weights: BoxWeights<f64, 2, 4>,
+    a: [[[f64; 2]; 2]; 4],
+    b: [[[f64; 1]; 2]; 4],
+    g2: [[[f64; 2]; 2]; 4],
+    l_tilde: [[[f64; 1]; 2]; 4],
+    v_range: (f64, f64),
+    x: [f64; 2],
+    eval: Detector<f64, 1, 1, 0>,
+    actuator: ActuatorModel,
+}
+
+fn matrix<const R: usize, const C: usize>(v: &Value, field: &str) -> Result<[[f64; C]; R], String> {
+    let bad = || format!("field `{field}`: expected {R}×{C} rows of finite numbers");
+    let rows = v.as_array().ok_or_else(bad)?;
+    if rows.len() != R {
+        return Err(bad());
+    }
+    let mut m = [[0.0; C]; R];
+    for (i, row) in rows.iter().enumerate() {
+        let row = row.as_array().ok_or_else(bad)?;
+        if row.len() != C {
+            return Err(bad());
+        }
+        for (j, x) in row.iter().enumerate() {
+            m[i][j] = x.as_f64().filter(|x| x.is_finite()).ok_or_else(bad)?;
+        }
+    }
+    Ok(m)
+}
+
+fn four<const R: usize, const C: usize>(
+    items: &[Value],
+    field: &str,
+) -> Result<[[[f64; C]; R]; 4], String> {
+    if items.len() != 4 {
+        return Err(format!(
+            "field `{field}`: {} entries, expected 4 (one per vertex)",
+            items.len()
+        ));
+    }
+    let mut out = [[[0.0; C]; R]; 4];
+    for (j, v) in items.iter().enumerate() {
+        out[j] = matrix(v, &format!("{field}[{j}]"))?;
+    }
+    Ok(out)
+}
+
+/// The vertex data of a detector design: `(Āⱼ, B̄ⱼ, G₂ⱼ, L̃ⱼ)`.
+pub type DetectorData = (
+    [[[f64; 2]; 2]; 4],
+    [[[f64; 1]; 2]; 4],
+    [[[f64; 2]; 2]; 4],
+    [[[f64; 1]; 2]; 4],
+);
+
+/// Reads `details.vertices[j].a`, `.b`, `details.g2` and `gains` (`L̃ⱼ`).
+pub fn detector_data(d: &BookDesignFile) -> Result<DetectorData, String> {
+    let empty = Vec::new();
+    let verts = d.details["vertices"].as_array().unwrap_or(&empty);
+    let a: Vec<Value> = verts.iter().map(|v| v["a"].clone()).collect();
+    let b: Vec<Value> = verts.iter().map(|v| v["b"].clone()).collect();
+    let g2 = d.details["g2"].as_array().unwrap_or(&empty);
+    let lt: Vec<Value> = d
+        .gains
+        .iter()
+        .map(|g| serde_json::to_value(g).unwrap_or(Value::Null))
+        .collect();
+    Ok((
+        four(&a, "details.vertices[].a")?,
+        four(&b, "details.vertices[].b")?,
+        four(g2, "details.g2")?,
+        four(&lt, "gains")?,
+    ))
+}
+
+fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
+    move |e| CliError::Runtime(format!("{what}: {e:?}"))
+}
+
+impl OnlineDetector {
+    /// From a `fault_detector` design file, the threshold `J_th` (`+∞`:
+    /// never alarms), the warm-up in samples and the actuator model.
+    pub fn new(
+        d: &BookDesignFile,
+        threshold: f64,
+        warmup_samples: u64,
+        actuator: ActuatorModel,
+    ) -> Result<Self, CliError> {
+        if d.recipe != "fault_detector" {
+            return Err(CliError::Usage(format!(
+                "the design is a {} design, not a fault_detector",
+                d.recipe
+            )));
+        }
+        let (a, b, g2, l_tilde) = detector_data(d).map_err(CliError::Usage)?;
+        let (lo, hi) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+        if !(lo.is_finite() && lo > 0.0 && hi.is_finite() && hi > lo) {
+            return Err(CliError::Usage(format!(
+                "field `scheduling`: v_min_mps = {lo}, v_max_mps = {hi}: need 0 < v_min < v_max"
+            )));
+        }
+        let (ra, rb) = (1.0 / hi, 1.0 / lo);
+        let weights = BoxWeights::new([ra, ra * ra], [rb, rb * rb]).map_err(rt("weights"))?;
+        let eval = Detector::new([[1.0]], threshold, warmup_samples, Evaluation::MeanSquare)
+            .map_err(rt("evaluation (threshold must be ≥ 0)"))?;
+        Ok(OnlineDetector {
+            weights,
+            a,
+            b,
+            g2,
+            l_tilde,
+            v_range: (lo, hi),
+            x: [0.0; 2],
+            eval,
+            actuator,
+        })
+    }
+
+    /// One sample: commanded road-wheel angle `δ_d` [rad], measured yaw
+    /// rate `y` [rad/s] and speed `v̂x` [m/s]; then the state is propagated
+    /// over `h` [s] (`h = 0`: evaluation only, e.g. the last row of a log).
+    /// Errors leave the state unchanged.
+    pub fn step(
+        &mut self,
+        delta_d: f64,
+        y: f64,
+        vx_hat: f64,
+        h: f64,
+    ) -> Result<DetectorSample, RtError> {
+        if !(delta_d.is_finite() && y.is_finite() && vx_hat.is_finite() && h.is_finite()) {
+            return Err(RtError::NonFinite);
+        }
+        if h < 0.0 {
+            return Err(RtError::InvalidData);
+        }
+        let v = vx_hat.clamp(self.v_range.0, self.v_range.1);
+        let alpha = self.weights.weights(&[1.0 / v, 1.0 / (v * v)])?;
+        let l = slack_gain(&self.g2, &self.l_tilde, &alpha)?;
+        let a = blend(&self.a, &alpha);
+        let b = blend(&self.b, &alpha);
+        let delta = self.actuator.delta;
+        let r_hat = self.x[1];
+        let mut eval = self.eval;
+        let dec = eval.update(&[y - r_hat])?;
+        let mut next = self.x;
+        if h > 0.0 {
+            // Ā − L C_y with C_y = [0 1].
+            let mut acl = a;
+            acl[0][1] -= l[0][0];
+            acl[1][1] -= l[1][0];
+            let (phi, psi) = zoh(&acl, h);
+            let f = [b[0][0] * delta + l[0][0] * y, b[1][0] * delta + l[1][0] * y];
+            for (i, n) in next.iter_mut().enumerate() {
+                *n = phi[i][0] * self.x[0]
+                    + phi[i][1] * self.x[1]
+                    + psi[i][0] * f[0]
+                    + psi[i][1] * f[1];
+            }
+            if !(next[0].is_finite() && next[1].is_finite()) {
+                return Err(RtError::Overflow);
+            }
+            self.actuator.step(delta_d, h);
+        }
+        self.eval = eval;
+        self.x = next;
+        Ok(DetectorSample {
+            residual: dec.residual[0],
+            j: dec.j,
+            alarm: dec.alarm,
+            r_hat,
+            delta,
+        })
+    }
+}
+
+/// The nominal actuator model of a design's vehicle (its steering servo).
+pub fn actuator_of(d: &BookDesignFile) -> Result<ActuatorModel, CliError> {
+    let p = d
+        .spec
+        .vehicle
+        .resolve()
+        .map_err(|e| CliError::Usage(format!("field `spec.vehicle`: {e}")))?;
+    Ok(ActuatorModel {
+        tau: p.steering.tau_actuator,
+        rate_max: p.steering.rate_max,
+        delta: 0.0,
+    })
+}
