@@ -13,6 +13,10 @@
 //! * `--rust`: a module with the same constants as Rust arrays and
 //!   constructors of the `lpvev-rt` blocks (`eta`, `observer` or `feedback`).
 //!
+//! A `fault_detector` design exports its vertex data, gains and scheduling
+//! constants ([`crate::export_detector`]); the other chapter 2, 4–7 designs
+//! are refused by name (exit 2).
+//!
 //! Numbers are written in the shortest form that reads back to the same
 //! f64 (`{:?}` of Rust, which C's `strtod` parses exactly).
 
@@ -20,12 +24,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
 
-use crate::design_file::{BlockKind, DesignFile, NU, NX, NY};
+use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile, NU, NX, NY};
 use crate::error::CliError;
 use crate::output_dir::write_file_atomically;
 use crate::spec::design::Polytope;
 
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     let s = format!("{x:?}");
     if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
         s
@@ -47,7 +51,7 @@ fn c_matrix(m: &[Vec<f64>]) -> String {
     format!("{{{}}}", rows.join(", "))
 }
 
-fn c_array(ms: &[&[Vec<f64>]]) -> String {
+pub(crate) fn c_array(ms: &[&[Vec<f64>]]) -> String {
     format!(
         "{{\n    {}\n}}",
         ms.iter()
@@ -65,6 +69,58 @@ fn matrices(d: &DesignFile) -> [Vec<&[Vec<f64>]>; 4] {
         d.vertices.iter().map(|v| v.c.as_slice()).collect(),
         d.gains.iter().map(|m| m.as_slice()).collect(),
     ]
+}
+
+/// `lpvev_clip` and `lpvev_weights` (η from the measured speed, out-of-range
+/// speeds clipped; the same operations as `lpvev-rt`'s weights) for a
+/// polytope, in C; needs `LPVEV_V_MIN`, `LPVEV_V_MAX`, `LPVEV_NV`.
+pub(crate) fn c_weights(polytope: Polytope) -> String {
+    let mut h = String::new();
+    h.push_str(
+        "static double lpvev_clip(double x, double lo, double hi) {\n    \
+         if (x > hi) return hi;\n    if (x >= lo) return x;\n    return lo;\n}\n\n",
+    );
+    h.push_str(
+        "/* Scheduling weights eta(vx) (sum 1, >= 0); vx is clipped to the range.\n   \
+         Returns 0, or -1 (eta untouched) when vx is not finite. */\n\
+         static int lpvev_weights(double vx, double eta[LPVEV_NV]) {\n    \
+         if (!isfinite(vx)) return -1;\n",
+    );
+    match polytope {
+        Polytope::Chord | Polytope::TwoVertex | Polytope::Taylor => {
+            h.push_str(
+                "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
+                 const double inv_ba = 1.0 / (b - a);\n        \
+                 const double v = lpvev_clip(vx, LPVEV_V_MIN, LPVEV_V_MAX);\n        \
+                 const double s = lpvev_clip((1.0 / v - a) * inv_ba, 0.0, 1.0);\n",
+            );
+            h.push_str(match polytope {
+                Polytope::Chord => {
+                    "        const double r = 1.0 - s;\n        eta[0] = r * r;\n        eta[1] = (s + s) * r;\n        eta[2] = s * s;\n"
+                }
+                Polytope::TwoVertex => "        eta[0] = 1.0 - s;\n        eta[1] = s;\n",
+                _ => "        eta[0] = s;\n        eta[1] = 1.0 - s;\n",
+            });
+            h.push_str("    }\n    return 0;\n}\n\n");
+        }
+        Polytope::Rectangle => {
+            h.push_str(
+                "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
+                 const double lo[2] = {a, a * a}, hi[2] = {b, b * b};\n        \
+                 double v = vx < LPVEV_V_MIN ? LPVEV_V_MIN : (vx > LPVEV_V_MAX ? LPVEV_V_MAX : vx);\n        \
+                 const double theta[2] = {1.0 / v, 1.0 / (v * v)};\n        \
+                 int j, i, len = 1;\n        eta[0] = 1.0;\n        \
+                 for (j = 0; j < 2; ++j) {\n            \
+                 const double t = lpvev_clip(theta[j], lo[j], hi[j]);\n            \
+                 const double w1 = lpvev_clip((t - lo[j]) * (1.0 / (hi[j] - lo[j])), 0.0, 1.0);\n            \
+                 const double w0 = 1.0 - w1;\n            \
+                 for (i = 0; i < len; ++i) {\n                const double e = eta[i];\n                \
+                 eta[i] = e * w0;\n                eta[i + len] = e * w1;\n            }\n            len <<= 1;\n        }\n    \
+                 }\n    return 0;\n}\n\n",
+            );
+        }
+    }
+    h
 }
 
 /// The C header of a design.
@@ -121,50 +177,7 @@ pub fn c_header(d: &DesignFile) -> String {
             );
         }
     }
-    h.push_str(
-        "static double lpvev_clip(double x, double lo, double hi) {\n    \
-         if (x > hi) return hi;\n    if (x >= lo) return x;\n    return lo;\n}\n\n",
-    );
-    h.push_str(
-        "/* Scheduling weights eta(vx) (sum 1, >= 0); vx is clipped to the range.\n   \
-         Returns 0, or -1 (eta untouched) when vx is not finite. */\n\
-         static int lpvev_weights(double vx, double eta[LPVEV_NV]) {\n    \
-         if (!isfinite(vx)) return -1;\n",
-    );
-    match d.scheduling.polytope {
-        Polytope::Chord | Polytope::TwoVertex | Polytope::Taylor => {
-            h.push_str(
-                "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
-                 const double inv_ba = 1.0 / (b - a);\n        \
-                 const double v = lpvev_clip(vx, LPVEV_V_MIN, LPVEV_V_MAX);\n        \
-                 const double s = lpvev_clip((1.0 / v - a) * inv_ba, 0.0, 1.0);\n",
-            );
-            h.push_str(match d.scheduling.polytope {
-                Polytope::Chord => {
-                    "        const double r = 1.0 - s;\n        eta[0] = r * r;\n        eta[1] = (s + s) * r;\n        eta[2] = s * s;\n"
-                }
-                Polytope::TwoVertex => "        eta[0] = 1.0 - s;\n        eta[1] = s;\n",
-                _ => "        eta[0] = s;\n        eta[1] = 1.0 - s;\n",
-            });
-            h.push_str("    }\n    return 0;\n}\n\n");
-        }
-        Polytope::Rectangle => {
-            h.push_str(
-                "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
-                 const double lo[2] = {a, a * a}, hi[2] = {b, b * b};\n        \
-                 double v = vx < LPVEV_V_MIN ? LPVEV_V_MIN : (vx > LPVEV_V_MAX ? LPVEV_V_MAX : vx);\n        \
-                 const double theta[2] = {1.0 / v, 1.0 / (v * v)};\n        \
-                 int j, i, len = 1;\n        eta[0] = 1.0;\n        \
-                 for (j = 0; j < 2; ++j) {\n            \
-                 const double t = lpvev_clip(theta[j], lo[j], hi[j]);\n            \
-                 const double w1 = lpvev_clip((t - lo[j]) * (1.0 / (hi[j] - lo[j])), 0.0, 1.0);\n            \
-                 const double w0 = 1.0 - w1;\n            \
-                 for (i = 0; i < len; ++i) {\n                const double e = eta[i];\n                \
-                 eta[i] = e * w0;\n                eta[i + len] = e * w1;\n            }\n            len <<= 1;\n        }\n    \
-                 }\n    return 0;\n}\n\n",
-            );
-        }
-    }
+    h.push_str(&c_weights(d.scheduling.polytope));
     match d.kind {
         BlockKind::Observer => h.push_str(
             "/* One explicit-Euler observer step, e = x - xhat convention:\n   \
@@ -227,7 +240,7 @@ fn rs_matrix(m: &[Vec<f64>]) -> String {
     format!("[{}]", rows.join(", "))
 }
 
-fn rs_array(ms: &[&[Vec<f64>]]) -> String {
+pub(crate) fn rs_array(ms: &[&[Vec<f64>]]) -> String {
     format!(
         "[\n    {},\n]",
         ms.iter()
@@ -328,14 +341,21 @@ pub fn run(
             "export needs --c FILE and/or --rust FILE".into(),
         ));
     }
-    let d = DesignFile::read(design)?;
+    let (header, module) = match AnyDesign::read(design)? {
+        AnyDesign::Block(d) => (c_header(&d), rust_module(&d)),
+        AnyDesign::Book(d) if d.recipe == "fault_detector" => (
+            crate::export_detector::c_header(&d)?,
+            crate::export_detector::rust_module(&d)?,
+        ),
+        AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
+    };
     let mut written = Vec::new();
     if let Some(p) = c {
-        write_file_atomically(p, c_header(&d).as_bytes())?;
+        write_file_atomically(p, header.as_bytes())?;
         written.push(p.display().to_string());
     }
     if let Some(p) = rust {
-        write_file_atomically(p, rust_module(&d).as_bytes())?;
+        write_file_atomically(p, module.as_bytes())?;
         written.push(p.display().to_string());
     }
     if json {

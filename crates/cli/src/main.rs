@@ -27,6 +27,7 @@ mod design_ch3;
 mod design_file;
 mod error;
 mod export;
+mod export_detector;
 mod norm;
 mod online;
 mod online_detector;
