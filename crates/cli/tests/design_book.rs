@@ -1,7 +1,8 @@
 //! `lpvev design` with the chapter 2–7 recipes: every example spec designs
 //! and certifies (exit 0, a parseable design file, finite γ*, positive LMI
 //! margin, the grid verification's own bounds respected), bad specs are
-//! exit 2 naming the field, and `simulate` refuses such a design by name.
+//! exit 2 naming the field, and `simulate` refuses a design it does not
+//! run by name.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -51,7 +52,9 @@ fn num(v: &serde_json::Value, path: &[&str]) -> f64 {
 fn every_chapter_example_designs_and_certifies() {
     for (example, recipe) in [
         ("ch2_sliding_mode_observer", "sliding_mode_observer"),
+        ("ch3_finite_frequency_observer", "finite_frequency_observer"),
         ("ch4_fault_detector", "fault_detector"),
+        ("ch5_output_feedback", "output_feedback"),
         ("ch6_delayed_feedback", "delayed_feedback"),
         ("ch7_input_constrained", "input_constrained"),
     ] {
@@ -91,6 +94,13 @@ fn every_chapter_example_designs_and_certifies() {
             }
             "input_constrained" => {
                 assert!(num(&v, &["details", "gamma1"]) >= num(&v, &["details", "gamma1_star"]));
+            }
+            "finite_frequency_observer" => {
+                assert!(num(&v, &["certificate", "grid_worst_hinf"]) <= gamma * (1.0 + 1e-6));
+                assert!(num(&v, &["certificate", "worst_disk_excess"]) < 0.0);
+            }
+            "output_feedback" => {
+                assert!(num(&v, &["details", "analysis_gamma"]) <= gamma * (1.0 + 1e-4));
             }
             _ => {}
         }
@@ -173,7 +183,7 @@ fn simulate_refuses_a_chapter_design_by_name() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("not supported for recipe input_constrained yet"),
+        err.contains("does not apply to a input_constrained design"),
         "{err}"
     );
 }
