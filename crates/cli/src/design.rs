@@ -951,4 +951,36 @@ pub(crate) mod book {
             },
         })
     }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        #[test]
+        fn the_chapter_6_plant_at_25_mps_is_the_chapter_application_s() {
+            let p = lpvev_vehicle::presets::car_ch6();
+            let (want, _) = lpvev_apps::ch6::design::plant(&p).unwrap();
+            let got = ch6_plant(&p, lpvev_apps::ch6::design::DESIGN_SPEED).unwrap();
+            for lambda in [-1.0, 0.0, 0.5, 1.0] {
+                let (a, b) = (
+                    got.a(lambda) - want.a(lambda),
+                    got.b(lambda) - want.b(lambda),
+                );
+                assert!(a.norm_max() < 1e-12 && b.norm_max() < 1e-12, "λ {lambda}");
+            }
+            // Another speed gives another plant.
+            let other = ch6_plant(&p, 15.0).unwrap();
+            assert!((other.a(0.0) - want.a(0.0)).norm_max() > 1e-3);
+        }
+
+        #[test]
+        fn the_range_check_rejects_a_gain_that_does_not_stabilise() {
+            // K = 0: the path-following errors have open-loop integrators,
+            // so A + BK is not Hurwitz and the margin is 0 at every speed.
+            let p = lpvev_vehicle::presets::car_ch6();
+            let checks = ch6_range_check(&p, (20.0, 30.0), &Mat::zeros(1, 4)).unwrap();
+            assert_eq!(checks.len(), 3 * RANGE_SPEEDS);
+            assert!(checks.iter().all(|c| c.1 == 0.0), "{checks:?}");
+        }
+    }
 }

@@ -239,3 +239,82 @@ pub fn actuator_of(d: &BookDesignFile) -> Result<ActuatorModel, CliError> {
         delta: 0.0,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::design::DesignSpec;
+
+    fn book_design() -> BookDesignFile {
+        let spec: DesignSpec =
+            toml::from_str(include_str!("../../../examples/ch4_fault_detector.toml")).unwrap();
+        crate::design::book::design(&spec).unwrap()
+    }
+
+    #[test]
+    fn matches_the_chapter_4_detector_on_a_recorded_input() {
+        // Independent implementation: the chapter-4 application's detector
+        // (matrix exponential of the augmented system, its own data path
+        // from the lpv design), same design settings, same inputs.
+        let file = book_design();
+        let design = lpvev_apps::ch4::design(&lpvev_apps::ch4::design_model(), 0.5).unwrap();
+        let h = 0.01;
+        let th = 1e-4;
+        let mut app = lpvev_apps::ch4::OnlineDetector::new(&design, h, th, 0.5).unwrap();
+        let act = ActuatorModel {
+            tau: 0.05,
+            rate_max: 1.0,
+            delta: 0.0,
+        };
+        let mut model = act;
+        let mut ours = OnlineDetector::new(&file, th, 50, act).unwrap();
+        let mut worst: f64 = 0.0;
+        let mut alarms = 0;
+        for k in 0..1500 {
+            let t = k as f64 * h;
+            let delta_d = 0.05 * (1.3 * t).sin() + 0.02 * (4.1 * t).cos();
+            let vx = 3.0 + 2.5 * (0.2 * t).sin() + if t > 9.0 { 6.0 } else { 0.0 };
+            // A yaw rate that departs from the model after 10 s.
+            let y = 0.3 * delta_d * vx.min(10.0) / 2.0 + if t > 10.0 { 0.05 } else { 0.0 };
+            let delta_m = model.delta;
+            model.step(delta_d, h);
+            let a = app.step(t, delta_m, y, vx).unwrap();
+            let b = ours.step(delta_d, y, vx, h).unwrap();
+            assert_eq!(b.delta, delta_m);
+            let scale = a.j.abs().max(1e-12);
+            worst = worst.max((a.j - b.j).abs() / scale);
+            assert!(
+                (a.r_hat - b.r_hat).abs() <= 1e-9 * (1.0 + a.r_hat.abs()),
+                "t {t}: r̂ {} vs {}",
+                a.r_hat,
+                b.r_hat
+            );
+            assert_eq!(a.alarm, b.alarm, "t {t}");
+            alarms += usize::from(b.alarm);
+        }
+        assert!(worst < 1e-7, "J relative difference {worst}");
+        assert!(alarms > 0, "the departure after 10 s is flagged");
+    }
+
+    #[test]
+    fn bad_inputs_leave_the_state_unchanged() {
+        let file = book_design();
+        let act = ActuatorModel {
+            tau: 0.05,
+            rate_max: 1.0,
+            delta: 0.0,
+        };
+        let mut d = OnlineDetector::new(&file, 1.0, 0, act).unwrap();
+        d.step(0.02, 0.1, 5.0, 0.01).unwrap();
+        let before = d.x;
+        assert_eq!(d.step(f64::NAN, 0.1, 5.0, 0.01), Err(RtError::NonFinite));
+        assert_eq!(d.step(0.0, 0.1, 5.0, -1.0), Err(RtError::InvalidData));
+        assert_eq!(d.x, before);
+        // Missing vertex data is a usage error naming the field.
+        let mut broken = file.clone();
+        broken.details["g2"] = serde_json::json!([]);
+        let e = OnlineDetector::new(&broken, 1.0, 0, act).unwrap_err();
+        assert!(e.to_string().contains("details.g2"), "{e}");
+        assert!(OnlineDetector::new(&file, -1.0, 0, act).is_err());
+    }
+}
