@@ -41,64 +41,57 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
     let spec: DesignSpec = read_toml(spec_path)?;
     spec.validate().map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
-    if spec.recipe.is_book() {
-        let file = book::design(&spec)?;
-        progress.finish_and_clear();
-        let text = serde_json::to_string_pretty(&file)?;
-        write_file_atomically(out, text.as_bytes())?;
-        if json {
-            println!(
-                "{}",
-                serde_json::json!({
-                    "design": out.display().to_string(),
-                    "recipe": file.recipe,
-                    "gamma": file.gamma,
-                    "beta": file.beta,
-                    "lmi_margin": file.certificate.lmi_margin,
-                    "certified": file.certificate.holds,
-                })
-            );
-        } else if !quiet {
-            println!(
-                "{}: γ* = {:.6}{}, LMI margin {:.3e}, {} — certified; written to {}",
-                file.theorem,
-                file.gamma,
-                file.beta
-                    .map(|b| format!(", β* = {b:.6}"))
-                    .unwrap_or_default(),
-                file.certificate.lmi_margin,
-                file.certificate.grid_summary,
-                out.display()
-            );
-        }
-        return Ok(ExitCode::SUCCESS);
-    }
-    let file = design(&spec)?;
+    // (file text, --json fields, the text line before "— certified")
+    let (text, mut summary, line) = if spec.recipe.is_book() {
+        let f = book::design(&spec)?;
+        (
+            serde_json::to_string_pretty(&f)?,
+            serde_json::json!({
+                "recipe": f.recipe,
+                "gamma": f.gamma,
+                "beta": f.beta,
+                "lmi_margin": f.certificate.lmi_margin,
+                "certified": f.certificate.holds,
+            }),
+            format!(
+                "{}: γ* = {:.6}{}, LMI margin {:.3e}, {}",
+                f.theorem,
+                f.gamma,
+                f.beta.map(|b| format!(", β* = {b:.6}")).unwrap_or_default(),
+                f.certificate.lmi_margin,
+                f.certificate.grid_summary
+            ),
+        )
+    } else {
+        let f = design(&spec)?;
+        let c = &f.certificate;
+        let what = if c.band_radps.is_some() {
+            "band peak"
+        } else {
+            "H∞"
+        };
+        (
+            serde_json::to_string_pretty(&f)?,
+            serde_json::json!({
+                "recipe": f.recipe,
+                "gamma": f.gamma,
+                "lmi_margin": c.lmi_margin,
+                "grid_worst_hinf": c.grid_worst_hinf,
+                "certified": c.holds,
+            }),
+            format!(
+                "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops",
+                f.theorem, f.gamma, c.lmi_margin, c.grid_worst_hinf, c.grid_points
+            ),
+        )
+    };
     progress.finish_and_clear();
-    let text = serde_json::to_string_pretty(&file)?;
     write_file_atomically(out, text.as_bytes())?;
     if json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "design": out.display().to_string(),
-                "recipe": file.recipe,
-                "gamma": file.gamma,
-                "lmi_margin": file.certificate.lmi_margin,
-                "grid_worst_hinf": file.certificate.grid_worst_hinf,
-                "certified": file.certificate.holds,
-            })
-        );
+        summary["design"] = out.display().to_string().into();
+        println!("{summary}");
     } else if !quiet {
-        println!(
-            "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen H∞ {:.6} on {} loops — certified; written to {}",
-            file.theorem,
-            file.gamma,
-            file.certificate.lmi_margin,
-            file.certificate.grid_worst_hinf,
-            file.certificate.grid_points,
-            out.display()
-        );
+        println!("{line} — certified; written to {}", out.display());
     }
     Ok(ExitCode::SUCCESS)
 }

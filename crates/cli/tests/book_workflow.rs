@@ -112,13 +112,13 @@ fn sweep_peak(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, omegas: &[f64]) -> f64 {
             x.swap(k, p);
             let (pr, pi) = m[k][k];
             let d = pr * pr + pi * pi;
+            let pivot_row = m[k].clone();
             for i in k + 1..n {
                 let (ar, ai) = m[i][k];
                 let f = ((ar * pr + ai * pi) / d, (ai * pr - ar * pi) / d);
-                for j in k..n {
-                    let (br, bi) = m[k][j];
-                    m[i][j].0 -= f.0 * br - f.1 * bi;
-                    m[i][j].1 -= f.0 * bi + f.1 * br;
+                for (mij, &(br, bi)) in m[i].iter_mut().zip(&pivot_row).skip(k) {
+                    mij.0 -= f.0 * br - f.1 * bi;
+                    mij.1 -= f.0 * bi + f.1 * br;
                 }
                 let (xr, xi) = x[k];
                 x[i].0 -= f.0 * xr - f.1 * xi;
