@@ -945,11 +945,14 @@ fn bad_logs_are_exit_2_with_the_row_and_no_output_folder() {
 fn an_infeasible_design_is_exit_1_and_writes_nothing() {
     let dir = scratch("infeasible");
     let base = std::fs::read_to_string(example("ch1_observer.toml")).unwrap();
-    // Error dynamics faster than 10⁶ 1/s everywhere: no observer of this form exists.
-    let spec = dir.join("fast.toml");
+    // Error poles in a disk of the right half plane (|s − 100| < 1) contradict
+    // the bounded-real part of the theorem (A − LC Hurwitz): infeasible for
+    // every gain.  (A fast decay rate is not: with C = [0 1] observable, a
+    // large L places the error poles anywhere.)
+    let spec = dir.join("unstable_region.toml");
     std::fs::write(
         &spec,
-        format!("{base}\n[options.pole_region]\ndecay_rate = 1e6\n"),
+        format!("{base}\n[options.pole_region]\ndisk_center = 100.0\ndisk_radius = 1.0\n"),
     )
     .unwrap();
     let out = dir.join("design.json");
