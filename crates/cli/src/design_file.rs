@@ -1,10 +1,15 @@
 //! `design.json`: what `lpvev design` writes and `simulate`, `replay`,
-//! `export`, `campaign` and `report` read.
+//! `export`, `campaign` and `report` read.  Two layouts share the format
+//! tag and are told apart by `recipe` ([`AnyDesign::read`]):
+//! [`DesignFile`] for the observer and state-feedback recipes (chapter 1
+//! and the chapter-3 `finite_frequency_observer`), [`BookDesignFile`] for
+//! the recipes of chapters 2, 4–7 ([`BOOK_RECIPES`]).  The keys of a
+//! [`DesignFile`]:
 //!
 //! | key | meaning |
 //! |---|---|
 //! | `format` | `"lpvev-design/1"` |
-//! | `recipe` | recipe name of the spec (`observer`, `state_feedback_quadratic`, …) |
+//! | `recipe` | recipe name of the spec (`observer`, `finite_frequency_observer`, `state_feedback_quadratic`, …) |
 //! | `theorem` | the recipe's theorem, as the synthesis module names it |
 //! | `kind` | `observer` (online block `x̂⁺ = x̂ + h(A x̂ + B u + L(y − C x̂))`) or `state_feedback` (`u = K z`) |
 //! | `spec` | the design spec, echoed |
@@ -14,7 +19,7 @@
 //! | `vertices` | per vertex `a`, `b`, `c` (rows) of the online model |
 //! | `gains` | per vertex the gain (rows): `Lⱼ` (nx × ny) or `Kⱼ` (nu × nz) |
 //! | `gamma` | certified `γ*` |
-//! | `certificate` | LMI margin, solver status, grid verification, robustness check |
+//! | `certificate` | LMI margin, solver status, grid verification, robustness check; for `finite_frequency_observer` also `band_radps`, `disk`, `worst_disk_excess` |
 //!
 //! Matrices are arrays of rows.  Every number is written in Rust's
 //! shortest round-trip form, so reading the file back gives the same f64.
@@ -287,8 +292,9 @@ pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
     })
 }
 
-/// Recipe names of chapters 2–7: their design file is a [`BookDesignFile`],
-/// which `simulate`, `replay` and `export` do not run yet.
+/// Recipe names of chapters 2, 4–7: their design file is a
+/// [`BookDesignFile`]; `simulate`, `replay` and `export` run the
+/// `fault_detector` and refuse the others by name.
 pub const BOOK_RECIPES: [&str; 5] = [
     "sliding_mode_observer",
     "fault_detector",

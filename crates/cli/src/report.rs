@@ -153,7 +153,7 @@ pub fn render(run: &Path) -> Result<String, CliError> {
         let _ = writeln!(
             html,
             "<p>Certificate: {}. {} LMI constraints, solver {} in {} iterations, tightest strict margin {:.3e}; \
-             {} frozen loops on the grid and at the vertices, worst spectral abscissa {:.4e} 1/s, worst H∞ {:.6} ≤ γ*.</p>",
+             {} frozen loops on the grid and at the vertices, worst spectral abscissa {:.4e} 1/s, worst {} {:.6} ≤ γ*.</p>",
             verdict(c.holds),
             c.lmi_constraints,
             escape(&c.solver_status),
@@ -161,8 +161,18 @@ pub fn render(run: &Path) -> Result<String, CliError> {
             c.lmi_margin,
             c.grid_points,
             c.grid_worst_spectral_abscissa,
+            match c.band_radps {
+                Some(w) => format!("band peak on [0, {w:.4}] rad/s"),
+                None => "H∞".into(),
+            },
             c.grid_worst_hinf
         );
+        if let (Some([centre, radius]), Some(excess)) = (c.disk, c.worst_disk_excess) {
+            let _ = writeln!(
+                html,
+                "<p>Pole disk |s − ({centre})| &lt; {radius} 1/s: worst excess {excess:.4e} (&lt; 0: every frozen pole inside).</p>"
+            );
+        }
         if let Some(r) = &c.robustness {
             let _ = writeln!(
                 html,

@@ -294,6 +294,9 @@ fn chapter_3_observer_meets_its_band_bound_on_a_dense_sweep() {
         m["beta_rms_rad"].as_f64().unwrap(),
     );
     assert!(eb < 0.5 * br, "β error RMS {eb} vs β RMS {br}");
+    ok(&lpvev(&["report", &s(&run), "--quiet"]));
+    let html = std::fs::read_to_string(run.join("report.html")).unwrap();
+    assert!(html.contains("band peak") && html.contains("Pole disk"));
     ok(&lpvev(&[
         "replay",
         &s(&run.join("trace.csv")),
