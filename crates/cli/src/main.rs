@@ -40,6 +40,7 @@ mod reproduce;
 mod sdp;
 mod simulate;
 mod simulate_detector;
+mod simulate_output_feedback;
 mod spec;
 
 use std::path::PathBuf;

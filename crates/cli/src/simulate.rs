@@ -17,6 +17,8 @@
 //!
 //! * **Fault detector** designs (`fault_detector`, Cor 4.1) run the
 //!   chapter-4 detector on the measurements, see [`crate::simulate_detector`].
+//! * **Output-feedback** designs (`output_feedback`, Thms 5.1/5.2) run the
+//!   chapter-5 yaw-rate controller, see [`crate::simulate_output_feedback`].
 //!   The other chapter 2, 4–7 designs are refused by name (exit 2).
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
@@ -436,6 +438,20 @@ pub fn run(
                 c.metrics,
                 serde_json::to_vec_pretty(d)?,
                 ("detector", fig),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "output_feedback" => {
+            if observer.is_some() {
+                return Err(CliError::Usage(
+                    "--observer needs a state-feedback --design, not an output_feedback".into(),
+                ));
+            }
+            let c = crate::simulate_output_feedback::run_case(&s, d)?;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
             )
         }
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),

@@ -430,6 +430,47 @@ fn chapter_5_controller_meets_its_hinf_bound_on_frozen_loops() {
     );
     assert!(worst > 0.1 * gamma, "frozen H∞ {worst} ≪ γ* {gamma}");
 
+    // The controller on the simulator (steering motor failed, J-turn on a
+    // speed ramp): truth is the same scenario run without it.
+    let design = dir.join("ch5_output_feedback.json");
+    let run = dir.join("sim");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_ch5.toml"),
+        "--design",
+        &s(&design),
+        "-o",
+        &s(&run),
+        "--quiet",
+    ]));
+    let m = json(&run.join("metrics.json"));
+    let (ctl, open) = (
+        m["yaw_error_rms_radps"].as_f64().unwrap(),
+        m["uncontrolled_yaw_error_rms_radps"].as_f64().unwrap(),
+    );
+    assert!(
+        ctl < open / 3.0,
+        "yaw error RMS {ctl} vs uncontrolled {open}"
+    );
+    assert_eq!(m["spun_out"], false);
+    assert!(run.join("traces.svg").exists());
+    // A corrupted controller matrix is exit 2 naming the field.
+    let mut bad = v.clone();
+    bad["details"]["ak"][0][1] = serde_json::json!([[1.0, 2.0]]);
+    let bad_path = dir.join("bad_ch5.json");
+    std::fs::write(&bad_path, serde_json::to_string(&bad).unwrap()).unwrap();
+    let o = lpvev(&[
+        "simulate",
+        &example("scenario_ch5.toml"),
+        "--design",
+        &s(&bad_path),
+        "-o",
+        &s(&dir.join("bad_run")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("details.ak[0][1]"), "{}", stderr(&o));
+    assert!(!dir.join("bad_run").exists());
+
     // The range reaches the plant: a narrower range, other vertex matrices.
     let text = std::fs::read_to_string(example("ch5_output_feedback.toml"))
         .unwrap()

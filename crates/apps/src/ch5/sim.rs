@@ -40,8 +40,20 @@ pub struct YawController {
 }
 
 impl YawController {
-    /// From the design's vertex matrices.
+    /// From the design's vertex matrices (scheduled over the book's
+    /// `[VX_MIN, VX_MAX]`).
     pub fn new(k: &DynamicController, params: &VehicleParams) -> Result<Self, AppError> {
+        Self::in_range(k, params, VX_MIN, VX_MAX)
+    }
+
+    /// From the vertex matrices of a design scheduled over `[v_min, v_max]`
+    /// (the controller's 2-vertex map in `1/vx`).
+    pub fn in_range(
+        k: &DynamicController,
+        params: &VehicleParams,
+        v_min: f64,
+        v_max: f64,
+    ) -> Result<Self, AppError> {
         let rt = |message: String| AppError::Runtime {
             what: "chapter 5 controller".into(),
             message,
@@ -68,7 +80,7 @@ impl YawController {
         ];
         let block = DynamicOutputFeedback::new(ak, bk, ck, [[k.dk[(0, 0)]]], CONTROL_PERIOD)
             .map_err(|e| rt(format!("{e}")))?;
-        let weights = InverseSpeedWeights::new(VX_MIN, VX_MAX).map_err(|e| rt(format!("{e}")))?;
+        let weights = InverseSpeedWeights::new(v_min, v_max).map_err(|e| rt(format!("{e}")))?;
         Ok(YawController {
             block,
             weights,

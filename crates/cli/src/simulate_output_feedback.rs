@@ -1,0 +1,191 @@
+//! `lpvev simulate SCENARIO --design design.json -o RUN/` with an
+//! `output_feedback` design (Theorems 5.1/5.2): the chapter-5 online
+//! controller (`lpvev_apps::ch5::sim::YawController`, built on
+//! `lpvev_rt::output_feedback::DynamicOutputFeedback` with exact ZOH at
+//! 1 ms and `lpvev_rt::weights::InverseSpeedWeights` over the design's
+//! range) in closed loop with the simulator: it tracks the yaw-rate
+//! reference (5.43) `r_r = vx δ_d / (L (1 + k_us vx²))` from the gyro and
+//! the driver's road-wheel command, and realises its yaw moment `ΔM₁` as
+//! opposite front in-wheel motor forces `±ΔM₁/(2 l_s)` added to the
+//! driver's.  The same scenario runs uncontrolled for comparison (the
+//! book's case: `[[faults]] kind = "failure"`, the steering motor failed).
+//!
+//! `RUN/trace.csv` holds the simulator's columns, then `r_ref_radps,
+//! yaw_err_radps, dm1_cmd_nm, fxfl_cmd_n, fxfr_cmd_n`; figure `traces`.
+//!
+//! # metrics.json keys (output feedback, besides the common ones)
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `yaw_error_rms_radps` | RMS of `r − r_r` with the controller | rad/s |
+//! | `uncontrolled_yaw_error_rms_radps` | the same without it | rad/s |
+//! | `max_abs_dm1_nm` | largest \|ΔM₁\| commanded | N·m |
+
+use faer::Mat;
+use lpvev_apps::ch5::model::yaw_rate_reference;
+use lpvev_apps::ch5::sim::YawController;
+use lpvev_apps::metrics::rms;
+use lpvev_apps::plot::{Figure, Panel, Series};
+use lpvev_lpv::synthesis::output_feedback::DynamicController;
+use lpvev_lpv::SchedulingMap;
+use lpvev_vehicle::log::Trace;
+use serde_json::{json, Map, Value};
+
+use crate::design_file::BookDesignFile;
+use crate::error::CliError;
+use crate::spec::scenario::Scenario;
+
+fn mat(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Mat<f64>, CliError> {
+    let bad = || {
+        CliError::Usage(format!(
+            "field `{field}`: expected {rows}×{cols} rows of finite numbers"
+        ))
+    };
+    let r = v.as_array().ok_or_else(bad)?;
+    if r.len() != rows
+        || r.iter()
+            .any(|x| x.as_array().is_none_or(|c| c.len() != cols))
+    {
+        return Err(bad());
+    }
+    let mut m = Mat::zeros(rows, cols);
+    for i in 0..rows {
+        for j in 0..cols {
+            m[(i, j)] = r[i][j].as_f64().filter(|x| x.is_finite()).ok_or_else(bad)?;
+        }
+    }
+    Ok(m)
+}
+
+fn list(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Vec<Mat<f64>>, CliError> {
+    let items = v
+        .as_array()
+        .filter(|a| a.len() == 2)
+        .ok_or_else(|| CliError::Usage(format!("field `{field}`: expected 2 vertex matrices")))?;
+    items
+        .iter()
+        .enumerate()
+        .map(|(j, m)| mat(m, &format!("{field}[{j}]"), rows, cols))
+        .collect()
+}
+
+/// The controller (5.25) of an `output_feedback` design file
+/// (`details.ak`, `bk`, `ck`, `dk`; order 2, single input and output).
+pub fn controller_of(d: &BookDesignFile) -> Result<DynamicController, CliError> {
+    let x = &d.details;
+    let ak = x["ak"]
+        .as_array()
+        .filter(|a| a.len() == 2)
+        .ok_or_else(|| CliError::Usage("field `details.ak`: expected 2 × 2 matrices".into()))?
+        .iter()
+        .enumerate()
+        .map(|(i, row)| list(row, &format!("details.ak[{i}]"), 2, 2))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(DynamicController {
+        ak,
+        bk: list(&x["bk"], "details.bk", 2, 1)?,
+        ck: list(&x["ck"], "details.ck", 1, 2)?,
+        dk: mat(&x["dk"], "details.dk", 1, 1)?,
+        map: SchedulingMap::InverseSpeed {
+            v_min: d.scheduling.v_min_mps,
+            v_max: d.scheduling.v_max_mps,
+        },
+    })
+}
+
+fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
+    trace
+        .column(name)
+        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
+}
+
+/// One run: metrics, the controlled trace and the figure.
+pub struct FeedbackRun {
+    /// `metrics.json`.
+    pub metrics: Map<String, Value>,
+    /// The controlled trace.
+    pub trace: Trace,
+    /// The figure.
+    pub figure: Figure,
+}
+
+/// `r − r_r` along a trace.
+fn yaw_error(s: &Scenario, trace: &Trace) -> Result<Vec<f64>, CliError> {
+    let vx = col(trace, "vx_mps")?;
+    let delta = col(trace, "delta_cmd_rad")?;
+    let r = col(trace, "r_radps")?;
+    Ok(vx
+        .iter()
+        .zip(&delta)
+        .zip(&r)
+        .map(|((&v, &dl), &r)| r - yaw_rate_reference(&s.params, v, dl))
+        .collect())
+}
+
+/// Runs the scenario with the controller of `d` and without it.
+pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<FeedbackRun, CliError> {
+    let k = controller_of(d)?;
+    let block = YawController::in_range(
+        &k,
+        &s.params,
+        d.scheduling.v_min_mps,
+        d.scheduling.v_max_mps,
+    )
+    .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
+    let mut sim = crate::simulate::simulation(s)?.with_controller(Box::new(block));
+    let summary = sim.run().map_err(sim_err)?;
+    let trace = sim.trace().clone();
+    let mut base = crate::simulate::simulation(s)?;
+    base.run().map_err(sim_err)?;
+    let bt = base.trace().clone();
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let beta = col(&trace, "beta_rad")?;
+    let r = col(&trace, "r_radps")?;
+    let err = yaw_error(s, &trace)?;
+    let err_base = yaw_error(s, &bt)?;
+    let dm1 = col(&trace, "dm1_cmd_nm")?;
+    let mut m = Map::new();
+    m.insert("t_end_s".into(), json!(summary.t_end));
+    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
+    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
+    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
+    m.insert("final_vx_mps".into(), json!(summary.final_vx));
+    m.insert("spun_out".into(), json!(summary.spun_out));
+    m.insert("yaw_error_rms_radps".into(), json!(rms(&err)));
+    m.insert(
+        "uncontrolled_yaw_error_rms_radps".into(),
+        json!(rms(&err_base)),
+    );
+    m.insert("max_abs_dm1_nm".into(), json!(max_abs(&dm1)));
+    let t = col(&trace, "t_s")?;
+    let tb = col(&bt, "t_s")?;
+    let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+    let r_ref = col(&trace, "r_ref_radps")?;
+    let figure = Figure::new("Dynamic output feedback (Thms 5.1/5.2) — closed-loop simulation")
+        .panel(
+            Panel::new("t [s]", "r [deg/s]")
+                .title("yaw rate: reference (5.43), controlled, uncontrolled")
+                .series(Series::trace("r_r (reference)", &t, &deg(&r_ref)))
+                .series(Series::trace("r (controlled)", &t, &deg(&r)))
+                .series(Series::dashed(
+                    "r (uncontrolled)",
+                    tb.iter().copied().zip(deg(&col(&bt, "r_radps")?)),
+                )),
+        )
+        .panel(
+            Panel::new("t [s]", "ΔM₁ [N·m]")
+                .title("yaw moment command")
+                .series(Series::trace("ΔM₁", &t, &dm1)),
+        )
+        .panel(
+            Panel::new("t [s]", "vx [m/s]")
+                .title("speed (scheduling parameter)")
+                .series(Series::trace("vx", &t, &col(&trace, "vx_mps")?)),
+        );
+    Ok(FeedbackRun {
+        metrics: m,
+        trace,
+        figure,
+    })
+}
