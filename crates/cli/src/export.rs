@@ -14,8 +14,9 @@
 //!   constructors of the `lpvev-rt` blocks (`eta`, `observer` or `feedback`).
 //!
 //! A `fault_detector` design exports its vertex data, gains and scheduling
-//! constants ([`crate::export_detector`]); the other chapter 2, 4–7 designs
-//! are refused by name (exit 2).
+//! constants ([`crate::export_detector`]), an `output_feedback` design its
+//! controller matrices ([`crate::export_output_feedback`]); the other
+//! chapter 2, 4–7 designs are refused by name (exit 2).
 //!
 //! Numbers are written in the shortest form that reads back to the same
 //! f64 (`{:?}` of Rust, which C's `strtod` parses exactly).
@@ -353,6 +354,10 @@ pub fn run(
         AnyDesign::Book(d) if d.recipe == "fault_detector" => (
             crate::export_detector::c_header(&d)?,
             crate::export_detector::rust_module(&d)?,
+        ),
+        AnyDesign::Book(d) if d.recipe == "output_feedback" => (
+            crate::export_output_feedback::c_header(&d)?,
+            crate::export_output_feedback::rust_module(&d)?,
         ),
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };

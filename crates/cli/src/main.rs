@@ -28,6 +28,7 @@ mod design_file;
 mod error;
 mod export;
 mod export_detector;
+mod export_output_feedback;
 mod norm;
 mod online;
 mod online_detector;

@@ -471,6 +471,89 @@ fn chapter_5_controller_meets_its_hinf_bound_on_frozen_loops() {
     assert!(stderr(&o).contains("details.ak[0][1]"), "{}", stderr(&o));
     assert!(!dir.join("bad_run").exists());
 
+    // The exported header, built by a C compiler, gives the frozen
+    // controller (5.42) computed here from the file's matrices.
+    let header = dir.join("of.h");
+    ok(&lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&header),
+        "--rust",
+        &s(&dir.join("of.rs")),
+        "--quiet",
+    ]));
+    if let Some(cc) = find_cc() {
+        let driver = dir.join("of.c");
+        std::fs::write(
+            &driver,
+            "#include <stdio.h>\n#include \"of.h\"\n\
+             int main(void) {\n  double vx, eta[LPVEV_NV], a[2][2], b[2][1], c[1][2];\n\
+             while (scanf(\"%lf\", &vx) == 1) {\n    if (lpvev_weights(vx, eta)) return 3;\n\
+             if (lpvev_controller_at(eta, a, b, c)) return 4;\n\
+             printf(\"%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\\n\", a[0][0], a[0][1], a[1][0], a[1][1], b[0][0], b[1][0], c[0][0], c[0][1]);\n  }\n  return 0;\n}\n",
+        )
+        .unwrap();
+        let exe = dir.join("of");
+        let o = Command::new(&cc)
+            .args(["-std=c99", "-Wall", "-Werror", "-ffp-contract=off", "-o"])
+            .arg(&exe)
+            .arg(&driver)
+            .arg("-lm")
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "cc: {}", stderr(&o));
+        let speeds: [f64; 5] = [15.0, 20.0, 27.3, 33.0, 40.0];
+        let input: String = speeds.iter().map(|v| format!("{v}\n")).collect();
+        let mut child = Command::new(&exe)
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        {
+            use std::io::Write;
+            child
+                .stdin
+                .take()
+                .unwrap()
+                .write_all(input.as_bytes())
+                .unwrap();
+        }
+        let text = String::from_utf8(child.wait_with_output().unwrap().stdout).unwrap();
+        assert_eq!(text.lines().count(), speeds.len());
+        for (line, &vx) in text.lines().zip(&speeds) {
+            let v = vx.clamp(lo, hi);
+            let h1 = (1.0 / v - 1.0 / lo) / (1.0 / hi - 1.0 / lo);
+            let h = [h1, 1.0 - h1];
+            let mut akf = Mat::<f64>::zeros(2, 2);
+            for (i, row) in ak.iter().enumerate() {
+                for (j, m) in row.iter().enumerate() {
+                    akf += m * faer::Scale(h[i] * h[j]);
+                }
+            }
+            let bkf = &bk[0] * faer::Scale(h[0]) + &bk[1] * faer::Scale(h[1]);
+            let ckf = &ck[0] * faer::Scale(h[0]) + &ck[1] * faer::Scale(h[1]);
+            let want = [
+                akf[(0, 0)],
+                akf[(0, 1)],
+                akf[(1, 0)],
+                akf[(1, 1)],
+                bkf[(0, 0)],
+                bkf[(1, 0)],
+                ckf[(0, 0)],
+                ckf[(0, 1)],
+            ];
+            let got: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - w).abs() <= 1e-12 * w.abs().max(1.0),
+                    "vx {vx}: {g} vs {w}"
+                );
+            }
+        }
+    }
+
     // The range reaches the plant: a narrower range, other vertex matrices.
     let text = std::fs::read_to_string(example("ch5_output_feedback.toml"))
         .unwrap()
