@@ -22,13 +22,15 @@ use crate::simulate_output_feedback::controller_of;
 use crate::spec::design::Polytope;
 
 type Mats = Vec<Vec<Vec<f64>>>;
+/// `(A_kij, B_kj, C_kj, D_k)` as rows.
+type ControllerRows = (Mats, Mats, Mats, Vec<Vec<f64>>);
 
 fn slices(m: &Mats) -> Vec<&[Vec<f64>]> {
     m.iter().map(|v| v.as_slice()).collect()
 }
 
 /// `[A_k0j…, A_k1j…]` (row-major over `(i, j)`), `B_kj`, `C_kj`, `D_k`.
-fn data(d: &BookDesignFile) -> Result<(Mats, Mats, Mats, Vec<Vec<f64>>), CliError> {
+fn data(d: &BookDesignFile) -> Result<ControllerRows, CliError> {
     let k = controller_of(d)?;
     let ak = k.ak.iter().flatten().map(rows_of).collect();
     let bk = k.bk.iter().map(rows_of).collect();
