@@ -113,10 +113,10 @@ enum Command {
         #[arg(long)]
         observer: Option<PathBuf>,
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
         /// Fault detector: warm-up before an alarm may be raised [s].
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
@@ -136,10 +136,10 @@ enum Command {
         #[arg(long)]
         map: PathBuf,
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
         /// Fault detector: warm-up before an alarm may be raised [s].
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]

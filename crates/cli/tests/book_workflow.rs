@@ -835,7 +835,7 @@ fn detector_error_paths_name_the_problem() {
     assert_eq!(m["max_j"].as_f64(), Some(0.0));
     assert!(m["first_alarm_s"].is_null());
 
-    let o = replay(&["--map", &s(&map), "--threshold=-1"], "r1");
+    let o = replay(&["--map", &s(&map), "--threshold", "-1"], "r1");
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--threshold"), "{}", stderr(&o));
     assert!(!dir.join("r1").exists());
