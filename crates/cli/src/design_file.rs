@@ -1,10 +1,15 @@
 //! `design.json`: what `lpvev design` writes and `simulate`, `replay`,
-//! `export`, `campaign` and `report` read.
+//! `export`, `campaign` and `report` read.  Two layouts share the format
+//! tag and are told apart by `recipe` ([`AnyDesign::read`]):
+//! [`DesignFile`] for the observer and state-feedback recipes (chapter 1
+//! and the chapter-3 `finite_frequency_observer`), [`BookDesignFile`] for
+//! the recipes of chapters 2, 4–7 ([`BOOK_RECIPES`]).  The keys of a
+//! [`DesignFile`]:
 //!
 //! | key | meaning |
 //! |---|---|
 //! | `format` | `"lpvev-design/1"` |
-//! | `recipe` | recipe name of the spec (`observer`, `state_feedback_quadratic`, …) |
+//! | `recipe` | recipe name of the spec (`observer`, `finite_frequency_observer`, `state_feedback_quadratic`, …) |
 //! | `theorem` | the recipe's theorem, as the synthesis module names it |
 //! | `kind` | `observer` (online block `x̂⁺ = x̂ + h(A x̂ + B u + L(y − C x̂))`) or `state_feedback` (`u = K z`) |
 //! | `spec` | the design spec, echoed |
@@ -14,7 +19,7 @@
 //! | `vertices` | per vertex `a`, `b`, `c` (rows) of the online model |
 //! | `gains` | per vertex the gain (rows): `Lⱼ` (nx × ny) or `Kⱼ` (nu × nz) |
 //! | `gamma` | certified `γ*` |
-//! | `certificate` | LMI margin, solver status, grid verification, robustness check |
+//! | `certificate` | LMI margin, solver status, grid verification, robustness check; for `finite_frequency_observer` also `band_radps`, `disk`, `worst_disk_excess` |
 //!
 //! Matrices are arrays of rows.  Every number is written in Rust's
 //! shortest round-trip form, so reading the file back gives the same f64.
@@ -117,7 +122,8 @@ pub struct CertificateJson {
     pub solver_iterations: usize,
     /// Frozen loops of the grid verification.
     pub grid_points: usize,
-    /// Worst frozen H∞ norm (≤ γ*).
+    /// Worst frozen H∞ norm (≤ γ*); for `finite_frequency_observer` the
+    /// worst band peak over the frozen `(vx, N)` points.
     pub grid_worst_hinf: f64,
     /// Worst frozen spectral abscissa (< 0).
     pub grid_worst_spectral_abscissa: f64,
@@ -127,6 +133,17 @@ pub struct CertificateJson {
     pub relaxation: String,
     /// The `[uncertainty]` check, when requested.
     pub robustness: Option<RobustnessJson>,
+    /// `finite_frequency_observer`: the band `[0, ω̄]`'s `ω̄` [rad/s]
+    /// (absent: every frequency).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band_radps: Option<f64>,
+    /// `finite_frequency_observer`: the pole disk `[centre, radius]` [1/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disk: Option<[f64; 2]>,
+    /// `finite_frequency_observer`: largest `|λ − centre| − radius` over
+    /// the frozen augmented poles (< 0: all in the disk).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_disk_excess: Option<f64>,
 }
 
 /// The whole design file.
@@ -275,11 +292,14 @@ pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
     })
 }
 
-/// Recipe names of chapters 2–7: their design file is a [`BookDesignFile`],
-/// which `simulate`, `replay` and `export` do not run yet.
-pub const BOOK_RECIPES: [&str; 4] = [
+/// Recipe names of chapters 2, 4–7: their design file is a
+/// [`BookDesignFile`]; `simulate`, `replay` and `export` run the
+/// `fault_detector`, `simulate` and `export` the `output_feedback`, and
+/// they refuse the others by name.
+pub const BOOK_RECIPES: [&str; 5] = [
     "sliding_mode_observer",
     "fault_detector",
+    "output_feedback",
     "delayed_feedback",
     "input_constrained",
 ];
@@ -347,19 +367,71 @@ pub struct BookDesignFile {
 }
 
 /// `Err` naming the recipe when the design file at `text` is of a chapter
-/// 2–7 recipe, which `simulate`, `replay` and `export` do not run yet.
+/// 2, 4–7 recipe, which this command does not run.
 pub fn reject_book_recipe(path: &Path, text: &str) -> Result<(), CliError> {
     let value: serde_json::Value = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(_) => return Ok(()),
     };
     match value.get("recipe").and_then(|r| r.as_str()) {
-        Some(r) if BOOK_RECIPES.contains(&r) => Err(CliError::Input {
-            path: path.to_path_buf(),
-            message: format!(
-                "not supported for recipe {r} yet (simulate, replay and export run the chapter-1 recipes)"
-            ),
-        }),
+        Some(r) if BOOK_RECIPES.contains(&r) => Err(not_applicable(path, r)),
         _ => Ok(()),
+    }
+}
+
+/// The error of a command that does not run a design of recipe `recipe`.
+pub fn not_applicable(path: &Path, recipe: &str) -> CliError {
+    let extra = match recipe {
+        "fault_detector" => "; a fault_detector design runs with simulate, replay and export",
+        "output_feedback" => "; an output_feedback design runs with simulate and export",
+        _ => "",
+    };
+    CliError::Input {
+        path: path.to_path_buf(),
+        message: format!(
+            "this command does not apply to a {recipe} design: it runs the observer and state_feedback designs (recipes observer, finite_frequency_observer, state_feedback_quadratic, state_feedback_poly_quadratic){extra}"
+        ),
+    }
+}
+
+/// A design file of any recipe.
+#[derive(Clone, Debug)]
+pub enum AnyDesign {
+    /// An observer or state-feedback design (chapters 1 and 3).
+    Block(Box<DesignFile>),
+    /// A chapter 2, 4–7 design.
+    Book(Box<BookDesignFile>),
+}
+
+impl AnyDesign {
+    /// Reads and checks a design file of any recipe.
+    pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let recipe = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from));
+        match recipe {
+            Some(r) if BOOK_RECIPES.contains(&r.as_str()) => {
+                let d: BookDesignFile =
+                    serde_json::from_str(&text).map_err(|e| CliError::Parse {
+                        path: path.to_path_buf(),
+                        message: format!("not a {r} design file: {e}"),
+                    })?;
+                if d.format != FORMAT {
+                    return Err(CliError::Input {
+                        path: path.to_path_buf(),
+                        message: format!(
+                            "field `format` = \"{}\": expected \"{FORMAT}\"",
+                            d.format
+                        ),
+                    });
+                }
+                Ok(AnyDesign::Book(Box::new(d)))
+            }
+            _ => DesignFile::read(path).map(|d| AnyDesign::Block(Box::new(d))),
+        }
     }
 }

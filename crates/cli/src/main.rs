@@ -5,8 +5,8 @@
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
 //! lpvev design SPEC.toml -o design.json
-//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] -o RUN/
-//! lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/
+//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] -o RUN/
+//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
 //! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] -o OUT/
@@ -23,18 +23,25 @@ mod backend;
 mod campaign;
 mod csv_log;
 mod design;
+mod design_ch3;
 mod design_file;
 mod error;
 mod export;
+mod export_detector;
+mod export_output_feedback;
 mod norm;
 mod online;
+mod online_detector;
 mod output_dir;
 mod progress;
 mod replay;
+mod replay_detector;
 mod report;
 mod reproduce;
 mod sdp;
 mod simulate;
+mod simulate_detector;
+mod simulate_output_feedback;
 mod spec;
 
 use std::path::PathBuf;
@@ -105,6 +112,12 @@ enum Command {
         /// An observer design making a state feedback observer-based (M_z = K x̂).
         #[arg(long)]
         observer: Option<PathBuf>,
+        /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
+        #[arg(long, allow_negative_numbers = true)]
+        threshold: Option<f64>,
+        /// Fault detector: warm-up before an alarm may be raised [s].
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        warmup: f64,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -116,12 +129,18 @@ enum Command {
     Replay {
         /// The log.
         log: PathBuf,
-        /// The design file (an observer).
+        /// The design file (an observer or a fault_detector).
         #[arg(long)]
         design: PathBuf,
         /// The column map (see examples/replay_columns.toml).
         #[arg(long)]
         map: PathBuf,
+        /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
+        #[arg(long, allow_negative_numbers = true)]
+        threshold: Option<f64>,
+        /// Fault detector: warm-up before an alarm may be raised [s].
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        warmup: f64,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -200,6 +219,8 @@ fn main() -> ExitCode {
             scenario,
             design,
             observer,
+            threshold,
+            warmup,
             out,
             json,
         } => simulate::run(
@@ -207,6 +228,7 @@ fn main() -> ExitCode {
             &design,
             observer.as_deref(),
             &out,
+            replay_detector::DetectorArgs { threshold, warmup },
             json,
             cli.quiet,
         ),
@@ -214,9 +236,19 @@ fn main() -> ExitCode {
             log,
             design,
             map,
+            threshold,
+            warmup,
             out,
             json,
-        } => replay::run(&log, &design, &map, &out, json, cli.quiet),
+        } => replay::run(
+            &log,
+            &design,
+            &map,
+            &out,
+            replay_detector::DetectorArgs { threshold, warmup },
+            json,
+            cli.quiet,
+        ),
         Command::Report { run, json } => report::run(&run, json, cli.quiet),
         Command::Export {
             design,
