@@ -1,8 +1,10 @@
 //! Chapter 4 end to end (quick mode): certified designs, Table 4.1 trend,
-//! threshold on calibration runs, no false alarms on other runs, both
-//! faults detected.
+//! thresholds on calibration runs, no false alarms on other runs, both
+//! faults detected in time; the residual-evaluation blocks against direct
+//! sums and filter responses.
 
 use faer::Mat;
+use lpvev_apps::ch4::evaluation::{BandFilter, LossEstimator, WindowedMeanSquare};
 use lpvev_apps::ch4::OnlineDetector;
 use lpvev_apps::{ch4, RunOptions};
 use lpvev_lpv::lti::discretize::expm;
@@ -36,19 +38,36 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     }
     assert!(s["poles"]["plant_disk_ratio"].as_f64().unwrap() <= 1.0);
     assert!(s["poles"]["error_disk_ratio"].as_f64().unwrap() <= 1.0);
-    // Threshold from calibration runs, zero false alarms on the others.
-    assert_eq!(s["false_alarms"]["count"].as_u64(), Some(0));
-    assert!(s["false_alarms"]["max_j_over_threshold"].as_f64().unwrap() < 1.0);
-    // The stuck fault is detected after its onset, the 95 % one shows in J.
-    let stuck = &s["faults"]["stuck"];
-    assert_eq!(stuck["alarm_before_fault"].as_bool(), Some(false));
-    let delay = stuck["delay_s"].as_f64().unwrap();
-    assert!((0.0..=5.0).contains(&delay), "stuck delay {delay}");
-    assert!(
-        s["faults"]["gain95_j_end_over_fault_free"]
-            .as_f64()
-            .unwrap()
-            > 1.1
+    // Thresholds from ≥ 50 calibration runs, zero false alarms of the
+    // chosen detector on ≥ 50 other runs.
+    assert_eq!(s["chosen_detector"].as_str(), Some("chosen"));
+    assert!(s["calibration"]["runs"].as_u64().unwrap() >= 50);
+    assert!(s["false_alarm_runs"]["runs"].as_u64().unwrap() >= 50);
+    assert_eq!(s["variants"]["chosen"]["false_alarms"].as_u64(), Some(0));
+    for key in ["window", "loss"] {
+        let v = &s["variants"][key];
+        assert!(
+            v["max_eval_over_threshold"].as_f64().unwrap() <= 1.0,
+            "{key}"
+        );
+        let th = v["threshold"].as_f64().unwrap();
+        let cal = v["max_calibration"].as_f64().unwrap();
+        assert!((th - v["factor"].as_f64().unwrap() * cal).abs() <= 1e-12 * th);
+    }
+    // Both faults detected after their onset, within the criteria.
+    let f = &s["faults"];
+    for (fault, limit) in [("stuck", 0.5), ("gain95", 5.0)] {
+        let c = &f[fault]["chosen"];
+        assert_eq!(c["alarm_before_fault"].as_bool(), Some(false), "{fault}");
+        let delay = c["delay_s"].as_f64().unwrap();
+        assert!((0.0..=limit).contains(&delay), "{fault} delay {delay}");
+    }
+    assert!(f["validation_fault_free_alarm"].is_null());
+    // The book's growing-window J (4.18) misses the 95 % fault: the reason
+    // for the band-limited evaluation (reported, not required).
+    eprintln!(
+        "book (4.18) 95 % detection: {}",
+        f["gain95"]["book"]["detection_time_s"]
     );
     assert!(out.files.iter().any(|f| f.name == "fault_stuck.png"));
     assert!(out.files.iter().any(|f| f.name == "pole_map.svg"));
@@ -161,4 +180,52 @@ fn chapter_4_full_run() {
     }
     assert!(out.passed(), "{}", out.checks_markdown());
     assert!(out.summary["false_alarms"]["runs"].as_u64().unwrap() >= 50);
+}
+
+#[test]
+fn band_filter_passes_band_and_blocks_dc_and_high_frequencies() {
+    let h = 0.01;
+    let gain = |f: f64| {
+        let mut bf = BandFilter::new(1.0, 0.05, h).unwrap();
+        let n = (60.0 / h) as usize;
+        let mut peak = 0.0f64;
+        for k in 0..n {
+            let t = k as f64 * h;
+            let y = bf.step((2.0 * std::f64::consts::PI * f * t).sin());
+            if t > 40.0 {
+                peak = peak.max(y.abs());
+            }
+        }
+        peak
+    };
+    assert!((gain(0.3) - 1.0).abs() < 0.05, "{}", gain(0.3));
+    assert!(gain(10.0) < 0.02, "{}", gain(10.0));
+    let mut bf = BandFilter::new(1.0, 0.05, h).unwrap();
+    let mut y = 0.0;
+    for _ in 0..(60.0 / h) as usize {
+        y = bf.step(1.0);
+    }
+    assert!(y.abs() < 1e-3, "{y}");
+}
+
+#[test]
+fn window_and_loss_estimator_match_direct_sums() {
+    let mut w = WindowedMeanSquare::new(7).unwrap();
+    let mut l = LossEstimator::new(7, 1e-3).unwrap();
+    let xs: Vec<f64> = (0..50)
+        .map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.1)
+        .collect();
+    let ss: Vec<f64> = (0..50).map(|k| 0.2 + 0.01 * k as f64).collect();
+    for k in 0..50 {
+        let j = w.step(xs[k]);
+        let th = l.step(0.05 * ss[k] + 0.001 * xs[k], ss[k]);
+        let lo = k.saturating_sub(6);
+        let direct = xs[lo..=k].iter().map(|x| x * x).sum::<f64>() / (k - lo + 1) as f64;
+        assert!((j - direct).abs() < 1e-12);
+        let num: f64 = (lo..=k)
+            .map(|i| (0.05 * ss[i] + 0.001 * xs[i]) * ss[i])
+            .sum();
+        let den: f64 = (lo..=k).map(|i| ss[i] * ss[i]).sum();
+        assert!((th - num / den).abs() < 1e-12);
+    }
 }

@@ -3,7 +3,15 @@
 //! steering with a random speed profile inside the design range, the
 //! detector fed with the driver's command `δ_d`, the measured yaw rate and
 //! the chapter-2 perturbed speed `v̂x` (spec Part D), and the steering
-//! faults of the simulator from `t_f`.
+//! faults of the simulator from `t_f`.  Half of the varied runs, and the
+//! validation run, switch to repeated left/right steering (a slalom,
+//! [`Slalom`]) part-way, as in the book's validation test, where the
+//! driver keeps steering after the fault onset (Fig. 4.10).
+//!
+//! Every detector variant runs online, sample by sample, inside the
+//! simulation ([`DetectorBank`]); the record keeps each variant's statistic
+//! so that its fixed threshold can be applied afterwards (the decision
+//! (4.20) `stat > threshold` for `t ≥ t_w` is the same online or offline).
 
 use lpvev_lpv::synthesis::fault_detector::DetectorDesign;
 use lpvev_vehicle::closed_loop::Simulation;
@@ -16,6 +24,7 @@ use lpvev_vehicle::presets;
 use lpvev_vehicle::sensors::SensorConfig;
 
 use super::detector::OnlineDetector;
+use super::evaluation::{BandFilter, LossEstimator, WindowedMeanSquare};
 use crate::error::AppError;
 
 /// Plant integration step [s].
@@ -42,7 +51,24 @@ pub struct RunSpec {
     pub speed: (f64, f64),
     /// Fault and its start time.
     pub fault: Option<ScheduledFault>,
+    /// Repeated left/right steering from some time on (replaces the random steering).
+    pub slalom: Option<Slalom>,
 }
+
+/// A sinusoidal left/right steering `A sin(2π f (t − t_s))` from `t_s`,
+/// blended in over [`SLALOM_BLEND`] seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slalom {
+    /// Start `t_s` [s].
+    pub start: f64,
+    /// Frequency `f` [Hz].
+    pub freq_hz: f64,
+    /// Amplitude `A` [rad].
+    pub amplitude: f64,
+}
+
+/// Blend time from the random steering into a slalom [s].
+pub const SLALOM_BLEND: f64 = 2.0;
 
 impl RunSpec {
     /// A member of the family of varied fault-free manoeuvres, drawn from
@@ -51,7 +77,9 @@ impl RunSpec {
     /// calibration run reaching 1.97 m/s gave `max J` = 5.0e-4 against
     /// ≤ 1.5e-4 for the 49 others), cut-off 0.3–0.5 Hz, RMS
     /// steering 0.02–0.06 rad capped by [`linear_range`] at the window's
-    /// top speed (the detector's model is the linear-tyre bicycle).
+    /// top speed (the detector's model is the linear-tyre bicycle); with
+    /// probability ½ a slalom from `t_s ∈ [10, 40]` s at 0.2–0.5 Hz with
+    /// the same RMS (`A = √2 · RMS`).
     pub fn varied(name: impl Into<String>, seed: u64, duration: f64) -> RunSpec {
         let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
         let mut u = || {
@@ -63,15 +91,27 @@ impl RunSpec {
         let lo = 3.0 + 2.5 * u();
         let hi = (lo + 2.0 + 3.0 * u()).min(9.5);
         let (rms_cap, clip) = linear_range(hi);
+        let steer_rms = (0.02 + 0.04 * u()).min(rms_cap);
+        let cutoff_hz = 0.3 + 0.2 * u();
+        let slalom = if u() < 0.5 {
+            Some(Slalom {
+                start: 10.0 + 30.0 * u(),
+                freq_hz: 0.2 + 0.3 * u(),
+                amplitude: (std::f64::consts::SQRT_2 * steer_rms).min(clip),
+            })
+        } else {
+            None
+        };
         RunSpec {
             name: name.into(),
             seed,
             duration,
-            steer_rms: (0.02 + 0.04 * u()).min(rms_cap),
+            steer_rms,
             clip,
-            cutoff_hz: 0.3 + 0.2 * u(),
+            cutoff_hz,
             speed: (lo, hi),
             fault: None,
+            slalom,
         }
     }
 }
@@ -93,7 +133,32 @@ pub fn linear_range(v_top: f64) -> (f64, f64) {
     (1.5 * l / v2, (4.0 * l / v2).min(0.28))
 }
 
-/// The signals of one run at the detector rate.
+/// Settings of the band-limited evaluations (chosen detector).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvaluationSettings {
+    /// Low-pass cut-off of the residual filter [Hz].
+    pub lowpass_hz: f64,
+    /// High-pass cut-off of the residual filter [Hz] (gyro bias).
+    pub highpass_hz: f64,
+    /// Window `T` of the sliding mean square [s].
+    pub window_s: f64,
+    /// Window `T_θ` of the effectiveness-loss statistic [s].
+    pub loss_window_s: f64,
+    /// Activity gate `s_min` of the loss statistic [rad/s].
+    pub loss_gate: f64,
+}
+
+/// The settings used by the chapter (see the module documentation of `ch4`).
+pub const EVALUATION: EvaluationSettings = EvaluationSettings {
+    lowpass_hz: 1.0,
+    highpass_hz: 0.05,
+    window_s: 1.0,
+    loss_window_s: 3.0,
+    loss_gate: 0.03,
+};
+
+/// The signals of one run at the detector rate and the statistics of every
+/// detector variant.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunRecord {
     /// Time [s].
@@ -102,63 +167,125 @@ pub struct RunRecord {
     pub delta_d: Vec<f64>,
     /// Actual road-wheel angle `δ` [rad].
     pub delta: Vec<f64>,
+    /// The nominal servo model's response to `δ_d` (the detector's input) [rad].
+    pub delta_model: Vec<f64>,
     /// True speed [m/s].
     pub vx: Vec<f64>,
     /// Speed used by the detector `v̂x` [m/s].
     pub vx_hat: Vec<f64>,
     /// Measured yaw rate [rad/s].
     pub r: Vec<f64>,
+    /// True yaw rate [rad/s].
+    pub r_true: Vec<f64>,
     /// Estimated yaw rate [rad/s].
     pub r_hat: Vec<f64>,
     /// Residual `Rₑ` [rad/s].
     pub residual: Vec<f64>,
-    /// `J(t)` [(rad/s)²].
-    pub j: Vec<f64>,
-    /// Alarm flags.
-    pub alarm: Vec<bool>,
-    /// `J(t)` of the book-literal detector fed with the raw `δ_d`.
-    pub j_raw: Vec<f64>,
-    /// Alarm flags of the book-literal detector.
-    pub alarm_raw: Vec<bool>,
+    /// Band-limited residual [rad/s].
+    pub residual_band: Vec<f64>,
+    /// `J(t)` (4.18) from `t = 0`, servo-model input [(rad/s)²].
+    pub j_book: Vec<f64>,
+    /// `J(t)` (4.18) from `t = 0` of the book-literal detector (raw `δ_d`) [(rad/s)²].
+    pub j_book_raw: Vec<f64>,
+    /// Sliding-window `J_T(t)` of the band-limited residual [(rad/s)²].
+    pub j_window: Vec<f64>,
+    /// Effectiveness-loss statistic `θ̂(t)` [–].
+    pub theta: Vec<f64>,
 }
 
 impl RunRecord {
-    /// Largest `J(t)` for `t ≥ t_w`.
-    pub fn max_j_after(&self, warmup: f64) -> f64 {
+    /// Largest `x(t)` for `t ≥ t_w`.
+    pub fn max_after(&self, x: &[f64], warmup: f64) -> f64 {
         self.t
             .iter()
-            .zip(&self.j)
+            .zip(x)
             .filter(|(t, _)| **t >= warmup - 1e-9)
             .map(|(_, j)| *j)
             .fold(0.0, f64::max)
     }
 
-    /// First alarm time at or after `from` [s].
-    pub fn first_alarm_after(&self, from: f64) -> Option<f64> {
-        first(&self.t, &self.alarm, from)
-    }
-
-    /// [`RunRecord::max_j_after`] of the book-literal detector.
-    pub fn max_j_raw_after(&self, warmup: f64) -> f64 {
+    /// First time `t ≥ max(from, t_w)` with `x(t) > threshold` (the decision (4.20)).
+    pub fn first_above(&self, x: &[f64], threshold: f64, from: f64, warmup: f64) -> Option<f64> {
+        let from = from.max(warmup);
         self.t
             .iter()
-            .zip(&self.j_raw)
-            .filter(|(t, _)| **t >= warmup - 1e-9)
-            .map(|(_, j)| *j)
-            .fold(0.0, f64::max)
-    }
-
-    /// [`RunRecord::first_alarm_after`] of the book-literal detector.
-    pub fn first_alarm_raw_after(&self, from: f64) -> Option<f64> {
-        first(&self.t, &self.alarm_raw, from)
+            .zip(x)
+            .find(|(t, x)| **t >= from - 1e-9 && **x > threshold)
+            .map(|(t, _)| *t)
     }
 }
 
-fn first(t: &[f64], alarm: &[bool], from: f64) -> Option<f64> {
-    t.iter()
-        .zip(alarm)
-        .find(|(t, a)| **a && **t >= from - 1e-9)
-        .map(|(t, _)| *t)
+/// Every detector variant, stepped together on the same measurements.
+pub struct DetectorBank {
+    main: OnlineDetector,
+    raw: OnlineDetector,
+    signature: OnlineDetector,
+    filter_r: BandFilter,
+    filter_s: BandFilter,
+    window: WindowedMeanSquare,
+    loss: LossEstimator,
+}
+
+/// One step of [`DetectorBank`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BankSample {
+    /// Residual `Rₑ` [rad/s].
+    pub residual: f64,
+    /// Band-limited residual [rad/s].
+    pub residual_band: f64,
+    /// Estimated yaw rate [rad/s].
+    pub r_hat: f64,
+    /// `J(t)` (4.18), servo-model input.
+    pub j_book: f64,
+    /// `J(t)` (4.18), raw `δ_d`.
+    pub j_book_raw: f64,
+    /// `J_T(t)`.
+    pub j_window: f64,
+    /// `θ̂(t)`.
+    pub theta: f64,
+}
+
+impl DetectorBank {
+    /// The variants of `design` at step `h` [s].
+    pub fn new(design: &DetectorDesign, h: f64, e: &EvaluationSettings) -> Result<Self, AppError> {
+        let n = |s: f64| ((s / h).round() as usize).max(1);
+        Ok(DetectorBank {
+            main: OnlineDetector::new(design, h, f64::INFINITY, 0.0)?,
+            raw: OnlineDetector::new(design, h, f64::INFINITY, 0.0)?,
+            signature: OnlineDetector::new(design, h, f64::INFINITY, 0.0)?,
+            filter_r: BandFilter::new(e.lowpass_hz, e.highpass_hz, h)?,
+            filter_s: BandFilter::new(e.lowpass_hz, e.highpass_hz, h)?,
+            window: WindowedMeanSquare::new(n(e.window_s))?,
+            loss: LossEstimator::new(n(e.loss_window_s), e.loss_gate)?,
+        })
+    }
+
+    /// One step: time, servo-model angle, raw `δ_d`, measured yaw rate and speed.
+    pub fn step(
+        &mut self,
+        t: f64,
+        delta_model: f64,
+        delta_d: f64,
+        y: f64,
+        vx_hat: f64,
+    ) -> Result<BankSample, AppError> {
+        let m = self.main.step(t, delta_model, y, vx_hat)?;
+        let raw = self.raw.step(t, delta_d, y, vx_hat)?;
+        // The residual a complete loss (δ_f = −δ) would add: the error
+        // system driven by −δ, i.e. the detector with y = 0.
+        let sig = self.signature.step(t, delta_model, 0.0, vx_hat)?;
+        let rb = self.filter_r.step(m.residual);
+        let sb = self.filter_s.step(sig.residual);
+        Ok(BankSample {
+            residual: m.residual,
+            residual_band: rb,
+            r_hat: m.r_hat,
+            j_book: m.j,
+            j_book_raw: raw.j,
+            j_window: self.window.step(rb),
+            theta: self.loss.step(rb, sb),
+        })
+    }
 }
 
 /// Length of the smooth fade-in of the random steering [s]: the car
@@ -190,7 +317,8 @@ impl ActuatorModel {
     }
 }
 
-fn manoeuvre(spec: &RunSpec) -> Result<Manoeuvre, AppError> {
+/// The manoeuvre of `spec` (random steering with a fade-in, optional slalom).
+pub fn manoeuvre(spec: &RunSpec) -> Result<Manoeuvre, AppError> {
     let sim_err = AppError::simulation(format!("manoeuvre of {}", spec.name));
     let steer = RandomSteer::generate(&RandomSteerConfig {
         cutoff_hz: spec.cutoff_hz,
@@ -210,6 +338,20 @@ fn manoeuvre(spec: &RunSpec) -> Result<Manoeuvre, AppError> {
         let u = k as f64 / n_fade as f64;
         *v *= u * u * (3.0 - 2.0 * u);
     }
+    if let Some(sl) = spec.slalom {
+        let rate = lpvev_vehicle::manoeuvre::random_steer::RATE_HZ;
+        for (k, v) in steer.samples.iter_mut().enumerate() {
+            let t = k as f64 / rate;
+            if t < sl.start {
+                continue;
+            }
+            let u = ((t - sl.start) / SLALOM_BLEND).min(1.0);
+            let w = u * u * (3.0 - 2.0 * u);
+            let sine =
+                sl.amplitude * (2.0 * std::f64::consts::PI * sl.freq_hz * (t - sl.start)).sin();
+            *v = (1.0 - w) * *v + w * sine;
+        }
+    }
     let v0 = match &speed {
         SpeedProfile::Table(p) => p.first().map_or(spec.speed.0, |p| p.1),
         _ => spec.speed.0,
@@ -224,16 +366,22 @@ fn manoeuvre(spec: &RunSpec) -> Result<Manoeuvre, AppError> {
     })
 }
 
-/// Runs `spec` on the `egv_ch4` preset with two copies of the detector of
-/// `design`: the chosen one, fed with `δ_d` through the nominal actuator
-/// model ([`ActuatorModel`]), with threshold `thresholds.0`, and the
-/// book-literal one fed with the raw `δ_d`, threshold `thresholds.1`
-/// (`+∞` for calibration runs); warm-up `warmup` [s].
-pub fn simulate(
+/// Runs `spec` on the `egv_ch4` preset (default sensors seeded by the run)
+/// with every detector variant of `design` ([`DetectorBank`]).
+pub fn simulate(design: &DetectorDesign, spec: &RunSpec) -> Result<RunRecord, AppError> {
+    let sensors = SensorConfig {
+        seed: spec.seed,
+        ..SensorConfig::default()
+    };
+    simulate_with(design, spec, &sensors, &EVALUATION)
+}
+
+/// [`simulate`] with a given sensor configuration and evaluation settings.
+pub fn simulate_with(
     design: &DetectorDesign,
     spec: &RunSpec,
-    thresholds: (f64, f64),
-    warmup: f64,
+    sensors: &SensorConfig,
+    evaluation: &EvaluationSettings,
 ) -> Result<RunRecord, AppError> {
     let m = manoeuvre(spec)?;
     let params = presets::egv_ch4();
@@ -244,16 +392,12 @@ pub fn simulate(
     };
     let mut sim = Simulation::new(params, m, PLANT_STEP)
         .map_err(AppError::simulation(spec.name.clone()))?
-        .with_sensors(SensorConfig {
-            seed: spec.seed,
-            ..SensorConfig::default()
-        })
+        .with_sensors(sensors.clone())
         .with_log_rate(Some(1.0));
     if let Some(f) = spec.fault {
         sim = sim.with_faults(vec![f]);
     }
-    let mut det = OnlineDetector::new(design, DETECTOR_STEP, thresholds.0, warmup)?;
-    let mut raw = OnlineDetector::new(design, DETECTOR_STEP, thresholds.1, warmup)?;
+    let mut bank = DetectorBank::new(design, DETECTOR_STEP, evaluation)?;
     let every = (DETECTOR_STEP / PLANT_STEP).round() as usize;
     let n = (spec.duration / PLANT_STEP).round() as usize;
     let mut rec = RunRecord::default();
@@ -266,20 +410,22 @@ pub fn simulate(
         if k % every != 0 {
             continue;
         }
-        let s = det.step(y.t, delta_m, y.r, y.vx_factor)?;
-        let s_raw = raw.step(y.t, y.driver.delta_cmd, y.r, y.vx_factor)?;
-        rec.j_raw.push(s_raw.j);
-        rec.alarm_raw.push(s_raw.alarm);
+        let s = bank.step(y.t, delta_m, y.driver.delta_cmd, y.r, y.vx_factor)?;
         rec.t.push(y.t);
         rec.delta_d.push(y.driver.delta_cmd);
         rec.delta.push(y.truth.delta);
+        rec.delta_model.push(delta_m);
         rec.vx.push(y.truth.vx);
         rec.vx_hat.push(y.vx_factor);
         rec.r.push(y.r);
+        rec.r_true.push(y.truth.r);
         rec.r_hat.push(s.r_hat);
         rec.residual.push(s.residual);
-        rec.j.push(s.j);
-        rec.alarm.push(s.alarm);
+        rec.residual_band.push(s.residual_band);
+        rec.j_book.push(s.j_book);
+        rec.j_book_raw.push(s.j_book_raw);
+        rec.j_window.push(s.j_window);
+        rec.theta.push(s.theta);
     }
     Ok(rec)
 }
