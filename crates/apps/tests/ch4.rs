@@ -40,10 +40,10 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     assert!(s["poles"]["error_disk_ratio"].as_f64().unwrap() <= 1.0);
     // Thresholds from ≥ 50 calibration runs, zero false alarms of the
     // chosen detector on ≥ 50 other runs.
-    assert_eq!(s["chosen_detector"].as_str(), Some("chosen"));
+    assert_eq!(s["chosen_detector"].as_str(), Some("window"));
     assert!(s["calibration"]["runs"].as_u64().unwrap() >= 50);
     assert!(s["false_alarm_runs"]["runs"].as_u64().unwrap() >= 50);
-    assert_eq!(s["variants"]["chosen"]["false_alarms"].as_u64(), Some(0));
+    assert_eq!(s["variants"]["window"]["false_alarms"].as_u64(), Some(0));
     for key in ["window", "loss"] {
         let v = &s["variants"][key];
         assert!(
@@ -56,8 +56,8 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     }
     // Both faults detected after their onset, within the criteria.
     let f = &s["faults"];
-    for (fault, limit) in [("stuck", 0.5), ("gain95", 5.0)] {
-        let c = &f[fault]["chosen"];
+    for (fault, limit) in [("stuck", 0.5), ("gain95", 3.0)] {
+        let c = &f[fault]["window"];
         assert_eq!(c["alarm_before_fault"].as_bool(), Some(false), "{fault}");
         let delay = c["delay_s"].as_f64().unwrap();
         assert!((0.0..=limit).contains(&delay), "{fault} delay {delay}");
@@ -157,8 +157,8 @@ fn online_detector_on_the_exact_linear_model() {
     assert!(last.is_finite());
 }
 
-/// The full campaign (≥ 50 + 50 fault-free runs of 65 s); writes the
-/// artefacts to `$CH4_OUT` if set.
+/// The full campaign (≥ 50 + 50 fault-free runs of 65 s, 50 hold-out runs,
+/// 16 fault-campaign runs); writes the artefacts to `$CH4_OUT` if set.
 #[test]
 #[ignore]
 fn chapter_4_full_run() {
@@ -179,7 +179,10 @@ fn chapter_4_full_run() {
         .unwrap();
     }
     assert!(out.passed(), "{}", out.checks_markdown());
-    assert!(out.summary["false_alarms"]["runs"].as_u64().unwrap() >= 50);
+    let s = &out.summary;
+    assert!(s["false_alarm_runs"]["runs"].as_u64().unwrap() >= 50);
+    assert!(s["holdout"]["runs"].as_u64().unwrap() >= 50);
+    assert_eq!(s["holdout"]["false_alarms"]["window"].as_u64(), Some(0));
 }
 
 #[test]
@@ -228,4 +231,37 @@ fn window_and_loss_estimator_match_direct_sums() {
         let den: f64 = (lo..=k).map(|i| ss[i] * ss[i]).sum();
         assert!((th - num / den).abs() < 1e-12);
     }
+}
+
+#[test]
+fn speed_fusion_tracks_a_ramp_and_averages_the_speed_noise() {
+    use lpvev_apps::ch4::evaluation::SpeedFusion;
+    let h = 0.01;
+    // Exact measurements of a constant-acceleration ramp are reproduced.
+    let mut f = SpeedFusion::new(2.0).unwrap();
+    for k in 0..2000 {
+        let v = 5.0 + 0.3 * k as f64 * h;
+        assert!((f.step(v, 0.3, h) - v).abs() < 1e-9);
+    }
+    // ±5 % speed noise held 0.1 s (the spec's v̂x) shrinks below 1 % RMS.
+    let mut f = SpeedFusion::new(2.0).unwrap();
+    let mut s = 0x2545_F491_4F6C_DD1Du64;
+    let mut eta = 1.0;
+    let (mut sum, mut n) = (0.0, 0);
+    for k in 0..6000 {
+        if k % 10 == 0 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            eta = 0.95 + 0.1 * ((s >> 11) as f64 / (1u64 << 53) as f64);
+        }
+        let v = 5.0 + 0.3 * k as f64 * h;
+        let e = f.step(eta * v, 0.3, h) / v - 1.0;
+        if k > 1000 {
+            sum += e * e;
+            n += 1;
+        }
+    }
+    let rms = (sum / n as f64).sqrt();
+    assert!(rms < 0.01, "fused speed error {rms}");
 }

@@ -1,8 +1,12 @@
 //! Residual evaluation of the chosen detector: the residual `Rₑ` of (4.16)
-//! restricted to the design band, a sliding-window form of (4.18), and the
-//! effectiveness-loss statistic (an input-dependent threshold); all causal,
+//! restricted to the design band, a sliding-window form of (4.18), the
+//! effectiveness-loss statistic of the variant (an input-dependent
+//! threshold), and the speed fusion of the scheduling input; all causal,
 //! one sample at a time.
 //!
+//! * [`SpeedFusion`]: `v̇_f = a_x + (v̂x − v_f)/τ` — the accelerometer
+//!   carries the speed, the perturbed `v̂x` (±5 %, held 0.1 s) corrects it
+//!   (< 1 % RMS error left at `τ` = 2 s, see the chapter-4 tests).
 //! * [`BandFilter`]: 2nd-order Butterworth low-pass at `f_c` (bilinear,
 //!   pre-warped) followed by a 1st-order high-pass at `f_h`.  In-band the
 //!   fault passes (the H− bound of Corollary 4.1 holds on `[0, ϖ]`); the
@@ -139,7 +143,7 @@ pub struct LossEstimator {
 impl LossEstimator {
     /// Window of `n ≥ 1` samples, activity gate `s_min` [rad/s].
     pub fn new(n: usize, s_min: f64) -> Result<Self, AppError> {
-        if n == 0 || !(s_min > 0.0) {
+        if n == 0 || s_min.is_nan() || s_min <= 0.0 {
             return Err(runtime(format!(
                 "loss estimator: need n ≥ 1 and s_min > 0, got n = {n}, s_min = {s_min}"
             )));
@@ -173,5 +177,39 @@ impl LossEstimator {
         } else {
             self.sum_rs / self.sum_ss
         }
+    }
+}
+
+/// Complementary speed filter `v̇_f = a_x + (v̂x − v_f)/τ`: the measured
+/// longitudinal acceleration carries the speed between samples, the noisy
+/// speed measurement `v̂x` corrects it with time constant `τ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedFusion {
+    tau: f64,
+    v: Option<f64>,
+}
+
+impl SpeedFusion {
+    /// Time constant `τ > 0` [s].
+    pub fn new(tau: f64) -> Result<Self, AppError> {
+        if tau.is_nan() || tau <= 0.0 {
+            return Err(runtime(format!("speed fusion: need τ > 0, got {tau}")));
+        }
+        Ok(SpeedFusion { tau, v: None })
+    }
+
+    /// One step of length `h` [s] with the measured speed [m/s] and
+    /// longitudinal acceleration [m/s²]; returns the filtered speed.
+    pub fn step(&mut self, vx_meas: f64, ax: f64, h: f64) -> f64 {
+        let v = match self.v {
+            None => vx_meas,
+            Some(v) => {
+                let a = (-h / self.tau).exp();
+                // Exact step of the first-order correction, acceleration integrated.
+                a * (v + h * ax) + (1.0 - a) * vx_meas
+            }
+        };
+        self.v = Some(v);
+        v
     }
 }

@@ -24,7 +24,7 @@ use lpvev_vehicle::presets;
 use lpvev_vehicle::sensors::SensorConfig;
 
 use super::detector::OnlineDetector;
-use super::evaluation::{BandFilter, LossEstimator, WindowedMeanSquare};
+use super::evaluation::{BandFilter, LossEstimator, SpeedFusion, WindowedMeanSquare};
 use crate::error::AppError;
 
 /// Plant integration step [s].
@@ -146,6 +146,9 @@ pub struct EvaluationSettings {
     pub loss_window_s: f64,
     /// Activity gate `s_min` of the loss statistic [rad/s].
     pub loss_gate: f64,
+    /// Time constant of the speed fusion with the accelerometer [s] (0: the
+    /// detector uses `v̂x` directly).
+    pub speed_fusion_s: f64,
 }
 
 /// The settings used by the chapter (see the module documentation of `ch4`).
@@ -155,6 +158,7 @@ pub const EVALUATION: EvaluationSettings = EvaluationSettings {
     window_s: 1.0,
     loss_window_s: 3.0,
     loss_gate: 0.03,
+    speed_fusion_s: 2.0,
 };
 
 /// The signals of one run at the detector rate and the statistics of every
@@ -171,8 +175,10 @@ pub struct RunRecord {
     pub delta_model: Vec<f64>,
     /// True speed [m/s].
     pub vx: Vec<f64>,
-    /// Speed used by the detector `v̂x` [m/s].
+    /// Measured speed `v̂x` (spec Part D perturbation) [m/s].
     pub vx_hat: Vec<f64>,
+    /// Speed the detector schedules on (`v̂x` fused with `a_x`) [m/s].
+    pub vx_detector: Vec<f64>,
     /// Measured yaw rate [rad/s].
     pub r: Vec<f64>,
     /// True yaw rate [rad/s].
@@ -224,6 +230,8 @@ pub struct DetectorBank {
     filter_s: BandFilter,
     window: WindowedMeanSquare,
     loss: LossEstimator,
+    speed: Option<SpeedFusion>,
+    h: f64,
 }
 
 /// One step of [`DetectorBank`].
@@ -243,6 +251,8 @@ pub struct BankSample {
     pub j_window: f64,
     /// `θ̂(t)`.
     pub theta: f64,
+    /// Speed the detector scheduled on [m/s].
+    pub vx_used: f64,
 }
 
 impl DetectorBank {
@@ -257,18 +267,30 @@ impl DetectorBank {
             filter_s: BandFilter::new(e.lowpass_hz, e.highpass_hz, h)?,
             window: WindowedMeanSquare::new(n(e.window_s))?,
             loss: LossEstimator::new(n(e.loss_window_s), e.loss_gate)?,
+            speed: if e.speed_fusion_s > 0.0 {
+                Some(SpeedFusion::new(e.speed_fusion_s)?)
+            } else {
+                None
+            },
+            h,
         })
     }
 
-    /// One step: time, servo-model angle, raw `δ_d`, measured yaw rate and speed.
+    /// One step: time, servo-model angle, raw `δ_d`, measured yaw rate,
+    /// speed and longitudinal acceleration.
     pub fn step(
         &mut self,
         t: f64,
         delta_model: f64,
         delta_d: f64,
         y: f64,
-        vx_hat: f64,
+        vx_meas: f64,
+        ax: f64,
     ) -> Result<BankSample, AppError> {
+        let vx_hat = match &mut self.speed {
+            Some(f) => f.step(vx_meas, ax, self.h),
+            None => vx_meas,
+        };
         let m = self.main.step(t, delta_model, y, vx_hat)?;
         let raw = self.raw.step(t, delta_d, y, vx_hat)?;
         // The residual a complete loss (δ_f = −δ) would add: the error
@@ -284,6 +306,7 @@ impl DetectorBank {
             j_book_raw: raw.j,
             j_window: self.window.step(rb),
             theta: self.loss.step(rb, sb),
+            vx_used: vx_hat,
         })
     }
 }
@@ -410,13 +433,14 @@ pub fn simulate_with(
         if k % every != 0 {
             continue;
         }
-        let s = bank.step(y.t, delta_m, y.driver.delta_cmd, y.r, y.vx_factor)?;
+        let s = bank.step(y.t, delta_m, y.driver.delta_cmd, y.r, y.vx_factor, y.ax)?;
         rec.t.push(y.t);
         rec.delta_d.push(y.driver.delta_cmd);
         rec.delta.push(y.truth.delta);
         rec.delta_model.push(delta_m);
         rec.vx.push(y.truth.vx);
         rec.vx_hat.push(y.vx_factor);
+        rec.vx_detector.push(s.vx_used);
         rec.r.push(y.r);
         rec.r_true.push(y.truth.r);
         rec.r_hat.push(s.r_hat);
