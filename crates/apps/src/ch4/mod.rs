@@ -45,7 +45,11 @@
 //!   fault adds 2.2–3.4e-3 rad/s RMS — 2–4× the mismatch, so a 5 % loss is
 //!   *not* below the model error — but averaged since 0 s it raises
 //!   `J(80 s)` by ≈13 %, far below a threshold that covers varied
-//!   manoeuvres.  The stuck fault needed 2 s for the same dilution.
+//!   manoeuvres.  The stuck fault's former 2.05 s came from the former
+//!   validation run, whose steering was nearly stationary after `t_f`
+//!   (`δ_f = δ_d(t_f) − δ_d` stayed below 0.004 rad until 59 s), plus the
+//!   dilution; on the validation run with continued steering even (4.18)
+//!   detects it in 0.42 s.
 //! * Band-limiting `Rₑ` (the design band is `[−0.5, 0.5]` Hz) and a 1 s
 //!   window remove noise and dilution.  Next in line is the scheduling
 //!   error: `v̂x = η vx`, `η` uniform in [0.95, 1.05] held 0.1 s (spec Part
@@ -897,7 +901,7 @@ fn figures(
             50.0,
             t_end,
             format!(
-                "chosen detector: J_T (J_th = {:.2e} (rad/s)²) or θ̂ (θ_th = {:.3}); ratios clipped at {cap}",
+                "chosen detector J_T (J_th = {:.2e} (rad/s)²); variant θ̂ (θ_th = {:.3}); ratios clipped at {cap}",
                 thresholds[WINDOW], thresholds[LOSS]
             ),
         );
