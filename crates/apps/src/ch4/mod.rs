@@ -680,12 +680,18 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
          (the steering phase at the onset is random, half of the runs have no slalom): chosen detector J_T — stuck delays {}, \
          95 % delays {}; variant J_T or θ̂ — 95 % delays {} (s, sorted; null = not detected by 80 s). \
          The validation run's 95 % delay is favourable compared with the campaign: the 5 % loss is detected quickly only \
-         while the steering is strong; the θ̂ variant detects it on nearly every run but raised a false alarm on \
-         {} of {n_holdout} hold-out runs (full mode).\n",
+         while the steering is strong; the θ̂ variant detects it on more runs, {}.\n",
         campaign_json["stuck"]["delays_s"],
         campaign_json["gain95"]["delays_s"],
         campaign_json["window_or_loss"]["gain95"]["delays_s"],
-        holdout_alarms[1]
+        if n_holdout > 0 {
+            format!(
+                "but raised a false alarm on {} of {n_holdout} hold-out runs (the chosen J_T on {})",
+                holdout_alarms[1], holdout_alarms[0]
+            )
+        } else {
+            "its hold-out false alarms are counted in full mode".to_string()
+        }
     ));
     md.push('\n');
     md.push_str(&out.markdown);
