@@ -1,36 +1,71 @@
-//! Chapter 2 end to end (quick mode): the designed Observer 1 beats
-//! Observer 2 on both norms of the sideslip error in both tests, both
-//! yaw-rate estimates track the measurement, and the designs are certified
-//! — re-asserted here from the summary numbers and from independent checks.
+//! Chapter 2 end to end (quick mode): the designs are certified, both
+//! yaw-rate estimates track the measurement, and the comparison of Observer
+//! 1 and Observer 2 is reported per seed as checks that require a win on
+//! every seed.  On the model consistent with the simulated vehicle the claim
+//! does not hold in test 2 (module documentation of `ch2`, "Finding"): the
+//! comparative checks are re-derived here from the per-seed numbers and the
+//! documented finding — Observer 2 lower in test 2 on every seed, more
+//! accurate than Observer 1 once test 1's start from rest is over — is
+//! asserted, so that a change of either is noticed.
 
 use lpvev_apps::ch2::{self, design};
 use lpvev_apps::RunOptions;
 
 #[test]
-fn chapter2_observer1_beats_observer2_in_both_tests() {
+fn chapter2_observers_compared_on_the_consistent_model() {
     let out = ch2::run(&RunOptions { quick: true }).expect("chapter 2 runs");
     for c in &out.checks {
         println!("{} {} {}", c.name, c.passed, c.detail);
     }
-    assert!(out.passed(), "{}", out.checks_markdown());
+    // Every check other than the comparison holds: certificates, yaw-rate
+    // tracking, the identification accuracy of the design model.
+    let comparative = |n: &str| n.starts_with("observer1_beats_observer2_");
+    for c in &out.checks {
+        assert!(c.passed || comparative(&c.name), "{}: {}", c.name, c.detail);
+    }
+    assert!(out
+        .checks
+        .iter()
+        .any(|c| c.name == "design_model_identified_within_5_percent"));
     let s = &out.summary;
     let num = |v: &serde_json::Value| v.as_f64().expect("number in summary.json");
+    let seeds = s["seeds"].as_array().expect("seeds");
+    assert!(seeds.len() >= 2);
     for test in ["test1", "test2"] {
         let t = &s["tables"][test];
         for metric in ["norm2", "norm_inf"] {
             let (o1, o2) = (num(&t["observer1"][metric]), num(&t["observer2"][metric]));
-            assert!(o1 < o2, "{test} {metric}: {o1} ≥ {o2}");
             // The improvement is recomputed from the table rows.
             let impr = num(&t["improvement_percent"][metric]);
             assert!((impr - 100.0 * (o2 - o1) / o2).abs() < 1e-9);
-        }
-        // 2-norm on every seed run.
-        let seeds = s["seeds"].as_array().expect("seeds");
-        assert!(seeds.len() >= 2);
-        for seed in seeds {
-            let o1 = num(&seed[test]["observer1"]["norm2"]);
-            let o2 = num(&seed[test]["observer2"]["norm2"]);
-            assert!(o1 < o2, "seed {}: {o1} ≥ {o2}", seed["seed"]);
+            // The checks say what the numbers say.
+            let check = |name: String| {
+                out.checks
+                    .iter()
+                    .find(|c| c.name == name)
+                    .unwrap_or_else(|| panic!("no check {name}"))
+                    .passed
+            };
+            assert_eq!(
+                check(format!("observer1_beats_observer2_{test}_{metric}")),
+                o1 < o2
+            );
+            let wins = seeds
+                .iter()
+                .filter(|sd| {
+                    num(&sd[test]["observer1"][metric]) < num(&sd[test]["observer2"][metric])
+                })
+                .count();
+            assert_eq!(
+                num(&s["seeds_summary"][test][format!("observer1_wins_{metric}")]) as usize,
+                wins
+            );
+            assert_eq!(
+                check(format!(
+                    "observer1_beats_observer2_{test}_{metric}_every_seed"
+                )),
+                wins == seeds.len()
+            );
         }
         for obs in ["observer1", "observer2"] {
             let ratio = num(&t[obs]["yaw_rms"]) / num(&t[obs]["yaw_meas_rms"]);
@@ -39,22 +74,50 @@ fn chapter2_observer1_beats_observer2_in_both_tests() {
             // on ≈ 2000 samples): RMS below 0.03 rad.
             let rms = num(&t[obs]["norm2"]) / 2000f64.sqrt();
             assert!(rms < 0.03, "{test} {obs}: RMS e_β {rms}");
+            // Neither is better than the noise of the reference itself allows.
+            assert!(num(&t[obs]["norm2"]) > 0.9 * num(&t["reference_noise_norm2"]));
+        }
+        // The finding: after the start, Observer 2 (the model, L ≈ 0) is the
+        // more accurate one against the true sideslip, on every seed.
+        for sd in seeds {
+            let o1 = num(&sd[test]["observer1"]["rms_true_settled"]);
+            let o2 = num(&sd[test]["observer2"]["rms_true_settled"]);
+            assert!(o2 < o1, "{test} seed {}: settled {o2} ≥ {o1}", sd["seed"]);
         }
     }
-    // The design-model mismatch note: the simulator's parameter set is the
-    // preset's (stiffness = 2 × slope of its lateral tyre force at small
-    // slip and static load), and the design model differs from it.
-    let mm = &s["design_model_mismatch"];
+    // Test 1 (start from rest): Observer 1 lower 2-norm on every seed;
+    // test 2: Observer 2 lower on both norms on every seed.
+    for sd in seeds {
+        let g = |t: &str, o: &str, m: &str| num(&sd[t][o][m]);
+        assert!(g("test1", "observer1", "norm2") < g("test1", "observer2", "norm2"));
+        for m in ["norm2", "norm_inf"] {
+            assert!(g("test2", "observer2", m) < g("test2", "observer1", m));
+        }
+    }
+    assert!(
+        !out.passed(),
+        "the comparison now holds: update the finding"
+    );
+
+    // The design model: identified within 5 % of the simulator's linear
+    // regime, whose stiffness is recomputed here as twice the slope of its
+    // lateral tyre force at small slip and static load.
+    let dm = &s["design_model"];
     let p = lpvev_vehicle::presets::egv_ch2();
     let h = 1e-5;
-    let t = &p.tyre_front;
-    let fz = p.fz_static_front();
-    let cf_fd = (t.fy_pure(h, fz, t.mu_ref) - t.fy_pure(-h, fz, t.mu_ref)) / h;
-    assert!((num(&mm["simulator"]["cf"]) - cf_fd).abs() < 1e-6 * cf_fd);
-    assert_eq!(num(&mm["simulator"]["iz"]), p.iz);
-    assert!(num(&mm["simulator"]["a21"]).abs() < 1e-6);
-    assert!((num(&mm["design"]["cf"]) - num(&mm["simulator"]["cf"])).abs() > 1e3);
-    assert!(out.markdown.contains("## Design-model mismatch"));
+    for (k, t, fz) in [
+        ("cf", &p.tyre_front, p.fz_static_front()),
+        ("cr", &p.tyre_rear, p.fz_static_rear()),
+    ] {
+        let c_fd = (t.fy_pure(h, fz, t.mu_ref) - t.fy_pure(-h, fz, t.mu_ref)) / h;
+        assert!((num(&dm["simulator"][k]) - c_fd).abs() < 1e-6 * c_fd);
+        assert!((num(&dm["design"][k]) / c_fd - 1.0).abs() < 0.05, "{k}");
+    }
+    assert_eq!(num(&dm["simulator"]["iz"]), p.iz);
+    assert!((num(&dm["design"]["iz"]) / p.iz - 1.0).abs() < 0.05);
+    assert!(num(&dm["simulator"]["a21"]) > 5.0, "understeer: A21 > 0");
+    assert!(out.markdown.contains("## Design model"));
+    assert!(!out.markdown.contains("mismatch"));
     assert!(out.files.iter().any(|f| f.name == "test1.csv"));
     assert!(out.files.iter().any(|f| f.name == "test2_sideslip.png"));
     let csv = String::from_utf8(
@@ -108,5 +171,12 @@ fn chapter2_full_run() {
     let out = ch2::run(&RunOptions { quick: false }).expect("chapter 2 runs");
     println!("{}", out.markdown);
     println!("{}", serde_json::to_string_pretty(&out.summary).unwrap());
-    assert!(out.passed(), "{}", out.checks_markdown());
+    for c in &out.checks {
+        assert!(
+            c.passed || c.name.starts_with("observer1_beats_observer2_"),
+            "{}: {}",
+            c.name,
+            c.detail
+        );
+    }
 }

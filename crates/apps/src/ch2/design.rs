@@ -10,7 +10,8 @@ use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
 
-/// The design settings shared by both observers (spec §6.1 defaults).
+/// The design settings shared by both observers (spec §6.1 defaults, with
+/// the design model of the simulated vehicle).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignConfig {
     /// The design model's parameters.
@@ -26,28 +27,24 @@ pub struct DesignConfig {
     pub options: SmoOptions,
 }
 
-/// The bicycle design model of the simulated vehicle `p`: `m`, `iz`,
-/// `lf`, `lr` of the preset and, as `cf`/`cr`, the preset's linear-regime
-/// axle cornering stiffnesses — twice the small-slip slope `∂F_y/∂α|₀ =
-/// B·C·D = K_y` of its Magic-Formula tyre at the static axle load and the
-/// reference friction (`VehicleParams::cf`, `VehicleParams::cr`), so the
-/// design and the simulation share every parameter.
+/// The bicycle model of the simulated vehicle `p` in its linear regime
+/// ([`crate::egv::linear_model`]: `m`, `iz`, `lf`, `lr` of the preset and
+/// the small-slip axle stiffnesses `2·B·C·D` of its Magic Formula at the
+/// static axle loads).
 pub fn design_model(p: &VehicleParams) -> BicycleParams {
-    BicycleParams {
-        m: p.m,
-        iz: p.iz,
-        lf: p.lf,
-        lr: p.lr,
-        cf: p.cf(),
-        cr: p.cr(),
-    }
+    crate::egv::linear_model(p)
 }
 
 impl DesignConfig {
     /// The defaults with the design model of the simulated vehicle `p`
     /// ([`design_model`]) and `δ₁ = μ m g l_s/2` with its mass.
     pub fn for_vehicle(p: &VehicleParams) -> Self {
-        let model = design_model(p);
+        Self::with_model(design_model(p))
+    }
+
+    /// The defaults with the design model `model` and `δ₁ = μ m g l_s/2`
+    /// with its mass (μ = 1, l_s = 1.372 m).
+    pub fn with_model(model: BicycleParams) -> Self {
         DesignConfig {
             delta1: model.m * 9.81 * 1.372 / 2.0,
             model,
@@ -57,8 +54,9 @@ impl DesignConfig {
 }
 
 impl Default for DesignConfig {
+    /// The linear-regime model of the simulated EGV (`presets::egv_ch2`).
     fn default() -> Self {
-        let model = BicycleParams::egv();
+        let model = design_model(&lpvev_vehicle::presets::egv_ch2());
         DesignConfig {
             delta1: model.m * 9.81 * 1.372 / 2.0,
             model,
@@ -106,45 +104,4 @@ pub fn design_both(cfg: &DesignConfig) -> Result<(SlidingModeDesign, SlidingMode
     let o2 = sliding_mode_observer(&problem(cfg, false)?, &cfg.options)
         .map_err(AppError::design("chapter 2, Observer 2"))?;
     Ok((o1, o2))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn design_model_stiffness_is_the_simulator_tyre_slope() {
-        // Independent of `VehicleParams::cf`: the slope of the simulator's
-        // lateral tyre force at small slip (central difference, static load,
-        // reference friction), times two tyres per axle.
-        let p = lpvev_vehicle::presets::egv_ch2();
-        let model = design_model(&p);
-        let h = 1e-5;
-        let slope = |t: &lpvev_vehicle::tyre::TyreParams, fz: f64| {
-            (t.fy_pure(h, fz, t.mu_ref) - t.fy_pure(-h, fz, t.mu_ref)) / (2.0 * h)
-        };
-        let cf_fd = 2.0 * slope(&p.tyre_front, p.fz_static_front());
-        let cr_fd = 2.0 * slope(&p.tyre_rear, p.fz_static_rear());
-        assert!(
-            (model.cf - cf_fd).abs() < 1e-6 * cf_fd,
-            "{} vs {cf_fd}",
-            model.cf
-        );
-        assert!(
-            (model.cr - cr_fd).abs() < 1e-6 * cr_fd,
-            "{} vs {cr_fd}",
-            model.cr
-        );
-        // By hand: cKy = 15 /rad on both axles, F_z = m g l/(2L).
-        let l = p.lf + p.lr;
-        assert!((cf_fd - 2.0 * 15.0 * 880.0 * 9.81 * 0.808 / (2.0 * l)).abs() < 1.0);
-        assert_eq!(
-            (model.m, model.iz, model.lf, model.lr),
-            (p.m, p.iz, p.lf, p.lr)
-        );
-        // Equal cKy front and rear with static loads ∝ l_r, l_f make the
-        // preset exactly neutral-steer: l_r C_r − l_f C_f = 0 (A₂₁ = 0).
-        let a21 = (model.lr * model.cr - model.lf * model.cf) / model.iz;
-        assert!(a21.abs() < 1e-9 * model.cf, "A21 = {a21}");
-    }
 }

@@ -92,11 +92,19 @@ pub struct ErrorNorms {
     /// True speed at that sample [m/s] (below ≈ 2 m/s the reference
     /// `v_y/v_x` is dominated by the INS velocity noise).
     pub norm_inf_vx: f64,
+    /// RMS of `β − β̂` (true sideslip) over the samples with `t ≥`
+    /// [`SETTLED_AFTER`], i.e. after test 1's start from rest [rad].
+    pub rms_true_settled: f64,
     /// RMS of the yaw-rate error `r_meas − r̂` over the record [rad/s].
     pub yaw_rms: f64,
     /// RMS of the measured yaw rate [rad/s] (scale of `yaw_rms`).
     pub yaw_meas_rms: f64,
 }
+
+/// Start of the "settled" window of [`ErrorNorms::rms_true_settled`] [s]
+/// (test 1 is below the design's 1 m/s for its first ≈ 3 s and below
+/// 3 m/s until 8 s).
+pub const SETTLED_AFTER: f64 = 20.0;
 
 /// Sideslip-error norms sampled every `period` s from `t = period` (the
 /// sample at `t = 0` is the initial guess, the same for every observer).
@@ -138,7 +146,14 @@ pub fn error_norms(record: &[Sample], est: &Estimates, period: f64) -> ErrorNorm
         .map(|(s, r)| s.r_meas - r)
         .collect();
     let ymeas: Vec<f64> = record.iter().map(|s| s.r_meas).collect();
+    let settled: Vec<f64> = et
+        .iter()
+        .zip(&ts)
+        .filter(|(_, t)| **t >= SETTLED_AFTER)
+        .map(|(e, _)| *e)
+        .collect();
     ErrorNorms {
+        rms_true_settled: metrics::rms(&settled),
         norm2: metrics::norm2(&em),
         norm_inf: metrics::norm_inf(&em),
         norm2_dt: metrics::norm2(&em) * period.sqrt(),

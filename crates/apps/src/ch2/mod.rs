@@ -4,20 +4,25 @@
 //!
 //! 1. **Design** ([`design`]): Theorem 2.4 / Corollary 2.1
 //!    (`lpvev_lpv::synthesis::sliding_mode_observer`) on the EGV model
-//!    (2.35) with `BicycleParams::egv()` (the spec §6.1 identified-model
-//!    assumption), `vx ∈ [1, 10]` m/s, `C = [0 1]`, `D = 1`, `G = [1 0]`,
+//!    (2.35) with the values `c_f, c_r, I_z` that the chapter-3
+//!    identification ([`crate::egv::identify_egv`], cost (3.3)) finds on a
+//!    simulated log of the test vehicle — the book designs its chapter-2
+//!    observers on the values identified in chapter 3 — and `m, l_f, l_r`
+//!    of the preset; `vx ∈ [1, 10]` m/s, `C = [0 1]`, `D = 1`, `G = [1 0]`,
 //!    `δ₁ = μ m g l_s/2`; both observers with the same options (λ grid +
 //!    Nelder–Mead, `ψ₄ = 1`, `ψ₃ ≥ 10⁻³`, no decay-rate constraint), so
 //!    the only difference is the `kᵢ` range.  Both certificates (LMI
 //!    margins; frozen error systems on a 101-speed grid × every `k` corner)
-//!    must hold.
+//!    must hold.  The design model is compared with the simulator's
+//!    linear-regime values ([`crate::egv::linear_model`]).
 //! 2. **Tests** ([`scenario`]): the nonlinear two-track EGV (`egv_ch2`
-//!    preset) on test 1 (from rest, road-wheel steering up to 16°) and
-//!    test 2 (non-zero initial state, observers from zero), with `v̂x`
-//!    through the simulator's uniform factor `U[0.95, 1.05]` (0.1 s hold).
-//!    The reference sideslip is the INS ratio `v_y/v_x` as in the book,
-//!    with the book's RT3003-class INS (100 Hz, 4 ms latency, 0.014 m/s
-//!    velocity noise, [ASSUMPTION] from its datasheet's 0.05 km/h RMS).
+//!    preset, understeer: `A₂₁ ≈ 6.1 s⁻²`) on test 1 (from rest,
+//!    road-wheel steering up to 16°) and test 2 (non-zero initial state,
+//!    observers from zero), with `v̂x` through the simulator's uniform
+//!    factor `U[0.95, 1.05]` (0.1 s hold).  The reference sideslip is the
+//!    INS ratio `v_y/v_x` as in the book, with the book's RT3003-class INS
+//!    (100 Hz, 4 ms latency, 0.014 m/s velocity noise, [ASSUMPTION] from
+//!    its datasheet's 0.05 km/h RMS).
 //! 3. **Observers** ([`estimate`]): (2.8) with the discontinuous terms
 //!    (2.16) and the dead zone of Remark 2.3 (`ε_y = 0.01` rad/s ≈ 3σ of
 //!    the gyro), 1 kHz.  Test 1 starts from the measured initial state,
@@ -28,45 +33,68 @@
 //!    inference; the `√Δt` version and the norms against the simulator's
 //!    true sideslip are reported too) and `‖e_β‖∞`; relative improvement
 //!    `100 (J₂ − J₁)/J₂`.  Several sensor seeds (noise and the speed
-//!    factor) are run; the tables show the first.
+//!    factor) are run (2 in quick mode, 5 in full mode); the tables show
+//!    the first.  The checks require Observer 1 to be lower on both norms,
+//!    in both tests, on every seed.
 //!
-//! # Observer 2's gain and the decay-rate option (evidence for the default)
+//! # Finding: on a model consistent with the vehicle, Observer 1 does not beat Observer 2
 //!
-//! With `kᵢ = 1` the only channel to `z` is the noise through `−L D v`, so
-//! Theorem 2.4 drives Observer 2's gain to ≈ 0 (`γ* ≈ 10⁻⁴`, spec §5.6
-//! item 4): it is the model plus the switching terms.  The spec's remedy, a
-//! common decay rate `α_d` for both observers, was measured during
-//! development (sensor seeds 1 and 4, this module's INS, norms including
-//! `t = 0`): `α_d = 2` s⁻¹ (below the open-loop rate 2.16 s⁻¹) leaves
-//! Observer 2's gain ≈ 0 but changes its `P` and hence its switching
-//! direction `P⁻¹Cᵀ`, and Observer 1 wins by ≈ 38 % (2-norm); `α_d = 3`
-//! s⁻¹ gives Observer 2 a large gain (`‖L‖ ≈ 290`) and the two 2-norms
-//! come within 0.3–3.5 % (Observer 1 still lower; Observer 2 lower on test
-//! 1's ∞-norm); `α_d = 5` s⁻¹: Observer 1 lower by ≈ 20 %.  The comparison
-//! therefore depends on how Observer 2 gets a gain, which the book does not
-//! say; the default keeps the book's conditions (`α_d = 0`).
+//! The issue's comparative claim holds only in part, and the chapter's
+//! checks report it as failing (never weakened).  Full run, 5 seeds,
+//! identified model (`c_f` +1.26 %, `c_r` +3.10 %, `I_z` +4.22 % from the
+//! simulator's linear regime):
 //!
-//! # Design-model mismatch (open: design and simulation disagree)
+//! | test | `‖e_β‖₂` Obs. 1 / Obs. 2 | wins | `‖e_β‖∞` Obs. 1 / Obs. 2 | wins |
+//! |---|---|---|---|---|
+//! | 1 | 0.241–0.268 / 0.298–0.318 | 5 of 5 | 0.037–0.062 / 0.061–0.072 | 4 of 5 (seed 5: 0.0618 vs 0.0610) |
+//! | 2 | 0.159–0.178 / 0.103–0.109 | 0 of 5 | 0.015–0.019 / 0.009–0.011 | 0 of 5 |
 //!
-//! The design model `BicycleParams::egv()` (`C_f` 18 400, `C_r` 28 000
-//! N/rad, `I_z` 1000 kg·m²) is not the simulated vehicle `egv_ch2`, whose
-//! linear-regime axle stiffnesses ([`design::design_model`]: twice the
-//! Magic-Formula slope at the static load) are 55 360 / 74 132 N/rad with
-//! `I_z` 769 kg·m².  With equal `cKy` front and rear and static loads
-//! `∝ l_r, l_f`, the preset is exactly neutral-steer: `A₂₁ = (l_r C_r −
-//! l_f C_f)/I_z = 0` (the design model: 2.715 s⁻²), so in the consistent
-//! model the yaw rate carries no sideslip information (spec §6.1 warning:
-//! Assumption A1 rests on `l_r C_r ≠ l_f C_f`).  Measured with the consistent model
-//! (`DesignConfig::for_vehicle`, everything else unchanged): both
-//! certificates hold (`γ*` 0.6239 / 0.0001), both yaw-rate estimates track
-//! (≈ 2 % RMS), but Observer 1 loses test 1 on both norms (seed 1:
-//! `‖e_β‖₂` 0.3249 vs 0.3114, `‖e_β‖∞` 0.0653 vs 0.0608; 2-norm lost on
-//! 5 of 5 seeds by ≈ 4.3 %) and test 2's ∞-norm (0.0117 vs 0.0106; it wins
-//! test 2's 2-norm on 5 of 5 seeds by ≈ 1 %).  Widening Observer 1's range
-//! to `kᵢ ∈ [0.8, 1.2]` (`γ*` 1.5704) does not change the ranking (test 1
-//! 0.3214 vs 0.3114).  The chapter therefore keeps the spec's identified
-//! model; the numbers are in the markdown section "Design-model mismatch"
-//! and under `design_model_mismatch` in summary.json.
+//! Why (seed 1, against the simulator's true sideslip, 0.1 s samples):
+//!
+//! * **Observer 2 is the consistent model itself.**  With `kᵢ = 1`
+//!   Theorem 2.4 gives `L ≈ 0` (`γ* ≈ 10⁻⁴`, spec §5.6 item 4) and a `P`
+//!   whose switching direction `P⁻¹Cᵀ` is almost pure yaw rate (β/r
+//!   ratio 0.024).  The linear model with the identified values reproduces
+//!   the simulator's sideslip within 0.3–0.7 mrad RMS in every 20 s window
+//!   after the start (tyres in their linear range, `|a_y| ≤ 4` m/s²), so
+//!   Observer 2 sits at the noise floor of the INS reference
+//!   (`reference_noise_norm2` ≈ 0.099 in test 2 against Observer 2's
+//!   0.103–0.109).
+//! * **Observer 1 injects gyro noise into β̂.**  Its gain is
+//!   `L(5 m/s) ≈ [2.4, 4.6]ᵀ` and its switching direction has β/r ratio
+//!   0.51: every exit from the dead zone (`Δr ≈ ε_y = 0.01` rad/s) moves
+//!   β̂ by ≈ 5 mrad.  After the start its RMS error is 2.7–4.1 mrad in
+//!   every 20 s window of both tests (Observer 2: 0.25–0.7 mrad).
+//! * **The yaw rate carries little sideslip information**: `A₂₁ ≈ 6.1 s⁻²`
+//!   against `|A₂₂| = (l_f²c_f + l_r²c_r)/(I_z v_x) ≈ 152/v_x s⁻¹`, so a 1
+//!   mrad β error leaves ≈ 0.2 mrad/s of steady yaw-rate error at 5 m/s,
+//!   against ≈ 4.5 mrad/s of gyro noise; feedback cannot improve on an
+//!   accurate model.
+//! * **Test 1's wins come from the start from rest.**  In its first 20 s
+//!   (speed below the design's 1 m/s for ≈ 3 s, model clamped) Observer 1
+//!   has 10.4 mrad RMS against Observer 2's 18.1 mrad; this window decides
+//!   the 2-norm, and the ∞-norm is set there too (`t∞` 2.4–3.1 s, `v_x`
+//!   0.47–0.72 m/s, where the INS reference noise `σ_v/v_x` is ≈ 0.02 rad —
+//!   hence the lost seed 5).  `rms_true_settled` (t ≥ 20 s) shows the
+//!   ranking after the start: Observer 2 lower in both tests.
+//! * **The speed-measurement error, the reason for Observer 1, barely
+//!   matters here**: with the factor held for 1 s or 5 s instead of 0.1 s
+//!   Observer 2's true ∞-error stays at 1.8–2.6 mrad (test 2, 3 seeds).
+//!
+//! Levers tried (preset linear-regime model unless noted; test 2
+//! `‖e_β‖₂`, Observer 1 vs Observer 2, seed 1; both observers always
+//! with identical settings): switching off 0.1135 vs 0.1086 (0 of 5
+//! seeds); dead zone `ε_y = 0.02` 0.1250 vs 0.1087 (0 of 5); boundary layer
+//! `ε_y = 0.01` 0.1958 vs 0.1087 (0 of 5); a common decay rate `α_d` = 1,
+//! 2, 3, 5 s⁻¹ (Observer 2 keeps `L ≈ 0` because every vertex is faster
+//! than 5 s⁻¹) 0.180–0.212 vs 0.108–0.109 (0 of 5); driver limit `a_y,max` 6
+//! and 8 m/s² 0.191/0.196 vs 0.111/0.113 (0 of 3); an unknown direct yaw
+//! moment `M_z` = ±200 / ±500 N·m from a left/right motor-torque
+//! difference, alternating every 10 s (the design's `ω`): 0.270 / 0.564 vs
+//! 0.109 / 0.114 — Observer 2's yaw-only injection rejects it; the
+//! identified instead of the preset model: 0.1775 vs 0.1076.  The book's
+//! improvement came from the mismatch between its model and a real car;
+//! this simulator with a consistent model has too little of it.
 //!
 //! # summary.json keys
 //!
@@ -79,13 +107,16 @@
 //! | `design.observerN.k_corners` | number of `k` corners verified | – |
 //! | `design.observerN.psi` | `[ψ₁, ψ₂, ψ₃]` | – |
 //! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s |
-//! | `design_model_mismatch.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model and of the preset's consistent model | kg, kg·m², m, N/rad, s⁻² |
+//! | `design_model.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model (identified) and of the simulator's linear regime | kg, kg·m², m, N/rad, s⁻² |
+//! | `design_model.error_pct.cf`, `.cr`, `.iz` | (design − simulator)/simulator | % |
 //! | `tables.testT.observerN.norm2` | `‖e_β‖₂` (Tables 2.1/2.2 column 2), primary seed | rad |
 //! | `tables.testT.observerN.norm_inf` | `‖e_β‖∞` (column 3) | rad |
 //! | `tables.testT.improvement_percent.norm2` / `.norm_inf` | `100 (J₂ − J₁)/J₂` | % |
 //! | `tables.testT.observerN.norm2_dt` | `√(0.1 Σ e²)` | rad·√s |
 //! | `tables.testT.observerN.norm2_true`, `.norm_inf_true` | norms against the true sideslip | rad |
 //! | `tables.testT.observerN.yaw_rms`, `.yaw_meas_rms` | RMS yaw-rate error / RMS measured yaw rate | rad/s |
+//! | `tables.testT.observerN.rms_true_settled` | RMS of `β − β̂` (true sideslip) over the samples with `t ≥ 20` s | rad |
+//! | `tables.testT.reference_noise_norm2` | `‖β_INS − β‖₂` over the same samples (score of an error-free estimate) | rad |
 //! | `seeds[k].seed`, `seeds[k].testT.observerN.*` | the same per sensor seed | |
 //! | `tables.testT.observerN.norm_inf_t`, `.norm_inf_vx` | time and true speed of the sample setting `norm_inf` | s, m/s |
 //! | `seeds_summary.testT.observer1_wins_norm2` / `_norm_inf` / `_norm_inf_true`, `.seeds` | seeds where Observer 1 is lower / seeds run | count |
@@ -138,6 +169,10 @@ pub struct Ch2Config {
     pub sensors: SensorConfig,
     /// The simulated vehicle.
     pub vehicle: VehicleParams,
+    /// Replace `design.model` by the values the chapter-3 identification
+    /// finds on a simulated log of `vehicle` ([`crate::egv::identify_egv`]),
+    /// as the book designs on its identified model (default `true`).
+    pub identified_model: bool,
 }
 
 impl Ch2Config {
@@ -149,9 +184,7 @@ impl Ch2Config {
         sensors.gps.sigma_v = 0.014;
         let vehicle = lpvev_vehicle::presets::egv_ch2();
         Ch2Config {
-            // The spec's identified model, not `for_vehicle(&vehicle)`: see
-            // the module doc, "Design-model mismatch".
-            design: design::DesignConfig::default(),
+            design: design::DesignConfig::for_vehicle(&vehicle),
             tests: TestConfig::default(),
             switching: Switching::DeadZone { eps_y: 0.01 },
             seeds: if quick {
@@ -162,6 +195,7 @@ impl Ch2Config {
             sample_period: 0.1,
             sensors,
             vehicle,
+            identified_model: true,
         }
     }
 }
@@ -200,6 +234,18 @@ fn run_test(
         est: [e1, e2],
         norms: [n1, n2],
     })
+}
+
+/// `√Σₖ (β_INS(t_k) − β(t_k))²` over the samples of the norms: the 2-norm
+/// an error-free estimate would have against the INS reference.
+fn reference_noise(record: &[Sample], period: f64) -> f64 {
+    let t: Vec<f64> = record.iter().map(|s| s.t).collect();
+    let e: Vec<f64> = record.iter().map(|s| s.beta_meas - s.beta).collect();
+    let sampled: Vec<f64> = crate::metrics::sample_every(&t, &e, period)
+        .into_iter()
+        .skip(1)
+        .collect();
+    crate::metrics::norm2(&sampled)
 }
 
 fn norms_json(n: &ErrorNorms) -> Value {
@@ -253,7 +299,19 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
         .seeds
         .first()
         .ok_or_else(|| AppError::Other("no seeds".into()))?;
-    let (o1, o2) = design::design_both(&cfg.design)?;
+    let identification = if cfg.identified_model {
+        Some(crate::egv::identify_egv(&cfg.vehicle)?)
+    } else {
+        None
+    };
+    let design_cfg = match &identification {
+        Some(id) => design::DesignConfig {
+            model: id.model(&cfg.vehicle),
+            ..cfg.design.clone()
+        },
+        None => cfg.design.clone(),
+    };
+    let (o1, o2) = design::design_both(&design_cfg)?;
     for (name, d) in [("observer1", &o1), ("observer2", &o2)] {
         out.check(
             format!("{name}_certificate"),
@@ -276,6 +334,10 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     let mut wins = [[0usize; 3]; 2];
     let mut losses: Vec<String> = Vec::new();
     let mut tables = serde_json::Map::new();
+    // ‖β_INS − β‖₂ of the primary seed per test.
+    let mut ref_noise = [0.0f64; 2];
+    // RMS true error after the start, [test][observer], primary seed.
+    let mut settled = [[0.0f64; 2]; 2];
     let mut md = String::new();
     md.push_str(
         "## Designs (Theorem 2.4, Corollary 2.1)\n\n| observer | k range | γ* | λ | ψ₁ | ψ₂ | ψ₃ | LMI margin | frozen systems (k corners) | worst frozen H∞ |\n|---|---|---|---|---|---|---|---|---|---|\n",
@@ -328,14 +390,21 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
             }
             if n[0].norm_inf_true >= n[1].norm_inf_true {
                 losses.push(format!(
-                    "{} seed {seed}: ∞-norm against the true sideslip {:.4} vs {:.4} ({:+.1} %), a near-tie at the instant of largest model mismatch",
-                    test.key(), n[0].norm_inf_true, n[1].norm_inf_true, 100.0 * (n[0].norm_inf_true / n[1].norm_inf_true - 1.0)
+                    "{} seed {seed}: ∞-norm against the true sideslip {:.4} vs {:.4} ({:+.1} %)",
+                    test.key(),
+                    n[0].norm_inf_true,
+                    n[1].norm_inf_true,
+                    100.0 * (n[0].norm_inf_true / n[1].norm_inf_true - 1.0)
                 ));
             }
             per_seed.push((seed, table_json(&run.norms)));
             if seed == primary {
+                ref_noise[ti] = reference_noise(&run.record, cfg.sample_period);
+                settled[ti] = [run.norms[0].rms_true_settled, run.norms[1].rms_true_settled];
                 report_test(&mut out, &mut md, cfg, test, &run)?;
-                tables.insert(test.key().into(), table_json(&run.norms));
+                let mut t = table_json(&run.norms);
+                t["reference_noise_norm2"] = json!(ref_noise[ti]);
+                tables.insert(test.key().into(), t);
             }
         }
         for (seed, t) in per_seed {
@@ -349,13 +418,13 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     }
 
     // Several seeds.
-    md.push_str("\n## All sensor seeds\n\nThe seed sets the gyro and INS noise and the speed factor; steering and speed are the same.  `t∞`, `v∞`: time and true speed of the sample that sets Observer 1's ∞-norm.\n\n| seed | test | ‖e_β‖₂ Obs. 2 | ‖e_β‖₂ Obs. 1 | impr. (%) | ‖e_β‖∞ Obs. 2 | ‖e_β‖∞ Obs. 1 | impr. (%) | t∞ [s] | v∞ [m/s] | ‖β − β̂‖∞ Obs. 2 | ‖β − β̂‖∞ Obs. 1 |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("\n## All sensor seeds\n\nThe seed sets the gyro and INS noise and the speed factor; steering and speed are the same.  `t∞`, `v∞`: time and true speed of the sample that sets Observer 1's ∞-norm.\n\n| seed | test | ‖e_β‖₂ Obs. 2 | ‖e_β‖₂ Obs. 1 | impr. (%) | ‖e_β‖∞ Obs. 2 | ‖e_β‖∞ Obs. 1 | impr. (%) | t∞ [s] | v∞ [m/s] | ‖β − β̂‖∞ Obs. 2 | ‖β − β̂‖∞ Obs. 1 | RMS(β − β̂), t ≥ 20 s, Obs. 2 [mrad] | same, Obs. 1 [mrad] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for s in &seeds_json {
         for test in [Test::One, Test::Two] {
             let t = &s[test.key()];
             let g = |o: &str, k: &str| t[o][k].as_f64().unwrap_or(f64::NAN);
             md.push_str(&format!(
-                "| {} | {} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {:.2} | {:.1} | {:.2} | {:.4} | {:.4} |\n",
+                "| {} | {} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {:.2} | {:.1} | {:.2} | {:.4} | {:.4} | {:.2} | {:.2} |\n",
                 s["seed"],
                 test.key(),
                 g("observer2", "norm2"),
@@ -368,16 +437,23 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
                 g("observer1", "norm_inf_vx"),
                 g("observer2", "norm_inf_true"),
                 g("observer1", "norm_inf_true"),
+                1e3 * g("observer2", "rms_true_settled"),
+                1e3 * g("observer1", "rms_true_settled"),
             ));
         }
     }
     let nseeds = cfg.seeds.len();
     for (ti, test) in [Test::One, Test::Two].into_iter().enumerate() {
-        out.check(
-            format!("observer1_beats_observer2_{}_norm2_every_seed", test.key()),
-            wins[ti][0] == nseeds,
-            format!("Observer 1 lower on {} of {nseeds} seeds", wins[ti][0]),
-        );
+        for (m, metric) in [(0, "norm2"), (1, "norm_inf")] {
+            out.check(
+                format!(
+                    "observer1_beats_observer2_{}_{metric}_every_seed",
+                    test.key()
+                ),
+                wins[ti][m] == nseeds,
+                format!("Observer 1 lower on {} of {nseeds} seeds", wins[ti][m]),
+            );
+        }
         md.push_str(&format!(
             "- {}: Observer 1 has the lower ‖e_β‖₂ on {} of {nseeds} seeds, the lower ‖e_β‖∞ (against the INS reference) on {} and the lower ∞-norm against the true sideslip on {}.\n",
             test.key(),
@@ -389,15 +465,43 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     if losses.is_empty() {
         md.push_str("- Observer 1 has the lower ∞-norm on every seed, against the INS reference and the true sideslip.\n");
     } else {
-        md.push_str("- The ∞-norm is a single-sample statistic; where Observer 1 does not have the lower one:\n");
+        md.push_str("- Where Observer 1 does not have the lower ∞-norm:\n");
         for l in &losses {
             md.push_str(&format!("  - {l}.\n"));
         }
-        md.push_str("  Below ≈ 1 m/s the reference `v_y/v_x` carries the INS velocity noise divided by a small `v_x` (common to both observers); in test 2 both observers' largest true error falls at the same instant (the largest model mismatch), so the ∞-norms there differ by a few per cent only.  The 2-norm, which averages over the 2000 samples, ranks the observers the same way on every seed.\n");
     }
+    md.push_str(&format!(
+        "- After test 1's start from rest (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad (test 1), {:.2} / {:.2} mrad (test 2). Observer 2 (L ≈ 0) is the design model itself, which reproduces the simulator's sideslip closely; Observer 1's output injection carries the gyro noise into β̂. Its advantage in test 1 comes from the first seconds below the design's 1 m/s (module documentation, \"Finding\").\n",
+        1e3 * settled[0][0], 1e3 * settled[0][1], 1e3 * settled[1][0], 1e3 * settled[1][1]
+    ));
+    md.push_str(&format!(
+        "- Noise floor of the reference: ‖β_INS − β‖₂ over the same samples is {:.4} (test 1) and {:.4} (test 2) rad on the first seed — an observer with no error at all would score this.\n",
+        ref_noise[0], ref_noise[1]
+    ));
 
-    let mismatch = mismatch_json(&cfg.design.model, &design::design_model(&cfg.vehicle));
-    md.push_str(&mismatch_markdown(&mismatch));
+    let model_summary = design_model_json(&design_cfg.model, &design::design_model(&cfg.vehicle));
+    md.push_str(&design_model_markdown(
+        &model_summary,
+        identification.is_some(),
+    ));
+    if identification.is_some() {
+        let worst = ["cf", "cr", "iz"]
+            .iter()
+            .map(|k| {
+                model_summary["error_pct"][k]
+                    .as_f64()
+                    .unwrap_or(f64::INFINITY)
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        out.check(
+            "design_model_identified_within_5_percent",
+            worst < 5.0,
+            format!(
+                "chapter-3 identification on a simulated log: largest error {worst:.2} % against the simulator's linear-regime c_f, c_r, I_z"
+            ),
+        );
+    }
 
     let book: serde_json::Map<String, Value> = BOOK_TABLES
         .iter()
@@ -424,7 +528,7 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
             "test2": {"observer1_wins_norm2": wins[1][0], "observer1_wins_norm_inf": wins[1][1], "observer1_wins_norm_inf_true": wins[1][2], "seeds": nseeds},
         },
         "book": Value::Object(book),
-        "design_model_mismatch": mismatch,
+        "design_model": model_summary,
     });
     let mut text = format!("# Chapter 2 — {}\n\n", out.title);
     text.push_str(&md);
@@ -442,22 +546,33 @@ fn model_json(m: &lpvev_lpv::model::BicycleParams) -> Value {
     })
 }
 
-/// Both parameter sets, computed from the design model and the preset.
-fn mismatch_json(
+/// The design model and the simulator's linear-regime model, with the
+/// design model's relative errors.
+fn design_model_json(
     design: &lpvev_lpv::model::BicycleParams,
     sim: &lpvev_lpv::model::BicycleParams,
 ) -> Value {
+    let pct = |a: f64, b: f64| 100.0 * (a - b) / b;
     json!({
         "design": model_json(design),
         "simulator": model_json(sim),
+        "error_pct": {
+            "cf": pct(design.cf, sim.cf),
+            "cr": pct(design.cr, sim.cr),
+            "iz": pct(design.iz, sim.iz),
+        },
     })
 }
 
-fn mismatch_markdown(m: &Value) -> String {
+fn design_model_markdown(m: &Value, identified: bool) -> String {
     let g = |w: &str, k: &str| m[w][k].as_f64().unwrap_or(f64::NAN);
-    let mut s = String::from(
-        "\n## Design-model mismatch (open)\n\nThe observers are designed on the spec's identified model, which is not the simulated vehicle: \
-         design and simulation disagree on C_f, C_r and I_z.\n\n| parameter | design model | simulator (egv_ch2, linear regime) |\n|---|---|---|\n",
+    let mut s = format!(
+        "\n## Design model\n\nBoth observers are designed on {}; the simulator's linear-regime values (twice the small-slip slope of its Magic Formula at the static axle load) are the reference.\n\n| parameter | design model | simulator (egv_ch2, linear regime) | error (%) |\n|---|---|---|---|\n",
+        if identified {
+            "the values the chapter-3 identification (cost (3.3)) finds on a simulated log, as the book designs on its identified model"
+        } else {
+            "the simulator's linear-regime values"
+        }
     );
     for (k, label) in [
         ("m", "m [kg]"),
@@ -468,18 +583,15 @@ fn mismatch_markdown(m: &Value) -> String {
         ("cr", "C_r [N/rad]"),
         ("a21", "A₂₁ = (l_r C_r − l_f C_f)/I_z [s⁻²]"),
     ] {
+        let err = m["error_pct"][k]
+            .as_f64()
+            .map_or("—".to_string(), |e| format!("{e:+.2}"));
         s.push_str(&format!(
-            "| {label} | {:.4} | {:.4} |\n",
+            "| {label} | {:.4} | {:.4} | {err} |\n",
             g("design", k),
             g("simulator", k)
         ));
     }
-    s.push_str(
-        "\nThe simulator's stiffnesses are twice the small-slip slope of its Magic Formula at the static load; the preset is exactly neutral-steer \
-         (A₂₁ = 0), so the yaw rate carries no sideslip information in the consistent model (`DesignConfig::for_vehicle`).  With that model \
-         the certificates and yaw tracking hold but Observer 1 does not beat Observer 2 (module documentation, \"Design-model mismatch\"), \
-         so the tables above use the spec's identified model.\n",
-    );
     s
 }
 

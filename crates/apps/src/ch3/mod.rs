@@ -90,20 +90,18 @@ use lpvev_lpv::analysis::finite_frequency::Band;
 use lpvev_lpv::synthesis::finite_frequency_observer::{
     finite_frequency_observer, FfObserverDesign, FfObserverOptions, GkypCoupling, UncertainBicycle,
 };
-use lpvev_vehicle::manoeuvre::{
-    random_speed_profile, RandomSteer, RandomSteerConfig, SpeedProfile, SteerProfile, Steering,
-};
+use lpvev_vehicle::manoeuvre::{SpeedProfile, SteerProfile, Steering};
+use lpvev_vehicle::presets;
 use lpvev_vehicle::sensors::SensorConfig;
-use lpvev_vehicle::tyre::magic_formula;
-use lpvev_vehicle::{presets, VehicleParams};
 use serde_json::{json, Value};
 
+use crate::egv::{self, random_run, sensors, LAMBDA};
 use crate::error::AppError;
 use crate::metrics::{norm2, norm_inf, rms};
 use crate::plot::{Figure, Panel, Series};
 use crate::{ChapterOutput, RunOptions};
-use estimation::{replay, simulate, Run};
-use identification::{fit, identify, KnownConstants, Measurement};
+use estimation::{replay, simulate};
+use identification::{fit, identify, Measurement};
 
 /// Speed range of the design [m/s] (spec Part D).
 pub const V_MIN: f64 = 1.0;
@@ -113,8 +111,6 @@ pub const V_MAX: f64 = 10.0;
 pub const KAPPA: f64 = 2.0 / 3.0;
 /// Disk `𝒟(−k, r)` (spec Part D).
 pub const DISK: f64 = 500.0;
-/// Weight λ of the cost (3.3) [s] (spec Part D default).
-pub const LAMBDA: f64 = 1.0;
 
 /// Table 3.2 of the book: (ϖ [rad/s] or ∞, γ*).
 pub const BOOK_TABLE_3_2: [(f64, f64); 5] = [
@@ -124,68 +120,6 @@ pub const BOOK_TABLE_3_2: [(f64, f64); 5] = [
     (10.0, 2.1532),
     (f64::INFINITY, 2.9719),
 ];
-
-/// The simulator's small-slip axle stiffness `2·B·C·D` of an axle with
-/// static tyre load `fz`, and the same by a central finite difference of
-/// the Magic Formula (μ = μref).
-fn axle_stiffness(t: &lpvev_vehicle::tyre::TyreParams, fz: f64) -> (f64, f64) {
-    let d = t.pdy1 * fz;
-    let c = t.pcy1;
-    let b = t.cky * fz / (c * d);
-    let e = t.pey1.min(1.0);
-    let h = 1e-6;
-    let fd = (magic_formula(h, b, c, d, e) - magic_formula(-h, b, c, d, e)) / (2.0 * h);
-    (2.0 * b * c * d, 2.0 * fd)
-}
-
-fn random_run(
-    p: &VehicleParams,
-    name: &str,
-    seed: u64,
-    duration: f64,
-    (cutoff_hz, rms_steer): (f64, f64),
-    (v_lo, v_hi): (f64, f64),
-    sensors: SensorConfig,
-) -> Result<Run, AppError> {
-    let steer = RandomSteer::generate(&RandomSteerConfig {
-        cutoff_hz,
-        rms: rms_steer,
-        clip: 0.28,
-        duration,
-        seed,
-    })
-    .map_err(AppError::simulation(name))?;
-    let speed = random_speed_profile(v_lo, v_hi, 0.02, duration, seed)
-        .map_err(AppError::simulation(name))?;
-    let v0 = match &speed {
-        SpeedProfile::Table(pts) => pts.first().map_or(v_lo, |p| p.1),
-        _ => v_lo,
-    };
-    simulate(
-        p,
-        name,
-        Steering::OpenLoop(SteerProfile::Random(steer)),
-        speed,
-        v0,
-        duration,
-        sensors,
-    )
-}
-
-/// Default (noisy, seeded) sensors; `filtered` low-pass filters the gyro
-/// at 5 Hz as the book does for the observer (Part D).  Identification uses
-/// the unfiltered gyro: the filter's 32 ms lag is read as yaw inertia
-/// (with it, I_z came out ≈ 50 % too large in a trial run).
-fn sensors(seed: u64, filtered: bool) -> SensorConfig {
-    let mut s = SensorConfig {
-        seed,
-        ..SensorConfig::default()
-    };
-    if filtered {
-        s.gyro.lowpass_hz = Some(5.0);
-    }
-    s
-}
 
 fn poles_of(a: &Mat<f64>) -> Result<Vec<(f64, f64)>, AppError> {
     let sys = lpvev_lpv::StateSpace::new(
@@ -222,70 +156,25 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let started = Instant::now();
     let mut out = ChapterOutput::new("ch3", "Chapter 3: finite-frequency H∞ sideslip observer");
     let p = presets::egv_ch2();
-    let known = KnownConstants::book(p.m, p.lf, p.lr);
 
     // --- Reference values from the simulator's tyres -----------------------
-    let (cf_true, cf_fd) = axle_stiffness(&p.tyre_front, p.fz_static_front());
-    let (cr_true, cr_fd) = axle_stiffness(&p.tyre_rear, p.fz_static_rear());
+    let (cf_true, cf_fd) = egv::axle_stiffness(&p.tyre_front, p.fz_static_front());
+    let (cr_true, cr_fd) = egv::axle_stiffness(&p.tyre_rear, p.fz_static_rear());
     let iz_true = p.iz;
 
-    // --- Identification (Steps 1–3) ----------------------------------------
+    // --- Identification (Steps 1–3), shared with chapter 2 -----------------
     // The identification logs are the same in quick mode (the checks must not change).
     let t_test = if opts.quick { 60.0 } else { 200.0 };
-    // Excitation: band-limited random steering to 1.5 Hz (the yaw
-    // dynamics' poles are at 2–4 Hz: at 0.4 Hz I_z is nearly unobservable and
-    // absorbs every small model mismatch), 0.02 rad RMS road-wheel angle
-    // (|a_y| ≤ 3.5 m/s², slip angles ≤ ≈ 0.02 rad: the tyres stay within
-    // ≈ 4 % of linear at the peaks), speeds 4–10 m/s.
-    let excitation = (1.5, 0.02);
-    let noisy_sensors = sensors(11, false);
-    // 300 s: the GPS sideslip noise (σ_v = 0.03 m/s, i.e. 3–8 mrad of β
-    // against a β of ≈ 10 mrad RMS) dominates the spread of the estimates;
-    // with 120 s the errors over seeds 11, 13, 14, 15 spread to ±6.6 %, with
-    // 300 s over seeds 11, 13, 14 to ±4.7 % (noise-free: ±2 % at 120 s).
-    let ident = random_run(
-        &p,
-        "identification",
-        11,
-        300.0,
-        excitation,
-        (4.0, 10.0),
-        noisy_sensors.clone(),
-    )?;
-    let valid = random_run(
-        &p,
-        "validation",
-        12,
-        90.0,
-        excitation,
-        (3.0, 10.0),
-        sensors(12, false),
-    )?;
-    let starts = [[30_000.0, 30_000.0, 400.0], [100_000.0, 120_000.0, 1500.0]];
-    // The known physical effects of the simulator put into the model output
-    // (see `identification`): tyre relaxation, pneumatic trail (brush model
-    // a/3), the GPS sideslip path (10 Hz hold, latency) and a gyro bias.
-    let known_sim = KnownConstants {
-        trail_f: p.tyre_front.half_contact_length / 3.0,
-        trail_r: p.tyre_rear.half_contact_length / 3.0,
-        sigma_f: p.tyre_front.sigma_alpha,
-        sigma_r: p.tyre_rear.sigma_alpha,
-        ..known
-    };
-    let meas = Measurement {
-        beta_latency: noisy_sensors.gps.latency,
-        beta_held: true,
-        gyro_bias: true,
-    };
-    let id = identify(&known_sim, &ident.log, LAMBDA, &starts, &meas);
-    // The book's model and cost as printed, on the same log (baseline).
-    let id_book = identify(
-        &known,
-        &ident.log,
-        LAMBDA,
-        &starts[..1],
-        &Measurement::direct(),
-    );
+    let egv::EgvIdentification {
+        ident,
+        valid,
+        known_sim,
+        meas,
+        id,
+        id_book,
+        ..
+    } = egv::identify_egv(&p)?;
+    let (excitation, starts) = (egv::EXCITATION, egv::STARTS);
     let theta = [id.cf, id.cr, id.iz];
     let err_pct = |got: f64, want: f64| 100.0 * (got - want) / want;
     let (cf_e, cr_e, iz_e) = (
