@@ -161,8 +161,10 @@ pub fn identify_egv(p: &VehicleParams) -> Result<EgvIdentification, AppError> {
     let noisy = sensors(11, false);
     // 300 s: the GPS sideslip noise (σ_v = 0.03 m/s, i.e. 3–8 mrad of β
     // against a β of ≈ 10 mrad RMS) dominates the spread of the estimates;
-    // with 120 s the errors over seeds 11, 13, 14, 15 spread to ±6.6 %, with
-    // 300 s over seeds 11, 13, 14 to ±4.7 % (noise-free: ±2 % at 120 s).
+    // with the `egv_ch2` preset (C_f 55 400, C_r 80 000 N/rad, I_z 769
+    // kg·m²) the errors over seeds 11, 13, 14, 15, 16 of the 300 s log stay
+    // within ±4.3 % (largest: I_z +4.22 % on seed 11, the one used; seeds
+    // 13–16: c_f −3.5…−0.3 %, c_r −2.3…+0.9 %, I_z −0.3…+2.7 %).
     let ident = random_run(
         p,
         "identification",

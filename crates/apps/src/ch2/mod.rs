@@ -54,17 +54,19 @@
 //! * **Observer 2 is the consistent model itself.**  With `kᵢ = 1`
 //!   Theorem 2.4 gives `L ≈ 0` (`γ* ≈ 10⁻⁴`, spec §5.6 item 4) and a `P`
 //!   whose switching direction `P⁻¹Cᵀ` is almost pure yaw rate (β/r
-//!   ratio 0.024).  The linear model with the identified values reproduces
+//!   ratio 0.024 with the preset's linear-regime values).  The linear model with the identified values reproduces
 //!   the simulator's sideslip within 0.3–0.7 mrad RMS in every 20 s window
 //!   after the start (tyres in their linear range, `|a_y| ≤ 4` m/s²), so
 //!   Observer 2 sits at the noise floor of the INS reference
-//!   (`reference_noise_norm2` ≈ 0.099 in test 2 against Observer 2's
-//!   0.103–0.109).
+//!   (`reference_noise_norm2` = 0.1049 in test 2, seed 1, against
+//!   Observer 2's 0.103–0.109).
 //! * **Observer 1 injects gyro noise into β̂.**  Its gain is
-//!   `L(5 m/s) ≈ [2.4, 4.6]ᵀ` and its switching direction has β/r ratio
-//!   0.51: every exit from the dead zone (`Δr ≈ ε_y = 0.01` rad/s) moves
-//!   β̂ by ≈ 5 mrad.  After the start its RMS error is 2.7–4.1 mrad in
-//!   every 20 s window of both tests (Observer 2: 0.25–0.7 mrad).
+//!   `L(5 m/s) ≈ [3.1, 5.5]ᵀ` and its switching direction has β/r ratio
+//!   0.51 (preset values): every exit from the dead zone (`Δr ≈ ε_y =
+//!   0.01` rad/s) moves β̂ by ≈ 5 mrad.  For `t ≥ 20` s its RMS error is
+//!   2.7–3.5 mrad on the 5 seeds of both tests, Observer 2's 0.46–0.58
+//!   mrad (`rms_true_settled`); in every 20 s window of seed 1 after the
+//!   start, 2.7–4.1 against 0.25–0.7 mrad.
 //! * **The yaw rate carries little sideslip information**: `A₂₁ ≈ 6.1 s⁻²`
 //!   against `|A₂₂| = (l_f²c_f + l_r²c_r)/(I_z v_x) ≈ 152/v_x s⁻¹`, so a 1
 //!   mrad β error leaves ≈ 0.2 mrad/s of steady yaw-rate error at 5 m/s,
@@ -746,6 +748,18 @@ fn report_test(
                 .series(Series::dashed("Observer 2", zpick(&r2)).colour(2)),
         );
     out.add_figure(&format!("{}_yaw_rate", test.key()), &fig)?;
+    // The errors at the 0.1 s samples of the norms.
+    let every = (cfg.sample_period / (t[1] - t[0])).round().max(1.0) as usize;
+    let sampled = |e: &[f64]| -> Vec<(f64, f64)> {
+        t.iter()
+            .zip(e)
+            .step_by(every)
+            .skip(1)
+            .map(|(&a, &b)| (a, b))
+            .collect()
+    };
+    let et1: Vec<f64> = bt.iter().zip(&b1).map(|(m, b)| m - b).collect();
+    let et2: Vec<f64> = bt.iter().zip(&b2).map(|(m, b)| m - b).collect();
     let fig = Figure::new(format!("{title}: sideslip angle"))
         .panel(
             Panel::new("t [s]", "β [rad]")
@@ -758,15 +772,21 @@ fn report_test(
             Panel::new("t [s]", "β [rad]")
                 .title(format!("zoom {}–{} s", zoom.0, zoom.1))
                 .series(Series::line("measured (INS v_y/v_x)", zpick(&bm)).colour(0))
-                .series(Series::dashed("true", zpick(&bt)).colour(3))
                 .series(Series::line("Observer 1", zpick(&b1)).colour(1))
-                .series(Series::line("Observer 2", zpick(&b2)).colour(2)),
+                .series(Series::line("Observer 2", zpick(&b2)).colour(2))
+                .series(Series::dashed("true (simulator)", zpick(&bt)).colour(3)),
         )
         .panel(
             Panel::new("t [s]", "e_β [rad]")
-                .title("sideslip estimation error e_β = β_meas − β̂")
-                .series(Series::line("Observer 1", pick(&e1)).colour(1))
-                .series(Series::line("Observer 2", pick(&e2)).colour(2)),
+                .title("e_β = β_INS − β̂ at the 0.1 s samples of the norms")
+                .series(Series::points("Observer 2", sampled(&e2)).colour(2))
+                .series(Series::points("Observer 1", sampled(&e1)).colour(1)),
+        )
+        .panel(
+            Panel::new("t [s]", "β − β̂ [rad]")
+                .title("error against the simulator's true sideslip (0.1 s samples)")
+                .series(Series::line("Observer 1", sampled(&et1)).colour(1))
+                .series(Series::line("Observer 2", sampled(&et2)).colour(2)),
         );
     out.add_figure(&format!("{}_sideslip", test.key()), &fig)?;
     Ok(())

@@ -12,8 +12,10 @@
 //!    The model output includes the simulator's known tyre relaxation length
 //!    and pneumatic trail, the GPS sideslip path (10 Hz hold, latency) and a
 //!    gyro bias as a fourth parameter; the book's model alone is run on the
-//!    same log as the baseline (`identification.book_model.*`: −21 %, −29 %,
-//!    −17 % against +1.7 %, +3.4 %, +4.7 % with the additions).  Reference
+//!    same log as the baseline (`identification.book_model.*`: −20.8 %,
+//!    −30.2 %, −16.5 % against +1.26 %, +3.10 %, +4.22 % with the
+//!    additions).  The logs and the identification are shared with chapter
+//!    2, which designs on the identified values ([`crate::egv`]).  Reference
 //!    ("true") values, independent of the identification: the small-slip
 //!    axle stiffness `2·B·C·D` of the simulator's Magic Formula at the
 //!    static axle load (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
@@ -753,7 +755,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
          With these known constants in the simulated model output and a gyro bias as a fourth parameter (identified {:.2} mrad/s; \
          the cost (3.3) and its outputs β, ω are unchanged) the errors are those of columns 5–8. \
          With the default sensors the GPS sideslip noise (σ_v = 0.03 m/s) sets the spread: on other seeds of the 300 s log the \
-         errors stayed within ±4.7 % (seeds 13, 14), on 120 s logs they reached 6.6 %; noise-free, within ±2 % at 120 s. \
+         errors stayed within ±4.3 % (seeds 13–16; the largest is this seed's I_z); noise-free, within ±2 % at 120 s. \
          Fit on the identification log: β {:.3}, ω {:.3}; on the second (validation) log: β {:.3}, ω {:.3}, true β {:.3}; \
          cost (3.3) {:.4} / {:.4} rad·s.\n\n",
         1e3 * id.gyro_bias, fit_id.0, fit_id.1, fit_val.0, fit_val.1, fit_val_true_beta, id.cost, val_cost
