@@ -22,6 +22,16 @@
 //! implicit in the injection — `x̂⁺ = x̂ + h(f(x̂) + κ W (y − C x̂⁺))`,
 //! `f = A(α̂)x̂ + B₁(α̂)u + L(α̂)e_y`, one `n × n` solve — which is stable for
 //! every `κ ≥ 0` and reduces to explicit Euler when `κ = 0`.
+//!
+//! **Dead zone within a step.**  With `hκ ≫ 1` the implicit step lands on
+//! `e_y⁺ ≈ 0`, whereas the continuous-time observer stops injecting when
+//! `‖e_y‖` reaches `ε_y`: the residual is driven to the boundary of the
+//! dead zone, not through it.  The step therefore stops the injection on
+//! the boundary (the point between the step without injection and the
+//! implicit one where `‖e_y⁺‖ = ε_y`).  Snapping to `e_y = 0` instead
+//! moves `x̂` by a full `ε_y` along `P⁻¹Cᵀ` at every exit of the dead zone:
+//! for the chapter-2 Observer 1 (β/r ratio of `P⁻¹Cᵀ` ≈ 0.5) about 5 mrad
+//! of sideslip per gyro-noise excursion.
 
 use faer::Mat;
 
@@ -268,8 +278,15 @@ impl SlidingModeObserver {
         let next = if kappa > 0.0 {
             let hk = h * kappa;
             let m = Mat::<f64>::identity(self.n, self.n) + faer::Scale(hk) * (&self.w * &self.c);
+            let free = rhs.clone();
             let rhs = rhs + faer::Scale(hk) * (&self.w * &ym);
-            super::super::left_divide("sliding-mode observer step", &m, &rhs)?
+            let implicit = super::super::left_divide("sliding-mode observer step", &m, &rhs)?;
+            match self.switching {
+                Switching::DeadZone { eps_y } => {
+                    stop_at_dead_zone(&free, &implicit, &self.c, &ym, eps_y)
+                }
+                _ => implicit,
+            }
         } else {
             rhs
         };
@@ -286,4 +303,41 @@ impl SlidingModeObserver {
             kappa,
         })
     }
+}
+
+/// The dead zone's continuous-time semantics within one step: the injection
+/// acts only while `‖e_y‖ > ε_y`, so it moves the estimate from the
+/// step without injection (`free`) towards the implicit solution
+/// (`implicit`) only until `‖y − C x̂‖ = ε_y`.  Returns `free` when it is
+/// already inside the dead zone, `implicit` when that is still outside,
+/// and otherwise the point `free + θ (implicit − free)` on the boundary
+/// (smallest `θ ∈ [0, 1]` with `‖e_y(θ)‖ = ε_y`; `e_y` is affine in `θ`).
+fn stop_at_dead_zone(
+    free: &Mat<f64>,
+    implicit: &Mat<f64>,
+    c: &Mat<f64>,
+    y: &Mat<f64>,
+    eps_y: f64,
+) -> Mat<f64> {
+    let e0 = y - c * free;
+    let e1 = y - c * implicit;
+    let eps2 = eps_y * eps_y;
+    if e0.squared_norm_l2() <= eps2 {
+        return free.clone();
+    }
+    if e1.squared_norm_l2() >= eps2 {
+        return implicit.clone();
+    }
+    // ‖e0 + θ d‖² = ε²,  d = e1 − e0: a θ² + 2 b θ + (‖e0‖² − ε²) = 0, root in (0, 1).
+    let d = &e1 - &e0;
+    let a = d.squared_norm_l2();
+    let b: f64 = (0..d.nrows()).map(|i| e0[(i, 0)] * d[(i, 0)]).sum();
+    let c0 = e0.squared_norm_l2() - eps2;
+    let disc = (b * b - a * c0).max(0.0);
+    let theta = if a > 0.0 {
+        ((-b - disc.sqrt()) / a).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    free + faer::Scale(theta) * (implicit - free)
 }

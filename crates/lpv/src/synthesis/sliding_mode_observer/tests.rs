@@ -393,3 +393,62 @@ fn bad_inputs_are_named() {
     let err = sliding_mode_observer(&p, &o).unwrap_err();
     assert!(err.to_string().contains("lambda"), "{err}");
 }
+
+#[test]
+fn dead_zone_step_stops_on_the_boundary() {
+    // With hκ ≫ 1 the implicit step alone would put e_y⁺ ≈ 0; the dead zone
+    // switches the injection off at ‖e_y‖ = ε_y, so the step must end on
+    // the boundary, on the same side, with x̂ moved along P⁻¹Cᵀ only.
+    let params = BicycleParams::egv();
+    let sys = egv_polytope(&params, 1.0, 10.0).unwrap();
+    let problem = SmoProblem {
+        sys,
+        weight_error: Some(WeightError::uniform(4, 0.9, 1.1).unwrap()),
+        delta1: 5922.0,
+        g: mat(&[&[1.0, 0.0]]),
+    };
+    let options = SmoOptions {
+        lambda: LambdaSearch::Fixed(0.03),
+        grid_points: 11,
+        ..SmoOptions::default()
+    };
+    let d = sliding_mode_observer(&problem, &options).unwrap();
+    let alpha = [0.1, 0.2, 0.3, 0.4];
+    let x0 = [0.03, -0.2];
+    let (h, u, eps) = (1e-3, 0.02, 0.01);
+    let mut free = SlidingModeObserver::new(&d, Switching::Off, &x0).unwrap();
+    let mut dz = SlidingModeObserver::new(&d, Switching::DeadZone { eps_y: eps }, &x0).unwrap();
+    let mut bl =
+        SlidingModeObserver::new(&d, Switching::BoundaryLayer { eps_y: eps }, &x0).unwrap();
+    for y in [-0.2 + 0.05, -0.2 - 0.08] {
+        let xf = {
+            let mut o = free.clone();
+            o.step(h, &alpha, &[u], &[y]).unwrap();
+            o.state()
+        };
+        let mut o = dz.clone();
+        let info = o.step(h, &alpha, &[u], &[y]).unwrap();
+        assert!(info.kappa * h > 100.0, "hκ = {}", info.kappa * h);
+        let e_free = y - xf[1];
+        let e = y - o.state()[1];
+        assert!((e.abs() - eps).abs() < 1e-12, "e_y⁺ = {e}");
+        assert_eq!(e.signum(), e_free.signum());
+        // The move from the free step is along W = P⁻¹Cᵀ.
+        let w = [
+            -d.p[(0, 1)] / (d.p[(0, 0)] * d.p[(1, 1)] - d.p[(0, 1)] * d.p[(1, 0)]),
+            d.p[(0, 0)] / (d.p[(0, 0)] * d.p[(1, 1)] - d.p[(0, 1)] * d.p[(1, 0)]),
+        ];
+        let dx = [o.state()[0] - xf[0], o.state()[1] - xf[1]];
+        assert!((dx[0] * w[1] - dx[1] * w[0]).abs() < 1e-12 * (w[0].abs() + w[1].abs()));
+        // The continuous boundary-layer form keeps driving e_y towards 0.
+        let mut b = bl.clone();
+        b.step(h, &alpha, &[u], &[y]).unwrap();
+        assert!((y - b.state()[1]).abs() < 0.1 * eps);
+    }
+    // Inside the dead zone the step is the one without injection.
+    let y = -0.2 + 0.005;
+    free.step(h, &alpha, &[u], &[y]).unwrap();
+    dz.step(h, &alpha, &[u], &[y]).unwrap();
+    bl.step(h, &alpha, &[u], &[y]).unwrap();
+    assert_eq!(dz.state(), free.state());
+}
