@@ -46,27 +46,26 @@
 //!
 //! | test | `‖e_β‖₂` Obs. 1 / Obs. 2 | wins | `‖e_β‖∞` Obs. 1 / Obs. 2 | wins |
 //! |---|---|---|---|---|
-//! | 1 | 0.241–0.268 / 0.298–0.318 | 5 of 5 | 0.037–0.062 / 0.061–0.072 | 4 of 5 (seed 5: 0.0618 vs 0.0610) |
-//! | 2 | 0.159–0.178 / 0.103–0.109 | 0 of 5 | 0.015–0.019 / 0.009–0.011 | 0 of 5 |
+//! | 1 | 0.230–0.253 / 0.298–0.318 | 5 of 5 | 0.038–0.065 / 0.061–0.072 | 4 of 5 (seed 5: 0.0619 vs 0.0611) |
+//! | 2 | 0.129–0.140 / 0.103–0.109 | 0 of 5 | 0.012–0.014 / 0.009–0.011 | 0 of 5 |
 //!
-//! Why (seed 1, against the simulator's true sideslip, 0.1 s samples):
+//! Why (against the simulator's true sideslip, 0.1 s samples):
 //!
 //! * **Observer 2 is the consistent model itself.**  With `kᵢ = 1`
 //!   Theorem 2.4 gives `L ≈ 0` (`γ* ≈ 10⁻⁴`, spec §5.6 item 4) and a `P`
 //!   whose switching direction `P⁻¹Cᵀ` is almost pure yaw rate (β/r
-//!   ratio 0.024 with the preset's linear-regime values).  The linear model with the identified values reproduces
-//!   the simulator's sideslip within 0.3–0.7 mrad RMS in every 20 s window
-//!   after the start (tyres in their linear range, `|a_y| ≤ 4` m/s²), so
-//!   Observer 2 sits at the noise floor of the INS reference
-//!   (`reference_noise_norm2` = 0.1049 in test 2, seed 1, against
-//!   Observer 2's 0.103–0.109).
-//! * **Observer 1 injects gyro noise into β̂.**  Its gain is
-//!   `L(5 m/s) ≈ [3.1, 5.5]ᵀ` and its switching direction has β/r ratio
-//!   0.51 (preset values): every exit from the dead zone (`Δr ≈ ε_y =
-//!   0.01` rad/s) moves β̂ by ≈ 5 mrad.  For `t ≥ 20` s its RMS error is
-//!   2.7–3.5 mrad on the 5 seeds of both tests, Observer 2's 0.46–0.58
-//!   mrad (`rms_true_settled`); in every 20 s window of seed 1 after the
-//!   start, 2.7–4.1 against 0.25–0.7 mrad.
+//!   ratio 0.024 with the preset's linear-regime values).  The linear
+//!   model with the identified values reproduces the simulator's sideslip
+//!   within 0.3–0.7 mrad RMS in every 20 s window after the start (seed 1;
+//!   tyres in their linear range, `|a_y| ≤ 4` m/s²), so Observer 2 sits at
+//!   the noise floor of the INS reference (`reference_noise_norm2` =
+//!   0.1049 in test 2, seed 1, against Observer 2's 0.103–0.109).
+//! * **Observer 1 feeds gyro noise into β̂.**  Its gain is
+//!   `L(5 m/s) ≈ [3.1, 5.5]ᵀ`, and its switching direction has β/r ratio
+//!   0.51 (preset values): whatever the injection removes from the
+//!   yaw-rate residual beyond `ε_y`, noise included, moves β̂ by half as
+//!   much.  For `t ≥ 20` s its RMS error is 1.7–2.2 mrad on the 5 seeds of
+//!   both tests, Observer 2's 0.5–0.6 mrad (`rms_true_settled`).
 //! * **The yaw rate carries little sideslip information**: `A₂₁ ≈ 6.1 s⁻²`
 //!   against `|A₂₂| = (l_f²c_f + l_r²c_r)/(I_z v_x) ≈ 152/v_x s⁻¹`, so a 1
 //!   mrad β error leaves ≈ 0.2 mrad/s of steady yaw-rate error at 5 m/s,
@@ -74,29 +73,37 @@
 //!   accurate model.
 //! * **Test 1's wins come from the start from rest.**  In its first 20 s
 //!   (speed below the design's 1 m/s for ≈ 3 s, model clamped) Observer 1
-//!   has 10.4 mrad RMS against Observer 2's 18.1 mrad; this window decides
-//!   the 2-norm, and the ∞-norm is set there too (`t∞` 2.4–3.1 s, `v_x`
-//!   0.47–0.72 m/s, where the INS reference noise `σ_v/v_x` is ≈ 0.02 rad —
-//!   hence the lost seed 5).  `rms_true_settled` (t ≥ 20 s) shows the
-//!   ranking after the start: Observer 2 lower in both tests.
+//!   has 10.8 mrad RMS against Observer 2's 18.1 mrad (seed 1); this
+//!   window decides the 2-norm, and the ∞-norm is set there too (`t∞`
+//!   2.3–3.1 s, `v_x` 0.44–0.72 m/s, where the INS reference noise
+//!   `σ_v/v_x` is ≈ 0.02 rad — hence the lost seed 5).
 //! * **The speed-measurement error, the reason for Observer 1, barely
-//!   matters here**: with the factor held for 1 s or 5 s instead of 0.1 s
-//!   Observer 2's true ∞-error stays at 1.8–2.6 mrad (test 2, 3 seeds).
+//!   matters here**: with the factor held for 5 s instead of 0.1 s,
+//!   Observer 2's true ∞-error in test 2 stays at ≈ 2 mrad (see below).
 //!
-//! Levers tried (preset linear-regime model unless noted; test 2
-//! `‖e_β‖₂`, Observer 1 vs Observer 2, seed 1; both observers always
-//! with identical settings): switching off 0.1135 vs 0.1086 (0 of 5
-//! seeds); dead zone `ε_y = 0.02` 0.1250 vs 0.1087 (0 of 5); boundary layer
-//! `ε_y = 0.01` 0.1958 vs 0.1087 (0 of 5); a common decay rate `α_d` = 1,
-//! 2, 3, 5 s⁻¹ (Observer 2 keeps `L ≈ 0` because every vertex is faster
-//! than 5 s⁻¹) 0.180–0.212 vs 0.108–0.109 (0 of 5); driver limit `a_y,max` 6
-//! and 8 m/s² 0.191/0.196 vs 0.111/0.113 (0 of 3); an unknown direct yaw
-//! moment `M_z` = ±200 / ±500 N·m from a left/right motor-torque
-//! difference, alternating every 10 s (the design's `ω`): 0.270 / 0.564 vs
-//! 0.109 / 0.114 — Observer 2's yaw-only injection rejects it; the
-//! identified instead of the preset model: 0.1775 vs 0.1076.  The book's
-//! improvement came from the mismatch between its model and a real car;
-//! this simulator with a consistent model has too little of it.
+//! The online dead zone stops the injection on the boundary `‖e_y‖ = ε_y`
+//! (continuous-time semantics, `online` module); the first version snapped
+//! `e_y` to 0 at every exit, a 5 mrad jump of Observer 1's β̂ each time
+//! (test 2 `‖e_β‖₂` 0.159–0.178 then, 0.129–0.140 now).
+//!
+//! Levers tried, all with identical settings for both observers (preset
+//! linear-regime model; test 2 `‖e_β‖₂` Observer 1 vs Observer 2 on seed
+//! 1, wins over the seeds run): defaults 0.1395 vs 0.1087 (0 of 5);
+//! switching off 0.1135 vs 0.1086 (0 of 5) — the limit of a large dead
+//! zone, so no `ε_y` wins the 2-norm; dead zone `ε_y = 0.02` 0.1144 vs
+//! 0.1087 (2-norm 0 of 5, ∞-norm 3 of 5); boundary layer `ε_y = 0.01`
+//! 0.1958 vs 0.1087 (0 of 5); a common decay rate `α_d = 5` s⁻¹ 0.1600 vs
+//! 0.1074 (0 of 5; Observer 2 keeps `L ≈ 0` because every vertex is faster
+//! than 5 s⁻¹; `α_d` = 1, 2, 3 gave 0 of 5 as well); the speed factor held
+//! 5 s 0.1357 vs 0.1086 (0 of 3; Observer 2's true ∞-error 1.8–2.5 mrad);
+//! driver limit `a_y,max = 8` m/s² 0.1564 vs 0.1133 (0 of 3); the
+//! identified instead of the preset model 0.1400 vs 0.1079.  With the
+//! earlier snapping dead zone, an unknown direct yaw moment `M_z` = ±200 /
+//! ±500 N·m from a left/right motor-torque difference alternating every 10
+//! s (the design's `ω`) gave 0.270 / 0.564 vs 0.109 / 0.114: Observer 2's
+//! yaw-only injection rejects it.  The book's improvement came from the
+//! mismatch between its model and a real car; this simulator with a
+//! consistent model has too little of it.
 //!
 //! # summary.json keys
 //!
