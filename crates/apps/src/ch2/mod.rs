@@ -767,6 +767,10 @@ fn report_test(
     };
     let et1: Vec<f64> = bt.iter().zip(&b1).map(|(m, b)| m - b).collect();
     let et2: Vec<f64> = bt.iter().zip(&b2).map(|(m, b)| m - b).collect();
+    let true_peak = sampled(&et1)
+        .iter()
+        .chain(&sampled(&et2))
+        .fold(1e-6, |m: f64, p| m.max(p.1.abs()));
     let fig = Figure::new(format!("{title}: sideslip angle"))
         .panel(
             Panel::new("t [s]", "β [rad]")
@@ -792,6 +796,7 @@ fn report_test(
         .panel(
             Panel::new("t [s]", "β − β̂ [rad]")
                 .title("error against the simulator's true sideslip (0.1 s samples)")
+                .y_range(-1.1 * true_peak, 1.1 * true_peak)
                 .series(Series::line("Observer 1", sampled(&et1)).colour(1))
                 .series(Series::line("Observer 2", sampled(&et2)).colour(2)),
         );
