@@ -46,16 +46,18 @@ pub fn axle_stiffness(t: &TyreParams, fz: f64) -> (f64, f64) {
 }
 
 /// The bicycle model of the simulated vehicle `p` in its linear regime:
-/// `m`, `iz`, `lf`, `lr` of the preset and, as `cf`/`cr`, the axle
-/// stiffnesses of [`axle_stiffness`] at the static loads.
+/// `m`, `iz`, `lf`, `lr` of the preset and, as `cf`/`cr`, its axle
+/// cornering stiffnesses `VehicleParams::cf`, `VehicleParams::cr` (twice
+/// the small-slip tyre slope at the static load and reference friction;
+/// for the EGV equal to [`axle_stiffness`], checked in the tests).
 pub fn linear_model(p: &VehicleParams) -> BicycleParams {
     BicycleParams {
         m: p.m,
         iz: p.iz,
         lf: p.lf,
         lr: p.lr,
-        cf: axle_stiffness(&p.tyre_front, p.fz_static_front()).0,
-        cr: axle_stiffness(&p.tyre_rear, p.fz_static_rear()).0,
+        cf: p.cf(),
+        cr: p.cr(),
     }
 }
 
@@ -256,7 +258,11 @@ mod tests {
             (model.m, model.iz, model.lf, model.lr),
             (p.m, p.iz, p.lf, p.lr)
         );
-        // The preset's stated axle stiffnesses.
+        // The same as the Magic Formula's 2·B·C·D and the preset's stated values.
+        let (cf_bcd, _) = axle_stiffness(&p.tyre_front, p.fz_static_front());
+        let (cr_bcd, _) = axle_stiffness(&p.tyre_rear, p.fz_static_rear());
+        assert!((model.cf - cf_bcd).abs() < 1e-9 * cf_bcd);
+        assert!((model.cr - cr_bcd).abs() < 1e-9 * cr_bcd);
         assert!((model.cf - 55_400.0).abs() < 1e-6 && (model.cr - 80_000.0).abs() < 1e-6);
         // Understeer: the yaw rate observes the sideslip (A₂₁ ≠ 0, Assumption A1).
         let a21 = (model.lr * model.cr - model.lf * model.cf) / model.iz;
