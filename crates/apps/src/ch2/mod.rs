@@ -105,6 +105,46 @@
 //! mismatch between its model and a real car; this simulator with a
 //! consistent model has too little of it.
 //!
+//! A further study, with the current dead zone and the identified model, of
+//! model mismatch a real test car has. Both observers were designed and run
+//! under identical conditions every time. The numbers are test 2's
+//! `‖e_β‖₂`, Observer 1 / Observer 2, seed 1 unless stated (without any
+//! mismatch: 0.140 / 0.108). In all of these runs Observer 1 still won test 1
+//! on both seeds of quick mode.
+//!
+//! * An unknown direct yaw moment from a left/right motor-torque imbalance of
+//!   ±5 / ±15 N·m per wheel (≈ ±47 / ±142 N·m of `M_z`, i.e. 3–10 % of the
+//!   150 N·m motor rating), with the sign alternating every 10 s, gave test 2
+//!   0.145 / 0.108 and 0.182 / 0.108. Observer 2's yaw-only switching
+//!   rejects it, while Observer 1's injection moves β̂.
+//! * A δ encoder scaling error (measured / actual 0.95 and 1.05) gave test 2
+//!   0.188 / 0.122 and 0.183 / 0.128.
+//! * Steering compliance, with the road-wheel angle `κ a_y` below the
+//!   measured one and `κ = 0.004` rad/(m/s²) (≈ 2.2°/g), gave test 2
+//!   0.255 / 0.152.
+//! * A process-disturbance channel `W = diag(w_β, w_r)` in `ν`, used for
+//!   both designs, was tried in an experimental version of the Theorem 2.4
+//!   LMI and its frozen certificate (not kept). With `w_β` = 3, Observer 2's gain stays small (`L(5
+//!   m/s)` = [−0.02, 0.16]); `w_β` = 0.1 and 1 change the norms by less
+//!   than 1 %. `w_β = w_r = 10` gives `L(5 m/s)` [7.7, 11.8] / [1.6, 5.5] and test 2
+//!   0.149 / 0.117. `w_r = 30` gives [5.2, 27.7] / [0.6, 23.0] and test 2
+//!   0.116 / 0.109. `w_r = 100` gives 0.109 / 0.108. Observer 1's gain always
+//!   stays the larger one.
+//! * With `w_r = 30`, adding the mismatches above: the yaw moment (±15 N·m)
+//!   and the encoder scaling (0.95) still lose test 2's 2-norm. Compliance
+//!   `κ = 0.004` wins every check in quick mode (test 2, seeds 1 and 2:
+//!   0.124 / 0.131 and 0.120 / 0.129, ∞-norms 0.0111 / 0.0119 and 0.0099 /
+//!   0.0105). It is not robust, though:
+//!   * The full run (5 seeds) loses the ∞-norm on seed 5 in test 1
+//!     (0.0593 vs 0.0582) and on seeds 4 and 5 in test 2 (0.0101 vs 0.0100,
+//!     0.0109 vs 0.0108).
+//!   * `κ = 0.002` loses the 2-norm in test 2 on 4 of 5 seeds.
+//!   * The compliance was also missing from the identification log, so the
+//!     design model does not see it. On a real car the identification would
+//!     absorb most of it into `c_f`.
+//!
+//!   That setup is therefore not used as the test configuration.
+//!
 //! # summary.json keys
 //!
 //! | key | meaning | unit |
