@@ -833,7 +833,7 @@ pub(crate) mod book {
                         RANGE_SPEEDS
                     ),
                     range: (v_min, v_max),
-                    gains_meaning: "K (1 × 4, [e_y, ė_y, e_ψ, ė_ψ])",
+                    gains_meaning: "K (1 × 4, δ_f = K [e, e_ψ, β, r]ᵀ)",
                     gains: d.design.gains.iter().map(rows_of).collect(),
                     gamma: d.design.gamma,
                     beta: None,

@@ -19,6 +19,9 @@
 //!   chapter-4 detector on the measurements, see [`crate::simulate_detector`].
 //! * **Output-feedback** designs (`output_feedback`, Thms 5.1/5.2) run the
 //!   chapter-5 yaw-rate controller, see [`crate::simulate_output_feedback`].
+//! * **Delayed-feedback** designs (`delayed_feedback`, Thm 6.1) run the
+//!   chapter-6 path-following feedback over the scenario's channel, see
+//!   [`crate::simulate_delayed`].
 //!   The other chapter 2, 4–7 designs are refused by name (exit 2).
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
@@ -408,6 +411,7 @@ pub fn run(
     let any = AnyDesign::read(design)?;
     let obs = observer.map(DesignFile::read).transpose()?;
     let progress = crate::progress::spinner(quiet, "simulating");
+    let mut extra: Vec<(String, Trace)> = Vec::new();
     let (trace, metrics, design_json, figure) = match &any {
         AnyDesign::Block(d) => {
             let c = run_case(&s, d, obs.as_ref())?;
@@ -454,6 +458,21 @@ pub fn run(
                 ("traces", c.figure),
             )
         }
+        AnyDesign::Book(d) if d.recipe == "delayed_feedback" => {
+            if observer.is_some() {
+                return Err(CliError::Usage(
+                    "--observer needs a state-feedback --design, not a delayed_feedback".into(),
+                ));
+            }
+            let c = crate::simulate_delayed::run_case(&s, d)?;
+            extra = c.extra;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
+            )
+        }
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };
     let mut csv = Vec::new();
@@ -487,6 +506,12 @@ pub fn run(
             }))?,
         ),
     ];
+    for (name, t) in &extra {
+        let mut csv = Vec::new();
+        t.write_csv(&mut csv)
+            .map_err(|e| CliError::Simulation(e.to_string()))?;
+        files.push((name.clone(), csv));
+    }
     files.extend(figure_files(figure.0, &figure.1)?);
     write_atomically(out, &files)?;
     progress.finish_and_clear();
