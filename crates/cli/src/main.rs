@@ -40,6 +40,7 @@ mod report;
 mod reproduce;
 mod sdp;
 mod simulate;
+mod simulate_constrained;
 mod simulate_delayed;
 mod simulate_detector;
 mod simulate_output_feedback;

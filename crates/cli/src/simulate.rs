@@ -22,6 +22,8 @@
 //! * **Delayed-feedback** designs (`delayed_feedback`, Thm 6.1) run the
 //!   chapter-6 path-following feedback over the scenario's channel, see
 //!   [`crate::simulate_delayed`].
+//! * **Input-constrained** designs (`input_constrained`, Thm 7.2) run the
+//!   chapter-7 controller stack, see [`crate::simulate_constrained`].
 //!   The other chapter 2, 4–7 designs are refused by name (exit 2).
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
@@ -465,6 +467,21 @@ pub fn run(
                 ));
             }
             let c = crate::simulate_delayed::run_case(&s, d)?;
+            extra = c.extra;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "input_constrained" => {
+            if observer.is_some() {
+                return Err(CliError::Usage(
+                    "--observer needs a state-feedback --design, not an input_constrained".into(),
+                ));
+            }
+            let c = crate::simulate_constrained::run_case(&s, d)?;
             extra = c.extra;
             (
                 c.trace,

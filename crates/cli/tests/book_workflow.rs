@@ -873,7 +873,7 @@ fn detector_error_paths_name_the_problem() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("row"), "{}", stderr(&o));
 
-    // Wrong design kinds: a chapter-7 design in simulate, replay and export.
+    // Wrong design kinds: a chapter-7 design in replay and export.
     let (o, ch7) = design_text(
         &dir,
         "ch7",
@@ -881,14 +881,6 @@ fn detector_error_paths_name_the_problem() {
     );
     ok(&o);
     for args in [
-        vec![
-            "simulate".to_string(),
-            example("scenario_sine.toml"),
-            "--design".into(),
-            s(&ch7),
-            "-o".into(),
-            s(&dir.join("w1")),
-        ],
         vec![
             "replay".to_string(),
             s(&log),

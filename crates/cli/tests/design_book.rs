@@ -166,7 +166,7 @@ fn simulate_refuses_a_chapter_design_by_name() {
     let path = scratch("refused.json");
     let o = lpvev(&[
         "design",
-        "examples/ch7_input_constrained.toml",
+        "examples/ch2_sliding_mode_observer.toml",
         "-o",
         path.to_str().unwrap(),
         "--quiet",
@@ -183,7 +183,7 @@ fn simulate_refuses_a_chapter_design_by_name() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("does not apply to a input_constrained design"),
+        err.contains("does not apply to a sliding_mode_observer design"),
         "{err}"
     );
 }
