@@ -235,11 +235,11 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             && reached
             && hold.max_sigma_after_reach_n <= 1.05 * lower.phi,
         format!(
-            "ramps 5 kN/s: η = (ϑ/R)(L − IΩ) − max|Ḟ_x0| = {:.0} N/s > 0 (Ω = {} rad/s², max |ω̇| in the layer {:.1}); |σ| ≤ Φ at {:?} s ≤ |σ₀|/η = {:.4} s; max |σ| afterwards {:.1} N ≤ 1.05 Φ; max |F_x − F_x0| {:.1} N",
+            "ramps 5 kN/s: η = (ϑ/R)(L − IΩ) − max|Ḟ_x0| = {:.0} N/s > 0 (Ω = {} rad/s², max |ω̇| in the layer {:.1}); |σ| ≤ Φ at {} ≤ |σ₀|/η = {:.4} s; max |σ| afterwards {:.1} N ≤ 1.05 Φ; max |F_x − F_x0| {:.1} N",
             hold.design_margin_n_per_s,
             wheel::OMEGA_DOT_BOUND,
             hold.max_omega_dot_in_layer,
-            hold.reach_s,
+            seconds_or_never(hold.reach_s),
             hold.predicted_reach_s,
             hold.max_sigma_after_reach_n,
             hold.max_force_error_after_reach_n
@@ -380,7 +380,12 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.check(
         "s1_uncontrolled_spins",
         s1u.spin_time_s.is_some_and(|t| t < 4.0),
-        format!("uncontrolled: |β| > 0.5 rad at {:?} s, max |β| = {:.2} rad, run stopped (|β| > 1) = {}", s1u.spin_time_s, s1u.max_abs_beta_rad, s1u.spun_out),
+        format!(
+            "uncontrolled: |β| > 0.5 rad at {}, max |β| = {:.2} rad, run stopped (|β| > 1) = {}",
+            seconds_or_never(s1u.spin_time_s),
+            s1u.max_abs_beta_rad,
+            s1u.spun_out
+        ),
     );
     out.check(
         "s1_controlled_stable",
@@ -1025,4 +1030,9 @@ fn wheel_figure(
         );
     }
     out.add_figure("wheel_smc", &fig)
+}
+
+/// `"2.610 s"`, or `"never"` for an event that did not happen.
+fn seconds_or_never(t: Option<f64>) -> String {
+    t.map_or_else(|| "never".to_owned(), |t| format!("{t:.3} s"))
 }
