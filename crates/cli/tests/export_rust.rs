@@ -12,33 +12,8 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn lpvev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lpvev"))
-        .args(args)
-        .output()
-        .expect("the lpvev binary runs")
-}
-
-fn ok(o: &Output) {
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn s(p: &Path) -> String {
-    p.to_string_lossy().into_owned()
-}
+mod common;
+use common::{example, lpvev, ok, s};
 
 fn find_rustc() -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;

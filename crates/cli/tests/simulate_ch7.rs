@@ -5,40 +5,11 @@
 //! `u_max`, and the metrics agree with the traces.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn lpvev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lpvev"))
-        .args(args)
-        .output()
-        .expect("the lpvev binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: &Output) {
-    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn s(p: &Path) -> String {
-    p.to_string_lossy().into_owned()
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("read json")).expect("valid json")
-}
+mod common;
+use common::{example, json, lpvev, ok, s, stderr};
 
 /// One named column of a CSV file.
 fn column(path: &Path, name: &str) -> Vec<f64> {
