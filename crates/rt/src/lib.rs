@@ -37,6 +37,7 @@ pub mod error;
 pub mod observer;
 pub mod output_feedback;
 pub mod real;
+pub mod sliding_mode;
 pub mod weights;
 pub mod wheel_force;
 
