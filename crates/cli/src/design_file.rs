@@ -295,7 +295,7 @@ pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
 /// Recipe names of chapters 2, 4–7: their design file is a
 /// [`BookDesignFile`]; `simulate`, `replay` and `export` run the
 /// `fault_detector`, `simulate` and `export` the `output_feedback`,
-/// `simulate` the `delayed_feedback` and `input_constrained`, and they
+/// `delayed_feedback` and `input_constrained`, and they
 /// refuse the others by name.
 pub const BOOK_RECIPES: [&str; 5] = [
     "sliding_mode_observer",
@@ -385,8 +385,8 @@ pub fn not_applicable(path: &Path, recipe: &str) -> CliError {
     let extra = match recipe {
         "fault_detector" => "; a fault_detector design runs with simulate, replay and export",
         "output_feedback" => "; an output_feedback design runs with simulate and export",
-        "delayed_feedback" => "; a delayed_feedback design runs with simulate",
-        "input_constrained" => "; an input_constrained design runs with simulate",
+        "delayed_feedback" => "; a delayed_feedback design runs with simulate and export",
+        "input_constrained" => "; an input_constrained design runs with simulate and export",
         _ => "",
     };
     CliError::Input {

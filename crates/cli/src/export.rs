@@ -15,8 +15,12 @@
 //!
 //! A `fault_detector` design exports its vertex data, gains and scheduling
 //! constants ([`crate::export_detector`]), an `output_feedback` design its
-//! controller matrices ([`crate::export_output_feedback`]); the other
-//! chapter 2, 4–7 designs are refused by name (exit 2).
+//! controller matrices ([`crate::export_output_feedback`]), a
+//! `delayed_feedback` design its gain, steering limit and step
+//! `δ_f = sat(K x)` ([`crate::export_delayed`]), an `input_constrained`
+//! design its vertex gains, weights and yaw-moment law
+//! `M_z = sat(Σᵢ ηᵢ(ρ) Kᵢ ξ)` ([`crate::export_constrained`]); a
+//! `sliding_mode_observer` design is refused by name (exit 2).
 //!
 //! Numbers are written in the shortest form that reads back to the same
 //! f64 (`{:?}` of Rust, which C's `strtod` parses exactly).
@@ -358,6 +362,14 @@ pub fn run(
         AnyDesign::Book(d) if d.recipe == "output_feedback" => (
             crate::export_output_feedback::c_header(&d)?,
             crate::export_output_feedback::rust_module(&d)?,
+        ),
+        AnyDesign::Book(d) if d.recipe == "delayed_feedback" => (
+            crate::export_delayed::c_header(&d)?,
+            crate::export_delayed::rust_module(&d)?,
+        ),
+        AnyDesign::Book(d) if d.recipe == "input_constrained" => (
+            crate::export_constrained::c_header(&d)?,
+            crate::export_constrained::rust_module(&d)?,
         ),
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };

@@ -27,6 +27,8 @@ mod design_ch3;
 mod design_file;
 mod error;
 mod export;
+mod export_constrained;
+mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
 mod norm;

@@ -873,31 +873,24 @@ fn detector_error_paths_name_the_problem() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("row"), "{}", stderr(&o));
 
-    // Wrong design kinds: a chapter-7 design in replay and export.
+    // Wrong design kind: a chapter-7 design in replay (export runs it,
+    // tests/export_book.rs; it refuses a sliding_mode_observer design).
     let (o, ch7) = design_text(
         &dir,
         "ch7",
         &std::fs::read_to_string(example("ch7_input_constrained.toml")).unwrap(),
     );
     ok(&o);
-    for args in [
-        vec![
-            "replay".to_string(),
-            s(&log),
-            "--design".into(),
-            s(&ch7),
-            "--map".into(),
-            s(&map),
-            "-o".into(),
-            s(&dir.join("w2")),
-        ],
-        vec![
-            "export".to_string(),
-            s(&ch7),
-            "--c".into(),
-            s(&dir.join("w3.h")),
-        ],
-    ] {
+    for args in [vec![
+        "replay".to_string(),
+        s(&log),
+        "--design".into(),
+        s(&ch7),
+        "--map".into(),
+        s(&map),
+        "-o".into(),
+        s(&dir.join("w2")),
+    ]] {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let o = lpvev(&refs);
         assert_eq!(o.status.code(), Some(2), "{args:?}");

@@ -1,0 +1,405 @@
+//! `lpvev export` of the chapter-6 (`delayed_feedback`) and chapter-7
+//! (`input_constrained`) example designs:
+//!
+//! * the C headers build with `cc -std=c99 -Wall -Werror` and a small C
+//!   driver's steps match an independent computation here: for chapter 6
+//!   `δ_f = sat(K x)` with the gain read from `design.json` and the
+//!   steering limit of the `car_ch6` preset; for chapter 7
+//!   `M_z = fade(vx) · sat(Σᵢ ηᵢ Kᵢ ξ)` with the vertex gains and `u_max`
+//!   of `design.json`, the weights of `lpvev_lpv`'s
+//!   `SchedulingMap::InverseSpeedRectangle` (a second implementation of
+//!   the bilinear weights) at the clipped speed, and the yaw reference of
+//!   `ch7::model::DesignData`; both also against the `lpvev-rt`
+//!   `Feedback` step the simulations run; to 1e-12, on inputs that
+//!   include saturated steps and clipped speeds (skipped only without `cc`);
+//! * the Rust modules build with `rustc` against `lpvev-rt` (warnings
+//!   denied) and a program using them gives the same steps (skipped only
+//!   without `rustc` or the `lpvev-rt` library);
+//! * a `sliding_mode_observer` design is still refused by name.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use lpvev_apps::ch7::model::DesignData;
+use lpvev_lpv::SchedulingMap;
+use lpvev_rt::controller::Feedback;
+use serde_json::Value;
+
+fn lpvev(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lpvev"))
+        .args(args)
+        .output()
+        .expect("the lpvev binary runs")
+}
+
+fn ok(o: &Output) {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn example(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn s(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lpvev-export-book-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn find_tool(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|p| p.join(name))
+        .find(|p| p.is_file())
+}
+
+/// The newest `liblpvev_rt-*.rlib` next to this test binary.
+fn find_rt() -> Option<(PathBuf, PathBuf)> {
+    let deps = std::env::current_exe().ok()?.parent()?.to_path_buf();
+    let newest = std::fs::read_dir(&deps)
+        .ok()?
+        .filter_map(Result::ok)
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.starts_with("liblpvev_rt-") && n.ends_with(".rlib")
+        })
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())?;
+    Some((newest.path(), deps))
+}
+
+/// Designs `spec` and exports it; the design file's JSON.
+fn design_and_export(dir: &Path, spec: &str, name: &str) -> Value {
+    let design = dir.join(format!("{name}.json"));
+    ok(&lpvev(&[
+        "design",
+        &example(spec),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    ok(&lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&dir.join(format!("{name}.h"))),
+        "--rust",
+        &s(&dir.join(format!("{name}.rs"))),
+        "--quiet",
+    ]));
+    serde_json::from_str(&std::fs::read_to_string(&design).unwrap()).unwrap()
+}
+
+/// Builds `main_c` (which includes the header) and feeds it `input`; the
+/// output lines split into numbers.  `None` without a C compiler.
+fn run_c(dir: &Path, name: &str, main_c: &str, input: &str) -> Option<Vec<Vec<f64>>> {
+    let Some(cc) = find_tool("cc") else {
+        eprintln!("no C compiler: skipping the C build");
+        return None;
+    };
+    let driver = dir.join(format!("{name}_main.c"));
+    std::fs::write(&driver, main_c).unwrap();
+    let exe = dir.join(format!("{name}_c"));
+    let o = Command::new(cc)
+        .args(["-std=c99", "-Wall", "-Werror", "-ffp-contract=off", "-o"])
+        .arg(&exe)
+        .arg(&driver)
+        .arg("-lm")
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    Some(run_exe(&exe, input))
+}
+
+fn run_exe(exe: &Path, input: &str) -> Vec<Vec<f64>> {
+    let mut child = Command::new(exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Write;
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(input.as_bytes())
+            .unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{} failed", exe.display());
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+/// Builds the exported module `name.rs` as a library (warnings denied) and
+/// a program `main_rs` using it; runs the program on `input`.  `None`
+/// without `rustc` or the `lpvev-rt` library.
+fn run_rust(dir: &Path, name: &str, main_rs: &str, input: &str) -> Option<Vec<Vec<f64>>> {
+    let (Some(rc), Some(rt)) = (find_tool("rustc"), find_rt()) else {
+        eprintln!("no rustc or no lpvev-rt library: skipping the Rust build");
+        return None;
+    };
+    let rustc = |args: &[&str]| {
+        Command::new(&rc)
+            .args(["--edition", "2021"])
+            .arg("--extern")
+            .arg(format!("lpvev_rt={}", rt.0.display()))
+            .arg("-L")
+            .arg(format!("dependency={}", rt.1.display()))
+            .args(args)
+            .output()
+            .expect("rustc runs")
+    };
+    let module = dir.join(format!("{name}.rs"));
+    ok(&rustc(&[
+        "--crate-type",
+        "lib",
+        "-D",
+        "warnings",
+        "--out-dir",
+        &s(dir),
+        &s(&module),
+    ]));
+    let main = dir.join(format!("{name}_main.rs"));
+    std::fs::write(&main, main_rs).unwrap();
+    let exe = dir.join(format!("{name}_rs"));
+    ok(&rustc(&["-O", "-o", &s(&exe), &s(&main)]));
+    Some(run_exe(&exe, input))
+}
+
+fn close(got: f64, want: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+        "{what}: export {got:?} vs independent {want:?}"
+    );
+}
+
+fn rows(v: &[Vec<f64>]) -> String {
+    v.iter()
+        .map(|r| {
+            r.iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+                + "\n"
+        })
+        .collect()
+}
+
+#[test]
+fn chapter_6_export_reproduces_the_saturated_state_feedback() {
+    let dir = scratch("ch6");
+    let d = design_and_export(&dir, "ch6_delayed_feedback.toml", "ch6");
+    let k: Vec<f64> = d["gains"][0][0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(k.len(), 4);
+    let dmax = lpvev_vehicle::presets::car_ch6().steering.delta_max;
+    let header = std::fs::read_to_string(dir.join("ch6.h")).unwrap();
+    assert!(
+        header.contains(&format!("LPVEV_DELTA_MAX = {dmax:?};")),
+        "{header}"
+    );
+    assert!(header.contains("LPVEV_TAU_MAX = 0.04;"), "{header}");
+    // Recorded states [e, e_ψ, β, r]: small, mixed-sign, and two far off
+    // the path whose K x exceeds ±δ_max.
+    let states: Vec<Vec<f64>> = vec![
+        vec![0.0, 0.0, 0.0, 0.0],
+        vec![0.12, -0.015, 0.004, 0.03],
+        vec![-0.4, 0.02, -0.01, -0.05],
+        vec![1.3, 0.11, 0.02, 0.2],
+        vec![12.0, 0.3, 0.05, 0.4],
+        vec![-9.5, -0.25, -0.04, -0.35],
+    ];
+    let rt = Feedback::new([[[k[0], k[1], k[2], k[3]]]], [-dmax], [dmax]).unwrap();
+    let mut want = Vec::new();
+    for x in &states {
+        let v: f64 = k.iter().zip(x).map(|(a, b)| a * b).sum();
+        let u = v.clamp(-dmax, dmax);
+        let c = rt.step(&[1.0], &[x[0], x[1], x[2], x[3]]).unwrap();
+        close(c.u[0], u, "lpvev-rt step");
+        assert_eq!(c.saturated, v.abs() > dmax);
+        want.push((u, v.abs() > dmax));
+    }
+    assert!(want.iter().filter(|w| w.1).count() >= 2, "saturated inputs");
+    assert!(want.iter().filter(|w| !w.1).count() >= 3, "linear inputs");
+    let input = rows(&states);
+    let check = |out: Vec<Vec<f64>>, what: &str| {
+        assert_eq!(out.len(), states.len(), "{what}");
+        for (i, (line, w)) in out.iter().zip(&want).enumerate() {
+            close(line[0], w.0, &format!("{what} state {i}"));
+            assert_eq!(line[1] != 0.0, w.1, "{what} state {i}: saturated flag");
+        }
+    };
+    if let Some(out) = run_c(
+        &dir,
+        "ch6",
+        "#include <stdio.h>\n#include \"ch6.h\"\n\
+         int main(void) {\n  double x[LPVEV_NX], delta;\n  int sat;\n\
+         while (scanf(\"%lf %lf %lf %lf\", &x[0], &x[1], &x[2], &x[3]) == 4) {\n\
+         if (lpvev_feedback_step(x, &delta, &sat)) return 3;\n\
+         printf(\"%.17g %d\\n\", delta, sat);\n  }\n\
+         x[0] = NAN;\n  if (lpvev_feedback_step(x, &delta, &sat) != -1) return 4;\n  return 0;\n}\n",
+        &input,
+    ) {
+        check(out, "C");
+    }
+    if let Some(out) = run_rust(
+        &dir,
+        "ch6",
+        "#[path = \"ch6.rs\"]\nmod ch6;\nuse std::io::BufRead;\n\
+         fn main() {\n    let f = ch6::feedback().unwrap();\n\
+         for l in std::io::stdin().lock().lines() {\n        \
+         let x: Vec<f64> = l.unwrap().split_whitespace().map(|t| t.parse().unwrap()).collect();\n        \
+         let c = f.step(&[1.0], &[x[0], x[1], x[2], x[3]]).unwrap();\n        \
+         println!(\"{:?} {}\", c.u[0], u8::from(c.saturated));\n    }\n    \
+         assert!(ch6::TAU_MAX > 0.0 && ch6::SAMPLE_PERIOD > 0.0 && ch6::DESIGN_SPEED >= ch6::V_MIN);\n}\n",
+        &input,
+    ) {
+        check(out, "Rust module");
+    }
+}
+
+#[test]
+fn chapter_7_export_reproduces_the_scheduled_saturated_yaw_moment() {
+    let dir = scratch("ch7");
+    let d = design_and_export(&dir, "ch7_input_constrained.toml", "ch7");
+    let gains: Vec<[f64; 2]> = d["gains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| [g[0][0].as_f64().unwrap(), g[0][1].as_f64().unwrap()])
+        .collect();
+    assert_eq!(gains.len(), 4);
+    let u_max = d["details"]["u_max"].as_f64().unwrap();
+    let (lo, hi) = (
+        d["scheduling"]["v_min_mps"].as_f64().unwrap(),
+        d["scheduling"]["v_max_mps"].as_f64().unwrap(),
+    );
+    assert!(d["scheduling"]["map"]
+        .as_str()
+        .unwrap()
+        .starts_with("InverseSpeedRectangle"));
+    let map = SchedulingMap::InverseSpeedRectangle {
+        v_min: lo,
+        v_max: hi,
+    };
+    let model = DesignData::default();
+    // Recorded inputs (vx, β, r − r_r, δ, μ): below the fade, in the fade,
+    // below / inside / above the scheduling range, and saturated moments.
+    let inputs: Vec<Vec<f64>> = vec![
+        vec![0.5, 0.01, 0.02, 0.05, 1.0],
+        vec![2.0, -0.02, 0.05, 0.1, 0.8],
+        vec![4.0, 0.005, -0.03, -0.04, 1.0],
+        vec![9.3, 0.012, -0.08, 0.03, 0.3],
+        vec![17.0, -0.004, 0.11, -0.02, 1.0],
+        vec![27.5, 0.02, 0.06, 0.01, 0.5],
+        vec![38.0, -0.01, -0.02, 0.005, 1.0],
+        vec![20.0, 0.3, -0.9, 0.08, 1.0],
+        vec![12.0, -0.25, 0.8, -0.1, 0.6],
+    ];
+    let k: [[[f64; 2]; 1]; 4] = std::array::from_fn(|i| [gains[i]]);
+    let rt = Feedback::new(k, [-u_max], [u_max]).unwrap();
+    let mut want = Vec::new();
+    for x in &inputs {
+        let (vx, xi, delta, mu) = (x[0], [x[1], x[2]], x[3], x[4]);
+        let eta = map.weights(&[vx.clamp(lo, hi)]).unwrap();
+        let v: f64 = (0..4)
+            .map(|i| eta[i] * (gains[i][0] * xi[0] + gains[i][1] * xi[1]))
+            .sum();
+        let fade = ((vx - 1.0) / 2.0).clamp(0.0, 1.0);
+        let u = v.clamp(-u_max, u_max);
+        let c = rt.step(&[eta[0], eta[1], eta[2], eta[3]], &xi).unwrap();
+        close(c.u[0], u, "lpvev-rt step");
+        want.push((
+            fade * u,
+            v.abs() > u_max,
+            model.yaw_reference(vx, delta, Some(mu)),
+        ));
+    }
+    assert!(want.iter().filter(|w| w.1).count() >= 2, "saturated inputs");
+    assert!(want.iter().filter(|w| !w.1).count() >= 5, "linear inputs");
+    let input = rows(&inputs);
+    let check = |out: Vec<Vec<f64>>, what: &str| {
+        assert_eq!(out.len(), inputs.len(), "{what}");
+        for (i, (line, w)) in out.iter().zip(&want).enumerate() {
+            close(line[0], w.0, &format!("{what} input {i}: M_z"));
+            assert_eq!(line[1] != 0.0, w.1, "{what} input {i}: saturated flag");
+            close(line[2], w.2, &format!("{what} input {i}: r_r"));
+        }
+    };
+    if let Some(out) = run_c(
+        &dir,
+        "ch7",
+        "#include <stdio.h>\n#include \"ch7.h\"\n\
+         int main(void) {\n  double vx, xi[LPVEV_NX], delta, mu, mz;\n  int sat;\n\
+         while (scanf(\"%lf %lf %lf %lf %lf\", &vx, &xi[0], &xi[1], &delta, &mu) == 5) {\n\
+         if (lpvev_yaw_moment(vx, xi, &mz, &sat)) return 3;\n\
+         printf(\"%.17g %d %.17g\\n\", mz, sat, lpvev_yaw_reference(vx, delta, mu));\n  }\n\
+         if (lpvev_yaw_moment(NAN, xi, &mz, &sat) != -1) return 4;\n  return 0;\n}\n",
+        &input,
+    ) {
+        check(out, "C");
+    }
+    if let Some(out) = run_rust(
+        &dir,
+        "ch7",
+        "#[path = \"ch7.rs\"]\nmod ch7;\nuse std::io::BufRead;\n\
+         fn main() {\n    let f = ch7::feedback().unwrap();\n\
+         for l in std::io::stdin().lock().lines() {\n        \
+         let x: Vec<f64> = l.unwrap().split_whitespace().map(|t| t.parse().unwrap()).collect();\n        \
+         let c = f.step(&ch7::eta(x[0]).unwrap(), &[x[1], x[2]]).unwrap();\n        \
+         println!(\"{:?} {} {:?}\", ch7::fade(x[0]) * c.u[0], u8::from(c.saturated), ch7::yaw_reference(x[0], x[3], x[4]));\n    }\n    \
+         assert!(ch7::GAMMA > 0.0 && ch7::GAMMA1 > 0.0 && ch7::U_MAX > 0.0);\n}\n",
+        &input,
+    ) {
+        check(out, "Rust module");
+    }
+}
+
+#[test]
+fn export_refuses_a_sliding_mode_observer_design_by_name() {
+    let dir = scratch("ch2");
+    let design = dir.join("ch2.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch2_sliding_mode_observer.toml"),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    let header = dir.join("ch2.h");
+    let o = lpvev(&["export", &s(&design), "--c", &s(&header)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("does not apply to a sliding_mode_observer design"),
+        "{err}"
+    );
+    assert!(!header.exists());
+}
