@@ -881,25 +881,30 @@ fn detector_error_paths_name_the_problem() {
         &std::fs::read_to_string(example("ch7_input_constrained.toml")).unwrap(),
     );
     ok(&o);
-    for args in [vec![
-        "replay".to_string(),
-        s(&log),
-        "--design".into(),
-        s(&ch7),
-        "--map".into(),
-        s(&map),
-        "-o".into(),
-        s(&dir.join("w2")),
-    ]] {
-        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-        let o = lpvev(&refs);
-        assert_eq!(o.status.code(), Some(2), "{args:?}");
-        assert!(
-            stderr(&o).contains("does not apply to a input_constrained design"),
-            "{}",
-            stderr(&o)
-        );
-    }
+    let o = lpvev(&[
+        "replay",
+        &s(&log),
+        "--design",
+        &s(&ch7),
+        "--map",
+        &s(&map),
+        "-o",
+        &s(&dir.join("w2")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("does not apply to a input_constrained design"),
+        "{}",
+        stderr(&o)
+    );
+    // ... and the chapter-7 design exports.
+    ok(&lpvev(&[
+        "export",
+        &s(&ch7),
+        "--c",
+        &s(&dir.join("w3.h")),
+        "--quiet",
+    ]));
     // A detector with --observer is a usage error.
     let o = lpvev(&[
         "simulate",
