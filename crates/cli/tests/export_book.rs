@@ -322,6 +322,8 @@ fn chapter_7_export_reproduces_the_scheduled_saturated_yaw_moment() {
         vec![38.0, -0.01, -0.02, 0.005, 1.0],
         vec![20.0, 0.3, -0.9, 0.08, 1.0],
         vec![12.0, -0.25, 0.8, -0.1, 0.6],
+        // Saturated inside the fade: fade · sat(v) = 0.75 u_max, not sat(fade · v).
+        vec![2.5, 0.3, -0.9, 0.05, 1.0],
     ];
     let k: [[[f64; 2]; 1]; 4] = std::array::from_fn(|i| [gains[i]]);
     let rt = Feedback::new(k, [-u_max], [u_max]).unwrap();
@@ -342,7 +344,7 @@ fn chapter_7_export_reproduces_the_scheduled_saturated_yaw_moment() {
             model.yaw_reference(vx, delta, Some(mu)),
         ));
     }
-    assert!(want.iter().filter(|w| w.1).count() >= 2, "saturated inputs");
+    assert!(want.iter().filter(|w| w.1).count() >= 3, "saturated inputs");
     assert!(want.iter().filter(|w| !w.1).count() >= 5, "linear inputs");
     let input = rows(&inputs);
     let check = |out: Vec<Vec<f64>>, what: &str| {
