@@ -82,13 +82,13 @@ fn matrices(d: &DesignFile) -> [Vec<&[Vec<f64>]>; 4] {
 pub(crate) fn c_weights(polytope: Polytope) -> String {
     let mut h = String::new();
     h.push_str(
-        "static double lpvev_clip(double x, double lo, double hi) {\n    \
+        "static inline double lpvev_clip(double x, double lo, double hi) {\n    \
          if (x > hi) return hi;\n    if (x >= lo) return x;\n    return lo;\n}\n\n",
     );
     h.push_str(
         "/* Scheduling weights eta(vx) (sum 1, >= 0); vx is clipped to the range.\n   \
          Returns 0, or -1 (eta untouched) when vx is not finite. */\n\
-         static int lpvev_weights(double vx, double eta[LPVEV_NV]) {\n    \
+         static inline int lpvev_weights(double vx, double eta[LPVEV_NV]) {\n    \
          if (!isfinite(vx)) return -1;\n",
     );
     match polytope {
@@ -205,7 +205,7 @@ pub fn c_header(d: &DesignFile) -> String {
              nu = y - C(eta) xhat;  xhat += h (A(eta) xhat + B(eta) u + L(eta) nu).\n   \
              Writes the innovation to nu_out. Returns 0, or -1 (xhat untouched) on\n   \
              non-finite inputs or result. */\n\
-             static int lpvev_observer_step(double xhat[LPVEV_NX], const double eta[LPVEV_NV],\n                               \
+             static inline int lpvev_observer_step(double xhat[LPVEV_NX], const double eta[LPVEV_NV],\n                               \
              const double u[LPVEV_NU], const double y[LPVEV_NY], double h,\n                               \
              double nu_out[LPVEV_NY]) {\n    \
              double yh[LPVEV_NY] = {0}, nu[LPVEV_NY], f[LPVEV_NX] = {0}, next[LPVEV_NX];\n    \
@@ -233,7 +233,7 @@ pub fn c_header(d: &DesignFile) -> String {
         BlockKind::StateFeedback => h.push_str(
             "/* Yaw-moment feedback M_z = sat(K(eta) z), z = [beta, r]; sets *saturated.\n   \
              Returns 0, or -1 on non-finite inputs or result. */\n\
-             static int lpvev_feedback_step(const double eta[LPVEV_NV], const double z[LPVEV_NX],\n                               \
+             static inline int lpvev_feedback_step(const double eta[LPVEV_NV], const double z[LPVEV_NX],\n                               \
              double lower, double upper, double *mz, int *saturated) {\n    \
              double v = 0.0;\n    int j, k;\n    \
              for (j = 0; j < LPVEV_NV; ++j) if (!isfinite(eta[j])) return -1;\n    \

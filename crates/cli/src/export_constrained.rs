@@ -131,7 +131,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
     h.push_str(
         "/* u = sat(sum_i eta_i K_i xi), |u| <= LPVEV_U_MAX; sets *saturated. Returns 0, or -1\n   \
          (outputs untouched) on non-finite inputs or sum. */\n\
-         static int lpvev_moment_step(const double eta[LPVEV_NV], const double xi[LPVEV_NX], double *u,\n                             \
+         static inline int lpvev_moment_step(const double eta[LPVEV_NV], const double xi[LPVEV_NX], double *u,\n                             \
          int *saturated) {\n    \
          double v = 0.0;\n    int j, k;\n    \
          for (j = 0; j < LPVEV_NV; ++j) if (!isfinite(eta[j])) return -1;\n    \
@@ -141,17 +141,17 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
          if (!isfinite(v)) return -1;\n    *u = lpvev_clip(v, -LPVEV_U_MAX, LPVEV_U_MAX);\n    \
          *saturated = *u != v;\n    return 0;\n}\n\n\
          /* Low-speed fade clamp((vx - 1)/2, 0, 1). */\n\
-         static double lpvev_fade(double vx) {\n    return lpvev_clip((vx - 1.0) / 2.0, 0.0, 1.0);\n}\n\n\
+         static inline double lpvev_fade(double vx) {\n    return lpvev_clip((vx - 1.0) / 2.0, 0.0, 1.0);\n}\n\n\
          /* The yaw-moment law: M_z = fade(vx) sat(K(eta(vx)) xi) [N m]; *saturated reports the\n   \
          clip before the fade. Returns 0, or -1 (outputs untouched) on non-finite inputs. */\n\
-         static int lpvev_yaw_moment(double vx, const double xi[LPVEV_NX], double *mz, int *saturated) {\n    \
+         static inline int lpvev_yaw_moment(double vx, const double xi[LPVEV_NX], double *mz, int *saturated) {\n    \
          double eta[LPVEV_NV], u;\n    int sat;\n    \
          if (lpvev_weights(vx, eta)) return -1;\n    \
          if (lpvev_moment_step(eta, xi, &u, &sat)) return -1;\n    \
          *mz = lpvev_fade(vx) * u;\n    *saturated = sat;\n    return 0;\n}\n\n\
          /* Desired yaw rate (7.64) [rad/s] from the speed vx [m/s], the steer angle delta [rad]\n   \
          and the road friction mu, limited to +-0.85 mu g / v. */\n\
-         static double lpvev_yaw_reference(double vx, double delta, double mu) {\n    \
+         static inline double lpvev_yaw_reference(double vx, double delta, double mu) {\n    \
          const double v = vx > 0.1 ? vx : 0.1;\n    \
          const double r = v * delta / (LPVEV_WHEELBASE * (1.0 + LPVEV_K_US * v * v));\n    \
          const double lim = 0.85 * mu * LPVEV_G / v;\n    \

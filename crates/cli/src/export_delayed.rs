@@ -109,11 +109,11 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
         k = x.k.iter().map(|&v| num(v)).collect::<Vec<_>>().join(", "),
     );
     h.push_str(
-        "static double lpvev_clip(double x, double lo, double hi) {\n    \
+        "static inline double lpvev_clip(double x, double lo, double hi) {\n    \
          if (x > hi) return hi;\n    if (x >= lo) return x;\n    return lo;\n}\n\n\
          /* Steering command delta_f = sat(K x) [rad]; sets *saturated. Returns 0, or -1\n   \
          (outputs untouched) on a non-finite state or K x. */\n\
-         static int lpvev_feedback_step(const double x[LPVEV_NX], double *delta, int *saturated) {\n    \
+         static inline int lpvev_feedback_step(const double x[LPVEV_NX], double *delta, int *saturated) {\n    \
          double s = 0.0, v;\n    int k;\n    \
          for (k = 0; k < LPVEV_NX; ++k) if (!isfinite(x[k])) return -1;\n    \
          for (k = 0; k < LPVEV_NX; ++k) s += LPVEV_K[0][k] * x[k];\n    \

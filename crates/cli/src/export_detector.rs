@@ -83,7 +83,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
     h.push_str(
         "/* Detector gain L(eta) = G2(eta)^-1 Lt(eta) (2 x 1). Returns 0, or -1 (l untouched)\n   \
          when eta is not finite or G2(eta) is singular. */\n\
-         static int lpvev_detector_gain(const double eta[LPVEV_NV], double l[2][1]) {\n    \
+         static inline int lpvev_detector_gain(const double eta[LPVEV_NV], double l[2][1]) {\n    \
          double g[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, t[2] = {0.0, 0.0}, det;\n    int j, i, k;\n    \
          for (j = 0; j < LPVEV_NV; ++j) if (!isfinite(eta[j])) return -1;\n    \
          for (j = 0; j < LPVEV_NV; ++j)\n        for (i = 0; i < 2; ++i) {\n            \

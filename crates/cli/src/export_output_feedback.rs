@@ -74,7 +74,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
     h.push_str(&c_weights(Polytope::TwoVertex));
     h.push_str(
         "/* The frozen controller at the weights eta (5.42). Returns 0, or -1 when eta is not finite. */\n\
-         static int lpvev_controller_at(const double eta[LPVEV_NV], double ak[2][2], double bk[2][1],\n                               \
+         static inline int lpvev_controller_at(const double eta[LPVEV_NV], double ak[2][2], double bk[2][1],\n                               \
          double ck[1][2]) {\n    int i, j, r, c;\n    \
          for (j = 0; j < LPVEV_NV; ++j) if (!isfinite(eta[j])) return -1;\n    \
          for (r = 0; r < 2; ++r) {\n        bk[r][0] = 0.0;\n        ck[0][r] = 0.0;\n        \

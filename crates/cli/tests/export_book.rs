@@ -18,47 +18,15 @@
 //! * a `sliding_mode_observer` design is still refused by name.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 use lpvev_apps::ch7::model::DesignData;
 use lpvev_lpv::SchedulingMap;
 use lpvev_rt::controller::Feedback;
 use serde_json::Value;
 
-fn lpvev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lpvev"))
-        .args(args)
-        .output()
-        .expect("the lpvev binary runs")
-}
-
-fn ok(o: &Output) {
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn s(p: &Path) -> String {
-    p.to_string_lossy().into_owned()
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lpvev-export-book-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{example, lpvev, ok, s, scratch};
 
 fn find_tool(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
@@ -256,6 +224,16 @@ fn chapter_6_export_reproduces_the_saturated_state_feedback() {
             assert_eq!(line[1] != 0.0, w.1, "{what} state {i}: saturated flag");
         }
     };
+    // Every function is `static inline`: a file that includes the header
+    // and uses none of them builds with -Wall -Werror.
+    if let Some(out) = run_c(
+        &dir,
+        "ch6_unused",
+        "#include \"ch6.h\"\nint main(void) { return 0; }\n",
+        "",
+    ) {
+        assert!(out.is_empty());
+    }
     if let Some(out) = run_c(
         &dir,
         "ch6",
@@ -355,6 +333,16 @@ fn chapter_7_export_reproduces_the_scheduled_saturated_yaw_moment() {
             close(line[2], w.2, &format!("{what} input {i}: r_r"));
         }
     };
+    // Every function is `static inline`: a file that includes the header
+    // and uses none of them builds with -Wall -Werror.
+    if let Some(out) = run_c(
+        &dir,
+        "ch7_unused",
+        "#include \"ch7.h\"\nint main(void) { return 0; }\n",
+        "",
+    ) {
+        assert!(out.is_empty());
+    }
     if let Some(out) = run_c(
         &dir,
         "ch7",
