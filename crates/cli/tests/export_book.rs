@@ -17,7 +17,7 @@
 //!   without `rustc` or the `lpvev-rt` library);
 //! * a `sliding_mode_observer` design is still refused by name.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
 use lpvev_apps::ch7::model::DesignData;
@@ -26,28 +26,7 @@ use lpvev_rt::controller::Feedback;
 use serde_json::Value;
 
 mod common;
-use common::{example, lpvev, ok, s, scratch};
-
-fn find_tool(name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|p| p.join(name))
-        .find(|p| p.is_file())
-}
-
-/// The newest `liblpvev_rt-*.rlib` next to this test binary.
-fn find_rt() -> Option<(PathBuf, PathBuf)> {
-    let deps = std::env::current_exe().ok()?.parent()?.to_path_buf();
-    let newest = std::fs::read_dir(&deps)
-        .ok()?
-        .filter_map(Result::ok)
-        .filter(|e| {
-            let n = e.file_name().to_string_lossy().into_owned();
-            n.starts_with("liblpvev_rt-") && n.ends_with(".rlib")
-        })
-        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())?;
-    Some((newest.path(), deps))
-}
+use common::{example, find_rt, find_tool, lpvev, ok, s, scratch};
 
 /// Designs `spec` and exports it; the design file's JSON.
 fn design_and_export(dir: &Path, spec: &str, name: &str) -> Value {

@@ -13,28 +13,7 @@ use std::process::{Command, Output};
 use serde_json::Value;
 
 mod common;
-use common::{example, lpvev, ok, s};
-
-fn find_rustc() -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|p| p.join("rustc"))
-        .find(|p| p.is_file())
-}
-
-/// The newest `liblpvev_rt-*.rlib` next to this test binary.
-fn find_rt() -> Option<(PathBuf, PathBuf)> {
-    let deps = std::env::current_exe().ok()?.parent()?.to_path_buf();
-    let newest = std::fs::read_dir(&deps)
-        .ok()?
-        .filter_map(Result::ok)
-        .filter(|e| {
-            let n = e.file_name().to_string_lossy().into_owned();
-            n.starts_with("liblpvev_rt-") && n.ends_with(".rlib")
-        })
-        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())?;
-    Some((newest.path(), deps))
-}
+use common::{example, find_rt, find_tool, lpvev, ok, s};
 
 fn rustc(rustc: &Path, rt: &(PathBuf, PathBuf), args: &[&str]) -> Output {
     Command::new(rustc)
@@ -85,7 +64,7 @@ fn exported_rust_modules_build_and_hold_the_design() {
     std::fs::create_dir_all(&dir).unwrap();
     let (detector, _) = export(&dir, "ch4_fault_detector.toml", "detector");
     let (controller, d5) = export(&dir, "ch5_output_feedback.toml", "controller");
-    let (Some(rc), Some(rt)) = (find_rustc(), find_rt()) else {
+    let (Some(rc), Some(rt)) = (find_tool("rustc"), find_rt()) else {
         eprintln!("no rustc or no lpvev-rt library: skipping the build");
         return;
     };

@@ -61,3 +61,25 @@ pub fn s(p: &Path) -> String {
 pub fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).expect("read json")).expect("valid json")
 }
+
+/// An executable on `PATH`.
+pub fn find_tool(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|p| p.join(name))
+        .find(|p| p.is_file())
+}
+
+/// The newest `liblpvev_rt-*.rlib` next to this test binary.
+pub fn find_rt() -> Option<(PathBuf, PathBuf)> {
+    let deps = std::env::current_exe().ok()?.parent()?.to_path_buf();
+    let newest = std::fs::read_dir(&deps)
+        .ok()?
+        .filter_map(Result::ok)
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.starts_with("liblpvev_rt-") && n.ends_with(".rlib")
+        })
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())?;
+    Some((newest.path(), deps))
+}
