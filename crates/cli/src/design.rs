@@ -550,7 +550,7 @@ pub(crate) mod book {
 
     use super::{rows_of, CliError, DesignSpec, RecipeSpec};
     use crate::design_file::{BookCertificateJson, BookDesignFile, BookSchedulingJson, FORMAT};
-    use crate::spec::design::DelayVariant;
+    use crate::spec::design::{DelayVariant, SwitchingForm, DEFAULT_EPS_Y};
     use crate::spec::quantity::Dim;
 
     fn failed<E: std::fmt::Display>(e: E) -> CliError {
@@ -636,12 +636,28 @@ pub(crate) mod book {
         let options = spec.options.resolve().map_err(bad)?;
         let (v_min, v_max) = sched.map.speed_range().unwrap_or((0.0, 0.0));
         let p = match &spec.recipe {
-            RecipeSpec::SlidingModeObserver { k_min, k_max } => {
+            RecipeSpec::SlidingModeObserver {
+                k_min,
+                k_max,
+                switching,
+                eps_y,
+            } => {
                 let mut cfg = ch2::design::DesignConfig::for_vehicle(&params);
                 cfg.v_range = (v_min, v_max);
                 cfg.k_range = (k_min.unwrap_or(0.9), k_max.unwrap_or(1.1));
+                let eps_y = match eps_y {
+                    Some(q) => q.si("recipe.eps_y", Dim::AngularRate).map_err(bad)?,
+                    None => DEFAULT_EPS_Y,
+                };
+                let switching = switching.unwrap_or(SwitchingForm::DeadZone);
                 let problem = ch2::design::problem(&cfg, true).map_err(failed)?;
                 let d = sliding_mode_observer(&problem, &cfg.options).map_err(failed)?;
+                let verts = d.problem.sys.vertices();
+                let unit = |i: usize| -> Vec<f64> {
+                    (0..verts.len())
+                        .map(|j| f64::from(u8::from(i == j)))
+                        .collect()
+                };
                 Parts {
                     theorem: "Theorem 2.1 (sliding-mode observer, Observer 1)".into(),
                     map: format!("{:?}", d.problem.sys.map()),
@@ -657,6 +673,19 @@ pub(crate) mod book {
                         "delta2": d.delta2,
                         "f": d.f.iter().map(rows_of).collect::<Vec<_>>(),
                         "p": rows_of(&d.p),
+                        "vertices": verts.iter().map(|v| json!({
+                            "a": rows_of(&v.a),
+                            "b1": rows_of(&v.b),
+                            "b2": rows_of(&v.e),
+                        })).collect::<Vec<_>>(),
+                        "c": rows_of(&verts[0].c),
+                        "psi": [d.psi[0], d.psi[1], d.psi[2]],
+                        "psi4": d.psi4,
+                        "zeta": d.zeta,
+                        "c1": (0..verts.len()).map(|i| d.c1(&unit(i))).collect::<Vec<_>>(),
+                        "c2": (0..verts.len()).map(|i| d.c2(&unit(i))).collect::<Vec<_>>(),
+                        "switching": switching,
+                        "eps_y_radps": eps_y,
                     }),
                     grid_holds: d.grid.holds(),
                     grid_points: d.grid.points.len(),

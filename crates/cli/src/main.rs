@@ -34,6 +34,7 @@ mod export_output_feedback;
 mod norm;
 mod online;
 mod online_detector;
+mod online_smo;
 mod output_dir;
 mod progress;
 mod replay;

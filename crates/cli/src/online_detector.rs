@@ -62,7 +62,10 @@ pub struct OnlineDetector {
     actuator: ActuatorModel,
 }
 
-fn matrix<const R: usize, const C: usize>(v: &Value, field: &str) -> Result<[[f64; C]; R], String> {
+pub(crate) fn matrix<const R: usize, const C: usize>(
+    v: &Value,
+    field: &str,
+) -> Result<[[f64; C]; R], String> {
     let bad = || format!("field `{field}`: expected {R}×{C} rows of finite numbers");
     let rows = v.as_array().ok_or_else(bad)?;
     if rows.len() != R {
@@ -81,7 +84,7 @@ fn matrix<const R: usize, const C: usize>(v: &Value, field: &str) -> Result<[[f6
     Ok(m)
 }
 
-fn four<const R: usize, const C: usize>(
+pub(crate) fn four<const R: usize, const C: usize>(
     items: &[Value],
     field: &str,
 ) -> Result<[[[f64; C]; R]; 4], String> {

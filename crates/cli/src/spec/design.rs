@@ -238,6 +238,13 @@ pub enum RecipeSpec {
         k_min: Option<f64>,
         /// Upper end of the weight-error range `kᵢ` (≥ 1); default 1.1.
         k_max: Option<f64>,
+        /// Form of the discontinuous terms (2.16) online (Remark 2.3):
+        /// `dead_zone` (the book, default) or `boundary_layer`.
+        switching: Option<SwitchingForm>,
+        /// Width `ε_y` of the dead zone / boundary layer on the yaw-rate
+        /// residual (> 0), e.g. `"0.01 rad/s"` or `"0.5 deg/s"`; default
+        /// 0.01 rad/s (as the chapter-2 study).
+        eps_y: Option<Quantity>,
     },
     /// Chapter 3: the finite-frequency H∞ sideslip observer (Thm 3.2 /
     /// Cor 3.1) of the `[vehicle]` bicycle model with the norm-bounded
@@ -314,6 +321,20 @@ pub enum Coupling {
     Decoupled,
 }
 
+/// How the sliding-mode observer's discontinuous terms treat small
+/// residuals online (Remark 2.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwitchingForm {
+    /// `φ₁ = φ₂ = 0` while `‖e_y‖ ≤ ε_y` (the book).
+    DeadZone,
+    /// `e_yᵀe_y → max(e_yᵀe_y, ε_y²)` (continuous).
+    BoundaryLayer,
+}
+
+/// Default `ε_y` of the sliding-mode observer [rad/s].
+pub const DEFAULT_EPS_Y: f64 = 0.01;
+
 /// Which Theorem 6.1 LMI the delayed-feedback recipe solves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -380,7 +401,15 @@ impl RecipeSpec {
         };
         match self {
             RecipeSpec::Observer { .. } => Ok(()),
-            RecipeSpec::SlidingModeObserver { k_min, k_max } => {
+            RecipeSpec::SlidingModeObserver {
+                k_min,
+                k_max,
+                eps_y,
+                ..
+            } => {
+                if let Some(q) = eps_y {
+                    positive(q, "recipe.eps_y", Dim::AngularRate)?;
+                }
                 number(
                     k_min,
                     "k_min",

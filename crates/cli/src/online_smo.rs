@@ -1,0 +1,303 @@
+//! The online part of a `sliding_mode_observer` design (Theorem 2.1, the
+//! observer (2.8) with the discontinuous terms (2.16)), run with
+//! `lpvev-rt`: `replay`, `simulate` and `export` go through
+//! [`smo_data`] and [`OnlineSmo`].
+//!
+//! Per step (`lpvev_rt::sliding_mode`):
+//!
+//! 1. the *measured* speed `v̂x` clipped to the design range, weights `α̂`
+//!    of the 4-vertex rectangle in `(1/v̂x, 1/v̂x²)`
+//!    (`lpvev_rt::sliding_mode::RectangleWeights`, the canonical vertex order
+//!    of the design file);
+//! 2. `L(α̂) = F(α̂)⁻¹ L̂(α̂)`, the switching gain
+//!    `κ = (c₁(α̂) + c₂(α̂) x̂ᵀx̂)/(2 e_yᵀe_y)` with the dead zone or boundary
+//!    layer `ε_y` of the design file, and the linearly implicit step of
+//!    `lpvev_rt::sliding_mode::SlidingModeObserver::step`.
+//!
+//! The design file carries everything the step needs under `details`:
+//! `vertices[j].a`, `.b1` (`Aⱼ`, `B₁ⱼ`), `c`, `f` (`Fⱼ`), `p`, `c1`, `c2`
+//! (`c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖²`, `c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²`), `switching`,
+//! `eps_y_radps`; `gains` are `L̂ⱼ`.
+
+use lpvev_rt::sliding_mode::{
+    RectangleWeights, SlidingModeData, SlidingModeObserver, SmoStep, Switching,
+};
+use lpvev_rt::RtError;
+use serde_json::Value;
+
+use crate::design_file::BookDesignFile;
+use crate::error::CliError;
+use crate::online_detector::four;
+use crate::spec::design::SwitchingForm;
+
+/// Number of vertices of the chapter-2 rectangle.
+pub const NV: usize = 4;
+
+/// Everything of a design file the online observer needs, checked.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoFileData {
+    /// `Aⱼ`.
+    pub a: [[[f64; 2]; 2]; NV],
+    /// `B₁ⱼ` (the steering angle `δ`).
+    pub b1: [[[f64; 1]; 2]; NV],
+    /// `Fⱼ`.
+    pub f: [[[f64; 2]; 2]; NV],
+    /// `L̂ⱼ`.
+    pub l_hat: [[[f64; 1]; 2]; NV],
+    /// `C` (the yaw rate).
+    pub c: [[f64; 2]; 1],
+    /// `P ≻ 0`.
+    pub p: [[f64; 2]; 2],
+    /// `c₁ⱼ` (≥ 0).
+    pub c1: [f64; NV],
+    /// `c₂ⱼ` (≥ 0).
+    pub c2: [f64; NV],
+    /// Dead zone or boundary layer.
+    pub switching: SwitchingForm,
+    /// `ε_y` [rad/s] (> 0).
+    pub eps_y: f64,
+    /// Lowest scheduling speed [m/s].
+    pub v_min: f64,
+    /// Highest scheduling speed [m/s].
+    pub v_max: f64,
+}
+
+impl SmoFileData {
+    /// The runtime switching form.
+    pub fn rt_switching(&self) -> Switching<f64> {
+        match self.switching {
+            SwitchingForm::DeadZone => Switching::DeadZone { eps_y: self.eps_y },
+            SwitchingForm::BoundaryLayer => Switching::BoundaryLayer { eps_y: self.eps_y },
+        }
+    }
+
+    /// The runtime data with the step `h` [s].
+    pub fn rt_data(&self, h: f64) -> SlidingModeData<f64, 2, 1, 1, NV> {
+        SlidingModeData {
+            a: self.a,
+            b1: self.b1,
+            f: self.f,
+            l_hat: self.l_hat,
+            c: self.c,
+            p: self.p,
+            c1: self.c1,
+            c2: self.c2,
+            h,
+            switching: self.rt_switching(),
+        }
+    }
+}
+
+fn constants(v: &Value, field: &str) -> Result<[f64; NV], String> {
+    let bad = || format!("field `{field}`: expected {NV} finite numbers ≥ 0 (one per vertex)");
+    let items = v.as_array().ok_or_else(bad)?;
+    if items.len() != NV {
+        return Err(bad());
+    }
+    let mut out = [0.0; NV];
+    for (o, x) in out.iter_mut().zip(items) {
+        *o = x
+            .as_f64()
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .ok_or_else(bad)?;
+    }
+    Ok(out)
+}
+
+/// Reads and checks the observer data of a `sliding_mode_observer` design
+/// file (errors name the field).
+pub fn smo_data(d: &BookDesignFile) -> Result<SmoFileData, String> {
+    if d.recipe != "sliding_mode_observer" {
+        return Err(format!(
+            "the design is a {} design, not a sliding_mode_observer",
+            d.recipe
+        ));
+    }
+    let x = &d.details;
+    let empty = Vec::new();
+    let verts = x["vertices"].as_array().unwrap_or(&empty);
+    let pick = |key: &str| verts.iter().map(|v| v[key].clone()).collect::<Vec<_>>();
+    let f = x["f"].as_array().unwrap_or(&empty);
+    let lh: Vec<Value> = d
+        .gains
+        .iter()
+        .map(|g| serde_json::to_value(g).unwrap_or(Value::Null))
+        .collect();
+    let switching: SwitchingForm =
+        serde_json::from_value(x["switching"].clone()).map_err(|_| {
+            format!(
+                "field `details.switching` = {}: expected \"dead_zone\" or \"boundary_layer\"",
+                x["switching"]
+            )
+        })?;
+    let eps_y = x["eps_y_radps"]
+        .as_f64()
+        .filter(|e| e.is_finite() && *e > 0.0)
+        .ok_or_else(|| {
+            format!(
+                "field `details.eps_y_radps` = {}: expected a finite number > 0",
+                x["eps_y_radps"]
+            )
+        })?;
+    let (v_min, v_max) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    if !(v_min.is_finite() && v_min > 0.0 && v_max.is_finite() && v_max > v_min) {
+        return Err(format!(
+            "field `scheduling`: v_min_mps = {v_min}, v_max_mps = {v_max}: need 0 < v_min < v_max"
+        ));
+    }
+    if !d.scheduling.map.starts_with("InverseSpeedRectangle") {
+        return Err(format!(
+            "field `scheduling.map` = \"{}\": the sliding-mode observer runs on the InverseSpeedRectangle map",
+            d.scheduling.map
+        ));
+    }
+    Ok(SmoFileData {
+        a: four(&pick("a"), "details.vertices[].a")?,
+        b1: four(&pick("b1"), "details.vertices[].b1")?,
+        f: four(f, "details.f")?,
+        l_hat: four(&lh, "gains")?,
+        c: crate::online_detector::matrix(&x["c"], "details.c")?,
+        p: crate::online_detector::matrix(&x["p"], "details.p")?,
+        c1: constants(&x["c1"], "details.c1")?,
+        c2: constants(&x["c2"], "details.c2")?,
+        switching,
+        eps_y,
+        v_min,
+        v_max,
+    })
+}
+
+fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
+    move |e| CliError::Runtime(format!("{what}: {e:?}"))
+}
+
+/// The sliding-mode observer of a design file: weights from the measured
+/// speed, then the `lpvev-rt` step.
+#[derive(Clone, Copy, Debug)]
+pub struct OnlineSmo {
+    data: SmoFileData,
+    weights: RectangleWeights<f64>,
+    obs: SlidingModeObserver<f64, 2, 1, 1, NV>,
+    h: f64,
+}
+
+impl OnlineSmo {
+    /// The observer of `d` from `x̂ = 0` with the step `h` [s].
+    pub fn new(d: &BookDesignFile, h: f64) -> Result<Self, CliError> {
+        let data = smo_data(d).map_err(CliError::Usage)?;
+        let weights = RectangleWeights::new(data.v_min, data.v_max).map_err(rt("weights"))?;
+        let obs = SlidingModeObserver::new(data.rt_data(h), [0.0; 2]).map_err(rt("observer"))?;
+        Ok(OnlineSmo {
+            data,
+            weights,
+            obs,
+            h,
+        })
+    }
+
+    /// The estimate `x̂ = [β̂, r̂]`.
+    pub fn state(&self) -> [f64; 2] {
+        *self.obs.state()
+    }
+
+    /// The data read from the design file.
+    pub fn data(&self) -> &SmoFileData {
+        &self.data
+    }
+
+    /// Changes the step (keeping `x̂`).
+    pub fn set_step(&mut self, h: f64) -> Result<(), CliError> {
+        if h == self.h {
+            return Ok(());
+        }
+        let x = self.state();
+        self.obs = SlidingModeObserver::new(self.data.rt_data(h), x).map_err(rt("observer"))?;
+        self.h = h;
+        Ok(())
+    }
+
+    /// One step with the measured speed `vx` [m/s], steering angle `δ`
+    /// [rad] and yaw rate `y` [rad/s]; errors leave `x̂` unchanged.
+    pub fn step(&mut self, vx: f64, delta: f64, y: f64) -> Result<SmoStep<f64, 1>, RtError> {
+        let alpha = self.weights.weights(vx)?;
+        self.obs.step(&alpha, &[delta], &[y])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::design::DesignSpec;
+    use std::sync::OnceLock;
+
+    fn design() -> &'static BookDesignFile {
+        static D: OnceLock<BookDesignFile> = OnceLock::new();
+        D.get_or_init(|| {
+            let spec: DesignSpec = toml::from_str(include_str!(
+                "../../../examples/ch2_sliding_mode_observer.toml"
+            ))
+            .expect("spec");
+            crate::design::book::design(&spec).expect("design")
+        })
+    }
+
+    #[test]
+    fn a_corrupted_field_is_named() {
+        let mut d = design().clone();
+        d.details["c1"] = serde_json::json!([1.0, 2.0, -3.0, 4.0]);
+        let e = smo_data(&d).unwrap_err();
+        assert!(e.contains("details.c1"), "{e}");
+        let mut d = design().clone();
+        d.details["switching"] = serde_json::json!("sometimes");
+        let e = smo_data(&d).unwrap_err();
+        assert!(
+            e.contains("details.switching") && e.contains("sometimes"),
+            "{e}"
+        );
+        let mut d = design().clone();
+        d.details["vertices"][2]["b1"] = serde_json::json!([[1.0]]);
+        let e = smo_data(&d).unwrap_err();
+        assert!(
+            e.contains("details.vertices[2].b1") || e.contains("b1"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_constants_are_the_design_formulas() {
+        // Independent truth: c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖² and c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²
+        // recomputed from the written P, B₂ⱼ, ψ, ζ (‖·‖ of a 2-vector).
+        let d = design();
+        let x = &d.details;
+        let s = smo_data(d).unwrap();
+        let num = |v: &Value| v.as_f64().unwrap();
+        let (psi1, psi3, psi4, delta2) = (
+            num(&x["psi"][0]),
+            num(&x["psi"][2]),
+            num(&x["psi4"]),
+            num(&x["delta2"]),
+        );
+        for j in 0..NV {
+            let b2 = [
+                num(&x["vertices"][j]["b2"][0][0]),
+                num(&x["vertices"][j]["b2"][1][0]),
+            ];
+            let pb = [
+                s.p[0][0] * b2[0] + s.p[0][1] * b2[1],
+                s.p[1][0] * b2[0] + s.p[1][1] * b2[1],
+            ];
+            let c1 = delta2 * delta2 / psi3 * (pb[0] * pb[0] + pb[1] * pb[1]);
+            let zeta = num(&x["zeta"][j]);
+            let c2 = psi1 * (1.0 + psi4) * zeta * zeta;
+            assert!(
+                (s.c1[j] - c1).abs() <= 1e-9 * c1.abs(),
+                "c1[{j}] {} vs {c1}",
+                s.c1[j]
+            );
+            assert!((s.c2[j] - c2).abs() <= 1e-12 * c2.abs().max(1.0), "c2[{j}]");
+        }
+        assert_eq!(s.c, [[0.0, 1.0]]);
+        assert_eq!(s.switching, SwitchingForm::DeadZone);
+        assert_eq!(s.eps_y, crate::spec::design::DEFAULT_EPS_Y);
+    }
+}
