@@ -47,6 +47,7 @@ mod simulate_constrained;
 mod simulate_delayed;
 mod simulate_detector;
 mod simulate_output_feedback;
+mod simulate_smo;
 mod spec;
 
 use std::path::PathBuf;

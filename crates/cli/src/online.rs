@@ -187,6 +187,61 @@ impl OnlineObserver {
     }
 }
 
+/// A sideslip observer with the estimate `x̂ = [β̂, r̂]` and the measured
+/// yaw rate as output, as `replay` and `simulate` run it: the Luenberger
+/// observers of chapters 1 and 3 ([`OnlineObserver`]) and the chapter-2
+/// sliding-mode observer ([`crate::online_smo::OnlineSmo`]).
+pub trait SideslipObserver {
+    /// `x̂ = [β̂, r̂]`.
+    fn estimate(&self) -> [f64; NX];
+    /// `C x̂` (the estimated yaw rate).
+    fn output(&self) -> f64;
+    /// Changes the step `h` [s], keeping `x̂`.
+    fn change_step(&mut self, h: f64) -> Result<(), CliError>;
+    /// One step with the measured speed `vx`, yaw moment `M_z`, steering
+    /// angle `δ` and yaw rate `y`: `(innovation y − C x̂, switching gain κ)`
+    /// (`κ = 0` for a Luenberger observer).
+    fn advance(&mut self, vx: f64, mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError>;
+}
+
+impl SideslipObserver for OnlineObserver {
+    fn estimate(&self) -> [f64; NX] {
+        self.state()
+    }
+    fn output(&self) -> f64 {
+        let x = self.state();
+        let c = each!(&self.inner, o => o.data().c[0][0]);
+        c[0] * x[0] + c[1] * x[1]
+    }
+    fn change_step(&mut self, h: f64) -> Result<(), CliError> {
+        self.set_step(h)
+    }
+    fn advance(&mut self, vx: f64, mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError> {
+        let (nu, _) = self.step(vx, [mz, delta], [y])?;
+        Ok((nu[0], 0.0))
+    }
+}
+
+impl SideslipObserver for crate::online_smo::OnlineSmo {
+    fn estimate(&self) -> [f64; NX] {
+        self.state()
+    }
+    fn output(&self) -> f64 {
+        let x = self.state();
+        let c = self.data().c[0];
+        c[0] * x[0] + c[1] * x[1]
+    }
+    fn change_step(&mut self, h: f64) -> Result<(), CliError> {
+        self.set_step(h)
+    }
+    /// `M_z` is not an input of the chapter-2 observer (it is the unknown
+    /// disturbance `ω` of (2.8)).
+    fn advance(&mut self, vx: f64, _mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError> {
+        let s = self.step(vx, delta, y)?;
+        Ok((s.innovation[0], s.kappa))
+    }
+}
+
 impl From<Observer<f64, NX, NU, NY, 2>> for AnyObserver {
     fn from(o: Observer<f64, NX, NU, NY, 2>) -> Self {
         AnyObserver::V2(o)

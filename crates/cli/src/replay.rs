@@ -33,14 +33,15 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
 
-use lpvev_apps::metrics::rms;
+use lpvev_apps::metrics::{norm2, norm_inf, rms, sample_every};
 use lpvev_apps::plot::{Figure, Panel, Series};
 use serde_json::{json, Map, Value};
 
 use crate::csv_log::{check_time, line_of_row, read_columns};
 use crate::design_file::{not_applicable, AnyDesign, DesignFile};
 use crate::error::CliError;
-use crate::online::OnlineObserver;
+use crate::online::{OnlineObserver, SideslipObserver};
+use crate::online_smo::OnlineSmo;
 use crate::output_dir::write_atomically;
 use crate::replay_detector::DetectorArgs;
 use crate::spec::columns::{ColumnMap, Columns};
@@ -73,14 +74,30 @@ fn uses_steering(d: &DesignFile) -> bool {
     )
 }
 
-/// Replays `text` (the log read from `log`) with the map `cols`.
+/// Replays `text` (the log read from `log`) with the map `cols` through
+/// the observer of `d`.
 pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<Replay, CliError> {
+    let mut obs = OnlineObserver::new(d, H_MAX)?;
+    replay_with(log, text, cols, &mut obs, uses_steering(d), false)
+}
+
+/// Replays `text` through `obs` (which starts from its current `x̂`);
+/// `needs_steering`: the observer's known input includes `δ`; `kappa`: the
+/// observer has switching terms (a `kappa_1ps` column and the
+/// `switching_active_fraction` metric).
+pub fn replay_with(
+    log: &Path,
+    text: &str,
+    cols: &Columns,
+    obs: &mut dyn SideslipObserver,
+    needs_steering: bool,
+    kappa: bool,
+) -> Result<Replay, CliError> {
     let input = |message: String| CliError::Input {
         path: log.to_path_buf(),
         message,
     };
-    let mut obs = OnlineObserver::new(d, H_MAX)?;
-    let steering = match (&cols.steering, uses_steering(d)) {
+    let steering = match (&cols.steering, needs_steering) {
         (Some(c), _) => Some(c),
         (None, false) => None,
         (None, true) => return Err(CliError::Usage(
@@ -129,6 +146,9 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
     ]
     .map(String::from)
     .to_vec();
+    if kappa {
+        columns.push("kappa_1ps".into());
+    }
     if slot[2].is_some() {
         columns.extend(["beta_ref_rad".into(), "beta_error_rad".into()]);
     }
@@ -137,8 +157,9 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
     }
     let mut rows = Vec::with_capacity(n);
     let (mut innov, mut eb, mut er, mut bref) = (vec![], vec![], vec![], vec![]);
+    let (mut steps_total, mut steps_active) = (0usize, 0usize);
     for i in 0..n {
-        let x = obs.state();
+        let x = obs.estimate();
         let delta = get(0, i).unwrap_or(0.0);
         let mz = get(1, i).unwrap_or(0.0);
         let (h, steps) = if i + 1 < n {
@@ -155,11 +176,11 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
         } else {
             (0.0, 0)
         };
-        let mut nu0 = f64::NAN;
+        let (mut nu0, mut kappa0) = (f64::NAN, 0.0);
         if steps > 0 {
-            obs.set_step(h)?;
+            obs.change_step(h)?;
             for s in 0..steps {
-                let (nu, _) = obs.step(vx[i], [mz, delta], [r[i]]).map_err(|e| {
+                let (nu, k) = obs.advance(vx[i], mz, delta, r[i]).map_err(|e| {
                     input(format!(
                         "row {} (line {}): the observer step failed ({e:?})",
                         i + 1,
@@ -167,11 +188,13 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
                     ))
                 })?;
                 if s == 0 {
-                    nu0 = nu[0];
+                    (nu0, kappa0) = (nu, k);
                 }
+                steps_total += 1;
+                steps_active += usize::from(k > 0.0);
             }
         } else {
-            nu0 = r[i] - obs_output(d, x);
+            nu0 = r[i] - obs.output();
         }
         innov.push(nu0);
         let mut row = vec![
@@ -186,6 +209,9 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
             x[1],
             nu0,
         ];
+        if kappa {
+            row.push(kappa0);
+        }
         if let Some(b) = get(2, i) {
             row.extend([b, b - x[0]]);
             eb.push(b - x[0]);
@@ -201,6 +227,12 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
     m.insert("rows".into(), json!(n));
     m.insert("duration_s".into(), json!(t[n - 1] - t[0]));
     m.insert("innovation_rms_radps".into(), json!(rms(&innov)));
+    if kappa {
+        m.insert(
+            "switching_active_fraction".into(),
+            json!(steps_active as f64 / steps_total.max(1) as f64),
+        );
+    }
     if !eb.is_empty() {
         m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
         m.insert(
@@ -208,6 +240,9 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
             json!(eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
         );
         m.insert("beta_ref_rms_rad".into(), json!(rms(&bref)));
+        let (n2, ninf) = book_norms(t, &eb);
+        m.insert("beta_error_norm2_rad".into(), json!(n2));
+        m.insert("beta_error_norm_inf_rad".into(), json!(ninf));
     }
     if !er.is_empty() {
         m.insert("r_error_rms_radps".into(), json!(rms(&er)));
@@ -219,10 +254,18 @@ pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<
     })
 }
 
-/// `C x̂` with the (vertex-independent) output row of the bicycle observer.
-fn obs_output(d: &DesignFile, x: [f64; 2]) -> f64 {
-    let c = &d.vertices[0].c[0];
-    c[0] * x[0] + c[1] * x[1]
+/// Sampling period of the book's error norms (Tables 2.1/2.2) [s].
+pub const NORM_PERIOD: f64 = 0.1;
+
+/// The book's norms of an error trace `e(t)`: `(√Σₖ e(t_k)², maxₖ |e(t_k)|)`
+/// over `t_k = t₀ + 0.1 k`, `k ≥ 1` (the sample at `t₀` is the initial
+/// guess, the same for every observer).
+pub fn book_norms(t: &[f64], e: &[f64]) -> (f64, f64) {
+    let s: Vec<f64> = sample_every(t, e, NORM_PERIOD)
+        .into_iter()
+        .skip(1)
+        .collect();
+    (norm2(&s), norm_inf(&s))
 }
 
 /// CSV text of a table (shortest round-trip numbers).
@@ -241,7 +284,9 @@ pub fn csv_text(columns: &[String], rows: &[Vec<f64>]) -> String {
     s
 }
 
-fn figure(d: &DesignFile, rp: &Replay) -> Figure {
+/// The estimates against the log; `eps_y`: the dead-zone / boundary-layer
+/// width of a sliding-mode observer (adds the residual panel with `±ε_y`).
+fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
     let col = |name: &str| rp.columns.iter().position(|c| c == name);
     let series = |k: usize| rp.rows.iter().map(move |r| (r[0], r[k].to_degrees()));
     let mut beta = Panel::new("t [s]", "β [deg]").title("sideslip estimate");
@@ -256,10 +301,19 @@ fn figure(d: &DesignFile, rp: &Replay) -> Figure {
     if let Some(k) = col("r_ref_radps") {
         r = r.series(Series::line("r (reference)", series(k)));
     }
-    Figure::new(format!("{} — log replay", d.theorem))
+    let mut fig = Figure::new(format!("{theorem} — log replay"))
         .panel(beta)
-        .panel(r)
-        .panel(
+        .panel(r);
+    if let Some(eps) = eps_y {
+        fig = fig.panel(
+            Panel::new("t [s]", "e_y [deg/s]")
+                .title("yaw-rate residual and the switching band ±ε_y")
+                .series(Series::points("e_y = r − r̂", series(9)))
+                .hline(eps.to_degrees(), format!("+ε_y = {eps} rad/s"))
+                .hline(-eps.to_degrees(), "−ε_y"),
+        );
+    }
+    fig.panel(
             Panel::new("t [s]", "vx [m/s]")
                 .title("speed (scheduling parameter)")
                 .series(Series::line("vx", rp.rows.iter().map(|r| (r[0], r[1])))),
@@ -288,7 +342,14 @@ pub fn run(
     let (rp, design_json, figure) = match &any {
         AnyDesign::Block(d) => {
             let rp = replay(log, &text, &cols, d)?;
-            let fig = figure(d, &rp);
+            let fig = figure(&d.theorem, &rp, None);
+            (rp, serde_json::to_vec_pretty(d)?, ("traces", fig))
+        }
+        AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => {
+            let mut obs = OnlineSmo::new(d, H_MAX)?;
+            let eps = obs.data().eps_y;
+            let rp = replay_with(log, &text, &cols, &mut obs, true, true)?;
+            let fig = figure(&d.theorem, &rp, Some(eps));
             (rp, serde_json::to_vec_pretty(d)?, ("traces", fig))
         }
         AnyDesign::Book(d) if d.recipe == "fault_detector" => {

@@ -61,30 +61,54 @@ use serde_json::{json, Map, Value};
 
 use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile};
 use crate::error::CliError;
-use crate::online::{OnlineFeedback, OnlineObserver};
+use crate::online::{OnlineFeedback, OnlineObserver, SideslipObserver};
 use crate::output_dir::write_atomically;
 use crate::replay_detector::DetectorArgs;
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
 use crate::spec::{in_file, read_toml};
 
-/// The observer as a simulator block.
-struct ObserverBlock {
-    obs: OnlineObserver,
-    period: f64,
-    steering_ratio: f64,
-    innovation: f64,
-    error: bool,
+/// A sideslip observer as a simulator block: one step per period with the
+/// measured speed `speed(y)`, the encoder steering angle `δ_sw/i_s` and the
+/// gyro yaw rate; `M_z = 0`.
+pub(crate) struct ObserverBlock<O: SideslipObserver> {
+    pub obs: O,
+    pub period: f64,
+    pub steering_ratio: f64,
+    /// The scheduling speed measurement.
+    pub speed: fn(&Measurement) -> f64,
+    /// Log a `kappa_1ps` column (observers with switching terms).
+    pub log_kappa: bool,
+    pub innovation: f64,
+    pub kappa: f64,
+    pub error: bool,
 }
 
-impl Controller for ObserverBlock {
+impl<O: SideslipObserver> ObserverBlock<O> {
+    /// The block of `obs` stepped every `period` [s].
+    pub fn new(obs: O, period: f64, steering_ratio: f64, speed: fn(&Measurement) -> f64) -> Self {
+        ObserverBlock {
+            obs,
+            period,
+            steering_ratio,
+            speed,
+            log_kappa: false,
+            innovation: 0.0,
+            kappa: 0.0,
+            error: false,
+        }
+    }
+}
+
+impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     fn period(&self) -> f64 {
         self.period
     }
     fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
         let delta = y.delta_sw / self.steering_ratio;
-        match self.obs.step(y.vx_wheel, [0.0, delta], [y.r]) {
-            Ok((nu, _)) => {
-                self.innovation = nu[0];
+        match self.obs.advance((self.speed)(y), 0.0, delta, y.r) {
+            Ok((nu, kappa)) => {
+                self.innovation = nu;
+                self.kappa = kappa;
                 self.error = false;
             }
             Err(_) => self.error = true,
@@ -92,18 +116,22 @@ impl Controller for ObserverBlock {
         ControlOutput::default()
     }
     fn log_columns(&self) -> Vec<String> {
-        [
-            "beta_hat_rad",
-            "r_hat_radps",
-            "innovation_radps",
-            "rt_error",
-        ]
-        .map(String::from)
-        .to_vec()
+        let mut c: Vec<String> = ["beta_hat_rad", "r_hat_radps", "innovation_radps"]
+            .map(String::from)
+            .to_vec();
+        if self.log_kappa {
+            c.push("kappa_1ps".into());
+        }
+        c.push("rt_error".into());
+        c
     }
     fn log_values(&self, out: &mut Vec<f64>) {
-        let x = self.obs.state();
-        out.extend_from_slice(&[x[0], x[1], self.innovation, f64::from(u8::from(self.error))]);
+        let x = self.obs.estimate();
+        out.extend_from_slice(&[x[0], x[1], self.innovation]);
+        if self.log_kappa {
+            out.push(self.kappa);
+        }
+        out.push(f64::from(u8::from(self.error)));
     }
 }
 
@@ -230,13 +258,12 @@ pub fn run_case(
     }
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let block: Box<dyn Controller> = match d.kind {
-        BlockKind::Observer => Box::new(ObserverBlock {
-            obs: OnlineObserver::new(d, s.step)?,
-            period: s.step,
-            steering_ratio: s.params.steering_ratio,
-            innovation: 0.0,
-            error: false,
-        }),
+        BlockKind::Observer => Box::new(ObserverBlock::new(
+            OnlineObserver::new(d, s.step)?,
+            s.step,
+            s.params.steering_ratio,
+            |y| y.vx_wheel,
+        )),
         BlockKind::StateFeedback => {
             let p = &s.params;
             let limit = p.motor.t_max * (p.tf + p.tr) / p.re;
@@ -258,31 +285,10 @@ pub fn run_case(
     let summary = sim.run().map_err(sim_err)?;
     let trace = sim.trace().clone();
     let beta = col(&trace, "beta_rad")?;
-    let r = col(&trace, "r_radps")?;
-    let mut m = Map::new();
-    m.insert("t_end_s".into(), json!(summary.t_end));
-    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
-    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
-    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
-    m.insert("final_vx_mps".into(), json!(summary.final_vx));
-    m.insert("spun_out".into(), json!(summary.spun_out));
-    m.insert("beta_rms_rad".into(), json!(rms(&beta)));
-    let rt_errors = col(&trace, "rt_error")?
-        .iter()
-        .filter(|&&e| e != 0.0)
-        .count();
-    m.insert("rt_errors".into(), json!(rt_errors));
+    let mut m = base_metrics(&summary, &trace)?;
     let mut baseline = None;
     match d.kind {
-        BlockKind::Observer => {
-            let bh = col(&trace, "beta_hat_rad")?;
-            let rh = col(&trace, "r_hat_radps")?;
-            let eb: Vec<f64> = beta.iter().zip(&bh).map(|(a, b)| a - b).collect();
-            let er: Vec<f64> = r.iter().zip(&rh).map(|(a, b)| a - b).collect();
-            m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
-            m.insert("beta_error_max_rad".into(), json!(max_abs(&eb)));
-            m.insert("r_error_rms_radps".into(), json!(rms(&er)));
-        }
+        BlockKind::Observer => observer_metrics(&mut m, &trace)?,
         BlockKind::StateFeedback => {
             let mz = col(&trace, "mz_cmd_nm")?;
             let sat = col(&trace, "mz_saturated")?;
@@ -314,33 +320,86 @@ pub fn run_case(
     })
 }
 
+/// The metrics every run has (keys of the module doc's first rows).
+pub(crate) fn base_metrics(
+    summary: &lpvev_vehicle::closed_loop::RunSummary,
+    trace: &Trace,
+) -> Result<Map<String, Value>, CliError> {
+    let beta = col(trace, "beta_rad")?;
+    let r = col(trace, "r_radps")?;
+    let mut m = Map::new();
+    m.insert("t_end_s".into(), json!(summary.t_end));
+    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
+    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
+    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
+    m.insert("final_vx_mps".into(), json!(summary.final_vx));
+    m.insert("spun_out".into(), json!(summary.spun_out));
+    m.insert("beta_rms_rad".into(), json!(rms(&beta)));
+    let rt_errors = col(trace, "rt_error")?
+        .iter()
+        .filter(|&&e| e != 0.0)
+        .count();
+    m.insert("rt_errors".into(), json!(rt_errors));
+    Ok(m)
+}
+
+/// The estimation errors of an observer run against the simulator's truth.
+pub(crate) fn observer_metrics(m: &mut Map<String, Value>, trace: &Trace) -> Result<(), CliError> {
+    let beta = col(trace, "beta_rad")?;
+    let r = col(trace, "r_radps")?;
+    let bh = col(trace, "beta_hat_rad")?;
+    let rh = col(trace, "r_hat_radps")?;
+    let eb: Vec<f64> = beta.iter().zip(&bh).map(|(a, b)| a - b).collect();
+    let er: Vec<f64> = r.iter().zip(&rh).map(|(a, b)| a - b).collect();
+    m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
+    m.insert("beta_error_max_rad".into(), json!(max_abs(&eb)));
+    m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+    Ok(())
+}
+
+/// The sideslip and yaw-rate panels of an observer run (true and estimated).
+pub(crate) fn observer_panels(trace: &Trace) -> Result<[Panel; 2], CliError> {
+    let t = col(trace, "t_s")?;
+    let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
+    Ok([
+        Panel::new("t [s]", "β [deg]")
+            .title("sideslip: true and estimated")
+            .series(Series::trace("β (simulator)", &t, &deg(col(trace, "beta_rad")?)))
+            .series(Series::dashed(
+                "β̂ (observer)",
+                t.iter().copied().zip(deg(col(trace, "beta_hat_rad")?)),
+            )),
+        Panel::new("t [s]", "r [deg/s]")
+            .title("yaw rate")
+            .series(Series::trace("r (simulator)", &t, &deg(col(trace, "r_radps")?)))
+            .series(Series::dashed(
+                "r̂ (observer)",
+                t.iter().copied().zip(deg(col(trace, "r_hat_radps")?)),
+            )),
+    ])
+}
+
+/// The scheduling-speed panel.
+pub(crate) fn speed_panel(trace: &Trace) -> Result<Panel, CliError> {
+    let t = col(trace, "t_s")?;
+    Ok(Panel::new("t [s]", "vx [m/s]")
+        .title("speed (scheduling parameter)")
+        .series(Series::trace("vx", &t, &col(trace, "vx_mps")?)))
+}
+
 /// The trace figure of a run.
 pub fn figure(d: &DesignFile, c: &CaseResult) -> Result<Figure, CliError> {
     let t = col(&c.trace, "t_s")?;
     let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
     let beta = deg(col(&c.trace, "beta_rad")?);
     let r = deg(col(&c.trace, "r_radps")?);
-    let vx = col(&c.trace, "vx_mps")?;
     let fig = match d.kind {
-        BlockKind::Observer => Figure::new(format!("{} — closed-loop simulation", d.theorem))
-            .panel(
-                Panel::new("t [s]", "β [deg]")
-                    .title("sideslip: true and estimated")
-                    .series(Series::trace("β (simulator)", &t, &beta))
-                    .series(Series::dashed(
-                        "β̂ (observer)",
-                        t.iter().copied().zip(deg(col(&c.trace, "beta_hat_rad")?)),
-                    )),
-            )
-            .panel(
-                Panel::new("t [s]", "r [deg/s]")
-                    .title("yaw rate")
-                    .series(Series::trace("r (simulator)", &t, &r))
-                    .series(Series::dashed(
-                        "r̂ (observer)",
-                        t.iter().copied().zip(deg(col(&c.trace, "r_hat_radps")?)),
-                    )),
-            ),
+        BlockKind::Observer => {
+            let [b, y] = observer_panels(&c.trace)?;
+            Figure::new(format!("{} — closed-loop simulation", d.theorem))
+                .panel(b)
+                .panel(y)
+        }
         BlockKind::StateFeedback => {
             let base = c
                 .baseline
@@ -373,11 +432,7 @@ pub fn figure(d: &DesignFile, c: &CaseResult) -> Result<Figure, CliError> {
                 )
         }
     };
-    Ok(fig.panel(
-        Panel::new("t [s]", "vx [m/s]")
-            .title("speed (scheduling parameter)")
-            .series(Series::trace("vx", &t, &vx)),
-    ))
+    Ok(fig.panel(speed_panel(&c.trace)?))
 }
 
 /// SVG and PNG files of a figure.
@@ -444,6 +499,21 @@ pub fn run(
                 c.metrics,
                 serde_json::to_vec_pretty(d)?,
                 ("detector", fig),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => {
+            if observer.is_some() {
+                return Err(CliError::Usage(
+                    "--observer needs a state-feedback --design, not a sliding_mode_observer"
+                        .into(),
+                ));
+            }
+            let c = crate::simulate_smo::run_case(&s, d)?;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
             )
         }
         AnyDesign::Book(d) if d.recipe == "output_feedback" => {
