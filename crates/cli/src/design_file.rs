@@ -294,9 +294,9 @@ pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
 
 /// Recipe names of chapters 2, 4–7: their design file is a
 /// [`BookDesignFile`]; `simulate`, `replay` and `export` run the
-/// `fault_detector`, `simulate` and `export` the `output_feedback`,
-/// `delayed_feedback` and `input_constrained`, and they
-/// refuse the others by name.
+/// `sliding_mode_observer` and the `fault_detector`, `simulate` and
+/// `export` the `output_feedback`, `delayed_feedback` and
+/// `input_constrained`; `replay` refuses the controllers by name.
 pub const BOOK_RECIPES: [&str; 5] = [
     "sliding_mode_observer",
     "fault_detector",
@@ -384,6 +384,9 @@ pub fn reject_book_recipe(path: &Path, text: &str) -> Result<(), CliError> {
 pub fn not_applicable(path: &Path, recipe: &str) -> CliError {
     let extra = match recipe {
         "fault_detector" => "; a fault_detector design runs with simulate, replay and export",
+        "sliding_mode_observer" => {
+            "; a sliding_mode_observer design runs with simulate, replay and export"
+        }
         "output_feedback" => "; an output_feedback design runs with simulate and export",
         "delayed_feedback" => "; a delayed_feedback design runs with simulate and export",
         "input_constrained" => "; an input_constrained design runs with simulate and export",

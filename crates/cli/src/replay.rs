@@ -1,8 +1,10 @@
 //! `lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/`:
 //! runs a design's observer (the `lpvev-rt` step, [`crate::online`]) on a
-//! recorded log, real or simulated.  A `fault_detector` design runs the
-//! chapter-4 detector instead ([`crate::replay_detector`]); the other
-//! chapter 2, 4–7 designs are refused by name (exit 2).
+//! recorded log, real or simulated.  A `sliding_mode_observer` design runs
+//! the chapter-2 observer ([`crate::online_smo`], same loop, the steering
+//! column required); a `fault_detector` design runs the chapter-4 detector
+//! instead ([`crate::replay_detector`]); the controller designs of
+//! chapters 5–7 are refused by name (exit 2).
 //!
 //! The column map ([`crate::spec::columns`]) names the time, yaw-rate,
 //! speed and steering columns and their units; values are converted to SI
@@ -13,7 +15,9 @@
 //!
 //! `RUN/replay.csv` columns: `t_s, vx_mps, mz_nm, delta_rad, r_meas_radps,
 //! h_s, substeps, beta_hat_rad, r_hat_radps, innovation_radps` (the
-//! innovation `y − C x̂` of the row's first step), then `beta_ref_rad,
+//! innovation `y − C x̂` of the row's first step), for a sliding-mode
+//! observer `kappa_1ps` (the switching gain `κ` of (2.16) at that step, 0
+//! inside the dead zone), then `beta_ref_rad,
 //! beta_error_rad` and `r_ref_radps, r_error_radps` when the map has
 //! references.  Also `metrics.json`, `design.json`, `columns.toml`,
 //! `run.json` and `traces.svg`/`.png`.
@@ -27,6 +31,8 @@
 //! | `innovation_rms_radps` | RMS of the innovation | rad/s |
 //! | `beta_error_rms_rad`, `beta_error_max_rad` | RMS / max of β_ref − β̂ (with a reference) | rad |
 //! | `beta_ref_rms_rad` | RMS of β_ref (scale of the error) | rad |
+//! | `beta_error_norm2_rad`, `beta_error_norm_inf_rad` | the norms of Tables 2.1/2.2 of β_ref − β̂: `√Σₖ e(t_k)²`, `maxₖ \|e(t_k)\|` at `t_k = t₀ + 0.1 k` s, `k ≥ 1` (with a reference) | rad |
+//! | `switching_active_fraction` | sliding-mode observer: share of steps with `κ > 0` | — |
 //! | `r_error_rms_radps` | RMS of r_ref − r̂ (with a reference) | rad/s |
 
 use std::fmt::Write as _;

@@ -15,6 +15,9 @@
 //!   `--observer design_observer.json` the feedback is observer-based:
 //!   `M_z = K(vx) x̂`, `x̂` from that observer fed with the applied `M_z`.
 //!
+//! * **Sliding-mode observer** designs (`sliding_mode_observer`, Thm 2.1)
+//!   run the chapter-2 observer scheduled by the uncertain speed
+//!   measurement, see [`crate::simulate_smo`].
 //! * **Fault detector** designs (`fault_detector`, Cor 4.1) run the
 //!   chapter-4 detector on the measurements, see [`crate::simulate_detector`].
 //! * **Output-feedback** designs (`output_feedback`, Thms 5.1/5.2) run the
@@ -24,7 +27,6 @@
 //!   [`crate::simulate_delayed`].
 //! * **Input-constrained** designs (`input_constrained`, Thm 7.2) run the
 //!   chapter-7 controller stack, see [`crate::simulate_constrained`].
-//!   The other chapter 2, 4–7 designs are refused by name (exit 2).
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
 //! `beta_hat_rad, r_hat_radps, innovation_radps` or `mz_cmd_nm,
@@ -466,7 +468,17 @@ pub fn run(
 ) -> Result<ExitCode, CliError> {
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let any = AnyDesign::read(design)?;
-    let obs = observer.map(DesignFile::read).transpose()?;
+    let obs = observer
+        .map(|p| match AnyDesign::read(p)? {
+            AnyDesign::Block(d) => Ok(*d),
+            AnyDesign::Book(d) => Err(CliError::Usage(format!(
+                "--observer {}: a {} design cannot be the observer of an observer-based feedback; \
+                 --observer takes an observer design (recipes observer, finite_frequency_observer)",
+                p.display(),
+                d.recipe
+            ))),
+        })
+        .transpose()?;
     let progress = crate::progress::spinner(quiet, "simulating");
     let mut extra: Vec<(String, Trace)> = Vec::new();
     let (trace, metrics, design_json, figure) = match &any {

@@ -1,8 +1,8 @@
 //! `lpvev design` with the chapter 2–7 recipes: every example spec designs
 //! and certifies (exit 0, a parseable design file, finite γ*, positive LMI
 //! margin, the grid verification's own bounds respected), bad specs are
-//! exit 2 naming the field, and `simulate` refuses a design it does not
-//! run by name.
+//! exit 2 naming the field, and `simulate` refuses `--observer` with a
+//! chapter-2 design.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -162,7 +162,10 @@ fn bad_recipe_options_are_exit_2_naming_the_field() {
 }
 
 #[test]
-fn simulate_refuses_a_chapter_design_by_name() {
+fn simulate_refuses_an_observer_based_run_of_a_chapter_2_design() {
+    // `--observer` makes a state feedback observer-based; a
+    // sliding_mode_observer design simulates on its own
+    // (tests/smo_workflow.rs), not as a feedback.
     let path = scratch("refused.json");
     let o = lpvev(&[
         "design",
@@ -172,18 +175,19 @@ fn simulate_refuses_a_chapter_design_by_name() {
         "--quiet",
     ]);
     assert_eq!(o.status.code(), Some(0));
+    let run = scratch("refused_run").join("run");
     let o = lpvev(&[
         "simulate",
-        "examples/scenario_sine.toml",
+        "examples/scenario_ch2.toml",
         "--design",
         path.to_str().unwrap(),
+        "--observer",
+        path.to_str().unwrap(),
         "-o",
-        scratch("refused_run").to_str().unwrap(),
+        run.to_str().unwrap(),
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("does not apply to a sliding_mode_observer design"),
-        "{err}"
-    );
+    assert!(err.contains("--observer"), "{err}");
+    assert!(!run.exists());
 }

@@ -1,0 +1,458 @@
+//! The chapter-2 sliding-mode observer through the CLI: `design` →
+//! `simulate` → `replay` → `report`, checked against independent truths:
+//!
+//! * the `lpvev-lpv` offline observer (`sliding_mode_observer::online`, the
+//!   implementation the chapter-2 study runs, with its own `n × n` implicit
+//!   solve and `SchedulingMap` weights), re-designed here from the same
+//!   vehicle and driven by the same log rows, reproduces the replayed
+//!   estimate (`lpvev-rt` inside the CLI) step for step — in both switching
+//!   forms;
+//! * every metric is recomputed from the CSV files with this file's own
+//!   sampling and norms;
+//! * the error paths exit 2 with the field named and write nothing.
+
+mod common;
+
+use std::path::Path;
+
+use common::{example, json, lpvev, ok, s, scratch, stderr};
+use lpvev_apps::ch2::design::{problem, DesignConfig};
+use lpvev_lpv::synthesis::sliding_mode_observer::online::{SlidingModeObserver, Switching};
+use lpvev_lpv::synthesis::sliding_mode_observer::{sliding_mode_observer, SlidingModeDesign};
+use serde_json::Value;
+
+/// The columns of a CSV file by name.
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).expect("csv");
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let mut cols = vec![Vec::new(); head.len()];
+    for l in lines {
+        for (c, v) in cols.iter_mut().zip(l.split(',')) {
+            c.push(v.parse::<f64>().expect("number"));
+        }
+    }
+    (head, cols)
+}
+
+fn column<'a>(t: &'a (Vec<String>, Vec<Vec<f64>>), name: &str) -> &'a [f64] {
+    let k = t.0.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    &t.1[k]
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("metric {key}: {v}"))
+}
+
+/// `(√Σ e², max |e|)` over the samples at `t₀ + 0.1 k`, `k ≥ 1` (the first
+/// sample at or after each instant), written out here.
+fn norms_01(t: &[f64], e: &[f64]) -> (f64, f64) {
+    let (mut sum, mut max, mut next, mut k) = (0.0, 0.0f64, t[0], 0usize);
+    for (ti, ei) in t.iter().zip(e) {
+        if *ti >= next - 1e-9 {
+            if k > 0 {
+                sum += ei * ei;
+                max = max.max(ei.abs());
+            }
+            k += 1;
+            next = t[0] + 0.1 * k as f64;
+        }
+    }
+    (sum.sqrt(), max)
+}
+
+fn rms(e: &[f64]) -> f64 {
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+fn close(got: f64, want: f64, tol: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= tol * (1.0 + want.abs()),
+        "{what}: {got} vs {want}"
+    );
+}
+
+/// The design of `examples/ch2_sliding_mode_observer.toml`, made here with
+/// the library (the CLI's recipe: the vehicle's design model on
+/// `[1, 10]` m/s, `kᵢ ∈ [0.9, 1.1]`).
+fn library_design() -> SlidingModeDesign {
+    let mut cfg = DesignConfig::for_vehicle(&lpvev_vehicle::presets::egv_ch2());
+    cfg.v_range = (1.0, 10.0);
+    cfg.k_range = (0.9, 1.1);
+    sliding_mode_observer(&problem(&cfg, true).unwrap(), &cfg.options).unwrap()
+}
+
+/// The offline observer run over the rows of a replay: `x̂(t_k)` per row,
+/// the row's inputs held over `n_k = ⌈Δt/1 ms⌉` equal steps.
+fn offline_replay(
+    d: &SlidingModeDesign,
+    switching: Switching,
+    t: &[f64],
+    vx: &[f64],
+    delta: &[f64],
+    r: &[f64],
+) -> Vec<[f64; 2]> {
+    let map = d.problem.sys.map();
+    let (lo, hi) = map.speed_range().unwrap();
+    let mut o = SlidingModeObserver::new(d, switching, &[0.0, 0.0]).unwrap();
+    let mut out = Vec::with_capacity(t.len());
+    for i in 0..t.len() {
+        let x = o.state();
+        out.push([x[0], x[1]]);
+        if i + 1 == t.len() {
+            break;
+        }
+        let dt = t[i + 1] - t[i];
+        let n = ((dt / 1e-3) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+        let alpha = map.weights(&[vx[i].clamp(lo, hi)]).unwrap();
+        for _ in 0..n {
+            o.step(dt / n as f64, &alpha, &[delta[i]], &[r[i]]).unwrap();
+        }
+    }
+    out
+}
+
+#[test]
+fn design_simulate_replay_report_of_the_sliding_mode_observer() {
+    let dir = scratch("smo");
+    let design = dir.join("design.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch2_sliding_mode_observer.toml"),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    let d = json(&design);
+    // The written gains are the library's design (same recipe, made twice).
+    let lib = library_design();
+    for (j, l) in lib.l_hat.iter().enumerate() {
+        for i in 0..2 {
+            close(
+                d["gains"][j][i][0].as_f64().unwrap(),
+                l[(i, 0)],
+                1e-9,
+                "L̂ⱼ",
+            );
+        }
+    }
+    assert_eq!(d["details"]["switching"], "dead_zone");
+
+    // simulate: metrics recomputed from trace.csv.
+    let run = dir.join("run");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_ch2.toml"),
+        "--design",
+        &s(&design),
+        "-o",
+        &s(&run),
+        "--quiet",
+    ]));
+    let m = json(&run.join("metrics.json"));
+    let tr = csv(&run.join("trace.csv"));
+    let t = column(&tr, "t_s");
+    let beta = column(&tr, "beta_rad");
+    let bh = column(&tr, "beta_hat_rad");
+    let eb: Vec<f64> = beta.iter().zip(bh).map(|(a, b)| a - b).collect();
+    close(num(&m, "beta_error_rms_rad"), rms(&eb), 1e-12, "β error RMS");
+    let eg: Vec<f64> = column(&tr, "beta_meas_rad")
+        .iter()
+        .zip(bh)
+        .map(|(a, b)| a - b)
+        .collect();
+    let (n2, ninf) = norms_01(t, &eg);
+    close(num(&m, "beta_error_norm2_rad"), n2, 1e-12, "‖e_β‖₂ (GPS)");
+    close(num(&m, "beta_error_norm_inf_rad"), ninf, 1e-12, "‖e_β‖∞ (GPS)");
+    let (n2, ninf) = norms_01(t, &eb);
+    close(num(&m, "beta_error_norm2_true_rad"), n2, 1e-12, "‖e_β‖₂ (true)");
+    close(num(&m, "beta_error_norm_inf_true_rad"), ninf, 1e-12, "‖e_β‖∞ (true)");
+    let ey: Vec<f64> = column(&tr, "r_meas_radps")
+        .iter()
+        .zip(column(&tr, "r_hat_radps"))
+        .map(|(a, b)| a - b)
+        .collect();
+    close(num(&m, "yaw_error_rms_radps"), rms(&ey), 1e-12, "yaw error RMS");
+    let kappa = column(&tr, "kappa_1ps");
+    let active = kappa.iter().filter(|&&k| k > 0.0).count();
+    close(
+        num(&m, "switching_active_fraction"),
+        active as f64 / kappa.len() as f64,
+        1e-12,
+        "switching share",
+    );
+    // Both sides of the dead zone occur, and κ > 0 only outside it (the
+    // logged innovation is that of the logged step).
+    assert!(active > 0 && active < kappa.len(), "{active} of {}", kappa.len());
+    let nu = column(&tr, "innovation_radps");
+    for (k, n) in kappa.iter().zip(nu) {
+        assert_eq!(*k > 0.0, n.abs() > 0.01, "κ {k} at innovation {n}");
+    }
+    assert_eq!(num(&m, "rt_errors"), 0.0);
+    // It estimates: the error is a fraction of the sideslip itself (a
+    // zero estimate has error RMS = β RMS), and r̂ follows the gyro.
+    assert!(
+        num(&m, "beta_error_rms_rad") < 0.25 * num(&m, "beta_rms_rad"),
+        "{m}"
+    );
+    assert!(rms(&ey) < 0.05 * rms(column(&tr, "r_meas_radps")), "{m}");
+
+    // replay of the simulated log (10 ms rows, the inputs held over ten
+    // 1 ms steps; the exact comparison with the offline observer is in
+    // `both_switching_forms_replay_as_the_offline_observer`).
+    let rp = dir.join("replay");
+    ok(&lpvev(&[
+        "replay",
+        &s(&run.join("trace.csv")),
+        "--design",
+        &s(&design),
+        "--map",
+        &example("replay_columns_ch2.toml"),
+        "-o",
+        &s(&rp),
+        "--quiet",
+    ]));
+    let r = csv(&rp.join("replay.csv"));
+    let bx = column(&r, "beta_hat_rad");
+    let eb_replay: Vec<f64> = beta.iter().zip(bx).map(|(a, b)| a - b).collect();
+    assert!(
+        rms(&eb_replay) < 0.25 * rms(beta),
+        "replayed β̂ error {} vs β RMS {}",
+        rms(&eb_replay),
+        rms(beta)
+    );
+    let rm = json(&rp.join("metrics.json"));
+    let eref: Vec<f64> = column(&r, "beta_ref_rad")
+        .iter()
+        .zip(bx)
+        .map(|(a, b)| a - b)
+        .collect();
+    let (n2, ninf) = norms_01(column(&r, "t_s"), &eref);
+    // The map's reference is the GPS sideslip.
+    assert_eq!(column(&r, "beta_ref_rad"), column(&tr, "beta_meas_rad"));
+    close(num(&rm, "beta_error_norm2_rad"), n2, 1e-12, "replay ‖e_β‖₂");
+    close(num(&rm, "beta_error_norm_inf_rad"), ninf, 1e-12, "replay ‖e_β‖∞");
+    let kr = column(&r, "kappa_1ps");
+    assert!(kr.iter().any(|&k| k > 0.0) && kr.iter().any(|&k| k == 0.0));
+
+    // report of both folders.
+    for folder in [&run, &rp] {
+        ok(&lpvev(&["report", &s(folder), "--quiet"]));
+        let html = std::fs::read_to_string(folder.join("report.html")).expect("report");
+        assert!(html.contains("Theorem 2.1") && html.contains("<svg"), "report of {folder:?}");
+    }
+}
+
+/// A synthetic log with rows every `dt` s: speed through and beyond the
+/// design range, steering sine, a yaw rate with a deterministic wobble and
+/// pseudo-random gyro-like noise of amplitude `noise` (so that `y` changes
+/// every row).  Returns the CSV text and the columns.
+#[allow(clippy::type_complexity)]
+fn synthetic_log(dt: f64, n: usize, noise: f64) -> (String, [Vec<f64>; 4]) {
+    let mut text = String::from("t,v,r,d\n");
+    let mut c: [Vec<f64>; 4] = Default::default();
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    for k in 0..n {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        let u = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let tk = dt * k as f64;
+        let vk = 6.0 + 5.5 * (0.05 * tk).sin();
+        let dk = 0.05 * (0.7 * tk).sin();
+        let rk = 0.3 * (0.7 * tk - 0.4).sin() + 0.02 * (13.0 * tk).sin() + noise * u;
+        text.push_str(&format!("{tk},{vk},{rk},{dk}\n"));
+        for (col, x) in c.iter_mut().zip([tk, vk, rk, dk]) {
+            col.push(x);
+        }
+    }
+    (text, c)
+}
+
+#[test]
+fn both_switching_forms_replay_as_the_offline_observer() {
+    let dir = scratch("smo-forms");
+    std::fs::write(
+        dir.join("map.toml"),
+        "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
+         [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n[steering]\ncolumn = \"d\"\nunit = \"rad\"\n",
+    )
+    .unwrap();
+    let lib = library_design();
+    // Dead zone: 1 ms rows with noise, so `y` changes at every step.  (With
+    // inputs held over several steps the estimate stops *on* the boundary
+    // ‖e_y‖ = ε_y and the next step's dead-zone test is a tie that rounding
+    // decides: two correct implementations then differ by O(h ė_y).)
+    // Boundary layer: 20 ms rows, inputs held over 20 steps.
+    let eps_bl = 0.5f64.to_radians();
+    for (form, extra, dt, rows, noise, switching, tol) in [
+        (
+            "dead_zone",
+            "",
+            1e-3,
+            20_000,
+            0.03,
+            Switching::DeadZone { eps_y: 0.01 },
+            1e-9,
+        ),
+        (
+            "boundary_layer",
+            "switching = \"boundary_layer\"\neps_y = \"0.5 deg/s\"",
+            0.02,
+            1500,
+            0.0,
+            Switching::BoundaryLayer { eps_y: eps_bl },
+            // The offline n × n implicit solve rounds like ε·hκ (module
+            // doc of lpvev_rt::sliding_mode).
+            1e-8,
+        ),
+    ] {
+        let spec = std::fs::read_to_string(example("ch2_sliding_mode_observer.toml"))
+            .unwrap()
+            .replace("k_max = 1.1", &format!("k_max = 1.1\n{extra}"));
+        std::fs::write(dir.join("spec.toml"), spec).unwrap();
+        let design = dir.join(format!("{form}.json"));
+        ok(&lpvev(&[
+            "design",
+            &s(&dir.join("spec.toml")),
+            "-o",
+            &s(&design),
+            "--quiet",
+        ]));
+        let d = json(&design);
+        assert_eq!(d["details"]["switching"], form);
+        if form == "boundary_layer" {
+            close(num(&d["details"], "eps_y_radps"), eps_bl, 1e-15, "ε_y");
+        }
+        let (text, [t, v, r, dl]) = synthetic_log(dt, rows, noise);
+        std::fs::write(dir.join("log.csv"), text).unwrap();
+        let rp = dir.join(format!("replay_{form}"));
+        ok(&lpvev(&[
+            "replay",
+            &s(&dir.join("log.csv")),
+            "--design",
+            &s(&design),
+            "--map",
+            &s(&dir.join("map.toml")),
+            "-o",
+            &s(&rp),
+            "--quiet",
+        ]));
+        let got = csv(&rp.join("replay.csv"));
+        let want = offline_replay(&lib, switching, &t, &v, &dl, &r);
+        let (bx, rx) = (column(&got, "beta_hat_rad"), column(&got, "r_hat_radps"));
+        let mut worst = 0.0f64;
+        for (k, w) in want.iter().enumerate() {
+            worst = worst.max((bx[k] - w[0]).abs()).max((rx[k] - w[1]).abs());
+        }
+        eprintln!("{form}: replay vs offline observer: {worst:e}");
+        assert!(worst < tol, "{form}: replay vs offline observer: {worst:e}");
+        let kappa = &column(&got, "kappa_1ps")[..rows - 1];
+        if form == "dead_zone" {
+            // Both sides of the dead zone occur.
+            assert!(kappa.iter().any(|&k| k > 0.0) && kappa.iter().any(|&k| k == 0.0));
+        } else {
+            // In the boundary layer κ never switches off.
+            assert!(kappa.iter().all(|&k| k > 0.0));
+        }
+    }
+}
+
+#[test]
+fn bad_sliding_mode_inputs_exit_2_naming_the_field_and_write_nothing() {
+    let dir = scratch("smo-bad");
+    // Recipe options.
+    for (extra, field) in [
+        ("eps_y = \"-1 rad/s\"", "recipe.eps_y"),
+        ("eps_y = \"1 m/s\"", "recipe.eps_y"),
+        ("switching = \"sometimes\"", "sometimes"),
+    ] {
+        let spec = std::fs::read_to_string(example("ch2_sliding_mode_observer.toml"))
+            .unwrap()
+            .replace("k_max = 1.1", &format!("k_max = 1.1\n{extra}"));
+        let path = dir.join("spec.toml");
+        std::fs::write(&path, spec).unwrap();
+        let out = dir.join("never.json");
+        let o = lpvev(&["design", &s(&path), "-o", &s(&out), "--quiet"]);
+        assert_eq!(o.status.code(), Some(2), "{extra}: {}", stderr(&o));
+        assert!(stderr(&o).contains(field), "{extra}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    // A corrupted design file in simulate and replay.
+    let design = dir.join("design.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch2_sliding_mode_observer.toml"),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    let mut d = json(&design);
+    d["details"]["c2"][1] = serde_json::json!(-1.0);
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, serde_json::to_string(&d).unwrap()).unwrap();
+    let run = dir.join("run");
+    let o = lpvev(&[
+        "simulate",
+        &example("scenario_ch2.toml"),
+        "--design",
+        &s(&bad),
+        "-o",
+        &s(&run),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("details.c2"), "{}", stderr(&o));
+    assert!(!run.exists());
+    // A column map without the steering angle the observer needs.
+    std::fs::write(dir.join("log.csv"), "t,v,r\n0,5,0\n0.01,5,0\n").unwrap();
+    std::fs::write(
+        dir.join("map.toml"),
+        "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
+         [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n",
+    )
+    .unwrap();
+    let rp = dir.join("replay");
+    let o = lpvev(&[
+        "replay",
+        &s(&dir.join("log.csv")),
+        "--design",
+        &s(&design),
+        "--map",
+        &s(&dir.join("map.toml")),
+        "-o",
+        &s(&rp),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("[steering]"), "{}", stderr(&o));
+    assert!(!rp.exists());
+    // ... and a non-numeric row, named by its line.
+    std::fs::write(
+        dir.join("log.csv"),
+        "t,v,r,d\n0,5,0,0\n0.01,5,x,0\n0.02,5,0,0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("map.toml"),
+        "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
+         [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n[steering]\ncolumn = \"d\"\nunit = \"rad\"\n",
+    )
+    .unwrap();
+    let o = lpvev(&[
+        "replay",
+        &s(&dir.join("log.csv")),
+        "--design",
+        &s(&design),
+        "--map",
+        &s(&dir.join("map.toml")),
+        "-o",
+        &s(&rp),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("line 3"), "{}", stderr(&o));
+    assert!(!rp.exists());
+}
