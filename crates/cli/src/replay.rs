@@ -320,10 +320,10 @@ fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
         );
     }
     fig.panel(
-            Panel::new("t [s]", "vx [m/s]")
-                .title("speed (scheduling parameter)")
-                .series(Series::line("vx", rp.rows.iter().map(|r| (r[0], r[1])))),
-        )
+        Panel::new("t [s]", "vx [m/s]")
+            .title("speed (scheduling parameter)")
+            .series(Series::line("vx", rp.rows.iter().map(|r| (r[0], r[1])))),
+    )
 }
 
 /// Runs the subcommand.

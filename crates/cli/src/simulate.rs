@@ -366,14 +366,22 @@ pub(crate) fn observer_panels(trace: &Trace) -> Result<[Panel; 2], CliError> {
     Ok([
         Panel::new("t [s]", "β [deg]")
             .title("sideslip: true and estimated")
-            .series(Series::trace("β (simulator)", &t, &deg(col(trace, "beta_rad")?)))
+            .series(Series::trace(
+                "β (simulator)",
+                &t,
+                &deg(col(trace, "beta_rad")?),
+            ))
             .series(Series::dashed(
                 "β̂ (observer)",
                 t.iter().copied().zip(deg(col(trace, "beta_hat_rad")?)),
             )),
         Panel::new("t [s]", "r [deg/s]")
             .title("yaw rate")
-            .series(Series::trace("r (simulator)", &t, &deg(col(trace, "r_radps")?)))
+            .series(Series::trace(
+                "r (simulator)",
+                &t,
+                &deg(col(trace, "r_radps")?),
+            ))
             .series(Series::dashed(
                 "r̂ (observer)",
                 t.iter().copied().zip(deg(col(trace, "r_hat_radps")?)),

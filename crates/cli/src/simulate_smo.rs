@@ -74,10 +74,7 @@ pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<SmoRun, CliError> {
     let (n2, ninf) = book_norms(&t, &diff(&col(&trace, "beta_rad")?, &bh));
     m.insert("beta_error_norm2_true_rad".into(), json!(n2));
     m.insert("beta_error_norm_inf_true_rad".into(), json!(ninf));
-    let ey = diff(
-        &col(&trace, "r_meas_radps")?,
-        &col(&trace, "r_hat_radps")?,
-    );
+    let ey = diff(&col(&trace, "r_meas_radps")?, &col(&trace, "r_hat_radps")?);
     m.insert("yaw_error_rms_radps".into(), json!(rms(&ey)));
     let kappa = col(&trace, "kappa_1ps")?;
     let active = kappa.iter().filter(|&&k| k > 0.0).count();

@@ -41,12 +41,17 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 }
 
 fn column<'a>(t: &'a (Vec<String>, Vec<Vec<f64>>), name: &str) -> &'a [f64] {
-    let k = t.0.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let k =
+        t.0.iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
     &t.1[k]
 }
 
 fn num(v: &Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or_else(|| panic!("metric {key}: {v}"))
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("metric {key}: {v}"))
 }
 
 /// `(√Σ e², max |e|)` over the samples at `t₀ + 0.1 k`, `k ≥ 1` (the first
@@ -133,12 +138,7 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     let lib = library_design();
     for (j, l) in lib.l_hat.iter().enumerate() {
         for i in 0..2 {
-            close(
-                d["gains"][j][i][0].as_f64().unwrap(),
-                l[(i, 0)],
-                1e-9,
-                "L̂ⱼ",
-            );
+            close(d["gains"][j][i][0].as_f64().unwrap(), l[(i, 0)], 1e-9, "L̂ⱼ");
         }
     }
     assert_eq!(d["details"]["switching"], "dead_zone");
@@ -160,7 +160,12 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     let beta = column(&tr, "beta_rad");
     let bh = column(&tr, "beta_hat_rad");
     let eb: Vec<f64> = beta.iter().zip(bh).map(|(a, b)| a - b).collect();
-    close(num(&m, "beta_error_rms_rad"), rms(&eb), 1e-12, "β error RMS");
+    close(
+        num(&m, "beta_error_rms_rad"),
+        rms(&eb),
+        1e-12,
+        "β error RMS",
+    );
     let eg: Vec<f64> = column(&tr, "beta_meas_rad")
         .iter()
         .zip(bh)
@@ -168,16 +173,36 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
         .collect();
     let (n2, ninf) = norms_01(t, &eg);
     close(num(&m, "beta_error_norm2_rad"), n2, 1e-12, "‖e_β‖₂ (GPS)");
-    close(num(&m, "beta_error_norm_inf_rad"), ninf, 1e-12, "‖e_β‖∞ (GPS)");
+    close(
+        num(&m, "beta_error_norm_inf_rad"),
+        ninf,
+        1e-12,
+        "‖e_β‖∞ (GPS)",
+    );
     let (n2, ninf) = norms_01(t, &eb);
-    close(num(&m, "beta_error_norm2_true_rad"), n2, 1e-12, "‖e_β‖₂ (true)");
-    close(num(&m, "beta_error_norm_inf_true_rad"), ninf, 1e-12, "‖e_β‖∞ (true)");
+    close(
+        num(&m, "beta_error_norm2_true_rad"),
+        n2,
+        1e-12,
+        "‖e_β‖₂ (true)",
+    );
+    close(
+        num(&m, "beta_error_norm_inf_true_rad"),
+        ninf,
+        1e-12,
+        "‖e_β‖∞ (true)",
+    );
     let ey: Vec<f64> = column(&tr, "r_meas_radps")
         .iter()
         .zip(column(&tr, "r_hat_radps"))
         .map(|(a, b)| a - b)
         .collect();
-    close(num(&m, "yaw_error_rms_radps"), rms(&ey), 1e-12, "yaw error RMS");
+    close(
+        num(&m, "yaw_error_rms_radps"),
+        rms(&ey),
+        1e-12,
+        "yaw error RMS",
+    );
     let kappa = column(&tr, "kappa_1ps");
     let active = kappa.iter().filter(|&&k| k > 0.0).count();
     close(
@@ -188,7 +213,11 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     );
     // Both sides of the dead zone occur, and κ > 0 only outside it (the
     // logged innovation is that of the logged step).
-    assert!(active > 0 && active < kappa.len(), "{active} of {}", kappa.len());
+    assert!(
+        active > 0 && active < kappa.len(),
+        "{active} of {}",
+        kappa.len()
+    );
     let nu = column(&tr, "innovation_radps");
     for (k, n) in kappa.iter().zip(nu) {
         assert_eq!(*k > 0.0, n.abs() > 0.01, "κ {k} at innovation {n}");
@@ -236,7 +265,12 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     // The map's reference is the GPS sideslip.
     assert_eq!(column(&r, "beta_ref_rad"), column(&tr, "beta_meas_rad"));
     close(num(&rm, "beta_error_norm2_rad"), n2, 1e-12, "replay ‖e_β‖₂");
-    close(num(&rm, "beta_error_norm_inf_rad"), ninf, 1e-12, "replay ‖e_β‖∞");
+    close(
+        num(&rm, "beta_error_norm_inf_rad"),
+        ninf,
+        1e-12,
+        "replay ‖e_β‖∞",
+    );
     let kr = column(&r, "kappa_1ps");
     assert!(kr.iter().any(|&k| k > 0.0) && kr.iter().any(|&k| k == 0.0));
 
@@ -244,7 +278,10 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     for folder in [&run, &rp] {
         ok(&lpvev(&["report", &s(folder), "--quiet"]));
         let html = std::fs::read_to_string(folder.join("report.html")).expect("report");
-        assert!(html.contains("Theorem 2.1") && html.contains("<svg"), "report of {folder:?}");
+        assert!(
+            html.contains("Theorem 2.1") && html.contains("<svg"),
+            "report of {folder:?}"
+        );
     }
 }
 
