@@ -1,6 +1,8 @@
 //! `lpvev campaign SPEC [--design design.json] [--shard i/N] -o OUT/`: a
-//! robustness sweep of one scenario and one design over speeds, road
-//! friction, mass scales, channel delay bounds and seeds
+//! robustness sweep of one scenario and one design (of any recipe
+//! `simulate` runs, through [`crate::simulate::run_design`]; a fault
+//! detector without a threshold) over speeds, road friction, mass scales,
+//! channel delay bounds and seeds
 //! ([`crate::spec::campaign`]), run in parallel with rayon.  A `[channel]`
 //! of the campaign replaces the scenario's.
 //!
@@ -29,10 +31,11 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 
-use crate::design_file::{BlockKind, DesignFile};
+use crate::design_file::{AnyDesign, BlockKind};
 use crate::error::CliError;
 use crate::output_dir::write_atomically;
-use crate::simulate::{figure_files, run_case};
+use crate::replay_detector::DetectorArgs;
+use crate::simulate::{figure_files, run_design};
 use crate::spec::campaign::CampaignSpec;
 use crate::spec::scenario::{Overrides, ScenarioSpec};
 use crate::spec::{in_file, read_toml, SpecError};
@@ -122,11 +125,15 @@ pub fn run(
             })
         }
     };
-    let d = DesignFile::read(&design_path)?;
-    let metric = spec.metric.clone().unwrap_or_else(|| match d.kind {
-        BlockKind::Observer => "beta_error_rms_rad".into(),
-        BlockKind::StateFeedback => "max_abs_beta_rad".into(),
-    });
+    let d = AnyDesign::read(&design_path)?;
+    let metric = match &spec.metric {
+        Some(m) => m.clone(),
+        None => default_metric(&d).into(),
+    };
+    let kind = match &d {
+        AnyDesign::Block(b) => format!("{:?}", b.kind),
+        AnyDesign::Book(b) => b.recipe.clone(),
+    };
     // Every case must resolve before anything runs (bad input is exit 2).
     let selected: Vec<(usize, Overrides)> = cases
         .iter()
@@ -151,7 +158,7 @@ pub fn run(
         .par_iter()
         .zip(resolved.par_iter())
         .map(|((k, o), s)| {
-            let outcome = run_case(s, &d, None)
+            let outcome = run_design(s, &d, None, DETECTOR, &design_path)
                 .map(|c| c.metrics)
                 .map_err(|e| e.to_string());
             progress.inc(1);
@@ -184,8 +191,7 @@ pub fn run(
     let failed = lines.iter().filter(|l| l.get("error").is_some()).count();
     if values.is_empty() && failed < lines.len() {
         return Err(CliError::Usage(format!(
-            "metric `{metric}` is not among the run metrics of a {:?} design",
-            d.kind
+            "metric `{metric}` is not among the run metrics of a {kind} design"
         )));
     }
     let worst = values
@@ -210,7 +216,13 @@ pub fn run(
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("results.jsonl".into(), results.into_bytes()),
         ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
-        ("design.json".into(), serde_json::to_vec_pretty(&d)?),
+        (
+            "design.json".into(),
+            match &d {
+                AnyDesign::Block(b) => serde_json::to_vec_pretty(b)?,
+                AnyDesign::Book(b) => serde_json::to_vec_pretty(b)?,
+            },
+        ),
         (
             "run.json".into(),
             serde_json::to_vec_pretty(&json!({
@@ -241,6 +253,30 @@ pub fn run(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The detector settings of a campaign: no threshold (`J` is reported,
+/// e.g. `max_j_before_fault` for a threshold study), the default warm-up.
+const DETECTOR: DetectorArgs = DetectorArgs {
+    threshold: None,
+    warmup: 1.0,
+};
+
+/// The summary metric of a design when the spec names none.
+fn default_metric(d: &AnyDesign) -> &'static str {
+    match d {
+        AnyDesign::Block(b) => match b.kind {
+            BlockKind::Observer => "beta_error_rms_rad",
+            BlockKind::StateFeedback => "max_abs_beta_rad",
+        },
+        AnyDesign::Book(b) => match b.recipe.as_str() {
+            "sliding_mode_observer" => "beta_error_rms_rad",
+            "fault_detector" => "max_j",
+            "output_feedback" => "yaw_error_rms_radps",
+            "delayed_feedback" => "e_peak_m",
+            _ => "rms_yaw_error_radps",
+        },
+    }
 }
 
 /// The metric against the speed, one series per (μ, mass scale).

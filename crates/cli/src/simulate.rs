@@ -464,6 +464,113 @@ pub fn read_scenario(path: &Path, o: &Overrides) -> Result<(ScenarioSpec, Scenar
     Ok((spec, s))
 }
 
+/// What one simulated run of any design produces.
+pub struct Run {
+    /// The trace of the run with the block's columns.
+    pub trace: Trace,
+    /// `metrics.json`.
+    pub metrics: Map<String, Value>,
+    /// The design file as written to the run folder.
+    pub design_json: Vec<u8>,
+    /// Figure stem and figure.
+    pub figure: (&'static str, Figure),
+    /// Further traces (`tau0.csv`, `baseline.csv`, …).
+    pub extra: Vec<(String, Trace)>,
+}
+
+/// Simulates the scenario `s` with a design of any recipe `simulate`
+/// runs (`observer`: the `--observer` design of an observer-based
+/// feedback; `design`: the design's path, for error messages).
+pub fn run_design(
+    s: &Scenario,
+    any: &AnyDesign,
+    observer: Option<&DesignFile>,
+    detector: DetectorArgs,
+    design: &Path,
+) -> Result<Run, CliError> {
+    if let (Some(_), AnyDesign::Book(d)) = (observer, any) {
+        return Err(CliError::Usage(format!(
+            "--observer needs a state-feedback --design, not a {}",
+            d.recipe
+        )));
+    }
+    let mut extra: Vec<(String, Trace)> = Vec::new();
+    let (trace, metrics, design_json, figure) = match any {
+        AnyDesign::Block(d) => {
+            let c = run_case(s, d, observer)?;
+            let fig = figure(d, &c)?;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", fig),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "fault_detector" => {
+            let c = crate::simulate_detector::run_case(s, d, detector)?;
+            let fig = crate::replay_detector::figure(
+                &d.theorem,
+                &c.rows,
+                detector.threshold,
+                crate::replay_detector::first_alarm(&c.metrics),
+                c.metrics.get("fault_time_s").and_then(Value::as_f64),
+            );
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("detector", fig),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => {
+            let c = crate::simulate_smo::run_case(s, d)?;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "output_feedback" => {
+            let c = crate::simulate_output_feedback::run_case(s, d)?;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "delayed_feedback" => {
+            let c = crate::simulate_delayed::run_case(s, d)?;
+            extra = c.extra;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
+            )
+        }
+        AnyDesign::Book(d) if d.recipe == "input_constrained" => {
+            let c = crate::simulate_constrained::run_case(s, d)?;
+            extra = c.extra;
+            (
+                c.trace,
+                c.metrics,
+                serde_json::to_vec_pretty(d)?,
+                ("traces", c.figure),
+            )
+        }
+        AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
+    };
+    Ok(Run {
+        trace,
+        metrics,
+        design_json,
+        figure,
+        extra,
+    })
+}
+
 /// Runs the subcommand.
 pub fn run(
     scenario: &Path,
@@ -488,100 +595,13 @@ pub fn run(
         })
         .transpose()?;
     let progress = crate::progress::spinner(quiet, "simulating");
-    let mut extra: Vec<(String, Trace)> = Vec::new();
-    let (trace, metrics, design_json, figure) = match &any {
-        AnyDesign::Block(d) => {
-            let c = run_case(&s, d, obs.as_ref())?;
-            let fig = figure(d, &c)?;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", fig),
-            )
-        }
-        AnyDesign::Book(d) if d.recipe == "fault_detector" => {
-            if observer.is_some() {
-                return Err(CliError::Usage(
-                    "--observer needs a state-feedback --design, not a fault_detector".into(),
-                ));
-            }
-            let c = crate::simulate_detector::run_case(&s, d, detector)?;
-            let fig = crate::replay_detector::figure(
-                &d.theorem,
-                &c.rows,
-                detector.threshold,
-                crate::replay_detector::first_alarm(&c.metrics),
-                c.metrics.get("fault_time_s").and_then(Value::as_f64),
-            );
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("detector", fig),
-            )
-        }
-        AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => {
-            if observer.is_some() {
-                return Err(CliError::Usage(
-                    "--observer needs a state-feedback --design, not a sliding_mode_observer"
-                        .into(),
-                ));
-            }
-            let c = crate::simulate_smo::run_case(&s, d)?;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
-        }
-        AnyDesign::Book(d) if d.recipe == "output_feedback" => {
-            if observer.is_some() {
-                return Err(CliError::Usage(
-                    "--observer needs a state-feedback --design, not an output_feedback".into(),
-                ));
-            }
-            let c = crate::simulate_output_feedback::run_case(&s, d)?;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
-        }
-        AnyDesign::Book(d) if d.recipe == "delayed_feedback" => {
-            if observer.is_some() {
-                return Err(CliError::Usage(
-                    "--observer needs a state-feedback --design, not a delayed_feedback".into(),
-                ));
-            }
-            let c = crate::simulate_delayed::run_case(&s, d)?;
-            extra = c.extra;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
-        }
-        AnyDesign::Book(d) if d.recipe == "input_constrained" => {
-            if observer.is_some() {
-                return Err(CliError::Usage(
-                    "--observer needs a state-feedback --design, not an input_constrained".into(),
-                ));
-            }
-            let c = crate::simulate_constrained::run_case(&s, d)?;
-            extra = c.extra;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
-        }
-        AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
-    };
+    let Run {
+        trace,
+        metrics,
+        design_json,
+        figure,
+        extra,
+    } = run_design(&s, &any, obs.as_ref(), detector, design)?;
     let mut csv = Vec::new();
     trace
         .write_csv(&mut csv)

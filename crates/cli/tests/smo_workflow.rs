@@ -272,7 +272,43 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
         "replay ‖e_β‖∞",
     );
     let kr = column(&r, "kappa_1ps");
-    assert!(kr.iter().any(|&k| k > 0.0) && kr.iter().any(|&k| k == 0.0));
+    assert!(kr.iter().any(|&k| k > 0.0) && kr.contains(&0.0));
+
+    // campaign: the case with the scenario's own μ, mass and seed is the
+    // simulate run above, metric for metric; the others differ.
+    let camp = dir.join("campaign");
+    ok(&lpvev(&[
+        "campaign",
+        &example("campaign_ch2.toml"),
+        "--design",
+        &s(&design),
+        "-o",
+        &s(&camp),
+        "--quiet",
+    ]));
+    let lines: Vec<Value> = std::fs::read_to_string(camp.join("results.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 12);
+    let own = lines
+        .iter()
+        .find(|l| l["mu"] == 1.0 && l["mass_scale"] == 1.0 && l["seed"] == 1)
+        .expect("the scenario's own case");
+    assert_eq!(own["metrics"], m, "campaign case vs simulate");
+    for l in &lines {
+        assert!(l.get("error").is_none(), "{l}");
+        if l["case"] != own["case"] {
+            assert_ne!(l["metrics"], m, "case {}", l["case"]);
+        }
+    }
+    let sum = json(&camp.join("summary.json"));
+    let worst = lines
+        .iter()
+        .map(|l| num(&l["metrics"], "beta_error_norm2_true_rad"))
+        .fold(0.0f64, f64::max);
+    assert_eq!(num(&sum, "max"), worst);
 
     // report of both folders.
     for folder in [&run, &rp] {
@@ -392,7 +428,7 @@ fn both_switching_forms_replay_as_the_offline_observer() {
         let kappa = &column(&got, "kappa_1ps")[..rows - 1];
         if form == "dead_zone" {
             // Both sides of the dead zone occur.
-            assert!(kappa.iter().any(|&k| k > 0.0) && kappa.iter().any(|&k| k == 0.0));
+            assert!(kappa.iter().any(|&k| k > 0.0) && kappa.contains(&0.0));
         } else {
             // In the boundary layer κ never switches off.
             assert!(kappa.iter().all(|&k| k > 0.0));
