@@ -217,7 +217,7 @@ fn main() -> ExitCode {
             verbose,
         } => sdp::run(&file, json, backend, verbose),
         Command::Reproduce { what, out, quick } => {
-            reproduce::run(&what, &out, &lpvev_apps::RunOptions { quick })
+            reproduce::run(&what, &out, &lpvev_apps::RunOptions { quick }, cli.quiet)
         }
         Command::Norm { file, json } => Ok(norm::run(&file, json)),
         Command::Design { spec, out, json } => design::run(&spec, &out, json, cli.quiet),

@@ -313,3 +313,26 @@ fn reproduce_ch1_certifies_every_design_and_remark_1_6() {
     assert!(poly <= quadratic * (1.0 + 1e-6), "Remark 1.6");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn quiet_reproduce_prints_nothing_and_still_writes_the_report() {
+    let dir = scratch("quiet");
+    let report = dir.join("report");
+    let out = lpvev(&[
+        "--quiet",
+        "reproduce",
+        "ch1",
+        "--out",
+        &report.to_string_lossy(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    assert_eq!(stdout(&out), "");
+    assert_eq!(stderr(&out), "");
+    assert!(report.join("ch1.json").is_file() && report.join("index.md").is_file());
+    // Without --quiet the run is logged (stderr is not a terminal here, so
+    // as lines, not a bar) and the summary printed.
+    let out = lpvev(&["reproduce", "ch1", "--out", &report.to_string_lossy()]);
+    assert!(stderr(&out).contains("running ch1"), "{}", stderr(&out));
+    assert!(stdout(&out).contains("report written to"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

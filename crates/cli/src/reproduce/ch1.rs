@@ -99,7 +99,7 @@ fn designs() -> Result<Vec<Row>, LpvError> {
 }
 
 fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
-    eprintln!("  designing the chapter-1 observer and state feedbacks");
+    super::log("  designing the chapter-1 observer and state feedbacks");
     let rows = designs().map_err(|e| CliError::Experiment {
         name: EXPERIMENT.name,
         message: e.to_string(),

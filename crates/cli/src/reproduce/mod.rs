@@ -78,9 +78,26 @@ pub const EXPERIMENTS: &[Experiment] = &[
     },
 ];
 
-/// Runs `what` (`all`, `list` or an experiment name), writing into `out`.
+/// `--quiet` of the running `reproduce` (read by [`log`]).
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// A progress line on stderr, unless `--quiet`.
+pub(crate) fn log(line: &str) {
+    if !QUIET.load(std::sync::atomic::Ordering::Relaxed) {
+        eprintln!("{line}");
+    }
+}
+
+/// Runs `what` (`all`, `list` or an experiment name), writing into `out`,
+/// with a progress bar over the experiments on a terminal (`quiet`: no
+/// bar, no log lines and no summaries, errors only).
 /// Exit code 0 when every experiment passed, 1 otherwise.
-pub fn run(what: &str, out: &Path, options: &RunOptions) -> Result<ExitCode, CliError> {
+pub fn run(
+    what: &str,
+    out: &Path,
+    options: &RunOptions,
+    quiet: bool,
+) -> Result<ExitCode, CliError> {
     let selected: Vec<&Experiment> = match what {
         "list" => {
             for e in EXPERIMENTS {
@@ -108,9 +125,20 @@ pub fn run(what: &str, out: &Path, options: &RunOptions) -> Result<ExitCode, Cli
     let mut index = String::from("# lpvev reproduction report\n\n");
     let mut summaries = Vec::new();
     let mut all_passed = true;
+    QUIET.store(quiet, std::sync::atomic::Ordering::Relaxed);
+    let progress = crate::progress::bar(quiet, selected.len() as u64, "reproduce");
+    progress.enable_steady_tick(std::time::Duration::from_millis(250));
     for experiment in selected {
-        eprintln!("running {} — {}", experiment.name, experiment.title);
+        if progress.is_hidden() {
+            log(&format!(
+                "running {} — {}",
+                experiment.name, experiment.title
+            ));
+        } else {
+            progress.set_message(format!("reproduce {}", experiment.name));
+        }
         let outcome = (experiment.run)(options)?;
+        progress.inc(1);
         all_passed &= outcome.passed;
         index.push_str(&format!(
             "## {} — {} ({})\n\n{}\n",
@@ -124,11 +152,14 @@ pub fn run(what: &str, out: &Path, options: &RunOptions) -> Result<ExitCode, Cli
     }
     files.push(("index.md".to_string(), index.into_bytes()));
     report_dir::write_atomically(out, &files)?;
+    progress.finish_and_clear();
 
-    for summary in summaries {
-        println!("{summary}");
+    if !quiet {
+        for summary in summaries {
+            println!("{summary}");
+        }
+        println!("report written to {}", out.display());
     }
-    println!("report written to {}", out.display());
     Ok(if all_passed {
         ExitCode::SUCCESS
     } else {

@@ -169,7 +169,7 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
                 message: format!("no embedded file for '{}'", published.name),
             });
         };
-        eprintln!("  solving {}", published.name);
+        super::log(&format!("  solving {}", published.name));
         rows.push(evaluate(published, text)?);
     }
     let failed: Vec<&str> = rows
