@@ -322,26 +322,45 @@ pub fn run_case(
     })
 }
 
-/// The metrics every run has (keys of the module doc's first rows).
+/// The vehicle's metrics every run has: `t_end_s`, `max_abs_beta_rad`,
+/// `max_abs_r_radps`, `max_abs_ay_mps2`, `final_vx_mps`, `spun_out`.
+pub(crate) fn vehicle_metrics(
+    summary: &lpvev_vehicle::closed_loop::RunSummary,
+    trace: &Trace,
+) -> Result<Map<String, Value>, CliError> {
+    let mut m = Map::new();
+    m.insert("t_end_s".into(), json!(summary.t_end));
+    m.insert(
+        "max_abs_beta_rad".into(),
+        json!(max_abs(&col(trace, "beta_rad")?)),
+    );
+    m.insert(
+        "max_abs_r_radps".into(),
+        json!(max_abs(&col(trace, "r_radps")?)),
+    );
+    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
+    m.insert("final_vx_mps".into(), json!(summary.final_vx));
+    m.insert("spun_out".into(), json!(summary.spun_out));
+    Ok(m)
+}
+
+/// Steps of the block rejected by the runtime (non-zero `rt_error` rows).
+pub(crate) fn rt_error_count(trace: &Trace) -> Result<usize, CliError> {
+    Ok(col(trace, "rt_error")?
+        .iter()
+        .filter(|&&e| e != 0.0)
+        .count())
+}
+
+/// The metrics of the module doc's first rows: [`vehicle_metrics`],
+/// `beta_rms_rad` and `rt_errors`.
 pub(crate) fn base_metrics(
     summary: &lpvev_vehicle::closed_loop::RunSummary,
     trace: &Trace,
 ) -> Result<Map<String, Value>, CliError> {
-    let beta = col(trace, "beta_rad")?;
-    let r = col(trace, "r_radps")?;
-    let mut m = Map::new();
-    m.insert("t_end_s".into(), json!(summary.t_end));
-    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
-    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
-    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
-    m.insert("final_vx_mps".into(), json!(summary.final_vx));
-    m.insert("spun_out".into(), json!(summary.spun_out));
-    m.insert("beta_rms_rad".into(), json!(rms(&beta)));
-    let rt_errors = col(trace, "rt_error")?
-        .iter()
-        .filter(|&&e| e != 0.0)
-        .count();
-    m.insert("rt_errors".into(), json!(rt_errors));
+    let mut m = vehicle_metrics(summary, trace)?;
+    m.insert("beta_rms_rad".into(), json!(rms(&col(trace, "beta_rad")?)));
+    m.insert("rt_errors".into(), json!(rt_error_count(trace)?));
     Ok(m)
 }
 

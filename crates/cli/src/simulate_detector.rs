@@ -139,9 +139,6 @@ pub fn run_case(
     let t = col(&trace, "t_s")?;
     let j = col(&trace, "j_rad2ps2")?;
     let alarm = col(&trace, "alarm")?;
-    let beta = col(&trace, "beta_rad")?;
-    let r = col(&trace, "r_radps")?;
-    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let fault = s.faults.iter().map(|f| f.at).reduce(f64::min);
     let t0 = t.first().copied().unwrap_or(0.0) + args.warmup;
     let before = |ti: f64| fault.is_none_or(|tf| ti < tf);
@@ -164,18 +161,11 @@ pub fn run_case(
     let first_alarm = alarm_times.first().copied();
     let false_alarm = alarm_times.iter().any(|&ta| before(ta));
     let delay = fault.and_then(|tf| alarm_times.iter().find(|&&ta| ta >= tf).map(|ta| ta - tf));
-    let rt_errors = col(&trace, "rt_error")?
-        .iter()
-        .filter(|&&e| e != 0.0)
-        .count();
-    let mut m = Map::new();
-    m.insert("t_end_s".into(), json!(summary.t_end));
-    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
-    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
-    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
-    m.insert("final_vx_mps".into(), json!(summary.final_vx));
-    m.insert("spun_out".into(), json!(summary.spun_out));
-    m.insert("rt_errors".into(), json!(rt_errors));
+    let mut m = crate::simulate::vehicle_metrics(&summary, &trace)?;
+    m.insert(
+        "rt_errors".into(),
+        json!(crate::simulate::rt_error_count(&trace)?),
+    );
     m.insert("threshold".into(), json!(args.threshold));
     m.insert("warmup_s".into(), json!(args.warmup));
     m.insert("fault_time_s".into(), json!(fault));

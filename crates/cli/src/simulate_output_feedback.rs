@@ -140,18 +140,11 @@ pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<FeedbackRun, CliErro
     base.run().map_err(sim_err)?;
     let bt = base.trace().clone();
     let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let beta = col(&trace, "beta_rad")?;
     let r = col(&trace, "r_radps")?;
     let err = yaw_error(s, &trace)?;
     let err_base = yaw_error(s, &bt)?;
     let dm1 = col(&trace, "dm1_cmd_nm")?;
-    let mut m = Map::new();
-    m.insert("t_end_s".into(), json!(summary.t_end));
-    m.insert("max_abs_beta_rad".into(), json!(max_abs(&beta)));
-    m.insert("max_abs_r_radps".into(), json!(max_abs(&r)));
-    m.insert("max_abs_ay_mps2".into(), json!(summary.max_abs_ay));
-    m.insert("final_vx_mps".into(), json!(summary.final_vx));
-    m.insert("spun_out".into(), json!(summary.spun_out));
+    let mut m = crate::simulate::vehicle_metrics(&summary, &trace)?;
     m.insert("yaw_error_rms_radps".into(), json!(rms(&err)));
     m.insert(
         "uncontrolled_yaw_error_rms_radps".into(),
