@@ -321,6 +321,10 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     }
 }
 
+/// The column map of the synthetic logs (`t, v, r, d` in SI units).
+const MAP: &str = "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
+                   [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n[steering]\ncolumn = \"d\"\nunit = \"rad\"\n";
+
 /// A synthetic log with rows every `dt` s: speed through and beyond the
 /// design range, steering sine, a yaw rate with a deterministic wobble and
 /// pseudo-random gyro-like noise of amplitude `noise` (so that `y` changes
@@ -350,12 +354,7 @@ fn synthetic_log(dt: f64, n: usize, noise: f64) -> (String, [Vec<f64>; 4]) {
 #[test]
 fn both_switching_forms_replay_as_the_offline_observer() {
     let dir = scratch("smo-forms");
-    std::fs::write(
-        dir.join("map.toml"),
-        "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
-         [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n[steering]\ncolumn = \"d\"\nunit = \"rad\"\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("map.toml"), MAP).unwrap();
     let lib = library_design();
     // Dead zone: 1 ms rows with noise, so `y` changes at every step.  (With
     // inputs held over several steps the estimate stops *on* the boundary
@@ -481,51 +480,31 @@ fn bad_sliding_mode_inputs_exit_2_naming_the_field_and_write_nothing() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("details.c2"), "{}", stderr(&o));
     assert!(!run.exists());
-    // A column map without the steering angle the observer needs.
-    std::fs::write(dir.join("log.csv"), "t,v,r\n0,5,0\n0.01,5,0\n").unwrap();
-    std::fs::write(
-        dir.join("map.toml"),
-        "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
-         [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n",
-    )
-    .unwrap();
+    // A column map without the steering angle the observer needs, and a
+    // non-numeric row (named by its line): exit 2, no run folder.
     let rp = dir.join("replay");
-    let o = lpvev(&[
-        "replay",
-        &s(&dir.join("log.csv")),
-        "--design",
-        &s(&design),
-        "--map",
-        &s(&dir.join("map.toml")),
-        "-o",
-        &s(&rp),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("[steering]"), "{}", stderr(&o));
-    assert!(!rp.exists());
-    // ... and a non-numeric row, named by its line.
-    std::fs::write(
-        dir.join("log.csv"),
-        "t,v,r,d\n0,5,0,0\n0.01,5,x,0\n0.02,5,0,0\n",
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("map.toml"),
-        "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
-         [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n[steering]\ncolumn = \"d\"\nunit = \"rad\"\n",
-    )
-    .unwrap();
-    let o = lpvev(&[
-        "replay",
-        &s(&dir.join("log.csv")),
-        "--design",
-        &s(&design),
-        "--map",
-        &s(&dir.join("map.toml")),
-        "-o",
-        &s(&rp),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("line 3"), "{}", stderr(&o));
-    assert!(!rp.exists());
+    for (log, map, expected) in [
+        (
+            "t,v,r\n0,5,0\n0.01,5,0\n",
+            &MAP[..MAP.find("[steering]").unwrap()],
+            "[steering]",
+        ),
+        ("t,v,r,d\n0,5,0,0\n0.01,5,x,0\n0.02,5,0,0\n", MAP, "line 3"),
+    ] {
+        std::fs::write(dir.join("log.csv"), log).unwrap();
+        std::fs::write(dir.join("map.toml"), map).unwrap();
+        let o = lpvev(&[
+            "replay",
+            &s(&dir.join("log.csv")),
+            "--design",
+            &s(&design),
+            "--map",
+            &s(&dir.join("map.toml")),
+            "-o",
+            &s(&rp),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(expected), "{}", stderr(&o));
+        assert!(!rp.exists());
+    }
 }
