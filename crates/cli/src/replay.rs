@@ -260,6 +260,24 @@ pub fn replay_with(
     })
 }
 
+/// The points of `pts` (increasing `x`) at least `period` apart: a legible
+/// scatter of a noise-like signal.
+pub(crate) fn every_period(
+    pts: impl IntoIterator<Item = (f64, f64)>,
+    period: f64,
+) -> Vec<(f64, f64)> {
+    let mut next = f64::NEG_INFINITY;
+    pts.into_iter()
+        .filter(|&(x, _)| {
+            let keep = x >= next;
+            if keep {
+                next = x + period - 1e-9;
+            }
+            keep
+        })
+        .collect()
+}
+
 /// Sampling period of the book's error norms (Tables 2.1/2.2) [s].
 pub const NORM_PERIOD: f64 = 0.1;
 
@@ -314,7 +332,10 @@ fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
         fig = fig.panel(
             Panel::new("t [s]", "e_y [deg/s]")
                 .title("yaw-rate residual and the switching band ±ε_y")
-                .series(Series::points("e_y = r − r̂", series(9)))
+                .series(Series::points(
+                    "e_y = r − r̂ (every 0.1 s)",
+                    every_period(series(9), NORM_PERIOD),
+                ))
                 .hline(eps.to_degrees(), format!("+ε_y = {eps} rad/s"))
                 .hline(-eps.to_degrees(), "−ε_y"),
         );
@@ -464,6 +485,29 @@ mod tests {
             last[7]
         );
         assert!((last[8] - r).abs() < 1e-9, "{} vs {r}", last[8]);
+    }
+
+    #[test]
+    fn every_period_keeps_one_point_per_period() {
+        let pts: Vec<(f64, f64)> = (0..=100).map(|k| (0.01 * k as f64, k as f64)).collect();
+        let kept = every_period(pts, 0.1);
+        let ys: Vec<f64> = kept.iter().map(|p| p.1).collect();
+        assert_eq!(ys, (0..=10).map(|k| 10.0 * k as f64).collect::<Vec<_>>());
+        // Irregular spacing: each kept point is ≥ 0.1 after the last kept.
+        let kept = every_period(
+            [
+                (0.0, 0.0),
+                (0.05, 1.0),
+                (0.12, 2.0),
+                (0.2, 3.0),
+                (0.23, 4.0),
+            ],
+            0.1,
+        );
+        assert_eq!(
+            kept.iter().map(|p| p.1).collect::<Vec<_>>(),
+            vec![0.0, 2.0, 4.0]
+        );
     }
 
     proptest! {

@@ -30,7 +30,7 @@ use serde_json::{json, Map, Value};
 use crate::design_file::BookDesignFile;
 use crate::error::CliError;
 use crate::online_smo::OnlineSmo;
-use crate::replay::book_norms;
+use crate::replay::{book_norms, every_period, NORM_PERIOD};
 use crate::simulate::{base_metrics, observer_metrics, observer_panels, ObserverBlock};
 use crate::spec::scenario::Scenario;
 
@@ -117,17 +117,11 @@ fn figure(theorem: &str, trace: &Trace, eps_y: f64) -> Result<Figure, CliError> 
         &col(trace, "r_meas_radps")?,
         &col(trace, "r_hat_radps")?,
     ));
-    // One residual every 0.1 s: a legible scatter of a noise-like signal.
-    let dt = match (t.first(), t.get(1)) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.1,
-    };
-    let every = (0.1 / dt.max(1e-6)).round().max(1.0) as usize;
     let residual = Panel::new("t [s]", "e_y [deg/s]")
         .title("yaw-rate residual and the switching band ±ε_y")
         .series(Series::points(
             "e_y = r_meas − r̂ (every 0.1 s)",
-            t.iter().copied().zip(ey).step_by(every),
+            every_period(t.iter().copied().zip(ey), NORM_PERIOD),
         ))
         .hline(eps_y.to_degrees(), format!("+ε_y = {eps_y} rad/s"))
         .hline(-eps_y.to_degrees(), "−ε_y");
