@@ -19,8 +19,9 @@
 //! `delayed_feedback` design its gain, steering limit and step
 //! `δ_f = sat(K x)` ([`crate::export_delayed`]), an `input_constrained`
 //! design its vertex gains, weights and yaw-moment law
-//! `M_z = sat(Σᵢ ηᵢ(ρ) Kᵢ ξ)` ([`crate::export_constrained`]); a
-//! `sliding_mode_observer` design is refused by name (exit 2).
+//! `M_z = sat(Σᵢ ηᵢ(ρ) Kᵢ ξ)` ([`crate::export_constrained`]), a
+//! `sliding_mode_observer` design its vertex data, switching constants
+//! and the whole observer step ([`crate::export_smo`]).
 //!
 //! Numbers are written in the shortest form that reads back to the same
 //! f64 (`{:?}` of Rust, which C's `strtod` parses exactly).
@@ -370,6 +371,10 @@ pub fn run(
         AnyDesign::Book(d) if d.recipe == "input_constrained" => (
             crate::export_constrained::c_header(&d)?,
             crate::export_constrained::rust_module(&d)?,
+        ),
+        AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => (
+            crate::export_smo::c_header(&d)?,
+            crate::export_smo::rust_module(&d)?,
         ),
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };

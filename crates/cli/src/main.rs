@@ -31,6 +31,7 @@ mod export_constrained;
 mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
+mod export_smo;
 mod norm;
 mod online;
 mod online_detector;
