@@ -419,7 +419,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
          #define {macro_name} 1\n\n\
          /* Status codes (0 = ok). */\n\
          #define LPVEV_ERR_NONFINITE (-1)\n#define LPVEV_ERR_SINGULAR (-2)\n#define LPVEV_ERR_OVERFLOW (-3)\n\n\
-         static const double LPVEV_V_MIN = {loc};\nstatic const double LPVEV_V_MAX = {hic};\n\
+         static const double LPVEV_V_MIN = {lo};\nstatic const double LPVEV_V_MAX = {hi};\n\
          static const double LPVEV_GAMMA = {gammac};\n\
          /* Width of the dead zone / boundary layer on the yaw-rate residual [rad/s]. */\n\
          static const double LPVEV_EPS_Y = {epsc};\n\
@@ -445,8 +445,6 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
         gamma = d.gamma,
         lo = num(x.v_min),
         hi = num(x.v_max),
-        loc = num(x.v_min),
-        hic = num(x.v_max),
         gammac = num(d.gamma),
         epsc = num(x.eps_y),
         machine = num(f64::EPSILON),
