@@ -16,7 +16,7 @@ use lpvev_lpv::{LpvError, SchedulingMap};
 
 use super::{verdict, Experiment, Outcome};
 use crate::error::CliError;
-use lpvev_apps::RunOptions;
+use lpvev_apps::{Check, RunOptions};
 
 pub const EXPERIMENT: Experiment = Experiment {
     name: "ch1",
@@ -140,6 +140,33 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
             md.push_str(&format!("\n```text\n{}\n```\n", r.text.trim_end()));
         }
     }
+    let mut checks: Vec<Check> = rows
+        .iter()
+        .map(|r| Check {
+            name: format!("certified: {}", r.recipe),
+            passed: r.certified,
+            detail: match &r.error {
+                Some(e) => format!("design failed: {e}"),
+                None => format!(
+                    "γ* = {}, worst frozen H∞ = {} on {} grid points, LMI margin {}",
+                    fmt(r.gamma),
+                    fmt(r.grid_worst_hinf),
+                    r.grid_points,
+                    r.lmi_margin
+                        .map_or_else(|| "—".to_string(), |m| format!("{m:.2e}"))
+                ),
+            },
+        })
+        .collect();
+    checks.push(Check {
+        name: "Remark 1.6: poly-quadratic γ* ≤ quadratic γ*".to_string(),
+        passed: remark_1_6,
+        detail: format!(
+            "poly-quadratic {} vs quadratic {}",
+            fmt(rows[2].gamma),
+            fmt(rows[1].gamma)
+        ),
+    });
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "experiment": EXPERIMENT.name,
         "passed": passed,
@@ -156,7 +183,9 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
     Ok(Outcome {
         passed,
         summary,
+        details: md.clone(),
         markdown: md,
+        checks,
         files: vec![("ch1.json".to_string(), json.into_bytes())],
     })
 }

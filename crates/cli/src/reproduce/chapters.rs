@@ -43,15 +43,19 @@ fn outcome(output: ChapterOutput) -> Outcome {
         )
     };
     let checks = output.checks_markdown();
+    let files_line = format!(
+        "Files: [`{chapter}/`]({chapter}/), numbers in [`{chapter}/summary.json`]({chapter}/summary.json).\n"
+    );
     let markdown = format!(
-        "{}\n\n### Checks\n\n{checks}\nFiles: [`{chapter}/`]({chapter}/), numbers in [`{chapter}/summary.json`]({chapter}/summary.json).\n",
+        "{}\n\n### Checks\n\n{checks}\n{files_line}",
         output.markdown.trim_end()
     );
+    let details = format!("{}\n\n{files_line}", output.markdown.trim_end());
     let json = serde_json::json!({
         "chapter": chapter,
         "title": output.title,
         "passed": passed,
-        "checks": output.checks,
+        "checks": &output.checks,
         "summary": output.summary,
     });
     let mut files: Vec<(String, Vec<u8>)> = output
@@ -71,6 +75,8 @@ fn outcome(output: ChapterOutput) -> Outcome {
         passed,
         summary,
         markdown,
+        checks: output.checks,
+        details,
         files,
     }
 }

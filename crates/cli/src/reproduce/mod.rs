@@ -4,11 +4,14 @@
 //! Each experiment is an [`Experiment`] in [`EXPERIMENTS`]; it computes its
 //! results, judges them against published numbers, and returns an
 //! [`Outcome`] with its files and a section of the report index.  All
-//! files are written into a temporary folder renamed to `--out` at the end,
-//! so a failed run leaves no partial report.
+//! files, `index.md` and the self-contained page `index.html` ([`html`])
+//! are written into a temporary folder renamed to `--out` at the end, so a
+//! failed run leaves no partial report.
 
 mod ch1;
 mod chapters;
+mod html;
+mod markdown;
 mod sdplib;
 mod sdplib_files;
 
@@ -38,6 +41,11 @@ pub struct Outcome {
     pub summary: String,
     /// Markdown section of `index.md` (without its heading).
     pub markdown: String,
+    /// The acceptance checks (the checks table of `index.html`).
+    pub checks: Vec<lpvev_apps::Check>,
+    /// Markdown of the experiment's section of `index.html`: `markdown`
+    /// without the checks table, which the page renders from `checks`.
+    pub details: String,
     /// Files of the report folder: (file name, contents).
     pub files: Vec<(String, Vec<u8>)>,
 }
@@ -124,6 +132,7 @@ pub fn run(
     let mut files = Vec::new();
     let mut index = String::from("# lpvev reproduction report\n\n");
     let mut summaries = Vec::new();
+    let mut sections = Vec::new();
     let mut all_passed = true;
     QUIET.store(quiet, std::sync::atomic::Ordering::Relaxed);
     let progress = crate::progress::bar(quiet, selected.len() as u64, "reproduce");
@@ -148,9 +157,33 @@ pub fn run(
             outcome.markdown
         ));
         summaries.push(outcome.summary);
+        let mut figures: Vec<(String, String)> = outcome
+            .files
+            .iter()
+            .filter(|(name, _)| name.ends_with(".svg"))
+            .map(|(name, bytes)| (name.clone(), String::from_utf8_lossy(bytes).into_owned()))
+            .collect();
+        figures.sort_by(|a, b| a.0.cmp(&b.0));
+        sections.push(html::Section {
+            name: experiment.name.to_string(),
+            title: experiment.title.to_string(),
+            passed: outcome.passed,
+            checks: outcome.checks,
+            markdown: outcome.details,
+            figures,
+        });
         files.extend(outcome.files);
     }
     files.push(("index.md".to_string(), index.into_bytes()));
+    let notes = if options.quick {
+        "quick run (--quick: fewer seeds, shorter sweeps; the same checks)"
+    } else {
+        "full run"
+    };
+    files.push((
+        "index.html".to_string(),
+        html::page(env!("CARGO_PKG_VERSION"), notes, &sections).into_bytes(),
+    ));
     report_dir::write_atomically(out, &files)?;
     progress.finish_and_clear();
 

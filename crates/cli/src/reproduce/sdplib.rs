@@ -12,7 +12,7 @@ use lpvev_sdp::{Problem, Settings, Solution};
 use super::sdplib_files::{FILES, OPTIMA_CSV};
 use super::{verdict, Experiment, Outcome};
 use crate::error::CliError;
-use lpvev_apps::RunOptions;
+use lpvev_apps::{Check, RunOptions};
 
 pub const EXPERIMENT: Experiment = Experiment {
     name: "sdplib",
@@ -200,10 +200,29 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
          feasible (eigenvalues of F(x)) with an objective below the published value.\n\n{}",
         markdown_table(&rows)
     );
+    let checks = rows
+        .iter()
+        .map(|r| Check {
+            name: r.name.clone(),
+            passed: r.passed,
+            detail: match r.relative_error {
+                Some(e) => format!(
+                    "expected {}, status {}, objective {:.9e}, relative error {e:.1e} ({} rule)",
+                    r.expected,
+                    r.status,
+                    r.objective,
+                    r.rule.unwrap_or("—")
+                ),
+                None => format!("expected {}, status {}", r.expected, r.status),
+            },
+        })
+        .collect();
     Ok(Outcome {
         passed,
         summary,
+        details: markdown.clone(),
         markdown,
+        checks,
         files: vec![("sdplib.json".to_string(), json.into_bytes())],
     })
 }

@@ -1,0 +1,285 @@
+//! `index.html` of the reproduction report: one self-contained page (no
+//! external resources, every SVG figure inline, the only links in-page
+//! anchors) with a table of contents of the experiments and their
+//! verdicts, then per experiment its checks, its summary rendered from
+//! Markdown ([`super::markdown`]) and its figures.  A figure the summary
+//! shows (a line `![caption](chN/name.svg)`) is inlined at that place with
+//! its caption and file name; the figures it does not mention follow under
+//! "Figures", so every SVG of the experiment's folder appears exactly once.
+
+use std::fmt::Write as _;
+
+use lpvev_apps::Check;
+
+pub use crate::report::escape;
+
+/// One experiment's section of the page.
+pub struct Section {
+    /// Command-line name, also the section's anchor (`#ch2`).
+    pub name: String,
+    /// One-line title.
+    pub title: String,
+    /// Whether every acceptance check passed.
+    pub passed: bool,
+    /// The acceptance checks.
+    pub checks: Vec<Check>,
+    /// The experiment's Markdown summary (without its checks table).
+    pub markdown: String,
+    /// SVG figures: (file name in the report folder, SVG document).
+    pub figures: Vec<(String, String)>,
+}
+
+const STYLE: &str = "\
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+h1{border-bottom:2px solid #444;padding-bottom:.2em}
+h2{border-bottom:1px solid #bbb;padding-bottom:.2em;margin-top:2.5em}
+h3,h4,h5,h6{margin-top:1.6em}
+table{border-collapse:collapse;margin:1em 0;font-size:.92em}
+td,th{border:1px solid #bbb;padding:3px 8px;text-align:left;vertical-align:top}
+th{background:#f0f0f0}
+tbody tr:nth-child(even){background:#fafafa}
+code,pre{font-family:ui-monospace,'SFMono-Regular',Menlo,Consolas,monospace;font-size:.9em}
+code{background:#f3f3f3;padding:0 .2em;border-radius:3px}
+pre{background:#f6f6f6;border:1px solid #ddd;padding:.6em;overflow-x:auto}
+pre code{background:none;padding:0}
+.badge{display:inline-block;min-width:3em;text-align:center;padding:1px 8px;border-radius:4px;color:#fff;font-weight:bold;font-size:.85em;text-decoration:none}
+.badge.pass{background:#2e7d32}.badge.fail{background:#c62828}
+tr.fail td{background:#fdecea}
+.pass{color:#2e7d32;font-weight:bold}.fail{color:#c62828;font-weight:bold}
+figure{margin:1.5em 0;text-align:center}
+figure svg{max-width:100%;height:auto}
+figcaption{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:.85em;color:#555}
+.top{font-size:.85em}
+";
+
+fn badge(passed: bool) -> &'static str {
+    if passed {
+        "<span class=\"badge pass\">PASS</span>"
+    } else {
+        "<span class=\"badge fail\">FAIL</span>"
+    }
+}
+
+/// The SVG element of an SVG document (its XML prologue dropped), so it
+/// can be inlined.
+fn svg_element(svg: &str) -> &str {
+    svg.find("<svg").map_or(svg, |k| &svg[k..]).trim_end()
+}
+
+/// Drops the first heading of a section's Markdown when it restates the
+/// section's title (it is already the section heading): when it starts
+/// with the experiment's name or with the title's lead (`Chapter 2` of
+/// `Chapter 2: …`), or equals the title.
+fn without_title<'a>(markdown: &'a str, name: &str, title: &str) -> &'a str {
+    match super::markdown::leading_heading(markdown) {
+        Some((_, heading, rest)) => {
+            let h = heading.to_lowercase();
+            let chapter = title.split([':', '—']).next().unwrap_or("").trim().to_lowercase();
+            let restates = h.starts_with(&name.to_lowercase())
+                || (!chapter.is_empty() && h.starts_with(&chapter))
+                || h == title.to_lowercase();
+            if restates {
+                rest
+            } else {
+                markdown
+            }
+        }
+        _ => markdown,
+    }
+}
+
+/// The page: header with `version` and `notes` (e.g. the run options),
+/// table of contents, then one section per experiment.
+pub fn page(version: &str, notes: &str, sections: &[Section]) -> String {
+    let all = sections.iter().all(|s| s.passed);
+    let mut html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>lpvev reproduction report</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
+         <h1 id=\"top\">lpvev reproduction report</h1>\n\
+         <p>lpvev {}{}. Overall: {} ({} of {} experiments pass).</p>\n",
+        escape(version),
+        if notes.is_empty() {
+            String::new()
+        } else {
+            format!(", {}", escape(notes))
+        },
+        badge(all),
+        sections.iter().filter(|s| s.passed).count(),
+        sections.len()
+    );
+    html.push_str(
+        "<h2>Contents</h2>\n<table class=\"toc\">\n<thead>\n<tr><th>experiment</th><th>title</th>\
+         <th>checks</th><th>verdict</th></tr>\n</thead>\n<tbody>\n",
+    );
+    for s in sections {
+        let id = escape(&s.name);
+        let _ = writeln!(
+            html,
+            "<tr><td><a href=\"#{id}\"><code>{id}</code></a></td><td>{}</td><td>{} / {}</td>\
+             <td><a href=\"#{id}\">{}</a></td></tr>",
+            escape(&s.title),
+            s.checks.iter().filter(|c| c.passed).count(),
+            s.checks.len(),
+            badge(s.passed)
+        );
+    }
+    html.push_str("</tbody>\n</table>\n");
+    for s in sections {
+        section(&mut html, s);
+    }
+    html.push_str("</body>\n</html>\n");
+    html
+}
+
+/// An inline SVG figure captioned with its `caption` (may be empty) and
+/// file name; its anchor is `fig-` and the file name.
+fn figure(name: &str, svg: &str, caption: &str) -> String {
+    let caption = if caption.is_empty() {
+        String::new()
+    } else {
+        format!("{} — ", super::markdown::inline(caption))
+    };
+    format!(
+        "<figure id=\"fig-{}\">\n{}\n<figcaption>{caption}<code>{}</code></figcaption>\n</figure>\n",
+        escape(&name.replace(|c: char| !c.is_ascii_alphanumeric(), "-")),
+        svg_element(svg),
+        escape(name)
+    )
+}
+
+fn section(html: &mut String, s: &Section) {
+    let id = escape(&s.name);
+    let _ = writeln!(
+        html,
+        "<section id=\"{id}\">\n<h2>{id} — {} {}</h2>\n<p class=\"top\"><a href=\"#top\">↑ contents</a></p>",
+        escape(&s.title),
+        badge(s.passed)
+    );
+    let _ = writeln!(html, "<h3>Checks</h3>");
+    if s.checks.is_empty() {
+        html.push_str("<p>No checks recorded.</p>\n");
+    } else {
+        html.push_str(
+            "<table class=\"checks\">\n<thead>\n<tr><th>check</th><th>verdict</th><th>detail</th></tr>\n\
+             </thead>\n<tbody>\n",
+        );
+        for c in &s.checks {
+            let (row, verdict) = if c.passed {
+                ("", "<span class=\"pass\">pass</span>")
+            } else {
+                (" class=\"fail\"", "<span class=\"fail\">FAIL</span>")
+            };
+            let _ = writeln!(
+                html,
+                "<tr{row}><td><code>{}</code></td><td>{verdict}</td><td>{}</td></tr>",
+                escape(&c.name),
+                escape(&c.detail)
+            );
+        }
+        html.push_str("</tbody>\n</table>\n");
+    }
+    html.push_str("<h3>Summary</h3>\n");
+    let mut shown = vec![false; s.figures.len()];
+    let mut hook = |target: &str, alt: &str| {
+        let k = s.figures.iter().position(|(name, _)| name == target)?;
+        shown[k] = true;
+        Some(figure(&s.figures[k].0, &s.figures[k].1, alt))
+    };
+    html.push_str(&super::markdown::to_html(
+        without_title(&s.markdown, &s.name, &s.title),
+        4,
+        &mut hook,
+    ));
+    if shown.iter().any(|&done| !done) {
+        html.push_str("<h3>Figures</h3>\n");
+    }
+    for ((name, svg), done) in s.figures.iter().zip(&shown) {
+        if !done {
+            html.push_str(&figure(name, svg, ""));
+        }
+    }
+    html.push_str("</section>\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(name: &str, passed: bool) -> Check {
+        Check {
+            name: name.into(),
+            passed,
+            detail: "1 < 2 & 3".into(),
+        }
+    }
+
+    #[test]
+    fn page_has_a_badge_per_experiment_linked_to_its_section() {
+        let sections = [
+            Section {
+                name: "ch2".into(),
+                title: "Chapter 2: an observer".into(),
+                passed: false,
+                checks: vec![check("a", true), check("b", false)],
+                markdown: "# Chapter 2 — an observer (Tables 2.1, 2.2)\n\nText *here*.\n\n\
+                           ## Part\n\n![Test 1 & more](ch2/b.svg)\n"
+                    .into(),
+                figures: vec![
+                    (
+                        "ch2/a.svg".into(),
+                        "<?xml version=\"1.0\"?>\n<svg width=\"10\"><rect/></svg>\n".into(),
+                    ),
+                    ("ch2/b.svg".into(), "<svg width=\"20\"></svg>".into()),
+                ],
+            },
+            Section {
+                name: "sdplib".into(),
+                title: "SDPLIB".into(),
+                passed: true,
+                checks: vec![check("truss1", true)],
+                markdown: "## Table\n".into(),
+                figures: Vec::new(),
+            },
+        ];
+        let html = page("0.1.0", "quick", &sections);
+        assert!(html.contains("<a href=\"#ch2\"><span class=\"badge fail\">FAIL</span></a>"));
+        assert!(html.contains("<a href=\"#sdplib\"><span class=\"badge pass\">PASS</span></a>"));
+        assert!(html.contains("<section id=\"ch2\">") && html.contains("<section id=\"sdplib\">"));
+        assert!(html.contains("<tr class=\"fail\"><td><code>b</code></td>"));
+        assert!(html.contains("1 &lt; 2 &amp; 3"));
+        // The figure the summary shows is inlined there, the other one
+        // under "Figures"; each exactly once, captioned with its file name.
+        let b = html.find("<svg width=\"20\">").expect("figure b");
+        let figures = html.find("<h3>Figures</h3>").expect("figures heading");
+        let a = html.find("<svg width=\"10\">").expect("figure a");
+        assert!(b < figures && figures < a, "{html}");
+        assert_eq!(html.matches("<svg").count(), 2);
+        assert!(html.contains(
+            "<figure id=\"fig-ch2-a-svg\">\n<svg width=\"10\"><rect/></svg>\n\
+             <figcaption><code>ch2/a.svg</code></figcaption>"
+        ));
+        assert!(html.contains("<figcaption>Test 1 &amp; more — <code>ch2/b.svg</code>"));
+        assert!(!html.contains("<?xml"));
+        assert!(html.contains("<h4>Part</h4>"), "{html}");
+        // The chapter heading restating the title is dropped, the rest kept.
+        assert!(!html.contains("Tables 2.1, 2.2"), "{html}");
+        assert!(html.contains("<p>Text <em>here</em>.</p>"));
+        assert!(html.contains("<h4>Table</h4>"));
+        assert!(!html.contains("<h3>Figures</h3>\n</section>"));
+        assert!(html.contains("lpvev 0.1.0, quick"));
+    }
+
+    #[test]
+    fn a_first_heading_that_is_not_the_title_stays() {
+        assert_eq!(
+            without_title("# Results\n\nx", "ch1", "Chapter 1: designs"),
+            "# Results\n\nx"
+        );
+        assert_eq!(
+            without_title("# ch1 — Chapter 1: designs\nx", "ch1", "Chapter 1: designs"),
+            "x"
+        );
+        assert_eq!(without_title("x\n# Chapter 1", "ch1", "Chapter 1: d"), "x\n# Chapter 1");
+    }
+}
