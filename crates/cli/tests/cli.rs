@@ -187,6 +187,58 @@ fn text_output_names_status_objectives_iterations_and_time() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The checks every `index.html` of a reproduction report must pass:
+/// self-contained (no `src=`, only in-page `href="#…"` links, each to an
+/// anchor of the page), one verdict badge per experiment matching the
+/// `passed` of its JSON file, and every SVG figure of the experiment
+/// folders inline with its file name as caption.
+fn assert_index_html(report: &Path, experiments: &[(&str, &str)]) {
+    let html = std::fs::read_to_string(report.join("index.html")).expect("index.html");
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    assert!(!html.contains("src="), "external resource in index.html");
+    for (k, _) in html.match_indices("href=") {
+        let rest = &html[k + "href=".len()..];
+        assert!(rest.starts_with("\"#"), "non-anchor link: {}", &rest[..rest.len().min(60)]);
+        let anchor = &rest[2..rest[1..].find('"').map_or(2, |e| e + 1)];
+        assert!(html.contains(&format!("id=\"{anchor}\"")), "dangling link #{anchor}");
+    }
+    let mut svg_files = 0;
+    for (name, json) in experiments {
+        let value: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(report.join(json)).expect("json"))
+                .expect("valid JSON");
+        let badge = if value["passed"] == true {
+            "<span class=\"badge pass\">PASS</span>"
+        } else {
+            "<span class=\"badge fail\">FAIL</span>"
+        };
+        assert!(
+            html.contains(&format!("<a href=\"#{name}\">{badge}</a>")),
+            "{name}: contents row without its {badge}"
+        );
+        let start = html
+            .find(&format!("<section id=\"{name}\">"))
+            .unwrap_or_else(|| panic!("no section for {name}"));
+        let section = &html[start..];
+        let section = &section[..section.find("</section>").expect("section end")];
+        assert!(section.contains(badge), "{name}: section without {badge}");
+        let folder = report.join(name);
+        if folder.is_dir() {
+            for entry in std::fs::read_dir(&folder).expect("folder") {
+                let file = entry.expect("entry").file_name().to_string_lossy().into_owned();
+                if file.ends_with(".svg") {
+                    svg_files += 1;
+                    assert!(
+                        section.contains(&format!("<code>{name}/{file}</code></figcaption>")),
+                        "{name}/{file} not shown"
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(html.matches("<svg").count(), svg_files, "one inline <svg> per figure file");
+}
+
 #[test]
 fn reproduce_list_names_the_experiments() {
     let out = lpvev(&["reproduce", "list"]);
@@ -232,6 +284,8 @@ fn reproduce_a_chapter_writes_its_folder_with_summary_and_figures() {
     let index = std::fs::read_to_string(report.join("index.md")).expect("index.md");
     assert!(index.contains("## ch7"), "{index}");
     assert!(index.contains("(ch7/"), "figure links: {index}");
+    assert!(files.iter().filter(|f| f.ends_with(".svg")).count() > 1);
+    assert_index_html(&report, &[("ch7", "ch7/summary.json")]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -280,6 +334,18 @@ fn reproduce_sdplib_writes_a_complete_report() {
         );
     }
     assert!(stdout(&out).contains("sdplib:"), "{}", stdout(&out));
+    assert_index_html(&report, &[("sdplib", "sdplib.json")]);
+    // One checks-table row per problem, with its verdict from sdplib.json.
+    let html = std::fs::read_to_string(report.join("index.html")).expect("index.html");
+    for p in problems {
+        let name = p["name"].as_str().expect("name");
+        let row = if p["passed"] == true {
+            format!("<tr><td><code>{name}</code></td><td><span class=\"pass\">pass</span>")
+        } else {
+            format!("<tr class=\"fail\"><td><code>{name}</code></td><td><span class=\"fail\">FAIL</span>")
+        };
+        assert!(html.contains(&row), "{name}: no row {row}");
+    }
     // Only the report folder is left beside it.
     assert_eq!(std::fs::read_dir(&dir).expect("list").count(), 1);
     let _ = std::fs::remove_dir_all(&dir);
@@ -311,6 +377,9 @@ fn reproduce_ch1_certifies_every_design_and_remark_1_6() {
     let quadratic = designs[1]["gamma"].as_f64().expect("quadratic γ*");
     let poly = designs[2]["gamma"].as_f64().expect("poly-quadratic γ*");
     assert!(poly <= quadratic * (1.0 + 1e-6), "Remark 1.6");
+    assert_index_html(&report, &[("ch1", "ch1.json")]);
+    let html = std::fs::read_to_string(report.join("index.html")).expect("index.html");
+    assert!(html.contains("Remark 1.6"), "the checks table names Remark 1.6");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

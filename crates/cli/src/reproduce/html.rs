@@ -66,6 +66,45 @@ fn svg_element(svg: &str) -> &str {
     svg.find("<svg").map_or(svg, |k| &svg[k..]).trim_end()
 }
 
+/// The header of the checks table `ChapterOutput::checks_markdown` writes.
+const CHECKS_HEADER: &str = "| check | verdict | evidence |";
+
+/// Drops the checks tables a chapter's Markdown carries (with a heading
+/// `Checks` right above): the page shows the same checks, highlighted,
+/// at the top of the section.
+fn without_checks_tables(markdown: &str) -> String {
+    let mut kept: Vec<&str> = Vec::new();
+    let mut lines = markdown.lines().peekable();
+    let mut in_code = false;
+    while let Some(line) = lines.next() {
+        let t = line.trim();
+        if t.starts_with("```") {
+            in_code = !in_code;
+        }
+        if in_code || t != CHECKS_HEADER {
+            kept.push(line);
+            continue;
+        }
+        while lines.peek().is_some_and(|l| l.trim().starts_with('|')) {
+            lines.next();
+        }
+        while kept.last().is_some_and(|l| l.trim().is_empty()) {
+            kept.pop();
+        }
+        if kept.last().is_some_and(|l| {
+            l.trim_start().starts_with('#') && l.trim_start_matches('#').trim().eq_ignore_ascii_case("checks")
+        }) {
+            kept.pop();
+            while kept.last().is_some_and(|l| l.trim().is_empty()) {
+                kept.pop();
+            }
+        }
+    }
+    let mut text = kept.join("\n");
+    text.push('\n');
+    text
+}
+
 /// Drops the first heading of a section's Markdown when it restates the
 /// section's title (it is already the section heading): when it starts
 /// with the experiment's name or with the title's lead (`Chapter 2` of
@@ -186,8 +225,9 @@ fn section(html: &mut String, s: &Section) {
         shown[k] = true;
         Some(figure(&s.figures[k].0, &s.figures[k].1, alt))
     };
+    let markdown = without_checks_tables(&s.markdown);
     html.push_str(&super::markdown::to_html(
-        without_title(&s.markdown, &s.name, &s.title),
+        without_title(&markdown, &s.name, &s.title),
         4,
         &mut hook,
     ));
@@ -268,6 +308,20 @@ mod tests {
         assert!(html.contains("<h4>Table</h4>"));
         assert!(!html.contains("<h3>Figures</h3>\n</section>"));
         assert!(html.contains("lpvev 0.1.0, quick"));
+    }
+
+    #[test]
+    fn checks_tables_of_the_markdown_are_dropped_with_their_heading() {
+        let md = "intro\n\n## Checks\n\n| check | verdict | evidence |\n|---|---|---|\n\
+                  | a | pass | 1 < 2 |\n\nafter\n\n| check | verdict | evidence |\n|---|---|---|\n\
+                  | b | FAIL | x |\n```\n| check | verdict | evidence |\n```\n";
+        assert_eq!(
+            without_checks_tables(md),
+            "intro\n\nafter\n```\n| check | verdict | evidence |\n```\n"
+        );
+        // Other tables and headings stay.
+        let other = "## Results\n\n| check | value |\n|---|---|\n| a | 1 |\n";
+        assert_eq!(without_checks_tables(other), other);
     }
 
     #[test]

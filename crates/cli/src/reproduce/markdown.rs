@@ -8,7 +8,9 @@
 //! - pipe tables with a header separator row (`|---|---:|:---:|` sets the
 //!   column alignment; `\|` is a literal pipe inside a cell, and so is a
 //!   `|` inside a code span; a row with too few cells is padded with empty
-//!   ones, one with too many keeps its extra cells);
+//!   ones; a row with too many — an unescaped `|x|` in its text — has its
+//!   leading cells joined back with `|` into the first one, where such
+//!   absolute-value bars occur in the summaries' row labels);
 //! - `-` / `*` bullet lists, nested by two spaces of indentation per level;
 //! - fenced code blocks (```` ``` ````), rendered verbatim in `<pre>`;
 //! - a line holding only an image `![alt](target)`: the caller's `image`
@@ -94,9 +96,16 @@ pub fn to_html(
                 flush_paragraph(&mut out, &mut paragraph);
                 list.close_all(&mut out);
                 let mut rows = vec![cells(trimmed)];
+                let columns = rows[0].len().max(align.len());
                 i += 2;
                 while i < lines.len() && lines[i].trim().starts_with('|') {
-                    rows.push(cells(lines[i].trim()));
+                    let mut row = cells(lines[i].trim());
+                    if row.len() > columns {
+                        let first = row.drain(..=row.len() - columns).collect::<Vec<_>>();
+                        row.insert(0, first.join("|"));
+                        row[0] = row[0].trim().to_string();
+                    }
+                    rows.push(row);
                     i += 1;
                 }
                 table(&mut out, &rows, &align);
@@ -242,7 +251,7 @@ fn separator(line: &str) -> Option<Vec<Align>> {
         .collect()
 }
 
-/// The cells of a table row `| a | b \| c |` (raw Markdown, trimmed; `\|`
+/// The cells of a table row `| a | b \| c |` (raw Markdown, untrimmed; `\|`
 /// kept for [`inline`] to unescape, a `|` inside a code span does not split).
 fn cells(row: &str) -> Vec<String> {
     let body = row.strip_prefix('|').unwrap_or(row);
@@ -267,7 +276,7 @@ fn cells(row: &str) -> Vec<String> {
     if !cell.trim().is_empty() || cells.is_empty() {
         cells.push(cell);
     }
-    cells.into_iter().map(|c| c.trim().to_string()).collect()
+    cells
 }
 
 fn table(out: &mut String, rows: &[Vec<String>], align: &[Align]) {
@@ -288,7 +297,7 @@ fn table(out: &mut String, rows: &[Vec<String>], align: &[Align]) {
                 Align::Right => " style=\"text-align:right\"",
                 Align::Center => " style=\"text-align:center\"",
             };
-            let text = row.get(k).map_or(String::new(), |c| inline(c));
+            let text = row.get(k).map_or(String::new(), |c| inline(c.trim()));
             out.push_str(&format!("<{tag}{style}>{text}</{tag}>"));
         }
         out.push_str("</tr>\n");
@@ -613,6 +622,9 @@ mod tests {
              <tr><td>short</td><td style=\"text-align:right\"></td>\
              <td style=\"text-align:center\"></td></tr>\n</tbody>\n</table>\n<p>after</p>\n"
         );
+        // Unescaped bars in a row label: the excess cells rejoin the first.
+        assert!(md("| a | b |\n|---|---|\n| min |G_f| here | 1.5 |\n")
+            .contains("<tr><td>min |G_f| here</td><td>1.5</td></tr>"));
         // Without a separator row a pipe line is ordinary text.
         assert_eq!(md("| a | b |\nplain"), "<p>| a | b |\nplain</p>\n");
         // A pipe inside a code span does not split the cell.
