@@ -198,9 +198,16 @@ fn assert_index_html(report: &Path, experiments: &[(&str, &str)]) {
     assert!(!html.contains("src="), "external resource in index.html");
     for (k, _) in html.match_indices("href=") {
         let rest = &html[k + "href=".len()..];
-        assert!(rest.starts_with("\"#"), "non-anchor link: {}", &rest[..rest.len().min(60)]);
+        assert!(
+            rest.starts_with("\"#"),
+            "non-anchor link: {}",
+            &rest[..rest.len().min(60)]
+        );
         let anchor = &rest[2..rest[1..].find('"').map_or(2, |e| e + 1)];
-        assert!(html.contains(&format!("id=\"{anchor}\"")), "dangling link #{anchor}");
+        assert!(
+            html.contains(&format!("id=\"{anchor}\"")),
+            "dangling link #{anchor}"
+        );
     }
     let mut svg_files = 0;
     for (name, json) in experiments {
@@ -225,7 +232,11 @@ fn assert_index_html(report: &Path, experiments: &[(&str, &str)]) {
         let folder = report.join(name);
         if folder.is_dir() {
             for entry in std::fs::read_dir(&folder).expect("folder") {
-                let file = entry.expect("entry").file_name().to_string_lossy().into_owned();
+                let file = entry
+                    .expect("entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned();
                 if file.ends_with(".svg") {
                     svg_files += 1;
                     assert!(
@@ -236,7 +247,11 @@ fn assert_index_html(report: &Path, experiments: &[(&str, &str)]) {
             }
         }
     }
-    assert_eq!(html.matches("<svg").count(), svg_files, "one inline <svg> per figure file");
+    assert_eq!(
+        html.matches("<svg").count(),
+        svg_files,
+        "one inline <svg> per figure file"
+    );
 }
 
 #[test]
@@ -379,7 +394,10 @@ fn reproduce_ch1_certifies_every_design_and_remark_1_6() {
     assert!(poly <= quadratic * (1.0 + 1e-6), "Remark 1.6");
     assert_index_html(&report, &[("ch1", "ch1.json")]);
     let html = std::fs::read_to_string(report.join("index.html")).expect("index.html");
-    assert!(html.contains("Remark 1.6"), "the checks table names Remark 1.6");
+    assert!(
+        html.contains("Remark 1.6"),
+        "the checks table names Remark 1.6"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

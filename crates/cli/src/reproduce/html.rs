@@ -92,7 +92,10 @@ fn without_checks_tables(markdown: &str) -> String {
             kept.pop();
         }
         if kept.last().is_some_and(|l| {
-            l.trim_start().starts_with('#') && l.trim_start_matches('#').trim().eq_ignore_ascii_case("checks")
+            l.trim_start().starts_with('#')
+                && l.trim_start_matches('#')
+                    .trim()
+                    .eq_ignore_ascii_case("checks")
         }) {
             kept.pop();
             while kept.last().is_some_and(|l| l.trim().is_empty()) {
@@ -113,7 +116,12 @@ fn without_title<'a>(markdown: &'a str, name: &str, title: &str) -> &'a str {
     match super::markdown::leading_heading(markdown) {
         Some((_, heading, rest)) => {
             let h = heading.to_lowercase();
-            let chapter = title.split([':', '—']).next().unwrap_or("").trim().to_lowercase();
+            let chapter = title
+                .split([':', '—'])
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_lowercase();
             let restates = h.starts_with(&name.to_lowercase())
                 || (!chapter.is_empty() && h.starts_with(&chapter))
                 || h == title.to_lowercase();
@@ -334,6 +342,9 @@ mod tests {
             without_title("# ch1 — Chapter 1: designs\nx", "ch1", "Chapter 1: designs"),
             "x"
         );
-        assert_eq!(without_title("x\n# Chapter 1", "ch1", "Chapter 1: d"), "x\n# Chapter 1");
+        assert_eq!(
+            without_title("x\n# Chapter 1", "ch1", "Chapter 1: d"),
+            "x\n# Chapter 1"
+        );
     }
 }

@@ -346,7 +346,11 @@ impl List {
         let depth = depth.min(self.items.len());
         if depth == self.items.len() {
             self.write_text(out);
-            out.push_str(if depth == 0 { "<ul>\n<li>" } else { "\n<ul>\n<li>" });
+            out.push_str(if depth == 0 {
+                "<ul>\n<li>"
+            } else {
+                "\n<ul>\n<li>"
+            });
             self.items.push(text.to_string());
             return;
         }
@@ -449,7 +453,9 @@ fn render_inline(chars: &[char], out: &mut String) {
             }
             '*' | '_' => {
                 // Opens only before a non-space, and `_` only at a word start.
-                let opens = chars.get(i + 1).is_some_and(|n| !n.is_whitespace() && *n != c)
+                let opens = chars
+                    .get(i + 1)
+                    .is_some_and(|n| !n.is_whitespace() && *n != c)
                     && (c == '*' || !is_word(i.checked_sub(1).and_then(|p| chars.get(p))));
                 let close = opens
                     .then(|| {
@@ -612,7 +618,8 @@ mod tests {
 
     #[test]
     fn pipe_table_with_alignment_escaped_pipes_and_a_short_row() {
-        let text = "| name | γ* | note |\n|---|---:|:---:|\n| a<b | 1.5 | x \\| y |\n| short |\n\nafter";
+        let text =
+            "| name | γ* | note |\n|---|---:|:---:|\n| a<b | 1.5 | x \\| y |\n| short |\n\nafter";
         assert_eq!(
             md(text),
             "<table>\n<thead>\n<tr><th>name</th><th style=\"text-align:right\">γ*</th>\
@@ -633,7 +640,8 @@ mod tests {
 
     #[test]
     fn nested_bullet_lists() {
-        let text = "- one\n- two\n  - two.a `x<y`\n  - two.b\n    - deep\n- three\ncontinued\n\ntext";
+        let text =
+            "- one\n- two\n  - two.a `x<y`\n  - two.b\n    - deep\n- three\ncontinued\n\ntext";
         assert_eq!(
             md(text),
             "<ul>\n<li>one</li>\n<li>two\n<ul>\n<li>two.a <code>x&lt;y</code></li>\n\
@@ -641,10 +649,7 @@ mod tests {
              <li>three\ncontinued</li>\n</ul>\n<p>text</p>\n"
         );
         // Over-indented first item: clamped to the outer level.
-        assert_eq!(
-            md("    - a\n- b"),
-            "<ul>\n<li>a</li>\n<li>b</li>\n</ul>\n"
-        );
+        assert_eq!(md("    - a\n- b"), "<ul>\n<li>a</li>\n<li>b</li>\n</ul>\n");
     }
 
     #[test]
