@@ -357,7 +357,7 @@ fn reproduce_sdplib_writes_a_complete_report() {
         let row = if p["passed"] == true {
             format!("<tr><td><code>{name}</code></td><td><span class=\"pass\">pass</span>")
         } else {
-            format!("<tr class=\"fail\"><td><code>{name}</code></td><td><span class=\"fail\">FAIL</span>")
+            format!("<tr class=\"failed\"><td><code>{name}</code></td><td><span class=\"fail\">FAIL</span>")
         };
         assert!(html.contains(&row), "{name}: no row {row}");
     }

@@ -44,7 +44,7 @@ pre{background:#f6f6f6;border:1px solid #ddd;padding:.6em;overflow-x:auto}
 pre code{background:none;padding:0}
 .badge{display:inline-block;min-width:3em;text-align:center;padding:1px 8px;border-radius:4px;color:#fff;font-weight:bold;font-size:.85em;text-decoration:none}
 .badge.pass{background:#2e7d32}.badge.fail{background:#c62828}
-tr.fail td{background:#fdecea}
+tr.failed td{background:#fdecea}
 .pass{color:#2e7d32;font-weight:bold}.fail{color:#c62828;font-weight:bold}
 figure{margin:1.5em 0;text-align:center}
 figure svg{max-width:100%;height:auto}
@@ -215,7 +215,7 @@ fn section(html: &mut String, s: &Section) {
             let (row, verdict) = if c.passed {
                 ("", "<span class=\"pass\">pass</span>")
             } else {
-                (" class=\"fail\"", "<span class=\"fail\">FAIL</span>")
+                (" class=\"failed\"", "<span class=\"fail\">FAIL</span>")
             };
             let _ = writeln!(
                 html,
@@ -294,7 +294,7 @@ mod tests {
         assert!(html.contains("<a href=\"#ch2\"><span class=\"badge fail\">FAIL</span></a>"));
         assert!(html.contains("<a href=\"#sdplib\"><span class=\"badge pass\">PASS</span></a>"));
         assert!(html.contains("<section id=\"ch2\">") && html.contains("<section id=\"sdplib\">"));
-        assert!(html.contains("<tr class=\"fail\"><td><code>b</code></td>"));
+        assert!(html.contains("<tr class=\"failed\"><td><code>b</code></td>"));
         assert!(html.contains("1 &lt; 2 &amp; 3"));
         // The figure the summary shows is inlined there, the other one
         // under "Figures"; each exactly once, captioned with its file name.
