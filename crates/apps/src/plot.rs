@@ -701,7 +701,7 @@ where
 fn thin(points: Vec<(f64, f64)>, xr: (f64, f64), columns: usize) -> Vec<(f64, f64)> {
     let span = xr.1 - xr.0;
     let monotone = points.windows(2).all(|w| w[1].0 >= w[0].0);
-    if columns == 0 || points.len() <= 4 * columns || !monotone || !(span > 0.0) {
+    if columns == 0 || points.len() <= 4 * columns || !monotone || span.is_nan() || span <= 0.0 {
         return points;
     }
     let column = |x: f64| {
