@@ -623,6 +623,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     md.push_str("Table 4.1 — maximal β (Corollary 4.1, γ = 100), certified, and the dense frequency sweep of the frozen residual system:\n\n");
     md.push_str("| band [Hz] | [−0.1, 0.1] | [−0.5, 0.5] | [−10, 10] |\n|---|---|---|---|\n");
     let row = |label: &str, f: &dyn Fn(usize) -> String| {
+        let label = label.replace('|', "\\|");
         format!("| {label} | {} | {} | {} |\n", f(0), f(1), f(2))
     };
     md.push_str(&row("β* (this vehicle)", &|k| format!("{:.4}", betas[k])));
