@@ -20,6 +20,18 @@ pub fn run_chapter(
     Ok(outcome(output))
 }
 
+/// `markdown` without its first line when that is a heading: the report
+/// titles each chapter itself (`# chN — title` in `summary.md`, a section
+/// heading in `index.md` and `index.html`).
+fn without_title(markdown: &str) -> &str {
+    let text = markdown.trim_start();
+    match text.split_once('\n') {
+        Some((first, rest)) if first.starts_with('#') => rest.trim_start(),
+        None if text.starts_with('#') => "",
+        _ => text,
+    }
+}
+
 fn outcome(output: ChapterOutput) -> Outcome {
     let passed = output.passed();
     let chapter = output.chapter.clone();
@@ -48,9 +60,12 @@ fn outcome(output: ChapterOutput) -> Outcome {
     );
     let markdown = format!(
         "{}\n\n### Checks\n\n{checks}\n{files_line}",
-        output.markdown.trim_end()
+        without_title(&output.markdown).trim_end()
     );
-    let details = format!("{}\n\n{files_line}", output.markdown.trim_end());
+    let details = format!(
+        "{}\n\n{files_line}",
+        without_title(&output.markdown).trim_end()
+    );
     let json = serde_json::json!({
         "chapter": chapter,
         "title": output.title,
@@ -84,6 +99,18 @@ fn outcome(output: ChapterOutput) -> Outcome {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_chapter_title_is_dropped_once() {
+        assert_eq!(
+            without_title("# Chapter 2 — x\n\n## Designs\n"),
+            "## Designs\n"
+        );
+        assert_eq!(without_title("\n## Chapter 3\ntext"), "text");
+        assert_eq!(without_title("text first\n# later"), "text first\n# later");
+        assert_eq!(without_title("# only"), "");
+        assert_eq!(without_title(""), "");
+    }
 
     #[test]
     fn files_go_into_the_chapter_folder_with_a_summary() {
