@@ -95,9 +95,15 @@ pub fn render(run: &Path) -> Result<String, CliError> {
     let metrics = read_json(&run.join("metrics.json"))?;
     let summary = read_json(&run.join("summary.json"))?;
     if design.is_none() && book.is_none() && metrics.is_none() && summary.is_none() {
+        let message = if run.join("index.md").is_file() && run.join("index.html").is_file() {
+            "holds none of design.json, metrics.json, summary.json: it is a `reproduce` folder, \
+             whose HTML report is its index.html (written by reproduce)"
+        } else {
+            "holds none of design.json, metrics.json, summary.json (report takes a folder of simulate, replay or campaign)"
+        };
         return Err(CliError::Input {
             path: run.to_path_buf(),
-            message: "holds none of design.json, metrics.json, summary.json".into(),
+            message: message.into(),
         });
     }
     let mut html = String::from(

@@ -421,5 +421,9 @@ fn quiet_reproduce_prints_nothing_and_still_writes_the_report() {
     let out = lpvev(&["reproduce", "ch1", "--out", &report.to_string_lossy()]);
     assert!(stderr(&out).contains("running ch1"), "{}", stderr(&out));
     assert!(stdout(&out).contains("report written to"));
+    // `report` on a reproduce folder points to its index.html.
+    let out = lpvev(&["report", &report.to_string_lossy()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("index.html"), "{}", stderr(&out));
     let _ = std::fs::remove_dir_all(&dir);
 }
