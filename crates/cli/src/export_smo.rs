@@ -535,19 +535,7 @@ pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::design::DesignSpec;
-    use std::sync::OnceLock;
-
-    fn design() -> &'static BookDesignFile {
-        static D: OnceLock<BookDesignFile> = OnceLock::new();
-        D.get_or_init(|| {
-            let spec: DesignSpec = toml::from_str(include_str!(
-                "../../../examples/ch2_sliding_mode_observer.toml"
-            ))
-            .expect("spec");
-            crate::design::book::design(&spec).expect("design")
-        })
-    }
+    use crate::online_smo::tests::design;
 
     /// The numbers of the C initialiser `name = {…};` of `header`.
     fn constant(header: &str, name: &str) -> Vec<f64> {

@@ -225,12 +225,14 @@ impl OnlineSmo {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::spec::design::DesignSpec;
     use std::sync::OnceLock;
 
-    fn design() -> &'static BookDesignFile {
+    /// The design of `examples/ch2_sliding_mode_observer.toml` (made once
+    /// per test binary).
+    pub(crate) fn design() -> &'static BookDesignFile {
         static D: OnceLock<BookDesignFile> = OnceLock::new();
         D.get_or_init(|| {
             let spec: DesignSpec = toml::from_str(include_str!(
