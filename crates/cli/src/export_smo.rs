@@ -364,7 +364,13 @@ const C_NO_STOP: &str = "\
 /// The C header of a sliding-mode observer design.
 pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
     let Data { x, w, cw } = data(d)?;
-    let (a, b1, f, lh) = (rows(&x.a), rows(&x.b1), rows(&x.f), rows(&x.l_hat));
+    let (a, b1, b2, f, lh) = (
+        rows(&x.a),
+        rows(&x.b1),
+        rows(&x.b2),
+        rows(&x.f),
+        rows(&x.l_hat),
+    );
     let (form, macro_name) = match x.switching {
         SwitchingForm::DeadZone => (C_KAPPA_DEAD_ZONE, "LPVEV_SWITCHING_DEAD_ZONE"),
         SwitchingForm::BoundaryLayer => (C_KAPPA_BOUNDARY_LAYER, "LPVEV_SWITCHING_BOUNDARY_LAYER"),
@@ -428,6 +434,9 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
          /* Vertex data: A_j (2 x 2), B1_j (2 x 1, steering), slack F_j (2 x 2), Lhat_j (2 x 1). */\n\
          static const double LPVEV_A[LPVEV_NV][2][2] = {ca};\n\
          static const double LPVEV_B1[LPVEV_NV][2][1] = {cb};\n\
+         /* B2_j (2 x 1): the yaw moment, the design's disturbance; for a known applied moment Mz\n\
+          * add h sum_j eta_j B2_j Mz to xhat after lpvev_smo_step (as lpvev simulate does). */\n\
+         static const double LPVEV_B2[LPVEV_NV][2][1] = {cb2};\n\
          static const double LPVEV_F[LPVEV_NV][2][2] = {cf};\n\
          static const double LPVEV_L_HAT[LPVEV_NV][2][1] = {cl};\n\
          /* Output matrix C (yaw rate), Lyapunov matrix P, W = P^-1 C', C W. */\n\
@@ -450,6 +459,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
         machine = num(f64::EPSILON),
         ca = c_array(&slices(&a)),
         cb = c_array(&slices(&b1)),
+        cb2 = c_array(&slices(&b2)),
         cf = c_array(&slices(&f)),
         cl = c_array(&slices(&lh)),
         cc = matrix(&x.c, "{", "}"),
@@ -471,7 +481,13 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
 /// The Rust module of a sliding-mode observer design.
 pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
     let Data { x, .. } = data(d)?;
-    let (a, b1, f, lh) = (rows(&x.a), rows(&x.b1), rows(&x.f), rows(&x.l_hat));
+    let (a, b1, b2, f, lh) = (
+        rows(&x.a),
+        rows(&x.b1),
+        rows(&x.b2),
+        rows(&x.f),
+        rows(&x.l_hat),
+    );
     let switching = match x.switching {
         SwitchingForm::DeadZone => "Switching::DeadZone { eps_y: EPS_Y }",
         SwitchingForm::BoundaryLayer => "Switching::BoundaryLayer { eps_y: EPS_Y }",
@@ -495,6 +511,9 @@ pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
          /// The switching form of the design.\npub const SWITCHING: Switching<f64> = {switching};\n\n\
          /// `Aⱼ`.\npub const A: [[[f64; 2]; 2]; NV] = {ra};\n\
          /// `B₁ⱼ` (steering).\npub const B1: [[[f64; 1]; 2]; NV] = {rb};\n\
+         /// `B₂ⱼ` (yaw moment, the design's disturbance; a known applied moment `M_z`\n\
+         /// adds `h Σ ηⱼ B₂ⱼ M_z` to x̂ after the step, as `lpvev simulate` does).\n\
+         pub const B2: [[[f64; 1]; 2]; NV] = {rb2};\n\
          /// Slack matrices `Fⱼ`.\npub const F: [[[f64; 2]; 2]; NV] = {rf};\n\
          /// `L̂ⱼ` (`L(η) = F(η)⁻¹ L̂(η)`).\npub const L_HAT: [[[f64; 1]; 2]; NV] = {rl};\n\
          /// Output matrix `C` (yaw rate).\npub const C: [[f64; 2]; 1] = {rc};\n\
@@ -522,6 +541,7 @@ pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
         epsc = num(x.eps_y),
         ra = rs_array(&slices(&a)),
         rb = rs_array(&slices(&b1)),
+        rb2 = rs_array(&slices(&b2)),
         rf = rs_array(&slices(&f)),
         rl = rs_array(&slices(&lh)),
         rc = matrix(&x.c, "[", "]"),
@@ -572,6 +592,15 @@ mod tests {
         assert_eq!(constant(&h, "LPVEV_C1[LPVEV_NV]"), x.c1.to_vec());
         assert_eq!(constant(&h, "LPVEV_C2[LPVEV_NV]"), x.c2.to_vec());
         assert_eq!(constant(&h, "LPVEV_EPS_Y"), vec![x.eps_y]);
+        // B₂ⱼ = [0, 1/I_z]ᵀ of the design vehicle (the yaw moment enters
+        // the yaw equation only), as written under details.vertices[].b2.
+        let iz = d.spec.vehicle.resolve().unwrap().iz;
+        let b2 = constant(&h, "LPVEV_B2[LPVEV_NV][2][1]");
+        assert_eq!(b2.len(), 8);
+        for j in 0..4 {
+            assert_eq!(b2[2 * j], 0.0);
+            assert!((b2[2 * j + 1] - 1.0 / iz).abs() <= 1e-15 / iz, "{b2:?}");
+        }
         assert!(h.contains("#define LPVEV_SWITCHING_DEAD_ZONE 1"));
         assert!(h.contains("the injection stops on the boundary"));
     }

@@ -234,10 +234,11 @@ impl SideslipObserver for crate::online_smo::OnlineSmo {
     fn change_step(&mut self, h: f64) -> Result<(), CliError> {
         self.set_step(h)
     }
-    /// `M_z` is not an input of the chapter-2 observer (it is the unknown
-    /// disturbance `ω` of (2.8)).
-    fn advance(&mut self, vx: f64, _mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError> {
-        let s = self.step(vx, delta, y)?;
+    /// `M_z` is the disturbance `ω` of (2.8); a known `M_z` (an applied
+    /// yaw moment) enters through `B₂`, see
+    /// [`crate::online_smo::OnlineSmo::step`].
+    fn advance(&mut self, vx: f64, mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError> {
+        let s = self.step(vx, delta, y, mz)?;
         Ok((s.innovation[0], s.kappa))
     }
 }

@@ -40,6 +40,8 @@ pub struct SmoFileData {
     pub a: [[[f64; 2]; 2]; NV],
     /// `B₁ⱼ` (the steering angle `δ`).
     pub b1: [[[f64; 1]; 2]; NV],
+    /// `B₂ⱼ` (the yaw moment `M_z`, the design's disturbance `ω`).
+    pub b2: [[[f64; 1]; 2]; NV],
     /// `Fⱼ`.
     pub f: [[[f64; 2]; 2]; NV],
     /// `L̂ⱼ`.
@@ -154,6 +156,7 @@ pub fn smo_data(d: &BookDesignFile) -> Result<SmoFileData, String> {
     Ok(SmoFileData {
         a: four(&pick("a"), "details.vertices[].a")?,
         b1: four(&pick("b1"), "details.vertices[].b1")?,
+        b2: four(&pick("b2"), "details.vertices[].b2")?,
         f: four(f, "details.f")?,
         l_hat: four(&lh, "gains")?,
         c: crate::online_detector::matrix(&x["c"], "details.c")?,
@@ -217,10 +220,36 @@ impl OnlineSmo {
     }
 
     /// One step with the measured speed `vx` [m/s], steering angle `δ`
-    /// [rad] and yaw rate `y` [rad/s]; errors leave `x̂` unchanged.
-    pub fn step(&mut self, vx: f64, delta: f64, y: f64) -> Result<SmoStep<f64, 1>, RtError> {
+    /// [rad], yaw rate `y` [rad/s] and a *known* part `M_z` [N·m] of the
+    /// yaw-moment disturbance `ω` (e.g. the moment a feedback applies; 0
+    /// when none is known): the `lpvev-rt` step, then
+    /// `x̂ += h B₂(α̂) M_z` (explicit, like the model part of the step); the
+    /// unknown remainder is what the design attenuates.  Errors leave `x̂`
+    /// unchanged.
+    pub fn step(
+        &mut self,
+        vx: f64,
+        delta: f64,
+        y: f64,
+        mz: f64,
+    ) -> Result<SmoStep<f64, 1>, RtError> {
+        if !mz.is_finite() {
+            return Err(RtError::NonFinite);
+        }
         let alpha = self.weights.weights(vx)?;
-        self.obs.step(&alpha, &[delta], &[y])
+        let before = self.state();
+        let s = self.obs.step(&alpha, &[delta], &[y])?;
+        if mz != 0.0 {
+            let b2 = lpvev_rt::blend::blend(&self.data.b2, &alpha);
+            let x = self.state();
+            let next = [x[0] + self.h * b2[0][0] * mz, x[1] + self.h * b2[1][0] * mz];
+            if self.obs.set_state(next).is_err() {
+                // Keep the estimate finite: undo the step.
+                let _ = self.obs.set_state(before);
+                return Err(RtError::Overflow);
+            }
+        }
+        Ok(s)
     }
 }
 

@@ -13,7 +13,10 @@
 //!   wheels −, right +), saturated at the motors' torque limit.  The same
 //!   scenario is also run uncontrolled for comparison.  With
 //!   `--observer design_observer.json` the feedback is observer-based:
-//!   `M_z = K(vx) x̂`, `x̂` from that observer fed with the applied `M_z`.
+//!   `M_z = K(vx) x̂`, `x̂` from that observer fed with the applied `M_z`
+//!   (an `observer` / `finite_frequency_observer` design, scheduled by the
+//!   wheel-speed `vx`, or a `sliding_mode_observer` design, scheduled by the
+//!   chapter-2 uncertain speed, the applied `M_z` entering through `B₂`).
 //!
 //! * **Sliding-mode observer** designs (`sliding_mode_observer`, Thm 2.1)
 //!   run the chapter-2 observer scheduled by the uncertain speed
@@ -137,11 +140,16 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     }
 }
 
+/// The observer of an observer-based feedback and the speed measurement
+/// that schedules it.
+type LoopObserver = (Box<dyn SideslipObserver>, fn(&Measurement) -> f64);
+
 /// The state feedback as a simulator block.
 struct FeedbackBlock {
     fb: OnlineFeedback,
-    /// Observer-based feedback: `z = x̂` of this observer instead of `[β_m, r_m]`.
-    observer: Option<OnlineObserver>,
+    /// Observer-based feedback: `z = x̂` of this observer (stepped with the
+    /// speed measurement it is scheduled by) instead of `[β_m, r_m]`.
+    observer: Option<LoopObserver>,
     steering_ratio: f64,
     period: f64,
     /// Wheel torque per N·m of yaw moment, divided by the motor gain.
@@ -157,13 +165,13 @@ impl Controller for FeedbackBlock {
     }
     fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
         let z = match self.observer.as_mut() {
-            Some(o) => {
+            Some((o, speed)) => {
                 // The estimate after the step with the yaw moment being applied.
                 let delta = y.delta_sw / self.steering_ratio;
-                if o.step(y.vx_wheel, [self.mz, delta], [y.r]).is_err() {
+                if o.advance(speed(y), self.mz, delta, y.r).is_err() {
                     self.error = true;
                 }
-                o.state()
+                o.estimate()
             }
             None => [y.beta_gps, y.r],
         };
@@ -195,7 +203,7 @@ impl Controller for FeedbackBlock {
         c
     }
     fn log_values(&self, out: &mut Vec<f64>) {
-        let x = self.observer.as_ref().map(|o| o.state());
+        let x = self.observer.as_ref().map(|(o, _)| o.estimate());
         out.extend_from_slice(&[
             self.mz,
             f64::from(u8::from(self.saturated)),
@@ -247,11 +255,14 @@ fn max_abs(v: &[f64]) -> f64 {
 /// Runs one scenario with the design's block (and, for a feedback, the
 /// uncontrolled baseline).
 /// `observer` (a state-feedback design only) makes the feedback
-/// observer-based: `M_z = K(vx) x̂`.
+/// observer-based: `M_z = K(vx) x̂`, `x̂` from an observer design (stepped
+/// with the wheel-speed `vx`) or a `sliding_mode_observer` design (stepped
+/// with the chapter-2 uncertain speed `v̂x`, as in `simulate` of that
+/// design; `M_z` is its unknown input).
 pub fn run_case(
     s: &Scenario,
     d: &DesignFile,
-    observer: Option<&DesignFile>,
+    observer: Option<&AnyDesign>,
 ) -> Result<CaseResult, CliError> {
     if observer.is_some() && d.kind != BlockKind::StateFeedback {
         return Err(CliError::Usage(
@@ -271,9 +282,18 @@ pub fn run_case(
             let limit = p.motor.t_max * (p.tf + p.tr) / p.re;
             Box::new(FeedbackBlock {
                 fb: OnlineFeedback::new(d, limit)?,
-                observer: observer
-                    .map(|o| OnlineObserver::new(o, s.step))
-                    .transpose()?,
+                observer: match observer {
+                    None => None,
+                    Some(AnyDesign::Block(o)) => Some((
+                        Box::new(OnlineObserver::new(o, s.step)?) as Box<dyn SideslipObserver>,
+                        |y: &Measurement| y.vx_wheel,
+                    )),
+                    Some(AnyDesign::Book(o)) => Some((
+                        Box::new(crate::online_smo::OnlineSmo::new(o, s.step)?)
+                            as Box<dyn SideslipObserver>,
+                        |y: &Measurement| y.vx_factor,
+                    )),
+                },
                 steering_ratio: p.steering_ratio,
                 period: s.step,
                 command_per_nm: p.re / ((p.tf + p.tr) * p.motor.gain),
@@ -503,7 +523,7 @@ pub struct Run {
 pub fn run_design(
     s: &Scenario,
     any: &AnyDesign,
-    observer: Option<&DesignFile>,
+    observer: Option<&AnyDesign>,
     detector: DetectorArgs,
     design: &Path,
 ) -> Result<Run, CliError> {
@@ -604,13 +624,16 @@ pub fn run(
     let any = AnyDesign::read(design)?;
     let obs = observer
         .map(|p| match AnyDesign::read(p)? {
-            AnyDesign::Block(d) => Ok(*d),
-            AnyDesign::Book(d) => Err(CliError::Usage(format!(
+            AnyDesign::Book(d) if d.recipe != "sliding_mode_observer" => {
+                Err(CliError::Usage(format!(
                 "--observer {}: a {} design cannot be the observer of an observer-based feedback; \
-                 --observer takes an observer design (recipes observer, finite_frequency_observer)",
+                 --observer takes an observer design (recipes observer, finite_frequency_observer, \
+                 sliding_mode_observer)",
                 p.display(),
                 d.recipe
-            ))),
+            )))
+            }
+            any => Ok(any),
         })
         .transpose()?;
     let progress = crate::progress::spinner(quiet, "simulating");

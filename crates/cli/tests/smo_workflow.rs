@@ -321,6 +321,84 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     }
 }
 
+#[test]
+fn a_state_feedback_runs_on_the_sliding_mode_estimate() {
+    // M_z = sat(K(vx) x̂) with x̂ from the chapter-2 observer: the logged
+    // command is recomputed from the logged estimate with the written
+    // gains and lpvev-lpv's weights of the design's map (the chord
+    // polytope), and the loop keeps the yaw rate below the uncontrolled
+    // car's.
+    let dir = scratch("smo-fb");
+    let (fb, smo) = (dir.join("feedback.json"), dir.join("smo.json"));
+    for (spec, out) in [
+        ("ch1_state_feedback.toml", &fb),
+        ("ch2_sliding_mode_observer.toml", &smo),
+    ] {
+        ok(&lpvev(&[
+            "design",
+            &example(spec),
+            "-o",
+            &s(out),
+            "--quiet",
+        ]));
+    }
+    let run = dir.join("run");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_ch2.toml"),
+        "--design",
+        &s(&fb),
+        "--observer",
+        &s(&smo),
+        "-o",
+        &s(&run),
+        "--quiet",
+    ]));
+    let m = json(&run.join("metrics.json"));
+    let tr = csv(&run.join("trace.csv"));
+    assert_eq!(num(&m, "rt_errors"), 0.0);
+    assert!(
+        num(&m, "beta_error_rms_rad") < 0.5 * num(&m, "beta_rms_rad"),
+        "{m}"
+    );
+    assert!(
+        num(&m, "max_abs_r_radps") < num(&m, "uncontrolled_max_abs_r_radps"),
+        "{m}"
+    );
+    let d = json(&fb);
+    assert_eq!(d["scheduling"]["polytope"], "chord");
+    let (lo, hi) = (
+        num(&d["scheduling"], "v_min_mps"),
+        num(&d["scheduling"], "v_max_mps"),
+    );
+    let map = lpvev_lpv::SchedulingMap::InverseSpeedTriangle {
+        v_min: lo,
+        v_max: hi,
+    };
+    let gains = d["gains"].as_array().unwrap();
+    let p = lpvev_vehicle::presets::egv_ch2();
+    let limit = p.motor.t_max * (p.tf + p.tr) / p.re;
+    let (vx, bh, rh, mz) = (
+        column(&tr, "vx_wheel_mps"),
+        column(&tr, "beta_hat_rad"),
+        column(&tr, "r_hat_radps"),
+        column(&tr, "mz_cmd_nm"),
+    );
+    let mut worst = 0.0f64;
+    for k in 0..vx.len() {
+        let eta = map.weights(&[vx[k].clamp(lo, hi)]).unwrap();
+        let u: f64 = eta
+            .iter()
+            .zip(gains)
+            .map(|(e, g)| {
+                e * (g[0][0].as_f64().unwrap() * bh[k] + g[0][1].as_f64().unwrap() * rh[k])
+            })
+            .sum();
+        worst = worst.max((u.clamp(-limit, limit) - mz[k]).abs());
+    }
+    assert!(worst < 1e-9 * limit, "M_z vs sat(K(vx) x̂): {worst:e} N·m");
+}
+
 /// The column map of the synthetic logs (`t, v, r, d` in SI units).
 const MAP: &str = "[time]\ncolumn = \"t\"\nunit = \"s\"\n[yaw_rate]\ncolumn = \"r\"\nunit = \"rad/s\"\n\
                    [speed]\ncolumn = \"v\"\nunit = \"m/s\"\n[steering]\ncolumn = \"d\"\nunit = \"rad\"\n";
