@@ -25,8 +25,9 @@
 //!   `lpvev_rt::sliding_mode::SlidingModeObserver::step`: blends, slack
 //!   gain, switching gain `κ`, the linearly implicit step solved as the
 //!   1 × 1 system `(1 + hκ CW) z = y − C r`, and in the dead-zone form the
-//!   stop on the dead-zone boundary) and `lpvev_smo_update` (weights +
-//!   step).  Same floating-point operations in the same order as the Rust
+//!   stop on the dead-zone boundary), `lpvev_smo_update` (weights +
+//!   step) and `lpvev_smo_known_moment` (a known applied yaw moment through
+//!   `B₂`, `add_known_input` of the runtime; `LPVEV_B2`).  Same floating-point operations in the same order as the Rust
 //!   block, so a C build without FMA contraction reproduces it bit for
 //!   bit.  Status codes: 0, `LPVEV_ERR_NONFINITE` (-1, also `h` not
 //!   positive), `LPVEV_ERR_SINGULAR` (-2, singular `F(α̂)`),
@@ -319,6 +320,34 @@ static inline int lpvev_smo_update(double xhat[LPVEV_NX], double vx, double delt
     return lpvev_smo_step(xhat, eta, delta, y, h, ey_out, kappa_out);
 }
 
+/* A known applied yaw moment mz [N m] (the known part of the disturbance omega of (2.8)):
+   xhat += h B2(eta) mz, after lpvev_smo_step with the same eta and h (add_known_input of
+   lpvev-rt). LPVEV_ERR_NONFINITE for a non-finite eta or mz or h not positive,
+   LPVEV_ERR_OVERFLOW for a non-finite result; xhat unchanged on an error. */
+static inline int lpvev_smo_known_moment(double xhat[LPVEV_NX], const double eta[LPVEV_NV],
+                                         double mz, double h) {
+    double b[2] = {0.0, 0.0}, next[2];
+    int i, j;
+    if (!isfinite(mz) || !isfinite(h) || !(h > 0.0)) return LPVEV_ERR_NONFINITE;
+    for (j = 0; j < LPVEV_NV; ++j) {
+        if (!isfinite(eta[j])) return LPVEV_ERR_NONFINITE;
+    }
+    for (j = 0; j < LPVEV_NV; ++j) {
+        for (i = 0; i < 2; ++i) {
+            b[i] += eta[j] * LPVEV_B2[j][i][0];
+        }
+    }
+    for (i = 0; i < 2; ++i) {
+        double bw = 0.0;
+        bw += b[i] * mz;
+        next[i] = xhat[i] + h * bw;
+        if (!isfinite(next[i])) return LPVEV_ERR_OVERFLOW;
+    }
+    xhat[0] = next[0];
+    xhat[1] = next[1];
+    return 0;
+}
+
 ";
 
 const C_STOP: &str = "\
@@ -434,8 +463,8 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
          /* Vertex data: A_j (2 x 2), B1_j (2 x 1, steering), slack F_j (2 x 2), Lhat_j (2 x 1). */\n\
          static const double LPVEV_A[LPVEV_NV][2][2] = {ca};\n\
          static const double LPVEV_B1[LPVEV_NV][2][1] = {cb};\n\
-         /* B2_j (2 x 1): the yaw moment, the design's disturbance; for a known applied moment Mz\n\
-          * add h sum_j eta_j B2_j Mz to xhat after lpvev_smo_step (as lpvev simulate does). */\n\
+         /* B2_j (2 x 1): the yaw moment, the design's disturbance; a known applied moment Mz\n\
+          * enters through lpvev_smo_known_moment after lpvev_smo_step (as lpvev simulate does). */\n\
          static const double LPVEV_B2[LPVEV_NV][2][1] = {cb2};\n\
          static const double LPVEV_F[LPVEV_NV][2][2] = {cf};\n\
          static const double LPVEV_L_HAT[LPVEV_NV][2][1] = {cl};\n\
@@ -512,7 +541,7 @@ pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
          /// `Aⱼ`.\npub const A: [[[f64; 2]; 2]; NV] = {ra};\n\
          /// `B₁ⱼ` (steering).\npub const B1: [[[f64; 1]; 2]; NV] = {rb};\n\
          /// `B₂ⱼ` (yaw moment, the design's disturbance; a known applied moment `M_z`\n\
-         /// adds `h Σ ηⱼ B₂ⱼ M_z` to x̂ after the step, as `lpvev simulate` does).\n\
+         /// adds `h Σ ηⱼ B₂ⱼ M_z` to x̂ after the step with `add_known_input`, as `lpvev simulate` does).\n\
          pub const B2: [[[f64; 1]; 2]; NV] = {rb2};\n\
          /// Slack matrices `Fⱼ`.\npub const F: [[[f64; 2]; 2]; NV] = {rf};\n\
          /// `L̂ⱼ` (`L(η) = F(η)⁻¹ L̂(η)`).\npub const L_HAT: [[[f64; 1]; 2]; NV] = {rl};\n\

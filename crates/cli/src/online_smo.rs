@@ -223,7 +223,8 @@ impl OnlineSmo {
     /// [rad], yaw rate `y` [rad/s] and a *known* part `M_z` [N·m] of the
     /// yaw-moment disturbance `ω` (e.g. the moment a feedback applies; 0
     /// when none is known): the `lpvev-rt` step, then
-    /// `x̂ += h B₂(α̂) M_z` (explicit, like the model part of the step); the
+    /// `x̂ += h B₂(α̂) M_z` (`add_known_input`, explicit like the model part
+    /// of the step); the
     /// unknown remainder is what the design attenuates.  Errors leave `x̂`
     /// unchanged.
     pub fn step(
@@ -240,13 +241,10 @@ impl OnlineSmo {
         let before = self.state();
         let s = self.obs.step(&alpha, &[delta], &[y])?;
         if mz != 0.0 {
-            let b2 = lpvev_rt::blend::blend(&self.data.b2, &alpha);
-            let x = self.state();
-            let next = [x[0] + self.h * b2[0][0] * mz, x[1] + self.h * b2[1][0] * mz];
-            if self.obs.set_state(next).is_err() {
-                // Keep the estimate finite: undo the step.
+            if let Err(e) = self.obs.add_known_input(&alpha, &self.data.b2, &[mz]) {
+                // All or nothing: the estimate before the step.
                 let _ = self.obs.set_state(before);
-                return Err(RtError::Overflow);
+                return Err(e);
             }
         }
         Ok(s)

@@ -400,10 +400,11 @@ fn smo_from_json(d: &Value, h: f64) -> (SlidingModeData<f64, 2, 1, 1, 4>, f64, f
     )
 }
 
-/// A deterministic recorded drive `(vx, δ, y)`: the speed sweeps through
-/// and beyond the design range [1, 10] m/s (down to −1 m/s, up to 12 m/s),
-/// sinusoidal steering, a yaw rate with pseudo-random noise and spikes, so
-/// that the residual is on both sides of `ε_y`.
+/// A deterministic recorded drive `(vx, δ, y, M_z)`: the speed sweeps
+/// through and beyond the design range [1, 10] m/s (down to −1 m/s, up to
+/// 12 m/s), sinusoidal steering, a yaw rate with pseudo-random noise and
+/// spikes, so that the residual is on both sides of `ε_y`, and a known yaw
+/// moment that is zero half of the time.
 fn smo_recording(n: usize, h: f64) -> Vec<Vec<f64>> {
     let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut noise = move || {
@@ -419,7 +420,8 @@ fn smo_recording(n: usize, h: f64) -> Vec<Vec<f64>> {
             let delta = 0.05 * (2.0 * t).sin();
             let spike = if k % 500 < 5 { 0.05 } else { 0.0 };
             let y = 0.2 * (2.0 * t - 0.3).sin() + 0.01 * noise() + spike;
-            vec![vx, delta, y]
+            let mz = (900.0 * (3.0 * t).sin()).max(0.0);
+            vec![vx, delta, y, mz]
         })
         .collect()
 }
@@ -457,6 +459,8 @@ fn smo_export_matches_the_runtime(
     };
     let weights = RectangleWeights::new(lo, hi).unwrap();
     let mut obs = SlidingModeObserver::new(data, [0.0; 2]).unwrap();
+    let b2: [[[f64; 1]; 2]; 4] =
+        std::array::from_fn(|j| mat(&d["details"]["vertices"][j]["b2"], "b2"));
     let rec = smo_recording(4000, h);
     let mut want = Vec::new();
     let (mut below, mut above) = (0usize, 0usize);
@@ -472,6 +476,7 @@ fn smo_export_matches_the_runtime(
             );
         }
         let s = obs.step(&eta, &[x[1]], &[x[2]]).unwrap();
+        obs.add_known_input(&eta, &b2, &[x[3]]).unwrap();
         let st = obs.state();
         want.push([st[0], st[1], s.kappa, s.innovation[0]]);
         assert!(st.iter().all(|v| v.is_finite() && v.abs() < 10.0));
@@ -540,11 +545,12 @@ fn smo_export_matches_the_runtime(
     }
     let driver = format!(
         "#include <stdio.h>\n#include \"{name}.h\"\n\
-         int main(void) {{\n  double x[LPVEV_NX] = {{0.0, 0.0}}, vx, delta, y, eta[LPVEV_NV], ey, kappa, keep[2];\n  \
+         int main(void) {{\n  double x[LPVEV_NX] = {{0.0, 0.0}}, vx, delta, y, mz, eta[LPVEV_NV], ey, kappa, keep[2];\n  \
          const double h = {h:?};\n  const double zero[LPVEV_NV] = {{0.0, 0.0, 0.0, 0.0}};\n  \
-         while (scanf(\"%lf %lf %lf\", &vx, &delta, &y) == 3) {{\n    \
+         while (scanf(\"%lf %lf %lf %lf\", &vx, &delta, &y, &mz) == 4) {{\n    \
          if (lpvev_weights(vx, eta)) return 3;\n    \
          if (lpvev_smo_step(x, eta, delta, y, h, &ey, &kappa)) return 4;\n    \
+         if (lpvev_smo_known_moment(x, eta, mz, h)) return 13;\n    \
          printf(\"%.17g %.17g %.17g %.17g\\n\", x[0], x[1], kappa, ey);\n  }}\n  \
          keep[0] = x[0];\n  keep[1] = x[1];\n  \
          if (lpvev_weights(5.0, eta)) return 5;\n  \
@@ -552,6 +558,7 @@ fn smo_export_matches_the_runtime(
          if (lpvev_smo_update(x, NAN, 0.0, 0.1, h, &ey, &kappa) != LPVEV_ERR_NONFINITE) return 7;\n  \
          if (lpvev_smo_step(x, eta, 0.0, 0.1, -h, &ey, &kappa) != LPVEV_ERR_NONFINITE) return 8;\n  \
          if (lpvev_smo_step(x, zero, 0.0, 0.1, h, &ey, &kappa) != LPVEV_ERR_SINGULAR) return 9;\n  \
+         if (lpvev_smo_known_moment(x, eta, NAN, h) != LPVEV_ERR_NONFINITE) return 14;\n  \
          if (x[0] != keep[0] || x[1] != keep[1]) return 10;\n  \
          x[0] = 1e200;\n  x[1] = 0.0;\n  \
          if (lpvev_smo_step(x, eta, 0.0, 1.0, h, &ey, &kappa) != LPVEV_ERR_OVERFLOW) return 11;\n  \
@@ -565,7 +572,9 @@ fn smo_export_matches_the_runtime(
          fn main() {{\n    let mut o = smo::observer({h:?}).unwrap();\n\
          for l in std::io::stdin().lock().lines() {{\n        \
          let x: Vec<f64> = l.unwrap().split_whitespace().map(|t| t.parse().unwrap()).collect();\n        \
-         let s = o.step(&smo::eta(x[0]).unwrap(), &[x[1]], &[x[2]]).unwrap();\n        \
+         let eta = smo::eta(x[0]).unwrap();\n        \
+         let s = o.step(&eta, &[x[1]], &[x[2]]).unwrap();\n        \
+         o.add_known_input(&eta, &smo::B2, &[x[3]]).unwrap();\n        \
          println!(\"{{:?}} {{:?}} {{:?}} {{:?}}\", o.state()[0], o.state()[1], s.kappa, s.innovation[0]);\n    }}\n    \
          assert!(smo::GAMMA > 0.0 && smo::EPS_Y > 0.0 && smo::P[0][0] > 0.0);\n}}\n"
     );
@@ -582,13 +591,16 @@ fn chapter_2_dead_zone_export_reproduces_the_runtime_observer() {
         smo_export_matches_the_runtime(&dir, &example("ch2_sliding_mode_observer.toml"), "ch2dz");
     let injecting = want.iter().filter(|w| w[2] > 0.0).count();
     let quiet = want.iter().filter(|w| w[2] == 0.0).count();
-    // Injecting steps that end on the dead-zone boundary |y − r̂⁺| = ε_y
-    // (the stop of the injection, C = [0 1]).
+    // Injecting steps without a known moment (which moves r̂ after the
+    // step) that end on the dead-zone boundary |y − r̂⁺| = ε_y (the stop of
+    // the injection, C = [0 1]).
     let eps_y = 0.01;
     let stops = rec
         .iter()
         .zip(&want)
-        .filter(|(x, w)| w[2] > 0.0 && ((x[2] - w[1]).abs() - eps_y).abs() <= 1e-9 * eps_y)
+        .filter(|(x, w)| {
+            x[3] == 0.0 && w[2] > 0.0 && ((x[2] - w[1]).abs() - eps_y).abs() <= 1e-9 * eps_y
+        })
         .count();
     eprintln!("dead zone: {injecting} injecting steps ({stops} stopped on the boundary), {quiet} quiet steps");
     assert!(injecting > 0, "the switching terms never acted");

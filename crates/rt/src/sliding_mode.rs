@@ -41,6 +41,10 @@
 //! the two where `‖e_y⁺‖ = ε_y` (smallest root `θ ∈ [0, 1]` of a quadratic;
 //! `e_y` is affine in `θ`), as in the offline code.
 //!
+//! **Known inputs outside the model** ([`SlidingModeObserver::add_known_input`]):
+//! a known part `w` of the disturbance `ω` (e.g. the yaw moment a feedback
+//! applies, through `B₂`) is added after the step, `x̂ ← x̂ + h B(α̂) w`.
+//!
 //! **Weights** ([`RectangleWeights`]): the chapter-2 map
 //! `SchedulingMap::InverseSpeedRectangle` of `lpvev-lpv`, multilinear in
 //! `(ρ₁, ρ₂) = (1/vx, 1/vx²)` on the rectangle `[a, b] × [a², b²]`,
@@ -382,6 +386,38 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
             innovation: ey,
             kappa,
         })
+    }
+}
+
+impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize>
+    SlidingModeObserver<R, NX, NU, NY, NV>
+{
+    /// Adds the effect `x̂ ← x̂ + h (Σ α̂ⱼ Bⱼ) w` of a *known* input `w` that
+    /// the step does not model — e.g. the known part of the disturbance `ω`
+    /// of (2.8) through `B₂` (a yaw moment a feedback applies) — with the
+    /// step's `h`, explicitly like the model part of the step; call it
+    /// after [`Self::step`] with the same `α̂`.  Errors
+    /// ([`RtError::NonFinite`] for a non-finite `α̂`, `B` or `w`,
+    /// [`RtError::Overflow`] for a non-finite result) leave `x̂` unchanged.
+    pub fn add_known_input<const NW: usize>(
+        &mut self,
+        alpha_hat: &[R; NV],
+        b: &[Mat<R, NX, NW>; NV],
+        w: &[R; NW],
+    ) -> Result<(), RtError> {
+        if !(all_finite(alpha_hat) && all_finite(w) && b.iter().all(finite)) {
+            return Err(RtError::NonFinite);
+        }
+        let bw = matvec(&blend(b, alpha_hat), w);
+        let mut next = self.x;
+        for i in 0..NX {
+            next[i] += self.data.h * bw[i];
+        }
+        if !all_finite(&next) {
+            return Err(RtError::Overflow);
+        }
+        self.x = next;
+        Ok(())
     }
 }
 

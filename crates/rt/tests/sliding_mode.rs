@@ -347,3 +347,45 @@ fn f32_tracks_f64() {
     }
     assert!(worst < 1e-3, "f32 vs f64: {worst:e}");
 }
+
+#[test]
+fn a_known_input_adds_h_b_w_and_errors_leave_the_state_alone() {
+    // Hand-derived: x̂ ← x̂ + h (Σ α̂ⱼ B₂ⱼ) w with the design's B₂ⱼ (the
+    // yaw moment), computed here entry by entry.
+    let d = design();
+    let h = 1e-3;
+    let mut obs = SlidingModeObserver::new(
+        rt_data(&d, h, Switching::DeadZone { eps_y: 0.01 }),
+        [0.01, 0.1],
+    )
+    .unwrap();
+    let v = d.problem.sys.vertices();
+    let b2: [[[f64; 1]; 2]; 4] = core::array::from_fn(|j| mat!(v[j].e));
+    let w = RectangleWeights::new(V_MIN, V_MAX).unwrap();
+    let alpha = w.weights(4.0).unwrap();
+    obs.step(&alpha, &[0.02], &[0.1]).unwrap();
+    let x = *obs.state();
+    let mz = 850.0;
+    obs.add_known_input(&alpha, &b2, &[mz]).unwrap();
+    for i in 0..2 {
+        let b: f64 = (0..4).map(|j| alpha[j] * b2[j][i][0]).sum();
+        let want = x[i] + h * b * mz;
+        assert!((obs.state()[i] - want).abs() <= 1e-15 * (1.0 + want.abs()));
+    }
+    assert!(obs.state()[1] > x[1], "a positive yaw moment raises r̂");
+    let keep = *obs.state();
+    assert_eq!(
+        obs.add_known_input(&alpha, &b2, &[f64::NAN]),
+        Err(RtError::NonFinite)
+    );
+    assert_eq!(
+        obs.add_known_input(&[f64::INFINITY, 0.0, 0.0, 0.0], &b2, &[1.0]),
+        Err(RtError::NonFinite)
+    );
+    let huge = [[[1e300], [1e300]]; 4];
+    assert_eq!(
+        obs.add_known_input(&alpha, &huge, &[1e300]),
+        Err(RtError::Overflow)
+    );
+    assert_eq!(*obs.state(), keep);
+}
