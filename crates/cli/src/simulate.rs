@@ -509,8 +509,6 @@ pub struct Run {
     pub trace: Trace,
     /// `metrics.json`.
     pub metrics: Map<String, Value>,
-    /// The design file as written to the run folder.
-    pub design_json: Vec<u8>,
     /// Figure stem and figure.
     pub figure: (&'static str, Figure),
     /// Further traces (`tau0.csv`, `baseline.csv`, …).
@@ -534,16 +532,11 @@ pub fn run_design(
         )));
     }
     let mut extra: Vec<(String, Trace)> = Vec::new();
-    let (trace, metrics, design_json, figure) = match any {
+    let (trace, metrics, figure) = match any {
         AnyDesign::Block(d) => {
             let c = run_case(s, d, observer)?;
             let fig = figure(d, &c)?;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", fig),
-            )
+            (c.trace, c.metrics, ("traces", fig))
         }
         AnyDesign::Book(d) if d.recipe == "fault_detector" => {
             let c = crate::simulate_detector::run_case(s, d, detector)?;
@@ -554,57 +547,31 @@ pub fn run_design(
                 crate::replay_detector::first_alarm(&c.metrics),
                 c.metrics.get("fault_time_s").and_then(Value::as_f64),
             );
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("detector", fig),
-            )
+            (c.trace, c.metrics, ("detector", fig))
         }
         AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => {
             let c = crate::simulate_smo::run_case(s, d)?;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
+            (c.trace, c.metrics, ("traces", c.figure))
         }
         AnyDesign::Book(d) if d.recipe == "output_feedback" => {
             let c = crate::simulate_output_feedback::run_case(s, d)?;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
+            (c.trace, c.metrics, ("traces", c.figure))
         }
         AnyDesign::Book(d) if d.recipe == "delayed_feedback" => {
             let c = crate::simulate_delayed::run_case(s, d)?;
             extra = c.extra;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
+            (c.trace, c.metrics, ("traces", c.figure))
         }
         AnyDesign::Book(d) if d.recipe == "input_constrained" => {
             let c = crate::simulate_constrained::run_case(s, d)?;
             extra = c.extra;
-            (
-                c.trace,
-                c.metrics,
-                serde_json::to_vec_pretty(d)?,
-                ("traces", c.figure),
-            )
+            (c.trace, c.metrics, ("traces", c.figure))
         }
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };
     Ok(Run {
         trace,
         metrics,
-        design_json,
         figure,
         extra,
     })
@@ -640,10 +607,13 @@ pub fn run(
     let Run {
         trace,
         metrics,
-        design_json,
         figure,
         extra,
     } = run_design(&s, &any, obs.as_ref(), detector, design)?;
+    let design_json = match &any {
+        AnyDesign::Block(d) => serde_json::to_vec_pretty(d)?,
+        AnyDesign::Book(d) => serde_json::to_vec_pretty(d)?,
+    };
     let mut csv = Vec::new();
     trace
         .write_csv(&mut csv)
