@@ -21,6 +21,24 @@ use lpvev_lpv::synthesis::sliding_mode_observer::online::{SlidingModeObserver, S
 use lpvev_lpv::synthesis::sliding_mode_observer::{sliding_mode_observer, SlidingModeDesign};
 use serde_json::Value;
 
+/// `lpvev replay LOG --design DESIGN --map MAP -o OUT [--quiet]`.
+fn replay(log: &Path, design: &Path, map: &Path, out: &Path, quiet: bool) -> std::process::Output {
+    let mut args = vec![
+        "replay".to_string(),
+        s(log),
+        "--design".into(),
+        s(design),
+        "--map".into(),
+        s(map),
+        "-o".into(),
+        s(out),
+    ];
+    if quiet {
+        args.push("--quiet".into());
+    }
+    lpvev(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 /// The columns of a CSV file by name.
 fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).expect("csv");
@@ -235,17 +253,13 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
     // 1 ms steps; the exact comparison with the offline observer is in
     // `both_switching_forms_replay_as_the_offline_observer`).
     let rp = dir.join("replay");
-    ok(&lpvev(&[
-        "replay",
-        &s(&run.join("trace.csv")),
-        "--design",
-        &s(&design),
-        "--map",
-        &example("replay_columns_ch2.toml"),
-        "-o",
-        &s(&rp),
-        "--quiet",
-    ]));
+    ok(&replay(
+        &run.join("trace.csv"),
+        &design,
+        Path::new(&example("replay_columns_ch2.toml")),
+        &rp,
+        true,
+    ));
     let r = csv(&rp.join("replay.csv"));
     let bx = column(&r, "beta_hat_rad");
     let eb_replay: Vec<f64> = beta.iter().zip(bx).map(|(a, b)| a - b).collect();
@@ -482,17 +496,13 @@ fn both_switching_forms_replay_as_the_offline_observer() {
         let (text, [t, v, r, dl]) = synthetic_log(dt, rows, noise);
         std::fs::write(dir.join("log.csv"), text).unwrap();
         let rp = dir.join(format!("replay_{form}"));
-        ok(&lpvev(&[
-            "replay",
-            &s(&dir.join("log.csv")),
-            "--design",
-            &s(&design),
-            "--map",
-            &s(&dir.join("map.toml")),
-            "-o",
-            &s(&rp),
-            "--quiet",
-        ]));
+        ok(&replay(
+            &dir.join("log.csv"),
+            &design,
+            &dir.join("map.toml"),
+            &rp,
+            true,
+        ));
         let got = csv(&rp.join("replay.csv"));
         let want = offline_replay(&lib, switching, &t, &v, &dl, &r);
         let (bx, rx) = (column(&got, "beta_hat_rad"), column(&got, "r_hat_radps"));
@@ -571,16 +581,13 @@ fn bad_sliding_mode_inputs_exit_2_naming_the_field_and_write_nothing() {
     ] {
         std::fs::write(dir.join("log.csv"), log).unwrap();
         std::fs::write(dir.join("map.toml"), map).unwrap();
-        let o = lpvev(&[
-            "replay",
-            &s(&dir.join("log.csv")),
-            "--design",
-            &s(&design),
-            "--map",
-            &s(&dir.join("map.toml")),
-            "-o",
-            &s(&rp),
-        ]);
+        let o = replay(
+            &dir.join("log.csv"),
+            &design,
+            &dir.join("map.toml"),
+            &rp,
+            false,
+        );
         assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
         assert!(stderr(&o).contains(expected), "{}", stderr(&o));
         assert!(!rp.exists());
