@@ -101,6 +101,7 @@ pub fn run(
     json: bool,
     jsonl: bool,
     quiet: bool,
+    allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
     let spec: CampaignSpec = read_toml(spec_path)?;
     let cases = spec.sweep.cases().map_err(in_file(spec_path))?;
@@ -126,6 +127,7 @@ pub fn run(
         }
     };
     let d = AnyDesign::read(&design_path)?;
+    let integrity = crate::integrity::verify(&design_path, &d, allow_uncertified)?;
     let metric = match &spec.metric {
         Some(m) => m.clone(),
         None => default_metric(&d).into(),
@@ -230,6 +232,7 @@ pub fn run(
                 "campaign": spec_path.display().to_string(),
                 "scenario": scenario_path.display().to_string(),
                 "design": design_path.display().to_string(),
+                "design_integrity": integrity.record(allow_uncertified),
                 "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
             }))?,
         ),

@@ -9,6 +9,8 @@
 //! | `state_feedback_poly_quadratic` | Thm 1.4 | the same with `|v̇x| ≤ rate_max` |
 //!
 //! A recipe error or a failing certificate is exit code 1 and no file.
+//! The file written is sealed with its SHA-256 digest
+//! ([`crate::integrity::sealed_text`]).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -43,9 +45,9 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
     // (file text, --json fields, the text line before "— certified")
     let (text, mut summary, line) = if spec.recipe.is_book() {
-        let f = book::design(&spec)?;
+        let mut f = book::design(&spec)?;
         (
-            serde_json::to_string_pretty(&f)?,
+            crate::integrity::sealed_text(&mut f)?,
             serde_json::json!({
                 "recipe": f.recipe,
                 "gamma": f.gamma,
@@ -63,7 +65,8 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
             ),
         )
     } else {
-        let f = design(&spec)?;
+        let mut f = design(&spec)?;
+        let text = crate::integrity::sealed_text(&mut f)?;
         let c = &f.certificate;
         let what = if c.band_radps.is_some() {
             "band peak"
@@ -71,7 +74,7 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
             "H∞"
         };
         (
-            serde_json::to_string_pretty(&f)?,
+            text,
             serde_json::json!({
                 "recipe": f.recipe,
                 "gamma": f.gamma,
@@ -250,6 +253,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             disk: None,
             worst_disk_excess: None,
         },
+        integrity: None,
     })
 }
 
@@ -971,6 +975,7 @@ pub(crate) mod book {
                 grid_points: p.grid_points,
                 grid_summary: p.grid_summary,
             },
+            integrity: None,
         })
     }
 

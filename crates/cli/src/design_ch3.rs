@@ -207,5 +207,6 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             disk: Some([center, radius]),
             worst_disk_excess: Some(worst_excess),
         },
+        integrity: None,
     })
 }

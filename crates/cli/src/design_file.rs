@@ -20,6 +20,7 @@
 //! | `gains` | per vertex the gain (rows): `Lⱼ` (nx × ny) or `Kⱼ` (nu × nz) |
 //! | `gamma` | certified `γ*` |
 //! | `certificate` | LMI margin, solver status, grid verification, robustness check; for `finite_frequency_observer` also `band_radps`, `disk`, `worst_disk_excess` |
+//! | `integrity` | SHA-256 digest over every other key ([`crate::integrity`], `crates/cli/SPECS.md`, "Design file") |
 //!
 //! Matrices are arrays of rows.  Every number is written in Rust's
 //! shortest round-trip form, so reading the file back gives the same f64.
@@ -180,6 +181,24 @@ pub struct DesignFile {
     pub gamma: f64,
     /// The certificate.
     pub certificate: CertificateJson,
+    /// The digest sealed by `lpvev design` ([`crate::integrity`]); absent in
+    /// a file written by an earlier lpvev.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integrity: Option<IntegrityJson>,
+}
+
+/// The `integrity` record of a design file: a SHA-256 digest over the
+/// canonical form of every other key (`crates/cli/SPECS.md`, "Design
+/// file"; computed and checked by [`crate::integrity`]).
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegrityJson {
+    /// `"sha-256"` ([`crate::integrity::ALGORITHM`]).
+    pub algorithm: String,
+    /// What the digest covers ([`crate::integrity::COVERS`]).
+    pub covers: String,
+    /// The digest, 64 lowercase hexadecimal digits.
+    pub digest: String,
 }
 
 /// Shapes the online blocks of this version support.
@@ -195,14 +214,11 @@ impl DesignFile {
         self.gains.len()
     }
 
-    /// Reads and checks a design file.
-    pub fn read(path: &Path) -> Result<DesignFile, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        reject_book_recipe(path, &text)?;
-        let d: DesignFile = serde_json::from_str(&text).map_err(|e| CliError::Parse {
+    /// Parses and checks the text of the design file at `path` (read by
+    /// [`AnyDesign::read`]).
+    pub fn from_text(path: &Path, text: &str) -> Result<DesignFile, CliError> {
+        reject_book_recipe(path, text)?;
+        let d: DesignFile = serde_json::from_str(text).map_err(|e| CliError::Parse {
             path: path.to_path_buf(),
             message: format!("not a design file: {e}"),
         })?;
@@ -365,6 +381,10 @@ pub struct BookDesignFile {
     pub details: serde_json::Value,
     /// The certificate.
     pub certificate: BookCertificateJson,
+    /// The digest sealed by `lpvev design` ([`crate::integrity`]); absent in
+    /// a file written by an earlier lpvev.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integrity: Option<IntegrityJson>,
 }
 
 /// `Err` naming the recipe when the design file at `text` is of a chapter
@@ -416,13 +436,18 @@ impl AnyDesign {
             path: path.to_path_buf(),
             source,
         })?;
-        let recipe = serde_json::from_str::<serde_json::Value>(&text)
+        AnyDesign::from_text(path, &text)
+    }
+
+    /// Parses and checks the text of the design file at `path` (any recipe).
+    pub fn from_text(path: &Path, text: &str) -> Result<AnyDesign, CliError> {
+        let recipe = serde_json::from_str::<serde_json::Value>(text)
             .ok()
             .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from));
         match recipe {
             Some(r) if BOOK_RECIPES.contains(&r.as_str()) => {
                 let d: BookDesignFile =
-                    serde_json::from_str(&text).map_err(|e| CliError::Parse {
+                    serde_json::from_str(text).map_err(|e| CliError::Parse {
                         path: path.to_path_buf(),
                         message: format!("not a {r} design file: {e}"),
                     })?;
@@ -437,7 +462,7 @@ impl AnyDesign {
                 }
                 Ok(AnyDesign::Book(Box::new(d)))
             }
-            _ => DesignFile::read(path).map(|d| AnyDesign::Block(Box::new(d))),
+            _ => DesignFile::from_text(path, text).map(|d| AnyDesign::Block(Box::new(d))),
         }
     }
 }

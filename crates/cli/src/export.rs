@@ -354,7 +354,8 @@ pub fn run(
             "export needs --c FILE and/or --rust FILE".into(),
         ));
     }
-    let (header, module) = match AnyDesign::read(design)? {
+    let any = AnyDesign::read(design)?;
+    let (header, module) = match &any {
         AnyDesign::Block(d) => (c_header(&d), rust_module(&d)),
         AnyDesign::Book(d) if d.recipe == "fault_detector" => (
             crate::export_detector::c_header(&d)?,
@@ -378,6 +379,7 @@ pub fn run(
         ),
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };
+    crate::integrity::verify_for_export(design, &any)?;
     let mut written = Vec::new();
     if let Some(p) = c {
         write_file_atomically(p, header.as_bytes())?;

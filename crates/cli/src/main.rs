@@ -5,12 +5,17 @@
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
 //! lpvev design SPEC.toml -o design.json
-//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] -o RUN/
-//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] -o RUN/
+//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] [--allow-uncertified] -o RUN/
+//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] [--allow-uncertified] -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
-//! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] -o OUT/
+//! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] [--allow-uncertified] -o OUT/
 //! ```
+//!
+//! `simulate`, `replay`, `campaign` and `export` verify the SHA-256 digest
+//! and the certificate of every design file they read ([`integrity`]); an
+//! edited, unsealed or failed design is refused (exit 2), and only the
+//! study commands run it with `--allow-uncertified`.
 //!
 //! Exit codes: 0 on success (a solved SDP file whatever its status), 1 when
 //! a reproduced experiment fails its acceptance check, a design's
@@ -32,6 +37,7 @@ mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
 mod export_smo;
+mod integrity;
 mod norm;
 mod online;
 mod online_detector;
@@ -125,6 +131,12 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
+        /// Run a design whose digest does not verify, that has no digest
+        /// (an earlier lpvev) or whose certificate failed, for study: a
+        /// warning on stderr, and run.json records it (export has no such
+        /// option).
+        #[arg(long)]
+        allow_uncertified: bool,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -148,6 +160,12 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
+        /// Run a design whose digest does not verify, that has no digest
+        /// (an earlier lpvev) or whose certificate failed, for study: a
+        /// warning on stderr, and run.json records it (export has no such
+        /// option).
+        #[arg(long)]
+        allow_uncertified: bool,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -187,6 +205,12 @@ enum Command {
         /// Run only shard i of N (cases k with k mod N = i − 1).
         #[arg(long)]
         shard: Option<campaign::Shard>,
+        /// Run a design whose digest does not verify, that has no digest
+        /// (an earlier lpvev) or whose certificate failed, for study: a
+        /// warning on stderr, and run.json records it (export has no such
+        /// option).
+        #[arg(long)]
+        allow_uncertified: bool,
         /// The output folder (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -228,6 +252,7 @@ fn main() -> ExitCode {
             observer,
             threshold,
             warmup,
+            allow_uncertified,
             out,
             json,
         } => simulate::run(
@@ -238,6 +263,7 @@ fn main() -> ExitCode {
             replay_detector::DetectorArgs { threshold, warmup },
             json,
             cli.quiet,
+            allow_uncertified,
         ),
         Command::Replay {
             log,
@@ -245,6 +271,7 @@ fn main() -> ExitCode {
             map,
             threshold,
             warmup,
+            allow_uncertified,
             out,
             json,
         } => replay::run(
@@ -255,6 +282,7 @@ fn main() -> ExitCode {
             replay_detector::DetectorArgs { threshold, warmup },
             json,
             cli.quiet,
+            allow_uncertified,
         ),
         Command::Report { run, json } => report::run(&run, json, cli.quiet),
         Command::Export {
@@ -267,6 +295,7 @@ fn main() -> ExitCode {
             spec,
             design,
             shard,
+            allow_uncertified,
             out,
             json,
             jsonl,
@@ -278,6 +307,7 @@ fn main() -> ExitCode {
             json,
             jsonl,
             cli.quiet,
+            allow_uncertified,
         ),
     };
     match result {

@@ -356,8 +356,10 @@ pub fn run(
     detector: DetectorArgs,
     json: bool,
     quiet: bool,
+    allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
     let any = AnyDesign::read(design)?;
+    let integrity = crate::integrity::verify(design, &any, allow_uncertified)?;
     detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;
     let cols = spec.resolve().map_err(in_file(map))?;
@@ -416,6 +418,7 @@ pub fn run(
                 "log": log.display().to_string(),
                 "design": design.display().to_string(),
                 "map": map.display().to_string(),
+                "design_integrity": integrity.record(allow_uncertified),
                 "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
             }))?,
         ),

@@ -586,9 +586,11 @@ pub fn run(
     detector: DetectorArgs,
     json: bool,
     quiet: bool,
+    allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let any = AnyDesign::read(design)?;
+    let integrity = crate::integrity::verify(design, &any, allow_uncertified)?;
     let obs = observer
         .map(|p| match AnyDesign::read(p)? {
             AnyDesign::Book(d) if d.recipe != "sliding_mode_observer" => {
@@ -603,6 +605,10 @@ pub fn run(
             any => Ok(any),
         })
         .transpose()?;
+    let observer_integrity = match (observer, &obs) {
+        (Some(p), Some(o)) => Some(crate::integrity::verify(p, o, allow_uncertified)?),
+        _ => None,
+    };
     let progress = crate::progress::spinner(quiet, "simulating");
     let Run {
         trace,
@@ -639,6 +645,8 @@ pub fn run(
                 "scenario": scenario.display().to_string(),
                 "design": design.display().to_string(),
                 "observer": observer.map(|p| p.display().to_string()),
+                "design_integrity": integrity.record(allow_uncertified),
+                "observer_integrity": observer_integrity.map(|i| i.record(allow_uncertified)),
                 "manoeuvre": s.manoeuvre.name,
                 "vehicle": s.params.name,
                 "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
