@@ -93,6 +93,7 @@ fn case_line(
 }
 
 /// Runs the subcommand.
+#[allow(clippy::too_many_arguments)] // one per command-line option
 pub fn run(
     spec_path: &Path,
     design: Option<&Path>,

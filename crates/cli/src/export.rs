@@ -355,7 +355,8 @@ pub fn run(
         ));
     }
     let any = AnyDesign::read(design)?;
-    let (header, module) = match &any {
+    let integrity = crate::integrity::check(design, &any)?;
+    let (header, module) = match any {
         AnyDesign::Block(d) => (c_header(&d), rust_module(&d)),
         AnyDesign::Book(d) if d.recipe == "fault_detector" => (
             crate::export_detector::c_header(&d)?,
@@ -379,7 +380,8 @@ pub fn run(
         ),
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };
-    crate::integrity::verify_for_export(design, &any)?;
+    // After the export data: a corrupted field is named first.
+    crate::integrity::verify_for_export(design, &integrity)?;
     let mut written = Vec::new();
     if let Some(p) = c {
         write_file_atomically(p, header.as_bytes())?;

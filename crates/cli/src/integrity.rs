@@ -16,7 +16,7 @@
 //!   written `1E-7` or `0.0000001`) leaves it unchanged; changing any
 //!   value changes it.
 //! * [`verify`] (the study commands: `simulate`, `replay`, `campaign`) and
-//!   [`verify_for_export`] first check the recipe's data the commands use
+//!   [`verify_for_export`] (after [`check`]) first check the recipe's data the commands use
 //!   (so that a corrupted field is reported by name), then the digest, then
 //!   the certificate (`certificate.holds`, `certificate.lmi_margin > 0`,
 //!   `certificate.robustness.holds`).  A file that fails, or has no record
@@ -345,7 +345,7 @@ pub fn check(path: &Path, any: &AnyDesign) -> Result<Integrity, CliError> {
     if !holds {
         problems.push("the certificate failed (`certificate.holds` = false)".into());
     }
-    if !(margin > 0.0) {
+    if margin.is_nan() || margin <= 0.0 {
         problems.push(format!(
             "the certificate failed (`certificate.lmi_margin` = {margin}, expected > 0)"
         ));
@@ -388,11 +388,10 @@ pub fn verify(
     Ok(found)
 }
 
-/// Verification by `export` (after the export data have been built, so
-/// that a corrupted field is reported by name): an unverified design is
-/// always refused (exit 2).
-pub fn verify_for_export(path: &Path, any: &AnyDesign) -> Result<(), CliError> {
-    let found = check(path, any)?;
+/// Verification by `export` of what [`check`] found (called after the
+/// export data have been built, so that a corrupted field is reported by
+/// name): an unverified design is always refused (exit 2).
+pub fn verify_for_export(path: &Path, found: &Integrity) -> Result<(), CliError> {
     if found.verified() {
         Ok(())
     } else {

@@ -348,6 +348,7 @@ fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
 }
 
 /// Runs the subcommand.
+#[allow(clippy::too_many_arguments)] // one per command-line option
 pub fn run(
     log: &Path,
     design: &Path,

@@ -578,6 +578,7 @@ pub fn run_design(
 }
 
 /// Runs the subcommand.
+#[allow(clippy::too_many_arguments)] // one per command-line option
 pub fn run(
     scenario: &Path,
     design: &Path,
