@@ -543,3 +543,60 @@ fn reformatting_the_json_keeps_the_digest_valid() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_observer_of_an_observer_based_feedback_is_verified_too() {
+    let (dir, observer, _) = observer_fixture("observer");
+    let feedback = dir.join("feedback.json");
+    design("ch1_state_feedback.toml", &feedback);
+    let mut v = json(&observer);
+    let g = v["gains"][0][1][0].as_f64().unwrap();
+    v["gains"][0][1][0] = serde_json::json!(f64::from_bits(g.to_bits() - 1));
+    let bad = dir.join("edited_observer.json");
+    std::fs::write(&bad, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let before = std::fs::read(&bad).unwrap();
+    let run = |obs: &Path, out: &Path, extra: &[&str]| {
+        let (sc, d, ob, o) = (
+            example("scenario_channel.toml"),
+            s(&feedback),
+            s(obs),
+            s(out),
+        );
+        let mut args = vec![
+            "simulate",
+            &sc,
+            "--design",
+            &d,
+            "--observer",
+            &ob,
+            "-o",
+            &o,
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        lpvev(&args)
+    };
+    let out = dir.join("fb");
+    let o = run(&bad, &out, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("edited_observer.json") && stderr(&o).contains("digest mismatch"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    assert_eq!(std::fs::read(&bad).unwrap(), before);
+    // With the option it runs; run.json tells which design did not verify.
+    ok(&run(&bad, &out, &["--allow-uncertified"]));
+    let r = json(&out.join("run.json"));
+    assert_eq!(r["design_integrity"]["verified"], true, "{r}");
+    assert_eq!(r["observer_integrity"]["verified"], false, "{r}");
+    // The sealed observer verifies without it.
+    let good = dir.join("fb_good");
+    ok(&run(&observer, &good, &[]));
+    assert_eq!(
+        json(&good.join("run.json"))["observer_integrity"]["verified"],
+        true
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
