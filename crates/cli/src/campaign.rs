@@ -33,7 +33,7 @@ use serde_json::{json, Value};
 
 use crate::design_file::{AnyDesign, BlockKind};
 use crate::error::CliError;
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::simulate::{figure_files, run_design};
 use crate::spec::campaign::CampaignSpec;
@@ -125,6 +125,8 @@ pub fn run(
             })
         }
     };
+    let guard = Guard::new(out, &[spec_path, &scenario_path, &design_path])?;
+    guard.check_folder()?;
     let d = AnyDesign::read(&design_path)?;
     let metric = match &spec.metric {
         Some(m) => m.clone(),
@@ -238,7 +240,7 @@ pub fn run(
         "summary",
         &summary_figure(&metric, &lines, &cases),
     )?);
-    write_atomically(out, &files)?;
+    guard.write_folder("campaign", &files)?;
     if json {
         println!("{summary}");
     } else if !quiet && !jsonl {

@@ -25,7 +25,7 @@ use crate::design_file::{
     VertexJson, FORMAT,
 };
 use crate::error::CliError;
-use crate::output_dir::write_file_atomically;
+use crate::output_dir::{FileKind, Guard};
 use crate::spec::design::{DesignSpec, ObserverOutput, RecipeSpec, SteeringInput, Uncertainty};
 use crate::spec::vehicle::bicycle_of;
 use crate::spec::{in_file, read_toml};
@@ -38,6 +38,8 @@ const ROBUST_GRID: usize = 41;
 
 /// Runs the subcommand.
 pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<ExitCode, CliError> {
+    let guard = Guard::new(out, &[spec_path])?;
+    guard.check_file(FileKind::Design)?;
     let spec: DesignSpec = read_toml(spec_path)?;
     spec.validate().map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
@@ -86,7 +88,7 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
         )
     };
     progress.finish_and_clear();
-    write_file_atomically(out, text.as_bytes())?;
+    guard.write_file(FileKind::Design, text.as_bytes())?;
     if json {
         summary["design"] = out.display().to_string().into();
         println!("{summary}");

@@ -29,6 +29,10 @@ pub enum CliError {
     },
     #[error("cannot encode JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// An output that lpvev may not write (it would replace or delete
+    /// what lpvev did not write, or an input); nothing was written.
+    #[error("refusing to write {}: {reason}; nothing was written", path.display())]
+    Refused { path: PathBuf, reason: String },
     /// An input file could not be read.
     #[error("cannot read {}: {source}", path.display())]
     Read {

@@ -32,7 +32,7 @@ use std::process::ExitCode;
 
 use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile, NU, NX, NY};
 use crate::error::CliError;
-use crate::output_dir::write_file_atomically;
+use crate::output_dir::{FileKind, Guard};
 use crate::spec::design::Polytope;
 
 pub(crate) fn num(x: f64) -> String {
@@ -354,6 +354,15 @@ pub fn run(
             "export needs --c FILE and/or --rust FILE".into(),
         ));
     }
+    let guards = [c, rust].map(|p| p.map(|p| Guard::new(p, &[design])).transpose());
+    let [gc, gr] = guards;
+    let (gc, gr) = (gc?, gr?);
+    if let (Some(a), Some(b)) = (&gc, &gr) {
+        a.distinct_from(b)?;
+    }
+    for g in [&gc, &gr].into_iter().flatten() {
+        g.check_file(FileKind::Code)?;
+    }
     let (header, module) = match AnyDesign::read(design)? {
         AnyDesign::Block(d) => (c_header(&d), rust_module(&d)),
         AnyDesign::Book(d) if d.recipe == "fault_detector" => (
@@ -379,13 +388,11 @@ pub fn run(
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };
     let mut written = Vec::new();
-    if let Some(p) = c {
-        write_file_atomically(p, header.as_bytes())?;
-        written.push(p.display().to_string());
-    }
-    if let Some(p) = rust {
-        write_file_atomically(p, module.as_bytes())?;
-        written.push(p.display().to_string());
+    for (g, text) in [(gc, header), (gr, module)] {
+        if let Some(g) = g {
+            g.write_file(FileKind::Code, text.as_bytes())?;
+            written.push(g.path().display().to_string());
+        }
     }
     if json {
         println!("{}", serde_json::json!({ "written": written }));

@@ -210,6 +210,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output_dir::install_signal_cleanup();
     let result = match cli.command {
         Command::Sdp {
             file,

@@ -48,7 +48,7 @@ use crate::design_file::{not_applicable, AnyDesign, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineObserver, SideslipObserver};
 use crate::online_smo::OnlineSmo;
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
@@ -357,6 +357,8 @@ pub fn run(
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
+    let guard = Guard::new(out, &[log, design, map])?;
+    guard.check_folder()?;
     let any = AnyDesign::read(design)?;
     detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;
@@ -421,7 +423,7 @@ pub fn run(
         ),
     ];
     files.extend(crate::simulate::figure_files(figure.0, &figure.1)?);
-    write_atomically(out, &files)?;
+    guard.write_folder("replay", &files)?;
     progress.finish_and_clear();
     crate::simulate::print_metrics(&rp.metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)

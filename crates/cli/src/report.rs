@@ -12,7 +12,7 @@ use serde_json::Value;
 
 use crate::design_file::AnyDesign;
 use crate::error::CliError;
-use crate::output_dir::write_file_atomically;
+use crate::output_dir::{add_to_manifest, FileKind, Guard};
 
 /// Escapes text for HTML.
 pub fn escape(s: &str) -> String {
@@ -107,7 +107,7 @@ pub fn render(run: &Path) -> Result<String, CliError> {
         });
     }
     let mut html = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>lpvev report</title>\n<style>\
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"generator\" content=\"lpvev\"><title>lpvev report</title>\n<style>\
          body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}\
          table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:left}\
          .pass{color:#070;font-weight:bold}.fail{color:#b00;font-weight:bold}svg{max-width:100%;height:auto}\
@@ -275,8 +275,13 @@ pub fn render(run: &Path) -> Result<String, CliError> {
 /// Runs the subcommand.
 pub fn run(run: &Path, json: bool, quiet: bool) -> Result<ExitCode, CliError> {
     let html = render(run)?;
+    // `report.html` is the one output written into a folder that is read:
+    // an lpvev output folder, which then lists the page in its manifest.
     let out = run.join("report.html");
-    write_file_atomically(&out, html.as_bytes())?;
+    let guard = Guard::new(&out, &[])?;
+    guard.check_file(FileKind::Html)?;
+    add_to_manifest(run, "report.html")?;
+    guard.write_file(FileKind::Html, html.as_bytes())?;
     if json {
         println!(
             "{}",

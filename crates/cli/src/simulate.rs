@@ -67,7 +67,7 @@ use serde_json::{json, Map, Value};
 use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineFeedback, OnlineObserver, SideslipObserver};
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
 use crate::spec::{in_file, read_toml};
@@ -587,6 +587,12 @@ pub fn run(
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
+    let inputs: Vec<&Path> = [Some(scenario), Some(design), observer]
+        .into_iter()
+        .flatten()
+        .collect();
+    let guard = Guard::new(out, &inputs)?;
+    guard.check_folder()?;
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let any = AnyDesign::read(design)?;
     let obs = observer
@@ -652,7 +658,7 @@ pub fn run(
         files.push((name.clone(), csv));
     }
     files.extend(figure_files(figure.0, &figure.1)?);
-    write_atomically(out, &files)?;
+    guard.write_folder("simulate", &files)?;
     progress.finish_and_clear();
     print_metrics(&metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)

@@ -140,7 +140,7 @@ fn without_title<'a>(markdown: &'a str, name: &str, title: &str) -> &'a str {
 pub fn page(version: &str, notes: &str, sections: &[Section]) -> String {
     let all = sections.iter().all(|s| s.passed);
     let mut html = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"generator\" content=\"lpvev\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>lpvev reproduction report</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
          <h1 id=\"top\">lpvev reproduction report</h1>\n\

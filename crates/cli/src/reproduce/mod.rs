@@ -21,7 +21,7 @@ use std::process::ExitCode;
 use lpvev_apps::RunOptions;
 
 use crate::error::CliError;
-use crate::output_dir as report_dir;
+use crate::output_dir::Guard;
 
 /// One reproducible experiment.
 pub struct Experiment {
@@ -129,6 +129,8 @@ pub fn run(
         },
     };
 
+    let guard = Guard::new(out, &[])?;
+    guard.check_folder()?;
     let mut files = Vec::new();
     let mut index = String::from("# lpvev reproduction report\n\n");
     let mut summaries = Vec::new();
@@ -184,7 +186,7 @@ pub fn run(
         "index.html".to_string(),
         html::page(env!("CARGO_PKG_VERSION"), notes, &sections).into_bytes(),
     ));
-    report_dir::write_atomically(out, &files)?;
+    guard.write_folder("reproduce", &files)?;
     progress.finish_and_clear();
 
     if !quiet {
