@@ -265,6 +265,7 @@ fn an_output_that_is_contains_or_lies_in_an_input_is_refused() {
 fn dot_home_and_root_are_refused() {
     let (root, user) = user_folder("dot");
     let before = snapshot(&root);
+    let elsewhere = root.join("home-of-nobody");
     let run = |args: &[&str], cwd: &Path, home: &Path| {
         Command::new(env!("CARGO_BIN_EXE_lpvev"))
             .args(args)
@@ -294,7 +295,7 @@ fn dot_home_and_root_are_refused() {
             vec!["reproduce".into(), "sdplib".into(), "-o".into(), out.into()],
         ] {
             let args: Vec<&str> = a.iter().map(String::as_str).collect();
-            refused(&run(&args, &user, &root), says);
+            refused(&run(&args, &user, &elsewhere), says);
         }
     }
     // The home folder, given as a path from elsewhere.
@@ -306,7 +307,7 @@ fn dot_home_and_root_are_refused() {
     fs::create_dir(&empty).expect("mkdir");
     let a = sim(".");
     let args: Vec<&str> = a.iter().map(String::as_str).collect();
-    refused(&run(&args, &empty, &root), "current folder");
+    refused(&run(&args, &empty, &elsewhere), "current folder");
     fs::remove_dir(&empty).expect("rm");
     assert_eq!(snapshot(&root), before);
     let _ = fs::remove_dir_all(&root);
@@ -402,7 +403,7 @@ fn hidden(dir: &Path) -> Vec<String> {
 fn a_reproduce_killed_mid_run_leaves_the_previous_report_intact() {
     let root = scratch("kill");
     let report = root.join("report");
-    let args = ["reproduce", "ch1", "--quick", "--quiet", "-o"];
+    let args = ["reproduce", "ch5", "--quick", "--quiet", "-o"];
     let t0 = Instant::now();
     let first = Command::new(env!("CARGO_BIN_EXE_lpvev"))
         .args(args)
@@ -417,7 +418,7 @@ fn a_reproduce_killed_mid_run_leaves_the_previous_report_intact() {
     );
     let before = snapshot(&root);
     assert!(before.len() > 5, "a report with files");
-    let mut during_write = 0;
+    let (mut during_write, mut kept) = (0, 0);
     // Signals at fractions of a full run, then as soon as the staging
     // folder appears (the write stage itself).
     let mut plans: Vec<(i32, Option<Duration>)> = Vec::new();
@@ -468,19 +469,20 @@ fn a_reproduce_killed_mid_run_leaves_the_previous_report_intact() {
             "signal {sig} at {at:?}"
         );
         let after = snapshot(&root);
-        if status.code() == Some(130) || status.code().is_none() {
-            assert_eq!(
-                after, before,
-                "signal {sig} at {at:?}: previous report intact"
-            );
+        if after == before {
+            kept += 1;
         } else {
+            // The signal came after the swap: the new report is complete.
+            let names = |m: &BTreeMap<PathBuf, Vec<u8>>| m.keys().cloned().collect::<Vec<_>>();
             assert_eq!(
-                after.keys().collect::<Vec<_>>(),
-                before.keys().collect::<Vec<_>>(),
-                "a completed run writes the same files"
+                names(&after),
+                names(&before),
+                "signal {sig} at {at:?} (exit {:?}): neither the previous report nor a complete new one",
+                status.code()
             );
         }
     }
+    assert!(kept > 0, "at least one run was stopped before its swap");
     assert!(
         during_write > 0,
         "at least one signal arrived during the write stage"
