@@ -90,7 +90,7 @@ enum Command {
     Reproduce {
         /// `all`, `list`, or the name of one experiment (see `list`).
         what: String,
-        /// Folder the reports are written to (replaced as a whole).
+        /// Folder the reports are written to (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long, default_value = "report")]
         out: PathBuf,
         /// Fewer seeds and shorter sweeps (same acceptance checks).
@@ -125,7 +125,7 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -148,7 +148,7 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -187,7 +187,7 @@ enum Command {
         /// Run only shard i of N (cases k with k mod N = i − 1).
         #[arg(long)]
         shard: Option<campaign::Shard>,
-        /// The output folder (replaced as a whole).
+        /// The output folder (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the summary as one JSON object.
