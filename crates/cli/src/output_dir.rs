@@ -353,15 +353,18 @@ impl Guard {
         let staging = Staging::new(&self.out)?;
         tidy_stale_siblings(&self.out);
         // The manifest first: a staging folder lpvev left is recognisable.
-        let root = staging.path().to_path_buf();
-        fs::create_dir(&root).map_err(write_error(&root))?;
-        fs::write(root.join(MANIFEST), &manifest).map_err(write_error(&root))?;
+        staging.locked(|root| {
+            fs::create_dir(root).map_err(write_error(root))?;
+            fs::write(root.join(MANIFEST), &manifest).map_err(write_error(root))
+        })?;
         for (file, contents) in files {
-            let path = root.join(file);
-            if let Some(folder) = path.parent() {
-                fs::create_dir_all(folder).map_err(write_error(folder))?;
-            }
-            fs::write(&path, contents.as_ref()).map_err(write_error(&path))?;
+            staging.locked(|root| {
+                let path = root.join(file);
+                if let Some(folder) = path.parent() {
+                    fs::create_dir_all(folder).map_err(write_error(folder))?;
+                }
+                fs::write(&path, contents.as_ref()).map_err(write_error(&path))
+            })?;
         }
         staging.commit()
     }
@@ -373,7 +376,7 @@ impl Guard {
         self.check_file(kind)?;
         let staging = Staging::new(&self.out)?;
         tidy_stale_siblings(&self.out);
-        fs::write(staging.path(), contents).map_err(write_error(staging.path()))?;
+        staging.locked(|path| fs::write(path, contents).map_err(write_error(path)))?;
         staging.commit()
     }
 
@@ -407,7 +410,7 @@ pub fn add_to_manifest(dir: &Path, name: &str) -> Result<(), CliError> {
     let path = dir.join(MANIFEST);
     let staging = Staging::new(&path)?;
     let bytes = serde_json::to_vec_pretty(&manifest)?;
-    fs::write(staging.path(), bytes).map_err(write_error(staging.path()))?;
+    staging.locked(|path| fs::write(path, &bytes).map_err(write_error(path)))?;
     staging.commit()
 }
 
@@ -536,6 +539,14 @@ impl Staging {
 
     fn path(&self) -> &Path {
         &self.p.staging
+    }
+
+    /// Runs `f` on the staging path with the lock held: the signal handler
+    /// (which undoes and exits with the lock held) never races a write, so
+    /// no write can recreate a staging path it removed.
+    fn locked<T>(&self, f: impl FnOnce(&Path) -> T) -> T {
+        let _list = pending();
+        f(&self.p.staging)
     }
 
     fn commit(mut self) -> Result<(), CliError> {
