@@ -489,3 +489,48 @@ fn a_reproduce_killed_mid_run_leaves_the_previous_report_intact() {
     );
     let _ = fs::remove_dir_all(&root);
 }
+
+#[test]
+fn a_write_that_fails_for_lack_of_space_keeps_the_previous_run() {
+    // A file-size limit (`ulimit -f`, SIGXFSZ ignored so `write` fails with
+    // EFBIG) stands in for a full disk: the trace no longer fits.
+    let root = scratch("full");
+    let run = root.join("run");
+    let sim = |limit_blocks: Option<u32>| {
+        let mut script = String::from("trap '' XFSZ; ");
+        if let Some(b) = limit_blocks {
+            script.push_str(&format!("ulimit -f {b}; "));
+        }
+        script.push_str("exec \"$0\" \"$@\"");
+        Command::new("bash")
+            .arg("-c")
+            .arg(script)
+            .arg(env!("CARGO_BIN_EXE_lpvev"))
+            .args([
+                "simulate",
+                &example("scenario_sine.toml"),
+                "--design",
+                &s(design()),
+                "-o",
+                &s(&run),
+                "--quiet",
+            ])
+            .output()
+            .expect("runs")
+    };
+    ok(&sim(None));
+    let before = snapshot(&root);
+    let o = sim(Some(8));
+    assert_eq!(o.status.code(), Some(1), "stderr: {}", stderr(&o));
+    assert!(stderr(&o).contains("cannot write"), "{}", stderr(&o));
+    assert_eq!(
+        hidden(&root),
+        Vec::<String>::new(),
+        "no hidden sibling left"
+    );
+    assert!(
+        snapshot(&root) == before,
+        "the previous run is byte-identical"
+    );
+    let _ = fs::remove_dir_all(&root);
+}
