@@ -96,7 +96,7 @@ enum Command {
     Reproduce {
         /// `all`, `list`, or the name of one experiment (see `list`).
         what: String,
-        /// Folder the reports are written to (replaced as a whole).
+        /// Folder the reports are written to (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long, default_value = "report")]
         out: PathBuf,
         /// Fewer seeds and shorter sweeps (same acceptance checks).
@@ -234,6 +234,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output_dir::install_signal_cleanup();
     let result = match cli.command {
         Command::Sdp {
             file,

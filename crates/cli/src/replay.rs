@@ -48,7 +48,7 @@ use crate::design_file::{not_applicable, AnyDesign, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineObserver, SideslipObserver};
 use crate::online_smo::OnlineSmo;
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
@@ -359,6 +359,8 @@ pub fn run(
     quiet: bool,
     allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
+    let guard = Guard::new(out, &[log, design, map])?;
+    guard.check_folder()?;
     let any = AnyDesign::read(design)?;
     let integrity = crate::integrity::verify(design, &any, allow_uncertified)?;
     detector.validate()?;
@@ -425,7 +427,7 @@ pub fn run(
         ),
     ];
     files.extend(crate::simulate::figure_files(figure.0, &figure.1)?);
-    write_atomically(out, &files)?;
+    guard.write_folder("replay", &files)?;
     progress.finish_and_clear();
     crate::simulate::print_metrics(&rp.metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)

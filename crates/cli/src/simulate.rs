@@ -67,7 +67,7 @@ use serde_json::{json, Map, Value};
 use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineFeedback, OnlineObserver, SideslipObserver};
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
 use crate::spec::{in_file, read_toml};
@@ -589,6 +589,12 @@ pub fn run(
     quiet: bool,
     allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
+    let inputs: Vec<&Path> = [Some(scenario), Some(design), observer]
+        .into_iter()
+        .flatten()
+        .collect();
+    let guard = Guard::new(out, &inputs)?;
+    guard.check_folder()?;
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let any = AnyDesign::read(design)?;
     let integrity = crate::integrity::verify(design, &any, allow_uncertified)?;
@@ -661,7 +667,7 @@ pub fn run(
         files.push((name.clone(), csv));
     }
     files.extend(figure_files(figure.0, &figure.1)?);
-    write_atomically(out, &files)?;
+    guard.write_folder("simulate", &files)?;
     progress.finish_and_clear();
     print_metrics(&metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)
