@@ -192,9 +192,14 @@ pub fn run(
         .collect();
     let failed = lines.iter().filter(|l| l.get("error").is_some()).count();
     if values.is_empty() && failed < lines.len() {
-        return Err(CliError::Usage(format!(
-            "metric `{metric}` is not among the run metrics of a {kind} design"
-        )));
+        return Err(CliError::Spec {
+            path: spec_path.to_path_buf(),
+            source: SpecError::field(
+                "metric",
+                format!("\"{metric}\""),
+                format!("not among the run metrics of a {kind} design"),
+            ),
+        });
     }
     let worst = values
         .iter()

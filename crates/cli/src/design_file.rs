@@ -197,10 +197,7 @@ impl DesignFile {
 
     /// Reads and checks a design file.
     pub fn read(path: &Path) -> Result<DesignFile, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::spec::read_text(path)?;
         reject_book_recipe(path, &text)?;
         let d: DesignFile = serde_json::from_str(&text).map_err(|e| CliError::Parse {
             path: path.to_path_buf(),
@@ -412,10 +409,7 @@ pub enum AnyDesign {
 impl AnyDesign {
     /// Reads and checks a design file of any recipe.
     pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::spec::read_text(path)?;
         let recipe = serde_json::from_str::<serde_json::Value>(&text)
             .ok()
             .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from));
@@ -435,6 +429,10 @@ impl AnyDesign {
                         ),
                     });
                 }
+                crate::design_check::book(&d).map_err(|message| CliError::Input {
+                    path: path.to_path_buf(),
+                    message,
+                })?;
                 Ok(AnyDesign::Book(Box::new(d)))
             }
             _ => DesignFile::read(path).map(|d| AnyDesign::Block(Box::new(d))),

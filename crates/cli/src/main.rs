@@ -24,6 +24,7 @@ mod campaign;
 mod csv_log;
 mod design;
 mod design_ch3;
+mod design_check;
 mod design_file;
 mod error;
 mod export;
@@ -32,6 +33,8 @@ mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
 mod export_smo;
+#[cfg(test)]
+mod fuzz;
 mod norm;
 mod online;
 mod online_detector;

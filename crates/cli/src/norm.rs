@@ -22,12 +22,10 @@ use serde_json::Value;
 
 /// Why a system file could not be analysed.
 #[derive(Debug, thiserror::Error)]
-enum NormError {
-    #[error("cannot read {path}: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
+pub(crate) enum NormError {
+    /// The file could not be read or is not UTF-8 text (names the file).
+    #[error("{0}")]
+    Read(crate::error::CliError),
     #[error("{path}: not valid JSON: {source}")]
     Json {
         path: String,
@@ -41,7 +39,7 @@ enum NormError {
 
 /// The `--json` report.
 #[derive(Debug, serde::Serialize)]
-struct Report {
+pub(crate) struct Report {
     hinf: Option<f64>,
     hinf_frequency: Option<f64>,
     h2: Option<f64>,
@@ -73,16 +71,36 @@ pub fn run(file: &Path, json: bool) -> ExitCode {
     }
 }
 
+impl From<NormError> for crate::error::CliError {
+    /// The same message as a [`crate::error::CliError`] (exit code 2).
+    fn from(e: NormError) -> Self {
+        use crate::error::CliError;
+        match e {
+            NormError::Read(e) => e,
+            NormError::Json { path, source } => CliError::Parse {
+                path: path.into(),
+                message: format!("not valid JSON: {source}"),
+            },
+            NormError::Field { path, message } => CliError::Input {
+                path: path.into(),
+                message,
+            },
+            NormError::System { path, source } => CliError::Input {
+                path: path.into(),
+                message: source.to_string(),
+            },
+        }
+    }
+}
+
 fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-fn analyse(file: &Path) -> Result<Report, NormError> {
+/// Reads and analyses a system file (every error names the file).
+pub(crate) fn analyse(file: &Path) -> Result<Report, NormError> {
     let path = file.display().to_string();
-    let text = std::fs::read_to_string(file).map_err(|source| NormError::Read {
-        path: path.clone(),
-        source,
-    })?;
+    let text = crate::spec::read_text(file).map_err(NormError::Read)?;
     let value: Value = serde_json::from_str(&text).map_err(|source| NormError::Json {
         path: path.clone(),
         source,

@@ -347,6 +347,29 @@ fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
     )
 }
 
+/// Errors (naming the map file and its `steering` field) when the design
+/// `any` needs the steering angle and the column map `cols` read from
+/// `map` has no `[steering]` table.
+pub fn check_map(map: &Path, cols: &Columns, any: &AnyDesign) -> Result<(), CliError> {
+    let needs = match any {
+        AnyDesign::Block(d) => uses_steering(d),
+        AnyDesign::Book(d) => {
+            ["sliding_mode_observer", "fault_detector"].contains(&d.recipe.as_str())
+        }
+    };
+    if needs && cols.steering.is_none() {
+        return Err(CliError::Spec {
+            path: map.to_path_buf(),
+            source: crate::spec::SpecError::field(
+                "steering",
+                "(missing)",
+                "the design uses the steering angle: add a [steering] table naming its column",
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(
     log: &Path,
@@ -363,10 +386,8 @@ pub fn run(
     detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;
     let cols = spec.resolve().map_err(in_file(map))?;
-    let text = std::fs::read_to_string(log).map_err(|source| CliError::Read {
-        path: log.to_path_buf(),
-        source,
-    })?;
+    check_map(map, &cols, &any)?;
+    let text = crate::spec::read_text(log)?;
     let progress = crate::progress::spinner(quiet, "replaying");
     let (rp, design_json, figure) = match &any {
         AnyDesign::Block(d) => {

@@ -40,11 +40,23 @@ impl<'a> Report<'a> {
     }
 }
 
+/// Reads an SDPA file; a malformed file is an error naming the file and
+/// the line (exit 2, `crates/cli/SPECS.md`, "Bad input").
+pub fn read_problem(file: &Path) -> Result<lpvev_sdp::Problem, CliError> {
+    lpvev_sdp::sdpa::read_sdpa_file(file).map_err(|e| match e {
+        lpvev_sdp::sdpa::SdpaError::Io { .. } => CliError::Sdpa(e),
+        parse => CliError::EmbeddedSdpa {
+            name: file.display().to_string(),
+            source: parse,
+        },
+    })
+}
+
 /// Reads `file`, solves it with `backend` and prints the outcome.  Nothing
 /// goes to stdout unless the file was read and solved.
 pub fn run(file: &Path, json: bool, backend: Backend, verbose: bool) -> Result<ExitCode, CliError> {
     backend.check_available()?;
-    let problem = lpvev_sdp::sdpa::read_sdpa_file(file)?;
+    let problem = read_problem(file)?;
     let settings = Settings {
         verbose,
         ..Settings::default()

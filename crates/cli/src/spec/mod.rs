@@ -54,11 +54,33 @@ impl SpecError {
 /// Reads and parses a TOML file (unknown fields and wrong types are errors
 /// naming the file, the line and the key).
 pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+    let text = read_text(path)?;
+    parse_toml(path, &text)
+}
+
+/// Reads a text file.  A file that is not UTF-8 is an error naming the
+/// file, the line and the column of the first invalid byte and the byte
+/// (`crates/cli/SPECS.md`, "Bad input").
+pub fn read_text(path: &Path) -> Result<String, CliError> {
+    let bytes = std::fs::read(path).map_err(|source| CliError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_toml(path, &text)
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let at = e.utf8_error().valid_up_to();
+        let valid = bytes.get(..at).unwrap_or_default();
+        let line = 1 + valid.iter().filter(|&&b| b == b'\n').count();
+        let line_start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let column = 1 + String::from_utf8_lossy(&valid[line_start..]).chars().count();
+        CliError::Parse {
+            path: path.to_path_buf(),
+            message: format!(
+                "line {line}, column {column}: not UTF-8 text (byte 0x{:02X}); save the file as UTF-8",
+                bytes.get(at).copied().unwrap_or(0)
+            ),
+        }
+    })
 }
 
 /// Parses TOML text read from `path` (named in the error).
