@@ -92,7 +92,7 @@ proptest! {
         let new = format!("{} {} {} {} {token}", old[0], old[1], old[2], old[3]);
         let e = read(tag, with_line(text, line, &new).as_bytes());
         prop_assert!(e.is_err(), "{tag}: `{token}` on line {line} was accepted");
-        let e = e.err().expect("error");
+        let e = e.expect_err("error");
         prop_assert_eq!(e.line(), Some(line), "{}: {}", tag, e);
         let shown = e.to_string();
         prop_assert!(shown.starts_with(&format!("line {line}:")), "{}", shown);
