@@ -142,8 +142,8 @@ fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 
 /// Runs every case: the mutated file is written to `CASE/in/file_name`;
 /// `args(input, output)` gives the command line, whose output (when it
-/// has one) goes to `CASE/out/result`.  `control`: the unmutated file
-/// must succeed (so every failure is the mutation's).
+/// has one) goes to `CASE/out/result`.  The unmutated file runs first and
+/// must succeed, so that every refusal is the mutation's.
 fn check_all(
     tag: &str,
     file_name: &str,
