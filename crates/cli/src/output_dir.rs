@@ -537,6 +537,7 @@ impl Staging {
         Ok(Staging { p, done: false })
     }
 
+    #[cfg(test)]
     fn path(&self) -> &Path {
         &self.p.staging
     }
