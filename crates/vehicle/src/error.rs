@@ -16,7 +16,7 @@ pub enum VehicleError {
     /// The step size is too large for the fastest mode of the model.
     #[error("step h = {h} s is unstable for RK4: h·λmax = {h_lambda:.3} > 1.5 (λmax = {lambda_max:.1} 1/s from {source_mode})")]
     StepTooLarge {
-        /// Requested step [s].
+        /// Requested step `[s]`.
         h: f64,
         /// Product h·λmax.
         h_lambda: f64,
@@ -28,7 +28,7 @@ pub enum VehicleError {
     /// A state or output became NaN or infinite.
     #[error("non-finite value in `{what}` at t = {t} s")]
     NonFinite {
-        /// Simulation time [s].
+        /// Simulation time `[s]`.
         t: f64,
         /// Which quantity.
         what: String,
@@ -36,7 +36,7 @@ pub enum VehicleError {
     /// The vehicle started to roll backwards (out of scope, R-23).
     #[error("vehicle reversing at t = {t} s (vx = {vx} m/s)")]
     Reverse {
-        /// Simulation time [s].
+        /// Simulation time `[s]`.
         t: f64,
         /// Longitudinal speed [m/s].
         vx: f64,

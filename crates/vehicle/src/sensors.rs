@@ -31,7 +31,7 @@ pub struct GyroConfig {
     pub bias0: f64,
     /// Bias random walk [rad/s/√s] (1e-4).
     pub bias_walk: f64,
-    /// Optional first-order low-pass cut-off [Hz] (chapter 3 filtered the yaw rate).
+    /// Optional first-order low-pass cut-off `[Hz]` (chapter 3 filtered the yaw rate).
     pub lowpass_hz: Option<f64>,
 }
 
@@ -51,15 +51,15 @@ pub enum VxFromWheels {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GpsConfig {
-    /// Output rate [Hz] (10).
+    /// Output rate `[Hz]` (10).
     pub rate_hz: f64,
-    /// Latency [s] (0.05).
+    /// Latency `[s]` (0.05).
     pub latency: f64,
     /// Velocity noise σ [m/s] (0.03).
     pub sigma_v: f64,
-    /// Position noise σ [m] (0.02 RTK, 1.5 standalone).
+    /// Position noise σ `[m]` (0.02 RTK, 1.5 standalone).
     pub sigma_pos: f64,
-    /// Heading noise σ [rad] (0.2°).
+    /// Heading noise σ `[rad]` (0.2°).
     pub sigma_psi: f64,
 }
 
@@ -81,11 +81,11 @@ pub struct SensorConfig {
     pub vx_from_wheels: VxFromWheels,
     /// Half width of the chapter-2 uniform factor (0.05).
     pub vx_factor_half_width: f64,
-    /// Hold time of that factor [s] (0.1).
+    /// Hold time of that factor `[s]` (0.1).
     pub vx_factor_hold: f64,
     /// GPS/INS.
     pub gps: GpsConfig,
-    /// Hand-wheel encoder quantum [rad] (0.1°).
+    /// Hand-wheel encoder quantum `[rad]` (0.1°).
     pub encoder_quantum: f64,
 }
 
@@ -148,9 +148,9 @@ impl SensorConfig {
 /// True signals at the sampling instant (for state-feedback designs and metrics).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Truth {
-    /// Time [s].
+    /// Time `[s]`.
     pub t: f64,
-    /// Inertial pose X [m], Y [m], ψ [rad].
+    /// Inertial pose X `[m]`, Y `[m]`, ψ `[rad]`.
     pub pose: (f64, f64, f64),
     /// v_x [m/s].
     pub vx: f64,
@@ -158,17 +158,17 @@ pub struct Truth {
     pub vy: f64,
     /// r [rad/s].
     pub r: f64,
-    /// β [rad].
+    /// β `[rad]`.
     pub beta: f64,
     /// a_x, a_y [m/s²].
     pub accel: (f64, f64),
-    /// δ [rad].
+    /// δ `[rad]`.
     pub delta: f64,
     /// Wheel speeds [rad/s].
     pub omega: [f64; 4],
-    /// Normal loads [N].
+    /// Normal loads `[N]`.
     pub fz: [f64; 4],
-    /// Longitudinal tyre forces [N].
+    /// Longitudinal tyre forces `[N]`.
     pub fx: [f64; 4],
     /// Path errors, when the manoeuvre follows a path.
     pub path: Option<PathErrors>,
@@ -177,7 +177,7 @@ pub struct Truth {
 /// One sample of every sensor.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Measurement {
-    /// Sampling time [s].
+    /// Sampling time `[s]`.
     pub t: f64,
     /// Yaw rate [rad/s].
     pub r: f64,
@@ -193,11 +193,11 @@ pub struct Measurement {
     pub vx_factor: f64,
     /// GPS v_x, v_y [m/s] (held between GPS updates).
     pub v_gps: (f64, f64),
-    /// GPS pose X, Y [m], ψ [rad].
+    /// GPS pose X, Y `[m]`, ψ `[rad]`.
     pub pose_gps: (f64, f64, f64),
-    /// Measured sideslip `v_y,m/v_x,m` [rad].
+    /// Measured sideslip `v_y,m/v_x,m` `[rad]`.
     pub beta_gps: f64,
-    /// Hand-wheel angle [rad].
+    /// Hand-wheel angle `[rad]`.
     pub delta_sw: f64,
     /// The driver's commands of this step (reference signals for a controller:
     /// δ_d of chapter 5, F_D of chapter 7); filled in by the closed loop.
@@ -209,13 +209,13 @@ pub struct Measurement {
 /// The driver's commands at a sampling instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DriverCommand {
-    /// Road-wheel angle command δ_d [rad].
+    /// Road-wheel angle command δ_d `[rad]`.
     pub delta_cmd: f64,
     /// Motor commands `u_i`.
     pub motor: [f64; 4],
     /// Brake torques [N·m].
     pub brake: [f64; 4],
-    /// Total longitudinal force requested `F_D = Σ k u_i / R_e` [N] (motors only).
+    /// Total longitudinal force requested `F_D = Σ k u_i / R_e` `[N]` (motors only).
     pub force: f64,
 }
 
@@ -270,7 +270,7 @@ impl SensorSuite {
     }
 
     /// Samples every sensor at the plant's current time; `dt` is the time since
-    /// the previous sample [s].
+    /// the previous sample `[s]`.
     pub fn sample(&mut self, plant: &Plant, path: Option<PathErrors>, dt: f64) -> Measurement {
         let c = &self.cfg;
         let s = plant.state();

@@ -78,31 +78,31 @@ pub struct TyreParams {
     pub mu_ref: f64,
     /// Exponent `q` of the stiffness scaling `λK = λμ^q` (0 or 1).
     pub stiffness_mu_exponent: f64,
-    /// Longitudinal relaxation length `σκ` [m] (AS-05: 0.10).
+    /// Longitudinal relaxation length `σκ` `[m]` (AS-05: 0.10).
     pub sigma_kappa: f64,
-    /// Lateral relaxation length `σα` [m] (AS-05: 0.30).
+    /// Lateral relaxation length `σα` `[m]` (AS-05: 0.30).
     pub sigma_alpha: f64,
-    /// Half contact length `a` of the brush aligning-moment model [m] (AS-08: 0.07).
+    /// Half contact length `a` of the brush aligning-moment model `[m]` (AS-08: 0.07).
     pub half_contact_length: f64,
     /// Combined-slip model.
     pub combined: CombinedSlip,
 }
 
-/// Normal load below which a wheel is considered lifted [N].
+/// Normal load below which a wheel is considered lifted `[N]`.
 pub const FZ_MIN: f64 = 10.0;
 
 /// Forces and moment of one tyre in the wheel frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TyreForces {
-    /// Longitudinal force [N], positive driving.
+    /// Longitudinal force `[N]`, positive driving.
     pub fx: f64,
-    /// Lateral force [N], positive to the left.
+    /// Lateral force `[N]`, positive to the left.
     pub fy: f64,
     /// Aligning moment about the wheel's vertical axis [N·m] (restoring).
     pub mal: f64,
-    /// Peak longitudinal force `Dx` [N].
+    /// Peak longitudinal force `Dx` `[N]`.
     pub dx: f64,
-    /// Peak lateral force `Dy` [N].
+    /// Peak lateral force `Dy` `[N]`.
     pub dy: f64,
 }
 
@@ -216,7 +216,7 @@ impl TyreParams {
         }
     }
 
-    /// Pure longitudinal force `Fx0(κ)` [N] at load `fz` [N] and road friction `mu`.
+    /// Pure longitudinal force `Fx0(κ)` `[N]` at load `fz` `[N]` and road friction `mu`.
     pub fn fx_pure(&self, kappa: f64, fz: f64, mu: f64) -> f64 {
         let dx = mu / self.mu_ref * self.pdx1 * fz;
         if fz < FZ_MIN || dx <= 0.0 {
@@ -226,7 +226,7 @@ impl TyreParams {
         magic_formula(kappa, bx, self.pcx1, dx, self.pex1.min(1.0))
     }
 
-    /// Pure lateral force `Fy0(α)` [N] for the effective slip angle `alpha` [rad].
+    /// Pure lateral force `Fy0(α)` `[N]` for the effective slip angle `alpha` `[rad]`.
     pub fn fy_pure(&self, alpha: f64, fz: f64, mu: f64) -> f64 {
         let dy = mu / self.mu_ref * self.pdy1 * fz;
         if fz < FZ_MIN || dy <= 0.0 {
@@ -237,7 +237,7 @@ impl TyreParams {
     }
 
     /// Combined-slip forces and aligning moment for slip `kappa`, effective slip
-    /// angle `alpha` [rad], load `fz` [N] and road friction `mu`.
+    /// angle `alpha` `[rad]`, load `fz` `[N]` and road friction `mu`.
     ///
     /// The aligning moment is the brush-model expression of (5.7) with
     /// `θy = Ky/(3 Dy)`, `σ = tan α`:
@@ -270,7 +270,7 @@ impl TyreParams {
         argmax(|k| self.fx_pure(k, fz, mu), 1e-4, 1.0)
     }
 
-    /// Slip angle α [rad] at the peak of the pure lateral curve (search on (0, π/2)).
+    /// Slip angle α `[rad]` at the peak of the pure lateral curve (search on (0, π/2)).
     pub fn peak_slip_y(&self, fz: f64, mu: f64) -> f64 {
         argmax(|a| self.fy_pure(a, fz, mu), 1e-4, 1.5)
     }

@@ -5,7 +5,7 @@ use crate::sensors::Measurement;
 /// What a controller adds to the driver's commands; held (ZOH) between its updates.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControlOutput {
-    /// Added to the driver's road-wheel command [rad] (AFS), or replacing it
+    /// Added to the driver's road-wheel command `[rad]` (AFS), or replacing it
     /// when `replace_steer` is set.
     pub delta: f64,
     /// Whether `delta` replaces the driver's steering instead of adding to it.
@@ -24,7 +24,7 @@ pub struct ControlOutput {
 /// there is none) together with the age of that data; an estimator returns a
 /// zero [`ControlOutput`] and exposes its estimates through the log columns.
 pub trait Controller {
-    /// Update period [s]; rounded to a whole number of plant steps.
+    /// Update period `[s]`; rounded to a whole number of plant steps.
     fn period(&self) -> f64;
 
     /// One update at time `t` with the measurement `y` whose data are `age` s old.

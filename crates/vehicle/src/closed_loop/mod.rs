@@ -44,13 +44,13 @@ use crate::VehicleParams;
 /// Summary numbers of a run.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunSummary {
-    /// Simulated time [s].
+    /// Simulated time `[s]`.
     pub t_end: f64,
-    /// Largest |β| [rad].
+    /// Largest |β| `[rad]`.
     pub max_abs_beta: f64,
     /// Largest |a_y| [m/s²].
     pub max_abs_ay: f64,
-    /// Largest |e| to the path [m] (0 without a path).
+    /// Largest |e| to the path `[m]` (0 without a path).
     pub max_abs_lateral_error: f64,
     /// Final speed [m/s].
     pub final_vx: f64,
@@ -141,7 +141,7 @@ impl Simulation {
         self
     }
 
-    /// Log rate [Hz]; `None` logs every step.
+    /// Log rate `[Hz]`; `None` logs every step.
     pub fn with_log_rate(mut self, hz: Option<f64>) -> Self {
         let h = self.plant.step_size();
         self.log_every = match hz {

@@ -63,7 +63,7 @@ pub fn bicycle_steady_state(p: &VehicleParams, v: f64, cf: f64, cr: f64) -> Stea
     }
 }
 
-/// Steady state when the tyres carry a pneumatic trail `t_p` [m] whose aligning
+/// Steady state when the tyres carry a pneumatic trail `t_p` `[m]` whose aligning
 /// moments act on the body (the plant with `aligning_moment_in_yaw`): the slip
 /// kinematics keep `l_f`, `l_r`, but the lateral forces act at `l_f − t_p` and
 /// `l_r + t_p`. Moment balance gives `F_yf = m v r l_r'/L`, `F_yr = m v r l_f'/L`, so

@@ -1,4 +1,4 @@
-//! Linear design models derived from [`VehicleParams`], so that a design and
+//! Linear design models derived from [`VehicleParams`](crate::VehicleParams), so that a design and
 //! the nonlinear plant share every parameter (`C_f = 2 cKy,f F_z,f0`, …).
 //!
 //! Matrices are plain row-major arrays; `lpvev-lpv` turns them into state-space

@@ -10,7 +10,7 @@
 //!     [ 0  0    a21  a22 ]          [ b2 ]
 //! ```
 //!
-//! with the bicycle entries `a_ij`, `b_i` of [`super::bicycle`].
+//! with the bicycle entries `a_ij`, `b_i` of [`super::bicycle()`].
 
 use super::{bicycle, LinearModel};
 use crate::params::VehicleParams;

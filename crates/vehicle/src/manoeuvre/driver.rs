@@ -25,7 +25,7 @@ use crate::params::VehicleParams;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimalPreview {
-    /// Preview time `T_p` [s].
+    /// Preview time `T_p` `[s]`.
     pub preview_time: f64,
     /// Number of preview points N.
     pub points: usize,
@@ -56,9 +56,9 @@ pub enum DriverModel {
 /// Path-following driver state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreviewDriver {
-    /// Minimum look-ahead [m] (4).
+    /// Minimum look-ahead `[m]` (4).
     pub min_lookahead: f64,
-    /// Look-ahead time [s] (0.6).
+    /// Look-ahead time `[s]` (0.6).
     pub lookahead_time: f64,
     /// Hand-wheel rate limit [rad/s] (1000 °/s).
     pub hand_wheel_rate: f64,

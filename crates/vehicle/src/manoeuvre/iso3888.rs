@@ -27,13 +27,13 @@
 use super::path::Path;
 use crate::error::VehicleError;
 
-/// A cone position [m].
+/// A cone position `[m]`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Cone {
-    /// x [m].
+    /// x `[m]`.
     pub x: f64,
-    /// y [m].
+    /// y `[m]`.
     pub y: f64,
 }
 
@@ -41,14 +41,14 @@ pub struct Cone {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IsoDoubleLaneChange {
-    /// Vehicle width W [m].
+    /// Vehicle width W `[m]`.
     pub width: f64,
-    /// Start of section 1 [m].
+    /// Start of section 1 `[m]`.
     pub x0: f64,
 }
 
 impl IsoDoubleLaneChange {
-    /// Extra clearance [m] the grid path of [`IsoDoubleLaneChange::plan_path`]
+    /// Extra clearance `[m]` the grid path of [`IsoDoubleLaneChange::plan_path`]
     /// keeps so that the smoothing, which cuts the apexes, cannot eat the margin.
     pub const SMOOTHING_ALLOWANCE: f64 = 0.1;
 
@@ -58,7 +58,7 @@ impl IsoDoubleLaneChange {
         p.wheelbase() + 1.6
     }
 
-    /// Section lengths [m].
+    /// Section lengths `[m]`.
     pub const SECTIONS: [f64; 5] = [12.0, 13.5, 11.0, 12.5, 12.0];
 
     fn lanes(&self) -> [(f64, f64); 3] {
@@ -136,7 +136,7 @@ impl IsoDoubleLaneChange {
         self.lane_violation(length, body_width, pose) <= 0.0
     }
 
-    /// How far [m] the worst corner of a `length` × `body_width` body at
+    /// How far `[m]` the worst corner of a `length` × `body_width` body at
     /// `pose` lies beyond its lane edge (≤ 0: inside, the value is then the
     /// negated smallest clearance of the corners inside a lane section).
     pub fn lane_violation(&self, length: f64, body_width: f64, pose: (f64, f64, f64)) -> f64 {
@@ -158,7 +158,7 @@ impl IsoDoubleLaneChange {
     }
 
     /// The path of (nearly) smallest peak curvature through the lanes for a
-    /// body of `length` with every corner at least `margin` [m] inside the
+    /// body of `length` with every corner at least `margin` `[m]` inside the
     /// lane edges, from `x0 − run_in` (straight, in lane 1) to 50 m beyond
     /// the exit. Returns the path and its peak curvature [1/m] (multiply by
     /// v² for the lateral acceleration it needs).

@@ -44,12 +44,12 @@ pub struct Manoeuvre {
     pub mu: f64,
     /// Initial speed [m/s].
     pub initial_speed: f64,
-    /// Duration [s].
+    /// Duration `[s]`.
     pub duration: f64,
 }
 
 impl Manoeuvre {
-    /// J-turn / step steer: ramp to `delta` [rad] at `rate` [rad/s] from t = 1 s,
+    /// J-turn / step steer: ramp to `delta` `[rad]` at `rate` [rad/s] from t = 1 s,
     /// speed held at `v` [m/s].
     pub fn step_steer(v: f64, delta: f64, rate: f64, mu: f64, duration: f64) -> Self {
         Self {
@@ -89,7 +89,7 @@ impl Manoeuvre {
 
     /// ISO 3888-2 double lane change at `v` [m/s] along the path of smallest
     /// peak curvature through the lanes ([`IsoDoubleLaneChange::plan_path`],
-    /// every body corner `margin` [m] inside the lane edges), pedal released;
+    /// every body corner `margin` `[m]` inside the lane edges), pedal released;
     /// the layout starts at x0 = 30 m. Body length: wheelbase + 1.6 m
     /// ([`IsoDoubleLaneChange::body_length`]). Drive it with
     /// [`PreviewDriver::optimal_preview`] (set through `Simulation::driver_mut`).
@@ -115,7 +115,7 @@ impl Manoeuvre {
     }
 
     /// Chapter-7 open-loop single lane change: `δ_sw = A sin(2π(t − t0)/T)`;
-    /// `amplitude_sw` is the hand-wheel amplitude [rad] (20° in the chapter).
+    /// `amplitude_sw` is the hand-wheel amplitude `[rad]` (20° in the chapter).
     pub fn single_lane_change_open_loop(
         p: &VehicleParams,
         amplitude_sw: f64,
@@ -196,7 +196,7 @@ impl Manoeuvre {
         })
     }
 
-    /// Sine with dwell (FMVSS 126) at 80 km/h; `amplitude_sw` hand-wheel [rad].
+    /// Sine with dwell (FMVSS 126) at 80 km/h; `amplitude_sw` hand-wheel `[rad]`.
     pub fn sine_with_dwell(p: &VehicleParams, amplitude_sw: f64, mu: f64) -> Self {
         let v = 80.0 / 3.6;
         Self {
@@ -244,7 +244,7 @@ impl Manoeuvre {
         }
     }
 
-    /// Constant-radius circle (ISO 4138 style, §5.7): radius `radius` [m], speed
+    /// Constant-radius circle (ISO 4138 style, §5.7): radius `radius` `[m]`, speed
     /// ramped at `accel` [m/s²] from `v0` to `v1`.
     pub fn constant_radius(
         radius: f64,
@@ -427,11 +427,11 @@ pub fn delta_sw_at_ay(
 /// Path-tracking quantities of the current pose (logged as `s_path_m` …).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PathErrors {
-    /// Arc length of the CG projection [m].
+    /// Arc length of the CG projection `[m]`.
     pub s: f64,
-    /// Lateral error e (CG left of path positive) [m].
+    /// Lateral error e (CG left of path positive) `[m]`.
     pub e: f64,
-    /// Heading error `wrap(ψ − ψ_p)` [rad].
+    /// Heading error `wrap(ψ − ψ_p)` `[rad]`.
     pub e_psi: f64,
     /// Path curvature at s* [1/m].
     pub kappa: f64,

@@ -11,13 +11,13 @@ use crate::error::VehicleError;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Path {
-    /// Arc length of each sample [m].
+    /// Arc length of each sample `[m]`.
     pub s: Vec<f64>,
-    /// X of each sample [m].
+    /// X of each sample `[m]`.
     pub x: Vec<f64>,
-    /// Y of each sample [m].
+    /// Y of each sample `[m]`.
     pub y: Vec<f64>,
-    /// Heading of each sample [rad].
+    /// Heading of each sample `[rad]`.
     pub psi: Vec<f64>,
     /// Curvature of each sample [1/m], positive for left turns.
     pub kappa: Vec<f64>,
@@ -28,11 +28,11 @@ pub struct Path {
 pub struct Projection {
     /// Index of the nearest sample at or before the foot point.
     pub index: usize,
-    /// Arc length of the foot point s* [m].
+    /// Arc length of the foot point s* `[m]`.
     pub s: f64,
-    /// Lateral error e [m], positive when the point is left of the path.
+    /// Lateral error e `[m]`, positive when the point is left of the path.
     pub e: f64,
-    /// Path heading at s* [rad].
+    /// Path heading at s* `[rad]`.
     pub psi: f64,
     /// Path curvature at s* [1/m].
     pub kappa: f64,
@@ -133,7 +133,7 @@ impl Path {
         })
     }
 
-    /// Total length [m].
+    /// Total length `[m]`.
     pub fn length(&self) -> f64 {
         *self.s.last().unwrap_or(&0.0)
     }

@@ -8,14 +8,14 @@
 use crate::error::VehicleError;
 use crate::rng::{source, Stream};
 
-/// Sample rate of the generated sequence [Hz].
+/// Sample rate of the generated sequence `[Hz]`.
 pub const RATE_HZ: f64 = 100.0;
 
 /// A generated random steering sequence.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomSteer {
-    /// Samples of δ [rad] every 1/RATE_HZ s from t = 0.
+    /// Samples of δ `[rad]` every 1/RATE_HZ s from t = 0.
     pub samples: Vec<f64>,
 }
 
@@ -23,13 +23,13 @@ pub struct RandomSteer {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomSteerConfig {
-    /// Cut-off f_c [Hz] (0.4 in chapter 3, 0.5 in chapter 4).
+    /// Cut-off f_c `[Hz]` (0.4 in chapter 3, 0.5 in chapter 4).
     pub cutoff_hz: f64,
-    /// RMS road-wheel angle before clipping [rad] (0.06).
+    /// RMS road-wheel angle before clipping `[rad]` (0.06).
     pub rms: f64,
-    /// Soft-clip level [rad] (0.28).
+    /// Soft-clip level `[rad]` (0.28).
     pub clip: f64,
-    /// Duration [s].
+    /// Duration `[s]`.
     pub duration: f64,
     /// Global seed.
     pub seed: u64,

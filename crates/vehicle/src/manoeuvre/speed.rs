@@ -20,9 +20,9 @@ pub enum SpeedProfile {
         v0: f64,
         /// Final speed [m/s].
         v1: f64,
-        /// Ramp start [s].
+        /// Ramp start `[s]`.
         t0: f64,
-        /// Ramp duration [s].
+        /// Ramp duration `[s]`.
         duration: f64,
     },
     /// Speed-controlled reference through `(t [s], v [m/s])` breakpoints
@@ -32,7 +32,7 @@ pub enum SpeedProfile {
     Coast,
     /// Constant total wheel torque split equally over the four motors [N·m] (open loop).
     Torque(f64),
-    /// Open-loop total longitudinal force F_D(t) [N], piecewise linear through
+    /// Open-loop total longitudinal force F_D(t) `[N]`, piecewise linear through
     /// `(t, F)` breakpoints (held outside), split equally over the wheels
     /// (`T_i = R_e F_D/4`, chapter 7's uncontrolled baseline), and cut to 0
     /// for good once v_x drops below `cutoff_speed` [m/s].
@@ -44,7 +44,7 @@ pub enum SpeedProfile {
     },
     /// Hard braking: coast until `t0`, then the given brake torque on every wheel [N·m].
     Brake {
-        /// Brake start [s].
+        /// Brake start `[s]`.
         t0: f64,
         /// Brake torque per wheel [N·m].
         torque: f64,
@@ -187,7 +187,7 @@ pub struct WheelTorques {
 
 impl SpeedController {
     /// Torques for the profile at time `t` and speed `vx`, advancing the
-    /// integrator by `dt` [s].
+    /// integrator by `dt` `[s]`.
     pub fn update(
         &mut self,
         p: &VehicleParams,
@@ -237,7 +237,7 @@ impl SpeedController {
         }
     }
 
-    /// Splits a total longitudinal force [N] over the wheels; reports saturation.
+    /// Splits a total longitudinal force `[N]` over the wheels; reports saturation.
     pub fn distribute(&self, p: &VehicleParams, force: f64) -> (WheelTorques, bool) {
         let mut out = WheelTorques::default();
         let driven: &[usize] = match self.layout {

@@ -1,5 +1,5 @@
 //! Open-loop steering profiles (§5.3–5.6), as data.  All angles are the
-//! front road-wheel angle δ [rad]; a hand-wheel profile is divided by the
+//! front road-wheel angle δ `[rad]`; a hand-wheel profile is divided by the
 //! steering ratio once, at the input boundary ([`SteerProfile::from_hand_wheel`]).
 
 use super::random_steer::RandomSteer;
@@ -10,31 +10,31 @@ use super::random_steer::RandomSteer;
 pub enum SteerProfile {
     /// δ = 0.
     Straight,
-    /// Ramp at `rate` [rad/s] from `t0` [s] to `amplitude` [rad], then held (J-turn / step steer, §5.5).
+    /// Ramp at `rate` [rad/s] from `t0` `[s]` to `amplitude` `[rad]`, then held (J-turn / step steer, §5.5).
     Step {
-        /// Start [s].
+        /// Start `[s]`.
         t0: f64,
-        /// Final angle [rad].
+        /// Final angle `[rad]`.
         amplitude: f64,
         /// Ramp rate [rad/s] (∞ for an ideal step).
         rate: f64,
     },
     /// One sine period `A sin(2π(t − t0)/T)` for `t0 ≤ t ≤ t0 + T` (single lane change, §5.3a).
     SineOnce {
-        /// Start [s].
+        /// Start `[s]`.
         t0: f64,
-        /// Amplitude [rad].
+        /// Amplitude `[rad]`.
         amplitude: f64,
-        /// Period T [s].
+        /// Period T `[s]`.
         period: f64,
     },
     /// `cycles` periods of `A sin(2π(t − t0)/T)` from `t0`, 0 outside.
     Sine {
-        /// Start [s].
+        /// Start `[s]`.
         t0: f64,
-        /// Amplitude [rad].
+        /// Amplitude `[rad]`.
         amplitude: f64,
-        /// Period T [s].
+        /// Period T `[s]`.
         period: f64,
         /// Number of periods.
         cycles: f64,
@@ -42,13 +42,13 @@ pub enum SteerProfile {
     /// Sine with dwell (FMVSS 126, §5.6): `A sin(2πf(t − t0))`, held at −A for `dwell`
     /// from the second peak, then the last quarter-cycle back to 0.
     SineWithDwell {
-        /// Beginning of steer [s].
+        /// Beginning of steer `[s]`.
         t0: f64,
-        /// Amplitude [rad] (sign gives the initial direction).
+        /// Amplitude `[rad]` (sign gives the initial direction).
         amplitude: f64,
-        /// Frequency [Hz] (0.7).
+        /// Frequency `[Hz]` (0.7).
         frequency: f64,
-        /// Dwell [s] (0.5).
+        /// Dwell `[s]` (0.5).
         dwell: f64,
     },
     /// Band-limited random steering (§5.8).
@@ -56,7 +56,7 @@ pub enum SteerProfile {
 }
 
 impl SteerProfile {
-    /// Road-wheel angle δ(t) [rad].
+    /// Road-wheel angle δ(t) `[rad]`.
     pub fn delta(&self, t: f64) -> f64 {
         use std::f64::consts::PI;
         match self {

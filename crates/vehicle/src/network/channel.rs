@@ -17,7 +17,7 @@ use std::collections::VecDeque;
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::rng::{source, Stream};
 
-/// Distribution of the per-packet delay [s].
+/// Distribution of the per-packet delay `[s]`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum DelayModel {
@@ -25,24 +25,24 @@ pub enum DelayModel {
     Constant(f64),
     /// τ_k ~ U[lo, hi].
     Uniform {
-        /// Lower bound [s].
+        /// Lower bound `[s]`.
         lo: f64,
-        /// Upper bound [s].
+        /// Upper bound `[s]`.
         hi: f64,
     },
     /// τ_k = shift + Exp(mean), truncated at `max`.
     ShiftedExponential {
-        /// Shift [s].
+        /// Shift `[s]`.
         shift: f64,
-        /// Mean of the exponential part [s].
+        /// Mean of the exponential part `[s]`.
         mean: f64,
-        /// Upper bound [s].
+        /// Upper bound `[s]`.
         max: f64,
     },
 }
 
 impl DelayModel {
-    /// Upper bound τ_hi [s].
+    /// Upper bound τ_hi `[s]`.
     pub fn upper_bound(&self) -> f64 {
         match *self {
             DelayModel::Constant(t) => t,
@@ -82,7 +82,7 @@ fn is_unbounded(n: &usize) -> bool {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChannelConfig {
-    /// Sampling period h_s [s].
+    /// Sampling period h_s `[s]`.
     pub period: f64,
     /// Delay model.
     pub delay: DelayModel,
@@ -142,7 +142,7 @@ impl ChannelConfig {
         Ok(())
     }
 
-    /// Worst-case age of the data at the receiver, `τ_hi + (N_max + 1) h_s` [s].
+    /// Worst-case age of the data at the receiver, `τ_hi + (N_max + 1) h_s` `[s]`.
     pub fn age_bound(&self) -> f64 {
         let n = match self.dropout {
             DropoutModel::None => 0,
@@ -163,9 +163,9 @@ pub struct ChannelStats {
     pub dropped: usize,
     /// Longest run of consecutive losses.
     pub max_consecutive_drops: usize,
-    /// Sum of the delays of the packets not lost [s].
+    /// Sum of the delays of the packets not lost `[s]`.
     pub delay_sum: f64,
-    /// Largest age of the data in use seen at the receiver [s].
+    /// Largest age of the data in use seen at the receiver `[s]`.
     pub max_age: f64,
     /// Packets discarded at the receiver because a newer one was already held.
     pub out_of_order: usize,
@@ -176,7 +176,7 @@ impl ChannelStats {
     pub fn dropout_rate(&self) -> f64 {
         self.dropped as f64 / self.sent.max(1) as f64
     }
-    /// Mean delay of the delivered packets [s].
+    /// Mean delay of the delivered packets `[s]`.
     pub fn mean_delay(&self) -> f64 {
         self.delay_sum / (self.sent - self.dropped).max(1) as f64
     }
@@ -234,7 +234,7 @@ impl<T: Clone> Channel<T> {
         &self.stats
     }
 
-    /// Delay drawn for the latest sampled packet [s], and whether it was lost.
+    /// Delay drawn for the latest sampled packet `[s]`, and whether it was lost.
     pub fn last_packet(&self) -> (f64, bool) {
         (self.last_delay, self.last_dropped)
     }
@@ -287,7 +287,7 @@ impl<T: Clone> Channel<T> {
         true
     }
 
-    /// The newest delivered packet at time `t` and its age `t − t_k*` [s]
+    /// The newest delivered packet at time `t` and its age `t − t_k*` `[s]`
     /// (ZOH: the same packet until a newer one arrives); `None` before the first.
     pub fn receive(&mut self, t: f64) -> Option<(&T, f64)> {
         let mut k = 0;

@@ -6,9 +6,9 @@ use super::VehicleParams;
 /// Derived quantities of one parameter set (SI units).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DerivedQuantities {
-    /// Wheelbase L [m].
+    /// Wheelbase L `[m]`.
     pub wheelbase: f64,
-    /// Static load of one front / rear tyre [N].
+    /// Static load of one front / rear tyre `[N]`.
     pub fz_static: (f64, f64),
     /// Axle cornering stiffness C_f, C_r [N/rad].
     pub axle_cornering_stiffness: (f64, f64),
@@ -20,11 +20,11 @@ pub struct DerivedQuantities {
     pub characteristic_speed: f64,
     /// Peak longitudinal slip κ of the front tyre at μ = 1, 0.6, 0.2.
     pub peak_slip_x_front: [f64; 3],
-    /// Peak slip angle [rad] of the front / rear tyre at μ = 1, 0.6, 0.2.
+    /// Peak slip angle `[rad]` of the front / rear tyre at μ = 1, 0.6, 0.2.
     pub peak_slip_y: ([f64; 3], [f64; 3]),
     /// Fastest mode λ_max [1/s] up to 45 m/s and what sets it.
     pub fastest_mode: (f64, String),
-    /// Largest step with h λ_max ≤ 1.5 [s].
+    /// Largest step with h λ_max ≤ 1.5 `[s]`.
     pub max_step: f64,
 }
 

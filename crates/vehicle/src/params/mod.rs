@@ -24,13 +24,13 @@ pub struct MotorParams {
     pub t_max: f64,
     /// Minimum torque [N·m] (≤ 0; regeneration, or the braking end of a unified actuator).
     pub t_min: f64,
-    /// Peak power per motor `P_max` [W]; `f64::INFINITY` disables the power limit.
+    /// Peak power per motor `P_max` `[W]`; `f64::INFINITY` disables the power limit.
     pub p_max: f64,
-    /// First-order lag time constant `τ_m` [s].
+    /// First-order lag time constant `τ_m` `[s]`.
     pub tau: f64,
     /// Motor gain `k` of chapter 7, `T = k·u` [N·m per unit command].
     pub gain: f64,
-    /// Battery power limit `Σ|T_m,i ω_i| ≤ P_batt` [W] (`f64::INFINITY`: none).
+    /// Battery power limit `Σ|T_m,i ω_i| ≤ P_batt` `[W]` (`f64::INFINITY`: none).
     pub battery_power: f64,
 }
 
@@ -42,7 +42,7 @@ pub struct BrakeParams {
     pub t_max_front: f64,
     /// Maximum brake torque of each rear wheel [N·m].
     pub t_max_rear: f64,
-    /// First-order lag `τ_b` [s].
+    /// First-order lag `τ_b` `[s]`.
     pub tau: f64,
 }
 
@@ -64,9 +64,9 @@ pub enum SteeringMode {
 pub struct SteeringParams {
     /// Steering model.
     pub mode: SteeringMode,
-    /// Road-wheel angle limit `δ_max` [rad] (0.6).
+    /// Road-wheel angle limit `δ_max` `[rad]` (0.6).
     pub delta_max: f64,
-    /// Mode A time constant `τ_s` [s] (AS-11: 0.05).
+    /// Mode A time constant `τ_s` `[s]` (AS-11: 0.05).
     pub tau_actuator: f64,
     /// Mode A rate limit `δ̇_max` at the road wheel [rad/s] (AS-11: 6.38/i_s).
     pub rate_max: f64,
@@ -74,9 +74,9 @@ pub struct SteeringParams {
     pub j_eff: f64,
     /// Mode D effective damping `b_eff` [N·m·s/rad].
     pub b_eff: f64,
-    /// Scrub radius `r_σ` [m].
+    /// Scrub radius `r_σ` `[m]`.
     pub r_sigma: f64,
-    /// Mechanical (caster) trail `t_m` [m] (AS-12: 0).
+    /// Mechanical (caster) trail `t_m` `[m]` (AS-12: 0).
     pub mech_trail: f64,
     /// Coulomb friction torque `τ_f` [N·m].
     pub tau_friction: f64,
@@ -85,7 +85,7 @@ pub struct SteeringParams {
     /// End-stop damping `c_stop` [N·m·s/rad].
     pub c_stop: f64,
     /// Mode K: optional second-order filter of δ_cmd with this natural
-    /// frequency [Hz] and damping 0.7 (§2.8: 10 Hz); `None` is the ideal angle.
+    /// frequency `[Hz]` and damping 0.7 (§2.8: 10 Hz); `None` is the ideal angle.
     pub kinematic_filter_hz: Option<f64>,
 }
 
@@ -107,37 +107,37 @@ pub struct LowSpeedParams {
 pub struct VehicleParams {
     /// Preset name (written to log headers).
     pub name: String,
-    /// Total mass `m` [kg].
+    /// Total mass `m` `[kg]`.
     pub m: f64,
     /// Yaw inertia `I_z` [kg·m²].
     pub iz: f64,
-    /// CG to front axle `l_f` [m].
+    /// CG to front axle `l_f` `[m]`.
     pub lf: f64,
-    /// CG to rear axle `l_r` [m].
+    /// CG to rear axle `l_r` `[m]`.
     pub lr: f64,
-    /// Front track `t_f` (full width between tyre centres) [m].
+    /// Front track `t_f` (full width between tyre centres) `[m]`.
     pub tf: f64,
-    /// Rear track `t_r` [m].
+    /// Rear track `t_r` `[m]`.
     pub tr: f64,
-    /// Body width `W` [m] (ISO 3888-2 lane widths).
+    /// Body width `W` `[m]` (ISO 3888-2 lane widths).
     pub width: f64,
-    /// CG height `h_CG` [m].
+    /// CG height `h_CG` `[m]`.
     pub h_cg: f64,
-    /// Effective rolling radius `R_e` [m].
+    /// Effective rolling radius `R_e` `[m]`.
     pub re: f64,
     /// Wheel spin inertia `I_w` (wheel + motor rotor) [kg·m²].
     pub iw: f64,
     /// Steering ratio `i_s = δ_sw/δ`.
     pub steering_ratio: f64,
-    /// Drag area `C_d A` [m²].
+    /// Drag area `C_d A` `[m²]`.
     pub cd_a: f64,
     /// Air density `ρ_air` [kg/m³].
     pub rho_air: f64,
     /// Rolling-resistance coefficient `f_r`.
     pub fr: f64,
-    /// Road grade `θ` [rad], positive uphill.
+    /// Road grade `θ` `[rad]`, positive uphill.
     pub grade: f64,
-    /// Time constant `τ_LT` of the load-transfer filter [s] (AS-03: 0.05).
+    /// Time constant `τ_LT` of the load-transfer filter `[s]` (AS-03: 0.05).
     pub tau_load_transfer: f64,
     /// Whether the tyre aligning moments act on the body's yaw balance (AS-02: yes).
     pub aligning_moment_in_yaw: bool,
@@ -247,18 +247,18 @@ impl VehicleParams {
         Ok(())
     }
 
-    /// Wheelbase `L = l_f + l_r` [m].
+    /// Wheelbase `L = l_f + l_r` `[m]`.
     #[inline]
     pub fn wheelbase(&self) -> f64 {
         self.lf + self.lr
     }
 
-    /// Static normal load of one front tyre `m g l_r/(2L)` [N].
+    /// Static normal load of one front tyre `m g l_r/(2L)` `[N]`.
     pub fn fz_static_front(&self) -> f64 {
         self.m * G * self.lr / (2.0 * self.wheelbase())
     }
 
-    /// Static normal load of one rear tyre `m g l_f/(2L)` [N].
+    /// Static normal load of one rear tyre `m g l_f/(2L)` `[N]`.
     pub fn fz_static_rear(&self) -> f64 {
         self.m * G * self.lf / (2.0 * self.wheelbase())
     }
@@ -410,7 +410,7 @@ impl VehicleParams {
         best
     }
 
-    /// Refuses a step `h` [s] with `h λmax > 1.5`.
+    /// Refuses a step `h` `[s]` with `h λmax > 1.5`.
     pub fn check_step(&self, h: f64, v_max: f64) -> Result<(), VehicleError> {
         check_positive("h", h)?;
         let (lambda_max, source_mode) = self.fastest_mode(v_max);

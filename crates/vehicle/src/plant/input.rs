@@ -3,7 +3,7 @@
 /// Commands and environment seen by the plant during one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantInput {
-    /// Front road-wheel angle command δ_cmd [rad] (modes K and A).
+    /// Front road-wheel angle command δ_cmd `[rad]` (modes K and A).
     pub delta_cmd: f64,
     /// Steering-actuator torque at the kingpins τ_act [N·m] (mode D).
     pub tau_steer_act: f64,
@@ -13,9 +13,9 @@ pub struct PlantInput {
     pub t_brk_cmd: [f64; 4],
     /// Road friction under each wheel (split-μ allowed).
     pub mu: [f64; 4],
-    /// External longitudinal force on the body [N].
+    /// External longitudinal force on the body `[N]`.
     pub f_ext_x: f64,
-    /// External lateral force on the body [N] (crosswind).
+    /// External lateral force on the body `[N]` (crosswind).
     pub f_ext_y: f64,
     /// External yaw moment [N·m].
     pub m_ext_z: f64,

@@ -11,7 +11,7 @@
 
 use crate::params::{VehicleParams, G};
 
-/// Loads `[fl, fr, rl, rr]` [N] for filtered accelerations `axf`, `ayf` [m/s²].
+/// Loads `[fl, fr, rl, rr]` `[N]` for filtered accelerations `axf`, `ayf` [m/s²].
 /// Road grade θ reduces the normal force to `m g cos θ`.
 #[inline]
 pub fn normal_loads(p: &VehicleParams, axf: f64, ayf: f64) -> [f64; 4] {

@@ -35,21 +35,21 @@ pub const V_STOP: f64 = 0.05;
 pub enum PlantEvent {
     /// A steering fault became active.
     Fault {
-        /// Time [s].
+        /// Time `[s]`.
         t: f64,
         /// The fault.
         fault: SteeringFault,
     },
     /// A wheel lifted off (F_z < F_z,min).
     WheelLift {
-        /// Time [s].
+        /// Time `[s]`.
         t: f64,
         /// Wheel index 0–3.
         wheel: usize,
     },
     /// The vehicle entered the stopped state.
     Stopped {
-        /// Time [s].
+        /// Time `[s]`.
         t: f64,
     },
 }
@@ -81,7 +81,7 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// Validates the parameters and the step `h` [s] (R-21, checked up to 45 m/s),
+    /// Validates the parameters and the step `h` `[s]` (R-21, checked up to 45 m/s),
     /// and starts at `initial` at t = 0.
     pub fn new(params: VehicleParams, h: f64, initial: VehicleState) -> Result<Self, VehicleError> {
         params.validate()?;
@@ -130,11 +130,11 @@ impl Plant {
     pub fn params(&self) -> &VehicleParams {
         &self.params
     }
-    /// Simulation time [s].
+    /// Simulation time `[s]`.
     pub fn time(&self) -> f64 {
         self.t
     }
-    /// Step size h [s].
+    /// Step size h `[s]`.
     pub fn step_size(&self) -> f64 {
         self.h
     }

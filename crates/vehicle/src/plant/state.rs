@@ -17,11 +17,11 @@ pub const NX: usize = 30;
 
 /// Indices into [`VehicleState`].
 pub mod idx {
-    /// Inertial X [m].
+    /// Inertial X `[m]`.
     pub const X: usize = 0;
-    /// Inertial Y [m].
+    /// Inertial Y `[m]`.
     pub const Y: usize = 1;
-    /// Yaw angle ψ [rad], unwrapped.
+    /// Yaw angle ψ `[rad]`, unwrapped.
     pub const PSI: usize = 2;
     /// Longitudinal speed v_x [m/s].
     pub const VX: usize = 3;
@@ -39,7 +39,7 @@ pub mod idx {
     pub const AXF: usize = 18;
     /// Filtered lateral acceleration [m/s²].
     pub const AYF: usize = 19;
-    /// Road-wheel angle δ [rad].
+    /// Road-wheel angle δ `[rad]`.
     pub const DELTA: usize = 20;
     /// Steer rate δ̇ [rad/s].
     pub const DELTA_DOT: usize = 21;
@@ -64,15 +64,15 @@ impl VehicleState {
         Self(s)
     }
 
-    /// Inertial X [m].
+    /// Inertial X `[m]`.
     pub fn x(&self) -> f64 {
         self.0[idx::X]
     }
-    /// Inertial Y [m].
+    /// Inertial Y `[m]`.
     pub fn y(&self) -> f64 {
         self.0[idx::Y]
     }
-    /// Yaw angle ψ [rad] (unwrapped).
+    /// Yaw angle ψ `[rad]` (unwrapped).
     pub fn psi(&self) -> f64 {
         self.0[idx::PSI]
     }
@@ -92,7 +92,7 @@ impl VehicleState {
     pub fn omega(&self, i: usize) -> f64 {
         self.0[idx::OMEGA + i]
     }
-    /// Road-wheel angle δ [rad].
+    /// Road-wheel angle δ `[rad]`.
     pub fn delta(&self) -> f64 {
         self.0[idx::DELTA]
     }

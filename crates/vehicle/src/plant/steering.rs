@@ -14,7 +14,7 @@ pub enum SteeringFault {
     Stuck,
     /// Effectiveness loss: `δ_cmd,eff = k δ_cmd`.
     GainLoss(f64),
-    /// Offset: `δ_cmd,eff = δ_cmd + b` [rad].
+    /// Offset: `δ_cmd,eff = δ_cmd + b` `[rad]`.
     Bias(f64),
     /// The steering motor delivers no torque (mode D: τ_act = 0).
     CompleteFailure,
@@ -22,11 +22,11 @@ pub enum SteeringFault {
     RateLimit(f64),
 }
 
-/// A fault and the time it starts [s].
+/// A fault and the time it starts `[s]`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScheduledFault {
-    /// Start time t_f [s].
+    /// Start time t_f `[s]`.
     pub at: f64,
     /// The fault.
     pub fault: SteeringFault,
@@ -35,7 +35,7 @@ pub struct ScheduledFault {
 /// The effect of all active faults on one step's steering inputs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SteeringCommand {
-    /// Effective road-wheel command [rad].
+    /// Effective road-wheel command `[rad]`.
     pub delta_cmd: f64,
     /// Effective actuator torque [N·m].
     pub tau_act: f64,

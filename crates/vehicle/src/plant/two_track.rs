@@ -36,7 +36,7 @@ pub const DELTA_DOT_EPS: f64 = 0.01;
 /// Everything held constant over one step (decided at the step start).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepContext {
-    /// Effective road-wheel command [rad] after faults.
+    /// Effective road-wheel command `[rad]` after faults.
     pub delta_cmd: f64,
     /// Effective mode-D actuator torque [N·m].
     pub tau_act: f64,
@@ -54,7 +54,7 @@ pub struct StepContext {
     pub ext: [f64; 3],
     /// Wheels in the brake stick mode.
     pub stick: [bool; 4],
-    /// Stick time constant τ_s = 10 h [s].
+    /// Stick time constant τ_s = 10 h `[s]`.
     pub tau_stick: f64,
 }
 
@@ -79,17 +79,17 @@ impl StepContext {
 /// Per-wheel quantities, for sensors and logs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WheelOutputs {
-    /// Normal load [N].
+    /// Normal load `[N]`.
     pub fz: f64,
-    /// Longitudinal tyre force, wheel frame [N].
+    /// Longitudinal tyre force, wheel frame `[N]`.
     pub fx: f64,
-    /// Lateral tyre force, wheel frame [N].
+    /// Lateral tyre force, wheel frame `[N]`.
     pub fy: f64,
     /// Aligning moment [N·m].
     pub mal: f64,
     /// Reported steady-state slip κ (floor v_ε).
     pub kappa: f64,
-    /// Reported slip angle α [rad].
+    /// Reported slip angle α `[rad]`.
     pub alpha: f64,
     /// Wheel-centre velocity along the wheel [m/s].
     pub vcx: f64,
@@ -108,7 +108,7 @@ pub struct PlantOutputs {
     pub ax: f64,
     /// CG lateral acceleration `a_y = v̇_y + r v_x` [m/s²].
     pub ay: f64,
-    /// Sideslip `atan2(v_y, max(v_x, v_ε))`, 0 below v_ε [rad].
+    /// Sideslip `atan2(v_y, max(v_x, v_ε))`, 0 below v_ε `[rad]`.
     pub beta: f64,
     /// Per-wheel quantities fl, fr, rl, rr.
     pub wheels: [WheelOutputs; 4],
