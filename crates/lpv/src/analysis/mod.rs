@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | [`quadratic_stability`] | Thm 1.1 | stability for arbitrarily fast `θ(t)` |
 //! | [`poly_quadratic_stability`] | Thm 1.2 (implementable form) | stability for the given rate bounds |
-//! | [`l2_gain`] | bounded-real lemma, common `P` | `‖y‖₂ < γ‖w‖₂`, any `θ(t)` |
+//! | [`l2_gain()`] | bounded-real lemma, common `P` | `‖y‖₂ < γ‖w‖₂`, any `θ(t)` |
 //! | [`d_stability`] | Chilali–Gahinet | frozen poles in an LMI region |
 //! | [`robust_quadratic_stability`] | Petersen / S-procedure | stability for every `‖N(t)‖ ≤ 1` |
 //! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |

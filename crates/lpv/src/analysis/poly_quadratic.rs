@@ -1,5 +1,5 @@
 //! Poly-quadratic stability with slack variables, Theorem 1.2
-//! (1.13)–(1.17) in the implementable form of spec ch. 1 §2.2 [DERIVED].
+//! (1.13)–(1.17) in the implementable form of spec ch. 1 §2.2 `[DERIVED]`.
 //!
 //! `V = xᵀ P(θ) x`, `P(θ) = Σᵢ ηᵢ (Pᵢ + X)`, rates `η̇ᵢ ∈ [φᵢ₁, φᵢ₂]`.  By
 //! Finsler's lemma on `V̇` subject to `A(η)x − ẋ = 0` with the multiplier

@@ -1,5 +1,5 @@
 //! Vertex sets for the derivative of a poly-quadratic Lyapunov matrix
-//! (spec ch. 1 §1.5, [DERIVED]).
+//! (spec ch. 1 §1.5, `[DERIVED]`).
 //!
 //! With `P(θ) = Σᵢ ηᵢ (Pᵢ + X)` and `Σᵢ η̇ᵢ = 0`,
 //! `Ṗ = Σ_{k<N} η̇ₖ (Pₖ + X − P_N) + η̇_N X`.  For `η̇ᵢ ∈ [φᵢ₁, φᵢ₂]`, `Ṗ`

@@ -10,7 +10,7 @@
 //!   It keeps a lower bound `γ_lb` that is always an attained value of σ̄ and
 //!   at each step (i) finds the frequencies where σ-curves cross
 //!   `γ = (1 + 2 tol) γ_lb` as imaginary eigenvalues of the Hamiltonian
-//!   `H(γ)` (see [`super::hamiltonian`]), (ii) evaluates σ̄ at the (geometric)
+//!   `H(γ)` (see [`super::hamiltonian()`]), (ii) evaluates σ̄ at the (geometric)
 //!   midpoints of the intervals they delimit and takes the largest as the new
 //!   `γ_lb`.  When `H(γ)` has no imaginary eigenvalue, `γ` is an upper bound:
 //!   the norm lies in `[γ_lb, (1 + 2 tol) γ_lb]` and the midpoint is

@@ -9,9 +9,9 @@
 //! | [`StateSpace::hinf_norm_band`] | peak of σ̄ over `[ω₁, ω₂]` |
 //! | [`StateSpace::hinf_norm_bisection`] | H∞ norm, Boyd–Balakrishnan–Kabamba bisection |
 //! | [`StateSpace::h2_norm`] | H2 norm via the controllability Gramian |
-//! | [`lyap`] | `A X + X Aᵀ + Q = 0` (Bartels–Stewart) |
+//! | [`lyap()`] | `A X + X Aᵀ + Q = 0` (Bartels–Stewart) |
 //! | [`care`] | `AᵀX + XA − XBR⁻¹BᵀX + Q = 0`, stabilising solution (Laub's Schur method) |
-//! | [`lqr`] | the LQR gain `K = R⁻¹BᵀX` |
+//! | [`lqr()`] | the LQR gain `K = R⁻¹BᵀX` |
 //! | [`StateSpace::series`], [`StateSpace::parallel`], [`StateSpace::feedback`] | interconnections |
 //! | [`StateSpace::c2d_zoh`], [`expm`] | zero-order-hold discretisation, matrix exponential |
 

@@ -11,7 +11,7 @@
 //!
 //! (spec FIX 1: `E₁₁ = −g`).  `A` is affine in `Vx`, so the two-vertex box
 //! `Vx ∈ [5, 30]` m/s is exact; `V̇x ∈ [−3.5, 2.5]` m/s² (1.5).  The book
-//! defines no performance output; the [ASSUMPTION] of spec §6.2 is
+//! defines no performance output; the `[ASSUMPTION]` of spec §6.2 is
 //! `y = [Vx, ρᵤ u]ᵀ` (speed deviation and weighted force).
 
 use faer::Mat;
@@ -43,7 +43,7 @@ pub struct AccParams {
 }
 
 impl Default for AccParams {
-    /// Spec §6.2 [ASSUMPTION]: M_v = 1500 kg, τ_a = 0.5 s, C_a = 0.4,
+    /// Spec §6.2 `[ASSUMPTION]`: M_v = 1500 kg, τ_a = 0.5 s, C_a = 0.4,
     /// C_r = 0.01, g = 9.81; (1.5): Vx ∈ [5, 30], V̇x ∈ [−3.5, 2.5];
     /// ρᵤ = 1e-3 (1 kN of force weighs like 1 m/s).
     fn default() -> Self {

@@ -62,7 +62,7 @@ impl BicycleParams {
         }
     }
 
-    /// The electric ground vehicle of chapters 2–4 with the [ASSUMPTION]
+    /// The electric ground vehicle of chapters 2–4 with the `[ASSUMPTION]`
     /// values of spec §6.1: m = 880 kg, l_f = 1.082 m, l_r = 0.808 m,
     /// I_z = 1000 kg·m², C_f = 18 400 N/rad, C_r = 28 000 N/rad.
     pub fn egv() -> Self {

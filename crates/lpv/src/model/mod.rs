@@ -4,7 +4,7 @@
 //!
 //! The parameter structs are deliberately small and local: they carry only
 //! what the linear design models need.  Values the book does not give are
-//! the [ASSUMPTION] defaults of spec §6.
+//! the `[ASSUMPTION]` defaults of spec §6.
 
 pub mod acc;
 pub mod bicycle;

@@ -57,11 +57,11 @@ const RECIPE: &str = "finite-frequency H∞ observer (Thm 3.2, Cor 3.1)";
 /// The lateral bicycle model with norm-bounded stiffness uncertainty (3.1)–(3.7).
 #[derive(Clone, Debug, PartialEq)]
 pub struct UncertainBicycle {
-    /// Mass `m` [kg].
+    /// Mass `m` `[kg]`.
     pub m: f64,
-    /// CG to front axle `l_f` [m].
+    /// CG to front axle `l_f` `[m]`.
     pub lf: f64,
-    /// CG to rear axle `l_r` [m].
+    /// CG to rear axle `l_r` `[m]`.
     pub lr: f64,
     /// Yaw inertia `I_z` [kg·m²].
     pub iz: f64,

@@ -2,9 +2,9 @@
 //!
 //! | recipe | theorem | module |
 //! |---|---|---|
-//! | [`state_feedback_quadratic`] | Thm 1.3 | [`mod@state_feedback_quadratic`] |
-//! | [`state_feedback_poly_quadratic`] | Thm 1.4 | [`mod@state_feedback_poly_quadratic`] |
-//! | [`observer`] | Thm 1.5, Cor 1.1 | [`mod@observer`] |
+//! | [`state_feedback_quadratic()`] | Thm 1.3 | [`mod@state_feedback_quadratic`] |
+//! | [`state_feedback_poly_quadratic()`] | Thm 1.4 | [`mod@state_feedback_poly_quadratic`] |
+//! | [`observer()`] | Thm 1.5, Cor 1.1 | [`mod@observer`] |
 //! | sliding-mode H∞ observer | Thms 2.1–2.4, Cor 2.1 | [`mod@sliding_mode_observer`] |
 //! | finite-frequency H∞ observer | Thm 3.2, Cor 3.1 | [`mod@finite_frequency_observer`] |
 //! | H−/H∞ fault detector | Thms 4.2, 4.4, 4.6, Cor 4.1 | [`mod@fault_detector`] |

@@ -1,6 +1,6 @@
 //! Poly-quadratic gain-scheduled state feedback with slack `M` and scalar
 //! `τ` — **Theorem 1.4**, (1.33)–(1.35), in the implementable form of spec
-//! ch. 1 §2.4 [DERIVED] (FIXes 1–5: `W` in the (2,1) block, the `Ṗ`
+//! ch. 1 §2.4 `[DERIVED]` (FIXes 1–5: `W` in the (2,1) block, the `Ṗ`
 //! vertex sets of §1.5, `−Eᵢᵀ` signs, `τ` fixed and searched).
 //!
 //! Lyapunov matrix `P(θ) = M⁻¹ Q(θ) M⁻ᵀ`, `Q(θ) = Σᵢ ηᵢ (Qᵢ + W)`, so

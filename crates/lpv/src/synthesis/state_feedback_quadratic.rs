@@ -2,7 +2,7 @@
 //! **Theorem 1.3**, (1.26)–(1.32); spec ch. 1 §2.3.
 //!
 //! Plant `ẋ = Σᵢ ηᵢ (Aᵢ x + Bᵢ u + Eᵢ w)`, `y = Σᵢ ηᵢ (Cᵢ x + Dᵢ u + Fᵢ w)`
-//! (`Dᵢ`: the [DERIVED] extension of spec §2.3), law `u = Σⱼ ηⱼ Kⱼ x`.
+//! (`Dᵢ`: the `[DERIVED]` extension of spec §2.3), law `u = Σⱼ ηⱼ Kⱼ x`.
 //! From the bounded-real lemma (1.31) by the congruence `diag(Q, I, I)`,
 //! `Q = P⁻¹`, `Yⱼ = Kⱼ Q`:
 //!

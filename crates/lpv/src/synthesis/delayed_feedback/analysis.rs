@@ -37,7 +37,7 @@ const RECIPE: &str = "delay-dependent robust H∞ analysis (spec §B.8, Jensen)"
 /// The result of the analysis LMI at one delay bound.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DelayAnalysis {
-    /// The delay bound `τ̄` [s].
+    /// The delay bound `τ̄` `[s]`.
     pub tau_max: f64,
     /// The certified `L₂` gain `γ_cert` (minimised).
     pub gamma: f64,

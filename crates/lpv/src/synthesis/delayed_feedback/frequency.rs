@@ -52,7 +52,7 @@ fn check_gain(a: &Mat<f64>, b: &Mat<f64>, k: &Mat<f64>) -> Result<(), LpvError> 
     Ok(())
 }
 
-/// The constant-delay margin `τ_dm` [s] of `u = K x(t − τ)` (module docs);
+/// The constant-delay margin `τ_dm` `[s]` of `u = K x(t − τ)` (module docs);
 /// `0` when `A + B K` is not Hurwitz, `+∞` when `|L(jω)| < 1` everywhere.
 /// `omegas` is the bracketing grid (ascending; `ω = 0` is skipped).
 pub fn delay_margin(
@@ -144,7 +144,7 @@ fn delayed_sigma(
 
 /// `sup_ω σ̄(C (jωI − A − B K e^{−jωτ})⁻¹)` over `omegas` (which should
 /// contain `ω = 0`), refined around the best point: the H∞ norm from `w`
-/// to `z = C x` with a constant delay `τ` [s].  Meaningful only when the
+/// to `z = C x` with a constant delay `τ` `[s]`.  Meaningful only when the
 /// delayed loop is stable (`τ` below [`delay_margin`]).
 pub fn delayed_hinf(
     a: &Mat<f64>,
@@ -197,7 +197,7 @@ pub fn delayed_hinf(
 }
 
 /// Spectral radius of the lifted ZOH loop `x_{k+1} = Φ x_k + Γ₀ K x_{k−D}`
-/// with sample period `h` [s] (module docs); `< 1` iff that loop is stable.
+/// with sample period `h` `[s]` (module docs); `< 1` iff that loop is stable.
 pub fn sampled_delay_radius(
     a: &Mat<f64>,
     b: &Mat<f64>,

@@ -209,12 +209,12 @@ impl Thm61 {
 /// Settings of the delayed designs and their delay certificate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DelayOptions {
-    /// Design bound `τ̄` [s]. Default 0.040 (the book: 30 ms + 4 × 2.5 ms).
+    /// Design bound `τ̄` `[s]`. Default 0.040 (the book: 30 ms + 4 × 2.5 ms).
     pub tau_max: f64,
-    /// A second bound every delay check is repeated at [s]; default
+    /// A second bound every delay check is repeated at `[s]`; default
     /// `Some(0.0425)`, the rigorous `τ̄_net + (d̄ + 1) h` of spec §B.5.
     pub tau_strict: Option<f64>,
-    /// Sampling period of the lifted check (b) [s]. Default 2.5e-3.
+    /// Sampling period of the lifted check (b) `[s]`. Default 2.5e-3.
     pub sample_period: f64,
     /// Frozen `λ` of the delay checks. Default `{−1, −0.5, 0, 0.5, 1}`.
     pub lambdas: Vec<f64>,
@@ -280,9 +280,9 @@ impl DelayOptions {
 pub struct DelayCheck {
     /// Frozen uncertainty `λ`.
     pub lambda: f64,
-    /// The delay bound checked [s].
+    /// The delay bound checked `[s]`.
     pub bound: f64,
-    /// Constant-delay margin `τ_dm` [s] (`+∞`: no crossover).
+    /// Constant-delay margin `τ_dm` `[s]` (`+∞`: no crossover).
     pub delay_margin: f64,
     /// `(τ, ‖T_τ‖∞)` for `τ ∈ {0, bound/2, bound}`.
     pub hinf: Vec<(f64, f64)>,
@@ -321,7 +321,7 @@ impl DelayCertificate {
         Ok(DelayCertificate { analyses, checks })
     }
 
-    /// The smallest delay margin over the checked `λ` [s].
+    /// The smallest delay margin over the checked `λ` `[s]`.
     pub fn worst_delay_margin(&self) -> f64 {
         self.checks
             .iter()
@@ -418,7 +418,7 @@ pub struct DelayedDesign {
     pub design: Design,
     /// Which form of Theorem 6.1 produced `K`.
     pub variant: Thm61,
-    /// The design bound `τ̄` [s].
+    /// The design bound `τ̄` `[s]`.
     pub tau_max: f64,
     /// `γ` of the synthesis LMI (for [`Thm61::Book`] not a proven bound).
     pub gamma_lmi: f64,

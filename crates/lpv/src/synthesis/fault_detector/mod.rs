@@ -17,7 +17,7 @@
 //! `β` of `δ_f → Rₑ` on `|ω| ≤ ϖ`) and (4.49) (Thm 4.6: low-band H∞ index
 //! `γ` of `δ_d → Rₑ`), all with the double-sum vertex relaxation
 //! `Φᵢⱼ + Φⱼᵢ ≺ 0`, `i ≤ j` (spec §0.6), and the norm-bounded uncertainty
-//! removed by the elimination lemma once per term ([`lmi::nb`], spec §0.3).
+//! removed by the elimination lemma once per term (`nb` in `lmi.rs`, spec §0.3).
 //! The generalised-KYP conditions are the Finsler (dilated) forms of
 //! spec §0.5 with the structured slacks of Theorems 4.4/4.6, written out in
 //! [`lmi`] block by block.

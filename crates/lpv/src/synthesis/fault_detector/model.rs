@@ -9,7 +9,7 @@
 //!   order as `SchedulingMap::Box` and `lpvev_rt::weights::BoxWeights`).
 //! * Uncertain measured weights (4.8)–(4.11): `αᵢ = kᵢ α̂ᵢ`,
 //!   `|kᵢ − 1| ≤ κ`, read as `A = (1 + κ m₁) Σ α̂ᵢ(Āᵢ + ΔĀᵢ)` with one
-//!   common `|m₁| ≤ 1` (spec §4.4 [ASSUMED], ⚠ C4-21).  The detector knows
+//!   common `|m₁| ≤ 1` (spec §4.4 `[ASSUMED]`, ⚠ C4-21).  The detector knows
 //!   only `α̂` (computed from the measured speed `v̂x`).
 //! * Augmented residual system (4.15)–(4.17), plant state first:
 //!   `ξ = [x; e]`, `e = x − x̂`, `Rₑ = C_r ξ`, `C_r = [0 0 0 1]`.
@@ -21,11 +21,11 @@ use crate::error::LpvError;
 /// Physical constants and uncertainty bounds of the design model (SI units).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DetectorModel {
-    /// Mass `m` [kg].
+    /// Mass `m` `[kg]`.
     pub m: f64,
-    /// CG → front axle `lf` [m].
+    /// CG → front axle `lf` `[m]`.
     pub lf: f64,
-    /// CG → rear axle `lr` [m].
+    /// CG → rear axle `lr` `[m]`.
     pub lr: f64,
     /// Yaw inertia `Iz` [kg·m²].
     pub iz: f64,

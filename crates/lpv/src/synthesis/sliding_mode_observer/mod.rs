@@ -44,7 +44,7 @@
 //!   are not the expansion of Thm 2.3's `Ψ(α̂)`.  `λ` multiplies decision
 //!   variables, so it is fixed per LMI solve and tuned outside: a grid
 //!   (default `{1, 0.3, 0.1, 0.03, 0.01, 0.003}`), then a Nelder–Mead
-//!   search on `log₁₀ λ` ([`nelder_mead`]) — the book's `fminsearch`.
+//!   search on `log₁₀ λ` ([`nelder_mead()`]) — the book's `fminsearch`.
 //! * `λ AⱼᵀFᵢᵀ` with the transpose (FIX 24).
 //! * `ψ₂ > ψ₁` (FIX 19), needed for `ψ₄ = ψ₁/(ψ₂ − ψ₁) > 0` in `φ₂`.  Left
 //!   free the solver drives `ψ₂ ↓ ψ₁` (`ψ₄ → ∞`, a huge `φ₂`), so by default
