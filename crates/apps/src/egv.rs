@@ -29,7 +29,7 @@ use crate::ch3::estimation::{simulate, Run};
 use crate::ch3::identification::{identify, Identified, KnownConstants, Measurement};
 use crate::error::AppError;
 
-/// Weight λ of the cost (3.3) [s] (spec Part D default).
+/// Weight λ of the cost (3.3) `[s]` (spec Part D default).
 pub const LAMBDA: f64 = 1.0;
 
 /// The simulator's small-slip axle stiffness `2·B·C·D` of an axle with
@@ -77,7 +77,7 @@ pub fn sensors(seed: u64, filtered: bool) -> SensorConfig {
 }
 
 /// A run with band-limited random steering (`cutoff_hz`, RMS road-wheel
-/// angle `rms_steer` [rad], clipped at 0.28 rad) and a random speed
+/// angle `rms_steer` `[rad]`, clipped at 0.28 rad) and a random speed
 /// profile in `[v_lo, v_hi]` [m/s].
 pub fn random_run(
     p: &VehicleParams,

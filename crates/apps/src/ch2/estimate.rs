@@ -11,7 +11,7 @@ use crate::metrics;
 /// Estimates along a record (one per sample).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Estimates {
-    /// `β̂` [rad].
+    /// `β̂` `[rad]`.
     pub beta: Vec<f64>,
     /// `r̂` [rad/s].
     pub r: Vec<f64>,
@@ -139,13 +139,13 @@ pub struct ErrorNorms {
     pub norm2_true: f64,
     /// The ∞-norm against the true sideslip.
     pub norm_inf_true: f64,
-    /// Time of the sample that sets `norm_inf` [s].
+    /// Time of the sample that sets `norm_inf` `[s]`.
     pub norm_inf_t: f64,
     /// True speed at that sample [m/s] (below ≈ 2 m/s the reference
     /// `v_y/v_x` is dominated by the INS velocity noise).
     pub norm_inf_vx: f64,
     /// RMS of `β − β̂` (true sideslip) over the samples with `t ≥`
-    /// [`SETTLED_AFTER`], i.e. after test 1's start from rest [rad].
+    /// [`SETTLED_AFTER`], i.e. after test 1's start from rest `[rad]`.
     pub rms_true_settled: f64,
     /// RMS of the yaw-rate error `r_meas − r̂` over the record [rad/s].
     pub yaw_rms: f64,
@@ -153,7 +153,7 @@ pub struct ErrorNorms {
     pub yaw_meas_rms: f64,
 }
 
-/// Start of the "settled" window of [`ErrorNorms::rms_true_settled`] [s]
+/// Start of the "settled" window of [`ErrorNorms::rms_true_settled`] `[s]`
 /// (test 1 is below the design's 1 m/s for its first ≈ 3 s and below
 /// 3 m/s until 8 s).
 pub const SETTLED_AFTER: f64 = 20.0;

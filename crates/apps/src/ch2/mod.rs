@@ -21,7 +21,7 @@
 //!    observers from zero), with `v̂x` through the simulator's uniform
 //!    factor `U[0.95, 1.05]` (0.1 s hold).  The reference sideslip is the
 //!    INS ratio `v_y/v_x` as in the book, with the book's RT3003-class INS
-//!    (100 Hz, 4 ms latency, 0.014 m/s velocity noise, [ASSUMPTION] from
+//!    (100 Hz, 4 ms latency, 0.014 m/s velocity noise, `[ASSUMPTION]` from
 //!    its datasheet's 0.05 km/h RMS).
 //! 3. **Observers** ([`estimate`]): (2.8) with the discontinuous terms
 //!    (2.16) and the dead zone of Remark 2.3 (`ε_y = 0.01` rad/s ≈ 3σ of
@@ -212,7 +212,7 @@ pub struct Ch2Config {
     pub switching: Switching,
     /// Sensor seeds (the first gives the tables).
     pub seeds: Vec<u64>,
-    /// Error sampling period [s] (0.1).
+    /// Error sampling period `[s]` (0.1).
     pub sample_period: f64,
     /// Sensor settings apart from the seed (RT3003-class INS).
     pub sensors: SensorConfig,

@@ -46,18 +46,18 @@ impl Test {
     }
 }
 
-/// The settings of the tests (every [ASSUMPTION] of spec §6.1/§7.7 in one place).
+/// The settings of the tests (every `[ASSUMPTION]` of spec §6.1/§7.7 in one place).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestConfig {
-    /// Recorded duration [s] (200, as the book's figures).
+    /// Recorded duration `[s]` (200, as the book's figures).
     pub duration: f64,
-    /// Lead-in of test 2 before the record starts [s] (10).
+    /// Lead-in of test 2 before the record starts `[s]` (10).
     pub lead_in: f64,
-    /// Plant and observer step [s] (1 ms).
+    /// Plant and observer step `[s]` (1 ms).
     pub h: f64,
     /// Largest lateral acceleration the driver accepts [m/s²] (4).
     pub ay_max: f64,
-    /// Road-wheel steering peak [rad] of test 1 (0.28 ≈ 16°) and test 2 (0.18).
+    /// Road-wheel steering peak `[rad]` of test 1 (0.28 ≈ 16°) and test 2 (0.18).
     pub delta_peak: [f64; 2],
     /// Road friction (1, good road).
     pub mu: f64,
@@ -79,19 +79,19 @@ impl Default for TestConfig {
 /// One recorded sample (at the plant rate).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sample {
-    /// Time from the start of the record [s].
+    /// Time from the start of the record `[s]`.
     pub t: f64,
-    /// Measured road-wheel angle `δ_sw/i_s` [rad] (encoder).
+    /// Measured road-wheel angle `δ_sw/i_s` `[rad]` (encoder).
     pub delta: f64,
     /// Measured yaw rate [rad/s] (gyro).
     pub r_meas: f64,
     /// Chapter-2 uncertain speed `v̂x` [m/s].
     pub vx_meas: f64,
-    /// GPS sideslip `v_y/v_x` [rad] (the book's "measured" sideslip).
+    /// GPS sideslip `v_y/v_x` `[rad]` (the book's "measured" sideslip).
     pub beta_meas: f64,
     /// True speed [m/s].
     pub vx: f64,
-    /// True sideslip [rad].
+    /// True sideslip `[rad]`.
     pub beta: f64,
     /// True yaw rate [rad/s].
     pub r: f64,
@@ -139,7 +139,7 @@ fn interpolate(points: &[(f64, f64)], t: f64) -> f64 {
     points[points.len() - 1].1
 }
 
-/// The road-wheel steering of a test at record time `t` [rad]: a
+/// The road-wheel steering of a test at record time `t` `[rad]`: a
 /// deterministic multi-sine with frequent reversals (0.05–0.3 Hz, well
 /// inside the book's low-frequency range), scaled to the peak and limited to
 /// `L a_y,max / v_ref²` by the driver.

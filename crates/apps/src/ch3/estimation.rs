@@ -24,7 +24,7 @@ pub struct Run {
     /// Measured signals (GPS speed and sideslip, gyro yaw rate, hand-wheel
     /// angle / steering ratio).
     pub log: Log,
-    /// True sideslip at the CG [rad].
+    /// True sideslip at the CG `[rad]`.
     pub beta_true: Vec<f64>,
     /// True yaw rate [rad/s].
     pub r_true: Vec<f64>,

@@ -26,10 +26,10 @@
 //! changing the parameter vector or the cost's outputs (β and ω, as in
 //! (3.3)):
 //!
-//! * **Tyre relaxation** (`sigma_f`, `sigma_r` [m]): the axle force acts on
+//! * **Tyre relaxation** (`sigma_f`, `sigma_r` `[m]`): the axle force acts on
 //!   the lagged slip `σ α̇' + v α' = v α` (the simulator's transient slip,
 //!   time constant σ/v ≈ 30–75 ms at 4–10 m/s), two extra model states.
-//! * **Pneumatic trail** (`trail_f`, `trail_r` [m]): the aligning moment
+//! * **Pneumatic trail** (`trail_f`, `trail_r` `[m]`): the aligning moment
 //!   `−t_p F_y` of each axle enters the yaw equation, i.e. the moment arms
 //!   are `l_f − t_p,f` and `l_r + t_p,r` (brush model: `t_p = a/3` at small
 //!   slip).
@@ -43,13 +43,13 @@
 /// A measured log at the sample rate of the data.
 #[derive(Clone, Debug, Default)]
 pub struct Log {
-    /// Time [s].
+    /// Time `[s]`.
     pub t: Vec<f64>,
     /// Longitudinal speed [m/s].
     pub vx: Vec<f64>,
-    /// Road-wheel angle [rad] (hand-wheel angle / steering ratio).
+    /// Road-wheel angle `[rad]` (hand-wheel angle / steering ratio).
     pub delta: Vec<f64>,
-    /// Measured sideslip `v_y/v_x` [rad].
+    /// Measured sideslip `v_y/v_x` `[rad]`.
     pub beta: Vec<f64>,
     /// Measured yaw rate [rad/s].
     pub r: Vec<f64>,
@@ -58,19 +58,19 @@ pub struct Log {
 /// Known constants of the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KnownConstants {
-    /// Mass [kg].
+    /// Mass `[kg]`.
     pub m: f64,
-    /// CG → front axle [m].
+    /// CG → front axle `[m]`.
     pub lf: f64,
-    /// CG → rear axle [m].
+    /// CG → rear axle `[m]`.
     pub lr: f64,
-    /// Front pneumatic trail [m] (0 in the book's model).
+    /// Front pneumatic trail `[m]` (0 in the book's model).
     pub trail_f: f64,
-    /// Rear pneumatic trail [m] (0 in the book's model).
+    /// Rear pneumatic trail `[m]` (0 in the book's model).
     pub trail_r: f64,
-    /// Front lateral relaxation length [m] (0: no tyre lag, the book's model).
+    /// Front lateral relaxation length `[m]` (0: no tyre lag, the book's model).
     pub sigma_f: f64,
-    /// Rear lateral relaxation length [m] (0: no tyre lag, the book's model).
+    /// Rear lateral relaxation length `[m]` (0: no tyre lag, the book's model).
     pub sigma_r: f64,
 }
 
@@ -92,7 +92,7 @@ impl KnownConstants {
 /// How the sideslip in the log was measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurement {
-    /// Latency of the β measurement [s].
+    /// Latency of the β measurement `[s]`.
     pub beta_latency: f64,
     /// β is sampled and held (a new value whenever it changes); it is then
     /// compared with the model at the instant of its sample.

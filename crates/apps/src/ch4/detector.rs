@@ -21,7 +21,7 @@ use crate::error::AppError;
 /// One detector sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time `[s]`.
     pub t: f64,
     /// Residual `Rₑ` [rad/s].
     pub residual: f64,
@@ -62,8 +62,8 @@ fn arr1(m: &Mat<f64>) -> [[f64; 1]; 2] {
 }
 
 impl OnlineDetector {
-    /// From a certified design, the step `h` [s], the threshold `J_th`
-    /// (`+∞`: never alarms) and the warm-up `t_w` [s].
+    /// From a certified design, the step `h` `[s]`, the threshold `J_th`
+    /// (`+∞`: never alarms) and the warm-up `t_w` `[s]`.
     pub fn new(
         design: &DetectorDesign,
         h: f64,
@@ -108,7 +108,7 @@ impl OnlineDetector {
         })
     }
 
-    /// One step at time `t` with the driver's command `δ_d` [rad], the
+    /// One step at time `t` with the driver's command `δ_d` `[rad]`, the
     /// measured yaw rate `y` [rad/s] and the measured speed `v̂x` [m/s].
     pub fn step(&mut self, t: f64, delta_d: f64, y: f64, vx_hat: f64) -> Result<Sample, AppError> {
         if !(delta_d.is_finite() && y.is_finite() && vx_hat.is_finite()) {

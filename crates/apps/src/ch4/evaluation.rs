@@ -48,7 +48,7 @@ pub struct BandFilter {
 }
 
 impl BandFilter {
-    /// Low-pass at `fc` [Hz], high-pass at `fh` [Hz] (0: none), step `h` [s].
+    /// Low-pass at `fc` `[Hz]`, high-pass at `fh` `[Hz]` (0: none), step `h` `[s]`.
     pub fn new(fc: f64, fh: f64, h: f64) -> Result<Self, AppError> {
         if !(h > 0.0 && fc > 0.0 && fc < 0.5 / h && fh >= 0.0 && fh < fc) {
             return Err(runtime(format!(
@@ -190,7 +190,7 @@ pub struct SpeedFusion {
 }
 
 impl SpeedFusion {
-    /// Time constant `τ > 0` [s].
+    /// Time constant `τ > 0` `[s]`.
     pub fn new(tau: f64) -> Result<Self, AppError> {
         if tau.is_nan() || tau <= 0.0 {
             return Err(runtime(format!("speed fusion: need τ > 0, got {tau}")));
@@ -198,7 +198,7 @@ impl SpeedFusion {
         Ok(SpeedFusion { tau, v: None })
     }
 
-    /// One step of length `h` [s] with the measured speed [m/s] and
+    /// One step of length `h` `[s]` with the measured speed [m/s] and
     /// longitudinal acceleration [m/s²]; returns the filtered speed.
     pub fn step(&mut self, vx_meas: f64, ax: f64, h: f64) -> f64 {
         let v = match self.v {

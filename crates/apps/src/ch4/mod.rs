@@ -188,9 +188,9 @@ pub use scenario::{
     FADE_IN, PLANT_STEP, SLALOM_BLEND,
 };
 
-/// Fault onset of §4.4 [s].
+/// Fault onset of §4.4 `[s]`.
 pub const FAULT_TIME: f64 = 58.3;
-/// Warm-up `t_w` of the evaluation (spec Part D) [s].
+/// Warm-up `t_w` of the evaluation (spec Part D) `[s]`.
 pub const WARMUP: f64 = 1.0;
 
 /// Safety factor on the calibrated threshold, fixed before any evaluation
@@ -204,19 +204,19 @@ pub const THRESHOLD_FACTOR: f64 = 2.0;
 /// Threshold factor of the loss statistic `θ̂` (the spec default 1.0).
 pub const LOSS_THRESHOLD_FACTOR: f64 = 1.0;
 
-/// Warm-up of the band-limited statistics [s] (filter and window start-up;
+/// Warm-up of the band-limited statistics `[s]` (filter and window start-up;
 /// the steering fades in over [`FADE_IN`]).
 pub const BAND_WARMUP: f64 = 10.0;
 
-/// Acceptance: the stuck fault is detected within this delay [s] (book: immediately).
+/// Acceptance: the stuck fault is detected within this delay `[s]` (book: immediately).
 pub const STUCK_CRITERION: f64 = 0.5;
 
-/// Acceptance: the 95 % fault is detected within this delay [s] (book: 2 s).
+/// Acceptance: the 95 % fault is detected within this delay `[s]` (book: 2 s).
 pub const GAIN_CRITERION: f64 = 3.0;
 
 /// Table 4.1 of the book: `(band half-width [Hz], β*)`.
 pub const BOOK_TABLE_4_1: [(f64, f64); 3] = [(0.1, 0.2049), (0.5, 0.1993), (10.0, 0.0935)];
-/// The book's detection delays [s] (Fig. 4.11: immediate; Fig. 4.12: 60.3 − 58.3).
+/// The book's detection delays `[s]` (Fig. 4.11: immediate; Fig. 4.12: 60.3 − 58.3).
 pub const BOOK_DELAYS: [(&str, f64); 2] = [("stuck", 0.0), ("gain95", 2.0)];
 
 /// The design model of the `egv_ch4` simulator vehicle.

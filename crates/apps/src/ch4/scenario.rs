@@ -27,9 +27,9 @@ use super::detector::OnlineDetector;
 use super::evaluation::{BandFilter, LossEstimator, SpeedFusion, WindowedMeanSquare};
 use crate::error::AppError;
 
-/// Plant integration step [s].
+/// Plant integration step `[s]`.
 pub const PLANT_STEP: f64 = 1e-3;
-/// Detector period [s] (100 Hz, the book's data rate).
+/// Detector period `[s]` (100 Hz, the book's data rate).
 pub const DETECTOR_STEP: f64 = 0.01;
 
 /// One run: manoeuvre, sensor seed and optional fault.
@@ -39,13 +39,13 @@ pub struct RunSpec {
     pub name: String,
     /// Seed of the steering, speed profile and sensor noise.
     pub seed: u64,
-    /// Duration [s].
+    /// Duration `[s]`.
     pub duration: f64,
-    /// RMS of the random road-wheel angle [rad].
+    /// RMS of the random road-wheel angle `[rad]`.
     pub steer_rms: f64,
-    /// Soft-clip level of the random road-wheel angle [rad].
+    /// Soft-clip level of the random road-wheel angle `[rad]`.
     pub clip: f64,
-    /// Cut-off of the random steering [Hz].
+    /// Cut-off of the random steering `[Hz]`.
     pub cutoff_hz: f64,
     /// Speed range of the random speed profile [m/s].
     pub speed: (f64, f64),
@@ -59,15 +59,15 @@ pub struct RunSpec {
 /// blended in over [`SLALOM_BLEND`] seconds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Slalom {
-    /// Start `t_s` [s].
+    /// Start `t_s` `[s]`.
     pub start: f64,
-    /// Frequency `f` [Hz].
+    /// Frequency `f` `[Hz]`.
     pub freq_hz: f64,
-    /// Amplitude `A` [rad].
+    /// Amplitude `A` `[rad]`.
     pub amplitude: f64,
 }
 
-/// Blend time from the random steering into a slalom [s].
+/// Blend time from the random steering into a slalom `[s]`.
 pub const SLALOM_BLEND: f64 = 2.0;
 
 impl RunSpec {
@@ -122,7 +122,7 @@ fn wheelbase() -> f64 {
     p.lf + p.lr
 }
 
-/// `(RMS cap, clip)` of the road-wheel angle [rad] keeping the kinematic
+/// `(RMS cap, clip)` of the road-wheel angle `[rad]` keeping the kinematic
 /// lateral acceleration `v² δ / l` at the top speed `v_top` of a run below
 /// 1.5 m/s² RMS and 4 m/s² peak (the linear range of the tyres on a dry
 /// road, where the bicycle model of the design holds); the clip is at most
@@ -136,17 +136,17 @@ pub fn linear_range(v_top: f64) -> (f64, f64) {
 /// Settings of the band-limited evaluations (chosen detector).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EvaluationSettings {
-    /// Low-pass cut-off of the residual filter [Hz].
+    /// Low-pass cut-off of the residual filter `[Hz]`.
     pub lowpass_hz: f64,
-    /// High-pass cut-off of the residual filter [Hz] (gyro bias).
+    /// High-pass cut-off of the residual filter `[Hz]` (gyro bias).
     pub highpass_hz: f64,
-    /// Window `T` of the sliding mean square [s].
+    /// Window `T` of the sliding mean square `[s]`.
     pub window_s: f64,
-    /// Window `T_θ` of the effectiveness-loss statistic [s].
+    /// Window `T_θ` of the effectiveness-loss statistic `[s]`.
     pub loss_window_s: f64,
     /// Activity gate `s_min` of the loss statistic [rad/s].
     pub loss_gate: f64,
-    /// Time constant of the speed fusion with the accelerometer [s] (0: the
+    /// Time constant of the speed fusion with the accelerometer `[s]` (0: the
     /// detector uses `v̂x` directly).
     pub speed_fusion_s: f64,
 }
@@ -165,13 +165,13 @@ pub const EVALUATION: EvaluationSettings = EvaluationSettings {
 /// detector variant.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunRecord {
-    /// Time [s].
+    /// Time `[s]`.
     pub t: Vec<f64>,
-    /// Driver's (desired) road-wheel angle `δ_d` [rad].
+    /// Driver's (desired) road-wheel angle `δ_d` `[rad]`.
     pub delta_d: Vec<f64>,
-    /// Actual road-wheel angle `δ` [rad].
+    /// Actual road-wheel angle `δ` `[rad]`.
     pub delta: Vec<f64>,
-    /// The nominal servo model's response to `δ_d` (the detector's input) [rad].
+    /// The nominal servo model's response to `δ_d` (the detector's input) `[rad]`.
     pub delta_model: Vec<f64>,
     /// True speed [m/s].
     pub vx: Vec<f64>,
@@ -256,7 +256,7 @@ pub struct BankSample {
 }
 
 impl DetectorBank {
-    /// The variants of `design` at step `h` [s].
+    /// The variants of `design` at step `h` `[s]`.
     pub fn new(design: &DetectorDesign, h: f64, e: &EvaluationSettings) -> Result<Self, AppError> {
         let n = |s: f64| ((s / h).round() as usize).max(1);
         Ok(DetectorBank {
@@ -311,7 +311,7 @@ impl DetectorBank {
     }
 }
 
-/// Length of the smooth fade-in of the random steering [s]: the car
+/// Length of the smooth fade-in of the random steering `[s]`: the car
 /// starts straight, so a random sequence that starts at a large angle
 /// would make the rate-limited actuator lag `δ_d` for its first second
 /// (a start-up artefact of the scenario, not a property of the detector).
@@ -322,11 +322,11 @@ pub const FADE_IN: f64 = 3.0;
 /// exact step of the lag and the rate limit applied to the increment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorModel {
-    /// Time constant `τ` [s].
+    /// Time constant `τ` `[s]`.
     pub tau: f64,
     /// Rate limit [rad/s].
     pub rate_max: f64,
-    /// Current modelled angle [rad].
+    /// Current modelled angle `[rad]`.
     pub delta: f64,
 }
 

@@ -1,7 +1,7 @@
 //! The chapter-6 design model and the two controllers.
 //!
 //! The plant (6.9)–(6.10) comes from `lpvev_vehicle::linear::path_following`
-//! with the preset `car_ch6` at the design speed 25 m/s (spec §B.3 [A]);
+//! with the preset `car_ch6` at the design speed 25 m/s (spec §B.3 `[A]`);
 //! `H`, `E₁`, `E₂` are the exact factorisation of spec §B.4, read off the
 //! model at `C = C₀ ± C̃` (the model is affine in the stiffnesses, checked).
 //!
@@ -12,7 +12,7 @@
 //!   (`delayed_feedback`).  The sound variant Thm 6.1-J is designed as well
 //!   and reported: its gain is about ten times smaller and tracks poorly.
 //! * **Controller 2**: Corollary 6.1 at `γ₁ = 1.03 γ₁,min` with the
-//!   least-gain objective (spec §B.9 [A]; the `γ₁,min` gain itself is of
+//!   least-gain objective (spec §B.9 `[A]`; the `γ₁,min` gain itself is of
 //!   order 10⁴ and not usable on a 2.5 ms network).
 
 use faer::Mat;
@@ -26,9 +26,9 @@ use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
 
-/// Design speed [m/s] (spec §B.3 [A]).
+/// Design speed [m/s] (spec §B.3 `[A]`).
 pub const DESIGN_SPEED: f64 = 25.0;
-/// Controller 2's `γ₁` relative to `γ₁,min` (spec §B.9 [A]).
+/// Controller 2's `γ₁` relative to `γ₁,min` (spec §B.9 `[A]`).
 pub const GAMMA1_FACTOR: f64 = 1.03;
 
 /// The plant and every design of the chapter.
@@ -45,11 +45,11 @@ pub struct Designs {
     pub c2_min: Design,
     /// Controller 2 (Cor. 6.1, least gain at `1.03 γ₁,min`).
     pub c2: Design,
-    /// Nyquist delay margins of Controller 2 at `λ ∈ {−1, 0, 1}` [s].
+    /// Nyquist delay margins of Controller 2 at `λ ∈ {−1, 0, 1}` `[s]`.
     pub c2_delay_margins: [f64; 3],
-    /// [`relaxation_delay_margin`] of Controller 1 [s].
+    /// [`relaxation_delay_margin`] of Controller 1 `[s]`.
     pub c1_relaxation_margin: f64,
-    /// [`relaxation_delay_margin`] of Controller 2 [s].
+    /// [`relaxation_delay_margin`] of Controller 2 `[s]`.
     pub c2_relaxation_margin: f64,
 }
 
@@ -132,7 +132,7 @@ pub fn gain_array(k: &Mat<f64>) -> [f64; 4] {
     std::array::from_fn(|j| k[(0, j)])
 }
 
-/// The constant-delay Nyquist margin [s] of gain `k` on the design model
+/// The constant-delay Nyquist margin `[s]` of gain `k` on the design model
 /// (6.10) at the nominal stiffness augmented with the simulator's lateral
 /// tyre relaxation `σ_α α̇ + v_x α = v_x α_kin` per axle (states
 /// `[e, ψ, β, r, α_f, α_r]`): the linear prediction of the delay the

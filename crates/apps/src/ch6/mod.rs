@@ -31,7 +31,7 @@
 //!   Thm 6.1-J (γ = 76.1) gives a gain ten times smaller; it is reported,
 //!   not simulated.
 //! * **Controller 2** is the least-gain solution of Cor. 6.1 at
-//!   `1.03 γ₁,min` (spec §B.9 [A]); the `γ₁,min` gain (~10⁴) is unusable.
+//!   `1.03 γ₁,min` (spec §B.9 `[A]`); the `γ₁,min` gain (~10⁴) is unusable.
 //! * **Tolerated delays.** The simulated Controller 2 tolerates about
 //!   10 ms, not the 17.5 ms Nyquist margin of the design model: the
 //!   simulator's tyres have a lateral relaxation length of 0.3 m (12 ms at
@@ -43,7 +43,7 @@
 //!   `Manoeuvre::double_lane_change_ch6` (20 m steps of 3.5/20², 5.5 m/s²,
 //!   close to μg on μ = 0.6); both continue straight for 150 m so that the
 //!   stability rule has a settling phase.  The cone at 135 m is placed
-//!   [A] on the left lane edge of the return section.
+//!   `[A]` on the left lane edge of the return section.
 //! * **τ = 40 ms** is a constant 40 ms channel delay at 2.5 ms sampling
 //!   (data age 40–42.5 ms); the random network of spec §B.11 is run in
 //!   addition.  The state is fed back noise-free (the book assumes full

@@ -1,7 +1,7 @@
 //! Scenarios, the networked closed loop on the nonlinear simulator, the
 //! run metrics and the stability rule.
 //!
-//! **Roads** (spec §B.11 [A], functions of the arc length σ, speed held at
+//! **Roads** (spec §B.11 `[A]`, functions of the arc length σ, speed held at
 //! 25 m/s by the simulator's speed controller):
 //! * single lane change, μ = 0.2: `ρ = ρ_s sin(2π(σ − 50)/150)` on
 //!   `[50, 200)` m, `ρ_s = 2π·3.5/150²`; straight afterwards;
@@ -41,19 +41,19 @@ use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
 
-/// Plant step [s] (divides the 2.5 ms sampling and every bisection delay grid).
+/// Plant step `[s]` (divides the 2.5 ms sampling and every bisection delay grid).
 pub const PLANT_STEP: f64 = 5e-4;
-/// Sampling period of the network [s].
+/// Sampling period of the network `[s]`.
 pub const SAMPLE_PERIOD: f64 = 2.5e-3;
-/// Lane width [m]; the CG stays in the lane while `|e| < LANE_WIDTH/2`.
+/// Lane width `[m]`; the CG stays in the lane while `|e| < LANE_WIDTH/2`.
 pub const LANE_WIDTH: f64 = 3.5;
-/// Divergence limits `|e|` [m], `|ψ|` [rad], `|β|` [rad].
+/// Divergence limits `|e|` `[m]`, `|ψ|` `[rad]`, `|β|` `[rad]`.
 pub const DIVERGENCE: (f64, f64, f64) = (5.0, 0.6, 0.3);
-/// Window of the settling test [s].
+/// Window of the settling test `[s]`.
 pub const SETTLE_WINDOW: f64 = 2.0;
 /// Required envelope decay per window.
 pub const DECAY_RATIO: f64 = 0.9;
-/// Floors of the settling test: `δ_f` [rad], `e` [m].
+/// Floors of the settling test: `δ_f` `[rad]`, `e` `[m]`.
 pub const FLOORS: (f64, f64) = (0.05 * std::f64::consts::PI / 180.0, 0.02);
 /// Speed [m/s].
 pub const SPEED: f64 = 25.0;
@@ -113,15 +113,15 @@ impl Road {
             }
         }
     }
-    /// Arc length where the curvature returns to zero for good [m].
+    /// Arc length where the curvature returns to zero for good `[m]`.
     pub fn curvature_end(&self) -> f64 {
         match self {
             Road::SingleLaneChange => 200.0,
             Road::DoubleLaneChange => 175.0,
         }
     }
-    /// Cone positions `(σ, lateral offset from the path)` [m]: the book's
-    /// cone at 135 m, placed [A] on the left lane edge of the return
+    /// Cone positions `(σ, lateral offset from the path)` `[m]`: the book's
+    /// cone at 135 m, placed `[A]` on the left lane edge of the return
     /// section (the side a lagging vehicle drifts to).
     pub fn cones(&self) -> Vec<(f64, f64)> {
         match self {
@@ -151,7 +151,7 @@ impl Road {
 pub enum Link {
     /// No network: fresh state at every plant step (`τ = 0`).
     Ideal,
-    /// Constant delay τ [s], no dropouts, 2.5 ms sampling (age τ … τ + 2.5 ms).
+    /// Constant delay τ `[s]`, no dropouts, 2.5 ms sampling (age τ … τ + 2.5 ms).
     Constant(f64),
     /// A channel configuration (random delay and dropouts).
     Network(ChannelConfig),
@@ -198,27 +198,27 @@ impl Controller for PathFollowingController {
 /// Logged signals of a run (every 2 ms).
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
-    /// Time [s].
+    /// Time `[s]`.
     pub t: Vec<f64>,
-    /// Lateral offset e [m].
+    /// Lateral offset e `[m]`.
     pub e: Vec<f64>,
-    /// Heading error ψ [rad].
+    /// Heading error ψ `[rad]`.
     pub psi: Vec<f64>,
-    /// Sideslip β [rad].
+    /// Sideslip β `[rad]`.
     pub beta: Vec<f64>,
     /// Yaw rate r [rad/s].
     pub r: Vec<f64>,
-    /// Road-wheel angle δ_f [rad].
+    /// Road-wheel angle δ_f `[rad]`.
     pub delta: Vec<f64>,
     /// Steering rate [rad/s].
     pub delta_dot: Vec<f64>,
     /// Path curvature at the projection [1/m].
     pub kappa: Vec<f64>,
-    /// Arc length of the projection [m].
+    /// Arc length of the projection `[m]`.
     pub s: Vec<f64>,
-    /// Global X, Y [m].
+    /// Global X, Y `[m]`.
     pub x: Vec<f64>,
-    /// Global Y [m].
+    /// Global Y `[m]`.
     pub y: Vec<f64>,
     /// Speed v_x [m/s].
     pub vx: Vec<f64>,
@@ -229,32 +229,32 @@ pub struct Trace {
 /// Metrics and verdict of a run.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct RunMetrics {
-    /// RMS of e [m].
+    /// RMS of e `[m]`.
     pub e_rms_m: f64,
-    /// Peak |e| [m].
+    /// Peak |e| `[m]`.
     pub e_peak_m: f64,
-    /// RMS of ψ [rad].
+    /// RMS of ψ `[rad]`.
     pub psi_rms_rad: f64,
-    /// Peak |ψ| [rad].
+    /// Peak |ψ| `[rad]`.
     pub psi_peak_rad: f64,
-    /// Peak |δ_f| [rad].
+    /// Peak |δ_f| `[rad]`.
     pub delta_peak_rad: f64,
-    /// Total variation Σ|Δδ_f| [rad].
+    /// Total variation Σ|Δδ_f| `[rad]`.
     pub steer_total_variation_rad: f64,
     /// RMS steering rate [rad/s].
     pub steer_rate_rms_radps: f64,
-    /// Largest age of the data in use [s].
+    /// Largest age of the data in use `[s]`.
     pub max_age_s: f64,
     /// Peak |a_y| [m/s²].
     pub ay_peak_mps2: f64,
     /// Peak |v_x − 25| [m/s].
     pub vx_deviation_mps: f64,
     /// Least lateral clearance between the body edge and the cone while
-    /// passing it (DLC only, `NaN` otherwise; negative: the cone is hit) [m].
+    /// passing it (DLC only, `NaN` otherwise; negative: the cone is hit) `[m]`.
     pub cone_clearance_m: f64,
     /// Divergence limit hit (run stopped).
     pub diverged: bool,
-    /// Time of divergence (`NaN` if none) [s].
+    /// Time of divergence (`NaN` if none) `[s]`.
     pub t_diverged_s: f64,
     /// Settling-phase envelope ratio of δ_f, `A₂/A₁`.
     pub delta_decay_ratio: f64,
@@ -423,7 +423,7 @@ pub fn simulate(
     })
 }
 
-/// Largest delay [s] in `[0, hi]` for which the run is stable by the
+/// Largest delay `[s]` in `[0, hi]` for which the run is stable by the
 /// module's rule, by bisection on constant-delay links (`iterations`
 /// halvings); `hi` itself stable returns `hi`.
 pub fn tolerated_delay(
