@@ -53,9 +53,9 @@ pub enum LogError {
         row: usize,
         /// Line number.
         line: usize,
-        /// This row's time [s].
+        /// This row's time `[s]`.
         t: f64,
-        /// The previous row's time [s].
+        /// The previous row's time `[s]`.
         prev: f64,
     },
     /// Fewer than two data rows.

@@ -50,13 +50,13 @@ pub enum BlockKind {
 pub struct VehicleJson {
     /// Preset the parameters came from.
     pub preset: String,
-    /// Mass [kg].
+    /// Mass `[kg]`.
     pub m: f64,
     /// Yaw inertia [kg·m²].
     pub iz: f64,
-    /// CG to front axle [m].
+    /// CG to front axle `[m]`.
     pub lf: f64,
-    /// CG to rear axle [m].
+    /// CG to rear axle `[m]`.
     pub lr: f64,
     /// Front axle cornering stiffness [N/rad].
     pub cf: f64,

@@ -1,8 +1,8 @@
 //! `lpvev export design.json --c header.h | --rust module.rs` for a
 //! `delayed_feedback` design (Theorem 6.1): the chapter-6 path-following
 //! state feedback `δ_f = sat(K x)`, `x = [e, e_ψ, β, r]` (lateral offset
-//! [m] and heading error [rad] to the path, sideslip [rad], yaw rate
-//! [rad/s]), `|δ_f| ≤ δ_max` (road-wheel angle [rad]).
+//! `[m]` and heading error `[rad]` to the path, sideslip `[rad]`, yaw rate
+//! [rad/s]), `|δ_f| ≤ δ_max` (road-wheel angle `[rad]`).
 //!
 //! * `--c`: a C99 header (`<math.h>` only) with `LPVEV_K` (1 × 4), the
 //!   steering limit `LPVEV_DELTA_MAX` (`steering.delta_max` of the
@@ -29,7 +29,7 @@ use crate::error::CliError;
 use crate::export::num;
 use crate::simulate_delayed::gain_of;
 
-/// The sampling period of the chapter-6 network [s].
+/// The sampling period of the chapter-6 network `[s]`.
 const SAMPLE_PERIOD: f64 = lpvev_apps::ch6::scenario::SAMPLE_PERIOD;
 
 /// The numbers of the export.

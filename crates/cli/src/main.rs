@@ -122,7 +122,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (replaced as a whole).
@@ -145,7 +145,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (replaced as a whole).

@@ -129,7 +129,7 @@ pub struct OnlineObserver {
 }
 
 impl OnlineObserver {
-    /// Errors unless `d` is an observer design; `h` is the Euler step [s].
+    /// Errors unless `d` is an observer design; `h` is the Euler step `[s]`.
     pub fn new(d: &DesignFile, h: f64) -> Result<Self, CliError> {
         if d.kind != BlockKind::Observer {
             return Err(CliError::Usage(format!(
@@ -196,7 +196,7 @@ pub trait SideslipObserver {
     fn estimate(&self) -> [f64; NX];
     /// `C x̂` (the estimated yaw rate).
     fn output(&self) -> f64;
-    /// Changes the step `h` [s], keeping `x̂`.
+    /// Changes the step `h` `[s]`, keeping `x̂`.
     fn change_step(&mut self, h: f64) -> Result<(), CliError>;
     /// One step with the measured speed `vx`, yaw moment `M_z`, steering
     /// angle `δ` and yaw rate `y`: `(innovation y − C x̂, switching gain κ)`

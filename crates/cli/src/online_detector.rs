@@ -44,7 +44,7 @@ pub struct DetectorSample {
     pub alarm: bool,
     /// `r̂` before the step [rad/s].
     pub r_hat: f64,
-    /// `δ` fed to the detector (actuator-model output) [rad].
+    /// `δ` fed to the detector (actuator-model output) `[rad]`.
     pub delta: f64,
 }
 
@@ -172,9 +172,9 @@ impl OnlineDetector {
         })
     }
 
-    /// One sample: commanded road-wheel angle `δ_d` [rad], measured yaw
+    /// One sample: commanded road-wheel angle `δ_d` `[rad]`, measured yaw
     /// rate `y` [rad/s] and speed `v̂x` [m/s]; then the state is propagated
-    /// over `h` [s] (`h = 0`: evaluation only, e.g. the last row of a log).
+    /// over `h` `[s]` (`h = 0`: evaluation only, e.g. the last row of a log).
     /// Errors leave the state unchanged.
     pub fn step(
         &mut self,

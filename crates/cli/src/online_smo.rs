@@ -73,7 +73,7 @@ impl SmoFileData {
         }
     }
 
-    /// The runtime data with the step `h` [s].
+    /// The runtime data with the step `h` `[s]`.
     pub fn rt_data(&self, h: f64) -> SlidingModeData<f64, 2, 1, 1, NV> {
         SlidingModeData {
             a: self.a,
@@ -185,7 +185,7 @@ pub struct OnlineSmo {
 }
 
 impl OnlineSmo {
-    /// The observer of `d` from `x̂ = 0` with the step `h` [s].
+    /// The observer of `d` from `x̂ = 0` with the step `h` `[s]`.
     pub fn new(d: &BookDesignFile, h: f64) -> Result<Self, CliError> {
         let data = smo_data(d).map_err(CliError::Usage)?;
         let weights = RectangleWeights::new(data.v_min, data.v_max).map_err(rt("weights"))?;
@@ -220,7 +220,7 @@ impl OnlineSmo {
     }
 
     /// One step with the measured speed `vx` [m/s], steering angle `δ`
-    /// [rad], yaw rate `y` [rad/s] and a *known* part `M_z` [N·m] of the
+    /// `[rad]`, yaw rate `y` [rad/s] and a *known* part `M_z` [N·m] of the
     /// yaw-moment disturbance `ω` (e.g. the moment a feedback applies; 0
     /// when none is known): the `lpvev-rt` step, then
     /// `x̂ += h B₂(α̂) M_z` (`add_known_input`, explicit like the model part

@@ -54,10 +54,10 @@ use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
 use crate::spec::{in_file, read_toml};
 
-/// Largest Euler step [s].
+/// Largest Euler step `[s]`.
 pub const H_MAX: f64 = 1e-3;
 
-/// Largest gap between two rows [s].
+/// Largest gap between two rows `[s]`.
 const MAX_GAP: f64 = 1.0;
 
 /// The replayed signals, one entry per row.
@@ -278,7 +278,7 @@ pub(crate) fn every_period(
         .collect()
 }
 
-/// Sampling period of the book's error norms (Tables 2.1/2.2) [s].
+/// Sampling period of the book's error norms (Tables 2.1/2.2) `[s]`.
 pub const NORM_PERIOD: f64 = 0.1;
 
 /// The book's norms of an error trace `e(t)`: `(√Σₖ e(t_k)², maxₖ |e(t_k)|)`

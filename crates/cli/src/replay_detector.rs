@@ -43,7 +43,7 @@ use crate::online_detector::{actuator_of, OnlineDetector};
 use crate::replay::Replay;
 use crate::spec::columns::Columns;
 
-/// Largest gap between two rows [s].
+/// Largest gap between two rows `[s]`.
 const MAX_GAP: f64 = 1.0;
 
 /// Detector settings given on the command line.
@@ -51,7 +51,7 @@ const MAX_GAP: f64 = 1.0;
 pub struct DetectorArgs {
     /// `J_th` (`None`: never alarm).
     pub threshold: Option<f64>,
-    /// Warm-up `t_w` [s].
+    /// Warm-up `t_w` `[s]`.
     pub warmup: f64,
 }
 

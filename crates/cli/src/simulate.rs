@@ -89,7 +89,7 @@ pub(crate) struct ObserverBlock<O: SideslipObserver> {
 }
 
 impl<O: SideslipObserver> ObserverBlock<O> {
-    /// The block of `obs` stepped every `period` [s].
+    /// The block of `obs` stepped every `period` `[s]`.
     pub fn new(obs: O, period: f64, steering_ratio: f64, speed: fn(&Measurement) -> f64) -> Self {
         ObserverBlock {
             obs,

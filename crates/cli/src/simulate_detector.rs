@@ -36,7 +36,7 @@ use crate::online_detector::{actuator_of, DetectorSample, OnlineDetector};
 use crate::replay_detector::DetectorArgs;
 use crate::spec::scenario::Scenario;
 
-/// Detector sample period [s] (chapter 4: 100 Hz).
+/// Detector sample period `[s]` (chapter 4: 100 Hz).
 pub const DETECTOR_STEP: f64 = 0.01;
 
 struct DetectorBlock {

@@ -60,7 +60,7 @@ pub struct SweepSpec {
     /// Mass and yaw-inertia scale factors.
     #[serde(default)]
     pub mass_scale: Vec<f64>,
-    /// Upper bounds τ_hi of the channel delay [s] (0–1 s).
+    /// Upper bounds τ_hi of the channel delay `[s]` (0–1 s).
     #[serde(default)]
     pub delay: Vec<Quantity>,
     /// Seeds of the sensor noise (and random steering).

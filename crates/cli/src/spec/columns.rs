@@ -54,7 +54,7 @@ pub struct SteeringColumnSpec {
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSpec {
-    /// True sideslip angle `β` [rad].
+    /// True sideslip angle `β` `[rad]`.
     pub sideslip: Option<ColumnSpec>,
     /// True yaw rate `r` [rad/s].
     pub yaw_rate: Option<ColumnSpec>,
@@ -64,7 +64,7 @@ pub struct ReferenceSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ColumnMap {
-    /// Time stamps [s], strictly increasing.
+    /// Time stamps `[s]`, strictly increasing.
     pub time: ColumnSpec,
     /// Measured yaw rate [rad/s] (the observer's output `y`).
     pub yaw_rate: ColumnSpec,
@@ -120,17 +120,17 @@ impl ColumnSpec {
 /// The resolved map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Columns {
-    /// Time [s].
+    /// Time `[s]`.
     pub time: Column,
     /// Yaw rate [rad/s].
     pub yaw_rate: Column,
     /// Speed [m/s].
     pub speed: Column,
-    /// Road-wheel angle [rad] (factor includes the steering ratio).
+    /// Road-wheel angle `[rad]` (factor includes the steering ratio).
     pub steering: Option<Column>,
     /// Yaw moment [N·m].
     pub yaw_moment: Option<Column>,
-    /// True sideslip [rad].
+    /// True sideslip `[rad]`.
     pub ref_sideslip: Option<Column>,
     /// True yaw rate [rad/s].
     pub ref_yaw_rate: Option<Column>,

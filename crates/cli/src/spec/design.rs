@@ -272,7 +272,7 @@ pub enum RecipeSpec {
     /// Chapter 4: the finite-frequency H−/H∞ fault detector (Cor 4.1) of the
     /// `egv_ch4` design model over `[scheduling]`'s speed range.
     FaultDetector {
-        /// Half-width `f` of the design band `[−f, f]` [Hz] (> 0); default 0.5 Hz (Table 4.1).
+        /// Half-width `f` of the design band `[−f, f]` `[Hz]` (> 0); default 0.5 Hz (Table 4.1).
         band_hz: Option<f64>,
     },
     /// Chapter 5: robust H∞ gain-scheduled dynamic output feedback of the
@@ -295,7 +295,7 @@ pub enum RecipeSpec {
     /// verified at frozen speeds over the whole range (delay margin and
     /// closed-loop stability at every `λ`; a failure names the speed).
     DelayedFeedback {
-        /// Largest input delay `τ_max` [s] (e.g. `"40 ms"`, > 0); default 40 ms.
+        /// Largest input delay `τ_max` `[s]` (e.g. `"40 ms"`, > 0); default 40 ms.
         tau_max: Option<Quantity>,
         /// `book` (6.26 as printed, default) or `jensen` (sound Jensen-bound LMI).
         variant: Option<DelayVariant>,

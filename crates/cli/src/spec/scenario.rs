@@ -82,64 +82,64 @@ pub enum ManoeuvreSpec {
     StepSteer {
         /// Speed [m/s].
         speed: Quantity,
-        /// Final road-wheel angle [rad].
+        /// Final road-wheel angle `[rad]`.
         amplitude: Quantity,
         /// Ramp rate [rad/s].
         rate: Quantity,
-        /// Start [s] (default 1 s).
+        /// Start `[s]` (default 1 s).
         start: Option<Quantity>,
         /// Angles are hand-wheel angles (default false).
         hand_wheel: Option<bool>,
-        /// Duration [s].
+        /// Duration `[s]`.
         duration: Quantity,
     },
     /// `cycles` periods of `amplitude · sin(2π(t − start)/period)`; speed held.
     Sine {
         /// Speed [m/s].
         speed: Quantity,
-        /// Road-wheel amplitude [rad].
+        /// Road-wheel amplitude `[rad]`.
         amplitude: Quantity,
-        /// Period [s].
+        /// Period `[s]`.
         period: Quantity,
         /// Number of periods (default 1).
         cycles: Option<f64>,
-        /// Start [s] (default 1 s).
+        /// Start `[s]` (default 1 s).
         start: Option<Quantity>,
         /// Angles are hand-wheel angles (default false).
         hand_wheel: Option<bool>,
-        /// Duration [s].
+        /// Duration `[s]`.
         duration: Quantity,
     },
     /// Open-loop single lane change: one sine period from `start`; speed held.
     SingleLaneChange {
         /// Speed [m/s].
         speed: Quantity,
-        /// Amplitude [rad].
+        /// Amplitude `[rad]`.
         amplitude: Quantity,
-        /// Period [s].
+        /// Period `[s]`.
         period: Quantity,
-        /// Start [s] (default 1 s).
+        /// Start `[s]` (default 1 s).
         start: Option<Quantity>,
         /// Angles are hand-wheel angles (default false).
         hand_wheel: Option<bool>,
-        /// Duration [s] (default start + period + 3 s).
+        /// Duration `[s]` (default start + period + 3 s).
         duration: Option<Quantity>,
     },
     /// Sine with dwell (FMVSS 126), coasting from `speed` unless a `[speed_profile]` is given.
     SineWithDwell {
         /// Entry speed [m/s] (default 80 km/h).
         speed: Option<Quantity>,
-        /// Amplitude [rad] (sign: initial direction).
+        /// Amplitude `[rad]` (sign: initial direction).
         amplitude: Quantity,
-        /// Frequency [Hz] (default 0.7 Hz).
+        /// Frequency `[Hz]` (default 0.7 Hz).
         frequency: Option<Quantity>,
-        /// Dwell at the second peak [s] (default 0.5 s).
+        /// Dwell at the second peak `[s]` (default 0.5 s).
         dwell: Option<Quantity>,
-        /// Beginning of steer [s] (default 1 s).
+        /// Beginning of steer `[s]` (default 1 s).
         start: Option<Quantity>,
         /// Angles are hand-wheel angles (default false).
         hand_wheel: Option<bool>,
-        /// Duration [s] (default 6 s).
+        /// Duration `[s]` (default 6 s).
         duration: Option<Quantity>,
     },
     /// ISO 3888-2 double lane change with a path-following driver, coasting from `speed`.
@@ -150,23 +150,23 @@ pub enum ManoeuvreSpec {
         /// (with the optimal preview driver) instead of the lane centre line
         /// (pure pursuit); default false.
         planned: Option<bool>,
-        /// Planned path: clearance of the body corners to the lane edges [m] (default 0.05 m).
+        /// Planned path: clearance of the body corners to the lane edges `[m]` (default 0.05 m).
         margin: Option<Quantity>,
     },
     /// Path-based single lane change (chapter 6): lateral offset over a length.
     SingleLaneChangePath {
         /// Speed [m/s].
         speed: Quantity,
-        /// Lateral offset [m] (default 3.5 m).
+        /// Lateral offset `[m]` (default 3.5 m).
         offset: Option<Quantity>,
-        /// Length of the manoeuvre [m] (default 100 m).
+        /// Length of the manoeuvre `[m]` (default 100 m).
         length: Option<Quantity>,
-        /// Arc length where it starts [m] (default 50 m).
+        /// Arc length where it starts `[m]` (default 50 m).
         start: Option<Quantity>,
     },
     /// Constant-radius circle with the speed ramped from `speed` to `final_speed`.
     ConstantRadius {
-        /// Radius [m].
+        /// Radius `[m]`.
         radius: Quantity,
         /// Initial speed [m/s].
         speed: Quantity,
@@ -180,28 +180,28 @@ pub enum ManoeuvreSpec {
     Path {
         /// Speed [m/s].
         speed: Quantity,
-        /// Arc-length breakpoints [m], strictly increasing.
+        /// Arc-length breakpoints `[m]`, strictly increasing.
         s: Vec<Quantity>,
         /// Curvature at each breakpoint [1/m], positive for left turns.
         kappa: Vec<f64>,
-        /// Path length [m] (default last breakpoint + 50 m).
+        /// Path length `[m]` (default last breakpoint + 50 m).
         length: Option<Quantity>,
-        /// Duration [s] (default (length − 20 m)/speed).
+        /// Duration `[s]` (default (length − 20 m)/speed).
         duration: Option<Quantity>,
     },
     /// Band-limited random steering (chapters 2–4) at constant speed.
     RandomSteer {
         /// Speed [m/s].
         speed: Quantity,
-        /// RMS road-wheel angle before clipping [rad] (default 0.06 rad).
+        /// RMS road-wheel angle before clipping `[rad]` (default 0.06 rad).
         rms: Option<Quantity>,
-        /// Soft-clip level [rad] (default 0.28 rad).
+        /// Soft-clip level `[rad]` (default 0.28 rad).
         clip: Option<Quantity>,
-        /// Cut-off frequency [Hz] (default 0.4 Hz).
+        /// Cut-off frequency `[Hz]` (default 0.4 Hz).
         cutoff: Option<Quantity>,
         /// Seed of the steering sequence (default 1).
         seed: Option<u64>,
-        /// Duration [s].
+        /// Duration `[s]`.
         duration: Quantity,
     },
     /// Any manoeuvre of the simulator in its own representation (SI units;
@@ -253,7 +253,7 @@ pub enum FaultKind {
     Stuck,
     /// Effectiveness loss, `value` = remaining gain in [0, 1].
     GainLoss,
-    /// Offset of the command, `value` [rad] in [−1.2, 1.2].
+    /// Offset of the command, `value` `[rad]` in [−1.2, 1.2].
     Bias,
     /// The steering motor delivers no torque (steering mode D; no `value`).
     #[serde(alias = "complete_failure")]
@@ -266,7 +266,7 @@ pub enum FaultKind {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
-    /// Start time [s].
+    /// Start time `[s]`.
     pub at: Quantity,
     /// `stuck`, `gain_loss`, `bias`, `failure`, `rate_limit`.
     pub kind: FaultKind,
@@ -280,23 +280,23 @@ pub struct FaultSpec {
 pub enum DelaySpec {
     /// τ_k = `delay`.
     Constant {
-        /// Delay [s].
+        /// Delay `[s]`.
         delay: Quantity,
     },
     /// τ_k uniform on [`min`, `max`].
     Uniform {
-        /// Lower bound [s].
+        /// Lower bound `[s]`.
         min: Quantity,
-        /// Upper bound τ_hi [s].
+        /// Upper bound τ_hi `[s]`.
         max: Quantity,
     },
     /// τ_k = `shift` + Exp(`mean`), truncated at `max`.
     ShiftedExponential {
-        /// Shift [s].
+        /// Shift `[s]`.
         shift: Quantity,
-        /// Mean of the exponential part [s].
+        /// Mean of the exponential part `[s]`.
         mean: Quantity,
-        /// Upper bound τ_hi [s].
+        /// Upper bound τ_hi `[s]`.
         max: Quantity,
     },
 }
@@ -305,7 +305,7 @@ pub enum DelaySpec {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum DelayField {
-    /// A constant delay [s].
+    /// A constant delay `[s]`.
     Constant(Quantity),
     /// A delay model.
     Model(DelaySpec),
@@ -325,7 +325,7 @@ pub enum Consecutive {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChannelSpec {
-    /// Sampling period [s] (default 2.5 ms).
+    /// Sampling period `[s]` (default 2.5 ms).
     pub period: Option<Quantity>,
     /// Delay (default constant 30 ms).
     pub delay: Option<DelayField>,
@@ -347,14 +347,14 @@ pub enum SpeedProfileSpec {
     Ramp {
         /// Final speed [m/s].
         to: Quantity,
-        /// Ramp start [s] (default 1 s).
+        /// Ramp start `[s]` (default 1 s).
         start: Option<Quantity>,
-        /// Ramp duration [s].
+        /// Ramp duration `[s]`.
         duration: Quantity,
     },
     /// Reference speed through `(t, v)` breakpoints (piecewise linear, held outside).
     Table {
-        /// Times [s], strictly increasing.
+        /// Times `[s]`, strictly increasing.
         t: Vec<Quantity>,
         /// Speeds [m/s].
         v: Vec<Quantity>,
@@ -368,7 +368,7 @@ pub enum SpeedProfileSpec {
     },
     /// Hard braking: coast until `start`, then `torque` on every wheel.
     Brake {
-        /// Brake start [s].
+        /// Brake start `[s]`.
         start: Quantity,
         /// Brake torque per wheel [N·m].
         torque: Quantity,
@@ -379,7 +379,7 @@ pub enum SpeedProfileSpec {
         min: Quantity,
         /// Highest speed [m/s].
         max: Quantity,
-        /// Cut-off [Hz] (default 0.02 Hz).
+        /// Cut-off `[Hz]` (default 0.02 Hz).
         cutoff: Option<Quantity>,
         /// Seed (default 1).
         seed: Option<u64>,
@@ -402,15 +402,15 @@ pub enum DriverKind {
 pub struct DriverSpec {
     /// `pure_pursuit` or `optimal_preview` (default `optimal_preview`).
     pub model: Option<DriverKind>,
-    /// Optimal preview: preview time T_p [s] (default 0.4 s, 1 ms–10 s).
+    /// Optimal preview: preview time T_p `[s]` (default 0.4 s, 1 ms–10 s).
     pub preview_time: Option<Quantity>,
     /// Optimal preview: number of preview points (default 12, 1–1000).
     pub points: Option<usize>,
     /// Optimal preview: cornering-stiffness scale of the driver's model (default 1, 0.05–20).
     pub stiffness_scale: Option<f64>,
-    /// Pure pursuit: minimum look-ahead [m] (default 4 m).
+    /// Pure pursuit: minimum look-ahead `[m]` (default 4 m).
     pub min_lookahead: Option<Quantity>,
-    /// Pure pursuit: look-ahead time [s] (default 0.6 s).
+    /// Pure pursuit: look-ahead time `[s]` (default 0.6 s).
     pub lookahead_time: Option<Quantity>,
 }
 
@@ -418,7 +418,7 @@ pub struct DriverSpec {
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Plant integration step [s] (default 1 ms; 0.1–5 ms).
+    /// Plant integration step `[s]` (default 1 ms; 0.1–5 ms).
     pub step: Option<Quantity>,
 }
 
@@ -437,7 +437,7 @@ pub struct Scenario {
     pub faults: Vec<ScheduledFault>,
     /// The channel, if any.
     pub channel: Option<ChannelConfig>,
-    /// Plant step [s].
+    /// Plant step `[s]`.
     pub step: f64,
 }
 
@@ -450,7 +450,7 @@ pub struct Overrides {
     pub mu: Option<f64>,
     /// Mass (and yaw inertia) scale factor.
     pub mass_scale: Option<f64>,
-    /// Upper bound of the channel delay τ_hi [s].
+    /// Upper bound of the channel delay τ_hi `[s]`.
     pub delay: Option<f64>,
     /// Seed of the sensor noise (and of the random steering, if any).
     pub seed: Option<u64>,

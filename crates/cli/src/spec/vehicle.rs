@@ -50,16 +50,16 @@ pub struct VehicleSpec {
     /// (four-wheel-independent-actuated EV), `cr_vehicle2` (CommonRoad).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
-    /// Mass `m` [kg].
+    /// Mass `m` `[kg]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub m: Option<Quantity>,
     /// Yaw inertia `I_z` [kg·m²].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub iz: Option<Quantity>,
-    /// CG to front axle `l_f` [m].
+    /// CG to front axle `l_f` `[m]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lf: Option<Quantity>,
-    /// CG to rear axle `l_r` [m].
+    /// CG to rear axle `l_r` `[m]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lr: Option<Quantity>,
     /// Front axle cornering stiffness `C_f` [N/rad] (both tyres).
