@@ -17,9 +17,9 @@
 //! certificate of primal (resp. dual) infeasibility.
 //!
 //! Each iteration takes a Mehrotra predictor–corrector step (Mehrotra 1992)
-//! along Nesterov–Todd directions (see [`cone`]).  Eliminating `ΔS`, `ΔY`
+//! along Nesterov–Todd directions (see `solver/cone.rs`).  Eliminating `ΔS`, `ΔY`
 //! and `Δκ` leaves the m × m Schur complement `M = 𝒜*(W⁻¹ · W⁻¹)𝒜` (see
-//! [`schur`]), factored once per iteration by Cholesky (with a diagonal
+//! `solver/schur.rs`), factored once per iteration by Cholesky (with a diagonal
 //! regularisation fallback and iterative refinement) and solved for three
 //! right-hand sides: the `Δτ` column (two solves, reused by predictor and
 //! corrector) and one per step.
