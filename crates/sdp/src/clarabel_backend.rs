@@ -23,15 +23,20 @@
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 use faer::Mat;
 
+/// Clarabel's own status, as its [`ClarabelReport`] gives it.
+pub use clarabel::solver::SolverStatus;
+
+use crate::reference::PointAccuracy;
 use crate::solver::Equilibration;
 use crate::{Block, BlockSparse, BlockValue, Info, Problem, Settings, Solution, Status};
 
 /// Why Clarabel refused the problem before iterating.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClarabelError {
+    /// Clarabel's setup refused the settings or the data (its message).
     #[error("clarabel rejected the settings or the problem data: {0}")]
     Setup(String),
 }
@@ -58,23 +63,224 @@ pub fn solve(problem: &Problem, settings: &Settings) -> Solution {
 /// `MaxIterations`, `MaxTime` → [`Status::MaxIterations`]; anything else →
 /// [`Status::NumericalError`].
 pub fn try_solve(problem: &Problem, settings: &Settings) -> Result<Solution, ClarabelError> {
+    solve_reported(problem, settings).map(|(solution, _)| solution)
+}
+
+/// Clarabel's own account of the point it returned: its status before it is
+/// mapped to a [`Status`], and the accuracy measures its termination test
+/// used (Clarabel's `DefaultInfo`), with the full tolerances it held them to.
+///
+/// In Clarabel's form (module documentation) with x, s, z its returned
+/// point, `res_primal` = ‖Ax + s − b‖ / max(1, ‖b‖∞ + ‖x‖ + ‖s‖) and
+/// `res_dual` = ‖Aᵀz + q‖ / max(1, ‖q‖∞ + ‖x‖ + ‖z‖) (Euclidean norms but
+/// for the two ∞-norms), and `Solved` means gap (absolute or relative) and
+/// both residuals below the full tolerances.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClarabelReport {
+    /// Clarabel's status: `Solved`, `PrimalInfeasible` and `DualInfeasible`
+    /// claim full accuracy, the `Almost…` variants only the reduced one.
+    pub status: SolverStatus,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Its primal cost qᵀx (cᵀx of (P)).
+    pub cost_primal: f64,
+    /// Its dual cost −bᵀz (tr(F₀Y) of (D)).
+    pub cost_dual: f64,
+    /// |`cost_primal` − `cost_dual`|.
+    pub gap_abs: f64,
+    /// `gap_abs` / max(1, min(|`cost_primal`|, |`cost_dual`|)).
+    pub gap_rel: f64,
+    /// Its relative primal residual (see the type's documentation).
+    pub res_primal: f64,
+    /// Its relative dual residual (see the type's documentation).
+    pub res_dual: f64,
+    /// The absolute primal residual ‖F(x) − S‖ that `res_primal` stands
+    /// for: `res_primal` · max(1, ‖b‖∞ + ‖x‖ + ‖s‖).
+    pub primal_residual_norm: f64,
+    /// The absolute dual residual ‖(tr(Fᵢ Y) − cᵢ)ᵢ‖ that `res_dual` stands
+    /// for: `res_dual` · max(1, ‖q‖∞ + ‖x‖ + ‖z‖).
+    pub dual_residual_norm: f64,
+    /// ‖x‖ of the returned point.
+    pub x_norm: f64,
+    /// ‖z‖ = ‖Y‖ (Frobenius) of the returned point.
+    pub z_norm: f64,
+    /// The full tolerance on `gap_abs`.
+    pub tol_gap_abs: f64,
+    /// The full tolerance on `gap_rel`.
+    pub tol_gap_rel: f64,
+    /// The full tolerance on `res_primal` and `res_dual`.
+    pub tol_feas: f64,
+}
+
+impl ClarabelReport {
+    /// Whether Clarabel claims full accuracy (`Solved`, `PrimalInfeasible`
+    /// or `DualInfeasible`; not an `Almost…` status nor a failure).
+    pub fn full_accuracy(&self) -> bool {
+        matches!(
+            self.status,
+            SolverStatus::Solved | SolverStatus::PrimalInfeasible | SolverStatus::DualInfeasible
+        )
+    }
+
+    /// Whether the reported measures meet the full tolerances of an optimum
+    /// (the test behind `Solved`).
+    pub fn meets_full_tolerances(&self) -> bool {
+        (self.gap_abs < self.tol_gap_abs || self.gap_rel < self.tol_gap_rel)
+            && self.res_primal < self.tol_feas
+            && self.res_dual < self.tol_feas
+    }
+
+    /// What the report claims about p*, in the terms of [`PointAccuracy`]:
+    /// its costs, the absolute residuals it stands for and the norms of its
+    /// point.
+    pub fn claimed_accuracy(&self) -> PointAccuracy {
+        PointAccuracy {
+            primal_objective: self.cost_primal,
+            dual_objective: self.cost_dual,
+            primal_residual: self.primal_residual_norm,
+            dual_residual: self.dual_residual_norm,
+            x_norm: self.x_norm,
+            y_norm: self.z_norm,
+        }
+    }
+}
+
+/// The verdict of [`cross_check`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum CrossCheck {
+    /// Clarabel does not claim full accuracy, or the built-in solver no
+    /// optimum (the reason): nothing is asserted.
+    NotComparable(String),
+    /// Both claim an optimum and the intervals their claims prove for p*
+    /// overlap (the two intervals, built-in first).
+    Agree {
+        /// The built-in solver's interval for p*.
+        builtin: (f64, f64),
+        /// Clarabel's interval for p*.
+        clarabel: (f64, f64),
+    },
+    /// Both claim an optimum and the intervals are disjoint: one of the two
+    /// claims is false.
+    Disagree {
+        /// The built-in solver's interval for p*.
+        builtin: (f64, f64),
+        /// Clarabel's interval for p*.
+        clarabel: (f64, f64),
+    },
+}
+
+/// Compares the built-in solver's `builtin` with Clarabel's `clarabel` (and
+/// its `report`) on `problem`, asserting only what each claims.
+///
+/// Comparable only when Clarabel reports `Solved` (not `AlmostSolved`) and
+/// the built-in solver `Optimal`; the latter also at reduced accuracy
+/// (`info.reduced_accuracy`), since its interval is built from the
+/// residuals it reports, whatever tolerance they met, so that its own
+/// claims are held to.  Each claim then proves an interval for p*
+/// ([`PointAccuracy::bounds`]): Clarabel's from its reported costs and the
+/// absolute residuals its `res_primal`, `res_dual` stand for
+/// ([`ClarabelReport::claimed_accuracy`]), the built-in solver's from its
+/// reported objectives and unscaled residuals ([`PointAccuracy::claimed`]).
+/// The unknown ‖x*‖ and ‖Y*‖ are taken as twice the larger of the two
+/// solvers' ‖x‖ and ‖Y‖, and rounding is allowed 1e-12 relative.  The two
+/// agree iff the intervals overlap, so the tolerance is what the two
+/// solvers' own gaps and residuals justify, wide on a degenerate problem
+/// and tight on a well-posed one.
+pub fn cross_check(
+    problem: &Problem,
+    builtin: &Solution,
+    clarabel: &Solution,
+    report: &ClarabelReport,
+) -> CrossCheck {
+    if report.status != SolverStatus::Solved {
+        return CrossCheck::NotComparable(format!(
+            "clarabel reports {:?}, not full accuracy",
+            report.status
+        ));
+    }
+    if builtin.status != Status::Optimal {
+        return CrossCheck::NotComparable(format!(
+            "the built-in solver reports {:?}",
+            builtin.status
+        ));
+    }
+    let theirs = report.claimed_accuracy();
+    let Some(ours) = PointAccuracy::claimed(problem, builtin) else {
+        return CrossCheck::NotComparable(
+            "the built-in solution does not match the problem's blocks".into(),
+        );
+    };
+    // Clarabel's own point enters only through the norms that estimate the
+    // optimal pair's.
+    let (x_measured, y_measured) =
+        PointAccuracy::of(problem, &clarabel.x, &clarabel.y, &clarabel.s)
+            .map_or((0.0, 0.0), |m| (m.x_norm, m.y_norm));
+    let x_bound = 2.0 * ours.x_norm.max(theirs.x_norm).max(x_measured);
+    let y_bound = 2.0 * ours.y_norm.max(theirs.y_norm).max(y_measured);
+    let builtin_bounds = ours.bounds(x_bound, y_bound);
+    let clarabel_bounds = theirs.bounds(x_bound, y_bound);
+    let slack = 1e-12
+        * 1f64
+            .max(ours.primal_objective.abs())
+            .max(theirs.primal_objective.abs());
+    if builtin_bounds.0 <= clarabel_bounds.1 + slack
+        && clarabel_bounds.0 <= builtin_bounds.1 + slack
+    {
+        CrossCheck::Agree {
+            builtin: builtin_bounds,
+            clarabel: clarabel_bounds,
+        }
+    } else {
+        CrossCheck::Disagree {
+            builtin: builtin_bounds,
+            clarabel: clarabel_bounds,
+        }
+    }
+}
+
+/// As [`try_solve`], with Clarabel's own [`ClarabelReport`] of its result.
+pub fn solve_reported(
+    problem: &Problem,
+    settings: &Settings,
+) -> Result<(Solution, ClarabelReport), ClarabelError> {
     let start = Instant::now();
     let layout = Layout::new(problem.blocks());
     let data = ConicData::new(problem, &layout);
 
     let m = problem.num_vars();
     let p = CscMatrix::<f64>::zeros((m, m));
-    let mut solver = DefaultSolver::new(
-        &p,
-        problem.c(),
-        &data.a,
-        &data.b,
-        &data.cones,
-        clarabel_settings(settings),
-    )
-    .map_err(|e| ClarabelError::Setup(e.to_string()))?;
+    let clarabel = clarabel_settings(settings);
+    let (tol_gap_abs, tol_gap_rel, tol_feas) = (
+        clarabel.tol_gap_abs,
+        clarabel.tol_gap_rel,
+        clarabel.tol_feas,
+    );
+    let mut solver = DefaultSolver::new(&p, problem.c(), &data.a, &data.b, &data.cones, clarabel)
+        .map_err(|e| ClarabelError::Setup(e.to_string()))?;
     solver.solve();
     let sol = &solver.solution;
+    let report = {
+        let info = &solver.info;
+        let inf_norm = |v: &[f64]| v.iter().fold(0f64, |a, x| a.max(x.abs()));
+        let (x_norm, s_norm, z_norm) = (norm(&sol.x), norm(&sol.s), norm(&sol.z));
+        ClarabelReport {
+            status: sol.status,
+            iterations: sol.iterations,
+            cost_primal: info.cost_primal,
+            cost_dual: info.cost_dual,
+            gap_abs: info.gap_abs,
+            gap_rel: info.gap_rel,
+            res_primal: info.res_primal,
+            res_dual: info.res_dual,
+            primal_residual_norm: info.res_primal * 1f64.max(inf_norm(&data.b) + x_norm + s_norm),
+            dual_residual_norm: info.res_dual * 1f64.max(inf_norm(problem.c()) + x_norm + z_norm),
+            x_norm,
+            z_norm,
+            tol_gap_abs,
+            tol_gap_rel,
+            tol_feas,
+        }
+    };
 
     let status = match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Status::Optimal,
@@ -124,15 +330,18 @@ pub fn try_solve(problem: &Problem, settings: &Settings) -> Result<Solution, Cla
             / 1f64.max(primal_objective.abs()).max(dual_objective.abs()),
         reduced_accuracy: sol.status == SolverStatus::AlmostSolved,
     };
-    Ok(Solution {
-        status,
-        x,
-        y,
-        s,
-        primal_objective,
-        dual_objective,
-        info,
-    })
+    Ok((
+        Solution {
+            status,
+            x,
+            y,
+            s,
+            primal_objective,
+            dual_objective,
+            info,
+        },
+        report,
+    ))
 }
 
 /// Clarabel settings from ours: same tolerances (full and reduced; Clarabel's

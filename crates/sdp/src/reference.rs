@@ -17,7 +17,7 @@
 //!   value is not the infimum.
 
 use crate::problem::Problem;
-use crate::solution::{Solution, Status};
+use crate::solution::{BlockValue, Solution, Status};
 use faer::{Mat, Side};
 
 /// Relative error |x − p| / |p| of `computed` against `published`
@@ -233,6 +233,173 @@ pub fn judge(problem: &Problem, solution: &Solution, expect: &Expectation) -> bo
     }
 }
 
+/// What a point (x, Y, S) proves about the optimal value p* of a problem,
+/// whichever solver returned it, measured from the point and the data alone.
+///
+/// Y and S are first projected on the cone (negative eigenvalues set to 0),
+/// giving Y₊ and S₊; then for any optimal pair x* of (P) and Y* of (D) with
+/// p* = cᵀx* = tr(F₀Y*):
+///
+/// ```text
+///  cᵀx − p*         = tr(F(x) Y*) = tr((S₊ + R) Y*)    ≥ −‖R‖ ‖Y*‖,   R = F(x) − S₊
+///  p* − tr(F₀ Y₊)   = tr(F(x*) Y₊) − x*ᵀ r              ≥ −‖x*‖ ‖r‖,  rᵢ = tr(Fᵢ Y₊) − cᵢ
+/// ```
+///
+/// so that tr(F₀Y₊) − ‖r‖ ‖x*‖ ≤ p* ≤ cᵀx + ‖R‖ ‖Y*‖ (Frobenius and
+/// Euclidean norms): see [`PointAccuracy::bounds`].  Two solvers' points of
+/// the same problem thus agree when their intervals overlap; how wide the
+/// intervals are is decided by each point's own gap and residuals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointAccuracy {
+    /// cᵀx.
+    pub primal_objective: f64,
+    /// tr(F₀ Y₊).
+    pub dual_objective: f64,
+    /// ‖F(x) − S₊‖ (Frobenius norm over all blocks).
+    pub primal_residual: f64,
+    /// ‖(tr(Fᵢ Y₊) − cᵢ)ᵢ‖ (Euclidean norm).
+    pub dual_residual: f64,
+    /// ‖x‖ (Euclidean norm).
+    pub x_norm: f64,
+    /// ‖Y₊‖ (Frobenius norm over all blocks).
+    pub y_norm: f64,
+}
+
+impl PointAccuracy {
+    /// Measures the point `(x, y, s)` of `problem` (`y`, `s` one value per
+    /// block; `None` if a block has the wrong size or an eigenvalue
+    /// decomposition fails).
+    pub fn of(
+        problem: &Problem,
+        x: &[f64],
+        y: &[BlockValue],
+        s: &[BlockValue],
+    ) -> Option<PointAccuracy> {
+        let blocks = problem.blocks();
+        if x.len() != problem.num_vars() || y.len() != blocks.len() || s.len() != blocks.len() {
+            return None;
+        }
+        let y_plus = y
+            .iter()
+            .zip(blocks)
+            .map(|(v, b)| project_on_cone(v, b.size()))
+            .collect::<Option<Vec<_>>>()?;
+        let s_plus = s
+            .iter()
+            .zip(blocks)
+            .map(|(v, b)| project_on_cone(v, b.size()))
+            .collect::<Option<Vec<_>>>()?;
+
+        // R = F(x) − S₊ block by block, dense.
+        let mut r: Vec<Mat<f64>> = s_plus.iter().map(|m| -m).collect();
+        let mut add = |coefficient: f64, f: &crate::BlockSparse| {
+            for (k, part) in &f.parts {
+                for &(i, j, v) in &part.entries {
+                    r[*k][(i, j)] += coefficient * v;
+                    if i != j {
+                        r[*k][(j, i)] += coefficient * v;
+                    }
+                }
+            }
+        };
+        add(-1.0, problem.f0());
+        for (xi, fi) in x.iter().zip(problem.constraints()) {
+            add(*xi, fi);
+        }
+        let trace_with = |f: &crate::BlockSparse| -> f64 {
+            f.parts
+                .iter()
+                .map(|(k, part)| part.inner_with(|i, j| y_plus[*k][(i, j)]))
+                .sum()
+        };
+        let dual_residual = problem
+            .constraints()
+            .iter()
+            .zip(problem.c())
+            .map(|(fi, ci)| (trace_with(fi) - ci).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Some(PointAccuracy {
+            primal_objective: problem.c().iter().zip(x).map(|(c, x)| c * x).sum(),
+            dual_objective: trace_with(problem.f0()),
+            primal_residual: frobenius(&r),
+            dual_residual,
+            x_norm: x.iter().map(|v| v * v).sum::<f64>().sqrt(),
+            y_norm: frobenius(&y_plus),
+        })
+    }
+
+    /// What `solution` claims about itself: its reported objectives, and the
+    /// absolute residuals its reported `primal_residual_unscaled` and
+    /// `dual_residual_unscaled` stand for (those are divided by 1 + ‖F₀‖ and
+    /// 1 + ‖c‖, see [`crate::Info`]); the norms of x and Y₊ as in
+    /// [`PointAccuracy::of`], `None` where that is.
+    pub fn claimed(problem: &Problem, solution: &Solution) -> Option<PointAccuracy> {
+        let measured = PointAccuracy::of(problem, &solution.x, &solution.y, &solution.s)?;
+        let norm_c = problem.c().iter().map(|v| v * v).sum::<f64>().sqrt();
+        Some(PointAccuracy {
+            primal_objective: solution.primal_objective,
+            dual_objective: solution.dual_objective,
+            primal_residual: solution.info.primal_residual_unscaled
+                * (1.0 + problem.f0().frobenius_norm()),
+            dual_residual: solution.info.dual_residual_unscaled * (1.0 + norm_c),
+            ..measured
+        })
+    }
+
+    /// The interval `(lower, upper)` that contains p* for every optimal
+    /// pair with ‖x*‖ ≤ `x_bound` and ‖Y*‖ ≤ `y_bound` (see the type's
+    /// documentation): tr(F₀Y₊) − ‖r‖·`x_bound` and cᵀx + ‖R‖·`y_bound`.
+    pub fn bounds(&self, x_bound: f64, y_bound: f64) -> (f64, f64) {
+        (
+            self.dual_objective - self.dual_residual * x_bound,
+            self.primal_objective + self.primal_residual * y_bound,
+        )
+    }
+}
+
+/// Frobenius norm over a list of blocks.
+fn frobenius(blocks: &[Mat<f64>]) -> f64 {
+    blocks
+        .iter()
+        .map(|m| m.norm_l2().powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The dense projection of a block of order `n` on the PSD cone (on the
+/// nonnegative orthant for a diagonal block).
+fn project_on_cone(v: &BlockValue, n: usize) -> Option<Mat<f64>> {
+    match v {
+        BlockValue::Diagonal(d) if d.len() == n => {
+            Some(Mat::from_fn(
+                n,
+                n,
+                |i, j| {
+                    if i == j {
+                        d[i].max(0.0)
+                    } else {
+                        0.0
+                    }
+                },
+            ))
+        }
+        BlockValue::Psd(m) if m.nrows() == n && m.ncols() == n => {
+            let evd = m.self_adjoint_eigen(Side::Lower).ok()?;
+            let (u, lambda) = (evd.U(), evd.S());
+            let mut scaled = u.to_owned();
+            for k in 0..n {
+                let l = lambda[k].max(0.0);
+                for i in 0..n {
+                    scaled[(i, k)] *= l;
+                }
+            }
+            Some(&scaled * u.transpose())
+        }
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -340,5 +507,77 @@ mod tests {
         let p = p.finish();
         assert!(relative_feasibility(&p, &[1.5]) > 0.0);
         assert!(relative_feasibility(&p, &[2.5]) < 0.0);
+    }
+
+    /// min x₁ + x₂ s.t. [x₁ 1; 1 x₂] ⪰ 0: p* = 2 at x* = (1, 1), with
+    /// Y* = [1 −1; −1 1] (‖x*‖ = √2, ‖Y*‖ = 2), derived by hand.
+    fn two_by_two() -> Problem {
+        let mut p = Problem::new(vec![crate::Block::Psd(2)], vec![1.0, 1.0]).unwrap();
+        p.add_entry(0, 0, 0, 1, -1.0).unwrap();
+        p.add_entry(1, 0, 0, 0, 1.0).unwrap();
+        p.add_entry(2, 0, 1, 1, 1.0).unwrap();
+        p.finish()
+    }
+
+    fn sym(a: f64, b: f64, d: f64) -> BlockValue {
+        BlockValue::Psd(Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => a,
+            (1, 1) => d,
+            _ => b,
+        }))
+    }
+
+    #[test]
+    fn point_accuracy_of_hand_points() {
+        let p = two_by_two();
+        let (xb, yb) = (2f64.sqrt(), 2.0);
+        let close = |a: (f64, f64), b: (f64, f64)| {
+            assert!(
+                (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12,
+                "{a:?} ≠ {b:?}"
+            );
+        };
+        // The optimal pair: the interval is the point p* = 2.
+        let exact = PointAccuracy::of(
+            &p,
+            &[1.0, 1.0],
+            &[sym(1.0, -1.0, 1.0)],
+            &[sym(1.0, 1.0, 1.0)],
+        )
+        .unwrap();
+        assert!(exact.primal_residual < 1e-15 && exact.dual_residual < 1e-15);
+        close(exact.bounds(xb, yb), (2.0, 2.0));
+        // Feasible but suboptimal on both sides: cᵀx = 2.2, tr(F₀Y) = 1.8.
+        let loose = PointAccuracy::of(
+            &p,
+            &[1.2, 1.0],
+            &[sym(1.0, -0.9, 1.0)],
+            &[sym(1.2, 1.0, 1.0)],
+        )
+        .unwrap();
+        close(loose.bounds(xb, yb), (1.8, 2.2));
+        // Y = [1 −2; −2 1] has eigenvalues 3 and −1: Y₊ = 1.5·[1 −1; −1 1],
+        // tr(F₀Y₊) = 3, r = (½, ½), lower bound 3 − (1/√2)·√2 = 2 = p*.
+        // S = 0 leaves R = F(x) = [1 1; 1 1], ‖R‖ = 2: upper 2 + 2·2 = 6.
+        let indefinite = PointAccuracy::of(
+            &p,
+            &[1.0, 1.0],
+            &[sym(1.0, -2.0, 1.0)],
+            &[sym(0.0, 0.0, 0.0)],
+        )
+        .unwrap();
+        assert!((indefinite.y_norm - 3.0).abs() < 1e-12);
+        close(indefinite.bounds(xb, yb), (2.0, 6.0));
+        // Wrong shapes are refused.
+        assert!(
+            PointAccuracy::of(&p, &[1.0], &[sym(1.0, 0.0, 1.0)], &[sym(1.0, 0.0, 1.0)]).is_none()
+        );
+        assert!(PointAccuracy::of(
+            &p,
+            &[1.0, 1.0],
+            &[BlockValue::Diagonal(vec![1.0])],
+            &[sym(1.0, 0.0, 1.0)]
+        )
+        .is_none());
     }
 }

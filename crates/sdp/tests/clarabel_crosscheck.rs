@@ -1,7 +1,21 @@
-//! The built-in solver against Clarabel: on SDPLIB problems of moderate size
-//! and on random strictly feasible SDPs both backends reach the same optimum
-//! (1e-6 relative) and the same infeasibility verdict, and Clarabel alone
-//! reproduces the published SDPLIB optima to the digits published.
+//! The built-in solver against Clarabel, asserting only what Clarabel
+//! guarantees: its own status, and its own reported accuracy against the
+//! built-in solver's result.
+//!
+//! * Where Clarabel reports `Solved`, its reported gap and residuals meet
+//!   its full tolerances and describe the point it returned (recomputed here
+//!   from the data), and where the built-in solver is `Optimal` too, the
+//!   intervals for p* that the two solvers' own gaps and residuals prove
+//!   overlap ([`clarabel_backend::cross_check`]).
+//! * Where Clarabel does not claim full accuracy (`AlmostSolved`, a stall),
+//!   the result is printed and nothing is asserted of its objective: which
+//!   value Clarabel stops at on the degenerate hinf problems, whose optima
+//!   sit on the boundary of the cone, depends on the CPU and the BLAS.
+//! * Where Clarabel claims infeasibility at full accuracy, its certificate
+//!   holds and the built-in solver's verdict is the same.
+//!
+//! The built-in solver's own checks against the published SDPLIB optima are
+//! in `tests/sdplib.rs`.
 //!
 //! Run with `cargo test --release -p lpvev-sdp --features clarabel`.
 #![cfg(feature = "clarabel")]
@@ -9,14 +23,12 @@
 use std::path::PathBuf;
 
 use faer::{Mat, Side};
-use lpvev_sdp::reference::{self, Expectation, Published};
+use lpvev_sdp::clarabel_backend::{self, ClarabelReport, CrossCheck, SolverStatus};
+use lpvev_sdp::reference::{self, Expectation, PointAccuracy, Published};
 use lpvev_sdp::sdpa::read_sdpa_file;
-use lpvev_sdp::{clarabel_backend, Block, BlockValue, Problem, Settings, Solution, Status};
+use lpvev_sdp::{Block, BlockValue, Problem, Settings, Solution, Status};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-/// Agreement asked of the two backends' optima: |a − b| / max(1, |a|, |b|).
-const AGREEMENT: f64 = 1e-6;
 
 /// SDPLIB problems small enough for a debug-free test run; arch0 (335 + 174
 /// rows), mcp100 and qap5 are left to the benchmarks.
@@ -24,16 +36,6 @@ const MODERATE: &[&str] = &[
     "truss1", "truss3", "truss4", "hinf1", "hinf2", "hinf3", "hinf4", "hinf5", "hinf6", "hinf7",
     "hinf8", "hinf9", "control1", "control2", "theta1",
 ];
-
-/// Problems on which Clarabel 0.11.1 (chordal decomposition off, default
-/// tolerances) does not meet the table's rule, all hinf problems whose optima
-/// sit on the boundary of the cone: it stops with `NumericalError` on hinf7
-/// (at 385.75, published 391) and hinf9 (at 191.07, published 236.25); it
-/// reports `Solved` above the published digits on hinf2 (10.96758 vs 10.967)
-/// and hinf4 (274.76482 vs 274.764), and on hinf5 at a point whose F(x) has
-/// a relative eigenvalue of −1.2e-8 (the `feasible_below` rule asks ≥ −1e-9).
-/// The built-in solver meets the rule on all five, with lower objectives.
-const CLARABEL_MISSES: &[&str] = &["hinf2", "hinf4", "hinf5", "hinf7", "hinf9"];
 
 const INFEASIBLE: &[&str] = &["infp1", "infp2", "infd1", "infd2"];
 
@@ -65,27 +67,9 @@ fn expected_status(expect: &Expectation) -> Status {
     }
 }
 
-/// Whether two optima of `name` agree: to [`AGREEMENT`] relative where the
-/// table publishes ≥ 6 significant digits, else to the digits published
-/// (|a − b| ≤ ½·10^(e−d+1)): those problems (the hinf family) have optima on
-/// the boundary of the cone, where solvers of 1e-8 tolerances already differ
-/// in the fifth digit.
-fn optima_agree(name: &str, a: f64, b: f64) -> bool {
-    match expectation(name) {
-        Expectation::Optimal { digits, .. } if digits < 6 => {
-            reference::agrees_to_digits(a, b, digits)
-        }
-        _ => relative_difference(a, b) <= AGREEMENT,
-    }
-}
-
 fn load(name: &str) -> Problem {
     let path = sdplib_dir().join(format!("{name}.dat-s"));
     read_sdpa_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn relative_difference(a: f64, b: f64) -> f64 {
-    (a - b).abs() / 1f64.max(a.abs()).max(b.abs())
 }
 
 /// tr(G Y) for a block-sparse G.
@@ -167,81 +151,221 @@ fn assert_certificate(name: &str, backend: &str, problem: &Problem, sol: &Soluti
     }
 }
 
-#[test]
-fn clarabel_reproduces_published_optima() {
-    let settings = Settings::default();
+/// ‖b‖∞ of Clarabel's form: the largest |entry| of F₀, off-diagonal entries
+/// scaled by √2 as svec does (module documentation of `clarabel_backend`).
+fn svec_inf_norm_f0(problem: &Problem) -> f64 {
+    problem
+        .f0()
+        .parts
+        .iter()
+        .flat_map(|(_, part)| part.entries.iter())
+        .map(|&(i, j, v)| {
+            if i == j {
+                v.abs()
+            } else {
+                v.abs() * std::f64::consts::SQRT_2
+            }
+        })
+        .fold(0f64, f64::max)
+}
+
+/// What Clarabel's `Solved` promises about the point it returned, checked
+/// against that point and the data: the reported measures meet the full
+/// tolerances; the reported costs are cᵀx and tr(F₀Y) of the point (to
+/// 1e-9 relative); and the residuals, recomputed densely here and
+/// normalised as Clarabel does, are below its `tol_feas` (allowing a factor
+/// 10 between Clarabel's equilibrated arithmetic and the dense
+/// recomputation).  Returns what fails.
+fn solved_claim_failures(
+    name: &str,
+    problem: &Problem,
+    sol: &Solution,
+    report: &ClarabelReport,
+) -> Vec<String> {
     let mut failures = Vec::new();
-    for name in MODERATE {
-        let expect = expectation(name);
-        let problem = load(name);
-        let sol = clarabel_backend::solve(&problem, &settings);
-        println!(
-            "{name:>9}: clarabel {:?} {:.9} / {:.9} ({expect:?}), {} iterations, {:.3} s, \
-             min eig F(x) {:.1e}",
-            sol.status,
-            sol.primal_objective,
-            sol.dual_objective,
-            sol.info.iterations,
-            sol.info.solve_seconds,
-            reference::relative_feasibility(&problem, &sol.x),
-        );
-        if !reference::judge(&problem, &sol, &expect) && !CLARABEL_MISSES.contains(name) {
+    if sol.status != Status::Optimal || sol.info.reduced_accuracy {
+        failures.push(format!(
+            "{name}: Solved mapped to {:?} (reduced accuracy {})",
+            sol.status, sol.info.reduced_accuracy
+        ));
+    }
+    if !report.meets_full_tolerances() {
+        failures.push(format!("{name}: Solved with {report:?}"));
+    }
+    let Some(measured) = PointAccuracy::of(problem, &sol.x, &sol.y, &sol.s) else {
+        failures.push(format!(
+            "{name}: the returned point does not fit the blocks"
+        ));
+        return failures;
+    };
+    for (what, reported, recomputed) in [
+        ("primal cost", report.cost_primal, measured.primal_objective),
+        ("dual cost", report.cost_dual, measured.dual_objective),
+    ] {
+        if (reported - recomputed).abs() > 1e-9 * reported.abs().max(1.0) {
             failures.push(format!(
-                "{name}: {:?} {} vs {expect:?}",
-                sol.status, sol.primal_objective
+                "{name}: reported {what} {reported} but the point gives {recomputed}"
             ));
         }
     }
-    assert!(failures.is_empty(), "{failures:#?}");
-}
-
-#[test]
-fn clarabel_detects_sdplib_infeasibility() {
-    for name in INFEASIBLE {
-        let problem = load(name);
-        let sol = clarabel_backend::solve(&problem, &Settings::default());
-        println!("{name:>9}: clarabel {:?}", sol.status);
-        assert_eq!(sol.status, expected_status(&expectation(name)), "{name}");
-        assert_certificate(name, "clarabel", &problem, &sol);
+    let norm_c_inf = problem.c().iter().fold(0f64, |a, c| a.max(c.abs()));
+    let primal = measured.primal_residual
+        / 1f64.max(svec_inf_norm_f0(problem) + measured.x_norm + s_norm(sol));
+    let dual = measured.dual_residual / 1f64.max(norm_c_inf + measured.x_norm + measured.y_norm);
+    for (what, value) in [("primal", primal), ("dual", dual)] {
+        if value.is_nan() || value > 10.0 * report.tol_feas {
+            failures.push(format!(
+                "{name}: Solved, but the returned point's {what} residual is {value:.2e} \
+                 (tol_feas {:.0e})",
+                report.tol_feas
+            ));
+        }
     }
+    failures
+}
+
+/// ‖S‖ (Frobenius) of a returned point.
+fn s_norm(sol: &Solution) -> f64 {
+    sol.s
+        .iter()
+        .map(|b| match b {
+            BlockValue::Psd(m) => m.norm_l2().powi(2),
+            BlockValue::Diagonal(d) => d.iter().map(|v| v * v).sum(),
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// One line describing Clarabel's result.
+fn describe(report: &ClarabelReport) -> String {
+    format!(
+        "clarabel {:?} {:.9} / {:.9}, gap {:.1e} abs {:.1e} rel, res {:.1e} / {:.1e}, {} it",
+        report.status,
+        report.cost_primal,
+        report.cost_dual,
+        report.gap_abs,
+        report.gap_rel,
+        report.res_primal,
+        report.res_dual,
+        report.iterations
+    )
 }
 
 #[test]
-fn backends_agree_on_sdplib_optima() {
+fn clarabel_solved_claims_hold_on_sdplib() {
+    let settings = Settings::default();
+    let mut failures = Vec::new();
+    let mut solved = 0;
+    for name in MODERATE {
+        let expect = expectation(name);
+        let problem = load(name);
+        let (sol, report) = clarabel_backend::solve_reported(&problem, &settings)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        println!(
+            "{name:>9}: {} ({expect:?}), min eig F(x) {:.1e}",
+            describe(&report),
+            reference::relative_feasibility(&problem, &sol.x),
+        );
+        match report.status {
+            SolverStatus::Solved => {
+                solved += 1;
+                failures.extend(solved_claim_failures(name, &problem, &sol, &report));
+            }
+            SolverStatus::AlmostSolved => {
+                if sol.status != Status::Optimal || !sol.info.reduced_accuracy {
+                    failures.push(format!(
+                        "{name}: AlmostSolved mapped to {:?} (reduced accuracy {})",
+                        sol.status, sol.info.reduced_accuracy
+                    ));
+                }
+                println!("{name:>9}: reduced accuracy only, objective not asserted");
+            }
+            _ => println!("{name:>9}: no accuracy claimed, objective not asserted"),
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(solved > 0, "Clarabel reports Solved on no SDPLIB problem");
+}
+
+#[test]
+fn backends_agree_where_clarabel_reports_solved_on_sdplib() {
     let settings = Settings::default();
     let mut compared = 0;
     let mut failures = Vec::new();
     for name in MODERATE {
         let problem = load(name);
         let ours = lpvev_sdp::solve(&problem, &settings);
-        let theirs = clarabel_backend::solve(&problem, &settings);
+        let (theirs, report) = clarabel_backend::solve_reported(&problem, &settings)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let verdict = clarabel_backend::cross_check(&problem, &ours, &theirs, &report);
         println!(
-            "{name:>9}: builtin {:?} {:.9} ({} it, min eig F(x) {:.1e}) | \
-             clarabel {:?} {:.9} ({} it, min eig F(x) {:.1e})",
+            "{name:>9}: builtin {:?} {:.9} ({} it) | {} | {verdict:?}",
             ours.status,
             ours.primal_objective,
             ours.info.iterations,
-            reference::relative_feasibility(&problem, &ours.x),
-            theirs.status,
-            theirs.primal_objective,
-            theirs.info.iterations,
-            reference::relative_feasibility(&problem, &theirs.x),
+            describe(&report),
         );
-        if ours.status == Status::Optimal && theirs.status == Status::Optimal {
-            let d = relative_difference(ours.primal_objective, theirs.primal_objective);
-            if !optima_agree(name, ours.primal_objective, theirs.primal_objective) {
-                failures.push(format!(
-                    "{name}: builtin {} vs clarabel {} (relative {d:.2e})",
-                    ours.primal_objective, theirs.primal_objective
-                ));
-            }
-            compared += 1;
+        match verdict {
+            CrossCheck::Agree { .. } => compared += 1,
+            CrossCheck::Disagree { builtin, clarabel } => failures.push(format!(
+                "{name}: builtin {} proves p* in {builtin:?}, clarabel {} in {clarabel:?}",
+                ours.primal_objective, report.cost_primal
+            )),
+            CrossCheck::NotComparable(reason) => println!("{name:>9}: not compared: {reason}"),
         }
     }
+    assert!(failures.is_empty(), "{failures:#?}");
     assert!(
         compared > 0,
-        "no SDPLIB problem where both backends report Optimal"
+        "no SDPLIB problem where Clarabel reports Solved and the built-in solver Optimal"
     );
+}
+
+/// The cross-check can fail: a built-in result whose objectives are moved
+/// just past Clarabel's interval (either way) is reported as a
+/// disagreement, and on a well-posed problem (truss1) the tolerance the two
+/// solvers' claims justify is tighter than 1e-6 relative.
+#[test]
+fn cross_check_rejects_a_result_outside_the_justified_tolerance() {
+    let settings = Settings::default();
+    let problem = load("truss1");
+    let ours = lpvev_sdp::solve(&problem, &settings);
+    let (theirs, report) = clarabel_backend::solve_reported(&problem, &settings).expect("setup");
+    let CrossCheck::Agree { builtin, clarabel } =
+        clarabel_backend::cross_check(&problem, &ours, &theirs, &report)
+    else {
+        panic!(
+            "truss1: not comparable or disagreeing: builtin {:?}, {}",
+            ours.status,
+            describe(&report)
+        );
+    };
+    let scale = ours.primal_objective.abs().max(1.0);
+    println!("truss1: builtin proves {builtin:?}, clarabel {clarabel:?}");
+    assert!(
+        clarabel.1 - clarabel.0 <= 1e-6 * scale && builtin.1 - builtin.0 <= 1e-6 * scale,
+        "truss1: intervals wider than 1e-6 relative: {builtin:?}, {clarabel:?}"
+    );
+    for shift in [
+        clarabel.1 - builtin.0 + 1e-7 * scale,
+        clarabel.0 - builtin.1 - 1e-7 * scale,
+    ] {
+        let mut moved = ours.clone();
+        moved.primal_objective += shift;
+        moved.dual_objective += shift;
+        let verdict = clarabel_backend::cross_check(&problem, &moved, &theirs, &report);
+        assert!(
+            matches!(verdict, CrossCheck::Disagree { .. }),
+            "truss1: objectives moved by {shift:e} still {verdict:?}"
+        );
+    }
+    // A Clarabel result that does not claim full accuracy is not compared.
+    let mut almost = report.clone();
+    almost.status = SolverStatus::AlmostSolved;
+    assert!(matches!(
+        clarabel_backend::cross_check(&problem, &ours, &theirs, &almost),
+        CrossCheck::NotComparable(_)
+    ));
 }
 
 #[test]
@@ -249,15 +373,30 @@ fn backends_agree_on_sdplib_infeasibility() {
     let settings = Settings::default();
     for name in INFEASIBLE {
         let problem = load(name);
+        let expected = expected_status(&expectation(name));
         let ours = lpvev_sdp::solve(&problem, &settings);
-        let theirs = clarabel_backend::solve(&problem, &settings);
+        let (theirs, report) = clarabel_backend::solve_reported(&problem, &settings)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         println!(
             "{name:>9}: builtin {:?} | clarabel {:?}",
-            ours.status, theirs.status
+            ours.status, report.status
         );
-        assert_eq!(ours.status, theirs.status, "{name}");
-        assert_eq!(ours.status, expected_status(&expectation(name)), "{name}");
+        // The built-in solver's own verdict, against the published one.
+        assert_eq!(ours.status, expected, "{name}");
         assert_certificate(name, "builtin", &problem, &ours);
+        // Clarabel's, where it claims one at full accuracy.
+        match report.status {
+            SolverStatus::PrimalInfeasible | SolverStatus::DualInfeasible => {
+                assert_eq!(theirs.status, ours.status, "{name}");
+                assert_certificate(name, "clarabel", &problem, &theirs);
+            }
+            SolverStatus::Solved => panic!(
+                "{name}: clarabel reports Solved where the built-in solver's certificate \
+                 proves {:?}",
+                ours.status
+            ),
+            other => println!("{name:>9}: clarabel {other:?}, not asserted"),
+        }
     }
 }
 
@@ -354,22 +493,37 @@ fn backends_agree_on_random_feasible_sdps() {
         (&[Block::Diagonal(12), Block::Psd(8)], 15),
     ];
     let settings = Settings::default();
+    let mut compared = 0;
     for (case, &(blocks, m)) in shapes.iter().enumerate() {
         let problem = random_feasible_sdp(&mut rng, blocks, m);
-        let theirs = clarabel_backend::solve(&problem, &settings);
+        let (theirs, report) =
+            clarabel_backend::solve_reported(&problem, &settings).expect("setup");
         let ours = lpvev_sdp::solve(&problem, &settings);
+        let verdict = clarabel_backend::cross_check(&problem, &ours, &theirs, &report);
         println!(
-            "case {case}: builtin {:?} {:.10} | clarabel {:?} {:.10}",
-            ours.status, ours.primal_objective, theirs.status, theirs.primal_objective
+            "case {case}: builtin {:?} {:.10} | {} | {verdict:?}",
+            ours.status,
+            ours.primal_objective,
+            describe(&report)
         );
-        assert_eq!(theirs.status, Status::Optimal, "case {case} (clarabel)");
+        // Both (P) and (D) are strictly feasible: the built-in solver must
+        // reach the optimum.
         assert_eq!(ours.status, Status::Optimal, "case {case} (builtin)");
-        let d = relative_difference(ours.primal_objective, theirs.primal_objective);
-        assert!(d <= AGREEMENT, "case {case}: relative difference {d:.2e}");
-        let d = relative_difference(ours.dual_objective, theirs.dual_objective);
-        assert!(
-            d <= AGREEMENT,
-            "case {case}: dual objectives differ by {d:.2e}"
-        );
+        if report.status == SolverStatus::Solved {
+            let failures =
+                solved_claim_failures(&format!("case {case}"), &problem, &theirs, &report);
+            assert!(failures.is_empty(), "{failures:#?}");
+        }
+        match verdict {
+            CrossCheck::Agree { .. } => compared += 1,
+            CrossCheck::Disagree { builtin, clarabel } => {
+                panic!("case {case}: builtin proves p* in {builtin:?}, clarabel in {clarabel:?}")
+            }
+            CrossCheck::NotComparable(reason) => println!("case {case}: not compared: {reason}"),
+        }
     }
+    assert!(
+        compared > 0,
+        "no random case where Clarabel reports Solved and the built-in solver Optimal"
+    );
 }
