@@ -1,7 +1,7 @@
 //! Clear errors for malformed problems.
 
 use faer::Mat;
-use lpvev_lmi::{block, Backend, Expr, LmiError, Problem, Settings, Star};
+use lpvev_lmi::{block, Expr, LmiError, Problem, Settings, Star};
 
 #[test]
 fn dimension_mismatch_names_operation_and_shapes() {
@@ -144,7 +144,7 @@ fn clarabel_without_feature_is_a_clear_error() {
     let x = p.symmetric("X", 2);
     p.positive_definite("X ≻ 0", &x).unwrap();
     let err = p
-        .solve(&Settings::with_backend(Backend::Clarabel))
+        .solve(&Settings::with_backend(lpvev_lmi::Backend::Clarabel))
         .unwrap_err();
     assert!(matches!(err, LmiError::BackendUnavailable("clarabel")));
     assert!(err.to_string().contains("feature `clarabel`"));

@@ -59,6 +59,17 @@ pub fn brl_gamma(
     d: &Mat<f64>,
     settings: &lpvev_lmi::Settings,
 ) -> Result<f64, lpvev_lmi::LmiError> {
+    let (lmi, gamma) = brl_problem(a, b, c, d)?;
+    lmi.solve(settings)?.scalar(&gamma)
+}
+
+/// The LMI problem of [`brl_gamma`] and its variable γ.
+pub fn brl_problem(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    c: &Mat<f64>,
+    d: &Mat<f64>,
+) -> Result<(lpvev_lmi::Problem, lpvev_lmi::Expr), lpvev_lmi::LmiError> {
     use lpvev_lmi::{block, Problem, Star};
     let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
     let mut lmi = Problem::new();
@@ -76,5 +87,5 @@ pub fn brl_gamma(
     lmi.negative_definite("bounded real", &brl)?;
     lmi.positive_definite("P ≻ 0", &pm)?;
     lmi.minimise(&gamma)?;
-    lmi.solve(settings)?.scalar(&gamma)
+    Ok((lmi, gamma))
 }
