@@ -160,7 +160,8 @@ pub enum CrossCheck {
         clarabel: (f64, f64),
     },
     /// Both claim an optimum and the intervals are disjoint: one of the two
-    /// claims is false.
+    /// claims is false (or an optimal pair is more than twice as large as
+    /// both solvers' points, see [`cross_check`]).
     Disagree {
         /// The built-in solver's interval for p*.
         builtin: (f64, f64),
