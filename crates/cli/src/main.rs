@@ -125,7 +125,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
@@ -148,7 +148,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
