@@ -51,13 +51,13 @@ pub enum BlockKind {
 pub struct VehicleJson {
     /// Preset the parameters came from.
     pub preset: String,
-    /// Mass [kg].
+    /// Mass `[kg]`.
     pub m: f64,
     /// Yaw inertia [kg·m²].
     pub iz: f64,
-    /// CG to front axle [m].
+    /// CG to front axle `[m]`.
     pub lf: f64,
-    /// CG to rear axle [m].
+    /// CG to rear axle `[m]`.
     pub lr: f64,
     /// Front axle cornering stiffness [N/rad].
     pub cf: f64,
@@ -432,10 +432,7 @@ pub enum AnyDesign {
 impl AnyDesign {
     /// Reads and checks a design file of any recipe.
     pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::spec::read_text(path)?;
         AnyDesign::from_text(path, &text)
     }
 
@@ -460,6 +457,10 @@ impl AnyDesign {
                         ),
                     });
                 }
+                crate::design_check::book(&d).map_err(|message| CliError::Input {
+                    path: path.to_path_buf(),
+                    message,
+                })?;
                 Ok(AnyDesign::Book(Box::new(d)))
             }
             _ => DesignFile::from_text(path, text).map(|d| AnyDesign::Block(Box::new(d))),

@@ -281,10 +281,7 @@ fn check_data(path: &Path, d: &BookDesignFile) -> Result<(), CliError> {
 /// contents are `any` (the file is read once more; it must still hold the
 /// same design).
 pub fn check(path: &Path, any: &AnyDesign) -> Result<Integrity, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::spec::read_text(path)?;
     let again = AnyDesign::from_text(path, &text)?;
     let same = match (any, &again) {
         (AnyDesign::Block(a), AnyDesign::Block(b)) => a == b,

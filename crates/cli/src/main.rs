@@ -29,6 +29,7 @@ mod campaign;
 mod csv_log;
 mod design;
 mod design_ch3;
+mod design_check;
 mod design_file;
 mod error;
 mod export;
@@ -37,6 +38,8 @@ mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
 mod export_smo;
+#[cfg(test)]
+mod fuzz;
 mod integrity;
 mod norm;
 mod online;
@@ -128,7 +131,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// Run a design whose digest does not verify, that has no digest
@@ -137,7 +140,7 @@ enum Command {
         /// option).
         #[arg(long)]
         allow_uncertified: bool,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -157,7 +160,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// Run a design whose digest does not verify, that has no digest
@@ -166,7 +169,7 @@ enum Command {
         /// option).
         #[arg(long)]
         allow_uncertified: bool,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -211,7 +214,7 @@ enum Command {
         /// option).
         #[arg(long)]
         allow_uncertified: bool,
-        /// The output folder (replaced as a whole).
+        /// The output folder (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the summary as one JSON object.
