@@ -480,7 +480,9 @@ fn design_files() {
     let block = |name: &str| serde_json::to_vec_pretty(&design_of(name)).expect("json");
     let book = |name: &str| serde_json::to_vec_pretty(&book_design_of(name)).expect("json");
     let bases = vec![
-        serde_json::to_vec_pretty(observer()).expect("json"),
+        crate::integrity::sealed_text(&mut observer().clone())
+            .expect("sealed")
+            .into_bytes(),
         block("ch1_state_feedback.toml"),
         block("ch3_finite_frequency_observer.toml"),
         serde_json::to_vec_pretty(smo()).expect("json"),
@@ -563,12 +565,14 @@ fn campaign_specs() {
     let design = dir.join("design.json");
     std::fs::write(
         &design,
-        serde_json::to_vec_pretty(observer()).expect("json"),
+        crate::integrity::sealed_text(&mut observer().clone())
+            .expect("sealed")
+            .into_bytes(),
     )
     .expect("design");
     let out = dir.join("out");
     let read = |p: &Path| -> Result<(), CliError> {
-        let r = crate::campaign::run(p, Some(&design), None, &out, false, false, true);
+        let r = crate::campaign::run(p, Some(&design), None, &out, false, false, true, false);
         if r.is_ok() {
             std::fs::remove_dir_all(&out).expect("a successful run wrote its folder");
         }
@@ -616,7 +620,9 @@ mod regressions {
     fn a_design_file_that_is_not_utf8_is_refused_with_its_line() {
         let dir = scratch("reg-utf8-design");
         let p = dir.join("design.json");
-        let mut bytes = serde_json::to_vec_pretty(observer()).expect("json");
+        let mut bytes = crate::integrity::sealed_text(&mut observer().clone())
+            .expect("sealed")
+            .into_bytes();
         // Before the first character of line 3.
         let at = 1 + bytes
             .iter()
@@ -698,7 +704,9 @@ mod regressions {
         let design = dir.join("design.json");
         std::fs::write(
             &design,
-            serde_json::to_vec_pretty(observer()).expect("json"),
+            crate::integrity::sealed_text(&mut observer().clone())
+                .expect("sealed")
+                .into_bytes(),
         )
         .expect("design");
         let p = dir.join("campaign.toml");
@@ -708,7 +716,7 @@ mod regressions {
         )
         .expect("write");
         let out = dir.join("out");
-        let e = crate::campaign::run(&p, Some(&design), None, &out, false, false, true)
+        let e = crate::campaign::run(&p, Some(&design), None, &out, false, false, true, false)
             .expect_err("unknown metric");
         let msg = message(&e, &p);
         assert!(
