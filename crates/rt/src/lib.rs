@@ -9,7 +9,9 @@
 //!    `1/vx` two-vertex, chapter-3 chord polytope), same vertex order as
 //!    `lpvev-lpv`'s `SchedulingMap`; out-of-range parameters are clipped;
 //! 2. [`blend`]: `K(η) = Σ ηⱼ Kⱼ` and `L(η) = F(η)⁻¹ L̂(η)`;
-//! 3. [`observer`], [`detector`], [`controller`]: the step functions.
+//! 3. [`observer`], [`detector`], [`controller`]: the step functions;
+//!    [`discretise`]: the exact per-vertex discretisation of an observer at
+//!    the ECU's sample period (for [`observer::Form::Discrete`]).
 //!
 //! **No panics on finite inputs.** Every fallible call returns
 //! `Result<_, `[`RtError`]`>`; a call that fails leaves its state exactly as
@@ -33,6 +35,7 @@ pub mod allocation;
 pub mod blend;
 pub mod controller;
 pub mod detector;
+pub mod discretise;
 pub mod error;
 pub mod observer;
 pub mod output_feedback;
