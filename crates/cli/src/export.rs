@@ -32,6 +32,7 @@ use std::process::ExitCode;
 
 use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile, NU, NX, NY};
 use crate::error::CliError;
+use crate::export_period::{euler_step_max, ObserverAtPeriod};
 use crate::output_dir::write_file_atomically;
 use crate::spec::design::Polytope;
 
@@ -155,19 +156,73 @@ fn about(d: &DesignFile, sep: &str) -> String {
     .join(sep)
 }
 
-/// The C header of a design.
-pub fn c_header(d: &DesignFile) -> String {
+/// The header comment's lines on how the observer steps: explicit Euler
+/// (`disc` = `None`, with the design's largest stable Euler step) or the
+/// per-vertex ZOH at the sample period with its certificate and accuracy
+/// (`crate::export_period`).
+fn about_step(d: &DesignFile, disc: Option<&ObserverAtPeriod>) -> Vec<String> {
+    if d.kind != BlockKind::Observer {
+        return Vec::new();
+    }
+    match disc {
+        None => {
+            let (h, (re, im)) = euler_step_max(d);
+            vec![
+                format!(
+                    "Step: explicit Euler with the caller's step h; stable only for h < {h:?} s (fastest error pole {re:?} {} {:?}i 1/s).",
+                    if im < 0.0 { "-" } else { "+" },
+                    im.abs()
+                ),
+                "Export with --sample-period for an exact step at the ECU's period.".into(),
+            ]
+        }
+        Some(o) => {
+            let c = &o.certificate;
+            vec![
+                format!(
+                    "Step: sample period T = {:?} s, exact zero-order hold of each vertex observer (A_j - L_j C, [B_j L_j]),",
+                    o.period
+                ),
+                "blended: xhat+ = sum_j eta_j (Phi_j xhat + Gu_j u + Gy_j y), run as AD(eta) xhat + BD(eta) u + LD(eta) (y - C xhat).".into(),
+                format!(
+                    "Certificate: P = {:?} > 0 with M_j' P M_j - P < 0 for every vertex map M_j = AD_j - LD_j C",
+                    c.p
+                ),
+                format!(
+                    "(margin {:e}, contraction {:?} per step, largest vertex spectral radius {:?}): stable under any, even time-varying, weights.",
+                    c.lmi_margin, c.contraction, c.vertex_spectral_radius
+                ),
+                format!(
+                    "Accuracy: max over {} speeds of ||sum_j eta_j M_j - exp((A(eta) - L(eta) C) T)||_2 = {:e} (at vx = {:?} m/s);",
+                    c.grid_points, c.blend_error, c.blend_error_speed_mps
+                ),
+                format!(
+                    "of the input matrices ||sum_j eta_j [Gu_j Gy_j] - [Gu Gy](eta)||_2 = {:e}, against the exact ZOH of the frozen blend.",
+                    c.input_blend_error
+                ),
+            ]
+        }
+    }
+}
+
+/// The C header of a design; `disc`: the observer discretised at the
+/// ECU's sample period (`--sample-period`), else the explicit-Euler step.
+pub fn c_header(d: &DesignFile, disc: Option<&ObserverAtPeriod>) -> String {
     let nv = d.nv();
     let [a, b, c, g] = matrices(d);
     let mut h = String::new();
     let _ = write!(
         h,
-        "/* {about}\n * Same arithmetic as lpvev-rt; compile without FMA contraction to reproduce it bit for bit. */\n\
+        "/* {about}{step}\n * Same arithmetic as lpvev-rt; compile without FMA contraction to reproduce it bit for bit. */\n\
          #ifndef LPVEV_DESIGN_H\n#define LPVEV_DESIGN_H\n\n#include <math.h>\n\n\
          #define LPVEV_NX {NX}\n#define LPVEV_NU {NU}\n#define LPVEV_NY {NY}\n#define LPVEV_NV {nv}\n\n\
          static const double LPVEV_V_MIN = {lo};\nstatic const double LPVEV_V_MAX = {hi};\n\
          static const double LPVEV_GAMMA = {gammac};\n\n",
         about = about(d, "\n * "),
+        step = about_step(d, disc)
+            .iter()
+            .map(|l| format!("\n * {l}"))
+            .collect::<String>(),
         lo = num(d.scheduling.v_min_mps),
         hi = num(d.scheduling.v_max_mps),
         gammac = num(d.gamma),
@@ -189,6 +244,21 @@ pub fn c_header(d: &DesignFile) -> String {
                 "/* Observer gains L_j (NX x NY). */\nstatic const double LPVEV_L[LPVEV_NV][LPVEV_NX][LPVEV_NY] = {};\n\n",
                 c_array(&g)
             );
+            if let Some(o) = disc {
+                let [ad, bd, ld] = discrete_rows(o);
+                let _ = write!(
+                    h,
+                    "/* The step at the sample period LPVEV_SAMPLE_PERIOD [s]: AD_j = Phi_j + Gy_j C, BD_j = Gu_j, LD_j = Gy_j. */\n\
+                     static const double LPVEV_SAMPLE_PERIOD = {};\n\
+                     static const double LPVEV_AD[LPVEV_NV][LPVEV_NX][LPVEV_NX] = {};\n\
+                     static const double LPVEV_BD[LPVEV_NV][LPVEV_NX][LPVEV_NU] = {};\n\
+                     static const double LPVEV_LD[LPVEV_NV][LPVEV_NX][LPVEV_NY] = {};\n\n",
+                    num(o.period),
+                    c_array(&slices(&ad)),
+                    c_array(&slices(&bd)),
+                    c_array(&slices(&ld))
+                );
+            }
         }
         BlockKind::StateFeedback => {
             let _ = write!(
@@ -201,36 +271,7 @@ pub fn c_header(d: &DesignFile) -> String {
     }
     h.push_str(&c_weights(d.scheduling.polytope));
     match d.kind {
-        BlockKind::Observer => h.push_str(
-            "/* One explicit-Euler observer step, e = x - xhat convention:\n   \
-             nu = y - C(eta) xhat;  xhat += h (A(eta) xhat + B(eta) u + L(eta) nu).\n   \
-             Writes the innovation to nu_out. Returns 0, or -1 (xhat untouched) on\n   \
-             non-finite inputs or result. */\n\
-             static inline int lpvev_observer_step(double xhat[LPVEV_NX], const double eta[LPVEV_NV],\n                               \
-             const double u[LPVEV_NU], const double y[LPVEV_NY], double h,\n                               \
-             double nu_out[LPVEV_NY]) {\n    \
-             double yh[LPVEV_NY] = {0}, nu[LPVEV_NY], f[LPVEV_NX] = {0}, next[LPVEV_NX];\n    \
-             int i, j, k;\n    \
-             for (j = 0; j < LPVEV_NV; ++j) if (!isfinite(eta[j])) return -1;\n    \
-             for (k = 0; k < LPVEV_NU; ++k) if (!isfinite(u[k])) return -1;\n    \
-             for (k = 0; k < LPVEV_NY; ++k) if (!isfinite(y[k])) return -1;\n    \
-             for (j = 0; j < LPVEV_NV; ++j)\n        for (i = 0; i < LPVEV_NY; ++i) {\n            \
-             double s = 0.0;\n            for (k = 0; k < LPVEV_NX; ++k) s += LPVEV_C[j][i][k] * xhat[k];\n            \
-             yh[i] += eta[j] * s;\n        }\n    \
-             for (i = 0; i < LPVEV_NY; ++i) nu[i] = y[i] - yh[i];\n    \
-             for (j = 0; j < LPVEV_NV; ++j) {\n        const double e = eta[j];\n        \
-             for (i = 0; i < LPVEV_NX; ++i) {\n            double s = 0.0;\n            \
-             for (k = 0; k < LPVEV_NX; ++k) s += LPVEV_A[j][i][k] * xhat[k];\n            f[i] += e * s;\n        }\n        \
-             for (i = 0; i < LPVEV_NX; ++i) {\n            double s = 0.0;\n            \
-             for (k = 0; k < LPVEV_NU; ++k) s += LPVEV_B[j][i][k] * u[k];\n            f[i] += e * s;\n        }\n        \
-             for (i = 0; i < LPVEV_NX; ++i) {\n            double s = 0.0;\n            \
-             for (k = 0; k < LPVEV_NY; ++k) s += LPVEV_L[j][i][k] * nu[k];\n            f[i] += e * s;\n        }\n    }\n    \
-             for (i = 0; i < LPVEV_NX; ++i) {\n        next[i] = xhat[i] + h * f[i];\n        \
-             if (!isfinite(next[i])) return -1;\n    }\n    \
-             for (i = 0; i < LPVEV_NY; ++i) if (!isfinite(nu[i])) return -1;\n    \
-             for (i = 0; i < LPVEV_NX; ++i) xhat[i] = next[i];\n    \
-             for (i = 0; i < LPVEV_NY; ++i) nu_out[i] = nu[i];\n    return 0;\n}\n\n",
-        ),
+        BlockKind::Observer => h.push_str(&c_observer_step(disc.is_some())),
         BlockKind::StateFeedback => h.push_str(
             "/* Yaw-moment feedback M_z = sat(K(eta) z), z = [beta, r]; sets *saturated.\n   \
              Returns 0, or -1 on non-finite inputs or result. */\n\
@@ -247,6 +288,69 @@ pub fn c_header(d: &DesignFile) -> String {
     }
     h.push_str("#endif /* LPVEV_DESIGN_H */\n");
     h
+}
+
+/// `lpvev_observer_step` in C: explicit Euler (`xhat += h f`, `h` an
+/// argument) or, `discrete`, the step with `LPVEV_AD`, `LPVEV_BD`,
+/// `LPVEV_LD` (`xhat = f`): the operations of
+/// `lpvev_rt::observer::Observer::step` with `Form::Euler` or
+/// `Form::Discrete`, in the same order.
+fn c_observer_step(discrete: bool) -> String {
+    let euler = "/* One explicit-Euler observer step, e = x - xhat convention:\n   \
+         nu = y - C(eta) xhat;  xhat += h (A(eta) xhat + B(eta) u + L(eta) nu).\n   \
+         Writes the innovation to nu_out. Returns 0, or -1 (xhat untouched) on\n   \
+         non-finite inputs or result. */\n\
+         static inline int lpvev_observer_step(double xhat[LPVEV_NX], const double eta[LPVEV_NV],\n                               \
+         const double u[LPVEV_NU], const double y[LPVEV_NY], double h,\n                               \
+         double nu_out[LPVEV_NY]) {\n    \
+         double yh[LPVEV_NY] = {0}, nu[LPVEV_NY], f[LPVEV_NX] = {0}, next[LPVEV_NX];\n    \
+         int i, j, k;\n    \
+         for (j = 0; j < LPVEV_NV; ++j) if (!isfinite(eta[j])) return -1;\n    \
+         for (k = 0; k < LPVEV_NU; ++k) if (!isfinite(u[k])) return -1;\n    \
+         for (k = 0; k < LPVEV_NY; ++k) if (!isfinite(y[k])) return -1;\n    \
+         for (j = 0; j < LPVEV_NV; ++j)\n        for (i = 0; i < LPVEV_NY; ++i) {\n            \
+         double s = 0.0;\n            for (k = 0; k < LPVEV_NX; ++k) s += LPVEV_C[j][i][k] * xhat[k];\n            \
+         yh[i] += eta[j] * s;\n        }\n    \
+         for (i = 0; i < LPVEV_NY; ++i) nu[i] = y[i] - yh[i];\n    \
+         for (j = 0; j < LPVEV_NV; ++j) {\n        const double e = eta[j];\n        \
+         for (i = 0; i < LPVEV_NX; ++i) {\n            double s = 0.0;\n            \
+         for (k = 0; k < LPVEV_NX; ++k) s += LPVEV_A[j][i][k] * xhat[k];\n            f[i] += e * s;\n        }\n        \
+         for (i = 0; i < LPVEV_NX; ++i) {\n            double s = 0.0;\n            \
+         for (k = 0; k < LPVEV_NU; ++k) s += LPVEV_B[j][i][k] * u[k];\n            f[i] += e * s;\n        }\n        \
+         for (i = 0; i < LPVEV_NX; ++i) {\n            double s = 0.0;\n            \
+         for (k = 0; k < LPVEV_NY; ++k) s += LPVEV_L[j][i][k] * nu[k];\n            f[i] += e * s;\n        }\n    }\n    \
+         for (i = 0; i < LPVEV_NX; ++i) {\n        next[i] = xhat[i] + h * f[i];\n        \
+         if (!isfinite(next[i])) return -1;\n    }\n    \
+         for (i = 0; i < LPVEV_NY; ++i) if (!isfinite(nu[i])) return -1;\n    \
+         for (i = 0; i < LPVEV_NX; ++i) xhat[i] = next[i];\n    \
+         for (i = 0; i < LPVEV_NY; ++i) nu_out[i] = nu[i];\n    return 0;\n}\n\n";
+    if !discrete {
+        return euler.to_string();
+    }
+    euler
+        .replace(
+            "/* One explicit-Euler observer step, e = x - xhat convention:\n   nu = y - C(eta) xhat;  xhat += h (A(eta) xhat + B(eta) u + L(eta) nu).",
+            "/* One observer step at the sample period LPVEV_SAMPLE_PERIOD, e = x - xhat convention:\n   nu = y - C(eta) xhat;  xhat = AD(eta) xhat + BD(eta) u + LD(eta) nu.",
+        )
+        .replace(", double h,\n", ",\n")
+        .replace("LPVEV_A[j]", "LPVEV_AD[j]")
+        .replace("LPVEV_B[j]", "LPVEV_BD[j]")
+        .replace("LPVEV_L[j]", "LPVEV_LD[j]")
+        .replace("next[i] = xhat[i] + h * f[i];", "next[i] = f[i];")
+}
+
+/// `[A_dⱼ], [B_dⱼ], [L_dⱼ]` as rows.
+fn discrete_rows(o: &ObserverAtPeriod) -> [Vec<Vec<Vec<f64>>>; 3] {
+    fn rows<const R: usize, const C: usize>(m: &[[[f64; C]; R]]) -> Vec<Vec<Vec<f64>>> {
+        m.iter()
+            .map(|v| v.iter().map(|r| r.to_vec()).collect())
+            .collect()
+    }
+    [rows(&o.ad), rows(&o.bd), rows(&o.ld)]
+}
+
+fn slices(m: &[Vec<Vec<f64>>]) -> Vec<&[Vec<f64>]> {
+    m.iter().map(|v| v.as_slice()).collect()
 }
 
 fn rs_matrix(m: &[Vec<f64>]) -> String {
@@ -272,14 +376,14 @@ pub(crate) fn rs_array(ms: &[&[Vec<f64>]]) -> String {
     )
 }
 
-/// The Rust module of a design.
-pub fn rust_module(d: &DesignFile) -> String {
+/// The Rust module of a design; `disc` as for [`c_header`].
+pub fn rust_module(d: &DesignFile, disc: Option<&ObserverAtPeriod>) -> String {
     let nv = d.nv();
     let [a, b, c, g] = matrices(d);
     let mut s = String::new();
     let _ = write!(
         s,
-        "//! {about}\n\
+        "//! {about}{step}\n\
          //! Uses the `lpvev-rt` crate (no_std).\n\n\
          #![allow(clippy::excessive_precision, clippy::unreadable_literal)]\n\n\
          use lpvev_rt::RtError;\n\n\
@@ -291,6 +395,10 @@ pub fn rust_module(d: &DesignFile) -> String {
          /// `Bⱼ`.\npub const B: [[[f64; {NU}]; {NX}]; NV] = {arr_b};\n\
          /// `Cⱼ`.\npub const C: [[[f64; {NX}]; {NY}]; NV] = {arr_c};\n",
         about = about(d, "\n//! "),
+        step = about_step(d, disc)
+            .iter()
+            .map(|l| format!("\n//! {l}"))
+            .collect::<String>(),
         lo = num(d.scheduling.v_min_mps),
         hi = num(d.scheduling.v_max_mps),
         gammac = num(d.gamma),
@@ -323,9 +431,34 @@ pub fn rust_module(d: &DesignFile) -> String {
                  pub fn observer(h: f64) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {NY}, NV>, RtError> {{\n    \
                  lpvev_rt::observer::Observer::new(\n        lpvev_rt::observer::ObserverData {{\n            \
                  a: A,\n            b: B,\n            c: C,\n            l: L,\n            \
-                 form: lpvev_rt::observer::Form::Euler {{ h }},\n        }},\n        [0.0; {NX}],\n    )\n}}\n",
+                 form: lpvev_rt::observer::Form::Euler {{ h }},\n        }},\n        [0.0; {NX}],\n    )\n}}\n\n\
+                 /// The observer discretised at start-up at the sample period `period` (in s): the exact\n\
+                 /// ZOH of each vertex observer, blended (`lpvev_rt::discretise`), from `x̂ = 0`.\n\
+                 pub fn observer_at(\n    period: f64,\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {NY}, NV>, RtError> {{\n    \
+                 lpvev_rt::observer::Observer::new(\n        lpvev_rt::discretise::observer_data(&A, &B, &C, &L, period)?,\n        [0.0; {NX}],\n    )\n}}\n",
                 rs_array(&g)
             );
+            if let Some(o) = disc {
+                let [ad, bd, ld] = discrete_rows(o);
+                let _ = write!(
+                    s,
+                    "\n/// The sample period `AD`, `BD`, `LD` are discretised at, in s.\n\
+                     pub const SAMPLE_PERIOD: f64 = {};\n\
+                     /// `A_dⱼ = Φⱼ + Γyⱼ C` at `SAMPLE_PERIOD`.\npub const AD: [[[f64; {NX}]; {NX}]; NV] = {};\n\
+                     /// `B_dⱼ = Γuⱼ` at `SAMPLE_PERIOD`.\npub const BD: [[[f64; {NU}]; {NX}]; NV] = {};\n\
+                     /// `L_dⱼ = Γyⱼ` at `SAMPLE_PERIOD`.\npub const LD: [[[f64; {NY}]; {NX}]; NV] = {};\n\n\
+                     /// The observer at `SAMPLE_PERIOD` (`Form::Discrete` with `AD`, `BD`, `C`, `LD`) from `x̂ = 0`:\n\
+                     /// the numbers of `observer_at(SAMPLE_PERIOD)`, computed at export.\n\
+                     pub fn observer_discrete(\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {NY}, NV>, RtError> {{\n    \
+                     lpvev_rt::observer::Observer::new(\n        lpvev_rt::observer::ObserverData {{\n            \
+                     a: AD,\n            b: BD,\n            c: C,\n            l: LD,\n            \
+                     form: lpvev_rt::observer::Form::Discrete,\n        }},\n        [0.0; {NX}],\n    )\n}}\n",
+                    num(o.period),
+                    rs_array(&slices(&ad)),
+                    rs_array(&slices(&bd)),
+                    rs_array(&slices(&ld)),
+                );
+            }
         }
         BlockKind::StateFeedback => {
             let _ = write!(
@@ -341,11 +474,14 @@ pub fn rust_module(d: &DesignFile) -> String {
     s
 }
 
-/// Runs the subcommand.
+/// Runs the subcommand; `sample_period`: `--sample-period` as written
+/// (see `crate::export_period` and `crates/cli/SPECS.md`, "ECU sample
+/// period").
 pub fn run(
     design: &Path,
     c: Option<&Path>,
     rust: Option<&Path>,
+    sample_period: Option<&str>,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
@@ -354,30 +490,46 @@ pub fn run(
             "export needs --c FILE and/or --rust FILE".into(),
         ));
     }
-    let (header, module) = match AnyDesign::read(design)? {
-        AnyDesign::Block(d) => (c_header(&d), rust_module(&d)),
-        AnyDesign::Book(d) if d.recipe == "fault_detector" => (
-            crate::export_detector::c_header(&d)?,
-            crate::export_detector::rust_module(&d)?,
-        ),
-        AnyDesign::Book(d) if d.recipe == "output_feedback" => (
-            crate::export_output_feedback::c_header(&d)?,
-            crate::export_output_feedback::rust_module(&d)?,
-        ),
-        AnyDesign::Book(d) if d.recipe == "delayed_feedback" => (
-            crate::export_delayed::c_header(&d)?,
-            crate::export_delayed::rust_module(&d)?,
-        ),
-        AnyDesign::Book(d) if d.recipe == "input_constrained" => (
-            crate::export_constrained::c_header(&d)?,
-            crate::export_constrained::rust_module(&d)?,
-        ),
-        AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => (
-            crate::export_smo::c_header(&d)?,
-            crate::export_smo::rust_module(&d)?,
-        ),
-        AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
+    let period = sample_period
+        .map(crate::export_period::parse_sample_period)
+        .transpose()?;
+    let (header, module, step) = match AnyDesign::read(design)? {
+        AnyDesign::Block(d) => {
+            let step = crate::export_period::block_step(&d, design, period)?;
+            let o = step.observer.as_ref();
+            (c_header(&d, o), rust_module(&d, o), step)
+        }
+        AnyDesign::Book(d) => {
+            let step = crate::export_period::book_step(&d, design, period)?;
+            let (h, m) = match d.recipe.as_str() {
+                "fault_detector" => (
+                    crate::export_detector::c_header(&d)?,
+                    crate::export_detector::rust_module(&d)?,
+                ),
+                "output_feedback" => (
+                    crate::export_output_feedback::c_header(&d)?,
+                    crate::export_output_feedback::rust_module(&d)?,
+                ),
+                "delayed_feedback" => (
+                    crate::export_delayed::c_header(&d)?,
+                    crate::export_delayed::rust_module(&d)?,
+                ),
+                "input_constrained" => (
+                    crate::export_constrained::c_header(&d)?,
+                    crate::export_constrained::rust_module(&d)?,
+                ),
+                "sliding_mode_observer" => (
+                    crate::export_smo::c_header(&d)?,
+                    crate::export_smo::rust_module(&d)?,
+                ),
+                _ => return Err(not_applicable(design, &d.recipe)),
+            };
+            (h, m, step)
+        }
     };
+    for w in &step.warnings {
+        eprintln!("warning: {}: {w}", design.display());
+    }
     let mut written = Vec::new();
     if let Some(p) = c {
         write_file_atomically(p, header.as_bytes())?;
@@ -388,9 +540,17 @@ pub fn run(
         written.push(p.display().to_string());
     }
     if json {
-        println!("{}", serde_json::json!({ "written": written }));
+        println!(
+            "{}",
+            serde_json::json!({
+                "written": written,
+                "step": step.json,
+                "warnings": step.warnings,
+            })
+        );
     } else if !quiet {
         println!("written {}", written.join(", "));
+        println!("{}", step.summary);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -31,6 +31,7 @@ mod export_constrained;
 mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
+mod export_period;
 mod export_smo;
 mod norm;
 mod online;
@@ -173,6 +174,10 @@ enum Command {
         /// Write a Rust module using the lpvev-rt crate.
         #[arg(long)]
         rust: Option<PathBuf>,
+        /// The ECU task's sample period (`10ms`, `0.01 s`, `0.01`): the
+        /// observer is discretised exactly per vertex at it and certified.
+        #[arg(long, value_name = "PERIOD")]
+        sample_period: Option<String>,
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
@@ -261,8 +266,16 @@ fn main() -> ExitCode {
             design,
             c,
             rust,
+            sample_period,
             json,
-        } => export::run(&design, c.as_deref(), rust.as_deref(), json, cli.quiet),
+        } => export::run(
+            &design,
+            c.as_deref(),
+            rust.as_deref(),
+            sample_period.as_deref(),
+            json,
+            cli.quiet,
+        ),
         Command::Campaign {
             spec,
             design,

@@ -1,0 +1,656 @@
+//! `lpvev export … --sample-period T`: the chapter-1/3 observer
+//! discretised exactly per vertex at the ECU's period, its stability
+//! certificate and its accuracy (`crates/cli/SPECS.md`, "ECU sample
+//! period (`lpvev export --sample-period`)").
+//!
+//! * Discretisation ([`lpvev_rt::discretise::observer_data`]): the ZOH of
+//!   each vertex observer `(Aⱼ − LⱼC, [Bⱼ Lⱼ])` at `T`, run as
+//!   `x̂⁺ = A_d(η) x̂ + B_d(η) u + L_d(η)(y − C x̂)` with
+//!   `A_dⱼ = Φⱼ + Γyⱼ C`, `B_dⱼ = Γuⱼ`, `L_dⱼ = Γyⱼ`, which is
+//!   `Σ ηⱼ (Φⱼ x̂ + Γuⱼ u + Γyⱼ y)`.
+//! * Certificate: a common `P ≻ 0` with `MⱼᵀPMⱼ − P ≺ 0` for the vertex
+//!   maps `Mⱼ = A_dⱼ − L_dⱼ C` the exported step runs (`= Φⱼ` up to
+//!   rounding).  `X ↦ XᵀPX` is convex, so `M(η)ᵀPM(η) ⪯ Σ ηⱼ MⱼᵀPMⱼ ≺ P`
+//!   for every convex blend, and `V = eᵀPe` decreases at every step under
+//!   any (even time-varying) weights.  Solved with `lpvev-lmi` as
+//!   `min t` s.t. `I ⪯ P ⪯ tI`, `MⱼᵀPMⱼ − P ⪯ −I` (the strict LMI scaled),
+//!   then re-checked here with closed-form 2 × 2 eigenvalues.
+//! * Accuracy: the largest `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C) T}‖₂` over a grid
+//!   of speeds (the exponential from `lpvev_lpv::lti::expm`, a Padé
+//!   approximant, independent of the runtime's Taylor series).
+//!
+//! Without `--sample-period` the observer export stays explicit Euler;
+//! [`euler_step_max`] gives the largest stable Euler step of the design's
+//! poles, and export warns when it is below [`ASSUMED_EULER_STEP`].
+
+use faer::Mat;
+use lpvev_lmi::{Expr, Problem, Settings};
+use lpvev_rt::discretise::observer_data;
+use lpvev_rt::observer::ObserverData;
+
+use crate::design_file::{fixed, DesignFile, NU, NX, NY};
+use crate::error::CliError;
+use crate::spec::quantity::{positive, Dim, Quantity};
+
+/// The Euler step the observer export assumes without `--sample-period`
+/// (the 1 ms step of `lpvev simulate` and `lpvev replay`), in s.
+pub const ASSUMED_EULER_STEP: f64 = 1e-3;
+
+/// Frozen speeds of the accuracy sweep.
+pub const GRID_POINTS: usize = 1001;
+
+/// Halvings of the period tried to suggest one that certifies.
+const SUGGEST_HALVINGS: usize = 10;
+
+/// 2 × 2 matrix.
+pub type M2 = [[f64; 2]; 2];
+
+/// The observer discretised at one period, certified.
+#[derive(Clone, Debug)]
+pub struct ObserverAtPeriod {
+    /// The period `T`, in s.
+    pub period: f64,
+    /// `A_dⱼ = Φⱼ + Γyⱼ C`.
+    pub ad: Vec<M2>,
+    /// `B_dⱼ = Γuⱼ`.
+    pub bd: Vec<[[f64; NU]; NX]>,
+    /// `L_dⱼ = Γyⱼ`.
+    pub ld: Vec<[[f64; NY]; NX]>,
+    /// The stability certificate and the accuracy.
+    pub certificate: PeriodCertificate,
+}
+
+/// The certificate of the discretised observer at one period.
+#[derive(Clone, Debug)]
+pub struct PeriodCertificate {
+    /// The common Lyapunov matrix `P`.
+    pub p: M2,
+    /// `minⱼ −λmax(MⱼᵀPMⱼ − P) / λmax(P)` (> 0: the certificate holds).
+    pub lmi_margin: f64,
+    /// `maxⱼ √λmax(P⁻¹MⱼᵀPMⱼ)` (< 1): `‖e‖_P` shrinks at least by this
+    /// factor at every step, under any weights.
+    pub contraction: f64,
+    /// Largest spectral radius of a vertex map `Mⱼ`.
+    pub vertex_spectral_radius: f64,
+    /// The largest `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C) T}‖₂` over the grid.
+    pub blend_error: f64,
+    /// The speed of that largest error, in m/s.
+    pub blend_error_speed_mps: f64,
+    /// The largest `‖Σ ηⱼ [Γuⱼ Γyⱼ] − [Γ̄u Γ̄y](η)‖₂` over the grid, against
+    /// the exact ZOH input matrices of the frozen blended observer.
+    pub input_blend_error: f64,
+    /// Speeds of the grid.
+    pub grid_points: usize,
+}
+
+impl PeriodCertificate {
+    /// The certificate as JSON (for `--json` and the header comment).
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "lyapunov_p": self.p,
+            "lmi_margin": self.lmi_margin,
+            "contraction_per_step": self.contraction,
+            "vertex_spectral_radius": self.vertex_spectral_radius,
+            "blend_error": self.blend_error,
+            "blend_error_speed_mps": self.blend_error_speed_mps,
+            "input_blend_error": self.input_blend_error,
+            "grid_points": self.grid_points,
+        })
+    }
+}
+
+/// `--sample-period` as written (`"10ms"`, `"0.01 s"`, `0.01`) in s, > 0.
+pub fn parse_sample_period(text: &str) -> Result<f64, CliError> {
+    let q = match text.trim().parse::<f64>() {
+        Ok(x) => Quantity::Si(x),
+        Err(_) => Quantity::Text(text.to_string()),
+    };
+    positive(&q, "--sample-period", Dim::Time).map_err(|e| CliError::Usage(e.to_string()))
+}
+
+/// A period for messages: `10 ms`, `2.5 ms`, `1.5 s`.
+pub fn show_period(t: f64) -> String {
+    if t < 1.0 {
+        format!("{} ms", crate::export::num(t * 1e3).trim_end_matches(".0"))
+    } else {
+        format!("{} s", crate::export::num(t).trim_end_matches(".0"))
+    }
+}
+
+/// `P · Q`.
+fn mul2(p: &M2, q: &M2) -> M2 {
+    core::array::from_fn(|i| core::array::from_fn(|j| p[i][0] * q[0][j] + p[i][1] * q[1][j]))
+}
+
+fn transpose2(p: &M2) -> M2 {
+    [[p[0][0], p[1][0]], [p[0][1], p[1][1]]]
+}
+
+/// Eigenvalues `(λmin, λmax)` of a symmetric 2 × 2 matrix (closed form).
+pub fn sym_eig2(s: &M2) -> (f64, f64) {
+    let m = 0.5 * (s[0][0] + s[1][1]);
+    let h = 0.5 * (s[0][0] - s[1][1]);
+    let o = 0.5 * (s[0][1] + s[1][0]);
+    let r = h.hypot(o);
+    (m - r, m + r)
+}
+
+/// Eigenvalues `(re, im)` (`im ≥ 0` for the pair) of a real 2 × 2 matrix.
+pub fn eig2(a: &M2) -> [(f64, f64); 2] {
+    let m = 0.5 * (a[0][0] + a[1][1]);
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let disc = m * m - det;
+    if disc >= 0.0 {
+        let r = disc.sqrt();
+        [(m - r, 0.0), (m + r, 0.0)]
+    } else {
+        let r = (-disc).sqrt();
+        [(m, r), (m, -r)]
+    }
+}
+
+/// `‖D‖₂` of a 2 × 2 matrix.
+fn norm2(d: &M2) -> f64 {
+    sym_eig2(&mul2(&transpose2(d), d)).1.max(0.0).sqrt()
+}
+
+/// `Aⱼ − LⱼC` of every vertex (the continuous-time error dynamics).
+pub fn error_dynamics(d: &DesignFile) -> Vec<M2> {
+    d.vertices
+        .iter()
+        .zip(&d.gains)
+        .map(|(v, l)| {
+            let (a, c, l) = (
+                fixed::<NX, NX>(&v.a),
+                fixed::<NY, NX>(&v.c),
+                fixed::<NX, NY>(l),
+            );
+            core::array::from_fn(|i| core::array::from_fn(|k| a[i][k] - l[i][0] * c[0][k]))
+        })
+        .collect()
+}
+
+/// The frozen `Σ ηⱼ Xⱼ` at `GRID_POINTS` speeds of the design's range,
+/// with the weights of `lpvev_lpv`'s scheduling map: `(vx, η)` pairs.
+fn grid(d: &DesignFile) -> Vec<(f64, Vec<f64>)> {
+    let s = &d.scheduling;
+    let map = s.polytope.map(s.v_min_mps, s.v_max_mps);
+    (0..GRID_POINTS)
+        .filter_map(|k| {
+            let v = s.v_min_mps + (s.v_max_mps - s.v_min_mps) * k as f64 / (GRID_POINTS - 1) as f64;
+            map.weights(&[v]).ok().map(|eta| (v, eta))
+        })
+        .collect()
+}
+
+fn blend2(m: &[M2], eta: &[f64]) -> M2 {
+    let mut out = [[0.0; 2]; 2];
+    for (mj, &e) in m.iter().zip(eta) {
+        for i in 0..2 {
+            for k in 0..2 {
+                out[i][k] += e * mj[i][k];
+            }
+        }
+    }
+    out
+}
+
+/// The largest explicit-Euler step `h` with `|1 + hλ| < 1` for every pole
+/// `λ` of `Aⱼ − LⱼC` at the vertices and of `A(η) − L(η)C` on the grid
+/// (`h < −2 Re λ / |λ|²`), in s; 0 when a pole has `Re λ ≥ 0`.  With the
+/// fastest pole `λ` (the one that fixes it).
+pub fn euler_step_max(d: &DesignFile) -> (f64, (f64, f64)) {
+    let m = error_dynamics(d);
+    let mut mats = m.clone();
+    mats.extend(grid(d).iter().map(|(_, eta)| blend2(&m, eta)));
+    let mut best = (f64::INFINITY, (0.0, 0.0));
+    for a in &mats {
+        for (re, im) in eig2(a) {
+            let h = if re < 0.0 {
+                -2.0 * re / (re * re + im * im)
+            } else {
+                0.0
+            };
+            if h < best.0 {
+                best = (h, (re, im));
+            }
+        }
+    }
+    best
+}
+
+fn vertex_data<const NV: usize>(
+    d: &DesignFile,
+    t: f64,
+) -> Result<ObserverData<f64, NX, NU, NY, NV>, lpvev_rt::RtError> {
+    let a = core::array::from_fn(|j| fixed::<NX, NX>(&d.vertices[j].a));
+    let b = core::array::from_fn(|j| fixed::<NX, NU>(&d.vertices[j].b));
+    let c = core::array::from_fn(|j| fixed::<NY, NX>(&d.vertices[j].c));
+    let l = core::array::from_fn(|j| fixed::<NX, NY>(&d.gains[j]));
+    observer_data(&a, &b, &c, &l, t)
+}
+
+type Vertices = (Vec<M2>, Vec<[[f64; NU]; NX]>, Vec<[[f64; NY]; NX]>);
+
+/// The per-vertex ZOH data of the runtime at the period `t`.
+fn discretise(d: &DesignFile, t: f64) -> Result<Vertices, String> {
+    fn take<const NV: usize>(o: ObserverData<f64, NX, NU, NY, NV>) -> Vertices {
+        (o.a.to_vec(), o.b.to_vec(), o.l.to_vec())
+    }
+    let r = match d.nv() {
+        2 => vertex_data::<2>(d, t).map(take),
+        3 => vertex_data::<3>(d, t).map(take),
+        4 => vertex_data::<4>(d, t).map(take),
+        n => return Err(format!("{n} vertices (expected 2–4)")),
+    };
+    r.map_err(|e| match e {
+        lpvev_rt::RtError::InvalidData => {
+            "the vertex output matrices C differ (the discretised step needs one C)".to_string()
+        }
+        e => format!("the exact discretisation failed ({e})"),
+    })
+}
+
+/// Solves and re-checks the common-`P` LMI for the vertex maps `m`.
+fn certify(m: &[M2]) -> Result<(M2, f64, f64), String> {
+    let to_mat = |a: &M2| Mat::from_fn(2, 2, |i, k| a[i][k]);
+    let solve = || -> Result<M2, lpvev_lmi::LmiError> {
+        let mut lmi = Problem::new();
+        let p = lmi.symmetric("P", 2);
+        let t = lmi.scalar("t");
+        lmi.positive_semidefinite("P ⪰ I", &p.sub(&Expr::identity(2)))?;
+        lmi.positive_semidefinite("t I ⪰ P", &t.times(&Mat::identity(2, 2)).sub(&p))?;
+        for (j, mj) in m.iter().enumerate() {
+            let f = p.congruence(&to_mat(mj)).sub(&p).add(&Expr::identity(2));
+            lmi.negative_semidefinite(&format!("M{j}ᵀ P M{j} − P ⪯ −I"), &f)?;
+        }
+        lmi.minimise(&t)?;
+        let sol = lmi.solve(&Settings::default())?;
+        let pv = sol.value(&p)?;
+        Ok(core::array::from_fn(|i| {
+            core::array::from_fn(|k| pv[(i, k)])
+        }))
+    };
+    let p = solve().map_err(|e| format!("the LMI solver found no P ({e})"))?;
+    let p = [
+        [p[0][0], 0.5 * (p[0][1] + p[1][0])],
+        [0.5 * (p[0][1] + p[1][0]), p[1][1]],
+    ];
+    // A posteriori, independent of the solver: closed-form eigenvalues.
+    let (pmin, pmax) = sym_eig2(&p);
+    if !(pmin > 0.0 && pmin.is_finite() && pmax.is_finite()) {
+        return Err(format!(
+            "the returned P is not positive definite (λmin = {pmin:e})"
+        ));
+    }
+    let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
+    let mut margin = f64::INFINITY;
+    let mut contraction: f64 = 0.0;
+    for (j, mj) in m.iter().enumerate() {
+        let s = mul2(&transpose2(mj), &mul2(&p, mj));
+        let diff = [
+            [s[0][0] - p[0][0], s[0][1] - p[0][1]],
+            [s[1][0] - p[1][0], s[1][1] - p[1][1]],
+        ];
+        let lmax = sym_eig2(&diff).1;
+        if !(lmax < 0.0) {
+            return Err(format!(
+                "the check of vertex {j} fails: λmax(MᵀPM − P) = {lmax:e} is not < 0"
+            ));
+        }
+        margin = margin.min(-lmax / pmax);
+        // Largest root μ of det(S − μP) = 0.
+        let bq = s[0][0] * p[1][1] + s[1][1] * p[0][0] - 2.0 * s[0][1] * p[0][1];
+        let cq = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let disc = (bq * bq - 4.0 * det * cq).max(0.0);
+        let mu = (bq + disc.sqrt()) / (2.0 * det);
+        contraction = contraction.max(mu.max(0.0).sqrt());
+    }
+    Ok((p, margin, contraction))
+}
+
+/// Discretises and certifies at `t`; `Err(reason)` when it cannot run.
+fn at_period(d: &DesignFile, t: f64) -> Result<ObserverAtPeriod, String> {
+    let (ad, bd, ld) = discretise(d, t)?;
+    let c = fixed::<NY, NX>(&d.vertices[0].c);
+    let m: Vec<M2> = ad
+        .iter()
+        .zip(&ld)
+        .map(|(a, l)| {
+            core::array::from_fn(|i| core::array::from_fn(|k| a[i][k] - l[i][0] * c[0][k]))
+        })
+        .collect();
+    let mut radius: f64 = 0.0;
+    for (j, mj) in m.iter().enumerate() {
+        let r = eig2(mj)
+            .iter()
+            .map(|&(re, im)| re.hypot(im))
+            .fold(0.0, f64::max);
+        if !(r < 1.0) {
+            return Err(format!(
+                "vertex {j}'s discretised map has spectral radius {r:.6} ≥ 1 (unstable even when frozen)"
+            ));
+        }
+        radius = radius.max(r);
+    }
+    let (p, lmi_margin, contraction) = certify(&m)?;
+    let cont = error_dynamics(d);
+    // [Bⱼ Lⱼ] (NX × (NU + NY)) and the discretised [Γuⱼ Γyⱼ].
+    let inputs = |b: &[[f64; NU]; NX], l: &[[f64; NY]; NX]| -> [[f64; NU + NY]; NX] {
+        core::array::from_fn(|i| {
+            core::array::from_fn(|k| if k < NU { b[i][k] } else { l[i][k - NU] })
+        })
+    };
+    let bl: Vec<_> = d
+        .vertices
+        .iter()
+        .zip(&d.gains)
+        .map(|(v, l)| inputs(&fixed::<NX, NU>(&v.b), &fixed::<NX, NY>(l)))
+        .collect();
+    let gamma: Vec<_> = bd.iter().zip(&ld).map(|(b, l)| inputs(b, l)).collect();
+    let mut blend_error: f64 = 0.0;
+    let mut input_blend_error: f64 = 0.0;
+    let mut at = d.scheduling.v_min_mps;
+    let grid = grid(d);
+    const N: usize = NX + NU + NY;
+    for (v, eta) in &grid {
+        let f = blend2(&cont, eta);
+        // e^{[[F, [B L]], [0, 0]] T} = [[Φ̄, [Γ̄u Γ̄y]], [0, I]] (Van Loan).
+        let mut g = [[0.0; NU + NY]; NX];
+        for (gj, &e) in bl.iter().zip(eta) {
+            for i in 0..NX {
+                for k in 0..NU + NY {
+                    g[i][k] += e * gj[i][k];
+                }
+            }
+        }
+        let aug = Mat::from_fn(N, N, |i, k| match (i < NX, k < NX) {
+            (true, true) => f[i][k] * t,
+            (true, false) => g[i][k - NX] * t,
+            _ => 0.0,
+        });
+        let exact = lpvev_lpv::lti::expm(&aug);
+        let b = blend2(&m, eta);
+        let diff: M2 = core::array::from_fn(|i| core::array::from_fn(|k| b[i][k] - exact[(i, k)]));
+        let e = norm2(&diff);
+        let mut gb = [[0.0; NU + NY]; NX];
+        for (gj, &w) in gamma.iter().zip(eta) {
+            for i in 0..NX {
+                for k in 0..NU + NY {
+                    gb[i][k] += w * gj[i][k];
+                }
+            }
+        }
+        // ‖D‖₂ of the NX × (NU + NY) difference: √λmax(D Dᵀ).
+        let dg: Vec<Vec<f64>> = (0..NX)
+            .map(|i| {
+                (0..NU + NY)
+                    .map(|k| gb[i][k] - exact[(i, NX + k)])
+                    .collect()
+            })
+            .collect();
+        let ddt: M2 = core::array::from_fn(|i| {
+            core::array::from_fn(|j| (0..NU + NY).map(|k| dg[i][k] * dg[j][k]).sum())
+        });
+        let eg = sym_eig2(&ddt).1.max(0.0).sqrt();
+        if !(e.is_finite() && eg.is_finite()) {
+            return Err(format!("the accuracy sweep is not finite at vx = {v} m/s"));
+        }
+        if e > blend_error {
+            blend_error = e;
+            at = *v;
+        }
+        input_blend_error = input_blend_error.max(eg);
+    }
+    Ok(ObserverAtPeriod {
+        period: t,
+        ad,
+        bd,
+        ld,
+        certificate: PeriodCertificate {
+            p,
+            lmi_margin,
+            contraction,
+            vertex_spectral_radius: radius,
+            blend_error,
+            blend_error_speed_mps: at,
+            input_blend_error,
+            grid_points: grid.len(),
+        },
+    })
+}
+
+/// The observer of `d` discretised at `t`, certified; a design that cannot
+/// run at `t` is refused (exit 2) naming the file, the reason and, when
+/// one of `t/2, t/4, …` certifies, that period.
+pub fn observer_at_period(
+    d: &DesignFile,
+    path: &std::path::Path,
+    t: f64,
+) -> Result<ObserverAtPeriod, CliError> {
+    at_period(d, t).map_err(|reason| {
+        let hint = (1..=SUGGEST_HALVINGS)
+            .map(|k| t / f64::powi(2.0, k as i32))
+            .find(|&s| at_period(d, s).is_ok())
+            .map(|s| format!("the certificate holds at --sample-period {}; run the ECU task at that period or faster, or redesign with slower error poles", show_period(s)))
+            .unwrap_or_else(|| "no period down to 1/1024 of it certifies: redesign the observer (slower error poles)".into());
+        CliError::Input {
+            path: path.to_path_buf(),
+            message: format!(
+                "cannot run at --sample-period {}: no common Lyapunov matrix certifies the per-vertex ZOH step \
+                 (P ≻ 0 with MⱼᵀPMⱼ − P ≺ 0 for every vertex): {reason}; {hint}; nothing written",
+                show_period(t)
+            ),
+        }
+    })
+}
+
+/// How an exported block steps: for the output (`--json` `step`, the text
+/// summary) and, for an observer at `--sample-period`, its discretisation.
+#[derive(Clone, Debug)]
+pub struct ExportStep {
+    /// The `step` object of `--json`.
+    pub json: serde_json::Value,
+    /// One line for the text output.
+    pub summary: String,
+    /// Warnings (also on stderr).
+    pub warnings: Vec<String>,
+    /// The observer discretised at the sample period, when it applies.
+    pub observer: Option<ObserverAtPeriod>,
+}
+
+/// The step of a chapter-1/3 design file (observer or state feedback) at
+/// `period` (`--sample-period`) or, without it, the explicit-Euler step.
+pub fn block_step(
+    d: &DesignFile,
+    path: &std::path::Path,
+    period: Option<f64>,
+) -> Result<ExportStep, CliError> {
+    if d.kind != crate::design_file::BlockKind::Observer {
+        return Ok(ExportStep {
+            json: serde_json::json!({ "form": "static", "sample_period_s": period }),
+            summary: "static state feedback M_z = sat(K(eta) z): nothing integrates, it runs at any sample period".into(),
+            warnings: Vec::new(),
+            observer: None,
+        });
+    }
+    match period {
+        Some(t) => {
+            let o = observer_at_period(d, path, t)?;
+            let c = &o.certificate;
+            Ok(ExportStep {
+                json: serde_json::json!({
+                    "form": "zoh_per_vertex",
+                    "sample_period_s": t,
+                    "certificate": c.json(),
+                }),
+                summary: format!(
+                    "observer step at {}: exact ZOH per vertex, blended; certified for any weights \
+                     (common P, margin {:.3e}, contraction {:.4} per step); \
+                     largest blend error {:.3e} at vx = {:.3} m/s over {} speeds",
+                    show_period(t),
+                    c.lmi_margin,
+                    c.contraction,
+                    c.blend_error,
+                    c.blend_error_speed_mps,
+                    c.grid_points
+                ),
+                warnings: Vec::new(),
+                observer: Some(o),
+            })
+        }
+        None => {
+            let (h, (re, im)) = euler_step_max(d);
+            let mut warnings = Vec::new();
+            if !(h > ASSUMED_EULER_STEP) {
+                warnings.push(format!(
+                    "the exported explicit-Euler observer step diverges at h = {} (the step lpvev simulate and replay use): \
+                     the error pole {re:.1}{}{:.1}i 1/s needs h < {h:.3e} s; export with --sample-period PERIOD \
+                     (the ECU task's period) for an exact, certified step",
+                    show_period(ASSUMED_EULER_STEP),
+                    if im < 0.0 { "-" } else { "+" },
+                    im.abs()
+                ));
+            }
+            Ok(ExportStep {
+                json: serde_json::json!({
+                    "form": "euler",
+                    "assumed_step_s": ASSUMED_EULER_STEP,
+                    "euler_step_max_s": h,
+                    "fastest_pole": [re, im],
+                }),
+                summary: format!(
+                    "observer step: explicit Euler, lpvev_observer_step(…, h, …) with the caller's h \
+                     (assumed {} as in lpvev simulate/replay); stable only for h < {h:.3e} s; \
+                     for an ECU task use --sample-period",
+                    show_period(ASSUMED_EULER_STEP)
+                ),
+                warnings,
+                observer: None,
+            })
+        }
+    }
+}
+
+/// Whether `--sample-period` applies to a chapter-2, 4–7 design; refuses
+/// (exit 2, naming the file and the reason) where it cannot.
+pub fn book_step(
+    d: &crate::design_file::BookDesignFile,
+    path: &std::path::Path,
+    period: Option<f64>,
+) -> Result<ExportStep, CliError> {
+    let refuse = |why: String| CliError::Input {
+        path: path.to_path_buf(),
+        message: format!(
+            "--sample-period does not apply to a {} design: {why}; nothing written",
+            d.recipe
+        ),
+    };
+    let ok = |form: &str, summary: String| ExportStep {
+        json: serde_json::json!({ "form": form, "sample_period_s": period }),
+        summary,
+        warnings: Vec::new(),
+        observer: None,
+    };
+    Ok(match (d.recipe.as_str(), period) {
+        ("sliding_mode_observer", Some(_)) => return Err(refuse(
+            "its step lpvev_smo_step integrates the switching injection with a linearly implicit step of \
+             length h, which has no exact discretisation at a long period; export without \
+             --sample-period and call lpvev_smo_step with h <= 1 ms (several substeps per ECU task)"
+                .into(),
+        )),
+        ("sliding_mode_observer", None) => ok(
+            "linearly_implicit",
+            "sliding-mode observer step: linearly implicit, lpvev_smo_step(…, h, …) with the caller's h (lpvev simulate and replay use 1 ms)".into(),
+        ),
+        ("fault_detector", Some(_)) => return Err(refuse(
+            "its export writes the vertex data and the gain L(eta) = G2(eta)^-1 Lt(eta) but no state step \
+             (the gain is rational in eta, so there is no per-vertex observer to discretise); discretise the \
+             frozen detector at every sample on the target (exact ZOH: lpvev_rt::output_feedback::zoh) and \
+             export without --sample-period"
+                .into(),
+        )),
+        ("fault_detector", None) => ok(
+            "none",
+            "fault detector: constants and gain only, the state propagation (exact ZOH at the ECU's period) is left to the target".into(),
+        ),
+        ("output_feedback", _) => ok(
+            "zoh_frozen",
+            "dynamic output feedback: runs at its own period, lpvev_rt::output_feedback discretises the frozen controller exactly (ZOH) at every step (Rust: controller(period))".into(),
+        ),
+        ("delayed_feedback", Some(t)) if t > lpvev_apps::ch6::scenario::SAMPLE_PERIOD => {
+            return Err(refuse(format!(
+                "its delay margin tau_max was verified with the state sampled every {}; a sample period of {} \
+                 holds the input longer, a delay the certificate does not cover; run the gain at {} or faster",
+                show_period(lpvev_apps::ch6::scenario::SAMPLE_PERIOD),
+                show_period(t),
+                show_period(lpvev_apps::ch6::scenario::SAMPLE_PERIOD)
+            )))
+        }
+        ("delayed_feedback", _) => ok(
+            "static",
+            format!(
+                "static gain delta_f = sat(K x): nothing integrates; sampled every {} or faster, as the delay margin was verified",
+                show_period(lpvev_apps::ch6::scenario::SAMPLE_PERIOD)
+            ),
+        ),
+        (_, _) => ok(
+            "static",
+            "static yaw-moment law: nothing integrates, it runs at any sample period".into(),
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_period_units() {
+        assert_eq!(parse_sample_period("10ms").unwrap(), 0.01);
+        assert_eq!(parse_sample_period("10 ms").unwrap(), 0.01);
+        assert_eq!(parse_sample_period("0.02").unwrap(), 0.02);
+        assert_eq!(parse_sample_period("0.5 s").unwrap(), 0.5);
+        for bad in ["0", "-1ms", "10 Hz", "fast", "inf", "NaN ms"] {
+            let e = parse_sample_period(bad).unwrap_err();
+            assert_eq!(e.exit_code(), 2);
+            assert!(e.to_string().contains("--sample-period"), "{e}");
+        }
+    }
+
+    #[test]
+    fn closed_form_eigenvalues() {
+        // diag(1, 3) rotated by 30°: eigenvalues 1 and 3.
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let q = [[c, -s], [s, c]];
+        let d = [[1.0, 0.0], [0.0, 3.0]];
+        let a = mul2(&mul2(&q, &d), &transpose2(&q));
+        let (lo, hi) = sym_eig2(&a);
+        assert!((lo - 1.0).abs() < 1e-14 && (hi - 3.0).abs() < 1e-14);
+        // [[0, −2], [2, 0]] has ±2i; a Jordan-free real pair −1, −4.
+        assert_eq!(eig2(&[[0.0, -2.0], [2.0, 0.0]]), [(0.0, 2.0), (0.0, -2.0)]);
+        let e = eig2(&[[-1.0, 5.0], [0.0, -4.0]]);
+        assert!((e[0].0 + 4.0).abs() < 1e-15 && (e[1].0 + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_lmi_certifies_a_common_p_and_refuses_when_none_exists() {
+        // Two stable maps with a common P = I (both contractions): holds.
+        let m = [[[0.5, 0.3], [-0.3, 0.5]], [[0.2, 0.0], [0.1, 0.6]]];
+        let (p, margin, rho) = certify(&m).unwrap();
+        assert!(margin > 0.0 && rho < 1.0, "{margin} {rho}");
+        for mj in &m {
+            let s = mul2(&transpose2(mj), &mul2(&p, mj));
+            let diff = [
+                [s[0][0] - p[0][0], s[0][1] - p[0][1]],
+                [s[1][0] - p[1][0], s[1][1] - p[1][1]],
+            ];
+            assert!(sym_eig2(&diff).1 < 0.0);
+        }
+        // Each map is nilpotent (spectral radius 0), but M₁M₂ = [[4, 0],
+        // [0, 0]] has radius 4 > 1: switching between them diverges, so no
+        // common P can exist.
+        let m = [[[0.0, 2.0], [0.0, 0.0]], [[0.0, 0.0], [2.0, 0.0]]];
+        assert!(certify(&m).is_err());
+    }
+}
