@@ -482,6 +482,7 @@ pub fn run(
     c: Option<&Path>,
     rust: Option<&Path>,
     sample_period: Option<&str>,
+    max_blend_error: Option<f64>,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
@@ -493,9 +494,23 @@ pub fn run(
     let period = sample_period
         .map(crate::export_period::parse_sample_period)
         .transpose()?;
+    let max_blend_error = match max_blend_error {
+        Some(e) if !(e.is_finite() && e > 0.0) => {
+            return Err(CliError::Usage(format!(
+                "--max-blend-error {e}: must be finite and > 0"
+            )))
+        }
+        Some(_) if period.is_none() => {
+            return Err(CliError::Usage(
+                "--max-blend-error applies only with --sample-period".into(),
+            ))
+        }
+        Some(e) => e,
+        None => crate::export_period::DEFAULT_MAX_BLEND_ERROR,
+    };
     let (header, module, step) = match AnyDesign::read(design)? {
         AnyDesign::Block(d) => {
-            let step = crate::export_period::block_step(&d, design, period)?;
+            let step = crate::export_period::block_step(&d, design, period, max_blend_error)?;
             let o = step.observer.as_ref();
             (c_header(&d, o), rust_module(&d, o), step)
         }

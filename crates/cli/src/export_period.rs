@@ -39,6 +39,10 @@ pub const ASSUMED_EULER_STEP: f64 = 1e-3;
 /// Frozen speeds of the accuracy sweep.
 pub const GRID_POINTS: usize = 1001;
 
+/// The default of `--max-blend-error`: the largest accepted
+/// `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C)T}‖₂` over the speed grid.
+pub const DEFAULT_MAX_BLEND_ERROR: f64 = 0.1;
+
 /// Halvings of the period tried to suggest one that certifies.
 const SUGGEST_HALVINGS: usize = 10;
 
@@ -310,7 +314,7 @@ fn certify(m: &[M2]) -> Result<(M2, f64, f64), String> {
 }
 
 /// Discretises and certifies at `t`; `Err(reason)` when it cannot run.
-fn at_period(d: &DesignFile, t: f64) -> Result<ObserverAtPeriod, String> {
+fn at_period(d: &DesignFile, t: f64, max_blend_error: f64) -> Result<ObserverAtPeriod, String> {
     let (ad, bd, ld) = discretise(d, t)?;
     let c = fixed::<NY, NX>(&d.vertices[0].c);
     let m: Vec<M2> = ad
@@ -333,7 +337,12 @@ fn at_period(d: &DesignFile, t: f64) -> Result<ObserverAtPeriod, String> {
         }
         radius = radius.max(r);
     }
-    let (p, lmi_margin, contraction) = certify(&m)?;
+    let (p, lmi_margin, contraction) = certify(&m).map_err(|e| {
+        format!(
+            "no common Lyapunov matrix P ≻ 0 with MⱼᵀPMⱼ − P ≺ 0 for every vertex map Mⱼ, \
+             so a time-varying blend of them may diverge: {e}"
+        )
+    })?;
     let cont = error_dynamics(d);
     // [Bⱼ Lⱼ] (NX × (NU + NY)) and the discretised [Γuⱼ Γyⱼ].
     let inputs = |b: &[[f64; NU]; NX], l: &[[f64; NY]; NX]| -> [[f64; NU + NY]; NX] {
@@ -402,6 +411,13 @@ fn at_period(d: &DesignFile, t: f64) -> Result<ObserverAtPeriod, String> {
         }
         input_blend_error = input_blend_error.max(eg);
     }
+    if !(blend_error <= max_blend_error) {
+        return Err(format!(
+            "the blend of the vertex ZOHs is too far from the exact ZOH of the frozen observer: \
+             ‖Σ ηⱼ Mⱼ − e^{{(A(η) − L(η)C)T}}‖₂ = {blend_error:.3e} at vx = {at:.3} m/s exceeds \
+             --max-blend-error {max_blend_error}"
+        ));
+    }
     Ok(ObserverAtPeriod {
         period: t,
         ad,
@@ -427,18 +443,18 @@ pub fn observer_at_period(
     d: &DesignFile,
     path: &std::path::Path,
     t: f64,
+    max_blend_error: f64,
 ) -> Result<ObserverAtPeriod, CliError> {
-    at_period(d, t).map_err(|reason| {
+    at_period(d, t, max_blend_error).map_err(|reason| {
         let hint = (1..=SUGGEST_HALVINGS)
             .map(|k| t / f64::powi(2.0, k as i32))
-            .find(|&s| at_period(d, s).is_ok())
+            .find(|&s| at_period(d, s, max_blend_error).is_ok())
             .map(|s| format!("the certificate holds at --sample-period {}; run the ECU task at that period or faster, or redesign with slower error poles", show_period(s)))
             .unwrap_or_else(|| "no period down to 1/1024 of it certifies: redesign the observer (slower error poles)".into());
         CliError::Input {
             path: path.to_path_buf(),
             message: format!(
-                "cannot run at --sample-period {}: no common Lyapunov matrix certifies the per-vertex ZOH step \
-                 (P ≻ 0 with MⱼᵀPMⱼ − P ≺ 0 for every vertex): {reason}; {hint}; nothing written",
+                "cannot run at --sample-period {}: {reason}; {hint}; nothing written",
                 show_period(t)
             ),
         }
@@ -465,6 +481,7 @@ pub fn block_step(
     d: &DesignFile,
     path: &std::path::Path,
     period: Option<f64>,
+    max_blend_error: f64,
 ) -> Result<ExportStep, CliError> {
     if d.kind != crate::design_file::BlockKind::Observer {
         return Ok(ExportStep {
@@ -476,12 +493,13 @@ pub fn block_step(
     }
     match period {
         Some(t) => {
-            let o = observer_at_period(d, path, t)?;
+            let o = observer_at_period(d, path, t, max_blend_error)?;
             let c = &o.certificate;
             Ok(ExportStep {
                 json: serde_json::json!({
                     "form": "zoh_per_vertex",
                     "sample_period_s": t,
+                    "max_blend_error": max_blend_error,
                     "certificate": c.json(),
                 }),
                 summary: format!(

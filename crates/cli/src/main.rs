@@ -178,6 +178,11 @@ enum Command {
         /// observer is discretised exactly per vertex at it and certified.
         #[arg(long, value_name = "PERIOD")]
         sample_period: Option<String>,
+        /// With --sample-period: the largest accepted error of the blended
+        /// vertex step against the exact step of the frozen observer
+        /// (spectral norm over the speed range; default 0.1).
+        #[arg(long, value_name = "E")]
+        max_blend_error: Option<f64>,
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
@@ -267,12 +272,14 @@ fn main() -> ExitCode {
             c,
             rust,
             sample_period,
+            max_blend_error,
             json,
         } => export::run(
             &design,
             c.as_deref(),
             rust.as_deref(),
             sample_period.as_deref(),
+            max_blend_error,
             json,
             cli.quiet,
         ),

@@ -20,8 +20,10 @@
 //! * the Rust module (`observer_discrete()` with the exported constants,
 //!   and `observer_at(SAMPLE_PERIOD)` discretising at start-up) gives the
 //!   same numbers as the C header, bit for bit;
-//! * a period whose certificate fails is refused (exit 2, the reason, a
-//!   period that works, nothing written), as is a malformed period.
+//! * a period at which the vertex blend is inaccurate (the blend error,
+//!   recomputed here with `lpvev_lpv`'s exponential, above
+//!   `--max-blend-error`) is refused: exit 2, the reason, a period that
+//!   works (checked), nothing written; as is a malformed period.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -69,7 +71,17 @@ impl Observer {
             d["scheduling"]["v_min_mps"].as_f64().unwrap(),
             d["scheduling"]["v_max_mps"].as_f64().unwrap(),
         );
-        assert_eq!(d["scheduling"]["polytope"], "chord");
+        let map = match d["scheduling"]["polytope"].as_str().unwrap() {
+            "chord" => lpvev_lpv::SchedulingMap::InverseSpeedTriangle {
+                v_min: lo,
+                v_max: hi,
+            },
+            "taylor" => lpvev_lpv::SchedulingMap::Taylor {
+                v_min: lo,
+                v_max: hi,
+            },
+            p => panic!("polytope {p}"),
+        };
         Observer {
             a: vs.iter().map(|v| m2(&v["a"])).collect(),
             b: vs.iter().map(|v| m2(&v["b"])).collect(),
@@ -431,8 +443,132 @@ fn exported_step_at_100_hz_follows_the_continuous_observer() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `max over the grid of ‖Σ ηⱼ e^{(Aⱼ − LⱼC)T} − e^{(A(η) − L(η)C)T}‖₂`,
+/// with the exponentials of `lpvev_lpv` (not the runtime's ZOH).
+fn blend_error(obs: &Observer, t: f64) -> f64 {
+    let expm = |m: &M2| {
+        let e = lpvev_lpv::lti::expm(&faer::Mat::from_fn(2, 2, |i, k| m[i][k] * t));
+        [[e[(0, 0)], e[(0, 1)]], [e[(1, 0)], e[(1, 1)]]]
+    };
+    let f = |j: usize| -> M2 {
+        core::array::from_fn(|i| core::array::from_fn(|k| obs.a[j][i][k] - obs.l[j][i] * obs.c[k]))
+    };
+    let phi: Vec<M2> = (0..obs.a.len()).map(|j| expm(&f(j))).collect();
+    let (lo, hi) = obs.range;
+    (0..=400)
+        .map(|k| {
+            let v = lo + (hi - lo) * k as f64 / 400.0;
+            let eta = obs.map.weights(&[v]).unwrap();
+            let mut fb = [[0.0; 2]; 2];
+            let mut pb = [[0.0; 2]; 2];
+            for (j, &e) in eta.iter().enumerate() {
+                for i in 0..2 {
+                    for c in 0..2 {
+                        fb[i][c] += e * f(j)[i][c];
+                        pb[i][c] += e * phi[j][i][c];
+                    }
+                }
+            }
+            let ex = expm(&fb);
+            let d: M2 = core::array::from_fn(|i| core::array::from_fn(|c| pb[i][c] - ex[i][c]));
+            // ‖D‖₂ = √λmax(DᵀD), 2 × 2 by hand.
+            let g = [
+                [
+                    d[0][0] * d[0][0] + d[1][0] * d[1][0],
+                    d[0][0] * d[0][1] + d[1][0] * d[1][1],
+                ],
+                [
+                    d[0][0] * d[0][1] + d[1][0] * d[1][1],
+                    d[0][1] * d[0][1] + d[1][1] * d[1][1],
+                ],
+            ];
+            let m = 0.5 * (g[0][0] + g[1][1]);
+            (m + (0.5 * (g[0][0] - g[1][1])).hypot(g[0][1])).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn export_refuses_a_period_it_cannot_certify_and_a_bad_period() {
+fn export_refuses_a_period_whose_blend_is_inaccurate() {
+    // A chapter-1 observer on the two-vertex Taylor polytope over 3–200
+    // km/h: its vertex exponentials blend poorly at 10 ms.
+    let dir = scratch("inaccurate");
+    let spec = std::fs::read_to_string(example("ch1_observer.toml"))
+        .unwrap()
+        .replace("polytope = \"chord\"", "polytope = \"taylor\" #")
+        .replace("v_min = \"10 km/h\"", "v_min = \"3 km/h\"")
+        .replace("v_max = \"60 km/h\"", "v_max = \"200 km/h\"");
+    assert!(spec.contains("\"taylor\""));
+    std::fs::write(dir.join("spec.toml"), spec).unwrap();
+    let design = dir.join("design.json");
+    ok(&lpvev(&[
+        "design",
+        &s(&dir.join("spec.toml")),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    let obs = Observer::of(&json(&design));
+    let header = dir.join("design.h");
+    let module = dir.join("design.rs");
+    let o = lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&header),
+        "--rust",
+        &s(&module),
+        "--sample-period",
+        "10ms",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&s(&design))
+            && err.contains("cannot run at --sample-period 10 ms")
+            && err.contains("--max-blend-error 0.1"),
+        "{err}"
+    );
+    assert!(!header.exists() && !module.exists());
+    // Justified: the blend error at 10 ms, computed here, exceeds 0.1.
+    let e10 = blend_error(&obs, 0.01);
+    assert!(e10 > 0.1, "{e10}");
+    // The period it proposes works, and its blend error is within 0.1.
+    let k = err
+        .find("holds at --sample-period ")
+        .expect("a proposed period")
+        + 25;
+    let ms: f64 = err[k..].split(' ').next().unwrap().parse().unwrap();
+    assert!(ms < 10.0);
+    assert!(blend_error(&obs, ms * 1e-3) <= 0.1 * 1.01);
+    ok(&lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&header),
+        "--sample-period",
+        &format!("{ms} ms"),
+        "--quiet",
+    ]));
+    assert!(header.exists());
+    // A looser tolerance accepts 10 ms.
+    std::fs::remove_file(&header).unwrap();
+    ok(&lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&header),
+        "--sample-period",
+        "10ms",
+        "--max-blend-error",
+        "0.5",
+        "--quiet",
+    ]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn export_refuses_a_malformed_period() {
     let dir = scratch("refuse");
     let design = dir.join("design.json");
     ok(&lpvev(&[
