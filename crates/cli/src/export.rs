@@ -12,6 +12,13 @@
 //!   so a C build without FMA contraction reproduces the Rust step.
 //! * `--rust`: a module with the same constants as Rust arrays and
 //!   constructors of the `lpvev-rt` blocks (`eta`, `observer` or `feedback`).
+//! * `--sample-period T` (observer designs): the observer step at the
+//!   ECU's period instead of explicit Euler, the exact ZOH of every vertex
+//!   observer blended online, certified for any weights by a common
+//!   Lyapunov matrix and checked for accuracy; refused (exit 2) when that
+//!   fails ([`crate::export_period`], `crates/cli/SPECS.md`, "ECU sample
+//!   period").  Without it the header states the design's largest stable
+//!   Euler step and export warns when 1 ms is not.
 //!
 //! A `fault_detector` design exports its vertex data, gains and scheduling
 //! constants ([`crate::export_detector`]), an `output_feedback` design its

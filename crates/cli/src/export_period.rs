@@ -23,6 +23,9 @@
 //! [`euler_step_max`] gives the largest stable Euler step of the design's
 //! poles, and export warns when it is below [`ASSUMED_EULER_STEP`].
 
+// Index loops read like the matrix formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use faer::Mat;
 use lpvev_lmi::{Expr, Problem, Settings};
 use lpvev_rt::discretise::observer_data;
@@ -297,7 +300,7 @@ fn certify(m: &[M2]) -> Result<(M2, f64, f64), String> {
             [s[1][0] - p[1][0], s[1][1] - p[1][1]],
         ];
         let lmax = sym_eig2(&diff).1;
-        if !(lmax < 0.0) {
+        if lmax.is_nan() || lmax >= 0.0 {
             return Err(format!(
                 "the check of vertex {j} fails: λmax(MᵀPM − P) = {lmax:e} is not < 0"
             ));
@@ -330,7 +333,7 @@ fn at_period(d: &DesignFile, t: f64, max_blend_error: f64) -> Result<ObserverAtP
             .iter()
             .map(|&(re, im)| re.hypot(im))
             .fold(0.0, f64::max);
-        if !(r < 1.0) {
+        if r.is_nan() || r >= 1.0 {
             return Err(format!(
                 "vertex {j}'s discretised map has spectral radius {r:.6} ≥ 1 (unstable even when frozen)"
             ));
@@ -411,7 +414,7 @@ fn at_period(d: &DesignFile, t: f64, max_blend_error: f64) -> Result<ObserverAtP
         }
         input_blend_error = input_blend_error.max(eg);
     }
-    if !(blend_error <= max_blend_error) {
+    if blend_error.is_nan() || blend_error > max_blend_error {
         return Err(format!(
             "the blend of the vertex ZOHs is too far from the exact ZOH of the frozen observer: \
              ‖Σ ηⱼ Mⱼ − e^{{(A(η) − L(η)C)T}}‖₂ = {blend_error:.3e} at vx = {at:.3} m/s exceeds \
@@ -520,7 +523,7 @@ pub fn block_step(
         None => {
             let (h, (re, im)) = euler_step_max(d);
             let mut warnings = Vec::new();
-            if !(h > ASSUMED_EULER_STEP) {
+            if h.is_nan() || h <= ASSUMED_EULER_STEP {
                 warnings.push(format!(
                     "the exported explicit-Euler observer step diverges at h = {} (the step lpvev simulate and replay use): \
                      the error pole {re:.1}{}{:.1}i 1/s needs h < {h:.3e} s; export with --sample-period PERIOD \

@@ -9,7 +9,7 @@
 //!   continuous-time observer's estimate on the same log: the observer
 //!   `x̂̇ = A(η)x̂ + B(η)u + L(η)(y − Cx̂)` with the held inputs integrated
 //!   here by RK4 at 0.1 ms from the design file's vertex matrices, with
-//!   the weights of `lpvev_lpv`'s `SchedulingMap::InverseSpeedTriangle`;
+//!   the weights of `lpvev_lpv`'s `SchedulingMap` (`InverseSpeedTriangle`);
 //!   the bound: with `e = x̂ − x̂_ref`, `e⁺ = M(η)e + d`, `‖M(η)e‖_P ≤ ρ‖e‖_P`
 //!   (the certificate's contraction ρ), and the defect
 //!   `‖d‖₂ ≤ ε_Φ‖x̂_ref‖ + ε_Γ‖(u, y)‖` (the reported blend errors), so
@@ -24,6 +24,9 @@
 //!   recomputed here with `lpvev_lpv`'s exponential, above
 //!   `--max-blend-error`) is refused: exit 2, the reason, a period that
 //!   works (checked), nothing written; as is a malformed period.
+
+// Index loops read like the matrix formulas they implement.
+#![allow(clippy::needless_range_loop)]
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -95,10 +98,7 @@ impl Observer {
                     [r[0][0], r[1][0]]
                 })
                 .collect(),
-            map: lpvev_lpv::SchedulingMap::InverseSpeedTriangle {
-                v_min: lo,
-                v_max: hi,
-            },
+            map,
             range: (lo, hi),
         }
     }
@@ -579,15 +579,9 @@ fn export_refuses_a_malformed_period() {
         "--quiet",
     ]));
     let header = dir.join("design.h");
-    for bad in ["10 Hz", "0", "-5ms", "soon"] {
-        let o = lpvev(&[
-            "export",
-            &s(&design),
-            "--c",
-            &s(&header),
-            "--sample-period",
-            bad,
-        ]);
+    for bad in ["10 Hz", "0", "-5ms", "soon", "inf"] {
+        let arg = format!("--sample-period={bad}");
+        let o = lpvev(&["export", &s(&design), "--c", &s(&header), &arg]);
         assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
         assert!(stderr(&o).contains("--sample-period"), "{}", stderr(&o));
         assert!(!header.exists());
