@@ -263,34 +263,22 @@ fn recorded_log(dir: &Path, design: &Path) -> Vec<[f64; 4]> {
     out
 }
 
-#[test]
-fn exported_step_at_100_hz_follows_the_continuous_observer() {
-    let dir = scratch("period");
-    let design = dir.join("design.json");
-    ok(&lpvev(&[
-        "design",
-        &example("ch1_observer.toml"),
-        "-o",
-        &s(&design),
-        "--quiet",
-    ]));
-    let d = json(&design);
-    let obs = Observer::of(&d);
-    let log = recorded_log(&dir, &design);
-    assert!(log.len() > 5000, "{} rows", log.len());
-    let (vmin, vmax) = log
-        .iter()
-        .fold((f64::MAX, 0.0f64), |(a, b), r| (a.min(r[0]), b.max(r[0])));
-    assert!(
-        vmin < 4.0 && vmax > 8.5,
-        "the speed sweeps the range: {vmin}..{vmax}"
-    );
-
+/// Exports `design` at 10 ms, runs its C step on `log` and checks it
+/// against the continuous-time observer (RK4, `substeps` per row) within
+/// the derived bound and 2 % of the signal; the C input, the C output
+/// rows and the largest `‖x̂_ref‖`.  `None` without a C compiler.
+fn zoh_at_100_hz(
+    dir: &Path,
+    design: &Path,
+    log: &[[f64; 4]],
+    substeps: usize,
+) -> Option<(String, Vec<Vec<f64>>, f64)> {
+    let obs = Observer::of(&json(design));
     // The reference: the continuous-time observer on the held inputs.
     let mut x = [0.0; 2];
     let mut reference = Vec::new();
     for r in &log {
-        x = obs.rk4(r[0], x, &[r[1], r[2]], r[3], 0.01, 100);
+        x = obs.rk4(r[0], x, &[r[1], r[2]], r[3], 0.01, substeps);
         reference.push(x);
     }
 
@@ -338,7 +326,7 @@ fn exported_step_at_100_hz_follows_the_continuous_observer() {
     );
     let Some(cc) = find_tool("cc") else {
         eprintln!("SKIPPED: no `cc` on PATH, the exported C step was not run");
-        return;
+        return None;
     };
     std::fs::write(dir.join("driver.c"), DRIVER).unwrap();
     let input: String = log
@@ -364,8 +352,9 @@ fn exported_step_at_100_hz_follows_the_continuous_observer() {
     // 1.05: the grid of 1001 speeds samples a smooth error; RK4 adds ~1e-12.
     let bound = 1.05 * (pmax / pmin).sqrt() * dmax / (1.0 - rho) + 1e-9;
     eprintln!(
-        "ZOH export at 100 Hz vs continuous observer: max error {emax:e}, bound {bound:e}, \
+        "{}: ZOH export at 100 Hz vs continuous observer: max error {emax:e}, bound {bound:e}, \
          max |x_ref| {sig:e}, relative {:e}; rho {rho}, eps_phi {eps_phi:e}, eps_gamma {eps_gamma:e}, kappa(P) {}",
+        design.display(),
         emax / sig,
         pmax / pmin
     );
@@ -375,6 +364,39 @@ fn exported_step_at_100_hz_follows_the_continuous_observer() {
     );
     assert!(emax <= 0.02 * sig, "error {emax:e} vs signal {sig:e}");
     assert!(sig > 1e-2, "the drive excites the observer: {sig}");
+    Some((input, c_out, sig))
+}
+
+#[test]
+fn exported_step_at_100_hz_follows_the_continuous_observer() {
+    let dir = scratch("period");
+    let design = dir.join("design.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch1_observer.toml"),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    let log = recorded_log(&dir, &design);
+    assert!(log.len() > 5000, "{} rows", log.len());
+    let (vmin, vmax) = log
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), r| (a.min(r[0]), b.max(r[0])));
+    assert!(
+        vmin < 4.0 && vmax > 8.5,
+        "the speed sweeps the range: {vmin}..{vmax}"
+    );
+
+    let Some((input, c_out, sig)) = zoh_at_100_hz(&dir, &design, &log, 100) else {
+        return;
+    };
+    let header = dir.join("design.h");
+    let module = dir.join("design.rs");
+    let Some(cc) = find_tool("cc") else {
+        return;
+    };
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
 
     // Today's Euler step at 10 ms on the same log diverges.
     let euler_h = dir.join("euler.h");
@@ -586,5 +608,76 @@ fn export_refuses_a_malformed_period() {
         assert!(stderr(&o).contains("--sample-period"), "{}", stderr(&o));
         assert!(!header.exists());
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fast_chapter_3_disk_design_runs_at_100_hz_and_warns_without_a_period() {
+    // The chapter-3 example with its pole disk moved to centre −20 000,
+    // radius 20 000 1/s: error poles near −31 000 1/s, far beyond any
+    // explicit-Euler step of an ECU task.
+    let dir = scratch("fast");
+    let slow = dir.join("ch1.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch1_observer.toml"),
+        "-o",
+        &s(&slow),
+        "--quiet",
+    ]));
+    let log = recorded_log(&dir, &slow);
+    let spec = std::fs::read_to_string(example("ch3_finite_frequency_observer.toml"))
+        .unwrap()
+        .replace("disk_center = -500.0", "disk_center = -20000.0")
+        .replace("disk_radius = 500.0", "disk_radius = 20000.0");
+    std::fs::write(dir.join("fast.toml"), spec).unwrap();
+    let design = dir.join("design.json");
+    ok(&lpvev(&[
+        "design",
+        &s(&dir.join("fast.toml")),
+        "-o",
+        &s(&design),
+        "--quiet",
+    ]));
+    // Without --sample-period: a warning naming the file, and the Euler
+    // bound h < −2 Re λ/|λ|², at most the one of the vertex poles computed
+    // here (the grid may find a faster frozen pole).
+    let header = dir.join("euler.h");
+    let o = lpvev(&["export", &s(&design), "--c", &s(&header), "--json"]);
+    ok(&o);
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning: ")
+            && err.contains(&s(&design))
+            && err.contains("diverges at h = 1 ms"),
+        "{err}"
+    );
+    let out: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let h_max = out["step"]["euler_step_max_s"].as_f64().unwrap();
+    let obs = Observer::of(&json(&design));
+    let mut h_vertex = f64::INFINITY;
+    for j in 0..obs.a.len() {
+        let f: M2 = core::array::from_fn(|i| {
+            core::array::from_fn(|k| obs.a[j][i][k] - obs.l[j][i] * obs.c[k])
+        });
+        let (tr, det) = (f[0][0] + f[1][1], f[0][0] * f[1][1] - f[0][1] * f[1][0]);
+        let disc = tr * tr / 4.0 - det;
+        let poles = if disc >= 0.0 {
+            vec![(tr / 2.0 - disc.sqrt(), 0.0), (tr / 2.0 + disc.sqrt(), 0.0)]
+        } else {
+            vec![(tr / 2.0, (-disc).sqrt())]
+        };
+        for (re, im) in poles {
+            h_vertex = h_vertex.min(-2.0 * re / (re * re + im * im));
+        }
+    }
+    assert!(
+        h_max <= h_vertex * (1.0 + 1e-9) && h_max > 0.5 * h_vertex,
+        "{h_max} vs {h_vertex}"
+    );
+    assert!(h_max < 1e-4, "{h_max}");
+    // At 10 ms: certified, and the C step follows the continuous observer
+    // (RK4 at 10 µs, |hλ| ≈ 0.3).
+    let _ = zoh_at_100_hz(&dir, &design, &log, 1000);
     let _ = std::fs::remove_dir_all(&dir);
 }

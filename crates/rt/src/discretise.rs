@@ -23,7 +23,7 @@
 //! matrices need not be stable.  `lpvev export --sample-period` therefore
 //! certifies the vertex maps with a common quadratic Lyapunov function and
 //! reports the blending error over a grid of speeds (`crates/cli/SPECS.md`,
-//! "ECU sample period"); an ECU integrator discretising at start-up with
+//! "ECU sample period"); an ECU application discretising at start-up with
 //! this module should do the same check offline for its period.
 //!
 //! ```
