@@ -91,7 +91,7 @@ enum Command {
     Reproduce {
         /// `all`, `list`, or the name of one experiment (see `list`).
         what: String,
-        /// Folder the reports are written to (replaced as a whole).
+        /// Folder the reports are written to (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long, default_value = "report")]
         out: PathBuf,
         /// Fewer seeds and shorter sweeps (same acceptance checks).
@@ -126,7 +126,7 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -149,7 +149,7 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -197,7 +197,7 @@ enum Command {
         /// Run only shard i of N (cases k with k mod N = i − 1).
         #[arg(long)]
         shard: Option<campaign::Shard>,
-        /// The output folder (replaced as a whole).
+        /// The output folder (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the summary as one JSON object.
@@ -220,6 +220,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output_dir::install_signal_cleanup();
     let result = match cli.command {
         Command::Sdp {
             file,

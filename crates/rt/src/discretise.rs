@@ -166,12 +166,14 @@ mod tests {
 
     /// A chapter-1-like vertex pair (β-error pole slow, r-error pole near
     /// −900 1/s), `C = [0 1]`.
-    fn vertices() -> (
+    type Vertices = (
         [Mat<f64, 2, 2>; 2],
         [Mat<f64, 2, 2>; 2],
         [Mat<f64, 1, 2>; 2],
         [Mat<f64, 2, 1>; 2],
-    ) {
+    );
+
+    fn vertices() -> Vertices {
         (
             [[[-9.2, -0.98], [6.1, -9.1]], [[-55.4, -0.31], [6.1, -54.8]]],
             [[[0.0, 2.1], [1e-3, 40.0]], [[0.0, 1.3], [1e-3, 25.0]]],
