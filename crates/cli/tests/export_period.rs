@@ -277,7 +277,7 @@ fn zoh_at_100_hz(
     // The reference: the continuous-time observer on the held inputs.
     let mut x = [0.0; 2];
     let mut reference = Vec::new();
-    for r in &log {
+    for r in log {
         x = obs.rk4(r[0], x, &[r[1], r[2]], r[3], 0.01, substeps);
         reference.push(x);
     }
@@ -342,7 +342,7 @@ fn zoh_at_100_hz(
     let mut sig: f64 = 0.0;
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let mut prev = [0.0; 2];
-    for ((c, x), r) in c_out.iter().zip(&reference).zip(&log) {
+    for ((c, x), r) in c_out.iter().zip(&reference).zip(log) {
         assert_eq!(c[0], 0.0, "the step succeeded");
         dmax = dmax.max(eps_phi * norm(&prev) + eps_gamma * norm(&[r[1], r[2], r[3]]));
         emax = emax.max(norm(&[c[1] - x[0], c[2] - x[1]]));
