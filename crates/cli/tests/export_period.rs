@@ -287,7 +287,7 @@ fn zoh_at_100_hz(
     let module = dir.join("design.rs");
     let o = lpvev(&[
         "export",
-        &s(&design),
+        &s(design),
         "--c",
         &s(&header),
         "--rust",
@@ -333,7 +333,7 @@ fn zoh_at_100_hz(
         .iter()
         .map(|r| format!("{:?} {:?} {:?} {:?}\n", r[0], r[1], r[2], r[3]))
         .collect();
-    let c_out = run_exe(&build_c(&cc, &dir, "zoh", false), &input);
+    let c_out = run_exe(&build_c(&cc, dir, "zoh", false), &input);
     assert_eq!(c_out.len(), log.len());
 
     // The derived bound, and the error relative to the signal.
