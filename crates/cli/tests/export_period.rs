@@ -23,7 +23,10 @@
 //! * a period at which the vertex blend is inaccurate (the blend error,
 //!   recomputed here with `lpvev_lpv`'s exponential, above
 //!   `--max-blend-error`) is refused: exit 2, the reason, a period that
-//!   works (checked), nothing written; as is a malformed period.
+//!   works (checked), nothing written; as is a malformed period;
+//! * the chapter-2 and 4 exports refuse `--sample-period`, chapter 6 above
+//!   its verified 2.5 ms, chapters 5 and 7 accept it (exit 2 with the
+//!   reason and nothing written, or the step form in `--json`).
 
 // Index loops read like the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
@@ -679,5 +682,84 @@ fn fast_chapter_3_disk_design_runs_at_100_hz_and_warns_without_a_period() {
     // At 10 ms: certified, and the C step follows the continuous observer
     // (RK4 at 10 µs, |hλ| ≈ 0.3).
     let _ = zoh_at_100_hz(&dir, &design, &log, 1000);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn chapter_2_and_4_to_7_exports_apply_or_refuse_the_sample_period() {
+    // crates/cli/SPECS.md, "ECU sample period", "Other designs".
+    let dir = scratch("book");
+    let design = |spec: &str| {
+        let p = dir.join(format!("{spec}.json"));
+        ok(&lpvev(&[
+            "design",
+            &example(&format!("{spec}.toml")),
+            "-o",
+            &s(&p),
+            "--quiet",
+        ]));
+        p
+    };
+    let header = dir.join("out.h");
+    let export = |d: &Path, period: &str| {
+        lpvev(&[
+            "export",
+            &s(d),
+            "--c",
+            &s(&header),
+            &format!("--sample-period={period}"),
+            "--json",
+        ])
+    };
+    let refused = |d: &Path, period: &str, why: &[&str]| {
+        let o = export(d, period);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(&s(d)) && err.contains("nothing written"),
+            "{err}"
+        );
+        for w in why {
+            assert!(err.contains(w), "{w}: {err}");
+        }
+        assert!(!header.exists(), "{}", header.display());
+    };
+    let accepted = |d: &Path, period: &str, form: &str| {
+        let o = export(d, period);
+        ok(&o);
+        let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(v["step"]["form"], form, "{v}");
+        assert!(header.exists());
+        std::fs::remove_file(&header).unwrap();
+    };
+    let smo = design("ch2_sliding_mode_observer");
+    refused(
+        &smo,
+        "10ms",
+        &[
+            "sliding_mode_observer",
+            "lpvev_smo_step",
+            "linearly implicit",
+        ],
+    );
+    let detector = design("ch4_fault_detector");
+    refused(
+        &detector,
+        "10ms",
+        &[
+            "fault_detector",
+            "no state step",
+            "lpvev_rt::output_feedback::zoh",
+        ],
+    );
+    let delayed = design("ch6_delayed_feedback");
+    refused(
+        &delayed,
+        "2.6ms",
+        &["delayed_feedback", "2.5 ms", "tau_max"],
+    );
+    accepted(&delayed, "2.5ms", "static");
+    accepted(&design("ch5_output_feedback"), "10ms", "zoh_frozen");
+    accepted(&design("ch7_input_constrained"), "10ms", "static");
     let _ = std::fs::remove_dir_all(&dir);
 }
