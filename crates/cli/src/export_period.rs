@@ -452,7 +452,7 @@ pub fn observer_at_period(
         let hint = (1..=SUGGEST_HALVINGS)
             .map(|k| t / f64::powi(2.0, k as i32))
             .find(|&s| at_period(d, s, max_blend_error).is_ok())
-            .map(|s| format!("the certificate holds at --sample-period {}; run the ECU task at that period or faster, or redesign with slower error poles", show_period(s)))
+            .map(|s| format!("the certificate and the accuracy hold at --sample-period {}; run the ECU task at that period or faster, or redesign with slower error poles", show_period(s)))
             .unwrap_or_else(|| "no period down to 1/1024 of it certifies: redesign the observer (slower error poles)".into());
         CliError::Input {
             path: path.to_path_buf(),

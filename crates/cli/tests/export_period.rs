@@ -560,9 +560,9 @@ fn export_refuses_a_period_whose_blend_is_inaccurate() {
     assert!(e10 > 0.1, "{e10}");
     // The period it proposes works, and its blend error is within 0.1.
     let k = err
-        .find("holds at --sample-period ")
+        .find("the accuracy hold at --sample-period ")
         .expect("a proposed period")
-        + 25;
+        + "the accuracy hold at --sample-period ".len();
     let ms: f64 = err[k..].split(' ').next().unwrap().parse().unwrap();
     assert!(ms < 10.0);
     assert!(blend_error(&obs, ms * 1e-3) <= 0.1 * 1.01);
