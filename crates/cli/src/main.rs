@@ -24,6 +24,7 @@ mod campaign;
 mod csv_log;
 mod design;
 mod design_ch3;
+mod design_check;
 mod design_file;
 mod error;
 mod export;
@@ -33,6 +34,8 @@ mod export_detector;
 mod export_output_feedback;
 mod export_period;
 mod export_smo;
+#[cfg(test)]
+mod fuzz;
 mod norm;
 mod online;
 mod online_detector;
@@ -123,7 +126,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
@@ -146,7 +149,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).

@@ -54,10 +54,10 @@ use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
 use crate::spec::{in_file, read_toml};
 
-/// Largest Euler step [s].
+/// Largest Euler step `[s]`.
 pub const H_MAX: f64 = 1e-3;
 
-/// Largest gap between two rows [s].
+/// Largest gap between two rows `[s]`.
 const MAX_GAP: f64 = 1.0;
 
 /// The replayed signals, one entry per row.
@@ -278,7 +278,7 @@ pub(crate) fn every_period(
         .collect()
 }
 
-/// Sampling period of the book's error norms (Tables 2.1/2.2) [s].
+/// Sampling period of the book's error norms (Tables 2.1/2.2) `[s]`.
 pub const NORM_PERIOD: f64 = 0.1;
 
 /// The book's norms of an error trace `e(t)`: `(√Σₖ e(t_k)², maxₖ |e(t_k)|)`
@@ -347,6 +347,29 @@ fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
     )
 }
 
+/// Errors (naming the map file and its `steering` field) when the design
+/// `any` needs the steering angle and the column map `cols` read from
+/// `map` has no `[steering]` table.
+pub fn check_map(map: &Path, cols: &Columns, any: &AnyDesign) -> Result<(), CliError> {
+    let needs = match any {
+        AnyDesign::Block(d) => uses_steering(d),
+        AnyDesign::Book(d) => {
+            ["sliding_mode_observer", "fault_detector"].contains(&d.recipe.as_str())
+        }
+    };
+    if needs && cols.steering.is_none() {
+        return Err(CliError::Spec {
+            path: map.to_path_buf(),
+            source: crate::spec::SpecError::field(
+                "steering",
+                "(missing)",
+                "the design uses the steering angle: add a [steering] table naming its column",
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(
     log: &Path,
@@ -363,10 +386,8 @@ pub fn run(
     detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;
     let cols = spec.resolve().map_err(in_file(map))?;
-    let text = std::fs::read_to_string(log).map_err(|source| CliError::Read {
-        path: log.to_path_buf(),
-        source,
-    })?;
+    check_map(map, &cols, &any)?;
+    let text = crate::spec::read_text(log)?;
     let progress = crate::progress::spinner(quiet, "replaying");
     let (rp, design_json, figure) = match &any {
         AnyDesign::Block(d) => {
