@@ -37,6 +37,7 @@ mod export_constrained;
 mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
+mod export_period;
 mod export_smo;
 #[cfg(test)]
 mod fuzz;
@@ -194,6 +195,15 @@ enum Command {
         /// Write a Rust module using the lpvev-rt crate.
         #[arg(long)]
         rust: Option<PathBuf>,
+        /// The ECU task's sample period (`10ms`, `0.01 s`, `0.01`): the
+        /// observer is discretised exactly per vertex at it and certified.
+        #[arg(long, value_name = "PERIOD")]
+        sample_period: Option<String>,
+        /// With --sample-period: the largest accepted error of the blended
+        /// vertex step against the exact step of the frozen observer
+        /// (spectral norm over the speed range; default 0.1).
+        #[arg(long, value_name = "E")]
+        max_blend_error: Option<f64>,
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
@@ -293,8 +303,18 @@ fn main() -> ExitCode {
             design,
             c,
             rust,
+            sample_period,
+            max_blend_error,
             json,
-        } => export::run(&design, c.as_deref(), rust.as_deref(), json, cli.quiet),
+        } => export::run(
+            &design,
+            c.as_deref(),
+            rust.as_deref(),
+            sample_period.as_deref(),
+            max_blend_error,
+            json,
+            cli.quiet,
+        ),
         Command::Campaign {
             spec,
             design,
