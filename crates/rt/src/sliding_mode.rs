@@ -25,6 +25,32 @@
 //! 10⁶–10⁸ 1/s for the EGV, explicit Euler would diverge), explicit Euler
 //! when `κ = 0`.
 //!
+//! **Exact step for any interval** ([`SlidingModeObserver::step_exact`]),
+//! the step of `replay` and `simulate`: the interval `h` is given at each
+//! call (a log's row interval), `α̂` is frozen and `u`, `y` are held over
+//! it.  The Luenberger part is discretised exactly (zero-order hold), then
+//! the injection is taken implicitly over the interval (a splitting):
+//!
+//! ```text
+//!   M = A(α̂) − L(α̂) C,   Φ = e^{M h},   Ψ = ∫₀ʰ e^{M s} ds,
+//!   r = Φ x̂ + Ψ (B₁(α̂) u + L(α̂) y),
+//!   (I + hκWC) x̂⁺ = r + hκWy    (solved as (I + hκCW) z = y − C r, x̂⁺ = r + hκW z)
+//! ```
+//!
+//! with the dead-zone boundary logic below unchanged (`r` is the step
+//! without injection).  *Stable for every `κ ≥ 0` and every `h > 0`:*
+//! with frozen `α̂` and `κ` the map `x̂ ↦ x̂⁺` is affine with linear part
+//! `T = (I + hκWC)⁻¹ Φ`.  In the norm `‖v‖_P = √(vᵀPv)` of the design's
+//! `P ≻ 0`, `W = P⁻¹Cᵀ` gives
+//! `P^{½}(I + hκP⁻¹CᵀC)P^{−½} = I + hκ P^{−½}CᵀC P^{−½} ⪰ I` (symmetric),
+//! so `‖(I + hκWC)⁻¹‖_P ≤ 1`: the injection never increases the P-norm;
+//! and `‖Φ‖_P ≤ e^{−μh} < 1` when `P M + Mᵀ P ≼ −2μP` (`μ > 0`, the
+//! Lyapunov inequality of the frozen Luenberger part).  Hence
+//! `‖T‖_P ≤ ‖Φ‖_P < 1` for every `κ ≥ 0` and `h > 0`; Euler's
+//! `‖I + hM‖_P` exceeds 1 once `h` passes `2/|λ|` for the fastest pole.
+//! As `h → 0`, `Φ = I + hM + O(h²)`, `Ψ = hI + O(h²)` and the step tends to
+//! the Euler form above.
+//!
 //! *Deviation in the linear algebra, not in the step:* the offline code
 //! factors the `n × n` matrix `I + hκWC`, whose rounding error grows like
 //! `ε·hκ` (`hκ ≈ 4·10⁴` on the chapter-2 EGV design: the computed `x̂⁺ − r`
@@ -62,6 +88,7 @@
 
 use crate::blend::{blend, solve, Mat};
 use crate::error::RtError;
+use crate::output_feedback::zoh;
 use crate::real::{all_finite, Real};
 
 /// How the discontinuous terms treat small residuals (Remark 2.3).
@@ -293,11 +320,74 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         u: &[R; NU],
         y: &[R; NY],
     ) -> Result<SmoStep<R, NY>, RtError> {
+        self.step_inner(alpha_hat, u, y, None)
+    }
+
+    /// One exact step over the interval `h > 0` (module doc, "Exact step
+    /// for any interval"): the zero-order hold of the linear part with
+    /// `α̂` frozen and `u`, `y` held, then the switching injection
+    /// implicit over the interval; `data.h` is not used.  Errors as
+    /// [`Self::step`], and [`RtError::InvalidData`] for an `h` that is not
+    /// finite and positive.
+    pub fn step_exact(
+        &mut self,
+        alpha_hat: &[R; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        h: R,
+    ) -> Result<SmoStep<R, NY>, RtError> {
+        if !(h.is_finite() && h > R::ZERO) {
+            return Err(RtError::InvalidData);
+        }
+        self.step_inner(alpha_hat, u, y, Some((h, [R::ZERO; NX])))
+    }
+
+    /// [`Self::step_exact`] with a *known* input `w` through `B(α̂)` (e.g.
+    /// the known part of the disturbance `ω` of (2.8) through `B₂`) held
+    /// over the interval like `u`: it enters the zero-order hold,
+    /// `r = Φ x̂ + Ψ (B₁ u + L y + B w)`, instead of the explicit
+    /// [`Self::add_known_input`] of the Euler form.  [`RtError::NonFinite`]
+    /// for a non-finite `B` or `w`.
+    pub fn step_exact_with_known_input<const NW: usize>(
+        &mut self,
+        alpha_hat: &[R; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        h: R,
+        b: &[Mat<R, NX, NW>; NV],
+        w: &[R; NW],
+    ) -> Result<SmoStep<R, NY>, RtError> {
+        if !(h.is_finite() && h > R::ZERO) {
+            return Err(RtError::InvalidData);
+        }
+        if !(all_finite(alpha_hat) && all_finite(w) && b.iter().all(finite)) {
+            return Err(RtError::NonFinite);
+        }
+        let bw = matvec(&blend(b, alpha_hat), w);
+        if !all_finite(&bw) {
+            return Err(RtError::Overflow);
+        }
+        self.step_inner(alpha_hat, u, y, Some((h, bw)))
+    }
+
+    /// The step; `exact`: `Some((h, B w))` for the zero-order hold of the
+    /// linear part over `h` with the extra held input `B w`, `None` for
+    /// the Euler form of `data.h`.
+    fn step_inner(
+        &mut self,
+        alpha_hat: &[R; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        exact: Option<(R, [R; NX])>,
+    ) -> Result<SmoStep<R, NY>, RtError> {
         if !(all_finite(alpha_hat) && all_finite(u) && all_finite(y)) {
             return Err(RtError::NonFinite);
         }
         let d = &self.data;
-        let h = d.h;
+        let h = match exact {
+            Some((h, _)) => h,
+            None => d.h,
+        };
         let a = blend(&d.a, alpha_hat);
         let b1 = blend(&d.b1, alpha_hat);
         let l = solve(&blend(&d.f, alpha_hat), &blend(&d.l_hat, alpha_hat))?;
@@ -306,13 +396,41 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         for i in 0..NY {
             ey[i] = y[i] - cx[i];
         }
-        let ax = matvec(&a, &self.x);
         let bu = matvec(&b1, u);
-        let le = matvec(&l, &ey);
         let mut rhs = [R::ZERO; NX];
-        for i in 0..NX {
-            let f0 = ax[i] + bu[i] + le[i];
-            rhs[i] = self.x[i] + h * f0;
+        match exact {
+            None => {
+                let ax = matvec(&a, &self.x);
+                let le = matvec(&l, &ey);
+                for i in 0..NX {
+                    let f0 = ax[i] + bu[i] + le[i];
+                    rhs[i] = self.x[i] + h * f0;
+                }
+            }
+            Some((_, bw)) => {
+                // r = Φ x̂ + Ψ (B₁u + L y + B w), Φ = e^{(A − LC)h}.
+                let mut m = a;
+                for i in 0..NX {
+                    for j in 0..NX {
+                        let mut s = R::ZERO;
+                        for k in 0..NY {
+                            s += l[i][k] * d.c[k][j];
+                        }
+                        m[i][j] -= s;
+                    }
+                }
+                let (phi, psi) = zoh(&m, h);
+                let ly = matvec(&l, y);
+                let mut g = [R::ZERO; NX];
+                for i in 0..NX {
+                    g[i] = bu[i] + ly[i] + bw[i];
+                }
+                let px = matvec(&phi, &self.x);
+                let pg = matvec(&psi, &g);
+                for i in 0..NX {
+                    rhs[i] = px[i] + pg[i];
+                }
+            }
         }
         let n2 = dot(&ey, &ey);
         let mut c1 = R::ZERO;
