@@ -42,8 +42,12 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
     spec.validate().map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
     // (file text, --json fields, the text line before "— certified")
-    let (text, mut summary, line) = if spec.recipe.is_book() {
+    let (text, mut summary, line, rate) = if spec.recipe.is_book() {
         let f = book::design(&spec)?;
+        let rate = f
+            .details
+            .get("sample_rate")
+            .and_then(|v| serde_json::from_value::<crate::sample_rate::PoleRate>(v.clone()).ok());
         (
             serde_json::to_string_pretty(&f)?,
             serde_json::json!({
@@ -61,9 +65,11 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
                 f.certificate.lmi_margin,
                 f.certificate.grid_summary
             ),
+            rate,
         )
     } else {
         let f = design(&spec)?;
+        let rate = f.certificate.sample_rate;
         let c = &f.certificate;
         let what = if c.band_radps.is_some() {
             "band peak"
@@ -83,8 +89,13 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
                 "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops",
                 f.theorem, f.gamma, c.lmi_margin, c.grid_worst_hinf, c.grid_points
             ),
+            rate,
         )
     };
+    if let Some(p) = &rate {
+        summary["fastest_pole_1ps"] = p.fastest_pole_1ps.into();
+        summary["max_sample_period_s"] = p.max_sample_period_s.into();
+    }
     progress.finish_and_clear();
     write_file_atomically(out, text.as_bytes())?;
     if json {
@@ -92,6 +103,9 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
         println!("{summary}");
     } else if !quiet {
         println!("{line} — certified; written to {}", out.display());
+        if let Some(p) = &rate {
+            println!("{}", crate::sample_rate::design_line(p));
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -206,7 +220,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             vec!["beta_rad".into(), "r_radps".into()],
         ),
     };
-    Ok(DesignFile {
+    let mut f = DesignFile {
         format: FORMAT.into(),
         software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
         recipe: spec.recipe.name().into(),
@@ -249,8 +263,11 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             band_radps: None,
             disk: None,
             worst_disk_excess: None,
+            sample_rate: None,
         },
-    })
+    };
+    f.certificate.sample_rate = crate::sample_rate::of_block(&f);
+    Ok(f)
 }
 
 /// What a recipe arm returns: block kind, plant, design, online model,
@@ -947,7 +964,7 @@ pub(crate) mod book {
                 p.theorem, p.grid_summary
             )));
         }
-        Ok(BookDesignFile {
+        let mut f = BookDesignFile {
             format: FORMAT.into(),
             software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
             recipe: spec.recipe.name().into(),
@@ -971,7 +988,9 @@ pub(crate) mod book {
                 grid_points: p.grid_points,
                 grid_summary: p.grid_summary,
             },
-        })
+        };
+        crate::sample_rate::record_book(&mut f);
+        Ok(f)
     }
 
     #[cfg(test)]

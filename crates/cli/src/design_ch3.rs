@@ -160,7 +160,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
         Some(w) => format!("band [0, {w}] rad/s"),
         None => "entire frequency range".into(),
     };
-    Ok(DesignFile {
+    let mut f = DesignFile {
         format: FORMAT.into(),
         software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
         recipe: spec.recipe.name().into(),
@@ -206,6 +206,9 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             band_radps: omega,
             disk: Some([center, radius]),
             worst_disk_excess: Some(worst_excess),
+            sample_rate: None,
         },
-    })
+    };
+    f.certificate.sample_rate = crate::sample_rate::of_block(&f);
+    Ok(f)
 }

@@ -19,7 +19,7 @@
 //! | `vertices` | per vertex `a`, `b`, `c` (rows) of the online model |
 //! | `gains` | per vertex the gain (rows): `Lⱼ` (nx × ny) or `Kⱼ` (nu × nz) |
 //! | `gamma` | certified `γ*` |
-//! | `certificate` | LMI margin, solver status, grid verification, robustness check; for `finite_frequency_observer` also `band_radps`, `disk`, `worst_disk_excess` |
+//! | `certificate` | LMI margin, solver status, grid verification, robustness check; for `finite_frequency_observer` also `band_radps`, `disk`, `worst_disk_excess`; for an observer `sample_rate` (`fastest_pole_1ps`, `at_speed_mps`, `max_sample_period_s`, see `crates/cli/SPECS.md`) |
 //!
 //! Matrices are arrays of rows.  Every number is written in Rust's
 //! shortest round-trip form, so reading the file back gives the same f64.
@@ -144,6 +144,11 @@ pub struct CertificateJson {
     /// the frozen augmented poles (< 0: all in the disk).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub worst_disk_excess: Option<f64>,
+    /// Observer designs: the fastest frozen observer pole and the largest
+    /// sample period of the pole-rate rule ([`crate::sample_rate`]);
+    /// absent in files of earlier versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_rate: Option<crate::sample_rate::PoleRate>,
 }
 
 /// The whole design file.

@@ -5,8 +5,8 @@
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
 //! lpvev design SPEC.toml -o design.json
-//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] -o RUN/
-//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] -o RUN/
+//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] [--outside-range include|exclude] -o RUN/
+//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] [--outside-range include|exclude] -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
 //! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] -o OUT/
@@ -42,6 +42,7 @@ mod replay;
 mod replay_detector;
 mod report;
 mod reproduce;
+mod sample_rate;
 mod sdp;
 mod simulate;
 mod simulate_constrained;
@@ -125,6 +126,11 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
+        /// Whether the error metrics include the rows (steps) whose speed is
+        /// outside the design's scheduling range, or ≤ 0; they are counted
+        /// either way (crates/cli/SPECS.md).
+        #[arg(long, value_enum, default_value_t = sample_rate::RangeMode::Include)]
+        outside_range: sample_rate::RangeMode,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -148,6 +154,11 @@ enum Command {
         /// Fault detector: warm-up before an alarm may be raised [s].
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
+        /// Whether the error metrics include the rows (steps) whose speed is
+        /// outside the design's scheduling range, or ≤ 0; they are counted
+        /// either way (crates/cli/SPECS.md).
+        #[arg(long, value_enum, default_value_t = sample_rate::RangeMode::Include)]
+        outside_range: sample_rate::RangeMode,
         /// The run folder to write (replaced as a whole).
         #[arg(short, long)]
         out: PathBuf,
@@ -228,6 +239,7 @@ fn main() -> ExitCode {
             observer,
             threshold,
             warmup,
+            outside_range,
             out,
             json,
         } => simulate::run(
@@ -236,6 +248,7 @@ fn main() -> ExitCode {
             observer.as_deref(),
             &out,
             replay_detector::DetectorArgs { threshold, warmup },
+            outside_range,
             json,
             cli.quiet,
         ),
@@ -245,6 +258,7 @@ fn main() -> ExitCode {
             map,
             threshold,
             warmup,
+            outside_range,
             out,
             json,
         } => replay::run(
@@ -253,6 +267,7 @@ fn main() -> ExitCode {
             &map,
             &out,
             replay_detector::DetectorArgs { threshold, warmup },
+            outside_range,
             json,
             cli.quiet,
         ),

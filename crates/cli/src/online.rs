@@ -91,6 +91,8 @@ impl Weights {
     }
 }
 
+/// The continuous-time vertex data (the `Form::Euler` step `h` is not
+/// used by `step_exact`).
 fn observer_data<const NV: usize>(d: &DesignFile, h: f64) -> ObserverData<f64, NX, NU, NY, NV> {
     ObserverData {
         a: core::array::from_fn(|j| fixed(&d.vertices[j].a)),
@@ -120,17 +122,18 @@ macro_rules! each {
 }
 
 /// The gain-scheduled observer of a design: `η` from the measured speed,
-/// then `lpvev_rt::observer::Observer::step` (explicit Euler with step `h`).
+/// then `lpvev_rt::observer::Observer::step_exact`, the exact
+/// zero-order-hold step over the interval `h` of each call (the same rule
+/// in `replay` and `simulate`, `crates/cli/SPECS.md`).
 #[derive(Clone, Copy, Debug)]
 pub struct OnlineObserver {
     weights: Weights,
     inner: AnyObserver,
-    h: f64,
 }
 
 impl OnlineObserver {
-    /// Errors unless `d` is an observer design; `h` is the Euler step [s].
-    pub fn new(d: &DesignFile, h: f64) -> Result<Self, CliError> {
+    /// Errors unless `d` is an observer design.
+    pub fn new(d: &DesignFile) -> Result<Self, CliError> {
         if d.kind != BlockKind::Observer {
             return Err(CliError::Usage(format!(
                 "the design is a {} ({:?}), not an observer",
@@ -146,12 +149,13 @@ impl OnlineObserver {
             )));
         }
         let x0 = [0.0; NX];
+        let h = 1e-3;
         let inner = match d.nv() {
             2 => AnyObserver::V2(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
             3 => AnyObserver::V3(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
             _ => AnyObserver::V4(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
         };
-        Ok(OnlineObserver { weights, inner, h })
+        Ok(OnlineObserver { weights, inner })
     }
 
     /// The estimate `x̂ = [β̂, r̂]`.
@@ -159,30 +163,18 @@ impl OnlineObserver {
         each!(&self.inner, o => *o.state())
     }
 
-    /// Changes the Euler step (keeping `x̂`).
-    pub fn set_step(&mut self, h: f64) -> Result<(), CliError> {
-        if h == self.h {
-            return Ok(());
-        }
-        let x = self.state();
-        self.inner = each!(&self.inner, o => {
-            let data = ObserverData { form: Form::Euler { h }, ..*o.data() };
-            Observer::new(data, x).map_err(rt("observer"))?.into()
-        });
-        self.h = h;
-        Ok(())
-    }
-
-    /// One step with the measured speed `vx`, inputs `u = [M_z, δ]` and
-    /// measurement `y = [r]`; returns the innovation and `η`.
+    /// One exact step over the interval `h` [s] with the measured speed
+    /// `vx`, inputs `u = [M_z, δ]` and measurement `y = [r]` held; returns
+    /// the innovation (before the step) and `η`.
     pub fn step(
         &mut self,
         vx: f64,
         u: [f64; NU],
         y: [f64; NY],
+        h: f64,
     ) -> Result<([f64; NY], [f64; 4]), RtError> {
         let eta = self.weights.eta(vx)?;
-        let nu = each!(&mut self.inner, o => o.step(&first(&eta), &u, &y)?);
+        let nu = each!(&mut self.inner, o => o.step_exact(&first(&eta), &u, &y, h)?);
         Ok((nu, eta))
     }
 }
@@ -196,12 +188,18 @@ pub trait SideslipObserver {
     fn estimate(&self) -> [f64; NX];
     /// `C x̂` (the estimated yaw rate).
     fn output(&self) -> f64;
-    /// Changes the step `h` [s], keeping `x̂`.
-    fn change_step(&mut self, h: f64) -> Result<(), CliError>;
-    /// One step with the measured speed `vx`, yaw moment `M_z`, steering
-    /// angle `δ` and yaw rate `y`: `(innovation y − C x̂, switching gain κ)`
-    /// (`κ = 0` for a Luenberger observer).
-    fn advance(&mut self, vx: f64, mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError>;
+    /// One exact step over the interval `h` [s] with the measured speed
+    /// `vx`, yaw moment `M_z`, steering angle `δ` and yaw rate `y` held:
+    /// `(innovation y − C x̂, switching gain κ)` (`κ = 0` for a Luenberger
+    /// observer).  Errors leave `x̂` unchanged.
+    fn advance(
+        &mut self,
+        vx: f64,
+        mz: f64,
+        delta: f64,
+        y: f64,
+        h: f64,
+    ) -> Result<(f64, f64), RtError>;
 }
 
 impl SideslipObserver for OnlineObserver {
@@ -213,11 +211,15 @@ impl SideslipObserver for OnlineObserver {
         let c = each!(&self.inner, o => o.data().c[0][0]);
         c[0] * x[0] + c[1] * x[1]
     }
-    fn change_step(&mut self, h: f64) -> Result<(), CliError> {
-        self.set_step(h)
-    }
-    fn advance(&mut self, vx: f64, mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError> {
-        let (nu, _) = self.step(vx, [mz, delta], [y])?;
+    fn advance(
+        &mut self,
+        vx: f64,
+        mz: f64,
+        delta: f64,
+        y: f64,
+        h: f64,
+    ) -> Result<(f64, f64), RtError> {
+        let (nu, _) = self.step(vx, [mz, delta], [y], h)?;
         Ok((nu[0], 0.0))
     }
 }
@@ -231,31 +233,19 @@ impl SideslipObserver for crate::online_smo::OnlineSmo {
         let c = self.data().c[0];
         c[0] * x[0] + c[1] * x[1]
     }
-    fn change_step(&mut self, h: f64) -> Result<(), CliError> {
-        self.set_step(h)
-    }
     /// `M_z` is the disturbance `ω` of (2.8); a known `M_z` (an applied
     /// yaw moment) enters through `B₂`, see
     /// [`crate::online_smo::OnlineSmo::step`].
-    fn advance(&mut self, vx: f64, mz: f64, delta: f64, y: f64) -> Result<(f64, f64), RtError> {
-        let s = self.step(vx, delta, y, mz)?;
+    fn advance(
+        &mut self,
+        vx: f64,
+        mz: f64,
+        delta: f64,
+        y: f64,
+        h: f64,
+    ) -> Result<(f64, f64), RtError> {
+        let s = self.step(vx, delta, y, mz, h)?;
         Ok((s.innovation[0], s.kappa))
-    }
-}
-
-impl From<Observer<f64, NX, NU, NY, 2>> for AnyObserver {
-    fn from(o: Observer<f64, NX, NU, NY, 2>) -> Self {
-        AnyObserver::V2(o)
-    }
-}
-impl From<Observer<f64, NX, NU, NY, 3>> for AnyObserver {
-    fn from(o: Observer<f64, NX, NU, NY, 3>) -> Self {
-        AnyObserver::V3(o)
-    }
-}
-impl From<Observer<f64, NX, NU, NY, 4>> for AnyObserver {
-    fn from(o: Observer<f64, NX, NU, NY, 4>) -> Self {
-        AnyObserver::V4(o)
     }
 }
 

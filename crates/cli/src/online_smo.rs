@@ -175,27 +175,23 @@ fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
 }
 
 /// The sliding-mode observer of a design file: weights from the measured
-/// speed, then the `lpvev-rt` step.
+/// speed, then the exact `lpvev-rt` step over each interval
+/// (`lpvev_rt::sliding_mode::SlidingModeObserver::step_exact`).
 #[derive(Clone, Copy, Debug)]
 pub struct OnlineSmo {
     data: SmoFileData,
     weights: RectangleWeights<f64>,
     obs: SlidingModeObserver<f64, 2, 1, 1, NV>,
-    h: f64,
 }
 
 impl OnlineSmo {
-    /// The observer of `d` from `x̂ = 0` with the step `h` [s].
-    pub fn new(d: &BookDesignFile, h: f64) -> Result<Self, CliError> {
+    /// The observer of `d` from `x̂ = 0`.
+    pub fn new(d: &BookDesignFile) -> Result<Self, CliError> {
         let data = smo_data(d).map_err(CliError::Usage)?;
         let weights = RectangleWeights::new(data.v_min, data.v_max).map_err(rt("weights"))?;
-        let obs = SlidingModeObserver::new(data.rt_data(h), [0.0; 2]).map_err(rt("observer"))?;
-        Ok(OnlineSmo {
-            data,
-            weights,
-            obs,
-            h,
-        })
+        // The runtime data's Euler step is not used by `step_exact`.
+        let obs = SlidingModeObserver::new(data.rt_data(1e-3), [0.0; 2]).map_err(rt("observer"))?;
+        Ok(OnlineSmo { data, weights, obs })
     }
 
     /// The estimate `x̂ = [β̂, r̂]`.
@@ -208,46 +204,27 @@ impl OnlineSmo {
         &self.data
     }
 
-    /// Changes the step (keeping `x̂`).
-    pub fn set_step(&mut self, h: f64) -> Result<(), CliError> {
-        if h == self.h {
-            return Ok(());
-        }
-        let x = self.state();
-        self.obs = SlidingModeObserver::new(self.data.rt_data(h), x).map_err(rt("observer"))?;
-        self.h = h;
-        Ok(())
-    }
-
-    /// One step with the measured speed `vx` [m/s], steering angle `δ`
-    /// [rad], yaw rate `y` [rad/s] and a *known* part `M_z` [N·m] of the
-    /// yaw-moment disturbance `ω` (e.g. the moment a feedback applies; 0
-    /// when none is known): the `lpvev-rt` step, then
-    /// `x̂ += h B₂(α̂) M_z` (`add_known_input`, explicit like the model part
-    /// of the step); the
-    /// unknown remainder is what the design attenuates.  Errors leave `x̂`
-    /// unchanged.
+    /// One exact step over the interval `h` [s] with the measured speed
+    /// `vx` [m/s], steering angle `δ` [rad], yaw rate `y` [rad/s] and a
+    /// *known* part `M_z` [N·m] of the yaw-moment disturbance `ω` (e.g. the
+    /// moment a feedback applies; 0 when none is known) held over it: the
+    /// `lpvev-rt` `step_exact_with_known_input`, `M_z` entering the
+    /// zero-order hold through `B₂(α̂)`; the unknown remainder is what the
+    /// design attenuates.  Errors leave `x̂` unchanged.
     pub fn step(
         &mut self,
         vx: f64,
         delta: f64,
         y: f64,
         mz: f64,
+        h: f64,
     ) -> Result<SmoStep<f64, 1>, RtError> {
         if !mz.is_finite() {
             return Err(RtError::NonFinite);
         }
         let alpha = self.weights.weights(vx)?;
-        let before = self.state();
-        let s = self.obs.step(&alpha, &[delta], &[y])?;
-        if mz != 0.0 {
-            if let Err(e) = self.obs.add_known_input(&alpha, &self.data.b2, &[mz]) {
-                // All or nothing: the estimate before the step.
-                let _ = self.obs.set_state(before);
-                return Err(e);
-            }
-        }
-        Ok(s)
+        self.obs
+            .step_exact_with_known_input(&alpha, &[delta], &[y], h, &self.data.b2, &[mz])
     }
 }
 

@@ -8,14 +8,20 @@
 //!
 //! The column map ([`crate::spec::columns`]) names the time, yaw-rate,
 //! speed and steering columns and their units; values are converted to SI
-//! once, on reading.  The inputs of row `k` are held over `[t_k, t_{k+1})`
-//! and integrated with `n_k = ⌈(t_{k+1} − t_k)/1 ms⌉` Euler steps of
-//! `h_k = (t_{k+1} − t_k)/n_k`; the estimate written on row `k` is `x̂(t_k)`
-//! (zero on the first row), *before* row `k`'s inputs are used.
+//! once, on reading.  The inputs of row `k` are held over `[t_k, t_{k+1})`,
+//! the scheduling frozen at row `k`'s speed, and the observer advanced by
+//! one exact zero-order-hold step over `h_k = t_{k+1} − t_k`
+//! (`lpvev_rt::observer::Observer::step_exact`,
+//! `lpvev_rt::sliding_mode::SlidingModeObserver::step_exact`; the rule,
+//! the pole-rate warning and the scheduling-range count are in
+//! `crates/cli/SPECS.md`, "Stepping, sample rate and scheduling range");
+//! the estimate written on row `k` is `x̂(t_k)` (zero on the first row),
+//! *before* row `k`'s inputs are used.
 //!
 //! `RUN/replay.csv` columns: `t_s, vx_mps, mz_nm, delta_rad, r_meas_radps,
-//! h_s, substeps, beta_hat_rad, r_hat_radps, innovation_radps` (the
-//! innovation `y − C x̂` of the row's first step), for a sliding-mode
+//! h_s, substeps, beta_hat_rad, r_hat_radps, innovation_radps` (`h_s` =
+//! `h_k`, `substeps` = 1, 0 on the last row; the innovation `y − C x̂`
+//! before the step), for a sliding-mode
 //! observer `kappa_1ps` (the switching gain `κ` of (2.16) at that step, 0
 //! inside the dead zone), then `beta_ref_rad,
 //! beta_error_rad` and `r_ref_radps, r_error_radps` when the map has
@@ -34,6 +40,10 @@
 //! | `beta_error_norm2_rad`, `beta_error_norm_inf_rad` | the norms of Tables 2.1/2.2 of β_ref − β̂: `√Σₖ e(t_k)²`, `maxₖ \|e(t_k)\|` at `t_k = t₀ + 0.1 k` s, `k ≥ 1` (with a reference) | rad |
 //! | `switching_active_fraction` | sliding-mode observer: share of steps with `κ > 0` | — |
 //! | `r_error_rms_radps` | RMS of r_ref − r̂ (with a reference) | rad/s |
+//! | `outside_range_rows`, `outside_range_fraction`, `outside_range_time_s` | rows with the speed outside the design range (or ≤ 0), their share, `Σ h_k` over them | —, —, s |
+//! | `outside_range` | `include` or `exclude`: whether the error metrics above include those rows | — |
+//! | `fastest_pole_1ps`, `max_sample_period_s` | observer designs: `\|λ\|max` of the frozen error dynamics and `h_max = 1/\|λ\|max` | 1/s, s |
+//! | `largest_interval_s`, `intervals_above_max_sample_period` | the largest `h_k`; the intervals with `h_k > h_max` | s, — |
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -50,15 +60,13 @@ use crate::online::{OnlineObserver, SideslipObserver};
 use crate::online_smo::OnlineSmo;
 use crate::output_dir::write_atomically;
 use crate::replay_detector::DetectorArgs;
+use crate::sample_rate::{OutsideRange, PoleRate, RangeMode};
 use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
 use crate::spec::{in_file, read_toml};
 
-/// Largest Euler step [s].
-pub const H_MAX: f64 = 1e-3;
-
-/// Largest gap between two rows [s].
-const MAX_GAP: f64 = 1.0;
+/// Largest gap between two rows [s] (`crates/cli/SPECS.md`).
+pub const MAX_GAP: f64 = 1.0;
 
 /// The replayed signals, one entry per row.
 pub struct Replay {
@@ -68,6 +76,9 @@ pub struct Replay {
     pub rows: Vec<Vec<f64>>,
     /// `metrics.json`.
     pub metrics: Map<String, Value>,
+    /// Warnings for stderr (each printed once): the pole-rate rule and the
+    /// rows outside the scheduling range.
+    pub warnings: Vec<String>,
 }
 
 fn uses_steering(d: &DesignFile) -> bool {
@@ -80,17 +91,57 @@ fn uses_steering(d: &DesignFile) -> bool {
     )
 }
 
+/// What a replay checks the log against: the design's scheduling range,
+/// its pole rate ([`crate::sample_rate`]) and whether the metrics include
+/// the rows outside the range.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// `[v_min, v_max]` in m/s.
+    pub range: (f64, f64),
+    /// The pole-rate rule (`None`: not applicable).
+    pub pole_rate: Option<PoleRate>,
+    /// `--outside-range`.
+    pub mode: RangeMode,
+}
+
 /// Replays `text` (the log read from `log`) with the map `cols` through
 /// the observer of `d`.
-pub fn replay(log: &Path, text: &str, cols: &Columns, d: &DesignFile) -> Result<Replay, CliError> {
-    let mut obs = OnlineObserver::new(d, H_MAX)?;
-    replay_with(log, text, cols, &mut obs, uses_steering(d), false)
+pub fn replay(
+    log: &Path,
+    text: &str,
+    cols: &Columns,
+    d: &DesignFile,
+    mode: RangeMode,
+) -> Result<Replay, CliError> {
+    let mut obs = OnlineObserver::new(d)?;
+    let limits = Limits {
+        range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
+        pole_rate: crate::sample_rate::of_block(d),
+        mode,
+    };
+    replay_with(log, text, cols, &mut obs, uses_steering(d), false, limits)
+}
+
+/// The book norms ([`book_norms`]) of `e` over the rows not in `skip`:
+/// the 0.1-s sample instants of the whole log, those on a skipped row
+/// left out.
+fn book_norms_except(t: &[f64], e: &[f64], skip: &[bool]) -> (f64, f64) {
+    let idx: Vec<f64> = (0..t.len()).map(|i| i as f64).collect();
+    let s: Vec<f64> = sample_every(t, &idx, NORM_PERIOD)
+        .into_iter()
+        .skip(1)
+        .map(|i| i as usize)
+        .filter(|&i| !skip[i])
+        .map(|i| e[i])
+        .collect();
+    (norm2(&s), norm_inf(&s))
 }
 
 /// Replays `text` through `obs` (which starts from its current `x̂`);
 /// `needs_steering`: the observer's known input includes `δ`; `kappa`: the
 /// observer has switching terms (a `kappa_1ps` column and the
-/// `switching_active_fraction` metric).
+/// `switching_active_fraction` metric).  Each row interval is one exact
+/// step ([`SideslipObserver::advance`]).
 pub fn replay_with(
     log: &Path,
     text: &str,
@@ -98,6 +149,7 @@ pub fn replay_with(
     obs: &mut dyn SideslipObserver,
     needs_steering: bool,
     kappa: bool,
+    limits: Limits,
 ) -> Result<Replay, CliError> {
     let input = |message: String| CliError::Input {
         path: log.to_path_buf(),
@@ -138,6 +190,21 @@ pub fn replay_with(
     check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
     let get = |k: usize, i: usize| slot[k].map(|s| v[s][i]);
     let n = t.len();
+    for i in 0..n.saturating_sub(1) {
+        let dt = t[i + 1] - t[i];
+        if dt > MAX_GAP {
+            return Err(input(format!(
+                "row {} (line {}): gap of {dt} s to the next row exceeds {MAX_GAP} s",
+                i + 1,
+                line_of_row(text, i + 1)
+            )));
+        }
+    }
+    let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);
+    let skip: Vec<bool> = match limits.mode {
+        RangeMode::Include => vec![false; n],
+        RangeMode::Exclude => outside.mask.clone(),
+    };
     let mut columns: Vec<String> = [
         "t_s",
         "vx_mps",
@@ -163,46 +230,39 @@ pub fn replay_with(
     }
     let mut rows = Vec::with_capacity(n);
     let (mut innov, mut eb, mut er, mut bref) = (vec![], vec![], vec![], vec![]);
+    let mut eb_all = Vec::new();
     let (mut steps_total, mut steps_active) = (0usize, 0usize);
+    let mut intervals = Vec::with_capacity(n);
     for i in 0..n {
         let x = obs.estimate();
         let delta = get(0, i).unwrap_or(0.0);
         let mz = get(1, i).unwrap_or(0.0);
         let (h, steps) = if i + 1 < n {
-            let dt = t[i + 1] - t[i];
-            if dt > MAX_GAP {
-                return Err(input(format!(
-                    "row {} (line {}): gap of {dt} s to the next row exceeds {MAX_GAP} s",
-                    i + 1,
-                    line_of_row(text, i + 1)
-                )));
-            }
-            let steps = ((dt / H_MAX) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
-            (dt / steps as f64, steps)
+            (t[i + 1] - t[i], 1usize)
         } else {
             (0.0, 0)
         };
-        let (mut nu0, mut kappa0) = (f64::NAN, 0.0);
-        if steps > 0 {
-            obs.change_step(h)?;
-            for s in 0..steps {
-                let (nu, k) = obs.advance(vx[i], mz, delta, r[i]).map_err(|e| {
-                    input(format!(
-                        "row {} (line {}): the observer step failed ({e:?})",
-                        i + 1,
-                        line_of_row(text, i + 1)
-                    ))
-                })?;
-                if s == 0 {
-                    (nu0, kappa0) = (nu, k);
-                }
+        let (nu0, kappa0) = if steps > 0 {
+            intervals.push(h);
+            let (nu, k) = obs.advance(vx[i], mz, delta, r[i], h).map_err(|e| {
+                input(format!(
+                    "row {} (line {}): the observer step failed ({e:?})",
+                    i + 1,
+                    line_of_row(text, i + 1)
+                ))
+            })?;
+            if !skip[i] {
                 steps_total += 1;
                 steps_active += usize::from(k > 0.0);
             }
+            (nu, k)
         } else {
-            nu0 = r[i] - obs.output();
+            (r[i] - obs.output(), 0.0)
+        };
+        let keep = !skip[i];
+        if keep {
+            innov.push(nu0);
         }
-        innov.push(nu0);
         let mut row = vec![
             t[i],
             vx[i],
@@ -220,16 +280,22 @@ pub fn replay_with(
         }
         if let Some(b) = get(2, i) {
             row.extend([b, b - x[0]]);
-            eb.push(b - x[0]);
-            bref.push(b);
+            eb_all.push(b - x[0]);
+            if keep {
+                eb.push(b - x[0]);
+                bref.push(b);
+            }
         }
         if let Some(rr) = get(3, i) {
             row.extend([rr, rr - x[1]]);
-            er.push(rr - x[1]);
+            if keep {
+                er.push(rr - x[1]);
+            }
         }
         rows.push(row);
     }
     let mut m = Map::new();
+    let mut warnings = Vec::new();
     m.insert("rows".into(), json!(n));
     m.insert("duration_s".into(), json!(t[n - 1] - t[0]));
     m.insert("innovation_rms_radps".into(), json!(rms(&innov)));
@@ -239,24 +305,32 @@ pub fn replay_with(
             json!(steps_active as f64 / steps_total.max(1) as f64),
         );
     }
-    if !eb.is_empty() {
+    if slot[2].is_some() {
         m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
         m.insert(
             "beta_error_max_rad".into(),
             json!(eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
         );
         m.insert("beta_ref_rms_rad".into(), json!(rms(&bref)));
-        let (n2, ninf) = book_norms(t, &eb);
+        let (n2, ninf) = book_norms_except(t, &eb_all, &skip);
         m.insert("beta_error_norm2_rad".into(), json!(n2));
         m.insert("beta_error_norm_inf_rad".into(), json!(ninf));
     }
-    if !er.is_empty() {
+    if slot[3].is_some() {
         m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+    }
+    m.extend(outside.metrics(limits.mode));
+    warnings.extend(outside.warning("rows", limits.mode));
+    if let Some(p) = &limits.pole_rate {
+        let (pm, w) = crate::sample_rate::rate_metrics(p, &intervals);
+        m.extend(pm);
+        warnings.extend(w);
     }
     Ok(Replay {
         columns,
         rows,
         metrics: m,
+        warnings,
     })
 }
 
@@ -354,6 +428,7 @@ pub fn run(
     map: &Path,
     out: &Path,
     detector: DetectorArgs,
+    mode: RangeMode,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
@@ -368,19 +443,24 @@ pub fn run(
     let progress = crate::progress::spinner(quiet, "replaying");
     let (rp, design_json, figure) = match &any {
         AnyDesign::Block(d) => {
-            let rp = replay(log, &text, &cols, d)?;
+            let rp = replay(log, &text, &cols, d, mode)?;
             let fig = figure(&d.theorem, &rp, None);
             (rp, serde_json::to_vec_pretty(d)?, ("traces", fig))
         }
         AnyDesign::Book(d) if d.recipe == "sliding_mode_observer" => {
-            let mut obs = OnlineSmo::new(d, H_MAX)?;
+            let mut obs = OnlineSmo::new(d)?;
             let eps = obs.data().eps_y;
-            let rp = replay_with(log, &text, &cols, &mut obs, true, true)?;
+            let limits = Limits {
+                range: (obs.data().v_min, obs.data().v_max),
+                pole_rate: crate::sample_rate::of_smo(d),
+                mode,
+            };
+            let rp = replay_with(log, &text, &cols, &mut obs, true, true, limits)?;
             let fig = figure(&d.theorem, &rp, Some(eps));
             (rp, serde_json::to_vec_pretty(d)?, ("traces", fig))
         }
         AnyDesign::Book(d) if d.recipe == "fault_detector" => {
-            let rp = crate::replay_detector::replay(log, &text, &cols, d, detector)?;
+            let rp = crate::replay_detector::replay(log, &text, &cols, d, detector, mode)?;
             let fig = crate::replay_detector::figure(
                 &d.theorem,
                 &rp.rows,
@@ -423,6 +503,11 @@ pub fn run(
     files.extend(crate::simulate::figure_files(figure.0, &figure.1)?);
     write_atomically(out, &files)?;
     progress.finish_and_clear();
+    if !quiet {
+        for w in &rp.warnings {
+            eprintln!("{w}");
+        }
+    }
     crate::simulate::print_metrics(&rp.metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)
 }
@@ -477,7 +562,7 @@ mod tests {
         for k in 0..300 {
             text.push_str(&format!("{},{r},{v},{delta},{beta}\n", k as f64 * 0.01));
         }
-        let rp = replay(Path::new("log.csv"), &text, &cols(), d).unwrap();
+        let rp = replay(Path::new("log.csv"), &text, &cols(), d, RangeMode::Include).unwrap();
         let last = rp.rows.last().unwrap();
         assert!(
             (last[7] - beta).abs() < 1e-9 * (1.0 + beta.abs()),
@@ -519,7 +604,7 @@ mod tests {
             for (t, r, v, dl, b) in &rows {
                 text.push_str(&format!("{t},{r},{v},{dl},{b}\n"));
             }
-            let _ = replay(Path::new("log.csv"), &text, &cols(), design());
+            let _ = replay(Path::new("log.csv"), &text, &cols(), design(), RangeMode::Include);
         }
 
         #[test]
@@ -531,7 +616,7 @@ mod tests {
                 text.push_str(&format!("{t},{r},{v},{dl},0\n"));
                 t += dt;
             }
-            if let Ok(rp) = replay(Path::new("log.csv"), &text, &cols(), design()) {
+            if let Ok(rp) = replay(Path::new("log.csv"), &text, &cols(), design(), RangeMode::Include) {
                 prop_assert!(rp.rows.iter().flatten().all(|x| x.is_finite()));
             }
         }

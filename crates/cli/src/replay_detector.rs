@@ -29,6 +29,7 @@
 //! | `residual_rms_radps` | RMS of the residual | rad/s |
 //! | `first_alarm_s` | time of the first alarm (`null`: none) | s |
 //! | `alarm_fraction` | share of rows in alarm | — |
+//! | `outside_range_rows`, `outside_range_fraction`, `outside_range_time_s`, `outside_range` | rows with the speed outside the design range (or ≤ 0), their share and time; with `exclude` they are left out of `residual_rms_radps` and `alarm_fraction` (`crates/cli/SPECS.md`) | —, —, s, — |
 
 use std::path::Path;
 
@@ -41,6 +42,7 @@ use crate::design_file::BookDesignFile;
 use crate::error::CliError;
 use crate::online_detector::{actuator_of, OnlineDetector};
 use crate::replay::Replay;
+use crate::sample_rate::{OutsideRange, RangeMode};
 use crate::spec::columns::Columns;
 
 /// Largest gap between two rows [s].
@@ -95,6 +97,7 @@ pub fn replay(
     cols: &Columns,
     d: &BookDesignFile,
     args: DetectorArgs,
+    mode: RangeMode,
 ) -> Result<Replay, CliError> {
     args.validate()?;
     let input = |message: String| CliError::Input {
@@ -121,6 +124,8 @@ pub fn replay(
     let (t, vx, r, delta) = (&v[0], &v[1], &v[2], &v[3]);
     check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
     let n = t.len();
+    let outside = OutsideRange::count(t, vx, d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    let keep = |i: usize| mode == RangeMode::Include || !outside.mask[i];
     let warmup_rows = t.iter().filter(|&&x| x < t[0] + args.warmup).count() as u64;
     let mut det = OnlineDetector::new(
         d,
@@ -151,12 +156,14 @@ pub fn replay(
                 line_of_row(text, i + 1)
             ))
         })?;
-        res.push(s.residual);
+        if keep(i) {
+            res.push(s.residual);
+        }
         if (i as u64) >= warmup_rows {
             max_j = max_j.max(s.j);
         }
         if s.alarm {
-            alarms += 1;
+            alarms += usize::from(keep(i));
             first_alarm.get_or_insert(t[i]);
         }
         rows.push(vec![
@@ -179,11 +186,17 @@ pub fn replay(
     m.insert("max_j".into(), json!(max_j));
     m.insert("residual_rms_radps".into(), json!(rms(&res)));
     m.insert("first_alarm_s".into(), json!(first_alarm));
-    m.insert("alarm_fraction".into(), json!(alarms as f64 / n as f64));
+    let counted = (0..n).filter(|&i| keep(i)).count();
+    m.insert(
+        "alarm_fraction".into(),
+        json!(alarms as f64 / counted.max(1) as f64),
+    );
+    m.extend(outside.metrics(mode));
     Ok(Replay {
         columns: COLUMNS.map(String::from).to_vec(),
         rows,
         metrics: m,
+        warnings: outside.warning("rows", mode).into_iter().collect(),
     })
 }
 

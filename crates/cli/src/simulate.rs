@@ -53,6 +53,12 @@
 //! | `beta_error_rms_rad` | observer-based feedback: RMS of β − β̂ | rad |
 //! | `max_abs_mz_nm`, `saturated_fraction` | feedback: largest \|M_z\|, share of saturated steps | N·m, — |
 //! | `uncontrolled_max_abs_beta_rad`, `uncontrolled_max_abs_r_radps` | feedback: the same scenario without the block | rad, rad/s |
+//! | `outside_range_rows`, `outside_range_fraction`, `outside_range_time_s`, `outside_range` | steps whose scheduling speed is outside the design range (`--outside-range`, `crates/cli/SPECS.md`) | —, —, s, — |
+//! | `fastest_pole_1ps`, `max_sample_period_s`, `largest_interval_s`, `intervals_above_max_sample_period` | observers: the pole-rate rule against the plant step | 1/s, s, s, — |
+//!
+//! Observers are stepped exactly over each plant step, the measurements
+//! held (`crates/cli/SPECS.md`, "Stepping, sample rate and scheduling
+//! range"), the same rule as `replay`.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -69,12 +75,14 @@ use crate::error::CliError;
 use crate::online::{OnlineFeedback, OnlineObserver, SideslipObserver};
 use crate::output_dir::write_atomically;
 use crate::replay_detector::DetectorArgs;
+use crate::sample_rate::{OutsideRange, RangeMode};
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
 use crate::spec::{in_file, read_toml};
 
-/// A sideslip observer as a simulator block: one step per period with the
-/// measured speed `speed(y)`, the encoder steering angle `δ_sw/i_s` and the
-/// gyro yaw rate; `M_z = 0`.
+/// A sideslip observer as a simulator block: one exact step over each
+/// period (the measurements held, as in `replay`) with the measured speed
+/// `speed(y)`, the encoder steering angle `δ_sw/i_s` and the gyro yaw
+/// rate; `M_z = 0`.
 pub(crate) struct ObserverBlock<O: SideslipObserver> {
     pub obs: O,
     pub period: f64,
@@ -110,7 +118,10 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     }
     fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
         let delta = y.delta_sw / self.steering_ratio;
-        match self.obs.advance((self.speed)(y), 0.0, delta, y.r) {
+        match self
+            .obs
+            .advance((self.speed)(y), 0.0, delta, y.r, self.period)
+        {
             Ok((nu, kappa)) => {
                 self.innovation = nu;
                 self.kappa = kappa;
@@ -168,7 +179,9 @@ impl Controller for FeedbackBlock {
             Some((o, speed)) => {
                 // The estimate after the step with the yaw moment being applied.
                 let delta = y.delta_sw / self.steering_ratio;
-                if o.advance(speed(y), self.mz, delta, y.r).is_err() {
+                if o.advance(speed(y), self.mz, delta, y.r, self.period)
+                    .is_err()
+                {
                     self.error = true;
                 }
                 o.estimate()
@@ -272,7 +285,7 @@ pub fn run_case(
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let block: Box<dyn Controller> = match d.kind {
         BlockKind::Observer => Box::new(ObserverBlock::new(
-            OnlineObserver::new(d, s.step)?,
+            OnlineObserver::new(d)?,
             s.step,
             s.params.steering_ratio,
             |y| y.vx_wheel,
@@ -285,11 +298,11 @@ pub fn run_case(
                 observer: match observer {
                     None => None,
                     Some(AnyDesign::Block(o)) => Some((
-                        Box::new(OnlineObserver::new(o, s.step)?) as Box<dyn SideslipObserver>,
+                        Box::new(OnlineObserver::new(o)?) as Box<dyn SideslipObserver>,
                         |y: &Measurement| y.vx_wheel,
                     )),
                     Some(AnyDesign::Book(o)) => Some((
-                        Box::new(crate::online_smo::OnlineSmo::new(o, s.step)?)
+                        Box::new(crate::online_smo::OnlineSmo::new(o)?)
                             as Box<dyn SideslipObserver>,
                         |y: &Measurement| y.vx_factor,
                     )),
@@ -584,6 +597,7 @@ pub fn run(
     observer: Option<&Path>,
     out: &Path,
     detector: DetectorArgs,
+    mode: RangeMode,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
@@ -606,10 +620,11 @@ pub fn run(
     let progress = crate::progress::spinner(quiet, "simulating");
     let Run {
         trace,
-        metrics,
+        mut metrics,
         figure,
         extra,
     } = run_design(&s, &any, obs.as_ref(), detector, design)?;
+    let warnings = limits(&s, &any, obs.as_ref(), &trace, &mut metrics, mode)?;
     let design_json = match &any {
         AnyDesign::Block(d) => serde_json::to_vec_pretty(d)?,
         AnyDesign::Book(d) => serde_json::to_vec_pretty(d)?,
@@ -654,8 +669,80 @@ pub fn run(
     files.extend(figure_files(figure.0, &figure.1)?);
     write_atomically(out, &files)?;
     progress.finish_and_clear();
+    if !quiet {
+        for w in &warnings {
+            eprintln!("{w}");
+        }
+    }
     print_metrics(&metrics, out, json, quiet);
     Ok(ExitCode::SUCCESS)
+}
+
+/// The scheduling range and pole rate of a simulated observer
+/// (`crates/cli/SPECS.md`, "Sample rate and scheduling range"): the steps
+/// whose scheduling speed is outside the range are counted (and, with
+/// [`RangeMode::Exclude`], left out of `beta_error_rms_rad`,
+/// `beta_error_max_rad` and `r_error_rms_radps`); the pole rate of the
+/// observer is recorded against the plant step.  Returns the warnings.
+fn limits(
+    s: &Scenario,
+    any: &AnyDesign,
+    observer: Option<&AnyDesign>,
+    trace: &Trace,
+    m: &mut Map<String, Value>,
+    mode: RangeMode,
+) -> Result<Vec<String>, CliError> {
+    // (scheduling speed column, range, pole rate, observer errors in the trace)
+    let (speed, range, pole, errors) = match (any, observer) {
+        (AnyDesign::Block(d), None) => (
+            "vx_wheel_mps",
+            (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
+            crate::sample_rate::of_block(d),
+            d.kind == BlockKind::Observer,
+        ),
+        (AnyDesign::Block(d), Some(AnyDesign::Block(o))) => (
+            "vx_wheel_mps",
+            (
+                d.scheduling.v_min_mps.max(o.scheduling.v_min_mps),
+                d.scheduling.v_max_mps.min(o.scheduling.v_max_mps),
+            ),
+            crate::sample_rate::of_block(o),
+            false,
+        ),
+        (AnyDesign::Book(d), _) if d.recipe == "sliding_mode_observer" => (
+            "vx_factor_mps",
+            (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
+            crate::sample_rate::of_smo(d),
+            true,
+        ),
+        _ => return Ok(Vec::new()),
+    };
+    let t = col(trace, "t_s")?;
+    let outside = OutsideRange::count(&t, &col(trace, speed)?, range.0, range.1);
+    m.extend(outside.metrics(mode));
+    let mut warnings: Vec<String> = outside
+        .warning("simulation steps", mode)
+        .into_iter()
+        .collect();
+    if errors && mode == RangeMode::Exclude {
+        let inside = Trace {
+            columns: trace.columns.clone(),
+            rows: trace
+                .rows
+                .iter()
+                .zip(&outside.mask)
+                .filter(|(_, &o)| !o)
+                .map(|(r, _)| r.clone())
+                .collect(),
+        };
+        observer_metrics(m, &inside)?;
+    }
+    if let Some(p) = pole {
+        let (pm, w) = crate::sample_rate::rate_metrics(&p, &[s.step]);
+        m.extend(pm);
+        warnings.extend(w);
+    }
+    Ok(warnings)
 }
 
 /// Prints the metrics (one JSON object with `--json`).

@@ -375,8 +375,74 @@ fn replay_of_a_simulated_log_with_unit_conversion_and_export_to_c() {
         let _ = std::fs::remove_dir_all(&dir);
         return;
     };
-    compare_c_step(&cc, &dir, &header, &a, &h1);
+    compare_c_step(&cc, &dir, &header, &d, &a, &h1);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The exported step is explicit Euler (`Form::Euler`); `replay` steps the
+/// observer exactly (ZOH), so the C step is compared with the `lpvev-rt`
+/// Euler step run here on the replayed rows, each row's inputs held over
+/// `⌈Δt/1 ms⌉` equal substeps: per row `(h, substeps, x̂ before the row)`.
+fn euler_reference(d: &Value, rows: &[Vec<f64>], h: &[String]) -> Vec<(f64, usize, [f64; 2])> {
+    use lpvev_rt::observer::{Form, Observer, ObserverData};
+    assert_eq!(d["scheduling"]["polytope"], "chord");
+    let fix = |v: &Value| -> Vec<Vec<f64>> { mat(v) };
+    let verts = d["vertices"].as_array().unwrap();
+    let gains = d["gains"].as_array().unwrap();
+    let m22 = |m: Vec<Vec<f64>>| [[m[0][0], m[0][1]], [m[1][0], m[1][1]]];
+    let data = ObserverData::<f64, 2, 2, 1, 3> {
+        a: core::array::from_fn(|j| m22(fix(&verts[j]["a"]))),
+        b: core::array::from_fn(|j| m22(fix(&verts[j]["b"]))),
+        c: core::array::from_fn(|j| {
+            let c = fix(&verts[j]["c"]);
+            [[c[0][0], c[0][1]]]
+        }),
+        l: core::array::from_fn(|j| {
+            let l = fix(&gains[j]);
+            [[l[0][0]], [l[1][0]]]
+        }),
+        form: Form::Euler { h: 1e-3 },
+    };
+    let w = lpvev_rt::weights::ChordWeights::new(
+        num(&d["scheduling"], "v_min_mps"),
+        num(&d["scheduling"], "v_max_mps"),
+    )
+    .unwrap();
+    let (kt, kv, km, kd, kr) = (
+        column(h, "t_s"),
+        column(h, "vx_mps"),
+        column(h, "mz_nm"),
+        column(h, "delta_rad"),
+        column(h, "r_meas_radps"),
+    );
+    let mut x = [0.0; 2];
+    let mut out = Vec::with_capacity(rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        let (step, n) = if i + 1 < rows.len() {
+            let dt = rows[i + 1][kt] - r[kt];
+            let n = ((dt / 1e-3) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+            (dt / n as f64, n)
+        } else {
+            (0.0, 0)
+        };
+        out.push((step, n, x));
+        if n > 0 {
+            let mut o = Observer::new(
+                ObserverData {
+                    form: Form::Euler { h: step },
+                    ..data
+                },
+                x,
+            )
+            .unwrap();
+            let eta = w.weights(r[kv]).unwrap();
+            for _ in 0..n {
+                o.step(&eta, &[r[km], r[kd]], &[r[kr]]).unwrap();
+            }
+            x = *o.state();
+        }
+    }
+    out
 }
 
 /// Type-checks the exported Rust module against the `lpvev-rt` library the
@@ -457,7 +523,8 @@ int main(void) {
 }
 "#;
 
-fn compare_c_step(cc: &str, dir: &Path, header: &Path, rows: &[Vec<f64>], h: &[String]) {
+fn compare_c_step(cc: &str, dir: &Path, header: &Path, d: &Value, rows: &[Vec<f64>], h: &[String]) {
+    let reference = euler_reference(d, rows, h);
     assert!(header.exists());
     std::fs::write(dir.join("driver.c"), DRIVER).unwrap();
     let exe = dir.join("driver");
@@ -476,22 +543,15 @@ fn compare_c_step(cc: &str, dir: &Path, header: &Path, rows: &[Vec<f64>], h: &[S
         .output()
         .expect("cc runs");
     assert!(build.status.success(), "cc failed: {}", stderr(&build));
-    let cols: Vec<usize> = [
-        "vx_mps",
-        "mz_nm",
-        "delta_rad",
-        "r_meas_radps",
-        "h_s",
-        "substeps",
-    ]
-    .iter()
-    .map(|c| column(h, c))
-    .collect();
+    let cols: Vec<usize> = ["vx_mps", "mz_nm", "delta_rad", "r_meas_radps"]
+        .iter()
+        .map(|c| column(h, c))
+        .collect();
     let mut input = String::new();
-    for r in rows {
+    for (r, (step, n, _)) in rows.iter().zip(&reference) {
         input.push_str(&format!(
             "{:?} {:?} {:?} {:?} {:?} {}\n",
-            r[cols[0]], r[cols[1]], r[cols[2]], r[cols[3]], r[cols[4]], r[cols[5]] as i64
+            r[cols[0]], r[cols[1]], r[cols[2]], r[cols[3]], step, n
         ));
     }
     use std::io::Write;
@@ -509,12 +569,11 @@ fn compare_c_step(cc: &str, dir: &Path, header: &Path, rows: &[Vec<f64>], h: &[S
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "driver exit {:?}", out.status);
     let text = String::from_utf8(out.stdout).unwrap();
-    let (kb, kr) = (column(h, "beta_hat_rad"), column(h, "r_hat_radps"));
     let mut n = 0;
     let mut worst: f64 = 0.0;
-    for (line, r) in text.lines().zip(rows) {
+    for (line, (_, _, x)) in text.lines().zip(&reference) {
         let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
-        for (c, rust) in [(v[0], r[kb]), (v[1], r[kr])] {
+        for (c, rust) in [(v[0], x[0]), (v[1], x[1])] {
             let err = (c - rust).abs() / (1.0 + rust.abs());
             worst = worst.max(err);
             assert!(err <= 1e-12, "C {c:e} vs Rust {rust:e} at row {n}");
@@ -523,7 +582,7 @@ fn compare_c_step(cc: &str, dir: &Path, header: &Path, rows: &[Vec<f64>], h: &[S
     }
     assert_eq!(n, rows.len(), "one output line per row");
     assert!(
-        rows.iter().any(|r| r[kb].abs() > 1e-4),
+        reference.iter().any(|r| r.2[0].abs() > 1e-4),
         "the input excites the observer"
     );
     eprintln!("C step vs Rust step: {n} rows, worst relative difference {worst:e}");
