@@ -270,6 +270,66 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn the_frozen_luenberger_part_of_the_chapter_2_design_is_a_p_norm_contraction() {
+        // The hypothesis of the stability proof of the exact step
+        // (lpvev_rt::sliding_mode module doc): P M + Mᵀ P ≺ 0 with
+        // M = A(α̂) − F(α̂)⁻¹L̂(α̂) C on 2001 speeds of the range, checked by
+        // the 2×2 test trace < 0, det > 0 of the symmetric matrix.
+        let s = smo_data(design()).unwrap();
+        let w = RectangleWeights::new(s.v_min, s.v_max).unwrap();
+        let mut worst = f64::NEG_INFINITY;
+        for k in 0..=2000 {
+            let v = s.v_min + (s.v_max - s.v_min) * k as f64 / 2000.0;
+            let alpha = w.weights(v).unwrap();
+            let a = lpvev_rt::blend::blend(&s.a, &alpha);
+            let l = lpvev_rt::blend::slack_gain(&s.f, &s.l_hat, &alpha).unwrap();
+            let m: [[f64; 2]; 2] =
+                core::array::from_fn(|i| core::array::from_fn(|j| a[i][j] - l[i][0] * s.c[0][j]));
+            let q: [[f64; 2]; 2] = core::array::from_fn(|i| {
+                core::array::from_fn(|j| {
+                    (0..2)
+                        .map(|k| s.p[i][k] * m[k][j] + m[k][i] * s.p[k][j])
+                        .sum::<f64>()
+                })
+            });
+            let (tr, det) = (q[0][0] + q[1][1], q[0][0] * q[1][1] - q[0][1] * q[1][0]);
+            assert!(tr < 0.0 && det > 0.0, "vx {v}: P M + Mᵀ P = {q:?}");
+            // Largest eigenvalue of the symmetric Q.
+            let lmax = 0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt();
+            worst = worst.max(lmax);
+        }
+        assert!(worst < 0.0, "{worst}");
+        // The design file records the pole rate of the same sweep.
+        let written: crate::sample_rate::PoleRate =
+            serde_json::from_value(design().details["sample_rate"].clone()).unwrap();
+        let mut fastest = 0.0f64;
+        for k in 0..=2000 {
+            let v = s.v_min + (s.v_max - s.v_min) * k as f64 / 2000.0;
+            let alpha = w.weights(v).unwrap();
+            let a = lpvev_rt::blend::blend(&s.a, &alpha);
+            let l = lpvev_rt::blend::slack_gain(&s.f, &s.l_hat, &alpha).unwrap();
+            let (m00, m01) = (a[0][0] - l[0][0] * s.c[0][0], a[0][1] - l[0][0] * s.c[0][1]);
+            let (m10, m11) = (a[1][0] - l[1][0] * s.c[0][0], a[1][1] - l[1][0] * s.c[0][1]);
+            // Quadratic formula for the eigenvalues.
+            let (tr, det) = (m00 + m11, m00 * m11 - m01 * m10);
+            let disc = 0.25 * tr * tr - det;
+            let modulus = if disc < 0.0 {
+                det.sqrt()
+            } else {
+                (0.5 * tr - disc.sqrt())
+                    .abs()
+                    .max((0.5 * tr + disc.sqrt()).abs())
+            };
+            fastest = fastest.max(modulus);
+        }
+        assert!(
+            (written.fastest_pole_1ps - fastest).abs() <= 1e-3 * fastest,
+            "{} vs {fastest}",
+            written.fastest_pole_1ps
+        );
+    }
+
+    #[test]
     fn the_constants_are_the_design_formulas() {
         // Independent truth: c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖² and c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²
         // recomputed from the written P, B₂ⱼ, ψ, ζ (‖·‖ of a 2-vector).

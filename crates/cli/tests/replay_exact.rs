@@ -200,8 +200,8 @@ fn a_fast_chapter_3_design_replays_a_10_ms_log_exactly_and_warns_about_the_pole_
     let dir = scratch("fast");
     let spec = std::fs::read_to_string(example("ch3_finite_frequency_observer.toml"))
         .unwrap()
-        .replace("disk_center = -500.0", "disk_center = -20000.0")
-        .replace("disk_radius = 500.0", "disk_radius = 20000.0");
+        .replace("disk_center = -500.0", "disk_center = -40000.0")
+        .replace("disk_radius = 500.0", "disk_radius = 40000.0");
     let (path, printed) = design(&dir, "fast", &spec);
     let d = json(&path);
     let model = Model::of(&d);
@@ -217,14 +217,17 @@ fn a_fast_chapter_3_design_replays_a_10_ms_log_exactly_and_warns_about_the_pole_
         (fastest - sweep).abs() <= 1e-3 * sweep && fastest <= sweep * (1.0 + 1e-12),
         "written |λ|max {fastest} vs sweep {sweep}"
     );
-    assert!(fastest > 1e4, "the fast disk gives fast poles: {fastest}");
+    assert!(
+        fastest > 3e4,
+        "the fast disk gives poles near −37 000 1/s: {fastest}"
+    );
     assert!((num(sr, "max_sample_period_s") * fastest - 1.0).abs() < 1e-12);
     assert!(
         printed.contains("fastest frozen observer pole") && printed.contains("1/|λ|"),
         "{printed}"
     );
 
-    // A 10 ms log (|λ| h ≈ 370): no failure, and every row equals RK4 of the
+    // A 10 ms log (|λ| h ≈ 380; explicit Euler at 1 ms has |1 + hλ| ≈ 37): no failure, and every row equals RK4 of the
     // continuous-time observer with the row's inputs held (|λ| dt ≤ 1/100).
     let rows = 60;
     let (log, data) = steps_log(rows, 0.01, model.v_min, model.v_max);
