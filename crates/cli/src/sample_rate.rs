@@ -1,6 +1,6 @@
 //! The limits of a design against a log's rate, shared by `design`,
-//! `replay` and `simulate` (`crates/cli/SPECS.md`, "Sample rate and
-//! scheduling range").
+//! `replay` and `simulate` (`crates/cli/SPECS.md`, "Stepping, sample rate
+//! and scheduling range").
 //!
 //! **Pole-rate rule.**  `|λ|max` is the largest modulus of the eigenvalues
 //! of the frozen observer error matrix `M(vx) = A(η) − L(η) C(η)` over

@@ -526,6 +526,9 @@ pub struct Run {
     pub figure: (&'static str, Figure),
     /// Further traces (`tau0.csv`, `baseline.csv`, …).
     pub extra: Vec<(String, Trace)>,
+    /// Warnings for stderr: the scheduling range and the pole rate
+    /// (metrics including every step; `crates/cli/SPECS.md`).
+    pub warnings: Vec<String>,
 }
 
 /// Simulates the scenario `s` with a design of any recipe `simulate`
@@ -545,7 +548,7 @@ pub fn run_design(
         )));
     }
     let mut extra: Vec<(String, Trace)> = Vec::new();
-    let (trace, metrics, figure) = match any {
+    let (trace, mut metrics, figure) = match any {
         AnyDesign::Block(d) => {
             let c = run_case(s, d, observer)?;
             let fig = figure(d, &c)?;
@@ -582,11 +585,13 @@ pub fn run_design(
         }
         AnyDesign::Book(d) => return Err(not_applicable(design, &d.recipe)),
     };
+    let warnings = limits(s, any, observer, &trace, &mut metrics, RangeMode::Include)?;
     Ok(Run {
         trace,
         metrics,
         figure,
         extra,
+        warnings,
     })
 }
 
@@ -623,8 +628,11 @@ pub fn run(
         mut metrics,
         figure,
         extra,
+        mut warnings,
     } = run_design(&s, &any, obs.as_ref(), detector, design)?;
-    let warnings = limits(&s, &any, obs.as_ref(), &trace, &mut metrics, mode)?;
+    if mode == RangeMode::Exclude {
+        warnings = limits(&s, &any, obs.as_ref(), &trace, &mut metrics, mode)?;
+    }
     let design_json = match &any {
         AnyDesign::Block(d) => serde_json::to_vec_pretty(d)?,
         AnyDesign::Book(d) => serde_json::to_vec_pretty(d)?,
@@ -679,7 +687,7 @@ pub fn run(
 }
 
 /// The scheduling range and pole rate of a simulated observer
-/// (`crates/cli/SPECS.md`, "Sample rate and scheduling range"): the steps
+/// (`crates/cli/SPECS.md`, "Stepping, sample rate and scheduling range"): the steps
 /// whose scheduling speed is outside the range are counted (and, with
 /// [`RangeMode::Exclude`], left out of `beta_error_rms_rad`,
 /// `beta_error_max_rad` and `r_error_rms_radps`); the pole rate of the
