@@ -163,7 +163,7 @@ impl OnlineObserver {
         each!(&self.inner, o => *o.state())
     }
 
-    /// One exact step over the interval `h` [s] with the measured speed
+    /// One exact step over the interval `h` (in s) with the measured speed
     /// `vx`, inputs `u = [M_z, δ]` and measurement `y = [r]` held; returns
     /// the innovation (before the step) and `η`.
     pub fn step(
@@ -188,7 +188,7 @@ pub trait SideslipObserver {
     fn estimate(&self) -> [f64; NX];
     /// `C x̂` (the estimated yaw rate).
     fn output(&self) -> f64;
-    /// One exact step over the interval `h` [s] with the measured speed
+    /// One exact step over the interval `h` (in s) with the measured speed
     /// `vx`, yaw moment `M_z`, steering angle `δ` and yaw rate `y` held:
     /// `(innovation y − C x̂, switching gain κ)` (`κ = 0` for a Luenberger
     /// observer).  Errors leave `x̂` unchanged.

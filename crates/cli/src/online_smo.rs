@@ -204,9 +204,9 @@ impl OnlineSmo {
         &self.data
     }
 
-    /// One exact step over the interval `h` [s] with the measured speed
-    /// `vx` [m/s], steering angle `δ` [rad], yaw rate `y` [rad/s] and a
-    /// *known* part `M_z` [N·m] of the yaw-moment disturbance `ω` (e.g. the
+    /// One exact step over the interval `h` (in s) with the measured speed
+    /// `vx` (in m/s), steering angle `δ` (rad), yaw rate `y` (rad/s) and a
+    /// *known* part `M_z` (N·m) of the yaw-moment disturbance `ω` (e.g. the
     /// moment a feedback applies; 0 when none is known) held over it: the
     /// `lpvev-rt` `step_exact_with_known_input`, `M_z` entering the
     /// zero-order hold through `B₂(α̂)`; the unknown remainder is what the

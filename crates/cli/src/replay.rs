@@ -65,7 +65,7 @@ use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::design::{RecipeSpec, SteeringInput};
 use crate::spec::{in_file, read_toml};
 
-/// Largest gap between two rows [s] (`crates/cli/SPECS.md`).
+/// Largest gap between two rows, in s (`crates/cli/SPECS.md`).
 pub const MAX_GAP: f64 = 1.0;
 
 /// The replayed signals, one entry per row.
@@ -421,17 +421,29 @@ fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
     )
 }
 
+/// The run options `replay` and `simulate` share.
+#[derive(Clone, Copy, Debug)]
+pub struct RunArgs {
+    /// `--threshold`, `--warmup` (fault detector).
+    pub detector: DetectorArgs,
+    /// `--outside-range`.
+    pub outside_range: RangeMode,
+}
+
 /// Runs the subcommand.
 pub fn run(
     log: &Path,
     design: &Path,
     map: &Path,
     out: &Path,
-    detector: DetectorArgs,
-    mode: RangeMode,
+    args: RunArgs,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
+    let RunArgs {
+        detector,
+        outside_range: mode,
+    } = args;
     let any = AnyDesign::read(design)?;
     detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;

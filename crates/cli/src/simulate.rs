@@ -601,11 +601,14 @@ pub fn run(
     design: &Path,
     observer: Option<&Path>,
     out: &Path,
-    detector: DetectorArgs,
-    mode: RangeMode,
+    args: crate::replay::RunArgs,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
+    let crate::replay::RunArgs {
+        detector,
+        outside_range: mode,
+    } = args;
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let any = AnyDesign::read(design)?;
     let obs = observer
