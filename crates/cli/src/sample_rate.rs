@@ -218,8 +218,7 @@ impl OutsideRange {
         let rows = mask.iter().filter(|&&m| m).count();
         let time_s = (0..t.len().saturating_sub(1))
             .filter(|&k| mask[k])
-            .map(|k| t[k + 1] - t[k])
-            .sum();
+            .fold(0.0, |acc, k| acc + (t[k + 1] - t[k]));
         OutsideRange {
             fraction: rows as f64 / mask.len().max(1) as f64,
             mask,
