@@ -33,7 +33,7 @@ use serde_json::{json, Value};
 
 use crate::design_file::{AnyDesign, BlockKind};
 use crate::error::CliError;
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::simulate::{figure_files, run_design};
 use crate::spec::campaign::CampaignSpec;
@@ -125,6 +125,8 @@ pub fn run(
             })
         }
     };
+    let guard = Guard::new(out, &[spec_path, &scenario_path, &design_path])?;
+    guard.check_folder()?;
     let d = AnyDesign::read(&design_path)?;
     let metric = match &spec.metric {
         Some(m) => m.clone(),
@@ -190,9 +192,14 @@ pub fn run(
         .collect();
     let failed = lines.iter().filter(|l| l.get("error").is_some()).count();
     if values.is_empty() && failed < lines.len() {
-        return Err(CliError::Usage(format!(
-            "metric `{metric}` is not among the run metrics of a {kind} design"
-        )));
+        return Err(CliError::Spec {
+            path: spec_path.to_path_buf(),
+            source: SpecError::field(
+                "metric",
+                format!("\"{metric}\""),
+                format!("not among the run metrics of a {kind} design"),
+            ),
+        });
     }
     let worst = values
         .iter()
@@ -238,7 +245,7 @@ pub fn run(
         "summary",
         &summary_figure(&metric, &lines, &cases),
     )?);
-    write_atomically(out, &files)?;
+    guard.write_folder("campaign", &files)?;
     if json {
         println!("{summary}");
     } else if !quiet && !jsonl {

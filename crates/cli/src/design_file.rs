@@ -50,13 +50,13 @@ pub enum BlockKind {
 pub struct VehicleJson {
     /// Preset the parameters came from.
     pub preset: String,
-    /// Mass [kg].
+    /// Mass `[kg]`.
     pub m: f64,
     /// Yaw inertia [kg·m²].
     pub iz: f64,
-    /// CG to front axle [m].
+    /// CG to front axle `[m]`.
     pub lf: f64,
-    /// CG to rear axle [m].
+    /// CG to rear axle `[m]`.
     pub lr: f64,
     /// Front axle cornering stiffness [N/rad].
     pub cf: f64,
@@ -202,10 +202,7 @@ impl DesignFile {
 
     /// Reads and checks a design file.
     pub fn read(path: &Path) -> Result<DesignFile, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::spec::read_text(path)?;
         reject_book_recipe(path, &text)?;
         let d: DesignFile = serde_json::from_str(&text).map_err(|e| CliError::Parse {
             path: path.to_path_buf(),
@@ -417,10 +414,7 @@ pub enum AnyDesign {
 impl AnyDesign {
     /// Reads and checks a design file of any recipe.
     pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::spec::read_text(path)?;
         let recipe = serde_json::from_str::<serde_json::Value>(&text)
             .ok()
             .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from));
@@ -440,6 +434,10 @@ impl AnyDesign {
                         ),
                     });
                 }
+                crate::design_check::book(&d).map_err(|message| CliError::Input {
+                    path: path.to_path_buf(),
+                    message,
+                })?;
                 Ok(AnyDesign::Book(Box::new(d)))
             }
             _ => DesignFile::read(path).map(|d| AnyDesign::Block(Box::new(d))),

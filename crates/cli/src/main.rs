@@ -24,6 +24,7 @@ mod campaign;
 mod csv_log;
 mod design;
 mod design_ch3;
+mod design_check;
 mod design_file;
 mod error;
 mod export;
@@ -32,6 +33,8 @@ mod export_delayed;
 mod export_detector;
 mod export_output_feedback;
 mod export_smo;
+#[cfg(test)]
+mod fuzz;
 mod norm;
 mod online;
 mod online_detector;
@@ -91,7 +94,7 @@ enum Command {
     Reproduce {
         /// `all`, `list`, or the name of one experiment (see `list`).
         what: String,
-        /// Folder the reports are written to (replaced as a whole).
+        /// Folder the reports are written to (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long, default_value = "report")]
         out: PathBuf,
         /// Fewer seeds and shorter sweeps (same acceptance checks).
@@ -123,7 +126,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// Whether the error metrics include the rows (steps) whose speed is
@@ -131,7 +134,7 @@ enum Command {
         /// either way (crates/cli/SPECS.md).
         #[arg(long, value_enum, default_value_t = sample_rate::RangeMode::Include)]
         outside_range: sample_rate::RangeMode,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -151,7 +154,7 @@ enum Command {
         /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
         #[arg(long, allow_negative_numbers = true)]
         threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised [s].
+        /// Fault detector: warm-up before an alarm may be raised `[s]`.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         warmup: f64,
         /// Whether the error metrics include the rows (steps) whose speed is
@@ -159,7 +162,7 @@ enum Command {
         /// either way (crates/cli/SPECS.md).
         #[arg(long, value_enum, default_value_t = sample_rate::RangeMode::Include)]
         outside_range: sample_rate::RangeMode,
-        /// The run folder to write (replaced as a whole).
+        /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the metrics as one JSON object.
@@ -198,7 +201,7 @@ enum Command {
         /// Run only shard i of N (cases k with k mod N = i − 1).
         #[arg(long)]
         shard: Option<campaign::Shard>,
-        /// The output folder (replaced as a whole).
+        /// The output folder (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
         /// Print the summary as one JSON object.
@@ -221,6 +224,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output_dir::install_signal_cleanup();
     let result = match cli.command {
         Command::Sdp {
             file,

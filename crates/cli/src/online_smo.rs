@@ -73,7 +73,7 @@ impl SmoFileData {
         }
     }
 
-    /// The runtime data with the step `h` [s].
+    /// The runtime data with the step `h` `[s]`.
     pub fn rt_data(&self, h: f64) -> SlidingModeData<f64, 2, 1, 1, NV> {
         SlidingModeData {
             a: self.a,

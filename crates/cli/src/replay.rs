@@ -58,7 +58,7 @@ use crate::design_file::{not_applicable, AnyDesign, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineObserver, SideslipObserver};
 use crate::online_smo::OnlineSmo;
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::sample_rate::{OutsideRange, PoleRate, RangeMode};
 use crate::spec::columns::{ColumnMap, Columns};
@@ -352,7 +352,7 @@ pub(crate) fn every_period(
         .collect()
 }
 
-/// Sampling period of the book's error norms (Tables 2.1/2.2) [s].
+/// Sampling period of the book's error norms (Tables 2.1/2.2) `[s]`.
 pub const NORM_PERIOD: f64 = 0.1;
 
 /// The book's norms of an error trace `e(t)`: `(√Σₖ e(t_k)², maxₖ |e(t_k)|)`
@@ -430,6 +430,29 @@ pub struct RunArgs {
     pub outside_range: RangeMode,
 }
 
+/// Errors (naming the map file and its `steering` field) when the design
+/// `any` needs the steering angle and the column map `cols` read from
+/// `map` has no `[steering]` table.
+pub fn check_map(map: &Path, cols: &Columns, any: &AnyDesign) -> Result<(), CliError> {
+    let needs = match any {
+        AnyDesign::Block(d) => uses_steering(d),
+        AnyDesign::Book(d) => {
+            ["sliding_mode_observer", "fault_detector"].contains(&d.recipe.as_str())
+        }
+    };
+    if needs && cols.steering.is_none() {
+        return Err(CliError::Spec {
+            path: map.to_path_buf(),
+            source: crate::spec::SpecError::field(
+                "steering",
+                "(missing)",
+                "the design uses the steering angle: add a [steering] table naming its column",
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(
     log: &Path,
@@ -444,14 +467,14 @@ pub fn run(
         detector,
         outside_range: mode,
     } = args;
+    let guard = Guard::new(out, &[log, design, map])?;
+    guard.check_folder()?;
     let any = AnyDesign::read(design)?;
     detector.validate()?;
     let spec: ColumnMap = read_toml(map)?;
     let cols = spec.resolve().map_err(in_file(map))?;
-    let text = std::fs::read_to_string(log).map_err(|source| CliError::Read {
-        path: log.to_path_buf(),
-        source,
-    })?;
+    check_map(map, &cols, &any)?;
+    let text = crate::spec::read_text(log)?;
     let progress = crate::progress::spinner(quiet, "replaying");
     let (rp, design_json, figure) = match &any {
         AnyDesign::Block(d) => {
@@ -513,7 +536,7 @@ pub fn run(
         ),
     ];
     files.extend(crate::simulate::figure_files(figure.0, &figure.1)?);
-    write_atomically(out, &files)?;
+    guard.write_folder("replay", &files)?;
     progress.finish_and_clear();
     if !quiet {
         for w in &rp.warnings {

@@ -45,7 +45,7 @@ use crate::replay::Replay;
 use crate::sample_rate::{OutsideRange, RangeMode};
 use crate::spec::columns::Columns;
 
-/// Largest gap between two rows [s].
+/// Largest gap between two rows `[s]`.
 const MAX_GAP: f64 = 1.0;
 
 /// Detector settings given on the command line.
@@ -53,7 +53,7 @@ const MAX_GAP: f64 = 1.0;
 pub struct DetectorArgs {
     /// `J_th` (`None`: never alarm).
     pub threshold: Option<f64>,
-    /// Warm-up `t_w` [s].
+    /// Warm-up `t_w` `[s]`.
     pub warmup: f64,
 }
 

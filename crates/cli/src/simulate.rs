@@ -73,7 +73,7 @@ use serde_json::{json, Map, Value};
 use crate::design_file::{not_applicable, AnyDesign, BlockKind, DesignFile};
 use crate::error::CliError;
 use crate::online::{OnlineFeedback, OnlineObserver, SideslipObserver};
-use crate::output_dir::write_atomically;
+use crate::output_dir::Guard;
 use crate::replay_detector::DetectorArgs;
 use crate::sample_rate::{OutsideRange, RangeMode};
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
@@ -97,7 +97,7 @@ pub(crate) struct ObserverBlock<O: SideslipObserver> {
 }
 
 impl<O: SideslipObserver> ObserverBlock<O> {
-    /// The block of `obs` stepped every `period` [s].
+    /// The block of `obs` stepped every `period` `[s]`.
     pub fn new(obs: O, period: f64, steering_ratio: f64, speed: fn(&Measurement) -> f64) -> Self {
         ObserverBlock {
             obs,
@@ -609,6 +609,12 @@ pub fn run(
         detector,
         outside_range: mode,
     } = args;
+    let inputs: Vec<&Path> = [Some(scenario), Some(design), observer]
+        .into_iter()
+        .flatten()
+        .collect();
+    let guard = Guard::new(out, &inputs)?;
+    guard.check_folder()?;
     let (_, s) = read_scenario(scenario, &Overrides::default())?;
     let any = AnyDesign::read(design)?;
     let obs = observer
@@ -678,7 +684,7 @@ pub fn run(
         files.push((name.clone(), csv));
     }
     files.extend(figure_files(figure.0, &figure.1)?);
-    write_atomically(out, &files)?;
+    guard.write_folder("simulate", &files)?;
     progress.finish_and_clear();
     if !quiet {
         for w in &warnings {
