@@ -46,8 +46,12 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
     spec.validate().map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
     // (file text, --json fields, the text line before "— certified")
-    let (text, mut summary, line) = if spec.recipe.is_book() {
+    let (text, mut summary, line, rate) = if spec.recipe.is_book() {
         let mut f = book::design(&spec)?;
+        let rate = f
+            .details
+            .get("sample_rate")
+            .and_then(|v| serde_json::from_value::<crate::sample_rate::PoleRate>(v.clone()).ok());
         (
             crate::integrity::sealed_text(&mut f)?,
             serde_json::json!({
@@ -65,9 +69,11 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
                 f.certificate.lmi_margin,
                 f.certificate.grid_summary
             ),
+            rate,
         )
     } else {
         let mut f = design(&spec)?;
+        let rate = f.certificate.sample_rate;
         let text = crate::integrity::sealed_text(&mut f)?;
         let c = &f.certificate;
         let what = if c.band_radps.is_some() {
@@ -88,8 +94,13 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
                 "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops",
                 f.theorem, f.gamma, c.lmi_margin, c.grid_worst_hinf, c.grid_points
             ),
+            rate,
         )
     };
+    if let Some(p) = &rate {
+        summary["fastest_pole_1ps"] = p.fastest_pole_1ps.into();
+        summary["max_sample_period_s"] = p.max_sample_period_s.into();
+    }
     progress.finish_and_clear();
     guard.write_file(FileKind::Design, text.as_bytes())?;
     if json {
@@ -97,6 +108,9 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
         println!("{summary}");
     } else if !quiet {
         println!("{line} — certified; written to {}", out.display());
+        if let Some(p) = &rate {
+            println!("{}", crate::sample_rate::design_line(p));
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -211,7 +225,7 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             vec!["beta_rad".into(), "r_radps".into()],
         ),
     };
-    Ok(DesignFile {
+    let mut f = DesignFile {
         format: FORMAT.into(),
         software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
         recipe: spec.recipe.name().into(),
@@ -254,9 +268,12 @@ pub fn design(spec: &DesignSpec) -> Result<DesignFile, CliError> {
             band_radps: None,
             disk: None,
             worst_disk_excess: None,
+            sample_rate: None,
         },
         integrity: None,
-    })
+    };
+    f.certificate.sample_rate = crate::sample_rate::of_block(&f);
+    Ok(f)
 }
 
 /// What a recipe arm returns: block kind, plant, design, online model,
@@ -953,7 +970,7 @@ pub(crate) mod book {
                 p.theorem, p.grid_summary
             )));
         }
-        Ok(BookDesignFile {
+        let mut f = BookDesignFile {
             format: FORMAT.into(),
             software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
             recipe: spec.recipe.name().into(),
@@ -978,7 +995,9 @@ pub(crate) mod book {
                 grid_summary: p.grid_summary,
             },
             integrity: None,
-        })
+        };
+        crate::sample_rate::record_book(&mut f);
+        Ok(f)
     }
 
     #[cfg(test)]

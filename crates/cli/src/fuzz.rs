@@ -312,7 +312,14 @@ fn column_maps() {
         let map: ColumnMap = read_toml(p)?;
         let cols = map.resolve().map_err(in_file(p))?;
         crate::replay::check_map(p, &cols, &any)?;
-        crate::replay::replay(Path::new("log.csv"), &log, &cols, observer()).map(|_| ())
+        crate::replay::replay(
+            Path::new("log.csv"),
+            &log,
+            &cols,
+            observer(),
+            crate::sample_rate::RangeMode::Include,
+        )
+        .map(|_| ())
     };
     let read_checked = |p: &Path| -> Result<(), CliError> {
         match read(p) {
@@ -413,7 +420,16 @@ fn csv_logs() {
         &base,
         CSV_VALUES,
         1500,
-        |p| crate::replay::replay(p, &read_log(p)?, &cols, observer()).map(|_| ()),
+        |p| {
+            crate::replay::replay(
+                p,
+                &read_log(p)?,
+                &cols,
+                observer(),
+                crate::sample_rate::RangeMode::Include,
+            )
+            .map(|_| ())
+        },
         row_and_line,
     );
     assert_mixed(r, "logs (observer)");
@@ -425,8 +441,14 @@ fn csv_logs() {
         CSV_VALUES,
         400,
         |p| {
-            let mut obs = crate::online_smo::OnlineSmo::new(smo(), crate::replay::H_MAX)?;
-            crate::replay::replay_with(p, &read_log(p)?, &cols, &mut obs, true, true).map(|_| ())
+            let mut obs = crate::online_smo::OnlineSmo::new(smo())?;
+            let limits = crate::replay::Limits {
+                range: (obs.data().v_min, obs.data().v_max),
+                pole_rate: crate::sample_rate::of_smo(smo()),
+                mode: crate::sample_rate::RangeMode::Include,
+            };
+            crate::replay::replay_with(p, &read_log(p)?, &cols, &mut obs, true, true, limits)
+                .map(|_| ())
         },
         row_and_line,
     );
@@ -442,7 +464,17 @@ fn csv_logs() {
         &base,
         CSV_VALUES,
         400,
-        |p| crate::replay_detector::replay(p, &read_log(p)?, &cols, detector(), args).map(|_| ()),
+        |p| {
+            crate::replay_detector::replay(
+                p,
+                &read_log(p)?,
+                &cols,
+                detector(),
+                args,
+                crate::sample_rate::RangeMode::Include,
+            )
+            .map(|_| ())
+        },
         row_and_line,
     );
     assert_mixed(r, "logs (fault detector)");
@@ -453,15 +485,11 @@ fn csv_logs() {
 fn open_design(p: &Path) -> Result<(), CliError> {
     match AnyDesign::read(p)? {
         AnyDesign::Block(d) => match d.kind {
-            BlockKind::Observer => {
-                crate::online::OnlineObserver::new(&d, crate::replay::H_MAX).map(|_| ())
-            }
+            BlockKind::Observer => crate::online::OnlineObserver::new(&d).map(|_| ()),
             BlockKind::StateFeedback => crate::online::OnlineFeedback::new(&d, 1e3).map(|_| ()),
         },
         AnyDesign::Book(d) => match d.recipe.as_str() {
-            "sliding_mode_observer" => {
-                crate::online_smo::OnlineSmo::new(&d, crate::replay::H_MAX).map(|_| ())
-            }
+            "sliding_mode_observer" => crate::online_smo::OnlineSmo::new(&d).map(|_| ()),
             "fault_detector" => {
                 crate::online_detector::actuator_of(&d)?;
                 crate::online_detector::detector_data(&d)

@@ -5,8 +5,8 @@
 //! lpvev reproduce all|list|NAME [--out DIR]
 //! lpvev norm SYSTEM.json [--json]
 //! lpvev design SPEC.toml -o design.json
-//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] [--allow-uncertified] -o RUN/
-//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] [--allow-uncertified] -o RUN/
+//! lpvev simulate SCENARIO.toml --design design.json [--observer obs.json] [--threshold J] [--warmup T] [--outside-range include|exclude] [--allow-uncertified] -o RUN/
+//! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] [--outside-range include|exclude] [--allow-uncertified] -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
 //! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] [--allow-uncertified] -o OUT/
@@ -52,6 +52,7 @@ mod replay;
 mod replay_detector;
 mod report;
 mod reproduce;
+mod sample_rate;
 mod sdp;
 mod simulate;
 mod simulate_constrained;
@@ -141,6 +142,11 @@ enum Command {
         /// option).
         #[arg(long)]
         allow_uncertified: bool,
+        /// Whether the error metrics include the rows (steps) whose speed is
+        /// outside the design's scheduling range, or ≤ 0; they are counted
+        /// either way (crates/cli/SPECS.md).
+        #[arg(long, value_enum, default_value_t = sample_rate::RangeMode::Include)]
+        outside_range: sample_rate::RangeMode,
         /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
@@ -170,6 +176,11 @@ enum Command {
         /// option).
         #[arg(long)]
         allow_uncertified: bool,
+        /// Whether the error metrics include the rows (steps) whose speed is
+        /// outside the design's scheduling range, or ≤ 0; they are counted
+        /// either way (crates/cli/SPECS.md).
+        #[arg(long, value_enum, default_value_t = sample_rate::RangeMode::Include)]
+        outside_range: sample_rate::RangeMode,
         /// The run folder to write (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long)]
         out: PathBuf,
@@ -267,6 +278,7 @@ fn main() -> ExitCode {
             threshold,
             warmup,
             allow_uncertified,
+            outside_range,
             out,
             json,
         } => simulate::run(
@@ -274,7 +286,10 @@ fn main() -> ExitCode {
             &design,
             observer.as_deref(),
             &out,
-            replay_detector::DetectorArgs { threshold, warmup },
+            replay::RunArgs {
+                detector: replay_detector::DetectorArgs { threshold, warmup },
+                outside_range,
+            },
             json,
             cli.quiet,
             allow_uncertified,
@@ -286,6 +301,7 @@ fn main() -> ExitCode {
             threshold,
             warmup,
             allow_uncertified,
+            outside_range,
             out,
             json,
         } => replay::run(
@@ -293,7 +309,10 @@ fn main() -> ExitCode {
             &design,
             &map,
             &out,
-            replay_detector::DetectorArgs { threshold, warmup },
+            replay::RunArgs {
+                detector: replay_detector::DetectorArgs { threshold, warmup },
+                outside_range,
+            },
             json,
             cli.quiet,
             allow_uncertified,

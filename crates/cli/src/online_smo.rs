@@ -175,27 +175,23 @@ fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
 }
 
 /// The sliding-mode observer of a design file: weights from the measured
-/// speed, then the `lpvev-rt` step.
+/// speed, then the exact `lpvev-rt` step over each interval
+/// (`lpvev_rt::sliding_mode::SlidingModeObserver::step_exact`).
 #[derive(Clone, Copy, Debug)]
 pub struct OnlineSmo {
     data: SmoFileData,
     weights: RectangleWeights<f64>,
     obs: SlidingModeObserver<f64, 2, 1, 1, NV>,
-    h: f64,
 }
 
 impl OnlineSmo {
-    /// The observer of `d` from `x̂ = 0` with the step `h` `[s]`.
-    pub fn new(d: &BookDesignFile, h: f64) -> Result<Self, CliError> {
+    /// The observer of `d` from `x̂ = 0`.
+    pub fn new(d: &BookDesignFile) -> Result<Self, CliError> {
         let data = smo_data(d).map_err(CliError::Usage)?;
         let weights = RectangleWeights::new(data.v_min, data.v_max).map_err(rt("weights"))?;
-        let obs = SlidingModeObserver::new(data.rt_data(h), [0.0; 2]).map_err(rt("observer"))?;
-        Ok(OnlineSmo {
-            data,
-            weights,
-            obs,
-            h,
-        })
+        // The runtime data's Euler step is not used by `step_exact`.
+        let obs = SlidingModeObserver::new(data.rt_data(1e-3), [0.0; 2]).map_err(rt("observer"))?;
+        Ok(OnlineSmo { data, weights, obs })
     }
 
     /// The estimate `x̂ = [β̂, r̂]`.
@@ -208,46 +204,27 @@ impl OnlineSmo {
         &self.data
     }
 
-    /// Changes the step (keeping `x̂`).
-    pub fn set_step(&mut self, h: f64) -> Result<(), CliError> {
-        if h == self.h {
-            return Ok(());
-        }
-        let x = self.state();
-        self.obs = SlidingModeObserver::new(self.data.rt_data(h), x).map_err(rt("observer"))?;
-        self.h = h;
-        Ok(())
-    }
-
-    /// One step with the measured speed `vx` [m/s], steering angle `δ`
-    /// `[rad]`, yaw rate `y` [rad/s] and a *known* part `M_z` [N·m] of the
-    /// yaw-moment disturbance `ω` (e.g. the moment a feedback applies; 0
-    /// when none is known): the `lpvev-rt` step, then
-    /// `x̂ += h B₂(α̂) M_z` (`add_known_input`, explicit like the model part
-    /// of the step); the
-    /// unknown remainder is what the design attenuates.  Errors leave `x̂`
-    /// unchanged.
+    /// One exact step over the interval `h` (in s) with the measured speed
+    /// `vx` (in m/s), steering angle `δ` (rad), yaw rate `y` (rad/s) and a
+    /// *known* part `M_z` (N·m) of the yaw-moment disturbance `ω` (e.g. the
+    /// moment a feedback applies; 0 when none is known) held over it: the
+    /// `lpvev-rt` `step_exact_with_known_input`, `M_z` entering the
+    /// zero-order hold through `B₂(α̂)`; the unknown remainder is what the
+    /// design attenuates.  Errors leave `x̂` unchanged.
     pub fn step(
         &mut self,
         vx: f64,
         delta: f64,
         y: f64,
         mz: f64,
+        h: f64,
     ) -> Result<SmoStep<f64, 1>, RtError> {
         if !mz.is_finite() {
             return Err(RtError::NonFinite);
         }
         let alpha = self.weights.weights(vx)?;
-        let before = self.state();
-        let s = self.obs.step(&alpha, &[delta], &[y])?;
-        if mz != 0.0 {
-            if let Err(e) = self.obs.add_known_input(&alpha, &self.data.b2, &[mz]) {
-                // All or nothing: the estimate before the step.
-                let _ = self.obs.set_state(before);
-                return Err(e);
-            }
-        }
-        Ok(s)
+        self.obs
+            .step_exact_with_known_input(&alpha, &[delta], &[y], h, &self.data.b2, &[mz])
     }
 }
 
@@ -289,6 +266,66 @@ pub(crate) mod tests {
         assert!(
             e.contains("details.vertices[2].b1") || e.contains("b1"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn the_frozen_luenberger_part_of_the_chapter_2_design_is_a_p_norm_contraction() {
+        // The hypothesis of the stability proof of the exact step
+        // (lpvev_rt::sliding_mode module doc): P M + Mᵀ P ≺ 0 with
+        // M = A(α̂) − F(α̂)⁻¹L̂(α̂) C on 2001 speeds of the range, checked by
+        // the 2×2 test trace < 0, det > 0 of the symmetric matrix.
+        let s = smo_data(design()).unwrap();
+        let w = RectangleWeights::new(s.v_min, s.v_max).unwrap();
+        let mut worst = f64::NEG_INFINITY;
+        for k in 0..=2000 {
+            let v = s.v_min + (s.v_max - s.v_min) * k as f64 / 2000.0;
+            let alpha = w.weights(v).unwrap();
+            let a = lpvev_rt::blend::blend(&s.a, &alpha);
+            let l = lpvev_rt::blend::slack_gain(&s.f, &s.l_hat, &alpha).unwrap();
+            let m: [[f64; 2]; 2] =
+                core::array::from_fn(|i| core::array::from_fn(|j| a[i][j] - l[i][0] * s.c[0][j]));
+            let q: [[f64; 2]; 2] = core::array::from_fn(|i| {
+                core::array::from_fn(|j| {
+                    (0..2)
+                        .map(|k| s.p[i][k] * m[k][j] + m[k][i] * s.p[k][j])
+                        .sum::<f64>()
+                })
+            });
+            let (tr, det) = (q[0][0] + q[1][1], q[0][0] * q[1][1] - q[0][1] * q[1][0]);
+            assert!(tr < 0.0 && det > 0.0, "vx {v}: P M + Mᵀ P = {q:?}");
+            // Largest eigenvalue of the symmetric Q.
+            let lmax = 0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt();
+            worst = worst.max(lmax);
+        }
+        assert!(worst < 0.0, "{worst}");
+        // The design file records the pole rate of the same sweep.
+        let written: crate::sample_rate::PoleRate =
+            serde_json::from_value(design().details["sample_rate"].clone()).unwrap();
+        let mut fastest = 0.0f64;
+        for k in 0..=2000 {
+            let v = s.v_min + (s.v_max - s.v_min) * k as f64 / 2000.0;
+            let alpha = w.weights(v).unwrap();
+            let a = lpvev_rt::blend::blend(&s.a, &alpha);
+            let l = lpvev_rt::blend::slack_gain(&s.f, &s.l_hat, &alpha).unwrap();
+            let (m00, m01) = (a[0][0] - l[0][0] * s.c[0][0], a[0][1] - l[0][0] * s.c[0][1]);
+            let (m10, m11) = (a[1][0] - l[1][0] * s.c[0][0], a[1][1] - l[1][0] * s.c[0][1]);
+            // Quadratic formula for the eigenvalues.
+            let (tr, det) = (m00 + m11, m00 * m11 - m01 * m10);
+            let disc = 0.25 * tr * tr - det;
+            let modulus = if disc < 0.0 {
+                det.sqrt()
+            } else {
+                (0.5 * tr - disc.sqrt())
+                    .abs()
+                    .max((0.5 * tr + disc.sqrt()).abs())
+            };
+            fastest = fastest.max(modulus);
+        }
+        assert!(
+            (written.fastest_pole_1ps - fastest).abs() <= 1e-3 * fastest,
+            "{} vs {fastest}",
+            written.fastest_pole_1ps
         );
     }
 

@@ -25,6 +25,32 @@
 //! 10⁶–10⁸ 1/s for the EGV, explicit Euler would diverge), explicit Euler
 //! when `κ = 0`.
 //!
+//! **Exact step for any interval** ([`SlidingModeObserver::step_exact`]),
+//! the step of `replay` and `simulate`: the interval `h` is given at each
+//! call (a log's row interval), `α̂` is frozen and `u`, `y` are held over
+//! it.  The Luenberger part is discretised exactly (zero-order hold), then
+//! the injection is taken implicitly over the interval (a splitting):
+//!
+//! ```text
+//!   M = A(α̂) − L(α̂) C,   Φ = e^{M h},   Ψ = ∫₀ʰ e^{M s} ds,
+//!   r = Φ x̂ + Ψ (B₁(α̂) u + L(α̂) y),
+//!   (I + hκWC) x̂⁺ = r + hκWy    (solved as (I + hκCW) z = y − C r, x̂⁺ = r + hκW z)
+//! ```
+//!
+//! with the dead-zone boundary logic below unchanged (`r` is the step
+//! without injection).  *Stable for every `κ ≥ 0` and every `h > 0`:*
+//! with frozen `α̂` and `κ` the map `x̂ ↦ x̂⁺` is affine with linear part
+//! `T = (I + hκWC)⁻¹ Φ`.  In the norm `‖v‖_P = √(vᵀPv)` of the design's
+//! `P ≻ 0`, `W = P⁻¹Cᵀ` gives
+//! `P^{½}(I + hκP⁻¹CᵀC)P^{−½} = I + hκ P^{−½}CᵀC P^{−½} ⪰ I` (symmetric),
+//! so `‖(I + hκWC)⁻¹‖_P ≤ 1`: the injection never increases the P-norm;
+//! and `‖Φ‖_P ≤ e^{−μh} < 1` when `P M + Mᵀ P ≼ −2μP` (`μ > 0`, the
+//! Lyapunov inequality of the frozen Luenberger part).  Hence
+//! `‖T‖_P ≤ ‖Φ‖_P < 1` for every `κ ≥ 0` and `h > 0`; Euler's
+//! `‖I + hM‖_P` exceeds 1 once `h` passes `2/|λ|` for the fastest pole.
+//! As `h → 0`, `Φ = I + hM + O(h²)`, `Ψ = hI + O(h²)` and the step tends to
+//! the Euler form above.
+//!
 //! *Deviation in the linear algebra, not in the step:* the offline code
 //! factors the `n × n` matrix `I + hκWC`, whose rounding error grows like
 //! `ε·hκ` (`hκ ≈ 4·10⁴` on the chapter-2 EGV design: the computed `x̂⁺ − r`
@@ -62,6 +88,7 @@
 
 use crate::blend::{blend, solve, Mat};
 use crate::error::RtError;
+use crate::output_feedback::zoh;
 use crate::real::{all_finite, Real};
 
 /// How the discontinuous terms treat small residuals (Remark 2.3).
@@ -293,11 +320,74 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         u: &[R; NU],
         y: &[R; NY],
     ) -> Result<SmoStep<R, NY>, RtError> {
+        self.step_inner(alpha_hat, u, y, None)
+    }
+
+    /// One exact step over the interval `h > 0` (module doc, "Exact step
+    /// for any interval"): the zero-order hold of the linear part with
+    /// `α̂` frozen and `u`, `y` held, then the switching injection
+    /// implicit over the interval; `data.h` is not used.  Errors as
+    /// [`Self::step`], and [`RtError::InvalidData`] for an `h` that is not
+    /// finite and positive.
+    pub fn step_exact(
+        &mut self,
+        alpha_hat: &[R; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        h: R,
+    ) -> Result<SmoStep<R, NY>, RtError> {
+        if !(h.is_finite() && h > R::ZERO) {
+            return Err(RtError::InvalidData);
+        }
+        self.step_inner(alpha_hat, u, y, Some((h, [R::ZERO; NX])))
+    }
+
+    /// [`Self::step_exact`] with a *known* input `w` through `B(α̂)` (e.g.
+    /// the known part of the disturbance `ω` of (2.8) through `B₂`) held
+    /// over the interval like `u`: it enters the zero-order hold,
+    /// `r = Φ x̂ + Ψ (B₁ u + L y + B w)`, instead of the explicit
+    /// [`Self::add_known_input`] of the Euler form.  [`RtError::NonFinite`]
+    /// for a non-finite `B` or `w`.
+    pub fn step_exact_with_known_input<const NW: usize>(
+        &mut self,
+        alpha_hat: &[R; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        h: R,
+        b: &[Mat<R, NX, NW>; NV],
+        w: &[R; NW],
+    ) -> Result<SmoStep<R, NY>, RtError> {
+        if !(h.is_finite() && h > R::ZERO) {
+            return Err(RtError::InvalidData);
+        }
+        if !(all_finite(alpha_hat) && all_finite(w) && b.iter().all(finite)) {
+            return Err(RtError::NonFinite);
+        }
+        let bw = matvec(&blend(b, alpha_hat), w);
+        if !all_finite(&bw) {
+            return Err(RtError::Overflow);
+        }
+        self.step_inner(alpha_hat, u, y, Some((h, bw)))
+    }
+
+    /// The step; `exact`: `Some((h, B w))` for the zero-order hold of the
+    /// linear part over `h` with the extra held input `B w`, `None` for
+    /// the Euler form of `data.h`.
+    fn step_inner(
+        &mut self,
+        alpha_hat: &[R; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        exact: Option<(R, [R; NX])>,
+    ) -> Result<SmoStep<R, NY>, RtError> {
         if !(all_finite(alpha_hat) && all_finite(u) && all_finite(y)) {
             return Err(RtError::NonFinite);
         }
         let d = &self.data;
-        let h = d.h;
+        let h = match exact {
+            Some((h, _)) => h,
+            None => d.h,
+        };
         let a = blend(&d.a, alpha_hat);
         let b1 = blend(&d.b1, alpha_hat);
         let l = solve(&blend(&d.f, alpha_hat), &blend(&d.l_hat, alpha_hat))?;
@@ -306,13 +396,41 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         for i in 0..NY {
             ey[i] = y[i] - cx[i];
         }
-        let ax = matvec(&a, &self.x);
         let bu = matvec(&b1, u);
-        let le = matvec(&l, &ey);
         let mut rhs = [R::ZERO; NX];
-        for i in 0..NX {
-            let f0 = ax[i] + bu[i] + le[i];
-            rhs[i] = self.x[i] + h * f0;
+        match exact {
+            None => {
+                let ax = matvec(&a, &self.x);
+                let le = matvec(&l, &ey);
+                for i in 0..NX {
+                    let f0 = ax[i] + bu[i] + le[i];
+                    rhs[i] = self.x[i] + h * f0;
+                }
+            }
+            Some((_, bw)) => {
+                // r = Φ x̂ + Ψ (B₁u + L y + B w), Φ = e^{(A − LC)h}.
+                let mut m = a;
+                for i in 0..NX {
+                    for j in 0..NX {
+                        let mut s = R::ZERO;
+                        for k in 0..NY {
+                            s += l[i][k] * d.c[k][j];
+                        }
+                        m[i][j] -= s;
+                    }
+                }
+                let (phi, psi) = zoh(&m, h);
+                let ly = matvec(&l, y);
+                let mut g = [R::ZERO; NX];
+                for i in 0..NX {
+                    g[i] = bu[i] + ly[i] + bw[i];
+                }
+                let px = matvec(&phi, &self.x);
+                let pg = matvec(&psi, &g);
+                for i in 0..NX {
+                    rhs[i] = px[i] + pg[i];
+                }
+            }
         }
         let n2 = dot(&ey, &ey);
         let mut c1 = R::ZERO;
@@ -465,4 +583,160 @@ fn stop_at_dead_zone<R: Real, const NX: usize, const NY: usize>(
         out[i] = free[i] + theta * (implicit[i] - free[i]);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A design-like observer whose frozen Luenberger part satisfies
+    /// `P M + Mᵀ P = −2Q ≺ 0` by construction: `M = −P⁻¹Q` with a fast
+    /// mode (`Q` up to 4·10⁴), `C = [0 1]`, `F = I`, `L̂ = L`, `A = M + L C`.
+    fn data(
+        switching: Switching<f64>,
+        c1: f64,
+    ) -> (SlidingModeData<f64, 2, 1, 1, 4>, [[f64; 2]; 2]) {
+        let p = [[2.0, 0.3], [0.3, 1.0]];
+        let q = [[40.0, 5.0], [5.0, 40_000.0]];
+        let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
+        let pinv = [
+            [p[1][1] / det, -p[0][1] / det],
+            [-p[1][0] / det, p[0][0] / det],
+        ];
+        let m: [[f64; 2]; 2] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| -(pinv[i][0] * q[0][j] + pinv[i][1] * q[1][j]))
+        });
+        let l = [[-500.0], [2000.0]];
+        let c = [[0.0, 1.0]];
+        let a: [[f64; 2]; 2] =
+            core::array::from_fn(|i| core::array::from_fn(|j| m[i][j] + l[i][0] * c[0][j]));
+        (
+            SlidingModeData {
+                a: [a; 4],
+                b1: [[[3.0], [7.0]]; 4],
+                f: [[[1.0, 0.0], [0.0, 1.0]]; 4],
+                l_hat: [l; 4],
+                c,
+                p,
+                c1: [c1; 4],
+                c2: [0.0; 4],
+                h: 1e-3,
+                switching,
+            },
+            p,
+        )
+    }
+
+    fn p_norm(p: &[[f64; 2]; 2], e: [f64; 2]) -> f64 {
+        (e[0] * (p[0][0] * e[0] + p[0][1] * e[1]) + e[1] * (p[1][0] * e[0] + p[1][1] * e[1])).sqrt()
+    }
+
+    #[test]
+    fn the_exact_step_contracts_the_p_norm_for_every_gain_and_interval() {
+        // Truth derived in the module doc: with y = C x_eq, u held and
+        // x_eq the model's equilibrium (A x_eq + B₁ u = 0), x_eq is a fixed
+        // point and e = x̂ − x_eq obeys e⁺ = (I + hκWC)⁻¹ Φ e, so ‖e‖_P
+        // never grows, for any κ ≥ 0 and h > 0.  Euler grows it at 10 ms.
+        let alpha = [0.25; 4];
+        let u = [0.02];
+        for c1 in [0.0, 1e2, 1e6, 1e10] {
+            let (d, p) = data(Switching::BoundaryLayer { eps_y: 1e-3 }, c1);
+            let a = d.a[0];
+            let bu = [d.b1[0][0][0] * u[0], d.b1[0][1][0] * u[0]];
+            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+            let xe = [
+                -(a[1][1] * bu[0] - a[0][1] * bu[1]) / det,
+                -(-a[1][0] * bu[0] + a[0][0] * bu[1]) / det,
+            ];
+            let y = [xe[1]];
+            for h in [1e-5, 1e-3, 1e-2, 0.1, 1.0] {
+                let mut o = SlidingModeObserver::new(d, [xe[0] + 0.3, xe[1] - 0.2]).unwrap();
+                let mut prev = p_norm(&p, [0.3, -0.2]);
+                for _ in 0..200 {
+                    o.step_exact(&alpha, &u, &y, h).unwrap();
+                    let x = o.state();
+                    let now = p_norm(&p, [x[0] - xe[0], x[1] - xe[1]]);
+                    assert!(
+                        now <= prev * (1.0 + 1e-12) + 1e-15,
+                        "c1 {c1} h {h}: {now} > {prev}"
+                    );
+                    prev = now;
+                }
+            }
+            let mut euler = SlidingModeObserver::new(
+                SlidingModeData { h: 1e-2, ..d },
+                [xe[0] + 0.3, xe[1] - 0.2],
+            )
+            .unwrap();
+            let grew = (0..50).any(|_| {
+                euler.step(&alpha, &u, &y).is_err() || {
+                    let x = euler.state();
+                    p_norm(&p, [x[0] - xe[0], x[1] - xe[1]]) > 1.0
+                }
+            });
+            assert!(
+                grew || c1 >= 1e6,
+                "Euler at 10 ms should not contract without a large κ (c1 {c1})"
+            );
+        }
+    }
+
+    #[test]
+    fn without_switching_the_exact_step_is_the_zoh_luenberger_observer() {
+        // Independent truth: the ZOH Luenberger step of crate::observer
+        // with the same A, B₁, C and L = F⁻¹L̂ (= L̂ here), and B₂ w
+        // entering like a column of B: the same held-input solution.
+        let (d, _) = data(Switching::Off, 0.0);
+        let b2 = [[[0.5], [-4.0]]; 4];
+        let od = crate::observer::ObserverData {
+            a: d.a,
+            b: core::array::from_fn(|j| {
+                [[d.b1[j][0][0], b2[j][0][0]], [d.b1[j][1][0], b2[j][1][0]]]
+            }),
+            c: [d.c; 4],
+            l: d.l_hat,
+            form: crate::observer::Form::Euler { h: 1e-3 },
+        };
+        let mut lo = crate::observer::Observer::new(od, [0.1, 0.2]).unwrap();
+        let mut so = SlidingModeObserver::new(d, [0.1, 0.2]).unwrap();
+        let alpha = [0.1, 0.2, 0.3, 0.4];
+        for (k, h) in [1e-3, 1e-2, 3e-5, 0.02].into_iter().enumerate() {
+            let (u, w, y) = (0.01 * k as f64, 2.0 - k as f64, 0.05 * k as f64);
+            lo.step_exact(&alpha, &[u, w], &[y], h).unwrap();
+            so.step_exact_with_known_input(&alpha, &[u], &[y], h, &b2, &[w])
+                .unwrap();
+            for i in 0..2 {
+                assert!(
+                    (lo.state()[i] - so.state()[i]).abs() <= 1e-12 * (1.0 + lo.state()[i].abs())
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn for_short_intervals_the_exact_step_tends_to_the_euler_form() {
+        // Φ = I + hM + O(h²), Ψ = hI + O(h²): the two steps differ by O(h²)
+        // (ratio ≈ 4 when h halves), in the dead zone and outside it.
+        let (d, _) = data(Switching::DeadZone { eps_y: 1e-4 }, 1e3);
+        let alpha = [0.25; 4];
+        let mut prev = f64::NAN;
+        for h in [1e-6, 5e-7, 2.5e-7] {
+            let mut e = SlidingModeObserver::new(SlidingModeData { h, ..d }, [0.1, 0.3]).unwrap();
+            let mut x = SlidingModeObserver::new(d, [0.1, 0.3]).unwrap();
+            e.step(&alpha, &[0.01], &[0.2]).unwrap();
+            x.step_exact(&alpha, &[0.01], &[0.2], h).unwrap();
+            let diff = (e.state()[0] - x.state()[0]).abs() + (e.state()[1] - x.state()[1]).abs();
+            if prev.is_finite() {
+                let ratio = prev / diff;
+                assert!((3.0..5.0).contains(&ratio), "h {h}: ratio {ratio}");
+            }
+            prev = diff;
+        }
+        let mut x = SlidingModeObserver::new(d, [0.1, 0.3]).unwrap();
+        assert_eq!(
+            x.step_exact(&alpha, &[0.0], &[0.0], 0.0),
+            Err(RtError::InvalidData)
+        );
+        assert_eq!(*x.state(), [0.1, 0.3]);
+    }
 }
