@@ -1,0 +1,203 @@
+//! Unit tests of the output rules and of the atomic swap.
+
+use super::swap::Staging;
+use super::*;
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lpvev-out-{tag}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).expect("scratch");
+    dir
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .expect("list")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn replaces_its_own_folder_and_leaves_nothing_else() {
+    let root = scratch("replace");
+    let out = root.join("report");
+    let g = Guard::new(&out, &[]).expect("guard");
+    let first = vec![
+        ("a.md".to_string(), b"one".to_vec()),
+        ("sub/b.md".to_string(), b"two".to_vec()),
+    ];
+    g.write_folder("test", &first).expect("first");
+    let second = vec![("c.md".to_string(), b"three".to_vec())];
+    g.write_folder("test", &second).expect("second");
+    assert_eq!(fs::read_to_string(out.join("c.md")).expect("read"), "three");
+    assert!(!out.join("a.md").exists() && !out.join("sub").exists());
+    assert_eq!(entries(&root), vec!["report"], "no hidden sibling left");
+    assert_eq!(entries(&out), vec![MANIFEST, "c.md"]);
+    let _ = fs::remove_dir_all(&root);
+}
+
+#[test]
+fn refuses_a_folder_with_a_foreign_file_and_keeps_it() {
+    let root = scratch("foreign");
+    let out = root.join("run");
+    let g = Guard::new(&out, &[]).expect("guard");
+    g.write_folder("test", &[("a.csv".to_string(), b"1".to_vec())])
+        .expect("write");
+    fs::write(out.join("notes.txt"), "mine").expect("notes");
+    let e = g
+        .write_folder("test", &[("a.csv".to_string(), b"2".to_vec())])
+        .expect_err("refused");
+    assert_eq!(e.exit_code(), 2);
+    assert!(e.to_string().contains("notes.txt"), "{e}");
+    assert_eq!(
+        fs::read_to_string(out.join("notes.txt")).expect("kept"),
+        "mine"
+    );
+    assert_eq!(fs::read_to_string(out.join("a.csv")).expect("kept"), "1");
+    // A non-empty folder without a manifest.
+    let user = root.join("user");
+    fs::create_dir(&user).expect("mkdir");
+    fs::write(user.join("x"), "x").expect("x");
+    let e = Guard::new(&user, &[])
+        .expect("guard")
+        .write_folder("test", &[("a".to_string(), b"a".to_vec())])
+        .expect_err("refused");
+    assert!(e.to_string().contains("did not write"), "{e}");
+    assert_eq!(entries(&user), vec!["x"]);
+    // An empty folder may be used.
+    let empty = root.join("empty");
+    fs::create_dir(&empty).expect("mkdir");
+    Guard::new(&empty, &[])
+        .expect("guard")
+        .write_folder("test", &[("a".to_string(), b"a".to_vec())])
+        .expect("empty folder used");
+    let _ = fs::remove_dir_all(&root);
+}
+
+#[test]
+fn refuses_outputs_that_touch_inputs() {
+    let root = scratch("inputs");
+    let log = root.join("data/log.csv");
+    fs::create_dir_all(log.parent().expect("parent")).expect("mkdir");
+    fs::write(&log, "t\n0\n").expect("log");
+    let data = root.join("data");
+    for (out, input, says) in [
+        (log.clone(), log.clone(), "is the input"),
+        (data.clone(), log.clone(), "contains the input"),
+        (
+            root.join("data/run"),
+            data.clone(),
+            "inside the input folder",
+        ),
+        (
+            root.join("data/./x/../log.csv"),
+            log.clone(),
+            "is the input",
+        ),
+    ] {
+        let e = Guard::new(&out, &[&input]).expect_err("refused");
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains(says), "{out:?}: {e}");
+    }
+    assert_eq!(fs::read_to_string(&log).expect("log"), "t\n0\n");
+    for out in [Path::new("/"), Path::new("."), Path::new("")] {
+        let e = Guard::new(out, &[]).expect_err("refused");
+        assert_eq!(e.exit_code(), 2, "{out:?}");
+    }
+    let _ = fs::remove_dir_all(&root);
+}
+
+#[test]
+fn files_are_replaced_only_when_lpvev_wrote_them() {
+    let root = scratch("files");
+    let design = root.join("design.json");
+    fs::write(&design, "{\"format\": \"lpvev-design/1\"}").expect("design");
+    let g = Guard::new(&design, &[]).expect("guard");
+    g.write_file(
+        FileKind::Design,
+        b"{\"format\": \"lpvev-design/1\", \"x\": 1}",
+    )
+    .expect("replaced");
+    let user = root.join("notes.json");
+    fs::write(&user, "{\"mine\": true}").expect("user");
+    let e = Guard::new(&user, &[])
+        .expect("guard")
+        .write_file(FileKind::Design, b"{}")
+        .expect_err("refused");
+    assert_eq!(e.exit_code(), 2);
+    assert_eq!(fs::read_to_string(&user).expect("kept"), "{\"mine\": true}");
+    let header = root.join("x.h");
+    fs::write(&header, "#pragma once\n").expect("header");
+    assert!(Guard::new(&header, &[])
+        .expect("guard")
+        .write_file(FileKind::Code, b"/* Generated by lpvev 0 */")
+        .is_err());
+    assert_eq!(entries(&root), vec!["design.json", "notes.json", "x.h"]);
+    let _ = fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_failed_write_keeps_the_previous_output() {
+    let root = scratch("fail");
+    let out = root.join("report");
+    let g = Guard::new(&out, &[]).expect("guard");
+    g.write_folder("test", &[("keep.txt".to_string(), b"old".to_vec())])
+        .expect("first");
+    // A file name that is also a folder cannot be written.
+    let files = vec![
+        ("sub/x.md".to_string(), b"x".to_vec()),
+        ("sub".to_string(), b"y".to_vec()),
+    ];
+    assert!(g.write_folder("test", &files).is_err());
+    assert_eq!(
+        fs::read_to_string(out.join("keep.txt")).expect("read"),
+        "old"
+    );
+    assert_eq!(entries(&root), vec!["report"], "no staging folder left");
+    let _ = fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_panic_while_writing_leaves_no_hidden_sibling() {
+    let root = scratch("panic");
+    let out = root.join("report");
+    let g = Guard::new(&out, &[]).expect("guard");
+    g.write_folder("test", &[("keep.txt".to_string(), b"old".to_vec())])
+        .expect("first");
+    let r = std::panic::catch_unwind(|| {
+        let s = Staging::new(&out).expect("staging");
+        fs::create_dir(s.path()).expect("staging dir");
+        fs::write(s.path().join("half"), "x").expect("half");
+        panic!("mid-write");
+    });
+    assert!(r.is_err());
+    assert_eq!(entries(&root), vec!["report"]);
+    assert_eq!(
+        fs::read_to_string(out.join("keep.txt")).expect("read"),
+        "old"
+    );
+    let _ = fs::remove_dir_all(&root);
+}
+
+#[test]
+fn siblings_of_a_killed_process_are_tidied() {
+    let root = scratch("stale");
+    let out = root.join("run");
+    let g = Guard::new(&out, &[]).expect("guard");
+    g.write_folder("test", &[("a".to_string(), b"a".to_vec())])
+        .expect("first");
+    // PID 0 is never a user process: a staging folder it "left".
+    let stale = root.join(".run.lpvev-partial-0");
+    fs::create_dir(&stale).expect("stale");
+    fs::copy(out.join(MANIFEST), stale.join(MANIFEST)).expect("manifest");
+    // A look-alike without lpvev's manifest is not ours: kept.
+    let alike = root.join(".run.lpvev-partial-4294967295");
+    fs::create_dir(&alike).expect("alike");
+    g.write_folder("test", &[("b".to_string(), b"b".to_vec())])
+        .expect("second");
+    assert!(!stale.exists());
+    assert!(alike.exists());
+    let _ = fs::remove_dir_all(&root);
+}
