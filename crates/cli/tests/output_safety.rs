@@ -61,6 +61,19 @@ fn design() -> &'static Path {
     })
 }
 
+/// `lpvev simulate` of the sine scenario with the shared design into `run`.
+fn simulate_into(run: &Path) {
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_sine.toml"),
+        "--design",
+        &s(design()),
+        "-o",
+        &s(run),
+        "--quiet",
+    ]));
+}
+
 /// A folder of the user's with a design and a notes file.
 fn user_folder(tag: &str) -> (PathBuf, PathBuf) {
     let root = scratch(tag);
@@ -75,25 +88,9 @@ fn user_folder(tag: &str) -> (PathBuf, PathBuf) {
 fn simulate_replay_campaign_refuse_a_folder_with_a_users_file() {
     let (root, _) = user_folder("foreign");
     let run = root.join("run");
-    ok(&lpvev(&[
-        "simulate",
-        &example("scenario_sine.toml"),
-        "--design",
-        &s(design()),
-        "-o",
-        &s(&run),
-        "--quiet",
-    ]));
+    simulate_into(&run);
     // lpvev's own folder is replaced...
-    ok(&lpvev(&[
-        "simulate",
-        &example("scenario_sine.toml"),
-        "--design",
-        &s(design()),
-        "-o",
-        &s(&run),
-        "--quiet",
-    ]));
+    simulate_into(&run);
     // ... until it holds a file lpvev did not write.
     fs::write(run.join("notes.txt"), "mine\n").expect("notes");
     let before = snapshot(&root);
@@ -182,15 +179,7 @@ fn an_output_that_is_contains_or_lies_in_an_input_is_refused() {
     let (root, user) = user_folder("inputs");
     let d = user.join("design.json");
     let log = user.join("log.csv");
-    ok(&lpvev(&[
-        "simulate",
-        &example("scenario_sine.toml"),
-        "--design",
-        &s(design()),
-        "-o",
-        &s(&root.join("run")),
-        "--quiet",
-    ]));
+    simulate_into(&root.join("run"));
     fs::copy(root.join("run/trace.csv"), &log).expect("log");
     fs::remove_dir_all(root.join("run")).expect("rm");
     let before = snapshot(&root);
@@ -359,27 +348,11 @@ fn report_writes_only_into_an_lpvev_folder() {
     refused(&lpvev(&["report", &s(&user)]), "not a folder lpvev wrote");
     assert_eq!(snapshot(&root), before);
     let run = root.join("run");
-    ok(&lpvev(&[
-        "simulate",
-        &example("scenario_sine.toml"),
-        "--design",
-        &s(design()),
-        "-o",
-        &s(&run),
-        "--quiet",
-    ]));
+    simulate_into(&run);
     ok(&lpvev(&["report", &s(&run), "--quiet"]));
     ok(&lpvev(&["report", &s(&run), "--quiet"]));
     // The page is in the manifest: the folder can still be replaced.
-    ok(&lpvev(&[
-        "simulate",
-        &example("scenario_sine.toml"),
-        "--design",
-        &s(design()),
-        "-o",
-        &s(&run),
-        "--quiet",
-    ]));
+    simulate_into(&run);
     // A report.html of the user's is kept.
     fs::write(run.join("report.html"), "<p>mine</p>").expect("page");
     refused(&lpvev(&["report", &s(&run)]), "report.html");
