@@ -33,7 +33,21 @@ fn chapter_3_runs_and_its_claims_hold() {
     }
     assert!(out.passed(), "a chapter-3 check failed");
     let s = &out.summary;
+    identification_is_within_5_percent(s);
+    let gamma = table_3_2_is_ordered(s);
+    rebuilt_error_systems_meet_the_certificate(s, gamma);
 
+    // Estimation: the observer follows the true sideslip.
+    for test in ["random_steer", "slalom"] {
+        let e = num(s, &["estimation", test, "observer", "rms_rad"]);
+        let b = num(s, &["estimation", test, "beta_rms_rad"]);
+        assert!(e < 0.5 * b, "{test}: {e} vs {b}");
+    }
+    assert!(out.files.iter().any(|f| f.name == "fig_poles.png"));
+    assert!(out.markdown.contains("Table 3.2"));
+}
+
+fn identification_is_within_5_percent(s: &Value) {
     // Identification: c_f, c_r, I_z within 5 % of the simulator's linear
     // values, recomputed here from the preset (axle stiffness 2·cKy·F_z,static:
     // the Magic Formula's B·C·D with D = F_z, B = cKy/C), with the default
@@ -65,7 +79,11 @@ fn chapter_3_runs_and_its_claims_hold() {
     // Second log: the identified model predicts the yaw rate and the true sideslip.
     assert!(num(s, &["validation", "fit_r"]) > 0.9);
     assert!(num(s, &["validation", "fit_beta_true"]) > 0.8);
+}
 
+/// Asserts the orderings of Table 3.2 and the sweep; returns the γ* of
+/// the `[0, 0.8π]` as-printed design.
+fn table_3_2_is_ordered(s: &Value) -> f64 {
     // Table 3.2: non-decreasing with the band; decoupled never above as printed.
     let printed: Vec<f64> = ["w0_1", "w1", "w0_8pi", "w10"]
         .iter()
@@ -88,7 +106,10 @@ fn chapter_3_runs_and_its_claims_hold() {
     }
     let gamma = printed[2];
     assert!(num(s, &["design", "sweep_peak"]) <= gamma);
+    gamma
+}
 
+fn rebuilt_error_systems_meet_the_certificate(s: &Value, gamma: f64) {
     // Independent: rebuild the frozen error systems from the summary.
     let m = &s["model"];
     let (cf, cr, dcf, dcr, iz) = (
@@ -144,13 +165,4 @@ fn chapter_3_runs_and_its_claims_hold() {
         }
     }
     assert!(worst <= gamma, "rebuilt band peak {worst} > γ* {gamma}");
-
-    // Estimation: the observer follows the true sideslip.
-    for test in ["random_steer", "slalom"] {
-        let e = num(s, &["estimation", test, "observer", "rms_rad"]);
-        let b = num(s, &["estimation", test, "beta_rms_rad"]);
-        assert!(e < 0.5 * b, "{test}: {e} vs {b}");
-    }
-    assert!(out.files.iter().any(|f| f.name == "fig_poles.png"));
-    assert!(out.markdown.contains("Table 3.2"));
 }
