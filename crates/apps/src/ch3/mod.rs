@@ -14,10 +14,10 @@
 //!    gyro bias as a fourth parameter; the book's model alone is run on the
 //!    same log as the baseline (`identification.book_model.*`).  The logs
 //!    and the identification are shared with chapter 2, which designs on
-//!    the identified values ([`crate::egv`]).  Reference
-//!    ("true") values, independent of the identification: the small-slip
-//!    axle stiffness `2·B·C·D` of the simulator's Magic Formula at the
-//!    static axle load (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
+//!    the identified values ([`crate::egv`]).  Reference ("true") values,
+//!    independent of the identification: the small-slip axle stiffness
+//!    `2·B·C·D` of the simulator's Magic Formula at the static axle load
+//!    (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
 //!    finite difference of the formula; the force is linear in the load, so
 //!    lateral load transfer leaves it unchanged) and the simulator's `I_z`.
 //! 2. **Uncertain model** (Part D): the identified stiffnesses are the
