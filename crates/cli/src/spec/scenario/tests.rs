@@ -1,8 +1,8 @@
 use super::*;
+use crate::spec::parse_toml;
 use lpvev_vehicle::manoeuvre::{OptimalPreview, Path, SpeedProfile, SteerProfile};
 use lpvev_vehicle::network::{DelayModel, DropoutModel};
 use lpvev_vehicle::plant::SteeringFault;
-use crate::spec::parse_toml;
 use lpvev_vehicle::presets;
 
 const HEAD: &str = "[vehicle]\npreset = \"egv_ch2\"\n[road]\nmu = 0.8\n";

@@ -1,0 +1,150 @@
+//! Fuzzing of the data-file readers: CSV logs, design files, SDPA files
+//! and system JSON files.
+
+use super::fixtures::*;
+use super::*;
+
+#[test]
+fn csv_logs() {
+    let base = vec![fixture_log().into_bytes()];
+    let cols = map_of("replay_columns.toml");
+    let r = fuzz(
+        "log-observer",
+        "log.csv",
+        &base,
+        CSV_VALUES,
+        1500,
+        |p| {
+            crate::replay::replay(
+                p,
+                &read_log(p)?,
+                &cols,
+                observer(),
+                crate::sample_rate::RangeMode::Include,
+            )
+            .map(|_| ())
+        },
+        row_and_line,
+    );
+    assert_mixed(r, "logs (observer)");
+    let cols = map_of("replay_columns_ch2.toml");
+    let r = fuzz(
+        "log-smo",
+        "log.csv",
+        &base,
+        CSV_VALUES,
+        400,
+        |p| {
+            let mut obs = crate::online_smo::OnlineSmo::new(smo())?;
+            let limits = crate::replay::Limits {
+                range: (obs.data().v_min, obs.data().v_max),
+                pole_rate: crate::sample_rate::of_smo(smo()),
+                mode: crate::sample_rate::RangeMode::Include,
+            };
+            crate::replay::replay_with(p, &read_log(p)?, &cols, &mut obs, true, true, limits)
+                .map(|_| ())
+        },
+        row_and_line,
+    );
+    assert_mixed(r, "logs (sliding-mode observer)");
+    let cols = map_of("replay_columns_detector.toml");
+    let args = crate::replay_detector::DetectorArgs {
+        threshold: Some(1e-4),
+        warmup: 0.5,
+    };
+    let r = fuzz(
+        "log-detector",
+        "log.csv",
+        &base,
+        CSV_VALUES,
+        400,
+        |p| {
+            crate::replay_detector::replay(
+                p,
+                &read_log(p)?,
+                &cols,
+                detector(),
+                args,
+                crate::sample_rate::RangeMode::Include,
+            )
+            .map(|_| ())
+        },
+        row_and_line,
+    );
+    assert_mixed(r, "logs (fault detector)");
+}
+
+#[test]
+fn design_files() {
+    let block = |name: &str| serde_json::to_vec_pretty(&design_of(name)).expect("json");
+    let book = |name: &str| serde_json::to_vec_pretty(&book_design_of(name)).expect("json");
+    let bases = vec![
+        crate::integrity::sealed_text(&mut observer().clone())
+            .expect("sealed")
+            .into_bytes(),
+        block("ch1_state_feedback.toml"),
+        block("ch3_finite_frequency_observer.toml"),
+        serde_json::to_vec_pretty(smo()).expect("json"),
+        serde_json::to_vec_pretty(detector()).expect("json"),
+        book("ch5_output_feedback.toml"),
+        book("ch6_delayed_feedback.toml"),
+        book("ch7_input_constrained.toml"),
+    ];
+    let r = fuzz(
+        "design-file",
+        "design.json",
+        &bases,
+        JSON_VALUES,
+        300,
+        open_design,
+        no_extra,
+    );
+    assert_mixed(r, "design files");
+}
+
+#[test]
+fn sdpa_files() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../sdp/tests/data/sdplib");
+    let bases: Vec<Vec<u8>> = ["truss1.dat-s", "control1.dat-s", "hinf1.dat-s"]
+        .iter()
+        .map(|n| std::fs::read(dir.join(n)).expect("SDPLIB file"))
+        .collect();
+    let r = fuzz(
+        "sdpa",
+        "problem.dat-s",
+        &bases,
+        SDPA_VALUES,
+        400,
+        crate::sdp::read_problem,
+        |_, msg| {
+            if msg.contains("cannot read") || msg.contains("line ") {
+                Ok(())
+            } else {
+                Err(format!("an SDPA error without its line: {msg}"))
+            }
+        },
+    );
+    assert_mixed(r, "SDPA files");
+}
+
+#[test]
+fn system_json_files() {
+    let bases: Vec<Vec<u8>> = [
+        r#"{"a": [[0, 1], [-4, -0.4]], "b": [[0], [1]], "c": [[4, 0]], "d": [[0]]}"#,
+        "{\n  \"a\": [[-1, 2, 0], [0, -3, 1], [0, 0, -0.5]],\n  \"b\": [[1, 0], [0, 1], [1, 1]],\n  \"c\": [[1, 0, 0], [0, 1, 1]],\n  \"d\": [[0, 0], [0.1, 0]]\n}\n",
+        r#"{"a": [[1]], "b": [[1]], "c": [[1]], "d": [[2]]}"#,
+    ]
+    .iter()
+    .map(|s| s.as_bytes().to_vec())
+    .collect();
+    let r = fuzz(
+        "norm",
+        "system.json",
+        &bases,
+        JSON_VALUES,
+        400,
+        |p| crate::norm::analyse(p).map_err(CliError::from),
+        no_extra,
+    );
+    assert_mixed(r, "system files");
+}

@@ -1,0 +1,156 @@
+//! Fuzzing of the TOML readers: design specs, scenarios, replay column
+//! maps and campaign specs, from the files of `examples/`.
+
+use super::fixtures::*;
+use super::*;
+
+const DESIGN_SPECS: &[&str] = &[
+    "ch1_observer.toml",
+    "ch1_state_feedback.toml",
+    "ch2_sliding_mode_observer.toml",
+    "ch3_finite_frequency_observer.toml",
+    "ch4_fault_detector.toml",
+    "ch5_output_feedback.toml",
+    "ch6_delayed_feedback.toml",
+    "ch7_input_constrained.toml",
+];
+
+#[test]
+fn design_specs() {
+    // What `lpvev design` does before it solves (crate::design::run).
+    let read = |p: &Path| -> Result<(), CliError> {
+        let spec: DesignSpec = read_toml(p)?;
+        spec.validate().map_err(in_file(p))
+    };
+    let r = fuzz(
+        "design-spec",
+        "spec.toml",
+        &examples(DESIGN_SPECS),
+        TOML_VALUES,
+        400,
+        read,
+        no_extra,
+    );
+    assert_mixed(r, "design specs");
+}
+
+#[test]
+fn scenarios() {
+    let names = [
+        "scenario_sine.toml",
+        "scenario_channel.toml",
+        "scenario_path.toml",
+        "scenario_fault.toml",
+        "scenario_ch2.toml",
+        "scenario_ch5.toml",
+        "scenario_ch6.toml",
+        "scenario_ch7.toml",
+    ];
+    let read = |p: &Path| crate::simulate::read_scenario(p, &Overrides::default());
+    let r = fuzz(
+        "scenario",
+        "scenario.toml",
+        &examples(&names),
+        TOML_VALUES,
+        300,
+        read,
+        no_extra,
+    );
+    assert_mixed(r, "scenarios");
+}
+
+#[test]
+fn column_maps() {
+    let names = [
+        "replay_columns.toml",
+        "replay_columns_ch2.toml",
+        "replay_columns_detector.toml",
+    ];
+    // What `lpvev replay` does with its map: read, resolve, then find the
+    // columns in a log (an unknown column is an error of the log naming
+    // the column).
+    let log = fixture_log();
+    let any = AnyDesign::Block(Box::new(observer().clone()));
+    let read = |p: &Path| -> Result<(), CliError> {
+        let map: ColumnMap = read_toml(p)?;
+        let cols = map.resolve().map_err(in_file(p))?;
+        crate::replay::check_map(p, &cols, &any)?;
+        crate::replay::replay(
+            Path::new("log.csv"),
+            &log,
+            &cols,
+            observer(),
+            crate::sample_rate::RangeMode::Include,
+        )
+        .map(|_| ())
+    };
+    let read_checked = |p: &Path| -> Result<(), CliError> {
+        match read(p) {
+            // A column the log lacks, or one whose numbers do not fit its
+            // role (time that does not increase), is an error of the log
+            // naming the column or the row and line.
+            Err(CliError::Input { path, message }) if path == Path::new("log.csv") => {
+                let names_column = message.contains("is not in the header");
+                let names_row = message.contains("row ") && message.contains("line ");
+                if names_column || names_row {
+                    Ok(())
+                } else {
+                    Err(CliError::Input { path, message })
+                }
+            }
+            other => other,
+        }
+    };
+    let r = fuzz(
+        "columns",
+        "columns.toml",
+        &examples(&names),
+        TOML_VALUES,
+        400,
+        read_checked,
+        no_extra,
+    );
+    assert_mixed(r, "column maps");
+}
+
+#[test]
+fn campaign_specs() {
+    // The whole command in process: a short scenario next to the spec, so
+    // that a mutated spec that stays valid runs its cases quickly; its
+    // output folder is removed after a successful run.
+    let dir = scratch("campaign");
+    let scenario = String::from_utf8(examples(&["scenario_sine.toml"]).remove(0))
+        .expect("utf-8")
+        .replace("duration = \"6 s\"", "duration = \"0.05 s\"")
+        .replace("start = \"1 s\"", "start = \"0.01 s\"")
+        .replace("at = \"4 s\"", "at = \"0.02 s\"");
+    std::fs::write(dir.join("scenario_sine.toml"), scenario).expect("scenario");
+    let design = dir.join("design.json");
+    std::fs::write(
+        &design,
+        crate::integrity::sealed_text(&mut observer().clone())
+            .expect("sealed")
+            .into_bytes(),
+    )
+    .expect("design");
+    let out = dir.join("out");
+    let read = |p: &Path| -> Result<(), CliError> {
+        let r = crate::campaign::run(p, Some(&design), None, &out, false, false, true, false);
+        if r.is_ok() {
+            std::fs::remove_dir_all(&out).expect("a successful run wrote its folder");
+        }
+        r.map(|_| ())
+    };
+    let r = fuzz_in(
+        &dir,
+        "campaign",
+        "campaign.toml",
+        &examples(&["campaign.toml", "campaign_delay.toml"]),
+        TOML_VALUES,
+        300,
+        read,
+        no_extra,
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_mixed(r, "campaign specs");
+}
