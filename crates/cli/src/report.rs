@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use serde_json::Value;
 
-use crate::design_file::AnyDesign;
+use crate::design_file::{AnyDesign, BookDesignFile, DesignFile};
 use crate::error::CliError;
 use crate::output_dir::{add_to_manifest, FileKind, Guard};
 
@@ -118,119 +118,10 @@ pub fn render(run: &Path) -> Result<String, CliError> {
         table(&mut html, m);
     }
     if let Some(d) = &design {
-        let c = &d.certificate;
-        let _ = write!(
-            html,
-            "<h2>Design</h2>\n<p>{} (recipe <code>{}</code>), {} vertices, scheduled on v<sub>x</sub> ∈ [{}, {}] m/s \
-             with the {:?} polytope; vehicle <code>{}</code> (m = {} kg, I<sub>z</sub> = {} kg·m², l<sub>f</sub> = {} m, \
-             l<sub>r</sub> = {} m, C<sub>f</sub> = {:.1} N/rad, C<sub>r</sub> = {:.1} N/rad).</p>\n\
-             <p>γ* = <b>{:.6}</b></p>\n<table><tr><th>vertex</th><th>gain</th></tr>\n",
-            escape(&d.theorem),
-            escape(&d.recipe),
-            d.nv(),
-            d.scheduling.v_min_mps,
-            d.scheduling.v_max_mps,
-            d.scheduling.polytope,
-            escape(&d.vehicle.preset),
-            d.vehicle.m,
-            d.vehicle.iz,
-            d.vehicle.lf,
-            d.vehicle.lr,
-            d.vehicle.cf,
-            d.vehicle.cr,
-            d.gamma
-        );
-        for (j, g) in d.gains.iter().enumerate() {
-            let _ = writeln!(
-                html,
-                "<tr><td>{}</td><td><code>{}</code></td></tr>",
-                j + 1,
-                matrix(g)
-            );
-        }
-        html.push_str("</table>\n<h2>Certificate</h2>\n");
-        let verdict = |ok: bool| {
-            if ok {
-                "<span class=\"pass\">holds</span>"
-            } else {
-                "<span class=\"fail\">FAILS</span>"
-            }
-        };
-        let _ = writeln!(
-            html,
-            "<p>Certificate: {}. {} LMI constraints, solver {} in {} iterations, tightest strict margin {:.3e}; \
-             {} frozen loops on the grid and at the vertices, worst spectral abscissa {:.4e} 1/s, worst {} {:.6} ≤ γ*.</p>",
-            verdict(c.holds),
-            c.lmi_constraints,
-            escape(&c.solver_status),
-            c.solver_iterations,
-            c.lmi_margin,
-            c.grid_points,
-            c.grid_worst_spectral_abscissa,
-            match c.band_radps {
-                Some(w) => format!("band peak on [0, {w:.4}] rad/s"),
-                None => "H∞".into(),
-            },
-            c.grid_worst_hinf
-        );
-        if let (Some([centre, radius]), Some(excess)) = (c.disk, c.worst_disk_excess) {
-            let _ = writeln!(
-                html,
-                "<p>Pole disk |s − ({centre})| &lt; {radius} 1/s: worst excess {excess:.4e} (&lt; 0: every frozen pole inside).</p>"
-            );
-        }
-        if let Some(r) = &c.robustness {
-            let _ = writeln!(
-                html,
-                "<p>Robustness check (frozen, ±{:.0} % cornering stiffness, ±{:.0} % mass): {} on {} systems, \
-                 worst spectral abscissa {:.4e} 1/s, worst H∞ {:.6}.</p>",
-                100.0 * r.uncertainty.cornering_stiffness,
-                100.0 * r.uncertainty.mass,
-                verdict(r.holds),
-                r.points,
-                r.worst_spectral_abscissa,
-                r.worst_hinf
-            );
-        }
+        design_section(&mut html, d);
     }
     if let Some(d) = &book {
-        let c = &d.certificate;
-        let _ = write!(
-            html,
-            "<h2>Design</h2>\n<p>{} (recipe <code>{}</code>), scheduling: {}; v<sub>x</sub> ∈ [{}, {}] m/s.</p>\n\
-             <p>γ* = <b>{:.6}</b>{}</p>\n<p>Gains: {}.</p>\n<table><tr><th>vertex</th><th>gain</th></tr>\n",
-            escape(&d.theorem),
-            escape(&d.recipe),
-            escape(&d.scheduling.map),
-            d.scheduling.v_min_mps,
-            d.scheduling.v_max_mps,
-            d.gamma,
-            d.beta.map(|b| format!(", β* = <b>{b:.6}</b>")).unwrap_or_default(),
-            escape(&d.gains_meaning),
-        );
-        for (j, g) in d.gains.iter().enumerate() {
-            let _ = writeln!(
-                html,
-                "<tr><td>{}</td><td><code>{}</code></td></tr>",
-                j + 1,
-                matrix(g)
-            );
-        }
-        let _ = writeln!(
-            html,
-            "</table>\n<h2>Certificate</h2>\n<p>Certificate: {}. {} LMI constraints, solver {}, tightest strict margin {:.3e}; \
-             {} frozen-parameter checks: {}.</p>",
-            if c.holds {
-                "<span class=\"pass\">holds</span>"
-            } else {
-                "<span class=\"fail\">FAILS</span>"
-            },
-            c.lmi_constraints,
-            escape(&c.solver_status),
-            c.lmi_margin,
-            c.grid_points,
-            escape(&c.grid_summary)
-        );
+        recipe_design_section(&mut html, d);
     }
     if let Some(m) = &metrics {
         html.push_str("<h2>Metrics</h2>\n");
@@ -240,6 +131,133 @@ pub fn render(run: &Path) -> Result<String, CliError> {
         html.push_str("<h2>Campaign summary</h2>\n");
         table(&mut html, s);
     }
+    figures(&mut html, run)?;
+    html.push_str("</body></html>\n");
+    Ok(html)
+}
+
+/// The design and certificate sections of a chapter-1 design file.
+fn design_section(html: &mut String, d: &DesignFile) {
+    let c = &d.certificate;
+    let _ = write!(
+        html,
+        "<h2>Design</h2>\n<p>{} (recipe <code>{}</code>), {} vertices, scheduled on v<sub>x</sub> ∈ [{}, {}] m/s \
+         with the {:?} polytope; vehicle <code>{}</code> (m = {} kg, I<sub>z</sub> = {} kg·m², l<sub>f</sub> = {} m, \
+         l<sub>r</sub> = {} m, C<sub>f</sub> = {:.1} N/rad, C<sub>r</sub> = {:.1} N/rad).</p>\n\
+         <p>γ* = <b>{:.6}</b></p>\n<table><tr><th>vertex</th><th>gain</th></tr>\n",
+        escape(&d.theorem),
+        escape(&d.recipe),
+        d.nv(),
+        d.scheduling.v_min_mps,
+        d.scheduling.v_max_mps,
+        d.scheduling.polytope,
+        escape(&d.vehicle.preset),
+        d.vehicle.m,
+        d.vehicle.iz,
+        d.vehicle.lf,
+        d.vehicle.lr,
+        d.vehicle.cf,
+        d.vehicle.cr,
+        d.gamma
+    );
+    for (j, g) in d.gains.iter().enumerate() {
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td><code>{}</code></td></tr>",
+            j + 1,
+            matrix(g)
+        );
+    }
+    html.push_str("</table>\n<h2>Certificate</h2>\n");
+    let verdict = |ok: bool| {
+        if ok {
+            "<span class=\"pass\">holds</span>"
+        } else {
+            "<span class=\"fail\">FAILS</span>"
+        }
+    };
+    let _ = writeln!(
+        html,
+        "<p>Certificate: {}. {} LMI constraints, solver {} in {} iterations, tightest strict margin {:.3e}; \
+         {} frozen loops on the grid and at the vertices, worst spectral abscissa {:.4e} 1/s, worst {} {:.6} ≤ γ*.</p>",
+        verdict(c.holds),
+        c.lmi_constraints,
+        escape(&c.solver_status),
+        c.solver_iterations,
+        c.lmi_margin,
+        c.grid_points,
+        c.grid_worst_spectral_abscissa,
+        match c.band_radps {
+            Some(w) => format!("band peak on [0, {w:.4}] rad/s"),
+            None => "H∞".into(),
+        },
+        c.grid_worst_hinf
+    );
+    if let (Some([centre, radius]), Some(excess)) = (c.disk, c.worst_disk_excess) {
+        let _ = writeln!(
+            html,
+            "<p>Pole disk |s − ({centre})| &lt; {radius} 1/s: worst excess {excess:.4e} (&lt; 0: every frozen pole inside).</p>"
+        );
+    }
+    if let Some(r) = &c.robustness {
+        let _ = writeln!(
+            html,
+            "<p>Robustness check (frozen, ±{:.0} % cornering stiffness, ±{:.0} % mass): {} on {} systems, \
+             worst spectral abscissa {:.4e} 1/s, worst H∞ {:.6}.</p>",
+            100.0 * r.uncertainty.cornering_stiffness,
+            100.0 * r.uncertainty.mass,
+            verdict(r.holds),
+            r.points,
+            r.worst_spectral_abscissa,
+            r.worst_hinf
+        );
+    }
+}
+
+/// The design and certificate sections of a book-recipe design file.
+fn recipe_design_section(html: &mut String, d: &BookDesignFile) {
+    let c = &d.certificate;
+    let _ = write!(
+        html,
+        "<h2>Design</h2>\n<p>{} (recipe <code>{}</code>), scheduling: {}; v<sub>x</sub> ∈ [{}, {}] m/s.</p>\n\
+         <p>γ* = <b>{:.6}</b>{}</p>\n<p>Gains: {}.</p>\n<table><tr><th>vertex</th><th>gain</th></tr>\n",
+        escape(&d.theorem),
+        escape(&d.recipe),
+        escape(&d.scheduling.map),
+        d.scheduling.v_min_mps,
+        d.scheduling.v_max_mps,
+        d.gamma,
+        d.beta.map(|b| format!(", β* = <b>{b:.6}</b>")).unwrap_or_default(),
+        escape(&d.gains_meaning),
+    );
+    for (j, g) in d.gains.iter().enumerate() {
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td><code>{}</code></td></tr>",
+            j + 1,
+            matrix(g)
+        );
+    }
+    let _ = writeln!(
+        html,
+        "</table>\n<h2>Certificate</h2>\n<p>Certificate: {}. {} LMI constraints, solver {}, tightest strict margin {:.3e}; \
+         {} frozen-parameter checks: {}.</p>",
+        if c.holds {
+            "<span class=\"pass\">holds</span>"
+        } else {
+            "<span class=\"fail\">FAILS</span>"
+        },
+        c.lmi_constraints,
+        escape(&c.solver_status),
+        c.lmi_margin,
+        c.grid_points,
+        escape(&c.grid_summary)
+    );
+}
+
+/// The section of the folder's SVG figures, inlined in name order (none
+/// when the folder holds no figure).
+fn figures(html: &mut String, run: &Path) -> Result<(), CliError> {
     let mut svgs: Vec<_> = std::fs::read_dir(run)
         .map_err(|source| CliError::Read {
             path: run.to_path_buf(),
@@ -268,8 +286,7 @@ pub fn render(run: &Path) -> Result<String, CliError> {
             escape(&name)
         );
     }
-    html.push_str("</body></html>\n");
-    Ok(html)
+    Ok(())
 }
 
 /// Runs the subcommand.
