@@ -1,0 +1,109 @@
+//! The design → simulate → report → replay → export → campaign workflow of
+//! the `lpvev` binary with the files of `examples/`, judged against truths
+//! outside the code under test: the simulator's true sideslip, closed-form
+//! 2×2 stability tests of the vertex matrices, a C compiler's build of the
+//! exported header, and the full campaign against the union of its shards.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+#[path = "../common/mod.rs"]
+mod common;
+use common::{example, json, lpvev, ok, s, scratch, stderr};
+
+mod campaign;
+mod errors;
+mod feedback;
+mod observer;
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` missing in {v}"))
+}
+
+/// A 2×2 real matrix is Hurwitz iff its trace < 0 and determinant > 0.
+fn hurwitz(m: [[f64; 2]; 2]) -> bool {
+    m[0][0] + m[1][1] < 0.0 && m[0][0] * m[1][1] - m[0][1] * m[1][0] > 0.0
+}
+
+fn mat(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .expect("rows")
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .expect("row")
+                .iter()
+                .map(|x| x.as_f64().expect("number"))
+                .collect()
+        })
+        .collect()
+}
+
+/// The observer design of the example, shared by several tests.
+fn observer_design(dir: &Path) -> PathBuf {
+    let out = dir.join("design_observer.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch1_observer.toml"),
+        "-o",
+        &s(&out),
+        "--quiet",
+    ]));
+    out
+}
+
+/// Rows of a CSV as numbers (header dropped).
+fn table(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse::<f64>().expect("number"))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn column(h: &[String], name: &str) -> usize {
+    h.iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn find_cc() -> Option<String> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|p| p.join("cc"))
+        .find(|p| p.is_file())
+        .map(|p| s(&p))
+}
+
+/// Runs a failing command: exit 2, the message pieces on stderr, nothing
+/// on stdout, and `out` not created.
+fn fails_with(args: &[&str], out: &Path, pieces: &[&str]) {
+    let o = lpvev(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert!(
+        o.stdout.is_empty(),
+        "stdout: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    for p in pieces {
+        assert!(err.contains(p), "`{p}` not in: {err}");
+    }
+    assert!(!out.exists(), "{} was created", out.display());
+    let parent = out.parent().unwrap();
+    let leftovers: Vec<_> = std::fs::read_dir(parent)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "staging left behind: {leftovers:?}");
+}
