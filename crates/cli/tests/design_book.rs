@@ -5,14 +5,13 @@
 //! chapter-2 design.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
+mod common;
+
+/// Runs the binary in the workspace folder.
 fn lpvev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lpvev"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .expect("the binary runs")
+    common::lpvev_in(&repo(), args)
 }
 
 fn repo() -> PathBuf {

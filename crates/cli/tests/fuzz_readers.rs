@@ -10,13 +10,14 @@
 //! counterpart with thousands of cases is `src/fuzz.rs`; the guarantees
 //! are listed in `crates/cli/SPECS.md` ("Bad input").
 
+mod common;
 #[path = "fuzz_common/mutate.rs"]
 mod mutate;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
+use common::{lpvev, scratch};
 use mutate::{mutate_kind, set_toml_value, Rng};
 
 /// The workspace's `examples/` file `name`.
@@ -24,20 +25,6 @@ fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../examples")
         .join(name)
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lpvev-fuzz-e2e-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
-}
-
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lpvev"))
-        .args(args)
-        .output()
-        .expect("the lpvev binary runs")
 }
 
 /// Valid inputs made once: a certified observer design and a log written
@@ -54,7 +41,7 @@ fn fixture() -> &'static Fixture {
     F.get_or_init(|| {
         let dir = scratch("fixture");
         let design = dir.join("observer.json");
-        let o = run(&[
+        let o = lpvev(&[
             "-q",
             "design",
             &example("ch1_observer.toml").to_string_lossy(),
@@ -73,7 +60,7 @@ fn fixture() -> &'static Fixture {
         let text = set_toml_value(&text, "duration", "\"2 s\"");
         std::fs::write(&scenario, text).expect("scenario");
         let sim = dir.join("sim");
-        let o = run(&[
+        let o = lpvev(&[
             "-q",
             "simulate",
             &scenario.to_string_lossy(),
@@ -170,7 +157,7 @@ fn check_all(
         let before = snapshot(&dir);
         let argv = args(&input.to_string_lossy(), &output.to_string_lossy());
         let argv: Vec<&str> = argv.iter().map(String::as_str).collect();
-        let o = run(&argv);
+        let o = lpvev(&argv);
         let stderr = String::from_utf8_lossy(&o.stderr);
         let mut why = Vec::new();
         if k == 0 {

@@ -16,6 +16,15 @@ pub fn lpvev(args: &[&str]) -> Output {
         .expect("the lpvev binary runs")
 }
 
+/// Runs the `lpvev` binary built for this test in the folder `dir`.
+pub fn lpvev_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lpvev"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the lpvev binary runs")
+}
+
 /// Standard output as text.
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
