@@ -164,7 +164,7 @@ fn bad_recipe_options_are_exit_2_naming_the_field() {
 fn simulate_refuses_an_observer_based_run_of_a_chapter_2_design() {
     // `--observer` makes a state feedback observer-based; a
     // sliding_mode_observer design simulates on its own
-    // (tests/smo_workflow.rs), not as a feedback.
+    // (tests/smo_workflow/), not as a feedback.
     let path = scratch("refused.json");
     let o = lpvev(&[
         "design",

@@ -9,7 +9,7 @@
 //! of a log error; the input file is byte-identical afterwards and nothing
 //! else appears in its folder.  The guarantees are listed in
 //! `crates/cli/SPECS.md` ("Bad input"); the end-to-end counterpart runs the
-//! binary (`crates/cli/tests/fuzz_readers.rs`).
+//! binary (`crates/cli/tests/fuzz_readers/`).
 
 #[path = "../../tests/fuzz_common/mutate.rs"]
 mod mutate;

@@ -175,7 +175,7 @@ fn detector_error_paths_name_the_problem() {
     assert!(stderr(&o).contains("row"), "{}", stderr(&o));
 
     // Wrong design kind: a chapter-7 design in replay (export runs it,
-    // tests/export_book.rs; it refuses a sliding_mode_observer design).
+    // tests/export_book/; it refuses a sliding_mode_observer design).
     let (o, ch7) = design_text(
         &dir,
         "ch7",

@@ -1,5 +1,5 @@
 //! Deterministic mutations of valid input files, shared by the in-process
-//! reader fuzz tests of the `lpvev` binary (`src/fuzz.rs`) and the
+//! reader fuzz tests of the `lpvev` binary (`src/fuzz/`) and the
 //! end-to-end `tests/fuzz_*.rs`.  A mutation is a pure function of the
 //! original bytes and a seed, so every failing case is reproduced by its
 //! seed alone (the test messages print it).
