@@ -125,6 +125,11 @@ fn replay_of_a_simulated_log_with_unit_conversion_and_export_to_c() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The column map of the log in other units.
+const UNITS_MAP: &str = "[time]\ncolumn = \"time_ms\"\nunit = \"ms\"\n[yaw_rate]\ncolumn = \"gyro_degps\"\nunit = \"deg/s\"\n\
+         [speed]\ncolumn = \"speed_kmh\"\nunit = \"km/h\"\n[steering]\ncolumn = \"handwheel_deg\"\nunit = \"deg\"\nhand_wheel_ratio = 18.0\n\
+         [reference]\nsideslip = { column = \"beta_true_deg\", unit = \"deg\" }\n";
+
 /// The same log in deg/s, km/h, ms and hand-wheel degrees replays to the
 /// same estimates; returns the replayed rows of the SI log with their header.
 fn replay_in_other_units(
@@ -154,13 +159,7 @@ fn replay_in_other_units(
         ));
     }
     std::fs::write(dir.join("log_units.csv"), log).unwrap();
-    std::fs::write(
-        dir.join("map_units.toml"),
-        "[time]\ncolumn = \"time_ms\"\nunit = \"ms\"\n[yaw_rate]\ncolumn = \"gyro_degps\"\nunit = \"deg/s\"\n\
-         [speed]\ncolumn = \"speed_kmh\"\nunit = \"km/h\"\n[steering]\ncolumn = \"handwheel_deg\"\nunit = \"deg\"\nhand_wheel_ratio = 18.0\n\
-         [reference]\nsideslip = { column = \"beta_true_deg\", unit = \"deg\" }\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("map_units.toml"), UNITS_MAP).unwrap();
     let replay2 = dir.join("run_units");
     ok(&lpvev(&[
         "replay",
