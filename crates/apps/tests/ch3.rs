@@ -6,10 +6,11 @@
 //! (Bruinsma–Steinbuch on the band) compared with γ*.
 
 use faer::Mat;
-use lpvev_apps::{ch3, RunOptions};
+use lpvev_apps::{ch3, ChapterOutput, RunOptions};
 use lpvev_lpv::StateSpace;
 use serde_json::Value;
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 
 fn num(v: &Value, path: &[&str]) -> f64 {
     let mut x = v;
@@ -20,9 +21,15 @@ fn num(v: &Value, path: &[&str]) -> f64 {
         .unwrap_or_else(|| panic!("summary key {path:?} is not a number: {x}"))
 }
 
+/// The quick chapter-3 run, made once for the tests of this file.
+fn quick_run() -> &'static ChapterOutput {
+    static OUT: OnceLock<ChapterOutput> = OnceLock::new();
+    OUT.get_or_init(|| ch3::run(&RunOptions { quick: true }).expect("chapter 3 run"))
+}
+
 #[test]
 fn chapter_3_runs_and_its_claims_hold() {
-    let out = ch3::run(&RunOptions { quick: true }).expect("chapter 3 run");
+    let out = quick_run();
     for c in &out.checks {
         eprintln!(
             "{} {}: {}",
@@ -89,6 +96,22 @@ fn chapter_3_runs_and_its_claims_hold() {
     let gamma = printed[2];
     assert!(num(s, &["design", "sweep_peak"]) <= gamma);
 
+    // Estimation: the observer follows the true sideslip.
+    for test in ["random_steer", "slalom"] {
+        let e = num(s, &["estimation", test, "observer", "rms_rad"]);
+        let b = num(s, &["estimation", test, "beta_rms_rad"]);
+        assert!(e < 0.5 * b, "{test}: {e} vs {b}");
+    }
+    assert!(out.files.iter().any(|f| f.name == "fig_poles.png"));
+    assert!(out.markdown.contains("Table 3.2"));
+}
+
+#[test]
+fn chapter_3_rebuilt_frozen_error_systems_meet_the_band_bound() {
+    let out = quick_run();
+    let s = &out.summary;
+    let gamma = num(s, &["gamma", "as_printed", "w0_8pi"]);
+
     // Independent: rebuild the frozen error systems from the summary.
     let m = &s["model"];
     let (cf, cr, dcf, dcr, iz) = (
@@ -144,13 +167,4 @@ fn chapter_3_runs_and_its_claims_hold() {
         }
     }
     assert!(worst <= gamma, "rebuilt band peak {worst} > γ* {gamma}");
-
-    // Estimation: the observer follows the true sideslip.
-    for test in ["random_steer", "slalom"] {
-        let e = num(s, &["estimation", test, "observer", "rms_rad"]);
-        let b = num(s, &["estimation", test, "beta_rms_rad"]);
-        assert!(e < 0.5 * b, "{test}: {e} vs {b}");
-    }
-    assert!(out.files.iter().any(|f| f.name == "fig_poles.png"));
-    assert!(out.markdown.contains("Table 3.2"));
 }

@@ -4,9 +4,10 @@
 //! the design's H∞ bounds.
 
 use lpvev_apps::ch7::{self, exact_plant, model::DesignData};
-use lpvev_apps::RunOptions;
+use lpvev_apps::{ChapterOutput, RunOptions};
 use lpvev_lpv::lti::logspace;
 use lpvev_lpv::StateSpace;
+use std::sync::OnceLock;
 
 fn num(v: &serde_json::Value, path: &str) -> f64 {
     let mut x = v;
@@ -17,11 +18,20 @@ fn num(v: &serde_json::Value, path: &str) -> f64 {
         .unwrap_or_else(|| panic!("summary key {path} missing or not a number: {x}"))
 }
 
+/// The quick chapter-7 run, made once for the tests of this file.
+fn quick_run() -> &'static ChapterOutput {
+    static OUT: OnceLock<ChapterOutput> = OnceLock::new();
+    OUT.get_or_init(|| {
+        let t = std::time::Instant::now();
+        let out = ch7::run(&RunOptions { quick: true }).expect("chapter 7 runs");
+        eprintln!("ch7 run in {:?}", t.elapsed());
+        out
+    })
+}
+
 #[test]
 fn chapter7_quick_run_passes_and_supports_the_claims() {
-    let t = std::time::Instant::now();
-    let out = ch7::run(&RunOptions { quick: true }).expect("chapter 7 runs");
-    eprintln!("ch7 run in {:?}", t.elapsed());
+    let out = quick_run();
     for c in &out.checks {
         eprintln!(
             "{} {}: {}",
@@ -66,6 +76,12 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
             > 5.0 * num(s, "s2.controlled.max_path_deviation_m")
     );
     assert!(num(s, "s2.controlled.final_vx_mps") < num(s, "s2.uncontrolled.final_vx_mps"));
+}
+
+#[test]
+fn chapter7_wheels_stay_in_the_stable_slip_region() {
+    let out = quick_run();
+    let s = &out.summary;
 
     // Stable slip region: every controlled wheel inside (λ ≤ 1) in both
     // scenarios, the uncontrolled car outside, the book's stack outside.
@@ -110,6 +126,12 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
     }
     assert!(num(s, "wheel.layer_loop.worst_abscissa") < 0.0);
     assert!(num(s, "wheel.layer_loop_spec_phi.worst_abscissa") > 0.0);
+}
+
+#[test]
+fn chapter7_slip_radius_recomputed_from_the_traces_matches_the_summary() {
+    let out = quick_run();
+    let s = &out.summary;
 
     // Independent recomputation of λ from the CSV traces, with the
     // tyre's golden-section peaks instead of the chapter's scan.
@@ -150,6 +172,11 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
             );
         }
     }
+}
+
+#[test]
+fn chapter7_writes_its_traces_and_figures() {
+    let out = quick_run();
 
     // artifacts
     for name in [
