@@ -259,7 +259,7 @@ fn separator(line: &str) -> Option<Vec<Align>> {
 }
 
 /// The cells of a table row `| a | b \| c |` (raw Markdown, untrimmed; `\|`
-/// kept for [`inline`] to unescape, a `|` inside a code span does not split).
+/// kept for [`inline()`] to unescape, a `|` inside a code span does not split).
 fn cells(row: &str) -> Vec<String> {
     let body = row.strip_prefix('|').unwrap_or(row);
     let mut cells = Vec::new();

@@ -189,7 +189,7 @@ impl ManoeuvreSpec {
 }
 
 impl Ctx<'_> {
-    /// Road-wheel angle [rad] of a written angle (hand-wheel angles ÷ i_s).
+    /// Road-wheel angle `[rad]` of a written angle (hand-wheel angles ÷ i_s).
     fn angle(&self, q: &Quantity, name: &str, hw: &Option<bool>) -> Result<f64, SpecError> {
         let field = format!("manoeuvre.{name}");
         let mut a = q.si(&field, Dim::Angle)?;
