@@ -9,7 +9,7 @@
 //!    `1/vx` two-vertex, chapter-3 chord polytope), same vertex order as
 //!    `lpvev-lpv`'s `SchedulingMap`; out-of-range parameters are clipped;
 //! 2. [`blend`]: `K(η) = Σ ηⱼ Kⱼ` and `L(η) = F(η)⁻¹ L̂(η)`;
-//! 3. [`observer`], [`detector`], [`controller`]: the step functions;
+//! 3. [`observer`], [`detector`], [`fault_detector`], [`controller`]: the step functions;
 //!    [`discretise`]: the exact per-vertex discretisation of an observer at
 //!    the ECU's sample period (for [`observer::Form::Discrete`]).
 //!
@@ -37,6 +37,7 @@ pub mod controller;
 pub mod detector;
 pub mod discretise;
 pub mod error;
+pub mod fault_detector;
 pub mod observer;
 pub mod output_feedback;
 pub mod real;
