@@ -170,6 +170,7 @@ mod scenario;
 
 use std::time::Instant;
 
+use lpvev_lpv::model::BicycleParams;
 use lpvev_lpv::synthesis::fault_detector::{
     fault_detector, verify, DetectorDesign, DetectorModel, DetectorSettings, FrozenPoint,
 };
@@ -181,7 +182,7 @@ use crate::output::ChapterOutput;
 use crate::plot::{Figure, Panel, Series};
 use crate::RunOptions;
 
-pub use detector::{OnlineDetector, Sample};
+pub use detector::{detector_data, OnlineDetector, Sample};
 pub use scenario::{
     faults, linear_range, manoeuvre, simulate, simulate_with, ActuatorModel, BankSample,
     DetectorBank, EvaluationSettings, RunRecord, RunSpec, Slalom, DETECTOR_STEP, EVALUATION,
@@ -219,23 +220,20 @@ pub const BOOK_TABLE_4_1: [(f64, f64); 3] = [(0.1, 0.2049), (0.5, 0.1993), (10.0
 /// The book's detection delays `[s]` (Fig. 4.11: immediate; Fig. 4.12: 60.3 − 58.3).
 pub const BOOK_DELAYS: [(&str, f64); 2] = [("stuck", 0.0), ("gain95", 2.0)];
 
-/// The design model of the `egv_ch4` simulator vehicle.
+/// The design model of the `egv_ch4` simulator vehicle:
+/// [`DetectorModel::for_vehicle`] of its `m, l_f, l_r, I_z` and small-slip
+/// axle stiffnesses.
 pub fn design_model() -> DetectorModel {
     let p = presets::egv_ch4();
     let (cf, cr) = p.derived().axle_cornering_stiffness;
-    DetectorModel {
+    DetectorModel::for_vehicle(&BicycleParams {
         m: p.m,
+        iz: p.iz,
         lf: p.lf,
         lr: p.lr,
-        iz: p.iz,
         cf,
         cr,
-        dcf: 0.2 * cf,
-        dcr: 0.2 * cr,
-        v_min: 1.0,
-        v_max: 10.0,
-        kappa: 0.1,
-    }
+    })
 }
 
 /// A band-limited design (Corollary 4.1 with the book's settings).

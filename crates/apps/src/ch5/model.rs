@@ -1,17 +1,12 @@
-//! The chapter-5 design model (5.13)–(5.22) from the simulator's
-//! parameters: `A₀ᵢ`, `B` from `lpvev_vehicle::linear::differential_steering`
-//! at the polytope vertices `vx ∈ {v_max, v_min}` with the nominal axle
-//! stiffnesses, and the norm-bounded factorisation (5.22)
-//!
-//! ```text
-//!   H = [1 0 0; 0 1 1],   E₁ᵢ = [s_a κ₁ φ₁, −s_a κ₁ l_f φ₁ ϑᵢ;  l_f φ₂, −l_f² φ₂ ϑᵢ;  0, −l_r² φ₃ ϑᵢ],
-//!   φ₁ = C̃_f/b_eff,  φ₂ = C̃_f/I_z,  φ₃ = C̃_r/I_z,  C̃ = 0.4 C₀ (Table 5.1: 40 %).
-//! ```
+//! The chapter-5 design model from the simulator's parameters: the
+//! constants of [`lpvev_lpv::model::differential_steering`] (the model
+//! (5.13)–(5.14) and its factorisation (5.22)) read off a
+//! [`VehicleParams`] with the physical `κ₁` and the restoring aligning
+//! moment, and the yaw-rate reference (5.43).
 
-use faer::Mat;
+use lpvev_lpv::model::DifferentialSteeringParams;
 use lpvev_lpv::synthesis::output_feedback::OutputFeedbackPlant;
-use lpvev_lpv::SchedulingMap;
-use lpvev_vehicle::linear::{differential_steering, AligningSign, Kappa1Mode};
+use lpvev_vehicle::linear::{AligningSign, Kappa1Mode};
 use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
@@ -49,8 +44,22 @@ fn sign_value() -> f64 {
     }
 }
 
-fn to_mat<const N: usize, const M: usize>(a: &[[f64; M]; N]) -> Mat<f64> {
-    Mat::from_fn(N, M, |i, j| a[i][j])
+/// The design-model constants of a vehicle: `I_z, l_f, l_r, b`, `κ₁`,
+/// `κ₂` of the modes in use ([`KAPPA1`], [`SIGN`]), the nominal axle
+/// stiffnesses and the preset's stiffness uncertainty.
+pub fn design_params(p: &VehicleParams) -> DifferentialSteeringParams {
+    DifferentialSteeringParams {
+        iz: p.iz,
+        lf: p.lf,
+        lr: p.lr,
+        b_eff: p.steering.b_eff,
+        kappa1: kappa1(p),
+        kappa2: kappa2(p),
+        aligning_sign: sign_value(),
+        cf: p.cf(),
+        cr: p.cr(),
+        uncertainty: p.cornering_uncertainty,
+    }
 }
 
 /// The polytopic design plant (5.23) with `y = z = Ω_z` on the book's
@@ -60,51 +69,16 @@ pub fn design_plant(p: &VehicleParams) -> Result<OutputFeedbackPlant, AppError> 
 }
 
 /// The polytopic design plant (5.23) with `y = z = Ω_z` on the speed range
-/// `[v_min, v_max]` (vertices at `v_max`, `v_min`; `0 < v_min < v_max`).
+/// `[v_min, v_max]` (vertices at `v_max`, `v_min`; `0 < v_min < v_max`):
+/// [`DifferentialSteeringParams::design_plant`] of [`design_params`].
 pub fn design_plant_in(
     p: &VehicleParams,
     v_min: f64,
     v_max: f64,
 ) -> Result<OutputFeedbackPlant, AppError> {
-    let (cf0, cr0) = (p.cf(), p.cr());
-    let unc = p.cornering_uncertainty;
-    let (cft, crt) = (unc * cf0, unc * cr0);
-    let (phi1, phi2, phi3) = (cft / p.steering.b_eff, cft / p.iz, crt / p.iz);
-    let (sa, k1) = (sign_value(), kappa1(p));
-    let mut a0 = Vec::new();
-    let mut e1 = Vec::new();
-    let mut b = None;
-    for vx in [v_max, v_min] {
-        let th = 1.0 / vx;
-        let m = differential_steering(p, vx, cf0, cr0, KAPPA1, SIGN);
-        a0.push(to_mat(&m.a));
-        b = Some(to_mat(&m.b));
-        e1.push(Mat::from_fn(3, 2, |r, c| match (r, c) {
-            (0, 0) => sa * k1 * phi1,
-            (0, 1) => -sa * k1 * p.lf * phi1 * th,
-            (1, 0) => p.lf * phi2,
-            (1, 1) => -p.lf * p.lf * phi2 * th,
-            (2, 1) => -p.lr * p.lr * phi3 * th,
-            _ => 0.0,
-        }));
-    }
-    let b = b.unwrap_or_else(|| Mat::zeros(2, 1));
-    let c = Mat::from_fn(1, 2, |_, j| if j == 1 { 1.0 } else { 0.0 });
-    let h = Mat::from_fn(2, 3, |r, c| match (r, c) {
-        (0, 0) | (1, 1) | (1, 2) => 1.0,
-        _ => 0.0,
-    });
-    OutputFeedbackPlant::new(
-        a0,
-        b,
-        Mat::identity(2, 2),
-        c.clone(),
-        c,
-        h,
-        e1,
-        SchedulingMap::InverseSpeed { v_min, v_max },
-    )
-    .map_err(AppError::design("chapter 5 design plant"))
+    design_params(p)
+        .design_plant(v_min, v_max)
+        .map_err(AppError::design("chapter 5 design plant"))
 }
 
 /// The desired yaw rate (5.43) `r_r = vx δ_h / (L (1 + k_us vx²))` \[rad/s\].
@@ -115,7 +89,26 @@ pub fn yaw_rate_reference(p: &VehicleParams, vx: f64, delta_h: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lpvev_vehicle::linear::differential_steering;
     use lpvev_vehicle::presets;
+
+    /// The lpv model is the simulator's linear model, bit for bit.
+    #[test]
+    fn design_params_reproduce_the_vehicle_linear_model_exactly() {
+        let p = presets::car_ch5();
+        let m = design_params(&p);
+        for (vx, c) in [(20.0, 0.7), (27.3, 1.0), (40.0, 1.3)] {
+            let (cf, cr) = (p.cf() * c, p.cr() * c);
+            let want = differential_steering(&p, vx, cf, cr, KAPPA1, SIGN);
+            let (a, b) = m.matrices(vx, cf, cr);
+            for i in 0..2 {
+                for j in 0..2 {
+                    assert_eq!(a[(i, j)], want.a[i][j], "vx {vx}");
+                }
+                assert_eq!(b[(i, 0)], want.b[i][0], "vx {vx}");
+            }
+        }
+    }
 
     /// T5.1: the polytope with the uncertainty factorisation reproduces the
     /// model (5.14) rebuilt at any speed and stiffness of the box.

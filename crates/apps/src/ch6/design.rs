@@ -1,6 +1,6 @@
 //! The chapter-6 design model and the two controllers.
 //!
-//! The plant (6.9)–(6.10) comes from `lpvev_vehicle::linear::path_following`
+//! The plant (6.9)–(6.10) is [`lpvev_lpv::model::path_following`], built
 //! with the preset `car_ch6` at the design speed 25 m/s (spec §B.3 `[A]`);
 //! `H`, `E₁`, `E₂` are the exact factorisation of spec §B.4, read off the
 //! model at `C = C₀ ± C̃` (the model is affine in the stiffnesses, checked).
@@ -16,12 +16,12 @@
 //!   order 10⁴ and not usable on a 2.5 ms network).
 
 use faer::Mat;
+use lpvev_lpv::model::{BicycleParams, PathFollowingParams};
 use lpvev_lpv::synthesis::delayed_feedback::{
     delay_free_least_gain, delay_free_state_feedback, delay_margin, delayed_state_feedback,
     omega_grid, DelayOptions, DelayedDesign, Thm61, UncertainPlant,
 };
 use lpvev_lpv::synthesis::Design;
-use lpvev_vehicle::linear::path_following;
 use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
@@ -53,12 +53,28 @@ pub struct Designs {
     pub c2_relaxation_margin: f64,
 }
 
-fn model(p: &VehicleParams, c: f64) -> (Mat<f64>, Mat<f64>) {
-    let m = path_following(p, DESIGN_SPEED, p.cf() * c, p.cr() * c);
-    (
-        Mat::from_fn(4, 4, |i, j| m.a[i][j]),
-        Mat::from_fn(4, 1, |i, _| m.b[i][0]),
-    )
+/// The design-model constants of a vehicle: its bicycle constants with
+/// the nominal axle stiffnesses and its stiffness uncertainty.
+pub fn design_params(p: &VehicleParams) -> PathFollowingParams {
+    PathFollowingParams {
+        bicycle: BicycleParams {
+            m: p.m,
+            iz: p.iz,
+            lf: p.lf,
+            lr: p.lr,
+            cf: p.cf(),
+            cr: p.cr(),
+        },
+        uncertainty: p.cornering_uncertainty,
+    }
+}
+
+/// The uncertain plant (6.14) of `p` at the speed `vx`
+/// ([`PathFollowingParams::design_plant`]).
+pub fn plant_at(p: &VehicleParams, vx: f64) -> Result<UncertainPlant, AppError> {
+    design_params(p)
+        .design_plant(vx)
+        .map_err(AppError::design("chapter 6 plant"))
 }
 
 fn max_abs(m: &Mat<f64>) -> f64 {
@@ -73,16 +89,11 @@ fn max_abs(m: &Mat<f64>) -> f64 {
 
 /// The uncertain plant of spec §B.4 and its factorisation error.
 pub fn plant(p: &VehicleParams) -> Result<(UncertainPlant, f64), AppError> {
-    let u = p.cornering_uncertainty;
-    let (a0, b0) = model(p, 1.0);
-    let (ap, bp) = model(p, 1.0 + u);
-    let (am, bm) = model(p, 1.0 - u);
-    // Only rows 3, 4 (β, r) depend on the stiffnesses: H = [0; I₂].
-    let h = Mat::from_fn(4, 2, |i, j| if i == j + 2 { 1.0 } else { 0.0 });
-    let e1 = Mat::from_fn(2, 4, |i, j| ap[(i + 2, j)] - a0[(i + 2, j)]);
-    let e2 = Mat::from_fn(2, 1, |i, _| bp[(i + 2, 0)] - b0[(i + 2, 0)]);
-    let plant = UncertainPlant::new(a0, b0, h, e1, e2, Mat::identity(4, 4))
-        .map_err(AppError::design("chapter 6 plant"))?;
+    let model = design_params(p);
+    let u = model.uncertainty;
+    let plant = plant_at(p, DESIGN_SPEED)?;
+    let (ap, bp) = model.matrices(DESIGN_SPEED, 1.0 + u);
+    let (am, bm) = model.matrices(DESIGN_SPEED, 1.0 - u);
     let err = [
         max_abs(&(plant.a(1.0) - &ap)),
         max_abs(&(plant.a(-1.0) - &am)),

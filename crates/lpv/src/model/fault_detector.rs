@@ -14,8 +14,14 @@
 //! * Augmented residual system (4.15)–(4.17), plant state first:
 //!   `ξ = [x; e]`, `e = x − x̂`, `Rₑ = C_r ξ`, `C_r = [0 0 0 1]`.
 
+//!
+//! [`DetectorModel::for_vehicle`] builds the model the chapter-4
+//! experiment designs with from a vehicle's bicycle constants
+//! (`docs/theory/ch4.md`).
+
 use faer::Mat;
 
+use super::BicycleParams;
 use crate::error::LpvError;
 
 /// Physical constants and uncertainty bounds of the design model (SI units).
@@ -94,7 +100,33 @@ pub fn f2() -> Mat<f64> {
     Mat::from_fn(2, 1, |_, _| 1.0)
 }
 
+/// Relative stiffness uncertainty of the chapter-4 design: `Δc = 0.2 c`.
+pub const STIFFNESS_UNCERTAINTY: f64 = 0.2;
+/// Speed range of the chapter-4 design `[v̲, v̄]` [m/s].
+pub const SPEED_RANGE: (f64, f64) = (1.0, 10.0);
+/// Weight-uncertainty bound `κ` of the chapter-4 design (the book's 0.1).
+pub const KAPPA: f64 = 0.1;
+
 impl DetectorModel {
+    /// The chapter-4 design model of a vehicle: its `m, l_f, l_r, I_z` and
+    /// axle stiffnesses `c_f, c_r`, with `Δc =` [`STIFFNESS_UNCERTAINTY`]` · c`,
+    /// `vx ∈` [`SPEED_RANGE`] and `κ =` [`KAPPA`].
+    pub fn for_vehicle(v: &BicycleParams) -> Self {
+        DetectorModel {
+            m: v.m,
+            lf: v.lf,
+            lr: v.lr,
+            iz: v.iz,
+            cf: v.cf,
+            cr: v.cr,
+            dcf: STIFFNESS_UNCERTAINTY * v.cf,
+            dcr: STIFFNESS_UNCERTAINTY * v.cr,
+            v_min: SPEED_RANGE.0,
+            v_max: SPEED_RANGE.1,
+            kappa: KAPPA,
+        }
+    }
+
     /// Errors naming the field unless every constant is finite and
     /// positive (`Δc`, `κ` may be 0), `v̲ < v̄` and `κ < 1`.
     pub fn validate(&self) -> Result<(), LpvError> {

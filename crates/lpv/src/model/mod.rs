@@ -6,11 +6,35 @@
 //! what the linear design models need.  Values the book does not give are
 //! the `[ASSUMPTION]` defaults of spec §6.
 
+//!
+//! The design models of chapters 4–7, built once here from plain numbers
+//! (the applications and the command line derive them from a vehicle's
+//! parameters):
+//!
+//! | module | chapter, recipe | model |
+//! |---|---|---|
+//! | [`fault_detector`] | 4, `fault_detector` | bicycle with stiffness and weight uncertainty, `DetectorModel::for_vehicle` |
+//! | [`differential_steering`] | 5, `output_feedback` | differential-steering yaw model, polytope in `1/vx` |
+//! | [`path_following`] | 6, `delayed_feedback` | path-following error model at any speed |
+//! | [`yaw_moment`] | 7, `input_constrained` | bicycle with mass, inertia and stiffness uncertainty (Table 7.1) |
+//!
+//! Where a model becomes a synthesis plant type, the constructor
+//! (`design_plant`, `plant`) is defined next to that type in `synthesis`, so
+//! that `synthesis` depends on `model` and not the other way round.
+
 pub mod acc;
 pub mod bicycle;
+pub mod differential_steering;
+pub mod fault_detector;
+pub mod path_following;
+pub mod yaw_moment;
 
 pub use acc::AccParams;
 pub use bicycle::{BicycleMatrices, BicycleParams};
+pub use differential_steering::DifferentialSteeringParams;
+pub use fault_detector::{DetectorModel, DetectorVertex, FrozenPoint};
+pub use path_following::{PathFollowingFactors, PathFollowingParams};
+pub use yaw_moment::DesignData;
 
 use crate::error::LpvError;
 

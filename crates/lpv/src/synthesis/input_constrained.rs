@@ -100,6 +100,39 @@ pub struct UncertainPlant {
     pub c: Mat<f64>,
 }
 
+impl crate::model::yaw_moment::DesignData {
+    /// The uncertain polytopic plant of Theorem 7.2.
+    pub fn plant(&self) -> UncertainPlant {
+        let map = self.map();
+        let vertices = map
+            .vertex_premises()
+            .iter()
+            .map(|rho| {
+                let [a_nom, a_unc, b2_nom, b2_unc] = self.decomposition(rho[0], rho[1]);
+                UncertainVertex {
+                    a_nom,
+                    a_unc,
+                    b2_nom,
+                    b2_unc,
+                }
+            })
+            .collect();
+        let (b1_nom, b1_unc) = self.b1();
+        let c = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => self.c_out.0,
+            (1, 1) => self.c_out.1,
+            _ => 0.0,
+        });
+        UncertainPlant {
+            map,
+            vertices,
+            b1_nom,
+            b1_unc,
+            c,
+        }
+    }
+}
+
 /// The input constraint of Lemma 7.3: `|u| ≤ u_max` on `ξᵀ Q⁻¹ ξ ≤ ζ`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InputConstraint {

@@ -187,6 +187,15 @@ impl UncertainPlant {
     }
 }
 
+impl crate::model::PathFollowingParams {
+    /// The uncertain plant (6.14) at the speed `vx`: the factorisation of
+    /// [`crate::model::PathFollowingParams::factors`] with `C = I₄`.
+    pub fn design_plant(&self, vx: f64) -> Result<UncertainPlant, LpvError> {
+        let f = self.factors(vx);
+        UncertainPlant::new(f.a0, f.b0, f.h, f.e1, f.e2, Mat::identity(4, 4))
+    }
+}
+
 /// Which form of Theorem 6.1 is solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Thm61 {

@@ -41,7 +41,8 @@
 //! either is an `Err`.
 
 pub mod lmi;
-pub mod model;
+/// The design model, defined in [`crate::model::fault_detector`].
+pub use crate::model::fault_detector as model;
 pub mod verify;
 
 use faer::Mat;

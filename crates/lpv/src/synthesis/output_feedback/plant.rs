@@ -167,3 +167,32 @@ impl OutputFeedbackPlant {
         a + faer::Scale(lambda) * (&self.h * &e)
     }
 }
+
+impl crate::model::DifferentialSteeringParams {
+    /// The polytopic design plant (5.23) with `y = z = r` on the speed
+    /// range `[v_min, v_max]`: vertices at `v_max`, `v_min` with the nominal
+    /// stiffnesses, `B₁ = I₂`, the factorisation `H`, `E₁ᵢ` of (5.22).
+    pub fn design_plant(&self, v_min: f64, v_max: f64) -> Result<OutputFeedbackPlant, LpvError> {
+        let mut a0 = Vec::new();
+        let mut e1 = Vec::new();
+        let mut b = None;
+        for vx in [v_max, v_min] {
+            let (a, bv) = self.matrices(vx, self.cf, self.cr);
+            a0.push(a);
+            b = Some(bv);
+            e1.push(self.e1(vx));
+        }
+        let b = b.unwrap_or_else(|| Mat::zeros(2, 1));
+        let c = Self::c();
+        OutputFeedbackPlant::new(
+            a0,
+            b,
+            Mat::identity(2, 2),
+            c.clone(),
+            c,
+            Self::h(),
+            e1,
+            SchedulingMap::InverseSpeed { v_min, v_max },
+        )
+    }
+}
