@@ -1,0 +1,139 @@
+//! Identify, design and verify: the chapter-4 design model of the
+//! simulator's vehicle, Corollary 4.1 per band (Table 4.1), each design
+//! certified by its LMI margins and frozen-point verification and
+//! re-checked by a dense frequency sweep of the frozen residual system.
+
+use std::time::Instant;
+
+use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::synthesis::fault_detector::{
+    fault_detector, verify, DetectorDesign, DetectorModel, DetectorSettings, FrozenPoint,
+};
+use lpvev_vehicle::presets;
+use serde_json::json;
+
+use super::BOOK_TABLE_4_1;
+use crate::error::AppError;
+use crate::output::ChapterOutput;
+
+/// The design model of the `egv_ch4` simulator vehicle:
+/// [`DetectorModel::for_vehicle`] of its `m, l_f, l_r, I_z` and small-slip
+/// axle stiffnesses.
+pub fn design_model() -> DetectorModel {
+    let p = presets::egv_ch4();
+    let (cf, cr) = p.derived().axle_cornering_stiffness;
+    DetectorModel::for_vehicle(&BicycleParams {
+        m: p.m,
+        iz: p.iz,
+        lf: p.lf,
+        lr: p.lr,
+        cf,
+        cr,
+    })
+}
+
+/// A band-limited design (Corollary 4.1 with the book's settings).
+pub fn design(model: &DetectorModel, band_hz: f64) -> Result<DetectorDesign, AppError> {
+    let settings = DetectorSettings {
+        band: 2.0 * std::f64::consts::PI * band_hz,
+        ..DetectorSettings::default()
+    };
+    fault_detector(model, &settings)
+        .map_err(AppError::design(format!("chapter 4, band {band_hz} Hz")))
+}
+
+/// Dense sweep (`points` frequencies on `[0, ϖ]`) of `|G_f|` and `|G_d|`
+/// at frozen points spread over speed and uncertainty: `(min |G_f|, max |G_d|)`.
+pub fn dense_sweep(
+    model: &DetectorModel,
+    d: &DetectorDesign,
+    points: usize,
+) -> Result<(f64, f64), AppError> {
+    let err = AppError::design("chapter 4 dense sweep");
+    let mut lo = f64::INFINITY;
+    let mut hi = 0.0f64;
+    let corners = [
+        (-1.0, -1.0),
+        (-1.0, 1.0),
+        (1.0, -1.0),
+        (1.0, 1.0),
+        (0.0, 0.0),
+        (0.5, -0.3),
+    ];
+    for (k, &(n1, m1)) in corners.iter().enumerate() {
+        for vx_hat in [1.0, 1.7 + 0.3 * k as f64, 4.5, 10.0] {
+            let p = FrozenPoint { vx_hat, n1, m1 };
+            let (gf, gd) = verify::residual_channels(model, d, &p)
+                .map_err(AppError::design("chapter 4 dense sweep"))?;
+            let (f_lo, _) = verify::band_extremes(&gf, d.band, points)
+                .map_err(AppError::design("chapter 4 dense sweep"))?;
+            let (_, d_hi) = verify::band_extremes(&gd, d.band, points)
+                .map_err(AppError::design("chapter 4 dense sweep"))?;
+            lo = lo.min(f_lo);
+            hi = hi.max(d_hi);
+        }
+    }
+    let _ = err;
+    Ok((lo, hi))
+}
+
+/// The designs of Table 4.1 (one per band of [`BOOK_TABLE_4_1`], in that
+/// order) and their table rows; records the certificate, sweep and trend
+/// checks in `out`.
+pub(super) fn table_4_1(
+    out: &mut ChapterOutput,
+    model: &DetectorModel,
+    quick: bool,
+) -> Result<(Vec<serde_json::Value>, Vec<DetectorDesign>), AppError> {
+    let sweep_points = if quick { 4001 } else { 20_001 };
+    let mut table = Vec::new();
+    let mut designs = Vec::new();
+    for &(band_hz, book) in &BOOK_TABLE_4_1 {
+        let t0 = Instant::now();
+        let d = design(&model, band_hz)?;
+        let secs = t0.elapsed().as_secs_f64();
+        let (min_f, max_d) = dense_sweep(&model, &d, sweep_points)?;
+        out.check(
+            format!("certificate_{band_hz}hz"),
+            d.lmi_margin() > 0.0 && d.lmi.holds(),
+            format!(
+                "LMI margin {:.3e}; {} frozen points verified",
+                d.lmi_margin(),
+                d.verification.points.len()
+            ),
+        );
+        out.check(
+            format!("h_minus_sweep_{band_hz}hz"),
+            min_f >= d.beta,
+            format!(
+                "min |G_f| over the band = {min_f:.4} ≥ β* = {:.4} ({sweep_points} frequencies)",
+                d.beta
+            ),
+        );
+        out.check(
+            format!("h_inf_sweep_{band_hz}hz"),
+            max_d <= d.gamma,
+            format!("max |G_d| over the band = {max_d:.4} ≤ γ = {}", d.gamma),
+        );
+        table.push(json!({
+            "band_hz": band_hz,
+            "beta": d.beta,
+            "book_beta": book,
+            "sweep_min_fault_gain": min_f,
+            "sweep_max_disturbance_gain": max_d,
+            "lmi_margin": d.lmi_margin(),
+            "design_s": secs,
+        }));
+        designs.push(d);
+    }
+    let betas: Vec<f64> = designs.iter().map(|d| d.beta).collect();
+    out.check(
+        "beta_decreases_with_band",
+        betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2],
+        format!(
+            "β*(0.1 Hz) = {:.4}, β*(0.5 Hz) = {:.4}, β*(10 Hz) = {:.4}",
+            betas[0], betas[1], betas[2]
+        ),
+    );
+    Ok((table, designs))
+}
