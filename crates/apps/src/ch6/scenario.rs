@@ -284,42 +284,7 @@ pub fn simulate(
     log: bool,
 ) -> Result<Run, AppError> {
     let what = format!("chapter 6 {} with {link:?}", road.key());
-    let feedback =
-        Feedback::new([[k]], [-p.steering.delta_max], [p.steering.delta_max]).map_err(|e| {
-            AppError::Runtime {
-                what: "chapter 6 state feedback".into(),
-                message: format!("{e:?}"),
-            }
-        })?;
-    let period = match link {
-        Link::Ideal => PLANT_STEP,
-        _ => SAMPLE_PERIOD,
-    };
-    let controller = PathFollowingController { feedback, period };
-    let m = road.manoeuvre()?;
-    let duration = m.duration;
-    let mut sim = Simulation::new(p.clone(), m, PLANT_STEP)
-        .map_err(AppError::simulation(what.clone()))?
-        .with_log_rate(Some(1.0));
-    match link {
-        Link::Ideal => {}
-        Link::Constant(tau) => {
-            sim = sim
-                .with_sensor_channel(ChannelConfig {
-                    period: SAMPLE_PERIOD,
-                    delay: DelayModel::Constant(*tau),
-                    dropout: DropoutModel::None,
-                    seed: 0,
-                })
-                .map_err(AppError::simulation(what.clone()))?;
-        }
-        Link::Network(cfg) => {
-            sim = sim
-                .with_sensor_channel(cfg.clone())
-                .map_err(AppError::simulation(what.clone()))?;
-        }
-    }
-    let mut sim = sim.with_controller(Box::new(controller));
+    let (mut sim, duration) = build(p, road, k, link, &what)?;
     let steps = (duration / PLANT_STEP).round() as usize;
     let log_every = 4;
     let mut tr = Trace::default();
@@ -393,7 +358,67 @@ pub fn simulate(
     met.e_rms_m = (e_sq / n).sqrt();
     met.psi_rms_rad = (psi_sq / n).sqrt();
     met.steer_rate_rms_radps = (steer_rate_sq / n).sqrt();
-    // Settling test on the last two windows.
+    settle(&tr, duration, &mut met);
+    met.in_lane = !met.diverged && met.e_peak_m < 0.5 * LANE_WIDTH;
+    if !log {
+        tr = Trace::default();
+    }
+    Ok(Run {
+        trace: tr,
+        metrics: met,
+    })
+}
+
+/// The closed loop of `road` with gain `k` over `link`, and its duration `[s]`.
+fn build(
+    p: &VehicleParams,
+    road: Road,
+    k: [f64; 4],
+    link: &Link,
+    what: &str,
+) -> Result<(Simulation, f64), AppError> {
+    let what = what.to_string();
+    let feedback =
+        Feedback::new([[k]], [-p.steering.delta_max], [p.steering.delta_max]).map_err(|e| {
+            AppError::Runtime {
+                what: "chapter 6 state feedback".into(),
+                message: format!("{e:?}"),
+            }
+        })?;
+    let period = match link {
+        Link::Ideal => PLANT_STEP,
+        _ => SAMPLE_PERIOD,
+    };
+    let controller = PathFollowingController { feedback, period };
+    let m = road.manoeuvre()?;
+    let duration = m.duration;
+    let mut sim = Simulation::new(p.clone(), m, PLANT_STEP)
+        .map_err(AppError::simulation(what.clone()))?
+        .with_log_rate(Some(1.0));
+    match link {
+        Link::Ideal => {}
+        Link::Constant(tau) => {
+            sim = sim
+                .with_sensor_channel(ChannelConfig {
+                    period: SAMPLE_PERIOD,
+                    delay: DelayModel::Constant(*tau),
+                    dropout: DropoutModel::None,
+                    seed: 0,
+                })
+                .map_err(AppError::simulation(what.clone()))?;
+        }
+        Link::Network(cfg) => {
+            sim = sim
+                .with_sensor_channel(cfg.clone())
+                .map_err(AppError::simulation(what.clone()))?;
+        }
+    }
+    Ok((sim.with_controller(Box::new(controller)), duration))
+}
+
+/// The settling test on the last two windows: decay ratios of `δ` and `e`
+/// and the `stable` flag.
+fn settle(tr: &Trace, duration: f64, met: &mut RunMetrics) {
     let t_end = duration;
     let window = |sig: &[f64], lo: f64, hi: f64| -> f64 {
         tr.t.iter()
@@ -413,14 +438,6 @@ pub fn simulate(
     met.delta_decay_ratio = rd;
     met.e_decay_ratio = re;
     met.stable = !met.diverged && okd && oke;
-    met.in_lane = !met.diverged && met.e_peak_m < 0.5 * LANE_WIDTH;
-    if !log {
-        tr = Trace::default();
-    }
-    Ok(Run {
-        trace: tr,
-        metrics: met,
-    })
 }
 
 /// Largest delay `[s]` in `[0, hi]` for which the run is stable by the
