@@ -36,51 +36,21 @@
 //! an input-dependent threshold, factor [`LOSS_THRESHOLD_FACTOR`] = 1),
 //! alone and or-ed with `J_T`.
 //!
-//! # Root cause of the missed faults (numbers on the seeds of `run`)
+//! # Steps
 //!
-//! * The book's `J` (4.18) averages `Rₑ²` from `t = 0`.  Its fault-free
-//!   value (≈1.4e-5 (rad/s)²) is almost entirely the gyro: white noise
-//!   σ = 0.003 rad/s (9e-6) and bias 0.002 rad/s (4e-6); the model mismatch
-//!   alone (ideal sensors, exact speed) is 0.6–1.2e-3 rad/s RMS.  The 95 %
-//!   fault adds 2.2–3.4e-3 rad/s RMS — 2–4× the mismatch, so a 5 % loss is
-//!   *not* below the model error — but averaged since 0 s it raises
-//!   `J(80 s)` by ≈13 %, far below a threshold that covers varied
-//!   manoeuvres.  The stuck fault's former 2.05 s came from the former
-//!   validation run, whose steering was nearly stationary after `t_f`
-//!   (`δ_f = δ_d(t_f) − δ_d` stayed below 0.004 rad until 59 s), plus the
-//!   dilution; on the validation run with continued steering even (4.18)
-//!   detects it in 0.42 s.
-//! * Band-limiting `Rₑ` (the design band is `[−0.5, 0.5]` Hz) and a 1 s
-//!   window remove noise and dilution.  Next in line is the scheduling
-//!   error: `v̂x = η vx`, `η` uniform in [0.95, 1.05] held 0.1 s (spec Part
-//!   D, the book's `α̂ ≠ α`) gives in-band residual bursts in fast steering
-//!   swings as large as the 5 % fault: with raw `v̂x`, `J_th` = 3.3e-5, the
-//!   95 % fault of the validation run is missed for 8.7 s, and one of 50
-//!   evaluation runs had exceeded the calibration maximum by 1.7× in an
-//!   earlier manoeuvre family (hence the factor 2).  With the exact speed
-//!   `J_th` halves (8.9e-6 · 2).  Fusing `v̂x` with `a_x` (`τ` = 2 s; the
-//!   fused speed error is < 1 % RMS, still `α̂ ≠ α`) brings `J_th` to
-//!   1.9e-5 and the 95 % fault of the validation run is detected after
-//!   1.69 s.
+//! [`run`] runs the steps in this order, each in its own file: identify
+//! and design (`design`: the design model, Table 4.1 with its certificates
+//! and dense sweeps), calibrate (`thresholds`: the thresholds (4.19) and
+//! the false alarms (4.20) of every variant in `variants`), simulate
+//! (`faults`: the validation runs with and without fault, the campaign,
+//! the detection checks), tabulate (`report`: CSV files, markdown,
+//! `summary.json`) and plot (`figures`).  The online detector is
+//! `lpvev_rt::fault_detector` ([`OnlineDetector`]).
 //!
-//! # What remains (full run)
-//!
-//! The validation delays are favourable compared with other manoeuvres.
-//! On a campaign of 16 other varied runs with the faults at 58.3 s the
-//! chosen `J_T` detects the stuck actuator in 0.32–0.87 s (12 within
-//! 0.5 s), but the 95 % fault within 3 s on only 4 runs and not at all by
-//! 80 s on 4 (a 5 % loss produces a residual above the fixed threshold only
-//! while the steering is strong).  The `θ̂` variant (or-ed with `J_T`)
-//! detects it within 3 s on 15 of 16, but raises a false alarm on 1 of 50
-//! hold-out runs; no fixed-threshold setting found here does both.
-//! * Tried and rejected: normalising `J_T` by the yaw-rate energy (the
-//!   worst fault-free ratio is as large as the 5 % fault's); low-pass
-//!   filtering `v̂x` alone (τ = 0.2–1 s; its lag on the speed profile made
-//!   the tail worse); rescaling `cf, cr` by ±3–5 % (the preset values
-//!   already minimise the band-limited residual; mean `θ̂` −0.0004); the
-//!   `θ̂` variant as the chosen test: it detects the 95 % fault in 2.7 s but
-//!   one of 50 hold-out runs reaches `θ̂` = 0.044 = 1.48 `θ_th` (a 4.4 %
-//!   apparent loss), so its factor-1 threshold is not safe.
+//! Why the book's evaluation misses the 95 % fault on varied manoeuvres,
+//! and what the chosen evaluation still misses, is discussed with its
+//! numbers in `docs/theory/ch4.md`; the generated report gives the numbers
+//! of each run.
 //!
 //! # Deviations from the book (and the spec)
 //!

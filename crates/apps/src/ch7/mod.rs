@@ -20,6 +20,13 @@
 //! sliding-mode gain conditions in a quarter-car simulation, and runs S1
 //! and S2 controlled vs uncontrolled on the nonlinear simulator.
 //!
+//! The steps run in this order, each in its own file under `report`:
+//! design and verify the higher level (`design`), verify the allocation
+//! (`allocation`) and the lower level (`wheel_level`), simulate the
+//! scenarios (`runs`, checked in `checks`) and the sensitivity amplitudes
+//! (`sensitivity`), tabulate (`tabulate`: `summary.json` and the markdown)
+//! and plot (`figures`, CSV traces in `files`).
+//!
 //! Assumptions are the spec's A7-01…A7-29 defaults.  Vertex order: that
 //! of `lpvev-lpv`'s `InverseSpeedRectangle` map, `(1/v_max, 1/v_max²)`,
 //! `(1/v_min, 1/v_max²)`, `(1/v_max, 1/v_min²)`, `(1/v_min, 1/v_min²)` —
