@@ -16,6 +16,9 @@ use lpvev_rt::blend::{blend, slack_gain};
 use lpvev_rt::output_feedback::zoh;
 use lpvev_rt::weights::BoxWeights;
 
+/// The frozen `(Ā − L C_y, B̄, L)`.
+type Frozen = ([[f64; 2]; 2], [[f64; 1]; 2], [[f64; 1]; 2]);
+
 /// Relative agreement of `r̂` and `J` between the two propagations.
 const TOLERANCE: f64 = 1e-12;
 
@@ -61,7 +64,7 @@ impl ExpmDetector {
     }
 
     /// The frozen `(Ā − L C_y, B̄, L)` at the measured speed.
-    fn frozen(&self, vx_hat: f64) -> ([[f64; 2]; 2], [[f64; 1]; 2], [[f64; 1]; 2]) {
+    fn frozen(&self, vx_hat: f64) -> Frozen {
         let v = vx_hat.clamp(self.v_range.0, self.v_range.1);
         let alpha = self.weights.weights(&[1.0 / v, 1.0 / (v * v)]).unwrap();
         let l = slack_gain(&self.g2, &self.l_tilde, &alpha).unwrap();

@@ -90,9 +90,9 @@ pub(super) fn table_4_1(
     let mut designs = Vec::new();
     for &(band_hz, book) in &BOOK_TABLE_4_1 {
         let t0 = Instant::now();
-        let d = design(&model, band_hz)?;
+        let d = design(model, band_hz)?;
         let secs = t0.elapsed().as_secs_f64();
-        let (min_f, max_d) = dense_sweep(&model, &d, sweep_points)?;
+        let (min_f, max_d) = dense_sweep(model, &d, sweep_points)?;
         out.check(
             format!("certificate_{band_hz}hz"),
             d.lmi_margin() > 0.0 && d.lmi.holds(),

@@ -48,7 +48,7 @@ pub(super) fn simulate_faults(
 ) -> Result<FaultResults, AppError> {
     let alarm = |rec: &RunRecord, i: usize, from: f64| variant_alarm(rec, i, thresholds, from);
     let validation = validation_spec();
-    let free = simulate(&d, &validation)?;
+    let free = simulate(d, &validation)?;
     let free_alarm: Vec<Option<f64>> = (0..5).map(|i| alarm(&free, i, 0.0)).collect();
     let mut fault_json = serde_json::Map::new();
     let mut records = Vec::new();
@@ -58,7 +58,7 @@ pub(super) fn simulate_faults(
             fault: Some(f),
             ..validation.clone()
         };
-        let rec = simulate(&d, &spec)?;
+        let rec = simulate(d, &spec)?;
         let mut per = serde_json::Map::new();
         let mut times = [None; 5];
         for (i, key) in VARIANT_KEYS.iter().enumerate() {
@@ -92,7 +92,7 @@ pub(super) fn simulate_faults(
         let base = RunSpec::varied(format!("campaign_{k}"), 7000 + k as u64, 80.0);
         for (j, (_, f)) in faults(FAULT_TIME).into_iter().enumerate() {
             let rec = simulate(
-                &d,
+                d,
                 &RunSpec {
                     fault: Some(f),
                     ..base.clone()

@@ -50,7 +50,7 @@ pub(super) fn files(
     let book = book_betas();
     out.add_csv(
         "table_4_1.csv",
-        &[("band_hz", &bands), ("beta", &betas), ("book_beta", &book)],
+        &[("band_hz", &bands), ("beta", betas), ("book_beta", &book)],
     )?;
     Ok(())
 }

@@ -78,7 +78,7 @@ pub(super) fn calibrate(d: &DetectorDesign, counts: RunCounts) -> Result<Calibra
     let mut cal_max = [0.0f64; 4];
     for k in 0..n_cal {
         let spec = RunSpec::varied(format!("calibration_{k}"), 1000 + k as u64, dur_free);
-        let rec = simulate(&d, &spec)?;
+        let rec = simulate(d, &spec)?;
         for (v, m) in VARIANTS.iter().zip(cal_max.iter_mut()) {
             *m = m.max(rec.max_after(v.stat(&rec), v.warmup));
         }
@@ -89,7 +89,7 @@ pub(super) fn calibrate(d: &DetectorDesign, counts: RunCounts) -> Result<Calibra
     let mut worst = [0.0f64; 4];
     for k in 0..n_eval {
         let spec = RunSpec::varied(format!("evaluation_{k}"), 5000 + k as u64, dur_free);
-        let rec = simulate(&d, &spec)?;
+        let rec = simulate(d, &spec)?;
         let mut any = [false; 4];
         for (i, v) in VARIANTS.iter().enumerate() {
             let m = rec.max_after(v.stat(&rec), v.warmup);
@@ -111,7 +111,7 @@ pub(super) fn calibrate(d: &DetectorDesign, counts: RunCounts) -> Result<Calibra
     let mut holdout_worst = [0.0f64; 2];
     for k in 0..n_holdout {
         let spec = RunSpec::varied(format!("holdout_{k}"), 20_000 + k as u64, dur_free);
-        let rec = simulate(&d, &spec)?;
+        let rec = simulate(d, &spec)?;
         for (j, i) in [WINDOW, LOSS].into_iter().enumerate() {
             let m = rec.max_after(VARIANTS[i].stat(&rec), VARIANTS[i].warmup);
             holdout_worst[j] = holdout_worst[j].max(m / thresholds[i]);

@@ -93,20 +93,20 @@ fn run_scenario(
         gains,
         lower,
     } = c;
-    let lc = LateralController::new(&data, &p_veh, m.mu, &gains, lower)?;
+    let lc = LateralController::new(data, p_veh, m.mu, gains, lower)?;
     let peaks = lc.peak_slips();
-    let (tc, spin_c) = scenarios::simulate(&data, &p_veh, m, Some(gains), lower)?;
-    let (tu, spin_u) = scenarios::simulate(&data, &p_veh, m, None, lower)?;
-    let (rr_c, _) = scenarios::metrics(&data, &p_veh, &tc, m.mu, spin_c, None)?;
+    let (tc, spin_c) = scenarios::simulate(data, p_veh, m, Some(gains), lower)?;
+    let (tu, spin_u) = scenarios::simulate(data, p_veh, m, None, lower)?;
+    let (rr_c, _) = scenarios::metrics(data, p_veh, &tc, m.mu, spin_c, None)?;
     let path = scenarios::desired_path(&column(&tc, "t_s")?, &column(&tc, "vx_mps")?, &rr_c);
-    let (_, mc) = scenarios::metrics(&data, &p_veh, &tc, m.mu, spin_c, Some(&path))?;
-    let (rr_u, mu_) = scenarios::metrics(&data, &p_veh, &tu, m.mu, spin_u, Some(&path))?;
+    let (_, mc) = scenarios::metrics(data, p_veh, &tc, m.mu, spin_c, Some(&path))?;
+    let (rr_u, mu_) = scenarios::metrics(data, p_veh, &tu, m.mu, spin_u, Some(&path))?;
     let mut vmap = serde_json::Map::new();
     let mut vm = Vec::new();
     let mut book_trace = None;
     for &(vname, vl) in variants {
-        let (tv, spin_v) = scenarios::simulate(&data, &p_veh, m, Some(gains), vl)?;
-        let (_, mv) = scenarios::metrics(&data, &p_veh, &tv, m.mu, spin_v, None)?;
+        let (tv, spin_v) = scenarios::simulate(data, p_veh, m, Some(gains), vl)?;
+        let (_, mv) = scenarios::metrics(data, p_veh, &tv, m.mu, spin_v, None)?;
         vmap.insert(
             vname.into(),
             json!({
@@ -128,7 +128,7 @@ fn run_scenario(
     add_csv(out, &format!("{key}_controlled.csv"), &tc, &rr_c, true)?;
     add_csv(out, &format!("{key}_uncontrolled.csv"), &tu, &rr_u, false)?;
     let book_trace = book_trace.ok_or_else(|| AppError::Other("book variant not run".into()))?;
-    figures::scenario_figures(out, key, &p_veh, m.mu, &tc, &tu, &book_trace, &rr_c, &path)?;
+    figures::scenario_figures(out, key, p_veh, m.mu, &tc, &tu, &book_trace, &rr_c, &path)?;
     step.summary_scen.insert(
         key.into(),
         json!({

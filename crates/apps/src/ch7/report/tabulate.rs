@@ -81,8 +81,8 @@ pub(super) fn summary(
             "box_cases": box_cases,
         },
         "wheel": {
-            "holds": strip_samples(&hold),
-            "violated": strip_samples(&viol),
+            "holds": strip_samples(hold),
+            "violated": strip_samples(viol),
             "layer_loop": layer,
             "layer_loop_spec_phi": layer_spec,
         },
