@@ -1,7 +1,7 @@
 //! Compile time of a polytopic bounded-real-lemma problem: 4 vertices,
 //! n = 10 states, 2 inputs, 2 outputs (55 + 1 scalars, four 14 × 14 LMIs).
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use faer::Mat;
 use lpvev_lmi::{block, Problem, Settings, Star};
 use rand::{rngs::StdRng, Rng, SeedableRng};
@@ -67,5 +67,9 @@ fn bench_compile(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_compile);
-criterion_main!(benches);
+/// The criterion group of this file (a private module, so that the
+/// function the macro generates is not part of an API).
+mod group {
+    criterion::criterion_group!(benches, super::bench_compile);
+}
+criterion_main!(group::benches);

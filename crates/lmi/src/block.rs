@@ -29,8 +29,11 @@ pub struct Zero;
 /// One entry of a block matrix.
 #[derive(Clone, Debug)]
 pub enum Entry {
+    /// An explicit block.
     Block(Expr),
+    /// The transpose of the mirrored block ([`Star`]).
     Star,
+    /// A zero block of inferred size ([`Zero`]).
     Zero,
 }
 

@@ -26,6 +26,7 @@ pub enum Measure {
 }
 
 impl Measure {
+    /// The quantity as printed in reports and errors, e.g. "λmax".
     pub fn symbol(&self) -> &'static str {
         match self {
             Measure::MaxEigenvalue => "λmax",
@@ -39,14 +40,18 @@ impl Measure {
 /// One constraint re-checked at the returned point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CertificateEntry {
+    /// Name of the constraint.
     pub name: String,
+    /// The relation `F(x) ⋈ 0` it asserts.
     pub relation: Relation,
+    /// Which quantity of `F(x)` was measured for that relation.
     pub measure: Measure,
     /// The measured value (e.g. `λmax(F(x))`).
     pub value: f64,
     /// The bound it is compared with: `0` for strict LMIs (strictly), the
     /// rounding slack for the others.
     pub bound: f64,
+    /// Whether `value` meets `bound` (see [`CertificateEntry::requirement`]).
     pub holds: bool,
 }
 

@@ -27,9 +27,13 @@ static NEXT_PROBLEM_ID: AtomicU64 = AtomicU64::new(1);
 /// How a matrix variable is parametrised.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VariableKind {
+    /// A 1 × 1 variable, one scalar.
     Scalar,
+    /// A symmetric n × n variable, n(n+1)/2 scalars (upper triangle).
     Symmetric,
+    /// A full rows × cols variable, rows·cols scalars.
     Full,
+    /// A diagonal n × n variable, n scalars.
     Diagonal,
     /// Symmetric with a given zero pattern.
     SymmetricPattern,
@@ -40,9 +44,13 @@ pub enum VariableKind {
 /// A declared matrix variable and the decision scalars that parametrise it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
+    /// The name given at declaration (used in error messages and reports).
     pub name: String,
+    /// How its entries are parametrised by decision scalars.
     pub kind: VariableKind,
+    /// Number of rows of the matrix.
     pub rows: usize,
+    /// Number of columns of the matrix.
     pub cols: usize,
     /// Indices into the decision vector `x` of its scalars, in declaration order.
     pub scalars: std::ops::Range<usize>,
@@ -87,6 +95,7 @@ impl Relation {
         }
     }
 
+    /// The relation as printed in reports, e.g. "≺ 0".
     pub fn symbol(&self) -> &'static str {
         match self {
             Relation::NegativeDefinite => "≺ 0",
@@ -110,7 +119,9 @@ pub(crate) struct Constraint {
 /// Objective sense.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sense {
+    /// Minimise the objective expression.
     Minimise,
+    /// Maximise the objective expression (compiled as minimising its negative).
     Maximise,
 }
 
@@ -140,6 +151,8 @@ impl Default for Problem {
 const SYMMETRY_TOLERANCE: f64 = 1e-12;
 
 impl Problem {
+    /// An empty problem with its own identity: expressions built from its
+    /// variables cannot be mixed with another problem's.
     pub fn new() -> Problem {
         Problem {
             id: NEXT_PROBLEM_ID.fetch_add(1, Ordering::Relaxed),

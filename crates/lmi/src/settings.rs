@@ -13,6 +13,7 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// The backend's name on the command line and in reports.
     pub fn name(&self) -> &'static str {
         match self {
             Backend::Builtin => "builtin",

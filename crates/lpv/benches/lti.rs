@@ -9,7 +9,7 @@
 //! cargo bench -p lpvev-lpv --bench lti -- --warm-up-time 1 --measurement-time 3
 //! ```
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use faer::Mat;
 use lpvev_lpv::lti::{care, expm, logspace, lyap, StateSpace};
 use rand::rngs::StdRng;
@@ -60,5 +60,9 @@ fn bench(cr: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The criterion group of this file (a private module, so that the
+/// function the macro generates is not part of an API).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);

@@ -5,7 +5,7 @@
 //! (weights, `F(η)⁻¹ L̂(η)`, the switching gain and the implicit step) in
 //! f64 and f32, with the switching terms active and inside the dead zone.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use lpvev_rt::blend::slack_gain;
 use lpvev_rt::controller::Feedback;
 use lpvev_rt::detector::{Detector, Evaluation};
@@ -209,5 +209,9 @@ fn bench_smo(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, bench, bench_smo);
-criterion_main!(benches);
+/// The criterion group of this file (a private module, so that the
+/// function the macro generates is not part of an API).
+mod group {
+    criterion::criterion_group!(benches, super::bench, super::bench_smo);
+}
+criterion_main!(group::benches);

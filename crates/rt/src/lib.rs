@@ -27,7 +27,6 @@
 //! ```
 #![no_std]
 #![forbid(unsafe_code)]
-#![warn(missing_docs)]
 // Index loops read like the matrix formulas they implement.
 #![allow(clippy::needless_range_loop)]
 

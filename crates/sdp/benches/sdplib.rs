@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use criterion::{criterion_group, BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion};
 use lpvev_sdp::{sdpa, Block, Problem, Settings};
 
 /// SDPLIB problems timed, smallest first.
@@ -184,7 +184,11 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The criterion group of this file (a private module, so that the
+/// function the macro generates is not part of an API).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
 
 fn main() {
     if let Some(dir) = std::env::var_os("LPVEV_BRL_DUMP") {
@@ -198,6 +202,6 @@ fn main() {
         }
         return;
     }
-    benches();
+    group::benches();
     Criterion::default().configure_from_args().final_summary();
 }

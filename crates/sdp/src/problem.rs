@@ -49,10 +49,12 @@ impl Block {
 /// with `row ≤ col`, 0-based, sorted by `(row, col)`, no duplicates, no zeros.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SparseSym {
+    /// The upper-triangle entries `(row, col, value)`.
     pub entries: Vec<(usize, usize, f64)>,
 }
 
 impl SparseSym {
+    /// Number of stored (upper-triangle) entries.
     pub fn nnz(&self) -> usize {
         self.entries.len()
     }
@@ -103,6 +105,7 @@ pub struct BlockSparse {
 }
 
 impl BlockSparse {
+    /// Number of stored entries over all blocks.
     pub fn nnz(&self) -> usize {
         self.parts.iter().map(|(_, s)| s.nnz()).sum()
     }
@@ -116,6 +119,7 @@ impl BlockSparse {
             .sqrt()
     }
 
+    /// The part in block `b`, or `None` when the matrix is zero there.
     pub fn block(&self, b: usize) -> Option<&SparseSym> {
         self.parts
             .binary_search_by_key(&b, |(k, _)| *k)
@@ -245,10 +249,12 @@ impl Problem {
         self.c.len()
     }
 
+    /// The block structure of the matrices.
     pub fn blocks(&self) -> &[Block] {
         &self.blocks
     }
 
+    /// The cost vector `c` of the objective `cᵀx`, one entry per variable.
     pub fn c(&self) -> &[f64] {
         &self.c
     }

@@ -77,8 +77,13 @@ fn decimal_exponent(v: f64) -> i32 {
 /// How the objective of an optimal problem is checked (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rule {
+    /// `published`: relative error ≤ 1e-6 with ≥ 6 digits, else agreement to
+    /// the digits given.
     Published,
+    /// `digits`: agreement to the digits given, however many.
     Digits,
+    /// `feasible_below`: a feasible `x` with `cᵀx` below the published value
+    /// and a small duality gap.
     FeasibleBelow,
 }
 
@@ -87,15 +92,22 @@ pub enum Rule {
 pub enum Expectation {
     /// Optimal with the published objective, printed with `digits` significant digits.
     Optimal {
+        /// The published optimal objective `cᵀx`.
         optimum: f64,
+        /// Significant digits the optimum was printed with.
         digits: u32,
+        /// How a computed objective is held to `optimum`.
         rule: Rule,
     },
+    /// The problem has no feasible `x`; the solver must prove it.
     PrimalInfeasible,
+    /// The objective is unbounded below (the dual is infeasible).
     DualInfeasible,
 }
 
 impl Expectation {
+    /// The `expect` column's spelling: `optimal`, `primal_infeasible` or
+    /// `dual_infeasible`.
     pub fn as_str(&self) -> &'static str {
         match self {
             Expectation::Optimal { .. } => "optimal",
@@ -108,7 +120,9 @@ impl Expectation {
 /// One row of a reference table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Published {
+    /// Problem name (the file stem, e.g. `control1`).
     pub name: String,
+    /// The expected outcome.
     pub expect: Expectation,
 }
 
@@ -116,7 +130,9 @@ pub struct Published {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("optima table line {line}: {message}")]
 pub struct OptimaError {
+    /// The 1-based line of the table.
     pub line: usize,
+    /// What is wrong with it.
     pub message: String,
 }
 

@@ -22,7 +22,10 @@ pub struct Settings {
     /// (relative gap), 5e-5 (absolute gap), 1e-4 (feasibility) — the values
     /// Clarabel uses for its `AlmostSolved` status.
     pub reduced_tol_gap_rel: f64,
+    /// Reduced absolute duality gap (see `reduced_tol_gap_rel`). Default 5e-5.
     pub reduced_tol_gap_abs: f64,
+    /// Reduced relative primal and dual residual (see `reduced_tol_gap_rel`).
+    /// Default 1e-4.
     pub reduced_tol_feas: f64,
     /// Fraction of the step to the boundary of the cone taken. Default 0.99.
     pub step_fraction: f64,

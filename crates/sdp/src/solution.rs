@@ -61,7 +61,9 @@ impl BlockValue {
 /// Iteration statistics and final accuracy measures.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Info {
+    /// Interior-point iterations taken (each one Newton system solve).
     pub iterations: usize,
+    /// Wall-clock time of the solve in seconds.
     pub solve_seconds: f64,
     /// ‖F(x) − S‖ / (1 + ‖F₀‖) at the returned point, on the equilibrated
     /// problem (every Fᵢ scaled to unit Frobenius norm, F₀ and c to norm ≤ 1):
@@ -83,6 +85,7 @@ pub struct Info {
 /// Result of [`crate::solve`].
 #[derive(Clone, Debug)]
 pub struct Solution {
+    /// How the solve ended; decides how `x` and `y` are read.
     pub status: Status,
     /// Primal variables of (P) (or the dual-infeasibility certificate).
     pub x: Vec<f64>,
@@ -94,5 +97,6 @@ pub struct Solution {
     pub primal_objective: f64,
     /// tr(F₀ Y).
     pub dual_objective: f64,
+    /// Iteration count, residuals and gap at the returned point.
     pub info: Info,
 }

@@ -12,7 +12,7 @@
 
 use std::time::Instant;
 
-use criterion::{criterion_group, Criterion};
+use criterion::Criterion;
 use lpvev_vehicle::closed_loop::Simulation;
 use lpvev_vehicle::manoeuvre::Manoeuvre;
 use lpvev_vehicle::network::ChannelConfig;
@@ -71,9 +71,13 @@ fn bench(c: &mut Criterion) {
     println!("plant real-time factor at 1 kHz: {:.0}x", 20.0 / wall);
 }
 
-criterion_group!(benches, bench);
+/// The criterion group of this file (a private module, so that the
+/// function the macro generates is not part of an API).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
 
 fn main() {
-    benches();
+    group::benches();
     Criterion::default().configure_from_args().final_summary();
 }

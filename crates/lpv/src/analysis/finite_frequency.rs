@@ -60,11 +60,22 @@ use crate::lti::StateSpace;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Band {
     /// `|ω| ≤ omega`.
-    Low { omega: f64 },
+    Low {
+        /// Upper edge ϖ of the band (rad/s, > 0).
+        omega: f64,
+    },
     /// `omega1 ≤ ω ≤ omega2` (and its mirror image for the real system).
-    Middle { omega1: f64, omega2: f64 },
+    Middle {
+        /// Lower edge ϖ₁ (rad/s, ≥ 0).
+        omega1: f64,
+        /// Upper edge ϖ₂ (rad/s, > ϖ₁).
+        omega2: f64,
+    },
     /// `|ω| ≥ omega`.
-    High { omega: f64 },
+    High {
+        /// Lower edge ϖ of the band (rad/s, > 0).
+        omega: f64,
+    },
     /// Every frequency (the bounded-real lemma, `Q = 0`).
     Entire,
 }

@@ -43,6 +43,7 @@ pub enum GridLocation {
 /// One frozen closed loop.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridPoint {
+    /// Where the frozen closed loop was evaluated.
     pub location: GridLocation,
     /// `max Re λᵢ`.
     pub spectral_abscissa: f64,
@@ -57,9 +58,11 @@ pub struct GridPoint {
 /// The grid verification of a design.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridReport {
+    /// Every evaluated frozen loop, grid points first, then the vertices.
     pub points: Vec<GridPoint>,
     /// The certified `γ` the norms are held to (`None`: stability only).
     pub bound: Option<f64>,
+    /// The pole region the poles are checked against (`None`: not checked).
     pub region: Option<PoleRegion>,
     /// Largest spectral abscissa over the grid.
     pub worst_abscissa: f64,

@@ -24,8 +24,11 @@ const RECIPE: &str = "L2-gain bound (bounded-real lemma)";
 /// The certified bound and its Lyapunov matrix.
 #[derive(Clone, Debug)]
 pub struct L2Gain {
+    /// The minimised bound `γ*` on the `w → y` L₂ gain.
     pub gamma: f64,
+    /// The common Lyapunov matrix `P ≻ 0` at `γ*`.
     pub p: Mat<f64>,
+    /// The LMI solver's a-posteriori check of the LMIs at `(γ*, P)`.
     pub certificate: Certificate,
 }
 

@@ -32,12 +32,23 @@ const RECIPE: &str = "D-stability (LMI pole region)";
 #[derive(Clone, Debug, PartialEq)]
 pub enum PoleRegion {
     /// `Re z < −alpha` (decay rate at least `alpha`).
-    HalfPlane { alpha: f64 },
+    HalfPlane {
+        /// The decay rate α (1/s); may be negative to allow growth.
+        alpha: f64,
+    },
     /// `|z − center| < radius`, `center` real.
-    Disk { center: f64, radius: f64 },
+    Disk {
+        /// The real centre `q` of the disk.
+        center: f64,
+        /// The radius `r > 0`.
+        radius: f64,
+    },
     /// The cone `|Im z| < tan(half_angle)·(−Re z)` around the negative real
     /// axis (damping ratio at least `cos(half_angle)`), `0 < half_angle < π/2`.
-    Sector { half_angle: f64 },
+    Sector {
+        /// Half opening angle θ of the cone, rad.
+        half_angle: f64,
+    },
     /// The intersection of the regions listed.
     Intersection(Vec<PoleRegion>),
 }
@@ -130,7 +141,9 @@ impl PoleRegion {
 /// the region, and the LMI certificate.
 #[derive(Clone, Debug)]
 pub struct DStability {
+    /// The common Lyapunov matrix `X ≻ 0`.
     pub x: Mat<f64>,
+    /// The LMI solver's a-posteriori check.
     pub certificate: Certificate,
 }
 

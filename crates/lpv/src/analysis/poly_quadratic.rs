@@ -31,8 +31,11 @@ const RECIPE: &str = "poly-quadratic stability (Thm 1.2)";
 pub struct PolyQuadraticStability {
     /// `Pᵢ + X` (each ≻ 0), vertex order.
     pub lyapunov: Vec<Mat<f64>>,
+    /// The Finsler multiplier `M` (nx×nx) on `A(η)x − ẋ = 0`.
     pub m: Mat<f64>,
+    /// The Finsler multiplier `G` (nx×nx) on `ẋ`.
     pub g: Mat<f64>,
+    /// The LMI solver's a-posteriori check.
     pub certificate: Certificate,
 }
 

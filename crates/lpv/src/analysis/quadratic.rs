@@ -20,6 +20,7 @@ const RECIPE: &str = "quadratic stability (Thm 1.1)";
 pub struct QuadraticStability {
     /// `P ≻ 0` with `Aᵢᵀ P + P Aᵢ ≺ 0` at every vertex.
     pub p: Mat<f64>,
+    /// The LMI solver's a-posteriori check.
     pub certificate: Certificate,
 }
 

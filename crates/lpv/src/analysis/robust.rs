@@ -21,8 +21,11 @@ const RECIPE: &str = "robust quadratic stability (norm-bounded uncertainty)";
 /// The common Lyapunov matrix, the S-procedure multipliers and the certificate.
 #[derive(Clone, Debug)]
 pub struct RobustQuadraticStability {
+    /// The common Lyapunov matrix `P ≻ 0`.
     pub p: Mat<f64>,
+    /// The S-procedure multipliers `εᵢ > 0`, one per vertex.
     pub epsilon: Vec<f64>,
+    /// The LMI solver's a-posteriori check.
     pub certificate: Certificate,
 }
 

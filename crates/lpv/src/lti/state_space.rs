@@ -14,7 +14,10 @@ pub enum TimeDomain {
     /// `ẋ(t) = A x(t) + B u(t)`.
     Continuous,
     /// `x[k+1] = A x[k] + B u[k]`, with sample time `sample_time` seconds.
-    Discrete { sample_time: f64 },
+    Discrete {
+        /// The sample time `T > 0`, s.
+        sample_time: f64,
+    },
 }
 
 /// A linear time-invariant system in state-space form,

@@ -26,11 +26,17 @@ pub use uncertainty::{NormBounded, WeightError};
 /// [`PolytopicSystem`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct VertexSystem {
+    /// State matrix `A`, nx×nx.
     pub a: Mat<f64>,
+    /// Control-input matrix `B`, nx×nu.
     pub b: Mat<f64>,
+    /// Disturbance (or fault) input matrix `E`, nx×nw.
     pub e: Mat<f64>,
+    /// Output matrix `C`, ny×nx.
     pub c: Mat<f64>,
+    /// Control feedthrough `D`, ny×nu.
     pub d: Mat<f64>,
+    /// Disturbance feedthrough `F`, ny×nw.
     pub f: Mat<f64>,
 }
 
@@ -183,9 +189,11 @@ impl PolytopicSystem {
         Ok(self)
     }
 
+    /// The vertex systems, in the order of the weights `η`.
     pub fn vertices(&self) -> &[VertexSystem] {
         &self.vertices
     }
+    /// How the weights `η(θ)` are computed from the measured parameters.
     pub fn map(&self) -> &SchedulingMap {
         &self.map
     }

@@ -40,30 +40,65 @@ pub enum SchedulingMap {
     /// weights `ηᵢ = Πⱼ wⱼ^{bⱼ(i)}(θⱼ)`, `wⱼ⁰ = (θ̄ⱼ − θⱼ)/Δⱼ`, `wⱼ¹ = 1 − wⱼ⁰`;
     /// vertex `i` (from 1) has bit `bⱼ(i) = ⌊(i−1)/2^{j−1}⌋ mod 2`
     /// (0 = lower bound).  Exact for every multi-affine model (spec §1.3).
-    Box { lower: Vec<f64>, upper: Vec<f64> },
+    Box {
+        /// Lower bound θ̲ⱼ of each parameter.
+        lower: Vec<f64>,
+        /// Upper bound θ̄ⱼ of each parameter (> the lower bound).
+        upper: Vec<f64>,
+    },
     /// Two vertices in `ρ = 1/vx`: `η₁ = (b − 1/vx)/(b − a)` (vertex 1 at
     /// `v_max`), `η₂ = 1 − η₁`.  Exact for models affine in `1/vx` (ch. 5).
-    InverseSpeed { v_min: f64, v_max: f64 },
+    InverseSpeed {
+        /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
+        v_min: f64,
+        /// Highest scheduled longitudinal speed vx, m/s (> `v_min`); `a = 1/v_max`.
+        v_max: f64,
+    },
     /// The rectangle `[a, b] × [a², b²]` in `(1/vx, 1/vx²)`, vertices
     /// `(a,a²), (b,a²), (a,b²), (b,b²)`, multilinear weights.
-    InverseSpeedRectangle { v_min: f64, v_max: f64 },
+    InverseSpeedRectangle {
+        /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
+        v_min: f64,
+        /// Highest scheduled longitudinal speed vx, m/s (> `v_min`); `a = 1/v_max`.
+        v_max: f64,
+    },
     /// The tight trapezoid around the arc `ρ₂ = ρ₁²`: vertices `(a, a²)`,
     /// `((a+m)/2, am)`, `((m+b)/2, mb)`, `(b, b²)`, `m = (a+b)/2`, with the
     /// piecewise quadratic Bernstein weights of spec §4.6(b).
-    InverseSpeedTrapezoid { v_min: f64, v_max: f64 },
+    InverseSpeedTrapezoid {
+        /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
+        v_min: f64,
+        /// Highest scheduled longitudinal speed vx, m/s (> `v_min`); `a = 1/v_max`.
+        v_max: f64,
+    },
     /// The triangle `(a, a²)`, `((a+b)/2, ab)` (end tangents' intersection),
     /// `(b, b²)` with weights `((1−s)², 2s(1−s), s²)` — the chord polytope of
     /// chapter 3, (3.4)–(3.6).
-    InverseSpeedTriangle { v_min: f64, v_max: f64 },
+    InverseSpeedTriangle {
+        /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
+        v_min: f64,
+        /// Highest scheduled longitudinal speed vx, m/s (> `v_min`); `a = 1/v_max`.
+        v_max: f64,
+    },
     /// Two vertices in `1/vx` with `1/vx²` replaced by the chord shifted down
     /// by `d/2`, `d = (b − a)²/4`: vertex `i` is `(ρ₁⁽ⁱ⁾, (a+b)ρ₁⁽ⁱ⁾ − ab − d/2)`,
     /// `η₁ = 1 − s`.  The remainder `|ρ₂ − ρ̃₂| ≤ d/2` is left to a
     /// norm-bounded term (spec §4.6(d)).
-    InverseSpeedTwoVertex { v_min: f64, v_max: f64 },
+    InverseSpeedTwoVertex {
+        /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
+        v_min: f64,
+        /// Highest scheduled longitudinal speed vx, m/s (> `v_min`); `a = 1/v_max`.
+        v_max: f64,
+    },
     /// First-order Taylor model (1.56)–(1.57): `1/vx = 1/V₀ + θ/V₁` exactly,
     /// `1/vx² ≈ (1 + 2V₀θ/V₁)/V₀²`, `θ ∈ [−1, 1]`, vertex 1 at `θ = −1`
     /// (`v_min`), `η₁ = (1 − θ)/2`.  Neglected term `θ²/V₁² ∈ [0, 1/V₁²]`.
-    Taylor { v_min: f64, v_max: f64 },
+    Taylor {
+        /// Lowest scheduled longitudinal speed vx, m/s (> 0); θ = −1 there.
+        v_min: f64,
+        /// Highest scheduled longitudinal speed vx, m/s (> `v_min`); θ = +1 there.
+        v_max: f64,
+    },
 }
 
 impl SchedulingMap {

@@ -55,9 +55,11 @@ impl NormBounded {
         NormBounded::new(vec![e; n], vec![f.clone(); n], sys)
     }
 
+    /// The left factors `Eᵢ` (nx×q), one per vertex.
     pub fn e(&self) -> &[Mat<f64>] {
         &self.e
     }
+    /// The right factors `Fᵢ` (r×nx), one per vertex.
     pub fn f(&self) -> &[Mat<f64>] {
         &self.f
     }

@@ -22,7 +22,10 @@ pub enum Relaxation {
     /// Tuan et al. (2001).
     Tuan,
     /// Pólya coefficients of degree `degree`.
-    Polya { degree: usize },
+    Polya {
+        /// The Pólya degree `d` (0 is [`Relaxation::Standard`]).
+        degree: usize,
+    },
 }
 
 impl Relaxation {
