@@ -187,12 +187,85 @@ pub(crate) fn rhs_inline(
 ) -> [f64; NX] {
     let mut dx = [0.0; NX];
     let (vx, vy, r, psi) = (x[idx::VX], x[idx::VY], x[idx::R], x[idx::PSI]);
-    let delta = x[idx::DELTA];
-    let (sd, cd) = sin_cos(delta);
+    let (sd, cd) = sin_cos(x[idx::DELTA]);
     let fz = normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]);
+    let w = wheels_rhs(p, d, k, x, c, (sd, cd), &fz, &mut dx, out.as_deref_mut());
+
+    let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
+    let f_grade = p.m * G * d.sin_grade;
+    let ax = (w.sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m;
+    let ay = (w.sum_fy + c.ext[1]) * d.inv_m;
+    let (spsi, cpsi) = sin_cos(psi);
+    dx[idx::X] = vx * cpsi - vy * spsi;
+    dx[idx::Y] = vx * spsi + vy * cpsi;
+    dx[idx::PSI] = r;
+    dx[idx::VX] = ax + r * vy;
+    dx[idx::VY] = ay - r * vx;
+    dx[idx::R] = (w.mz + c.ext[2]) * d.inv_iz;
+    dx[idx::AXF] = (ax - x[idx::AXF]) * d.inv_tau_lt;
+    dx[idx::AYF] = (ay - x[idx::AYF]) * d.inv_tau_lt;
+
+    let tau_kingpin = p.steering.r_sigma * (w.fx[1] - w.fx[0]);
+    let tau_align = w.mal[0] + w.mal[1];
+    if !c.stuck {
+        steering_rhs(p, x, c, tau_kingpin + tau_align, &w.fy, &mut dx);
+    }
+
+    if let Some(o) = out {
+        let v_eps = p.low_speed.v_eps;
+        o.ax = ax;
+        o.ay = ay;
+        o.beta = if vx * vx + vy * vy < v_eps * v_eps {
+            0.0
+        } else {
+            // atan2(v_y, max(v_x, v_ε)), first argument of atan2 positive.
+            fastmath::atan(vy / vx.max(v_eps))
+        };
+        o.tau_kingpin = tau_kingpin;
+        o.tau_align = tau_align;
+        o.mz_long = 0.25 * (p.tf + p.tr) * (-w.fx[0] + w.fx[1] - w.fx[2] + w.fx[3]);
+    }
+    dx
+}
+
+/// The tyre forces of the four wheels and their sums on the body.
+struct WheelForces {
+    /// Σ F_X,i, body frame [N].
+    sum_fx: f64,
+    /// Σ F_Y,i, body frame [N].
+    sum_fy: f64,
+    /// Yaw moment of the tyre forces about the CG (with the aligning
+    /// moments when they enter the yaw balance) [N·m].
+    mz: f64,
+    /// Longitudinal tyre forces F_x,i, wheel frame [N].
+    fx: [f64; 4],
+    /// Lateral tyre forces F_y,i, wheel frame [N].
+    fy: [f64; 4],
+    /// Aligning moments M_al,i [N·m].
+    mal: [f64; 4],
+}
+
+/// The wheel part of the right-hand side: the four tyres in one batch
+/// (see `tyre::forces_batch`), the low-speed damping, the transient slips,
+/// the wheel spin with rolling resistance and the brake stick model, the
+/// motor and brake lags; writes their derivatives into `dx` and the wheel
+/// outputs into `out`.  `(sd, cd)` are `sin δ`, `cos δ` of the front wheels.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn wheels_rhs(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &CurveBatch<4>,
+    x: &[f64; NX],
+    c: &StepContext,
+    (sd, cd): (f64, f64),
+    fz: &[f64; 4],
+    dx: &mut [f64; NX],
+    mut out: Option<&mut PlantOutputs>,
+) -> WheelForces {
+    let (vx, vy, r) = (x[idx::VX], x[idx::VY], x[idx::R]);
     let v_eps = p.low_speed.v_eps;
     let v_low = p.low_speed.v_low;
-
     let (mut sum_fx, mut sum_fy, mut mz) = (0.0, 0.0, 0.0);
     let mut fx_w = [0.0; 4];
     let mut fy_w = [0.0; 4];
@@ -208,7 +281,7 @@ pub(crate) fn rhs_inline(
         alpha_t[i] = x[idx::ALPHA + i];
         alpha_eff[i] = fastmath::atan(alpha_t[i]);
     }
-    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, fz);
+    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, *fz);
     for i in 0..4 {
         let (xi, yi) = d.pos[i];
         let (s, co) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
@@ -243,25 +316,7 @@ pub(crate) fn rhs_inline(
 
         dx[idx::KAPPA + i] = (-vsx - abs_vcx * kappa_t) * d.inv_sigma[i].0;
         dx[idx::ALPHA + i] = (-vcy - abs_vcx * alpha_t) * d.inv_sigma[i].1;
-
-        // tanh saturates to ±1 in f64 beyond |x| ≈ 19.1; skip the call there.
-        let w_rr = omega / OMEGA_RR;
-        let sign_rr = if w_rr.abs() > 20.0 {
-            w_rr.signum()
-        } else {
-            w_rr.tanh()
-        };
-        let m_rr = p.fr * fz[i] * p.re * sign_rr;
-        let tm = x[idx::TM + i];
-        let tb_mag = x[idx::TB + i].max(0.0);
-        let tb = if c.stick[i] {
-            (tm - p.re * fx - m_rr + p.iw * omega / c.tau_stick).clamp(-tb_mag, tb_mag)
-        } else {
-            tb_mag * omega.signum()
-        };
-        dx[idx::OMEGA + i] = (tm - tb - p.re * fx - m_rr) * d.inv_iw;
-        dx[idx::TM + i] = (c.tm_target[i] - tm) * d.inv_tau_m;
-        dx[idx::TB + i] = (c.tb_target[i] - tb_mag) * d.inv_tau_b;
+        let tb = wheel_spin_rhs(p, d, x, c, i, fz[i], fx, dx);
 
         if let Some(o) = out.as_deref_mut() {
             let floor = abs_vcx.max(v_eps);
@@ -280,73 +335,100 @@ pub(crate) fn rhs_inline(
             };
         }
     }
+    WheelForces {
+        sum_fx,
+        sum_fy,
+        mz,
+        fx: fx_w,
+        fy: fy_w,
+        mal: mal_w,
+    }
+}
 
-    let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
-    let f_grade = p.m * G * d.sin_grade;
-    let ax = (sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m;
-    let ay = (sum_fy + c.ext[1]) * d.inv_m;
-    let (spsi, cpsi) = sin_cos(psi);
-    dx[idx::X] = vx * cpsi - vy * spsi;
-    dx[idx::Y] = vx * spsi + vy * cpsi;
-    dx[idx::PSI] = r;
-    dx[idx::VX] = ax + r * vy;
-    dx[idx::VY] = ay - r * vx;
-    dx[idx::R] = (mz + c.ext[2]) * d.inv_iz;
-    dx[idx::AXF] = (ax - x[idx::AXF]) * d.inv_tau_lt;
-    dx[idx::AYF] = (ay - x[idx::AYF]) * d.inv_tau_lt;
+/// Wheel `i`'s spin, motor and brake derivatives (rolling resistance with
+/// the smoothed sign, the brake stick model of R-13); returns the brake
+/// torque `T_b` acting on the wheel.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn wheel_spin_rhs(
+    p: &VehicleParams,
+    d: &Derived,
+    x: &[f64; NX],
+    c: &StepContext,
+    i: usize,
+    fz: f64,
+    fx: f64,
+    dx: &mut [f64; NX],
+) -> f64 {
+    let omega = x[idx::OMEGA + i];
+    // tanh saturates to ±1 in f64 beyond |x| ≈ 19.1; skip the call there.
+    let w_rr = omega / OMEGA_RR;
+    let sign_rr = if w_rr.abs() > 20.0 {
+        w_rr.signum()
+    } else {
+        w_rr.tanh()
+    };
+    let m_rr = p.fr * fz * p.re * sign_rr;
+    let tm = x[idx::TM + i];
+    let tb_mag = x[idx::TB + i].max(0.0);
+    let tb = if c.stick[i] {
+        (tm - p.re * fx - m_rr + p.iw * omega / c.tau_stick).clamp(-tb_mag, tb_mag)
+    } else {
+        tb_mag * omega.signum()
+    };
+    dx[idx::OMEGA + i] = (tm - tb - p.re * fx - m_rr) * d.inv_iw;
+    dx[idx::TM + i] = (c.tm_target[i] - tm) * d.inv_tau_m;
+    dx[idx::TB + i] = (c.tb_target[i] - tb_mag) * d.inv_tau_b;
+    tb
+}
 
+/// The steering derivatives of the three steering modes (not called while
+/// a fault holds δ): the kinematic filter, the rate-limited actuator, or
+/// the kingpin dynamics of mode D with `tau_tyre = r_σ(F_x2 − F_x1) + M_al1
+/// + M_al2` and the front lateral forces `fy`.
+#[inline(always)]
+fn steering_rhs(
+    p: &VehicleParams,
+    x: &[f64; NX],
+    c: &StepContext,
+    tau_tyre: f64,
+    fy: &[f64; 4],
+    dx: &mut [f64; NX],
+) {
     let st = &p.steering;
-    let tau_kingpin = st.r_sigma * (fx_w[1] - fx_w[0]);
-    let tau_align = mal_w[0] + mal_w[1];
-    if !c.stuck {
-        match st.mode {
-            SteeringMode::Kinematic => {
-                if let Some(f) = st.kinematic_filter_hz {
-                    // δ̈ = ω_n²(δ_cmd − δ) − 2ζω_n δ̇, ζ = 0.7, then the angle limit.
-                    let wn = 2.0 * std::f64::consts::PI * f;
-                    let target = c.delta_cmd.clamp(-st.delta_max, st.delta_max);
-                    let dd = x[idx::DELTA_DOT];
-                    dx[idx::DELTA] = dd;
-                    dx[idx::DELTA_DOT] = wn * wn * (target - delta) - 1.4 * wn * dd;
-                }
-            }
-            SteeringMode::Actuator => {
-                let lim = st.rate_max.min(c.rate_limit);
-                dx[idx::DELTA] = ((c.delta_cmd - delta) / st.tau_actuator).clamp(-lim, lim);
-            }
-            SteeringMode::Kingpin => {
+    let delta = x[idx::DELTA];
+    match st.mode {
+        SteeringMode::Kinematic => {
+            if let Some(f) = st.kinematic_filter_hz {
+                // δ̈ = ω_n²(δ_cmd − δ) − 2ζω_n δ̇, ζ = 0.7, then the angle limit.
+                let wn = 2.0 * std::f64::consts::PI * f;
+                let target = c.delta_cmd.clamp(-st.delta_max, st.delta_max);
                 let dd = x[idx::DELTA_DOT];
-                let over = delta.abs() - st.delta_max;
-                let tau_stop = if over > 0.0 {
-                    st.k_stop * over * delta.signum() + st.c_stop * dd
-                } else {
-                    0.0
-                };
-                let torque = tau_kingpin + tau_align
-                    - st.mech_trail * (fy_w[0] + fy_w[1])
-                    - st.tau_friction * (dd / DELTA_DOT_EPS).tanh()
-                    + c.tau_act
-                    - tau_stop;
                 dx[idx::DELTA] = dd;
-                dx[idx::DELTA_DOT] = (torque - st.b_eff * dd) / st.j_eff;
+                dx[idx::DELTA_DOT] = wn * wn * (target - delta) - 1.4 * wn * dd;
             }
         }
+        SteeringMode::Actuator => {
+            let lim = st.rate_max.min(c.rate_limit);
+            dx[idx::DELTA] = ((c.delta_cmd - delta) / st.tau_actuator).clamp(-lim, lim);
+        }
+        SteeringMode::Kingpin => {
+            let dd = x[idx::DELTA_DOT];
+            let over = delta.abs() - st.delta_max;
+            let tau_stop = if over > 0.0 {
+                st.k_stop * over * delta.signum() + st.c_stop * dd
+            } else {
+                0.0
+            };
+            let torque = tau_tyre
+                - st.mech_trail * (fy[0] + fy[1])
+                - st.tau_friction * (dd / DELTA_DOT_EPS).tanh()
+                + c.tau_act
+                - tau_stop;
+            dx[idx::DELTA] = dd;
+            dx[idx::DELTA_DOT] = (torque - st.b_eff * dd) / st.j_eff;
+        }
     }
-
-    if let Some(o) = out {
-        o.ax = ax;
-        o.ay = ay;
-        o.beta = if vx * vx + vy * vy < v_eps * v_eps {
-            0.0
-        } else {
-            // atan2(v_y, max(v_x, v_ε)), first argument of atan2 positive.
-            fastmath::atan(vy / vx.max(v_eps))
-        };
-        o.tau_kingpin = tau_kingpin;
-        o.tau_align = tau_align;
-        o.mz_long = 0.25 * (p.tf + p.tr) * (-fx_w[0] + fx_w[1] - fx_w[2] + fx_w[3]);
-    }
-    dx
 }
 
 /// `(sin x, cos x)` through the branch-free [`fastmath`] functions (the
