@@ -90,6 +90,7 @@ use crate::lti::StateSpace;
 use crate::model::BicycleParams;
 use crate::polytope::{blend, PolytopicSystem, SchedulingMap, VertexSystem, WeightError};
 
+pub use lpvev_rt::sliding_mode::SwitchingForm;
 pub use nelder_mead::{nelder_mead, Minimum};
 pub use online::{SlidingModeObserver, Switching};
 

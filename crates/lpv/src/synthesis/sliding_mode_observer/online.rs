@@ -38,22 +38,11 @@ use faer::Mat;
 use super::{spectral_norm, SlidingModeDesign};
 use crate::error::LpvError;
 
-/// How the discontinuous terms treat small residuals (Remark 2.3).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Switching {
-    /// `φ₁ = φ₂ = 0` while `‖e_y‖ ≤ ε_y` (the book).
-    DeadZone {
-        /// `ε_y > 0`, in the units of `y`.
-        eps_y: f64,
-    },
-    /// `e_yᵀe_y → max(e_yᵀe_y, ε_y²)` (continuous, Lipschitz).
-    BoundaryLayer {
-        /// `ε_y > 0`.
-        eps_y: f64,
-    },
-    /// No switching terms (the Luenberger part only; for comparisons).
-    Off,
-}
+/// How the discontinuous terms treat small residuals (Remark 2.3): the
+/// online block's type in `f64` (`lpvev_rt::sliding_mode::Switching`), so
+/// the offline observer, the online block and the design files share one
+/// definition and one gain rule ([`Switching::gain`]).
+pub type Switching = lpvev_rt::sliding_mode::Switching<f64>;
 
 /// What one step used, for logging.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,17 +95,12 @@ impl SlidingModeObserver {
                 reason: "must be finite",
             });
         }
-        match switching {
-            Switching::DeadZone { eps_y } | Switching::BoundaryLayer { eps_y }
-                if !(eps_y.is_finite() && eps_y > 0.0) =>
-            {
-                return Err(LpvError::Parameter {
-                    field: "eps_y",
-                    value: eps_y,
-                    reason: "must be finite and > 0",
-                });
-            }
-            _ => {}
+        if let (false, Some(eps_y)) = (switching.is_valid(), switching.eps_y()) {
+            return Err(LpvError::Parameter {
+                field: "eps_y",
+                value: eps_y,
+                reason: "must be finite and > 0",
+            });
         }
         let c = v[0].c.clone();
         let w = super::super::left_divide(
@@ -263,17 +247,7 @@ impl SlidingModeObserver {
         let n2 = ey.squared_norm_l2();
         let (c1, c2) = self.c12(alpha_hat);
         let c = c1 + c2 * self.x.squared_norm_l2();
-        let kappa = match self.switching {
-            Switching::Off => 0.0,
-            Switching::DeadZone { eps_y } => {
-                if n2.sqrt() > eps_y {
-                    c / (2.0 * n2)
-                } else {
-                    0.0
-                }
-            }
-            Switching::BoundaryLayer { eps_y } => c / (2.0 * n2.max(eps_y * eps_y)),
-        };
+        let kappa = self.switching.gain(c, n2);
         let rhs = &self.x + faer::Scale(h) * &f0;
         let next = if kappa > 0.0 {
             let hk = h * kappa;

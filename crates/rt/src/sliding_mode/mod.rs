@@ -91,68 +91,11 @@ use crate::error::RtError;
 use crate::output_feedback::zoh;
 use crate::real::{all_finite, Real};
 
-/// How the discontinuous terms treat small residuals (Remark 2.3).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Switching<R: Real> {
-    /// `φ₁ = φ₂ = 0` while `‖e_y‖ ≤ ε_y` (the book).
-    DeadZone {
-        /// `ε_y > 0`, in the units of `y`.
-        eps_y: R,
-    },
-    /// `e_yᵀe_y → max(e_yᵀe_y, ε_y²)` (continuous).
-    BoundaryLayer {
-        /// `ε_y > 0`.
-        eps_y: R,
-    },
-    /// No switching terms.
-    Off,
-}
+mod rectangle;
+mod switching;
 
-/// The weights of the chapter-2 rectangle in `(1/vx, 1/vx²)` (see the
-/// module doc), 4 vertices.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RectangleWeights<R: Real> {
-    v_min: R,
-    v_max: R,
-    a: R,
-    b: R,
-}
-
-impl<R: Real> RectangleWeights<R> {
-    /// Errors ([`RtError::InvalidData`]) unless `0 < v_min < v_max` are
-    /// finite.
-    pub fn new(v_min: R, v_max: R) -> Result<Self, RtError> {
-        if !(v_min.is_finite() && v_max.is_finite() && v_min > R::ZERO && v_max > v_min) {
-            return Err(RtError::InvalidData);
-        }
-        let (a, b) = (R::ONE / v_max, R::ONE / v_min);
-        if !(b > a && (b * b).is_finite()) {
-            return Err(RtError::InvalidData);
-        }
-        Ok(RectangleWeights { v_min, v_max, a, b })
-    }
-
-    /// `α̂(vx)` of the clipped `vx`; [`RtError::NonFinite`] for a non-finite
-    /// `vx`.
-    pub fn weights(&self, vx: R) -> Result<[R; 4], RtError> {
-        if !vx.is_finite() {
-            return Err(RtError::NonFinite);
-        }
-        let (a, b) = (self.a, self.b);
-        let v = vx.clip(self.v_min, self.v_max);
-        let s = ((R::ONE / v - a) / (b - a)).clip(R::ZERO, R::ONE);
-        let rho1 = a + s * (b - a);
-        let rho2 = rho1 * rho1;
-        let w1 = (rho1 - a) / (b - a);
-        let w2 = ((rho2 - a * a) / (b * b - a * a)).clip(R::ZERO, R::ONE);
-        Ok([
-            (R::ONE - w1) * (R::ONE - w2),
-            w1 * (R::ONE - w2),
-            (R::ONE - w1) * w2,
-            w1 * w2,
-        ])
-    }
-}
+pub use rectangle::RectangleWeights;
+pub use switching::{Switching, SwitchingForm, UnknownSwitchingForm};
 
 /// Vertex data of the observer: `NX` states, `NU` known inputs, `NY`
 /// outputs, `NV` vertices (same order as the weights).
@@ -241,12 +184,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
     /// negative `c₁ᵢ`/`c₂ᵢ`, `h` or `ε_y` not finite and positive, or a
     /// singular `P`.
     pub fn new(data: SlidingModeData<R, NX, NU, NY, NV>, x0: [R; NX]) -> Result<Self, RtError> {
-        let eps_ok = match data.switching {
-            Switching::DeadZone { eps_y } | Switching::BoundaryLayer { eps_y } => {
-                eps_y.is_finite() && eps_y > R::ZERO
-            }
-            Switching::Off => true,
-        };
+        let eps_ok = data.switching.is_valid();
         let ok = data.a.iter().all(finite)
             && data.b1.iter().all(finite)
             && data.f.iter().all(finite)
@@ -397,41 +335,10 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
             ey[i] = y[i] - cx[i];
         }
         let bu = matvec(&b1, u);
-        let mut rhs = [R::ZERO; NX];
-        match exact {
-            None => {
-                let ax = matvec(&a, &self.x);
-                let le = matvec(&l, &ey);
-                for i in 0..NX {
-                    let f0 = ax[i] + bu[i] + le[i];
-                    rhs[i] = self.x[i] + h * f0;
-                }
-            }
-            Some((_, bw)) => {
-                // r = Φ x̂ + Ψ (B₁u + L y + B w), Φ = e^{(A − LC)h}.
-                let mut m = a;
-                for i in 0..NX {
-                    for j in 0..NX {
-                        let mut s = R::ZERO;
-                        for k in 0..NY {
-                            s += l[i][k] * d.c[k][j];
-                        }
-                        m[i][j] -= s;
-                    }
-                }
-                let (phi, psi) = zoh(&m, h);
-                let ly = matvec(&l, y);
-                let mut g = [R::ZERO; NX];
-                for i in 0..NX {
-                    g[i] = bu[i] + ly[i] + bw[i];
-                }
-                let px = matvec(&phi, &self.x);
-                let pg = matvec(&psi, &g);
-                for i in 0..NX {
-                    rhs[i] = px[i] + pg[i];
-                }
-            }
-        }
+        let rhs = match exact {
+            None => self.euler_free(&a, &l, &ey, &bu, h),
+            Some((_, bw)) => self.zoh_free(a, &l, y, &bu, &bw, h),
+        };
         let n2 = dot(&ey, &ey);
         let mut c1 = R::ZERO;
         let mut c2 = R::ZERO;
@@ -439,60 +346,13 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
             c1 += alpha_hat[i] * d.c1[i];
             c2 += alpha_hat[i] * d.c2[i];
         }
-        let two = R::ONE + R::ONE;
         let c = c1 + c2 * dot(&self.x, &self.x);
-        let kappa = match d.switching {
-            Switching::Off => R::ZERO,
-            Switching::DeadZone { eps_y } => {
-                if n2.sqrt() > eps_y {
-                    c / (two * n2)
-                } else {
-                    R::ZERO
-                }
-            }
-            Switching::BoundaryLayer { eps_y } => {
-                let den = if n2 > eps_y * eps_y {
-                    n2
-                } else {
-                    eps_y * eps_y
-                };
-                c / (two * den)
-            }
-        };
+        let kappa = d.switching.gain(c, n2);
         if !kappa.is_finite() {
             return Err(RtError::Overflow);
         }
         let next = if kappa > R::ZERO {
-            let hk = h * kappa;
-            // (I + hκWC)x̂⁺ = r + hκWy  ⇔  x̂⁺ = r + hκW z,
-            // (I + hκCW) z = y − C r  (CW = CP⁻¹Cᵀ ≻ 0: well conditioned).
-            let cr = matvec(&d.c, &rhs);
-            let mut m = [[R::ZERO; NY]; NY];
-            let mut r = [[R::ZERO; 1]; NY];
-            for i in 0..NY {
-                for j in 0..NY {
-                    m[i][j] = hk * self.cw[i][j];
-                }
-                m[i][i] += R::ONE;
-                r[i][0] = y[i] - cr[i];
-            }
-            let z = solve(&m, &r).map_err(|e| match e {
-                RtError::NonFinite => RtError::Overflow,
-                other => other,
-            })?;
-            let mut zv = [R::ZERO; NY];
-            for i in 0..NY {
-                zv[i] = hk * z[i][0];
-            }
-            let wz = matvec(&self.w, &zv);
-            let mut implicit = [R::ZERO; NX];
-            for i in 0..NX {
-                implicit[i] = rhs[i] + wz[i];
-            }
-            match d.switching {
-                Switching::DeadZone { eps_y } => stop_at_dead_zone(&rhs, &implicit, &d.c, y, eps_y),
-                _ => implicit,
-            }
+            self.inject(&rhs, y, h * kappa)?
         } else {
             rhs
         };
@@ -503,6 +363,102 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         Ok(SmoStep {
             innovation: ey,
             kappa,
+        })
+    }
+
+    /// The Euler step without injection, `r = x̂ + h (A x̂ + B₁ u + L e_y)`
+    /// (`bu = B₁ u`).
+    #[inline(always)]
+    fn euler_free(
+        &self,
+        a: &Mat<R, NX, NX>,
+        l: &Mat<R, NX, NY>,
+        ey: &[R; NY],
+        bu: &[R; NX],
+        h: R,
+    ) -> [R; NX] {
+        let ax = matvec(a, &self.x);
+        let le = matvec(l, ey);
+        let mut rhs = [R::ZERO; NX];
+        for i in 0..NX {
+            let f0 = ax[i] + bu[i] + le[i];
+            rhs[i] = self.x[i] + h * f0;
+        }
+        rhs
+    }
+
+    /// The exact step of the Luenberger part without injection,
+    /// `r = Φ x̂ + Ψ (B₁u + L y + B w)`, `Φ = e^{(A − LC)h}`,
+    /// `Ψ = ∫₀ʰ e^{(A − LC)s} ds` (`bu = B₁ u`, `bw = B w`).
+    #[inline(always)]
+    fn zoh_free(
+        &self,
+        a: Mat<R, NX, NX>,
+        l: &Mat<R, NX, NY>,
+        y: &[R; NY],
+        bu: &[R; NX],
+        bw: &[R; NX],
+        h: R,
+    ) -> [R; NX] {
+        let c = &self.data.c;
+        let mut m = a;
+        for i in 0..NX {
+            for j in 0..NX {
+                let mut s = R::ZERO;
+                for k in 0..NY {
+                    s += l[i][k] * c[k][j];
+                }
+                m[i][j] -= s;
+            }
+        }
+        let (phi, psi) = zoh(&m, h);
+        let ly = matvec(l, y);
+        let mut g = [R::ZERO; NX];
+        for i in 0..NX {
+            g[i] = bu[i] + ly[i] + bw[i];
+        }
+        let px = matvec(&phi, &self.x);
+        let pg = matvec(&psi, &g);
+        let mut rhs = [R::ZERO; NX];
+        for i in 0..NX {
+            rhs[i] = px[i] + pg[i];
+        }
+        rhs
+    }
+
+    /// The injection implicit over the step from the free step `rhs`,
+    /// `hk = hκ > 0`: `(I + hκWC)x̂⁺ = r + hκWy`, solved as
+    /// `x̂⁺ = r + hκW z`, `(I + hκCW) z = y − C r` (`CW = CP⁻¹Cᵀ ≻ 0`: well
+    /// conditioned); in the dead-zone form stopped on the boundary.
+    #[inline(always)]
+    fn inject(&self, rhs: &[R; NX], y: &[R; NY], hk: R) -> Result<[R; NX], RtError> {
+        let d = &self.data;
+        let cr = matvec(&d.c, rhs);
+        let mut m = [[R::ZERO; NY]; NY];
+        let mut r = [[R::ZERO; 1]; NY];
+        for i in 0..NY {
+            for j in 0..NY {
+                m[i][j] = hk * self.cw[i][j];
+            }
+            m[i][i] += R::ONE;
+            r[i][0] = y[i] - cr[i];
+        }
+        let z = solve(&m, &r).map_err(|e| match e {
+            RtError::NonFinite => RtError::Overflow,
+            other => other,
+        })?;
+        let mut zv = [R::ZERO; NY];
+        for i in 0..NY {
+            zv[i] = hk * z[i][0];
+        }
+        let wz = matvec(&self.w, &zv);
+        let mut implicit = [R::ZERO; NX];
+        for i in 0..NX {
+            implicit[i] = rhs[i] + wz[i];
+        }
+        Ok(match d.switching {
+            Switching::DeadZone { eps_y } => stop_at_dead_zone(rhs, &implicit, &d.c, y, eps_y),
+            _ => implicit,
         })
     }
 }
@@ -586,157 +542,4 @@ fn stop_at_dead_zone<R: Real, const NX: usize, const NY: usize>(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A design-like observer whose frozen Luenberger part satisfies
-    /// `P M + Mᵀ P = −2Q ≺ 0` by construction: `M = −P⁻¹Q` with a fast
-    /// mode (`Q` up to 4·10⁴), `C = [0 1]`, `F = I`, `L̂ = L`, `A = M + L C`.
-    fn data(
-        switching: Switching<f64>,
-        c1: f64,
-    ) -> (SlidingModeData<f64, 2, 1, 1, 4>, [[f64; 2]; 2]) {
-        let p = [[2.0, 0.3], [0.3, 1.0]];
-        let q = [[40.0, 5.0], [5.0, 40_000.0]];
-        let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
-        let pinv = [
-            [p[1][1] / det, -p[0][1] / det],
-            [-p[1][0] / det, p[0][0] / det],
-        ];
-        let m: [[f64; 2]; 2] = core::array::from_fn(|i| {
-            core::array::from_fn(|j| -(pinv[i][0] * q[0][j] + pinv[i][1] * q[1][j]))
-        });
-        let l = [[-500.0], [2000.0]];
-        let c = [[0.0, 1.0]];
-        let a: [[f64; 2]; 2] =
-            core::array::from_fn(|i| core::array::from_fn(|j| m[i][j] + l[i][0] * c[0][j]));
-        (
-            SlidingModeData {
-                a: [a; 4],
-                b1: [[[3.0], [7.0]]; 4],
-                f: [[[1.0, 0.0], [0.0, 1.0]]; 4],
-                l_hat: [l; 4],
-                c,
-                p,
-                c1: [c1; 4],
-                c2: [0.0; 4],
-                h: 1e-3,
-                switching,
-            },
-            p,
-        )
-    }
-
-    fn p_norm(p: &[[f64; 2]; 2], e: [f64; 2]) -> f64 {
-        (e[0] * (p[0][0] * e[0] + p[0][1] * e[1]) + e[1] * (p[1][0] * e[0] + p[1][1] * e[1])).sqrt()
-    }
-
-    #[test]
-    fn the_exact_step_contracts_the_p_norm_for_every_gain_and_interval() {
-        // Truth derived in the module doc: with y = C x_eq, u held and
-        // x_eq the model's equilibrium (A x_eq + B₁ u = 0), x_eq is a fixed
-        // point and e = x̂ − x_eq obeys e⁺ = (I + hκWC)⁻¹ Φ e, so ‖e‖_P
-        // never grows, for any κ ≥ 0 and h > 0.  Euler grows it at 10 ms.
-        let alpha = [0.25; 4];
-        let u = [0.02];
-        for c1 in [0.0, 1e2, 1e6, 1e10] {
-            let (d, p) = data(Switching::BoundaryLayer { eps_y: 1e-3 }, c1);
-            let a = d.a[0];
-            let bu = [d.b1[0][0][0] * u[0], d.b1[0][1][0] * u[0]];
-            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-            let xe = [
-                -(a[1][1] * bu[0] - a[0][1] * bu[1]) / det,
-                -(-a[1][0] * bu[0] + a[0][0] * bu[1]) / det,
-            ];
-            let y = [xe[1]];
-            for h in [1e-5, 1e-3, 1e-2, 0.1, 1.0] {
-                let mut o = SlidingModeObserver::new(d, [xe[0] + 0.3, xe[1] - 0.2]).unwrap();
-                let mut prev = p_norm(&p, [0.3, -0.2]);
-                for _ in 0..200 {
-                    o.step_exact(&alpha, &u, &y, h).unwrap();
-                    let x = o.state();
-                    let now = p_norm(&p, [x[0] - xe[0], x[1] - xe[1]]);
-                    assert!(
-                        now <= prev * (1.0 + 1e-12) + 1e-15,
-                        "c1 {c1} h {h}: {now} > {prev}"
-                    );
-                    prev = now;
-                }
-            }
-            let mut euler = SlidingModeObserver::new(
-                SlidingModeData { h: 1e-2, ..d },
-                [xe[0] + 0.3, xe[1] - 0.2],
-            )
-            .unwrap();
-            let grew = (0..50).any(|_| {
-                euler.step(&alpha, &u, &y).is_err() || {
-                    let x = euler.state();
-                    p_norm(&p, [x[0] - xe[0], x[1] - xe[1]]) > 1.0
-                }
-            });
-            assert!(
-                grew || c1 >= 1e6,
-                "Euler at 10 ms should not contract without a large κ (c1 {c1})"
-            );
-        }
-    }
-
-    #[test]
-    fn without_switching_the_exact_step_is_the_zoh_luenberger_observer() {
-        // Independent truth: the ZOH Luenberger step of crate::observer
-        // with the same A, B₁, C and L = F⁻¹L̂ (= L̂ here), and B₂ w
-        // entering like a column of B: the same held-input solution.
-        let (d, _) = data(Switching::Off, 0.0);
-        let b2 = [[[0.5], [-4.0]]; 4];
-        let od = crate::observer::ObserverData {
-            a: d.a,
-            b: core::array::from_fn(|j| {
-                [[d.b1[j][0][0], b2[j][0][0]], [d.b1[j][1][0], b2[j][1][0]]]
-            }),
-            c: [d.c; 4],
-            l: d.l_hat,
-            form: crate::observer::Form::Euler { h: 1e-3 },
-        };
-        let mut lo = crate::observer::Observer::new(od, [0.1, 0.2]).unwrap();
-        let mut so = SlidingModeObserver::new(d, [0.1, 0.2]).unwrap();
-        let alpha = [0.1, 0.2, 0.3, 0.4];
-        for (k, h) in [1e-3, 1e-2, 3e-5, 0.02].into_iter().enumerate() {
-            let (u, w, y) = (0.01 * k as f64, 2.0 - k as f64, 0.05 * k as f64);
-            lo.step_exact(&alpha, &[u, w], &[y], h).unwrap();
-            so.step_exact_with_known_input(&alpha, &[u], &[y], h, &b2, &[w])
-                .unwrap();
-            for i in 0..2 {
-                assert!(
-                    (lo.state()[i] - so.state()[i]).abs() <= 1e-12 * (1.0 + lo.state()[i].abs())
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn for_short_intervals_the_exact_step_tends_to_the_euler_form() {
-        // Φ = I + hM + O(h²), Ψ = hI + O(h²): the two steps differ by O(h²)
-        // (ratio ≈ 4 when h halves), in the dead zone and outside it.
-        let (d, _) = data(Switching::DeadZone { eps_y: 1e-4 }, 1e3);
-        let alpha = [0.25; 4];
-        let mut prev = f64::NAN;
-        for h in [1e-6, 5e-7, 2.5e-7] {
-            let mut e = SlidingModeObserver::new(SlidingModeData { h, ..d }, [0.1, 0.3]).unwrap();
-            let mut x = SlidingModeObserver::new(d, [0.1, 0.3]).unwrap();
-            e.step(&alpha, &[0.01], &[0.2]).unwrap();
-            x.step_exact(&alpha, &[0.01], &[0.2], h).unwrap();
-            let diff = (e.state()[0] - x.state()[0]).abs() + (e.state()[1] - x.state()[1]).abs();
-            if prev.is_finite() {
-                let ratio = prev / diff;
-                assert!((3.0..5.0).contains(&ratio), "h {h}: ratio {ratio}");
-            }
-            prev = diff;
-        }
-        let mut x = SlidingModeObserver::new(d, [0.1, 0.3]).unwrap();
-        assert_eq!(
-            x.step_exact(&alpha, &[0.0], &[0.0], 0.0),
-            Err(RtError::InvalidData)
-        );
-        assert_eq!(*x.state(), [0.1, 0.3]);
-    }
-}
+mod tests;
