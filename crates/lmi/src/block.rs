@@ -190,7 +190,25 @@ fn offsets(sizes: &[usize]) -> Vec<usize> {
         .collect()
 }
 
+/// The affine expression of the block matrix `rows`: checks the grid,
+/// resolves the blocks and `∗`s, infers the block sizes, then copies every
+/// block (transposed for a `∗`) into one constant and one sparse coefficient
+/// per decision scalar.
 fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
+    let (nr, nc) = grid_shape(rows)?;
+    let affine = resolve_entries(rows, nr, nc)?;
+    let (heights, widths, owner) = block_sizes(rows, &affine)?;
+    let (constant, terms) = fill(rows, &affine, &heights, &widths);
+    Ok(Affine {
+        owner,
+        constant,
+        terms,
+    })
+}
+
+/// The numbers of block rows and columns; every block row must have the
+/// same number of entries, and there must be at least one of each.
+fn grid_shape(rows: &[Vec<Entry>]) -> Result<(usize, usize), LmiError> {
     let nr = rows.len();
     if nr == 0 {
         return Err(LmiError::BlockStructure("no block rows".into()));
@@ -208,6 +226,16 @@ fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
     if nc == 0 {
         return Err(LmiError::BlockStructure("no block columns".into()));
     }
+    Ok((nr, nc))
+}
+
+/// The affine expression of every explicit block (a poisoned block's error,
+/// located), checking that each `∗` mirrors an expression or a zero.
+fn resolve_entries(
+    rows: &[Vec<Entry>],
+    nr: usize,
+    nc: usize,
+) -> Result<Vec<Vec<Option<&Affine>>>, LmiError> {
     let mut affine: Vec<Vec<Option<&Affine>>> = vec![vec![None; nc]; nr];
     for i in 0..nr {
         for j in 0..nc {
@@ -232,6 +260,18 @@ fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
             }
         }
     }
+    Ok(affine)
+}
+
+/// Heights of the block rows, widths of the block columns (each fixed by
+/// some block of the row or column, consistently), and the problem the
+/// blocks' variables belong to.
+#[allow(clippy::type_complexity)]
+fn block_sizes(
+    rows: &[Vec<Entry>],
+    affine: &[Vec<Option<&Affine>>],
+) -> Result<(Vec<usize>, Vec<usize>, Option<u64>), LmiError> {
+    let (nr, nc) = (affine.len(), affine[0].len());
     let mut heights = vec![None; nr];
     let mut widths = vec![None; nc];
     let mut owner = None;
@@ -261,8 +301,20 @@ fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
     }
     let heights = resolved(&heights, "height of block row")?;
     let widths = resolved(&widths, "width of block column")?;
-    let row_off = offsets(&heights);
-    let col_off = offsets(&widths);
+    Ok((heights, widths, owner))
+}
+
+/// The constant and the coefficient matrices `(k, Mₖ)` (sorted by `k`, empty
+/// ones dropped) of the assembled matrix.
+fn fill(
+    rows: &[Vec<Entry>],
+    affine: &[Vec<Option<&Affine>>],
+    heights: &[usize],
+    widths: &[usize],
+) -> (Mat<f64>, Vec<(usize, Sparse)>) {
+    let (nr, nc) = (heights.len(), widths.len());
+    let row_off = offsets(heights);
+    let col_off = offsets(widths);
     let total_r: usize = heights.iter().sum();
     let total_c: usize = widths.iter().sum();
     let mut constant = Mat::zeros(total_r, total_c);
@@ -319,9 +371,5 @@ fn assemble(rows: &[Vec<Entry>]) -> Result<Affine, LmiError> {
         }
         start = end;
     }
-    Ok(Affine {
-        owner,
-        constant,
-        terms,
-    })
+    (constant, terms)
 }

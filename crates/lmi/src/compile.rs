@@ -25,7 +25,7 @@
 
 use crate::elimination::{reduce, Reduction};
 use crate::error::LmiError;
-use crate::problem::{Problem, Relation, Sense};
+use crate::problem::{Constraint, Problem, Relation, Sense};
 use crate::settings::Settings;
 use lpvev_sdp::Block;
 
@@ -89,6 +89,32 @@ impl Compiled {
     }
 }
 
+/// The block structure of the SDP: one PSD block per matrix inequality
+/// larger than 1 × 1, one shared diagonal block for the rest.
+struct Layout {
+    blocks: Vec<Block>,
+    /// Per constraint, `None` for equalities.
+    placements: Vec<Option<Placement>>,
+    /// Index of the shared diagonal block (valid when it exists).
+    diag_block: usize,
+    /// Row of the floor `t ≥ −t_floor` in the diagonal block, for
+    /// feasibility problems.
+    floor_row: Option<usize>,
+}
+
+/// The SDP variables: the directions `zⱼ` that occur in an inequality,
+/// their costs, and the margin `t` of a feasibility problem.
+struct Columns {
+    /// SDP variable index → index of `z`.
+    columns: Vec<usize>,
+    /// Index of `z` → SDP variable index (`usize::MAX` when left out).
+    col_of: Vec<usize>,
+    /// The cost vector of the SDP.
+    c: Vec<f64>,
+    /// SDP variable index of the margin `t`.
+    margin: Option<usize>,
+}
+
 impl Problem {
     /// Eliminates the equalities and builds the SDPA problem (see the module
     /// documentation of `compile`).  Cost: linear in the number of nonzero
@@ -108,8 +134,60 @@ impl Problem {
         )?;
         let feasibility =
             self.objective.is_none() && self.constraints.iter().any(|c| c.relation.is_strict());
+        let layout = self.layout(feasibility);
+        let cols = self.columns(&reduction, feasibility)?;
+        if layout.blocks.is_empty() {
+            // Only equalities: nothing for the solver to do.
+            return Ok(Compiled {
+                sdp: lpvev_sdp::Problem::new(vec![Block::Diagonal(1)], cols.c)?.finish(),
+                reduction,
+                placements: layout.placements,
+                columns: cols.columns,
+                margin: cols.margin,
+                shifts: vec![0.0; self.constraints.len()],
+            });
+        }
 
-        // Block layout.
+        let mut sdp = lpvev_sdp::Problem::new(layout.blocks, cols.c)?;
+        let mut shifts = vec![0.0; self.constraints.len()];
+        for (ci, con) in self.constraints.iter().enumerate() {
+            let Some(place) = layout.placements[ci] else {
+                continue;
+            };
+            let eps = if con.relation.is_strict() && !feasibility {
+                settings.strict_margin
+            } else {
+                0.0
+            };
+            shifts[ci] = eps;
+            add_constraint(
+                &mut sdp,
+                con,
+                place,
+                eps,
+                &reduction,
+                &cols.col_of,
+                cols.margin,
+            )?;
+        }
+        if let (Some(t), Some(row)) = (cols.margin, layout.floor_row) {
+            sdp.add_entry(t + 1, layout.diag_block, row, row, 1.0)?;
+            sdp.add_entry(0, layout.diag_block, row, row, -settings.feasibility_floor)?;
+        }
+        Ok(Compiled {
+            sdp: sdp.finish(),
+            reduction,
+            placements: layout.placements,
+            columns: cols.columns,
+            margin: cols.margin,
+            shifts,
+        })
+    }
+
+    /// The block layout (module doc): PSD blocks in constraint order, then
+    /// the diagonal block with the 1 × 1 and entrywise constraints and, for a
+    /// feasibility problem, the floor row last.
+    fn layout(&self, feasibility: bool) -> Layout {
         let mut blocks = Vec::new();
         let mut placements = Vec::with_capacity(self.constraints.len());
         let mut diag_rows = 0usize;
@@ -151,8 +229,18 @@ impl Problem {
                 }
             }
         }
+        Layout {
+            blocks,
+            placements,
+            diag_block,
+            floor_row,
+        }
+    }
 
-        // Which z directions matter, and the objective in z.
+    /// Which `z` directions matter, the objective in `z`, and the SDP
+    /// variables; [`LmiError::Unbounded`] when the objective depends on a
+    /// direction that no inequality constrains.
+    fn columns(&self, reduction: &Reduction, feasibility: bool) -> Result<Columns, LmiError> {
         let nz = reduction.num_free;
         let mut used = vec![false; nz];
         for c in self
@@ -181,7 +269,7 @@ impl Problem {
         }
         let cz_scale = cz.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if let Some(j) = (0..nz).find(|&j| !used[j] && cz[j].abs() > 1e-14 * cz_scale) {
-            let name = self.scalar_name(&reduction, j);
+            let name = self.scalar_name(reduction, j);
             return Err(LmiError::Unbounded(format!(
                 "the objective depends on {name}, which occurs in no inequality constraint"
             )));
@@ -196,93 +284,11 @@ impl Problem {
             c.push(1.0);
             c.len() - 1
         });
-        if blocks.is_empty() {
-            // Only equalities: nothing for the solver to do.
-            return Ok(Compiled {
-                sdp: lpvev_sdp::Problem::new(vec![Block::Diagonal(1)], c)?.finish(),
-                reduction,
-                placements,
-                columns,
-                margin,
-                shifts: vec![0.0; self.constraints.len()],
-            });
-        }
-
-        let mut sdp = lpvev_sdp::Problem::new(blocks, c)?;
-        let mut shifts = vec![0.0; self.constraints.len()];
-        for (ci, con) in self.constraints.iter().enumerate() {
-            let Some(place) = placements[ci] else {
-                continue;
-            };
-            let sigma = con.relation.sign();
-            let eps = if con.relation.is_strict() && !feasibility {
-                settings.strict_margin
-            } else {
-                0.0
-            };
-            shifts[ci] = eps;
-            let a = &con.expr;
-            let (r, cols) = a.shape();
-            let is_psd = con.relation.is_lmi() && r > 1;
-            let slot = |i: usize, j: usize| -> Option<(usize, usize)> {
-                if is_psd {
-                    (i <= j).then_some((i, j))
-                } else {
-                    let d = place.offset + i * cols + j;
-                    Some((d, d))
-                }
-            };
-            // F₀ = −σ (C + Σ x₀ₖ Mₖ) + ε I
-            let mut c0 = a.constant.clone();
-            for (k, m) in &a.terms {
-                let x0 = reduction.x0[*k];
-                if x0 != 0.0 {
-                    m.add_to_dense(&mut c0, x0);
-                }
-            }
-            for i in 0..r {
-                for j in 0..cols {
-                    let mut v = -sigma * c0[(i, j)];
-                    if i == j {
-                        v += eps;
-                    }
-                    if v != 0.0 {
-                        if let Some((p, q)) = slot(i, j) {
-                            sdp.add_entry(0, place.block, p, q, v)?;
-                        }
-                    }
-                }
-            }
-            // Fⱼ = σ Σₖ N_kj Mₖ
-            for (k, m) in &a.terms {
-                for &(j, n) in &reduction.basis[*k] {
-                    let col = col_of[j];
-                    for &(i, jj, v) in &m.entries {
-                        if let Some((p, q)) = slot(i, jj) {
-                            sdp.add_entry(col + 1, place.block, p, q, sigma * n * v)?;
-                        }
-                    }
-                }
-            }
-            if let (Some(t), true) = (margin, con.relation.is_strict()) {
-                for i in 0..r {
-                    if let Some((p, q)) = slot(i, i) {
-                        sdp.add_entry(t + 1, place.block, p, q, 1.0)?;
-                    }
-                }
-            }
-        }
-        if let (Some(t), Some(row)) = (margin, floor_row) {
-            sdp.add_entry(t + 1, diag_block, row, row, 1.0)?;
-            sdp.add_entry(0, diag_block, row, row, -settings.feasibility_floor)?;
-        }
-        Ok(Compiled {
-            sdp: sdp.finish(),
-            reduction,
-            placements,
+        Ok(Columns {
             columns,
+            col_of,
+            c,
             margin,
-            shifts,
         })
     }
 
@@ -302,4 +308,71 @@ impl Problem {
             None => format!("reduced coordinate {j}"),
         }
     }
+}
+
+/// Emits the entries of one inequality at `place`:
+/// `F₀ = −σ (C + Σ x₀ₖ Mₖ) + ε I` and `Fⱼ = σ Σₖ N_kj Mₖ` (upper triangle
+/// of a PSD block, the entries in row-major order down a diagonal block),
+/// and the margin `t` on the diagonal of a strict one.
+fn add_constraint(
+    sdp: &mut lpvev_sdp::Problem,
+    con: &Constraint,
+    place: Placement,
+    eps: f64,
+    reduction: &Reduction,
+    col_of: &[usize],
+    margin: Option<usize>,
+) -> Result<(), LmiError> {
+    let sigma = con.relation.sign();
+    let a = &con.expr;
+    let (r, cols) = a.shape();
+    let is_psd = con.relation.is_lmi() && r > 1;
+    let slot = |i: usize, j: usize| -> Option<(usize, usize)> {
+        if is_psd {
+            (i <= j).then_some((i, j))
+        } else {
+            let d = place.offset + i * cols + j;
+            Some((d, d))
+        }
+    };
+    // F₀ = −σ (C + Σ x₀ₖ Mₖ) + ε I
+    let mut c0 = a.constant.clone();
+    for (k, m) in &a.terms {
+        let x0 = reduction.x0[*k];
+        if x0 != 0.0 {
+            m.add_to_dense(&mut c0, x0);
+        }
+    }
+    for i in 0..r {
+        for j in 0..cols {
+            let mut v = -sigma * c0[(i, j)];
+            if i == j {
+                v += eps;
+            }
+            if v != 0.0 {
+                if let Some((p, q)) = slot(i, j) {
+                    sdp.add_entry(0, place.block, p, q, v)?;
+                }
+            }
+        }
+    }
+    // Fⱼ = σ Σₖ N_kj Mₖ
+    for (k, m) in &a.terms {
+        for &(j, n) in &reduction.basis[*k] {
+            let col = col_of[j];
+            for &(i, jj, v) in &m.entries {
+                if let Some((p, q)) = slot(i, jj) {
+                    sdp.add_entry(col + 1, place.block, p, q, sigma * n * v)?;
+                }
+            }
+        }
+    }
+    if let (Some(t), true) = (margin, con.relation.is_strict()) {
+        for i in 0..r {
+            if let Some((p, q)) = slot(i, i) {
+                sdp.add_entry(t + 1, place.block, p, q, 1.0)?;
+            }
+        }
+    }
+    Ok(())
 }

@@ -53,7 +53,7 @@ pub(crate) use scaling::Equilibration;
 /// Solves `problem` (see the module documentation for the method).
 ///
 /// Never panics on a valid [`Problem`]; numerical trouble is reported as
-/// [`Status::NumericalError`] with the last iterate.
+/// [`crate::Status::NumericalError`] with the last iterate.
 pub fn solve(problem: &Problem, settings: &Settings) -> Solution {
     let start = Instant::now();
     let scaled = ScaledProblem::new(problem);
