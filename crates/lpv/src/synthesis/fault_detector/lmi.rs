@@ -91,6 +91,33 @@ fn impose(
     Relaxation::Standard.impose(lmi, name, n, |i, j| all[i][j].clone())
 }
 
+/// The variables every vertex LMI uses.
+struct Vars {
+    p1: Expr,
+    p2: Expr,
+    g1: Vec<Expr>,
+    g2: Vec<Expr>,
+    lt: Vec<Expr>,
+    psi1: Vec<Expr>,
+    psi2: Vec<Expr>,
+    psi3: Vec<Expr>,
+    beta2: Expr,
+}
+
+/// The multipliers `ψ{k},ᵢ`, one per vertex.
+fn psi(lmi: &mut Problem, n: usize, k: usize) -> Vec<Expr> {
+    (0..n)
+        .map(|i| lmi.scalar(&format!("ψ{k},{}", i + 1)))
+        .collect()
+}
+
+/// One `rows × cols` full variable `{name},ᵢ` per vertex.
+fn full(lmi: &mut Problem, n: usize, name: &str, r: usize, c: usize) -> Vec<Expr> {
+    (0..n)
+        .map(|i| lmi.full(&format!("{name},{}", i + 1), r, c))
+        .collect()
+}
+
 /// Adds the variables and the constraints of Theorems 4.2, 4.4 and 4.6
 /// (conditions (4.31), (4.41), (4.49), `Φᵢⱼ + Φⱼᵢ ≺ 0` for `i ≤ j`) and
 /// `P₁, P₂ ≻ 0`, `Q₁, Q₃ ⪰ 0` (⚠ C4-10); returns the shared variables.
@@ -100,37 +127,66 @@ pub(crate) fn build(
     fx: &Fixed,
 ) -> Result<Shared, LmiError> {
     let n = v.len();
-    let cy = c_y();
-    let cr = c_r();
-    let hs = Mat::from_fn(1, 2, |_, _| 1.0);
-    let k = Mat::<f64>::identity(2, 2) * faer::Scale(fx.kappa);
-    let [s1, r1, s2, r2] = fx.disks;
-    let lam = fx.lambdas;
-
     let p1 = lmi.symmetric("P1", 2);
     let p2 = lmi.symmetric("P2", 2);
-    let g1: Vec<Expr> = (0..n)
-        .map(|i| lmi.full(&format!("G1,{}", i + 1), 2, 2))
-        .collect();
-    let g2: Vec<Expr> = (0..n)
-        .map(|i| lmi.full(&format!("G2,{}", i + 1), 2, 2))
-        .collect();
-    let lt: Vec<Expr> = (0..n)
-        .map(|i| lmi.full(&format!("L~{}", i + 1), 2, 1))
-        .collect();
-    let psi = |lmi: &mut Problem, k: usize| -> Vec<Expr> {
-        (0..n)
-            .map(|i| lmi.scalar(&format!("ψ{k},{}", i + 1)))
-            .collect()
-    };
-    let psi1 = psi(lmi, 1);
-    let psi2 = psi(lmi, 2);
-    let psi3 = psi(lmi, 3);
+    let g1 = full(lmi, n, "G1", 2, 2);
+    let g2 = full(lmi, n, "G2", 2, 2);
+    let lt = full(lmi, n, "L~", 2, 1);
+    let psi1 = psi(lmi, n, 1);
+    let psi2 = psi(lmi, n, 2);
+    let psi3 = psi(lmi, n, 3);
     let beta2 = lmi.scalar("β²");
     lmi.positive_definite("P1 ≻ 0", &p1)?;
     lmi.positive_definite("P2 ≻ 0", &p2)?;
+    let vars = Vars {
+        p1,
+        p2,
+        g1,
+        g2,
+        lt,
+        psi1,
+        psi2,
+        psi3,
+        beta2,
+    };
+    theorem_42(lmi, v, fx, &vars)?;
+    // ---- Theorems 4.4 (H−, fault channel) and 4.6 (H∞, δ_d channel):
+    // the Finsler form of the low-band GKYP with the structured slacks
+    // X₁₂ = H₁, X₂₁ = S₁, X₂₂ = H₂, X₃₂ = H₃, X₄₁ = S₂, X₄₂ = H₄ (resp. H₅…H₈, S₃, S₄).
+    for (theorem, sensitive) in [("Thm 4.4 (4.41)", true), ("Thm 4.6 (4.49)", false)] {
+        finite_frequency_channel(lmi, v, fx, &vars, theorem, sensitive)?;
+    }
+    let Vars {
+        g2,
+        lt,
+        p1,
+        p2,
+        beta2,
+        ..
+    } = vars;
+    Ok(Shared {
+        g2,
+        l_tilde: lt,
+        p1,
+        p2,
+        beta2,
+    })
+}
 
-    // ---- Theorem 4.2: two-disk D-stability, Φ₁,ᵢⱼ (20 × 20).
+/// Theorem 4.2: two-disk D-stability, `Φ₁,ᵢⱼ` (20 × 20), imposed as
+/// (4.31).
+fn theorem_42(
+    lmi: &mut Problem,
+    v: &[DetectorVertex],
+    fx: &Fixed,
+    vars: &Vars,
+) -> Result<(), LmiError> {
+    let n = v.len();
+    let cy = c_y();
+    let k = Mat::<f64>::identity(2, 2) * faer::Scale(fx.kappa);
+    let [s1, r1, s2, r2] = fx.disks;
+    let (g1, g2, lt) = (&vars.g1, &vars.g2, &vars.lt);
+    let (psi1, psi2, psi3) = (&vars.psi1, &vars.psi2, &vars.psi3);
     let rmat = Mat::from_fn(4, 4, |i, j| {
         if i != j {
             0.0
@@ -140,7 +196,7 @@ pub(crate) fn build(
             r2
         }
     });
-    let pcal = Expr::block_diag(&[&p1, &p2]);
+    let pcal = Expr::block_diag(&[&vars.p1, &vars.p2]);
     let rp = &rmat * &pcal;
     let phi1 = |i: usize, j: usize| -> Result<Expr, LmiError> {
         let gcal = Expr::block_diag(&[&g1[i], &g2[i]]);
@@ -162,109 +218,111 @@ pub(crate) fn build(
             ],
         )
     };
-    impose(lmi, "Thm 4.2 (4.31)", n, phi1)?;
+    impose(lmi, "Thm 4.2 (4.31)", n, phi1)
+}
 
-    // ---- Theorems 4.4 (H−, fault channel) and 4.6 (H∞, δ_d channel):
-    // the Finsler form of the low-band GKYP with the structured slacks
-    // X₁₂ = H₁, X₂₁ = S₁, X₂₂ = H₂, X₃₂ = H₃, X₄₁ = S₂, X₄₂ = H₄ (resp. H₅…H₈, S₃, S₄).
+/// Theorem 4.4 (`sensitive`: the H− index of the fault channel, (4.41)) or
+/// Theorem 4.6 (the H∞ bound of the `δ_d` channel, (4.49)): the low-band
+/// GKYP multipliers, the structured slacks, and the vertex LMIs.
+fn finite_frequency_channel(
+    lmi: &mut Problem,
+    v: &[DetectorVertex],
+    fx: &Fixed,
+    vars: &Vars,
+    theorem: &str,
+    sensitive: bool,
+) -> Result<(), LmiError> {
+    let n = v.len();
+    let cy = c_y();
+    let cr = c_r();
+    let hs = Mat::from_fn(1, 2, |_, _| 1.0);
+    let k = Mat::<f64>::identity(2, 2) * faer::Scale(fx.kappa);
+    let lam = fx.lambdas;
+    let (g2, lt) = (&vars.g2, &vars.lt);
     let band = Band::Low { omega: fx.band };
-    for (theorem, sensitive) in [("Thm 4.4 (4.41)", true), ("Thm 4.6 (4.49)", false)] {
-        let tag = if sensitive {
-            ["1", "S1", "S2", "H1..4"]
+    let tag = if sensitive {
+        ["1", "S1", "S2", "H1..4"]
+    } else {
+        ["3", "S3", "S4", "H5..8"]
+    };
+    let mult = declare_multipliers(lmi, tag[0], 4, &band, false)?;
+    let sa = full(lmi, n, &format!("{}1", tag[1]), 2, 2);
+    let sb = full(lmi, n, &format!("{}2", tag[1]), 2, 2);
+    let sc = full(lmi, n, &format!("{}1", tag[2]), 1, 2);
+    let ha = full(lmi, n, &format!("{} a", tag[3]), 4, 1);
+    let hb = full(lmi, n, &format!("{} b", tag[3]), 4, 1);
+    let hc = full(lmi, n, &format!("{} c", tag[3]), 1, 1);
+    let hd = full(lmi, n, &format!("{} d", tag[3]), 1, 1);
+    let base = if sensitive { 4 } else { 10 };
+    let psis: Vec<Vec<Expr>> = (0..6).map(|t| psi(lmi, n, base + t)).collect();
+    let (la, lb, lc) = if sensitive {
+        (lam[0], lam[1], lam[2])
+    } else {
+        (lam[3], lam[4], lam[5])
+    };
+    let (perf, level) = if sensitive {
+        (Performance::Hminus, vars.beta2.clone())
+    } else {
+        (Performance::Hinf, Expr::scalar(fx.gamma2))
+    };
+    let phi = |i: usize, j: usize| -> Result<Expr, LmiError> {
+        let (a, b) = (&v[j].a, &v[j].b);
+        let s1m = block![[&sa[i], la * &g2[i]], [&sb[i], lb * &g2[i]]];
+        let s2m = block![[&sc[i], lc * (&hs * &g2[i])]];
+        // S𝐀ⱼ with 𝐀 = diag(Ā, Ā − L C_y) and G₂L = L̃ (Theorem 4.4's structure).
+        let err = &g2[i] * a - &lt[i] * &cy;
+        let frak1 = block![[&sa[i] * a, la * &err], [&sb[i] * a, lb * &err]];
+        let frak2 = block![[&sc[i] * a, lc * (&hs * &err)]];
+        let u = block![[&sa[i] + la * &g2[i]], [&sb[i] + lb * &g2[i]]];
+        let w = &sc[i] + lc * (&hs * &g2[i]);
+        // X₂₁𝓑 and X₄₁𝓑: 𝓑 = J₂B̄ (fault) or [B̄; 0] (δ_d).
+        let (x21b, x41b) = if sensitive {
+            (&u * b, &w * b)
         } else {
-            ["3", "S3", "S4", "H5..8"]
+            (block![[&sa[i] * b], [&sb[i] * b]], &sc[i] * b)
         };
-        let mult = declare_multipliers(lmi, tag[0], 4, &band, false)?;
-        let full = |lmi: &mut Problem, name: &str, r: usize, c: usize| -> Vec<Expr> {
-            (0..n)
-                .map(|i| lmi.full(&format!("{name},{}", i + 1), r, c))
-                .collect()
-        };
-        let sa = full(lmi, &format!("{}1", tag[1]), 2, 2);
-        let sb = full(lmi, &format!("{}2", tag[1]), 2, 2);
-        let sc = full(lmi, &format!("{}1", tag[2]), 1, 2);
-        let ha = full(lmi, &format!("{} a", tag[3]), 4, 1);
-        let hb = full(lmi, &format!("{} b", tag[3]), 4, 1);
-        let hc = full(lmi, &format!("{} c", tag[3]), 1, 1);
-        let hd = full(lmi, &format!("{} d", tag[3]), 1, 1);
-        let base = if sensitive { 4 } else { 10 };
-        let psis: Vec<Vec<Expr>> = (0..6).map(|t| psi(lmi, base + t)).collect();
-        let (la, lb, lc) = if sensitive {
-            (lam[0], lam[1], lam[2])
-        } else {
-            (lam[3], lam[4], lam[5])
-        };
-        let (perf, level) = if sensitive {
-            (Performance::Hminus, beta2.clone())
-        } else {
-            (Performance::Hinf, Expr::scalar(fx.gamma2))
-        };
-        let phi = |i: usize, j: usize| -> Result<Expr, LmiError> {
-            let (a, b) = (&v[j].a, &v[j].b);
-            let s1m = block![[&sa[i], la * &g2[i]], [&sb[i], lb * &g2[i]]];
-            let s2m = block![[&sc[i], lc * (&hs * &g2[i])]];
-            // S𝐀ⱼ with 𝐀 = diag(Ā, Ā − L C_y) and G₂L = L̃ (Theorem 4.4's structure).
-            let err = &g2[i] * a - &lt[i] * &cy;
-            let frak1 = block![[&sa[i] * a, la * &err], [&sb[i] * a, lb * &err]];
-            let frak2 = block![[&sc[i] * a, lc * (&hs * &err)]];
-            let u = block![[&sa[i] + la * &g2[i]], [&sb[i] + lb * &g2[i]]];
-            let w = &sc[i] + lc * (&hs * &g2[i]);
-            // X₂₁𝓑 and X₄₁𝓑: 𝓑 = J₂B̄ (fault) or [B̄; 0] (δ_d).
-            let (x21b, x41b) = if sensitive {
-                (&u * b, &w * b)
-            } else {
-                (block![[&sa[i] * b], [&sb[i] * b]], &sc[i] * b)
-            };
-            let omega = finsler_lmi(
-                &mult,
-                &Finsler {
-                    c: cr.clone(),
-                    x12: Some(ha[i].clone()),
-                    x21: s1m,
-                    x21_a: frak1,
-                    x21_b: x21b,
-                    x22: Some(hb[i].clone()),
-                    x32: Some(hc[i].clone()),
-                    x41: Some(s2m),
-                    x41_a: Some(frak2),
-                    x41_b: Some(x41b),
-                    x42: Some(hd[i].clone()),
-                },
-                perf,
-                &level,
-            )?;
-            let ucal = block![[Expr::zeros(4, 2)], [&u], [Expr::zeros(1, 2)], [&w]];
-            let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
-            let h_a = hstack(&[
-                zeros(2, 4),
-                a.clone(),
-                zeros(2, 2),
-                zeros(2, 1),
-                zeros(2, 1),
-            ]);
-            let h_f2 = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), f2()]);
-            let h_b = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), b.clone()]);
-            nb(
-                omega,
-                &[
-                    (&ucal * &v[j].e1, h_f1.clone(), psis[0][i].clone()),
-                    (&ucal * &(&k * &v[j].e1), h_f1, psis[1][i].clone()),
-                    (&ucal * &k, h_a, psis[2][i].clone()),
-                    (&ucal * &v[j].e2, h_f2.clone(), psis[3][i].clone()),
-                    (&ucal * &(&k * &v[j].e2), h_f2, psis[4][i].clone()),
-                    (&ucal * &k, h_b, psis[5][i].clone()),
-                ],
-            )
-        };
-        impose(lmi, theorem, n, phi)?;
-    }
-    Ok(Shared {
-        g2,
-        l_tilde: lt,
-        p1,
-        p2,
-        beta2,
-    })
+        let omega = finsler_lmi(
+            &mult,
+            &Finsler {
+                c: cr.clone(),
+                x12: Some(ha[i].clone()),
+                x21: s1m,
+                x21_a: frak1,
+                x21_b: x21b,
+                x22: Some(hb[i].clone()),
+                x32: Some(hc[i].clone()),
+                x41: Some(s2m),
+                x41_a: Some(frak2),
+                x41_b: Some(x41b),
+                x42: Some(hd[i].clone()),
+            },
+            perf,
+            &level,
+        )?;
+        let ucal = block![[Expr::zeros(4, 2)], [&u], [Expr::zeros(1, 2)], [&w]];
+        let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);
+        let h_a = hstack(&[
+            zeros(2, 4),
+            a.clone(),
+            zeros(2, 2),
+            zeros(2, 1),
+            zeros(2, 1),
+        ]);
+        let h_f2 = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), f2()]);
+        let h_b = hstack(&[zeros(2, 4), zeros(2, 4), zeros(2, 1), b.clone()]);
+        nb(
+            omega,
+            &[
+                (&ucal * &v[j].e1, h_f1.clone(), psis[0][i].clone()),
+                (&ucal * &(&k * &v[j].e1), h_f1, psis[1][i].clone()),
+                (&ucal * &k, h_a, psis[2][i].clone()),
+                (&ucal * &v[j].e2, h_f2.clone(), psis[3][i].clone()),
+                (&ucal * &(&k * &v[j].e2), h_f2, psis[4][i].clone()),
+                (&ucal * &k, h_b, psis[5][i].clone()),
+            ],
+        )
+    };
+    impose(lmi, theorem, n, phi)
 }
 
 #[cfg(test)]

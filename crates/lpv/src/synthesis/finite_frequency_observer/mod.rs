@@ -41,16 +41,15 @@
 //! `(Ã + ΔÃ, B̃ + ΔB̃, G)` must be `≤ γ*` and its poles inside the disk.
 
 use faer::{c64, Mat};
-use lpvev_lmi::{block, Certificate, Expr, Problem, Settings, Star};
+use lpvev_lmi::{Certificate, Settings};
 
 use super::left_divide;
-use crate::analysis::finite_frequency::{
-    declare_multipliers, finsler_lmi, norm_bounded, Band, Finsler, GkypMultipliers,
-    NormBoundedTerm, Performance,
-};
+use crate::analysis::finite_frequency::Band;
 use crate::error::LpvError;
 use crate::lti::StateSpace;
 use crate::polytope::SchedulingMap;
+
+mod lmis;
 
 const RECIPE: &str = "finite-frequency H∞ observer (Thm 3.2, Cor 3.1)";
 
@@ -352,10 +351,6 @@ fn vertex_data(model: &UncertainBicycle, v_min: f64, v_max: f64) -> Vec<VertexDa
         .collect()
 }
 
-fn stack2(top: &Expr, bottom: &Expr) -> Expr {
-    Expr::vstack(&[top, bottom])
-}
-
 /// Solves Corollary 3.1 (minimal `γ` subject to (3.23), (3.24)) for the
 /// speed range `[v_min, v_max]` and returns the certified design.
 pub fn finite_frequency_observer(
@@ -391,198 +386,18 @@ pub fn finite_frequency_observer(
     }
     let wrap = |e| LpvError::from_lmi(RECIPE, e);
     let verts = vertex_data(model, v_min, v_max);
-    let nv = verts.len();
+    let (mut lmi, vars) = lmis::build(&verts, options).map_err(wrap)?;
+    let (q1, mu, lhat) = (&vars.q1, &vars.mu, &vars.lhat);
     let (k, r) = (options.k, options.r);
-
-    let mut lmi = Problem::new();
-    let q1 = lmi.symmetric("Q1", 2);
-    let q2 = lmi.symmetric("Q2", 2);
-    lmi.positive_definite("Q1 ≻ 0", &q1).map_err(wrap)?;
-    lmi.positive_definite("Q2 ≻ 0", &q2).map_err(wrap)?;
-    let q = Expr::block_diag(&[&q1, &q2]);
-    let mu = lmi.scalar("γ²");
-    let lhat: Vec<Expr> = (0..nv)
-        .map(|i| lmi.full(&format!("L̂{}", i + 1), 2, 1))
-        .collect();
-    let phi3: Vec<Expr> = (0..nv)
-        .map(|i| lmi.scalar(&format!("φ3,{}", i + 1)))
-        .collect();
-    let c = Mat::from_fn(1, 2, |_, j| j as f64);
-    let g = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
-    let f1t = Mat::from_fn(2, 4, |i, j| if j == i + 2 { 1.0 } else { 0.0 }); // F̃₁ = [0 I₂]
-    let f2t = Mat::from_fn(2, 1, |_, _| 1.0); // F̃₂ = [1 1]ᵀ
-
-    // Ξ₁ᵢ = QÃᵢ, Ξ₂ᵢ = QẼ₁ᵢ.
-    let q1_err = |i: usize| &q1 * &verts[i].a - &lhat[i] * &c;
-    let xi1 = |i: usize| Expr::block_diag(&[&q1_err(i), &(&q2 * &verts[i].a)]);
-    let xi2 = |i: usize| stack2(&(&q1 * &verts[i].e1), &(&q2 * &verts[i].e1));
-
-    match options.band {
-        Band::Entire => {
-            let phi1: Vec<Expr> = (0..nv)
-                .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
-                .collect();
-            let phi2: Vec<Expr> = (0..nv)
-                .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
-                .collect();
-            for i in 0..nv {
-                let qb = stack2(&Expr::zeros(2, 1), &(&q2 * &verts[i].b));
-                let qe2 = stack2(&(&q1 * &verts[i].e2), &(&q2 * &verts[i].e2));
-                #[rustfmt::skip]
-                let base = block![
-                    [xi1(i).he(), qb,                      g.transpose().to_owned()],
-                    [Star,        -mu.times(&Mat::identity(1, 1)), Mat::zeros(1, 1)],
-                    [Star,        Star,                    -Expr::identity(1)],
-                ];
-                let h1 = Mat::from_fn(2, 6, |a, b| if b < 4 { f1t[(a, b)] } else { 0.0 });
-                let h2 = Mat::from_fn(2, 6, |a, b| if b == 4 { f2t[(a, 0)] } else { 0.0 });
-                let pad = |e: Expr| Expr::vstack(&[&e, &Expr::zeros(2, 2)]);
-                let nb = norm_bounded(
-                    &base,
-                    &[
-                        NormBoundedTerm {
-                            g: pad(xi2(i)),
-                            h: h1,
-                            phi: phi1[i].clone(),
-                        },
-                        NormBoundedTerm {
-                            g: pad(qe2),
-                            h: h2,
-                            phi: phi2[i].clone(),
-                        },
-                    ],
-                )
-                .map_err(wrap)?;
-                lmi.negative_definite(
-                    &format!("bounded real (entire range), vertex {}", i + 1),
-                    &nb,
-                )
-                .map_err(wrap)?;
-            }
-        }
-        band => {
-            let mult = match options.coupling {
-                GkypCoupling::AsPrinted => GkypMultipliers {
-                    band,
-                    p: lmi.symmetric("P", 4),
-                    q: q.clone(),
-                    p_im: None,
-                    q_im: None,
-                },
-                GkypCoupling::Decoupled => {
-                    declare_multipliers(&mut lmi, "f", 4, &band, false).map_err(wrap)?
-                }
-            };
-            let d1: Vec<Expr> = (0..nv)
-                .map(|i| lmi.full(&format!("D1,{}", i + 1), 2, 2))
-                .collect();
-            let d2: Vec<Expr> = (0..nv)
-                .map(|i| lmi.full(&format!("D2,{}", i + 1), 2, 2))
-                .collect();
-            let h: Vec<Expr> = (0..nv)
-                .map(|i| lmi.scalar(&format!("H{}", i + 1)))
-                .collect();
-            let phi1: Vec<Expr> = (0..nv)
-                .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
-                .collect();
-            let phi2: Vec<Expr> = (0..nv)
-                .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
-                .collect();
-            // Θᵢⱼ of (3.23).
-            let theta = |i: usize, j: usize| -> Result<Expr, lpvev_lmi::LmiError> {
-                let di = block![[&q1, &d1[i]], [&q1, &d2[i]]];
-                let err = q1_err(i);
-                // 𝔇ᵢⱼ = [Q₁Āᵢ − L̂ᵢC, D₁ᵢĀⱼ; Q₁Āᵢ − L̂ᵢC, D₂ᵢĀⱼ].
-                let dij = block![[&err, &d1[i] * &verts[j].a], [&err, &d2[i] * &verts[j].a]];
-                let psi3 = stack2(&(&d1[i] * &verts[j].b), &(&d2[i] * &verts[j].b));
-                let q1e1 = &q1 * &verts[i].e1;
-                let q1e2 = &q1 * &verts[i].e2;
-                let psi4 = stack2(
-                    &(&q1e1 + &d1[i] * &verts[j].e1),
-                    &(&q1e1 + &d2[i] * &verts[j].e1),
-                );
-                let psi5 = stack2(
-                    &(&q1e2 + &d1[i] * &verts[j].e2),
-                    &(&q1e2 + &d2[i] * &verts[j].e2),
-                );
-                let f = Finsler {
-                    c: g.clone(),
-                    x12: None,
-                    x21: di,
-                    x21_a: dij,
-                    x21_b: psi3,
-                    x22: None,
-                    x32: Some(h[i].clone()),
-                    x41: None,
-                    x41_a: None,
-                    x41_b: None,
-                    x42: None,
-                };
-                let base = finsler_lmi(&mult, &f, Performance::Hinf, &mu)?;
-                // ζ = (ξ̇, ξ, z, w): sizes 4, 4, 1, 1.
-                let pad_g = |e: Expr| Expr::vstack(&[&Expr::zeros(4, 2), &e, &Expr::zeros(2, 2)]);
-                let h1 = Mat::from_fn(2, 10, |a, b| {
-                    if (4..8).contains(&b) {
-                        f1t[(a, b - 4)]
-                    } else {
-                        0.0
-                    }
-                });
-                let h2 = Mat::from_fn(2, 10, |a, b| if b == 9 { f2t[(a, 0)] } else { 0.0 });
-                norm_bounded(
-                    &base,
-                    &[
-                        NormBoundedTerm {
-                            g: pad_g(psi4),
-                            h: h1,
-                            phi: phi1[i].clone(),
-                        },
-                        NormBoundedTerm {
-                            g: pad_g(psi5),
-                            h: h2,
-                            phi: phi2[i].clone(),
-                        },
-                    ],
-                )
-            };
-            for i in 0..nv {
-                for j in i..nv {
-                    let s = theta(i, j).map_err(wrap)? + theta(j, i).map_err(wrap)?;
-                    lmi.negative_definite(
-                        &format!("Θ{}{} + Θ{}{} (3.23)", i + 1, j + 1, j + 1, i + 1),
-                        &s,
-                    )
-                    .map_err(wrap)?;
-                }
-            }
-        }
-    }
-    // Γᵢ of (3.24).
-    for (i, phi3_i) in phi3.iter().enumerate() {
-        let base = block![[-r * &q, xi1(i) + k * &q], [Star, -r * &q]];
-        let gg = Expr::vstack(&[&xi2(i), &Expr::zeros(4, 2)]);
-        let hh = Mat::from_fn(2, 8, |a, b| if b >= 4 { f1t[(a, b - 4)] } else { 0.0 });
-        let gamma_i = norm_bounded(
-            &base,
-            &[NormBoundedTerm {
-                g: gg,
-                h: hh,
-                phi: phi3_i.clone(),
-            }],
-        )
-        .map_err(wrap)?;
-        lmi.negative_definite(&format!("Γ{} (3.24)", i + 1), &gamma_i)
-            .map_err(wrap)?;
-    }
-    lmi.minimise(&mu).map_err(wrap)?;
+    lmi.minimise(mu).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
 
-    let q1v = sol.value(&q1).map_err(wrap)?;
+    let q1v = sol.value(q1).map_err(wrap)?;
     let gains = lhat
         .iter()
         .map(|l| left_divide(RECIPE, &q1v, &sol.value(l).map_err(wrap)?))
         .collect::<Result<Vec<_>, _>>()?;
-    let gamma = sol.scalar(&mu).map_err(wrap)?.max(0.0).sqrt();
+    let gamma = sol.scalar(mu).map_err(wrap)?.max(0.0).sqrt();
     let mut design = FfObserverDesign {
         model: model.clone(),
         v_min,

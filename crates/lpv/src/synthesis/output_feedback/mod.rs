@@ -160,47 +160,7 @@ pub fn output_feedback(
 ) -> Result<OutputFeedbackDesign, LpvError> {
     validate(options)?;
     let scaled = plant.with_input_scale(options.input_scale);
-    let mut sweep = Vec::with_capacity(options.epsilons.len());
-    let mut best: Option<(f64, theorem52::Theorem52Solution)> = None;
-    let mut last_err = None;
-    for &eps in &options.epsilons {
-        let problem = theorem52::Theorem52Problem {
-            plant: &scaled,
-            epsilon1: eps,
-            effort_weight: options.effort_weight,
-            pole_disk: options.pole_disk,
-            r_max: options.r_max,
-            gamma: options.gamma,
-        };
-        match problem.solve(&options.settings) {
-            Ok(sol) if sol.certificate.holds() => {
-                sweep.push(EpsilonTrial {
-                    epsilon1: eps,
-                    gamma: Some(sol.gamma),
-                });
-                if best.as_ref().is_none_or(|(_, b)| sol.gamma < b.gamma) {
-                    best = Some((eps, sol));
-                }
-            }
-            Ok(_) => sweep.push(EpsilonTrial {
-                epsilon1: eps,
-                gamma: None,
-            }),
-            Err(e) => {
-                sweep.push(EpsilonTrial {
-                    epsilon1: eps,
-                    gamma: None,
-                });
-                last_err = Some(e);
-            }
-        }
-    }
-    let Some((epsilon1, sol)) = best else {
-        return Err(last_err.unwrap_or(LpvError::CertificateFailed {
-            recipe: theorem52::RECIPE,
-            reason: "no ε₁ of the grid gave a certified solution".into(),
-        }));
-    };
+    let (epsilon1, sol, sweep) = epsilon_sweep(&scaled, options)?;
     let rec_scaled = reconstruct(&scaled, &sol.hats, options.factorisation)?;
     let controller = rec_scaled.controller.with_output_scale(options.input_scale);
     let effort_weight_si = options.effort_weight / options.input_scale;
@@ -275,6 +235,57 @@ pub fn output_feedback(
         max_pole_modulus: max_all,
         sweep,
     })
+}
+
+/// Theorem 5.2 at every `ε₁` of the grid on the input-scaled plant: the
+/// certified solution with the smallest `γ`, its `ε₁`, and the trials; the
+/// last error (or a certificate failure) when none is certified.
+fn epsilon_sweep(
+    scaled: &OutputFeedbackPlant,
+    options: &OutputFeedbackOptions,
+) -> Result<(f64, theorem52::Theorem52Solution, Vec<EpsilonTrial>), LpvError> {
+    let mut sweep = Vec::with_capacity(options.epsilons.len());
+    let mut best: Option<(f64, theorem52::Theorem52Solution)> = None;
+    let mut last_err = None;
+    for &eps in &options.epsilons {
+        let problem = theorem52::Theorem52Problem {
+            plant: scaled,
+            epsilon1: eps,
+            effort_weight: options.effort_weight,
+            pole_disk: options.pole_disk,
+            r_max: options.r_max,
+            gamma: options.gamma,
+        };
+        match problem.solve(&options.settings) {
+            Ok(sol) if sol.certificate.holds() => {
+                sweep.push(EpsilonTrial {
+                    epsilon1: eps,
+                    gamma: Some(sol.gamma),
+                });
+                if best.as_ref().is_none_or(|(_, b)| sol.gamma < b.gamma) {
+                    best = Some((eps, sol));
+                }
+            }
+            Ok(_) => sweep.push(EpsilonTrial {
+                epsilon1: eps,
+                gamma: None,
+            }),
+            Err(e) => {
+                sweep.push(EpsilonTrial {
+                    epsilon1: eps,
+                    gamma: None,
+                });
+                last_err = Some(e);
+            }
+        }
+    }
+    let Some((epsilon1, sol)) = best else {
+        return Err(last_err.unwrap_or(LpvError::CertificateFailed {
+            recipe: theorem52::RECIPE,
+            reason: "no ε₁ of the grid gave a certified solution".into(),
+        }));
+    };
+    Ok((epsilon1, sol, sweep))
 }
 
 fn validate(o: &OutputFeedbackOptions) -> Result<(), LpvError> {

@@ -20,7 +20,7 @@
 //! so the relaxation of Theorem 5.1 carries over.
 
 use faer::Mat;
-use lpvev_lmi::{block, Certificate, Expr, Problem, Settings, Star};
+use lpvev_lmi::{block, Certificate, Expr, LmiError, Problem, Settings, Star};
 
 use super::change_of_variables::Hats;
 use super::plant::OutputFeedbackPlant;
@@ -62,11 +62,8 @@ impl Theorem52Problem<'_> {
     pub(crate) fn solve(&self, settings: &Settings) -> Result<Theorem52Solution, LpvError> {
         let wrap = |e| LpvError::from_lmi(RECIPE, e);
         let plant = self.plant;
-        let (n, m, nd, ny, nz, q) = plant.dims();
+        let (n, m, _, ny, _, _) = plant.dims();
         let nv = plant.nvertices();
-        let (b, b1, c1, c2, h) = (plant.b(), plant.b1(), plant.c1(), plant.c2(), plant.h());
-        let eps = self.epsilon1;
-        let w = self.effort_weight;
 
         let mut lmi = Problem::new();
         let r = lmi.symmetric("R", n);
@@ -99,66 +96,37 @@ impl Theorem52Problem<'_> {
             }
         };
         let ident = |k: usize| Mat::<f64>::identity(k, k);
-        let c1t = c1.transpose().to_owned();
-        let c2t = c2.transpose().to_owned();
-
-        let xi = |i: usize, j: usize| -> Expr {
-            let a0 = plant.a0(i);
-            let e1t = plant.e1(i).transpose().to_owned();
-            let s_row_2 = a_hat[i][j].transpose() + Expr::from(a0) + b * &d_hat * c1;
-            let top = a0 * &s + b * &c_hat[j];
-            let bottom = &r * a0 + &b_hat[j] * c1;
-            let gd = -mu.times(&ident(nd));
-            if w > 0.0 {
-                #[rustfmt::skip]
-                let x = block![
-                    [top.he(), s_row_2,     Expr::from(b1), &s * &c2t,         c_hat[j].transpose().scale(w),  Expr::from(faer::Scale(eps) * h), &s * &e1t],
-                    [Star,     bottom.he(), &r * b1,        Expr::from(&c2t),  (&c1t * &d_hat.transpose()).scale(w), (&r * h).scale(eps), Expr::from(&e1t)],
-                    [Star,     Star,        gd,             Mat::zeros(nd, nz), Mat::zeros(nd, m), Mat::zeros(nd, q), Mat::zeros(nd, q)],
-                    [Star,     Star,        Star,           -Expr::identity(nz), Mat::zeros(nz, m), Mat::zeros(nz, q), Mat::zeros(nz, q)],
-                    [Star,     Star,        Star,           Star,              -Expr::identity(m), Mat::zeros(m, q), Mat::zeros(m, q)],
-                    [Star,     Star,        Star,           Star,              Star,              Expr::from(faer::Scale(-eps) * ident(q)), Mat::zeros(q, q)],
-                    [Star,     Star,        Star,           Star,              Star,              Star, Expr::from(faer::Scale(-eps) * ident(q))],
-                ];
-                x
-            } else {
-                #[rustfmt::skip]
-                let x = block![
-                    [top.he(), s_row_2,     Expr::from(b1), &s * &c2t,         Expr::from(faer::Scale(eps) * h), &s * &e1t],
-                    [Star,     bottom.he(), &r * b1,        Expr::from(&c2t),  (&r * h).scale(eps), Expr::from(&e1t)],
-                    [Star,     Star,        gd,             Mat::zeros(nd, nz), Mat::zeros(nd, q), Mat::zeros(nd, q)],
-                    [Star,     Star,        Star,           -Expr::identity(nz), Mat::zeros(nz, q), Mat::zeros(nz, q)],
-                    [Star,     Star,        Star,           Star,              Expr::from(faer::Scale(-eps) * ident(q)), Mat::zeros(q, q)],
-                    [Star,     Star,        Star,           Star,              Star, Expr::from(faer::Scale(-eps) * ident(q))],
-                ];
-                x
-            }
+        let vars = Vars {
+            r,
+            s,
+            a_hat,
+            b_hat,
+            c_hat,
+            d_hat,
         };
+        let xi = |i: usize, j: usize| self.xi(&vars, &mu, i, j);
         Relaxation::Standard
             .impose(&mut lmi, "Ξ", nv, xi)
             .map_err(wrap)?;
-        let coupling = block![[&s, Expr::identity(n)], [Star, &r]];
+        let Vars {
+            r,
+            s,
+            a_hat,
+            b_hat,
+            c_hat,
+            d_hat,
+        } = &vars;
+        let coupling = block![[s, Expr::identity(n)], [Star, r]];
         lmi.positive_definite("[S I; I R] ≻ 0 (5.40c)", &coupling)
             .map_err(wrap)?;
         let rmax = Expr::from(faer::Scale(self.r_max) * ident(n));
-        lmi.negative_semidefinite("R ⪯ r_max I", &(&r - &rmax))
+        lmi.negative_semidefinite("R ⪯ r_max I", &(r - &rmax))
             .map_err(wrap)?;
-        lmi.negative_semidefinite("S ⪯ r_max I", &(&s - &rmax))
+        lmi.negative_semidefinite("S ⪯ r_max I", &(s - &rmax))
             .map_err(wrap)?;
         if let Some(rd) = self.pole_disk {
-            for i in 0..nv {
-                for j in 0..nv {
-                    let a0 = plant.a0(i);
-                    let t = block![
-                        [a0 * &s + b * &c_hat[j], Expr::from(a0) + b * &d_hat * c1],
-                        [&a_hat[i][j], &r * a0 + &b_hat[j] * c1],
-                    ];
-                    let x = coupling.scale(-rd);
-                    let d = block![[&x, t], [Star, &x]];
-                    lmi.negative_definite(&format!("disk |s| < r_d, Ā{}{}", i + 1, j + 1), &d)
-                        .map_err(wrap)?;
-                }
-            }
+            self.pole_disk_lmis(&mut lmi, &vars, &coupling, rd)
+                .map_err(wrap)?;
         }
         if matches!(self.gamma, GammaObjective::Minimise) {
             lmi.minimise(&mu).map_err(wrap)?;
@@ -172,9 +140,9 @@ impl Theorem52Problem<'_> {
                 .collect::<Result<Vec<_>, _>>()?,
             b: b_hat.iter().map(val).collect::<Result<Vec<_>, _>>()?,
             c: c_hat.iter().map(val).collect::<Result<Vec<_>, _>>()?,
-            d: val(&d_hat)?,
-            r: val(&r)?,
-            s: val(&s)?,
+            d: val(d_hat)?,
+            r: val(r)?,
+            s: val(s)?,
         };
         let gamma = match self.gamma {
             GammaObjective::Minimise => sol.scalar(&mu).map_err(wrap)?.max(0.0).sqrt(),
@@ -186,4 +154,100 @@ impl Theorem52Problem<'_> {
             certificate: sol.certificate().clone(),
         })
     }
+    /// `Ξᵢⱼ` of (5.40a) (with the effort channel `w·u` when
+    /// `effort_weight > 0`).
+    fn xi(&self, vars: &Vars, mu: &Expr, i: usize, j: usize) -> Expr {
+        let plant = self.plant;
+        let (_, m, nd, _, nz, q) = plant.dims();
+        let (b, b1, c1, c2, h) = (plant.b(), plant.b1(), plant.c1(), plant.c2(), plant.h());
+        let eps = self.epsilon1;
+        let w = self.effort_weight;
+        let Vars {
+            r,
+            s,
+            a_hat,
+            b_hat,
+            c_hat,
+            d_hat,
+        } = vars;
+        let ident = |k: usize| Mat::<f64>::identity(k, k);
+        let c1t = c1.transpose().to_owned();
+        let c2t = c2.transpose().to_owned();
+        let a0 = plant.a0(i);
+        let e1t = plant.e1(i).transpose().to_owned();
+        let s_row_2 = a_hat[i][j].transpose() + Expr::from(a0) + b * d_hat * c1;
+        let top = a0 * s + b * &c_hat[j];
+        let bottom = r * a0 + &b_hat[j] * c1;
+        let gd = -mu.times(&ident(nd));
+        if w > 0.0 {
+            #[rustfmt::skip]
+            let x = block![
+                [top.he(), s_row_2,     Expr::from(b1), s * &c2t,         c_hat[j].transpose().scale(w),  Expr::from(faer::Scale(eps) * h), s * &e1t],
+                [Star,     bottom.he(), r * b1,        Expr::from(&c2t),  (&c1t * d_hat.transpose()).scale(w), (r * h).scale(eps), Expr::from(&e1t)],
+                [Star,     Star,        gd,             Mat::zeros(nd, nz), Mat::zeros(nd, m), Mat::zeros(nd, q), Mat::zeros(nd, q)],
+                [Star,     Star,        Star,           -Expr::identity(nz), Mat::zeros(nz, m), Mat::zeros(nz, q), Mat::zeros(nz, q)],
+                [Star,     Star,        Star,           Star,              -Expr::identity(m), Mat::zeros(m, q), Mat::zeros(m, q)],
+                [Star,     Star,        Star,           Star,              Star,              Expr::from(faer::Scale(-eps) * ident(q)), Mat::zeros(q, q)],
+                [Star,     Star,        Star,           Star,              Star,              Star, Expr::from(faer::Scale(-eps) * ident(q))],
+            ];
+            x
+        } else {
+            #[rustfmt::skip]
+            let x = block![
+                [top.he(), s_row_2,     Expr::from(b1), s * &c2t,         Expr::from(faer::Scale(eps) * h), s * &e1t],
+                [Star,     bottom.he(), r * b1,        Expr::from(&c2t),  (r * h).scale(eps), Expr::from(&e1t)],
+                [Star,     Star,        gd,             Mat::zeros(nd, nz), Mat::zeros(nd, q), Mat::zeros(nd, q)],
+                [Star,     Star,        Star,           -Expr::identity(nz), Mat::zeros(nz, q), Mat::zeros(nz, q)],
+                [Star,     Star,        Star,           Star,              Expr::from(faer::Scale(-eps) * ident(q)), Mat::zeros(q, q)],
+                [Star,     Star,        Star,           Star,              Star, Expr::from(faer::Scale(-eps) * ident(q))],
+            ];
+            x
+        }
+    }
+
+    /// The closed-loop poles in the disk `|s| < r_d` at every vertex pair.
+    // The vertex indices (i, j) are the mathematics here.
+    #[allow(clippy::needless_range_loop)]
+    fn pole_disk_lmis(
+        &self,
+        lmi: &mut Problem,
+        vars: &Vars,
+        coupling: &Expr,
+        rd: f64,
+    ) -> Result<(), LmiError> {
+        let plant = self.plant;
+        let nv = plant.nvertices();
+        let (b, c1) = (plant.b(), plant.c1());
+        let Vars {
+            r,
+            s,
+            a_hat,
+            b_hat,
+            c_hat,
+            d_hat,
+        } = vars;
+        for i in 0..nv {
+            for j in 0..nv {
+                let a0 = plant.a0(i);
+                let t = block![
+                    [a0 * s + b * &c_hat[j], Expr::from(a0) + b * d_hat * c1],
+                    [&a_hat[i][j], r * a0 + &b_hat[j] * c1],
+                ];
+                let x = coupling.scale(-rd);
+                let d = block![[&x, t], [Star, &x]];
+                lmi.negative_definite(&format!("disk |s| < r_d, Ā{}{}", i + 1, j + 1), &d)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The decision variables of Theorem 5.2.
+struct Vars {
+    r: Expr,
+    s: Expr,
+    a_hat: Vec<Vec<Expr>>,
+    b_hat: Vec<Expr>,
+    c_hat: Vec<Expr>,
+    d_hat: Expr,
 }

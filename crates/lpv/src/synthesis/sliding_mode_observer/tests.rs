@@ -54,46 +54,124 @@ fn scalar_hand_case_without_a_uncertainty() {
     }
 }
 
-#[test]
-fn thm23_congruence_reproduces_thm22() {
-    // Spec §7.6: Φ Ψ Φᵀ = (2.25) for random data (pure algebra, n = 2,
-    // nν = 2, nz = 1), which pins every block position of Thm 2.3.
-    let a = mat(&[&[-1.3, 0.4], &[0.7, -2.1]]);
-    let p = mat(&[&[2.0, 0.3], &[0.3, 1.5]]);
-    let f = mat(&[&[1.1, -0.2], &[0.5, 0.9]]);
-    let lambda = 0.37;
-    let es = (f.transpose().to_owned()) * faer::Scale(lambda); // E_sᵀ = λ F
-    let b1bar = mat(&[&[0.0, -0.4], &[0.0, 0.8]]);
-    let b1t = mat(&[&[0.6, 0.0], &[1.4, 0.0]]);
-    let g = mat(&[&[1.0, 0.0]]);
-    let (psi1, psi2, psi3, psi5, d3, zeta, mu) = (0.8, 1.7, 0.01, 0.6, 0.1, 0.9, 0.5);
+/// The random data of the Theorem 2.3 congruence test (n = 2, nν = 2,
+/// nz = 1).
+struct Thm23Data {
+    a: Mat<f64>,
+    p: Mat<f64>,
+    f: Mat<f64>,
+    /// `E_sᵀ = λ F`.
+    es: Mat<f64>,
+    b1bar: Mat<f64>,
+    b1t: Mat<f64>,
+    g: Mat<f64>,
+    psi1: f64,
+    psi2: f64,
+    psi3: f64,
+    psi5: f64,
+    d3: f64,
+    zeta: f64,
+    mu: f64,
+}
+
+impl Thm23Data {
+    fn new() -> Self {
+        let f = mat(&[&[1.1, -0.2], &[0.5, 0.9]]);
+        let lambda = 0.37;
+        let (psi1, psi2, psi3, psi5, d3, zeta, mu) = (0.8, 1.7, 0.01, 0.6, 0.1, 0.9, 0.5);
+        Thm23Data {
+            a: mat(&[&[-1.3, 0.4], &[0.7, -2.1]]),
+            p: mat(&[&[2.0, 0.3], &[0.3, 1.5]]),
+            es: (f.transpose().to_owned()) * faer::Scale(lambda),
+            f,
+            b1bar: mat(&[&[0.0, -0.4], &[0.0, 0.8]]),
+            b1t: mat(&[&[0.6, 0.0], &[1.4, 0.0]]),
+            g: mat(&[&[1.0, 0.0]]),
+            psi1,
+            psi2,
+            psi3,
+            psi5,
+            d3,
+            zeta,
+            mu,
+        }
+    }
+}
+
+fn zeros(r: usize, c: usize) -> Mat<f64> {
+    Mat::<f64>::zeros(r, c)
+}
+
+fn he(m: &Mat<f64>) -> Mat<f64> {
+    m + m.transpose()
+}
+
+/// The block matrix with block rows of heights `rows` and block columns of
+/// widths `cols`.
+fn assemble_blocks(b: &[Vec<Mat<f64>>], rows: &[usize], cols: &[usize]) -> Mat<f64> {
+    let offsets = |sz: &[usize]| -> Vec<usize> {
+        sz.iter()
+            .scan(0, |s, &k| {
+                let o = *s;
+                *s += k;
+                Some(o)
+            })
+            .collect()
+    };
+    let (roff, coff) = (offsets(rows), offsets(cols));
+    let (nr, nc) = (rows.iter().sum(), cols.iter().sum());
+    Mat::from_fn(nr, nc, |r, c| {
+        let bi = roff.iter().rposition(|&o| o <= r).unwrap();
+        let bj = coff.iter().rposition(|&o| o <= c).unwrap();
+        b[bi][bj][(r - roff[bi], c - coff[bj])]
+    })
+}
+
+/// The blocks of `Ψ` (Theorem 2.3), 7 × 7 with sizes (2, 2, 2, 1, 2, 2, 2).
+fn thm23_psi_blocks(d: &Thm23Data) -> Vec<Vec<Mat<f64>>> {
+    let Thm23Data {
+        a,
+        p,
+        f,
+        es,
+        b1bar,
+        b1t,
+        g,
+        psi1,
+        psi2,
+        psi3,
+        psi5,
+        d3,
+        zeta,
+        mu,
+    } = d;
+    let (psi1, psi2, psi3, psi5, d3, zeta, mu) = (*psi1, *psi2, *psi3, *psi5, *d3, *zeta, *mu);
     let i2 = Mat::<f64>::identity(2, 2);
-    let z = |r: usize, c: usize| Mat::<f64>::zeros(r, c);
-    let he = |m: &Mat<f64>| m + m.transpose();
-    let l2 = he(&(&f * &a)) + faer::Scale(psi2 * zeta * zeta + psi3) * &i2;
-    let l3 = &p - &f + a.transpose() * &es;
-    let blocks_psi: Vec<Vec<Mat<f64>>> = vec![
+    let z = zeros;
+    let l2 = he(&(f * a)) + faer::Scale(psi2 * zeta * zeta + psi3) * &i2;
+    let l3 = p - f + a.transpose() * es;
+    vec![
         vec![
             l2.clone(),
             l3.clone(),
-            &f * &b1bar,
+            f * b1bar,
             g.transpose().to_owned(),
             p.clone(),
-            faer::Scale(d3) * &f,
+            faer::Scale(d3) * f,
             z(2, 2),
         ],
         vec![
             l3.transpose().to_owned(),
-            -he(&es),
-            es.transpose() * &b1bar,
+            -he(es),
+            es.transpose() * b1bar,
             z(2, 1),
             z(2, 2),
             faer::Scale(d3) * es.transpose(),
             z(2, 2),
         ],
         vec![
-            (&f * &b1bar).transpose().to_owned(),
-            (es.transpose() * &b1bar).transpose().to_owned(),
+            (f * b1bar).transpose().to_owned(),
+            (es.transpose() * b1bar).transpose().to_owned(),
             faer::Scale(-mu) * Mat::<f64>::identity(2, 2),
             z(2, 1),
             z(2, 2),
@@ -120,7 +198,7 @@ fn thm23_congruence_reproduces_thm22() {
         ],
         vec![
             faer::Scale(d3) * f.transpose(),
-            faer::Scale(d3) * &es,
+            faer::Scale(d3) * es,
             z(2, 2),
             z(2, 1),
             z(2, 2),
@@ -130,34 +208,22 @@ fn thm23_congruence_reproduces_thm22() {
         vec![
             z(2, 2),
             z(2, 2),
-            faer::Scale(psi5) * &b1t,
+            faer::Scale(psi5) * b1t,
             z(2, 1),
             z(2, 2),
             z(2, 2),
             faer::Scale(-psi5) * &i2,
         ],
-    ];
-    let sizes = [2usize, 2, 2, 1, 2, 2, 2];
-    let assemble = |b: &Vec<Vec<Mat<f64>>>, sz: &[usize]| {
-        let tot: usize = sz.iter().sum();
-        let off: Vec<usize> = sz
-            .iter()
-            .scan(0, |s, &k| {
-                let o = *s;
-                *s += k;
-                Some(o)
-            })
-            .collect();
-        Mat::from_fn(tot, tot, |r, c| {
-            let bi = off.iter().rposition(|&o| o <= r).unwrap();
-            let bj = off.iter().rposition(|&o| o <= c).unwrap();
-            b[bi][bj][(r - off[bi], c - off[bj])]
-        })
-    };
-    let psi_m = assemble(&blocks_psi, &sizes);
-    // Φ: rows (n, nν, nz, n, n, n), columns as Ψ.
-    let abar = &a; // L = 0 without loss of generality for the algebra
-    let phi_blocks: Vec<Vec<Mat<f64>>> = vec![
+    ]
+}
+
+/// The blocks of the congruence `Φ`: rows (n, nν, nz, n, n, n), columns as
+/// `Ψ` (`L = 0` without loss of generality for the algebra).
+fn thm23_phi_blocks(d: &Thm23Data) -> Vec<Vec<Mat<f64>>> {
+    let (abar, b1bar, d3) = (&d.a, &d.b1bar, d.d3);
+    let i2 = Mat::<f64>::identity(2, 2);
+    let z = zeros;
+    vec![
         vec![
             i2.clone(),
             abar.transpose().to_owned(),
@@ -212,43 +278,29 @@ fn thm23_congruence_reproduces_thm22() {
             z(2, 2),
             i2.clone(),
         ],
-    ];
-    let rs = [2usize, 2, 1, 2, 2, 2];
-    let roff: Vec<usize> = rs
-        .iter()
-        .scan(0, |s, &k| {
-            let o = *s;
-            *s += k;
-            Some(o)
-        })
-        .collect();
-    let coff: Vec<usize> = sizes
-        .iter()
-        .scan(0, |s, &k| {
-            let o = *s;
-            *s += k;
-            Some(o)
-        })
-        .collect();
-    let phi = Mat::from_fn(11, 13, |r, c| {
-        let bi = roff.iter().rposition(|&o| o <= r).unwrap();
-        let bj = coff.iter().rposition(|&o| o <= c).unwrap();
-        phi_blocks[bi][bj][(r - roff[bi], c - coff[bj])]
-    });
-    let lhs = &phi * &psi_m * phi.transpose();
-    // (2.25) with Λ₁ = He(PA) + ψ₂ζ² + ψ₃, P B̄₁, Gᵀ, P, PΔ₃.
-    let l1 = he(&(&p * &a)) + faer::Scale(psi2 * zeta * zeta + psi3) * &i2;
-    let b225: Vec<Vec<Mat<f64>>> = vec![
+    ]
+}
+
+/// The blocks of (2.25) with `Λ₁ = He(PA) + ψ₂ζ² + ψ₃`, `P B̄₁`, `Gᵀ`, `P`,
+/// `PΔ₃`.
+fn thm22_blocks(d: &Thm23Data) -> Vec<Vec<Mat<f64>>> {
+    let (p, a, b1bar, b1t, g) = (&d.p, &d.a, &d.b1bar, &d.b1t, &d.g);
+    let (psi1, psi2, psi3, psi5, d3, zeta, mu) =
+        (d.psi1, d.psi2, d.psi3, d.psi5, d.d3, d.zeta, d.mu);
+    let i2 = Mat::<f64>::identity(2, 2);
+    let z = zeros;
+    let l1 = he(&(p * a)) + faer::Scale(psi2 * zeta * zeta + psi3) * &i2;
+    vec![
         vec![
             l1,
-            &p * &b1bar,
+            p * b1bar,
             g.transpose().to_owned(),
             p.clone(),
-            faer::Scale(d3) * &p,
+            faer::Scale(d3) * p,
             z(2, 2),
         ],
         vec![
-            (&p * &b1bar).transpose().to_owned(),
+            (p * b1bar).transpose().to_owned(),
             faer::Scale(-mu) * Mat::<f64>::identity(2, 2),
             z(2, 1),
             z(2, 2),
@@ -272,7 +324,7 @@ fn thm23_congruence_reproduces_thm22() {
             z(2, 2),
         ],
         vec![
-            faer::Scale(d3) * &p,
+            faer::Scale(d3) * p,
             z(2, 2),
             z(2, 1),
             z(2, 2),
@@ -281,14 +333,26 @@ fn thm23_congruence_reproduces_thm22() {
         ],
         vec![
             z(2, 2),
-            faer::Scale(psi5) * &b1t,
+            faer::Scale(psi5) * b1t,
             z(2, 1),
             z(2, 2),
             z(2, 2),
             faer::Scale(-psi5) * &i2,
         ],
-    ];
-    let want = assemble(&b225, &rs);
+    ]
+}
+
+#[test]
+fn thm23_congruence_reproduces_thm22() {
+    // Spec §7.6: Φ Ψ Φᵀ = (2.25) for random data (pure algebra, n = 2,
+    // nν = 2, nz = 1), which pins every block position of Thm 2.3.
+    let d = Thm23Data::new();
+    let sizes = [2usize, 2, 2, 1, 2, 2, 2];
+    let rs = [2usize, 2, 1, 2, 2, 2];
+    let psi_m = assemble_blocks(&thm23_psi_blocks(&d), &sizes, &sizes);
+    let phi = assemble_blocks(&thm23_phi_blocks(&d), &rs, &sizes);
+    let lhs = &phi * &psi_m * phi.transpose();
+    let want = assemble_blocks(&thm22_blocks(&d), &rs, &rs);
     assert!(
         (&lhs - &want).norm_max() < 1e-12,
         "{}",

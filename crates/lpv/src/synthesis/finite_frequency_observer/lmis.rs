@@ -1,0 +1,304 @@
+//! The LMIs of Corollary 3.1: the variables, `Θᵢⱼ + Θⱼᵢ ≺ 0` (3.23) for a
+//! band (or the bounded-real LMI per vertex for the entire range) and the
+//! disk LMIs `Γᵢ ≺ 0` (3.24), in the declaration order the solver sees
+//! (module doc of [`super`]).
+
+use faer::Mat;
+use lpvev_lmi::{block, Expr, LmiError, Problem, Star};
+
+use super::{FfObserverOptions, GkypCoupling, VertexData};
+use crate::analysis::finite_frequency::{
+    declare_multipliers, finsler_lmi, norm_bounded, Band, Finsler, GkypMultipliers,
+    NormBoundedTerm, Performance,
+};
+
+/// The variables the design reads back.
+pub(super) struct Vars {
+    /// `Q₁ ≻ 0` (2 × 2), the error block of the Lyapunov matrix.
+    pub(super) q1: Expr,
+    /// `γ²`, minimised.
+    pub(super) mu: Expr,
+    /// `L̂ᵢ = Q₁Lᵢ` (2 × 1), one per vertex.
+    pub(super) lhat: Vec<Expr>,
+}
+
+/// The data shared by every vertex LMI.
+struct Shared<'a> {
+    verts: &'a [VertexData],
+    q1: Expr,
+    q2: Expr,
+    /// `Q = diag(Q₁, Q₂)`.
+    q: Expr,
+    mu: Expr,
+    lhat: Vec<Expr>,
+    /// `C = [0 1]`.
+    c: Mat<f64>,
+    /// `G = [1 0 0 0]`: `z = β − β̂`.
+    g: Mat<f64>,
+    /// `F̃₁ = [0 I₂]`.
+    f1t: Mat<f64>,
+    /// `F̃₂ = [1 1]ᵀ`.
+    f2t: Mat<f64>,
+}
+
+impl Shared<'_> {
+    /// `Q₁Āᵢ − L̂ᵢC`.
+    fn q1_err(&self, i: usize) -> Expr {
+        &self.q1 * &self.verts[i].a - &self.lhat[i] * &self.c
+    }
+
+    /// `Ξ₁ᵢ = QÃᵢ`.
+    fn xi1(&self, i: usize) -> Expr {
+        Expr::block_diag(&[&self.q1_err(i), &(&self.q2 * &self.verts[i].a)])
+    }
+
+    /// `Ξ₂ᵢ = QẼ₁ᵢ`.
+    fn xi2(&self, i: usize) -> Expr {
+        stack2(
+            &(&self.q1 * &self.verts[i].e1),
+            &(&self.q2 * &self.verts[i].e1),
+        )
+    }
+}
+
+fn stack2(top: &Expr, bottom: &Expr) -> Expr {
+    Expr::vstack(&[top, bottom])
+}
+
+/// Declares the variables and adds every LMI of Corollary 3.1 (not the
+/// objective).
+pub(super) fn build(
+    verts: &[VertexData],
+    options: &FfObserverOptions,
+) -> Result<(Problem, Vars), LmiError> {
+    let nv = verts.len();
+    let mut lmi = Problem::new();
+    let q1 = lmi.symmetric("Q1", 2);
+    let q2 = lmi.symmetric("Q2", 2);
+    lmi.positive_definite("Q1 ≻ 0", &q1)?;
+    lmi.positive_definite("Q2 ≻ 0", &q2)?;
+    let q = Expr::block_diag(&[&q1, &q2]);
+    let mu = lmi.scalar("γ²");
+    let lhat: Vec<Expr> = (0..nv)
+        .map(|i| lmi.full(&format!("L̂{}", i + 1), 2, 1))
+        .collect();
+    let phi3: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("φ3,{}", i + 1)))
+        .collect();
+    let sh = Shared {
+        verts,
+        q1,
+        q2,
+        q,
+        mu,
+        lhat,
+        c: Mat::from_fn(1, 2, |_, j| j as f64),
+        g: Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 }),
+        f1t: Mat::from_fn(2, 4, |i, j| if j == i + 2 { 1.0 } else { 0.0 }),
+        f2t: Mat::from_fn(2, 1, |_, _| 1.0),
+    };
+    match options.band {
+        Band::Entire => entire_range(&mut lmi, &sh)?,
+        band => band_lmis(&mut lmi, &sh, band, options.coupling)?,
+    }
+    disk(&mut lmi, &sh, &phi3, options.k, options.r)?;
+    let Shared { q1, mu, lhat, .. } = sh;
+    Ok((lmi, Vars { q1, mu, lhat }))
+}
+
+/// The entire frequency range: the bounded-real LMI with the structured
+/// `Q`, the uncertainty removed by `NB`, one per vertex.
+fn entire_range(lmi: &mut Problem, sh: &Shared<'_>) -> Result<(), LmiError> {
+    let nv = sh.verts.len();
+    let (verts, q1, q2, mu, g) = (sh.verts, &sh.q1, &sh.q2, &sh.mu, &sh.g);
+    let (f1t, f2t) = (&sh.f1t, &sh.f2t);
+    let phi1: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
+        .collect();
+    let phi2: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
+        .collect();
+    for i in 0..nv {
+        let qb = stack2(&Expr::zeros(2, 1), &(q2 * &verts[i].b));
+        let qe2 = stack2(&(q1 * &verts[i].e2), &(q2 * &verts[i].e2));
+        #[rustfmt::skip]
+        let base = block![
+            [sh.xi1(i).he(), qb,                      g.transpose().to_owned()],
+            [Star,        -mu.times(&Mat::identity(1, 1)), Mat::zeros(1, 1)],
+            [Star,        Star,                    -Expr::identity(1)],
+        ];
+        let h1 = Mat::from_fn(2, 6, |a, b| if b < 4 { f1t[(a, b)] } else { 0.0 });
+        let h2 = Mat::from_fn(2, 6, |a, b| if b == 4 { f2t[(a, 0)] } else { 0.0 });
+        let pad = |e: Expr| Expr::vstack(&[&e, &Expr::zeros(2, 2)]);
+        let nb = norm_bounded(
+            &base,
+            &[
+                NormBoundedTerm {
+                    g: pad(sh.xi2(i)),
+                    h: h1,
+                    phi: phi1[i].clone(),
+                },
+                NormBoundedTerm {
+                    g: pad(qe2),
+                    h: h2,
+                    phi: phi2[i].clone(),
+                },
+            ],
+        )?;
+        lmi.negative_definite(
+            &format!("bounded real (entire range), vertex {}", i + 1),
+            &nb,
+        )?;
+    }
+    Ok(())
+}
+
+/// The per-vertex slack variables of the Finsler form for a band.
+struct BandSlacks {
+    d1: Vec<Expr>,
+    d2: Vec<Expr>,
+    h: Vec<Expr>,
+    phi1: Vec<Expr>,
+    phi2: Vec<Expr>,
+}
+
+/// A band: the GKYP multipliers, the slacks, and `Θᵢⱼ + Θⱼᵢ ≺ 0` (3.23)
+/// for `i ≤ j`.
+fn band_lmis(
+    lmi: &mut Problem,
+    sh: &Shared<'_>,
+    band: Band,
+    coupling: GkypCoupling,
+) -> Result<(), LmiError> {
+    let nv = sh.verts.len();
+    let mult = match coupling {
+        GkypCoupling::AsPrinted => GkypMultipliers {
+            band,
+            p: lmi.symmetric("P", 4),
+            q: sh.q.clone(),
+            p_im: None,
+            q_im: None,
+        },
+        GkypCoupling::Decoupled => declare_multipliers(lmi, "f", 4, &band, false)?,
+    };
+    let d1: Vec<Expr> = (0..nv)
+        .map(|i| lmi.full(&format!("D1,{}", i + 1), 2, 2))
+        .collect();
+    let d2: Vec<Expr> = (0..nv)
+        .map(|i| lmi.full(&format!("D2,{}", i + 1), 2, 2))
+        .collect();
+    let h: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("H{}", i + 1)))
+        .collect();
+    let phi1: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
+        .collect();
+    let phi2: Vec<Expr> = (0..nv)
+        .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
+        .collect();
+    let slacks = BandSlacks {
+        d1,
+        d2,
+        h,
+        phi1,
+        phi2,
+    };
+    for i in 0..nv {
+        for j in i..nv {
+            let s = theta(sh, &mult, &slacks, i, j)? + theta(sh, &mult, &slacks, j, i)?;
+            lmi.negative_definite(
+                &format!("Θ{}{} + Θ{}{} (3.23)", i + 1, j + 1, j + 1, i + 1),
+                &s,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// `Θᵢⱼ` of (3.23).
+fn theta(
+    sh: &Shared<'_>,
+    mult: &GkypMultipliers,
+    sl: &BandSlacks,
+    i: usize,
+    j: usize,
+) -> Result<Expr, LmiError> {
+    let (verts, q1) = (sh.verts, &sh.q1);
+    let (d1, d2) = (&sl.d1, &sl.d2);
+    let (f1t, f2t) = (&sh.f1t, &sh.f2t);
+    let di = block![[q1, &d1[i]], [q1, &d2[i]]];
+    let err = sh.q1_err(i);
+    // 𝔇ᵢⱼ = [Q₁Āᵢ − L̂ᵢC, D₁ᵢĀⱼ; Q₁Āᵢ − L̂ᵢC, D₂ᵢĀⱼ].
+    let dij = block![[&err, &d1[i] * &verts[j].a], [&err, &d2[i] * &verts[j].a]];
+    let psi3 = stack2(&(&d1[i] * &verts[j].b), &(&d2[i] * &verts[j].b));
+    let q1e1 = q1 * &verts[i].e1;
+    let q1e2 = q1 * &verts[i].e2;
+    let psi4 = stack2(
+        &(&q1e1 + &d1[i] * &verts[j].e1),
+        &(&q1e1 + &d2[i] * &verts[j].e1),
+    );
+    let psi5 = stack2(
+        &(&q1e2 + &d1[i] * &verts[j].e2),
+        &(&q1e2 + &d2[i] * &verts[j].e2),
+    );
+    let f = Finsler {
+        c: sh.g.clone(),
+        x12: None,
+        x21: di,
+        x21_a: dij,
+        x21_b: psi3,
+        x22: None,
+        x32: Some(sl.h[i].clone()),
+        x41: None,
+        x41_a: None,
+        x41_b: None,
+        x42: None,
+    };
+    let base = finsler_lmi(mult, &f, Performance::Hinf, &sh.mu)?;
+    // ζ = (ξ̇, ξ, z, w): sizes 4, 4, 1, 1.
+    let pad_g = |e: Expr| Expr::vstack(&[&Expr::zeros(4, 2), &e, &Expr::zeros(2, 2)]);
+    let h1 = Mat::from_fn(2, 10, |a, b| {
+        if (4..8).contains(&b) {
+            f1t[(a, b - 4)]
+        } else {
+            0.0
+        }
+    });
+    let h2 = Mat::from_fn(2, 10, |a, b| if b == 9 { f2t[(a, 0)] } else { 0.0 });
+    norm_bounded(
+        &base,
+        &[
+            NormBoundedTerm {
+                g: pad_g(psi4),
+                h: h1,
+                phi: sl.phi1[i].clone(),
+            },
+            NormBoundedTerm {
+                g: pad_g(psi5),
+                h: h2,
+                phi: sl.phi2[i].clone(),
+            },
+        ],
+    )
+}
+
+/// `Γᵢ ≺ 0` of (3.24): the augmented poles in the disk `𝒟(−k, r)`.
+fn disk(lmi: &mut Problem, sh: &Shared<'_>, phi3: &[Expr], k: f64, r: f64) -> Result<(), LmiError> {
+    let q = &sh.q;
+    let f1t = &sh.f1t;
+    for (i, phi3_i) in phi3.iter().enumerate() {
+        let base = block![[-r * q, sh.xi1(i) + k * q], [Star, -r * q]];
+        let gg = Expr::vstack(&[&sh.xi2(i), &Expr::zeros(4, 2)]);
+        let hh = Mat::from_fn(2, 8, |a, b| if b >= 4 { f1t[(a, b - 4)] } else { 0.0 });
+        let gamma_i = norm_bounded(
+            &base,
+            &[NormBoundedTerm {
+                g: gg,
+                h: hh,
+                phi: phi3_i.clone(),
+            }],
+        )?;
+        lmi.negative_definite(&format!("Γ{} (3.24)", i + 1), &gamma_i)?;
+    }
+    Ok(())
+}
