@@ -29,9 +29,13 @@
 //! because their `c` entries and block sizes must be present.
 
 use std::num::IntErrorKind;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use crate::{Block, Problem, ProblemError};
+use crate::{Block, Problem};
+
+mod error;
+
+pub use error::{ParseError, SdpaError};
 
 /// Largest order accepted for a dense PSD block (a dense matrix of this
 /// order takes 80 GB; the solver needs several).
@@ -45,86 +49,6 @@ pub const MAX_DEGREE: usize = 100_000_000;
 const SEPARATORS: &[char] = &['{', '}', '(', ')', ','];
 /// Longest token quoted in an error message.
 const MAX_QUOTED_CHARS: usize = 40;
-
-/// Why an SDPA file could not be read.
-#[derive(Debug, thiserror::Error)]
-pub enum SdpaError {
-    /// The file could not be opened or read.
-    #[error("cannot read {}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    /// The text is not a valid SDPA file; `line` is 1-based.
-    #[error("line {line}: {kind}")]
-    Parse { line: usize, kind: ParseError },
-}
-
-impl SdpaError {
-    /// The 1-based line the error refers to, if it refers to one.
-    pub fn line(&self) -> Option<usize> {
-        match self {
-            SdpaError::Io { .. } => None,
-            SdpaError::Parse { line, .. } => Some(*line),
-        }
-    }
-}
-
-/// What is wrong on a line of an SDPA file.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ParseError {
-    #[error("expected {what}, found '{found}'")]
-    Expected { what: String, found: String },
-    #[error("expected {what}, found end of file")]
-    EndOfFile { what: String },
-    #[error("missing entries of c: expected {expected}, found {found}")]
-    MissingC { expected: usize, found: usize },
-    #[error("{what} '{token}' is too large for a 64-bit integer")]
-    Overflow { what: String, token: String },
-    #[error("{what} is not finite: '{token}'")]
-    NonFinite { what: String, token: String },
-    #[error("{what} {value} out of range {low}..={high}")]
-    OutOfRange {
-        what: String,
-        value: i64,
-        low: i64,
-        high: i64,
-    },
-    #[error("{what} must be at least {low}, found {value}")]
-    TooSmall { what: String, value: i64, low: i64 },
-    #[error("{what} {value} exceeds the limit {limit}")]
-    TooLarge {
-        what: String,
-        value: u64,
-        limit: usize,
-    },
-    #[error("block size 0 (block {block})")]
-    ZeroBlockSize { block: usize },
-    #[error("off-diagonal entry ({row}, {col}) in diagonal block {block}")]
-    OffDiagonal {
-        block: usize,
-        row: usize,
-        col: usize,
-    },
-    #[error("expected 5 numbers (matrix block row col value), found {found}")]
-    FieldCount { found: usize },
-    #[error("comment lines are allowed only before the data begins")]
-    LateComment,
-    #[error("expected end of line after the {m} entries of c, found '{found}'")]
-    TrailingNumber { m: usize, found: String },
-    #[error("the sum of repeated entries of F{matrix} block {block} ({row}, {col}) is not finite")]
-    NonFiniteSum {
-        matrix: usize,
-        block: usize,
-        row: usize,
-        col: usize,
-    },
-    #[error("invalid UTF-8")]
-    InvalidUtf8,
-    #[error(transparent)]
-    Problem(#[from] ProblemError),
-}
 
 /// Parses an SDPA sparse-format text into a [`Problem`] (finished, i.e.
 /// entries sorted and merged).  See the module documentation for the format.
@@ -551,39 +475,4 @@ fn check_sums(problem: &Problem) -> Result<(), ParseError> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn numbers_are_written_in_shortest_round_trip_form() {
-        for v in [
-            0.0,
-            -0.0,
-            1.0,
-            -2.5,
-            0.1,
-            1.0 / 3.0,
-            1e-300,
-            f64::MIN_POSITIVE,
-            5e-324,
-            f64::MAX,
-            -1.7976931348623157e308,
-            123456789012345680.0,
-            1e-5,
-            f64::from_bits(1e16f64.to_bits() - 1),
-        ] {
-            let text = format_f64(v);
-            assert_eq!(text.parse::<f64>().ok(), Some(v), "{v} written as {text}");
-        }
-        assert_eq!(format_f64(1.0), "1");
-        assert_eq!(format_f64(-0.25), "-0.25");
-        assert_eq!(format_f64(1e-300), "1e-300");
-    }
-
-    #[test]
-    fn long_tokens_are_shortened_in_messages() {
-        let long = "x".repeat(1000);
-        assert_eq!(quote(&long).chars().count(), MAX_QUOTED_CHARS + 1);
-        assert_eq!(quote("abc"), "abc");
-    }
-}
+mod tests;
