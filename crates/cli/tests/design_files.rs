@@ -1,0 +1,88 @@
+//! The design files kept in `tests/data/designs/`, one per recipe, were
+//! written by an earlier lpvev from the `examples/ch*.toml` specs (the
+//! `state_feedback_quadratic` one from `ch1_state_feedback.toml` with that
+//! kind).  Every later lpvev must read them: `export` verifies their digest
+//! and writes code, `simulate` runs each one on its example scenario.
+
+mod common;
+
+use common::{lpvev, ok, s, scratch, stderr};
+use std::path::{Path, PathBuf};
+
+/// Every recipe and the scenario its design is simulated on.
+const KEPT: [(&str, &str); 9] = [
+    ("observer", "scenario_sine.toml"),
+    ("state_feedback_quadratic", "scenario_sine.toml"),
+    ("state_feedback_poly_quadratic", "scenario_sine.toml"),
+    ("sliding_mode_observer", "scenario_ch2.toml"),
+    ("finite_frequency_observer", "scenario_ch2.toml"),
+    ("fault_detector", "scenario_fault.toml"),
+    ("output_feedback", "scenario_ch5.toml"),
+    ("delayed_feedback", "scenario_ch6.toml"),
+    ("input_constrained", "scenario_ch7.toml"),
+];
+
+fn kept(recipe: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/designs")
+        .join(format!("{recipe}.json"))
+}
+
+#[test]
+fn every_kept_design_file_names_its_recipe_and_carries_a_digest() {
+    for (recipe, _) in KEPT {
+        let v = common::json(&kept(recipe));
+        assert_eq!(v["format"], "lpvev-design/1", "{recipe}");
+        assert_eq!(v["recipe"], recipe);
+        assert_eq!(v["spec"]["recipe"]["kind"], recipe);
+        assert_eq!(v["integrity"]["algorithm"], "sha-256", "{recipe}");
+        assert!(v["gamma"].as_f64().is_some(), "{recipe}");
+        assert_eq!(v["certificate"]["holds"], true, "{recipe}");
+    }
+}
+
+#[test]
+fn every_kept_design_file_exports_with_its_digest_verified() {
+    let dir = scratch("kept-export");
+    for (recipe, _) in KEPT {
+        let h = dir.join(format!("{recipe}.h"));
+        let r = dir.join(format!("{recipe}.rs"));
+        let o = lpvev(&[
+            "export",
+            &s(&kept(recipe)),
+            "--c",
+            &s(&h),
+            "--rust",
+            &s(&r),
+            "--quiet",
+        ]);
+        ok(&o);
+        assert!(stderr(&o).is_empty(), "{recipe}: {}", stderr(&o));
+        let header = std::fs::read_to_string(&h).unwrap();
+        assert!(header.contains("#ifndef"), "{recipe}");
+        assert!(std::fs::metadata(&r).unwrap().len() > 100, "{recipe}");
+    }
+}
+
+#[test]
+fn every_kept_design_file_simulates_on_its_example_scenario() {
+    let dir = scratch("kept-simulate");
+    for (recipe, scenario) in KEPT {
+        let out = dir.join(recipe);
+        let o = lpvev(&[
+            "simulate",
+            &common::example(scenario),
+            "--design",
+            &s(&kept(recipe)),
+            "-o",
+            &s(&out),
+            "--quiet",
+        ]);
+        ok(&o);
+        let m = common::json(&out.join("metrics.json"));
+        assert!(m["t_end_s"].as_f64().is_some(), "{recipe}: {m}");
+        // The run folder keeps the design file as read.
+        let d = common::json(&out.join("design.json"));
+        assert_eq!(d["recipe"], recipe);
+    }
+}
