@@ -31,10 +31,10 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 
-use crate::design_file::{AnyDesign, BlockKind};
 use crate::error::CliError;
 use crate::output_dir::Guard;
-use crate::replay_detector::DetectorArgs;
+use crate::recipe::design_file::AnyDesign;
+use crate::recipe::RecipeOptions;
 use crate::simulate::{figure_files, run_design};
 use crate::spec::campaign::CampaignSpec;
 use crate::spec::scenario::{Overrides, ScenarioSpec};
@@ -133,12 +133,9 @@ pub fn run(
     let integrity = crate::integrity::verify(&design_path, &d, allow_uncertified)?;
     let metric = match &spec.metric {
         Some(m) => m.clone(),
-        None => default_metric(&d).into(),
+        None => d.recipe().campaign_metric(&d).into(),
     };
-    let kind = match &d {
-        AnyDesign::Block(b) => format!("{:?}", b.kind),
-        AnyDesign::Book(b) => b.recipe.clone(),
-    };
+    let kind = d.recipe().campaign_kind(&d);
     // Every case must resolve before anything runs (bad input is exit 2).
     let selected: Vec<(usize, Overrides)> = cases
         .iter()
@@ -163,7 +160,7 @@ pub fn run(
         .par_iter()
         .zip(resolved.par_iter())
         .map(|((k, o), s)| {
-            let outcome = run_design(s, &d, None, DETECTOR, &design_path)
+            let outcome = run_design(s, &d, None, &RecipeOptions::default(), &design_path)
                 .map(|c| c.metrics)
                 .map_err(|e| e.to_string());
             progress.inc(1);
@@ -226,13 +223,7 @@ pub fn run(
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("results.jsonl".into(), results.into_bytes()),
         ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
-        (
-            "design.json".into(),
-            match &d {
-                AnyDesign::Block(b) => serde_json::to_vec_pretty(b)?,
-                AnyDesign::Book(b) => serde_json::to_vec_pretty(b)?,
-            },
-        ),
+        ("design.json".into(), d.to_json_vec()?),
         (
             "run.json".into(),
             serde_json::to_vec_pretty(&json!({
@@ -264,30 +255,6 @@ pub fn run(
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The detector settings of a campaign: no threshold (`J` is reported,
-/// e.g. `max_j_before_fault` for a threshold study), the default warm-up.
-const DETECTOR: DetectorArgs = DetectorArgs {
-    threshold: None,
-    warmup: 1.0,
-};
-
-/// The summary metric of a design when the spec names none.
-fn default_metric(d: &AnyDesign) -> &'static str {
-    match d {
-        AnyDesign::Block(b) => match b.kind {
-            BlockKind::Observer => "beta_error_rms_rad",
-            BlockKind::StateFeedback => "max_abs_beta_rad",
-        },
-        AnyDesign::Book(b) => match b.recipe.as_str() {
-            "sliding_mode_observer" => "beta_error_rms_rad",
-            "fault_detector" => "max_j",
-            "output_feedback" => "yaw_error_rms_radps",
-            "delayed_feedback" => "e_peak_m",
-            _ => "rms_yaw_error_radps",
-        },
-    }
 }
 
 /// The metric against the speed, one series per (μ, mass scale).

@@ -20,10 +20,10 @@ use std::sync::OnceLock;
 
 use mutate::{mutate, CSV_VALUES, JSON_VALUES, KINDS, SDPA_VALUES, TOML_VALUES};
 
-use crate::design_file::{AnyDesign, BlockKind, BookDesignFile, DesignFile};
 use crate::error::CliError;
+use crate::recipe::design_file::{AnyDesign, BicycleDesign, DetailedDesign, OnlineKind};
+use crate::recipe::DesignSpec;
 use crate::spec::columns::{ColumnMap, Columns};
-use crate::spec::design::DesignSpec;
 use crate::spec::scenario::Overrides;
 use crate::spec::{in_file, read_toml};
 
@@ -307,7 +307,7 @@ fn column_maps() {
     // columns in a log (an unknown column is an error of the log naming
     // the column).
     let log = fixture_log();
-    let any = AnyDesign::Block(Box::new(observer().clone()));
+    let any = AnyDesign::Bicycle(Box::new(observer().clone()));
     let read = |p: &Path| -> Result<(), CliError> {
         let map: ColumnMap = read_toml(p)?;
         let cols = map.resolve().map_err(in_file(p))?;
@@ -317,7 +317,7 @@ fn column_maps() {
             &log,
             &cols,
             observer(),
-            crate::sample_rate::RangeMode::Include,
+            crate::recipe::sample_rate::RangeMode::Include,
         )
         .map(|_| ())
     };
@@ -372,30 +372,30 @@ fn fixture_log() -> String {
     s
 }
 
-fn design_of(name: &str) -> DesignFile {
+fn design_of(name: &str) -> BicycleDesign {
     let text = &examples(&[name])[0];
     let spec: DesignSpec = toml::from_str(std::str::from_utf8(text).expect("utf-8")).expect("spec");
     crate::design::design(&spec).expect("design")
 }
 
-fn book_design_of(name: &str) -> BookDesignFile {
+fn book_design_of(name: &str) -> DetailedDesign {
     let text = &examples(&[name])[0];
     let spec: DesignSpec = toml::from_str(std::str::from_utf8(text).expect("utf-8")).expect("spec");
-    crate::design::book::design(&spec).expect("design")
+    crate::design::detailed(&spec).expect("design")
 }
 
-fn observer() -> &'static DesignFile {
-    static D: OnceLock<DesignFile> = OnceLock::new();
+fn observer() -> &'static BicycleDesign {
+    static D: OnceLock<BicycleDesign> = OnceLock::new();
     D.get_or_init(|| design_of("ch1_observer.toml"))
 }
 
-fn smo() -> &'static BookDesignFile {
-    static D: OnceLock<BookDesignFile> = OnceLock::new();
+fn smo() -> &'static DetailedDesign {
+    static D: OnceLock<DetailedDesign> = OnceLock::new();
     D.get_or_init(|| book_design_of("ch2_sliding_mode_observer.toml"))
 }
 
-fn detector() -> &'static BookDesignFile {
-    static D: OnceLock<BookDesignFile> = OnceLock::new();
+fn detector() -> &'static DetailedDesign {
+    static D: OnceLock<DetailedDesign> = OnceLock::new();
     D.get_or_init(|| book_design_of("ch4_fault_detector.toml"))
 }
 
@@ -426,7 +426,7 @@ fn csv_logs() {
                 &read_log(p)?,
                 &cols,
                 observer(),
-                crate::sample_rate::RangeMode::Include,
+                crate::recipe::sample_rate::RangeMode::Include,
             )
             .map(|_| ())
         },
@@ -441,11 +441,11 @@ fn csv_logs() {
         CSV_VALUES,
         400,
         |p| {
-            let mut obs = crate::online_smo::OnlineSmo::new(smo())?;
+            let mut obs = crate::recipe::sliding_mode_observer::online::OnlineSmo::new(smo())?;
             let limits = crate::replay::Limits {
                 range: (obs.data().v_min, obs.data().v_max),
-                pole_rate: crate::sample_rate::of_smo(smo()),
-                mode: crate::sample_rate::RangeMode::Include,
+                pole_rate: crate::recipe::sample_rate::of_smo(smo()),
+                mode: crate::recipe::sample_rate::RangeMode::Include,
             };
             crate::replay::replay_with(p, &read_log(p)?, &cols, &mut obs, true, true, limits)
                 .map(|_| ())
@@ -454,7 +454,7 @@ fn csv_logs() {
     );
     assert_mixed(r, "logs (sliding-mode observer)");
     let cols = map_of("replay_columns_detector.toml");
-    let args = crate::replay_detector::DetectorArgs {
+    let args = crate::recipe::fault_detector::replay::DetectorArgs {
         threshold: Some(1e-4),
         warmup: 0.5,
     };
@@ -465,13 +465,13 @@ fn csv_logs() {
         CSV_VALUES,
         400,
         |p| {
-            crate::replay_detector::replay(
+            crate::recipe::fault_detector::replay::replay(
                 p,
                 &read_log(p)?,
                 &cols,
                 detector(),
                 args,
-                crate::sample_rate::RangeMode::Include,
+                crate::recipe::sample_rate::RangeMode::Include,
             )
             .map(|_| ())
         },
@@ -483,23 +483,17 @@ fn csv_logs() {
 /// Opens a design file as `simulate`, `replay` and `export` do: read and
 /// check it, then build the online block of its recipe.
 fn open_design(p: &Path) -> Result<(), CliError> {
-    match AnyDesign::read(p)? {
-        AnyDesign::Block(d) => match d.kind {
-            BlockKind::Observer => crate::online::OnlineObserver::new(&d).map(|_| ()),
-            BlockKind::StateFeedback => crate::online::OnlineFeedback::new(&d, 1e3).map(|_| ()),
-        },
-        AnyDesign::Book(d) => match d.recipe.as_str() {
-            "sliding_mode_observer" => crate::online_smo::OnlineSmo::new(&d).map(|_| ()),
-            "fault_detector" => {
-                crate::online_detector::actuator_of(&d)?;
-                crate::online_detector::detector_data(&d)
-                    .map(|_| ())
-                    .map_err(CliError::Usage)
+    let any = AnyDesign::read(p)?;
+    match &any {
+        AnyDesign::Bicycle(d) => match d.kind {
+            OnlineKind::Observer => {
+                crate::recipe::bicycle::online::OnlineObserver::new(d).map(|_| ())
             }
-            "output_feedback" => crate::simulate_output_feedback::controller_of(&d).map(|_| ()),
-            "delayed_feedback" => crate::simulate_delayed::gain_of(&d).map(|_| ()),
-            _ => crate::simulate_constrained::gains_of(&d).map(|_| ()),
+            OnlineKind::StateFeedback => {
+                crate::recipe::bicycle::online::OnlineFeedback::new(d, 1e3).map(|_| ())
+            }
         },
+        AnyDesign::Detailed(d) => any.recipe().check_data(d).map_err(CliError::Usage),
     }
 }
 
@@ -681,7 +675,7 @@ mod regressions {
     fn malformed_recipe_data_of_a_book_design_is_refused_naming_the_file_and_field() {
         let dir = scratch("reg-book");
         let p = dir.join("design.json");
-        let cases: [(&BookDesignFile, &str, &str); 3] = [
+        let cases: [(&DetailedDesign, &str, &str); 3] = [
             (smo(), "f", "details.f"),
             (smo(), "c2", "details.c2"),
             (detector(), "g2", "details.g2"),
@@ -712,7 +706,7 @@ mod regressions {
         std::fs::write(&p, text).expect("write");
         let map: ColumnMap = read_toml(&p).expect("valid TOML");
         let cols = map.resolve().expect("resolves");
-        let any = AnyDesign::Block(Box::new(observer().clone()));
+        let any = AnyDesign::Bicycle(Box::new(observer().clone()));
         let msg = message(
             &crate::replay::check_map(&p, &cols, &any).expect_err("no steering"),
             &p,

@@ -31,8 +31,8 @@ use serde::Serialize;
 use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 
-use crate::design_file::{AnyDesign, BookDesignFile, IntegrityJson};
 use crate::error::CliError;
+use crate::recipe::design_file::{AnyDesign, DetailedDesign, IntegrityJson};
 
 /// The digest algorithm of this version.
 pub const ALGORITHM: &str = "sha-256";
@@ -181,13 +181,13 @@ pub trait Sealed: Serialize {
     fn integrity_mut(&mut self) -> &mut Option<IntegrityJson>;
 }
 
-impl Sealed for crate::design_file::DesignFile {
+impl Sealed for crate::recipe::design_file::BicycleDesign {
     fn integrity_mut(&mut self) -> &mut Option<IntegrityJson> {
         &mut self.integrity
     }
 }
 
-impl Sealed for BookDesignFile {
+impl Sealed for DetailedDesign {
     fn integrity_mut(&mut self) -> &mut Option<IntegrityJson> {
         &mut self.integrity
     }
@@ -251,30 +251,13 @@ fn input(path: &Path, message: String) -> CliError {
 }
 
 /// Checks the recipe data that `simulate`, `replay` and `campaign` extract
-/// from a chapter 2, 4–7 design, so that a corrupted field is reported by
-/// name before the digest is checked.
-fn check_data(path: &Path, d: &BookDesignFile) -> Result<(), CliError> {
-    let named = |m: String| input(path, m);
-    match d.recipe.as_str() {
-        "fault_detector" => {
-            crate::online_detector::detector_data(d).map_err(named)?;
-            crate::online_detector::actuator_of(d)?;
-        }
-        "sliding_mode_observer" => {
-            crate::online_smo::smo_data(d).map_err(named)?;
-        }
-        "output_feedback" => {
-            crate::simulate_output_feedback::controller_of(d)?;
-        }
-        "delayed_feedback" => {
-            crate::simulate_delayed::gain_of(d)?;
-        }
-        "input_constrained" => {
-            crate::simulate_constrained::gains_of(d)?;
-        }
-        _ => {}
+/// from a detailed design ([`crate::recipe::Recipe::check_data`]), so that
+/// a corrupted field is reported by name before the digest is checked.
+fn check_data(path: &Path, d: &DetailedDesign) -> Result<(), CliError> {
+    match crate::recipe::named(&d.recipe) {
+        Some(r) => r.check_data(d).map_err(|m| input(path, m)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The digest and certificate of the design file at `path`, whose parsed
@@ -284,8 +267,8 @@ pub fn check(path: &Path, any: &AnyDesign) -> Result<Integrity, CliError> {
     let text = crate::spec::read_text(path)?;
     let again = AnyDesign::from_text(path, &text)?;
     let same = match (any, &again) {
-        (AnyDesign::Block(a), AnyDesign::Block(b)) => a == b,
-        (AnyDesign::Book(a), AnyDesign::Book(b)) => a == b,
+        (AnyDesign::Bicycle(a), AnyDesign::Bicycle(b)) => a == b,
+        (AnyDesign::Detailed(a), AnyDesign::Detailed(b)) => a == b,
         _ => false,
     };
     if !same {
@@ -299,13 +282,13 @@ pub fn check(path: &Path, any: &AnyDesign) -> Result<Integrity, CliError> {
         message: format!("not a design file: {e}"),
     })?;
     let (record, holds, margin, robust) = match any {
-        AnyDesign::Block(d) => (
+        AnyDesign::Bicycle(d) => (
             &d.integrity,
             d.certificate.holds,
             d.certificate.lmi_margin,
             d.certificate.robustness.as_ref().map(|r| r.holds),
         ),
-        AnyDesign::Book(d) => (
+        AnyDesign::Detailed(d) => (
             &d.integrity,
             d.certificate.holds,
             d.certificate.lmi_margin,
@@ -363,7 +346,7 @@ pub fn verify(
     any: &AnyDesign,
     allow_uncertified: bool,
 ) -> Result<Integrity, CliError> {
-    if let AnyDesign::Book(d) = any {
+    if let AnyDesign::Detailed(d) = any {
         check_data(path, d)?;
     }
     let found = check(path, any)?;

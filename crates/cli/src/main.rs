@@ -28,39 +28,26 @@ mod backend;
 mod campaign;
 mod csv_log;
 mod design;
-mod design_ch3;
-mod design_check;
-mod design_file;
 mod error;
 mod export;
-mod export_constrained;
-mod export_delayed;
-mod export_detector;
-mod export_output_feedback;
-mod export_period;
-mod export_smo;
 #[cfg(test)]
 mod fuzz;
 mod integrity;
+mod matrix;
 mod norm;
-mod online;
-mod online_detector;
-mod online_smo;
 mod output_dir;
 mod progress;
+mod recipe;
 mod replay;
-mod replay_detector;
 mod report;
 mod reproduce;
-mod sample_rate;
 mod sdp;
 mod simulate;
-mod simulate_constrained;
-mod simulate_delayed;
-mod simulate_detector;
-mod simulate_output_feedback;
-mod simulate_smo;
 mod spec;
+
+// The design-file types and the sample-rate rule, at the paths the
+// report reads them from.
+use recipe::{design_file, sample_rate};
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -130,12 +117,9 @@ enum Command {
         /// An observer design making a state feedback observer-based (M_z = K x̂).
         #[arg(long)]
         observer: Option<PathBuf>,
-        /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
-        #[arg(long, allow_negative_numbers = true)]
-        threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised `[s]`.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        warmup: f64,
+        /// The options of one recipe (see the recipe's module).
+        #[command(flatten)]
+        recipe: recipe::RecipeOptions,
         /// Run a design whose digest does not verify, that has no digest
         /// (an earlier lpvev) or whose certificate failed, for study: a
         /// warning on stderr, and run.json records it (export has no such
@@ -164,12 +148,9 @@ enum Command {
         /// The column map (see examples/replay_columns.toml).
         #[arg(long)]
         map: PathBuf,
-        /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
-        #[arg(long, allow_negative_numbers = true)]
-        threshold: Option<f64>,
-        /// Fault detector: warm-up before an alarm may be raised `[s]`.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        warmup: f64,
+        /// The options of one recipe (see the recipe's module).
+        #[command(flatten)]
+        recipe: recipe::RecipeOptions,
         /// Run a design whose digest does not verify, that has no digest
         /// (an earlier lpvev) or whose certificate failed, for study: a
         /// warning on stderr, and run.json records it (export has no such
@@ -275,8 +256,7 @@ fn main() -> ExitCode {
             scenario,
             design,
             observer,
-            threshold,
-            warmup,
+            recipe,
             allow_uncertified,
             outside_range,
             out,
@@ -287,7 +267,7 @@ fn main() -> ExitCode {
             observer.as_deref(),
             &out,
             replay::RunArgs {
-                detector: replay_detector::DetectorArgs { threshold, warmup },
+                recipe,
                 outside_range,
             },
             json,
@@ -298,8 +278,7 @@ fn main() -> ExitCode {
             log,
             design,
             map,
-            threshold,
-            warmup,
+            recipe,
             allow_uncertified,
             outside_range,
             out,
@@ -310,7 +289,7 @@ fn main() -> ExitCode {
             &map,
             &out,
             replay::RunArgs {
-                detector: replay_detector::DetectorArgs { threshold, warmup },
+                recipe,
                 outside_range,
             },
             json,

@@ -85,8 +85,8 @@ pub fn render(run: &Path) -> Result<String, CliError> {
     let design_path = run.join("design.json");
     let (design, book) = if design_path.exists() {
         match AnyDesign::read(&design_path)? {
-            AnyDesign::Block(d) => (Some(*d), None),
-            AnyDesign::Book(b) => (None, Some(*b)),
+            AnyDesign::Bicycle(d) => (Some(*d), None),
+            AnyDesign::Detailed(b) => (None, Some(*b)),
         }
     } else {
         (None, None)

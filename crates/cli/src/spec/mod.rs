@@ -4,7 +4,7 @@
 //!
 //! | file | struct | read by |
 //! |---|---|---|
-//! | design spec | [`design::DesignSpec`] | `lpvev design` |
+//! | design spec | [`crate::recipe::DesignSpec`] | `lpvev design` |
 //! | scenario | [`scenario::ScenarioSpec`] | `lpvev simulate`, `lpvev campaign` |
 //! | replay column map | [`columns::ColumnMap`] | `lpvev replay` |
 //! | campaign | [`campaign::CampaignSpec`] | `lpvev campaign` |
@@ -103,9 +103,9 @@ pub fn in_file(path: &Path) -> impl FnOnce(SpecError) -> CliError + '_ {
 mod tests {
     use super::campaign::CampaignSpec;
     use super::columns::ColumnMap;
-    use super::design::DesignSpec;
     use super::scenario::{Overrides, ScenarioSpec};
     use super::*;
+    use crate::recipe::DesignSpec;
     use proptest::prelude::*;
 
     const EXAMPLES: &[(&str, &str)] = &[

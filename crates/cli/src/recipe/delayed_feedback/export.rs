@@ -24,10 +24,10 @@
 
 use std::fmt::Write as _;
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::export::num;
-use crate::simulate_delayed::gain_of;
+use crate::recipe::codegen::num;
+use crate::recipe::delayed_feedback::simulate::gain_of;
+use crate::recipe::design_file::DetailedDesign;
 
 /// The sampling period of the chapter-6 network `[s]`.
 const SAMPLE_PERIOD: f64 = lpvev_apps::ch6::scenario::SAMPLE_PERIOD;
@@ -40,7 +40,7 @@ struct Data {
     tau_max: f64,
 }
 
-fn data(d: &BookDesignFile) -> Result<Data, CliError> {
+fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     let k = gain_of(d)?;
     for (j, g) in d.gains.iter().enumerate() {
         let same = matches!(g.as_slice(), [row] if row.as_slice() == k.as_slice());
@@ -78,7 +78,7 @@ fn data(d: &BookDesignFile) -> Result<Data, CliError> {
 }
 
 /// The C header of a delayed-feedback design.
-pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     let x = data(d)?;
     let mut h = String::new();
     let _ = write!(
@@ -126,7 +126,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
 }
 
 /// The Rust module of a delayed-feedback design.
-pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let x = data(d)?;
     let mut s = String::new();
     let _ = write!(

@@ -32,12 +32,13 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use lpvev_vehicle::log::Trace;
 use serde_json::{json, Map, Value};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
+use crate::recipe::closed_loop::col;
+use crate::recipe::design_file::DetailedDesign;
 use crate::spec::scenario::Scenario;
 
 /// The four vertex gains `[k_β, k_r]` of an `input_constrained` design.
-pub fn gains_of(d: &BookDesignFile) -> Result<[[f64; 2]; 4], CliError> {
+pub fn gains_of(d: &DetailedDesign) -> Result<[[f64; 2]; 4], CliError> {
     let bad = |j: usize| {
         CliError::Usage(format!(
             "field `gains[{j}]`: expected one row of 2 finite numbers (4 vertices)"
@@ -58,12 +59,6 @@ pub fn gains_of(d: &BookDesignFile) -> Result<[[f64; 2]; 4], CliError> {
     Ok(k)
 }
 
-fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
-    trace
-        .column(name)
-        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
-}
-
 /// One run: metrics, the traces and the figure.
 pub struct ConstrainedRun {
     /// `metrics.json`.
@@ -77,7 +72,7 @@ pub struct ConstrainedRun {
 }
 
 /// Runs the scenario with the stack of `d` and without it.
-pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<ConstrainedRun, CliError> {
+pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<ConstrainedRun, CliError> {
     let k = gains_of(d)?;
     let mut data = DesignData {
         v_range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),

@@ -1,6 +1,6 @@
 //! `lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/
 //! [--threshold J_TH] [--warmup T]` with a `fault_detector` design: runs
-//! the chapter-4 detector ([`crate::online_detector`], the `lpvev-rt`
+//! the chapter-4 detector ([`crate::recipe::fault_detector::online`], the `lpvev-rt`
 //! blocks) on a recorded log.
 //!
 //! The column map needs `[time]`, `[speed]`, `[yaw_rate]` and `[steering]`
@@ -38,44 +38,18 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use serde_json::{json, Map, Value};
 
 use crate::csv_log::{check_time, line_of_row, read_columns};
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::online_detector::{actuator_of, OnlineDetector};
-use crate::replay::Replay;
-use crate::sample_rate::{OutsideRange, RangeMode};
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::fault_detector::online::{actuator_of, OnlineDetector};
+use crate::recipe::log_replay::Replay;
+use crate::recipe::sample_rate::{OutsideRange, RangeMode};
 use crate::spec::columns::Columns;
 
 /// Largest gap between two rows `[s]`.
 const MAX_GAP: f64 = 1.0;
 
-/// Detector settings given on the command line.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DetectorArgs {
-    /// `J_th` (`None`: never alarm).
-    pub threshold: Option<f64>,
-    /// Warm-up `t_w` `[s]`.
-    pub warmup: f64,
-}
-
-impl DetectorArgs {
-    /// Checks `--threshold ≥ 0` and `--warmup ≥ 0` (finite).
-    pub fn validate(&self) -> Result<(), CliError> {
-        if let Some(t) = self.threshold {
-            if !(t.is_finite() && t >= 0.0) {
-                return Err(CliError::Usage(format!(
-                    "--threshold {t}: must be finite and ≥ 0"
-                )));
-            }
-        }
-        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
-            return Err(CliError::Usage(format!(
-                "--warmup {}: must be finite and ≥ 0 (seconds)",
-                self.warmup
-            )));
-        }
-        Ok(())
-    }
-}
+/// The detector settings of `--threshold` and `--warmup`.
+pub use super::Options as DetectorArgs;
 
 /// Column names of `replay.csv` for a detector.
 pub const COLUMNS: [&str; 9] = [
@@ -95,7 +69,7 @@ pub fn replay(
     log: &Path,
     text: &str,
     cols: &Columns,
-    d: &BookDesignFile,
+    d: &DetailedDesign,
     args: DetectorArgs,
     mode: RangeMode,
 ) -> Result<Replay, CliError> {

@@ -6,7 +6,7 @@
 //! `a = 1/v_max`, `b = 1/v_min`), state `x̂ = [β̂, r̂]`, known input the
 //! steering angle `δ`, measurement the yaw rate `y = r`.
 //!
-//! The data come from [`crate::online_smo::smo_data`] (the checks of
+//! The data come from [`crate::recipe::sliding_mode_observer::online::smo_data`] (the checks of
 //! `simulate` and `replay`); in addition `P` must be positive definite
 //! (`details.p`), since the step divides by `1 + hκ C P⁻¹Cᵀ`.
 //!
@@ -41,11 +41,11 @@ use std::fmt::Write as _;
 
 use lpvev_rt::sliding_mode::{RectangleWeights, SlidingModeObserver};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::export::{c_array, num, rs_array};
-use crate::online_smo::{smo_data, SmoFileData};
-use crate::spec::design::SwitchingForm;
+use crate::recipe::codegen::{c_array, num, rs_array};
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::sliding_mode_observer::online::{smo_data, SmoFileData};
+use crate::recipe::sliding_mode_observer::SwitchingForm;
 
 type Mats = Vec<Vec<Vec<f64>>>;
 
@@ -80,7 +80,7 @@ struct Data {
     cw: f64,
 }
 
-fn data(d: &BookDesignFile) -> Result<Data, CliError> {
+fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     let x = smo_data(d).map_err(CliError::Usage)?;
     let p = x.p;
     let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
@@ -391,7 +391,7 @@ const C_NO_STOP: &str = "\
 ";
 
 /// The C header of a sliding-mode observer design.
-pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     let Data { x, w, cw } = data(d)?;
     let (a, b1, b2, f, lh) = (
         rows(&x.a),
@@ -508,7 +508,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
 }
 
 /// The Rust module of a sliding-mode observer design.
-pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let Data { x, .. } = data(d)?;
     let (a, b1, b2, f, lh) = (
         rows(&x.a),
@@ -584,7 +584,7 @@ pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::online_smo::tests::design;
+    use crate::recipe::sliding_mode_observer::online::tests::design;
 
     /// The numbers of the C initialiser `name = {…};` of `header`.
     fn constant(header: &str, name: &str) -> Vec<f64> {

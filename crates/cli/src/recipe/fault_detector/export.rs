@@ -16,10 +16,10 @@
 
 use std::fmt::Write as _;
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::export::{c_array, c_weights, num, rs_array};
-use crate::online_detector::detector_data;
+use crate::recipe::codegen::{c_array, c_weights, num, rs_array};
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::fault_detector::online::detector_data;
 use crate::spec::design::Polytope;
 
 type Mats = Vec<Vec<Vec<f64>>>;
@@ -34,17 +34,17 @@ fn slices(m: &Mats) -> Vec<&[Vec<f64>]> {
     m.iter().map(|v| v.as_slice()).collect()
 }
 
-fn data(d: &BookDesignFile) -> Result<[Mats; 4], CliError> {
+fn data(d: &DetailedDesign) -> Result<[Mats; 4], CliError> {
     let (a, b, g2, lt) = detector_data(d).map_err(CliError::Usage)?;
     Ok([rows(&a), rows(&b), rows(&g2), rows(&lt)])
 }
 
-fn band(d: &BookDesignFile) -> f64 {
+fn band(d: &DetailedDesign) -> f64 {
     d.details["band_radps"].as_f64().unwrap_or(f64::NAN)
 }
 
 /// The C header of a detector design.
-pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     let [a, b, g2, lt] = data(d)?;
     let mut h = String::new();
     let _ = write!(
@@ -99,7 +99,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
 }
 
 /// The Rust module of a detector design.
-pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let [a, b, g2, lt] = data(d)?;
     let mut s = String::new();
     let _ = write!(

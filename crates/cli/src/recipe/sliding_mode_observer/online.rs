@@ -25,10 +25,10 @@ use lpvev_rt::sliding_mode::{
 use lpvev_rt::RtError;
 use serde_json::Value;
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::online_detector::four;
-use crate::spec::design::SwitchingForm;
+use crate::matrix::per_vertex as four;
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::sliding_mode_observer::SwitchingForm;
 
 /// Number of vertices of the chapter-2 rectangle.
 pub const NV: usize = 4;
@@ -108,7 +108,7 @@ fn constants(v: &Value, field: &str) -> Result<[f64; NV], String> {
 
 /// Reads and checks the observer data of a `sliding_mode_observer` design
 /// file (errors name the field).
-pub fn smo_data(d: &BookDesignFile) -> Result<SmoFileData, String> {
+pub fn smo_data(d: &DetailedDesign) -> Result<SmoFileData, String> {
     if d.recipe != "sliding_mode_observer" {
         return Err(format!(
             "the design is a {} design, not a sliding_mode_observer",
@@ -159,8 +159,8 @@ pub fn smo_data(d: &BookDesignFile) -> Result<SmoFileData, String> {
         b2: four(&pick("b2"), "details.vertices[].b2")?,
         f: four(f, "details.f")?,
         l_hat: four(&lh, "gains")?,
-        c: crate::online_detector::matrix(&x["c"], "details.c")?,
-        p: crate::online_detector::matrix(&x["p"], "details.p")?,
+        c: crate::matrix::fixed(&x["c"], "details.c")?,
+        p: crate::matrix::fixed(&x["p"], "details.p")?,
         c1: constants(&x["c1"], "details.c1")?,
         c2: constants(&x["c2"], "details.c2")?,
         switching,
@@ -186,7 +186,7 @@ pub struct OnlineSmo {
 
 impl OnlineSmo {
     /// The observer of `d` from `x̂ = 0`.
-    pub fn new(d: &BookDesignFile) -> Result<Self, CliError> {
+    pub fn new(d: &DetailedDesign) -> Result<Self, CliError> {
         let data = smo_data(d).map_err(CliError::Usage)?;
         let weights = RectangleWeights::new(data.v_min, data.v_max).map_err(rt("weights"))?;
         // The runtime data's Euler step is not used by `step_exact`.
@@ -231,13 +231,13 @@ impl OnlineSmo {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::spec::design::DesignSpec;
+    use crate::recipe::DesignSpec;
     use std::sync::OnceLock;
 
     /// The design of `examples/ch2_sliding_mode_observer.toml` (made once
     /// per test binary).
-    pub(crate) fn design() -> &'static BookDesignFile {
-        static D: OnceLock<BookDesignFile> = OnceLock::new();
+    pub(crate) fn design() -> &'static DetailedDesign {
+        static D: OnceLock<DetailedDesign> = OnceLock::new();
         D.get_or_init(|| {
             let spec: DesignSpec = toml::from_str(include_str!(
                 "../../../examples/ch2_sliding_mode_observer.toml"
@@ -300,7 +300,7 @@ pub(crate) mod tests {
         }
         assert!(worst < 0.0, "{worst}");
         // The design file records the pole rate of the same sweep.
-        let written: crate::sample_rate::PoleRate =
+        let written: crate::recipe::sample_rate::PoleRate =
             serde_json::from_value(design().details["sample_rate"].clone()).unwrap();
         let mut fastest = 0.0f64;
         for k in 0..=2000 {
@@ -364,6 +364,6 @@ pub(crate) mod tests {
         }
         assert_eq!(s.c, [[0.0, 1.0]]);
         assert_eq!(s.switching, SwitchingForm::DeadZone);
-        assert_eq!(s.eps_y, crate::spec::design::DEFAULT_EPS_Y);
+        assert_eq!(s.eps_y, crate::recipe::sliding_mode_observer::DEFAULT_EPS_Y);
     }
 }

@@ -28,7 +28,7 @@
 //! * `--c`: a C99 header (`<math.h>` only) with `LPVEV_K[i]` (1 × 2),
 //!   `LPVEV_U_MAX`, the speed range, `γ₂*`, `γ₁`, `l`, `k_us`, `g`, and
 //!   `lpvev_weights` (the shared rectangle weights of
-//!   [`crate::export::c_weights`]), `lpvev_moment_step` (step 2),
+//!   [`crate::recipe::codegen::c_weights`]), `lpvev_moment_step` (step 2),
 //!   `lpvev_fade`, `lpvev_yaw_moment` (steps 1–3) and
 //!   `lpvev_yaw_reference`; same operations in the same order as the Rust
 //!   online code.
@@ -40,10 +40,10 @@ use std::fmt::Write as _;
 
 use lpvev_apps::ch7::model::{DesignData, G};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::export::{c_array, c_weights, num, rs_array};
-use crate::simulate_constrained::gains_of;
+use crate::recipe::codegen::{c_array, c_weights, num, rs_array};
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::input_constrained::simulate::gains_of;
 use crate::spec::design::Polytope;
 
 /// The numbers of the export.
@@ -55,7 +55,7 @@ struct Data {
     k_us: f64,
 }
 
-fn data(d: &BookDesignFile) -> Result<Data, CliError> {
+fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     let k = gains_of(d)?;
     if !d.scheduling.map.starts_with("InverseSpeedRectangle") {
         return Err(CliError::Usage(format!(
@@ -93,7 +93,7 @@ fn data(d: &BookDesignFile) -> Result<Data, CliError> {
 }
 
 /// The C header of an input-constrained design.
-pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     let x = data(d)?;
     let k: Vec<&[Vec<f64>]> = x.k.iter().map(Vec::as_slice).collect();
     let mut h = String::new();
@@ -162,7 +162,7 @@ pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
 }
 
 /// The Rust module of an input-constrained design.
-pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let x = data(d)?;
     let k: Vec<&[Vec<f64>]> = x.k.iter().map(Vec::as_slice).collect();
     let mut s = String::new();

@@ -1,10 +1,10 @@
 //! `design.json`: what `lpvev design` writes and `simulate`, `replay`,
 //! `export`, `campaign` and `report` read.  Two layouts share the format
-//! tag and are told apart by `recipe` ([`AnyDesign::read`]):
-//! [`DesignFile`] for the observer and state-feedback recipes (chapter 1
-//! and the chapter-3 `finite_frequency_observer`), [`BookDesignFile`] for
-//! the recipes of chapters 2, 4–7 ([`BOOK_RECIPES`]).  The keys of a
-//! [`DesignFile`]:
+//! tag and are told apart by `recipe` ([`AnyDesign::read`], the recipe's
+//! [`crate::recipe::Layout`]): [`BicycleDesign`] for the observer and
+//! state-feedback recipes of the bicycle model, [`DetailedDesign`] for the
+//! recipes that carry their own data under `details`.  The keys of a
+//! [`BicycleDesign`]:
 //!
 //! | key | meaning |
 //! |---|---|
@@ -30,7 +30,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CliError;
-use crate::spec::design::{DesignSpec, Polytope, Uncertainty};
+use crate::recipe::DesignSpec;
+use crate::spec::design::{Polytope, Uncertainty};
 
 /// The format tag of this version.
 pub const FORMAT: &str = "lpvev-design/1";
@@ -38,7 +39,7 @@ pub const FORMAT: &str = "lpvev-design/1";
 /// The online block a design runs as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum BlockKind {
+pub enum OnlineKind {
     /// Luenberger observer; `gains` are `Lⱼ`.
     Observer,
     /// Static state feedback `u = K(η) z`; `gains` are `Kⱼ`.
@@ -146,16 +147,16 @@ pub struct CertificateJson {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub worst_disk_excess: Option<f64>,
     /// Observer designs: the fastest frozen observer pole and the largest
-    /// sample period of the pole-rate rule ([`crate::sample_rate`]);
+    /// sample period of the pole-rate rule ([`crate::recipe::sample_rate`]);
     /// absent in files of earlier versions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sample_rate: Option<crate::sample_rate::PoleRate>,
+    pub sample_rate: Option<crate::recipe::sample_rate::PoleRate>,
 }
 
 /// The whole design file.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct DesignFile {
+pub struct BicycleDesign {
     /// [`FORMAT`].
     pub format: String,
     /// Software that wrote it.
@@ -165,7 +166,7 @@ pub struct DesignFile {
     /// Theorem text.
     pub theorem: String,
     /// Online block kind.
-    pub kind: BlockKind,
+    pub kind: OnlineKind,
     /// The spec, echoed.
     pub spec: DesignSpec,
     /// Bicycle-model parameters.
@@ -213,7 +214,7 @@ pub const NU: usize = 2;
 /// Outputs of the observer `[r]`.
 pub const NY: usize = 1;
 
-impl DesignFile {
+impl BicycleDesign {
     /// Number of vertices.
     pub fn nv(&self) -> usize {
         self.gains.len()
@@ -221,9 +222,8 @@ impl DesignFile {
 
     /// Parses and checks the text of the design file at `path` (read by
     /// [`AnyDesign::read`]).
-    pub fn from_text(path: &Path, text: &str) -> Result<DesignFile, CliError> {
-        reject_book_recipe(path, text)?;
-        let d: DesignFile = serde_json::from_str(text).map_err(|e| CliError::Parse {
+    pub fn from_text(path: &Path, text: &str) -> Result<BicycleDesign, CliError> {
+        let d: BicycleDesign = serde_json::from_str(text).map_err(|e| CliError::Parse {
             path: path.to_path_buf(),
             message: format!("not a design file: {e}"),
         })?;
@@ -268,8 +268,8 @@ impl DesignFile {
             ));
         }
         let (gr, gc) = match self.kind {
-            BlockKind::Observer => (NX, NY),
-            BlockKind::StateFeedback => (1, NX),
+            OnlineKind::Observer => (NX, NY),
+            OnlineKind::StateFeedback => (1, NX),
         };
         for (j, v) in self.vertices.iter().enumerate() {
             shape(&format!("vertices[{j}].a"), &v.a, NX, NX)?;
@@ -306,30 +306,10 @@ pub fn rows_of(m: &faer::Mat<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// A fixed-size matrix from rows (shapes checked by [`DesignFile::check`]).
-pub fn fixed<const R: usize, const C: usize>(m: &[Vec<f64>]) -> [[f64; C]; R] {
-    core::array::from_fn(|i| {
-        core::array::from_fn(|j| m.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0))
-    })
-}
-
-/// Recipe names of chapters 2, 4–7: their design file is a
-/// [`BookDesignFile`]; `simulate`, `replay` and `export` run the
-/// `sliding_mode_observer` and the `fault_detector`, `simulate` and
-/// `export` the `output_feedback`, `delayed_feedback` and
-/// `input_constrained`; `replay` refuses the controllers by name.
-pub const BOOK_RECIPES: [&str; 5] = [
-    "sliding_mode_observer",
-    "fault_detector",
-    "output_feedback",
-    "delayed_feedback",
-    "input_constrained",
-];
-
-/// The certificate of a chapter 2–7 design as written.
+/// The certificate of a detailed design as written.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct BookCertificateJson {
+pub struct DetailedCertificateJson {
     /// LMI margins and the frozen-parameter verification hold (always true
     /// in a written file).
     pub holds: bool,
@@ -345,10 +325,10 @@ pub struct BookCertificateJson {
     pub grid_summary: String,
 }
 
-/// The scheduling of a chapter 2–7 design.
+/// The scheduling of a detailed design.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct BookSchedulingJson {
+pub struct DetailedSchedulingJson {
     /// The scheduling map (`lpvev_lpv::SchedulingMap`, as text).
     pub map: String,
     /// Lowest speed [m/s].
@@ -357,11 +337,11 @@ pub struct BookSchedulingJson {
     pub v_max_mps: f64,
 }
 
-/// `design.json` of a chapter 2–7 recipe (same `format` tag; told apart by
-/// `recipe` ∈ [`BOOK_RECIPES`]).
+/// `design.json` of a recipe with the [`crate::recipe::Layout::Detailed`]
+/// layout (same `format` tag; told apart by `recipe`).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct BookDesignFile {
+pub struct DetailedDesign {
     /// [`FORMAT`].
     pub format: String,
     /// Software that wrote it.
@@ -373,7 +353,7 @@ pub struct BookDesignFile {
     /// The spec, echoed.
     pub spec: DesignSpec,
     /// Scheduling map and range.
-    pub scheduling: BookSchedulingJson,
+    pub scheduling: DetailedSchedulingJson,
     /// What `gains` holds (e.g. "L̂ⱼ per vertex").
     pub gains_meaning: String,
     /// Gains per vertex (rows).
@@ -385,90 +365,47 @@ pub struct BookDesignFile {
     /// Further numbers of the recipe under stable keys.
     pub details: serde_json::Value,
     /// The certificate.
-    pub certificate: BookCertificateJson,
+    pub certificate: DetailedCertificateJson,
     /// The digest sealed by `lpvev design` ([`crate::integrity`]); absent in
     /// a file written by an earlier lpvev.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub integrity: Option<IntegrityJson>,
 }
 
-/// `Err` naming the recipe when the design file at `text` is of a chapter
-/// 2, 4–7 recipe, which this command does not run.
-pub fn reject_book_recipe(path: &Path, text: &str) -> Result<(), CliError> {
-    let value: serde_json::Value = match serde_json::from_str(text) {
-        Ok(v) => v,
-        Err(_) => return Ok(()),
-    };
-    match value.get("recipe").and_then(|r| r.as_str()) {
-        Some(r) if BOOK_RECIPES.contains(&r) => Err(not_applicable(path, r)),
-        _ => Ok(()),
-    }
-}
-
-/// The error of a command that does not run a design of recipe `recipe`.
-pub fn not_applicable(path: &Path, recipe: &str) -> CliError {
-    let extra = match recipe {
-        "fault_detector" => "; a fault_detector design runs with simulate, replay and export",
-        "sliding_mode_observer" => {
-            "; a sliding_mode_observer design runs with simulate, replay and export"
-        }
-        "output_feedback" => "; an output_feedback design runs with simulate and export",
-        "delayed_feedback" => "; a delayed_feedback design runs with simulate and export",
-        "input_constrained" => "; an input_constrained design runs with simulate and export",
-        _ => "",
-    };
-    CliError::Input {
-        path: path.to_path_buf(),
-        message: format!(
-            "this command does not apply to a {recipe} design: it runs the observer and state_feedback designs (recipes observer, finite_frequency_observer, state_feedback_quadratic, state_feedback_poly_quadratic){extra}"
-        ),
-    }
-}
-
 /// A design file of any recipe.
 #[derive(Clone, Debug)]
 pub enum AnyDesign {
-    /// An observer or state-feedback design (chapters 1 and 3).
-    Block(Box<DesignFile>),
-    /// A chapter 2, 4–7 design.
-    Book(Box<BookDesignFile>),
+    /// An observer or state-feedback design of the bicycle model.
+    Bicycle(Box<BicycleDesign>),
+    /// A design with its recipe's data under `details`.
+    Detailed(Box<DetailedDesign>),
 }
 
 impl AnyDesign {
-    /// Reads and checks a design file of any recipe.
-    pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
-        let text = crate::spec::read_text(path)?;
-        AnyDesign::from_text(path, &text)
-    }
-
-    /// Parses and checks the text of the design file at `path` (any recipe).
-    pub fn from_text(path: &Path, text: &str) -> Result<AnyDesign, CliError> {
-        let recipe = serde_json::from_str::<serde_json::Value>(text)
-            .ok()
-            .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from));
-        match recipe {
-            Some(r) if BOOK_RECIPES.contains(&r.as_str()) => {
-                let d: BookDesignFile =
-                    serde_json::from_str(text).map_err(|e| CliError::Parse {
-                        path: path.to_path_buf(),
-                        message: format!("not a {r} design file: {e}"),
-                    })?;
-                if d.format != FORMAT {
-                    return Err(CliError::Input {
-                        path: path.to_path_buf(),
-                        message: format!(
-                            "field `format` = \"{}\": expected \"{FORMAT}\"",
-                            d.format
-                        ),
-                    });
-                }
-                crate::design_check::book(&d).map_err(|message| CliError::Input {
-                    path: path.to_path_buf(),
-                    message,
-                })?;
-                Ok(AnyDesign::Book(Box::new(d)))
-            }
-            _ => DesignFile::from_text(path, text).map(|d| AnyDesign::Block(Box::new(d))),
+    /// The file as written into a run folder (pretty JSON).
+    pub fn to_json_vec(&self) -> Result<Vec<u8>, serde_json::Error> {
+        match self {
+            AnyDesign::Bicycle(d) => serde_json::to_vec_pretty(d),
+            AnyDesign::Detailed(d) => serde_json::to_vec_pretty(d),
         }
+    }
+}
+
+impl DetailedDesign {
+    /// Parses the text of the detailed design file at `path` of the
+    /// recipe `recipe` and checks its format tag (the recipe data are
+    /// checked by the recipe, [`crate::recipe::Recipe::check_data`]).
+    pub fn from_text(path: &Path, text: &str, recipe: &str) -> Result<DetailedDesign, CliError> {
+        let d: DetailedDesign = serde_json::from_str(text).map_err(|e| CliError::Parse {
+            path: path.to_path_buf(),
+            message: format!("not a {recipe} design file: {e}"),
+        })?;
+        if d.format != FORMAT {
+            return Err(CliError::Input {
+                path: path.to_path_buf(),
+                message: format!("field `format` = \"{}\": expected \"{FORMAT}\"", d.format),
+            });
+        }
+        Ok(d)
     }
 }

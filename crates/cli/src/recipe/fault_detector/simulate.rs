@@ -1,6 +1,6 @@
 //! `lpvev simulate SCENARIO --design design.json -o RUN/ [--threshold J_TH]
 //! [--warmup T]` with a `fault_detector` design: the chapter-4 detector
-//! ([`crate::online_detector`], the `lpvev-rt` blocks) runs at
+//! ([`crate::recipe::fault_detector::online`], the `lpvev-rt` blocks) runs at
 //! [`DETECTOR_STEP`] (rounded to a multiple of the plant step) on the
 //! simulator's measurements — gyro yaw rate, wheel-speed `vx`, and the
 //! driver's road-wheel command through the nominal actuator model — while
@@ -30,10 +30,11 @@ use lpvev_vehicle::log::Trace;
 use lpvev_vehicle::sensors::Measurement;
 use serde_json::{json, Map};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::online_detector::{actuator_of, DetectorSample, OnlineDetector};
-use crate::replay_detector::DetectorArgs;
+use crate::recipe::closed_loop::col;
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::fault_detector::online::{actuator_of, DetectorSample, OnlineDetector};
+use crate::recipe::fault_detector::replay::DetectorArgs;
 use crate::spec::scenario::Scenario;
 
 /// Detector sample period `[s]` (chapter 4: 100 Hz).
@@ -88,27 +89,21 @@ impl Controller for DetectorBlock {
     }
 }
 
-fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
-    trace
-        .column(name)
-        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
-}
-
 /// One simulated run with the detector: metrics, trace and the figure rows
-/// (layout of [`crate::replay_detector::COLUMNS`]).
+/// (layout of [`crate::recipe::fault_detector::replay::COLUMNS`]).
 pub struct DetectorRun {
     /// `metrics.json`.
     pub metrics: Map<String, serde_json::Value>,
     /// The trace with the detector's columns.
     pub trace: Trace,
-    /// Rows for [`crate::replay_detector::figure`].
+    /// Rows for [`crate::recipe::fault_detector::replay::figure`].
     pub rows: Vec<Vec<f64>>,
 }
 
 /// Runs the scenario with the detector of `d`.
 pub fn run_case(
     s: &Scenario,
-    d: &BookDesignFile,
+    d: &DetailedDesign,
     args: DetectorArgs,
 ) -> Result<DetectorRun, CliError> {
     args.validate()?;
@@ -133,7 +128,7 @@ pub fn run_case(
         },
         error: false,
     };
-    let mut sim = crate::simulate::simulation(s)?.with_controller(Box::new(block));
+    let mut sim = crate::recipe::closed_loop::simulation(s)?.with_controller(Box::new(block));
     let summary = sim.run().map_err(sim_err)?;
     let trace = sim.trace().clone();
     let t = col(&trace, "t_s")?;
@@ -161,10 +156,10 @@ pub fn run_case(
     let first_alarm = alarm_times.first().copied();
     let false_alarm = alarm_times.iter().any(|&ta| before(ta));
     let delay = fault.and_then(|tf| alarm_times.iter().find(|&&ta| ta >= tf).map(|ta| ta - tf));
-    let mut m = crate::simulate::vehicle_metrics(&summary, &trace)?;
+    let mut m = crate::recipe::closed_loop::vehicle_metrics(&summary, &trace)?;
     m.insert(
         "rt_errors".into(),
-        json!(crate::simulate::rt_error_count(&trace)?),
+        json!(crate::recipe::closed_loop::rt_error_count(&trace)?),
     );
     m.insert("threshold".into(), json!(args.threshold));
     m.insert("warmup_s".into(), json!(args.warmup));

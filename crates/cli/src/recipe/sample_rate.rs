@@ -27,8 +27,8 @@
 
 use serde::Serialize;
 
-use crate::design_file::{BlockKind, BookDesignFile, DesignFile, NX};
-use crate::online::Weights;
+use crate::recipe::bicycle::online::Weights;
+use crate::recipe::design_file::{BicycleDesign, OnlineKind, NX};
 
 /// Speeds of the grid of [`PoleRate`].
 pub const GRID: usize = 401;
@@ -62,7 +62,9 @@ pub fn fastest_pole(m: &[[f64; 2]; 2]) -> f64 {
     }
 }
 
-fn grid(lo: f64, hi: f64) -> impl Iterator<Item = f64> {
+/// The [`GRID`] speeds of `[lo, hi]` the pole rate is evaluated at (both
+/// ends included).
+pub fn grid(lo: f64, hi: f64) -> impl Iterator<Item = f64> {
     (0..GRID).map(move |k| {
         if k + 1 == GRID {
             hi
@@ -72,7 +74,9 @@ fn grid(lo: f64, hi: f64) -> impl Iterator<Item = f64> {
     })
 }
 
-fn worst(points: impl Iterator<Item = (f64, f64)>) -> Option<PoleRate> {
+/// The fastest of the `(vx, |λ|max)` points (non-finite ones skipped);
+/// `None` when no pole is faster than 0.
+pub fn worst(points: impl Iterator<Item = (f64, f64)>) -> Option<PoleRate> {
     let (v, l) = points
         .filter(|p| p.1.is_finite())
         .fold(None, |best: Option<(f64, f64)>, p| match best {
@@ -88,8 +92,8 @@ fn worst(points: impl Iterator<Item = (f64, f64)>) -> Option<PoleRate> {
 
 /// The pole rate of a chapter-1/3 observer design (`None` for a state
 /// feedback or unusable data).
-pub fn of_block(d: &DesignFile) -> Option<PoleRate> {
-    if d.kind != BlockKind::Observer {
+pub fn of_block(d: &BicycleDesign) -> Option<PoleRate> {
+    if d.kind != OnlineKind::Observer {
         return None;
     }
     let w = Weights::new(&d.scheduling).ok()?;
@@ -105,33 +109,6 @@ pub fn of_block(d: &DesignFile) -> Option<PoleRate> {
         });
         Some((v, fastest_pole(&m)))
     }))
-}
-
-/// The pole rate of a chapter-2 `sliding_mode_observer` design (`None`
-/// for another recipe or unusable data).
-pub fn of_smo(d: &BookDesignFile) -> Option<PoleRate> {
-    let data = crate::online_smo::smo_data(d).ok()?;
-    let w = lpvev_rt::sliding_mode::RectangleWeights::new(data.v_min, data.v_max).ok()?;
-    worst(grid(data.v_min, data.v_max).filter_map(|v| {
-        let alpha = w.weights(v).ok()?;
-        let a = lpvev_rt::blend::blend(&data.a, &alpha);
-        let l = lpvev_rt::blend::slack_gain(&data.f, &data.l_hat, &alpha).ok()?;
-        let m: [[f64; 2]; 2] =
-            core::array::from_fn(|r| core::array::from_fn(|k| a[r][k] - l[r][0] * data.c[0][k]));
-        Some((v, fastest_pole(&m)))
-    }))
-}
-
-/// Records the pole rate of a chapter-2 observer design under
-/// `details.sample_rate` (other recipes unchanged).
-pub fn record_book(d: &mut BookDesignFile) {
-    if d.recipe == "sliding_mode_observer" {
-        if let Some(p) = of_smo(d) {
-            if let (Some(obj), Ok(v)) = (d.details.as_object_mut(), serde_json::to_value(p)) {
-                obj.insert("sample_rate".into(), v);
-            }
-        }
-    }
 }
 
 /// The text `design` prints after the certificate line.

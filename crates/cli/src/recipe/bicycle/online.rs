@@ -17,8 +17,8 @@ use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::weights::{BoxWeights, ChordWeights, InverseSpeedWeights};
 use lpvev_rt::RtError;
 
-use crate::design_file::{fixed, BlockKind, DesignFile, SchedulingJson, NU, NX, NY};
 use crate::error::CliError;
+use crate::recipe::design_file::{BicycleDesign, OnlineKind, SchedulingJson, NU, NX, NY};
 use crate::spec::design::Polytope;
 
 fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
@@ -93,12 +93,12 @@ impl Weights {
 
 /// The continuous-time vertex data (the `Form::Euler` step `h` is not
 /// used by `step_exact`).
-fn observer_data<const NV: usize>(d: &DesignFile, h: f64) -> ObserverData<f64, NX, NU, NY, NV> {
+fn observer_data<const NV: usize>(d: &BicycleDesign, h: f64) -> ObserverData<f64, NX, NU, NY, NV> {
     ObserverData {
-        a: core::array::from_fn(|j| fixed(&d.vertices[j].a)),
-        b: core::array::from_fn(|j| fixed(&d.vertices[j].b)),
-        c: core::array::from_fn(|j| fixed(&d.vertices[j].c)),
-        l: core::array::from_fn(|j| fixed(&d.gains[j])),
+        a: core::array::from_fn(|j| crate::matrix::checked(&d.vertices[j].a)),
+        b: core::array::from_fn(|j| crate::matrix::checked(&d.vertices[j].b)),
+        c: core::array::from_fn(|j| crate::matrix::checked(&d.vertices[j].c)),
+        l: core::array::from_fn(|j| crate::matrix::checked(&d.gains[j])),
         form: Form::Euler { h },
     }
 }
@@ -133,8 +133,8 @@ pub struct OnlineObserver {
 
 impl OnlineObserver {
     /// Errors unless `d` is an observer design.
-    pub fn new(d: &DesignFile) -> Result<Self, CliError> {
-        if d.kind != BlockKind::Observer {
+    pub fn new(d: &BicycleDesign) -> Result<Self, CliError> {
+        if d.kind != OnlineKind::Observer {
             return Err(CliError::Usage(format!(
                 "the design is a {} ({:?}), not an observer",
                 d.recipe, d.kind
@@ -182,7 +182,7 @@ impl OnlineObserver {
 /// A sideslip observer with the estimate `x̂ = [β̂, r̂]` and the measured
 /// yaw rate as output, as `replay` and `simulate` run it: the Luenberger
 /// observers of chapters 1 and 3 ([`OnlineObserver`]) and the chapter-2
-/// sliding-mode observer ([`crate::online_smo::OnlineSmo`]).
+/// sliding-mode observer ([`crate::recipe::sliding_mode_observer::online::OnlineSmo`]).
 pub trait SideslipObserver {
     /// `x̂ = [β̂, r̂]`.
     fn estimate(&self) -> [f64; NX];
@@ -224,7 +224,7 @@ impl SideslipObserver for OnlineObserver {
     }
 }
 
-impl SideslipObserver for crate::online_smo::OnlineSmo {
+impl SideslipObserver for crate::recipe::sliding_mode_observer::online::OnlineSmo {
     fn estimate(&self) -> [f64; NX] {
         self.state()
     }
@@ -235,7 +235,7 @@ impl SideslipObserver for crate::online_smo::OnlineSmo {
     }
     /// `M_z` is the disturbance `ω` of (2.8); a known `M_z` (an applied
     /// yaw moment) enters through `B₂`, see
-    /// [`crate::online_smo::OnlineSmo::step`].
+    /// [`crate::recipe::sliding_mode_observer::online::OnlineSmo::step`].
     fn advance(
         &mut self,
         vx: f64,
@@ -268,14 +268,14 @@ enum AnyFeedback {
     V4(Feedback<f64, 1, NX, 4>),
 }
 
-fn gains<const NV: usize>(d: &DesignFile) -> [[[f64; NX]; 1]; NV] {
-    core::array::from_fn(|j| fixed(&d.gains[j]))
+fn gains<const NV: usize>(d: &BicycleDesign) -> [[[f64; NX]; 1]; NV] {
+    core::array::from_fn(|j| crate::matrix::checked(&d.gains[j]))
 }
 
 impl OnlineFeedback {
     /// Errors unless `d` is a state-feedback design; `limit` bounds |M_z| [N·m].
-    pub fn new(d: &DesignFile, limit: f64) -> Result<Self, CliError> {
-        if d.kind != BlockKind::StateFeedback {
+    pub fn new(d: &BicycleDesign, limit: f64) -> Result<Self, CliError> {
+        if d.kind != OnlineKind::StateFeedback {
             return Err(CliError::Usage(format!(
                 "the design is a {} ({:?}), not a state feedback",
                 d.recipe, d.kind

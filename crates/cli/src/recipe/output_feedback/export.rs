@@ -15,10 +15,10 @@
 
 use std::fmt::Write as _;
 
-use crate::design_file::{rows_of, BookDesignFile};
 use crate::error::CliError;
-use crate::export::{c_array, c_weights, num, rs_array};
-use crate::simulate_output_feedback::controller_of;
+use crate::recipe::codegen::{c_array, c_weights, num, rs_array};
+use crate::recipe::design_file::{rows_of, DetailedDesign};
+use crate::recipe::output_feedback::simulate::controller_of;
 use crate::spec::design::Polytope;
 
 type Mats = Vec<Vec<Vec<f64>>>;
@@ -30,7 +30,7 @@ fn slices(m: &Mats) -> Vec<&[Vec<f64>]> {
 }
 
 /// `[A_k0j…, A_k1j…]` (row-major over `(i, j)`), `B_kj`, `C_kj`, `D_k`.
-fn data(d: &BookDesignFile) -> Result<ControllerRows, CliError> {
+fn data(d: &DetailedDesign) -> Result<ControllerRows, CliError> {
     let k = controller_of(d)?;
     let ak = k.ak.iter().flatten().map(rows_of).collect();
     let bk = k.bk.iter().map(rows_of).collect();
@@ -39,7 +39,7 @@ fn data(d: &BookDesignFile) -> Result<ControllerRows, CliError> {
 }
 
 /// The C header of an output-feedback design.
-pub fn c_header(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     let (ak, bk, ck, dk) = data(d)?;
     let mut h = String::new();
     let _ = write!(
@@ -99,7 +99,7 @@ fn c_inner(m: &[Vec<f64>]) -> String {
 }
 
 /// The Rust module of an output-feedback design.
-pub fn rust_module(d: &BookDesignFile) -> Result<String, CliError> {
+pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let (ak, bk, ck, dk) = data(d)?;
     let strip = |s: String| {
         s.trim_start_matches("[\n    ")

@@ -30,8 +30,9 @@ use lpvev_rt::weights::BoxWeights;
 use lpvev_rt::RtError;
 use serde_json::Value;
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
+use crate::matrix::per_vertex;
+use crate::recipe::design_file::DetailedDesign;
 
 /// One detector output.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,45 +63,6 @@ pub struct OnlineDetector {
     actuator: ActuatorModel,
 }
 
-pub(crate) fn matrix<const R: usize, const C: usize>(
-    v: &Value,
-    field: &str,
-) -> Result<[[f64; C]; R], String> {
-    let bad = || format!("field `{field}`: expected {R}×{C} rows of finite numbers");
-    let rows = v.as_array().ok_or_else(bad)?;
-    if rows.len() != R {
-        return Err(bad());
-    }
-    let mut m = [[0.0; C]; R];
-    for (i, row) in rows.iter().enumerate() {
-        let row = row.as_array().ok_or_else(bad)?;
-        if row.len() != C {
-            return Err(bad());
-        }
-        for (j, x) in row.iter().enumerate() {
-            m[i][j] = x.as_f64().filter(|x| x.is_finite()).ok_or_else(bad)?;
-        }
-    }
-    Ok(m)
-}
-
-pub(crate) fn four<const R: usize, const C: usize>(
-    items: &[Value],
-    field: &str,
-) -> Result<[[[f64; C]; R]; 4], String> {
-    if items.len() != 4 {
-        return Err(format!(
-            "field `{field}`: {} entries, expected 4 (one per vertex)",
-            items.len()
-        ));
-    }
-    let mut out = [[[0.0; C]; R]; 4];
-    for (j, v) in items.iter().enumerate() {
-        out[j] = matrix(v, &format!("{field}[{j}]"))?;
-    }
-    Ok(out)
-}
-
 /// The vertex data of a detector design: `(Āⱼ, B̄ⱼ, G₂ⱼ, L̃ⱼ)`.
 pub type DetectorData = (
     [[[f64; 2]; 2]; 4],
@@ -110,7 +72,7 @@ pub type DetectorData = (
 );
 
 /// Reads `details.vertices[j].a`, `.b`, `details.g2` and `gains` (`L̃ⱼ`).
-pub fn detector_data(d: &BookDesignFile) -> Result<DetectorData, String> {
+pub fn detector_data(d: &DetailedDesign) -> Result<DetectorData, String> {
     let empty = Vec::new();
     let verts = d.details["vertices"].as_array().unwrap_or(&empty);
     let a: Vec<Value> = verts.iter().map(|v| v["a"].clone()).collect();
@@ -122,10 +84,10 @@ pub fn detector_data(d: &BookDesignFile) -> Result<DetectorData, String> {
         .map(|g| serde_json::to_value(g).unwrap_or(Value::Null))
         .collect();
     Ok((
-        four(&a, "details.vertices[].a")?,
-        four(&b, "details.vertices[].b")?,
-        four(g2, "details.g2")?,
-        four(&lt, "gains")?,
+        per_vertex(&a, "details.vertices[].a")?,
+        per_vertex(&b, "details.vertices[].b")?,
+        per_vertex(g2, "details.g2")?,
+        per_vertex(&lt, "gains")?,
     ))
 }
 
@@ -137,7 +99,7 @@ impl OnlineDetector {
     /// From a `fault_detector` design file, the threshold `J_th` (`+∞`:
     /// never alarms), the warm-up in samples and the actuator model.
     pub fn new(
-        d: &BookDesignFile,
+        d: &DetailedDesign,
         threshold: f64,
         warmup_samples: u64,
         actuator: ActuatorModel,
@@ -230,7 +192,7 @@ impl OnlineDetector {
 }
 
 /// The nominal actuator model of a design's vehicle (its steering servo).
-pub fn actuator_of(d: &BookDesignFile) -> Result<ActuatorModel, CliError> {
+pub fn actuator_of(d: &DetailedDesign) -> Result<ActuatorModel, CliError> {
     let p = d
         .spec
         .vehicle
@@ -246,9 +208,9 @@ pub fn actuator_of(d: &BookDesignFile) -> Result<ActuatorModel, CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::design::DesignSpec;
+    use crate::recipe::DesignSpec;
 
-    fn book_design() -> BookDesignFile {
+    fn book_design() -> DetailedDesign {
         let spec: DesignSpec =
             toml::from_str(include_str!("../../../examples/ch4_fault_detector.toml")).unwrap();
         crate::design::book::design(&spec).unwrap()

@@ -1,6 +1,6 @@
 //! `lpvev simulate SCENARIO --design design.json -o RUN/` with a
 //! `sliding_mode_observer` design (Theorem 2.1): the chapter-2 observer
-//! ([`crate::online_smo`], the `lpvev-rt` step) estimates `[β, r]` every
+//! ([`crate::recipe::sliding_mode_observer::online`], the `lpvev-rt` step) estimates `[β, r]` every
 //! plant step from the gyro yaw rate, the encoder steering angle
 //! `δ_sw/i_s` and — as in chapter 2 — the *uncertain* speed measurement
 //! `v̂x = vx (1 + u)` of the simulator's sensors (`vx_factor_mps`), which
@@ -27,11 +27,12 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use lpvev_vehicle::log::Trace;
 use serde_json::{json, Map, Value};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
-use crate::online_smo::OnlineSmo;
-use crate::replay::{book_norms, every_period, NORM_PERIOD};
-use crate::simulate::{base_metrics, observer_metrics, observer_panels, ObserverBlock};
+use crate::recipe::closed_loop::col;
+use crate::recipe::closed_loop::{base_metrics, observer_metrics, observer_panels, ObserverBlock};
+use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::log_replay::{book_norms, every_period, NORM_PERIOD};
+use crate::recipe::sliding_mode_observer::online::OnlineSmo;
 use crate::spec::scenario::Scenario;
 
 /// One simulated run with the observer.
@@ -44,24 +45,18 @@ pub struct SmoRun {
     pub figure: Figure,
 }
 
-fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
-    trace
-        .column(name)
-        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
-}
-
 fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
 
 /// Runs the scenario with the sliding-mode observer of `d`.
-pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<SmoRun, CliError> {
+pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<SmoRun, CliError> {
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let obs = OnlineSmo::new(d)?;
     let eps_y = obs.data().eps_y;
     let mut block = ObserverBlock::new(obs, s.step, s.params.steering_ratio, |y| y.vx_factor);
     block.log_kappa = true;
-    let mut sim = crate::simulate::simulation(s)?.with_controller(Box::new(block));
+    let mut sim = crate::recipe::closed_loop::simulation(s)?.with_controller(Box::new(block));
     let summary = sim.run().map_err(sim_err)?;
     let trace = sim.trace().clone();
     let mut m = base_metrics(&summary, &trace)?;

@@ -31,8 +31,8 @@ use lpvev_lmi::{Expr, Problem, Settings};
 use lpvev_rt::discretise::observer_data;
 use lpvev_rt::observer::ObserverData;
 
-use crate::design_file::{fixed, DesignFile, NU, NX, NY};
 use crate::error::CliError;
+use crate::recipe::design_file::{BicycleDesign, NU, NX, NY};
 use crate::spec::quantity::{positive, Dim, Quantity};
 
 /// The Euler step the observer export assumes without `--sample-period`
@@ -118,9 +118,15 @@ pub fn parse_sample_period(text: &str) -> Result<f64, CliError> {
 /// A period for messages: `10 ms`, `2.5 ms`, `1.5 s`.
 pub fn show_period(t: f64) -> String {
     if t < 1.0 {
-        format!("{} ms", crate::export::num(t * 1e3).trim_end_matches(".0"))
+        format!(
+            "{} ms",
+            crate::recipe::codegen::num(t * 1e3).trim_end_matches(".0")
+        )
     } else {
-        format!("{} s", crate::export::num(t).trim_end_matches(".0"))
+        format!(
+            "{} s",
+            crate::recipe::codegen::num(t).trim_end_matches(".0")
+        )
     }
 }
 
@@ -162,15 +168,15 @@ fn norm2(d: &M2) -> f64 {
 }
 
 /// `Aⱼ − LⱼC` of every vertex (the continuous-time error dynamics).
-pub fn error_dynamics(d: &DesignFile) -> Vec<M2> {
+pub fn error_dynamics(d: &BicycleDesign) -> Vec<M2> {
     d.vertices
         .iter()
         .zip(&d.gains)
         .map(|(v, l)| {
             let (a, c, l) = (
-                fixed::<NX, NX>(&v.a),
-                fixed::<NY, NX>(&v.c),
-                fixed::<NX, NY>(l),
+                crate::matrix::checked::<NX, NX>(&v.a),
+                crate::matrix::checked::<NY, NX>(&v.c),
+                crate::matrix::checked::<NX, NY>(l),
             );
             core::array::from_fn(|i| core::array::from_fn(|k| a[i][k] - l[i][0] * c[0][k]))
         })
@@ -179,7 +185,7 @@ pub fn error_dynamics(d: &DesignFile) -> Vec<M2> {
 
 /// The frozen `Σ ηⱼ Xⱼ` at `GRID_POINTS` speeds of the design's range,
 /// with the weights of `lpvev_lpv`'s scheduling map: `(vx, η)` pairs.
-fn grid(d: &DesignFile) -> Vec<(f64, Vec<f64>)> {
+fn grid(d: &BicycleDesign) -> Vec<(f64, Vec<f64>)> {
     let s = &d.scheduling;
     let map = s.polytope.map(s.v_min_mps, s.v_max_mps);
     (0..GRID_POINTS)
@@ -206,7 +212,7 @@ fn blend2(m: &[M2], eta: &[f64]) -> M2 {
 /// `λ` of `Aⱼ − LⱼC` at the vertices and of `A(η) − L(η)C` on the grid
 /// (`h < −2 Re λ / |λ|²`), in s; 0 when a pole has `Re λ ≥ 0`.  With the
 /// fastest pole `λ` (the one that fixes it).
-pub fn euler_step_max(d: &DesignFile) -> (f64, (f64, f64)) {
+pub fn euler_step_max(d: &BicycleDesign) -> (f64, (f64, f64)) {
     let m = error_dynamics(d);
     let mut mats = m.clone();
     mats.extend(grid(d).iter().map(|(_, eta)| blend2(&m, eta)));
@@ -227,20 +233,20 @@ pub fn euler_step_max(d: &DesignFile) -> (f64, (f64, f64)) {
 }
 
 fn vertex_data<const NV: usize>(
-    d: &DesignFile,
+    d: &BicycleDesign,
     t: f64,
 ) -> Result<ObserverData<f64, NX, NU, NY, NV>, lpvev_rt::RtError> {
-    let a = core::array::from_fn(|j| fixed::<NX, NX>(&d.vertices[j].a));
-    let b = core::array::from_fn(|j| fixed::<NX, NU>(&d.vertices[j].b));
-    let c = core::array::from_fn(|j| fixed::<NY, NX>(&d.vertices[j].c));
-    let l = core::array::from_fn(|j| fixed::<NX, NY>(&d.gains[j]));
+    let a = core::array::from_fn(|j| crate::matrix::checked::<NX, NX>(&d.vertices[j].a));
+    let b = core::array::from_fn(|j| crate::matrix::checked::<NX, NU>(&d.vertices[j].b));
+    let c = core::array::from_fn(|j| crate::matrix::checked::<NY, NX>(&d.vertices[j].c));
+    let l = core::array::from_fn(|j| crate::matrix::checked::<NX, NY>(&d.gains[j]));
     observer_data(&a, &b, &c, &l, t)
 }
 
 type Vertices = (Vec<M2>, Vec<[[f64; NU]; NX]>, Vec<[[f64; NY]; NX]>);
 
 /// The per-vertex ZOH data of the runtime at the period `t`.
-fn discretise(d: &DesignFile, t: f64) -> Result<Vertices, String> {
+fn discretise(d: &BicycleDesign, t: f64) -> Result<Vertices, String> {
     fn take<const NV: usize>(o: ObserverData<f64, NX, NU, NY, NV>) -> Vertices {
         (o.a.to_vec(), o.b.to_vec(), o.l.to_vec())
     }
@@ -317,9 +323,9 @@ fn certify(m: &[M2]) -> Result<(M2, f64, f64), String> {
 }
 
 /// Discretises and certifies at `t`; `Err(reason)` when it cannot run.
-fn at_period(d: &DesignFile, t: f64, max_blend_error: f64) -> Result<ObserverAtPeriod, String> {
+fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<ObserverAtPeriod, String> {
     let (ad, bd, ld) = discretise(d, t)?;
-    let c = fixed::<NY, NX>(&d.vertices[0].c);
+    let c = crate::matrix::checked::<NY, NX>(&d.vertices[0].c);
     let m: Vec<M2> = ad
         .iter()
         .zip(&ld)
@@ -357,7 +363,12 @@ fn at_period(d: &DesignFile, t: f64, max_blend_error: f64) -> Result<ObserverAtP
         .vertices
         .iter()
         .zip(&d.gains)
-        .map(|(v, l)| inputs(&fixed::<NX, NU>(&v.b), &fixed::<NX, NY>(l)))
+        .map(|(v, l)| {
+            inputs(
+                &crate::matrix::checked::<NX, NU>(&v.b),
+                &crate::matrix::checked::<NX, NY>(l),
+            )
+        })
         .collect();
     let gamma: Vec<_> = bd.iter().zip(&ld).map(|(b, l)| inputs(b, l)).collect();
     let mut blend_error: f64 = 0.0;
@@ -443,7 +454,7 @@ fn at_period(d: &DesignFile, t: f64, max_blend_error: f64) -> Result<ObserverAtP
 /// run at `t` is refused (exit 2) naming the file, the reason and, when
 /// one of `t/2, t/4, …` certifies, that period.
 pub fn observer_at_period(
-    d: &DesignFile,
+    d: &BicycleDesign,
     path: &std::path::Path,
     t: f64,
     max_blend_error: f64,
@@ -481,12 +492,12 @@ pub struct ExportStep {
 /// The step of a chapter-1/3 design file (observer or state feedback) at
 /// `period` (`--sample-period`) or, without it, the explicit-Euler step.
 pub fn block_step(
-    d: &DesignFile,
+    d: &BicycleDesign,
     path: &std::path::Path,
     period: Option<f64>,
     max_blend_error: f64,
 ) -> Result<ExportStep, CliError> {
-    if d.kind != crate::design_file::BlockKind::Observer {
+    if d.kind != crate::recipe::design_file::OnlineKind::Observer {
         return Ok(ExportStep {
             json: serde_json::json!({ "form": "static", "sample_period_s": period }),
             summary: "static state feedback M_z = sat(K(eta) z): nothing integrates, it runs at any sample period".into(),
@@ -551,75 +562,6 @@ pub fn block_step(
             })
         }
     }
-}
-
-/// Whether `--sample-period` applies to a chapter-2, 4–7 design; refuses
-/// (exit 2, naming the file and the reason) where it cannot.
-pub fn book_step(
-    d: &crate::design_file::BookDesignFile,
-    path: &std::path::Path,
-    period: Option<f64>,
-) -> Result<ExportStep, CliError> {
-    let refuse = |why: String| CliError::Input {
-        path: path.to_path_buf(),
-        message: format!(
-            "--sample-period does not apply to a {} design: {why}; nothing written",
-            d.recipe
-        ),
-    };
-    let ok = |form: &str, summary: String| ExportStep {
-        json: serde_json::json!({ "form": form, "sample_period_s": period }),
-        summary,
-        warnings: Vec::new(),
-        observer: None,
-    };
-    Ok(match (d.recipe.as_str(), period) {
-        ("sliding_mode_observer", Some(_)) => return Err(refuse(
-            "its step lpvev_smo_step integrates the switching injection with a linearly implicit step of \
-             length h, which has no exact discretisation at a long period; export without \
-             --sample-period and call lpvev_smo_step with h <= 1 ms (several substeps per ECU task)"
-                .into(),
-        )),
-        ("sliding_mode_observer", None) => ok(
-            "linearly_implicit",
-            "sliding-mode observer step: linearly implicit, lpvev_smo_step(…, h, …) with the caller's h (lpvev simulate and replay use 1 ms)".into(),
-        ),
-        ("fault_detector", Some(_)) => return Err(refuse(
-            "its export writes the vertex data and the gain L(eta) = G2(eta)^-1 Lt(eta) but no state step \
-             (the gain is rational in eta, so there is no per-vertex observer to discretise); discretise the \
-             frozen detector at every sample on the target (exact ZOH: lpvev_rt::output_feedback::zoh) and \
-             export without --sample-period"
-                .into(),
-        )),
-        ("fault_detector", None) => ok(
-            "none",
-            "fault detector: constants and gain only, the state propagation (exact ZOH at the ECU's period) is left to the target".into(),
-        ),
-        ("output_feedback", _) => ok(
-            "zoh_frozen",
-            "dynamic output feedback: runs at its own period, lpvev_rt::output_feedback discretises the frozen controller exactly (ZOH) at every step (Rust: controller(period))".into(),
-        ),
-        ("delayed_feedback", Some(t)) if t > lpvev_apps::ch6::scenario::SAMPLE_PERIOD => {
-            return Err(refuse(format!(
-                "its delay margin tau_max was verified with the state sampled every {}; a sample period of {} \
-                 holds the input longer, a delay the certificate does not cover; run the gain at {} or faster",
-                show_period(lpvev_apps::ch6::scenario::SAMPLE_PERIOD),
-                show_period(t),
-                show_period(lpvev_apps::ch6::scenario::SAMPLE_PERIOD)
-            )))
-        }
-        ("delayed_feedback", _) => ok(
-            "static",
-            format!(
-                "static gain delta_f = sat(K x): nothing integrates; sampled every {} or faster, as the delay margin was verified",
-                show_period(lpvev_apps::ch6::scenario::SAMPLE_PERIOD)
-            ),
-        ),
-        (_, _) => ok(
-            "static",
-            "static yaw-moment law: nothing integrates, it runs at any sample period".into(),
-        ),
-    })
 }
 
 #[cfg(test)]

@@ -67,8 +67,9 @@ use lpvev_vehicle::manoeuvre::Steering;
 use lpvev_vehicle::sensors::Measurement;
 use serde_json::{json, Map, Value};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
+use crate::recipe::closed_loop::{col, max_abs};
+use crate::recipe::design_file::DetailedDesign;
 use crate::spec::scenario::Scenario;
 
 /// `δ_f = sat(K x)` on the received state (`lpvev-rt`).
@@ -112,7 +113,7 @@ impl Controller for PathFeedback {
 }
 
 /// The gain `K` (1 × 4) of a `delayed_feedback` design file.
-pub fn gain_of(d: &BookDesignFile) -> Result<[f64; 4], CliError> {
+pub fn gain_of(d: &DetailedDesign) -> Result<[f64; 4], CliError> {
     let bad = || CliError::Usage("field `gains[0]`: expected one row of 4 finite numbers".into());
     let row = match d.gains.first().map(Vec::as_slice) {
         Some([row]) if row.len() == 4 => row,
@@ -122,16 +123,6 @@ pub fn gain_of(d: &BookDesignFile) -> Result<[f64; 4], CliError> {
         return Err(bad());
     }
     Ok([row[0], row[1], row[2], row[3]])
-}
-
-fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
-    trace
-        .column(name)
-        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
-}
-
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
 }
 
 /// A simulated run: its trace and where it diverged.
@@ -148,7 +139,7 @@ fn run_one(s: &Scenario, k: Option<[f64; 4]>, networked: bool) -> Result<RunTrac
     if !networked {
         sc.channel = None;
     }
-    let mut sim = crate::simulate::simulation(&sc)?;
+    let mut sim = crate::recipe::closed_loop::simulation(&sc)?;
     if let Some(k) = k {
         let dmax = s.params.steering.delta_max;
         let feedback = Feedback::new([[k]], [-dmax], [dmax])
@@ -257,7 +248,7 @@ pub struct DelayedRun {
 
 /// Runs the scenario with the controller of `d` over the channel, at
 /// τ = 0, and without it.
-pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<DelayedRun, CliError> {
+pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<DelayedRun, CliError> {
     if !matches!(s.manoeuvre.steering, Steering::FollowPath(_)) {
         return Err(CliError::Usage(format!(
             "field `manoeuvre.kind`: a delayed_feedback design follows a path, but the manoeuvre `{}` steers open loop (use kind = \"path\", \"single_lane_change_path\" or \"iso_double_lane_change\")",

@@ -31,30 +31,13 @@ use lpvev_lpv::SchedulingMap;
 use lpvev_vehicle::log::Trace;
 use serde_json::{json, Map, Value};
 
-use crate::design_file::BookDesignFile;
 use crate::error::CliError;
+use crate::recipe::closed_loop::col;
+use crate::recipe::design_file::DetailedDesign;
 use crate::spec::scenario::Scenario;
 
 fn mat(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Mat<f64>, CliError> {
-    let bad = || {
-        CliError::Usage(format!(
-            "field `{field}`: expected {rows}×{cols} rows of finite numbers"
-        ))
-    };
-    let r = v.as_array().ok_or_else(bad)?;
-    if r.len() != rows
-        || r.iter()
-            .any(|x| x.as_array().is_none_or(|c| c.len() != cols))
-    {
-        return Err(bad());
-    }
-    let mut m = Mat::zeros(rows, cols);
-    for i in 0..rows {
-        for j in 0..cols {
-            m[(i, j)] = r[i][j].as_f64().filter(|x| x.is_finite()).ok_or_else(bad)?;
-        }
-    }
-    Ok(m)
+    crate::matrix::dynamic(v, field, rows, cols).map_err(CliError::Usage)
 }
 
 fn list(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Vec<Mat<f64>>, CliError> {
@@ -71,7 +54,7 @@ fn list(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Vec<Mat<f64>
 
 /// The controller (5.25) of an `output_feedback` design file
 /// (`details.ak`, `bk`, `ck`, `dk`; order 2, single input and output).
-pub fn controller_of(d: &BookDesignFile) -> Result<DynamicController, CliError> {
+pub fn controller_of(d: &DetailedDesign) -> Result<DynamicController, CliError> {
     let x = &d.details;
     let ak = x["ak"]
         .as_array()
@@ -91,12 +74,6 @@ pub fn controller_of(d: &BookDesignFile) -> Result<DynamicController, CliError> 
             v_max: d.scheduling.v_max_mps,
         },
     })
-}
-
-fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, CliError> {
-    trace
-        .column(name)
-        .ok_or_else(|| CliError::Simulation(format!("trace has no column `{name}`")))
 }
 
 /// One run: metrics, the controlled trace and the figure.
@@ -123,7 +100,7 @@ fn yaw_error(s: &Scenario, trace: &Trace) -> Result<Vec<f64>, CliError> {
 }
 
 /// Runs the scenario with the controller of `d` and without it.
-pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<FeedbackRun, CliError> {
+pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<FeedbackRun, CliError> {
     let k = controller_of(d)?;
     let block = YawController::in_range(
         &k,
@@ -133,10 +110,10 @@ pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<FeedbackRun, CliErro
     )
     .map_err(|e| CliError::Runtime(e.to_string()))?;
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
-    let mut sim = crate::simulate::simulation(s)?.with_controller(Box::new(block));
+    let mut sim = crate::recipe::closed_loop::simulation(s)?.with_controller(Box::new(block));
     let summary = sim.run().map_err(sim_err)?;
     let trace = sim.trace().clone();
-    let mut base = crate::simulate::simulation(s)?;
+    let mut base = crate::recipe::closed_loop::simulation(s)?;
     base.run().map_err(sim_err)?;
     let bt = base.trace().clone();
     let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -144,7 +121,7 @@ pub fn run_case(s: &Scenario, d: &BookDesignFile) -> Result<FeedbackRun, CliErro
     let err = yaw_error(s, &trace)?;
     let err_base = yaw_error(s, &bt)?;
     let dm1 = col(&trace, "dm1_cmd_nm")?;
-    let mut m = crate::simulate::vehicle_metrics(&summary, &trace)?;
+    let mut m = crate::recipe::closed_loop::vehicle_metrics(&summary, &trace)?;
     m.insert("yaw_error_rms_radps".into(), json!(rms(&err)));
     m.insert(
         "uncontrolled_yaw_error_rms_radps".into(),

@@ -1,0 +1,667 @@
+//! What the recipes of the bicycle-model layout share
+//! ([`crate::recipe::Layout::Bicycle`]: `observer`,
+//! `finite_frequency_observer`, `state_feedback_quadratic`,
+//! `state_feedback_poly_quadratic`): the model context of a spec, the
+//! design file assembled from a recipe's [`Parts`], the `[uncertainty]`
+//! robustness check, and the online block's `simulate`, `replay` and
+//! `export` (the block kind decides: an observer or a state feedback).
+//!
+//! | recipe (`[recipe] kind`) | theorem | plant |
+//! |---|---|---|
+//! | `observer` | Thm 1.5 / Cor 1.1 | `BicycleParams::observer_polytope`: `y = r`, `w = δ` |
+//! | `state_feedback_quadratic` | Thm 1.3 | `BicycleParams::state_feedback_polytope`: `u = M_z`, `w = δ`, `z = [β, r, ρ_u M_z]` |
+//! | `state_feedback_poly_quadratic` | Thm 1.4 | the same with `|v̇x| ≤ rate_max` |
+
+use std::path::Path;
+
+pub mod online;
+pub mod period;
+
+use faer::Mat;
+use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::synthesis::{Design, DesignOptions};
+use lpvev_lpv::{LpvError, PolytopicSystem, SchedulingMap, StateSpace};
+
+use super::DesignSpec;
+use super::{Exported, Recipe, ReplayInput, Replayed, Simulated, SimulationLimits};
+use crate::error::CliError;
+use crate::recipe::bicycle::online::{OnlineObserver, SideslipObserver};
+use crate::recipe::closed_loop::{run_case, LoopObserver};
+use crate::recipe::design_file::{
+    rows_of, AnyDesign, BicycleDesign, CertificateJson, OnlineKind, RobustnessJson, SchedulingJson,
+    VehicleJson, VertexJson, FORMAT,
+};
+use crate::recipe::log_replay::{replay_with, Limits, Replay};
+use crate::recipe::sample_rate::RangeMode;
+use crate::spec::columns::Columns;
+use crate::spec::design::{Scheduling, Uncertainty};
+use crate::spec::scenario::Scenario;
+use crate::spec::vehicle::bicycle_of;
+use lpvev_vehicle::VehicleParams;
+
+/// Grid speeds of the robustness check.
+pub const ROBUST_GRID: usize = 41;
+
+/// The error of a failed synthesis or model step.
+pub fn failed(e: LpvError) -> CliError {
+    CliError::DesignFailed(e.to_string())
+}
+
+/// The resolved sections of a bicycle-model spec.
+pub struct Context {
+    /// The vehicle preset.
+    pub params: VehicleParams,
+    /// Its bicycle model.
+    pub bicycle: BicycleParams,
+    /// The scheduling map and `|v̇x|` bound.
+    pub sched: Scheduling,
+    /// The `[uncertainty]` deviations.
+    pub uncertainty: Uncertainty,
+    /// The `[options]`.
+    pub options: DesignOptions,
+}
+
+impl Context {
+    /// Resolves the spec's sections (validated before).
+    pub fn of(spec: &DesignSpec) -> Result<Context, CliError> {
+        let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
+        let params = spec.vehicle.resolve().map_err(bad)?;
+        Ok(Context {
+            bicycle: bicycle_of(&params),
+            params,
+            sched: spec.scheduling.resolve().map_err(bad)?,
+            uncertainty: spec.uncertainty.resolve().map_err(bad)?,
+            options: spec.options.resolve().map_err(bad)?,
+        })
+    }
+}
+
+/// What a bicycle-model recipe's synthesis produced.
+pub struct Parts {
+    /// The online block kind.
+    pub kind: OnlineKind,
+    /// The polytopic plant designed for.
+    pub plant: PolytopicSystem,
+    /// The certified design.
+    pub design: Design,
+    /// The online model per vertex.
+    pub online: Vec<VertexJson>,
+    /// The performance weight `H_z` of an observer (`I` for a feedback).
+    pub hz: Mat<f64>,
+    /// Whether the steering angle is a known input of the observer.
+    pub steering_known: bool,
+    /// `ρ_u` of a state feedback (0 for an observer).
+    pub input_weight: f64,
+}
+
+/// The parts of a state-feedback design with input weight `w`.
+pub fn feedback_parts(plant: PolytopicSystem, design: Design, w: f64) -> Parts {
+    Parts {
+        kind: OnlineKind::StateFeedback,
+        online: feedback_vertices(&plant),
+        plant,
+        design,
+        hz: Mat::identity(2, 2),
+        steering_known: true,
+        input_weight: w,
+    }
+}
+
+/// The online model of a state feedback: `A`, `B = [B₁ E]`, `C = I`-rows
+/// (kept for the exported header; the feedback step uses only the gains).
+fn feedback_vertices(plant: &PolytopicSystem) -> Vec<VertexJson> {
+    plant
+        .vertices()
+        .iter()
+        .map(|v| VertexJson {
+            a: rows_of(&v.a),
+            b: (0..2).map(|i| vec![v.b[(i, 0)], v.e[(i, 0)]]).collect(),
+            c: vec![vec![0.0, 1.0]],
+        })
+        .collect()
+}
+
+/// Checks the certificate and the robustness of `p` and writes the design
+/// file of the recipe `recipe` (`spec` echoed).
+pub fn assemble(
+    recipe: &dyn Recipe,
+    spec: &DesignSpec,
+    ctx: &Context,
+    p: Parts,
+) -> Result<BicycleDesign, CliError> {
+    let design = &p.design;
+    // The recipes return Err unless the certificate holds; re-check what is written.
+    let holds = design.lmi_margin() > 0.0 && design.lmi.holds() && design.grid.holds();
+    if !holds {
+        return Err(CliError::DesignFailed(format!(
+            "{}: certificate does not hold",
+            design.recipe
+        )));
+    }
+    let robustness = if ctx.uncertainty.is_some() {
+        let r = robustness(&ctx.bicycle, &p, &ctx.uncertainty)?;
+        if !r.holds {
+            return Err(CliError::DesignFailed(format!(
+                "robustness check of [uncertainty] failed: a frozen system is unstable (spectral abscissa {:e})",
+                r.worst_spectral_abscissa
+            )));
+        }
+        Some(r)
+    } else {
+        None
+    };
+    let (v_min, v_max) = ctx.sched.map.speed_range().unwrap_or((0.0, 0.0));
+    let (states, inputs, outputs) = signal_names(p.kind);
+    let b = &ctx.bicycle;
+    let mut f = BicycleDesign {
+        format: FORMAT.into(),
+        software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+        recipe: recipe.name().into(),
+        theorem: design.recipe.into(),
+        kind: p.kind,
+        spec: spec.clone(),
+        vehicle: VehicleJson {
+            preset: ctx.params.name.clone(),
+            m: b.m,
+            iz: b.iz,
+            lf: b.lf,
+            lr: b.lr,
+            cf: b.cf,
+            cr: b.cr,
+        },
+        scheduling: SchedulingJson {
+            polytope: spec.scheduling.polytope,
+            v_min_mps: v_min,
+            v_max_mps: v_max,
+            rate_max_mps2: ctx.sched.rate_max,
+        },
+        states,
+        inputs,
+        outputs,
+        vertices: p.online,
+        gains: design.gains.iter().map(rows_of).collect(),
+        gamma: design.gamma,
+        certificate: CertificateJson {
+            holds,
+            lmi_margin: design.lmi_margin(),
+            lmi_constraints: design.lmi.entries.len(),
+            solver_status: design.lmi.status.as_str().to_string(),
+            solver_iterations: design.lmi.info.iterations,
+            grid_points: design.grid.points.len(),
+            grid_worst_hinf: design.grid.worst_hinf,
+            grid_worst_spectral_abscissa: design.grid.worst_abscissa,
+            tau: design.tau,
+            relaxation: format!("{:?}", design.relaxation),
+            robustness,
+            band_radps: None,
+            disk: None,
+            worst_disk_excess: None,
+            sample_rate: None,
+        },
+        integrity: None,
+    };
+    f.certificate.sample_rate = crate::recipe::sample_rate::of_block(&f);
+    Ok(f)
+}
+
+/// The signal names of the online block: states, inputs, outputs.
+pub fn signal_names(kind: OnlineKind) -> (Vec<String>, Vec<String>, Vec<String>) {
+    match kind {
+        OnlineKind::Observer => (
+            vec!["beta_hat_rad".into(), "r_hat_radps".into()],
+            vec!["mz_nm".into(), "delta_rad".into()],
+            vec!["r_meas_radps".into()],
+        ),
+        OnlineKind::StateFeedback => (
+            vec!["beta_rad".into(), "r_radps".into()],
+            vec!["mz_nm".into(), "delta_rad".into()],
+            vec!["beta_rad".into(), "r_radps".into()],
+        ),
+    }
+}
+
+/// Frozen-parameter robustness check at every corner of the deviation box
+/// and every grid speed (module doc of `spec::design::UncertaintySpec`).
+///
+/// With `A_p, B_p, E_p` the perturbed plant at `vx` and `A_n, E_n` the
+/// nominal polytopic model at `η(vx)`:
+/// * state feedback: `ẋ = (A_p + B_p K(η)) x + E_p δ`, `z = (C + D K) x`;
+/// * observer (plant + nominal observer, `e = x − x̂`):
+///   `d/dt [x; e] = [A_p 0; A_p − A_n  A_n − L C] [x; e] + [E_p; E_p − E_n] δ`
+///   (`E_n` dropped when the steering is unknown), `z = H_z e`.
+pub fn robustness(
+    nominal: &BicycleParams,
+    parts: &Parts,
+    u: &Uncertainty,
+) -> Result<RobustnessJson, CliError> {
+    let Parts {
+        plant,
+        design,
+        kind,
+        hz,
+        steering_known,
+        input_weight: weight,
+        ..
+    } = parts;
+    let (kind, steering_known, weight) = (*kind, *steering_known, *weight);
+    let corners = |d: f64| {
+        if d > 0.0 {
+            vec![1.0 - d, 1.0 + d]
+        } else {
+            vec![1.0]
+        }
+    };
+    let map: &SchedulingMap = plant.map();
+    let mut worst_a = f64::NEG_INFINITY;
+    let mut worst_h: f64 = 0.0;
+    let mut points = 0;
+    for &cs in &corners(u.cornering_stiffness) {
+        for &ms in &corners(u.mass) {
+            let p = BicycleParams {
+                cf: nominal.cf * cs,
+                cr: nominal.cr * cs,
+                m: nominal.m * ms,
+                iz: nominal.iz * ms,
+                ..*nominal
+            };
+            for theta in map.grid(ROBUST_GRID) {
+                let vx = theta[0];
+                let eta = map.weights(&theta).map_err(failed)?;
+                let n = plant.at_weights(&eta).map_err(failed)?;
+                let pm = p.matrices_at_speed(vx).map_err(failed)?;
+                let gain = design.gain(&theta).map_err(failed)?;
+                let sys = match kind {
+                    OnlineKind::StateFeedback => {
+                        let c = Mat::from_fn(3, 2, |i, j| if i == j { 1.0 } else { 0.0 });
+                        let d = Mat::from_fn(3, 1, |i, _| if i == 2 { weight } else { 0.0 });
+                        StateSpace::new(
+                            &pm.a + &pm.b1 * &gain,
+                            pm.b2.clone(),
+                            &c + &d * &gain,
+                            Mat::zeros(3, 1),
+                        )
+                    }
+                    OnlineKind::Observer => {
+                        let ae = &n.a - &gain * &n.c;
+                        let a = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
+                            (true, true) => pm.a[(i, j)],
+                            (true, false) => 0.0,
+                            (false, true) => pm.a[(i - 2, j)] - n.a[(i - 2, j)],
+                            (false, false) => ae[(i - 2, j - 2)],
+                        });
+                        let b = Mat::from_fn(4, 1, |i, _| {
+                            if i < 2 {
+                                pm.b2[(i, 0)]
+                            } else if steering_known {
+                                pm.b2[(i - 2, 0)] - n.e[(i - 2, 0)]
+                            } else {
+                                pm.b2[(i - 2, 0)]
+                            }
+                        });
+                        let c =
+                            Mat::from_fn(
+                                hz.nrows(),
+                                4,
+                                |i, j| if j < 2 { 0.0 } else { hz[(i, j - 2)] },
+                            );
+                        StateSpace::new(a, b, c, Mat::zeros(hz.nrows(), 1))
+                    }
+                }
+                .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+                let abscissa = sys
+                    .spectral_abscissa()
+                    .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+                worst_a = worst_a.max(abscissa);
+                if abscissa < 0.0 {
+                    let h = sys
+                        .hinf_norm()
+                        .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+                    worst_h = worst_h.max(h);
+                } else {
+                    worst_h = f64::INFINITY;
+                }
+                points += 1;
+            }
+        }
+    }
+    Ok(RobustnessJson {
+        uncertainty: *u,
+        points,
+        worst_spectral_abscissa: worst_a,
+        worst_hinf: worst_h,
+        holds: worst_a < 0.0,
+    })
+}
+
+/// The bicycle design of `any` (an error naming the file otherwise).
+pub fn bicycle<'a>(
+    recipe: &dyn Recipe,
+    any: &'a AnyDesign,
+    design: &Path,
+) -> Result<&'a BicycleDesign, CliError> {
+    match any {
+        AnyDesign::Bicycle(d) => Ok(d),
+        AnyDesign::Detailed(_) => Err(recipe.not_applicable(design)),
+    }
+}
+
+/// Simulates the block of a bicycle design (an observer, or a state
+/// feedback made observer-based by `observer`).
+pub fn simulate(
+    recipe: &dyn Recipe,
+    s: &Scenario,
+    any: &AnyDesign,
+    observer: Option<&AnyDesign>,
+    design: &Path,
+) -> Result<Simulated, CliError> {
+    let d = bicycle(recipe, any, design)?;
+    let make = observer.map(|o| move || o.recipe().loop_observer(o, design));
+    let source = make
+        .as_ref()
+        .map(|f| f as &dyn Fn() -> Result<LoopObserver, CliError>);
+    let c = run_case(s, d, source)?;
+    let fig = crate::recipe::closed_loop::figure(d, &c)?;
+    Ok(Simulated {
+        trace: c.trace,
+        metrics: c.metrics,
+        figure: ("traces", fig),
+        extra: Vec::new(),
+    })
+}
+
+/// The scheduling of a simulated bicycle design: its own observer, or
+/// the bicycle observer of an observer-based feedback (on the common
+/// range); none with an observer of another layout.
+pub fn simulation_limits(
+    any: &AnyDesign,
+    observer: Option<&AnyDesign>,
+) -> Option<SimulationLimits> {
+    let AnyDesign::Bicycle(d) = any else {
+        return None;
+    };
+    let s = &d.scheduling;
+    match observer {
+        None => Some(SimulationLimits {
+            speed_column: "vx_wheel_mps",
+            range: (s.v_min_mps, s.v_max_mps),
+            pole_rate: crate::recipe::sample_rate::of_block(d),
+            errors: d.kind == OnlineKind::Observer,
+        }),
+        Some(AnyDesign::Bicycle(o)) => Some(SimulationLimits {
+            speed_column: "vx_wheel_mps",
+            range: (
+                s.v_min_mps.max(o.scheduling.v_min_mps),
+                s.v_max_mps.min(o.scheduling.v_max_mps),
+            ),
+            pole_rate: crate::recipe::sample_rate::of_block(o),
+            errors: false,
+        }),
+        Some(AnyDesign::Detailed(_)) => None,
+    }
+}
+
+/// The observer of an observer-based feedback from a bicycle design,
+/// scheduled by the wheel-speed `vx`.
+pub fn loop_observer(
+    recipe: &dyn Recipe,
+    any: &AnyDesign,
+    design: &Path,
+) -> Result<LoopObserver, CliError> {
+    let o = OnlineObserver::new(bicycle(recipe, any, design)?)?;
+    Ok((
+        Box::new(o) as Box<dyn SideslipObserver>,
+        |y: &lpvev_vehicle::sensors::Measurement| y.vx_wheel,
+    ))
+}
+
+/// Whether the observer of `d` uses the steering angle (its recipe's
+/// [`Recipe::replay_needs_steering`] of the spec it was designed from).
+pub fn uses_steering(d: &BicycleDesign) -> bool {
+    d.spec.recipe.recipe().replay_needs_steering(&d.spec.recipe)
+}
+
+/// Replays `text` (the log read from `log`) with the map `cols` through
+/// the observer of `d`.
+pub fn replay(
+    log: &Path,
+    text: &str,
+    cols: &Columns,
+    d: &BicycleDesign,
+    mode: RangeMode,
+) -> Result<Replay, CliError> {
+    let mut obs = OnlineObserver::new(d)?;
+    let limits = Limits {
+        range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
+        pole_rate: crate::recipe::sample_rate::of_block(d),
+        mode,
+    };
+    replay_with(log, text, cols, &mut obs, uses_steering(d), false, limits)
+}
+
+/// `replay` of a bicycle design.
+pub fn replay_design(
+    recipe: &dyn Recipe,
+    input: &ReplayInput,
+    any: &AnyDesign,
+) -> Result<Replayed, CliError> {
+    let d = bicycle(recipe, any, input.design)?;
+    let rp = replay(input.log, input.text, input.cols, d, input.mode)?;
+    let fig = crate::recipe::log_replay::figure(&d.theorem, &rp, None);
+    Ok(Replayed {
+        replay: rp,
+        figure: ("traces", fig),
+    })
+}
+
+/// `export` of a bicycle design: the step at the sample period, the
+/// header and the module ([`crate::recipe::codegen`]).
+pub fn export(
+    recipe: &dyn Recipe,
+    any: &AnyDesign,
+    design: &Path,
+    period: Option<f64>,
+    max_blend_error: f64,
+) -> Result<Exported, CliError> {
+    let d = bicycle(recipe, any, design)?;
+    let step = period::block_step(d, design, period, max_blend_error)?;
+    let o = step.observer.as_ref();
+    Ok(Exported {
+        header: crate::recipe::codegen::c_header(d, o),
+        module: crate::recipe::codegen::rust_module(d, o),
+        step,
+    })
+}
+
+/// The campaign metric of a bicycle design: by its online block.
+pub fn campaign_metric(any: &AnyDesign) -> &'static str {
+    match any {
+        AnyDesign::Bicycle(d) if d.kind == OnlineKind::StateFeedback => "max_abs_beta_rad",
+        _ => "beta_error_rms_rad",
+    }
+}
+
+/// The methods of [`Recipe`] every bicycle-layout recipe shares (its
+/// `impl Recipe` adds `name`, `design` and, when it differs, `validate`
+/// and `replay_needs_steering`).
+macro_rules! bicycle_methods {
+    () => {
+        fn layout(&self) -> $crate::recipe::Layout {
+            $crate::recipe::Layout::Bicycle
+        }
+
+        fn simulate(
+            &self,
+            s: &$crate::spec::scenario::Scenario,
+            any: &$crate::recipe::design_file::AnyDesign,
+            observer: Option<&$crate::recipe::design_file::AnyDesign>,
+            _options: &$crate::recipe::RecipeOptions,
+            design: &std::path::Path,
+        ) -> Result<$crate::recipe::Simulated, $crate::error::CliError> {
+            $crate::recipe::bicycle::simulate(self, s, any, observer, design)
+        }
+
+        fn simulation_limits(
+            &self,
+            any: &$crate::recipe::design_file::AnyDesign,
+            observer: Option<&$crate::recipe::design_file::AnyDesign>,
+        ) -> Option<$crate::recipe::SimulationLimits> {
+            $crate::recipe::bicycle::simulation_limits(any, observer)
+        }
+
+        fn loop_observer(
+            &self,
+            any: &$crate::recipe::design_file::AnyDesign,
+            design: &std::path::Path,
+        ) -> Result<$crate::recipe::closed_loop::LoopObserver, $crate::error::CliError> {
+            $crate::recipe::bicycle::loop_observer(self, any, design)
+        }
+
+        fn replay(
+            &self,
+            input: &$crate::recipe::ReplayInput,
+            any: &$crate::recipe::design_file::AnyDesign,
+            _options: &$crate::recipe::RecipeOptions,
+        ) -> Result<$crate::recipe::Replayed, $crate::error::CliError> {
+            $crate::recipe::bicycle::replay_design(self, input, any)
+        }
+
+        fn export(
+            &self,
+            any: &$crate::recipe::design_file::AnyDesign,
+            design: &std::path::Path,
+            period: Option<f64>,
+            max_blend_error: f64,
+        ) -> Result<$crate::recipe::Exported, $crate::error::CliError> {
+            $crate::recipe::bicycle::export(self, any, design, period, max_blend_error)
+        }
+
+        fn campaign_metric(&self, any: &$crate::recipe::design_file::AnyDesign) -> &'static str {
+            $crate::recipe::bicycle::campaign_metric(any)
+        }
+
+        fn campaign_kind(&self, any: &$crate::recipe::design_file::AnyDesign) -> String {
+            match any {
+                $crate::recipe::design_file::AnyDesign::Bicycle(d) => format!("{:?}", d.kind),
+                _ => self.name().to_string(),
+            }
+        }
+    };
+}
+pub(crate) use bicycle_methods;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::design;
+    use lpvev_lpv::synthesis::{observer, state_feedback_quadratic};
+
+    /// The parts of a design for the robustness check (`H_z = I`, known steering).
+    fn test_parts(plant: &PolytopicSystem, d: &Design, kind: OnlineKind, w: f64) -> Parts {
+        Parts {
+            kind,
+            plant: plant.clone(),
+            design: d.clone(),
+            online: Vec::new(),
+            hz: Mat::identity(2, 2),
+            steering_known: true,
+            input_weight: w,
+        }
+    }
+
+    fn spec(text: &str) -> DesignSpec {
+        toml::from_str(text).expect("example spec")
+    }
+
+    #[test]
+    fn the_design_file_round_trips_exactly() {
+        let f = design(&spec(include_str!(
+            "../../../../../examples/ch1_observer.toml"
+        )))
+        .unwrap();
+        let text = serde_json::to_string_pretty(&f).unwrap();
+        let back: BicycleDesign = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, f, "every f64 reads back bit for bit");
+        assert!(back.check().is_ok());
+    }
+
+    #[test]
+    fn robustness_check_is_exact_without_deviation_and_grows_with_it() {
+        // With no deviation and the exact chord map, plant and observer model
+        // coincide and the steering is known: the error is not excited at all.
+        let mut s = spec(include_str!("../../../../../examples/ch1_observer.toml"));
+        s.uncertainty = Default::default();
+        let f = design(&s).unwrap();
+        assert!(f.certificate.robustness.is_none());
+        let params = s.vehicle.resolve().unwrap();
+        let b = bicycle_of(&params);
+        let map = s.scheduling.resolve().unwrap().map;
+        let plant = b.observer_polytope(map).unwrap();
+        let d = observer(&plant, &Mat::identity(2, 2), &s.options.resolve().unwrap()).unwrap();
+        let none = Uncertainty::default();
+        let r0 = robustness(
+            &b,
+            &test_parts(&plant, &d, OnlineKind::Observer, 0.0),
+            &none,
+        )
+        .unwrap();
+        assert!(r0.holds && r0.worst_hinf < 1e-9, "{r0:?}");
+        let some = Uncertainty {
+            cornering_stiffness: 0.1,
+            mass: 0.0,
+        };
+        let small = robustness(
+            &b,
+            &test_parts(&plant, &d, OnlineKind::Observer, 0.0),
+            &some,
+        )
+        .unwrap();
+        let larger = robustness(
+            &b,
+            &test_parts(&plant, &d, OnlineKind::Observer, 0.0),
+            &Uncertainty {
+                cornering_stiffness: 0.3,
+                ..some
+            },
+        )
+        .unwrap();
+        assert!(
+            small.worst_hinf > 1e-6 && larger.worst_hinf > small.worst_hinf,
+            "{small:?} {larger:?}"
+        );
+        assert_eq!(small.points, 2 * ROBUST_GRID);
+    }
+
+    #[test]
+    fn nominal_feedback_robustness_stays_within_the_certified_bound() {
+        // Δ = 0: the frozen closed loops are those of the grid verification,
+        // so their H∞ norms are bounded by γ*.
+        let s = spec(include_str!(
+            "../../../../../examples/ch1_state_feedback.toml"
+        ));
+        let params = s.vehicle.resolve().unwrap();
+        let b = bicycle_of(&params);
+        let sched = s.scheduling.resolve().unwrap();
+        let plant = b
+            .state_feedback_polytope(sched.map, 1e-4)
+            .unwrap()
+            .with_parameter_rates(&[(-3.0, 3.0)])
+            .unwrap();
+        let d = state_feedback_quadratic(&plant, &DesignOptions::default()).unwrap();
+        let r = robustness(
+            &b,
+            &test_parts(&plant, &d, OnlineKind::StateFeedback, 1e-4),
+            &Uncertainty::default(),
+        )
+        .unwrap();
+        assert!(
+            r.holds && r.worst_hinf <= d.gamma * (1.0 + 1e-6),
+            "{r:?} vs γ {}",
+            d.gamma
+        );
+        assert!(
+            r.worst_hinf > 0.5 * d.grid.worst_hinf,
+            "{r:?} vs grid {}",
+            d.grid.worst_hinf
+        );
+    }
+}

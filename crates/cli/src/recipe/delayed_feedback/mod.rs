@@ -1,0 +1,240 @@
+//! `delayed_feedback`: the delay-robust path-following state feedback
+//! (Thm 6.1) of the `[vehicle]` designed at the middle speed of
+//! `[scheduling]` (20–30 m/s: the book's 25 m/s) for input delays
+//! `τ ≤ tau_max`, verified at frozen speeds over the whole range (delay
+//! margin and closed-loop stability at every `λ`; a failure names the
+//! speed), the plant of [`plant`].
+//!
+//! `simulate` ([`simulate`]) runs the chapter-6 path-following feedback
+//! over the scenario's channel, `export` ([`export`]) writes the gain and
+//! its step `δ_f = sat(K x)`; it has no `replay`.
+
+pub mod export;
+pub mod plant;
+pub mod simulate;
+
+use std::path::Path;
+
+use lpvev_lpv::synthesis::delayed_feedback::{delayed_state_feedback, DelayOptions, Thm61};
+use lpvev_lpv::synthesis::DesignOptions;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::design_file::{rows_of, AnyDesign, DetailedDesign};
+use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
+use super::{
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
+    Simulated,
+};
+use crate::error::CliError;
+use crate::recipe::bicycle::period::show_period;
+use crate::spec::quantity::{positive, Dim, Quantity};
+use crate::spec::scenario::Scenario;
+use crate::spec::SpecError;
+use plant::{ch6_plant, ch6_range_check, RANGE_SPEEDS};
+
+/// Which Theorem 6.1 LMI the delayed-feedback recipe solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DelayVariant {
+    /// (6.26) as printed.
+    Book,
+    /// The Jensen-bound form (a sound synthesis LMI).
+    Jensen,
+}
+
+/// `[recipe]` of a `delayed_feedback` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Largest input delay `τ_max` `[s]` (e.g. `"40 ms"`, > 0); default 40 ms.
+    pub tau_max: Option<Quantity>,
+    /// `book` (6.26 as printed, default) or `jensen` (sound Jensen-bound LMI).
+    pub variant: Option<DelayVariant>,
+}
+
+impl Spec {
+    /// Validates `0 < τ_max ≤ 1 s`.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if let Some(q) = &self.tau_max {
+            let t = positive(q, "recipe.tau_max", Dim::Time)?;
+            if t > 1.0 {
+                return Err(SpecError::field(
+                    "recipe.tau_max",
+                    q.as_written(),
+                    "must be ≤ 1 s",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The recipe.
+pub struct DelayedFeedback;
+
+/// The registry's instance.
+pub static RECIPE: DelayedFeedback = DelayedFeedback;
+
+/// Runs Thm 6.1 at the middle speed and verifies the gain over the range.
+fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+    let params = spec.vehicle.resolve().map_err(bad_spec)?;
+    let options = spec.options.resolve().map_err(bad_spec)?;
+    let (v_min, v_max) = speed_range(spec)?;
+    let bad = bad_spec;
+    let speed = 0.5 * (v_min + v_max);
+    let plant = ch6_plant(&params, speed)?;
+    let mut opts = DelayOptions::default();
+    if let Some(q) = &s.tau_max {
+        let t = q.si("recipe.tau_max", Dim::Time).map_err(bad)?;
+        let ratio = opts.tau_strict.map(|s| s / opts.tau_max);
+        opts.tau_max = t;
+        opts.tau_strict = ratio.map(|r| r * t);
+    }
+    opts.design = DesignOptions {
+        grid_points: options.grid_points,
+        ..opts.design
+    };
+    let thm = match s.variant.unwrap_or(DelayVariant::Book) {
+        DelayVariant::Book => Thm61::Book,
+        DelayVariant::Jensen => Thm61::Jensen,
+    };
+    let d = delayed_state_feedback(&plant, thm, &opts).map_err(failed)?;
+    let checks = &d.delay.checks;
+    let worst_margin = checks
+        .iter()
+        .map(|c| c.delay_margin)
+        .fold(f64::INFINITY, f64::min);
+    let over_range = ch6_range_check(&params, (v_min, v_max), d.gain())?;
+    let range_margin = over_range.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+    if range_margin <= d.tau_max {
+        let (vx, m, lambda) = over_range
+            .iter()
+            .copied()
+            .fold(
+                (0.0, f64::INFINITY, 0.0),
+                |a, c| if c.1 < a.1 { c } else { a },
+            );
+        return Err(CliError::DesignFailed(format!(
+            "scheduling: the gain designed at {speed} m/s (middle of [{v_min}, {v_max}] m/s) has delay margin {m} s ≤ τ_max = {} s at vx = {vx} m/s, λ = {lambda}: narrow scheduling.v_min / scheduling.v_max",
+            d.tau_max
+        )));
+    }
+    Ok(Certified {
+        theorem: format!("Theorem 6.1 ({thm:?}), τ ≤ {} s, designed at {speed} m/s", d.tau_max),
+        map: format!(
+            "one gain, designed at vx = {speed} m/s, delay margin verified at {} frozen speeds of [{v_min}, {v_max}] m/s",
+            RANGE_SPEEDS
+        ),
+        range: (v_min, v_max),
+        gains_meaning: "K (1 × 4, δ_f = K [e, e_ψ, β, r]ᵀ)",
+        gains: d.design.gains.iter().map(rows_of).collect(),
+        gamma: d.design.gamma,
+        beta: None,
+        details: json!({
+            "tau_max_s": d.tau_max,
+            "design_speed_mps": speed,
+            "gamma_lmi": d.gamma_lmi,
+            "worst_delay_margin_s": worst_margin,
+            "range_delay_margins": over_range.iter().map(|c| json!({
+                "vx_mps": c.0, "delay_margin_s": c.1, "lambda": c.2,
+            })).collect::<Vec<_>>(),
+            "worst_range_delay_margin_s": range_margin,
+            "lambdas": checks.iter().map(|c| c.lambda).collect::<Vec<_>>(),
+        }),
+        grid_holds: d.design.grid.holds()
+            && worst_margin > d.tau_max
+            && range_margin > d.tau_max,
+        grid_points: d.design.grid.points.len() + checks.len() + over_range.len(),
+        grid_summary: format!(
+            "frozen loops: worst spectral abscissa {:e} 1/s; Nyquist delay margin {} s > τ_max at every λ; over the speed range {} s > τ_max",
+            d.design.grid.worst_abscissa, worst_margin, range_margin
+        ),
+        lmi_margin: d.design.lmi_margin(),
+        lmi: d.design.lmi,
+    })
+}
+
+impl Recipe for DelayedFeedback {
+    fn name(&self) -> &'static str {
+        "delayed_feedback"
+    }
+
+    fn layout(&self) -> Layout {
+        Layout::Detailed
+    }
+
+    fn runs_with(&self) -> &'static str {
+        "; a delayed_feedback design runs with simulate and export"
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::DelayedFeedback(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not a {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let f = assemble(self, spec, certified(spec, s)?)?;
+        Ok(AnyDesign::Detailed(Box::new(f)))
+    }
+
+    fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
+        simulate::gain_of(d).map(|_| ()).map_err(field_message)
+    }
+
+    fn simulate(
+        &self,
+        s: &Scenario,
+        any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+        _options: &RecipeOptions,
+        design: &Path,
+    ) -> Result<Simulated, CliError> {
+        let c = simulate::run_case(s, detailed(self, any, design)?)?;
+        Ok(Simulated {
+            trace: c.trace,
+            metrics: c.metrics,
+            figure: ("traces", c.figure),
+            extra: c.extra,
+        })
+    }
+
+    fn export(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        period: Option<f64>,
+        _max_blend_error: f64,
+    ) -> Result<Exported, CliError> {
+        let d = detailed(self, any, design)?;
+        let verified = lpvev_apps::ch6::scenario::SAMPLE_PERIOD;
+        if let Some(t) = period.filter(|t| *t > verified) {
+            return Err(refuse_period(d, design, format!(
+                "its delay margin tau_max was verified with the state sampled every {}; a sample period of {} \
+                 holds the input longer, a delay the certificate does not cover; run the gain at {} or faster",
+                show_period(verified),
+                show_period(t),
+                show_period(verified)
+            )));
+        }
+        let step = step(
+            "static",
+            period,
+            format!(
+                "static gain delta_f = sat(K x): nothing integrates; sampled every {} or faster, as the delay margin was verified",
+                show_period(verified)
+            ),
+        );
+        Ok(Exported {
+            header: export::c_header(d)?,
+            module: export::rust_module(d)?,
+            step,
+        })
+    }
+
+    fn campaign_metric(&self, _any: &AnyDesign) -> &'static str {
+        "e_peak_m"
+    }
+}

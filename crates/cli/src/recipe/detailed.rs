@@ -1,0 +1,140 @@
+//! What the recipes of the detailed layout share
+//! ([`crate::recipe::Layout::Detailed`]): the certified numbers a recipe's
+//! synthesis hands over ([`Certified`]) and the design file assembled
+//! from them ([`assemble`]).
+
+use lpvev_lmi::Certificate;
+
+use super::design_file::{DetailedCertificateJson, DetailedDesign, DetailedSchedulingJson, FORMAT};
+use super::{DesignSpec, Recipe};
+use crate::error::CliError;
+
+/// The error of a failed synthesis or model step.
+pub fn failed<E: std::fmt::Display>(e: E) -> CliError {
+    CliError::DesignFailed(e.to_string())
+}
+
+/// The error of a spec value the design cannot use.
+pub fn bad_spec<E: std::fmt::Display>(e: E) -> CliError {
+    CliError::DesignFailed(format!("spec: {e}"))
+}
+
+/// What a detailed recipe's synthesis produced and verified.
+pub struct Certified {
+    /// The theorem, as the design file names it.
+    pub theorem: String,
+    /// The scheduling map, as text.
+    pub map: String,
+    /// The speed range [m/s].
+    pub range: (f64, f64),
+    /// What `gains` holds.
+    pub gains_meaning: &'static str,
+    /// Gains per vertex (rows).
+    pub gains: Vec<Vec<Vec<f64>>>,
+    /// `γ*`.
+    pub gamma: f64,
+    /// `β*`, if the recipe has one.
+    pub beta: Option<f64>,
+    /// The recipe's data (`details`).
+    pub details: serde_json::Value,
+    /// The LMI certificate.
+    pub lmi: Certificate,
+    /// The tightest strict-LMI margin of `lmi` (the synthesis result's
+    /// `lmi_margin`).
+    pub lmi_margin: f64,
+    /// Whether the frozen-parameter verification holds.
+    pub grid_holds: bool,
+    /// Frozen systems of the verification.
+    pub grid_points: usize,
+    /// What the verification checked, with its worst numbers.
+    pub grid_summary: String,
+}
+
+/// Checks the certificate of `p` and writes the design file of `recipe`
+/// (`spec` echoed).
+pub fn assemble(
+    recipe: &dyn Recipe,
+    spec: &DesignSpec,
+    p: Certified,
+) -> Result<DetailedDesign, CliError> {
+    let lmi_margin = p.lmi_margin;
+    let holds = lmi_margin > 0.0 && p.lmi.holds() && p.grid_holds && p.gamma.is_finite();
+    if !holds {
+        return Err(CliError::DesignFailed(format!(
+            "{}: certificate does not hold (LMI margin {lmi_margin:e}; {})",
+            p.theorem, p.grid_summary
+        )));
+    }
+    Ok(DetailedDesign {
+        format: FORMAT.into(),
+        software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+        recipe: recipe.name().into(),
+        theorem: p.theorem,
+        spec: spec.clone(),
+        scheduling: DetailedSchedulingJson {
+            map: p.map,
+            v_min_mps: p.range.0,
+            v_max_mps: p.range.1,
+        },
+        gains_meaning: p.gains_meaning.into(),
+        gains: p.gains,
+        gamma: p.gamma,
+        beta: p.beta,
+        details: p.details,
+        certificate: DetailedCertificateJson {
+            holds,
+            lmi_margin,
+            lmi_constraints: p.lmi.entries.len(),
+            solver_status: p.lmi.status.as_str().to_string(),
+            grid_points: p.grid_points,
+            grid_summary: p.grid_summary,
+        },
+        integrity: None,
+    })
+}
+
+/// The speed range of a validated spec's `[scheduling]`.
+pub fn speed_range(spec: &DesignSpec) -> Result<(f64, f64), CliError> {
+    let sched = spec.scheduling.resolve().map_err(bad_spec)?;
+    Ok(sched.map.speed_range().unwrap_or((0.0, 0.0)))
+}
+
+/// The not-applicable error for `--sample-period` of a detailed design.
+pub fn refuse_period(d: &DetailedDesign, path: &std::path::Path, why: String) -> CliError {
+    CliError::Input {
+        path: path.to_path_buf(),
+        message: format!(
+            "--sample-period does not apply to a {} design: {why}; nothing written",
+            d.recipe
+        ),
+    }
+}
+
+/// The export step of a detailed design (`form`: how it runs).
+pub fn step(
+    form: &str,
+    period: Option<f64>,
+    summary: String,
+) -> crate::recipe::bicycle::period::ExportStep {
+    crate::recipe::bicycle::period::ExportStep {
+        json: serde_json::json!({ "form": form, "sample_period_s": period }),
+        summary,
+        warnings: Vec::new(),
+        observer: None,
+    }
+}
+
+/// The tightest strict-LMI margin of a certificate, for the synthesis
+/// results that do not report it themselves (the rule of
+/// `lpvev_lpv::synthesis::Design::lmi_margin`: `−λmax` of a `≺ 0`
+/// constraint, `λmin` of a `≻ 0` one).
+pub fn strict_margin(c: &Certificate) -> f64 {
+    c.entries
+        .iter()
+        .filter(|e| e.relation.is_strict())
+        .map(|e| match e.measure {
+            lpvev_lmi::Measure::MaxEigenvalue => -e.value,
+            _ => e.value,
+        })
+        .fold(f64::INFINITY, f64::min)
+}

@@ -1,0 +1,263 @@
+//! `fault_detector`: the finite-frequency H−/H∞ fault detector (Cor 4.1)
+//! of the `egv_ch4` design model (`lpvev_apps::ch4::design_model`, ±20 %
+//! stiffness) over `[scheduling]`'s speed range.
+//!
+//! Its online block ([`online`]) evaluates the residual of the detector
+//! observer and the windowed energy `J`; `simulate` ([`simulate`]) and
+//! `replay` ([`replay`]) run it with the recipe's options `--threshold`
+//! and `--warmup` ([`Options`]), `export` ([`export`]) writes its vertex
+//! data and gain.
+
+pub mod export;
+pub mod online;
+pub mod replay;
+pub mod simulate;
+
+use std::path::Path;
+
+use lpvev_apps::ch4;
+use lpvev_lpv::synthesis::fault_detector::{fault_detector, DetectorSettings};
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use super::design_file::{rows_of, AnyDesign, DetailedDesign};
+use super::detailed::{assemble, failed, refuse_period, speed_range, step, Certified};
+use super::{
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
+    ReplayInput, Replayed, Simulated,
+};
+use crate::error::CliError;
+use crate::spec::scenario::Scenario;
+use crate::spec::SpecError;
+
+/// `[recipe]` of a `fault_detector` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Half-width `f` of the design band `[−f, f]` `[Hz]` (> 0); default 0.5 Hz (Table 4.1).
+    pub band_hz: Option<f64>,
+}
+
+impl Spec {
+    /// Validates the band.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        match self.band_hz {
+            Some(x) if !(x.is_finite() && x > 0.0 && x <= 1e3) => Err(SpecError::field(
+                "recipe.band_hz",
+                format!("{x}"),
+                "must lie in (0, 1000] Hz",
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The detector's own options of `simulate` and `replay`.
+#[derive(clap::Args, Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
+    #[arg(long, allow_negative_numbers = true)]
+    pub threshold: Option<f64>,
+    /// Fault detector: warm-up before an alarm may be raised `[s]`.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub warmup: f64,
+}
+
+impl Default for Options {
+    /// No threshold (the detector never alarms), 1 s warm-up.
+    fn default() -> Self {
+        Options {
+            threshold: None,
+            warmup: 1.0,
+        }
+    }
+}
+
+impl Options {
+    /// Checks `--threshold ≥ 0` and `--warmup ≥ 0` (finite).
+    pub fn validate(&self) -> Result<(), CliError> {
+        if let Some(t) = self.threshold {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(CliError::Usage(format!(
+                    "--threshold {t}: must be finite and ≥ 0"
+                )));
+            }
+        }
+        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
+            return Err(CliError::Usage(format!(
+                "--warmup {}: must be finite and ≥ 0 (seconds)",
+                self.warmup
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The recipe.
+pub struct FaultDetector;
+
+/// The registry's instance.
+pub static RECIPE: FaultDetector = FaultDetector;
+
+/// Runs Cor 4.1 on the spec and verifies the design on the frozen points.
+fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+    let (v_min, v_max) = speed_range(spec)?;
+    let band_hz = s.band_hz.unwrap_or(0.5);
+    let mut model = ch4::design_model();
+    model.v_min = v_min;
+    model.v_max = v_max;
+    let settings = DetectorSettings {
+        band: 2.0 * std::f64::consts::PI * band_hz,
+        ..DetectorSettings::default()
+    };
+    let d = fault_detector(&model, &settings).map_err(failed)?;
+    let v = &d.verification;
+    let ok = v.points.iter().all(|c| {
+        c.min_gain_fault >= d.beta * (1.0 - 1e-6)
+            && c.max_gain_disturbance <= d.gamma * (1.0 + 1e-6)
+    });
+    Ok(Certified {
+        theorem: "Corollary 4.1 (finite-frequency H−/H∞ fault detector)".into(),
+        map: format!("inverse speed 1/vx, vx ∈ [{v_min}, {v_max}] m/s"),
+        range: (v_min, v_max),
+        gains_meaning: "L̃ⱼ per vertex",
+        gains: d.l_tilde.iter().map(rows_of).collect(),
+        gamma: d.gamma,
+        beta: Some(d.beta),
+        details: json!({
+            "band_hz": band_hz,
+            "band_radps": d.band,
+            "vertices": d.model.vertices().iter().map(|v| json!({
+                "a": rows_of(&v.a),
+                "b": rows_of(&v.b),
+            })).collect::<Vec<_>>(),
+            "g2": d.g2.iter().map(rows_of).collect::<Vec<_>>(),
+            "worst_fault_gain": v.worst_fault_gain,
+            "worst_disturbance_gain": v.worst_disturbance_gain,
+        }),
+        lmi_margin: d.lmi_margin(),
+        grid_holds: ok,
+        grid_points: v.points.len(),
+        grid_summary: format!(
+            "frozen (speed, stiffness) points, dense in-band sweep: min |G_f| {} ≥ β*, max |G_d| {} ≤ γ*",
+            v.worst_fault_gain, v.worst_disturbance_gain
+        ),
+        lmi: d.lmi,
+    })
+}
+
+impl Recipe for FaultDetector {
+    fn name(&self) -> &'static str {
+        "fault_detector"
+    }
+
+    fn layout(&self) -> Layout {
+        Layout::Detailed
+    }
+
+    fn runs_with(&self) -> &'static str {
+        "; a fault_detector design runs with simulate, replay and export"
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::FaultDetector(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not a {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let f = assemble(self, spec, certified(spec, s)?)?;
+        Ok(AnyDesign::Detailed(Box::new(f)))
+    }
+
+    fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
+        online::actuator_of(d).map_err(field_message)?;
+        online::detector_data(d).map(|_| ())
+    }
+
+    fn simulate(
+        &self,
+        s: &Scenario,
+        any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+        options: &RecipeOptions,
+        design: &Path,
+    ) -> Result<Simulated, CliError> {
+        let d = detailed(self, any, design)?;
+        let detector = options.detector;
+        let c = simulate::run_case(s, d, detector)?;
+        let fig = replay::figure(
+            &d.theorem,
+            &c.rows,
+            detector.threshold,
+            replay::first_alarm(&c.metrics),
+            c.metrics.get("fault_time_s").and_then(Value::as_f64),
+        );
+        Ok(Simulated {
+            trace: c.trace,
+            metrics: c.metrics,
+            figure: ("detector", fig),
+            extra: Vec::new(),
+        })
+    }
+
+    fn replay_needs_steering(&self, _spec: &RecipeSpec) -> bool {
+        true
+    }
+
+    fn replay(
+        &self,
+        input: &ReplayInput,
+        any: &AnyDesign,
+        options: &RecipeOptions,
+    ) -> Result<Replayed, CliError> {
+        let d = detailed(self, any, input.design)?;
+        let detector = options.detector;
+        let rp = replay::replay(input.log, input.text, input.cols, d, detector, input.mode)?;
+        let fig = replay::figure(
+            &d.theorem,
+            &rp.rows,
+            detector.threshold,
+            replay::first_alarm(&rp.metrics),
+            None,
+        );
+        Ok(Replayed {
+            replay: rp,
+            figure: ("detector", fig),
+        })
+    }
+
+    fn export(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        period: Option<f64>,
+        _max_blend_error: f64,
+    ) -> Result<Exported, CliError> {
+        let d = detailed(self, any, design)?;
+        if period.is_some() {
+            return Err(refuse_period(d, design,
+                "its export writes the vertex data and the gain L(eta) = G2(eta)^-1 Lt(eta) but no state step \
+                 (the gain is rational in eta, so there is no per-vertex observer to discretise); discretise the \
+                 frozen detector at every sample on the target (exact ZOH: lpvev_rt::output_feedback::zoh) and \
+                 export without --sample-period"
+                    .into(),
+            ));
+        }
+        let step = step(
+            "none",
+            period,
+            "fault detector: constants and gain only, the state propagation (exact ZOH at the ECU's period) is left to the target".into(),
+        );
+        Ok(Exported {
+            header: export::c_header(d)?,
+            module: export::rust_module(d)?,
+            step,
+        })
+    }
+
+    fn campaign_metric(&self, _any: &AnyDesign) -> &'static str {
+        "max_j"
+    }
+}

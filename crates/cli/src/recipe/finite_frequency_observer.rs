@@ -1,0 +1,413 @@
+//! `finite_frequency_observer`: the chapter-3 recipe of `lpvev design`,
+//! Theorem 3.2 / Corollary 3.1 (`lpvev_lpv::synthesis::finite_frequency_observer`)
+//! for the `[vehicle]` bicycle model, written as an observer design file
+//! (the same online block `x̂̇ = Ā(η)x̂ + B̄(η)δ + L(η)(r − C x̂)` as the
+//! chapter-1 observer, so `simulate`, `replay`, `export` and `campaign`
+//! run it unchanged).
+//!
+//! * Model: `m, I_z, l_f, l_r` and the nominal axle stiffnesses `c_f, c_r`
+//!   of `[vehicle]`, deviations `Δc = stiffness_deviation · c` (default
+//!   20 %, the book's `c_min = ⅔ c_max`), speed range of `[scheduling]` on
+//!   the chord (triangle) polytope in `(1/vx, 1/vx²)`.
+//! * The written vertices are `Āⱼ = 𝒜(c_f, c_r; ρⱼ)` and
+//!   `B = [0, 𝔟(c_f; ρ₁ⱼ)]` (columns `[M_z, δ]`; the chapter-3 model has
+//!   no yaw-moment input) at the premises `ρⱼ` of the triangle's vertices,
+//!   `C = [0 1]`: the triangle is exact, so the blend is the model (3.2)
+//!   at the measured speed.
+//! * Certificate: the LMI margins of the solver's point, the library's
+//!   frozen verification (band peak ≤ γ*, augmented poles in the disk,
+//!   on the `(vx, N)` grid) and, recomputed here, the spectral abscissa of
+//!   every frozen augmented system.
+
+use lpvev_lpv::analysis::finite_frequency::Band;
+use lpvev_lpv::synthesis::finite_frequency_observer::{
+    finite_frequency_observer, FfObserverOptions, GkypCoupling, UncertainBicycle,
+};
+use lpvev_lpv::SchedulingMap;
+
+use lpvev_lpv::synthesis::DesignOptions;
+use serde::{Deserialize, Serialize};
+
+use super::bicycle::bicycle_methods;
+use super::design_file::{
+    rows_of, AnyDesign, BicycleDesign, CertificateJson, OnlineKind, SchedulingJson, VehicleJson,
+    VertexJson, FORMAT,
+};
+use super::detailed::strict_margin as margin;
+use super::{DesignSpec, Recipe, RecipeSpec};
+use crate::error::CliError;
+use crate::spec::design::Polytope;
+use crate::spec::quantity::{nonneg, Dim, Quantity};
+use crate::spec::vehicle::bicycle_of;
+use crate::spec::SpecError;
+
+/// Default band edge `ω̄` [rad/s] (0.4 Hz, §3.7).
+pub const BAND: f64 = 0.8 * std::f64::consts::PI;
+/// Default disk `𝒟(−500, 500)` [1/s].
+pub const DISK: (f64, f64) = (-500.0, 500.0);
+/// Default relative stiffness deviation.
+pub const DEVIATION: f64 = 0.2;
+
+use super::detailed::failed;
+
+/// The GKYP multiplier of the finite-frequency observer (Thm 3.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coupling {
+    /// The Lyapunov matrix `Q` (the book's choice).
+    AsPrinted,
+    /// A separate multiplier `Q_f ⪰ 0`.
+    Decoupled,
+}
+
+/// `[recipe]` of a `finite_frequency_observer` spec: the
+/// finite-frequency H∞ sideslip observer (Thm 3.2 / Cor 3.1) of the
+/// `[vehicle]` bicycle model with the norm-bounded stiffness uncertainty
+/// `c ± stiffness_deviation · c`, on the chord (triangle) polytope of
+/// `[scheduling]`'s speed range, performance `β − β̂` over the band
+/// `[0, ω̄]`, augmented poles in the disk `|s − disk_center| < disk_radius`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Upper edge `ω̄` of the band `[0, ω̄]`, `"0.4 Hz"` or `"2.5 rad/s"`
+    /// (> 0), or `"entire"` for every frequency (bounded-real lemma);
+    /// default 0.4 Hz (= 0.8π rad/s, §3.7).
+    pub band: Option<Quantity>,
+    /// Centre of the pole disk on the real axis [1/s] (< 0); default −500.
+    pub disk_center: Option<f64>,
+    /// Radius of the pole disk [1/s] (> 0, ≤ −disk_center); default 500.
+    pub disk_radius: Option<f64>,
+    /// Relative deviation `Δc/c` of both axle stiffnesses (0 ≤ value < 1,
+    /// e.g. `"20 %"`); default 20 % (the book's `c_min = ⅔ c_max`).
+    pub stiffness_deviation: Option<Quantity>,
+    /// GKYP multiplier: `as_printed` (the Lyapunov matrix, default) or
+    /// `decoupled` (a separate multiplier, never a larger γ*).
+    pub coupling: Option<Coupling>,
+}
+
+impl Spec {
+    /// Validates the band, the disk and the deviation.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
+            Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
+                &format!("recipe.{field}"),
+                format!("{x}"),
+                why.to_string(),
+            )),
+            _ => Ok(()),
+        };
+        if let Some(q) = &self.band {
+            band_omega(q)?;
+        }
+        number(
+            self.disk_center,
+            "disk_center",
+            |x| x < 0.0,
+            "must be finite and < 0",
+        )?;
+        number(
+            self.disk_radius,
+            "disk_radius",
+            |x| x > 0.0,
+            "must be finite and > 0",
+        )?;
+        let (c, r) = (
+            self.disk_center.unwrap_or(-500.0),
+            self.disk_radius.unwrap_or(500.0),
+        );
+        if r > -c {
+            return Err(SpecError::field(
+                "recipe.disk_radius",
+                format!("{r}"),
+                format!(
+                    "must be ≤ −disk_center = {} (the disk must lie in the left half plane)",
+                    -c
+                ),
+            ));
+        }
+        if let Some(q) = &self.stiffness_deviation {
+            let v = nonneg(q, "recipe.stiffness_deviation", Dim::Ratio)?;
+            if v >= 1.0 {
+                return Err(SpecError::field(
+                    "recipe.stiffness_deviation",
+                    q.as_written(),
+                    "must be < 1 (relative deviation)",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `recipe.band` of the finite-frequency observer: `Some(ω̄)` [rad/s] of
+/// the band `[0, ω̄]` (`"… Hz"` is multiplied by 2π, a bare number or
+/// `"… rad/s"` is taken as is), `None` for `"entire"`.
+pub fn band_omega(q: &Quantity) -> Result<Option<f64>, SpecError> {
+    let field = "recipe.band";
+    let w = match q {
+        Quantity::Text(t) if t.trim() == "entire" => return Ok(None),
+        Quantity::Text(t) if t.trim_end().ends_with("Hz") => {
+            2.0 * std::f64::consts::PI * q.si(field, Dim::Frequency)?
+        }
+        _ => q.si(field, Dim::AngularRate)?,
+    };
+    if !(w > 0.0 && w <= 1e5) {
+        return Err(SpecError::field(
+            field,
+            q.as_written(),
+            "must lie in (0, 1e5] rad/s, or be \"entire\"",
+        ));
+    }
+    Ok(Some(w))
+}
+
+/// The recipe.
+pub struct FiniteFrequencyObserver;
+
+/// The registry's instance.
+pub static RECIPE: FiniteFrequencyObserver = FiniteFrequencyObserver;
+
+impl Recipe for FiniteFrequencyObserver {
+    fn name(&self) -> &'static str {
+        "finite_frequency_observer"
+    }
+
+    fn validate(&self, spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
+        if spec.scheduling.polytope != Polytope::Chord {
+            return Err(SpecError::field(
+                "scheduling.polytope",
+                format!("{:?}", spec.scheduling.polytope).to_lowercase(),
+                "the finite-frequency observer (Thm 3.2) is designed on the chord (triangle) polytope: use \"chord\"",
+            ));
+        }
+        if options.pole_region.is_some() {
+            return Err(SpecError::field(
+                "options.pole_region",
+                "(set)",
+                "not used by finite_frequency_observer: set recipe.disk_center and recipe.disk_radius",
+            ));
+        }
+        if spec.uncertainty.resolve()?.is_some() {
+            return Err(SpecError::field(
+                "uncertainty",
+                "(set)",
+                "finite_frequency_observer designs for the stiffness deviation recipe.stiffness_deviation; remove [uncertainty]",
+            ));
+        }
+        Ok(())
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        design(spec).map(|f| AnyDesign::Bicycle(Box::new(f)))
+    }
+
+    fn observes(&self) -> bool {
+        true
+    }
+
+    fn replay_needs_steering(&self, _spec: &RecipeSpec) -> bool {
+        true
+    }
+
+    bicycle_methods!();
+}
+
+/// The uncertain model of a spec (nominal `[vehicle]` stiffnesses).
+pub fn model(spec: &DesignSpec) -> Result<UncertainBicycle, CliError> {
+    let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
+    let RecipeSpec::FiniteFrequencyObserver(Spec {
+        stiffness_deviation,
+        ..
+    }) = &spec.recipe
+    else {
+        return Err(CliError::DesignFailed(format!(
+            "{} is not finite_frequency_observer",
+            spec.recipe.name()
+        )));
+    };
+    let dev = match stiffness_deviation {
+        Some(q) => q
+            .si("recipe.stiffness_deviation", Dim::Ratio)
+            .map_err(bad)?,
+        None => DEVIATION,
+    };
+    let b = bicycle_of(&spec.vehicle.resolve().map_err(bad)?);
+    Ok(UncertainBicycle {
+        m: b.m,
+        lf: b.lf,
+        lr: b.lr,
+        iz: b.iz,
+        cf: b.cf,
+        cr: b.cr,
+        dcf: dev * b.cf,
+        dcr: dev * b.cr,
+    })
+}
+
+/// Runs the recipe and assembles the observer design file.
+pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
+    let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
+    let RecipeSpec::FiniteFrequencyObserver(Spec {
+        band,
+        disk_center,
+        disk_radius,
+        coupling,
+        ..
+    }) = &spec.recipe
+    else {
+        return Err(CliError::DesignFailed(format!(
+            "{} is not finite_frequency_observer",
+            spec.recipe.name()
+        )));
+    };
+    let params = spec.vehicle.resolve().map_err(bad)?;
+    let sched = spec.scheduling.resolve().map_err(bad)?;
+    let options = spec.options.resolve().map_err(bad)?;
+    let (v_min, v_max) = sched.map.speed_range().unwrap_or((0.0, 0.0));
+    let model = model(spec)?;
+    let omega = match band {
+        Some(q) => band_omega(q).map_err(bad)?,
+        None => Some(BAND),
+    };
+    let (center, radius) = (disk_center.unwrap_or(DISK.0), disk_radius.unwrap_or(DISK.1));
+    let opts = FfObserverOptions {
+        band: omega.map_or(Band::Entire, |omega| Band::Low { omega }),
+        k: -center,
+        r: radius,
+        coupling: match coupling.unwrap_or(Coupling::AsPrinted) {
+            Coupling::AsPrinted => GkypCoupling::AsPrinted,
+            Coupling::Decoupled => GkypCoupling::Decoupled,
+        },
+        grid_speeds: options.grid_points.clamp(2, 201),
+        ..FfObserverOptions::default()
+    };
+    let d = finite_frequency_observer(&model, v_min, v_max, &opts).map_err(failed)?;
+
+    // Spectral abscissa of every frozen augmented system of the verification.
+    let mut worst_abscissa = f64::NEG_INFINITY;
+    for f in &d.frozen {
+        let a = d
+            .augmented_system(f.vx, f.n)
+            .and_then(|s| Ok(s.spectral_abscissa()?))
+            .map_err(failed)?;
+        worst_abscissa = worst_abscissa.max(a);
+    }
+    let lmi_margin = margin(&d.certificate);
+    let worst_band = d.worst_band_gain();
+    let worst_excess = d.worst_disk_excess();
+    let holds = lmi_margin > 0.0
+        && d.certificate.holds()
+        && d.gamma.is_finite()
+        && worst_band <= d.gamma * (1.0 + 1e-6)
+        && worst_excess < 0.0
+        && worst_abscissa < 0.0;
+    if !holds {
+        return Err(CliError::DesignFailed(format!(
+            "Theorem 3.2: certificate does not hold (LMI margin {lmi_margin:e}, worst band peak {worst_band} vs γ* {}, disk excess {worst_excess:e}, spectral abscissa {worst_abscissa:e})",
+            d.gamma
+        )));
+    }
+
+    let map = SchedulingMap::InverseSpeedTriangle { v_min, v_max };
+    let vertices = map
+        .vertex_premises()
+        .iter()
+        .map(|rho| {
+            let a = model.a_block(model.cf, model.cr, rho[0], rho[1], 1.0);
+            let b = model.b_block(model.cf, rho[0]);
+            VertexJson {
+                a: rows_of(&a),
+                b: vec![vec![0.0, b[(0, 0)]], vec![0.0, b[(1, 0)]]],
+                c: vec![vec![0.0, 1.0]],
+            }
+        })
+        .collect::<Vec<_>>();
+    let band_text = match omega {
+        Some(w) => format!("band [0, {w}] rad/s"),
+        None => "entire frequency range".into(),
+    };
+    let mut f = BicycleDesign {
+        format: FORMAT.into(),
+        software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+        recipe: spec.recipe.name().into(),
+        theorem: format!(
+            "Theorem 3.2 / Corollary 3.1 (finite-frequency H∞ observer, {band_text}, pole disk 𝒟({center}, {radius}), {:?} multiplier)",
+            opts.coupling
+        ),
+        kind: OnlineKind::Observer,
+        spec: spec.clone(),
+        vehicle: VehicleJson {
+            preset: params.name.clone(),
+            m: model.m,
+            iz: model.iz,
+            lf: model.lf,
+            lr: model.lr,
+            cf: model.cf,
+            cr: model.cr,
+        },
+        scheduling: SchedulingJson {
+            polytope: spec.scheduling.polytope,
+            v_min_mps: v_min,
+            v_max_mps: v_max,
+            rate_max_mps2: sched.rate_max,
+        },
+        states: vec!["beta_hat_rad".into(), "r_hat_radps".into()],
+        inputs: vec!["mz_nm".into(), "delta_rad".into()],
+        outputs: vec!["r_meas_radps".into()],
+        vertices,
+        gains: d.gains.iter().map(rows_of).collect(),
+        gamma: d.gamma,
+        certificate: CertificateJson {
+            holds,
+            lmi_margin,
+            lmi_constraints: d.certificate.entries.len(),
+            solver_status: d.certificate.status.as_str().to_string(),
+            solver_iterations: d.certificate.info.iterations,
+            grid_points: d.frozen.len(),
+            grid_worst_hinf: worst_band,
+            grid_worst_spectral_abscissa: worst_abscissa,
+            tau: None,
+            relaxation: "vertex conditions Θᵢⱼ + Θⱼᵢ ≺ 0 (i ≤ j), (3.23)–(3.24)".into(),
+            robustness: None,
+            band_radps: omega,
+            disk: Some([center, radius]),
+            worst_disk_excess: Some(worst_excess),
+            sample_rate: None,
+        },
+        integrity: None,
+    };
+    f.certificate.sample_rate = crate::recipe::sample_rate::of_block(&f);
+    Ok(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn band_units() {
+        let w = |t: &str| band_omega(&Quantity::Text(t.into()));
+        let pi = std::f64::consts::PI;
+        assert!((w("0.4 Hz").unwrap().unwrap() - 0.8 * pi).abs() < 1e-15);
+        assert_eq!(w("2.5 rad/s").unwrap(), Some(2.5));
+        assert_eq!(band_omega(&Quantity::Si(3.0)).unwrap(), Some(3.0));
+        assert_eq!(w("entire").unwrap(), None);
+        for bad in ["0 Hz", "-1 rad/s", "1 kHz", "fast", "1e9 rad/s"] {
+            let e = w(bad).unwrap_err().to_string();
+            assert!(e.contains("recipe.band"), "{bad}: {e}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn band_text_never_panics_and_hz_is_two_pi_rad_per_s(x in 1e-6f64..1e4, text in ".{0,20}") {
+            let _ = band_omega(&Quantity::Text(text));
+            let hz = band_omega(&Quantity::Text(format!("{x} Hz"))).unwrap().unwrap();
+            let rad = band_omega(&Quantity::Text(format!("{} rad/s", 2.0 * std::f64::consts::PI * x)));
+            if let Ok(Some(r)) = rad {
+                prop_assert!((hz - r).abs() <= 1e-12 * r);
+            }
+        }
+    }
+}

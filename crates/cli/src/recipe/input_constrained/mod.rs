@@ -1,0 +1,183 @@
+//! `input_constrained`: the input-constrained gain-scheduled yaw
+//! controller (Thm 7.2) of the Table 7.1 vehicle
+//! (`lpvev_apps::ch7::model::DesignData`) on the rectangle polytope of
+//! `[scheduling]`'s speed range: `γ₁ = gamma1_factor · γ₁*`.
+//!
+//! `simulate` ([`simulate`]) runs the chapter-7 controller stack (yaw
+//! moment and torque allocation), `export` ([`export`]) writes the vertex
+//! gains and the yaw-moment law; it has no `replay`.
+
+pub mod export;
+pub mod simulate;
+
+use std::path::Path;
+
+use lpvev_apps::ch7;
+use lpvev_lpv::synthesis::input_constrained::{gamma1_min, input_constrained, InputConstraint};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::design_file::{rows_of, AnyDesign, DetailedDesign};
+use super::detailed::{assemble, bad_spec, failed, speed_range, step, Certified};
+use super::{
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
+    Simulated,
+};
+use crate::error::CliError;
+use crate::spec::scenario::Scenario;
+use crate::spec::SpecError;
+
+/// `[recipe]` of an `input_constrained` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Input bound `u_max` (> 0, in the design's input units); default Table 7.1's.
+    pub u_max: Option<f64>,
+    /// `γ₁` relative to the smallest feasible `γ₁*` (≥ 1); default 1.5.
+    pub gamma1_factor: Option<f64>,
+}
+
+impl Spec {
+    /// Validates `u_max > 0` and `gamma1_factor ≥ 1`.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
+            Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
+                &format!("recipe.{field}"),
+                format!("{x}"),
+                why.to_string(),
+            )),
+            _ => Ok(()),
+        };
+        number(self.u_max, "u_max", |x| x > 0.0, "must be finite and > 0")?;
+        number(
+            self.gamma1_factor,
+            "gamma1_factor",
+            |x| x >= 1.0,
+            "must be finite and ≥ 1",
+        )
+    }
+}
+
+/// The recipe.
+pub struct InputConstrained;
+
+/// The registry's instance.
+pub static RECIPE: InputConstrained = InputConstrained;
+
+/// Runs Thm 7.2 at `γ₁ = factor · γ₁*`.
+fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+    let options = spec.options.resolve().map_err(bad_spec)?;
+    let (v_min, v_max) = speed_range(spec)?;
+    let mut data = ch7::model::DesignData {
+        v_range: (v_min, v_max),
+        ..ch7::model::DesignData::default()
+    };
+    if let Some(u) = &s.u_max {
+        data.u_max = *u;
+    }
+    let factor = s.gamma1_factor.unwrap_or(1.5);
+    let plant = data.plant();
+    let c = InputConstraint {
+        u_max: data.u_max,
+        zeta: data.zeta,
+    };
+    let g1 = gamma1_min(&plant, &c, &options).map_err(failed)?;
+    let d = input_constrained(&plant, &c, factor * g1, &options).map_err(failed)?;
+    let range = d.map.speed_range().unwrap_or((0.0, 0.0));
+    Ok(Certified {
+        theorem: "Theorem 7.2 (input-constrained gain scheduling)".into(),
+        map: format!("{:?}", d.map),
+        range,
+        gains_meaning: "Kⱼ per vertex ([k_β, k_r])",
+        gains: d.gains.iter().map(rows_of).collect(),
+        gamma: d.gamma2,
+        beta: None,
+        details: json!({
+            "gamma1_star": g1,
+            "gamma1": d.gamma1,
+            "gamma1_factor": factor,
+            "u_max": data.u_max,
+            "input_peak": d.input_peak,
+        }),
+        grid_holds: d.grid_d.holds() && d.grid_w.holds(),
+        grid_points: d.grid_d.points.len() + d.grid_w.points.len(),
+        grid_summary: format!(
+            "frozen loops: worst H∞ from d {} (≤ γ₁), from w {} (≤ γ₂); input peak {} ≤ u_max",
+            d.grid_d.worst_hinf, d.grid_w.worst_hinf, d.input_peak
+        ),
+        lmi_margin: d.lmi_margin(),
+        lmi: d.lmi,
+    })
+}
+
+impl Recipe for InputConstrained {
+    fn name(&self) -> &'static str {
+        "input_constrained"
+    }
+
+    fn layout(&self) -> Layout {
+        Layout::Detailed
+    }
+
+    fn runs_with(&self) -> &'static str {
+        "; an input_constrained design runs with simulate and export"
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::InputConstrained(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not a {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let f = assemble(self, spec, certified(spec, s)?)?;
+        Ok(AnyDesign::Detailed(Box::new(f)))
+    }
+
+    fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
+        simulate::gains_of(d).map(|_| ()).map_err(field_message)
+    }
+
+    fn simulate(
+        &self,
+        s: &Scenario,
+        any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+        _options: &RecipeOptions,
+        design: &Path,
+    ) -> Result<Simulated, CliError> {
+        let c = simulate::run_case(s, detailed(self, any, design)?)?;
+        Ok(Simulated {
+            trace: c.trace,
+            metrics: c.metrics,
+            figure: ("traces", c.figure),
+            extra: c.extra,
+        })
+    }
+
+    fn export(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        period: Option<f64>,
+        _max_blend_error: f64,
+    ) -> Result<Exported, CliError> {
+        let d = detailed(self, any, design)?;
+        let step = step(
+            "static",
+            period,
+            "static yaw-moment law: nothing integrates, it runs at any sample period".into(),
+        );
+        Ok(Exported {
+            header: export::c_header(d)?,
+            module: export::rust_module(d)?,
+            step,
+        })
+    }
+
+    fn campaign_metric(&self, _any: &AnyDesign) -> &'static str {
+        // The RMS yaw-rate tracking error of the chapter-7 run.
+        "rms_yaw_error_radps"
+    }
+}

@@ -1,0 +1,349 @@
+//! The replay loop every observer recipe shares: reads the log with its
+//! column map, holds row `k`'s inputs over `[t_k, t_{k+1})`, advances the
+//! observer by one exact step per interval ([`replay_with`]), counts the
+//! rows outside the scheduling range and checks the pole-rate rule
+//! ([`Limits`]); the book norms and the trace figure.  The columns and
+//! metrics are listed in [`crate::replay`]'s module doc.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use lpvev_apps::metrics::{norm2, norm_inf, rms, sample_every};
+use lpvev_apps::plot::{Figure, Panel, Series};
+use serde_json::{json, Map, Value};
+
+use crate::csv_log::{check_time, line_of_row, read_columns};
+use crate::error::CliError;
+use crate::recipe::bicycle::online::SideslipObserver;
+use crate::recipe::sample_rate::{OutsideRange, PoleRate, RangeMode};
+use crate::spec::columns::Columns;
+
+/// Largest gap between two rows, in s (`crates/cli/SPECS.md`).
+pub const MAX_GAP: f64 = 1.0;
+
+/// The replayed signals, one entry per row.
+pub struct Replay {
+    /// Column names of `replay.csv`.
+    pub columns: Vec<String>,
+    /// Rows of `replay.csv`.
+    pub rows: Vec<Vec<f64>>,
+    /// `metrics.json`.
+    pub metrics: Map<String, Value>,
+    /// Warnings for stderr (each printed once): the pole-rate rule and the
+    /// rows outside the scheduling range.
+    pub warnings: Vec<String>,
+}
+
+/// What a replay checks the log against: the design's scheduling range,
+/// its pole rate ([`crate::recipe::sample_rate`]) and whether the metrics include
+/// the rows outside the range.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// `[v_min, v_max]` in m/s.
+    pub range: (f64, f64),
+    /// The pole-rate rule (`None`: not applicable).
+    pub pole_rate: Option<PoleRate>,
+    /// `--outside-range`.
+    pub mode: RangeMode,
+}
+
+/// The book norms ([`book_norms`]) of `e` over the rows not in `skip`:
+/// the 0.1-s sample instants of the whole log, those on a skipped row
+/// left out.
+fn book_norms_except(t: &[f64], e: &[f64], skip: &[bool]) -> (f64, f64) {
+    let idx: Vec<f64> = (0..t.len()).map(|i| i as f64).collect();
+    let s: Vec<f64> = sample_every(t, &idx, NORM_PERIOD)
+        .into_iter()
+        .skip(1)
+        .map(|i| i as usize)
+        .filter(|&i| !skip[i])
+        .map(|i| e[i])
+        .collect();
+    (norm2(&s), norm_inf(&s))
+}
+
+/// Replays `text` through `obs` (which starts from its current `x̂`);
+/// `needs_steering`: the observer's known input includes `δ`; `kappa`: the
+/// observer has switching terms (a `kappa_1ps` column and the
+/// `switching_active_fraction` metric).  Each row interval is one exact
+/// step ([`SideslipObserver::advance`]).
+pub fn replay_with(
+    log: &Path,
+    text: &str,
+    cols: &Columns,
+    obs: &mut dyn SideslipObserver,
+    needs_steering: bool,
+    kappa: bool,
+    limits: Limits,
+) -> Result<Replay, CliError> {
+    let input = |message: String| CliError::Input {
+        path: log.to_path_buf(),
+        message,
+    };
+    let steering = match (&cols.steering, needs_steering) {
+        (Some(c), _) => Some(c),
+        (None, false) => None,
+        (None, true) => return Err(CliError::Usage(
+            "the design uses the measured steering angle: the column map needs a [steering] table"
+                .into(),
+        )),
+    };
+    let mut wanted = vec![
+        (cols.time.name.as_str(), "time", cols.time.factor),
+        (cols.speed.name.as_str(), "speed", cols.speed.factor),
+        (
+            cols.yaw_rate.name.as_str(),
+            "yaw_rate",
+            cols.yaw_rate.factor,
+        ),
+    ];
+    let optional = [
+        (steering, "steering"),
+        (cols.yaw_moment.as_ref(), "yaw_moment"),
+        (cols.ref_sideslip.as_ref(), "reference.sideslip"),
+        (cols.ref_yaw_rate.as_ref(), "reference.yaw_rate"),
+    ];
+    let mut slot = [None; 4];
+    for (k, (c, role)) in optional.iter().enumerate() {
+        if let Some(c) = c {
+            slot[k] = Some(wanted.len());
+            wanted.push((c.name.as_str(), role, c.factor));
+        }
+    }
+    let v = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    let (t, vx, r) = (&v[0], &v[1], &v[2]);
+    check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
+    let get = |k: usize, i: usize| slot[k].map(|s| v[s][i]);
+    let n = t.len();
+    for i in 0..n.saturating_sub(1) {
+        let dt = t[i + 1] - t[i];
+        if dt > MAX_GAP {
+            return Err(input(format!(
+                "row {} (line {}): gap of {dt} s to the next row exceeds {MAX_GAP} s",
+                i + 1,
+                line_of_row(text, i + 1)
+            )));
+        }
+    }
+    let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);
+    let skip: Vec<bool> = match limits.mode {
+        RangeMode::Include => vec![false; n],
+        RangeMode::Exclude => outside.mask.clone(),
+    };
+    let mut columns: Vec<String> = [
+        "t_s",
+        "vx_mps",
+        "mz_nm",
+        "delta_rad",
+        "r_meas_radps",
+        "h_s",
+        "substeps",
+        "beta_hat_rad",
+        "r_hat_radps",
+        "innovation_radps",
+    ]
+    .map(String::from)
+    .to_vec();
+    if kappa {
+        columns.push("kappa_1ps".into());
+    }
+    if slot[2].is_some() {
+        columns.extend(["beta_ref_rad".into(), "beta_error_rad".into()]);
+    }
+    if slot[3].is_some() {
+        columns.extend(["r_ref_radps".into(), "r_error_radps".into()]);
+    }
+    let mut rows = Vec::with_capacity(n);
+    let (mut innov, mut eb, mut er, mut bref) = (vec![], vec![], vec![], vec![]);
+    let mut eb_all = Vec::new();
+    let (mut steps_total, mut steps_active) = (0usize, 0usize);
+    let mut intervals = Vec::with_capacity(n);
+    for i in 0..n {
+        let x = obs.estimate();
+        let delta = get(0, i).unwrap_or(0.0);
+        let mz = get(1, i).unwrap_or(0.0);
+        let (h, steps) = if i + 1 < n {
+            (t[i + 1] - t[i], 1usize)
+        } else {
+            (0.0, 0)
+        };
+        let (nu0, kappa0) = if steps > 0 {
+            intervals.push(h);
+            let (nu, k) = obs.advance(vx[i], mz, delta, r[i], h).map_err(|e| {
+                input(format!(
+                    "row {} (line {}): the observer step failed ({e:?})",
+                    i + 1,
+                    line_of_row(text, i + 1)
+                ))
+            })?;
+            if !skip[i] {
+                steps_total += 1;
+                steps_active += usize::from(k > 0.0);
+            }
+            (nu, k)
+        } else {
+            (r[i] - obs.output(), 0.0)
+        };
+        let keep = !skip[i];
+        if keep {
+            innov.push(nu0);
+        }
+        let mut row = vec![
+            t[i],
+            vx[i],
+            mz,
+            delta,
+            r[i],
+            h,
+            steps as f64,
+            x[0],
+            x[1],
+            nu0,
+        ];
+        if kappa {
+            row.push(kappa0);
+        }
+        if let Some(b) = get(2, i) {
+            row.extend([b, b - x[0]]);
+            eb_all.push(b - x[0]);
+            if keep {
+                eb.push(b - x[0]);
+                bref.push(b);
+            }
+        }
+        if let Some(rr) = get(3, i) {
+            row.extend([rr, rr - x[1]]);
+            if keep {
+                er.push(rr - x[1]);
+            }
+        }
+        rows.push(row);
+    }
+    let mut m = Map::new();
+    let mut warnings = Vec::new();
+    m.insert("rows".into(), json!(n));
+    m.insert("duration_s".into(), json!(t[n - 1] - t[0]));
+    m.insert("innovation_rms_radps".into(), json!(rms(&innov)));
+    if kappa {
+        m.insert(
+            "switching_active_fraction".into(),
+            json!(steps_active as f64 / steps_total.max(1) as f64),
+        );
+    }
+    if slot[2].is_some() {
+        m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
+        m.insert(
+            "beta_error_max_rad".into(),
+            json!(eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
+        );
+        m.insert("beta_ref_rms_rad".into(), json!(rms(&bref)));
+        let (n2, ninf) = book_norms_except(t, &eb_all, &skip);
+        m.insert("beta_error_norm2_rad".into(), json!(n2));
+        m.insert("beta_error_norm_inf_rad".into(), json!(ninf));
+    }
+    if slot[3].is_some() {
+        m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+    }
+    m.extend(outside.metrics(limits.mode));
+    warnings.extend(outside.warning("rows", limits.mode));
+    if let Some(p) = &limits.pole_rate {
+        let (pm, w) = crate::recipe::sample_rate::rate_metrics(p, &intervals);
+        m.extend(pm);
+        warnings.extend(w);
+    }
+    Ok(Replay {
+        columns,
+        rows,
+        metrics: m,
+        warnings,
+    })
+}
+
+/// The points of `pts` (increasing `x`) at least `period` apart: a legible
+/// scatter of a noise-like signal.
+pub(crate) fn every_period(
+    pts: impl IntoIterator<Item = (f64, f64)>,
+    period: f64,
+) -> Vec<(f64, f64)> {
+    let mut next = f64::NEG_INFINITY;
+    pts.into_iter()
+        .filter(|&(x, _)| {
+            let keep = x >= next;
+            if keep {
+                next = x + period - 1e-9;
+            }
+            keep
+        })
+        .collect()
+}
+
+/// Sampling period of the book's error norms (Tables 2.1/2.2) `[s]`.
+pub const NORM_PERIOD: f64 = 0.1;
+
+/// The book's norms of an error trace `e(t)`: `(√Σₖ e(t_k)², maxₖ |e(t_k)|)`
+/// over `t_k = t₀ + 0.1 k`, `k ≥ 1` (the sample at `t₀` is the initial
+/// guess, the same for every observer).
+pub fn book_norms(t: &[f64], e: &[f64]) -> (f64, f64) {
+    let s: Vec<f64> = sample_every(t, e, NORM_PERIOD)
+        .into_iter()
+        .skip(1)
+        .collect();
+    (norm2(&s), norm_inf(&s))
+}
+
+/// CSV text of a table (shortest round-trip numbers).
+pub fn csv_text(columns: &[String], rows: &[Vec<f64>]) -> String {
+    let mut s = columns.join(",");
+    s.push('\n');
+    for r in rows {
+        for (k, v) in r.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{v}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The estimates against the log; `eps_y`: the dead-zone / boundary-layer
+/// width of a sliding-mode observer (adds the residual panel with `±ε_y`).
+/// The trace figure of a replay (`eps_y`: the dead-zone width of a
+/// sliding-mode observer, drawn on the innovation panel).
+pub fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
+    let col = |name: &str| rp.columns.iter().position(|c| c == name);
+    let series = |k: usize| rp.rows.iter().map(move |r| (r[0], r[k].to_degrees()));
+    let mut beta = Panel::new("t [s]", "β [deg]").title("sideslip estimate");
+    if let Some(k) = col("beta_ref_rad") {
+        beta = beta.series(Series::line("β (reference)", series(k)));
+    }
+    beta = beta.series(Series::dashed("β̂ (observer)", series(7)));
+    let mut r = Panel::new("t [s]", "r [deg/s]")
+        .title("yaw rate")
+        .series(Series::line("r (measured)", series(4)))
+        .series(Series::dashed("r̂ (observer)", series(8)));
+    if let Some(k) = col("r_ref_radps") {
+        r = r.series(Series::line("r (reference)", series(k)));
+    }
+    let mut fig = Figure::new(format!("{theorem} — log replay"))
+        .panel(beta)
+        .panel(r);
+    if let Some(eps) = eps_y {
+        fig = fig.panel(
+            Panel::new("t [s]", "e_y [deg/s]")
+                .title("yaw-rate residual and the switching band ±ε_y")
+                .series(Series::points(
+                    "e_y = r − r̂ (every 0.1 s)",
+                    every_period(series(9), NORM_PERIOD),
+                ))
+                .hline(eps.to_degrees(), format!("+ε_y = {eps} rad/s"))
+                .hline(-eps.to_degrees(), "−ε_y"),
+        );
+    }
+    fig.panel(
+        Panel::new("t [s]", "vx [m/s]")
+            .title("speed (scheduling parameter)")
+            .series(Series::line("vx", rp.rows.iter().map(|r| (r[0], r[1])))),
+    )
+}

@@ -1,0 +1,427 @@
+//! The design recipes: one module per recipe, each implementing
+//! [`Recipe`], and the registry [`RECIPES`] the generic commands
+//! (`design`, `simulate`, `replay`, `export`, `campaign`) look them up in.
+//!
+//! A recipe owns its `[recipe]` spec type (a variant of [`RecipeSpec`]),
+//! its design, the data its design file carries, its online block and
+//! what `simulate`, `replay` and `export` do with it, its campaign metric
+//! and its own command-line options ([`RecipeOptions`]).  The trait's
+//! default methods answer "not applicable to this recipe"
+//! ([`Recipe::not_applicable`]) in one place.
+//!
+//! The design file of a recipe has one of two layouts ([`Layout`]): the
+//! chapter-1 designs (a bicycle model and gain per vertex,
+//! [`crate::recipe::design_file::BicycleDesign`]; shared code in [`bicycle`]) or
+//! gains with the recipe's own data under `details`
+//! ([`crate::recipe::design_file::DetailedDesign`]).
+//!
+//! Adding a recipe: its synthesis in `lpvev-lpv`, one module here, one
+//! variant of [`RecipeSpec`] and one line in [`RECIPES`] (see
+//! CONTRIBUTING.md).
+
+pub mod bicycle;
+pub mod closed_loop;
+pub mod codegen;
+pub mod delayed_feedback;
+pub mod design_file;
+pub mod detailed;
+pub mod fault_detector;
+pub mod finite_frequency_observer;
+pub mod input_constrained;
+pub mod log_replay;
+pub mod observer;
+pub mod output_feedback;
+pub mod sample_rate;
+pub mod sliding_mode_observer;
+mod spec;
+pub mod state_feedback_poly_quadratic;
+pub mod state_feedback_quadratic;
+#[cfg(test)]
+mod tests;
+
+use std::path::Path;
+
+use lpvev_apps::plot::Figure;
+use lpvev_lpv::synthesis::DesignOptions;
+use lpvev_vehicle::log::Trace;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use crate::error::CliError;
+use crate::recipe::bicycle::period::ExportStep;
+use crate::recipe::closed_loop::LoopObserver;
+use crate::recipe::design_file::{AnyDesign, DetailedDesign};
+use crate::recipe::log_replay::Replay;
+use crate::recipe::sample_rate::{PoleRate, RangeMode};
+use crate::spec::columns::Columns;
+use crate::spec::scenario::Scenario;
+use crate::spec::SpecError;
+
+pub use spec::DesignSpec;
+
+/// How a recipe's design file is laid out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// A bicycle model and a gain per vertex
+    /// ([`crate::recipe::design_file::BicycleDesign`]).
+    Bicycle,
+    /// Gains and the recipe's data under `details`
+    /// ([`crate::recipe::design_file::DetailedDesign`]).
+    Detailed,
+}
+
+/// `[recipe]` of a design spec: which recipe designs the gains, with its
+/// own settings; `kind` selects the variant, whose settings are the
+/// recipe module's `Spec`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RecipeSpec {
+    /// [`observer`].
+    Observer(observer::Spec),
+    /// [`state_feedback_quadratic`].
+    StateFeedbackQuadratic(state_feedback_quadratic::Spec),
+    /// [`state_feedback_poly_quadratic`].
+    StateFeedbackPolyQuadratic(state_feedback_poly_quadratic::Spec),
+    /// [`sliding_mode_observer`].
+    SlidingModeObserver(sliding_mode_observer::Spec),
+    /// [`finite_frequency_observer`].
+    FiniteFrequencyObserver(finite_frequency_observer::Spec),
+    /// [`fault_detector`].
+    FaultDetector(fault_detector::Spec),
+    /// [`output_feedback`].
+    OutputFeedback(output_feedback::Spec),
+    /// [`delayed_feedback`].
+    DelayedFeedback(delayed_feedback::Spec),
+    /// [`input_constrained`].
+    InputConstrained(input_constrained::Spec),
+}
+
+impl RecipeSpec {
+    /// The recipe this spec selects.
+    pub fn recipe(&self) -> &'static dyn Recipe {
+        match self {
+            RecipeSpec::Observer(_) => &observer::RECIPE,
+            RecipeSpec::StateFeedbackQuadratic(_) => &state_feedback_quadratic::RECIPE,
+            RecipeSpec::StateFeedbackPolyQuadratic(_) => &state_feedback_poly_quadratic::RECIPE,
+            RecipeSpec::SlidingModeObserver(_) => &sliding_mode_observer::RECIPE,
+            RecipeSpec::FiniteFrequencyObserver(_) => &finite_frequency_observer::RECIPE,
+            RecipeSpec::FaultDetector(_) => &fault_detector::RECIPE,
+            RecipeSpec::OutputFeedback(_) => &output_feedback::RECIPE,
+            RecipeSpec::DelayedFeedback(_) => &delayed_feedback::RECIPE,
+            RecipeSpec::InputConstrained(_) => &input_constrained::RECIPE,
+        }
+    }
+
+    /// The recipe's name in the design file.
+    pub fn name(&self) -> &'static str {
+        self.recipe().name()
+    }
+
+    /// Validates the recipe's own numbers (errors name the field).
+    pub fn validate(&self) -> Result<(), SpecError> {
+        match self {
+            RecipeSpec::Observer(_) => Ok(()),
+            RecipeSpec::StateFeedbackQuadratic(s) => s.validate(),
+            RecipeSpec::StateFeedbackPolyQuadratic(s) => s.validate(),
+            RecipeSpec::SlidingModeObserver(s) => s.validate(),
+            RecipeSpec::FiniteFrequencyObserver(s) => s.validate(),
+            RecipeSpec::FaultDetector(s) => s.validate(),
+            RecipeSpec::OutputFeedback(s) => s.validate(),
+            RecipeSpec::DelayedFeedback(s) => s.validate(),
+            RecipeSpec::InputConstrained(s) => s.validate(),
+        }
+    }
+}
+
+/// Every recipe.  The order is that of the messages listing recipes: the
+/// chapter-1 layout first.
+pub static RECIPES: [&dyn Recipe; 9] = [
+    &observer::RECIPE,
+    &finite_frequency_observer::RECIPE,
+    &state_feedback_quadratic::RECIPE,
+    &state_feedback_poly_quadratic::RECIPE,
+    &sliding_mode_observer::RECIPE,
+    &fault_detector::RECIPE,
+    &output_feedback::RECIPE,
+    &delayed_feedback::RECIPE,
+    &input_constrained::RECIPE,
+];
+
+/// The recipe named `name` (the design file's `recipe`), if any.
+pub fn named(name: &str) -> Option<&'static dyn Recipe> {
+    RECIPES.iter().copied().find(|r| r.name() == name)
+}
+
+/// The names of the recipes `keep` selects, as "a, b, c".
+pub fn names_where(keep: impl Fn(&dyn Recipe) -> bool) -> String {
+    RECIPES
+        .iter()
+        .filter(|r| keep(**r))
+        .map(|r| r.name())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The options of `simulate` and `replay` that belong to one recipe
+/// (each recipe's own flag set, flattened into the generic commands).
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct RecipeOptions {
+    /// `--threshold`, `--warmup` of a `fault_detector` design.
+    #[command(flatten)]
+    pub detector: fault_detector::Options,
+}
+
+impl RecipeOptions {
+    /// Validates every recipe's options.
+    pub fn validate(&self) -> Result<(), CliError> {
+        self.detector.validate()
+    }
+}
+
+/// What simulating one scenario with a design produced.
+pub struct Simulated {
+    /// The trace with the block's columns.
+    pub trace: Trace,
+    /// `metrics.json`.
+    pub metrics: Map<String, Value>,
+    /// Figure stem and figure.
+    pub figure: (&'static str, Figure),
+    /// Further traces (`tau0.csv`, `baseline.csv`, …).
+    pub extra: Vec<(String, Trace)>,
+}
+
+/// The scheduling of a simulated observer: the trace column of its
+/// scheduling speed, its range, its pole rate and whether the trace
+/// carries its estimation errors (`crates/cli/SPECS.md`, "Stepping,
+/// sample rate and scheduling range").
+pub struct SimulationLimits {
+    /// Trace column of the scheduling speed.
+    pub speed_column: &'static str,
+    /// `[v_min, v_max]` [m/s].
+    pub range: (f64, f64),
+    /// The pole-rate rule, if it applies.
+    pub pole_rate: Option<PoleRate>,
+    /// Whether the observer errors are in the trace (recomputed without
+    /// the rows outside the range with `--outside-range exclude`).
+    pub errors: bool,
+}
+
+/// The log a `replay` runs on.
+pub struct ReplayInput<'a> {
+    /// The log's path (for messages).
+    pub log: &'a Path,
+    /// The log's text.
+    pub text: &'a str,
+    /// The resolved column map.
+    pub cols: &'a Columns,
+    /// `--outside-range`.
+    pub mode: RangeMode,
+    /// The design file's path (for messages).
+    pub design: &'a Path,
+}
+
+/// What `replay` produced: the replayed rows and the figure.
+pub struct Replayed {
+    /// Columns, rows, metrics and warnings.
+    pub replay: Replay,
+    /// Figure stem and figure.
+    pub figure: (&'static str, Figure),
+}
+
+/// What `export` writes: the C header, the Rust module and the step.
+pub struct Exported {
+    /// The C99 header.
+    pub header: String,
+    /// The Rust module.
+    pub module: String,
+    /// How the step runs at the sample period.
+    pub step: ExportStep,
+}
+
+/// A design recipe (object safe; one implementation per module).
+pub trait Recipe: Sync {
+    /// The name of `[recipe] kind` and of the design file's `recipe`.
+    fn name(&self) -> &'static str;
+
+    /// The layout of its design file.
+    fn layout(&self) -> Layout;
+
+    /// The end of the "not applicable" message naming the commands that
+    /// run this recipe's designs (empty for the chapter-1 layout).
+    fn runs_with(&self) -> &'static str {
+        ""
+    }
+
+    /// Checks across the spec's sections (after each section validated):
+    /// by default the `[uncertainty]` robustness check is refused.
+    fn validate(&self, spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
+        if spec.uncertainty.resolve()?.is_some() {
+            return Err(SpecError::field(
+                "uncertainty",
+                "(set)",
+                format!(
+                    "the robustness check of [uncertainty] runs for the chapter-1 recipes only, not {}",
+                    self.name()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Runs the recipe on a validated spec: the design file, certified.
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError>;
+
+    /// Checks the recipe data of a detailed design file (the readers of
+    /// its online block and export, run once when the file is read); the
+    /// message names the field.
+    fn check_data(&self, _d: &DetailedDesign) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Simulates the scenario `s` with the design `any` (`observer`: the
+    /// `--observer` design of an observer-based feedback).
+    fn simulate(
+        &self,
+        _s: &Scenario,
+        _any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+        _options: &RecipeOptions,
+        design: &Path,
+    ) -> Result<Simulated, CliError> {
+        Err(self.not_applicable(design))
+    }
+
+    /// The scheduling of a simulated observer (`None`: no observer runs).
+    fn simulation_limits(
+        &self,
+        _any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+    ) -> Option<SimulationLimits> {
+        None
+    }
+
+    /// Whether a design of this recipe may be the `--observer` of an
+    /// observer-based feedback.
+    fn observes(&self) -> bool {
+        false
+    }
+
+    /// The observer of an observer-based feedback built from this
+    /// recipe's design, with the speed measurement that schedules it.
+    fn loop_observer(&self, _any: &AnyDesign, design: &Path) -> Result<LoopObserver, CliError> {
+        Err(self.not_applicable(design))
+    }
+
+    /// Whether `replay` needs the log's steering column (`spec`: the
+    /// design file's `spec.recipe`).
+    fn replay_needs_steering(&self, _spec: &RecipeSpec) -> bool {
+        false
+    }
+
+    /// Replays a log with the design.
+    fn replay(
+        &self,
+        input: &ReplayInput,
+        _any: &AnyDesign,
+        _options: &RecipeOptions,
+    ) -> Result<Replayed, CliError> {
+        Err(self.not_applicable(input.design))
+    }
+
+    /// The exported C header and Rust module (`period`: `--sample-period`).
+    fn export(
+        &self,
+        _any: &AnyDesign,
+        design: &Path,
+        _period: Option<f64>,
+        _max_blend_error: f64,
+    ) -> Result<Exported, CliError> {
+        Err(self.not_applicable(design))
+    }
+
+    /// The campaign's summary metric when the spec names none.
+    fn campaign_metric(&self, any: &AnyDesign) -> &'static str;
+
+    /// How campaign messages name the kind of design.
+    fn campaign_kind(&self, _any: &AnyDesign) -> String {
+        self.name().to_string()
+    }
+
+    /// The error of a command that does not run this recipe's designs.
+    fn not_applicable(&self, design: &Path) -> CliError {
+        CliError::Input {
+            path: design.to_path_buf(),
+            message: format!(
+                "this command does not apply to a {} design: it runs the observer and state_feedback designs (recipes {}){}",
+                self.name(),
+                names_where(|r| r.layout() == Layout::Bicycle),
+                self.runs_with()
+            ),
+        }
+    }
+}
+
+/// The design file's recipe: by its `recipe` name, the chapter-1 layout's
+/// shared behaviour when the name is not one of that layout's (the
+/// chapter-1 recipes dispatch on the online block kind).
+pub fn of(any: &AnyDesign) -> &'static dyn Recipe {
+    match any {
+        AnyDesign::Bicycle(d) => named(&d.recipe)
+            .filter(|r| r.layout() == Layout::Bicycle)
+            .unwrap_or(&observer::RECIPE),
+        AnyDesign::Detailed(d) => named(&d.recipe).unwrap_or(&fault_detector::RECIPE),
+    }
+}
+
+/// The detailed design of `any` (an error naming the file otherwise).
+pub fn detailed<'a>(
+    recipe: &dyn Recipe,
+    any: &'a AnyDesign,
+    design: &Path,
+) -> Result<&'a DetailedDesign, CliError> {
+    match any {
+        AnyDesign::Detailed(d) => Ok(d),
+        AnyDesign::Bicycle(_) => Err(recipe.not_applicable(design)),
+    }
+}
+
+/// The error of the data readers as a message naming the field.
+pub fn field_message(e: CliError) -> String {
+    match e {
+        CliError::Usage(m) | CliError::Runtime(m) => m,
+        other => other.to_string(),
+    }
+}
+
+impl AnyDesign {
+    /// Reads and checks a design file of any recipe.
+    pub fn read(path: &Path) -> Result<AnyDesign, CliError> {
+        let text = crate::spec::read_text(path)?;
+        AnyDesign::from_text(path, &text)
+    }
+
+    /// Parses and checks the text of the design file at `path` (any
+    /// recipe): the layout is chosen by its `recipe`.
+    pub fn from_text(path: &Path, text: &str) -> Result<AnyDesign, CliError> {
+        let recipe = serde_json::from_str::<Value>(text)
+            .ok()
+            .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from))
+            .and_then(|r| named(&r))
+            .filter(|r| r.layout() == Layout::Detailed);
+        let Some(r) = recipe else {
+            return crate::recipe::design_file::BicycleDesign::from_text(path, text)
+                .map(|d| AnyDesign::Bicycle(Box::new(d)));
+        };
+        let d = DetailedDesign::from_text(path, text, r.name())?;
+        r.check_data(&d).map_err(|message| CliError::Input {
+            path: path.to_path_buf(),
+            message,
+        })?;
+        Ok(AnyDesign::Detailed(Box::new(d)))
+    }
+
+    /// The recipe of the design.
+    pub fn recipe(&self) -> &'static dyn Recipe {
+        of(self)
+    }
+}

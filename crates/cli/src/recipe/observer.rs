@@ -1,0 +1,133 @@
+//! `observer`: the gain-scheduled H∞ Luenberger observer of `[β, r]`
+//! from the measured yaw rate (Thm 1.5 / Cor 1.1), disturbance `w = δ`,
+//! on the plant `BicycleParams::observer_polytope` (`y = r`).  Its online
+//! block is `x̂⁺ = x̂ + h(A x̂ + B u + L(y − C x̂))` ([`super::bicycle`]).
+
+use faer::Mat;
+use lpvev_lpv::synthesis::{observer, DesignOptions};
+use serde::{Deserialize, Serialize};
+
+use super::bicycle::{assemble, bicycle_methods, failed, Context, Parts};
+use super::design_file::{rows_of, AnyDesign, OnlineKind, VertexJson};
+use super::{DesignSpec, Recipe, RecipeSpec};
+use crate::error::CliError;
+use crate::spec::SpecError;
+
+/// What the observer's performance output weighs (`z = H_z e`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObserverOutput {
+    /// `H_z = I`: both the sideslip and the yaw-rate error (the book's choice).
+    FullState,
+    /// `H_z = [1 0]`: the sideslip error only.
+    Sideslip,
+}
+
+/// Whether the observer runs with the measured steering angle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SteeringInput {
+    /// The measured road-wheel angle enters the observer as a known input;
+    /// the design's disturbance `w` is then its measurement error.
+    Known,
+    /// The observer does not use the steering angle (it is the unknown `w`).
+    Unknown,
+}
+
+fn default_output() -> ObserverOutput {
+    ObserverOutput::FullState
+}
+fn default_steering() -> SteeringInput {
+    SteeringInput::Known
+}
+
+/// `[recipe]` of an `observer` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// `full_state` (default) or `sideslip`.
+    #[serde(default = "default_output")]
+    pub output: ObserverOutput,
+    /// `known` (default) or `unknown`.
+    #[serde(default = "default_steering")]
+    pub steering: SteeringInput,
+}
+
+/// The recipe.
+pub struct Observer;
+
+/// The registry's instance.
+pub static RECIPE: Observer = Observer;
+
+/// Runs Thm 1.5 / Cor 1.1 on the chapter-1 observer plant.
+fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
+    let plant = ctx
+        .bicycle
+        .observer_polytope(ctx.sched.map.clone())
+        .map_err(failed)?;
+    let hz = match s.output {
+        ObserverOutput::FullState => Mat::identity(2, 2),
+        ObserverOutput::Sideslip => Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 }),
+    };
+    let design = observer(&plant, &hz, &ctx.options).map_err(failed)?;
+    let known = s.steering == SteeringInput::Known;
+    let online = plant
+        .vertices()
+        .iter()
+        .map(|v| VertexJson {
+            a: rows_of(&v.a),
+            b: (0..2)
+                .map(|i| vec![v.b[(i, 0)], if known { v.e[(i, 0)] } else { 0.0 }])
+                .collect(),
+            c: rows_of(&v.c),
+        })
+        .collect();
+    Ok(Parts {
+        kind: OnlineKind::Observer,
+        plant,
+        design,
+        online,
+        hz,
+        steering_known: known,
+        input_weight: 0.0,
+    })
+}
+
+impl Recipe for Observer {
+    fn name(&self) -> &'static str {
+        "observer"
+    }
+
+    fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
+        Ok(())
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::Observer(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not an {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let ctx = Context::of(spec)?;
+        let f = assemble(self, spec, &ctx, parts(&ctx, s)?)?;
+        Ok(AnyDesign::Bicycle(Box::new(f)))
+    }
+
+    fn observes(&self) -> bool {
+        true
+    }
+
+    fn replay_needs_steering(&self, spec: &RecipeSpec) -> bool {
+        matches!(
+            spec,
+            RecipeSpec::Observer(Spec {
+                steering: SteeringInput::Known,
+                ..
+            })
+        )
+    }
+
+    bicycle_methods!();
+}

@@ -1,0 +1,244 @@
+//! `output_feedback`: robust H∞ gain-scheduled dynamic output feedback of
+//! the yaw rate with differential steering (Thms 5.1/5.2, `ε₁` line
+//! search), the chapter-5 model of `[vehicle]`
+//! (`lpvev_apps::ch5::model::design_plant_in`) on the 2-vertex polytope in
+//! `1/vx` over `[scheduling]`'s speed range.
+//!
+//! `simulate` ([`simulate`]) runs the chapter-5 yaw-rate controller on the
+//! simulator, `export` ([`export`]) writes its controller matrices; it has
+//! no `replay`.
+
+pub mod export;
+pub mod simulate;
+
+use std::path::Path;
+
+use faer::Mat;
+use lpvev_apps::ch5;
+use lpvev_lpv::synthesis::output_feedback::output_feedback;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::design_file::{rows_of, AnyDesign, DetailedDesign};
+use super::detailed::{assemble, bad_spec, failed, speed_range, step, strict_margin, Certified};
+use super::{
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
+    Simulated,
+};
+use crate::error::CliError;
+use crate::spec::scenario::Scenario;
+use crate::spec::SpecError;
+
+/// `[recipe]` of an `output_feedback` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Effort weight `w_u` per kN·m (≥ 0); default 0.05 (chapter 5).
+    pub effort_weight: Option<f64>,
+    /// Radius of the pole disk of the nominal frozen loops [rad/s] (> 0);
+    /// default 200.
+    pub pole_disk: Option<f64>,
+    /// Values of `ε₁` tried (one SDP each, every value > 0); default
+    /// `1, √10, 10, √1000`.
+    pub epsilons: Option<Vec<f64>>,
+}
+
+impl Spec {
+    /// Validates the weight, the disk and the `ε₁` values.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
+            Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
+                &format!("recipe.{field}"),
+                format!("{x}"),
+                why.to_string(),
+            )),
+            _ => Ok(()),
+        };
+        number(
+            self.effort_weight,
+            "effort_weight",
+            |x| x >= 0.0,
+            "must be finite and ≥ 0",
+        )?;
+        number(
+            self.pole_disk,
+            "pole_disk",
+            |x| x > 0.0,
+            "must be finite and > 0",
+        )?;
+        if let Some(e) = &self.epsilons {
+            if e.is_empty() {
+                return Err(SpecError::field(
+                    "recipe.epsilons",
+                    "[]",
+                    "needs at least one value",
+                ));
+            }
+            if let Some(x) = e.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                return Err(SpecError::field(
+                    "recipe.epsilons",
+                    format!("{x}"),
+                    "every ε₁ must be finite and > 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The recipe.
+pub struct OutputFeedback;
+
+/// The registry's instance.
+pub static RECIPE: OutputFeedback = OutputFeedback;
+
+/// Runs Thms 5.1/5.2 on the spec.
+fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+    let params = spec.vehicle.resolve().map_err(bad_spec)?;
+    let options = spec.options.resolve().map_err(bad_spec)?;
+    let (v_min, v_max) = speed_range(spec)?;
+    let plant = ch5::model::design_plant_in(&params, v_min, v_max).map_err(failed)?;
+    let mut o = ch5::design_options(true);
+    o.effort_weight = s.effort_weight.unwrap_or(ch5::EFFORT_WEIGHT);
+    if let Some(r) = &s.pole_disk {
+        o.pole_disk = Some(*r);
+    }
+    if let Some(e) = &s.epsilons {
+        o.epsilons = e.clone();
+    }
+    o.grid_points = options.grid_points;
+    let d = output_feedback(&plant, &o).map_err(failed)?;
+    let k = &d.controller;
+    let nv = k.bk.len();
+    let gains = (0..nv)
+        .map(|j| {
+            let (nk, ny) = (k.bk[j].nrows(), k.bk[j].ncols());
+            let m = k.ck[j].nrows();
+            rows_of(&Mat::from_fn(nk + m, nk + ny, |r, c| {
+                match (r < nk, c < nk) {
+                    (true, true) => k.ak[j][j][(r, c)],
+                    (true, false) => k.bk[j][(r, c - nk)],
+                    (false, true) => k.ck[j][(r - nk, c)],
+                    (false, false) => k.dk[(r - nk, c - nk)],
+                }
+            }))
+        })
+        .collect();
+    let all = |ms: Vec<&Mat<f64>>| ms.into_iter().map(rows_of).collect::<Vec<_>>();
+    Ok(Certified {
+        theorem: format!(
+            "Theorems 5.1/5.2 (robust H∞ dynamic output feedback), ε₁ = {}",
+            d.epsilon1
+        ),
+        map: format!("{:?}", plant.map()),
+        range: (v_min, v_max),
+        gains_meaning: "controller vertex j: [A_k,jj B_kj; C_kj D_k] (A_k,ij for i ≠ j in details.ak)",
+        gains,
+        gamma: d.gamma,
+        beta: None,
+        details: json!({
+            "epsilon1": d.epsilon1,
+            "effort_weight_per_knm": o.effort_weight,
+            "effort_weight_si": d.effort_weight_si,
+            "pole_disk_radps": o.pole_disk,
+            "lambdas": o.lambdas,
+            "ak": k.ak.iter().map(|row| all(row.iter().collect())).collect::<Vec<_>>(),
+            "bk": all(k.bk.iter().collect()),
+            "ck": all(k.ck.iter().collect()),
+            "dk": rows_of(&k.dk),
+            "analysis_gamma": d.analysis.gamma,
+            "max_nominal_pole_modulus_radps": d.max_nominal_pole_modulus,
+            "plant": {
+                "a0": all((0..plant.nvertices()).map(|i| plant.a0(i)).collect()),
+                "e1": all((0..plant.nvertices()).map(|i| plant.e1(i)).collect()),
+                "b": rows_of(plant.b()),
+                "b1": rows_of(plant.b1()),
+                "c1": rows_of(plant.c1()),
+                "c2": rows_of(plant.c2()),
+                "h": rows_of(plant.h()),
+            },
+            "sweep": d.sweep.iter().map(|t| json!({"epsilon1": t.epsilon1, "gamma": t.gamma})).collect::<Vec<_>>(),
+        }),
+        grid_holds: d.grid.failure().is_none() && d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6),
+        grid_points: d.grid.points.len(),
+        grid_summary: format!(
+            "frozen (vx, λ) loops: worst spectral abscissa {:e} 1/s, worst H∞ {} ≤ γ*; Theorem 5.1 re-solved for the controller: γ {}",
+            d.grid.worst_abscissa, d.grid.worst_hinf, d.analysis.gamma
+        ),
+        lmi_margin: strict_margin(&d.lmi),
+        lmi: d.lmi,
+    })
+}
+
+impl Recipe for OutputFeedback {
+    fn name(&self) -> &'static str {
+        "output_feedback"
+    }
+
+    fn layout(&self) -> Layout {
+        Layout::Detailed
+    }
+
+    fn runs_with(&self) -> &'static str {
+        "; an output_feedback design runs with simulate and export"
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::OutputFeedback(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not a {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let f = assemble(self, spec, certified(spec, s)?)?;
+        Ok(AnyDesign::Detailed(Box::new(f)))
+    }
+
+    fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
+        simulate::controller_of(d)
+            .map(|_| ())
+            .map_err(field_message)
+    }
+
+    fn simulate(
+        &self,
+        s: &Scenario,
+        any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+        _options: &RecipeOptions,
+        design: &Path,
+    ) -> Result<Simulated, CliError> {
+        let c = simulate::run_case(s, detailed(self, any, design)?)?;
+        Ok(Simulated {
+            trace: c.trace,
+            metrics: c.metrics,
+            figure: ("traces", c.figure),
+            extra: Vec::new(),
+        })
+    }
+
+    fn export(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        period: Option<f64>,
+        _max_blend_error: f64,
+    ) -> Result<Exported, CliError> {
+        let d = detailed(self, any, design)?;
+        let step = step(
+            "zoh_frozen",
+            period,
+            "dynamic output feedback: runs at its own period, lpvev_rt::output_feedback discretises the frozen controller exactly (ZOH) at every step (Rust: controller(period))".into(),
+        );
+        Ok(Exported {
+            header: export::c_header(d)?,
+            module: export::rust_module(d)?,
+            step,
+        })
+    }
+
+    fn campaign_metric(&self, _any: &AnyDesign) -> &'static str {
+        "yaw_error_rms_radps"
+    }
+}

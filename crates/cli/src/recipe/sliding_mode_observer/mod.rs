@@ -1,0 +1,319 @@
+//! `sliding_mode_observer`: the two sliding-mode observers of sideslip of
+//! chapter 2 (Thm 2.1 with the λ search), Observer 1 robust to the
+//! tyre-weight errors `kᵢ ∈ [k_min, k_max]`; design model
+//! `lpvev_apps::ch2::design::design_model` of `[vehicle]`, speed range
+//! from `[scheduling]`.
+//!
+//! Its online block ([`online`], `lpvev_rt::sliding_mode`) is scheduled
+//! by the chapter-2 uncertain speed measurement `v̂x` (the simulator's
+//! `vx_factor_mps`); `simulate` ([`simulate`]), `replay` (the shared loop
+//! of [`crate::recipe::log_replay`]) and `export` ([`export`]) run it, and
+//! it can be the `--observer` of an observer-based state feedback.
+
+pub mod export;
+pub mod online;
+pub mod simulate;
+
+use std::path::Path;
+
+use lpvev_apps::ch2;
+use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::closed_loop::LoopObserver;
+use super::design_file::{rows_of, AnyDesign, DetailedDesign};
+use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
+use super::log_replay::{figure, replay_with, Limits};
+use super::sample_rate::{fastest_pole, grid, worst, PoleRate};
+use super::{
+    detailed, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec, ReplayInput,
+    Replayed, Simulated, SimulationLimits,
+};
+use crate::error::CliError;
+use crate::spec::quantity::{positive, Dim, Quantity};
+use crate::spec::scenario::Scenario;
+use crate::spec::SpecError;
+use online::OnlineSmo;
+
+/// How the sliding-mode observer's discontinuous terms treat small
+/// residuals online (Remark 2.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwitchingForm {
+    /// `φ₁ = φ₂ = 0` while `‖e_y‖ ≤ ε_y` (the book).
+    DeadZone,
+    /// `e_yᵀe_y → max(e_yᵀe_y, ε_y²)` (continuous).
+    BoundaryLayer,
+}
+
+/// Default `ε_y` of the sliding-mode observer [rad/s].
+pub const DEFAULT_EPS_Y: f64 = 0.01;
+
+/// `[recipe]` of a `sliding_mode_observer` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Lower end of the weight-error range `kᵢ` (0 < k_min ≤ 1); default 0.9.
+    pub k_min: Option<f64>,
+    /// Upper end of the weight-error range `kᵢ` (≥ 1); default 1.1.
+    pub k_max: Option<f64>,
+    /// Form of the discontinuous terms (2.16) online (Remark 2.3):
+    /// `dead_zone` (the book, default) or `boundary_layer`.
+    pub switching: Option<SwitchingForm>,
+    /// Width `ε_y` of the dead zone / boundary layer on the yaw-rate
+    /// residual (> 0), e.g. `"0.01 rad/s"` or `"0.5 deg/s"`; default
+    /// 0.01 rad/s (as the chapter-2 study).
+    pub eps_y: Option<Quantity>,
+}
+
+impl Spec {
+    /// Validates `ε_y`, `k_min` and `k_max`.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if let Some(q) = &self.eps_y {
+            positive(q, "recipe.eps_y", Dim::AngularRate)?;
+        }
+        let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
+            Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
+                &format!("recipe.{field}"),
+                format!("{x}"),
+                why.to_string(),
+            )),
+            _ => Ok(()),
+        };
+        number(
+            self.k_min,
+            "k_min",
+            |x| x > 0.0 && x <= 1.0,
+            "must lie in (0, 1]",
+        )?;
+        number(
+            self.k_max,
+            "k_max",
+            |x| (1.0..10.0).contains(&x),
+            "must lie in [1, 10)",
+        )
+    }
+}
+
+/// The recipe.
+pub struct SlidingModeObserver;
+
+/// The registry's instance.
+pub static RECIPE: SlidingModeObserver = SlidingModeObserver;
+
+/// Runs Thm 2.1 on the spec.
+fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+    let params = spec.vehicle.resolve().map_err(bad_spec)?;
+    let (v_min, v_max) = speed_range(spec)?;
+    let mut cfg = ch2::design::DesignConfig::for_vehicle(&params);
+    cfg.v_range = (v_min, v_max);
+    cfg.k_range = (s.k_min.unwrap_or(0.9), s.k_max.unwrap_or(1.1));
+    let eps_y = match &s.eps_y {
+        Some(q) => q.si("recipe.eps_y", Dim::AngularRate).map_err(bad_spec)?,
+        None => DEFAULT_EPS_Y,
+    };
+    let switching = s.switching.unwrap_or(SwitchingForm::DeadZone);
+    let problem = ch2::design::problem(&cfg, true).map_err(failed)?;
+    let d = sliding_mode_observer(&problem, &cfg.options).map_err(failed)?;
+    let verts = d.problem.sys.vertices();
+    let unit = |i: usize| -> Vec<f64> {
+        (0..verts.len())
+            .map(|j| f64::from(u8::from(i == j)))
+            .collect()
+    };
+    Ok(Certified {
+        theorem: "Theorem 2.1 (sliding-mode observer, Observer 1)".into(),
+        map: format!("{:?}", d.problem.sys.map()),
+        range: (v_min, v_max),
+        gains_meaning: "L̂ⱼ per vertex of the chapter-2 polytope",
+        gains: d.l_hat.iter().map(rows_of).collect(),
+        gamma: d.gamma,
+        beta: None,
+        details: json!({
+            "k_range": [cfg.k_range.0, cfg.k_range.1],
+            "lambda": d.lambda,
+            "delta1_nm": cfg.delta1,
+            "delta2": d.delta2,
+            "f": d.f.iter().map(rows_of).collect::<Vec<_>>(),
+            "p": rows_of(&d.p),
+            "vertices": verts.iter().map(|v| json!({
+                "a": rows_of(&v.a),
+                "b1": rows_of(&v.b),
+                "b2": rows_of(&v.e),
+            })).collect::<Vec<_>>(),
+            "c": rows_of(&verts[0].c),
+            "psi": [d.psi[0], d.psi[1], d.psi[2]],
+            "psi4": d.psi4,
+            "zeta": d.zeta,
+            "c1": (0..verts.len()).map(|i| d.c1(&unit(i))).collect::<Vec<_>>(),
+            "c2": (0..verts.len()).map(|i| d.c2(&unit(i))).collect::<Vec<_>>(),
+            "switching": switching,
+            "eps_y_radps": eps_y,
+        }),
+        lmi_margin: d.lmi_margin(),
+        grid_holds: d.grid.holds(),
+        grid_points: d.grid.points.len(),
+        grid_summary: format!(
+            "frozen error dynamics: worst spectral abscissa {:e} 1/s, worst H∞ {}",
+            d.grid.worst_abscissa, d.grid.worst_hinf
+        ),
+        lmi: d.lmi,
+    })
+}
+
+/// The pole rate of a `sliding_mode_observer` design (`None` for
+/// unusable data): the fastest pole of the frozen `A(η) − L(η) C` over
+/// the speed range ([`crate::recipe::sample_rate`]).
+pub fn pole_rate(d: &DetailedDesign) -> Option<PoleRate> {
+    let data = online::smo_data(d).ok()?;
+    let w = lpvev_rt::sliding_mode::RectangleWeights::new(data.v_min, data.v_max).ok()?;
+    worst(grid(data.v_min, data.v_max).filter_map(|v| {
+        let alpha = w.weights(v).ok()?;
+        let a = lpvev_rt::blend::blend(&data.a, &alpha);
+        let l = lpvev_rt::blend::slack_gain(&data.f, &data.l_hat, &alpha).ok()?;
+        let m: [[f64; 2]; 2] =
+            core::array::from_fn(|r| core::array::from_fn(|k| a[r][k] - l[r][0] * data.c[0][k]));
+        Some((v, fastest_pole(&m)))
+    }))
+}
+
+impl Recipe for SlidingModeObserver {
+    fn name(&self) -> &'static str {
+        "sliding_mode_observer"
+    }
+
+    fn layout(&self) -> Layout {
+        Layout::Detailed
+    }
+
+    fn runs_with(&self) -> &'static str {
+        "; a sliding_mode_observer design runs with simulate, replay and export"
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::SlidingModeObserver(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not a {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let mut f = assemble(self, spec, certified(spec, s)?)?;
+        // The pole rate is recorded under `details.sample_rate`.
+        if let Some(p) = pole_rate(&f) {
+            if let (Some(obj), Ok(v)) = (f.details.as_object_mut(), serde_json::to_value(p)) {
+                obj.insert("sample_rate".into(), v);
+            }
+        }
+        Ok(AnyDesign::Detailed(Box::new(f)))
+    }
+
+    fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
+        online::smo_data(d).map(|_| ())
+    }
+
+    fn simulate(
+        &self,
+        s: &Scenario,
+        any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+        _options: &RecipeOptions,
+        design: &Path,
+    ) -> Result<Simulated, CliError> {
+        let c = simulate::run_case(s, detailed(self, any, design)?)?;
+        Ok(Simulated {
+            trace: c.trace,
+            metrics: c.metrics,
+            figure: ("traces", c.figure),
+            extra: Vec::new(),
+        })
+    }
+
+    fn simulation_limits(
+        &self,
+        any: &AnyDesign,
+        _observer: Option<&AnyDesign>,
+    ) -> Option<SimulationLimits> {
+        let AnyDesign::Detailed(d) = any else {
+            return None;
+        };
+        Some(SimulationLimits {
+            speed_column: "vx_factor_mps",
+            range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
+            pole_rate: pole_rate(d),
+            errors: true,
+        })
+    }
+
+    fn observes(&self) -> bool {
+        true
+    }
+
+    fn loop_observer(&self, any: &AnyDesign, design: &Path) -> Result<LoopObserver, CliError> {
+        let o = OnlineSmo::new(detailed(self, any, design)?)?;
+        Ok((Box::new(o), |y: &lpvev_vehicle::sensors::Measurement| {
+            y.vx_factor
+        }))
+    }
+
+    fn replay_needs_steering(&self, _spec: &RecipeSpec) -> bool {
+        true
+    }
+
+    fn replay(
+        &self,
+        input: &ReplayInput,
+        any: &AnyDesign,
+        _options: &RecipeOptions,
+    ) -> Result<Replayed, CliError> {
+        let d = detailed(self, any, input.design)?;
+        let mut obs = OnlineSmo::new(d)?;
+        let eps = obs.data().eps_y;
+        let limits = Limits {
+            range: (obs.data().v_min, obs.data().v_max),
+            pole_rate: pole_rate(d),
+            mode: input.mode,
+        };
+        let rp = replay_with(
+            input.log, input.text, input.cols, &mut obs, true, true, limits,
+        )?;
+        let fig = figure(&d.theorem, &rp, Some(eps));
+        Ok(Replayed {
+            replay: rp,
+            figure: ("traces", fig),
+        })
+    }
+
+    fn export(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        period: Option<f64>,
+        _max_blend_error: f64,
+    ) -> Result<Exported, CliError> {
+        let d = detailed(self, any, design)?;
+        if period.is_some() {
+            return Err(refuse_period(d, design,
+                "its step lpvev_smo_step integrates the switching injection with a linearly implicit step of \
+                 length h, which has no exact discretisation at a long period; export without \
+                 --sample-period and call lpvev_smo_step with h <= 1 ms (several substeps per ECU task)"
+                    .into(),
+            ));
+        }
+        let step = step(
+            "linearly_implicit",
+            period,
+            "sliding-mode observer step: linearly implicit, lpvev_smo_step(…, h, …) with the caller's h (lpvev simulate and replay use 1 ms)".into(),
+        );
+        Ok(Exported {
+            header: export::c_header(d)?,
+            module: export::rust_module(d)?,
+            step,
+        })
+    }
+
+    fn campaign_metric(&self, _any: &AnyDesign) -> &'static str {
+        "beta_error_rms_rad"
+    }
+}

@@ -1,0 +1,80 @@
+//! `state_feedback_quadratic`: quadratic gain-scheduled yaw-moment state
+//! feedback `M_z = K(vx) [β, r]ᵀ` (Thm 1.3), performance `[β, r, ρ_u M_z]`
+//! against `w = δ`, on the plant `BicycleParams::state_feedback_polytope`.
+//! Its online block is `u = K(η) z` ([`super::bicycle`]).
+
+use lpvev_lpv::synthesis::{state_feedback_quadratic, DesignOptions};
+use serde::{Deserialize, Serialize};
+
+use super::bicycle::{assemble, bicycle_methods, failed, feedback_parts, Context};
+use super::design_file::AnyDesign;
+use super::{DesignSpec, Recipe, RecipeSpec};
+use crate::error::CliError;
+use crate::spec::SpecError;
+
+/// Default weight `ρ_u` of `M_z` in the state-feedback performance output.
+pub const INPUT_WEIGHT: f64 = 1e-3;
+
+/// `[recipe]` of a `state_feedback_quadratic` spec.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Weight `ρ_u` of `M_z` in the performance output [1/(N·m)]; default 1e-3.
+    pub input_weight: Option<f64>,
+}
+
+/// Checks `recipe.input_weight` (finite, > 0) of a state-feedback spec.
+pub fn validate_weight(w: Option<f64>) -> Result<(), SpecError> {
+    match w {
+        Some(w) if !(w.is_finite() && w > 0.0) => Err(SpecError::field(
+            "recipe.input_weight",
+            format!("{w}"),
+            "must be finite and > 0",
+        )),
+        _ => Ok(()),
+    }
+}
+
+impl Spec {
+    /// Validates the input weight.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        validate_weight(self.input_weight)
+    }
+}
+
+/// The recipe.
+pub struct StateFeedbackQuadratic;
+
+/// The registry's instance.
+pub static RECIPE: StateFeedbackQuadratic = StateFeedbackQuadratic;
+
+impl Recipe for StateFeedbackQuadratic {
+    fn name(&self) -> &'static str {
+        "state_feedback_quadratic"
+    }
+
+    fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
+        Ok(())
+    }
+
+    fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
+        let RecipeSpec::StateFeedbackQuadratic(s) = &spec.recipe else {
+            return Err(CliError::DesignFailed(format!(
+                "{}: not a {} spec",
+                spec.recipe.name(),
+                self.name()
+            )));
+        };
+        let ctx = Context::of(spec)?;
+        let w = s.input_weight.unwrap_or(INPUT_WEIGHT);
+        let plant = ctx
+            .bicycle
+            .state_feedback_polytope(ctx.sched.map.clone(), w)
+            .map_err(failed)?;
+        let d = state_feedback_quadratic(&plant, &ctx.options).map_err(failed)?;
+        let f = assemble(self, spec, &ctx, feedback_parts(plant, d, w))?;
+        Ok(AnyDesign::Bicycle(Box::new(f)))
+    }
+
+    bicycle_methods!();
+}

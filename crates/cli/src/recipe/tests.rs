@@ -1,0 +1,157 @@
+//! The registry against the design files kept in `tests/data/designs/`
+//! (one per recipe, written by an earlier lpvev): each is read by the
+//! current code, its fields agree with an independent parse of the raw
+//! JSON, its digest verifies, and a cheap verb (export) runs on it; the
+//! recipe names appear in `crates/cli/src` only in their own modules.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use super::design_file::AnyDesign;
+use super::{named, Layout, RecipeSpec, RECIPES};
+
+fn kept(recipe: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/designs")
+        .join(format!("{recipe}.json"))
+}
+
+#[test]
+fn the_registry_names_each_recipe_once_and_finds_it() {
+    for r in RECIPES {
+        assert!(std::ptr::eq(
+            named(r.name()).expect("found") as *const _ as *const u8,
+            r as *const _ as *const u8
+        ));
+        assert_eq!(
+            RECIPES.iter().filter(|o| o.name() == r.name()).count(),
+            1,
+            "{}",
+            r.name()
+        );
+    }
+    assert!(named("no_such_recipe").is_none());
+}
+
+#[test]
+fn every_kept_design_file_reads_checks_and_exports() {
+    for r in RECIPES {
+        let path = kept(r.name());
+        let text = std::fs::read_to_string(&path).expect("kept design file");
+        let raw: Value = serde_json::from_str(&text).expect("json");
+        let any = AnyDesign::from_text(&path, &text).expect("reads");
+        assert_eq!(any.recipe().name(), r.name());
+        assert_eq!(raw["recipe"], r.name());
+        match (&any, r.layout()) {
+            (AnyDesign::Bicycle(d), Layout::Bicycle) => {
+                assert_eq!(d.gamma, raw["gamma"].as_f64().unwrap());
+                assert_eq!(d.gains.len(), raw["gains"].as_array().unwrap().len());
+                assert_eq!(
+                    d.vertices[0].a[1][0],
+                    raw["vertices"][0]["a"][1][0].as_f64().unwrap()
+                );
+                assert_eq!(
+                    d.certificate.lmi_margin,
+                    raw["certificate"]["lmi_margin"].as_f64().unwrap()
+                );
+                assert_eq!(
+                    d.scheduling.v_max_mps,
+                    raw["scheduling"]["v_max_mps"].as_f64().unwrap()
+                );
+            }
+            (AnyDesign::Detailed(d), Layout::Detailed) => {
+                assert_eq!(d.gamma, raw["gamma"].as_f64().unwrap());
+                assert_eq!(d.beta, raw["beta"].as_f64());
+                assert_eq!(d.details, raw["details"]);
+                assert_eq!(d.gains[0][0][0], raw["gains"][0][0][0].as_f64().unwrap());
+                assert_eq!(
+                    d.certificate.grid_summary,
+                    raw["certificate"]["grid_summary"].as_str().unwrap()
+                );
+                assert_eq!(d.scheduling.map, raw["scheduling"]["map"].as_str().unwrap());
+            }
+            _ => panic!("{}: layout {:?}", r.name(), r.layout()),
+        }
+        // The spec echoed reads back to the recipe's own spec type.
+        let spec: RecipeSpec = serde_json::from_value(raw["spec"]["recipe"].clone()).unwrap();
+        assert_eq!(spec.name(), r.name());
+        // Its digest verifies; the re-serialised file is the file.
+        let found = crate::integrity::check(&path, &any).expect("checked");
+        assert!(found.verified(), "{}: {:?}", r.name(), found.problems);
+        let back: Value = serde_json::from_slice(&any.to_json_vec().unwrap()).unwrap();
+        assert_eq!(back, raw, "{}", r.name());
+        let e = r.export(&any, &path, None, 0.1).expect("exports");
+        assert!(e.header.contains("#ifndef") && !e.module.is_empty());
+    }
+}
+
+#[test]
+fn commands_a_recipe_does_not_run_answer_in_one_place() {
+    let path = kept("output_feedback");
+    let any = AnyDesign::read(&path).unwrap();
+    let e = any
+        .recipe()
+        .loop_observer(&any, &path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("this command does not apply to a output_feedback design")
+            && e.contains("runs with simulate and export"),
+        "{e}"
+    );
+}
+
+/// The recipe names as string literals (`"observer"` …).
+fn quoted_names() -> Vec<String> {
+    RECIPES
+        .iter()
+        .map(|r| format!("\"{}\"", r.name()))
+        .collect()
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn each_recipe_name_appears_only_in_its_module_and_the_registry() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let names = quoted_names();
+    let mut stray = Vec::new();
+    for f in &files {
+        let rel = f
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let text = std::fs::read_to_string(f).unwrap();
+        for (line_no, line) in text.lines().enumerate() {
+            for (r, quoted) in RECIPES.iter().zip(&names) {
+                if !line.contains(quoted.as_str()) {
+                    continue;
+                }
+                let own = rel == format!("recipe/{}.rs", r.name())
+                    || rel.starts_with(&format!("recipe/{}/", r.name()));
+                // This test spells the names only through the registry.
+                if !own && rel != "recipe/mod.rs" {
+                    stray.push(format!("{rel}:{}: {}", line_no + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        stray.is_empty(),
+        "recipe names outside their modules:\n{}",
+        stray.join("\n")
+    );
+}
