@@ -113,20 +113,7 @@ pub fn run(
         c.resolve(None).map_err(in_file(spec_path))?;
         scenario.channel = Some(c.clone());
     }
-    let design_path = match (design, &spec.design) {
-        (Some(p), _) => p.to_path_buf(),
-        (None, Some(p)) => relative(spec_path, p),
-        (None, None) => {
-            return Err(CliError::Spec {
-                path: spec_path.to_path_buf(),
-                source: SpecError::field(
-                    "design",
-                    "(missing)",
-                    "give `design = \"design.json\"` or --design",
-                ),
-            })
-        }
-    };
+    let design_path = design_path(spec_path, design, &spec)?;
     let guard = Guard::new(out, &[spec_path, &scenario_path, &design_path])?;
     guard.check_folder()?;
     let d = AnyDesign::read(&design_path)?;
@@ -181,6 +168,77 @@ pub fn run(
         results.push_str(&serde_json::to_string(l)?);
         results.push('\n');
     }
+    let summary = summarise(spec_path, &metric, &kind, &lines, cases.len(), shard)?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("results.jsonl".into(), results.into_bytes()),
+        ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
+        ("design.json".into(), d.to_json_vec()?),
+        (
+            "run.json".into(),
+            serde_json::to_vec_pretty(&json!({
+                "command": "campaign",
+                "campaign": spec_path.display().to_string(),
+                "scenario": scenario_path.display().to_string(),
+                "design": design_path.display().to_string(),
+                "design_integrity": integrity.record(allow_uncertified),
+                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+            }))?,
+        ),
+    ];
+    files.extend(figure_files(
+        "summary",
+        &summary_figure(&metric, &lines, &cases),
+    )?);
+    guard.write_folder("campaign", &files)?;
+    if json {
+        println!("{summary}");
+    } else if !quiet && !jsonl {
+        println!(
+            "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
+            lines.len(),
+            summary["failed"],
+            summary["min"],
+            summary["max"],
+            summary["mean"],
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The design file of a campaign: `--design`, or the spec's `design`
+/// relative to the spec.
+fn design_path(
+    spec_path: &Path,
+    design: Option<&Path>,
+    spec: &CampaignSpec,
+) -> Result<PathBuf, CliError> {
+    Ok(match (design, &spec.design) {
+        (Some(p), _) => p.to_path_buf(),
+        (None, Some(p)) => relative(spec_path, p),
+        (None, None) => {
+            return Err(CliError::Spec {
+                path: spec_path.to_path_buf(),
+                source: SpecError::field(
+                    "design",
+                    "(missing)",
+                    "give `design = \"design.json\"` or --design",
+                ),
+            })
+        }
+    })
+}
+
+/// `summary.json`: the metric's range and mean over the cases and the
+/// worst case (an error naming the metric when no case reports it).
+fn summarise(
+    spec_path: &Path,
+    metric: &str,
+    kind: &str,
+    lines: &[Value],
+    total_cases: usize,
+    shard: Option<Shard>,
+) -> Result<Value, CliError> {
     let values: Vec<(usize, f64)> = lines
         .iter()
         .filter_map(|l| {
@@ -212,7 +270,7 @@ pub fn run(
     let summary = json!({
         "metric": metric,
         "cases": lines.len(),
-        "total_cases": cases.len(),
+        "total_cases": total_cases,
         "shard": shard.map(|s| format!("{}/{}", s.index, s.count)),
         "failed": failed,
         "min": values.iter().map(|v| v.1).fold(f64::INFINITY, f64::min),
@@ -220,41 +278,7 @@ pub fn run(
         "mean": values.iter().map(|v| v.1).sum::<f64>() / n,
         "worst_case": worst.map(|w| w.0),
     });
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("results.jsonl".into(), results.into_bytes()),
-        ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
-        ("design.json".into(), d.to_json_vec()?),
-        (
-            "run.json".into(),
-            serde_json::to_vec_pretty(&json!({
-                "command": "campaign",
-                "campaign": spec_path.display().to_string(),
-                "scenario": scenario_path.display().to_string(),
-                "design": design_path.display().to_string(),
-                "design_integrity": integrity.record(allow_uncertified),
-                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
-            }))?,
-        ),
-    ];
-    files.extend(figure_files(
-        "summary",
-        &summary_figure(&metric, &lines, &cases),
-    )?);
-    guard.write_folder("campaign", &files)?;
-    if json {
-        println!("{summary}");
-    } else if !quiet && !jsonl {
-        println!(
-            "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
-            lines.len(),
-            failed,
-            summary["min"],
-            summary["max"],
-            summary["mean"],
-            out.display()
-        );
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(summary)
 }
 
 /// The metric against the speed, one series per (μ, mass scale).

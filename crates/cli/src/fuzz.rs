@@ -442,13 +442,21 @@ fn csv_logs() {
         400,
         |p| {
             let mut obs = crate::recipe::sliding_mode_observer::online::OnlineSmo::new(smo())?;
-            let limits = crate::replay::Limits {
+            let limits = crate::recipe::log_replay::Limits {
                 range: (obs.data().v_min, obs.data().v_max),
-                pole_rate: crate::recipe::sample_rate::of_smo(smo()),
+                pole_rate: crate::recipe::sliding_mode_observer::pole_rate(smo()),
                 mode: crate::recipe::sample_rate::RangeMode::Include,
             };
-            crate::replay::replay_with(p, &read_log(p)?, &cols, &mut obs, true, true, limits)
-                .map(|_| ())
+            crate::recipe::log_replay::replay_with(
+                p,
+                &read_log(p)?,
+                &cols,
+                &mut obs,
+                true,
+                true,
+                limits,
+            )
+            .map(|_| ())
         },
         row_and_line,
     );

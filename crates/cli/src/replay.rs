@@ -59,6 +59,10 @@ use crate::recipe::{RecipeOptions, ReplayInput, Replayed};
 use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::{in_file, read_toml};
 
+/// The replay of a bicycle design (the observer designs of chapter 1).
+#[cfg(test)]
+pub use crate::recipe::bicycle::replay;
+
 /// The run options `replay` and `simulate` share.
 #[derive(Clone, Copy, Debug)]
 pub struct RunArgs {

@@ -52,29 +52,50 @@ fn matrices(d: &BicycleDesign) -> [Vec<&[Vec<f64>]>; 4] {
     ]
 }
 
+/// `lpvev_clip` in C.
+const C_CLIP: &str = "static inline double lpvev_clip(double x, double lo, double hi) {\n    \
+     if (x > hi) return hi;\n    if (x >= lo) return x;\n    return lo;\n}\n\n";
+
+/// The head of `lpvev_weights` in C (the non-finite speed refused).
+const C_WEIGHTS_HEAD: &str =
+    "/* Scheduling weights eta(vx) (sum 1, >= 0); vx is clipped to the range.\n   \
+     Returns 0, or -1 (eta untouched) when vx is not finite. */\n\
+     static inline int lpvev_weights(double vx, double eta[LPVEV_NV]) {\n    \
+     if (!isfinite(vx)) return -1;\n";
+
+/// The clipped chord coordinate `s` of the inverse speed in C (the
+/// polytopes in `1/vx` and the chord of `(1/vx, 1/vx²)`).
+const C_CHORD_COORDINATE: &str =
+    "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
+     const double inv_ba = 1.0 / (b - a);\n        \
+     const double v = lpvev_clip(vx, LPVEV_V_MIN, LPVEV_V_MAX);\n        \
+     const double s = lpvev_clip((1.0 / v - a) * inv_ba, 0.0, 1.0);\n";
+
+/// The body of `lpvev_weights` of the rectangle in `(1/vx, 1/vx²)` in C.
+const C_RECTANGLE_WEIGHTS: &str =
+    "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
+     const double lo[2] = {a, a * a}, hi[2] = {b, b * b};\n        \
+     double v = vx < LPVEV_V_MIN ? LPVEV_V_MIN : (vx > LPVEV_V_MAX ? LPVEV_V_MAX : vx);\n        \
+     const double theta[2] = {1.0 / v, 1.0 / (v * v)};\n        \
+     int j, i, len = 1;\n        eta[0] = 1.0;\n        \
+     for (j = 0; j < 2; ++j) {\n            \
+     const double t = lpvev_clip(theta[j], lo[j], hi[j]);\n            \
+     const double w1 = lpvev_clip((t - lo[j]) * (1.0 / (hi[j] - lo[j])), 0.0, 1.0);\n            \
+     const double w0 = 1.0 - w1;\n            \
+     for (i = 0; i < len; ++i) {\n                const double e = eta[i];\n                \
+     eta[i] = e * w0;\n                eta[i + len] = e * w1;\n            }\n            len <<= 1;\n        }\n    \
+     }\n    return 0;\n}\n\n";
+
 /// `lpvev_clip` and `lpvev_weights` (η from the measured speed, out-of-range
 /// speeds clipped; the same operations as `lpvev-rt`'s weights) for a
 /// polytope, in C; needs `LPVEV_V_MIN`, `LPVEV_V_MAX`, `LPVEV_NV`.
 pub(crate) fn c_weights(polytope: Polytope) -> String {
     let mut h = String::new();
-    h.push_str(
-        "static inline double lpvev_clip(double x, double lo, double hi) {\n    \
-         if (x > hi) return hi;\n    if (x >= lo) return x;\n    return lo;\n}\n\n",
-    );
-    h.push_str(
-        "/* Scheduling weights eta(vx) (sum 1, >= 0); vx is clipped to the range.\n   \
-         Returns 0, or -1 (eta untouched) when vx is not finite. */\n\
-         static inline int lpvev_weights(double vx, double eta[LPVEV_NV]) {\n    \
-         if (!isfinite(vx)) return -1;\n",
-    );
+    h.push_str(C_CLIP);
+    h.push_str(C_WEIGHTS_HEAD);
     match polytope {
         Polytope::Chord | Polytope::TwoVertex | Polytope::Taylor => {
-            h.push_str(
-                "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
-                 const double inv_ba = 1.0 / (b - a);\n        \
-                 const double v = lpvev_clip(vx, LPVEV_V_MIN, LPVEV_V_MAX);\n        \
-                 const double s = lpvev_clip((1.0 / v - a) * inv_ba, 0.0, 1.0);\n",
-            );
+            h.push_str(C_CHORD_COORDINATE);
             h.push_str(match polytope {
                 Polytope::Chord => {
                     "        const double r = 1.0 - s;\n        eta[0] = r * r;\n        eta[1] = (s + s) * r;\n        eta[2] = s * s;\n"
@@ -84,22 +105,7 @@ pub(crate) fn c_weights(polytope: Polytope) -> String {
             });
             h.push_str("    }\n    return 0;\n}\n\n");
         }
-        Polytope::Rectangle => {
-            h.push_str(
-                "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
-                 const double lo[2] = {a, a * a}, hi[2] = {b, b * b};\n        \
-                 double v = vx < LPVEV_V_MIN ? LPVEV_V_MIN : (vx > LPVEV_V_MAX ? LPVEV_V_MAX : vx);\n        \
-                 const double theta[2] = {1.0 / v, 1.0 / (v * v)};\n        \
-                 int j, i, len = 1;\n        eta[0] = 1.0;\n        \
-                 for (j = 0; j < 2; ++j) {\n            \
-                 const double t = lpvev_clip(theta[j], lo[j], hi[j]);\n            \
-                 const double w1 = lpvev_clip((t - lo[j]) * (1.0 / (hi[j] - lo[j])), 0.0, 1.0);\n            \
-                 const double w0 = 1.0 - w1;\n            \
-                 for (i = 0; i < len; ++i) {\n                const double e = eta[i];\n                \
-                 eta[i] = e * w0;\n                eta[i + len] = e * w1;\n            }\n            len <<= 1;\n        }\n    \
-                 }\n    return 0;\n}\n\n",
-            );
-        }
+        Polytope::Rectangle => h.push_str(C_RECTANGLE_WEIGHTS),
     }
     h
 }

@@ -21,7 +21,7 @@
 
 use lpvev_lpv::analysis::finite_frequency::Band;
 use lpvev_lpv::synthesis::finite_frequency_observer::{
-    finite_frequency_observer, FfObserverOptions, GkypCoupling, UncertainBicycle,
+    finite_frequency_observer, FfObserverDesign, FfObserverOptions, GkypCoupling, UncertainBicycle,
 };
 use lpvev_lpv::SchedulingMap;
 
@@ -244,6 +244,38 @@ pub fn model(spec: &DesignSpec) -> Result<UncertainBicycle, CliError> {
     })
 }
 
+/// The online model at the triangle's vertices: `Āⱼ`, `B = [0, 𝔟]`,
+/// `C = [0 1]` (module doc).
+fn online_vertices(model: &UncertainBicycle, v_min: f64, v_max: f64) -> Vec<VertexJson> {
+    let map = SchedulingMap::InverseSpeedTriangle { v_min, v_max };
+    map.vertex_premises()
+        .iter()
+        .map(|rho| {
+            let a = model.a_block(model.cf, model.cr, rho[0], rho[1], 1.0);
+            let b = model.b_block(model.cf, rho[0]);
+            VertexJson {
+                a: rows_of(&a),
+                b: vec![vec![0.0, b[(0, 0)]], vec![0.0, b[(1, 0)]]],
+                c: vec![vec![0.0, 1.0]],
+            }
+        })
+        .collect()
+}
+
+/// The largest spectral abscissa of the frozen augmented systems of the
+/// verification.
+fn worst_abscissa(d: &FfObserverDesign) -> Result<f64, CliError> {
+    let mut worst = f64::NEG_INFINITY;
+    for f in &d.frozen {
+        let a = d
+            .augmented_system(f.vx, f.n)
+            .and_then(|s| Ok(s.spectral_abscissa()?))
+            .map_err(failed)?;
+        worst = worst.max(a);
+    }
+    Ok(worst)
+}
+
 /// Runs the recipe and assembles the observer design file.
 pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
     let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
@@ -284,14 +316,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
     let d = finite_frequency_observer(&model, v_min, v_max, &opts).map_err(failed)?;
 
     // Spectral abscissa of every frozen augmented system of the verification.
-    let mut worst_abscissa = f64::NEG_INFINITY;
-    for f in &d.frozen {
-        let a = d
-            .augmented_system(f.vx, f.n)
-            .and_then(|s| Ok(s.spectral_abscissa()?))
-            .map_err(failed)?;
-        worst_abscissa = worst_abscissa.max(a);
-    }
+    let worst_abscissa = worst_abscissa(&d)?;
     let lmi_margin = margin(&d.certificate);
     let worst_band = d.worst_band_gain();
     let worst_excess = d.worst_disk_excess();
@@ -308,20 +333,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         )));
     }
 
-    let map = SchedulingMap::InverseSpeedTriangle { v_min, v_max };
-    let vertices = map
-        .vertex_premises()
-        .iter()
-        .map(|rho| {
-            let a = model.a_block(model.cf, model.cr, rho[0], rho[1], 1.0);
-            let b = model.b_block(model.cf, rho[0]);
-            VertexJson {
-                a: rows_of(&a),
-                b: vec![vec![0.0, b[(0, 0)]], vec![0.0, b[(1, 0)]]],
-                c: vec![vec![0.0, 1.0]],
-            }
-        })
-        .collect::<Vec<_>>();
+    let vertices = online_vertices(&model, v_min, v_max);
     let band_text = match omega {
         Some(w) => format!("band [0, {w}] rad/s"),
         None => "entire frequency range".into(),

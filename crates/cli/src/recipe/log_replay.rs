@@ -62,20 +62,29 @@ fn book_norms_except(t: &[f64], e: &[f64], skip: &[bool]) -> (f64, f64) {
     (norm2(&s), norm_inf(&s))
 }
 
-/// Replays `text` through `obs` (which starts from its current `x̂`);
-/// `needs_steering`: the observer's known input includes `δ`; `kappa`: the
-/// observer has switching terms (a `kappa_1ps` column and the
-/// `switching_active_fraction` metric).  Each row interval is one exact
-/// step ([`SideslipObserver::advance`]).
-pub fn replay_with(
+/// The columns of a log read with its map, in SI: time, speed and yaw
+/// rate, then the optional ones at `slot` (steering, yaw moment, sideslip
+/// and yaw-rate references).
+struct LogColumns {
+    values: Vec<Vec<f64>>,
+    slot: [Option<usize>; 4],
+}
+
+impl LogColumns {
+    /// The optional column `k` at row `i`.
+    fn get(&self, k: usize, i: usize) -> Option<f64> {
+        self.slot[k].map(|s| self.values[s][i])
+    }
+}
+
+/// Reads the columns of `text` named by `cols` and checks the time stamps
+/// and the gaps between rows (errors name the log, the row and the line).
+fn read_log(
     log: &Path,
     text: &str,
     cols: &Columns,
-    obs: &mut dyn SideslipObserver,
     needs_steering: bool,
-    kappa: bool,
-    limits: Limits,
-) -> Result<Replay, CliError> {
+) -> Result<LogColumns, CliError> {
     let input = |message: String| CliError::Input {
         path: log.to_path_buf(),
         message,
@@ -110,12 +119,10 @@ pub fn replay_with(
             wanted.push((c.name.as_str(), role, c.factor));
         }
     }
-    let v = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
-    let (t, vx, r) = (&v[0], &v[1], &v[2]);
+    let values = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    let t = &values[0];
     check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
-    let get = |k: usize, i: usize| slot[k].map(|s| v[s][i]);
-    let n = t.len();
-    for i in 0..n.saturating_sub(1) {
+    for i in 0..t.len().saturating_sub(1) {
         let dt = t[i + 1] - t[i];
         if dt > MAX_GAP {
             return Err(input(format!(
@@ -125,11 +132,11 @@ pub fn replay_with(
             )));
         }
     }
-    let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);
-    let skip: Vec<bool> = match limits.mode {
-        RangeMode::Include => vec![false; n],
-        RangeMode::Exclude => outside.mask.clone(),
-    };
+    Ok(LogColumns { values, slot })
+}
+
+/// The columns of `replay.csv` (`kappa`: with `kappa_1ps`).
+fn output_columns(kappa: bool, log: &LogColumns) -> Vec<String> {
     let mut columns: Vec<String> = [
         "t_s",
         "vx_mps",
@@ -147,38 +154,67 @@ pub fn replay_with(
     if kappa {
         columns.push("kappa_1ps".into());
     }
-    if slot[2].is_some() {
+    if log.slot[2].is_some() {
         columns.extend(["beta_ref_rad".into(), "beta_error_rad".into()]);
     }
-    if slot[3].is_some() {
+    if log.slot[3].is_some() {
         columns.extend(["r_ref_radps".into(), "r_error_radps".into()]);
     }
+    columns
+}
+
+/// The signals the metrics are computed from (the rows left out by
+/// `--outside-range exclude` skipped, except in `eb_all`).
+#[derive(Default)]
+struct Errors {
+    innov: Vec<f64>,
+    eb: Vec<f64>,
+    er: Vec<f64>,
+    bref: Vec<f64>,
+    eb_all: Vec<f64>,
+    steps_total: usize,
+    steps_active: usize,
+    intervals: Vec<f64>,
+}
+
+/// Steps `obs` over every row interval of the log: the rows of
+/// `replay.csv` and the error signals.
+fn step_rows(
+    log: &Path,
+    text: &str,
+    data: &LogColumns,
+    obs: &mut dyn SideslipObserver,
+    kappa: bool,
+    skip: &[bool],
+) -> Result<(Vec<Vec<f64>>, Errors), CliError> {
+    let (t, vx, r) = (&data.values[0], &data.values[1], &data.values[2]);
+    let n = t.len();
     let mut rows = Vec::with_capacity(n);
-    let (mut innov, mut eb, mut er, mut bref) = (vec![], vec![], vec![], vec![]);
-    let mut eb_all = Vec::new();
-    let (mut steps_total, mut steps_active) = (0usize, 0usize);
-    let mut intervals = Vec::with_capacity(n);
+    let mut e = Errors::default();
     for i in 0..n {
         let x = obs.estimate();
-        let delta = get(0, i).unwrap_or(0.0);
-        let mz = get(1, i).unwrap_or(0.0);
+        let delta = data.get(0, i).unwrap_or(0.0);
+        let mz = data.get(1, i).unwrap_or(0.0);
         let (h, steps) = if i + 1 < n {
             (t[i + 1] - t[i], 1usize)
         } else {
             (0.0, 0)
         };
         let (nu0, kappa0) = if steps > 0 {
-            intervals.push(h);
-            let (nu, k) = obs.advance(vx[i], mz, delta, r[i], h).map_err(|e| {
-                input(format!(
-                    "row {} (line {}): the observer step failed ({e:?})",
-                    i + 1,
-                    line_of_row(text, i + 1)
-                ))
-            })?;
+            e.intervals.push(h);
+            let (nu, k) =
+                obs.advance(vx[i], mz, delta, r[i], h)
+                    .map_err(|err| CliError::Input {
+                        path: log.to_path_buf(),
+                        message: format!(
+                            "row {} (line {}): the observer step failed ({err:?})",
+                            i + 1,
+                            line_of_row(text, i + 1)
+                        ),
+                    })?;
             if !skip[i] {
-                steps_total += 1;
-                steps_active += usize::from(k > 0.0);
+                e.steps_total += 1;
+                e.steps_active += usize::from(k > 0.0);
             }
             (nu, k)
         } else {
@@ -186,7 +222,7 @@ pub fn replay_with(
         };
         let keep = !skip[i];
         if keep {
-            innov.push(nu0);
+            e.innov.push(nu0);
         }
         let mut row = vec![
             t[i],
@@ -203,51 +239,91 @@ pub fn replay_with(
         if kappa {
             row.push(kappa0);
         }
-        if let Some(b) = get(2, i) {
+        if let Some(b) = data.get(2, i) {
             row.extend([b, b - x[0]]);
-            eb_all.push(b - x[0]);
+            e.eb_all.push(b - x[0]);
             if keep {
-                eb.push(b - x[0]);
-                bref.push(b);
+                e.eb.push(b - x[0]);
+                e.bref.push(b);
             }
         }
-        if let Some(rr) = get(3, i) {
+        if let Some(rr) = data.get(3, i) {
             row.extend([rr, rr - x[1]]);
             if keep {
-                er.push(rr - x[1]);
+                e.er.push(rr - x[1]);
             }
         }
         rows.push(row);
     }
-    let mut m = Map::new();
-    let mut warnings = Vec::new();
+    Ok((rows, e))
+}
+
+/// The error metrics of a replay (keys in [`crate::replay`]'s module doc).
+fn error_metrics(
+    m: &mut Map<String, Value>,
+    data: &LogColumns,
+    e: &Errors,
+    kappa: bool,
+    skip: &[bool],
+) {
+    let t = &data.values[0];
+    let n = t.len();
     m.insert("rows".into(), json!(n));
     m.insert("duration_s".into(), json!(t[n - 1] - t[0]));
-    m.insert("innovation_rms_radps".into(), json!(rms(&innov)));
+    m.insert("innovation_rms_radps".into(), json!(rms(&e.innov)));
     if kappa {
         m.insert(
             "switching_active_fraction".into(),
-            json!(steps_active as f64 / steps_total.max(1) as f64),
+            json!(e.steps_active as f64 / e.steps_total.max(1) as f64),
         );
     }
-    if slot[2].is_some() {
-        m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
+    if data.slot[2].is_some() {
+        m.insert("beta_error_rms_rad".into(), json!(rms(&e.eb)));
         m.insert(
             "beta_error_max_rad".into(),
-            json!(eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
+            json!(e.eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
         );
-        m.insert("beta_ref_rms_rad".into(), json!(rms(&bref)));
-        let (n2, ninf) = book_norms_except(t, &eb_all, &skip);
+        m.insert("beta_ref_rms_rad".into(), json!(rms(&e.bref)));
+        let (n2, ninf) = book_norms_except(t, &e.eb_all, skip);
         m.insert("beta_error_norm2_rad".into(), json!(n2));
         m.insert("beta_error_norm_inf_rad".into(), json!(ninf));
     }
-    if slot[3].is_some() {
-        m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+    if data.slot[3].is_some() {
+        m.insert("r_error_rms_radps".into(), json!(rms(&e.er)));
     }
+}
+
+/// Replays `text` through `obs` (which starts from its current `x̂`);
+/// `needs_steering`: the observer's known input includes `δ`; `kappa`: the
+/// observer has switching terms (a `kappa_1ps` column and the
+/// `switching_active_fraction` metric).  Each row interval is one exact
+/// step ([`SideslipObserver::advance`]).
+pub fn replay_with(
+    log: &Path,
+    text: &str,
+    cols: &Columns,
+    obs: &mut dyn SideslipObserver,
+    needs_steering: bool,
+    kappa: bool,
+    limits: Limits,
+) -> Result<Replay, CliError> {
+    let data = read_log(log, text, cols, needs_steering)?;
+    let (t, vx) = (&data.values[0], &data.values[1]);
+    let n = t.len();
+    let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);
+    let skip: Vec<bool> = match limits.mode {
+        RangeMode::Include => vec![false; n],
+        RangeMode::Exclude => outside.mask.clone(),
+    };
+    let columns = output_columns(kappa, &data);
+    let (rows, errors) = step_rows(log, text, &data, obs, kappa, &skip)?;
+    let mut m = Map::new();
+    let mut warnings = Vec::new();
+    error_metrics(&mut m, &data, &errors, kappa, &skip);
     m.extend(outside.metrics(limits.mode));
     warnings.extend(outside.warning("rows", limits.mode));
     if let Some(p) = &limits.pole_rate {
-        let (pm, w) = crate::recipe::sample_rate::rate_metrics(p, &intervals);
+        let (pm, w) = crate::recipe::sample_rate::rate_metrics(p, &errors.intervals);
         m.extend(pm);
         warnings.extend(w);
     }

@@ -90,11 +90,10 @@ fn every_kept_design_file_reads_checks_and_exports() {
 fn commands_a_recipe_does_not_run_answer_in_one_place() {
     let path = kept("output_feedback");
     let any = AnyDesign::read(&path).unwrap();
-    let e = any
-        .recipe()
-        .loop_observer(&any, &path)
-        .unwrap_err()
-        .to_string();
+    let e = match any.recipe().loop_observer(&any, &path) {
+        Ok(_) => panic!("an output_feedback design is no observer"),
+        Err(e) => e.to_string(),
+    };
     assert!(
         e.contains("this command does not apply to a output_feedback design")
             && e.contains("runs with simulate and export"),
@@ -123,6 +122,13 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn each_recipe_name_appears_only_in_its_module_and_the_registry() {
+    // Where the word `"observer"` is not the recipe's name: the run.json
+    // key of the `--observer` option and the runtime block's error label.
+    const NOT_THE_RECIPE: [(&str, &str); 3] = [
+        ("simulate.rs", "\"observer\": observer.map("),
+        ("recipe/bicycle/online.rs", "rt(\"observer\")"),
+        ("recipe/sliding_mode_observer/online.rs", "rt(\"observer\")"),
+    ];
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
@@ -136,14 +142,22 @@ fn each_recipe_name_appears_only_in_its_module_and_the_registry() {
             .replace('\\', "/");
         let text = std::fs::read_to_string(f).unwrap();
         for (line_no, line) in text.lines().enumerate() {
+            let code = line.trim_start();
+            if code.starts_with("//")
+                || NOT_THE_RECIPE
+                    .iter()
+                    .any(|(file, text)| rel == *file && code.contains(text))
+            {
+                continue;
+            }
             for (r, quoted) in RECIPES.iter().zip(&names) {
                 if !line.contains(quoted.as_str()) {
                     continue;
                 }
                 let own = rel == format!("recipe/{}.rs", r.name())
                     || rel.starts_with(&format!("recipe/{}/", r.name()));
-                // This test spells the names only through the registry.
-                if !own && rel != "recipe/mod.rs" {
+                let registry = rel == "recipe/mod.rs" || rel == "recipe/tests.rs";
+                if !own && !registry {
                     stray.push(format!("{rel}:{}: {}", line_no + 1, line.trim()));
                 }
             }

@@ -211,9 +211,11 @@ mod tests {
     use crate::recipe::DesignSpec;
 
     fn book_design() -> DetailedDesign {
-        let spec: DesignSpec =
-            toml::from_str(include_str!("../../../examples/ch4_fault_detector.toml")).unwrap();
-        crate::design::book::design(&spec).unwrap()
+        let spec: DesignSpec = toml::from_str(include_str!(
+            "../../../../../examples/ch4_fault_detector.toml"
+        ))
+        .unwrap();
+        crate::design::detailed(&spec).unwrap()
     }
 
     #[test]

@@ -240,10 +240,10 @@ pub(crate) mod tests {
         static D: OnceLock<DetailedDesign> = OnceLock::new();
         D.get_or_init(|| {
             let spec: DesignSpec = toml::from_str(include_str!(
-                "../../../examples/ch2_sliding_mode_observer.toml"
+                "../../../../../examples/ch2_sliding_mode_observer.toml"
             ))
             .expect("spec");
-            crate::design::book::design(&spec).expect("design")
+            crate::design::detailed(&spec).expect("design")
         })
     }
 
