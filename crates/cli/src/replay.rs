@@ -1,5 +1,5 @@
 //! `lpvev replay LOG.csv --design design.json --map columns.toml -o RUN/`:
-//! runs a design's observer (the `lpvev-rt` step, [`crate::online`]) on a
+//! runs a design's observer (the `lpvev-rt` step, [`crate::recipe::bicycle::online`]) on a
 //! recorded log, real or simulated.  A `sliding_mode_observer` design runs
 //! the chapter-2 observer ([`crate::recipe::sliding_mode_observer::online`], same loop, the steering
 //! column required); a `fault_detector` design runs the chapter-4 detector

@@ -1,5 +1,5 @@
 //! `lpvev simulate SCENARIO --design design.json -o RUN/`: the design's
-//! online block (from `lpvev-rt`, see [`crate::online`]) in closed loop with
+//! online block (from `lpvev-rt`, see [`crate::recipe::bicycle::online`]) in closed loop with
 //! the nonlinear two-track simulator (`lpvev_vehicle::closed_loop`).
 //!
 //! * **Observer** designs estimate `[β, r]` every plant step from the
