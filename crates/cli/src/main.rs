@@ -266,7 +266,7 @@ fn main() -> ExitCode {
             &design,
             observer.as_deref(),
             &out,
-            replay::RunArgs {
+            simulate::RunArgs {
                 recipe,
                 outside_range,
             },
@@ -288,7 +288,7 @@ fn main() -> ExitCode {
             &design,
             &map,
             &out,
-            replay::RunArgs {
+            simulate::RunArgs {
                 recipe,
                 outside_range,
             },

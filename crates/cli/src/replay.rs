@@ -54,24 +54,14 @@ use crate::error::CliError;
 use crate::output_dir::Guard;
 use crate::recipe::design_file::AnyDesign;
 use crate::recipe::log_replay::csv_text;
-use crate::recipe::sample_rate::RangeMode;
-use crate::recipe::{RecipeOptions, ReplayInput, Replayed};
+use crate::recipe::{ReplayInput, Replayed};
+use crate::simulate::RunArgs;
 use crate::spec::columns::{ColumnMap, Columns};
 use crate::spec::{in_file, read_toml};
 
 /// The replay of a bicycle design (the observer designs of chapter 1).
 #[cfg(test)]
 pub use crate::recipe::bicycle::replay;
-
-/// The run options `replay` and `simulate` share.
-#[derive(Clone, Copy, Debug)]
-pub struct RunArgs {
-    /// The recipes' own options (`--threshold`, `--warmup` of a
-    /// `fault_detector`).
-    pub recipe: RecipeOptions,
-    /// `--outside-range`.
-    pub outside_range: RangeMode,
-}
 
 /// Errors (naming the map file and its `steering` field) when the design
 /// `any` needs the steering angle and the column map `cols` read from
@@ -175,6 +165,7 @@ mod tests {
     use super::*;
     use crate::recipe::design_file::BicycleDesign;
     use crate::recipe::log_replay::every_period;
+    use crate::recipe::sample_rate::RangeMode;
     use crate::spec::columns::Column;
     use proptest::prelude::*;
     use std::sync::OnceLock;

@@ -143,6 +143,16 @@ pub fn run_design(
     })
 }
 
+/// The run options `replay` and `simulate` share.
+#[derive(Clone, Copy, Debug)]
+pub struct RunArgs {
+    /// The recipes' own options (`--threshold`, `--warmup` of a
+    /// `fault_detector`).
+    pub recipe: RecipeOptions,
+    /// `--outside-range`.
+    pub outside_range: RangeMode,
+}
+
 /// Runs the subcommand.
 #[allow(clippy::too_many_arguments)] // one per command-line option
 pub fn run(
@@ -150,12 +160,12 @@ pub fn run(
     design: &Path,
     observer: Option<&Path>,
     out: &Path,
-    args: crate::replay::RunArgs,
+    args: RunArgs,
     json: bool,
     quiet: bool,
     allow_uncertified: bool,
 ) -> Result<ExitCode, CliError> {
-    let crate::replay::RunArgs {
+    let RunArgs {
         recipe: options,
         outside_range: mode,
     } = args;

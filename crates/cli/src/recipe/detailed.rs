@@ -115,12 +115,11 @@ pub fn step(
     form: &str,
     period: Option<f64>,
     summary: String,
-) -> crate::recipe::bicycle::period::ExportStep {
-    crate::recipe::bicycle::period::ExportStep {
+) -> crate::recipe::codegen::ExportStep {
+    crate::recipe::codegen::ExportStep {
         json: serde_json::json!({ "form": form, "sample_period_s": period }),
         summary,
         warnings: Vec::new(),
-        observer: None,
     }
 }
 

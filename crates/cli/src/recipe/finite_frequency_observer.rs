@@ -388,7 +388,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         },
         integrity: None,
     };
-    f.certificate.sample_rate = crate::recipe::sample_rate::of_block(&f);
+    f.certificate.sample_rate = super::bicycle::pole_rate(&f);
     Ok(f)
 }
 

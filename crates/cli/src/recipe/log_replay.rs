@@ -14,8 +14,8 @@ use serde_json::{json, Map, Value};
 
 use crate::csv_log::{check_time, line_of_row, read_columns};
 use crate::error::CliError;
-use crate::recipe::bicycle::online::SideslipObserver;
 use crate::recipe::sample_rate::{OutsideRange, PoleRate, RangeMode};
+use crate::recipe::sideslip::SideslipObserver;
 use crate::spec::columns::Columns;
 
 /// Largest gap between two rows, in s (`crates/cli/SPECS.md`).

@@ -27,9 +27,6 @@
 
 use serde::Serialize;
 
-use crate::recipe::bicycle::online::Weights;
-use crate::recipe::design_file::{BicycleDesign, OnlineKind, NX};
-
 /// Speeds of the grid of [`PoleRate`].
 pub const GRID: usize = 401;
 
@@ -88,27 +85,6 @@ pub fn worst(points: impl Iterator<Item = (f64, f64)>) -> Option<PoleRate> {
         at_speed_mps: v,
         max_sample_period_s: 1.0 / l,
     })
-}
-
-/// The pole rate of a chapter-1/3 observer design (`None` for a state
-/// feedback or unusable data).
-pub fn of_block(d: &BicycleDesign) -> Option<PoleRate> {
-    if d.kind != OnlineKind::Observer {
-        return None;
-    }
-    let w = Weights::new(&d.scheduling).ok()?;
-    let s = &d.scheduling;
-    worst(grid(s.v_min_mps, s.v_max_mps).filter_map(|v| {
-        let eta = w.eta(v).ok()?;
-        let blend = |f: &dyn Fn(usize) -> f64| -> f64 { (0..d.nv()).map(|j| eta[j] * f(j)).sum() };
-        // M(η) = A(η) − L(η) C(η), with the blends of A, L and C.
-        let l: [f64; NX] = core::array::from_fn(|r| blend(&|j| d.gains[j][r][0]));
-        let c: [f64; NX] = core::array::from_fn(|k| blend(&|j| d.vertices[j].c[0][k]));
-        let m: [[f64; NX]; NX] = core::array::from_fn(|r| {
-            core::array::from_fn(|k| blend(&|j| d.vertices[j].a[r][k]) - l[r] * c[k])
-        });
-        Some((v, fastest_pole(&m)))
-    }))
 }
 
 /// The text `design` prints after the certificate line.

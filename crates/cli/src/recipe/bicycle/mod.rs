@@ -14,8 +14,10 @@
 
 use std::path::Path;
 
+pub mod export;
 pub mod online;
 pub mod period;
+pub mod simulate;
 
 use faer::Mat;
 use lpvev_lpv::model::BicycleParams;
@@ -26,18 +28,20 @@ use super::DesignSpec;
 use super::{Exported, Recipe, ReplayInput, Replayed, Simulated, SimulationLimits};
 use crate::error::CliError;
 use crate::recipe::bicycle::online::{OnlineObserver, SideslipObserver};
-use crate::recipe::closed_loop::{run_case, LoopObserver};
+use crate::recipe::design_file::NX;
 use crate::recipe::design_file::{
     rows_of, AnyDesign, BicycleDesign, CertificateJson, OnlineKind, RobustnessJson, SchedulingJson,
     VehicleJson, VertexJson, FORMAT,
 };
 use crate::recipe::log_replay::{replay_with, Limits, Replay};
-use crate::recipe::sample_rate::RangeMode;
+use crate::recipe::sample_rate::{fastest_pole, grid, worst, PoleRate, RangeMode};
+use crate::recipe::sideslip::LoopObserver;
 use crate::spec::columns::Columns;
 use crate::spec::design::{Scheduling, Uncertainty};
 use crate::spec::scenario::Scenario;
 use crate::spec::vehicle::bicycle_of;
 use lpvev_vehicle::VehicleParams;
+use simulate::run_case;
 
 /// Grid speeds of the robustness check.
 pub const ROBUST_GRID: usize = 41;
@@ -200,8 +204,30 @@ pub fn assemble(
         },
         integrity: None,
     };
-    f.certificate.sample_rate = crate::recipe::sample_rate::of_block(&f);
+    f.certificate.sample_rate = pole_rate(&f);
     Ok(f)
+}
+
+/// The pole rate of a bicycle observer design (`None` for a state
+/// feedback or unusable data): the fastest pole of the frozen
+/// `A(η) − L(η) C` over the speed range ([`crate::recipe::sample_rate`]).
+pub fn pole_rate(d: &BicycleDesign) -> Option<PoleRate> {
+    if d.kind != OnlineKind::Observer {
+        return None;
+    }
+    let w = online::Weights::new(&d.scheduling).ok()?;
+    let s = &d.scheduling;
+    worst(grid(s.v_min_mps, s.v_max_mps).filter_map(|v| {
+        let eta = w.eta(v).ok()?;
+        let blend = |f: &dyn Fn(usize) -> f64| -> f64 { (0..d.nv()).map(|j| eta[j] * f(j)).sum() };
+        // M(η) = A(η) − L(η) C(η), with the blends of A, L and C.
+        let l: [f64; NX] = core::array::from_fn(|r| blend(&|j| d.gains[j][r][0]));
+        let c: [f64; NX] = core::array::from_fn(|k| blend(&|j| d.vertices[j].c[0][k]));
+        let m: [[f64; NX]; NX] = core::array::from_fn(|r| {
+            core::array::from_fn(|k| blend(&|j| d.vertices[j].a[r][k]) - l[r] * c[k])
+        });
+        Some((v, fastest_pole(&m)))
+    }))
 }
 
 /// The signal names of the online block: states, inputs, outputs.
@@ -360,7 +386,7 @@ pub fn simulate(
         .as_ref()
         .map(|f| f as &dyn Fn() -> Result<LoopObserver, CliError>);
     let c = run_case(s, d, source)?;
-    let fig = crate::recipe::closed_loop::figure(d, &c)?;
+    let fig = simulate::figure(d, &c)?;
     Ok(Simulated {
         trace: c.trace,
         metrics: c.metrics,
@@ -384,7 +410,7 @@ pub fn simulation_limits(
         None => Some(SimulationLimits {
             speed_column: "vx_wheel_mps",
             range: (s.v_min_mps, s.v_max_mps),
-            pole_rate: crate::recipe::sample_rate::of_block(d),
+            pole_rate: pole_rate(d),
             errors: d.kind == OnlineKind::Observer,
         }),
         Some(AnyDesign::Bicycle(o)) => Some(SimulationLimits {
@@ -393,7 +419,7 @@ pub fn simulation_limits(
                 s.v_min_mps.max(o.scheduling.v_min_mps),
                 s.v_max_mps.min(o.scheduling.v_max_mps),
             ),
-            pole_rate: crate::recipe::sample_rate::of_block(o),
+            pole_rate: pole_rate(o),
             errors: false,
         }),
         Some(AnyDesign::Detailed(_)) => None,
@@ -432,7 +458,7 @@ pub fn replay(
     let mut obs = OnlineObserver::new(d)?;
     let limits = Limits {
         range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
-        pole_rate: crate::recipe::sample_rate::of_block(d),
+        pole_rate: pole_rate(d),
         mode,
     };
     replay_with(log, text, cols, &mut obs, uses_steering(d), false, limits)
@@ -463,11 +489,11 @@ pub fn export(
     max_blend_error: f64,
 ) -> Result<Exported, CliError> {
     let d = bicycle(recipe, any, design)?;
-    let step = period::block_step(d, design, period, max_blend_error)?;
-    let o = step.observer.as_ref();
+    let (step, observer) = period::block_step(d, design, period, max_blend_error)?;
+    let o = observer.as_ref();
     Ok(Exported {
-        header: crate::recipe::codegen::c_header(d, o),
-        module: crate::recipe::codegen::rust_module(d, o),
+        header: export::c_header(d, o),
+        module: export::rust_module(d, o),
         step,
     })
 }
@@ -512,7 +538,7 @@ macro_rules! bicycle_methods {
             &self,
             any: &$crate::recipe::design_file::AnyDesign,
             design: &std::path::Path,
-        ) -> Result<$crate::recipe::closed_loop::LoopObserver, $crate::error::CliError> {
+        ) -> Result<$crate::recipe::sideslip::LoopObserver, $crate::error::CliError> {
             $crate::recipe::bicycle::loop_observer(self, any, design)
         }
 

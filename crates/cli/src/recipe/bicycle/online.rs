@@ -19,6 +19,7 @@ use lpvev_rt::RtError;
 
 use crate::error::CliError;
 use crate::recipe::design_file::{BicycleDesign, OnlineKind, SchedulingJson, NU, NX, NY};
+pub use crate::recipe::sideslip::SideslipObserver;
 use crate::spec::design::Polytope;
 
 fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
@@ -179,29 +180,6 @@ impl OnlineObserver {
     }
 }
 
-/// A sideslip observer with the estimate `x̂ = [β̂, r̂]` and the measured
-/// yaw rate as output, as `replay` and `simulate` run it: the Luenberger
-/// observers of chapters 1 and 3 ([`OnlineObserver`]) and the chapter-2
-/// sliding-mode observer ([`crate::recipe::sliding_mode_observer::online::OnlineSmo`]).
-pub trait SideslipObserver {
-    /// `x̂ = [β̂, r̂]`.
-    fn estimate(&self) -> [f64; NX];
-    /// `C x̂` (the estimated yaw rate).
-    fn output(&self) -> f64;
-    /// One exact step over the interval `h` (in s) with the measured speed
-    /// `vx`, yaw moment `M_z`, steering angle `δ` and yaw rate `y` held:
-    /// `(innovation y − C x̂, switching gain κ)` (`κ = 0` for a Luenberger
-    /// observer).  Errors leave `x̂` unchanged.
-    fn advance(
-        &mut self,
-        vx: f64,
-        mz: f64,
-        delta: f64,
-        y: f64,
-        h: f64,
-    ) -> Result<(f64, f64), RtError>;
-}
-
 impl SideslipObserver for OnlineObserver {
     fn estimate(&self) -> [f64; NX] {
         self.state()
@@ -221,31 +199,6 @@ impl SideslipObserver for OnlineObserver {
     ) -> Result<(f64, f64), RtError> {
         let (nu, _) = self.step(vx, [mz, delta], [y], h)?;
         Ok((nu[0], 0.0))
-    }
-}
-
-impl SideslipObserver for crate::recipe::sliding_mode_observer::online::OnlineSmo {
-    fn estimate(&self) -> [f64; NX] {
-        self.state()
-    }
-    fn output(&self) -> f64 {
-        let x = self.state();
-        let c = self.data().c[0];
-        c[0] * x[0] + c[1] * x[1]
-    }
-    /// `M_z` is the disturbance `ω` of (2.8); a known `M_z` (an applied
-    /// yaw moment) enters through `B₂`, see
-    /// [`crate::recipe::sliding_mode_observer::online::OnlineSmo::step`].
-    fn advance(
-        &mut self,
-        vx: f64,
-        mz: f64,
-        delta: f64,
-        y: f64,
-        h: f64,
-    ) -> Result<(f64, f64), RtError> {
-        let s = self.step(vx, delta, y, mz, h)?;
-        Ok((s.innovation[0], s.kappa))
     }
 }
 

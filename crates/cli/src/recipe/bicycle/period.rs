@@ -32,6 +32,7 @@ use lpvev_rt::discretise::observer_data;
 use lpvev_rt::observer::ObserverData;
 
 use crate::error::CliError;
+use crate::recipe::codegen::ExportStep;
 use crate::recipe::design_file::{BicycleDesign, NU, NX, NY};
 use crate::spec::quantity::{positive, Dim, Quantity};
 
@@ -481,48 +482,35 @@ pub fn observer_at_period(
     })
 }
 
-/// How an exported block steps: for the output (`--json` `step`, the text
-/// summary) and, for an observer at `--sample-period`, its discretisation.
-#[derive(Clone, Debug)]
-pub struct ExportStep {
-    /// The `step` object of `--json`.
-    pub json: serde_json::Value,
-    /// One line for the text output.
-    pub summary: String,
-    /// Warnings (also on stderr).
-    pub warnings: Vec<String>,
-    /// The observer discretised at the sample period, when it applies.
-    pub observer: Option<ObserverAtPeriod>,
-}
-
-/// The step of a chapter-1/3 design file (observer or state feedback) at
-/// `period` (`--sample-period`) or, without it, the explicit-Euler step.
+/// The step of a bicycle design file (observer or state feedback) at
+/// `period` (`--sample-period`) or, without it, the explicit-Euler step,
+/// with the observer discretised at the period when it applies.
 pub fn block_step(
     d: &BicycleDesign,
     path: &std::path::Path,
     period: Option<f64>,
     max_blend_error: f64,
-) -> Result<ExportStep, CliError> {
+) -> Result<(ExportStep, Option<ObserverAtPeriod>), CliError> {
     if d.kind != crate::recipe::design_file::OnlineKind::Observer {
-        return Ok(ExportStep {
+        return Ok((ExportStep {
             json: serde_json::json!({ "form": "static", "sample_period_s": period }),
             summary: "static state feedback M_z = sat(K(eta) z): nothing integrates, it runs at any sample period".into(),
             warnings: Vec::new(),
-            observer: None,
-        });
+        }, None));
     }
     match period {
         Some(t) => {
             let o = observer_at_period(d, path, t, max_blend_error)?;
             let c = &o.certificate;
-            Ok(ExportStep {
-                json: serde_json::json!({
-                    "form": "zoh_per_vertex",
-                    "sample_period_s": t,
-                    "max_blend_error": max_blend_error,
-                    "certificate": c.json(),
-                }),
-                summary: format!(
+            Ok((
+                ExportStep {
+                    json: serde_json::json!({
+                        "form": "zoh_per_vertex",
+                        "sample_period_s": t,
+                        "max_blend_error": max_blend_error,
+                        "certificate": c.json(),
+                    }),
+                    summary: format!(
                     "observer step at {}: exact ZOH per vertex, blended; certified for any weights \
                      (common P, margin {:.3e}, contraction {:.4} per step); \
                      largest blend error {:.3e} at vx = {:.3} m/s over {} speeds",
@@ -533,9 +521,10 @@ pub fn block_step(
                     c.blend_error_speed_mps,
                     c.grid_points
                 ),
-                warnings: Vec::new(),
-                observer: Some(o),
-            })
+                    warnings: Vec::new(),
+                },
+                Some(o),
+            ))
         }
         None => {
             let (h, (re, im)) = euler_step_max(d);
@@ -550,7 +539,7 @@ pub fn block_step(
                     im.abs()
                 ));
             }
-            Ok(ExportStep {
+            Ok((ExportStep {
                 json: serde_json::json!({
                     "form": "euler",
                     "assumed_step_s": ASSUMED_EULER_STEP,
@@ -564,8 +553,7 @@ pub fn block_step(
                     show_period(ASSUMED_EULER_STEP)
                 ),
                 warnings,
-                observer: None,
-            })
+            }, None))
         }
     }
 }

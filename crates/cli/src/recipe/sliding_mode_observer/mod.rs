@@ -21,11 +21,11 @@ use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::closed_loop::LoopObserver;
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
 use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
 use super::log_replay::{figure, replay_with, Limits};
 use super::sample_rate::{fastest_pole, grid, worst, PoleRate};
+use super::sideslip::LoopObserver;
 use super::{
     detailed, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec, ReplayInput,
     Replayed, Simulated, SimulationLimits,

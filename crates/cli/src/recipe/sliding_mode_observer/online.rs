@@ -28,6 +28,7 @@ use serde_json::Value;
 use crate::error::CliError;
 use crate::matrix::per_vertex as four;
 use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::sideslip::SideslipObserver;
 use crate::recipe::sliding_mode_observer::SwitchingForm;
 
 /// Number of vertices of the chapter-2 rectangle.
@@ -225,6 +226,31 @@ impl OnlineSmo {
         let alpha = self.weights.weights(vx)?;
         self.obs
             .step_exact_with_known_input(&alpha, &[delta], &[y], h, &self.data.b2, &[mz])
+    }
+}
+
+impl SideslipObserver for OnlineSmo {
+    fn estimate(&self) -> [f64; 2] {
+        self.state()
+    }
+    fn output(&self) -> f64 {
+        let x = self.state();
+        let c = self.data().c[0];
+        c[0] * x[0] + c[1] * x[1]
+    }
+    /// `M_z` is the disturbance `ω` of (2.8); a known `M_z` (an applied
+    /// yaw moment) enters through `B₂`, see
+    /// [`OnlineSmo::step`].
+    fn advance(
+        &mut self,
+        vx: f64,
+        mz: f64,
+        delta: f64,
+        y: f64,
+        h: f64,
+    ) -> Result<(f64, f64), RtError> {
+        let s = self.step(vx, delta, y, mz, h)?;
+        Ok((s.innovation[0], s.kappa))
     }
 }
 
