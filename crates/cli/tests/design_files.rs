@@ -86,3 +86,54 @@ fn every_kept_design_file_simulates_on_its_example_scenario() {
         assert_eq!(d["recipe"], recipe);
     }
 }
+
+/// The example spec each kept file was designed from.
+const SPECS: [(&str, &str); 8] = [
+    ("observer", "ch1_observer.toml"),
+    ("state_feedback_poly_quadratic", "ch1_state_feedback.toml"),
+    ("sliding_mode_observer", "ch2_sliding_mode_observer.toml"),
+    (
+        "finite_frequency_observer",
+        "ch3_finite_frequency_observer.toml",
+    ),
+    ("fault_detector", "ch4_fault_detector.toml"),
+    ("output_feedback", "ch5_output_feedback.toml"),
+    ("delayed_feedback", "ch6_delayed_feedback.toml"),
+    ("input_constrained", "ch7_input_constrained.toml"),
+];
+
+/// The keys of a JSON object, sorted.
+fn keys(v: &serde_json::Value) -> Vec<String> {
+    let mut k: Vec<String> = v
+        .as_object()
+        .map(|o| o.keys().cloned().collect())
+        .unwrap_or_default();
+    k.sort();
+    k
+}
+
+#[test]
+fn a_design_written_now_has_the_kept_layout_and_reads_back() {
+    let dir = scratch("kept-rewrite");
+    for (recipe, spec) in SPECS {
+        let out = dir.join(format!("{recipe}.json"));
+        ok(&lpvev(&[
+            "design",
+            &common::example(spec),
+            "-o",
+            &s(&out),
+            "--quiet",
+        ]));
+        let (new, old) = (common::json(&out), common::json(&kept(recipe)));
+        assert_eq!(keys(&new), keys(&old), "{recipe}");
+        assert_eq!(keys(&new["details"]), keys(&old["details"]), "{recipe}");
+        assert_eq!(
+            keys(&new["certificate"]),
+            keys(&old["certificate"]),
+            "{recipe}"
+        );
+        assert_eq!(new["spec"], old["spec"], "{recipe}");
+        let h = dir.join(format!("{recipe}.h"));
+        ok(&lpvev(&["export", &s(&out), "--c", &s(&h), "--quiet"]));
+    }
+}
