@@ -15,8 +15,6 @@ use serde_json::Value;
 use crate::error::CliError;
 use crate::output_dir::{FileKind, Guard};
 use crate::recipe::design_file::AnyDesign;
-#[cfg(test)]
-use crate::recipe::design_file::{BicycleDesign, DetailedDesign};
 use crate::recipe::sample_rate::PoleRate;
 use crate::recipe::DesignSpec;
 use crate::spec::{in_file, read_toml};
@@ -105,26 +103,6 @@ fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
     }
 }
 
-/// Runs the recipe of a bicycle-layout spec (its design file).
+/// The design files of the two layouts, for the tests.
 #[cfg(test)]
-pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
-    match spec.recipe.recipe().design(spec)? {
-        AnyDesign::Bicycle(f) => Ok(*f),
-        AnyDesign::Detailed(f) => Err(CliError::DesignFailed(format!(
-            "{}: a detailed design file",
-            f.recipe
-        ))),
-    }
-}
-
-/// Runs the recipe of a detailed-layout spec (its design file).
-#[cfg(test)]
-pub fn detailed(spec: &DesignSpec) -> Result<DetailedDesign, CliError> {
-    match spec.recipe.recipe().design(spec)? {
-        AnyDesign::Detailed(f) => Ok(*f),
-        AnyDesign::Bicycle(f) => Err(CliError::DesignFailed(format!(
-            "{}: a bicycle design file",
-            f.recipe
-        ))),
-    }
-}
+pub use crate::recipe::{bicycle_design as design, detailed_design as detailed};

@@ -394,6 +394,30 @@ pub fn field_message(e: CliError) -> String {
     }
 }
 
+/// Runs the recipe of a bicycle-layout spec (its design file).
+#[cfg(test)]
+pub fn bicycle_design(spec: &DesignSpec) -> Result<design_file::BicycleDesign, CliError> {
+    match spec.recipe.recipe().design(spec)? {
+        design_file::AnyDesign::Bicycle(f) => Ok(*f),
+        design_file::AnyDesign::Detailed(f) => Err(CliError::DesignFailed(format!(
+            "{}: a detailed design file",
+            f.recipe
+        ))),
+    }
+}
+
+/// Runs the recipe of a detailed-layout spec (its design file).
+#[cfg(test)]
+pub fn detailed_design(spec: &DesignSpec) -> Result<design_file::DetailedDesign, CliError> {
+    match spec.recipe.recipe().design(spec)? {
+        design_file::AnyDesign::Detailed(f) => Ok(*f),
+        design_file::AnyDesign::Bicycle(f) => Err(CliError::DesignFailed(format!(
+            "{}: a bicycle design file",
+            f.recipe
+        ))),
+    }
+}
+
 impl AnyDesign {
     /// Reads and checks a design file of any recipe.
     pub fn read(path: &Path) -> Result<AnyDesign, CliError> {

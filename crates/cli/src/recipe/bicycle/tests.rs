@@ -2,7 +2,7 @@
 //! `[uncertainty]` robustness check.
 
 use super::*;
-use crate::design::design;
+use crate::recipe::bicycle_design as design;
 use lpvev_lpv::synthesis::{observer, state_feedback_quadratic};
 
 /// The parts of a design for the robustness check (`H_z = I`, known steering).

@@ -215,7 +215,7 @@ mod tests {
             "../../../../../examples/ch4_fault_detector.toml"
         ))
         .unwrap();
-        crate::design::detailed(&spec).unwrap()
+        crate::recipe::detailed_design(&spec).unwrap()
     }
 
     #[test]

@@ -269,7 +269,7 @@ pub(crate) mod tests {
                 "../../../../../examples/ch2_sliding_mode_observer.toml"
             ))
             .expect("spec");
-            crate::design::detailed(&spec).expect("design")
+            crate::recipe::detailed_design(&spec).expect("design")
         })
     }
 
