@@ -1,11 +1,10 @@
-//! The chapter-6 plant of a `delayed_feedback` design: the path-following
-//! model of the vehicle at a speed with the norm-bounded cornering
-//! stiffness uncertainty, and the delay-margin check of a gain over a
+//! The chapter-6 plant of a `delayed_feedback` design (the path-following
+//! model of `lpvev_lpv::model` at a speed, with the norm-bounded cornering
+//! stiffness uncertainty) and the delay-margin check of a gain over a
 //! speed range.
 
 use faer::Mat;
 use lpvev_lpv::synthesis::delayed_feedback::{delay_margin, omega_grid, UncertainPlant};
-use lpvev_vehicle::linear::path_following;
 use lpvev_vehicle::VehicleParams;
 
 use crate::error::CliError;
@@ -14,24 +13,11 @@ use crate::recipe::detailed::failed;
 /// Frozen speeds of the chapter-6 range verification.
 pub const RANGE_SPEEDS: usize = 11;
 
-fn path_model(p: &VehicleParams, vx: f64, c: f64) -> (Mat<f64>, Mat<f64>) {
-    let m = path_following(p, vx, p.cf() * c, p.cr() * c);
-    (
-        Mat::from_fn(4, 4, |i, j| m.a[i][j]),
-        Mat::from_fn(4, 1, |i, _| m.b[i][0]),
-    )
-}
-
-/// The chapter-6 uncertain plant (spec §B.4 factorisation, as
-/// `ch6::design::plant`) of `p` at the speed `vx`.
+/// The chapter-6 uncertain plant of `p` at the speed `vx`
+/// (`lpvev_lpv::model::PathFollowingParams::design_plant`, as the chapter
+/// application builds it).
 pub fn ch6_plant(p: &VehicleParams, vx: f64) -> Result<UncertainPlant, CliError> {
-    let u = p.cornering_uncertainty;
-    let (a0, b0) = path_model(p, vx, 1.0);
-    let (ap, bp) = path_model(p, vx, 1.0 + u);
-    let h = Mat::from_fn(4, 2, |i, j| if i == j + 2 { 1.0 } else { 0.0 });
-    let e1 = Mat::from_fn(2, 4, |i, j| ap[(i + 2, j)] - a0[(i + 2, j)]);
-    let e2 = Mat::from_fn(2, 1, |i, _| bp[(i + 2, 0)] - b0[(i + 2, 0)]);
-    UncertainPlant::new(a0, b0, h, e1, e2, Mat::identity(4, 4)).map_err(failed)
+    lpvev_apps::ch6::design::plant_at(p, vx).map_err(failed)
 }
 
 /// `(vx, delay margin, λ)` of the gain `k` on [`RANGE_SPEEDS`] frozen
