@@ -31,10 +31,10 @@ use lpvev_apps::plot::{Figure, Panel, Series};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 
-use crate::design_file::{AnyDesign, BlockKind};
 use crate::error::CliError;
 use crate::output_dir::Guard;
-use crate::replay_detector::DetectorArgs;
+use crate::recipe::design_file::AnyDesign;
+use crate::recipe::RecipeOptions;
 use crate::simulate::{figure_files, run_design};
 use crate::spec::campaign::CampaignSpec;
 use crate::spec::scenario::{Overrides, ScenarioSpec};
@@ -113,32 +113,16 @@ pub fn run(
         c.resolve(None).map_err(in_file(spec_path))?;
         scenario.channel = Some(c.clone());
     }
-    let design_path = match (design, &spec.design) {
-        (Some(p), _) => p.to_path_buf(),
-        (None, Some(p)) => relative(spec_path, p),
-        (None, None) => {
-            return Err(CliError::Spec {
-                path: spec_path.to_path_buf(),
-                source: SpecError::field(
-                    "design",
-                    "(missing)",
-                    "give `design = \"design.json\"` or --design",
-                ),
-            })
-        }
-    };
+    let design_path = design_path(spec_path, design, &spec)?;
     let guard = Guard::new(out, &[spec_path, &scenario_path, &design_path])?;
     guard.check_folder()?;
     let d = AnyDesign::read(&design_path)?;
     let integrity = crate::integrity::verify(&design_path, &d, allow_uncertified)?;
     let metric = match &spec.metric {
         Some(m) => m.clone(),
-        None => default_metric(&d).into(),
+        None => d.recipe().campaign_metric(&d).into(),
     };
-    let kind = match &d {
-        AnyDesign::Block(b) => format!("{:?}", b.kind),
-        AnyDesign::Book(b) => b.recipe.clone(),
-    };
+    let kind = d.recipe().campaign_kind(&d);
     // Every case must resolve before anything runs (bad input is exit 2).
     let selected: Vec<(usize, Overrides)> = cases
         .iter()
@@ -163,7 +147,7 @@ pub fn run(
         .par_iter()
         .zip(resolved.par_iter())
         .map(|((k, o), s)| {
-            let outcome = run_design(s, &d, None, DETECTOR, &design_path)
+            let outcome = run_design(s, &d, None, &RecipeOptions::default(), &design_path)
                 .map(|c| c.metrics)
                 .map_err(|e| e.to_string());
             progress.inc(1);
@@ -184,6 +168,77 @@ pub fn run(
         results.push_str(&serde_json::to_string(l)?);
         results.push('\n');
     }
+    let summary = summarise(spec_path, &metric, &kind, &lines, cases.len(), shard)?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("results.jsonl".into(), results.into_bytes()),
+        ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
+        ("design.json".into(), d.to_json_vec()?),
+        (
+            "run.json".into(),
+            serde_json::to_vec_pretty(&json!({
+                "command": "campaign",
+                "campaign": spec_path.display().to_string(),
+                "scenario": scenario_path.display().to_string(),
+                "design": design_path.display().to_string(),
+                "design_integrity": integrity.record(allow_uncertified),
+                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
+            }))?,
+        ),
+    ];
+    files.extend(figure_files(
+        "summary",
+        &summary_figure(&metric, &lines, &cases),
+    )?);
+    guard.write_folder("campaign", &files)?;
+    if json {
+        println!("{summary}");
+    } else if !quiet && !jsonl {
+        println!(
+            "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
+            lines.len(),
+            summary["failed"],
+            summary["min"],
+            summary["max"],
+            summary["mean"],
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The design file of a campaign: `--design`, or the spec's `design`
+/// relative to the spec.
+fn design_path(
+    spec_path: &Path,
+    design: Option<&Path>,
+    spec: &CampaignSpec,
+) -> Result<PathBuf, CliError> {
+    Ok(match (design, &spec.design) {
+        (Some(p), _) => p.to_path_buf(),
+        (None, Some(p)) => relative(spec_path, p),
+        (None, None) => {
+            return Err(CliError::Spec {
+                path: spec_path.to_path_buf(),
+                source: SpecError::field(
+                    "design",
+                    "(missing)",
+                    "give `design = \"design.json\"` or --design",
+                ),
+            })
+        }
+    })
+}
+
+/// `summary.json`: the metric's range and mean over the cases and the
+/// worst case (an error naming the metric when no case reports it).
+fn summarise(
+    spec_path: &Path,
+    metric: &str,
+    kind: &str,
+    lines: &[Value],
+    total_cases: usize,
+    shard: Option<Shard>,
+) -> Result<Value, CliError> {
     let values: Vec<(usize, f64)> = lines
         .iter()
         .filter_map(|l| {
@@ -215,7 +270,7 @@ pub fn run(
     let summary = json!({
         "metric": metric,
         "cases": lines.len(),
-        "total_cases": cases.len(),
+        "total_cases": total_cases,
         "shard": shard.map(|s| format!("{}/{}", s.index, s.count)),
         "failed": failed,
         "min": values.iter().map(|v| v.1).fold(f64::INFINITY, f64::min),
@@ -223,71 +278,7 @@ pub fn run(
         "mean": values.iter().map(|v| v.1).sum::<f64>() / n,
         "worst_case": worst.map(|w| w.0),
     });
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("results.jsonl".into(), results.into_bytes()),
-        ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
-        (
-            "design.json".into(),
-            match &d {
-                AnyDesign::Block(b) => serde_json::to_vec_pretty(b)?,
-                AnyDesign::Book(b) => serde_json::to_vec_pretty(b)?,
-            },
-        ),
-        (
-            "run.json".into(),
-            serde_json::to_vec_pretty(&json!({
-                "command": "campaign",
-                "campaign": spec_path.display().to_string(),
-                "scenario": scenario_path.display().to_string(),
-                "design": design_path.display().to_string(),
-                "design_integrity": integrity.record(allow_uncertified),
-                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
-            }))?,
-        ),
-    ];
-    files.extend(figure_files(
-        "summary",
-        &summary_figure(&metric, &lines, &cases),
-    )?);
-    guard.write_folder("campaign", &files)?;
-    if json {
-        println!("{summary}");
-    } else if !quiet && !jsonl {
-        println!(
-            "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
-            lines.len(),
-            failed,
-            summary["min"],
-            summary["max"],
-            summary["mean"],
-            out.display()
-        );
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// The detector settings of a campaign: no threshold (`J` is reported,
-/// e.g. `max_j_before_fault` for a threshold study), the default warm-up.
-const DETECTOR: DetectorArgs = DetectorArgs {
-    threshold: None,
-    warmup: 1.0,
-};
-
-/// The summary metric of a design when the spec names none.
-fn default_metric(d: &AnyDesign) -> &'static str {
-    match d {
-        AnyDesign::Block(b) => match b.kind {
-            BlockKind::Observer => "beta_error_rms_rad",
-            BlockKind::StateFeedback => "max_abs_beta_rad",
-        },
-        AnyDesign::Book(b) => match b.recipe.as_str() {
-            "sliding_mode_observer" => "beta_error_rms_rad",
-            "fault_detector" => "max_j",
-            "output_feedback" => "yaw_error_rms_radps",
-            "delayed_feedback" => "e_peak_m",
-            _ => "rms_yaw_error_radps",
-        },
-    }
+    Ok(summary)
 }
 
 /// The metric against the speed, one series per (μ, mass scale).

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use serde_json::Value;
 
-use crate::design_file::{AnyDesign, BookDesignFile, DesignFile};
+use crate::design_file::{AnyDesign, BicycleDesign, DetailedDesign};
 use crate::error::CliError;
 use crate::output_dir::{add_to_manifest, FileKind, Guard};
 
@@ -85,8 +85,8 @@ pub fn render(run: &Path) -> Result<String, CliError> {
     let design_path = run.join("design.json");
     let (design, book) = if design_path.exists() {
         match AnyDesign::read(&design_path)? {
-            AnyDesign::Block(d) => (Some(*d), None),
-            AnyDesign::Book(b) => (None, Some(*b)),
+            AnyDesign::Bicycle(d) => (Some(*d), None),
+            AnyDesign::Detailed(b) => (None, Some(*b)),
         }
     } else {
         (None, None)
@@ -137,7 +137,7 @@ pub fn render(run: &Path) -> Result<String, CliError> {
 }
 
 /// The design and certificate sections of a chapter-1 design file.
-fn design_section(html: &mut String, d: &DesignFile) {
+fn design_section(html: &mut String, d: &BicycleDesign) {
     let c = &d.certificate;
     let _ = write!(
         html,
@@ -215,7 +215,7 @@ fn design_section(html: &mut String, d: &DesignFile) {
 }
 
 /// The design and certificate sections of a book-recipe design file.
-fn recipe_design_section(html: &mut String, d: &BookDesignFile) {
+fn recipe_design_section(html: &mut String, d: &DetailedDesign) {
     let c = &d.certificate;
     let _ = write!(
         html,

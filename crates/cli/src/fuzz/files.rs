@@ -20,7 +20,7 @@ fn csv_logs() {
                 &read_log(p)?,
                 &cols,
                 observer(),
-                crate::sample_rate::RangeMode::Include,
+                crate::recipe::sample_rate::RangeMode::Include,
             )
             .map(|_| ())
         },
@@ -35,20 +35,28 @@ fn csv_logs() {
         CSV_VALUES,
         400,
         |p| {
-            let mut obs = crate::online_smo::OnlineSmo::new(smo())?;
-            let limits = crate::replay::Limits {
+            let mut obs = crate::recipe::sliding_mode_observer::online::OnlineSmo::new(smo())?;
+            let limits = crate::recipe::log_replay::Limits {
                 range: (obs.data().v_min, obs.data().v_max),
-                pole_rate: crate::sample_rate::of_smo(smo()),
-                mode: crate::sample_rate::RangeMode::Include,
+                pole_rate: crate::recipe::sliding_mode_observer::pole_rate(smo()),
+                mode: crate::recipe::sample_rate::RangeMode::Include,
             };
-            crate::replay::replay_with(p, &read_log(p)?, &cols, &mut obs, true, true, limits)
-                .map(|_| ())
+            crate::recipe::log_replay::replay_with(
+                p,
+                &read_log(p)?,
+                &cols,
+                &mut obs,
+                true,
+                true,
+                limits,
+            )
+            .map(|_| ())
         },
         row_and_line,
     );
     assert_mixed(r, "logs (sliding-mode observer)");
     let cols = map_of("replay_columns_detector.toml");
-    let args = crate::replay_detector::DetectorArgs {
+    let args = crate::recipe::fault_detector::replay::DetectorArgs {
         threshold: Some(1e-4),
         warmup: 0.5,
     };
@@ -59,13 +67,13 @@ fn csv_logs() {
         CSV_VALUES,
         400,
         |p| {
-            crate::replay_detector::replay(
+            crate::recipe::fault_detector::replay::replay(
                 p,
                 &read_log(p)?,
                 &cols,
                 detector(),
                 args,
-                crate::sample_rate::RangeMode::Include,
+                crate::recipe::sample_rate::RangeMode::Include,
             )
             .map(|_| ())
         },

@@ -27,30 +27,30 @@ pub(super) fn fixture_log() -> String {
     s
 }
 
-pub(super) fn design_of(name: &str) -> DesignFile {
+pub(super) fn design_of(name: &str) -> BicycleDesign {
     let text = &examples(&[name])[0];
     let spec: DesignSpec = toml::from_str(std::str::from_utf8(text).expect("utf-8")).expect("spec");
     crate::design::design(&spec).expect("design")
 }
 
-pub(super) fn book_design_of(name: &str) -> BookDesignFile {
+pub(super) fn book_design_of(name: &str) -> DetailedDesign {
     let text = &examples(&[name])[0];
     let spec: DesignSpec = toml::from_str(std::str::from_utf8(text).expect("utf-8")).expect("spec");
-    crate::design::book::design(&spec).expect("design")
+    crate::design::detailed(&spec).expect("design")
 }
 
-pub(super) fn observer() -> &'static DesignFile {
-    static D: OnceLock<DesignFile> = OnceLock::new();
+pub(super) fn observer() -> &'static BicycleDesign {
+    static D: OnceLock<BicycleDesign> = OnceLock::new();
     D.get_or_init(|| design_of("ch1_observer.toml"))
 }
 
-pub(super) fn smo() -> &'static BookDesignFile {
-    static D: OnceLock<BookDesignFile> = OnceLock::new();
+pub(super) fn smo() -> &'static DetailedDesign {
+    static D: OnceLock<DetailedDesign> = OnceLock::new();
     D.get_or_init(|| book_design_of("ch2_sliding_mode_observer.toml"))
 }
 
-pub(super) fn detector() -> &'static BookDesignFile {
-    static D: OnceLock<BookDesignFile> = OnceLock::new();
+pub(super) fn detector() -> &'static DetailedDesign {
+    static D: OnceLock<DetailedDesign> = OnceLock::new();
     D.get_or_init(|| book_design_of("ch4_fault_detector.toml"))
 }
 
@@ -68,22 +68,16 @@ pub(super) fn read_log(p: &Path) -> Result<String, CliError> {
 /// Opens a design file as `simulate`, `replay` and `export` do: read and
 /// check it, then build the online block of its recipe.
 pub(super) fn open_design(p: &Path) -> Result<(), CliError> {
-    match AnyDesign::read(p)? {
-        AnyDesign::Block(d) => match d.kind {
-            BlockKind::Observer => crate::online::OnlineObserver::new(&d).map(|_| ()),
-            BlockKind::StateFeedback => crate::online::OnlineFeedback::new(&d, 1e3).map(|_| ()),
-        },
-        AnyDesign::Book(d) => match d.recipe.as_str() {
-            "sliding_mode_observer" => crate::online_smo::OnlineSmo::new(&d).map(|_| ()),
-            "fault_detector" => {
-                crate::online_detector::actuator_of(&d)?;
-                crate::online_detector::detector_data(&d)
-                    .map(|_| ())
-                    .map_err(CliError::Usage)
+    let any = AnyDesign::read(p)?;
+    match &any {
+        AnyDesign::Bicycle(d) => match d.kind {
+            OnlineKind::Observer => {
+                crate::recipe::bicycle::online::OnlineObserver::new(d).map(|_| ())
             }
-            "output_feedback" => crate::simulate_output_feedback::controller_of(&d).map(|_| ()),
-            "delayed_feedback" => crate::simulate_delayed::gain_of(&d).map(|_| ()),
-            _ => crate::simulate_constrained::gains_of(&d).map(|_| ()),
+            OnlineKind::StateFeedback => {
+                crate::recipe::bicycle::online::OnlineFeedback::new(d, 1e3).map(|_| ())
+            }
         },
+        AnyDesign::Detailed(d) => any.recipe().check_data(d).map_err(CliError::Usage),
     }
 }

@@ -25,10 +25,10 @@ use std::sync::OnceLock;
 
 use mutate::{mutate, CSV_VALUES, JSON_VALUES, KINDS, SDPA_VALUES, TOML_VALUES};
 
-use crate::design_file::{AnyDesign, BlockKind, BookDesignFile, DesignFile};
 use crate::error::CliError;
+use crate::recipe::design_file::{AnyDesign, BicycleDesign, DetailedDesign, OnlineKind};
+use crate::recipe::DesignSpec;
 use crate::spec::columns::{ColumnMap, Columns};
-use crate::spec::design::DesignSpec;
 use crate::spec::scenario::Overrides;
 use crate::spec::{in_file, read_toml};
 

@@ -60,7 +60,7 @@ fn an_sdpa_error_names_the_file_and_the_line() {
 fn malformed_recipe_data_of_a_book_design_is_refused_naming_the_file_and_field() {
     let dir = scratch("reg-book");
     let p = dir.join("design.json");
-    let cases: [(&BookDesignFile, &str, &str); 3] = [
+    let cases: [(&DetailedDesign, &str, &str); 3] = [
         (smo(), "f", "details.f"),
         (smo(), "c2", "details.c2"),
         (detector(), "g2", "details.g2"),
@@ -90,7 +90,7 @@ fn a_map_without_steering_for_a_design_that_needs_it_names_the_map() {
     std::fs::write(&p, text).expect("write");
     let map: ColumnMap = read_toml(&p).expect("valid TOML");
     let cols = map.resolve().expect("resolves");
-    let any = AnyDesign::Block(Box::new(observer().clone()));
+    let any = AnyDesign::Bicycle(Box::new(observer().clone()));
     let msg = message(
         &crate::replay::check_map(&p, &cols, &any).expect_err("no steering"),
         &p,

@@ -70,7 +70,7 @@ fn column_maps() {
     // columns in a log (an unknown column is an error of the log naming
     // the column).
     let log = fixture_log();
-    let any = AnyDesign::Block(Box::new(observer().clone()));
+    let any = AnyDesign::Bicycle(Box::new(observer().clone()));
     let read = |p: &Path| -> Result<(), CliError> {
         let map: ColumnMap = read_toml(p)?;
         let cols = map.resolve().map_err(in_file(p))?;
@@ -80,7 +80,7 @@ fn column_maps() {
             &log,
             &cols,
             observer(),
-            crate::sample_rate::RangeMode::Include,
+            crate::recipe::sample_rate::RangeMode::Include,
         )
         .map(|_| ())
     };
