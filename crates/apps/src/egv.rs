@@ -29,7 +29,7 @@ use crate::ch3::estimation::{simulate, Run};
 use crate::ch3::identification::{identify, Identified, KnownConstants, Measurement};
 use crate::error::AppError;
 
-/// Weight λ of the cost (3.3) `[s]` (spec Part D default).
+/// Weight λ of the cost (3.3) `[s]` (the default of docs/theory/ch3.md#defaults).
 pub const LAMBDA: f64 = 1.0;
 
 /// The simulator's small-slip axle stiffness `2·B·C·D` of an axle with

@@ -2,7 +2,7 @@
 //! yaw-rate estimates track the measurement, and the comparison of Observer
 //! 1 and Observer 2 is reported per seed as checks that require a win on
 //! every seed.  On the model consistent with the simulated vehicle the claim
-//! does not hold in test 2 (module documentation of `ch2`, "Finding"): the
+//! does not hold in test 2 (docs/theory/ch2.md#results): the
 //! comparative checks are re-derived here from the per-seed numbers and the
 //! documented finding — Observer 2 lower in test 2 on every seed, more
 //! accurate than Observer 1 once test 1's start from rest is over — is

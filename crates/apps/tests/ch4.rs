@@ -243,7 +243,7 @@ fn speed_fusion_tracks_a_ramp_and_averages_the_speed_noise() {
         let v = 5.0 + 0.3 * k as f64 * h;
         assert!((f.step(v, 0.3, h) - v).abs() < 1e-9);
     }
-    // ±5 % speed noise held 0.1 s (the spec's v̂x) shrinks below 1 % RMS.
+    // ±5 % speed noise held 0.1 s (the v̂x of docs/theory/ch4.md#defaults) shrinks below 1 % RMS.
     let mut f = SpeedFusion::new(2.0).unwrap();
     let mut s = 0x2545_F491_4F6C_DD1Du64;
     let mut eta = 1.0;

@@ -1,4 +1,4 @@
-//! The chapter-7 design model against the spec's golden numbers (T7-01 …
+//! The chapter-7 design model against the golden numbers of docs/theory/ch7.md (T7-01 …
 //! T7-04) and the exactness of the uncertainty decomposition.
 
 use approx::assert_relative_eq;
@@ -19,7 +19,7 @@ fn close(m: &faer::Mat<f64>, want: &[[f64; 2]], tol: f64) {
 
 #[test]
 fn decomposition_matches_the_spec_golden_values() {
-    // spec §1.6 golden values (A7-01, A7-02, Table 7.1)
+    // golden values of docs/theory/ch7.md#decomposition (A7-01, A7-02, Table 7.1)
     let d = DesignData::default();
     let (q0, qt) = inverse_midpoint(d.m_range);
     let (j0, jt) = inverse_midpoint(d.iz_range);
@@ -47,7 +47,7 @@ fn decomposition_matches_the_spec_golden_values() {
 
 #[test]
 fn decomposition_is_exact_for_the_bilinear_family() {
-    // T7-03: A(v; N_c, N_m) = A† + Ã N† with N† from the spec §1.6 formula, |N†| ≤ 1.
+    // T7-03: A(v; N_c, N_m) = A† + Ã N† with N† from docs/theory/ch7.md#decomposition, |N†| ≤ 1.
     let d = DesignData::default();
     let (c, nu) = (d.c_rel, 1.0 / 7.0);
     for &v in &[5.0, 11.0, 23.0, 35.0] {
@@ -106,7 +106,7 @@ fn bicycle_steady_state_and_poles_match_the_closed_forms() {
 
 #[test]
 fn scheduling_weights_match_the_spec_example() {
-    // T7-04 at 20 m/s; spec vertex order (ρmax,ρmax), (ρ1min,ρ2max), (ρ1max,ρ2min), (min,min)
+    // T7-04 at 20 m/s; chapter-2 vertex order (ρmax,ρmax), (ρ1min,ρ2max), (ρ1max,ρ2min), (min,min)
     // is the reverse of lpv's rectangle order.
     let d = DesignData::default();
     let w = d.map().weights(&[20.0]).unwrap();

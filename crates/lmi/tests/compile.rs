@@ -10,7 +10,7 @@ use faer::Mat;
 use lpvev_lmi::{block, Expr, Problem, Relation, Settings, Star};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
-/// An LMI problem exercising every expression form (spec §3.10-like shapes).
+/// An LMI problem exercising every expression form (shapes like docs/theory/ch3.md#thm-3-2).
 fn rich_problem(
     rng: &mut StdRng,
     with_objective: bool,

@@ -133,7 +133,7 @@ fn star_completion_fills_transposes_of_mirrored_blocks() {
 
 #[test]
 fn structured_variables_share_their_blocks() {
-    // Q = diag(Q₁, Q₂), Dᵢ = [Q₁ D₁ᵢ; Q₁ D₂ᵢ] (spec §3.10).
+    // Q = diag(Q₁, Q₂), Dᵢ = [Q₁ D₁ᵢ; Q₁ D₂ᵢ] (docs/theory/ch3.md#thm-3-2).
     let mut p = Problem::new();
     let (q, qs) = p.block_diagonal("Q", &[2, 2]);
     let d1 = p.full("D1", 2, 2);

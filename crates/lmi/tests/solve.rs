@@ -226,7 +226,7 @@ fn infeasible_lmis_name_the_constraints_of_the_certificate() {
 
 #[test]
 fn polytopic_quadratic_stability_hand_case() {
-    // Spec ch1–2 §7: A₁ = [[−1, a], [0, −1]], A₂ = [[−1, 0], [a, −1]] have a
+    // docs/theory/ch1.md#checks: A₁ = [[−1, a], [0, −1]], A₂ = [[−1, 0], [a, −1]] have a
     // common quadratic Lyapunov function iff |a| < 2.
     for (a, feasible) in [(1.0, true), (1.9, true), (2.2, false), (3.0, false)] {
         let a1 = mat(&[&[-1.0, a], &[0.0, -1.0]]);

@@ -3,11 +3,11 @@
 //! poly-quadratic with the acceleration bounds `V̇x ∈ [−3.5, 2.5]` m/s²
 //! (Thm 1.4), each printed with its certificate.
 //!
-//! The performance output `y = [Vx, ρᵤ u]` is the [ASSUMPTION] of spec
-//! §6.2 (the book defines none).  Holding a slope needs the force
+//! The performance output `y = [Vx, ρᵤ u]` is the assumption of
+//! docs/theory/ch1.md#acc-model (the book defines none).  Holding a slope needs the force
 //! `u = M_v g w`, so `γ* ≈ ρᵤ M_v g` (≈ 14.7 with ρᵤ = 1e-3) and it is
 //! approached only as the speed gain grows: the printed gains are large,
-//! as in the "cheap" optimum of spec §7.3.  The third design adds a pole
+//! as in the "cheap" optimum of docs/theory/ch1.md#checks.  The third design adds a pole
 //! region (decay rate ≥ 0.2 s⁻¹, poles within 10 s⁻¹ of the origin) that
 //! keeps the gains moderate at a small cost in γ*.
 //!

@@ -1,5 +1,5 @@
-//! LMI analysis against independent truth: hand-solved cases (spec ch. 1
-//! §7.1–§7.2), eigenvalues, and Bruinsma–Steinbuch H∞ norms.
+//! LMI analysis against independent truth: hand-solved cases
+//! (docs/theory/ch1.md#checks), eigenvalues, and Bruinsma–Steinbuch H∞ norms.
 
 mod common;
 
@@ -52,7 +52,7 @@ fn max_eig(m: &Mat<f64>) -> f64 {
 
 #[test]
 fn theorem_1_1_hand_case_is_feasible_iff_a_below_two() {
-    // A₁ = [[−1, a], [0, −1]], A₂ = Aᵀ₁: feasible iff |a| < 2 (spec §7.1);
+    // A₁ = [[−1, a], [0, −1]], A₂ = Aᵀ₁: feasible iff |a| < 2 (docs/theory/ch1.md#checks);
     // for a ≥ 2 the midpoint has the eigenvalue −1 + a/2 ≥ 0.
     let s = Settings::default();
     let sys = |a: f64| {
@@ -86,7 +86,7 @@ fn theorem_1_1_single_vertex_is_the_hurwitz_test() {
         .is_infeasible());
 }
 
-/// `A(k) = [[0, 1], [−k, −0.2]]`, `k ∈ [1, 9]`, `|k̇| ≤ ν` (spec §7.2).
+/// `A(k) = [[0, 1], [−k, −0.2]]`, `k ∈ [1, 9]`, `|k̇| ≤ ν` (docs/theory/ch1.md#checks).
 fn rate_example(nu: f64) -> PolytopicSystem {
     autonomous(
         vec![
@@ -102,7 +102,7 @@ fn rate_example(nu: f64) -> PolytopicSystem {
 
 #[test]
 fn theorem_1_2_has_the_rate_threshold_of_the_spec() {
-    // Spec §7.2 [CHECKED]: no common P (Thm 1.1 fails); the corrected
+    // docs/theory/ch1.md#checks: no common P (Thm 1.1 fails); the corrected
     // Thm 1.2 is feasible for ν ≤ 0.45 and infeasible for ν ≥ 0.46.  The
     // book-as-printed LMI stays feasible at ν = 1e4 although a rate-4
     // switching k(t) is unstable (Floquet multiplier 1.017): ν = 1 must fail.
@@ -124,8 +124,8 @@ fn theorem_1_2_has_the_rate_threshold_of_the_spec() {
 
 #[test]
 fn theorem_1_2_rate_threshold_by_bisection() {
-    // Feasibility is monotone in ν; bisection must land in the spec's
-    // bracket 0.456–0.459 (spec §7.2, found there with CVXPY + Clarabel).
+    // Feasibility is monotone in ν; bisection must land in the
+    // bracket 0.456–0.459 (docs/theory/ch1.md#checks, found with CVXPY + Clarabel).
     let s = Settings::default();
     let feasible =
         |nu: f64| poly_quadratic_stability(&rate_example(nu), RateVertices::Exact, &s).is_ok();

@@ -2,7 +2,7 @@
 //! independent truth: the plant assembled directly from the cornering
 //! stiffnesses, the Nyquist delay margin, a simulation of the linear delayed
 //! loop, the Hamiltonian H∞ norm of the delay-free loop, and the prototype
-//! values of spec §C.2 (orientation, ±15 %).
+//! values of docs/theory/ch6.md#checks (orientation, ±15 %).
 
 use faer::Mat;
 use lpvev_lpv::synthesis::delayed_feedback::{
@@ -38,7 +38,7 @@ fn direct(cf: f64, cr: f64) -> (Mat<f64>, Mat<f64>) {
     )
 }
 
-/// §B.4: H, E₁, E₂ of the spec.
+/// H, E₁, E₂ of docs/theory/ch6.md#uncertainty.
 fn plant() -> UncertainPlant {
     let (a0, b0) = direct(C0, C0);
     let h = Mat::from_fn(4, 2, |i, j| if i == j + 2 { 1.0 } else { 0.0 });
@@ -138,13 +138,13 @@ fn t6_1_uncertainty_factorisation_is_exact() {
         assert!(max_abs_diff(&p.a(lambda), &a) < 1e-12);
         assert!(max_abs_diff(&p.b(lambda), &b) < 1e-12);
     }
-    // Spec §B.4 printed numbers.
+    // The numbers of docs/theory/ch6.md#uncertainty.
     assert!((p.a0[(2, 2)] + 2.13333).abs() < 1e-5 && (p.e1[(1, 3)] + 0.4672).abs() < 1e-9);
 }
 
 /// Controller 1 (book form): certified by the rigorous analysis LMI,
 /// delay margin above 42.5 ms for every λ, the delayed linear loop decays
-/// at 40 ms, and γ matches the prototype of spec §C.2.
+/// at 40 ms, and γ matches the prototype of docs/theory/ch6.md#checks.
 #[test]
 fn theorem_6_1_book_is_certified_by_the_rigorous_analysis() {
     let p = plant();

@@ -1,5 +1,5 @@
 //! Chapter 4 detector design (Corollary 4.1) checked against independent
-//! truths (spec Part E, T4.2, T4.5, T4.6): a dense frequency sweep of the
+//! truths (docs/theory/ch4.md#checks, T4.2, T4.5, T4.6): a dense frequency sweep of the
 //! frozen residual system evaluated with hand-written 2×2 complex algebra
 //! (not the library's frequency response), pole locations from
 //! eigenvalues, and the Table 4.1 trend of `β*` over the band.
@@ -10,7 +10,7 @@ use lpvev_lpv::synthesis::fault_detector::{
     fault_detector, DetectorDesign, DetectorModel, DetectorSettings, FrozenPoint,
 };
 
-/// The spec's Part D placeholders (not the book's identified values).
+/// The placeholders of docs/theory/ch3.md#defaults (not the book's identified values).
 fn placeholder_model() -> DetectorModel {
     DetectorModel {
         m: 880.0,
@@ -104,7 +104,7 @@ fn design(band: f64) -> DetectorDesign {
 fn half_hertz_design_meets_its_h_minus_and_h_inf_claims_on_a_dense_sweep() {
     let model = placeholder_model();
     let d = half_hertz();
-    // The spec's prototype solved the same problem: β* ≈ 0.2625 (s₀ = 100).
+    // An independent prototype solved the same problem: β* ≈ 0.2625 (s₀ = 100).
     assert!((d.beta - 0.2625).abs() < 0.01, "β* = {}", d.beta);
     assert!(d.lmi_margin() > 0.0);
     let mut seed = 7u64;

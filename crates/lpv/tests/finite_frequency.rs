@@ -1,7 +1,7 @@
-//! The generalised KYP lemma (spec §0.4–0.5) against independent truths:
+//! The generalised KYP lemma (docs/theory/ch3.md#gkyp, #finsler) against independent truths:
 //! dense frequency sweeps of the singular values over the band (refined
 //! locally around the best grid point), the Bruinsma–Steinbuch band peak,
-//! and the H∞ norm.  Tests T0.3, T0.4a–d and T0.5 of spec Part E.
+//! and the H∞ norm.  Tests T0.3, T0.4a–d and T0.5 of docs/theory/ch3.md#checks.
 
 mod common;
 

@@ -1,7 +1,7 @@
-//! Theorem 3.2 / Corollary 3.1 (spec §3.10–3.11) with the spec's Part D
+//! Theorem 3.2 / Corollary 3.1 (docs/theory/ch3.md#thm-3-2, #bands) with the
 //! placeholder vehicle: independent checks of the designs (dense frequency
 //! sweeps of frozen augmented systems, pole locations, reassembled
-//! polytopic matrices) and the spec's prototype regression numbers (T3.6).
+//! polytopic matrices) and the prototype regression numbers (T3.6 of docs/theory/ch3.md#checks).
 
 use faer::Mat;
 use lpvev_lpv::analysis::finite_frequency::Band;
@@ -67,7 +67,7 @@ fn design_at_the_book_band_is_certified_by_dense_sweeps() {
         &options(Band::Low { omega }, GkypCoupling::AsPrinted),
     )
     .unwrap();
-    // Prototype regression (spec T3.6): 1.914 (2–3 significant digits).
+    // Prototype regression (T3.6, docs/theory/ch3.md#checks): 1.914 (2–3 significant digits).
     assert!((d.gamma - 1.914).abs() < 0.03, "γ* = {}", d.gamma);
     // Independent: a dense sweep of σ̄ over |ω| ≤ ϖ at frozen speeds and N.
     let grid: Vec<f64> = (0..=2000).map(|k| omega * k as f64 / 2000.0).collect();

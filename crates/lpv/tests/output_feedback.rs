@@ -1,7 +1,7 @@
 //! Chapter 5, Theorems 5.1/5.2: the change of variables, the controller
 //! reconstruction and the certified design, checked against independent
 //! truths (algebraic round trips, a second realisation, the equivalent
-//! book ordering, the prototype's reference γ of spec ch. 5 §C.1, a
+//! book ordering, the prototype's reference γ of docs/theory/ch5.md#checks, a
 //! time-domain simulation with fast-varying parameters).
 
 use faer::linalg::solvers::Solve;
@@ -17,7 +17,7 @@ fn mat(rows: &[&[f64]]) -> Mat<f64> {
     Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
 
-/// The chapter-5 design model with the spec's §C.1 prototype data
+/// The chapter-5 design model with the prototype data of docs/theory/ch5.md#checks
 /// (Physical mode: s_a = −1, κ1 = l/3 with l = 0.10 m, κ2 = 0.0625,
 /// b_eff = 100, I_z = 2000, C_f0 = C_r0 = 80 000, 40 % uncertainty).
 fn ch5_plant() -> OutputFeedbackPlant {
@@ -66,7 +66,7 @@ fn max_rel(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
 #[test]
 fn plant_matrices_match_the_prototype_vertices() {
     let p = ch5_plant();
-    // Spec §C.1, Physical mode: A01, A02, first rows of E11.
+    // docs/theory/ch5.md#checks, Physical mode: A01, A02, first rows of E11.
     let want = [
         [[-26.667, 0.86667], [52.0, -3.65]],
         [[-26.667, 1.7333], [52.0, -7.3]],
@@ -172,7 +172,7 @@ fn quick_options() -> OutputFeedbackOptions {
     }
 }
 
-/// The reference design of spec §C.1 (X5.1 w_u = 0.1, X5.2 r_d = 200): the
+/// The reference design of docs/theory/ch5.md#checks (X5.1 w_u = 0.1, X5.2 r_d = 200): the
 /// prototype (cvxpy + Clarabel) found γ ≈ 0.187 at ε₁ = 10, a worst frozen
 /// H∞ norm of 0.149 and closed-loop |eig| ≤ 179.
 #[test]

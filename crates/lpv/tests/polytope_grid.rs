@@ -150,7 +150,8 @@ fn vertex_systems_are_validated() {
 
 #[test]
 fn two_vertex_polytope_plus_its_remainder_is_the_exact_model() {
-    // Spec §4.6(d): A(vx) = Σ ηᵢ Aᵢ + E_Δ N₂ F_Δ with N₂ = 1 − 8 s(1 − s) ∈ [−1, 1].
+    // docs/theory/ch1.md#polytope-two-vertex: A(vx) = Σ ηᵢ Aᵢ + E_Δ N₂ F_Δ,
+    // N₂ = 1 − 8 s(1 − s) ∈ [−1, 1].
     let p = BicycleParams::egv();
     let (v_min, v_max) = (1.0, 10.0);
     let sys = p

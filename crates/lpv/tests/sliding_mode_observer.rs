@@ -1,6 +1,6 @@
-//! Chapter 2, Theorem 2.4 / Corollary 2.1 on the EGV (spec §6.1 defaults,
+//! Chapter 2, Theorem 2.4 / Corollary 2.1 on the EGV (docs/theory/ch2.md#defaults,
 //! `vx ∈ [1, 10]` m/s, `C = [0 1]`, `D = 1`, `G = [1 0]`): the regression
-//! values of spec §7.6 (independent cvxpy + Clarabel runs, 2 % tolerance)
+//! values of docs/theory/ch2.md#checks (independent cvxpy + Clarabel runs, 2 % tolerance)
 //! and properties of the certificate.
 
 use faer::Mat;
@@ -62,7 +62,7 @@ fn observer1_with_psi4_free_reaches_the_lower_bound_and_blows_up_psi4() {
     let d = sliding_mode_observer(&problem(true), &o).unwrap();
     println!("ψ₄ free: γ* = {}, ψ₄ = {}", d.gamma, d.psi4);
     assert!(close(d.gamma, 0.651, 0.02), "γ* = {}", d.gamma);
-    // The solver drives ψ₂ − ψ₁ to its floor: ψ₄ huge (spec §5.6 item 2).
+    // The solver drives ψ₂ − ψ₁ to its floor: ψ₄ huge (docs/theory/ch2.md#practical-settings).
     assert!(d.psi4 > 1e3, "ψ₄ = {}", d.psi4);
 }
 

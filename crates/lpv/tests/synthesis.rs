@@ -1,5 +1,5 @@
 //! Chapter-1 synthesis recipes against independent truth: hand-solved
-//! optima (spec ch. 1 §7.3–§7.5), the H∞ norm of the returned closed loop
+//! optima (docs/theory/ch1.md#checks), the H∞ norm of the returned closed loop
 //! (Bruinsma–Steinbuch), and the book's Remark 1.6 on the bicycle model.
 
 mod common;
@@ -58,7 +58,7 @@ fn theorem_1_3_hand_cases() {
 
 #[test]
 fn theorem_1_4_hand_cases_for_every_tau() {
-    // Spec §7.4: γ* = 1.5 (the printed +Eᵀ sign would give 0.50–0.71) and
+    // docs/theory/ch1.md#checks: γ* = 1.5 (the printed +Eᵀ sign would give 0.50–0.71) and
     // the D_u case 1/√2 with K = −1, for τ ∈ {0.01, 0.1, 1}.
     for tau in [0.01, 0.1, 1.0] {
         let opts = DesignOptions {
@@ -86,7 +86,7 @@ fn theorem_1_4_hand_cases_for_every_tau() {
 }
 
 /// `A(k) = [[0, 1], [−k, 0.1]]` (open-loop unstable), `k ∈ [1, 9]`,
-/// `|k̇| ≤ ν`, `B = [0, 1]ᵀ`, `E = [1, 0]ᵀ`, `y = [x₁; 0.1 u]` (spec §7.4).
+/// `|k̇| ≤ ν`, `B = [0, 1]ᵀ`, `E = [1, 0]ᵀ`, `y = [x₁; 0.1 u]` (docs/theory/ch1.md#checks).
 fn unstable_oscillator(nu: f64) -> PolytopicSystem {
     let map = SchedulingMap::Box {
         lower: vec![1.0],
@@ -109,7 +109,7 @@ fn unstable_oscillator(nu: f64) -> PolytopicSystem {
 
 #[test]
 fn theorem_1_4_lpv_regression_and_frozen_norms() {
-    // Spec §7.4 [CHECKED] with τ = 0.05: γ = 0.376 (ν = 0), 0.380 (ν = 2),
+    // docs/theory/ch1.md#checks, with τ = 0.05: γ = 0.376 (ν = 0), 0.380 (ν = 2),
     // 0.401 (ν = 20); every frozen loop at most γ (max frozen 0.3766).
     let opts = DesignOptions {
         taus: vec![0.05],
@@ -120,7 +120,7 @@ fn theorem_1_4_lpv_regression_and_frozen_norms() {
         let sys = unstable_oscillator(nu);
         let d = state_feedback_poly_quadratic(&sys, &opts).unwrap();
         println!(
-            "oscillator ν = {nu}: poly-quadratic γ* = {} (spec {want})",
+            "oscillator ν = {nu}: poly-quadratic γ* = {} (reference {want})",
             d.gamma
         );
         assert!(
@@ -163,7 +163,7 @@ fn theorem_1_4_lpv_regression_and_frozen_norms() {
 fn bicycle_poly_quadratic_is_never_worse_than_quadratic() {
     // Remark 1.6 (corrected): W = 0, Qᵢ = Q, M = −Q, small τ reproduce
     // Thm 1.3, so min over τ of the Thm 1.4 optimum ≤ the Thm 1.3 optimum.
-    // EGV bicycle (spec §6.1), vx ∈ [1, 10] m/s, |v̇x| ≤ 3 m/s², triangle.
+    // EGV bicycle (docs/theory/ch2.md#defaults), vx ∈ [1, 10] m/s, |v̇x| ≤ 3 m/s², triangle.
     let sys = BicycleParams::egv()
         .state_feedback_polytope(
             SchedulingMap::InverseSpeedTriangle {
@@ -234,7 +234,7 @@ fn tuan_relaxation_is_never_worse_than_standard() {
 
 #[test]
 fn observer_hand_case_decoupled_error() {
-    // Spec §7.5: A = diag(−1, −2), C = [1 0], E = [0, 1]ᵀ, H_z = I: w reaches
+    // docs/theory/ch1.md#checks: A = diag(−1, −2), C = [1 0], E = [0, 1]ᵀ, H_z = I: w reaches
     // e₂ only and e₁ ≡ 0, so γ* = ‖1/(s + 2)‖∞ = 0.5 for any stabilising L.
     let sys = PolytopicSystem::lti(VertexSystem {
         a: mat(&[&[-1.0, 0.0], &[0.0, -2.0]]),
@@ -305,7 +305,7 @@ fn single_vertex_observer_gamma_is_the_hinf_norm_of_its_error_system() {
         "γ* = {} vs H∞ {hinf}",
         d.gamma
     );
-    // Sign convention (spec FIX 11): A − L C is Hurwitz.
+    // Sign convention (docs/theory/ch1.md#thm-1-5): A − L C is Hurwitz.
     assert!(err.is_stable().unwrap());
 }
 
@@ -479,7 +479,7 @@ fn poly_quadratic_design_without_rate_bounds_is_refused() {
 
 #[test]
 fn observer_written_as_the_book_writes_it_converges() {
-    // Sign-convention regression (spec §7.5): simulate the plant and the
+    // Sign-convention regression (docs/theory/ch1.md#checks): simulate the plant and the
     // observer x̂̇ = A x̂ + B u + L(y − C x̂) separately — not the error
     // system — at a frozen vx = 5 m/s; x − x̂ must decay.
     let plant = BicycleParams::egv()

@@ -1,5 +1,5 @@
 //! Closed-form longitudinal-force allocation of a four-wheel-independently
-//! actuated vehicle — chapter 7, (7.40)–(7.50); spec ch. 7 §3.
+//! actuated vehicle — chapter 7, (7.40)–(7.50); docs/theory/ch7.md#allocation.
 //!
 //! Wheels are indexed FL, FR, RL, RR (`i = 1..4`, `(−1)ⁱ`: left `−`,
 //! right `+`).  Given the driver's total force `F_D` and the yaw moment
@@ -11,7 +11,7 @@
 //!       ⎣ −l_s  l_s −l_s  l_s ⎦
 //! ```
 //!
-//! whose unique minimiser is (7.48), corrected (spec §3.4):
+//! whose unique minimiser is (7.48), corrected (docs/theory/ch7.md#minimiser):
 //! `F_x⁰ = M⁻¹ (Bᵀ R u† + W* c F_D)`, `M = W† + W* + Bᵀ R B ≻ 0` (because
 //! `W† ≻ 0`; `BᵀRB` alone has rank 2, contrary to the book's claim),
 //! solved by a 4 × 4 Cholesky factorisation.
@@ -22,7 +22,7 @@
 //! * [`slip_circle_margin`], [`slip_weight`]: (7.49)–(7.50),
 //!   `ψᵢ = √(1 − β̄ᵢ²) − |s̄ᵢ|` floored at `ψ_min`, `w†ᵢ = w₀/ψᵢᵏ`
 //!   (`κ` a positive integer here, the default 2 of A7-13).
-//! * [`Allocator::step`]: the per-step algorithm of spec §3.6.
+//! * [`Allocator::step`]: the per-step algorithm of docs/theory/ch7.md#slip-circle.
 //!
 //! **Force bounds (addition, not in the book).** (7.48) must return
 //! `Σ F_x ≈ F_D`; when every tyre is near its limit the slip-circle
@@ -40,7 +40,8 @@
 use crate::error::RtError;
 use crate::real::Real;
 
-/// Geometry and weights of the allocation (defaults: spec A7-13, A7-14).
+/// Geometry and weights of the allocation (defaults: A7-13, A7-14 of
+/// docs/theory/ch7.md#assumptions).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AllocationParams<R: Real> {
     /// Half track `l_s` \[m\].
@@ -430,7 +431,7 @@ pub struct Allocation<R: Real> {
     pub w_dag: [R; 4],
 }
 
-/// The per-step algorithm of spec §3.6 (validated parameters).
+/// The per-step algorithm of docs/theory/ch7.md#slip-circle (validated parameters).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Allocator<R: Real> {
     params: AllocationParams<R>,

@@ -1,5 +1,5 @@
 //! Gain blending `K(η) = Σⱼ ηⱼ Kⱼ` and the slack-variable gain
-//! `L(η) = F(η)⁻¹ L̂(η)` of Remark 2.5 (spec ch. 2 §5.4 step 2:
+//! `L(η) = F(η)⁻¹ L̂(η)` of Remark 2.5 (docs/theory/ch2.md#online, step 2:
 //! `F(η) = Σ ηᵢ Fᵢ`, `L̂(η) = Σ ηᵢ L̂ᵢ`, solve `F L = L̂`).
 //!
 //! Matrices are row-major fixed-size arrays, [`Mat`]`<R, M, C>` = `[[R; C]; M]`.

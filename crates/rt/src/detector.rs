@@ -1,4 +1,4 @@
-//! Fault-detection residual and its evaluation (spec ch. 4 §4.8,
+//! Fault-detection residual and its evaluation (docs/theory/ch4.md#residual,
 //! (4.18)–(4.20)):
 //!
 //! ```text
@@ -9,8 +9,8 @@
 //! ```
 //!
 //! `W = 0` selects the growing window of the book, `n = k` (the discrete
-//! form of `J(t) = (1/t) ∫₀ᵗ Rₑᵀ Rₑ dτ`: the `Δt` cancels).  The spec's
-//! default is the mean square (no root, ⚠ C4-19); the decision is the same
+//! form of `J(t) = (1/t) ∫₀ᵗ Rₑᵀ Rₑ dτ`: the `Δt` cancels).  The
+//! default is the mean square (no root, docs/theory/ch4.md#c4-19); the decision is the same
 //! for both forms if `J_th` is computed with the same form.
 //!
 //! **Errors leave the state unchanged**: a non-finite `ν` returns
@@ -26,7 +26,7 @@ use crate::real::{all_finite, Real};
 /// Mean square or its root.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Evaluation {
-    /// `J = mean ‖r‖²` (spec default).
+    /// `J = mean ‖r‖²` (the default, docs/theory/ch4.md#residual).
     MeanSquare,
     /// `J = √(mean ‖r‖²)`.
     Rms,
@@ -59,7 +59,7 @@ pub struct Detector<R: Real, const NR: usize, const NY: usize, const W: usize> {
 
 impl<R: Real, const NR: usize, const NY: usize, const W: usize> Detector<R, NR, NY, W> {
     /// `warmup` is the number of samples before an alarm may be raised
-    /// (the spec's `t_w / Δt`).  Errors ([`RtError::InvalidData`]) for a
+    /// (`t_w / Δt`, docs/theory/ch4.md#residual).  Errors ([`RtError::InvalidData`]) for a
     /// non-finite `V` or a negative or NaN `threshold` (`+∞` never alarms).
     pub fn new(
         v: Mat<R, NR, NY>,

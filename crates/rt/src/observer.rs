@@ -9,7 +9,7 @@
 //!
 //! with `M(η) = Σⱼ ηⱼ Mⱼ` for every vertex matrix.  [`Form::Euler`] takes
 //! the continuous-time vertex matrices of the design and integrates them
-//! with explicit Euler (the spec's fixed step, `h ≤ 1 ms`);
+//! with explicit Euler (a fixed step `h ≤ 1 ms`, docs/theory/ch2.md#online);
 //! [`Form::Discrete`] takes matrices already discretised by the caller
 //! (e.g. exact ZOH per vertex, `A_d = e^{A h}`; note that blending ZOH
 //! vertex matrices is itself an approximation of the ZOH of `A(η)`).

@@ -1,6 +1,6 @@
 //! Gain-scheduled full-order dynamic output feedback — the online law
 //! (5.42) of chapter 5, with the exact zero-order-hold discretisation of
-//! the frozen controller at every step (spec ch. 5 §A.10 item 6):
+//! the frozen controller at every step (docs/theory/ch5.md#online):
 //!
 //! ```text
 //!   A_k(η) = Σᵢⱼ ηᵢ ηⱼ A_kij,   B_k(η) = Σⱼ ηⱼ B_kj,   C_k(η) = Σⱼ ηⱼ C_kj,   D_k,

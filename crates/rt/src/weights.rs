@@ -4,7 +4,7 @@
 //!
 //! | type | θ | N | weights |
 //! |---|---|---|---|
-//! | [`BoxWeights`] | `θ ∈ ℝᵖ` | `2ᵖ` | multilinear, `SchedulingMap::Box` (spec §1.3) |
+//! | [`BoxWeights`] | `θ ∈ ℝᵖ` | `2ᵖ` | multilinear, `SchedulingMap::Box` (docs/theory/ch1.md#box-weights) |
 //! | [`InverseSpeedWeights`] | `vx` | 2 | `(1 − s, s)`, `SchedulingMap::InverseSpeed` (ch. 5 (5.18)–(5.19)) |
 //! | [`ChordWeights`] | `vx` | 3 | `((1−s)², 2s(1−s), s²)`, `SchedulingMap::InverseSpeedTriangle` (ch. 3 (3.4)–(3.6)) |
 //!

@@ -1,5 +1,5 @@
 //! Per-wheel tyre-force observer (7.53) and boundary-layer sliding-mode
-//! motor law (7.61) of chapter 7; spec ch. 7 §4.
+//! motor law (7.61) of chapter 7; docs/theory/ch7.md#wheel.
 //!
 //! Wheel dynamics (7.51): `I ω̇ = k u_m − F_x R_T`.
 //!
@@ -12,7 +12,7 @@
 //!
 //! so that `dF̂/dt = −ϑ (F̂ − F_x)` whatever the torque.
 //!
-//! **Discretisation (deviation from spec A7-18).** The spec's "exact ZOH"
+//! **Discretisation (deviation from A7-18, docs/theory/ch7.md#observer).** The "exact ZOH"
 //! of the ζ-form, `ζₖ₊₁ = a ζₖ − (1 − a)(ϑ ωₖ + k u_m,ₖ/I)`, is not exact:
 //! eliminating ζ gives `F̂ₖ₊₁ = a F̂ₖ + (1 − a)F̄ₖ + δ (F̄ₖ − k uₖ/R_T)` with
 //! `δ = ϑT − (1 − a) ≈ (ϑT)²/2`, a bias that grows with the torque (for
@@ -27,7 +27,7 @@
 //! **Motor law (7.61)** with the boundary layer `Φ`:
 //! `u_m = (R_T F̂ − L sat((F̂ − F_x0)/Φ))/k`.  With `σ = F̂ − F_x0` it gives
 //! `σ̇ = −(ϑ/R_T)(L sat(σ/Φ) − I ω̇) − Ḟ_x0`, so the gain conditions (7.62),
-//! in the dimensionally consistent form of spec §4.3,
+//! in the dimensionally consistent form of docs/theory/ch7.md#motor-law,
 //!
 //! ```text
 //!   L > I |ω̇|,      (ϑ/R_T)(L − I|ω̇|) > |Ḟ_x0|,

@@ -1,6 +1,6 @@
 //! `lpvev-vehicle`: the nonlinear vehicle simulator that stands in for CarSim
 //! and the book's test cars, and the linear design models derived from the
-//! same parameters (spec `vehicle-simulator.md`). SI units throughout.
+//! same parameters (docs/theory/simulator.md). SI units throughout.
 //!
 //! | module | what lives there |
 //! |---|---|

@@ -1,7 +1,8 @@
 //! Pacejka Magic Formula tyre with combined slip, road-friction scaling and the
-//! brush-model aligning moment (spec `vehicle-simulator.md` §2.5).
+//! brush-model aligning moment (docs/theory/simulator.md#tyre).
 //!
-//! Pure slip (§2.5.4), with `MF(x; B, C, D, E) = D sin(C atan(Bx − E(Bx − atan Bx)))`:
+//! Pure slip (docs/theory/simulator.md#magic-formula), with `MF(x; B, C, D, E) = D sin(C atan(Bx −
+//! E(Bx − atan Bx)))`:
 //!
 //! * `Fx0 = MF(κ; Bx, Cx, Dx, Ex)`, `Dx = λμ pDx1 Fz`, `Kx = λK pKx1 Fz`, `Bx = Kx/(Cx Dx)`;
 //! * `Fy0 = MF(α; By, Cy, Dy, Ey)`, `Dy = λμ pDy1 Fz`, `Ky = λK cKy Fz`, `By = Ky/(Cy Dy)`.
@@ -10,20 +11,22 @@
 //! transfer leaves the axle cornering stiffness unchanged and the linear regime
 //! equals the bicycle model with `C = 2 cKy Fz0` per axle.
 //!
-//! Combined slip (§2.5.5) uses the MF 5.2 weighting functions
+//! Combined slip (docs/theory/simulator.md#combined-slip) uses the MF 5.2 weighting functions
 //! `Gxα = cos(Cxα atan(Bxα α − Exα(Bxα α − atan Bxα α)))`, `Bxα = rBx1 cos(atan(rBx2 κ))`
-//! and the same for `Gyκ`.  Deviation from the spec, on purpose: under the
+//! and the same for `Gyκ`.  Deviation from plain MF 5.2, on purpose: under the
 //! stiffness-preserving μ scaling the weights are evaluated at the slips
 //! divided by `λμ/λK`, so the combined map at μ is the μref map compressed in
 //! slip (otherwise the resultant leaves the friction ellipse by 32 % at
 //! μ = 0.2). At μ = μref this is exactly MF 5.2. The option [`CombinedSlip::FrictionEllipse`] instead
 //! scales both pure-slip forces back onto the ellipse `(Fx/Dx)² + (Fy/Dy)² = 1`.
 //!
-//! Road friction (§2.5.7): `λμ = μ/μref` scales the peak only; `λK = λμ^q`
+//! Road friction (docs/theory/simulator.md#road-friction): `λμ = μ/μref` scales the peak only; `λK
+//! = λμ^q`
 //! with `q = 0` (standard MF convention, stiffness unchanged) by default.
 //!
 //! Coefficients: the PC-ADAMS passenger-car set as published in the CommonRoad
-//! vehicle-models package (§2.5.8), symmetric variant (no camber or shifts).
+//! vehicle-models package (docs/theory/simulator.md#tyre-coefficients), symmetric variant (no
+//! camber or shifts).
 
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::fastmath;
@@ -115,7 +118,8 @@ pub fn magic_formula(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
 
 impl TyreParams {
     /// The PC-ADAMS passenger-car set, symmetric variant, with `pDx1 = pDy1 = μref = 1`
-    /// (book presets, §2.5.8) and the given cornering stiffness per unit load `cky` [1/rad].
+    /// (book presets, docs/theory/simulator.md#tyre-coefficients) and the given cornering stiffness
+    /// per unit load `cky` [1/rad].
     pub fn pc_adams_book(cky: f64) -> Self {
         Self {
             pcx1: 1.6411,

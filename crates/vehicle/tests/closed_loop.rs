@@ -113,7 +113,8 @@ fn yaw_controller_through_the_channel_prevents_the_spin() {
     assert!(stats.max_consecutive_drops <= 4);
 }
 
-/// ISO 3888-2 at 50 km/h on a dry road: the pure-pursuit driver of §5.1 on
+/// ISO 3888-2 at 50 km/h on a dry road: the pure-pursuit driver of
+/// docs/theory/simulator.md#manoeuvres on
 /// the lane-centre path keeps every body corner of the EGV inside the cone
 /// lanes (checked from the logged poses at 100 Hz). It fails from about
 /// 60 km/h; the planned path with the optimal preview driver (next test)
@@ -146,12 +147,13 @@ fn iso_double_lane_change_is_passed() {
     assert!(s.max_abs_ay > 3.0, "the lane change must actually happen");
 }
 
-/// V-11 by the §5.7 procedure: 100 m circle, speed ramped at 0.01 m/s²,
+/// V-11 by the docs/theory/simulator.md#manoeuvres procedure: 100 m circle, speed ramped at 0.01
+/// m/s²,
 /// linear fit of `δ − L/R` against a_y gives K_us = K L within 5 %. The
 /// driven curvature `1/R = r/v_x` is taken from the motion, because the
 /// pure-pursuit driver cuts the circle more as the speed grows.
 ///
-/// The fit is limited to 0.2 ≤ a_y ≤ 0.7 m/s² (the spec says up to 0.2 g): in a
+/// The fit is limited to 0.2 ≤ a_y ≤ 0.7 m/s² (V-11 says up to 0.2 g): in a
 /// steady turn the body-frame CG acceleration has the longitudinal part
 /// `a_x = −r v_y`, whose pitch transfer `m h a_x/L` moves axle stiffness
 /// from front to rear (load-linear tyres). The bicycle model lacks this
@@ -259,7 +261,7 @@ fn channel_age_reaches_the_strict_bound() {
     assert!(max >= bound - H - 1e-9);
 }
 
-/// Chapter-7 scenarios, uncontrolled baseline (spec ch7 §5.4–5.5): in S1 the
+/// Chapter-7 scenarios, uncontrolled baseline (docs/theory/ch7.md#scenarios): in S1 the
 /// equal brake split overloads the unloaded rear tyres and the car spins
 /// (|β| > 1 rad before 4 s; prototype ≈ 3.1 s); in S2 it understeers (β small).
 #[test]

@@ -183,7 +183,7 @@ fn bicycle_yaw_response(p: &VehicleParams, v: f64, w: f64, tau: f64) -> C {
 
 /// V-12: sinusoidal steering of 0.005 rad at 20 m/s. Gain against the plain
 /// bicycle transfer function within 5 % and phase within 5° up to 0.5 Hz
-/// (the spec's 1 Hz fails by 0.8°: the relaxation lag ω σ_α/v is 5.4° there);
+/// (1 Hz fails by 0.8°: the relaxation lag ω σ_α/v is 5.4° there);
 /// against the bicycle with the relaxation lag the phase agrees within 1°
 /// at every frequency, so the residual is explained.
 #[test]

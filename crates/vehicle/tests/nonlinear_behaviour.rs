@@ -240,7 +240,7 @@ fn step_halving() {
 }
 
 /// V-03: in a steady turn Σ F_z = m g and the lateral transfer of each axle is
-/// χ m h a_y / t (§2.4), within 0.5 %.
+/// χ m h a_y / t (docs/theory/simulator.md#loads), within 0.5 %.
 #[test]
 fn load_transfer_in_a_steady_turn() {
     let p = presets::car_ch5();

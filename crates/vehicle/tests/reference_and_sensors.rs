@@ -1,6 +1,7 @@
 //! Checks against outside numbers and of the remaining models: the
 //! CommonRoad vehicle-2 preset against the CommonRoad multi-body model's
-//! published step-steer response (spec V-20), hard braking through the
+//! published step-steer response (V-20, docs/theory/simulator.md#validation), hard braking through
+//! the
 //! speed profile down to a stop, the motor-gain model, the sensor models
 //! (GPS rate and latency, encoder quantisation, accelerometer bias, gyro
 //! noise, wheel-speed v_x and the chapter-2 uniform factor), and an
@@ -17,7 +18,7 @@ const H: f64 = 1e-3;
 /// V-20 step steer: steer rate 0.2 rad/s for 0.1 s (δ = 0.02 rad), no
 /// torque, 20 m/s; at t = 3 s the CommonRoad multi-body model (3.0.2,
 /// symmetric variant: r = 0.15151 rad/s, v_x = 19.884 m/s, X = 58.115 m,
-/// Y = 11.981 m; default variant r = 0.15704) within the spec's tolerances:
+/// Y = 11.981 m; default variant r = 0.15704) within the tolerances of V-20:
 /// r within 5 %, v_x within 0.5 %, position within 2 % of the distance.
 #[test]
 fn commonroad_vehicle2_step_steer_matches_the_multibody_reference() {

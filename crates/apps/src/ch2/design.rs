@@ -1,4 +1,5 @@
-//! Observer 1 and Observer 2 of §2.4, designed under identical conditions.
+//! Observer 1 and Observer 2 of Section 2.4 (docs/theory/ch2.md#egv), designed under identical
+//! conditions.
 
 use faer::Mat;
 use lpvev_lpv::model::BicycleParams;
@@ -10,7 +11,7 @@ use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
 
-/// The design settings shared by both observers (spec §6.1 defaults, with
+/// The design settings shared by both observers (docs/theory/ch2.md#defaults, with
 /// the design model of the simulated vehicle).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignConfig {

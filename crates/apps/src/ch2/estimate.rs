@@ -67,7 +67,7 @@ fn mat<const R: usize, const C: usize>(m: &faer::Mat<f64>) -> [[f64; C]; R] {
 /// `lpvev-rt` step (the block `lpvev simulate` and an ECU run; it equals
 /// `lpvev-lpv`'s offline `SlidingModeObserver` to ≈ 1e-12, see the rt
 /// tests), the weights `α̂` computed from the measured speed clamped into
-/// the design's range (spec §5.4 step 1).
+/// the design's range (docs/theory/ch2.md#online).
 pub fn run_observer(
     design: &SlidingModeDesign,
     switching: Switching,
@@ -133,7 +133,7 @@ pub struct ErrorNorms {
     pub norm2: f64,
     /// `max_k |e_β(t_k)|` (the book's).
     pub norm_inf: f64,
-    /// `√(0.1 Σₖ e_β²)`, the `√Δt`-weighted 2-norm (spec §5.7 asks for both).
+    /// `√(0.1 Σₖ e_β²)`, the `√Δt`-weighted 2-norm (both are reported, docs/theory/ch2.md#egv).
     pub norm2_dt: f64,
     /// The 2-norm against the simulator's true sideslip.
     pub norm2_true: f64,

@@ -1,6 +1,6 @@
 //! Chapter 2: sliding-mode H∞ sideslip observer with uncertain scheduling
 //! measurements — Observer 1 (`kᵢ ∈ [0.9, 1.1]`) vs Observer 2 (`kᵢ = 1`)
-//! on two tests, Tables 2.1 and 2.2 (spec ch. 2 §5.7, §7.7).
+//! on two tests, Tables 2.1 and 2.2 (docs/theory/ch2.md#egv, docs/theory/ch2.md#benchmark).
 //!
 //! 1. **Design** ([`design`]): Theorem 2.4 / Corollary 2.1
 //!    (`lpvev_lpv::synthesis::sliding_mode_observer`) on the EGV model
@@ -29,7 +29,7 @@
 //!    test 2 from zero.
 //! 4. **Metrics**: `e_β = β_meas − β̂` sampled every 0.1 s from `t = 0.1`
 //!    s (the sample at `t = 0` is the initial guess, identical for both
-//!    observers by construction); `‖e_β‖₂ = √Σ e²` (no `Δt`, spec §5.7
+//!    observers by construction); `‖e_β‖₂ = √Σ e²` (no `Δt`, docs/theory/ch2.md#egv
 //!    inference; the `√Δt` version and the norms against the simulator's
 //!    true sideslip are reported too) and `‖e_β‖∞`; relative improvement
 //!    `100 (J₂ − J₁)/J₂`.  Several sensor seeds (noise and the speed
@@ -103,7 +103,7 @@ pub type Norms = (f64, f64);
 
 /// Tables 2.1 and 2.2 of the book: (test, observer 2 norms, observer 1 norms).
 /// Table 2.1's printed 21.94 % does not follow from its rows (20.23 %,
-/// spec FIX 26).
+/// docs/theory/ch2.md#egv).
 pub const BOOK_TABLES: [(Test, Norms, Norms); 2] = [
     (Test::One, (0.7673, 0.0742), (0.6121, 0.0642)),
     (Test::Two, (0.6533, 0.0456), (0.5295, 0.0418)),

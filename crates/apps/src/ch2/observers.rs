@@ -92,7 +92,7 @@ impl Observers {
                 d.grid.worst_hinf
             ));
         }
-        md.push_str("\nObserver 2 is designed with exact weights; the only channel to the sideslip error is then the noise through `−L D v`, so minimising γ drives its output-injection gain to (numerically) zero — it estimates the sideslip with the model and the switching terms only (spec §5.6 item 4).\n");
+        md.push_str("\nObserver 2 is designed with exact weights; the only channel to the sideslip error is then the noise through `−L D v`, so minimising γ drives its output-injection gain to (numerically) zero — it estimates the sideslip with the model and the switching terms only (docs/theory/ch2.md#practical-settings).\n");
         md
     }
 }

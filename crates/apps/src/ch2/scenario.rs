@@ -1,5 +1,5 @@
-//! The two simulated tests of §2.4 on the nonlinear EGV (the book's
-//! measured drives are not published; spec §7.7 asks for a synthetic
+//! The two simulated tests of Section 2.4 on the nonlinear EGV (the book's
+//! measured drives are not published; docs/theory/ch2.md#benchmark describes the synthetic
 //! replacement).
 //!
 //! * **Test 1** (Figs. 2.4–2.7): from standstill, 200 s, frequent
@@ -46,7 +46,8 @@ impl Test {
     }
 }
 
-/// The settings of the tests (every `[ASSUMPTION]` of spec §6.1/§7.7 in one place).
+/// The settings of the tests (every assumption of docs/theory/ch2.md#defaults, #benchmark in one
+/// place).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestConfig {
     /// Recorded duration `[s]` (200, as the book's figures).

@@ -148,7 +148,7 @@ pub(super) fn seed_comparison(
     }
     let settled = |ti: usize, k: usize| trials[ti].primary.norms[k].rms_true_settled;
     md.push_str(&format!(
-        "- After test 1's start from rest (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad (test 1), {:.2} / {:.2} mrad (test 2). Observer 2 (L ≈ 0) is the design model itself, which reproduces the simulator's sideslip closely; Observer 1's output injection carries the gyro noise into β̂. Its advantage in test 1 comes from the first seconds below the design's 1 m/s (module documentation, \"Finding\").\n",
+        "- After test 1's start from rest (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad (test 1), {:.2} / {:.2} mrad (test 2). Observer 2 (L ≈ 0) is the design model itself, which reproduces the simulator's sideslip closely; Observer 1's output injection carries the gyro noise into β̂. Its advantage in test 1 comes from the first seconds below the design's 1 m/s (docs/theory/ch2.md#results).\n",
         1e3 * settled(0, 0), 1e3 * settled(0, 1), 1e3 * settled(1, 0), 1e3 * settled(1, 1)
     ));
     md.push_str(&format!(

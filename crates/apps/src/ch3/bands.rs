@@ -122,7 +122,7 @@ impl BandDesigns {
             let f: Vec<f64> = v.iter().flatten().copied().collect();
             f.len() == v.len() && f.windows(2).all(|w| w[1] >= w[0] * (1.0 - 1e-6))
         };
-        // ϖ = 10 as printed may be infeasible (spec §3.11: the decay −ϖ²/2 is forced);
+        // ϖ = 10 as printed may be infeasible (docs/theory/ch3.md#bands: the decay −ϖ²/2 is forced);
         // monotonicity is then checked over the feasible prefix.
         let printed_feasible: Vec<Option<f64>> = printed
             .iter()

@@ -4,7 +4,7 @@
 //!
 //! The observer `x̂̇ = Ā(vx)x̂ + B̄(vx)δ + L(vx)(y − Cx̂)` is propagated
 //! between samples with the exact zero-order-hold discretisation of the
-//! frozen matrices (spec §F.3: its error poles reach ≈ −10³ s⁻¹, where
+//! frozen matrices (docs/theory/ch3.md#runtime: its error poles reach ≈ −10³ s⁻¹, where
 //! explicit Euler at 100 Hz is unstable).
 
 use faer::Mat;

@@ -1,4 +1,4 @@
-//! Model identification, chapter 3 Steps 1–3 (cost (3.3), spec §3.3).
+//! Model identification, chapter 3 Steps 1–3 (cost (3.3), docs/theory/ch3.md#identification).
 //!
 //! The nominal bicycle model (3.2) is simulated along a recorded log
 //! (measured `vx(t)`, road-wheel angle `δ(t)`, linearly interpolated
@@ -12,7 +12,7 @@
 //! ```
 //!
 //! is minimised by Nelder–Mead on `log θ` (positivity for free) from
-//! several starts (spec Part D).  `m, l_f, l_r` are known (Table 3.1).
+//! several starts (docs/theory/ch3.md#defaults).  `m, l_f, l_r` are known (Table 3.1).
 //!
 //! # Additions to the book's method (all optional; `KnownConstants::book`
 //! and `Measurement::direct` give exactly the book's model and cost)

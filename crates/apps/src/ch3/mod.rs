@@ -1,10 +1,11 @@
 //! Chapter 3: model identification and the finite-frequency H∞ sideslip
 //! observer (Theorem 3.2, Corollary 3.1, Table 3.2, Figs 3.4–3.14).
 //!
-//! Pipeline (spec §F.4), on the chapter-2–4 electric ground vehicle of the
+//! Pipeline (docs/theory/ch3.md#pipeline), on the chapter-2–4 electric ground vehicle of the
 //! simulator (`presets::egv_ch2`, Pacejka tyres):
 //!
-//! 1. **Identification** (§3.3, [`identification`]): two simulated logs with
+//! 1. **Identification** (docs/theory/ch3.md#identification, [`identification`]): two simulated
+//!    logs with
 //!    band-limited random steering (to 1.5 Hz, 0.02 rad RMS, linear tyre
 //!    regime) and a random speed profile, measured by the simulated GPS/INS
 //!    and gyro; `(c_f, c_r, I_z)` minimise the cost (3.3) on the first log
@@ -26,7 +27,7 @@
 //!    `γ*` for the bands `[0, 0.1]`, `[0, 1]`, `[0, 0.8π]`, `[0, 10]` rad/s
 //!    with the as-printed Theorem 3.2, the same bands and `[0, 100]` with the
 //!    decoupled multiplier, and the entire range (bounded-real lemma with the
-//!    same structured Lyapunov matrix, spec §3.11).  The `[0, 0.8π]`
+//!    same structured Lyapunov matrix, docs/theory/ch3.md#bands).  The `[0, 0.8π]`
 //!    as-printed design is the observer used online (the book's).
 //! 4. **Independent checks**: dense sweep of `σ̄` of the frozen error system
 //!    `δ → β − β̂` over the band on a grid of speeds and uncertainty values
@@ -103,13 +104,13 @@ use lpvev_vehicle::presets;
 use crate::error::AppError;
 use crate::{ChapterOutput, RunOptions};
 
-/// Speed range of the design [m/s] (spec Part D).
+/// Speed range of the design [m/s] (docs/theory/ch3.md#defaults).
 pub const V_MIN: f64 = 1.0;
 /// See [`V_MIN`].
 pub const V_MAX: f64 = 10.0;
-/// `c_min = κ c_max` (spec Part D).
+/// `c_min = κ c_max` (docs/theory/ch3.md#defaults).
 pub const KAPPA: f64 = 2.0 / 3.0;
-/// Disk `𝒟(−k, r)` (spec Part D).
+/// Disk `𝒟(−k, r)` (docs/theory/ch3.md#defaults).
 pub const DISK: f64 = 500.0;
 
 /// Table 3.2 of the book: (ϖ [rad/s] or ∞, γ*).

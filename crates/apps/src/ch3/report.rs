@@ -122,7 +122,7 @@ fn table_3_2_markdown(r: &Results) -> String {
     md.push_str(
         "γ* is non-decreasing with the band for the finite bands in both formulations. The entire-range bound of the bounded-real \
          lemma is smaller than the finite-band bounds: the Finsler slack Dᵢ of Theorem 3.2 is tied to Q₁, a structural conservatism \
-         the bounded-real lemma does not have (spec §3.11), so the book's ordering of the 'entire' column is not reproduced by it; \
+         the bounded-real lemma does not have (docs/theory/ch3.md#bands), so the book's ordering of the 'entire' column is not reproduced by it; \
          the decoupled variant's widest band ([0, 100] rad/s) plays the role of the book's entire-range value.\n\n",
     );
     if !r.bands.infeasible_notes.is_empty() {

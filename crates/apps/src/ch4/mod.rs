@@ -1,11 +1,11 @@
 //! Chapter 4: steering-actuator fault detection with the mixed
 //! finite-frequency H−/H∞ detector (Theorems 4.2, 4.4, 4.6, Corollary 4.1;
-//! spec Part 4) on the nonlinear EGV with the AFS actuator (`egv_ch4`).
+//! docs/theory/ch4.md) on the nonlinear EGV with the AFS actuator (`egv_ch4`).
 //!
 //! Pipeline:
 //! 1. design model from the simulator's parameters: `m, lf, lr, Iz` of the
 //!    preset, `cf, cr` = its small-slip axle stiffnesses, `Δc = 0.2 c`
-//!    (spec Part D), `vx ∈ [1, 10]` m/s, `κ = 0.1`;
+//!    (docs/theory/ch4.md#defaults), `vx ∈ [1, 10]` m/s, `κ = 0.1`;
 //! 2. Corollary 4.1 (maximal `β` at `γ = 100`, the book's `λ`'s and disks)
 //!    for the bands 0.1, 0.5 and 10 Hz (Table 4.1), each certified (LMI
 //!    margins + frozen-point verification) and re-checked here by a dense
@@ -16,7 +16,7 @@
 //!    **calibration** runs; false alarms (4.20) counted on 50 **other**
 //!    fault-free runs (other seeds and manoeuvres; in full mode also on 50
 //!    hold-out runs never used while choosing the settings);
-//! 4. the two faults of §4.4 from `t_f = 58.3` s (stuck actuator; 95 % of
+//! 4. the two faults of Section 4.4 from `t_f = 58.3` s (stuck actuator; 95 % of
 //!    the commanded angle) on a book-like validation run, and on a
 //!    campaign of other varied runs (random steering phase at `t_f`).
 //!
@@ -52,23 +52,23 @@
 //! numbers in `docs/theory/ch4.md`; the generated report gives the numbers
 //! of each run.
 //!
-//! # Deviations from the book (and the spec)
+//! # Deviations from the book
 //!
 //! * The identified vehicle data are not printed, so the detector is
 //!   designed for the simulator's vehicle (values above); the faults are
-//!   injected into the simulated actuator instead of recorded data (spec
-//!   Part D).
+//!   injected into the simulated actuator instead of recorded data
+//!   (docs/theory/ch4.md#defaults).
 //! * Detector inputs: `δ_d` through the nominal model of the position
 //!   servo (first-order lag `τ = 0.05` s with its rate limit, known
 //!   actuator dynamics; the book feeds `δ_d` — the book-literal variant's
 //!   calibrated `max J` is 5× larger: the servo lag `δ − δ_d ≈ −τ δ̇_d` is
 //!   0.003–0.005 rad RMS, as large as the 5 % fault); the scheduling speed
-//!   `v̂x` fused with `a_x` (see above; the spec's `v̂x` is kept as the
+//!   `v̂x` fused with `a_x` (see above; the `v̂x` of docs/theory/ch4.md#defaults is kept as the
 //!   measurement).
 //! * Residual evaluation: band-limited and over the last `T` = 1 s instead
 //!   of (4.18) from `t = 0`, which is kept as the variants
 //!   `book`/`book_raw_input`.
-//! * Threshold factor 2 (spec default 1.0): with factor 1 the expected
+//! * Threshold factor 2 (default 1.0, docs/theory/ch4.md#residual): with factor 1 the expected
 //!   number of evaluation runs above the largest of `N` calibration maxima
 //!   is `M/(N + 1)` for `M` exchangeable runs (≈1 for 50 + 50), so "no false
 //!   alarm" would be luck; the largest evaluation `J_T` is 0.40 `J_th`
@@ -157,9 +157,9 @@ pub use scenario::{
 };
 pub use variants::{CHOSEN, VARIANT_KEYS};
 
-/// Fault onset of §4.4 `[s]`.
+/// Fault onset of Section 4.4 `[s]`.
 pub const FAULT_TIME: f64 = 58.3;
-/// Warm-up `t_w` of the evaluation (spec Part D) `[s]`.
+/// Warm-up `t_w` of the evaluation (docs/theory/ch4.md#defaults) `[s]`.
 pub const WARMUP: f64 = 1.0;
 
 /// Safety factor on the calibrated threshold, fixed before any evaluation
@@ -170,7 +170,7 @@ pub const WARMUP: f64 = 1.0;
 /// reported too.
 pub const THRESHOLD_FACTOR: f64 = 2.0;
 
-/// Threshold factor of the loss statistic `θ̂` (the spec default 1.0).
+/// Threshold factor of the loss statistic `θ̂` (the default 1.0 of docs/theory/ch4.md#residual).
 pub const LOSS_THRESHOLD_FACTOR: f64 = 1.0;
 
 /// Warm-up of the band-limited statistics `[s]` (filter and window start-up;
@@ -225,7 +225,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     Ok(out)
 }
 
-/// The validation run of §4.4 (80 s, speed 3–7 m/s, random steering at
+/// The validation run of Section 4.4 (80 s, speed 3–7 m/s, random steering at
 /// the RMS cap of [`linear_range`] for 7 m/s, then repeated left/right
 /// steering from 40 s at 0.35 Hz with the same RMS, so that the driver
 /// keeps steering after `t_f` with angles of the size of Fig. 4.10's).

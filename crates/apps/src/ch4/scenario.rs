@@ -1,8 +1,8 @@
-//! Simulation scenarios of §4.4 on the nonlinear two-track EGV (steering
+//! Simulation scenarios of Section 4.4 on the nonlinear two-track EGV (steering
 //! mode A, the position-controlled AFS actuator): band-limited random
 //! steering with a random speed profile inside the design range, the
 //! detector fed with the driver's command `δ_d`, the measured yaw rate and
-//! the chapter-2 perturbed speed `v̂x` (spec Part D), and the steering
+//! the chapter-2 perturbed speed `v̂x` (docs/theory/ch4.md#defaults), and the steering
 //! faults of the simulator from `t_f`.  Half of the varied runs, and the
 //! validation run, switch to repeated left/right steering (a slalom,
 //! [`Slalom`]) part-way, as in the book's validation test, where the
@@ -175,7 +175,7 @@ pub struct RunRecord {
     pub delta_model: Vec<f64>,
     /// True speed [m/s].
     pub vx: Vec<f64>,
-    /// Measured speed `v̂x` (spec Part D perturbation) [m/s].
+    /// Measured speed `v̂x` (the perturbation of docs/theory/ch4.md#defaults) [m/s].
     pub vx_hat: Vec<f64>,
     /// Speed the detector schedules on (`v̂x` fused with `a_x`) [m/s].
     pub vx_detector: Vec<f64>,
@@ -454,8 +454,8 @@ pub fn simulate_with(
     Ok(rec)
 }
 
-/// The two faults of §4.4 from `t_f`: stuck actuator, and 95 % of the
-/// commanded angle (spec §4.13: a 5 % loss, not a 95 % loss).
+/// The two faults of Section 4.4 from `t_f`: stuck actuator, and 95 % of the
+/// commanded angle (docs/theory/ch4.md#book-results: a 5 % loss, not a 95 % loss).
 pub fn faults(t_f: f64) -> [(&'static str, ScheduledFault); 2] {
     [
         (

@@ -5,9 +5,10 @@
 //! * Design ([`model`], `lpvev_lpv::synthesis::output_feedback`): the
 //!   two-state model (5.13) `x = [δ, Ω_z]`, `u = ΔM₁`, polytope in `1/vx`
 //!   over `[20, 40]` m/s, 40 % cornering-stiffness uncertainty as the
-//!   norm-bounded term (5.22), Theorem 5.2 with the spec's regularisation
+//!   norm-bounded term (5.22), Theorem 5.2 with the regularisation of
+//!   docs/theory/ch5.md#regularisation
 //!   (pole disk `r_d = 200` rad/s; effort weight `w_u` = [`EFFORT_WEIGHT`]
-//!   = 0.05 per kN·m, half the spec's reference 0.1, which left a 17 %
+//!   = 0.05 per kN·m, half the reference 0.1, which left a 17 %
 //!   J-turn steady-state error against T5.12's 15 %, measured γ = 0.291),
 //!   `ε₁` line search, reconstruction (5.41) by SVD.
 //!   Certificates: the Theorem 5.2 LMIs, Theorem 5.1 at the reconstructed
@@ -22,9 +23,9 @@
 //!   manoeuvre is run controlled with `C_f, C_r` scaled by `1 + 0.4 λ`,
 //!   `λ ∈ {−1, 0, 1}`, and uncontrolled (same failure) at `λ = 0`.
 //!
-//! Deviations and assumptions (spec ch. 5 §A/§E): the aligning moment is
+//! Deviations and assumptions (docs/theory/ch5.md#corrections): the aligning moment is
 //! restoring and `κ₁ = a/3` (the book's `+τ_a`, `κ₁ = l²/3` are
-//! inconsistent, spec §A.2); the manoeuvres are the simulator's
+//! inconsistent, docs/theory/ch5.md#aligning-moment); the manoeuvres are the simulator's
 //! `ch5_j_turn` (δ_h ramp to 1.5°, 20 → 30 m/s, 12 s) and
 //! `ch5_double_lane_change` (1.5° sine, two cycles, 25 → 40 m/s, 10 s)
 //! — the book prints only their plots; the rear motors alone hold the
@@ -32,7 +33,7 @@
 //! cars); the gyro is the bias-free σ = 5·10⁻⁴ rad/s sensor of
 //! [`sim::GYRO_SIGMA`]; the steering parameters
 //! are the preset's (`r_σ` = 0.04 m, `l_s` = 1.0 m, `a` = 0.07 m,
-//! `J_eff` = 1.5 kg·m²), not the spec prototype's, so `γ` differs from the
+//! `J_eff` = 1.5 kg·m²), not the prototype's of docs/theory/ch5.md#checks, so `γ` differs from the
 //! prototype's 0.187.
 //!
 //! # summary.json keys
@@ -105,7 +106,7 @@ pub const MAX_FINAL_RELATIVE_ERROR: f64 = 0.15;
 /// unsteered uncontrolled car.
 pub const MIN_DELTA_CORRELATION: f64 = 0.6;
 
-/// `w_u` of X5.1 per kN·m.  The spec's reference 0.1 leaves a J-turn
+/// `w_u` of X5.1 per kN·m.  The reference 0.1 leaves a J-turn
 /// steady-state error of 17 % with this vehicle (T5.12 asks < 15 % and
 /// says to lower `w_u` otherwise).
 pub const EFFORT_WEIGHT: f64 = 0.05;

@@ -18,7 +18,7 @@ pub const VX_MAX: f64 = 40.0;
 /// Stability factor of the yaw-rate reference (5.43) \[s²/m²\] (Table 5.1).
 pub const K_US: f64 = 0.001;
 
-/// The physical modes used for design and simulation (spec §A.2 defaults).
+/// The physical modes used for design and simulation (docs/theory/ch5.md#aligning-moment).
 pub const KAPPA1: Kappa1Mode = Kappa1Mode::Physical;
 /// Restoring aligning moment, as in the simulator's brush/MF tyre.
 pub const SIGN: AligningSign = AligningSign::Restoring;

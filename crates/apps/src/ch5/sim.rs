@@ -1,4 +1,4 @@
-//! The closed-loop runs of §5.4 on the nonlinear two-track simulator in
+//! The closed-loop runs of Section 5.4 on the nonlinear two-track simulator in
 //! steering mode D (kingpin) with the steering motor failed: the front-wheel
 //! angle is a state driven by the kingpin moment `r_σ (F_xfr − F_xfl)`
 //! against the aligning moment and the steering damping; the yaw-moment
@@ -19,9 +19,9 @@ use lpvev_lpv::synthesis::output_feedback::DynamicController;
 use super::model::{yaw_rate_reference, VX_MAX, VX_MIN};
 use crate::error::AppError;
 
-/// Plant integration step \[s\] (spec §A.12: RK4, 0.5 ms).
+/// Plant integration step \[s\] (docs/theory/ch5.md#simulation: RK4, 0.5 ms).
 pub const PLANT_STEP: f64 = 5e-4;
-/// Controller period \[s\] (spec §A.10 item 6: 1 ms, exact ZOH).
+/// Controller period \[s\] (docs/theory/ch5.md#online: 1 ms, exact ZOH).
 pub const CONTROL_PERIOD: f64 = 1e-3;
 /// Yaw-rate gyro noise σ \[rad/s\] of the runs \[A\]: the controller's
 /// proportional gain is ~2.5·10⁵ N·m/(rad/s), so the simulator's default

@@ -1,18 +1,18 @@
 //! The chapter-6 design model and the two controllers.
 //!
 //! The plant (6.9)–(6.10) is [`lpvev_lpv::model::path_following`], built
-//! with the preset `car_ch6` at the design speed 25 m/s (spec §B.3 `[A]`);
-//! `H`, `E₁`, `E₂` are the exact factorisation of spec §B.4, read off the
+//! with the preset `car_ch6` at the design speed 25 m/s (assumed, docs/theory/ch6.md#model);
+//! `H`, `E₁`, `E₂` are the exact factorisation of docs/theory/ch6.md#uncertainty, read off the
 //! model at `C = C₀ ± C̃` (the model is affine in the stiffnesses, checked).
 //!
 //! * **Controller 1**: Theorem 6.1 in the book's form (6.26) at
-//!   `τ̄ = 40 ms`; because the book's proof is not valid (spec §B.7), the
-//!   gain is accepted only through the rigorous analysis LMI of spec §B.8
+//!   `τ̄ = 40 ms`; because the book's proof is not valid (docs/theory/ch6.md#book-proof), the
+//!   gain is accepted only through the rigorous analysis LMI of docs/theory/ch6.md#thm-6-1-j
 //!   (`γ_cert`) and the independent delay tests of `lpvev-lpv`
 //!   (`delayed_feedback`).  The sound variant Thm 6.1-J is designed as well
 //!   and reported: its gain is about ten times smaller and tracks poorly.
 //! * **Controller 2**: Corollary 6.1 at `γ₁ = 1.03 γ₁,min` with the
-//!   least-gain objective (spec §B.9 `[A]`; the `γ₁,min` gain itself is of
+//!   least-gain objective (docs/theory/ch6.md#controller-2; the `γ₁,min` gain itself is of
 //!   order 10⁴ and not usable on a 2.5 ms network).
 
 use faer::Mat;
@@ -26,18 +26,18 @@ use lpvev_vehicle::VehicleParams;
 
 use crate::error::AppError;
 
-/// Design speed [m/s] (spec §B.3 `[A]`).
+/// Design speed [m/s] (assumed, docs/theory/ch6.md#model).
 pub const DESIGN_SPEED: f64 = 25.0;
-/// Controller 2's `γ₁` relative to `γ₁,min` (spec §B.9 `[A]`).
+/// Controller 2's `γ₁` relative to `γ₁,min` (docs/theory/ch6.md#controller-2).
 pub const GAMMA1_FACTOR: f64 = 1.03;
 
 /// The plant and every design of the chapter.
 pub struct Designs {
-    /// (6.14) with the §B.4 factorisation.
+    /// (6.14) with the factorisation of docs/theory/ch6.md#uncertainty.
     pub plant: UncertainPlant,
     /// Largest deviation of `A₀ ± H E₁`, `B₀ ± H E₂` from the model at `C₀ ± C̃`.
     pub factorisation_error: f64,
-    /// Controller 1 (Thm 6.1, book form, certified by §B.8).
+    /// Controller 1 (Thm 6.1, book form, certified by the Thm 6.1-J analysis LMI).
     pub c1: DelayedDesign,
     /// Thm 6.1-J (sound synthesis), for the table.
     pub c1_jensen: DelayedDesign,
@@ -87,7 +87,7 @@ fn max_abs(m: &Mat<f64>) -> f64 {
     v
 }
 
-/// The uncertain plant of spec §B.4 and its factorisation error.
+/// The uncertain plant of docs/theory/ch6.md#uncertainty and its factorisation error.
 pub fn plant(p: &VehicleParams) -> Result<(UncertainPlant, f64), AppError> {
     let model = design_params(p);
     let u = model.uncertainty;

@@ -1,10 +1,10 @@
 //! Chapter 6: robust H∞ path following with network delay and packet
-//! dropout (Controllers 1 and 2), spec `ch5-ch6-…` Part B.
+//! dropout (Controllers 1 and 2), docs/theory/ch6.md.
 //!
 //! * Designs ([`design`]): Controller 1 = Theorem 6.1 at `τ̄ = 40 ms`
 //!   (30 ms delay + 4 dropouts × 2.5 ms), book form (6.26), **certified by
-//!   the rigorous analysis LMI of spec §B.8** because the book's proof is
-//!   not valid (spec §B.7); Controller 2 = Corollary 6.1 (delay-free), least
+//!   the rigorous analysis LMI of docs/theory/ch6.md#thm-6-1-j** because the book's proof is
+//!   not valid (docs/theory/ch6.md#book-proof); Controller 2 = Corollary 6.1 (delay-free), least
 //!   gain at `γ₁ = 1.03 γ₁,min`.  The sound synthesis Thm 6.1-J is reported too.
 //! * Independent delay truth: the Nyquist constant-delay margin of
 //!   `det(sI − A − BK e^{−sτ})`, the lifted ZOH sampled-data loop and the
@@ -14,38 +14,38 @@
 //!   networked channel in the loop: single lane change at 25 m/s on μ = 0.2
 //!   and double lane change with curvature steps on μ = 0.6; Controller 1
 //!   and Controller 2 with τ = 40 ms, Controller 2 with τ = 0, plus both on
-//!   the random network of spec §B.11 (U[0, 30 ms] delay, 30 % drops, ≤ 4
+//!   the random network of docs/theory/ch6.md#simulation (U[0, 30 ms] delay, 30 % drops, ≤ 4
 //!   in a row).  The stability rule is documented in [`scenario`].
 //! * The largest delay each controller tolerates, by bisection of
 //!   constant-delay runs with that rule (the book gives no number).
 //!
-//! # Deviations from the book and the spec, with the evidence
+//! # Deviations from the book, with the evidence
 //!
 //! * **Controller 1's γ.** The book's LMI (6.26) is solved as printed
-//!   (γ = 24.29, spec §C.2: ≈ 24.3) but its proof does not hold (spec §B.7),
+//!   (γ = 24.29, prototype ≈ 24.3) but its proof does not hold (docs/theory/ch6.md#book-proof),
 //!   so its γ is not used as a bound: the reported certified γ is that of
-//!   the rigorous analysis LMI of §B.8 at 40 ms (20.77; 20.90 at 42.5 ms;
-//!   spec §C.2: ≈ 20.8), checked against the constant-delay H∞ norm (≤ 17.2)
+//!   the rigorous analysis LMI of docs/theory/ch6.md#thm-6-1-j at 40 ms (20.77; 20.90 at 42.5 ms;
+//!   prototype ≈ 20.8), checked against the constant-delay H∞ norm (≤ 17.2)
 //!   and, in the `lpvev-lpv` tests, against a time-domain L₂ gain under
 //!   the worst-case saw-tooth network delay (≤ 15.1).  The sound synthesis
 //!   Thm 6.1-J (γ = 76.1) gives a gain ten times smaller; it is reported,
 //!   not simulated.
 //! * **Controller 2** is the least-gain solution of Cor. 6.1 at
-//!   `1.03 γ₁,min` (spec §B.9 `[A]`); the `γ₁,min` gain (~10⁴) is unusable.
+//!   `1.03 γ₁,min` (docs/theory/ch6.md#controller-2); the `γ₁,min` gain (~10⁴) is unusable.
 //! * **Tolerated delays.** The simulated Controller 2 tolerates about
 //!   10 ms, not the 17.5 ms Nyquist margin of the design model: the
 //!   simulator's tyres have a lateral relaxation length of 0.3 m (12 ms at
 //!   25 m/s) that the design model lacks.  Adding it to the linear model
 //!   predicts 12.1 ms (− h/2 sampling age = 10.9 ms), matching the
 //!   bisection; the same model predicts Controller 1's 168 ms.
-//! * **Roads** follow spec §B.11 (single lane change over 150 m, double
+//! * **Roads** follow docs/theory/ch6.md#simulation (single lane change over 150 m, double
 //!   lane change with ±3.5/25² m⁻¹ steps) rather than the simulator's
 //!   `Manoeuvre::double_lane_change_ch6` (20 m steps of 3.5/20², 5.5 m/s²,
 //!   close to μg on μ = 0.6); both continue straight for 150 m so that the
 //!   stability rule has a settling phase.  The cone at 135 m is placed
 //!   `[A]` on the left lane edge of the return section.
 //! * **τ = 40 ms** is a constant 40 ms channel delay at 2.5 ms sampling
-//!   (data age 40–42.5 ms); the random network of spec §B.11 is run in
+//!   (data age 40–42.5 ms); the random network of docs/theory/ch6.md#simulation is run in
 //!   addition.  The state is fed back noise-free (the book assumes full
 //!   state measurement).
 //!
@@ -56,7 +56,7 @@
 //! | `design.factorisation_error` | max deviation of `A₀ ± HE₁`, `B₀ ± HE₂` from the model at `C₀ ± C̃` | — |
 //! | `design.c1.gain` | Controller 1 `K` = `[k_e, k_ψ, k_β, k_r]` | rad/m, rad/rad, rad/rad, rad/(rad/s) |
 //! | `design.c1.gamma_lmi` | γ of the book LMI (6.26) (not a proven bound) | — |
-//! | `design.c1.gamma_cert` | certified γ of the §B.8 analysis LMI at 40 ms | — |
+//! | `design.c1.gamma_cert` | certified γ of the Thm 6.1-J analysis LMI at 40 ms | — |
 //! | `design.c1.gamma_cert_strict` | the same at 42.5 ms | — |
 //! | `design.c1.delay_margin_min_s` | least Nyquist delay margin over the λ grid | s |
 //! | `design.c1.delayed_hinf_max` | largest constant-delay H∞ norm over λ grid, τ ∈ {0, 20, 40} ms | — |
@@ -269,7 +269,7 @@ fn design_checks(out: &mut ChapterOutput, d: &Designs) {
             format!("{name}_delay_certificate"),
             dd.delay.failure().is_none() && dd.delay.worst_delay_margin() > 0.0425,
             format!(
-                "§B.8 analysis feasible: γ_cert = {:.3} (40 ms), {:.3} (42.5 ms); Nyquist delay margin ≥ {:.1} ms; lifted ZOH radius ≤ {:.6}; constant-delay H∞ ≤ {:.3}",
+                "Thm 6.1-J analysis LMI feasible: γ_cert = {:.3} (40 ms), {:.3} (42.5 ms); Nyquist delay margin ≥ {:.1} ms; lifted ZOH radius ≤ {:.6}; constant-delay H∞ ≤ {:.3}",
                 dd.gamma_certified(),
                 strict,
                 1e3 * dd.delay.worst_delay_margin(),
@@ -282,7 +282,7 @@ fn design_checks(out: &mut ChapterOutput, d: &Designs) {
         "c1_book_gamma_is_certified_below_its_lmi_gamma",
         d.c1.gamma_certified() <= d.c1.gamma_lmi,
         format!(
-            "book (6.26) γ = {:.3}; rigorous §B.8 γ_cert = {:.3}",
+            "book (6.26) γ = {:.3}; rigorous Thm 6.1-J analysis γ_cert = {:.3}",
             d.c1.gamma_lmi,
             d.c1.gamma_certified()
         ),
@@ -520,11 +520,11 @@ fn markdown(d: &Designs, all: &[RoadRuns], tolerated: &[Tolerated], iterations: 
         "# Chapter 6 — robust H∞ path following with network delay and packet dropout\n\n",
     );
     s.push_str("Design model (6.10) of `car_ch6` at 25 m/s, ±20 % cornering stiffness (λ ∈ [−1, 1]); τ̄ = 40 ms from 30 ms delay + 4 dropouts × 2.5 ms (strict bound 42.5 ms also checked).\n\n");
-    s.push_str("## Designs\n\n| design | γ (LMI) | γ certified (§B.8, 40 ms) | K = [k_e, k_ψ, k_β, k_r] | min delay margin [ms] |\n|---|---|---|---|---|\n");
+    s.push_str("## Designs\n\n| design | γ (LMI) | γ certified (Thm 6.1-J analysis, 40 ms) | K = [k_e, k_ψ, k_β, k_r] | min delay margin [ms] |\n|---|---|---|---|---|\n");
     let gk = |k: [f64; 4]| format!("[{:.4}, {:.4}, {:.4}, {:.4}]", k[0], k[1], k[2], k[3]);
     for (name, dd) in [
         ("Controller 1: Thm 6.1, book form (6.26)", &d.c1),
-        ("Thm 6.1-J (rigorous synthesis, §B.8)", &d.c1_jensen),
+        ("Thm 6.1-J (rigorous synthesis)", &d.c1_jensen),
     ] {
         s.push_str(&format!(
             "| {name} | {:.3} | {:.3} | {} | {:.1} |\n",
@@ -545,7 +545,7 @@ fn markdown(d: &Designs, all: &[RoadRuns], tolerated: &[Tolerated], iterations: 
         gk(gain_array(&d.c2.gains[0])),
         1e3 * d.c2_delay_margins.iter().copied().fold(f64::INFINITY, f64::min)
     ));
-    s.push_str("The book's LMI (6.26) is not a valid proof (spec §B.7); Controller 1 is therefore certified by the rigorous Jensen-based analysis LMI of spec §B.8, which is feasible at 40 ms and 42.5 ms with a γ below the book LMI's own γ. The sound synthesis (Thm 6.1-J) gives a gain about ten times smaller, hence its larger γ, and is not used in the simulations.\n\n");
+    s.push_str("The book's LMI (6.26) is not a valid proof (docs/theory/ch6.md#book-proof); Controller 1 is therefore certified by the rigorous Jensen-based analysis LMI of docs/theory/ch6.md#thm-6-1-j, which is feasible at 40 ms and 42.5 ms with a γ below the book LMI's own γ. The sound synthesis (Thm 6.1-J) gives a gain about ten times smaller, hence its larger γ, and is not used in the simulations.\n\n");
     for (road, runs) in all {
         s.push_str(&format!("## {}\n\n| run | e RMS [m] | e peak [m] | ψ RMS [deg] | ψ peak [deg] | δ_f peak [deg] | steering TV [deg] | RMS δ̇_f [deg/s] | max data age [ms] | cone clearance [m] | stable | in lane |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", road.title()));
         for (_, title, r) in runs {

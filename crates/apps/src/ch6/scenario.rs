@@ -1,7 +1,7 @@
 //! Scenarios, the networked closed loop on the nonlinear simulator, the
 //! run metrics and the stability rule.
 //!
-//! **Roads** (spec §B.11 `[A]`, functions of the arc length σ, speed held at
+//! **Roads** (assumed, docs/theory/ch6.md#simulation; functions of the arc length σ, speed held at
 //! 25 m/s by the simulator's speed controller):
 //! * single lane change, μ = 0.2: `ρ = ρ_s sin(2π(σ − 50)/150)` on
 //!   `[50, 200)` m, `ρ_s = 2π·3.5/150²`; straight afterwards;
@@ -158,7 +158,7 @@ pub enum Link {
 }
 
 impl Link {
-    /// The random network of spec §B.11: `τ_k ~ U[0, 30 ms]`, drop
+    /// The random network of docs/theory/ch6.md#simulation: `τ_k ~ U[0, 30 ms]`, drop
     /// probability 0.3, at most 4 consecutive drops, 2.5 ms sampling.
     pub fn book_network(seed: u64) -> Link {
         Link::Network(ChannelConfig {

@@ -1,5 +1,5 @@
 //! An independent minimiser of the allocation cost (7.44), to check the
-//! closed form (7.48) of `lpvev-rt` (spec T7-09).
+//! closed form (7.48) of `lpvev-rt` (T7-09, docs/theory/ch7.md#checks).
 //!
 //! The cost is coded term by term as printed in (7.44); its gradient and
 //! Hessian are taken by central differences of the cost alone (exact for a

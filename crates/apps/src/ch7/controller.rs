@@ -106,7 +106,7 @@ pub fn wheel_slips(
     (s, b)
 }
 
-/// The full stack of §2.9, §3.6 and §4 as a [`Controller`].
+/// The full stack of docs/theory/ch7.md#online-law, #allocation and #wheel as a [`Controller`].
 pub struct LateralController {
     data: DesignData,
     params: VehicleParams,

@@ -1,6 +1,6 @@
 //! Chapter 7: LPV lateral control of a four-wheel-independently-actuated
 //! EV with an input constraint, control allocation, tyre-force observer
-//! and motor control (spec `ch7-lateral-control-and-allocation.md`).
+//! and motor control (docs/theory/ch7.md).
 //!
 //! | part | book | here |
 //! |---|---|---|
@@ -8,8 +8,8 @@
 //! | higher level, Thm 7.2 + Lemma 7.3 | (7.17)–(7.39) | `lpvev_lpv::synthesis::input_constrained` |
 //! | allocation | (7.40)–(7.50) | `lpvev_rt::allocation`, checked by [`allocation_check`] |
 //! | observer + sliding mode | (7.51)–(7.63) | `lpvev_rt::wheel_force`, checked by [`wheel`] |
-//! | controller stack in the simulator | §7.4 | [`controller`] |
-//! | scenarios S1, S2 | §7.4–7.5 | [`scenarios`] |
+//! | controller stack in the simulator | Section 7.4 | [`controller`] |
+//! | scenarios S1, S2 | Sections 7.4–7.5 | [`scenarios`] |
 //!
 //! [`run`] designs `K(ρ)` (step 0: `γ₁*`; `γ₁ = 1.5 γ₁*` (A7-07); then
 //! `min γ₂`), certifies it (LMI margins; frozen loops of the 27 corner
@@ -27,14 +27,14 @@
 //! (`sensitivity`), tabulate (`tabulate`: `summary.json` and the markdown)
 //! and plot (`figures`, CSV traces in `files`).
 //!
-//! Assumptions are the spec's A7-01…A7-29 defaults.  Vertex order: that
+//! Assumptions are the A7-01…A7-29 defaults of docs/theory/ch7.md#assumptions.  Vertex order: that
 //! of `lpvev-lpv`'s `InverseSpeedRectangle` map, `(1/v_max, 1/v_max²)`,
 //! `(1/v_min, 1/v_max²)`, `(1/v_max, 1/v_min²)`, `(1/v_min, 1/v_min²)` —
-//! the spec's §2.7 table lists the same four vertices in another order.
+//! the chapter-2 order of docs/theory/ch7.md#thm-7-2 lists the same four vertices in another order.
 //!
 //! # Deviations and findings (with the numbers that justified them)
 //!
-//! * Tyre-force observer: the spec's ζ-form ZOH (A7-18) is biased by the
+//! * Tyre-force observer: the ζ-form ZOH (A7-18) is biased by the
 //!   torque (module docs of `lpvev_rt::wheel_force`); the error dynamics
 //!   are discretised exactly instead (same signals, same continuous limit).
 //! * Gain conditions (7.62): during the reaching phase the law itself sets
@@ -49,7 +49,7 @@
 //!   at its load, while `vx > 2` m/s).  The book's allocation (7.48) must
 //!   return `Σ F_x ≈ F_D`; with every tyre near its limit the slip-circle
 //!   weights have nowhere to move force and the wheels pass their peak
-//!   slip: with the spec's stack (`Φ` = 100 N, no bounds) S1 reaches
+//!   slip: with the book's stack (`Φ` = 100 N, no bounds) S1 reaches
 //!   λ = 1.69 and S2 4.99 (inner wheels spinning up under the driving force
 //!   on μ = 0.2, where at `α ≈ 0.7 α^peak` the combined-slip tyre gives
 //!   almost no longitudinal force inside the circle).  Added: per-wheel
@@ -64,7 +64,7 @@
 //!   (Φ = 100 N) bring S1 inside (0.75) but leave S2 at 2.77, whose
 //!   wheels then oscillate (cause (ii) below).  The bounded allocation is
 //!   checked against an independent box-constrained minimiser.
-//! * Motor-torque oscillation of the spec's stack (≈ 10–15 Hz, high-pass
+//! * Motor-torque oscillation of the book's stack (≈ 10–15 Hz, high-pass
 //!   RMS 61 N·m in S1, 42 N·m in S2): two causes.  (i) The allocation's
 //!   relay cycle above: a wheel past its peak gets `ψ = ψ_min`, its force
 //!   is moved off, it recovers to `ψ ≈ 0.18`, the force comes back (period
@@ -81,7 +81,7 @@
 //!   `Φ = 250 N` is stable over the design speed range (worst Re λ =
 //!   −18.1 1/s, damping ≥ 0.083) and still passes the quarter-car checks
 //!   of (7.62); with the bounds as well the high-pass RMS of the motor
-//!   torques drops to 2.6 N·m (S1) and 0.2 N·m (S2).  The spec's
+//!   torques drops to 2.6 N·m (S1) and 0.2 N·m (S2).  The
 //!   `Φ = 100 N` is kept as the "book" variant.
 //! * The uncontrolled S1 run stops at `|β| > 1` rad (the simulator's spin
 //!   stop; continuing, the spinning car reverses and the plant errors).
@@ -101,7 +101,7 @@
 //! | `design.exact_worst_hinf_d`, `design.exact_worst_hinf_w` | the same plants' largest H∞ norms | – |
 //! | `design.input_peak_nm` | `max √(ζ K Q Kᵀ)` on the grid | N·m |
 //! | `design.u_max_nm`, `design.zeta` | input bound and ellipsoid level | N·m, – |
-//! | `design.prototype_gamma1_star`, `design.prototype_gamma2` | the spec's prototype values (4.093, 20.38) | – |
+//! | `design.prototype_gamma1_star`, `design.prototype_gamma2` | the prototype values of docs/theory/ch7.md#design-procedure (4.093, 20.38) | – |
 //! | `input_bound.disturbance_max_u_ratio` | `max |u|/u_max` over the linear simulations with `2γ₁²‖d‖² + 2γ₂²‖w‖² = ζ` | – |
 //! | `input_bound.disturbance_max_v_over_zeta` | `max ξᵀPξ/ζ` in the same runs | – |
 //! | `input_bound.boundary_max_u_ratio` | `max |u|/u_max` from initial states on the ellipsoid boundary | – |
@@ -119,7 +119,7 @@
 //! | `s1.controlled.torque_hf_rms_nm`, `…torque_hf_freq_hz` | high-pass (> ≈ 9 Hz) RMS of the motor torques, worst wheel, and its largest spectral line | N·m, Hz |
 //! | `s1.variants.<v>`, `s2.variants.<v>` | controlled runs with other lower levels, `v` ∈ `book` (no bounds, Φ = 100 N), `bounds_only` (Φ = 100 N), `phi_only` (no bounds, Φ = 250 N): `phi_n`, `force_bounds` (η or null), `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `torque_hf_rms_nm`, `torque_hf_freq_hz`, `spin_time_s` | N, –, –, rad/s, rad, N·m, Hz, s |
 //! | `s1.peak_slips`, `s2.peak_slips` | `κ^peak` and `α^peak` per wheel used by the weights and the bounds (A7-15, static load) | –, rad |
-//! | `sensitivity.s1_30deg`, `sensitivity.s2_60deg` | S1 with a 30° and S2 with a 60° hand-wheel amplitude (spec §5.4/§5.5), `controlled` and `uncontrolled`: `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `spin_time_s` | –, rad/s, rad, s |
+//! | `sensitivity.s1_30deg`, `sensitivity.s2_60deg` | S1 with a 30° and S2 with a 60° hand-wheel amplitude (docs/theory/ch7.md#scenarios), `controlled` and `uncontrolled`: `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `spin_time_s` | –, rad/s, rad, s |
 //! | `wheel.layer_loop`, `wheel.layer_loop_spec_phi` | linearised boundary-layer loop over vx ∈ [5, 35] m/s × loads, for Φ = 250 N and Φ = 100 N: `phi_n`, `worst_abscissa` (largest Re λ), `at_speed_mps`, `at_load_n`, `freq_hz` (of that pole), `min_damping` (smallest damping ratio of the oscillatory poles) | N, 1/s, m/s, N, Hz, – |
 
 pub mod allocation_check;
@@ -141,7 +141,7 @@ use serde_json::json;
 use crate::{AppError, ChapterOutput, RunOptions};
 use model::DesignData;
 
-/// The spec's prototype values (§2.8) for the default `C = diag(5, 1)`.
+/// The prototype values (docs/theory/ch7.md#design-procedure) for the default `C = diag(5, 1)`.
 pub const PROTOTYPE_GAMMA1_STAR: f64 = 4.093;
 /// See [`PROTOTYPE_GAMMA1_STAR`].
 pub const PROTOTYPE_GAMMA2: f64 = 20.38;
@@ -235,7 +235,7 @@ pub struct InputBoundSim {
 /// Simulates `ξ̇ = (A + B₁K(ρ(t)))ξ + B₂w + d` of the exact plant corners
 /// (`N_c, N_m = ±1`) with the speed sweeping the range, RK4 at 1 ms.
 /// (a) Zero initial state, disturbances scaled so that
-/// `2γ₁²‖d‖₂² + 2γ₂²‖w‖₂² = ζ` (the sufficient condition of spec §2.5):
+/// `2γ₁²‖d‖₂² + 2γ₂²‖w‖₂² = ζ` (the sufficient condition of docs/theory/ch7.md#lemma-7-3):
 /// sines of 0.2, 1 and 3 Hz, energy all in `w`, all in `d`, or split.
 /// (b) No disturbance, `ξ(0)` on the ellipsoid boundary in the direction
 /// maximising `|K(ρ(0))ξ|` (where Lemma 7.3 is tight).

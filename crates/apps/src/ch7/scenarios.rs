@@ -1,4 +1,4 @@
-//! The book's two simulations (§7.4–7.5; spec §5.4–§5.6): S1, a single
+//! The book's two simulations (Sections 7.4–7.5; docs/theory/ch7.md#scenarios): S1, a single
 //! lane change with hard braking at 100 km/h on μ = 0.6, and S2, a J-turn
 //! from 20 km/h on μ = 0.2 with the accelerator pressed at 5 s, both with
 //! 1.2 × the nominal mass (A7-25).  Controlled (the stack of
@@ -38,7 +38,7 @@ use crate::AppError;
 /// Wheel names in the simulator's order (FL, FR, RL, RR).
 pub const WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
-/// `|β|` above which the car is counted as spun out \[rad\] (spec §5.6).
+/// `|β|` above which the car is counted as spun out \[rad\] (docs/theory/ch7.md#scenarios).
 pub const SPIN_BETA: f64 = 0.5;
 
 /// One run's traces and metrics.
@@ -49,7 +49,7 @@ pub struct Run {
     /// Desired yaw rate (7.64) with the friction limit, from the run's own
     /// `vx` and the driver's steer command \[rad/s\].
     pub r_ref: Vec<f64>,
-    /// The metrics of spec §5.6.
+    /// The metrics of docs/theory/ch7.md#scenarios.
     pub metrics: Metrics,
 }
 
@@ -218,7 +218,7 @@ pub fn torque_oscillation(trace: &Trace) -> Result<(f64, f64), AppError> {
     Ok(best)
 }
 
-/// Scalar metrics of spec §5.6.
+/// Scalar metrics of docs/theory/ch7.md#scenarios.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
     /// RMS of `r − r_r` over the run \[rad/s\].

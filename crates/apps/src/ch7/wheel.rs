@@ -1,7 +1,7 @@
 //! Quarter-car simulation of one driven wheel with the tyre-force
 //! observer (7.53) and the sliding-mode law (7.61) at 1 kHz — the check
 //! that the gain conditions (7.62) imply convergence of the sliding
-//! variable `σ = F̂ − F_x0` into the boundary layer (spec T7-12).
+//! variable `σ = F̂ − F_x0` into the boundary layer (T7-12, docs/theory/ch7.md#checks).
 //!
 //! Plant: wheel spin `I ω̇ = T − F_x R_T` and body `m_q v̇ = F_x` (a quarter
 //! of the vehicle mass), `F_x = F_x0,tyre(κ)` from the simulator's pure-slip
@@ -10,7 +10,7 @@
 //! conditions being stated for it.
 //!
 //! The conditions are checked the way a designer can: with the bound
-//! `|ω̇| ≤ Ω = 30 rad/s²` of spec A7-20 and the reference's largest slope,
+//! `|ω̇| ≤ Ω = 30 rad/s²` of A7-20 (docs/theory/ch7.md#a7-20) and the reference's largest slope,
 //! `η = (ϑ/R_T)(L − IΩ) − max|Ḟ_x0|`; the run then confirms that `|ω̇| ≤ Ω`
 //! held inside the layer.  (During the reaching phase the law itself sets
 //! `I ω̇ ≈ −L sat(σ/Φ)`, so `L > I|ω̇|` cannot be read pointwise there: the
@@ -22,7 +22,7 @@ use lpvev_vehicle::VehicleParams;
 use super::controller::LowerLevel;
 use crate::AppError;
 
-/// The bound `Ω` on `|ω̇|` assumed in (7.62) (spec A7-20) \[rad/s²\].
+/// The bound `Ω` on `|ω̇|` assumed in (7.62) (A7-20, docs/theory/ch7.md#motor-law) \[rad/s²\].
 pub const OMEGA_DOT_BOUND: f64 = 30.0;
 
 /// Outcome of one quarter-car run.

@@ -41,7 +41,7 @@ use crate::spec::quantity::{nonneg, Dim, Quantity};
 use crate::spec::vehicle::bicycle_of;
 use crate::spec::SpecError;
 
-/// Default band edge `ω̄` [rad/s] (0.4 Hz, §3.7).
+/// Default band edge `ω̄` [rad/s] (0.4 Hz, docs/theory/ch3.md#objectives).
 pub const BAND: f64 = 0.8 * std::f64::consts::PI;
 /// Default disk `𝒟(−500, 500)` [1/s].
 pub const DISK: (f64, f64) = (-500.0, 500.0);
@@ -71,7 +71,7 @@ pub enum Coupling {
 pub struct Spec {
     /// Upper edge `ω̄` of the band `[0, ω̄]`, `"0.4 Hz"` or `"2.5 rad/s"`
     /// (> 0), or `"entire"` for every frequency (bounded-real lemma);
-    /// default 0.4 Hz (= 0.8π rad/s, §3.7).
+    /// default 0.4 Hz (= 0.8π rad/s, docs/theory/ch3.md#objectives).
     pub band: Option<Quantity>,
     /// Centre of the pole disk on the real axis [1/s] (< 0); default −500.
     pub disk_center: Option<f64>,

@@ -1,5 +1,5 @@
 //! Quadratic `L₂`-gain bound of a polytopic system (the bounded-real lemma
-//! (1.31) with a common `P`, spec ch. 1 §2.3).
+//! (1.31) with a common `P`, docs/theory/ch1.md#thm-1-3).
 //!
 //! For `ẋ = A(η)x + E(η)w`, `y = C(η)x + F(η)w` (the `u` channel unused),
 //! `‖y‖₂ < γ‖w‖₂` for arbitrarily fast `θ(t)` if there is `P ≻ 0` with

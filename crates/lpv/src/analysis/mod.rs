@@ -1,4 +1,4 @@
-//! LMI analysis of polytopic LPV systems (spec ch. 1 §2.1–§2.2) and the
+//! LMI analysis of polytopic LPV systems (docs/theory/ch1.md#thm-1-1, #thm-1-2) and the
 //! a-posteriori grid verification every design carries.
 //!
 //! | function | theorem | guarantee |
@@ -9,7 +9,7 @@
 //! | [`d_stability`] | Chilali–Gahinet | frozen poles in an LMI region |
 //! | [`robust_quadratic_stability`] | Petersen / S-procedure | stability for every `‖N(t)‖ ≤ 1` |
 //! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |
-//! | [`finite_frequency`] | generalised KYP (Iwasaki–Hara), spec ch. 3–4 §0.4–0.5 | band-limited H∞ / H− bounds; builders for synthesis |
+//! | [`finite_frequency`] | generalised KYP (Iwasaki–Hara), docs/theory/ch3.md#gkyp | band-limited H∞ / H− bounds; builders for synthesis |
 
 pub mod finite_frequency;
 pub mod grid;

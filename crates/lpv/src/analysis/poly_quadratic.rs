@@ -1,5 +1,5 @@
 //! Poly-quadratic stability with slack variables, Theorem 1.2
-//! (1.13)–(1.17) in the implementable form of spec ch. 1 §2.2 `[DERIVED]`.
+//! (1.13)–(1.17) in the implementable form of docs/theory/ch1.md#thm-1-2.
 //!
 //! `V = xᵀ P(θ) x`, `P(θ) = Σᵢ ηᵢ (Pᵢ + X)`, rates `η̇ᵢ ∈ [φᵢ₁, φᵢ₂]`.  By
 //! Finsler's lemma on `V̇` subject to `A(η)x − ẋ = 0` with the multiplier
@@ -12,7 +12,7 @@
 //! ```
 //!
 //! with `D_v` the vertices of `Ṗ` ([`super::rate_vertices`]).  The book's
-//! printed `Θ_kl` is not sufficient (spec FIX 5) and is not offered.
+//! printed `Θ_kl` is not sufficient (docs/theory/ch1.md#thm-1-2) and is not offered.
 //! Never more conservative than Theorem 1.1 (Remark 1.5: `X = 0`, `Pᵢ = P`,
 //! `M = −P`, `G = −εI`).
 

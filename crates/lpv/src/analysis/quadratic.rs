@@ -1,4 +1,4 @@
-//! Quadratic stability, Theorem 1.1 (1.10)–(1.12), spec ch. 1 §2.1.
+//! Quadratic stability, Theorem 1.1 (1.10)–(1.12), docs/theory/ch1.md#thm-1-1.
 //!
 //! `ẋ = Σᵢ ηᵢ(θ) Aᵢ x` is quadratically stable — for arbitrarily fast
 //! `θ(t)` — if there is one `P` with

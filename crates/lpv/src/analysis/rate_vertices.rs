@@ -1,5 +1,5 @@
 //! Vertex sets for the derivative of a poly-quadratic Lyapunov matrix
-//! (spec ch. 1 §1.5, `[DERIVED]`).
+//! (docs/theory/ch1.md#rate-vertices).
 //!
 //! With `P(θ) = Σᵢ ηᵢ (Pᵢ + X)` and `Σᵢ η̇ᵢ = 0`,
 //! `Ṗ = Σ_{k<N} η̇ₖ (Pₖ + X − P_N) + η̇_N X`.  For `η̇ᵢ ∈ [φᵢ₁, φᵢ₂]`, `Ṗ`
@@ -12,7 +12,7 @@
 //!   (the others 0) and `c_N = φ_{Nl'}` — `4(N−1)` vertices.
 //!
 //! The book's printed `Θ_kl` (1.17) is neither and is **not** sufficient
-//! (spec §2.2, FIX 5): it misses the factor `N − 1` and ties `l` across
+//! (docs/theory/ch1.md#thm-1-2): it misses the factor `N − 1` and ties `l` across
 //! `k` and `N`.
 
 /// Which enumeration of `Ṗ`'s vertices to use.

@@ -1,4 +1,4 @@
-//! Adaptive-cruise-control longitudinal model (1.1)–(1.5), spec ch. 1 §4.1.
+//! Adaptive-cruise-control longitudinal model (1.1)–(1.5), docs/theory/ch1.md#acc-model.
 //!
 //! `M_v V̇x = F_l − F_d`, `τ_a Ḟ_l = −F_l + u`,
 //! `F_d = C_a Vx² + C_r M_v g cos φ_s + M_v g sin φ_s`; with `x = [Vx, F_l]ᵀ`
@@ -9,9 +9,9 @@
 //!   A =  ⎣      0        −1/τ_a ⎦,  B =  ⎣ 1/τ_a ⎦,  E =  ⎣  0 ⎦
 //! ```
 //!
-//! (spec FIX 1: `E₁₁ = −g`).  `A` is affine in `Vx`, so the two-vertex box
+//! (docs/theory/ch1.md#acc-model: `E₁₁ = −g`).  `A` is affine in `Vx`, so the two-vertex box
 //! `Vx ∈ [5, 30]` m/s is exact; `V̇x ∈ [−3.5, 2.5]` m/s² (1.5).  The book
-//! defines no performance output; the `[ASSUMPTION]` of spec §6.2 is
+//! defines no performance output; the assumption of docs/theory/ch1.md#acc-model is
 //! `y = [Vx, ρᵤ u]ᵀ` (speed deviation and weighted force).
 
 use faer::Mat;
@@ -43,7 +43,7 @@ pub struct AccParams {
 }
 
 impl Default for AccParams {
-    /// Spec §6.2 `[ASSUMPTION]`: M_v = 1500 kg, τ_a = 0.5 s, C_a = 0.4,
+    /// Assumed (docs/theory/ch1.md#acc-model): M_v = 1500 kg, τ_a = 0.5 s, C_a = 0.4,
     /// C_r = 0.01, g = 9.81; (1.5): Vx ∈ [5, 30], V̇x ∈ [−3.5, 2.5];
     /// ρᵤ = 1e-3 (1 kN of force weighs like 1 m/s).
     fn default() -> Self {
@@ -134,8 +134,8 @@ mod tests {
 
     #[test]
     fn vertices_and_rates_match_the_spec() {
-        // Spec §6.2: A₁ = [[−0.001333, 6.667e-4], [0, −2]], A₂ = [[−0.008, …]];
-        // §4.1: φ₁ = (−0.10, 0.14), φ₂ = (−0.14, 0.10).
+        // docs/theory/ch1.md#acc-model: A₁ = [[−0.001333, 6.667e-4], [0, −2]], A₂ = [[−0.008, …]];
+        // docs/theory/ch1.md#acc-model: φ₁ = (−0.10, 0.14), φ₂ = (−0.14, 0.10).
         let sys = AccParams::default().polytope().unwrap();
         let v = sys.vertices();
         assert!((v[0].a[(0, 0)] + 0.4 * 5.0 / 1500.0).abs() < 1e-15);

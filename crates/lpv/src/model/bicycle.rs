@@ -1,4 +1,4 @@
-//! Two-degree-of-freedom bicycle model (1.52)–(1.53), spec ch. 1 §4.2.
+//! Two-degree-of-freedom bicycle model (1.52)–(1.53), docs/theory/ch1.md#bicycle-model.
 //!
 //! With `x = [β, r]ᵀ` (sideslip, yaw rate), control `u = M_z` (external yaw
 //! moment) and exogenous input `w = δ` (front steering angle), linear tyres
@@ -63,7 +63,7 @@ impl BicycleParams {
     }
 
     /// The electric ground vehicle of chapters 2–4 with the `[ASSUMPTION]`
-    /// values of spec §6.1: m = 880 kg, l_f = 1.082 m, l_r = 0.808 m,
+    /// values of docs/theory/ch2.md#defaults: m = 880 kg, l_f = 1.082 m, l_r = 0.808 m,
     /// I_z = 1000 kg·m², C_f = 18 400 N/rad, C_r = 28 000 N/rad.
     pub fn egv() -> Self {
         BicycleParams {
@@ -158,7 +158,7 @@ impl BicycleParams {
         })
     }
 
-    /// The remainder of the two-vertex polytope (spec §4.6(d)) as a
+    /// The remainder of the two-vertex polytope (docs/theory/ch1.md#polytope-two-vertex) as a
     /// norm-bounded term: `A(vx) = Σᵢ ηᵢ Aᵢ + E_Δ N₂(t) F_Δ`, `|N₂| ≤ 1`, with
     /// `E_Δ = [d (C_r l_r − C_f l_f)/(2m), 0]ᵀ`, `F_Δ = [0, 1]`,
     /// `d = (1/v_min − 1/v_max)²/4`; `sys` must use
@@ -209,7 +209,7 @@ mod tests {
 
     #[test]
     fn egv_vertices_match_the_spec() {
-        // Spec §6.1 [CHECKED]: the book-order vertices at vx = 1 and (ρ₁, ρ₂) = (0.1, 1).
+        // docs/theory/ch2.md#defaults: the book-order vertices at vx = 1 and (ρ₁, ρ₂) = (0.1, 1).
         let p = BicycleParams::egv();
         let BicycleMatrices { a, b1, b2 } = p.matrices(&[1.0, 1.0]).unwrap();
         let close = |x: f64, y: f64| (x - y).abs() < 5e-4 * y.abs().max(1e-3);

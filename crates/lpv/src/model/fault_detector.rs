@@ -1,4 +1,5 @@
-//! The chapter-4 design model, (4.1)–(4.14) (spec §0.2, §4.2–§4.7).
+//! The chapter-4 design model, (4.1)–(4.14) (docs/theory/ch3.md#lateral-blocks,
+//! docs/theory/ch4.md#model … #augmented).
 //!
 //! * Lateral bicycle model with norm-bounded stiffness uncertainty
 //!   `c̄f = cf + Δcf N₁`, `c̄r = cr + Δcr N₁`, `|N₁| ≤ 1`, state
@@ -9,7 +10,7 @@
 //!   order as `SchedulingMap::Box` and `lpvev_rt::weights::BoxWeights`).
 //! * Uncertain measured weights (4.8)–(4.11): `αᵢ = kᵢ α̂ᵢ`,
 //!   `|kᵢ − 1| ≤ κ`, read as `A = (1 + κ m₁) Σ α̂ᵢ(Āᵢ + ΔĀᵢ)` with one
-//!   common `|m₁| ≤ 1` (spec §4.4 `[ASSUMED]`, ⚠ C4-21).  The detector knows
+//!   common `|m₁| ≤ 1` (assumed, docs/theory/ch4.md#uncertain-weights, C4-21).  The detector knows
 //!   only `α̂` (computed from the measured speed `v̂x`).
 //! * Augmented residual system (4.15)–(4.17), plant state first:
 //!   `ξ = [x; e]`, `e = x − x̂`, `Rₑ = C_r ξ`, `C_r = [0 0 0 1]`.
@@ -174,7 +175,7 @@ impl DetectorModel {
         Ok(())
     }
 
-    /// `𝒜(c₁, c₂; ρ₁, ρ₂; μ)` of spec §0.2.
+    /// `𝒜(c₁, c₂; ρ₁, ρ₂; μ)` of docs/theory/ch3.md#lateral-blocks.
     pub fn a_block(&self, c1: f64, c2: f64, rho1: f64, rho2: f64, mu: f64) -> Mat<f64> {
         let (m, lf, lr, iz) = (self.m, self.lf, self.lr, self.iz);
         let mut a = Mat::zeros(2, 2);
@@ -185,7 +186,7 @@ impl DetectorModel {
         a
     }
 
-    /// `𝔟(c₁; ρ₁)` of spec §0.2.
+    /// `𝔟(c₁; ρ₁)` of docs/theory/ch3.md#lateral-blocks.
     pub fn b_block(&self, c1: f64, rho1: f64) -> Mat<f64> {
         let mut b = Mat::zeros(2, 1);
         b[(0, 0)] = c1 * rho1 / self.m;
@@ -234,7 +235,8 @@ impl DetectorModel {
     }
 
     /// The bilinear weights (4.7) of the clamped speed `vx` (signed form of
-    /// spec §4.3): `αᵢ ≥ 0`, `Σ αᵢ = 1`, and `Σ αᵢ (ρ₁⁽ⁱ⁾, ρ₂⁽ⁱ⁾) = (1/vx, 1/vx²)`.
+    /// docs/theory/ch4.md#polytope): `αᵢ ≥ 0`, `Σ αᵢ = 1`, and `Σ αᵢ (ρ₁⁽ⁱ⁾, ρ₂⁽ⁱ⁾) = (1/vx,
+    /// 1/vx²)`.
     pub fn weights(&self, vx: f64) -> Result<[f64; 4], LpvError> {
         if !vx.is_finite() {
             return Err(LpvError::Parameter {

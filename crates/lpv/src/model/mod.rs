@@ -1,10 +1,10 @@
-//! Design models of chapter 1 built from physical parameters (spec ch. 1
-//! §4.1–§4.2): the adaptive-cruise-control longitudinal model and the
+//! Design models of chapter 1 built from physical parameters
+//! (docs/theory/ch1.md#models): the adaptive-cruise-control longitudinal model and the
 //! two-degree-of-freedom bicycle model, as polytopic systems.
 //!
 //! The parameter structs are deliberately small and local: they carry only
 //! what the linear design models need.  Values the book does not give are
-//! the `[ASSUMPTION]` defaults of spec §6.
+//! the `[ASSUMPTION]` defaults of docs/theory/ch1.md#defaults.
 
 //!
 //! The design models of chapters 4–7, built once here from plain numbers

@@ -1,9 +1,9 @@
 //! The chapter-7 design model: the planar bicycle (7.1)–(7.8) in the
 //! premises `ρ = (1/vx, 1/vx²)`, its norm-bounded uncertainty
 //! decomposition (7.9)–(7.16), the desired yaw rate (7.64) and the
-//! normal-load fractions (7.42)–(7.43).  Spec ch. 7 §1, §3.2, §5.2.
+//! normal-load fractions (7.42)–(7.43).  docs/theory/ch7.md#model, #loads, #scenarios.
 //!
-//! Deviations from the printed book (spec §8): the mass and inertia
+//! Deviations from the printed book (docs/theory/ch7.md#corrections): the mass and inertia
 //! midpoints of (7.11)–(7.12) are `m₀ = 2m_min m_max/(m_min + m_max)` (the
 //! book prints `1/m₀ = …`, dimensionally wrong); the second rows of `Ã`
 //! and `B̃₂` use the cross combinations (7.14) requires; the rear rows of

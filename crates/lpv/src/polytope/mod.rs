@@ -1,4 +1,4 @@
-//! Polytopic LPV systems (spec ch. 1 §1.1–§1.2, (1.6)–(1.8)):
+//! Polytopic LPV systems (docs/theory/ch1.md#lpv-model, (1.6)–(1.8)):
 //!
 //! ```text
 //!   ẋ = Σᵢ ηᵢ(θ) (Aᵢ x + Bᵢ u + Eᵢ w),    y = Σᵢ ηᵢ(θ) (Cᵢ x + Dᵢ u + Fᵢ w),
@@ -7,7 +7,7 @@
 //! `η(θ)` on the unit simplex from a [`SchedulingMap`], and optionally
 //! bounds `η̇ᵢ ∈ [φᵢ₁, φᵢ₂]` (1.9) for the poly-quadratic theorems.  `y` is
 //! the output of the analysis: the performance output of the state-feedback
-//! theorems (with the `Dᵤ` extension of spec §2.3) or the measurement of the
+//! theorems (with the `Dᵤ` extension of docs/theory/ch1.md#thm-1-3) or the measurement of the
 //! observer theorem.
 
 pub mod scheduling;

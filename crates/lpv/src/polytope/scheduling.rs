@@ -6,17 +6,17 @@
 //! polytope containing the reachable premises.  The weights satisfy
 //! `ηᵢ ≥ 0`, `Σ ηᵢ = 1` and `Σ ηᵢ ρ⁽ⁱ⁾ = ρ̃(θ)`, where `ρ̃ = ρ(θ)` exactly
 //! for the exact maps and within [`SchedulingMap::premise_error_bound`] for
-//! the two approximate ones (spec ch. 1 §4.6(d), (e)).
+//! the two approximate ones (docs/theory/ch1.md#polytope-two-vertex, #polytope-taylor).
 //!
 //! | map | θ | premises ρ | N | source |
 //! |---|---|---|---|---|
 //! | [`SchedulingMap::Single`] | — | — | 1 | an LTI system |
-//! | [`SchedulingMap::Box`] | `θ ∈ ℝᵖ` | `θ` | `2ᵖ` | spec §1.3 (multilinear / sector weights) |
+//! | [`SchedulingMap::Box`] | `θ ∈ ℝᵖ` | `θ` | `2ᵖ` | docs/theory/ch1.md#box-weights (multilinear / sector weights) |
 //! | [`SchedulingMap::InverseSpeed`] | `vx` | `1/vx` | 2 | ch. 5 (5.18)–(5.19) |
-//! | [`SchedulingMap::InverseSpeedRectangle`] | `vx` | `(1/vx, 1/vx²)` | 4 | spec §4.6(a), ch. 2 |
-//! | [`SchedulingMap::InverseSpeedTrapezoid`] | `vx` | `(1/vx, 1/vx²)` | 4 | spec §4.6(b) |
-//! | [`SchedulingMap::InverseSpeedTriangle`] | `vx` | `(1/vx, 1/vx²)` | 3 | spec §4.6(c); ch. 3 chord polytope (3.4)–(3.6) |
-//! | [`SchedulingMap::InverseSpeedTwoVertex`] | `vx` | `(1/vx, 1/vx²)` | 2 | spec §4.6(d), approximate |
+//! | [`SchedulingMap::InverseSpeedRectangle`] | `vx` | `(1/vx, 1/vx²)` | 4 | docs/theory/ch1.md#polytope-rectangle, ch. 2 |
+//! | [`SchedulingMap::InverseSpeedTrapezoid`] | `vx` | `(1/vx, 1/vx²)` | 4 | docs/theory/ch1.md#polytope-trapezoid |
+//! | [`SchedulingMap::InverseSpeedTriangle`] | `vx` | `(1/vx, 1/vx²)` | 3 | docs/theory/ch1.md#polytope-triangle; ch. 3 chord polytope (3.4)–(3.6) |
+//! | [`SchedulingMap::InverseSpeedTwoVertex`] | `vx` | `(1/vx, 1/vx²)` | 2 | docs/theory/ch1.md#polytope-two-vertex, approximate |
 //! | [`SchedulingMap::Taylor`] | `vx` | `(1/vx, 1/vx²)` | 2 | (1.56)–(1.57), approximate |
 //!
 //! In the speed maps `a = 1/v_max`, `b = 1/v_min` and
@@ -39,7 +39,7 @@ pub enum SchedulingMap {
     /// A box `lower ≤ θ ≤ upper` in `p` parameters with the multilinear
     /// weights `ηᵢ = Πⱼ wⱼ^{bⱼ(i)}(θⱼ)`, `wⱼ⁰ = (θ̄ⱼ − θⱼ)/Δⱼ`, `wⱼ¹ = 1 − wⱼ⁰`;
     /// vertex `i` (from 1) has bit `bⱼ(i) = ⌊(i−1)/2^{j−1}⌋ mod 2`
-    /// (0 = lower bound).  Exact for every multi-affine model (spec §1.3).
+    /// (0 = lower bound).  Exact for every multi-affine model (docs/theory/ch1.md#box-weights).
     Box {
         /// Lower bound θ̲ⱼ of each parameter.
         lower: Vec<f64>,
@@ -64,7 +64,7 @@ pub enum SchedulingMap {
     },
     /// The tight trapezoid around the arc `ρ₂ = ρ₁²`: vertices `(a, a²)`,
     /// `((a+m)/2, am)`, `((m+b)/2, mb)`, `(b, b²)`, `m = (a+b)/2`, with the
-    /// piecewise quadratic Bernstein weights of spec §4.6(b).
+    /// piecewise quadratic Bernstein weights of docs/theory/ch1.md#polytope-trapezoid.
     InverseSpeedTrapezoid {
         /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
         v_min: f64,
@@ -83,7 +83,7 @@ pub enum SchedulingMap {
     /// Two vertices in `1/vx` with `1/vx²` replaced by the chord shifted down
     /// by `d/2`, `d = (b − a)²/4`: vertex `i` is `(ρ₁⁽ⁱ⁾, (a+b)ρ₁⁽ⁱ⁾ − ab − d/2)`,
     /// `η₁ = 1 − s`.  The remainder `|ρ₂ − ρ̃₂| ≤ d/2` is left to a
-    /// norm-bounded term (spec §4.6(d)).
+    /// norm-bounded term (docs/theory/ch1.md#polytope-two-vertex).
     InverseSpeedTwoVertex {
         /// Lowest scheduled longitudinal speed vx, m/s (> 0); `b = 1/v_min`.
         v_min: f64,
@@ -432,9 +432,9 @@ impl SchedulingMap {
     }
 
     /// Bounds `[φᵢ₁, φᵢ₂] ∋ η̇ᵢ` for all `θ` in range and
-    /// `θ̇ⱼ ∈ [rates[j].0, rates[j].1]` (spec §1.4, (1.9)).
+    /// `θ̇ⱼ ∈ [rates[j].0, rates[j].1]` (docs/theory/ch1.md#weight-rates, (1.9)).
     ///
-    /// * Box: the corner enumeration of spec §1.4 (`4ᵖ` evaluations of
+    /// * Box: the corner enumeration of docs/theory/ch1.md#weight-rates (`4ᵖ` evaluations of
     ///   `η̇ᵢ = Σⱼ sᵢⱼ θ̇ⱼ/Δⱼ Π_{m≠j} w_m`), exact.
     /// * Speed maps: `η̇ᵢ = (dηᵢ/dvx)·v̇x`; `dηᵢ/dvx` (closed form) is
     ///   swept over 4001 speeds, `v_min` and `v_max` included, and the
@@ -541,7 +541,7 @@ fn bit(i: usize, j: usize) -> bool {
     (i >> j) & 1 == 1
 }
 
-/// Multilinear weights of spec §1.3 (vertex `i` from 0, bit j = upper).
+/// Multilinear weights of docs/theory/ch1.md#box-weights (vertex `i` from 0, bit j = upper).
 fn multilinear(z: &[f64], lower: &[f64], upper: &[f64]) -> Vec<f64> {
     let p = z.len();
     (0..1usize << p)
@@ -560,7 +560,7 @@ fn multilinear(z: &[f64], lower: &[f64], upper: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Corner enumeration of spec §1.4 for the multilinear weights.
+/// Corner enumeration of docs/theory/ch1.md#weight-rates for the multilinear weights.
 fn box_rate_bounds(lower: &[f64], upper: &[f64], rates: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let p = lower.len();
     let n = 1usize << p;

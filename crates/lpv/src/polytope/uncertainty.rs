@@ -1,5 +1,5 @@
-//! Uncertainty descriptions attached to a polytope (spec ch. 1 §4.6(d),
-//! ch. 2 §5.2).
+//! Uncertainty descriptions attached to a polytope (docs/theory/ch1.md#polytope-two-vertex,
+//! docs/theory/ch2.md#uncertain-weights).
 //!
 //! * [`NormBounded`]: `ẋ = Σᵢ ηᵢ (Aᵢ + Eᵢ N(t) Fᵢ) x + …`, `‖N(t)‖ ≤ 1`,
 //!   one `(Eᵢ, Fᵢ)` per vertex (`Eᵢ` nx×q, `Fᵢ` r×nx).
@@ -144,7 +144,7 @@ impl WeightError {
             .collect()
     }
 
-    /// `δ₂ = δ₁ maxᵢ k̄ᵢ ≥ ‖kᵢ ω‖` for `‖ω‖ ≤ δ₁` (spec §5.2, caveat 1).
+    /// `δ₂ = δ₁ maxᵢ k̄ᵢ ≥ ‖kᵢ ω‖` for `‖ω‖ ≤ δ₁` (docs/theory/ch2.md#uncertain-weights, caveat 1).
     pub fn delta2(&self, delta1: f64) -> f64 {
         delta1 * self.upper.iter().copied().fold(0.0, f64::max)
     }

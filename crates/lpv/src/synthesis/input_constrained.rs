@@ -1,6 +1,6 @@
 //! Gain-scheduled H∞ state feedback with an input constraint and
 //! norm-bounded uncertainty — **Theorem 7.2** with **Lemma 7.3**,
-//! (7.17)–(7.39); spec ch. 7 §2.
+//! (7.17)–(7.39); docs/theory/ch7.md#thm-7-2.
 //!
 //! Plant (7.15), (7.17), affine in the premises `ρ`, with the uncertainty
 //! written as `A = A† + Ã N₁`, `B₁ = B₁† + B̃₁ N₂`, `B₂ = B₂† + B̃₂ N₃`,
@@ -12,10 +12,10 @@
 //!
 //! two indices: `‖z‖₂ < γ₁‖d‖₂` (prescribed) and `‖z‖₂ < γ₂‖w‖₂`
 //! (minimised), and the pointwise bound `|u| ≤ u_max` on the invariant
-//! ellipsoid `ξᵀ Q⁻¹ ξ ≤ ζ` (Lemma 7.3, spec §2.5, corrected P-form).
+//! ellipsoid `ξᵀ Q⁻¹ ξ ≤ ζ` (Lemma 7.3, docs/theory/ch7.md#lemma-7-3, corrected P-form).
 //!
 //! With `Ξᵢⱼ = He(A†ⱼ Q + B₁† Hᵢ)` the vertex LMIs are, block for block
-//! as printed in spec §2.6–§2.7 (Lemma 7.2 eliminates each uncertain term
+//! as in docs/theory/ch7.md#thm-7-2 (Lemma 7.2 eliminates each uncertain term
 //! `L N E` with one `ε`):
 //!
 //! ```text
@@ -40,7 +40,7 @@
 //! double sum `Σᵢⱼ θᵢθⱼ Πᵢⱼ` exactly.  Gain recovery (7.38)–(7.39):
 //! `Kᵢ = Hᵢ Q⁻¹`, `K(ρ) = Σ θᵢ Kᵢ`.
 //!
-//! Design procedure (spec §2.8): [`gamma1_min`] is step 0 (`min γ₁` under
+//! Design procedure (docs/theory/ch7.md#design-procedure): [`gamma1_min`] is step 0 (`min γ₁` under
 //! Π₁ and Π₂ only); [`input_constrained`] is step 2 (`min γ₂` under all
 //! LMIs with `γ₁` prescribed).
 //!
@@ -58,7 +58,7 @@
 //! A design whose certificate fails is an `Err`.
 //!
 //! Deviation from the book: Lemma 7.1 is stated there as "if and only
-//! if"; with a common `Q` these conditions are only sufficient (spec §8.6).
+//! if"; with a common `Q` these conditions are only sufficient (docs/theory/ch7.md#lemma-7-1).
 
 use faer::Mat;
 use lpvev_lmi::{block, Certificate, Expr, Problem, Star, Zero};
@@ -138,7 +138,7 @@ impl crate::model::yaw_moment::DesignData {
 pub struct InputConstraint {
     /// Pointwise bound on each input (> 0), in the units of `u`.
     pub u_max: f64,
-    /// Level `ζ > 0` of the invariant ellipsoid (spec A7-04: 1).
+    /// Level `ζ > 0` of the invariant ellipsoid (A7-04 of docs/theory/ch7.md#assumptions: 1).
     pub zeta: f64,
 }
 
@@ -263,7 +263,7 @@ pub enum Channel {
     W,
 }
 
-/// Step 0 of spec §2.8: `γ₁* = min γ₁` subject to `Q ≻ 0`, `Π₁ᵢ ⪯ 0` and
+/// Step 0 of docs/theory/ch7.md#design-procedure: `γ₁* = min γ₁` subject to `Q ≻ 0`, `Π₁ᵢ ⪯ 0` and
 /// the Π₂ conditions.
 pub fn gamma1_min(
     plant: &UncertainPlant,
@@ -287,7 +287,7 @@ pub fn gamma1_min(
     Ok(sol.scalar(&g1).map_err(wrap)?.sqrt())
 }
 
-/// Step 2 of spec §2.8: with `γ₁` prescribed, the gains `Kᵢ` minimising
+/// Step 2 of docs/theory/ch7.md#design-procedure: with `γ₁` prescribed, the gains `Kᵢ` minimising
 /// `γ₂` under all conditions of Theorem 7.2, certified (module docs).
 pub fn input_constrained(
     plant: &UncertainPlant,

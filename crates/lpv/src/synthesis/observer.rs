@@ -1,10 +1,10 @@
 //! Gain-scheduled H∞ Luenberger observer — **Theorem 1.5** and
-//! **Corollary 1.1**, (1.38)–(1.45); spec ch. 1 §2.5.
+//! **Corollary 1.1**, (1.38)–(1.45); docs/theory/ch1.md#thm-1-5.
 //!
 //! Plant `ẋ = Σᵢ ηᵢ (Aᵢ x + Bᵢ u + Eᵢ w)`, measurement
 //! `y = Σᵢ ηᵢ (Cᵢ x + Fᵢ w)` (the book has `Fᵢ = 0`), observer
 //! `x̂̇ = A x̂ + B u + L(θ)(y − C x̂)`, `L = Σⱼ ηⱼ Lⱼ`.  Library-wide sign
-//! convention (spec FIX 11): error `e = x − x̂` obeys
+//! convention (docs/theory/ch1.md#thm-1-5): error `e = x − x̂` obeys
 //! `ė = Σᵢⱼ ηᵢ ηⱼ ((Aᵢ − Lⱼ Cᵢ) e + (Eᵢ − Lⱼ Fᵢ) w)`, `z = H_z e`.
 //! With `Kⱼ = P Lⱼ` and `μ = γ²`:
 //!

@@ -1,5 +1,5 @@
 //! Relaxations of a double convex sum `Σᵢ Σⱼ ηᵢ ηⱼ Γᵢⱼ ≺ 0`, `η` on the
-//! simplex (spec ch. 1 §3).
+//! simplex (docs/theory/ch1.md#relaxations).
 //!
 //! * [`Relaxation::Standard`] (1.37): `Γᵢᵢ ≺ 0`, `Γᵢⱼ + Γⱼᵢ ≺ 0` (`i < j`).
 //! * [`Relaxation::Tuan`] (Tuan, Apkarian, Narikiyo & Yamamoto, IEEE TFS 9

@@ -1,7 +1,7 @@
 //! Poly-quadratic gain-scheduled state feedback with slack `M` and scalar
-//! `τ` — **Theorem 1.4**, (1.33)–(1.35), in the implementable form of spec
-//! ch. 1 §2.4 `[DERIVED]` (FIXes 1–5: `W` in the (2,1) block, the `Ṗ`
-//! vertex sets of §1.5, `−Eᵢᵀ` signs, `τ` fixed and searched).
+//! `τ` — **Theorem 1.4**, (1.33)–(1.35), in the implementable form of
+//! docs/theory/ch1.md#thm-1-4 (corrections 1–5: `W` in the (2,1) block, the `Ṗ`
+//! vertex sets of docs/theory/ch1.md#rate-vertices, `−Eᵢᵀ` signs, `τ` fixed and searched).
 //!
 //! Lyapunov matrix `P(θ) = M⁻¹ Q(θ) M⁻ᵀ`, `Q(θ) = Σᵢ ηᵢ (Qᵢ + W)`, so
 //! `M Ṗ Mᵀ = Q̇` lies in the hull of the `D_v` (option E or S).  With

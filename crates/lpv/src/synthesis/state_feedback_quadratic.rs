@@ -1,8 +1,8 @@
 //! Quadratic gain-scheduled state feedback with an `L₂` gain —
-//! **Theorem 1.3**, (1.26)–(1.32); spec ch. 1 §2.3.
+//! **Theorem 1.3**, (1.26)–(1.32); docs/theory/ch1.md#thm-1-3.
 //!
 //! Plant `ẋ = Σᵢ ηᵢ (Aᵢ x + Bᵢ u + Eᵢ w)`, `y = Σᵢ ηᵢ (Cᵢ x + Dᵢ u + Fᵢ w)`
-//! (`Dᵢ`: the `[DERIVED]` extension of spec §2.3), law `u = Σⱼ ηⱼ Kⱼ x`.
+//! (`Dᵢ`: the extension of docs/theory/ch1.md#thm-1-3), law `u = Σⱼ ηⱼ Kⱼ x`.
 //! From the bounded-real lemma (1.31) by the congruence `diag(Q, I, I)`,
 //! `Q = P⁻¹`, `Yⱼ = Kⱼ Q`:
 //!

@@ -151,7 +151,7 @@ impl Simulation {
         self
     }
 
-    /// Stop the run when |β| exceeds 1 rad (spec `spun_out`).
+    /// Stop the run when |β| exceeds 1 rad (`spun_out`, docs/theory/simulator.md#integration).
     pub fn stop_on_spin(mut self, yes: bool) -> Self {
         self.stop_on_spin = yes;
         self

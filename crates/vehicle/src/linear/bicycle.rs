@@ -92,7 +92,8 @@ mod tests {
     use super::*;
     use crate::params::presets;
 
-    /// Golden values of V-10 (spec table), and the closed form agrees with −A⁻¹B.
+    /// Golden values of V-10 (docs/theory/simulator.md#validation), and the closed form agrees with
+    /// −A⁻¹B.
     #[test]
     fn steady_state_golden_values_and_matrix_consistency() {
         let cases = [

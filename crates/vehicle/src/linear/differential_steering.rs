@@ -10,7 +10,7 @@
 //! with `κ2 = r_σ/l_s` and the aligning-moment coefficient κ1 (5.8). The book
 //! prints `κ1 = l²/3` and `s_a = +1`; the physically consistent brush model gives
 //! `κ1 = l/3` (pneumatic trail, `l` the half contact length) and the restoring
-//! sign `s_a = −1` used by the simulator (spec ch5 §A.2).
+//! sign `s_a = −1` used by the simulator (docs/theory/ch5.md#aligning-moment).
 
 use super::LinearModel;
 use crate::params::VehicleParams;
@@ -76,7 +76,7 @@ mod tests {
     use super::*;
     use crate::params::presets;
 
-    /// Chapter-5 spec §C.1 vertex matrices (independent prototype), with the
+    /// Chapter-5 vertex matrices of the independent prototype (docs/theory/ch5.md#checks), with the
     /// chapter's own defaults l = 0.10 m, r_σ = 0.05 m, l_s = 0.80 m.
     #[test]
     fn reproduces_chapter5_reference_vertices() {

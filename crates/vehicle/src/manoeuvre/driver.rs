@@ -1,6 +1,6 @@
-//! Path-following driver models (§5.1).
+//! Path-following driver models (docs/theory/simulator.md#manoeuvres).
 //!
-//! * [`DriverModel::PurePursuit`] (default, the spec's driver): pure pursuit
+//! * [`DriverModel::PurePursuit`] (default, docs/theory/simulator.md#manoeuvres): pure pursuit
 //!   on the rear axle; with the look-ahead point at arc distance
 //!   `l_d = max(4 m, 0.6 s · v_x)` beyond the rear axle's projection and `η`
 //!   its bearing relative to the heading, `δ = atan(2 L sin η / l_d)`.
@@ -47,7 +47,7 @@ impl Default for OptimalPreview {
 /// The steering law of a [`PreviewDriver`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum DriverModel {
-    /// Pure pursuit on the rear axle (§5.1, default).
+    /// Pure pursuit on the rear axle (docs/theory/simulator.md#manoeuvres, default).
     PurePursuit,
     /// MacAdam's optimal preview control.
     OptimalPreview(OptimalPreview),

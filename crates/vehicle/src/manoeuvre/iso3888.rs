@@ -1,4 +1,5 @@
-//! ISO 3888-2 obstacle-avoidance double lane change, simplified (§5.2, AS-15).
+//! ISO 3888-2 obstacle-avoidance double lane change, simplified
+//! (docs/theory/simulator.md#manoeuvres, AS-15).
 //!
 //! Sections along x from `x0`: entry lane 12 m wide `w1 = 1.1 W + 0.25` at y = 0;
 //! transition 13.5 m; side lane 11 m, `w3 = W + 1`, centre `w1/2 + 1 + w3/2`;

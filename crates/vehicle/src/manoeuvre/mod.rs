@@ -1,4 +1,5 @@
-//! Manoeuvres as data (§5): a steering source (open-loop profile or a path
+//! Manoeuvres as data (docs/theory/simulator.md#manoeuvres): a steering source (open-loop profile
+//! or a path
 //! for the preview driver), a speed profile, the road friction and the
 //! duration; [`ManoeuvreDriver`] turns one into plant inputs step by step.
 
@@ -67,7 +68,7 @@ impl Manoeuvre {
     }
 
     /// ISO 3888-2 double lane change at `v` [m/s] (default 80 km/h), pedal released
-    /// at the entry (§5.2); the path starts 30 m before the entry.
+    /// at the entry (docs/theory/simulator.md#manoeuvres); the path starts 30 m before the entry.
     pub fn iso_double_lane_change(
         p: &VehicleParams,
         v: f64,
@@ -172,7 +173,8 @@ impl Manoeuvre {
         })
     }
 
-    /// Chapter-6 double lane change with curvature steps ±κ1, κ1 = 3.5/20² (§5.4).
+    /// Chapter-6 double lane change with curvature steps ±κ1, κ1 = 3.5/20²
+    /// (docs/theory/simulator.md#manoeuvres).
     pub fn double_lane_change_ch6(v: f64, mu: f64) -> Result<Self, VehicleError> {
         let k1 = 3.5 / 400.0;
         let path = Path::from_curvature(
@@ -217,7 +219,8 @@ impl Manoeuvre {
         }
     }
 
-    /// Slowly increasing steer at 80 km/h (the sine-with-dwell calibration, §5.6):
+    /// Slowly increasing steer at 80 km/h (the sine-with-dwell calibration,
+    /// docs/theory/simulator.md#manoeuvres):
     /// hand-wheel ramp at `rate_sw` [rad/s] (13.5 °/s) from t = 1 s, speed held.
     /// [`delta_sw_at_ay`] on its trace gives δ_sw,0.3g.
     pub fn slowly_increasing_steer(
@@ -244,7 +247,8 @@ impl Manoeuvre {
         }
     }
 
-    /// Constant-radius circle (ISO 4138 style, §5.7): radius `radius` `[m]`, speed
+    /// Constant-radius circle (ISO 4138 style, docs/theory/simulator.md#manoeuvres): radius
+    /// `radius` `[m]`, speed
     /// ramped at `accel` [m/s²] from `v0` to `v1`.
     pub fn constant_radius(
         radius: f64,
@@ -333,7 +337,8 @@ impl Manoeuvre {
         }
     }
 
-    /// Chapter-5 double lane change (§5.4): driver command (front-wheel
+    /// Chapter-5 double lane change (docs/theory/simulator.md#manoeuvres): driver command
+    /// (front-wheel
     /// equivalent) `δ_d = 1.5° sin(2π(t − 1)/2.5)` for t ∈ [1, 6] s, speed
     /// ramped 25 → 40 m/s over 8 s from t = 1 s; 10 s. Run it in steering mode D
     /// with a `complete_failure` fault: δ_d then reaches the plant only through
@@ -359,7 +364,8 @@ impl Manoeuvre {
         }
     }
 
-    /// Chapter-5 J-turn (§5.5): δ_d ramps to 1.5° over 0.5 s at t = 1 s and is
+    /// Chapter-5 J-turn (docs/theory/simulator.md#manoeuvres): δ_d ramps to 1.5° over 0.5 s at t =
+    /// 1 s and is
     /// held; speed 20 → 30 m/s over 10 s; 12 s; steering mode D.
     pub fn ch5_j_turn(mu: f64) -> Self {
         Self {

@@ -1,4 +1,5 @@
-//! Reference paths (§5.9): built from a curvature profile κ(s) or from a
+//! Reference paths (docs/theory/simulator.md#manoeuvres): built from a curvature profile κ(s) or
+//! from a
 //! lateral profile y(x), projected onto locally, with the Frenet quantities
 //! of the book's (6.1)–(6.2).
 //!

@@ -1,4 +1,4 @@
-//! Band-limited random steering for the estimator tests (§5.8).
+//! Band-limited random steering for the estimator tests (docs/theory/simulator.md#manoeuvres).
 //!
 //! Seeded Gaussian white noise at 100 Hz through a 4th-order Butterworth
 //! low-pass (two bilinear-transform biquads with pre-warped cut-off `f_c`),
@@ -135,7 +135,8 @@ mod tests {
     use super::*;
 
     /// Amplitude spectrum above 3 f_c (a 4th-order Butterworth is still at 70 % just
-    /// above f_c, so the literal "above f_c" criterion of §5.8 cannot hold; at 3 f_c
+    /// above f_c, so the literal "above f_c" criterion of docs/theory/simulator.md#manoeuvres
+    /// cannot hold; at 3 f_c
     /// the filter gain is 1.2 %) stays below 3 % of its maximum; reproducible by seed.
 
     #[test]

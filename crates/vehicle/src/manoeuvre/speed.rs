@@ -1,4 +1,4 @@
-//! Speed profiles and the PI speed controller of §5.1.
+//! Speed profiles and the PI speed controller of docs/theory/simulator.md#manoeuvres.
 //!
 //! `F_D = m [k_p (v_ref − v_x) + k_i ∫(v_ref − v_x) dt]` (k_p = 1 1/s,
 //! k_i = 0.1 1/s²), turned into per-wheel torque commands: a drive force is
@@ -102,7 +102,8 @@ pub struct SpeedController {
     released: bool,
 }
 
-/// A smooth random speed profile in `[v_min, v_max]` (§5.8): seeded white
+/// A smooth random speed profile in `[v_min, v_max]` (docs/theory/simulator.md#manoeuvres): seeded
+/// white
 /// noise through the same 4th-order Butterworth as the random steering, at
 /// cut-off `cutoff_hz` (0.02 Hz), mapped affinely so that its extremes fill the
 /// range, sampled every 0.5 s.

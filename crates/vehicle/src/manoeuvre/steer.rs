@@ -1,4 +1,4 @@
-//! Open-loop steering profiles (§5.3–5.6), as data.  All angles are the
+//! Open-loop steering profiles (docs/theory/simulator.md#manoeuvres), as data.  All angles are the
 //! front road-wheel angle δ `[rad]`; a hand-wheel profile is divided by the
 //! steering ratio once, at the input boundary ([`SteerProfile::from_hand_wheel`]).
 
@@ -10,7 +10,7 @@ use super::random_steer::RandomSteer;
 pub enum SteerProfile {
     /// δ = 0.
     Straight,
-    /// Ramp at `rate` [rad/s] from `t0` `[s]` to `amplitude` `[rad]`, then held (J-turn / step steer, §5.5).
+    /// Ramp at `rate` [rad/s] from `t0` `[s]` to `amplitude` `[rad]`, then held (J-turn / step steer, docs/theory/simulator.md#manoeuvres).
     Step {
         /// Start `[s]`.
         t0: f64,
@@ -19,7 +19,8 @@ pub enum SteerProfile {
         /// Ramp rate [rad/s] (∞ for an ideal step).
         rate: f64,
     },
-    /// One sine period `A sin(2π(t − t0)/T)` for `t0 ≤ t ≤ t0 + T` (single lane change, §5.3a).
+    /// One sine period `A sin(2π(t − t0)/T)` for `t0 ≤ t ≤ t0 + T` (single lane change,
+    /// docs/theory/simulator.md#manoeuvres).
     SineOnce {
         /// Start `[s]`.
         t0: f64,
@@ -39,7 +40,8 @@ pub enum SteerProfile {
         /// Number of periods.
         cycles: f64,
     },
-    /// Sine with dwell (FMVSS 126, §5.6): `A sin(2πf(t − t0))`, held at −A for `dwell`
+    /// Sine with dwell (FMVSS 126, docs/theory/simulator.md#manoeuvres): `A sin(2πf(t − t0))`, held
+    /// at −A for `dwell`
     /// from the second peak, then the last quarter-cycle back to 0.
     SineWithDwell {
         /// Beginning of steer `[s]`.
@@ -51,7 +53,7 @@ pub enum SteerProfile {
         /// Dwell `[s]` (0.5).
         dwell: f64,
     },
-    /// Band-limited random steering (§5.8).
+    /// Band-limited random steering (docs/theory/simulator.md#manoeuvres).
     Random(RandomSteer),
 }
 

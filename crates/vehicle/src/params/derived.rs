@@ -58,7 +58,8 @@ mod tests {
     use crate::params::presets;
 
     /// Chapter 7: characteristic speed 1/√K = 28.5 m/s, peak slip angles of the
-    /// book-matched tyres 0.625 / 0.550 rad at μ = 1 (§2.5.8), 1 ms step allowed.
+    /// book-matched tyres 0.625 / 0.550 rad at μ = 1 (docs/theory/simulator.md#tyre-coefficients),
+    /// 1 ms step allowed.
     #[test]
     fn chapter7_derived_quantities() {
         let d = presets::fwia_ch7().derived();

@@ -58,7 +58,7 @@ pub enum SteeringMode {
     Kingpin,
 }
 
-/// Steering-system parameters (§2.8).
+/// Steering-system parameters (docs/theory/simulator.md#steering).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SteeringParams {
@@ -85,11 +85,12 @@ pub struct SteeringParams {
     /// End-stop damping `c_stop` [N·m·s/rad].
     pub c_stop: f64,
     /// Mode K: optional second-order filter of δ_cmd with this natural
-    /// frequency `[Hz]` and damping 0.7 (§2.8: 10 Hz); `None` is the ideal angle.
+    /// frequency `[Hz]` and damping 0.7 (docs/theory/simulator.md#steering: 10 Hz); `None` is the
+    /// ideal angle.
     pub kinematic_filter_hz: Option<f64>,
 }
 
-/// Low-speed handling of the tyre slips (§2.5.1–2.5.3).
+/// Low-speed handling of the tyre slips (docs/theory/simulator.md#transient-slip, #low-speed).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LowSpeedParams {
@@ -288,7 +289,8 @@ impl VehicleParams {
         self.stability_factor() * self.wheelbase()
     }
 
-    /// Wheel positions `(x_i, y_i)` in the body frame, order fl, fr, rl, rr (§0).
+    /// Wheel positions `(x_i, y_i)` in the body frame, order fl, fr, rl, rr
+    /// (docs/theory/simulator.md#conventions).
     pub fn wheel_positions(&self) -> [(f64, f64); 4] {
         [
             (self.lf, 0.5 * self.tf),

@@ -1,7 +1,8 @@
-//! The book vehicles as parameter sets (spec `vehicle-simulator.md` §8).
+//! The book vehicles as parameter sets (docs/theory/simulator.md#presets).
 //!
-//! Values the book prints are marked **B** in the spec; the others are the
-//! spec's assumptions (**AS**), repeated in each function's doc.  All presets
+//! Values the book prints are marked **B**; the others are
+//! assumptions (**AS**, docs/theory/simulator.md#presets), repeated in each function's doc.  All
+//! presets
 //! use the book-matched tyre calibration AS-10: the PC-ADAMS Magic Formula
 //! shape with `pDx1 = pDy1 = μref = 1` and `cKy = C/(2 F_z0)`, so the small-slip
 //! axle stiffness equals the book's `C_f`, `C_r`.
@@ -44,10 +45,10 @@ fn low_speed() -> LowSpeedParams {
 /// as the full track, which is uncertain); h_CG = 0.50 m; R_e = 0.29 m;
 /// I_w = 1.0 kg·m²; T_max = 150 N·m; battery 40 kW peak (**B**); brakes 600 N·m; C_dA = 0.8 m²; f_r = 0.015;
 /// C_f = 55 400 and C_r = 80 000 N/rad (the identified stiffnesses are not
-/// printed; these are the chapter-3 spec's values, chosen there so that the
+/// printed; these are the placeholders of docs/theory/ch3.md#defaults, chosen so that the
 /// poles of A(v_x) over 1–10 m/s resemble the book's Fig. 3.9).
 ///
-/// The simulator spec's first assumption, cKy = 15 /rad on both axles, gives
+/// The first assumption, cKy = 15 /rad on both axles, gives
 /// C_r ≈ 74 100 N/rad and with it `l_r C_r = l_f C_f` to 0.05 %: an exactly
 /// neutral-steer car, for which the yaw rate carries no information about the
 /// sideslip (`A₂₁ = 0`, Assumption A1 of chapter 2 fails). The rear tyres are
@@ -155,10 +156,11 @@ fn car_1500(name: &str, iz: f64, c: f64, mode: SteeringMode, uncertainty: f64) -
 /// J_eff = 1.5 kg·m², r_σ = 0.04 m, τ_f = 2 N·m, a = 0.07 m, h_CG = 0.55 m,
 /// R_e = 0.31 m, I_w = 1.2 kg·m², motors 4 × 30 kW / 500 N·m, brakes 2000/1000 N·m.
 ///
-/// Uncertain: the chapter-5 spec (§A.12) assumes different steering defaults
+/// Uncertain: the chapter-5 prototype (docs/theory/ch5.md#checks) assumes different steering
+/// defaults
 /// for its own prototype — half contact length 0.10 m, r_σ = 0.05 m,
 /// l_s = 0.80 m, J_eff = 0.5 kg·m², τ_f = 5 N·m (κ2 = 0.0625). This preset
-/// follows the simulator spec §8; set those fields to reproduce the chapter's
+/// follows docs/theory/simulator.md#presets; set those fields to reproduce the chapter's
 /// reference matrices (as the `linear::differential_steering` test does).
 pub fn car_ch5() -> VehicleParams {
     car_1500("car_ch5", 2000.0, 80_000.0, SteeringMode::Kingpin, 0.4)
@@ -265,7 +267,8 @@ pub fn all() -> Vec<VehicleParams> {
 mod tests {
     use super::*;
 
-    /// Static loads, book-matched cKy and stability factors of §8 / V-10.
+    /// Static loads, book-matched cKy and stability factors of docs/theory/simulator.md#presets /
+    /// V-10.
     #[test]
     fn derived_quantities_match_the_spec_tables() {
         let rel = |a: f64, b: f64| (a / b - 1.0).abs();

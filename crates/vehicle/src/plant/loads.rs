@@ -1,4 +1,5 @@
-//! Normal loads: static share plus longitudinal and lateral transfer (§2.4, R-06).
+//! Normal loads: static share plus longitudinal and lateral transfer
+//! (docs/theory/simulator.md#loads, R-06).
 //!
 //! With `L = l_f + l_r`, `χ_f = l_r/L` (AS-04) and `χ_r = 1 − χ_f`:
 //!

@@ -1,4 +1,4 @@
-//! The plant state vector (§2.1), stored flat for the integrator.
+//! The plant state vector (docs/theory/simulator.md#state), stored flat for the integrator.
 //!
 //! | index | state | unit |
 //! |---|---|---|

@@ -1,4 +1,4 @@
-//! Right-hand side of the planar two-track model (§2.2–2.8).
+//! Right-hand side of the planar two-track model (docs/theory/simulator.md#body … #steering).
 //!
 //! Body (ISO 8855, CG origin), with `F_X,i = F_x,i cos δ_i − F_y,i sin δ_i`,
 //! `F_Y,i = F_x,i sin δ_i + F_y,i cos δ_i`:

@@ -29,7 +29,8 @@ fn peak_equals_mu_fz_and_curves_are_odd() {
     }
 }
 
-/// Peak slips of §2.5.8 (computed there independently), within 1 %.
+/// Peak slips of docs/theory/simulator.md#tyre-coefficients (computed there independently),
+/// within 1 %.
 #[test]
 fn peak_slips_match_spec_table() {
     let t = TyreParams::pc_adams_book(21.92);

@@ -93,7 +93,7 @@ fn unbounded(
     out.check(
         "allocation_meets_demands",
         (sum709 + 4000.0).abs() < 0.03 * 4000.0 && (mz709 - 1500.0).abs() < 0.03 * 1500.0,
-        format!("F_D = −4000 N, M_z = 1500 N·m, ψ = 1: Σ F_x = {sum709:.1} N, M_z = {mz709:.1} N·m (spec prototype −3990, 1466)"),
+        format!("F_D = −4000 N, M_z = 1500 N·m, ψ = 1: Σ F_x = {sum709:.1} N, M_z = {mz709:.1} N·m (prototype −3990, 1466)"),
     );
     let c710 = [0.27, 0.23, 0.27, 0.23];
     let mut fx3 = Vec::new();

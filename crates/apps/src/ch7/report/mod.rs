@@ -25,7 +25,7 @@ const CTL: usize = 0;
 const UNC: usize = 1;
 /// Colour of the references.
 const REF: usize = 2;
-/// The boundary layer of spec A7-20 \[N\].
+/// The boundary layer of A7-20 (docs/theory/ch7.md#a7-20) \[N\].
 const SPEC_PHI: f64 = 100.0;
 
 /// Runs the chapter (see [`super::run`]).

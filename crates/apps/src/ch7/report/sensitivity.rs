@@ -20,7 +20,7 @@ pub(super) fn sensitivity(
         gains,
         lower,
     } = c;
-    // ---- sensitivity amplitudes of spec §5.4/§5.5 --------------------
+    // ---- sensitivity amplitudes of docs/theory/ch7.md#scenarios -------
     let mut sens = serde_json::Map::new();
     let mut sens_ok = true;
     let mut sens_text = Vec::new();

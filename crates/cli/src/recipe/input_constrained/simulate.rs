@@ -19,7 +19,7 @@
 //!
 //! # metrics.json keys (input constrained)
 //!
-//! The metrics of `lpvev_apps::ch7::scenarios::Metrics` (spec §5.6) of the
+//! The metrics of `lpvev_apps::ch7::scenarios::Metrics` (docs/theory/ch7.md#scenarios) of the
 //! controlled run, and the same with the prefix `uncontrolled_`; among them
 //! `rms_yaw_error_radps` (RMS of `r − r_r`, `r_r` of (7.64) with the
 //! friction limit), `max_abs_beta_rad`, `max_abs_mz_nm`, `spun_out`,

@@ -154,7 +154,7 @@ pub fn finsler_gain(
     if sys.d().norm_max() != 0.0 {
         return Err(LpvError::Unsupported {
             what: RECIPE_FINSLER,
-            reason: "the Finsler form of spec §0.5 assumes D = 0",
+            reason: "the Finsler form of docs/theory/ch3.md#finsler assumes D = 0",
         });
     }
     let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());

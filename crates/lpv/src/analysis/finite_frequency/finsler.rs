@@ -7,7 +7,7 @@ use lpvev_lmi::{Entry, Expr, LmiError, Star};
 
 use super::*;
 
-/// The slack blocks and data of the Finsler form (spec §0.5), for the
+/// The slack blocks and data of the Finsler form (docs/theory/ch3.md#finsler), for the
 /// stacked vector `ζ = (ξ̇, ξ, z, w)` of sizes `(n, n, p, m)` and `D = 0`.
 /// Absent blocks are zero.  The products with `A` and `B` are formed by
 /// the caller because in a synthesis `A` contains the gain (e.g.
@@ -38,7 +38,7 @@ pub struct Finsler {
     pub x42: Option<Expr>,
 }
 
-/// `𝓕 = Λ + He(X𝔅)` of spec §0.5 (4 × 4 blocks of sizes `n, n, p, m`),
+/// `𝓕 = Λ + He(X𝔅)` of docs/theory/ch3.md#finsler (4 × 4 blocks of sizes `n, n, p, m`),
 /// to be imposed `≺ 0` (for a real band; a middle band returns the real
 /// embedding, which then has the doubled size).  `level` is `γ²`
 /// ([`Performance::Hinf`]) or `β²` (`Hminus`), 1 × 1.
@@ -129,7 +129,7 @@ pub struct NormBoundedTerm {
     pub phi: Expr,
 }
 
-/// `NB(Ω; (Ĝ₁, Ĥ₁, φ₁), …)` of spec §0.3: the block matrix
+/// `NB(Ω; (Ĝ₁, Ĥ₁, φ₁), …)` of docs/theory/ch3.md#elimination: the block matrix
 ///
 /// ```text
 ///   ⎡ Ω   Ĝ₁    φ₁Ĥ₁ᵀ   …  ⎤

@@ -1,5 +1,5 @@
 //! Finite-frequency analysis by the generalised KYP lemma (Iwasaki & Hara
-//! 2005), the building block of chapters 3 and 4 (spec §0.4, §0.5).
+//! 2005), the building block of chapters 3 and 4 (docs/theory/ch3.md#gkyp, #finsler).
 //!
 //! For `ξ̇ = Aξ + Bw`, `z = Cξ + Dw`, `G(s) = C(sI − A)⁻¹B + D`, a
 //! performance multiplier `Π` and `Θ = [C D; 0 I]ᵀ Π [C D; 0 I]`, the
@@ -22,7 +22,7 @@
 //! `Π = diag(−I, β²I)` bounds `σ_min(G(jω)) > β` ([`Performance::Hminus`]).
 //! Sufficiency (the direction every design uses): multiplying by
 //! `[η; w]` with `η = (jωI − A)⁻¹Bw` cancels the `P` terms and leaves
-//! `ψ(ω)η*Qη` with `ψ ≥ 0` on the band, so `Q ⪰ 0` is essential (spec C4-10).
+//! `ψ(ω)η*Qη` with `ψ ≥ 0` on the band, so `Q ⪰ 0` is essential (docs/theory/ch4.md#c4-10).
 //!
 //! The middle band is complex Hermitian; it is imposed through the real
 //! embedding `X ≺ 0 ⇔ [Re X  −Im X; Im X  Re X] ≺ 0`, with `P`, `Q`
@@ -34,11 +34,11 @@
 //! * [`declare_multipliers`] — the variables `P`, `Q` (and `Q ⪰ 0`);
 //! * [`gkyp_lmi`] — the matrix above for constant `(A, B)` and a given `Θ`
 //!   (an [`Expr`], e.g. from [`performance_theta`]);
-//! * [`finsler_lmi`] — the Finsler ("dilated") form of spec §0.5, which is
+//! * [`finsler_lmi`] — the Finsler ("dilated") form of docs/theory/ch3.md#finsler, which is
 //!   affine in `(A, B)` and therefore takes the products of the slack
 //!   blocks with `A` and `B` as expressions formed by the caller (in a
 //!   synthesis these contain the gain variables);
-//! * [`norm_bounded`] — the operator `NB(Ω; (Ĝₖ, Ĥₖ, φₖ))` of spec §0.3
+//! * [`norm_bounded`] — the operator `NB(Ω; (Ĝₖ, Ĥₖ, φₖ))` of docs/theory/ch3.md#elimination
 //!   (Lemma 3.1 = Lemma 4.1), which removes norm-bounded uncertainty from
 //!   a Finsler matrix.
 //!
@@ -141,7 +141,7 @@ impl Band {
         }
     }
 
-    /// `Ψ` of the band (spec §0.4 table); `None` for [`Band::Entire`] (`Q = 0`).
+    /// `Ψ` of the band (docs/theory/ch3.md#gkyp table); `None` for [`Band::Entire`] (`Q = 0`).
     pub fn psi(&self) -> Option<Psi> {
         match *self {
             Band::Low { omega } => Some(Psi {

@@ -59,7 +59,7 @@ fn approximation_error_bounds_are_attained() {
 
 #[test]
 fn chord_midpoint_is_not_the_middle_vertex() {
-    // Spec ch. 3 T3.1: the middle vertex lies below the chord midpoint.
+    // T3.1 (docs/theory/ch3.md#checks): the middle vertex lies below the chord midpoint.
     let map = SchedulingMap::chord_polytope(1.0, 10.0).unwrap();
     let (a, b) = (0.1, 1.0);
     let v = map.vertex_premises();
@@ -94,7 +94,7 @@ fn box_weights_are_kronecker_at_vertices_and_exact_for_multiaffine_data() {
 
 #[test]
 fn acc_rate_bounds_match_the_closed_form() {
-    // Spec §4.1: vx ∈ [5, 30], v̇x ∈ [−3.5, 2.5]: η̇₁ ∈ [−0.10, 0.14].
+    // docs/theory/ch1.md#acc-model: vx ∈ [5, 30], v̇x ∈ [−3.5, 2.5]: η̇₁ ∈ [−0.10, 0.14].
     let map = SchedulingMap::Box {
         lower: vec![5.0],
         upper: vec![30.0],

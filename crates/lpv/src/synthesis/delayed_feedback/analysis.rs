@@ -1,5 +1,5 @@
-//! The rigorous delay-dependent analysis LMI of spec §B.8 for a given gain
-//! (used as the certificate of every delayed design, T6.3(d)).
+//! The rigorous delay-dependent analysis LMI of docs/theory/ch6.md#thm-6-1-j for a given gain
+//! (used as the certificate of every delayed design, T6.3(d) of docs/theory/ch6.md#checks).
 //!
 //! Lyapunov–Krasovskii functional
 //! `V = xᵀPx + ∫_{t−τ̄}^t xᵀQx ds + τ̄ ∫_{−τ̄}^0 ∫_{t+θ}^t ẋᵀRẋ ds dθ`; splitting
@@ -32,7 +32,7 @@ use lpvev_lmi::{block, Certificate, Expr, Problem, Settings, Star, Zero};
 use super::UncertainPlant;
 use crate::error::LpvError;
 
-const RECIPE: &str = "delay-dependent robust H∞ analysis (spec §B.8, Jensen)";
+const RECIPE: &str = "delay-dependent robust H∞ analysis (Thm 6.1-J analysis LMI, Jensen)";
 
 /// The result of the analysis LMI at one delay bound.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,7 +45,7 @@ pub struct DelayAnalysis {
     pub lmi: Certificate,
 }
 
-/// Minimises `γ` of the §B.8 analysis LMI for `u = K x(t − τ(t))`,
+/// Minimises `γ` of the analysis LMI (docs/theory/ch6.md#thm-6-1-j) for `u = K x(t − τ(t))`,
 /// `0 ≤ τ(t) ≤ tau_max`; `Err` (infeasible) when no certificate exists.
 pub fn delay_analysis(
     plant: &UncertainPlant,
@@ -92,7 +92,7 @@ pub fn delay_analysis(
         [Star,                        Star,              Star,        Star,                       Star,              Star,                 -eps.times(&id_q),  Mat::zeros(q, q)],
         [Star,                        Star,              Star,        Star,                       Star,              Star,                 Star,               -eps.times(&id_q)],
     ];
-    lmi.negative_definite("analysis LMI (§B.8)", &big)
+    lmi.negative_definite("analysis LMI (Thm 6.1-J)", &big)
         .map_err(wrap)?;
     lmi.positive_definite("P ≻ 0", &pm).map_err(wrap)?;
     lmi.positive_definite("Q ≻ 0", &qm).map_err(wrap)?;

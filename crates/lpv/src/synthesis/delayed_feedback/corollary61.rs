@@ -1,5 +1,5 @@
 //! Corollary 6.1: delay-free robust H∞ state feedback ("Controller 2"),
-//! (6.29)–(6.32) with the `(1,2)`-block fix of spec §B.9 (`I`, not `P̄₁`):
+//! (6.29)–(6.32) with the `(1,2)`-block fix of docs/theory/ch6.md#cor-6-1 (`I`, not `P̄₁`):
 //!
 //! ```text
 //! ⎡ He(A₀P̄₁ + B₀X₁)  I      P̄₁Cᵀ  ε₃H    X₁ᵀE₂ᵀ + P̄₁E₁ᵀ ⎤
@@ -13,7 +13,7 @@
 //! `P̄₁ = P⁻¹`, the uncertainty bounded by Lemma 6.2: robust stability and
 //! `‖z‖₂ < γ₁‖w‖₂` for all `|λ| ≤ 1` without delay.
 //!
-//! Selecting Controller 2 (the book does not say how, spec §B.9 [A]):
+//! Selecting Controller 2 (the book does not say how, docs/theory/ch6.md#controller-2):
 //! minimising `γ₁` ([`delay_free_state_feedback`]) gives very large gains;
 //! [`delay_free_least_gain`] solves (6.32) at a prescribed `γ₁` (default
 //! `1.03 γ₁,min`) minimising `μ` with `[μ X₁; X₁ᵀ P̄₁] ⪰ 0`, `P̄₁ ⪰ 10⁻⁶ I`
@@ -30,7 +30,7 @@ use crate::synthesis::{certify, right_divide, Design, DesignOptions};
 const RECIPE_MIN: &str = "delay-free robust H∞ state feedback (Cor 6.1, min γ₁)";
 const RECIPE_LEAST: &str = "delay-free robust H∞ state feedback (Cor 6.1, least gain at γ₁)";
 
-/// Floor of `P̄₁` in the least-gain problem (spec §B.9).
+/// Floor of `P̄₁` in the least-gain problem (docs/theory/ch6.md#controller-2).
 const P_FLOOR: f64 = 1e-6;
 
 /// (6.32) minimising `γ₁`.

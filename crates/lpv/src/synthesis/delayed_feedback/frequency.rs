@@ -1,4 +1,4 @@
-//! Delay tests independent of the LMIs (spec §B.10 T6.3(a)–(c), Part D).
+//! Delay tests independent of the LMIs (T6.3(a)–(c), docs/theory/ch6.md#delay-tests).
 //!
 //! * [`delay_margin`]: for `u = K x(t − τ)` with constant `τ`, the closed-loop
 //!   characteristic function is `det(sI − A − B K e^{−sτ}) =

@@ -1,7 +1,7 @@
 //! Robust H∞ state feedback under network delay and packet dropout —
 //! chapter 6: **Theorem 6.1** (delay-dependent, "Controller 1"),
 //! **Corollary 6.1** (delay-free, "Controller 2"), and the rigorous
-//! **Theorem 6.1-J** of spec §B.8; spec Part B.
+//! **Theorem 6.1-J** of docs/theory/ch6.md#thm-6-1-j; docs/theory/ch6.md.
 //!
 //! Plant (6.14), (6.21) with the norm-bounded cornering-stiffness
 //! uncertainty (6.13) and the networked delay (6.17)–(6.20):
@@ -11,23 +11,23 @@
 //!   u(t) = K x(t − τ(t)),   0 ≤ τ(t) ≤ τ̄   (ZOH saw-tooth allowed, no bound on τ̇).
 //! ```
 //!
-//! | function | what | spec |
+//! | function | what | theory |
 //! |---|---|---|
-//! | [`delayed_state_feedback`] | Thm 6.1, variant [`Thm61::Book`] (6.26) or [`Thm61::Jensen`] (Ω of §B.8), min γ | §B.7, §B.8 |
-//! | [`delay_analysis`] | analysis LMI of §B.8 for a given `K`: the certified `γ_cert` at `τ̄` | §B.8, T6.3(d) |
-//! | [`delay_free_state_feedback`] | Cor. 6.1 (6.32), min γ₁ | §B.9 |
-//! | [`delay_free_least_gain`] | Cor. 6.1 at a prescribed γ₁ with the least-gain objective (default Controller 2) | §B.9 |
-//! | [`delay_margin`], [`delayed_hinf`], [`sampled_delay_radius`] | the independent delay tests T6.3(a)–(c) | §B.10, Part D |
+//! | [`delayed_state_feedback`] | Thm 6.1, variant [`Thm61::Book`] (6.26) or [`Thm61::Jensen`] (Ω of Thm 6.1-J), min γ | ch6.md#thm-6-1, #thm-6-1-j |
+//! | [`delay_analysis`] | analysis LMI of Thm 6.1-J for a given `K`: the certified `γ_cert` at `τ̄` | ch6.md#thm-6-1-j, T6.3(d) |
+//! | [`delay_free_state_feedback`] | Cor. 6.1 (6.32), min γ₁ | ch6.md#cor-6-1 |
+//! | [`delay_free_least_gain`] | Cor. 6.1 at a prescribed γ₁ with the least-gain objective (default Controller 2) | ch6.md#controller-2 |
+//! | [`delay_margin`], [`delayed_hinf`], [`sampled_delay_radius`] | the independent delay tests T6.3(a)–(c) | ch6.md#delay-tests |
 //!
 //! # Soundness of the book's Theorem 6.1
 //!
 //! The book-literal LMI (6.26) is assembled exactly as printed (with the
-//! `(1,2)`-block fix of Cor. 6.1, spec §E #27), but its proof is not valid
-//! (spec §B.7, items 1–5: the cross term is bounded with the wrong matrix,
+//! `(1,2)`-block fix of Cor. 6.1, docs/theory/ch6.md#cor-6-1), but its proof is not valid
+//! (docs/theory/ch6.md#book-proof, items 1–5: the cross term is bounded with the wrong matrix,
 //! the `x(t−τ)` block does not follow from the stated `V̇`, and the Schur
 //! step merges two different vectors).  Its `γ` is therefore **not** a proven
 //! bound.  A design from it is accepted only through the rigorous analysis
-//! LMI of §B.8 (Jensen bound on the same Lyapunov–Krasovskii functional),
+//! LMI of Thm 6.1-J (Jensen bound on the same Lyapunov–Krasovskii functional),
 //! which is feasible at `τ̄` and returns `γ_cert`, the certified `L₂` gain for
 //! every delay `τ(t) ∈ [0, τ̄]`.  [`DelayedDesign::gamma_certified`] is that
 //! number; [`DelayedDesign::gamma_lmi`] is the synthesis LMI's own `γ`.
@@ -40,7 +40,7 @@
 //! (frozen `λ ∈ [−1, 1]`, `τ = 0`) every [`DelayedDesign`] carries a
 //! [`DelayCertificate`], computed with tools independent of the LMIs, for
 //! every `λ` of [`DelayOptions::lambdas`] and every checked bound
-//! (`τ̄` and, by default, the strict bound 42.5 ms of spec §B.5):
+//! (`τ̄` and, by default, the strict bound 42.5 ms of docs/theory/ch6.md#network-model):
 //!
 //! * (a) the constant-delay margin `τ_dm` of `L(s) = −K (sI − A)⁻¹ B`
 //!   (Nyquist crossings) exceeds the bound — `det(sI − A − B K e^{−sτ})`
@@ -81,7 +81,7 @@ pub struct UncertainPlant {
     pub a0: Mat<f64>,
     /// Nominal input matrix `B₀`.
     pub b0: Mat<f64>,
-    /// Uncertainty input matrix `H` (spec `h_unc6`).
+    /// Uncertainty input matrix `H` (docs/theory/ch6.md#uncertainty).
     pub h: Mat<f64>,
     /// Uncertainty state map `E₁`.
     pub e1: Mat<f64>,
@@ -201,7 +201,7 @@ impl crate::model::PathFollowingParams {
 pub enum Thm61 {
     /// (6.26) as printed; its `γ` is not a proven bound (module docs).
     Book,
-    /// Ω of spec §B.8 (Jensen bound): a sound synthesis LMI.
+    /// Ω of docs/theory/ch6.md#thm-6-1-j (Jensen bound): a sound synthesis LMI.
     Jensen,
 }
 
@@ -221,7 +221,7 @@ pub struct DelayOptions {
     /// Design bound `τ̄` `[s]`. Default 0.040 (the book: 30 ms + 4 × 2.5 ms).
     pub tau_max: f64,
     /// A second bound every delay check is repeated at `[s]`; default
-    /// `Some(0.0425)`, the rigorous `τ̄_net + (d̄ + 1) h` of spec §B.5.
+    /// `Some(0.0425)`, the rigorous `τ̄_net + (d̄ + 1) h` of docs/theory/ch6.md#network-model.
     pub tau_strict: Option<f64>,
     /// Sampling period of the lifted check (b) `[s]`. Default 2.5e-3.
     pub sample_period: f64,
@@ -441,7 +441,7 @@ impl DelayedDesign {
         &self.design.gains[0]
     }
 
-    /// `γ_cert` of the §B.8 analysis LMI at `τ̄`: the certified `L₂` gain
+    /// `γ_cert` of the Thm 6.1-J analysis LMI at `τ̄`: the certified `L₂` gain
     /// from `w` to `z` for every delay `τ(t) ∈ [0, τ̄]` and every `|λ| ≤ 1`.
     pub fn gamma_certified(&self) -> f64 {
         self.delay.analyses[0].gamma

@@ -1,5 +1,5 @@
 //! Theorem 6.1: delay-dependent robust H∞ state feedback ("Controller 1"),
-//! in the book's form (6.26) and in the rigorous form Ω of spec §B.8.
+//! in the book's form (6.26) and in the rigorous form Ω of docs/theory/ch6.md#thm-6-1-j.
 //!
 //! **Book (6.26)**, `τ = τ̄`, variables `P̄, Q̄, R̄ ≻ 0`, `X`, `ε₁, ε₂ > 0`, `γ²`:
 //!
@@ -14,9 +14,9 @@
 //! ```
 //!
 //! `Ξ̄ = He(A₀P̄ + B₀X) + Q̄`, `K = X P̄⁻¹`.  Its `γ` is not a proven bound
-//! (spec §B.7): see the parent module.
+//! (docs/theory/ch6.md#book-proof): see the parent module.
 //!
-//! **Jensen (spec §B.8)**, variables `P̄, Q̄, W ≻ 0`, `X`, `ε > 0`, `γ²`:
+//! **Jensen (docs/theory/ch6.md#thm-6-1-j)**, variables `P̄, Q̄, W ≻ 0`, `X`, `ε > 0`, `γ²`:
 //!
 //! ```text
 //! ⎡ He(A₀P̄)+Q̄−W  B₀X+W  0      I     τ̄P̄A₀ᵀ   P̄Cᵀ  εH     P̄E₁ᵀ  ⎤
@@ -41,7 +41,7 @@ use crate::synthesis::state_feedback_quadratic::closed_loop;
 use crate::synthesis::{certify, right_divide};
 
 const RECIPE_BOOK: &str = "delay-dependent robust H∞ state feedback (Thm 6.1, book form (6.26))";
-const RECIPE_JENSEN: &str = "delay-dependent robust H∞ state feedback (Thm 6.1-J, spec §B.8)";
+const RECIPE_JENSEN: &str = "delay-dependent robust H∞ state feedback (Thm 6.1-J, Jensen)";
 
 /// Relative slack of `γ_cert ≤ γ_lmi` for the Jensen variant (two SDPs
 /// solved to about 1e-8 relative accuracy).
@@ -121,7 +121,7 @@ pub fn delayed_state_feedback(
                 [Star,                       Star,         Star,           Star,              Star,              Star,               -eps.times(&id_q),        Mat::zeros(q, q)],
                 [Star,                       Star,         Star,           Star,              Star,              Star,               Star,                     -eps.times(&id_q)],
             ];
-            lmi.negative_definite("Ω (§B.8)", &omega).map_err(wrap)?;
+            lmi.negative_definite("Ω (Jensen)", &omega).map_err(wrap)?;
         }
     }
     lmi.minimise(&g2).map_err(wrap)?;

@@ -1,7 +1,8 @@
-//! The LMIs of Theorems 4.2, 4.4 and 4.6 in vertex form (spec §4.10–§4.11),
+//! The LMIs of Theorems 4.2, 4.4 and 4.6 in vertex form (docs/theory/ch4.md#d-stability,
+//! #thm-4-4, #thm-4-6),
 //! built block by block as printed (with the corrections C4-6 … C4-16).
 //!
-//! Everything here is in the time-scaled units of spec §F.2: the caller
+//! Everything here is in the time-scaled units of docs/theory/ch4.md#time-scaling: the caller
 //! passes vertex data, disks and band already divided by `s₀`.
 //!
 //! The GKYP multipliers, the Finsler matrix `𝓕 = Λ + He(X𝔅)` of Theorems
@@ -18,7 +19,7 @@ use crate::analysis::finite_frequency::{
 };
 use crate::synthesis::Relaxation;
 
-/// `NB(Ω; (Ĝ₁, Ĥ₁, ψ₁), …)` of spec §0.3 (the shared builder
+/// `NB(Ω; (Ĝ₁, Ĥ₁, ψ₁), …)` of docs/theory/ch3.md#elimination (the shared builder
 /// [`norm_bounded`]): the elimination lemma once per term.
 fn nb(omega: Expr, terms: &[(Expr, Mat<f64>, Expr)]) -> Result<Expr, LmiError> {
     let terms: Vec<NormBoundedTerm> = terms
@@ -32,7 +33,7 @@ fn nb(omega: Expr, terms: &[(Expr, Mat<f64>, Expr)]) -> Result<Expr, LmiError> {
     norm_bounded(&omega, &terms)
 }
 
-/// Scalars fixed by the designer (spec §4.13).
+/// Scalars fixed by the designer (docs/theory/ch4.md#book-results).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Fixed {
     /// `ς₁, r₁, ς₂, r₂` (scaled).
@@ -76,7 +77,7 @@ fn hstack(parts: &[Mat<f64>]) -> Mat<f64> {
     m
 }
 
-/// `Φᵢⱼ + Φⱼᵢ ≺ 0`, `i ≤ j` (spec §0.6), for fallible vertex builders.
+/// `Φᵢⱼ + Φⱼᵢ ≺ 0`, `i ≤ j` (docs/theory/ch3.md#vertex-rule), for fallible vertex builders.
 fn impose(
     lmi: &mut Problem,
     name: &str,

@@ -1,6 +1,6 @@
 //! Mixed finite-frequency H−/H∞ steering-actuator fault detector with
 //! two-disk pole placement — chapter 4: **Theorems 4.2, 4.4, 4.6** and
-//! **Corollary 4.1** (spec Part 4, §4.2–§4.12; corrections of Part C).
+//! **Corollary 4.1** (docs/theory/ch4.md; corrections in docs/theory/ch4.md#corrections).
 //!
 //! Plant (4.1)–(4.14), see [`model`]: `ẋ = (Ā(α̂) + ΔÃ) x + (B̄(α̂) + ΔB̃)(δ_d + δ_f)`,
 //! `y = C_y x`, with tyre uncertainty `N₁` and uncertain measured weights
@@ -16,13 +16,14 @@
 //! `𝒟(−ς₂, r₂)`, quadratic stability), (4.41) (Thm 4.4: low-band H− index
 //! `β` of `δ_f → Rₑ` on `|ω| ≤ ϖ`) and (4.49) (Thm 4.6: low-band H∞ index
 //! `γ` of `δ_d → Rₑ`), all with the double-sum vertex relaxation
-//! `Φᵢⱼ + Φⱼᵢ ≺ 0`, `i ≤ j` (spec §0.6), and the norm-bounded uncertainty
-//! removed by the elimination lemma once per term (`nb` in `lmi.rs`, spec §0.3).
+//! `Φᵢⱼ + Φⱼᵢ ≺ 0`, `i ≤ j` (docs/theory/ch3.md#vertex-rule), and the norm-bounded uncertainty
+//! removed by the elimination lemma once per term (`nb` in `lmi.rs`,
+//! docs/theory/ch3.md#elimination).
 //! The generalised-KYP conditions are the Finsler (dilated) forms of
-//! spec §0.5 with the structured slacks of Theorems 4.4/4.6, written out in
+//! docs/theory/ch3.md#finsler with the structured slacks of Theorems 4.4/4.6, written out in
 //! [`lmi`] block by block.
 //!
-//! Deviations from the printed book, each from the spec's Part C:
+//! Deviations from the printed book, each from docs/theory/ch4.md#corrections:
 //! * `Q₁, Q₃ ≻ 0` are imposed (⚠ C4-10: without them the LMI certifies a
 //!   `β` above the true band minimum);
 //! * six elimination terms in Thms 4.4/4.6, not three (⚠ C4-13); `Φ₁,ᵢ`
@@ -30,7 +31,7 @@
 //! * `M̄₁ = m₁ I₂` with a common `m₁` (⚠ C4-21).
 //!
 //! Numerics: the LMIs are solved after the exact time scaling `t' = s₀ t`
-//! of spec §F.2 (vertex data, disks and band divided by `s₀`); `β`, `γ`
+//! of docs/theory/ch4.md#time-scaling (vertex data, disks and band divided by `s₀`); `β`, `γ`
 //! are invariant and the gain converts back as `L = s₀ L_scaled`.
 //!
 //! Certificate: the LMI margins recomputed in f64 at the solver's point,
@@ -55,7 +56,7 @@ use crate::error::LpvError;
 
 const RECIPE: &str = "mixed H−/H∞ fault detector (Thms 4.2, 4.4, 4.6, Cor 4.1)";
 
-/// Designer's choices of Corollary 4.1, defaults = the book's §4.4.
+/// Designer's choices of Corollary 4.1, defaults = the book's Section 4.4.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DetectorSettings {
     /// Disk of the plant poles `(ς₁, r₁)` [1/s]: centre `−ς₁`. Default `(1000, 1000)`.
@@ -68,14 +69,14 @@ pub struct DetectorSettings {
     pub lambdas: [f64; 6],
     /// Band `|ω| ≤ ϖ` [rad/s]. Default `π` (0.5 Hz).
     pub band: f64,
-    /// Time scale `s₀` [1/s] of spec §F.2. Default 100.
+    /// Time scale `s₀` [1/s] of docs/theory/ch4.md#time-scaling. Default 100.
     pub time_scale: f64,
     /// LMI layer settings; the strict margin `ε` applies to the scaled
     /// LMIs.  Default: `Settings::default()` with `ε = 10⁻⁶` — with the
     /// library default 10⁻⁸ the built-in solver stalls at a residual of
     /// ~10⁻⁷ on (4.31) and the certificate fails, while `ε = 10⁻⁷` and
-    /// `10⁻⁶` give the same `β*` to 5 digits (0.26248 for the spec's
-    /// placeholder vehicle at 0.5 Hz, the spec's prototype value 0.2625).
+    /// `10⁻⁶` give the same `β*` to 5 digits (0.26248 for the
+    /// placeholder vehicle of docs/theory/ch4.md#checks at 0.5 Hz, the prototype value 0.2625).
     pub settings: Settings,
     /// Verification grid.
     pub verification: VerificationOptions,

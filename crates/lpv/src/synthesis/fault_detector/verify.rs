@@ -1,5 +1,5 @@
 //! A-posteriori verification of a detector design on frozen points of the
-//! model set (spec Part E, T4.2 and T4.5): pole disks, the Lyapunov
+//! model set (docs/theory/ch4.md#checks, T4.2 and T4.5): pole disks, the Lyapunov
 //! function of Theorem 4.1, and a dense frequency sweep of the fault and
 //! disturbance channels of the residual system.
 

@@ -1,5 +1,5 @@
 //! Finite-frequency H∞ sideslip observer by the generalised KYP lemma —
-//! **Theorem 3.2** and **Corollary 3.1** (3.18)–(3.24); spec ch. 3 §3.2–§3.11.
+//! **Theorem 3.2** and **Corollary 3.1** (3.18)–(3.24); docs/theory/ch3.md#thm-3-2.
 //!
 //! Plant (3.2) with norm-bounded stiffness uncertainty
 //! `c̄_f = c_f + Δc_f N(t)`, `c̄_r = c_r + Δc_r N(t)`, `|N| ≤ 1`, scheduled by
@@ -14,26 +14,26 @@
 //! [`crate::analysis::finite_frequency`]:
 //!
 //! * `Θᵢⱼ = NB(𝓕ᵢⱼ; (Ĝ₁, Ĥ₁, φ₁ᵢ), (Ĝ₂, Ĥ₂, φ₂ᵢ))` with `𝓕ᵢⱼ` the
-//!   Finsler form of spec §0.5 for `X₂₁ = Dᵢ`, `X₃₂ = Hᵢ`, `X₂₁A = 𝔇ᵢⱼ`,
+//!   Finsler form of docs/theory/ch3.md#finsler for `X₂₁ = Dᵢ`, `X₃₂ = Hᵢ`, `X₂₁A = 𝔇ᵢⱼ`,
 //!   `X₂₁B = Ψ₃ᵢⱼ`, `Ĝ₁ = [0; Ψ₄ᵢⱼ; 0; 0]`, `Ĝ₂ = [0; Ψ₅ᵢⱼ; 0; 0]`,
 //!   `Ĥ₁ = [0 F̃₁ 0 0]`, `Ĥ₂ = [0 0 0 F̃₂]`; condition (3.23)
 //!   `Θᵢⱼ + Θⱼᵢ ≺ 0`, `i ≤ j`;
 //! * `Γᵢ = NB([−rQ  QÃᵢ + kQ; ∗  −rQ]; ([QẼ₁ᵢ; 0], [0 F̃₁], φ₃ᵢ)) ≺ 0`
 //!   (3.24), the disk `𝒟(−k, r)` for the augmented poles.
 //!
-//! Corrections of the printed statement (spec Part C): the (1,2) block is
+//! Corrections of the printed statement (docs/theory/ch3.md#corrections): the (1,2) block is
 //! `P − Dᵢᵀ` (C3-3), row 4 / column 8 carry `φ₂ᵢ` (C3-4), `Γᵢ` uses
 //! `F̃₁ᵀ = [0; I₂]` (C3-5).  Gain recovery `Lᵢ = Q₁⁻¹L̂ᵢ`,
 //! `L(α) = Σ αᵢLᵢ`; Corollary 3.1: `γ* = √min γ²`.
 //!
 //! Variants ([`GkypCoupling`]): `AsPrinted` uses the Lyapunov matrix `Q`
-//! as GKYP multiplier, which forces `Re λ(Āᵢ − LᵢC) < −ϖ²/2` (spec §3.11)
+//! as GKYP multiplier, which forces `Re λ(Āᵢ − LᵢC) < −ϖ²/2` (docs/theory/ch3.md#bands)
 //! and makes `γ*` grow fast with `ϖ`; `Decoupled` uses a separate
 //! multiplier `Q_f ⪰ 0` (not in the book, never a larger `γ*`).  The
 //! entire frequency range ([`Band::Entire`]) is the bounded-real lemma
-//! with the same structured `Q` and elimination (spec §3.11), one LMI per
+//! with the same structured `Q` and elimination (docs/theory/ch3.md#bands), one LMI per
 //! vertex.  SI units (seconds) throughout: the as-printed `γ*` depends on
-//! the time unit (spec §F.2).
+//! the time unit (docs/theory/ch3.md#time-unit).
 //!
 //! Certificate: the LMI margins recomputed at the solver's point, plus a
 //! frozen verification on a grid of speeds and uncertainty values `N`: the
@@ -76,7 +76,7 @@ pub struct UncertainBicycle {
 
 impl UncertainBicycle {
     /// Nominal and deviation from maximum stiffnesses with `c_min = κ c_max`
-    /// (spec Part D): `c = (c_max + c_min)/2`, `Δc = (c_max − c_min)/2`.
+    /// (docs/theory/ch3.md#defaults): `c = (c_max + c_min)/2`, `Δc = (c_max − c_min)/2`.
     #[allow(clippy::too_many_arguments)]
     pub fn from_max_stiffness(
         m: f64,
@@ -128,7 +128,7 @@ impl UncertainBicycle {
         Ok(())
     }
 
-    /// `𝒜(c₁, c₂; ρ₁, ρ₂; μ)` of spec §0.2.
+    /// `𝒜(c₁, c₂; ρ₁, ρ₂; μ)` of docs/theory/ch3.md#lateral-blocks.
     pub fn a_block(&self, c1: f64, c2: f64, rho1: f64, rho2: f64, mu: f64) -> Mat<f64> {
         let (m, lf, lr, iz) = (self.m, self.lf, self.lr, self.iz);
         let k = lr * c2 - lf * c1;
@@ -140,7 +140,7 @@ impl UncertainBicycle {
         })
     }
 
-    /// `𝔟(c₁; ρ₁)` of spec §0.2.
+    /// `𝔟(c₁; ρ₁)` of docs/theory/ch3.md#lateral-blocks.
     pub fn b_block(&self, c1: f64, rho1: f64) -> Mat<f64> {
         Mat::from_fn(2, 1, |i, _| {
             if i == 0 {
@@ -166,16 +166,16 @@ impl UncertainBicycle {
 pub enum GkypCoupling {
     /// The Lyapunov matrix `Q = diag(Q₁, Q₂)` of (3.19) (the book's choice).
     AsPrinted,
-    /// A separate `Q_f ⪰ 0` (spec §3.11 option; never a larger `γ*`).
+    /// A separate `Q_f ⪰ 0` (docs/theory/ch3.md#bands option; never a larger `γ*`).
     Decoupled,
 }
 
 /// Settings of [`finite_frequency_observer`], with documented defaults.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FfObserverOptions {
-    /// Performance band. Default `Low { omega: 0.8π }` (0.4 Hz, §3.7 O2).
+    /// Performance band. Default `Low { omega: 0.8π }` (0.4 Hz, docs/theory/ch3.md#objectives O2).
     pub band: Band,
-    /// Disk centre `−k` [1/s]. Default 500 (spec Part D).
+    /// Disk centre `−k` [1/s]. Default 500 (docs/theory/ch3.md#defaults).
     pub k: f64,
     /// Disk radius `r` [1/s]. Default 500.
     pub r: f64,
@@ -186,7 +186,7 @@ pub struct FfObserverOptions {
     /// Uncertainty values `N` of the frozen verification, equally spaced in
     /// `[−1, 1]`. Default 5.
     pub grid_uncertainty: usize,
-    /// LMI settings. Default: strict margin 1e-6 (spec Part D, SI units).
+    /// LMI settings. Default: strict margin 1e-6 (docs/theory/ch3.md#defaults, SI units).
     pub settings: Settings,
 }
 

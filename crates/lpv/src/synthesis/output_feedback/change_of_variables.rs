@@ -1,7 +1,7 @@
 //! The linearising change of variables of Theorem 5.2 and its inverse, the
-//! controller reconstruction (5.41) (spec ch. 5 §A.8–§A.9).
+//! controller reconstruction (5.41) (docs/theory/ch5.md#thm-5-2, #reconstruction).
 //!
-//! Partition (spec §A.8, the only one consistent with the book's formulas):
+//! Partition (docs/theory/ch5.md#thm-5-2, the only one consistent with the book's formulas):
 //! `P = [R N; Nᵀ W]`, `P⁻¹ = [S M; Mᵀ V]`, so `M Nᵀ = I − S R`,
 //! `F₁ = [S I; Mᵀ 0]`, `F₂ = [I R; 0 Nᵀ]`, `P F₁ = F₂`.
 //!
@@ -61,7 +61,7 @@ pub struct Reconstruction {
     pub m: Mat<f64>,
     /// `N`.
     pub n: Mat<f64>,
-    /// `P = F₂ F₁⁻¹` (spec §A.9 (4)), symmetrised.
+    /// `P = F₂ F₁⁻¹` (docs/theory/ch5.md#reconstruction (4)), symmetrised.
     pub p: Mat<f64>,
     /// 2-norm condition number of `I − S R`.
     pub cond_i_minus_sr: f64,

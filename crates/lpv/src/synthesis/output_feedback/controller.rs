@@ -6,7 +6,7 @@
 //! ```
 //!
 //! `i` is the plant vertex (through `A₀ᵢ`, `E₁ᵢ`), `j` the controller
-//! vertex; all `A_kij` are independent (spec §A.6, index convention).
+//! vertex; all `A_kij` are independent (docs/theory/ch5.md#controller, index convention).
 
 use faer::Mat;
 
@@ -88,7 +88,7 @@ impl DynamicController {
 
 /// The frozen closed loop (5.26)–(5.27) at weights `h` and constant
 /// uncertainty `Λ = λ I`, from `d` to `z = [C₂ x; w_u u]` (the effort row
-/// only when `effort_weight > 0`, spec X5.1):
+/// only when `effort_weight > 0`, X5.1 of docs/theory/ch5.md#regularisation):
 ///
 /// ```text
 ///   Ā = [A(h, λ) + B D_k C₁   B C_k]     B̄ = [B₁]     C̄ = [C₂          0    ]

@@ -1,6 +1,6 @@
 //! Robust H∞ gain-scheduled **dynamic output feedback** by the linearising
 //! change of variables — chapter 5, **Theorems 5.1 and 5.2**, (5.21)–(5.42);
-//! spec ch. 5 §A.5–§A.11.
+//! docs/theory/ch5.md.
 //!
 //! Plant ([`OutputFeedbackPlant`]) `ẋ = Σᵢ hᵢ [(A₀ᵢ + H Λ E₁ᵢ) x + B u + B₁ d]`,
 //! `y = C₁ x`, `z = C₂ x`, `Λ = λ I`, `|λ| ≤ 1`; full-order controller
@@ -12,7 +12,7 @@
 //! [`output_feedback`] runs, in this order:
 //!
 //! 1. [`theorem52`]: for each `ε₁` of a log grid (the block `ε₁ R H` is
-//!    bilinear, spec §A.8 finding 2) one SDP in `(R, S, Âᵢⱼ, B̂ⱼ, Ĉⱼ, D̂, γ²)`
+//!    bilinear, docs/theory/ch5.md#thm-5-2 finding 2) one SDP in `(R, S, Âᵢⱼ, B̂ⱼ, Ĉⱼ, D̂, γ²)`
 //!    with the coupling constraint (5.40c), `R, S ⪯ r_max I`, the optional
 //!    effort channel `w_u u` (X5.1) and pole disk (X5.2); the best `γ` is kept;
 //! 2. [`change_of_variables::reconstruct`]: `M Nᵀ = I − S R` by SVD and
@@ -20,7 +20,7 @@
 //! 3. the certificate, every part required (else `Err`):
 //!    * the solver's LMI certificate (eigenvalues re-computed in f64);
 //!    * Theorem 5.1 evaluated at the reconstructed `(P, ε₁, γ)` in SI units
-//!      ([`theorem51::theorem51_margins`], spec T5.6);
+//!      ([`theorem51::theorem51_margins`], T5.6 of docs/theory/ch5.md#checks);
 //!    * Theorem 5.1 **solved again** as an analysis SDP for the reconstructed
 //!      controller ([`theorem51::analyse`]): its `γ` must not exceed the
 //!      synthesis `γ` (relative tolerance [`ANALYSIS_REL_TOL`]);
@@ -29,17 +29,18 @@
 //!      H∞ norm (Bruinsma–Steinbuch, [`crate::lti`]) is at most `γ`; with a
 //!      disk, the nominal (`λ = 0`) poles lie in it.
 //!
-//! Deviations from the book (all from spec ch. 5 §A/§E):
+//! Deviations from the book (docs/theory/ch5.md#corrections):
 //! * block order of Theorem 5.1/5.2 corrected ([`theorem51::BlockOrder`]
 //!   keeps the book's, equivalent under `P → γ² P`, `ε₁ → ε₁/γ²`);
 //! * (5.40c) added; `ε₁` fixed per SDP; `Ē_i` (not `Ē_ij`); `B` in (5.41);
 //! * minimising `γ` without regularisation is ill-posed (cheap control,
-//!   `γ → 0` with unbounded gains; spec §A.8 finding 3): the defaults of
+//!   `γ → 0` with unbounded gains; docs/theory/ch5.md#thm-5-2 finding 3): the defaults of
 //!   [`OutputFeedbackOptions`] add the effort weight and pole disk of the
-//!   spec's reference design; `effort_weight = 0`, `pole_disk = None` and
+//!   regularisation (docs/theory/ch5.md#regularisation); `effort_weight = 0`, `pole_disk = None`
+//!   and
 //!   [`GammaObjective::Prescribed`] is the book's problem.
 //! * the input is scaled inside the optimiser (`B → s B`, u in kN·m for
-//!   `s = 1000`, spec §A.10 step 2); the returned controller is in the
+//!   `s = 1000`, docs/theory/ch5.md#algorithm); the returned controller is in the
 //!   plant's units.
 
 pub mod change_of_variables;
@@ -65,7 +66,7 @@ pub use theorem52::GammaObjective;
 /// Relative slack of "analysis γ ≤ synthesis γ" (the SDP accuracy).
 pub const ANALYSIS_REL_TOL: f64 = 1e-4;
 
-/// Tunables of [`output_feedback`], with the spec's reference defaults.
+/// Tunables of [`output_feedback`], with the regularised defaults of docs/theory/ch5.md#algorithm.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputFeedbackOptions {
     /// `ε₁` values tried (one SDP each). Default `10^{-3}, 10^{-2.5}, …, 10³` (13 points).
@@ -87,7 +88,8 @@ pub struct OutputFeedbackOptions {
     pub grid_points: usize,
     /// Uncertainty values `λ` of the verification. Default `{−1, −0.5, 0, 0.5, 1}`.
     pub lambdas: Vec<f64>,
-    /// LMI settings. Default: `Settings::default()` with strict margin 1e-7 (spec §0).
+    /// LMI settings. Default: `Settings::default()` with strict margin 1e-7
+    /// (docs/theory/ch5.md#algorithm).
     pub settings: Settings,
 }
 

@@ -6,7 +6,7 @@
 //!
 //! with `h(θ)` from a [`SchedulingMap`] (chapter 5: `θ = vx`, the map
 //! [`SchedulingMap::InverseSpeed`], exact because `A₀` and `ΔA` are affine
-//! in `1/vx`).  `B` carries no uncertainty (spec ch. 5 §A.4, Remark 5.2:
+//! in `1/vx`).  `B` carries no uncertainty (docs/theory/ch5.md#uncertainty, Remark 5.2:
 //! `ΔB = 0`).
 
 use crate::polytope::check_matrix;
@@ -151,7 +151,7 @@ impl OutputFeedbackPlant {
     }
 
     /// The same plant with the input scaled, `B → s B` (the controller
-    /// output in units of `1/s` of the original: spec §A.10 step 2 uses
+    /// output in units of `1/s` of the original: docs/theory/ch5.md#algorithm (step 2) uses
     /// `s = 1000`, u in kN·m).
     pub fn with_input_scale(&self, s: f64) -> Self {
         let mut p = self.clone();

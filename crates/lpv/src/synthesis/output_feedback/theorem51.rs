@@ -1,5 +1,5 @@
 //! **Theorem 5.1** (robust H∞ analysis of the closed loop (5.26)), in the
-//! corrected block order of spec ch. 5 §A.7:
+//! corrected block order of docs/theory/ch5.md#thm-5-1:
 //!
 //! ```text
 //!          ⎡ He(P Āᵢⱼ)   P B̄    C̄ⱼᵀ   ε₁ P H̄   Ēᵢᵀ  ⎤
@@ -19,11 +19,11 @@
 //!
 //! solved by [`analyse`] (minimum `γ` for a fixed controller).
 //! [`theorem51_margins`] evaluates `Π̄ᵢⱼ` itself at a given `(P, ε₁, γ)`,
-//! e.g. at the `P` rebuilt from a synthesis (spec T5.6).
+//! e.g. at the `P` rebuilt from a synthesis (T5.6, docs/theory/ch5.md#checks).
 //!
 //! The book's printed ordering (`−I` in the disturbance slot, `−γ² I` in
 //! the output slot) is [`BlockOrder::Book`]: feasible with `(P, ε₁)` iff the
-//! corrected one is with `(γ² P, ε₁/γ²)` (spec T5.10).
+//! corrected one is with `(γ² P, ε₁/γ²)` (T5.10, docs/theory/ch5.md#checks).
 
 use faer::Mat;
 use lpvev_lmi::{block, Certificate, Expr, Problem, Settings, Star};
@@ -38,7 +38,7 @@ const RECIPE: &str = "robust H∞ analysis of the dynamic output-feedback loop (
 /// Which diagonal ordering of Theorem 5.1 to build.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BlockOrder {
-    /// `−γ² I` in the disturbance slot, `−I` in the output slot (spec §A.7).
+    /// `−γ² I` in the disturbance slot, `−I` in the output slot (docs/theory/ch5.md#thm-5-1).
     #[default]
     Corrected,
     /// The book's printed order: `−I` and `−γ² I` swapped.

@@ -1,5 +1,5 @@
 //! **Theorem 5.2** (synthesis by the linearising change of variables), as
-//! corrected in spec ch. 5 §A.8, for a **fixed** `ε₁` (the block `ε₁ R H`
+//! corrected in docs/theory/ch5.md#thm-5-2, for a **fixed** `ε₁` (the block `ε₁ R H`
 //! is bilinear otherwise; the caller line-searches `ε₁`):
 //!
 //! ```text
@@ -11,9 +11,10 @@
 //!   R ⪯ r_max I,  S ⪯ r_max I,
 //! ```
 //!
-//! with the control-effort column `w_u` (spec X5.1, absent when `w_u = 0`,
+//! with the control-effort column `w_u` (X5.1 of docs/theory/ch5.md#regularisation, absent when
+//! `w_u = 0`,
 //! which is the book) and optionally the pole disk `|s| < r_d` of every
-//! frozen nominal loop (spec X5.2, Chilali–Gahinet, for all four `(i, j)`):
+//! frozen nominal loop (X5.2, Chilali–Gahinet, for all four `(i, j)`):
 //! `[−r_d 𝒳, 𝒯ᵢⱼ; ∗, −r_d 𝒳] ≺ 0`, `𝒳 = [S I; I R]`,
 //! `𝒯ᵢⱼ = [A₀ᵢS + BĈⱼ, A₀ᵢ + BD̂C₁; Âᵢⱼ, RA₀ᵢ + B̂ⱼC₁]` `= F₁ᵀ P Āᵢⱼ F₁`.
 //! `Ξᵢⱼ = Γᵀ Π̄ᵢⱼ Γ` with `Γ = diag(F₁, I, …)` independent of `(i, j)`,
@@ -33,7 +34,7 @@ pub(crate) const RECIPE: &str = "robust H∞ dynamic output feedback (Thm 5.2)";
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GammaObjective {
     /// Minimise `γ²` (with the regularisations; the book's plain problem
-    /// has no useful optimum, spec §A.8 finding 3).
+    /// has no useful optimum, docs/theory/ch5.md#thm-5-2 finding 3).
     Minimise,
     /// Feasibility at this `γ` (the book calls `γ` "prescribed").
     Prescribed(f64),

@@ -1,9 +1,9 @@
 //! Gain-scheduled sliding-mode H∞ observer with uncertain scheduling
 //! measurements — **Theorems 2.1–2.4** and **Corollary 2.1**, (2.8)–(2.33);
-//! spec ch. 2 §5.
+//! docs/theory/ch2.md.
 //!
 //! Plant (2.1)–(2.3), in this module's [`PolytopicSystem`] convention
-//! (chapter 2 roles, spec FIX 16):
+//! (chapter 2 roles, docs/theory/ch2.md#system):
 //!
 //! ```text
 //!   ẋ = Σᵢ αᵢ (Aᵢ x + B₁ᵢ u + B₂ᵢ ω),   y = C x + D v,
@@ -21,7 +21,7 @@
 //! ```
 //!
 //! with the discontinuous terms (2.16) and the dead zone of Remark 2.3 in
-//! [`online`].  The design is **Theorem 2.4** with the spec's fixes: for
+//! [`online`].  The design is **Theorem 2.4** with the fixes of docs/theory/ch2.md#thm-2-4: for
 //! `1 ≤ i ≤ j ≤ N`, `Ψᵢⱼ + Ψⱼᵢ ≺ 0` ([`crate::synthesis::Relaxation`]) with
 //!
 //! ```text
@@ -38,28 +38,29 @@
 //!
 //! `P ≻ 0`, `ψ₁, ψ₃, ψ₅ᵢ > 0`, `ψ₂ > ψ₁`; Corollary 2.1: `γ* = √μ*`.
 //!
-//! # Deviations from the printed theorem (spec §5.6, §8)
+//! # Deviations from the printed theorem (docs/theory/ch2.md#thm-2-4, #corrections)
 //!
-//! * One common `λ` (FIX 23): with vertex-dependent `λᵢ` the vertex blocks
+//! * One common `λ` (docs/theory/ch2.md#thm-2-4): with vertex-dependent `λᵢ` the vertex blocks
 //!   are not the expansion of Thm 2.3's `Ψ(α̂)`.  `λ` multiplies decision
 //!   variables, so it is fixed per LMI solve and tuned outside: a grid
 //!   (default `{1, 0.3, 0.1, 0.03, 0.01, 0.003}`), then a Nelder–Mead
 //!   search on `log₁₀ λ` ([`nelder_mead()`]) — the book's `fminsearch`.
-//! * `λ AⱼᵀFᵢᵀ` with the transpose (FIX 24).
-//! * `ψ₂ > ψ₁` (FIX 19), needed for `ψ₄ = ψ₁/(ψ₂ − ψ₁) > 0` in `φ₂`.  Left
+//! * `λ AⱼᵀFᵢᵀ` with the transpose (docs/theory/ch2.md#thm-2-4).
+//! * `ψ₂ > ψ₁` (docs/theory/ch2.md#thm-2-4), needed for `ψ₄ = ψ₁/(ψ₂ − ψ₁) > 0` in `φ₂`.  Left
 //!   free the solver drives `ψ₂ ↓ ψ₁` (`ψ₄ → ∞`, a huge `φ₂`), so by default
 //!   `ψ₄` is fixed (1) and `ψ₂ = (1 + 1/ψ₄) ψ₁` imposed ([`SmoOptions::psi4`]).
 //! * `ψ₃ ≥ ψ₃,min` (default 1e-3): `c₁ ∝ 1/ψ₃`, and the LMI alone would push
 //!   `ψ₃ → 0`.
 //! * Optional decay rate `α_d` (`+2α_d P` in block (1,1), `V̇ ≤ −2α_d V`).
 //!   With `kᵢ = 1` (Observer 2) the only channel to `z` is `v → −L D v`,
-//!   so the optimum is `L → 0` (an open-loop model copy, `γ* ≈ 0`, spec
-//!   §5.6 item 4); the decay rate gives both observers of the chapter the
+//!   so the optimum is `L → 0` (an open-loop model copy, `γ* ≈ 0`,
+//!   docs/theory/ch2.md#practical-settings); the decay rate gives both observers of the chapter the
 //!   same non-trivial convergence requirement.
 //! * Reduced forms: block 5 (`ψ₁`) and the `ψ₂` term are dropped when every
 //!   `ζᵢ = 0`, blocks 6–7 when every `δ₃ⱼ = 0`.
 //! * The single `Δ` of (2.7) in `ΔB₁ = Δ₃ΔB₁(α̂)` exists when the `B₁ᵢ`
-//!   lie in one closed orthant and the `δ₃ᵢ` are equal (spec §5.2 caveat 2);
+//!   lie in one closed orthant and the `δ₃ᵢ` are equal (docs/theory/ch2.md#uncertain-weights caveat
+//!   2);
 //!   the design checks this and errors otherwise.
 //!
 //! # Certificate
@@ -126,7 +127,7 @@ pub struct SmoOptions {
     /// by 12 Nelder–Mead evaluations.
     pub lambda: LambdaSearch,
     /// `Some(ψ₄)`: impose `ψ₂ = (1 + 1/ψ₄) ψ₁`; `None`: `ψ₂ − ψ₁ ≥ 1e-6`
-    /// (free, spec §7.6 first row).  Default `Some(1.0)`.
+    /// (free, docs/theory/ch2.md#checks).  Default `Some(1.0)`.
     pub psi4: Option<f64>,
     /// Lower bound of `ψ₃`. Default 1e-3.
     pub psi3_min: f64,

@@ -1,7 +1,7 @@
 //! The observer (2.8) online: weights from the measured scheduling
 //! parameters, `L(α̂) = F(α̂)⁻¹ L̂(α̂)` (2.30), the discontinuous terms
 //! (2.16) with the dead zone of Remark 2.3, and a fixed-step integrator
-//! (spec §5.4).
+//! (docs/theory/ch2.md#online).
 //!
 //! ```text
 //!   e_y = y − C x̂,   W = P⁻¹Cᵀ,
@@ -11,7 +11,7 @@
 //!
 //! switched off when `‖e_y‖ ≤ ε_y` ([`Switching::DeadZone`], the book's
 //! Remark 2.3), or with `e_yᵀe_y` replaced by `max(e_yᵀe_y, ε_y²)`
-//! ([`Switching::BoundaryLayer`], the continuous variant of spec §5.4).
+//! ([`Switching::BoundaryLayer`], the continuous variant of docs/theory/ch2.md#switching).
 //!
 //! **Integration.** Both forms are an output injection `φ₁ + φ₂ = κ W e_y`
 //! with a scalar gain `κ = (c₁ + c₂x̂ᵀx̂)/(2 max(e_yᵀe_y, ·))` that is very

@@ -4,7 +4,7 @@ fn mat(rows: &[&[f64]]) -> Mat<f64> {
     Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
 
-/// Spec §7.6 scalar hand test: `ė = (−1 − l)e + Δu − l v`, `|Δ| ≤ 1`
+/// Scalar hand test of docs/theory/ch2.md#checks: `ė = (−1 − l)e + Δu − l v`, `|Δ| ≤ 1`
 /// (δ₃ = 1, B₁ = 1, C = D = G = 1, ζ = 0): worst-case gain
 /// `√(1 + l²)/(1 + l)`, minimised at `l* = 1` with `γ* = 1/√2`.
 fn scalar_problem() -> SmoProblem {
@@ -344,7 +344,7 @@ fn thm22_blocks(d: &Thm23Data) -> Vec<Vec<Mat<f64>>> {
 
 #[test]
 fn thm23_congruence_reproduces_thm22() {
-    // Spec §7.6: Φ Ψ Φᵀ = (2.25) for random data (pure algebra, n = 2,
+    // docs/theory/ch2.md#checks: Φ Ψ Φᵀ = (2.25) for random data (pure algebra, n = 2,
     // nν = 2, nz = 1), which pins every block position of Thm 2.3.
     let d = Thm23Data::new();
     let sizes = [2usize, 2, 2, 1, 2, 2, 2];
@@ -362,7 +362,7 @@ fn thm23_congruence_reproduces_thm22() {
 
 #[test]
 fn switching_terms_cancel_as_in_the_proof() {
-    // Spec §5.4 identities with v = 0 (e_y = C e): −2φ₁ᵀPe = −c₁ and
+    // docs/theory/ch2.md#switching, identities with v = 0 (e_y = C e): −2φ₁ᵀPe = −c₁ and
     // −2φ₂ᵀPe = −c₂ x̂ᵀx̂, checked on a real design.
     let params = BicycleParams::egv();
     let sys = egv_polytope(&params, 1.0, 10.0).unwrap();

@@ -70,7 +70,7 @@ pub(super) fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(),
 }
 
 /// The common `Δ` of (2.7) needs, per input column, every `B₁ᵢ` column in
-/// one closed orthant, and equal `δ₃ᵢ` (spec §5.2 caveat 2).
+/// one closed orthant, and equal `δ₃ᵢ` (docs/theory/ch2.md#uncertain-weights caveat 2).
 pub(super) fn check_common_delta(sys: &PolytopicSystem, delta3: &[f64]) -> Result<(), LpvError> {
     if delta3.iter().all(|&d| d == 0.0) {
         return Ok(());
