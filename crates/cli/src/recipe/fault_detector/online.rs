@@ -1,21 +1,8 @@
 //! The online part of a `fault_detector` design (Corollary 4.1), run with
-//! `lpvev-rt`: `replay` and `simulate` go through [`OnlineDetector`].
-//!
-//! Per sample (the chapter-4 detector (4.16) with the evaluation (4.18)
-//! and decision (4.20)):
-//!
-//! 1. `v̂x` clipped to the design range, weights `α̂` of the 4-vertex box
-//!    in `(1/v̂x, 1/v̂x²)` (`lpvev_rt::weights::BoxWeights`);
-//! 2. gain `L(α̂) = G₂(α̂)⁻¹ L̃(α̂)` (`lpvev_rt::blend::slack_gain`),
-//!    `Ā(α̂)`, `B̄(α̂)` (`lpvev_rt::blend::blend`);
-//! 3. residual `Rₑ = y − C_y x̂` (`C_y = [0 1]`, the yaw rate) into
-//!    `lpvev_rt::detector::Detector` (growing window, mean square:
-//!    `J_k = (1/k) Σ Rₑ²`; alarm when `k ≥ warm-up` and `J_k > J_th`);
-//! 4. `x̂` propagated over the step `h` with the inputs held, by the exact
-//!    ZOH of the frozen `(Ā − L C_y, [B̄ L])` (`lpvev_rt::output_feedback::zoh`):
-//!    `x̂⁺ = Φ x̂ + Ψ (B̄ δ + L y)`, `Φ = e^{(Ā − L C_y) h}`,
-//!    `Ψ = ∫₀ʰ e^{(Ā − L C_y) s} ds`.  Explicit Euler would be unstable
-//!    for the error poles (down to about −1600 1/s).
+//! `lpvev-rt`: `replay` and `simulate` go through [`OnlineDetector`], the
+//! design file's data in [`lpvev_rt::fault_detector::FaultDetector`] (the
+//! detector (4.16), evaluation (4.18) and decision (4.20), exact ZOH per
+//! step: docs/theory/ch4.md#runtime) behind the nominal actuator model.
 //!
 //! The steering input `δ` is the nominal actuator response to the
 //! commanded road-wheel angle (`lpvev_apps::ch4::ActuatorModel`, the
@@ -23,10 +10,7 @@
 //! detector compares the yaw rate with what a healthy actuator would do.
 
 use lpvev_apps::ch4::ActuatorModel;
-use lpvev_rt::blend::{blend, slack_gain};
-use lpvev_rt::detector::{Detector, Evaluation};
-use lpvev_rt::output_feedback::zoh;
-use lpvev_rt::weights::BoxWeights;
+use lpvev_rt::fault_detector::{FaultDetector, FaultDetectorData};
 use lpvev_rt::RtError;
 use serde_json::Value;
 
@@ -52,14 +36,7 @@ pub struct DetectorSample {
 /// The detector of a `fault_detector` design file.
 #[derive(Clone, Debug)]
 pub struct OnlineDetector {
-    weights: BoxWeights<f64, 2, 4>,
-    a: [[[f64; 2]; 2]; 4],
-    b: [[[f64; 1]; 2]; 4],
-    g2: [[[f64; 2]; 2]; 4],
-    l_tilde: [[[f64; 1]; 2]; 4],
-    v_range: (f64, f64),
-    x: [f64; 2],
-    eval: Detector<f64, 1, 1, 0>,
+    det: FaultDetector<f64>,
     actuator: ActuatorModel,
 }
 
@@ -91,10 +68,6 @@ pub fn detector_data(d: &DetailedDesign) -> Result<DetectorData, String> {
     ))
 }
 
-fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
-    move |e| CliError::Runtime(format!("{what}: {e:?}"))
-}
-
 impl OnlineDetector {
     /// From a `fault_detector` design file, the threshold `J_th` (`+∞`:
     /// never alarms), the warm-up in samples and the actuator model.
@@ -117,21 +90,16 @@ impl OnlineDetector {
                 "field `scheduling`: v_min_mps = {lo}, v_max_mps = {hi}: need 0 < v_min < v_max"
             )));
         }
-        let (ra, rb) = (1.0 / hi, 1.0 / lo);
-        let weights = BoxWeights::new([ra, ra * ra], [rb, rb * rb]).map_err(rt("weights"))?;
-        let eval = Detector::new([[1.0]], threshold, warmup_samples, Evaluation::MeanSquare)
-            .map_err(rt("evaluation (threshold must be ≥ 0)"))?;
-        Ok(OnlineDetector {
-            weights,
+        let data = FaultDetectorData {
             a,
             b,
             g2,
             l_tilde,
             v_range: (lo, hi),
-            x: [0.0; 2],
-            eval,
-            actuator,
-        })
+        };
+        let det = FaultDetector::new(data, threshold, warmup_samples)
+            .map_err(|e| CliError::Runtime(format!("detector (threshold must be ≥ 0): {e:?}")))?;
+        Ok(OnlineDetector { det, actuator })
     }
 
     /// One sample: commanded road-wheel angle `δ_d` `[rad]`, measured yaw
@@ -145,49 +113,29 @@ impl OnlineDetector {
         vx_hat: f64,
         h: f64,
     ) -> Result<DetectorSample, RtError> {
-        if !(delta_d.is_finite() && y.is_finite() && vx_hat.is_finite() && h.is_finite()) {
+        // The rt detector checks the actuator output δ; the command δ_d is
+        // this wrapper's input.
+        if !delta_d.is_finite() {
             return Err(RtError::NonFinite);
         }
-        if h < 0.0 {
-            return Err(RtError::InvalidData);
-        }
-        let v = vx_hat.clamp(self.v_range.0, self.v_range.1);
-        let alpha = self.weights.weights(&[1.0 / v, 1.0 / (v * v)])?;
-        let l = slack_gain(&self.g2, &self.l_tilde, &alpha)?;
-        let a = blend(&self.a, &alpha);
-        let b = blend(&self.b, &alpha);
         let delta = self.actuator.delta;
-        let r_hat = self.x[1];
-        let mut eval = self.eval;
-        let dec = eval.update(&[y - r_hat])?;
-        let mut next = self.x;
+        let s = self.det.step(delta, y, vx_hat, h)?;
         if h > 0.0 {
-            // Ā − L C_y with C_y = [0 1].
-            let mut acl = a;
-            acl[0][1] -= l[0][0];
-            acl[1][1] -= l[1][0];
-            let (phi, psi) = zoh(&acl, h);
-            let f = [b[0][0] * delta + l[0][0] * y, b[1][0] * delta + l[1][0] * y];
-            for (i, n) in next.iter_mut().enumerate() {
-                *n = phi[i][0] * self.x[0]
-                    + phi[i][1] * self.x[1]
-                    + psi[i][0] * f[0]
-                    + psi[i][1] * f[1];
-            }
-            if !(next[0].is_finite() && next[1].is_finite()) {
-                return Err(RtError::Overflow);
-            }
             self.actuator.step(delta_d, h);
         }
-        self.eval = eval;
-        self.x = next;
         Ok(DetectorSample {
-            residual: dec.residual[0],
-            j: dec.j,
-            alarm: dec.alarm,
-            r_hat,
+            residual: s.residual,
+            j: s.j,
+            alarm: s.alarm,
+            r_hat: s.r_hat,
             delta,
         })
+    }
+
+    /// The state estimate `x̂ = [β̂ r̂]`.
+    #[cfg(test)]
+    pub fn state(&self) -> [f64; 2] {
+        self.det.state()
     }
 }
 
@@ -273,10 +221,10 @@ mod tests {
         };
         let mut d = OnlineDetector::new(&file, 1.0, 0, act).unwrap();
         d.step(0.02, 0.1, 5.0, 0.01).unwrap();
-        let before = d.x;
+        let before = d.state();
         assert_eq!(d.step(f64::NAN, 0.1, 5.0, 0.01), Err(RtError::NonFinite));
         assert_eq!(d.step(0.0, 0.1, 5.0, -1.0), Err(RtError::InvalidData));
-        assert_eq!(d.x, before);
+        assert_eq!(d.state(), before);
         // Missing vertex data is a usage error naming the field.
         let mut broken = file.clone();
         broken.details["g2"] = serde_json::json!([]);
