@@ -374,6 +374,16 @@ pub fn of(any: &AnyDesign) -> &'static dyn Recipe {
     }
 }
 
+/// The error of a recipe handed another recipe's spec: a registry fault,
+/// never a user's (the registry picks the recipe by the spec's `kind`).
+pub fn wrong_spec(spec: &DesignSpec, recipe: &dyn Recipe) -> CliError {
+    CliError::DesignFailed(format!(
+        "{}: not a {} spec",
+        spec.recipe.name(),
+        recipe.name()
+    ))
+}
+
 /// The detailed design of `any` (an error naming the file otherwise).
 pub fn detailed<'a>(
     recipe: &dyn Recipe,

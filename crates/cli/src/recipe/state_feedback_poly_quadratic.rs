@@ -11,6 +11,7 @@ use super::design_file::AnyDesign;
 use super::state_feedback_quadratic::{validate_weight, INPUT_WEIGHT};
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
+use crate::recipe::wrong_spec;
 use crate::spec::SpecError;
 
 /// `[recipe]` of a `state_feedback_poly_quadratic` spec.
@@ -71,11 +72,7 @@ impl Recipe for StateFeedbackPolyQuadratic {
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
         let RecipeSpec::StateFeedbackPolyQuadratic(s) = &spec.recipe else {
-            return Err(CliError::DesignFailed(format!(
-                "{}: not a {} spec",
-                spec.recipe.name(),
-                self.name()
-            )));
+            return Err(wrong_spec(spec, self));
         };
         let mut ctx = Context::of(spec)?;
         let w = s.input_weight.unwrap_or(INPUT_WEIGHT);

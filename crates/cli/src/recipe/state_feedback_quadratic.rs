@@ -10,6 +10,7 @@ use super::bicycle::{assemble, bicycle_methods, failed, feedback_parts, Context}
 use super::design_file::AnyDesign;
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
+use crate::recipe::wrong_spec;
 use crate::spec::SpecError;
 
 /// Default weight `ρ_u` of `M_z` in the state-feedback performance output.
@@ -59,11 +60,7 @@ impl Recipe for StateFeedbackQuadratic {
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
         let RecipeSpec::StateFeedbackQuadratic(s) = &spec.recipe else {
-            return Err(CliError::DesignFailed(format!(
-                "{}: not a {} spec",
-                spec.recipe.name(),
-                self.name()
-            )));
+            return Err(wrong_spec(spec, self));
         };
         let ctx = Context::of(spec)?;
         let w = s.input_weight.unwrap_or(INPUT_WEIGHT);

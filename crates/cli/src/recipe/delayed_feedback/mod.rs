@@ -28,6 +28,7 @@ use super::{
 };
 use crate::error::CliError;
 use crate::recipe::bicycle::period::show_period;
+use crate::recipe::wrong_spec;
 use crate::spec::quantity::{positive, Dim, Quantity};
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
@@ -170,11 +171,7 @@ impl Recipe for DelayedFeedback {
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
         let RecipeSpec::DelayedFeedback(s) = &spec.recipe else {
-            return Err(CliError::DesignFailed(format!(
-                "{}: not a {} spec",
-                spec.recipe.name(),
-                self.name()
-            )));
+            return Err(wrong_spec(spec, self));
         };
         let f = assemble(self, spec, certified(spec, s)?)?;
         Ok(AnyDesign::Detailed(Box::new(f)))

@@ -26,6 +26,7 @@ use super::{
     Simulated,
 };
 use crate::error::CliError;
+use crate::recipe::wrong_spec;
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
 
@@ -185,11 +186,7 @@ impl Recipe for OutputFeedback {
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
         let RecipeSpec::OutputFeedback(s) = &spec.recipe else {
-            return Err(CliError::DesignFailed(format!(
-                "{}: not a {} spec",
-                spec.recipe.name(),
-                self.name()
-            )));
+            return Err(wrong_spec(spec, self));
         };
         let f = assemble(self, spec, certified(spec, s)?)?;
         Ok(AnyDesign::Detailed(Box::new(f)))

@@ -31,6 +31,7 @@ use super::{
     Replayed, Simulated, SimulationLimits,
 };
 use crate::error::CliError;
+use crate::recipe::wrong_spec;
 use crate::spec::quantity::{positive, Dim, Quantity};
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
@@ -193,11 +194,7 @@ impl Recipe for SlidingModeObserver {
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
         let RecipeSpec::SlidingModeObserver(s) = &spec.recipe else {
-            return Err(CliError::DesignFailed(format!(
-                "{}: not a {} spec",
-                spec.recipe.name(),
-                self.name()
-            )));
+            return Err(wrong_spec(spec, self));
         };
         let mut f = assemble(self, spec, certified(spec, s)?)?;
         // The pole rate is recorded under `details.sample_rate`.
