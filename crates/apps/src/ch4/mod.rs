@@ -54,38 +54,10 @@
 //!
 //! # Deviations from the book
 //!
-//! * The identified vehicle data are not printed, so the detector is
-//!   designed for the simulator's vehicle (values above); the faults are
-//!   injected into the simulated actuator instead of recorded data
-//!   (docs/theory/ch4.md#defaults).
-//! * Detector inputs: `δ_d` through the nominal model of the position
-//!   servo (first-order lag `τ = 0.05` s with its rate limit, known
-//!   actuator dynamics; the book feeds `δ_d` — the book-literal variant's
-//!   calibrated `max J` is 5× larger: the servo lag `δ − δ_d ≈ −τ δ̇_d` is
-//!   0.003–0.005 rad RMS, as large as the 5 % fault); the scheduling speed
-//!   `v̂x` fused with `a_x` (see above; the `v̂x` of docs/theory/ch4.md#defaults is kept as the
-//!   measurement).
-//! * Residual evaluation: band-limited and over the last `T` = 1 s instead
-//!   of (4.18) from `t = 0`, which is kept as the variants
-//!   `book`/`book_raw_input`.
-//! * Threshold factor 2 (default 1.0, docs/theory/ch4.md#residual): with factor 1 the expected
-//!   number of evaluation runs above the largest of `N` calibration maxima
-//!   is `M/(N + 1)` for `M` exchangeable runs (≈1 for 50 + 50), so "no false
-//!   alarm" would be luck; the largest evaluation `J_T` is 0.40 `J_th`
-//!   (0.80 of the calibration maximum).  The band-limited statistics start
-//!   at `t_w` = [`BAND_WARMUP`] = 10 s (filter start-up; (4.18) at 1 s).
-//! * Manoeuvres: half of the varied runs, and the validation run, switch to
-//!   repeated left/right steering (0.2–0.5 Hz) part-way, because in the
-//!   book's test the driver keeps steering after 58.3 s (Fig. 4.10): a gain
-//!   loss on a straight road (`δ_d ≈ 0`) is unobservable by any detector.
-//!   The validation run (speed 3–7 m/s, slalom 0.35 Hz, 0.08 rad from 40 s)
-//!   lies inside the envelope of the varied runs.  The settings above were
-//!   chosen on the calibration, evaluation and campaign seeds; the full run
-//!   adds 50 hold-out runs on seeds never used for that.
-//! * Criteria: stuck within [`STUCK_CRITERION`] = 0.5 s (book:
-//!   "immediately"; the delay is bounded by how fast `δ_d` leaves
-//!   `δ_d(t_f)`: on campaign runs stuck near a steering extremum it is up to
-//!   0.9 s); 95 % fault within [`GAIN_CRITERION`] = 3 s (book: 2 s).
+//! The detector is designed for the simulator's vehicle (the book's
+//! identified data are not printed) and fed the nominal actuator
+//! response; these and the other changes, with the numbers behind them,
+//! are in docs/theory/ch4.md#corrections and docs/theory/ch4.md#results.
 //!
 //! # summary.json keys
 //!

@@ -19,35 +19,12 @@
 //! * The largest delay each controller tolerates, by bisection of
 //!   constant-delay runs with that rule (the book gives no number).
 //!
-//! # Deviations from the book, with the evidence
+//! # Deviations from the book
 //!
-//! * **Controller 1's γ.** The book's LMI (6.26) is solved as printed
-//!   (γ = 24.29, prototype ≈ 24.3) but its proof does not hold (docs/theory/ch6.md#book-proof),
-//!   so its γ is not used as a bound: the reported certified γ is that of
-//!   the rigorous analysis LMI of docs/theory/ch6.md#thm-6-1-j at 40 ms (20.77; 20.90 at 42.5 ms;
-//!   prototype ≈ 20.8), checked against the constant-delay H∞ norm (≤ 17.2)
-//!   and, in the `lpvev-lpv` tests, against a time-domain L₂ gain under
-//!   the worst-case saw-tooth network delay (≤ 15.1).  The sound synthesis
-//!   Thm 6.1-J (γ = 76.1) gives a gain ten times smaller; it is reported,
-//!   not simulated.
-//! * **Controller 2** is the least-gain solution of Cor. 6.1 at
-//!   `1.03 γ₁,min` (docs/theory/ch6.md#controller-2); the `γ₁,min` gain (~10⁴) is unusable.
-//! * **Tolerated delays.** The simulated Controller 2 tolerates about
-//!   10 ms, not the 17.5 ms Nyquist margin of the design model: the
-//!   simulator's tyres have a lateral relaxation length of 0.3 m (12 ms at
-//!   25 m/s) that the design model lacks.  Adding it to the linear model
-//!   predicts 12.1 ms (− h/2 sampling age = 10.9 ms), matching the
-//!   bisection; the same model predicts Controller 1's 168 ms.
-//! * **Roads** follow docs/theory/ch6.md#simulation (single lane change over 150 m, double
-//!   lane change with ±3.5/25² m⁻¹ steps) rather than the simulator's
-//!   `Manoeuvre::double_lane_change_ch6` (20 m steps of 3.5/20², 5.5 m/s²,
-//!   close to μg on μ = 0.6); both continue straight for 150 m so that the
-//!   stability rule has a settling phase.  The cone at 135 m is placed
-//!   `[A]` on the left lane edge of the return section.
-//! * **τ = 40 ms** is a constant 40 ms channel delay at 2.5 ms sampling
-//!   (data age 40–42.5 ms); the random network of docs/theory/ch6.md#simulation is run in
-//!   addition.  The state is fed back noise-free (the book assumes full
-//!   state measurement).
+//! Which controller is certified by which LMI, and why the book's (6.26)
+//! is reported but not used as a bound, is in docs/theory/ch6.md#corrections
+//! with the measured numbers in docs/theory/ch6.md#results; the run's own
+//! numbers are in its `summary.md`.
 //!
 //! # summary.json keys
 //!

@@ -32,59 +32,13 @@
 //! `(1/v_min, 1/v_max²)`, `(1/v_max, 1/v_min²)`, `(1/v_min, 1/v_min²)` —
 //! the chapter-2 order of docs/theory/ch7.md#thm-7-2 lists the same four vertices in another order.
 //!
-//! # Deviations and findings (with the numbers that justified them)
+//! # Deviations from the book
 //!
-//! * Tyre-force observer: the ζ-form ZOH (A7-18) is biased by the
-//!   torque (module docs of `lpvev_rt::wheel_force`); the error dynamics
-//!   are discretised exactly instead (same signals, same continuous limit).
-//! * Gain conditions (7.62): during the reaching phase the law itself sets
-//!   `I ω̇ ≈ −L sat(σ/Φ)`, so `L > I|ω̇|` cannot hold pointwise there; the
-//!   conditions are evaluated with the bound `Ω = 30 rad/s²` of A7-20 (and
-//!   a posteriori with the `max |ω̇|` observed in the layer) — see [`wheel`].
-//! * Slip circle (T7-10): `Σ F_x` stays within 2 % of `F_D` for `ψ₃ ≥ 0.2`
-//!   (−3950 N at 0.2, as the prototype) but not at the floor `ψ₃ = 0.05`
-//!   (−3918 N, 2.05 %).
-//! * Stable slip region (definition in [`scenarios`]: every wheel's
-//!   `λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1` with the Magic-Formula peaks
-//!   at its load, while `vx > 2` m/s).  The book's allocation (7.48) must
-//!   return `Σ F_x ≈ F_D`; with every tyre near its limit the slip-circle
-//!   weights have nowhere to move force and the wheels pass their peak
-//!   slip: with the book's stack (`Φ` = 100 N, no bounds) S1 reaches
-//!   λ = 1.69 and S2 4.99 (inner wheels spinning up under the driving force
-//!   on μ = 0.2, where at `α ≈ 0.7 α^peak` the combined-slip tyre gives
-//!   almost no longitudinal force inside the circle).  Added: per-wheel
-//!   force bounds from the slip circle of radius η = 0.8 at the measured
-//!   slip angle and the load estimated from `a_x, a_y` (7.42) with the
-//!   design mass `m₀`, the yaw
-//!   moment served before the driver's force, and the exact box-constrained
-//!   minimiser of (7.44) ([`controller`] docs).  Both scenarios then stay
-//!   inside (S1 max λ 0.74, S2 0.75; also at the sensitivity amplitudes
-//!   S1 30°: 0.77, S2 60°: 0.71), with the yaw-rate RMS error of S1
-//!   0.038 rad/s (book stack 0.048) and S2 0.012 (0.014).  Bounds alone
-//!   (Φ = 100 N) bring S1 inside (0.75) but leave S2 at 2.77, whose
-//!   wheels then oscillate (cause (ii) below).  The bounded allocation is
-//!   checked against an independent box-constrained minimiser.
-//! * Motor-torque oscillation of the book's stack (≈ 10–15 Hz, high-pass
-//!   RMS 61 N·m in S1, 42 N·m in S2): two causes.  (i) The allocation's
-//!   relay cycle above: a wheel past its peak gets `ψ = ψ_min`, its force
-//!   is moved off, it recovers to `ψ ≈ 0.18`, the force comes back (period
-//!   ≈ 70 ms in S1).  (ii) With `Φ = 100 N`, `L = 100 N·m` (A7-20) the
-//!   boundary-layer gain `ϑL/(R_TΦ)` = 333 1/s is too high for the 10 ms
-//!   motor lag (the observer assumes the commanded torque acts): the
-//!   linearised layer loop ([`wheel::layer_loop_poles`]) has a 24 Hz
-//!   wheel–tyre mode that is unstable below ≈ 5.5 m/s (Re λ = +2.7 1/s at
-//!   5 m/s and half load) and damped by less than 0.06 below 8 m/s — S2
-//!   runs at 5–8.5 m/s.  A quarter car with the motor lag and the tyre
-//!   relaxation (integration test) confirms it: a sustained 12 N·m torque
-//!   oscillation at 5 m/s with Φ = 100 N, none with 250 N.  (7.62) is a
-//!   reaching condition for an ideal actuator and cannot see this.
-//!   `Φ = 250 N` is stable over the design speed range (worst Re λ =
-//!   −18.1 1/s, damping ≥ 0.083) and still passes the quarter-car checks
-//!   of (7.62); with the bounds as well the high-pass RMS of the motor
-//!   torques drops to 2.6 N·m (S1) and 0.2 N·m (S2).  The
-//!   `Φ = 100 N` is kept as the "book" variant.
-//! * The uncontrolled S1 run stops at `|β| > 1` rad (the simulator's spin
-//!   stop; continuing, the spinning car reverses and the plant errors).
+//! The changes to the book's stack (the exact tyre-force-observer
+//! discretisation, the per-wheel force bounds of the allocation, the
+//! boundary-layer width) and the measurements that justify them are in
+//! docs/theory/ch7.md#corrections and docs/theory/ch7.md#results; the run's
+//! own numbers are in its `summary.md`.
 //!
 //! # summary.json keys
 //!
