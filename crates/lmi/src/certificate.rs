@@ -101,6 +101,22 @@ impl Certificate {
     pub fn get(&self, name: &str) -> Option<&CertificateEntry> {
         self.entries.iter().find(|e| e.name == name)
     }
+
+    /// How tightly the strict LMIs hold: the smallest of `−λmax(F)` over the
+    /// `F ≺ 0` constraints and `λmin(F)` over the `F ≻ 0` ones (positive when
+    /// every strict LMI holds; `+∞` when there is none).  The distance of the
+    /// returned point from the boundary of the feasible set, in the units
+    /// of the LMIs (docs/theory/solver.md).
+    pub fn strict_margin(&self) -> f64 {
+        self.entries
+            .iter()
+            .filter(|e| e.relation.is_strict())
+            .map(|e| match e.measure {
+                Measure::MaxEigenvalue => -e.value,
+                _ => e.value,
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// Extreme eigenvalue of the symmetric part of `f` (`max` when `largest`).

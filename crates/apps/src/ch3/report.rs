@@ -247,10 +247,7 @@ pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
             "gains": main.gains.iter().map(|g| vec![g[(0, 0)], g[(1, 0)]]).collect::<Vec<_>>(),
             "vertex_poles": pts(&r.poles.error),
             "open_loop_vertex_poles": pts(&r.poles.open),
-            "lmi_margin": main.certificate.entries.iter().filter(|e| e.relation.is_strict()).map(|e| match e.measure {
-                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
-                _ => e.value,
-            }).fold(f64::INFINITY, f64::min),
+            "lmi_margin": main.certificate.strict_margin(),
             "sweep_peak": r.sweep.peak,
             "sweep_points": r.sweep.count,
             "sweep_frequencies": r.sweep.freqs.len(),

@@ -225,16 +225,7 @@ fn design_summary(
     o: &OutputFeedbackOptions,
     solve_time: f64,
 ) -> Value {
-    let margin = d
-        .lmi
-        .entries
-        .iter()
-        .filter(|e| e.relation.is_strict())
-        .map(|e| match e.measure {
-            lpvev_lmi::Measure::MaxEigenvalue => -e.value,
-            _ => e.value,
-        })
-        .fold(f64::INFINITY, f64::min);
+    let margin = d.lmi.strict_margin();
     json!({
         "gamma": d.gamma,
         "epsilon1": d.epsilon1,

@@ -122,18 +122,3 @@ pub fn step(
         warnings: Vec::new(),
     }
 }
-
-/// The tightest strict-LMI margin of a certificate, for the synthesis
-/// results that do not report it themselves (the rule of
-/// `lpvev_lpv::synthesis::Design::lmi_margin`: `−λmax` of a `≺ 0`
-/// constraint, `λmin` of a `≻ 0` one).
-pub fn strict_margin(c: &Certificate) -> f64 {
-    c.entries
-        .iter()
-        .filter(|e| e.relation.is_strict())
-        .map(|e| match e.measure {
-            lpvev_lmi::Measure::MaxEigenvalue => -e.value,
-            _ => e.value,
-        })
-        .fold(f64::INFINITY, f64::min)
-}

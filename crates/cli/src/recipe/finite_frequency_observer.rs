@@ -33,7 +33,6 @@ use super::design_file::{
     rows_of, AnyDesign, BicycleDesign, CertificateJson, OnlineKind, SchedulingJson, VehicleJson,
     VertexJson, FORMAT,
 };
-use super::detailed::strict_margin as margin;
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
 use crate::spec::design::Polytope;
@@ -317,7 +316,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
 
     // Spectral abscissa of every frozen augmented system of the verification.
     let worst_abscissa = worst_abscissa(&d)?;
-    let lmi_margin = margin(&d.certificate);
+    let lmi_margin = d.certificate.strict_margin();
     let worst_band = d.worst_band_gain();
     let worst_excess = d.worst_disk_excess();
     let holds = lmi_margin > 0.0

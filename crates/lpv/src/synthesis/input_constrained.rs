@@ -184,15 +184,7 @@ impl InputConstrainedDesign {
 
     /// The tightest strict-LMI margin (positive when certified).
     pub fn lmi_margin(&self) -> f64 {
-        self.lmi
-            .entries
-            .iter()
-            .filter(|e| e.relation.is_strict())
-            .map(|e| match e.measure {
-                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
-                _ => e.value,
-            })
-            .fold(f64::INFINITY, f64::min)
+        self.lmi.strict_margin()
     }
 }
 

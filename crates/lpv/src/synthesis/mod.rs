@@ -108,15 +108,7 @@ impl Design {
     /// The tightest strict-LMI margin: `min` over the strict constraints of
     /// `−λmax` (for `≺ 0`) or `λmin` (for `≻ 0`); positive when certified.
     pub fn lmi_margin(&self) -> f64 {
-        self.lmi
-            .entries
-            .iter()
-            .filter(|e| e.relation.is_strict())
-            .map(|e| match e.measure {
-                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
-                _ => e.value,
-            })
-            .fold(f64::INFINITY, f64::min)
+        self.lmi.strict_margin()
     }
 
     /// Errors unless both halves of the certificate hold.

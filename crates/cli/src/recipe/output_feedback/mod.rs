@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
-use super::detailed::{assemble, bad_spec, failed, speed_range, step, strict_margin, Certified};
+use super::detailed::{assemble, bad_spec, failed, speed_range, step, Certified};
 use super::{
     detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
     Simulated,
@@ -166,7 +166,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             "frozen (vx, λ) loops: worst spectral abscissa {:e} 1/s, worst H∞ {} ≤ γ*; Theorem 5.1 re-solved for the controller: γ {}",
             d.grid.worst_abscissa, d.grid.worst_hinf, d.analysis.gamma
         ),
-        lmi_margin: strict_margin(&d.lmi),
+        lmi_margin: d.lmi.strict_margin(),
         lmi: d.lmi,
     })
 }

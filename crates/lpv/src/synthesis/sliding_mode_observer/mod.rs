@@ -226,15 +226,7 @@ impl SlidingModeDesign {
 
     /// The tightest strict-LMI margin (positive when certified).
     pub fn lmi_margin(&self) -> f64 {
-        self.lmi
-            .entries
-            .iter()
-            .filter(|e| e.relation.is_strict())
-            .map(|e| match e.measure {
-                lpvev_lmi::Measure::MaxEigenvalue => -e.value,
-                _ => e.value,
-            })
-            .fold(f64::INFINITY, f64::min)
+        self.lmi.strict_margin()
     }
 
     /// `c₁(α̂) = δ₂²/ψ₃ Σ α̂ᵢ ‖P B₂ᵢ‖²` (2.16).
