@@ -133,8 +133,15 @@ proptest! {
         let last = cut_text.lines().count().max(1);
         match read(tag, cut_text.as_bytes()) {
             Ok(p) => {
-                // Only whole entry lines were lost: the header is complete.
-                prop_assert!(cut >= header_end, "{tag}: a header cut at byte {cut} was accepted");
+                // Only whole entry lines were lost, or the header's last line
+                // lost its trailing blanks or the tail of its last number
+                // (a cut file that ends on a valid token is indistinguishable
+                // from a complete one): every header token is there.
+                let tokens_end = text[..header_end].trim_end().len();
+                let last_token = text[..tokens_end]
+                    .rfind(char::is_whitespace)
+                    .map_or(0, |i| i + 1);
+                prop_assert!(cut > last_token, "{tag}: a header cut at byte {cut} was accepted");
                 prop_assert_eq!(p.num_vars(), lpvev_sdp::sdpa::read_sdpa(text).expect("valid").num_vars());
             }
             Err(e) => {
@@ -146,5 +153,40 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+/// Every cut inside the header of every file, exhaustively: a cut is
+/// accepted only once every header token has begun (a cut in the trailing
+/// blanks of the header's last line, as `truss1` cut at byte 48, is a
+/// complete header), and then reads the same number of variables.
+#[test]
+fn every_cut_in_a_header_is_refused_until_its_last_token() {
+    for (tag, text) in FILES {
+        let first_entry = entry_lines(text)[0];
+        let header_end: usize = text
+            .lines()
+            .take(first_entry - 1)
+            .map(|l| l.len() + 1)
+            .sum();
+        let tokens_end = text[..header_end].trim_end().len();
+        let last_token = text[..tokens_end]
+            .rfind(char::is_whitespace)
+            .map_or(0, |i| i + 1);
+        let m = lpvev_sdp::sdpa::read_sdpa(text).expect("valid").num_vars();
+        for cut in (0..=header_end).filter(|&c| text.is_char_boundary(c)) {
+            match read(tag, text[..cut].as_bytes()) {
+                Ok(p) => {
+                    assert!(
+                        cut > last_token,
+                        "{tag}: a header cut at byte {cut} was accepted"
+                    );
+                    assert_eq!(p.num_vars(), m, "{tag}: cut at byte {cut}");
+                }
+                Err(e) => assert!(e.line().is_some(), "{tag}: cut at byte {cut}: {e}"),
+            }
+        }
+        // The complete header without its entries is a valid (empty) problem.
+        assert!(read(tag, text[..tokens_end].as_bytes()).is_ok(), "{tag}");
     }
 }
