@@ -175,7 +175,7 @@ fn every_cut_in_a_header_is_refused_until_its_last_token() {
             .map_or(0, |i| i + 1);
         let m = lpvev_sdp::sdpa::read_sdpa(text).expect("valid").num_vars();
         for cut in (0..=header_end).filter(|&c| text.is_char_boundary(c)) {
-            match read(tag, text[..cut].as_bytes()) {
+            match read(tag, &text.as_bytes()[..cut]) {
                 Ok(p) => {
                     assert!(
                         cut > last_token,
@@ -187,6 +187,6 @@ fn every_cut_in_a_header_is_refused_until_its_last_token() {
             }
         }
         // The complete header without its entries is a valid (empty) problem.
-        assert!(read(tag, text[..tokens_end].as_bytes()).is_ok(), "{tag}");
+        assert!(read(tag, &text.as_bytes()[..tokens_end]).is_ok(), "{tag}");
     }
 }
