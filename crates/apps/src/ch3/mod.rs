@@ -88,6 +88,7 @@
 
 pub mod estimation;
 pub mod identification;
+pub mod output_error;
 
 mod bands;
 mod figures;

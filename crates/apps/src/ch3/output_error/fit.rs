@@ -1,0 +1,211 @@
+//! The weighted output-error residual with the linear parameters
+//! projected out (variable projection), and its full Jacobian for the
+//! covariance (docs/theory/ch3.md#output-error).
+//!
+//! Residual rows: for each segment, for each row `k`, the yaw-rate row
+//! `w_r^{1/2}(r_m,k − r̂_k)` and, with a lateral acceleration, the row
+//! `w_a^{1/2}(a_m,k − â_k)`.  The outputs are affine in the linear
+//! parameters `ξ = (x₀ per segment, b_δ, b_r, b_a)`:
+//! `ŷ = y_δ(φ) + G(φ) ξ`; for a given `φ`, `ξ̂(φ)` is the weighted
+//! least-squares solution and `e(φ) = z − G ξ̂`.
+
+use faer::Mat;
+
+use super::lm::{normal, solve};
+use super::model::{responses, states, Physical};
+use super::{Known, Record, Relaxation, Settings};
+
+/// One identification problem on one log.
+pub struct Problem<'a> {
+    /// The log.
+    pub rec: &'a Record,
+    /// Known constants.
+    pub known: &'a Known,
+    /// Options.
+    pub set: &'a Settings,
+    /// The usable segments.
+    pub segs: Vec<std::ops::Range<usize>>,
+    /// Weights `(w_r, w_a)` (inverse noise variances).
+    pub w: (f64, f64),
+}
+
+/// The assembled weighted data of one `φ`.
+pub struct Assembled {
+    /// `z = W^{1/2}(y_m − y_δ)`.
+    pub z: Vec<f64>,
+    /// `W^{1/2} G`, `rows × q`.
+    pub g: Mat<f64>,
+}
+
+impl Problem<'_> {
+    /// Whether the lateral acceleration is an output.
+    pub fn uses_ay(&self) -> bool {
+        self.rec.ay.is_some()
+    }
+
+    /// The number of nonlinear parameters.
+    pub fn n_phi(&self) -> usize {
+        2 + usize::from(self.known.iz.is_none())
+            + usize::from(self.set.relaxation == Relaxation::Fit)
+    }
+
+    /// The physical parameters of `φ = (ln c_f, ln c_r[, ln I_z][, ln σ])`.
+    pub fn physical(&self, phi: &[f64]) -> Physical {
+        let mut i = 2;
+        let mut next = || {
+            let v = phi[i].exp();
+            i += 1;
+            v
+        };
+        let iz = match self.known.iz {
+            Some(iz) => iz,
+            None => next(),
+        };
+        let sigma = match self.set.relaxation {
+            Relaxation::None => 0.0,
+            Relaxation::Known(s) => s,
+            Relaxation::Fit => next(),
+        };
+        Physical {
+            m: self.known.m,
+            lf: self.known.lf,
+            lr: self.known.lr,
+            cf: phi[0].exp(),
+            cr: phi[1].exp(),
+            iz,
+            sigma,
+        }
+    }
+
+    /// The names of the linear parameters, in the column order of `G`.
+    pub fn linear_names(&self, n: usize) -> Vec<String> {
+        let mut names = Vec::new();
+        for s in 0..self.segs.len() {
+            for j in 0..n {
+                names.push(format!("x0[{s}][{j}]"));
+            }
+        }
+        let o = &self.set.offsets;
+        for (on, name) in [
+            (o.steering, "steering_offset"),
+            (o.yaw_rate, "yaw_rate_offset"),
+            (o.lateral_acceleration && self.uses_ay(), "lateral_acceleration_offset"),
+        ] {
+            if on {
+                names.push(name.into());
+            }
+        }
+        names
+    }
+
+    /// The rows of each sample (`groups`), the segment of each sample, and
+    /// the row index of each sample (for plotting).
+    pub fn layout(&self) -> (Vec<Vec<usize>>, Vec<usize>, Vec<usize>) {
+        let per = 1 + usize::from(self.uses_ay());
+        let (mut groups, mut seg_of, mut samples) = (Vec::new(), Vec::new(), Vec::new());
+        let mut row = 0;
+        for (s, seg) in self.segs.iter().enumerate() {
+            for k in seg.clone() {
+                groups.push((row..row + per).collect());
+                seg_of.push(s);
+                samples.push(k);
+                row += per;
+            }
+        }
+        (groups, seg_of, samples)
+    }
+
+    /// `z` and `W^{1/2} G` at `φ` (`None` when the model is not finite).
+    pub fn assemble(&self, p: &Physical) -> Option<Assembled> {
+        let n = states(p);
+        let ay = self.rec.ay.as_deref();
+        let per = 1 + usize::from(ay.is_some());
+        let rows: usize = self.segs.iter().map(|s| s.len()).sum::<usize>() * per;
+        let names = self.linear_names(n);
+        let q = names.len();
+        let o = &self.set.offsets;
+        let col_db = n * self.segs.len();
+        let col_br = col_db + usize::from(o.steering);
+        let col_ba = col_br + usize::from(o.yaw_rate);
+        let (wr, wa) = (self.w.0.sqrt(), self.w.1.sqrt());
+        let mut z = Vec::with_capacity(rows);
+        let mut g = Mat::zeros(rows, q);
+        let mut row = 0;
+        let rec = self.rec;
+        for (s, seg) in self.segs.iter().enumerate() {
+            let (r, a, cols) = responses(p, &rec.t, &rec.vx, &rec.delta, seg.clone(), o.steering)?;
+            for (i, k) in seg.clone().enumerate() {
+                let base = i * cols;
+                z.push(wr * (rec.r[k] - r[base]));
+                for j in 0..n {
+                    g[(row, s * n + j)] = wr * r[base + 1 + j];
+                }
+                if o.steering {
+                    g[(row, col_db)] = wr * r[base + 1 + n];
+                }
+                if o.yaw_rate {
+                    g[(row, col_br)] = wr;
+                }
+                row += 1;
+                if let Some(ay) = ay {
+                    z.push(wa * (ay[k] - a[base]));
+                    for j in 0..n {
+                        g[(row, s * n + j)] = wa * a[base + 1 + j];
+                    }
+                    if o.steering {
+                        g[(row, col_db)] = wa * a[base + 1 + n];
+                    }
+                    if o.lateral_acceleration {
+                        g[(row, col_ba)] = wa;
+                    }
+                    row += 1;
+                }
+            }
+        }
+        z.iter().all(|v| v.is_finite()).then_some(Assembled { z, g })
+    }
+
+    /// `ξ̂` minimising `‖z − G ξ‖` (column-scaled normal equations).
+    pub fn project(a: &Assembled) -> Option<Vec<f64>> {
+        let (gtg, gtz) = normal(&a.g, &a.z);
+        let q = gtz.len();
+        let d: Vec<f64> = (0..q).map(|i| gtg[(i, i)].sqrt().max(1e-300)).collect();
+        let s = Mat::from_fn(q, q, |i, j| gtg[(i, j)] / (d[i] * d[j]));
+        let rhs: Vec<f64> = (0..q).map(|i| gtz[i] / d[i]).collect();
+        let y = solve(&s, &rhs)?;
+        Some(y.iter().zip(&d).map(|(v, di)| v / di).collect())
+    }
+
+    /// `z − G ξ`.
+    pub fn residual_at(a: &Assembled, xi: &[f64]) -> Vec<f64> {
+        (0..a.z.len())
+            .map(|i| a.z[i] - (0..xi.len()).map(|j| a.g[(i, j)] * xi[j]).sum::<f64>())
+            .collect()
+    }
+
+    /// The projected residual `e(φ)`.
+    pub fn residual(&self, phi: &[f64]) -> Option<Vec<f64>> {
+        let a = self.assemble(&self.physical(phi))?;
+        let xi = Self::project(&a)?;
+        Some(Self::residual_at(&a, &xi))
+    }
+
+    /// The Jacobian of `e(φ, ξ) = z(φ) − G(φ) ξ` in `(φ, ξ)` at `(φ, ξ̂)`:
+    /// central differences in `φ`, `−G` in `ξ`.
+    pub fn full_jacobian(&self, phi: &[f64], xi: &[f64], h: f64) -> Option<Mat<f64>> {
+        let f = |ph: &[f64]| {
+            let a = self.assemble(&self.physical(ph))?;
+            Some(Self::residual_at(&a, xi))
+        };
+        let a = self.assemble(&self.physical(phi))?;
+        let jphi = super::lm::jacobian(&f, phi, a.z.len(), h)?;
+        let (np, q) = (phi.len(), xi.len());
+        Some(Mat::from_fn(a.z.len(), np + q, |i, j| {
+            if j < np {
+                jphi[(i, j)]
+            } else {
+                -a.g[(i, j - np)]
+            }
+        }))
+    }
+}
