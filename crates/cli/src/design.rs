@@ -25,6 +25,7 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
     guard.check_file(FileKind::Design)?;
     let spec: DesignSpec = read_toml(spec_path)?;
     spec.validate().map_err(in_file(spec_path))?;
+    bicycle_table_fits(&spec).map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
     let mut any = spec.recipe.recipe().design(&spec)?;
     let text = match &mut any {
@@ -48,6 +49,25 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A `[vehicle]` bicycle table (no preset, only `m, iz, lf, lr, cf, cr`)
+/// is the whole design model of the recipes of the bicycle layout; the
+/// others design on more of the vehicle and need a preset.
+pub fn bicycle_table_fits(spec: &DesignSpec) -> Result<(), crate::spec::SpecError> {
+    let recipe = spec.recipe.recipe();
+    if spec.vehicle.is_bicycle_table() && recipe.layout() != crate::recipe::Layout::Bicycle {
+        return Err(crate::spec::SpecError::field(
+            "vehicle.preset",
+            "(missing)",
+            format!(
+                "recipe {} designs on more of the vehicle than the bicycle parameters m, iz, lf, lr, cf, cr: \
+                 add preset = \"…\" (the table's values then override it)",
+                recipe.name()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The `--json` fields, the text line before "— certified" and the pole

@@ -9,6 +9,7 @@
 //! lpvev replay LOG.csv --design design.json --map columns.toml [--threshold J] [--warmup T] [--outside-range include|exclude] [--allow-uncertified] -o RUN/
 //! lpvev report RUN/
 //! lpvev export design.json --c design.h | --rust design.rs
+//! lpvev identify LOG.csv --map columns.toml --vehicle known.toml -o OUT/ [--validate LOG2.csv] [--relaxation-length fit|L] [--offset yaw-rate|lateral-acceleration|steering]
 //! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] [--allow-uncertified] -o OUT/
 //! ```
 //!
@@ -32,6 +33,7 @@ mod error;
 mod export;
 #[cfg(test)]
 mod fuzz;
+mod identify;
 mod integrity;
 mod matrix;
 mod norm;
@@ -169,6 +171,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Identify the cornering stiffnesses (and yaw inertia) of the
+    /// single-track model on a recorded CSV log; writes a [vehicle] table.
+    Identify(identify::Args),
     /// Write RUN/report.html (self-contained) for a run folder.
     Report {
         /// A folder written by simulate, replay or campaign.
@@ -296,6 +301,7 @@ fn main() -> ExitCode {
             cli.quiet,
             allow_uncertified,
         ),
+        Command::Identify(args) => identify::run(&args, cli.quiet),
         Command::Report { run, json } => report::run(&run, json, cli.quiet),
         Command::Export {
             design,

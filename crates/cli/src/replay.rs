@@ -192,6 +192,8 @@ mod tests {
             yaw_moment: None,
             ref_sideslip: Some(c("b", 1.0)),
             ref_yaw_rate: None,
+            lateral_acceleration: None,
+            roll: None,
         }
     }
 

@@ -18,7 +18,15 @@
 //! column = "delta_sw_meas_rad"
 //! unit = "rad"
 //! hand_wheel_ratio = 16.0
+//!
+//! [lateral_acceleration]     # optional; read by `lpvev identify`
+//! column = "ay_meas_mps2"
+//! unit = "m/s^2"             # "m/s^2", "m/s²" or "g"
 //! ```
+//!
+//! With `[lateral_acceleration]`, an optional `[roll_angle]` or
+//! `[roll_rate]` column removes the gravity the rolled accelerometer
+//! senses (docs/theory/ch3.md#output-error).
 
 use serde::{Deserialize, Serialize};
 
@@ -77,6 +85,13 @@ pub struct ColumnMap {
     /// True signals for error metrics (optional).
     #[serde(default)]
     pub reference: ReferenceSpec,
+    /// Measured lateral acceleration `a_y` [m/s²] (`lpvev identify`; optional).
+    pub lateral_acceleration: Option<ColumnSpec>,
+    /// Measured body roll angle `φ` `[rad]`, positive left side up (optional;
+    /// corrects `a_y` for gravity).
+    pub roll_angle: Option<ColumnSpec>,
+    /// Measured body roll rate [rad/s] (optional, instead of the angle).
+    pub roll_rate: Option<ColumnSpec>,
 }
 
 /// A resolved column: name and factor to SI.
@@ -134,6 +149,19 @@ pub struct Columns {
     pub ref_sideslip: Option<Column>,
     /// True yaw rate [rad/s].
     pub ref_yaw_rate: Option<Column>,
+    /// Lateral acceleration [m/s²].
+    pub lateral_acceleration: Option<Column>,
+    /// The roll signal of the gravity correction.
+    pub roll: Option<Roll>,
+}
+
+/// The roll signal of the gravity correction of `a_y`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Roll {
+    /// The roll angle `[rad]`.
+    Angle(Column),
+    /// The roll rate [rad/s] (integrated).
+    Rate(Column),
 }
 
 impl ColumnMap {
@@ -166,7 +194,33 @@ impl ColumnMap {
                 })
             }
         };
+        let roll = match (&self.roll_angle, &self.roll_rate) {
+            (Some(_), Some(_)) => {
+                return Err(SpecError::field(
+                    "roll_rate",
+                    "(table)",
+                    "give either [roll_angle] or [roll_rate], not both",
+                ))
+            }
+            (Some(c), None) => Some(Roll::Angle(c.resolve("roll_angle", Dim::Angle)?)),
+            (None, Some(c)) => Some(Roll::Rate(c.resolve("roll_rate", Dim::AngularRate)?)),
+            (None, None) => None,
+        };
+        let lateral_acceleration = self
+            .lateral_acceleration
+            .as_ref()
+            .map(|c| c.resolve("lateral_acceleration", Dim::Acceleration))
+            .transpose()?;
+        if roll.is_some() && lateral_acceleration.is_none() {
+            return Err(SpecError::field(
+                if self.roll_angle.is_some() { "roll_angle" } else { "roll_rate" },
+                "(table)",
+                "the roll signal corrects the lateral acceleration: add a [lateral_acceleration] table",
+            ));
+        }
         Ok(Columns {
+            lateral_acceleration,
+            roll,
             time: self.time.resolve("time", Dim::Time)?,
             yaw_rate: self.yaw_rate.resolve("yaw_rate", Dim::AngularRate)?,
             speed: self.speed.resolve("speed", Dim::Speed)?,
@@ -189,5 +243,42 @@ impl ColumnMap {
                 .map(|c| c.resolve("reference.yaw_rate", Dim::AngularRate))
                 .transpose()?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map(extra: &str) -> Result<Columns, SpecError> {
+        let text = format!(
+            "[time]\ncolumn = \"t\"\n[yaw_rate]\ncolumn = \"r\"\n[speed]\ncolumn = \"v\"\n{extra}"
+        );
+        toml::from_str::<ColumnMap>(&text).expect("toml").resolve()
+    }
+
+    #[test]
+    fn lateral_acceleration_units_convert_to_si() {
+        for (unit, factor) in [("m/s^2", 1.0), ("m/s²", 1.0), ("g", 9.81)] {
+            let c = map(&format!(
+                "[lateral_acceleration]\ncolumn = \"ay\"\nunit = \"{unit}\"\n"
+            ))
+            .unwrap();
+            assert_eq!(c.lateral_acceleration.unwrap().factor, factor, "{unit}");
+        }
+        let e = map("[lateral_acceleration]\ncolumn = \"ay\"\nunit = \"ft/s^2\"\n").unwrap_err();
+        assert_eq!(e.field, "lateral_acceleration.unit");
+        assert!(e.reason.contains("m/s²") && e.reason.contains('g'), "{e}");
+    }
+
+    #[test]
+    fn roll_signals_need_the_acceleration_and_exclude_each_other() {
+        let ay = "[lateral_acceleration]\ncolumn = \"ay\"\n";
+        let c = map(&format!("{ay}[roll_rate]\ncolumn = \"p\"\nunit = \"deg/s\"\n")).unwrap();
+        assert!(matches!(c.roll, Some(Roll::Rate(ref r)) if (r.factor - 1f64.to_radians()).abs() < 1e-15));
+        let e = map("[roll_angle]\ncolumn = \"phi\"\n").unwrap_err();
+        assert_eq!(e.field, "roll_angle");
+        let e = map(&format!("{ay}[roll_angle]\ncolumn = \"a\"\n[roll_rate]\ncolumn = \"p\"\n")).unwrap_err();
+        assert_eq!(e.field, "roll_rate");
     }
 }

@@ -10,6 +10,11 @@
 //! m = "880 kg"            # optional overrides, SI or with a unit
 //! cf = "55400 N/rad"
 //! ```
+//!
+//! Without a preset, the six bicycle parameters alone (`m`, `iz`, `lf`,
+//! `lr`, `cf`, `cr`, e.g. the `vehicle.toml` of `lpvev identify`) are a
+//! design model: [`VehicleSpec::resolve`] accepts them for a design;
+//! [`VehicleSpec::resolve_plant`] (the simulator's vehicle) refuses them.
 
 use lpvev_lpv::model::BicycleParams;
 use lpvev_vehicle::{presets, VehicleParams};
@@ -43,6 +48,9 @@ const PRESETS: &[(&str, Preset)] = &[
 ///   given too.
 /// * no `preset`: every field of `VehicleParams` (the simulator's TOML
 ///   form of a preset); `m`, `iz`, `lf`, `lr` may carry units.
+/// * no `preset` and only `m`, `iz`, `lf`, `lr`, `cf`, `cr`: a bicycle
+///   table, the design model of the bicycle-layout recipes; the
+///   simulator refuses it ([`VehicleSpec::resolve_plant`]).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 pub struct VehicleSpec {
     /// Preset name: `egv_ch2` (chapters 2–3 electric ground vehicle, 880 kg),
@@ -170,9 +178,61 @@ fn from_table<T: serde::de::DeserializeOwned>(
         })
 }
 
+/// The `name` of the parameter set of a bicycle table.
+pub const BICYCLE_TABLE: &str = "bicycle table (no preset)";
+
 impl VehicleSpec {
-    /// The simulator's parameter set with the overrides applied and validated.
+    /// Whether this is a bicycle table: no preset, no other field, and
+    /// all six bicycle parameters.
+    pub fn is_bicycle_table(&self) -> bool {
+        self.preset.is_none()
+            && self.fields.is_empty()
+            && [&self.m, &self.iz, &self.lf, &self.lr, &self.cf, &self.cr]
+                .iter()
+                .all(|q| q.is_some())
+    }
+
+    /// As [`VehicleSpec::resolve`], for the simulator: a bicycle table is
+    /// refused (the simulator needs tyres, track, steering and drive).
+    pub fn resolve_plant(&self) -> Result<VehicleParams, SpecError> {
+        if self.is_bicycle_table() {
+            return Err(SpecError::field(
+                "vehicle.preset",
+                "(missing)",
+                "the simulator needs the whole vehicle (tyres, track, steering, drive), not only the bicycle \
+                 parameters m, iz, lf, lr, cf, cr: add preset = \"…\" (these values then override it)",
+            ));
+        }
+        self.resolve()
+    }
+
+    /// The parameter set of a bicycle table: `m`, `iz`, `lf`, `lr` and the
+    /// axle stiffnesses on the carrier `egv_ch2` (its other fields are
+    /// never read for a design: [`bicycle_of`] reads only these six).
+    fn bicycle_table(&self) -> Result<VehicleParams, SpecError> {
+        let get = |q: &Option<Quantity>, name: &str, dim| -> Result<f64, SpecError> {
+            let q = q.as_ref().ok_or_else(|| {
+                SpecError::field(&format!("vehicle.{name}"), "(missing)", "a bicycle table needs it")
+            })?;
+            positive(q, &format!("vehicle.{name}"), dim)
+        };
+        let mut p = presets::egv_ch2();
+        p.name = BICYCLE_TABLE.into();
+        p.m = get(&self.m, "m", Dim::Mass)?;
+        p.iz = get(&self.iz, "iz", Dim::Inertia)?;
+        p.lf = get(&self.lf, "lf", Dim::Length)?;
+        p.lr = get(&self.lr, "lr", Dim::Length)?;
+        let cf = get(&self.cf, "cf", Dim::Stiffness)?;
+        let cr = get(&self.cr, "cr", Dim::Stiffness)?;
+        validated(p.with_axle_stiffness(cf, cr))
+    }
+
+    /// The simulator's parameter set with the overrides applied and
+    /// validated (a bicycle table: see [`VehicleSpec::is_bicycle_table`]).
     pub fn resolve(&self) -> Result<VehicleParams, SpecError> {
+        if self.is_bicycle_table() {
+            return self.bicycle_table();
+        }
         let get = |q: &Option<Quantity>, name: &str, dim| -> Result<Option<f64>, SpecError> {
             q.as_ref()
                 .map(|q| positive(q, &format!("vehicle.{name}"), dim))
@@ -202,10 +262,26 @@ impl VehicleSpec {
             }
             None => {
                 if self.fields.is_empty() {
+                    let missing: Vec<&str> = [
+                        (&self.m, "m"),
+                        (&self.iz, "iz"),
+                        (&self.lf, "lf"),
+                        (&self.lr, "lr"),
+                        (&self.cf, "cf"),
+                        (&self.cr, "cr"),
+                    ]
+                    .iter()
+                    .filter(|(q, _)| q.is_none())
+                    .map(|(_, n)| *n)
+                    .collect();
                     return Err(SpecError::field(
                         "vehicle.preset",
                         "(missing)",
-                        "give a preset or every field of the parameter set",
+                        format!(
+                            "give a preset, every field of the parameter set, or the six bicycle parameters \
+                             m, iz, lf, lr, cf, cr (missing: {})",
+                            missing.join(", ")
+                        ),
                     ));
                 }
                 let mut t = self.fields.clone();
@@ -235,16 +311,21 @@ impl VehicleSpec {
             let (cf0, cr0) = (p.cf(), p.cr());
             p = p.with_axle_stiffness(cf.unwrap_or(cf0), cr.unwrap_or(cr0));
         }
-        p.validate().map_err(|e| match e {
-            lpvev_vehicle::VehicleError::InvalidParameter {
-                field,
-                value,
-                reason,
-            } => SpecError::field(&format!("vehicle.{field}"), format!("{value}"), reason),
-            other => SpecError::field("vehicle", p.name.clone(), other.to_string()),
-        })?;
-        Ok(p)
+        validated(p)
     }
+}
+
+/// `p` after the simulator's `validate()` (errors name `vehicle.<field>`).
+fn validated(p: VehicleParams) -> Result<VehicleParams, SpecError> {
+    p.validate().map_err(|e| match e {
+        lpvev_vehicle::VehicleError::InvalidParameter {
+            field,
+            value,
+            reason,
+        } => SpecError::field(&format!("vehicle.{field}"), format!("{value}"), reason),
+        other => SpecError::field("vehicle", p.name.clone(), other.to_string()),
+    })?;
+    Ok(p)
 }
 
 /// The bicycle-model parameters of the design model (`C_f`, `C_r` at the
@@ -279,6 +360,30 @@ mod tests {
         // C_r follows the heavier car at the same stiffness per unit load.
         let base = bicycle_of(&presets::car_ch6());
         assert!((b.cr / base.cr - 1600.0 / 1500.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_bicycle_table_is_the_design_model_and_is_refused_by_the_simulator() {
+        let text = "m = \"1.2 t\"\niz = 1500.0\nlf = 1.1\nlr = \"140 cm\"\ncf = 60000.0\ncr = \"1000 N/deg\"\n";
+        let spec: VehicleSpec = toml::from_str(text).unwrap();
+        assert!(spec.is_bicycle_table());
+        let b = bicycle_of(&spec.resolve().unwrap());
+        // The table as written, converted by hand.
+        let want = [1200.0, 1500.0, 1.1, 1.4, 60_000.0, 1000.0 * 180.0 / std::f64::consts::PI];
+        let got = [b.m, b.iz, b.lf, b.lr, b.cf, b.cr];
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= 1e-12 * w, "{g} vs {w}");
+        }
+        let e = spec.resolve_plant().unwrap_err();
+        assert_eq!(e.field, "vehicle.preset");
+        assert!(e.reason.contains("simulator"), "{e}");
+        // Five of six: the missing one is named.
+        let spec: VehicleSpec = toml::from_str("m = 1.0\niz = 1.0\nlf = 1.0\nlr = 1.0\ncf = 1.0\n").unwrap();
+        let e = spec.resolve().unwrap_err();
+        assert!(e.reason.contains("missing: cr"), "{e}");
+        let spec: VehicleSpec =
+            toml::from_str("m = 1.0\niz = -1.0\nlf = 1.0\nlr = 1.0\ncf = 1.0\ncr = 1.0\n").unwrap();
+        assert_eq!(spec.resolve().unwrap_err().field, "vehicle.iz");
     }
 
     #[test]

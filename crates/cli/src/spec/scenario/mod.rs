@@ -149,7 +149,7 @@ impl ScenarioSpec {
     /// Validates and builds the simulator objects, with a campaign's
     /// overrides applied (`Overrides::default()` for none).
     pub fn resolve_with(&self, o: &Overrides) -> Result<Scenario, SpecError> {
-        let mut params = self.vehicle.resolve()?;
+        let mut params = self.vehicle.resolve_plant()?;
         if let Some(k) = o.mass_scale {
             params = params.with_mass_scaled(k);
         }

@@ -1,0 +1,201 @@
+//! Reading the inputs of `lpvev identify`: the known-vehicle file
+//! (`[vehicle]` with `m`, `lf`, `lr` and optionally `iz`), the column map
+//! and the log, converted to SI; the lateral acceleration corrected for
+//! the gravity of a rolled body (docs/theory/ch3.md#output-error).
+
+use std::path::Path;
+
+use lpvev_apps::ch3::output_error::{Known, Record};
+use serde::{Deserialize, Serialize};
+
+use crate::csv_log::{check_time, line_of_row, read_columns};
+use crate::error::CliError;
+use crate::recipe::log_replay::MAX_GAP;
+use crate::spec::columns::{ColumnMap, Columns, Roll};
+use crate::spec::quantity::{positive, Dim, Quantity};
+use crate::spec::{in_file, read_text, read_toml, SpecError};
+
+/// Gravity [m/s²] of the roll correction (the value of the `g` unit).
+const G: f64 = 9.81;
+
+/// The known-vehicle file.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnownFile {
+    /// What the user knows of the vehicle.
+    pub vehicle: KnownVehicle,
+}
+
+/// `[vehicle]` of the known-vehicle file (numbers in SI or with a unit).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnownVehicle {
+    /// Mass `m` `[kg]`.
+    pub m: Quantity,
+    /// CG to front axle `l_f` `[m]`.
+    pub lf: Quantity,
+    /// CG to rear axle `l_r` `[m]`.
+    pub lr: Quantity,
+    /// Yaw inertia `I_z` [kg·m²]; identified when absent.
+    pub iz: Option<Quantity>,
+}
+
+impl KnownFile {
+    /// The known constants (positive, SI).
+    pub fn resolve(&self) -> Result<Known, SpecError> {
+        let v = &self.vehicle;
+        Ok(Known {
+            m: positive(&v.m, "vehicle.m", Dim::Mass)?,
+            lf: positive(&v.lf, "vehicle.lf", Dim::Length)?,
+            lr: positive(&v.lr, "vehicle.lr", Dim::Length)?,
+            iz: v
+                .iz
+                .as_ref()
+                .map(|q| positive(q, "vehicle.iz", Dim::Inertia))
+                .transpose()?,
+        })
+    }
+}
+
+/// Reads and resolves the known-vehicle file.
+pub fn known(path: &Path) -> Result<Known, CliError> {
+    let f: KnownFile = read_toml(path)?;
+    f.resolve().map_err(in_file(path))
+}
+
+/// Reads and resolves the column map; the steering column is required.
+pub fn map(path: &Path) -> Result<Columns, CliError> {
+    let spec: ColumnMap = read_toml(path)?;
+    let cols = spec.resolve().map_err(in_file(path))?;
+    if cols.steering.is_none() {
+        return Err(CliError::Spec {
+            path: path.to_path_buf(),
+            source: SpecError::field(
+                "steering",
+                "(missing)",
+                "identification needs the steering angle: add a [steering] table naming its column",
+            ),
+        });
+    }
+    Ok(cols)
+}
+
+/// Reads the log at `path` with the map `cols` (errors name the log, the
+/// column, the row and the line).
+pub fn log(path: &Path, cols: &Columns) -> Result<Record, CliError> {
+    let text = read_text(path)?;
+    parse_log(path, &text, cols)
+}
+
+/// [`log`] on the text of the file.
+pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliError> {
+    let input = |message: String| CliError::Input {
+        path: path.to_path_buf(),
+        message,
+    };
+    let Some(steer) = &cols.steering else {
+        return Err(CliError::Usage("the column map has no [steering] table".into()));
+    };
+    let mut wanted = vec![
+        (cols.time.name.as_str(), "time", cols.time.factor),
+        (cols.speed.name.as_str(), "speed", cols.speed.factor),
+        (cols.yaw_rate.name.as_str(), "yaw_rate", cols.yaw_rate.factor),
+        (steer.name.as_str(), "steering", steer.factor),
+    ];
+    if let Some(c) = &cols.lateral_acceleration {
+        wanted.push((c.name.as_str(), "lateral_acceleration", c.factor));
+    }
+    match &cols.roll {
+        Some(Roll::Angle(c)) => wanted.push((c.name.as_str(), "roll_angle", c.factor)),
+        Some(Roll::Rate(c)) => wanted.push((c.name.as_str(), "roll_rate", c.factor)),
+        None => {}
+    }
+    let mut v = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    check_time(&v[0], |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
+    for i in 0..v[0].len() - 1 {
+        let dt = v[0][i + 1] - v[0][i];
+        if dt > MAX_GAP {
+            return Err(input(format!(
+                "row {} (line {}): gap of {dt} s to the next row exceeds {MAX_GAP} s",
+                i + 1,
+                line_of_row(text, i + 1)
+            )));
+        }
+    }
+    let roll = match &cols.roll {
+        Some(Roll::Angle(_)) => v.pop(),
+        Some(Roll::Rate(_)) => v.pop().map(|p| roll_from_rate(&v[0], &p)),
+        None => None,
+    };
+    let mut ay = cols.lateral_acceleration.as_ref().and_then(|_| v.pop());
+    if let (Some(a), Some(phi)) = (ay.as_mut(), &roll) {
+        for (a, phi) in a.iter_mut().zip(phi) {
+            *a -= G * phi.sin();
+        }
+    }
+    let mut it = v.into_iter();
+    let mut next = || it.next().unwrap_or_default();
+    Ok(Record {
+        t: next(),
+        vx: next(),
+        r: next(),
+        delta: next(),
+        ay,
+    })
+}
+
+/// The roll angle from the roll rate: the trapezoidal integral, less its
+/// least-squares straight line (the unknown initial angle and the drift of
+/// a constant gyro offset; the mean roll over the log is taken as zero).
+pub fn roll_from_rate(t: &[f64], p: &[f64]) -> Vec<f64> {
+    let mut phi = vec![0.0; t.len()];
+    for k in 1..t.len() {
+        phi[k] = phi[k - 1] + 0.5 * (p[k] + p[k - 1]) * (t[k] - t[k - 1]);
+    }
+    let n = t.len() as f64;
+    let (mt, mp) = (t.iter().sum::<f64>() / n, phi.iter().sum::<f64>() / n);
+    let stt: f64 = t.iter().map(|x| (x - mt).powi(2)).sum();
+    let stp: f64 = t.iter().zip(&phi).map(|(x, y)| (x - mt) * (y - mp)).sum();
+    let slope = if stt > 0.0 { stp / stt } else { 0.0 };
+    t.iter()
+        .zip(&phi)
+        .map(|(x, y)| y - mp - slope * (x - mt))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn roll_from_rate_recovers_a_zero_mean_roll_angle_despite_a_gyro_offset() {
+        // φ(t) = 0.02 sin(2t) over whole periods, plus a 0.01 rad/s offset.
+        let t: Vec<f64> = (0..=6283).map(|k| 1e-3 * k as f64).collect();
+        let p: Vec<f64> = t.iter().map(|t| 0.04 * (2.0 * t).cos() + 0.01).collect();
+        let phi = roll_from_rate(&t, &p);
+        let worst = t
+            .iter()
+            .zip(&phi)
+            .map(|(t, f)| (f - 0.02 * (2.0 * t).sin()).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 2e-4, "{worst}");
+    }
+
+    #[test]
+    fn a_rolled_accelerometer_is_corrected_by_the_gravity_it_senses() {
+        let map: ColumnMap = toml::from_str(
+            "[time]\ncolumn = \"t\"\n[yaw_rate]\ncolumn = \"r\"\n[speed]\ncolumn = \"v\"\n\
+             [steering]\ncolumn = \"d\"\n[lateral_acceleration]\ncolumn = \"ay\"\nunit = \"g\"\n\
+             [roll_angle]\ncolumn = \"phi\"\nunit = \"deg\"\n",
+        )
+        .unwrap();
+        let cols = map.resolve().unwrap();
+        // a_y = 2 m/s², φ = 3°: the sensor reads a_y + g sin φ (in g).
+        let reading = (2.0 + G * 3f64.to_radians().sin()) / G;
+        let text = format!("t,r,v,d,ay,phi\n0,0,5,0,{reading},3\n0.01,0,5,0,{reading},3\n");
+        let rec = parse_log(Path::new("log.csv"), &text, &cols).unwrap();
+        for a in rec.ay.unwrap() {
+            assert!((a - 2.0).abs() < 1e-12, "{a}");
+        }
+    }
+}
