@@ -154,3 +154,63 @@ fn campaign_specs() {
     let _ = std::fs::remove_dir_all(&dir);
     assert_mixed(r, "campaign specs");
 }
+
+#[test]
+fn known_vehicle_files() {
+    // What `lpvev identify` does with --vehicle (crate::identify::read::known).
+    let mut bases = examples(&["identify_known.toml"]);
+    bases.push(b"[vehicle]\nm = 1500.0\nlf = \"130 cm\"\nlr = 1.4\niz = \"2500 kg*m^2\"\n".to_vec());
+    let r = fuzz(
+        "known-vehicle",
+        "known.toml",
+        &bases,
+        TOML_VALUES,
+        400,
+        crate::identify::read::known,
+        no_extra,
+    );
+    assert_mixed(r, "known-vehicle files");
+}
+
+#[test]
+fn identify_column_maps() {
+    // What `lpvev identify` does with --map: read and resolve the map
+    // (with its [lateral_acceleration] and roll tables), then read a log
+    // with it; a column the log lacks is an error of the log naming it.
+    let mut bases = examples(&["identify_columns.toml"]);
+    let with_roll = String::from_utf8(bases[0].clone())
+        .expect("utf-8")
+        .replace("# [roll_angle]", "[roll_rate]")
+        .replace("# column = \"roll_deg\"", "column = \"p\"")
+        .replace("# unit = \"deg\"", "unit = \"deg/s\"");
+    bases.push(with_roll.into_bytes());
+    let mut log = String::from("t_s,r_meas_radps,vx_wheel_mps,delta_sw_meas_rad,ay_meas_mps2,p\n");
+    for k in 0..20 {
+        log.push_str(&format!("{},0.01,7,0.1,0.5,0.2\n", 0.01 * k as f64));
+    }
+    let read = |p: &Path| -> Result<(), CliError> {
+        let cols = crate::identify::read::map(p)?;
+        match crate::identify::read::parse_log(Path::new("log.csv"), &log, &cols) {
+            Err(CliError::Input { path, message }) if path == Path::new("log.csv") => {
+                let names_column = message.contains("is not in the header");
+                let names_row = message.contains("row ") && message.contains("line ");
+                if names_column || names_row {
+                    Ok(())
+                } else {
+                    Err(CliError::Input { path, message })
+                }
+            }
+            other => other.map(|_| ()),
+        }
+    };
+    let r = fuzz(
+        "identify-columns",
+        "columns.toml",
+        &bases,
+        TOML_VALUES,
+        400,
+        read,
+        no_extra,
+    );
+    assert_mixed(r, "identify column maps");
+}

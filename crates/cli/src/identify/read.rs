@@ -169,14 +169,16 @@ mod tests {
 
     #[test]
     fn roll_from_rate_recovers_a_zero_mean_roll_angle_despite_a_gyro_offset() {
-        // φ(t) = 0.02 sin(2t) over whole periods, plus a 0.01 rad/s offset.
+        // φ(t) = 0.02 cos(2t) on [0, 2π] (zero mean, no linear trend: the
+        // detrending leaves it as it is) read by a gyro with a 0.01 rad/s
+        // offset, from an unknown initial angle.
         let t: Vec<f64> = (0..=6283).map(|k| 1e-3 * k as f64).collect();
-        let p: Vec<f64> = t.iter().map(|t| 0.04 * (2.0 * t).cos() + 0.01).collect();
+        let p: Vec<f64> = t.iter().map(|t| -0.04 * (2.0 * t).sin() + 0.01).collect();
         let phi = roll_from_rate(&t, &p);
         let worst = t
             .iter()
             .zip(&phi)
-            .map(|(t, f)| (f - 0.02 * (2.0 * t).sin()).abs())
+            .map(|(t, f)| (f - 0.02 * (2.0 * t).cos()).abs())
             .fold(0.0, f64::max);
         assert!(worst < 2e-4, "{worst}");
     }
