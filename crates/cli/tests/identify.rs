@@ -26,7 +26,8 @@ fn simulate(dir: &std::path::Path, seed: u32) -> String {
     let scenario = dir.join(format!("scenario_{seed}.toml"));
     std::fs::write(&scenario, text).unwrap();
     let run = dir.join(format!("run_{seed}"));
-    let design = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/designs/observer.json");
+    let design =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/designs/observer.json");
     ok(&lpvev(&[
         "simulate",
         scenario.to_str().unwrap(),
@@ -65,17 +66,29 @@ fn identify_design_replay_on_a_simulator_log() {
     let summary: Value = serde_json::from_str(stdout(&o).trim()).expect("one JSON object");
     let file = read_json(&out.join("identification.json"));
     assert_eq!(summary, file);
-    for f in ["vehicle.toml", "identification.png", "identification.svg", "validation.png", "validation.svg"] {
+    for f in [
+        "vehicle.toml",
+        "identification.png",
+        "identification.svg",
+        "validation.png",
+        "validation.svg",
+    ] {
         assert!(out.join(f).exists(), "{f}");
     }
     // The simulator's parameters (independent of the identification).
     let p = lpvev_vehicle::presets::egv_ch2();
-    let vehicle: toml::Table = toml::from_str(&std::fs::read_to_string(out.join("vehicle.toml")).unwrap()).unwrap();
+    let vehicle: toml::Table =
+        toml::from_str(&std::fs::read_to_string(out.join("vehicle.toml")).unwrap()).unwrap();
     let v = vehicle["vehicle"].as_table().unwrap();
     let get = |k: &str| v[k].as_float().unwrap();
     for (k, truth) in [("cf", p.cf()), ("cr", p.cr()), ("iz", p.iz)] {
         let rel = get(k) / truth - 1.0;
-        assert!(rel.abs() < 0.05, "{k}: {} vs {truth} ({:+.2} %)", get(k), 100.0 * rel);
+        assert!(
+            rel.abs() < 0.05,
+            "{k}: {} vs {truth} ({:+.2} %)",
+            get(k),
+            100.0 * rel
+        );
         let ci = &file["estimates"][k]["ci95"];
         assert!(ci[0].as_f64().unwrap() < get(k) && get(k) < ci[1].as_f64().unwrap());
     }
@@ -94,9 +107,21 @@ fn identify_design_replay_on_a_simulator_log() {
     let vt = std::fs::read_to_string(out.join("vehicle.toml")).unwrap();
     std::fs::write(&spec, format!("{vt}{spec_rest}")).unwrap();
     let d_id = dir.join("design_identified.json");
-    ok(&lpvev(&["design", spec.to_str().unwrap(), "-o", d_id.to_str().unwrap(), "-q"]));
+    ok(&lpvev(&[
+        "design",
+        spec.to_str().unwrap(),
+        "-o",
+        d_id.to_str().unwrap(),
+        "-q",
+    ]));
     let d_preset = dir.join("design_preset.json");
-    ok(&lpvev(&["design", &example("ch1_observer.toml"), "-o", d_preset.to_str().unwrap(), "-q"]));
+    ok(&lpvev(&[
+        "design",
+        &example("ch1_observer.toml"),
+        "-o",
+        d_preset.to_str().unwrap(),
+        "-q",
+    ]));
     let design = read_json(&d_id);
     assert!((design["vehicle"]["cf"].as_f64().unwrap() / get("cf") - 1.0).abs() < 1e-12);
 
@@ -114,19 +139,38 @@ fn identify_design_replay_on_a_simulator_log() {
             run.to_str().unwrap(),
             "-q",
         ]));
-        read_json(&run.join("metrics.json"))["beta_error_rms_rad"].as_f64().unwrap()
+        read_json(&run.join("metrics.json"))["beta_error_rms_rad"]
+            .as_f64()
+            .unwrap()
     };
-    let (e_id, e_preset) = (beta_rms(&d_id, "replay_id"), beta_rms(&d_preset, "replay_preset"));
-    assert!(e_id <= 1.2 * e_preset, "β RMS error {e_id} (identified) vs {e_preset} (preset)");
+    let (e_id, e_preset) = (
+        beta_rms(&d_id, "replay_id"),
+        beta_rms(&d_preset, "replay_preset"),
+    );
+    assert!(
+        e_id <= 1.2 * e_preset,
+        "β RMS error {e_id} (identified) vs {e_preset} (preset)"
+    );
 
     // The simulator needs more than the bicycle table.
     let sc = dir.join("scenario_table.toml");
     let rest = std::fs::read_to_string(example("scenario_sine.toml")).unwrap();
     let rest = rest.split("\n[manoeuvre]").nth(1).unwrap();
     std::fs::write(&sc, format!("{vt}\n[manoeuvre]{rest}")).unwrap();
-    let o = lpvev(&["simulate", sc.to_str().unwrap(), "--design", d_id.to_str().unwrap(), "-o", dir.join("sim").to_str().unwrap()]);
+    let o = lpvev(&[
+        "simulate",
+        sc.to_str().unwrap(),
+        "--design",
+        d_id.to_str().unwrap(),
+        "-o",
+        dir.join("sim").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("vehicle.preset") && stderr(&o).contains("simulator"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("vehicle.preset") && stderr(&o).contains("simulator"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!dir.join("sim").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -172,7 +216,14 @@ fn refused(tag: &str, text: &str, needles: &[&str]) {
 
 #[test]
 fn bad_logs_are_refused_naming_the_cause() {
-    let wave = |k: usize| (0.02 * (0.03 * k as f64).sin(), 7.0, 0.3 * (0.03 * k as f64).sin(), 0.1);
+    let wave = |k: usize| {
+        (
+            0.02 * (0.03 * k as f64).sin(),
+            7.0,
+            0.3 * (0.03 * k as f64).sin(),
+            0.1,
+        )
+    };
     // Constant steering at speed: the parameters are not determined.
     refused(
         "constant_steer",
@@ -194,7 +245,15 @@ fn bad_logs_are_refused_naming_the_cause() {
         .lines()
         .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
         .collect();
-    refused("missing_column", &no_ay, &["`ay_meas_mps2`", "lateral_acceleration", "not in the header"]);
+    refused(
+        "missing_column",
+        &no_ay,
+        &[
+            "`ay_meas_mps2`",
+            "lateral_acceleration",
+            "not in the header",
+        ],
+    );
     // A NaN on data row 5.
     let nan: String = text
         .lines()

@@ -159,7 +159,8 @@ fn campaign_specs() {
 fn known_vehicle_files() {
     // What `lpvev identify` does with --vehicle (crate::identify::read::known).
     let mut bases = examples(&["identify_known.toml"]);
-    bases.push(b"[vehicle]\nm = 1500.0\nlf = \"130 cm\"\nlr = 1.4\niz = \"2500 kg*m^2\"\n".to_vec());
+    bases
+        .push(b"[vehicle]\nm = 1500.0\nlf = \"130 cm\"\nlr = 1.4\niz = \"2500 kg*m^2\"\n".to_vec());
     let r = fuzz(
         "known-vehicle",
         "known.toml",

@@ -39,7 +39,8 @@ pub fn settings(args: &Args, has_ay: bool) -> Result<Settings, CliError> {
     };
     if offsets.lateral_acceleration && !has_ay {
         return Err(CliError::Usage(
-            "--offset lateral-acceleration: the column map has no [lateral_acceleration] table".into(),
+            "--offset lateral-acceleration: the column map has no [lateral_acceleration] table"
+                .into(),
         ));
     }
     Ok(Settings {

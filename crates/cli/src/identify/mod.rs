@@ -69,8 +69,10 @@ pub struct Args {
 }
 
 fn name(p: &Path) -> String {
-    p.file_name()
-        .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 /// Runs the subcommand.
@@ -90,7 +92,13 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
     };
     let set = fit::settings(args, rec.ay.is_some())?;
     let progress = crate::progress::spinner(quiet, "identifying");
-    let (id, pred) = fit::run(&args.log, &rec, &known, &set, val.as_ref().map(|(p, r)| (*p, r)))?;
+    let (id, pred) = fit::run(
+        &args.log,
+        &rec,
+        &known,
+        &set,
+        val.as_ref().map(|(p, r)| (*p, r)),
+    )?;
     let echo = outputs::Echo {
         log: args.log.display().to_string(),
         validate: args.validate.as_ref().map(|p| p.display().to_string()),
@@ -128,13 +136,21 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
             );
         }
         let p = &id.prediction;
-        println!("fit on the log: yaw rate {:.4}{}", p.r_fit, p.ay_fit.map(|f| format!(", a_y {f:.4}")).unwrap_or_default());
+        println!(
+            "fit on the log: yaw rate {:.4}{}",
+            p.r_fit,
+            p.ay_fit
+                .map(|f| format!(", a_y {f:.4}"))
+                .unwrap_or_default()
+        );
         if let Some(v) = &pred {
             println!(
                 "validation: yaw rate RMS error {:.4e} rad/s (fit {:.4}){}",
                 v.r_rms,
                 v.r_fit,
-                v.ay_rms.map(|r| format!(", a_y RMS error {r:.4e} m/s²")).unwrap_or_default()
+                v.ay_rms
+                    .map(|r| format!(", a_y RMS error {r:.4e} m/s²"))
+                    .unwrap_or_default()
             );
         }
         println!("written to {}", args.out.display());

@@ -40,7 +40,9 @@ pub fn figure(what: &str, log_name: &str, p: &Prediction) -> Figure {
     let title = format!(
         "{what} log {log_name}: measured and predicted (fit r {:.3}{})",
         p.r_fit,
-        p.ay_fit.map(|f| format!(", a_y {f:.3}")).unwrap_or_default()
+        p.ay_fit
+            .map(|f| format!(", a_y {f:.3}"))
+            .unwrap_or_default()
     );
     let w = excerpt(p);
     let t = &p.t[w.clone()];

@@ -94,12 +94,18 @@ pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliE
         message,
     };
     let Some(steer) = &cols.steering else {
-        return Err(CliError::Usage("the column map has no [steering] table".into()));
+        return Err(CliError::Usage(
+            "the column map has no [steering] table".into(),
+        ));
     };
     let mut wanted = vec![
         (cols.time.name.as_str(), "time", cols.time.factor),
         (cols.speed.name.as_str(), "speed", cols.speed.factor),
-        (cols.yaw_rate.name.as_str(), "yaw_rate", cols.yaw_rate.factor),
+        (
+            cols.yaw_rate.name.as_str(),
+            "yaw_rate",
+            cols.yaw_rate.factor,
+        ),
         (steer.name.as_str(), "steering", steer.factor),
     ];
     if let Some(c) = &cols.lateral_acceleration {

@@ -274,11 +274,19 @@ mod tests {
     #[test]
     fn roll_signals_need_the_acceleration_and_exclude_each_other() {
         let ay = "[lateral_acceleration]\ncolumn = \"ay\"\n";
-        let c = map(&format!("{ay}[roll_rate]\ncolumn = \"p\"\nunit = \"deg/s\"\n")).unwrap();
-        assert!(matches!(c.roll, Some(Roll::Rate(ref r)) if (r.factor - 1f64.to_radians()).abs() < 1e-15));
+        let c = map(&format!(
+            "{ay}[roll_rate]\ncolumn = \"p\"\nunit = \"deg/s\"\n"
+        ))
+        .unwrap();
+        assert!(
+            matches!(c.roll, Some(Roll::Rate(ref r)) if (r.factor - 1f64.to_radians()).abs() < 1e-15)
+        );
         let e = map("[roll_angle]\ncolumn = \"phi\"\n").unwrap_err();
         assert_eq!(e.field, "roll_angle");
-        let e = map(&format!("{ay}[roll_angle]\ncolumn = \"a\"\n[roll_rate]\ncolumn = \"p\"\n")).unwrap_err();
+        let e = map(&format!(
+            "{ay}[roll_angle]\ncolumn = \"a\"\n[roll_rate]\ncolumn = \"p\"\n"
+        ))
+        .unwrap_err();
         assert_eq!(e.field, "roll_rate");
     }
 }

@@ -212,7 +212,11 @@ impl VehicleSpec {
     fn bicycle_table(&self) -> Result<VehicleParams, SpecError> {
         let get = |q: &Option<Quantity>, name: &str, dim| -> Result<f64, SpecError> {
             let q = q.as_ref().ok_or_else(|| {
-                SpecError::field(&format!("vehicle.{name}"), "(missing)", "a bicycle table needs it")
+                SpecError::field(
+                    &format!("vehicle.{name}"),
+                    "(missing)",
+                    "a bicycle table needs it",
+                )
             })?;
             positive(q, &format!("vehicle.{name}"), dim)
         };
@@ -369,7 +373,14 @@ mod tests {
         assert!(spec.is_bicycle_table());
         let b = bicycle_of(&spec.resolve().unwrap());
         // The table as written, converted by hand.
-        let want = [1200.0, 1500.0, 1.1, 1.4, 60_000.0, 1000.0 * 180.0 / std::f64::consts::PI];
+        let want = [
+            1200.0,
+            1500.0,
+            1.1,
+            1.4,
+            60_000.0,
+            1000.0 * 180.0 / std::f64::consts::PI,
+        ];
         let got = [b.m, b.iz, b.lf, b.lr, b.cf, b.cr];
         for (g, w) in got.iter().zip(want) {
             assert!((g - w).abs() <= 1e-12 * w, "{g} vs {w}");
@@ -378,7 +389,8 @@ mod tests {
         assert_eq!(e.field, "vehicle.preset");
         assert!(e.reason.contains("simulator"), "{e}");
         // Five of six: the missing one is named.
-        let spec: VehicleSpec = toml::from_str("m = 1.0\niz = 1.0\nlf = 1.0\nlr = 1.0\ncf = 1.0\n").unwrap();
+        let spec: VehicleSpec =
+            toml::from_str("m = 1.0\niz = 1.0\nlf = 1.0\nlr = 1.0\ncf = 1.0\n").unwrap();
         let e = spec.resolve().unwrap_err();
         assert!(e.reason.contains("missing: cr"), "{e}");
         let spec: VehicleSpec =

@@ -89,7 +89,10 @@ impl Problem<'_> {
         for (on, name) in [
             (o.steering, "steering_offset"),
             (o.yaw_rate, "yaw_rate_offset"),
-            (o.lateral_acceleration && self.uses_ay(), "lateral_acceleration_offset"),
+            (
+                o.lateral_acceleration && self.uses_ay(),
+                "lateral_acceleration_offset",
+            ),
         ] {
             if on {
                 names.push(name.into());
@@ -162,7 +165,9 @@ impl Problem<'_> {
                 }
             }
         }
-        z.iter().all(|v| v.is_finite()).then_some(Assembled { z, g })
+        z.iter()
+            .all(|v| v.is_finite())
+            .then_some(Assembled { z, g })
     }
 
     /// `ξ̂` minimising `‖z − G ξ‖` (column-scaled normal equations).

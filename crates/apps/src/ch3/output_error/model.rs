@@ -203,8 +203,12 @@ mod tests {
         // continuous model with δ and v held over each interval.
         let p = car();
         let n = 300;
-        let t: Vec<f64> = (0..n).map(|k| 0.013 * k as f64 + 1e-3 * (k % 3) as f64).collect();
-        let vx: Vec<f64> = (0..n).map(|k| 5.0 + 3.0 * (0.02 * k as f64).sin()).collect();
+        let t: Vec<f64> = (0..n)
+            .map(|k| 0.013 * k as f64 + 1e-3 * (k % 3) as f64)
+            .collect();
+        let vx: Vec<f64> = (0..n)
+            .map(|k| 5.0 + 3.0 * (0.02 * k as f64).sin())
+            .collect();
         let delta: Vec<f64> = (0..n).map(|k| 0.02 * (0.1 * k as f64).sin()).collect();
         let (r, ay, cols) = responses(&p, &t, &vx, &delta, 0..n, false).unwrap();
         let mut x = [0.0f64; 2];

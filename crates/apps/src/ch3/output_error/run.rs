@@ -65,7 +65,11 @@ fn starts(known: &Known, s: &Settings) -> Vec<Vec<f64>> {
 }
 
 /// The best LM fit over `starts` for the weights of `prob`.
-fn best_fit(prob: &Problem, starts: &[Vec<f64>], costs: &mut Vec<f64>) -> Option<(Vec<f64>, usize)> {
+fn best_fit(
+    prob: &Problem,
+    starts: &[Vec<f64>],
+    costs: &mut Vec<f64>,
+) -> Option<(Vec<f64>, usize)> {
     let o = LmOptions::default();
     let mut best: Option<(Vec<f64>, f64, usize)> = None;
     for x0 in starts {
@@ -111,7 +115,14 @@ pub fn identify(rec: &Record, known: &Known, set: &Settings) -> Result<Identific
         let v: Vec<f64> = e.iter().skip(off).step_by(per).map(|x| x * x / w).collect();
         (v.iter().sum::<f64>() / v.len().max(1) as f64).max(1e-30)
     };
-    prob.w = (1.0 / var(0, prob.w.0), if per == 2 { 1.0 / var(1, prob.w.1) } else { 1.0 });
+    prob.w = (
+        1.0 / var(0, prob.w.0),
+        if per == 2 {
+            1.0 / var(1, prob.w.1)
+        } else {
+            1.0
+        },
+    );
     let (phi, iterations) = best_fit(&prob, &[phi1], &mut costs).ok_or_else(failed)?;
     covariance_and_result(&prob, &phi, iterations, costs)
 }
@@ -125,7 +136,9 @@ fn covariance_and_result(
 ) -> Result<Identification, IdentError> {
     let failed = |w: &str| IdentError::Failed(w.to_string());
     let p = prob.physical(phi);
-    let a: Assembled = prob.assemble(&p).ok_or_else(|| failed("model not finite"))?;
+    let a: Assembled = prob
+        .assemble(&p)
+        .ok_or_else(|| failed("model not finite"))?;
     let xi = Problem::project(&a).ok_or_else(|| failed("projection failed"))?;
     let e = Problem::residual_at(&a, &xi);
     let jac = prob
@@ -143,7 +156,9 @@ fn covariance_and_result(
     let s2 = super::lm::sq(&e) / (rows.saturating_sub(q)).max(1) as f64;
     let (groups, seg_of, _) = prob.layout();
     let per = 1 + usize::from(prob.uses_ay());
-    let seqs: Vec<Vec<f64>> = (0..per).map(|o| e.iter().skip(o).step_by(per).copied().collect()).collect();
+    let seqs: Vec<Vec<f64>> = (0..per)
+        .map(|o| e.iter().skip(o).step_by(per).copied().collect())
+        .collect();
     let lag = bartlett_lag(&seqs.iter().map(|s| s.as_slice()).collect::<Vec<_>>());
     let nw = newey_west(&h_inv, &jac, &e, &groups, &seg_of, lag);
     let se = |i: usize| (s2 * h_inv[(i, i)]).sqrt();
@@ -177,7 +192,11 @@ fn covariance_and_result(
     let n = states(&p);
     let lin = prob.linear_names(n);
     let mut offsets = (0.0, 0.0, 0.0);
-    for (j, name) in lin.iter().enumerate().filter(|(_, n)| n.ends_with("_offset")) {
+    for (j, name) in lin
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.ends_with("_offset"))
+    {
         let i = phi.len() + j;
         let v = xi[j];
         match name.as_str() {
@@ -283,11 +302,19 @@ fn predict_on(
     let (wr, wa) = (w.0.sqrt(), w.1.sqrt());
     let t: Vec<f64> = samples.iter().map(|&k| rec.t[k]).collect();
     let r_meas: Vec<f64> = samples.iter().map(|&k| shifted.r[k]).collect();
-    let r_pred: Vec<f64> = r_meas.iter().zip(e.iter().step_by(per)).map(|(m, e)| m - e / wr).collect();
+    let r_pred: Vec<f64> = r_meas
+        .iter()
+        .zip(e.iter().step_by(per))
+        .map(|(m, e)| m - e / wr)
+        .collect();
     let (ay_meas, ay_pred) = match &shifted.ay {
         Some(ay) => {
             let m: Vec<f64> = samples.iter().map(|&k| ay[k]).collect();
-            let pr: Vec<f64> = m.iter().zip(e.iter().skip(1).step_by(per)).map(|(m, e)| m - e / wa).collect();
+            let pr: Vec<f64> = m
+                .iter()
+                .zip(e.iter().skip(1).step_by(per))
+                .map(|(m, e)| m - e / wa)
+                .collect();
             (Some(m), Some(pr))
         }
         None => (None, None),
@@ -295,8 +322,14 @@ fn predict_on(
     Some(Prediction {
         r_rms: rms_error(&r_meas, &r_pred),
         r_fit: fit(&r_meas, &r_pred),
-        ay_rms: ay_meas.as_ref().zip(ay_pred.as_ref()).map(|(m, p)| rms_error(m, p)),
-        ay_fit: ay_meas.as_ref().zip(ay_pred.as_ref()).map(|(m, p)| fit(m, p)),
+        ay_rms: ay_meas
+            .as_ref()
+            .zip(ay_pred.as_ref())
+            .map(|(m, p)| rms_error(m, p)),
+        ay_fit: ay_meas
+            .as_ref()
+            .zip(ay_pred.as_ref())
+            .map(|(m, p)| fit(m, p)),
         t,
         r_meas,
         r_pred,
@@ -309,12 +342,17 @@ fn predict_on(
 /// The identified model on a second log (validation): the offsets of
 /// the identification, the initial state of each usable segment by least
 /// squares.  Errors as [`identify`] for a log with too little fast driving.
-pub fn predict(id: &Identification, rec: &Record, set: &Settings) -> Result<Prediction, IdentError> {
+pub fn predict(
+    id: &Identification,
+    rec: &Record,
+    set: &Settings,
+) -> Result<Prediction, IdentError> {
     let segs = usable(rec, set)?;
     let w = (
         id.noise_std.0.powi(-2),
         id.noise_std.1.map_or(1.0, |s| s.powi(-2)),
     );
-    predict_on(rec, &id.physical, id.offsets, segs, w)
-        .ok_or_else(|| IdentError::Failed("the model output on the validation log is not finite".into()))
+    predict_on(rec, &id.physical, id.offsets, segs, w).ok_or_else(|| {
+        IdentError::Failed("the model output on the validation log is not finite".into())
+    })
 }

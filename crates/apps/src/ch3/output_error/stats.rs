@@ -47,7 +47,10 @@ pub fn second_difference_variance(y: &[f64], segs: &[std::ops::Range<usize>]) ->
 
 /// RMS of `y − mean(y)` over the rows of `segs`.
 pub fn rms_deviation(y: &[f64], segs: &[std::ops::Range<usize>]) -> f64 {
-    let vals: Vec<f64> = segs.iter().flat_map(|s| y[s.clone()].iter().copied()).collect();
+    let vals: Vec<f64> = segs
+        .iter()
+        .flat_map(|s| y[s.clone()].iter().copied())
+        .collect();
     let n = vals.len().max(1) as f64;
     let mean = vals.iter().sum::<f64>() / n;
     (vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
@@ -143,7 +146,13 @@ mod tests {
     fn segments_keep_long_enough_runs_above_the_speed() {
         let t: Vec<f64> = (0..100).map(|k| 0.1 * k as f64).collect();
         let vx: Vec<f64> = (0..100)
-            .map(|k| if (10..40).contains(&k) || (50..55).contains(&k) || k >= 70 { 5.0 } else { 1.0 })
+            .map(|k| {
+                if (10..40).contains(&k) || (50..55).contains(&k) || k >= 70 {
+                    5.0
+                } else {
+                    1.0
+                }
+            })
             .collect();
         assert_eq!(segments(&t, &vx, 3.0, 1.0), vec![10..40, 70..100]);
     }

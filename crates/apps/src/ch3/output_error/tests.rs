@@ -47,10 +47,17 @@ fn synthetic(p: &Physical, seed: u64, seconds: f64, noise: (f64, f64), off: (f64
                 .sum()
         })
         .collect();
-    let vx: Vec<f64> = t.iter().map(|&t| 7.0 + 3.0 * (0.05 * t + seed as f64).sin()).collect();
+    let vx: Vec<f64> = t
+        .iter()
+        .map(|&t| 7.0 + 3.0 * (0.05 * t + seed as f64).sin())
+        .collect();
     let (r, ay, cols) = responses(p, &t, &vx, &delta, 0..n, false).unwrap();
-    let r = (0..n).map(|k| r[k * cols] + off.0 + noise.0 * normal(&mut rng)).collect();
-    let ay = (0..n).map(|k| ay[k * cols] + off.1 + noise.1 * normal(&mut rng)).collect();
+    let r = (0..n)
+        .map(|k| r[k * cols] + off.0 + noise.0 * normal(&mut rng))
+        .collect();
+    let ay = (0..n)
+        .map(|k| ay[k * cols] + off.1 + noise.1 * normal(&mut rng))
+        .collect();
     Record {
         t,
         vx,
@@ -79,13 +86,20 @@ fn noise_free_logs_of_the_exact_model_give_back_its_parameters() {
         let p = Physical { sigma, ..truth() };
         let rec = synthetic(&p, 1, 30.0, (0.0, 0.0), (0.0, 0.0));
         let set = Settings {
-            relaxation: if sigma > 0.0 { Relaxation::Fit } else { Relaxation::None },
+            relaxation: if sigma > 0.0 {
+                Relaxation::Fit
+            } else {
+                Relaxation::None
+            },
             ..Settings::default()
         };
         let id = identify(&rec, &known(&p), &set).unwrap();
         let q = id.physical;
         for (got, want) in [(q.cf, p.cf), (q.cr, p.cr), (q.iz, p.iz), (q.sigma, p.sigma)] {
-            assert!((got - want).abs() <= 1e-5 * want.abs(), "σ = {sigma}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1e-5 * want.abs(),
+                "σ = {sigma}: {got} vs {want}"
+            );
         }
         assert!(id.prediction.r_fit > 0.999_99);
     }
@@ -111,7 +125,13 @@ fn the_95_percent_intervals_cover_the_truth_in_about_95_percent_of_seeded_runs()
         let rec = synthetic(&p, 100 + seed, 20.0, (0.005, 0.05), (0.003, -0.1));
         let id = identify(&rec, &known(&p), &set).unwrap();
         let want = [p.cf, p.cr, p.iz, 0.003, -0.1];
-        let names = ["cf", "cr", "iz", "yaw_rate_offset", "lateral_acceleration_offset"];
+        let names = [
+            "cf",
+            "cr",
+            "iz",
+            "yaw_rate_offset",
+            "lateral_acceleration_offset",
+        ];
         for (i, (name, w)) in names.iter().zip(want).enumerate() {
             let e = get(&id, name);
             if e.ci95.0 <= w && w <= e.ci95.1 {
@@ -127,7 +147,10 @@ fn the_95_percent_intervals_cover_the_truth_in_about_95_percent_of_seeded_runs()
     eprintln!("coverage {covered:?} of {runs}, mean relative half-widths {width:?}");
     for (i, c) in covered.iter().enumerate() {
         let share = *c as f64 / runs as f64;
-        assert!(share >= 0.875, "parameter {i}: covered in {c} of {runs} runs");
+        assert!(
+            share >= 0.875,
+            "parameter {i}: covered in {c} of {runs} runs"
+        );
     }
     // Informative intervals: half-widths of a few per cent at most.
     assert!(width.iter().all(|w| *w < 0.05 && *w > 0.0), "{width:?}");
@@ -146,7 +169,10 @@ fn bad_logs_are_refused_with_the_numbers() {
     // Slow: 2 m/s everywhere.
     rec.vx = vec![2.0; rec.t.len()];
     let e = identify(&rec, &known(&p), &Settings::default()).unwrap_err();
-    assert!(matches!(e, IdentError::SpeedTooLow { v_max, .. } if v_max == 2.0), "{e}");
+    assert!(
+        matches!(e, IdentError::SpeedTooLow { v_max, .. } if v_max == 2.0),
+        "{e}"
+    );
     assert!(e.to_string().contains("vx ≥ 3 m/s"), "{e}");
 }
 
@@ -184,7 +210,10 @@ fn simulator_log(seed: u64, seconds: f64) -> (Record, lpvev_vehicle::VehiclePara
     let rec = Record {
         t: col("t_s"),
         vx: col("vx_mps"),
-        delta: col("delta_sw_meas_rad").iter().map(|d| d / p.steering_ratio).collect(),
+        delta: col("delta_sw_meas_rad")
+            .iter()
+            .map(|d| d / p.steering_ratio)
+            .collect(),
         r: col("r_meas_radps"),
         ay: Some(col("ay_meas_mps2")),
     };
