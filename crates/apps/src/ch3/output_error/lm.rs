@@ -104,7 +104,7 @@ pub fn spd_inverse(a: &Mat<f64>) -> Option<Mat<f64>> {
     let eig = s.self_adjoint_eigen(faer::Side::Lower).ok()?;
     let vals: Vec<f64> = (0..n).map(|i| eig.S()[i]).collect();
     let max = vals.iter().cloned().fold(0.0, f64::max);
-    if vals.iter().any(|&l| !(l > 1e-14 * max)) {
+    if vals.iter().any(|&l| l.is_nan() || l <= 1e-14 * max) {
         return None;
     }
     let u = eig.U();

@@ -166,7 +166,7 @@ fn covariance_and_result(
     // Identifiability: relative standard errors of the log parameters.
     for (i, name) in names.iter().enumerate() {
         let rel = se(i);
-        if !(rel <= prob.set.max_relative_se) {
+        if rel.is_nan() || rel > prob.set.max_relative_se {
             return Err(IdentError::TooLittleExcitation(format!(
                 "{name} is not determined by this log: its relative standard error is {:.1} % (at most {:.0} % accepted); \
                  the road-wheel angle varies by {:.3e} rad RMS — steer with a richer signal (random steering to ≈ 1.5 Hz, a slalom)",

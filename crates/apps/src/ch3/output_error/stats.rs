@@ -164,7 +164,7 @@ mod tests {
         let y: Vec<f64> = (0..n)
             .map(|k| (0.01 * k as f64).sin() + 0.01 * (rng.gen::<f64>() - 0.5) * 12f64.sqrt())
             .collect();
-        let v = second_difference_variance(&y, &[0..n]);
+        let v = second_difference_variance(&y, std::slice::from_ref(&(0..n)));
         assert!((v / 1e-4 - 1.0).abs() < 0.05, "{v}");
     }
 

@@ -36,14 +36,17 @@ fn synthetic(p: &Physical, seed: u64, seconds: f64, noise: (f64, f64), off: (f64
     let n = (seconds * 100.0) as usize;
     let t: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
     let freqs = [0.2, 0.45, 0.7, 1.1, 1.6, 2.1];
-    let phases: Vec<f64> = freqs.iter().map(|_| 6.283 * rng.gen::<f64>()).collect();
+    let phases: Vec<f64> = freqs
+        .iter()
+        .map(|_| std::f64::consts::TAU * rng.gen::<f64>())
+        .collect();
     let delta: Vec<f64> = t
         .iter()
         .map(|&t| {
             freqs
                 .iter()
                 .zip(&phases)
-                .map(|(f, ph)| 0.01 * (6.283 * f * t + ph).sin())
+                .map(|(f, ph)| 0.01 * (std::f64::consts::TAU * f * t + ph).sin())
                 .sum()
         })
         .collect();
