@@ -74,3 +74,41 @@ pub fn run(
     };
     Ok((id, val))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Any finite log with increasing time: an estimate or an error, never a panic.
+        #[test]
+        fn wild_logs_give_an_estimate_or_an_error(
+            steps in proptest::collection::vec(
+                (1e-3f64..0.6, -5f64..40.0, -1f64..1.0, -1e3f64..1e3, -1e3f64..1e3), 2..80),
+            iz in proptest::option::of(1f64..1e4),
+        ) {
+            let mut rec = Record { ay: Some(Vec::new()), ..Record::default() };
+            let mut t = 0.0;
+            for (dt, v, d, r, a) in &steps {
+                rec.t.push(t);
+                rec.vx.push(*v);
+                rec.delta.push(*d);
+                rec.r.push(*r);
+                if let Some(ay) = rec.ay.as_mut() { ay.push(*a) }
+                t += dt;
+            }
+            let known = Known { m: 880.0, lf: 1.1, lr: 0.8, iz };
+            let set = Settings {
+                relaxation: Relaxation::Fit,
+                offsets: Offsets { yaw_rate: true, lateral_acceleration: true, steering: true },
+                ..Settings::default()
+            };
+            if let Ok((id, val)) = run(Path::new("log.csv"), &rec, &known, &set, Some((Path::new("v.csv"), &rec))) {
+                prop_assert!(id.physical.cf.is_finite() && id.physical.cr.is_finite());
+                prop_assert!(val.is_some());
+            }
+        }
+    }
+}
