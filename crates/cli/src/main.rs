@@ -172,7 +172,7 @@ enum Command {
         json: bool,
     },
     /// Identify the cornering stiffnesses (and yaw inertia) of the
-    /// single-track model on a recorded CSV log; writes a [vehicle] table.
+    /// single-track model on a recorded CSV log; writes a `[vehicle]` table.
     Identify(identify::Args),
     /// Write RUN/report.html (self-contained) for a run folder.
     Report {

@@ -173,7 +173,7 @@ pub struct Identification {
     pub noise_std: (f64, Option<f64>),
     /// `s² = ‖e‖²/(rows − parameters)` (≈ 1 when the weights are right).
     pub s2: f64,
-    /// Bartlett lag of the Newey–West interval [samples].
+    /// Bartlett lag of the Newey–West interval (samples).
     pub nw_lag: usize,
     /// Lag-1 autocorrelation of the yaw-rate residual.
     pub residual_autocorrelation: f64,
