@@ -9,11 +9,15 @@ band-limited random steering at 10, 20 and 30 m/s and writes, relative to the re
     crates/vehicle/tests/data/commonroad/vehicle3/params.toml
     crates/vehicle/tests/data/commonroad/vehicle3/README.md
 
+and, with ``--variant symmetric``, the steps of the same model with the tyre shift and
+camber-offset coefficients set to zero to crates/vehicle/tests/data/commonroad/vehicle3_symmetric/.
+
 It installs nothing; see bench/commonroad/README.md:
 
     python3 -m venv .venv-commonroad
     .venv-commonroad/bin/pip install -r bench/commonroad/requirements.txt
     .venv-commonroad/bin/python bench/commonroad/make_reference.py
+    .venv-commonroad/bin/python bench/commonroad/make_reference.py --variant symmetric
 
 The model's inputs are the steering velocity u1 [rad/s] and the longitudinal acceleration
 u2 [m/s^2]. The steering velocity is the analytic derivative of the desired road-wheel angle plus a
@@ -37,6 +41,7 @@ from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb
 
 import manoeuvres as mv
 import readme
+import variants
 import writers
 
 # MB state indices (0-based); see the package's vehicle_dynamics_mb.py and writers.IX.
@@ -131,31 +136,58 @@ def bicycle_guess(p, vx, ay):
     return (p.a + p.b) * ay / vx**2
 
 
-def plan(p, quick):
-    """The list of (file stem, vx, steer) with calibrated amplitudes."""
+def sine_amplitude(steer, t, ay):
+    """Amplitude of the ay component at the steer frequency after the first two periods
+    (least-squares fit of offset, sine and cosine): robust to the model's sway."""
+    pick = t >= steer.t0 + 2.0 / steer.freq
+    w = 2 * math.pi * steer.freq * (t[pick] - steer.t0)
+    basis = np.column_stack([np.ones_like(w), np.sin(w), np.cos(w)])
+    coef, *_ = np.linalg.lstsq(basis, ay[pick], rcond=None)
+    return float(math.hypot(coef[1], coef[2]))
+
+
+# Every manoeuvre: stem -> (speeds, kind, target ay [m/s^2]).
+MANOEUVRES = {
+    "straight": ([20.0], "straight", 0.0),
+    "step_ay2": ([10.0, 20.0, 30.0], "step", 2.0),
+    "step_ay5": ([20.0], "step", 5.5),
+    "sine_0p5hz": ([10.0, 20.0, 30.0], 0.5, 2.0),
+    "sine_1p5hz": ([10.0, 20.0, 30.0], 1.5, 2.0),
+    "random": ([10.0, 20.0, 30.0], "random", 2.0),
+}
+
+
+def make_run(p, quick, stem, vx):
+    """One (stem, vx, steer) with its amplitude found by `calibrate` (or the first guess)."""
+    speeds, kind, a_t = MANOEUVRES[stem]
+    cap = mv.rate_cap(p)
+    guess = bicycle_guess(p, vx, a_t)
+    if kind == "straight":
+        return stem, vx, mv.Straight(stem)
+    if kind == "step":
+        make = lambda amp: mv.Step(stem, amp, cap)
+        amp = guess if quick else calibrate(
+            p, make, vx, a_t, lambda s, t, ay: steady_ay(t, ay), guess)
+        return stem, vx, make(amp)
+    if kind == "random":
+        make = lambda amp: mv.Random(stem, amp, cap)
+        amp = guess if quick else calibrate(
+            p, make, vx, a_t, lambda s, t, ay: peak_ay(t, ay, s.t0), guess)
+        return stem, vx, make(min(amp, make(amp).amp_limit()))
+    limit = mv.Sine.amp_limit(kind, cap)
+    make = lambda amp: mv.Sine(stem, amp, kind, cap)
+    amp = min(guess, limit) if quick else min(limit, calibrate(
+        p, make, vx, a_t, sine_amplitude, min(guess, limit)))
+    return stem, vx, make(amp)
+
+
+def plan(p, quick, stems):
+    """The runs of `stems`, in speed order."""
     runs = []
-    speeds = [10.0, 20.0, 30.0]
-    for vx in speeds:
-        cap = mv.rate_cap(p)
-        runs.append(("straight", vx, mv.Straight("straight")))
-        # Steps: steady-state ay = 2 m/s^2 (and 5.5 m/s^2 at 20 m/s).
-        targets = [("step_ay2", 2.0)] + ([("step_ay5", 5.5)] if vx == 20.0 else [])
-        for stem, a_t in targets:
-            make = lambda amp, s=stem: mv.Step(s, amp, cap)
-            amp = bicycle_guess(p, vx, a_t) if quick else calibrate(
-                p, make, vx, a_t, lambda s, t, ay: steady_ay(t, ay), bicycle_guess(p, vx, a_t))
-            runs.append((stem, vx, make(amp)))
-        for freq, stem in [(0.5, "sine_0p5hz"), (1.5, "sine_1p5hz")]:
-            make = lambda amp, f=freq, s=stem: mv.Sine(s, amp, f, cap)
-            amp0 = min(bicycle_guess(p, vx, 2.0), mv.Sine.amp_limit(freq, cap))
-            amp = amp0 if quick else min(mv.Sine.amp_limit(freq, cap), calibrate(
-                p, make, vx, 2.0, lambda s, t, ay: peak_ay(t, ay, s.t0 + 2.0 / s.freq), amp0))
-            runs.append((stem, vx, make(amp)))
-        make = lambda amp: mv.Random("random", amp, cap)
-        amp0 = bicycle_guess(p, vx, 2.0)
-        amp = amp0 if quick else calibrate(
-            p, make, vx, 2.0, lambda s, t, ay: peak_ay(t, ay, s.t0), amp0)
-        runs.append(("random", vx, make(min(amp, make(amp).amp_limit()))))
+    for vx in [10.0, 20.0, 30.0]:
+        for stem in stems:
+            if vx in MANOEUVRES[stem][0]:
+                runs.append(make_run(p, quick, stem, vx))
     return runs
 
 
@@ -165,10 +197,17 @@ def main():
     ap.add_argument("--only", default=None, help="run only the files whose stem contains this")
     ap.add_argument("--no-check", action="store_true",
                     help="skip re-running each file with DOP853 at rtol 1e-11")
+    ap.add_argument("--variant", choices=sorted(variants.VARIANTS), default="published",
+                    help="published: parameter set 3 as shipped; symmetric: its tyre shift and"
+                    " camber-offset coefficients zeroed (written to vehicle3_symmetric/)")
+    ap.add_argument("--all", action="store_true",
+                    help="every manoeuvre, also for a variant that by default writes a subset")
     args = ap.parse_args()
-    p = parameters_vehicle3()
-    OUT.mkdir(parents=True, exist_ok=True)
-    runs = plan(p, args.quick)
+    var = variants.VARIANTS[args.variant]
+    p = var.apply(parameters_vehicle3())
+    out = OUT.parent / var.folder
+    out.mkdir(parents=True, exist_ok=True)
+    runs = plan(p, args.quick, list(MANOEUVRES) if args.all else var.stems)
     table = []
     for stem, vx, steer in runs:
         name = f"{stem}_{int(vx)}"
@@ -176,7 +215,7 @@ def main():
             continue
         t, x, ay = simulate(p, steer, vx)
         cols = writers.columns(t, x, ay, SAE)
-        writers.write_csv(OUT / f"{name}.csv", cols)
+        writers.write_csv(out / f"{name}.csv", cols)
         row = writers.summary(name, vx, steer, t, cols)
         if not args.no_check:
             t2, x2, ay2 = simulate(p, steer, vx, method="DOP853", rtol=1e-11, atol=1e-12)
@@ -199,8 +238,8 @@ def main():
         check = ("every file re-run with `DOP853`, rtol 1e-11, atol 1e-12: largest difference over"
                  " all files " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     if not args.only:
-        writers.write_params(OUT / "params.toml", p, versions)
-        readme.write_readme(OUT / "README.md", table, versions, settings, check)
+        writers.write_params(out / "params.toml", p, versions, var)
+        readme.write_readme(out / "README.md", table, versions, settings, check, var)
 
 
 if __name__ == "__main__":
