@@ -191,6 +191,19 @@ def plan(p, quick, stems):
     return runs
 
 
+def roll_facts(p, settled):
+    """Parameters of set 3 that set the roll and pitch response, and what they add up to."""
+    g = 9.81
+    axle_susp = [p.K_sf * p.T_f**2 / 2 - p.K_tsf, p.K_sr * p.T_r**2 / 2 - p.K_tsr]
+    axle_tyre = [p.K_zt * p.T_f**2 / 2, p.K_zt * p.T_r**2 / 2]
+    series = [a * b / (a + b) for a, b in zip(axle_susp, axle_tyre)]
+    arm = p.h_s - 0.5 * (p.h_raf + p.h_rar)
+    grad = p.m_s * arm / (sum(series) - p.m_s * g * arm)
+    damp = [p.K_sdf * p.T_f**2 / 2, p.K_sdr * p.T_r**2 / 2]
+    return {"susp": axle_susp, "tyre": axle_tyre, "series": series, "arm": arm, "grad": grad,
+            "damp": damp, "settled": settled}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the amplitude calibration")
@@ -209,6 +222,7 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     runs = plan(p, args.quick, list(MANOEUVRES) if args.all else var.stems)
     table = []
+    settled = None  # the state just before the first steer (the init_mb settling)
     for stem, vx, steer in runs:
         name = f"{stem}_{int(vx)}"
         if args.only and args.only not in name:
@@ -222,6 +236,11 @@ def main():
             c2 = writers.columns(t2, x2, ay2, SAE)
             row["check"] = {k: float(np.max(np.abs(c2[k] - cols[k]))) for k in cols}
         table.append(row)
+        if settled is None and steer.amp != 0.0:
+            i0 = int(round(steer.t0 / DT)) - 1
+            settled = {"t": float(t[i0]), "pitch": SAE * float(x[i0, 8]),
+                       "z": float(x[i0, 11]), "zf": float(x[i0, 16]), "zr": float(x[i0, 21]),
+                       "vx": vx}
         print(writers.summary_line(row), flush=True)
     versions = {
         "commonroad-vehicle-models": metadata.version("commonroad-vehicle-models"),
@@ -239,7 +258,8 @@ def main():
                  " all files " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     if not args.only:
         writers.write_params(out / "params.toml", p, versions, var)
-        readme.write_readme(out / "README.md", table, versions, settings, check, var)
+        readme.write_readme(out / "README.md", table, versions, settings, check, var, p,
+                            roll_facts(p, settled))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 """The README.md of the generated data folder (make_reference.py)."""
 
+import math
+
 import manoeuvres as mv
 
 HEAD = """# CommonRoad multi-body reference logs, parameter set 3 (VW Vanagon){title}
@@ -48,7 +50,7 @@ phases uniform on [0, 2π) drawn by `numpy.random.default_rng({seed})` (in that 
 its largest magnitude on [{t0:g} s, 14 s], faded in by `(1 − cos(π (t − {t0:g})/{taper:g}))/2`
 over {taper:g} s, times the amplitude in the table.
 
-| file | vx_ref [m/s] | steer input `delta_des(t)` (ISO sign, positive left) | max \\|delta\\| [rad] | max \\|ay\\| [m/s²] | max \\|roll\\| [rad] | vx range [m/s] | last 1.5 s: ay [m/s²], r/delta [1/s], roll [rad] |
+| file | vx_ref [m/s] | steer input `delta_des(t)` (ISO sign, positive left) | max \\|delta\\| [rad] | max \\|ay\\| [m/s²] | max \\|roll\\| [rad] | vx range [m/s] | steps, last 1.5 s: ay [m/s²], r/delta [1/s], roll [rad]; sines, components at the steer frequency after two periods: ay amplitude [m/s²], r/δ [1/s], roll/ay [rad/(m/s²)] |
 |---|---|---|---|---|---|---|---|
 """
 
@@ -100,15 +102,72 @@ of the same model with these offsets (and the other constant shifts) set to zero
 """
 
 
+ROLL = """
+## Roll and pitch: the parameters and what they add up to
+
+The MB model's sprung mass `m_s` = {m_s:.2f} kg has its CG at `h_s` = {h_s:.4f} m above ground (the
+total mass {m:.2f} kg at `h_cg` = {h_cg:.4f} m, a value the MB model does not use), at `a` = {a:.4f} m
+behind the front and `b` = {b:.4f} m ahead of the rear axle; roll inertia `I_Phi_s` = {I_Phi_s:.2f},
+pitch inertia `I_y_s` = {I_y_s:.2f}, yaw inertia `I_z` = {I_z:.2f} kg m², `I_xz_s` = {I_xz_s:g}. The roll
+axis is at the ground at both axles (`h_raf` = `h_rar` = {h_raf:g} m), so the roll arm is
+{arm:.4f} m. Unsprung masses `m_uf` = `m_ur` = {m_uf:.2f} kg with roll inertias {I_uf:.2f} / {I_ur:.2f}
+kg m², on tyres of vertical stiffness `K_zt` = {K_zt:.0f} N/m; tracks `T_f` = {T_f:.4f} m,
+`T_r` = {T_r:.4f} m.
+
+| per axle | front | rear |
+|---|---|---|
+| spring rate per corner `K_sf`, `K_sr` [N/m] | {K_sf:.1f} | {K_sr:.1f} |
+| damping per corner `K_sdf`, `K_sdr` [N s/m] | {K_sdf:.1f} | {K_sdr:.1f} |
+| auxiliary torsion roll stiffness `K_tsf`, `K_tsr` [N m/rad] (enters the spring forces as `(φ − φ_u)K_ts/T` per side: negative is restoring) | {K_tsf:.1f} | {K_tsr:.1f} |
+| suspension roll stiffness `K_s T²/2 − K_ts` [N m/rad] | {s0:.0f} | {s1:.0f} |
+| suspension roll damping `K_sd T²/2` [N m s/rad] | {d0:.0f} | {d1:.0f} |
+| tyre roll stiffness `K_zt T²/2` [N m/rad] | {t0_:.0f} | {t1_:.0f} |
+| the two in series [N m/rad] | {c0:.0f} | {c1:.0f} |
+| compliant joint sprung/unsprung: lateral `K_ras` [N/m], damping `K_rad` [N s/m] | {K_ras:.0f}, {K_rad:.0f} | same |
+| camber change per suspension travel `D_f`, `D_r` [rad/m] | {D_f:.5f} | {D_r:.5f} |
+
+Quasi-static roll gradient `m_s (h_s − h_ra)/(ΣK_series − m_s g (h_s − h_ra))` =
+{grad:.5f} rad/(m/s²) ({graddeg:.3f} °/(m/s²)); the steps roll 1.2 % (2 m/s²) to 1.9 % (5.5 m/s²) more
+(`crates/vehicle/tests/commonroad_reference.rs`). After the `init_mb` settling (t = {st:.2f} s,
+{svx:g} m/s, just before the steer) the sprung mass sits {sz:.2f} mm lower (MB z, positive down) with a
+pitch of {sp:+.3f} mrad (ISO, positive nose down: the front tyres deflect more), while the unsprung
+masses stay at z = {szf:.2f} / {szr:.2f} mm front / rear (their static tyre deflections, where
+`init_mb` puts them): compare roll and pitch from that attitude.
+"""
+
+
+def _polar(z):
+    return f"{abs(z):.4g} ∠{math.degrees(math.atan2(z.imag, z.real)):.1f}°"
+
+
 def _row(r):
-    end = (f"{r['ay_end']:.4g}, {r['r_end'] / r['delta_end']:.5g}, {r['roll_end']:.4g}"
-           if r["name"].startswith("step") else "—")
+    if r["name"].startswith("step"):
+        end = f"{r['ay_end']:.4g}, {r['r_end'] / r['delta_end']:.5g}, {r['roll_end']:.4g}"
+    elif r["resp"] is not None:
+        q = r["resp"]
+        end = f"at f: ay {q['ay']:.3g}, r/δ {_polar(q['r'])}, roll/ay {_polar(q['roll'])}"
+    else:
+        end = "—"
     return (f"| `{r['name']}.csv` | {r['vx_ref']:g} | {r['steer']} | {r['delta_max']:.4g} |"
             f" {r['ay_max']:.3g} | {r['roll_max']:.3g} | {r['vx_min']:.4f}–{r['vx_max']:.4f} |"
             f" {end} |")
 
 
-def write_readme(path, table, versions, settings, check, var):
+def _roll(p, facts):
+    st = facts["settled"]
+    vals = {k: getattr(p, k) for k in ["m_s", "h_s", "m", "h_cg", "a", "b", "I_Phi_s", "I_y_s", "I_z",
+                                       "I_xz_s", "h_raf", "m_uf", "I_uf", "I_ur", "K_zt", "T_f",
+                                       "T_r", "K_sf", "K_sr", "K_sdf", "K_sdr", "K_tsf", "K_tsr",
+                                       "K_ras", "K_rad", "D_f", "D_r"]}
+    return ROLL.format(
+        arm=facts["arm"], s0=facts["susp"][0], s1=facts["susp"][1], d0=facts["damp"][0],
+        d1=facts["damp"][1], t0_=facts["tyre"][0], t1_=facts["tyre"][1], c0=facts["series"][0],
+        c1=facts["series"][1], grad=facts["grad"], graddeg=math.degrees(facts["grad"]),
+        st=st["t"], svx=st["vx"], sz=1e3 * st["z"], sp=1e3 * st["pitch"], szf=1e3 * st["zf"],
+        szr=1e3 * st["zr"], **vals)
+
+
+def write_readme(path, table, versions, settings, check, var, p, facts):
     """Writes the folder's README.md from the run table."""
     title = "" if not var.zero else f", variant `{var.name}`"
     head = HEAD.format(title=title, note=var.note,
@@ -119,4 +178,4 @@ def write_readme(path, table, versions, settings, check, var):
         taper=mv.RANDOM_TAPER, **settings)
     body = "\n".join(_row(r) for r in table)
     with open(path, "w", encoding="utf-8", newline="\n") as fh:
-        fh.write(head + body + "\n" + COLS + ("" if var.zero else SWAY))
+        fh.write(head + body + "\n" + COLS + _roll(p, facts) + ("" if var.zero else SWAY))

@@ -50,10 +50,28 @@ def write_csv(path, cols):
             fh.write(",".join(row) + "\n")
 
 
+def phasor(t, y, freq, t0, t_from):
+    """The complex amplitude s + j c of y ~ o + s sin(w(t - t0)) + c cos(w(t - t0)), t >= t_from."""
+    pick = t >= t_from - 1e-9
+    w = 2 * np.pi * freq * (t[pick] - t0)
+    basis = np.column_stack([np.ones_like(w), np.sin(w), np.cos(w)])
+    coef, *_ = np.linalg.lstsq(basis, y[pick], rcond=None)
+    return complex(coef[1], coef[2])
+
+
 def summary(name, vx, steer, t, cols):
-    """Per-file facts for the README: the steer, the final means, the extremes."""
+    """Per-file facts for the README: the steer, the final means, the extremes, and for a sine
+    the responses at its frequency after the first two periods."""
     last = t >= t[-1] - 1.5
+    freq = getattr(steer, "freq", None)
+    resp = None
+    if freq is not None:
+        ph = {c: phasor(t, cols[c], freq, steer.t0, steer.t0 + 2.0 / freq)
+              for c in ("delta_rad", "r_radps", "ay_mps2", "roll_rad")}
+        resp = {"ay": abs(ph["ay_mps2"]), "r": ph["r_radps"] / ph["delta_rad"],
+                "roll": ph["roll_rad"] / ph["ay_mps2"]}
     return {
+        "resp": resp,
         "name": name,
         "vx_ref": vx,
         "steer": steer.describe(),

@@ -421,3 +421,91 @@ fn steady_roll_matches_the_quasi_static_roll_stiffness_of_the_parameters() {
         assert!((grad * ay / roll - 1.0).abs() < 0.04, "{folder}/{stem}");
     }
 }
+
+/// Complex number `(re, im)` helpers for the frequency responses below.
+fn cmul(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
+}
+
+fn cdiv(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    let d = b.0 * b.0 + b.1 * b.1;
+    ((a.0 * b.0 + a.1 * b.1) / d, (a.1 * b.0 - a.0 * b.1) / d)
+}
+
+/// The phasor `s + j·c` of `y ≈ o + s sin(ω(t − t0)) + c cos(ω(t − t0))`, least squares over
+/// `t ≥ t_from` (normal equations of the three-column basis, solved by Cramer's rule).
+fn phasor(t: &[f64], y: &[f64], f: f64, t0: f64, t_from: f64) -> (f64, f64) {
+    let mut n = [[0.0; 3]; 3];
+    let mut rhs = [0.0; 3];
+    for (tk, yk) in t.iter().zip(y).filter(|(tk, _)| **tk >= t_from - 1e-9) {
+        let w = 2.0 * std::f64::consts::PI * f * (tk - t0);
+        let b = [1.0, w.sin(), w.cos()];
+        for i in 0..3 {
+            rhs[i] += b[i] * yk;
+            for j in 0..3 {
+                n[i][j] += b[i] * b[j];
+            }
+        }
+    }
+    let det3 = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let with = |col: usize| {
+        let mut m = n;
+        for (row, r) in m.iter_mut().zip(rhs) {
+            row[col] = r;
+        }
+        det3(m) / det3(n)
+    };
+    (with(1), with(2))
+}
+
+/// Yaw-rate response `r/δ` of the 0.5 Hz sine logs at 10 and 20 m/s (the components at the steer
+/// frequency after the first two periods) against the bicycle's frequency response
+/// `[0 1](jωI − A)⁻¹B` with the parameters of [`bicycle_set3`]: within 3 % in gain and 2° in
+/// phase. At 0.5 Hz the bicycle itself lies 1.3 % / 4.6 % in gain and 9° / 18° in phase from its
+/// steady state, so the bound checks that the logs carry the yaw dynamics, not only the steady
+/// gain; the margin covers the sway of the published tyre set and the roll coupling (camber,
+/// load transfer) the bicycle lacks. The roll-to-`a_y` responses at 0.5 and 1.5 Hz are printed
+/// as a baseline for roll models (no truth here to assert them against).
+#[test]
+fn linear_bicycle_of_set3_predicts_the_yaw_rate_response_at_half_a_hertz() {
+    let (p, cf, cr) = bicycle_set3();
+    for (f, stem) in [(0.5, "sine_0p5hz"), (1.5, "sine_1p5hz")] {
+        for vx in [10, 20, 30] {
+            let log = Log::read(PUBLISHED, &format!("{stem}_{vx}"));
+            let t = log.col("t_s");
+            let ph = |c: &str| phasor(t, log.col(c), f, 2.0, 2.0 + 2.0 / f);
+            let g = cdiv(ph("r_radps"), ph("delta_rad"));
+            let roll = cdiv(ph("roll_rad"), ph("ay_mps2"));
+            let a = lpvev_vehicle::linear::bicycle(&p, f64::from(vx), cf, cr).a;
+            let w = 2.0 * std::f64::consts::PI * f;
+            let b = [cf / (p.m * f64::from(vx)), cf * p.lf / p.iz];
+            let det = (
+                cmul((-a[0][0], w), (-a[1][1], w)).0 - a[0][1] * a[1][0],
+                cmul((-a[0][0], w), (-a[1][1], w)).1,
+            );
+            let gb = cdiv((-a[0][0] * b[1] + a[1][0] * b[0], w * b[1]), det);
+            let (mag, mag_b) = (g.0.hypot(g.1), gb.0.hypot(gb.1));
+            let (phase, phase_b) = (g.1.atan2(g.0).to_degrees(), gb.1.atan2(gb.0).to_degrees());
+            println!(
+                "{stem}_{vx}: r/delta MB {mag:.3} 1/s at {phase:.1} deg, bicycle {mag_b:.3} at \
+                 {phase_b:.1} deg; roll/ay MB {:.5} rad/(m/s^2) at {:.1} deg",
+                roll.0.hypot(roll.1),
+                roll.1.atan2(roll.0).to_degrees()
+            );
+            if f == 0.5 && vx <= 20 {
+                assert!(
+                    (mag / mag_b - 1.0).abs() < 0.03,
+                    "{stem}_{vx}: {mag} vs {mag_b}"
+                );
+                assert!(
+                    (phase - phase_b).abs() < 2.0,
+                    "{stem}_{vx}: {phase} vs {phase_b}"
+                );
+            }
+        }
+    }
+}
