@@ -32,8 +32,9 @@ the rear wheels, `T_se = 0`). Both are computed inside the right-hand side:
 - steering: `u1 = d(delta_des)/dt + {k_delta:g}/s · (delta_des − delta)`, the analytic rate of the
   desired road-wheel angle plus a drift correction, so `delta` follows `delta_des` to the
   integrator's tolerance. Every rate stays below {frac:g} × `p.steering.v_max` = {cap:g} rad/s, so
-  the package's `steering_constraints` never clips it (this cap is why the steps ramp over more
-  than 0.15 s at the larger angles and why the 1.5 Hz sines at 10 m/s stay below 2 m/s²).
+  the package's `steering_constraints` never clips it (the cap would lengthen a step's ramp
+  beyond 0.15 s or lower a sine's amplitude; none of these inputs reaches it: the largest rate
+  logged is {{rate_max:.3g}} rad/s, in `{{rate_file}}`).
 - speed: a PI controller `u2 = {kp_v:g}/s · (vx_ref − vx) + {ki_v:g}/s² · ∫(vx_ref − vx) dt` (closed
   loop `s² + {kp_v:g}s + {ki_v:g}`), starting from zero integral; `vx_mps` is the speed that results.
 
@@ -176,6 +177,9 @@ def write_readme(path, table, versions, settings, check, var, p, facts):
         t0=mv.T0, df=mv.RANDOM_DF,
         nlines=int(round(mv.RANDOM_F_MAX / mv.RANDOM_DF)), seed=mv.RANDOM_SEED,
         taper=mv.RANDOM_TAPER, **settings)
+    worst = max(table, key=lambda row: row["rate_max"])
+    head = head.replace("{rate_max:.3g}", f"{worst['rate_max']:.3g}").replace(
+        "{rate_file}", f"{worst['name']}.csv")
     body = "\n".join(_row(r) for r in table)
     with open(path, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(head + body + "\n" + COLS + _roll(p, facts) + ("" if var.zero else SWAY))

@@ -72,6 +72,7 @@ def summary(name, vx, steer, t, cols):
                 "roll": ph["roll_rad"] / ph["ay_mps2"]}
     return {
         "resp": resp,
+        "rate_max": float(np.max(np.abs(np.diff(cols["delta_rad"])))) / float(t[1] - t[0]),
         "name": name,
         "vx_ref": vx,
         "steer": steer.describe(),

@@ -1,9 +1,12 @@
 //! The CommonRoad multi-body reference logs of parameter set 3 (VW Vanagon) in
-//! `tests/data/commonroad/vehicle3/` (written by `bench/commonroad/make_reference.py`, see its
-//! README): the data's integrity and physical consistency, checked against kinematic identities
-//! that hold for any vehicle model, and lpvev's linear bicycle model built from set 3's mass, yaw
-//! inertia, axle distances and tyre-derived cornering stiffnesses against the logged steady-state
-//! yaw-rate gains in the linear range (docs/theory/simulator.md#commonroad-vehicle3).
+//! `tests/data/commonroad/vehicle3/` and of its left/right-symmetric tyre variant in
+//! `vehicle3_symmetric/` (written by `bench/commonroad/make_reference.py`, see the folders'
+//! READMEs). The data's integrity and physical consistency are checked against kinematic
+//! identities that hold for any vehicle model; two models built from the parameter file alone
+//! are checked against the logs: lpvev's linear bicycle (set 3's mass, yaw inertia, axle
+//! distances and tyre-derived cornering stiffnesses; steady-state yaw-rate and sideslip gains,
+//! yaw-rate response at 0.5 Hz) and the quasi-static roll stiffness of the suspension and tyres
+//! (docs/theory/simulator.md#commonroad-vehicle3).
 
 use std::path::PathBuf;
 
@@ -77,23 +80,27 @@ impl Log {
             std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let mut lines = text.lines();
         let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-        assert_eq!(header, COLUMNS, "{stem}.csv: header");
+        assert_eq!(header, COLUMNS, "{folder}/{stem}.csv: header");
         let mut cols = vec![Vec::new(); COLUMNS.len()];
         for (k, line) in lines.enumerate() {
             let fields: Vec<&str> = line.split(',').collect();
             assert_eq!(
                 fields.len(),
                 COLUMNS.len(),
-                "{stem}.csv row {}: field count",
+                "{folder}/{stem}.csv row {}: field count",
                 k + 2
             );
             for (j, f) in fields.iter().enumerate() {
                 let v: f64 = f.parse().unwrap_or_else(|_| {
-                    panic!("{stem}.csv row {} column {}: {f:?}", k + 2, COLUMNS[j])
+                    panic!(
+                        "{folder}/{stem}.csv row {} column {}: {f:?}",
+                        k + 2,
+                        COLUMNS[j]
+                    )
                 });
                 assert!(
                     v.is_finite(),
-                    "{stem}.csv row {} column {}: {v}",
+                    "{folder}/{stem}.csv row {} column {}: {v}",
                     k + 2,
                     COLUMNS[j]
                 );
