@@ -55,10 +55,7 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
 fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
     match any {
         AnyDesign::Detailed(f) => {
-            let rate = f
-                .details
-                .get("sample_rate")
-                .and_then(|v| serde_json::from_value::<PoleRate>(v.clone()).ok());
+            let rate = f.certificate.sample_rate;
             (
                 serde_json::json!({
                     "recipe": f.recipe,
@@ -95,7 +92,11 @@ fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
                 }),
                 format!(
                     "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops",
-                    f.theorem, f.gamma, c.lmi_margin, c.grid_worst_hinf, c.grid_points
+                    f.theorem,
+                    f.gamma,
+                    c.lmi_margin,
+                    c.grid_worst_hinf.unwrap_or(f64::NAN),
+                    c.grid_points
                 ),
                 c.sample_rate,
             )

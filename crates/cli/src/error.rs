@@ -49,7 +49,7 @@ pub enum CliError {
     Spec {
         path: PathBuf,
         #[source]
-        source: crate::spec::SpecError,
+        source: SpecError,
     },
     /// A data file (CSV log, design file) is inconsistent.
     #[error("{}: {message}", path.display())]
@@ -83,6 +83,29 @@ impl CliError {
             | CliError::Runtime(_)
             | CliError::Plot(_) => 1,
             _ => 2,
+        }
+    }
+}
+
+/// A field of a spec with a bad value.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("field `{field}` = {value}: {reason}")]
+pub struct SpecError {
+    /// Dotted path of the field, e.g. `scheduling.v_max`.
+    pub field: String,
+    /// The value as written.
+    pub value: String,
+    /// What the value must satisfy.
+    pub reason: String,
+}
+
+impl SpecError {
+    /// A bad value of `field`.
+    pub fn field(field: &str, value: impl Into<String>, reason: impl Into<String>) -> Self {
+        SpecError {
+            field: field.to_string(),
+            value: value.into(),
+            reason: reason.into(),
         }
     }
 }

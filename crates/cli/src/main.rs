@@ -44,6 +44,8 @@ mod reproduce;
 mod sdp;
 mod simulate;
 mod spec;
+#[cfg(test)]
+mod spec_tests;
 
 // The design-file types and the sample-rate rule, at the paths the
 // report reads them from.

@@ -93,7 +93,64 @@ pub fn from_rows<const R: usize, const C: usize>(
             m.len()
         ));
     }
+    if let Some(x) = m.iter().flatten().find(|x| !x.is_finite()) {
+        return Err(format!(
+            "field `{field}`: expected {R}×{C} rows of finite numbers, found {x}"
+        ));
+    }
     Ok(core::array::from_fn(|i| core::array::from_fn(|j| m[i][j])))
+}
+
+/// A `rows × cols` matrix from rows already read as numbers.
+pub fn dynamic_rows(m: &Rows, field: &str, rows: usize, cols: usize) -> Result<Mat<f64>, String> {
+    if m.len() != rows || m.iter().any(|r| r.len() != cols) {
+        return Err(format!(
+            "field `{field}`: expected {rows}×{cols} rows of numbers, found {} rows",
+            m.len()
+        ));
+    }
+    if let Some(x) = m.iter().flatten().find(|x| !x.is_finite()) {
+        return Err(format!(
+            "field `{field}`: expected {rows}×{cols} rows of finite numbers, found {x}"
+        ));
+    }
+    Ok(Mat::from_fn(rows, cols, |i, j| m[i][j]))
+}
+
+/// Matrices in rows (a design file's `[[…], …]`).
+pub type Rows = Vec<Vec<f64>>;
+
+/// One `R × C` matrix per vertex from the `N` items of the field `field`,
+/// rows already read as numbers (item `j` named `field[j]`).
+pub fn per_vertex_rows<'a, const R: usize, const C: usize, const N: usize>(
+    items: impl IntoIterator<Item = &'a Rows>,
+    field: &str,
+) -> Result<[[[f64; C]; R]; N], String> {
+    let items: Vec<&Rows> = items.into_iter().collect();
+    if items.len() != N {
+        return Err(format!(
+            "field `{field}`: {} entries, expected {N} (one per vertex)",
+            items.len()
+        ));
+    }
+    let mut out = [[[0.0; C]; R]; N];
+    for (j, m) in items.iter().enumerate() {
+        out[j] = from_rows(m, &format!("{field}[{j}]"))?;
+    }
+    Ok(out)
+}
+
+/// `N` numbers, one per vertex, each finite and `≥ 0` (constants of a
+/// vertex).
+pub fn per_vertex_constants<const N: usize>(
+    items: &[f64],
+    field: &str,
+) -> Result<[f64; N], String> {
+    let bad = || format!("field `{field}`: expected {N} finite numbers ≥ 0 (one per vertex)");
+    if items.len() != N || items.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+        return Err(bad());
+    }
+    Ok(core::array::from_fn(|j| items[j]))
 }
 
 /// [`from_rows`] of a matrix of a checked [`crate::recipe::design_file::BicycleDesign`].
@@ -117,9 +174,9 @@ mod tests {
     fn reads_a_matrix_and_names_the_bad_entry() {
         let m: [[f64; 2]; 2] = fixed(&json!([[1.0, 2.0], [3.0, 4.5]]), "a").unwrap();
         assert_eq!(m, [[1.0, 2.0], [3.0, 4.5]]);
-        let e = fixed::<2, 2>(&json!([[1.0, 2.0], [3.0]]), "details.f[1]").unwrap_err();
+        let e = fixed::<2, 2>(&json!([[1.0, 2.0], [3.0]]), "f[1]").unwrap_err();
         assert!(
-            e.contains("field `details.f[1]`") && e.contains("row 1 has 1 entries"),
+            e.contains("field `f[1]`") && e.contains("row 1 has 1 entries"),
             "{e}"
         );
         let e = fixed::<2, 2>(&json!([[1.0, "x"], [3.0, 4.0]]), "g").unwrap_err();

@@ -203,8 +203,8 @@ mod tests {
         // converges to the same β.
         let d = design();
         let v = d.scheduling.v_max_mps;
-        let a = &d.vertices[0].a;
-        let e: Vec<f64> = d.vertices[0].b.iter().map(|r| r[1]).collect();
+        let a = &d.data.vertices[0].a;
+        let e: Vec<f64> = d.data.vertices[0].b.iter().map(|r| r[1]).collect();
         let delta = 0.02;
         let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
         let beta = -(a[1][1] * e[0] - a[0][1] * e[1]) * delta / det;

@@ -151,16 +151,16 @@ fn design_section(html: &mut String, d: &BicycleDesign) {
         d.scheduling.v_min_mps,
         d.scheduling.v_max_mps,
         d.scheduling.polytope,
-        escape(&d.vehicle.preset),
-        d.vehicle.m,
-        d.vehicle.iz,
-        d.vehicle.lf,
-        d.vehicle.lr,
-        d.vehicle.cf,
-        d.vehicle.cr,
+        escape(&d.data.vehicle.preset),
+        d.data.vehicle.m,
+        d.data.vehicle.iz,
+        d.data.vehicle.lf,
+        d.data.vehicle.lr,
+        d.data.vehicle.cf,
+        d.data.vehicle.cr,
         d.gamma
     );
-    for (j, g) in d.gains.iter().enumerate() {
+    for (j, g) in d.data.gains.iter().enumerate() {
         let _ = writeln!(
             html,
             "<tr><td>{}</td><td><code>{}</code></td></tr>",
@@ -183,15 +183,15 @@ fn design_section(html: &mut String, d: &BicycleDesign) {
         verdict(c.holds),
         c.lmi_constraints,
         escape(&c.solver_status),
-        c.solver_iterations,
+        c.solver_iterations.unwrap_or(0),
         c.lmi_margin,
         c.grid_points,
-        c.grid_worst_spectral_abscissa,
+        c.grid_worst_spectral_abscissa.unwrap_or(f64::NAN),
         match c.band_radps {
             Some(w) => format!("band peak on [0, {w:.4}] rad/s"),
             None => "H∞".into(),
         },
-        c.grid_worst_hinf
+        c.grid_worst_hinf.unwrap_or(f64::NAN)
     );
     if let (Some([centre, radius]), Some(excess)) = (c.disk, c.worst_disk_excess) {
         let _ = writeln!(
@@ -228,9 +228,9 @@ fn recipe_design_section(html: &mut String, d: &DetailedDesign) {
         d.scheduling.v_max_mps,
         d.gamma,
         d.beta.map(|b| format!(", β* = <b>{b:.6}</b>")).unwrap_or_default(),
-        escape(&d.gains_meaning),
+        escape(&d.data.gains_meaning),
     );
-    for (j, g) in d.gains.iter().enumerate() {
+    for (j, g) in d.data.gains.iter().enumerate() {
         let _ = writeln!(
             html,
             "<tr><td>{}</td><td><code>{}</code></td></tr>",

@@ -144,10 +144,9 @@ pub fn run_design(
 }
 
 /// The run options `replay` and `simulate` share.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RunArgs {
-    /// The recipes' own options (`--threshold`, `--warmup` of a
-    /// `fault_detector`).
+    /// The recipes' own options ([`RecipeOptions`]).
     pub recipe: RecipeOptions,
     /// `--outside-range`.
     pub outside_range: RangeMode,

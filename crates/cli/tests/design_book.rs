@@ -82,24 +82,21 @@ fn every_chapter_example_designs_and_certifies() {
             "fault_detector" => {
                 let beta = num(&v, &["beta"]);
                 assert!(beta > 0.0);
-                assert!(num(&v, &["details", "worst_fault_gain"]) >= beta * (1.0 - 1e-6));
-                assert!(num(&v, &["details", "worst_disturbance_gain"]) <= gamma * (1.0 + 1e-6));
+                assert!(num(&v, &["worst_fault_gain"]) >= beta * (1.0 - 1e-6));
+                assert!(num(&v, &["worst_disturbance_gain"]) <= gamma * (1.0 + 1e-6));
             }
             "delayed_feedback" => {
-                assert!(
-                    num(&v, &["details", "worst_delay_margin_s"])
-                        > num(&v, &["details", "tau_max_s"])
-                );
+                assert!(num(&v, &["worst_delay_margin_s"]) > num(&v, &["tau_max_s"]));
             }
             "input_constrained" => {
-                assert!(num(&v, &["details", "gamma1"]) >= num(&v, &["details", "gamma1_star"]));
+                assert!(num(&v, &["gamma1"]) >= num(&v, &["gamma1_star"]));
             }
             "finite_frequency_observer" => {
                 assert!(num(&v, &["certificate", "grid_worst_hinf"]) <= gamma * (1.0 + 1e-6));
                 assert!(num(&v, &["certificate", "worst_disk_excess"]) < 0.0);
             }
             "output_feedback" => {
-                assert!(num(&v, &["details", "analysis_gamma"]) <= gamma * (1.0 + 1e-4));
+                assert!(num(&v, &["analysis_gamma"]) <= gamma * (1.0 + 1e-4));
             }
             _ => {}
         }

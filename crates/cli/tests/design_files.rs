@@ -7,6 +7,7 @@
 mod common;
 
 use common::{lpvev, ok, s, scratch, stderr};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// Every recipe and the scenario its design is simulated on.
@@ -112,8 +113,45 @@ fn keys(v: &serde_json::Value) -> Vec<String> {
     k
 }
 
+/// The keys of format 2 that a kept file of format 1 maps to, by the
+/// table of `crates/cli/SPECS.md` ("Design file"): `details.K` → `K`,
+/// `details.sample_rate` → `certificate.sample_rate`, the bicycle
+/// layout's certificate gains `grid_summary` and its scheduling `map`,
+/// and a `null` `beta`, `tau` or `robustness` is left out.
+fn format2_keys(old: &Value) -> (Vec<String>, Vec<String>, Vec<String>) {
+    let drop_null = |v: &Value, k: &str| v.get(k).is_some_and(Value::is_null);
+    let mut top: Vec<String> = keys(old)
+        .into_iter()
+        .filter(|k| k != "details" && !drop_null(old, k))
+        .collect();
+    let mut cert: Vec<String> = keys(&old["certificate"])
+        .into_iter()
+        .filter(|k| !drop_null(&old["certificate"], k))
+        .collect();
+    let mut sched = keys(&old["scheduling"]);
+    match old.get("details") {
+        Some(d) => {
+            for k in keys(d) {
+                if k == "sample_rate" {
+                    cert.push(k);
+                } else {
+                    top.push(k);
+                }
+            }
+        }
+        None => {
+            cert.push("grid_summary".into());
+            sched.push("map".into());
+        }
+    }
+    top.sort();
+    cert.sort();
+    sched.sort();
+    (top, cert, sched)
+}
+
 #[test]
-fn a_design_written_now_has_the_kept_layout_and_reads_back() {
+fn a_design_written_now_has_the_kept_keys_in_format_2_and_reads_back() {
     let dir = scratch("kept-rewrite");
     for (recipe, spec) in SPECS {
         let out = dir.join(format!("{recipe}.json"));
@@ -125,13 +163,11 @@ fn a_design_written_now_has_the_kept_layout_and_reads_back() {
             "--quiet",
         ]));
         let (new, old) = (common::json(&out), common::json(&kept(recipe)));
-        assert_eq!(keys(&new), keys(&old), "{recipe}");
-        assert_eq!(keys(&new["details"]), keys(&old["details"]), "{recipe}");
-        assert_eq!(
-            keys(&new["certificate"]),
-            keys(&old["certificate"]),
-            "{recipe}"
-        );
+        assert_eq!(new["format"], "lpvev-design/2", "{recipe}");
+        let (top, cert, sched) = format2_keys(&old);
+        assert_eq!(keys(&new), top, "{recipe}");
+        assert_eq!(keys(&new["certificate"]), cert, "{recipe}");
+        assert_eq!(keys(&new["scheduling"]), sched, "{recipe}");
         assert_eq!(new["spec"], old["spec"], "{recipe}");
         let h = dir.join(format!("{recipe}.h"));
         ok(&lpvev(&["export", &s(&out), "--c", &s(&h), "--quiet"]));

@@ -112,7 +112,7 @@ fn exported_rust_modules_build_and_hold_the_design() {
         .collect();
     let mut want = Vec::new();
     for key in ["ak", "bk", "ck", "dk"] {
-        flat(&d5["details"][key], &mut want);
+        flat(&d5[key], &mut want);
     }
     let (lo, hi) = (
         d5["scheduling"]["v_min_mps"].as_f64().unwrap(),

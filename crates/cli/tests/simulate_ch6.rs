@@ -131,7 +131,7 @@ fn the_book_controller_follows_the_path_over_the_network() {
     // plus the sampling period; and it is in the loop.
     let age = peak(&ctl.col("net_age_s"));
     assert!(age > 0.020 && age <= 0.0425 + 1e-9, "data age {age}");
-    assert!(age <= num(&dj["details"], "tau_max_s") + 0.0025 + 1e-9);
+    assert!(age <= num(&dj, "tau_max_s") + 0.0025 + 1e-9);
 
     // In the lane, stable, settled at the end, better than the driver.
     let e = ctl.col("e_lat_m");

@@ -77,7 +77,7 @@ fn the_input_constrained_stack_beats_the_uncontrolled_car() {
     let (trace, base) = (run.join("trace.csv"), run.join("baseline.csv"));
 
     // The moment bound of the design holds on the commanded moment.
-    let u_max = num(&d["details"], "u_max");
+    let u_max = num(&d, "u_max");
     let mz = column(&trace, "mz_cmd_nm");
     assert!(
         peak(&mz) <= u_max * (1.0 + 1e-12),

@@ -8,9 +8,9 @@
 //!   norm-bounded term (5.22), Theorem 5.2 with the regularisation of
 //!   docs/theory/ch5.md#regularisation
 //!   (pole disk `r_d = 200` rad/s; effort weight `w_u` = [`EFFORT_WEIGHT`]
-//!   = 0.05 per kN·m, half the reference 0.1, which left a 17 %
-//!   J-turn steady-state error against T5.12's 15 %, measured γ = 0.291),
-//!   `ε₁` line search, reconstruction (5.41) by SVD.
+//!   per kN·m, half the regularisation reference; why, with the measured
+//!   numbers: docs/theory/ch5.md#results), `ε₁` line search,
+//!   reconstruction (5.41) by SVD.
 //!   Certificates: the Theorem 5.2 LMIs, Theorem 5.1 at the reconstructed
 //!   `P`, Theorem 5.1 re-solved as an analysis SDP for the reconstructed
 //!   controller (its `γ` ≤ the synthesis `γ`), and the frozen closed loops

@@ -70,7 +70,7 @@ pub(super) fn read_log(p: &Path) -> Result<String, CliError> {
 pub(super) fn open_design(p: &Path) -> Result<(), CliError> {
     let any = AnyDesign::read(p)?;
     match &any {
-        AnyDesign::Bicycle(d) => match d.kind {
+        AnyDesign::Bicycle(d) => match d.data.kind {
             OnlineKind::Observer => {
                 crate::recipe::bicycle::online::OnlineObserver::new(d).map(|_| ())
             }

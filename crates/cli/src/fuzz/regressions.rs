@@ -61,13 +61,13 @@ fn malformed_recipe_data_of_a_book_design_is_refused_naming_the_file_and_field()
     let dir = scratch("reg-book");
     let p = dir.join("design.json");
     let cases: [(&DetailedDesign, &str, &str); 3] = [
-        (smo(), "f", "details.f"),
-        (smo(), "c2", "details.c2"),
-        (detector(), "g2", "details.g2"),
+        (smo(), "f", "f"),
+        (smo(), "c2", "c2"),
+        (detector(), "g2", "g2"),
     ];
     for (d, key, field) in cases {
         let mut v = serde_json::to_value(d).expect("json");
-        v["details"][key] = serde_json::json!([]);
+        v[key] = serde_json::json!([]);
         std::fs::write(&p, serde_json::to_vec_pretty(&v).expect("json")).expect("write");
         let e = open_design(&p).expect_err("malformed");
         assert!(matches!(e, CliError::Input { .. }), "{e:?}");

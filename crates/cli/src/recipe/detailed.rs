@@ -5,7 +5,10 @@
 
 use lpvev_lmi::Certificate;
 
-use super::design_file::{DetailedCertificateJson, DetailedDesign, DetailedSchedulingJson, FORMAT};
+use super::design_file::{
+    CertificateJson, DetailedData, DetailedDesign, RecipeData, SchedulingJson, FORMAT,
+};
+use super::erased::Typed;
 use super::{DesignSpec, Recipe};
 use crate::error::CliError;
 
@@ -35,8 +38,11 @@ pub struct Certified {
     pub gamma: f64,
     /// `β*`, if the recipe has one.
     pub beta: Option<f64>,
-    /// The recipe's data (`details`).
-    pub details: serde_json::Value,
+    /// The recipe's own data (its module's `Data`), written beside the
+    /// envelope.
+    pub details: Box<dyn Typed>,
+    /// An observer's pole rate ([`crate::recipe::sample_rate`]).
+    pub sample_rate: Option<crate::recipe::sample_rate::PoleRate>,
     /// The LMI certificate.
     pub lmi: Certificate,
     /// The tightest strict-LMI margin of `lmi` (the synthesis result's
@@ -71,25 +77,40 @@ pub fn assemble(
         recipe: recipe.name().into(),
         theorem: p.theorem,
         spec: spec.clone(),
-        scheduling: DetailedSchedulingJson {
+        scheduling: SchedulingJson {
             map: p.map,
             v_min_mps: p.range.0,
             v_max_mps: p.range.1,
+            polytope: None,
+            rate_max_mps2: None,
         },
-        gains_meaning: p.gains_meaning.into(),
-        gains: p.gains,
         gamma: p.gamma,
         beta: p.beta,
-        details: p.details,
-        certificate: DetailedCertificateJson {
+        certificate: CertificateJson {
             holds,
             lmi_margin,
             lmi_constraints: p.lmi.entries.len(),
             solver_status: p.lmi.status.as_str().to_string(),
+            solver_iterations: None,
             grid_points: p.grid_points,
             grid_summary: p.grid_summary,
+            grid_worst_hinf: None,
+            grid_worst_spectral_abscissa: None,
+            tau: None,
+            relaxation: None,
+            robustness: None,
+            band_radps: None,
+            disk: None,
+            worst_disk_excess: None,
+            sample_rate: p.sample_rate,
+        },
+        data: DetailedData {
+            gains_meaning: p.gains_meaning.into(),
+            gains: p.gains,
+            own: RecipeData(p.details),
         },
         integrity: None,
+        source: None,
     })
 }
 
@@ -108,6 +129,17 @@ pub fn refuse_period(d: &DetailedDesign, path: &std::path::Path, why: String) ->
             d.recipe
         ),
     }
+}
+
+/// The data of a detailed design as its recipe's type `T` (the message
+/// names the recipe: a registry fault, since the recipe read the data).
+pub fn own<'a, T: 'static>(d: &'a DetailedDesign, recipe: &str) -> Result<&'a T, CliError> {
+    d.data.own.get::<T>().ok_or_else(|| {
+        CliError::Usage(format!(
+            "the design is a {} design, not a {recipe} design",
+            d.recipe
+        ))
+    })
 }
 
 /// The export step of a detailed design (`form`: how it runs).

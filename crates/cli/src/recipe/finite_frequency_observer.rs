@@ -30,11 +30,12 @@ use serde::{Deserialize, Serialize};
 
 use super::bicycle::bicycle_methods;
 use super::design_file::{
-    rows_of, AnyDesign, BicycleDesign, CertificateJson, OnlineKind, SchedulingJson, VehicleJson,
-    VertexJson, FORMAT,
+    rows_of, AnyDesign, BicycleData, BicycleDesign, CertificateJson, OnlineKind, SchedulingJson,
+    VehicleJson, VertexJson, FORMAT,
 };
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
+use crate::recipe::Settings;
 use crate::spec::design::Polytope;
 use crate::spec::quantity::{nonneg, Dim, Quantity};
 use crate::spec::vehicle::bicycle_of;
@@ -84,9 +85,9 @@ pub struct Spec {
     pub coupling: Option<Coupling>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates the band, the disk and the deviation.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -171,6 +172,10 @@ impl Recipe for FiniteFrequencyObserver {
         "finite_frequency_observer"
     }
 
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn validate(&self, spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
         if spec.scheduling.polytope != Polytope::Chord {
             return Err(SpecError::field(
@@ -214,10 +219,10 @@ impl Recipe for FiniteFrequencyObserver {
 /// The uncertain model of a spec (nominal `[vehicle]` stiffnesses).
 pub fn model(spec: &DesignSpec) -> Result<UncertainBicycle, CliError> {
     let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
-    let RecipeSpec::FiniteFrequencyObserver(Spec {
+    let Some(Spec {
         stiffness_deviation,
         ..
-    }) = &spec.recipe
+    }) = spec.recipe.settings::<Spec>()
     else {
         return Err(CliError::DesignFailed(format!(
             "{} is not finite_frequency_observer",
@@ -278,13 +283,13 @@ fn worst_abscissa(d: &FfObserverDesign) -> Result<f64, CliError> {
 /// Runs the recipe and assembles the observer design file.
 pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
     let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
-    let RecipeSpec::FiniteFrequencyObserver(Spec {
+    let Some(Spec {
         band,
         disk_center,
         disk_radius,
         coupling,
         ..
-    }) = &spec.recipe
+    }) = spec.recipe.settings::<Spec>()
     else {
         return Err(CliError::DesignFailed(format!(
             "{} is not finite_frequency_observer",
@@ -337,6 +342,10 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         Some(w) => format!("band [0, {w}] rad/s"),
         None => "entire frequency range".into(),
     };
+    let band_summary = match omega {
+        Some(w) => format!("band [0, {w}] rad/s peak"),
+        None => "H∞".into(),
+    };
     let mut f = BicycleDesign {
         format: FORMAT.into(),
         software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
@@ -345,47 +354,56 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
             "Theorem 3.2 / Corollary 3.1 (finite-frequency H∞ observer, {band_text}, pole disk 𝒟({center}, {radius}), {:?} multiplier)",
             opts.coupling
         ),
-        kind: OnlineKind::Observer,
         spec: spec.clone(),
-        vehicle: VehicleJson {
-            preset: params.name.clone(),
-            m: model.m,
-            iz: model.iz,
-            lf: model.lf,
-            lr: model.lr,
-            cf: model.cf,
-            cr: model.cr,
-        },
         scheduling: SchedulingJson {
-            polytope: spec.scheduling.polytope,
+            map: format!("{:?}", spec.scheduling.polytope.map(v_min, v_max)),
             v_min_mps: v_min,
             v_max_mps: v_max,
-            rate_max_mps2: sched.rate_max,
+            polytope: Some(spec.scheduling.polytope),
+            rate_max_mps2: Some(sched.rate_max),
         },
-        states: vec!["beta_hat_rad".into(), "r_hat_radps".into()],
-        inputs: vec!["mz_nm".into(), "delta_rad".into()],
-        outputs: vec!["r_meas_radps".into()],
-        vertices,
-        gains: d.gains.iter().map(rows_of).collect(),
         gamma: d.gamma,
+        beta: None,
         certificate: CertificateJson {
             holds,
             lmi_margin,
             lmi_constraints: d.certificate.entries.len(),
             solver_status: d.certificate.status.as_str().to_string(),
-            solver_iterations: d.certificate.info.iterations,
+            solver_iterations: Some(d.certificate.info.iterations),
             grid_points: d.frozen.len(),
-            grid_worst_hinf: worst_band,
-            grid_worst_spectral_abscissa: worst_abscissa,
+            grid_summary: format!(
+                "{} frozen (vx, N) points: worst {band_summary} {worst_band} (≤ γ*), worst disk excess {worst_excess} 1/s (< 0), worst spectral abscissa {worst_abscissa} 1/s (< 0)",
+                d.frozen.len()
+            ),
+            grid_worst_hinf: Some(worst_band),
+            grid_worst_spectral_abscissa: Some(worst_abscissa),
             tau: None,
-            relaxation: "vertex conditions Θᵢⱼ + Θⱼᵢ ≺ 0 (i ≤ j), (3.23)–(3.24)".into(),
+            relaxation: Some("vertex conditions Θᵢⱼ + Θⱼᵢ ≺ 0 (i ≤ j), (3.23)–(3.24)".into()),
             robustness: None,
             band_radps: omega,
             disk: Some([center, radius]),
             worst_disk_excess: Some(worst_excess),
             sample_rate: None,
         },
+        data: BicycleData {
+            kind: OnlineKind::Observer,
+            vehicle: VehicleJson {
+                preset: params.name.clone(),
+                m: model.m,
+                iz: model.iz,
+                lf: model.lf,
+                lr: model.lr,
+                cf: model.cf,
+                cr: model.cr,
+            },
+            states: vec!["beta_hat_rad".into(), "r_hat_radps".into()],
+            inputs: vec!["mz_nm".into(), "delta_rad".into()],
+            outputs: vec!["r_meas_radps".into()],
+            vertices,
+            gains: d.gains.iter().map(rows_of).collect(),
+        },
         integrity: None,
+        source: None,
     };
     f.certificate.sample_rate = super::bicycle::pole_rate(&f);
     Ok(f)

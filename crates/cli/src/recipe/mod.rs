@@ -2,22 +2,23 @@
 //! [`Recipe`], and the registry [`RECIPES`] the generic commands
 //! (`design`, `simulate`, `replay`, `export`, `campaign`) look them up in.
 //!
-//! A recipe owns its `[recipe]` spec type (a variant of [`RecipeSpec`]),
-//! its design, the data its design file carries, its online block and
-//! what `simulate`, `replay` and `export` do with it, its campaign metric
-//! and its own command-line options ([`RecipeOptions`]).  The trait's
+//! A recipe owns its `[recipe]` spec type (read by [`Recipe::read_spec`]
+//! and carried by [`RecipeSpec`]), its design, the data its design file
+//! carries, its online block and what `simulate`, `replay` and `export`
+//! do with it, its campaign metric and its own command-line options
+//! ([`Recipe::augment_options`], carried by [`RecipeOptions`]); the
+//! generic code holds them through [`erased`] and names no recipe.  The trait's
 //! default methods answer "not applicable to this recipe"
 //! ([`Recipe::not_applicable`]) in one place.
 //!
 //! The design file of a recipe has one of two layouts ([`Layout`]): the
 //! chapter-1 designs (a bicycle model and gain per vertex,
 //! [`crate::recipe::design_file::BicycleDesign`]; shared code in [`bicycle`]) or
-//! gains with the recipe's own data under `details`
+//! gains with the recipe's own keys beside the envelope
 //! ([`crate::recipe::design_file::DetailedDesign`]).
 //!
-//! Adding a recipe: its synthesis in `lpvev-lpv`, one module here, one
-//! variant of [`RecipeSpec`] and one line in [`RECIPES`] (see
-//! CONTRIBUTING.md).
+//! Adding a recipe: its synthesis in `lpvev-lpv`, one module here and
+//! one line in [`RECIPES`] (see CONTRIBUTING.md).
 
 pub mod bicycle;
 pub mod closed_loop;
@@ -25,6 +26,7 @@ pub mod codegen;
 pub mod delayed_feedback;
 pub mod design_file;
 pub mod detailed;
+pub mod erased;
 pub mod fault_detector;
 pub mod finite_frequency_observer;
 pub mod input_constrained;
@@ -58,6 +60,7 @@ use crate::spec::columns::Columns;
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
 
+pub use erased::Settings;
 pub use spec::DesignSpec;
 
 /// How a recipe's design file is laid out.
@@ -66,71 +69,110 @@ pub enum Layout {
     /// A bicycle model and a gain per vertex
     /// ([`crate::recipe::design_file::BicycleDesign`]).
     Bicycle,
-    /// Gains and the recipe's data under `details`
+    /// Gains and the recipe's own keys beside the envelope
     /// ([`crate::recipe::design_file::DetailedDesign`]).
     Detailed,
 }
 
-/// `[recipe]` of a design spec: which recipe designs the gains, with its
-/// own settings; `kind` selects the variant, whose settings are the
-/// recipe module's `Spec`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum RecipeSpec {
-    /// [`observer`].
-    Observer(observer::Spec),
-    /// [`state_feedback_quadratic`].
-    StateFeedbackQuadratic(state_feedback_quadratic::Spec),
-    /// [`state_feedback_poly_quadratic`].
-    StateFeedbackPolyQuadratic(state_feedback_poly_quadratic::Spec),
-    /// [`sliding_mode_observer`].
-    SlidingModeObserver(sliding_mode_observer::Spec),
-    /// [`finite_frequency_observer`].
-    FiniteFrequencyObserver(finite_frequency_observer::Spec),
-    /// [`fault_detector`].
-    FaultDetector(fault_detector::Spec),
-    /// [`output_feedback`].
-    OutputFeedback(output_feedback::Spec),
-    /// [`delayed_feedback`].
-    DelayedFeedback(delayed_feedback::Spec),
-    /// [`input_constrained`].
-    InputConstrained(input_constrained::Spec),
+/// `[recipe]` of a design spec: which recipe designs the gains (`kind`,
+/// a name in [`RECIPES`]) with its own settings, read by the recipe
+/// ([`Recipe::read_spec`]) into its module's `Spec`.
+#[derive(Clone)]
+pub struct RecipeSpec {
+    recipe: &'static dyn Recipe,
+    settings: Box<dyn Settings>,
 }
 
 impl RecipeSpec {
+    /// Reads `[recipe]` (a table with `kind` and the recipe's settings);
+    /// the message names the key or the unknown `kind`.
+    pub fn from_table(mut table: Value) -> Result<RecipeSpec, String> {
+        let kind = match table.as_object_mut().map(|t| t.remove("kind")) {
+            None => return Err("expected a table with `kind`".into()),
+            Some(None) => return Err("missing field `kind`".into()),
+            Some(Some(Value::String(k))) => k,
+            Some(Some(other)) => {
+                return Err(format!("field `kind` = {other}: expected a recipe name"))
+            }
+        };
+        let Some(recipe) = named(&kind) else {
+            return Err(format!(
+                "unknown recipe kind `{kind}`, expected one of {}",
+                names_where(|_| true)
+            ));
+        };
+        let settings = recipe.read_spec(table)?;
+        Ok(RecipeSpec { recipe, settings })
+    }
+
     /// The recipe this spec selects.
     pub fn recipe(&self) -> &'static dyn Recipe {
-        match self {
-            RecipeSpec::Observer(_) => &observer::RECIPE,
-            RecipeSpec::StateFeedbackQuadratic(_) => &state_feedback_quadratic::RECIPE,
-            RecipeSpec::StateFeedbackPolyQuadratic(_) => &state_feedback_poly_quadratic::RECIPE,
-            RecipeSpec::SlidingModeObserver(_) => &sliding_mode_observer::RECIPE,
-            RecipeSpec::FiniteFrequencyObserver(_) => &finite_frequency_observer::RECIPE,
-            RecipeSpec::FaultDetector(_) => &fault_detector::RECIPE,
-            RecipeSpec::OutputFeedback(_) => &output_feedback::RECIPE,
-            RecipeSpec::DelayedFeedback(_) => &delayed_feedback::RECIPE,
-            RecipeSpec::InputConstrained(_) => &input_constrained::RECIPE,
-        }
+        self.recipe
     }
 
     /// The recipe's name in the design file.
     pub fn name(&self) -> &'static str {
-        self.recipe().name()
+        self.recipe.name()
+    }
+
+    /// The settings as the recipe's own `Spec` type `S` (`None`: another
+    /// recipe's spec).
+    pub fn settings<S: 'static>(&self) -> Option<&S> {
+        let typed: &dyn erased::Typed = self.settings.as_ref();
+        typed.as_any().downcast_ref::<S>()
     }
 
     /// Validates the recipe's own numbers (errors name the field).
     pub fn validate(&self) -> Result<(), SpecError> {
-        match self {
-            RecipeSpec::Observer(_) => Ok(()),
-            RecipeSpec::StateFeedbackQuadratic(s) => s.validate(),
-            RecipeSpec::StateFeedbackPolyQuadratic(s) => s.validate(),
-            RecipeSpec::SlidingModeObserver(s) => s.validate(),
-            RecipeSpec::FiniteFrequencyObserver(s) => s.validate(),
-            RecipeSpec::FaultDetector(s) => s.validate(),
-            RecipeSpec::OutputFeedback(s) => s.validate(),
-            RecipeSpec::DelayedFeedback(s) => s.validate(),
-            RecipeSpec::InputConstrained(s) => s.validate(),
+        self.settings.validate()
+    }
+
+    /// `kind` and the settings, as the spec echoed in a design file.
+    fn to_table(&self) -> Result<Map<String, Value>, serde_json::Error> {
+        let mut table = Map::new();
+        table.insert("kind".into(), Value::String(self.name().into()));
+        match self.settings.to_json()? {
+            Value::Object(m) => table.extend(m),
+            Value::Null => {}
+            other => {
+                return Err(serde::ser::Error::custom(format!(
+                    "the {} settings are not a table: {other}",
+                    self.name()
+                )))
+            }
         }
+        Ok(table)
+    }
+}
+
+impl std::fmt::Debug for RecipeSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RecipeSpec")
+            .field("kind", &self.name())
+            .field("settings", &self.settings)
+            .finish()
+    }
+}
+
+impl PartialEq for RecipeSpec {
+    fn eq(&self, other: &Self) -> bool {
+        let (a, b): (&dyn erased::Typed, &dyn erased::Typed) =
+            (self.settings.as_ref(), other.settings.as_ref());
+        self.name() == other.name() && a.eq_typed(b)
+    }
+}
+
+impl Serialize for RecipeSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.to_table()
+            .map_err(serde::ser::Error::custom)?
+            .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for RecipeSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<RecipeSpec, D::Error> {
+        RecipeSpec::from_table(Value::deserialize(d)?).map_err(serde::de::Error::custom)
     }
 }
 
@@ -163,19 +205,53 @@ pub fn names_where(keep: impl Fn(&dyn Recipe) -> bool) -> String {
         .join(", ")
 }
 
-/// The options of `simulate` and `replay` that belong to one recipe
-/// (each recipe's own flag set, flattened into the generic commands).
-#[derive(clap::Args, Clone, Copy, Debug, Default)]
+/// The options of `simulate` and `replay` that belong to one recipe: each
+/// recipe adds its own flags ([`Recipe::augment_options`]) and reads them
+/// back ([`Recipe::read_options`]), so the generic commands name none.
+#[derive(Clone, Debug, Default)]
 pub struct RecipeOptions {
-    /// `--threshold`, `--warmup` of a `fault_detector` design.
-    #[command(flatten)]
-    pub detector: fault_detector::Options,
+    by_recipe: Vec<(&'static str, Box<dyn erased::Typed>)>,
 }
 
 impl RecipeOptions {
+    /// The options of type `T` a recipe read (`None`: not on the command
+    /// line's recipe set, e.g. a campaign, which uses the defaults).
+    pub fn get<T: 'static>(&self) -> Option<&T> {
+        self.by_recipe
+            .iter()
+            .find_map(|(_, o)| o.as_any().downcast_ref::<T>())
+    }
+
     /// Validates every recipe's options.
     pub fn validate(&self) -> Result<(), CliError> {
-        self.detector.validate()
+        RECIPES.iter().try_for_each(|r| r.validate_options(self))
+    }
+}
+
+impl clap::Args for RecipeOptions {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        RECIPES.iter().fold(cmd, |c, r| r.augment_options(c))
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
+impl clap::FromArgMatches for RecipeOptions {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut by_recipe = Vec::new();
+        for r in RECIPES.iter() {
+            if let Some(o) = r.read_options(m)? {
+                by_recipe.push((r.name(), o));
+            }
+        }
+        Ok(RecipeOptions { by_recipe })
+    }
+
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
     }
 }
 
@@ -246,6 +322,40 @@ pub trait Recipe: Sync {
 
     /// The layout of its design file.
     fn layout(&self) -> Layout;
+
+    /// Adds its own options of `simulate` and `replay` to `cmd` (none by
+    /// default).
+    fn augment_options(&self, cmd: clap::Command) -> clap::Command {
+        cmd
+    }
+
+    /// Reads its own options back from the command line (`None`: it has
+    /// none).
+    fn read_options(
+        &self,
+        _matches: &clap::ArgMatches,
+    ) -> Result<Option<Box<dyn erased::Typed>>, clap::Error> {
+        Ok(None)
+    }
+
+    /// Validates its own options (`--threshold`, …).
+    fn validate_options(&self, _options: &RecipeOptions) -> Result<(), CliError> {
+        Ok(())
+    }
+
+    /// Reads its own keys of a detailed design file (`gains_meaning` and
+    /// `gains` aside) into its module's `Data`:
+    /// `erased::read_data::<Data>(keys)` (the message names the key).
+    fn read_data(&self, _keys: Value) -> Result<Box<dyn erased::Typed>, String> {
+        Err(format!(
+            "a {} design file has no data of its own beside the envelope",
+            self.name()
+        ))
+    }
+
+    /// Reads its `[recipe]` settings (the table without `kind`):
+    /// `erased::read_settings::<Spec>(table)` for the module's `Spec`.
+    fn read_spec(&self, table: Value) -> Result<Box<dyn Settings>, String>;
 
     /// The end of the "not applicable" message naming the commands that
     /// run this recipe's designs (empty for the chapter-1 layout).
@@ -436,23 +546,21 @@ impl AnyDesign {
     }
 
     /// Parses and checks the text of the design file at `path` (any
-    /// recipe): the layout is chosen by its `recipe`.
+    /// recipe, either format): the layout is chosen by its `recipe`.
     pub fn from_text(path: &Path, text: &str) -> Result<AnyDesign, CliError> {
-        let recipe = serde_json::from_str::<Value>(text)
-            .ok()
-            .and_then(|v| v.get("recipe").and_then(|r| r.as_str()).map(String::from))
-            .and_then(|r| named(&r))
-            .filter(|r| r.layout() == Layout::Detailed);
-        let Some(r) = recipe else {
-            return crate::recipe::design_file::BicycleDesign::from_text(path, text)
-                .map(|d| AnyDesign::Bicycle(Box::new(d)));
-        };
-        let d = DetailedDesign::from_text(path, text, r.name())?;
-        r.check_data(&d).map_err(|message| CliError::Input {
+        let value: Value = serde_json::from_str(text).map_err(|e| CliError::Parse {
             path: path.to_path_buf(),
-            message,
+            message: format!("not a design file: {e}"),
         })?;
-        Ok(AnyDesign::Detailed(Box::new(d)))
+        let recipe = value.get("recipe").and_then(|r| r.as_str()).and_then(named);
+        let any = AnyDesign::from_value(path, value, recipe, text)?;
+        if let (Some(r), AnyDesign::Detailed(d)) = (recipe, &any) {
+            r.check_data(d).map_err(|message| CliError::Input {
+                path: path.to_path_buf(),
+                message,
+            })?;
+        }
+        Ok(any)
     }
 
     /// The recipe of the design.

@@ -11,6 +11,7 @@ use super::bicycle::{assemble, bicycle_methods, failed, Context, Parts};
 use super::design_file::{rows_of, AnyDesign, OnlineKind, VertexJson};
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
+use crate::recipe::Settings;
 use crate::spec::SpecError;
 
 /// What the observer's performance output weighs (`z = H_z e`).
@@ -51,6 +52,13 @@ pub struct Spec {
     /// `known` (default) or `unknown`.
     #[serde(default = "default_steering")]
     pub steering: SteeringInput,
+}
+
+impl Settings for Spec {
+    /// Nothing to check beyond the types.
+    fn validate(&self) -> Result<(), SpecError> {
+        Ok(())
+    }
 }
 
 /// The recipe.
@@ -98,12 +106,16 @@ impl Recipe for Observer {
         "observer"
     }
 
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
         Ok(())
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::Observer(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(CliError::DesignFailed(format!(
                 "{}: not an {} spec",
                 spec.recipe.name(),
@@ -121,8 +133,8 @@ impl Recipe for Observer {
 
     fn replay_needs_steering(&self, spec: &RecipeSpec) -> bool {
         matches!(
-            spec,
-            RecipeSpec::Observer(Spec {
+            spec.settings::<Spec>(),
+            Some(Spec {
                 steering: SteeringInput::Known,
                 ..
             })

@@ -32,8 +32,8 @@ pub const GRID: usize = 401;
 
 /// The fastest frozen observer pole of a design and the largest interval
 /// of the pole-rate rule (module doc).  Written to `design.json` under
-/// `certificate.sample_rate` (chapters 1, 3) or `details.sample_rate`
-/// (chapter 2) and to `metrics.json` of `replay` and `simulate`.
+/// `certificate.sample_rate` (every observer recipe) and to
+/// `metrics.json` of `replay` and `simulate`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoleRate {

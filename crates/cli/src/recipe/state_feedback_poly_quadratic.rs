@@ -9,9 +9,10 @@ use serde::{Deserialize, Serialize};
 use super::bicycle::{assemble, bicycle_methods, failed, feedback_parts, Context};
 use super::design_file::AnyDesign;
 use super::state_feedback_quadratic::{validate_weight, INPUT_WEIGHT};
-use super::{DesignSpec, Recipe, RecipeSpec};
+use super::{DesignSpec, Recipe};
 use crate::error::CliError;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::SpecError;
 
 /// `[recipe]` of a `state_feedback_poly_quadratic` spec.
@@ -24,9 +25,9 @@ pub struct Spec {
     pub taus: Option<Vec<f64>>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates the input weight and the `τ` values.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         validate_weight(self.input_weight)?;
         if let Some(taus) = &self.taus {
             if taus.is_empty() {
@@ -59,6 +60,10 @@ impl Recipe for StateFeedbackPolyQuadratic {
         "state_feedback_poly_quadratic"
     }
 
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn validate(&self, _spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
         if options.pole_region.is_some() {
             return Err(SpecError::field(
@@ -71,7 +76,7 @@ impl Recipe for StateFeedbackPolyQuadratic {
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::StateFeedbackPolyQuadratic(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let mut ctx = Context::of(spec)?;

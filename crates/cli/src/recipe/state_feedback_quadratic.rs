@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use super::bicycle::{assemble, bicycle_methods, failed, feedback_parts, Context};
 use super::design_file::AnyDesign;
-use super::{DesignSpec, Recipe, RecipeSpec};
+use super::{DesignSpec, Recipe};
 use crate::error::CliError;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::SpecError;
 
 /// Default weight `ρ_u` of `M_z` in the state-feedback performance output.
@@ -36,9 +37,9 @@ pub fn validate_weight(w: Option<f64>) -> Result<(), SpecError> {
     }
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates the input weight.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         validate_weight(self.input_weight)
     }
 }
@@ -54,12 +55,16 @@ impl Recipe for StateFeedbackQuadratic {
         "state_feedback_quadratic"
     }
 
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
         Ok(())
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::StateFeedbackQuadratic(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let ctx = Context::of(spec)?;

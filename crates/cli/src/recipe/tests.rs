@@ -46,9 +46,9 @@ fn every_kept_design_file_reads_checks_and_exports() {
         match (&any, r.layout()) {
             (AnyDesign::Bicycle(d), Layout::Bicycle) => {
                 assert_eq!(d.gamma, raw["gamma"].as_f64().unwrap());
-                assert_eq!(d.gains.len(), raw["gains"].as_array().unwrap().len());
+                assert_eq!(d.data.gains.len(), raw["gains"].as_array().unwrap().len());
                 assert_eq!(
-                    d.vertices[0].a[1][0],
+                    d.data.vertices[0].a[1][0],
                     raw["vertices"][0]["a"][1][0].as_f64().unwrap()
                 );
                 assert_eq!(
@@ -63,8 +63,23 @@ fn every_kept_design_file_reads_checks_and_exports() {
             (AnyDesign::Detailed(d), Layout::Detailed) => {
                 assert_eq!(d.gamma, raw["gamma"].as_f64().unwrap());
                 assert_eq!(d.beta, raw["beta"].as_f64());
-                assert_eq!(d.details, raw["details"]);
-                assert_eq!(d.gains[0][0][0], raw["gains"][0][0][0].as_f64().unwrap());
+                // Format 1 kept the recipe's keys under `details`, the
+                // pole rate among them; format 2 keeps them at the top
+                // level and the pole rate in the certificate.
+                let mut details = raw["details"].as_object().unwrap().clone();
+                let rate = details.remove("sample_rate");
+                let own = serde_json::to_value(&d.data.own).unwrap();
+                assert_eq!(own, Value::Object(details));
+                assert_eq!(
+                    d.certificate
+                        .sample_rate
+                        .map(|p| serde_json::to_value(p).unwrap()),
+                    rate
+                );
+                assert_eq!(
+                    d.data.gains[0][0][0],
+                    raw["gains"][0][0][0].as_f64().unwrap()
+                );
                 assert_eq!(
                     d.certificate.grid_summary,
                     raw["certificate"]["grid_summary"].as_str().unwrap()
@@ -79,8 +94,21 @@ fn every_kept_design_file_reads_checks_and_exports() {
         // Its digest verifies; the re-serialised file is the file.
         let found = crate::integrity::check(&path, &any).expect("checked");
         assert!(found.verified(), "{}: {:?}", r.name(), found.problems);
-        let back: Value = serde_json::from_slice(&any.to_json_vec().unwrap()).unwrap();
-        assert_eq!(back, raw, "{}", r.name());
+        // A run folder keeps the file as it was; written again, the design
+        // is format 2 and reads back to the same design.
+        assert_eq!(any.to_json_vec().unwrap(), text.as_bytes(), "{}", r.name());
+        let v2 = serde_json::to_string(&any.to_value().unwrap()).unwrap();
+        let again = AnyDesign::from_text(&path, &v2).expect("format 2 reads");
+        assert_eq!(
+            again.to_value().unwrap(),
+            any.to_value().unwrap(),
+            "{}",
+            r.name()
+        );
+        assert_eq!(
+            again.to_value().unwrap()["format"],
+            super::design_file::FORMAT
+        );
         let e = r.export(&any, &path, None, 0.1).expect("exports");
         assert!(e.header.contains("#ifndef") && !e.module.is_empty());
     }

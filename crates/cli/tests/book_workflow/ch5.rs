@@ -20,7 +20,7 @@ fn chapter_5_controller_meets_its_hinf_bound_on_frozen_loops() {
 /// stable, its H∞ norm bounds a dense sweep and stays within γ*.
 fn ch5_frozen_loops_meet_gamma(v: &Value) {
     let gamma = v["gamma"].as_f64().unwrap();
-    let d = &v["details"];
+    let d = &v;
     let p = &d["plant"];
     let a0: Vec<Mat<f64>> = p["a0"].as_array().unwrap().iter().map(mat).collect();
     let e1: Vec<Mat<f64>> = p["e1"].as_array().unwrap().iter().map(mat).collect();
@@ -155,7 +155,7 @@ fn ch5_controller_on_the_simulator(dir: &Path, v: &Value) {
     assert!(run.join("traces.svg").exists());
     // A corrupted controller matrix is exit 2 naming the field.
     let mut bad = v.clone();
-    bad["details"]["ak"][0][1] = serde_json::json!([[1.0, 2.0]]);
+    bad["ak"][0][1] = serde_json::json!([[1.0, 2.0]]);
     let bad_path = dir.join("bad_ch5.json");
     std::fs::write(&bad_path, serde_json::to_string(&bad).unwrap()).unwrap();
     let o = lpvev(&[
@@ -167,14 +167,14 @@ fn ch5_controller_on_the_simulator(dir: &Path, v: &Value) {
         &s(&dir.join("bad_run")),
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("details.ak[0][1]"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`ak[0][1]"), "{}", stderr(&o));
     assert!(!dir.join("bad_run").exists());
 }
 
 /// Chapter 5: the exported header gives the frozen controller.
 fn ch5_exported_header_gives_the_frozen_controller(dir: &Path, v: &Value) {
     let design = dir.join("ch5_output_feedback.json");
-    let d = &v["details"];
+    let d = &v;
     let ak: Vec<Vec<Mat<f64>>> = d["ak"]
         .as_array()
         .unwrap()
@@ -281,12 +281,6 @@ fn ch5_range_reaches_the_plant(dir: &Path, v: &Value) {
     ok(&o);
     let w = json(&out);
     assert_eq!(w["scheduling"]["v_min_mps"].as_f64(), Some(25.0));
-    assert_ne!(
-        w["details"]["plant"]["a0"][1],
-        v["details"]["plant"]["a0"][1]
-    );
-    assert_eq!(
-        w["details"]["plant"]["a0"][0],
-        v["details"]["plant"]["a0"][0]
-    );
+    assert_ne!(w["plant"]["a0"][1], v["plant"]["a0"][1]);
+    assert_eq!(w["plant"]["a0"][0], v["plant"]["a0"][0]);
 }

@@ -277,12 +277,7 @@ fn the_exported_detector_header_builds_and_gives_the_gain() {
     let text = String::from_utf8(out.stdout).unwrap();
     // Truth: the bilinear box weights and the 2×2 inverse from the file.
     let d = json(&design);
-    let g2: Vec<Mat<f64>> = d["details"]["g2"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(mat)
-        .collect();
+    let g2: Vec<Mat<f64>> = d["g2"].as_array().unwrap().iter().map(mat).collect();
     let lt: Vec<Mat<f64>> = d["gains"].as_array().unwrap().iter().map(mat).collect();
     let (lo, hi) = (1.0f64, 10.0f64);
     for (line, &vx) in text.lines().zip(&speeds) {

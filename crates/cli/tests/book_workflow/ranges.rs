@@ -35,10 +35,10 @@ fn chapter_6_and_7_designs_follow_the_scheduling_range() {
     );
     ok(&o);
     let (a, b) = (json(&a), json(&b));
-    assert_eq!(a["details"]["design_speed_mps"].as_f64(), Some(25.0));
-    assert_eq!(b["details"]["design_speed_mps"].as_f64(), Some(20.0));
+    assert_eq!(a["design_speed_mps"].as_f64(), Some(25.0));
+    assert_eq!(b["design_speed_mps"].as_f64(), Some(20.0));
     assert_ne!(a["gains"], b["gains"]);
-    let checks = b["details"]["range_delay_margins"].as_array().unwrap();
+    let checks = b["range_delay_margins"].as_array().unwrap();
     let speeds: Vec<f64> = checks
         .iter()
         .map(|c| c["vx_mps"].as_f64().unwrap())
@@ -47,7 +47,7 @@ fn chapter_6_and_7_designs_follow_the_scheduling_range() {
         speeds.contains(&16.0) && speeds.contains(&24.0),
         "{speeds:?}"
     );
-    let tau = b["details"]["tau_max_s"].as_f64().unwrap();
+    let tau = b["tau_max_s"].as_f64().unwrap();
     assert!(checks
         .iter()
         .all(|c| c["delay_margin_s"].as_f64().unwrap() > tau));

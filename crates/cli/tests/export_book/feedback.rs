@@ -101,7 +101,7 @@ fn chapter_7_export_reproduces_the_scheduled_saturated_yaw_moment() {
         .map(|g| [g[0][0].as_f64().unwrap(), g[0][1].as_f64().unwrap()])
         .collect();
     assert_eq!(gains.len(), 4);
-    let u_max = d["details"]["u_max"].as_f64().unwrap();
+    let u_max = d["u_max"].as_f64().unwrap();
     let (lo, hi) = (
         d["scheduling"]["v_min_mps"].as_f64().unwrap(),
         d["scheduling"]["v_max_mps"].as_f64().unwrap(),

@@ -15,7 +15,7 @@ fn mat<const R: usize, const C: usize>(v: &Value, what: &str) -> [[f64; C]; R] {
 /// The observer of a `sliding_mode_observer` design file, built by hand
 /// from its JSON (not through the CLI's reader), with the speed range.
 fn smo_from_json(d: &Value, h: f64) -> (SlidingModeData<f64, 2, 1, 1, 4>, f64, f64) {
-    let x = &d["details"];
+    let x = &d;
     let eps_y = number(&x["eps_y_radps"], "eps_y_radps");
     let switching = match x["switching"].as_str() {
         Some("dead_zone") => Switching::DeadZone { eps_y },
@@ -93,8 +93,7 @@ fn smo_runtime_reference(d: &Value, h: f64) -> (Vec<Vec<f64>>, Vec<[f64; 4]>) {
     };
     let weights = RectangleWeights::new(lo, hi).unwrap();
     let mut obs = SlidingModeObserver::new(data, [0.0; 2]).unwrap();
-    let b2: [[[f64; 1]; 2]; 4] =
-        std::array::from_fn(|j| mat(&d["details"]["vertices"][j]["b2"], "b2"));
+    let b2: [[[f64; 1]; 2]; 4] = std::array::from_fn(|j| mat(&d["vertices"][j]["b2"], "b2"));
     let rec = smo_recording(4000, h);
     let mut want = Vec::new();
     let (mut below, mut above) = (0usize, 0usize);
@@ -181,7 +180,7 @@ fn smo_export_matches_the_runtime(
     assert!(
         header.contains(&format!(
             "LPVEV_EPS_Y = {:?};",
-            number(&d["details"]["eps_y_radps"], "eps_y")
+            number(&d["eps_y_radps"], "eps_y")
         )),
         "{header}"
     );
@@ -299,21 +298,13 @@ fn export_of_a_corrupted_sliding_mode_observer_design_names_the_field() {
     ]));
     let good: Value = serde_json::from_str(&std::fs::read_to_string(&design).unwrap()).unwrap();
     let cases: [(&str, Value, &str); 3] = [
-        ("c1", serde_json::json!([1.0, 2.0, -3.0, 4.0]), "details.c1"),
-        (
-            "p",
-            serde_json::json!([[1.0, 2.0], [2.0, 1.0]]),
-            "details.p",
-        ),
-        (
-            "switching",
-            serde_json::json!("sometimes"),
-            "details.switching",
-        ),
+        ("c1", serde_json::json!([1.0, 2.0, -3.0, 4.0]), "`c1"),
+        ("p", serde_json::json!([[1.0, 2.0], [2.0, 1.0]]), "`p"),
+        ("switching", serde_json::json!("sometimes"), "`switching"),
     ];
     for (key, value, field) in cases {
         let mut bad = good.clone();
-        bad["details"][key] = value;
+        bad[key] = value;
         let path = dir.join(format!("bad_{key}.json"));
         std::fs::write(&path, serde_json::to_string(&bad).unwrap()).unwrap();
         let (header, module) = (dir.join(format!("{key}.h")), dir.join(format!("{key}.rs")));

@@ -152,7 +152,7 @@ fn design_files_exit_2_in_replay_simulate_and_export() {
     cases.push(
         Case::new(
             "another format",
-            text.replace("lpvev-design/1", "lpvev-design/9")
+            text.replace("lpvev-design/2", "lpvev-design/9")
                 .into_bytes(),
         )
         .expecting("format"),

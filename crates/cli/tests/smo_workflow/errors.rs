@@ -32,7 +32,7 @@ fn bad_sliding_mode_inputs_exit_2_naming_the_field_and_write_nothing() {
         "--quiet",
     ]));
     let mut d = json(&design);
-    d["details"]["c2"][1] = serde_json::json!(-1.0);
+    d["c2"][1] = serde_json::json!(-1.0);
     let bad = dir.join("bad.json");
     std::fs::write(&bad, serde_json::to_string(&d).unwrap()).unwrap();
     let run = dir.join("run");
@@ -45,7 +45,7 @@ fn bad_sliding_mode_inputs_exit_2_naming_the_field_and_write_nothing() {
         &s(&run),
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("details.c2"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`c2"), "{}", stderr(&o));
     assert!(!run.exists());
     // A column map without the steering angle the observer needs, and a
     // non-numeric row (named by its line): exit 2, no run folder.

@@ -165,9 +165,9 @@ fn both_switching_forms_replay_as_the_offline_observer() {
             "--quiet",
         ]));
         let d = json(&design);
-        assert_eq!(d["details"]["switching"], form);
+        assert_eq!(d["switching"], form);
         if form == "boundary_layer" {
-            close(num(&d["details"], "eps_y_radps"), eps_bl, 1e-15, "ε_y");
+            close(num(&d, "eps_y_radps"), eps_bl, 1e-15, "ε_y");
         }
         let (text, [t, v, r, dl]) = synthetic_log(dt, rows, noise);
         std::fs::write(dir.join("log.csv"), text).unwrap();

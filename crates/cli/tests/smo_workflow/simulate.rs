@@ -23,7 +23,7 @@ fn design_simulate_replay_report_of_the_sliding_mode_observer() {
             close(d["gains"][j][i][0].as_f64().unwrap(), l[(i, 0)], 1e-9, "L̂ⱼ");
         }
     }
-    assert_eq!(d["details"]["switching"], "dead_zone");
+    assert_eq!(d["switching"], "dead_zone");
 
     // simulate: metrics recomputed from trace.csv.
     let run = dir.join("run");

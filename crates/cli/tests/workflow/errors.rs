@@ -278,7 +278,7 @@ fn refuses_designs_that_are_not_a_valid_observer(
     // A corrupted design file names the field.
     let text = std::fs::read_to_string(design)
         .unwrap()
-        .replace("\"lpvev-design/1\"", "\"lpvev-design/9\"");
+        .replace("\"lpvev-design/2\"", "\"lpvev-design/9\"");
     let bad_design = dir.join("bad_design.json");
     std::fs::write(&bad_design, text).unwrap();
     fails_with(

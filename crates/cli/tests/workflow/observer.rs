@@ -9,7 +9,7 @@ fn observer_design_simulate_report_end_to_end() {
     let dir = scratch("observer");
     let design = observer_design(&dir);
     let d = json(&design);
-    assert_eq!(d["format"], "lpvev-design/1");
+    assert_eq!(d["format"], "lpvev-design/2");
     assert_eq!(d["certificate"]["holds"], true);
     assert!(num(&d["certificate"], "lmi_margin") > 0.0);
     let gamma = num(&d, "gamma");

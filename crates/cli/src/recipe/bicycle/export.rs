@@ -14,10 +14,10 @@ use crate::spec::design::Polytope;
 /// `[Aⱼ], [Bⱼ], [Cⱼ], [gainⱼ]` of a design.
 fn matrices(d: &BicycleDesign) -> [Vec<&[Vec<f64>]>; 4] {
     [
-        d.vertices.iter().map(|v| v.a.as_slice()).collect(),
-        d.vertices.iter().map(|v| v.b.as_slice()).collect(),
-        d.vertices.iter().map(|v| v.c.as_slice()).collect(),
-        d.gains.iter().map(|m| m.as_slice()).collect(),
+        d.data.vertices.iter().map(|v| v.a.as_slice()).collect(),
+        d.data.vertices.iter().map(|v| v.b.as_slice()).collect(),
+        d.data.vertices.iter().map(|v| v.c.as_slice()).collect(),
+        d.data.gains.iter().map(|m| m.as_slice()).collect(),
     ]
 }
 
@@ -33,15 +33,15 @@ fn about(d: &BicycleDesign, sep: &str) -> String {
         format!(
             "gamma* = {:?}; vehicle {}; scheduled on vx in [{}, {}] m/s, {:?} polytope, {} vertices.",
             d.gamma,
-            d.vehicle.preset,
+            d.data.vehicle.preset,
             num(d.scheduling.v_min_mps),
             num(d.scheduling.v_max_mps),
-            d.scheduling.polytope,
+            d.polytope(),
             d.nv()
         ),
         format!(
             "States {:?}, inputs {:?}, outputs {:?}.",
-            d.states, d.inputs, d.outputs
+            d.data.states, d.data.inputs, d.data.outputs
         ),
     ]
     .join(sep)
@@ -52,7 +52,7 @@ fn about(d: &BicycleDesign, sep: &str) -> String {
 /// per-vertex ZOH at the sample period with its certificate and accuracy
 /// (`crate::recipe::bicycle::period`).
 fn about_step(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> Vec<String> {
-    if d.kind != OnlineKind::Observer {
+    if d.data.kind != OnlineKind::Observer {
         return Vec::new();
     }
     match disc {
@@ -128,7 +128,7 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
         c_array(&b),
         c_array(&c)
     );
-    match d.kind {
+    match d.data.kind {
         OnlineKind::Observer => {
             let _ = write!(
                 h,
@@ -160,8 +160,8 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
             );
         }
     }
-    h.push_str(&c_weights(d.scheduling.polytope));
-    match d.kind {
+    h.push_str(&c_weights(d.polytope()));
+    match d.data.kind {
         OnlineKind::Observer => h.push_str(&c_observer_step(disc.is_some())),
         OnlineKind::StateFeedback => h.push_str(
             "/* Yaw-moment feedback M_z = sat(K(eta) z), z = [beta, r]; sets *saturated.\n   \
@@ -274,7 +274,7 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
         arr_b = rs_array(&b),
         arr_c = rs_array(&c),
     );
-    let eta = match d.scheduling.polytope {
+    let eta = match d.polytope() {
         Polytope::Chord => "lpvev_rt::weights::ChordWeights::new(V_MIN, V_MAX)?.weights(vx)".to_string(),
         Polytope::TwoVertex => "lpvev_rt::weights::InverseSpeedWeights::new(V_MIN, V_MAX)?.weights(vx)".to_string(),
         Polytope::Taylor => {
@@ -290,7 +290,7 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
         "\n/// Scheduling weights `η(vx)` (the speed is clipped to the range).\n\
          pub fn eta(vx: f64) -> Result<[f64; NV], RtError> {{\n    {eta}\n}}\n"
     );
-    match d.kind {
+    match d.data.kind {
         OnlineKind::Observer => {
             let _ = write!(
                 s,

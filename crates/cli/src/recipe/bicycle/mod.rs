@@ -30,8 +30,8 @@ use crate::error::CliError;
 use crate::recipe::bicycle::online::{OnlineObserver, SideslipObserver};
 use crate::recipe::design_file::NX;
 use crate::recipe::design_file::{
-    rows_of, AnyDesign, BicycleDesign, CertificateJson, OnlineKind, RobustnessJson, SchedulingJson,
-    VehicleJson, VertexJson, FORMAT,
+    rows_of, v1, AnyDesign, BicycleData, BicycleDesign, CertificateJson, OnlineKind,
+    RobustnessJson, SchedulingJson, VehicleJson, VertexJson, FORMAT,
 };
 use crate::recipe::log_replay::{replay_with, Limits, Replay};
 use crate::recipe::sample_rate::{fastest_pole, grid, worst, PoleRate, RangeMode};
@@ -157,52 +157,63 @@ pub fn assemble(
     let (v_min, v_max) = ctx.sched.map.speed_range().unwrap_or((0.0, 0.0));
     let (states, inputs, outputs) = signal_names(p.kind);
     let b = &ctx.bicycle;
+    let map = spec.scheduling.polytope.map(v_min, v_max);
     let mut f = BicycleDesign {
         format: FORMAT.into(),
         software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
         recipe: recipe.name().into(),
         theorem: design.recipe.into(),
-        kind: p.kind,
         spec: spec.clone(),
-        vehicle: VehicleJson {
-            preset: ctx.params.name.clone(),
-            m: b.m,
-            iz: b.iz,
-            lf: b.lf,
-            lr: b.lr,
-            cf: b.cf,
-            cr: b.cr,
-        },
         scheduling: SchedulingJson {
-            polytope: spec.scheduling.polytope,
+            map: format!("{map:?}"),
             v_min_mps: v_min,
             v_max_mps: v_max,
-            rate_max_mps2: ctx.sched.rate_max,
+            polytope: Some(spec.scheduling.polytope),
+            rate_max_mps2: Some(ctx.sched.rate_max),
         },
-        states,
-        inputs,
-        outputs,
-        vertices: p.online,
-        gains: design.gains.iter().map(rows_of).collect(),
         gamma: design.gamma,
+        beta: None,
         certificate: CertificateJson {
             holds,
             lmi_margin: design.lmi_margin(),
             lmi_constraints: design.lmi.entries.len(),
             solver_status: design.lmi.status.as_str().to_string(),
-            solver_iterations: design.lmi.info.iterations,
+            solver_iterations: Some(design.lmi.info.iterations),
             grid_points: design.grid.points.len(),
-            grid_worst_hinf: design.grid.worst_hinf,
-            grid_worst_spectral_abscissa: design.grid.worst_abscissa,
+            grid_summary: v1::grid_summary(
+                design.grid.points.len(),
+                design.grid.worst_hinf,
+                design.grid.worst_abscissa,
+            ),
+            grid_worst_hinf: Some(design.grid.worst_hinf),
+            grid_worst_spectral_abscissa: Some(design.grid.worst_abscissa),
             tau: design.tau,
-            relaxation: format!("{:?}", design.relaxation),
+            relaxation: Some(format!("{:?}", design.relaxation)),
             robustness,
             band_radps: None,
             disk: None,
             worst_disk_excess: None,
             sample_rate: None,
         },
+        data: BicycleData {
+            kind: p.kind,
+            vehicle: VehicleJson {
+                preset: ctx.params.name.clone(),
+                m: b.m,
+                iz: b.iz,
+                lf: b.lf,
+                lr: b.lr,
+                cf: b.cf,
+                cr: b.cr,
+            },
+            states,
+            inputs,
+            outputs,
+            vertices: p.online,
+            gains: design.gains.iter().map(rows_of).collect(),
+        },
         integrity: None,
+        source: None,
     };
     f.certificate.sample_rate = pole_rate(&f);
     Ok(f)
@@ -212,7 +223,7 @@ pub fn assemble(
 /// feedback or unusable data): the fastest pole of the frozen
 /// `A(η) − L(η) C` over the speed range ([`crate::recipe::sample_rate`]).
 pub fn pole_rate(d: &BicycleDesign) -> Option<PoleRate> {
-    if d.kind != OnlineKind::Observer {
+    if d.data.kind != OnlineKind::Observer {
         return None;
     }
     let w = online::Weights::new(&d.scheduling).ok()?;
@@ -221,10 +232,10 @@ pub fn pole_rate(d: &BicycleDesign) -> Option<PoleRate> {
         let eta = w.eta(v).ok()?;
         let blend = |f: &dyn Fn(usize) -> f64| -> f64 { (0..d.nv()).map(|j| eta[j] * f(j)).sum() };
         // M(η) = A(η) − L(η) C(η), with the blends of A, L and C.
-        let l: [f64; NX] = core::array::from_fn(|r| blend(&|j| d.gains[j][r][0]));
-        let c: [f64; NX] = core::array::from_fn(|k| blend(&|j| d.vertices[j].c[0][k]));
+        let l: [f64; NX] = core::array::from_fn(|r| blend(&|j| d.data.gains[j][r][0]));
+        let c: [f64; NX] = core::array::from_fn(|k| blend(&|j| d.data.vertices[j].c[0][k]));
         let m: [[f64; NX]; NX] = core::array::from_fn(|r| {
-            core::array::from_fn(|k| blend(&|j| d.vertices[j].a[r][k]) - l[r] * c[k])
+            core::array::from_fn(|k| blend(&|j| d.data.vertices[j].a[r][k]) - l[r] * c[k])
         });
         Some((v, fastest_pole(&m)))
     }))
@@ -411,7 +422,7 @@ pub fn simulation_limits(
             speed_column: "vx_wheel_mps",
             range: (s.v_min_mps, s.v_max_mps),
             pole_rate: pole_rate(d),
-            errors: d.kind == OnlineKind::Observer,
+            errors: d.data.kind == OnlineKind::Observer,
         }),
         Some(AnyDesign::Bicycle(o)) => Some(SimulationLimits {
             speed_column: "vx_wheel_mps",
@@ -501,7 +512,7 @@ pub fn export(
 /// The campaign metric of a bicycle design: by its online block.
 pub fn campaign_metric(any: &AnyDesign) -> &'static str {
     match any {
-        AnyDesign::Bicycle(d) if d.kind == OnlineKind::StateFeedback => "max_abs_beta_rad",
+        AnyDesign::Bicycle(d) if d.data.kind == OnlineKind::StateFeedback => "max_abs_beta_rad",
         _ => "beta_error_rms_rad",
     }
 }
@@ -567,7 +578,7 @@ macro_rules! bicycle_methods {
 
         fn campaign_kind(&self, any: &$crate::recipe::design_file::AnyDesign) -> String {
             match any {
-                $crate::recipe::design_file::AnyDesign::Bicycle(d) => format!("{:?}", d.kind),
+                $crate::recipe::design_file::AnyDesign::Bicycle(d) => format!("{:?}", d.data.kind),
                 _ => self.name().to_string(),
             }
         }

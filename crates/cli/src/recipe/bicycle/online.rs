@@ -41,7 +41,10 @@ impl Weights {
     /// The runtime weights of a design's scheduling.
     pub fn new(s: &SchedulingJson) -> Result<Self, CliError> {
         let (lo, hi) = (s.v_min_mps, s.v_max_mps);
-        Ok(match s.polytope {
+        let polytope = s.polytope.ok_or_else(|| {
+            CliError::Usage("field `scheduling.polytope`: missing in a bicycle-model design".into())
+        })?;
+        Ok(match polytope {
             Polytope::Chord => Weights::Chord(ChordWeights::new(lo, hi).map_err(rt("weights"))?),
             Polytope::TwoVertex => Weights::TwoVertex(
                 InverseSpeedWeights::new(lo, hi).map_err(rt("weights"))?,
@@ -96,10 +99,10 @@ impl Weights {
 /// used by `step_exact`).
 fn observer_data<const NV: usize>(d: &BicycleDesign, h: f64) -> ObserverData<f64, NX, NU, NY, NV> {
     ObserverData {
-        a: core::array::from_fn(|j| crate::matrix::checked(&d.vertices[j].a)),
-        b: core::array::from_fn(|j| crate::matrix::checked(&d.vertices[j].b)),
-        c: core::array::from_fn(|j| crate::matrix::checked(&d.vertices[j].c)),
-        l: core::array::from_fn(|j| crate::matrix::checked(&d.gains[j])),
+        a: core::array::from_fn(|j| crate::matrix::checked(&d.data.vertices[j].a)),
+        b: core::array::from_fn(|j| crate::matrix::checked(&d.data.vertices[j].b)),
+        c: core::array::from_fn(|j| crate::matrix::checked(&d.data.vertices[j].c)),
+        l: core::array::from_fn(|j| crate::matrix::checked(&d.data.gains[j])),
         form: Form::Euler { h },
     }
 }
@@ -135,10 +138,10 @@ pub struct OnlineObserver {
 impl OnlineObserver {
     /// Errors unless `d` is an observer design.
     pub fn new(d: &BicycleDesign) -> Result<Self, CliError> {
-        if d.kind != OnlineKind::Observer {
+        if d.data.kind != OnlineKind::Observer {
             return Err(CliError::Usage(format!(
                 "the design is a {} ({:?}), not an observer",
-                d.recipe, d.kind
+                d.recipe, d.data.kind
             )));
         }
         let weights = Weights::new(&d.scheduling)?;
@@ -222,16 +225,16 @@ enum AnyFeedback {
 }
 
 fn gains<const NV: usize>(d: &BicycleDesign) -> [[[f64; NX]; 1]; NV] {
-    core::array::from_fn(|j| crate::matrix::checked(&d.gains[j]))
+    core::array::from_fn(|j| crate::matrix::checked(&d.data.gains[j]))
 }
 
 impl OnlineFeedback {
     /// Errors unless `d` is a state-feedback design; `limit` bounds |M_z| [N·m].
     pub fn new(d: &BicycleDesign, limit: f64) -> Result<Self, CliError> {
-        if d.kind != OnlineKind::StateFeedback {
+        if d.data.kind != OnlineKind::StateFeedback {
             return Err(CliError::Usage(format!(
                 "the design is a {} ({:?}), not a state feedback",
-                d.recipe, d.kind
+                d.recipe, d.data.kind
             )));
         }
         let weights = Weights::new(&d.scheduling)?;
@@ -279,10 +282,11 @@ mod tests {
             Polytope::Rectangle,
         ] {
             let s = SchedulingJson {
-                polytope,
+                map: String::new(),
+                polytope: Some(polytope),
                 v_min_mps: 2.0,
                 v_max_mps: 25.0,
-                rate_max_mps2: 3.0,
+                rate_max_mps2: Some(3.0),
             };
             let map = polytope.map(2.0, 25.0);
             let w = Weights::new(&s).unwrap();

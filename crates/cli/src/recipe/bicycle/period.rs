@@ -170,9 +170,10 @@ fn norm2(d: &M2) -> f64 {
 
 /// `Aⱼ − LⱼC` of every vertex (the continuous-time error dynamics).
 pub fn error_dynamics(d: &BicycleDesign) -> Vec<M2> {
-    d.vertices
+    d.data
+        .vertices
         .iter()
-        .zip(&d.gains)
+        .zip(&d.data.gains)
         .map(|(v, l)| {
             let (a, c, l) = (
                 crate::matrix::checked::<NX, NX>(&v.a),
@@ -188,7 +189,7 @@ pub fn error_dynamics(d: &BicycleDesign) -> Vec<M2> {
 /// with the weights of `lpvev_lpv`'s scheduling map: `(vx, η)` pairs.
 fn grid(d: &BicycleDesign) -> Vec<(f64, Vec<f64>)> {
     let s = &d.scheduling;
-    let map = s.polytope.map(s.v_min_mps, s.v_max_mps);
+    let map = d.polytope().map(s.v_min_mps, s.v_max_mps);
     (0..GRID_POINTS)
         .filter_map(|k| {
             let v = s.v_min_mps + (s.v_max_mps - s.v_min_mps) * k as f64 / (GRID_POINTS - 1) as f64;
@@ -237,10 +238,10 @@ fn vertex_data<const NV: usize>(
     d: &BicycleDesign,
     t: f64,
 ) -> Result<ObserverData<f64, NX, NU, NY, NV>, lpvev_rt::RtError> {
-    let a = core::array::from_fn(|j| crate::matrix::checked::<NX, NX>(&d.vertices[j].a));
-    let b = core::array::from_fn(|j| crate::matrix::checked::<NX, NU>(&d.vertices[j].b));
-    let c = core::array::from_fn(|j| crate::matrix::checked::<NY, NX>(&d.vertices[j].c));
-    let l = core::array::from_fn(|j| crate::matrix::checked::<NX, NY>(&d.gains[j]));
+    let a = core::array::from_fn(|j| crate::matrix::checked::<NX, NX>(&d.data.vertices[j].a));
+    let b = core::array::from_fn(|j| crate::matrix::checked::<NX, NU>(&d.data.vertices[j].b));
+    let c = core::array::from_fn(|j| crate::matrix::checked::<NY, NX>(&d.data.vertices[j].c));
+    let l = core::array::from_fn(|j| crate::matrix::checked::<NX, NY>(&d.data.gains[j]));
     observer_data(&a, &b, &c, &l, t)
 }
 
@@ -344,7 +345,7 @@ fn vertex_radius(m: &[M2]) -> Result<f64, String> {
 /// Discretises and certifies at `t`; `Err(reason)` when it cannot run.
 fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<ObserverAtPeriod, String> {
     let (ad, bd, ld) = discretise(d, t)?;
-    let c = crate::matrix::checked::<NY, NX>(&d.vertices[0].c);
+    let c = crate::matrix::checked::<NY, NX>(&d.data.vertices[0].c);
     let m: Vec<M2> = ad
         .iter()
         .zip(&ld)
@@ -367,9 +368,10 @@ fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<Observer
         })
     };
     let bl: Vec<_> = d
+        .data
         .vertices
         .iter()
-        .zip(&d.gains)
+        .zip(&d.data.gains)
         .map(|(v, l)| {
             inputs(
                 &crate::matrix::checked::<NX, NU>(&v.b),
@@ -491,7 +493,7 @@ pub fn block_step(
     period: Option<f64>,
     max_blend_error: f64,
 ) -> Result<(ExportStep, Option<ObserverAtPeriod>), CliError> {
-    if d.kind != crate::recipe::design_file::OnlineKind::Observer {
+    if d.data.kind != crate::recipe::design_file::OnlineKind::Observer {
         return Ok((ExportStep {
             json: serde_json::json!({ "form": "static", "sample_period_s": period }),
             summary: "static state feedback M_z = sat(K(eta) z): nothing integrates, it runs at any sample period".into(),

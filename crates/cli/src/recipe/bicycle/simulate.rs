@@ -117,13 +117,13 @@ pub fn run_case(
     d: &BicycleDesign,
     observer: Option<LoopSource<'_>>,
 ) -> Result<CaseResult, CliError> {
-    if observer.is_some() && d.kind != OnlineKind::StateFeedback {
+    if observer.is_some() && d.data.kind != OnlineKind::StateFeedback {
         return Err(CliError::Usage(
             "--observer needs a state-feedback --design".into(),
         ));
     }
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
-    let block: Box<dyn Controller> = match d.kind {
+    let block: Box<dyn Controller> = match d.data.kind {
         OnlineKind::Observer => Box::new(ObserverBlock::new(
             OnlineObserver::new(d)?,
             s.step,
@@ -151,7 +151,7 @@ pub fn run_case(
     let beta = col(&trace, "beta_rad")?;
     let mut m = base_metrics(&summary, &trace)?;
     let mut baseline = None;
-    match d.kind {
+    match d.data.kind {
         OnlineKind::Observer => observer_metrics(&mut m, &trace)?,
         OnlineKind::StateFeedback => {
             let mz = col(&trace, "mz_cmd_nm")?;
@@ -190,7 +190,7 @@ pub fn figure(d: &BicycleDesign, c: &CaseResult) -> Result<Figure, CliError> {
     let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
     let beta = deg(col(&c.trace, "beta_rad")?);
     let r = deg(col(&c.trace, "r_radps")?);
-    let fig = match d.kind {
+    let fig = match d.data.kind {
         OnlineKind::Observer => {
             let [b, y] = observer_panels(&c.trace)?;
             Figure::new(format!("{} — closed-loop simulation", d.theorem))

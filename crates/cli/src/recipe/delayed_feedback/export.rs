@@ -42,7 +42,7 @@ struct Data {
 
 fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     let k = gain_of(d)?;
-    for (j, g) in d.gains.iter().enumerate() {
+    for (j, g) in d.data.gains.iter().enumerate() {
         let same = matches!(g.as_slice(), [row] if row.as_slice() == k.as_slice());
         if !same {
             return Err(CliError::Usage(format!(
@@ -61,19 +61,21 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
             "field `spec.vehicle`: steering limit delta_max = {delta_max}: expected a positive angle"
         )));
     }
-    let detail = |key: &str| -> Result<f64, CliError> {
-        match d.details.get(key).and_then(serde_json::Value::as_f64) {
-            Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
-            other => Err(CliError::Usage(format!(
-                "field `details.{key}` = {other:?}: expected a finite number >= 0"
-            ))),
+    let own: &super::Data = crate::recipe::detailed::own(d, "delayed_feedback")?;
+    let detail = |key: &str, x: f64| -> Result<f64, CliError> {
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(CliError::Usage(format!(
+                "field `{key}` = {x}: expected a finite number >= 0"
+            )))
         }
     };
     Ok(Data {
         k,
         delta_max,
-        design_speed: detail("design_speed_mps")?,
-        tau_max: detail("tau_max_s")?,
+        design_speed: detail("design_speed_mps", own.design_speed_mps)?,
+        tau_max: detail("tau_max_s", own.tau_max_s)?,
     })
 }
 

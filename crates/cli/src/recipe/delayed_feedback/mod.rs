@@ -18,17 +18,16 @@ use std::path::Path;
 use lpvev_lpv::synthesis::delayed_feedback::{delayed_state_feedback, DelayOptions, Thm61};
 use lpvev_lpv::synthesis::DesignOptions;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
 use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
 use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
-    Simulated,
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, Simulated,
 };
 use crate::error::CliError;
 use crate::recipe::bicycle::period::show_period;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::quantity::{positive, Dim, Quantity};
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
@@ -54,9 +53,9 @@ pub struct Spec {
     pub variant: Option<DelayVariant>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates `0 < τ_max ≤ 1 s`.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         if let Some(q) = &self.tau_max {
             let t = positive(q, "recipe.tau_max", Dim::Time)?;
             if t > 1.0 {
@@ -69,6 +68,39 @@ impl Spec {
         }
         Ok(())
     }
+}
+
+/// The delay margin of the gain at one frozen speed of the range.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeCheck {
+    /// The speed [m/s].
+    pub vx_mps: f64,
+    /// The smallest Nyquist delay margin over `λ` there [s].
+    pub delay_margin_s: f64,
+    /// The `λ` where it occurs.
+    pub lambda: f64,
+}
+
+/// The recipe's own keys of its design file (beside the envelope and the
+/// gain `K`).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Data {
+    /// The delay bound `τ_max` [s].
+    pub tau_max_s: f64,
+    /// The speed the gain is designed at [m/s].
+    pub design_speed_mps: f64,
+    /// The `γ` of the LMIs (before the delay-margin check).
+    pub gamma_lmi: f64,
+    /// The smallest delay margin at the design speed over `λ` [s].
+    pub worst_delay_margin_s: f64,
+    /// The delay margin at each frozen speed of the range.
+    pub range_delay_margins: Vec<RangeCheck>,
+    /// The smallest of those [s].
+    pub worst_range_delay_margin_s: f64,
+    /// The `λ` checked at the design speed.
+    pub lambdas: Vec<f64>,
 }
 
 /// The recipe.
@@ -132,17 +164,23 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         gains: d.design.gains.iter().map(rows_of).collect(),
         gamma: d.design.gamma,
         beta: None,
-        details: json!({
-            "tau_max_s": d.tau_max,
-            "design_speed_mps": speed,
-            "gamma_lmi": d.gamma_lmi,
-            "worst_delay_margin_s": worst_margin,
-            "range_delay_margins": over_range.iter().map(|c| json!({
-                "vx_mps": c.0, "delay_margin_s": c.1, "lambda": c.2,
-            })).collect::<Vec<_>>(),
-            "worst_range_delay_margin_s": range_margin,
-            "lambdas": checks.iter().map(|c| c.lambda).collect::<Vec<_>>(),
+        details: Box::new(Data {
+            tau_max_s: d.tau_max,
+            design_speed_mps: speed,
+            gamma_lmi: d.gamma_lmi,
+            worst_delay_margin_s: worst_margin,
+            range_delay_margins: over_range
+                .iter()
+                .map(|c| RangeCheck {
+                    vx_mps: c.0,
+                    delay_margin_s: c.1,
+                    lambda: c.2,
+                })
+                .collect(),
+            worst_range_delay_margin_s: range_margin,
+            lambdas: checks.iter().map(|c| c.lambda).collect(),
         }),
+        sample_rate: None,
         grid_holds: d.design.grid.holds()
             && worst_margin > d.tau_max
             && range_margin > d.tau_max,
@@ -161,6 +199,14 @@ impl Recipe for DelayedFeedback {
         "delayed_feedback"
     }
 
+    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
+        super::erased::read_data::<Data>(keys)
+    }
+
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn layout(&self) -> Layout {
         Layout::Detailed
     }
@@ -170,7 +216,7 @@ impl Recipe for DelayedFeedback {
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::DelayedFeedback(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let f = assemble(self, spec, certified(spec, s)?)?;

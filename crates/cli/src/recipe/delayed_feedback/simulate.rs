@@ -115,7 +115,7 @@ impl Controller for PathFeedback {
 /// The gain `K` (1 × 4) of a `delayed_feedback` design file.
 pub fn gain_of(d: &DetailedDesign) -> Result<[f64; 4], CliError> {
     let bad = || CliError::Usage("field `gains[0]`: expected one row of 4 finite numbers".into());
-    let row = match d.gains.first().map(Vec::as_slice) {
+    let row = match d.data.gains.first().map(Vec::as_slice) {
         Some([row]) if row.len() == 4 => row,
         _ => return Err(bad()),
     };
@@ -269,10 +269,8 @@ pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<DelayedRun, CliError
         metrics_of(r, t_end, "tau0_", &mut m)?;
     }
     metrics_of(&base, t_end, "uncontrolled_", &mut m)?;
-    m.insert(
-        "tau_max_s".into(),
-        d.details.get("tau_max_s").cloned().unwrap_or(Value::Null),
-    );
+    let own: &super::Data = crate::recipe::detailed::own(d, "delayed_feedback")?;
+    m.insert("tau_max_s".into(), json!(own.tau_max_s));
     m.insert("gain".into(), json!(k));
     let rt_errors = col(&ctl.trace, "rt_error")?
         .iter()

@@ -40,7 +40,10 @@ fn data(d: &DetailedDesign) -> Result<[Mats; 4], CliError> {
 }
 
 fn band(d: &DetailedDesign) -> f64 {
-    d.details["band_radps"].as_f64().unwrap_or(f64::NAN)
+    d.data
+        .own
+        .get::<super::Data>()
+        .map_or(f64::NAN, |own| own.band_radps)
 }
 
 /// The C header of a detector design.

@@ -18,7 +18,7 @@ use std::path::Path;
 use lpvev_apps::ch4;
 use lpvev_lpv::synthesis::fault_detector::{fault_detector, DetectorSettings};
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
 use super::detailed::{assemble, failed, refuse_period, speed_range, step, Certified};
@@ -27,7 +27,9 @@ use super::{
     ReplayInput, Replayed, Simulated,
 };
 use crate::error::CliError;
+use crate::matrix::Rows;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
 
@@ -39,9 +41,9 @@ pub struct Spec {
     pub band_hz: Option<f64>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates the band.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         match self.band_hz {
             Some(x) if !(x.is_finite() && x > 0.0 && x <= 1e3) => Err(SpecError::field(
                 "recipe.band_hz",
@@ -54,7 +56,7 @@ impl Spec {
 }
 
 /// The detector's own options of `simulate` and `replay`.
-#[derive(clap::Args, Clone, Copy, Debug, PartialEq)]
+#[derive(clap::Args, Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Options {
     /// Fault detector: alarm threshold J_th [(rad/s)²] (default: never alarm).
     #[arg(long, allow_negative_numbers = true)]
@@ -100,6 +102,35 @@ pub struct FaultDetector;
 /// The registry's instance.
 pub static RECIPE: FaultDetector = FaultDetector;
 
+/// One vertex of the detector's design model.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vertex {
+    /// `Āⱼ` (2 × 2).
+    pub a: Rows,
+    /// `B̄ⱼ` (2 × 1, the steering input).
+    pub b: Rows,
+}
+
+/// The recipe's own keys of its design file (beside the envelope and the
+/// gains `L̃ⱼ`).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Data {
+    /// The band `[0, ω̄]` in Hz.
+    pub band_hz: f64,
+    /// `ω̄` [rad/s].
+    pub band_radps: f64,
+    /// The design model per vertex.
+    pub vertices: Vec<Vertex>,
+    /// `G₂ⱼ` (2 × 2) per vertex.
+    pub g2: Vec<Rows>,
+    /// The smallest in-band fault gain over the frozen points (≥ β*).
+    pub worst_fault_gain: f64,
+    /// The largest in-band disturbance gain over the frozen points (≤ γ*).
+    pub worst_disturbance_gain: f64,
+}
+
 /// Runs Cor 4.1 on the spec and verifies the design on the frozen points.
 fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     let (v_min, v_max) = speed_range(spec)?;
@@ -125,17 +156,23 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         gains: d.l_tilde.iter().map(rows_of).collect(),
         gamma: d.gamma,
         beta: Some(d.beta),
-        details: json!({
-            "band_hz": band_hz,
-            "band_radps": d.band,
-            "vertices": d.model.vertices().iter().map(|v| json!({
-                "a": rows_of(&v.a),
-                "b": rows_of(&v.b),
-            })).collect::<Vec<_>>(),
-            "g2": d.g2.iter().map(rows_of).collect::<Vec<_>>(),
-            "worst_fault_gain": v.worst_fault_gain,
-            "worst_disturbance_gain": v.worst_disturbance_gain,
+        details: Box::new(Data {
+            band_hz,
+            band_radps: d.band,
+            vertices: d
+                .model
+                .vertices()
+                .iter()
+                .map(|v| Vertex {
+                    a: rows_of(&v.a),
+                    b: rows_of(&v.b),
+                })
+                .collect(),
+            g2: d.g2.iter().map(rows_of).collect(),
+            worst_fault_gain: v.worst_fault_gain,
+            worst_disturbance_gain: v.worst_disturbance_gain,
         }),
+        sample_rate: None,
         lmi_margin: d.lmi_margin(),
         grid_holds: ok,
         grid_points: v.points.len(),
@@ -152,6 +189,30 @@ impl Recipe for FaultDetector {
         "fault_detector"
     }
 
+    fn augment_options(&self, cmd: clap::Command) -> clap::Command {
+        <Options as clap::Args>::augment_args(cmd)
+    }
+
+    fn read_options(
+        &self,
+        matches: &clap::ArgMatches,
+    ) -> Result<Option<Box<dyn super::erased::Typed>>, clap::Error> {
+        let o = <Options as clap::FromArgMatches>::from_arg_matches(matches)?;
+        Ok(Some(Box::new(o)))
+    }
+
+    fn validate_options(&self, options: &RecipeOptions) -> Result<(), CliError> {
+        options.get::<Options>().map_or(Ok(()), Options::validate)
+    }
+
+    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
+        super::erased::read_data::<Data>(keys)
+    }
+
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn layout(&self) -> Layout {
         Layout::Detailed
     }
@@ -161,7 +222,7 @@ impl Recipe for FaultDetector {
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::FaultDetector(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let f = assemble(self, spec, certified(spec, s)?)?;
@@ -182,7 +243,7 @@ impl Recipe for FaultDetector {
         design: &Path,
     ) -> Result<Simulated, CliError> {
         let d = detailed(self, any, design)?;
-        let detector = options.detector;
+        let detector = options.get::<Options>().copied().unwrap_or_default();
         let c = simulate::run_case(s, d, detector)?;
         let fig = replay::figure(
             &d.theorem,
@@ -210,7 +271,7 @@ impl Recipe for FaultDetector {
         options: &RecipeOptions,
     ) -> Result<Replayed, CliError> {
         let d = detailed(self, any, input.design)?;
-        let detector = options.detector;
+        let detector = options.get::<Options>().copied().unwrap_or_default();
         let rp = replay::replay(input.log, input.text, input.cols, d, detector, input.mode)?;
         let fig = replay::figure(
             &d.theorem,

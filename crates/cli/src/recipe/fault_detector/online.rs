@@ -12,10 +12,9 @@
 use lpvev_apps::ch4::ActuatorModel;
 use lpvev_rt::fault_detector::{FaultDetector, FaultDetectorData};
 use lpvev_rt::RtError;
-use serde_json::Value;
 
 use crate::error::CliError;
-use crate::matrix::per_vertex;
+use crate::matrix::per_vertex_rows;
 use crate::recipe::design_file::DetailedDesign;
 
 /// One detector output.
@@ -48,23 +47,15 @@ pub type DetectorData = (
     [[[f64; 1]; 2]; 4],
 );
 
-/// Reads `details.vertices[j].a`, `.b`, `details.g2` and `gains` (`L̃ⱼ`).
+/// Reads `vertices[j].a`, `.b`, `g2` and `gains` (`L̃ⱼ`).
 pub fn detector_data(d: &DetailedDesign) -> Result<DetectorData, String> {
-    let empty = Vec::new();
-    let verts = d.details["vertices"].as_array().unwrap_or(&empty);
-    let a: Vec<Value> = verts.iter().map(|v| v["a"].clone()).collect();
-    let b: Vec<Value> = verts.iter().map(|v| v["b"].clone()).collect();
-    let g2 = d.details["g2"].as_array().unwrap_or(&empty);
-    let lt: Vec<Value> = d
-        .gains
-        .iter()
-        .map(|g| serde_json::to_value(g).unwrap_or(Value::Null))
-        .collect();
+    let own: &super::Data =
+        crate::recipe::detailed::own(d, "fault_detector").map_err(crate::recipe::field_message)?;
     Ok((
-        per_vertex(&a, "details.vertices[].a")?,
-        per_vertex(&b, "details.vertices[].b")?,
-        per_vertex(g2, "details.g2")?,
-        per_vertex(&lt, "gains")?,
+        per_vertex_rows(own.vertices.iter().map(|v| &v.a), "vertices[].a")?,
+        per_vertex_rows(own.vertices.iter().map(|v| &v.b), "vertices[].b")?,
+        per_vertex_rows(&own.g2, "g2")?,
+        per_vertex_rows(&d.data.gains, "gains")?,
     ))
 }
 
@@ -227,9 +218,16 @@ mod tests {
         assert_eq!(d.state(), before);
         // Missing vertex data is a usage error naming the field.
         let mut broken = file.clone();
-        broken.details["g2"] = serde_json::json!([]);
+        let mut own: crate::recipe::fault_detector::Data = broken
+            .data
+            .own
+            .get::<crate::recipe::fault_detector::Data>()
+            .unwrap()
+            .clone();
+        own.g2.clear();
+        broken.data.own = crate::recipe::design_file::RecipeData(Box::new(own));
         let e = OnlineDetector::new(&broken, 1.0, 0, act).unwrap_err();
-        assert!(e.to_string().contains("details.g2"), "{e}");
+        assert!(e.to_string().contains("g2"), "{e}");
         assert!(OnlineDetector::new(&file, -1.0, 0, act).is_err());
     }
 }

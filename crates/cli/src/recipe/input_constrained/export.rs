@@ -69,19 +69,8 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
             "field `scheduling`: v_min_mps = {lo}, v_max_mps = {hi}: need 0 < v_min < v_max"
         )));
     }
-    let u_max = match d.details.get("u_max").and_then(serde_json::Value::as_f64) {
-        Some(u) if u.is_finite() && u > 0.0 => u,
-        other => {
-            return Err(CliError::Usage(format!(
-                "field `details.u_max` = {other:?}: expected a positive moment bound"
-            )))
-        }
-    };
-    let gamma1 = d
-        .details
-        .get("gamma1")
-        .and_then(serde_json::Value::as_f64)
-        .unwrap_or(f64::NAN);
+    let own = super::simulate::own(d)?;
+    let (u_max, gamma1) = (own.u_max, own.gamma1);
     let model = DesignData::default();
     Ok(Data {
         k: k.iter().map(|g| vec![g.to_vec()]).collect(),

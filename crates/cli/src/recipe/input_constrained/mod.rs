@@ -15,16 +15,15 @@ use std::path::Path;
 use lpvev_apps::ch7;
 use lpvev_lpv::synthesis::input_constrained::{gamma1_min, input_constrained, InputConstraint};
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
 use super::detailed::{assemble, bad_spec, failed, speed_range, step, Certified};
 use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
-    Simulated,
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, Simulated,
 };
 use crate::error::CliError;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
 
@@ -38,9 +37,9 @@ pub struct Spec {
     pub gamma1_factor: Option<f64>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates `u_max > 0` and `gamma1_factor ≥ 1`.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -57,6 +56,23 @@ impl Spec {
             "must be finite and ≥ 1",
         )
     }
+}
+
+/// The recipe's own keys of its design file (beside the envelope and the
+/// gains `Kⱼ`).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Data {
+    /// The smallest feasible `γ₁*`.
+    pub gamma1_star: f64,
+    /// The `γ₁` designed for (`gamma1_factor · γ₁*`).
+    pub gamma1: f64,
+    /// `γ₁ / γ₁*`.
+    pub gamma1_factor: f64,
+    /// The input bound `u_max` [N·m] (> 0).
+    pub u_max: f64,
+    /// The certified peak of the yaw moment [N·m] (≤ `u_max`).
+    pub input_peak: f64,
 }
 
 /// The recipe.
@@ -93,13 +109,14 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         gains: d.gains.iter().map(rows_of).collect(),
         gamma: d.gamma2,
         beta: None,
-        details: json!({
-            "gamma1_star": g1,
-            "gamma1": d.gamma1,
-            "gamma1_factor": factor,
-            "u_max": data.u_max,
-            "input_peak": d.input_peak,
+        details: Box::new(Data {
+            gamma1_star: g1,
+            gamma1: d.gamma1,
+            gamma1_factor: factor,
+            u_max: data.u_max,
+            input_peak: d.input_peak,
         }),
+        sample_rate: None,
         grid_holds: d.grid_d.holds() && d.grid_w.holds(),
         grid_points: d.grid_d.points.len() + d.grid_w.points.len(),
         grid_summary: format!(
@@ -116,6 +133,14 @@ impl Recipe for InputConstrained {
         "input_constrained"
     }
 
+    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
+        super::erased::read_data::<Data>(keys)
+    }
+
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn layout(&self) -> Layout {
         Layout::Detailed
     }
@@ -125,7 +150,7 @@ impl Recipe for InputConstrained {
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::InputConstrained(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let f = assemble(self, spec, certified(spec, s)?)?;
@@ -133,7 +158,8 @@ impl Recipe for InputConstrained {
     }
 
     fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
-        simulate::gains_of(d).map(|_| ()).map_err(field_message)
+        simulate::gains_of(d).map_err(field_message)?;
+        simulate::own(d).map(|_| ()).map_err(field_message)
     }
 
     fn simulate(

@@ -44,11 +44,11 @@ pub fn gains_of(d: &DetailedDesign) -> Result<[[f64; 2]; 4], CliError> {
             "field `gains[{j}]`: expected one row of 2 finite numbers (4 vertices)"
         ))
     };
-    if d.gains.len() != 4 {
-        return Err(bad(d.gains.len()));
+    if d.data.gains.len() != 4 {
+        return Err(bad(d.data.gains.len()));
     }
     let mut k = [[0.0; 2]; 4];
-    for (j, g) in d.gains.iter().enumerate() {
+    for (j, g) in d.data.gains.iter().enumerate() {
         match g.as_slice() {
             [row] if row.len() == 2 && row.iter().all(|x| x.is_finite()) => {
                 k[j] = [row[0], row[1]];
@@ -57,6 +57,18 @@ pub fn gains_of(d: &DetailedDesign) -> Result<[[f64; 2]; 4], CliError> {
         }
     }
     Ok(k)
+}
+
+/// The recipe's own data of `d`, its moment bound checked (`u_max > 0`).
+pub fn own(d: &DetailedDesign) -> Result<&super::Data, CliError> {
+    let own: &super::Data = crate::recipe::detailed::own(d, "input_constrained")?;
+    if !(own.u_max.is_finite() && own.u_max > 0.0) {
+        return Err(CliError::Usage(format!(
+            "field `u_max` = {}: expected a positive moment bound",
+            own.u_max
+        )));
+    }
+    Ok(own)
 }
 
 /// One run: metrics, the traces and the figure.
@@ -78,14 +90,7 @@ pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<ConstrainedRun, CliE
         v_range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
         ..DesignData::default()
     };
-    if let Some(u) = d.details.get("u_max").and_then(Value::as_f64) {
-        if !(u.is_finite() && u > 0.0) {
-            return Err(CliError::Usage(format!(
-                "field `details.u_max` = {u}: expected a positive moment bound"
-            )));
-        }
-        data.u_max = u;
-    }
+    data.u_max = own(d)?.u_max;
     let app = |e: lpvev_apps::AppError| CliError::Simulation(e.to_string());
     let mu = s.manoeuvre.mu;
     let (ctl, ctl_spun) = simulate(

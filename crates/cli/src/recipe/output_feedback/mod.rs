@@ -17,16 +17,16 @@ use faer::Mat;
 use lpvev_apps::ch5;
 use lpvev_lpv::synthesis::output_feedback::output_feedback;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
 use super::detailed::{assemble, bad_spec, failed, speed_range, step, Certified};
 use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
-    Simulated,
+    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, Simulated,
 };
 use crate::error::CliError;
+use crate::matrix::Rows;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
 
@@ -44,9 +44,9 @@ pub struct Spec {
     pub epsilons: Option<Vec<f64>>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates the weight, the disk and the `ε₁` values.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -85,6 +85,69 @@ impl Spec {
         }
         Ok(())
     }
+}
+
+/// The design plant (5.22) per vertex, as the synthesis used it.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plant {
+    /// `A₀ⱼ` per vertex.
+    pub a0: Vec<Rows>,
+    /// `E₁ⱼ` per vertex (the norm-bounded uncertainty).
+    pub e1: Vec<Rows>,
+    /// `B` (the yaw-moment input).
+    pub b: Rows,
+    /// `B₁` (the disturbance).
+    pub b1: Rows,
+    /// `C₁` (the measured output).
+    pub c1: Rows,
+    /// `C₂` (the performance output).
+    pub c2: Rows,
+    /// `H` (the uncertainty's output map).
+    pub h: Rows,
+}
+
+/// One point of the `ε₁` line search.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepPoint {
+    /// `ε₁`.
+    pub epsilon1: f64,
+    /// The `γ` of Theorem 5.2 at that `ε₁` (`None`: infeasible there).
+    pub gamma: Option<f64>,
+}
+
+/// The recipe's own keys of its design file (beside the envelope and the
+/// gains, the controller per vertex).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Data {
+    /// The `ε₁` of the design.
+    pub epsilon1: f64,
+    /// The effort weight `w_u` per kN·m.
+    pub effort_weight_per_knm: f64,
+    /// The effort weight in SI units (per N·m).
+    pub effort_weight_si: f64,
+    /// The pole disk radius [rad/s], if one was imposed.
+    pub pole_disk_radps: Option<f64>,
+    /// The `λ` points of the uncertainty checked.
+    pub lambdas: Vec<f64>,
+    /// `A_k,ij` (2 × 2), row `i` of vertex pairs.
+    pub ak: Vec<Vec<Rows>>,
+    /// `B_kj` (2 × 1) per vertex.
+    pub bk: Vec<Rows>,
+    /// `C_kj` (1 × 2) per vertex.
+    pub ck: Vec<Rows>,
+    /// `D_k` (1 × 1).
+    pub dk: Rows,
+    /// `γ` of Theorem 5.1 re-solved for the reconstructed controller.
+    pub analysis_gamma: f64,
+    /// The largest nominal closed-loop pole modulus [rad/s].
+    pub max_nominal_pole_modulus_radps: f64,
+    /// The design plant.
+    pub plant: Plant,
+    /// The `ε₁` line search.
+    pub sweep: Vec<SweepPoint>,
 }
 
 /// The recipe.
@@ -133,33 +196,41 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         map: format!("{:?}", plant.map()),
         range: (v_min, v_max),
-        gains_meaning: "controller vertex j: [A_k,jj B_kj; C_kj D_k] (A_k,ij for i ≠ j in details.ak)",
+        gains_meaning: "controller vertex j: [A_k,jj B_kj; C_kj D_k] (A_k,ij for i ≠ j in ak)",
         gains,
         gamma: d.gamma,
         beta: None,
-        details: json!({
-            "epsilon1": d.epsilon1,
-            "effort_weight_per_knm": o.effort_weight,
-            "effort_weight_si": d.effort_weight_si,
-            "pole_disk_radps": o.pole_disk,
-            "lambdas": o.lambdas,
-            "ak": k.ak.iter().map(|row| all(row.iter().collect())).collect::<Vec<_>>(),
-            "bk": all(k.bk.iter().collect()),
-            "ck": all(k.ck.iter().collect()),
-            "dk": rows_of(&k.dk),
-            "analysis_gamma": d.analysis.gamma,
-            "max_nominal_pole_modulus_radps": d.max_nominal_pole_modulus,
-            "plant": {
-                "a0": all((0..plant.nvertices()).map(|i| plant.a0(i)).collect()),
-                "e1": all((0..plant.nvertices()).map(|i| plant.e1(i)).collect()),
-                "b": rows_of(plant.b()),
-                "b1": rows_of(plant.b1()),
-                "c1": rows_of(plant.c1()),
-                "c2": rows_of(plant.c2()),
-                "h": rows_of(plant.h()),
+        details: Box::new(Data {
+            epsilon1: d.epsilon1,
+            effort_weight_per_knm: o.effort_weight,
+            effort_weight_si: d.effort_weight_si,
+            pole_disk_radps: o.pole_disk,
+            lambdas: o.lambdas.clone(),
+            ak: k.ak.iter().map(|row| all(row.iter().collect())).collect(),
+            bk: all(k.bk.iter().collect()),
+            ck: all(k.ck.iter().collect()),
+            dk: rows_of(&k.dk),
+            analysis_gamma: d.analysis.gamma,
+            max_nominal_pole_modulus_radps: d.max_nominal_pole_modulus,
+            plant: Plant {
+                a0: all((0..plant.nvertices()).map(|i| plant.a0(i)).collect()),
+                e1: all((0..plant.nvertices()).map(|i| plant.e1(i)).collect()),
+                b: rows_of(plant.b()),
+                b1: rows_of(plant.b1()),
+                c1: rows_of(plant.c1()),
+                c2: rows_of(plant.c2()),
+                h: rows_of(plant.h()),
             },
-            "sweep": d.sweep.iter().map(|t| json!({"epsilon1": t.epsilon1, "gamma": t.gamma})).collect::<Vec<_>>(),
+            sweep: d
+                .sweep
+                .iter()
+                .map(|t| SweepPoint {
+                    epsilon1: t.epsilon1,
+                    gamma: t.gamma,
+                })
+                .collect(),
         }),
+        sample_rate: None,
         grid_holds: d.grid.failure().is_none() && d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6),
         grid_points: d.grid.points.len(),
         grid_summary: format!(
@@ -176,6 +247,14 @@ impl Recipe for OutputFeedback {
         "output_feedback"
     }
 
+    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
+        super::erased::read_data::<Data>(keys)
+    }
+
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn layout(&self) -> Layout {
         Layout::Detailed
     }
@@ -185,7 +264,7 @@ impl Recipe for OutputFeedback {
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::OutputFeedback(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let f = assemble(self, spec, certified(spec, s)?)?;

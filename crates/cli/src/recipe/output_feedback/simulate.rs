@@ -32,43 +32,46 @@ use lpvev_vehicle::log::Trace;
 use serde_json::{json, Map, Value};
 
 use crate::error::CliError;
+use crate::matrix::Rows;
 use crate::recipe::closed_loop::col;
 use crate::recipe::design_file::DetailedDesign;
 use crate::spec::scenario::Scenario;
 
-fn mat(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Mat<f64>, CliError> {
-    crate::matrix::dynamic(v, field, rows, cols).map_err(CliError::Usage)
+fn mat(m: &Rows, field: &str, rows: usize, cols: usize) -> Result<Mat<f64>, CliError> {
+    crate::matrix::dynamic_rows(m, field, rows, cols).map_err(CliError::Usage)
 }
 
-fn list(v: &Value, field: &str, rows: usize, cols: usize) -> Result<Vec<Mat<f64>>, CliError> {
-    let items = v
-        .as_array()
-        .filter(|a| a.len() == 2)
-        .ok_or_else(|| CliError::Usage(format!("field `{field}`: expected 2 vertex matrices")))?;
-    items
-        .iter()
+fn list(ms: &[Rows], field: &str, rows: usize, cols: usize) -> Result<Vec<Mat<f64>>, CliError> {
+    if ms.len() != 2 {
+        return Err(CliError::Usage(format!(
+            "field `{field}`: expected 2 vertex matrices"
+        )));
+    }
+    ms.iter()
         .enumerate()
         .map(|(j, m)| mat(m, &format!("{field}[{j}]"), rows, cols))
         .collect()
 }
 
 /// The controller (5.25) of an `output_feedback` design file
-/// (`details.ak`, `bk`, `ck`, `dk`; order 2, single input and output).
+/// (`ak`, `bk`, `ck`, `dk`; order 2, single input and output).
 pub fn controller_of(d: &DetailedDesign) -> Result<DynamicController, CliError> {
-    let x = &d.details;
-    let ak = x["ak"]
-        .as_array()
-        .filter(|a| a.len() == 2)
-        .ok_or_else(|| CliError::Usage("field `details.ak`: expected 2 × 2 matrices".into()))?
-        .iter()
-        .enumerate()
-        .map(|(i, row)| list(row, &format!("details.ak[{i}]"), 2, 2))
-        .collect::<Result<Vec<_>, _>>()?;
+    let x: &super::Data = crate::recipe::detailed::own(d, "output_feedback")?;
+    if x.ak.len() != 2 {
+        return Err(CliError::Usage(
+            "field `ak`: expected 2 × 2 matrices".into(),
+        ));
+    }
+    let ak =
+        x.ak.iter()
+            .enumerate()
+            .map(|(i, row)| list(row, &format!("ak[{i}]"), 2, 2))
+            .collect::<Result<Vec<_>, _>>()?;
     Ok(DynamicController {
         ak,
-        bk: list(&x["bk"], "details.bk", 2, 1)?,
-        ck: list(&x["ck"], "details.ck", 1, 2)?,
-        dk: mat(&x["dk"], "details.dk", 1, 1)?,
+        bk: list(&x.bk, "bk", 2, 1)?,
+        ck: list(&x.ck, "ck", 1, 2)?,
+        dk: mat(&x.dk, "dk", 1, 1)?,
         map: SchedulingMap::InverseSpeed {
             v_min: d.scheduling.v_min_mps,
             v_max: d.scheduling.v_max_mps,

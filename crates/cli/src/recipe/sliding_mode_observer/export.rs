@@ -8,7 +8,7 @@
 //!
 //! The data come from [`crate::recipe::sliding_mode_observer::online::smo_data`] (the checks of
 //! `simulate` and `replay`); in addition `P` must be positive definite
-//! (`details.p`), since the step divides by `1 + hκ C P⁻¹Cᵀ`.
+//! (`p`), since the step divides by `1 + hκ C P⁻¹Cᵀ`.
 //!
 //! * `--c`: a C99 header (`<math.h>` only, no allocation, every function
 //!   `static inline`) with `LPVEV_A`, `LPVEV_B1`, `LPVEV_F`, `LPVEV_L_HAT`
@@ -86,7 +86,7 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
     if !(p[0][0] > 0.0 && p[1][1] > 0.0 && det > 0.0) {
         return Err(CliError::Usage(format!(
-            "field `details.p` = {p:?}: the Lyapunov matrix P must be positive definite"
+            "field `p` = {p:?}: the Lyapunov matrix P must be positive definite"
         )));
     }
     RectangleWeights::new(x.v_min, x.v_max).map_err(|e| {
@@ -98,7 +98,7 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     // The runtime's own construction (h is irrelevant to W).
     let obs = SlidingModeObserver::new(x.rt_data(1.0), [0.0; 2]).map_err(|e| {
         CliError::Usage(format!(
-            "fields `details.p`, `details.c`: the observer cannot be built ({e})"
+            "fields `p`, `c`: the observer cannot be built ({e})"
         ))
     })?;
     let w = *obs.injection_direction();
@@ -109,7 +109,7 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     }
     if !(cw.is_finite() && cw > 0.0) {
         return Err(CliError::Usage(format!(
-            "fields `details.p`, `details.c`: C P⁻¹Cᵀ = {cw:?}, expected a finite number > 0"
+            "fields `p`, `c`: C P⁻¹Cᵀ = {cw:?}, expected a finite number > 0"
         )));
     }
     Ok(Data { x, w, cw })

@@ -1,6 +1,7 @@
 //! Tests of the sliding-mode observer export.
 
 use super::*;
+use crate::recipe::design_file::{DetailedDesign, RecipeData};
 use crate::recipe::sliding_mode_observer::online::tests::design;
 
 /// The numbers of the C initialiser `name = {…};` of `header`.
@@ -39,7 +40,7 @@ fn export_smo_writes_w_as_the_inverse_of_p_times_c_transpose() {
     assert_eq!(constant(&h, "LPVEV_C2[LPVEV_NV]"), x.c2.to_vec());
     assert_eq!(constant(&h, "LPVEV_EPS_Y"), vec![x.eps_y]);
     // B₂ⱼ = [0, 1/I_z]ᵀ of the design vehicle (the yaw moment enters
-    // the yaw equation only), as written under details.vertices[].b2.
+    // the yaw equation only), as written under vertices[].b2.
     let iz = d.spec.vehicle.resolve().unwrap().iz;
     let b2 = constant(&h, "LPVEV_B2[LPVEV_NV][2][1]");
     assert_eq!(b2.len(), 8);
@@ -51,10 +52,21 @@ fn export_smo_writes_w_as_the_inverse_of_p_times_c_transpose() {
     assert!(h.contains("the injection stops on the boundary"));
 }
 
+/// The recipe data of `d`, to edit.
+fn own_of(d: &DetailedDesign) -> crate::recipe::sliding_mode_observer::Data {
+    d.data
+        .own
+        .get::<crate::recipe::sliding_mode_observer::Data>()
+        .expect("a sliding-mode observer design")
+        .clone()
+}
+
 #[test]
 fn export_smo_follows_the_switching_form_and_refuses_an_indefinite_p() {
     let mut d = design().clone();
-    d.details["switching"] = serde_json::json!("boundary_layer");
+    let mut own = own_of(&d);
+    own.switching = crate::recipe::sliding_mode_observer::SwitchingForm::BoundaryLayer;
+    d.data.own = RecipeData(Box::new(own));
     let h = c_header(&d).unwrap();
     assert!(h.contains("#define LPVEV_SWITCHING_BOUNDARY_LAYER 1"));
     assert!(!h.contains("LPVEV_SWITCHING_DEAD_ZONE") && !h.contains("dead zone: stop"));
@@ -63,10 +75,12 @@ fn export_smo_follows_the_switching_form_and_refuses_an_indefinite_p() {
         m.contains("Switching::BoundaryLayer { eps_y: EPS_Y }"),
         "{m}"
     );
-    d.details["p"] = serde_json::json!([[1.0, 2.0], [2.0, 1.0]]);
+    let mut own = own_of(&d);
+    own.p = vec![vec![1.0, 2.0], vec![2.0, 1.0]];
+    d.data.own = RecipeData(Box::new(own));
     for r in [c_header(&d), rust_module(&d)] {
         match r {
-            Err(CliError::Usage(e)) => assert!(e.contains("details.p"), "{e}"),
+            Err(CliError::Usage(e)) => assert!(e.contains("p"), "{e}"),
             other => panic!("{other:?}"),
         }
     }

@@ -19,7 +19,6 @@ use std::path::Path;
 use lpvev_apps::ch2;
 use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
 use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
@@ -31,7 +30,9 @@ use super::{
     Replayed, Simulated, SimulationLimits,
 };
 use crate::error::CliError;
+use crate::matrix::Rows;
 use crate::recipe::wrong_spec;
+use crate::recipe::Settings;
 use crate::spec::quantity::{positive, Dim, Quantity};
 use crate::spec::scenario::Scenario;
 use crate::spec::SpecError;
@@ -68,9 +69,9 @@ pub struct Spec {
     pub eps_y: Option<Quantity>,
 }
 
-impl Spec {
+impl Settings for Spec {
     /// Validates `ε_y`, `k_min` and `k_max`.
-    pub fn validate(&self) -> Result<(), SpecError> {
+    fn validate(&self) -> Result<(), SpecError> {
         if let Some(q) = &self.eps_y {
             positive(q, "recipe.eps_y", Dim::AngularRate)?;
         }
@@ -95,6 +96,56 @@ impl Spec {
             "must lie in [1, 10)",
         )
     }
+}
+
+/// One vertex of the observer's design model.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vertex {
+    /// `Aⱼ` (2 × 2).
+    pub a: Rows,
+    /// `B₁ⱼ` (2 × 1, the steering angle `δ`).
+    pub b1: Rows,
+    /// `B₂ⱼ` (2 × 1, the yaw moment `M_z`, the design's disturbance `ω`).
+    pub b2: Rows,
+}
+
+/// The recipe's own keys of its design file (beside the envelope and the
+/// gains `L̂ⱼ`): everything the online step needs, and the numbers of
+/// Theorem 2.1 it came from.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Data {
+    /// The weight-error range `[k_min, k_max]`.
+    pub k_range: [f64; 2],
+    /// `λ` of Theorem 2.1.
+    pub lambda: f64,
+    /// The yaw-moment bound `δ₁` [N·m].
+    pub delta1_nm: f64,
+    /// `δ₂`.
+    pub delta2: f64,
+    /// `Fⱼ` (2 × 2) per vertex.
+    pub f: Vec<Rows>,
+    /// `P ≻ 0` (2 × 2).
+    pub p: Rows,
+    /// The design model per vertex.
+    pub vertices: Vec<Vertex>,
+    /// `C` (1 × 2, the yaw rate).
+    pub c: Rows,
+    /// `ψ₁, ψ₂, ψ₃`.
+    pub psi: [f64; 3],
+    /// `ψ₄`.
+    pub psi4: f64,
+    /// `ζⱼ` per vertex.
+    pub zeta: Vec<f64>,
+    /// `c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖²` per vertex (≥ 0).
+    pub c1: Vec<f64>,
+    /// `c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²` per vertex (≥ 0).
+    pub c2: Vec<f64>,
+    /// Dead zone or boundary layer.
+    pub switching: SwitchingForm,
+    /// `ε_y` [rad/s] (> 0).
+    pub eps_y_radps: f64,
 }
 
 /// The recipe.
@@ -131,27 +182,31 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         gains: d.l_hat.iter().map(rows_of).collect(),
         gamma: d.gamma,
         beta: None,
-        details: json!({
-            "k_range": [cfg.k_range.0, cfg.k_range.1],
-            "lambda": d.lambda,
-            "delta1_nm": cfg.delta1,
-            "delta2": d.delta2,
-            "f": d.f.iter().map(rows_of).collect::<Vec<_>>(),
-            "p": rows_of(&d.p),
-            "vertices": verts.iter().map(|v| json!({
-                "a": rows_of(&v.a),
-                "b1": rows_of(&v.b),
-                "b2": rows_of(&v.e),
-            })).collect::<Vec<_>>(),
-            "c": rows_of(&verts[0].c),
-            "psi": [d.psi[0], d.psi[1], d.psi[2]],
-            "psi4": d.psi4,
-            "zeta": d.zeta,
-            "c1": (0..verts.len()).map(|i| d.c1(&unit(i))).collect::<Vec<_>>(),
-            "c2": (0..verts.len()).map(|i| d.c2(&unit(i))).collect::<Vec<_>>(),
-            "switching": switching,
-            "eps_y_radps": eps_y,
+        details: Box::new(Data {
+            k_range: [cfg.k_range.0, cfg.k_range.1],
+            lambda: d.lambda,
+            delta1_nm: cfg.delta1,
+            delta2: d.delta2,
+            f: d.f.iter().map(rows_of).collect(),
+            p: rows_of(&d.p),
+            vertices: verts
+                .iter()
+                .map(|v| Vertex {
+                    a: rows_of(&v.a),
+                    b1: rows_of(&v.b),
+                    b2: rows_of(&v.e),
+                })
+                .collect(),
+            c: rows_of(&verts[0].c),
+            psi: [d.psi[0], d.psi[1], d.psi[2]],
+            psi4: d.psi4,
+            zeta: d.zeta.clone(),
+            c1: (0..verts.len()).map(|i| d.c1(&unit(i))).collect(),
+            c2: (0..verts.len()).map(|i| d.c2(&unit(i))).collect(),
+            switching,
+            eps_y_radps: eps_y,
         }),
+        sample_rate: None,
         lmi_margin: d.lmi_margin(),
         grid_holds: d.grid.holds(),
         grid_points: d.grid.points.len(),
@@ -184,6 +239,14 @@ impl Recipe for SlidingModeObserver {
         "sliding_mode_observer"
     }
 
+    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
+        super::erased::read_data::<Data>(keys)
+    }
+
+    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
+        super::erased::read_settings::<Spec>(table)
+    }
+
     fn layout(&self) -> Layout {
         Layout::Detailed
     }
@@ -193,16 +256,11 @@ impl Recipe for SlidingModeObserver {
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
-        let RecipeSpec::SlidingModeObserver(s) = &spec.recipe else {
+        let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
         };
         let mut f = assemble(self, spec, certified(spec, s)?)?;
-        // The pole rate is recorded under `details.sample_rate`.
-        if let Some(p) = pole_rate(&f) {
-            if let (Some(obj), Ok(v)) = (f.details.as_object_mut(), serde_json::to_value(p)) {
-                obj.insert("sample_rate".into(), v);
-            }
-        }
+        f.certificate.sample_rate = pole_rate(&f);
         Ok(AnyDesign::Detailed(Box::new(f)))
     }
 

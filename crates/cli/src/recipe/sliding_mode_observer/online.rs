@@ -14,7 +14,7 @@
 //!    layer `ε_y` of the design file, and the linearly implicit step of
 //!    `lpvev_rt::sliding_mode::SlidingModeObserver::step`.
 //!
-//! The design file carries everything the step needs under `details`:
+//! The design file carries everything the step needs, beside the envelope:
 //! `vertices[j].a`, `.b1` (`Aⱼ`, `B₁ⱼ`), `c`, `f` (`Fⱼ`), `p`, `c1`, `c2`
 //! (`c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖²`, `c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²`), `switching`,
 //! `eps_y_radps`; `gains` are `L̂ⱼ`.
@@ -26,7 +26,7 @@ use lpvev_rt::RtError;
 use serde_json::Value;
 
 use crate::error::CliError;
-use crate::matrix::per_vertex as four;
+use crate::matrix::{from_rows, per_vertex_constants, per_vertex_rows as four};
 use crate::recipe::design_file::DetailedDesign;
 use crate::recipe::sideslip::SideslipObserver;
 use crate::recipe::sliding_mode_observer::SwitchingForm;
@@ -91,57 +91,17 @@ impl SmoFileData {
     }
 }
 
-fn constants(v: &Value, field: &str) -> Result<[f64; NV], String> {
-    let bad = || format!("field `{field}`: expected {NV} finite numbers ≥ 0 (one per vertex)");
-    let items = v.as_array().ok_or_else(bad)?;
-    if items.len() != NV {
-        return Err(bad());
-    }
-    let mut out = [0.0; NV];
-    for (o, x) in out.iter_mut().zip(items) {
-        *o = x
-            .as_f64()
-            .filter(|x| x.is_finite() && *x >= 0.0)
-            .ok_or_else(bad)?;
-    }
-    Ok(out)
-}
-
 /// Reads and checks the observer data of a `sliding_mode_observer` design
 /// file (errors name the field).
 pub fn smo_data(d: &DetailedDesign) -> Result<SmoFileData, String> {
-    if d.recipe != "sliding_mode_observer" {
+    let x: &super::Data = crate::recipe::detailed::own(d, "sliding_mode_observer")
+        .map_err(crate::recipe::field_message)?;
+    let eps_y = x.eps_y_radps;
+    if !(eps_y.is_finite() && eps_y > 0.0) {
         return Err(format!(
-            "the design is a {} design, not a sliding_mode_observer",
-            d.recipe
+            "field `eps_y_radps` = {eps_y}: expected a finite number > 0"
         ));
     }
-    let x = &d.details;
-    let empty = Vec::new();
-    let verts = x["vertices"].as_array().unwrap_or(&empty);
-    let pick = |key: &str| verts.iter().map(|v| v[key].clone()).collect::<Vec<_>>();
-    let f = x["f"].as_array().unwrap_or(&empty);
-    let lh: Vec<Value> = d
-        .gains
-        .iter()
-        .map(|g| serde_json::to_value(g).unwrap_or(Value::Null))
-        .collect();
-    let switching: SwitchingForm =
-        serde_json::from_value(x["switching"].clone()).map_err(|_| {
-            format!(
-                "field `details.switching` = {}: expected \"dead_zone\" or \"boundary_layer\"",
-                x["switching"]
-            )
-        })?;
-    let eps_y = x["eps_y_radps"]
-        .as_f64()
-        .filter(|e| e.is_finite() && *e > 0.0)
-        .ok_or_else(|| {
-            format!(
-                "field `details.eps_y_radps` = {}: expected a finite number > 0",
-                x["eps_y_radps"]
-            )
-        })?;
     let (v_min, v_max) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
     if !(v_min.is_finite() && v_min > 0.0 && v_max.is_finite() && v_max > v_min) {
         return Err(format!(
@@ -154,17 +114,18 @@ pub fn smo_data(d: &DetailedDesign) -> Result<SmoFileData, String> {
             d.scheduling.map
         ));
     }
+    let verts = &x.vertices;
     Ok(SmoFileData {
-        a: four(&pick("a"), "details.vertices[].a")?,
-        b1: four(&pick("b1"), "details.vertices[].b1")?,
-        b2: four(&pick("b2"), "details.vertices[].b2")?,
-        f: four(f, "details.f")?,
-        l_hat: four(&lh, "gains")?,
-        c: crate::matrix::fixed(&x["c"], "details.c")?,
-        p: crate::matrix::fixed(&x["p"], "details.p")?,
-        c1: constants(&x["c1"], "details.c1")?,
-        c2: constants(&x["c2"], "details.c2")?,
-        switching,
+        a: four(verts.iter().map(|v| &v.a), "vertices[].a")?,
+        b1: four(verts.iter().map(|v| &v.b1), "vertices[].b1")?,
+        b2: four(verts.iter().map(|v| &v.b2), "vertices[].b2")?,
+        f: four(&x.f, "f")?,
+        l_hat: four(&d.data.gains, "gains")?,
+        c: from_rows(&x.c, "c")?,
+        p: from_rows(&x.p, "p")?,
+        c1: per_vertex_constants(&x.c1, "c1")?,
+        c2: per_vertex_constants(&x.c2, "c2")?,
+        switching: x.switching,
         eps_y,
         v_min,
         v_max,
@@ -273,26 +234,26 @@ pub(crate) mod tests {
         })
     }
 
+    /// The error of reading the design file with `edit` applied to its
+    /// JSON.
+    fn read_edited(edit: impl FnOnce(&mut Value)) -> String {
+        let mut v = serde_json::to_value(design()).expect("json");
+        edit(&mut v);
+        let p = std::path::Path::new("design.json");
+        match crate::recipe::design_file::AnyDesign::from_text(p, &v.to_string()) {
+            Ok(_) => panic!("an edited design file was read"),
+            Err(e) => e.to_string(),
+        }
+    }
+
     #[test]
     fn a_corrupted_field_is_named() {
-        let mut d = design().clone();
-        d.details["c1"] = serde_json::json!([1.0, 2.0, -3.0, 4.0]);
-        let e = smo_data(&d).unwrap_err();
-        assert!(e.contains("details.c1"), "{e}");
-        let mut d = design().clone();
-        d.details["switching"] = serde_json::json!("sometimes");
-        let e = smo_data(&d).unwrap_err();
-        assert!(
-            e.contains("details.switching") && e.contains("sometimes"),
-            "{e}"
-        );
-        let mut d = design().clone();
-        d.details["vertices"][2]["b1"] = serde_json::json!([[1.0]]);
-        let e = smo_data(&d).unwrap_err();
-        assert!(
-            e.contains("details.vertices[2].b1") || e.contains("b1"),
-            "{e}"
-        );
+        let e = read_edited(|v| v["c1"] = serde_json::json!([1.0, 2.0, -3.0, 4.0]));
+        assert!(e.contains("c1"), "{e}");
+        let e = read_edited(|v| v["switching"] = serde_json::json!("sometimes"));
+        assert!(e.contains("switching") && e.contains("sometimes"), "{e}");
+        let e = read_edited(|v| v["vertices"][2]["b1"] = serde_json::json!([[1.0]]));
+        assert!(e.contains("vertices[2].b1") || e.contains("b1"), "{e}");
     }
 
     #[test]
@@ -327,7 +288,7 @@ pub(crate) mod tests {
         assert!(worst < 0.0, "{worst}");
         // The design file records the pole rate of the same sweep.
         let written: crate::recipe::sample_rate::PoleRate =
-            serde_json::from_value(design().details["sample_rate"].clone()).unwrap();
+            design().certificate.sample_rate.unwrap();
         let mut fastest = 0.0f64;
         for k in 0..=2000 {
             let v = s.v_min + (s.v_max - s.v_min) * k as f64 / 2000.0;
@@ -360,7 +321,7 @@ pub(crate) mod tests {
         // Independent truth: c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖² and c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²
         // recomputed from the written P, B₂ⱼ, ψ, ζ (‖·‖ of a 2-vector).
         let d = design();
-        let x = &d.details;
+        let x = &serde_json::to_value(design()).expect("json");
         let s = smo_data(d).unwrap();
         let num = |v: &Value| v.as_f64().unwrap();
         let (psi1, psi3, psi4, delta2) = (
