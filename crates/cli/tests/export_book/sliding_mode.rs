@@ -1,4 +1,4 @@
-//! The chapter-2 sliding-mode observer export, in both switching forms,
+//! The chapter-2 sliding-mode observer export, in each switching form,
 //! reproduces the `lpvev-rt` observer built from the design file's
 //! numbers; a corrupted design file names the field.
 
@@ -20,6 +20,7 @@ fn smo_from_json(d: &Value, h: f64) -> (SlidingModeData<f64, 2, 1, 1, 4>, f64, f
     let switching = match x["switching"].as_str() {
         Some("dead_zone") => Switching::DeadZone { eps_y },
         Some("boundary_layer") => Switching::BoundaryLayer { eps_y },
+        Some("off") => Switching::Off,
         other => panic!("switching {other:?}"),
     };
     let data = SlidingModeData {
@@ -113,9 +114,10 @@ fn smo_runtime_reference(d: &Value, h: f64) -> (Vec<Vec<f64>>, Vec<[f64; 4]>) {
         let st = obs.state();
         want.push([st[0], st[1], s.kappa, s.innovation[0]]);
         assert!(st.iter().all(|v| v.is_finite() && v.abs() < 10.0));
+        // With the switching off, the design's ε_y still splits the rows.
         let eps_y = match data.switching {
             Switching::DeadZone { eps_y } | Switching::BoundaryLayer { eps_y } => eps_y,
-            Switching::Off => unreachable!(),
+            Switching::Off => number(&d["eps_y_radps"], "eps_y_radps"),
         };
         if s.innovation[0].abs() > eps_y {
             above += 1;
@@ -135,9 +137,12 @@ fn smo_runtime_reference(d: &Value, h: f64) -> (Vec<Vec<f64>>, Vec<[f64; 4]>) {
         assert_eq!(o.step(&eta, &[0.0], &[f64::NAN]), Err(RtError::NonFinite));
         assert_eq!(o.step(&[0.0; 4], &[0.0], &[0.1]), Err(RtError::Singular));
         assert_eq!(*o.state(), keep);
-        o.set_state([1e200, 0.0]).unwrap();
-        assert_eq!(o.step(&eta, &[0.0], &[1.0]), Err(RtError::Overflow));
-        assert_eq!(*o.state(), [1e200, 0.0]);
+        // κ overflows (c₂ x̂ᵀx̂); with the switching off there is no κ.
+        if data.switching != Switching::Off {
+            o.set_state([1e200, 0.0]).unwrap();
+            assert_eq!(o.step(&eta, &[0.0], &[1.0]), Err(RtError::Overflow));
+            assert_eq!(*o.state(), [1e200, 0.0]);
+        }
     }
     (rec, want)
 }
@@ -209,9 +214,11 @@ fn smo_export_matches_the_runtime(
          if (lpvev_smo_step(x, zero, 0.0, 0.1, h, &ey, &kappa) != LPVEV_ERR_SINGULAR) return 9;\n  \
          if (lpvev_smo_known_moment(x, eta, NAN, h) != LPVEV_ERR_NONFINITE) return 14;\n  \
          if (x[0] != keep[0] || x[1] != keep[1]) return 10;\n  \
-         x[0] = 1e200;\n  x[1] = 0.0;\n  \
+         x[0] = 1e200;\n  x[1] = 0.0;\n\
+         #ifndef LPVEV_SWITCHING_OFF\n  \
          if (lpvev_smo_step(x, eta, 0.0, 1.0, h, &ey, &kappa) != LPVEV_ERR_OVERFLOW) return 11;\n  \
-         if (x[0] != 1e200 || x[1] != 0.0) return 12;\n  return 0;\n}}\n"
+         if (x[0] != 1e200 || x[1] != 0.0) return 12;\n\
+         #endif\n  return 0;\n}}\n"
     );
     if let Some(out) = run_c(dir, name, &driver, &input) {
         check(out, "C");
@@ -283,6 +290,19 @@ fn chapter_2_boundary_layer_export_reproduces_the_runtime_observer() {
     assert!(header.contains("LPVEV_EPS_Y = 0.02;"), "{header}");
     // The boundary layer injects at every step (c₁ > 0).
     assert!(want.iter().all(|w| w[2] > 0.0));
+}
+
+#[test]
+fn chapter_2_export_with_the_switching_off_reproduces_the_runtime_observer() {
+    let dir = scratch("ch2off");
+    let spec = std::fs::read_to_string(example("ch2_sliding_mode_observer.toml")).unwrap();
+    let path = dir.join("ch2off.toml");
+    std::fs::write(&path, format!("{spec}switching = \"off\"\n")).unwrap();
+    let (_, want) = smo_export_matches_the_runtime(&dir, &s(&path), "ch2off");
+    let header = std::fs::read_to_string(dir.join("ch2off.h")).unwrap();
+    assert!(header.contains("LPVEV_SWITCHING_OFF"), "{header}");
+    // With the switching off the injection never acts.
+    assert!(want.iter().all(|w| w[2] == 0.0));
 }
 
 #[test]

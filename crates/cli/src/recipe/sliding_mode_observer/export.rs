@@ -116,10 +116,7 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
 }
 
 fn switching_name(s: SwitchingForm) -> &'static str {
-    match s {
-        SwitchingForm::DeadZone => "dead zone",
-        SwitchingForm::BoundaryLayer => "boundary layer",
-    }
+    s.label()
 }
 
 const C_SOLVE: &str = "\
@@ -277,6 +274,14 @@ const C_KAPPA_BOUNDARY_LAYER: &str = "\
     }
 ";
 
+const C_KAPPA_OFF: &str = "\
+    /* switching off: no injection (the Luenberger part alone) */
+    (void)c;
+    (void)n2;
+    (void)LPVEV_EPS_Y;
+    kappa = 0.0;
+";
+
 /// After `κ`: the implicit step; `{STOP}` is replaced by the dead-zone
 /// stop or nothing.
 const C_STEP_TAIL: &str = "\
@@ -403,10 +408,11 @@ pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     let (form, macro_name) = match x.switching {
         SwitchingForm::DeadZone => (C_KAPPA_DEAD_ZONE, "LPVEV_SWITCHING_DEAD_ZONE"),
         SwitchingForm::BoundaryLayer => (C_KAPPA_BOUNDARY_LAYER, "LPVEV_SWITCHING_BOUNDARY_LAYER"),
+        SwitchingForm::Off => (C_KAPPA_OFF, "LPVEV_SWITCHING_OFF"),
     };
     let stop = match x.switching {
         SwitchingForm::DeadZone => C_STOP,
-        SwitchingForm::BoundaryLayer => C_NO_STOP,
+        SwitchingForm::BoundaryLayer | SwitchingForm::Off => C_NO_STOP,
     };
     let kappa_doc = match x.switching {
         SwitchingForm::DeadZone => {
@@ -417,13 +423,14 @@ pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
             "kappa = (c1(eta) + c2(eta) xhat'xhat) / (2 max(e_y'e_y, EPS_Y^2))                (2.16)\n \
              *            (boundary layer)"
         }
+        SwitchingForm::Off => "kappa = 0 (switching off: the Luenberger part alone)",
     };
     let stop_doc = match x.switching {
         SwitchingForm::DeadZone => {
             " *            dead zone: if |y - C r| > EPS_Y but |y - C xhat+| < EPS_Y, xhat+ is the point of\n \
              *            the segment [r, xhat+] on |y - C x| = EPS_Y (the injection stops on the boundary)\n"
         }
-        SwitchingForm::BoundaryLayer => "",
+        SwitchingForm::BoundaryLayer | SwitchingForm::Off => "",
     };
     let mut h = String::new();
     let _ = write!(
@@ -520,6 +527,7 @@ pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let switching = match x.switching {
         SwitchingForm::DeadZone => "Switching::DeadZone { eps_y: EPS_Y }",
         SwitchingForm::BoundaryLayer => "Switching::BoundaryLayer { eps_y: EPS_Y }",
+        SwitchingForm::Off => "Switching::Off",
     };
     let mut s = String::new();
     let _ = write!(

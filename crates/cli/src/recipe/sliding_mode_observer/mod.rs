@@ -39,15 +39,11 @@ use crate::spec::SpecError;
 use online::OnlineSmo;
 
 /// How the sliding-mode observer's discontinuous terms treat small
-/// residuals online (Remark 2.3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SwitchingForm {
-    /// `φ₁ = φ₂ = 0` while `‖e_y‖ ≤ ε_y` (the book).
-    DeadZone,
-    /// `e_yᵀe_y → max(e_yᵀe_y, ε_y²)` (continuous).
-    BoundaryLayer,
-}
+/// residuals online (Remark 2.3): `dead_zone` (`φ₁ = φ₂ = 0` while
+/// `‖e_y‖ ≤ ε_y`, the book), `boundary_layer` (`e_yᵀe_y → max(e_yᵀe_y,
+/// ε_y²)`, continuous) or `off` (no switching terms: the Luenberger part
+/// alone, to see what the terms add); the runtime's one type.
+pub use lpvev_rt::sliding_mode::SwitchingForm;
 
 /// Default `ε_y` of the sliding-mode observer [rad/s].
 pub const DEFAULT_EPS_Y: f64 = 0.01;
@@ -61,7 +57,7 @@ pub struct Spec {
     /// Upper end of the weight-error range `kᵢ` (≥ 1); default 1.1.
     pub k_max: Option<f64>,
     /// Form of the discontinuous terms (2.16) online (Remark 2.3):
-    /// `dead_zone` (the book, default) or `boundary_layer`.
+    /// `dead_zone` (the book, default), `boundary_layer` or `off`.
     pub switching: Option<SwitchingForm>,
     /// Width `ε_y` of the dead zone / boundary layer on the yaw-rate
     /// residual (> 0), e.g. `"0.01 rad/s"` or `"0.5 deg/s"`; default

@@ -23,7 +23,6 @@ use lpvev_rt::sliding_mode::{
     RectangleWeights, SlidingModeData, SlidingModeObserver, SmoStep, Switching,
 };
 use lpvev_rt::RtError;
-use serde_json::Value;
 
 use crate::error::CliError;
 use crate::matrix::{from_rows, per_vertex_constants, per_vertex_rows as four};
@@ -71,6 +70,7 @@ impl SmoFileData {
         match self.switching {
             SwitchingForm::DeadZone => Switching::DeadZone { eps_y: self.eps_y },
             SwitchingForm::BoundaryLayer => Switching::BoundaryLayer { eps_y: self.eps_y },
+            SwitchingForm::Off => Switching::Off,
         }
     }
 
@@ -219,6 +219,7 @@ impl SideslipObserver for OnlineSmo {
 pub(crate) mod tests {
     use super::*;
     use crate::recipe::DesignSpec;
+    use serde_json::Value;
     use std::sync::OnceLock;
 
     /// The design of `examples/ch2_sliding_mode_observer.toml` (made once
@@ -243,6 +244,18 @@ pub(crate) mod tests {
         match crate::recipe::design_file::AnyDesign::from_text(p, &v.to_string()) {
             Ok(_) => panic!("an edited design file was read"),
             Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn specs_and_design_files_name_the_switching_forms_as_the_runtime_does() {
+        // Independent truth: the runtime's own names (`SwitchingForm::name`).
+        for form in SwitchingForm::ALL {
+            let v = serde_json::to_value(form).unwrap();
+            assert_eq!(v, serde_json::json!(form.name()));
+            let back: SwitchingForm = serde_json::from_value(v).unwrap();
+            assert_eq!(back, form);
+            assert_eq!(form.name().parse::<SwitchingForm>(), Ok(back));
         }
     }
 
