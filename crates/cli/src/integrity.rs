@@ -390,6 +390,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_kept_design_file_verifies_its_digest() {
+        // The design files of `tests/data/designs/`, one per recipe, as an
+        // earlier lpvev wrote and sealed them.
+        for r in crate::recipe::RECIPES {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("tests/data/designs")
+                .join(format!("{}.json", r.name()));
+            let any = AnyDesign::read(&path).expect("reads");
+            let found = check(&path, &any).expect("checked");
+            assert!(found.verified(), "{}: {:?}", r.name(), found.problems);
+        }
+    }
+
+    #[test]
     fn canonical_numbers_follow_the_documented_layout() {
         // Hand-derived from the rules of crates/cli/SPECS.md.
         let cases: [(f64, &str); 16] = [

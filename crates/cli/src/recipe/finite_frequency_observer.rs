@@ -280,6 +280,59 @@ fn worst_abscissa(d: &FfObserverDesign) -> Result<f64, CliError> {
     Ok(worst)
 }
 
+/// The certificate of a finite-frequency observer design: the LMI margin,
+/// the frozen band peaks against `γ*`, the pole disk and the spectral
+/// abscissa, refused unless every check holds.
+fn certificate(
+    d: &FfObserverDesign,
+    omega: Option<f64>,
+    (center, radius): (f64, f64),
+) -> Result<CertificateJson, CliError> {
+    // Spectral abscissa of every frozen augmented system of the verification.
+    let worst_abscissa = worst_abscissa(d)?;
+    let lmi_margin = d.certificate.strict_margin();
+    let worst_band = d.worst_band_gain();
+    let worst_excess = d.worst_disk_excess();
+    let holds = lmi_margin > 0.0
+        && d.certificate.holds()
+        && d.gamma.is_finite()
+        && worst_band <= d.gamma * (1.0 + 1e-6)
+        && worst_excess < 0.0
+        && worst_abscissa < 0.0;
+    if !holds {
+        return Err(CliError::DesignFailed(format!(
+            "Theorem 3.2: certificate does not hold (LMI margin {lmi_margin:e}, worst band peak {worst_band} vs γ* {}, disk excess {worst_excess:e}, spectral abscissa {worst_abscissa:e})",
+            d.gamma
+        )));
+    }
+
+    let band_summary = match omega {
+        Some(w) => format!("band [0, {w}] rad/s peak"),
+        None => "H∞".into(),
+    };
+    Ok(CertificateJson {
+        holds,
+        lmi_margin,
+        lmi_constraints: d.certificate.entries.len(),
+        solver_status: d.certificate.status.as_str().to_string(),
+        solver_iterations: Some(d.certificate.info.iterations),
+        grid_points: d.frozen.len(),
+        grid_summary: format!(
+            "{} frozen (vx, N) points: worst {band_summary} {worst_band} (≤ γ*), worst disk excess {worst_excess} 1/s (< 0), worst spectral abscissa {worst_abscissa} 1/s (< 0)",
+            d.frozen.len()
+        ),
+        grid_worst_hinf: Some(worst_band),
+        grid_worst_spectral_abscissa: Some(worst_abscissa),
+        tau: None,
+        relaxation: Some("vertex conditions Θᵢⱼ + Θⱼᵢ ≺ 0 (i ≤ j), (3.23)–(3.24)".into()),
+        robustness: None,
+        band_radps: omega,
+        disk: Some([center, radius]),
+        worst_disk_excess: Some(worst_excess),
+        sample_rate: None,
+    })
+}
+
 /// Runs the recipe and assembles the observer design file.
 pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
     let bad = |e| CliError::DesignFailed(format!("spec: {e}"));
@@ -319,32 +372,12 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
     };
     let d = finite_frequency_observer(&model, v_min, v_max, &opts).map_err(failed)?;
 
-    // Spectral abscissa of every frozen augmented system of the verification.
-    let worst_abscissa = worst_abscissa(&d)?;
-    let lmi_margin = d.certificate.strict_margin();
-    let worst_band = d.worst_band_gain();
-    let worst_excess = d.worst_disk_excess();
-    let holds = lmi_margin > 0.0
-        && d.certificate.holds()
-        && d.gamma.is_finite()
-        && worst_band <= d.gamma * (1.0 + 1e-6)
-        && worst_excess < 0.0
-        && worst_abscissa < 0.0;
-    if !holds {
-        return Err(CliError::DesignFailed(format!(
-            "Theorem 3.2: certificate does not hold (LMI margin {lmi_margin:e}, worst band peak {worst_band} vs γ* {}, disk excess {worst_excess:e}, spectral abscissa {worst_abscissa:e})",
-            d.gamma
-        )));
-    }
+    let certificate = certificate(&d, omega, (center, radius))?;
 
     let vertices = online_vertices(&model, v_min, v_max);
     let band_text = match omega {
         Some(w) => format!("band [0, {w}] rad/s"),
         None => "entire frequency range".into(),
-    };
-    let band_summary = match omega {
-        Some(w) => format!("band [0, {w}] rad/s peak"),
-        None => "H∞".into(),
     };
     let mut f = BicycleDesign {
         format: FORMAT.into(),
@@ -364,27 +397,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         },
         gamma: d.gamma,
         beta: None,
-        certificate: CertificateJson {
-            holds,
-            lmi_margin,
-            lmi_constraints: d.certificate.entries.len(),
-            solver_status: d.certificate.status.as_str().to_string(),
-            solver_iterations: Some(d.certificate.info.iterations),
-            grid_points: d.frozen.len(),
-            grid_summary: format!(
-                "{} frozen (vx, N) points: worst {band_summary} {worst_band} (≤ γ*), worst disk excess {worst_excess} 1/s (< 0), worst spectral abscissa {worst_abscissa} 1/s (< 0)",
-                d.frozen.len()
-            ),
-            grid_worst_hinf: Some(worst_band),
-            grid_worst_spectral_abscissa: Some(worst_abscissa),
-            tau: None,
-            relaxation: Some("vertex conditions Θᵢⱼ + Θⱼᵢ ≺ 0 (i ≤ j), (3.23)–(3.24)".into()),
-            robustness: None,
-            band_radps: omega,
-            disk: Some([center, radius]),
-            worst_disk_excess: Some(worst_excess),
-            sample_rate: None,
-        },
+        certificate,
         data: BicycleData {
             kind: OnlineKind::Observer,
             vehicle: VehicleJson {

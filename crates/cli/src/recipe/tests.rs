@@ -1,8 +1,9 @@
 //! The registry against the design files kept in `tests/data/designs/`
 //! (one per recipe, written by an earlier lpvev): each is read by the
 //! current code, its fields agree with an independent parse of the raw
-//! JSON, its digest verifies, and a cheap verb (export) runs on it; the
-//! recipe names appear in `crates/cli/src` only in their own modules.
+//! JSON (its digest is verified by `crate::integrity`'s tests), and a
+//! cheap verb (export) runs on it; the recipe names appear in
+//! `crates/cli/src` only in their own modules.
 
 use std::path::{Path, PathBuf};
 
@@ -91,9 +92,6 @@ fn every_kept_design_file_reads_checks_and_exports() {
         // The spec echoed reads back to the recipe's own spec type.
         let spec: RecipeSpec = serde_json::from_value(raw["spec"]["recipe"].clone()).unwrap();
         assert_eq!(spec.name(), r.name());
-        // Its digest verifies; the re-serialised file is the file.
-        let found = crate::integrity::check(&path, &any).expect("checked");
-        assert!(found.verified(), "{}: {:?}", r.name(), found.problems);
         // A run folder keeps the file as it was; written again, the design
         // is format 2 and reads back to the same design.
         assert_eq!(any.to_json_vec().unwrap(), text.as_bytes(), "{}", r.name());

@@ -108,14 +108,8 @@ impl<R: Real> Switching<R> {
     }
 }
 
-/// The form of the switching terms without its threshold `ε_y` (with the
-/// `serde` feature, (de)serialised by [`SwitchingForm::name`]).
+/// The form of the switching terms without its threshold `ε_y`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(rename_all = "snake_case")
-)]
 pub enum SwitchingForm {
     /// [`Switching::DeadZone`]: `dead_zone`.
     DeadZone,

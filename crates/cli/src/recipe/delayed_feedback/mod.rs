@@ -76,7 +76,7 @@ impl Settings for Spec {
 pub struct RangeCheck {
     /// The speed [m/s].
     pub vx_mps: f64,
-    /// The smallest Nyquist delay margin over `λ` there [s].
+    /// The smallest Nyquist delay margin over `λ` there `[s]`.
     pub delay_margin_s: f64,
     /// The `λ` where it occurs.
     pub lambda: f64,
@@ -87,17 +87,17 @@ pub struct RangeCheck {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Data {
-    /// The delay bound `τ_max` [s].
+    /// The delay bound `τ_max` `[s]`.
     pub tau_max_s: f64,
     /// The speed the gain is designed at [m/s].
     pub design_speed_mps: f64,
     /// The `γ` of the LMIs (before the delay-margin check).
     pub gamma_lmi: f64,
-    /// The smallest delay margin at the design speed over `λ` [s].
+    /// The smallest delay margin at the design speed over `λ` `[s]`.
     pub worst_delay_margin_s: f64,
     /// The delay margin at each frozen speed of the range.
     pub range_delay_margins: Vec<RangeCheck>,
-    /// The smallest of those [s].
+    /// The smallest of those `[s]`.
     pub worst_range_delay_margin_s: f64,
     /// The `λ` checked at the design speed.
     pub lambdas: Vec<f64>,

@@ -13,6 +13,7 @@
 pub mod export;
 pub mod online;
 pub mod simulate;
+pub mod switching;
 
 use std::path::Path;
 
@@ -42,7 +43,8 @@ use online::OnlineSmo;
 /// residuals online (Remark 2.3): `dead_zone` (`φ₁ = φ₂ = 0` while
 /// `‖e_y‖ ≤ ε_y`, the book), `boundary_layer` (`e_yᵀe_y → max(e_yᵀe_y,
 /// ε_y²)`, continuous) or `off` (no switching terms: the Luenberger part
-/// alone, to see what the terms add); the runtime's one type.
+/// alone, to see what the terms add): the runtime's one type, named in
+/// specs and design files through [`switching`].
 pub use lpvev_rt::sliding_mode::SwitchingForm;
 
 /// Default `ε_y` of the sliding-mode observer [rad/s].
@@ -58,6 +60,7 @@ pub struct Spec {
     pub k_max: Option<f64>,
     /// Form of the discontinuous terms (2.16) online (Remark 2.3):
     /// `dead_zone` (the book, default), `boundary_layer` or `off`.
+    #[serde(default, with = "switching::optional")]
     pub switching: Option<SwitchingForm>,
     /// Width `ε_y` of the dead zone / boundary layer on the yaw-rate
     /// residual (> 0), e.g. `"0.01 rad/s"` or `"0.5 deg/s"`; default
@@ -138,7 +141,8 @@ pub struct Data {
     pub c1: Vec<f64>,
     /// `c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²` per vertex (≥ 0).
     pub c2: Vec<f64>,
-    /// Dead zone or boundary layer.
+    /// Dead zone, boundary layer or off.
+    #[serde(with = "switching::form")]
     pub switching: SwitchingForm,
     /// `ε_y` [rad/s] (> 0).
     pub eps_y_radps: f64,

@@ -248,18 +248,6 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn specs_and_design_files_name_the_switching_forms_as_the_runtime_does() {
-        // Independent truth: the runtime's own names (`SwitchingForm::name`).
-        for form in SwitchingForm::ALL {
-            let v = serde_json::to_value(form).unwrap();
-            assert_eq!(v, serde_json::json!(form.name()));
-            let back: SwitchingForm = serde_json::from_value(v).unwrap();
-            assert_eq!(back, form);
-            assert_eq!(form.name().parse::<SwitchingForm>(), Ok(back));
-        }
-    }
-
-    #[test]
     fn a_corrupted_field_is_named() {
         let e = read_edited(|v| v["c1"] = serde_json::json!([1.0, 2.0, -3.0, 4.0]));
         assert!(e.contains("c1"), "{e}");

@@ -3,7 +3,7 @@
 //! images shown as their alt text and target; everything else is
 //! HTML-escaped.
 
-use super::super::html::escape;
+use crate::report::escape;
 
 /// Renders the inline Markdown of one block to escaped HTML.
 pub fn inline(text: &str) -> String {

@@ -32,7 +32,7 @@ mod inline;
 #[cfg(test)]
 mod tests;
 
-use super::html::escape;
+use crate::report::escape;
 
 pub use inline::inline;
 use inline::link;
