@@ -15,6 +15,7 @@
 
 use faer::Mat;
 
+use super::measurement::{Measurement, MeasurementSet, OutputMap};
 use super::positive;
 use crate::error::LpvError;
 use crate::polytope::{NormBounded, PolytopicSystem, SchedulingMap, VertexSystem};
@@ -155,6 +156,77 @@ impl BicycleParams {
             c: mat(&[&[0.0, 1.0]]),
             d: Mat::zeros(1, 1),
             f: Mat::zeros(1, 1),
+        })
+    }
+
+    /// The output map of the measurement set at the premises
+    /// `ρ = (1/vx, 1/vx²)`, one row per output in the set's order
+    /// (docs/theory/ch1.md#measurements): yaw rate `[0 1]`, lateral
+    /// acceleration `[−(C_f + C_r)/m, (C_r l_r − C_f l_f) ρ₁/m]` with
+    /// `D_δ = C_f/m`; `D_M = 0` for both.
+    pub fn output_map(&self, rho: &[f64], set: &MeasurementSet) -> Result<OutputMap, LpvError> {
+        // Validates the parameters and the premise count.
+        self.matrices(rho)?;
+        let BicycleParams {
+            m, lf, lr, cf, cr, ..
+        } = *self;
+        let p = set.len();
+        let mut c = Mat::zeros(p, 2);
+        let mut d_delta = Mat::zeros(p, 1);
+        for (k, o) in set.outputs().iter().enumerate() {
+            match o.quantity {
+                Measurement::YawRate => c[(k, 1)] = 1.0,
+                Measurement::LateralAcceleration => {
+                    c[(k, 0)] = -(cf + cr) / m;
+                    c[(k, 1)] = (cr * lr - cf * lf) * rho[0] / m;
+                    d_delta[(k, 0)] = cf / m;
+                }
+            }
+        }
+        Ok(OutputMap {
+            c,
+            d_delta,
+            d_mz: Mat::zeros(p, 1),
+        })
+    }
+
+    /// The chapter-1 observer polytope for the measurement set `set`:
+    /// `u = M_z`, `w = [δ; v]` (`v` only when some noise weight is
+    /// positive), `y = C x + D_δ δ + diag(w) v` (`c = C`, `d = D_M = 0`,
+    /// `e = [B₂ 0]`, `f = [D_δ diag(w)]`).  For the yaw rate with weight 0
+    /// it is [`Self::observer_polytope`] exactly.
+    pub fn observer_polytope_with(
+        &self,
+        map: SchedulingMap,
+        set: &MeasurementSet,
+    ) -> Result<PolytopicSystem, LpvError> {
+        if map.npremises() != 2 {
+            return Err(LpvError::Count {
+                what: "premises of the bicycle scheduling map (1/vx, 1/vx²)",
+                got: map.npremises(),
+                expected: 2,
+            });
+        }
+        let p = set.len();
+        let nv = if set.has_noise() { p } else { 0 };
+        let noise = set.noise_matrix();
+        PolytopicSystem::from_premises(map, |rho| {
+            let BicycleMatrices { a, b1, b2 } = self.matrices(rho)?;
+            let out = self.output_map(rho, set)?;
+            Ok(VertexSystem {
+                a,
+                b: b1,
+                e: Mat::from_fn(2, 1 + nv, |i, j| if j == 0 { b2[(i, 0)] } else { 0.0 }),
+                c: out.c,
+                d: out.d_mz,
+                f: Mat::from_fn(p, 1 + nv, |i, j| {
+                    if j == 0 {
+                        out.d_delta[(i, 0)]
+                    } else {
+                        noise[(i, j - 1)]
+                    }
+                }),
+            })
         })
     }
 

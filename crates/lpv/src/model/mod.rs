@@ -13,6 +13,7 @@
 //!
 //! | module | chapter, recipe | model |
 //! |---|---|---|
+//! | [`measurement`] | 1–3, the observers | the measured outputs and their map on the bicycle state |
 //! | [`fault_detector`] | 4, `fault_detector` | bicycle with stiffness and weight uncertainty, `DetectorModel::for_vehicle` |
 //! | [`differential_steering`] | 5, `output_feedback` | differential-steering yaw model, polytope in `1/vx` |
 //! | [`path_following`] | 6, `delayed_feedback` | path-following error model at any speed |
@@ -26,6 +27,7 @@ pub mod acc;
 pub mod bicycle;
 pub mod differential_steering;
 pub mod fault_detector;
+pub mod measurement;
 pub mod path_following;
 pub mod yaw_moment;
 
@@ -33,6 +35,7 @@ pub use acc::AccParams;
 pub use bicycle::{BicycleMatrices, BicycleParams};
 pub use differential_steering::DifferentialSteeringParams;
 pub use fault_detector::{DetectorModel, DetectorVertex, FrozenPoint};
+pub use measurement::{MeasuredOutput, Measurement, MeasurementSet, OutputMap, UnknownMeasurement};
 pub use path_following::{PathFollowingFactors, PathFollowingParams};
 pub use yaw_moment::DesignData;
 

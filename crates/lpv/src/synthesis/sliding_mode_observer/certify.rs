@@ -120,7 +120,8 @@ pub(super) fn frozen(
         .collect();
     let a_true = blend(&v.iter().map(|x| x.a.clone()).collect::<Vec<_>>(), &ak);
     let db1 = blend(&v.iter().map(|x| x.b.clone()).collect::<Vec<_>>(), &dk);
-    let (c, d) = (&v[0].c, &v[0].f);
+    let c = output_matrix(&problem.sys, alpha_hat);
+    let d = &v[0].f;
     let (nx, nu) = (db1.nrows(), db1.ncols());
     let ld = &l * d;
     let nv = ld.ncols();
@@ -133,9 +134,20 @@ pub(super) fn frozen(
     });
     let nz = problem.g.nrows();
     Ok(StateSpace::new(
-        &a_true - &l * c,
+        &a_true - &l * &c,
         b,
         problem.g.clone(),
         Mat::zeros(nz, nu + nv),
     )?)
+}
+
+/// `C(α̂)`: the common `C` when every vertex has the same one (bit for bit
+/// the constant-`C` design), else `Σ α̂ᵢ Cᵢ`.
+pub(super) fn output_matrix(sys: &PolytopicSystem, alpha_hat: &[f64]) -> Mat<f64> {
+    let v = sys.vertices();
+    if v.iter().all(|x| x.c == v[0].c) {
+        v[0].c.clone()
+    } else {
+        blend(&v.iter().map(|x| x.c.clone()).collect::<Vec<_>>(), alpha_hat)
+    }
 }

@@ -173,7 +173,10 @@ fn psi_block(
     let nz = problem.g.nrows();
     let with_zeta = zeta.iter().any(|&z| z > 0.0);
     let with_delta3 = delta3.iter().any(|&d| d > 0.0);
-    let (c, d) = (&v[0].c, &v[0].f);
+    // `Cⱼ`: the blocks carry `L̂ᵢ Cⱼ` like `Fᵢ Aⱼ`, so the double sum is
+    // `F(α̂)A(α̂) − L̂(α̂)C(α̂)` (docs/theory/ch2.md#measurements); for a constant
+    // `C` every `Cⱼ` is the same matrix.
+    let (c, d) = (&v[j].c, &v[0].f);
     let (p, f, lh, mu) = (&vars.p, &vars.f, &vars.lh, &vars.mu);
     let (psi1, psi2, psi3, psi5) = (&vars.psi1, &vars.psi2, &vars.psi3, &vars.psi5);
     let eye = |k: usize| Mat::<f64>::identity(k, k);

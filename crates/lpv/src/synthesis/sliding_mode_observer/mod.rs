@@ -311,6 +311,34 @@ pub fn egv_polytope(
     })
 }
 
+/// [`egv_polytope`] for the measurement set `set`
+/// (docs/theory/ch2.md#measurements): `y = C(ρ) x + D_δ(ρ) δ + diag(w) v`
+/// with `c = C` (vertex-dependent when the lateral acceleration is
+/// measured), `d = D_δ` (the known-input feedthrough, subtracted in the
+/// innovation) and `f = diag(w)` (noise).  For the yaw rate with weight 1
+/// it is [`egv_polytope`] exactly.
+pub fn egv_polytope_with(
+    params: &BicycleParams,
+    v_min: f64,
+    v_max: f64,
+    set: &crate::model::MeasurementSet,
+) -> Result<PolytopicSystem, LpvError> {
+    let map = SchedulingMap::InverseSpeedRectangle { v_min, v_max };
+    let noise = set.noise_matrix();
+    PolytopicSystem::from_premises(map, |rho| {
+        let m = params.matrices(rho)?;
+        let out = params.output_map(rho, set)?;
+        Ok(VertexSystem {
+            a: m.a,
+            b: m.b2,
+            e: m.b1,
+            c: out.c,
+            d: out.d_delta,
+            f: noise.clone(),
+        })
+    })
+}
+
 /// Designs the observer: Theorem 2.4 minimising `μ = γ²` (Corollary 2.1)
 /// with `λ` chosen as [`SmoOptions::lambda`] says; errors when no `λ` is
 /// feasible or the certificate fails.

@@ -4,7 +4,7 @@
 //! (docs/theory/ch2.md#online).
 //!
 //! ```text
-//!   e_y = y − C x̂,   W = P⁻¹Cᵀ,
+//!   e_y = y − C(α̂) x̂ − D(α̂) u,   W(α̂) = P⁻¹C(α̂)ᵀ   (docs/theory/ch2.md#measurements),
 //!   φ₁ = c₁(α̂)/(2 e_yᵀe_y) W e_y,   φ₂ = c₂(α̂) x̂ᵀx̂/(2 e_yᵀe_y) W e_y,
 //!   c₁ = δ₂²/ψ₃ Σ α̂ᵢ‖PB₂ᵢ‖²,        c₂ = ψ₁(1 + ψ₄) Σ α̂ᵢ ζᵢ²,
 //! ```
@@ -64,6 +64,12 @@ pub struct SlidingModeObserver {
     l_hat: Vec<Mat<f64>>,
     c: Mat<f64>,
     w: Mat<f64>,
+    /// `Cᵢ` and `P` when `C` depends on the vertex (`W(α̂) = P⁻¹C(α̂)ᵀ`
+    /// per step), `None` for a constant `C`.
+    scheduled_c: Option<(Vec<Mat<f64>>, Mat<f64>)>,
+    /// The known-input feedthrough `Dᵢ` (vertex field `d`) when some entry
+    /// is non-zero.
+    feedthrough: Option<Vec<Mat<f64>>>,
     pb2_sq: Vec<f64>,
     zeta_sq: Vec<f64>,
     delta2_sq_over_psi3: f64,
@@ -117,6 +123,12 @@ impl SlidingModeObserver {
             l_hat: design.l_hat.clone(),
             c,
             w,
+            scheduled_c: (!v.iter().all(|x| x.c == v[0].c))
+                .then(|| (v.iter().map(|x| x.c.clone()).collect(), design.p.clone())),
+            feedthrough: v
+                .iter()
+                .any(|x| x.d.norm_max() != 0.0)
+                .then(|| v.iter().map(|x| x.d.clone()).collect()),
             pb2_sq: v
                 .iter()
                 .map(|x| spectral_norm(&(&design.p * &x.e)).powi(2))
@@ -152,7 +164,18 @@ impl SlidingModeObserver {
             return Ok((vec![0.0; self.n], vec![0.0; self.n]));
         }
         let (c1, c2) = self.c12(alpha_hat);
-        let we = &self.w * &ey;
+        let we = match &self.scheduled_c {
+            Some((cv, p)) => {
+                let c = crate::polytope::blend(cv, alpha_hat);
+                let w = super::super::left_divide(
+                    "sliding-mode observer (2.16)",
+                    p,
+                    &c.transpose().to_owned(),
+                )?;
+                &w * &ey
+            }
+            None => &self.w * &ey,
+        };
         let xx = self.x.squared_norm_l2();
         let col = |s: f64| (0..self.n).map(|i| s * we[(i, 0)]).collect();
         Ok((col(c1 / (2.0 * n2)), col(c2 * xx / (2.0 * n2))))
@@ -240,9 +263,30 @@ impl SlidingModeObserver {
             &blend(&self.f, alpha_hat),
             &blend(&self.l_hat, alpha_hat),
         )?;
-        let ym = Mat::from_fn(self.ny, 1, |i, _| y[i]);
         let um = Mat::from_fn(nu, 1, |i, _| u[i]);
-        let ey = &ym - &self.c * &self.x;
+        // The innovation `y − C(α̂)x̂ − D(α̂)u` (docs/theory/ch2.md#measurements): the
+        // measurement with the known-input part removed, then the constant-`C` step.
+        let mut ym = Mat::from_fn(self.ny, 1, |i, _| y[i]);
+        if let Some(d) = &self.feedthrough {
+            ym = &ym - &blend(d, alpha_hat) * &um;
+        }
+        let scheduled = match &self.scheduled_c {
+            Some((cv, p)) => {
+                let c = blend(cv, alpha_hat);
+                let w = super::super::left_divide(
+                    "sliding-mode observer (2.16)",
+                    p,
+                    &c.transpose().to_owned(),
+                )?;
+                Some((c, w))
+            }
+            None => None,
+        };
+        let (c_now, w_now) = match &scheduled {
+            Some((c, w)) => (c, w),
+            None => (&self.c, &self.w),
+        };
+        let ey = &ym - c_now * &self.x;
         let f0 = &a * &self.x + &b1 * &um + &l * &ey;
         let n2 = ey.squared_norm_l2();
         let (c1, c2) = self.c12(alpha_hat);
@@ -251,13 +295,13 @@ impl SlidingModeObserver {
         let rhs = &self.x + faer::Scale(h) * &f0;
         let next = if kappa > 0.0 {
             let hk = h * kappa;
-            let m = Mat::<f64>::identity(self.n, self.n) + faer::Scale(hk) * (&self.w * &self.c);
+            let m = Mat::<f64>::identity(self.n, self.n) + faer::Scale(hk) * (w_now * c_now);
             let free = rhs.clone();
-            let rhs = rhs + faer::Scale(hk) * (&self.w * &ym);
+            let rhs = rhs + faer::Scale(hk) * (w_now * &ym);
             let implicit = super::super::left_divide("sliding-mode observer step", &m, &rhs)?;
             match self.switching {
                 Switching::DeadZone { eps_y } => {
-                    stop_at_dead_zone(&free, &implicit, &self.c, &ym, eps_y)
+                    stop_at_dead_zone(&free, &implicit, c_now, &ym, eps_y)
                 }
                 _ => implicit,
             }

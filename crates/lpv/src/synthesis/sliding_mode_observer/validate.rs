@@ -6,18 +6,27 @@ use super::*;
 pub(super) fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(), LpvError> {
     let v = problem.sys.vertices();
     let (nx, ..) = problem.sys.dims();
+    // A vertex-dependent output map needs exact weights: with `α ≠ α̂` the
+    // innovation carries `(C(α) − C(α̂)) x`, which neither the LMI nor the
+    // switching terms bound (docs/theory/ch2.md#measurements).
+    let exact = problem
+        .weight_error
+        .as_ref()
+        .is_none_or(|w| w.delta3().iter().all(|&d| d == 0.0));
     for (i, vi) in v.iter().enumerate() {
-        for (field, got, want) in [
-            ("C", &vi.c, &v[0].c),
-            ("D (vertex field f)", &vi.f, &v[0].f),
+        for (field, got, want, may_vary) in [
+            ("C", &vi.c, &v[0].c, exact),
+            ("D (vertex field d)", &vi.d, &v[0].d, exact),
+            ("D (vertex field f)", &vi.f, &v[0].f, false),
         ] {
-            if (got - want).norm_max() != 0.0 {
+            if !may_vary && (got - want).norm_max() != 0.0 {
                 return Err(LpvError::Shape {
                     vertex: i + 1,
                     field,
                     rows: got.nrows(),
                     cols: got.ncols(),
-                    expected: "the same matrix at every vertex (chapter 2 assumes constant C, D)"
+                    expected: "the same matrix at every vertex (chapter 2 assumes constant C, D; a \
+                               vertex-dependent C or known-input feedthrough needs exact weights)"
                         .into(),
                 });
             }
