@@ -133,10 +133,12 @@ impl MeasurementSet {
             .iter()
             .zip(weights)
             .map(|(n, &w)| {
-                let quantity = n.parse::<Measurement>().map_err(|_| LpvError::Unsupported {
-                    what: "measurement",
-                    reason: "expected one of `yaw_rate`, `lateral_acceleration`",
-                })?;
+                let quantity = n
+                    .parse::<Measurement>()
+                    .map_err(|_| LpvError::Unsupported {
+                        what: "measurement",
+                        reason: "expected one of `yaw_rate`, `lateral_acceleration`",
+                    })?;
                 Ok(MeasuredOutput {
                     quantity,
                     noise_weight: w,

@@ -148,6 +148,9 @@ pub(super) fn output_matrix(sys: &PolytopicSystem, alpha_hat: &[f64]) -> Mat<f64
     if v.iter().all(|x| x.c == v[0].c) {
         v[0].c.clone()
     } else {
-        blend(&v.iter().map(|x| x.c.clone()).collect::<Vec<_>>(), alpha_hat)
+        blend(
+            &v.iter().map(|x| x.c.clone()).collect::<Vec<_>>(),
+            alpha_hat,
+        )
     }
 }

@@ -325,13 +325,17 @@ pub fn egv_polytope_with(
 ) -> Result<PolytopicSystem, LpvError> {
     let map = SchedulingMap::InverseSpeedRectangle { v_min, v_max };
     let noise = set.noise_matrix();
+    // The vertex fields `e` (ω) and `f` (noise v) share a column count:
+    // `ω = M_z` is padded with zero columns to the `p` noise columns
+    // (neither ‖P B₂ᵢ‖ nor the LMI changes).
+    let p = set.len();
     PolytopicSystem::from_premises(map, |rho| {
         let m = params.matrices(rho)?;
         let out = params.output_map(rho, set)?;
         Ok(VertexSystem {
             a: m.a,
             b: m.b2,
-            e: m.b1,
+            e: Mat::from_fn(2, p, |i, j| if j == 0 { m.b1[(i, 0)] } else { 0.0 }),
             c: out.c,
             d: out.d_delta,
             f: noise.clone(),

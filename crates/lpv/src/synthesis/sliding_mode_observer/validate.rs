@@ -25,9 +25,10 @@ pub(super) fn validate(problem: &SmoProblem, options: &SmoOptions) -> Result<(),
                     field,
                     rows: got.nrows(),
                     cols: got.ncols(),
-                    expected: "the same matrix at every vertex (chapter 2 assumes constant C, D; a \
+                    expected:
+                        "the same matrix at every vertex (chapter 2 assumes constant C, D; a \
                                vertex-dependent C or known-input feedthrough needs exact weights)"
-                        .into(),
+                            .into(),
                 });
             }
         }
