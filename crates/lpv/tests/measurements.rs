@@ -120,70 +120,90 @@ fn cmul(a: C, b: C) -> C {
     (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
 }
 
-/// `σ_max(H (jω I − M)⁻¹ B)` for a 2-state system: the 2 × 2 complex
-/// inverse by hand, then the largest eigenvalue of `Gᴴ G` by power
-/// iteration on the (small) Hermitian matrix.
+/// `σ_max(H (jω I − M)⁻¹ B)`: the complex solve `(jω I − M) X = B` by
+/// Gaussian elimination with partial pivoting, then the largest
+/// eigenvalue of `Gᴴ G` (`G = H X`) by power iteration.
 fn sigma_max(m: &Mat<f64>, b: &Mat<f64>, hz: &Mat<f64>, w: f64) -> f64 {
-    let a11 = (-m[(0, 0)], w);
-    let a12 = (-m[(0, 1)], 0.0);
-    let a21 = (-m[(1, 0)], 0.0);
-    let a22 = (-m[(1, 1)], w);
-    let det = {
-        let p = cmul(a11, a22);
-        let q = cmul(a12, a21);
-        (p.0 - q.0, p.1 - q.1)
+    let n = m.nrows();
+    let nw = b.ncols();
+    let nz = hz.nrows();
+    let add = |a: C, b: C| (a.0 + b.0, a.1 + b.1);
+    let sub = |a: C, b: C| (a.0 - b.0, a.1 - b.1);
+    let div = |a: C, b: C| {
+        let d = b.0 * b.0 + b.1 * b.1;
+        ((a.0 * b.0 + a.1 * b.1) / d, (a.1 * b.0 - a.0 * b.1) / d)
     };
-    let n2 = det.0 * det.0 + det.1 * det.1;
-    let inv_det = (det.0 / n2, -det.1 / n2);
-    let inv = [
-        [cmul(a22, inv_det), cmul((-a12.0, -a12.1), inv_det)],
-        [cmul((-a21.0, -a21.1), inv_det), cmul(a11, inv_det)],
-    ];
-    let (nz, nw) = (hz.nrows(), b.ncols());
-    // G = H inv B (nz × nw).
-    let mut g = vec![vec![(0.0, 0.0); nw]; nz];
-    for i in 0..nz {
-        for j in 0..nw {
-            let mut s = (0.0, 0.0);
-            for k in 0..2 {
-                for l in 0..2 {
-                    let t = cmul(inv[k][l], (hz[(i, k)] * b[(l, j)], 0.0));
-                    s = (s.0 + t.0, s.1 + t.1);
-                }
+    // Augmented [jωI − M | B].
+    let mut t: Vec<Vec<C>> = (0..n)
+        .map(|i| {
+            (0..n + nw)
+                .map(|j| {
+                    if j < n {
+                        (-m[(i, j)], if i == j { w } else { 0.0 })
+                    } else {
+                        (b[(i, j - n)], 0.0)
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    for k in 0..n {
+        let piv = (k..n)
+            .max_by(|&a, &b| {
+                let na = t[a][k].0.hypot(t[a][k].1);
+                let nb = t[b][k].0.hypot(t[b][k].1);
+                na.partial_cmp(&nb).unwrap()
+            })
+            .unwrap();
+        t.swap(k, piv);
+        for i in k + 1..n {
+            let f = div(t[i][k], t[k][k]);
+            for j in k..n + nw {
+                let v = cmul(f, t[k][j]);
+                t[i][j] = sub(t[i][j], v);
             }
-            g[i][j] = s;
         }
     }
-    // Gᴴ G (nw × nw), power iteration from a dense start.
-    let gg = |x: &[C]| -> Vec<C> {
-        let gx: Vec<C> = (0..nz)
-            .map(|i| {
-                (0..nw).fold((0.0, 0.0), |s, j| {
-                    let t = cmul(g[i][j], x[j]);
-                    (s.0 + t.0, s.1 + t.1)
-                })
-            })
+    let mut x = vec![vec![(0.0, 0.0); nw]; n];
+    for c in 0..nw {
+        for i in (0..n).rev() {
+            let mut s = t[i][n + c];
+            for j in i + 1..n {
+                s = sub(s, cmul(t[i][j], x[j][c]));
+            }
+            x[i][c] = div(s, t[i][i]);
+        }
+    }
+    let g: Vec<Vec<C>> = (0..nz)
+        .map(|i| {
+            (0..nw)
+                .map(|c| (0..n).fold((0.0, 0.0), |s, k| add(s, cmul((hz[(i, k)], 0.0), x[k][c]))))
+                .collect()
+        })
+        .collect();
+    let gg = |v: &[C]| -> Vec<C> {
+        let gv: Vec<C> = (0..nz)
+            .map(|i| (0..nw).fold((0.0, 0.0), |s, j| add(s, cmul(g[i][j], v[j]))))
             .collect();
         (0..nw)
             .map(|j| {
                 (0..nz).fold((0.0, 0.0), |s, i| {
-                    let t = cmul((g[i][j].0, -g[i][j].1), gx[i]);
-                    (s.0 + t.0, s.1 + t.1)
+                    add(s, cmul((g[i][j].0, -g[i][j].1), gv[i]))
                 })
             })
             .collect()
     };
-    let mut x: Vec<C> = (0..nw).map(|j| (1.0, 0.1 * j as f64)).collect();
+    let mut v: Vec<C> = (0..nw).map(|j| (1.0, 0.1 * j as f64)).collect();
     let mut lambda = 0.0;
     for _ in 0..200 {
-        let y = gg(&x);
+        let y = gg(&v);
         let norm = y.iter().map(|c| c.0 * c.0 + c.1 * c.1).sum::<f64>().sqrt();
         if norm == 0.0 {
             return 0.0;
         }
-        let xn = x.iter().map(|c| c.0 * c.0 + c.1 * c.1).sum::<f64>().sqrt();
-        lambda = norm / xn;
-        x = y.iter().map(|c| (c.0 / norm, c.1 / norm)).collect();
+        let vn = v.iter().map(|c| c.0 * c.0 + c.1 * c.1).sum::<f64>().sqrt();
+        lambda = norm / vn;
+        v = y.iter().map(|c| (c.0 / norm, c.1 / norm)).collect();
     }
     lambda.sqrt()
 }
@@ -398,4 +418,87 @@ fn two_output_sliding_mode_design_is_certified_by_a_dense_sweep() {
     };
     let err = sliding_mode_observer(&uncertain, &options).unwrap_err();
     assert!(err.to_string().contains("exact weights"), "{err}");
+}
+
+#[test]
+fn two_output_finite_frequency_design_is_certified_by_a_dense_band_sweep() {
+    use lpvev_lpv::analysis::finite_frequency::Band;
+    use lpvev_lpv::synthesis::finite_frequency_observer::{
+        finite_frequency_observer_with, FfObserverOptions, UncertainBicycle,
+    };
+    let m = UncertainBicycle {
+        m: 880.0,
+        lf: 1.082,
+        lr: 0.808,
+        iz: 1000.0,
+        cf: 55_000.0,
+        cr: 80_000.0,
+        dcf: 11_000.0,
+        dcr: 16_000.0,
+    };
+    let omega = 0.8 * std::f64::consts::PI;
+    let opts = FfObserverOptions {
+        band: Band::Low { omega },
+        grid_speeds: 10,
+        grid_uncertainty: 3,
+        ..FfObserverOptions::default()
+    };
+    let two = set(true, 0.01, 0.1);
+    let d = finite_frequency_observer_with(&m, V_MIN, V_MAX, &opts, &two).unwrap();
+    assert_eq!((d.gains[0].nrows(), d.gains[0].ncols()), (2, 2));
+    // The augmented system rebuilt here from the force balance with the
+    // stiffnesses c̄ = c + Δc N: ė = (Ā − L C̄)e + (A − Ā − L(C − C̄))x
+    // + (B − B̄ − L(D − D̄))δ − L W v, ẋ = A x + B δ, z = e_β.
+    let ay = |cf: f64, cr: f64, vx: f64| {
+        (
+            [-(cf + cr) / m.m, (cr * m.lr - cf * m.lf) / (m.m * vx)],
+            cf / m.m,
+        )
+    };
+    let g = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
+    let mut worst: f64 = 0.0;
+    for k in 0..21 {
+        let vx = V_MIN + (V_MAX - V_MIN) * k as f64 / 20.0;
+        let l = d.gain(vx).unwrap();
+        for n in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+            let (abar, bbar) = m.matrices(vx, 0.0);
+            let (a, b) = m.matrices(vx, n);
+            let (cbar, dbar) = ay(m.cf, m.cr, vx);
+            let (ct, dt) = ay(m.cf + m.dcf * n, m.cr + m.dcr * n, vx);
+            let cb = Mat::from_fn(2, 2, |i, j| if i == 0 { [0.0, 1.0][j] } else { cbar[j] });
+            let dc = Mat::from_fn(2, 2, |i, j| if i == 0 { 0.0 } else { ct[j] - cbar[j] });
+            let lcb = &l * &cb;
+            let ldc = &l * &dc;
+            let aa = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
+                (true, true) => abar[(i, j)] - lcb[(i, j)],
+                (true, false) => a[(i, j - 2)] - abar[(i, j - 2)] - ldc[(i, j - 2)],
+                (false, true) => 0.0,
+                (false, false) => a[(i - 2, j - 2)],
+            });
+            let bb = Mat::from_fn(4, 3, |i, j| match (i < 2, j) {
+                (true, 0) => b[(i, 0)] - bbar[(i, 0)] - l[(i, 1)] * (dt - dbar),
+                (true, 1) => -l[(i, 0)] * 0.01,
+                (true, _) => -l[(i, 1)] * 0.1,
+                (false, 0) => b[(i - 2, 0)],
+                (false, _) => 0.0,
+            });
+            let peak = (0..=400)
+                .map(|q| sigma_max(&aa, &bb, &g, omega * q as f64 / 400.0))
+                .fold(0.0, f64::max);
+            assert!(
+                peak <= d.gamma * (1.0 + 1e-6),
+                "vx = {vx}, N = {n}: {peak} > γ* {}",
+                d.gamma
+            );
+            worst = worst.max(peak);
+        }
+    }
+    // The design's own frozen check (Bruinsma–Steinbuch on the band, a
+    // coarser grid) finds no larger peak than this sweep's worst.
+    println!(
+        "p = 2 finite-frequency observer: γ* = {}, band sweep worst {worst}, design's frozen worst {}",
+        d.gamma,
+        d.worst_band_gain()
+    );
+    assert!(d.worst_band_gain() <= worst * (1.0 + 1e-3));
 }

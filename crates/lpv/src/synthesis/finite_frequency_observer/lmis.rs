@@ -31,8 +31,11 @@ struct Shared<'a> {
     q: Expr,
     mu: Expr,
     lhat: Vec<Expr>,
-    /// `C = [0 1]`.
-    c: Mat<f64>,
+    /// `C = [0 1]` without noise or uncertain outputs: the book's LMIs
+    /// exactly, one per vertex where they are single sums.
+    book: bool,
+    /// `n_v`, the number of noise inputs (0 or `p`).
+    nv: usize,
     /// `G = [1 0 0 0]`: `z = β − β̂`.
     g: Mat<f64>,
     /// `F̃₁ = [0 I₂]`.
@@ -42,22 +45,74 @@ struct Shared<'a> {
 }
 
 impl Shared<'_> {
-    /// `Q₁Āᵢ − L̂ᵢC`.
-    fn q1_err(&self, i: usize) -> Expr {
-        &self.q1 * &self.verts[i].a - &self.lhat[i] * &self.c
+    /// `Q₁Āᵢ − L̂ᵢC` (the book), `Q₁Āⱼ − L̂ᵢCⱼ` with a vertex-dependent `C`
+    /// (docs/theory/ch3.md#measurements: the double sum is `Q₁Ā(α) − L̂(α)C(α)`).
+    fn q1_err(&self, i: usize, j: usize) -> Expr {
+        if self.book {
+            &self.q1 * &self.verts[i].a - &self.lhat[i] * &self.verts[i].out.c
+        } else {
+            &self.q1 * &self.verts[j].a - &self.lhat[i] * &self.verts[j].out.c
+        }
     }
 
-    /// `Ξ₁ᵢ = QÃᵢ`.
-    fn xi1(&self, i: usize) -> Expr {
-        Expr::block_diag(&[&self.q1_err(i), &(&self.q2 * &self.verts[i].a)])
+    /// `Q₁E₁ᵢ − L̂ᵢE_Cⱼ`: the error row of `QẼ₁` (the book: `Q₁E₁ᵢ`).
+    fn q1_e1(&self, i: usize, j: usize) -> Expr {
+        let q1e1 = &self.q1 * &self.verts[i].e1;
+        if self.book {
+            q1e1
+        } else {
+            q1e1 - &self.lhat[i] * &self.verts[j].out.ec
+        }
     }
 
-    /// `Ξ₂ᵢ = QẼ₁ᵢ`.
-    fn xi2(&self, i: usize) -> Expr {
-        stack2(
-            &(&self.q1 * &self.verts[i].e1),
-            &(&self.q2 * &self.verts[i].e1),
-        )
+    /// `Q₁E₂ᵢ − L̂ᵢE_Dⱼ`: the error row of `QẼ₂` (the book: `Q₁E₂ᵢ`).
+    fn q1_e2(&self, i: usize, j: usize) -> Expr {
+        let q1e2 = &self.q1 * &self.verts[i].e2;
+        if self.book {
+            q1e2
+        } else {
+            q1e2 - &self.lhat[i] * &self.verts[j].out.ed
+        }
+    }
+
+    /// `−L̂ᵢW`, the error row of `QB̃` for the noise (`2 × n_v`).
+    fn noise(&self, i: usize) -> Expr {
+        -(&self.lhat[i] * &self.verts[i].out.w)
+    }
+
+    /// `Ξ₁ᵢⱼ = QÃ`.
+    fn xi1(&self, i: usize, j: usize) -> Expr {
+        Expr::block_diag(&[&self.q1_err(i, j), &(&self.q2 * &self.verts[i].a)])
+    }
+
+    /// `Ξ₂ᵢⱼ = QẼ₁`.
+    fn xi2(&self, i: usize, j: usize) -> Expr {
+        stack2(&self.q1_e1(i, j), &(&self.q2 * &self.verts[i].e1))
+    }
+
+    /// The `(i, j)` pairs of the conditions: `(i, i)` for the book's single
+    /// sums, `i ≤ j` (imposed as `Xᵢⱼ + Xⱼᵢ`) otherwise.
+    fn pairs(&self) -> Vec<(usize, usize)> {
+        let nv = self.verts.len();
+        if self.book {
+            (0..nv).map(|i| (i, i)).collect()
+        } else {
+            (0..nv).flat_map(|i| (i..nv).map(move |j| (i, j))).collect()
+        }
+    }
+
+    /// `X(i, i)` for the book, `X(i, j) + X(j, i)` otherwise.
+    fn sym(
+        &self,
+        i: usize,
+        j: usize,
+        x: impl Fn(usize, usize) -> Result<Expr, LmiError>,
+    ) -> Result<Expr, LmiError> {
+        if self.book {
+            x(i, i)
+        } else {
+            Ok(x(i, j)? + x(j, i)?)
+        }
     }
 }
 
@@ -79,8 +134,9 @@ pub(super) fn build(
     lmi.positive_definite("Q2 ≻ 0", &q2)?;
     let q = Expr::block_diag(&[&q1, &q2]);
     let mu = lmi.scalar("γ²");
+    let ny = verts[0].out.c.nrows();
     let lhat: Vec<Expr> = (0..nv)
-        .map(|i| lmi.full(&format!("L̂{}", i + 1), 2, 1))
+        .map(|i| lmi.full(&format!("L̂{}", i + 1), 2, ny))
         .collect();
     let phi3: Vec<Expr> = (0..nv)
         .map(|i| lmi.scalar(&format!("φ3,{}", i + 1)))
@@ -92,7 +148,8 @@ pub(super) fn build(
         q,
         mu,
         lhat,
-        c: Mat::from_fn(1, 2, |_, j| j as f64),
+        book: verts.iter().all(|v| v.out.is_book_output()),
+        nv: verts[0].out.w.ncols(),
         g: Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 }),
         f1t: Mat::from_fn(2, 4, |i, j| if j == i + 2 { 1.0 } else { 0.0 }),
         f2t: Mat::from_fn(2, 1, |_, _| 1.0),
@@ -107,34 +164,41 @@ pub(super) fn build(
 }
 
 /// The entire frequency range: the bounded-real LMI with the structured
-/// `Q`, the uncertainty removed by `NB`, one per vertex.
+/// `Q`, the uncertainty removed by `NB`, one per vertex (the book's output)
+/// or `Xᵢⱼ + Xⱼᵢ`, `i ≤ j` (a vertex-dependent output map).
 fn entire_range(lmi: &mut Problem, sh: &Shared<'_>) -> Result<(), LmiError> {
     let nv = sh.verts.len();
-    let (verts, q1, q2, mu, g) = (sh.verts, &sh.q1, &sh.q2, &sh.mu, &sh.g);
+    let (verts, q2, mu, g) = (sh.verts, &sh.q2, &sh.mu, &sh.g);
     let (f1t, f2t) = (&sh.f1t, &sh.f2t);
+    let nn = sh.nv;
     let phi1: Vec<Expr> = (0..nv)
         .map(|i| lmi.scalar(&format!("φ1,{}", i + 1)))
         .collect();
     let phi2: Vec<Expr> = (0..nv)
         .map(|i| lmi.scalar(&format!("φ2,{}", i + 1)))
         .collect();
-    for i in 0..nv {
-        let qb = stack2(&Expr::zeros(2, 1), &(q2 * &verts[i].b));
-        let qe2 = stack2(&(q1 * &verts[i].e2), &(q2 * &verts[i].e2));
+    let block_ij = |i: usize, j: usize| -> Result<Expr, LmiError> {
+        let qb_delta = stack2(&Expr::zeros(2, 1), &(q2 * &verts[i].b));
+        let qb = if nn == 0 {
+            qb_delta
+        } else {
+            Expr::hstack(&[&qb_delta, &stack2(&sh.noise(i), &Expr::zeros(2, nn))])
+        };
+        let qe2 = stack2(&sh.q1_e2(i, j), &(q2 * &verts[i].e2));
         #[rustfmt::skip]
         let base = block![
-            [sh.xi1(i).he(), qb,                      g.transpose().to_owned()],
-            [Star,        -mu.times(&Mat::identity(1, 1)), Mat::zeros(1, 1)],
-            [Star,        Star,                    -Expr::identity(1)],
+            [sh.xi1(i, j).he(), qb,                                  g.transpose().to_owned()],
+            [Star,              -mu.times(&Mat::identity(1 + nn, 1 + nn)), Mat::zeros(1 + nn, 1)],
+            [Star,              Star,                                -Expr::identity(1)],
         ];
-        let h1 = Mat::from_fn(2, 6, |a, b| if b < 4 { f1t[(a, b)] } else { 0.0 });
-        let h2 = Mat::from_fn(2, 6, |a, b| if b == 4 { f2t[(a, 0)] } else { 0.0 });
-        let pad = |e: Expr| Expr::vstack(&[&e, &Expr::zeros(2, 2)]);
-        let nb = norm_bounded(
+        let h1 = Mat::from_fn(2, 6 + nn, |a, b| if b < 4 { f1t[(a, b)] } else { 0.0 });
+        let h2 = Mat::from_fn(2, 6 + nn, |a, b| if b == 4 { f2t[(a, 0)] } else { 0.0 });
+        let pad = |e: Expr| Expr::vstack(&[&e, &Expr::zeros(2 + nn, 2)]);
+        norm_bounded(
             &base,
             &[
                 NormBoundedTerm {
-                    g: pad(sh.xi2(i)),
+                    g: pad(sh.xi2(i, j)),
                     h: h1,
                     phi: phi1[i].clone(),
                 },
@@ -144,11 +208,16 @@ fn entire_range(lmi: &mut Problem, sh: &Shared<'_>) -> Result<(), LmiError> {
                     phi: phi2[i].clone(),
                 },
             ],
-        )?;
-        lmi.negative_definite(
-            &format!("bounded real (entire range), vertex {}", i + 1),
-            &nb,
-        )?;
+        )
+    };
+    for (i, j) in sh.pairs() {
+        let nb = sh.sym(i, j, block_ij)?;
+        let name = if sh.book {
+            format!("bounded real (entire range), vertex {}", i + 1)
+        } else {
+            format!("bounded real (entire range), vertices {}, {}", i + 1, j + 1)
+        };
+        lmi.negative_definite(&name, &nb)?;
     }
     Ok(())
 }
@@ -227,12 +296,19 @@ fn theta(
     let (d1, d2) = (&sl.d1, &sl.d2);
     let (f1t, f2t) = (&sh.f1t, &sh.f2t);
     let di = block![[q1, &d1[i]], [q1, &d2[i]]];
-    let err = sh.q1_err(i);
+    let err = sh.q1_err(i, j);
     // 𝔇ᵢⱼ = [Q₁Āᵢ − L̂ᵢC, D₁ᵢĀⱼ; Q₁Āᵢ − L̂ᵢC, D₂ᵢĀⱼ].
     let dij = block![[&err, &d1[i] * &verts[j].a], [&err, &d2[i] * &verts[j].a]];
-    let psi3 = stack2(&(&d1[i] * &verts[j].b), &(&d2[i] * &verts[j].b));
-    let q1e1 = q1 * &verts[i].e1;
-    let q1e2 = q1 * &verts[i].e2;
+    let psi3_delta = stack2(&(&d1[i] * &verts[j].b), &(&d2[i] * &verts[j].b));
+    let nn = sh.nv;
+    // The noise columns: D_i B̃ with the error row −L W and a zero x row.
+    let psi3 = if nn == 0 {
+        psi3_delta
+    } else {
+        Expr::hstack(&[&psi3_delta, &stack2(&sh.noise(i), &sh.noise(i))])
+    };
+    let q1e1 = sh.q1_e1(i, j);
+    let q1e2 = sh.q1_e2(i, j);
     let psi4 = stack2(
         &(&q1e1 + &d1[i] * &verts[j].e1),
         &(&q1e1 + &d2[i] * &verts[j].e1),
@@ -255,16 +331,16 @@ fn theta(
         x42: None,
     };
     let base = finsler_lmi(mult, &f, Performance::Hinf, &sh.mu)?;
-    // ζ = (ξ̇, ξ, z, w): sizes 4, 4, 1, 1.
-    let pad_g = |e: Expr| Expr::vstack(&[&Expr::zeros(4, 2), &e, &Expr::zeros(2, 2)]);
-    let h1 = Mat::from_fn(2, 10, |a, b| {
+    // ζ = (ξ̇, ξ, z, w): sizes 4, 4, 1, 1 + n_v (w = [δ; v]).
+    let pad_g = |e: Expr| Expr::vstack(&[&Expr::zeros(4, 2), &e, &Expr::zeros(2 + nn, 2)]);
+    let h1 = Mat::from_fn(2, 10 + nn, |a, b| {
         if (4..8).contains(&b) {
             f1t[(a, b - 4)]
         } else {
             0.0
         }
     });
-    let h2 = Mat::from_fn(2, 10, |a, b| if b == 9 { f2t[(a, 0)] } else { 0.0 });
+    let h2 = Mat::from_fn(2, 10 + nn, |a, b| if b == 9 { f2t[(a, 0)] } else { 0.0 });
     norm_bounded(
         &base,
         &[
@@ -286,19 +362,27 @@ fn theta(
 fn disk(lmi: &mut Problem, sh: &Shared<'_>, phi3: &[Expr], k: f64, r: f64) -> Result<(), LmiError> {
     let q = &sh.q;
     let f1t = &sh.f1t;
-    for (i, phi3_i) in phi3.iter().enumerate() {
-        let base = block![[-r * q, sh.xi1(i) + k * q], [Star, -r * q]];
-        let gg = Expr::vstack(&[&sh.xi2(i), &Expr::zeros(4, 2)]);
+    let gamma_ij = |i: usize, j: usize| {
+        let base = block![[-r * q, sh.xi1(i, j) + k * q], [Star, -r * q]];
+        let gg = Expr::vstack(&[&sh.xi2(i, j), &Expr::zeros(4, 2)]);
         let hh = Mat::from_fn(2, 8, |a, b| if b >= 4 { f1t[(a, b - 4)] } else { 0.0 });
-        let gamma_i = norm_bounded(
+        norm_bounded(
             &base,
             &[NormBoundedTerm {
                 g: gg,
                 h: hh,
-                phi: phi3_i.clone(),
+                phi: phi3[i].clone(),
             }],
-        )?;
-        lmi.negative_definite(&format!("Γ{} (3.24)", i + 1), &gamma_i)?;
+        )
+    };
+    for (i, j) in sh.pairs() {
+        let gamma = sh.sym(i, j, gamma_ij)?;
+        let name = if sh.book {
+            format!("Γ{} (3.24)", i + 1)
+        } else {
+            format!("Γ{}{} + Γ{}{} (3.24)", i + 1, j + 1, j + 1, i + 1)
+        };
+        lmi.negative_definite(&name, &gamma)?;
     }
     Ok(())
 }

@@ -50,6 +50,10 @@ use crate::lti::StateSpace;
 use crate::polytope::SchedulingMap;
 
 mod lmis;
+mod outputs;
+
+use crate::model::MeasurementSet;
+use outputs::{augmented, output_data, OutputData};
 
 const RECIPE: &str = "finite-frequency H∞ observer (Thm 3.2, Cor 3.1)";
 
@@ -243,6 +247,8 @@ pub struct FfObserverDesign {
     pub certificate: Certificate,
     /// Frozen verification points.
     pub frozen: Vec<FrozenCheck>,
+    /// The measured outputs (`C = [0 1]` for the yaw rate alone).
+    pub measurements: MeasurementSet,
 }
 
 impl FfObserverDesign {
@@ -272,7 +278,7 @@ impl FfObserverDesign {
     /// The frozen augmented system `(Ã + ΔÃ, B̃ + ΔB̃, G, 0)` at speed `vx`
     /// and uncertainty `N` (state `[e; x]`, input `δ`, output `β − β̂`).
     pub fn augmented_system(&self, vx: f64, n: f64) -> Result<StateSpace, LpvError> {
-        augmented(&self.model, &self.gain(vx)?, vx, n)
+        augmented(&self.model, &self.measurements, &self.gain(vx)?, vx, n)
     }
 
     /// Worst frozen band gain of the verification.
@@ -300,42 +306,21 @@ fn clamp_speed(vx: f64, v_min: f64, v_max: f64) -> Result<f64, LpvError> {
     Ok(vx.clamp(v_min, v_max))
 }
 
-fn augmented(
-    model: &UncertainBicycle,
-    l: &Mat<f64>,
-    vx: f64,
-    n: f64,
-) -> Result<StateSpace, LpvError> {
-    let (abar, bbar) = model.matrices(vx, 0.0);
-    let (a, b) = model.matrices(vx, n);
-    let c = [0.0, 1.0];
-    // ė = (Ā − LC)e + (A − Ā)x + (B − B̄)δ,  ẋ = Ax + Bδ.
-    let aa = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
-        (true, true) => abar[(i, j)] - l[(i, 0)] * c[j],
-        (true, false) => a[(i, j - 2)] - abar[(i, j - 2)],
-        (false, true) => 0.0,
-        (false, false) => a[(i - 2, j - 2)],
-    });
-    let bb = Mat::from_fn(4, 1, |i, _| {
-        if i < 2 {
-            b[(i, 0)] - bbar[(i, 0)]
-        } else {
-            b[(i - 2, 0)]
-        }
-    });
-    let g = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
-    Ok(StateSpace::new(aa, bb, g, Mat::zeros(1, 1))?)
-}
-
-/// Vertex data of (3.5)–(3.7): `(Āₗ, B̄ₗ, E₁ₗ, E₂ₗ)`.
+/// Vertex data of (3.5)–(3.7): `(Āₗ, B̄ₗ, E₁ₗ, E₂ₗ)` and the output map.
 struct VertexData {
     a: Mat<f64>,
     b: Mat<f64>,
     e1: Mat<f64>,
     e2: Mat<f64>,
+    out: OutputData,
 }
 
-fn vertex_data(model: &UncertainBicycle, v_min: f64, v_max: f64) -> Vec<VertexData> {
+fn vertex_data(
+    model: &UncertainBicycle,
+    v_min: f64,
+    v_max: f64,
+    set: &MeasurementSet,
+) -> Vec<VertexData> {
     let (a, b) = (1.0 / v_max, 1.0 / v_min);
     [(a, a * a), (0.5 * (a + b), a * b), (b, b * b)]
         .into_iter()
@@ -346,18 +331,41 @@ fn vertex_data(model: &UncertainBicycle, v_min: f64, v_max: f64) -> Vec<VertexDa
                 b: model.b_block(model.cf, r1),
                 e1: model.a_block(model.dcf, model.dcr, r1, r2, 0.0),
                 e2: Mat::from_fn(2, 2, |i, j| if j == 0 { db[(i, 0)] } else { 0.0 }),
+                out: output_data(model, set, r1),
             }
         })
         .collect()
 }
 
 /// Solves Corollary 3.1 (minimal `γ` subject to (3.23), (3.24)) for the
-/// speed range `[v_min, v_max]` and returns the certified design.
+/// speed range `[v_min, v_max]` and returns the certified design; the
+/// book's measurement `y = r` ([`finite_frequency_observer_with`] with the
+/// yaw rate alone, noise weight 0).
 pub fn finite_frequency_observer(
     model: &UncertainBicycle,
     v_min: f64,
     v_max: f64,
     options: &FfObserverOptions,
+) -> Result<FfObserverDesign, LpvError> {
+    finite_frequency_observer_with(
+        model,
+        v_min,
+        v_max,
+        options,
+        &MeasurementSet::yaw_rate(0.0)?,
+    )
+}
+
+/// [`finite_frequency_observer`] for the measured outputs `set`
+/// (docs/theory/ch3.md#measurements): `p` outputs with their stiffness
+/// uncertainty, the steering feedthrough subtracted in the innovation and
+/// the noise `diag(w) v` part of the performance input `[δ; v]`.
+pub fn finite_frequency_observer_with(
+    model: &UncertainBicycle,
+    v_min: f64,
+    v_max: f64,
+    options: &FfObserverOptions,
+    set: &MeasurementSet,
 ) -> Result<FfObserverDesign, LpvError> {
     model.validate()?;
     options.band.validate()?;
@@ -385,7 +393,7 @@ pub fn finite_frequency_observer(
         });
     }
     let wrap = |e| LpvError::from_lmi(RECIPE, e);
-    let verts = vertex_data(model, v_min, v_max);
+    let verts = vertex_data(model, v_min, v_max, set);
     let (mut lmi, vars) = lmis::build(&verts, options).map_err(wrap)?;
     let (q1, mu, lhat) = (&vars.q1, &vars.mu, &vars.lhat);
     let (k, r) = (options.k, options.r);
@@ -408,6 +416,7 @@ pub fn finite_frequency_observer(
         q1: q1v,
         certificate: sol.certificate().clone(),
         frozen: Vec::new(),
+        measurements: set.clone(),
     };
     design.frozen = verify(&design)?;
     if !design.certificate.holds() {
