@@ -11,7 +11,9 @@
 //! 2. [`blend`]: `K(η) = Σ ηⱼ Kⱼ` and `L(η) = F(η)⁻¹ L̂(η)`;
 //! 3. [`observer`], [`detector`], [`fault_detector`], [`controller`]: the step functions;
 //!    [`discretise`]: the exact per-vertex discretisation of an observer at
-//!    the ECU's sample period (for [`observer::Form::Discrete`]).
+//!    the ECU's sample period (for [`observer::Form::Discrete`]);
+//!    [`feedthrough`]: the known-input part `D(η)u` of a measurement (the
+//!    lateral acceleration), removed before any observer step.
 //!
 //! **No panics on finite inputs.** Every fallible call returns
 //! `Result<_, `[`RtError`]`>`; a call that fails leaves its state exactly as
@@ -37,6 +39,7 @@ pub mod detector;
 pub mod discretise;
 pub mod error;
 pub mod fault_detector;
+pub mod feedthrough;
 pub mod observer;
 pub mod output_feedback;
 pub mod real;
