@@ -67,6 +67,13 @@
 //! the two where `‖e_y⁺‖ = ε_y` (smallest root `θ ∈ [0, 1]` of a quadratic;
 //! `e_y` is affine in `θ`), as in the offline code.
 //!
+//! **Scheduled output map** ([`SlidingModeObserver::step_scheduled_output`],
+//! [`SlidingModeObserver::step_exact_scheduled_output`]): with a measured
+//! lateral acceleration `C` depends on the speed; the step then uses
+//! `C(α̂) = Σ α̂ᵢ Cᵢ` and `W(α̂) = P⁻¹C(α̂)ᵀ` in place of the data's `C`, `W`
+//! (docs/theory/ch2.md#measurements); the steering feedthrough is removed
+//! from `y` first ([`crate::feedthrough`]).
+//!
 //! **Known inputs outside the model** ([`SlidingModeObserver::add_known_input`]):
 //! a known part `w` of the disturbance `ω` (e.g. the yaw moment a feedback
 //! applies, through `B₂`) is added after the step, `x̂ ← x̂ + h B(α̂) w`.
@@ -152,13 +159,6 @@ pub struct SlidingModeObserver<
     w: Mat<R, NX, NY>,
     cw: Mat<R, NY, NY>,
     x: [R; NX],
-}
-
-/// The output map a step uses: `C`, `W = P⁻¹Cᵀ` and `CW`.
-struct Output<'a, R: Real, const NX: usize, const NY: usize> {
-    c: &'a Mat<R, NY, NX>,
-    w: &'a Mat<R, NX, NY>,
-    cw: &'a Mat<R, NY, NY>,
 }
 
 fn finite<R: Real, const M: usize, const C: usize>(m: &Mat<R, M, C>) -> bool {
@@ -326,27 +326,6 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         y: &[R; NY],
         exact: Option<(R, [R; NX])>,
     ) -> Result<SmoStep<R, NY>, RtError> {
-        let out = Output {
-            c: &self.data.c,
-            w: &self.w,
-            cw: &self.cw,
-        };
-        let (next, step) = self.compute(alpha_hat, u, y, exact, out)?;
-        self.x = next;
-        Ok(step)
-    }
-
-    /// The next estimate and what the step used, with the output map `out`
-    /// (the data's constant `C`, or a scheduled one); `x̂` is not changed.
-    #[inline(always)]
-    fn compute(
-        &self,
-        alpha_hat: &[R; NV],
-        u: &[R; NU],
-        y: &[R; NY],
-        exact: Option<(R, [R; NX])>,
-        out: Output<'_, R, NX, NY>,
-    ) -> Result<([R; NX], SmoStep<R, NY>), RtError> {
         if !(all_finite(alpha_hat) && all_finite(u) && all_finite(y)) {
             return Err(RtError::NonFinite);
         }
@@ -358,7 +337,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         let a = blend(&d.a, alpha_hat);
         let b1 = blend(&d.b1, alpha_hat);
         let l = solve(&blend(&d.f, alpha_hat), &blend(&d.l_hat, alpha_hat))?;
-        let cx = matvec(out.c, &self.x);
+        let cx = matvec(&d.c, &self.x);
         let mut ey = [R::ZERO; NY];
         for i in 0..NY {
             ey[i] = y[i] - cx[i];
@@ -366,7 +345,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         let bu = matvec(&b1, u);
         let rhs = match exact {
             None => self.euler_free(&a, &l, &ey, &bu, h),
-            Some((_, bw)) => self.zoh_free(a, &l, out.c, y, &bu, &bw, h),
+            Some((_, bw)) => self.zoh_free(a, &l, y, &bu, &bw, h),
         };
         let n2 = dot(&ey, &ey);
         let mut c1 = R::ZERO;
@@ -381,20 +360,18 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
             return Err(RtError::Overflow);
         }
         let next = if kappa > R::ZERO {
-            self.inject(&rhs, y, h * kappa, &out)?
+            self.inject(&rhs, y, h * kappa)?
         } else {
             rhs
         };
         if !(all_finite(&next) && all_finite(&ey)) {
             return Err(RtError::Overflow);
         }
-        Ok((
-            next,
-            SmoStep {
-                innovation: ey,
-                kappa,
-            },
-        ))
+        self.x = next;
+        Ok(SmoStep {
+            innovation: ey,
+            kappa,
+        })
     }
 
     /// The Euler step without injection, `r = x̂ + h (A x̂ + B₁ u + L e_y)`
@@ -422,17 +399,16 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
     /// `r = Φ x̂ + Ψ (B₁u + L y + B w)`, `Φ = e^{(A − LC)h}`,
     /// `Ψ = ∫₀ʰ e^{(A − LC)s} ds` (`bu = B₁ u`, `bw = B w`).
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn zoh_free(
         &self,
         a: Mat<R, NX, NX>,
         l: &Mat<R, NX, NY>,
-        c: &Mat<R, NY, NX>,
         y: &[R; NY],
         bu: &[R; NX],
         bw: &[R; NX],
         h: R,
     ) -> [R; NX] {
+        let c = &self.data.c;
         let mut m = a;
         for i in 0..NX {
             for j in 0..NX {
@@ -463,20 +439,14 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
     /// `x̂⁺ = r + hκW z`, `(I + hκCW) z = y − C r` (`CW = CP⁻¹Cᵀ ≻ 0`: well
     /// conditioned); in the dead-zone form stopped on the boundary.
     #[inline(always)]
-    fn inject(
-        &self,
-        rhs: &[R; NX],
-        y: &[R; NY],
-        hk: R,
-        out: &Output<'_, R, NX, NY>,
-    ) -> Result<[R; NX], RtError> {
+    fn inject(&self, rhs: &[R; NX], y: &[R; NY], hk: R) -> Result<[R; NX], RtError> {
         let d = &self.data;
-        let cr = matvec(out.c, rhs);
+        let cr = matvec(&d.c, rhs);
         let mut m = [[R::ZERO; NY]; NY];
         let mut r = [[R::ZERO; 1]; NY];
         for i in 0..NY {
             for j in 0..NY {
-                m[i][j] = hk * out.cw[i][j];
+                m[i][j] = hk * self.cw[i][j];
             }
             m[i][i] += R::ONE;
             r[i][0] = y[i] - cr[i];
@@ -489,13 +459,13 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         for i in 0..NY {
             zv[i] = hk * z[i][0];
         }
-        let wz = matvec(out.w, &zv);
+        let wz = matvec(&self.w, &zv);
         let mut implicit = [R::ZERO; NX];
         for i in 0..NX {
             implicit[i] = rhs[i] + wz[i];
         }
         Ok(match d.switching {
-            Switching::DeadZone { eps_y } => stop_at_dead_zone(rhs, &implicit, out.c, y, eps_y),
+            Switching::DeadZone { eps_y } => stop_at_dead_zone(rhs, &implicit, &d.c, y, eps_y),
             _ => implicit,
         })
     }

@@ -4,7 +4,7 @@
 //! the step of the module doc.  The known-input feedthrough `D(α̂)u` is
 //! removed from `y` by the caller ([`crate::feedthrough`]).
 
-use super::{matvec, Output, SlidingModeObserver, SmoStep};
+use super::{matvec, SlidingModeObserver, SmoStep};
 use crate::blend::{blend, solve, Mat};
 use crate::error::RtError;
 use crate::real::{all_finite, Real};
@@ -72,14 +72,15 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         if !cw.iter().all(|r| all_finite(r)) {
             return Err(RtError::Overflow);
         }
-        let out = Output {
-            c: &cb,
-            w: &w,
-            cw: &cw,
-        };
-        let (next, step) = self.compute(alpha_hat, u, y, h.map(|h| (h, [R::ZERO; NX])), out)?;
-        self.x = next;
-        Ok(step)
+        // The constant-`C` step with `C`, `W`, `CW` replaced for this step
+        // (the data are `Copy` arrays; restored whatever the outcome).
+        let saved = (self.data.c, self.w, self.cw);
+        self.data.c = cb;
+        self.w = w;
+        self.cw = cw;
+        let step = self.step_inner(alpha_hat, u, y, h.map(|h| (h, [R::ZERO; NX])));
+        (self.data.c, self.w, self.cw) = saved;
+        step
     }
 }
 
