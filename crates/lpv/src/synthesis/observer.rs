@@ -17,7 +17,10 @@
 //! The book's form is `Σᵢⱼ + Σⱼᵢ ≺ 0` for `i ≤ j` — [`super::Relaxation::Standard`].
 //! A pole region (options) adds `L ⊗ P + He(M ⊗ (P Aᵢ − Kⱼ Cᵢ)ᵀ) ≺ 0`,
 //! the Chilali–Gahinet condition for `(A − LC)ᵀ` (same spectrum).
-//! Gain recovery `Lⱼ = P⁻¹ Kⱼ`; Corollary 1.1: `γ* = √μ*`.  Guarantee:
+//! Gain recovery `Lⱼ = P⁻¹ Kⱼ`; Corollary 1.1: `γ* = √μ*`.  Any number of
+//! outputs: `Cᵢ` is `p × n`, `Lⱼ` is `n × p` (the plant for a measurement
+//! set with noise weights is `BicycleParams::observer_polytope_with`,
+//! docs/theory/ch1.md#measurements).  Guarantee:
 //! `‖z‖₂ < γ‖w‖₂` from zero initial error and asymptotic stability of `e`
 //! for arbitrarily fast `θ(t)`.
 

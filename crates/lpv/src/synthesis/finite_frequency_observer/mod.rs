@@ -7,6 +7,9 @@
 //! ([`SchedulingMap::InverseSpeedTriangle`], vertex 1 at `v̄`).  Observer
 //! `x̂̇ = Ā(α)x̂ + B̄(α)δ + L(α)(y − Cx̂)`, `C = [0 1]`, error `e = x − x̂`,
 //! augmented state `ξ = [e; x]`, performance output `z = Gξ = β − β̂`.
+//! [`finite_frequency_observer_with`] takes a measurement set instead of
+//! `C = [0 1]`: `p` outputs with their stiffness uncertainty, the steering
+//! feedthrough and the noise (docs/theory/ch3.md#measurements).
 //!
 //! Decision variables: `Q = diag(Q₁, Q₂) ≻ 0`, `P` (4 × 4 symmetric),
 //! `Dᵢ = [Q₁ D₁ᵢ; Q₁ D₂ᵢ]`, `Hᵢ`, `L̂ᵢ = Q₁Lᵢ`, `φ₁ᵢ, φ₂ᵢ, φ₃ᵢ`, `γ²`.

@@ -11,6 +11,11 @@
 //!                   c = C,   f = D (noise v),  d = 0   (C, D constant).
 //! ```
 //!
+//! With a measured lateral acceleration ([`egv_polytope_with`]) `c = Cᵢ` and
+//! the known-input feedthrough `d = D_δᵢ` depend on the vertex: the blocks
+//! then carry `L̂ᵢCⱼ` and the innovation is `y − C(α̂)x̂ − D_δ(α̂)u`, with
+//! exact weights only (docs/theory/ch2.md#measurements).
+//!
 //! The weights are measured with a multiplicative error `αᵢ = kᵢ α̂ᵢ`,
 //! `kᵢ ∈ [k̲ᵢ, k̄ᵢ]` (2.4) ([`WeightError`]): `δ₃ᵢ = max|kᵢ − 1|`,
 //! `ζᵢ = δ₃ᵢ‖Aᵢ‖`, `δ₂ = δ₁ max k̄ᵢ` (2.6)–(2.7).  Observer (2.8):
