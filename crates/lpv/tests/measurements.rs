@@ -4,6 +4,9 @@
 //! certificates against a dense frequency sweep written here, and the
 //! sideslip-error pole the second output buys.
 
+// Index loops mirror the matrix formulas of the dense references.
+#![allow(clippy::needless_range_loop)]
+
 use faer::Mat;
 use lpvev_lpv::model::{BicycleParams, MeasuredOutput, Measurement, MeasurementSet};
 use lpvev_lpv::synthesis::sliding_mode_observer::{
@@ -455,6 +458,22 @@ fn two_output_finite_frequency_design_is_certified_by_a_dense_band_sweep() {
             cf / m.m,
         )
     };
+    // The online block's vertex outputs: the nominal rows at the vertex speeds.
+    let rho = [1.0 / V_MAX, 0.5 * (1.0 / V_MAX + 1.0 / V_MIN), 1.0 / V_MIN];
+    for (o, r1) in d.vertex_output_maps().iter().zip(rho) {
+        let (row, dd) = ay(m.cf, m.cr, 1.0 / r1);
+        assert_eq!(
+            (o.c[(0, 0)], o.c[(0, 1)], o.d_delta[(0, 0)]),
+            (0.0, 1.0, 0.0)
+        );
+        for (g, w) in [
+            (o.c[(1, 0)], row[0]),
+            (o.c[(1, 1)], row[1]),
+            (o.d_delta[(1, 0)], dd),
+        ] {
+            assert!((g - w).abs() <= 1e-12 * w.abs().max(1.0), "{g} vs {w}");
+        }
+    }
     let g = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
     let mut worst: f64 = 0.0;
     for k in 0..21 {
@@ -501,4 +520,67 @@ fn two_output_finite_frequency_design_is_certified_by_a_dense_band_sweep() {
         d.worst_band_gain()
     );
     assert!(d.worst_band_gain() <= worst * (1.0 + 1e-3));
+}
+
+#[test]
+fn measurement_names_and_weights_never_panic_and_are_accepted_exactly_when_valid() {
+    // Random lists of names (valid, mutated, arbitrary bytes) and weights
+    // (including NaN, ±∞, negative): `from_names` returns Ok exactly when
+    // the lengths agree, every name is known, none repeats and every weight
+    // is finite and ≥ 0; it never panics.
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+    let mut rng = StdRng::seed_from_u64(0x5eed);
+    let pool = [
+        "yaw_rate",
+        "lateral_acceleration",
+        "Yaw_rate",
+        "yaw_rate ",
+        "",
+        "a_y",
+        "é",
+    ];
+    for _ in 0..20_000 {
+        let n = rng.gen_range(0..4);
+        let names: Vec<String> = (0..n)
+            .map(|_| {
+                if rng.gen_bool(0.8) {
+                    pool[rng.gen_range(0..pool.len())].to_owned()
+                } else {
+                    let bytes: Vec<u8> = (0..rng.gen_range(0..12)).map(|_| rng.gen()).collect();
+                    String::from_utf8_lossy(&bytes).into_owned()
+                }
+            })
+            .collect();
+        let nw = if rng.gen_bool(0.9) {
+            n
+        } else {
+            rng.gen_range(0..4)
+        };
+        let weights: Vec<f64> = (0..nw)
+            .map(|_| match rng.gen_range(0..6) {
+                0 => f64::NAN,
+                1 => f64::INFINITY,
+                2 => -rng.gen::<f64>(),
+                3 => 0.0,
+                _ => rng.gen::<f64>() * 10.0,
+            })
+            .collect();
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let got = MeasurementSet::from_names(&refs, &weights);
+        let known = |s: &str| s == "yaw_rate" || s == "lateral_acceleration";
+        let distinct = (0..n).all(|i| (0..i).all(|j| names[i] != names[j]));
+        let valid = n >= 1
+            && nw == n
+            && names.iter().all(|s| known(s))
+            && distinct
+            && weights.iter().all(|w| w.is_finite() && *w >= 0.0);
+        assert_eq!(got.is_ok(), valid, "{names:?} {weights:?}: {got:?}");
+        if let Ok(s) = got {
+            assert_eq!(s.len(), n);
+            for (o, (name, w)) in s.outputs().iter().zip(names.iter().zip(&weights)) {
+                assert_eq!((o.quantity.name(), o.noise_weight), (name.as_str(), *w));
+            }
+        }
+    }
 }

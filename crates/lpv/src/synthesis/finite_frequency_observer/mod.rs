@@ -284,6 +284,25 @@ impl FfObserverDesign {
         augmented(&self.model, &self.measurements, &self.gain(vx)?, vx, n)
     }
 
+    /// The nominal output map of [`Self::measurements`] at each vertex of
+    /// the triangle (vertex order of [`Self::map`]): `C̄ᵢ` (`p × 2`) and the
+    /// steering feedthrough `D̄ᵢ` (`p × 1`), for the online block's vertex
+    /// data (`C(α) = Σ αᵢ C̄ᵢ` is exact: `C̄` is affine in `1/vx`).
+    pub fn vertex_output_maps(&self) -> Vec<crate::model::OutputMap> {
+        let (a, b) = (1.0 / self.v_max, 1.0 / self.v_min);
+        [a, 0.5 * (a + b), b]
+            .into_iter()
+            .map(|rho1| {
+                let out = output_data(&self.model, &self.measurements, rho1);
+                crate::model::OutputMap {
+                    d_mz: Mat::zeros(out.c.nrows(), 1),
+                    c: out.c,
+                    d_delta: out.d,
+                }
+            })
+            .collect()
+    }
+
     /// Worst frozen band gain of the verification.
     pub fn worst_band_gain(&self) -> f64 {
         self.frozen.iter().map(|f| f.band_gain).fold(0.0, f64::max)
