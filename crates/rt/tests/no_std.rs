@@ -23,7 +23,10 @@ fn the_crate_root_is_no_std_and_depends_only_on_libm() {
     let (optional, required): (Vec<&str>, Vec<&str>) =
         deps.iter().partition(|l| l.contains("optional = true"));
     assert_eq!(required, ["libm.workspace = true"]);
-    assert!(optional.iter().all(|l| l.starts_with("serde ")), "{optional:?}");
+    assert!(
+        optional.iter().all(|l| l.starts_with("serde ")),
+        "{optional:?}"
+    );
     assert!(!manifest.contains("default ="), "a default feature");
     for file in [
         "blend",
