@@ -18,16 +18,7 @@ fn the_crate_root_is_no_std_and_depends_only_on_libm() {
         .lines()
         .filter(|l| !l.trim().is_empty())
         .collect();
-    // Optional dependencies (`serde` for the names a design file carries)
-    // are off unless a feature asks for them, and no default feature does.
-    let (optional, required): (Vec<&str>, Vec<&str>) =
-        deps.iter().partition(|l| l.contains("optional = true"));
-    assert_eq!(required, ["libm.workspace = true"]);
-    assert!(
-        optional.iter().all(|l| l.starts_with("serde ")),
-        "{optional:?}"
-    );
-    assert!(!manifest.contains("default ="), "a default feature");
+    assert_eq!(deps, ["libm.workspace = true"]);
     for file in [
         "blend",
         "controller",
