@@ -24,6 +24,7 @@ fn the_crate_root_is_no_std_and_depends_only_on_libm() {
         "controller",
         "detector",
         "error",
+        "feedthrough",
         "observer",
         "real",
         "weights",
