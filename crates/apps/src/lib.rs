@@ -14,7 +14,6 @@ pub mod ch4;
 pub mod ch5;
 pub mod ch6;
 pub mod ch7;
-pub mod egv;
 pub mod error;
 pub mod metrics;
 pub mod output;

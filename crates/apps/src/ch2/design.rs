@@ -29,11 +29,11 @@ pub struct DesignConfig {
 }
 
 /// The bicycle model of the simulated vehicle `p` in its linear regime
-/// ([`crate::egv::linear_model`]: `m`, `iz`, `lf`, `lr` of the preset and
+/// ([`crate::ch3::egv::linear_model`]: `m`, `iz`, `lf`, `lr` of the preset and
 /// the small-slip axle stiffnesses `2·B·C·D` of its Magic Formula at the
 /// static axle loads).
 pub fn design_model(p: &VehicleParams) -> BicycleParams {
-    crate::egv::linear_model(p)
+    crate::ch3::egv::linear_model(p)
 }
 
 impl DesignConfig {

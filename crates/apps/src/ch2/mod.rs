@@ -5,7 +5,7 @@
 //! 1. **Design** ([`design`]): Theorem 2.4 / Corollary 2.1
 //!    (`lpvev_lpv::synthesis::sliding_mode_observer`) on the EGV model
 //!    (2.35) with the values `c_f, c_r, I_z` that the chapter-3
-//!    identification ([`crate::egv::identify_egv`], cost (3.3)) finds on a
+//!    identification ([`crate::ch3::egv::identify_egv`], cost (3.3)) finds on a
 //!    simulated log of the test vehicle — the book designs its chapter-2
 //!    observers on the values identified in chapter 3 — and `m, l_f, l_r`
 //!    of the preset; `vx ∈ [1, 10]` m/s, `C = [0 1]`, `D = 1`, `G = [1 0]`,
@@ -14,7 +14,7 @@
 //!    the only difference is the `kᵢ` range.  Both certificates (LMI
 //!    margins; frozen error systems on a 101-speed grid × every `k` corner)
 //!    must hold.  The design model is compared with the simulator's
-//!    linear-regime values ([`crate::egv::linear_model`]).
+//!    linear-regime values ([`crate::ch3::egv::linear_model`]).
 //! 2. **Tests** ([`scenario`]): the nonlinear two-track EGV (`egv_ch2`
 //!    preset, understeer: `A₂₁ ≈ 6.1 s⁻²`) on test 1 (from rest,
 //!    road-wheel steering up to 16°) and test 2 (non-zero initial state,
@@ -127,7 +127,7 @@ pub struct Ch2Config {
     /// The simulated vehicle.
     pub vehicle: VehicleParams,
     /// Replace `design.model` by the values the chapter-3 identification
-    /// finds on a simulated log of `vehicle` ([`crate::egv::identify_egv`]),
+    /// finds on a simulated log of `vehicle` ([`crate::ch3::egv::identify_egv`]),
     /// as the book designs on its identified model (default `true`).
     pub identified_model: bool,
 }

@@ -21,7 +21,7 @@ pub(super) struct Observers {
 /// Identifies the design model (if configured) and designs both observers.
 pub(super) fn design_observers(cfg: &Ch2Config) -> Result<Observers, AppError> {
     let identification = if cfg.identified_model {
-        Some(crate::egv::identify_egv(&cfg.vehicle)?)
+        Some(crate::ch3::egv::identify_egv(&cfg.vehicle)?)
     } else {
         None
     };

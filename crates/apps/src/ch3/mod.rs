@@ -15,7 +15,7 @@
 //!    gyro bias as a fourth parameter; the book's model alone is run on the
 //!    same log as the baseline (`identification.book_model.*`).  The logs
 //!    and the identification are shared with chapter 2, which designs on
-//!    the identified values ([`crate::egv`]).  Reference ("true") values,
+//!    the identified values ([`crate::ch3::egv`]).  Reference ("true") values,
 //!    independent of the identification: the small-slip axle stiffness
 //!    `2·B·C·D` of the simulator's Magic Formula at the static axle load
 //!    (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
@@ -86,6 +86,7 @@
 //!
 //! `<test>` is `random_steer` or `slalom`.
 
+pub mod egv;
 pub mod estimation;
 pub mod identification;
 pub mod output_error;

@@ -1,6 +1,6 @@
 //! Step 1, identify: the simulator's reference values, the identification
 //! of `(c_f, c_r, I_z)` by the cost (3.3) on the shared log
-//! ([`crate::egv::identify_egv`]), its validation on the second log and the
+//! ([`crate::ch3::egv::identify_egv`]), its validation on the second log and the
 //! same identification on noise-free measurements (model-structure error
 //! without the sensor noise).  See `docs/theory/ch3.md`.
 
@@ -9,7 +9,7 @@ use lpvev_vehicle::VehicleParams;
 
 use super::estimation::Run;
 use super::identification::{self, fit, identify, Identified, Measurement};
-use crate::egv::{self, random_run, LAMBDA};
+use crate::ch3::egv::{self, random_run, LAMBDA};
 use crate::error::AppError;
 use crate::metrics::rms;
 use crate::ChapterOutput;

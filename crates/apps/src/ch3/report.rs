@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 
 use super::bands::{fmt_gamma, DECOUPLED_BANDS, PRINTED_BANDS};
 use super::Results;
-use crate::egv::LAMBDA;
+use crate::ch3::egv::LAMBDA;
 
 /// The summary key of a band upper bound (`w0_1`, `w1`, `w0_8pi`, …).
 fn key(omega: f64) -> String {

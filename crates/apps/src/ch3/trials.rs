@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 
 use super::estimation::{replay, simulate, Run};
 use super::model_fit::diff;
-use crate::egv::{random_run, sensors};
+use crate::ch3::egv::{random_run, sensors};
 use crate::error::AppError;
 use crate::metrics::{norm2, norm_inf, rms};
 use crate::{ChapterOutput, RunOptions};

@@ -228,8 +228,8 @@ fn a_simulator_log_in_the_linear_regime_gives_its_axle_stiffness_and_inertia() {
     // Independent truth: the simulator's axle stiffness 2·B·C·D at the
     // static load (egv::axle_stiffness), its I_z and relaxation length.
     let (rec, p) = simulator_log(21, 60.0);
-    let (cf, _) = crate::egv::axle_stiffness(&p.tyre_front, p.fz_static_front());
-    let (cr, _) = crate::egv::axle_stiffness(&p.tyre_rear, p.fz_static_rear());
+    let (cf, _) = crate::ch3::egv::axle_stiffness(&p.tyre_front, p.fz_static_front());
+    let (cr, _) = crate::ch3::egv::axle_stiffness(&p.tyre_rear, p.fz_static_rear());
     let k = Known {
         m: p.m,
         lf: p.lf,
