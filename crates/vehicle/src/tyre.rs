@@ -89,6 +89,32 @@ pub struct TyreParams {
     pub half_contact_length: f64,
     /// Combined-slip model.
     pub combined: CombinedSlip,
+    /// Load-sensitive cornering stiffness (MF 5.2 form, docs/theory/simulator.md#ky-load);
+    /// absent (the default): `Ky = cKy Fz`, linear in the load.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ky_load: Option<KyLoadSensitivity>,
+}
+
+/// MF 5.2 load dependence of the cornering stiffness,
+/// `Ky = pKy1 Fz0 sin(2 atan(Fz/(pKy2 Fz0)))`: maximal, `pKy1 Fz0`, at
+/// `Fz = pKy2 Fz0`, and saturating in between (docs/theory/simulator.md#ky-load).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KyLoadSensitivity {
+    /// `|pKy1|`: peak cornering stiffness per unit nominal load `[1/rad]`.
+    pub pky1: f64,
+    /// `pKy2`: load of the peak stiffness in units of `Fz0`.
+    pub pky2: f64,
+    /// Nominal load `Fz0` `[N]`.
+    pub fz0: f64,
+}
+
+impl KyLoadSensitivity {
+    /// `Ky(Fz)` [N/rad] at `λK = 1`.
+    #[inline]
+    pub fn ky(&self, fz: f64) -> f64 {
+        self.pky1 * self.fz0 * (2.0 * (fz / (self.pky2 * self.fz0)).atan()).sin()
+    }
 }
 
 /// Normal load below which a wheel is considered lifted `[N]`.
@@ -144,6 +170,7 @@ impl TyreParams {
             sigma_alpha: 0.30,
             half_contact_length: 0.07,
             combined: CombinedSlip::MagicFormula,
+            ky_load: None,
         }
     }
 
@@ -196,6 +223,11 @@ impl TyreParams {
             check_range(&f(name), v, f64::MIN, f64::MAX, "must be finite")?;
         }
         check_nonneg(&f("stiffness_mu_exponent"), self.stiffness_mu_exponent)?;
+        if let Some(k) = &self.ky_load {
+            check_positive(&f("ky_load.pky1"), k.pky1)?;
+            check_positive(&f("ky_load.pky2"), k.pky2)?;
+            check_positive(&f("ky_load.fz0"), k.fz0)?;
+        }
         Ok(())
     }
 
@@ -205,10 +237,20 @@ impl TyreParams {
         self.lambda_k(mu) * self.pkx1 * fz
     }
 
-    /// Cornering stiffness `Ky = λK cKy Fz` [N/rad].
+    /// Cornering stiffness `Ky = λK cKy Fz` [N/rad], or `λK pKy1 Fz0 sin(2
+    /// atan(Fz/(pKy2 Fz0)))` with [`TyreParams::ky_load`].
     #[inline(always)]
     pub fn ky(&self, fz: f64, mu: f64) -> f64 {
-        self.lambda_k(mu) * self.cky * fz
+        self.lambda_k(mu) * self.cky * fz * self.ky_scale(fz)
+    }
+
+    /// `Ky(Fz)/(cKy Fz)`: 1 without load sensitivity (or below `FZ_MIN`).
+    #[inline(always)]
+    pub fn ky_scale(&self, fz: f64) -> f64 {
+        match &self.ky_load {
+            Some(k) if fz >= FZ_MIN => k.ky(fz) / (self.cky * fz),
+            _ => 1.0,
+        }
     }
 
     #[inline(always)]
@@ -312,7 +354,8 @@ pub(crate) fn forces_batch_inline<const N: usize>(
     mu: [f64; N],
 ) -> [TyreForces; N] {
     let coeffs: [CurveCoeffs; N] = std::array::from_fn(|k| CurveCoeffs::new(tyres[k], mu[k]));
-    forces_with_coeffs(&CurveBatch::new(&coeffs), kappa, alpha, tan_alpha, fz)
+    let scale = std::array::from_fn(|k| tyres[k].ky_scale(fz[k]));
+    forces_with_coeffs(&CurveBatch::new(&coeffs), kappa, alpha, tan_alpha, fz, scale)
 }
 
 /// The load- and slip-independent part of one tyre's curves at one road
@@ -412,7 +455,8 @@ impl<const N: usize> CurveBatch<N> {
 }
 
 /// The combined-slip forces of `N` tyres from their per-step coefficients;
-/// arguments as in [`forces_batch`].
+/// arguments as in [`forces_batch`], plus the load-sensitivity factor
+/// `ky_scale = Ky(Fz)/(cKy Fz)` of each tyre (1 for the linear stiffness).
 #[inline(always)]
 pub(crate) fn forces_with_coeffs<const N: usize>(
     k: &CurveBatch<N>,
@@ -420,6 +464,7 @@ pub(crate) fn forces_with_coeffs<const N: usize>(
     alpha: [f64; N],
     tan_alpha: [f64; N],
     fz: [f64; N],
+    ky_scale: [f64; N],
 ) -> [TyreForces; N] {
     // Curve inputs: [curve][lane] with curves Fx0, Fy0, Gxα, Gyκ. Every lane
     // is computed (branch-free, so the loops vectorise); lifted tyres and
@@ -427,7 +472,9 @@ pub(crate) fn forces_with_coeffs<const N: usize>(
     let mut b = [[0.0; N]; 4];
     let mut x = [[0.0; N]; 4];
     b[0] = k.b01[0];
-    b[1] = k.b01[1];
+    for l in 0..N {
+        b[1][l] = k.b01[1][l] * ky_scale[l];
+    }
     x[0] = kappa;
     x[1] = alpha;
     for l in 0..N {
@@ -491,7 +538,7 @@ pub(crate) fn forces_with_coeffs<const N: usize>(
                 }
             }
         };
-        let ts = k.theta_y[l] * tan_alpha[l];
+        let ts = k.theta_y[l] * ky_scale[l] * tan_alpha[l];
         let a_ts = ts.abs();
         let tau_a = if a_ts < 1.0 {
             dy * k.half_contact_length[l] * ts * (1.0 - 3.0 * a_ts + 3.0 * ts * ts - a_ts * ts * ts)

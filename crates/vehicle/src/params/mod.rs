@@ -7,8 +7,10 @@
 
 pub mod derived;
 pub mod presets;
+pub mod suspension;
 
 pub use derived::DerivedQuantities;
+pub use suspension::{AxleSuspension, SuspensionParams};
 
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::tyre::TyreParams;
@@ -156,6 +158,10 @@ pub struct VehicleParams {
     pub low_speed: LowSpeedParams,
     /// Relative cornering-stiffness uncertainty the designs assume (e.g. 0.4 for ±40 %).
     pub cornering_uncertainty: f64,
+    /// The roll/pitch sprung-mass body (docs/theory/simulator.md#roll-pitch); absent
+    /// (the default) is the planar body with filtered load transfer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspension: Option<SuspensionParams>,
 }
 
 impl VehicleParams {
@@ -237,6 +243,9 @@ impl VehicleParams {
         }
         self.tyre_front.validate("tyre_front")?;
         self.tyre_rear.validate("tyre_rear")?;
+        if let Some(s) = &self.suspension {
+            self.validate_suspension(s)?;
+        }
         // A CG so high that a 1 g manoeuvre lifts a whole axle is a typo, not a car.
         check_range(
             "h_cg",
@@ -254,14 +263,26 @@ impl VehicleParams {
         self.lf + self.lr
     }
 
-    /// Static normal load of one front tyre `m g l_r/(2L)` `[N]`.
+    /// Static normal load of one front tyre `m g l_r/(2L)` `[N]`; with the
+    /// roll/pitch body `(m_s g l_r/L + m_uf g)/2` (docs/theory/simulator.md#rp-layout).
     pub fn fz_static_front(&self) -> f64 {
-        self.m * G * self.lr / (2.0 * self.wheelbase())
+        match &self.suspension {
+            None => self.m * G * self.lr / (2.0 * self.wheelbase()),
+            Some(s) => {
+                0.5 * G * (s.sprung_mass(self.m) * self.lr / self.wheelbase() + s.front.unsprung_mass)
+            }
+        }
     }
 
-    /// Static normal load of one rear tyre `m g l_f/(2L)` `[N]`.
+    /// Static normal load of one rear tyre `m g l_f/(2L)` `[N]`; with the
+    /// roll/pitch body `(m_s g l_f/L + m_ur g)/2`.
     pub fn fz_static_rear(&self) -> f64 {
-        self.m * G * self.lf / (2.0 * self.wheelbase())
+        match &self.suspension {
+            None => self.m * G * self.lf / (2.0 * self.wheelbase()),
+            Some(s) => {
+                0.5 * G * (s.sprung_mass(self.m) * self.lf / self.wheelbase() + s.rear.unsprung_mass)
+            }
+        }
     }
 
     /// Front axle cornering stiffness `C_f = 2 cKy,f F_z,f0` [N/rad] (small-slip, at μref).
@@ -408,6 +429,11 @@ impl VehicleParams {
                 self.steering.b_eff / self.steering.j_eff,
                 "steering damping b_eff/J_eff",
             );
+        }
+        if let Some(s) = &self.suspension {
+            let (roll, pitch) = self.body_modes(s);
+            consider(roll, "body roll mode");
+            consider(pitch, "body pitch mode");
         }
         best
     }

@@ -94,6 +94,7 @@ pub fn egv_ch2() -> VehicleParams {
         steering: steering(SteeringMode::Kinematic, 18.0),
         low_speed: low_speed(),
         cornering_uncertainty: 0.0,
+        suspension: None,
     }
     .with_axle_stiffness(55_400.0, 80_000.0)
 }
@@ -144,6 +145,7 @@ fn car_1500(name: &str, iz: f64, c: f64, mode: SteeringMode, uncertainty: f64) -
         steering: steering(mode, 16.0),
         low_speed: low_speed(),
         cornering_uncertainty: uncertainty,
+        suspension: None,
     }
     .with_axle_stiffness(c, c)
 }
@@ -221,6 +223,7 @@ pub fn fwia_ch7() -> VehicleParams {
         steering: steering(SteeringMode::Kinematic, 16.0),
         low_speed: low_speed(),
         cornering_uncertainty: 0.3,
+        suspension: None,
     }
     .with_axle_stiffness(22_000.0, 25_000.0)
 }

@@ -13,6 +13,7 @@ pub mod input;
 pub mod loads;
 pub mod state;
 pub mod steering;
+pub(crate) mod suspension;
 pub mod two_track;
 
 pub use crate::manoeuvre::path::wrap_angle as path_wrap;
@@ -299,7 +300,7 @@ impl Plant {
         }
         self.refresh_outputs_with(&ctx);
         // Lift detection needs only the loads, not a full evaluation.
-        let fz = loads::normal_loads(&self.params, self.state.0[idx::AXF], self.state.0[idx::AYF]);
+        let fz = two_track::wheel_loads(&self.params, &self.derived, &self.state.0);
         for (i, f) in fz.iter().enumerate() {
             let lifted = *f < crate::tyre::FZ_MIN;
             if lifted && !self.lifted[i] {
@@ -334,6 +335,10 @@ impl Plant {
 
     fn hold_stopped(&self, x: &mut [f64; NX], ctx: &StepContext) {
         for k in [idx::VX, idx::VY, idx::R, idx::AXF, idx::AYF] {
+            x[k] = 0.0;
+        }
+        // The body settles with the vehicle (grade and external loads keep it moving).
+        for k in [idx::PHI, idx::PHI_DOT, idx::THETA, idx::THETA_DOT] {
             x[k] = 0.0;
         }
         for i in 0..4 {
@@ -380,7 +385,9 @@ fn state_name(i: usize) -> &'static str {
         18 | 19 => "load_transfer_filter",
         20 | 21 => "steering",
         22..=25 => "motor_torque",
-        _ => "brake_torque",
+        26..=29 => "brake_torque",
+        idx::PHI | idx::PHI_DOT => "roll",
+        _ => "pitch",
     }
 }
 

@@ -11,9 +11,11 @@
 //! | 20, 21 | δ, δ̇ front road-wheel angle and rate | rad, rad/s |
 //! | 22–25 | T_m,i motor torques (after the lag) | N·m |
 //! | 26–29 | T_b,i brake torque magnitudes (after the lag) | N·m |
+//! | 30, 31 | φ, φ̇ body roll angle and rate (roll/pitch body only; 0 in the planar body) | rad, rad/s |
+//! | 32, 33 | θ, θ̇ body pitch angle and rate (roll/pitch body only) | rad, rad/s |
 
 /// Dimension of the state vector.
-pub const NX: usize = 30;
+pub const NX: usize = 34;
 
 /// Indices into [`VehicleState`].
 pub mod idx {
@@ -47,6 +49,14 @@ pub mod idx {
     pub const TM: usize = 22;
     /// First brake torque magnitude [N·m].
     pub const TB: usize = 26;
+    /// Body roll angle φ `[rad]`, positive right side down (roll/pitch body).
+    pub const PHI: usize = 30;
+    /// Body roll rate φ̇ [rad/s].
+    pub const PHI_DOT: usize = 31;
+    /// Body pitch angle θ `[rad]`, positive nose down (roll/pitch body).
+    pub const THETA: usize = 32;
+    /// Body pitch rate θ̇ [rad/s].
+    pub const THETA_DOT: usize = 33;
 }
 
 /// The full plant state; see the module table for the layout.
@@ -103,6 +113,14 @@ impl VehicleState {
     /// Motor torque of wheel `i` [N·m].
     pub fn tm(&self, i: usize) -> f64 {
         self.0[idx::TM + i]
+    }
+    /// Body roll angle φ `[rad]` (0 in the planar body).
+    pub fn roll(&self) -> f64 {
+        self.0[idx::PHI]
+    }
+    /// Body pitch angle θ `[rad]` (0 in the planar body).
+    pub fn pitch(&self) -> f64 {
+        self.0[idx::THETA]
     }
     /// Speed over ground `√(vx² + vy²)` [m/s].
     pub fn speed(&self) -> f64 {

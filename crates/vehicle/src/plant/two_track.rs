@@ -22,6 +22,7 @@
 
 use super::loads::normal_loads_cos;
 use super::state::{idx, NX};
+use super::suspension::RollPitch;
 use crate::fastmath;
 use crate::params::{SteeringMode, VehicleParams, G};
 use crate::tyre::{forces_with_coeffs, CurveBatch, CurveCoeffs, FZ_MIN};
@@ -135,6 +136,10 @@ pub struct Derived {
     inv_tau_lt: f64,
     sin_grade: f64,
     cos_grade: f64,
+    // The roll/pitch body, when the parameters have a suspension.
+    pub(crate) roll: Option<RollPitch>,
+    // Whether a tyre has a load-sensitive cornering stiffness.
+    ky_load: bool,
 }
 
 impl Derived {
@@ -153,6 +158,8 @@ impl Derived {
             inv_tau_lt: 1.0 / p.tau_load_transfer,
             sin_grade: p.grade.sin(),
             cos_grade: p.grade.cos(),
+            roll: p.suspension.as_ref().map(|s| RollPitch::new(p, s)),
+            ky_load: p.tyre_front.ky_load.is_some() || p.tyre_rear.ky_load.is_some(),
         }
     }
 }
@@ -174,6 +181,17 @@ pub(crate) fn curve_coeffs(p: &VehicleParams, mu: &[f64; 4]) -> [CurveCoeffs; 4]
     std::array::from_fn(|i| CurveCoeffs::new(p.tyre(i), mu[i]))
 }
 
+/// The normal loads `[fl, fr, rl, rr]` `[N]` at state `x`: the planar
+/// filtered transfer (docs/theory/simulator.md#loads) or the suspension's
+/// (docs/theory/simulator.md#rp-loads).
+#[inline(always)]
+pub(crate) fn wheel_loads(p: &VehicleParams, d: &Derived, x: &[f64; NX]) -> [f64; 4] {
+    match &d.roll {
+        None => normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]),
+        Some(rp) => rp.loads(x, d.cos_grade),
+    }
+}
+
 /// [`rhs`], always inlined, so that the integrator loop can be compiled for
 /// a wider instruction set as a whole (see `Plant::step`).
 #[inline(always)]
@@ -187,14 +205,47 @@ pub(crate) fn rhs_inline(
 ) -> [f64; NX] {
     let mut dx = [0.0; NX];
     let (vx, vy, r, psi) = (x[idx::VX], x[idx::VY], x[idx::R], x[idx::PSI]);
+    let fz = wheel_loads(p, d, x);
     let (sd, cd) = sin_cos(x[idx::DELTA]);
-    let fz = normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]);
-    let w = wheels_rhs(p, d, k, x, c, (sd, cd), &fz, &mut dx, out.as_deref_mut());
+    let mut steer = [(sd, cd), (sd, cd), (0.0, 1.0), (0.0, 1.0)];
+    let mut ky_scale = [1.0; 4];
+    if d.ky_load {
+        for (i, s) in ky_scale.iter_mut().enumerate() {
+            *s = p.tyre(i).ky_scale(fz[i]);
+        }
+    }
+    let mut shift = None;
+    if let Some(rp) = d.roll.as_ref().filter(|rp| rp.kinematics) {
+        let angles = rp.steer_angles(x, x[idx::DELTA]);
+        for i in 0..4 {
+            steer[i] = sin_cos(angles[i]);
+        }
+        shift = Some(rp.camber_shift(x, &ky_scale));
+    }
+    let wk = WheelKinematics {
+        steer,
+        ky_scale,
+        shift,
+    };
+    let w = wheels_rhs(p, d, k, x, c, &wk, &fz, &mut dx, out.as_deref_mut());
 
     let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
     let f_grade = p.m * G * d.sin_grade;
-    let ax = (w.sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m;
-    let ay = (w.sum_fy + c.ext[1]) * d.inv_m;
+    let (ax, ay) = match &d.roll {
+        None => (
+            (w.sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m,
+            (w.sum_fy + c.ext[1]) * d.inv_m,
+        ),
+        Some(rp) => {
+            let fx = w.sum_fx - f_aero - f_grade + c.ext[0];
+            let (ax, ay, phi_dd, theta_dd) = rp.body(x, fx, w.sum_fy + c.ext[1]);
+            dx[idx::PHI] = x[idx::PHI_DOT];
+            dx[idx::PHI_DOT] = phi_dd;
+            dx[idx::THETA] = x[idx::THETA_DOT];
+            dx[idx::THETA_DOT] = theta_dd;
+            (ax, ay)
+        }
+    };
     let (spsi, cpsi) = sin_cos(psi);
     dx[idx::X] = vx * cpsi - vy * spsi;
     dx[idx::Y] = vx * spsi + vy * cpsi;
@@ -245,11 +296,21 @@ struct WheelForces {
     mal: [f64; 4],
 }
 
+/// Per-wheel steering and tyre modifiers of one right-hand side.
+struct WheelKinematics {
+    /// `(sin δ_i, cos δ_i)` of the road-wheel angles.
+    steer: [(f64, f64); 4],
+    /// Load-sensitivity factors `Ky(Fz)/(cKy Fz)`.
+    ky_scale: [f64; 4],
+    /// Camber as a lateral-slip shift `[rad]`, when the body has camber or steer kinematics.
+    shift: Option<[f64; 4]>,
+}
+
 /// The wheel part of the right-hand side: the four tyres in one batch
 /// (see `tyre::forces_batch`), the low-speed damping, the transient slips,
 /// the wheel spin with rolling resistance and the brake stick model, the
 /// motor and brake lags; writes their derivatives into `dx` and the wheel
-/// outputs into `out`.  `(sd, cd)` are `sin δ`, `cos δ` of the front wheels.
+/// outputs into `out`.  `wk` holds the road-wheel angles and tyre modifiers.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn wheels_rhs(
@@ -258,7 +319,7 @@ fn wheels_rhs(
     k: &CurveBatch<4>,
     x: &[f64; NX],
     c: &StepContext,
-    (sd, cd): (f64, f64),
+    wk: &WheelKinematics,
     fz: &[f64; 4],
     dx: &mut [f64; NX],
     mut out: Option<&mut PlantOutputs>,
@@ -281,10 +342,15 @@ fn wheels_rhs(
         alpha_t[i] = x[idx::ALPHA + i];
         alpha_eff[i] = fastmath::atan(alpha_t[i]);
     }
-    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, *fz);
+    if let Some(shift) = &wk.shift {
+        for i in 0..4 {
+            alpha_eff[i] += shift[i];
+        }
+    }
+    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, *fz, wk.ky_scale);
     for i in 0..4 {
         let (xi, yi) = d.pos[i];
-        let (s, co) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
+        let (s, co) = wk.steer[i];
         let vxi = vx - r * yi;
         let vyi = vy + r * xi;
         let vcx = vxi * co + vyi * s;
