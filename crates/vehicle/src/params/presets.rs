@@ -8,9 +8,10 @@
 //! axle stiffness equals the book's `C_f`, `C_r`.
 
 use super::{
-    BrakeParams, LowSpeedParams, MotorParams, SteeringMode, SteeringParams, VehicleParams,
+    AxleSuspension, BrakeParams, LowSpeedParams, MotorParams, SteeringMode, SteeringParams,
+    SuspensionParams, VehicleParams,
 };
-use crate::tyre::TyreParams;
+use crate::tyre::{KyLoadSensitivity, TyreParams};
 
 fn steering(mode: SteeringMode, steering_ratio: f64) -> SteeringParams {
     SteeringParams {
@@ -253,6 +254,162 @@ pub fn cr_vehicle2() -> VehicleParams {
     }
 }
 
+/// CommonRoad `parameters_vehicle3` (VW Vanagon) with the roll/pitch body,
+/// mapped for the comparison with the CommonRoad multi-body model
+/// (docs/theory/simulator.md#rp-commonroad).
+///
+/// Taken as published (CommonRoad vehicle models 3.0.2): m, m_s, m_uf = m_ur,
+/// a, b (from the *sprung* CG, so `lf = a`, `lr = b`), I_z, I_Φs, I_ys,
+/// T_f, T_r, h_s, R_w, I_y,w, K_sf, K_sr, K_sdf, K_sdr, K_zt, h_raf = h_rar = 0,
+/// width 1.844 m. Mapped: anti-roll bars `−K_tsf`, `−K_tsr` (CommonRoad's
+/// "auxiliary torsion roll stiffness, normally negative"); unsprung masses at
+/// `R_w`; camber per roll `−(1 + D T/2 · K_φ/K_φ,susp)` (CommonRoad's camber
+/// `γ = φ + D z_S` with `D = −0.328 rad/m`, and its roll angle has the opposite
+/// sign); camber stiffness per load 1.018 /rad (the linear camber terms of its
+/// tyre set, `21.92 p_Hy3 − p_Vy3`); no roll or compliance steer, no aligning
+/// moment in yaw, no aerodynamics or rolling resistance (CommonRoad has none);
+/// lateral relaxation length 0.05 m (CommonRoad has none; 1.7 ms at 30 m/s),
+/// longitudinal 0.10 m (the 1 ms step check; the comparison runs at constant speed).
+pub fn cr_vehicle3() -> VehicleParams {
+    let (m, ms, mu) = (1478.8979637767998, 1316.6086552490374, 81.14428941630796);
+    let (tf, tr, kt) = (1.574292, 1.5438120000000002, 212641.56722464017);
+    let (ksf, ksr) = (33577.44305875984, 39125.020607598424);
+    let (arb_f, arb_r) = (33948.217142834066, 7731.374238208578);
+    let d_camber = -0.32808398950131235;
+    // Share of the roll that deflects the suspension (the rest is the tyres).
+    let susp_share = |k_s: f64, arb: f64, t: f64| {
+        let k_susp = 0.5 * k_s * t * t + arb;
+        let k_tyre = 0.5 * kt * t * t;
+        k_tyre / (k_susp + k_tyre)
+    };
+    let axle = |k_s: f64, c_s: f64, arb: f64, t: f64| AxleSuspension {
+        unsprung_mass: mu,
+        unsprung_height: 0.344,
+        spring_rate: k_s,
+        damper_rate: c_s,
+        anti_roll_bar: arb,
+        roll_centre_height: 0.0,
+        camber_per_roll: -(1.0 + 0.5 * d_camber * t * susp_share(k_s, arb, t)),
+        camber_stiffness: 21.92 * 0.031415 + 0.32931,
+        roll_steer: 0.0,
+        compliance_steer: 0.0,
+    };
+    let tyre = TyreParams {
+        sigma_alpha: 0.05,
+        ..TyreParams::pc_adams()
+    };
+    VehicleParams {
+        name: "cr_vehicle3".into(),
+        m,
+        iz: 2473.1176915564442,
+        lf: 1.1507916024,
+        lr: 1.3211363976000001,
+        tf,
+        tr,
+        width: 1.844,
+        h_cg: 0.7478167416,
+        re: 0.344,
+        iw: 1.7,
+        steering_ratio: 16.0,
+        cd_a: 0.0,
+        fr: 0.0,
+        aligning_moment_in_yaw: false,
+        tyre_front: tyre.clone(),
+        tyre_rear: tyre,
+        cornering_uncertainty: 0.0,
+        suspension: Some(SuspensionParams {
+            front: axle(ksf, 2405.564099800005, arb_f, tf),
+            rear: axle(ksr, 2769.727219182409, arb_r, tr),
+            sprung_cg_height: 0.804490644,
+            ixx_sprung: 479.88430581318335,
+            iyy_sprung: 2204.322715845899,
+            pitch_centre_height: 0.0,
+            tyre_vertical_stiffness: kt,
+        }),
+        ..car_ch6()
+    }
+    .with_sprung_mass(ms)
+}
+
+impl VehicleParams {
+    /// Debug check of a preset: the sprung mass `m − m_uf − m_ur` equals the published `ms`.
+    fn with_sprung_mass(self, ms: f64) -> Self {
+        debug_assert!(self
+            .suspension
+            .as_ref()
+            .is_some_and(|s| (s.sprung_mass(self.m) - ms).abs() < 1e-9 * ms));
+        self
+    }
+}
+
+/// A C-segment saloon with the roll/pitch body and load-sensitive tyres
+/// (docs/theory/simulator.md#rp-sedan): the class of vehicle CarSim's stock
+/// C-class data sets describe. Every value is an assumption typical of the
+/// class (not CarSim's data, which is not public), listed with its reasoning
+/// in the theory page.
+pub fn sedan_c_class() -> VehicleParams {
+    let fz0 = 4000.0;
+    let ky_load = KyLoadSensitivity {
+        pky1: 18.0,
+        pky2: 1.8,
+        fz0,
+    };
+    let tyre = TyreParams {
+        cky: ky_load.ky(fz0) / fz0,
+        ky_load: Some(ky_load),
+        ..TyreParams::pc_adams()
+    };
+    let axle = |mu: f64, k_s: f64, c_s: f64, arb: f64, h_rc: f64| AxleSuspension {
+        unsprung_mass: mu,
+        unsprung_height: 0.31,
+        spring_rate: k_s,
+        damper_rate: c_s,
+        anti_roll_bar: arb,
+        roll_centre_height: h_rc,
+        camber_per_roll: 0.0,
+        camber_stiffness: 1.0,
+        roll_steer: 0.0,
+        compliance_steer: 0.0,
+    };
+    let mut front = axle(90.0, 28_000.0, 2_600.0, 25_000.0, 0.05);
+    front.camber_per_roll = 0.8;
+    front.roll_steer = -0.06;
+    front.compliance_steer = -2.5e-6;
+    let mut rear = axle(80.0, 24_000.0, 2_300.0, 8_000.0, 0.12);
+    rear.camber_per_roll = 0.6;
+    rear.roll_steer = 0.03;
+    rear.compliance_steer = 0.8e-6;
+    VehicleParams {
+        name: "sedan_c_class".into(),
+        m: 1450.0,
+        iz: 2300.0,
+        lf: 1.05,
+        lr: 1.60,
+        tf: 1.55,
+        tr: 1.53,
+        width: 1.80,
+        h_cg: 0.55,
+        re: 0.31,
+        iw: 1.2,
+        steering_ratio: 15.5,
+        cd_a: 0.66,
+        fr: 0.010,
+        tyre_front: tyre.clone(),
+        tyre_rear: tyre,
+        cornering_uncertainty: 0.2,
+        suspension: Some(SuspensionParams {
+            front,
+            rear,
+            sprung_cg_height: 0.58,
+            ixx_sprung: 500.0,
+            iyy_sprung: 2000.0,
+            pitch_centre_height: 0.0,
+            tyre_vertical_stiffness: 250_000.0,
+        }),
+        ..car_ch6()
+    }
+}
+
 /// Every preset, for sweeps over all vehicles.
 pub fn all() -> Vec<VehicleParams> {
     vec![
@@ -263,6 +420,8 @@ pub fn all() -> Vec<VehicleParams> {
         fwia_ch7(),
         fwia_ch7().with_mass_scaled(1.2),
         cr_vehicle2(),
+        cr_vehicle3(),
+        sedan_c_class(),
     ]
 }
 
