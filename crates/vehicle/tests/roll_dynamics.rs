@@ -109,17 +109,209 @@ fn steady_acceleration_pitch_matches_the_analytic_value() {
     }
 }
 
+/// Static load of one front and one rear tyre from the raw parameters:
+/// the sprung mass at the reference point, the unsprung masses on the axles.
+fn static_loads(p: &VehicleParams) -> (f64, f64) {
+    let s = suspension(p);
+    let ms = p.m - s.front.unsprung_mass - s.rear.unsprung_mass;
+    let l = p.lf + p.lr;
+    (
+        0.5 * G * (ms * p.lr / l + s.front.unsprung_mass),
+        0.5 * G * (ms * p.lf / l + s.rear.unsprung_mass),
+    )
+}
+
+/// MF 5.2 cornering stiffness `pKy1 Fz0 sin(2 atan(Fz/(pKy2 Fz0)))` from the
+/// raw coefficients (or `cKy Fz` without load sensitivity).
+fn ky(t: &TyreParams, fz: f64) -> f64 {
+    match &t.ky_load {
+        Some(k) => k.pky1 * k.fz0 * (2.0 * (fz / (k.pky2 * k.fz0)).atan()).sin(),
+        None => t.cky * fz,
+    }
+}
+
+/// Linear understeer gradient with roll steer, compliance steer and camber
+/// (docs/theory/simulator.md#rp-gradients):
+/// `K_us = m χ_f/C_f − m χ_r/C_r + R_φ (C_γf k_γf/C_f − C_γr k_γr/C_r − ε_f + ε_r)
+/// − m (c_δf χ_f − c_δr χ_r)`, `χ_f = l_r/L`, `χ_r = l_f/L`; also returns
+/// the front-axle term `m χ_f/C_f` as the scale of the gradient.
+fn understeer_gradient(p: &VehicleParams) -> (f64, f64) {
+    let s = suspension(p);
+    let (ms, h, kf, kr) = roll_terms(p);
+    let r_phi = ms * h / (kf + kr - ms * G * h);
+    let (fzf, fzr) = static_loads(p);
+    let (cf, cr) = (2.0 * ky(&p.tyre_front, fzf), 2.0 * ky(&p.tyre_rear, fzr));
+    let (cgf, cgr) = (
+        2.0 * s.front.camber_stiffness * fzf,
+        2.0 * s.rear.camber_stiffness * fzr,
+    );
+    let l = p.lf + p.lr;
+    let (chi_f, chi_r) = (p.lr / l, p.lf / l);
+    let tyres = p.m * chi_f / cf - p.m * chi_r / cr;
+    let camber = r_phi * (cgf * s.front.camber_per_roll / cf - cgr * s.rear.camber_per_roll / cr);
+    let roll_steer = -r_phi * (s.front.roll_steer - s.rear.roll_steer);
+    let compliance = -p.m * (s.front.compliance_steer * chi_f - s.rear.compliance_steer * chi_r);
+    println!(
+        "{}: K_us terms tyres {tyres:.3e}, camber {camber:.3e}, roll steer {roll_steer:.3e}, compliance {compliance:.3e}",
+        p.name
+    );
+    (tyres + camber + roll_steer + compliance, p.m * chi_f / cf)
+}
+
+/// At small lateral acceleration (0.2–1 m/s², where the lateral load transfer
+/// changes the axle stiffness only to second order) the simulated
+/// `(δ − L r/v_x)/a_y` equals the linear understeer gradient within 1 % of
+/// the larger of itself and the front-axle term `m χ_f/C_f` (the Vanagon is
+/// nearly neutral, its gradient a small difference of two such terms), with
+/// and without the roll and compliance steer and camber of the preset.
 #[test]
-fn scratch_cr3() {
-    let p = presets::cr_vehicle3();
-    let mut plant = Plant::new(p.clone(), H, VehicleState::straight(20.0, p.re)).unwrap();
-    let mut u = PlantInput::coast(1.0);
-    for k in 0..4000 {
-        u.delta_cmd = (0.4 * plant.time()).min(0.02);
-        plant.step(&u).unwrap();
-        if k % 500 == 499 {
-            let s = plant.state();
-            println!("t {:.2} vx {:.3} r {:.4} phi {:.5} vy {:.4} theta {:.5}", plant.time(), s.vx(), s.r(), s.roll(), s.vy(), s.pitch());
+fn small_ay_understeer_gradient_matches_the_linear_formula() {
+    let base = clean(presets::sedan_c_class());
+    let mut bare = base.clone();
+    let s = bare.suspension.as_mut().unwrap();
+    for a in [&mut s.front, &mut s.rear] {
+        a.roll_steer = 0.0;
+        a.compliance_steer = 0.0;
+        a.camber_per_roll = 0.0;
+    }
+    let mut gradients = Vec::new();
+    for p in [base, bare, clean(presets::cr_vehicle3())] {
+        let (expected, scale) = understeer_gradient(&p);
+        let (v, delta) = (20.0, 0.004);
+        let plant = steady_turn(&p, v, delta, 8.0);
+        let st = plant.state();
+        let ay = st.vx() * st.r();
+        let got = (delta - (p.lf + p.lr) * st.r() / st.vx()) / ay;
+        println!(
+            "{}: a_y {ay:.3} m/s², K_us {got:.5e} rad/(m/s²), linear {expected:.5e}",
+            p.name
+        );
+        assert!(ay > 0.2 && ay < 1.0, "a_y {ay}");
+        let tol = 0.01 * expected.abs().max(scale);
+        assert!((got - expected).abs() < tol, "{got} vs {expected} (tolerance {tol:.2e})");
+        gradients.push(got);
+    }
+    // The preset's roll steer, compliance steer and camber add understeer.
+    assert!(gradients[0] > 1.2 * gradients[1]);
+}
+
+/// Analytic lateral transfer per axle `(ΔF_f, ΔF_r)` `[N]` (half the
+/// right-minus-left load difference) at steady `a_y`:
+/// `(K_φa R_φ a_y + (m_s χ_a h_rc,a + m_ua h_ua) a_y)/t_a`, and the roll `R_φ a_y`.
+fn lateral_transfer(p: &VehicleParams, ay: f64) -> ((f64, f64), f64) {
+    let s = suspension(p);
+    let (ms, h, kf, kr) = roll_terms(p);
+    let phi = ms * h / (kf + kr - ms * G * h) * ay;
+    let l = p.lf + p.lr;
+    let f = (kf * phi
+        + (ms * p.lr / l * s.front.roll_centre_height
+            + s.front.unsprung_mass * s.front.unsprung_height)
+            * ay)
+        / p.tf;
+    let r = (kr * phi
+        + (ms * p.lf / l * s.rear.roll_centre_height
+            + s.rear.unsprung_mass * s.rear.unsprung_height)
+            * ay)
+        / p.tr;
+    ((f, r), phi)
+}
+
+/// Lateral load transfer in a steady left turn at about 4 m/s²: the right
+/// wheels gain load; per axle the transfer equals the roll-stiffness share
+/// plus the roll-centre and unsprung terms within 0.5 %, and the total
+/// transfer moment `Σ t_a ΔF_a` equals `(m_s h_s + Σ m_u h_u) a_y + m_s g h' φ`
+/// (the whole vehicle's overturning moment, however the suspension splits it)
+/// within 0.5 %.
+#[test]
+fn steady_lateral_load_transfer_has_the_analytic_split_and_total() {
+    for (p, delta) in [
+        (clean(presets::sedan_c_class()), 0.04),
+        (clean(presets::cr_vehicle3()), 0.025),
+    ] {
+        let plant = steady_turn(&p, 20.0, delta, 8.0);
+        let st = plant.state();
+        let ay = st.vx() * st.r();
+        let w = plant.outputs().wheels;
+        let got = (0.5 * (w[1].fz - w[0].fz), 0.5 * (w[3].fz - w[2].fz));
+        let ((ef, er), phi) = lateral_transfer(&p, ay);
+        println!(
+            "{}: a_y {ay:.3}, transfer front {:.1} N (analytic {ef:.1}), rear {:.1} N (analytic {er:.1})",
+            p.name, got.0, got.1
+        );
+        assert!(ay > 3.0 && got.0 > 0.0 && got.1 > 0.0);
+        assert!((got.0 / ef - 1.0).abs() < 5e-3 && (got.1 / er - 1.0).abs() < 5e-3);
+        let s = suspension(&p);
+        let (ms, h, _, _) = roll_terms(&p);
+        let total = (ms * s.sprung_cg_height
+            + s.front.unsprung_mass * s.front.unsprung_height
+            + s.rear.unsprung_mass * s.rear.unsprung_height)
+            * ay
+            + ms * G * h * phi;
+        let moment = p.tf * got.0 + p.tr * got.1;
+        assert!((moment / total - 1.0).abs() < 5e-3, "{moment} vs {total}");
+    }
+}
+
+/// Slip angle `[rad]` at which the two tyres of an axle, at loads `fz` and
+/// camber slip shifts `shift`, give together the lateral force `fy` `[N]`
+/// (bisection on the pure-slip curves of `TyreParams::forces`).
+fn axle_slip(t: &TyreParams, fz: [f64; 2], shift: [f64; 2], fy: f64) -> f64 {
+    let force = |a: f64| {
+        (0..2)
+            .map(|i| t.forces(0.0, a + shift[i], fz[i], 1.0).fy)
+            .sum::<f64>()
+    };
+    let (mut lo, mut hi) = (-0.2, 0.2);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if force(mid) < fy {
+            lo = mid;
+        } else {
+            hi = mid;
         }
     }
+    0.5 * (lo + hi)
+}
+
+/// The steady steer angle at 4 m/s² on the load-sensitive sedan: the
+/// simulated `δ − L r/v_x` equals the one predicted from the tyre curves at
+/// the analytic transferred loads (each axle's slip angle solved so that its
+/// two tyres carry `m χ_a a_y`, plus roll steer, compliance steer and camber)
+/// within 1.5 %; the same prediction at the static loads misses by more
+/// than 3 % — the test sees the load-transfer effect on the understeer.
+#[test]
+fn load_transfer_raises_the_steady_steer_as_the_tyre_curves_predict() {
+    let p = clean(presets::sedan_c_class());
+    let delta = 0.045;
+    let plant = steady_turn(&p, 20.0, delta, 8.0);
+    let st = plant.state();
+    let (v, r) = (st.vx(), st.r());
+    let ay = v * r;
+    let l = p.lf + p.lr;
+    let ((df, dr), phi) = lateral_transfer(&p, ay);
+    let (fzf, fzr) = static_loads(&p);
+    let s = suspension(&p);
+    let (fyf, fyr) = (p.m * p.lr / l * ay, p.m * p.lf / l * ay);
+    let predict = |(df, dr): (f64, f64)| {
+        let shift = |t: &TyreParams, a: &lpvev_vehicle::params::AxleSuspension, fz: f64| {
+            -a.camber_per_roll * phi * a.camber_stiffness * fz / ky(t, fz)
+        };
+        let (ff, fr) = ([fzf - df, fzf + df], [fzr - dr, fzr + dr]);
+        let sf = ff.map(|fz| shift(&p.tyre_front, &s.front, fz));
+        let sr = fr.map(|fz| shift(&p.tyre_rear, &s.rear, fz));
+        let af = axle_slip(&p.tyre_front, ff, sf, fyf / delta.cos());
+        let ar = axle_slip(&p.tyre_rear, fr, sr, fyr);
+        af - ar - (s.front.roll_steer - s.rear.roll_steer) * phi
+            - s.front.compliance_steer * fyf
+            + s.rear.compliance_steer * fyr
+    };
+    let got = delta - l * r / v;
+    let with_transfer = predict((df, dr));
+    let without = predict((0.0, 0.0));
+    println!(
+        "a_y {ay:.3}: δ − L r/v {got:.5e}, predicted {with_transfer:.5e}, at static loads {without:.5e}"
+    );
+    assert!(ay > 3.5);
+    assert!((got / with_transfer - 1.0).abs() < 0.015);
+    assert!((got / without - 1.0).abs() > 0.03);
 }

@@ -374,7 +374,7 @@ pub fn sedan_c_class() -> VehicleParams {
     let mut front = axle(90.0, 28_000.0, 2_600.0, 25_000.0, 0.05);
     front.camber_per_roll = 0.8;
     front.roll_steer = -0.06;
-    front.compliance_steer = -2.5e-6;
+    front.compliance_steer = -1.2e-6;
     let mut rear = axle(80.0, 24_000.0, 2_300.0, 8_000.0, 0.12);
     rear.camber_per_roll = 0.6;
     rear.roll_steer = 0.03;
