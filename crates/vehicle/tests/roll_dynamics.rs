@@ -315,3 +315,66 @@ fn load_transfer_raises_the_steady_steer_as_the_tyre_curves_predict() {
     assert!((got / with_transfer - 1.0).abs() < 0.015);
     assert!((got / without - 1.0).abs() > 0.03);
 }
+
+/// FNV-1a hash of the first 30 state entries at every step, and of the
+/// accelerations, loads, lateral forces and aligning moments every 100
+/// steps, over 4 s of combined steer, drive, braking and split friction.
+fn planar_fingerprint(p: VehicleParams) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |v: f64| {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    let mut plant = Plant::new(p.clone(), H, VehicleState::straight(15.0, p.re)).unwrap();
+    let mut u = PlantInput::coast(0.7);
+    for k in 0..4000 {
+        let t = k as f64 * 1e-3;
+        u.delta_cmd = 0.08 * (2.0 * std::f64::consts::PI * 0.7 * t).sin();
+        u.tau_steer_act = 5.0 * (2.0 * std::f64::consts::PI * 0.5 * t).sin();
+        u.t_cmd = if t < 2.0 { [150.0; 4] } else if t < 3.0 { [-300.0; 4] } else { [0.0; 4] };
+        u.mu = [0.6, 0.6, 0.5, 0.5];
+        plant.step(&u).unwrap();
+        for i in 0..30 {
+            eat(plant.state().0[i]);
+        }
+        if k % 100 == 0 {
+            let o = plant.outputs();
+            eat(o.ay);
+            eat(o.ax);
+            for w in &o.wheels {
+                eat(w.fz);
+                eat(w.fy);
+                eat(w.mal);
+            }
+        }
+    }
+    h
+}
+
+/// The planar body (no `suspension`) gives the same bits as the planar plant
+/// before the roll/pitch body existed: the fingerprints were computed with
+/// that plant (the 30-state version, commit 24eef20) on this manoeuvre, for
+/// the three steering modes and the CommonRoad tyres.
+#[test]
+fn planar_body_is_bit_identical_to_the_plant_before_the_roll_body() {
+    let expected: [(&str, u64); 4] = [
+        ("fwia_ch7", 0x5230_6e53_039e_7bac),
+        ("car_ch5", 0xa5c3_cb18_c72c_8bc7),
+        ("egv_ch4", 0xa4c2_7dc5_1b44_32f7),
+        ("cr_vehicle2", 0x3de7_1d07_511c_a3f1),
+    ];
+    let plants = [
+        presets::fwia_ch7().with_mass_scaled(1.2),
+        presets::car_ch5(),
+        presets::egv_ch4(),
+        presets::cr_vehicle2(),
+    ];
+    for (p, (name, fp)) in plants.into_iter().zip(expected) {
+        assert!(p.name == name && p.suspension.is_none());
+        let got = planar_fingerprint(p);
+        println!("{name} {got:#018x}");
+        assert_eq!(got, fp, "{name}");
+    }
+}
