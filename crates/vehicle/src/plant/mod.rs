@@ -19,6 +19,7 @@ pub mod two_track;
 pub use crate::manoeuvre::path::wrap_angle as path_wrap;
 pub use input::PlantInput;
 pub use state::{idx, VehicleState, NX};
+use state::NX_PLANAR;
 pub use steering::{ScheduledFault, SteeringFault};
 pub use two_track::{PlantOutputs, WheelOutputs};
 
@@ -413,7 +414,16 @@ fn integrate(
         return unsafe { integrate_avx2(p, d, k, x, h, ctx) };
     }
     let _ = wide_simd;
-    rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+    if d.full {
+        rk4_step(x, h, |s| rhs_inline::<true, NX>(p, d, k, s, ctx, None))
+    } else {
+        let planar = rk4_step(planar_part(x), h, |s| {
+            rhs_inline::<false, NX_PLANAR>(p, d, k, s, ctx, None)
+        });
+        let mut next = *x;
+        next[..NX_PLANAR].copy_from_slice(&planar);
+        next
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -426,7 +436,16 @@ unsafe fn integrate_avx2(
     h: f64,
     ctx: &StepContext,
 ) -> [f64; NX] {
-    rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+    if d.full {
+        rk4_step(x, h, |s| rhs_inline::<true, NX>(p, d, k, s, ctx, None))
+    } else {
+        let planar = rk4_step(planar_part(x), h, |s| {
+            rhs_inline::<false, NX_PLANAR>(p, d, k, s, ctx, None)
+        });
+        let mut next = *x;
+        next[..NX_PLANAR].copy_from_slice(&planar);
+        next
+    }
 }
 
 /// The outputs at state `x` (one right-hand side), in the same two builds as
@@ -446,7 +465,11 @@ fn evaluate_outputs(
     }
     let _ = wide_simd;
     let mut out = PlantOutputs::default();
-    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    if d.full {
+        rhs_inline::<true, NX>(p, d, k, x, ctx, Some(&mut out));
+    } else {
+        rhs_inline::<false, NX_PLANAR>(p, d, k, planar_part(x), ctx, Some(&mut out));
+    }
     out
 }
 
@@ -460,8 +483,18 @@ unsafe fn evaluate_outputs_avx2(
     ctx: &StepContext,
 ) -> PlantOutputs {
     let mut out = PlantOutputs::default();
-    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    if d.full {
+        rhs_inline::<true, NX>(p, d, k, x, ctx, Some(&mut out));
+    } else {
+        rhs_inline::<false, NX_PLANAR>(p, d, k, planar_part(x), ctx, Some(&mut out));
+    }
     out
+}
+
+/// The states of the planar body, `x[..NX_PLANAR]`.
+#[inline(always)]
+fn planar_part(x: &[f64; NX]) -> &[f64; NX_PLANAR] {
+    x.first_chunk().expect("NX_PLANAR <= NX")
 }
 
 fn wide_simd_available() -> bool {

@@ -17,6 +17,9 @@
 /// Dimension of the state vector.
 pub const NX: usize = 34;
 
+/// The states the planar body uses (all but the body angles, which stay 0).
+pub(crate) const NX_PLANAR: usize = 30;
+
 /// Indices into [`VehicleState`].
 pub mod idx {
     /// Inertial X `[m]`.

@@ -15,7 +15,7 @@
 //! `ΔF_z,lat = (K_φ,a φ + C_φ,a φ̇ + (m_s χ_a h_rc,a + m_u,a h_u,a) a_y,f)/t_a` and
 //! `ΔF_z,front = (K_θ θ + C_θ θ̇ − (m_s h_pc + m_uf h_uf + m_ur h_ur) a_x,f)/L`.
 
-use super::state::{idx, NX};
+use super::state::idx;
 use crate::params::{SuspensionParams, VehicleParams, G};
 
 /// Constants of the roll/pitch body, derived once from the parameters.
@@ -116,7 +116,7 @@ impl RollPitch {
 
     /// Normal loads `[fl, fr, rl, rr]` `[N]` at state `x` (clamped at 0).
     #[inline(always)]
-    pub(crate) fn loads(&self, x: &[f64; NX], cos_grade: f64) -> [f64; 4] {
+    pub(crate) fn loads(&self, x: &[f64], cos_grade: f64) -> [f64; 4] {
         let (phi, phi_d) = (x[idx::PHI], x[idx::PHI_DOT]);
         let (theta, theta_d) = (x[idx::THETA], x[idx::THETA_DOT]);
         let (axf, ayf) = (x[idx::AXF], x[idx::AYF]);
@@ -139,7 +139,7 @@ impl RollPitch {
     /// Road-wheel angles `[rad]` of the four wheels for the front angle `delta`:
     /// `δ_i = δ + ε_f φ + c_δf m χ_f a_y,f` (front), `ε_r φ + c_δr m χ_r a_y,f` (rear).
     #[inline(always)]
-    pub(crate) fn steer_angles(&self, x: &[f64; NX], delta: f64) -> [f64; 4] {
+    pub(crate) fn steer_angles(&self, x: &[f64], delta: f64) -> [f64; 4] {
         let (phi, ayf) = (x[idx::PHI], x[idx::AYF]);
         let f = delta + self.roll_steer.0 * phi + self.compliance_per_ay.0 * ayf;
         let r = self.roll_steer.1 * phi + self.compliance_per_ay.1 * ayf;
@@ -150,7 +150,7 @@ impl RollPitch {
     /// stiffness factor `ky_scale = Ky/(cKy Fz)`: the thrust `c_γ F_z γ`,
     /// `γ = −k_γ φ`, equals `K_y` times the shift `c_γ γ/(cKy ky_scale)`.
     #[inline(always)]
-    pub(crate) fn camber_shift(&self, x: &[f64; NX], ky_scale: &[f64; 4]) -> [f64; 4] {
+    pub(crate) fn camber_shift(&self, x: &[f64], ky_scale: &[f64; 4]) -> [f64; 4] {
         let phi = x[idx::PHI];
         let gf = -self.camber_gain.0 * phi * self.camber_per_cky.0;
         let gr = -self.camber_gain.1 * phi * self.camber_per_cky.1;
@@ -165,7 +165,7 @@ impl RollPitch {
     /// The coupled body accelerations for the total forces `fx`, `fy` `[N]` on
     /// the vehicle: `(a_x0, a_y0, φ̈, θ̈)`.
     #[inline(always)]
-    pub(crate) fn body(&self, x: &[f64; NX], fx: f64, fy: f64) -> (f64, f64, f64, f64) {
+    pub(crate) fn body(&self, x: &[f64], fx: f64, fy: f64) -> (f64, f64, f64, f64) {
         let (phi, phi_d) = (x[idx::PHI], x[idx::PHI_DOT]);
         let (theta, theta_d) = (x[idx::THETA], x[idx::THETA_DOT]);
         let q_roll = self.roll_spring * phi - self.c_roll_sum * phi_d;

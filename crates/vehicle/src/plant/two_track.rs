@@ -140,6 +140,9 @@ pub struct Derived {
     pub(crate) roll: Option<RollPitch>,
     // Whether a tyre has a load-sensitive cornering stiffness.
     ky_load: bool,
+    /// Whether the right-hand side needs the general path (roll/pitch body or
+    /// load-sensitive tyres), `rhs_inline::<true>`.
+    pub(crate) full: bool,
 }
 
 impl Derived {
@@ -160,6 +163,9 @@ impl Derived {
             cos_grade: p.grade.cos(),
             roll: p.suspension.as_ref().map(|s| RollPitch::new(p, s)),
             ky_load: p.tyre_front.ky_load.is_some() || p.tyre_rear.ky_load.is_some(),
+            full: p.suspension.is_some()
+                || p.tyre_front.ky_load.is_some()
+                || p.tyre_rear.ky_load.is_some(),
         }
     }
 }
@@ -173,7 +179,11 @@ pub fn rhs(
     out: Option<&mut PlantOutputs>,
 ) -> [f64; NX] {
     let k = CurveBatch::new(&curve_coeffs(p, &c.mu));
-    rhs_inline(p, d, &k, x, c, out)
+    if d.full {
+        rhs_inline::<true, NX>(p, d, &k, x, c, out)
+    } else {
+        rhs_inline::<false, NX>(p, d, &k, x, c, out)
+    }
 }
 
 /// The per-step tyre coefficients of the four wheels at road friction `mu`.
@@ -185,7 +195,7 @@ pub(crate) fn curve_coeffs(p: &VehicleParams, mu: &[f64; 4]) -> [CurveCoeffs; 4]
 /// filtered transfer (docs/theory/simulator.md#loads) or the suspension's
 /// (docs/theory/simulator.md#rp-loads).
 #[inline(always)]
-pub(crate) fn wheel_loads(p: &VehicleParams, d: &Derived, x: &[f64; NX]) -> [f64; 4] {
+pub(crate) fn wheel_loads(p: &VehicleParams, d: &Derived, x: &[f64]) -> [f64; 4] {
     match &d.roll {
         None => normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]),
         Some(rp) => rp.loads(x, d.cos_grade),
@@ -193,29 +203,37 @@ pub(crate) fn wheel_loads(p: &VehicleParams, d: &Derived, x: &[f64; NX]) -> [f64
 }
 
 /// [`rhs`], always inlined, so that the integrator loop can be compiled for
-/// a wider instruction set as a whole (see `Plant::step`).
+/// a wider instruction set as a whole (see `Plant::step`). `FULL` must equal
+/// `d.full`: `false` compiles the planar body with linear tyre stiffness
+/// alone (the rear wheels unsteered, no load-sensitivity factors). `N` is
+/// the state length: `NX`, or `NX_PLANAR` for the planar body (which then
+/// integrates without the body-angle states).
 #[inline(always)]
-pub(crate) fn rhs_inline(
+pub(crate) fn rhs_inline<const FULL: bool, const N: usize>(
     p: &VehicleParams,
     d: &Derived,
     k: &CurveBatch<4>,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     mut out: Option<&mut PlantOutputs>,
-) -> [f64; NX] {
-    let mut dx = [0.0; NX];
+) -> [f64; N] {
+    let mut dx = [0.0; N];
     let (vx, vy, r, psi) = (x[idx::VX], x[idx::VY], x[idx::R], x[idx::PSI]);
-    let fz = wheel_loads(p, d, x);
+    let fz = if FULL {
+        wheel_loads(p, d, x)
+    } else {
+        normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF])
+    };
     let (sd, cd) = sin_cos(x[idx::DELTA]);
     let mut steer = [(sd, cd), (sd, cd), (0.0, 1.0), (0.0, 1.0)];
     let mut ky_scale = [1.0; 4];
-    if d.ky_load {
+    if FULL && d.ky_load {
         for (i, s) in ky_scale.iter_mut().enumerate() {
             *s = p.tyre(i).ky_scale(fz[i]);
         }
     }
     let mut shift = None;
-    if let Some(rp) = d.roll.as_ref().filter(|rp| rp.kinematics) {
+    if let Some(rp) = d.roll.as_ref().filter(|rp| FULL && rp.kinematics) {
         let angles = rp.steer_angles(x, x[idx::DELTA]);
         for i in 0..4 {
             steer[i] = sin_cos(angles[i]);
@@ -231,7 +249,7 @@ pub(crate) fn rhs_inline(
 
     let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
     let f_grade = p.m * G * d.sin_grade;
-    let (ax, ay) = match &d.roll {
+    let (ax, ay) = match d.roll.as_ref().filter(|_| FULL) {
         None => (
             (w.sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m,
             (w.sum_fy + c.ext[1]) * d.inv_m,
@@ -313,15 +331,15 @@ struct WheelKinematics {
 /// outputs into `out`.  `wk` holds the road-wheel angles and tyre modifiers.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn wheels_rhs(
+fn wheels_rhs<const N: usize>(
     p: &VehicleParams,
     d: &Derived,
     k: &CurveBatch<4>,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     wk: &WheelKinematics,
     fz: &[f64; 4],
-    dx: &mut [f64; NX],
+    dx: &mut [f64; N],
     mut out: Option<&mut PlantOutputs>,
 ) -> WheelForces {
     let (vx, vy, r) = (x[idx::VX], x[idx::VY], x[idx::R]);
@@ -416,15 +434,15 @@ fn wheels_rhs(
 /// torque `T_b` acting on the wheel.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn wheel_spin_rhs(
+fn wheel_spin_rhs<const N: usize>(
     p: &VehicleParams,
     d: &Derived,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     i: usize,
     fz: f64,
     fx: f64,
-    dx: &mut [f64; NX],
+    dx: &mut [f64; N],
 ) -> f64 {
     let omega = x[idx::OMEGA + i];
     // tanh saturates to ±1 in f64 beyond |x| ≈ 19.1; skip the call there.
@@ -453,13 +471,13 @@ fn wheel_spin_rhs(
 /// the kingpin dynamics of mode D with `tau_tyre = r_σ(F_x2 − F_x1) + M_al1
 /// + M_al2` and the front lateral forces `fy`.
 #[inline(always)]
-fn steering_rhs(
+fn steering_rhs<const N: usize>(
     p: &VehicleParams,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     tau_tyre: f64,
     fy: &[f64; 4],
-    dx: &mut [f64; NX],
+    dx: &mut [f64; N],
 ) {
     let st = &p.steering;
     let delta = x[idx::DELTA];
