@@ -355,7 +355,14 @@ pub(crate) fn forces_batch_inline<const N: usize>(
 ) -> [TyreForces; N] {
     let coeffs: [CurveCoeffs; N] = std::array::from_fn(|k| CurveCoeffs::new(tyres[k], mu[k]));
     let scale = std::array::from_fn(|k| tyres[k].ky_scale(fz[k]));
-    forces_with_coeffs(&CurveBatch::new(&coeffs), kappa, alpha, tan_alpha, fz, scale)
+    forces_with_coeffs(
+        &CurveBatch::new(&coeffs),
+        kappa,
+        alpha,
+        tan_alpha,
+        fz,
+        scale,
+    )
 }
 
 /// The load- and slip-independent part of one tyre's curves at one road

@@ -49,7 +49,8 @@ fn roll_terms(p: &VehicleParams) -> (f64, f64, f64, f64) {
     let s = suspension(p);
     let ms = p.m - s.front.unsprung_mass - s.rear.unsprung_mass;
     let l = p.lf + p.lr;
-    let h_axis = s.front.roll_centre_height + (s.rear.roll_centre_height - s.front.roll_centre_height) * p.lf / l;
+    let h_axis = s.front.roll_centre_height
+        + (s.rear.roll_centre_height - s.front.roll_centre_height) * p.lf / l;
     let h = s.sprung_cg_height - h_axis;
     let kt = s.tyre_vertical_stiffness;
     let kf = axle_roll_stiffness(s.front.spring_rate, s.front.anti_roll_bar, p.tf, kt);
@@ -93,7 +94,8 @@ fn steady_acceleration_pitch_matches_the_analytic_value() {
         let hp = s.sprung_cg_height - s.pitch_centre_height;
         let kt = s.tyre_vertical_stiffness;
         let ride = |k: f64| k * kt / (k + kt);
-        let k_theta = 2.0 * (ride(s.front.spring_rate) * p.lf * p.lf + ride(s.rear.spring_rate) * p.lr * p.lr);
+        let k_theta = 2.0
+            * (ride(s.front.spring_rate) * p.lf * p.lf + ride(s.rear.spring_rate) * p.lr * p.lr);
         let mut plant = Plant::new(p.clone(), H, VehicleState::straight(10.0, p.re)).unwrap();
         let mut u = PlantInput::coast(1.0);
         u.t_cmd = [150.0; 4];
@@ -103,9 +105,15 @@ fn steady_acceleration_pitch_matches_the_analytic_value() {
         let ax = plant.outputs().ax;
         let theta = plant.state().pitch();
         let expected = -ms * hp * ax / (k_theta - ms * G * hp);
-        println!("{}: a_x {ax:.4} m/s², pitch {theta:.6} rad, analytic {expected:.6}", p.name);
+        println!(
+            "{}: a_x {ax:.4} m/s², pitch {theta:.6} rad, analytic {expected:.6}",
+            p.name
+        );
         assert!(ax > 1.0 && theta < 0.0);
-        assert!((theta / expected - 1.0).abs() < 1e-3, "{theta} vs {expected}");
+        assert!(
+            (theta / expected - 1.0).abs() < 1e-3,
+            "{theta} vs {expected}"
+        );
     }
 }
 
@@ -188,7 +196,10 @@ fn small_ay_understeer_gradient_matches_the_linear_formula() {
         );
         assert!(ay > 0.2 && ay < 1.0, "a_y {ay}");
         let tol = 0.01 * expected.abs().max(scale);
-        assert!((got - expected).abs() < tol, "{got} vs {expected} (tolerance {tol:.2e})");
+        assert!(
+            (got - expected).abs() < tol,
+            "{got} vs {expected} (tolerance {tol:.2e})"
+        );
         gradients.push(got);
     }
     // The preset's roll steer, compliance steer and camber add understeer.
@@ -301,8 +312,7 @@ fn load_transfer_raises_the_steady_steer_as_the_tyre_curves_predict() {
         let sr = fr.map(|fz| shift(&p.tyre_rear, &s.rear, fz));
         let af = axle_slip(&p.tyre_front, ff, sf, fyf / delta.cos());
         let ar = axle_slip(&p.tyre_rear, fr, sr, fyr);
-        af - ar - (s.front.roll_steer - s.rear.roll_steer) * phi
-            - s.front.compliance_steer * fyf
+        af - ar - (s.front.roll_steer - s.rear.roll_steer) * phi - s.front.compliance_steer * fyf
             + s.rear.compliance_steer * fyr
     };
     let got = delta - l * r / v;
@@ -333,7 +343,13 @@ fn planar_fingerprint(p: VehicleParams) -> u64 {
         let t = k as f64 * 1e-3;
         u.delta_cmd = 0.08 * (2.0 * std::f64::consts::PI * 0.7 * t).sin();
         u.tau_steer_act = 5.0 * (2.0 * std::f64::consts::PI * 0.5 * t).sin();
-        u.t_cmd = if t < 2.0 { [150.0; 4] } else if t < 3.0 { [-300.0; 4] } else { [0.0; 4] };
+        u.t_cmd = if t < 2.0 {
+            [150.0; 4]
+        } else if t < 3.0 {
+            [-300.0; 4]
+        } else {
+            [0.0; 4]
+        };
         u.mu = [0.6, 0.6, 0.5, 0.5];
         plant.step(&u).unwrap();
         for i in 0..30 {

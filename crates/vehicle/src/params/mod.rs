@@ -269,7 +269,8 @@ impl VehicleParams {
         match &self.suspension {
             None => self.m * G * self.lr / (2.0 * self.wheelbase()),
             Some(s) => {
-                0.5 * G * (s.sprung_mass(self.m) * self.lr / self.wheelbase() + s.front.unsprung_mass)
+                0.5 * G
+                    * (s.sprung_mass(self.m) * self.lr / self.wheelbase() + s.front.unsprung_mass)
             }
         }
     }
@@ -280,7 +281,8 @@ impl VehicleParams {
         match &self.suspension {
             None => self.m * G * self.lf / (2.0 * self.wheelbase()),
             Some(s) => {
-                0.5 * G * (s.sprung_mass(self.m) * self.lf / self.wheelbase() + s.rear.unsprung_mass)
+                0.5 * G
+                    * (s.sprung_mass(self.m) * self.lf / self.wheelbase() + s.rear.unsprung_mass)
             }
         }
     }

@@ -293,6 +293,7 @@ pub fn cr_vehicle3() -> VehicleParams {
         camber_stiffness: 21.92 * 0.031415 + 0.32931,
         roll_steer: 0.0,
         compliance_steer: 0.0,
+        camber_offset: 0.0,
     };
     let tyre = TyreParams {
         sigma_alpha: 0.05,
@@ -325,6 +326,7 @@ pub fn cr_vehicle3() -> VehicleParams {
             iyy_sprung: 2204.322715845899,
             pitch_centre_height: 0.0,
             tyre_vertical_stiffness: kt,
+            slip_from_sprung_velocity: false,
         }),
         ..car_ch6()
     }
@@ -340,6 +342,24 @@ impl VehicleParams {
             .is_some_and(|s| (s.sprung_mass(self.m) - ms).abs() < 1e-9 * ms));
         self
     }
+}
+
+/// [`cr_vehicle3`] with two properties of the CommonRoad multi-body model
+/// that a physical model lacks, for the comparison only
+/// (docs/theory/simulator.md#rp-commonroad): the tyres see the lateral
+/// velocity of the sprung-mass CG (CommonRoad's slip angles use it, so the
+/// roll rate enters them), and a camber thrust offset `c_γ0 F_z sgn γ` with
+/// `c_γ0 = 21.92 p_Hy1 − p_Vy1 = 0.02131` (its tyre set switches the offsets
+/// `p_Hy1`, `p_Vy1` with the sign of the camber).
+pub fn cr_vehicle3_mb() -> VehicleParams {
+    let mut p = cr_vehicle3();
+    p.name = "cr_vehicle3_mb".into();
+    let s = p.suspension.as_mut().expect("cr_vehicle3 has a suspension");
+    s.slip_from_sprung_velocity = true;
+    for a in [&mut s.front, &mut s.rear] {
+        a.camber_offset = 21.92 * 0.0026747 - 0.037318;
+    }
+    p
 }
 
 /// A C-segment saloon with the roll/pitch body and load-sensitive tyres
@@ -370,6 +390,7 @@ pub fn sedan_c_class() -> VehicleParams {
         camber_stiffness: 1.0,
         roll_steer: 0.0,
         compliance_steer: 0.0,
+        camber_offset: 0.0,
     };
     let mut front = axle(90.0, 28_000.0, 2_600.0, 25_000.0, 0.05);
     front.camber_per_roll = 0.8;
@@ -405,6 +426,7 @@ pub fn sedan_c_class() -> VehicleParams {
             iyy_sprung: 2000.0,
             pitch_centre_height: 0.0,
             tyre_vertical_stiffness: 250_000.0,
+            slip_from_sprung_velocity: false,
         }),
         ..car_ch6()
     }
@@ -421,6 +443,7 @@ pub fn all() -> Vec<VehicleParams> {
         fwia_ch7().with_mass_scaled(1.2),
         cr_vehicle2(),
         cr_vehicle3(),
+        cr_vehicle3_mb(),
         sedan_c_class(),
     ]
 }

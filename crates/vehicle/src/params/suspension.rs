@@ -34,6 +34,19 @@ pub struct AxleSuspension {
     pub roll_steer: f64,
     /// Compliance steer `c_δ` (rad of road-wheel angle per N of axle lateral force).
     pub compliance_steer: f64,
+    /// Camber thrust offset per unit load `c_γ0` that switches with the sign
+    /// of the camber, `F_y += c_γ0 F_z sgn γ` (0: none, the default). Only for
+    /// reproducing CommonRoad's tyre set (docs/theory/simulator.md#rp-commonroad).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub camber_offset: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn is_false(x: &bool) -> bool {
+    !*x
 }
 
 /// The roll/pitch sprung-mass body.
@@ -55,6 +68,12 @@ pub struct SuspensionParams {
     /// Vertical stiffness of one tyre `k_t` `[N/m]`, in series with the suspension
     /// (`f64::INFINITY`: rigid tyres).
     pub tyre_vertical_stiffness: f64,
+    /// Whether the tyres see the lateral velocity of the sprung-mass CG,
+    /// `v_y − h' φ̇`, instead of that of the axles (false, the default), as
+    /// CommonRoad's multi-body model has it. Only for reproducing that model
+    /// (docs/theory/simulator.md#rp-commonroad).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub slip_from_sprung_velocity: bool,
 }
 
 impl AxleSuspension {
@@ -78,6 +97,13 @@ impl AxleSuspension {
         ] {
             check_range(&f(name), v, f64::MIN, f64::MAX, "must be finite")?;
         }
+        check_range(
+            &f("camber_offset"),
+            self.camber_offset,
+            -0.2,
+            0.2,
+            "camber thrust offset must be within ±0.2 per unit load",
+        )?;
         check_range(
             &f("roll_steer"),
             self.roll_steer,
@@ -150,7 +176,10 @@ impl SuspensionParams {
             ("suspension.sprung_cg_height", self.sprung_cg_height),
             ("suspension.ixx_sprung", self.ixx_sprung),
             ("suspension.iyy_sprung", self.iyy_sprung),
-            ("suspension.tyre_vertical_stiffness", self.tyre_vertical_stiffness),
+            (
+                "suspension.tyre_vertical_stiffness",
+                self.tyre_vertical_stiffness,
+            ),
         ] {
             if name.ends_with("tyre_vertical_stiffness") && v == f64::INFINITY {
                 continue;
@@ -252,7 +281,12 @@ impl super::VehicleParams {
             (k_eff / i).sqrt().max(c / i)
         };
         (
-            rate(b.k_roll.0 + b.k_roll.1, b.c_roll.0 + b.c_roll.1, b.h_roll, b.i_roll),
+            rate(
+                b.k_roll.0 + b.k_roll.1,
+                b.c_roll.0 + b.c_roll.1,
+                b.h_roll,
+                b.i_roll,
+            ),
             rate(b.k_pitch, b.c_pitch, b.h_pitch, b.i_pitch),
         )
     }
@@ -264,14 +298,15 @@ impl super::VehicleParams {
         let b = self.body_constants(s);
         let k_roll = b.k_roll.0 + b.k_roll.1;
         let margin = k_roll - b.ms * super::G * b.h_roll;
-        if !(margin > 0.0) {
+        if margin.is_nan() || margin <= 0.0 {
             return Err(VehicleError::InvalidParameter {
                 field: "suspension (roll stiffness K_phi,f + K_phi,r)".into(),
                 value: k_roll,
                 reason: "must exceed m_s g h' (the body would fall over in roll)",
             });
         }
-        if !(b.k_pitch - b.ms * super::G * b.h_pitch > 0.0) {
+        let pitch_margin = b.k_pitch - b.ms * super::G * b.h_pitch;
+        if pitch_margin.is_nan() || pitch_margin <= 0.0 {
             return Err(VehicleError::InvalidParameter {
                 field: "suspension (pitch stiffness)".into(),
                 value: b.k_pitch,

@@ -18,8 +18,8 @@ pub mod two_track;
 
 pub use crate::manoeuvre::path::wrap_angle as path_wrap;
 pub use input::PlantInput;
-pub use state::{idx, VehicleState, NX};
 use state::NX_PLANAR;
+pub use state::{idx, VehicleState, NX};
 pub use steering::{ScheduledFault, SteeringFault};
 pub use two_track::{PlantOutputs, WheelOutputs};
 

@@ -121,6 +121,10 @@ impl VehicleState {
     pub fn roll(&self) -> f64 {
         self.0[idx::PHI]
     }
+    /// Body roll rate φ̇ [rad/s] (0 in the planar body).
+    pub fn roll_rate(&self) -> f64 {
+        self.0[idx::PHI_DOT]
+    }
     /// Body pitch angle θ `[rad]` (0 in the planar body).
     pub fn pitch(&self) -> f64 {
         self.0[idx::THETA]

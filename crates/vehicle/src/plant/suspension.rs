@@ -51,6 +51,10 @@ pub(crate) struct RollPitch {
     camber_per_cky: (f64, f64),
     roll_steer: (f64, f64),
     compliance_per_ay: (f64, f64),
+    camber_offset_per_cky: (f64, f64),
+    /// Per axle, the roll-rate lever of the tyres' lateral velocity when they
+    /// see the sprung-mass CG's, `h'` (else 0).
+    pub(crate) slip_h: (f64, f64),
     /// Whether any of the roll steer, compliance steer or camber is non-zero.
     pub(crate) kinematics: bool,
 }
@@ -75,6 +79,13 @@ impl RollPitch {
             r.roll_steer,
             f.compliance_steer,
             r.compliance_steer,
+            f.camber_offset,
+            r.camber_offset,
+            if s.slip_from_sprung_velocity {
+                1.0
+            } else {
+                0.0
+            },
         ]
         .iter()
         .any(|&v| v != 0.0);
@@ -110,6 +121,15 @@ impl RollPitch {
                 f.compliance_steer * p.m * chi_f,
                 r.compliance_steer * p.m * chi_r,
             ),
+            camber_offset_per_cky: (
+                f.camber_offset / p.tyre_front.cky,
+                r.camber_offset / p.tyre_rear.cky,
+            ),
+            slip_h: if s.slip_from_sprung_velocity {
+                (b.h_roll, b.h_roll)
+            } else {
+                (0.0, 0.0)
+            },
             kinematics,
         }
     }
@@ -120,12 +140,13 @@ impl RollPitch {
         let (phi, phi_d) = (x[idx::PHI], x[idx::PHI_DOT]);
         let (theta, theta_d) = (x[idx::THETA], x[idx::THETA_DOT]);
         let (axf, ayf) = (x[idx::AXF], x[idx::AYF]);
-        let lat_f = (self.k_roll.0 * phi + self.c_roll.0 * phi_d + self.geo_lat.0 * ayf)
-            * self.inv_track.0;
-        let lat_r = (self.k_roll.1 * phi + self.c_roll.1 * phi_d + self.geo_lat.1 * ayf)
-            * self.inv_track.1;
-        let long =
-            0.5 * (self.k_pitch * theta + self.c_pitch * theta_d - self.geo_long * axf) * self.inv_l;
+        let lat_f =
+            (self.k_roll.0 * phi + self.c_roll.0 * phi_d + self.geo_lat.0 * ayf) * self.inv_track.0;
+        let lat_r =
+            (self.k_roll.1 * phi + self.c_roll.1 * phi_d + self.geo_lat.1 * ayf) * self.inv_track.1;
+        let long = 0.5
+            * (self.k_pitch * theta + self.c_pitch * theta_d - self.geo_long * axf)
+            * self.inv_l;
         let front = self.fz0.0 * cos_grade + long;
         let rear = self.fz0.1 * cos_grade - long;
         [
@@ -147,13 +168,24 @@ impl RollPitch {
     }
 
     /// Camber as a lateral-slip shift `[rad]` per wheel for the cornering
-    /// stiffness factor `ky_scale = Ky/(cKy Fz)`: the thrust `c_γ F_z γ`,
-    /// `γ = −k_γ φ`, equals `K_y` times the shift `c_γ γ/(cKy ky_scale)`.
+    /// stiffness factor `ky_scale = Ky/(cKy Fz)`: the thrust `c_γ F_z γ +
+    /// c_γ0 F_z sgn γ`, `γ = −k_γ φ` (`sgn 0 = 0`), equals `K_y` times the
+    /// shift `(c_γ γ + c_γ0 sgn γ)/(cKy ky_scale)`.
     #[inline(always)]
     pub(crate) fn camber_shift(&self, x: &[f64], ky_scale: &[f64; 4]) -> [f64; 4] {
         let phi = x[idx::PHI];
-        let gf = -self.camber_gain.0 * phi * self.camber_per_cky.0;
-        let gr = -self.camber_gain.1 * phi * self.camber_per_cky.1;
+        let sgn = |g: f64| {
+            if g > 0.0 {
+                1.0
+            } else if g < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        };
+        let (gam_f, gam_r) = (-self.camber_gain.0 * phi, -self.camber_gain.1 * phi);
+        let gf = gam_f * self.camber_per_cky.0 + sgn(gam_f) * self.camber_offset_per_cky.0;
+        let gr = gam_r * self.camber_per_cky.1 + sgn(gam_r) * self.camber_offset_per_cky.1;
         [
             gf / ky_scale[0],
             gf / ky_scale[1],

@@ -233,17 +233,26 @@ pub(crate) fn rhs_inline<const FULL: bool, const N: usize>(
         }
     }
     let mut shift = None;
+    let mut vy_shift = [0.0; 4];
     if let Some(rp) = d.roll.as_ref().filter(|rp| FULL && rp.kinematics) {
         let angles = rp.steer_angles(x, x[idx::DELTA]);
         for i in 0..4 {
             steer[i] = sin_cos(angles[i]);
         }
         shift = Some(rp.camber_shift(x, &ky_scale));
+        let phi_d = x[idx::PHI_DOT];
+        vy_shift = [
+            rp.slip_h.0 * phi_d,
+            rp.slip_h.0 * phi_d,
+            rp.slip_h.1 * phi_d,
+            rp.slip_h.1 * phi_d,
+        ];
     }
     let wk = WheelKinematics {
         steer,
         ky_scale,
         shift,
+        vy_shift,
     };
     let w = wheels_rhs(p, d, k, x, c, &wk, &fz, &mut dx, out.as_deref_mut());
 
@@ -322,6 +331,10 @@ struct WheelKinematics {
     ky_scale: [f64; 4],
     /// Camber as a lateral-slip shift `[rad]`, when the body has camber or steer kinematics.
     shift: Option<[f64; 4]>,
+    /// Subtracted from `v_y` for the wheel velocities: the roll-rate term of
+    /// CommonRoad's slip velocity when the tyres see it, else 0 (and `v − 0 = v`
+    /// exactly, for every `v`).
+    vy_shift: [f64; 4],
 }
 
 /// The wheel part of the right-hand side: the four tyres in one batch
@@ -370,7 +383,7 @@ fn wheels_rhs<const N: usize>(
         let (xi, yi) = d.pos[i];
         let (s, co) = wk.steer[i];
         let vxi = vx - r * yi;
-        let vyi = vy + r * xi;
+        let vyi = (vy - wk.vy_shift[i]) + r * xi;
         let vcx = vxi * co + vyi * s;
         let vcy = -vxi * s + vyi * co;
         let omega = x[idx::OMEGA + i];
