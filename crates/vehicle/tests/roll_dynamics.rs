@@ -394,3 +394,104 @@ fn planar_body_is_bit_identical_to_the_plant_before_the_roll_body() {
         assert_eq!(got, fp, "{name}");
     }
 }
+
+/// Bad suspension and tyre-sensitivity values are refused with the field's
+/// dotted name and the value; a suspension too soft to hold the body up is
+/// refused by name.
+#[test]
+fn bad_suspension_values_name_the_field() {
+    let check = |edit: &dyn Fn(&mut VehicleParams), field: &str, value: &str| {
+        let mut p = presets::sedan_c_class();
+        edit(&mut p);
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains(field) && e.contains(value), "{e}");
+        assert!(Plant::new(p, H, VehicleState::straight(10.0, 0.31)).is_err());
+    };
+    check(
+        &|p| p.suspension.as_mut().unwrap().front.spring_rate = -1.0,
+        "suspension.front.spring_rate",
+        "-1",
+    );
+    check(
+        &|p| p.suspension.as_mut().unwrap().rear.damper_rate = f64::NAN,
+        "suspension.rear.damper_rate",
+        "NaN",
+    );
+    check(
+        &|p| p.suspension.as_mut().unwrap().front.roll_steer = 3.0,
+        "suspension.front.roll_steer",
+        "3",
+    );
+    check(
+        &|p| p.suspension.as_mut().unwrap().ixx_sprung = 0.0,
+        "suspension.ixx_sprung",
+        "0",
+    );
+    check(
+        &|p| {
+            let s = p.suspension.as_mut().unwrap();
+            for a in [&mut s.front, &mut s.rear] {
+                a.spring_rate = 100.0;
+                a.anti_roll_bar = 0.0;
+            }
+        },
+        "roll stiffness",
+        "",
+    );
+    check(
+        &|p| p.tyre_front.ky_load.as_mut().unwrap().pky2 = 0.0,
+        "tyre_front.ky_load.pky2",
+        "0",
+    );
+}
+
+/// Mutated TOML forms of the roll/pitch preset (cut anywhere, or a number
+/// replaced by 0, −1, 10³⁰⁰, 10⁻³⁰⁰, NaN or ∞) never panic: they fail to parse, fail
+/// validation with an error, or run 0.3 s (which may end in an error, not a
+/// panic).
+#[test]
+fn mutated_roll_pitch_documents_never_panic() {
+    use rand::{Rng, SeedableRng};
+    let text = toml::to_string(&presets::sedan_c_class()).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let numbers: Vec<(usize, usize)> = {
+        let b = text.as_bytes();
+        let mut v = Vec::new();
+        let mut i = 0;
+        while i < b.len() {
+            if b[i].is_ascii_digit() && (i == 0 || b[i - 1] == b' ') {
+                let j = (i..b.len()).find(|&j| b[j] == b'\n').unwrap_or(b.len());
+                v.push((i, j));
+                i = j;
+            }
+            i += 1;
+        }
+        v
+    };
+    let replacements = ["0.0", "-1.0", "1e300", "1e-300", "nan", "inf"];
+    for k in 0..400 {
+        let doc = if k % 4 == 0 {
+            let cut = rng.gen_range(0..text.len());
+            text[..cut].to_string()
+        } else {
+            let (a, b) = numbers[rng.gen_range(0..numbers.len())];
+            let r = replacements[rng.gen_range(0..replacements.len())];
+            format!("{}{}{}", &text[..a], r, &text[b..])
+        };
+        let Ok(p) = toml::from_str::<VehicleParams>(&doc) else {
+            continue;
+        };
+        if p.validate().is_err() {
+            continue;
+        }
+        if let Ok(mut plant) = Plant::new(p, H, VehicleState::straight(15.0, 0.31)) {
+            let mut u = PlantInput::coast(1.0);
+            u.delta_cmd = 0.05;
+            for _ in 0..300 {
+                if plant.step(&u).is_err() {
+                    break;
+                }
+            }
+        }
+    }
+}
