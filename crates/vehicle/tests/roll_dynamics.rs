@@ -495,3 +495,15 @@ fn mutated_roll_pitch_documents_never_panic() {
         }
     }
 }
+
+/// `with_axle_stiffness` on load-sensitive tyres: the MF 5.2 stiffness at the
+/// static load (from the raw coefficients) becomes the requested `C/2`, and
+/// the curve keeps its shape (`pKy2`, `Fz0`).
+#[test]
+fn axle_stiffness_override_rescales_load_sensitive_tyres() {
+    let p = presets::sedan_c_class().with_axle_stiffness(90_000.0, 110_000.0);
+    let (fzf, fzr) = static_loads(&p);
+    let got = (2.0 * ky(&p.tyre_front, fzf), 2.0 * ky(&p.tyre_rear, fzr));
+    assert!((got.0 / 90_000.0 - 1.0).abs() < 1e-12 && (got.1 / 110_000.0 - 1.0).abs() < 1e-12);
+    assert_eq!(p.tyre_front.ky_load.as_ref().unwrap().pky2, 1.8);
+}

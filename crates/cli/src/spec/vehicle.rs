@@ -7,6 +7,7 @@
 //! ```toml
 //! [vehicle]
 //! preset = "egv_ch2"      # egv_ch2 | egv_ch4 | car_ch5 | car_ch6 | fwia_ch7 | cr_vehicle2
+//!                          # | cr_vehicle3 | cr_vehicle3_mb | sedan_c_class (roll/pitch body)
 //! m = "880 kg"            # optional overrides, SI or with a unit
 //! cf = "55400 N/rad"
 //! ```
@@ -29,6 +30,9 @@ const PRESETS: &[(&str, Preset)] = &[
     ("car_ch6", presets::car_ch6),
     ("fwia_ch7", presets::fwia_ch7),
     ("cr_vehicle2", presets::cr_vehicle2),
+    ("cr_vehicle3", presets::cr_vehicle3),
+    ("cr_vehicle3_mb", presets::cr_vehicle3_mb),
+    ("sedan_c_class", presets::sedan_c_class),
 ];
 
 /// A vehicle: a preset of the simulator with overrides, or a full
@@ -47,7 +51,9 @@ const PRESETS: &[(&str, Preset)] = &[
 pub struct VehicleSpec {
     /// Preset name: `egv_ch2` (chapters 2–3 electric ground vehicle, 880 kg),
     /// `egv_ch4`, `car_ch5`, `car_ch6` (1500 kg passenger car), `fwia_ch7`
-    /// (four-wheel-independent-actuated EV), `cr_vehicle2` (CommonRoad).
+    /// (four-wheel-independent-actuated EV), `cr_vehicle2` (CommonRoad),
+    /// and with the roll/pitch body `cr_vehicle3`, `cr_vehicle3_mb`
+    /// (CommonRoad VW Vanagon) and `sedan_c_class` (C-segment saloon).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
     /// Mass `m` `[kg]`.

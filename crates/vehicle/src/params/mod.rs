@@ -363,9 +363,20 @@ impl VehicleParams {
     /// Sets the front and rear cornering stiffness per unit load so that the
     /// small-slip axle stiffnesses equal `cf`, `cr` [N/rad] at the static
     /// loads (AS-10 book-matched calibration: `cKy = C/(2 F_z0)`).
+    ///
+    /// A load-sensitive tyre (`ky_load`) has its `pKy1` scaled so that its
+    /// stiffness at the static load is the same `C/2`.
     pub fn with_axle_stiffness(mut self, cf: f64, cr: f64) -> Self {
-        self.tyre_front.cky = cf / (2.0 * self.fz_static_front());
-        self.tyre_rear.cky = cr / (2.0 * self.fz_static_rear());
+        let (fzf, fzr) = (self.fz_static_front(), self.fz_static_rear());
+        for (t, c, fz) in [
+            (&mut self.tyre_front, cf, fzf),
+            (&mut self.tyre_rear, cr, fzr),
+        ] {
+            t.cky = c / (2.0 * fz);
+            if let Some(k) = &mut t.ky_load {
+                k.pky1 *= 0.5 * c / k.ky(fz);
+            }
+        }
         self
     }
 

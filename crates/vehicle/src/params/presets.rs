@@ -240,7 +240,7 @@ pub fn cr_vehicle2() -> VehicleParams {
         lr: 1.42272,
         tf: 1.38684,
         tr: 1.36398,
-        width: 1.674,
+        width: 1.61,
         h_cg: 0.57487,
         re: 0.344,
         iw: 1.7,
