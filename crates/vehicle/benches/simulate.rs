@@ -2,7 +2,7 @@
 //!
 //! `cargo bench -p lpvev-vehicle --bench simulate -- --warm-up-time 1
 //! --measurement-time 3`. Each iteration simulates one second (1000 RK4
-//! steps of the 30-state two-track plant, four combined-slip tyres evaluated
+//! steps of the two-track plant, whose planar body integrates 30 states, four combined-slip tyres evaluated
 //! four times per step, plus once for the outputs in the closed loop); the
 //! real-time factor is 1 s divided by the time per iteration. On a shared
 //! machine the wall clock includes waiting for the CPU; `examples/rtf` under

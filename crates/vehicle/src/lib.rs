@@ -7,7 +7,7 @@
 //! | [`params`], [`presets`] | [`VehicleParams`] with validation; the book vehicles (EGV ch. 2–4, 1500 kg cars ch. 5/6, FWIA EV ch. 7, CommonRoad compat) |
 //! | [`tyre`] | Pacejka Magic Formula, combined slip (MF 5.2 weights or friction ellipse), μ scaling, brush aligning moment |
 //! | [`fastmath`] | branch-free, vectorisable `atan`/`sin`/`cos` (Cephes, ≤ 2 ulp) for the batched tyre curves |
-//! | [`plant`] | planar two-track body, wheel spin, transient slips, load transfer, motors, brakes, steering modes K/A/D, steering faults |
+//! | [`plant`] | two-track body, planar or with a rolling and pitching sprung mass, wheel spin, transient slips, load transfer, motors, brakes, steering modes K/A/D, steering faults |
 //! | [`integrator`] | fixed-step RK4 |
 //! | [`linear`] | bicycle A(v_x), B; differential-steering (ch. 5) and path-following (ch. 6) models; closed-form steady states |
 //! | [`manoeuvre`] | manoeuvres as data, paths, ISO 3888-2 layout and its planned path, pure-pursuit and MacAdam optimal-preview drivers, speed controller |

@@ -112,11 +112,11 @@ pub struct VehicleParams {
     pub name: String,
     /// Total mass `m` `[kg]`.
     pub m: f64,
-    /// Yaw inertia `I_z` [kg·m²].
+    /// Yaw inertia `I_z` [kg·m²] (roll/pitch body: about the sprung-mass CG).
     pub iz: f64,
-    /// CG to front axle `l_f` `[m]`.
+    /// CG to front axle `l_f` `[m]` (roll/pitch body: from the sprung-mass CG).
     pub lf: f64,
-    /// CG to rear axle `l_r` `[m]`.
+    /// CG to rear axle `l_r` `[m]` (roll/pitch body: from the sprung-mass CG).
     pub lr: f64,
     /// Front track `t_f` (full width between tyre centres) `[m]`.
     pub tf: f64,

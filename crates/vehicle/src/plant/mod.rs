@@ -1,5 +1,6 @@
-//! The nonlinear plant: two-track body, wheels, tyres, load transfer,
-//! actuators and steering, advanced by fixed-step RK4.
+//! The nonlinear plant: two-track body (planar, or with the roll/pitch
+//! sprung mass of `plant::suspension`), wheels, tyres, load transfer, actuators
+//! and steering, advanced by fixed-step RK4.
 //!
 //! One [`Plant::step`] advances `h` seconds with the inputs held (ZOH). At the
 //! start of each step the plant decides everything that must stay frozen over

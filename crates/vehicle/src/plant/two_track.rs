@@ -1,4 +1,7 @@
-//! Right-hand side of the planar two-track model (docs/theory/simulator.md#body … #steering).
+//! Right-hand side of the two-track model (docs/theory/simulator.md#body … #steering),
+//! planar, or with the roll/pitch sprung mass of `plant::suspension`
+//! (docs/theory/simulator.md#roll-pitch), which replaces the loads, the body
+//! accelerations and the wheels' steer angles and camber below.
 //!
 //! Body (ISO 8855, CG origin), with `F_X,i = F_x,i cos δ_i − F_y,i sin δ_i`,
 //! `F_Y,i = F_x,i sin δ_i + F_y,i cos δ_i`:
