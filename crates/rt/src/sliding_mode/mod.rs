@@ -67,6 +67,13 @@
 //! the two where `‖e_y⁺‖ = ε_y` (smallest root `θ ∈ [0, 1]` of a quadratic;
 //! `e_y` is affine in `θ`), as in the offline code.
 //!
+//! **Scheduled output map** ([`SlidingModeObserver::step_scheduled_output`],
+//! [`SlidingModeObserver::step_exact_scheduled_output`]): with a measured
+//! lateral acceleration `C` depends on the speed; the step then uses
+//! `C(α̂) = Σ α̂ᵢ Cᵢ` and `W(α̂) = P⁻¹C(α̂)ᵀ` in place of the data's `C`, `W`
+//! (docs/theory/ch2.md#measurements); the steering feedthrough is removed
+//! from `y` first ([`crate::feedthrough`]).
+//!
 //! **Known inputs outside the model** ([`SlidingModeObserver::add_known_input`]):
 //! a known part `w` of the disturbance `ω` (e.g. the yaw moment a feedback
 //! applies, through `B₂`) is added after the step, `x̂ ← x̂ + h B(α̂) w`.
@@ -92,6 +99,7 @@ use crate::output_feedback::zoh;
 use crate::real::{all_finite, Real};
 
 mod rectangle;
+mod scheduled;
 mod switching;
 
 pub use rectangle::RectangleWeights;

@@ -11,6 +11,11 @@
 //!                   c = C,   f = D (noise v),  d = 0   (C, D constant).
 //! ```
 //!
+//! With a measured lateral acceleration ([`egv_polytope_with`]) `c = Cᵢ` and
+//! the known-input feedthrough `d = D_δᵢ` depend on the vertex: the blocks
+//! then carry `L̂ᵢCⱼ` and the innovation is `y − C(α̂)x̂ − D_δ(α̂)u`, with
+//! exact weights only (docs/theory/ch2.md#measurements).
+//!
 //! The weights are measured with a multiplicative error `αᵢ = kᵢ α̂ᵢ`,
 //! `kᵢ ∈ [k̲ᵢ, k̄ᵢ]` (2.4) ([`WeightError`]): `δ₃ᵢ = max|kᵢ − 1|`,
 //! `ζᵢ = δ₃ᵢ‖Aᵢ‖`, `δ₂ = δ₁ max k̄ᵢ` (2.6)–(2.7).  Observer (2.8):
@@ -307,6 +312,38 @@ pub fn egv_polytope(
             c: Mat::from_fn(1, 2, |_, j| j as f64),
             d: Mat::zeros(1, 1),
             f: Mat::from_fn(1, 1, |_, _| 1.0),
+        })
+    })
+}
+
+/// [`egv_polytope`] for the measurement set `set`
+/// (docs/theory/ch2.md#measurements): `y = C(ρ) x + D_δ(ρ) δ + diag(w) v`
+/// with `c = C` (vertex-dependent when the lateral acceleration is
+/// measured), `d = D_δ` (the known-input feedthrough, subtracted in the
+/// innovation) and `f = diag(w)` (noise).  For the yaw rate with weight 1
+/// it is [`egv_polytope`] exactly.
+pub fn egv_polytope_with(
+    params: &BicycleParams,
+    v_min: f64,
+    v_max: f64,
+    set: &crate::model::MeasurementSet,
+) -> Result<PolytopicSystem, LpvError> {
+    let map = SchedulingMap::InverseSpeedRectangle { v_min, v_max };
+    let noise = set.noise_matrix();
+    // The vertex fields `e` (ω) and `f` (noise v) share a column count:
+    // `ω = M_z` is padded with zero columns to the `p` noise columns
+    // (neither ‖P B₂ᵢ‖ nor the LMI changes).
+    let p = set.len();
+    PolytopicSystem::from_premises(map, |rho| {
+        let m = params.matrices(rho)?;
+        let out = params.output_map(rho, set)?;
+        Ok(VertexSystem {
+            a: m.a,
+            b: m.b2,
+            e: Mat::from_fn(2, p, |i, j| if j == 0 { m.b1[(i, 0)] } else { 0.0 }),
+            c: out.c,
+            d: out.d_delta,
+            f: noise.clone(),
         })
     })
 }
