@@ -7,8 +7,10 @@
 
 pub mod derived;
 pub mod presets;
+pub mod suspension;
 
 pub use derived::DerivedQuantities;
+pub use suspension::{AxleSuspension, SuspensionParams};
 
 use crate::error::{check_nonneg, check_positive, check_range, VehicleError};
 use crate::tyre::TyreParams;
@@ -110,11 +112,11 @@ pub struct VehicleParams {
     pub name: String,
     /// Total mass `m` `[kg]`.
     pub m: f64,
-    /// Yaw inertia `I_z` [kg·m²].
+    /// Yaw inertia `I_z` [kg·m²] (roll/pitch body: about the sprung-mass CG).
     pub iz: f64,
-    /// CG to front axle `l_f` `[m]`.
+    /// CG to front axle `l_f` `[m]` (roll/pitch body: from the sprung-mass CG).
     pub lf: f64,
-    /// CG to rear axle `l_r` `[m]`.
+    /// CG to rear axle `l_r` `[m]` (roll/pitch body: from the sprung-mass CG).
     pub lr: f64,
     /// Front track `t_f` (full width between tyre centres) `[m]`.
     pub tf: f64,
@@ -156,6 +158,10 @@ pub struct VehicleParams {
     pub low_speed: LowSpeedParams,
     /// Relative cornering-stiffness uncertainty the designs assume (e.g. 0.4 for ±40 %).
     pub cornering_uncertainty: f64,
+    /// The roll/pitch sprung-mass body (docs/theory/simulator.md#roll-pitch); absent
+    /// (the default) is the planar body with filtered load transfer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspension: Option<SuspensionParams>,
 }
 
 impl VehicleParams {
@@ -237,6 +243,9 @@ impl VehicleParams {
         }
         self.tyre_front.validate("tyre_front")?;
         self.tyre_rear.validate("tyre_rear")?;
+        if let Some(s) = &self.suspension {
+            self.validate_suspension(s)?;
+        }
         // A CG so high that a 1 g manoeuvre lifts a whole axle is a typo, not a car.
         check_range(
             "h_cg",
@@ -254,14 +263,28 @@ impl VehicleParams {
         self.lf + self.lr
     }
 
-    /// Static normal load of one front tyre `m g l_r/(2L)` `[N]`.
+    /// Static normal load of one front tyre `m g l_r/(2L)` `[N]`; with the
+    /// roll/pitch body `(m_s g l_r/L + m_uf g)/2` (docs/theory/simulator.md#rp-layout).
     pub fn fz_static_front(&self) -> f64 {
-        self.m * G * self.lr / (2.0 * self.wheelbase())
+        match &self.suspension {
+            None => self.m * G * self.lr / (2.0 * self.wheelbase()),
+            Some(s) => {
+                0.5 * G
+                    * (s.sprung_mass(self.m) * self.lr / self.wheelbase() + s.front.unsprung_mass)
+            }
+        }
     }
 
-    /// Static normal load of one rear tyre `m g l_f/(2L)` `[N]`.
+    /// Static normal load of one rear tyre `m g l_f/(2L)` `[N]`; with the
+    /// roll/pitch body `(m_s g l_f/L + m_ur g)/2`.
     pub fn fz_static_rear(&self) -> f64 {
-        self.m * G * self.lf / (2.0 * self.wheelbase())
+        match &self.suspension {
+            None => self.m * G * self.lf / (2.0 * self.wheelbase()),
+            Some(s) => {
+                0.5 * G
+                    * (s.sprung_mass(self.m) * self.lf / self.wheelbase() + s.rear.unsprung_mass)
+            }
+        }
     }
 
     /// Front axle cornering stiffness `C_f = 2 cKy,f F_z,f0` [N/rad] (small-slip, at μref).
@@ -340,9 +363,20 @@ impl VehicleParams {
     /// Sets the front and rear cornering stiffness per unit load so that the
     /// small-slip axle stiffnesses equal `cf`, `cr` [N/rad] at the static
     /// loads (AS-10 book-matched calibration: `cKy = C/(2 F_z0)`).
+    ///
+    /// A load-sensitive tyre (`ky_load`) has its `pKy1` scaled so that its
+    /// stiffness at the static load is the same `C/2`.
     pub fn with_axle_stiffness(mut self, cf: f64, cr: f64) -> Self {
-        self.tyre_front.cky = cf / (2.0 * self.fz_static_front());
-        self.tyre_rear.cky = cr / (2.0 * self.fz_static_rear());
+        let (fzf, fzr) = (self.fz_static_front(), self.fz_static_rear());
+        for (t, c, fz) in [
+            (&mut self.tyre_front, cf, fzf),
+            (&mut self.tyre_rear, cr, fzr),
+        ] {
+            t.cky = c / (2.0 * fz);
+            if let Some(k) = &mut t.ky_load {
+                k.pky1 *= 0.5 * c / k.ky(fz);
+            }
+        }
         self
     }
 
@@ -408,6 +442,11 @@ impl VehicleParams {
                 self.steering.b_eff / self.steering.j_eff,
                 "steering damping b_eff/J_eff",
             );
+        }
+        if let Some(s) = &self.suspension {
+            let (roll, pitch) = self.body_modes(s);
+            consider(roll, "body roll mode");
+            consider(pitch, "body pitch mode");
         }
         best
     }

@@ -1,5 +1,6 @@
-//! The nonlinear plant: two-track body, wheels, tyres, load transfer,
-//! actuators and steering, advanced by fixed-step RK4.
+//! The nonlinear plant: two-track body (planar, or with the roll/pitch
+//! sprung mass of `plant::suspension`), wheels, tyres, load transfer, actuators
+//! and steering, advanced by fixed-step RK4.
 //!
 //! One [`Plant::step`] advances `h` seconds with the inputs held (ZOH). At the
 //! start of each step the plant decides everything that must stay frozen over
@@ -13,10 +14,12 @@ pub mod input;
 pub mod loads;
 pub mod state;
 pub mod steering;
+pub(crate) mod suspension;
 pub mod two_track;
 
 pub use crate::manoeuvre::path::wrap_angle as path_wrap;
 pub use input::PlantInput;
+use state::NX_PLANAR;
 pub use state::{idx, VehicleState, NX};
 pub use steering::{ScheduledFault, SteeringFault};
 pub use two_track::{PlantOutputs, WheelOutputs};
@@ -299,7 +302,7 @@ impl Plant {
         }
         self.refresh_outputs_with(&ctx);
         // Lift detection needs only the loads, not a full evaluation.
-        let fz = loads::normal_loads(&self.params, self.state.0[idx::AXF], self.state.0[idx::AYF]);
+        let fz = two_track::wheel_loads(&self.params, &self.derived, &self.state.0);
         for (i, f) in fz.iter().enumerate() {
             let lifted = *f < crate::tyre::FZ_MIN;
             if lifted && !self.lifted[i] {
@@ -334,6 +337,10 @@ impl Plant {
 
     fn hold_stopped(&self, x: &mut [f64; NX], ctx: &StepContext) {
         for k in [idx::VX, idx::VY, idx::R, idx::AXF, idx::AYF] {
+            x[k] = 0.0;
+        }
+        // The body settles with the vehicle (grade and external loads keep it moving).
+        for k in [idx::PHI, idx::PHI_DOT, idx::THETA, idx::THETA_DOT] {
             x[k] = 0.0;
         }
         for i in 0..4 {
@@ -380,7 +387,9 @@ fn state_name(i: usize) -> &'static str {
         18 | 19 => "load_transfer_filter",
         20 | 21 => "steering",
         22..=25 => "motor_torque",
-        _ => "brake_torque",
+        26..=29 => "brake_torque",
+        idx::PHI | idx::PHI_DOT => "roll",
+        _ => "pitch",
     }
 }
 
@@ -406,7 +415,16 @@ fn integrate(
         return unsafe { integrate_avx2(p, d, k, x, h, ctx) };
     }
     let _ = wide_simd;
-    rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+    if d.full {
+        rk4_step(x, h, |s| rhs_inline::<true, NX>(p, d, k, s, ctx, None))
+    } else {
+        let planar = rk4_step(planar_part(x), h, |s| {
+            rhs_inline::<false, NX_PLANAR>(p, d, k, s, ctx, None)
+        });
+        let mut next = *x;
+        next[..NX_PLANAR].copy_from_slice(&planar);
+        next
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -419,7 +437,16 @@ unsafe fn integrate_avx2(
     h: f64,
     ctx: &StepContext,
 ) -> [f64; NX] {
-    rk4_step(x, h, |s| rhs_inline(p, d, k, s, ctx, None))
+    if d.full {
+        rk4_step(x, h, |s| rhs_inline::<true, NX>(p, d, k, s, ctx, None))
+    } else {
+        let planar = rk4_step(planar_part(x), h, |s| {
+            rhs_inline::<false, NX_PLANAR>(p, d, k, s, ctx, None)
+        });
+        let mut next = *x;
+        next[..NX_PLANAR].copy_from_slice(&planar);
+        next
+    }
 }
 
 /// The outputs at state `x` (one right-hand side), in the same two builds as
@@ -439,7 +466,11 @@ fn evaluate_outputs(
     }
     let _ = wide_simd;
     let mut out = PlantOutputs::default();
-    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    if d.full {
+        rhs_inline::<true, NX>(p, d, k, x, ctx, Some(&mut out));
+    } else {
+        rhs_inline::<false, NX_PLANAR>(p, d, k, planar_part(x), ctx, Some(&mut out));
+    }
     out
 }
 
@@ -453,8 +484,18 @@ unsafe fn evaluate_outputs_avx2(
     ctx: &StepContext,
 ) -> PlantOutputs {
     let mut out = PlantOutputs::default();
-    rhs_inline(p, d, k, x, ctx, Some(&mut out));
+    if d.full {
+        rhs_inline::<true, NX>(p, d, k, x, ctx, Some(&mut out));
+    } else {
+        rhs_inline::<false, NX_PLANAR>(p, d, k, planar_part(x), ctx, Some(&mut out));
+    }
     out
+}
+
+/// The states of the planar body, `x[..NX_PLANAR]`.
+#[inline(always)]
+fn planar_part(x: &[f64; NX]) -> &[f64; NX_PLANAR] {
+    x.first_chunk().expect("NX_PLANAR <= NX")
 }
 
 fn wide_simd_available() -> bool {

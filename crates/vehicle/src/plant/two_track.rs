@@ -1,4 +1,7 @@
-//! Right-hand side of the planar two-track model (docs/theory/simulator.md#body … #steering).
+//! Right-hand side of the two-track model (docs/theory/simulator.md#body … #steering),
+//! planar, or with the roll/pitch sprung mass of `plant::suspension`
+//! (docs/theory/simulator.md#roll-pitch), which replaces the loads, the body
+//! accelerations and the wheels' steer angles and camber below.
 //!
 //! Body (ISO 8855, CG origin), with `F_X,i = F_x,i cos δ_i − F_y,i sin δ_i`,
 //! `F_Y,i = F_x,i sin δ_i + F_y,i cos δ_i`:
@@ -22,6 +25,7 @@
 
 use super::loads::normal_loads_cos;
 use super::state::{idx, NX};
+use super::suspension::RollPitch;
 use crate::fastmath;
 use crate::params::{SteeringMode, VehicleParams, G};
 use crate::tyre::{forces_with_coeffs, CurveBatch, CurveCoeffs, FZ_MIN};
@@ -135,6 +139,13 @@ pub struct Derived {
     inv_tau_lt: f64,
     sin_grade: f64,
     cos_grade: f64,
+    // The roll/pitch body, when the parameters have a suspension.
+    pub(crate) roll: Option<RollPitch>,
+    // Whether a tyre has a load-sensitive cornering stiffness.
+    ky_load: bool,
+    /// Whether the right-hand side needs the general path (roll/pitch body or
+    /// load-sensitive tyres), `rhs_inline::<true>`.
+    pub(crate) full: bool,
 }
 
 impl Derived {
@@ -153,6 +164,11 @@ impl Derived {
             inv_tau_lt: 1.0 / p.tau_load_transfer,
             sin_grade: p.grade.sin(),
             cos_grade: p.grade.cos(),
+            roll: p.suspension.as_ref().map(|s| RollPitch::new(p, s)),
+            ky_load: p.tyre_front.ky_load.is_some() || p.tyre_rear.ky_load.is_some(),
+            full: p.suspension.is_some()
+                || p.tyre_front.ky_load.is_some()
+                || p.tyre_rear.ky_load.is_some(),
         }
     }
 }
@@ -166,7 +182,11 @@ pub fn rhs(
     out: Option<&mut PlantOutputs>,
 ) -> [f64; NX] {
     let k = CurveBatch::new(&curve_coeffs(p, &c.mu));
-    rhs_inline(p, d, &k, x, c, out)
+    if d.full {
+        rhs_inline::<true, NX>(p, d, &k, x, c, out)
+    } else {
+        rhs_inline::<false, NX>(p, d, &k, x, c, out)
+    }
 }
 
 /// The per-step tyre coefficients of the four wheels at road friction `mu`.
@@ -174,27 +194,88 @@ pub(crate) fn curve_coeffs(p: &VehicleParams, mu: &[f64; 4]) -> [CurveCoeffs; 4]
     std::array::from_fn(|i| CurveCoeffs::new(p.tyre(i), mu[i]))
 }
 
-/// [`rhs`], always inlined, so that the integrator loop can be compiled for
-/// a wider instruction set as a whole (see `Plant::step`).
+/// The normal loads `[fl, fr, rl, rr]` `[N]` at state `x`: the planar
+/// filtered transfer (docs/theory/simulator.md#loads) or the suspension's
+/// (docs/theory/simulator.md#rp-loads).
 #[inline(always)]
-pub(crate) fn rhs_inline(
+pub(crate) fn wheel_loads(p: &VehicleParams, d: &Derived, x: &[f64]) -> [f64; 4] {
+    match &d.roll {
+        None => normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]),
+        Some(rp) => rp.loads(x, d.cos_grade),
+    }
+}
+
+/// [`rhs`], always inlined, so that the integrator loop can be compiled for
+/// a wider instruction set as a whole (see `Plant::step`). `FULL` must equal
+/// `d.full`: `false` compiles the planar body with linear tyre stiffness
+/// alone (the rear wheels unsteered, no load-sensitivity factors). `N` is
+/// the state length: `NX`, or `NX_PLANAR` for the planar body (which then
+/// integrates without the body-angle states).
+#[inline(always)]
+pub(crate) fn rhs_inline<const FULL: bool, const N: usize>(
     p: &VehicleParams,
     d: &Derived,
     k: &CurveBatch<4>,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     mut out: Option<&mut PlantOutputs>,
-) -> [f64; NX] {
-    let mut dx = [0.0; NX];
+) -> [f64; N] {
+    let mut dx = [0.0; N];
     let (vx, vy, r, psi) = (x[idx::VX], x[idx::VY], x[idx::R], x[idx::PSI]);
+    let fz = if FULL {
+        wheel_loads(p, d, x)
+    } else {
+        normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF])
+    };
     let (sd, cd) = sin_cos(x[idx::DELTA]);
-    let fz = normal_loads_cos(p, d.cos_grade, x[idx::AXF], x[idx::AYF]);
-    let w = wheels_rhs(p, d, k, x, c, (sd, cd), &fz, &mut dx, out.as_deref_mut());
+    let mut steer = [(sd, cd), (sd, cd), (0.0, 1.0), (0.0, 1.0)];
+    let mut ky_scale = [1.0; 4];
+    if FULL && d.ky_load {
+        for (i, s) in ky_scale.iter_mut().enumerate() {
+            *s = p.tyre(i).ky_scale(fz[i]);
+        }
+    }
+    let mut shift = None;
+    let mut vy_shift = [0.0; 4];
+    if let Some(rp) = d.roll.as_ref().filter(|rp| FULL && rp.kinematics) {
+        let angles = rp.steer_angles(x, x[idx::DELTA]);
+        for i in 0..4 {
+            steer[i] = sin_cos(angles[i]);
+        }
+        shift = Some(rp.camber_shift(x, &ky_scale));
+        let phi_d = x[idx::PHI_DOT];
+        vy_shift = [
+            rp.slip_h.0 * phi_d,
+            rp.slip_h.0 * phi_d,
+            rp.slip_h.1 * phi_d,
+            rp.slip_h.1 * phi_d,
+        ];
+    }
+    let wk = WheelKinematics {
+        steer,
+        ky_scale,
+        shift,
+        vy_shift,
+    };
+    let w = wheels_rhs(p, d, k, x, c, &wk, &fz, &mut dx, out.as_deref_mut());
 
     let f_aero = 0.5 * p.rho_air * p.cd_a * vx * vx.abs();
     let f_grade = p.m * G * d.sin_grade;
-    let ax = (w.sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m;
-    let ay = (w.sum_fy + c.ext[1]) * d.inv_m;
+    let (ax, ay) = match d.roll.as_ref().filter(|_| FULL) {
+        None => (
+            (w.sum_fx - f_aero - f_grade + c.ext[0]) * d.inv_m,
+            (w.sum_fy + c.ext[1]) * d.inv_m,
+        ),
+        Some(rp) => {
+            let fx = w.sum_fx - f_aero - f_grade + c.ext[0];
+            let (ax, ay, phi_dd, theta_dd) = rp.body(x, fx, w.sum_fy + c.ext[1]);
+            dx[idx::PHI] = x[idx::PHI_DOT];
+            dx[idx::PHI_DOT] = phi_dd;
+            dx[idx::THETA] = x[idx::THETA_DOT];
+            dx[idx::THETA_DOT] = theta_dd;
+            (ax, ay)
+        }
+    };
     let (spsi, cpsi) = sin_cos(psi);
     dx[idx::X] = vx * cpsi - vy * spsi;
     dx[idx::Y] = vx * spsi + vy * cpsi;
@@ -245,22 +326,36 @@ struct WheelForces {
     mal: [f64; 4],
 }
 
+/// Per-wheel steering and tyre modifiers of one right-hand side.
+struct WheelKinematics {
+    /// `(sin δ_i, cos δ_i)` of the road-wheel angles.
+    steer: [(f64, f64); 4],
+    /// Load-sensitivity factors `Ky(Fz)/(cKy Fz)`.
+    ky_scale: [f64; 4],
+    /// Camber as a lateral-slip shift `[rad]`, when the body has camber or steer kinematics.
+    shift: Option<[f64; 4]>,
+    /// Subtracted from `v_y` for the wheel velocities: the roll-rate term of
+    /// CommonRoad's slip velocity when the tyres see it, else 0 (and `v − 0 = v`
+    /// exactly, for every `v`).
+    vy_shift: [f64; 4],
+}
+
 /// The wheel part of the right-hand side: the four tyres in one batch
 /// (see `tyre::forces_batch`), the low-speed damping, the transient slips,
 /// the wheel spin with rolling resistance and the brake stick model, the
 /// motor and brake lags; writes their derivatives into `dx` and the wheel
-/// outputs into `out`.  `(sd, cd)` are `sin δ`, `cos δ` of the front wheels.
+/// outputs into `out`.  `wk` holds the road-wheel angles and tyre modifiers.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn wheels_rhs(
+fn wheels_rhs<const N: usize>(
     p: &VehicleParams,
     d: &Derived,
     k: &CurveBatch<4>,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
-    (sd, cd): (f64, f64),
+    wk: &WheelKinematics,
     fz: &[f64; 4],
-    dx: &mut [f64; NX],
+    dx: &mut [f64; N],
     mut out: Option<&mut PlantOutputs>,
 ) -> WheelForces {
     let (vx, vy, r) = (x[idx::VX], x[idx::VY], x[idx::R]);
@@ -281,12 +376,17 @@ fn wheels_rhs(
         alpha_t[i] = x[idx::ALPHA + i];
         alpha_eff[i] = fastmath::atan(alpha_t[i]);
     }
-    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, *fz);
+    if let Some(shift) = &wk.shift {
+        for i in 0..4 {
+            alpha_eff[i] += shift[i];
+        }
+    }
+    let tyre_f = forces_with_coeffs(k, kappa_t, alpha_eff, alpha_t, *fz, wk.ky_scale);
     for i in 0..4 {
         let (xi, yi) = d.pos[i];
-        let (s, co) = if i < 2 { (sd, cd) } else { (0.0, 1.0) };
+        let (s, co) = wk.steer[i];
         let vxi = vx - r * yi;
-        let vyi = vy + r * xi;
+        let vyi = (vy - wk.vy_shift[i]) + r * xi;
         let vcx = vxi * co + vyi * s;
         let vcy = -vxi * s + vyi * co;
         let omega = x[idx::OMEGA + i];
@@ -350,15 +450,15 @@ fn wheels_rhs(
 /// torque `T_b` acting on the wheel.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn wheel_spin_rhs(
+fn wheel_spin_rhs<const N: usize>(
     p: &VehicleParams,
     d: &Derived,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     i: usize,
     fz: f64,
     fx: f64,
-    dx: &mut [f64; NX],
+    dx: &mut [f64; N],
 ) -> f64 {
     let omega = x[idx::OMEGA + i];
     // tanh saturates to ±1 in f64 beyond |x| ≈ 19.1; skip the call there.
@@ -387,13 +487,13 @@ fn wheel_spin_rhs(
 /// the kingpin dynamics of mode D with `tau_tyre = r_σ(F_x2 − F_x1) + M_al1
 /// + M_al2` and the front lateral forces `fy`.
 #[inline(always)]
-fn steering_rhs(
+fn steering_rhs<const N: usize>(
     p: &VehicleParams,
-    x: &[f64; NX],
+    x: &[f64; N],
     c: &StepContext,
     tau_tyre: f64,
     fy: &[f64; 4],
-    dx: &mut [f64; NX],
+    dx: &mut [f64; N],
 ) {
     let st = &p.steering;
     let delta = x[idx::DELTA];
