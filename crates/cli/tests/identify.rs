@@ -152,7 +152,13 @@ fn identify_design_replay_on_a_simulator_log() {
         "β RMS error {e_id} (identified) vs {e_preset} (preset)"
     );
 
-    // The simulator needs more than the bicycle table.
+    simulate_refuses_the_bicycle_table(&dir, &vt, &d_id);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The simulator needs more than the bicycle table `vt`: a scenario with
+/// it is refused naming `vehicle.preset`, and nothing is written.
+fn simulate_refuses_the_bicycle_table(dir: &std::path::Path, vt: &str, d_id: &std::path::Path) {
     let sc = dir.join("scenario_table.toml");
     let rest = std::fs::read_to_string(example("scenario_sine.toml")).unwrap();
     let rest = rest.split("\n[manoeuvre]").nth(1).unwrap();
@@ -172,7 +178,6 @@ fn identify_design_replay_on_a_simulator_log() {
         stderr(&o)
     );
     assert!(!dir.join("sim").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A log of `rows` rows at 100 Hz: time, yaw rate, speed, hand-wheel

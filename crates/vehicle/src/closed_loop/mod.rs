@@ -35,9 +35,10 @@ pub use controller::{ControlOutput, Controller, Uncontrolled};
 
 use crate::error::VehicleError;
 use crate::log::{standard_columns, Trace};
+use crate::manoeuvre::path::wrap_angle;
 use crate::manoeuvre::{Manoeuvre, ManoeuvreDriver, PathErrors};
 use crate::network::{Channel, ChannelConfig};
-use crate::plant::{path_wrap, Plant, PlantEvent, PlantInput, ScheduledFault};
+use crate::plant::{Plant, PlantEvent, PlantInput, ScheduledFault};
 use crate::sensors::{Measurement, SensorConfig, SensorSuite};
 use crate::VehicleParams;
 
@@ -337,7 +338,7 @@ impl Simulation {
             pl.time(),
             s.x(),
             s.y(),
-            path_wrap(s.psi()),
+            wrap_angle(s.psi()),
             s.vx(),
             s.vy(),
             s.r(),

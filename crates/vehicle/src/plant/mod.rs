@@ -17,7 +17,6 @@ pub mod steering;
 pub(crate) mod suspension;
 pub mod two_track;
 
-pub use crate::manoeuvre::path::wrap_angle as path_wrap;
 pub use input::PlantInput;
 use state::NX_PLANAR;
 pub use state::{idx, VehicleState, NX};
