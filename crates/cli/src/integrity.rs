@@ -391,11 +391,16 @@ mod tests {
 
     #[test]
     fn every_kept_design_file_verifies_its_digest() {
-        // The design files of `tests/data/designs/`, one per recipe, as an
-        // earlier lpvev wrote and sealed them.
-        for r in crate::recipe::RECIPES {
+        // The design files of `tests/data/designs/` (format 1) and
+        // `tests/data/designs/format2/`, one per recipe each, as earlier
+        // lpvevs wrote and sealed them.
+        for (folder, r) in ["", "format2"]
+            .into_iter()
+            .flat_map(|f| crate::recipe::RECIPES.map(|r| (f, r)))
+        {
             let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("tests/data/designs")
+                .join(folder)
                 .join(format!("{}.json", r.name()));
             let any = AnyDesign::read(&path).expect("reads");
             let found = check(&path, &any).expect("checked");

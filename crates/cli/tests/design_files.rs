@@ -1,8 +1,10 @@
-//! The design files kept in `tests/data/designs/`, one per recipe, were
-//! written by an earlier lpvev from the `examples/ch*.toml` specs (the
+//! The design files kept in `tests/data/designs/` (format 1) and
+//! `tests/data/designs/format2/`, one per recipe each, were written by
+//! earlier lpvevs from the `examples/ch*.toml` specs (the
 //! `state_feedback_quadratic` one from `ch1_state_feedback.toml` with that
-//! kind).  Every later lpvev must read them: `export` verifies their digest
-//! and writes code, `simulate` runs each one on its example scenario.
+//! kind and without `taus`).  Every later lpvev must read them: `export`
+//! verifies their digest and writes code, `simulate` runs each one on its
+//! example scenario.
 
 mod common;
 
@@ -23,17 +25,27 @@ const KEPT: [(&str, &str); 9] = [
     ("input_constrained", "scenario_ch7.toml"),
 ];
 
-fn kept(recipe: &str) -> PathBuf {
+/// The kept design files: format 1 (`tests/data/designs/`, written before
+/// the one envelope) and format 2 (`tests/data/designs/format2/`, written
+/// by the lpvev that introduced it), each with its format tag.
+const FORMATS: [(&str, &str); 2] = [("", "lpvev-design/1"), ("format2", "lpvev-design/2")];
+
+fn kept_in(folder: &str, recipe: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/designs")
+        .join(folder)
         .join(format!("{recipe}.json"))
+}
+
+fn kept(recipe: &str) -> PathBuf {
+    kept_in("", recipe)
 }
 
 #[test]
 fn every_kept_design_file_names_its_recipe_and_carries_a_digest() {
-    for (recipe, _) in KEPT {
-        let v = common::json(&kept(recipe));
-        assert_eq!(v["format"], "lpvev-design/1", "{recipe}");
+    for ((folder, format), (recipe, _)) in FORMATS.iter().flat_map(|f| KEPT.map(|k| (*f, k))) {
+        let v = common::json(&kept_in(folder, recipe));
+        assert_eq!(v["format"], format, "{recipe}");
         assert_eq!(v["recipe"], recipe);
         assert_eq!(v["spec"]["recipe"]["kind"], recipe);
         assert_eq!(v["integrity"]["algorithm"], "sha-256", "{recipe}");
@@ -45,12 +57,12 @@ fn every_kept_design_file_names_its_recipe_and_carries_a_digest() {
 #[test]
 fn every_kept_design_file_exports_with_its_digest_verified() {
     let dir = scratch("kept-export");
-    for (recipe, _) in KEPT {
-        let h = dir.join(format!("{recipe}.h"));
-        let r = dir.join(format!("{recipe}.rs"));
+    for ((folder, _), (recipe, _)) in FORMATS.iter().flat_map(|f| KEPT.map(|k| (*f, k))) {
+        let h = dir.join(format!("{recipe}{folder}.h"));
+        let r = dir.join(format!("{recipe}{folder}.rs"));
         let o = lpvev(&[
             "export",
-            &s(&kept(recipe)),
+            &s(&kept_in(folder, recipe)),
             "--c",
             &s(&h),
             "--rust",
@@ -68,13 +80,13 @@ fn every_kept_design_file_exports_with_its_digest_verified() {
 #[test]
 fn every_kept_design_file_simulates_on_its_example_scenario() {
     let dir = scratch("kept-simulate");
-    for (recipe, scenario) in KEPT {
-        let out = dir.join(recipe);
+    for ((folder, _), (recipe, scenario)) in FORMATS.iter().flat_map(|f| KEPT.map(|k| (*f, k))) {
+        let out = dir.join(format!("{recipe}{folder}"));
         let o = lpvev(&[
             "simulate",
             &common::example(scenario),
             "--design",
-            &s(&kept(recipe)),
+            &s(&kept_in(folder, recipe)),
             "-o",
             &s(&out),
             "--quiet",
@@ -168,6 +180,16 @@ fn a_design_written_now_has_the_kept_keys_in_format_2_and_reads_back() {
         assert_eq!(keys(&new), top, "{recipe}");
         assert_eq!(keys(&new["certificate"]), cert, "{recipe}");
         assert_eq!(keys(&new["scheduling"]), sched, "{recipe}");
+        // And exactly the keys of the kept file of format 2.
+        let two = common::json(&kept_in("format2", recipe));
+        for part in ["", "certificate", "scheduling"] {
+            let (a, b) = if part.is_empty() {
+                (&new, &two)
+            } else {
+                (&new[part], &two[part])
+            };
+            assert_eq!(keys(a), keys(b), "{recipe} {part}");
+        }
         assert_eq!(new["spec"], old["spec"], "{recipe}");
         let h = dir.join(format!("{recipe}.h"));
         ok(&lpvev(&["export", &s(&out), "--c", &s(&h), "--quiet"]));

@@ -113,6 +113,24 @@ fn every_kept_design_file_reads_checks_and_exports() {
 }
 
 #[test]
+fn every_kept_design_file_of_format_2_reads_back_to_its_own_json() {
+    // Independent truth: the kept file's JSON as parsed without lpvev's
+    // types; reading it and writing it again changes no key and no value.
+    for r in RECIPES {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/designs/format2")
+            .join(format!("{}.json", r.name()));
+        let text = std::fs::read_to_string(&path).expect("kept design file");
+        let raw: Value = serde_json::from_str(&text).expect("json");
+        let any = AnyDesign::from_text(&path, &text).expect("reads");
+        assert_eq!(any.recipe().name(), r.name());
+        assert_eq!(any.to_value().unwrap(), raw, "{}", r.name());
+        let e = r.export(&any, &path, None, 0.1).expect("exports");
+        assert!(e.header.contains("#ifndef") && !e.module.is_empty());
+    }
+}
+
+#[test]
 fn commands_a_recipe_does_not_run_answer_in_one_place() {
     let path = kept("output_feedback");
     let any = AnyDesign::read(&path).unwrap();
