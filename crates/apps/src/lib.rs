@@ -14,6 +14,7 @@ pub mod ch4;
 pub mod ch5;
 pub mod ch6;
 pub mod ch7;
+pub mod design_model;
 pub mod error;
 pub mod metrics;
 pub mod output;

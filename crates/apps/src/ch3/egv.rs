@@ -45,20 +45,11 @@ pub fn axle_stiffness(t: &TyreParams, fz: f64) -> (f64, f64) {
     (2.0 * b * c * d, 2.0 * fd)
 }
 
-/// The bicycle model of the simulated vehicle `p` in its linear regime:
-/// `m`, `iz`, `lf`, `lr` of the preset and, as `cf`/`cr`, its axle
-/// cornering stiffnesses `VehicleParams::cf`, `VehicleParams::cr` (twice
-/// the small-slip tyre slope at the static load and reference friction;
-/// for the EGV equal to [`axle_stiffness`], checked in the tests).
+/// The bicycle model of the simulated vehicle `p` in its linear regime
+/// ([`crate::design_model::bicycle`]; for the EGV its stiffnesses equal
+/// [`axle_stiffness`], checked in the tests).
 pub fn linear_model(p: &VehicleParams) -> BicycleParams {
-    BicycleParams {
-        m: p.m,
-        iz: p.iz,
-        lf: p.lf,
-        lr: p.lr,
-        cf: p.cf(),
-        cr: p.cr(),
-    }
+    crate::design_model::bicycle(p)
 }
 
 /// Default (noisy, seeded) sensors; `filtered` low-pass filters the gyro

@@ -16,7 +16,7 @@
 //!   order 10⁴ and not usable on a 2.5 ms network).
 
 use faer::Mat;
-use lpvev_lpv::model::{BicycleParams, PathFollowingParams};
+use lpvev_lpv::model::PathFollowingParams;
 use lpvev_lpv::synthesis::delayed_feedback::{
     delay_free_least_gain, delay_free_state_feedback, delay_margin, delayed_state_feedback,
     omega_grid, DelayOptions, DelayedDesign, Thm61, UncertainPlant,
@@ -57,14 +57,7 @@ pub struct Designs {
 /// the nominal axle stiffnesses and its stiffness uncertainty.
 pub fn design_params(p: &VehicleParams) -> PathFollowingParams {
     PathFollowingParams {
-        bicycle: BicycleParams {
-            m: p.m,
-            iz: p.iz,
-            lf: p.lf,
-            lr: p.lr,
-            cf: p.cf(),
-            cr: p.cr(),
-        },
+        bicycle: crate::design_model::bicycle(p),
         uncertainty: p.cornering_uncertainty,
     }
 }

@@ -17,7 +17,6 @@
 //! design model: [`VehicleSpec::resolve`] accepts them for a design;
 //! [`VehicleSpec::resolve_plant`] (the simulator's vehicle) refuses them.
 
-use lpvev_lpv::model::BicycleParams;
 use lpvev_vehicle::{presets, VehicleParams};
 use serde::{Deserialize, Serialize};
 
@@ -340,16 +339,7 @@ fn validated(p: VehicleParams) -> Result<VehicleParams, SpecError> {
 
 /// The bicycle-model parameters of the design model (`C_f`, `C_r` at the
 /// static loads of the simulator's tyres).
-pub fn bicycle_of(p: &VehicleParams) -> BicycleParams {
-    BicycleParams {
-        m: p.m,
-        iz: p.iz,
-        lf: p.lf,
-        lr: p.lr,
-        cf: p.cf(),
-        cr: p.cr(),
-    }
-}
+pub use lpvev_apps::design_model::bicycle as bicycle_of;
 
 #[cfg(test)]
 mod tests {
