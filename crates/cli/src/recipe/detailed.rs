@@ -154,3 +154,30 @@ pub fn step(
         warnings: Vec::new(),
     }
 }
+
+/// The methods of [`Recipe`] every detailed-layout recipe shares: its
+/// layout, its settings read as the calling module's `Spec` and its design
+/// data as the module's `Data` (its `impl Recipe` adds the rest).
+macro_rules! detailed_methods {
+    () => {
+        fn layout(&self) -> $crate::recipe::Layout {
+            $crate::recipe::Layout::Detailed
+        }
+
+        fn read_spec(
+            &self,
+            table: serde_json::Value,
+        ) -> Result<Box<dyn $crate::recipe::Settings>, String> {
+            $crate::recipe::erased::read_settings::<Spec>(table)
+        }
+
+        fn read_data(
+            &self,
+            keys: serde_json::Value,
+        ) -> Result<Box<dyn $crate::recipe::erased::Typed>, String> {
+            $crate::recipe::erased::read_data::<Data>(keys)
+        }
+    };
+}
+
+pub(crate) use detailed_methods;

@@ -172,10 +172,6 @@ impl Recipe for FiniteFrequencyObserver {
         "finite_frequency_observer"
     }
 
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
     fn validate(&self, spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
         if spec.scheduling.polytope != Polytope::Chord {
             return Err(SpecError::field(

@@ -106,10 +106,6 @@ impl Recipe for Observer {
         "observer"
     }
 
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
     fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
         Ok(())
     }

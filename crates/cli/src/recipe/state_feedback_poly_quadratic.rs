@@ -60,10 +60,6 @@ impl Recipe for StateFeedbackPolyQuadratic {
         "state_feedback_poly_quadratic"
     }
 
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
     fn validate(&self, _spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
         if options.pole_region.is_some() {
             return Err(SpecError::field(

@@ -55,10 +55,6 @@ impl Recipe for StateFeedbackQuadratic {
         "state_feedback_quadratic"
     }
 
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
     fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
         Ok(())
     }

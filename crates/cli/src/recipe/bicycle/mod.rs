@@ -517,13 +517,21 @@ pub fn campaign_metric(any: &AnyDesign) -> &'static str {
     }
 }
 
-/// The methods of [`Recipe`] every bicycle-layout recipe shares (its
-/// `impl Recipe` adds `name`, `design` and, when it differs, `validate`
-/// and `replay_needs_steering`).
+/// The methods of [`Recipe`] every bicycle-layout recipe shares, its
+/// settings read as the calling module's `Spec` (its `impl Recipe` adds
+/// `name`, `design` and, when it differs, `validate` and
+/// `replay_needs_steering`).
 macro_rules! bicycle_methods {
     () => {
         fn layout(&self) -> $crate::recipe::Layout {
             $crate::recipe::Layout::Bicycle
+        }
+
+        fn read_spec(
+            &self,
+            table: serde_json::Value,
+        ) -> Result<Box<dyn $crate::recipe::Settings>, String> {
+            $crate::recipe::erased::read_settings::<Spec>(table)
         }
 
         fn simulate(

@@ -20,10 +20,10 @@ use lpvev_lpv::synthesis::DesignOptions;
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
-use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
-use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, Simulated,
+use super::detailed::{
+    assemble, bad_spec, detailed_methods, failed, refuse_period, speed_range, step, Certified,
 };
+use super::{detailed, field_message, DesignSpec, Exported, Recipe, RecipeOptions, Simulated};
 use crate::error::CliError;
 use crate::recipe::bicycle::period::show_period;
 use crate::recipe::wrong_spec;
@@ -199,17 +199,7 @@ impl Recipe for DelayedFeedback {
         "delayed_feedback"
     }
 
-    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
-        super::erased::read_data::<Data>(keys)
-    }
-
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
-    fn layout(&self) -> Layout {
-        Layout::Detailed
-    }
+    detailed_methods!();
 
     fn runs_with(&self) -> &'static str {
         "; a delayed_feedback design runs with simulate and export"

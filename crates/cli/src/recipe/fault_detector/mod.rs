@@ -21,10 +21,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
-use super::detailed::{assemble, failed, refuse_period, speed_range, step, Certified};
+use super::detailed::{
+    assemble, detailed_methods, failed, refuse_period, speed_range, step, Certified,
+};
 use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec,
-    ReplayInput, Replayed, Simulated,
+    detailed, field_message, DesignSpec, Exported, Recipe, RecipeOptions, RecipeSpec, ReplayInput,
+    Replayed, Simulated,
 };
 use crate::error::CliError;
 use crate::matrix::Rows;
@@ -189,6 +191,8 @@ impl Recipe for FaultDetector {
         "fault_detector"
     }
 
+    detailed_methods!();
+
     fn augment_options(&self, cmd: clap::Command) -> clap::Command {
         <Options as clap::Args>::augment_args(cmd)
     }
@@ -203,18 +207,6 @@ impl Recipe for FaultDetector {
 
     fn validate_options(&self, options: &RecipeOptions) -> Result<(), CliError> {
         options.get::<Options>().map_or(Ok(()), Options::validate)
-    }
-
-    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
-        super::erased::read_data::<Data>(keys)
-    }
-
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
-    fn layout(&self) -> Layout {
-        Layout::Detailed
     }
 
     fn runs_with(&self) -> &'static str {

@@ -17,10 +17,8 @@ use lpvev_lpv::synthesis::input_constrained::{gamma1_min, input_constrained, Inp
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
-use super::detailed::{assemble, bad_spec, failed, speed_range, step, Certified};
-use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, Simulated,
-};
+use super::detailed::{assemble, bad_spec, detailed_methods, failed, speed_range, step, Certified};
+use super::{detailed, field_message, DesignSpec, Exported, Recipe, RecipeOptions, Simulated};
 use crate::error::CliError;
 use crate::recipe::wrong_spec;
 use crate::recipe::Settings;
@@ -133,17 +131,7 @@ impl Recipe for InputConstrained {
         "input_constrained"
     }
 
-    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
-        super::erased::read_data::<Data>(keys)
-    }
-
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
-    fn layout(&self) -> Layout {
-        Layout::Detailed
-    }
+    detailed_methods!();
 
     fn runs_with(&self) -> &'static str {
         "; an input_constrained design runs with simulate and export"

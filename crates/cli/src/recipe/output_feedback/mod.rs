@@ -19,10 +19,8 @@ use lpvev_lpv::synthesis::output_feedback::output_feedback;
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
-use super::detailed::{assemble, bad_spec, failed, speed_range, step, Certified};
-use super::{
-    detailed, field_message, DesignSpec, Exported, Layout, Recipe, RecipeOptions, Simulated,
-};
+use super::detailed::{assemble, bad_spec, detailed_methods, failed, speed_range, step, Certified};
+use super::{detailed, field_message, DesignSpec, Exported, Recipe, RecipeOptions, Simulated};
 use crate::error::CliError;
 use crate::matrix::Rows;
 use crate::recipe::wrong_spec;
@@ -247,17 +245,7 @@ impl Recipe for OutputFeedback {
         "output_feedback"
     }
 
-    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
-        super::erased::read_data::<Data>(keys)
-    }
-
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
-    fn layout(&self) -> Layout {
-        Layout::Detailed
-    }
+    detailed_methods!();
 
     fn runs_with(&self) -> &'static str {
         "; an output_feedback design runs with simulate and export"

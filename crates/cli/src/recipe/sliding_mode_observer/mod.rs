@@ -22,13 +22,15 @@ use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
-use super::detailed::{assemble, bad_spec, failed, refuse_period, speed_range, step, Certified};
+use super::detailed::{
+    assemble, bad_spec, detailed_methods, failed, refuse_period, speed_range, step, Certified,
+};
 use super::log_replay::{figure, replay_with, Limits};
 use super::sample_rate::{fastest_pole, grid, worst, PoleRate};
 use super::sideslip::LoopObserver;
 use super::{
-    detailed, DesignSpec, Exported, Layout, Recipe, RecipeOptions, RecipeSpec, ReplayInput,
-    Replayed, Simulated, SimulationLimits,
+    detailed, DesignSpec, Exported, Recipe, RecipeOptions, RecipeSpec, ReplayInput, Replayed,
+    Simulated, SimulationLimits,
 };
 use crate::error::CliError;
 use crate::matrix::Rows;
@@ -239,17 +241,7 @@ impl Recipe for SlidingModeObserver {
         "sliding_mode_observer"
     }
 
-    fn read_data(&self, keys: serde_json::Value) -> Result<Box<dyn super::erased::Typed>, String> {
-        super::erased::read_data::<Data>(keys)
-    }
-
-    fn read_spec(&self, table: serde_json::Value) -> Result<Box<dyn Settings>, String> {
-        super::erased::read_settings::<Spec>(table)
-    }
-
-    fn layout(&self) -> Layout {
-        Layout::Detailed
-    }
+    detailed_methods!();
 
     fn runs_with(&self) -> &'static str {
         "; a sliding_mode_observer design runs with simulate, replay and export"
