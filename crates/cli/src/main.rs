@@ -35,6 +35,7 @@ mod export;
 mod fuzz;
 mod identify;
 mod integrity;
+mod lateral_acceleration;
 mod matrix;
 mod norm;
 mod output_dir;

@@ -37,7 +37,7 @@ fn csv_logs() {
         |p| {
             let mut obs = crate::recipe::sliding_mode_observer::online::OnlineSmo::new(smo())?;
             let limits = crate::recipe::log_replay::Limits {
-                range: (obs.data().v_min, obs.data().v_max),
+                range: obs.range(),
                 pole_rate: crate::recipe::sliding_mode_observer::pole_rate(smo()),
                 mode: crate::recipe::sample_rate::RangeMode::Include,
             };

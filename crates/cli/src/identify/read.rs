@@ -10,13 +10,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::csv_log::{check_time, line_of_row, read_columns};
 use crate::error::CliError;
+use crate::lateral_acceleration::{remove_roll_gravity, roll_angle};
 use crate::recipe::log_replay::MAX_GAP;
 use crate::spec::columns::{ColumnMap, Columns, Roll};
 use crate::spec::quantity::{positive, Dim, Quantity};
 use crate::spec::{in_file, read_text, read_toml, SpecError};
-
-/// Gravity [m/s²] of the roll correction (the value of the `g` unit).
-const G: f64 = 9.81;
 
 /// The known-vehicle file.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -129,15 +127,12 @@ pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliE
         }
     }
     let roll = match &cols.roll {
-        Some(Roll::Angle(_)) => v.pop(),
-        Some(Roll::Rate(_)) => v.pop().map(|p| roll_from_rate(&v[0], &p)),
+        Some(r) => v.pop().map(|x| roll_angle(r, &v[0], x)),
         None => None,
     };
     let mut ay = cols.lateral_acceleration.as_ref().and_then(|_| v.pop());
     if let (Some(a), Some(phi)) = (ay.as_mut(), &roll) {
-        for (a, phi) in a.iter_mut().zip(phi) {
-            *a -= G * phi.sin();
-        }
+        remove_roll_gravity(a, phi);
     }
     let mut it = v.into_iter();
     let mut next = || it.next().unwrap_or_default();
@@ -150,44 +145,9 @@ pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliE
     })
 }
 
-/// The roll angle from the roll rate: the trapezoidal integral, less its
-/// least-squares straight line (the unknown initial angle and the drift of
-/// a constant gyro offset; the mean roll over the log is taken as zero).
-pub fn roll_from_rate(t: &[f64], p: &[f64]) -> Vec<f64> {
-    let mut phi = vec![0.0; t.len()];
-    for k in 1..t.len() {
-        phi[k] = phi[k - 1] + 0.5 * (p[k] + p[k - 1]) * (t[k] - t[k - 1]);
-    }
-    let n = t.len() as f64;
-    let (mt, mp) = (t.iter().sum::<f64>() / n, phi.iter().sum::<f64>() / n);
-    let stt: f64 = t.iter().map(|x| (x - mt).powi(2)).sum();
-    let stp: f64 = t.iter().zip(&phi).map(|(x, y)| (x - mt) * (y - mp)).sum();
-    let slope = if stt > 0.0 { stp / stt } else { 0.0 };
-    t.iter()
-        .zip(&phi)
-        .map(|(x, y)| y - mp - slope * (x - mt))
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn roll_from_rate_recovers_a_zero_mean_roll_angle_despite_a_gyro_offset() {
-        // φ(t) = 0.02 cos(2t) on [0, 2π] (zero mean, no linear trend: the
-        // detrending leaves it as it is) read by a gyro with a 0.01 rad/s
-        // offset, from an unknown initial angle.
-        let t: Vec<f64> = (0..=6283).map(|k| 1e-3 * k as f64).collect();
-        let p: Vec<f64> = t.iter().map(|t| -0.04 * (2.0 * t).sin() + 0.01).collect();
-        let phi = roll_from_rate(&t, &p);
-        let worst = t
-            .iter()
-            .zip(&phi)
-            .map(|(t, f)| (f - 0.02 * (2.0 * t).cos()).abs())
-            .fold(0.0, f64::max);
-        assert!(worst < 2e-4, "{worst}");
-    }
 
     #[test]
     fn a_rolled_accelerometer_is_corrected_by_the_gravity_it_senses() {
@@ -199,7 +159,8 @@ mod tests {
         .unwrap();
         let cols = map.resolve().unwrap();
         // a_y = 2 m/s², φ = 3°: the sensor reads a_y + g sin φ (in g).
-        let reading = (2.0 + G * 3f64.to_radians().sin()) / G;
+        let g = crate::lateral_acceleration::G;
+        let reading = (2.0 + g * 3f64.to_radians().sin()) / g;
         let text = format!("t,r,v,d,ay,phi\n0,0,5,0,{reading},3\n0.01,0,5,0,{reading},3\n");
         let rec = parse_log(Path::new("log.csv"), &text, &cols).unwrap();
         for a in rec.ay.unwrap() {

@@ -11,13 +11,15 @@ use lpvev_vehicle::sensors::Measurement;
 use serde_json::{json, Map, Value};
 
 use crate::error::CliError;
+use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sideslip::SideslipObserver;
 use crate::spec::scenario::Scenario;
 
 /// A sideslip observer as a simulator block: one exact step over each
 /// period (the measurements held, as in `replay`) with the measured speed
-/// `speed(y)`, the encoder steering angle `δ_sw/i_s` and the gyro yaw
-/// rate; `M_z = 0`.
+/// `speed(y)`, the encoder steering angle `δ_sw/i_s`, the gyro yaw
+/// rate and, where the design measures it, the accelerometer's lateral
+/// acceleration; `M_z = 0`.
 pub(crate) struct ObserverBlock<O: SideslipObserver> {
     pub obs: O,
     pub period: f64,
@@ -26,7 +28,7 @@ pub(crate) struct ObserverBlock<O: SideslipObserver> {
     pub speed: fn(&Measurement) -> f64,
     /// Log a `kappa_1ps` column (observers with switching terms).
     pub log_kappa: bool,
-    pub innovation: f64,
+    pub innovation: [f64; MAX_OUTPUTS],
     pub kappa: f64,
     pub error: bool,
 }
@@ -40,7 +42,7 @@ impl<O: SideslipObserver> ObserverBlock<O> {
             steering_ratio,
             speed,
             log_kappa: false,
-            innovation: 0.0,
+            innovation: [0.0; MAX_OUTPUTS],
             kappa: 0.0,
             error: false,
         }
@@ -53,9 +55,13 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     }
     fn update(&mut self, _t: f64, y: &Measurement, _age: f64) -> ControlOutput {
         let delta = y.delta_sw / self.steering_ratio;
+        let sensed = Sensed {
+            r: y.r,
+            ay: Some(y.ay),
+        };
         match self
             .obs
-            .advance((self.speed)(y), 0.0, delta, y.r, self.period)
+            .advance((self.speed)(y), 0.0, delta, &sensed, self.period)
         {
             Ok((nu, kappa)) => {
                 self.innovation = nu;
@@ -67,9 +73,8 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
         ControlOutput::default()
     }
     fn log_columns(&self) -> Vec<String> {
-        let mut c: Vec<String> = ["beta_hat_rad", "r_hat_radps", "innovation_radps"]
-            .map(String::from)
-            .to_vec();
+        let mut c: Vec<String> = ["beta_hat_rad", "r_hat_radps"].map(String::from).to_vec();
+        c.extend(innovation_columns(self.obs.outputs()));
         if self.log_kappa {
             c.push("kappa_1ps".into());
         }
@@ -78,12 +83,26 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     }
     fn log_values(&self, out: &mut Vec<f64>) {
         let x = self.obs.estimate();
-        out.extend_from_slice(&[x[0], x[1], self.innovation]);
+        out.extend_from_slice(&[x[0], x[1]]);
+        out.extend_from_slice(&self.innovation[..self.obs.outputs().len()]);
         if self.log_kappa {
             out.push(self.kappa);
         }
         out.push(f64::from(u8::from(self.error)));
     }
+}
+
+/// The innovation columns of an observer's outputs, in their order:
+/// `innovation_radps` (yaw rate), `innovation_ay_mps2` (lateral
+/// acceleration).
+pub(crate) fn innovation_columns(outputs: &[lpvev_lpv::model::Measurement]) -> Vec<String> {
+    outputs
+        .iter()
+        .map(|m| match m {
+            lpvev_lpv::model::Measurement::YawRate => "innovation_radps".to_string(),
+            lpvev_lpv::model::Measurement::LateralAcceleration => "innovation_ay_mps2".to_string(),
+        })
+        .collect()
 }
 
 /// The scenario's simulation, without a block.

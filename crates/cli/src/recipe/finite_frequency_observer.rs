@@ -20,8 +20,10 @@
 //!   every frozen augmented system.
 
 use lpvev_lpv::analysis::finite_frequency::Band;
+use lpvev_lpv::model::MeasurementSet;
 use lpvev_lpv::synthesis::finite_frequency_observer::{
-    finite_frequency_observer, FfObserverDesign, FfObserverOptions, GkypCoupling, UncertainBicycle,
+    finite_frequency_observer, finite_frequency_observer_with, FfObserverDesign, FfObserverOptions,
+    GkypCoupling, UncertainBicycle,
 };
 use lpvev_lpv::SchedulingMap;
 
@@ -35,6 +37,7 @@ use super::design_file::{
 };
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
+use crate::recipe::measurements::{measurement_set, outputs_of};
 use crate::recipe::Settings;
 use crate::spec::design::Polytope;
 use crate::spec::quantity::{nonneg, Dim, Quantity};
@@ -83,11 +86,32 @@ pub struct Spec {
     /// GKYP multiplier: `as_printed` (the Lyapunov matrix, default) or
     /// `decoupled` (a separate multiplier, never a larger γ*).
     pub coupling: Option<Coupling>,
+    /// The measured outputs, in order ([`crate::recipe::measurements`]):
+    /// `["yaw_rate"]` (default) or `["yaw_rate", "lateral_acceleration"]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurements: Option<Vec<String>>,
+    /// One noise weight per measurement, in its unit (default: 0 for the
+    /// yaw rate as the book, [`crate::recipe::measurements::DEFAULT_AY_NOISE`]
+    /// for the lateral acceleration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_weights: Option<Vec<f64>>,
+}
+
+impl Spec {
+    /// The measurement set of `measurements` and `noise_weights`.
+    pub fn measurement_set(&self) -> Result<MeasurementSet, SpecError> {
+        measurement_set(
+            self.measurements.as_deref(),
+            self.noise_weights.as_deref(),
+            crate::recipe::observer::default_noise_weight,
+        )
+    }
 }
 
 impl Settings for Spec {
-    /// Validates the band, the disk and the deviation.
+    /// Validates the band, the disk, the deviation and the measurements.
     fn validate(&self) -> Result<(), SpecError> {
+        self.measurement_set()?;
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -245,18 +269,28 @@ pub fn model(spec: &DesignSpec) -> Result<UncertainBicycle, CliError> {
 }
 
 /// The online model at the triangle's vertices: `Āⱼ`, `B = [0, 𝔟]`,
-/// `C = [0 1]` (module doc).
-fn online_vertices(model: &UncertainBicycle, v_min: f64, v_max: f64) -> Vec<VertexJson> {
+/// `C̄ⱼ` and, with the lateral acceleration, the steering feedthrough
+/// `D = [0, D̄ⱼ]` (module doc).
+fn online_vertices(d: &FfObserverDesign, v_min: f64, v_max: f64) -> Vec<VertexJson> {
+    let model = &d.model;
     let map = SchedulingMap::InverseSpeedTriangle { v_min, v_max };
+    let outputs = d.vertex_output_maps();
+    let feedthrough = !d.measurements.is_yaw_rate_only();
     map.vertex_premises()
         .iter()
-        .map(|rho| {
+        .zip(&outputs)
+        .map(|(rho, out)| {
             let a = model.a_block(model.cf, model.cr, rho[0], rho[1], 1.0);
             let b = model.b_block(model.cf, rho[0]);
             VertexJson {
                 a: rows_of(&a),
                 b: vec![vec![0.0, b[(0, 0)]], vec![0.0, b[(1, 0)]]],
-                c: vec![vec![0.0, 1.0]],
+                c: rows_of(&out.c),
+                d: feedthrough.then(|| {
+                    (0..out.c.nrows())
+                        .map(|i| vec![0.0, out.d_delta[(i, 0)]])
+                        .collect()
+                }),
             }
         })
         .collect()
@@ -366,11 +400,24 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         grid_speeds: options.grid_points.clamp(2, 201),
         ..FfObserverOptions::default()
     };
-    let d = finite_frequency_observer(&model, v_min, v_max, &opts).map_err(failed)?;
+    let set = spec
+        .recipe
+        .settings::<Spec>()
+        .map(Spec::measurement_set)
+        .transpose()
+        .map_err(bad)?
+        .map_or_else(|| MeasurementSet::yaw_rate(0.0), Ok)
+        .map_err(failed)?;
+    let d = if set.is_yaw_rate_only() && !set.has_noise() {
+        finite_frequency_observer(&model, v_min, v_max, &opts)
+    } else {
+        finite_frequency_observer_with(&model, v_min, v_max, &opts, &set)
+    }
+    .map_err(failed)?;
 
     let certificate = certificate(&d, omega, (center, radius))?;
 
-    let vertices = online_vertices(&model, v_min, v_max);
+    let vertices = online_vertices(&d, v_min, v_max);
     let band_text = match omega {
         Some(w) => format!("band [0, {w}] rad/s"),
         None => "entire frequency range".into(),
@@ -407,7 +454,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
             },
             states: vec!["beta_hat_rad".into(), "r_hat_radps".into()],
             inputs: vec!["mz_nm".into(), "delta_rad".into()],
-            outputs: vec!["r_meas_radps".into()],
+            outputs: outputs_of(&set),
             vertices,
             gains: d.gains.iter().map(rows_of).collect(),
         },

@@ -14,9 +14,14 @@ use serde_json::{json, Map, Value};
 
 use crate::csv_log::{check_time, line_of_row, read_columns};
 use crate::error::CliError;
+use crate::lateral_acceleration::{remove_roll_gravity, roll_angle};
+use crate::recipe::closed_loop::innovation_columns;
+use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sample_rate::{OutsideRange, PoleRate, RangeMode};
 use crate::recipe::sideslip::SideslipObserver;
-use crate::spec::columns::Columns;
+use crate::spec::columns::{Columns, Roll};
+use lpvev_lpv::model::Measurement;
+use lpvev_rt::RtError;
 
 /// Largest gap between two rows, in s (`crates/cli/SPECS.md`).
 pub const MAX_GAP: f64 = 1.0;
@@ -68,6 +73,9 @@ fn book_norms_except(t: &[f64], e: &[f64], skip: &[bool]) -> (f64, f64) {
 struct LogColumns {
     values: Vec<Vec<f64>>,
     slot: [Option<usize>; 4],
+    /// The lateral acceleration, corrected for the roll gravity (read
+    /// only for an observer that measures it).
+    ay: Option<Vec<f64>>,
 }
 
 impl LogColumns {
@@ -78,12 +86,14 @@ impl LogColumns {
 }
 
 /// Reads the columns of `text` named by `cols` and checks the time stamps
-/// and the gaps between rows (errors name the log, the row and the line).
+/// and the gaps between rows (errors name the log, the row and the line);
+/// `needs_ay`: the observer measures the lateral acceleration.
 fn read_log(
     log: &Path,
     text: &str,
     cols: &Columns,
     needs_steering: bool,
+    needs_ay: bool,
 ) -> Result<LogColumns, CliError> {
     let input = |message: String| CliError::Input {
         path: log.to_path_buf(),
@@ -119,7 +129,31 @@ fn read_log(
             wanted.push((c.name.as_str(), role, c.factor));
         }
     }
-    let values = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    let ay_col = match (&cols.lateral_acceleration, needs_ay) {
+        (Some(c), true) => Some(c),
+        (_, false) => None,
+        (None, true) => return Err(CliError::Usage(
+            "the design measures the lateral acceleration: the column map needs a [lateral_acceleration] table"
+                .into(),
+        )),
+    };
+    let n_core = wanted.len();
+    if let Some(c) = ay_col {
+        wanted.push((c.name.as_str(), "lateral_acceleration", c.factor));
+        match &cols.roll {
+            Some(Roll::Angle(c)) => wanted.push((c.name.as_str(), "roll_angle", c.factor)),
+            Some(Roll::Rate(c)) => wanted.push((c.name.as_str(), "roll_rate", c.factor)),
+            None => {}
+        }
+    }
+    let mut values = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    let mut extra = values.split_off(n_core).into_iter();
+    let ay = extra.next().map(|mut a| {
+        if let (Some(r), Some(x)) = (&cols.roll, extra.next()) {
+            remove_roll_gravity(&mut a, &roll_angle(r, &values[0], x));
+        }
+        a
+    });
     let t = &values[0];
     check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
     for i in 0..t.len().saturating_sub(1) {
@@ -132,11 +166,11 @@ fn read_log(
             )));
         }
     }
-    Ok(LogColumns { values, slot })
+    Ok(LogColumns { values, slot, ay })
 }
 
 /// The columns of `replay.csv` (`kappa`: with `kappa_1ps`).
-fn output_columns(kappa: bool, log: &LogColumns) -> Vec<String> {
+fn output_columns(kappa: bool, log: &LogColumns, outputs: &[Measurement]) -> Vec<String> {
     let mut columns: Vec<String> = [
         "t_s",
         "vx_mps",
@@ -147,10 +181,13 @@ fn output_columns(kappa: bool, log: &LogColumns) -> Vec<String> {
         "substeps",
         "beta_hat_rad",
         "r_hat_radps",
-        "innovation_radps",
     ]
     .map(String::from)
     .to_vec();
+    columns.extend(innovation_columns(outputs));
+    if log.ay.is_some() {
+        columns.push("ay_meas_mps2".into());
+    }
     if kappa {
         columns.push("kappa_1ps".into());
     }
@@ -200,42 +237,43 @@ fn step_rows(
         } else {
             (0.0, 0)
         };
+        let sensed = Sensed {
+            r: r[i],
+            ay: data.ay.as_ref().map(|a| a[i]),
+        };
+        let failed = |err: RtError| CliError::Input {
+            path: log.to_path_buf(),
+            message: format!(
+                "row {} (line {}): the observer step failed ({err:?})",
+                i + 1,
+                line_of_row(text, i + 1)
+            ),
+        };
         let (nu0, kappa0) = if steps > 0 {
             e.intervals.push(h);
-            let (nu, k) =
-                obs.advance(vx[i], mz, delta, r[i], h)
-                    .map_err(|err| CliError::Input {
-                        path: log.to_path_buf(),
-                        message: format!(
-                            "row {} (line {}): the observer step failed ({err:?})",
-                            i + 1,
-                            line_of_row(text, i + 1)
-                        ),
-                    })?;
+            let (nu, k) = obs.advance(vx[i], mz, delta, &sensed, h).map_err(failed)?;
             if !skip[i] {
                 e.steps_total += 1;
                 e.steps_active += usize::from(k > 0.0);
             }
             (nu, k)
         } else {
-            (r[i] - obs.output(), 0.0)
+            let p = obs.predicted(vx[i], mz, delta).map_err(failed)?;
+            let y = sensed
+                .pick::<MAX_OUTPUTS>(obs.outputs())
+                .ok_or_else(|| failed(RtError::NonFinite))?;
+            (core::array::from_fn(|k| y[k] - p[k]), 0.0)
         };
         let keep = !skip[i];
+        let ny = obs.outputs().len();
         if keep {
-            e.innov.push(nu0);
+            e.innov.push(nu0[0]);
         }
-        let mut row = vec![
-            t[i],
-            vx[i],
-            mz,
-            delta,
-            r[i],
-            h,
-            steps as f64,
-            x[0],
-            x[1],
-            nu0,
-        ];
+        let mut row = vec![t[i], vx[i], mz, delta, r[i], h, steps as f64, x[0], x[1]];
+        row.extend_from_slice(&nu0[..ny]);
+        if let Some(a) = sensed.ay {
+            row.push(a);
+        }
         if kappa {
             row.push(kappa0);
         }
@@ -307,7 +345,9 @@ pub fn replay_with(
     kappa: bool,
     limits: Limits,
 ) -> Result<Replay, CliError> {
-    let data = read_log(log, text, cols, needs_steering)?;
+    let outputs = obs.outputs().to_vec();
+    let needs_ay = outputs.contains(&Measurement::LateralAcceleration);
+    let data = read_log(log, text, cols, needs_steering, needs_ay)?;
     let (t, vx) = (&data.values[0], &data.values[1]);
     let n = t.len();
     let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);
@@ -315,7 +355,7 @@ pub fn replay_with(
         RangeMode::Include => vec![false; n],
         RangeMode::Exclude => outside.mask.clone(),
     };
-    let columns = output_columns(kappa, &data);
+    let columns = output_columns(kappa, &data, &outputs);
     let (rows, errors) = step_rows(log, text, &data, obs, kappa, &skip)?;
     let mut m = Map::new();
     let mut warnings = Vec::new();

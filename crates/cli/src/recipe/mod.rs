@@ -31,6 +31,7 @@ pub mod fault_detector;
 pub mod finite_frequency_observer;
 pub mod input_constrained;
 pub mod log_replay;
+pub mod measurements;
 pub mod observer;
 pub mod output_feedback;
 pub mod sample_rate;

@@ -1,9 +1,13 @@
 //! `observer`: the gain-scheduled H∞ Luenberger observer of `[β, r]`
 //! from the measured yaw rate (Thm 1.5 / Cor 1.1), disturbance `w = δ`,
-//! on the plant `BicycleParams::observer_polytope` (`y = r`).  Its online
+//! on the plant `BicycleParams::observer_polytope` (`y = r`), or with the
+//! lateral acceleration as a second output
+//! (`BicycleParams::observer_polytope_with`, `w = [δ; v]` with the
+//! measurement noise `v`, docs/theory/ch1.md#measurements).  Its online
 //! block is `x̂⁺ = x̂ + h(A x̂ + B u + L(y − C x̂))` ([`super::bicycle`]).
 
 use faer::Mat;
+use lpvev_lpv::model::{Measurement, MeasurementSet};
 use lpvev_lpv::synthesis::{observer, DesignOptions};
 use serde::{Deserialize, Serialize};
 
@@ -11,6 +15,7 @@ use super::bicycle::{assemble, bicycle_methods, failed, Context, Parts};
 use super::design_file::{rows_of, AnyDesign, OnlineKind, VertexJson};
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
+use crate::recipe::measurements::measurement_set;
 use crate::recipe::Settings;
 use crate::spec::SpecError;
 
@@ -52,12 +57,42 @@ pub struct Spec {
     /// `known` (default) or `unknown`.
     #[serde(default = "default_steering")]
     pub steering: SteeringInput,
+    /// The measured outputs, in order ([`crate::recipe::measurements`]):
+    /// `["yaw_rate"]` (default) or `["yaw_rate", "lateral_acceleration"]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurements: Option<Vec<String>>,
+    /// One noise weight per measurement, in its unit (default
+    /// [`default_noise_weight`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_weights: Option<Vec<f64>>,
+}
+
+/// The default noise weight of a measurement of the chapter-1 observer:
+/// 0 for the yaw rate (the book's `y = r`) and
+/// [`crate::recipe::measurements::DEFAULT_AY_NOISE`] for the lateral
+/// acceleration (docs/theory/ch1.md#measurements).
+pub fn default_noise_weight(m: Measurement) -> f64 {
+    match m {
+        Measurement::YawRate => 0.0,
+        Measurement::LateralAcceleration => crate::recipe::measurements::DEFAULT_AY_NOISE,
+    }
+}
+
+impl Spec {
+    /// The measurement set of `measurements` and `noise_weights`.
+    pub fn measurement_set(&self) -> Result<MeasurementSet, SpecError> {
+        measurement_set(
+            self.measurements.as_deref(),
+            self.noise_weights.as_deref(),
+            default_noise_weight,
+        )
+    }
 }
 
 impl Settings for Spec {
-    /// Nothing to check beyond the types.
+    /// Checks the measurements and their noise weights.
     fn validate(&self) -> Result<(), SpecError> {
-        Ok(())
+        self.measurement_set().map(|_| ())
     }
 }
 
@@ -69,10 +104,17 @@ pub static RECIPE: Observer = Observer;
 
 /// Runs Thm 1.5 / Cor 1.1 on the chapter-1 observer plant.
 fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
-    let plant = ctx
-        .bicycle
-        .observer_polytope(ctx.sched.map.clone())
-        .map_err(failed)?;
+    let set = s
+        .measurement_set()
+        .map_err(|e| CliError::DesignFailed(format!("spec: {e}")))?;
+    let plant = if set.is_yaw_rate_only() && !set.has_noise() {
+        ctx.bicycle.observer_polytope(ctx.sched.map.clone())
+    } else {
+        ctx.bicycle
+            .observer_polytope_with(ctx.sched.map.clone(), &set)
+    }
+    .map_err(failed)?;
+    let feedthrough = !set.is_yaw_rate_only();
     let hz = match s.output {
         ObserverOutput::FullState => Mat::identity(2, 2),
         ObserverOutput::Sideslip => Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 }),
@@ -88,6 +130,10 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
                 .map(|i| vec![v.b[(i, 0)], if known { v.e[(i, 0)] } else { 0.0 }])
                 .collect(),
             c: rows_of(&v.c),
+            // The steering feedthrough of the outputs (column δ of F),
+            // subtracted online when the steering angle is measured.
+            d: (feedthrough && known)
+                .then(|| (0..v.c.nrows()).map(|i| vec![0.0, v.f[(i, 0)]]).collect()),
         })
         .collect();
     Ok(Parts {
@@ -98,6 +144,7 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
         hz,
         steering_known: known,
         input_weight: 0.0,
+        measurements: set,
     })
 }
 

@@ -1,36 +1,48 @@
 //! The sideslip observers `replay` and `simulate` step (a Luenberger or a
-//! sliding-mode observer of `[β, r]` with the yaw rate as output), and the
+//! sliding-mode observer of `[β, r]` with the yaw rate, and possibly the
+//! lateral acceleration, as outputs), and the
 //! observer of an observer-based feedback with the speed measurement that
 //! schedules it.
 
+use lpvev_lpv::model::Measurement;
 use lpvev_rt::RtError;
-use lpvev_vehicle::sensors::Measurement;
+use lpvev_vehicle::sensors::Measurement as Sample;
 
 use crate::recipe::design_file::NX;
+use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 
 /// A sideslip observer with the estimate `x̂ = [β̂, r̂]` and the measured
-/// yaw rate as output, as `replay` and `simulate` run it: the Luenberger
-/// observers of chapters 1 and 3 ([`crate::recipe::bicycle::online::OnlineObserver`]) and the chapter-2
-/// sliding-mode observer ([`crate::recipe::sliding_mode_observer::online::OnlineSmo`]).
+/// outputs of its design ([`SideslipObserver::outputs`]: the yaw rate,
+/// and the lateral acceleration where the design measures it), as
+/// `replay` and `simulate` run it: the Luenberger observers of chapters
+/// 1 and 3 ([`crate::recipe::bicycle::online::OnlineObserver`]) and the
+/// chapter-2 sliding-mode observer
+/// ([`crate::recipe::sliding_mode_observer::online::OnlineSmo`]).
+/// Vectors of outputs hold the design's outputs first, in its order, and
+/// zeros after them.
 pub trait SideslipObserver {
     /// `x̂ = [β̂, r̂]`.
     fn estimate(&self) -> [f64; NX];
-    /// `C x̂` (the estimated yaw rate).
-    fn output(&self) -> f64;
+    /// The measured outputs of the design, in its order.
+    fn outputs(&self) -> &[Measurement];
+    /// `C(η) x̂ + D(η) u`: the outputs the observer expects at the speed
+    /// `vx` with the yaw moment `mz` and the steering angle `delta`.
+    fn predicted(&self, vx: f64, mz: f64, delta: f64) -> Result<[f64; MAX_OUTPUTS], RtError>;
     /// One exact step over the interval `h` (in s) with the measured speed
-    /// `vx`, yaw moment `M_z`, steering angle `δ` and yaw rate `y` held:
-    /// `(innovation y − C x̂, switching gain κ)` (`κ = 0` for a Luenberger
-    /// observer).  Errors leave `x̂` unchanged.
+    /// `vx`, yaw moment `M_z`, steering angle `δ` and outputs `y` held:
+    /// `(innovation y − C x̂ − D u, switching gain κ)` (`κ = 0` for a
+    /// Luenberger observer).  Errors leave `x̂` unchanged; an output of
+    /// the design missing from `y` is [`RtError::NonFinite`].
     fn advance(
         &mut self,
         vx: f64,
         mz: f64,
         delta: f64,
-        y: f64,
+        y: &Sensed,
         h: f64,
-    ) -> Result<(f64, f64), RtError>;
+    ) -> Result<([f64; MAX_OUTPUTS], f64), RtError>;
 }
 
 /// The observer of an observer-based feedback and the speed measurement
 /// that schedules it.
-pub type LoopObserver = (Box<dyn SideslipObserver>, fn(&Measurement) -> f64);
+pub type LoopObserver = (Box<dyn SideslipObserver>, fn(&Sample) -> f64);

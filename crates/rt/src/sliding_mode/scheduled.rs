@@ -42,7 +42,37 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         if !(h.is_finite() && h > R::ZERO) {
             return Err(RtError::InvalidData);
         }
-        self.scheduled(alpha_hat, c, u, y, Some(h))
+        self.scheduled(alpha_hat, c, u, y, Some((h, [R::ZERO; NX])))
+    }
+
+    /// [`Self::step_exact_scheduled_output`] with a *known* input `w`
+    /// through `B(α̂)` held over the interval, as
+    /// [`Self::step_exact_with_known_input`] has it.  Errors as both.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_exact_scheduled_output_with_known_input<const NW: usize>(
+        &mut self,
+        alpha_hat: &[R; NV],
+        c: &[Mat<R, NY, NX>; NV],
+        u: &[R; NU],
+        y: &[R; NY],
+        h: R,
+        b: &[Mat<R, NX, NW>; NV],
+        w: &[R; NW],
+    ) -> Result<SmoStep<R, NY>, RtError> {
+        if !(h.is_finite() && h > R::ZERO) {
+            return Err(RtError::InvalidData);
+        }
+        if !(all_finite(alpha_hat)
+            && all_finite(w)
+            && b.iter().all(|m| m.iter().all(|r| all_finite(r))))
+        {
+            return Err(RtError::NonFinite);
+        }
+        let bw = matvec(&blend(b, alpha_hat), w);
+        if !all_finite(&bw) {
+            return Err(RtError::Overflow);
+        }
+        self.scheduled(alpha_hat, c, u, y, Some((h, bw)))
     }
 
     fn scheduled(
@@ -51,7 +81,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         c: &[Mat<R, NY, NX>; NV],
         u: &[R; NU],
         y: &[R; NY],
-        h: Option<R>,
+        exact: Option<(R, [R; NX])>,
     ) -> Result<SmoStep<R, NY>, RtError> {
         if !(all_finite(alpha_hat) && c.iter().all(|m| m.iter().all(|r| all_finite(r)))) {
             return Err(RtError::NonFinite);
@@ -78,7 +108,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         self.data.c = cb;
         self.w = w;
         self.cw = cw;
-        let step = self.step_inner(alpha_hat, u, y, h.map(|h| (h, [R::ZERO; NX])));
+        let step = self.step_inner(alpha_hat, u, y, exact);
         (self.data.c, self.w, self.cw) = saved;
         step
     }

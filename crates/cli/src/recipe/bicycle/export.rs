@@ -8,7 +8,9 @@ use std::fmt::Write as _;
 
 use super::period::{euler_step_max, ObserverAtPeriod};
 use crate::recipe::codegen::{c_array, c_weights, num, rs_array};
-use crate::recipe::design_file::{BicycleDesign, OnlineKind, NU, NX, NY};
+use crate::recipe::design_file::{BicycleDesign, OnlineKind, NU, NX};
+/// Outputs of an exported observer (the yaw rate).
+const NY: usize = 1;
 use crate::spec::design::Polytope;
 
 /// `[Aⱼ], [Bⱼ], [Cⱼ], [gainⱼ]` of a design.

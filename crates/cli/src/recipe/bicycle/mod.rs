@@ -17,12 +17,13 @@ use std::path::Path;
 pub mod export;
 pub mod online;
 pub mod period;
+pub mod robustness;
 pub mod simulate;
 
 use faer::Mat;
-use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::model::{BicycleParams, MeasurementSet};
 use lpvev_lpv::synthesis::{Design, DesignOptions};
-use lpvev_lpv::{LpvError, PolytopicSystem, SchedulingMap, StateSpace};
+use lpvev_lpv::{LpvError, PolytopicSystem};
 
 use super::DesignSpec;
 use super::{Exported, Recipe, ReplayInput, Replayed, Simulated, SimulationLimits};
@@ -31,9 +32,10 @@ use crate::recipe::bicycle::online::{OnlineObserver, SideslipObserver};
 use crate::recipe::design_file::NX;
 use crate::recipe::design_file::{
     rows_of, v1, AnyDesign, BicycleData, BicycleDesign, CertificateJson, OnlineKind,
-    RobustnessJson, SchedulingJson, VehicleJson, VertexJson, FORMAT,
+    SchedulingJson, VehicleJson, VertexJson, FORMAT,
 };
 use crate::recipe::log_replay::{replay_with, Limits, Replay};
+use crate::recipe::measurements::outputs_of;
 use crate::recipe::sample_rate::{fastest_pole, grid, worst, PoleRate, RangeMode};
 use crate::recipe::sideslip::LoopObserver;
 use crate::spec::columns::Columns;
@@ -96,6 +98,8 @@ pub struct Parts {
     pub steering_known: bool,
     /// `ρ_u` of a state feedback (0 for an observer).
     pub input_weight: f64,
+    /// The measured outputs of an observer (the yaw rate for a feedback).
+    pub measurements: MeasurementSet,
 }
 
 /// The parts of a state-feedback design with input weight `w`.
@@ -108,6 +112,7 @@ pub fn feedback_parts(plant: PolytopicSystem, design: Design, w: f64) -> Parts {
         hz: Mat::identity(2, 2),
         steering_known: true,
         input_weight: w,
+        measurements: MeasurementSet::yaw_rate(0.0).expect("a valid set"),
     }
 }
 
@@ -121,6 +126,7 @@ fn feedback_vertices(plant: &PolytopicSystem) -> Vec<VertexJson> {
             a: rows_of(&v.a),
             b: (0..2).map(|i| vec![v.b[(i, 0)], v.e[(i, 0)]]).collect(),
             c: vec![vec![0.0, 1.0]],
+            d: None,
         })
         .collect()
 }
@@ -143,7 +149,7 @@ pub fn assemble(
         )));
     }
     let robustness = if ctx.uncertainty.is_some() {
-        let r = robustness(&ctx.bicycle, &p, &ctx.uncertainty)?;
+        let r = robustness::check(&ctx.bicycle, &p, &ctx.uncertainty)?;
         if !r.holds {
             return Err(CliError::DesignFailed(format!(
                 "robustness check of [uncertainty] failed: a frozen system is unstable (spectral abscissa {:e})",
@@ -155,7 +161,10 @@ pub fn assemble(
         None
     };
     let (v_min, v_max) = ctx.sched.map.speed_range().unwrap_or((0.0, 0.0));
-    let (states, inputs, outputs) = signal_names(p.kind);
+    let (states, inputs, mut outputs) = signal_names(p.kind);
+    if p.kind == OnlineKind::Observer {
+        outputs = outputs_of(&p.measurements);
+    }
     let b = &ctx.bicycle;
     let map = spec.scheduling.polytope.map(v_min, v_max);
     let mut f = BicycleDesign {
@@ -232,10 +241,14 @@ pub fn pole_rate(d: &BicycleDesign) -> Option<PoleRate> {
         let eta = w.eta(v).ok()?;
         let blend = |f: &dyn Fn(usize) -> f64| -> f64 { (0..d.nv()).map(|j| eta[j] * f(j)).sum() };
         // M(η) = A(η) − L(η) C(η), with the blends of A, L and C.
-        let l: [f64; NX] = core::array::from_fn(|r| blend(&|j| d.data.gains[j][r][0]));
-        let c: [f64; NX] = core::array::from_fn(|k| blend(&|j| d.data.vertices[j].c[0][k]));
+        let ny = d.data.outputs.len();
+        let lc = |r: usize, k: usize| -> f64 {
+            (0..ny)
+                .map(|i| blend(&|j| d.data.gains[j][r][i]) * blend(&|j| d.data.vertices[j].c[i][k]))
+                .sum()
+        };
         let m: [[f64; NX]; NX] = core::array::from_fn(|r| {
-            core::array::from_fn(|k| blend(&|j| d.data.vertices[j].a[r][k]) - l[r] * c[k])
+            core::array::from_fn(|k| blend(&|j| d.data.vertices[j].a[r][k]) - lc(r, k))
         });
         Some((v, fastest_pole(&m)))
     }))
@@ -255,119 +268,6 @@ pub fn signal_names(kind: OnlineKind) -> (Vec<String>, Vec<String>, Vec<String>)
             vec!["beta_rad".into(), "r_radps".into()],
         ),
     }
-}
-
-/// Frozen-parameter robustness check at every corner of the deviation box
-/// and every grid speed (module doc of `spec::design::UncertaintySpec`).
-///
-/// With `A_p, B_p, E_p` the perturbed plant at `vx` and `A_n, E_n` the
-/// nominal polytopic model at `η(vx)`:
-/// * state feedback: `ẋ = (A_p + B_p K(η)) x + E_p δ`, `z = (C + D K) x`;
-/// * observer (plant + nominal observer, `e = x − x̂`):
-///   `d/dt [x; e] = [A_p 0; A_p − A_n  A_n − L C] [x; e] + [E_p; E_p − E_n] δ`
-///   (`E_n` dropped when the steering is unknown), `z = H_z e`.
-pub fn robustness(
-    nominal: &BicycleParams,
-    parts: &Parts,
-    u: &Uncertainty,
-) -> Result<RobustnessJson, CliError> {
-    let Parts {
-        plant,
-        design,
-        kind,
-        hz,
-        steering_known,
-        input_weight: weight,
-        ..
-    } = parts;
-    let (kind, steering_known, weight) = (*kind, *steering_known, *weight);
-    let corners = |d: f64| {
-        if d > 0.0 {
-            vec![1.0 - d, 1.0 + d]
-        } else {
-            vec![1.0]
-        }
-    };
-    let map: &SchedulingMap = plant.map();
-    let mut worst_a = f64::NEG_INFINITY;
-    let mut worst_h: f64 = 0.0;
-    let mut points = 0;
-    for &cs in &corners(u.cornering_stiffness) {
-        for &ms in &corners(u.mass) {
-            let p = BicycleParams {
-                cf: nominal.cf * cs,
-                cr: nominal.cr * cs,
-                m: nominal.m * ms,
-                iz: nominal.iz * ms,
-                ..*nominal
-            };
-            for theta in map.grid(ROBUST_GRID) {
-                let vx = theta[0];
-                let eta = map.weights(&theta).map_err(failed)?;
-                let n = plant.at_weights(&eta).map_err(failed)?;
-                let pm = p.matrices_at_speed(vx).map_err(failed)?;
-                let gain = design.gain(&theta).map_err(failed)?;
-                let sys = match kind {
-                    OnlineKind::StateFeedback => {
-                        let c = Mat::from_fn(3, 2, |i, j| if i == j { 1.0 } else { 0.0 });
-                        let d = Mat::from_fn(3, 1, |i, _| if i == 2 { weight } else { 0.0 });
-                        StateSpace::new(
-                            &pm.a + &pm.b1 * &gain,
-                            pm.b2.clone(),
-                            &c + &d * &gain,
-                            Mat::zeros(3, 1),
-                        )
-                    }
-                    OnlineKind::Observer => {
-                        let ae = &n.a - &gain * &n.c;
-                        let a = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
-                            (true, true) => pm.a[(i, j)],
-                            (true, false) => 0.0,
-                            (false, true) => pm.a[(i - 2, j)] - n.a[(i - 2, j)],
-                            (false, false) => ae[(i - 2, j - 2)],
-                        });
-                        let b = Mat::from_fn(4, 1, |i, _| {
-                            if i < 2 {
-                                pm.b2[(i, 0)]
-                            } else if steering_known {
-                                pm.b2[(i - 2, 0)] - n.e[(i - 2, 0)]
-                            } else {
-                                pm.b2[(i - 2, 0)]
-                            }
-                        });
-                        let c =
-                            Mat::from_fn(
-                                hz.nrows(),
-                                4,
-                                |i, j| if j < 2 { 0.0 } else { hz[(i, j - 2)] },
-                            );
-                        StateSpace::new(a, b, c, Mat::zeros(hz.nrows(), 1))
-                    }
-                }
-                .map_err(|e| CliError::DesignFailed(e.to_string()))?;
-                let abscissa = sys
-                    .spectral_abscissa()
-                    .map_err(|e| CliError::DesignFailed(e.to_string()))?;
-                worst_a = worst_a.max(abscissa);
-                if abscissa < 0.0 {
-                    let h = sys
-                        .hinf_norm()
-                        .map_err(|e| CliError::DesignFailed(e.to_string()))?;
-                    worst_h = worst_h.max(h);
-                } else {
-                    worst_h = f64::INFINITY;
-                }
-                points += 1;
-            }
-        }
-    }
-    Ok(RobustnessJson {
-        uncertainty: *u,
-        points,
-        worst_spectral_abscissa: worst_a,
-        worst_hinf: worst_h,
-        holds: worst_a < 0.0,
-    })
 }
 
 /// The bicycle design of `any` (an error naming the file otherwise).
@@ -500,6 +400,13 @@ pub fn export(
     max_blend_error: f64,
 ) -> Result<Exported, CliError> {
     let d = bicycle(recipe, any, design)?;
+    if d.data.outputs.len() > 1 {
+        return Err(CliError::Usage(format!(
+            "{}: export takes an observer of the yaw rate alone; this design measures {:?}",
+            design.display(),
+            d.data.outputs
+        )));
+    }
     let (step, observer) = period::block_step(d, design, period, max_blend_error)?;
     let o = observer.as_ref();
     Ok(Exported {

@@ -12,13 +12,17 @@
 //! | `taylor` | `InverseSpeedWeights` reversed, `(s, 1 − s)` |
 //! | `rectangle` | `BoxWeights` on `(1/vx, 1/vx²)` of the speed clipped to the range |
 
+use lpvev_lpv::model::Measurement;
+use lpvev_rt::blend::Mat;
 use lpvev_rt::controller::Feedback;
+use lpvev_rt::feedthrough::remove_feedthrough;
 use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::weights::{BoxWeights, ChordWeights, InverseSpeedWeights};
 use lpvev_rt::RtError;
 
 use crate::error::CliError;
-use crate::recipe::design_file::{BicycleDesign, OnlineKind, SchedulingJson, NU, NX, NY};
+use crate::recipe::design_file::{BicycleDesign, OnlineKind, SchedulingJson, NU, NX};
+use crate::recipe::measurements::{of_outputs, Sensed, MAX_OUTPUTS};
 pub use crate::recipe::sideslip::SideslipObserver;
 use crate::spec::design::Polytope;
 
@@ -97,7 +101,10 @@ impl Weights {
 
 /// The continuous-time vertex data (the `Form::Euler` step `h` is not
 /// used by `step_exact`).
-fn observer_data<const NV: usize>(d: &BicycleDesign, h: f64) -> ObserverData<f64, NX, NU, NY, NV> {
+fn observer_data<const NY: usize, const NV: usize>(
+    d: &BicycleDesign,
+    h: f64,
+) -> ObserverData<f64, NX, NU, NY, NV> {
     ObserverData {
         a: core::array::from_fn(|j| crate::matrix::checked(&d.data.vertices[j].a)),
         b: core::array::from_fn(|j| crate::matrix::checked(&d.data.vertices[j].b)),
@@ -107,20 +114,84 @@ fn observer_data<const NV: usize>(d: &BicycleDesign, h: f64) -> ObserverData<f64
     }
 }
 
-/// A runtime observer for 2, 3 or 4 vertices.
+/// The runtime observer of `NY` outputs and `NV` vertices, with the
+/// known-input feedthrough `D(η)` of its outputs (`None`: none), removed
+/// from the measurement before each step (`lpvev_rt::feedthrough`).
+#[derive(Clone, Copy, Debug)]
+struct Block<const NY: usize, const NV: usize> {
+    obs: Observer<f64, NX, NU, NY, NV>,
+    d: Option<[Mat<f64, NY, NU>; NV]>,
+}
+
+impl<const NY: usize, const NV: usize> Block<NY, NV> {
+    fn new(d: &BicycleDesign) -> Result<Self, CliError> {
+        let obs = Observer::new(observer_data(d, 1e-3), [0.0; NX]).map_err(rt("observer"))?;
+        let vertices = &d.data.vertices;
+        let d = if vertices.iter().all(|v| v.d.is_none()) {
+            None
+        } else {
+            Some(core::array::from_fn(|j| {
+                vertices[j]
+                    .d
+                    .as_ref()
+                    .map_or([[0.0; NU]; NY], |m| crate::matrix::checked(m))
+            }))
+        };
+        Ok(Block { obs, d })
+    }
+
+    fn step(
+        &mut self,
+        eta: &[f64; 4],
+        u: [f64; NU],
+        y: [f64; MAX_OUTPUTS],
+        h: f64,
+    ) -> Result<[f64; MAX_OUTPUTS], RtError> {
+        let eta: [f64; NV] = first(eta);
+        let y: [f64; NY] = first(&y);
+        let y = match &self.d {
+            Some(d) => remove_feedthrough(d, &eta, &u, &y)?,
+            None => y,
+        };
+        let nu = self.obs.step_exact(&eta, &u, &y, h)?;
+        Ok(core::array::from_fn(|k| if k < NY { nu[k] } else { 0.0 }))
+    }
+
+    /// `C(η) x̂ + D(η) u`.
+    fn predicted(&self, eta: &[f64; 4], u: [f64; NU]) -> [f64; MAX_OUTPUTS] {
+        let eta: [f64; NV] = first(eta);
+        let cx = self.obs.output(&eta);
+        let du: [f64; NY] = match &self.d {
+            Some(d) => {
+                let dm = lpvev_rt::blend::blend(d, &eta);
+                core::array::from_fn(|k| (0..NU).map(|j| dm[k][j] * u[j]).sum())
+            }
+            None => [0.0; NY],
+        };
+        core::array::from_fn(|k| if k < NY { cx[k] + du[k] } else { 0.0 })
+    }
+}
+
+/// A runtime observer of 1 or 2 outputs and 2, 3 or 4 vertices.
 #[derive(Clone, Copy, Debug)]
 enum AnyObserver {
-    V2(Observer<f64, NX, NU, NY, 2>),
-    V3(Observer<f64, NX, NU, NY, 3>),
-    V4(Observer<f64, NX, NU, NY, 4>),
+    P1V2(Block<1, 2>),
+    P1V3(Block<1, 3>),
+    P1V4(Block<1, 4>),
+    P2V2(Block<2, 2>),
+    P2V3(Block<2, 3>),
+    P2V4(Block<2, 4>),
 }
 
 macro_rules! each {
     ($value:expr, $o:ident => $body:expr) => {
         match $value {
-            AnyObserver::V2($o) => $body,
-            AnyObserver::V3($o) => $body,
-            AnyObserver::V4($o) => $body,
+            AnyObserver::P1V2($o) => $body,
+            AnyObserver::P1V3($o) => $body,
+            AnyObserver::P1V4($o) => $body,
+            AnyObserver::P2V2($o) => $body,
+            AnyObserver::P2V3($o) => $body,
+            AnyObserver::P2V4($o) => $body,
         }
     };
 }
@@ -128,11 +199,13 @@ macro_rules! each {
 /// The gain-scheduled observer of a design: `η` from the measured speed,
 /// then `lpvev_rt::observer::Observer::step_exact`, the exact
 /// zero-order-hold step over the interval `h` of each call (the same rule
-/// in `replay` and `simulate`, `crates/cli/SPECS.md`).
-#[derive(Clone, Copy, Debug)]
+/// in `replay` and `simulate`, `crates/cli/SPECS.md`), on the
+/// measurement less its known-input feedthrough.
+#[derive(Clone, Debug)]
 pub struct OnlineObserver {
     weights: Weights,
     inner: AnyObserver,
+    outputs: Vec<Measurement>,
 }
 
 impl OnlineObserver {
@@ -152,33 +225,40 @@ impl OnlineObserver {
                 weights.nv()
             )));
         }
-        let x0 = [0.0; NX];
-        let h = 1e-3;
-        let inner = match d.nv() {
-            2 => AnyObserver::V2(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
-            3 => AnyObserver::V3(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
-            _ => AnyObserver::V4(Observer::new(observer_data(d, h), x0).map_err(rt("observer"))?),
+        let outputs = of_outputs(&d.data.outputs).map_err(CliError::Usage)?;
+        let inner = match (outputs.len(), d.nv()) {
+            (1, 2) => AnyObserver::P1V2(Block::new(d)?),
+            (1, 3) => AnyObserver::P1V3(Block::new(d)?),
+            (1, _) => AnyObserver::P1V4(Block::new(d)?),
+            (_, 2) => AnyObserver::P2V2(Block::new(d)?),
+            (_, 3) => AnyObserver::P2V3(Block::new(d)?),
+            _ => AnyObserver::P2V4(Block::new(d)?),
         };
-        Ok(OnlineObserver { weights, inner })
+        Ok(OnlineObserver {
+            weights,
+            inner,
+            outputs,
+        })
     }
 
     /// The estimate `x̂ = [β̂, r̂]`.
     pub fn state(&self) -> [f64; NX] {
-        each!(&self.inner, o => *o.state())
+        each!(&self.inner, o => *o.obs.state())
     }
 
     /// One exact step over the interval `h` (in s) with the measured speed
-    /// `vx`, inputs `u = [M_z, δ]` and measurement `y = [r]` held; returns
-    /// the innovation (before the step) and `η`.
+    /// `vx`, inputs `u = [M_z, δ]` and the measured outputs `y` (in the
+    /// design's order, [`SideslipObserver::outputs`]) held; returns the
+    /// innovation `y − C x̂ − D u` (before the step) and `η`.
     pub fn step(
         &mut self,
         vx: f64,
         u: [f64; NU],
-        y: [f64; NY],
+        y: [f64; MAX_OUTPUTS],
         h: f64,
-    ) -> Result<([f64; NY], [f64; 4]), RtError> {
+    ) -> Result<([f64; MAX_OUTPUTS], [f64; 4]), RtError> {
         let eta = self.weights.eta(vx)?;
-        let nu = each!(&mut self.inner, o => o.step_exact(&first(&eta), &u, &y, h)?);
+        let nu = each!(&mut self.inner, o => o.step(&eta, u, y, h)?);
         Ok((nu, eta))
     }
 }
@@ -187,26 +267,29 @@ impl SideslipObserver for OnlineObserver {
     fn estimate(&self) -> [f64; NX] {
         self.state()
     }
-    fn output(&self) -> f64 {
-        let x = self.state();
-        let c = each!(&self.inner, o => o.data().c[0][0]);
-        c[0] * x[0] + c[1] * x[1]
+    fn outputs(&self) -> &[Measurement] {
+        &self.outputs
+    }
+    fn predicted(&self, vx: f64, mz: f64, delta: f64) -> Result<[f64; MAX_OUTPUTS], RtError> {
+        let eta = self.weights.eta(vx)?;
+        Ok(each!(&self.inner, o => o.predicted(&eta, [mz, delta])))
     }
     fn advance(
         &mut self,
         vx: f64,
         mz: f64,
         delta: f64,
-        y: f64,
+        y: &Sensed,
         h: f64,
-    ) -> Result<(f64, f64), RtError> {
-        let (nu, _) = self.step(vx, [mz, delta], [y], h)?;
-        Ok((nu[0], 0.0))
+    ) -> Result<([f64; MAX_OUTPUTS], f64), RtError> {
+        let y = y.pick(&self.outputs).ok_or(RtError::NonFinite)?;
+        let (nu, _) = self.step(vx, [mz, delta], y, h)?;
+        Ok((nu, 0.0))
     }
 }
 
-/// The first `N` weights.
-fn first<const N: usize>(eta: &[f64; 4]) -> [f64; N] {
+/// The first `N` entries.
+fn first<const N: usize, const M: usize>(eta: &[f64; M]) -> [f64; N] {
     core::array::from_fn(|i| eta[i])
 }
 

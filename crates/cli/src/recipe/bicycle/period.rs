@@ -33,7 +33,9 @@ use lpvev_rt::observer::ObserverData;
 
 use crate::error::CliError;
 use crate::recipe::codegen::ExportStep;
-use crate::recipe::design_file::{BicycleDesign, NU, NX, NY};
+use crate::recipe::design_file::{BicycleDesign, NU, NX};
+/// Outputs of a discretised observer (the yaw rate).
+const NY: usize = 1;
 use crate::spec::quantity::{positive, Dim, Quantity};
 
 /// The Euler step the observer export assumes without `--sample-period`

@@ -47,7 +47,11 @@ impl Controller for FeedbackBlock {
             Some((o, speed)) => {
                 // The estimate after the step with the yaw moment being applied.
                 let delta = y.delta_sw / self.steering_ratio;
-                if o.advance(speed(y), self.mz, delta, y.r, self.period)
+                let sensed = crate::recipe::measurements::Sensed {
+                    r: y.r,
+                    ay: Some(y.ay),
+                };
+                if o.advance(speed(y), self.mz, delta, &sensed, self.period)
                     .is_err()
                 {
                     self.error = true;

@@ -15,6 +15,7 @@ fn test_parts(plant: &PolytopicSystem, d: &Design, kind: OnlineKind, w: f64) -> 
         hz: Mat::identity(2, 2),
         steering_known: true,
         input_weight: w,
+        measurements: MeasurementSet::yaw_rate(0.0).unwrap(),
     }
 }
 
@@ -48,7 +49,7 @@ fn robustness_check_is_exact_without_deviation_and_grows_with_it() {
     let plant = b.observer_polytope(map).unwrap();
     let d = observer(&plant, &Mat::identity(2, 2), &s.options.resolve().unwrap()).unwrap();
     let none = Uncertainty::default();
-    let r0 = robustness(
+    let r0 = robustness::check(
         &b,
         &test_parts(&plant, &d, OnlineKind::Observer, 0.0),
         &none,
@@ -59,13 +60,13 @@ fn robustness_check_is_exact_without_deviation_and_grows_with_it() {
         cornering_stiffness: 0.1,
         mass: 0.0,
     };
-    let small = robustness(
+    let small = robustness::check(
         &b,
         &test_parts(&plant, &d, OnlineKind::Observer, 0.0),
         &some,
     )
     .unwrap();
-    let larger = robustness(
+    let larger = robustness::check(
         &b,
         &test_parts(&plant, &d, OnlineKind::Observer, 0.0),
         &Uncertainty {
@@ -97,7 +98,7 @@ fn nominal_feedback_robustness_stays_within_the_certified_bound() {
         .with_parameter_rates(&[(-3.0, 3.0)])
         .unwrap();
     let d = state_feedback_quadratic(&plant, &DesignOptions::default()).unwrap();
-    let r = robustness(
+    let r = robustness::check(
         &b,
         &test_parts(&plant, &d, OnlineKind::StateFeedback, 1e-4),
         &Uncertainty::default(),

@@ -111,6 +111,11 @@ pub struct VertexJson {
     pub b: Vec<Vec<f64>>,
     /// `Cⱼ` (ny × nx).
     pub c: Vec<Vec<f64>>,
+    /// `Dⱼ` (ny × nu): the known-input feedthrough of the outputs (the
+    /// steering angle in the lateral acceleration), subtracted from the
+    /// measurement online; absent: zero.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d: Option<Vec<Vec<f64>>>,
 }
 
 /// The robustness check of `[uncertainty]`.
@@ -415,8 +420,6 @@ impl AnyDesign {
 pub const NX: usize = 2;
 /// Inputs of the observer `[M_z, δ]`.
 pub const NU: usize = 2;
-/// Outputs of the observer `[r]`.
-pub const NY: usize = 1;
 
 impl<D> Design<D> {
     /// The same envelope with the data `f` makes of this design's data.
@@ -506,14 +509,21 @@ impl BicycleDesign {
                 "field `gains`: {nv} vertices but the {polytope:?} polytope has {expected_nv}"
             ));
         }
+        let ny = match d.kind {
+            OnlineKind::Observer => crate::recipe::measurements::of_outputs(&d.outputs)?.len(),
+            OnlineKind::StateFeedback => 1,
+        };
         let (gr, gc) = match d.kind {
-            OnlineKind::Observer => (NX, NY),
+            OnlineKind::Observer => (NX, ny),
             OnlineKind::StateFeedback => (1, NX),
         };
         for (j, v) in d.vertices.iter().enumerate() {
             shape(&format!("vertices[{j}].a"), &v.a, NX, NX)?;
             shape(&format!("vertices[{j}].b"), &v.b, NX, NU)?;
-            shape(&format!("vertices[{j}].c"), &v.c, NY, NX)?;
+            shape(&format!("vertices[{j}].c"), &v.c, ny, NX)?;
+            if let Some(dm) = &v.d {
+                shape(&format!("vertices[{j}].d"), dm, ny, NU)?;
+            }
             shape(&format!("gains[{j}]"), &d.gains[j], gr, gc)?;
         }
         Ok(())

@@ -81,7 +81,7 @@ struct Data {
 }
 
 fn data(d: &DetailedDesign) -> Result<Data, CliError> {
-    let x = smo_data(d).map_err(CliError::Usage)?;
+    let x = smo_data::<1>(d).map_err(CliError::Usage)?;
     let p = x.p;
     let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
     if !(p[0][0] > 0.0 && p[1][1] > 0.0 && det > 0.0) {

@@ -20,7 +20,7 @@ fn export_smo_writes_w_as_the_inverse_of_p_times_c_transpose() {
     // Independent truth: for C = [0 1], P⁻¹Cᵀ is the second column of
     // the 2 × 2 inverse adj(P)/det P.
     let d = design();
-    let x = smo_data(d).unwrap();
+    let x = smo_data::<1>(d).unwrap();
     assert_eq!(x.c, [[0.0, 1.0]]);
     let p = x.p;
     let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];

@@ -18,7 +18,10 @@ pub mod switching;
 use std::path::Path;
 
 use lpvev_apps::ch2;
-use lpvev_lpv::synthesis::sliding_mode_observer::sliding_mode_observer;
+use lpvev_lpv::model::{Measurement, MeasurementSet};
+use lpvev_lpv::synthesis::sliding_mode_observer::{
+    egv_polytope_with, sliding_mode_observer, SmoProblem,
+};
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
@@ -34,6 +37,7 @@ use super::{
 };
 use crate::error::CliError;
 use crate::matrix::Rows;
+use crate::recipe::measurements::{measurement_set, outputs_of};
 use crate::recipe::wrong_spec;
 use crate::recipe::Settings;
 use crate::spec::quantity::{positive, Dim, Quantity};
@@ -68,11 +72,52 @@ pub struct Spec {
     /// residual (> 0), e.g. `"0.01 rad/s"` or `"0.5 deg/s"`; default
     /// 0.01 rad/s (as the chapter-2 study).
     pub eps_y: Option<Quantity>,
+    /// The measured outputs, in order ([`crate::recipe::measurements`]):
+    /// `["yaw_rate"]` (default) or `["yaw_rate", "lateral_acceleration"]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurements: Option<Vec<String>>,
+    /// One noise weight per measurement, in its unit (default
+    /// [`default_noise_weight`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_weights: Option<Vec<f64>>,
+}
+
+/// The default noise weight of a measurement of the sliding-mode
+/// observer: 1 rad/s for the yaw rate (the chapter-2 model `y = r + v`,
+/// docs/theory/ch2.md#measurements) and [`crate::recipe::measurements::DEFAULT_AY_NOISE`]
+/// for the lateral acceleration.
+pub fn default_noise_weight(m: Measurement) -> f64 {
+    match m {
+        Measurement::YawRate => 1.0,
+        Measurement::LateralAcceleration => crate::recipe::measurements::DEFAULT_AY_NOISE,
+    }
+}
+
+impl Spec {
+    /// The measurement set of `measurements` and `noise_weights`.
+    pub fn measurement_set(&self) -> Result<MeasurementSet, SpecError> {
+        measurement_set(
+            self.measurements.as_deref(),
+            self.noise_weights.as_deref(),
+            default_noise_weight,
+        )
+    }
 }
 
 impl Settings for Spec {
-    /// Validates `ε_y`, `k_min` and `k_max`.
+    /// Validates `ε_y`, `k_min`, `k_max` and the measurements.
     fn validate(&self) -> Result<(), SpecError> {
+        if !self.measurement_set()?.is_yaw_rate_only() {
+            for (field, k) in [("k_min", self.k_min), ("k_max", self.k_max)] {
+                if let Some(k) = k.filter(|&k| k != 1.0) {
+                    return Err(SpecError::field(
+                        &format!("recipe.{field}"),
+                        format!("{k}"),
+                        "with the lateral acceleration the sliding-mode observer is designed with exact weights (Observer 2, docs/theory/ch2.md#measurements): leave k_min and k_max out or set them to 1",
+                    ));
+                }
+            }
+        }
         if let Some(q) = &self.eps_y {
             positive(q, "recipe.eps_y", Dim::AngularRate)?;
         }
@@ -111,6 +156,16 @@ pub struct Vertex {
     pub b2: Rows,
 }
 
+/// The output map at one vertex: `y = Cⱼ x + D_δⱼ δ + …`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputVertex {
+    /// `Cⱼ` (p × 2).
+    pub c: Rows,
+    /// `D_δⱼ` (p × 1), subtracted from the measurement online.
+    pub d: Rows,
+}
+
 /// The recipe's own keys of its design file (beside the envelope and the
 /// gains `L̂ⱼ`): everything the online step needs, and the numbers of
 /// Theorem 2.1 it came from.
@@ -131,8 +186,19 @@ pub struct Data {
     pub p: Rows,
     /// The design model per vertex.
     pub vertices: Vec<Vertex>,
-    /// `C` (1 × 2, the yaw rate).
-    pub c: Rows,
+    /// `C` (1 × 2, the yaw rate) of a constant output map (absent with
+    /// `output_vertices`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c: Option<Rows>,
+    /// The measured outputs (design-file names,
+    /// [`crate::recipe::measurements::output_name`]); absent: the yaw rate
+    /// alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Vec<String>>,
+    /// A scheduled output map (the lateral acceleration measured): `Cⱼ`
+    /// and `D_δⱼ` per vertex.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_vertices: Option<Vec<OutputVertex>>,
     /// `ψ₁, ψ₂, ψ₃`.
     pub psi: [f64; 3],
     /// `ψ₄`.
@@ -162,13 +228,30 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     let (v_min, v_max) = speed_range(spec)?;
     let mut cfg = ch2::design::DesignConfig::for_vehicle(&params);
     cfg.v_range = (v_min, v_max);
-    cfg.k_range = (s.k_min.unwrap_or(0.9), s.k_max.unwrap_or(1.1));
+    let set = s.measurement_set().map_err(bad_spec)?;
+    cfg.k_range = if set.is_yaw_rate_only() {
+        (s.k_min.unwrap_or(0.9), s.k_max.unwrap_or(1.1))
+    } else {
+        (1.0, 1.0)
+    };
     let eps_y = match &s.eps_y {
         Some(q) => q.si("recipe.eps_y", Dim::AngularRate).map_err(bad_spec)?,
         None => DEFAULT_EPS_Y,
     };
     let switching = s.switching.unwrap_or(SwitchingForm::DeadZone);
-    let problem = ch2::design::problem(&cfg, true).map_err(failed)?;
+    let problem = if set == MeasurementSet::yaw_rate(1.0).map_err(failed)? {
+        ch2::design::problem(&cfg, true).map_err(failed)?
+    } else {
+        SmoProblem {
+            sys: egv_polytope_with(&cfg.model, v_min, v_max, &set).map_err(failed)?,
+            // A scheduled output map needs exact weights
+            // (docs/theory/ch2.md#measurements): Observer 2.
+            weight_error: None,
+            delta1: cfg.delta1,
+            g: ch2::design::g_sideslip(),
+        }
+    };
+    let scheduled = !set.is_yaw_rate_only();
     let d = sliding_mode_observer(&problem, &cfg.options).map_err(failed)?;
     let verts = d.problem.sys.vertices();
     let unit = |i: usize| -> Vec<f64> {
@@ -177,7 +260,11 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             .collect()
     };
     Ok(Certified {
-        theorem: "Theorem 2.1 (sliding-mode observer, Observer 1)".into(),
+        theorem: if scheduled {
+            "Theorem 2.1 (sliding-mode observer, Observer 2: exact weights, yaw rate and lateral acceleration)".into()
+        } else {
+            "Theorem 2.1 (sliding-mode observer, Observer 1)".into()
+        },
         map: format!("{:?}", d.problem.sys.map()),
         range: (v_min, v_max),
         gains_meaning: "L̂ⱼ per vertex of the chapter-2 polytope",
@@ -196,10 +283,22 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
                 .map(|v| Vertex {
                     a: rows_of(&v.a),
                     b1: rows_of(&v.b),
-                    b2: rows_of(&v.e),
+                    // `ω = M_z` alone (the plant of a measurement set pads
+                    // `e` with zero columns, docs/theory/ch2.md#measurements).
+                    b2: rows_of(&v.e.subcols(0, 1).to_owned()),
                 })
                 .collect(),
-            c: rows_of(&verts[0].c),
+            c: (!scheduled).then(|| rows_of(&verts[0].c)),
+            outputs: scheduled.then(|| outputs_of(&set)),
+            output_vertices: scheduled.then(|| {
+                verts
+                    .iter()
+                    .map(|v| OutputVertex {
+                        c: rows_of(&v.c),
+                        d: rows_of(&v.d),
+                    })
+                    .collect()
+            }),
             psi: [d.psi[0], d.psi[1], d.psi[2]],
             psi4: d.psi4,
             zeta: d.zeta.clone(),
@@ -224,14 +323,25 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
 /// unusable data): the fastest pole of the frozen `A(η) − L(η) C` over
 /// the speed range ([`crate::recipe::sample_rate`]).
 pub fn pole_rate(d: &DetailedDesign) -> Option<PoleRate> {
-    let data = online::smo_data(d).ok()?;
+    match online::smo_outputs(d).ok()?.len() {
+        1 => pole_rate_of(&online::smo_data::<1>(d).ok()?),
+        _ => pole_rate_of(&online::smo_data::<2>(d).ok()?),
+    }
+}
+
+fn pole_rate_of<const NY: usize>(data: &online::SmoFileData<NY>) -> Option<PoleRate> {
     let w = lpvev_rt::sliding_mode::RectangleWeights::new(data.v_min, data.v_max).ok()?;
     worst(grid(data.v_min, data.v_max).filter_map(|v| {
         let alpha = w.weights(v).ok()?;
         let a = lpvev_rt::blend::blend(&data.a, &alpha);
         let l = lpvev_rt::blend::slack_gain(&data.f, &data.l_hat, &alpha).ok()?;
-        let m: [[f64; 2]; 2] =
-            core::array::from_fn(|r| core::array::from_fn(|k| a[r][k] - l[r][0] * data.c[0][k]));
+        let c = match &data.scheduled {
+            None => data.c,
+            Some((c, _)) => lpvev_rt::blend::blend(c, &alpha),
+        };
+        let m: [[f64; 2]; 2] = core::array::from_fn(|r| {
+            core::array::from_fn(|k| a[r][k] - (0..NY).map(|i| l[r][i] * c[i][k]).sum::<f64>())
+        });
         Some((v, fastest_pole(&m)))
     }))
 }
@@ -257,7 +367,10 @@ impl Recipe for SlidingModeObserver {
     }
 
     fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
-        online::smo_data(d).map(|_| ())
+        match online::smo_outputs(d)?.len() {
+            1 => online::smo_data::<1>(d).map(|_| ()),
+            _ => online::smo_data::<2>(d).map(|_| ()),
+        }
     }
 
     fn simulate(
@@ -316,9 +429,9 @@ impl Recipe for SlidingModeObserver {
     ) -> Result<Replayed, CliError> {
         let d = detailed(self, any, input.design)?;
         let mut obs = OnlineSmo::new(d)?;
-        let eps = obs.data().eps_y;
+        let eps = obs.eps_y();
         let limits = Limits {
-            range: (obs.data().v_min, obs.data().v_max),
+            range: obs.range(),
             pole_rate: pole_rate(d),
             mode: input.mode,
         };

@@ -19,6 +19,8 @@
 //! (`c₁ⱼ = δ₂²/ψ₃ ‖P B₂ⱼ‖²`, `c₂ⱼ = ψ₁(1 + ψ₄) ζⱼ²`), `switching`,
 //! `eps_y_radps`; `gains` are `L̂ⱼ`.
 
+use lpvev_lpv::model::Measurement;
+use lpvev_rt::feedthrough::remove_feedthrough;
 use lpvev_rt::sliding_mode::{
     RectangleWeights, SlidingModeData, SlidingModeObserver, SmoStep, Switching,
 };
@@ -27,15 +29,19 @@ use lpvev_rt::RtError;
 use crate::error::CliError;
 use crate::matrix::{from_rows, per_vertex_constants, per_vertex_rows as four};
 use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::measurements::{of_outputs, Sensed, MAX_OUTPUTS};
 use crate::recipe::sideslip::SideslipObserver;
 use crate::recipe::sliding_mode_observer::SwitchingForm;
 
 /// Number of vertices of the chapter-2 rectangle.
 pub const NV: usize = 4;
 
-/// Everything of a design file the online observer needs, checked.
+/// Everything of a design file the online observer of `NY` outputs
+/// needs, checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SmoFileData {
+pub struct SmoFileData<const NY: usize = 1> {
+    /// The measured outputs, in the order of the rows of `C`.
+    pub outputs: [Measurement; NY],
     /// `Aⱼ`.
     pub a: [[[f64; 2]; 2]; NV],
     /// `B₁ⱼ` (the steering angle `δ`).
@@ -45,9 +51,13 @@ pub struct SmoFileData {
     /// `Fⱼ`.
     pub f: [[[f64; 2]; 2]; NV],
     /// `L̂ⱼ`.
-    pub l_hat: [[[f64; 1]; 2]; NV],
-    /// `C` (the yaw rate).
-    pub c: [[f64; 2]; 1],
+    pub l_hat: [[[f64; NY]; 2]; NV],
+    /// `C`: the constant output map (the yaw rate alone), or the first
+    /// vertex's of a scheduled one.
+    pub c: [[f64; 2]; NY],
+    /// A scheduled output map (the lateral acceleration measured): `Cⱼ`
+    /// and the steering feedthrough `D_δⱼ` per vertex.
+    pub scheduled: Option<([[[f64; 2]; NY]; NV], [[[f64; 1]; NY]; NV])>,
     /// `P ≻ 0`.
     pub p: [[f64; 2]; 2],
     /// `c₁ⱼ` (≥ 0).
@@ -64,7 +74,7 @@ pub struct SmoFileData {
     pub v_max: f64,
 }
 
-impl SmoFileData {
+impl<const NY: usize> SmoFileData<NY> {
     /// The runtime switching form.
     pub fn rt_switching(&self) -> Switching<f64> {
         match self.switching {
@@ -75,7 +85,7 @@ impl SmoFileData {
     }
 
     /// The runtime data with the step `h` `[s]`.
-    pub fn rt_data(&self, h: f64) -> SlidingModeData<f64, 2, 1, 1, NV> {
+    pub fn rt_data(&self, h: f64) -> SlidingModeData<f64, 2, 1, NY, NV> {
         SlidingModeData {
             a: self.a,
             b1: self.b1,
@@ -91,9 +101,19 @@ impl SmoFileData {
     }
 }
 
+/// The measured outputs of a `sliding_mode_observer` design file.
+pub fn smo_outputs(d: &DetailedDesign) -> Result<Vec<Measurement>, String> {
+    let x: &super::Data = crate::recipe::detailed::own(d, "sliding_mode_observer")
+        .map_err(crate::recipe::field_message)?;
+    match &x.outputs {
+        Some(names) => of_outputs(names),
+        None => Ok(vec![Measurement::YawRate]),
+    }
+}
+
 /// Reads and checks the observer data of a `sliding_mode_observer` design
-/// file (errors name the field).
-pub fn smo_data(d: &DetailedDesign) -> Result<SmoFileData, String> {
+/// file of `NY` outputs (errors name the field).
+pub fn smo_data<const NY: usize>(d: &DetailedDesign) -> Result<SmoFileData<NY>, String> {
     let x: &super::Data = crate::recipe::detailed::own(d, "sliding_mode_observer")
         .map_err(crate::recipe::field_message)?;
     let eps_y = x.eps_y_radps;
@@ -115,13 +135,39 @@ pub fn smo_data(d: &DetailedDesign) -> Result<SmoFileData, String> {
         ));
     }
     let verts = &x.vertices;
+    let outputs = smo_outputs(d)?;
+    if outputs.len() != NY {
+        return Err(format!(
+            "field `outputs`: {} measured outputs; this reader takes {NY}",
+            outputs.len()
+        ));
+    }
+    let scheduled = match &x.output_vertices {
+        None => None,
+        Some(ov) => Some((
+            four(ov.iter().map(|v| &v.c), "output_vertices[].c")?,
+            four(ov.iter().map(|v| &v.d), "output_vertices[].d")?,
+        )),
+    };
+    let c = match (&x.c, &scheduled) {
+        (Some(c), _) => from_rows(c, "c")?,
+        (None, Some((cv, _))) => cv[0],
+        (None, None) => return Err("field `c`: missing (and no `output_vertices`)".into()),
+    };
+    if NY > 1 && scheduled.is_none() {
+        return Err(
+            "field `output_vertices`: missing for a design with the lateral acceleration".into(),
+        );
+    }
     Ok(SmoFileData {
+        outputs: core::array::from_fn(|k| outputs[k]),
+        scheduled,
         a: four(verts.iter().map(|v| &v.a), "vertices[].a")?,
         b1: four(verts.iter().map(|v| &v.b1), "vertices[].b1")?,
         b2: four(verts.iter().map(|v| &v.b2), "vertices[].b2")?,
         f: four(&x.f, "f")?,
         l_hat: four(&d.data.gains, "gains")?,
-        c: from_rows(&x.c, "c")?,
+        c,
         p: from_rows(&x.p, "p")?,
         c1: per_vertex_constants(&x.c1, "c1")?,
         c2: per_vertex_constants(&x.c2, "c2")?,
@@ -136,57 +182,161 @@ fn rt(what: &str) -> impl Fn(RtError) -> CliError + '_ {
     move |e| CliError::Runtime(format!("{what}: {e:?}"))
 }
 
+/// The runtime observer of `NY` outputs with its data.
+#[derive(Clone, Copy, Debug)]
+struct Block<const NY: usize> {
+    data: SmoFileData<NY>,
+    obs: SlidingModeObserver<f64, 2, 1, NY, NV>,
+}
+
+impl<const NY: usize> Block<NY> {
+    fn new(d: &DetailedDesign) -> Result<Self, CliError> {
+        let data = smo_data::<NY>(d).map_err(CliError::Usage)?;
+        // The runtime data's Euler step is not used by `step_exact`.
+        let obs = SlidingModeObserver::new(data.rt_data(1e-3), [0.0; 2]).map_err(rt("observer"))?;
+        Ok(Block { data, obs })
+    }
+
+    /// The exact step with the known yaw moment (see [`OnlineSmo::step`]);
+    /// a scheduled output map with its feedthrough removed from `y`.
+    fn step(
+        &mut self,
+        alpha: &[f64; NV],
+        delta: f64,
+        y: [f64; MAX_OUTPUTS],
+        mz: f64,
+        h: f64,
+    ) -> Result<SmoStep<f64, MAX_OUTPUTS>, RtError> {
+        let y: [f64; NY] = core::array::from_fn(|k| y[k]);
+        let b2 = &self.data.b2;
+        let s = match &self.data.scheduled {
+            None => self
+                .obs
+                .step_exact_with_known_input(alpha, &[delta], &y, h, b2, &[mz])?,
+            Some((c, d)) => {
+                let y = remove_feedthrough(d, alpha, &[delta], &y)?;
+                self.obs.step_exact_scheduled_output_with_known_input(
+                    alpha,
+                    c,
+                    &[delta],
+                    &y,
+                    h,
+                    b2,
+                    &[mz],
+                )?
+            }
+        };
+        Ok(SmoStep {
+            innovation: core::array::from_fn(|k| if k < NY { s.innovation[k] } else { 0.0 }),
+            kappa: s.kappa,
+        })
+    }
+
+    /// `C(α̂) x̂ + D(α̂) δ`.
+    fn predicted(&self, alpha: &[f64; NV], delta: f64) -> [f64; MAX_OUTPUTS] {
+        let x = self.obs.state();
+        let (c, dd) = match &self.data.scheduled {
+            None => (self.data.c, [[0.0]; NY]),
+            Some((c, d)) => (
+                lpvev_rt::blend::blend(c, alpha),
+                lpvev_rt::blend::blend(d, alpha),
+            ),
+        };
+        core::array::from_fn(|k| {
+            if k < NY {
+                c[k][0] * x[0] + c[k][1] * x[1] + dd[k][0] * delta
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Inner {
+    P1(Block<1>),
+    P2(Block<2>),
+}
+
 /// The sliding-mode observer of a design file: weights from the measured
 /// speed, then the exact `lpvev-rt` step over each interval
-/// (`lpvev_rt::sliding_mode::SlidingModeObserver::step_exact`).
-#[derive(Clone, Copy, Debug)]
+/// (`lpvev_rt::sliding_mode::SlidingModeObserver::step_exact`, with the
+/// scheduled output map of `step_exact_scheduled_output` when the design
+/// measures the lateral acceleration).
+#[derive(Clone, Debug)]
 pub struct OnlineSmo {
-    data: SmoFileData,
     weights: RectangleWeights<f64>,
-    obs: SlidingModeObserver<f64, 2, 1, 1, NV>,
+    inner: Inner,
+    outputs: Vec<Measurement>,
+    eps_y: f64,
+    range: (f64, f64),
 }
 
 impl OnlineSmo {
     /// The observer of `d` from `x̂ = 0`.
     pub fn new(d: &DetailedDesign) -> Result<Self, CliError> {
-        let data = smo_data(d).map_err(CliError::Usage)?;
-        let weights = RectangleWeights::new(data.v_min, data.v_max).map_err(rt("weights"))?;
-        // The runtime data's Euler step is not used by `step_exact`.
-        let obs = SlidingModeObserver::new(data.rt_data(1e-3), [0.0; 2]).map_err(rt("observer"))?;
-        Ok(OnlineSmo { data, weights, obs })
+        let outputs = smo_outputs(d).map_err(CliError::Usage)?;
+        let inner = match outputs.len() {
+            1 => Inner::P1(Block::new(d)?),
+            _ => Inner::P2(Block::new(d)?),
+        };
+        let (eps_y, range) = match &inner {
+            Inner::P1(b) => (b.data.eps_y, (b.data.v_min, b.data.v_max)),
+            Inner::P2(b) => (b.data.eps_y, (b.data.v_min, b.data.v_max)),
+        };
+        let weights = RectangleWeights::new(range.0, range.1).map_err(rt("weights"))?;
+        Ok(OnlineSmo {
+            weights,
+            inner,
+            outputs,
+            eps_y,
+            range,
+        })
     }
 
     /// The estimate `x̂ = [β̂, r̂]`.
     pub fn state(&self) -> [f64; 2] {
-        *self.obs.state()
+        match &self.inner {
+            Inner::P1(b) => *b.obs.state(),
+            Inner::P2(b) => *b.obs.state(),
+        }
     }
 
-    /// The data read from the design file.
-    pub fn data(&self) -> &SmoFileData {
-        &self.data
+    /// `ε_y` of the design [rad/s].
+    pub fn eps_y(&self) -> f64 {
+        self.eps_y
+    }
+
+    /// The scheduling range `[v_min, v_max]` [m/s].
+    pub fn range(&self) -> (f64, f64) {
+        self.range
     }
 
     /// One exact step over the interval `h` (in s) with the measured speed
-    /// `vx` (in m/s), steering angle `δ` (rad), yaw rate `y` (rad/s) and a
-    /// *known* part `M_z` (N·m) of the yaw-moment disturbance `ω` (e.g. the
-    /// moment a feedback applies; 0 when none is known) held over it: the
-    /// `lpvev-rt` `step_exact_with_known_input`, `M_z` entering the
-    /// zero-order hold through `B₂(α̂)`; the unknown remainder is what the
-    /// design attenuates.  Errors leave `x̂` unchanged.
+    /// `vx` (in m/s), steering angle `δ` (rad), the measured outputs `y`
+    /// (in the design's order: the yaw rate in rad/s, the lateral
+    /// acceleration in m/s²) and a *known* part `M_z` (N·m) of the
+    /// yaw-moment disturbance `ω` (e.g. the moment a feedback applies; 0
+    /// when none is known) held over it: the `lpvev-rt`
+    /// `step_exact_with_known_input`, `M_z` entering the zero-order hold
+    /// through `B₂(α̂)`; the unknown remainder is what the design
+    /// attenuates.  Errors leave `x̂` unchanged.
     pub fn step(
         &mut self,
         vx: f64,
         delta: f64,
-        y: f64,
+        y: [f64; MAX_OUTPUTS],
         mz: f64,
         h: f64,
-    ) -> Result<SmoStep<f64, 1>, RtError> {
+    ) -> Result<SmoStep<f64, MAX_OUTPUTS>, RtError> {
         if !mz.is_finite() {
             return Err(RtError::NonFinite);
         }
         let alpha = self.weights.weights(vx)?;
-        self.obs
-            .step_exact_with_known_input(&alpha, &[delta], &[y], h, &self.data.b2, &[mz])
+        match &mut self.inner {
+            Inner::P1(b) => b.step(&alpha, delta, y, mz, h),
+            Inner::P2(b) => b.step(&alpha, delta, y, mz, h),
+        }
     }
 }
 
@@ -194,10 +344,15 @@ impl SideslipObserver for OnlineSmo {
     fn estimate(&self) -> [f64; 2] {
         self.state()
     }
-    fn output(&self) -> f64 {
-        let x = self.state();
-        let c = self.data().c[0];
-        c[0] * x[0] + c[1] * x[1]
+    fn outputs(&self) -> &[Measurement] {
+        &self.outputs
+    }
+    fn predicted(&self, vx: f64, _mz: f64, delta: f64) -> Result<[f64; MAX_OUTPUTS], RtError> {
+        let alpha = self.weights.weights(vx)?;
+        Ok(match &self.inner {
+            Inner::P1(b) => b.predicted(&alpha, delta),
+            Inner::P2(b) => b.predicted(&alpha, delta),
+        })
     }
     /// `M_z` is the disturbance `ω` of (2.8); a known `M_z` (an applied
     /// yaw moment) enters through `B₂`, see
@@ -207,11 +362,12 @@ impl SideslipObserver for OnlineSmo {
         vx: f64,
         mz: f64,
         delta: f64,
-        y: f64,
+        y: &Sensed,
         h: f64,
-    ) -> Result<(f64, f64), RtError> {
+    ) -> Result<([f64; MAX_OUTPUTS], f64), RtError> {
+        let y = y.pick(&self.outputs).ok_or(RtError::NonFinite)?;
         let s = self.step(vx, delta, y, mz, h)?;
-        Ok((s.innovation[0], s.kappa))
+        Ok((s.innovation, s.kappa))
     }
 }
 
@@ -263,7 +419,7 @@ pub(crate) mod tests {
         // (lpvev_rt::sliding_mode module doc): P M + Mᵀ P ≺ 0 with
         // M = A(α̂) − F(α̂)⁻¹L̂(α̂) C on 2001 speeds of the range, checked by
         // the 2×2 test trace < 0, det > 0 of the symmetric matrix.
-        let s = smo_data(design()).unwrap();
+        let s = smo_data::<1>(design()).unwrap();
         let w = RectangleWeights::new(s.v_min, s.v_max).unwrap();
         let mut worst = f64::NEG_INFINITY;
         for k in 0..=2000 {
@@ -323,7 +479,7 @@ pub(crate) mod tests {
         // recomputed from the written P, B₂ⱼ, ψ, ζ (‖·‖ of a 2-vector).
         let d = design();
         let x = &serde_json::to_value(design()).expect("json");
-        let s = smo_data(d).unwrap();
+        let s = smo_data::<1>(d).unwrap();
         let num = |v: &Value| v.as_f64().unwrap();
         let (psi1, psi3, psi4, delta2) = (
             num(&x["psi"][0]),

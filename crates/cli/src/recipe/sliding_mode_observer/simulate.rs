@@ -53,7 +53,7 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
 pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<SmoRun, CliError> {
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let obs = OnlineSmo::new(d)?;
-    let eps_y = obs.data().eps_y;
+    let eps_y = obs.eps_y();
     let mut block = ObserverBlock::new(obs, s.step, s.params.steering_ratio, |y| y.vx_factor);
     block.log_kappa = true;
     let mut sim = crate::recipe::closed_loop::simulation(s)?.with_controller(Box::new(block));
