@@ -9,8 +9,6 @@ use std::fmt::Write as _;
 use super::period::{euler_step_max, ObserverAtPeriod};
 use crate::recipe::codegen::{c_array, c_weights, num, rs_array};
 use crate::recipe::design_file::{BicycleDesign, OnlineKind, NU, NX};
-/// Outputs of an exported observer (the yaw rate).
-const NY: usize = 1;
 use crate::spec::design::Polytope;
 
 /// `[Aⱼ], [Bⱼ], [Cⱼ], [gainⱼ]` of a design.
@@ -21,6 +19,24 @@ fn matrices(d: &BicycleDesign) -> [Vec<&[Vec<f64>]>; 4] {
         d.data.vertices.iter().map(|v| v.c.as_slice()).collect(),
         d.data.gains.iter().map(|m| m.as_slice()).collect(),
     ]
+}
+
+/// Measured outputs of a design (the rows of its `Cⱼ`: the yaw rate,
+/// and the lateral acceleration when the design measures it).
+fn outputs(d: &BicycleDesign) -> usize {
+    d.data.vertices.first().map_or(1, |v| v.c.len())
+}
+
+/// The known-input feedthrough `Dⱼ` (NY × NU) of every vertex, a vertex
+/// without one as zero, as the online block has it
+/// (`crate::recipe::bicycle::online`); `None` when no vertex has one.
+fn feedthrough(d: &BicycleDesign) -> Option<Vec<Vec<Vec<f64>>>> {
+    let vs = &d.data.vertices;
+    if vs.iter().all(|v| v.d.is_none()) {
+        return None;
+    }
+    let zero = vec![vec![0.0; NU]; outputs(d)];
+    Some(vs.iter().map(|v| v.d.clone().unwrap_or_else(|| zero.clone())).collect())
 }
 
 /// The description of a design at the top of both exported files, its
@@ -102,13 +118,15 @@ fn about_step(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> Vec<String>
 /// ECU's sample period (`--sample-period`), else the explicit-Euler step.
 pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
     let nv = d.nv();
+    let ny = outputs(d);
     let [a, b, c, g] = matrices(d);
+    let dm = feedthrough(d);
     let mut h = String::new();
     let _ = write!(
         h,
         "/* {about}{step}\n * Same arithmetic as lpvev-rt; compile without FMA contraction to reproduce it bit for bit. */\n\
          #ifndef LPVEV_DESIGN_H\n#define LPVEV_DESIGN_H\n\n#include <math.h>\n\n\
-         #define LPVEV_NX {NX}\n#define LPVEV_NU {NU}\n#define LPVEV_NY {NY}\n#define LPVEV_NV {nv}\n\n\
+         #define LPVEV_NX {NX}\n#define LPVEV_NU {NU}\n#define LPVEV_NY {ny}\n#define LPVEV_NV {nv}\n\n\
          static const double LPVEV_V_MIN = {lo};\nstatic const double LPVEV_V_MAX = {hi};\n\
          static const double LPVEV_GAMMA = {gammac};\n\n",
         about = about(d, "\n * "),
@@ -130,6 +148,14 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
         c_array(&b),
         c_array(&c)
     );
+    if let Some(dm) = &dm {
+        let _ = write!(
+            h,
+            "/* Known-input feedthrough per vertex D (NY x NU): y = C x + D u, removed from y before the innovation. */\n\
+             static const double LPVEV_D[LPVEV_NV][LPVEV_NY][LPVEV_NU] = {};\n\n",
+            c_array(&slices(dm))
+        );
+    }
     match d.data.kind {
         OnlineKind::Observer => {
             let _ = write!(
@@ -164,7 +190,7 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
     }
     h.push_str(&c_weights(d.polytope()));
     match d.data.kind {
-        OnlineKind::Observer => h.push_str(&c_observer_step(disc.is_some())),
+        OnlineKind::Observer => h.push_str(&c_observer_step(disc.is_some(), dm.is_some())),
         OnlineKind::StateFeedback => h.push_str(
             "/* Yaw-moment feedback M_z = sat(K(eta) z), z = [beta, r]; sets *saturated.\n   \
              Returns 0, or -1 on non-finite inputs or result. */\n\
@@ -187,8 +213,40 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
 /// argument) or, `discrete`, the step with `LPVEV_AD`, `LPVEV_BD`,
 /// `LPVEV_LD` (`xhat = f`): the operations of
 /// `lpvev_rt::observer::Observer::step` with `Form::Euler` or
-/// `Form::Discrete`, in the same order.
-fn c_observer_step(discrete: bool) -> String {
+/// `Form::Discrete`, in the same order; with `feedthrough`, on the
+/// measurement `y − D(η) u` (`LPVEV_D`) computed first with the operations
+/// of `lpvev_rt::feedthrough::remove_feedthrough`.
+fn c_observer_step(discrete: bool, feedthrough: bool) -> String {
+    let step = c_observer_step_of(discrete);
+    if !feedthrough {
+        return step;
+    }
+    step.replace(
+        "   nu = y - C(eta) xhat;",
+        "   ym = y - D(eta) u (the known-input feedthrough);  nu = ym - C(eta) xhat;",
+    )
+    .replace(
+        "double yh[LPVEV_NY] = {0}, nu[LPVEV_NY],",
+        "double ym[LPVEV_NY], yh[LPVEV_NY] = {0}, nu[LPVEV_NY],",
+    )
+    .replacen(
+        "    for (j = 0; j < LPVEV_NV; ++j)\n        for (i = 0; i < LPVEV_NY; ++i) {\n",
+        "    for (i = 0; i < LPVEV_NY; ++i) ym[i] = y[i];\n    \
+         for (j = 0; j < LPVEV_NV; ++j)\n        for (i = 0; i < LPVEV_NY; ++i) {\n            \
+         double s = 0.0;\n            for (k = 0; k < LPVEV_NU; ++k) s += LPVEV_D[j][i][k] * u[k];\n            \
+         ym[i] -= eta[j] * s;\n        }\n    \
+         for (i = 0; i < LPVEV_NY; ++i) if (!isfinite(ym[i])) return -1;\n    \
+         for (j = 0; j < LPVEV_NV; ++j)\n        for (i = 0; i < LPVEV_NY; ++i) {\n",
+        1,
+    )
+    .replace(
+        "nu[i] = y[i] - yh[i];",
+        "nu[i] = ym[i] - yh[i];",
+    )
+}
+
+/// [`c_observer_step`] without the feedthrough.
+fn c_observer_step_of(discrete: bool) -> String {
     let euler = "/* One explicit-Euler observer step, e = x - xhat convention:\n   \
          nu = y - C(eta) xhat;  xhat += h (A(eta) xhat + B(eta) u + L(eta) nu).\n   \
          Writes the innovation to nu_out. Returns 0, or -1 (xhat untouched) on\n   \
@@ -249,6 +307,7 @@ fn slices(m: &[Vec<Vec<f64>>]) -> Vec<&[Vec<f64>]> {
 /// The Rust module of a design; `disc` as for [`c_header`].
 pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
     let nv = d.nv();
+    let ny = outputs(d);
     let [a, b, c, g] = matrices(d);
     let mut s = String::new();
     let _ = write!(
@@ -263,7 +322,7 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
          /// Certified γ*.\npub const GAMMA: f64 = {gammac};\n\n\
          /// `Aⱼ`.\npub const A: [[[f64; {NX}]; {NX}]; NV] = {arr_a};\n\
          /// `Bⱼ`.\npub const B: [[[f64; {NU}]; {NX}]; NV] = {arr_b};\n\
-         /// `Cⱼ`.\npub const C: [[[f64; {NX}]; {NY}]; NV] = {arr_c};\n",
+         /// `Cⱼ`.\npub const C: [[[f64; {NX}]; {ny}]; NV] = {arr_c};\n",
         about = about(d, "\n//! "),
         step = about_step(d, disc)
             .iter()
@@ -296,18 +355,36 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
         OnlineKind::Observer => {
             let _ = write!(
                 s,
-                "\n/// `Lⱼ`.\npub const L: [[[f64; {NY}]; {NX}]; NV] = {};\n\n\
+                "\n/// `Lⱼ`.\npub const L: [[[f64; {ny}]; {NX}]; NV] = {};\n\n\
                  /// The observer (explicit Euler, step `h` [s]) from `x̂ = 0`.\n\
-                 pub fn observer(h: f64) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {NY}, NV>, RtError> {{\n    \
+                 pub fn observer(h: f64) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {ny}, NV>, RtError> {{\n    \
                  lpvev_rt::observer::Observer::new(\n        lpvev_rt::observer::ObserverData {{\n            \
                  a: A,\n            b: B,\n            c: C,\n            l: L,\n            \
-                 form: lpvev_rt::observer::Form::Euler {{ h }},\n        }},\n        [0.0; {NX}],\n    )\n}}\n\n\
-                 /// The observer discretised at start-up at the sample period `period` (in s): the exact\n\
-                 /// ZOH of each vertex observer, blended (`lpvev_rt::discretise`), from `x̂ = 0`.\n\
-                 pub fn observer_at(\n    period: f64,\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {NY}, NV>, RtError> {{\n    \
-                 lpvev_rt::observer::Observer::new(\n        lpvev_rt::discretise::observer_data(&A, &B, &C, &L, period)?,\n        [0.0; {NX}],\n    )\n}}\n",
+                 form: lpvev_rt::observer::Form::Euler {{ h }},\n        }},\n        [0.0; {NX}],\n    )\n}}\n",
                 rs_array(&g)
             );
+            let vs = &d.data.vertices;
+            if vs.iter().all(|v| v.c == vs[0].c) {
+                let _ = write!(
+                    s,
+                    "\n/// The observer discretised at start-up at the sample period `period` (in s): the exact\n\
+                     /// ZOH of each vertex observer, blended (`lpvev_rt::discretise`), from `x̂ = 0`.\n\
+                     pub fn observer_at(\n    period: f64,\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {ny}, NV>, RtError> {{\n    \
+                     lpvev_rt::observer::Observer::new(\n        lpvev_rt::discretise::observer_data(&A, &B, &C, &L, period)?,\n        [0.0; {NX}],\n    )\n}}\n"
+                );
+            }
+            if let Some(dm) = feedthrough(d) {
+                let _ = write!(
+                    s,
+                    "\n/// `Dⱼ`: the known-input feedthrough `y = C x + D u` of the outputs.\n\
+                     pub const D: [[[f64; {NU}]; {ny}]; NV] = {};\n\n\
+                     /// The measurement the observer steps on: `y − D(η) u`\n\
+                     /// (`lpvev_rt::feedthrough::remove_feedthrough`); pass it as `y` to `observer(h).step`.\n\
+                     pub fn measurement(eta: &[f64; NV], u: &[f64; {NU}], y: &[f64; {ny}]) -> Result<[f64; {ny}], RtError> {{\n    \
+                     lpvev_rt::feedthrough::remove_feedthrough(&D, eta, u, y)\n}}\n",
+                    rs_array(&slices(&dm))
+                );
+            }
             if let Some(o) = disc {
                 let [ad, bd, ld] = discrete_rows(o);
                 let _ = write!(
@@ -316,10 +393,10 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
                      pub const SAMPLE_PERIOD: f64 = {};\n\
                      /// `A_dⱼ = Φⱼ + Γyⱼ C` at `SAMPLE_PERIOD`.\npub const AD: [[[f64; {NX}]; {NX}]; NV] = {};\n\
                      /// `B_dⱼ = Γuⱼ` at `SAMPLE_PERIOD`.\npub const BD: [[[f64; {NU}]; {NX}]; NV] = {};\n\
-                     /// `L_dⱼ = Γyⱼ` at `SAMPLE_PERIOD`.\npub const LD: [[[f64; {NY}]; {NX}]; NV] = {};\n\n\
+                     /// `L_dⱼ = Γyⱼ` at `SAMPLE_PERIOD`.\npub const LD: [[[f64; {ny}]; {NX}]; NV] = {};\n\n\
                      /// The observer at `SAMPLE_PERIOD` (`Form::Discrete` with `AD`, `BD`, `C`, `LD`) from `x̂ = 0`:\n\
                      /// the numbers of `observer_at(SAMPLE_PERIOD)`, computed at export.\n\
-                     pub fn observer_discrete(\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {NY}, NV>, RtError> {{\n    \
+                     pub fn observer_discrete(\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {ny}, NV>, RtError> {{\n    \
                      lpvev_rt::observer::Observer::new(\n        lpvev_rt::observer::ObserverData {{\n            \
                      a: AD,\n            b: BD,\n            c: C,\n            l: LD,\n            \
                      form: lpvev_rt::observer::Form::Discrete,\n        }},\n        [0.0; {NX}],\n    )\n}}\n",

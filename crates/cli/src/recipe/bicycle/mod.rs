@@ -400,13 +400,6 @@ pub fn export(
     max_blend_error: f64,
 ) -> Result<Exported, CliError> {
     let d = bicycle(recipe, any, design)?;
-    if d.data.outputs.len() > 1 {
-        return Err(CliError::Usage(format!(
-            "{}: export takes an observer of the yaw rate alone; this design measures {:?}",
-            design.display(),
-            d.data.outputs
-        )));
-    }
     let (step, observer) = period::block_step(d, design, period, max_blend_error)?;
     let o = observer.as_ref();
     Ok(Exported {

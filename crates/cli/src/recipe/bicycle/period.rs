@@ -170,19 +170,21 @@ fn norm2(d: &M2) -> f64 {
     sym_eig2(&mul2(&transpose2(d), d)).1.max(0.0).sqrt()
 }
 
-/// `Aⱼ − LⱼC` of every vertex (the continuous-time error dynamics).
+/// `Aⱼ − LⱼCⱼ` of every vertex (the continuous-time error dynamics), for
+/// any number of measured outputs (the rows of `Cⱼ`, the columns of `Lⱼ`).
 pub fn error_dynamics(d: &BicycleDesign) -> Vec<M2> {
     d.data
         .vertices
         .iter()
         .zip(&d.data.gains)
         .map(|(v, l)| {
-            let (a, c, l) = (
-                crate::matrix::checked::<NX, NX>(&v.a),
-                crate::matrix::checked::<NY, NX>(&v.c),
-                crate::matrix::checked::<NX, NY>(l),
-            );
-            core::array::from_fn(|i| core::array::from_fn(|k| a[i][k] - l[i][0] * c[0][k]))
+            let a = crate::matrix::checked::<NX, NX>(&v.a);
+            core::array::from_fn(|i| {
+                core::array::from_fn(|k| {
+                    let lc: f64 = v.c.iter().zip(&l[i]).map(|(c, li)| li * c[k]).sum();
+                    a[i][k] - lc
+                })
+            })
         })
         .collect()
 }
@@ -470,6 +472,23 @@ pub fn observer_at_period(
     t: f64,
     max_blend_error: f64,
 ) -> Result<ObserverAtPeriod, CliError> {
+    if d.data.outputs.len() != NY {
+        // docs/theory/ch1.md#measurements: the lateral-acceleration row of
+        // Cⱼ carries 1/vx, so Cⱼ differs at every vertex, and the blended
+        // per-vertex ZOH step below needs one C.
+        return Err(CliError::Input {
+            path: path.to_path_buf(),
+            message: format!(
+                "cannot run at --sample-period {}: the design measures {:?}; the exact per-vertex \
+                 step xhat+ = AD(eta) xhat + BD(eta) u + LD(eta) (y - C xhat) takes one output map C, \
+                 and the lateral acceleration's C_j differs at each vertex; export without \
+                 --sample-period (the explicit-Euler step on y - D(eta) u, called with h below the \
+                 stable step it reports) or redesign with measurements = [\"yaw_rate\"]; nothing written",
+                show_period(t),
+                d.data.outputs
+            ),
+        });
+    }
     at_period(d, t, max_blend_error).map_err(|reason| {
         let hint = (1..=SUGGEST_HALVINGS)
             .map(|k| t / f64::powi(2.0, k as i32))

@@ -453,6 +453,21 @@ impl Recipe for SlidingModeObserver {
         _max_blend_error: f64,
     ) -> Result<Exported, CliError> {
         let d = detailed(self, any, design)?;
+        let outputs = online::smo_outputs(d).map_err(CliError::Usage)?;
+        if outputs.len() != 1 {
+            // The exported step solves its implicit system as 1 × 1 with a
+            // constant C; the scheduled C(α̂), W(α̂) of two outputs is not
+            // written out (crates/cli/SPECS.md, chapter-2 exports).
+            return Err(CliError::Input {
+                path: design.to_path_buf(),
+                message: format!(
+                    "field `outputs`: the design measures {outputs:?}; export writes the \
+                     sliding-mode observer of the yaw rate alone (constant C, a 1 x 1 implicit \
+                     step); redesign with measurements = [\"yaw_rate\"] to export, or run this \
+                     design with lpvev simulate / replay; nothing written"
+                ),
+            });
+        }
         if period.is_some() {
             return Err(refuse_period(d, design,
                 "its step lpvev_smo_step integrates the switching injection with a linearly implicit step of \
