@@ -26,7 +26,13 @@
 //!   (`κ = 0`) steps (dead zone), residuals on both sides of `ε_y`
 //!   (boundary layer), and the C error codes leave `x̂` unchanged as the
 //!   runtime does; a corrupted design file is refused naming the field,
-//!   and nothing is written.
+//!   and nothing is written;
+//! * chapters 1 and 3 with `measurements = ["yaw_rate",
+//!   "lateral_acceleration"]`: the C step and the Rust module of two
+//!   outputs run a recorded drive with both measurements and match, to
+//!   1e-9 relative, the `lpvev-rt` observer built here from `design.json`
+//!   on `y − D(η)u` (`lpvev_rt::feedthrough`); `--sample-period` and the
+//!   two-output sliding-mode observer are refused with the reason.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -43,6 +49,7 @@ mod common;
 use common::{example, find_rt, find_tool, lpvev, ok, s, scratch};
 
 mod feedback;
+mod lateral_acceleration;
 mod sliding_mode;
 
 /// Designs the example `spec` and exports it; the design file's JSON.

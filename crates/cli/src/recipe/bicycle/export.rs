@@ -36,7 +36,11 @@ fn feedthrough(d: &BicycleDesign) -> Option<Vec<Vec<Vec<f64>>>> {
         return None;
     }
     let zero = vec![vec![0.0; NU]; outputs(d)];
-    Some(vs.iter().map(|v| v.d.clone().unwrap_or_else(|| zero.clone())).collect())
+    Some(
+        vs.iter()
+            .map(|v| v.d.clone().unwrap_or_else(|| zero.clone()))
+            .collect(),
+    )
 }
 
 /// The description of a design at the top of both exported files, its

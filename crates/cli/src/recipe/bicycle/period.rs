@@ -473,7 +473,7 @@ pub fn observer_at_period(
     max_blend_error: f64,
 ) -> Result<ObserverAtPeriod, CliError> {
     if d.data.outputs.len() != NY {
-        // docs/theory/ch1.md#measurements: the lateral-acceleration row of
+        // docs/theory/ch1.md#measurements-export: the lateral-acceleration row of
         // Cⱼ carries 1/vx, so Cⱼ differs at every vertex, and the blended
         // per-vertex ZOH step below needs one C.
         return Err(CliError::Input {

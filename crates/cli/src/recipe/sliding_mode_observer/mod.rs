@@ -461,10 +461,14 @@ impl Recipe for SlidingModeObserver {
             return Err(CliError::Input {
                 path: design.to_path_buf(),
                 message: format!(
-                    "field `outputs`: the design measures {outputs:?}; export writes the \
+                    "field `outputs`: the design measures {:?}; export writes the \
                      sliding-mode observer of the yaw rate alone (constant C, a 1 x 1 implicit \
                      step); redesign with measurements = [\"yaw_rate\"] to export, or run this \
-                     design with lpvev simulate / replay; nothing written"
+                     design with lpvev simulate / replay; nothing written",
+                    outputs
+                        .iter()
+                        .map(|&m| crate::recipe::measurements::output_name(m))
+                        .collect::<Vec<_>>()
                 ),
             });
         }

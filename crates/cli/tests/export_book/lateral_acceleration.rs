@@ -1,0 +1,296 @@
+//! The chapter-1 (`observer`) and chapter-3 (`finite_frequency_observer`)
+//! observers of the yaw rate and the lateral acceleration
+//! (`measurements = ["yaw_rate", "lateral_acceleration"]`): the exported
+//! C step and the Rust module reproduce, step by step on a recorded drive
+//! with both outputs, the `lpvev-rt` observer built here by hand from the
+//! numbers of `design.json` (explicit Euler at 1 ms, on `y − D(η)u` from
+//! `lpvev_rt::feedthrough`), with the weights checked against
+//! `lpvev_lpv`'s `SchedulingMap::InverseSpeedTriangle`; `--sample-period`
+//! and the sliding-mode observer of two outputs are refused with the
+//! reason, nothing written.
+
+use lpvev_rt::feedthrough::remove_feedthrough;
+use lpvev_rt::observer::{Form, Observer, ObserverData};
+use lpvev_rt::weights::ChordWeights;
+
+use super::*;
+
+/// The Euler step of the drive (the 1 ms rows of `lpvev simulate`).
+const H: f64 = 1e-3;
+
+fn mat<const R: usize, const C: usize>(v: &Value, what: &str) -> [[f64; C]; R] {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            v[i][j]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{what}[{i}][{j}]: {v}"))
+        })
+    })
+}
+
+/// The example `name` with `measurements = [yaw rate, lateral
+/// acceleration]` added to its `[recipe]` (and, `drop`, lines removed).
+fn two_output_spec(dir: &Path, name: &str, drop: &[&str]) -> String {
+    let text = std::fs::read_to_string(example(name)).unwrap();
+    let mut out = String::new();
+    let mut added = false;
+    for line in text.lines() {
+        if drop.iter().any(|d| line.starts_with(d)) {
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+        if line.starts_with("kind = ") && !added {
+            out.push_str("measurements = [\"yaw_rate\", \"lateral_acceleration\"]\n");
+            added = true;
+        }
+    }
+    assert!(added, "{name}: no `kind = ` line");
+    let path = dir.join(name);
+    std::fs::write(&path, out).unwrap();
+    s(&path)
+}
+
+/// `lpvev simulate` of `examples/scenario_ch2.toml` with the design: per
+/// 1 ms row `(vx, M_z, δ, r, a_y)`, the measured speed, steering, yaw rate
+/// and lateral acceleration of the trace, with a known yaw moment
+/// `M_z = 300 sin(2.3 t)` N·m (so the `M_z` column of `Bⱼ` is exercised)
+/// and one row whose `a_y` is not a number.
+fn recorded(dir: &Path, design: &Path) -> Vec<[f64; 5]> {
+    let run = dir.join("run");
+    ok(&lpvev(&[
+        "simulate",
+        &example("scenario_ch2.toml"),
+        "--design",
+        &s(design),
+        "-o",
+        &s(&run),
+        "--quiet",
+    ]));
+    let text = std::fs::read_to_string(run.join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| {
+        head.iter()
+            .position(|c| *c == n)
+            .unwrap_or_else(|| panic!("no {n}"))
+    };
+    let (t, vx, dsw, r, ay) = (
+        col("t_s"),
+        col("vx_wheel_mps"),
+        col("delta_sw_meas_rad"),
+        col("r_meas_radps"),
+        col("ay_meas_mps2"),
+    );
+    let ratio = lpvev_vehicle::presets::egv_ch2().steering_ratio;
+    let mut rows: Vec<[f64; 5]> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [
+                v[vx],
+                300.0 * (2.3 * v[t]).sin(),
+                v[dsw] / ratio,
+                v[r],
+                v[ay],
+            ]
+        })
+        .collect();
+    assert!(rows.len() > 3000, "{} rows", rows.len());
+    rows[1500][4] = f64::NAN;
+    rows
+}
+
+/// Per row `[rc, β̂, r̂, ν_r, ν_ay]` (after the step; `ν` 0 on an error)
+/// of the `lpvev-rt` observer built from the design file's JSON, and the
+/// largest `‖D(η)u‖`.
+fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<[f64; 5]>, f64) {
+    let vs = &d["vertices"];
+    let data = ObserverData::<f64, 2, 2, 2, 3> {
+        a: std::array::from_fn(|j| mat(&vs[j]["a"], "a")),
+        b: std::array::from_fn(|j| mat(&vs[j]["b"], "b")),
+        c: std::array::from_fn(|j| mat(&vs[j]["c"], "c")),
+        l: std::array::from_fn(|j| mat(&d["gains"][j], "gains")),
+        form: Form::Euler { h: H },
+    };
+    let dm: [[[f64; 2]; 2]; 3] = std::array::from_fn(|j| mat(&vs[j]["d"], "d"));
+    let (lo, hi) = (
+        d["scheduling"]["v_min_mps"].as_f64().unwrap(),
+        d["scheduling"]["v_max_mps"].as_f64().unwrap(),
+    );
+    let weights = ChordWeights::new(lo, hi).unwrap();
+    let map = SchedulingMap::InverseSpeedTriangle {
+        v_min: lo,
+        v_max: hi,
+    };
+    let mut obs = Observer::new(data, [0.0; 2]).unwrap();
+    let mut feed: f64 = 0.0;
+    let out = log
+        .iter()
+        .map(|r| {
+            let eta = weights.weights(r[0]).unwrap();
+            let want = map.weights(&[r[0].clamp(lo, hi)]).unwrap();
+            for (j, (a, b)) in eta.iter().zip(&want).enumerate() {
+                assert!((a - b).abs() < 1e-12, "vx {}: weight {j} {a} vs {b}", r[0]);
+            }
+            let u = [r[1], r[2]];
+            let y = [r[3], r[4]];
+            let step = remove_feedthrough(&dm, &eta, &u, &y).and_then(|ym| {
+                feed = feed.max((y[0] - ym[0]).hypot(y[1] - ym[1]));
+                obs.step(&eta, &u, &ym)
+            });
+            let x = *obs.state();
+            match step {
+                Ok(nu) => [0.0, x[0], x[1], nu[0], nu[1]],
+                Err(_) => [-1.0, x[0], x[1], 0.0, 0.0],
+            }
+        })
+        .collect();
+    (out, feed)
+}
+
+const C_DRIVER: &str = r#"
+#include <stdio.h>
+#include "design.h"
+/* stdin: "vx mz delta r ay" per 1 ms row; stdout: "rc xhat0 xhat1 nu0 nu1" after the step. */
+int main(void) {
+    double xhat[LPVEV_NX] = {0.0, 0.0};
+    double vx, mz, delta, r, ay, eta[LPVEV_NV];
+    while (scanf("%lf %lf %lf %lf %lf", &vx, &mz, &delta, &r, &ay) == 5) {
+        double u[LPVEV_NU] = {mz, delta}, y[LPVEV_NY] = {r, ay}, nu[LPVEV_NY] = {0.0, 0.0};
+        int rc;
+        if (lpvev_weights(vx, eta) != 0) return 3;
+        rc = lpvev_observer_step(xhat, eta, u, y, 0.001, nu);
+        if (rc != 0) nu[0] = nu[1] = 0.0;
+        printf("%d %.17g %.17g %.17g %.17g\n", rc, xhat[0], xhat[1], nu[0], nu[1]);
+    }
+    return 0;
+}
+"#;
+
+const RUST_DRIVER: &str = r#"
+#![allow(dead_code)]
+#[path = "design.rs"]
+mod design;
+use std::io::BufRead;
+fn main() {
+    let mut obs = design::observer(0.001).unwrap();
+    for line in std::io::stdin().lock().lines() {
+        let v: Vec<f64> = line.unwrap().split(' ').map(|x| x.parse().unwrap()).collect();
+        let eta = design::eta(v[0]).unwrap();
+        let u = [v[1], v[2]];
+        let step = design::measurement(&eta, &u, &[v[3], v[4]]).and_then(|y| obs.step(&eta, &u, &y));
+        let x = *obs.state();
+        match step {
+            Ok(nu) => println!("0 {:?} {:?} {:?} {:?}", x[0], x[1], nu[0], nu[1]),
+            Err(_) => println!("-1 {:?} {:?} 0.0 0.0", x[0], x[1]),
+        }
+    }
+}
+"#;
+
+/// `got` within 1e-9 relative of `want` (absolute below 1e-3).
+fn agree(got: &[Vec<f64>], want: &[[f64; 5]], what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: rows");
+    let mut worst: f64 = 0.0;
+    for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        assert_eq!(g[0], w[0], "{what} row {k}: status {g:?} vs {w:?}");
+        for i in 1..5 {
+            let e = (g[i] - w[i]).abs() / w[i].abs().max(1e-3);
+            assert!(
+                e <= 1e-9,
+                "{what} row {k} column {i}: {g:?} vs lpvev-rt {w:?}"
+            );
+            worst = worst.max(e);
+        }
+    }
+    eprintln!(
+        "{what}: {} steps, largest relative difference to lpvev-rt {worst:e}",
+        got.len()
+    );
+}
+
+#[test]
+fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
+    for example_name in ["ch1_observer.toml", "ch3_finite_frequency_observer.toml"] {
+        let dir = scratch("export_ay");
+        let spec = two_output_spec(&dir, example_name, &[]);
+        let d = design_and_export_path(&dir, &spec, "design");
+        assert_eq!(
+            d["outputs"],
+            serde_json::json!(["r_meas_radps", "ay_meas_mps2"])
+        );
+        let header = std::fs::read_to_string(dir.join("design.h")).unwrap();
+        assert!(
+            header.contains("#define LPVEV_NY 2")
+                && header.contains("LPVEV_D[LPVEV_NV][LPVEV_NY][LPVEV_NU]"),
+            "{header}"
+        );
+        let log = recorded(&dir, &dir.join("design.json"));
+        let (want, feed) = reference(&d, &log);
+        // The drive exercises the observer and the feedthrough, and the
+        // row with a non-finite a_y is refused with x̂ kept.
+        let peak = |i: usize| want.iter().map(|r| r[i].abs()).fold(0.0, f64::max);
+        assert!(
+            peak(1) > 1e-3 && peak(2) > 0.05,
+            "β̂ {} r̂ {}",
+            peak(1),
+            peak(2)
+        );
+        assert!(
+            peak(1).is_finite() && peak(1) < 1.0,
+            "the 1 ms Euler step is stable"
+        );
+        assert!(feed > 0.1, "largest |D(η)u| {feed} m/s²");
+        assert_eq!(want[1500][0], -1.0);
+        assert_eq!(want[1500][1..3], want[1499][1..3]);
+        let input = rows(&log.iter().map(|r| r.to_vec()).collect::<Vec<_>>());
+        if let Some(c) = run_c(&dir, "design", C_DRIVER, &input) {
+            agree(&c, &want, &format!("{example_name}: C header"));
+        }
+        if let Some(r) = run_rust(&dir, "design", RUST_DRIVER, &input) {
+            agree(&r, &want, &format!("{example_name}: Rust module"));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn two_output_exports_refuse_what_they_cannot_write() {
+    let dir = scratch("export_ay_refusals");
+    let design = dir.join("ch1.json");
+    let spec = two_output_spec(&dir, "ch1_observer.toml", &[]);
+    ok(&lpvev(&["design", &spec, "-o", &s(&design), "--quiet"]));
+    let header = dir.join("at_period.h");
+    let o = lpvev(&[
+        "export",
+        &s(&design),
+        "--c",
+        &s(&header),
+        "--sample-period",
+        "10ms",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    let err = common::stderr(&o);
+    assert!(
+        err.contains(&s(&design))
+            && err.contains("ay_meas_mps2")
+            && err.contains("export without --sample-period")
+            && err.contains("nothing written"),
+        "{err}"
+    );
+    assert!(!header.exists());
+
+    let smo = dir.join("ch2.json");
+    let spec = two_output_spec(&dir, "ch2_sliding_mode_observer.toml", &["k_min", "k_max"]);
+    ok(&lpvev(&["design", &spec, "-o", &s(&smo), "--quiet"]));
+    let header = dir.join("smo.h");
+    let o = lpvev(&["export", &s(&smo), "--c", &s(&header)]);
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    let err = common::stderr(&o);
+    assert!(
+        err.contains(&s(&smo)) && err.contains("field `outputs`") && err.contains("ay_meas_mps2"),
+        "{err}"
+    );
+    assert!(!header.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
