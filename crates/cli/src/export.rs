@@ -19,6 +19,12 @@
 //!   fails ([`crate::recipe::bicycle::period`], `crates/cli/SPECS.md`, "ECU sample
 //!   period").  Without it the header states the design's largest stable
 //!   Euler step and export warns when 1 ms is not.
+//! * An observer of the yaw rate and the lateral acceleration (two
+//!   outputs, `NY` = 2): the step takes both measurements and removes the
+//!   known-input feedthrough `D(η)u` first (`LPVEV_D`, Rust `D` and
+//!   `measurement`, the operations of `lpvev_rt::feedthrough`); the
+//!   explicit-Euler form only, since its `Cⱼ` differ per vertex
+//!   (docs/theory/ch1.md#measurements-export).
 //!
 //! A `fault_detector` design exports its vertex data, gains and scheduling
 //! constants ([`crate::recipe::fault_detector::export`]), an `output_feedback` design its
