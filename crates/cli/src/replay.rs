@@ -20,8 +20,11 @@
 //!
 //! `RUN/replay.csv` columns: `t_s, vx_mps, mz_nm, delta_rad, r_meas_radps,
 //! h_s, substeps, beta_hat_rad, r_hat_radps, innovation_radps` (`h_s` =
-//! `h_k`, `substeps` = 1, 0 on the last row; the innovation `y − C x̂`
-//! before the step), for a sliding-mode
+//! `h_k`, `substeps` = 1, 0 on the last row; the innovation `y − C x̂ − D u`
+//! of the yaw rate before the step), for a design that measures the
+//! lateral acceleration `innovation_ay_mps2` and `ay_meas_mps2` (the
+//! column map's `[lateral_acceleration]`, less `g sin φ` with a roll
+//! column), for a sliding-mode
 //! observer `kappa_1ps` (the switching gain `κ` of (2.16) at that step, 0
 //! inside the dead zone), then `beta_ref_rad,
 //! beta_error_rad` and `r_ref_radps, r_error_radps` when the map has

@@ -32,7 +32,8 @@
 //!   chapter-7 controller stack, see [`crate::recipe::input_constrained::simulate`].
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
-//! `beta_hat_rad, r_hat_radps, innovation_radps` or `mz_cmd_nm,
+//! `beta_hat_rad, r_hat_radps, innovation_radps` (and
+//! `innovation_ay_mps2` for an observer of the lateral acceleration) or `mz_cmd_nm,
 //! mz_saturated`, and `rt_error`), `metrics.json`, `design.json`,
 //! `scenario.toml`, and the figures `traces.svg`/`.png`.
 //!

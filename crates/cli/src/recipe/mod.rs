@@ -32,6 +32,8 @@ pub mod finite_frequency_observer;
 pub mod input_constrained;
 pub mod log_replay;
 pub mod measurements;
+#[cfg(test)]
+mod measurements_tests;
 pub mod observer;
 pub mod output_feedback;
 pub mod sample_rate;

@@ -400,7 +400,7 @@ pub fn export(
     max_blend_error: f64,
 ) -> Result<Exported, CliError> {
     let d = bicycle(recipe, any, design)?;
-    if d.data.outputs.len() > 1 {
+    if d.data.kind == OnlineKind::Observer && d.data.outputs.len() > 1 {
         return Err(CliError::Usage(format!(
             "{}: export takes an observer of the yaw rate alone; this design measures {:?}",
             design.display(),
