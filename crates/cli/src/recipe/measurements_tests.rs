@@ -215,7 +215,7 @@ fn the_sliding_mode_observer_with_the_lateral_acceleration_takes_exact_weights()
             .map_err(|e| e.to_string())
             .and_then(|s| s.validate().map_err(|e| e.to_string()));
     // The example sets k_min/k_max: refused with the reason.
-    let e = e.err().expect("k range with a_y");
+    let e = e.expect_err("k range with a_y");
     assert!(e.contains("k_min") && e.contains("exact weights"), "{e}");
 }
 

@@ -36,6 +36,10 @@ use crate::recipe::sliding_mode_observer::SwitchingForm;
 /// Number of vertices of the chapter-2 rectangle.
 pub const NV: usize = 4;
 
+/// A scheduled output map: `Cⱼ` (`NY × 2`) and the steering feedthrough
+/// `D_δⱼ` (`NY × 1`) per vertex.
+pub type ScheduledOutput<const NY: usize> = ([[[f64; 2]; NY]; NV], [[[f64; 1]; NY]; NV]);
+
 /// Everything of a design file the online observer of `NY` outputs
 /// needs, checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,7 +61,7 @@ pub struct SmoFileData<const NY: usize = 1> {
     pub c: [[f64; 2]; NY],
     /// A scheduled output map (the lateral acceleration measured): `Cⱼ`
     /// and the steering feedthrough `D_δⱼ` per vertex.
-    pub scheduled: Option<([[[f64; 2]; NY]; NV], [[[f64; 1]; NY]; NV])>,
+    pub scheduled: Option<ScheduledOutput<NY>>,
     /// `P ≻ 0`.
     pub p: [[f64; 2]; 2],
     /// `c₁ⱼ` (≥ 0).
@@ -252,10 +256,10 @@ impl<const NY: usize> Block<NY> {
     }
 }
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 enum Inner {
-    P1(Block<1>),
-    P2(Block<2>),
+    P1(Box<Block<1>>),
+    P2(Box<Block<2>>),
 }
 
 /// The sliding-mode observer of a design file: weights from the measured
@@ -277,8 +281,8 @@ impl OnlineSmo {
     pub fn new(d: &DetailedDesign) -> Result<Self, CliError> {
         let outputs = smo_outputs(d).map_err(CliError::Usage)?;
         let inner = match outputs.len() {
-            1 => Inner::P1(Block::new(d)?),
-            _ => Inner::P2(Block::new(d)?),
+            1 => Inner::P1(Box::new(Block::new(d)?)),
+            _ => Inner::P2(Box::new(Block::new(d)?)),
         };
         let (eps_y, range) = match &inner {
             Inner::P1(b) => (b.data.eps_y, (b.data.v_min, b.data.v_max)),
