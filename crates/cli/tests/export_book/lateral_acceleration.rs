@@ -225,6 +225,12 @@ fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
                 && header.contains("LPVEV_D[LPVEV_NV][LPVEV_NY][LPVEV_NU]"),
             "{header}"
         );
+        // The header does not offer the period form it would refuse.
+        assert!(
+            header.contains("no --sample-period form")
+                && !header.contains("Export with --sample-period"),
+            "{header}"
+        );
         let log = recorded(&dir, &dir.join("design.json"));
         let (want, feed) = reference(&d, &log);
         // The drive exercises the observer and the feedthrough, and the

@@ -86,7 +86,11 @@ fn about_step(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> Vec<String>
                     if im < 0.0 { "-" } else { "+" },
                     im.abs()
                 ),
-                "Export with --sample-period for an exact step at the ECU's period.".into(),
+                if d.data.outputs.len() == 1 {
+                    "Export with --sample-period for an exact step at the ECU's period.".into()
+                } else {
+                    "Two outputs: no --sample-period form (C_j differ per vertex); call in substeps of h below that bound.".into()
+                },
             ]
         }
         Some(o) => {

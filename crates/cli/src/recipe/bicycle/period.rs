@@ -505,6 +505,17 @@ pub fn observer_at_period(
     })
 }
 
+/// What to do when the explicit-Euler step does not fit the ECU task:
+/// `--sample-period`, or, for an observer of two outputs (which it
+/// refuses, [`observer_at_period`]), substeps.
+pub fn euler_remedy(d: &BicycleDesign) -> &'static str {
+    if d.data.outputs.len() == NY {
+        "export with --sample-period PERIOD (the ECU task's period) for an exact, certified step"
+    } else {
+        "call it in substeps below that h (--sample-period takes an observer of the yaw rate alone)"
+    }
+}
+
 /// The step of a bicycle design file (observer or state feedback) at
 /// `period` (`--sample-period`) or, without it, the explicit-Euler step,
 /// with the observer discretised at the period when it applies.
@@ -555,11 +566,11 @@ pub fn block_step(
             if h.is_nan() || h <= ASSUMED_EULER_STEP {
                 warnings.push(format!(
                     "the exported explicit-Euler observer step diverges at h = {} (the step lpvev simulate and replay use): \
-                     the error pole {re:.1}{}{:.1}i 1/s needs h < {h:.3e} s; export with --sample-period PERIOD \
-                     (the ECU task's period) for an exact, certified step",
+                     the error pole {re:.1}{}{:.1}i 1/s needs h < {h:.3e} s; {}",
                     show_period(ASSUMED_EULER_STEP),
                     if im < 0.0 { "-" } else { "+" },
-                    im.abs()
+                    im.abs(),
+                    euler_remedy(d)
                 ));
             }
             Ok((ExportStep {
@@ -571,9 +582,9 @@ pub fn block_step(
                 }),
                 summary: format!(
                     "observer step: explicit Euler, lpvev_observer_step(…, h, …) with the caller's h \
-                     (assumed {} as in lpvev simulate/replay); stable only for h < {h:.3e} s; \
-                     for an ECU task use --sample-period",
-                    show_period(ASSUMED_EULER_STEP)
+                     (assumed {} as in lpvev simulate/replay); stable only for h < {h:.3e} s; {}",
+                    show_period(ASSUMED_EULER_STEP),
+                    euler_remedy(d)
                 ),
                 warnings,
             }, None))
