@@ -19,6 +19,7 @@ pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod plot;
+pub mod sideslip_benchmark;
 
 pub use error::AppError;
 pub use output::{Artifact, ChapterOutput, Check};

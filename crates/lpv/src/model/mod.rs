@@ -26,6 +26,7 @@
 pub mod acc;
 pub mod bicycle;
 pub mod differential_steering;
+pub mod disturbance;
 pub mod fault_detector;
 pub mod measurement;
 pub mod path_following;
@@ -34,6 +35,7 @@ pub mod yaw_moment;
 pub use acc::AccParams;
 pub use bicycle::{BicycleMatrices, BicycleParams};
 pub use differential_steering::DifferentialSteeringParams;
+pub use disturbance::DisturbanceModel;
 pub use fault_detector::{DetectorModel, DetectorVertex, FrozenPoint};
 pub use measurement::{MeasuredOutput, Measurement, MeasurementSet, OutputMap, UnknownMeasurement};
 pub use path_following::{PathFollowingFactors, PathFollowingParams};

@@ -1,0 +1,179 @@
+//! The benchmark runs (docs/theory/sideslip_benchmark.md#metrics): identify
+//! on one log, design every recipe for both measurement sets, estimate the
+//! sideslip along every other log and compare with the open-loop model.
+
+use lpvev_vehicle::VehicleParams;
+
+use super::designs::{design, Designed, Outputs, Recipe};
+use super::identify::{identify_model, IdentifiedModel};
+use super::logs::{simulate, BenchLog, Drive};
+use super::online::{estimate, open_loop};
+use super::ObserverSettings;
+use crate::error::AppError;
+
+/// The sideslip error of one estimate along one log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorStats {
+    /// RMS of `β − β̂` `[rad]`.
+    pub rms: f64,
+    /// Largest `|β − β̂|` `[rad]`.
+    pub peak: f64,
+}
+
+impl ErrorStats {
+    /// The statistics of `estimate − truth` over every sample.
+    pub fn of(estimate: &[f64], truth: &[f64]) -> ErrorStats {
+        let n = estimate.len().min(truth.len()).max(1);
+        let (mut s, mut peak) = (0.0, 0.0f64);
+        for (e, t) in estimate.iter().zip(truth) {
+            let d = e - t;
+            s += d * d;
+            peak = peak.max(d.abs());
+        }
+        ErrorStats {
+            rms: (s / n as f64).sqrt(),
+            peak,
+        }
+    }
+}
+
+/// One row of the table: a recipe with a measurement set on one log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// The car (preset name or `commonroad_vehicle3`).
+    pub car: String,
+    /// The evaluation log.
+    pub log: String,
+    /// Largest |a_y| of the log [m/s²].
+    pub peak_ay: f64,
+    /// The recipe.
+    pub recipe: Recipe,
+    /// The measurement set.
+    pub outputs: Outputs,
+    /// The observer's error.
+    pub observer: ErrorStats,
+    /// The open-loop model's error on the same log.
+    pub open_loop: ErrorStats,
+}
+
+impl Row {
+    /// Observer RMS over open-loop RMS.
+    pub fn rms_ratio(&self) -> f64 {
+        self.observer.rms / self.open_loop.rms
+    }
+
+    /// Observer peak over open-loop peak.
+    pub fn peak_ratio(&self) -> f64 {
+        self.observer.peak / self.open_loop.peak
+    }
+}
+
+/// A design's summary for the report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignSummary {
+    /// The recipe.
+    pub recipe: Recipe,
+    /// The measurement set.
+    pub outputs: Outputs,
+    /// Its certified `γ*`.
+    pub gamma: f64,
+    /// Its largest gain entry.
+    pub max_gain: f64,
+}
+
+/// Everything one car's benchmark produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarResult {
+    /// The car.
+    pub car: String,
+    /// The identified design model.
+    pub model: IdentifiedModel,
+    /// The designs.
+    pub designs: Vec<DesignSummary>,
+    /// One row per evaluation log × recipe × measurement set.
+    pub rows: Vec<Row>,
+}
+
+/// Identifies on `train`, designs every recipe for both sets, evaluates on `evals`.
+pub fn benchmark(
+    car: &str,
+    (m, lf, lr): (f64, f64, f64),
+    train: &BenchLog,
+    evals: &[BenchLog],
+    s: &ObserverSettings,
+) -> Result<CarResult, AppError> {
+    let model = identify_model(train, m, lf, lr)?;
+    let off = if s.subtract_offsets {
+        (model.yaw_rate_offset, model.lateral_acceleration_offset)
+    } else {
+        (0.0, 0.0)
+    };
+    let mut designs: Vec<(Recipe, Outputs, Designed)> = Vec::new();
+    for recipe in Recipe::ALL {
+        for outputs in Outputs::ALL {
+            designs.push((recipe, outputs, design(recipe, outputs, &model.params, s)?));
+        }
+    }
+    let mut rows = Vec::new();
+    for log in evals {
+        let ol = ErrorStats::of(&open_loop(&model.params, s.v_range, log)?, &log.beta_true);
+        for (recipe, outputs, d) in &designs {
+            let b = estimate(d, s.v_range, log, off, s.smo_eps_y)?;
+            rows.push(Row {
+                car: car.to_owned(),
+                log: log.name.clone(),
+                peak_ay: log.peak_ay(),
+                recipe: *recipe,
+                outputs: *outputs,
+                observer: ErrorStats::of(&b, &log.beta_true),
+                open_loop: ol,
+            });
+        }
+    }
+    Ok(CarResult {
+        car: car.to_owned(),
+        model,
+        designs: designs
+            .iter()
+            .map(|(recipe, outputs, d)| DesignSummary {
+                recipe: *recipe,
+                outputs: *outputs,
+                gamma: d.gamma(),
+                max_gain: d.max_gain(),
+            })
+            .collect(),
+        rows,
+    })
+}
+
+/// The drives on the simulator: the identification drive (random steering,
+/// seed 1) and the evaluation drives (random steering, seeds 2 and 3;
+/// ISO 3888-2 at the entry speeds of `s`).
+pub fn plant_drives(s: &ObserverSettings) -> (Drive, Vec<Drive>) {
+    let random = |seed: u64| Drive::Random {
+        cutoff_hz: 1.5,
+        rms: 0.012,
+        speeds: (10.0, 30.0),
+        duration: s.random_duration,
+        seed,
+    };
+    let mut evals = vec![random(2), random(3)];
+    for (k, &v) in s.iso_speeds.iter().enumerate() {
+        evals.push(Drive::Iso3888 {
+            speed: v,
+            seed: 10 + k as u64,
+        });
+    }
+    (random(1), evals)
+}
+
+/// The benchmark on the roll/pitch simulator with the vehicle `p`.
+pub fn plant_benchmark(p: &VehicleParams, s: &ObserverSettings) -> Result<CarResult, AppError> {
+    let (train, evals) = plant_drives(s);
+    let train = simulate(p, &train)?;
+    let evals = evals
+        .iter()
+        .map(|d| simulate(p, d))
+        .collect::<Result<Vec<_>, _>>()?;
+    benchmark(&p.name, (p.m, p.lf, p.lr), &train, &evals, s)
+}

@@ -1,0 +1,85 @@
+//! The design model from one log (docs/theory/sideslip_benchmark.md#identify):
+//! the output-error identification of the single-track model (3.2)
+//! ([`crate::ch3::output_error::identify`]: no tyre relaxation, yaw-rate
+//! and lateral-acceleration offsets as parameters) from the measured speed,
+//! road-wheel angle, yaw rate and lateral acceleration.  `m`, `l_f`, `l_r`
+//! are known; `c_f`, `c_r`, `I_z` and the offsets are identified.  The true
+//! sideslip of the log is not used.
+
+use lpvev_lpv::model::BicycleParams;
+
+use super::logs::BenchLog;
+use crate::ch3::output_error::{
+    identify, Identification, Known, Offsets, Record, Relaxation, Settings,
+};
+use crate::error::AppError;
+
+/// The identified design model and the sensor offsets it found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdentifiedModel {
+    /// The log it was identified on.
+    pub log: String,
+    /// `(m, I_z, l_f, l_r, c_f, c_r)`: `m`, `l_f`, `l_r` known, the rest identified.
+    pub params: BicycleParams,
+    /// Identified yaw-rate offset `b_r` [rad/s].
+    pub yaw_rate_offset: f64,
+    /// Identified lateral-acceleration offset `b_a` [m/s²].
+    pub lateral_acceleration_offset: f64,
+    /// Fit of the yaw rate and the lateral acceleration on the
+    /// identification log (1 − ‖e‖/‖y − ȳ‖).
+    pub fit: (f64, f64),
+}
+
+/// The identification record of a log (no sideslip).
+pub fn record(log: &BenchLog) -> Record {
+    Record {
+        t: log.t.clone(),
+        vx: log.vx.clone(),
+        delta: log.delta.clone(),
+        r: log.r.clone(),
+        ay: Some(log.ay.clone()),
+    }
+}
+
+/// The identification settings: the book's model (3.2) without tyre
+/// relaxation, yaw-rate and lateral-acceleration offsets fitted, every
+/// other setting the default of [`Settings`].
+pub fn settings() -> Settings {
+    Settings {
+        relaxation: Relaxation::None,
+        offsets: Offsets {
+            yaw_rate: true,
+            lateral_acceleration: true,
+            steering: false,
+        },
+        ..Settings::default()
+    }
+}
+
+/// Identifies `(c_f, c_r, I_z)` and the offsets on `log` with the known
+/// `m`, `l_f`, `l_r`.
+pub fn identify_model(log: &BenchLog, m: f64, lf: f64, lr: f64) -> Result<IdentifiedModel, AppError> {
+    let known = Known {
+        m,
+        lf,
+        lr,
+        iz: None,
+    };
+    let id: Identification = identify(&record(log), &known, &settings())
+        .map_err(|e| AppError::Other(format!("identification on `{}`: {e}", log.name)))?;
+    let ph = id.physical;
+    Ok(IdentifiedModel {
+        log: log.name.clone(),
+        params: BicycleParams {
+            m: ph.m,
+            iz: ph.iz,
+            lf: ph.lf,
+            lr: ph.lr,
+            cf: ph.cf,
+            cr: ph.cr,
+        },
+        yaw_rate_offset: id.offsets.1,
+        lateral_acceleration_offset: id.offsets.2,
+        fit: (id.prediction.r_fit, id.prediction.ay_fit.unwrap_or(f64::NAN)),
+    })
+}

@@ -1,0 +1,252 @@
+//! The evaluation logs (docs/theory/sideslip_benchmark.md#logs): drives of
+//! the roll/pitch simulator with realistic sensors, and the CommonRoad
+//! vehicle-3 reference logs with the same sensor errors added.
+//!
+//! A [`BenchLog`] holds what an on-board estimator sees (measured speed,
+//! road-wheel angle from the quantised hand-wheel encoder, gyro yaw rate,
+//! accelerometer lateral acceleration) and the true sideslip it is judged
+//! against.  The true sideslip never reaches the identification or the
+//! designs.
+
+use std::path::Path;
+
+use lpvev_vehicle::closed_loop::Simulation;
+use lpvev_vehicle::manoeuvre::{
+    random_speed_profile, Manoeuvre, OptimalPreview, PreviewDriver, RandomSteer,
+    RandomSteerConfig, SpeedProfile, SteerProfile, Steering,
+};
+use lpvev_vehicle::rng::Stream;
+use lpvev_vehicle::sensors::SensorConfig;
+use lpvev_vehicle::VehicleParams;
+
+use crate::error::AppError;
+
+/// One log: measured signals and the true sideslip, sampled alike.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BenchLog {
+    /// Name (e.g. `random_s2`, `iso3888_2_18mps`, `sine_1p5hz_20`).
+    pub name: String,
+    /// Time `[s]`.
+    pub t: Vec<f64>,
+    /// Measured speed [m/s].
+    pub vx: Vec<f64>,
+    /// Measured road-wheel angle `[rad]` (encoder angle over the steering ratio).
+    pub delta: Vec<f64>,
+    /// Measured yaw rate [rad/s].
+    pub r: Vec<f64>,
+    /// Measured lateral acceleration [m/s²].
+    pub ay: Vec<f64>,
+    /// True sideslip at the reference point `[rad]` (evaluation only).
+    pub beta_true: Vec<f64>,
+    /// True lateral acceleration [m/s²] (for the log table only).
+    pub ay_true: Vec<f64>,
+}
+
+impl BenchLog {
+    /// Largest |true lateral acceleration| [m/s²].
+    pub fn peak_ay(&self) -> f64 {
+        self.ay_true.iter().fold(0.0, |m, a| m.max(a.abs()))
+    }
+}
+
+/// The realistic sensors of the benchmark: the simulator's defaults
+/// (docs/theory/simulator.md#sensors: gyro σ 0.003 rad/s with a random-walk
+/// bias from 0.002 rad/s, accelerometer σ 0.05 m/s² and bias 0.02 m/s²,
+/// hand-wheel encoder quantum 0.1°) with the seed `seed`.
+pub fn sensors(seed: u64) -> SensorConfig {
+    SensorConfig {
+        seed,
+        ..SensorConfig::default()
+    }
+}
+
+/// What a drive on the simulator is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Drive {
+    /// Band-limited random steering (`cutoff_hz`, RMS road-wheel angle
+    /// `rms` `[rad]`) with a random speed profile in `speeds` [m/s], for
+    /// `duration` `[s]`, manoeuvre and sensor seed `seed`.
+    Random {
+        /// Cut-off of the steering `[Hz]`.
+        cutoff_hz: f64,
+        /// RMS road-wheel angle before clipping `[rad]`.
+        rms: f64,
+        /// Speed range [m/s].
+        speeds: (f64, f64),
+        /// Duration `[s]`.
+        duration: f64,
+        /// Seed of the steering, the speed profile and the sensors.
+        seed: u64,
+    },
+    /// The ISO 3888-2 double lane change at entry speed `speed` [m/s]
+    /// (planned path, optimal-preview driver, pedal released), μ = 1,
+    /// sensor seed `seed`.
+    Iso3888 {
+        /// Entry speed [m/s].
+        speed: f64,
+        /// Sensor seed.
+        seed: u64,
+    },
+}
+
+/// Runs `drive` on the simulator with the vehicle `p` (1 kHz, logged at
+/// 100 Hz) and the benchmark's sensors.
+pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> {
+    let (name, manoeuvre, seed, preview) = match *drive {
+        Drive::Random {
+            cutoff_hz,
+            rms,
+            speeds,
+            duration,
+            seed,
+        } => {
+            let name = format!("random_s{seed}");
+            let steer = RandomSteer::generate(&RandomSteerConfig {
+                cutoff_hz,
+                rms,
+                clip: 3.0 * rms,
+                duration,
+                seed,
+            })
+            .map_err(AppError::simulation(&name))?;
+            let speed = random_speed_profile(speeds.0, speeds.1, 0.02, duration, seed)
+                .map_err(AppError::simulation(&name))?;
+            let v0 = match &speed {
+                SpeedProfile::Table(pts) => pts.first().map_or(speeds.0, |q| q.1),
+                _ => speeds.0,
+            };
+            let m = Manoeuvre {
+                name: name.clone(),
+                steering: Steering::OpenLoop(SteerProfile::Random(steer)),
+                speed,
+                mu: 1.0,
+                initial_speed: v0,
+                duration,
+            };
+            (name, m, seed, false)
+        }
+        Drive::Iso3888 { speed, seed } => {
+            let name = format!("iso3888_2_{speed:.0}mps");
+            let m = Manoeuvre::iso_double_lane_change_planned(p, speed, 1.0, 0.05)
+                .map_err(AppError::simulation(&name))?;
+            (name, m, seed, true)
+        }
+    };
+    let mut sim = Simulation::new(p.clone(), manoeuvre, 1e-3)
+        .map_err(AppError::simulation(&name))?
+        .with_sensors(sensors(seed))
+        .with_log_rate(Some(100.0));
+    if preview {
+        sim.driver_mut().preview = PreviewDriver::optimal_preview(OptimalPreview::default());
+    }
+    sim.run().map_err(AppError::simulation(&name))?;
+    let tr = sim.trace();
+    let col = |c: &str| {
+        tr.column(c)
+            .ok_or_else(|| AppError::Other(format!("{name}: the trace has no column `{c}`")))
+    };
+    let ratio = p.steering_ratio;
+    Ok(BenchLog {
+        t: col("t_s")?,
+        vx: col("vx_wheel_mps")?,
+        delta: col("delta_sw_meas_rad")?
+            .into_iter()
+            .map(|d| d / ratio)
+            .collect(),
+        r: col("r_meas_radps")?,
+        ay: col("ay_meas_mps2")?,
+        beta_true: col("beta_rad")?,
+        ay_true: col("ay_mps2")?,
+        name,
+    })
+}
+
+/// Reads one CommonRoad reference log (columns `t_s`, `delta_rad`,
+/// `vx_mps`, `r_radps`, `beta_rad`, `ay_mps2`, …) and adds the errors of
+/// the sensors `cfg` ([`add_sensor_errors`]).
+pub fn commonroad(
+    path: &Path,
+    steering_ratio: f64,
+    cfg: &SensorConfig,
+) -> Result<BenchLog, AppError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| AppError::Other(format!("{shown}: cannot read: {e}")))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| AppError::Other(format!("{shown}: empty file")))?
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let wanted = ["t_s", "delta_rad", "vx_mps", "r_radps", "beta_rad", "ay_mps2"];
+    let idx = wanted
+        .iter()
+        .map(|w| {
+            header.iter().position(|h| h == w).ok_or_else(|| {
+                AppError::Other(format!("{shown}: the header has no column `{w}`"))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
+    for (row, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').collect();
+        for (k, &i) in idx.iter().enumerate() {
+            let cell = cells.get(i).map_or("", |c| c.trim());
+            let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                AppError::Other(format!(
+                    "{shown}: row {} column `{}`: `{cell}` is not a finite number",
+                    row + 2,
+                    wanted[k]
+                ))
+            })?;
+            cols[k].push(v);
+        }
+    }
+    let name = path
+        .file_stem()
+        .map_or_else(|| shown.clone(), |s| s.to_string_lossy().into_owned());
+    let mut log = BenchLog {
+        name,
+        t: cols[0].clone(),
+        vx: cols[2].clone(),
+        delta: cols[1].clone(),
+        r: cols[3].clone(),
+        ay: cols[5].clone(),
+        beta_true: cols[4].clone(),
+        ay_true: cols[5].clone(),
+    };
+    add_sensor_errors(&mut log, cfg, steering_ratio);
+    Ok(log)
+}
+
+/// Adds the errors of the sensors `cfg` to a noise-free log, with the
+/// simulator's models (docs/theory/simulator.md#sensors) and its seeded
+/// streams: gyro white noise plus a random-walk bias from `bias0`,
+/// accelerometer white noise plus bias, the road-wheel angle through the
+/// hand-wheel encoder (`steering_ratio`, quantum `encoder_quantum`), and
+/// the speed through four wheel-speed sensors (noise `wheel_sigma` over the
+/// radius 0.344 m of the CommonRoad vehicle, averaged).
+pub fn add_sensor_errors(log: &mut BenchLog, cfg: &SensorConfig, steering_ratio: f64) {
+    use lpvev_vehicle::rng::source;
+    let mut gyro = Stream::new(cfg.seed, source::GYRO);
+    let mut accel = Stream::new(cfg.seed, source::ACCEL);
+    let mut wheel = Stream::new(cfg.seed, source::WHEEL);
+    let mut bias = cfg.gyro.bias0;
+    let re = 0.344;
+    for k in 0..log.t.len() {
+        let dt = if k == 0 { 0.0 } else { log.t[k] - log.t[k - 1] };
+        bias += cfg.gyro.bias_walk * dt.sqrt() * gyro.normal();
+        log.r[k] += bias + cfg.gyro.sigma * gyro.normal();
+        log.ay[k] += cfg.accel_bias + cfg.accel_sigma * accel.normal();
+        let q = cfg.encoder_quantum;
+        let sw = log.delta[k] * steering_ratio;
+        let sw = if q > 0.0 { (sw / q).round() * q } else { sw };
+        log.delta[k] = sw / steering_ratio;
+        let noise: f64 = (0..4).map(|_| wheel.normal()).sum::<f64>() / 4.0;
+        log.vx[k] += re * cfg.wheel_sigma * noise;
+    }
+}
