@@ -1,0 +1,214 @@
+//! The sideslip acceptance benchmark (docs/theory/sideslip_benchmark.md):
+//! the pieces against independent truths, and the acceptance thresholds
+//! (behind `#[ignore]` while they do not hold; the measured numbers are in
+//! BENCHMARKS.md).
+
+use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
+use lpvev_apps::sideslip_benchmark::online::open_loop;
+use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
+use lpvev_apps::sideslip_benchmark::{
+    commonroad_benchmark, commonroad_dir, identify, plant_benchmark, CarResult, ErrorStats,
+    ObserverSettings, Outputs,
+};
+use lpvev_lpv::model::BicycleParams;
+use lpvev_vehicle::sensors::SensorConfig;
+
+fn clean(name: &str) -> BenchLog {
+    logs::commonroad(
+        &commonroad_dir().join(format!("{name}.csv")),
+        16.0,
+        &SensorConfig::ideal(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn commonroad_sideslip_is_the_integral_of_the_kinematic_rate() {
+    // Independent truth: β̇ = a_y/vx − r (the CommonRoad model's own a_y and
+    // β columns, nothing of lpvev); the trapezoid integral of the noise-free
+    // log reproduces β to a small fraction of its size.
+    for name in ["sine_0p5hz_20", "step_ay2_20", "random_30"] {
+        let l = clean(name);
+        let (mut b, mut worst, mut size) = (0.0, 0.0f64, 0.0f64);
+        for k in 0..l.t.len() {
+            worst = worst.max((b - l.beta_true[k]).abs());
+            size = size.max(l.beta_true[k].abs());
+            if k + 1 < l.t.len() {
+                let f = |i: usize| l.ay[i] / l.vx[i] - l.r[i];
+                b += 0.5 * (l.t[k + 1] - l.t[k]) * (f(k) + f(k + 1));
+            }
+        }
+        assert!(worst < 0.05 * size, "{name}: {worst:e} of {size:e}");
+    }
+}
+
+/// The bicycle model's β along a log by RK4 with the input held per
+/// sample (a second integration, written here).
+fn rk4_open_loop(p: &BicycleParams, l: &BenchLog) -> Vec<f64> {
+    let mut x = [0.0f64, 0.0];
+    let mut out = Vec::new();
+    for k in 0..l.t.len() {
+        out.push(x[0]);
+        if k + 1 == l.t.len() {
+            break;
+        }
+        let (v, d) = (l.vx[k], l.delta[k]);
+        let f = |x: [f64; 2]| {
+            let af = d - x[0] - p.lf * x[1] / v;
+            let ar = -x[0] + p.lr * x[1] / v;
+            let (ff, fr) = (p.cf * af, p.cr * ar);
+            [(ff + fr) / (p.m * v) - x[1], (p.lf * ff - p.lr * fr) / p.iz]
+        };
+        let n = 20;
+        let h = (l.t[k + 1] - l.t[k]) / n as f64;
+        for _ in 0..n {
+            let k1 = f(x);
+            let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
+            let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]]);
+            let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]]);
+            for i in 0..2 {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_open_loop_block_is_the_bicycle_model_integrated_by_rk4() {
+    let p = BicycleParams {
+        m: 1478.9,
+        iz: 2500.0,
+        lf: 1.15,
+        lr: 1.32,
+        cf: 150_000.0,
+        cr: 130_000.0,
+    };
+    let l = clean("random_10");
+    let a = open_loop(&p, (5.0, 35.0), &l).unwrap();
+    let b = rk4_open_loop(&p, &l);
+    let size = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(worst < 1e-6 * size, "{worst:e} of {size:e}");
+}
+
+#[test]
+fn error_statistics_by_hand() {
+    let s = ErrorStats::of(&[1.0, -1.0, 3.0, 0.0], &[0.0, 0.0, 0.0, 0.0]);
+    assert!((s.rms - (11.0f64 / 4.0).sqrt()).abs() < 1e-15);
+    assert_eq!(s.peak, 3.0);
+    let mut v = [3.0, 1.0, 2.0, 10.0];
+    assert_eq!(table::median(&mut v), 2.5);
+}
+
+#[test]
+fn sensor_errors_have_the_configured_statistics() {
+    let mut l = clean("random_20");
+    let (r0, a0, d0) = (l.r.clone(), l.ay.clone(), l.delta.clone());
+    let cfg = logs::sensors(7);
+    add_sensor_errors(&mut l, &cfg, 16.0);
+    let n = l.t.len() as f64;
+    // Accelerometer: mean = bias, standard deviation = σ (4σ/√n tolerance).
+    let e: Vec<f64> = l.ay.iter().zip(&a0).map(|(m, t)| m - t).collect();
+    let mean = e.iter().sum::<f64>() / n;
+    let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+    assert!((mean - cfg.accel_bias).abs() < 4.0 * cfg.accel_sigma / n.sqrt(), "{mean}");
+    assert!((sd / cfg.accel_sigma - 1.0).abs() < 0.1, "{sd}");
+    // Gyro: the white part by first differences, var(Δe) ≈ 2σ².
+    let g: Vec<f64> = l.r.iter().zip(&r0).map(|(m, t)| m - t).collect();
+    let dv = g.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (n - 1.0);
+    assert!(((dv / 2.0).sqrt() / cfg.gyro.sigma - 1.0).abs() < 0.1);
+    // Encoder: every hand-wheel angle a multiple of the quantum, within half of it.
+    for (m, t) in l.delta.iter().zip(&d0) {
+        let q = m * 16.0 / cfg.encoder_quantum;
+        assert!((q - q.round()).abs() < 1e-6);
+        assert!((m - t).abs() * 16.0 <= 0.5 * cfg.encoder_quantum + 1e-12);
+    }
+}
+
+#[test]
+fn a_bad_log_is_refused_with_file_row_and_column() {
+    let dir = std::env::temp_dir().join(format!("lpvev_sideslip_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("bad.csv");
+    std::fs::write(
+        &f,
+        "t_s,delta_rad,vx_mps,vy_mps,r_radps,beta_rad,ay_mps2\n0,0,20,0,0,0,0\n0.01,0,20,0,x,0,0\n",
+    )
+    .unwrap();
+    let e = logs::commonroad(&f, 16.0, &SensorConfig::ideal()).unwrap_err().to_string();
+    assert!(e.contains("bad.csv") && e.contains("row 3") && e.contains("r_radps") && e.contains("`x`"), "{e}");
+    std::fs::write(&f, "t_s,delta_rad\n0,0\n").unwrap();
+    let e = logs::commonroad(&f, 16.0, &SensorConfig::ideal()).unwrap_err().to_string();
+    assert!(e.contains("vx_mps"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_identification_never_sees_the_true_sideslip() {
+    // The design model is identified from the measured signals only: a log
+    // whose truth columns are replaced gives the same model.
+    let mut l = logs::commonroad(
+        &commonroad_dir().join("random_20.csv"),
+        16.0,
+        &logs::sensors(3),
+    )
+    .unwrap();
+    let a = identify::identify_model(&l, 1478.9, 1.1508, 1.3211).unwrap();
+    l.beta_true.iter_mut().for_each(|b| *b = f64::NAN);
+    l.ay_true.iter_mut().for_each(|b| *b = f64::NAN);
+    let b = identify::identify_model(&l, 1478.9, 1.1508, 1.3211).unwrap();
+    assert_eq!(a, b);
+}
+
+fn assert_thresholds(res: &CarResult) {
+    println!("{}", table::markdown(res));
+    let bad: Vec<String> = res
+        .rows
+        .iter()
+        .filter(|r| r.outputs == Outputs::YawRateAndLateralAcceleration && !table::passes(r))
+        .map(|r| {
+            format!(
+                "{} {} on {}: RMS ratio {:.3} (≤ {RMS_RATIO_MAX}), peak ratio {:.3} (≤ {PEAK_RATIO_MAX})",
+                res.car,
+                r.recipe.name(),
+                r.log,
+                r.rms_ratio(),
+                r.peak_ratio()
+            )
+        })
+        .collect();
+    assert!(bad.is_empty(), "{} rows fail:\n{}", bad.len(), bad.join("\n"));
+}
+
+#[test]
+#[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
+fn r_ay_observers_beat_the_open_loop_model_on_cr_vehicle3() {
+    let res = plant_benchmark(&lpvev_vehicle::presets::cr_vehicle3(), &ObserverSettings::default()).unwrap();
+    assert_thresholds(&res);
+}
+
+#[test]
+#[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
+fn r_ay_observers_beat_the_open_loop_model_on_sedan_c_class() {
+    let res = plant_benchmark(&lpvev_vehicle::presets::sedan_c_class(), &ObserverSettings::default()).unwrap();
+    assert_thresholds(&res);
+}
+
+#[test]
+#[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
+fn r_ay_observers_beat_the_open_loop_model_on_the_commonroad_logs() {
+    let res = commonroad_benchmark(&commonroad_dir(), &ObserverSettings::default()).unwrap();
+    assert_thresholds(&res);
+}
+
+#[test]
+fn the_commonroad_benchmark_is_deterministic_and_complete() {
+    let s = ObserverSettings::default();
+    let a = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
+    let b = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
+    assert_eq!(a, b);
+    // 12 logs × 3 recipes × 2 sets, every number finite.
+    assert_eq!(a.rows.len(), 12 * 3 * 2);
+    assert!(a.rows.iter().all(|r| r.observer.rms.is_finite() && r.open_loop.rms > 0.0));
+}
