@@ -88,7 +88,10 @@ fn the_open_loop_block_is_the_bicycle_model_integrated_by_rk4() {
     let a = open_loop(&p, (5.0, 35.0), &l).unwrap();
     let b = rk4_open_loop(&p, &l);
     let size = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let worst = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     assert!(worst < 1e-6 * size, "{worst:e} of {size:e}");
 }
 
@@ -112,7 +115,10 @@ fn sensor_errors_have_the_configured_statistics() {
     let e: Vec<f64> = l.ay.iter().zip(&a0).map(|(m, t)| m - t).collect();
     let mean = e.iter().sum::<f64>() / n;
     let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
-    assert!((mean - cfg.accel_bias).abs() < 4.0 * cfg.accel_sigma / n.sqrt(), "{mean}");
+    assert!(
+        (mean - cfg.accel_bias).abs() < 4.0 * cfg.accel_sigma / n.sqrt(),
+        "{mean}"
+    );
     assert!((sd / cfg.accel_sigma - 1.0).abs() < 0.1, "{sd}");
     // Gyro: the white part by first differences, var(Δe) ≈ 2σ².
     let g: Vec<f64> = l.r.iter().zip(&r0).map(|(m, t)| m - t).collect();
@@ -136,10 +142,17 @@ fn a_bad_log_is_refused_with_file_row_and_column() {
         "t_s,delta_rad,vx_mps,vy_mps,r_radps,beta_rad,ay_mps2\n0,0,20,0,0,0,0\n0.01,0,20,0,x,0,0\n",
     )
     .unwrap();
-    let e = logs::commonroad(&f, 16.0, &SensorConfig::ideal()).unwrap_err().to_string();
-    assert!(e.contains("bad.csv") && e.contains("row 3") && e.contains("r_radps") && e.contains("`x`"), "{e}");
+    let e = logs::commonroad(&f, 16.0, &SensorConfig::ideal())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.csv") && e.contains("row 3") && e.contains("r_radps") && e.contains("`x`"),
+        "{e}"
+    );
     std::fs::write(&f, "t_s,delta_rad\n0,0\n").unwrap();
-    let e = logs::commonroad(&f, 16.0, &SensorConfig::ideal()).unwrap_err().to_string();
+    let e = logs::commonroad(&f, 16.0, &SensorConfig::ideal())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("vx_mps"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -178,20 +191,33 @@ fn assert_thresholds(res: &CarResult) {
             )
         })
         .collect();
-    assert!(bad.is_empty(), "{} rows fail:\n{}", bad.len(), bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} rows fail:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
 }
 
 #[test]
 #[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
 fn r_ay_observers_beat_the_open_loop_model_on_cr_vehicle3() {
-    let res = plant_benchmark(&lpvev_vehicle::presets::cr_vehicle3(), &ObserverSettings::default()).unwrap();
+    let res = plant_benchmark(
+        &lpvev_vehicle::presets::cr_vehicle3(),
+        &ObserverSettings::default(),
+    )
+    .unwrap();
     assert_thresholds(&res);
 }
 
 #[test]
 #[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
 fn r_ay_observers_beat_the_open_loop_model_on_sedan_c_class() {
-    let res = plant_benchmark(&lpvev_vehicle::presets::sedan_c_class(), &ObserverSettings::default()).unwrap();
+    let res = plant_benchmark(
+        &lpvev_vehicle::presets::sedan_c_class(),
+        &ObserverSettings::default(),
+    )
+    .unwrap();
     assert_thresholds(&res);
 }
 
@@ -210,5 +236,8 @@ fn the_commonroad_benchmark_is_deterministic_and_complete() {
     assert_eq!(a, b);
     // 12 logs × 3 recipes × 2 sets, every number finite.
     assert_eq!(a.rows.len(), 12 * 3 * 2);
-    assert!(a.rows.iter().all(|r| r.observer.rms.is_finite() && r.open_loop.rms > 0.0));
+    assert!(a
+        .rows
+        .iter()
+        .all(|r| r.observer.rms.is_finite() && r.open_loop.rms > 0.0));
 }

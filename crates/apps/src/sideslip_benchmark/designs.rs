@@ -197,8 +197,14 @@ pub fn design(
                 dcf: u * model.cf,
                 dcr: u * model.cr,
             };
-            let d = finite_frequency_observer_with(&m, v_min, v_max, &FfObserverOptions::default(), &set)
-                .map_err(AppError::design(what))?;
+            let d = finite_frequency_observer_with(
+                &m,
+                v_min,
+                v_max,
+                &FfObserverOptions::default(),
+                &set,
+            )
+            .map_err(AppError::design(what))?;
             Ok(Designed::FiniteFrequency(Box::new(d)))
         }
     }

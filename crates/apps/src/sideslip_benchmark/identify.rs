@@ -58,7 +58,12 @@ pub fn settings() -> Settings {
 
 /// Identifies `(c_f, c_r, I_z)` and the offsets on `log` with the known
 /// `m`, `l_f`, `l_r`.
-pub fn identify_model(log: &BenchLog, m: f64, lf: f64, lr: f64) -> Result<IdentifiedModel, AppError> {
+pub fn identify_model(
+    log: &BenchLog,
+    m: f64,
+    lf: f64,
+    lr: f64,
+) -> Result<IdentifiedModel, AppError> {
     let known = Known {
         m,
         lf,
@@ -80,6 +85,9 @@ pub fn identify_model(log: &BenchLog, m: f64, lf: f64, lr: f64) -> Result<Identi
         },
         yaw_rate_offset: id.offsets.1,
         lateral_acceleration_offset: id.offsets.2,
-        fit: (id.prediction.r_fit, id.prediction.ay_fit.unwrap_or(f64::NAN)),
+        fit: (
+            id.prediction.r_fit,
+            id.prediction.ay_fit.unwrap_or(f64::NAN),
+        ),
     })
 }

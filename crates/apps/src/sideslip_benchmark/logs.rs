@@ -12,8 +12,8 @@ use std::path::Path;
 
 use lpvev_vehicle::closed_loop::Simulation;
 use lpvev_vehicle::manoeuvre::{
-    random_speed_profile, Manoeuvre, OptimalPreview, PreviewDriver, RandomSteer,
-    RandomSteerConfig, SpeedProfile, SteerProfile, Steering,
+    random_speed_profile, Manoeuvre, OptimalPreview, PreviewDriver, RandomSteer, RandomSteerConfig,
+    SpeedProfile, SteerProfile, Steering,
 };
 use lpvev_vehicle::rng::Stream;
 use lpvev_vehicle::sensors::SensorConfig;
@@ -179,13 +179,21 @@ pub fn commonroad(
         .split(',')
         .map(str::trim)
         .collect();
-    let wanted = ["t_s", "delta_rad", "vx_mps", "r_radps", "beta_rad", "ay_mps2"];
+    let wanted = [
+        "t_s",
+        "delta_rad",
+        "vx_mps",
+        "r_radps",
+        "beta_rad",
+        "ay_mps2",
+    ];
     let idx = wanted
         .iter()
         .map(|w| {
-            header.iter().position(|h| h == w).ok_or_else(|| {
-                AppError::Other(format!("{shown}: the header has no column `{w}`"))
-            })
+            header
+                .iter()
+                .position(|h| h == w)
+                .ok_or_else(|| AppError::Other(format!("{shown}: the header has no column `{w}`")))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
@@ -196,13 +204,17 @@ pub fn commonroad(
         let cells: Vec<&str> = line.split(',').collect();
         for (k, &i) in idx.iter().enumerate() {
             let cell = cells.get(i).map_or("", |c| c.trim());
-            let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                AppError::Other(format!(
-                    "{shown}: row {} column `{}`: `{cell}` is not a finite number",
-                    row + 2,
-                    wanted[k]
-                ))
-            })?;
+            let v: f64 = cell
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    AppError::Other(format!(
+                        "{shown}: row {} column `{}`: `{cell}` is not a finite number",
+                        row + 2,
+                        wanted[k]
+                    ))
+                })?;
             cols[k].push(v);
         }
     }

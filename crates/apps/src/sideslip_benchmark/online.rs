@@ -8,12 +8,12 @@
 
 use faer::Mat;
 use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::SchedulingMap;
 use lpvev_rt::feedthrough::remove_feedthrough;
 use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::sliding_mode::{RectangleWeights, SlidingModeData, SlidingModeObserver, Switching};
 use lpvev_rt::weights::ChordWeights;
 use lpvev_rt::RtError;
-use lpvev_lpv::SchedulingMap;
 
 use super::designs::Designed;
 use super::logs::BenchLog;
@@ -55,7 +55,9 @@ fn luenberger<const NX: usize, const NY: usize>(
     what: &str,
 ) -> Result<Vec<f64>, AppError> {
     if verts.len() != 3 {
-        return Err(AppError::Other(format!("{what}: expected 3 chord vertices")));
+        return Err(AppError::Other(format!(
+            "{what}: expected 3 chord vertices"
+        )));
     }
     let data = ObserverData::<f64, NX, 1, NY, 3> {
         a: core::array::from_fn(|i| arr(&verts[i].0)),
@@ -77,14 +79,17 @@ fn luenberger<const NX: usize, const NY: usize>(
         let h = log.t[k + 1] - log.t[k];
         let eta = w.weights(log.vx[k]).map_err(rt(what, k))?;
         let u = [log.delta[k]];
-        let y = remove_feedthrough(&dv, &eta, &u, &measured::<NY>(log, k, off)).map_err(rt(what, k))?;
+        let y =
+            remove_feedthrough(&dv, &eta, &u, &measured::<NY>(log, k, off)).map_err(rt(what, k))?;
         obs.step_exact(&eta, &u, &y, h).map_err(rt(what, k))?;
     }
     Ok(beta)
 }
 
 #[allow(clippy::type_complexity)]
-fn chord_vertices(d: &Designed) -> Result<Vec<(Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>)>, AppError> {
+fn chord_vertices(
+    d: &Designed,
+) -> Result<Vec<(Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>)>, AppError> {
     match d {
         Designed::Luenberger {
             sys,
@@ -174,7 +179,11 @@ pub fn estimate(
 
 /// The open-loop model (`L = 0`) of the identified bicycle model along
 /// `log`, from the measured `δ` and `vx`, through the same block.
-pub fn open_loop(model: &BicycleParams, v_range: (f64, f64), log: &BenchLog) -> Result<Vec<f64>, AppError> {
+pub fn open_loop(
+    model: &BicycleParams,
+    v_range: (f64, f64),
+    log: &BenchLog,
+) -> Result<Vec<f64>, AppError> {
     let map = SchedulingMap::chord_polytope(v_range.0, v_range.1)
         .map_err(AppError::design("open-loop model"))?;
     let verts = map
@@ -184,7 +193,13 @@ pub fn open_loop(model: &BicycleParams, v_range: (f64, f64), log: &BenchLog) -> 
             let mm = model
                 .matrices(rho)
                 .map_err(AppError::design("open-loop model"))?;
-            Ok((mm.a, mm.b2, Mat::from_fn(1, 2, |_, j| j as f64), Mat::zeros(1, 1), Mat::zeros(2, 1)))
+            Ok((
+                mm.a,
+                mm.b2,
+                Mat::from_fn(1, 2, |_, j| j as f64),
+                Mat::zeros(1, 1),
+                Mat::zeros(2, 1),
+            ))
         })
         .collect::<Result<Vec<_>, AppError>>()?;
     luenberger::<2, 1>(&verts, v_range, log, (0.0, 0.0), "open-loop model")
@@ -200,7 +215,9 @@ fn sliding<const NY: usize>(
     let what = "sliding-mode block";
     let v = d.problem.sys.vertices();
     if v.len() != 4 {
-        return Err(AppError::Other(format!("{what}: expected 4 rectangle vertices")));
+        return Err(AppError::Other(format!(
+            "{what}: expected 4 rectangle vertices"
+        )));
     }
     let unit = |i: usize| -> Vec<f64> { (0..4).map(|j| f64::from(u8::from(i == j))).collect() };
     let cv: [[[f64; 2]; NY]; 4] = core::array::from_fn(|i| arr(&v[i].c));
@@ -229,7 +246,8 @@ fn sliding<const NY: usize>(
         let h = log.t[k + 1] - log.t[k];
         let alpha = w.weights(log.vx[k]).map_err(rt(what, k))?;
         let u = [log.delta[k]];
-        let y = remove_feedthrough(&dv, &alpha, &u, &measured::<NY>(log, k, off)).map_err(rt(what, k))?;
+        let y = remove_feedthrough(&dv, &alpha, &u, &measured::<NY>(log, k, off))
+            .map_err(rt(what, k))?;
         obs.step_exact_scheduled_output(&alpha, &cv, &u, &y, h)
             .map_err(rt(what, k))?;
     }

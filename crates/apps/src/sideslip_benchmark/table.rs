@@ -34,7 +34,7 @@ pub fn median(v: &mut [f64]) -> f64 {
 }
 
 /// The rows of `res` for one recipe and measurement set.
-pub fn rows_of<'a>(res: &'a CarResult, recipe: Recipe, outputs: Outputs) -> Vec<&'a Row> {
+pub fn rows_of(res: &CarResult, recipe: Recipe, outputs: Outputs) -> Vec<&Row> {
     res.rows
         .iter()
         .filter(|r| r.recipe == recipe && r.outputs == outputs)
@@ -46,7 +46,8 @@ pub fn markdown(res: &CarResult) -> String {
     let mut s = String::new();
     let m = &res.model;
     let p = &m.params;
-    let _ = writeln!(
+    let _ =
+        writeln!(
         s,
         "#### {}\n\nIdentified on `{}`: c_f = {:.0} N/rad, c_r = {:.0} N/rad, I_z = {:.0} kg·m² \
          (m = {:.1} kg, l_f = {:.3} m, l_r = {:.3} m known); offsets b_r = {:.2e} rad/s, \
@@ -54,7 +55,10 @@ pub fn markdown(res: &CarResult) -> String {
         res.car, m.log, p.cf, p.cr, p.iz, p.m, p.lf, p.lr, m.yaw_rate_offset,
         m.lateral_acceleration_offset, m.fit.0, m.fit.1
     );
-    let _ = writeln!(s, "| recipe | outputs | γ* | max gain |\n|---|---|---:|---:|");
+    let _ = writeln!(
+        s,
+        "| recipe | outputs | γ* | max gain |\n|---|---|---:|---:|"
+    );
     for d in &res.designs {
         let _ = writeln!(
             s,

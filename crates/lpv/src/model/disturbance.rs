@@ -47,10 +47,7 @@ impl Default for DisturbanceModel {
 impl DisturbanceModel {
     /// Errors unless both scales are finite and `≥ 0`, and one is positive.
     pub fn validate(&self) -> Result<(), LpvError> {
-        for (field, value) in [
-            ("steering", self.steering),
-            ("axle_force", self.axle_force),
-        ] {
+        for (field, value) in [("steering", self.steering), ("axle_force", self.axle_force)] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(LpvError::Parameter {
                     field,
@@ -162,7 +159,11 @@ mod tests {
     fn the_default_is_the_plant_of_observer_polytope_with() {
         let p = BicycleParams::passenger_car();
         let map = SchedulingMap::chord_polytope(5.0, 35.0).unwrap();
-        for set in [both(0.0, 0.0), both(1e-3, 0.1), MeasurementSet::yaw_rate(0.0).unwrap()] {
+        for set in [
+            both(0.0, 0.0),
+            both(1e-3, 0.1),
+            MeasurementSet::yaw_rate(0.0).unwrap(),
+        ] {
             let a = p.observer_polytope_with(map.clone(), &set).unwrap();
             let b = p
                 .observer_polytope_disturbed(map.clone(), &set, &DisturbanceModel::default())
@@ -200,7 +201,9 @@ mod tests {
             }
             // Yaw rate: no force feedthrough; a_y: ΔF/m; noise after.
             assert_eq!((v.f[(0, 1)], v.f[(0, 2)]), (0.0, 0.0));
-            assert!((v.f[(1, 1)] - df / p.m).abs() <= 1e-12 && (v.f[(1, 2)] - df / p.m).abs() <= 1e-12);
+            assert!(
+                (v.f[(1, 1)] - df / p.m).abs() <= 1e-12 && (v.f[(1, 2)] - df / p.m).abs() <= 1e-12
+            );
             assert!((v.f[(1, 0)] - 0.01 * p.cf / p.m).abs() <= 1e-12);
             assert_eq!((v.f[(0, 3)], v.f[(1, 4)], v.f[(0, 4)]), (1e-3, 0.1, 0.0));
             assert_eq!(v.e.ncols(), 5);
@@ -212,9 +215,27 @@ mod tests {
         let p = BicycleParams::passenger_car();
         let map = SchedulingMap::chord_polytope(5.0, 35.0).unwrap();
         for (d, field) in [
-            (DisturbanceModel { steering: -1.0, ..DisturbanceModel::default() }, "steering"),
-            (DisturbanceModel { axle_force: f64::NAN, ..DisturbanceModel::default() }, "axle_force"),
-            (DisturbanceModel { steering: 0.0, ..DisturbanceModel::default() }, "axle_force"),
+            (
+                DisturbanceModel {
+                    steering: -1.0,
+                    ..DisturbanceModel::default()
+                },
+                "steering",
+            ),
+            (
+                DisturbanceModel {
+                    axle_force: f64::NAN,
+                    ..DisturbanceModel::default()
+                },
+                "axle_force",
+            ),
+            (
+                DisturbanceModel {
+                    steering: 0.0,
+                    ..DisturbanceModel::default()
+                },
+                "axle_force",
+            ),
         ] {
             let e = p
                 .observer_polytope_disturbed(map.clone(), &both(0.0, 0.1), &d)
