@@ -6,11 +6,11 @@
 //! `commonroad`).
 
 use lpvev_apps::sideslip_benchmark::{
-    commonroad_benchmark, commonroad_dir, plant_benchmark, table, ObserverSettings,
+    commonroad_benchmark, commonroad_dir, plant_benchmark, table, BenchmarkSettings,
 };
 
 fn main() {
-    let s = ObserverSettings::default();
+    let s = BenchmarkSettings::default();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let all = ["cr_vehicle3", "sedan_c_class", "commonroad"];
     let cars: Vec<&str> = if args.is_empty() {

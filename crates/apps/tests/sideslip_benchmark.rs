@@ -7,8 +7,8 @@ use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
 use lpvev_apps::sideslip_benchmark::online::open_loop;
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use lpvev_apps::sideslip_benchmark::{
-    commonroad_benchmark, commonroad_dir, identify, plant_benchmark, CarResult, ErrorStats,
-    ObserverSettings, Outputs,
+    commonroad_benchmark, commonroad_dir, identify, plant_benchmark, BenchmarkSettings, CarResult,
+    ErrorStats, Outputs,
 };
 use lpvev_lpv::model::BicycleParams;
 use lpvev_vehicle::sensors::SensorConfig;
@@ -204,7 +204,7 @@ fn assert_thresholds(res: &CarResult) {
 fn r_ay_observers_beat_the_open_loop_model_on_cr_vehicle3() {
     let res = plant_benchmark(
         &lpvev_vehicle::presets::cr_vehicle3(),
-        &ObserverSettings::default(),
+        &BenchmarkSettings::default(),
     )
     .unwrap();
     assert_thresholds(&res);
@@ -215,7 +215,7 @@ fn r_ay_observers_beat_the_open_loop_model_on_cr_vehicle3() {
 fn r_ay_observers_beat_the_open_loop_model_on_sedan_c_class() {
     let res = plant_benchmark(
         &lpvev_vehicle::presets::sedan_c_class(),
-        &ObserverSettings::default(),
+        &BenchmarkSettings::default(),
     )
     .unwrap();
     assert_thresholds(&res);
@@ -224,13 +224,13 @@ fn r_ay_observers_beat_the_open_loop_model_on_sedan_c_class() {
 #[test]
 #[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
 fn r_ay_observers_beat_the_open_loop_model_on_the_commonroad_logs() {
-    let res = commonroad_benchmark(&commonroad_dir(), &ObserverSettings::default()).unwrap();
+    let res = commonroad_benchmark(&commonroad_dir(), &BenchmarkSettings::default()).unwrap();
     assert_thresholds(&res);
 }
 
 #[test]
 fn the_commonroad_benchmark_is_deterministic_and_complete() {
-    let s = ObserverSettings::default();
+    let s = BenchmarkSettings::default();
     let a = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
     let b = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
     assert_eq!(a, b);

@@ -8,7 +8,7 @@ use super::designs::{design, Designed, Outputs, Recipe};
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
 use super::online::{estimate, open_loop};
-use super::ObserverSettings;
+use super::BenchmarkSettings;
 use crate::error::AppError;
 
 /// The sideslip error of one estimate along one log.
@@ -100,10 +100,11 @@ pub fn benchmark(
     (m, lf, lr): (f64, f64, f64),
     train: &BenchLog,
     evals: &[BenchLog],
-    s: &ObserverSettings,
+    bs: &BenchmarkSettings,
 ) -> Result<CarResult, AppError> {
+    let s = &bs.observers;
     let model = identify_model(train, m, lf, lr)?;
-    let off = if s.subtract_offsets {
+    let off = if bs.subtract_offsets {
         (model.yaw_rate_offset, model.lateral_acceleration_offset)
     } else {
         (0.0, 0.0)
@@ -149,7 +150,7 @@ pub fn benchmark(
 /// The drives on the simulator: the identification drive (random steering,
 /// seed 1) and the evaluation drives (random steering, seeds 2 and 3;
 /// ISO 3888-2 at the entry speeds of `s`).
-pub fn plant_drives(s: &ObserverSettings) -> (Drive, Vec<Drive>) {
+pub fn plant_drives(s: &BenchmarkSettings) -> (Drive, Vec<Drive>) {
     let random = |seed: u64| Drive::Random {
         cutoff_hz: 1.5,
         rms: 0.012,
@@ -168,7 +169,7 @@ pub fn plant_drives(s: &ObserverSettings) -> (Drive, Vec<Drive>) {
 }
 
 /// The benchmark on the roll/pitch simulator with the vehicle `p`.
-pub fn plant_benchmark(p: &VehicleParams, s: &ObserverSettings) -> Result<CarResult, AppError> {
+pub fn plant_benchmark(p: &VehicleParams, s: &BenchmarkSettings) -> Result<CarResult, AppError> {
     let (train, evals) = plant_drives(s);
     let train = simulate(p, &train)?;
     let evals = evals

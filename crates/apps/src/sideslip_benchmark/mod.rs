@@ -12,8 +12,9 @@
 //! of the roll/pitch simulator with realistic sensors, and the CommonRoad
 //! vehicle-3 multi-body logs with the same sensor errors added ([`logs`]).
 //!
-//! [`ObserverSettings`] holds every design setting, with documented
-//! defaults; the command line's recipes use the same values.
+//! [`ObserverSettings`] holds every design setting of the observers, with
+//! documented defaults, for the command line's recipes to use the same
+//! values; [`BenchmarkSettings`] adds how the logs are made and used.
 
 pub mod designs;
 pub mod evaluate;
@@ -32,7 +33,8 @@ use lpvev_lpv::model::DisturbanceModel;
 use crate::error::AppError;
 
 /// The design settings of the benchmark's observers (and of the command
-/// line's observer recipes with a measurement set), with their defaults.
+/// line's observer recipes with a measurement set), with their defaults
+/// (docs/theory/sideslip_benchmark.md#designs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObserverSettings {
     /// Speed range of every polytope [m/s]; the measured speed is clamped
@@ -55,19 +57,12 @@ pub struct ObserverSettings {
     /// need one, docs/theory/ch2.md#practical-settings).  Default 2.
     pub smo_decay_rate: f64,
     /// `δ₁/m` [N·m/kg]: the yaw-moment bound per unit mass,
-    /// `g l_s/2` with `l_s = 1.372` m (docs/theory/ch2.md#defaults).
+    /// `g l_s/2` with `l_s = 1.372` m (docs/theory/ch2.md#defaults).  Default
+    /// 9.81 · 1.372/2 ≈ 6.73.
     pub smo_delta1_per_kg: f64,
     /// Dead zone `ε_y` of the sliding-mode observer (in the units of `y`,
     /// docs/theory/ch2.md#measurements).  Default 0.3.
     pub smo_eps_y: f64,
-    /// Subtract the identified yaw-rate and lateral-acceleration offsets
-    /// from the measurements online.  Default `true`.
-    pub subtract_offsets: bool,
-    /// Duration of each random-steering drive `[s]`.  Default 60.
-    pub random_duration: f64,
-    /// Entry speeds of the ISO 3888-2 lane changes [m/s].  Default
-    /// `[13, 15, 17]` (the last reaches |a_y| ≈ 0.8–0.9 g on μ = 1).
-    pub iso_speeds: Vec<f64>,
 }
 
 impl Default for ObserverSettings {
@@ -84,6 +79,31 @@ impl Default for ObserverSettings {
             smo_decay_rate: 2.0,
             smo_delta1_per_kg: 9.81 * 1.372 / 2.0,
             smo_eps_y: 0.3,
+        }
+    }
+}
+
+/// The benchmark's own settings: the observers' design settings and how
+/// the logs are made and used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchmarkSettings {
+    /// The design settings of every observer.  Default
+    /// [`ObserverSettings::default`].
+    pub observers: ObserverSettings,
+    /// Subtract the identified yaw-rate and lateral-acceleration offsets
+    /// from the measurements online.  Default `true`.
+    pub subtract_offsets: bool,
+    /// Duration of each random-steering drive `[s]`.  Default 60.
+    pub random_duration: f64,
+    /// Entry speeds of the ISO 3888-2 lane changes [m/s].  Default
+    /// `[13, 15, 17]` (the last reaches |a_y| ≈ 0.8–0.9 g on μ = 1).
+    pub iso_speeds: Vec<f64>,
+}
+
+impl Default for BenchmarkSettings {
+    fn default() -> Self {
+        BenchmarkSettings {
+            observers: ObserverSettings::default(),
             subtract_offsets: true,
             random_duration: 60.0,
             iso_speeds: vec![13.0, 15.0, 17.0],
@@ -124,7 +144,7 @@ pub const COMMONROAD_SEED: u64 = 500;
 /// `l_r` and the steering ratio of `presets::cr_vehicle3` (CommonRoad's
 /// parameter set 3), identification on [`COMMONROAD_TRAIN`], evaluation on
 /// [`COMMONROAD_EVAL`], each with the benchmark's sensor errors added.
-pub fn commonroad_benchmark(dir: &Path, s: &ObserverSettings) -> Result<CarResult, AppError> {
+pub fn commonroad_benchmark(dir: &Path, s: &BenchmarkSettings) -> Result<CarResult, AppError> {
     commonroad_benchmark_with(dir, s, &logs::sensors(0))
 }
 
@@ -132,7 +152,7 @@ pub fn commonroad_benchmark(dir: &Path, s: &ObserverSettings) -> Result<CarResul
 /// replaced per log as [`COMMONROAD_SEED`] says).
 pub fn commonroad_benchmark_with(
     dir: &Path,
-    s: &ObserverSettings,
+    s: &BenchmarkSettings,
     sensors: &lpvev_vehicle::sensors::SensorConfig,
 ) -> Result<CarResult, AppError> {
     let p = lpvev_vehicle::presets::cr_vehicle3();
