@@ -27,10 +27,10 @@ use crate::polytope::{PolytopicSystem, SchedulingMap, VertexSystem};
 /// `BicycleParams::observer_polytope_with` exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceModel {
-    /// `s_δ` [rad]: the steering-angle error per unit disturbance (the
+    /// `s_δ` `[rad]`: the steering-angle error per unit disturbance (the
     /// book's `w = δ` is 1).  Default 1.
     pub steering: f64,
-    /// `s_F` [N]: the front and the rear axle lateral-force error per unit
+    /// `s_F` `[N]`: the front and the rear axle lateral-force error per unit
     /// disturbance; 0 leaves the two columns out.  Default 0.
     pub axle_force: f64,
 }
