@@ -261,3 +261,56 @@ fn the_sliding_mode_observer_with_the_lateral_acceleration_converges_on_a_log_of
         .fold(0.0f64, |a, r| a.max(r[k].abs()));
     assert!(late < 2e-3 * 0.02, "late β error {late}");
 }
+
+#[test]
+fn the_observer_recipe_with_the_benchmark_settings_designs_the_benchmark_observer() {
+    // The acceptance benchmark (docs/theory/sideslip_benchmark.md) designs
+    // with lpvev-apps' ObserverSettings; a spec with the same keys must
+    // give the same gains, so its numbers are the recipe's.
+    use lpvev_apps::sideslip_benchmark::{design, Designed, ObserverSettings, Outputs, Recipe};
+    let s = ObserverSettings::default();
+    let text = format!(
+        "[vehicle]\npreset = \"cr_vehicle3\"\n[scheduling]\nv_min = {}\nv_max = {}\npolytope = \"chord\"\n\
+         [recipe]\nkind = \"observer\"\noutput = \"sideslip\"\n{TWO}noise_weights = [{}, {}]\n\
+         disturbance = {{ steering = {}, axle_force = {} }}\n",
+        s.v_range.0,
+        s.v_range.1,
+        s.noise_yaw_rate,
+        s.noise_lateral_acceleration,
+        s.disturbance.steering,
+        s.disturbance.axle_force
+    );
+    let spec: DesignSpec = toml::from_str(&text).unwrap();
+    spec.validate().unwrap();
+    let d = bicycle_design(&spec).unwrap();
+    let v = &d.data.vehicle;
+    let model = lpvev_lpv::model::BicycleParams {
+        m: v.m,
+        iz: v.iz,
+        lf: v.lf,
+        lr: v.lr,
+        cf: v.cf,
+        cr: v.cr,
+    };
+    let Designed::Luenberger { gains, .. } = design(
+        Recipe::Observer,
+        Outputs::YawRateAndLateralAcceleration,
+        &model,
+        &s,
+    )
+    .unwrap() else {
+        panic!("a Luenberger design");
+    };
+    assert_eq!(gains.len(), d.nv());
+    for (j, l) in gains.iter().enumerate() {
+        for r in 0..2 {
+            for c in 0..2 {
+                let (a, b) = (l[(r, c)], d.data.gains[j][r][c]);
+                assert!(
+                    (a - b).abs() <= 1e-6 * a.abs().max(1e-9),
+                    "L{j}[{r}][{c}]: {a} vs {b}"
+                );
+            }
+        }
+    }
+}

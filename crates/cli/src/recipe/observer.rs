@@ -7,7 +7,7 @@
 //! block is `x̂⁺ = x̂ + h(A x̂ + B u + L(y − C x̂))` ([`super::bicycle`]).
 
 use faer::Mat;
-use lpvev_lpv::model::{Measurement, MeasurementSet};
+use lpvev_lpv::model::{DisturbanceModel, Measurement, MeasurementSet};
 use lpvev_lpv::synthesis::{observer, DesignOptions};
 use serde::{Deserialize, Serialize};
 
@@ -65,6 +65,45 @@ pub struct Spec {
     /// [`default_noise_weight`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weights: Option<Vec<f64>>,
+    /// The unknown inputs of the H∞ design beside the noise
+    /// (docs/theory/ch1.md#disturbance-model); absent: the book's `w = δ`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<DisturbanceSpec>,
+}
+
+/// `[recipe] disturbance` of an `observer` spec: the scales of the
+/// unknown inputs `w = [δ/s_δ; ΔF_f/s_F; ΔF_r/s_F; v]`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSpec {
+    /// `s_δ` [rad]: the steering-angle error per unit disturbance (default
+    /// 1, the book's `w = δ`).
+    pub steering: Option<f64>,
+    /// `s_F` [N]: the front and rear axle lateral-force errors per unit
+    /// disturbance (default 0: none).
+    pub axle_force: Option<f64>,
+}
+
+impl DisturbanceSpec {
+    /// The model, checked (errors name `recipe.disturbance.…`).
+    pub fn model(&self) -> Result<DisturbanceModel, SpecError> {
+        let d = DisturbanceModel {
+            steering: self.steering.unwrap_or(1.0),
+            axle_force: self.axle_force.unwrap_or(0.0),
+        };
+        d.validate().map_err(|e| {
+            let (field, value) = match &e {
+                lpvev_lpv::LpvError::Parameter { field, value, .. } => (*field, *value),
+                _ => ("steering", d.steering),
+            };
+            SpecError::field(
+                &format!("recipe.disturbance.{field}"),
+                format!("{value}"),
+                e.to_string(),
+            )
+        })?;
+        Ok(d)
+    }
 }
 
 /// The default noise weight of a measurement of the chapter-1 observer:
@@ -92,6 +131,9 @@ impl Spec {
 impl Settings for Spec {
     /// Checks the measurements and their noise weights.
     fn validate(&self) -> Result<(), SpecError> {
+        if let Some(d) = &self.disturbance {
+            d.model()?;
+        }
         self.measurement_set().map(|_| ())
     }
 }
@@ -114,12 +156,29 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
             .observer_polytope_with(ctx.sched.map.clone(), &set)
     }
     .map_err(failed)?;
+    // The design's plant: with a disturbance model its unknown inputs are
+    // scaled and extended; the online model and the robustness check keep
+    // the unscaled steering columns of `plant`.
+    let designed = match &s.disturbance {
+        None => None,
+        Some(d) => Some(
+            ctx.bicycle
+                .observer_polytope_disturbed(
+                    ctx.sched.map.clone(),
+                    &set,
+                    &d.model()
+                        .map_err(|e| CliError::DesignFailed(format!("spec: {e}")))?,
+                )
+                .map_err(failed)?,
+        ),
+    };
     let feedthrough = !set.is_yaw_rate_only();
     let hz = match s.output {
         ObserverOutput::FullState => Mat::identity(2, 2),
         ObserverOutput::Sideslip => Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 }),
     };
-    let design = observer(&plant, &hz, &ctx.options).map_err(failed)?;
+    let design =
+        observer(designed.as_ref().unwrap_or(&plant), &hz, &ctx.options).map_err(failed)?;
     let known = s.steering == SteeringInput::Known;
     let online = plant
         .vertices()
