@@ -356,6 +356,20 @@ impl SensorConfig {
             "must be in [0, 1)",
         )?;
         check_positive("sensors.vx_factor_hold", self.vx_factor_hold)?;
+        check_range(
+            "sensors.wheel_radius_error",
+            self.wheel_radius_error,
+            -0.5,
+            0.5,
+            "must be in [-0.5, 0.5]",
+        )?;
+        check_range(
+            "sensors.wheel_radius_per_load",
+            self.wheel_radius_per_load,
+            -1e-4,
+            1e-4,
+            "must be in [-1e-4, 1e-4] m/N",
+        )?;
         Ok(())
     }
 }

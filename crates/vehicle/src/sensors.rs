@@ -4,8 +4,12 @@
 //! * yaw-rate gyro `r_m = r + b_r + n_r`, bias `b_r = b_0 +` random walk
 //!   (`σ_rw √h` per step), optional first-order low-pass;
 //! * accelerometers `a_m = a + b + n`;
-//! * wheel speeds `ω_m = ω + n`, and `v̂_x = R_e mean(ω_m)` over a chosen set
-//!   of wheels, whose slip-induced error emerges from the plant;
+//! * wheel speeds `ω_m = ω R_e/R_i + n` with the load-dependent rolling
+//!   radius `R_i = R_e + s_R (F_z,i − F_z0,i)` (`s_R = 0` by default), and
+//!   `v̂_x = R_e (1 + ε_R) mean(ω_m)` over a chosen set of wheels with a
+//!   persistent radius calibration error `ε_R` (0 by default); the slip and
+//!   steer-kinematics error emerges from the plant
+//!   (docs/theory/simulator.md#wheel-speed-vx);
 //! * the chapter-2 "uncertain v_x": `v̂_x = v_x (1 + u_k)`, `u_k ~ U[−0.05, 0.05]`
 //!   redrawn every 0.1 s and held (Simulink "Uniform Random Number");
 //! * GPS/INS at 10 Hz with 50 ms latency: body-frame v_x, v_y, position and
@@ -79,6 +83,14 @@ pub struct SensorConfig {
     pub wheel_sigma: f64,
     /// Wheels used for v̂_x.
     pub vx_from_wheels: VxFromWheels,
+    /// Persistent relative error `ε_R` of the rolling radius the wheel-speed
+    /// v̂_x is converted with, `R_e (1 + ε_R)` (0; docs/theory/simulator.md#wheel-speed-vx).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub wheel_radius_error: f64,
+    /// Load sensitivity `s_R = ∂R/∂F_z` of the true rolling radius [m/N]
+    /// (0; about `−1/(3 k_t)` for a radial tyre, docs/theory/simulator.md#wheel-speed-vx).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub wheel_radius_per_load: f64,
     /// Half width of the chapter-2 uniform factor (0.05).
     pub vx_factor_half_width: f64,
     /// Hold time of that factor `[s]` (0.1).
@@ -103,6 +115,8 @@ impl Default for SensorConfig {
             accel_bias: 0.02,
             wheel_sigma: 0.05,
             vx_from_wheels: VxFromWheels::MeanAll,
+            wheel_radius_error: 0.0,
+            wheel_radius_per_load: 0.0,
             vx_factor_half_width: 0.05,
             vx_factor_hold: 0.1,
             gps: GpsConfig {
@@ -117,7 +131,24 @@ impl Default for SensorConfig {
     }
 }
 
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
 impl SensorConfig {
+    /// The wheel-speed v̂_x of the book's car (docs/theory/simulator.md#wheel-speed-vx):
+    /// all four wheels, the conversion radius `ε_R = +2 %` off and the rolling
+    /// radius falling with the load as `s_R = −1/(3 k_t)` for the tyre vertical
+    /// stiffness `k_t` [N/m]; the rest as `self`.
+    pub fn with_wheel_speed_errors(self, k_tyre: f64) -> Self {
+        Self {
+            vx_from_wheels: VxFromWheels::MeanAll,
+            wheel_radius_error: 0.02,
+            wheel_radius_per_load: -1.0 / (3.0 * k_tyre),
+            ..self
+        }
+    }
+
     /// Noise-free sensors (every σ, bias and factor 0; GPS without latency).
     pub fn ideal() -> Self {
         let d = Self::default();
@@ -131,6 +162,8 @@ impl SensorConfig {
             accel_sigma: 0.0,
             accel_bias: 0.0,
             wheel_sigma: 0.0,
+            wheel_radius_error: 0.0,
+            wheel_radius_per_load: 0.0,
             vx_factor_half_width: 0.0,
             gps: GpsConfig {
                 latency: 0.0,
@@ -306,13 +339,22 @@ impl SensorSuite {
         };
         let ax = o.ax + c.accel_bias + c.accel_sigma * self.accel.normal();
         let ay = o.ay + c.accel_bias + c.accel_sigma * self.accel.normal();
-        let omega = [0, 1, 2, 3].map(|i| s.omega(i) + c.wheel_sigma * self.wheel.normal());
+        let fz0 = [p.fz_static_front(), p.fz_static_rear()];
+        let omega = [0, 1, 2, 3].map(|i| {
+            // A real tyre of rolling radius R_i turns at ω R_e/R_i for the
+            // plant's wheel-centre speed R_e ω.
+            let radius =
+                (p.re + c.wheel_radius_per_load * (o.wheels[i].fz - fz0[i / 2])).max(0.5 * p.re);
+            s.omega(i) * p.re / radius + c.wheel_sigma * self.wheel.normal()
+        });
         let used: &[usize] = match c.vx_from_wheels {
             VxFromWheels::MeanAll => &[0, 1, 2, 3],
             VxFromWheels::MeanFront => &[0, 1],
             VxFromWheels::MeanRear => &[2, 3],
         };
-        let vx_wheel = p.re * used.iter().map(|&i| omega[i]).sum::<f64>() / used.len() as f64;
+        let vx_wheel =
+            p.re * (1.0 + c.wheel_radius_error) * used.iter().map(|&i| omega[i]).sum::<f64>()
+                / used.len() as f64;
 
         if t + eps >= self.factor_next {
             let w = c.vx_factor_half_width;

@@ -274,3 +274,54 @@ fn path_following_single_lane_change() {
     assert!((y[k] - 3.5).abs() < 0.05);
     assert!(s.max_abs_ay < 0.2 * G);
 }
+
+/// Wheel-speed v̂_x of the book's car (docs/theory/simulator.md#wheel-speed-vx)
+/// in a steady left turn on the roll/pitch EGV: a real tyre whose rolling
+/// radius falls with the load, `R_i = R_e − (F_z,i − F_z0,i)/(3 k_t)`, turns
+/// at `ω_i R_e/R_i`, and the conversion radius is 2 % large. Expected from
+/// the logged wheel speeds and loads of the plant; the load term must be
+/// material (the outer wheels carry ≈ 0.3 kN more) and the total error
+/// persistent (no zero-mean noise: ideal sensors otherwise).
+#[test]
+fn wheel_speed_vx_has_the_radius_errors_of_a_loaded_tyre() {
+    let p = presets::egv_ch2_rp();
+    let kt = p.suspension.as_ref().unwrap().tyre_vertical_stiffness;
+    let sensors = SensorConfig::ideal().with_wheel_speed_errors(kt);
+    assert!((sensors.wheel_radius_per_load + 1.0 / (3.0 * 150e3)).abs() < 1e-15);
+    let m = Manoeuvre::step_steer(8.0, 0.06, 1.0, 0.5, 6.0);
+    let mut sim = Simulation::new(p.clone(), m, H)
+        .unwrap()
+        .with_sensors(sensors)
+        .with_log_rate(None);
+    sim.run().unwrap();
+    let tr = sim.trace();
+    let col = |c: &str| tr.column(c).unwrap();
+    let (t, vx, vw) = (col("t_s"), col("vx_mps"), col("vx_wheel_mps"));
+    let wheels = ["fl", "fr", "rl", "rr"];
+    let omega: Vec<Vec<f64>> = wheels
+        .iter()
+        .map(|w| col(&format!("omega_{w}_radps")))
+        .collect();
+    let fz: Vec<Vec<f64>> = wheels.iter().map(|w| col(&format!("fz_{w}_n"))).collect();
+    let fz0 = [p.fz_static_front(), p.fz_static_rear()];
+    let k = t.iter().position(|&x| x >= 5.5).unwrap();
+    // The sensor samples the state at the start of the step: the previous row.
+    let (mut with_load, mut without) = (0.0, 0.0);
+    for i in 0..4 {
+        let radius = p.re - (fz[i][k - 1] - fz0[i / 2]) / (3.0 * kt);
+        with_load += 0.25 * 1.02 * omega[i][k - 1] * p.re * p.re / radius;
+        without += 0.25 * 1.02 * omega[i][k - 1] * p.re;
+    }
+    println!(
+        "turn: vx {:.4}, v̂x {:.4}, expected {with_load:.4} (without the load term {without:.4}); right-left front load {:.0} N",
+        vx[k - 1], vw[k], fz[1][k - 1] - fz[0][k - 1]
+    );
+    assert!((vw[k] - with_load).abs() < 1e-9 * with_load);
+    assert!(
+        fz[1][k - 1] - fz[0][k - 1] > 200.0,
+        "a left turn loads the right wheels"
+    );
+    assert!((with_load - without).abs() > 1e-5 * without);
+    // Persistent over-reading by about the radius error.
+    assert!(vw[k] / vx[k - 1] - 1.0 > 0.015);
+}

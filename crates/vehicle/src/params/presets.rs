@@ -100,6 +100,70 @@ pub fn egv_ch2() -> VehicleParams {
     .with_axle_stiffness(55_400.0, 80_000.0)
 }
 
+/// Chapters 2 and 3 on the roll/pitch plant: [`egv_ch2`] with a sprung
+/// mass, its suspension and load-sensitive tyres
+/// (docs/theory/simulator.md#rp-egv, every value an assumption with its
+/// derivation there).
+///
+/// Unsprung 50 kg per axle (wheels, hubs and the in-wheel motors) at `R_e`;
+/// the sprung CG placed so that the total mass keeps the book's
+/// `l_f/l_r = 1.082/0.808` m and `h_CG = 0.50` m, hence the same static
+/// loads and the same `C_f = 55 400`, `C_r = 80 000` N/rad at them;
+/// `K_y(F_z)` with `p_Ky2 = 1.8`, `F_z0 = 2200` N; wheel rates 10.9/20.2
+/// kN/m (ride 1.3/1.5 Hz), dampers 0.8/1.3 kN·s/m, bars 20/3 kN·m/rad,
+/// roll centres 0.05/0.10 m, tyres 150 kN/m; no camber, roll or compliance steer.
+pub fn egv_ch2_rp() -> VehicleParams {
+    let planar = egv_ch2();
+    let (mu_f, mu_r) = (50.0, 50.0);
+    let ms = planar.m - mu_f - mu_r;
+    let l = planar.wheelbase();
+    // Total CG at the book's l_f (from the front axle) and h_CG.
+    let lf_s = (planar.m * planar.lf - mu_r * l) / ms;
+    let h_s = (planar.m * planar.h_cg - (mu_f + mu_r) * planar.re) / ms;
+    let fz0 = 2200.0;
+    let ky_load = KyLoadSensitivity {
+        pky1: 15.0,
+        pky2: 1.8,
+        fz0,
+    };
+    let tyre = TyreParams {
+        ky_load: Some(ky_load),
+        ..planar.tyre_front.clone()
+    };
+    let axle = |mu: f64, k_s: f64, c_s: f64, arb: f64, h_rc: f64| AxleSuspension {
+        unsprung_mass: mu,
+        unsprung_height: planar.re,
+        spring_rate: k_s,
+        damper_rate: c_s,
+        anti_roll_bar: arb,
+        roll_centre_height: h_rc,
+        camber_per_roll: 0.0,
+        camber_stiffness: 0.0,
+        roll_steer: 0.0,
+        compliance_steer: 0.0,
+        camber_offset: 0.0,
+    };
+    VehicleParams {
+        name: "egv_ch2_rp".into(),
+        lf: lf_s,
+        lr: l - lf_s,
+        tyre_front: tyre.clone(),
+        tyre_rear: tyre,
+        suspension: Some(SuspensionParams {
+            front: axle(mu_f, 10_900.0, 800.0, 20_000.0, 0.05),
+            rear: axle(mu_r, 20_200.0, 1_300.0, 3_000.0, 0.10),
+            sprung_cg_height: h_s,
+            ixx_sprung: 125.0,
+            iyy_sprung: 560.0,
+            pitch_centre_height: 0.0,
+            tyre_vertical_stiffness: 150_000.0,
+            slip_from_sprung_velocity: false,
+        }),
+        ..planar
+    }
+    .with_axle_stiffness(55_400.0, 80_000.0)
+}
+
 /// Chapter 4: the EGV with the position-controlled AFS actuator (steering mode A).
 pub fn egv_ch4() -> VehicleParams {
     let mut p = egv_ch2();
@@ -436,6 +500,7 @@ pub fn sedan_c_class() -> VehicleParams {
 pub fn all() -> Vec<VehicleParams> {
     vec![
         egv_ch2(),
+        egv_ch2_rp(),
         egv_ch4(),
         car_ch5(),
         car_ch6(),
@@ -477,5 +542,49 @@ mod tests {
         assert!(rel(p.cf(), 22_000.0) < 1e-12 && rel(p.cr(), 25_000.0) < 1e-12);
         assert!(rel(p.stability_factor(), 1.227e-3) < 1e-3);
         assert!(rel(p.understeer_gradient(), 2.455e-3) < 1e-3);
+    }
+
+    /// The roll/pitch EGV keeps the planar one's total-mass CG, static loads
+    /// and small-slip axle stiffnesses; its tyre stiffness falls with load
+    /// transfer; its roll gradient is the hand value of
+    /// docs/theory/simulator.md#rp-egv.
+    #[test]
+    fn roll_pitch_egv_keeps_the_planar_static_values() {
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        let p = egv_ch2_rp();
+        let s = p.suspension.clone().expect("suspension");
+        p.validate().unwrap();
+        let ms = s.sprung_mass(p.m);
+        // Total CG from the front axle: sprung mass at lf, rear unsprung at L.
+        let x_cg = (ms * p.lf + s.rear.unsprung_mass * p.wheelbase()) / p.m;
+        assert!(rel(x_cg, 1.082) < 1e-12, "{x_cg}");
+        let h = (ms * s.sprung_cg_height + 100.0 * 0.29) / p.m;
+        assert!(rel(h, 0.50) < 1e-12, "{h}");
+        // The printed static loads of the planar EGV (880 kg, 1.082/0.808 m).
+        assert!(rel(p.fz_static_front(), 1845.3) < 1e-4);
+        assert!(rel(p.fz_static_rear(), 2471.1) < 1e-4);
+        // Slope of the lateral force at small slip, by a central difference.
+        let slope = |t: &TyreParams, fz: f64| {
+            let d = 1e-6;
+            (t.fy_pure(d, fz, t.mu_ref) - t.fy_pure(-d, fz, t.mu_ref)) / (2.0 * d)
+        };
+        assert!(rel(2.0 * slope(&p.tyre_front, p.fz_static_front()), 55_400.0) < 1e-6);
+        assert!(rel(2.0 * slope(&p.tyre_rear, p.fz_static_rear()), 80_000.0) < 1e-6);
+        // Concave K_y: ±500 N of transfer lowers the axle stiffness.
+        let (t, f0) = (&p.tyre_front, p.fz_static_front());
+        assert!(slope(t, f0 + 500.0) + slope(t, f0 - 500.0) < 2.0 * slope(t, f0));
+        // Roll gradient by hand: springs k t²/2 plus bar, in series with the
+        // tyres 150 kN/m · t²/2; roll axis (0.05 l_r + 0.10 l_f)/L.
+        let t2 = 0.5 * 1.372f64.powi(2);
+        let ser = |a: f64, b: f64| a * b / (a + b);
+        let k =
+            ser(10_900.0 * t2 + 20_000.0, 150e3 * t2) + ser(20_200.0 * t2 + 3_000.0, 150e3 * t2);
+        let h_roll = s.sprung_cg_height - (0.05 * p.lr + 0.10 * p.lf) / p.wheelbase();
+        let grad = ms * h_roll / (k - ms * 9.81 * h_roll);
+        // 3–6 °/g is the usual range for a passenger car.
+        let deg_per_g = grad * 9.81f64.to_degrees();
+        assert!((3.0..6.0).contains(&deg_per_g), "{deg_per_g} °/g");
+        let b = p.body_constants(&s);
+        assert!(rel(b.k_roll.0 + b.k_roll.1, k) < 1e-12);
     }
 }
