@@ -30,6 +30,20 @@ pub struct Run {
     pub r_true: Vec<f64>,
     /// True speed [m/s].
     pub vx_true: Vec<f64>,
+    /// Speed from the wheel speeds [m/s] (docs/theory/simulator.md#wheel-speed-vx).
+    pub vx_wheel: Vec<f64>,
+    /// Speed with the chapter-2 uniform random factor [m/s].
+    pub vx_factor: Vec<f64>,
+}
+
+impl Run {
+    /// The measured log with its speed replaced by `vx` (same length).
+    pub fn log_with_speed(&self, vx: &[f64]) -> Log {
+        Log {
+            vx: vx.to_vec(),
+            ..self.log.clone()
+        }
+    }
 }
 
 /// Runs `manoeuvre` on the simulator (1 kHz, logged at 100 Hz) with the
@@ -75,6 +89,8 @@ pub fn simulate(
         beta_true: col("beta_rad")?,
         r_true: col("r_radps")?,
         vx_true: col("vx_mps")?,
+        vx_wheel: col("vx_wheel_mps")?,
+        vx_factor: col("vx_factor_mps")?,
     })
 }
 

@@ -128,6 +128,8 @@ pub const BOOK_TABLE_3_2: [(f64, f64); 5] = [
 struct Results {
     /// Identify: reference values, identification and validation.
     fit: model_fit::ModelFit,
+    /// The same identification on the planar plant, for comparison.
+    planar: model_fit::ModelFit,
     /// Design: the uncertain model and the designs over the bands.
     bands: bands::BandDesigns,
     /// Verify: the band sweep of the main design.
@@ -143,10 +145,11 @@ struct Results {
 pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let started = Instant::now();
     let mut out = ChapterOutput::new("ch3", "Chapter 3: finite-frequency H∞ sideslip observer");
-    let p = presets::egv_ch2();
+    let p = presets::egv_ch2_rp();
 
     let fit = model_fit::identify_model(&p)?;
-    fit.check(&mut out);
+    fit.check(&mut out, &p);
+    let planar = model_fit::identify_model(&presets::egv_ch2())?;
     let bands = bands::design_bands(&p, &fit, opts)?;
     bands.check(&mut out);
     let sweep = verify::sweep(&bands.main, opts)?;
@@ -159,6 +162,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
 
     let results = Results {
         fit,
+        planar,
         bands,
         sweep,
         poles,

@@ -1,8 +1,9 @@
 //! Step 1, identify: the simulator's reference values, the identification
-//! of `(c_f, c_r, I_z)` by the cost (3.3) on the shared log
-//! ([`crate::ch3::egv::identify_egv`]), its validation on the second log and the
-//! same identification on noise-free measurements (model-structure error
-//! without the sensor noise).  See `docs/theory/ch3.md`.
+//! of `(c_f, c_r, I_z)` with the book's model (3.2) and cost (3.3) on the
+//! shared log ([`crate::ch3::egv::identify_egv`]), its validation on the
+//! second log and the same identification on noise-free measurements
+//! (model-structure error without the sensor noise).  See
+//! `docs/theory/ch3.md#identification`.
 
 use lpvev_vehicle::sensors::SensorConfig;
 use lpvev_vehicle::VehicleParams;
@@ -16,13 +17,13 @@ use crate::ChapterOutput;
 
 /// The simulator's reference values, independent of the identification.
 pub(super) struct Truth {
-    /// Front axle stiffness `2·B·C·D` at the static load [N/rad].
+    /// Front axle stiffness `2 K_y(F_z0)` at the static load [N/rad].
     pub cf: f64,
     /// Rear axle stiffness [N/rad].
     pub cr: f64,
     /// Yaw inertia [kg·m²].
     pub iz: f64,
-    /// The front stiffness from a finite difference of the Magic Formula.
+    /// The front stiffness from a finite difference of the tyre force.
     pub cf_fd: f64,
     /// The rear stiffness from a finite difference.
     pub cr_fd: f64,
@@ -36,11 +37,11 @@ pub(super) struct ModelFit {
     pub ident: Run,
     /// The validation log.
     pub valid: Run,
-    /// Identified with the known simulator effects (default sensors).
+    /// Identified with the book's model (default sensors): the design model.
     pub id: Identified,
-    /// The book's model alone on the same log.
-    pub id_book: Identified,
-    /// Identified on noise-free measurements.
+    /// The diagnostic with the simulator's internals in the model output.
+    pub id_internals: Identified,
+    /// The book's model on noise-free measurements.
     pub clean: Identified,
     /// Model output `(β, ω)` on the identification log.
     pub on_ident: (Vec<f64>, Vec<f64>),
@@ -92,16 +93,16 @@ pub(super) fn identify_model(p: &VehicleParams) -> Result<ModelFit, AppError> {
     let egv::EgvIdentification {
         ident,
         valid,
-        known_sim,
-        meas,
+        known_book,
         id,
-        id_book,
+        id_internals,
         ..
     } = egv::identify_egv(p)?;
+    let meas = Measurement::direct();
     let (excitation, starts) = (egv::EXCITATION, egv::STARTS);
     let theta = [id.cf, id.cr, id.iz];
     let sim_b = |th: [f64; 3], log: &identification::Log| {
-        identification::simulate_from(th, &known_sim, log, id.gyro_bias)
+        identification::simulate_from(th, &known_book, log, id.gyro_bias)
     };
     let (b_id, r_id) = sim_b(theta, &ident.log);
     let (b_val, r_val) = sim_b(theta, &valid.log);
@@ -113,7 +114,7 @@ pub(super) fn identify_model(p: &VehicleParams) -> Result<ModelFit, AppError> {
         identification::cost_with(
             th,
             id.gyro_bias,
-            &known_sim,
+            &known_book,
             log,
             LAMBDA,
             &meas,
@@ -140,12 +141,7 @@ pub(super) fn identify_model(p: &VehicleParams) -> Result<ModelFit, AppError> {
         (4.0, 10.0),
         SensorConfig::ideal(),
     )?;
-    let meas_clean = Measurement {
-        beta_latency: SensorConfig::ideal().gps.latency,
-        beta_held: true,
-        gyro_bias: false,
-    };
-    let clean = identify(&known_sim, &ident_clean.log, LAMBDA, &starts, &meas_clean);
+    let clean = identify(&known_book, &ident_clean.log, LAMBDA, &starts, &meas);
     Ok(ModelFit {
         truth: Truth {
             cf: cf_true,
@@ -157,7 +153,7 @@ pub(super) fn identify_model(p: &VehicleParams) -> Result<ModelFit, AppError> {
         ident,
         valid,
         id,
-        id_book,
+        id_internals,
         clean,
         on_ident: (b_id, r_id),
         on_valid: (b_val, r_val),
@@ -171,41 +167,55 @@ pub(super) fn identify_model(p: &VehicleParams) -> Result<ModelFit, AppError> {
 }
 
 impl ModelFit {
-    /// The identification checks: within 5 % with default and noise-free
-    /// sensors, the reference stiffness against its finite difference, and
-    /// the fit on the validation log.
-    pub fn check(&self, out: &mut ChapterOutput) {
-        let (id, idc) = (&self.id, &self.clean);
+    /// The identification checks: the optimum of (3.3) is at least as good
+    /// as the reference values (the optimiser's job; the errors against the
+    /// reference are the book model's structural error, reported), the
+    /// identified model satisfies Assumption A1 of chapter 2 (observable
+    /// from the yaw rate, Hurwitz up to `V_MAX`), the reference stiffness
+    /// against its finite difference, and the fit on the validation log.
+    pub fn check(&self, out: &mut ChapterOutput, p: &VehicleParams) {
+        let (id, idc, idi) = (&self.id, &self.clean, &self.id_internals);
         let (cf_true, cr_true, iz_true) = (self.truth.cf, self.truth.cr, self.truth.iz);
         let (cf_fd, cr_fd) = (self.truth.cf_fd, self.truth.cr_fd);
         let (cf_e, cr_e, iz_e) = self.errors(id);
-        let (cfb_e, crb_e, izb_e) = self.errors(&self.id_book);
+        let (cfi_e, cri_e, izi_e) = self.errors(idi);
         let (cfc_e, crc_e, izc_e) = self.errors(idc);
         let (fit_val, fit_val_true_beta, val_rms) =
             (self.fit_val, self.fit_val_true_beta, self.val_rms);
         out.check(
-            "identification_within_5_percent_noisy_sensors",
-            cf_e.abs() < 5.0 && cr_e.abs() < 5.0 && iz_e.abs() < 5.0,
+            "identification_minimises_cost_3_3",
+            id.cost <= self.cost_at_truth,
             format!(
-                "default sensors (GPS 10 Hz, 50 ms latency; gyro noise and bias): c_f {:.0} vs {cf_true:.0} ({cf_e:+.2} %), \
-                 c_r {:.0} vs {cr_true:.0} ({cr_e:+.2} %), I_z {:.1} vs {iz_true:.1} ({iz_e:+.2} %); gyro bias {:.2} mrad/s; \
-                 cost {:.4} ≤ at the reference values {:.4} rad·s (book model alone: {cfb_e:+.2} %, {crb_e:+.2} %, {izb_e:+.2} %)",
-                id.cf, id.cr, id.iz, 1e3 * id.gyro_bias, id.cost, self.cost_at_truth
+                "book model (3.2), default sensors: cost {:.4} ≤ {:.4} rad·s at the reference values; \
+                 c_f {:.0} vs {cf_true:.0} ({cf_e:+.2} %), c_r {:.0} vs {cr_true:.0} ({cr_e:+.2} %), \
+                 I_z {:.1} vs {iz_true:.1} ({iz_e:+.2} %); noise-free {cfc_e:+.2} / {crc_e:+.2} / {izc_e:+.2} %; \
+                 diagnostic with the simulator's internals {cfi_e:+.2} / {cri_e:+.2} / {izi_e:+.2} %",
+                id.cost, self.cost_at_truth, id.cf, id.cr, id.iz
             ),
         );
+        let a21 = |cf: f64, cr: f64, iz: f64| (p.lr * cr - p.lf * cf) / iz;
+        let (a_id, a_true) = (a21(id.cf, id.cr, id.iz), a21(cf_true, cr_true, iz_true));
+        // Hurwitz over the design range: 1 + K v² > 0 at the top speed, with
+        // the stability factor K = m (l_r c_r − l_f c_f)/(L² c_f c_r).
+        let l = p.lf + p.lr;
+        let k = p.m * (p.lr * id.cr - p.lf * id.cf) / (l * l * id.cf * id.cr);
+        let hurwitz = 1.0 + k * super::V_MAX * super::V_MAX > 0.0;
         out.check(
-            "identification_within_5_percent_noise_free",
-            cfc_e.abs() < 5.0 && crc_e.abs() < 5.0 && izc_e.abs() < 5.0,
+            "identified_model_satisfies_a1",
+            a_id.abs() > 1e-3 * a_true.abs() && hurwitz,
             format!(
-                "noise-free sensors: c_f {:.0} ({cfc_e:+.2} %), c_r {:.0} ({crc_e:+.2} %), I_z {:.1} ({izc_e:+.2} %)",
-                idc.cf, idc.cr, idc.iz
+                "A₂₁ = (l_r c_r − l_f c_f)/I_z = {a_id:.2} s⁻² identified ({}), {a_true:.2} s⁻² reference: (A, [0 1]) observable; \
+                 stability factor {k:.3e} s²/m², 1 + K v² = {:.3} at {} m/s (> 0: Hurwitz over the design range)",
+                if a_id > 0.0 { "understeer" } else { "oversteer" },
+                1.0 + k * super::V_MAX * super::V_MAX,
+                super::V_MAX
             ),
         );
         out.check(
             "reference_stiffness_finite_difference",
             (cf_fd / cf_true - 1.0).abs() < 1e-6 && (cr_fd / cr_true - 1.0).abs() < 1e-6,
             format!(
-                "2BCD = {cf_true:.1}, {cr_true:.1}; finite difference {cf_fd:.1}, {cr_fd:.1} N/rad"
+                "2 K_y(F_z0) = {cf_true:.1}, {cr_true:.1}; finite difference {cf_fd:.1}, {cr_fd:.1} N/rad"
             ),
         );
         out.check(

@@ -33,65 +33,48 @@ pub(super) fn markdown(r: &Results) -> String {
 }
 
 fn identification_markdown(r: &Results) -> String {
-    let fit = &r.fit;
-    let (id, id_book, idc) = (&fit.id, &fit.id_book, &fit.clean);
-    let (cf_true, cr_true, iz_true) = (fit.truth.cf, fit.truth.cr, fit.truth.iz);
-    let (cf_e, cr_e, iz_e) = fit.errors(id);
-    let (cfb_e, crb_e, izb_e) = fit.errors(id_book);
-    let (cfc_e, crc_e, izc_e) = fit.errors(idc);
-    let (fit_id, fit_val, fit_val_true_beta) = (fit.fit_id, fit.fit_val, fit.fit_val_true_beta);
     let mut md = String::new();
-    md.push_str("### Identification (cost (3.3), Nelder–Mead on log θ)\n\n| parameter | reference (simulator) | book model (3.2), default sensors | error | with known simulator effects, default sensors | error | same, noise-free sensors | error |\n|---|---|---|---|---|---|---|---|\n");
-    for (name, truth, b, be, n, ne, c, ce) in [
-        (
-            "c_f [N/rad]",
-            cf_true,
-            id_book.cf,
-            cfb_e,
-            id.cf,
-            cf_e,
-            idc.cf,
-            cfc_e,
-        ),
-        (
-            "c_r [N/rad]",
-            cr_true,
-            id_book.cr,
-            crb_e,
-            id.cr,
-            cr_e,
-            idc.cr,
-            crc_e,
-        ),
-        (
-            "I_z [kg·m²]",
-            iz_true,
-            id_book.iz,
-            izb_e,
-            id.iz,
-            iz_e,
-            idc.iz,
-            izc_e,
-        ),
+    md.push_str("### Identification (book model (3.2), cost (3.3), Nelder–Mead on log θ)\n\n");
+    md.push_str(&identification_table(&r.fit, "egv_ch2_rp, roll/pitch plant: the design model"));
+    md.push_str(&identification_table(&r.planar, "egv_ch2, planar plant: for comparison"));
+    let fit = &r.fit;
+    let (fit_id, fit_val, fit_val_true_beta) = (fit.fit_id, fit.fit_val, fit.fit_val_true_beta);
+    md.push_str(&format!(
+        "Reference (\"true\") values: `I_z` of the preset and the axle stiffness `2 K_y(F_z0)`, the slope of the simulator's tyre \
+         force at zero slip at the static axle load and reference friction (checked by a finite difference of the force), with the \
+         load-sensitive `K_y(F_z)` on the roll/pitch plant — the linearisation the book's model (3.2) stands for. The design model \
+         is the book's model (3.2) alone, fitted on the measurements as they come (GPS sideslip at 10 Hz with 50 ms latency, \
+         unfiltered gyro). Its error against the reference is structural: the simulator's tyres lag the slip (relaxation length \
+         σ_α = 0.3 m, σ/v = 30–75 ms), its aligning moments act on the yaw balance (pneumatic trail a/3 = 23 mm) and the GPS path \
+         delays the measured sideslip; on the roll/pitch plant also the roll of the sprung mass, the lateral load transfer through \
+         the concave `K_y(F_z)` and the pitch. The noise-free column shows what is left without the sensor noise. The last column \
+         is a diagnostic only (not designed on): the same cost with the relaxation, trail, GPS path and a gyro bias put into the \
+         model output. Excitation: random steering to 1.5 Hz, 0.02 rad RMS, 4–10 m/s, 300 s (noise-free: 120 s). \
+         Roll/pitch plant, fit on the identification log: β {:.3}, ω {:.3}; on the second (validation) log: β {:.3}, ω {:.3}, \
+         true β {:.3}; cost (3.3) {:.4} / {:.4} rad·s, at the reference values {:.4} rad·s.\n\n",
+        fit_id.0, fit_id.1, fit_val.0, fit_val.1, fit_val_true_beta, fit.id.cost, fit.val_cost, fit.cost_at_truth
+    ));
+    md
+}
+
+/// One identification table: reference, book model with default and with
+/// noise-free sensors, the diagnostic with the simulator's internals.
+fn identification_table(fit: &super::model_fit::ModelFit, title: &str) -> String {
+    let (id, idi, idc) = (&fit.id, &fit.id_internals, &fit.clean);
+    let (e, ei, ec) = (fit.errors(id), fit.errors(idi), fit.errors(idc));
+    let mut md = format!(
+        "**{title}**\n\n| parameter | reference (simulator) | book model (3.2), default sensors | error | same, noise-free sensors | error | diagnostic: with the simulator's internals | error |\n|---|---|---|---|---|---|---|---|\n"
+    );
+    for (name, truth, v, ve, c, ce, i, ie) in [
+        ("c_f [N/rad]", fit.truth.cf, id.cf, e.0, idc.cf, ec.0, idi.cf, ei.0),
+        ("c_r [N/rad]", fit.truth.cr, id.cr, e.1, idc.cr, ec.1, idi.cr, ei.1),
+        ("I_z [kg·m²]", fit.truth.iz, id.iz, e.2, idc.iz, ec.2, idi.iz, ei.2),
     ] {
         md.push_str(&format!(
-            "| {name} | {truth:.1} | {b:.1} | {be:+.2} % | {n:.1} | {ne:+.2} % | {c:.1} | {ce:+.2} % |\n"
+            "| {name} | {truth:.1} | {v:.1} | {ve:+.2} % | {c:.1} | {ce:+.2} % | {i:.1} | {ie:+.2} % |\n"
         ));
     }
-    md.push_str(&format!(
-        "\nReference stiffness = 2·B·C·D of the simulator's Magic Formula at the static axle load (independent of the identification; \
-         the tyre force is linear in the load at every slip, so lateral load transfer does not change the axle stiffness). \
-         Excitation: random steering to 1.5 Hz, 0.02 rad RMS, 4–10 m/s, 300 s (noise-free: 120 s) (I_z is nearly unobservable below 0.5 Hz). \
-         The book's model alone is biased on this simulator (column 3): its output lacks the tyre relaxation (σ_α = 0.3 m, \
-         lag σ/v = 30–75 ms), the aligning moments (pneumatic trail a/3 = 23 mm) and the GPS sideslip path (10 Hz hold, 50 ms latency). \
-         With these known constants in the simulated model output and a gyro bias as a fourth parameter (identified {:.2} mrad/s; \
-         the cost (3.3) and its outputs β, ω are unchanged) the errors are those of columns 5–8. \
-         With the default sensors the GPS sideslip noise (σ_v = 0.03 m/s) sets the spread: on other seeds of the 300 s log the \
-         errors stayed within ±4.3 % (seeds 13–16; the largest is this seed's I_z); noise-free, within ±2 % at 120 s. \
-         Fit on the identification log: β {:.3}, ω {:.3}; on the second (validation) log: β {:.3}, ω {:.3}, true β {:.3}; \
-         cost (3.3) {:.4} / {:.4} rad·s.\n\n",
-        1e3 * id.gyro_bias, fit_id.0, fit_id.1, fit_val.0, fit_val.1, fit_val_true_beta, id.cost, fit.val_cost
-    ));
+    md.push('\n');
     md
 }
 
@@ -170,10 +153,22 @@ fn estimation_markdown(r: &Results) -> String {
     for trial in &r.trials {
         let name = trial.name;
         let (so, sl) = trial.stats();
-        for (label, s) in [
-            ("observer (Thm 3.2, ϖ = 0.8π)", &so),
-            ("nominal model, L = 0", &sl),
-        ] {
+        let by_speed = trial.speed_stats();
+        let mut rows = vec![
+            ("observer (Thm 3.2, ϖ = 0.8π), GPS v_x", &so),
+            ("nominal model, L = 0, GPS v_x", &sl),
+        ];
+        for (speed, st) in &by_speed {
+            rows.push((
+                if *speed == "wheel_speeds" {
+                    "observer, wheel-speed v̂_x"
+                } else {
+                    "observer, random-factor v̂_x"
+                },
+                st,
+            ));
+        }
+        for (label, s) in rows {
             est_md.push_str(&format!(
                 "| {name} | {label} | {:.5} | {:.5} | {:.4} | {:.5} |\n",
                 s["rms_rad"].as_f64().unwrap_or(f64::NAN),
@@ -184,23 +179,36 @@ fn estimation_markdown(r: &Results) -> String {
         }
     }
     est_md.push_str(
-        "\nThe observer follows the true sideslip within a small fraction of its RMS on both tests. It does not beat the nominal \
-         model run open loop (L = 0) on the β error here: with the simulator's small-slip tyres the nominal model (5/6 of the \
-         identified maximum stiffness) is already close, and the observer feeds the measured yaw rate — gyro noise, bias and the \
-         32 ms lag of the 5 Hz low-pass filter the book applies — into β̂ (without the filter the observer's errors drop by about \
-         5 %, still not below the open-loop model's). The book makes no such comparison.\n",
+        "\nRoll/pitch plant (`egv_ch2_rp`), design on the identified book model. The observer is scheduled by the GPS speed \
+         (as before), by the wheel-speed `v̂_x` of the book's car (all four wheels, conversion radius 2 % off, rolling radius falling \
+         with the load; their slip and the steered front wheels' kinematics add to it, docs/theory/simulator.md#wheel-speed-vx) and by \
+         the chapter-2 random factor `v̂_x = v_x(1 + u)`, `u ~ U[−0.05, 0.05]` held 0.1 s. The nominal model run open loop (L = 0) \
+         is the baseline without measurement feedback; the book makes no such comparison.\n",
     );
     est_md
+}
+
+/// The `identification` value of `summary.json` for one plant.
+fn identification_json(fit: &super::model_fit::ModelFit) -> Value {
+    let one = |id: &super::identification::Identified| {
+        let (cf_e, cr_e, iz_e) = fit.errors(id);
+        json!({"cf": id.cf, "cr": id.cr, "iz": id.iz, "cf_error_pct": cf_e, "cr_error_pct": cr_e, "iz_error_pct": iz_e, "cost": id.cost})
+    };
+    let mut v = one(&fit.id);
+    v["noise_free"] = one(&fit.clean);
+    v["with_simulator_internals"] = one(&fit.id_internals);
+    v["cost_at_truth"] = json!(fit.cost_at_truth);
+    v["evaluations"] = json!(fit.id.evaluations);
+    v["lambda"] = json!(LAMBDA);
+    v["fit_beta"] = json!(fit.fit_id.0);
+    v["fit_r"] = json!(fit.fit_id.1);
+    v
 }
 
 /// The `summary.json` value; `timing_s` is the wall time of the run.
 pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
     let fit = &r.fit;
-    let (id, id_book, idc) = (&fit.id, &fit.id_book, &fit.clean);
     let t = &fit.truth;
-    let (cf_e, cr_e, iz_e) = fit.errors(id);
-    let (cfb_e, crb_e, izb_e) = fit.errors(id_book);
-    let (cfc_e, crc_e, izc_e) = fit.errors(idc);
     let (model, main, entire) = (&r.bands.model, &r.bands.main, &r.bands.entire);
     let mut gam_printed = serde_json::Map::new();
     for (w, g) in PRINTED_BANDS.iter().zip(&r.bands.printed) {
@@ -219,21 +227,18 @@ pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
     for trial in &r.trials {
         let (so, sl) = trial.stats();
         let beta_rms = crate::metrics::rms(&trial.run.beta_true);
-        est_summary.insert(
-            trial.name.into(),
-            json!({"observer": so, "open_loop": sl, "beta_rms_rad": beta_rms}),
-        );
+        let mut v = json!({"observer": so, "open_loop": sl, "beta_rms_rad": beta_rms});
+        for (speed, st) in trial.speed_stats() {
+            v[format!("observer_{speed}")] = st;
+        }
+        est_summary.insert(trial.name.into(), v);
     }
     json!({
         "truth": {"cf": t.cf, "cr": t.cr, "iz": t.iz, "cf_finite_difference": t.cf_fd, "cr_finite_difference": t.cr_fd},
-        "identification": {
-            "cf": id.cf, "cr": id.cr, "iz": id.iz,
-            "cf_error_pct": cf_e, "cr_error_pct": cr_e, "iz_error_pct": iz_e,
-            "noise_free": {"cf": idc.cf, "cr": idc.cr, "iz": idc.iz, "cf_error_pct": cfc_e, "cr_error_pct": crc_e, "iz_error_pct": izc_e, "cost": idc.cost},
-            "book_model": {"cf": id_book.cf, "cr": id_book.cr, "iz": id_book.iz, "cf_error_pct": cfb_e, "cr_error_pct": crb_e, "iz_error_pct": izb_e, "cost": id_book.cost},
-            "gyro_bias_radps": id.gyro_bias,
-            "cost": id.cost, "cost_at_truth": fit.cost_at_truth, "evaluations": id.evaluations, "lambda": LAMBDA,
-            "fit_beta": fit.fit_id.0, "fit_r": fit.fit_id.1,
+        "identification": identification_json(fit),
+        "planar": {
+            "truth": {"cf": r.planar.truth.cf, "cr": r.planar.truth.cr, "iz": r.planar.truth.iz},
+            "identification": identification_json(&r.planar),
         },
         "validation": {"fit_beta_true": fit.fit_val_true_beta, "cost": fit.val_cost, "fit_beta": fit.fit_val.0, "fit_r": fit.fit_val.1, "rms_beta_rad": fit.val_rms.0, "rms_r_radps": fit.val_rms.1},
         "model": {"cf": model.cf, "cr": model.cr, "dcf": model.dcf, "dcr": model.dcr, "iz": model.iz},

@@ -3,7 +3,9 @@
 //! `[2, 10]` m/s and a slalom (0.4 Hz sine at 7 m/s).  The observer is
 //! replayed through the measured log and compared with the simulator's true
 //! sideslip, and with the nominal model run open loop (`L = 0`) as the
-//! baseline.  See `docs/theory/ch3.md`.
+//! baseline; the observer is also scheduled by the wheel-speed `v̂x` and by
+//! the chapter-2 random-factor `v̂x` instead of the GPS speed.  See
+//! `docs/theory/ch3.md`.
 
 use lpvev_lpv::synthesis::finite_frequency_observer::FfObserverDesign;
 use lpvev_vehicle::manoeuvre::{SpeedProfile, SteerProfile, Steering};
@@ -27,12 +29,32 @@ pub(super) struct Trial {
     pub observer: (Vec<f64>, Vec<f64>),
     /// The nominal model's `(β̂, ω̂)` with `L = 0`.
     pub open_loop: (Vec<f64>, Vec<f64>),
+    /// The observer's `(β̂, ω̂)` scheduled by the other speed measurements:
+    /// `("wheel_speeds", …)` and `("random_factor", …)`.
+    pub by_speed: Vec<(&'static str, (Vec<f64>, Vec<f64>))>,
 }
 
 impl Trial {
     /// `β − β̂` of the observer against the true sideslip.
     pub fn beta_error(&self) -> Vec<f64> {
         diff(&self.run.beta_true, &self.observer.0)
+    }
+
+    /// The error statistics of the observer scheduled by each of the other
+    /// speed measurements, in the order of `by_speed`.
+    pub fn speed_stats(&self) -> Vec<(&'static str, Value)> {
+        let run = &self.run;
+        self.by_speed
+            .iter()
+            .map(|(name, (bh, rh))| {
+                let e = diff(&run.beta_true, bh);
+                let er = diff(&run.r_true, rh);
+                (
+                    *name,
+                    json!({"rms_rad": rms(&e), "max_rad": norm_inf(&e), "norm2_rad": norm2(&e), "rms_r_radps": rms(&er)}),
+                )
+            })
+            .collect()
     }
 
     /// The error statistics of the observer and of the open-loop model.
@@ -58,6 +80,7 @@ pub(super) fn simulate_trials(
 ) -> Result<Vec<Trial>, AppError> {
     // The identification logs are the same in quick mode (the checks must not change).
     let t_test = if opts.quick { 60.0 } else { 200.0 };
+    let kt = crate::ch3::egv::tyre_vertical_stiffness(p);
     // --- Estimation on the nonlinear simulator -----------------------------
     let test_random = random_run(
         p,
@@ -66,7 +89,7 @@ pub(super) fn simulate_trials(
         t_test,
         (0.4, 0.04),
         (2.0, 10.0),
-        sensors(21, true),
+        sensors(21, true, kt),
     )?;
     let slalom_len = if opts.quick { 30.0 } else { 40.0 };
     let test_slalom = simulate(
@@ -81,36 +104,52 @@ pub(super) fn simulate_trials(
         SpeedProfile::Constant(7.0),
         7.0,
         slalom_len,
-        sensors(22, true),
+        sensors(22, true, kt),
     )?;
     let mut trials = Vec::new();
     for (name, run) in [("random_steer", test_random), ("slalom", test_slalom)] {
         let observer = replay(main, &run.log, false)?;
         let open_loop = replay(main, &run.log, true)?;
+        let mut by_speed = Vec::new();
+        for (speed, vx) in [
+            ("wheel_speeds", &run.vx_wheel),
+            ("random_factor", &run.vx_factor),
+        ] {
+            by_speed.push((speed, replay(main, &run.log_with_speed(vx), false)?));
+        }
         trials.push(Trial {
             name,
             run,
             observer,
             open_loop,
+            by_speed,
         });
     }
     Ok(trials)
 }
 
-/// The check that the observer tracks the true sideslip in each test.
+/// The check that the observer tracks the true sideslip in each test, with
+/// the GPS speed and with the wheel-speed `v̂x`.
 pub(super) fn check_trials(out: &mut ChapterOutput, trials: &[Trial]) {
     for trial in trials {
         let name = trial.name;
-        let eo = trial.beta_error();
         let beta_rms = rms(&trial.run.beta_true);
-        out.check(
-            format!("observer_tracks_sideslip_{name}"),
-            rms(&eo) < 0.5 * beta_rms,
-            format!(
-                "RMS β error {:.5} rad < half the RMS of β ({:.5} rad)",
-                rms(&eo),
-                beta_rms
-            ),
-        );
+        let wheel = trial
+            .by_speed
+            .iter()
+            .find(|(s, _)| *s == "wheel_speeds")
+            .map(|(_, e)| diff(&trial.run.beta_true, &e.0));
+        for (suffix, e) in [("", Some(trial.beta_error())), ("_wheel_speed_vx", wheel)] {
+            let Some(e) = e else { continue };
+            out.check(
+                format!("observer_tracks_sideslip_{name}{suffix}"),
+                rms(&e) < 0.5 * beta_rms,
+                format!(
+                    "RMS β error {:.5} rad < half the RMS of β ({:.5} rad)",
+                    rms(&e),
+                    beta_rms
+                ),
+            );
+        }
     }
 }

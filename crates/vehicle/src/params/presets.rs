@@ -106,9 +106,10 @@ pub fn egv_ch2() -> VehicleParams {
 /// derivation there).
 ///
 /// Unsprung 50 kg per axle (wheels, hubs and the in-wheel motors) at `R_e`;
-/// the sprung CG placed so that the total mass keeps the book's
-/// `l_f/l_r = 1.082/0.808` m and `h_CG = 0.50` m, hence the same static
-/// loads and the same `C_f = 55 400`, `C_r = 80 000` N/rad at them;
+/// the sprung CG at the book's `l_f/l_r = 1.082/0.808` m (the plant's
+/// lateral and yaw equations refer to it, so its linear bicycle model is the
+/// book's) and at the height that keeps the total `h_CG = 0.50` m; the same
+/// `C_f = 55 400`, `C_r = 80 000` N/rad at the static loads;
 /// `K_y(F_z)` with `p_Ky2 = 1.8`, `F_z0 = 2200` N; wheel rates 10.9/20.2
 /// kN/m (ride 1.3/1.5 Hz), dampers 0.8/1.3 kN·s/m, bars 20/3 kN·m/rad,
 /// roll centres 0.05/0.10 m, tyres 150 kN/m; no camber, roll or compliance steer.
@@ -116,9 +117,7 @@ pub fn egv_ch2_rp() -> VehicleParams {
     let planar = egv_ch2();
     let (mu_f, mu_r) = (50.0, 50.0);
     let ms = planar.m - mu_f - mu_r;
-    let l = planar.wheelbase();
-    // Total CG at the book's l_f (from the front axle) and h_CG.
-    let lf_s = (planar.m * planar.lf - mu_r * l) / ms;
+    // Total CG at the book's h_CG.
     let h_s = (planar.m * planar.h_cg - (mu_f + mu_r) * planar.re) / ms;
     let fz0 = 2200.0;
     let ky_load = KyLoadSensitivity {
@@ -145,8 +144,6 @@ pub fn egv_ch2_rp() -> VehicleParams {
     };
     VehicleParams {
         name: "egv_ch2_rp".into(),
-        lf: lf_s,
-        lr: l - lf_s,
         tyre_front: tyre.clone(),
         tyre_rear: tyre,
         suspension: Some(SuspensionParams {
@@ -544,10 +541,11 @@ mod tests {
         assert!(rel(p.understeer_gradient(), 2.455e-3) < 1e-3);
     }
 
-    /// The roll/pitch EGV keeps the planar one's total-mass CG, static loads
-    /// and small-slip axle stiffnesses; its tyre stiffness falls with load
-    /// transfer; its roll gradient is the hand value of
-    /// docs/theory/simulator.md#rp-egv.
+    /// The roll/pitch EGV keeps the planar one's geometry, CG height and
+    /// small-slip axle stiffnesses; its static loads are those of a sprung
+    /// mass at the CG plus the unsprung masses on the axles; its tyre
+    /// stiffness falls with load transfer; its roll gradient is in the
+    /// usual range (docs/theory/simulator.md#rp-egv).
     #[test]
     fn roll_pitch_egv_keeps_the_planar_static_values() {
         let rel = |a: f64, b: f64| (a / b - 1.0).abs();
@@ -555,14 +553,13 @@ mod tests {
         let s = p.suspension.clone().expect("suspension");
         p.validate().unwrap();
         let ms = s.sprung_mass(p.m);
-        // Total CG from the front axle: sprung mass at lf, rear unsprung at L.
-        let x_cg = (ms * p.lf + s.rear.unsprung_mass * p.wheelbase()) / p.m;
-        assert!(rel(x_cg, 1.082) < 1e-12, "{x_cg}");
+        assert!((p.lf, p.lr, ms) == (1.082, 0.808, 780.0));
         let h = (ms * s.sprung_cg_height + 100.0 * 0.29) / p.m;
         assert!(rel(h, 0.50) < 1e-12, "{h}");
-        // The printed static loads of the planar EGV (880 kg, 1.082/0.808 m).
-        assert!(rel(p.fz_static_front(), 1845.3) < 1e-4);
-        assert!(rel(p.fz_static_rear(), 2471.1) < 1e-4);
+        // 780 kg at 0.808/1.89 m to the front plus 50 kg on each axle.
+        let g = 9.81;
+        assert!(rel(p.fz_static_front(), 0.5 * g * (780.0 * 0.808 / 1.89 + 50.0)) < 1e-12);
+        assert!(rel(p.fz_static_rear(), 0.5 * g * (780.0 * 1.082 / 1.89 + 50.0)) < 1e-12);
         // Slope of the lateral force at small slip, by a central difference.
         let slope = |t: &TyreParams, fz: f64| {
             let d = 1e-6;
