@@ -90,13 +90,14 @@ mod observers;
 mod summary;
 mod tables;
 mod trials;
+mod variant;
 
 use lpvev_lpv::synthesis::sliding_mode_observer::Switching;
 use lpvev_vehicle::sensors::SensorConfig;
 use lpvev_vehicle::VehicleParams;
 
 use crate::{AppError, ChapterOutput, RunOptions};
-use scenario::{Test, TestConfig};
+use scenario::{Test, TestConfig, VxSource};
 
 /// `(‖e_β‖₂, ‖e_β‖∞)` of one observer in one test.
 pub type Norms = (f64, f64);
@@ -133,16 +134,25 @@ pub struct Ch2Config {
 }
 
 impl Ch2Config {
-    /// The defaults; `quick` runs 2 seeds instead of 5.
+    /// The defaults: the roll/pitch EGV (`egv_ch2_rp`) with the wheel-speed
+    /// `v̂x` of the book's car; `quick` runs 2 seeds instead of 5.
     pub fn new(quick: bool) -> Self {
-        let mut sensors = SensorConfig::default();
+        Self::on(lpvev_vehicle::presets::egv_ch2_rp(), VxSource::WheelSpeeds, quick)
+    }
+
+    /// The defaults on the vehicle `vehicle` with the speed source `vx`.
+    pub fn on(vehicle: VehicleParams, vx: VxSource, quick: bool) -> Self {
+        let mut sensors = SensorConfig::default()
+            .with_wheel_speed_errors(crate::ch3::egv::tyre_vertical_stiffness(&vehicle));
         sensors.gps.rate_hz = 100.0;
         sensors.gps.latency = 0.004;
         sensors.gps.sigma_v = 0.014;
-        let vehicle = lpvev_vehicle::presets::egv_ch2();
         Ch2Config {
             design: design::DesignConfig::for_vehicle(&vehicle),
-            tests: TestConfig::default(),
+            tests: TestConfig {
+                vx_source: vx,
+                ..TestConfig::default()
+            },
             switching: Switching::DeadZone { eps_y: 0.01 },
             seeds: if quick {
                 vec![1, 2]
@@ -157,14 +167,70 @@ impl Ch2Config {
     }
 }
 
-/// Runs the chapter with the defaults of [`Ch2Config::new`].
+/// One configuration of the chapter run: its key (the prefix of its checks
+/// and its `variants` entry in `summary.json`; empty for the primary), a
+/// title, and the settings.
+pub struct Variant {
+    /// `""` for the primary variant, else e.g. `rp_random_factor`.
+    pub key: &'static str,
+    /// Section title in the report.
+    pub title: &'static str,
+    /// The settings.
+    pub cfg: Ch2Config,
+}
+
+/// The variants of the chapter run: the roll/pitch plant with the
+/// wheel-speed `v̂x` (primary) and the random-factor `v̂x`, then the planar
+/// plant with both.
+pub fn variants(quick: bool) -> Vec<Variant> {
+    use lpvev_vehicle::presets::{egv_ch2, egv_ch2_rp};
+    vec![
+        Variant {
+            key: "",
+            title: "Roll/pitch plant (egv_ch2_rp), wheel-speed v̂x",
+            cfg: Ch2Config::on(egv_ch2_rp(), VxSource::WheelSpeeds, quick),
+        },
+        Variant {
+            key: "rp_random_factor",
+            title: "Roll/pitch plant (egv_ch2_rp), random-factor v̂x",
+            cfg: Ch2Config::on(egv_ch2_rp(), VxSource::RandomFactor, quick),
+        },
+        Variant {
+            key: "planar_wheel_speeds",
+            title: "Planar plant (egv_ch2), wheel-speed v̂x",
+            cfg: Ch2Config::on(egv_ch2(), VxSource::WheelSpeeds, quick),
+        },
+        Variant {
+            key: "planar_random_factor",
+            title: "Planar plant (egv_ch2), random-factor v̂x",
+            cfg: Ch2Config::on(egv_ch2(), VxSource::RandomFactor, quick),
+        },
+    ]
+}
+
+/// Runs the chapter on every variant of [`variants`].
 pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
-    run_with(&Ch2Config::new(opts.quick))
+    variant::run_variants(&variants(opts.quick))
 }
 
 /// Runs the chapter with explicit settings: identify and design, simulate,
 /// tabulate, plot (see the module documentation).
 pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
+    if cfg.seeds.is_empty() {
+        return Err(AppError::Other("no seeds".into()));
+    }
+    let observers = observers::design_observers(cfg)?;
+    run_designed(cfg, &observers, &mut trials::Records::new(), true)
+}
+
+/// [`run_with`] on designed observers, reusing the records of `records`;
+/// `figures` adds the CSV traces and figures.
+fn run_designed(
+    cfg: &Ch2Config,
+    observers: &observers::Observers,
+    records: &mut trials::Records,
+    figures: bool,
+) -> Result<ChapterOutput, AppError> {
     let mut out = ChapterOutput::new(
         "ch2",
         "Sliding-mode H∞ sideslip observer with uncertain scheduling measurements (Tables 2.1, 2.2)",
@@ -172,18 +238,19 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     if cfg.seeds.is_empty() {
         return Err(AppError::Other("no seeds".into()));
     }
-    let observers = observers::design_observers(cfg)?;
     observers.check(&mut out);
     let mut md = observers.markdown(cfg);
 
     let mut trials = Vec::new();
     for test in [Test::One, Test::Two] {
-        trials.push(trials::run_seeds(cfg, &observers.designs, test)?);
+        trials.push(trials::run_seeds(cfg, &observers.designs, test, records)?);
     }
 
     for trial in &trials {
         md.push_str(&tables::test_table(&mut out, cfg, trial));
-        figures::plot_test(&mut out, cfg, trial.test, &trial.primary)?;
+        if figures {
+            figures::plot_test(&mut out, cfg, trial.test, &trial.primary)?;
+        }
     }
     let seeds_json = summary::seeds_json(cfg, &trials);
     md.push_str(&tables::seeds_markdown(&seeds_json));
@@ -195,11 +262,12 @@ pub fn run_with(cfg: &Ch2Config) -> Result<ChapterOutput, AppError> {
     md.push_str(&tables::design_model_markdown(
         &model_summary,
         observers.identified,
+        &cfg.vehicle.name,
     ));
     if observers.identified {
-        tables::check_design_model(&mut out, &model_summary);
+        tables::check_design_model(&mut out, &observers.design_cfg.model);
     }
-    out.summary = summary::summary(cfg, &observers, &trials, seeds_json, model_summary);
+    out.summary = summary::summary(cfg, observers, &trials, seeds_json, model_summary);
 
     let mut text = format!("# Chapter 2 — {}\n\n", out.title);
     text.push_str(&md);

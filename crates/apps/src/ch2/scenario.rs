@@ -13,9 +13,12 @@
 //!   within about ±0.2 rad; both observers start from `x̂ = 0`.  It is
 //!   simulated from a 10 s lead-in that is not part of the record.
 //!
-//! The speed estimate is the simulator's chapter-2 sensor `v̂x = vx (1 + u)`,
-//! `u ~ U[−0.05, 0.05]` redrawn every 0.1 s; the reference sideslip is the
-//! GPS ratio `v_y/v_x` (0 below 0.5 m/s), as in the book.
+//! The speed estimate is either the wheel-speed `v̂x` of the book's car
+//! (slip-correlated and persistent, docs/theory/simulator.md#wheel-speed-vx)
+//! or the simulator's chapter-2 sensor `v̂x = vx (1 + u)`,
+//! `u ~ U[−0.05, 0.05]` redrawn every 0.1 s ([`VxSource`]); the record keeps
+//! both.  The reference sideslip is the GPS ratio `v_y/v_x` (0 below
+//! 0.5 m/s), as in the book.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -46,6 +49,33 @@ impl Test {
     }
 }
 
+/// Which speed measurement schedules the observers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VxSource {
+    /// `R_e (1 + ε_R) mean(ω_m)` of the four wheels (the book's car).
+    WheelSpeeds,
+    /// `v_x (1 + u)`, `u ~ U[−0.05, 0.05]` held 0.1 s.
+    RandomFactor,
+}
+
+impl VxSource {
+    /// `wheel_speeds` / `random_factor`.
+    pub fn key(self) -> &'static str {
+        match self {
+            VxSource::WheelSpeeds => "wheel_speeds",
+            VxSource::RandomFactor => "random_factor",
+        }
+    }
+
+    /// The measurement of a sample.
+    pub fn of(self, s: &Sample) -> f64 {
+        match self {
+            VxSource::WheelSpeeds => s.vx_wheel,
+            VxSource::RandomFactor => s.vx_factor,
+        }
+    }
+}
+
 /// The settings of the tests (every assumption of docs/theory/ch2.md#defaults, #benchmark in one
 /// place).
 #[derive(Clone, Debug, PartialEq)]
@@ -62,6 +92,8 @@ pub struct TestConfig {
     pub delta_peak: [f64; 2],
     /// Road friction (1, good road).
     pub mu: f64,
+    /// The speed measurement that schedules the observers (`vx_meas`).
+    pub vx_source: VxSource,
 }
 
 impl Default for TestConfig {
@@ -73,6 +105,7 @@ impl Default for TestConfig {
             ay_max: 4.0,
             delta_peak: [0.28, 0.18],
             mu: 1.0,
+            vx_source: VxSource::WheelSpeeds,
         }
     }
 }
@@ -86,8 +119,13 @@ pub struct Sample {
     pub delta: f64,
     /// Measured yaw rate [rad/s] (gyro).
     pub r_meas: f64,
-    /// Chapter-2 uncertain speed `v̂x` [m/s].
+    /// The speed that schedules the observers, `v̂x` of the configured
+    /// [`VxSource`] [m/s].
     pub vx_meas: f64,
+    /// Speed from the wheel speeds [m/s].
+    pub vx_wheel: f64,
+    /// Speed with the uniform random factor [m/s].
+    pub vx_factor: f64,
     /// GPS sideslip `v_y/v_x` `[rad]` (the book's "measured" sideslip).
     pub beta_meas: f64,
     /// True speed [m/s].
@@ -169,6 +207,7 @@ struct Recorder {
     h: f64,
     offset: f64,
     steering_ratio: f64,
+    vx_source: VxSource,
     out: Rc<RefCell<Vec<Sample>>>,
 }
 
@@ -179,16 +218,20 @@ impl Controller for Recorder {
     fn update(&mut self, t: f64, y: &Measurement, _age: f64) -> ControlOutput {
         let t = t - self.offset;
         if t >= -1e-9 {
-            self.out.borrow_mut().push(Sample {
+            let mut sample = Sample {
                 t,
                 delta: y.delta_sw / self.steering_ratio,
                 r_meas: y.r,
-                vx_meas: y.vx_factor,
+                vx_meas: 0.0,
+                vx_wheel: y.vx_wheel,
+                vx_factor: y.vx_factor,
                 beta_meas: y.beta_gps,
                 vx: y.truth.vx,
                 beta: y.truth.beta,
                 r: y.truth.r,
-            });
+            };
+            sample.vx_meas = self.vx_source.of(&sample);
+            self.out.borrow_mut().push(sample);
         }
         ControlOutput::default()
     }
@@ -255,6 +298,7 @@ pub fn simulate_with(
         h: cfg.h,
         offset,
         steering_ratio: params.steering_ratio,
+        vx_source: cfg.vx_source,
         out: out.clone(),
     };
     let what = format!("chapter 2 {} (seed {seed})", test.key());

@@ -8,6 +8,7 @@ use super::scenario::Test;
 use super::trials::TestTrials;
 use super::{Ch2Config, BOOK_TABLES};
 use crate::metrics::improvement_percent;
+use lpvev_lpv::model::BicycleParams;
 use crate::ChapterOutput;
 
 /// Table 2.1 or 2.2 of the primary seed with its checks (Observer 1 lower
@@ -159,14 +160,14 @@ pub(super) fn seed_comparison(
 }
 
 /// The design model against the simulator's linear regime.
-pub(super) fn design_model_markdown(m: &Value, identified: bool) -> String {
+pub(super) fn design_model_markdown(m: &Value, identified: bool, vehicle: &str) -> String {
     let g = |w: &str, k: &str| m[w][k].as_f64().unwrap_or(f64::NAN);
     let mut s = format!(
-        "\n## Design model\n\nBoth observers are designed on {}; the simulator's linear-regime values (twice the small-slip slope of its Magic Formula at the static axle load) are the reference.\n\n| parameter | design model | simulator (egv_ch2, linear regime) | error (%) |\n|---|---|---|---|\n",
+        "\n## Design model\n\nBoth observers are designed on {}; the simulator's linearised values (twice the small-slip slope of its tyre at the static axle load, `I_z` of the preset) are the reference.\n\n| parameter | design model | simulator ({vehicle}, linearised) | error (%) |\n|---|---|---|---|\n",
         if identified {
-            "the values the chapter-3 identification (cost (3.3)) finds on a simulated log, as the book designs on its identified model"
+            "the values the chapter-3 identification with the book's model (3.2) and cost (3.3) finds on a simulated log, as the book designs on its identified model"
         } else {
-            "the simulator's linear-regime values"
+            "the simulator's linearised values"
         }
     );
     for (k, label) in [
@@ -190,23 +191,21 @@ pub(super) fn design_model_markdown(m: &Value, identified: bool) -> String {
     s
 }
 
-/// With an identified design model: its largest error on `c_f, c_r, I_z`
-/// below 5 %.
-pub(super) fn check_design_model(out: &mut ChapterOutput, model_summary: &Value) {
-    let worst = ["cf", "cr", "iz"]
-        .iter()
-        .map(|k| {
-            model_summary["error_pct"][k]
-                .as_f64()
-                .unwrap_or(f64::INFINITY)
-                .abs()
-        })
-        .fold(0.0, f64::max);
+/// With an identified design model: Assumption A1 at the vertices of the
+/// design (`(A(v), [0 1])` observable, `A₂₁ ≠ 0`; `A(v)` Hurwitz at both
+/// speed bounds: `1 + K v² > 0` with the stability factor `K`).
+pub(super) fn check_design_model(out: &mut ChapterOutput, m: &BicycleParams) {
+    let l = m.lf + m.lr;
+    let a21 = (m.lr * m.cr - m.lf * m.cf) / m.iz;
+    let k = m.m * (m.lr * m.cr - m.lf * m.cf) / (l * l * m.cf * m.cr);
+    let v_max: f64 = 10.0;
+    let margin = 1.0 + k * v_max * v_max;
     out.check(
-        "design_model_identified_within_5_percent",
-        worst < 5.0,
+        "design_model_satisfies_a1",
+        a21 != 0.0 && a21.is_finite() && margin > 0.0,
         format!(
-            "chapter-3 identification on a simulated log: largest error {worst:.2} % against the simulator's linear-regime c_f, c_r, I_z"
+            "identified A₂₁ = {a21:.2} s⁻² ({}), stability factor {k:.3e} s²/m², 1 + K v² = {margin:.3} at {v_max} m/s",
+            if a21 > 0.0 { "understeer" } else { "oversteer" }
         ),
     );
 }

@@ -1,6 +1,9 @@
 //! Simulate: both tests on the nonlinear simulator for every sensor seed,
 //! both observers replayed through each record, the error norms, and the
-//! per-seed comparison of Observer 1 with Observer 2.
+//! per-seed comparison of Observer 1 with Observer 2.  The speed
+//! measurement does not act on the plant, so a record simulated for one
+//! speed source is kept ([`Records`]) and replayed by the next variant on
+//! the same vehicle and sensors.
 
 use lpvev_lpv::synthesis::sliding_mode_observer::SlidingModeDesign;
 use lpvev_vehicle::sensors::SensorConfig;
@@ -9,6 +12,10 @@ use super::estimate::{self, ErrorNorms, Estimates};
 use super::scenario::{self, Sample, Test};
 use super::Ch2Config;
 use crate::AppError;
+
+/// Records kept between the speed-source variants of one vehicle, by test
+/// and seed; a record is taken out (and dropped) by the variant that reuses it.
+pub(super) type Records = std::collections::HashMap<(&'static str, u64), Vec<Sample>>;
 
 /// One test run of both observers.
 pub(super) struct TestRun {
@@ -41,12 +48,25 @@ fn run_test(
     d: &[SlidingModeDesign; 2],
     test: Test,
     seed: u64,
+    records: &mut Records,
 ) -> Result<TestRun, AppError> {
-    let sensors = SensorConfig {
-        seed,
-        ..cfg.sensors.clone()
+    let record = match records.remove(&(test.key(), seed)) {
+        Some(mut r) => {
+            for s in &mut r {
+                s.vx_meas = cfg.tests.vx_source.of(s);
+            }
+            r
+        }
+        None => {
+            let sensors = SensorConfig {
+                seed,
+                ..cfg.sensors.clone()
+            };
+            let r = scenario::simulate_with(test, &cfg.tests, &cfg.vehicle, sensors)?;
+            records.insert((test.key(), seed), r.clone());
+            r
+        }
     };
-    let record = scenario::simulate_with(test, &cfg.tests, &cfg.vehicle, sensors)?;
     let first = record
         .first()
         .ok_or_else(|| AppError::Other("empty record".into()))?;
@@ -97,11 +117,13 @@ fn losses_of(test: Test, seed: u64, n: &[ErrorNorms; 2], losses: &mut Vec<String
     }
 }
 
-/// Runs `test` for every seed of `cfg` with both designs.
+/// Runs `test` for every seed of `cfg` with both designs, reusing (or
+/// keeping) the records of `records`.
 pub(super) fn run_seeds(
     cfg: &Ch2Config,
     designs: &[SlidingModeDesign; 2],
     test: Test,
+    records: &mut Records,
 ) -> Result<TestTrials, AppError> {
     let primary_seed = *cfg
         .seeds
@@ -112,7 +134,7 @@ pub(super) fn run_seeds(
     let mut wins = [0usize; 3];
     let mut losses = Vec::new();
     for &seed in &cfg.seeds {
-        let run = run_test(cfg, designs, test, seed)?;
+        let run = run_test(cfg, designs, test, seed, records)?;
         for (m, (a, b)) in [
             (run.norms[0].norm2, run.norms[1].norm2),
             (run.norms[0].norm_inf, run.norms[1].norm_inf),
