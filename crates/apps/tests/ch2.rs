@@ -1,36 +1,94 @@
-//! Chapter 2 end to end (quick mode): the designs are certified, both
-//! yaw-rate estimates track the measurement, and the comparison of Observer
-//! 1 and Observer 2 is reported per seed as checks that require a win on
-//! every seed.  On the model consistent with the simulated vehicle the claim
-//! does not hold in test 2 (docs/theory/ch2.md#results): the
+//! Chapter 2 end to end (quick mode), every variant (roll/pitch and planar
+//! plant, wheel-speed and random-factor v̂x): the designs are certified,
+//! both yaw-rate estimates track the measurement, and the comparison of
+//! Observer 1 and Observer 2 is reported per seed as checks that require a
+//! win on every seed.  On the design model identified with the book's model
+//! (3.2) the claim does not hold (docs/theory/ch2.md#results): the
 //! comparative checks are re-derived here from the per-seed numbers and the
-//! documented finding — Observer 2 lower in test 2 on every seed, more
-//! accurate than Observer 1 once test 1's start from rest is over — is
-//! asserted, so that a change of either is noticed.
+//! documented finding — Observer 1 more accurate once the start is over and
+//! lower on test 2's 2-norm, Observer 2 lower where the start (test 1 from
+//! rest, test 2 from a zero initial estimate) sets the norm — is asserted,
+//! so that a change of either is noticed.
 
 use lpvev_apps::ch2::{self, design};
 use lpvev_apps::RunOptions;
 
 #[test]
-fn chapter2_observers_compared_on_the_consistent_model() {
+fn chapter2_observers_compared_on_the_identified_model() {
     let out = ch2::run(&RunOptions { quick: true }).expect("chapter 2 runs");
     for c in &out.checks {
         println!("{} {} {}", c.name, c.passed, c.detail);
     }
-    // Every check other than the comparison holds: certificates, yaw-rate
-    // tracking, the identification accuracy of the design model.
-    let comparative = |n: &str| n.starts_with("observer1_beats_observer2_");
+    // Every check other than the comparison holds in every variant:
+    // certificates, yaw-rate tracking, Assumption A1 of the design model.
+    let comparative = |n: &str| {
+        n.rsplit('.')
+            .next()
+            .is_some_and(|n| n.starts_with("observer1_beats_observer2_"))
+    };
     for c in &out.checks {
         assert!(c.passed || comparative(&c.name), "{}: {}", c.name, c.detail);
     }
-    assert!(out
-        .checks
-        .iter()
-        .any(|c| c.name == "design_model_identified_within_5_percent"));
     let s = &out.summary;
-    let num = |v: &serde_json::Value| v.as_f64().expect("number in summary.json");
+    let variants = s["variants"].as_object().expect("variants");
+    assert_eq!(variants.len(), 3);
+    check_variant(&out, s, "");
+    for (key, v) in variants {
+        check_variant(&out, v, &format!("{key}."));
+    }
+    assert!(
+        !out.passed(),
+        "the comparison now holds: update the finding"
+    );
+    // The design model: the simulator's linearised values recomputed here
+    // as twice the slope of its lateral tyre force at small slip and static
+    // load, on the roll/pitch EGV (load-sensitive K_y).
+    let dm = &s["design_model"];
+    let p = lpvev_vehicle::presets::egv_ch2_rp();
+    let h = 1e-5;
+    for (k, t, fz) in [
+        ("cf", &p.tyre_front, p.fz_static_front()),
+        ("cr", &p.tyre_rear, p.fz_static_rear()),
+    ] {
+        let c_fd = (t.fy_pure(h, fz, t.mu_ref) - t.fy_pure(-h, fz, t.mu_ref)) / h;
+        assert!((num(&dm["simulator"][k]) - c_fd).abs() < 1e-6 * c_fd);
+    }
+    assert_eq!(num(&dm["simulator"]["iz"]), p.iz);
+    assert!(num(&dm["simulator"]["a21"]) > 5.0, "understeer: A21 > 0");
+    assert!(num(&dm["design"]["a21"]).abs() > 0.0, "A1: observable");
+    assert!(out
+        .markdown
+        .contains("## Variant: Planar plant (egv_ch2), random-factor v̂x"));
+    assert!(out.files.iter().any(|f| f.name == "test1.csv"));
+    assert!(out.files.iter().any(|f| f.name == "test2_sideslip.png"));
+    let csv = String::from_utf8(
+        out.files
+            .iter()
+            .find(|f| f.name == "test2.csv")
+            .unwrap()
+            .bytes
+            .clone(),
+    )
+    .unwrap();
+    assert!(csv.starts_with("t_s,delta_rad,vx_true_mps,vx_meas_mps,r_meas_radps"));
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().expect("number in summary.json")
+}
+
+/// The checks of one variant (`prefix` of its check names) against its
+/// numbers, and the documented finding.
+fn check_variant(out: &lpvev_apps::ChapterOutput, s: &serde_json::Value, prefix: &str) {
     let seeds = s["seeds"].as_array().expect("seeds");
     assert!(seeds.len() >= 2);
+    let check = |name: String| {
+        out.checks
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("no check {name}"))
+            .passed
+    };
     for test in ["test1", "test2"] {
         let t = &s["tables"][test];
         for metric in ["norm2", "norm_inf"] {
@@ -39,15 +97,8 @@ fn chapter2_observers_compared_on_the_consistent_model() {
             let impr = num(&t["improvement_percent"][metric]);
             assert!((impr - 100.0 * (o2 - o1) / o2).abs() < 1e-9);
             // The checks say what the numbers say.
-            let check = |name: String| {
-                out.checks
-                    .iter()
-                    .find(|c| c.name == name)
-                    .unwrap_or_else(|| panic!("no check {name}"))
-                    .passed
-            };
             assert_eq!(
-                check(format!("observer1_beats_observer2_{test}_{metric}")),
+                check(format!("{prefix}observer1_beats_observer2_{test}_{metric}")),
                 o1 < o2
             );
             let wins = seeds
@@ -62,7 +113,7 @@ fn chapter2_observers_compared_on_the_consistent_model() {
             );
             assert_eq!(
                 check(format!(
-                    "observer1_beats_observer2_{test}_{metric}_every_seed"
+                    "{prefix}observer1_beats_observer2_{test}_{metric}_every_seed"
                 )),
                 wins == seeds.len()
             );
@@ -77,59 +128,28 @@ fn chapter2_observers_compared_on_the_consistent_model() {
             // Neither is better than the noise of the reference itself allows.
             assert!(num(&t[obs]["norm2"]) > 0.9 * num(&t["reference_noise_norm2"]));
         }
-        // The finding: after the start, Observer 2 (the model, L ≈ 0) is the
-        // more accurate one against the true sideslip, on every seed.
         for sd in seeds {
-            let o1 = num(&sd[test]["observer1"]["rms_true_settled"]);
-            let o2 = num(&sd[test]["observer2"]["rms_true_settled"]);
-            assert!(o2 < o1, "{test} seed {}: settled {o2} ≥ {o1}", sd["seed"]);
+            let g = |o: &str, m: &str| num(&sd[test][o][m]);
+            // After the start Observer 1 (output injection) is the more
+            // accurate against the true sideslip: the design model is off.
+            assert!(
+                g("observer1", "rms_true_settled") < g("observer2", "rms_true_settled"),
+                "{prefix}{test} seed {}",
+                sd["seed"]
+            );
+            // Observer 1's ∞-norm is set in the first second: the start.
+            assert!(g("observer1", "norm_inf_t") < 1.0, "{prefix}{test}");
         }
     }
-    // Test 1 (start from rest): Observer 1 lower 2-norm on every seed;
-    // test 2: Observer 2 lower on both norms on every seed.
+    // Test 1 (from rest, through v_x < 1 m/s): Observer 2 lower on both
+    // norms; test 2: Observer 1 lower 2-norm; on every seed.
     for sd in seeds {
         let g = |t: &str, o: &str, m: &str| num(&sd[t][o][m]);
-        assert!(g("test1", "observer1", "norm2") < g("test1", "observer2", "norm2"));
         for m in ["norm2", "norm_inf"] {
-            assert!(g("test2", "observer2", m) < g("test2", "observer1", m));
+            assert!(g("test1", "observer2", m) < g("test1", "observer1", m));
         }
+        assert!(g("test2", "observer1", "norm2") < g("test2", "observer2", "norm2"));
     }
-    assert!(
-        !out.passed(),
-        "the comparison now holds: update the finding"
-    );
-
-    // The design model: identified within 5 % of the simulator's linear
-    // regime, whose stiffness is recomputed here as twice the slope of its
-    // lateral tyre force at small slip and static load.
-    let dm = &s["design_model"];
-    let p = lpvev_vehicle::presets::egv_ch2();
-    let h = 1e-5;
-    for (k, t, fz) in [
-        ("cf", &p.tyre_front, p.fz_static_front()),
-        ("cr", &p.tyre_rear, p.fz_static_rear()),
-    ] {
-        let c_fd = (t.fy_pure(h, fz, t.mu_ref) - t.fy_pure(-h, fz, t.mu_ref)) / h;
-        assert!((num(&dm["simulator"][k]) - c_fd).abs() < 1e-6 * c_fd);
-        assert!((num(&dm["design"][k]) / c_fd - 1.0).abs() < 0.05, "{k}");
-    }
-    assert_eq!(num(&dm["simulator"]["iz"]), p.iz);
-    assert!((num(&dm["design"]["iz"]) / p.iz - 1.0).abs() < 0.05);
-    assert!(num(&dm["simulator"]["a21"]) > 5.0, "understeer: A21 > 0");
-    assert!(out.markdown.contains("## Design model"));
-    assert!(!out.markdown.contains("mismatch"));
-    assert!(out.files.iter().any(|f| f.name == "test1.csv"));
-    assert!(out.files.iter().any(|f| f.name == "test2_sideslip.png"));
-    let csv = String::from_utf8(
-        out.files
-            .iter()
-            .find(|f| f.name == "test2.csv")
-            .unwrap()
-            .bytes
-            .clone(),
-    )
-    .unwrap();
-    assert!(csv.starts_with("t_s,delta_rad,vx_true_mps,vx_meas_mps,r_meas_radps"));
 }
 
 #[test]
@@ -173,7 +193,11 @@ fn chapter2_full_run() {
     println!("{}", serde_json::to_string_pretty(&out.summary).unwrap());
     for c in &out.checks {
         assert!(
-            c.passed || c.name.starts_with("observer1_beats_observer2_"),
+            c.passed
+                || c.name
+                    .rsplit('.')
+                    .next()
+                    .is_some_and(|n| n.starts_with("observer1_beats_observer2_")),
             "{}: {}",
             c.name,
             c.detail

@@ -137,7 +137,11 @@ impl Ch2Config {
     /// The defaults: the roll/pitch EGV (`egv_ch2_rp`) with the wheel-speed
     /// `v̂x` of the book's car; `quick` runs 2 seeds instead of 5.
     pub fn new(quick: bool) -> Self {
-        Self::on(lpvev_vehicle::presets::egv_ch2_rp(), VxSource::WheelSpeeds, quick)
+        Self::on(
+            lpvev_vehicle::presets::egv_ch2_rp(),
+            VxSource::WheelSpeeds,
+            quick,
+        )
     }
 
     /// The defaults on the vehicle `vehicle` with the speed source `vx`.

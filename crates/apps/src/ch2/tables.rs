@@ -8,8 +8,8 @@ use super::scenario::Test;
 use super::trials::TestTrials;
 use super::{Ch2Config, BOOK_TABLES};
 use crate::metrics::improvement_percent;
-use lpvev_lpv::model::BicycleParams;
 use crate::ChapterOutput;
+use lpvev_lpv::model::BicycleParams;
 
 /// Table 2.1 or 2.2 of the primary seed with its checks (Observer 1 lower
 /// on both norms, both yaw-rate estimates tracking the measurement).

@@ -35,8 +35,14 @@ pub(super) fn markdown(r: &Results) -> String {
 fn identification_markdown(r: &Results) -> String {
     let mut md = String::new();
     md.push_str("### Identification (book model (3.2), cost (3.3), Nelder–Mead on log θ)\n\n");
-    md.push_str(&identification_table(&r.fit, "egv_ch2_rp, roll/pitch plant: the design model"));
-    md.push_str(&identification_table(&r.planar, "egv_ch2, planar plant: for comparison"));
+    md.push_str(&identification_table(
+        &r.fit,
+        "egv_ch2_rp, roll/pitch plant: the design model",
+    ));
+    md.push_str(&identification_table(
+        &r.planar,
+        "egv_ch2, planar plant: for comparison",
+    ));
     let fit = &r.fit;
     let (fit_id, fit_val, fit_val_true_beta) = (fit.fit_id, fit.fit_val, fit.fit_val_true_beta);
     md.push_str(&format!(
@@ -66,9 +72,36 @@ fn identification_table(fit: &super::model_fit::ModelFit, title: &str) -> String
         "**{title}**\n\n| parameter | reference (simulator) | book model (3.2), default sensors | error | same, noise-free sensors | error | diagnostic: with the simulator's internals | error |\n|---|---|---|---|---|---|---|---|\n"
     );
     for (name, truth, v, ve, c, ce, i, ie) in [
-        ("c_f [N/rad]", fit.truth.cf, id.cf, e.0, idc.cf, ec.0, idi.cf, ei.0),
-        ("c_r [N/rad]", fit.truth.cr, id.cr, e.1, idc.cr, ec.1, idi.cr, ei.1),
-        ("I_z [kg·m²]", fit.truth.iz, id.iz, e.2, idc.iz, ec.2, idi.iz, ei.2),
+        (
+            "c_f [N/rad]",
+            fit.truth.cf,
+            id.cf,
+            e.0,
+            idc.cf,
+            ec.0,
+            idi.cf,
+            ei.0,
+        ),
+        (
+            "c_r [N/rad]",
+            fit.truth.cr,
+            id.cr,
+            e.1,
+            idc.cr,
+            ec.1,
+            idi.cr,
+            ei.1,
+        ),
+        (
+            "I_z [kg·m²]",
+            fit.truth.iz,
+            id.iz,
+            e.2,
+            idc.iz,
+            ec.2,
+            idi.iz,
+            ei.2,
+        ),
     ] {
         md.push_str(&format!(
             "| {name} | {truth:.1} | {v:.1} | {ve:+.2} % | {c:.1} | {ce:+.2} % | {i:.1} | {ie:+.2} % |\n"
