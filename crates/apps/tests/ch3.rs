@@ -71,10 +71,11 @@ fn identification_against_the_reference(s: &Value) {
         ("iz", p.iz),
     ];
     for (k, want) in truth {
-        assert!((num(s, &["truth", k]) / want - 1.0).abs() < 1e-6, "{k}");
+        let reference = num(s, &["truth", k]);
+        assert!((reference / want - 1.0).abs() < 1e-6, "{k}");
         let got = num(s, &["identification", k]);
         let err = num(s, &["identification", &format!("{k}_error_pct")]);
-        assert!((err - 100.0 * (got / want - 1.0)).abs() < 1e-9, "{k}");
+        assert!((err - 100.0 * (got / reference - 1.0)).abs() < 1e-9, "{k}");
         // The finding: the book's model (3.2) underestimates every
         // parameter on the measured log, less so on noise-free measurements.
         let clean = num(

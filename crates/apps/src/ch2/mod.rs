@@ -13,13 +13,17 @@
 //!    Nelder–Mead, `ψ₄ = 1`, `ψ₃ ≥ 10⁻³`, no decay-rate constraint), so
 //!    the only difference is the `kᵢ` range.  Both certificates (LMI
 //!    margins; frozen error systems on a 101-speed grid × every `k` corner)
-//!    must hold.  The design model is compared with the simulator's
-//!    linear-regime values ([`crate::ch3::egv::linear_model`]).
-//! 2. **Tests** ([`scenario`]): the nonlinear two-track EGV (`egv_ch2`
-//!    preset, understeer: `A₂₁ ≈ 6.1 s⁻²`) on test 1 (from rest,
-//!    road-wheel steering up to 16°) and test 2 (non-zero initial state,
-//!    observers from zero), with `v̂x` through the simulator's uniform
-//!    factor `U[0.95, 1.05]` (0.1 s hold).  The reference sideslip is the
+//!    must hold.  The identification uses the book's model (3.2) only; the
+//!    design model is compared with the simulator's linearised values
+//!    ([`crate::ch3::egv::linear_model`]) and checked against Assumption A1.
+//! 2. **Tests** ([`scenario`]): the nonlinear two-track EGV on the
+//!    roll/pitch plant (`egv_ch2_rp`, understeer: `A₂₁ ≈ 6.1 s⁻²`) on test 1
+//!    (from rest, road-wheel steering up to 16°) and test 2 (non-zero
+//!    initial state, observers from zero), with `v̂x` from the wheel speeds
+//!    (slip-correlated, persistent; the primary variant) and through the
+//!    simulator's uniform factor `U[0.95, 1.05]` (0.1 s hold); the planar
+//!    `egv_ch2` with both as two more variants ([`variants`]).  The
+//!    reference sideslip is the
 //!    INS ratio `v_y/v_x` as in the book, with the book's RT3003-class INS
 //!    (100 Hz, 4 ms latency, 0.014 m/s velocity noise, `[ASSUMPTION]` from
 //!    its datasheet's 0.05 km/h RMS).
@@ -44,7 +48,10 @@
 //!
 //! # Steps
 //!
-//! [`run_with`] runs the steps in this order, each in its own file:
+//! [`run`] runs every variant (`variant`: observers designed once per
+//! vehicle, records simulated once per vehicle and replayed per speed
+//! source); [`run_with`] runs one configuration, in this order, each step
+//! in its own file:
 //! identify and design (`observers`: the design model, both observers and
 //! their certificates), simulate (`trials`: both tests on every seed),
 //! tabulate (`tables`: Tables 2.1/2.2 and the comparison checks, every
@@ -63,7 +70,7 @@
 //! | `design.observerN.k_corners` | number of `k` corners verified | – |
 //! | `design.observerN.psi` | `[ψ₁, ψ₂, ψ₃]` | – |
 //! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s |
-//! | `design_model.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model (identified) and of the simulator's linear regime | kg, kg·m², m, N/rad, s⁻² |
+//! | `design_model.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model (identified with the book's model) and of the simulator's linearisation | kg, kg·m², m, N/rad, s⁻² |
 //! | `design_model.error_pct.cf`, `.cr`, `.iz` | (design − simulator)/simulator | % |
 //! | `tables.testT.observerN.norm2` | `‖e_β‖₂` (Tables 2.1/2.2 column 2), primary seed | rad |
 //! | `tables.testT.observerN.norm_inf` | `‖e_β‖∞` (column 3) | rad |
@@ -78,6 +85,8 @@
 //! | `seeds_summary.testT.observer1_wins_norm2` / `_norm_inf` / `_norm_inf_true`, `.seeds` | seeds where Observer 1 is lower / seeds run | count |
 //! | `book.testT.observerN.norm2`, `.norm_inf` | the book's Tables 2.1/2.2 (experimental, not reproducible) | rad |
 //! | `primary_seed` | seed of the tables | – |
+//! | `primary_variant` | title of the variant of the top-level keys | – |
+//! | `variants.<key>.*` | every key above for the variant `<key>` (`rp_random_factor`, `planar_wheel_speeds`, `planar_random_factor`) | |
 //!
 //! (`T` ∈ {1, 2}, `N` ∈ {1, 2}.)
 

@@ -148,9 +148,12 @@ pub(super) fn seed_comparison(
         }
     }
     let settled = |ti: usize, k: usize| trials[ti].primary.norms[k].rms_true_settled;
+    let (s1, s2) = (settled(0, 0), settled(0, 1));
+    let (t1, t2) = (settled(1, 0), settled(1, 1));
+    let lower = |a: f64, b: f64| if a < b { "Observer 1" } else { "Observer 2" };
     md.push_str(&format!(
-        "- After test 1's start from rest (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad (test 1), {:.2} / {:.2} mrad (test 2). Observer 2 (L ≈ 0) is the design model itself, which reproduces the simulator's sideslip closely; Observer 1's output injection carries the gyro noise into β̂. Its advantage in test 1 comes from the first seconds below the design's 1 m/s (docs/theory/ch2.md#results).\n",
-        1e3 * settled(0, 0), 1e3 * settled(0, 1), 1e3 * settled(1, 0), 1e3 * settled(1, 1)
+        "- After the start (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad in test 1 ({} lower), {:.2} / {:.2} mrad in test 2 ({} lower). Observer 2 (L ≈ 0) runs the design model open loop and carries its error in full; Observer 1's output injection corrects part of it and carries the gyro noise into β̂ (docs/theory/ch2.md#results).\n",
+        1e3 * s1, 1e3 * s2, lower(s1, s2), 1e3 * t1, 1e3 * t2, lower(t1, t2)
     ));
     md.push_str(&format!(
         "- Noise floor of the reference: ‖β_INS − β‖₂ over the same samples is {:.4} (test 1) and {:.4} (test 2) rad on the first seed — an observer with no error at all would score this.\n",

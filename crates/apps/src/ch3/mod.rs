@@ -1,26 +1,27 @@
 //! Chapter 3: model identification and the finite-frequency H∞ sideslip
 //! observer (Theorem 3.2, Corollary 3.1, Table 3.2, Figs 3.4–3.14).
 //!
-//! Pipeline (docs/theory/ch3.md#pipeline), on the chapter-2–4 electric ground vehicle of the
-//! simulator (`presets::egv_ch2`, Pacejka tyres):
+//! Pipeline (docs/theory/ch3.md#pipeline), on the chapter-2/3 electric ground vehicle of the
+//! simulator on the roll/pitch plant (`presets::egv_ch2_rp`, Pacejka tyres with
+//! load-sensitive cornering stiffness; the planar `presets::egv_ch2` is
+//! identified alongside for comparison):
 //!
 //! 1. **Identification** (docs/theory/ch3.md#identification, [`identification`]): two simulated
 //!    logs with
 //!    band-limited random steering (to 1.5 Hz, 0.02 rad RMS, linear tyre
 //!    regime) and a random speed profile, measured by the simulated GPS/INS
 //!    and gyro; `(c_f, c_r, I_z)` minimise the cost (3.3) on the first log
-//!    (Nelder–Mead on `log θ`, two starts) and are validated on the second.
-//!    The model output includes the simulator's known tyre relaxation length
-//!    and pneumatic trail, the GPS sideslip path (10 Hz hold, latency) and a
-//!    gyro bias as a fourth parameter; the book's model alone is run on the
-//!    same log as the baseline (`identification.book_model.*`).  The logs
+//!    (Nelder–Mead on `log θ`, two starts) with the book's model (3.2)
+//!    alone and are validated on the second.  The same cost with the
+//!    simulator's tyre relaxation, pneumatic trail, GPS sideslip path and a
+//!    gyro bias in the model output is a diagnostic
+//!    (`identification.with_simulator_internals.*`), not designed on.  The logs
 //!    and the identification are shared with chapter 2, which designs on
 //!    the identified values ([`crate::ch3::egv`]).  Reference ("true") values,
 //!    independent of the identification: the small-slip axle stiffness
-//!    `2·B·C·D` of the simulator's Magic Formula at the static axle load
-//!    (`B·C·D = ∂F_y/∂α` at `α = 0`, also checked by a
-//!    finite difference of the formula; the force is linear in the load, so
-//!    lateral load transfer leaves it unchanged) and the simulator's `I_z`.
+//!    `2 K_y(F_z0)` of the simulator's tyre at the static axle load (the
+//!    slope of the lateral force at zero slip, also checked by a finite
+//!    difference of the force) and the simulator's `I_z`.
 //! 2. **Uncertain model** (Part D): the identified stiffnesses are the
 //!    maxima; `c = (1+κ)/2·c_max`, `Δc = (1−κ)/2·c_max`, `κ = 2/3`.
 //! 3. **Design** (Corollary 3.1): `vx ∈ [1, 10]` m/s, disk `𝒟(−500, 500)`,
@@ -36,8 +37,10 @@
 //! 5. **Estimation** on the nonlinear simulator: band-limited random
 //!    steering (0.4 Hz) with a random speed profile in `[2, 10]` m/s, and a
 //!    slalom (0.4 Hz sine at 7 m/s); the observer is replayed through the
-//!    measured log and compared with the simulator's true sideslip, and
-//!    with the nominal model run open loop (`L = 0`) as the baseline.
+//!    measured log (scheduled by the GPS speed, the wheel-speed `v̂x` and
+//!    the chapter-2 random-factor `v̂x`) and compared with the simulator's
+//!    true sideslip, and with the nominal model run open loop (`L = 0`) as
+//!    the baseline.
 //!
 //! The "non-decreasing" ordering of Table 3.2 is checked over the finite
 //! bands (as printed and decoupled); the entire-range value is reported
@@ -56,15 +59,15 @@
 //!
 //! | key | meaning | unit |
 //! |---|---|---|
-//! | `truth.cf`, `truth.cr`, `truth.iz` | simulator reference values (2·B·C·D at static load; I_z) | N/rad, kg·m² |
-//! | `truth.cf_finite_difference`, `truth.cr_finite_difference` | the same from a finite difference of the Magic Formula | N/rad |
-//! | `identification.cf`, `.cr`, `.iz` | identified values | N/rad, kg·m² |
+//! | `truth.cf`, `truth.cr`, `truth.iz` | simulator reference values (2 K_y(F_z0) at static load; I_z) | N/rad, kg·m² |
+//! | `truth.cf_finite_difference`, `truth.cr_finite_difference` | the same from a finite difference of the tyre force | N/rad |
+//! | `identification.cf`, `.cr`, `.iz` | identified values (book model (3.2), the design model) | N/rad, kg·m² |
 //! | `identification.cf_error_pct`, `.cr_error_pct`, `.iz_error_pct` | (identified − truth)/truth | % |
 //! | `identification.cost`, `.evaluations`, `.lambda` | cost (3.3) at the optimum, its evaluations, weight λ | rad·s, –, s |
 //! | `identification.fit_beta`, `.fit_r` | fit 1 − ‖e‖/‖y − ȳ‖ on the identification log | – |
-//! | `identification.book_model.*` | the book's model (3.2) and cost as printed on the same log (baseline) | as above |
-//! | `identification.gyro_bias_radps` | identified gyro bias | rad/s |
-//! | `identification.noise_free.*` | the same identification on noise-free measurements of the same manoeuvre | as above |
+//! | `identification.with_simulator_internals.*` | diagnostic: the cost with relaxation, trail, GPS path and gyro bias in the model | as above |
+//! | `identification.noise_free.*` | the book model on noise-free measurements of the same manoeuvre | as above |
+//! | `planar.truth.*`, `planar.identification.*` | the same on the planar `egv_ch2` | as above |
 //! | `identification.cost_at_truth` | cost (3.3) at the reference values (above the optimum: model mismatch) | rad·s |
 //! | `validation.cost`, `.fit_beta`, `.fit_r`, `.rms_beta_rad`, `.rms_r_radps` | the same on the second log, RMS errors | rad·s, –, rad, rad/s |
 //! | `validation.fit_beta_true` | fit of the model's β to the simulator's true β on the second log | – |
@@ -80,6 +83,7 @@
 //! | `design.worst_disk_excess` | max over the grid of |λ + k| − r (< 0 inside) | 1/s |
 //! | `estimation.<test>.observer.rms_rad`, `.max_rad`, `.norm2_rad` | β − β̂ against the true β | rad |
 //! | `estimation.<test>.open_loop.*` | the same for the nominal model with L = 0 | rad |
+//! | `estimation.<test>.observer_wheel_speeds.*`, `.observer_random_factor.*` | the observer scheduled by the wheel-speed / random-factor `v̂x` | rad, rad/s |
 //! | `estimation.<test>.observer.rms_r_radps` | ω − ω̂ against the true yaw rate | rad/s |
 //! | `estimation.<test>.beta_rms_rad` | RMS of the true β | rad |
 //! | `timing_s` | wall time of the run | s |
