@@ -19,6 +19,9 @@ use crate::error::AppError;
 use crate::metrics::{norm2, norm_inf, rms};
 use crate::{ChapterOutput, RunOptions};
 
+/// An estimate `(β̂, ω̂)` along a log.
+pub(super) type Estimate = (Vec<f64>, Vec<f64>);
+
 /// One estimation test with both estimators replayed through its log.
 pub(super) struct Trial {
     /// `random_steer` or `slalom`.
@@ -31,7 +34,7 @@ pub(super) struct Trial {
     pub open_loop: (Vec<f64>, Vec<f64>),
     /// The observer's `(β̂, ω̂)` scheduled by the other speed measurements:
     /// `("wheel_speeds", …)` and `("random_factor", …)`.
-    pub by_speed: Vec<(&'static str, (Vec<f64>, Vec<f64>))>,
+    pub by_speed: Vec<(&'static str, Estimate)>,
 }
 
 impl Trial {
