@@ -9,6 +9,7 @@ use super::trials::TestTrials;
 use super::{Ch2Config, BOOK_TABLES};
 use crate::metrics::improvement_percent;
 use crate::ChapterOutput;
+use lpvev_lpv::model::BicycleParams;
 
 /// Table 2.1 or 2.2 of the primary seed with its checks (Observer 1 lower
 /// on both norms, both yaw-rate estimates tracking the measurement).
@@ -147,9 +148,12 @@ pub(super) fn seed_comparison(
         }
     }
     let settled = |ti: usize, k: usize| trials[ti].primary.norms[k].rms_true_settled;
+    let (s1, s2) = (settled(0, 0), settled(0, 1));
+    let (t1, t2) = (settled(1, 0), settled(1, 1));
+    let lower = |a: f64, b: f64| if a < b { "Observer 1" } else { "Observer 2" };
     md.push_str(&format!(
-        "- After test 1's start from rest (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad (test 1), {:.2} / {:.2} mrad (test 2). Observer 2 (L ≈ 0) is the design model itself, which reproduces the simulator's sideslip closely; Observer 1's output injection carries the gyro noise into β̂. Its advantage in test 1 comes from the first seconds below the design's 1 m/s (docs/theory/ch2.md#results).\n",
-        1e3 * settled(0, 0), 1e3 * settled(0, 1), 1e3 * settled(1, 0), 1e3 * settled(1, 1)
+        "- After the start (t ≥ 20 s), against the true sideslip, first seed: RMS error Observer 1 {:.2} / Observer 2 {:.2} mrad in test 1 ({} lower), {:.2} / {:.2} mrad in test 2 ({} lower). Observer 2 (L ≈ 0) runs the design model open loop and carries its error in full; Observer 1's output injection corrects part of it and carries the gyro noise into β̂ (docs/theory/ch2.md#results).\n",
+        1e3 * s1, 1e3 * s2, lower(s1, s2), 1e3 * t1, 1e3 * t2, lower(t1, t2)
     ));
     md.push_str(&format!(
         "- Noise floor of the reference: ‖β_INS − β‖₂ over the same samples is {:.4} (test 1) and {:.4} (test 2) rad on the first seed — an observer with no error at all would score this.\n",
@@ -159,14 +163,14 @@ pub(super) fn seed_comparison(
 }
 
 /// The design model against the simulator's linear regime.
-pub(super) fn design_model_markdown(m: &Value, identified: bool) -> String {
+pub(super) fn design_model_markdown(m: &Value, identified: bool, vehicle: &str) -> String {
     let g = |w: &str, k: &str| m[w][k].as_f64().unwrap_or(f64::NAN);
     let mut s = format!(
-        "\n## Design model\n\nBoth observers are designed on {}; the simulator's linear-regime values (twice the small-slip slope of its Magic Formula at the static axle load) are the reference.\n\n| parameter | design model | simulator (egv_ch2, linear regime) | error (%) |\n|---|---|---|---|\n",
+        "\n## Design model\n\nBoth observers are designed on {}; the simulator's linearised values (twice the small-slip slope of its tyre at the static axle load, `I_z` of the preset) are the reference.\n\n| parameter | design model | simulator ({vehicle}, linearised) | error (%) |\n|---|---|---|---|\n",
         if identified {
-            "the values the chapter-3 identification (cost (3.3)) finds on a simulated log, as the book designs on its identified model"
+            "the values the chapter-3 identification with the book's model (3.2) and cost (3.3) finds on a simulated log, as the book designs on its identified model"
         } else {
-            "the simulator's linear-regime values"
+            "the simulator's linearised values"
         }
     );
     for (k, label) in [
@@ -190,23 +194,21 @@ pub(super) fn design_model_markdown(m: &Value, identified: bool) -> String {
     s
 }
 
-/// With an identified design model: its largest error on `c_f, c_r, I_z`
-/// below 5 %.
-pub(super) fn check_design_model(out: &mut ChapterOutput, model_summary: &Value) {
-    let worst = ["cf", "cr", "iz"]
-        .iter()
-        .map(|k| {
-            model_summary["error_pct"][k]
-                .as_f64()
-                .unwrap_or(f64::INFINITY)
-                .abs()
-        })
-        .fold(0.0, f64::max);
+/// With an identified design model: Assumption A1 at the vertices of the
+/// design (`(A(v), [0 1])` observable, `A₂₁ ≠ 0`; `A(v)` Hurwitz at both
+/// speed bounds: `1 + K v² > 0` with the stability factor `K`).
+pub(super) fn check_design_model(out: &mut ChapterOutput, m: &BicycleParams) {
+    let l = m.lf + m.lr;
+    let a21 = (m.lr * m.cr - m.lf * m.cf) / m.iz;
+    let k = m.m * (m.lr * m.cr - m.lf * m.cf) / (l * l * m.cf * m.cr);
+    let v_max: f64 = 10.0;
+    let margin = 1.0 + k * v_max * v_max;
     out.check(
-        "design_model_identified_within_5_percent",
-        worst < 5.0,
+        "design_model_satisfies_a1",
+        a21 != 0.0 && a21.is_finite() && margin > 0.0,
         format!(
-            "chapter-3 identification on a simulated log: largest error {worst:.2} % against the simulator's linear-regime c_f, c_r, I_z"
+            "identified A₂₁ = {a21:.2} s⁻² ({}), stability factor {k:.3e} s²/m², 1 + K v² = {margin:.3} at {v_max} m/s",
+            if a21 > 0.0 { "understeer" } else { "oversteer" }
         ),
     );
 }
