@@ -84,6 +84,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         title: "Chapter 7: LPV lateral control of a four-wheel-independently-actuated EV with input constraint and allocation",
         run: |o| chapters::run_chapter("ch7", lpvev_apps::ch7::run, o),
     },
+    Experiment {
+        name: "sideslip",
+        title: "Sideslip observers on cars the design never saw (yaw rate alone and with the lateral acceleration)",
+        run: |o| chapters::run_chapter("sideslip", lpvev_apps::sideslip_benchmark::report::run, o),
+    },
 ];
 
 /// `--quiet` of the running `reproduce` (read by [`log`]).

@@ -7,7 +7,7 @@
 //! ```toml
 //! [vehicle]
 //! preset = "egv_ch2"      # egv_ch2 | egv_ch4 | car_ch5 | car_ch6 | fwia_ch7 | cr_vehicle2
-//!                          # | cr_vehicle3 | cr_vehicle3_mb | sedan_c_class (roll/pitch body)
+//!                          # | cr_vehicle3 | cr_vehicle3_mb | sedan_c_class | egv_ch2_rp (roll/pitch body)
 //! m = "880 kg"            # optional overrides, SI or with a unit
 //! cf = "55400 N/rad"
 //! ```
@@ -37,6 +37,7 @@ const PRESETS: &[(&str, Preset)] = &[
     ("cr_vehicle3", presets::cr_vehicle3),
     ("cr_vehicle3_mb", presets::cr_vehicle3_mb),
     ("sedan_c_class", presets::sedan_c_class),
+    ("egv_ch2_rp", presets::egv_ch2_rp),
 ];
 
 /// A vehicle: a preset of the simulator with overrides, or a full
@@ -60,7 +61,8 @@ pub struct VehicleSpec {
     /// `egv_ch4`, `car_ch5`, `car_ch6` (1500 kg passenger car), `fwia_ch7`
     /// (four-wheel-independent-actuated EV), `cr_vehicle2` (CommonRoad),
     /// and with the roll/pitch body `cr_vehicle3`, `cr_vehicle3_mb`
-    /// (CommonRoad VW Vanagon) and `sedan_c_class` (C-segment saloon).
+    /// (CommonRoad VW Vanagon), `sedan_c_class` (C-segment saloon) and
+    /// `egv_ch2_rp` (the chapters 2–3 vehicle on the roll/pitch body).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
     /// Mass `m` `[kg]`.

@@ -1,0 +1,110 @@
+//! The benchmark as a `reproduce` experiment (`lpvev reproduce sideslip`):
+//! the tables of every car, the medians in `summary.json` and one check
+//! per car and recipe with the lateral acceleration, the acceptance
+//! thresholds (docs/theory/sideslip_benchmark.md#metrics).
+//!
+//! # summary.json keys
+//!
+//! | key | meaning |
+//! |---|---|
+//! | `<car>.<recipe>.<outputs>.median_rms_ratio` | median over the car's evaluation logs of the β RMS error ÷ the open-loop model's |
+//! | `<car>.<recipe>.<outputs>.median_peak_ratio` | the same for the β peak error |
+//! | `<car>.<recipe>.<outputs>.logs_passing` | logs with RMS ratio ≤ 0.7 and peak ratio ≤ 1 |
+//! | `<car>.<recipe>.<outputs>.logs` | evaluation logs |
+//!
+//! `<car>` is `cr_vehicle3`, `sedan_c_class` or `commonroad_vehicle3`;
+//! `<recipe>` `observer`, `sliding_mode_observer` or
+//! `finite_frequency_observer`; `<outputs>` `yaw_rate` or
+//! `yaw_rate_and_lateral_acceleration`.
+
+use serde_json::{json, Map, Value};
+
+use super::table::{self, median, passes, rows_of, PEAK_RATIO_MAX, RMS_RATIO_MAX};
+use super::{
+    commonroad_benchmark, commonroad_dir, plant_benchmark, BenchmarkSettings, CarResult, Outputs,
+    Recipe,
+};
+use crate::error::AppError;
+use crate::output::{ChapterOutput, Check};
+use crate::RunOptions;
+
+/// Runs the benchmark on the three cars (the same with `quick`: the runs
+/// are short and the checks must not change).
+pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
+    let s = BenchmarkSettings::default();
+    let cars = [
+        plant_benchmark(&lpvev_vehicle::presets::cr_vehicle3(), &s)?,
+        plant_benchmark(&lpvev_vehicle::presets::sedan_c_class(), &s)?,
+        commonroad_benchmark(&commonroad_dir(), &s)?,
+    ];
+    let mut out = ChapterOutput::new(
+        "sideslip",
+        "Sideslip observers on cars the design never saw: yaw rate alone and with the lateral acceleration, against the identified open-loop model",
+    );
+    let mut md = String::from(
+        "Every observer recipe, designed on the single-track model identified from one log, on the \
+         other logs of the car; ratios to the identified open-loop model (docs/theory/sideslip_benchmark.md).\n\n",
+    );
+    let mut summary = Map::new();
+    for car in &cars {
+        md.push_str(&table::markdown(car));
+        md.push('\n');
+        summary.insert(car.car.clone(), car_summary(car));
+        for recipe in Recipe::ALL {
+            out.checks.push(check(car, recipe));
+        }
+    }
+    out.markdown = md;
+    out.summary = Value::Object(summary);
+    Ok(out)
+}
+
+fn key(outputs: Outputs) -> &'static str {
+    match outputs {
+        Outputs::YawRate => "yaw_rate",
+        Outputs::YawRateAndLateralAcceleration => "yaw_rate_and_lateral_acceleration",
+    }
+}
+
+fn car_summary(car: &CarResult) -> Value {
+    let mut by_recipe = Map::new();
+    for recipe in Recipe::ALL {
+        let mut by_outputs = Map::new();
+        for outputs in Outputs::ALL {
+            let rows = rows_of(car, recipe, outputs);
+            let mut rr: Vec<f64> = rows.iter().map(|r| r.rms_ratio()).collect();
+            let mut pr: Vec<f64> = rows.iter().map(|r| r.peak_ratio()).collect();
+            by_outputs.insert(
+                key(outputs).into(),
+                json!({
+                    "median_rms_ratio": median(&mut rr),
+                    "median_peak_ratio": median(&mut pr),
+                    "logs_passing": rows.iter().filter(|r| passes(r)).count(),
+                    "logs": rows.len(),
+                }),
+            );
+        }
+        by_recipe.insert(recipe.name().into(), Value::Object(by_outputs));
+    }
+    Value::Object(by_recipe)
+}
+
+/// The acceptance check of `recipe` with the lateral acceleration on `car`:
+/// every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1.
+fn check(car: &CarResult, recipe: Recipe) -> Check {
+    let rows = rows_of(car, recipe, Outputs::YawRateAndLateralAcceleration);
+    let pass = rows.iter().filter(|r| passes(r)).count();
+    let worst = |f: &dyn Fn(&super::Row) -> f64| {
+        rows.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max)
+    };
+    Check {
+        name: format!("{}_{}_with_lateral_acceleration", car.car, recipe.name()),
+        passed: !rows.is_empty() && pass == rows.len(),
+        detail: format!(
+            "{pass}/{} logs with β RMS ≤ {RMS_RATIO_MAX}× and peak ≤ {PEAK_RATIO_MAX}× the open-loop model's; worst ratios: RMS {:.3}, peak {:.3}",
+            rows.len(),
+            worst(&|r| r.rms_ratio()),
+            worst(&|r| r.peak_ratio())
+        ),
+    }
+}
