@@ -76,10 +76,10 @@ pub struct Spec {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
-    /// `s_δ` [rad]: the steering-angle error per unit disturbance (default
+    /// `s_δ` `[rad]`: the steering-angle error per unit disturbance (default
     /// 1, the book's `w = δ`).
     pub steering: Option<f64>,
-    /// `s_F` [N]: the front and rear axle lateral-force errors per unit
+    /// `s_F` `[N]`: the front and rear axle lateral-force errors per unit
     /// disturbance (default 0: none).
     pub axle_force: Option<f64>,
 }
