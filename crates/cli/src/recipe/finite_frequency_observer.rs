@@ -103,7 +103,7 @@ impl Spec {
         measurement_set(
             self.measurements.as_deref(),
             self.noise_weights.as_deref(),
-            crate::recipe::observer::default_noise_weight,
+            crate::recipe::observer::YAW_RATE_NOISE,
         )
     }
 }

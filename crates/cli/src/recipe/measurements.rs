@@ -75,14 +75,18 @@ fn names_of_outputs() -> String {
 }
 
 /// The measurement set of a recipe's `measurements` and `noise_weights`
-/// (`None`: the yaw rate alone); `default_weight` gives the weight of a
-/// measurement when `noise_weights` is absent.  Errors name the key, the
-/// entry and the value.
+/// (`None`: the yaw rate alone); without `noise_weights` the yaw rate has
+/// the recipe's `yaw_rate_weight` and the lateral acceleration
+/// [`DEFAULT_AY_NOISE`].  Errors name the key, the entry and the value.
 pub fn measurement_set(
     names: Option<&[String]>,
     weights: Option<&[f64]>,
-    default_weight: fn(Measurement) -> f64,
+    yaw_rate_weight: f64,
 ) -> Result<MeasurementSet, SpecError> {
+    let default_weight = |m: Measurement| match m {
+        Measurement::YawRate => yaw_rate_weight,
+        Measurement::LateralAcceleration => DEFAULT_AY_NOISE,
+    };
     let default = ["yaw_rate".to_string()];
     let names = names.unwrap_or(&default);
     if names.is_empty() || names.len() > MAX_OUTPUTS {
@@ -186,13 +190,11 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn zero(_: Measurement) -> f64 {
-        0.0
-    }
+    const ZERO: f64 = 0.0;
 
     #[test]
     fn the_default_is_the_yaw_rate_alone() {
-        let s = measurement_set(None, None, zero).unwrap();
+        let s = measurement_set(None, None, ZERO).unwrap();
         assert!(s.is_yaw_rate_only());
         assert_eq!(outputs_of(&s), ["r_meas_radps"]);
     }
@@ -200,33 +202,33 @@ mod tests {
     #[test]
     fn bad_entries_are_named_with_their_value() {
         let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-        let e = measurement_set(Some(&names(&["yaw_rate", "gps"])), None, zero)
+        let e = measurement_set(Some(&names(&["yaw_rate", "gps"])), None, ZERO)
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("recipe.measurements[1]") && e.contains("\"gps\""),
             "{e}"
         );
-        let e = measurement_set(Some(&names(&["yaw_rate", "yaw_rate"])), None, zero)
+        let e = measurement_set(Some(&names(&["yaw_rate", "yaw_rate"])), None, ZERO)
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("recipe.measurements[1]") && e.contains("twice"),
             "{e}"
         );
-        let e = measurement_set(Some(&names(&["yaw_rate"])), Some(&[0.0, 1.0]), zero)
+        let e = measurement_set(Some(&names(&["yaw_rate"])), Some(&[0.0, 1.0]), ZERO)
             .unwrap_err()
             .to_string();
         assert!(e.contains("recipe.noise_weights"), "{e}");
         let two = names(&["yaw_rate", "lateral_acceleration"]);
-        let e = measurement_set(Some(&two), Some(&[0.0, -1.0]), zero)
+        let e = measurement_set(Some(&two), Some(&[0.0, -1.0]), ZERO)
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("recipe.noise_weights[1]") && e.contains("-1"),
             "{e}"
         );
-        let e = measurement_set(Some(&[]), None, zero)
+        let e = measurement_set(Some(&[]), None, ZERO)
             .unwrap_err()
             .to_string();
         assert!(e.contains("recipe.measurements"), "{e}");
@@ -247,7 +249,7 @@ mod tests {
             names in proptest::collection::vec(".{0,24}", 0..4),
             weights in proptest::option::of(proptest::collection::vec(proptest::num::f64::ANY, 0..4)),
         ) {
-            let _ = measurement_set(Some(&names), weights.as_deref(), zero);
+            let _ = measurement_set(Some(&names), weights.as_deref(), ZERO);
             let _ = of_outputs(&names);
         }
     }

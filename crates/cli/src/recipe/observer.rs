@@ -7,7 +7,7 @@
 //! block is `x̂⁺ = x̂ + h(A x̂ + B u + L(y − C x̂))` ([`super::bicycle`]).
 
 use faer::Mat;
-use lpvev_lpv::model::{DisturbanceModel, Measurement, MeasurementSet};
+use lpvev_lpv::model::{DisturbanceModel, MeasurementSet};
 use lpvev_lpv::synthesis::{observer, DesignOptions};
 use serde::{Deserialize, Serialize};
 
@@ -62,7 +62,7 @@ pub struct Spec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measurements: Option<Vec<String>>,
     /// One noise weight per measurement, in its unit (default
-    /// [`default_noise_weight`]).
+    /// [`YAW_RATE_NOISE`] for the yaw rate, [`crate::recipe::measurements::DEFAULT_AY_NOISE`] for the lateral acceleration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weights: Option<Vec<f64>>,
     /// The unknown inputs of the H∞ design beside the noise
@@ -106,16 +106,9 @@ impl DisturbanceSpec {
     }
 }
 
-/// The default noise weight of a measurement of the chapter-1 observer:
-/// 0 for the yaw rate (the book's `y = r`) and
-/// [`crate::recipe::measurements::DEFAULT_AY_NOISE`] for the lateral
-/// acceleration (docs/theory/ch1.md#measurements).
-pub fn default_noise_weight(m: Measurement) -> f64 {
-    match m {
-        Measurement::YawRate => 0.0,
-        Measurement::LateralAcceleration => crate::recipe::measurements::DEFAULT_AY_NOISE,
-    }
-}
+/// The default noise weight of the yaw rate `[rad/s]`: 0, the book's
+/// `y = r` (docs/theory/ch1.md#measurements).
+pub const YAW_RATE_NOISE: f64 = 0.0;
 
 impl Spec {
     /// The measurement set of `measurements` and `noise_weights`.
@@ -123,7 +116,7 @@ impl Spec {
         measurement_set(
             self.measurements.as_deref(),
             self.noise_weights.as_deref(),
-            default_noise_weight,
+            YAW_RATE_NOISE,
         )
     }
 }

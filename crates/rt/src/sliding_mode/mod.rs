@@ -177,6 +177,29 @@ fn matvec<R: Real, const M: usize, const C: usize>(m: &Mat<R, M, C>, v: &[R; C])
     out
 }
 
+/// `B(α̂) w` of a known input held over the exact step `h`:
+/// [`RtError::InvalidData`] for an `h` that is not finite and positive,
+/// [`RtError::NonFinite`] for a non-finite `α̂`, `B` or `w`,
+/// [`RtError::Overflow`] for a non-finite product.
+fn held_known_input<R: Real, const NX: usize, const NW: usize, const NV: usize>(
+    alpha_hat: &[R; NV],
+    h: R,
+    b: &[Mat<R, NX, NW>; NV],
+    w: &[R; NW],
+) -> Result<[R; NX], RtError> {
+    if !(h.is_finite() && h > R::ZERO) {
+        return Err(RtError::InvalidData);
+    }
+    if !(all_finite(alpha_hat) && all_finite(w) && b.iter().all(finite)) {
+        return Err(RtError::NonFinite);
+    }
+    let bw = matvec(&blend(b, alpha_hat), w);
+    if !all_finite(&bw) {
+        return Err(RtError::Overflow);
+    }
+    Ok(bw)
+}
+
 fn dot<R: Real, const N: usize>(a: &[R; N], b: &[R; N]) -> R {
     let mut s = R::ZERO;
     for i in 0..N {
@@ -303,16 +326,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         b: &[Mat<R, NX, NW>; NV],
         w: &[R; NW],
     ) -> Result<SmoStep<R, NY>, RtError> {
-        if !(h.is_finite() && h > R::ZERO) {
-            return Err(RtError::InvalidData);
-        }
-        if !(all_finite(alpha_hat) && all_finite(w) && b.iter().all(finite)) {
-            return Err(RtError::NonFinite);
-        }
-        let bw = matvec(&blend(b, alpha_hat), w);
-        if !all_finite(&bw) {
-            return Err(RtError::Overflow);
-        }
+        let bw = held_known_input(alpha_hat, h, b, w)?;
         self.step_inner(alpha_hat, u, y, Some((h, bw)))
     }
 

@@ -59,19 +59,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         b: &[Mat<R, NX, NW>; NV],
         w: &[R; NW],
     ) -> Result<SmoStep<R, NY>, RtError> {
-        if !(h.is_finite() && h > R::ZERO) {
-            return Err(RtError::InvalidData);
-        }
-        if !(all_finite(alpha_hat)
-            && all_finite(w)
-            && b.iter().all(|m| m.iter().all(|r| all_finite(r))))
-        {
-            return Err(RtError::NonFinite);
-        }
-        let bw = matvec(&blend(b, alpha_hat), w);
-        if !all_finite(&bw) {
-            return Err(RtError::Overflow);
-        }
+        let bw = super::held_known_input(alpha_hat, h, b, w)?;
         self.scheduled(alpha_hat, c, u, y, Some((h, bw)))
     }
 

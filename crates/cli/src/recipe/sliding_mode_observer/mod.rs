@@ -18,7 +18,7 @@ pub mod switching;
 use std::path::Path;
 
 use lpvev_apps::ch2;
-use lpvev_lpv::model::{Measurement, MeasurementSet};
+use lpvev_lpv::model::MeasurementSet;
 use lpvev_lpv::synthesis::sliding_mode_observer::{
     egv_polytope_with, sliding_mode_observer, SmoProblem,
 };
@@ -77,21 +77,14 @@ pub struct Spec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measurements: Option<Vec<String>>,
     /// One noise weight per measurement, in its unit (default
-    /// [`default_noise_weight`]).
+    /// [`YAW_RATE_NOISE`] for the yaw rate, [`crate::recipe::measurements::DEFAULT_AY_NOISE`] for the lateral acceleration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weights: Option<Vec<f64>>,
 }
 
-/// The default noise weight of a measurement of the sliding-mode
-/// observer: 1 rad/s for the yaw rate (the chapter-2 model `y = r + v`,
-/// docs/theory/ch2.md#measurements) and [`crate::recipe::measurements::DEFAULT_AY_NOISE`]
-/// for the lateral acceleration.
-pub fn default_noise_weight(m: Measurement) -> f64 {
-    match m {
-        Measurement::YawRate => 1.0,
-        Measurement::LateralAcceleration => crate::recipe::measurements::DEFAULT_AY_NOISE,
-    }
-}
+/// The default noise weight of the yaw rate `[rad/s]`: 1, the chapter-2
+/// model `y = r + v` (docs/theory/ch2.md#measurements).
+pub const YAW_RATE_NOISE: f64 = 1.0;
 
 impl Spec {
     /// The measurement set of `measurements` and `noise_weights`.
@@ -99,7 +92,7 @@ impl Spec {
         measurement_set(
             self.measurements.as_deref(),
             self.noise_weights.as_deref(),
-            default_noise_weight,
+            YAW_RATE_NOISE,
         )
     }
 }
