@@ -190,7 +190,56 @@ where
         draw_series(&mut chart, series, colour, panel.log_x, extent, plot_w)?;
     }
     draw_reference_lines(&mut chart, panel, extent)?;
-    draw_legend(&mut chart, panel)
+    draw_legend(
+        &mut chart,
+        panel,
+        legend_corner(panel, extent, plot_w, plot_h),
+    )
+}
+
+/// The corner of the legend box: of the four, the one that covers the
+/// fewest data points (the upper right on a tie).  The box is sized from
+/// the entries as the legend draws them (13-px labels, 18-px rows).
+fn legend_corner(panel: &Panel, extent: Extent, plot_w: f64, plot_h: f64) -> SeriesLabelPosition {
+    let entries = panel.series.len() + panel.hlines.len() + panel.vlines.len();
+    let longest = panel
+        .series
+        .iter()
+        .map(|s| s.label.chars().count())
+        .chain(panel.hlines.iter().map(|l| l.label.chars().count()))
+        .chain(panel.vlines.iter().map(|l| l.label.chars().count()))
+        .max()
+        .unwrap_or(0);
+    let fw = ((7.0 * longest as f64 + 45.0) / plot_w).min(1.0);
+    let fh = ((18.0 * entries.max(1) as f64 + 12.0) / plot_h).min(1.0);
+    let ((x0, x1), (y0, y1)) = (extent.x, extent.y);
+    let (dx, dy) = (
+        (x1 - x0).max(f64::MIN_POSITIVE),
+        (y1 - y0).max(f64::MIN_POSITIVE),
+    );
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let covered = |right: bool, upper: bool| -> usize {
+        panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|&&(x, y)| {
+                let (u, v) = ((axis_x(panel.log_x, x) - x0) / dx, (y - y0) / dy);
+                let in_x = if right { u >= 1.0 - fw } else { u <= fw };
+                let in_y = if upper { v >= 1.0 - fh } else { v <= fh };
+                u.is_finite() && v.is_finite() && in_x && in_y
+            })
+            .count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|&(_, right, upper)| covered(right, upper))
+        .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
 }
 
 /// The chart with its caption, axis descriptions, tick labels and grid.
@@ -405,10 +454,11 @@ where
     Ok(())
 }
 
-/// The legend box in the upper right corner, when the panel has entries.
+/// The legend box in the corner `corner`, when the panel has entries.
 fn draw_legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     panel: &Panel,
+    corner: SeriesLabelPosition,
 ) -> Result<(), AppError>
 where
     DB::ErrorType: 'static,
@@ -420,7 +470,7 @@ where
     if has_legend {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(corner)
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .label_font(("sans-serif", 13))
@@ -445,6 +495,35 @@ mod tests {
             );
         assert!(fig.to_svg().is_ok());
         assert!(fig.to_png().is_ok());
+    }
+
+    #[test]
+    fn the_legend_goes_to_the_corner_with_the_fewest_points() {
+        // Hand-made case: a ramp that fills the upper right and lower left;
+        // the two free corners are the upper left and the lower right, and
+        // the upper left comes first in the order of preference.
+        let ramp: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64, k as f64)).collect();
+        let p = Panel::new("x", "y").series(Series::line("ramp", ramp.clone()));
+        let e = Extent {
+            x: (0.0, 100.0),
+            y: (0.0, 100.0),
+        };
+        assert!(matches!(
+            legend_corner(&p, e, 800.0, 300.0),
+            SeriesLabelPosition::UpperLeft
+        ));
+        // Points only in the upper half: a lower corner.
+        let top =
+            Panel::new("x", "y").series(Series::line("top", ramp.iter().map(|&(x, _)| (x, 95.0))));
+        assert!(matches!(
+            legend_corner(&top, e, 800.0, 300.0),
+            SeriesLabelPosition::LowerRight
+        ));
+        // An empty panel keeps the upper right.
+        assert!(matches!(
+            legend_corner(&Panel::new("x", "y"), e, 800.0, 300.0),
+            SeriesLabelPosition::UpperRight
+        ));
     }
 
     #[test]
