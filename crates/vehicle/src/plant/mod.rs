@@ -414,21 +414,26 @@ fn integrate(
         return unsafe { integrate_avx2(p, d, k, x, h, ctx) };
     }
     let _ = wide_simd;
-    if d.full {
-        rk4_step(x, h, |s| rhs_inline::<true, NX>(p, d, k, s, ctx, None))
-    } else {
-        let planar = rk4_step(planar_part(x), h, |s| {
-            rhs_inline::<false, NX_PLANAR>(p, d, k, s, ctx, None)
-        });
-        let mut next = *x;
-        next[..NX_PLANAR].copy_from_slice(&planar);
-        next
-    }
+    integrate_body(p, d, k, x, h, ctx)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn integrate_avx2(
+    p: &VehicleParams,
+    d: &Derived,
+    k: &CurveBatch<4>,
+    x: &[f64; NX],
+    h: f64,
+    ctx: &StepContext,
+) -> [f64; NX] {
+    integrate_body(p, d, k, x, h, ctx)
+}
+
+/// The RK4 step of the full or the planar state, inlined into both the
+/// portable and the AVX2 entry (so each is compiled for its target).
+#[inline(always)]
+fn integrate_body(
     p: &VehicleParams,
     d: &Derived,
     k: &CurveBatch<4>,

@@ -139,29 +139,25 @@ impl Problem<'_> {
             let (r, a, cols) = responses(p, &rec.t, &rec.vx, &rec.delta, seg.clone(), o.steering)?;
             for (i, k) in seg.clone().enumerate() {
                 let base = i * cols;
-                z.push(wr * (rec.r[k] - r[base]));
-                for j in 0..n {
-                    g[(row, s * n + j)] = wr * r[base + 1 + j];
-                }
-                if o.steering {
-                    g[(row, col_db)] = wr * r[base + 1 + n];
-                }
-                if o.yaw_rate {
-                    g[(row, col_br)] = wr;
-                }
-                row += 1;
-                if let Some(ay) = ay {
-                    z.push(wa * (ay[k] - a[base]));
+                // One row per output: the weighted residual, the response
+                // sensitivities of segment `s`, the steering offset's and
+                // the output's own offset column.
+                let mut push = |w: f64, y: f64, resp: &[f64], offset: Option<usize>| {
+                    z.push(w * (y - resp[base]));
                     for j in 0..n {
-                        g[(row, s * n + j)] = wa * a[base + 1 + j];
+                        g[(row, s * n + j)] = w * resp[base + 1 + j];
                     }
                     if o.steering {
-                        g[(row, col_db)] = wa * a[base + 1 + n];
+                        g[(row, col_db)] = w * resp[base + 1 + n];
                     }
-                    if o.lateral_acceleration {
-                        g[(row, col_ba)] = wa;
+                    if let Some(c) = offset {
+                        g[(row, c)] = w;
                     }
                     row += 1;
+                };
+                push(wr, rec.r[k], &r, o.yaw_rate.then_some(col_br));
+                if let Some(ay) = ay {
+                    push(wa, ay[k], &a, o.lateral_acceleration.then_some(col_ba));
                 }
             }
         }
