@@ -13,7 +13,9 @@
 //!    [`discretise`]: the exact per-vertex discretisation of an observer at
 //!    the ECU's sample period (for [`observer::Form::Discrete`]);
 //!    [`feedthrough`]: the known-input part `D(η)u` of a measurement (the
-//!    lateral acceleration), removed before any observer step.
+//!    lateral acceleration), removed before any observer step;
+//!    [`kinematic`]: the kinematic blend of a sideslip estimate with the
+//!    measured lateral acceleration and yaw rate, after the observer step.
 //!
 //! **No panics on finite inputs.** Every fallible call returns
 //! `Result<_, `[`RtError`]`>`; a call that fails leaves its state exactly as
@@ -40,6 +42,7 @@ pub mod discretise;
 pub mod error;
 pub mod fault_detector;
 pub mod feedthrough;
+pub mod kinematic;
 pub mod observer;
 pub mod output_feedback;
 pub mod real;

@@ -33,6 +33,8 @@ pub trait Real:
     fn abs(self) -> Self;
     /// `√x` (NaN for `x < 0`).
     fn sqrt(self) -> Self;
+    /// `eˣ` (from `libm`).
+    fn exp(self) -> Self;
     /// `x` clipped to `[lo, hi]`, for `lo ≤ hi`; never panics (unlike
     /// `f64::clamp`), and returns `lo` for a NaN `x`.
     #[inline(always)]
@@ -71,6 +73,10 @@ impl Real for f64 {
     fn sqrt(self) -> Self {
         libm::sqrt(self)
     }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        libm::exp(self)
+    }
 }
 
 impl Real for f32 {
@@ -96,6 +102,10 @@ impl Real for f32 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         libm::sqrtf(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        libm::expf(self)
     }
 }
 

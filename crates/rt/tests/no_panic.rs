@@ -5,6 +5,7 @@
 use lpvev_rt::blend::{blend_checked, slack_gain, solve};
 use lpvev_rt::controller::Feedback;
 use lpvev_rt::detector::{Detector, Evaluation};
+use lpvev_rt::kinematic::KinematicBlend;
 use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::weights::{BoxWeights, ChordWeights, InverseSpeedWeights};
 use proptest::prelude::*;
@@ -89,5 +90,30 @@ proptest! {
             }
             prop_assert!(obs.state().iter().all(|v| v.is_finite()));
         }
+    }
+
+    #[test]
+    fn kinematic_blend_never_panics(
+        k in finite(), v_min in finite(), beta0 in finite(), vx0 in finite(),
+        samples in prop::collection::vec((finite(), finite(), finite(), finite(), finite()), 1..40),
+    ) {
+        let Ok(mut b) = KinematicBlend::new(k, v_min, beta0, vx0) else {
+            return Ok(());
+        };
+        for (beta, ay, r, vx, h) in samples {
+            let before = b;
+            if b.step(beta, ay, r, vx, h).is_err() {
+                prop_assert_eq!(b, before);
+            }
+            prop_assert!(b.lateral_velocity().is_finite());
+            if let Ok(beta) = b.sideslip(vx) {
+                prop_assert!(beta.is_finite());
+            }
+        }
+        let Ok(mut b32) = KinematicBlend::new(k as f32, v_min as f32, beta0 as f32, vx0 as f32) else {
+            return Ok(());
+        };
+        let _ = b32.step(1.0, 1e30, -1e30, 1e30, 1.0);
+        prop_assert!(b32.lateral_velocity().is_finite());
     }
 }
