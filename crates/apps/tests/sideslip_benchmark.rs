@@ -4,7 +4,7 @@
 //! BENCHMARKS.md).
 
 use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
-use lpvev_apps::sideslip_benchmark::online::open_loop;
+use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop};
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use lpvev_apps::sideslip_benchmark::{
     commonroad_benchmark, commonroad_dir, identify, plant_benchmark, BenchmarkSettings, CarResult,
@@ -25,7 +25,8 @@ fn clean(name: &str) -> BenchLog {
 #[test]
 fn commonroad_sideslip_is_the_integral_of_the_kinematic_rate() {
     // Independent truth: β̇ = a_y/vx − r (the CommonRoad model's own a_y and
-    // β columns, nothing of lpvev); the trapezoid integral of the noise-free
+    // β columns, nothing of lpvev; `ay_true` is its column, the reading
+    // `ay` adds gravity along the rolled axis); the trapezoid integral of the noise-free
     // log reproduces β to a small fraction of its size.
     for name in ["sine_0p5hz_20", "step_ay2_20", "random_30"] {
         let l = clean(name);
@@ -34,7 +35,7 @@ fn commonroad_sideslip_is_the_integral_of_the_kinematic_rate() {
             worst = worst.max((b - l.beta_true[k]).abs());
             size = size.max(l.beta_true[k].abs());
             if k + 1 < l.t.len() {
-                let f = |i: usize| l.ay[i] / l.vx[i] - l.r[i];
+                let f = |i: usize| l.ay_true[i] / l.vx[i] - l.r[i];
                 b += 0.5 * (l.t[k + 1] - l.t[k]) * (f(k) + f(k + 1));
             }
         }
@@ -112,7 +113,13 @@ fn sensor_errors_have_the_configured_statistics() {
     add_sensor_errors(&mut l, &cfg, 16.0);
     let n = l.t.len() as f64;
     // Accelerometer: mean = bias, standard deviation = σ (4σ/√n tolerance).
-    let e: Vec<f64> = l.ay.iter().zip(&a0).map(|(m, t)| m - t).collect();
+    // The reading of the rolling body: a_y cos φ + g sin φ (CommonRoad's roll).
+    let e: Vec<f64> =
+        l.ay.iter()
+            .zip(&a0)
+            .zip(&l.roll_true)
+            .map(|((m, t), phi)| m - (t * phi.cos() + 9.81 * phi.sin()))
+            .collect();
     let mean = e.iter().sum::<f64>() / n;
     let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
     assert!(
@@ -174,12 +181,75 @@ fn the_identification_never_sees_the_true_sideslip() {
     assert_eq!(a, b);
 }
 
+/// Centred moving average over `w` samples (a low-pass written here).
+fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
+    (0..x.len())
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(w / 2), (k + w / 2 + 1).min(x.len()));
+            x[a..b].iter().sum::<f64>() / (b - a) as f64
+        })
+        .collect()
+}
+
+#[test]
+fn the_kinematic_scale_is_the_accelerometers_roll_gain() {
+    // Independent truth: CommonRoad's own static roll per lateral
+    // acceleration (least squares of its `roll_rad` on its `ay_mps2`, both
+    // through a 5-s moving average); the rolled accelerometer reads
+    // a_y + g φ to first order, so s ≈ 1 + g dφ/da_y.
+    for name in ["random_20", "random_30", "sine_0p5hz_20"] {
+        let l = clean(name);
+        let s = identify::kinematic_scale(&l, 0.0, 0.0);
+        let (roll, ay) = (
+            moving_average(&l.roll_true, 500),
+            moving_average(&l.ay_true, 500),
+        );
+        let ra: f64 = roll.iter().zip(&ay).map(|(p, a)| p * a).sum();
+        let aa: f64 = ay.iter().map(|a| a * a).sum();
+        let want = 1.0 + 9.81 * ra / aa;
+        println!("{name}: scale {s:.4}, 1 + g dφ/da_y = {want:.4}");
+        assert!(want > 1.05, "{want}");
+        // Within 5 %: on `random_30` and `sine_0p5hz_20` the low-passed
+        // reading falls 4 % short of
+        // (1 + g dφ/da_y) v_x r (docs/theory/kinematic_blend.md#scale).
+        assert!((s / want - 1.0).abs() < 0.05, "{s} vs {want}");
+    }
+}
+
+#[test]
+fn the_blend_beats_the_open_loop_model_on_the_independent_model() {
+    // Independent truth: CommonRoad's sideslip, on noise-free logs whose
+    // accelerometer reads gravity along the rolled axis; the model is
+    // identified on `random_20`, the anchor is the open-loop model.
+    let train = clean("random_20");
+    let model = identify::identify_model(&train, 1478.9, 1.1508, 1.3211).unwrap();
+    let off = (model.yaw_rate_offset, model.lateral_acceleration_offset);
+    for name in ["random_30", "sine_1p5hz_20", "sine_0p5hz_30"] {
+        let l = clean(name);
+        let ol = open_loop(&model.params, (5.0, 35.0), &l).unwrap();
+        let b = kinematic_blend(&ol, &l, off, model.kinematic_scale, (2.0, 5.0)).unwrap();
+        let (e_ol, e_b) = (
+            ErrorStats::of(&ol, &l.beta_true),
+            ErrorStats::of(&b, &l.beta_true),
+        );
+        println!(
+            "{name}: open loop RMS {:.3e}, blend {:.3e} (ratio {:.3}), peaks {:.3e} {:.3e}",
+            e_ol.rms,
+            e_b.rms,
+            e_b.rms / e_ol.rms,
+            e_ol.peak,
+            e_b.peak
+        );
+        assert!(e_b.rms < 0.7 * e_ol.rms && e_b.peak < e_ol.peak, "{name}");
+    }
+}
+
 fn assert_thresholds(res: &CarResult) {
     println!("{}", table::markdown(res));
     let bad: Vec<String> = res
         .rows
         .iter()
-        .filter(|r| r.outputs == Outputs::YawRateAndLateralAcceleration && !table::passes(r))
+        .filter(|r| r.outputs == Outputs::KinematicBlend && !table::passes(r))
         .map(|r| {
             format!(
                 "{} {} on {}: RMS ratio {:.3} (≤ {RMS_RATIO_MAX}), peak ratio {:.3} (≤ {PEAK_RATIO_MAX})",
@@ -234,8 +304,8 @@ fn the_commonroad_benchmark_is_deterministic_and_complete() {
     let a = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
     let b = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
     assert_eq!(a, b);
-    // 12 logs × 3 recipes × 2 sets, every number finite.
-    assert_eq!(a.rows.len(), 12 * 3 * 2);
+    // 12 logs × 3 recipes × 3 sets, every number finite.
+    assert_eq!(a.rows.len(), 12 * 3 * 3);
     assert!(a
         .rows
         .iter()

@@ -337,8 +337,15 @@ impl SensorSuite {
             }
             None => r_raw,
         };
-        let ax = o.ax + c.accel_bias + c.accel_sigma * self.accel.normal();
-        let ay = o.ay + c.accel_bias + c.accel_sigma * self.accel.normal();
+        // The accelerometers are fixed to the sprung mass: on the rolling,
+        // pitching body they sense gravity along their tilted axes
+        // (docs/theory/simulator.md#sensors); φ = θ = 0 on the planar body.
+        let (phi, theta) = (s.roll(), s.pitch());
+        let g = crate::params::G;
+        let fx = o.ax * theta.cos() - g * theta.sin();
+        let fy = o.ay * phi.cos() + g * phi.sin();
+        let ax = fx + c.accel_bias + c.accel_sigma * self.accel.normal();
+        let ay = fy + c.accel_bias + c.accel_sigma * self.accel.normal();
         let fz0 = [p.fz_static_front(), p.fz_static_rear()];
         let omega = [0, 1, 2, 3].map(|i| {
             // A real tyre of rolling radius R_i turns at ω R_e/R_i for the

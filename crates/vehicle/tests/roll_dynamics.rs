@@ -82,6 +82,34 @@ fn steady_roll_gradient_matches_the_analytic_value() {
     }
 }
 
+/// A body-fixed accelerometer in a steady left turn reads the centripetal
+/// `v_x r` tilted by the roll plus gravity along its tilted axis,
+/// `a_y cos φ + g sin φ` with `φ` from the analytic roll gradient: the
+/// reading exceeds `v_x r` by `g φ` to first order (sensor errors off).
+#[test]
+fn the_accelerometer_on_the_rolling_body_senses_gravity() {
+    use lpvev_vehicle::sensors::{SensorConfig, SensorSuite};
+    for p in [presets::sedan_c_class(), presets::cr_vehicle3()] {
+        let p = clean(p);
+        let (ms, h, kf, kr) = roll_terms(&p);
+        let gradient = ms * h / (kf + kr - ms * G * h);
+        let plant = steady_turn(&p, 20.0, 0.02, 8.0);
+        let st = plant.state();
+        let ay = st.vx() * st.r();
+        let phi = gradient * ay;
+        let mut sensors = SensorSuite::new(SensorConfig::ideal());
+        let m = sensors.sample(&plant, None, H);
+        let want = ay * phi.cos() + G * phi.sin();
+        println!(
+            "{}: v_x r {ay:.4}, read {:.4}, expected {want:.4}",
+            p.name, m.ay
+        );
+        assert!(phi > 0.005, "roll {phi}");
+        assert!((m.ay - want).abs() < 2e-3 * ay, "{} vs {want}", m.ay);
+        assert!(m.ay > ay * (1.0 + 0.9 * G * gradient));
+    }
+}
+
 /// Steady acceleration: pitch `θ = −m_s h_p a_x/(K_θ − m_s g h_p)`,
 /// `K_θ = 2 k_f l_f² + 2 k_r l_r²` (springs in series with the tyres),
 /// within 0.1 %; nose up (θ < 0) under drive.

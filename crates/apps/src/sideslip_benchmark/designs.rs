@@ -57,17 +57,36 @@ pub enum Outputs {
     YawRate,
     /// The yaw rate and the lateral acceleration.
     YawRateAndLateralAcceleration,
+    /// The yaw rate and the lateral acceleration, the observer's estimate
+    /// blended with the kinematics `v̇_y = a_y − v_x r`
+    /// (docs/theory/kinematic_blend.md): the design is the
+    /// [`Outputs::YawRateAndLateralAcceleration`] one.
+    KinematicBlend,
 }
 
 impl Outputs {
-    /// Both sets, in table order.
-    pub const ALL: [Outputs; 2] = [Outputs::YawRate, Outputs::YawRateAndLateralAcceleration];
+    /// Every set, in table order.
+    pub const ALL: [Outputs; 3] = [
+        Outputs::YawRate,
+        Outputs::YawRateAndLateralAcceleration,
+        Outputs::KinematicBlend,
+    ];
 
-    /// `r` or `r, a_y`.
+    /// `r`, `r, a_y` or `r, a_y + blend`.
     pub fn label(self) -> &'static str {
         match self {
             Outputs::YawRate => "r",
             Outputs::YawRateAndLateralAcceleration => "r, a_y",
+            Outputs::KinematicBlend => "r, a_y + blend",
+        }
+    }
+
+    /// The set whose design this set runs: itself, or the yaw rate and the
+    /// lateral acceleration for the blend.
+    pub fn designed(self) -> Outputs {
+        match self {
+            Outputs::KinematicBlend => Outputs::YawRateAndLateralAcceleration,
+            o => o,
         }
     }
 
@@ -83,7 +102,7 @@ impl Outputs {
         };
         let outs = match self {
             Outputs::YawRate => vec![r],
-            Outputs::YawRateAndLateralAcceleration => vec![r, ay],
+            Outputs::YawRateAndLateralAcceleration | Outputs::KinematicBlend => vec![r, ay],
         };
         MeasurementSet::new(outs).map_err(AppError::design("measurement set"))
     }

@@ -7,7 +7,7 @@ use lpvev_vehicle::VehicleParams;
 use super::designs::{design, Designed, Outputs, Recipe};
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
-use super::online::{estimate, open_loop};
+use super::online::{estimate, kinematic_blend, open_loop};
 use super::BenchmarkSettings;
 use crate::error::AppError;
 
@@ -112,14 +112,30 @@ pub fn benchmark(
     let mut designs: Vec<(Recipe, Outputs, Designed)> = Vec::new();
     for recipe in Recipe::ALL {
         for outputs in Outputs::ALL {
-            designs.push((recipe, outputs, design(recipe, outputs, &model.params, s)?));
+            let known = designs
+                .iter()
+                .find(|(r, o, _)| *r == recipe && *o == outputs.designed())
+                .map(|(_, _, d)| d.clone());
+            let d = match known {
+                Some(d) => d,
+                None => design(recipe, outputs, &model.params, s)?,
+            };
+            designs.push((recipe, outputs, d));
         }
     }
     let mut rows = Vec::new();
     for log in evals {
         let ol = ErrorStats::of(&open_loop(&model.params, s.v_range, log)?, &log.beta_true);
         for (recipe, outputs, d) in &designs {
-            let b = estimate(d, s.v_range, log, off, s.smo_eps_y)?;
+            let mut b = estimate(d, s.v_range, log, off, s.smo_eps_y)?;
+            if *outputs == Outputs::KinematicBlend {
+                let scale = if bs.subtract_offsets {
+                    model.kinematic_scale
+                } else {
+                    1.0
+                };
+                b = kinematic_blend(&b, log, off, scale, (s.kinematic_crossover, s.v_range.0))?;
+            }
             rows.push(Row {
                 car: car.to_owned(),
                 log: log.name.clone(),

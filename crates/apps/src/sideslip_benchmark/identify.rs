@@ -28,6 +28,58 @@ pub struct IdentifiedModel {
     /// Fit of the yaw rate and the lateral acceleration on the
     /// identification log (1 − ‖e‖/‖y − ȳ‖).
     pub fit: (f64, f64),
+    /// The accelerometer's reading per unit of kinematic lateral
+    /// acceleration, `s` in `a_y,m − b_a ≈ s v_x (r_m − b_r)` at low
+    /// frequency ([`kinematic_scale`]): above 1 by about `g dφ/da_y` on a
+    /// rolling body.
+    pub kinematic_scale: f64,
+}
+
+/// Cut-off [Hz] of the zero-phase low-pass of [`kinematic_scale`].
+pub const KINEMATIC_SCALE_CUTOFF_HZ: f64 = 0.2;
+
+/// Zero-phase first-order low-pass (forward then backward, each
+/// `x⁺ = x + (1 − e^{−2π f_c h})(u − x)`) of `u` sampled at `t`.
+fn zero_phase_lowpass(t: &[f64], u: &[f64], fc: f64) -> Vec<f64> {
+    let n = t.len().min(u.len());
+    let gain = |k: usize| 1.0 - (-2.0 * std::f64::consts::PI * fc * (t[k] - t[k - 1]).abs()).exp();
+    let mut y: Vec<f64> = u[..n].to_vec();
+    for k in 1..n {
+        y[k] = y[k - 1] + gain(k) * (u[k] - y[k - 1]);
+    }
+    for k in (1..n).rev() {
+        y[k - 1] = y[k] + gain(k) * (y[k - 1] - y[k]);
+    }
+    y
+}
+
+/// The kinematic scale of the lateral acceleration on `log`
+/// (docs/theory/kinematic_blend.md#scale): the least-squares `s` of
+/// `LP(a_y,m − b_a) = s LP(v_x (r_m − b_r))` with the zero-phase low-pass
+/// `LP` at [`KINEMATIC_SCALE_CUTOFF_HZ`].  Below the cut-off `v̇_y` is small
+/// against `v_x r`, so `s` is the accelerometer's static gain, gravity
+/// along the rolled axis included; the true sideslip is not used.  NaN
+/// for a log without cornering.
+pub fn kinematic_scale(log: &BenchLog, b_r: f64, b_a: f64) -> f64 {
+    let fc = KINEMATIC_SCALE_CUTOFF_HZ;
+    let ay: Vec<f64> = log.ay.iter().map(|a| a - b_a).collect();
+    let vr: Vec<f64> = log
+        .vx
+        .iter()
+        .zip(&log.r)
+        .map(|(v, r)| v * (r - b_r))
+        .collect();
+    let (y, u) = (
+        zero_phase_lowpass(&log.t, &ay, fc),
+        zero_phase_lowpass(&log.t, &vr, fc),
+    );
+    let uu: f64 = u.iter().map(|x| x * x).sum();
+    let yu: f64 = y.iter().zip(&u).map(|(a, b)| a * b).sum();
+    if uu > 0.0 {
+        yu / uu
+    } else {
+        f64::NAN
+    }
 }
 
 /// The identification record of a log (no sideslip).
@@ -73,6 +125,7 @@ pub fn identify_model(
     let id: Identification = identify(&record(log), &known, &settings())
         .map_err(|e| AppError::Other(format!("identification on `{}`: {e}", log.name)))?;
     let ph = id.physical;
+    let (b_r, b_a) = (id.offsets.1, id.offsets.2);
     Ok(IdentifiedModel {
         log: log.name.clone(),
         params: BicycleParams {
@@ -83,8 +136,9 @@ pub fn identify_model(
             cf: ph.cf,
             cr: ph.cr,
         },
-        yaw_rate_offset: id.offsets.1,
-        lateral_acceleration_offset: id.offsets.2,
+        yaw_rate_offset: b_r,
+        lateral_acceleration_offset: b_a,
+        kinematic_scale: kinematic_scale(log, b_r, b_a),
         fit: (
             id.prediction.r_fit,
             id.prediction.ay_fit.unwrap_or(f64::NAN),

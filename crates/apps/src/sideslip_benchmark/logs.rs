@@ -40,6 +40,9 @@ pub struct BenchLog {
     pub beta_true: Vec<f64>,
     /// True lateral acceleration [m/s²] (for the log table only).
     pub ay_true: Vec<f64>,
+    /// True roll angle of the body `[rad]`, positive right side down (the
+    /// accelerometer senses `g sin φ`, [`add_sensor_errors`]).
+    pub roll_true: Vec<f64>,
 }
 
 impl BenchLog {
@@ -157,6 +160,7 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
         ay: col("ay_meas_mps2")?,
         beta_true: col("beta_rad")?,
         ay_true: col("ay_mps2")?,
+        roll_true: col("roll_rad")?,
         name,
     })
 }
@@ -186,14 +190,20 @@ pub fn commonroad(
         "r_radps",
         "beta_rad",
         "ay_mps2",
+        "roll_rad",
     ];
+    // Every column is required but the roll angle (0 without it).
     let idx = wanted
         .iter()
-        .map(|w| {
-            header
-                .iter()
-                .position(|h| h == w)
-                .ok_or_else(|| AppError::Other(format!("{shown}: the header has no column `{w}`")))
+        .filter_map(|w| {
+            let found = header.iter().position(|h| h == w);
+            match (found, *w) {
+                (None, "roll_rad") => None,
+                (None, _) => Some(Err(AppError::Other(format!(
+                    "{shown}: the header has no column `{w}`"
+                )))),
+                (Some(i), _) => Some(Ok(i)),
+            }
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
@@ -230,6 +240,11 @@ pub fn commonroad(
         ay: cols[5].clone(),
         beta_true: cols[4].clone(),
         ay_true: cols[5].clone(),
+        roll_true: if idx.len() == wanted.len() {
+            cols[6].clone()
+        } else {
+            vec![0.0; cols[0].len()]
+        },
     };
     add_sensor_errors(&mut log, cfg, steering_ratio);
     Ok(log)
@@ -238,7 +253,8 @@ pub fn commonroad(
 /// Adds the errors of the sensors `cfg` to a noise-free log, with the
 /// simulator's models (docs/theory/simulator.md#sensors) and its seeded
 /// streams: gyro white noise plus a random-walk bias from `bias0`,
-/// accelerometer white noise plus bias, the road-wheel angle through the
+/// accelerometer on the rolling body (`a_y cos φ + g sin φ`, as the
+/// simulator's, docs/theory/simulator.md#sensors) with white noise plus bias, the road-wheel angle through the
 /// hand-wheel encoder (`steering_ratio`, quantum `encoder_quantum`), and
 /// the speed through four wheel-speed sensors (noise `wheel_sigma` over the
 /// radius 0.344 m of the CommonRoad vehicle, averaged).
@@ -253,7 +269,11 @@ pub fn add_sensor_errors(log: &mut BenchLog, cfg: &SensorConfig, steering_ratio:
         let dt = if k == 0 { 0.0 } else { log.t[k] - log.t[k - 1] };
         bias += cfg.gyro.bias_walk * dt.sqrt() * gyro.normal();
         log.r[k] += bias + cfg.gyro.sigma * gyro.normal();
-        log.ay[k] += cfg.accel_bias + cfg.accel_sigma * accel.normal();
+        let phi = log.roll_true[k];
+        log.ay[k] = log.ay[k] * phi.cos()
+            + lpvev_vehicle::params::G * phi.sin()
+            + cfg.accel_bias
+            + cfg.accel_sigma * accel.normal();
         let q = cfg.encoder_quantum;
         let sw = log.delta[k] * steering_ratio;
         let sw = if q > 0.0 { (sw / q).round() * q } else { sw };

@@ -61,6 +61,10 @@ pub struct ObserverSettings {
     /// `g l_s/2` with `l_s = 1.372` m (docs/theory/ch2.md#defaults).  Default
     /// 9.81 · 1.372/2 ≈ 6.73.
     pub smo_delta1_per_kg: f64,
+    /// Crossover `k` [1/s] of the kinematic blend
+    /// (docs/theory/kinematic_blend.md#settings; its speed floor is
+    /// `v_range.0`).  Default 2.
+    pub kinematic_crossover: f64,
     /// Dead zone `ε_y` of the sliding-mode observer (in the units of `y`,
     /// docs/theory/ch2.md#measurements).  Default 0.3.
     pub smo_eps_y: f64,
@@ -80,6 +84,7 @@ impl Default for ObserverSettings {
             smo_decay_rate: 2.0,
             smo_delta1_per_kg: 9.81 * 1.372 / 2.0,
             smo_eps_y: 0.3,
+            kinematic_crossover: 2.0,
         }
     }
 }

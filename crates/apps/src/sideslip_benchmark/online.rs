@@ -4,12 +4,15 @@
 //! `L = 0`), the sliding-mode block's exact step with a scheduled output
 //! map (chapter 2), each with the steering feedthrough `D_δ(η)δ` removed
 //! from the measurement first (`lpvev_rt::feedthrough::remove_feedthrough`)
-//! and the identified sensor offsets subtracted.
+//! and the identified sensor offsets subtracted; and the kinematic blend
+//! of an estimate with the measured lateral acceleration and yaw rate
+//! (`lpvev_rt::kinematic`, docs/theory/kinematic_blend.md).
 
 use faer::Mat;
 use lpvev_lpv::model::BicycleParams;
 use lpvev_lpv::SchedulingMap;
 use lpvev_rt::feedthrough::remove_feedthrough;
+use lpvev_rt::kinematic::KinematicBlend;
 use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::sliding_mode::{RectangleWeights, SlidingModeData, SlidingModeObserver, Switching};
 use lpvev_rt::weights::ChordWeights;
@@ -175,6 +178,40 @@ pub fn estimate(
             }
         }
     }
+}
+
+/// `β̂` of the kinematic blend (`lpvev_rt::kinematic::KinematicBlend`,
+/// crossover `k` [1/s], speed floor `v_min`) of the estimate `anchor` with
+/// the measured lateral acceleration (offset subtracted, divided by the
+/// kinematic scale `scale`) and yaw rate (offset subtracted) of `log`, one
+/// value per sample, started at `anchor[0]`.  Each step holds the
+/// sample's anchor, `a_y`, `r` and `v_x` over the interval.
+pub fn kinematic_blend(
+    anchor: &[f64],
+    log: &BenchLog,
+    off: Offsets,
+    scale: f64,
+    (k, v_min): (f64, f64),
+) -> Result<Vec<f64>, AppError> {
+    let what = "kinematic blend";
+    let n = log.t.len().min(anchor.len());
+    let Some(&b0) = anchor.first() else {
+        return Ok(Vec::new());
+    };
+    let mut blend = KinematicBlend::new(k, v_min, b0, log.vx[0]).map_err(rt(what, 0))?;
+    let mut beta = Vec::with_capacity(n);
+    for (j, &a) in anchor.iter().enumerate().take(n) {
+        beta.push(blend.sideslip(log.vx[j]).map_err(rt(what, j))?);
+        if j + 1 == n {
+            break;
+        }
+        let [r, ay] = measured::<2>(log, j, off);
+        let h = log.t[j + 1] - log.t[j];
+        blend
+            .step(a, ay / scale, r, log.vx[j], h)
+            .map_err(rt(what, j))?;
+    }
+    Ok(beta)
 }
 
 /// The open-loop model (`L = 0`) of the identified bicycle model along

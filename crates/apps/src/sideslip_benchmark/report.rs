@@ -1,7 +1,7 @@
 //! The benchmark as a `reproduce` experiment (`lpvev reproduce sideslip`):
 //! the tables of every car, the medians in `summary.json` and one check
-//! per car and recipe with the lateral acceleration, the acceptance
-//! thresholds (docs/theory/sideslip_benchmark.md#metrics).
+//! per car and recipe with the lateral acceleration and the kinematic
+//! blend, the acceptance thresholds (docs/theory/sideslip_benchmark.md#metrics).
 //!
 //! # summary.json keys
 //!
@@ -14,8 +14,10 @@
 //!
 //! `<car>` is `cr_vehicle3`, `sedan_c_class` or `commonroad_vehicle3`;
 //! `<recipe>` `observer`, `sliding_mode_observer` or
-//! `finite_frequency_observer`; `<outputs>` `yaw_rate` or
-//! `yaw_rate_and_lateral_acceleration`.
+//! `finite_frequency_observer`; `<outputs>` `yaw_rate`,
+//! `yaw_rate_and_lateral_acceleration` or
+//! `yaw_rate_and_lateral_acceleration_blended` (the latter's observer
+//! blended with the kinematics, docs/theory/kinematic_blend.md).
 
 use serde_json::{json, Map, Value};
 
@@ -63,6 +65,7 @@ fn key(outputs: Outputs) -> &'static str {
     match outputs {
         Outputs::YawRate => "yaw_rate",
         Outputs::YawRateAndLateralAcceleration => "yaw_rate_and_lateral_acceleration",
+        Outputs::KinematicBlend => "yaw_rate_and_lateral_acceleration_blended",
     }
 }
 
@@ -89,16 +92,21 @@ fn car_summary(car: &CarResult) -> Value {
     Value::Object(by_recipe)
 }
 
-/// The acceptance check of `recipe` with the lateral acceleration on `car`:
-/// every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1.
+/// The acceptance check of `recipe` with the lateral acceleration and the
+/// kinematic blend (its best configuration) on `car`: every log with RMS
+/// ratio ≤ 0.7 and peak ratio ≤ 1.
 fn check(car: &CarResult, recipe: Recipe) -> Check {
-    let rows = rows_of(car, recipe, Outputs::YawRateAndLateralAcceleration);
+    let rows = rows_of(car, recipe, Outputs::KinematicBlend);
     let pass = rows.iter().filter(|r| passes(r)).count();
     let worst = |f: &dyn Fn(&super::Row) -> f64| {
         rows.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max)
     };
     Check {
-        name: format!("{}_{}_with_lateral_acceleration", car.car, recipe.name()),
+        name: format!(
+            "{}_{}_with_lateral_acceleration_and_blend",
+            car.car,
+            recipe.name()
+        ),
         passed: !rows.is_empty() && pass == rows.len(),
         detail: format!(
             "{pass}/{} logs with β RMS ≤ {RMS_RATIO_MAX}× and peak ≤ {PEAK_RATIO_MAX}× the open-loop model's; worst ratios: RMS {:.3}, peak {:.3}",

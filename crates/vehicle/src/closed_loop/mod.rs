@@ -399,6 +399,9 @@ impl Simulation {
             dropped,
             delay,
             o.mz_long,
+            s.roll(),
+            s.roll_rate(),
+            s.pitch(),
         ]);
         if let Some(c) = &self.controller {
             c.log_values(&mut row);
