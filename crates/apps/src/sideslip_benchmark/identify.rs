@@ -35,33 +35,56 @@ pub struct IdentifiedModel {
     pub kinematic_scale: f64,
 }
 
-/// Cut-off [Hz] of the zero-phase low-pass of [`kinematic_scale`].
-pub const KINEMATIC_SCALE_CUTOFF_HZ: f64 = 0.2;
-
-/// Zero-phase first-order low-pass (forward then backward, each
-/// `x⁺ = x + (1 − e^{−2π f_c h})(u − x)`) of `u` sampled at `t`.
-fn zero_phase_lowpass(t: &[f64], u: &[f64], fc: f64) -> Vec<f64> {
+/// Cumulative trapezoid integral of `u` sampled at `t` (0 at `t[0]`).
+fn integral(t: &[f64], u: &[f64]) -> Vec<f64> {
     let n = t.len().min(u.len());
-    let gain = |k: usize| 1.0 - (-2.0 * std::f64::consts::PI * fc * (t[k] - t[k - 1]).abs()).exp();
-    let mut y: Vec<f64> = u[..n].to_vec();
+    let mut out = vec![0.0; n];
     for k in 1..n {
-        y[k] = y[k - 1] + gain(k) * (u[k] - y[k - 1]);
+        out[k] = out[k - 1] + 0.5 * (t[k] - t[k - 1]) * (u[k] + u[k - 1]);
     }
-    for k in (1..n).rev() {
-        y[k - 1] = y[k] + gain(k) * (y[k - 1] - y[k]);
+    out
+}
+
+/// Least squares of `y ≈ Σᵢ θᵢ xᵢ` for three regressors (normal equations,
+/// Cramer's rule); `None` for a singular system.
+fn least_squares3(x: [&[f64]; 3], y: &[f64]) -> Option<[f64; 3]> {
+    let mut g = [[0.0; 3]; 3];
+    let mut b = [0.0; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            g[i][j] = x[i].iter().zip(x[j]).map(|(a, c)| a * c).sum();
+        }
+        b[i] = x[i].iter().zip(y).map(|(a, c)| a * c).sum();
     }
-    y
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&g);
+    let scale = g.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    if !(d.abs() > 1e-12 * scale.powi(3)) {
+        return None;
+    }
+    Some(core::array::from_fn(|k| {
+        let mut m = g;
+        for i in 0..3 {
+            m[i][k] = b[i];
+        }
+        det(&m) / d
+    }))
 }
 
 /// The kinematic scale of the lateral acceleration on `log`
-/// (docs/theory/kinematic_blend.md#scale): the least-squares `s` of
-/// `LP(a_y,m − b_a) = s LP(v_x (r_m − b_r))` with the zero-phase low-pass
-/// `LP` at [`KINEMATIC_SCALE_CUTOFF_HZ`].  Below the cut-off `v̇_y` is small
-/// against `v_x r`, so `s` is the accelerometer's static gain, gravity
-/// along the rolled axis included; the true sideslip is not used.  NaN
-/// for a log without cornering.
+/// (docs/theory/kinematic_blend.md#scale): with `A(t) = ∫(a_y,m − b_a)` and
+/// `V(t) = ∫v_x (r_m − b_r)`, the least-squares `s` of
+/// `A = s V + c t + d`.  The kinematics `a_y = v̇_y + v_x r` give
+/// `A = s (v_y(t) − v_y(0) + V)` for a reading `s a_y`: `v_y` stays small
+/// while `V` wanders far on a drive with cornering, and `c t` takes up what
+/// is left of the offsets.  `s` is the accelerometer's static gain, gravity
+/// along the rolled axis included; the true sideslip is not used.  NaN for
+/// a log without cornering.
 pub fn kinematic_scale(log: &BenchLog, b_r: f64, b_a: f64) -> f64 {
-    let fc = KINEMATIC_SCALE_CUTOFF_HZ;
     let ay: Vec<f64> = log.ay.iter().map(|a| a - b_a).collect();
     let vr: Vec<f64> = log
         .vx
@@ -69,17 +92,11 @@ pub fn kinematic_scale(log: &BenchLog, b_r: f64, b_a: f64) -> f64 {
         .zip(&log.r)
         .map(|(v, r)| v * (r - b_r))
         .collect();
-    let (y, u) = (
-        zero_phase_lowpass(&log.t, &ay, fc),
-        zero_phase_lowpass(&log.t, &vr, fc),
-    );
-    let uu: f64 = u.iter().map(|x| x * x).sum();
-    let yu: f64 = y.iter().zip(&u).map(|(a, b)| a * b).sum();
-    if uu > 0.0 {
-        yu / uu
-    } else {
-        f64::NAN
-    }
+    let (a, v) = (integral(&log.t, &ay), integral(&log.t, &vr));
+    let t0 = log.t.first().copied().unwrap_or(0.0);
+    let t: Vec<f64> = log.t.iter().map(|x| x - t0).collect();
+    let one = vec![1.0; t.len()];
+    least_squares3([&v, &t, &one], &a).map_or(f64::NAN, |th| th[0])
 }
 
 /// The identification record of a log (no sideslip).
