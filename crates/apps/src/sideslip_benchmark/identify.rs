@@ -63,7 +63,8 @@ fn least_squares3(x: [&[f64]; 3], y: &[f64]) -> Option<[f64; 3]> {
     };
     let d = det(&g);
     let scale = g.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-    if !(d.abs() > 1e-12 * scale.powi(3)) {
+    // NaN-safe: a NaN determinant is singular too.
+    if d.abs().partial_cmp(&(1e-12 * scale.powi(3))) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     Some(core::array::from_fn(|k| {
