@@ -3,6 +3,7 @@
 //! (behind `#[ignore]` while they do not hold; the measured numbers are in
 //! BENCHMARKS.md).
 
+use lpvev_apps::ch3::output_error::kinematic::kinematic_scale;
 use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
 use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop};
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
@@ -199,7 +200,7 @@ fn the_kinematic_scale_is_the_accelerometers_roll_gain() {
     // a_y + g φ to first order, so s ≈ 1 + g dφ/da_y.
     for name in ["random_20", "random_30", "sine_0p5hz_20"] {
         let l = clean(name);
-        let s = identify::kinematic_scale(&l, 0.0, 0.0);
+        let s = kinematic_scale(&identify::record(&l), 0.0, 0.0).unwrap();
         let (roll, ay) = (
             moving_average(&l.roll_true, 500),
             moving_average(&l.ay_true, 500),

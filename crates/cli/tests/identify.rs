@@ -95,6 +95,15 @@ fn identify_design_replay_on_a_simulator_log() {
     assert_eq!((get("m"), get("lf"), get("lr")), (880.0, 1.082, 0.808));
     let fit = file["validation"]["yaw_rate_fit"].as_f64().unwrap();
     assert!(fit > 0.9, "validation fit {fit}");
+    // The kinematic scale is reported (its accuracy is tested against
+    // CommonRoad's roll in the apps tests). On this planar car the reading
+    // is the kinematic acceleration, so it lies near 1; the steered front
+    // wheels' speed and the wandering v_y move it by a few per cent
+    // (docs/theory/kinematic_blend.md#scale).
+    let scale = file["fit"]["lateral_acceleration_kinematic_scale"]
+        .as_f64()
+        .unwrap();
+    assert!((scale - 1.0).abs() < 0.1, "kinematic scale {scale}");
 
     // design on vehicle.toml as the spec's [vehicle] (no preset) ...
     let spec_rest: String = std::fs::read_to_string(example("ch1_observer.toml"))

@@ -111,6 +111,7 @@ pub fn identification_json(e: &Echo, id: &Identification, val: Option<&Predictio
             "s2": id.s2,
             "residual_autocorrelation_lag1": id.residual_autocorrelation,
             "newey_west_lag": id.nw_lag,
+            "lateral_acceleration_kinematic_scale": id.kinematic_scale,
             "iterations": id.iterations,
             "start_costs": id.start_costs,
         },

@@ -21,6 +21,7 @@
 //! (residual autocorrelation allowed) as a second, robust interval.
 
 pub mod fit;
+pub mod kinematic;
 pub mod lm;
 pub mod model;
 pub mod stats;
@@ -187,6 +188,10 @@ pub struct Identification {
     pub iterations: usize,
     /// Measured against predicted on the identification log.
     pub prediction: Prediction,
+    /// The kinematic scale of the lateral acceleration
+    /// ([`kinematic::kinematic_scale`], the identified offsets subtracted);
+    /// `None` without a lateral acceleration or without cornering.
+    pub kinematic_scale: Option<f64>,
 }
 
 /// Why a log cannot be identified.
