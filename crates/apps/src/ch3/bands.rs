@@ -19,8 +19,14 @@ use crate::{ChapterOutput, RunOptions};
 
 /// Band upper bounds ϖ [rad/s] of the as-printed designs.
 pub(super) const PRINTED_BANDS: [f64; 4] = [0.1, 1.0, 0.8 * PI, 10.0];
-/// Band upper bounds ϖ [rad/s] of the decoupled designs.
+/// Band upper bounds ϖ [rad/s] of the decoupled designs (the rows of Table
+/// 3.2 and `[0, 100]`, which shows the approach to the entire-range member).
 pub(super) const DECOUPLED_BANDS: [f64; 5] = [0.1, 1.0, 0.8 * PI, 10.0, 100.0];
+/// Relative width to which the largest feasible as-printed ϖ is bisected.
+const OMEGA_MAX_TOLERANCE: f64 = 0.01;
+/// Relative tolerance of the ordering checks: the accuracy of γ* from the
+/// solver (docs/theory/ch3.md#margin).
+pub(super) const GAMMA_TOLERANCE: f64 = 1e-6;
 
 /// The designs over the bands.
 pub(super) struct BandDesigns {
@@ -28,12 +34,20 @@ pub(super) struct BandDesigns {
     pub model: UncertainBicycle,
     /// γ* as printed per [`PRINTED_BANDS`] (`None`: infeasible).
     pub printed: Vec<Option<f64>>,
+    /// The bracket `[feasible, infeasible]` of the largest ϖ at which the
+    /// as-printed family is feasible (the as-printed entire row is not
+    /// defined, docs/theory/ch3.md#entire-limit); `None` if ϖ = 10 is
+    /// already infeasible.
+    pub printed_omega_max: Option<(f64, f64)>,
     /// γ* with the decoupled multiplier per [`DECOUPLED_BANDS`].
     pub decoupled: Vec<Option<f64>>,
     /// The as-printed `ϖ = 0.8π` design (the observer used online).
     pub main: FfObserverDesign,
-    /// The entire-range design (bounded-real lemma).
+    /// The entire-range member of the decoupled family (its `ϖ → ∞` limit).
     pub entire: FfObserverDesign,
+    /// The bounded-real lemma with the block-diagonal Lyapunov matrix and
+    /// no Finsler slack (not a member of either family; for reference).
+    pub block_diagonal: FfObserverDesign,
     /// One line per infeasible design.
     pub infeasible_notes: Vec<String>,
 }
@@ -60,50 +74,70 @@ pub(super) fn design_bands(
     let design = |band: Band, coupling: GkypCoupling| {
         finite_frequency_observer(&model, V_MIN, V_MAX, &opt(band, coupling))
     };
-    let mut printed: Vec<Option<f64>> = Vec::new();
-    let mut main: Option<FfObserverDesign> = None;
     let mut infeasible_notes = Vec::new();
-    for &w in &PRINTED_BANDS {
-        match design(Band::Low { omega: w }, GkypCoupling::AsPrinted) {
-            Ok(d) => {
-                printed.push(Some(d.gamma));
-                if (w - 0.8 * PI).abs() < 1e-12 {
-                    main = Some(d);
+    let mut sweep = |coupling: GkypCoupling, bands: &[f64], what: &str| {
+        let mut gammas = Vec::new();
+        let mut designs = Vec::new();
+        for &w in bands {
+            match design(Band::Low { omega: w }, coupling) {
+                Ok(d) => {
+                    gammas.push(Some(d.gamma));
+                    designs.push(Some(d));
                 }
-            }
-            Err(e) if e.is_infeasible() => {
-                infeasible_notes.push(format!("as printed, ϖ = {w}: {e}"));
-                printed.push(None);
-            }
-            Err(e) => return Err(AppError::design(format!("Theorem 3.2, ϖ = {w}"))(e)),
-        }
-    }
-    let main = main.ok_or_else(|| AppError::Other("the ϖ = 0.8π design is infeasible".into()))?;
-    let mut decoupled: Vec<Option<f64>> = Vec::new();
-    for &w in &DECOUPLED_BANDS {
-        match design(Band::Low { omega: w }, GkypCoupling::Decoupled) {
-            Ok(d) => decoupled.push(Some(d.gamma)),
-            Err(e) if e.is_infeasible() => {
-                infeasible_notes.push(format!("decoupled, ϖ = {w}: {e}"));
-                decoupled.push(None);
-            }
-            Err(e) => {
-                return Err(AppError::design(format!("Theorem 3.2 decoupled, ϖ = {w}"))(
-                    e,
-                ))
+                Err(e) if e.is_infeasible() => {
+                    infeasible_notes.push(format!("{what}, ϖ = {w}: {e}"));
+                    gammas.push(None);
+                    designs.push(None);
+                }
+                Err(e) => return Err(AppError::design(format!("Theorem 3.2 {what}, ϖ = {w}"))(e)),
             }
         }
-    }
-    let entire = design(Band::Entire, GkypCoupling::AsPrinted)
-        .map_err(AppError::design("entire range (bounded-real lemma)"))?;
+        Ok((gammas, designs))
+    };
+    let (printed, mut printed_designs) =
+        sweep(GkypCoupling::AsPrinted, &PRINTED_BANDS, "as printed")?;
+    let (decoupled, _) = sweep(GkypCoupling::Decoupled, &DECOUPLED_BANDS, "decoupled")?;
+    let main = printed_designs
+        .swap_remove(2)
+        .ok_or_else(|| AppError::Other("the ϖ = 0.8π design is infeasible".into()))?;
+    let entire = design(Band::Entire, GkypCoupling::Decoupled)
+        .map_err(AppError::design("entire range (decoupled family, ϖ → ∞)"))?;
+    let block_diagonal = design(Band::Entire, GkypCoupling::AsPrinted)
+        .map_err(AppError::design("bounded-real, block-diagonal"))?;
+    let printed_omega_max = printed[3].map(|_| {
+        // Feasible below, infeasible above √(2(k + r)) (docs/theory/ch3.md#entire-limit).
+        let cheap = |w: f64| FfObserverOptions {
+            grid_speeds: 2,
+            grid_uncertainty: 1,
+            ..opt(Band::Low { omega: w }, GkypCoupling::AsPrinted)
+        };
+        let feasible = |w: f64| finite_frequency_observer(&model, V_MIN, V_MAX, &cheap(w)).is_ok();
+        bisect_feasible(PRINTED_BANDS[3], (2.0 * (DISK + DISK)).sqrt(), feasible)
+    });
     Ok(BandDesigns {
         model,
         printed,
+        printed_omega_max,
         decoupled,
         main,
         entire,
+        block_diagonal,
         infeasible_notes,
     })
+}
+
+/// Bisects (geometrically) the edge between `lo` (feasible) and `hi`
+/// (infeasible) to [`OMEGA_MAX_TOLERANCE`]; returns the final bracket.
+fn bisect_feasible(mut lo: f64, mut hi: f64, feasible: impl Fn(f64) -> bool) -> (f64, f64) {
+    while hi / lo > 1.0 + OMEGA_MAX_TOLERANCE {
+        let mid = (lo * hi).sqrt();
+        if feasible(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo, hi)
 }
 
 /// `γ*` with four decimals, or "infeasible".
@@ -112,17 +146,35 @@ pub(super) fn fmt_gamma(g: Option<f64>) -> String {
 }
 
 impl BandDesigns {
-    /// The design checks: γ* non-decreasing with the band (as printed and
-    /// decoupled), the decoupled LMI never above the as-printed one, and the
-    /// certificates of the main and the entire-range designs.
+    /// γ* of the decoupled rows followed by its entire-range member.
+    pub fn decoupled_with_entire(&self) -> Vec<Option<f64>> {
+        let mut v = self.decoupled.clone();
+        v.push(Some(self.entire.gamma));
+        v
+    }
+
+    /// The design checks (properties of the software's LMI families,
+    /// docs/theory/ch3.md#entire-limit): γ* non-decreasing with the band as
+    /// printed and decoupled (the decoupled rows followed by the family's
+    /// entire-range member), every band below the entire row, the
+    /// decoupled LMI never above the as-printed one, the as-printed family
+    /// infeasible above √(2(k + r)), and the certificates of the main and
+    /// the entire-range designs.  Tolerance [`GAMMA_TOLERANCE`].
     pub fn check(&self, out: &mut ChapterOutput) {
-        let (printed, decoupled, main, entire) =
-            (&self.printed, &self.decoupled, &self.main, &self.entire);
+        let (printed, main, entire) = (&self.printed, &self.main, &self.entire);
+        let decoupled = self.decoupled_with_entire();
+        let tol = GAMMA_TOLERANCE;
         let monotone = |v: &[Option<f64>]| {
             let f: Vec<f64> = v.iter().flatten().copied().collect();
-            f.len() == v.len() && f.windows(2).all(|w| w[1] >= w[0] * (1.0 - 1e-6))
+            f.len() == v.len() && f.windows(2).all(|w| w[1] >= w[0] * (1.0 - tol))
         };
-        // ϖ = 10 as printed may be infeasible (docs/theory/ch3.md#bands: the decay −ϖ²/2 is forced);
+        let list = |v: &[Option<f64>]| {
+            v.iter()
+                .map(|g| fmt_gamma(*g))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        // The as-printed family may become infeasible at ϖ = 10 (the decay ϖ²/2 is forced);
         // monotonicity is then checked over the feasible prefix.
         let printed_feasible: Vec<Option<f64>> = printed
             .iter()
@@ -133,33 +185,51 @@ impl BandDesigns {
             "gamma_non_decreasing_with_band_as_printed",
             printed_feasible.len() >= 3 && monotone(&printed_feasible),
             format!(
-                "ϖ = 0.1, 1, 0.8π, 10: {}",
-                printed
-                    .iter()
-                    .map(|g| fmt_gamma(*g))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                "ϖ = 0.1, 1, 0.8π, 10: {}; entire: not defined (largest feasible ϖ {}); relative tolerance {tol:e}",
+                list(printed),
+                self.printed_omega_max
+                    .map_or("< 10".into(), |(lo, hi)| format!("in [{lo:.2}, {hi:.2}]")),
             ),
         );
         out.check(
             "gamma_non_decreasing_with_band_decoupled",
-            monotone(decoupled),
+            monotone(&decoupled),
             format!(
-                "ϖ = 0.1, 1, 0.8π, 10, 100: {}",
-                decoupled
-                    .iter()
-                    .map(|g| fmt_gamma(*g))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                "ϖ = 0.1, 1, 0.8π, 10, 100, entire: {}; relative tolerance {tol:e}",
+                list(&decoupled)
+            ),
+        );
+        out.check(
+            "gamma_band_not_above_entire_decoupled",
+            self.decoupled
+                .iter()
+                .all(|g| g.is_some_and(|g| g <= entire.gamma * (1.0 + tol))),
+            format!(
+                "every decoupled band γ* ≤ the family's entire-range γ* {:.6} (relative tolerance {tol:e})",
+                entire.gamma
+            ),
+        );
+        let bound = (2.0 * (DISK + DISK)).sqrt();
+        out.check(
+            "as_printed_infeasible_above_decay_bound",
+            self.printed_omega_max.is_none_or(|(lo, hi)| lo < bound && hi <= bound),
+            format!(
+                "the as-printed family needs Re λ(Āᵢ − LᵢC) < −ϖ²/2 inside the disk, so ϖ < √(2(k + r)) = {bound:.2} rad/s; \
+                 bisected edge {}",
+                self.printed_omega_max
+                    .map_or("below ϖ = 10".into(), |(lo, hi)| format!("[{lo:.2}, {hi:.2}] rad/s")),
             ),
         );
         out.check(
             "decoupled_never_above_as_printed",
-            printed.iter().zip(decoupled).all(|(p, d)| match (p, d) {
-                (Some(p), Some(d)) => *d <= p * (1.0 + 1e-5),
-                (None, _) => true,
-                (Some(_), None) => false,
-            }),
+            printed
+                .iter()
+                .zip(&self.decoupled)
+                .all(|(p, d)| match (p, d) {
+                    (Some(p), Some(d)) => *d <= p * (1.0 + 1e-5),
+                    (None, _) => true,
+                    (Some(_), None) => false,
+                }),
             "the as-printed coupling is the special case Q_f = Q of the decoupled LMI".to_string(),
         );
         out.check(
@@ -177,7 +247,7 @@ impl BandDesigns {
             "certificate_entire_range",
             entire.certificate.holds() && entire.worst_band_gain() <= entire.gamma,
             format!(
-                "frozen H∞ peak {:.4} ≤ γ* {:.4}",
+                "decoupled family, ϖ → ∞: frozen H∞ peak {:.4} ≤ γ* {:.4}",
                 entire.worst_band_gain(),
                 entire.gamma
             ),

@@ -210,6 +210,7 @@ fn singular_values(out: &mut ChapterOutput, main: &FfObserverDesign) -> Result<(
 /// γ* of the designs against the band upper bound, with the book's values.
 fn gamma_against_band(out: &mut ChapterOutput, bands: &BandDesigns) -> Result<(), AppError> {
     let (printed, decoupled, entire) = (&bands.printed, &bands.decoupled, &bands.entire);
+    let block_diagonal = bands.block_diagonal.gamma;
     // The as-printed ϖ = 10 value (hundreds) is listed in the table, not drawn.
     let mut gam_panel = Panel::new("band upper bound ϖ [rad/s]", "γ*")
         .log_x()
@@ -235,7 +236,15 @@ fn gamma_against_band(out: &mut ChapterOutput, bands: &BandDesigns) -> Result<()
         ))
         .hline(
             entire.gamma,
-            format!("entire range (BRL) {:.3}", entire.gamma),
+            format!("entire range, decoupled family (ϖ → ∞) {:.3}", entire.gamma),
+        )
+        .hline(
+            block_diagonal,
+            format!("bounded-real, block-diagonal (no family) {block_diagonal:.3}"),
+        )
+        .hline(
+            BOOK_TABLE_3_2[4].1,
+            format!("book, entire range {:.3}", BOOK_TABLE_3_2[4].1),
         );
     out.add_figure(
         "fig_gamma_vs_band",

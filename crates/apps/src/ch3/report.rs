@@ -6,8 +6,8 @@ use std::f64::consts::PI;
 
 use serde_json::{json, Value};
 
-use super::bands::{fmt_gamma, DECOUPLED_BANDS, PRINTED_BANDS};
-use super::Results;
+use super::bands::{fmt_gamma, DECOUPLED_BANDS, GAMMA_TOLERANCE, PRINTED_BANDS};
+use super::{Results, DISK};
 use crate::ch3::egv::LAMBDA;
 
 /// The summary key of a band upper bound (`w0_1`, `w1`, `w0_8pi`, …).
@@ -112,35 +112,48 @@ fn identification_table(fit: &super::model_fit::ModelFit, title: &str) -> String
 }
 
 fn table_3_2_markdown(r: &Results) -> String {
-    let (printed, decoupled, entire) = (&r.bands.printed, &r.bands.decoupled, &r.bands.entire);
+    let b = &r.bands;
+    let (printed, decoupled, entire) = (&b.printed, &b.decoupled, &b.entire);
+    let omega_max = b
+        .printed_omega_max
+        .map_or("below 10".to_string(), |(lo, hi)| {
+            format!("between {lo:.2} and {hi:.2}")
+        });
     let mut md = String::new();
     md.push_str("### Table 3.2 — γ* against the band\n\n| band [rad/s] | [0, 0.1] | [0, 1] | [0, 0.8π] | [0, 10] | [0, 100] | entire |\n|---|---|---|---|---|---|---|\n");
     md.push_str(&format!(
-        "| Theorem 3.2 as printed | {} | {} | {} | {} | — | — |\n",
+        "| Theorem 3.2 as printed | {} | {} | {} | {} | infeasible¹ | not defined¹ |\n",
         fmt_gamma(printed[0]),
         fmt_gamma(printed[1]),
         fmt_gamma(printed[2]),
         fmt_gamma(printed[3])
     ));
     md.push_str(&format!(
-        "| decoupled multiplier | {} | {} | {} | {} | {} | — |\n",
+        "| decoupled multiplier (entire: the family's ϖ → ∞ member) | {} | {} | {} | {} | {} | {:.4} |\n",
         fmt_gamma(decoupled[0]),
         fmt_gamma(decoupled[1]),
         fmt_gamma(decoupled[2]),
         fmt_gamma(decoupled[3]),
-        fmt_gamma(decoupled[4])
-    ));
-    md.push_str(&format!(
-        "| bounded-real lemma (same Q structure) | — | — | — | — | — | {:.4} |\n",
+        fmt_gamma(decoupled[4]),
         entire.gamma
     ));
+    md.push_str(&format!(
+        "| bounded-real, block-diagonal (not a member of either family) | — | — | — | — | — | {:.4} |\n",
+        b.block_diagonal.gamma
+    ));
     md.push_str("| book | 1.6056 | 1.6974 | 1.7261 | 2.1532 | — | 2.9719 |\n\n");
-    md.push_str(
-        "γ* is non-decreasing with the band for the finite bands in both formulations. The entire-range bound of the bounded-real \
-         lemma is smaller than the finite-band bounds: the Finsler slack Dᵢ of Theorem 3.2 is tied to Q₁, a structural conservatism \
-         the bounded-real lemma does not have (docs/theory/ch3.md#bands), so the book's ordering of the 'entire' column is not reproduced by it; \
-         the decoupled variant's widest band ([0, 100] rad/s) plays the role of the book's entire-range value.\n\n",
-    );
+    md.push_str(&format!(
+        "Every row of a family is the same LMI (disk and uncertainty included) with only ϖ changed; the decoupled family's \
+         entire-range member is its ϖ → ∞ limit (the Finsler-form bounded-real LMI with the slack D = Dᵀ = P tied to Q₁), \
+         and its band LMIs carry a strict margin that does not scale with ϖ (docs/theory/ch3.md#entire-limit, #margin). \
+         γ* is then non-decreasing with the band and every band is below the entire row (checked, relative tolerance {GAMMA_TOLERANCE:e}). \
+         ¹ The as-printed family forces Re λ(Āᵢ − LᵢC) < −ϖ²/2 while the disk keeps Re λ > −(k + r), so it is infeasible for \
+         ϖ ≥ √(2(k + r)) = {:.2} rad/s and has no ϖ → ∞ limit; its largest feasible ϖ is {omega_max} rad/s (bisected). \
+         The block-diagonal bounded-real bound is below the band rows because its Lyapunov matrix diag(Q₁, Q₂) is excluded by \
+         the band families' slack structure; it is listed for reference only. The book's columns are read in the order printed \
+         ([0, 0.1], [0, 1], [0, 0.8π], [0, 10], entire).\n\n",
+        (2.0 * (DISK + DISK)).sqrt()
+    ));
     if !r.bands.infeasible_notes.is_empty() {
         md.push_str(&format!(
             "Infeasible designs: {}.\n\n",
@@ -251,6 +264,7 @@ pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
     for (w, g) in DECOUPLED_BANDS.iter().zip(&r.bands.decoupled) {
         gam_dec.insert(key(*w), g.map_or(Value::Null, |g| json!(g)));
     }
+    gam_dec.insert("entire".into(), json!(entire.gamma));
     let pts = |p: &[Vec<(f64, f64)>]| {
         p.iter()
             .map(|v| v.iter().map(|z| vec![z.0, z.1]).collect::<Vec<_>>())
@@ -278,7 +292,8 @@ pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
         "gamma": {
             "as_printed": Value::Object(gam_printed),
             "decoupled": Value::Object(gam_dec),
-            "entire_brl": entire.gamma,
+            "entire_brl": r.bands.block_diagonal.gamma,
+            "as_printed_omega_max": r.bands.printed_omega_max.map(|(lo, hi)| json!({"feasible": lo, "infeasible": hi})),
             "book": {"w0_1": 1.6056, "w1": 1.6974, "w0_8pi": 1.7261, "w10": 2.1532, "entire": 2.9719},
         },
         "design": {

@@ -154,19 +154,22 @@ pub(super) fn build(
         f1t: Mat::from_fn(2, 4, |i, j| if j == i + 2 { 1.0 } else { 0.0 }),
         f2t: Mat::from_fn(2, 1, |_, _| 1.0),
     };
-    match options.band {
-        Band::Entire => entire_range(&mut lmi, &sh)?,
-        band => band_lmis(&mut lmi, &sh, band, options.coupling)?,
+    match (options.band, options.coupling) {
+        (Band::Entire, GkypCoupling::AsPrinted) => entire_range_block_diagonal(&mut lmi, &sh)?,
+        (Band::Entire, GkypCoupling::Decoupled) => band_lmis(&mut lmi, &sh, BandForm::Limit)?,
+        (band, coupling) => band_lmis(&mut lmi, &sh, BandForm::Band(band, coupling))?,
     }
     disk(&mut lmi, &sh, &phi3, options.k, options.r)?;
     let Shared { q1, mu, lhat, .. } = sh;
     Ok((lmi, Vars { q1, mu, lhat }))
 }
 
-/// The entire frequency range: the bounded-real LMI with the structured
-/// `Q`, the uncertainty removed by `NB`, one per vertex (the book's output)
-/// or `Xᵢⱼ + Xⱼᵢ`, `i ≤ j` (a vertex-dependent output map).
-fn entire_range(lmi: &mut Problem, sh: &Shared<'_>) -> Result<(), LmiError> {
+/// "Bounded-real, block-diagonal": the bounded-real LMI with the Lyapunov
+/// matrix `Q = diag(Q₁, Q₂)` and no Finsler slack, the uncertainty removed
+/// by `NB`, one per vertex (the book's output) or `Xᵢⱼ + Xⱼᵢ`, `i ≤ j` (a
+/// vertex-dependent output map).  Not a member of either band family
+/// (docs/theory/ch3.md#entire-limit).
+fn entire_range_block_diagonal(lmi: &mut Problem, sh: &Shared<'_>) -> Result<(), LmiError> {
     let nv = sh.verts.len();
     let (verts, q2, mu, g) = (sh.verts, &sh.q2, &sh.mu, &sh.g);
     let (f1t, f2t) = (&sh.f1t, &sh.f2t);
@@ -213,9 +216,13 @@ fn entire_range(lmi: &mut Problem, sh: &Shared<'_>) -> Result<(), LmiError> {
     for (i, j) in sh.pairs() {
         let nb = sh.sym(i, j, block_ij)?;
         let name = if sh.book {
-            format!("bounded real (entire range), vertex {}", i + 1)
+            format!("bounded real, block-diagonal, vertex {}", i + 1)
         } else {
-            format!("bounded real (entire range), vertices {}, {}", i + 1, j + 1)
+            format!(
+                "bounded real, block-diagonal, vertices {}, {}",
+                i + 1,
+                j + 1
+            )
         };
         lmi.negative_definite(&name, &nb)?;
     }
@@ -231,31 +238,74 @@ struct BandSlacks {
     phi2: Vec<Expr>,
 }
 
+/// Which member of a band family [`band_lmis`] builds.
+#[derive(Clone, Copy)]
+enum BandForm {
+    /// The band `[0, ϖ]` (or `|ω| ≥ ϖ`) with the given multiplier.
+    Band(Band, GkypCoupling),
+    /// The `ϖ → ∞` limit of the decoupled family (docs/theory/ch3.md#entire-limit):
+    /// `P = Dᵢᵀ` for every vertex, so `Dᵢ = D = [Q₁ Q₁; Q₁ D₂]` with `D₂`
+    /// symmetric, and the normalised multiplier `Q̃ ⪰ 0` in blocks (1,1)
+    /// (`−Q̃`) and (2,2) (`+Q̃`).
+    Limit,
+}
+
 /// A band: the GKYP multipliers, the slacks, and `Θᵢⱼ + Θⱼᵢ ≺ 0` (3.23)
-/// for `i ≤ j`.
-fn band_lmis(
-    lmi: &mut Problem,
-    sh: &Shared<'_>,
-    band: Band,
-    coupling: GkypCoupling,
-) -> Result<(), LmiError> {
+/// for `i ≤ j`; the decoupled family is imposed after the congruence
+/// `diag(ϖI₄, I)` that makes its margin independent of `ϖ`
+/// (docs/theory/ch3.md#margin), and [`BandForm::Limit`] is its entire-range
+/// member.
+fn band_lmis(lmi: &mut Problem, sh: &Shared<'_>, form: BandForm) -> Result<(), LmiError> {
     let nv = sh.verts.len();
-    let mult = match coupling {
-        GkypCoupling::AsPrinted => GkypMultipliers {
-            band,
-            p: lmi.symmetric("P", 4),
-            q: sh.q.clone(),
-            p_im: None,
-            q_im: None,
-        },
-        GkypCoupling::Decoupled => declare_multipliers(lmi, "f", 4, &band, false)?,
+    // The slack blocks: free per vertex for a band; for the limit
+    // D₁ᵢ = Q₁ and one symmetric D₂ (D = Dᵀ = P).
+    let (d1, d2): (Vec<Expr>, Vec<Expr>) = match form {
+        BandForm::Band(..) => (
+            (0..nv)
+                .map(|i| lmi.full(&format!("D1,{}", i + 1), 2, 2))
+                .collect(),
+            (0..nv)
+                .map(|i| lmi.full(&format!("D2,{}", i + 1), 2, 2))
+                .collect(),
+        ),
+        BandForm::Limit => {
+            let d2 = lmi.symmetric("D2", 2);
+            (vec![sh.q1.clone(); nv], vec![d2; nv])
+        }
     };
-    let d1: Vec<Expr> = (0..nv)
-        .map(|i| lmi.full(&format!("D1,{}", i + 1), 2, 2))
-        .collect();
-    let d2: Vec<Expr> = (0..nv)
-        .map(|i| lmi.full(&format!("D2,{}", i + 1), 2, 2))
-        .collect();
+    let (mult, scale) = match form {
+        BandForm::Band(band, GkypCoupling::AsPrinted) => (
+            GkypMultipliers {
+                band,
+                p: lmi.symmetric("P", 4),
+                q: sh.q.clone(),
+                p_im: None,
+                q_im: None,
+            },
+            1.0,
+        ),
+        BandForm::Band(band, GkypCoupling::Decoupled) => (
+            declare_multipliers(lmi, "f", 4, &band, false)?,
+            match band {
+                Band::Low { omega } | Band::High { omega } => omega,
+                _ => 1.0,
+            },
+        ),
+        BandForm::Limit => {
+            let qt = lmi.symmetric("Q̃f", 4);
+            lmi.positive_semidefinite("Q̃f ⪰ 0", &qt)?;
+            (
+                GkypMultipliers {
+                    band: Band::Low { omega: 1.0 },
+                    p: block![[&d1[0], &d1[0]], [Star, &d2[0]]],
+                    q: qt,
+                    p_im: None,
+                    q_im: None,
+                },
+                1.0,
+            )
+        }
+    };
     let h: Vec<Expr> = (0..nv)
         .map(|i| lmi.scalar(&format!("H{}", i + 1)))
         .collect();
@@ -272,11 +322,26 @@ fn band_lmis(
         phi1,
         phi2,
     };
+    let what = match form {
+        BandForm::Limit => " (entire range, ϖ → ∞)",
+        BandForm::Band(..) => "",
+    };
     for i in 0..nv {
         for j in i..nv {
             let s = theta(sh, &mult, &slacks, i, j)? + theta(sh, &mult, &slacks, j, i)?;
+            let s = if scale == 1.0 {
+                s
+            } else {
+                let n = s.shape()?.0;
+                let t = Mat::from_fn(n, n, |a, b| match (a == b, a < 4) {
+                    (true, true) => scale,
+                    (true, false) => 1.0,
+                    _ => 0.0,
+                });
+                s.congruence(&t)
+            };
             lmi.negative_definite(
-                &format!("Θ{}{} + Θ{}{} (3.23)", i + 1, j + 1, j + 1, i + 1),
+                &format!("Θ{}{} + Θ{}{} (3.23){what}", i + 1, j + 1, j + 1, i + 1),
                 &s,
             )?;
         }
