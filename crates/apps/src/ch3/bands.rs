@@ -1,8 +1,9 @@
 //! Steps 2 and 3, design: the uncertain model from the identified maxima
-//! and Corollary 3.1 for each band, as printed (Theorem 3.2), with the
-//! decoupled multiplier, and over the entire range (bounded-real lemma);
-//! the as-printed `[0, 0.8π]` design is the observer used online.  See
-//! `docs/theory/ch3.md`.
+//! and Corollary 3.1 for each band, as printed (Theorem 3.2, with the
+//! bisected edge of its feasible bands) and with the decoupled multiplier
+//! (with the family's entire-range member), plus the bounded-real,
+//! block-diagonal bound for reference; the as-printed `[0, 0.8π]` design is
+//! the observer used online.  See `docs/theory/ch3.md#entire-limit`.
 
 use std::f64::consts::PI;
 

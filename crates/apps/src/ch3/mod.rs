@@ -26,10 +26,12 @@
 //!    maxima; `c = (1+κ)/2·c_max`, `Δc = (1−κ)/2·c_max`, `κ = 2/3`.
 //! 3. **Design** (Corollary 3.1): `vx ∈ [1, 10]` m/s, disk `𝒟(−500, 500)`,
 //!    `γ*` for the bands `[0, 0.1]`, `[0, 1]`, `[0, 0.8π]`, `[0, 10]` rad/s
-//!    with the as-printed Theorem 3.2, the same bands and `[0, 100]` with the
-//!    decoupled multiplier, and the entire range (bounded-real lemma with the
-//!    same structured Lyapunov matrix, docs/theory/ch3.md#bands).  The `[0, 0.8π]`
-//!    as-printed design is the observer used online (the book's).
+//!    with the as-printed Theorem 3.2 (whose entire row is not defined: the
+//!    largest feasible ϖ is bisected), the same bands, `[0, 100]` and the
+//!    entire range (the family's ϖ → ∞ member) with the decoupled
+//!    multiplier, and the bounded-real, block-diagonal bound for reference
+//!    (docs/theory/ch3.md#entire-limit).  The `[0, 0.8π]` as-printed design is
+//!    the observer used online (the book's).
 //! 4. **Independent checks**: dense sweep of `σ̄` of the frozen error system
 //!    `δ → β − β̂` over the band on a grid of speeds and uncertainty values
 //!    `N ∈ [−1, 1]`, against `γ*`; poles of `Āᵢ − LᵢC` at the vertices
@@ -42,9 +44,9 @@
 //!    true sideslip, and with the nominal model run open loop (`L = 0`) as
 //!    the baseline.
 //!
-//! The "non-decreasing" ordering of Table 3.2 is checked over the finite
-//! bands (as printed and decoupled); the entire-range value is reported
-//! separately (why: `docs/theory/ch3.md`).
+//! The ordering of Table 3.2 (non-decreasing in the band, every band below
+//! the entire row) is checked for each family where it is defined
+//! (docs/theory/ch3.md#bands-checks).
 //!
 //! # Steps
 //!
@@ -73,8 +75,9 @@
 //! | `validation.fit_beta_true` | fit of the model's β to the simulator's true β on the second log | – |
 //! | `model.cf`, `.cr`, `.dcf`, `.dcr`, `.iz` | nominal and deviation stiffnesses of the design model | N/rad, kg·m² |
 //! | `gamma.as_printed.w0_1`, `.w1`, `.w0_8pi`, `.w10` | γ* of Theorem 3.2 for the bands [0, ϖ] (`null` if infeasible) | – |
-//! | `gamma.decoupled.w0_1` … `.w100` | γ* with the decoupled multiplier | – |
-//! | `gamma.entire_brl` | γ* for the entire range (bounded-real variant) | – |
+//! | `gamma.decoupled.w0_1` … `.w100`, `.entire` | γ* with the decoupled multiplier; `entire` is the family's ϖ → ∞ member | – |
+//! | `gamma.as_printed_omega_max.feasible`, `.infeasible` | bracket of the largest ϖ at which the as-printed family is feasible (`null` if ϖ = 10 is not) | rad/s |
+//! | `gamma.entire_brl` | γ* of the bounded-real, block-diagonal LMI (no family; reference) | – |
 //! | `gamma.book.*` | Table 3.2 of the book | – |
 //! | `design.gains` | L₁, L₂, L₃ (vertex 1 = 10 m/s) as `[[l1, l2], …]` | 1/s |
 //! | `design.vertex_poles`, `design.open_loop_vertex_poles` | `[re, im]` of Āᵢ − LᵢC and Āᵢ | 1/s |

@@ -1,7 +1,7 @@
 //! The LMIs of Corollary 3.1: the variables, `Θᵢⱼ + Θⱼᵢ ≺ 0` (3.23) for a
-//! band (or the bounded-real LMI per vertex for the entire range) and the
-//! disk LMIs `Γᵢ ≺ 0` (3.24), in the declaration order the solver sees
-//! (module doc of [`super`]).
+//! band or the decoupled family's entire-range member (or the bounded-real,
+//! block-diagonal LMI per vertex) and the disk LMIs `Γᵢ ≺ 0` (3.24), in the
+//! declaration order the solver sees (module doc of [`super`]).
 
 use faer::Mat;
 use lpvev_lmi::{block, Expr, LmiError, Problem, Star};

@@ -32,11 +32,17 @@
 //! Variants ([`GkypCoupling`]): `AsPrinted` uses the Lyapunov matrix `Q`
 //! as GKYP multiplier, which forces `Re λ(Āᵢ − LᵢC) < −ϖ²/2` (docs/theory/ch3.md#bands)
 //! and makes `γ*` grow fast with `ϖ`; `Decoupled` uses a separate
-//! multiplier `Q_f ⪰ 0` (not in the book, never a larger `γ*`).  The
-//! entire frequency range ([`Band::Entire`]) is the bounded-real lemma
-//! with the same structured `Q` and elimination (docs/theory/ch3.md#bands), one LMI per
-//! vertex.  SI units (seconds) throughout: the as-printed `γ*` depends on
-//! the time unit (docs/theory/ch3.md#time-unit).
+//! multiplier `Q_f ⪰ 0` (not in the book, never a larger `γ*`), imposed
+//! after the congruence `diag(ϖI₄, I)` so that its strict margin does not
+//! scale with `ϖ` (docs/theory/ch3.md#margin).  The entire frequency range
+//! ([`Band::Entire`]): with `Decoupled`, the family's `ϖ → ∞` member, the
+//! Finsler-form bounded-real LMI with `Dᵢ = D = Dᵀ = P = [Q₁ Q₁; Q₁ D₂]`
+//! and the same elimination and disk (docs/theory/ch3.md#entire-limit);
+//! with `AsPrinted`, whose family has no such limit (infeasible for
+//! `ϖ ≥ √(2(k + r))`), the separately named "bounded-real, block-diagonal"
+//! LMI with `Q = diag(Q₁, Q₂)` and no slack (docs/theory/ch3.md#bands).  SI
+//! units (seconds) throughout: the as-printed `γ*` depends on the time
+//! unit (docs/theory/ch3.md#time-unit).
 //!
 //! Certificate: the LMI margins recomputed at the solver's point, plus a
 //! frozen verification on a grid of speeds and uncertainty values `N`: the
@@ -172,8 +178,11 @@ impl UncertainBicycle {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GkypCoupling {
     /// The Lyapunov matrix `Q = diag(Q₁, Q₂)` of (3.19) (the book's choice).
+    /// With [`Band::Entire`]: the bounded-real, block-diagonal LMI (not a
+    /// member of the family, which has no `ϖ → ∞` limit; docs/theory/ch3.md#entire-limit).
     AsPrinted,
     /// A separate `Q_f ⪰ 0` (docs/theory/ch3.md#bands option; never a larger `γ*`).
+    /// With [`Band::Entire`]: the family's `ϖ → ∞` member (docs/theory/ch3.md#entire-limit).
     Decoupled,
 }
 
