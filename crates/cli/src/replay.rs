@@ -21,14 +21,16 @@
 //! `RUN/replay.csv` columns: `t_s, vx_mps, mz_nm, delta_rad, r_meas_radps,
 //! h_s, substeps, beta_hat_rad, r_hat_radps, innovation_radps` (`h_s` =
 //! `h_k`, `substeps` = 1, 0 on the last row; the innovation `y − C x̂ − D u`
-//! of the yaw rate before the step), for a design that measures the
+//! of the yaw rate before the step; a design with a kinematic blend,
+//! `crate::recipe::kinematic`, writes the blend's `β̂` as `beta_hat_rad`
+//! and its observer's own after it as `beta_observer_rad`), for a design that measures the
 //! lateral acceleration `innovation_ay_mps2` and `ay_meas_mps2` (the
 //! column map's `[lateral_acceleration]`, less `g sin φ` with a roll
 //! column), for a sliding-mode
 //! observer `kappa_1ps` (the switching gain `κ` of (2.16) at that step, 0
 //! inside the dead zone), then `beta_ref_rad,
-//! beta_error_rad` and `r_ref_radps, r_error_radps` when the map has
-//! references.  Also `metrics.json`, `design.json`, `columns.toml`,
+//! beta_error_rad` (and `beta_observer_error_rad` of a blended design) and
+//! `r_ref_radps, r_error_radps` when the map has references.  Also `metrics.json`, `design.json`, `columns.toml`,
 //! `run.json` and `traces.svg`/`.png`.
 //!
 //! # metrics.json keys
@@ -40,6 +42,7 @@
 //! | `innovation_rms_radps` | RMS of the innovation | rad/s |
 //! | `beta_error_rms_rad`, `beta_error_max_rad` | RMS / max of β_ref − β̂ (with a reference) | rad |
 //! | `beta_ref_rms_rad` | RMS of β_ref (scale of the error) | rad |
+//! | `beta_observer_error_rms_rad`, `beta_observer_error_max_rad` | a blended design: RMS / max of β_ref − `beta_observer_rad`, the observer without the blend (with a reference) | rad |
 //! | `beta_error_norm2_rad`, `beta_error_norm_inf_rad` | the norms of Tables 2.1/2.2 of β_ref − β̂: `√Σₖ e(t_k)²`, `maxₖ \|e(t_k)\|` at `t_k = t₀ + 0.1 k` s, `k ≥ 1` (with a reference) | rad |
 //! | `switching_active_fraction` | sliding-mode observer: share of steps with `κ > 0` | — |
 //! | `r_error_rms_radps` | RMS of r_ref − r̂ (with a reference) | rad/s |

@@ -33,7 +33,9 @@
 //!
 //! `RUN/` holds `trace.csv` (the simulator's columns, then the block's:
 //! `beta_hat_rad, r_hat_radps, innovation_radps` (and
-//! `innovation_ay_mps2` for an observer of the lateral acceleration) or `mz_cmd_nm,
+//! `innovation_ay_mps2` for an observer of the lateral acceleration, and
+//! `beta_observer_rad` after `r_hat_radps`, the observer's own `β̂`, for a
+//! design with a kinematic blend whose `β̂` is `beta_hat_rad`) or `mz_cmd_nm,
 //! mz_saturated`, and `rt_error`), `metrics.json`, `design.json`,
 //! `scenario.toml`, and the figures `traces.svg`/`.png`.
 //!
@@ -51,6 +53,7 @@
 //! | `beta_rms_rad` | RMS of β (scale of the errors below) | rad |
 //! | `beta_error_rms_rad`, `beta_error_max_rad` | observer: RMS / max of β − β̂ | rad |
 //! | `r_error_rms_radps` | observer: RMS of r − r̂ | rad/s |
+//! | `beta_observer_error_rms_rad`, `beta_observer_error_max_rad` | blended observer: RMS / max of β − `beta_observer_rad` (the observer without the blend) | rad |
 //! | `beta_error_rms_rad` | observer-based feedback: RMS of β − β̂ | rad |
 //! | `max_abs_mz_nm`, `saturated_fraction` | feedback: largest \|M_z\|, share of saturated steps | N·m, — |
 //! | `uncontrolled_max_abs_beta_rad`, `uncontrolled_max_abs_r_radps` | feedback: the same scenario without the block | rad, rad/s |

@@ -157,9 +157,15 @@ mod tests {
     fn a_failed_step_leaves_the_state() {
         let mut b = KinematicBlend::new(2.0, 5.0, 0.01, 20.0).unwrap();
         let before = b;
-        assert_eq!(b.step(f64::NAN, 0.0, 0.0, 20.0, 0.01), Err(RtError::NonFinite));
+        assert_eq!(
+            b.step(f64::NAN, 0.0, 0.0, 20.0, 0.01),
+            Err(RtError::NonFinite)
+        );
         assert_eq!(b.step(0.0, 0.0, 0.0, 20.0, 0.0), Err(RtError::NonFinite));
-        assert_eq!(b.step(0.0, 1e308, -1e308, 1e308, 1e-3), Err(RtError::Overflow));
+        assert_eq!(
+            b.step(0.0, 1e308, -1e308, 1e308, 1e-3),
+            Err(RtError::Overflow)
+        );
         assert_eq!(b, before);
     }
 

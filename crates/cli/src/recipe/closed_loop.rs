@@ -19,7 +19,9 @@ use crate::spec::scenario::Scenario;
 /// period (the measurements held, as in `replay`) with the measured speed
 /// `speed(y)`, the encoder steering angle `δ_sw/i_s`, the gyro yaw
 /// rate and, where the design measures it, the accelerometer's lateral
-/// acceleration; `M_z = 0`.
+/// acceleration; `M_z = 0`.  A blended observer
+/// ([`crate::recipe::kinematic`]) also logs its inner observer's
+/// `beta_observer_rad`.
 pub(crate) struct ObserverBlock<O: SideslipObserver> {
     pub obs: O,
     pub period: f64,
@@ -74,6 +76,9 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     }
     fn log_columns(&self) -> Vec<String> {
         let mut c: Vec<String> = ["beta_hat_rad", "r_hat_radps"].map(String::from).to_vec();
+        if self.obs.anchor().is_some() {
+            c.push("beta_observer_rad".into());
+        }
         c.extend(innovation_columns(self.obs.outputs()));
         if self.log_kappa {
             c.push("kappa_1ps".into());
@@ -84,6 +89,7 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
     fn log_values(&self, out: &mut Vec<f64>) {
         let x = self.obs.estimate();
         out.extend_from_slice(&[x[0], x[1]]);
+        out.extend(self.obs.anchor());
         out.extend_from_slice(&self.innovation[..self.obs.outputs().len()]);
         if self.log_kappa {
             out.push(self.kappa);
@@ -187,6 +193,12 @@ pub(crate) fn observer_metrics(m: &mut Map<String, Value>, trace: &Trace) -> Res
     m.insert("beta_error_rms_rad".into(), json!(rms(&eb)));
     m.insert("beta_error_max_rad".into(), json!(max_abs(&eb)));
     m.insert("r_error_rms_radps".into(), json!(rms(&er)));
+    if let Some(bo) = trace.column("beta_observer_rad") {
+        // A blended observer: the error of its inner observer alone.
+        let eo: Vec<f64> = beta.iter().zip(&bo).map(|(a, b)| a - b).collect();
+        m.insert("beta_observer_error_rms_rad".into(), json!(rms(&eo)));
+        m.insert("beta_observer_error_max_rad".into(), json!(max_abs(&eo)));
+    }
     Ok(())
 }
 
@@ -194,18 +206,27 @@ pub(crate) fn observer_metrics(m: &mut Map<String, Value>, trace: &Trace) -> Res
 pub(crate) fn observer_panels(trace: &Trace) -> Result<[Panel; 2], CliError> {
     let t = col(trace, "t_s")?;
     let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
+    let mut beta = Panel::new("t [s]", "β [deg]")
+        .title("sideslip: true and estimated")
+        .series(Series::trace(
+            "β (simulator)",
+            &t,
+            &deg(col(trace, "beta_rad")?),
+        ));
+    let estimate = |label: &str, name: &str| -> Result<Series, CliError> {
+        Ok(Series::dashed(
+            label,
+            t.iter().copied().zip(deg(col(trace, name)?)),
+        ))
+    };
+    beta = match trace.column("beta_observer_rad") {
+        None => beta.series(estimate("β̂ (observer)", "beta_hat_rad")?),
+        Some(_) => beta
+            .series(estimate("β̂ (kinematic blend)", "beta_hat_rad")?)
+            .series(estimate("β̂ (observer alone)", "beta_observer_rad")?),
+    };
     Ok([
-        Panel::new("t [s]", "β [deg]")
-            .title("sideslip: true and estimated")
-            .series(Series::trace(
-                "β (simulator)",
-                &t,
-                &deg(col(trace, "beta_rad")?),
-            ))
-            .series(Series::dashed(
-                "β̂ (observer)",
-                t.iter().copied().zip(deg(col(trace, "beta_hat_rad")?)),
-            )),
+        beta,
         Panel::new("t [s]", "r [deg/s]")
             .title("yaw rate")
             .series(Series::trace(

@@ -95,6 +95,10 @@ pub struct Spec {
     /// for the lateral acceleration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weights: Option<Vec<f64>>,
+    /// The crossover `k` [rad/s] of the kinematic blend with the measured
+    /// lateral acceleration ([`crate::recipe::kinematic`]); absent: no blend.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic_crossover: Option<f64>,
 }
 
 impl Spec {
@@ -106,12 +110,19 @@ impl Spec {
             crate::recipe::observer::YAW_RATE_NOISE,
         )
     }
+
+    /// The crossover of the kinematic blend (`None`: no blend), checked
+    /// against the measurement set ([`crate::recipe::kinematic::crossover`]).
+    pub fn kinematic_crossover(&self) -> Result<Option<f64>, SpecError> {
+        crate::recipe::kinematic::crossover(self.kinematic_crossover, &self.measurement_set()?)
+    }
 }
 
 impl Settings for Spec {
-    /// Validates the band, the disk, the deviation and the measurements.
+    /// Validates the band, the disk, the deviation, the measurements and
+    /// the kinematic crossover.
     fn validate(&self) -> Result<(), SpecError> {
-        self.measurement_set()?;
+        self.kinematic_crossover()?;
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -400,6 +411,13 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         grid_speeds: options.grid_points.clamp(2, 201),
         ..FfObserverOptions::default()
     };
+    let crossover = spec
+        .recipe
+        .settings::<Spec>()
+        .map(Spec::kinematic_crossover)
+        .transpose()
+        .map_err(bad)?
+        .flatten();
     let set = spec
         .recipe
         .settings::<Spec>()
@@ -457,6 +475,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
             outputs: outputs_of(&set),
             vertices,
             gains: d.gains.iter().map(rows_of).collect(),
+            kinematic_blend: crate::recipe::kinematic::BlendJson::of(crossover, v_min),
         },
         integrity: None,
         source: None,

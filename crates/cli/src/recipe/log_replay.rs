@@ -169,8 +169,14 @@ fn read_log(
     Ok(LogColumns { values, slot, ay })
 }
 
-/// The columns of `replay.csv` (`kappa`: with `kappa_1ps`).
-fn output_columns(kappa: bool, log: &LogColumns, outputs: &[Measurement]) -> Vec<String> {
+/// The columns of `replay.csv` (`kappa`: with `kappa_1ps`; `anchor`: a
+/// blended observer, with `beta_observer_rad`).
+fn output_columns(
+    kappa: bool,
+    anchor: bool,
+    log: &LogColumns,
+    outputs: &[Measurement],
+) -> Vec<String> {
     let mut columns: Vec<String> = [
         "t_s",
         "vx_mps",
@@ -184,6 +190,9 @@ fn output_columns(kappa: bool, log: &LogColumns, outputs: &[Measurement]) -> Vec
     ]
     .map(String::from)
     .to_vec();
+    if anchor {
+        columns.push("beta_observer_rad".into());
+    }
     columns.extend(innovation_columns(outputs));
     if log.ay.is_some() {
         columns.push("ay_meas_mps2".into());
@@ -193,6 +202,9 @@ fn output_columns(kappa: bool, log: &LogColumns, outputs: &[Measurement]) -> Vec
     }
     if log.slot[2].is_some() {
         columns.extend(["beta_ref_rad".into(), "beta_error_rad".into()]);
+        if anchor {
+            columns.push("beta_observer_error_rad".into());
+        }
     }
     if log.slot[3].is_some() {
         columns.extend(["r_ref_radps".into(), "r_error_radps".into()]);
@@ -206,6 +218,8 @@ fn output_columns(kappa: bool, log: &LogColumns, outputs: &[Measurement]) -> Vec
 struct Errors {
     innov: Vec<f64>,
     eb: Vec<f64>,
+    /// The inner observer's sideslip error of a blended observer.
+    eo: Vec<f64>,
     er: Vec<f64>,
     bref: Vec<f64>,
     eb_all: Vec<f64>,
@@ -230,6 +244,7 @@ fn step_rows(
     let mut e = Errors::default();
     for i in 0..n {
         let x = obs.estimate();
+        let anchor = obs.anchor();
         let delta = data.get(0, i).unwrap_or(0.0);
         let mz = data.get(1, i).unwrap_or(0.0);
         let (h, steps) = if i + 1 < n {
@@ -270,6 +285,7 @@ fn step_rows(
             e.innov.push(nu0[0]);
         }
         let mut row = vec![t[i], vx[i], mz, delta, r[i], h, steps as f64, x[0], x[1]];
+        row.extend(anchor);
         row.extend_from_slice(&nu0[..ny]);
         if let Some(a) = sensed.ay {
             row.push(a);
@@ -279,9 +295,11 @@ fn step_rows(
         }
         if let Some(b) = data.get(2, i) {
             row.extend([b, b - x[0]]);
+            row.extend(anchor.map(|a| b - a));
             e.eb_all.push(b - x[0]);
             if keep {
                 e.eb.push(b - x[0]);
+                e.eo.extend(anchor.map(|a| b - a));
                 e.bref.push(b);
             }
         }
@@ -322,6 +340,13 @@ fn error_metrics(
             json!(e.eb.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
         );
         m.insert("beta_ref_rms_rad".into(), json!(rms(&e.bref)));
+        if !e.eo.is_empty() {
+            m.insert("beta_observer_error_rms_rad".into(), json!(rms(&e.eo)));
+            m.insert(
+                "beta_observer_error_max_rad".into(),
+                json!(e.eo.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
+            );
+        }
         let (n2, ninf) = book_norms_except(t, &e.eb_all, skip);
         m.insert("beta_error_norm2_rad".into(), json!(n2));
         m.insert("beta_error_norm_inf_rad".into(), json!(ninf));
@@ -355,7 +380,7 @@ pub fn replay_with(
         RangeMode::Include => vec![false; n],
         RangeMode::Exclude => outside.mask.clone(),
     };
-    let columns = output_columns(kappa, &data, &outputs);
+    let columns = output_columns(kappa, obs.anchor().is_some(), &data, &outputs);
     let (rows, errors) = step_rows(log, text, &data, obs, kappa, &skip)?;
     let mut m = Map::new();
     let mut warnings = Vec::new();
@@ -434,7 +459,14 @@ pub fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
     if let Some(k) = col("beta_ref_rad") {
         beta = beta.series(Series::line("β (reference)", series(k)));
     }
-    beta = beta.series(Series::dashed("β̂ (observer)", series(7)));
+    match col("beta_observer_rad") {
+        Some(k) => {
+            beta = beta
+                .series(Series::dashed("β̂ (kinematic blend)", series(7)))
+                .series(Series::dashed("β̂ (observer alone)", series(k)));
+        }
+        None => beta = beta.series(Series::dashed("β̂ (observer)", series(7))),
+    }
     let mut r = Panel::new("t [s]", "r [deg/s]")
         .title("yaw rate")
         .series(Series::line("r (measured)", series(4)))
@@ -451,7 +483,7 @@ pub fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
                 .title("yaw-rate residual and the switching band ±ε_y")
                 .series(Series::points(
                     "e_y = r − r̂ (every 0.1 s)",
-                    every_period(series(9), NORM_PERIOD),
+                    every_period(series(col("innovation_radps").unwrap_or(9)), NORM_PERIOD),
                 ))
                 .hline(eps.to_degrees(), format!("+ε_y = {eps} rad/s"))
                 .hline(-eps.to_degrees(), "−ε_y"),

@@ -69,6 +69,10 @@ pub struct Spec {
     /// (docs/theory/ch1.md#disturbance-model); absent: the book's `w = δ`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbance: Option<DisturbanceSpec>,
+    /// The crossover `k` [rad/s] of the kinematic blend with the measured
+    /// lateral acceleration ([`crate::recipe::kinematic`]); absent: no blend.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic_crossover: Option<f64>,
 }
 
 /// `[recipe] disturbance` of an `observer` spec: the scales of the
@@ -119,15 +123,22 @@ impl Spec {
             YAW_RATE_NOISE,
         )
     }
+
+    /// The crossover of the kinematic blend (`None`: no blend), checked
+    /// against the measurement set ([`crate::recipe::kinematic::crossover`]).
+    pub fn kinematic_crossover(&self) -> Result<Option<f64>, SpecError> {
+        crate::recipe::kinematic::crossover(self.kinematic_crossover, &self.measurement_set()?)
+    }
 }
 
 impl Settings for Spec {
-    /// Checks the measurements and their noise weights.
+    /// Checks the measurements, their noise weights and the kinematic
+    /// crossover.
     fn validate(&self) -> Result<(), SpecError> {
         if let Some(d) = &self.disturbance {
             d.model()?;
         }
-        self.measurement_set().map(|_| ())
+        self.kinematic_crossover().map(|_| ())
     }
 }
 
@@ -197,6 +208,9 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
         steering_known: known,
         input_weight: 0.0,
         measurements: set,
+        kinematic_crossover: s
+            .kinematic_crossover()
+            .map_err(|e| CliError::DesignFailed(format!("spec: {e}")))?,
     })
 }
 

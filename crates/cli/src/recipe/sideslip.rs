@@ -41,6 +41,13 @@ pub trait SideslipObserver {
         y: &Sensed,
         h: f64,
     ) -> Result<([f64; MAX_OUTPUTS], f64), RtError>;
+    /// The sideslip estimate of the inner observer of a kinematic blend
+    /// ([`crate::recipe::kinematic::Kinematic`]), which
+    /// [`SideslipObserver::estimate`] replaces by the blend's; `None` for
+    /// an observer without a blend.
+    fn anchor(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The observer of an observer-based feedback and the speed measurement

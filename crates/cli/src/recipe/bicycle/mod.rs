@@ -34,6 +34,7 @@ use crate::recipe::design_file::{
     rows_of, v1, AnyDesign, BicycleData, BicycleDesign, CertificateJson, OnlineKind,
     SchedulingJson, VehicleJson, VertexJson, FORMAT,
 };
+use crate::recipe::kinematic::{BlendJson, Kinematic};
 use crate::recipe::log_replay::{replay_with, Limits, Replay};
 use crate::recipe::measurements::outputs_of;
 use crate::recipe::sample_rate::{fastest_pole, grid, worst, PoleRate, RangeMode};
@@ -100,6 +101,9 @@ pub struct Parts {
     pub input_weight: f64,
     /// The measured outputs of an observer (the yaw rate for a feedback).
     pub measurements: MeasurementSet,
+    /// The crossover of an observer's kinematic blend
+    /// ([`crate::recipe::kinematic`]; `None`: none).
+    pub kinematic_crossover: Option<f64>,
 }
 
 /// The parts of a state-feedback design with input weight `w`.
@@ -113,6 +117,7 @@ pub fn feedback_parts(plant: PolytopicSystem, design: Design, w: f64) -> Parts {
         steering_known: true,
         input_weight: w,
         measurements: MeasurementSet::yaw_rate(0.0).expect("a valid set"),
+        kinematic_crossover: None,
     }
 }
 
@@ -220,6 +225,7 @@ pub fn assemble(
             outputs,
             vertices: p.online,
             gains: design.gains.iter().map(rows_of).collect(),
+            kinematic_blend: BlendJson::of(p.kinematic_crossover, v_min),
         },
         integrity: None,
         source: None,
@@ -344,10 +350,19 @@ pub fn loop_observer(
     any: &AnyDesign,
     design: &Path,
 ) -> Result<LoopObserver, CliError> {
-    let o = OnlineObserver::new(bicycle(recipe, any, design)?)?;
+    let o = online(bicycle(recipe, any, design)?)?;
     Ok((
         Box::new(o) as Box<dyn SideslipObserver>,
         |y: &lpvev_vehicle::sensors::Measurement| y.vx_wheel,
+    ))
+}
+
+/// The online observer of `d`, blended when its design has a
+/// `kinematic_blend` ([`crate::recipe::kinematic`]).
+pub fn online(d: &BicycleDesign) -> Result<Kinematic<OnlineObserver>, CliError> {
+    Ok(Kinematic::new(
+        OnlineObserver::new(d)?,
+        d.data.kinematic_blend,
     ))
 }
 
@@ -366,7 +381,7 @@ pub fn replay(
     d: &BicycleDesign,
     mode: RangeMode,
 ) -> Result<Replay, CliError> {
-    let mut obs = OnlineObserver::new(d)?;
+    let mut obs = online(d)?;
     let limits = Limits {
         range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
         pole_rate: pole_rate(d),
@@ -400,6 +415,9 @@ pub fn export(
     max_blend_error: f64,
 ) -> Result<Exported, CliError> {
     let d = bicycle(recipe, any, design)?;
+    if d.data.kinematic_blend.is_some() {
+        return Err(crate::recipe::kinematic::refuse_export(design));
+    }
     let (step, observer) = period::block_step(d, design, period, max_blend_error)?;
     let o = observer.as_ref();
     Ok(Exported {

@@ -9,7 +9,7 @@ use lpvev_vehicle::log::Trace;
 use lpvev_vehicle::sensors::Measurement;
 use serde_json::{json, Map, Value};
 
-use super::online::{OnlineFeedback, OnlineObserver};
+use super::online::OnlineFeedback;
 use crate::error::CliError;
 use crate::recipe::closed_loop::{
     base_metrics, col, max_abs, observer_metrics, observer_panels, simulation, speed_panel,
@@ -129,7 +129,7 @@ pub fn run_case(
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let block: Box<dyn Controller> = match d.data.kind {
         OnlineKind::Observer => Box::new(ObserverBlock::new(
-            OnlineObserver::new(d)?,
+            super::online(d)?,
             s.step,
             s.params.steering_ratio,
             |y| y.vx_wheel,

@@ -17,7 +17,7 @@
 //! | `gamma`, `beta` | certified `γ*`; `β*` where the recipe has one (fault detector: the H− index) |
 //! | `certificate` | LMI margin, constraints, solver status, the frozen-parameter verification (`grid_points`, `grid_summary`) and, where they apply, its worst numbers, the robustness check, the finite-frequency band and pole disk, and an observer's `sample_rate` (`fastest_pole_1ps`, `at_speed_mps`, `max_sample_period_s`, see `crates/cli/SPECS.md`) |
 //! | `integrity` | SHA-256 digest over every other key ([`crate::integrity`], `crates/cli/SPECS.md`, "Design file") |
-//! | every other key | the recipe's data: [`BicycleData`] (`kind`, `vehicle`, `states`, `inputs`, `outputs`, `vertices`, `gains`) or [`DetailedData`] (`gains_meaning`, `gains` and the recipe's keys) |
+//! | every other key | the recipe's data: [`BicycleData`] (`kind`, `vehicle`, `states`, `inputs`, `outputs`, `vertices`, `gains`, an observer's optional `kinematic_blend`) or [`DetailedData`] (`gains_meaning`, `gains` and the recipe's keys) |
 //!
 //! Matrices are arrays of rows.  Every number is written in Rust's
 //! shortest round-trip form, so reading the file back gives the same f64.
@@ -259,6 +259,10 @@ pub struct BicycleData {
     pub vertices: Vec<VertexJson>,
     /// Gains per vertex (rows): `Lⱼ` (nx × ny) or `Kⱼ` (nu × nz).
     pub gains: Vec<Vec<Vec<f64>>>,
+    /// An observer's kinematic blend with the lateral acceleration
+    /// ([`crate::recipe::kinematic`]); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic_blend: Option<crate::recipe::kinematic::BlendJson>,
 }
 
 /// The data of a design with its recipe's own keys: what its gains are,
@@ -510,7 +514,19 @@ impl BicycleDesign {
             ));
         }
         let ny = match d.kind {
-            OnlineKind::Observer => crate::recipe::measurements::of_outputs(&d.outputs)?.len(),
+            OnlineKind::Observer => {
+                let outputs = crate::recipe::measurements::of_outputs(&d.outputs)?;
+                if let Some(b) = &d.kinematic_blend {
+                    b.check(&outputs)?;
+                }
+                outputs.len()
+            }
+            OnlineKind::StateFeedback if d.kinematic_blend.is_some() => {
+                return Err(
+                    "field `kinematic_blend`: a state-feedback design has no observer to blend"
+                        .into(),
+                )
+            }
             OnlineKind::StateFeedback => 1,
         };
         let (gr, gc) = match d.kind {

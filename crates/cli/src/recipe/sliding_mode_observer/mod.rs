@@ -37,6 +37,7 @@ use super::{
 };
 use crate::error::CliError;
 use crate::matrix::Rows;
+use crate::recipe::kinematic::{BlendJson, Kinematic};
 use crate::recipe::measurements::{measurement_set, outputs_of};
 use crate::recipe::wrong_spec;
 use crate::recipe::Settings;
@@ -80,6 +81,10 @@ pub struct Spec {
     /// [`YAW_RATE_NOISE`] for the yaw rate, [`crate::recipe::measurements::DEFAULT_AY_NOISE`] for the lateral acceleration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weights: Option<Vec<f64>>,
+    /// The crossover `k` [rad/s] of the kinematic blend with the measured
+    /// lateral acceleration ([`crate::recipe::kinematic`]); absent: no blend.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic_crossover: Option<f64>,
 }
 
 /// The default noise weight of the yaw rate `[rad/s]`: 1, the chapter-2
@@ -95,11 +100,19 @@ impl Spec {
             YAW_RATE_NOISE,
         )
     }
+
+    /// The crossover of the kinematic blend (`None`: no blend), checked
+    /// against the measurement set ([`crate::recipe::kinematic::crossover`]).
+    pub fn kinematic_crossover(&self) -> Result<Option<f64>, SpecError> {
+        crate::recipe::kinematic::crossover(self.kinematic_crossover, &self.measurement_set()?)
+    }
 }
 
 impl Settings for Spec {
-    /// Validates `ε_y`, `k_min`, `k_max` and the measurements.
+    /// Validates `ε_y`, `k_min`, `k_max`, the measurements and the
+    /// kinematic crossover.
     fn validate(&self) -> Result<(), SpecError> {
+        self.kinematic_crossover()?;
         if !self.measurement_set()?.is_yaw_rate_only() {
             for (field, k) in [("k_min", self.k_min), ("k_max", self.k_max)] {
                 if let Some(k) = k.filter(|&k| k != 1.0) {
@@ -207,6 +220,23 @@ pub struct Data {
     pub switching: SwitchingForm,
     /// `ε_y` [rad/s] (> 0).
     pub eps_y_radps: f64,
+    /// The kinematic blend with the lateral acceleration
+    /// ([`crate::recipe::kinematic`]); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic_blend: Option<BlendJson>,
+}
+
+/// The kinematic blend of a `sliding_mode_observer` design file (`None`:
+/// none, or not this recipe's data).
+pub fn kinematic_blend(d: &DetailedDesign) -> Option<BlendJson> {
+    crate::recipe::detailed::own::<Data>(d, "sliding_mode_observer")
+        .ok()
+        .and_then(|x| x.kinematic_blend)
+}
+
+/// The online observer of `d`, blended when its design has a blend.
+fn online(d: &DetailedDesign) -> Result<Kinematic<OnlineSmo>, CliError> {
+    Ok(Kinematic::new(OnlineSmo::new(d)?, kinematic_blend(d)))
 }
 
 /// The recipe.
@@ -299,6 +329,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             c2: (0..verts.len()).map(|i| d.c2(&unit(i))).collect(),
             switching,
             eps_y_radps: eps_y,
+            kinematic_blend: BlendJson::of(s.kinematic_crossover().map_err(bad_spec)?, v_min),
         }),
         sample_rate: None,
         lmi_margin: d.lmi_margin(),
@@ -360,10 +391,12 @@ impl Recipe for SlidingModeObserver {
     }
 
     fn check_data(&self, d: &DetailedDesign) -> Result<(), String> {
-        match online::smo_outputs(d)?.len() {
-            1 => online::smo_data::<1>(d).map(|_| ()),
-            _ => online::smo_data::<2>(d).map(|_| ()),
+        let outputs = online::smo_outputs(d)?;
+        match outputs.len() {
+            1 => online::smo_data::<1>(d).map(|_| ())?,
+            _ => online::smo_data::<2>(d).map(|_| ())?,
         }
+        kinematic_blend(d).map_or(Ok(()), |b| b.check(&outputs))
     }
 
     fn simulate(
@@ -404,7 +437,7 @@ impl Recipe for SlidingModeObserver {
     }
 
     fn loop_observer(&self, any: &AnyDesign, design: &Path) -> Result<LoopObserver, CliError> {
-        let o = OnlineSmo::new(detailed(self, any, design)?)?;
+        let o = online(detailed(self, any, design)?)?;
         Ok((Box::new(o), |y: &lpvev_vehicle::sensors::Measurement| {
             y.vx_factor
         }))
@@ -421,10 +454,10 @@ impl Recipe for SlidingModeObserver {
         _options: &RecipeOptions,
     ) -> Result<Replayed, CliError> {
         let d = detailed(self, any, input.design)?;
-        let mut obs = OnlineSmo::new(d)?;
-        let eps = obs.eps_y();
+        let mut obs = online(d)?;
+        let eps = obs.inner().eps_y();
         let limits = Limits {
-            range: obs.range(),
+            range: obs.inner().range(),
             pole_rate: pole_rate(d),
             mode: input.mode,
         };
@@ -446,6 +479,9 @@ impl Recipe for SlidingModeObserver {
         _max_blend_error: f64,
     ) -> Result<Exported, CliError> {
         let d = detailed(self, any, design)?;
+        if kinematic_blend(d).is_some() {
+            return Err(crate::recipe::kinematic::refuse_export(design));
+        }
         let outputs = online::smo_outputs(d).map_err(CliError::Usage)?;
         if outputs.len() != 1 {
             // The exported step solves its implicit system as 1 × 1 with a

@@ -32,7 +32,6 @@ use crate::recipe::closed_loop::col;
 use crate::recipe::closed_loop::{base_metrics, observer_metrics, observer_panels, ObserverBlock};
 use crate::recipe::design_file::DetailedDesign;
 use crate::recipe::log_replay::{book_norms, every_period, NORM_PERIOD};
-use crate::recipe::sliding_mode_observer::online::OnlineSmo;
 use crate::spec::scenario::Scenario;
 
 /// One simulated run with the observer.
@@ -52,8 +51,8 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
 /// Runs the scenario with the sliding-mode observer of `d`.
 pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<SmoRun, CliError> {
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
-    let obs = OnlineSmo::new(d)?;
-    let eps_y = obs.eps_y();
+    let obs = super::online(d)?;
+    let eps_y = obs.inner().eps_y();
     let mut block = ObserverBlock::new(obs, s.step, s.params.steering_ratio, |y| y.vx_factor);
     block.log_kappa = true;
     let mut sim = crate::recipe::closed_loop::simulation(s)?.with_controller(Box::new(block));
