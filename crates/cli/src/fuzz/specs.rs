@@ -35,6 +35,46 @@ fn design_specs() {
 }
 
 #[test]
+fn blended_design_specs() {
+    // The three observer recipes with the lateral acceleration and the
+    // kinematic blend (the chapter-2 example without its weight-error
+    // range, which the lateral acceleration excludes): the key and its
+    // neighbours mutated.
+    let blend = "measurements = [\"yaw_rate\", \"lateral_acceleration\"]\nkinematic_crossover = 2.0\n";
+    let bases: Vec<Vec<u8>> = examples(&[
+        "ch1_observer.toml",
+        "ch2_sliding_mode_observer.toml",
+        "ch3_finite_frequency_observer.toml",
+    ])
+    .into_iter()
+    .map(|b| {
+        String::from_utf8(b)
+            .expect("utf-8 example")
+            .lines()
+            .filter(|l| !l.starts_with("k_min") && !l.starts_with("k_max"))
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+            .replacen("[recipe]\n", &format!("[recipe]\n{blend}"), 1)
+            .into_bytes()
+    })
+    .collect();
+    let read = |p: &Path| -> Result<(), CliError> {
+        let spec: DesignSpec = read_toml(p)?;
+        spec.validate().map_err(in_file(p))
+    };
+    let r = fuzz(
+        "blended-design-spec",
+        "spec.toml",
+        &bases,
+        TOML_VALUES,
+        300,
+        read,
+        no_extra,
+    );
+    assert_mixed(r, "blended design specs");
+}
+
+#[test]
 fn scenarios() {
     let names = [
         "scenario_sine.toml",
