@@ -76,18 +76,50 @@ fn the_readme_walk_from_a_log_to_an_observer_runs_as_written() {
         let x = num(k);
         assert!(x > 0.5 * t && x < 1.5 * t, "{k} = {x} vs the tyres' {t}");
     }
-    // Both observers replayed the second drive, with the second output's
-    // columns only where it is measured, and beat the estimate β̂ = 0.
-    for (run, ay) in [("replay_r", false), ("replay_ay", true)] {
+    // The three observers replayed the second drive, with the second
+    // output's columns only where it is measured, and beat the estimate
+    // β̂ = 0.
+    for (run, ay) in [
+        ("replay_r", false),
+        ("replay_ay", true),
+        ("replay_blend", true),
+    ] {
         let m = json(&dir.join(run).join("metrics.json"));
-        let (e, b) = (
+        let (e, peak, b) = (
             m["beta_error_rms_rad"].as_f64().unwrap(),
+            m["beta_error_max_rad"].as_f64().unwrap(),
             m["beta_ref_rms_rad"].as_f64().unwrap(),
         );
+        eprintln!("{run}: β error RMS {e:.3e} rad, peak {peak:.3e} rad (β RMS {b:.3e} rad)");
         assert!(e < 0.6 * b, "{run}: β error RMS {e} vs β RMS {b}");
         let header = std::fs::read_to_string(dir.join(run).join("replay.csv")).unwrap();
         let header = header.lines().next().unwrap();
         assert_eq!(header.contains("innovation_ay_mps2"), ay, "{run}: {header}");
+        assert_eq!(
+            header.contains("beta_observer_rad"),
+            run == "replay_blend",
+            "{run}: {header}"
+        );
     }
+    // The blended design's own observer is the observer of observer_ay
+    // (the same spec without the crossover): its column is that replay's
+    // estimate.
+    let column = |run: &str, name: &str| -> Vec<String> {
+        let text = std::fs::read_to_string(dir.join(run).join("replay.csv")).unwrap();
+        let mut lines = text.lines();
+        let k = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|c| c == name)
+            .expect(name);
+        lines
+            .map(|l| l.split(',').nth(k).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(
+        column("replay_blend", "beta_observer_rad"),
+        column("replay_ay", "beta_hat_rad")
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

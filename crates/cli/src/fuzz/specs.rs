@@ -40,7 +40,8 @@ fn blended_design_specs() {
     // kinematic blend (the chapter-2 example without its weight-error
     // range, which the lateral acceleration excludes): the key and its
     // neighbours mutated.
-    let blend = "measurements = [\"yaw_rate\", \"lateral_acceleration\"]\nkinematic_crossover = 2.0\n";
+    let blend =
+        "measurements = [\"yaw_rate\", \"lateral_acceleration\"]\nkinematic_crossover = 2.0\n";
     let bases: Vec<Vec<u8>> = examples(&[
         "ch1_observer.toml",
         "ch2_sliding_mode_observer.toml",
