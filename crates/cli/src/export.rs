@@ -25,6 +25,10 @@
 //!   `measurement`, the operations of `lpvev_rt::feedthrough`); the
 //!   explicit-Euler form only, since its `Cⱼ` differ per vertex
 //!   (docs/theory/ch1.md#measurements-export).
+//! * An observer with the kinematic blend (`kinematic_blend` in its design
+//!   file): the header adds `lpvev_blend_init`, `lpvev_blend_step` and
+//!   `lpvev_blend_sideslip`, the module `blend` (the operations of
+//!   `lpvev_rt::kinematic::KinematicBlend`, `crate::recipe::kinematic`).
 //!
 //! A `fault_detector` design exports its vertex data, gains and scheduling
 //! constants ([`crate::recipe::fault_detector::export`]), an `output_feedback` design its

@@ -1,8 +1,9 @@
 //! The kinematic blend of an observer design (`[recipe]
 //! kinematic_crossover`) as a user meets it: spec errors exit 2 naming
 //! the field and write nothing; a blended design simulates and replays
-//! with the observer's own estimate beside the blend's; `export` and a
-//! replay without the lateral acceleration are refused by name.
+//! with the observer's own estimate beside the blend's and exports it;
+//! a replay without the lateral acceleration and the export of a blended
+//! sliding-mode observer are refused by name.
 
 mod common;
 
@@ -44,7 +45,7 @@ fn a_bad_crossover_exits_2_naming_the_field_and_writes_no_design() {
 }
 
 #[test]
-fn a_blended_design_runs_with_simulate_and_replay_and_refuses_export() {
+fn a_blended_design_runs_with_simulate_replay_and_export() {
     let dir = scratch("blend-run");
     let spec = dir.join("spec.toml");
     std::fs::write(&spec, ch1(&format!("{TWO}kinematic_crossover = 2.0\n"))).unwrap();
@@ -54,16 +55,25 @@ fn a_blended_design_runs_with_simulate_and_replay_and_refuses_export() {
     let v = json(&design);
     assert_eq!(v["kinematic_blend"]["crossover_radps"], 2.0);
 
-    // Export: refused by name, nothing written.
-    let header = dir.join("design.h");
-    let out = lpvev(&["export", &s(&design), "--c", &s(&header)]);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    // Export: the header and the module carry the blend.
+    let (header, module) = (dir.join("design.h"), dir.join("design.rs"));
+    let out = lpvev(&[
+        "-q",
+        "export",
+        &s(&design),
+        "--c",
+        &s(&header),
+        "--rust",
+        &s(&module),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let h = std::fs::read_to_string(&header).unwrap();
     assert!(
-        err.contains("kinematic_crossover") && err.contains("kinematic blend"),
-        "{err}"
+        h.contains("static const double LPVEV_BLEND_K = 2.0;") && h.contains("lpvev_blend_step"),
+        "{h}"
     );
-    assert!(!header.exists());
+    let m = std::fs::read_to_string(&module).unwrap();
+    assert!(m.contains("pub const BLEND_CROSSOVER: f64 = 2.0;"), "{m}");
 
     // Simulate: the blend's β̂ and the observer's own.
     let run = dir.join("run_sim");
@@ -130,5 +140,41 @@ fn a_blended_design_runs_with_simulate_and_replay_and_refuses_export() {
         .as_f64()
         .unwrap()
         .is_finite());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_blended_sliding_mode_observer_is_not_exported() {
+    let dir = scratch("blend-smo");
+    let text: String = std::fs::read_to_string(example("ch2_sliding_mode_observer.toml"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("k_min") && !l.starts_with("k_max"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let spec = dir.join("spec.toml");
+    std::fs::write(
+        &spec,
+        text.replacen(
+            "[recipe]\n",
+            &format!("[recipe]\n{TWO}kinematic_crossover = 2.0\n"),
+            1,
+        ),
+    )
+    .unwrap();
+    let design = dir.join("design.json");
+    let out = lpvev(&["-q", "design", &s(&spec), "-o", &s(&design)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let header = dir.join("design.h");
+    let out = lpvev(&["export", &s(&design), "--c", &s(&header)]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("kinematic_blend")
+            && err.contains("kinematic_crossover")
+            && err.contains("nothing written"),
+        "{err}"
+    );
+    assert!(!header.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

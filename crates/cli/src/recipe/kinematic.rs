@@ -12,7 +12,10 @@
 //! A blended design file carries `kinematic_blend = { crossover_radps,
 //! v_min_mps }` beside the recipe's data, the speed floor being the
 //! design's lowest scheduled speed (docs/theory/kinematic_blend.md#settings);
-//! a design without the key has none and runs as before.
+//! a design without the key has none and runs as before.  `export` of a
+//! chapter-1 or chapter-3 observer appends the blend to the header
+//! ([`c_blend`]) and the module ([`rs_blend`]); a blended sliding-mode
+//! observer is not exported ([`refuse_export`]).
 //!
 //! Online, each interval `[t_k, t_k + h)` steps the blend with the inner
 //! observer's `β̂ₐ(t_k)` (its estimate before its own step, held over the
@@ -29,6 +32,7 @@ use lpvev_rt::RtError;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CliError;
+use crate::recipe::codegen::num;
 use crate::recipe::design_file::NX;
 use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sideslip::SideslipObserver;
@@ -114,17 +118,86 @@ impl BlendJson {
     }
 }
 
-/// The refusal of `export` for a blended design at `design`: the
-/// exported header and module carry the observer alone.
+/// The refusal of `export` for a blended sliding-mode observer at
+/// `design`: its exported step takes the yaw rate alone.
 pub fn refuse_export(design: &Path) -> CliError {
     CliError::Input {
         path: design.to_path_buf(),
-        message: "field `kinematic_blend`: export does not write the kinematic blend \
-                  (recipe.kinematic_crossover) of an observer; remove kinematic_crossover from \
-                  the spec and design again to export the observer alone, or run this design with \
-                  lpvev simulate / replay; nothing written"
+        message: "field `kinematic_blend`: the design blends the sliding-mode observer of the \
+                  yaw rate and the lateral acceleration with the kinematics \
+                  (recipe.kinematic_crossover); export writes the sliding-mode observer of the \
+                  yaw rate alone: remove kinematic_crossover and the lateral acceleration from \
+                  the spec and design again to export, or run this design with lpvev simulate / \
+                  replay; nothing written"
             .into(),
     }
+}
+
+/// The kinematic blend in C (appended to an observer's header): the
+/// constants `LPVEV_BLEND_K`, `LPVEV_BLEND_V_MIN` and the functions
+/// `lpvev_blend_init`, `lpvev_blend_step` and `lpvev_blend_sideslip`, the
+/// operations of `lpvev_rt::kinematic::KinematicBlend::{new, step,
+/// sideslip}` in the same order.
+pub fn c_blend(b: &BlendJson) -> String {
+    format!(
+        "/* Kinematic blend of the observer's sideslip (docs/theory/kinematic_blend.md#filter):\n   \
+         vy' = ay - vx r + k (vx beta_a - vy), beta = vy / max(vx, LPVEV_BLEND_V_MIN), the observer's\n   \
+         beta_a below the crossover k and the kinematics above it. Per step, first\n   \
+         lpvev_blend_step with xhat[0] before lpvev_observer_step (held over h like y), then the\n   \
+         observer step; the estimate is lpvev_blend_sideslip(vy, vx), r from xhat[1]. */\n\
+         #define LPVEV_HAS_BLEND 1\n\
+         static const double LPVEV_BLEND_K = {k};\n\
+         static const double LPVEV_BLEND_V_MIN = {v};\n\n\
+         static inline double lpvev_blend_speed(double vx) {{\n    \
+         return vx > LPVEV_BLEND_V_MIN ? vx : LPVEV_BLEND_V_MIN;\n}}\n\n\
+         /* The blend's state vy from the sideslip beta0 at the speed vx0 (e.g. xhat[0] at the first\n   \
+         speed). Returns 0, or -1 (vy untouched) on non-finite inputs or result. */\n\
+         static inline int lpvev_blend_init(double *vy, double beta0, double vx0) {{\n    \
+         double v;\n    \
+         if (!isfinite(beta0) || !isfinite(vx0)) return -1;\n    \
+         v = beta0 * lpvev_blend_speed(vx0);\n    \
+         if (!isfinite(v)) return -1;\n    *vy = v;\n    return 0;\n}}\n\n\
+         /* One exact zero-order-hold step over h > 0 with the observer's sideslip beta_a, the measured\n   \
+         lateral acceleration ay [m/s^2], yaw rate r [rad/s] and speed vx [m/s] held:\n   \
+         phi = exp(-k h), vy = phi vy + (1 - phi) (v beta_a + (ay - v r) / k), v = max(vx, v_min).\n   \
+         Returns 0, or -1 (vy untouched) on non-finite inputs, h <= 0 or a non-finite result. */\n\
+         static inline int lpvev_blend_step(double *vy, double beta_a, double ay, double r, double vx,\n                                   \
+         double h) {{\n    \
+         double v, phi, target, next;\n    \
+         if (!isfinite(beta_a) || !isfinite(ay) || !isfinite(r) || !isfinite(vx) || !isfinite(h) || !(h > 0.0))\n        \
+         return -1;\n    \
+         v = lpvev_blend_speed(vx);\n    \
+         phi = exp(-(LPVEV_BLEND_K * h));\n    \
+         target = v * beta_a + (ay - v * r) / LPVEV_BLEND_K;\n    \
+         next = phi * *vy + (1.0 - phi) * target;\n    \
+         if (!isfinite(next)) return -1;\n    *vy = next;\n    return 0;\n}}\n\n\
+         /* The blended sideslip vy / max(vx, v_min). Returns 0, or -1 (beta untouched) on a non-finite\n   \
+         vx or result. */\n\
+         static inline int lpvev_blend_sideslip(double vy, double vx, double *beta) {{\n    \
+         double b;\n    \
+         if (!isfinite(vx)) return -1;\n    \
+         b = vy / lpvev_blend_speed(vx);\n    \
+         if (!isfinite(b)) return -1;\n    *beta = b;\n    return 0;\n}}\n\n",
+        k = num(b.crossover_radps),
+        v = num(b.v_min_mps),
+    )
+}
+
+/// The kinematic blend in Rust (appended to an observer's module): the
+/// constants and the constructor of `lpvev_rt::kinematic::KinematicBlend`.
+pub fn rs_blend(b: &BlendJson) -> String {
+    format!(
+        "\n/// Crossover `k` of the kinematic blend [rad/s] (docs/theory/kinematic_blend.md#filter).\n\
+         pub const BLEND_CROSSOVER: f64 = {k};\n\
+         /// Lowest speed of the kinematic blend [m/s].\npub const BLEND_V_MIN: f64 = {v};\n\n\
+         /// The kinematic blend from the sideslip `beta0` at the speed `vx0` (e.g. the observer's `x̂[0]`\n\
+         /// at the first speed). Per step, `step` with the observer's `x̂[0]` before the observer's\n\
+         /// step (held over `h` like `y`), then the observer's step; the estimate is `sideslip(vx)`.\n\
+         pub fn blend(beta0: f64, vx0: f64) -> Result<lpvev_rt::kinematic::KinematicBlend<f64>, RtError> {{\n    \
+         lpvev_rt::kinematic::KinematicBlend::new(BLEND_CROSSOVER, BLEND_V_MIN, beta0, vx0)\n}}\n",
+        k = num(b.crossover_radps),
+        v = num(b.v_min_mps),
+    )
 }
 
 /// The blend of a [`Kinematic`] observer: its settings and, once stepped,

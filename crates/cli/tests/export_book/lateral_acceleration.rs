@@ -5,11 +5,14 @@
 //! with both outputs, the `lpvev-rt` observer built here by hand from the
 //! numbers of `design.json` (explicit Euler at 1 ms, on `y − D(η)u` from
 //! `lpvev_rt::feedthrough`), with the weights checked against
-//! `lpvev_lpv`'s `SchedulingMap::InverseSpeedTriangle`; `--sample-period`
-//! and the sliding-mode observer of two outputs are refused with the
-//! reason, nothing written.
+//! `lpvev_lpv`'s `SchedulingMap::InverseSpeedTriangle`, and the chapter-1
+//! design's kinematic blend (`kinematic_crossover`) the `lpvev-rt`
+//! `KinematicBlend` stepped before the observer with its `β̂`;
+//! `--sample-period` and the sliding-mode observer of two outputs are
+//! refused with the reason, nothing written.
 
 use lpvev_rt::feedthrough::remove_feedthrough;
+use lpvev_rt::kinematic::KinematicBlend;
 use lpvev_rt::observer::{Form, Observer, ObserverData};
 use lpvev_rt::weights::ChordWeights;
 
@@ -101,9 +104,11 @@ fn recorded(dir: &Path, design: &Path) -> Vec<[f64; 5]> {
 }
 
 /// Per row `[rc, β̂, r̂, ν_r, ν_ay]` (after the step; `ν` 0 on an error)
-/// of the `lpvev-rt` observer built from the design file's JSON, and the
+/// of the `lpvev-rt` observer built from the design file's JSON, with
+/// `[rc_blend, β̂_blend]` of its kinematic blend when the design has one
+/// (stepped first, with the observer's `β̂` before its step), and the
 /// largest `‖D(η)u‖`.
-fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<[f64; 5]>, f64) {
+fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<Vec<f64>>, f64) {
     let vs = &d["vertices"];
     let data = ObserverData::<f64, 2, 2, 2, 3> {
         a: std::array::from_fn(|j| mat(&vs[j]["a"], "a")),
@@ -123,6 +128,10 @@ fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<[f64; 5]>, f64) {
         v_max: hi,
     };
     let mut obs = Observer::new(data, [0.0; 2]).unwrap();
+    let mut blend = d.get("kinematic_blend").map(|b| {
+        let k = b["crossover_radps"].as_f64().unwrap();
+        KinematicBlend::new(k, b["v_min_mps"].as_f64().unwrap(), 0.0, log[0][0]).unwrap()
+    });
     let mut feed: f64 = 0.0;
     let out = log
         .iter()
@@ -134,15 +143,21 @@ fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<[f64; 5]>, f64) {
             }
             let u = [r[1], r[2]];
             let y = [r[3], r[4]];
+            let blended = blend.as_mut().map(|b| {
+                let rc = b.step(obs.state()[0], r[4], r[3], r[0], H);
+                [f64::from(-i8::from(rc.is_err())), b.sideslip(r[0]).unwrap()]
+            });
             let step = remove_feedthrough(&dm, &eta, &u, &y).and_then(|ym| {
                 feed = feed.max((y[0] - ym[0]).hypot(y[1] - ym[1]));
                 obs.step(&eta, &u, &ym)
             });
             let x = *obs.state();
-            match step {
-                Ok(nu) => [0.0, x[0], x[1], nu[0], nu[1]],
-                Err(_) => [-1.0, x[0], x[1], 0.0, 0.0],
-            }
+            let mut row = match step {
+                Ok(nu) => vec![0.0, x[0], x[1], nu[0], nu[1]],
+                Err(_) => vec![-1.0, x[0], x[1], 0.0, 0.0],
+            };
+            row.extend(blended.into_iter().flatten());
+            row
         })
         .collect();
     (out, feed)
@@ -151,17 +166,34 @@ fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<[f64; 5]>, f64) {
 const C_DRIVER: &str = r#"
 #include <stdio.h>
 #include "design.h"
-/* stdin: "vx mz delta r ay" per 1 ms row; stdout: "rc xhat0 xhat1 nu0 nu1" after the step. */
+/* stdin: "vx mz delta r ay" per 1 ms row; stdout: "rc xhat0 xhat1 nu0 nu1" after the step,
+   and with the kinematic blend (stepped first) "rc_blend beta_blend". */
 int main(void) {
     double xhat[LPVEV_NX] = {0.0, 0.0};
     double vx, mz, delta, r, ay, eta[LPVEV_NV];
+#ifdef LPVEV_HAS_BLEND
+    double vy = 0.0;
+    int first = 1;
+#endif
     while (scanf("%lf %lf %lf %lf %lf", &vx, &mz, &delta, &r, &ay) == 5) {
         double u[LPVEV_NU] = {mz, delta}, y[LPVEV_NY] = {r, ay}, nu[LPVEV_NY] = {0.0, 0.0};
         int rc;
+#ifdef LPVEV_HAS_BLEND
+        int rcb;
+        double beta = 0.0;
+        if (first && lpvev_blend_init(&vy, xhat[0], vx) != 0) return 4;
+        first = 0;
+        rcb = lpvev_blend_step(&vy, xhat[0], ay, r, vx, 0.001);
+#endif
         if (lpvev_weights(vx, eta) != 0) return 3;
         rc = lpvev_observer_step(xhat, eta, u, y, 0.001, nu);
         if (rc != 0) nu[0] = nu[1] = 0.0;
-        printf("%d %.17g %.17g %.17g %.17g\n", rc, xhat[0], xhat[1], nu[0], nu[1]);
+        printf("%d %.17g %.17g %.17g %.17g", rc, xhat[0], xhat[1], nu[0], nu[1]);
+#ifdef LPVEV_HAS_BLEND
+        if (lpvev_blend_sideslip(vy, vx, &beta) != 0) return 5;
+        printf(" %d %.17g", rcb, beta);
+#endif
+        printf("\n");
     }
     return 0;
 }
@@ -188,33 +220,83 @@ fn main() {
 }
 "#;
 
-/// `got` within 1e-9 relative of `want` (absolute below 1e-3).
-fn agree(got: &[Vec<f64>], want: &[[f64; 5]], what: &str) {
+const RUST_BLEND_DRIVER: &str = r#"
+#![allow(dead_code)]
+#[path = "design.rs"]
+mod design;
+use std::io::BufRead;
+fn main() {
+    let mut obs = design::observer(0.001).unwrap();
+    let mut blend = None;
+    for line in std::io::stdin().lock().lines() {
+        let v: Vec<f64> = line.unwrap().split(' ').map(|x| x.parse().unwrap()).collect();
+        let b = blend.get_or_insert_with(|| design::blend(obs.state()[0], v[0]).unwrap());
+        let rcb = if b.step(obs.state()[0], v[4], v[3], v[0], 0.001).is_ok() { 0 } else { -1 };
+        let eta = design::eta(v[0]).unwrap();
+        let u = [v[1], v[2]];
+        let step = design::measurement(&eta, &u, &[v[3], v[4]]).and_then(|y| obs.step(&eta, &u, &y));
+        let x = *obs.state();
+        let beta = b.sideslip(v[0]).unwrap();
+        match step {
+            Ok(nu) => println!("0 {:?} {:?} {:?} {:?} {rcb} {beta:?}", x[0], x[1], nu[0], nu[1]),
+            Err(_) => println!("-1 {:?} {:?} 0.0 0.0 {rcb} {beta:?}", x[0], x[1]),
+        }
+    }
+}
+"#;
+
+/// `got` within 1e-9 relative of `want` (absolute below 1e-3), the
+/// statuses (columns 0 and 5) equal and the blend's sideslip (column 6)
+/// within 1e-12 relative.
+fn agree(got: &[Vec<f64>], want: &[Vec<f64>], what: &str) {
     assert_eq!(got.len(), want.len(), "{what}: rows");
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut worst_blend): (f64, f64) = (0.0, 0.0);
     for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        assert_eq!(g.len(), w.len(), "{what} row {k}: columns {g:?} vs {w:?}");
         assert_eq!(g[0], w[0], "{what} row {k}: status {g:?} vs {w:?}");
-        for i in 1..5 {
+        for i in 1..w.len() {
             let e = (g[i] - w[i]).abs() / w[i].abs().max(1e-3);
-            assert!(
-                e <= 1e-9,
-                "{what} row {k} column {i}: {g:?} vs lpvev-rt {w:?}"
-            );
-            worst = worst.max(e);
+            match i {
+                5 => assert_eq!(g[5], w[5], "{what} row {k}: blend status {g:?} vs {w:?}"),
+                6 => {
+                    assert!(e <= 1e-12, "{what} row {k}: blend {g:?} vs lpvev-rt {w:?}");
+                    worst_blend = worst_blend.max(e);
+                }
+                _ => {
+                    assert!(
+                        e <= 1e-9,
+                        "{what} row {k} column {i}: {g:?} vs lpvev-rt {w:?}"
+                    );
+                    worst = worst.max(e);
+                }
+            }
         }
     }
     eprintln!(
-        "{what}: {} steps, largest relative difference to lpvev-rt {worst:e}",
+        "{what}: {} steps, largest relative difference to lpvev-rt {worst:e} (blend {worst_blend:e})",
         got.len()
     );
 }
 
 #[test]
 fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
-    for example_name in ["ch1_observer.toml", "ch3_finite_frequency_observer.toml"] {
+    // The chapter-1 design with the kinematic blend, the chapter-3 one without.
+    for (example_name, blended) in [
+        ("ch1_observer.toml", true),
+        ("ch3_finite_frequency_observer.toml", false),
+    ] {
         let dir = scratch("export_ay");
         let spec = two_output_spec(&dir, example_name, &[]);
+        if blended {
+            let text = std::fs::read_to_string(&spec).unwrap().replacen(
+                "lateral_acceleration\"]\n",
+                "lateral_acceleration\"]\nkinematic_crossover = 2.0\n",
+                1,
+            );
+            std::fs::write(&spec, text).unwrap();
+        }
         let d = design_and_export_path(&dir, &spec, "design");
+        assert_eq!(d.get("kinematic_blend").is_some(), blended);
         assert_eq!(
             d["outputs"],
             serde_json::json!(["r_meas_radps", "ay_meas_mps2"])
@@ -249,11 +331,33 @@ fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
         assert!(feed > 0.1, "largest |D(η)u| {feed} m/s²");
         assert_eq!(want[1500][0], -1.0);
         assert_eq!(want[1500][1..3], want[1499][1..3]);
+        assert_eq!(header.contains("lpvev_blend_step"), blended);
+        if blended {
+            // The blend moves away from the observer's own β̂ on this drive,
+            // and refuses the row without a_y too.
+            let apart = want.iter().map(|r| (r[6] - r[1]).abs()).fold(0.0, f64::max);
+            assert!(apart > 1e-3, "blend vs observer {apart}");
+            // (its v_y kept: β̂ · max(vx, v_min) of the two rows).
+            let v_min = d["kinematic_blend"]["v_min_mps"].as_f64().unwrap();
+            let vy = |i: usize| want[i][6] * log[i][0].max(v_min);
+            assert_eq!(want[1500][5], -1.0);
+            assert!(
+                (vy(1500) - vy(1499)).abs() <= 1e-15 * vy(1499).abs(),
+                "{} vs {}",
+                vy(1500),
+                vy(1499)
+            );
+        }
         let input = rows(&log.iter().map(|r| r.to_vec()).collect::<Vec<_>>());
         if let Some(c) = run_c(&dir, "design", C_DRIVER, &input) {
             agree(&c, &want, &format!("{example_name}: C header"));
         }
-        if let Some(r) = run_rust(&dir, "design", RUST_DRIVER, &input) {
+        let driver = if blended {
+            RUST_BLEND_DRIVER
+        } else {
+            RUST_DRIVER
+        };
+        if let Some(r) = run_rust(&dir, "design", driver, &input) {
             agree(&r, &want, &format!("{example_name}: Rust module"));
         }
         let _ = std::fs::remove_dir_all(&dir);

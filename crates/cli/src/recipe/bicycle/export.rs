@@ -213,6 +213,9 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
              *saturated = *mz != v;\n    return 0;\n}\n\n",
         ),
     }
+    if let Some(b) = &d.data.kinematic_blend {
+        h.push_str(&crate::recipe::kinematic::c_blend(b));
+    }
     h.push_str("#endif /* LPVEV_DESIGN_H */\n");
     h
 }
@@ -425,6 +428,9 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
                 rs_array(&g)
             );
         }
+    }
+    if let Some(b) = &d.data.kinematic_blend {
+        s.push_str(&crate::recipe::kinematic::rs_blend(b));
     }
     s
 }

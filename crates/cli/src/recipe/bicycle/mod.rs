@@ -415,9 +415,6 @@ pub fn export(
     max_blend_error: f64,
 ) -> Result<Exported, CliError> {
     let d = bicycle(recipe, any, design)?;
-    if d.data.kinematic_blend.is_some() {
-        return Err(crate::recipe::kinematic::refuse_export(design));
-    }
     let (step, observer) = period::block_step(d, design, period, max_blend_error)?;
     let o = observer.as_ref();
     Ok(Exported {
