@@ -385,12 +385,12 @@ fn a_blended_replay_converges_from_a_wrong_estimate_within_the_filter_bound() {
         let log = single_track_log(&blended.data.vehicle, 1e-3, 10.0);
         let range = (blended.scheduling.v_min_mps, blended.scheduling.v_max_mps);
         let alone = replay_of(
-            &mut crate::recipe::bicycle::online(&plain).unwrap(),
+            &mut crate::recipe::bicycle::blended(&plain).unwrap(),
             &log,
             range,
         );
         let rp = replay_of(
-            &mut crate::recipe::bicycle::online(&blended).unwrap(),
+            &mut crate::recipe::bicycle::blended(&blended).unwrap(),
             &log,
             range,
         );
@@ -450,7 +450,7 @@ fn a_blended_design_is_refused_without_the_lateral_acceleration() {
     assert!(e.contains("[lateral_acceleration]"), "{e}");
     // A step without it is refused and leaves both the blend and the
     // observer as they were.
-    let mut o = crate::recipe::bicycle::online(&d).unwrap();
+    let mut o = crate::recipe::bicycle::blended(&d).unwrap();
     let y = Sensed {
         r: 0.1,
         ay: Some(1.0),

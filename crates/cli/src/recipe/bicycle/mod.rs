@@ -350,7 +350,7 @@ pub fn loop_observer(
     any: &AnyDesign,
     design: &Path,
 ) -> Result<LoopObserver, CliError> {
-    let o = online(bicycle(recipe, any, design)?)?;
+    let o = blended(bicycle(recipe, any, design)?)?;
     Ok((
         Box::new(o) as Box<dyn SideslipObserver>,
         |y: &lpvev_vehicle::sensors::Measurement| y.vx_wheel,
@@ -359,7 +359,7 @@ pub fn loop_observer(
 
 /// The online observer of `d`, blended when its design has a
 /// `kinematic_blend` ([`crate::recipe::kinematic`]).
-pub fn online(d: &BicycleDesign) -> Result<Kinematic<OnlineObserver>, CliError> {
+pub fn blended(d: &BicycleDesign) -> Result<Kinematic<OnlineObserver>, CliError> {
     Ok(Kinematic::new(
         OnlineObserver::new(d)?,
         d.data.kinematic_blend,
@@ -381,7 +381,7 @@ pub fn replay(
     d: &BicycleDesign,
     mode: RangeMode,
 ) -> Result<Replay, CliError> {
-    let mut obs = online(d)?;
+    let mut obs = blended(d)?;
     let limits = Limits {
         range: (d.scheduling.v_min_mps, d.scheduling.v_max_mps),
         pole_rate: pole_rate(d),

@@ -129,7 +129,7 @@ pub fn run_case(
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
     let block: Box<dyn Controller> = match d.data.kind {
         OnlineKind::Observer => Box::new(ObserverBlock::new(
-            super::online(d)?,
+            super::blended(d)?,
             s.step,
             s.params.steering_ratio,
             |y| y.vx_wheel,

@@ -235,7 +235,7 @@ pub fn kinematic_blend(d: &DetailedDesign) -> Option<BlendJson> {
 }
 
 /// The online observer of `d`, blended when its design has a blend.
-fn online(d: &DetailedDesign) -> Result<Kinematic<OnlineSmo>, CliError> {
+fn blended(d: &DetailedDesign) -> Result<Kinematic<OnlineSmo>, CliError> {
     Ok(Kinematic::new(OnlineSmo::new(d)?, kinematic_blend(d)))
 }
 
@@ -437,7 +437,7 @@ impl Recipe for SlidingModeObserver {
     }
 
     fn loop_observer(&self, any: &AnyDesign, design: &Path) -> Result<LoopObserver, CliError> {
-        let o = online(detailed(self, any, design)?)?;
+        let o = blended(detailed(self, any, design)?)?;
         Ok((Box::new(o), |y: &lpvev_vehicle::sensors::Measurement| {
             y.vx_factor
         }))
@@ -454,7 +454,7 @@ impl Recipe for SlidingModeObserver {
         _options: &RecipeOptions,
     ) -> Result<Replayed, CliError> {
         let d = detailed(self, any, input.design)?;
-        let mut obs = online(d)?;
+        let mut obs = blended(d)?;
         let eps = obs.inner().eps_y();
         let limits = Limits {
             range: obs.inner().range(),

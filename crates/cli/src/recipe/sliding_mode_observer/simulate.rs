@@ -51,7 +51,7 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
 /// Runs the scenario with the sliding-mode observer of `d`.
 pub fn run_case(s: &Scenario, d: &DetailedDesign) -> Result<SmoRun, CliError> {
     let sim_err = |e: lpvev_vehicle::VehicleError| CliError::Simulation(e.to_string());
-    let obs = super::online(d)?;
+    let obs = super::blended(d)?;
     let eps_y = obs.inner().eps_y();
     let mut block = ObserverBlock::new(obs, s.step, s.params.steering_ratio, |y| y.vx_factor);
     block.log_kappa = true;
