@@ -20,9 +20,11 @@
 //! Online, each interval `[t_k, t_k + h)` steps the blend with the inner
 //! observer's `β̂ₐ(t_k)` (its estimate before its own step, held over the
 //! interval like the measured `a_y`, `r` and `v_x`), then the inner
-//! observer; the estimate is `[v_y / max(v_x, v_min), r̂]` with the inner
-//! observer's `r̂`.  Before the first step the estimate is the inner
-//! observer's; the blend starts from its `β̂` at the first speed.
+//! observer; the estimate is `[v_y / max(v_x, v_min), r̂]` with the speed
+//! of the last interval and the inner observer's `r̂`.  A step that fails
+//! (in the blend or in the observer) leaves both states unchanged.  Before
+//! the first step the estimate is the inner observer's; the blend starts
+//! from its `β̂` at the first speed.
 
 use std::path::Path;
 
