@@ -20,7 +20,9 @@
 //!
 //! [`KinematicBlend::step`] is the exact zero-order-hold step of these
 //! equations over `h` (inputs held): with `φ = e^{−kh}`,
-//! `v_y⁺ = φ v_y + (1 − φ)(v_x β̂ₐ + (a_y − v_x r)/k)`.  The speed is
+//! `v_y⁺ = φ v_y + (1 − φ)(v_x β̂ₐ + (a_y/s − v_x r)/k)`, `s` the
+//! accelerometer's kinematic scale ([`KinematicBlend::with_scale`], 1 by
+//! default: docs/theory/kinematic_blend.md#scale).  The speed is
 //! clipped below at `v_min` (the kinematics mean nothing near standstill).
 
 use crate::error::RtError;
@@ -32,6 +34,7 @@ use crate::real::{all_finite, Real};
 pub struct KinematicBlend<R: Real> {
     crossover: R,
     v_min: R,
+    scale: R,
     vy: R,
 }
 
@@ -54,8 +57,26 @@ impl<R: Real> KinematicBlend<R> {
         Ok(KinematicBlend {
             crossover,
             v_min,
+            scale: R::ONE,
             vy,
         })
+    }
+
+    /// The blend with the accelerometer's kinematic scale `s > 0`
+    /// (docs/theory/kinematic_blend.md#scale): the step integrates
+    /// `a_y / s`.  The default is 1.  Errors: [`RtError::InvalidData`] for
+    /// a non-finite or non-positive `s`.
+    pub fn with_scale(mut self, scale: R) -> Result<Self, RtError> {
+        if !(scale.is_finite() && scale > R::ZERO) {
+            return Err(RtError::InvalidData);
+        }
+        self.scale = scale;
+        Ok(self)
+    }
+
+    /// The accelerometer's kinematic scale `s` (1 unless set).
+    pub fn scale(&self) -> R {
+        self.scale
     }
 
     fn speed(vx: R, v_min: R) -> R {
@@ -103,7 +124,7 @@ impl<R: Real> KinematicBlend<R> {
         }
         let v = Self::speed(vx, self.v_min);
         let phi = (-(self.crossover * h)).exp();
-        let target = v * beta_anchor + (ay - v * r) / self.crossover;
+        let target = v * beta_anchor + (ay / self.scale - v * r) / self.crossover;
         let vy = phi * self.vy + (R::ONE - phi) * target;
         if !vy.is_finite() {
             return Err(RtError::Overflow);
@@ -167,6 +188,18 @@ mod tests {
             Err(RtError::Overflow)
         );
         assert_eq!(b, before);
+    }
+
+    #[test]
+    fn the_scale_divides_the_reading() {
+        // A reading s·a_y with scale s integrates as a_y with scale 1.
+        let mut a = KinematicBlend::new(2.0, 5.0, 0.01, 20.0).unwrap();
+        let mut b = a.with_scale(1.25).unwrap();
+        a.step(0.02, 1.2, 0.05, 20.0, 0.01).unwrap();
+        b.step(0.02, 1.5, 0.05, 20.0, 0.01).unwrap();
+        assert!((a.lateral_velocity() - b.lateral_velocity()).abs() < 1e-15);
+        assert_eq!(a.with_scale(0.0), Err(RtError::InvalidData));
+        assert_eq!(a.with_scale(f64::NAN), Err(RtError::InvalidData));
     }
 
     #[test]

@@ -198,7 +198,9 @@ pub fn kinematic_blend(
     let Some(&b0) = anchor.first() else {
         return Ok(Vec::new());
     };
-    let mut blend = KinematicBlend::new(k, v_min, b0, log.vx[0]).map_err(rt(what, 0))?;
+    let mut blend = KinematicBlend::new(k, v_min, b0, log.vx[0])
+        .and_then(|b| b.with_scale(scale))
+        .map_err(rt(what, 0))?;
     let mut beta = Vec::with_capacity(n);
     for (j, &a) in anchor.iter().enumerate().take(n) {
         beta.push(blend.sideslip(log.vx[j]).map_err(rt(what, j))?);
@@ -207,9 +209,7 @@ pub fn kinematic_blend(
         }
         let [r, ay] = measured::<2>(log, j, off);
         let h = log.t[j + 1] - log.t[j];
-        blend
-            .step(a, ay / scale, r, log.vx[j], h)
-            .map_err(rt(what, j))?;
+        blend.step(a, ay, r, log.vx[j], h).map_err(rt(what, j))?;
     }
     Ok(beta)
 }

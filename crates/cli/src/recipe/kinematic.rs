@@ -7,10 +7,12 @@
 //!
 //! | `[recipe]` key | meaning |
 //! |---|---|
-//! | `kinematic_crossover` | the crossover `k` [rad/s] (finite, > 0) of `v̇_y = a_y − v_x r + k (v_x β̂ₐ − v_y)`; needs `"lateral_acceleration"` in `measurements`; absent: no blend |
+//! | `kinematic_crossover` | the crossover `k` [rad/s] (finite, > 0) of `v̇_y = a_y/s − v_x r + k (v_x β̂ₐ − v_y)`; needs `"lateral_acceleration"` in `measurements`; absent: no blend |
+//! | `kinematic_scale` | the accelerometer's kinematic scale `s` (finite, > 0; default 1): its reading per unit of `v̇_y + v_x r`, `fit.lateral_acceleration_kinematic_scale` of `lpvev identify` (docs/theory/kinematic_blend.md#scale); needs `kinematic_crossover` |
 //!
 //! A blended design file carries `kinematic_blend = { crossover_radps,
-//! v_min_mps }` beside the recipe's data, the speed floor being the
+//! v_min_mps }` (and `accelerometer_scale` unless it is 1) beside the
+//! recipe's data, the speed floor being the
 //! design's lowest scheduled speed (docs/theory/kinematic_blend.md#settings);
 //! a design without the key has none and runs as before.  `export` of a
 //! chapter-1 or chapter-3 observer appends the blend to the header
@@ -74,8 +76,61 @@ pub fn crossover(k: Option<f64>, set: &MeasurementSet) -> Result<Option<f64>, Sp
     Ok(Some(k))
 }
 
-/// `kinematic_blend` of a design file: the blend's crossover and speed
-/// floor.
+/// The spec field of the accelerometer's kinematic scale.
+pub const SCALE_FIELD: &str = "recipe.kinematic_scale";
+
+/// The blend of a spec: its crossover and the accelerometer's kinematic
+/// scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlendSettings {
+    /// The crossover `k` [rad/s].
+    pub crossover: f64,
+    /// The accelerometer's kinematic scale `s` (1: a reading of
+    /// `v̇_y + v_x r`).
+    pub scale: f64,
+}
+
+/// The blend of a recipe's `kinematic_crossover` and `kinematic_scale`
+/// with its measurement set (`None`: no blend): [`crossover`], then the
+/// scale, finite and > 0, default 1, only with a crossover.  Errors name
+/// the field and the value.
+pub fn settings(
+    k: Option<f64>,
+    scale: Option<f64>,
+    set: &MeasurementSet,
+) -> Result<Option<BlendSettings>, SpecError> {
+    let k = crossover(k, set)?;
+    match (k, scale) {
+        (None, None) => Ok(None),
+        (None, Some(s)) => Err(SpecError::field(
+            SCALE_FIELD,
+            format!("{s}"),
+            "the accelerometer's kinematic scale belongs to the kinematic blend: set              recipe.kinematic_crossover too, or remove kinematic_scale",
+        )),
+        (Some(crossover), s) => {
+            let scale = s.unwrap_or(1.0);
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(SpecError::field(
+                    SCALE_FIELD,
+                    format!("{scale}"),
+                    "must be a finite scale > 0 (the accelerometer's reading per unit of                      v̇_y + v_x r, e.g. fit.lateral_acceleration_kinematic_scale of lpvev identify)",
+                ));
+            }
+            Ok(Some(BlendSettings { crossover, scale }))
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+/// `kinematic_blend` of a design file: the blend's crossover, speed
+/// floor and accelerometer scale.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BlendJson {
@@ -84,15 +139,19 @@ pub struct BlendJson {
     /// The lowest speed the kinematics use [m/s] (finite, > 0): the
     /// design's lowest scheduled speed.
     pub v_min_mps: f64,
+    /// The accelerometer's kinematic scale `s` (finite, > 0; absent: 1).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub accelerometer_scale: f64,
 }
 
 impl BlendJson {
-    /// The record of a design with the crossover `k` scheduled from
-    /// `v_min` (`None` without a crossover).
-    pub fn of(k: Option<f64>, v_min: f64) -> Option<BlendJson> {
-        k.map(|k| BlendJson {
-            crossover_radps: k,
+    /// The record of a design with the blend `b` scheduled from `v_min`
+    /// (`None` without a blend).
+    pub fn of(b: Option<BlendSettings>, v_min: f64) -> Option<BlendJson> {
+        b.map(|b| BlendJson {
+            crossover_radps: b.crossover,
             v_min_mps: v_min,
+            accelerometer_scale: b.scale,
         })
     }
 
@@ -102,6 +161,7 @@ impl BlendJson {
         for (name, x) in [
             ("crossover_radps", self.crossover_radps),
             ("v_min_mps", self.v_min_mps),
+            ("accelerometer_scale", self.accelerometer_scale),
         ] {
             if !(x.is_finite() && x > 0.0) {
                 return Err(format!(
@@ -149,7 +209,9 @@ pub fn c_blend(b: &BlendJson) -> String {
          observer step; the estimate is lpvev_blend_sideslip(vy, vx), r from xhat[1]. */\n\
          #define LPVEV_HAS_BLEND 1\n\
          static const double LPVEV_BLEND_K = {k};\n\
-         static const double LPVEV_BLEND_V_MIN = {v};\n\n\
+         static const double LPVEV_BLEND_V_MIN = {v};\n\
+         /* The accelerometer's kinematic scale s: the step integrates ay / s. */\n\
+         static const double LPVEV_BLEND_SCALE = {s};\n\n\
          static inline double lpvev_blend_speed(double vx) {{\n    \
          return vx > LPVEV_BLEND_V_MIN ? vx : LPVEV_BLEND_V_MIN;\n}}\n\n\
          /* The blend's state vy from the sideslip beta0 at the speed vx0 (e.g. xhat[0] at the first\n   \
@@ -161,7 +223,7 @@ pub fn c_blend(b: &BlendJson) -> String {
          if (!isfinite(v)) return -1;\n    *vy = v;\n    return 0;\n}}\n\n\
          /* One exact zero-order-hold step over h > 0 with the observer's sideslip beta_a, the measured\n   \
          lateral acceleration ay [m/s^2], yaw rate r [rad/s] and speed vx [m/s] held:\n   \
-         phi = exp(-k h), vy = phi vy + (1 - phi) (v beta_a + (ay - v r) / k), v = max(vx, v_min).\n   \
+         phi = exp(-k h), vy = phi vy + (1 - phi) (v beta_a + (ay / s - v r) / k), v = max(vx, v_min).\n   \
          Returns 0, or -1 (vy untouched) on non-finite inputs, h <= 0 or a non-finite result. */\n\
          static inline int lpvev_blend_step(double *vy, double beta_a, double ay, double r, double vx,\n                                   \
          double h) {{\n    \
@@ -170,7 +232,7 @@ pub fn c_blend(b: &BlendJson) -> String {
          return -1;\n    \
          v = lpvev_blend_speed(vx);\n    \
          phi = exp(-(LPVEV_BLEND_K * h));\n    \
-         target = v * beta_a + (ay - v * r) / LPVEV_BLEND_K;\n    \
+         target = v * beta_a + (ay / LPVEV_BLEND_SCALE - v * r) / LPVEV_BLEND_K;\n    \
          next = phi * *vy + (1.0 - phi) * target;\n    \
          if (!isfinite(next)) return -1;\n    *vy = next;\n    return 0;\n}}\n\n\
          /* The blended sideslip vy / max(vx, v_min). Returns 0, or -1 (beta untouched) on a non-finite\n   \
@@ -182,6 +244,7 @@ pub fn c_blend(b: &BlendJson) -> String {
          if (!isfinite(b)) return -1;\n    *beta = b;\n    return 0;\n}}\n\n",
         k = num(b.crossover_radps),
         v = num(b.v_min_mps),
+        s = num(b.accelerometer_scale),
     )
 }
 
@@ -191,14 +254,18 @@ pub fn rs_blend(b: &BlendJson) -> String {
     format!(
         "\n/// Crossover `k` of the kinematic blend [rad/s] (docs/theory/kinematic_blend.md#filter).\n\
          pub const BLEND_CROSSOVER: f64 = {k};\n\
-         /// Lowest speed of the kinematic blend [m/s].\npub const BLEND_V_MIN: f64 = {v};\n\n\
+         /// Lowest speed of the kinematic blend [m/s].\npub const BLEND_V_MIN: f64 = {v};\n\
+         /// The accelerometer's kinematic scale: the blend integrates `a_y / BLEND_SCALE`.\n\
+         pub const BLEND_SCALE: f64 = {s};\n\n\
          /// The kinematic blend from the sideslip `beta0` at the speed `vx0` (e.g. the observer's `x̂[0]`\n\
          /// at the first speed). Per step, `step` with the observer's `x̂[0]` before the observer's\n\
          /// step (held over `h` like `y`), then the observer's step; the estimate is `sideslip(vx)`.\n\
          pub fn blend(beta0: f64, vx0: f64) -> Result<lpvev_rt::kinematic::KinematicBlend<f64>, RtError> {{\n    \
-         lpvev_rt::kinematic::KinematicBlend::new(BLEND_CROSSOVER, BLEND_V_MIN, beta0, vx0)\n}}\n",
+         lpvev_rt::kinematic::KinematicBlend::new(BLEND_CROSSOVER, BLEND_V_MIN, beta0, vx0)?\n        \
+         .with_scale(BLEND_SCALE)\n}}\n",
         k = num(b.crossover_radps),
         v = num(b.v_min_mps),
+        s = num(b.accelerometer_scale),
     )
 }
 
@@ -272,7 +339,8 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
         let anchor = self.inner.estimate()[0];
         let mut kb = match b.state {
             Some((kb, _)) => kb,
-            None => KinematicBlend::new(b.record.crossover_radps, b.record.v_min_mps, anchor, vx)?,
+            None => KinematicBlend::new(b.record.crossover_radps, b.record.v_min_mps, anchor, vx)?
+                .with_scale(b.record.accelerometer_scale)?,
         };
         kb.step(anchor, ay, y.r, vx, h)?;
         let beta = kb.sideslip(vx)?;

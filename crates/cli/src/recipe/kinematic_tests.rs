@@ -56,6 +56,38 @@ fn the_crossover_is_optional_finite_positive_and_needs_the_lateral_acceleration(
 }
 
 #[test]
+fn the_scale_is_optional_finite_positive_and_needs_the_crossover() {
+    let two = set(&["yaw_rate", "lateral_acceleration"]);
+    let b = |k, s| settings(k, s, &two);
+    assert_eq!(b(None, None).unwrap(), None);
+    let d = b(Some(2.0), None).unwrap().unwrap();
+    assert_eq!((d.crossover, d.scale), (2.0, 1.0));
+    let d = b(Some(2.0), Some(1.08)).unwrap().unwrap();
+    assert_eq!((d.crossover, d.scale), (2.0, 1.08));
+    let e = b(None, Some(1.08)).unwrap_err().to_string();
+    assert!(
+        e.contains("recipe.kinematic_scale") && e.contains("kinematic_crossover"),
+        "{e}"
+    );
+    for (bad, shown) in [(0.0, "0"), (-1.0, "-1"), (f64::NAN, "NaN")] {
+        let e = b(Some(2.0), Some(bad)).unwrap_err().to_string();
+        assert!(
+            e.contains("recipe.kinematic_scale") && e.contains(shown),
+            "{bad}: {e}"
+        );
+    }
+    // The record keeps the scale only when it is not 1 (files without it read as 1).
+    let rec = BlendJson::of(b(Some(2.0), Some(1.08)).unwrap(), 5.0).unwrap();
+    let text = serde_json::to_string(&rec).unwrap();
+    assert!(text.contains("\"accelerometer_scale\":1.08"), "{text}");
+    let plain = BlendJson::of(b(Some(2.0), None).unwrap(), 5.0).unwrap();
+    let text = serde_json::to_string(&plain).unwrap();
+    assert!(!text.contains("accelerometer_scale"), "{text}");
+    let back: BlendJson = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.accelerometer_scale, 1.0);
+}
+
+#[test]
 fn a_spec_with_the_key_is_checked_by_every_observer_recipe() {
     // The three recipes' specs refuse the key without the lateral
     // acceleration and a bad value, naming the field (what `lpvev design`
@@ -117,16 +149,17 @@ proptest! {
     fn any_record_is_checked_without_panic(
         crossover_radps in proptest::num::f64::ANY,
         v_min_mps in proptest::num::f64::ANY,
+        accelerometer_scale in proptest::num::f64::ANY,
         with_ay in any::<bool>(),
     ) {
-        let b = BlendJson { crossover_radps, v_min_mps };
+        let b = BlendJson { crossover_radps, v_min_mps, accelerometer_scale };
         let outputs: &[Measurement] = if with_ay {
             &[Measurement::YawRate, Measurement::LateralAcceleration]
         } else {
             &[Measurement::YawRate]
         };
         let ok = |x: f64| x.is_finite() && x > 0.0;
-        let valid = ok(crossover_radps) && ok(v_min_mps) && with_ay;
+        let valid = ok(crossover_radps) && ok(v_min_mps) && ok(accelerometer_scale) && with_ay;
         prop_assert_eq!(b.check(outputs).is_ok(), valid);
     }
 }
@@ -319,6 +352,7 @@ fn on_an_exact_anchor_the_blend_forgets_its_initial_error_like_exp_minus_kt() {
     let record = BlendJson {
         crossover_radps: k,
         v_min_mps: 1.0,
+        accelerometer_scale: 1.0,
     };
     let mut obs = Kinematic::new(inner, Some(record));
     let rp = replay_of(&mut obs, &log, (1.0, 20.0));

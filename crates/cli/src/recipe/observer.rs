@@ -73,6 +73,10 @@ pub struct Spec {
     /// lateral acceleration ([`crate::recipe::kinematic`]); absent: no blend.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kinematic_crossover: Option<f64>,
+    /// The accelerometer's kinematic scale of the blend
+    /// ([`crate::recipe::kinematic`]); absent: 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic_scale: Option<f64>,
 }
 
 /// `[recipe] disturbance` of an `observer` spec: the scales of the
@@ -124,10 +128,16 @@ impl Spec {
         )
     }
 
-    /// The crossover of the kinematic blend (`None`: no blend), checked
-    /// against the measurement set ([`crate::recipe::kinematic::crossover`]).
-    pub fn kinematic_crossover(&self) -> Result<Option<f64>, SpecError> {
-        crate::recipe::kinematic::crossover(self.kinematic_crossover, &self.measurement_set()?)
+    /// The kinematic blend (`None`: no blend), checked against the
+    /// measurement set ([`crate::recipe::kinematic::settings`]).
+    pub fn kinematic_crossover(
+        &self,
+    ) -> Result<Option<crate::recipe::kinematic::BlendSettings>, SpecError> {
+        crate::recipe::kinematic::settings(
+            self.kinematic_crossover,
+            self.kinematic_scale,
+            &self.measurement_set()?,
+        )
     }
 }
 

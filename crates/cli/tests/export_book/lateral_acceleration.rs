@@ -130,7 +130,12 @@ fn reference(d: &Value, log: &[[f64; 5]]) -> (Vec<Vec<f64>>, f64) {
     let mut obs = Observer::new(data, [0.0; 2]).unwrap();
     let mut blend = d.get("kinematic_blend").map(|b| {
         let k = b["crossover_radps"].as_f64().unwrap();
-        KinematicBlend::new(k, b["v_min_mps"].as_f64().unwrap(), 0.0, log[0][0]).unwrap()
+        let s = b
+            .get("accelerometer_scale")
+            .map_or(1.0, |s| s.as_f64().unwrap());
+        KinematicBlend::new(k, b["v_min_mps"].as_f64().unwrap(), 0.0, log[0][0])
+            .and_then(|b| b.with_scale(s))
+            .unwrap()
     });
     let mut feed: f64 = 0.0;
     let out = log
@@ -290,7 +295,7 @@ fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
         if blended {
             let text = std::fs::read_to_string(&spec).unwrap().replacen(
                 "lateral_acceleration\"]\n",
-                "lateral_acceleration\"]\nkinematic_crossover = 2.0\n",
+                "lateral_acceleration\"]\nkinematic_crossover = 2.0\nkinematic_scale = 1.07\n",
                 1,
             );
             std::fs::write(&spec, text).unwrap();

@@ -101,9 +101,9 @@ pub struct Parts {
     pub input_weight: f64,
     /// The measured outputs of an observer (the yaw rate for a feedback).
     pub measurements: MeasurementSet,
-    /// The crossover of an observer's kinematic blend
-    /// ([`crate::recipe::kinematic`]; `None`: none).
-    pub kinematic_crossover: Option<f64>,
+    /// An observer's kinematic blend ([`crate::recipe::kinematic`];
+    /// `None`: none).
+    pub kinematic_crossover: Option<crate::recipe::kinematic::BlendSettings>,
 }
 
 /// The parts of a state-feedback design with input weight `w`.
