@@ -22,7 +22,10 @@ pub mod plot;
 pub mod sideslip_benchmark;
 
 pub use error::AppError;
-pub use output::{Artifact, ChapterOutput, Check};
+pub use output::{
+    claim_verdict, claims_markdown, claims_not_reproduced_first, Artifact, ChapterOutput, Check,
+    Claim,
+};
 
 /// Options shared by every chapter's run.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -1,6 +1,15 @@
 //! What an application run produces: files (CSV traces, SVG/PNG figures),
-//! a markdown summary, a `summary.json` value and the list of acceptance
-//! checks with their verdicts.
+//! a markdown summary, a `summary.json` value, the checks of the software's
+//! own guarantees and the claims of the book with their verdicts.
+//!
+//! A [`Check`] is a guarantee of the software: a certificate re-verified, a
+//! solver optimum against the published one, an independent
+//! re-computation, a run that completes.  A failed check means the software
+//! is wrong.  A [`Claim`] is a comparative statement of the book (or an
+//! acceptance target of the project) tested on the simulator: Observer 1
+//! beats Observer 2, a controller tracks better than the uncontrolled car,
+//! a fault is detected within a time.  A claim not reproduced is a finding,
+//! reported with its numbers.
 //!
 //! Nothing is written to disk here: the caller (the CLI's `reproduce`)
 //! writes the files into a temporary folder and renames it at the end, so
@@ -20,16 +29,32 @@ pub struct Artifact {
     pub bytes: Vec<u8>,
 }
 
-/// One acceptance check of a chapter (a claim of the book, or a
-/// certificate), with the numbers that decided it.
+/// One check of a guarantee of the software (a certificate, an
+/// independent re-verification, a run that completes), with the numbers
+/// that decided it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Check {
-    /// Short name (e.g. `observer1_beats_observer2_test1`).
+    /// Short name (e.g. `observer1_certificate`).
     pub name: String,
     /// Verdict.
     pub passed: bool,
     /// Human-readable evidence (the compared numbers).
     pub detail: String,
+}
+
+/// One comparative claim of the book (or acceptance target of the
+/// project), with the compared numbers and whether the run reproduced it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Claim {
+    /// Identifier, `<experiment>.<name>` (e.g.
+    /// `ch2.observer1_beats_observer2_test1_norm2`).
+    pub id: String,
+    /// The claim in words.
+    pub claim: String,
+    /// The compared numbers of this run.
+    pub numbers: String,
+    /// Whether this run reproduced the claim.
+    pub reproduced: bool,
 }
 
 /// The result of one chapter's run.
@@ -43,8 +68,10 @@ pub struct ChapterOutput {
     pub markdown: String,
     /// Every reported number, under the keys documented in the README.
     pub summary: Value,
-    /// Acceptance checks.
+    /// Checks of the software's guarantees.
     pub checks: Vec<Check>,
+    /// Claims of the book, with their verdicts.
+    pub claims: Vec<Claim>,
     /// Files (CSV, SVG, PNG).
     pub files: Vec<Artifact>,
 }
@@ -58,11 +85,12 @@ impl ChapterOutput {
             markdown: String::new(),
             summary: Value::Object(Default::default()),
             checks: Vec::new(),
+            claims: Vec::new(),
             files: Vec::new(),
         }
     }
 
-    /// Whether every check passed.
+    /// Whether every check holds (claims not reproduced do not count).
     pub fn passed(&self) -> bool {
         self.checks.iter().all(|c| c.passed)
     }
@@ -74,6 +102,28 @@ impl ChapterOutput {
             passed,
             detail: detail.into(),
         });
+    }
+
+    /// Records a claim as `<chapter>.<name>`: the claim in `words`, the
+    /// compared `numbers` and whether they reproduce it.
+    pub fn claim(
+        &mut self,
+        name: impl AsRef<str>,
+        words: impl Into<String>,
+        numbers: impl Into<String>,
+        reproduced: bool,
+    ) {
+        self.claims.push(Claim {
+            id: format!("{}.{}", self.chapter, name.as_ref()),
+            claim: words.into(),
+            numbers: numbers.into(),
+            reproduced,
+        });
+    }
+
+    /// The claims not reproduced by this run.
+    pub fn claims_not_reproduced(&self) -> impl Iterator<Item = &Claim> {
+        self.claims.iter().filter(|c| !c.reproduced)
     }
 
     /// Adds a text file.
@@ -125,6 +175,44 @@ impl ChapterOutput {
             ));
         }
         s
+    }
+
+    /// The markdown table of claims, the claims not reproduced first.
+    pub fn claims_markdown(&self) -> String {
+        claims_markdown(&self.claims)
+    }
+}
+
+/// The markdown table of `claims` (claim, verdict, numbers), the claims not
+/// reproduced first, each group in its original order.
+pub fn claims_markdown(claims: &[Claim]) -> String {
+    let mut s = String::from("| claim | id | verdict | numbers |\n|---|---|---|---|\n");
+    let cell = |t: &str| t.replace('|', "\\|").replace('\n', " ");
+    for c in claims_not_reproduced_first(claims) {
+        s.push_str(&format!(
+            "| {} | `{}` | {} | {} |\n",
+            cell(&c.claim),
+            c.id,
+            claim_verdict(c.reproduced),
+            cell(&c.numbers)
+        ));
+    }
+    s
+}
+
+/// `claims` with the ones not reproduced first (a stable partition).
+pub fn claims_not_reproduced_first(claims: &[Claim]) -> Vec<&Claim> {
+    let mut v: Vec<&Claim> = claims.iter().filter(|c| !c.reproduced).collect();
+    v.extend(claims.iter().filter(|c| c.reproduced));
+    v
+}
+
+/// "reproduced" or "not reproduced".
+pub fn claim_verdict(reproduced: bool) -> &'static str {
+    if reproduced {
+        "reproduced"
+    } else {
+        "not reproduced"
     }
 }
 
@@ -178,5 +266,30 @@ mod tests {
         out.check("two", false, "1 > 2");
         assert!(!out.passed());
         assert!(out.checks_markdown().contains("FAIL"));
+    }
+
+    #[test]
+    fn claims_do_not_decide_passed_and_list_not_reproduced_first() {
+        let mut out = ChapterOutput::new("chX", "t");
+        out.check("certificate", true, "margin 1e-3");
+        out.claim("a_beats_b", "A beats B", "1 < 2", true);
+        out.claim("c_beats_d", "C beats D | E", "3 > 2", false);
+        assert!(out.passed(), "a claim not reproduced is not a failed check");
+        assert_eq!(out.claims[1].id, "chX.c_beats_d");
+        let ids: Vec<&str> = out.claims_not_reproduced().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["chX.c_beats_d"]);
+        let md = out.claims_markdown();
+        let (c, a) = (
+            md.find("chX.c_beats_d").unwrap(),
+            md.find("chX.a_beats_b").unwrap(),
+        );
+        assert!(c < a, "{md}");
+        assert!(
+            md.contains("| C beats D \\| E | `chX.c_beats_d` | not reproduced | 3 > 2 |"),
+            "{md}"
+        );
+        assert!(md.contains("| reproduced | 1 < 2 |"));
+        out.check("run", false, "diverged");
+        assert!(!out.passed());
     }
 }

@@ -1,10 +1,10 @@
 //! Chapter 2 end to end (quick mode), every variant (roll/pitch and planar
 //! plant, wheel-speed and random-factor v̂x): the designs are certified,
 //! both yaw-rate estimates track the measurement, and the comparison of
-//! Observer 1 and Observer 2 is reported per seed as checks that require a
+//! Observer 1 and Observer 2 is reported per seed as claims that require a
 //! win on every seed.  On the design model identified with the book's model
 //! (3.2) the claim does not hold (docs/theory/ch2.md#results): the
-//! comparative checks are re-derived here from the per-seed numbers and the
+//! comparative claims are re-derived here from the per-seed numbers and the
 //! documented finding — Observer 1 more accurate once the start is over and
 //! lower on test 2's 2-norm, Observer 2 lower where the start (test 1 from
 //! rest, test 2 from a zero initial estimate) sets the norm — is asserted,
@@ -19,15 +19,23 @@ fn chapter2_observers_compared_on_the_identified_model() {
     for c in &out.checks {
         println!("{} {} {}", c.name, c.passed, c.detail);
     }
-    // Every check other than the comparison holds in every variant:
-    // certificates, yaw-rate tracking, Assumption A1 of the design model.
-    let comparative = |n: &str| {
-        n.rsplit('.')
-            .next()
-            .is_some_and(|n| n.starts_with("observer1_beats_observer2_"))
-    };
+    for c in &out.claims {
+        println!("{} {} {}", c.id, c.reproduced, c.numbers);
+    }
+    // Every check holds in every variant (certificates, Assumption A1 of
+    // the design model), and every claim other than the comparison
+    // (yaw-rate tracking).
     for c in &out.checks {
-        assert!(c.passed || comparative(&c.name), "{}: {}", c.name, c.detail);
+        assert!(c.passed, "{}: {}", c.name, c.detail);
+    }
+    assert!(out.passed());
+    for c in &out.claims {
+        assert!(
+            c.reproduced || comparative(&c.id),
+            "{}: {}",
+            c.id,
+            c.numbers
+        );
     }
     let s = &out.summary;
     let variants = s["variants"].as_object().expect("variants");
@@ -37,7 +45,7 @@ fn chapter2_observers_compared_on_the_identified_model() {
         check_variant(&out, v, &format!("{key}."));
     }
     assert!(
-        !out.passed(),
+        out.claims_not_reproduced().count() > 0,
         "the comparison now holds: update the finding"
     );
     // The design model: the simulator's linearised values recomputed here
@@ -73,21 +81,29 @@ fn chapter2_observers_compared_on_the_identified_model() {
     assert!(csv.starts_with("t_s,delta_rad,vx_true_mps,vx_meas_mps,r_meas_radps"));
 }
 
+/// Whether a claim id is one of the Observer 1 / Observer 2 comparisons.
+fn comparative(id: &str) -> bool {
+    id.rsplit('.')
+        .next()
+        .is_some_and(|n| n.starts_with("observer1_beats_observer2_"))
+}
+
 fn num(v: &serde_json::Value) -> f64 {
     v.as_f64().expect("number in summary.json")
 }
 
-/// The checks of one variant (`prefix` of its check names) against its
+/// The claims of one variant (`prefix` of its claim names) against its
 /// numbers, and the documented finding.
 fn check_variant(out: &lpvev_apps::ChapterOutput, s: &serde_json::Value, prefix: &str) {
     let seeds = s["seeds"].as_array().expect("seeds");
     assert!(seeds.len() >= 2);
     let check = |name: String| {
-        out.checks
+        let id = format!("ch2.{name}");
+        out.claims
             .iter()
-            .find(|c| c.name == name)
-            .unwrap_or_else(|| panic!("no check {name}"))
-            .passed
+            .find(|c| c.id == id)
+            .unwrap_or_else(|| panic!("no claim {id}"))
+            .reproduced
     };
     for test in ["test1", "test2"] {
         let t = &s["tables"][test];
@@ -96,7 +112,7 @@ fn check_variant(out: &lpvev_apps::ChapterOutput, s: &serde_json::Value, prefix:
             // The improvement is recomputed from the table rows.
             let impr = num(&t["improvement_percent"][metric]);
             assert!((impr - 100.0 * (o2 - o1) / o2).abs() < 1e-9);
-            // The checks say what the numbers say.
+            // The claims say what the numbers say.
             assert_eq!(
                 check(format!("{prefix}observer1_beats_observer2_{test}_{metric}")),
                 o1 < o2
@@ -191,16 +207,13 @@ fn chapter2_full_run() {
     let out = ch2::run(&RunOptions { quick: false }).expect("chapter 2 runs");
     println!("{}", out.markdown);
     println!("{}", serde_json::to_string_pretty(&out.summary).unwrap());
-    for c in &out.checks {
+    assert!(out.passed(), "{}", out.checks_markdown());
+    for c in &out.claims {
         assert!(
-            c.passed
-                || c.name
-                    .rsplit('.')
-                    .next()
-                    .is_some_and(|n| n.starts_with("observer1_beats_observer2_")),
+            c.reproduced || comparative(&c.id),
             "{}: {}",
-            c.name,
-            c.detail
+            c.id,
+            c.numbers
         );
     }
 }

@@ -31,14 +31,25 @@ fn chapter_3_runs_and_its_claims_hold() {
             c.detail
         );
     }
-    // Every check holds but the validation fit of the book's model on the
-    // roll/pitch plant (docs/theory/ch3.md#results).
+    for c in &out.claims {
+        eprintln!(
+            "{} {}: {}",
+            lpvev_apps::claim_verdict(c.reproduced),
+            c.id,
+            c.numbers
+        );
+    }
+    // Every check holds, and every claim but the validation fit of the
+    // book's model on the roll/pitch plant (docs/theory/ch3.md#results).
     for c in &out.checks {
+        assert!(c.passed, "{}: {}", c.name, c.detail);
+    }
+    for c in &out.claims {
         assert!(
-            c.passed || c.name == "validation_fit",
+            c.reproduced || c.id == "ch3.validation_fit",
             "{}: {}",
-            c.name,
-            c.detail
+            c.id,
+            c.numbers
         );
     }
     let s = &out.summary;

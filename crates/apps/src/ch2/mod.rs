@@ -284,8 +284,6 @@ fn run_designed(
 
     let mut text = format!("# Chapter 2 — {}\n\n", out.title);
     text.push_str(&md);
-    text.push_str("\n## Checks\n\n");
-    text.push_str(&out.checks_markdown());
     text.push_str(&out.markdown);
     out.markdown = text;
     Ok(out)

@@ -1,5 +1,5 @@
 //! Tabulate: the markdown tables of the chapter (Tables 2.1 and 2.2, every
-//! seed, the design model) and the comparison checks of Observer 1 against
+//! seed, the design model) and the claims comparing Observer 1 with
 //! Observer 2 on the primary seed and on every seed.
 
 use serde_json::Value;
@@ -11,7 +11,7 @@ use crate::metrics::improvement_percent;
 use crate::ChapterOutput;
 use lpvev_lpv::model::BicycleParams;
 
-/// Table 2.1 or 2.2 of the primary seed with its checks (Observer 1 lower
+/// Table 2.1 or 2.2 of the primary seed with its claims (Observer 1 lower
 /// on both norms, both yaw-rate estimates tracking the measurement).
 pub(super) fn test_table(out: &mut ChapterOutput, cfg: &Ch2Config, trial: &TestTrials) -> String {
     let test = trial.test;
@@ -44,10 +44,16 @@ pub(super) fn test_table(out: &mut ChapterOutput, cfg: &Ch2Config, trial: &TestT
         ("norm2", n[0].norm2, n[1].norm2),
         ("norm_inf", n[0].norm_inf, n[1].norm_inf),
     ] {
-        out.check(
+        out.claim(
             format!("observer1_beats_observer2_{}_{metric}", test.key()),
+            format!(
+                "Table {num}: Observer 1 (uncertain scheduling) has a smaller {} of e_β than Observer 2 in {} (seed {})",
+                if metric == "norm2" { "2-norm" } else { "∞-norm" },
+                test.key(),
+                cfg.seeds[0]
+            ),
+            format!("Observer 1 {a:.4} vs Observer 2 {b:.4}"),
             a < b,
-            format!("Observer 1 {a:.4} < Observer 2 {b:.4}"),
         );
         md.push_str(&format!(
             "- Observer 1 {} Observer 2 on the {} of e_β in {} ({a:.4} vs {b:.4}).\n",
@@ -62,14 +68,19 @@ pub(super) fn test_table(out: &mut ChapterOutput, cfg: &Ch2Config, trial: &TestT
     }
     for (k, name) in [(0, "observer1"), (1, "observer2")] {
         let ratio = n[k].yaw_rms / n[k].yaw_meas_rms;
-        out.check(
+        out.claim(
             format!("yaw_rate_tracks_measurement_{}_{name}", test.key()),
-            ratio < 0.05,
+            format!(
+                "{}'s yaw-rate estimate tracks the measured yaw rate in {}: RMS error below 5 % of the RMS yaw rate",
+                if k == 0 { "Observer 1" } else { "Observer 2" },
+                test.key()
+            ),
             format!(
                 "RMS(r_meas − r̂) = {:.4} rad/s = {:.2} % of RMS(r_meas)",
                 n[k].yaw_rms,
                 100.0 * ratio
             ),
+            ratio < 0.05,
         );
     }
     md.push_str(&format!(
@@ -109,7 +120,7 @@ pub(super) fn seeds_markdown(seeds_json: &[Value]) -> String {
     md
 }
 
-/// The every-seed checks and the lines on wins, losses, the settled error
+/// The every-seed claims and the lines on wins, losses, the settled error
 /// and the noise floor of the reference.
 pub(super) fn seed_comparison(
     out: &mut ChapterOutput,
@@ -121,13 +132,22 @@ pub(super) fn seed_comparison(
     for trial in trials {
         let (test, wins) = (trial.test, trial.wins);
         for (m, metric) in [(0, "norm2"), (1, "norm_inf")] {
-            out.check(
+            out.claim(
                 format!(
                     "observer1_beats_observer2_{}_{metric}_every_seed",
                     test.key()
                 ),
-                wins[m] == nseeds,
+                format!(
+                    "Observer 1 has a smaller {} of e_β than Observer 2 in {} on every sensor seed",
+                    if metric == "norm2" {
+                        "2-norm"
+                    } else {
+                        "∞-norm"
+                    },
+                    test.key()
+                ),
                 format!("Observer 1 lower on {} of {nseeds} seeds", wins[m]),
+                wins[m] == nseeds,
             );
         }
         md.push_str(&format!(

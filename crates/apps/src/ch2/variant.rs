@@ -61,6 +61,15 @@ pub(super) fn run_variants(variants: &[Variant]) -> Result<ChapterOutput, AppErr
                 for c in out.checks {
                     m.check(format!("{}.{}", v.key, c.name), c.passed, c.detail);
                 }
+                for c in out.claims {
+                    let name = c.id.strip_prefix("ch2.").unwrap_or(&c.id);
+                    m.claim(
+                        format!("{}.{name}", v.key),
+                        format!("{} ({})", c.claim, v.title),
+                        c.numbers,
+                        c.reproduced,
+                    );
+                }
                 summaries.insert(v.key.to_string(), out.summary);
             }
         }

@@ -129,9 +129,9 @@ impl BandDesigns {
             .take_while(|g| g.is_some())
             .copied()
             .collect();
-        out.check(
+        out.claim(
             "gamma_non_decreasing_with_band_as_printed",
-            printed_feasible.len() >= 3 && monotone(&printed_feasible),
+            "Table 3.2: the optimal γ* of the finite-frequency observer does not decrease as the band ϖ widens (LMI as printed, at least three feasible bands)",
             format!(
                 "ϖ = 0.1, 1, 0.8π, 10: {}",
                 printed
@@ -140,10 +140,11 @@ impl BandDesigns {
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
+            printed_feasible.len() >= 3 && monotone(&printed_feasible),
         );
-        out.check(
+        out.claim(
             "gamma_non_decreasing_with_band_decoupled",
-            monotone(decoupled),
+            "Table 3.2: the optimal γ* does not decrease as the band ϖ widens (decoupled LMI)",
             format!(
                 "ϖ = 0.1, 1, 0.8π, 10, 100: {}",
                 decoupled
@@ -152,6 +153,7 @@ impl BandDesigns {
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
+            monotone(decoupled),
         );
         out.check(
             "decoupled_never_above_as_printed",

@@ -175,8 +175,6 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let mut md = report::markdown(&results);
     md.push_str(&out.markdown.clone());
     out.summary = report::summary(&results, started.elapsed().as_secs_f64());
-    md.push_str("\n### Checks\n\n");
-    md.push_str(&out.checks_markdown());
     out.markdown = md;
     Ok(out)
 }

@@ -172,7 +172,8 @@ impl ModelFit {
     /// reference are the book model's structural error, reported), the
     /// identified model satisfies Assumption A1 of chapter 2 (observable
     /// from the yaw rate, Hurwitz up to `V_MAX`), the reference stiffness
-    /// against its finite difference, and the fit on the validation log.
+    /// against its finite difference; and the claim of the fit on the
+    /// validation log.
     pub fn check(&self, out: &mut ChapterOutput, p: &VehicleParams) {
         let (id, idc, idi) = (&self.id, &self.clean, &self.id_internals);
         let (cf_true, cr_true, iz_true) = (self.truth.cf, self.truth.cr, self.truth.iz);
@@ -218,14 +219,15 @@ impl ModelFit {
                 "2 K_y(F_z0) = {cf_true:.1}, {cr_true:.1}; finite difference {cf_fd:.1}, {cr_fd:.1} N/rad"
             ),
         );
-        out.check(
+        out.claim(
             "validation_fit",
-            fit_val.1 > 0.9 && fit_val_true_beta > 0.8,
+            "the book's model (3.2), identified on one log, predicts a second log: yaw-rate fit above 0.9 and sideslip fit above 0.8",
             format!(
                 "second log: fit ω {:.3} (> 0.9), fit to the true β {:.3} (> 0.8); fit to the GPS β {:.3} (noisy reference); \
                  RMS errors {:.4} rad, {:.4} rad/s",
                 fit_val.1, fit_val_true_beta, fit_val.0, val_rms.0, val_rms.1
             ),
+            fit_val.1 > 0.9 && fit_val_true_beta > 0.8,
         );
     }
 }

@@ -131,7 +131,7 @@ pub(super) fn simulate_trials(
     Ok(trials)
 }
 
-/// The check that the observer tracks the true sideslip in each test, with
+/// The claim that the observer tracks the true sideslip in each test, with
 /// the GPS speed and with the wheel-speed `v̂x`.
 pub(super) fn check_trials(out: &mut ChapterOutput, trials: &[Trial]) {
     for trial in trials {
@@ -144,14 +144,18 @@ pub(super) fn check_trials(out: &mut ChapterOutput, trials: &[Trial]) {
             .map(|(_, e)| diff(&trial.run.beta_true, &e.0));
         for (suffix, e) in [("", Some(trial.beta_error())), ("_wheel_speed_vx", wheel)] {
             let Some(e) = e else { continue };
-            out.check(
+            out.claim(
                 format!("observer_tracks_sideslip_{name}{suffix}"),
-                rms(&e) < 0.5 * beta_rms,
                 format!(
-                    "RMS β error {:.5} rad < half the RMS of β ({:.5} rad)",
-                    rms(&e),
-                    beta_rms
+                    "the finite-frequency observer tracks the true sideslip in the {name} test{}: RMS error below half the RMS of β",
+                    if suffix.is_empty() { "" } else { " with v̂x from the wheel speeds" }
                 ),
+                format!(
+                    "RMS β error {:.5} rad vs half the RMS of β {:.5} rad",
+                    rms(&e),
+                    0.5 * beta_rms
+                ),
+                rms(&e) < 0.5 * beta_rms,
             );
         }
     }

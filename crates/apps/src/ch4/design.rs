@@ -127,13 +127,14 @@ pub(super) fn table_4_1(
         designs.push(d);
     }
     let betas: Vec<f64> = designs.iter().map(|d| d.beta).collect();
-    out.check(
+    out.claim(
         "beta_decreases_with_band",
-        betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2],
+        "Table 4.1: the fault sensitivity β* of the optimal detector decreases as the band widens (0.1 → 0.5 → 10 Hz)",
         format!(
             "β*(0.1 Hz) = {:.4}, β*(0.5 Hz) = {:.4}, β*(10 Hz) = {:.4}",
             betas[0], betas[1], betas[2]
         ),
+        betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2],
     );
     Ok((table, designs))
 }

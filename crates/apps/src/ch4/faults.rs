@@ -165,25 +165,27 @@ pub(super) fn check(
     } = f;
     let delay_of = |k: usize| records[k].times[CHOSEN].map(|t| t - FAULT_TIME);
     let (stuck_delay, gain_delay) = (delay_of(0), delay_of(1));
-    out.check(
+    out.claim(
         "stuck_detected_immediately",
-        !records[0].early && stuck_delay.is_some_and(|x| x <= STUCK_CRITERION),
+        format!("the stuck actuator is detected immediately (within {STUCK_CRITERION} s of the onset, no alarm before it)"),
         format!(
             "chosen detector: alarm {} after the onset at {FAULT_TIME} s (criterion ≤ {STUCK_CRITERION} s; book: immediate); campaign: {} of {} runs within {STUCK_CRITERION} s",
             stuck_delay.map_or("never".into(), |x| format!("{x:.2} s")),
             campaign_json["stuck"]["within_criterion"],
             n_campaign
         ),
+        !records[0].early && stuck_delay.is_some_and(|x| x <= STUCK_CRITERION),
     );
-    out.check(
+    out.claim(
         "gain95_detected",
-        !records[1].early && gain_delay.is_some_and(|x| x <= GAIN_CRITERION),
+        format!("the 95 % loss of effectiveness is detected within {GAIN_CRITERION} s of the onset (book: 2 s), no alarm before it"),
         format!(
             "chosen detector: alarm {} after the onset (criterion ≤ {GAIN_CRITERION} s; book: 2 s); campaign: {} of {} runs within {GAIN_CRITERION} s",
             gain_delay.map_or("never".into(), |x| format!("{x:.2} s")),
             campaign_json["gain95"]["within_criterion"],
             n_campaign
         ),
+        !records[1].early && gain_delay.is_some_and(|x| x <= GAIN_CRITERION),
     );
     let (early, missed): (usize, usize) =
         campaign
@@ -197,23 +199,25 @@ pub(super) fn check(
             });
     // Reported, not a criterion: the validation run is one manoeuvre; the
     // campaign shows how the delays spread over others.
-    out.check(
+    out.claim(
         "campaign_no_alarm_before_onset",
-        early == 0,
+        "on the fault campaign's other runs the chosen detector never alarms before the fault's onset",
         format!(
             "chosen detector on {n_campaign} other runs × 2 faults: {early} alarms before the onset; reported: {missed} faults not detected by 80 s; delays [s] stuck {}, 95 % {} (variant J_T or θ̂: 95 % {})",
             campaign_json["stuck"]["delays_s"],
             campaign_json["gain95"]["delays_s"],
             campaign_json["window_or_loss"]["gain95"]["delays_s"]
         ),
+        early == 0,
     );
-    out.check(
+    out.claim(
         "validation_fault_free_no_alarm",
-        free_alarm[CHOSEN].is_none(),
+        "the validation manoeuvre without fault raises no alarm",
         format!(
             "same manoeuvre without fault: max J_T/J_th = {:.3}, max θ̂/θ_th = {:.3}",
             free.max_after(&free.j_window, BAND_WARMUP) / thresholds[WINDOW],
             free.max_after(&free.theta, BAND_WARMUP) / thresholds[LOSS]
         ),
+        free_alarm[CHOSEN].is_none(),
     );
 }

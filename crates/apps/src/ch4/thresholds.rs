@@ -148,9 +148,9 @@ pub(super) fn check(out: &mut ChapterOutput, c: &Calibration) {
         holdout_worst,
         ..
     } = *c;
-    out.check(
+    out.claim(
         "no_false_alarms",
-        false_alarms[CHOSEN] == 0 && n_eval >= 50 && n_cal >= 50,
+        "the chosen detector raises no alarm on at least 50 fault-free evaluation runs, with thresholds from at least 50 other runs",
         format!(
             "chosen detector (band-limited J_T, fixed threshold): {} of {n_eval} fault-free evaluation runs alarmed; thresholds from {n_cal} other runs: J_th = {} × {:.3e} (variant θ_th = {} × {:.4}); largest max/threshold: J_T {:.3}, θ̂ {:.3}",
             false_alarms[CHOSEN],
@@ -161,16 +161,18 @@ pub(super) fn check(out: &mut ChapterOutput, c: &Calibration) {
             worst[WINDOW],
             worst[LOSS]
         ),
+        false_alarms[CHOSEN] == 0 && n_eval >= 50 && n_cal >= 50,
     );
 
     if n_holdout > 0 {
-        out.check(
+        out.claim(
             "no_false_alarms_holdout",
-            holdout_alarms[0] == 0,
+            "the chosen detector raises no alarm on the hold-out fault-free runs (seeds never used while choosing its settings)",
             format!(
                 "chosen detector J_T: {} of {n_holdout} hold-out fault-free runs (seeds never used while choosing the settings) alarmed, largest max J_T/J_th = {:.3}; variant θ̂: {} alarmed, largest max θ̂/θ_th = {:.3}",
                 holdout_alarms[0], holdout_worst[0], holdout_alarms[1], holdout_worst[1]
             ),
+            holdout_alarms[0] == 0,
         );
     }
 }

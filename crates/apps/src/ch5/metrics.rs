@@ -141,44 +141,57 @@ impl Metrics {
     }
 }
 
+/// The manoeuvre `name` in words, for the claims.
+fn manoeuvre_words(name: &str) -> &str {
+    match name {
+        "j_turn" => "J-turn",
+        "double_lane_change" => "double lane change",
+        other => other,
+    }
+}
+
 pub(super) fn manoeuvre_checks(out: &mut ChapterOutput, name: &str, m: &[(&str, Metrics)]) {
     let get = |case: &str| m.iter().find(|(c, _)| *c == case).map(|(_, x)| x.clone());
     let (Some(c), Some(u)) = (get("controlled"), get("uncontrolled")) else {
         out.check(format!("{name}_runs"), false, "missing runs");
         return;
     };
-    out.check(
+    out.claim(
         format!("{name}_controlled_beats_uncontrolled"),
-        c.rms_err * MIN_IMPROVEMENT_FACTOR <= u.rms_err,
+        format!("{} with the steering motor failed: the controlled car tracks the yaw-rate reference with at least {MIN_IMPROVEMENT_FACTOR}× lower RMS error than the uncontrolled car", manoeuvre_words(name)),
         format!(
             "RMS tracking error {:.4} vs {:.4} deg/s (factor {:.1} ≥ {MIN_IMPROVEMENT_FACTOR})",
             c.rms_err.to_degrees(),
             u.rms_err.to_degrees(),
             u.rms_err / c.rms_err
         ),
+        c.rms_err * MIN_IMPROVEMENT_FACTOR <= u.rms_err,
     );
     for (case, x) in m.iter().filter(|(c, _)| c.starts_with("controlled")) {
-        out.check(
+        out.claim(
             format!("{name}_{case}_delta_follows_driver"),
-            x.corr_delta >= MIN_DELTA_CORRELATION,
+            format!("{} ({case}): the front-wheel angle follows the driver's δ_h (correlation ≥ {MIN_DELTA_CORRELATION})", manoeuvre_words(name)),
             format!("corr(δ, δ_h) = {:.3}", x.corr_delta),
+            x.corr_delta >= MIN_DELTA_CORRELATION,
         );
-        out.check(
+        out.claim(
             format!("{name}_{case}_tracks_reference"),
-            x.rel_rms_err * MIN_IMPROVEMENT_FACTOR <= u.rel_rms_err,
+            format!("{} ({case}): the relative RMS yaw-rate tracking error is at least {MIN_IMPROVEMENT_FACTOR}× below the uncontrolled car's", manoeuvre_words(name)),
             format!(
                 "RMS(Ω_z − r_r)/RMS(r_r) = {:.3} vs uncontrolled {:.3}",
                 x.rel_rms_err, u.rel_rms_err
             ),
+            x.rel_rms_err * MIN_IMPROVEMENT_FACTOR <= u.rel_rms_err,
         );
         if name == "j_turn" {
-            out.check(
+            out.claim(
                 format!("{name}_{case}_steady_state_error"),
-                x.final_rel_err < MAX_FINAL_RELATIVE_ERROR,
+                format!("{} ({case}): the steady-state yaw-rate error over the last second is below {MAX_FINAL_RELATIVE_ERROR} of the reference", manoeuvre_words(name)),
                 format!(
                     "mean |Ω_z − r_r|/|r_r| over the last 1 s = {:.3} < {MAX_FINAL_RELATIVE_ERROR}",
                     x.final_rel_err
                 ),
+                x.final_rel_err < MAX_FINAL_RELATIVE_ERROR,
             );
         }
     }

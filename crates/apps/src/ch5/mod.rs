@@ -213,7 +213,6 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
          the commanded front forces are equal and opposite by construction, and the tyre forces realise \
          the commanded yaw moment (see `moment_realisation_error`).\n\n"
     ));
-    md.push_str(&out.checks_markdown());
     out.markdown = md + &out.markdown;
     out.summary = Value::Object(summary);
     Ok(out)

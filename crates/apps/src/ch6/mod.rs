@@ -200,9 +200,6 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             &trajectory_figure(*road, runs)?,
         )?;
     }
-    out.markdown.push_str("\n## Checks\n\n");
-    let checks = out.checks_markdown();
-    out.markdown.push_str(&checks);
 
     out.summary = json!({
         "design": {
@@ -255,14 +252,15 @@ fn design_checks(out: &mut ChapterOutput, d: &Designs) {
             ),
         );
     }
-    out.check(
+    out.claim(
         "c1_book_gamma_is_certified_below_its_lmi_gamma",
-        d.c1.gamma_certified() <= d.c1.gamma_lmi,
+        "the γ of the book's LMI (6.26) for Controller 1 bounds the γ a rigorous delay analysis (Thm 6.1 with Jensen's bound) certifies",
         format!(
             "book (6.26) γ = {:.3}; rigorous Thm 6.1-J analysis γ_cert = {:.3}",
             d.c1.gamma_lmi,
             d.c1.gamma_certified()
         ),
+        d.c1.gamma_certified() <= d.c1.gamma_lmi,
     );
     out.check(
         "c2_certificate",
@@ -278,15 +276,16 @@ fn design_checks(out: &mut ChapterOutput, d: &Designs) {
         .copied()
         .fold(f64::INFINITY, f64::min);
     let best2 = d.c2_delay_margins.iter().copied().fold(0.0, f64::max);
-    out.check(
+    out.claim(
         "c2_delay_margin_below_40ms",
-        best2 < 0.040 && worst2 > 0.0,
+        "Controller 2 (designed without the delay) tolerates less than the 40 ms delay: its Nyquist delay margin is below 40 ms at every λ vertex",
         format!(
             "Nyquist delay margins of Controller 2 at λ = −1, 0, 1: {:.1}, {:.1}, {:.1} ms",
             1e3 * d.c2_delay_margins[0],
             1e3 * d.c2_delay_margins[1],
             1e3 * d.c2_delay_margins[2]
         ),
+        best2 < 0.040 && worst2 > 0.0,
     );
 }
 
@@ -315,9 +314,12 @@ fn scenario_checks(
         let c2 = &find(runs, "c2_tau40").metrics;
         let c20 = &find(runs, "c2_tau0").metrics;
         let c1n = &find(runs, "c1_network").metrics;
-        out.check(
+        out.claim(
             format!("{k}_c1_tau40_stable_in_lane"),
-            c1.stable && c1.in_lane,
+            format!(
+                "{}: Controller 1 with the 40 ms delay is stable and keeps the car in the lane",
+                road.key()
+            ),
             format!(
                 "stable {}, peak |e| {:.3} m (< {:.2} m), decay ratios δ {:.3}, e {:.3}",
                 c1.stable,
@@ -326,23 +328,32 @@ fn scenario_checks(
                 c1.delta_decay_ratio,
                 c1.e_decay_ratio
             ),
+            c1.stable && c1.in_lane,
         );
-        out.check(
+        out.claim(
             format!("{k}_c2_tau40_unstable"),
-            !c2.stable,
+            format!(
+                "{}: Controller 2 with the 40 ms delay is unstable",
+                road.key()
+            ),
             format!(
                 "stable {}, diverged {} at {:.2} s, peak |e| {:.3} m, decay ratio δ {:.3}",
                 c2.stable, c2.diverged, c2.t_diverged_s, c2.e_peak_m, c2.delta_decay_ratio
             ),
+            !c2.stable,
         );
-        out.check(
+        out.claim(
             format!("{k}_c2_tau0_stable_in_lane"),
-            c20.stable && c20.in_lane,
+            format!(
+                "{}: Controller 2 without delay is stable and keeps the car in the lane",
+                road.key()
+            ),
             format!("stable {}, peak |e| {:.3} m", c20.stable, c20.e_peak_m),
+            c20.stable && c20.in_lane,
         );
-        out.check(
+        out.claim(
             format!("{k}_c1_tau40_smoother_than_c2_tau40"),
-            c1.steer_rate_rms_radps < c2.steer_rate_rms_radps,
+            format!("{}: with the 40 ms delay Controller 1 steers more smoothly than Controller 2 (lower RMS steering rate)", road.key()),
             format!(
                 "RMS steering rate {:.4} vs {:.4} rad/s; total variation {:.3} vs {:.3} rad",
                 c1.steer_rate_rms_radps,
@@ -350,23 +361,25 @@ fn scenario_checks(
                 c1.steer_total_variation_rad,
                 c2.steer_total_variation_rad
             ),
+            c1.steer_rate_rms_radps < c2.steer_rate_rms_radps,
         );
-        out.check(
+        out.claim(
             format!("{k}_c1_random_network_stable_age_bounded"),
-            c1n.stable && c1n.in_lane && c1n.max_age_s <= 0.0425 + 1e-9,
+            format!("{}: Controller 1 on the random network (delay and dropouts) is stable, in the lane, with data no older than 42.5 ms", road.key()),
             format!(
                 "stable {}, peak |e| {:.3} m, largest data age {:.2} ms (≤ 42.5 ms)",
                 c1n.stable,
                 c1n.e_peak_m,
                 1e3 * c1n.max_age_s
             ),
+            c1n.stable && c1n.in_lane && c1n.max_age_s <= 0.0425 + 1e-9,
         );
     }
     for (road, t1, t2) in tolerated {
         let k = road.key();
-        out.check(
+        out.claim(
             format!("{k}_tolerated_delay_c1_above_40ms_c2_below"),
-            t1.0 > 0.040 && t2.1 < 0.040,
+            format!("{}: the largest delay the simulated car tolerates is above 40 ms with Controller 1 and below it with Controller 2", road.key()),
             format!(
                 "Controller 1 ∈ [{:.1}, {:.1}] ms, Controller 2 ∈ [{:.1}, {:.1}] ms",
                 1e3 * t1.0,
@@ -374,6 +387,7 @@ fn scenario_checks(
                 1e3 * t2.0,
                 1e3 * t2.1
             ),
+            t1.0 > 0.040 && t2.1 < 0.040,
         );
         // Independent truth: the Nyquist margin of the linear model with
         // the simulator's tyre relaxation (λ = 0), less the mean sampling

@@ -1,7 +1,8 @@
 //! The benchmark as a `reproduce` experiment (`lpvev reproduce sideslip`):
-//! the tables of every car, the medians in `summary.json` and one check
+//! the tables of every car, the medians in `summary.json` and one claim
 //! per car and recipe with the lateral acceleration and the kinematic
-//! blend, the acceptance thresholds (docs/theory/sideslip_benchmark.md#metrics).
+//! blend, the project's acceptance target
+//! (docs/theory/sideslip_benchmark.md#metrics).
 //!
 //! # summary.json keys
 //!
@@ -27,11 +28,11 @@ use super::{
     Recipe,
 };
 use crate::error::AppError;
-use crate::output::{ChapterOutput, Check};
+use crate::output::{ChapterOutput, Claim};
 use crate::RunOptions;
 
 /// Runs the benchmark on the three cars (the same with `quick`: the runs
-/// are short and the checks must not change).
+/// are short and the claims must not change).
 pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let s = BenchmarkSettings::default();
     let cars = [
@@ -52,8 +53,9 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         md.push_str(&table::markdown(car));
         md.push('\n');
         summary.insert(car.car.clone(), car_summary(car));
+        runs_check(&mut out, car);
         for recipe in Recipe::ALL {
-            out.checks.push(check(car, recipe));
+            out.claims.push(claim(car, recipe));
         }
     }
     out.markdown = md;
@@ -92,27 +94,56 @@ fn car_summary(car: &CarResult) -> Value {
     Value::Object(by_recipe)
 }
 
-/// The acceptance check of `recipe` with the lateral acceleration and the
-/// kinematic blend (its best configuration) on `car`: every log with RMS
-/// ratio ≤ 0.7 and peak ratio ≤ 1.
-fn check(car: &CarResult, recipe: Recipe) -> Check {
+/// The check that every recipe and set of outputs ran on `car`: at least
+/// one evaluation log each, every ratio finite (no estimate diverged).
+fn runs_check(out: &mut ChapterOutput, car: &CarResult) {
+    let mut logs = 0;
+    let mut bad = Vec::new();
+    for recipe in Recipe::ALL {
+        for outputs in Outputs::ALL {
+            let rows = rows_of(car, recipe, outputs);
+            logs += rows.len();
+            let finite = rows
+                .iter()
+                .all(|r| r.rms_ratio().is_finite() && r.peak_ratio().is_finite());
+            if rows.is_empty() || !finite {
+                bad.push(format!("{}/{}", recipe.name(), key(outputs)));
+            }
+        }
+    }
+    out.check(
+        format!("{}_every_observer_runs", car.car),
+        bad.is_empty(),
+        if bad.is_empty() {
+            format!("{logs} runs (recipe × outputs × log), every β error ratio finite")
+        } else {
+            format!("no log or a non-finite ratio: {}", bad.join(", "))
+        },
+    );
+}
+
+/// The acceptance target of `recipe` with the lateral acceleration and
+/// the kinematic blend (its best configuration) on `car`, as a claim:
+/// every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1.
+fn claim(car: &CarResult, recipe: Recipe) -> Claim {
     let rows = rows_of(car, recipe, Outputs::KinematicBlend);
     let pass = rows.iter().filter(|r| passes(r)).count();
     let worst = |f: &dyn Fn(&super::Row) -> f64| {
         rows.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max)
     };
-    Check {
-        name: format!(
-            "{}_{}_with_lateral_acceleration_and_blend",
+    Claim {
+        id: format!("sideslip.{}.{}.acceptance", car.car, recipe.name()),
+        claim: format!(
+            "on {}, the {} with the lateral acceleration and the kinematic blend has a β RMS error ≤ {RMS_RATIO_MAX}× and a β peak error ≤ {PEAK_RATIO_MAX}× the identified open-loop model's on every evaluation log (acceptance target of the project)",
             car.car,
             recipe.name()
         ),
-        passed: !rows.is_empty() && pass == rows.len(),
-        detail: format!(
-            "{pass}/{} logs with β RMS ≤ {RMS_RATIO_MAX}× and peak ≤ {PEAK_RATIO_MAX}× the open-loop model's; worst ratios: RMS {:.3}, peak {:.3}",
+        numbers: format!(
+            "{pass}/{} logs within both ratios; worst ratios: RMS {:.3}, peak {:.3}",
             rows.len(),
             worst(&|r| r.rms_ratio()),
             worst(&|r| r.peak_ratio())
         ),
+        reproduced: !rows.is_empty() && pass == rows.len(),
     }
 }

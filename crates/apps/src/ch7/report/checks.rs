@@ -19,61 +19,67 @@ fn stability_checks(out: &mut ChapterOutput, step: &ScenarioStep) {
     let scen_metrics = &step.scen_metrics;
     let (s1c, s1u) = &scen_metrics[0];
     let (s2c, s2u) = &scen_metrics[1];
-    out.check(
+    out.claim(
         "s1_uncontrolled_spins",
-        s1u.spin_time_s.is_some_and(|t| t < 4.0),
+        "S1 (lane change with hard braking, μ = 0.6): the uncontrolled car spins (|β| > 0.5 rad within 4 s)",
         format!(
             "uncontrolled: |β| > 0.5 rad at {}, max |β| = {:.2} rad, run stopped (|β| > 1) = {}",
             seconds_or_never(s1u.spin_time_s),
             s1u.max_abs_beta_rad,
             s1u.spun_out
         ),
+        s1u.spin_time_s.is_some_and(|t| t < 4.0),
     );
-    out.check(
+    out.claim(
         "s1_controlled_stable",
-        s1c.spin_time_s.is_none() && s1c.max_abs_beta_rad < 0.1,
+        "S1: the controlled car does not spin and keeps |β| below 0.1 rad",
         format!(
             "controlled: max |β| = {:.3} rad < 0.1, no spin",
             s1c.max_abs_beta_rad
         ),
+        s1c.spin_time_s.is_none() && s1c.max_abs_beta_rad < 0.1,
     );
-    out.check(
+    out.claim(
         "s1_controlled_tracks_yaw_rate",
-        s1c.max_abs_yaw_error_radps < 0.5 * s1u.max_abs_yaw_error_radps
-            && s1c.rms_yaw_error_radps < 0.5 * s1u.rms_yaw_error_radps,
+        "S1: the controlled car tracks the yaw-rate reference, with maximum and RMS errors below half the uncontrolled car's",
         format!(
             "max |r − r_r|: controlled {:.3} vs uncontrolled {:.3} rad/s; RMS {:.4} vs {:.4} rad/s (uncontrolled until its spin stop at {:.2} s)",
             s1c.max_abs_yaw_error_radps, s1u.max_abs_yaw_error_radps, s1c.rms_yaw_error_radps, s1u.rms_yaw_error_radps, s1u.t_end_s
         ),
+        s1c.max_abs_yaw_error_radps < 0.5 * s1u.max_abs_yaw_error_radps
+            && s1c.rms_yaw_error_radps < 0.5 * s1u.rms_yaw_error_radps,
     );
-    out.check(
+    out.claim(
         "s2_controlled_beta_near_zero",
-        s2c.max_abs_beta_rad < 0.06,
+        "S2 (J-turn, μ = 0.2, 1.2× mass): the controlled car keeps |β| below 0.06 rad",
         format!(
             "controlled max |β| = {:.3} rad < 0.06",
             s2c.max_abs_beta_rad
         ),
+        s2c.max_abs_beta_rad < 0.06,
     );
-    out.check(
+    out.claim(
         "s2_uncontrolled_understeers",
-        s2u.rms_yaw_error_radps > 1.5 * s2c.rms_yaw_error_radps
-            && s2u.mean_yaw_deficit_radps > 0.0
-            && s2u.mean_yaw_deficit_radps > 2.0 * s2c.mean_yaw_deficit_radps.abs()
-            && s2u.max_abs_beta_rad < 0.06
-            && s2u.max_path_deviation_m > 5.0 * s2c.max_path_deviation_m,
+        "S2: the uncontrolled car understeers (yaw-rate deficit, growing radius) while the controlled one tracks the reference",
         format!(
             "RMS(r − r_r): uncontrolled {:.4} vs controlled {:.4} rad/s; mean yaw-rate deficit (understeer > 0) {:.4} vs {:.4} rad/s; β stays small uncontrolled ({:.3} rad < 0.06); the radius grows: distance to the desired path {:.2} vs {:.2} m",
             s2u.rms_yaw_error_radps, s2c.rms_yaw_error_radps, s2u.mean_yaw_deficit_radps, s2c.mean_yaw_deficit_radps, s2u.max_abs_beta_rad,
             s2u.max_path_deviation_m, s2c.max_path_deviation_m
         ),
+        s2u.rms_yaw_error_radps > 1.5 * s2c.rms_yaw_error_radps
+            && s2u.mean_yaw_deficit_radps > 0.0
+            && s2u.mean_yaw_deficit_radps > 2.0 * s2c.mean_yaw_deficit_radps.abs()
+            && s2u.max_abs_beta_rad < 0.06
+            && s2u.max_path_deviation_m > 5.0 * s2c.max_path_deviation_m,
     );
-    out.check(
+    out.claim(
         "s2_controlled_ends_slower",
-        s2c.final_vx_mps < s2u.final_vx_mps,
+        "S2: the controlled car ends the manoeuvre slower than the uncontrolled one",
         format!(
             "final speed: controlled {:.2} vs uncontrolled {:.2} m/s",
             s2c.final_vx_mps, s2u.final_vx_mps
         ),
+        s2c.final_vx_mps < s2u.final_vx_mps,
     );
 }
 
@@ -96,15 +102,16 @@ fn slip_and_torque_checks(out: &mut ChapterOutput, step: &ScenarioStep) {
                 )
             })
             .collect();
-        out.check(
+        out.claim(
             format!("{key}_controlled_slips_in_stable_region"),
-            c.wheels.iter().all(|w| w.max_radius <= 1.0) && u.max_slip_circle > 1.0,
+            format!("{}: every wheel of the controlled car stays inside the stable slip region (normalised slip circle ≤ 1) while the uncontrolled car leaves it", key.to_uppercase()),
             format!(
                 "λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1 on every wheel while vx > 2 m/s (peaks of the Magic-Formula curves at each sample's load, by scan): controlled {}; uncontrolled max λ = {:.2} (outside for {:.2} s)",
                 per_wheel.join(", "),
                 u.max_slip_circle,
                 u.wheels.iter().fold(0.0f64, |m, w| m.max(w.time_outside_s))
             ),
+            c.wheels.iter().all(|w| w.max_radius <= 1.0) && u.max_slip_circle > 1.0,
         );
     }
     let book_osc: Vec<f64> = variant_metrics
@@ -115,9 +122,9 @@ fn slip_and_torque_checks(out: &mut ChapterOutput, step: &ScenarioStep) {
         .iter()
         .map(|vm| vm[0].1.max_slip_circle)
         .collect();
-    out.check(
+    out.claim(
         "motor_torque_oscillation_removed",
-        s1c.torque_hf_rms_nm < 0.2 * book_osc[0] && s2c.torque_hf_rms_nm < 0.2 * book_osc[1],
+        "the lower-level stack of this project (bounded allocation, Φ = 250 N) removes the motor-torque oscillation of the book's stack: high-frequency torque RMS below 20 % of the book stack's in S1 and S2",
         format!(
             "high-pass RMS of the motor torques (worst wheel, > ≈ 9 Hz): S1 {:.1} N·m vs {:.1} N·m at {:.1} Hz with the book's stack (unbounded (7.48), Φ = {SPEC_PHI} N; max λ {:.2}); S2 {:.1} vs {:.1} N·m at {:.1} Hz (max λ {:.2})",
             s1c.torque_hf_rms_nm,
@@ -129,5 +136,6 @@ fn slip_and_torque_checks(out: &mut ChapterOutput, step: &ScenarioStep) {
             variant_metrics[1][0].1.torque_hf_freq_hz,
             book_circle[1]
         ),
+        s1c.torque_hf_rms_nm < 0.2 * book_osc[0] && s2c.torque_hf_rms_nm < 0.2 * book_osc[1],
     );
 }

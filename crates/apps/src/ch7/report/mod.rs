@@ -58,7 +58,6 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     figures::wheel_figure(&mut out, &wl.hold, &wl.viol)?;
     let _ = Allocator::new(al.ap).map_err(|e| AppError::Other(e.to_string()))?;
     out.markdown = tabulate::markdown(
-        &out,
         ds.g1_star,
         &ds.des,
         &sc.scen_metrics,

@@ -59,13 +59,14 @@ pub(super) fn sensitivity(
             json!({ "controlled": pick(&mc), "uncontrolled": pick(&mu_) }),
         );
     }
-    out.check(
+    out.claim(
         "sensitivity_amplitudes_in_stable_region",
-        sens_ok,
+        "over the steering amplitudes of the sensitivity sweep the controlled car keeps every wheel in the stable slip region without spin, with lower yaw-rate error than the uncontrolled car, which leaves the region",
         format!(
             "controlled: λ ≤ 1 on every wheel, no spin, max |β| < 0.15 rad (T7-14), yaw-rate RMS below the uncontrolled car's; uncontrolled λ > 1 — {}",
             sens_text.join("; ")
         ),
+        sens_ok,
     );
     Ok(serde_json::Value::Object(sens))
 }

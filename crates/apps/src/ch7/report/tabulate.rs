@@ -12,7 +12,6 @@ use crate::ch7::controller::LowerLevel;
 use crate::ch7::model::DesignData;
 use crate::ch7::scenarios::Metrics;
 use crate::ch7::{self, PROTOTYPE_GAMMA1_STAR, PROTOTYPE_GAMMA2};
-use crate::ChapterOutput;
 
 /// The `summary.json` object without the scenario entries.
 pub(super) fn summary(
@@ -93,7 +92,6 @@ pub(super) fn summary(
 type MetricCell = fn(&Metrics) -> String;
 
 pub(super) fn markdown(
-    out: &ChapterOutput,
     g1_star: f64,
     des: &lpvev_lpv::synthesis::input_constrained::InputConstrainedDesign,
     scen: &[(Metrics, Metrics)],
@@ -163,8 +161,7 @@ pub(super) fn markdown(
             b.torque_hf_rms_nm
         ));
     }
-    s.push_str("\nThe book's allocation keeps asking saturated tyres for the driver's force, so the wheels pass their peak slip and the slip weights switch in a relay cycle; with Φ = 100 N the linearised boundary-layer loop is also unstable below ≈ 5.5 m/s and barely damped below 8 m/s (S2 runs at 5–8.5 m/s). Both cause the motor-torque oscillation; the bounds keep the slips inside, Φ = 250 N stabilises the layer loop.\n\n## Checks\n\n");
-    s.push_str(&out.checks_markdown());
+    s.push_str("\nThe book's allocation keeps asking saturated tyres for the driver's force, so the wheels pass their peak slip and the slip weights switch in a relay cycle; with Φ = 100 N the linearised boundary-layer loop is also unstable below ≈ 5.5 m/s and barely damped below 8 m/s (S2 runs at 5–8.5 m/s). Both cause the motor-torque oscillation; the bounds keep the slips inside, Φ = 250 N stabilises the layer loop.\n");
     s
 }
 
