@@ -96,9 +96,13 @@ enum Command {
         /// Folder the reports are written to (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
         #[arg(short, long, default_value = "report")]
         out: PathBuf,
-        /// Fewer seeds and shorter sweeps (same acceptance checks).
+        /// Fewer seeds and shorter sweeps (same checks and claims).
         #[arg(long)]
         quick: bool,
+        /// Exit 1 also when a claim of the book is not reproduced (by
+        /// default only a failed check of the software exits 1).
+        #[arg(long)]
+        strict: bool,
     },
     /// Design a certified gain-scheduled observer or state feedback from a
     /// TOML spec and write the design file.
@@ -255,9 +259,18 @@ fn main() -> ExitCode {
             backend,
             verbose,
         } => sdp::run(&file, json, backend, verbose),
-        Command::Reproduce { what, out, quick } => {
-            reproduce::run(&what, &out, &lpvev_apps::RunOptions { quick }, cli.quiet)
-        }
+        Command::Reproduce {
+            what,
+            out,
+            quick,
+            strict,
+        } => reproduce::run(
+            &what,
+            &out,
+            &lpvev_apps::RunOptions { quick },
+            cli.quiet,
+            strict,
+        ),
         Command::Norm { file, json } => Ok(norm::run(&file, json)),
         Command::Design { spec, out, json } => design::run(&spec, &out, json, cli.quiet),
         Command::Simulate {

@@ -186,6 +186,7 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
         details: md.clone(),
         markdown: md,
         checks,
+        claims: Vec::new(),
         files: vec![("ch1.json".to_string(), json.into_bytes())],
     })
 }

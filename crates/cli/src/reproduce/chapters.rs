@@ -4,7 +4,7 @@
 
 use lpvev_apps::{ChapterOutput, RunOptions};
 
-use super::{verdict, Outcome};
+use super::Outcome;
 use crate::error::CliError;
 
 /// Runs one chapter application and turns its output into report files.
@@ -35,31 +35,19 @@ fn without_title(markdown: &str) -> &str {
 fn outcome(output: ChapterOutput) -> Outcome {
     let passed = output.passed();
     let chapter = output.chapter.clone();
-    let failed: Vec<&str> = output
-        .checks
-        .iter()
-        .filter(|c| !c.passed)
-        .map(|c| c.name.as_str())
-        .collect();
-    let summary = if failed.is_empty() {
-        format!(
-            "{chapter}: {} — all {} checks pass",
-            verdict(passed),
-            output.checks.len()
-        )
-    } else {
-        format!(
-            "{chapter}: {} — failed: {}",
-            verdict(passed),
-            failed.join(", ")
-        )
-    };
+    let summary = super::summary_line(&chapter, &output.checks, &output.claims);
+    let claims = output.claims_markdown();
     let checks = output.checks_markdown();
     let files_line = format!(
         "Files: [`{chapter}/`]({chapter}/), numbers in [`{chapter}/summary.json`]({chapter}/summary.json).\n"
     );
+    let claims_section = if output.claims.is_empty() {
+        String::new()
+    } else {
+        format!("### Claims\n\n{claims}\n")
+    };
     let markdown = format!(
-        "{}\n\n### Checks\n\n{checks}\n{files_line}",
+        "{claims_section}{}\n\n### Checks\n\n{checks}\n{files_line}",
         without_title(&output.markdown).trim_end()
     );
     let details = format!(
@@ -70,6 +58,7 @@ fn outcome(output: ChapterOutput) -> Outcome {
         "chapter": chapter,
         "title": output.title,
         "passed": passed,
+        "claims": &output.claims,
         "checks": &output.checks,
         "summary": output.summary,
     });
@@ -91,6 +80,7 @@ fn outcome(output: ChapterOutput) -> Outcome {
         summary,
         markdown,
         checks: output.checks,
+        claims: output.claims,
         details,
         files,
     }
@@ -128,6 +118,31 @@ mod tests {
         let json: serde_json::Value = serde_json::from_slice(&o.files[1].1).expect("json");
         assert_eq!(json["summary"]["gamma"], 0.5);
         assert_eq!(json["checks"][0]["name"], "claim");
+        assert_eq!(json["claims"], serde_json::json!([]));
+
+        // A claim not reproduced is reported, in summary.json and at the top
+        // of summary.md, and does not fail the chapter.
+        out.claim("a_beats_b", "A beats B", "A 2 vs B 1", false);
+        let o = outcome(out.clone());
+        assert!(o.passed);
+        let json: serde_json::Value = serde_json::from_slice(&o.files[1].1).expect("json");
+        assert_eq!(json["passed"], true);
+        assert_eq!(json["claims"][0]["id"], "chX.a_beats_b");
+        assert_eq!(json["claims"][0]["claim"], "A beats B");
+        assert_eq!(json["claims"][0]["numbers"], "A 2 vs B 1");
+        assert_eq!(json["claims"][0]["reproduced"], false);
+        let md = String::from_utf8(o.files[2].1.clone()).expect("utf-8");
+        let (claims, checks) = (
+            md.find("### Claims").unwrap(),
+            md.find("### Checks").unwrap(),
+        );
+        assert!(claims < checks, "{md}");
+        assert!(md.contains("| A beats B | `chX.a_beats_b` | not reproduced | A 2 vs B 1 |"));
+        assert!(
+            o.summary.contains("not reproduced: chX.a_beats_b"),
+            "{}",
+            o.summary
+        );
 
         out.check("second", false, "3 > 2");
         let o = outcome(out);

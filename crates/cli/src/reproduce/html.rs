@@ -1,7 +1,9 @@
 //! `index.html` of the reproduction report: one self-contained page (no
 //! external resources, every SVG figure inline, the only links in-page
-//! anchors) with a table of contents of the experiments and their
-//! verdicts, then per experiment its checks, its summary rendered from
+//! anchors): first the table of every claim (the claims not reproduced
+//! first, each with its numbers and the verdict in words), then a table of
+//! contents of the experiments and their verdicts, then per experiment its
+//! claims, its checks, its summary rendered from
 //! Markdown ([`super::markdown`]) and its figures.  A figure the summary
 //! shows (a line `![caption](chN/name.svg)`) is inlined at that place with
 //! its caption and file name; the figures it does not mention follow under
@@ -9,7 +11,7 @@
 
 use std::fmt::Write as _;
 
-use lpvev_apps::Check;
+use lpvev_apps::{claim_verdict, Check, Claim};
 
 pub use crate::report::escape;
 
@@ -19,10 +21,12 @@ pub struct Section {
     pub name: String,
     /// One-line title.
     pub title: String,
-    /// Whether every acceptance check passed.
+    /// Whether every check holds.
     pub passed: bool,
-    /// The acceptance checks.
+    /// The checks of the software's guarantees.
     pub checks: Vec<Check>,
+    /// The claims with their verdicts.
+    pub claims: Vec<Claim>,
     /// The experiment's Markdown summary (without its checks table).
     pub markdown: String,
     /// SVG figures: (file name in the report folder, SVG document).
@@ -45,6 +49,8 @@ pre code{background:none;padding:0}
 .badge{display:inline-block;min-width:3em;text-align:center;padding:1px 8px;border-radius:4px;color:#fff;font-weight:bold;font-size:.85em;text-decoration:none}
 .badge.pass{background:#2e7d32}.badge.fail{background:#c62828}
 tr.failed td{background:#fdecea}
+tr.missed td{background:#fff4e5}
+.missed{color:#b35c00;font-weight:bold}
 .pass{color:#2e7d32;font-weight:bold}.fail{color:#c62828;font-weight:bold}
 figure{margin:1.5em 0;text-align:center}
 figure svg{max-width:100%;height:auto}
@@ -135,8 +141,48 @@ fn without_title<'a>(markdown: &'a str, name: &str, title: &str) -> &'a str {
     }
 }
 
+/// A claims table, the claims not reproduced first; `experiment` adds a
+/// column linking each claim to its experiment's section.
+fn claims_table(html: &mut String, claims: &[(&str, &Claim)], experiment: bool) {
+    html.push_str("<table class=\"claims\">\n<thead>\n<tr>");
+    if experiment {
+        html.push_str("<th>experiment</th>");
+    }
+    html.push_str(
+        "<th>claim</th><th>verdict</th><th>numbers</th><th>id</th></tr>\n</thead>\n<tbody>\n",
+    );
+    // The claims not reproduced first, each group in its original order.
+    let mut rows: Vec<&(&str, &Claim)> = claims.iter().filter(|(_, c)| !c.reproduced).collect();
+    rows.extend(claims.iter().filter(|(_, c)| c.reproduced));
+    for (name, c) in rows {
+        let (row, class) = if c.reproduced {
+            ("", "pass")
+        } else {
+            (" class=\"missed\"", "missed")
+        };
+        let verdict = format!(
+            "<span class=\"{class}\">{}</span>",
+            claim_verdict(c.reproduced)
+        );
+        let _ = write!(html, "<tr{row}>");
+        if experiment {
+            let id = escape(name);
+            let _ = write!(html, "<td><a href=\"#{id}\"><code>{id}</code></a></td>");
+        }
+        let _ = writeln!(
+            html,
+            "<td>{}</td><td>{verdict}</td><td>{}</td><td><code>{}</code></td></tr>",
+            escape(&c.claim),
+            escape(&c.numbers),
+            escape(&c.id)
+        );
+    }
+    html.push_str("</tbody>\n</table>\n");
+}
+
 /// The page: header with `version` and `notes` (e.g. the run options),
-/// table of contents, then one section per experiment.
+/// the claims of every experiment, the table of contents, then one section
+/// per experiment.
 pub fn page(version: &str, notes: &str, sections: &[Section]) -> String {
     let all = sections.iter().all(|s| s.passed);
     let mut html = format!(
@@ -144,7 +190,7 @@ pub fn page(version: &str, notes: &str, sections: &[Section]) -> String {
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>lpvev reproduction report</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
          <h1 id=\"top\">lpvev reproduction report</h1>\n\
-         <p>lpvev {}{}. Overall: {} ({} of {} experiments pass).</p>\n",
+         <p>lpvev {}{}. Checks: {} ({} of {} experiments hold every check).</p>\n",
         escape(version),
         if notes.is_empty() {
             String::new()
@@ -155,17 +201,35 @@ pub fn page(version: &str, notes: &str, sections: &[Section]) -> String {
         sections.iter().filter(|s| s.passed).count(),
         sections.len()
     );
+    let claims: Vec<(&str, &Claim)> = sections
+        .iter()
+        .flat_map(|s| s.claims.iter().map(move |c| (s.name.as_str(), c)))
+        .collect();
+    if !claims.is_empty() {
+        let missed = claims.iter().filter(|(_, c)| !c.reproduced).count();
+        let _ = writeln!(
+            html,
+            "<h2 id=\"claims\">Claims</h2>\n<p>The book's comparative claims and the project's acceptance \
+             targets, tested on the simulator: {} of {} reproduced, {missed} not reproduced (listed first). \
+             A claim not reproduced is a finding; the verdict above is the checks'.</p>",
+            claims.len() - missed,
+            claims.len()
+        );
+        claims_table(&mut html, &claims, true);
+    }
     html.push_str(
         "<h2>Contents</h2>\n<table class=\"toc\">\n<thead>\n<tr><th>experiment</th><th>title</th>\
-         <th>checks</th><th>verdict</th></tr>\n</thead>\n<tbody>\n",
+         <th>claims reproduced</th><th>checks</th><th>verdict</th></tr>\n</thead>\n<tbody>\n",
     );
     for s in sections {
         let id = escape(&s.name);
         let _ = writeln!(
             html,
-            "<tr><td><a href=\"#{id}\"><code>{id}</code></a></td><td>{}</td><td>{} / {}</td>\
+            "<tr><td><a href=\"#{id}\"><code>{id}</code></a></td><td>{}</td><td>{} / {}</td><td>{} / {}</td>\
              <td><a href=\"#{id}\">{}</a></td></tr>",
             escape(&s.title),
+            s.claims.iter().filter(|c| c.reproduced).count(),
+            s.claims.len(),
             s.checks.iter().filter(|c| c.passed).count(),
             s.checks.len(),
             badge(s.passed)
@@ -203,6 +267,11 @@ fn section(html: &mut String, s: &Section) {
         escape(&s.title),
         badge(s.passed)
     );
+    if !s.claims.is_empty() {
+        html.push_str("<h3>Claims</h3>\n");
+        let claims: Vec<(&str, &Claim)> = s.claims.iter().map(|c| (s.name.as_str(), c)).collect();
+        claims_table(html, &claims, false);
+    }
     let _ = writeln!(html, "<h3>Checks</h3>");
     if s.checks.is_empty() {
         html.push_str("<p>No checks recorded.</p>\n");
@@ -262,6 +331,15 @@ mod tests {
         }
     }
 
+    fn claim(id: &str, reproduced: bool) -> Claim {
+        Claim {
+            id: id.into(),
+            claim: format!("{id} holds <b>"),
+            numbers: "2 > 1".into(),
+            reproduced,
+        }
+    }
+
     #[test]
     fn page_has_a_badge_per_experiment_linked_to_its_section() {
         let sections = [
@@ -270,6 +348,7 @@ mod tests {
                 title: "Chapter 2: an observer".into(),
                 passed: false,
                 checks: vec![check("a", true), check("b", false)],
+                claims: vec![claim("ch2.kept", true), claim("ch2.missed", false)],
                 markdown: "# Chapter 2 — an observer (Tables 2.1, 2.2)\n\nText *here*.\n\n\
                            ## Part\n\n![Test 1 & more](ch2/b.svg)\n"
                     .into(),
@@ -286,6 +365,7 @@ mod tests {
                 title: "SDPLIB".into(),
                 passed: true,
                 checks: vec![check("truss1", true)],
+                claims: Vec::new(),
                 markdown: "## Table\n".into(),
                 figures: Vec::new(),
             },
@@ -316,6 +396,39 @@ mod tests {
         assert!(html.contains("<h4>Table</h4>"));
         assert!(!html.contains("<h3>Figures</h3>\n</section>"));
         assert!(html.contains("lpvev 0.1.0, quick"));
+        // The claims table comes first, the claim not reproduced on top, the
+        // verdict in words; each experiment's section repeats its claims.
+        let top = html.find("<h2 id=\"claims\">").expect("claims heading");
+        let contents = html.find("<h2>Contents</h2>").expect("contents");
+        let section = html.find("<section id=\"ch2\">").expect("ch2 section");
+        assert!(top < contents && contents < section, "{html}");
+        let missed = html.find("<code>ch2.missed</code>").expect("missed claim");
+        let kept = html.find("<code>ch2.kept</code>").expect("kept claim");
+        assert!(top < missed && missed < kept && kept < contents, "{html}");
+        assert!(html.contains(
+            "<tr class=\"missed\"><td><a href=\"#ch2\"><code>ch2</code></a></td>\
+             <td>ch2.missed holds &lt;b&gt;</td><td><span class=\"missed\">not reproduced</span></td>\
+             <td>2 &gt; 1</td><td><code>ch2.missed</code></td></tr>"
+        ), "{html}");
+        assert!(html.contains("<span class=\"pass\">reproduced</span>"));
+        assert!(html.contains("1 of 2 reproduced, 1 not reproduced"));
+        assert_eq!(html.matches("<code>ch2.missed</code>").count(), 2);
+        assert!(html.contains("<td>1 / 2</td><td>1 / 2</td>"), "{html}");
+    }
+
+    #[test]
+    fn a_page_without_claims_has_no_claims_table() {
+        let sections = [Section {
+            name: "sdplib".into(),
+            title: "SDPLIB".into(),
+            passed: true,
+            checks: vec![check("truss1", true)],
+            claims: Vec::new(),
+            markdown: String::new(),
+            figures: Vec::new(),
+        }];
+        let html = page("0.1.0", "", &sections);
+        assert!(!html.contains("id=\"claims\"") && !html.contains("<h3>Claims</h3>"));
     }
 
     #[test]

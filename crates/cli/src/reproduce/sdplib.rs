@@ -223,6 +223,7 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
         details: markdown.clone(),
         markdown,
         checks,
+        claims: Vec::new(),
         files: vec![("sdplib.json".to_string(), json.into_bytes())],
     })
 }
