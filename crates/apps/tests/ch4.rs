@@ -24,6 +24,11 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     eprintln!("{}", out.markdown);
     eprintln!("{}", out.checks_markdown());
     assert!(out.passed(), "{}", out.checks_markdown());
+    assert!(
+        out.claims.iter().all(|c| c.reproduced),
+        "{}",
+        out.claims_markdown()
+    );
     let s = &out.summary;
     // Table 4.1 trend and the sweep re-check, from the summary numbers.
     let table = s["table_4_1"].as_array().unwrap();
@@ -179,6 +184,11 @@ fn chapter_4_full_run() {
         .unwrap();
     }
     assert!(out.passed(), "{}", out.checks_markdown());
+    assert!(
+        out.claims.iter().all(|c| c.reproduced),
+        "{}",
+        out.claims_markdown()
+    );
     let s = &out.summary;
     assert!(s["false_alarm_runs"]["runs"].as_u64().unwrap() >= 50);
     assert!(s["holdout"]["runs"].as_u64().unwrap() >= 50);

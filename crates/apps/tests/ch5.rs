@@ -39,7 +39,12 @@ fn chapter5_reproduces_the_book_claims() {
         }
         std::fs::write(dir.join("summary.json"), out.summary.to_string()).unwrap();
     }
-    assert!(out.passed());
+    assert!(out.passed(), "{}", out.checks_markdown());
+    assert!(
+        out.claims.iter().all(|c| c.reproduced),
+        "{}",
+        out.claims_markdown()
+    );
     let s = &out.summary;
     let gamma = num(s, &["design", "gamma"]);
     assert!(num(s, &["design", "thm51_analysis_gamma"]) <= gamma * (1.0 + 1e-4));
@@ -187,5 +192,10 @@ fn chapter5_full_run_passes() {
         println!("FAIL {}: {}", c.name, c.detail);
     }
     println!("γ = {}", out.summary["design"]["gamma"]);
-    assert!(out.passed());
+    assert!(out.passed(), "{}", out.checks_markdown());
+    assert!(
+        out.claims.iter().all(|c| c.reproduced),
+        "{}",
+        out.claims_markdown()
+    );
 }

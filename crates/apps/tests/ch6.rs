@@ -70,7 +70,12 @@ fn chapter_6_reproduces_the_comparison() {
             c.detail
         );
     }
-    assert!(out.passed());
+    assert!(out.passed(), "{}", out.checks_markdown());
+    assert!(
+        out.claims.iter().all(|c| c.reproduced),
+        "{}",
+        out.claims_markdown()
+    );
     let s = &out.summary;
 
     // Comparative claims from the numbers.

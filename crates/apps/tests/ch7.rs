@@ -40,7 +40,12 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
             c.detail
         );
     }
-    assert!(out.passed());
+    assert!(out.passed(), "{}", out.checks_markdown());
+    assert!(
+        out.claims.iter().all(|c| c.reproduced),
+        "{}",
+        out.claims_markdown()
+    );
     let s = &out.summary;
 
     // design: γ₁ prescribed at 1.5 γ₁*, both bounds certified, input bound met

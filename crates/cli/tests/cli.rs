@@ -261,6 +261,19 @@ fn reproduce_a_chapter_writes_its_folder_with_summary_and_figures() {
     assert_eq!(value["passed"], true);
     let checks = value["checks"].as_array().expect("checks");
     assert!(!checks.is_empty() && checks.iter().all(|c| c["passed"] == true));
+    // Every claim of chapter 7 (S1 spins without control, S2 understeers,
+    // the slips stay in the stable region …) is reproduced.
+    let claims = value["claims"].as_array().expect("claims");
+    assert!(!claims.is_empty());
+    for c in claims {
+        assert!(
+            c["id"].as_str().is_some_and(|id| id.starts_with("ch7.")),
+            "{c}"
+        );
+        assert!(c["claim"].as_str().is_some_and(|w| !w.is_empty()), "{c}");
+        assert!(c["numbers"].as_str().is_some_and(|n| !n.is_empty()), "{c}");
+        assert_eq!(c["reproduced"], true, "{c}");
+    }
     assert!(value["summary"]["design"]["gamma2"].as_f64().is_some());
     let files: Vec<String> = std::fs::read_dir(report.join("ch7"))
         .expect("ch7 folder")
@@ -280,6 +293,125 @@ fn reproduce_a_chapter_writes_its_folder_with_summary_and_figures() {
     assert!(index.contains("(ch7/"), "figure links: {index}");
     assert!(files.iter().filter(|f| f.ends_with(".svg")).count() > 1);
     assert_index_html(&report, &[("ch7", "ch7/summary.json")]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The ids of the claims of `summary.json` that `reproduced` is not true
+/// for.
+fn claims_not_reproduced(value: &serde_json::Value) -> Vec<String> {
+    value["claims"]
+        .as_array()
+        .expect("claims")
+        .iter()
+        .filter(|c| c["reproduced"] != true)
+        .map(|c| c["id"].as_str().expect("id").to_string())
+        .collect()
+}
+
+#[test]
+fn a_claim_not_reproduced_exits_0_and_1_with_strict() {
+    // Chapter 3's validation fit of the book's model on the roll/pitch
+    // plant is not reproduced (docs/theory/ch3.md#results); its checks hold.
+    let dir = scratch("claims");
+    let report = dir.join("report");
+    let out = lpvev(&[
+        "reproduce",
+        "ch3",
+        "--quick",
+        "-o",
+        &report.to_string_lossy(),
+    ]);
+    let json = std::fs::read_to_string(report.join("ch3/summary.json")).expect("summary.json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    let checks = value["checks"].as_array().expect("checks");
+    assert!(!checks.is_empty() && checks.iter().all(|c| c["passed"] == true));
+    assert_eq!(value["passed"], true);
+    let missed = claims_not_reproduced(&value);
+    assert!(
+        !missed.is_empty(),
+        "every claim of ch3 reproduced: pick another chapter"
+    );
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    assert!(
+        stdout(&out).contains(&format!("not reproduced: {}", missed.join(", "))),
+        "{}",
+        stdout(&out)
+    );
+    // The report lists the claims not reproduced first, before the chapters.
+    let index = std::fs::read_to_string(report.join("index.md")).expect("index.md");
+    let claims_at = index.find("## Claims").expect("claims section");
+    let chapter_at = index.find("## ch3").expect("chapter section");
+    assert!(claims_at < chapter_at);
+    for id in &missed {
+        let row = index
+            .find(&format!("`{id}` | not reproduced |"))
+            .expect("row");
+        assert!(claims_at < row && row < chapter_at, "{id}");
+    }
+    let first_reproduced = index.find("| reproduced |").unwrap_or(chapter_at);
+    assert!(index.find(" | not reproduced |").expect("a row") < first_reproduced);
+    let html = std::fs::read_to_string(report.join("index.html")).expect("index.html");
+    let table = html
+        .find("<h2 id=\"claims\">Claims</h2>")
+        .expect("claims table");
+    let section = html.find("<section id=\"ch3\">").expect("ch3 section");
+    assert!(table < html.find("<h2>Contents</h2>").expect("contents") && table < section);
+    for id in &missed {
+        let row = html
+            .find(&format!("<code>{id}</code></td></tr>"))
+            .expect("claim row");
+        assert!(table < row && row < section, "{id}");
+    }
+    let top: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(report.join("summary.json")).expect("top summary.json"),
+    )
+    .expect("valid JSON");
+    assert_eq!(top["passed"], true);
+    assert_eq!(top["claims_not_reproduced"], serde_json::json!(missed));
+    assert_index_html(&report, &[("ch3", "ch3/summary.json")]);
+
+    // With --strict the same run exits 1, and writes the same report.
+    let out = lpvev(&[
+        "--quiet",
+        "reproduce",
+        "ch3",
+        "--quick",
+        "--strict",
+        "-o",
+        &report.to_string_lossy(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "stderr: {}", stderr(&out));
+    let json = std::fs::read_to_string(report.join("ch3/summary.json")).expect("summary.json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    assert_eq!(claims_not_reproduced(&value), missed);
+    let top: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(report.join("summary.json")).expect("top summary.json"),
+    )
+    .expect("valid JSON");
+    assert_eq!(top["strict"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn strict_with_every_claim_reproduced_exits_0() {
+    // Chapter 1 has no claims, only checks: --strict changes nothing.
+    let dir = scratch("strict_ch1");
+    let report = dir.join("report");
+    let out = lpvev(&[
+        "--quiet",
+        "reproduce",
+        "ch1",
+        "--strict",
+        "-o",
+        &report.to_string_lossy(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let top: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(report.join("summary.json")).expect("top summary.json"),
+    )
+    .expect("valid JSON");
+    assert_eq!(top["claims_not_reproduced"], serde_json::json!([]));
+    assert_eq!(top["passed"], true);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

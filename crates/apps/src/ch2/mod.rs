@@ -38,11 +38,11 @@
 //!    true sideslip are reported too) and `‖e_β‖∞`; relative improvement
 //!    `100 (J₂ − J₁)/J₂`.  Several sensor seeds (noise and the speed
 //!    factor) are run (2 in quick mode, 5 in full mode); the tables show
-//!    the first.  The checks require Observer 1 to be lower on both norms,
+//!    the first.  The claims require Observer 1 to be lower on both norms,
 //!    in both tests, on every seed.
 //!
 //! The comparison is the chapter's claim, not an assumption of the code:
-//! the checks report it as failing when it does not hold (never
+//! the claims report it as not reproduced when it does not hold (never
 //! weakened), and the generated report gives the numbers; the discussion
 //! of why is in `docs/theory/ch2.md`.
 //!
@@ -54,7 +54,7 @@
 //! in its own file:
 //! identify and design (`observers`: the design model, both observers and
 //! their certificates), simulate (`trials`: both tests on every seed),
-//! tabulate (`tables`: Tables 2.1/2.2 and the comparison checks, every
+//! tabulate (`tables`: Tables 2.1/2.2 and the comparison claims, every
 //! seed, the design model; `summary`: the `summary.json` value) and plot
 //! (`figures`: the CSV trace and the figures of each test on the first
 //! seed).

@@ -2,9 +2,10 @@
 //! are designed once per vehicle, the records simulated once per vehicle
 //! and replayed with each speed source; the primary variant gives the
 //! tables, figures and `summary.json` top level, every other variant a
-//! section of the report, its checks under its key (`key.check`) and
-//! `summary.json` `variants.key`.  Every variant's checks count: the
-//! chapter passes only if the claim holds on all of them.
+//! section of the report, its checks and claims under its key
+//! (`key.check`, `ch2.key.claim`) and `summary.json` `variants.key`.
+//! Every variant's checks count: the chapter passes only if they hold on
+//! all of them; a claim is reproduced or not per variant.
 
 use super::observers::{self, Observers};
 use super::trials::Records;

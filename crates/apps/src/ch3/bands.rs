@@ -112,9 +112,9 @@ pub(super) fn fmt_gamma(g: Option<f64>) -> String {
 }
 
 impl BandDesigns {
-    /// The design checks: γ* non-decreasing with the band (as printed and
-    /// decoupled), the decoupled LMI never above the as-printed one, and the
-    /// certificates of the main and the entire-range designs.
+    /// The design claims, γ* non-decreasing with the band (as printed and
+    /// decoupled), and checks: the decoupled LMI never above the as-printed
+    /// one, the certificates of the main and the entire-range designs.
     pub fn check(&self, out: &mut ChapterOutput) {
         let (printed, decoupled, main, entire) =
             (&self.printed, &self.decoupled, &self.main, &self.entire);

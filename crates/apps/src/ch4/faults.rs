@@ -1,7 +1,7 @@
 //! The fault scenarios: the two faults of §4.4 from `t_f` on the book-like
 //! validation run (and the same run without fault), and a campaign of the
 //! same faults on other varied runs (random steering phase at `t_f`); the
-//! detection checks of the chosen detector.
+//! detection claims of the chosen detector.
 
 use lpvev_lpv::synthesis::fault_detector::DetectorDesign;
 use serde_json::json;
@@ -148,7 +148,7 @@ pub(super) fn simulate_faults(
     })
 }
 
-/// The detection checks of the chosen detector.
+/// The detection claims of the chosen detector.
 pub(super) fn check(
     out: &mut ChapterOutput,
     f: &FaultResults,

@@ -28,7 +28,7 @@
 //! high-pass (`R_b`); the sliding-window form of (4.18)
 //! `J_T(t) = (1/T) ∫_{t−T}^{t} R_b²` with `T` = 1 s; the fixed threshold
 //! (4.19) `J_th` = [`THRESHOLD_FACTOR`] (= 2) × the largest `J_T` over the
-//! calibration runs; the decision (4.20).  Every acceptance check uses it.
+//! calibration runs; the decision (4.20).  Every detection claim uses it.
 //! Reported side by side (markdown table, `variants.*`): the book's `J`
 //! (4.18) from `t = 0` with the raw `δ_d` and with the servo-model input,
 //! and the variant `θ̂(t) = ∫ R_b s / ∫ s²` (window 3 s, `s` = the filtered

@@ -131,7 +131,7 @@ pub(super) fn calibrate(d: &DetectorDesign, counts: RunCounts) -> Result<Calibra
     })
 }
 
-/// The false-alarm checks (evaluation and hold-out sets).
+/// The false-alarm claims (evaluation and hold-out sets).
 pub(super) fn check(out: &mut ChapterOutput, c: &Calibration) {
     let Calibration {
         counts:

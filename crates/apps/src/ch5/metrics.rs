@@ -1,5 +1,5 @@
 //! The numbers reported per run (tracking error, steering, forces, speed)
-//! and the manoeuvre checks against the acceptance constants.
+//! and the manoeuvre claims against the acceptance constants.
 
 use lpvev_vehicle::VehicleParams;
 use serde_json::{json, Value};

@@ -171,6 +171,7 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
         "experiment": EXPERIMENT.name,
         "passed": passed,
         "remark_1_6": remark_1_6,
+        "claims": [],
         "designs": rows,
     }))?;
     let summary = format!(

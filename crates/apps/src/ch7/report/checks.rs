@@ -1,4 +1,4 @@
-//! The scenario checks: S1 spins without control and is stable with it,
+//! The scenario claims: S1 spins without control and is stable with it,
 //! S2 understeers without control; the controlled slips stay in the stable
 //! region; the lower-level stack removes the book stack's motor-torque
 //! oscillation.
@@ -8,7 +8,7 @@ use super::{seconds_or_never, SPEC_PHI};
 use crate::ch7::scenarios::WHEELS;
 use crate::ChapterOutput;
 
-/// Records every scenario check.
+/// Records every scenario claim.
 pub(super) fn check(out: &mut ChapterOutput, step: &ScenarioStep) {
     stability_checks(out, step);
     slip_and_torque_checks(out, step);

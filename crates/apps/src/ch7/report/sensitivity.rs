@@ -9,7 +9,7 @@ use super::runs::Closed;
 use crate::ch7::scenarios::{self, Metrics};
 use crate::{AppError, ChapterOutput};
 
-/// Runs both amplitudes, records the check; the `summary.json` entry.
+/// Runs both amplitudes, records the claim; the `summary.json` entry.
 pub(super) fn sensitivity(
     out: &mut ChapterOutput,
     c: Closed<'_>,
