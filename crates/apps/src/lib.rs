@@ -5,7 +5,8 @@
 //! runs the scenarios on the nonlinear simulator with the online blocks of
 //! `lpvev-rt`, computes the metrics the book reports, and returns a
 //! [`ChapterOutput`]: CSV traces, figures, a markdown summary, a
-//! `summary.json` value and acceptance checks.  Each chapter has one entry
+//! `summary.json` value, the checks of the software's guarantees and the
+//! claims of the book with their verdicts.  Each chapter has one entry
 //! point `chN::run(&RunOptions)`.
 
 pub mod ch2;
@@ -30,7 +31,7 @@ pub use output::{
 /// Options shared by every chapter's run.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunOptions {
-    /// Fewer seeds and shorter sweeps (for tests); the acceptance checks
+    /// Fewer seeds and shorter sweeps (for tests); the checks and claims
     /// stay the same.  Default `false`.
     pub quick: bool,
 }

@@ -81,7 +81,7 @@
 //! | `holdout.runs` | hold-out fault-free runs (full mode; 0 in quick mode) | – |
 //! | `holdout.false_alarms.{window,loss}` | hold-out runs alarmed by `J_T` (chosen) and by the `θ̂` variant | – |
 //! | `holdout.max_over_threshold.{window,loss}` | largest max statistic / threshold on the hold-out set | – |
-//! | `chosen_detector` | key of the variant the acceptance checks use | – |
+//! | `chosen_detector` | key of the variant the detection claims use | – |
 //! | `variants.<v>.threshold` | threshold (4.19) = `factor` × `max_calibration` | (rad/s)² or – |
 //! | `variants.<v>.factor`, `variants.<v>.max_calibration` | safety factor; max of the statistic over the calibration runs after `t_w` | –, (rad/s)² or – |
 //! | `variants.<v>.warmup_s` | warm-up `t_w` | s |
