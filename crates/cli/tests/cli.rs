@@ -363,7 +363,7 @@ fn a_claim_not_reproduced_exits_0_and_1_with_strict() {
         assert!(table < row && row < section, "{id}");
     }
     let top: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(report.join("summary.json")).expect("top summary.json"),
+        &std::fs::read_to_string(report.join("reproduce.json")).expect("reproduce.json"),
     )
     .expect("valid JSON");
     assert_eq!(top["passed"], true);
@@ -385,7 +385,7 @@ fn a_claim_not_reproduced_exits_0_and_1_with_strict() {
     let value: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
     assert_eq!(claims_not_reproduced(&value), missed);
     let top: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(report.join("summary.json")).expect("top summary.json"),
+        &std::fs::read_to_string(report.join("reproduce.json")).expect("reproduce.json"),
     )
     .expect("valid JSON");
     assert_eq!(top["strict"], true);
@@ -407,7 +407,7 @@ fn strict_with_every_claim_reproduced_exits_0() {
     ]);
     assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
     let top: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(report.join("summary.json")).expect("top summary.json"),
+        &std::fs::read_to_string(report.join("reproduce.json")).expect("reproduce.json"),
     )
     .expect("valid JSON");
     assert_eq!(top["claims_not_reproduced"], serde_json::json!([]));

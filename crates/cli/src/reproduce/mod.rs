@@ -6,7 +6,7 @@
 //! report index, its checks (the software's guarantees: certificates,
 //! independent re-verifications, runs that complete) and its claims (the
 //! book's comparative claims and the project's acceptance targets, each
-//! reproduced or not).  All files, `index.md`, `summary.json` and the
+//! reproduced or not).  All files, `index.md`, `reproduce.json` and the
 //! self-contained page `index.html` ([`html`]) are written into a temporary
 //! folder renamed to `--out` at the end, so a failed run leaves no partial
 //! report; the claims not reproduced head `index.md` and `index.html`.
@@ -199,7 +199,7 @@ pub fn run(
     );
     files.push(("index.md".to_string(), index.into_bytes()));
     files.push((
-        "summary.json".to_string(),
+        "reproduce.json".to_string(),
         serde_json::to_vec_pretty(&top_summary(&sections, strict))?,
     ));
     let notes = if options.quick {
@@ -279,7 +279,7 @@ fn claims_overview(all_passed: bool, sections: &[html::Section], claims: &[Claim
     md
 }
 
-/// `summary.json` of the report folder: the verdict of the checks, the
+/// `reproduce.json` of the report folder: the verdict of the checks, the
 /// claims not reproduced, and per experiment its checks and claims.
 fn top_summary(sections: &[html::Section], strict: bool) -> serde_json::Value {
     let claims: Vec<&Claim> = sections.iter().flat_map(|s| &s.claims).collect();
