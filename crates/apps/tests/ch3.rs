@@ -31,14 +31,25 @@ fn chapter_3_runs_and_its_claims_hold() {
             c.detail
         );
     }
-    // Every check holds but the validation fit of the book's model on the
-    // roll/pitch plant (docs/theory/ch3.md#results).
+    for c in &out.claims {
+        eprintln!(
+            "{} {}: {}",
+            lpvev_apps::claim_verdict(c.reproduced),
+            c.id,
+            c.numbers
+        );
+    }
+    // Every check holds, and every claim but the validation fit of the
+    // book's model on the roll/pitch plant (docs/theory/ch3.md#results).
     for c in &out.checks {
+        assert!(c.passed, "{}: {}", c.name, c.detail);
+    }
+    for c in &out.claims {
         assert!(
-            c.passed || c.name == "validation_fit",
+            c.reproduced || c.id == "ch3.validation_fit",
             "{}: {}",
-            c.name,
-            c.detail
+            c.id,
+            c.numbers
         );
     }
     let s = &out.summary;
@@ -123,6 +134,13 @@ fn table_3_2_is_ordered(s: &Value) -> f64 {
     for k in 0..4 {
         assert!(decoupled[k] <= printed[k] * (1.0 + 1e-5));
     }
+    // The decoupled family's entire row is its ϖ → ∞ member: at least every
+    // band (docs/theory/ch3.md#entire-limit).
+    let entire = num(s, &["gamma", "decoupled", "entire"]);
+    assert!(
+        decoupled.iter().all(|g| *g <= entire * (1.0 + 1e-6)),
+        "{decoupled:?} vs {entire}"
+    );
     let gamma = printed[2];
     assert!(num(s, &["design", "sweep_peak"]) <= gamma);
     gamma

@@ -160,7 +160,9 @@ impl BandDesigns {
     /// entire-range member), every band below the entire row, the
     /// decoupled LMI never above the as-printed one, the as-printed family
     /// infeasible above √(2(k + r)), and the certificates of the main and
-    /// the entire-range designs.  Tolerance [`GAMMA_TOLERANCE`].
+    /// the entire-range designs (tolerance [`GAMMA_TOLERANCE`]); and the
+    /// book's claim that the finite bands give a smaller γ* than the entire
+    /// range.
     pub fn check(&self, out: &mut ChapterOutput) {
         let (printed, main, entire) = (&self.printed, &self.main, &self.entire);
         let decoupled = self.decoupled_with_entire();
@@ -220,6 +222,18 @@ impl BandDesigns {
                 self.printed_omega_max
                     .map_or("below ϖ = 10".into(), |(lo, hi)| format!("[{lo:.2}, {hi:.2}] rad/s")),
             ),
+        );
+        let rows = &self.decoupled[..PRINTED_BANDS.len()];
+        out.claim(
+            "finite_band_gamma_below_entire",
+            "Table 3.2: the finite-frequency design gets a smaller minimal γ* than the entire-range (traditional H∞) design",
+            format!(
+                "decoupled family ϖ = 0.1, 1, 0.8π, 10: {} against its entire row {:.4}; book 1.6056, 1.6974, 1.7261, 2.1532 against 2.9719; \
+                 as printed the entire row is not defined",
+                list(rows),
+                entire.gamma
+            ),
+            rows.iter().all(|g| g.is_some_and(|g| g < entire.gamma * (1.0 - tol))),
         );
         out.check(
             "decoupled_never_above_as_printed",

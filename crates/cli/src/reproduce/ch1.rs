@@ -171,6 +171,7 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
         "experiment": EXPERIMENT.name,
         "passed": passed,
         "remark_1_6": remark_1_6,
+        "claims": [],
         "designs": rows,
     }))?;
     let summary = format!(
@@ -186,6 +187,7 @@ fn run(_options: &RunOptions) -> Result<Outcome, CliError> {
         details: md.clone(),
         markdown: md,
         checks,
+        claims: Vec::new(),
         files: vec![("ch1.json".to_string(), json.into_bytes())],
     })
 }
