@@ -117,7 +117,7 @@ impl Spec {
 
     /// The kinematic blend (`None`: no blend), checked against the
     /// measurement set ([`crate::recipe::kinematic::settings`]).
-    pub fn kinematic_crossover(
+    pub fn kinematic_blend(
         &self,
     ) -> Result<Option<crate::recipe::kinematic::BlendSettings>, SpecError> {
         crate::recipe::kinematic::settings(
@@ -132,7 +132,7 @@ impl Settings for Spec {
     /// Validates the band, the disk, the deviation, the measurements and
     /// the kinematic crossover.
     fn validate(&self) -> Result<(), SpecError> {
-        self.kinematic_crossover()?;
+        self.kinematic_blend()?;
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -424,7 +424,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
     let crossover = spec
         .recipe
         .settings::<Spec>()
-        .map(Spec::kinematic_crossover)
+        .map(Spec::kinematic_blend)
         .transpose()
         .map_err(bad)?
         .flatten();

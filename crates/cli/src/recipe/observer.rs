@@ -130,7 +130,7 @@ impl Spec {
 
     /// The kinematic blend (`None`: no blend), checked against the
     /// measurement set ([`crate::recipe::kinematic::settings`]).
-    pub fn kinematic_crossover(
+    pub fn kinematic_blend(
         &self,
     ) -> Result<Option<crate::recipe::kinematic::BlendSettings>, SpecError> {
         crate::recipe::kinematic::settings(
@@ -148,7 +148,7 @@ impl Settings for Spec {
         if let Some(d) = &self.disturbance {
             d.model()?;
         }
-        self.kinematic_crossover().map(|_| ())
+        self.kinematic_blend().map(|_| ())
     }
 }
 
@@ -218,8 +218,8 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
         steering_known: known,
         input_weight: 0.0,
         measurements: set,
-        kinematic_crossover: s
-            .kinematic_crossover()
+        kinematic_blend: s
+            .kinematic_blend()
             .map_err(|e| CliError::DesignFailed(format!("spec: {e}")))?,
     })
 }

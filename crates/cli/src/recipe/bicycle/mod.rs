@@ -103,7 +103,7 @@ pub struct Parts {
     pub measurements: MeasurementSet,
     /// An observer's kinematic blend ([`crate::recipe::kinematic`];
     /// `None`: none).
-    pub kinematic_crossover: Option<crate::recipe::kinematic::BlendSettings>,
+    pub kinematic_blend: Option<crate::recipe::kinematic::BlendSettings>,
 }
 
 /// The parts of a state-feedback design with input weight `w`.
@@ -117,7 +117,7 @@ pub fn feedback_parts(plant: PolytopicSystem, design: Design, w: f64) -> Parts {
         steering_known: true,
         input_weight: w,
         measurements: MeasurementSet::yaw_rate(0.0).expect("a valid set"),
-        kinematic_crossover: None,
+        kinematic_blend: None,
     }
 }
 
@@ -225,7 +225,7 @@ pub fn assemble(
             outputs,
             vertices: p.online,
             gains: design.gains.iter().map(rows_of).collect(),
-            kinematic_blend: BlendJson::of(p.kinematic_crossover, v_min),
+            kinematic_blend: BlendJson::of(p.kinematic_blend, v_min),
         },
         integrity: None,
         source: None,

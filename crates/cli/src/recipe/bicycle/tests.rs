@@ -16,7 +16,7 @@ fn test_parts(plant: &PolytopicSystem, d: &Design, kind: OnlineKind, w: f64) -> 
         steering_known: true,
         input_weight: w,
         measurements: MeasurementSet::yaw_rate(0.0).unwrap(),
-        kinematic_crossover: None,
+        kinematic_blend: None,
     }
 }
 

@@ -107,7 +107,7 @@ impl Spec {
 
     /// The kinematic blend (`None`: no blend), checked against the
     /// measurement set ([`crate::recipe::kinematic::settings`]).
-    pub fn kinematic_crossover(
+    pub fn kinematic_blend(
         &self,
     ) -> Result<Option<crate::recipe::kinematic::BlendSettings>, SpecError> {
         crate::recipe::kinematic::settings(
@@ -122,7 +122,7 @@ impl Settings for Spec {
     /// Validates `ε_y`, `k_min`, `k_max`, the measurements and the
     /// kinematic crossover.
     fn validate(&self) -> Result<(), SpecError> {
-        self.kinematic_crossover()?;
+        self.kinematic_blend()?;
         if !self.measurement_set()?.is_yaw_rate_only() {
             for (field, k) in [("k_min", self.k_min), ("k_max", self.k_max)] {
                 if let Some(k) = k.filter(|&k| k != 1.0) {
@@ -339,7 +339,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             c2: (0..verts.len()).map(|i| d.c2(&unit(i))).collect(),
             switching,
             eps_y_radps: eps_y,
-            kinematic_blend: BlendJson::of(s.kinematic_crossover().map_err(bad_spec)?, v_min),
+            kinematic_blend: BlendJson::of(s.kinematic_blend().map_err(bad_spec)?, v_min),
         }),
         sample_rate: None,
         lmi_margin: d.lmi_margin(),
