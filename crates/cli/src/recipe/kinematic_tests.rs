@@ -203,20 +203,7 @@ fn single_track_log(v: &VehicleJson, h: f64, seconds: f64) -> String {
             x[0] / vx(t)
         ));
         for m in 0..10 {
-            let tt = t + sub * m as f64;
-            let k1 = f(tt, x);
-            let k2 = f(
-                tt + sub / 2.0,
-                [x[0] + sub / 2.0 * k1[0], x[1] + sub / 2.0 * k1[1]],
-            );
-            let k3 = f(
-                tt + sub / 2.0,
-                [x[0] + sub / 2.0 * k2[0], x[1] + sub / 2.0 * k2[1]],
-            );
-            let k4 = f(tt + sub, [x[0] + sub * k3[0], x[1] + sub * k3[1]]);
-            for i in 0..2 {
-                x[i] += sub / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
+            x = crate::recipe::measurements_tests::rk4(&f, t + sub * m as f64, x, sub);
         }
     }
     s

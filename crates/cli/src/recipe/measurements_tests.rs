@@ -110,23 +110,26 @@ fn model_log(d: &BicycleDesign) -> String {
             x[0]
         ));
         for n in 0..10 {
-            let tt = t + h * n as f64;
-            let k1 = f(tt, x);
-            let k2 = f(
-                tt + h / 2.0,
-                [x[0] + h / 2.0 * k1[0], x[1] + h / 2.0 * k1[1]],
-            );
-            let k3 = f(
-                tt + h / 2.0,
-                [x[0] + h / 2.0 * k2[0], x[1] + h / 2.0 * k2[1]],
-            );
-            let k4 = f(tt + h, [x[0] + h * k3[0], x[1] + h * k3[1]]);
-            for i in 0..2 {
-                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
+            x = rk4(&f, t + h * n as f64, x, h);
         }
     }
     s
+}
+
+/// One classical Runge–Kutta step of `ẋ = f(t, x)` over `h` (the test
+/// logs' integrator, shared with the kinematic-blend tests).
+pub(crate) fn rk4(f: &impl Fn(f64, [f64; 2]) -> [f64; 2], t: f64, x: [f64; 2], h: f64) -> [f64; 2] {
+    let k1 = f(t, x);
+    let k2 = f(
+        t + h / 2.0,
+        [x[0] + h / 2.0 * k1[0], x[1] + h / 2.0 * k1[1]],
+    );
+    let k3 = f(
+        t + h / 2.0,
+        [x[0] + h / 2.0 * k2[0], x[1] + h / 2.0 * k2[1]],
+    );
+    let k4 = f(t + h, [x[0] + h * k3[0], x[1] + h * k3[1]]);
+    core::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
 fn columns(with_ay: bool, roll: bool) -> crate::spec::columns::Columns {
