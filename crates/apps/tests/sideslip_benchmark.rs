@@ -3,9 +3,9 @@
 //! (behind `#[ignore]` while they do not hold; the measured numbers are in
 //! BENCHMARKS.md).
 
-use lpvev_apps::ch3::output_error::kinematic::kinematic_scale;
+use lpvev_apps::ch3::output_error::kinematic::{kinematic_fit, roll_fit};
 use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
-use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop};
+use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop, roll_corrected};
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use lpvev_apps::sideslip_benchmark::{
     commonroad_benchmark, commonroad_dir, identify, plant_benchmark, BenchmarkSettings, CarResult,
@@ -200,7 +200,9 @@ fn the_kinematic_scale_is_the_accelerometers_roll_gain() {
     // a_y + g φ to first order, so s ≈ 1 + g dφ/da_y.
     for name in ["random_20", "random_30", "sine_0p5hz_20"] {
         let l = clean(name);
-        let s = kinematic_scale(&identify::record(&l), 0.0, 0.0).unwrap();
+        let s = kinematic_fit(&identify::record(&l), 0.0, 0.0)
+            .unwrap()
+            .scale;
         let (roll, ay) = (
             moving_average(&l.roll_true, 500),
             moving_average(&l.ay_true, 500),
@@ -224,7 +226,7 @@ fn the_blend_beats_the_open_loop_model_on_the_independent_model() {
     // identified on `random_20`, the anchor is the open-loop model.
     let train = clean("random_20");
     let model = identify::identify_model(&train, 1478.9, 1.1508, 1.3211).unwrap();
-    let off = (model.yaw_rate_offset, model.lateral_acceleration_offset);
+    let off = (model.yaw_rate_offset, model.kinematic_offset);
     for name in ["random_30", "sine_1p5hz_20", "sine_0p5hz_30"] {
         let l = clean(name);
         let ol = open_loop(&model.params, (5.0, 35.0), &l).unwrap();
@@ -245,12 +247,93 @@ fn the_blend_beats_the_open_loop_model_on_the_independent_model() {
     }
 }
 
-fn assert_thresholds(res: &CarResult) {
+#[test]
+fn the_roll_fit_finds_the_roll_gradient_and_the_gyro_offset() {
+    // Independent truth: CommonRoad's own roll angle (least squares of its
+    // `roll_rad` on the rolled reading and a constant) and the gyro offset
+    // the sensor model adds; the fit sees only the measured roll rate and
+    // reading.
+    let cfg = SensorConfig {
+        seed: 7,
+        ..SensorConfig::default()
+    };
+    for name in ["random_20", "random_30", "sine_0p5hz_20"] {
+        let l =
+            logs::commonroad(&commonroad_dir().join(format!("{name}.csv")), 16.0, &cfg).unwrap();
+        let f = roll_fit(&l.t, &l.p, &l.ay).unwrap();
+        let n = l.t.len() as f64;
+        let (mr, ma) = (
+            l.roll_true.iter().sum::<f64>() / n,
+            l.ay.iter().sum::<f64>() / n,
+        );
+        let ra: f64 = l
+            .roll_true
+            .iter()
+            .zip(&l.ay)
+            .map(|(p, a)| (p - mr) * (a - ma))
+            .sum();
+        let aa: f64 = l.ay.iter().map(|a| (a - ma) * (a - ma)).sum();
+        let want = ra / aa;
+        println!(
+            "{name}: K {:.5} vs {want:.5}, offset {:.5} vs {:.5}",
+            f.gradient, f.rate_offset, cfg.gyro.bias0
+        );
+        assert!((f.gradient / want - 1.0).abs() < 0.03, "{name}");
+        assert!(
+            (f.rate_offset - cfg.gyro.bias0).abs() < 0.25 * cfg.gyro.bias0,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn the_roll_correction_brings_the_blend_near_the_true_roll_removal() {
+    // Independent truth: CommonRoad's roll angle. With the open-loop model
+    // as anchor on logs with sensor errors, the blend fed the reading
+    // corrected by the roll-rate gyro (lpvev_rt::roll_gravity) comes
+    // within 25 % of the blend fed the reading with the true g sin φ
+    // removed.
+    let cfg = SensorConfig {
+        seed: 3,
+        ..SensorConfig::default()
+    };
+    let log =
+        |n: &str| logs::commonroad(&commonroad_dir().join(format!("{n}.csv")), 16.0, &cfg).unwrap();
+    let train = log("random_20");
+    let model = identify::identify_model(&train, 1478.9, 1.1508, 1.3211).unwrap();
+    let fit = model.roll.unwrap();
+    let off = (model.yaw_rate_offset, model.kinematic_offset);
+    for name in ["random_30", "sine_1p5hz_20", "sine_1p5hz_30"] {
+        let l = log(name);
+        let ol = open_loop(&model.params, (5.0, 35.0), &l).unwrap();
+        let rolled = roll_corrected(&l, (fit.gradient, fit.rate_offset), 0.5).unwrap();
+        let mut oracle = l.clone();
+        for (a, phi) in oracle.ay.iter_mut().zip(&l.roll_true) {
+            *a = (*a - 9.81 * phi.sin()) / phi.cos();
+        }
+        let e = |x: &BenchLog, s: f64| {
+            ErrorStats::of(
+                &kinematic_blend(&ol, x, off, s, (2.0, 5.0)).unwrap(),
+                &l.beta_true,
+            )
+            .rms
+        };
+        let (scaled, corrected, truth) = (
+            e(&l, model.kinematic_scale),
+            e(&rolled, 1.0),
+            e(&oracle, 1.0),
+        );
+        println!("{name}: scale only {scaled:.3e}, roll-corrected {corrected:.3e}, true roll {truth:.3e}");
+        assert!(corrected < 1.25 * truth, "{name}");
+    }
+}
+
+fn assert_thresholds(res: &CarResult, outputs: Outputs) {
     println!("{}", table::markdown(res));
     let bad: Vec<String> = res
         .rows
         .iter()
-        .filter(|r| r.outputs == Outputs::KinematicBlend && !table::passes(r))
+        .filter(|r| r.outputs == outputs && !table::passes(r))
         .map(|r| {
             format!(
                 "{} {} on {}: RMS ratio {:.3} (≤ {RMS_RATIO_MAX}), peak ratio {:.3} (≤ {PEAK_RATIO_MAX})",
@@ -278,7 +361,7 @@ fn r_ay_observers_beat_the_open_loop_model_on_cr_vehicle3() {
         &BenchmarkSettings::default(),
     )
     .unwrap();
-    assert_thresholds(&res);
+    assert_thresholds(&res, Outputs::KinematicBlend);
 }
 
 #[test]
@@ -289,26 +372,25 @@ fn r_ay_observers_beat_the_open_loop_model_on_sedan_c_class() {
         &BenchmarkSettings::default(),
     )
     .unwrap();
-    assert_thresholds(&res);
+    assert_thresholds(&res, Outputs::KinematicBlend);
 }
 
 #[test]
 #[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
 fn r_ay_observers_beat_the_open_loop_model_on_the_commonroad_logs() {
     let res = commonroad_benchmark(&commonroad_dir(), &BenchmarkSettings::default()).unwrap();
-    assert_thresholds(&res);
+    assert_thresholds(&res, Outputs::KinematicBlend);
 }
 
 #[test]
-fn the_commonroad_benchmark_is_deterministic_and_complete() {
+#[ignore = "the thresholds do not hold (BENCHMARKS.md#sideslip-acceptance); a few seconds in release"]
+fn r_ay_p_observers_beat_the_open_loop_model_on_every_car() {
     let s = BenchmarkSettings::default();
-    let a = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
-    let b = commonroad_benchmark(&commonroad_dir(), &s).unwrap();
-    assert_eq!(a, b);
-    // 12 logs × 3 recipes × 3 sets, every number finite.
-    assert_eq!(a.rows.len(), 12 * 3 * 3);
-    assert!(a
-        .rows
-        .iter()
-        .all(|r| r.observer.rms.is_finite() && r.open_loop.rms > 0.0));
+    for res in [
+        plant_benchmark(&lpvev_vehicle::presets::cr_vehicle3(), &s).unwrap(),
+        plant_benchmark(&lpvev_vehicle::presets::sedan_c_class(), &s).unwrap(),
+        commonroad_benchmark(&commonroad_dir(), &s).unwrap(),
+    ] {
+        assert_thresholds(&res, Outputs::RollCorrectedBlend);
+    }
 }

@@ -15,7 +15,9 @@
 //!    [`feedthrough`]: the known-input part `D(η)u` of a measurement (the
 //!    lateral acceleration), removed before any observer step;
 //!    [`kinematic`]: the kinematic blend of a sideslip estimate with the
-//!    measured lateral acceleration and yaw rate, after the observer step.
+//!    measured lateral acceleration and yaw rate, after the observer step;
+//!    [`roll_gravity`]: the roll-gravity correction of that acceleration
+//!    from a measured roll rate.
 //!
 //! **No panics on finite inputs.** Every fallible call returns
 //! `Result<_, `[`RtError`]`>`; a call that fails leaves its state exactly as
@@ -46,6 +48,7 @@ pub mod kinematic;
 pub mod observer;
 pub mod output_feedback;
 pub mod real;
+pub mod roll_gravity;
 pub mod sliding_mode;
 pub mod weights;
 pub mod wheel_force;

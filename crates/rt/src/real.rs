@@ -35,6 +35,10 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// `eˣ` (from `libm`).
     fn exp(self) -> Self;
+    /// Sine (`libm`).
+    fn sin(self) -> Self;
+    /// Cosine (`libm`).
+    fn cos(self) -> Self;
     /// `x` clipped to `[lo, hi]`, for `lo ≤ hi`; never panics (unlike
     /// `f64::clamp`), and returns `lo` for a NaN `x`.
     #[inline(always)]
@@ -77,6 +81,14 @@ impl Real for f64 {
     fn exp(self) -> Self {
         libm::exp(self)
     }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        libm::sin(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        libm::cos(self)
+    }
 }
 
 impl Real for f32 {
@@ -106,6 +118,14 @@ impl Real for f32 {
     #[inline(always)]
     fn exp(self) -> Self {
         libm::expf(self)
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        libm::sinf(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        libm::cosf(self)
     }
 }
 

@@ -14,7 +14,7 @@
 //! | sensors | `r_meas_radps, ax_meas_mps2, ay_meas_mps2, vx_wheel_mps, vx_factor_mps, vx_gps_mps, vy_gps_mps, beta_meas_rad, delta_sw_meas_rad` |
 //! | network | `net_age_s, net_dropped, net_delay_s` (0 without a channel) |
 //! | yaw moment | `mz_ach_nm` (book form `l_s Σ(−1)^i F_x,i`) |
-//! | roll/pitch body | `roll_rad, roll_rate_radps, pitch_rad` (φ positive right side down, θ nose down; 0 on the planar body) |
+//! | roll/pitch body | `roll_rad, roll_rate_radps, pitch_rad` (φ positive right side down, θ nose down; 0 on the planar body), `p_meas_radps` (the roll-rate gyro) |
 //!
 //! followed by the controller's own columns ([`crate::closed_loop::Controller::log_columns`]).
 //! `kappa_w`/`alpha_w_rad` are the reported steady-state slips (floor v_ε),
@@ -92,6 +92,7 @@ pub fn standard_columns() -> Vec<String> {
         "roll_rad",
         "roll_rate_radps",
         "pitch_rad",
+        "p_meas_radps",
     ] {
         c.push(s.to_string());
     }

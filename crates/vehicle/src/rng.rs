@@ -25,6 +25,8 @@ pub mod source {
     pub const STEER: u64 = 8;
     /// Random speed profile.
     pub const SPEED: u64 = 9;
+    /// Roll-rate gyro noise and bias walk.
+    pub const ROLL_GYRO: u64 = 10;
 }
 
 fn splitmix64(mut z: u64) -> u64 {

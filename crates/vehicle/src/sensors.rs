@@ -214,6 +214,10 @@ pub struct Measurement {
     pub t: f64,
     /// Yaw rate [rad/s].
     pub r: f64,
+    /// Roll rate of the sprung mass [rad/s], from a roll-rate gyro with the
+    /// yaw-rate gyro's noise, bias and filter settings (its own streams);
+    /// the planar body reads its noise and bias only.
+    pub p: f64,
     /// Longitudinal acceleration [m/s²].
     pub ax: f64,
     /// Lateral acceleration [m/s²].
@@ -263,12 +267,15 @@ struct GpsSample {
 pub struct SensorSuite {
     cfg: SensorConfig,
     gyro: Stream,
+    roll_gyro: Stream,
     accel: Stream,
     wheel: Stream,
     factor: Stream,
     gps: Stream,
     gyro_bias: f64,
     gyro_filtered: Option<f64>,
+    roll_gyro_bias: f64,
+    roll_gyro_filtered: Option<f64>,
     factor_value: f64,
     factor_next: f64,
     gps_next: f64,
@@ -282,12 +289,15 @@ impl SensorSuite {
         let s = cfg.seed;
         Self {
             gyro: Stream::new(s, source::GYRO),
+            roll_gyro: Stream::new(s, source::ROLL_GYRO),
             accel: Stream::new(s, source::ACCEL),
             wheel: Stream::new(s, source::WHEEL),
             factor: Stream::new(s, source::VX_FACTOR),
             gps: Stream::new(s, source::GPS),
             gyro_bias: cfg.gyro.bias0,
             gyro_filtered: None,
+            roll_gyro_bias: cfg.gyro.bias0,
+            roll_gyro_filtered: None,
             factor_value: 0.0,
             factor_next: 0.0,
             gps_next: 0.0,
@@ -326,17 +336,22 @@ impl SensorSuite {
             path,
         };
 
-        self.gyro_bias += c.gyro.bias_walk * dt.sqrt() * self.gyro.normal();
-        let r_raw = s.r() + self.gyro_bias + c.gyro.sigma * self.gyro.normal();
-        let r = match c.gyro.lowpass_hz {
-            Some(fc) => {
-                let a = 1.0 - (-2.0 * std::f64::consts::PI * fc * dt).exp();
-                let f = self.gyro_filtered.get_or_insert(r_raw);
-                *f += a * (r_raw - *f);
-                *f
-            }
-            None => r_raw,
-        };
+        let r = gyro(
+            &c.gyro,
+            (&mut self.gyro, &mut self.gyro_bias, &mut self.gyro_filtered),
+            s.r(),
+            dt,
+        );
+        let p_roll = gyro(
+            &c.gyro,
+            (
+                &mut self.roll_gyro,
+                &mut self.roll_gyro_bias,
+                &mut self.roll_gyro_filtered,
+            ),
+            s.roll_rate(),
+            dt,
+        );
         // The accelerometers are fixed to the sprung mass: on the rolling,
         // pitching body they sense gravity along their tilted axes
         // (docs/theory/simulator.md#sensors); φ = θ = 0 on the planar body.
@@ -407,6 +422,7 @@ impl SensorSuite {
         Measurement {
             t,
             r,
+            p: p_roll,
             ax,
             ay,
             omega,
@@ -419,5 +435,27 @@ impl SensorSuite {
             driver: DriverCommand::default(),
             truth,
         }
+    }
+}
+
+/// One gyro sample of the rate `rate` (docs/theory/simulator.md#sensors):
+/// the random-walk bias advanced over `dt`, white noise, and the optional
+/// first-order filter, on the gyro's own stream, bias and filter state.
+fn gyro(
+    c: &GyroConfig,
+    (noise, bias, filtered): (&mut Stream, &mut f64, &mut Option<f64>),
+    rate: f64,
+    dt: f64,
+) -> f64 {
+    *bias += c.bias_walk * dt.sqrt() * noise.normal();
+    let raw = rate + *bias + c.sigma * noise.normal();
+    match c.lowpass_hz {
+        Some(fc) => {
+            let a = 1.0 - (-2.0 * std::f64::consts::PI * fc * dt).exp();
+            let f = filtered.get_or_insert(raw);
+            *f += a * (raw - *f);
+            *f
+        }
+        None => raw,
     }
 }

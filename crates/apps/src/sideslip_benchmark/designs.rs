@@ -62,30 +62,39 @@ pub enum Outputs {
     /// (docs/theory/kinematic_blend.md): the design is the
     /// [`Outputs::YawRateAndLateralAcceleration`] one.
     KinematicBlend,
+    /// The blend of [`Outputs::KinematicBlend`] with the lateral
+    /// acceleration corrected for the roll gravity from a roll-rate gyro
+    /// (`lpvev_rt::roll_gravity`, docs/theory/kinematic_blend.md#roll),
+    /// for the observer and the blend alike.
+    RollCorrectedBlend,
 }
 
 impl Outputs {
     /// Every set, in table order.
-    pub const ALL: [Outputs; 3] = [
+    pub const ALL: [Outputs; 4] = [
         Outputs::YawRate,
         Outputs::YawRateAndLateralAcceleration,
         Outputs::KinematicBlend,
+        Outputs::RollCorrectedBlend,
     ];
 
-    /// `r`, `r, a_y` or `r, a_y + blend`.
+    /// `r`, `r, a_y`, `r, a_y + blend` or `r, a_y, p + blend`.
     pub fn label(self) -> &'static str {
         match self {
             Outputs::YawRate => "r",
             Outputs::YawRateAndLateralAcceleration => "r, a_y",
             Outputs::KinematicBlend => "r, a_y + blend",
+            Outputs::RollCorrectedBlend => "r, a_y, p + blend",
         }
     }
 
     /// The set whose design this set runs: itself, or the yaw rate and the
-    /// lateral acceleration for the blend.
+    /// lateral acceleration for the blends.
     pub fn designed(self) -> Outputs {
         match self {
-            Outputs::KinematicBlend => Outputs::YawRateAndLateralAcceleration,
+            Outputs::KinematicBlend | Outputs::RollCorrectedBlend => {
+                Outputs::YawRateAndLateralAcceleration
+            }
             o => o,
         }
     }
@@ -102,7 +111,9 @@ impl Outputs {
         };
         let outs = match self {
             Outputs::YawRate => vec![r],
-            Outputs::YawRateAndLateralAcceleration | Outputs::KinematicBlend => vec![r, ay],
+            Outputs::YawRateAndLateralAcceleration
+            | Outputs::KinematicBlend
+            | Outputs::RollCorrectedBlend => vec![r, ay],
         };
         MeasurementSet::new(outs).map_err(AppError::design("measurement set"))
     }

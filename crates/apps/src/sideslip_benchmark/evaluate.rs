@@ -7,7 +7,7 @@ use lpvev_vehicle::VehicleParams;
 use super::designs::{design, Designed, Outputs, Recipe};
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
-use super::online::{estimate, kinematic_blend, open_loop};
+use super::online::{estimate, kinematic_blend, open_loop, roll_corrected};
 use super::BenchmarkSettings;
 use crate::error::AppError;
 
@@ -123,19 +123,25 @@ pub fn benchmark(
             designs.push((recipe, outputs, d));
         }
     }
+    let plain = kinematic_channel(&model, bs);
+    let rolled_ch = rolled_channel(&model, bs);
     let mut rows = Vec::new();
     for log in evals {
         let ol = ErrorStats::of(&open_loop(&model.params, s.v_range, log)?, &log.beta_true);
+        let rolled = roll_corrected(log, rolled_ch.roll, s.roll_crossover)?;
         for (recipe, outputs, d) in &designs {
-            let mut b = estimate(d, s.v_range, log, off, s.smo_eps_y)?;
-            if *outputs == Outputs::KinematicBlend {
-                let scale = if bs.subtract_offsets {
-                    model.kinematic_scale
-                } else {
-                    1.0
-                };
-                b = kinematic_blend(&b, log, off, scale, (s.kinematic_crossover, s.v_range.0))?;
-            }
+            let blend = (s.kinematic_crossover, s.v_range.0);
+            let b = match outputs {
+                Outputs::KinematicBlend => {
+                    let b = estimate(d, s.v_range, log, off, s.smo_eps_y)?;
+                    kinematic_blend(&b, log, plain.offsets, plain.scale, blend)?
+                }
+                Outputs::RollCorrectedBlend => {
+                    let b = estimate(d, s.v_range, &rolled, off, s.smo_eps_y)?;
+                    kinematic_blend(&b, &rolled, rolled_ch.offsets, rolled_ch.scale, blend)?
+                }
+                _ => estimate(d, s.v_range, log, off, s.smo_eps_y)?,
+            };
             rows.push(Row {
                 car: car.to_owned(),
                 log: log.name.clone(),
@@ -161,6 +167,56 @@ pub fn benchmark(
             .collect(),
         rows,
     })
+}
+
+/// What the blend's kinematic channel subtracts and divides by, and the
+/// roll-gravity correction before it.
+struct Channel {
+    /// The yaw-rate and lateral-acceleration offsets.
+    offsets: (f64, f64),
+    /// The accelerometer's kinematic scale.
+    scale: f64,
+    /// The roll gradient and the roll-rate gyro's starting bias estimate.
+    roll: (f64, f64),
+}
+
+/// The kinematic channel of the raw reading: the identified kinematic
+/// scale and offset (docs/theory/kinematic_blend.md#scale); none of them
+/// without `subtract_offsets`.
+fn kinematic_channel(model: &IdentifiedModel, bs: &BenchmarkSettings) -> Channel {
+    if bs.subtract_offsets {
+        Channel {
+            offsets: (model.yaw_rate_offset, model.kinematic_offset),
+            scale: model.kinematic_scale,
+            roll: (0.0, 0.0),
+        }
+    } else {
+        Channel {
+            offsets: (0.0, 0.0),
+            scale: 1.0,
+            roll: (0.0, 0.0),
+        }
+    }
+}
+
+/// The kinematic channel of the roll-corrected reading
+/// (docs/theory/kinematic_blend.md#roll): the roll fit of the
+/// identification log, the reading's kinematic offset and scale 1 (the
+/// correction takes the roll's part of the scale).  Without
+/// `subtract_offsets`, or without a roll fit, the static roll of the
+/// kinematic scale.
+fn rolled_channel(model: &IdentifiedModel, bs: &BenchmarkSettings) -> Channel {
+    let plain = kinematic_channel(model, bs);
+    let s = plain.scale;
+    let roll = match model.roll.filter(|_| bs.subtract_offsets) {
+        Some(fit) => (fit.gradient, fit.rate_offset),
+        None => ((s - 1.0) / (lpvev_vehicle::params::G * s), 0.0),
+    };
+    Channel {
+        offsets: plain.offsets,
+        scale: 1.0,
+        roll,
+    }
 }
 
 /// The drives on the simulator: the identification drive (random steering,

@@ -9,6 +9,7 @@
 use lpvev_lpv::model::BicycleParams;
 
 use super::logs::BenchLog;
+use crate::ch3::output_error::kinematic::{roll_fit, RollFit};
 use crate::ch3::output_error::{
     identify, Identification, Known, Offsets, Record, Relaxation, Settings,
 };
@@ -33,6 +34,15 @@ pub struct IdentifiedModel {
     /// above 1 by about `g dφ/da_y` on a rolling body; NaN when it cannot be
     /// found.
     pub kinematic_scale: f64,
+    /// The accelerometer's offset in the kinematic sense
+    /// (`crate::ch3::output_error::kinematic::KinematicFit::offset`) [m/s²]:
+    /// the offset the kinematic blend subtracts; the identified
+    /// `lateral_acceleration_offset` when it cannot be found.
+    pub kinematic_offset: f64,
+    /// The roll per unit of the lateral reading and the roll-rate gyro's
+    /// offset (`crate::ch3::output_error::kinematic::roll_fit`); `None`
+    /// without cornering.
+    pub roll: Option<RollFit>,
 }
 
 /// The identification record of a log (no sideslip).
@@ -91,7 +101,9 @@ pub fn identify_model(
         },
         yaw_rate_offset: b_r,
         lateral_acceleration_offset: b_a,
-        kinematic_scale: id.kinematic_scale.unwrap_or(f64::NAN),
+        kinematic_scale: id.kinematic.map_or(f64::NAN, |k| k.scale),
+        kinematic_offset: id.kinematic.map_or(b_a, |k| k.offset),
+        roll: roll_fit(&log.t, &log.p, &log.ay),
         fit: (
             id.prediction.r_fit,
             id.prediction.ay_fit.unwrap_or(f64::NAN),

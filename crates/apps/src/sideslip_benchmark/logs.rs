@@ -36,6 +36,8 @@ pub struct BenchLog {
     pub r: Vec<f64>,
     /// Measured lateral acceleration [m/s²].
     pub ay: Vec<f64>,
+    /// Measured roll rate [rad/s] (the roll-rate gyro).
+    pub p: Vec<f64>,
     /// True sideslip at the reference point `[rad]` (evaluation only).
     pub beta_true: Vec<f64>,
     /// True lateral acceleration [m/s²] (for the log table only).
@@ -158,6 +160,7 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
             .collect(),
         r: col("r_meas_radps")?,
         ay: col("ay_meas_mps2")?,
+        p: col("p_meas_radps")?,
         beta_true: col("beta_rad")?,
         ay_true: col("ay_mps2")?,
         roll_true: col("roll_rad")?,
@@ -166,7 +169,8 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
 }
 
 /// Reads one CommonRoad reference log (columns `t_s`, `delta_rad`,
-/// `vx_mps`, `r_radps`, `beta_rad`, `ay_mps2`, …) and adds the errors of
+/// `vx_mps`, `r_radps`, `beta_rad`, `ay_mps2`, optionally `roll_rad` and
+/// `roll_rate_radps`, …) and adds the errors of
 /// the sensors `cfg` ([`add_sensor_errors`]).
 pub fn commonroad(
     path: &Path,
@@ -191,18 +195,20 @@ pub fn commonroad(
         "beta_rad",
         "ay_mps2",
         "roll_rad",
+        "roll_rate_radps",
     ];
-    // Every column is required but the roll angle (0 without it).
+    // Every column is required but the roll angle and rate (0 without
+    // them, marked by the index `usize::MAX`).
     let idx = wanted
         .iter()
-        .filter_map(|w| {
+        .map(|w| {
             let found = header.iter().position(|h| h == w);
             match (found, *w) {
-                (None, "roll_rad") => None,
-                (None, _) => Some(Err(AppError::Other(format!(
+                (None, "roll_rad" | "roll_rate_radps") => Ok(usize::MAX),
+                (None, _) => Err(AppError::Other(format!(
                     "{shown}: the header has no column `{w}`"
-                )))),
-                (Some(i), _) => Some(Ok(i)),
+                ))),
+                (Some(i), _) => Ok(i),
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -213,6 +219,10 @@ pub fn commonroad(
         }
         let cells: Vec<&str> = line.split(',').collect();
         for (k, &i) in idx.iter().enumerate() {
+            if i == usize::MAX {
+                cols[k].push(0.0);
+                continue;
+            }
             let cell = cells.get(i).map_or("", |c| c.trim());
             let v: f64 = cell
                 .parse()
@@ -240,11 +250,8 @@ pub fn commonroad(
         ay: cols[5].clone(),
         beta_true: cols[4].clone(),
         ay_true: cols[5].clone(),
-        roll_true: if idx.len() == wanted.len() {
-            cols[6].clone()
-        } else {
-            vec![0.0; cols[0].len()]
-        },
+        roll_true: cols[6].clone(),
+        p: cols[7].clone(),
     };
     add_sensor_errors(&mut log, cfg, steering_ratio);
     Ok(log)
@@ -252,7 +259,8 @@ pub fn commonroad(
 
 /// Adds the errors of the sensors `cfg` to a noise-free log, with the
 /// simulator's models (docs/theory/simulator.md#sensors) and its seeded
-/// streams: gyro white noise plus a random-walk bias from `bias0`,
+/// streams: gyro white noise plus a random-walk bias from `bias0` (the
+/// yaw-rate gyro, and the roll-rate gyro on its own stream),
 /// accelerometer on the rolling body (`a_y cos φ + g sin φ`, as the
 /// simulator's, docs/theory/simulator.md#sensors) with white noise plus bias, the road-wheel angle through the
 /// hand-wheel encoder (`steering_ratio`, quantum `encoder_quantum`), and
@@ -261,6 +269,8 @@ pub fn commonroad(
 pub fn add_sensor_errors(log: &mut BenchLog, cfg: &SensorConfig, steering_ratio: f64) {
     use lpvev_vehicle::rng::source;
     let mut gyro = Stream::new(cfg.seed, source::GYRO);
+    let mut roll_gyro = Stream::new(cfg.seed, source::ROLL_GYRO);
+    let mut roll_bias = cfg.gyro.bias0;
     let mut accel = Stream::new(cfg.seed, source::ACCEL);
     let mut wheel = Stream::new(cfg.seed, source::WHEEL);
     let mut bias = cfg.gyro.bias0;
@@ -269,6 +279,8 @@ pub fn add_sensor_errors(log: &mut BenchLog, cfg: &SensorConfig, steering_ratio:
         let dt = if k == 0 { 0.0 } else { log.t[k] - log.t[k - 1] };
         bias += cfg.gyro.bias_walk * dt.sqrt() * gyro.normal();
         log.r[k] += bias + cfg.gyro.sigma * gyro.normal();
+        roll_bias += cfg.gyro.bias_walk * dt.sqrt() * roll_gyro.normal();
+        log.p[k] += roll_bias + cfg.gyro.sigma * roll_gyro.normal();
         let phi = log.roll_true[k];
         log.ay[k] = log.ay[k] * phi.cos()
             + lpvev_vehicle::params::G * phi.sin()

@@ -65,6 +65,9 @@ pub struct ObserverSettings {
     /// (docs/theory/kinematic_blend.md#settings; its speed floor is
     /// `v_range.0`).  Default 2.
     pub kinematic_crossover: f64,
+    /// Crossover `ω` [1/s] of the roll-gravity correction
+    /// (docs/theory/kinematic_blend.md#roll).  Default 0.5.
+    pub roll_crossover: f64,
     /// Dead zone `ε_y` of the sliding-mode observer (in the units of `y`,
     /// docs/theory/ch2.md#measurements).  Default 0.3.
     pub smo_eps_y: f64,
@@ -85,6 +88,7 @@ impl Default for ObserverSettings {
             smo_delta1_per_kg: 9.81 * 1.372 / 2.0,
             smo_eps_y: 0.3,
             kinematic_crossover: 2.0,
+            roll_crossover: 0.5,
         }
     }
 }

@@ -14,6 +14,7 @@ use lpvev_lpv::SchedulingMap;
 use lpvev_rt::feedthrough::remove_feedthrough;
 use lpvev_rt::kinematic::KinematicBlend;
 use lpvev_rt::observer::{Form, Observer, ObserverData};
+use lpvev_rt::roll_gravity::RollGravity;
 use lpvev_rt::sliding_mode::{RectangleWeights, SlidingModeData, SlidingModeObserver, Switching};
 use lpvev_rt::weights::ChordWeights;
 use lpvev_rt::RtError;
@@ -212,6 +213,33 @@ pub fn kinematic_blend(
         blend.step(a, ay, r, log.vx[j], h).map_err(rt(what, j))?;
     }
     Ok(beta)
+}
+
+/// `log` with its lateral acceleration corrected for the roll gravity
+/// (`lpvev_rt::roll_gravity::RollGravity`, crossover `omega` [1/s]) from
+/// its measured roll rate, with the roll gradient per unit of the reading
+/// and the gyro's starting bias estimate `(gradient, bias0)`
+/// (docs/theory/kinematic_blend.md#roll).  Each sample's corrected value
+/// uses the roll estimate after the step that reaches it.
+pub fn roll_corrected(
+    log: &BenchLog,
+    (gradient, bias0): (f64, f64),
+    omega: f64,
+) -> Result<BenchLog, AppError> {
+    let what = "roll-gravity correction";
+    let g = lpvev_vehicle::params::G;
+    let mut f = RollGravity::new(omega, gradient, g, bias0).map_err(rt(what, 0))?;
+    let mut out = log.clone();
+    let n = log.t.len().min(log.ay.len()).min(log.p.len());
+    for j in 0..n {
+        if j > 0 {
+            let h = log.t[j] - log.t[j - 1];
+            f.step(log.ay[j - 1], log.p[j - 1], h)
+                .map_err(rt(what, j))?;
+        }
+        out.ay[j] = f.corrected(log.ay[j]).map_err(rt(what, j))?;
+    }
+    Ok(out)
 }
 
 /// The open-loop model (`L = 0`) of the identified bicycle model along

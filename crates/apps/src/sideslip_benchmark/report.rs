@@ -1,7 +1,8 @@
 //! The benchmark as a `reproduce` experiment (`lpvev reproduce sideslip`):
-//! the tables of every car, the medians in `summary.json` and one claim
-//! per car and recipe with the lateral acceleration and the kinematic
-//! blend, the project's acceptance target
+//! the tables of every car, the medians in `summary.json` and two claims
+//! per car and recipe, the project's acceptance target: with the lateral
+//! acceleration and the kinematic blend, and the same with the roll-rate
+//! gyro's roll-gravity correction
 //! (docs/theory/sideslip_benchmark.md#metrics).
 //!
 //! # summary.json keys
@@ -17,8 +18,11 @@
 //! `<recipe>` `observer`, `sliding_mode_observer` or
 //! `finite_frequency_observer`; `<outputs>` `yaw_rate`,
 //! `yaw_rate_and_lateral_acceleration` or
-//! `yaw_rate_and_lateral_acceleration_blended` (the latter's observer
-//! blended with the kinematics, docs/theory/kinematic_blend.md).
+//! `yaw_rate_and_lateral_acceleration_blended` (the observer blended with
+//! the kinematics, docs/theory/kinematic_blend.md) or
+//! `yaw_rate_lateral_acceleration_and_roll_rate_blended` (the same with the
+//! lateral acceleration corrected for the roll gravity,
+//! docs/theory/kinematic_blend.md#roll).
 
 use serde_json::{json, Map, Value};
 
@@ -55,7 +59,9 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         summary.insert(car.car.clone(), car_summary(car));
         runs_check(&mut out, car);
         for recipe in Recipe::ALL {
-            out.claims.push(claim(car, recipe));
+            for outputs in [Outputs::KinematicBlend, Outputs::RollCorrectedBlend] {
+                out.claims.push(claim(car, recipe, outputs));
+            }
         }
     }
     out.markdown = md;
@@ -68,6 +74,7 @@ fn key(outputs: Outputs) -> &'static str {
         Outputs::YawRate => "yaw_rate",
         Outputs::YawRateAndLateralAcceleration => "yaw_rate_and_lateral_acceleration",
         Outputs::KinematicBlend => "yaw_rate_and_lateral_acceleration_blended",
+        Outputs::RollCorrectedBlend => "yaw_rate_lateral_acceleration_and_roll_rate_blended",
     }
 }
 
@@ -122,19 +129,25 @@ fn runs_check(out: &mut ChapterOutput, car: &CarResult) {
     );
 }
 
-/// The acceptance target of `recipe` with the lateral acceleration and
-/// the kinematic blend (its best configuration) on `car`, as a claim:
-/// every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1.
-fn claim(car: &CarResult, recipe: Recipe) -> Claim {
-    let rows = rows_of(car, recipe, Outputs::KinematicBlend);
+/// The acceptance target of `recipe` with the blended `outputs` on `car`,
+/// as a claim: every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1.
+fn claim(car: &CarResult, recipe: Recipe, outputs: Outputs) -> Claim {
+    let rows = rows_of(car, recipe, outputs);
+    let (suffix, with) = match outputs {
+        Outputs::RollCorrectedBlend => (
+            ".roll_rate",
+            "the lateral acceleration corrected for the roll gravity by a roll-rate gyro and the kinematic blend",
+        ),
+        _ => ("", "the lateral acceleration and the kinematic blend"),
+    };
     let pass = rows.iter().filter(|r| passes(r)).count();
     let worst = |f: &dyn Fn(&super::Row) -> f64| {
         rows.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max)
     };
     Claim {
-        id: format!("sideslip.{}.{}.acceptance", car.car, recipe.name()),
+        id: format!("sideslip.{}.{}.acceptance{suffix}", car.car, recipe.name()),
         claim: format!(
-            "on {}, the {} with the lateral acceleration and the kinematic blend has a β RMS error ≤ {RMS_RATIO_MAX}× and a β peak error ≤ {PEAK_RATIO_MAX}× the identified open-loop model's on every evaluation log (acceptance target of the project)",
+            "on {}, the {} with {with} has a β RMS error ≤ {RMS_RATIO_MAX}× and a β peak error ≤ {PEAK_RATIO_MAX}× the identified open-loop model's on every evaluation log (acceptance target of the project)",
             car.car,
             recipe.name()
         ),

@@ -46,14 +46,35 @@ pub fn markdown(res: &CarResult) -> String {
     let mut s = String::new();
     let m = &res.model;
     let p = &m.params;
-    let _ =
-        writeln!(
+    let roll = m.roll.map_or_else(
+        || "no roll fit".to_owned(),
+        |f| {
+            format!(
+                "roll {:.5} rad per m/s² of the reading, roll-rate offset {:.2e} rad/s",
+                f.gradient, f.rate_offset
+            )
+        },
+    );
+    let _ = writeln!(
         s,
         "#### {}\n\nIdentified on `{}`: c_f = {:.0} N/rad, c_r = {:.0} N/rad, I_z = {:.0} kg·m² \
          (m = {:.1} kg, l_f = {:.3} m, l_r = {:.3} m known); offsets b_r = {:.2e} rad/s, \
-         b_a = {:.3} m/s²; fit r {:.3}, a_y {:.3}; kinematic scale of a_y {:.4}.\n",
-        res.car, m.log, p.cf, p.cr, p.iz, p.m, p.lf, p.lr, m.yaw_rate_offset,
-        m.lateral_acceleration_offset, m.fit.0, m.fit.1, m.kinematic_scale
+         b_a = {:.3} m/s²; fit r {:.3}, a_y {:.3}; kinematic scale of a_y {:.4}, kinematic \
+         offset {:.3} m/s²; {roll}.\n",
+        res.car,
+        m.log,
+        p.cf,
+        p.cr,
+        p.iz,
+        p.m,
+        p.lf,
+        p.lr,
+        m.yaw_rate_offset,
+        m.lateral_acceleration_offset,
+        m.fit.0,
+        m.fit.1,
+        m.kinematic_scale,
+        m.kinematic_offset
     );
     let _ = writeln!(
         s,

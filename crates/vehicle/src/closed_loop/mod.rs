@@ -402,6 +402,7 @@ impl Simulation {
             s.roll(),
             s.roll_rate(),
             s.pitch(),
+            m.p,
         ]);
         if let Some(c) = &self.controller {
             c.log_values(&mut row);

@@ -46,17 +46,30 @@ fn least_squares3(x: [&[f64]; 3], y: &[f64]) -> Option<[f64; 3]> {
     }))
 }
 
-/// The kinematic scale of the lateral acceleration of `rec`
+/// The static gain and offset of a lateral accelerometer in the kinematic
+/// sense (docs/theory/kinematic_blend.md#scale): its reading is
+/// `scale · (v̇_y + v_x r) + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KinematicFit {
+    /// The reading per unit of kinematic lateral acceleration (> 0).
+    pub scale: f64,
+    /// The reading's offset [m/s²]: the given `b_a` plus what the fit's
+    /// trend `c t` takes up.
+    pub offset: f64,
+}
+
+/// The kinematic fit of the lateral acceleration of `rec`
 /// (docs/theory/kinematic_blend.md#scale), with the yaw-rate and
 /// lateral-acceleration offsets `b_r`, `b_a` subtracted: with `A(t) = ∫(a_y,m − b_a)` and
-/// `V(t) = ∫v_x (r_m − b_r)`, the least-squares `s` of
+/// `V(t) = ∫v_x (r_m − b_r)`, the least-squares `s`, `c` of
 /// `A = s V + c t + d`.  The kinematics `a_y = v̇_y + v_x r` give
 /// `A = s (v_y(t) − v_y(0) + V)` for a reading `s a_y`: `v_y` stays small
 /// while `V` wanders far on a drive with cornering, and `c t` takes up what
-/// is left of the offsets.  `s` is the accelerometer's static gain, gravity
-/// along the rolled axis included.  `None` without a lateral acceleration,
-/// for a log without cornering, or for a non-finite result.
-pub fn kinematic_scale(rec: &Record, b_r: f64, b_a: f64) -> Option<f64> {
+/// is left of the offsets (so the offset is `b_a + c`).  `s` is the
+/// accelerometer's static gain, gravity along the rolled axis included.
+/// `None` without a lateral acceleration, for a log without cornering, or
+/// for a non-finite result.
+pub fn kinematic_fit(rec: &Record, b_r: f64, b_a: f64) -> Option<KinematicFit> {
     let ay: Vec<f64> = rec.ay.as_ref()?.iter().map(|a| a - b_a).collect();
     let vr: Vec<f64> = rec
         .vx
@@ -68,6 +81,37 @@ pub fn kinematic_scale(rec: &Record, b_r: f64, b_a: f64) -> Option<f64> {
     let t0 = rec.t.first().copied().unwrap_or(0.0);
     let t: Vec<f64> = rec.t.iter().map(|x| x - t0).collect();
     let one = vec![1.0; t.len()];
-    let s = least_squares3([&v, &t, &one], &a)?[0];
-    (s.is_finite() && s > 0.0).then_some(s)
+    let [s, c, _] = least_squares3([&v, &t, &one], &a)?;
+    let offset = b_a + c;
+    (s.is_finite() && s > 0.0 && offset.is_finite()).then_some(KinematicFit { scale: s, offset })
+}
+
+/// The roll of a body-fixed accelerometer identified from a roll-rate gyro
+/// (docs/theory/kinematic_blend.md#roll): the roll per unit of the reading
+/// and the gyro's offset.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollFit {
+    /// `K` [rad per m/s²]: the roll angle per unit of the lateral reading.
+    pub gradient: f64,
+    /// The roll-rate gyro's offset [rad/s].
+    pub rate_offset: f64,
+}
+
+/// The roll fit of a log with time `t`, measured roll rate `p` and lateral
+/// reading `ay` (docs/theory/kinematic_blend.md#roll): with
+/// `Φ(t) = ∫p_m`, the least-squares `K`, `c` of `Φ = K a_m + c t + d`.
+/// The roll follows `K a_y` at low frequency and `∫p_m = φ − φ(0) + b_p t`,
+/// so `c` is the gyro's offset.  `None` for a log without cornering or a
+/// non-finite result.
+pub fn roll_fit(t: &[f64], p: &[f64], ay: &[f64]) -> Option<RollFit> {
+    let n = t.len().min(p.len()).min(ay.len());
+    let phi = integral(&t[..n], &p[..n]);
+    let t0 = t.first().copied().unwrap_or(0.0);
+    let tt: Vec<f64> = t[..n].iter().map(|x| x - t0).collect();
+    let one = vec![1.0; n];
+    let [k, c, _] = least_squares3([&ay[..n], &tt, &one], &phi)?;
+    (k.is_finite() && c.is_finite()).then_some(RollFit {
+        gradient: k,
+        rate_offset: c,
+    })
 }

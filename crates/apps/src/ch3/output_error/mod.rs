@@ -188,10 +188,10 @@ pub struct Identification {
     pub iterations: usize,
     /// Measured against predicted on the identification log.
     pub prediction: Prediction,
-    /// The kinematic scale of the lateral acceleration
-    /// ([`kinematic::kinematic_scale`], the identified offsets subtracted);
-    /// `None` without a lateral acceleration or without cornering.
-    pub kinematic_scale: Option<f64>,
+    /// The kinematic scale and offset of the lateral acceleration
+    /// ([`kinematic::kinematic_fit`], the identified offsets subtracted
+    /// first); `None` without a lateral acceleration or without cornering.
+    pub kinematic: Option<kinematic::KinematicFit>,
 }
 
 /// Why a log cannot be identified.

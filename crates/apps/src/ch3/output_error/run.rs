@@ -232,7 +232,7 @@ fn covariance_and_result(
         start_costs,
         iterations,
         prediction,
-        kinematic_scale: super::kinematic::kinematic_scale(prob.rec, offsets.1, offsets.2),
+        kinematic: super::kinematic::kinematic_fit(prob.rec, offsets.1, offsets.2),
     })
 }
 
