@@ -2,19 +2,20 @@
 //! identification use it: the accelerometer reading less the gravity a
 //! body rolled by `φ` senses, `a_y = a_m − g sin φ`, with `φ` from a roll
 //! angle column or integrated from a roll rate column
-//! (docs/theory/ch3.md#output-error).
+//! (docs/theory/ch3.md#output-error, docs/theory/kinematic_blend.md#roll).
 
 use crate::spec::columns::Roll;
 
 /// Gravity [m/s²] of the roll correction (the value of the `g` unit).
 pub const G: f64 = 9.81;
 
-/// The roll angle of a map's roll column read as `values` (SI): the angle
-/// as it is, or the angle [`roll_from_rate`] makes of a roll rate.
-pub fn roll_angle(roll: &Roll, t: &[f64], values: Vec<f64>) -> Vec<f64> {
+/// The roll angle of a map's roll column read as `values` (SI), with the
+/// accelerometer's reading `ay`: the angle as it is, or the angle
+/// [`roll_from_rate`] makes of a roll rate.
+pub fn roll_angle(roll: &Roll, t: &[f64], values: Vec<f64>, ay: &[f64]) -> Vec<f64> {
     match roll {
         Roll::Angle(_) => values,
-        Roll::Rate(_) => roll_from_rate(t, &values),
+        Roll::Rate(_) => roll_from_rate(t, &values, ay),
     }
 }
 
@@ -25,10 +26,31 @@ pub fn remove_roll_gravity(ay: &mut [f64], phi: &[f64]) {
     }
 }
 
-/// The roll angle from the roll rate: the trapezoidal integral, less its
-/// least-squares straight line (the unknown initial angle and the drift of
-/// a constant gyro offset; the mean roll over the log is taken as zero).
-pub fn roll_from_rate(t: &[f64], p: &[f64]) -> Vec<f64> {
+/// The roll angle from the roll rate `p` and the accelerometer's reading
+/// `ay`: the trapezoidal integral `Φ` less the unknown initial angle and the
+/// drift of a constant gyro offset, both from the least squares
+/// `Φ ≈ K a_y + c t + d` (`lpvev_apps::ch3::output_error::kinematic::roll_fit`,
+/// docs/theory/kinematic_blend.md#roll: the roll follows `K a_y` on
+/// average, so a log that turns more one way than the other keeps its mean
+/// roll).  Without cornering (no fit) the integral less its least-squares
+/// straight line in `t` (the mean roll taken as zero).
+pub fn roll_from_rate(t: &[f64], p: &[f64], ay: &[f64]) -> Vec<f64> {
+    if let Some(f) = lpvev_apps::ch3::output_error::kinematic::roll_fit(t, p, ay) {
+        let n = t.len().min(p.len()).min(ay.len());
+        let mut phi = vec![0.0; n];
+        for k in 1..n {
+            phi[k] = phi[k - 1] + 0.5 * (p[k] + p[k - 1]) * (t[k] - t[k - 1]);
+        }
+        let t0 = t.first().copied().unwrap_or(0.0);
+        let drift: Vec<f64> = t[..n].iter().map(|x| f.rate_offset * (x - t0)).collect();
+        let d = (0..n)
+            .map(|k| phi[k] - f.gradient * ay[k] - drift[k])
+            .sum::<f64>()
+            / n.max(1) as f64;
+        if d.is_finite() {
+            return (0..n).map(|k| phi[k] - drift[k] - d).collect();
+        }
+    }
     let mut phi = vec![0.0; t.len()];
     for k in 1..t.len() {
         phi[k] = phi[k - 1] + 0.5 * (p[k] + p[k - 1]) * (t[k] - t[k - 1]);
@@ -55,12 +77,48 @@ mod tests {
         // offset, from an unknown initial angle.
         let t: Vec<f64> = (0..=6283).map(|k| 1e-3 * k as f64).collect();
         let p: Vec<f64> = t.iter().map(|t| -0.04 * (2.0 * t).sin() + 0.01).collect();
-        let phi = roll_from_rate(&t, &p);
+        let phi = roll_from_rate(&t, &p, &vec![0.0; t.len()]);
         let worst = t
             .iter()
             .zip(&phi)
             .map(|(t, f)| (f - 0.02 * (2.0 * t).cos()).abs())
             .fold(0.0, f64::max);
         assert!(worst < 2e-4, "{worst}");
+    }
+
+    #[test]
+    fn roll_from_rate_keeps_the_mean_roll_of_a_log_that_turns_one_way() {
+        // Hand-made log: it starts in a steady left turn (4 m/s²) that
+        // ends at t = 5 s through a 0.5-s ramp; the body rolls K·a_y with
+        // K = 0.008 rad per m/s² (so the initial angle, 0.032 rad, is
+        // unknown to the integral) plus a 0.5-Hz wobble the reading does
+        // not show; the gyro has a 0.003 rad/s offset. (A constant roll
+        // that the reading does not follow, a banked road, is an
+        // accelerometer offset to this method: not recoverable.)
+        let k = 0.008;
+        let t: Vec<f64> = (0..=10_000).map(|i| 1e-3 * i as f64).collect();
+        let ay: Vec<f64> = t
+            .iter()
+            .map(|&t| 4.0 * ((5.0 - t) / 0.5).clamp(0.0, 1.0))
+            .collect();
+        let phi_true: Vec<f64> = t
+            .iter()
+            .zip(&ay)
+            .map(|(&t, a)| k * a + 0.002 * (std::f64::consts::PI * t).sin())
+            .collect();
+        let p: Vec<f64> = (0..t.len())
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(t.len() - 1));
+                (phi_true[b] - phi_true[a]) / (t[b] - t[a]) + 0.003
+            })
+            .collect();
+        let phi = roll_from_rate(&t, &p, &ay);
+        let worst = phi
+            .iter()
+            .zip(&phi_true)
+            .map(|(f, w)| (f - w).abs())
+            .fold(0.0, f64::max);
+        // The mean-zero detrend (the fallback) is off by 0.039 rad here.
+        assert!(worst < 1.5e-3, "{worst}");
     }
 }

@@ -83,6 +83,7 @@ fn the_readme_walk_from_a_log_to_an_observer_runs_as_written() {
         ("replay_r", false),
         ("replay_ay", true),
         ("replay_blend", true),
+        ("replay_blend_roll", true),
     ] {
         let m = json(&dir.join(run).join("metrics.json"));
         let (e, peak, b) = (
@@ -97,7 +98,7 @@ fn the_readme_walk_from_a_log_to_an_observer_runs_as_written() {
         assert_eq!(header.contains("innovation_ay_mps2"), ay, "{run}: {header}");
         assert_eq!(
             header.contains("beta_observer_rad"),
-            run == "replay_blend",
+            run.starts_with("replay_blend"),
             "{run}: {header}"
         );
     }

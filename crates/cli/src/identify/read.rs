@@ -126,11 +126,12 @@ pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliE
             )));
         }
     }
-    let roll = match &cols.roll {
-        Some(r) => v.pop().map(|x| roll_angle(r, &v[0], x)),
-        None => None,
-    };
+    let roll_values = cols.roll.as_ref().and_then(|_| v.pop());
     let mut ay = cols.lateral_acceleration.as_ref().and_then(|_| v.pop());
+    let roll = match (&cols.roll, roll_values, &ay) {
+        (Some(r), Some(x), Some(a)) => Some(roll_angle(r, &v[0], x, a)),
+        _ => None,
+    };
     if let (Some(a), Some(phi)) = (ay.as_mut(), &roll) {
         remove_roll_gravity(a, phi);
     }

@@ -150,7 +150,8 @@ fn read_log(
     let mut extra = values.split_off(n_core).into_iter();
     let ay = extra.next().map(|mut a| {
         if let (Some(r), Some(x)) = (&cols.roll, extra.next()) {
-            remove_roll_gravity(&mut a, &roll_angle(r, &values[0], x));
+            let phi = roll_angle(r, &values[0], x, &a);
+            remove_roll_gravity(&mut a, &phi);
         }
         a
     });

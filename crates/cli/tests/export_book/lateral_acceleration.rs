@@ -21,7 +21,7 @@ use super::*;
 /// The Euler step of the drive (the 1 ms rows of `lpvev simulate`).
 const H: f64 = 1e-3;
 
-fn mat<const R: usize, const C: usize>(v: &Value, what: &str) -> [[f64; C]; R] {
+pub(super) fn mat<const R: usize, const C: usize>(v: &Value, what: &str) -> [[f64; C]; R] {
     std::array::from_fn(|i| {
         std::array::from_fn(|j| {
             v[i][j]
@@ -33,7 +33,7 @@ fn mat<const R: usize, const C: usize>(v: &Value, what: &str) -> [[f64; C]; R] {
 
 /// The example `name` with `measurements = [yaw rate, lateral
 /// acceleration]` added to its `[recipe]` (and, `drop`, lines removed).
-fn two_output_spec(dir: &Path, name: &str, drop: &[&str]) -> String {
+pub(super) fn two_output_spec(dir: &Path, name: &str, drop: &[&str]) -> String {
     let text = std::fs::read_to_string(example(name)).unwrap();
     let mut out = String::new();
     let mut added = false;
@@ -59,7 +59,7 @@ fn two_output_spec(dir: &Path, name: &str, drop: &[&str]) -> String {
 /// and lateral acceleration of the trace, with a known yaw moment
 /// `M_z = 300 sin(2.3 t)` N·m (so the `M_z` column of `Bⱼ` is exercised)
 /// and one row whose `a_y` is not a number.
-fn recorded(dir: &Path, design: &Path) -> Vec<[f64; 5]> {
+pub(super) fn recorded(dir: &Path, design: &Path) -> Vec<[f64; 5]> {
     let run = dir.join("run");
     ok(&lpvev(&[
         "simulate",
@@ -395,17 +395,5 @@ fn two_output_exports_refuse_what_they_cannot_write() {
     );
     assert!(!header.exists());
 
-    let smo = dir.join("ch2.json");
-    let spec = two_output_spec(&dir, "ch2_sliding_mode_observer.toml", &["k_min", "k_max"]);
-    ok(&lpvev(&["design", &spec, "-o", &s(&smo), "--quiet"]));
-    let header = dir.join("smo.h");
-    let o = lpvev(&["export", &s(&smo), "--c", &s(&header)]);
-    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
-    let err = common::stderr(&o);
-    assert!(
-        err.contains(&s(&smo)) && err.contains("field `outputs`") && err.contains("ay_meas_mps2"),
-        "{err}"
-    );
-    assert!(!header.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -31,8 +31,13 @@
 //!   "lateral_acceleration"]`: the C step and the Rust module of two
 //!   outputs run a recorded drive with both measurements and match, to
 //!   1e-9 relative, the `lpvev-rt` observer built here from `design.json`
-//!   on `y − D(η)u` (`lpvev_rt::feedthrough`); `--sample-period` and the
-//!   two-output sliding-mode observer are refused with the reason.
+//!   on `y − D(η)u` (`lpvev_rt::feedthrough`); `--sample-period` is
+//!   refused with the reason;
+//! * chapter 2 with both measurements: the C step and the Rust module of
+//!   the two-output sliding-mode observer run the recorded drive and match,
+//!   to 1e-12 relative, the `lpvev-rt` observer built here from
+//!   `design.json` (`step_scheduled_output` on `y − D(η)δ`), status codes
+//!   included.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -51,6 +56,7 @@ use common::{example, find_rt, find_tool, lpvev, ok, s, scratch};
 mod feedback;
 mod lateral_acceleration;
 mod sliding_mode;
+mod sliding_mode_two;
 
 /// Designs the example `spec` and exports it; the design file's JSON.
 fn design_and_export(dir: &Path, spec: &str, name: &str) -> Value {

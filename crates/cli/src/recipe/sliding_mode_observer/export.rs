@@ -47,24 +47,28 @@ use crate::recipe::design_file::DetailedDesign;
 use crate::recipe::sliding_mode_observer::online::{smo_data, SmoFileData};
 use crate::recipe::sliding_mode_observer::SwitchingForm;
 
-type Mats = Vec<Vec<Vec<f64>>>;
+pub(super) type Mats = Vec<Vec<Vec<f64>>>;
 
-fn rows<const R: usize, const C: usize>(m: &[[[f64; C]; R]]) -> Mats {
+pub(super) fn rows<const R: usize, const C: usize>(m: &[[[f64; C]; R]]) -> Mats {
     m.iter()
         .map(|v| v.iter().map(|r| r.to_vec()).collect())
         .collect()
 }
 
-fn slices(m: &Mats) -> Vec<&[Vec<f64>]> {
+pub(super) fn slices(m: &Mats) -> Vec<&[Vec<f64>]> {
     m.iter().map(Vec::as_slice).collect()
 }
 
-fn list(v: &[f64]) -> String {
+pub(super) fn list(v: &[f64]) -> String {
     v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", ")
 }
 
 /// A matrix as nested C (`{…}`) or Rust (`[…]`) rows.
-fn matrix<const R: usize, const C: usize>(m: &[[f64; C]; R], open: &str, close: &str) -> String {
+pub(super) fn matrix<const R: usize, const C: usize>(
+    m: &[[f64; C]; R],
+    open: &str,
+    close: &str,
+) -> String {
     let rows: Vec<String> = m
         .iter()
         .map(|r| format!("{open}{}{close}", list(r)))
@@ -115,11 +119,11 @@ fn data(d: &DetailedDesign) -> Result<Data, CliError> {
     Ok(Data { x, w, cw })
 }
 
-fn switching_name(s: SwitchingForm) -> &'static str {
+pub(super) fn switching_name(s: SwitchingForm) -> &'static str {
     s.label()
 }
 
-const C_SOLVE: &str = "\
+pub(super) const C_SOLVE: &str = "\
 /* x = F^-1 y for a 2 x 2 F: Gaussian elimination with partial (row) pivoting, the operations of
    lpvev-rt blend::solve. Returns 0, LPVEV_ERR_NONFINITE (an entry of F or y not finite),
    LPVEV_ERR_SINGULAR (a pivot |u_kk| <= 2 eps max|F_ij|) or LPVEV_ERR_OVERFLOW (x not finite);
@@ -178,7 +182,7 @@ static inline int lpvev_smo_solve2(const double f[2][2], const double y[2], doub
 
 ";
 
-const C_WEIGHTS: &str = "\
+pub(super) const C_WEIGHTS: &str = "\
 static inline double lpvev_clip(double x, double lo, double hi) {
     if (x > hi) return hi;
     if (x >= lo) return x;
@@ -261,12 +265,12 @@ static inline int lpvev_smo_step(double xhat[LPVEV_NX], const double eta[LPVEV_N
     c = c1 + c2 * xx;
 ";
 
-const C_KAPPA_DEAD_ZONE: &str = "\
+pub(super) const C_KAPPA_DEAD_ZONE: &str = "\
     /* dead zone: no injection while |e_y| <= EPS_Y */
     kappa = sqrt(n2) > LPVEV_EPS_Y ? c / (2.0 * n2) : 0.0;
 ";
 
-const C_KAPPA_BOUNDARY_LAYER: &str = "\
+pub(super) const C_KAPPA_BOUNDARY_LAYER: &str = "\
     /* boundary layer: e_y'e_y -> max(e_y'e_y, EPS_Y^2) */
     {
         const double den = n2 > LPVEV_EPS_Y * LPVEV_EPS_Y ? n2 : LPVEV_EPS_Y * LPVEV_EPS_Y;
@@ -274,7 +278,7 @@ const C_KAPPA_BOUNDARY_LAYER: &str = "\
     }
 ";
 
-const C_KAPPA_OFF: &str = "\
+pub(super) const C_KAPPA_OFF: &str = "\
     /* switching off: no injection (the Luenberger part alone) */
     (void)c;
     (void)n2;
@@ -325,6 +329,10 @@ static inline int lpvev_smo_update(double xhat[LPVEV_NX], double vx, double delt
     return lpvev_smo_step(xhat, eta, delta, y, h, ey_out, kappa_out);
 }
 
+";
+
+/// The known applied yaw moment through `B₂` (both output counts).
+pub(super) const C_KNOWN_MOMENT: &str = "\
 /* A known applied yaw moment mz [N m] (the known part of the disturbance omega of (2.8)):
    xhat += h B2(eta) mz, after lpvev_smo_step with the same eta and h (add_known_input of
    lpvev-rt). LPVEV_ERR_NONFINITE for a non-finite eta or mz or h not positive,
@@ -510,6 +518,7 @@ pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
     h.push_str(C_STEP_HEAD);
     h.push_str(form);
     h.push_str(&C_STEP_TAIL.replace("{STOP}", stop));
+    h.push_str(C_KNOWN_MOMENT);
     h.push_str("#endif /* LPVEV_SMO_H */\n");
     Ok(h)
 }

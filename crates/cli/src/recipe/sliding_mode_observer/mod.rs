@@ -11,6 +11,7 @@
 //! it can be the `--observer` of an observer-based state feedback.
 
 pub mod export;
+pub mod export_two;
 pub mod online;
 pub mod simulate;
 pub mod switching;
@@ -493,24 +494,6 @@ impl Recipe for SlidingModeObserver {
             return Err(crate::recipe::kinematic::refuse_export(design));
         }
         let outputs = online::smo_outputs(d).map_err(CliError::Usage)?;
-        if outputs.len() != 1 {
-            // The exported step solves its implicit system as 1 × 1 with a
-            // constant C; the scheduled C(α̂), W(α̂) of two outputs is not
-            // written out (crates/cli/SPECS.md, chapter-2 exports).
-            return Err(CliError::Input {
-                path: design.to_path_buf(),
-                message: format!(
-                    "field `outputs`: the design measures {:?}; export writes the \
-                     sliding-mode observer of the yaw rate alone (constant C, a 1 x 1 implicit \
-                     step); redesign with measurements = [\"yaw_rate\"] to export, or run this \
-                     design with lpvev simulate / replay; nothing written",
-                    outputs
-                        .iter()
-                        .map(|&m| crate::recipe::measurements::output_name(m))
-                        .collect::<Vec<_>>()
-                ),
-            });
-        }
         if period.is_some() {
             return Err(refuse_period(d, design,
                 "its step lpvev_smo_step integrates the switching injection with a linearly implicit step of \
@@ -524,9 +507,16 @@ impl Recipe for SlidingModeObserver {
             period,
             "sliding-mode observer step: linearly implicit, lpvev_smo_step(…, h, …) with the caller's h (lpvev simulate and replay use 1 ms)".into(),
         );
+        // One output: constant C, a 1 × 1 implicit step; two: the scheduled
+        // C(α̂), W(α̂) and a 2 × 2 implicit step (export_two).
+        let (header, module) = if outputs.len() == 1 {
+            (export::c_header(d)?, export::rust_module(d)?)
+        } else {
+            (export_two::c_header(d)?, export_two::rust_module(d)?)
+        };
         Ok(Exported {
-            header: export::c_header(d)?,
-            module: export::rust_module(d)?,
+            header,
+            module,
             step,
         })
     }
