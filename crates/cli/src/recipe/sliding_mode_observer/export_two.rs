@@ -21,9 +21,9 @@ use std::fmt::Write as _;
 
 use lpvev_rt::sliding_mode::{RectangleWeights, SlidingModeObserver};
 
-use super::export::{
-    list, matrix, rows, slices, switching_name, C_KAPPA_BOUNDARY_LAYER, C_KAPPA_DEAD_ZONE,
-    C_KAPPA_OFF, C_KNOWN_MOMENT, C_SOLVE, C_WEIGHTS,
+use super::export_common::{
+    c_preamble, list, matrix, rows, rust_shared, slices, switching_name, C_KAPPA_BOUNDARY_LAYER,
+    C_KAPPA_DEAD_ZONE, C_KAPPA_OFF, C_KNOWN_MOMENT, C_SOLVE, C_WEIGHTS,
 };
 use super::online::{smo_data, SmoFileData};
 use super::SwitchingForm;
@@ -283,17 +283,7 @@ pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
          * lpvev-rt (feedthrough::remove_feedthrough, then\n \
          * sliding_mode::SlidingModeObserver::step_scheduled_output); compile without FMA contraction\n \
          * (-ffp-contract=off) to reproduce it bit for bit. */\n\
-         #ifndef LPVEV_SMO_H\n#define LPVEV_SMO_H\n\n#include <math.h>\n\n\
-         #define LPVEV_NX 2\n#define LPVEV_NU 1\n#define LPVEV_NY 2\n#define LPVEV_NV 4\n\
-         #define {macro_name} 1\n\n\
-         /* Status codes (0 = ok). */\n\
-         #define LPVEV_ERR_NONFINITE (-1)\n#define LPVEV_ERR_SINGULAR (-2)\n#define LPVEV_ERR_OVERFLOW (-3)\n\n\
-         static const double LPVEV_V_MIN = {lo};\nstatic const double LPVEV_V_MAX = {hi};\n\
-         static const double LPVEV_GAMMA = {gammac};\n\
-         /* Width of the dead zone / boundary layer on the norm of the residual e_y. */\n\
-         static const double LPVEV_EPS_Y = {epsc};\n\
-         /* Machine epsilon of double (the singularity tolerance of the solves). */\n\
-         static const double LPVEV_EPSILON = {machine};\n\n\
+         {preamble}\
          /* Vertex data: A_j, B1_j (steering), B2_j (yaw moment), slack F_j, Lhat_j (2 x 2),\n\
           * output maps C_j (2 x 2) and steering feedthroughs D_j (2 x 1). */\n\
          static const double LPVEV_A[LPVEV_NV][2][2] = {ca};\n\
@@ -315,9 +305,7 @@ pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
         gamma = d.gamma,
         lo = num(x.v_min),
         hi = num(x.v_max),
-        gammac = num(d.gamma),
-        epsc = num(x.eps_y),
-        machine = num(f64::EPSILON),
+        preamble = c_preamble(macro_name, &x, d.gamma),
         ca = c_array(&slices(&rows(&x.a))),
         cb = c_array(&slices(&rows(&x.b1))),
         cb2 = c_array(&slices(&rows(&x.b2))),
@@ -340,11 +328,6 @@ pub fn c_header(d: &DetailedDesign) -> Result<String, CliError> {
 /// The Rust module of a two-output sliding-mode observer design.
 pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
     let Two { x, cv, dv } = data(d)?;
-    let switching = match x.switching {
-        SwitchingForm::DeadZone => "Switching::DeadZone { eps_y: EPS_Y }",
-        SwitchingForm::BoundaryLayer => "Switching::BoundaryLayer { eps_y: EPS_Y }",
-        SwitchingForm::Off => "Switching::Off",
-    };
     let mut s = String::new();
     let _ = write!(
         s,
@@ -356,23 +339,10 @@ pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
          #![allow(clippy::excessive_precision, clippy::unreadable_literal)]\n\n\
          use lpvev_rt::sliding_mode::{{RectangleWeights, SlidingModeData, SlidingModeObserver, SmoStep, Switching}};\n\
          use lpvev_rt::RtError;\n\n\
-         /// Number of vertices.\npub const NV: usize = 4;\n\
-         /// Lowest scheduling speed [m/s].\npub const V_MIN: f64 = {lo};\n\
-         /// Highest scheduling speed [m/s].\npub const V_MAX: f64 = {hi};\n\
-         /// Certified γ*.\npub const GAMMA: f64 = {gammac};\n\
-         /// Width `ε_y` of the dead zone / boundary layer on `‖e_y‖`.\npub const EPS_Y: f64 = {epsc};\n\
-         /// The switching form of the design.\npub const SWITCHING: Switching<f64> = {switching};\n\n\
-         /// `Aⱼ`.\npub const A: [[[f64; 2]; 2]; NV] = {ra};\n\
-         /// `B₁ⱼ` (steering).\npub const B1: [[[f64; 1]; 2]; NV] = {rb};\n\
-         /// `B₂ⱼ` (yaw moment; a known applied moment enters with `add_known_input`).\n\
-         pub const B2: [[[f64; 1]; 2]; NV] = {rb2};\n\
-         /// Slack matrices `Fⱼ`.\npub const F: [[[f64; 2]; 2]; NV] = {rf};\n\
+         {shared}\
          /// `L̂ⱼ` (`L(η) = F(η)⁻¹ L̂(η)`).\npub const L_HAT: [[[f64; 2]; 2]; NV] = {rl};\n\
          /// Output maps `Cⱼ` (yaw rate, lateral acceleration).\npub const CV: [[[f64; 2]; 2]; NV] = {rcv};\n\
-         /// Steering feedthroughs `Dⱼ`.\npub const D: [[[f64; 1]; 2]; NV] = {rd};\n\
-         /// Lyapunov matrix `P`.\npub const P: [[f64; 2]; 2] = {rp};\n\
-         /// `c₁ⱼ`.\npub const C1: [f64; NV] = [{c1}];\n\
-         /// `c₂ⱼ`.\npub const C2: [f64; NV] = [{c2}];\n\n\
+         /// Steering feedthroughs `Dⱼ`.\npub const D: [[[f64; 1]; 2]; NV] = {rd};\n\n\
          /// The observer data with the step `h` [s] (`c` is the first vertex's `C`; the step\n\
          /// replaces it by `C(η)`).\n\
          pub fn data(h: f64) -> SlidingModeData<f64, 2, 1, 2, NV> {{\n    \
@@ -381,9 +351,6 @@ pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
          /// The observer (step `h` [s]) from `x̂ = 0`.\n\
          pub fn observer(h: f64) -> Result<SlidingModeObserver<f64, 2, 1, 2, NV>, RtError> {{\n    \
          SlidingModeObserver::new(data(h), [0.0; 2])\n}}\n\n\
-         /// Scheduling weights `α̂(vx)` (the speed is clipped to the range).\n\
-         pub fn eta(vx: f64) -> Result<[f64; NV], RtError> {{\n    \
-         RectangleWeights::new(V_MIN, V_MAX)?.weights(vx)\n}}\n\n\
          /// One step: `y − D(η)δ`, then the step with `C(η)`.\n\
          pub fn step(\n    observer: &mut SlidingModeObserver<f64, 2, 1, 2, NV>,\n    eta: &[f64; NV],\n    \
          delta: f64,\n    y: &[f64; 2],\n) -> Result<SmoStep<f64, 2>, RtError> {{\n    \
@@ -396,18 +363,10 @@ pub fn rust_module(d: &DetailedDesign) -> Result<String, CliError> {
         gamma = d.gamma,
         lo = num(x.v_min),
         hi = num(x.v_max),
-        gammac = num(d.gamma),
-        epsc = num(x.eps_y),
-        ra = rs_array(&slices(&rows(&x.a))),
-        rb = rs_array(&slices(&rows(&x.b1))),
-        rb2 = rs_array(&slices(&rows(&x.b2))),
-        rf = rs_array(&slices(&rows(&x.f))),
+        shared = rust_shared(d, &x),
         rl = rs_array(&slices(&rows(&x.l_hat))),
         rcv = rs_array(&slices(&rows(&cv))),
         rd = rs_array(&slices(&rows(&dv))),
-        rp = matrix(&x.p, "[", "]"),
-        c1 = list(&x.c1),
-        c2 = list(&x.c2),
     );
     Ok(s)
 }

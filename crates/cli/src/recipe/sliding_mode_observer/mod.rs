@@ -11,6 +11,7 @@
 //! it can be the `--observer` of an observer-based state feedback.
 
 pub mod export;
+mod export_common;
 pub mod export_two;
 pub mod online;
 pub mod simulate;
