@@ -46,7 +46,7 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     ];
     let mut out = ChapterOutput::new(
         "sideslip",
-        "Sideslip observers on cars the design never saw: yaw rate alone and with the lateral acceleration, against the identified open-loop model",
+        "Sideslip observers on cars the design never saw: yaw rate alone, with the lateral acceleration and with a roll-rate gyro, against the identified open-loop model",
     );
     let mut md = String::from(
         "Every observer recipe, designed on the single-track model identified from one log, on the \

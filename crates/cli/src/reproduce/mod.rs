@@ -96,7 +96,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     },
     Experiment {
         name: "sideslip",
-        title: "Sideslip observers on cars the design never saw (yaw rate alone and with the lateral acceleration)",
+        title: "Sideslip observers on cars the design never saw (yaw rate alone, with the lateral acceleration, with a roll-rate gyro)",
         run: |o| chapters::run_chapter("sideslip", lpvev_apps::sideslip_benchmark::report::run, o),
     },
 ];
