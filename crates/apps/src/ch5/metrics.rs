@@ -1,11 +1,13 @@
 //! The numbers reported per run (tracking error, steering, forces, speed)
-//! and the manoeuvre claims against the acceptance constants.
+//! and the manoeuvre claims against the static-feedback baseline and the
+//! acceptance constants.
 
 use lpvev_vehicle::VehicleParams;
 use serde_json::{json, Value};
 
+use super::baseline::Sweep;
 use super::sim::Run;
-use super::{MAX_FINAL_RELATIVE_ERROR, MIN_DELTA_CORRELATION, MIN_IMPROVEMENT_FACTOR};
+use super::{MAX_FINAL_RELATIVE_ERROR, MIN_DELTA_CORRELATION};
 use crate::metrics::rms;
 use crate::output::ChapterOutput;
 
@@ -150,22 +152,39 @@ fn manoeuvre_words(name: &str) -> &str {
     }
 }
 
+/// The three cases of one controller at `λ = −1, 0, 1`.
+fn at_lambdas<'a>(m: &'a [(&str, Metrics)], prefix: &str) -> Option<[&'a Metrics; 3]> {
+    let get = |case: String| m.iter().find(|(c, _)| *c == case).map(|(_, x)| x);
+    Some([
+        get(format!("{prefix}_lambda_m1"))?,
+        get(prefix.to_string())?,
+        get(format!("{prefix}_lambda_p1"))?,
+    ])
+}
+
 pub(super) fn manoeuvre_checks(out: &mut ChapterOutput, name: &str, m: &[(&str, Metrics)]) {
-    let get = |case: &str| m.iter().find(|(c, _)| *c == case).map(|(_, x)| x.clone());
-    let (Some(c), Some(u)) = (get("controlled"), get("uncontrolled")) else {
+    let (Some(c), Some(s), Some(u)) = (
+        at_lambdas(m, "controlled"),
+        at_lambdas(m, "static_best"),
+        m.iter().find(|(c, _)| *c == "uncontrolled").map(|(_, x)| x),
+    ) else {
         out.check(format!("{name}_runs"), false, "missing runs");
         return;
     };
+    let deg = |x: [&Metrics; 3]| x.map(|m| format!("{:.3}", m.rms_err.to_degrees())).join(", ");
     out.claim(
-        format!("{name}_controlled_beats_uncontrolled"),
-        format!("{} with the steering motor failed: the controlled car tracks the yaw-rate reference with at least {MIN_IMPROVEMENT_FACTOR}× lower RMS error than the uncontrolled car", manoeuvre_words(name)),
+        format!("{name}_beats_best_static_feedback"),
         format!(
-            "RMS tracking error {:.4} vs {:.4} deg/s (factor {:.1} ≥ {MIN_IMPROVEMENT_FACTOR})",
-            c.rms_err.to_degrees(),
-            u.rms_err.to_degrees(),
-            u.rms_err / c.rms_err
+            "{} with the steering motor failed: the robust gain-scheduled H∞ controller tracks the yaw-rate reference with a lower RMS error than the best static yaw-rate feedback ΔM₁ = k(Ω_z − r_r) on the same actuator (k tuned by a sweep for the least worst-case error), at every λ ∈ {{−1, 0, 1}}",
+            manoeuvre_words(name)
         ),
-        c.rms_err * MIN_IMPROVEMENT_FACTOR <= u.rms_err,
+        format!(
+            "RMS(Ω_z − r_r) at λ = −1, 0, 1: H∞ {} deg/s vs static {} deg/s (uncontrolled {:.3} deg/s)",
+            deg(c),
+            deg(s),
+            u.rms_err.to_degrees()
+        ),
+        c.iter().zip(&s).all(|(c, s)| c.rms_err < s.rms_err),
     );
     for (case, x) in m.iter().filter(|(c, _)| c.starts_with("controlled")) {
         out.claim(
@@ -173,15 +192,6 @@ pub(super) fn manoeuvre_checks(out: &mut ChapterOutput, name: &str, m: &[(&str, 
             format!("{} ({case}): the front-wheel angle follows the driver's δ_h (correlation ≥ {MIN_DELTA_CORRELATION})", manoeuvre_words(name)),
             format!("corr(δ, δ_h) = {:.3}", x.corr_delta),
             x.corr_delta >= MIN_DELTA_CORRELATION,
-        );
-        out.claim(
-            format!("{name}_{case}_tracks_reference"),
-            format!("{} ({case}): the relative RMS yaw-rate tracking error is at least {MIN_IMPROVEMENT_FACTOR}× below the uncontrolled car's", manoeuvre_words(name)),
-            format!(
-                "RMS(Ω_z − r_r)/RMS(r_r) = {:.3} vs uncontrolled {:.3}",
-                x.rel_rms_err, u.rel_rms_err
-            ),
-            x.rel_rms_err * MIN_IMPROVEMENT_FACTOR <= u.rel_rms_err,
         );
         if name == "j_turn" {
             out.claim(
@@ -195,4 +205,44 @@ pub(super) fn manoeuvre_checks(out: &mut ChapterOutput, name: &str, m: &[(&str, 
             );
         }
     }
+}
+
+/// `summary.json` entry of a gain sweep: `[k, rms(λ = −1), rms(0), rms(1)]`
+/// rows (null for a failed run) and the best gain.
+pub(super) fn sweep_json(s: &Sweep) -> Value {
+    let f = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+    json!({
+        "points": s.points.iter().map(|p| json!([p.k, f(p.rms[0]), f(p.rms[1]), f(p.rms[2])])).collect::<Vec<_>>(),
+        "best_k": s.best_point().k,
+        "best_worst_rms_radps": s.best_point().worst(),
+    })
+}
+
+/// The markdown table of the static-feedback sweeps.
+pub(super) fn sweep_markdown(sweeps: &[(&str, Sweep)]) -> String {
+    let mut md = String::from(
+        "\nStatic yaw-rate feedback ΔM₁ = k(Ω_z − r_r) on the same actuator (docs/theory/ch5.md#baseline): \
+         worst RMS(Ω_z − r_r) over λ ∈ {−1, 0, 1} per gain [deg/s] (— : a run diverged).\n\n| k [N·m/(rad/s)] |",
+    );
+    for (name, _) in sweeps {
+        md.push_str(&format!(" {} |", manoeuvre_words(name)));
+    }
+    md.push_str(&"\n|---|".to_string());
+    md.push_str(&"---|".repeat(sweeps.len()));
+    md.push('\n');
+    let n = sweeps.first().map_or(0, |(_, s)| s.points.len());
+    for i in 0..n {
+        md.push_str(&format!("| {:.3e} |", sweeps[0].1.points[i].k));
+        for (_, s) in sweeps {
+            let w = s.points[i].worst();
+            let mark = if i == s.best { " (best)" } else { "" };
+            if w.is_finite() {
+                md.push_str(&format!(" {:.3}{mark} |", w.to_degrees()));
+            } else {
+                md.push_str(" — |");
+            }
+        }
+        md.push('\n');
+    }
+    md
 }

@@ -22,6 +22,9 @@
 //!   opposite front motor forces; speed held by the rear motors.  Each
 //!   manoeuvre is run controlled with `C_f, C_r` scaled by `1 + 0.4 λ`,
 //!   `λ ∈ {−1, 0, 1}`, and uncontrolled (same failure) at `λ = 0`.
+//! * Baseline ([`baseline`]): static yaw-rate feedback on the same
+//!   actuator, its gain tuned per manoeuvre by a sweep; the claims compare
+//!   the H∞ controller with it at every `λ`.
 //!
 //! Deviations and assumptions (docs/theory/ch5.md#corrections): the aligning moment is
 //! restoring and `κ₁ = a/3` (the book's `+τ_a`, `κ₁ = l²/3` are
@@ -55,6 +58,7 @@
 //! | `design.pole_disk_radius` | r_d of X5.2 | rad/s |
 //! | `design.cond_i_minus_sr` | condition number of I − S R | – |
 //! | `design.dk` | D_k | N·m/(rad/s) |
+//! | `design.dc_gain` | DC gain `D_k − C_k A_k⁻¹ B_k` of the frozen controller at 40 and 20 m/s | N·m/(rad/s) |
 //! | `design.kappa1_m`, `design.kappa2` | κ₁ \[m\], κ₂ \[–\] used | |
 //! | `design.solve_time_s` | wall time of design + certificates | s |
 //! | `<m>.<case>.rms_tracking_error_radps` | RMS of Ω_z − r_r over the run | rad/s |
@@ -69,10 +73,15 @@
 //! | `<m>.<case>.moment_realisation_error` | RMS((F_xfr − F_xfl) l_s − ΔM₁)/RMS(ΔM₁) | – |
 //! | `<m>.<case>.peak_r_radps`, `peak_r_ref_radps` | peaks of Ω_z and r_r | rad/s |
 //! | `<m>.<case>.final_vx_mps` | speed at the end | m/s |
+//! | `<m>.static_sweep.points` | `[k, RMS(λ = −1), RMS(0), RMS(1)]` of the static-feedback sweep (null: diverged) | N·m/(rad/s), rad/s |
+//! | `<m>.static_sweep.best_k`, `best_worst_rms_radps` | the gain with the least worst-case RMS error and that error | N·m/(rad/s), rad/s |
 //!
 //! `<m>` ∈ {`j_turn`, `double_lane_change`}; `<case>` ∈ {`controlled`
-//! (λ = 0), `controlled_lambda_m1`, `controlled_lambda_p1`, `uncontrolled`}.
+//! (λ = 0), `controlled_lambda_m1`, `controlled_lambda_p1`, `static_best`
+//! (the best static gain of the sweep, λ = 0), `static_best_lambda_m1`,
+//! `static_best_lambda_p1`, `uncontrolled`}.
 
+pub mod baseline;
 mod figures;
 mod metrics;
 pub mod model;
@@ -91,11 +100,8 @@ use crate::output::ChapterOutput;
 use crate::RunOptions;
 
 use figures::{design_figure, manoeuvre_figure, write_csv};
-use metrics::{manoeuvre_checks, Metrics};
+use metrics::{manoeuvre_checks, sweep_json, sweep_markdown, Metrics};
 
-/// Tracking-error reduction the controller must achieve over the
-/// uncontrolled car with the same failure (RMS ratio).
-pub const MIN_IMPROVEMENT_FACTOR: f64 = 3.0;
 /// T5.12: relative steady-state yaw-rate error of the J-turn.
 pub const MAX_FINAL_RELATIVE_ERROR: f64 = 0.15;
 /// Minimal correlation of δ(t) with the driver's δ_h(t).  δ follows the
@@ -149,7 +155,8 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "## Chapter 5 — robust H∞ dynamic output-feedback yaw control\n\n\
          Design: γ = {:.4} at ε₁ = {:.3} (Theorem 5.2, w_u = {} per kN·m, pole disk {} rad/s); \
          Theorem 5.1 re-solved for the reconstructed controller gives γ = {:.4}; \
-         worst frozen H∞ norm over {} grid loops {:.4}.\n\n\
+         worst frozen H∞ norm over {} grid loops {:.4}; D_k = {:.3e} N·m/(rad/s), DC gain K(0) = {:.3e} (40 m/s), \
+         {:.3e} (20 m/s) N·m/(rad/s).\n\n\
          | manoeuvre | case | RMS(Ω_z − r_r) [deg/s] | peak [deg/s] | RMS/RMS(r_r) | final rel. error | corr(δ, δ_h) | peak F_x cmd [N] |\n\
          |---|---|---|---|---|---|---|---|\n",
         design.gamma,
@@ -159,7 +166,11 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         design.analysis.gamma,
         design.grid.points.len(),
         design.grid.worst_hinf,
+        design.controller.dk[(0, 0)],
+        baseline::dc_gain(&design.controller, 0),
+        baseline::dc_gain(&design.controller, 1),
     );
+    let mut sweeps = Vec::new();
     for (name, manoeuvre) in sim::manoeuvres() {
         let scaled = |lambda: f64| -> VehicleParams {
             let u = params.cornering_uncertainty * lambda;
@@ -172,10 +183,16 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         let minus = sim::simulate(&scaled(-1.0), &manoeuvre, k, &format!("{name}, λ = −1"))?;
         let plus = sim::simulate(&scaled(1.0), &manoeuvre, k, &format!("{name}, λ = +1"))?;
         let unc = sim::simulate(&params, &manoeuvre, None, &format!("{name}, uncontrolled"))?;
+        let cars = [scaled(-1.0), params.clone(), scaled(1.0)];
+        let sweep = baseline::sweep(&cars, &manoeuvre, name)?;
+        let [s_minus, s_nom, s_plus] = &sweep.best_runs;
         let cases = [
             ("controlled", &ctrl),
             ("controlled_lambda_m1", &minus),
             ("controlled_lambda_p1", &plus),
+            ("static_best", s_nom),
+            ("static_best_lambda_m1", s_minus),
+            ("static_best_lambda_p1", s_plus),
             ("uncontrolled", &unc),
         ];
         let mut block = Map::new();
@@ -198,7 +215,9 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             block.insert(case.into(), m.to_json());
             metrics.push((case, m));
         }
+        block.insert("static_sweep".into(), sweep_json(&sweep));
         manoeuvre_checks(&mut out, name, &metrics);
+        sweeps.push((name, sweep));
         summary.insert(name.into(), Value::Object(block));
         write_csv(&mut out, name, &ctrl, &minus, &plus, &unc)?;
         out.add_figure(
@@ -206,13 +225,14 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             &manoeuvre_figure(name, &ctrl, &minus, &plus, &unc),
         )?;
     }
-    md.push_str(&format!(
-        "\nThe controlled car tracks the yaw-rate reference (5.43) with the steering motor failed, \
-         by at least {MIN_IMPROVEMENT_FACTOR}× lower RMS error than the uncontrolled car with the same failure; \
-         the front-wheel angle follows the driver's δ_h (correlation ≥ {MIN_DELTA_CORRELATION}); \
-         the commanded front forces are equal and opposite by construction, and the tyre forces realise \
-         the commanded yaw moment (see `moment_realisation_error`).\n\n"
-    ));
+    md.push_str(&sweep_markdown(&sweeps));
+    md.push_str(
+        "\nThe uncontrolled car (same failure, no yaw moment) barely turns, so its relative error is \
+         about 1 by construction; the comparison of the claims is the best static yaw-rate feedback \
+         on the same actuator. The commanded front forces are equal and opposite by construction; \
+         `moment_realisation_error` in summary.json measures how well the tyre forces realise the \
+         commanded yaw moment.\n\n",
+    );
     out.markdown = md + &out.markdown;
     out.summary = Value::Object(summary);
     Ok(out)
@@ -241,6 +261,7 @@ fn design_summary(
         "pole_disk_radius": o.pole_disk,
         "cond_i_minus_sr": d.reconstruction.cond_i_minus_sr,
         "dk": d.controller.dk[(0, 0)],
+        "dc_gain": [baseline::dc_gain(&d.controller, 0), baseline::dc_gain(&d.controller, 1)],
         "kappa1_m": model::kappa1(p),
         "kappa2": model::kappa2(p),
         "solve_time_s": solve_time,

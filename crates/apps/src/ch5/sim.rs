@@ -113,32 +113,47 @@ impl Controller for YawController {
                 0.0
             }
         };
-        let half_track = 0.5 * p.tf;
-        let fx = dm1 / (2.0 * half_track);
-        let torque = fx * p.re / p.motor.gain;
+        let (out, fx) = allocate(p, dm1);
         self.values = [r_ref, err, dm1, -fx, fx];
-        ControlOutput {
-            motor: [-torque, torque, 0.0, 0.0],
-            ..Default::default()
-        }
+        out
     }
 
     fn log_columns(&self) -> Vec<String> {
-        [
-            "r_ref_radps",
-            "yaw_err_radps",
-            "dm1_cmd_nm",
-            "fxfl_cmd_n",
-            "fxfr_cmd_n",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        log_columns()
     }
 
     fn log_values(&self, out: &mut Vec<f64>) {
         out.extend_from_slice(&self.values);
     }
+}
+
+/// The front motor torques realising `dm1` as equal and opposite front
+/// forces `F_xfr = −F_xfl = ΔM₁/(2 l_s)` (docs/theory/ch5.md#simulation),
+/// and `F_xfr`.
+pub(super) fn allocate(p: &VehicleParams, dm1: f64) -> (ControlOutput, f64) {
+    let half_track = 0.5 * p.tf;
+    let fx = dm1 / (2.0 * half_track);
+    let torque = fx * p.re / p.motor.gain;
+    let out = ControlOutput {
+        motor: [-torque, torque, 0.0, 0.0],
+        ..Default::default()
+    };
+    (out, fx)
+}
+
+/// The log columns of every chapter-5 yaw controller (the values of
+/// [`YawController`]'s `log_values`, in order).
+pub(super) fn log_columns() -> Vec<String> {
+    [
+        "r_ref_radps",
+        "yaw_err_radps",
+        "dm1_cmd_nm",
+        "fxfl_cmd_n",
+        "fxfr_cmd_n",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
 }
 
 /// One manoeuvre's traces (100 Hz log).
@@ -184,6 +199,23 @@ pub fn simulate(
     controller: Option<&DynamicController>,
     what: &str,
 ) -> Result<Run, AppError> {
+    let boxed: Option<Box<dyn Controller>> = match controller {
+        Some(k) => Some(Box::new(YawController::new(k, params)?)),
+        None => None,
+    };
+    simulate_with(params, m, boxed, what)
+}
+
+/// Runs `m` on `params` (steering motor failed from t = 0) with any yaw
+/// controller logging the columns of [`YawController`] (`dm1_cmd_nm`
+/// among them), or none.
+pub fn simulate_with(
+    params: &VehicleParams,
+    m: &Manoeuvre,
+    controller: Option<Box<dyn Controller>>,
+    what: &str,
+) -> Result<Run, AppError> {
+    let controlled = controller.is_some();
     let sensors = SensorConfig {
         gyro: lpvev_vehicle::sensors::GyroConfig {
             sigma: GYRO_SIGMA,
@@ -202,7 +234,7 @@ pub fn simulate(
         }]);
     sim.driver_mut().speed.layout = DriveLayout::Rear;
     if let Some(k) = controller {
-        sim = sim.with_controller(Box::new(YawController::new(k, params)?));
+        sim = sim.with_controller(k);
     }
     sim.run().map_err(AppError::simulation(what))?;
     let tr = sim.trace();
@@ -217,7 +249,7 @@ pub fn simulate(
         .zip(&delta_h)
         .map(|(&v, &d)| yaw_rate_reference(params, v, d))
         .collect();
-    let dm1_cmd = if controller.is_some() {
+    let dm1_cmd = if controlled {
         col("dm1_cmd_nm")?
     } else {
         vec![0.0; vx.len()]
