@@ -45,17 +45,21 @@ fn chapter5_reproduces_the_book_claims() {
     // The baseline claims' verdicts follow from the reported RMS errors
     // (H∞ below the best static gain at every λ); the other claims hold.
     for c in &out.claims {
-        let Some(m) = c
-            .id
-            .strip_prefix("ch5.")
-            .and_then(|id| id.strip_suffix("_beats_best_static_feedback"))
+        let Some(m) =
+            c.id.strip_prefix("ch5.")
+                .and_then(|id| id.strip_suffix("_beats_best_static_feedback"))
         else {
             assert!(c.reproduced, "{}", out.claims_markdown());
             continue;
         };
         let beats = ["_lambda_m1", "", "_lambda_p1"].iter().all(|l| {
-            num(s, &[m, &format!("controlled{l}"), "rms_tracking_error_radps"])
-                < num(s, &[m, &format!("static_best{l}"), "rms_tracking_error_radps"])
+            num(
+                s,
+                &[m, &format!("controlled{l}"), "rms_tracking_error_radps"],
+            ) < num(
+                s,
+                &[m, &format!("static_best{l}"), "rms_tracking_error_radps"],
+            )
         });
         assert_eq!(c.reproduced, beats, "{}", c.numbers);
         // The best static gain is the sweep's least worst-case error.
@@ -68,11 +72,18 @@ fn chapter5_reproduces_the_book_claims() {
                     .fold(0.0, f64::max)
             })
             .fold(f64::INFINITY, f64::min);
-        let best = ["static_best_lambda_m1", "static_best", "static_best_lambda_p1"]
-            .iter()
-            .map(|case| num(s, &[m, case, "rms_tracking_error_radps"]))
-            .fold(0.0, f64::max);
-        assert!((best - least).abs() <= 1e-12 * least, "{m}: {best} vs {least}");
+        let best = [
+            "static_best_lambda_m1",
+            "static_best",
+            "static_best_lambda_p1",
+        ]
+        .iter()
+        .map(|case| num(s, &[m, case, "rms_tracking_error_radps"]))
+        .fold(0.0, f64::max);
+        assert!(
+            (best - least).abs() <= 1e-12 * least,
+            "{m}: {best} vs {least}"
+        );
     }
     let gamma = num(s, &["design", "gamma"]);
     assert!(num(s, &["design", "thm51_analysis_gamma"]) <= gamma * (1.0 + 1e-4));

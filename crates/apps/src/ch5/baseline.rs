@@ -20,7 +20,9 @@ use crate::metrics::rms;
 /// The swept magnitudes `|k|` \[N·m/(rad/s)\]: a log grid from 10³ to
 /// 10⁷, four points per decade (the H∞ design's `|D_k|` is 3.4·10⁵).
 pub fn gain_grid() -> Vec<f64> {
-    (0..=16).map(|i| 10f64.powf(3.0 + 0.25 * i as f64)).collect()
+    (0..=16)
+        .map(|i| 10f64.powf(3.0 + 0.25 * i as f64))
+        .collect()
 }
 
 /// `ΔM₁ = k (Ω_z − r_r)` at the chapter's 1 kHz, `k` \[N·m/(rad/s)\].
@@ -144,7 +146,6 @@ pub fn sweep(cars: &[VehicleParams; 3], m: &Manoeuvre, name: &str) -> Result<Swe
 fn finished(r: &Run, m: &Manoeuvre) -> bool {
     r.t.last().is_some_and(|&t| t >= m.duration - 0.05)
 }
-
 
 /// The DC gain `K(0) = D_k − C_k A_k⁻¹ B_k` \[N·m/(rad/s)\] of the
 /// frozen controller at `vertex` (`h = e_vertex`) of a SISO order-2

@@ -49,18 +49,33 @@ fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()
 }
 
-pub(super) fn manoeuvre_figure(name: &str, c: &Run, minus: &Run, plus: &Run, u: &Run) -> Figure {
+pub(super) fn manoeuvre_figure(
+    name: &str,
+    c: &Run,
+    minus: &Run,
+    plus: &Run,
+    u: &Run,
+    stat: (&Run, f64),
+) -> Figure {
     let title = match name {
         "j_turn" => "Chapter 5, J-turn (steering motor failed)",
         _ => "Chapter 5, double lane change (steering motor failed)",
     };
     let yaw = Panel::new("t [s]", "yaw rate [deg/s]")
-        .title("yaw rate: reference (5.43) vs controlled vs uncontrolled")
+        .title("yaw rate: reference (5.43), H∞ controller, best static feedback, uncontrolled")
         .series(Series::dashed("reference r_r", c.t.iter().copied().zip(deg(&c.r_ref))).colour(0))
         .series(Series::trace("controlled (λ = 0)", &c.t, &deg(&c.r)).colour(1))
         .series(Series::trace("controlled, C −40 % (λ = −1)", &minus.t, &deg(&minus.r)).colour(3))
         .series(Series::trace("controlled, C +40 % (λ = +1)", &plus.t, &deg(&plus.r)).colour(4))
-        .series(Series::trace("uncontrolled", &u.t, &deg(&u.r)).colour(2));
+        .series(Series::trace("uncontrolled", &u.t, &deg(&u.r)).colour(2))
+        .series(
+            Series::trace(
+                format!("best static k = {:.2e} (λ = 0)", stat.1),
+                &stat.0.t,
+                &deg(&stat.0.r),
+            )
+            .colour(5),
+        );
     let steer = Panel::new("t [s]", "angle [deg]")
         .title("front-wheel angle δ vs driver's intent δ_h")
         .series(Series::dashed("driver δ_h", c.t.iter().copied().zip(deg(&c.delta_h))).colour(0))

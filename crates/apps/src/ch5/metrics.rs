@@ -171,7 +171,10 @@ pub(super) fn manoeuvre_checks(out: &mut ChapterOutput, name: &str, m: &[(&str, 
         out.check(format!("{name}_runs"), false, "missing runs");
         return;
     };
-    let deg = |x: [&Metrics; 3]| x.map(|m| format!("{:.3}", m.rms_err.to_degrees())).join(", ");
+    let deg = |x: [&Metrics; 3]| {
+        x.map(|m| format!("{:.3}", m.rms_err.to_degrees()))
+            .join(", ")
+    };
     out.claim(
         format!("{name}_beats_best_static_feedback"),
         format!(

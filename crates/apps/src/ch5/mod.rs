@@ -217,13 +217,20 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         }
         block.insert("static_sweep".into(), sweep_json(&sweep));
         manoeuvre_checks(&mut out, name, &metrics);
-        sweeps.push((name, sweep));
         summary.insert(name.into(), Value::Object(block));
         write_csv(&mut out, name, &ctrl, &minus, &plus, &unc)?;
         out.add_figure(
             &format!("ch5_{name}"),
-            &manoeuvre_figure(name, &ctrl, &minus, &plus, &unc),
+            &manoeuvre_figure(
+                name,
+                &ctrl,
+                &minus,
+                &plus,
+                &unc,
+                (s_nom, sweep.best_point().k),
+            ),
         )?;
+        sweeps.push((name, sweep));
     }
     md.push_str(&sweep_markdown(&sweeps));
     md.push_str(
