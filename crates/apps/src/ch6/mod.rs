@@ -45,12 +45,16 @@
 //! | `design.c2.gamma` | γ₁ of Controller 2 (= 1.03 γ₁,min) | — |
 //! | `design.c2.gain` | Controller 2 `K` | as above |
 //! | `design.c2.delay_margin_s` | Nyquist delay margins at λ = −1, 0, 1 | s |
-//! | `runs.<road>.<run>.<metric>` | run metrics, `road` ∈ {`slc`, `dlc`}, `run` ∈ {`c1_tau40`, `c2_tau40`, `c2_tau0`, `c1_network`, `c2_network`}; metrics: `e_rms_m`, `e_peak_m`, `psi_rms_rad`, `psi_peak_rad`, `delta_peak_rad`, `steer_total_variation_rad`, `steer_rate_rms_radps`, `max_age_s`, `ay_peak_mps2`, `vx_deviation_mps`, `cone_clearance_m` (DLC), `diverged`, `t_diverged_s`, `delta_decay_ratio`, `e_decay_ratio`, `stable`, `in_lane` | SI as named |
+//! | `runs.<road>.<run>.<metric>` | run metrics, `road` ∈ {`slc`, `dlc`}, `run` ∈ {`c1_tau40`, `c2_tau40`, `c2_tau0`, `c1_network`, `c2_network`}; metrics: `e_rms_m`, `e_peak_m`, `psi_rms_rad`, `psi_peak_rad`, `delta_peak_rad`, `steer_total_variation_rad`, `steer_rate_rms_radps`, `max_age_s`, `ay_peak_mps2`, `vx_deviation_mps`, `cone_clearance_m` (DLC), `diverged`, `t_diverged_s`, `delta_decay_ratio`, `e_decay_ratio`, `delta_settle_peaks_rad` (`[A₁, A₂]`, peak \|δ_f\| over the second-to-last and last 2 s), `stable`, `in_lane` | SI as named |
 //! | `design.c1_relaxation_delay_margin_s`, `design.c2_relaxation_delay_margin_s` | Nyquist margin of the design model with the simulator's tyre relaxation, λ = 0 (prediction of the tolerated delay) | s |
 //! | `tolerated_delay_s.<road>.<c1\|c2>` | `[lower, upper]` bracket of the largest stable constant delay | s |
 //! | `bisection.iterations`, `bisection.upper_start_s` | bisection settings | —, s |
+//! | `diagnosis.responses` | linear curvature response per run (`run`, `tau_s`, `dc_m2` = \|e/ρ\|(0), `slc_m2` = \|e/ρ\|(j·1.047), `slc_amplitude_m`, `dlc_steady_m`) | s, m², m² , m, m |
+//! | `diagnosis.gamma1_sweep` | Controller 2 at `γ₁ = factor·γ₁,min`: `factor`, `gamma1`, `gain`, `delay_margin_s`, and per road (`slc`, `dlc`) `e_rms_tau0_m`, `e_rms_tau40_m`, `residual_delta_tau40_rad`, `diverged_tau40` | –, –, as above, s, m, m, rad, – |
 
+mod claims;
 pub mod design;
+pub mod diagnosis;
 pub mod scenario;
 
 use serde_json::json;
@@ -59,6 +63,7 @@ use crate::error::AppError;
 use crate::output::ChapterOutput;
 use crate::plot::{Figure, Panel, Series};
 use crate::RunOptions;
+use claims::{scenario_checks, RoadRuns, Tolerated};
 use design::{designs, gain_array, Designs};
 use lpvev_lpv::synthesis::delayed_feedback::DelayedDesign;
 use scenario::{simulate, tolerated_delay, Link, Road, Run, LANE_WIDTH};
@@ -163,6 +168,15 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     }
 
     scenario_checks(&mut out, &all_runs, &tolerated, &d);
+    let diag = diagnosis::diagnose(&p, &d)?;
+    let slc = &all_runs[0].1;
+    diag.check(
+        &mut out,
+        [
+            claims::find(slc, "c1_tau40").metrics.e_peak_m,
+            claims::find(slc, "c2_tau0").metrics.e_peak_m,
+        ],
+    );
 
     // Files.
     for (road, runs) in &all_runs {
@@ -189,7 +203,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             )?;
         }
     }
-    out.markdown = markdown(&d, &all_runs, &tolerated, iterations);
+    out.markdown = markdown(&d, &all_runs, &tolerated, iterations) + &diag.markdown();
     for (road, runs) in &all_runs {
         out.add_figure(
             &format!("{}_errors_steering", road.key()),
@@ -214,6 +228,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "runs": runs_json,
         "tolerated_delay_s": tol_json,
         "bisection": { "iterations": iterations, "upper_start_s": [hi1, hi2] },
+        "diagnosis": serde_json::to_value(&diag).unwrap_or_default(),
     });
     Ok(out)
 }
@@ -287,128 +302,6 @@ fn design_checks(out: &mut ChapterOutput, d: &Designs) {
         ),
         best2 < 0.040 && worst2 > 0.0,
     );
-}
-
-/// One road's runs: `(key, title, run)`.
-type RoadRuns = (Road, Vec<(&'static str, &'static str, Run)>);
-/// One road's bisection brackets for Controllers 1 and 2 [s].
-type Tolerated = (Road, (f64, f64), (f64, f64));
-
-fn find<'a>(runs: &'a [(&'static str, &'static str, Run)], key: &str) -> &'a Run {
-    &runs
-        .iter()
-        .find(|r| r.0 == key)
-        .expect("every run key is simulated")
-        .2
-}
-
-fn scenario_checks(
-    out: &mut ChapterOutput,
-    all: &[RoadRuns],
-    tolerated: &[Tolerated],
-    d: &Designs,
-) {
-    for (road, runs) in all {
-        let k = road.key();
-        let c1 = &find(runs, "c1_tau40").metrics;
-        let c2 = &find(runs, "c2_tau40").metrics;
-        let c20 = &find(runs, "c2_tau0").metrics;
-        let c1n = &find(runs, "c1_network").metrics;
-        out.claim(
-            format!("{k}_c1_tau40_stable_in_lane"),
-            format!(
-                "{}: Controller 1 with the 40 ms delay is stable and keeps the car in the lane",
-                road.key()
-            ),
-            format!(
-                "stable {}, peak |e| {:.3} m (< {:.2} m), decay ratios δ {:.3}, e {:.3}",
-                c1.stable,
-                c1.e_peak_m,
-                0.5 * LANE_WIDTH,
-                c1.delta_decay_ratio,
-                c1.e_decay_ratio
-            ),
-            c1.stable && c1.in_lane,
-        );
-        out.claim(
-            format!("{k}_c2_tau40_unstable"),
-            format!(
-                "{}: Controller 2 with the 40 ms delay is unstable",
-                road.key()
-            ),
-            format!(
-                "stable {}, diverged {} at {:.2} s, peak |e| {:.3} m, decay ratio δ {:.3}",
-                c2.stable, c2.diverged, c2.t_diverged_s, c2.e_peak_m, c2.delta_decay_ratio
-            ),
-            !c2.stable,
-        );
-        out.claim(
-            format!("{k}_c2_tau0_stable_in_lane"),
-            format!(
-                "{}: Controller 2 without delay is stable and keeps the car in the lane",
-                road.key()
-            ),
-            format!("stable {}, peak |e| {:.3} m", c20.stable, c20.e_peak_m),
-            c20.stable && c20.in_lane,
-        );
-        out.claim(
-            format!("{k}_c1_tau40_smoother_than_c2_tau40"),
-            format!("{}: with the 40 ms delay Controller 1 steers more smoothly than Controller 2 (lower RMS steering rate)", road.key()),
-            format!(
-                "RMS steering rate {:.4} vs {:.4} rad/s; total variation {:.3} vs {:.3} rad",
-                c1.steer_rate_rms_radps,
-                c2.steer_rate_rms_radps,
-                c1.steer_total_variation_rad,
-                c2.steer_total_variation_rad
-            ),
-            c1.steer_rate_rms_radps < c2.steer_rate_rms_radps,
-        );
-        out.claim(
-            format!("{k}_c1_random_network_stable_age_bounded"),
-            format!("{}: Controller 1 on the random network (delay and dropouts) is stable, in the lane, with data no older than 42.5 ms", road.key()),
-            format!(
-                "stable {}, peak |e| {:.3} m, largest data age {:.2} ms (≤ 42.5 ms)",
-                c1n.stable,
-                c1n.e_peak_m,
-                1e3 * c1n.max_age_s
-            ),
-            c1n.stable && c1n.in_lane && c1n.max_age_s <= 0.0425 + 1e-9,
-        );
-    }
-    for (road, t1, t2) in tolerated {
-        let k = road.key();
-        out.claim(
-            format!("{k}_tolerated_delay_c1_above_40ms_c2_below"),
-            format!("{}: the largest delay the simulated car tolerates is above 40 ms with Controller 1 and below it with Controller 2", road.key()),
-            format!(
-                "Controller 1 ∈ [{:.1}, {:.1}] ms, Controller 2 ∈ [{:.1}, {:.1}] ms",
-                1e3 * t1.0,
-                1e3 * t1.1,
-                1e3 * t2.0,
-                1e3 * t2.1
-            ),
-            t1.0 > 0.040 && t2.1 < 0.040,
-        );
-        // Independent truth: the Nyquist margin of the linear model with
-        // the simulator's tyre relaxation (λ = 0), less the mean sampling
-        // age h/2 of the 2.5 ms ZOH.
-        for (name, t, predicted) in [
-            ("c1", t1, d.c1_relaxation_margin),
-            ("c2", t2, d.c2_relaxation_margin),
-        ] {
-            let predicted = predicted - 0.5 * scenario::SAMPLE_PERIOD;
-            let mid = 0.5 * (t.0 + t.1);
-            out.check(
-                format!("{k}_{name}_tolerated_delay_matches_nyquist"),
-                (mid - predicted).abs() <= 0.15 * predicted,
-                format!(
-                    "simulated {:.2} ms vs Nyquist margin of the linear model with tyre relaxation − h/2 = {:.2} ms (tolerance 15 %)",
-                    1e3 * mid,
-                    1e3 * predicted
-                ),
-            );
-        }
-    }
 }
 
 fn deg(v: &[f64]) -> Vec<f64> {

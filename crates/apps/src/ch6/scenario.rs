@@ -260,6 +260,9 @@ pub struct RunMetrics {
     pub delta_decay_ratio: f64,
     /// Settling-phase envelope ratio of e.
     pub e_decay_ratio: f64,
+    /// Peaks `[A₁, A₂]` of `|δ_f|` over the second-to-last and the last
+    /// settling window on the final straight `[rad]`.
+    pub delta_settle_peaks_rad: [f64; 2],
     /// The verdict of the stability rule.
     pub stable: bool,
     /// `|e| < LANE_WIDTH/2` throughout.
@@ -427,12 +430,18 @@ fn settle(tr: &Trace, duration: f64, met: &mut RunMetrics) {
             .map(|(_, v)| v.abs())
             .fold(0.0, f64::max)
     };
+    let peaks = |sig: &[f64]| -> [f64; 2] {
+        [
+            window(sig, t_end - 2.0 * SETTLE_WINDOW, t_end - SETTLE_WINDOW),
+            window(sig, t_end - SETTLE_WINDOW, t_end + 1.0),
+        ]
+    };
     let ratio = |sig: &[f64], floor: f64| -> (f64, bool) {
-        let a1 = window(sig, t_end - 2.0 * SETTLE_WINDOW, t_end - SETTLE_WINDOW);
-        let a2 = window(sig, t_end - SETTLE_WINDOW, t_end + 1.0);
+        let [a1, a2] = peaks(sig);
         let r = if a1 > 0.0 { a2 / a1 } else { 0.0 };
         (r, a2 < DECAY_RATIO * a1 || a2 < floor)
     };
+    met.delta_settle_peaks_rad = peaks(&tr.delta);
     let (rd, okd) = ratio(&tr.delta, FLOORS.0);
     let (re, oke) = ratio(&tr.e, FLOORS.1);
     met.delta_decay_ratio = rd;
