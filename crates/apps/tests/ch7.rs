@@ -41,12 +41,40 @@ fn chapter7_quick_run_passes_and_supports_the_claims() {
         );
     }
     assert!(out.passed(), "{}", out.checks_markdown());
-    assert!(
-        out.claims.iter().all(|c| c.reproduced),
-        "{}",
-        out.claims_markdown()
-    );
     let s = &out.summary;
+    // The book's claims about the controlled car are judged on the book's
+    // stack (`variants.book`): their verdicts follow from its numbers.
+    // lpvev's stack and the uncontrolled car reproduce theirs.
+    for c in &out.claims {
+        let id = c.id.strip_prefix("ch7.").unwrap();
+        let b = |sc: &str, k: &str| num(s, &format!("{sc}.variants.book.{k}"));
+        let u = |sc: &str, k: &str| num(s, &format!("{sc}.uncontrolled.{k}"));
+        let want = match id {
+            "s1_controlled_slips_in_stable_region" | "s2_controlled_slips_in_stable_region" => {
+                let sc = &id[..2];
+                b(sc, "max_slip_circle") <= 1.0 && u(sc, "max_slip_circle") > 1.0
+            }
+            "s1_controlled_stable" => {
+                s["s1"]["variants"]["book"]["spin_time_s"].is_null()
+                    && b("s1", "max_abs_beta_rad") < 0.1
+            }
+            "s1_controlled_tracks_yaw_rate" => {
+                b("s1", "max_abs_yaw_error_radps") < 0.5 * u("s1", "max_abs_yaw_error_radps")
+                    && b("s1", "rms_yaw_error_radps") < 0.5 * u("s1", "rms_yaw_error_radps")
+            }
+            "s2_controlled_beta_near_zero" => b("s2", "max_abs_beta_rad") < 0.06,
+            "s2_uncontrolled_understeers" => {
+                u("s2", "rms_yaw_error_radps") > 1.5 * b("s2", "rms_yaw_error_radps")
+                    && u("s2", "mean_yaw_deficit_radps")
+                        > 2.0 * b("s2", "mean_yaw_deficit_radps").abs()
+                    && u("s2", "max_abs_beta_rad") < 0.06
+                    && u("s2", "max_path_deviation_m") > 5.0 * b("s2", "max_path_deviation_m")
+            }
+            "s2_controlled_ends_slower" => b("s2", "final_vx_mps") < u("s2", "final_vx_mps"),
+            _ => true,
+        };
+        assert_eq!(c.reproduced, want, "{}: {}", c.id, c.numbers);
+    }
 
     // design: γ₁ prescribed at 1.5 γ₁*, both bounds certified, input bound met
     let g1s = num(s, "design.gamma1_star");

@@ -25,12 +25,21 @@ struct Traces<'a> {
     mu: f64,
     tc: &'a Trace,
     tu: &'a Trace,
+    book: &'a Trace,
     t_c: Vec<f64>,
     t_u: Vec<f64>,
+    t_b: Vec<f64>,
 }
 
-/// Every figure of one scenario: controlled `tc`, uncontrolled `tu`, the
-/// book's stack `book`, the reference `rr_c` and the desired `path`.
+/// Label of the controlled car with lpvev's stack (`tc`).
+const LPVEV: &str = "lpvev's stack (bounded allocation)";
+/// Label of the controlled car with the book's stack.
+const BOOK: &str = "book's stack ((7.48), Φ = 100 N)";
+/// Colour of the book's stack.
+const BOOK_COLOUR: usize = 7;
+
+/// Every figure of one scenario: controlled with lpvev's stack `tc`,
+/// uncontrolled `tu`, controlled with the book's stack `book`, the reference `rr_c` and the desired `path`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn scenario_figures(
     out: &mut ChapterOutput,
@@ -55,28 +64,36 @@ pub(super) fn scenario_figures(
         mu,
         tc,
         tu,
+        book,
         t_c: column(tc, "t_s")?,
         t_u: column(tu, "t_s")?,
+        t_b: column(book, "t_s")?,
     };
     yaw_sideslip(out, &s, rr_c)?;
     slips(out, &s)?;
-    torques(out, &s, book)?;
+    torques(out, &s)?;
     trajectory_inputs(out, &s, path)
 }
 
 /// Yaw rate against the reference, and the sideslip.
 fn yaw_sideslip(out: &mut ChapterOutput, s: &Traces<'_>, rr_c: &[f64]) -> Result<(), AppError> {
     let Traces {
-        tu, tc, key, name, ..
+        tu,
+        tc,
+        book,
+        key,
+        name,
+        ..
     } = *s;
-    let (t_c, t_u) = (&s.t_c, &s.t_u);
+    let (t_c, t_u, t_b) = (&s.t_c, &s.t_u, &s.t_b);
     let c = |n: &str| column(tc, n);
     let u = |n: &str| column(tu, n);
+    let b = |n: &str| column(book, n);
     // yaw rate and sideslip
     let fig = Figure::new(format!("{name}: yaw rate and sideslip"))
         .panel(
             Panel::new("t [s]", "r [rad/s]")
-                .title("yaw rate: reference vs controlled vs uncontrolled")
+                .title("yaw rate: reference, the two controlled stacks, uncontrolled")
                 .series(
                     Series::dashed(
                         "reference r_r",
@@ -84,13 +101,15 @@ fn yaw_sideslip(out: &mut ChapterOutput, s: &Traces<'_>, rr_c: &[f64]) -> Result
                     )
                     .colour(REF),
                 )
-                .series(series("controlled", t_c, &c("r_radps")?, CTL))
+                .series(series(LPVEV, t_c, &c("r_radps")?, CTL))
+                .series(series(BOOK, t_b, &b("r_radps")?, BOOK_COLOUR))
                 .series(series("uncontrolled", t_u, &u("r_radps")?, UNC)),
         )
         .panel(
             Panel::new("t [s]", "β [rad]")
                 .title("sideslip angle")
-                .series(series("controlled", t_c, &c("beta_rad")?, CTL))
+                .series(series(LPVEV, t_c, &c("beta_rad")?, CTL))
+                .series(series(BOOK, t_b, &b("beta_rad")?, BOOK_COLOUR))
                 .series(series("uncontrolled", t_u, &u("beta_rad")?, UNC)),
         );
     out.add_figure(&format!("{key}_yaw_sideslip"), &fig)?;
@@ -106,17 +125,21 @@ fn slips(out: &mut ChapterOutput, s: &Traces<'_>) -> Result<(), AppError> {
         mu,
         tc,
         tu,
+        book,
         ..
     } = *s;
     let (t_c, t_u) = (&s.t_c, &s.t_u);
     // the stable slip region: λ(t), slips with the peaks, the slip plane
     let lam_c = scenarios::normalised_slips(params, tc, mu)?;
     let lam_u = scenarios::normalised_slips(params, tu, mu)?;
+    let lam_b = scenarios::normalised_slips(params, book, mu)?;
+    let book_clipped = format!("{BOOK}, axis clipped at 3");
     let (kp_f, ap_f) = scenarios::peak_slips_scan(params.tyre(0), params.fz_static_front(), mu);
     let (_, ap_r) = scenarios::peak_slips_scan(params.tyre(2), params.fz_static_rear(), mu);
     let mut fig = Figure::new(format!("{name}: slips and the stable region λ ≤ 1"));
     for (run, lam, clip) in [
-        ("controlled", &lam_c, None),
+        (LPVEV, &lam_c, None),
+        (book_clipped.as_str(), &lam_b, Some(3.0)),
         ("uncontrolled (axis clipped at 3)", &lam_u, Some(3.0)),
     ] {
         let mut p = Panel::new("t [s]", "λ [-]")
@@ -125,9 +148,15 @@ fn slips(out: &mut ChapterOutput, s: &Traces<'_>) -> Result<(), AppError> {
             ))
             .hline(1.0, "stable-region boundary λ = 1");
         for (i, w) in WHEELS.iter().enumerate() {
-            p = p.series(
-                Series::line(w.to_uppercase(), lam[i].iter().map(|s| (s.0, s.1))).colour(i + 3),
-            );
+            let pts = lam[i].iter().map(|s| (s.0, s.1));
+            // The book stack's λ switches in a relay cycle: markers, not a
+            // line whose joins would spike past the clipped axis.
+            let series = if std::ptr::eq(lam, &lam_b) {
+                Series::points(w.to_uppercase(), pts)
+            } else {
+                Series::line(w.to_uppercase(), pts)
+            };
+            p = p.series(series.colour(i + 3));
         }
         p = match clip {
             Some(c) => p.y_range(0.0, c),
@@ -149,7 +178,7 @@ fn slips(out: &mut ChapterOutput, s: &Traces<'_>) -> Result<(), AppError> {
             vec![(ap_f, "±α^peak front"), (ap_r, "±α^peak rear")],
         ),
     ] {
-        for (run, tr, t) in [("controlled", tc, t_c), ("uncontrolled", tu, t_u)] {
+        for (run, tr, t) in [(LPVEV, tc, t_c), ("uncontrolled", tu, t_u)] {
             let mut p = Panel::new("t [s]", unit).title(format!("{what}, {run}"));
             let (t0, t1) = (t[0], t[t.len() - 1]);
             for (j, (at, label)) in lines.iter().enumerate() {
@@ -188,7 +217,7 @@ fn slips(out: &mut ChapterOutput, s: &Traces<'_>) -> Result<(), AppError> {
         "{} (μ = {mu}): normalised slips, stable region = unit disc",
         key.to_uppercase()
     ));
-    for (run, lam) in [("controlled", &lam_c), ("uncontrolled", &lam_u)] {
+    for (run, lam) in [(LPVEV, &lam_c), (BOOK, &lam_b), ("uncontrolled", &lam_u)] {
         let mut p = Panel::new("κ/κ^peak [-]", "α/α^peak [-]")
             .title(format!("{run} (vx > 2 m/s; axes clipped at ±2)"))
             .circle(0.0, 0.0, 1.0, "λ = 1")
@@ -202,21 +231,26 @@ fn slips(out: &mut ChapterOutput, s: &Traces<'_>) -> Result<(), AppError> {
         }
         fig = fig.panel(p);
     }
-    out.add_figure(&format!("{key}_slip_plane"), &fig.size(640, 560))?;
+    out.add_figure(&format!("{key}_slip_plane"), &fig.size(560, 520))?;
     Ok(())
 }
 
 /// Motor torques of the three stacks, commanded and achieved yaw moment.
-fn torques(out: &mut ChapterOutput, s: &Traces<'_>, book: &Trace) -> Result<(), AppError> {
+fn torques(out: &mut ChapterOutput, s: &Traces<'_>) -> Result<(), AppError> {
     let Traces {
-        key, name, tc, tu, ..
+        key,
+        name,
+        tc,
+        tu,
+        book,
+        ..
     } = *s;
     let t_c = &s.t_c;
     let c = |n: &str| column(tc, n);
     // torques
     let mut fig = Figure::new(format!("{name}: wheel torques and yaw moment"));
     for (run, tr) in [
-        ("controlled", tc),
+        (LPVEV, tc),
         ("uncontrolled", tu),
         ("book's stack: unbounded (7.48), Φ = 100 N (A7-20)", book),
     ] {
@@ -242,7 +276,7 @@ fn torques(out: &mut ChapterOutput, s: &Traces<'_>, book: &Trace) -> Result<(), 
         .collect();
     fig = fig.panel(
         Panel::new("t [s]", "M_z [N·m]")
-            .title("yaw moment, controlled: commanded (7.39) vs from the tyre forces")
+            .title("yaw moment, lpvev's stack: commanded (7.39) vs from the tyre forces")
             .series(series("commanded", t_c, &c("mz_cmd_nm")?, CTL))
             .series(
                 Series::dashed("from tyre forces", t_c.iter().copied().zip(mz_ach)).colour(REF),
@@ -274,7 +308,7 @@ fn trajectory_inputs(
                 )
                 .colour(REF),
             )
-            .series(Series::line("controlled", c("x_m")?.into_iter().zip(c("y_m")?)).colour(CTL))
+            .series(Series::line(LPVEV, c("x_m")?.into_iter().zip(c("y_m")?)).colour(CTL))
             .series(Series::line("uncontrolled", u("x_m")?.into_iter().zip(u("y_m")?)).colour(UNC)),
     );
     out.add_figure(&format!("{key}_trajectory"), &fig)?;
@@ -283,12 +317,12 @@ fn trajectory_inputs(
         .panel(Panel::new("t [s]", "δ_sw [deg]").series(series("hand-wheel angle", t_c, &deg, REF)))
         .panel(
             Panel::new("t [s]", "vx [m/s]")
-                .series(series("controlled", t_c, &c("vx_mps")?, CTL))
+                .series(series(LPVEV, t_c, &c("vx_mps")?, CTL))
                 .series(series("uncontrolled", t_u, &u("vx_mps")?, UNC)),
         )
         .panel(
             Panel::new("t [s]", "a_sum [g]")
-                .series(series("controlled", t_c, &c("asum_g")?, CTL))
+                .series(series(LPVEV, t_c, &c("asum_g")?, CTL))
                 .series(series("uncontrolled", t_u, &u("asum_g")?, UNC)),
         );
     out.add_figure(&format!("{key}_inputs"), &fig)

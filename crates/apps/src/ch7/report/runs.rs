@@ -106,7 +106,7 @@ fn run_scenario(
     let mut book_trace = None;
     for &(vname, vl) in variants {
         let (tv, spin_v) = scenarios::simulate(data, p_veh, m, Some(gains), vl)?;
-        let (_, mv) = scenarios::metrics(data, p_veh, &tv, m.mu, spin_v, None)?;
+        let (_, mv) = scenarios::metrics(data, p_veh, &tv, m.mu, spin_v, Some(&path))?;
         vmap.insert(
             vname.into(),
             json!({
@@ -114,6 +114,10 @@ fn run_scenario(
                 "force_bounds": vl.force_bounds,
                 "max_slip_circle": mv.max_slip_circle,
                 "rms_yaw_error_radps": mv.rms_yaw_error_radps,
+                "max_abs_yaw_error_radps": mv.max_abs_yaw_error_radps,
+                "mean_yaw_deficit_radps": mv.mean_yaw_deficit_radps,
+                "max_path_deviation_m": mv.max_path_deviation_m,
+                "final_vx_mps": mv.final_vx_mps,
                 "max_abs_beta_rad": mv.max_abs_beta_rad,
                 "torque_hf_rms_nm": mv.torque_hf_rms_nm,
                 "torque_hf_freq_hz": mv.torque_hf_freq_hz,

@@ -1,6 +1,6 @@
 //! The sensitivity amplitudes: S1 at 30° and S2 at 60° hand-wheel angle,
-//! controlled against uncontrolled (the controlled slips stay in the stable
-//! region).
+//! controlled with lpvev's stack against uncontrolled (the controlled slips
+//! stay in the stable region).
 
 use lpvev_vehicle::manoeuvre::Manoeuvre;
 use serde_json::json;
@@ -60,8 +60,8 @@ pub(super) fn sensitivity(
         );
     }
     out.claim(
-        "sensitivity_amplitudes_in_stable_region",
-        "over the steering amplitudes of the sensitivity sweep the controlled car keeps every wheel in the stable slip region without spin, with lower yaw-rate error than the uncontrolled car, which leaves the region",
+        "sensitivity_amplitudes_in_stable_region_lpvev_stack",
+        "over the steering amplitudes of the sensitivity sweep the controlled car with lpvev's stack (bounded allocation, Φ = 250 N; not the book's controller) keeps every wheel in the stable slip region without spin, with lower yaw-rate error than the uncontrolled car, which leaves the region",
         format!(
             "controlled: λ ≤ 1 on every wheel, no spin, max |β| < 0.15 rad (T7-14), yaw-rate RMS below the uncontrolled car's; uncontrolled λ > 1 — {}",
             sens_text.join("; ")

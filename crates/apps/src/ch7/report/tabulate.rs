@@ -8,6 +8,7 @@ use super::design::DesignStep;
 use super::eta_text;
 use super::files::strip_samples;
 use super::wheel_level::WheelStep;
+use super::SPEC_PHI;
 use crate::ch7::controller::LowerLevel;
 use crate::ch7::model::DesignData;
 use crate::ch7::scenarios::Metrics;
@@ -115,23 +116,37 @@ pub(super) fn markdown(
             k[(0, 1)]
         ));
     }
-    s.push_str("\n## Scenarios (controlled vs uncontrolled, same driver inputs)\n\n");
-    s.push_str("| metric | S1 ctl | S1 unc | S2 ctl | S2 unc |\n|---|---|---|---|---|\n");
-    let rows = scenario_rows();
-    for (name, f) in rows {
-        s.push_str(&format!(
-            "| {name} | {} | {} | {} | {} |\n",
-            f(&scen[0].0),
-            f(&scen[0].1),
-            f(&scen[1].0),
-            f(&scen[1].1)
-        ));
+    s.push_str("\n## Scenarios (same driver inputs)\n\n");
+    s.push_str(&format!(
+        "Two controller stacks share the higher level K(ρ): **the book's stack** — the closed-form allocation (7.48) without force bounds and the sliding-mode law with Φ = {SPEC_PHI} N (A7-20) — and **lpvev's stack** — the bounded allocation (per-wheel force bounds at λ = η = {}) and Φ = {} N, which are not in the book (docs/theory/ch7.md#corrections). The book's claims are evaluated on the book's stack; the `_lpvev_stack` claims on lpvev's.\n\n",
+        eta_text(lower),
+        lower.phi
+    ));
+    s.push_str("| metric | S1 book's stack | S1 lpvev's stack | S1 uncontrolled | S2 book's stack | S2 lpvev's stack | S2 uncontrolled |\n|---|---|---|---|---|---|---|\n");
+    let book = |i: usize| {
+        variants[i]
+            .iter()
+            .find(|(n, _)| *n == "book")
+            .map(|(_, m)| m)
+    };
+    if let (Some(b1), Some(b2)) = (book(0), book(1)) {
+        for (name, f) in scenario_rows() {
+            s.push_str(&format!(
+                "| {name} | {} | {} | {} | {} | {} | {} |\n",
+                f(b1),
+                f(&scen[0].0),
+                f(&scen[0].1),
+                f(b2),
+                f(&scen[1].0),
+                f(&scen[1].1)
+            ));
+        }
     }
-    s.push_str(&format!("\nS1: without control the rear wheels lock under the equal brake split and the car spins; the controlled car keeps β small and follows the desired yaw rate. S2: on μ = 0.2 the uncontrolled car understeers (large yaw-rate error, small β) and its driven inner wheels spin up; the controlled car tracks the friction-limited reference, keeps β near zero and ends slower because the bounded allocation cuts the driving force to what the tyres give inside the slip circle. Stable region: λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1 with the peaks of each tyre's Magic-Formula curves at its load; the controlled wheels stay inside in both scenarios (force bounds at λ = η = {}), the uncontrolled ones do not.\n\n", eta_text(lower)));
+    s.push_str("\nS1: without control the rear wheels lock under the equal brake split and the car spins. S2: on μ = 0.2 the uncontrolled car understeers (large yaw-rate error, small β) and its driven inner wheels spin up. Stable region: λ = √((κ/κ^peak)² + (α/α^peak)²) ≤ 1 with the peaks of each tyre's Magic-Formula curves at its load; the table gives the largest λ per wheel of each stack and the claims which of them stay inside.\n\n");
     s.push_str("### Lower-level variants (controlled, same design)\n\n| stack | S1 max λ | S1 RMS(r − r_r) | S1 torque HF RMS [N·m] | S2 max λ | S2 RMS(r − r_r) | S2 torque HF RMS [N·m] |\n|---|---|---|---|---|---|---|\n");
     let mut all: Vec<(String, &Metrics, &Metrics)> = vec![(
         format!(
-            "this stack: bounds η = {}, Φ = {} N",
+            "lpvev's stack: bounds η = {}, Φ = {} N",
             eta_text(lower),
             lower.phi
         ),
@@ -161,7 +176,7 @@ pub(super) fn markdown(
             b.torque_hf_rms_nm
         ));
     }
-    s.push_str("\nThe book's allocation keeps asking saturated tyres for the driver's force, so the wheels pass their peak slip and the slip weights switch in a relay cycle; with Φ = 100 N the linearised boundary-layer loop is also unstable below ≈ 5.5 m/s and barely damped below 8 m/s (S2 runs at 5–8.5 m/s). Both cause the motor-torque oscillation; the bounds keep the slips inside, Φ = 250 N stabilises the layer loop.\n");
+    s.push_str("\nThe book's allocation keeps asking saturated tyres for the driver's force, so the wheels pass their peak slip (max λ above 1 in both scenarios) and the slip weights switch in a relay cycle; with Φ = 100 N the linearised boundary-layer loop is also unstable below ≈ 5.5 m/s and barely damped below 8 m/s (S2 runs at 5–8.5 m/s). Both cause the motor-torque oscillation; lpvev's force bounds keep the slips inside, its Φ = 250 N stabilises the layer loop.\n");
     s
 }
 
