@@ -230,7 +230,7 @@ pub(super) fn sweep_markdown(sweeps: &[(&str, Sweep)]) -> String {
     for (name, _) in sweeps {
         md.push_str(&format!(" {} |", manoeuvre_words(name)));
     }
-    md.push_str(&"\n|---|".to_string());
+    md.push_str("\n|---|");
     md.push_str(&"---|".repeat(sweeps.len()));
     md.push('\n');
     let n = sweeps.first().map_or(0, |(_, s)| s.points.len());
