@@ -274,7 +274,10 @@ fn reproduce_a_chapter_writes_its_folder_with_summary_and_figures() {
         assert!(c["claim"].as_str().is_some_and(|w| !w.is_empty()), "{c}");
         assert!(c["numbers"].as_str().is_some_and(|n| !n.is_empty()), "{c}");
         assert!(c["reproduced"].is_boolean(), "{c}");
-        if c["id"].as_str().is_some_and(|id| id.ends_with("_lpvev_stack")) {
+        if c["id"]
+            .as_str()
+            .is_some_and(|id| id.ends_with("_lpvev_stack"))
+        {
             assert_eq!(c["reproduced"], true, "{c}");
         }
     }
