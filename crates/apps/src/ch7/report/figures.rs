@@ -96,7 +96,7 @@ fn yaw_sideslip(out: &mut ChapterOutput, s: &Traces<'_>, rr_c: &[f64]) -> Result
                 .title("yaw rate: reference, the two controlled stacks, uncontrolled")
                 .series(
                     Series::dashed(
-                        "reference r_r",
+                        "reference r_r (of lpvev's run: its speed)",
                         t_c.iter().copied().zip(rr_c.iter().copied()),
                     )
                     .colour(REF),
