@@ -18,6 +18,10 @@
 //!   in a row).  The stability rule is documented in [`scenario`].
 //! * The largest delay each controller tolerates, by bisection of
 //!   constant-delay runs with that rule (the book gives no number).
+//! * The claims on the book's tracking and cone-clearance comparisons
+//!   (`claims`) and their diagnosis ([`diagnosis`]): the linear
+//!   curvature response of each controller and Controller 2 re-designed
+//!   over `γ₁`.
 //!
 //! # Deviations from the book
 //!
