@@ -10,6 +10,7 @@
 //! | [`robust_quadratic_stability`] | Petersen / S-procedure | stability for every `‖N(t)‖ ≤ 1` |
 //! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |
 //! | [`finite_frequency`] | generalised KYP (Iwasaki–Hara), docs/theory/ch3.md#gkyp | band-limited H∞ / H− bounds; builders for synthesis |
+//! | [`Tightness`] | docs/theory/ch3.md#tightness | a certified bound against the true worst case it bounds |
 
 pub mod finite_frequency;
 pub mod grid;
@@ -19,6 +20,7 @@ pub mod poly_quadratic;
 pub mod quadratic;
 pub mod rate_vertices;
 pub mod robust;
+pub mod tightness;
 
 pub use grid::{verify_on_grid, GridLocation, GridPoint, GridReport, BOUND_REL_TOL};
 pub use l2_gain::{l2_gain, L2Gain};
@@ -27,3 +29,4 @@ pub use poly_quadratic::{poly_quadratic_stability, PolyQuadraticStability};
 pub use quadratic::{quadratic_stability, QuadraticStability};
 pub use rate_vertices::{RateVertex, RateVertices};
 pub use robust::{robust_quadratic_stability, RobustQuadraticStability};
+pub use tightness::Tightness;

@@ -60,11 +60,18 @@ use crate::polytope::SchedulingMap;
 
 mod lmis;
 mod outputs;
+mod peak;
+mod tight;
+
+pub use peak::{WorstFrozen, TRUE_PEAK_GRID};
+pub use tight::{TIGHT_ITERATIONS, TIGHT_REL_IMPROVEMENT};
 
 use crate::model::MeasurementSet;
 use outputs::{augmented, output_data, OutputData};
 
 const RECIPE: &str = "finite-frequency H∞ observer (Thm 3.2, Cor 3.1)";
+const RECIPE_TIGHT: &str =
+    "finite-frequency H∞ observer, tight synthesis (docs/theory/ch3.md#tight)";
 
 /// The lateral bicycle model with norm-bounded stiffness uncertainty (3.1)–(3.7).
 #[derive(Clone, Debug, PartialEq)]
@@ -186,6 +193,19 @@ pub enum GkypCoupling {
     Decoupled,
 }
 
+/// Which synthesis [`finite_frequency_observer`] runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FfSynthesis {
+    /// Corollary 3.1 as in the book (with the chosen [`GkypCoupling`]).
+    #[default]
+    Book,
+    /// The book's design followed by the analysis/synthesis iteration on
+    /// the exact data polytope with a free slack and vertex multipliers
+    /// (docs/theory/ch3.md#tight; not in the book; the book's output
+    /// `y = r` only).  The certified `γ` is that of the final analysis.
+    Tight,
+}
+
 /// Settings of [`finite_frequency_observer`], with documented defaults.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FfObserverOptions {
@@ -197,6 +217,8 @@ pub struct FfObserverOptions {
     pub r: f64,
     /// GKYP multiplier. Default [`GkypCoupling::AsPrinted`].
     pub coupling: GkypCoupling,
+    /// The synthesis. Default [`FfSynthesis::Book`].
+    pub synthesis: FfSynthesis,
     /// Speeds of the frozen verification. Default 41.
     pub grid_speeds: usize,
     /// Uncertainty values `N` of the frozen verification, equally spaced in
@@ -215,6 +237,7 @@ impl Default for FfObserverOptions {
             k: 500.0,
             r: 500.0,
             coupling: GkypCoupling::AsPrinted,
+            synthesis: FfSynthesis::Book,
             grid_speeds: 41,
             grid_uncertainty: 5,
             settings: Settings {
@@ -253,7 +276,8 @@ pub struct FfObserverDesign {
     pub gamma: f64,
     /// Vertex gains `L₁, L₂, L₃` (2 × 1; vertex 1 at `v̄`, 3 at `v̲`).
     pub gains: Vec<Mat<f64>>,
-    /// `Q₁` at the optimum.
+    /// `Q₁` at the optimum ([`FfSynthesis::Tight`]: the error block of
+    /// the disk's Lyapunov matrix `W`).
     pub q1: Mat<f64>,
     /// LMI certificate at the solver's point.
     pub certificate: Certificate,
@@ -261,6 +285,9 @@ pub struct FfObserverDesign {
     pub frozen: Vec<FrozenCheck>,
     /// The measured outputs (`C = [0 1]` for the yaw rate alone).
     pub measurements: MeasurementSet,
+    /// [`FfSynthesis::Tight`]: the certified `γ` after each analysis of
+    /// the iteration, the first for the book's gains (empty for the book).
+    pub tight_history: Vec<f64>,
 }
 
 impl FfObserverDesign {
@@ -431,12 +458,31 @@ pub fn finite_frequency_observer_with(
     lmi.minimise(mu).map_err(wrap)?;
     let sol = lmi.solve(&options.settings).map_err(wrap)?;
 
-    let q1v = sol.value(q1).map_err(wrap)?;
-    let gains = lhat
+    let mut q1v = sol.value(q1).map_err(wrap)?;
+    let mut gains = lhat
         .iter()
         .map(|l| left_divide(RECIPE, &q1v, &sol.value(l).map_err(wrap)?))
         .collect::<Result<Vec<_>, _>>()?;
-    let gamma = sol.scalar(mu).map_err(wrap)?.max(0.0).sqrt();
+    let mut gamma = sol.scalar(mu).map_err(wrap)?.max(0.0).sqrt();
+    let mut certificate = sol.certificate().clone();
+    let mut tight_history = Vec::new();
+    if options.synthesis == FfSynthesis::Tight {
+        if !verts.iter().all(|v| v.out.is_book_output()) {
+            return Err(LpvError::Unsupported {
+                what: RECIPE,
+                reason: "the tight synthesis is implemented for the book's output y = r without noise",
+            });
+        }
+        let wrap_tight = |e| LpvError::from_lmi(RECIPE_TIGHT, e);
+        let (g, last, history) =
+            tight::iterate(&verts, gains, &options.band, (k, r), &options.settings)
+                .map_err(wrap_tight)?;
+        gains = g;
+        gamma = last.gamma;
+        q1v = Mat::from_fn(2, 2, |i, j| last.w[(i, j)]);
+        certificate = last.certificate;
+        tight_history = history;
+    }
     let mut design = FfObserverDesign {
         model: model.clone(),
         v_min,
@@ -445,14 +491,19 @@ pub fn finite_frequency_observer_with(
         gamma,
         gains,
         q1: q1v,
-        certificate: sol.certificate().clone(),
+        certificate,
         frozen: Vec::new(),
         measurements: set.clone(),
+        tight_history,
+    };
+    let what = match options.synthesis {
+        FfSynthesis::Book => RECIPE,
+        FfSynthesis::Tight => RECIPE_TIGHT,
     };
     design.frozen = verify(&design)?;
     if !design.certificate.holds() {
         return Err(LpvError::CertificateFailed {
-            recipe: RECIPE,
+            recipe: what,
             reason: format!(
                 "LMI {:?}",
                 design.certificate.first_failure().map(|e| &e.name)
@@ -465,7 +516,7 @@ pub fn finite_frequency_observer_with(
         .find(|f| f.band_gain > gamma * (1.0 + 1e-6))
     {
         return Err(LpvError::CertificateFailed {
-            recipe: RECIPE,
+            recipe: what,
             reason: format!(
                 "frozen band gain {} at vx = {}, N = {} above the certified γ* = {gamma}",
                 bad.band_gain, bad.vx, bad.n
@@ -474,7 +525,7 @@ pub fn finite_frequency_observer_with(
     }
     if let Some(bad) = design.frozen.iter().find(|f| f.disk_excess >= 0.0) {
         return Err(LpvError::CertificateFailed {
-            recipe: RECIPE,
+            recipe: what,
             reason: format!(
                 "augmented poles leave the disk D(−{k}, {r}) at vx = {}, N = {} (excess {})",
                 bad.vx, bad.n, bad.disk_excess
