@@ -9,7 +9,8 @@ use std::f64::consts::PI;
 
 use lpvev_lpv::analysis::finite_frequency::Band;
 use lpvev_lpv::synthesis::finite_frequency_observer::{
-    finite_frequency_observer, FfObserverDesign, FfObserverOptions, GkypCoupling, UncertainBicycle,
+    finite_frequency_observer, FfObserverDesign, FfObserverOptions, FfSynthesis, GkypCoupling,
+    UncertainBicycle,
 };
 use lpvev_vehicle::VehicleParams;
 
@@ -44,6 +45,9 @@ pub(super) struct BandDesigns {
     pub decoupled: Vec<Option<f64>>,
     /// The as-printed `ϖ = 0.8π` design (the observer used online).
     pub main: FfObserverDesign,
+    /// The tight synthesis at `ϖ = 0.8π` from the main design's gains
+    /// (docs/theory/ch3.md#tight; not in the book).
+    pub tight: FfObserverDesign,
     /// The entire-range member of the decoupled family (its `ϖ → ∞` limit).
     pub entire: FfObserverDesign,
     /// The bounded-real lemma with the block-diagonal Lyapunov matrix and
@@ -105,6 +109,16 @@ pub(super) fn design_bands(
         .map_err(AppError::design("entire range (decoupled family, ϖ → ∞)"))?;
     let block_diagonal = design(Band::Entire, GkypCoupling::AsPrinted)
         .map_err(AppError::design("bounded-real, block-diagonal"))?;
+    let tight = finite_frequency_observer(
+        &model,
+        V_MIN,
+        V_MAX,
+        &FfObserverOptions {
+            synthesis: FfSynthesis::Tight,
+            ..opt(Band::Low { omega: 0.8 * PI }, GkypCoupling::AsPrinted)
+        },
+    )
+    .map_err(AppError::design("tight synthesis, ϖ = 0.8π"))?;
     let printed_omega_max = printed[3].map(|_| {
         // Feasible below, infeasible above √(2(k + r)) (docs/theory/ch3.md#entire-limit).
         let cheap = |w: f64| FfObserverOptions {
@@ -121,6 +135,7 @@ pub(super) fn design_bands(
         printed_omega_max,
         decoupled,
         main,
+        tight,
         entire,
         block_diagonal,
         infeasible_notes,

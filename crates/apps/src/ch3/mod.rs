@@ -32,17 +32,21 @@
 //!    multiplier, and the bounded-real, block-diagonal bound for reference
 //!    (docs/theory/ch3.md#entire-limit).  The `[0, 0.8π]` as-printed design is
 //!    the observer used online (the book's).
+//!    The tight synthesis (docs/theory/ch3.md#tight, not in the book) starts
+//!    from the main design's gains.
 //! 4. **Independent checks**: dense sweep of `σ̄` of the frozen error system
 //!    `δ → β − β̂` over the band on a grid of speeds and uncertainty values
-//!    `N ∈ [−1, 1]`, against `γ*`; poles of `Āᵢ − LᵢC` at the vertices
+//!    `N ∈ [−1, 1]`, against the true band peak (Bruinsma–Steinbuch and the
+//!    exact GKYP LMI); `γ / true peak` of the main and the tight design
+//!    (docs/theory/ch3.md#tightness); poles of `Āᵢ − LᵢC` at the vertices
 //!    against the open-loop poles and the disk.
 //! 5. **Estimation** on the nonlinear simulator: band-limited random
 //!    steering (0.4 Hz) with a random speed profile in `[2, 10]` m/s, and a
 //!    slalom (0.4 Hz sine at 7 m/s); the observer is replayed through the
 //!    measured log (scheduled by the GPS speed, the wheel-speed `v̂x` and
 //!    the chapter-2 random-factor `v̂x`) and compared with the simulator's
-//!    true sideslip, and with the nominal model run open loop (`L = 0`) as
-//!    the baseline.
+//!    true sideslip, and with the nominal model run open loop (`L = 0`) on
+//!    the same log as the baseline the observer must beat (a claim).
 //!
 //! The ordering of Table 3.2 (non-decreasing in the band, every band below
 //! the entire row) is checked for each family where it is defined
@@ -84,8 +88,14 @@
 //! | `design.lmi_margin` | tightest strict-LMI margin | – |
 //! | `design.sweep_peak`, `design.sweep_points`, `design.sweep_frequencies` | largest σ̄ over the band on the frozen grid, number of frozen systems, frequencies per system | – |
 //! | `design.worst_disk_excess` | max over the grid of |λ + k| − r (< 0 inside) | 1/s |
+//! | `design.tightness` | the main design's γ* against the true worst case: `certified`, `true_peak` (band peak of the frozen error systems on 91 speeds × 9 values of N), `ratio`, `how` (docs/theory/ch3.md#tightness) | – |
+//! | `design.gamma_over_true_peak` | γ* / true band peak of the main design | – |
+//! | `tight.gamma`, `tight.gains`, `tight.history`, `tight.lmi_margin` | the tight synthesis (docs/theory/ch3.md#tight): certified γ, L₁..L₃, γ after each analysis, LMI margin | –, 1/s, –, – |
+//! | `tight.tightness`, `tight.gamma_over_true_peak` | as `design.tightness` for the tight design | – |
 //! | `estimation.<test>.observer.rms_rad`, `.max_rad`, `.norm2_rad` | β − β̂ against the true β | rad |
 //! | `estimation.<test>.open_loop.*` | the same for the nominal model with L = 0 | rad |
+//! | `estimation.<test>.observer_tight.*` | the tight design's errors | rad, rad/s |
+//! | `estimation.<test>.open_loop_wheel_speeds.*` | the nominal model with L = 0 scheduled by the wheel-speed `v̂x` | rad, rad/s |
 //! | `estimation.<test>.observer_wheel_speeds.*`, `.observer_random_factor.*` | the observer scheduled by the wheel-speed / random-factor `v̂x` | rad, rad/s |
 //! | `estimation.<test>.observer.rms_r_radps` | ω − ω̂ against the true yaw rate | rad/s |
 //! | `estimation.<test>.beta_rms_rad` | RMS of the true β | rad |
@@ -141,6 +151,8 @@ struct Results {
     bands: bands::BandDesigns,
     /// Verify: the band sweep of the main design.
     sweep: verify::Sweep,
+    /// Verify: `γ / true peak` of the main and the tight design.
+    tightness: verify::Tightnesses,
     /// Verify: the vertex poles of the main design.
     poles: verify::VertexPoles,
     /// Simulate: the estimation tests.
@@ -160,10 +172,11 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let bands = bands::design_bands(&p, &fit, opts)?;
     bands.check(&mut out);
     let sweep = verify::sweep(&bands.main, opts)?;
-    verify::check_sweep(&mut out, &sweep, &bands.main);
+    let tightness = verify::tightness(&bands)?;
+    verify::check_tightness(&mut out, &sweep, &tightness, &bands);
     let poles = verify::vertex_poles(&bands.model, &bands.main)?;
     verify::check_poles(&mut out, &poles);
-    let trials = trials::simulate_trials(&p, &bands.main, opts)?;
+    let trials = trials::simulate_trials(&p, &bands, opts)?;
     trials::check_trials(&mut out, &trials);
     figures::plot(&mut out, &fit, &bands, &poles, &trials)?;
 
@@ -172,6 +185,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         planar,
         bands,
         sweep,
+        tightness,
         poles,
         trials,
     };

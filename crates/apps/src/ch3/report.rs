@@ -185,11 +185,36 @@ fn gains_markdown(r: &Results) -> String {
             fmtp(&open_vertex[l])
         ));
     }
+    let (t, tight) = (&r.tightness, &r.bands.tight);
     md.push_str(&format!(
         "\nBook gains: L₁ = [4.76; 202.91], L₂ = [8.34; 356.09], L₃ = [17.10; 383.57] (other vehicle parameters).\n\n\
-         Independent finite-frequency check: the largest σ̄ of the frozen error system over |ω| ≤ 0.8π on {sweep_count} frozen (vx, N) \
-         is {sweep_peak:.4} ≤ γ* = {:.4}.\n\n### Estimation on the nonlinear simulator\n\n",
-        main.gamma
+         **How tight the certificate is** (docs/theory/ch3.md#tightness): the true band peak of the frozen error systems is \
+         {:.6} ({}); the σ̄ sweep on {sweep_count} frozen (vx, N) finds {sweep_peak:.6}. γ* = {:.4} is \
+         `gamma_over_true_peak` = {:.2} times the true peak: a check \"peak ≤ γ*\" cannot fail.\n\n\
+         ### Tight synthesis (not in the book, docs/theory/ch3.md#tight)\n\n\
+         From the gains above, analysis (gains fixed; free slack, one multiplier pair per data vertex, N one real scalar) \
+         and synthesis (slack fixed; gains free) alternate: certified γ after each analysis {}. \
+         Final γ = {:.6} against a true peak of {:.6}: `gamma_over_true_peak` = {:.4}.\n\n\
+         | vertex | L (β row) | L (ω row) |\n|---|---|---|\n{}\n### Estimation on the nonlinear simulator\n\n",
+        t.main.true_peak,
+        t.main.how,
+        main.gamma,
+        t.main.ratio,
+        tight
+            .tight_history
+            .iter()
+            .map(|g| format!("{g:.6}"))
+            .collect::<Vec<_>>()
+            .join(" → "),
+        tight.gamma,
+        t.tight.true_peak,
+        t.tight.ratio,
+        tight
+            .gains
+            .iter()
+            .enumerate()
+            .map(|(l, g)| format!("| {} | {:.3} | {:.3} |\n", l + 1, g[(0, 0)], g[(1, 0)]))
+            .collect::<String>(),
     ));
     md
 }
@@ -200,9 +225,13 @@ fn estimation_markdown(r: &Results) -> String {
         let name = trial.name;
         let (so, sl) = trial.stats();
         let by_speed = trial.speed_stats();
+        let st = trial.tight_stats();
+        let (_, slw) = super::trials::stats_of(&trial.run, &trial.open_loop_wheel);
         let mut rows = vec![
             ("observer (Thm 3.2, ϖ = 0.8π), GPS v_x", &so),
             ("nominal model, L = 0, GPS v_x", &sl),
+            ("tight observer (docs/theory/ch3.md#tight), GPS v_x", &st),
+            ("nominal model, L = 0, wheel-speed v̂_x", &slw),
         ];
         for (speed, st) in &by_speed {
             rows.push((
@@ -251,6 +280,11 @@ fn identification_json(fit: &super::model_fit::ModelFit) -> Value {
     v
 }
 
+/// A [`lpvev_lpv::analysis::Tightness`] as JSON.
+fn tightness_json(t: &lpvev_lpv::analysis::Tightness) -> Value {
+    serde_json::to_value(t).unwrap_or(Value::Null)
+}
+
 /// The `summary.json` value; `timing_s` is the wall time of the run.
 pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
     let fit = &r.fit;
@@ -274,7 +308,8 @@ pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
     for trial in &r.trials {
         let (so, sl) = trial.stats();
         let beta_rms = crate::metrics::rms(&trial.run.beta_true);
-        let mut v = json!({"observer": so, "open_loop": sl, "beta_rms_rad": beta_rms});
+        let (_, slw) = super::trials::stats_of(&trial.run, &trial.open_loop_wheel);
+        let mut v = json!({"observer": so, "open_loop": sl, "observer_tight": trial.tight_stats(), "open_loop_wheel_speeds": slw, "beta_rms_rad": beta_rms});
         for (speed, st) in trial.speed_stats() {
             v[format!("observer_{speed}")] = st;
         }
@@ -305,6 +340,16 @@ pub(super) fn summary(r: &Results, timing_s: f64) -> Value {
             "sweep_points": r.sweep.count,
             "sweep_frequencies": r.sweep.freqs.len(),
             "worst_disk_excess": main.worst_disk_excess(),
+            "tightness": tightness_json(&r.tightness.main),
+            "gamma_over_true_peak": r.tightness.main.ratio,
+        },
+        "tight": {
+            "gamma": r.bands.tight.gamma,
+            "gains": r.bands.tight.gains.iter().map(|g| vec![g[(0, 0)], g[(1, 0)]]).collect::<Vec<_>>(),
+            "history": r.bands.tight.tight_history,
+            "lmi_margin": r.bands.tight.certificate.strict_margin(),
+            "tightness": tightness_json(&r.tightness.tight),
+            "gamma_over_true_peak": r.tightness.tight.ratio,
         },
         "estimation": Value::Object(est_summary),
         "timing_s": timing_s,

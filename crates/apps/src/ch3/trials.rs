@@ -4,14 +4,15 @@
 //! replayed through the measured log and compared with the simulator's true
 //! sideslip, and with the nominal model run open loop (`L = 0`) as the
 //! baseline; the observer is also scheduled by the wheel-speed `v̂x` and by
-//! the chapter-2 random-factor `v̂x` instead of the GPS speed.  See
-//! `docs/theory/ch3.md`.
+//! the chapter-2 random-factor `v̂x` instead of the GPS speed, and the
+//! tight design is replayed alongside.  The claim is that the observer
+//! beats the open-loop model on the same data (docs/theory/ch3.md#results).
 
-use lpvev_lpv::synthesis::finite_frequency_observer::FfObserverDesign;
 use lpvev_vehicle::manoeuvre::{SpeedProfile, SteerProfile, Steering};
 use lpvev_vehicle::VehicleParams;
 use serde_json::{json, Value};
 
+use super::bands::BandDesigns;
 use super::estimation::{replay, simulate, Run};
 use super::model_fit::diff;
 use crate::ch3::egv::{random_run, sensors};
@@ -32,6 +33,10 @@ pub(super) struct Trial {
     pub observer: (Vec<f64>, Vec<f64>),
     /// The nominal model's `(β̂, ω̂)` with `L = 0`.
     pub open_loop: (Vec<f64>, Vec<f64>),
+    /// The nominal model with `L = 0` scheduled by the wheel-speed `v̂x`.
+    pub open_loop_wheel: Estimate,
+    /// The tight design's `(β̂, ω̂)` (docs/theory/ch3.md#tight).
+    pub tight: Estimate,
     /// The observer's `(β̂, ω̂)` scheduled by the other speed measurements:
     /// `("wheel_speeds", …)` and `("random_factor", …)`.
     pub by_speed: Vec<(&'static str, Estimate)>,
@@ -60,6 +65,11 @@ impl Trial {
             .collect()
     }
 
+    /// The error statistics of the tight design.
+    pub fn tight_stats(&self) -> Value {
+        stats_of(&self.run, &self.tight).1
+    }
+
     /// The error statistics of the observer and of the open-loop model.
     pub fn stats(&self) -> (Value, Value) {
         let run = &self.run;
@@ -75,12 +85,21 @@ impl Trial {
     }
 }
 
-/// Runs the two tests and replays both estimators.
+/// The β and ω errors of `estimate` along `run` and their statistics.
+pub(super) fn stats_of(run: &Run, estimate: &Estimate) -> (Vec<f64>, Value) {
+    let e = diff(&run.beta_true, &estimate.0);
+    let er = diff(&run.r_true, &estimate.1);
+    let v = json!({"rms_rad": rms(&e), "max_rad": norm_inf(&e), "norm2_rad": norm2(&e), "rms_r_radps": rms(&er)});
+    (e, v)
+}
+
+/// Runs the two tests and replays the estimators.
 pub(super) fn simulate_trials(
     p: &VehicleParams,
-    main: &FfObserverDesign,
+    bands: &BandDesigns,
     opts: &RunOptions,
 ) -> Result<Vec<Trial>, AppError> {
+    let main = &bands.main;
     // The identification logs are the same in quick mode (the checks must not change).
     let t_test = if opts.quick { 60.0 } else { 200.0 };
     let kt = crate::ch3::egv::tyre_vertical_stiffness(p);
@@ -113,6 +132,8 @@ pub(super) fn simulate_trials(
     for (name, run) in [("random_steer", test_random), ("slalom", test_slalom)] {
         let observer = replay(main, &run.log, false)?;
         let open_loop = replay(main, &run.log, true)?;
+        let open_loop_wheel = replay(main, &run.log_with_speed(&run.vx_wheel), true)?;
+        let tight = replay(&bands.tight, &run.log, false)?;
         let mut by_speed = Vec::new();
         for (speed, vx) in [
             ("wheel_speeds", &run.vx_wheel),
@@ -125,37 +146,51 @@ pub(super) fn simulate_trials(
             run,
             observer,
             open_loop,
+            open_loop_wheel,
+            tight,
             by_speed,
         });
     }
     Ok(trials)
 }
 
-/// The claim that the observer tracks the true sideslip in each test, with
-/// the GPS speed and with the wheel-speed `v̂x`.
+/// The claim that the observer estimates the sideslip better than the
+/// nominal model run open loop (`L = 0`) on the same log, in each test,
+/// scheduled by the GPS speed and by the wheel-speed `v̂x` (both estimators
+/// with the same speed source).  Not reproduced when the output injection
+/// does not lower the RMS error.
 pub(super) fn check_trials(out: &mut ChapterOutput, trials: &[Trial]) {
     for trial in trials {
         let name = trial.name;
-        let beta_rms = rms(&trial.run.beta_true);
+        let beta = &trial.run.beta_true;
         let wheel = trial
             .by_speed
             .iter()
             .find(|(s, _)| *s == "wheel_speeds")
-            .map(|(_, e)| diff(&trial.run.beta_true, &e.0));
-        for (suffix, e) in [("", Some(trial.beta_error())), ("_wheel_speed_vx", wheel)] {
+            .map(|(_, e)| diff(beta, &e.0));
+        let pairs = [
+            ("", Some(trial.beta_error()), diff(beta, &trial.open_loop.0)),
+            (
+                "_wheel_speed_vx",
+                wheel,
+                diff(beta, &trial.open_loop_wheel.0),
+            ),
+        ];
+        for (suffix, e, e0) in pairs {
             let Some(e) = e else { continue };
+            let (obs, open) = (rms(&e), rms(&e0));
             out.claim(
-                format!("observer_tracks_sideslip_{name}{suffix}"),
+                format!("observer_beats_open_loop_{name}{suffix}"),
                 format!(
-                    "the finite-frequency observer tracks the true sideslip in the {name} test{}: RMS error below half the RMS of β",
-                    if suffix.is_empty() { "" } else { " with v̂x from the wheel speeds" }
+                    "the finite-frequency observer estimates the sideslip better than the nominal model without output injection (L = 0) \
+                     in the {name} test{}",
+                    if suffix.is_empty() { "" } else { ", both scheduled by v̂x from the wheel speeds" }
                 ),
                 format!(
-                    "RMS β error {:.5} rad vs half the RMS of β {:.5} rad",
-                    rms(&e),
-                    0.5 * beta_rms
+                    "RMS β error {obs:.5} rad (observer) vs {open:.5} rad (L = 0, same log): {:+.1} %",
+                    100.0 * (obs / open - 1.0)
                 ),
-                rms(&e) < 0.5 * beta_rms,
+                obs < open,
             );
         }
     }

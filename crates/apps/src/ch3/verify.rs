@@ -1,14 +1,20 @@
 //! Step 4, verify, independently of the LMI certificate: a dense sweep of
 //! `σ̄` of the frozen error system `δ → β − β̂` over the band on a grid of
-//! speeds and uncertainty values `N ∈ [−1, 1]` against `γ*`, and the poles
-//! of `Āᵢ − LᵢC` at the vertices against the open-loop poles and the disk.
-//! See `docs/theory/ch3.md`.
+//! speeds and uncertainty values `N ∈ [−1, 1]`, the true band peak
+//! (Bruinsma–Steinbuch, cross-checked by the exact GKYP LMI) and with it the
+//! tightness `γ / true peak` of the main and the tight design
+//! (docs/theory/ch3.md#tightness), and the poles of `Āᵢ − LᵢC` at the
+//! vertices against the open-loop poles and the disk.
 
 use std::f64::consts::PI;
 
 use faer::Mat;
-use lpvev_lpv::synthesis::finite_frequency_observer::{FfObserverDesign, UncertainBicycle};
+use lpvev_lpv::analysis::Tightness;
+use lpvev_lpv::synthesis::finite_frequency_observer::{
+    FfObserverDesign, UncertainBicycle, TRUE_PEAK_GRID,
+};
 
+use super::bands::BandDesigns;
 use super::{DISK, V_MAX, V_MIN};
 use crate::error::AppError;
 use crate::{ChapterOutput, RunOptions};
@@ -122,16 +128,64 @@ pub(super) fn vertex_poles(
     })
 }
 
-/// The check of the sweep against `γ*`.
-pub(super) fn check_sweep(out: &mut ChapterOutput, sweep: &Sweep, main: &FfObserverDesign) {
-    let (sweep_peak, sweep_count) = (sweep.peak, sweep.count);
+/// The largest `γ / true peak` the tight synthesis may have
+/// (docs/theory/ch3.md#tight-checks).
+pub(super) const TIGHT_FACTOR: f64 = 2.0;
+/// Relative agreement of the σ̄ sweep with the true band peak.
+const SWEEP_AGREEMENT: f64 = 1e-3;
+
+/// The tightness of the main (book) and of the tight design.
+pub(super) struct Tightnesses {
+    /// The as-printed `[0, 0.8π]` design.
+    pub main: Tightness,
+    /// The tight synthesis.
+    pub tight: Tightness,
+}
+
+/// `γ / true peak` of both designs on the grid [`TRUE_PEAK_GRID`].
+pub(super) fn tightness(bands: &BandDesigns) -> Result<Tightnesses, AppError> {
+    let (ns, nn) = TRUE_PEAK_GRID;
+    let of = |d: &FfObserverDesign, what: &str| {
+        d.tightness(ns, nn, &d.options.settings)
+            .map_err(AppError::design(format!("true band peak of the {what} design")))
+    };
+    Ok(Tightnesses {
+        main: of(&bands.main, "main")?,
+        tight: of(&bands.tight, "tight")?,
+    })
+}
+
+/// The checks that can fail (docs/theory/ch3.md#tight-checks): the σ̄
+/// sweep agrees with the true band peak (two algorithms, two grids that
+/// share the corners), and the tight synthesis is certified within
+/// [`TIGHT_FACTOR`] of its true peak and below the book's `γ*`.
+pub(super) fn check_tightness(
+    out: &mut ChapterOutput,
+    sweep: &Sweep,
+    t: &Tightnesses,
+    bands: &BandDesigns,
+) {
+    let truth = t.main.true_peak;
     out.check(
-        "sweep_below_gamma",
-        sweep_peak <= main.gamma,
+        "sweep_agrees_with_true_band_peak",
+        sweep.peak <= truth * (1.0 + 1e-9) && sweep.peak >= truth * (1.0 - SWEEP_AGREEMENT),
         format!(
-            "max σ̄ over |ω| ≤ 0.8π ({} frequencies) on {sweep_count} frozen (vx, N): {sweep_peak:.4} ≤ γ* = {:.4}",
+            "max σ̄ over |ω| ≤ 0.8π ({} frequencies) on {} frozen (vx, N): {:.6}; true band peak {:.6} \
+             (relative agreement {SWEEP_AGREEMENT:e}; {})",
             sweep.freqs.len(),
-            main.gamma
+            sweep.count,
+            sweep.peak,
+            truth,
+            t.main.how
+        ),
+    );
+    out.check(
+        "tight_gamma_within_factor_of_true_peak",
+        t.tight.within(TIGHT_FACTOR, 1e-6) && bands.tight.gamma < bands.main.gamma,
+        format!(
+            "tight synthesis γ = {:.6}, true peak {:.6}: gamma_over_true_peak = {:.4} ≤ {TIGHT_FACTOR} \
+             (book design: γ* = {:.4}, true peak {:.6}, ratio {:.2})",
+            t.tight.certified, t.tight.true_peak, t.tight.ratio, t.main.certified, t.main.true_peak, t.main.ratio
         ),
     );
 }
