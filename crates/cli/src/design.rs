@@ -102,14 +102,19 @@ fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
             } else {
                 "H∞"
             };
+            let mut json = serde_json::json!({
+                "recipe": f.recipe,
+                "gamma": f.gamma,
+                "lmi_margin": c.lmi_margin,
+                "grid_worst_hinf": c.grid_worst_hinf,
+                "certified": c.holds,
+            });
+            if let Some(t) = &c.tightness {
+                json["gamma_over_true_peak"] = t.ratio.into();
+                json["tightness"] = serde_json::to_value(t).unwrap_or_default();
+            }
             (
-                serde_json::json!({
-                    "recipe": f.recipe,
-                    "gamma": f.gamma,
-                    "lmi_margin": c.lmi_margin,
-                    "grid_worst_hinf": c.grid_worst_hinf,
-                    "certified": c.holds,
-                }),
+                json,
                 format!(
                     "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops",
                     f.theorem,

@@ -103,6 +103,7 @@ pub fn assemble(
             disk: None,
             worst_disk_excess: None,
             sample_rate: p.sample_rate,
+            tightness: None,
         },
         data: DetailedData {
             gains_meaning: p.gains_meaning.into(),

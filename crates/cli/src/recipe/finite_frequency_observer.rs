@@ -14,16 +14,20 @@
 //!   no yaw-moment input) at the premises `ρⱼ` of the triangle's vertices,
 //!   `C = [0 1]`: the triangle is exact, so the blend is the model (3.2)
 //!   at the measured speed.
+//! * Synthesis: `book` (Corollary 3.1, default) or `tight` (the book's
+//!   design followed by the analysis/synthesis iteration with a free slack
+//!   on the exact data polytope, docs/theory/ch3.md#tight; yaw rate only).
 //! * Certificate: the LMI margins of the solver's point, the library's
 //!   frozen verification (band peak ≤ γ*, augmented poles in the disk,
-//!   on the `(vx, N)` grid) and, recomputed here, the spectral abscissa of
-//!   every frozen augmented system.
+//!   on the `(vx, N)` grid), recomputed here the spectral abscissa of
+//!   every frozen augmented system, and the tightness `γ* / true peak`
+//!   against a dense sweep (docs/theory/ch3.md#tightness).
 
 use lpvev_lpv::analysis::finite_frequency::Band;
 use lpvev_lpv::model::MeasurementSet;
 use lpvev_lpv::synthesis::finite_frequency_observer::{
     finite_frequency_observer, finite_frequency_observer_with, FfObserverDesign, FfObserverOptions,
-    GkypCoupling, UncertainBicycle,
+    FfSynthesis, GkypCoupling, UncertainBicycle, TRUE_PEAK_GRID,
 };
 use lpvev_lpv::SchedulingMap;
 
@@ -63,6 +67,31 @@ pub enum Coupling {
     Decoupled,
 }
 
+/// The synthesis of the finite-frequency observer (`"book"` or
+/// `"tight"`; any other value is an error naming `recipe.synthesis`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Synthesis {
+    /// Corollary 3.1 as in the book.
+    Book,
+    /// The book's design, then analysis and synthesis alternated with a
+    /// free slack on the exact data polytope (docs/theory/ch3.md#tight).
+    Tight,
+}
+
+impl<'de> Deserialize<'de> for Synthesis {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        match text.as_str() {
+            "book" => Ok(Synthesis::Book),
+            "tight" => Ok(Synthesis::Tight),
+            _ => Err(serde::de::Error::custom(format!(
+                "recipe.synthesis = {text:?}: must be \"book\" or \"tight\""
+            ))),
+        }
+    }
+}
+
 /// `[recipe]` of a `finite_frequency_observer` spec: the
 /// finite-frequency H∞ sideslip observer (Thm 3.2 / Cor 3.1) of the
 /// `[vehicle]` bicycle model with the norm-bounded stiffness uncertainty
@@ -86,6 +115,11 @@ pub struct Spec {
     /// GKYP multiplier: `as_printed` (the Lyapunov matrix, default) or
     /// `decoupled` (a separate multiplier, never a larger γ*).
     pub coupling: Option<Coupling>,
+    /// `book` (Corollary 3.1, default) or `tight` (not in the book: a
+    /// certified γ close to the true worst case, docs/theory/ch3.md#tight;
+    /// the yaw rate alone, without noise weight).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub synthesis: Option<Synthesis>,
     /// The measured outputs, in order ([`crate::recipe::measurements`]):
     /// `["yaw_rate"]` (default) or `["yaw_rate", "lateral_acceleration"]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -133,6 +167,16 @@ impl Settings for Spec {
     /// the kinematic crossover.
     fn validate(&self) -> Result<(), SpecError> {
         self.kinematic_blend()?;
+        if self.synthesis == Some(Synthesis::Tight) {
+            let set = self.measurement_set()?;
+            if !(set.is_yaw_rate_only() && !set.has_noise()) {
+                return Err(SpecError::field(
+                    "recipe.synthesis",
+                    "tight",
+                    "the tight synthesis is implemented for measurements = [\"yaw_rate\"] with noise weight 0: use \"book\"",
+                ));
+            }
+        }
         let number = |v: Option<f64>, field: &str, ok: fn(f64) -> bool, why: &str| match v {
             Some(x) if !(x.is_finite() && ok(x)) => Err(SpecError::field(
                 &format!("recipe.{field}"),
@@ -339,6 +383,8 @@ fn certificate(
     omega: Option<f64>,
     (center, radius): (f64, f64),
 ) -> Result<CertificateJson, CliError> {
+    let (ns, nn) = TRUE_PEAK_GRID;
+    let tightness = d.tightness(ns, nn, &d.options.settings).map_err(failed)?;
     // Spectral abscissa of every frozen augmented system of the verification.
     let worst_abscissa = worst_abscissa(d)?;
     let lmi_margin = d.certificate.strict_margin();
@@ -349,11 +395,13 @@ fn certificate(
         && d.gamma.is_finite()
         && worst_band <= d.gamma * (1.0 + 1e-6)
         && worst_excess < 0.0
-        && worst_abscissa < 0.0;
+        && worst_abscissa < 0.0
+        && tightness.true_peak <= d.gamma * (1.0 + 1e-6);
     if !holds {
         return Err(CliError::DesignFailed(format!(
-            "Theorem 3.2: certificate does not hold (LMI margin {lmi_margin:e}, worst band peak {worst_band} vs γ* {}, disk excess {worst_excess:e}, spectral abscissa {worst_abscissa:e})",
-            d.gamma
+            "Theorem 3.2: certificate does not hold (LMI margin {lmi_margin:e}, worst band peak {worst_band} vs γ* {}, disk excess {worst_excess:e}, spectral abscissa {worst_abscissa:e}, true band peak {})",
+            d.gamma,
+            tightness.true_peak
         )));
     }
 
@@ -381,6 +429,7 @@ fn certificate(
         disk: Some([center, radius]),
         worst_disk_excess: Some(worst_excess),
         sample_rate: None,
+        tightness: Some(tightness),
     })
 }
 
@@ -392,6 +441,7 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         disk_center,
         disk_radius,
         coupling,
+        synthesis,
         ..
     }) = spec.recipe.settings::<Spec>()
     else {
@@ -417,6 +467,10 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         coupling: match coupling.unwrap_or(Coupling::AsPrinted) {
             Coupling::AsPrinted => GkypCoupling::AsPrinted,
             Coupling::Decoupled => GkypCoupling::Decoupled,
+        },
+        synthesis: match synthesis.unwrap_or(Synthesis::Book) {
+            Synthesis::Book => FfSynthesis::Book,
+            Synthesis::Tight => FfSynthesis::Tight,
         },
         grid_speeds: options.grid_points.clamp(2, 201),
         ..FfObserverOptions::default()
@@ -455,8 +509,12 @@ pub fn design(spec: &DesignSpec) -> Result<BicycleDesign, CliError> {
         software: format!("lpvev {}", env!("CARGO_PKG_VERSION")),
         recipe: spec.recipe.name().into(),
         theorem: format!(
-            "Theorem 3.2 / Corollary 3.1 (finite-frequency H∞ observer, {band_text}, pole disk 𝒟({center}, {radius}), {:?} multiplier)",
-            opts.coupling
+            "Theorem 3.2 / Corollary 3.1 (finite-frequency H∞ observer, {band_text}, pole disk 𝒟({center}, {radius}), {:?} multiplier{})",
+            opts.coupling,
+            match opts.synthesis {
+                FfSynthesis::Book => "",
+                FfSynthesis::Tight => ", tight synthesis",
+            }
         ),
         spec: spec.clone(),
         scheduling: SchedulingJson {

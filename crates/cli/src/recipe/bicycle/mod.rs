@@ -208,6 +208,7 @@ pub fn assemble(
             disk: None,
             worst_disk_excess: None,
             sample_rate: None,
+            tightness: None,
         },
         data: BicycleData {
             kind: p.kind,

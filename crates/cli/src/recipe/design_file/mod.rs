@@ -187,6 +187,11 @@ pub struct CertificateJson {
     /// sample period of the pole-rate rule ([`crate::recipe::sample_rate`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_rate: Option<crate::recipe::sample_rate::PoleRate>,
+    /// `finite_frequency_observer`: `γ*` against the true worst case of
+    /// the frozen error systems (`ratio` is `gamma_over_true_peak`,
+    /// docs/theory/ch3.md#tightness).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tightness: Option<lpvev_lpv::analysis::Tightness>,
 }
 
 /// The `integrity` record of a design file: a SHA-256 digest over the
