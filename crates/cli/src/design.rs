@@ -116,12 +116,16 @@ fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
             (
                 json,
                 format!(
-                    "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops",
+                    "{}: γ* = {:.6}, LMI margin {:.3e}, worst frozen {what} {:.6} on {} loops{}",
                     f.theorem,
                     f.gamma,
                     c.lmi_margin,
                     c.grid_worst_hinf.unwrap_or(f64::NAN),
-                    c.grid_points
+                    c.grid_points,
+                    c.tightness.as_ref().map_or(String::new(), |t| format!(
+                        ", γ* / true peak {:.4} (true peak {:.6})",
+                        t.ratio, t.true_peak
+                    ))
                 ),
                 c.sample_rate,
             )
