@@ -80,7 +80,11 @@ fn chapter_3_runs_and_its_claims_hold() {
     for test in ["random_steer", "slalom"] {
         for (suffix, obs, open) in [
             ("", "observer", "open_loop"),
-            ("_wheel_speed_vx", "observer_wheel_speeds", "open_loop_wheel_speeds"),
+            (
+                "_wheel_speed_vx",
+                "observer_wheel_speeds",
+                "open_loop_wheel_speeds",
+            ),
         ] {
             let e = num(s, &["estimation", test, obs, "rms_rad"]);
             let e0 = num(s, &["estimation", test, open, "rms_rad"]);

@@ -116,7 +116,11 @@ fn rebuilt_peak(file: &Value) -> f64 {
             let b = Mat::from_fn(4, 1, |r, _| if r < 2 { b1[r] - b0[r] } else { b1[r - 2] });
             let c = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
             let g = StateSpace::new(a, b, c, Mat::zeros(1, 1)).unwrap();
-            peak = g.sigma_sweep(&freqs).unwrap().into_iter().fold(peak, f64::max);
+            peak = g
+                .sigma_sweep(&freqs)
+                .unwrap()
+                .into_iter()
+                .fold(peak, f64::max);
         }
     }
     peak

@@ -7,8 +7,8 @@ use faer::Mat;
 use lpvev_lpv::analysis::finite_frequency::Band;
 use lpvev_lpv::model::{MeasuredOutput, Measurement, MeasurementSet};
 use lpvev_lpv::synthesis::finite_frequency_observer::{
-    finite_frequency_observer, finite_frequency_observer_with, FfObserverDesign,
-    FfObserverOptions, FfSynthesis, UncertainBicycle,
+    finite_frequency_observer, finite_frequency_observer_with, FfObserverDesign, FfObserverOptions,
+    FfSynthesis, UncertainBicycle,
 };
 use lpvev_lpv::{LpvError, StateSpace};
 use std::f64::consts::PI;
@@ -86,12 +86,16 @@ fn dense_sweep(d: &FfObserverDesign) -> f64 {
 #[test]
 fn tight_synthesis_is_certified_within_twice_the_dense_sweep_and_the_book_is_not() {
     for model in [placeholder(), identified_like()] {
-        let book = finite_frequency_observer(&model, 1.0, 10.0, &options(FfSynthesis::Book)).unwrap();
+        let book =
+            finite_frequency_observer(&model, 1.0, 10.0, &options(FfSynthesis::Book)).unwrap();
         let tight =
             finite_frequency_observer(&model, 1.0, 10.0, &options(FfSynthesis::Tight)).unwrap();
         let (pb, pt) = (dense_sweep(&book), dense_sweep(&tight));
         // Sound: no frozen system of the sweep exceeds its certificate.
-        assert!(pb <= book.gamma && pt <= tight.gamma * (1.0 + 1e-6), "{pb} {pt}");
+        assert!(
+            pb <= book.gamma && pt <= tight.gamma * (1.0 + 1e-6),
+            "{pb} {pt}"
+        );
         // Tight: γ within twice the true worst case (the sweep is a lower
         // bound of the supremum, so this ratio is an upper bound).
         let ratio = tight.gamma / pt;
@@ -102,7 +106,11 @@ fn tight_synthesis_is_certified_within_twice_the_dense_sweep_and_the_book_is_not
             tight.gamma,
             tight.tight_history
         );
-        assert!(ratio <= 2.0, "tight γ {} / sweep {pt} = {ratio}", tight.gamma);
+        assert!(
+            ratio <= 2.0,
+            "tight γ {} / sweep {pt} = {ratio}",
+            tight.gamma
+        );
         // The book's certificate is far above its own true peak: the ratio
         // tells the two apart.
         assert!(book.gamma / pb > 5.0, "book γ {} / sweep {pb}", book.gamma);

@@ -147,7 +147,9 @@ pub(super) fn tightness(bands: &BandDesigns) -> Result<Tightnesses, AppError> {
     let (ns, nn) = TRUE_PEAK_GRID;
     let of = |d: &FfObserverDesign, what: &str| {
         d.tightness(ns, nn, &d.options.settings)
-            .map_err(AppError::design(format!("true band peak of the {what} design")))
+            .map_err(AppError::design(format!(
+                "true band peak of the {what} design"
+            )))
     };
     Ok(Tightnesses {
         main: of(&bands.main, "main")?,

@@ -470,7 +470,8 @@ pub fn finite_frequency_observer_with(
         if !verts.iter().all(|v| v.out.is_book_output()) {
             return Err(LpvError::Unsupported {
                 what: RECIPE,
-                reason: "the tight synthesis is implemented for the book's output y = r without noise",
+                reason:
+                    "the tight synthesis is implemented for the book's output y = r without noise",
             });
         }
         let wrap_tight = |e| LpvError::from_lmi(RECIPE_TIGHT, e);
