@@ -169,7 +169,7 @@ impl Settings for Spec {
         self.kinematic_blend()?;
         if self.synthesis == Some(Synthesis::Tight) {
             let set = self.measurement_set()?;
-            if !(set.is_yaw_rate_only() && !set.has_noise()) {
+            if !set.is_yaw_rate_only() || set.has_noise() {
                 return Err(SpecError::field(
                     "recipe.synthesis",
                     "tight",

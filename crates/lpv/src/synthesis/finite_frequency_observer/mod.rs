@@ -475,14 +475,13 @@ pub fn finite_frequency_observer_with(
             });
         }
         let wrap_tight = |e| LpvError::from_lmi(RECIPE_TIGHT, e);
-        let (g, last, history) =
-            tight::iterate(&verts, gains, &options.band, (k, r), &options.settings)
-                .map_err(wrap_tight)?;
-        gains = g;
-        gamma = last.gamma;
-        q1v = Mat::from_fn(2, 2, |i, j| last.w[(i, j)]);
-        certificate = last.certificate;
-        tight_history = history;
+        let it = tight::iterate(&verts, gains, &options.band, (k, r), &options.settings)
+            .map_err(wrap_tight)?;
+        gains = it.gains;
+        gamma = it.last.gamma;
+        q1v = Mat::from_fn(2, 2, |i, j| it.last.w[(i, j)]);
+        certificate = it.last.certificate;
+        tight_history = it.history;
     }
     let mut design = FfObserverDesign {
         model: model.clone(),

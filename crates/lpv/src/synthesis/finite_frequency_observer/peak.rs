@@ -87,7 +87,7 @@ impl FfObserverDesign {
         };
         let lmi = finite_frequency_gain(&sys, &self.options.band, &exact)?.value;
         let agree = (lmi - worst.peak).abs() / worst.peak;
-        if !(agree <= 1e-4) {
+        if agree.is_nan() || agree > 1e-4 {
             return Err(LpvError::CertificateFailed {
                 recipe: "true band peak of the frozen error systems",
                 reason: format!(

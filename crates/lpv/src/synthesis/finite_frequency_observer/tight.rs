@@ -221,17 +221,27 @@ pub(super) fn synthesise(
     Ok((gains, sol.scalar(&mu)?.max(0.0).sqrt()))
 }
 
+/// The outcome of the iteration.
+pub(super) struct Iterated {
+    /// The final gains `Lᵢ`.
+    pub(super) gains: Vec<Mat<f64>>,
+    /// Their analysis (the design's certificate).
+    pub(super) last: Analysis,
+    /// The certified `γ` after each kept analysis, the first for the
+    /// starting gains.
+    pub(super) history: Vec<f64>,
+}
+
 /// The iteration from `gains`: analysis, then synthesis and analysis until
 /// `γ` stops improving by [`TIGHT_REL_IMPROVEMENT`] or after
-/// [`TIGHT_ITERATIONS`]; returns the final gains, their analysis and the
-/// certified `γ` after each analysis.
+/// [`TIGHT_ITERATIONS`].
 pub(super) fn iterate(
     verts: &[VertexData],
     gains: Vec<Mat<f64>>,
     band: &Band,
     disk: (f64, f64),
     settings: &Settings,
-) -> Result<(Vec<Mat<f64>>, Analysis, Vec<f64>), LmiError> {
+) -> Result<Iterated, LmiError> {
     let mut best = analyse(verts, &gains, band, disk, settings)?;
     let mut best_gains = gains;
     let mut history = vec![best.gamma];
@@ -254,5 +264,9 @@ pub(super) fn iterate(
             break;
         }
     }
-    Ok((best_gains, best, history))
+    Ok(Iterated {
+        gains: best_gains,
+        last: best,
+        history,
+    })
 }
