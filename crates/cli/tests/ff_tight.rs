@@ -147,10 +147,8 @@ fn design_json_reports_the_tightness_and_the_tight_synthesis_is_within_twice_the
         let true_peak = num(&line, &["tightness", "true_peak"]);
         assert!(true_peak >= peak * (1.0 - 1e-9) && true_peak <= peak * (1.0 + 1e-3));
         assert!((ratio - gamma / true_peak).abs() <= 1e-9 * ratio);
-        assert_eq!(
-            file["certificate"]["tightness"]["ratio"].as_f64(),
-            Some(ratio)
-        );
+        // The design file keeps its format-2 keys.
+        assert!(file["certificate"].get("tightness").is_none());
         ratios.push(gamma / peak);
     }
     // The book's γ* is an order of magnitude above the truth; the tight

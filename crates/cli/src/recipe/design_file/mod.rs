@@ -189,8 +189,9 @@ pub struct CertificateJson {
     pub sample_rate: Option<crate::recipe::sample_rate::PoleRate>,
     /// `finite_frequency_observer`: `γ*` against the true worst case of
     /// the frozen error systems (`ratio` is `gamma_over_true_peak`,
-    /// docs/theory/ch3.md#tightness).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// docs/theory/ch3.md#tightness), for the output of `lpvev design
+    /// --json`; not part of the file (format 2 unchanged), `None` when read.
+    #[serde(skip)]
     pub tightness: Option<lpvev_lpv::analysis::Tightness>,
 }
 
