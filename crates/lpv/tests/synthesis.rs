@@ -520,3 +520,77 @@ fn observer_written_as_the_book_writes_it_converges() {
     let err = ((x[0] - xh[0]).powi(2) + (x[1] - xh[1]).powi(2)).sqrt();
     assert!(err < 1e-6, "estimation error {err} after 2 s");
 }
+
+/// Largest entry of the vertex gains.
+fn gain_size(d: &lpvev_lpv::synthesis::Design) -> f64 {
+    d.gains
+        .iter()
+        .flat_map(|k| (0..k.ncols()).map(move |j| k[(0, j)].abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn state_feedback_without_input_weight_needs_a_disk() {
+    // docs/theory/ch1.md#input-weight.  EGV bicycle, vx ∈ [1, 10] m/s.
+    use lpvev_lpv::analysis::PoleRegion;
+    let map = SchedulingMap::InverseSpeedTriangle {
+        v_min: 1.0,
+        v_max: 10.0,
+    };
+    let plant = |w: f64| {
+        BicycleParams::egv()
+            .state_feedback_polytope(map.clone(), w)
+            .unwrap()
+    };
+    // A negative weight is refused, zero accepted by the model.
+    assert!(BicycleParams::egv()
+        .state_feedback_polytope(map.clone(), -1e-3)
+        .is_err());
+    // Without a pole region the optimum degenerates as ρᵤ → 0: the gain
+    // grows without bound (cheap control).
+    let free: Vec<(f64, f64, f64)> = [1e-2, 1e-4, 1e-6]
+        .iter()
+        .map(|&w| {
+            let d = state_feedback_quadratic(&plant(w), &DesignOptions::default()).unwrap();
+            (w, d.gamma, gain_size(&d))
+        })
+        .collect();
+    println!("no region: (ρᵤ, γ*, max |K|) = {free:?}");
+    assert!(
+        free[2].2 > 100.0 * free[1].2 && free[1].2 > 100.0 * free[0].2,
+        "{free:?}"
+    );
+    // With a disk the gain stays bounded and ρᵤ = 0 is a proper optimum.
+    let disk = DesignOptions {
+        pole_region: Some(PoleRegion::Disk {
+            center: 0.0,
+            radius: 50.0,
+        }),
+        ..DesignOptions::default()
+    };
+    let with_disk: Vec<(f64, f64, f64)> = [1e-2, 1e-4, 0.0]
+        .iter()
+        .map(|&w| {
+            let d = state_feedback_quadratic(&plant(w), &disk).unwrap();
+            assert!(d.grid.holds(), "ρᵤ = {w}");
+            (w, d.gamma, gain_size(&d))
+        })
+        .collect();
+    println!("disk 50: (ρᵤ, γ*, max |K|) = {with_disk:?}");
+    // Dropping ρᵤ M_z from the performance output can only lower the
+    // L₂ gain (every point feasible for ρᵤ > 0 stays feasible).
+    assert!(with_disk[2].1 <= with_disk[1].1 * (1.0 + 1e-6), "{with_disk:?}");
+    assert!(with_disk[1].1 <= with_disk[0].1 * (1.0 + 1e-6), "{with_disk:?}");
+    // Bounded: no blow-up at ρᵤ = 0 against ρᵤ = 1e-4.
+    assert!(with_disk[2].2 < 10.0 * with_disk[1].2, "{with_disk:?}");
+    // The ρᵤ = 0 design against an independent H∞ norm of its frozen loops.
+    let sys = plant(0.0);
+    let d = state_feedback_quadratic(&sys, &disk).unwrap();
+    for k in 0..=40 {
+        let vx = 1.0 + 9.0 * k as f64 / 40.0;
+        let eta = sys.weights(&[vx]).unwrap();
+        let cl = closed_loop(&sys, &d.gains, &eta).unwrap();
+        let hinf = cl.hinf_norm().unwrap();
+        assert!(hinf <= d.gamma * (1.0 + 1e-6), "vx = {vx}: {hinf} > {}", d.gamma);
+    }
+}

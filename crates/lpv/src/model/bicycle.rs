@@ -130,12 +130,15 @@ impl BicycleParams {
     /// The polytope for yaw-moment state feedback: `u = M_z`, `w = δ`,
     /// performance output `y = [β, r, ρᵤ M_z]ᵀ` (`C = [I; 0]`,
     /// `D = [0; 0; ρᵤ]`, `F = 0`).  `map` must have two premises.
+    /// `ρᵤ ≥ 0`: with `ρᵤ = 0` the input is not weighed, and the `L₂`-gain
+    /// optimum of Thm 1.3 is attained only when a bounded pole region bounds
+    /// the gain (docs/theory/ch1.md#input-weight).
     pub fn state_feedback_polytope(
         &self,
         map: SchedulingMap,
         input_weight: f64,
     ) -> Result<PolytopicSystem, LpvError> {
-        positive("input_weight", input_weight)?;
+        super::nonnegative("input_weight", input_weight)?;
         self.polytope(map, |a, b1, b2| VertexSystem {
             a,
             b: b1,

@@ -43,6 +43,19 @@ pub use yaw_moment::DesignData;
 
 use crate::error::LpvError;
 
+/// Errors unless `value` is finite and ≥ 0.
+pub(crate) fn nonnegative(field: &'static str, value: f64) -> Result<(), LpvError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(LpvError::Parameter {
+            field,
+            value,
+            reason: "must be finite and ≥ 0",
+        })
+    }
+}
+
 /// Errors unless `value` is finite and > 0.
 pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), LpvError> {
     if value.is_finite() && value > 0.0 {
