@@ -76,6 +76,40 @@ fn blended_design_specs() {
 }
 
 #[test]
+fn design_spec_lmi_options() {
+    // `[options]` strict_margin and solver_tolerance, and the
+    // state-feedback input_weight = 0 with a disk: the keys and their
+    // neighbours mutated.
+    let options = "\n[options]\nstrict_margin = 1e-6\nsolver_tolerance = 1e-9\n";
+    let feedback = String::from_utf8(examples(&["ch1_state_feedback.toml"]).remove(0))
+        .expect("utf-8 example")
+        .lines()
+        .filter(|l| !l.starts_with("taus") && !l.starts_with("rate_max"))
+        .map(|l| format!("{l}\n"))
+        .collect::<String>()
+        .replace("state_feedback_poly_quadratic", "state_feedback_quadratic")
+        .replace("input_weight = 1e-4", "input_weight = 0.0");
+    let bases: Vec<Vec<u8>> = vec![
+        format!("{feedback}{options}[options.pole_region]\ndisk_radius = 200.0\n").into_bytes(),
+        [examples(&["ch4_fault_detector.toml"]).remove(0), options.as_bytes().to_vec()].concat(),
+    ];
+    let read = |p: &Path| -> Result<(), CliError> {
+        let spec: DesignSpec = read_toml(p)?;
+        spec.validate().map_err(in_file(p))
+    };
+    let r = fuzz(
+        "design-spec-options",
+        "spec.toml",
+        &bases,
+        TOML_VALUES,
+        400,
+        read,
+        no_extra,
+    );
+    assert_mixed(r, "design specs with LMI options");
+}
+
+#[test]
 fn scenarios() {
     let names = [
         "scenario_sine.toml",

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bicycle::{assemble, bicycle_methods, failed, feedback_parts, Context};
 use super::design_file::AnyDesign;
-use super::state_feedback_quadratic::{validate_weight, INPUT_WEIGHT};
+use super::state_feedback_quadratic::{validate_weight, validate_zero_weight, INPUT_WEIGHT};
 use super::{DesignSpec, Recipe};
 use crate::error::CliError;
 use crate::recipe::wrong_spec;
@@ -19,7 +19,8 @@ use crate::spec::SpecError;
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spec {
-    /// Weight `ρ_u` of `M_z` [1/(N·m)]; default 1e-3.
+    /// Weight `ρ_u` of `M_z` [1/(N·m)], > 0 (Thm 1.4 takes no pole region,
+    /// so 0 degenerates); default 1e-3.
     pub input_weight: Option<f64>,
     /// Values of the scalar `τ` tried in turn; default 1e-4 … 10 (one per decade).
     pub taus: Option<Vec<f64>>,
@@ -60,7 +61,7 @@ impl Recipe for StateFeedbackPolyQuadratic {
         "state_feedback_poly_quadratic"
     }
 
-    fn validate(&self, _spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
+    fn validate(&self, spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
         if options.pole_region.is_some() {
             return Err(SpecError::field(
                 "options.pole_region",
@@ -68,7 +69,9 @@ impl Recipe for StateFeedbackPolyQuadratic {
                 "not supported by state_feedback_poly_quadratic (Thm 1.4); use state_feedback_quadratic",
             ));
         }
-        Ok(())
+        // Thm 1.4 takes no pole region, so ρ_u = 0 always degenerates.
+        let w = spec.recipe.settings::<Spec>().and_then(|s| s.input_weight);
+        validate_zero_weight(w, options)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {

@@ -3,6 +3,7 @@
 //! against `w = δ`, on the plant `BicycleParams::state_feedback_polytope`.
 //! Its online block is `u = K(η) z` ([`super::bicycle`]).
 
+use lpvev_lpv::analysis::PoleRegion;
 use lpvev_lpv::synthesis::{state_feedback_quadratic, DesignOptions};
 use serde::{Deserialize, Serialize};
 
@@ -21,20 +22,48 @@ pub const INPUT_WEIGHT: f64 = 1e-3;
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spec {
-    /// Weight `ρ_u` of `M_z` in the performance output [1/(N·m)]; default 1e-3.
+    /// Weight `ρ_u` of `M_z` in the performance output [1/(N·m)], ≥ 0 (0
+    /// only with a disk in `options.pole_region`); default 1e-3.
     pub input_weight: Option<f64>,
 }
 
-/// Checks `recipe.input_weight` (finite, > 0) of a state-feedback spec.
+/// Checks `recipe.input_weight` (finite, ≥ 0) of a state-feedback spec;
+/// whether 0 is meaningful depends on the pole region
+/// ([`validate_zero_weight`]).
 pub fn validate_weight(w: Option<f64>) -> Result<(), SpecError> {
     match w {
-        Some(w) if !(w.is_finite() && w > 0.0) => Err(SpecError::field(
+        Some(w) if !(w.is_finite() && w >= 0.0) => Err(SpecError::field(
             "recipe.input_weight",
             format!("{w}"),
-            "must be finite and > 0",
+            "must be finite and ≥ 0",
         )),
         _ => Ok(()),
     }
+}
+
+/// Whether `region` bounds the modulus of the poles (it is or contains a disk).
+fn bounds_modulus(region: &PoleRegion) -> bool {
+    match region {
+        PoleRegion::Disk { .. } => true,
+        PoleRegion::Intersection(parts) => parts.iter().any(bounds_modulus),
+        _ => false,
+    }
+}
+
+/// `recipe.input_weight = 0` leaves `M_z` out of the performance output:
+/// without a bounded pole region the `L₂`-gain optimum is approached only
+/// by gains that grow without bound (docs/theory/ch1.md#input-weight), so
+/// it needs `options.pole_region.disk_radius`.
+pub fn validate_zero_weight(w: Option<f64>, options: &DesignOptions) -> Result<(), SpecError> {
+    let bounded = options.pole_region.as_ref().is_some_and(bounds_modulus);
+    if w == Some(0.0) && !bounded {
+        return Err(SpecError::field(
+            "recipe.input_weight",
+            "0",
+            "0 needs a bounded pole region (options.pole_region.disk_radius): without one M_z is not weighed and the optimum needs an unbounded gain; give input_weight > 0 or a disk",
+        ));
+    }
+    Ok(())
 }
 
 impl Settings for Spec {
@@ -55,8 +84,9 @@ impl Recipe for StateFeedbackQuadratic {
         "state_feedback_quadratic"
     }
 
-    fn validate(&self, _spec: &DesignSpec, _options: &DesignOptions) -> Result<(), SpecError> {
-        Ok(())
+    fn validate(&self, spec: &DesignSpec, options: &DesignOptions) -> Result<(), SpecError> {
+        let w = spec.recipe.settings::<Spec>().and_then(|s| s.input_weight);
+        validate_zero_weight(w, options)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {

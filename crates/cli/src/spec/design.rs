@@ -185,7 +185,23 @@ pub struct OptionsSpec {
     pub grid_points: Option<usize>,
     /// Pole region of the closed loop / error dynamics (Thms 1.3 and 1.5).
     pub pole_region: Option<PoleRegionSpec>,
+    /// Margin `ε` of the strict LMIs (`F ≺ 0` imposed as `F ⪯ −εI`), in
+    /// `[1e-12, 1e-2]`; default the recipe's own (1e-8; the fault detector
+    /// 1e-6 after its time scaling).  Left out of a design file's spec echo
+    /// when not given (files stay as an earlier lpvev wrote them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strict_margin: Option<f64>,
+    /// Tolerance of the SDP solver on the relative duality gap, the
+    /// absolute gap and the relative residuals, in `[1e-14, 1e-4]` and
+    /// below the strict margin; default 1e-9 (gap) and 1e-10 (residuals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver_tolerance: Option<f64>,
 }
+
+/// The range of `options.strict_margin`.
+pub const STRICT_MARGIN_RANGE: (f64, f64) = (1e-12, 1e-2);
+/// The range of `options.solver_tolerance`.
+pub const SOLVER_TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-4);
 
 /// `[options.pole_region]`: the intersection of the regions given.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
@@ -232,7 +248,52 @@ impl OptionsSpec {
         if let Some(r) = &self.pole_region {
             o.pole_region = Some(r.resolve()?);
         }
+        self.apply_lmi(&mut o.settings)?;
         Ok(o)
+    }
+
+    /// Applies `strict_margin` and `solver_tolerance` to the LMI settings
+    /// `settings` (a recipe's own defaults, which the keys override).  The
+    /// tolerance must stay below the margin in force: a strict LMI is only
+    /// certified when the solver's residual is smaller than its margin.
+    pub fn apply_lmi(&self, settings: &mut lpvev_lmi::Settings) -> Result<(), SpecError> {
+        let in_range = |v: f64, field: &str, (lo, hi): (f64, f64)| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(v)
+            } else {
+                Err(SpecError::field(
+                    field,
+                    format!("{v}"),
+                    format!("must be a number in [{lo:e}, {hi:e}]"),
+                ))
+            }
+        };
+        if let Some(m) = self.strict_margin {
+            settings.strict_margin = in_range(m, "options.strict_margin", STRICT_MARGIN_RANGE)?;
+        }
+        if let Some(t) = self.solver_tolerance {
+            let t = in_range(t, "options.solver_tolerance", SOLVER_TOLERANCE_RANGE)?;
+            settings.solver.tol_feas = t;
+            settings.solver.tol_gap_rel = t;
+            settings.solver.tol_gap_abs = t;
+        }
+        let (tol, margin) = (settings.solver.tol_feas, settings.strict_margin);
+        if tol >= margin {
+            let (field, value) = match (self.solver_tolerance, self.strict_margin) {
+                (Some(t), _) => ("options.solver_tolerance", t),
+                (None, Some(m)) => ("options.strict_margin", m),
+                // Neither key given: the recipe's own defaults are consistent.
+                (None, None) => return Ok(()),
+            };
+            return Err(SpecError::field(
+                field,
+                format!("{value}"),
+                format!(
+                    "the solver tolerance {tol:e} must be below the strict margin {margin:e}, or the strict LMIs cannot be certified (lower options.solver_tolerance or raise options.strict_margin)"
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

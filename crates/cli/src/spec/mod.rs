@@ -77,3 +77,6 @@ pub fn in_file(path: &Path) -> impl FnOnce(SpecError) -> CliError + '_ {
         source,
     }
 }
+
+#[cfg(test)]
+mod options_tests;

@@ -140,10 +140,15 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     let mut model = ch4::design_model();
     model.v_min = v_min;
     model.v_max = v_max;
-    let settings = DetectorSettings {
+    let mut settings = DetectorSettings {
         band: 2.0 * std::f64::consts::PI * band_hz,
         ..DetectorSettings::default()
     };
+    // `[options]` strict_margin / solver_tolerance override the detector's
+    // own LMI settings (docs/theory/ch4.md#time-scaling).
+    spec.options
+        .apply_lmi(&mut settings.settings)
+        .map_err(crate::recipe::detailed::bad_spec)?;
     let d = fault_detector(&model, &settings).map_err(failed)?;
     let v = &d.verification;
     let ok = v.points.iter().all(|c| {
