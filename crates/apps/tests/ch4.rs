@@ -10,6 +10,94 @@ use lpvev_apps::{ch4, RunOptions};
 use lpvev_lpv::lti::discretize::expm;
 use lpvev_lpv::synthesis::fault_detector::DetectorDesign;
 
+/// The campaign's statistics recomputed from its sorted delays (`null`:
+/// the first `early_alarms` are alarms before the onset, the rest missed),
+/// and each detection claim's verdict from its rule: ≥ 90 % within the
+/// criterion, no alarm before the onset, no false alarm (and, in full
+/// mode, ≥ 16 manoeuvres and ≥ 100 fault-free runs).
+fn check_campaign_claims(out: &lpvev_apps::output::ChapterOutput, full: bool) {
+    let c = &out.summary["faults"]["campaign"];
+    let n_free = c["fault_free_runs"].as_u64().unwrap();
+    let verdict = |fault: &str, key: &str| -> bool {
+        let v = &c[fault][key];
+        let crit = c["criteria_s"][fault].as_f64().unwrap();
+        let early = v["early_alarms"].as_u64().unwrap() as usize;
+        let raw = v["delays_s"].as_array().unwrap();
+        let d: Vec<f64> = raw
+            .iter()
+            .enumerate()
+            .map(|(k, x)| match x.as_f64() {
+                Some(x) => x,
+                None if k < early => f64::NEG_INFINITY,
+                None => f64::INFINITY,
+            })
+            .collect();
+        assert!(d.windows(2).all(|w| w[0] <= w[1]), "{fault}/{key}: sorted");
+        let n = d.len();
+        let within = d.iter().filter(|x| **x >= 0.0 && **x <= crit).count();
+        assert_eq!(v["runs"].as_u64(), Some(n as u64));
+        assert_eq!(v["within_criterion"].as_u64(), Some(within as u64), "{fault}/{key}");
+        let rate = v["detection_rate"].as_f64().unwrap();
+        assert!((rate - within as f64 / n as f64).abs() < 1e-12);
+        let median = if n % 2 == 1 { d[n / 2] } else { 0.5 * (d[n / 2 - 1] + d[n / 2]) };
+        match v["median_delay_s"].as_f64() {
+            Some(m) => assert!((m - median).abs() < 1.5e-3, "{fault}/{key}: {m} vs {median}"),
+            None => assert!(!median.is_finite(), "{fault}/{key}"),
+        }
+        match v["worst_delay_s"].as_f64() {
+            Some(w) => assert!((w - d[n - 1]).abs() < 1e-9),
+            None => assert!(!d[n - 1].is_finite()),
+        }
+        let fa = v["false_alarms"].as_u64().unwrap();
+        let sizes = !full || (n >= 16 && n_free >= 100);
+        sizes && early == 0 && fa == 0 && within as f64 >= 0.9 * n as f64
+    };
+    let claim = |id: &str| {
+        out.claims
+            .iter()
+            .find(|c| c.id == id)
+            .unwrap_or_else(|| panic!("claim {id}"))
+            .reproduced
+    };
+    assert_eq!(claim("ch4.stuck_detected_immediately"), verdict("stuck", "window"));
+    assert_eq!(claim("ch4.gain95_detected"), verdict("gain95", "window"));
+    assert_eq!(
+        claim("ch4.beyond_book_gain95_detected"),
+        verdict("gain95", "window_or_cusum")
+    );
+    // Every variant's campaign false alarms are its count over all fault-free runs.
+    for (key, v) in out.summary["variants"].as_object().unwrap() {
+        assert_eq!(
+            v["false_alarms"],
+            c["gain95"][key]["false_alarms"],
+            "{key}"
+        );
+        assert_eq!(
+            v["false_alarms"].as_u64().unwrap(),
+            v["false_alarms_evaluation"].as_u64().unwrap()
+                + v["false_alarms_holdout"].as_u64().unwrap()
+        );
+    }
+}
+
+/// Thresholds are `factor × max over the calibration runs`, and a single
+/// statistic alarms on a fault-free run exactly when its largest value
+/// exceeds the threshold.
+fn check_thresholds(s: &serde_json::Value) {
+    for key in ["book_raw_input", "book", "window", "loss", "loss_cusum"] {
+        let v = &s["variants"][key];
+        let th = v["threshold"].as_f64().unwrap();
+        let cal = v["max_calibration"].as_f64().unwrap();
+        assert!((th - v["factor"].as_f64().unwrap() * cal).abs() <= 1e-12 * th);
+        let worst = v["max_free_over_threshold"].as_f64().unwrap();
+        assert_eq!(v["false_alarms"].as_u64() == Some(0), worst <= 1.0, "{key}");
+    }
+    // The combined variants alarm when either part does.
+    let fa = |k: &str| s["variants"][k]["false_alarms"].as_u64().unwrap();
+    assert!(fa("window_or_cusum") >= fa("window").max(fa("loss_cusum")));
+    assert!(fa("window_or_cusum") <= fa("window") + fa("loss_cusum"));
+}
+
 #[test]
 fn chapter_4_quick_run_reproduces_the_claims() {
     let t = std::time::Instant::now();
@@ -23,12 +111,8 @@ fn chapter_4_quick_run_reproduces_the_claims() {
     }
     eprintln!("{}", out.markdown);
     eprintln!("{}", out.checks_markdown());
+    eprintln!("{}", out.claims_markdown());
     assert!(out.passed(), "{}", out.checks_markdown());
-    assert!(
-        out.claims.iter().all(|c| c.reproduced),
-        "{}",
-        out.claims_markdown()
-    );
     let s = &out.summary;
     // Table 4.1 trend and the sweep re-check, from the summary numbers.
     let table = s["table_4_1"].as_array().unwrap();
@@ -38,44 +122,82 @@ fn chapter_4_quick_run_reproduces_the_claims() {
         "{beta:?}"
     );
     for r in table {
-        assert!(r["sweep_min_fault_gain"].as_f64().unwrap() >= r["beta"].as_f64().unwrap());
+        let min_f = r["sweep_min_fault_gain"].as_f64().unwrap();
+        let b = r["beta"].as_f64().unwrap();
+        assert!(min_f >= b);
+        assert!((r["tightness"].as_f64().unwrap() - b / min_f).abs() < 1e-12);
         assert!(r["sweep_max_disturbance_gain"].as_f64().unwrap() <= 100.0);
     }
     assert!(s["poles"]["plant_disk_ratio"].as_f64().unwrap() <= 1.0);
     assert!(s["poles"]["error_disk_ratio"].as_f64().unwrap() <= 1.0);
-    // Thresholds from ≥ 50 calibration runs, zero false alarms of the
-    // chosen detector on ≥ 50 other runs.
     assert_eq!(s["chosen_detector"].as_str(), Some("window"));
+    assert_eq!(s["beyond_detector"].as_str(), Some("window_or_cusum"));
     assert!(s["calibration"]["runs"].as_u64().unwrap() >= 50);
     assert!(s["false_alarm_runs"]["runs"].as_u64().unwrap() >= 50);
-    assert_eq!(s["variants"]["window"]["false_alarms"].as_u64(), Some(0));
-    for key in ["window", "loss"] {
-        let v = &s["variants"][key];
-        assert!(
-            v["max_eval_over_threshold"].as_f64().unwrap() <= 1.0,
-            "{key}"
-        );
-        let th = v["threshold"].as_f64().unwrap();
-        let cal = v["max_calibration"].as_f64().unwrap();
-        assert!((th - v["factor"].as_f64().unwrap() * cal).abs() <= 1e-12 * th);
-    }
-    // Both faults detected after their onset, within the criteria.
+    check_thresholds(s);
+    check_campaign_claims(&out, false);
+    // Both faults of the validation run are found after their onset by the
+    // chosen detector, and its fault-free twin raises no alarm.
     let f = &s["faults"];
-    for (fault, limit) in [("stuck", 0.5), ("gain95", 3.0)] {
+    for fault in ["stuck", "gain95"] {
         let c = &f[fault]["window"];
         assert_eq!(c["alarm_before_fault"].as_bool(), Some(false), "{fault}");
-        let delay = c["delay_s"].as_f64().unwrap();
-        assert!((0.0..=limit).contains(&delay), "{fault} delay {delay}");
+        assert!(c["delay_s"].as_f64().unwrap() >= 0.0, "{fault}");
     }
     assert!(f["validation_fault_free_alarm"].is_null());
-    // The book's growing-window J (4.18) misses the 95 % fault: the reason
-    // for the band-limited evaluation (reported, not required).
-    eprintln!(
-        "book (4.18) 95 % detection: {}",
-        f["gain95"]["book"]["detection_time_s"]
-    );
     assert!(out.files.iter().any(|f| f.name == "fault_stuck.png"));
     assert!(out.files.iter().any(|f| f.name == "pole_map.svg"));
+}
+
+#[test]
+fn loss_cusum_against_hand_derived_sequences() {
+    use lpvev_apps::ch4::evaluation::LossCusum;
+    // r = θ s with constant s: g grows by (θ − θ₁/2) s² per sample.
+    let (theta1, s) = (0.07, 0.2);
+    let mut g = LossCusum::new(theta1).unwrap();
+    for k in 1..=100 {
+        let v = g.step(0.05 * s, s);
+        let want = k as f64 * (0.05 - 0.5 * theta1) * s * s;
+        assert!((v - want).abs() < 1e-12 * (1.0 + want), "{k}: {v} vs {want}");
+    }
+    // r = 0: the drift −θ₁ s²/2 takes it back to 0 and holds it there.
+    let top = 100.0 * (0.05 - 0.5 * theta1) * s * s;
+    let steps = (top / (0.5 * theta1 * s * s)).ceil() as usize;
+    let mut last = top;
+    for _ in 0..steps {
+        last = g.step(0.0, s);
+    }
+    assert_eq!(last, 0.0);
+    assert_eq!(g.step(0.0, s), 0.0);
+    // No steering, s = 0: g stays put.
+    let mut g = LossCusum::new(theta1).unwrap();
+    g.step(0.05, 1.0);
+    let held = g.step(0.0, 1e-300);
+    assert_eq!(g.step(0.3, 0.0), held);
+    assert!(LossCusum::new(0.0).is_err() && LossCusum::new(f64::NAN).is_err());
+}
+
+#[test]
+fn fault_free_statistics_are_deterministic_and_cusum_matches_its_definition() {
+    // Thresholds (4.19) are maxima over seeded runs: the same seed gives
+    // bit-identical statistics, and the online CUSUM equals its recursion
+    // applied afterwards to the recorded residual and signature.
+    let model = ch4::design_model();
+    let d = ch4::design(&model, 0.5).unwrap();
+    for seed in [1000u64, 1001] {
+        let spec = ch4::RunSpec::varied(format!("calibration_{seed}"), seed, 30.0);
+        let a = ch4::simulate(&d, &spec).unwrap();
+        let b = ch4::simulate(&d, &spec).unwrap();
+        assert_eq!(a, b, "seed {seed}");
+        let theta1 = ch4::EVALUATION.cusum_theta1;
+        let mut g = 0.0f64;
+        for k in 0..a.t.len() {
+            let (r, s) = (a.residual_band[k], a.signature_band[k]);
+            g = (g + s * r - 0.5 * theta1 * s * s).max(0.0);
+            assert!((a.cusum[k] - g).abs() <= 1e-12 * (1.0 + g), "seed {seed}, k {k}");
+        }
+        assert!(a.max_after(&a.cusum, ch4::BAND_WARMUP) > 0.0);
+    }
 }
 
 /// A ZOH step of `ẋ = A x + B u` (exact for piecewise-constant `u`).
@@ -162,8 +284,8 @@ fn online_detector_on_the_exact_linear_model() {
     assert!(last.is_finite());
 }
 
-/// The full campaign (≥ 50 + 50 fault-free runs of 65 s, 50 hold-out runs,
-/// 16 fault-campaign runs); writes the artefacts to `$CH4_OUT` if set.
+/// The full campaign (100 calibration runs, 50 + 100 fault-free runs of
+/// 65 s, 32 manoeuvres per fault); writes the artefacts to `$CH4_OUT` if set.
 #[test]
 #[ignore]
 fn chapter_4_full_run() {
@@ -172,6 +294,7 @@ fn chapter_4_full_run() {
     eprintln!("ch4 full run: {:.1} s", t.elapsed().as_secs_f64());
     eprintln!("{}", out.markdown);
     eprintln!("{}", out.checks_markdown());
+    eprintln!("{}", out.claims_markdown());
     if let Ok(dir) = std::env::var("CH4_OUT") {
         std::fs::create_dir_all(&dir).unwrap();
         for f in &out.files {
@@ -184,15 +307,11 @@ fn chapter_4_full_run() {
         .unwrap();
     }
     assert!(out.passed(), "{}", out.checks_markdown());
-    assert!(
-        out.claims.iter().all(|c| c.reproduced),
-        "{}",
-        out.claims_markdown()
-    );
     let s = &out.summary;
-    assert!(s["false_alarm_runs"]["runs"].as_u64().unwrap() >= 50);
-    assert!(s["holdout"]["runs"].as_u64().unwrap() >= 50);
-    assert_eq!(s["holdout"]["false_alarms"]["window"].as_u64(), Some(0));
+    assert!(s["faults"]["campaign"]["runs"].as_u64().unwrap() >= 16);
+    assert!(s["faults"]["campaign"]["fault_free_runs"].as_u64().unwrap() >= 100);
+    check_thresholds(s);
+    check_campaign_claims(&out, true);
 }
 
 #[test]

@@ -121,6 +121,7 @@ pub(super) fn table_4_1(
             "book_beta": book,
             "sweep_min_fault_gain": min_f,
             "sweep_max_disturbance_gain": max_d,
+            "tightness": d.beta / min_f,
             "lmi_margin": d.lmi_margin(),
             "design_s": secs,
         }));

@@ -213,3 +213,35 @@ impl SpeedFusion {
         v
     }
 }
+
+/// Page's CUSUM of the loss signature (docs/theory/ch4.md#loss-cusum):
+/// `g_k = max(0, g_{k−1} + s_k (r_k − θ₁ s_k / 2))`, the cumulative
+/// log-likelihood ratio of "`r = θ₁ s` + white noise" against "`r` = white
+/// noise" (up to the noise variance), reset at 0.  A fault-free residual
+/// uncorrelated with `s` drifts it down at `θ₁ s²/2` per sample; a loss of
+/// the fraction `θ` up at `(θ − θ₁/2) s²`.  Unlike the windowed `θ̂` it
+/// accumulates the evidence over as long as the fault lasts, and it needs
+/// no activity gate (without steering, `s = 0` and `g` stays put).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LossCusum {
+    theta1: f64,
+    g: f64,
+}
+
+impl LossCusum {
+    /// The CUSUM tuned to the lost fraction `θ₁ > 0`.
+    pub fn new(theta1: f64) -> Result<Self, AppError> {
+        if !(theta1.is_finite() && theta1 > 0.0) {
+            return Err(runtime(format!(
+                "loss CUSUM: need a finite θ₁ > 0, got {theta1}"
+            )));
+        }
+        Ok(LossCusum { theta1, g: 0.0 })
+    }
+
+    /// Adds the filtered residual `r` and signature `s`; returns `g`.
+    pub fn step(&mut self, r: f64, s: f64) -> f64 {
+        self.g = (self.g + s * (r - 0.5 * self.theta1 * s)).max(0.0);
+        self.g
+    }
+}

@@ -5,7 +5,7 @@
 use lpvev_lpv::synthesis::fault_detector::{DetectorDesign, DetectorModel, FrozenPoint};
 
 use super::faults::FaultRun;
-use super::variants::{CHOSEN, LOSS, WINDOW};
+use super::variants::{CHOSEN, CUSUM, LOSS, SINGLE, WINDOW};
 use super::FAULT_TIME;
 use crate::error::AppError;
 use crate::output::ChapterOutput;
@@ -17,7 +17,7 @@ pub(super) fn figures(
     model: &DetectorModel,
     d: &DetectorDesign,
     records: &[FaultRun],
-    thresholds: &[f64; 4],
+    thresholds: &[f64; SINGLE],
 ) -> Result<(), AppError> {
     for r in records {
         fault_figure(out, r, thresholds)?;
@@ -29,7 +29,7 @@ pub(super) fn figures(
 fn fault_figure(
     out: &mut ChapterOutput,
     r: &FaultRun,
-    thresholds: &[f64; 4],
+    thresholds: &[f64; SINGLE],
 ) -> Result<(), AppError> {
     let FaultRun {
         name, rec, times, ..
@@ -55,6 +55,7 @@ fn fault_figure(
     };
     let jw = scaled(&rec.j_window, thresholds[WINDOW]);
     let th = scaled(&rec.theta, thresholds[LOSS]);
+    let g = scaled(&rec.cusum, thresholds[CUSUM]);
     let jb = scaled(&rec.j_book, thresholds[1]);
     // The alarm as a solid coloured line (the reference lines share one colour).
     let alarm_line = |p: Panel, t: Option<f64>| match t {
@@ -81,6 +82,10 @@ fn fault_figure(
                 "variant: θ̂ / θ_th (loss statistic)",
                 clip(within(&th, lo, hi)),
             ))
+            .series(Series::line(
+                "beyond the book: g / g_th (loss CUSUM)",
+                clip(within(&g, lo, hi)),
+            ))
             .series(Series::dashed(
                 "book J (4.18) / its threshold",
                 clip(within(&jb, lo, hi)),
@@ -95,8 +100,8 @@ fn fault_figure(
         50.0,
         t_end,
         format!(
-            "chosen detector J_T (J_th = {:.2e} (rad/s)²); variant θ̂ (θ_th = {:.3}); ratios clipped at {cap}",
-            thresholds[WINDOW], thresholds[LOSS]
+            "chosen detector J_T (J_th = {:.2e} (rad/s)²); variants θ̂ (θ_th = {:.3}) and g (g_th = {:.2e} (rad/s)²); ratios clipped at {cap}",
+            thresholds[WINDOW], thresholds[LOSS], thresholds[CUSUM]
         ),
     );
     let p_zoom = stats_panel(

@@ -127,7 +127,7 @@ pub use scenario::{
     DetectorBank, EvaluationSettings, RunRecord, RunSpec, Slalom, DETECTOR_STEP, EVALUATION,
     FADE_IN, PLANT_STEP, SLALOM_BLEND,
 };
-pub use variants::{CHOSEN, VARIANT_KEYS};
+pub use variants::{BEYOND, CHOSEN, VARIANT_KEYS};
 
 /// Fault onset of Section 4.4 `[s]`.
 pub const FAULT_TIME: f64 = 58.3;
@@ -144,6 +144,10 @@ pub const THRESHOLD_FACTOR: f64 = 2.0;
 
 /// Threshold factor of the loss statistic `θ̂` (the default 1.0 of docs/theory/ch4.md#residual).
 pub const LOSS_THRESHOLD_FACTOR: f64 = 1.0;
+
+/// Threshold factor of the loss CUSUM `g` (chosen with its `θ₁` on the
+/// development seeds, docs/theory/ch4.md#loss-cusum).
+pub const CUSUM_THRESHOLD_FACTOR: f64 = 1.75;
 
 /// Warm-up of the band-limited statistics `[s]` (filter and window start-up;
 /// the steering fades in over [`FADE_IN`]).
@@ -189,10 +193,10 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let cal = thresholds::calibrate(&d, counts)?;
     thresholds::check(&mut out, &cal);
     let fr = faults::simulate_faults(&d, &cal.thresholds, counts.n_campaign)?;
-    faults::check(&mut out, &fr, &cal.thresholds, counts.n_campaign);
+    faults::check(&mut out, &fr, &cal);
     report::files(&mut out, &fr, &betas)?;
     figures::figures(&mut out, &model, &d, &fr.records, &cal.thresholds)?;
-    report::markdown(&mut out, &table, &betas, &cal, &fr);
+    report::markdown(&mut out, &table, &cal, &fr);
     out.summary = report::summary(&model, table, v, &cal, &fr);
     Ok(out)
 }

@@ -4,9 +4,9 @@
 use lpvev_lpv::synthesis::fault_detector::{DetectorModel, Verification};
 use serde_json::json;
 
-use super::faults::{FaultResults, FaultRun};
+use super::faults::{criterion, FaultResults, FaultRun, DETECTION_RATE, MIN_CAMPAIGN, MIN_FREE};
 use super::thresholds::{Calibration, RunCounts};
-use super::variants::{CHOSEN, COMBINED, VARIANTS, VARIANT_KEYS, VARIANT_LABELS};
+use super::variants::{BEYOND, CHOSEN, N_VARIANTS, SINGLE, VARIANTS, VARIANT_KEYS, VARIANT_LABELS};
 use super::{
     opt, BOOK_DELAYS, BOOK_TABLE_4_1, EVALUATION, FAULT_TIME, GAIN_CRITERION, STUCK_CRITERION,
 };
@@ -39,10 +39,12 @@ pub(super) fn files(
                 ("r_hat_radps", &rec.r_hat),
                 ("residual_radps", &rec.residual),
                 ("residual_band_radps", &rec.residual_band),
+                ("signature_band_radps", &rec.signature_band),
                 ("j_book_rad2ps2", &rec.j_book),
                 ("j_book_raw_input_rad2ps2", &rec.j_book_raw),
                 ("j_window_rad2ps2", &rec.j_window),
                 ("theta_loss", &rec.theta),
+                ("cusum_rad2ps2", &rec.cusum),
             ],
         )?;
     }
@@ -55,114 +57,174 @@ pub(super) fn files(
     Ok(())
 }
 
-/// The markdown report: Table 4.1, the evaluations side by side and the
-/// campaign, followed by what `out` already holds (the checks).
+fn delay_cell(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else if x > 0.0 {
+        "missed".into()
+    } else {
+        "early".into()
+    }
+}
+
+/// The headline: every variant on the fault campaign and the fault-free runs.
+fn campaign_table(c: &Calibration, f: &FaultResults) -> String {
+    let RunCounts {
+        n_eval, n_holdout, ..
+    } = c.counts;
+    let n = f.campaign[0][0].0.len();
+    let n_free = c.free.len();
+    let mut md = format!(
+        "### Fault campaign (the headline result)\n\n\
+         Both faults of §4.4 from {FAULT_TIME} s on {n} varied manoeuvres (seeds never used while choosing a \
+         setting; random steering phase at the onset, half with a slalom), false alarms on {n_free} fault-free runs \
+         ({n_eval} evaluation + {n_holdout} hold-out). A detection claim needs ≥ {:.0} % of ≥ {MIN_CAMPAIGN} \
+         manoeuvres within the criterion and no false alarm on ≥ {MIN_FREE} runs.{}\n\n\
+         | evaluation | 95 % within {GAIN_CRITERION} s | median [s] | worst [s] | stuck within {STUCK_CRITERION} s | median [s] | worst [s] | false alarms |\n\
+         |---|---|---|---|---|---|---|---|\n",
+        100.0 * DETECTION_RATE,
+        if c.counts.quick {
+            format!(" **Quick mode: a smaller campaign ({n} manoeuvres) and {n_free} fault-free runs decide the claims here; the full run uses ≥ {MIN_CAMPAIGN} manoeuvres and ≥ {MIN_FREE} runs.**")
+        } else {
+            String::new()
+        }
+    );
+    let fa = c.false_alarms_all();
+    for (i, key) in VARIANT_KEYS.iter().enumerate() {
+        let g = f.campaign[1][i].stats(criterion(1));
+        let s = f.campaign[0][i].stats(criterion(0));
+        md.push_str(&format!(
+            "| {} (`{key}`) | {} of {n} ({:.0} %) | {} | {} | {} of {n} ({:.0} %) | {} | {} | {} of {n_free} |\n",
+            VARIANT_LABELS[i],
+            g.within,
+            100.0 * g.rate(),
+            delay_cell(g.median),
+            delay_cell(g.worst),
+            s.within,
+            100.0 * s.rate(),
+            delay_cell(s.median),
+            delay_cell(s.worst),
+            fa[i]
+        ));
+    }
+    md.push_str("\nmissed: not detected by 80 s; early: an alarm before the onset.\n\n");
+    md
+}
+
+/// The markdown report: the campaign, Table 4.1 and the evaluations on the
+/// validation run, followed by what `out` already holds (the checks).
 pub(super) fn markdown(
     out: &mut ChapterOutput,
     table: &[serde_json::Value],
-    betas: &[f64],
     c: &Calibration,
     f: &FaultResults,
 ) {
-    let Calibration {
-        counts:
-            RunCounts {
-                n_cal,
-                n_eval,
-                n_campaign,
-                n_holdout,
-            },
-        dur_free,
-        thresholds,
-        false_alarms,
-        holdout_alarms,
-        ..
-    } = *c;
-    let FaultResults {
-        records,
-        campaign_json,
-        ..
-    } = f;
     let book = book_betas();
+    let num = |k: usize, key: &str| table[k][key].as_f64().unwrap_or(f64::NAN);
     let mut md = String::new();
     md.push_str("## Chapter 4 — mixed H−/H∞ steering-actuator fault detector\n\n");
-    md.push_str("Table 4.1 — maximal β (Corollary 4.1, γ = 100), certified, and the dense frequency sweep of the frozen residual system:\n\n");
+    md.push_str(&campaign_table(c, f));
+    md.push_str("### Table 4.1\n\nMaximal β (Corollary 4.1, γ = 100), certified, and the dense frequency sweep of the frozen residual system:\n\n");
     md.push_str("| band [Hz] | [−0.1, 0.1] | [−0.5, 0.5] | [−10, 10] |\n|---|---|---|---|\n");
     let row = |label: &str, f: &dyn Fn(usize) -> String| {
         let label = label.replace('|', "\\|");
         format!("| {label} | {} | {} | {} |\n", f(0), f(1), f(2))
     };
-    md.push_str(&row("β* (this vehicle)", &|k| format!("{:.4}", betas[k])));
+    md.push_str(&row("β* (this vehicle)", &|k| format!("{:.4}", num(k, "beta"))));
     md.push_str(&row("β* (book)", &|k| format!("{:.4}", book[k])));
     md.push_str(&row("min |G_f| on the band (sweep)", &|k| {
-        format!(
-            "{:.4}",
-            table[k]["sweep_min_fault_gain"]
-                .as_f64()
-                .unwrap_or(f64::NAN)
-        )
+        format!("{:.4}", num(k, "sweep_min_fault_gain"))
+    }));
+    md.push_str(&row("tightness β* / min |G_f|", &|k| {
+        format!("{:.3}", num(k, "tightness"))
     }));
     md.push_str(&row("max |G_d| on the band (sweep)", &|k| {
-        format!(
-            "{:.4}",
-            table[k]["sweep_max_disturbance_gain"]
-                .as_f64()
-                .unwrap_or(f64::NAN)
-        )
+        format!("{:.4}", num(k, "sweep_max_disturbance_gain"))
     }));
     md.push_str(&format!(
-        "\nβ* decreases as the band widens, as in Table 4.1. The 0.5 Hz design is used online.\n\n\
-         Residual evaluations, thresholds (4.19) = factor × max over {n_cal} fault-free calibration runs of {dur_free} s, \
-         false alarms (4.20) on {n_eval} other fault-free runs, and the validation run (book-like: random steering, then \
-         left/right steering from 40 s; faults from {FAULT_TIME} s). The chosen detector is the band-limited \
-         sliding-window J_T with a fixed threshold; the others are reported side by side:\n\n"
+        "\nβ* decreases as the band widens, as in Table 4.1. The certified β* is {:.0}–{:.0} % of the swept minimum of |G_f| \
+         (a bound for the whole uncertainty set with the book's fixed slack scalars λ, not the frozen minimum). The 0.5 Hz \
+         design is used online.\n\n",
+        100.0 * (0..3).map(|k| num(k, "tightness")).fold(f64::INFINITY, f64::min),
+        100.0 * (0..3).map(|k| num(k, "tightness")).fold(0.0, f64::max),
     ));
-    md.push_str("| evaluation | threshold | factor | false alarms | stuck delay [s] | 95 % delay [s] |\n|---|---|---|---|---|---|\n");
+    md.push_str(&validation_table(c, f));
+    md.push('\n');
+    md.push_str(&out.markdown);
+    out.markdown = md;
+}
+
+/// Thresholds, false alarms and the validation run's delays per variant.
+fn validation_table(c: &Calibration, f: &FaultResults) -> String {
+    let n_cal = c.counts.n_cal;
+    let n_free = c.free.len();
+    let fa = c.false_alarms_all();
+    let mut md = format!(
+        "### Evaluations and the validation run\n\n\
+         Thresholds (4.19) = factor × max over {n_cal} fault-free calibration runs of {} s; false alarms (4.20) on \
+         {n_free} other fault-free runs; the validation run (book-like: random steering, then left/right steering from \
+         40 s; faults from {FAULT_TIME} s) — one manoeuvre, favourable compared with the campaign:\n\n\
+         | evaluation | threshold | factor | false alarms | stuck delay [s] | 95 % delay [s] |\n|---|---|---|---|---|---|\n",
+        c.dur_free
+    );
     for (i, key) in VARIANT_KEYS.iter().enumerate() {
-        let (th, fac, fa) = if i == COMBINED {
-            (
-                "J_T and θ̂ rows".to_string(),
-                "–".to_string(),
-                false_alarms[CHOSEN],
-            )
+        let (th, fac) = if i >= SINGLE {
+            ("its parts' rows".to_string(), "–".to_string())
         } else {
             (
-                format!("{:.3e}", thresholds[i]),
+                format!("{:.3e}", c.thresholds[i]),
                 format!("{}", VARIANTS[i].factor),
-                false_alarms[i],
             )
         };
         let dl = |k: usize| {
-            records[k].times[i].map_or("not detected".into(), |t| format!("{:.2}", t - FAULT_TIME))
+            f.records[k].times[i]
+                .map_or("not detected".into(), |t| format!("{:.2}", t - FAULT_TIME))
         };
         md.push_str(&format!(
-            "| {} (`{key}`) | {th} | {fac} | {fa} of {n_eval} | {} | {} |\n",
+            "| {} (`{key}`) | {th} | {fac} | {} of {n_free} | {} | {} |\n",
             VARIANT_LABELS[i],
+            fa[i],
             dl(0),
             dl(1)
         ));
     }
-    md.push_str(&format!(
-        "\nBook: stuck detected immediately, 95 % fault 2 s after the onset. Fault campaign on {n_campaign} other varied runs \
-         (the steering phase at the onset is random, half of the runs have no slalom): chosen detector J_T — stuck delays {}, \
-         95 % delays {}; variant J_T or θ̂ — 95 % delays {} (s, sorted; null = not detected by 80 s). \
-         The validation run's 95 % delay is favourable compared with the campaign: the 5 % loss is detected quickly only \
-         while the steering is strong; the θ̂ variant detects it on more runs, {}.\n",
-        campaign_json["stuck"]["delays_s"],
-        campaign_json["gain95"]["delays_s"],
-        campaign_json["window_or_loss"]["gain95"]["delays_s"],
-        if n_holdout > 0 {
-            format!(
-                "but raised a false alarm on {} of {n_holdout} hold-out runs (the chosen J_T on {})",
-                holdout_alarms[1], holdout_alarms[0]
-            )
-        } else {
-            "its hold-out false alarms are counted in full mode".to_string()
-        }
-    ));
-    md.push('\n');
-    md.push_str(&out.markdown);
-    out.markdown = md;
+    md.push_str(
+        "\nBook: stuck detected immediately, 95 % fault 2 s after the onset (one manoeuvre).\n",
+    );
+    md
+}
+
+/// `summary.json` `variants`.
+fn variants_json(c: &Calibration) -> serde_json::Value {
+    let (eval, hold) = c.sets();
+    let m: serde_json::Map<String, serde_json::Value> = VARIANT_KEYS
+        .iter()
+        .enumerate()
+        .map(|(i, key)| {
+            let mut v = json!({
+                "false_alarms": c.false_alarms(i, &c.free),
+                "false_alarms_evaluation": c.false_alarms(i, eval),
+                "false_alarms_holdout": c.false_alarms(i, hold),
+            });
+            if i < SINGLE {
+                let o = v.as_object_mut().expect("object");
+                o.insert("threshold".into(), json!(c.thresholds[i]));
+                o.insert("factor".into(), json!(VARIANTS[i].factor));
+                o.insert("max_calibration".into(), json!(c.cal_max[i]));
+                o.insert("warmup_s".into(), json!(VARIANTS[i].warmup));
+                o.insert(
+                    "free_runs_above_calibration_max".into(),
+                    json!(c.above_cal(i, &c.free)),
+                );
+                o.insert(
+                    "max_free_over_threshold".into(),
+                    json!(c.worst(i, &c.free)),
+                );
+            }
+            ((*key).to_string(), v)
+        })
+        .collect();
+    serde_json::Value::Object(m)
 }
 
 /// `summary.json`.
@@ -173,49 +235,29 @@ pub(super) fn summary(
     c: &Calibration,
     f: &FaultResults,
 ) -> serde_json::Value {
-    let Calibration {
-        counts:
-            RunCounts {
-                n_cal,
-                n_eval,
-                n_holdout,
-                ..
-            },
-        dur_free,
-        cal_max,
-        thresholds,
-        false_alarms,
-        above_cal,
-        worst,
-        holdout_alarms,
-        holdout_worst,
-    } = *c;
-    let FaultResults {
-        free_alarm,
-        fault_json,
-        campaign_json,
+    let RunCounts {
+        n_cal,
+        n_eval,
+        n_holdout,
         ..
-    } = f;
-    let variants_json: serde_json::Map<String, serde_json::Value> = VARIANT_KEYS
-        .iter()
-        .enumerate()
-        .map(|(i, key)| {
-            let v = if i == COMBINED {
-                json!({ "false_alarms": false_alarms[COMBINED] })
-            } else {
-                json!({
-                    "threshold": thresholds[i],
-                    "factor": VARIANTS[i].factor,
-                    "max_calibration": cal_max[i],
-                    "warmup_s": VARIANTS[i].warmup,
-                    "false_alarms": false_alarms[i],
-                    "eval_runs_above_calibration_max": above_cal[i],
-                    "max_eval_over_threshold": worst[i],
-                })
-            };
-            ((*key).to_string(), v)
-        })
-        .collect();
+    } = c.counts;
+    let fault_json = |k: usize| -> serde_json::Value {
+        let r = &f.records[k];
+        let m: serde_json::Map<String, serde_json::Value> = (0..N_VARIANTS)
+            .map(|i| {
+                let t = r.times[i];
+                (
+                    VARIANT_KEYS[i].to_string(),
+                    json!({
+                        "detection_time_s": opt(t),
+                        "delay_s": opt(t.map(|t| t - FAULT_TIME)),
+                        "alarm_before_fault": r.early[i],
+                    }),
+                )
+            })
+            .collect();
+        serde_json::Value::Object(m)
+    };
     json!({
         "model": {
             "m": model.m, "lf": model.lf, "lr": model.lr, "iz": model.iz,
@@ -234,24 +276,22 @@ pub(super) fn summary(
             "window_s": EVALUATION.window_s,
             "loss_window_s": EVALUATION.loss_window_s,
             "loss_gate_radps": EVALUATION.loss_gate,
+            "cusum_theta1": EVALUATION.cusum_theta1,
         },
-        "calibration": { "runs": n_cal, "duration_s": dur_free },
-        "false_alarm_runs": { "runs": n_eval, "duration_s": dur_free },
-        "holdout": {
-            "runs": n_holdout,
-            "false_alarms": { "window": holdout_alarms[0], "loss": holdout_alarms[1] },
-            "max_over_threshold": { "window": holdout_worst[0], "loss": holdout_worst[1] },
-        },
+        "calibration": { "runs": n_cal, "duration_s": c.dur_free },
+        "false_alarm_runs": { "runs": n_eval, "duration_s": c.dur_free },
+        "holdout": { "runs": n_holdout },
         "chosen_detector": VARIANT_KEYS[CHOSEN],
-        "variants": variants_json,
+        "beyond_detector": VARIANT_KEYS[BEYOND],
+        "variants": variants_json(c),
         "faults": {
             "t_f": FAULT_TIME,
-            "stuck": fault_json.get("stuck"),
-            "gain95": fault_json.get("gain95"),
+            "stuck": fault_json(0),
+            "gain95": fault_json(1),
             "book_delay_s": { "stuck": BOOK_DELAYS[0].1, "gain95": BOOK_DELAYS[1].1 },
             "criteria_s": { "stuck": STUCK_CRITERION, "gain95": GAIN_CRITERION },
-            "validation_fault_free_alarm": opt(free_alarm[CHOSEN]),
-            "campaign": campaign_json,
+            "validation_fault_free_alarm": opt(f.free_alarm[CHOSEN]),
+            "campaign": f.campaign_json(c),
         },
     })
 }

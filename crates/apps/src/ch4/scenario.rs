@@ -24,7 +24,7 @@ use lpvev_vehicle::presets;
 use lpvev_vehicle::sensors::SensorConfig;
 
 use super::detector::OnlineDetector;
-use super::evaluation::{BandFilter, LossEstimator, SpeedFusion, WindowedMeanSquare};
+use super::evaluation::{BandFilter, LossCusum, LossEstimator, SpeedFusion, WindowedMeanSquare};
 use crate::error::AppError;
 
 /// Plant integration step `[s]`.
@@ -149,6 +149,8 @@ pub struct EvaluationSettings {
     /// Time constant of the speed fusion with the accelerometer `[s]` (0: the
     /// detector uses `v̂x` directly).
     pub speed_fusion_s: f64,
+    /// Lost fraction `θ₁` the loss CUSUM is tuned to [–].
+    pub cusum_theta1: f64,
 }
 
 /// The settings used by the chapter (see the module documentation of `ch4`).
@@ -159,6 +161,7 @@ pub const EVALUATION: EvaluationSettings = EvaluationSettings {
     loss_window_s: 3.0,
     loss_gate: 0.03,
     speed_fusion_s: 2.0,
+    cusum_theta1: 0.07,
 };
 
 /// The signals of one run at the detector rate and the statistics of every
@@ -197,6 +200,10 @@ pub struct RunRecord {
     pub j_window: Vec<f64>,
     /// Effectiveness-loss statistic `θ̂(t)` [–].
     pub theta: Vec<f64>,
+    /// Band-limited loss signature `s` (the residual a complete loss would add) [rad/s].
+    pub signature_band: Vec<f64>,
+    /// Loss CUSUM `g(t)` [(rad/s)²].
+    pub cusum: Vec<f64>,
 }
 
 impl RunRecord {
@@ -230,6 +237,7 @@ pub struct DetectorBank {
     filter_s: BandFilter,
     window: WindowedMeanSquare,
     loss: LossEstimator,
+    cusum: LossCusum,
     speed: Option<SpeedFusion>,
     h: f64,
 }
@@ -251,6 +259,10 @@ pub struct BankSample {
     pub j_window: f64,
     /// `θ̂(t)`.
     pub theta: f64,
+    /// Band-limited loss signature `s` [rad/s].
+    pub signature_band: f64,
+    /// Loss CUSUM `g(t)`.
+    pub cusum: f64,
     /// Speed the detector scheduled on [m/s].
     pub vx_used: f64,
 }
@@ -267,6 +279,7 @@ impl DetectorBank {
             filter_s: BandFilter::new(e.lowpass_hz, e.highpass_hz, h)?,
             window: WindowedMeanSquare::new(n(e.window_s))?,
             loss: LossEstimator::new(n(e.loss_window_s), e.loss_gate)?,
+            cusum: LossCusum::new(e.cusum_theta1)?,
             speed: if e.speed_fusion_s > 0.0 {
                 Some(SpeedFusion::new(e.speed_fusion_s)?)
             } else {
@@ -306,6 +319,8 @@ impl DetectorBank {
             j_book_raw: raw.j,
             j_window: self.window.step(rb),
             theta: self.loss.step(rb, sb),
+            signature_band: sb,
+            cusum: self.cusum.step(rb, sb),
             vx_used: vx_hat,
         })
     }
@@ -450,6 +465,8 @@ pub fn simulate_with(
         rec.j_book_raw.push(s.j_book_raw);
         rec.j_window.push(s.j_window);
         rec.theta.push(s.theta);
+        rec.signature_band.push(s.signature_band);
+        rec.cusum.push(s.cusum);
     }
     Ok(rec)
 }
