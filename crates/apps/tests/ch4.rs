@@ -36,12 +36,23 @@ fn check_campaign_claims(out: &lpvev_apps::output::ChapterOutput, full: bool) {
         let n = d.len();
         let within = d.iter().filter(|x| **x >= 0.0 && **x <= crit).count();
         assert_eq!(v["runs"].as_u64(), Some(n as u64));
-        assert_eq!(v["within_criterion"].as_u64(), Some(within as u64), "{fault}/{key}");
+        assert_eq!(
+            v["within_criterion"].as_u64(),
+            Some(within as u64),
+            "{fault}/{key}"
+        );
         let rate = v["detection_rate"].as_f64().unwrap();
         assert!((rate - within as f64 / n as f64).abs() < 1e-12);
-        let median = if n % 2 == 1 { d[n / 2] } else { 0.5 * (d[n / 2 - 1] + d[n / 2]) };
+        let median = if n % 2 == 1 {
+            d[n / 2]
+        } else {
+            0.5 * (d[n / 2 - 1] + d[n / 2])
+        };
         match v["median_delay_s"].as_f64() {
-            Some(m) => assert!((m - median).abs() < 1.5e-3, "{fault}/{key}: {m} vs {median}"),
+            Some(m) => assert!(
+                (m - median).abs() < 1.5e-3,
+                "{fault}/{key}: {m} vs {median}"
+            ),
             None => assert!(!median.is_finite(), "{fault}/{key}"),
         }
         match v["worst_delay_s"].as_f64() {
@@ -59,7 +70,10 @@ fn check_campaign_claims(out: &lpvev_apps::output::ChapterOutput, full: bool) {
             .unwrap_or_else(|| panic!("claim {id}"))
             .reproduced
     };
-    assert_eq!(claim("ch4.stuck_detected_immediately"), verdict("stuck", "window"));
+    assert_eq!(
+        claim("ch4.stuck_detected_immediately"),
+        verdict("stuck", "window")
+    );
     assert_eq!(claim("ch4.gain95_detected"), verdict("gain95", "window"));
     assert_eq!(
         claim("ch4.beyond_book_gain95_detected"),
@@ -67,11 +81,7 @@ fn check_campaign_claims(out: &lpvev_apps::output::ChapterOutput, full: bool) {
     );
     // Every variant's campaign false alarms are its count over all fault-free runs.
     for (key, v) in out.summary["variants"].as_object().unwrap() {
-        assert_eq!(
-            v["false_alarms"],
-            c["gain95"][key]["false_alarms"],
-            "{key}"
-        );
+        assert_eq!(v["false_alarms"], c["gain95"][key]["false_alarms"], "{key}");
         assert_eq!(
             v["false_alarms"].as_u64().unwrap(),
             v["false_alarms_evaluation"].as_u64().unwrap()
@@ -158,7 +168,10 @@ fn loss_cusum_against_hand_derived_sequences() {
     for k in 1..=100 {
         let v = g.step(0.05 * s, s);
         let want = k as f64 * (0.05 - 0.5 * theta1) * s * s;
-        assert!((v - want).abs() < 1e-12 * (1.0 + want), "{k}: {v} vs {want}");
+        assert!(
+            (v - want).abs() < 1e-12 * (1.0 + want),
+            "{k}: {v} vs {want}"
+        );
     }
     // r = 0: the drift −θ₁ s²/2 takes it back to 0 and holds it there.
     let top = 100.0 * (0.05 - 0.5 * theta1) * s * s;
@@ -194,7 +207,10 @@ fn fault_free_statistics_are_deterministic_and_cusum_matches_its_definition() {
         for k in 0..a.t.len() {
             let (r, s) = (a.residual_band[k], a.signature_band[k]);
             g = (g + s * r - 0.5 * theta1 * s * s).max(0.0);
-            assert!((a.cusum[k] - g).abs() <= 1e-12 * (1.0 + g), "seed {seed}, k {k}");
+            assert!(
+                (a.cusum[k] - g).abs() <= 1e-12 * (1.0 + g),
+                "seed {seed}, k {k}"
+            );
         }
         assert!(a.max_after(&a.cusum, ch4::BAND_WARMUP) > 0.0);
     }

@@ -579,8 +579,14 @@ fn state_feedback_without_input_weight_needs_a_disk() {
     println!("disk 50: (ρᵤ, γ*, max |K|) = {with_disk:?}");
     // Dropping ρᵤ M_z from the performance output can only lower the
     // L₂ gain (every point feasible for ρᵤ > 0 stays feasible).
-    assert!(with_disk[2].1 <= with_disk[1].1 * (1.0 + 1e-6), "{with_disk:?}");
-    assert!(with_disk[1].1 <= with_disk[0].1 * (1.0 + 1e-6), "{with_disk:?}");
+    assert!(
+        with_disk[2].1 <= with_disk[1].1 * (1.0 + 1e-6),
+        "{with_disk:?}"
+    );
+    assert!(
+        with_disk[1].1 <= with_disk[0].1 * (1.0 + 1e-6),
+        "{with_disk:?}"
+    );
     // Bounded: no blow-up at ρᵤ = 0 against ρᵤ = 1e-4.
     assert!(with_disk[2].2 < 10.0 * with_disk[1].2, "{with_disk:?}");
     // The ρᵤ = 0 design against an independent H∞ norm of its frozen loops.
@@ -591,6 +597,10 @@ fn state_feedback_without_input_weight_needs_a_disk() {
         let eta = sys.weights(&[vx]).unwrap();
         let cl = closed_loop(&sys, &d.gains, &eta).unwrap();
         let hinf = cl.hinf_norm().unwrap();
-        assert!(hinf <= d.gamma * (1.0 + 1e-6), "vx = {vx}: {hinf} > {}", d.gamma);
+        assert!(
+            hinf <= d.gamma * (1.0 + 1e-6),
+            "vx = {vx}: {hinf} > {}",
+            d.gamma
+        );
     }
 }

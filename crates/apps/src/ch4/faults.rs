@@ -394,7 +394,8 @@ pub(super) fn check(out: &mut ChapterOutput, f: &FaultResults, c: &Calibration) 
         format!(
             "same manoeuvre without fault: max J_T/J_th = {:.3}, max g/g_th = {:.3}",
             f.free.max_after(&f.free.j_window, super::BAND_WARMUP) / c.thresholds[CHOSEN],
-            f.free.max_after(&f.free.cusum, super::BAND_WARMUP) / c.thresholds[super::variants::CUSUM]
+            f.free.max_after(&f.free.cusum, super::BAND_WARMUP)
+                / c.thresholds[super::variants::CUSUM]
         ),
         f.free_alarm[CHOSEN].is_none() && f.free_alarm[BEYOND].is_none(),
     );

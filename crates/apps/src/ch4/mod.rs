@@ -12,13 +12,15 @@
 //!    sweep (20 001 frequencies) of the frozen residual system;
 //! 3. the detector (4.16) online at 100 Hz with several residual
 //!    evaluations side by side ([`DetectorBank`]); fixed thresholds (4.19)
-//!    `= factor × max_{t ≥ t_w}` of each statistic over 50 fault-free
+//!    `= factor × max_{t ≥ t_w}` of each statistic over 100 fault-free
 //!    **calibration** runs; false alarms (4.20) counted on 50 **other**
-//!    fault-free runs (other seeds and manoeuvres; in full mode also on 50
-//!    hold-out runs never used while choosing the settings);
+//!    fault-free runs and, in full mode, on 100 **hold-out** runs on seeds
+//!    never used while choosing a setting;
 //! 4. the two faults of Section 4.4 from `t_f = 58.3` s (stuck actuator; 95 % of
-//!    the commanded angle) on a book-like validation run, and on a
-//!    campaign of other varied runs (random steering phase at `t_f`).
+//!    the commanded angle) on a book-like validation run, and on the
+//!    **campaign** of other varied manoeuvres (random steering phase at
+//!    `t_f`; 32 in full mode, 8 in quick mode), whose detection rates decide
+//!    the detection claims (docs/theory/ch4.md#campaign).
 //!
 //! # The chosen detector
 //!
@@ -28,13 +30,17 @@
 //! high-pass (`R_b`); the sliding-window form of (4.18)
 //! `J_T(t) = (1/T) ∫_{t−T}^{t} R_b²` with `T` = 1 s; the fixed threshold
 //! (4.19) `J_th` = [`THRESHOLD_FACTOR`] (= 2) × the largest `J_T` over the
-//! calibration runs; the decision (4.20).  Every detection claim uses it.
+//! calibration runs; the decision (4.20).  The book-form detection claims
+//! use it.
 //! Reported side by side (markdown table, `variants.*`): the book's `J`
 //! (4.18) from `t = 0` with the raw `δ_d` and with the servo-model input,
 //! and the variant `θ̂(t) = ∫ R_b s / ∫ s²` (window 3 s, `s` = the filtered
 //! residual of a complete steering loss; the test `∫ R_b s > θ_th ∫ s²` is
 //! an input-dependent threshold, factor [`LOSS_THRESHOLD_FACTOR`] = 1),
-//! alone and or-ed with `J_T`.
+//! alone and or-ed with `J_T`, and the loss CUSUM
+//! `g_k = max(0, g_{k−1} + s_k (R_b − θ₁ s_k/2))` (`θ₁` = 0.07, factor
+//! [`CUSUM_THRESHOLD_FACTOR`]), alone and or-ed with `J_T`: the detector
+//! beyond the book ([`BEYOND`], docs/theory/ch4.md#loss-cusum).
 //!
 //! # Steps
 //!
@@ -69,6 +75,7 @@
 //! | `table_4_1[k].book_beta` | the book's Table 4.1 value (other vehicle data) | – |
 //! | `table_4_1[k].sweep_min_fault_gain` | `min |G_f(jω)|` over the band and the frozen points (dense sweep) | – |
 //! | `table_4_1[k].sweep_max_disturbance_gain` | `max |G_d(jω)|` over the band and the frozen points | – |
+//! | `table_4_1[k].tightness` | `β* / min |G_f|` (≤ 1; docs/theory/ch4.md#tightness) | – |
 //! | `table_4_1[k].lmi_margin` | tightest strict-LMI margin (scaled LMIs) | – |
 //! | `table_4_1[k].design_s` | wall time of the design incl. verification | s |
 //! | `poles.plant_disk_ratio`, `poles.error_disk_ratio` | largest `|λ + ς|/r` over the frozen points (≤ 1 inside) | – |
@@ -76,35 +83,38 @@
 //! | `evaluation.{lowpass_hz,highpass_hz}` | residual band filter | Hz |
 //! | `evaluation.window_s`, `evaluation.loss_window_s` | windows of `J_T` and `θ̂` | s |
 //! | `evaluation.loss_gate_radps` | activity gate `s_min` of `θ̂` | rad/s |
+//! | `evaluation.cusum_theta1` | lost fraction `θ₁` the loss CUSUM is tuned to | – |
 //! | `calibration.runs`, `calibration.duration_s` | calibration set of the thresholds (4.19) | –, s |
 //! | `false_alarm_runs.runs`, `false_alarm_runs.duration_s` | evaluation set of the false alarms (4.20) | –, s |
-//! | `holdout.runs` | hold-out fault-free runs (full mode; 0 in quick mode) | – |
-//! | `holdout.false_alarms.{window,loss}` | hold-out runs alarmed by `J_T` (chosen) and by the `θ̂` variant | – |
-//! | `holdout.max_over_threshold.{window,loss}` | largest max statistic / threshold on the hold-out set | – |
-//! | `chosen_detector` | key of the variant the detection claims use | – |
-//! | `variants.<v>.threshold` | threshold (4.19) = `factor` × `max_calibration` | (rad/s)² or – |
+//! | `holdout.runs` | hold-out fault-free runs (full mode; 0 in quick mode), also counted for false alarms | – |
+//! | `chosen_detector`, `beyond_detector` | keys of the variants of the book-form and the beyond-the-book detection claims | – |
+//! | `variants.<v>.false_alarms` | fault-free runs (evaluation + hold-out) with at least one alarm | – |
+//! | `variants.<v>.false_alarms_evaluation`, `.false_alarms_holdout` | the same per set | – |
+//! | `variants.<v>.threshold` | threshold (4.19) = `factor` × `max_calibration` (single statistics) | (rad/s)² or – |
 //! | `variants.<v>.factor`, `variants.<v>.max_calibration` | safety factor; max of the statistic over the calibration runs after `t_w` | –, (rad/s)² or – |
 //! | `variants.<v>.warmup_s` | warm-up `t_w` | s |
-//! | `variants.<v>.false_alarms` | evaluation runs with at least one alarm | – |
-//! | `variants.<v>.eval_runs_above_calibration_max` | evaluation runs exceeding the factor-1 threshold | – |
-//! | `variants.<v>.max_eval_over_threshold` | largest max statistic / threshold over the evaluation runs | – |
+//! | `variants.<v>.free_runs_above_calibration_max` | fault-free runs exceeding the factor-1 threshold | – |
+//! | `variants.<v>.max_free_over_threshold` | largest max statistic / threshold over the fault-free runs | – |
 //! | `faults.t_f` | fault onset | s |
 //! | `faults.{stuck,gain95}.<v>.detection_time_s` | first alarm after `t_f` on the validation run (null: none) | s |
 //! | `faults.{stuck,gain95}.<v>.delay_s` | detection time − `t_f` (null: none) | s |
 //! | `faults.{stuck,gain95}.<v>.alarm_before_fault` | an alarm before `t_f` | bool |
 //! | `faults.book_delay_s.{stuck,gain95}` | the book's detection delays (Figs. 4.11–4.12) | s |
-//! | `faults.criteria_s.{stuck,gain95}` | acceptance delays of the chosen detector | s |
+//! | `faults.criteria_s.{stuck,gain95}` | acceptance delays | s |
 //! | `faults.validation_fault_free_alarm` | first alarm of the chosen detector on the validation run without fault (null: none) | s |
-//! | `faults.campaign.{stuck,gain95}.runs`, `.delays_s` | campaign size and sorted delays of the chosen detector (null: none) | –, s |
-//! | `faults.campaign.{stuck,gain95}.median_delay_s` | median delay | s |
-//! | `faults.campaign.{stuck,gain95}.within_criterion`, `.criterion_s` | runs detected within the criterion; the criterion | –, s |
-//! | `faults.campaign.{stuck,gain95}.early_alarms`, `.missed` | runs alarmed before `t_f`; runs not detected | – |
-//! | `faults.campaign.window_or_loss.{stuck,gain95}.*` | the same for the `J_T or θ̂` variant | –, s |
+//! | `faults.campaign.runs`, `.first_seed`, `.fault_free_runs` | campaign manoeuvres per fault, their first seed, fault-free runs counting false alarms | – |
+//! | `faults.campaign.required_rate`, `.criteria_s.{stuck,gain95}` | share of the manoeuvres a detection claim needs within the criterion; the criteria | –, s |
+//! | `faults.campaign.{stuck,gain95}.<v>.delays_s` | sorted delays (null: early alarm, listed first, or missed) | s |
+//! | `faults.campaign.{stuck,gain95}.<v>.within_criterion`, `.detection_rate` | manoeuvres detected within the criterion; their share | – |
+//! | `faults.campaign.{stuck,gain95}.<v>.median_delay_s`, `.worst_delay_s` | median and largest delay (null: a missed one decides it) | s |
+//! | `faults.campaign.{stuck,gain95}.<v>.early_alarms`, `.missed`, `.false_alarms` | manoeuvres alarmed before `t_f`; not detected by 80 s; fault-free runs alarmed | – |
+//! | `faults.campaign.gain95_signature_rms_3s_radps` | per manoeuvre, RMS of the loss signature `s` over the 3 s after `t_f` | rad/s |
+//! | `faults.campaign.gain95_signature_rms_needed_radps` | the RMS a noise-free residual needs to lift `g` from 0 to its threshold in 3 s | rad/s |
 //!
 //! `<v>` is one of `book_raw_input` ((4.18) from 0 with the raw `δ_d`),
 //! `book` ((4.18) from 0, servo-model input), `window` (`J_T`, the chosen
-//! detector), `loss` (`θ̂`) and `window_or_loss` (only `false_alarms`
-//! under `variants`).
+//! detector), `loss` (`θ̂`), `loss_cusum` (`g`), `window_or_loss` and
+//! `window_or_cusum` (the detector beyond the book).
 
 mod design;
 mod detector;

@@ -130,7 +130,9 @@ pub(super) fn markdown(
         let label = label.replace('|', "\\|");
         format!("| {label} | {} | {} | {} |\n", f(0), f(1), f(2))
     };
-    md.push_str(&row("β* (this vehicle)", &|k| format!("{:.4}", num(k, "beta"))));
+    md.push_str(&row("β* (this vehicle)", &|k| {
+        format!("{:.4}", num(k, "beta"))
+    }));
     md.push_str(&row("β* (book)", &|k| format!("{:.4}", book[k])));
     md.push_str(&row("min |G_f| on the band (sweep)", &|k| {
         format!("{:.4}", num(k, "sweep_min_fault_gain"))
@@ -216,10 +218,7 @@ fn variants_json(c: &Calibration) -> serde_json::Value {
                     "free_runs_above_calibration_max".into(),
                     json!(c.above_cal(i, &c.free)),
                 );
-                o.insert(
-                    "max_free_over_threshold".into(),
-                    json!(c.worst(i, &c.free)),
-                );
+                o.insert("max_free_over_threshold".into(), json!(c.worst(i, &c.free)));
             }
             ((*key).to_string(), v)
         })

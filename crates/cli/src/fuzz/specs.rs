@@ -91,7 +91,11 @@ fn design_spec_lmi_options() {
         .replace("input_weight = 1e-4", "input_weight = 0.0");
     let bases: Vec<Vec<u8>> = vec![
         format!("{feedback}{options}[options.pole_region]\ndisk_radius = 200.0\n").into_bytes(),
-        [examples(&["ch4_fault_detector.toml"]).remove(0), options.as_bytes().to_vec()].concat(),
+        [
+            examples(&["ch4_fault_detector.toml"]).remove(0),
+            options.as_bytes().to_vec(),
+        ]
+        .concat(),
     ];
     let read = |p: &Path| -> Result<(), CliError> {
         let spec: DesignSpec = read_toml(p)?;

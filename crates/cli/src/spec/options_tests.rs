@@ -55,9 +55,16 @@ fn margin_and_tolerance_reach_the_lmi_settings() {
     let o = spec.options.resolve().unwrap();
     assert_eq!(o.settings.strict_margin, 1e-6);
     let s = &o.settings.solver;
-    assert_eq!((s.tol_feas, s.tol_gap_rel, s.tol_gap_abs), (1e-9, 1e-9, 1e-9));
+    assert_eq!(
+        (s.tol_feas, s.tol_gap_rel, s.tol_gap_abs),
+        (1e-9, 1e-9, 1e-9)
+    );
     // Not given: the library's defaults.
-    let d = read(&quadratic("1e-3", "")).unwrap().options.resolve().unwrap();
+    let d = read(&quadratic("1e-3", ""))
+        .unwrap()
+        .options
+        .resolve()
+        .unwrap();
     assert_eq!(d.settings, lpvev_lmi::Settings::default());
 }
 
@@ -65,15 +72,31 @@ fn margin_and_tolerance_reach_the_lmi_settings() {
 fn bad_margins_and_tolerances_name_field_and_value() {
     let cases = [
         ("strict_margin = 0.0", "options.strict_margin", "0"),
-        ("strict_margin = -1e-6", "options.strict_margin", "-0.000001"),
+        (
+            "strict_margin = -1e-6",
+            "options.strict_margin",
+            "-0.000001",
+        ),
         ("strict_margin = 0.5", "options.strict_margin", "0.5"),
         ("strict_margin = nan", "options.strict_margin", "NaN"),
-        ("solver_tolerance = 1e-3", "options.solver_tolerance", "0.001"),
+        (
+            "solver_tolerance = 1e-3",
+            "options.solver_tolerance",
+            "0.001",
+        ),
         ("solver_tolerance = inf", "options.solver_tolerance", "inf"),
         // Above the default margin 1e-8: the strict LMIs could not be certified.
-        ("solver_tolerance = 1e-7", "options.solver_tolerance", "0.0000001"),
+        (
+            "solver_tolerance = 1e-7",
+            "options.solver_tolerance",
+            "0.0000001",
+        ),
         // Below the default residual tolerance 1e-10.
-        ("strict_margin = 1e-11", "options.strict_margin", "0.00000000001"),
+        (
+            "strict_margin = 1e-11",
+            "options.strict_margin",
+            "0.00000000001",
+        ),
         (
             "strict_margin = 1e-6\nsolver_tolerance = 1e-6",
             "options.solver_tolerance",
@@ -115,8 +138,11 @@ fn the_strict_margin_reaches_the_certificate() {
 fn zero_input_weight_needs_a_disk() {
     let disk = "\n[options.pole_region]\ndisk_radius = 200.0\n";
     // Accepted with a disk (also inside an intersection), and designed.
-    read(&quadratic("0.0", "\n[options.pole_region]\ndecay_rate = 0.5\ndisk_radius = 50.0\n"))
-        .unwrap();
+    read(&quadratic(
+        "0.0",
+        "\n[options.pole_region]\ndecay_rate = 0.5\ndisk_radius = 50.0\n",
+    ))
+    .unwrap();
     let spec = read(&quadratic("0.0", disk)).unwrap();
     let AnyDesign::Bicycle(f) = spec.recipe.recipe().design(&spec).unwrap() else {
         panic!("a bicycle-layout design");
