@@ -5,7 +5,7 @@
 use lpvev_lpv::synthesis::fault_detector::{DetectorDesign, DetectorModel, FrozenPoint};
 
 use super::faults::FaultRun;
-use super::variants::{CHOSEN, CUSUM, LOSS, SINGLE, WINDOW};
+use super::variants::{BEYOND, CHOSEN, CUSUM, LOSS, SINGLE, WINDOW};
 use super::FAULT_TIME;
 use crate::error::AppError;
 use crate::output::ChapterOutput;
@@ -58,16 +58,13 @@ fn fault_figure(
     let g = scaled(&rec.cusum, thresholds[CUSUM]);
     let jb = scaled(&rec.j_book, thresholds[1]);
     // The alarm as a solid coloured line (the reference lines share one colour).
-    let alarm_line = |p: Panel, t: Option<f64>| match t {
+    let alarm_line = |p: Panel, t: Option<f64>, who: &str, colour: usize| match t {
         Some(t) => p.series(
             Series::line(
-                format!(
-                    "alarm of the chosen detector {t:.2} s (delay {:.2} s)",
-                    t - FAULT_TIME
-                ),
+                format!("alarm of {who} {t:.2} s (delay {:.2} s)", t - FAULT_TIME),
                 vec![(t, 0.0), (t, cap * 1.05)],
             )
-            .colour(3),
+            .colour(colour),
         ),
         None => p,
     };
@@ -94,7 +91,8 @@ fn fault_figure(
             .vline(FAULT_TIME, "fault onset 58.3 s")
             .x_range(lo, hi)
             .y_range(0.0, cap * 1.05);
-        alarm_line(p, times[CHOSEN])
+        let p = alarm_line(p, times[CHOSEN], "the chosen detector", 3);
+        alarm_line(p, times[BEYOND], "J_T or g", 5)
     };
     let p_stats = stats_panel(
         50.0,
