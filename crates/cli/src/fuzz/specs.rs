@@ -3,6 +3,7 @@
 
 use super::fixtures::*;
 use super::*;
+use crate::recipe::Recipe;
 
 const DESIGN_SPECS: &[&str] = &[
     "ch1_observer.toml",
@@ -87,7 +88,10 @@ fn design_spec_lmi_options() {
         .filter(|l| !l.starts_with("taus") && !l.starts_with("rate_max"))
         .map(|l| format!("{l}\n"))
         .collect::<String>()
-        .replace("state_feedback_poly_quadratic", "state_feedback_quadratic")
+        .replace(
+            crate::recipe::state_feedback_poly_quadratic::RECIPE.name(),
+            crate::recipe::state_feedback_quadratic::RECIPE.name(),
+        )
         .replace("input_weight = 1e-4", "input_weight = 0.0");
     let bases: Vec<Vec<u8>> = vec![
         format!("{feedback}{options}[options.pole_region]\ndisk_radius = 200.0\n").into_bytes(),

@@ -7,7 +7,9 @@ use std::path::Path;
 
 use crate::error::CliError;
 use crate::recipe::design_file::AnyDesign;
-use crate::recipe::DesignSpec;
+use crate::recipe::state_feedback_poly_quadratic as poly;
+use crate::recipe::state_feedback_quadratic as quad;
+use crate::recipe::{DesignSpec, Recipe};
 use crate::spec::{in_file, parse_toml};
 
 const FEEDBACK: &str = include_str!("../../../../examples/ch1_state_feedback.toml");
@@ -26,7 +28,7 @@ fn quadratic(weight: &str, extra: &str) -> String {
             }
         })
         .collect();
-    body.replace("state_feedback_poly_quadratic", "state_feedback_quadratic") + extra
+    body.replace(poly::RECIPE.name(), quad::RECIPE.name()) + extra
 }
 
 fn read(text: &str) -> Result<DesignSpec, CliError> {
