@@ -168,7 +168,6 @@ mod tests {
     use super::*;
     use crate::ch5::{design_options, model};
     use lpvev_lpv::synthesis::output_feedback::output_feedback;
-    use lpvev_rt::output_feedback::DynamicOutputFeedback;
     use lpvev_vehicle::presets;
 
     /// The closed-form DC gain equals the steady output of the online
@@ -180,22 +179,8 @@ mod tests {
         let plant = model::design_plant(&p).unwrap();
         let d = output_feedback(&plant, &design_options(true)).unwrap();
         let k = &d.controller;
-        let m2 = |m: &faer::Mat<f64>| [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]];
-        let ak = [
-            [m2(&k.ak[0][0]), m2(&k.ak[0][1])],
-            [m2(&k.ak[1][0]), m2(&k.ak[1][1])],
-        ];
-        let bk = [
-            [[k.bk[0][(0, 0)]], [k.bk[0][(1, 0)]]],
-            [[k.bk[1][(0, 0)]], [k.bk[1][(1, 0)]]],
-        ];
-        let ck = [
-            [[k.ck[0][(0, 0)], k.ck[0][(0, 1)]]],
-            [[k.ck[1][(0, 0)], k.ck[1][(0, 1)]]],
-        ];
         for vertex in 0..2 {
-            let mut block =
-                DynamicOutputFeedback::new(ak, bk, ck, [[k.dk[(0, 0)]]], CONTROL_PERIOD).unwrap();
+            let mut block = crate::ch5::sim::online_block(k).unwrap();
             let mut eta = [0.0; 2];
             eta[vertex] = 1.0;
             let mut u = 0.0;

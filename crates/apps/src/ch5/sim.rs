@@ -39,6 +39,27 @@ pub struct YawController {
     faults: usize,
 }
 
+/// The `lpvev-rt` block of a 2-vertex, order-2 SISO controller `k` at
+/// [`CONTROL_PERIOD`] (the caller checks the sizes).
+pub(crate) fn online_block(
+    k: &DynamicController,
+) -> Result<DynamicOutputFeedback<f64, 2, 1, 1, 2>, lpvev_rt::RtError> {
+    let m2 = |m: &faer::Mat<f64>| [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]];
+    let ak = [
+        [m2(&k.ak[0][0]), m2(&k.ak[0][1])],
+        [m2(&k.ak[1][0]), m2(&k.ak[1][1])],
+    ];
+    let bk = [
+        [[k.bk[0][(0, 0)]], [k.bk[0][(1, 0)]]],
+        [[k.bk[1][(0, 0)]], [k.bk[1][(1, 0)]]],
+    ];
+    let ck = [
+        [[k.ck[0][(0, 0)], k.ck[0][(0, 1)]]],
+        [[k.ck[1][(0, 0)], k.ck[1][(0, 1)]]],
+    ];
+    DynamicOutputFeedback::new(ak, bk, ck, [[k.dk[(0, 0)]]], CONTROL_PERIOD)
+}
+
 impl YawController {
     /// From the design's vertex matrices (scheduled over the book's
     /// `[VX_MIN, VX_MAX]`).
@@ -65,21 +86,7 @@ impl YawController {
                 k.order()
             )));
         }
-        let m2 = |m: &faer::Mat<f64>| [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]];
-        let ak = [
-            [m2(&k.ak[0][0]), m2(&k.ak[0][1])],
-            [m2(&k.ak[1][0]), m2(&k.ak[1][1])],
-        ];
-        let bk = [
-            [[k.bk[0][(0, 0)]], [k.bk[0][(1, 0)]]],
-            [[k.bk[1][(0, 0)]], [k.bk[1][(1, 0)]]],
-        ];
-        let ck = [
-            [[k.ck[0][(0, 0)], k.ck[0][(0, 1)]]],
-            [[k.ck[1][(0, 0)], k.ck[1][(0, 1)]]],
-        ];
-        let block = DynamicOutputFeedback::new(ak, bk, ck, [[k.dk[(0, 0)]]], CONTROL_PERIOD)
-            .map_err(|e| rt(format!("{e}")))?;
+        let block = online_block(k).map_err(|e| rt(format!("{e}")))?;
         let weights = InverseSpeedWeights::new(v_min, v_max).map_err(|e| rt(format!("{e}")))?;
         Ok(YawController {
             block,
