@@ -35,25 +35,15 @@ pub fn remove_roll_gravity(ay: &mut [f64], phi: &[f64]) {
 /// roll).  Without cornering (no fit) the integral less its least-squares
 /// straight line in `t` (the mean roll taken as zero).
 pub fn roll_from_rate(t: &[f64], p: &[f64], ay: &[f64]) -> Vec<f64> {
-    if let Some(f) = lpvev_apps::ch3::output_error::kinematic::roll_fit(t, p, ay) {
-        let n = t.len().min(p.len()).min(ay.len());
-        let mut phi = vec![0.0; n];
-        for k in 1..n {
-            phi[k] = phi[k - 1] + 0.5 * (p[k] + p[k - 1]) * (t[k] - t[k - 1]);
-        }
-        let t0 = t.first().copied().unwrap_or(0.0);
-        let drift: Vec<f64> = t[..n].iter().map(|x| f.rate_offset * (x - t0)).collect();
-        let d = (0..n)
-            .map(|k| phi[k] - f.gradient * ay[k] - drift[k])
-            .sum::<f64>()
-            / n.max(1) as f64;
-        if d.is_finite() {
-            return (0..n).map(|k| phi[k] - drift[k] - d).collect();
-        }
-    }
-    let mut phi = vec![0.0; t.len()];
-    for k in 1..t.len() {
-        phi[k] = phi[k - 1] + 0.5 * (p[k] + p[k - 1]) * (t[k] - t[k - 1]);
+    use lpvev_apps::ch3::output_error::kinematic::{integral, roll_fit};
+    let phi = integral(t, p);
+    let t0 = t.first().copied().unwrap_or(0.0);
+    if let Some(f) = roll_fit(t, p, ay) {
+        return t
+            .iter()
+            .zip(&phi)
+            .map(|(x, y)| y - f.rate_offset * (x - t0) - f.intercept)
+            .collect();
     }
     let n = t.len() as f64;
     let (mt, mp) = (t.iter().sum::<f64>() / n, phi.iter().sum::<f64>() / n);

@@ -6,7 +6,7 @@
 use super::Record;
 
 /// Cumulative trapezoid integral of `u` sampled at `t` (0 at `t[0]`).
-fn integral(t: &[f64], u: &[f64]) -> Vec<f64> {
+pub fn integral(t: &[f64], u: &[f64]) -> Vec<f64> {
     let n = t.len().min(u.len());
     let mut out = vec![0.0; n];
     for k in 1..n {
@@ -95,6 +95,9 @@ pub struct RollFit {
     pub gradient: f64,
     /// The roll-rate gyro's offset [rad/s].
     pub rate_offset: f64,
+    /// `d` of the fit `∫p_m = K a_m + c t + d` [rad] (`t` from the first
+    /// sample): the roll angle is `∫p_m − c t − d`.
+    pub intercept: f64,
 }
 
 /// The roll fit of a log with time `t`, measured roll rate `p` and lateral
@@ -109,9 +112,10 @@ pub fn roll_fit(t: &[f64], p: &[f64], ay: &[f64]) -> Option<RollFit> {
     let t0 = t.first().copied().unwrap_or(0.0);
     let tt: Vec<f64> = t[..n].iter().map(|x| x - t0).collect();
     let one = vec![1.0; n];
-    let [k, c, _] = least_squares3([&ay[..n], &tt, &one], &phi)?;
-    (k.is_finite() && c.is_finite()).then_some(RollFit {
+    let [k, c, d] = least_squares3([&ay[..n], &tt, &one], &phi)?;
+    (k.is_finite() && c.is_finite() && d.is_finite()).then_some(RollFit {
         gradient: k,
         rate_offset: c,
+        intercept: d,
     })
 }
