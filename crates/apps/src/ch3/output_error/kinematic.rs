@@ -95,7 +95,7 @@ pub struct RollFit {
     pub gradient: f64,
     /// The roll-rate gyro's offset [rad/s].
     pub rate_offset: f64,
-    /// `d` of the fit `∫p_m = K a_m + c t + d` [rad] (`t` from the first
+    /// `d` of the fit `∫p_m = K a_m + c t + d`, in rad (`t` from the first
     /// sample): the roll angle is `∫p_m − c t − d`.
     pub intercept: f64,
 }
