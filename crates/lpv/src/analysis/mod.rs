@@ -11,6 +11,7 @@
 //! | [`verify_on_grid`] | — | frozen loops on a dense grid + vertices |
 //! | [`finite_frequency`] | generalised KYP (Iwasaki–Hara), docs/theory/ch3.md#gkyp | band-limited H∞ / H− bounds; builders for synthesis |
 //! | [`Tightness`] | docs/theory/ch3.md#tightness | a certified bound against the true worst case it bounds |
+//! | [`hinf_tightness`] | docs/theory/ch3.md#tightness | a `γ` against the exact H∞ norms of frozen systems, cross-checked by the bounded-real LMI |
 
 pub mod finite_frequency;
 pub mod grid;
@@ -29,4 +30,4 @@ pub use poly_quadratic::{poly_quadratic_stability, PolyQuadraticStability};
 pub use quadratic::{quadratic_stability, QuadraticStability};
 pub use rate_vertices::{RateVertex, RateVertices};
 pub use robust::{robust_quadratic_stability, RobustQuadraticStability};
-pub use tightness::Tightness;
+pub use tightness::{hinf_tightness, Frozen, Tightness};
