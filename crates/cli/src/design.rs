@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use crate::error::CliError;
 use crate::output_dir::{FileKind, Guard};
-use crate::recipe::design_file::AnyDesign;
+use crate::recipe::design_file::{AnyDesign, CertificateJson};
 use crate::recipe::sample_rate::PoleRate;
 use crate::recipe::DesignSpec;
 use crate::spec::{in_file, read_toml};
@@ -75,24 +75,27 @@ pub fn bicycle_table_fits(spec: &DesignSpec) -> Result<(), crate::spec::SpecErro
 fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
     match any {
         AnyDesign::Detailed(f) => {
-            let rate = f.certificate.sample_rate;
+            let c = &f.certificate;
+            let mut json = serde_json::json!({
+                "recipe": f.recipe,
+                "gamma": f.gamma,
+                "beta": f.beta,
+                "lmi_margin": c.lmi_margin,
+                "certified": c.holds,
+            });
+            add_tightness(&mut json, c);
             (
-                serde_json::json!({
-                    "recipe": f.recipe,
-                    "gamma": f.gamma,
-                    "beta": f.beta,
-                    "lmi_margin": f.certificate.lmi_margin,
-                    "certified": f.certificate.holds,
-                }),
+                json,
                 format!(
-                    "{}: γ* = {:.6}{}, LMI margin {:.3e}, {}",
+                    "{}: γ* = {:.6}{}, LMI margin {:.3e}, {}{}",
                     f.theorem,
                     f.gamma,
                     f.beta.map(|b| format!(", β* = {b:.6}")).unwrap_or_default(),
-                    f.certificate.lmi_margin,
-                    f.certificate.grid_summary
+                    c.lmi_margin,
+                    c.grid_summary,
+                    tightness_text(c)
                 ),
-                rate,
+                c.sample_rate,
             )
         }
         AnyDesign::Bicycle(f) => {
@@ -109,10 +112,7 @@ fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
                 "grid_worst_hinf": c.grid_worst_hinf,
                 "certified": c.holds,
             });
-            if let Some(t) = &c.tightness {
-                json["gamma_over_true_peak"] = t.ratio.into();
-                json["tightness"] = serde_json::to_value(t).unwrap_or_default();
-            }
+            add_tightness(&mut json, c);
             (
                 json,
                 format!(
@@ -122,15 +122,31 @@ fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
                     c.lmi_margin,
                     c.grid_worst_hinf.unwrap_or(f64::NAN),
                     c.grid_points,
-                    c.tightness.as_ref().map_or(String::new(), |t| format!(
-                        ", γ* / true peak {:.4} (true peak {:.6})",
-                        t.ratio, t.true_peak
-                    ))
+                    tightness_text(c)
                 ),
                 c.sample_rate,
             )
         }
     }
+}
+
+/// `gamma_over_true_peak` and `tightness` in the `--json` fields, when the
+/// design measured them (docs/theory/tightness.md#rule).
+fn add_tightness(json: &mut Value, c: &CertificateJson) {
+    if let Some(t) = &c.tightness {
+        json["gamma_over_true_peak"] = t.ratio.into();
+        json["tightness"] = serde_json::to_value(t).unwrap_or_default();
+    }
+}
+
+/// The tightness in the text line (empty when not measured).
+fn tightness_text(c: &CertificateJson) -> String {
+    c.tightness.as_ref().map_or(String::new(), |t| {
+        format!(
+            ", γ* / true peak {:.4} (true peak {:.6})",
+            t.ratio, t.true_peak
+        )
+    })
 }
 
 /// The design files of the two layouts, for the tests.

@@ -54,6 +54,9 @@ pub struct Certified {
     pub grid_points: usize,
     /// What the verification checked, with its worst numbers.
     pub grid_summary: String,
+    /// `γ*` against the true worst case of the systems it covers
+    /// (docs/theory/tightness.md#rule), for `lpvev design --json`.
+    pub tightness: Option<lpvev_lpv::analysis::Tightness>,
 }
 
 /// Checks the certificate of `p` and writes the design file of `recipe`
@@ -103,7 +106,7 @@ pub fn assemble(
             disk: None,
             worst_disk_excess: None,
             sample_rate: p.sample_rate,
-            tightness: None,
+            tightness: p.tightness,
         },
         data: DetailedData {
             gains_meaning: p.gains_meaning.into(),

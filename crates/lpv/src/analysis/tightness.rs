@@ -103,7 +103,10 @@ pub fn hinf_tightness(
             .hinf_norm()
             .map_err(|e| failed(format!("H∞ norm at {}: {e}", f.label)))?;
         if !norm.is_finite() {
-            return Err(failed(format!("the frozen system at {} is not stable", f.label)));
+            return Err(failed(format!(
+                "the frozen system at {} is not stable",
+                f.label
+            )));
         }
         if worst.as_ref().map_or(true, |(w, _)| norm > *w) {
             worst = Some((norm, f));
@@ -112,7 +115,11 @@ pub fn hinf_tightness(
     let (peak, at) = worst.ok_or_else(|| failed(format!("{grid}: no frozen system")))?;
     let lmi = bounded_real(&at.system, settings)
         .map_err(|e| failed(format!("bounded-real LMI at {}: {e}", at.label)))?;
-    let agree = if peak > 0.0 { (lmi - peak).abs() / peak } else { (lmi - peak).abs() };
+    let agree = if peak > 0.0 {
+        (lmi - peak).abs() / peak
+    } else {
+        (lmi - peak).abs()
+    };
     if agree.is_nan() || agree > LMI_AGREEMENT {
         return Err(failed(format!(
             "at {} the sweep's H∞ norm {peak} and the bounded-real LMI {lmi} disagree",
@@ -172,10 +179,18 @@ mod tests {
             label: format!("a = {a}"),
             system: ss(&[[-a]], &[[k]], &[[1.0]], &[[0.0]]).unwrap(),
         };
-        let t = hinf_tightness(1.0, "three lags", [lag(1.0, 4.0), lag(2.0, 5.0), lag(1.0, 2.0)], &Settings::default())
-            .unwrap();
+        let t = hinf_tightness(
+            1.0,
+            "three lags",
+            [lag(1.0, 4.0), lag(2.0, 5.0), lag(1.0, 2.0)],
+            &Settings::default(),
+        )
+        .unwrap();
         assert!((t.true_peak - 0.5).abs() < 1e-6, "{t:?}");
-        assert!((t.ratio - 2.0).abs() < 1e-5 && t.how.contains("a = 2"), "{t:?}");
+        assert!(
+            (t.ratio - 2.0).abs() < 1e-5 && t.how.contains("a = 2"),
+            "{t:?}"
+        );
         // An unstable frozen system has no finite bound: an error, not a ratio.
         assert!(hinf_tightness(1.0, "unstable", [lag(1.0, -1.0)], &Settings::default()).is_err());
         assert!(hinf_tightness(1.0, "empty", [], &Settings::default()).is_err());

@@ -191,6 +191,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         lmi_margin: d.design.lmi_margin(),
         lmi: d.design.lmi,
+        tightness: None,
     })
 }
 

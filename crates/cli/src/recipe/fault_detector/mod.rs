@@ -188,6 +188,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             v.worst_fault_gain, v.worst_disturbance_gain
         ),
         lmi: d.lmi,
+        tightness: None,
     })
 }
 

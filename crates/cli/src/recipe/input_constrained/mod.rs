@@ -123,6 +123,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         lmi_margin: d.lmi_margin(),
         lmi: d.lmi,
+        tightness: None,
     })
 }
 

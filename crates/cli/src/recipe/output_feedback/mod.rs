@@ -237,6 +237,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         lmi_margin: d.lmi.strict_margin(),
         lmi: d.lmi,
+        tightness: None,
     })
 }
 

@@ -352,6 +352,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             d.grid.worst_abscissa, d.grid.worst_hinf
         ),
         lmi: d.lmi,
+        tightness: None,
     })
 }
 
