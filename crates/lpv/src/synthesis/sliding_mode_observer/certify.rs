@@ -20,22 +20,7 @@ pub(super) fn certify(
             reason: format!("LMI {:?}", s.lmi.first_failure().map(|e| &e.name)),
         });
     }
-    let n = problem.sys.nvertices();
-    let corners: Vec<Vec<f64>> = match &problem.weight_error {
-        Some(w) => {
-            let (lo, hi) = w.bounds();
-            let mut c: Vec<Vec<f64>> = (0..1usize << n)
-                .map(|code| {
-                    (0..n)
-                        .map(|i| if code >> i & 1 == 1 { hi[i] } else { lo[i] })
-                        .collect()
-                })
-                .collect();
-            c.push(vec![1.0; n]);
-            c
-        }
-        None => vec![vec![1.0; n]],
-    };
+    let corners = k_corners(problem);
     let mut merged: Option<GridReport> = None;
     for k in &corners {
         let report = verify_on_grid(
@@ -92,6 +77,27 @@ pub(super) fn certify(
         k_corners: corners.len(),
         decay_rate: options.decay_rate,
     })
+}
+
+/// The weight-error corners of the verification: every `k ∈ {k̲ᵢ, k̄ᵢ}ᴺ`
+/// and `k = 1` (only `k = 1` with exact weights).
+pub(super) fn k_corners(problem: &SmoProblem) -> Vec<Vec<f64>> {
+    let n = problem.sys.nvertices();
+    match &problem.weight_error {
+        Some(w) => {
+            let (lo, hi) = w.bounds();
+            let mut c: Vec<Vec<f64>> = (0..1usize << n)
+                .map(|code| {
+                    (0..n)
+                        .map(|i| if code >> i & 1 == 1 { hi[i] } else { lo[i] })
+                        .collect()
+                })
+                .collect();
+            c.push(vec![1.0; n]);
+            c
+        }
+        None => vec![vec![1.0; n]],
+    }
 }
 
 /// `(Σ α̂ᵢ kᵢ Aᵢ − L C, [Σ α̂ᵢ (kᵢ − 1) B₁ᵢ, −L D], G, 0)`.

@@ -87,6 +87,7 @@ mod certify;
 mod lmis;
 pub mod nelder_mead;
 pub mod online;
+mod peak;
 mod validate;
 
 use faer::Mat;
@@ -102,6 +103,7 @@ use crate::polytope::{blend, PolytopicSystem, SchedulingMap, VertexSystem, Weigh
 pub use lpvev_rt::sliding_mode::SwitchingForm;
 pub use nelder_mead::{nelder_mead, Minimum};
 pub use online::{SlidingModeObserver, Switching};
+pub use peak::TRUE_PEAK_SPEEDS;
 
 use certify::{certify, frozen};
 use lmis::{solve_fixed_lambda, Solved};
