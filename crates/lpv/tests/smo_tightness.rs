@@ -104,7 +104,9 @@ fn rebuilt_peak(d: &SlidingModeDesign, corners: &[[f64; 4]]) -> f64 {
 #[test]
 fn observer1_true_peak_is_the_rebuilt_sweeps_and_below_gamma() {
     let d = design(true);
-    let t = d.tightness(TRUE_PEAK_SPEEDS, &SmoOptions::default().settings).unwrap();
+    let t = d
+        .tightness(TRUE_PEAK_SPEEDS, &SmoOptions::default().settings)
+        .unwrap();
     let mut corners: Vec<[f64; 4]> = (0..16)
         .map(|code| core::array::from_fn(|i| if code >> i & 1 == 1 { 1.1 } else { 0.9 }))
         .collect();
@@ -132,6 +134,10 @@ fn observer2_bounds_a_vanishing_channel_at_the_solvers_floor() {
     // With exact weights the only channel is v → −L D v and the infimum of
     // γ is 0 (L = 0): the LMI stops at its strict margin, μ* = γ*² ≈ margin,
     // and the true peak is orders of magnitude below.
-    assert!(d.gamma * d.gamma <= 1.1 * settings.strict_margin, "{}", d.gamma);
+    assert!(
+        d.gamma * d.gamma <= 1.1 * settings.strict_margin,
+        "{}",
+        d.gamma
+    );
     assert!(t.true_peak <= 1e-2 * d.gamma, "{t:?}");
 }

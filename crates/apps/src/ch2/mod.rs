@@ -13,7 +13,8 @@
 //!    Nelder–Mead, `ψ₄ = 1`, `ψ₃ ≥ 10⁻³`, no decay-rate constraint), so
 //!    the only difference is the `kᵢ` range.  Both certificates (LMI
 //!    margins; frozen error systems on a 101-speed grid × every `k` corner)
-//!    must hold.  The identification uses the book's model (3.2) only; the
+//!    must hold, and each reports how far its `γ*` is above the true worst
+//!    case of its frozen error systems (docs/theory/ch2.md#tightness).  The identification uses the book's model (3.2) only; the
 //!    design model is compared with the simulator's linearised values
 //!    ([`crate::ch3::egv::linear_model`]) and checked against Assumption A1.
 //! 2. **Tests** ([`scenario`]): the nonlinear two-track EGV on the
@@ -68,6 +69,8 @@
 //! | `design.observerN.lmi_margin` | tightest strict-LMI eigenvalue margin | – |
 //! | `design.observerN.grid_worst_hinf` | largest frozen H∞ norm over grid × k corners | – |
 //! | `design.observerN.k_corners` | number of `k` corners verified | – |
+//! | `design.observerN.gamma_over_true_peak` | `γ*` over the true worst case of the frozen error systems (docs/theory/ch2.md#tightness) | – |
+//! | `design.observerN.tightness` | `{certified, true_peak, ratio, how}`: the sweep (speeds × `k` corners, exact H∞, bounded-real LMI at the worst) | – |
 //! | `design.observerN.psi` | `[ψ₁, ψ₂, ψ₃]` | – |
 //! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s |
 //! | `design_model.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model (identified with the book's model) and of the simulator's linearisation | kg, kg·m², m, N/rad, s⁻² |
@@ -98,6 +101,7 @@ mod figures;
 mod observers;
 mod summary;
 mod tables;
+mod tightness;
 mod trials;
 mod variant;
 

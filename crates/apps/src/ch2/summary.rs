@@ -3,6 +3,7 @@
 
 use serde_json::{json, Value};
 
+use lpvev_lpv::analysis::Tightness;
 use lpvev_lpv::model::BicycleParams;
 use lpvev_lpv::synthesis::sliding_mode_observer::SlidingModeDesign;
 
@@ -28,7 +29,7 @@ pub(super) fn table_json(n: &[ErrorNorms; 2]) -> Value {
     })
 }
 
-fn design_json(d: &SlidingModeDesign) -> Value {
+fn design_json(d: &SlidingModeDesign, t: &Tightness) -> Value {
     let map = d.problem.sys.map();
     let gain = map
         .weights(&[5.0])
@@ -42,6 +43,8 @@ fn design_json(d: &SlidingModeDesign) -> Value {
         "grid_worst_hinf": d.grid.worst_hinf,
         "grid_worst_abscissa": d.grid.worst_abscissa,
         "k_corners": d.k_corners,
+        "gamma_over_true_peak": t.ratio,
+        "tightness": serde_json::to_value(t).unwrap_or(Value::Null),
         "psi": d.psi,
         "psi5": d.psi5,
         "gain_at_5mps": gain,
@@ -122,8 +125,8 @@ pub(super) fn summary(
     json!({
         "primary_seed": primary,
         "design": {
-            "observer1": design_json(&designs[0]),
-            "observer2": design_json(&designs[1]),
+            "observer1": design_json(&designs[0], &observers.tightness[0]),
+            "observer2": design_json(&designs[1], &observers.tightness[1]),
         },
         "tables": Value::Object(tables),
         "seeds": seeds_json,

@@ -212,6 +212,7 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
     Ok(Parts {
         kind: OnlineKind::Observer,
         plant,
+        designed,
         design,
         online,
         hz,

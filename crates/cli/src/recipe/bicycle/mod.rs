@@ -19,8 +19,10 @@ pub mod online;
 pub mod period;
 pub mod robustness;
 pub mod simulate;
+pub mod tightness;
 
 use faer::Mat;
+use lpvev_lpv::analysis::{Tightness, BOUND_REL_TOL};
 use lpvev_lpv::model::{BicycleParams, MeasurementSet};
 use lpvev_lpv::synthesis::{Design, DesignOptions};
 use lpvev_lpv::{LpvError, PolytopicSystem};
@@ -87,8 +89,11 @@ impl Context {
 pub struct Parts {
     /// The online block kind.
     pub kind: OnlineKind,
-    /// The polytopic plant designed for.
+    /// The polytopic plant of the online model and the robustness check.
     pub plant: PolytopicSystem,
+    /// The plant the LMI certified when it differs from `plant` (an
+    /// observer with a disturbance model); `None`: `plant`.
+    pub designed: Option<PolytopicSystem>,
     /// The certified design.
     pub design: Design,
     /// The online model per vertex.
@@ -112,6 +117,7 @@ pub fn feedback_parts(plant: PolytopicSystem, design: Design, w: f64) -> Parts {
         kind: OnlineKind::StateFeedback,
         online: feedback_vertices(&plant),
         plant,
+        designed: None,
         design,
         hz: Mat::identity(2, 2),
         steering_known: true,
@@ -165,6 +171,7 @@ pub fn assemble(
     } else {
         None
     };
+    let tightness = certificate_tightness(ctx, &p)?;
     let (v_min, v_max) = ctx.sched.map.speed_range().unwrap_or((0.0, 0.0));
     let (states, inputs, mut outputs) = signal_names(p.kind);
     if p.kind == OnlineKind::Observer {
@@ -208,7 +215,7 @@ pub fn assemble(
             disk: None,
             worst_disk_excess: None,
             sample_rate: None,
-            tightness: None,
+            tightness: Some(tightness),
         },
         data: BicycleData {
             kind: p.kind,
@@ -233,6 +240,50 @@ pub fn assemble(
     };
     f.certificate.sample_rate = pole_rate(&f);
     Ok(f)
+}
+
+/// `γ*` of `p` against the true peak of the frozen loops it certifies
+/// ([`tightness::tightness`] on [`tightness::TRUE_PEAK_SPEEDS`] points);
+/// with `[uncertainty]` the `how` adds the peak over the deviation corners,
+/// which `γ*` does not cover (docs/theory/ch1.md#tightness).  Errors when the
+/// true peak exceeds `γ*`.
+fn certificate_tightness(ctx: &Context, p: &Parts) -> Result<Tightness, CliError> {
+    let design = &p.design;
+    let lp = match p.kind {
+        OnlineKind::Observer => tightness::Loop::Observer(&p.hz),
+        OnlineKind::StateFeedback => tightness::Loop::StateFeedback,
+    };
+    let settings = &ctx.options.settings;
+    let mut t = tightness::tightness(
+        p.designed.as_ref().unwrap_or(&p.plant),
+        &design.gains,
+        design.gamma,
+        lp,
+        tightness::TRUE_PEAK_SPEEDS,
+        settings,
+    )
+    .map_err(failed)?;
+    if t.true_peak > design.gamma * (1.0 + BOUND_REL_TOL) {
+        return Err(CliError::DesignFailed(format!(
+            "{}: a frozen loop exceeds γ* = {} ({})",
+            design.recipe, design.gamma, t.how
+        )));
+    }
+    if ctx.uncertainty.is_some() {
+        let corners = robustness::corner_systems(&ctx.bicycle, p, &ctx.uncertainty, ROBUST_GRID)?;
+        let beyond = tightness::scaled_tightness(
+            design.gamma,
+            "the [uncertainty] corners × the robustness grid",
+            corners,
+            settings,
+        )
+        .map_err(failed)?;
+        t.how = format!(
+            "{}; not covered by γ* (a frozen-parameter check): {}, γ* over that peak {:.4}",
+            t.how, beyond.how, beyond.ratio
+        );
+    }
+    Ok(t)
 }
 
 /// The pole rate of a bicycle observer design (`None` for a state

@@ -4,6 +4,7 @@
 //! the deviation box and every grid speed.
 
 use faer::Mat;
+use lpvev_lpv::analysis::Frozen;
 use lpvev_lpv::model::BicycleParams;
 use lpvev_lpv::{SchedulingMap, StateSpace};
 
@@ -27,42 +28,23 @@ pub fn check(
     parts: &Parts,
     u: &Uncertainty,
 ) -> Result<RobustnessJson, CliError> {
-    let corners = |d: f64| {
-        if d > 0.0 {
-            vec![1.0 - d, 1.0 + d]
-        } else {
-            vec![1.0]
-        }
-    };
-    let map: &SchedulingMap = parts.plant.map();
     let mut worst_a = f64::NEG_INFINITY;
     let mut worst_h: f64 = 0.0;
-    let mut points = 0;
-    for &cs in &corners(u.cornering_stiffness) {
-        for &ms in &corners(u.mass) {
-            let p = BicycleParams {
-                cf: nominal.cf * cs,
-                cr: nominal.cr * cs,
-                m: nominal.m * ms,
-                iz: nominal.iz * ms,
-                ..*nominal
-            };
-            for theta in map.grid(ROBUST_GRID) {
-                let sys = frozen(&p, parts, &theta)?;
-                let abscissa = sys
-                    .spectral_abscissa()
-                    .map_err(|e| CliError::DesignFailed(e.to_string()))?;
-                worst_a = worst_a.max(abscissa);
-                if abscissa < 0.0 {
-                    let h = sys
-                        .hinf_norm()
-                        .map_err(|e| CliError::DesignFailed(e.to_string()))?;
-                    worst_h = worst_h.max(h);
-                } else {
-                    worst_h = f64::INFINITY;
-                }
-                points += 1;
-            }
+    let systems = corner_systems(nominal, parts, u, ROBUST_GRID)?;
+    let points = systems.len();
+    for f in systems {
+        let sys = f.system;
+        let abscissa = sys
+            .spectral_abscissa()
+            .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+        worst_a = worst_a.max(abscissa);
+        if abscissa < 0.0 {
+            let h = sys
+                .hinf_norm()
+                .map_err(|e| CliError::DesignFailed(e.to_string()))?;
+            worst_h = worst_h.max(h);
+        } else {
+            worst_h = f64::INFINITY;
         }
     }
     Ok(RobustnessJson {
@@ -72,6 +54,44 @@ pub fn check(
         worst_hinf: worst_h,
         holds: worst_a < 0.0,
     })
+}
+
+/// The frozen systems of the check: every corner of the deviation box
+/// (cornering stiffness outer, mass inner) × `points` grid speeds, labelled
+/// with the corner and the speed.
+pub fn corner_systems(
+    nominal: &BicycleParams,
+    parts: &Parts,
+    u: &Uncertainty,
+    points: usize,
+) -> Result<Vec<Frozen>, CliError> {
+    let corners = |d: f64| {
+        if d > 0.0 {
+            vec![1.0 - d, 1.0 + d]
+        } else {
+            vec![1.0]
+        }
+    };
+    let map: &SchedulingMap = parts.plant.map();
+    let mut out = Vec::new();
+    for &cs in &corners(u.cornering_stiffness) {
+        for &ms in &corners(u.mass) {
+            let p = BicycleParams {
+                cf: nominal.cf * cs,
+                cr: nominal.cr * cs,
+                m: nominal.m * ms,
+                iz: nominal.iz * ms,
+                ..*nominal
+            };
+            for theta in map.grid(points) {
+                out.push(Frozen {
+                    label: format!("vx = {:.3} m/s, C_f, C_r × {cs}, m, I_z × {ms}", theta[0]),
+                    system: frozen(&p, parts, &theta)?,
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The frozen system of the perturbed plant `p` at the grid point `theta`.

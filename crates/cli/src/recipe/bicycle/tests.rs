@@ -10,6 +10,7 @@ fn test_parts(plant: &PolytopicSystem, d: &Design, kind: OnlineKind, w: f64) -> 
     Parts {
         kind,
         plant: plant.clone(),
+        designed: None,
         design: d.clone(),
         online: Vec::new(),
         hz: Mat::identity(2, 2),

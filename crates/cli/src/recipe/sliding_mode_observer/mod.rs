@@ -20,9 +20,10 @@ pub mod switching;
 use std::path::Path;
 
 use lpvev_apps::ch2;
+use lpvev_lpv::analysis::BOUND_REL_TOL;
 use lpvev_lpv::model::MeasurementSet;
 use lpvev_lpv::synthesis::sliding_mode_observer::{
-    egv_polytope_with, sliding_mode_observer, SmoProblem,
+    egv_polytope_with, sliding_mode_observer, SmoProblem, TRUE_PEAK_SPEEDS,
 };
 use serde::{Deserialize, Serialize};
 
@@ -288,6 +289,11 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     };
     let scheduled = !set.is_yaw_rate_only();
     let d = sliding_mode_observer(&problem, &cfg.options).map_err(failed)?;
+    // γ* against the true peak of the frozen error systems it certifies
+    // (docs/theory/ch2.md#tightness).
+    let tightness = d
+        .tightness(TRUE_PEAK_SPEEDS, &cfg.options.settings)
+        .map_err(failed)?;
     let verts = d.problem.sys.vertices();
     let unit = |i: usize| -> Vec<f64> {
         (0..verts.len())
@@ -345,14 +351,14 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         }),
         sample_rate: None,
         lmi_margin: d.lmi_margin(),
-        grid_holds: d.grid.holds(),
+        grid_holds: d.grid.holds() && tightness.true_peak <= d.gamma * (1.0 + BOUND_REL_TOL),
         grid_points: d.grid.points.len(),
         grid_summary: format!(
             "frozen error dynamics: worst spectral abscissa {:e} 1/s, worst H∞ {}",
             d.grid.worst_abscissa, d.grid.worst_hinf
         ),
         lmi: d.lmi,
-        tightness: None,
+        tightness: Some(tightness),
     })
 }
 

@@ -18,6 +18,12 @@ use crate::lti::StateSpace;
 pub const TRUE_PEAK_SPEEDS: usize = 201;
 
 impl SlidingModeDesign {
+    /// The weight-error corners of the verification: every
+    /// `k ∈ {k̲ᵢ, k̄ᵢ}ᴺ` and `k = 1` (only `k = 1` with exact weights).
+    pub fn weight_error_corners(&self) -> Vec<Vec<f64>> {
+        k_corners(&self.problem)
+    }
+
     /// `γ*` against the largest H∞ norm of the frozen error systems on
     /// `speeds` speeds (at least 2, the ends included) × every `k` corner.
     ///
