@@ -25,6 +25,7 @@ use serde_json::Value;
 mod errors;
 mod exact_replay;
 mod simulate;
+mod tightness;
 
 /// `lpvev replay LOG --design DESIGN --map MAP -o OUT [--quiet]`.
 fn replay(log: &Path, design: &Path, map: &Path, out: &Path, quiet: bool) -> std::process::Output {

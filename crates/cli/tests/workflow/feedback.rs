@@ -234,3 +234,52 @@ fn compare_c_feedback(cc: &str, dir: &Path, d: &Value, rows: &[Vec<f64>], h: &[S
     assert_eq!(n, rows.len(), "one output line per row");
     assert!(want.iter().any(|w| w.1) && want.iter().any(|w| !w.1 && w.0.abs() > 10.0));
 }
+
+/// `design --json` of the example state feedback prints
+/// `gamma_over_true_peak` equal to γ* over a sweep written here: the closed
+/// loops `(A + B₁K, E, [I; ρ_u K])` rebuilt from the file with the chord
+/// weights by hand, `σ̄` on a log grid (docs/theory/ch1.md#tightness).
+#[test]
+fn design_json_reports_gamma_over_the_true_peak_of_the_closed_loops() {
+    let dir = scratch("feedback_tightness");
+    let (line, d) = design_with_json("ch1_state_feedback.toml", &dir.join("design.json"));
+    let (lo, hi) = (
+        num(&d["scheduling"], "v_min_mps"),
+        num(&d["scheduling"], "v_max_mps"),
+    );
+    let rho = num(&d["spec"]["recipe"], "input_weight");
+    let verts: Vec<&Value> = d["vertices"].as_array().unwrap().iter().collect();
+    let gains: Vec<Vec<Vec<f64>>> = d["gains"].as_array().unwrap().iter().map(mat).collect();
+    let freqs = log_freqs();
+    let (mut peak, mut open): (f64, f64) = (0.0, 0.0);
+    for k in 0..=40 {
+        let vx = lo + (hi - lo) * k as f64 / 40.0;
+        let eta = chord_weights(vx, lo, hi);
+        let bl = |f: &dyn Fn(usize) -> f64| (0..3).map(|j| eta[j] * f(j)).sum::<f64>();
+        let a: [[f64; 2]; 2] =
+            core::array::from_fn(|r| core::array::from_fn(|c| bl(&|j| mat(&verts[j]["a"])[r][c])));
+        let b1 = [0, 1].map(|r| bl(&|j| mat(&verts[j]["b"])[r][0]));
+        let e = [0, 1].map(|r| bl(&|j| mat(&verts[j]["b"])[r][1]));
+        let kk = [0, 1].map(|c| bl(&|j| gains[j][0][c]));
+        let m: [[f64; 2]; 2] =
+            core::array::from_fn(|r| core::array::from_fn(|c| a[r][c] + b1[r] * kk[c]));
+        let cz = [[1.0, 0.0], [0.0, 1.0], [rho * kk[0], rho * kk[1]]];
+        peak = peak.max(sigma_peak(m, e, &cz, &freqs));
+        open = open.max(sigma_peak(a, e, &cz[..2], &freqs));
+    }
+    let gamma = num(&d, "gamma");
+    let true_peak = num(&line["tightness"], "true_peak");
+    assert!(peak <= gamma * (1.0 + 1e-6), "{peak} > γ* {gamma}");
+    assert!(
+        peak <= true_peak * (1.0 + 1e-9) && peak >= true_peak * (1.0 - 1e-3),
+        "sweep {peak} vs reported true peak {true_peak}"
+    );
+    let ratio = num(&line, "gamma_over_true_peak");
+    assert!(
+        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
+        "{ratio} vs {}",
+        gamma / peak
+    );
+    // The feedback does something: below the uncontrolled car (K = 0).
+    assert!(peak < open, "closed loop {peak} vs uncontrolled {open}");
+}

@@ -424,3 +424,56 @@ fn compare_c_step(cc: &str, dir: &Path, header: &Path, d: &Value, rows: &[Vec<f6
     );
     eprintln!("C step vs Rust step: {n} rows, worst relative difference {worst:e}");
 }
+
+/// `design --json` of the example observer prints `gamma_over_true_peak`
+/// equal to γ* over a sweep written here: the error systems
+/// `(A(η) − L(η) C(η), E(η), I)` rebuilt from the file's vertices and
+/// gains with the chord weights by hand, `σ̄` on a log grid, on every
+/// tenth speed of the 401-point true-peak grid (docs/theory/ch1.md#tightness).
+#[test]
+fn design_json_reports_gamma_over_the_true_peak_of_a_rebuilt_sweep() {
+    let dir = scratch("observer_tightness");
+    let (line, d) = design_with_json("ch1_observer.toml", &dir.join("design.json"));
+    let (lo, hi) = (
+        num(&d["scheduling"], "v_min_mps"),
+        num(&d["scheduling"], "v_max_mps"),
+    );
+    let verts: Vec<&Value> = d["vertices"].as_array().unwrap().iter().collect();
+    let gains: Vec<Vec<Vec<f64>>> = d["gains"].as_array().unwrap().iter().map(mat).collect();
+    let freqs = log_freqs();
+    let mut peak: f64 = 0.0;
+    for k in 0..=40 {
+        let vx = lo + (hi - lo) * k as f64 / 40.0;
+        let eta = chord_weights(vx, lo, hi);
+        let bl = |f: &dyn Fn(usize) -> f64| (0..3).map(|j| eta[j] * f(j)).sum::<f64>();
+        let a: [[f64; 2]; 2] =
+            core::array::from_fn(|r| core::array::from_fn(|c| bl(&|j| mat(&verts[j]["a"])[r][c])));
+        let cy = [0, 1].map(|c| bl(&|j| mat(&verts[j]["c"])[0][c]));
+        let l = [0, 1].map(|r| bl(&|j| gains[j][r][0]));
+        // The steering column of B = [B₁ E] (steering known).
+        let e = [0, 1].map(|r| bl(&|j| mat(&verts[j]["b"])[r][1]));
+        let m: [[f64; 2]; 2] =
+            core::array::from_fn(|r| core::array::from_fn(|c| a[r][c] - l[r] * cy[c]));
+        peak = peak.max(sigma_peak(m, e, &[[1.0, 0.0], [0.0, 1.0]], &freqs));
+    }
+    let gamma = num(&d, "gamma");
+    let true_peak = num(&line["tightness"], "true_peak");
+    assert!(peak <= gamma * (1.0 + 1e-6), "{peak} > γ* {gamma}");
+    assert!(
+        peak <= true_peak * (1.0 + 1e-9) && peak >= true_peak * (1.0 - 1e-3),
+        "sweep {peak} vs reported true peak {true_peak}"
+    );
+    let ratio = num(&line, "gamma_over_true_peak");
+    assert!(
+        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
+        "{ratio} vs {}",
+        gamma / peak
+    );
+    // The [uncertainty] corners are reported beside the ratio, not in it.
+    let how = line["tightness"]["how"].as_str().unwrap();
+    assert!(how.contains("[uncertainty] corners"), "{how}");
+    assert!(
+        d["certificate"].get("tightness").is_none(),
+        "not in the file"
+    );
+}
