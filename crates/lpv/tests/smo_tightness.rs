@@ -50,14 +50,15 @@ fn sigma_peak(m: [[f64; 2]; 2], b: [[f64; 2]; 2], freqs: &[f64]) -> f64 {
         let det = (p * q - w * w - m[0][1] * m[1][0], w * (p + q));
         let inv0 = [(q, w), (m[0][1], 0.0)];
         let d2 = det.0 * det.0 + det.1 * det.1;
-        let mut s2 = 0.0;
-        for col in 0..2 {
-            let num = (
-                inv0[0].0 * b[0][col] + inv0[1].0 * b[1][col],
-                inv0[0].1 * b[0][col] + inv0[1].1 * b[1][col],
-            );
-            s2 += (num.0 * num.0 + num.1 * num.1) / d2;
-        }
+        let s2: f64 = (0..2)
+            .map(|col| {
+                let num = (
+                    inv0[0].0 * b[0][col] + inv0[1].0 * b[1][col],
+                    inv0[0].1 * b[0][col] + inv0[1].1 * b[1][col],
+                );
+                (num.0 * num.0 + num.1 * num.1) / d2
+            })
+            .sum();
         peak = peak.max(s2.sqrt());
     }
     peak
