@@ -16,8 +16,9 @@
 //! design's lowest scheduled speed (docs/theory/kinematic_blend.md#settings);
 //! a design without the key has none and runs as before.  `export` of a
 //! chapter-1 or chapter-3 observer appends the blend to the header
-//! ([`c_blend`]) and the module ([`rs_blend`]); a blended sliding-mode
-//! observer is not exported ([`refuse_export`]).
+//! ([`c_blend`]) and the module ([`rs_blend`]), and so does that of a
+//! two-output sliding-mode observer (the only kind a blend can have: it
+//! measures the lateral acceleration; [`refuse_export`] otherwise).
 //!
 //! Online, each interval `[t_k, t_k + h)` steps the blend with the inner
 //! observer's `β̂ₐ(t_k)` (its estimate before its own step, held over the
@@ -181,16 +182,16 @@ impl BlendJson {
 }
 
 /// The refusal of `export` for a blended sliding-mode observer at
-/// `design`: its exported step takes the yaw rate alone.
+/// `design` whose exported step does not take the lateral acceleration
+/// the blend integrates.
 pub fn refuse_export(design: &Path) -> CliError {
     CliError::Input {
         path: design.to_path_buf(),
-        message: "field `kinematic_blend`: the design blends the sliding-mode observer of the \
-                  yaw rate and the lateral acceleration with the kinematics \
-                  (recipe.kinematic_crossover); export writes the sliding-mode observer of the \
-                  yaw rate alone: remove kinematic_crossover and the lateral acceleration from \
-                  the spec and design again to export, or run this design with lpvev simulate / \
-                  replay; nothing written"
+        message: "field `kinematic_blend`: the design blends the sliding-mode observer with the \
+                  kinematics (recipe.kinematic_crossover), but its outputs are not the yaw rate \
+                  and the lateral acceleration the exported two-output step takes; design again \
+                  with measurements = [\"yaw_rate\", \"lateral_acceleration\"] to export; \
+                  nothing written"
             .into(),
     }
 }

@@ -492,10 +492,11 @@ impl Recipe for SlidingModeObserver {
         _max_blend_error: f64,
     ) -> Result<Exported, CliError> {
         let d = detailed(self, any, design)?;
-        if kinematic_blend(d).is_some() {
+        let outputs = online::smo_outputs(d).map_err(CliError::Usage)?;
+        let blend = kinematic_blend(d);
+        if blend.is_some() && outputs.len() != 2 {
             return Err(crate::recipe::kinematic::refuse_export(design));
         }
-        let outputs = online::smo_outputs(d).map_err(CliError::Usage)?;
         if period.is_some() {
             return Err(refuse_period(d, design,
                 "its step lpvev_smo_step integrates the switching injection with a linearly implicit step of \
@@ -511,10 +512,18 @@ impl Recipe for SlidingModeObserver {
         );
         // One output: constant C, a 1 × 1 implicit step; two: the scheduled
         // C(α̂), W(α̂) and a 2 × 2 implicit step (export_two).
+        // The kinematic blend (two outputs only) closes the header and
+        // the module like the chapter-1 observer's.
         let (header, module) = if outputs.len() == 1 {
             (export::c_header(d)?, export::rust_module(d)?)
         } else {
-            (export_two::c_header(d)?, export_two::rust_module(d)?)
+            let (mut h, mut m) = (export_two::c_header(d)?, export_two::rust_module(d)?);
+            if let Some(b) = &blend {
+                let end = h.rfind("#endif").unwrap_or(h.len());
+                h.insert_str(end, &crate::recipe::kinematic::c_blend(b));
+                m.push_str(&crate::recipe::kinematic::rs_blend(b));
+            }
+            (h, m)
         };
         Ok(Exported {
             header,
