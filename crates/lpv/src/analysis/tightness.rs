@@ -108,7 +108,7 @@ pub fn hinf_tightness(
                 f.label
             )));
         }
-        if worst.as_ref().map_or(true, |(w, _)| norm > *w) {
+        if worst.as_ref().is_none_or(|(w, _)| norm > *w) {
             worst = Some((norm, f));
         }
     }
