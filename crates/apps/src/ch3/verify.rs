@@ -192,14 +192,18 @@ pub(super) fn check_tightness(
     );
 }
 
-/// The check of the vertex error poles against the disk.
+/// The check of the vertex error poles: in the disk, and faster than the
+/// plant's at every vertex (the model with `L = 0` has the plant's poles,
+/// which lie in the disk too, so the disk alone cannot fail for it;
+/// docs/theory/ch3.md#pole-check).
 pub(super) fn check_poles(out: &mut ChapterOutput, poles: &VertexPoles) {
     let (vertex_poles, open_vertex) = (&poles.error, &poles.open);
     out.check(
-        "observer_vertex_poles_in_disk",
-        poles.in_disk,
+        "observer_vertex_poles_in_disk_and_faster_than_plant",
+        poles.in_disk && poles.faster_count == poles.error.len(),
         format!(
-            "slowest error pole per vertex {:?} vs plant {:?} (1/s); faster than the plant at {} of 3 vertices",
+            "slowest error pole per vertex {:?} vs plant {:?} (1/s), all in the disk |λ + {DISK}| < {DISK}; faster than the plant at {} of 3 vertices \
+             (L = 0: the plant's poles, in the disk as well, faster at none)",
             vertex_poles.iter().map(|p| p.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max)).map(|x| (x * 10.0).round() / 10.0).collect::<Vec<_>>(),
             open_vertex.iter().map(|p| p.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max)).map(|x| (x * 10.0).round() / 10.0).collect::<Vec<_>>(),
             poles.faster_count
