@@ -85,9 +85,9 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
     guard.check_folder()?;
     let known = read::known(&args.vehicle)?;
     let cols = read::map(&args.map)?;
-    let rec = read::log(&args.log, &cols)?;
+    let (rec, roll) = read::log(&args.log, &cols)?;
     let val = match &args.validate {
-        Some(p) => Some((p.as_path(), read::log(p, &cols)?)),
+        Some(p) => Some((p.as_path(), read::log(p, &cols)?.0)),
         None => None,
     };
     let set = fit::settings(args, rec.ay.is_some())?;
@@ -106,6 +106,7 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
         settings: &set,
         t: &rec.t,
         t_val: val.as_ref().map(|(_, r)| r.t.as_slice()),
+        roll: roll.as_ref(),
     };
     let summary = outputs::identification_json(&echo, &id, pred.as_ref());
     let mut files: Vec<(String, Vec<u8>)> = vec![
@@ -150,6 +151,16 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
                 v.r_fit,
                 v.ay_rms
                     .map(|r| format!(", a_y RMS error {r:.4e} m/s²"))
+                    .unwrap_or_default()
+            );
+        }
+        if let Some(r) = &roll {
+            println!(
+                "roll gradient {:.6e} rad per m/s² of the reading (from the {}; [recipe] roll_gradient){}",
+                r.gradient,
+                r.source.replace('_', " "),
+                r.rate_offset
+                    .map(|c| format!(", roll-rate gyro offset {c:.3e} rad/s"))
                     .unwrap_or_default()
             );
         }

@@ -65,6 +65,8 @@ pub struct Echo<'a> {
     pub t: &'a [f64],
     /// Time stamps of the validation log.
     pub t_val: Option<&'a [f64]>,
+    /// The roll of the identification log, when the map has a roll column.
+    pub roll: Option<&'a super::read::RollReport>,
 }
 
 /// `identification.json`.
@@ -113,6 +115,9 @@ pub fn identification_json(e: &Echo, id: &Identification, val: Option<&Predictio
             "newey_west_lag": id.nw_lag,
             "lateral_acceleration_kinematic_scale": id.kinematic.map(|k| k.scale),
             "lateral_acceleration_kinematic_offset_mps2": id.kinematic.map(|k| k.offset),
+            "roll_source": e.roll.map(|r| r.source),
+            "roll_gradient_rad_per_mps2": e.roll.map(|r| r.gradient),
+            "roll_rate_offset_radps": e.roll.and_then(|r| r.rate_offset),
             "iterations": id.iterations,
             "start_costs": id.start_costs,
         },

@@ -78,15 +78,64 @@ pub fn map(path: &Path) -> Result<Columns, CliError> {
     Ok(cols)
 }
 
+/// The roll of a log with a roll column, as the online roll-gravity
+/// correction takes it (docs/theory/kinematic_blend.md#roll-online).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollReport {
+    /// The map's roll column: `"roll_rate"` or `"roll_angle"`.
+    pub source: &'static str,
+    /// The roll gradient `K` [rad per m/s² of the accelerometer's reading]:
+    /// the least squares `∫p = K a_m + c t + d` of a roll rate
+    /// (`lpvev_apps::ch3::output_error::kinematic::roll_fit`), or
+    /// `φ = K a_m + d` of a roll angle.
+    pub gradient: f64,
+    /// The roll-rate gyro's offset `c` [rad/s] (a roll rate only).
+    pub rate_offset: Option<f64>,
+}
+
+/// `φ = K a_m + d` by least squares (`None` without cornering).
+fn angle_gradient(phi: &[f64], ay: &[f64]) -> Option<f64> {
+    let n = phi.len().min(ay.len()) as f64;
+    let (ma, mp) = (ay.iter().sum::<f64>() / n, phi.iter().sum::<f64>() / n);
+    let saa: f64 = ay.iter().map(|a| (a - ma).powi(2)).sum();
+    let sap: f64 = ay.iter().zip(phi).map(|(a, p)| (a - ma) * (p - mp)).sum();
+    let k = sap / saa;
+    (saa > 0.0 && k.is_finite()).then_some(k)
+}
+
+/// The roll report of a log's reading `ay` and roll column `values` at
+/// the times `t` (`None` when the fit has no cornering to work with).
+fn roll_report(roll: &Roll, t: &[f64], values: &[f64], ay: &[f64]) -> Option<RollReport> {
+    match roll {
+        Roll::Rate(_) => {
+            lpvev_apps::ch3::output_error::kinematic::roll_fit(t, values, ay).map(|f| RollReport {
+                source: "roll_rate",
+                gradient: f.gradient,
+                rate_offset: Some(f.rate_offset),
+            })
+        }
+        Roll::Angle(_) => angle_gradient(values, ay).map(|gradient| RollReport {
+            source: "roll_angle",
+            gradient,
+            rate_offset: None,
+        }),
+    }
+}
+
 /// Reads the log at `path` with the map `cols` (errors name the log, the
-/// column, the row and the line).
-pub fn log(path: &Path, cols: &Columns) -> Result<Record, CliError> {
+/// column, the row and the line), with its roll report when the map has a
+/// roll column and a lateral acceleration.
+pub fn log(path: &Path, cols: &Columns) -> Result<(Record, Option<RollReport>), CliError> {
     let text = read_text(path)?;
     parse_log(path, &text, cols)
 }
 
 /// [`log`] on the text of the file.
-pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliError> {
+pub fn parse_log(
+    path: &Path,
+    text: &str,
+    cols: &Columns,
+) -> Result<(Record, Option<RollReport>), CliError> {
     let input = |message: String| CliError::Input {
         path: path.to_path_buf(),
         message,
@@ -128,22 +177,28 @@ pub fn parse_log(path: &Path, text: &str, cols: &Columns) -> Result<Record, CliE
     }
     let roll_values = cols.roll.as_ref().and_then(|_| v.pop());
     let mut ay = cols.lateral_acceleration.as_ref().and_then(|_| v.pop());
-    let roll = match (&cols.roll, roll_values, &ay) {
-        (Some(r), Some(x), Some(a)) => Some(roll_angle(r, &v[0], x, a)),
-        _ => None,
+    let (roll, report) = match (&cols.roll, roll_values, &ay) {
+        (Some(r), Some(x), Some(a)) => {
+            let report = roll_report(r, &v[0], &x, a);
+            (Some(roll_angle(r, &v[0], x, a)), report)
+        }
+        _ => (None, None),
     };
     if let (Some(a), Some(phi)) = (ay.as_mut(), &roll) {
         remove_roll_gravity(a, phi);
     }
     let mut it = v.into_iter();
     let mut next = || it.next().unwrap_or_default();
-    Ok(Record {
-        t: next(),
-        vx: next(),
-        r: next(),
-        delta: next(),
-        ay,
-    })
+    Ok((
+        Record {
+            t: next(),
+            vx: next(),
+            r: next(),
+            delta: next(),
+            ay,
+        },
+        report,
+    ))
 }
 
 #[cfg(test)]
@@ -163,7 +218,9 @@ mod tests {
         let g = crate::lateral_acceleration::G;
         let reading = (2.0 + g * 3f64.to_radians().sin()) / g;
         let text = format!("t,r,v,d,ay,phi\n0,0,5,0,{reading},3\n0.01,0,5,0,{reading},3\n");
-        let rec = parse_log(Path::new("log.csv"), &text, &cols).unwrap();
+        let (rec, roll) = parse_log(Path::new("log.csv"), &text, &cols).unwrap();
+        // A constant reading: no cornering to fit a roll gradient to.
+        assert_eq!(roll, None);
         for a in rec.ay.unwrap() {
             assert!((a - 2.0).abs() < 1e-12, "{a}");
         }

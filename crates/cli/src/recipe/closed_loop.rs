@@ -60,6 +60,7 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
         let sensed = Sensed {
             r: y.r,
             ay: Some(y.ay),
+            p: Some(y.p),
         };
         match self
             .obs

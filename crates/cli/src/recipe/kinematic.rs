@@ -9,10 +9,13 @@
 //! |---|---|
 //! | `kinematic_crossover` | the crossover `k` [rad/s] (finite, > 0) of `v̇_y = a_y/s − v_x r + k (v_x β̂ₐ − v_y)`; needs `"lateral_acceleration"` in `measurements`; absent: no blend |
 //! | `kinematic_scale` | the accelerometer's kinematic scale `s` (finite, > 0; default 1): its reading per unit of `v̇_y + v_x r`, `fit.lateral_acceleration_kinematic_scale` of `lpvev identify` (docs/theory/kinematic_blend.md#scale); needs `kinematic_crossover` |
+//! | `roll_crossover` | the crossover `ω` [1/s] (finite, > 0) of the online roll-gravity correction of the accelerometer from a roll-rate gyro (`lpvev_rt::roll_gravity::RollGravity`, docs/theory/kinematic_blend.md#roll-online); needs `kinematic_crossover` and `roll_gradient` |
+//! | `roll_gradient` | the roll gradient `K` [rad per m/s² of the reading] (finite) of that correction, `fit.roll_gradient_rad_per_mps2` of `lpvev identify`; needs `roll_crossover` |
 //!
 //! A blended design file carries `kinematic_blend = { crossover_radps,
-//! v_min_mps }` (and `accelerometer_scale` unless it is 1) beside the
-//! recipe's data, the speed floor being the
+//! v_min_mps }` (and `accelerometer_scale` unless it is 1, `roll_gravity =
+//! { crossover_radps, gradient_rad_per_mps2 }` with the roll correction)
+//! beside the recipe's data, the speed floor being the
 //! design's lowest scheduled speed (docs/theory/kinematic_blend.md#settings);
 //! a design without the key has none and runs as before.  `export` of a
 //! chapter-1 or chapter-3 observer appends the blend to the header
@@ -28,16 +31,23 @@
 //! (in the blend or in the observer) leaves both states unchanged.  Before
 //! the first step the estimate is the inner observer's; the blend starts
 //! from its `β̂` at the first speed.
+//!
+//! With `roll_gravity`, each interval first replaces the accelerometer's
+//! reading `a_m` by `(a_m − g sin φ̂)/cos φ̂` at the roll estimate reached
+//! so far, for the blend and the inner observer alike, and after both
+//! steps the roll filter takes its own step with `a_m` and the measured
+//! roll rate `p_m` held over the interval (level, bias 0, at the start).
+//! A missing roll rate is [`RtError::NonFinite`].
 
 use std::path::Path;
 
 use lpvev_lpv::model::{Measurement, MeasurementSet};
 use lpvev_rt::kinematic::KinematicBlend;
+use lpvev_rt::roll_gravity::RollGravity;
 use lpvev_rt::RtError;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CliError;
-use crate::recipe::codegen::num;
 use crate::recipe::design_file::NX;
 use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sideslip::SideslipObserver;
@@ -80,8 +90,8 @@ pub fn crossover(k: Option<f64>, set: &MeasurementSet) -> Result<Option<f64>, Sp
 /// The spec field of the accelerometer's kinematic scale.
 pub const SCALE_FIELD: &str = "recipe.kinematic_scale";
 
-/// The blend of a spec: its crossover and the accelerometer's kinematic
-/// scale.
+/// The blend of a spec: its crossover, the accelerometer's kinematic
+/// scale and the online roll-gravity correction.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlendSettings {
     /// The crossover `k` [rad/s].
@@ -89,19 +99,85 @@ pub struct BlendSettings {
     /// The accelerometer's kinematic scale `s` (1: a reading of
     /// `v̇_y + v_x r`).
     pub scale: f64,
+    /// The roll-gravity correction of the reading (`None`: none).
+    pub roll: Option<RollJson>,
 }
 
-/// The blend of a recipe's `kinematic_crossover` and `kinematic_scale`
-/// with its measurement set (`None`: no blend): [`crossover`], then the
-/// scale, finite and > 0, default 1, only with a crossover.  Errors name
-/// the field and the value.
-pub fn settings(
-    k: Option<f64>,
-    scale: Option<f64>,
-    set: &MeasurementSet,
-) -> Result<Option<BlendSettings>, SpecError> {
-    let k = crossover(k, set)?;
-    match (k, scale) {
+/// The keys of a recipe's kinematic blend, as its `[recipe]` table has
+/// them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BlendKeys {
+    /// `kinematic_crossover`.
+    pub crossover: Option<f64>,
+    /// `kinematic_scale`.
+    pub scale: Option<f64>,
+    /// `roll_crossover`.
+    pub roll_crossover: Option<f64>,
+    /// `roll_gradient`.
+    pub roll_gradient: Option<f64>,
+}
+
+/// The spec fields of the roll-gravity correction.
+pub const ROLL_FIELDS: [&str; 2] = ["recipe.roll_crossover", "recipe.roll_gradient"];
+
+/// The roll-gravity correction of `roll_crossover` and `roll_gradient`
+/// (`None`: neither given): both or neither, the crossover finite and
+/// > 0, the gradient finite; only with a blend (`blended`).
+fn roll(keys: &BlendKeys, blended: bool) -> Result<Option<RollJson>, SpecError> {
+    let (w, k) = match (keys.roll_crossover, keys.roll_gradient) {
+        (None, None) => return Ok(None),
+        (Some(w), Some(k)) => (w, k),
+        (Some(w), None) => return Err(SpecError::field(
+            ROLL_FIELDS[0],
+            format!("{w}"),
+            "the roll-gravity correction needs the roll gradient too: add recipe.roll_gradient \
+                 (rad per m/s² of the reading, fit.roll_gradient_rad_per_mps2 of lpvev identify)",
+        )),
+        (None, Some(k)) => {
+            return Err(SpecError::field(
+                ROLL_FIELDS[1],
+                format!("{k}"),
+                "the roll-gravity correction needs its crossover too: add recipe.roll_crossover \
+                 (1/s, e.g. 0.5)",
+            ))
+        }
+    };
+    if !blended {
+        return Err(SpecError::field(
+            ROLL_FIELDS[0],
+            format!("{w}"),
+            "the roll-gravity correction belongs to the kinematic blend: set \
+             recipe.kinematic_crossover too, or remove roll_crossover and roll_gradient",
+        ));
+    }
+    if !(w.is_finite() && w > 0.0) {
+        return Err(SpecError::field(
+            ROLL_FIELDS[0],
+            format!("{w}"),
+            "must be a finite crossover > 0 in 1/s",
+        ));
+    }
+    if !k.is_finite() {
+        return Err(SpecError::field(
+            ROLL_FIELDS[1],
+            format!("{k}"),
+            "must be a finite roll gradient in rad per m/s²",
+        ));
+    }
+    Ok(Some(RollJson {
+        crossover_radps: w,
+        gradient_rad_per_mps2: k,
+    }))
+}
+
+/// The blend of a recipe's keys with its measurement set (`None`: no
+/// blend): [`crossover`], then the scale, finite and > 0, default 1, and
+/// the roll-gravity correction, only with a crossover.  Errors name the
+/// field and the value.
+pub fn settings(keys: BlendKeys, set: &MeasurementSet) -> Result<Option<BlendSettings>, SpecError> {
+    let k = crossover(keys.crossover, set)?;
+    let roll = roll(&keys, k.is_some())?;
+    match (k, keys.scale) {
         (None, None) => Ok(None),
         (None, Some(s)) => Err(SpecError::field(
             SCALE_FIELD,
@@ -117,7 +193,11 @@ pub fn settings(
                     "must be a finite scale > 0 (the accelerometer's reading per unit of                      v̇_y + v_x r, e.g. fit.lateral_acceleration_kinematic_scale of lpvev identify)",
                 ));
             }
-            Ok(Some(BlendSettings { crossover, scale }))
+            Ok(Some(BlendSettings {
+                crossover,
+                scale,
+                roll,
+            }))
         }
     }
 }
@@ -143,6 +223,33 @@ pub struct BlendJson {
     /// The accelerometer's kinematic scale `s` (finite, > 0; absent: 1).
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub accelerometer_scale: f64,
+    /// The online roll-gravity correction of the reading (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_gravity: Option<RollJson>,
+}
+
+/// `kinematic_blend.roll_gravity` of a design file: the roll filter's
+/// crossover and roll gradient (`lpvev_rt::roll_gravity::RollGravity`).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollJson {
+    /// The crossover `ω` [1/s] (finite, > 0).
+    pub crossover_radps: f64,
+    /// The roll gradient `K` [rad per m/s² of the reading] (finite).
+    pub gradient_rad_per_mps2: f64,
+}
+
+impl RollJson {
+    /// The runtime filter, level and with bias 0 (gravity
+    /// [`crate::lateral_acceleration::G`]).
+    pub fn filter(&self) -> Result<RollGravity<f64>, RtError> {
+        RollGravity::new(
+            self.crossover_radps,
+            self.gradient_rad_per_mps2,
+            crate::lateral_acceleration::G,
+            0.0,
+        )
+    }
 }
 
 impl BlendJson {
@@ -153,6 +260,7 @@ impl BlendJson {
             crossover_radps: b.crossover,
             v_min_mps: v_min,
             accelerometer_scale: b.scale,
+            roll_gravity: b.roll,
         })
     }
 
@@ -167,6 +275,20 @@ impl BlendJson {
             if !(x.is_finite() && x > 0.0) {
                 return Err(format!(
                     "field `kinematic_blend.{name}` = {x}: must be finite and > 0"
+                ));
+            }
+        }
+        if let Some(r) = &self.roll_gravity {
+            if !(r.crossover_radps.is_finite() && r.crossover_radps > 0.0) {
+                return Err(format!(
+                    "field `kinematic_blend.roll_gravity.crossover_radps` = {}: must be finite and > 0",
+                    r.crossover_radps
+                ));
+            }
+            if !r.gradient_rad_per_mps2.is_finite() {
+                return Err(format!(
+                    "field `kinematic_blend.roll_gravity.gradient_rad_per_mps2` = {}: must be finite",
+                    r.gradient_rad_per_mps2
                 ));
             }
         }
@@ -196,80 +318,6 @@ pub fn refuse_export(design: &Path) -> CliError {
     }
 }
 
-/// The kinematic blend in C (appended to an observer's header): the
-/// constants `LPVEV_BLEND_K`, `LPVEV_BLEND_V_MIN` and the functions
-/// `lpvev_blend_init`, `lpvev_blend_step` and `lpvev_blend_sideslip`, the
-/// operations of `lpvev_rt::kinematic::KinematicBlend::{new, step,
-/// sideslip}` in the same order.
-pub fn c_blend(b: &BlendJson) -> String {
-    format!(
-        "/* Kinematic blend of the observer's sideslip (docs/theory/kinematic_blend.md#filter):\n   \
-         vy' = ay - vx r + k (vx beta_a - vy), beta = vy / max(vx, LPVEV_BLEND_V_MIN), the observer's\n   \
-         beta_a below the crossover k and the kinematics above it. Per step, first\n   \
-         lpvev_blend_step with xhat[0] before lpvev_observer_step (held over h like y), then the\n   \
-         observer step; the estimate is lpvev_blend_sideslip(vy, vx), r from xhat[1]. */\n\
-         #define LPVEV_HAS_BLEND 1\n\
-         static const double LPVEV_BLEND_K = {k};\n\
-         static const double LPVEV_BLEND_V_MIN = {v};\n\
-         /* The accelerometer's kinematic scale s: the step integrates ay / s. */\n\
-         static const double LPVEV_BLEND_SCALE = {s};\n\n\
-         static inline double lpvev_blend_speed(double vx) {{\n    \
-         return vx > LPVEV_BLEND_V_MIN ? vx : LPVEV_BLEND_V_MIN;\n}}\n\n\
-         /* The blend's state vy from the sideslip beta0 at the speed vx0 (e.g. xhat[0] at the first\n   \
-         speed). Returns 0, or -1 (vy untouched) on non-finite inputs or result. */\n\
-         static inline int lpvev_blend_init(double *vy, double beta0, double vx0) {{\n    \
-         double v;\n    \
-         if (!isfinite(beta0) || !isfinite(vx0)) return -1;\n    \
-         v = beta0 * lpvev_blend_speed(vx0);\n    \
-         if (!isfinite(v)) return -1;\n    *vy = v;\n    return 0;\n}}\n\n\
-         /* One exact zero-order-hold step over h > 0 with the observer's sideslip beta_a, the measured\n   \
-         lateral acceleration ay [m/s^2], yaw rate r [rad/s] and speed vx [m/s] held:\n   \
-         phi = exp(-k h), vy = phi vy + (1 - phi) (v beta_a + (ay / s - v r) / k), v = max(vx, v_min).\n   \
-         Returns 0, or -1 (vy untouched) on non-finite inputs, h <= 0 or a non-finite result. */\n\
-         static inline int lpvev_blend_step(double *vy, double beta_a, double ay, double r, double vx,\n                                   \
-         double h) {{\n    \
-         double v, phi, target, next;\n    \
-         if (!isfinite(beta_a) || !isfinite(ay) || !isfinite(r) || !isfinite(vx) || !isfinite(h) || !(h > 0.0))\n        \
-         return -1;\n    \
-         v = lpvev_blend_speed(vx);\n    \
-         phi = exp(-(LPVEV_BLEND_K * h));\n    \
-         target = v * beta_a + (ay / LPVEV_BLEND_SCALE - v * r) / LPVEV_BLEND_K;\n    \
-         next = phi * *vy + (1.0 - phi) * target;\n    \
-         if (!isfinite(next)) return -1;\n    *vy = next;\n    return 0;\n}}\n\n\
-         /* The blended sideslip vy / max(vx, v_min). Returns 0, or -1 (beta untouched) on a non-finite\n   \
-         vx or result. */\n\
-         static inline int lpvev_blend_sideslip(double vy, double vx, double *beta) {{\n    \
-         double b;\n    \
-         if (!isfinite(vx)) return -1;\n    \
-         b = vy / lpvev_blend_speed(vx);\n    \
-         if (!isfinite(b)) return -1;\n    *beta = b;\n    return 0;\n}}\n\n",
-        k = num(b.crossover_radps),
-        v = num(b.v_min_mps),
-        s = num(b.accelerometer_scale),
-    )
-}
-
-/// The kinematic blend in Rust (appended to an observer's module): the
-/// constants and the constructor of `lpvev_rt::kinematic::KinematicBlend`.
-pub fn rs_blend(b: &BlendJson) -> String {
-    format!(
-        "\n/// Crossover `k` of the kinematic blend [rad/s] (docs/theory/kinematic_blend.md#filter).\n\
-         pub const BLEND_CROSSOVER: f64 = {k};\n\
-         /// Lowest speed of the kinematic blend [m/s].\npub const BLEND_V_MIN: f64 = {v};\n\
-         /// The accelerometer's kinematic scale: the blend integrates `a_y / BLEND_SCALE`.\n\
-         pub const BLEND_SCALE: f64 = {s};\n\n\
-         /// The kinematic blend from the sideslip `beta0` at the speed `vx0` (e.g. the observer's `x̂[0]`\n\
-         /// at the first speed). Per step, `step` with the observer's `x̂[0]` before the observer's\n\
-         /// step (held over `h` like `y`), then the observer's step; the estimate is `sideslip(vx)`.\n\
-         pub fn blend(beta0: f64, vx0: f64) -> Result<lpvev_rt::kinematic::KinematicBlend<f64>, RtError> {{\n    \
-         lpvev_rt::kinematic::KinematicBlend::new(BLEND_CROSSOVER, BLEND_V_MIN, beta0, vx0)?\n        \
-         .with_scale(BLEND_SCALE)\n}}\n",
-        k = num(b.crossover_radps),
-        v = num(b.v_min_mps),
-        s = num(b.accelerometer_scale),
-    )
-}
-
 /// The blend of a [`Kinematic`] observer: its settings and, once stepped,
 /// its state and sideslip.
 #[derive(Clone, Copy, Debug)]
@@ -278,6 +326,9 @@ struct Blend {
     /// The runtime block and its `β̂ = v_y / max(v_x, v_min)` at the last
     /// speed (`None` before the first step).
     state: Option<(KinematicBlend<f64>, f64)>,
+    /// The roll filter of `record.roll_gravity` (`None` before the first
+    /// step).
+    roll: Option<RollGravity<f64>>,
 }
 
 /// A sideslip observer, blended with the kinematics when its design has a
@@ -296,6 +347,7 @@ impl<O: SideslipObserver> Kinematic<O> {
             blend: record.map(|record| Blend {
                 record,
                 state: None,
+                roll: None,
             }),
         }
     }
@@ -303,6 +355,14 @@ impl<O: SideslipObserver> Kinematic<O> {
     /// The inner observer.
     pub fn inner(&self) -> &O {
         &self.inner
+    }
+
+    /// The roll filter as the next step will use it (`None` without a
+    /// roll correction).
+    fn roll_filter(&self) -> Option<Result<RollGravity<f64>, RtError>> {
+        let b = self.blend.as_ref()?;
+        let record = b.record.roll_gravity?;
+        Some(b.roll.map_or_else(|| record.filter(), Ok))
     }
 }
 
@@ -331,13 +391,26 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
         y: &Sensed,
         h: f64,
     ) -> Result<([f64; MAX_OUTPUTS], f64), RtError> {
-        let Some(b) = &mut self.blend else {
+        if self.blend.is_none() {
             return self.inner.advance(vx, mz, delta, y, h);
+        }
+        // The blend and the roll filter are stepped on copies and kept
+        // only when the inner step succeeds too: an error leaves every
+        // state unchanged.
+        let reading = y.ay.ok_or(RtError::NonFinite)?;
+        let (roll, ay) = match self.roll_filter() {
+            Some(f) => {
+                let mut f = f?;
+                let ay = f.corrected(reading)?;
+                f.step(reading, y.p.ok_or(RtError::NonFinite)?, h)?;
+                (Some(f), ay)
+            }
+            None => (None, reading),
         };
-        // The blend is stepped on a copy and kept only when the inner
-        // step succeeds too: an error leaves both states unchanged.
-        let ay = y.ay.ok_or(RtError::NonFinite)?;
         let anchor = self.inner.estimate()[0];
+        let Some(b) = &mut self.blend else {
+            return Err(RtError::InvalidData);
+        };
         let mut kb = match b.state {
             Some((kb, _)) => kb,
             None => KinematicBlend::new(b.record.crossover_radps, b.record.v_min_mps, anchor, vx)?
@@ -345,9 +418,19 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
         };
         kb.step(anchor, ay, y.r, vx, h)?;
         let beta = kb.sideslip(vx)?;
-        let out = self.inner.advance(vx, mz, delta, y, h)?;
+        let sensed = Sensed { ay: Some(ay), ..*y };
+        let out = self.inner.advance(vx, mz, delta, &sensed, h)?;
         b.state = Some((kb, beta));
+        b.roll = roll;
         Ok(out)
+    }
+
+    fn needs_roll_rate(&self) -> bool {
+        self.blend.is_some_and(|b| b.record.roll_gravity.is_some())
+    }
+
+    fn corrected_ay(&self, reading: f64) -> Option<f64> {
+        self.roll_filter()?.and_then(|f| f.corrected(reading)).ok()
     }
 
     fn anchor(&self) -> Option<f64> {
@@ -355,6 +438,14 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
     }
 }
 
+#[path = "kinematic_export.rs"]
+mod export;
+pub use export::{c_blend, rs_blend};
+
 #[cfg(test)]
 #[path = "kinematic_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "roll_online_tests.rs"]
+mod roll_tests;

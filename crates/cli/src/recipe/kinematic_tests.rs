@@ -58,7 +58,14 @@ fn the_crossover_is_optional_finite_positive_and_needs_the_lateral_acceleration(
 #[test]
 fn the_scale_is_optional_finite_positive_and_needs_the_crossover() {
     let two = set(&["yaw_rate", "lateral_acceleration"]);
-    let b = |k, s| settings(k, s, &two);
+    let b = |k, s| {
+        let keys = BlendKeys {
+            crossover: k,
+            scale: s,
+            ..BlendKeys::default()
+        };
+        settings(keys, &two)
+    };
     assert_eq!(b(None, None).unwrap(), None);
     let d = b(Some(2.0), None).unwrap().unwrap();
     assert_eq!((d.crossover, d.scale), (2.0, 1.0));
@@ -152,7 +159,7 @@ proptest! {
         accelerometer_scale in proptest::num::f64::ANY,
         with_ay in any::<bool>(),
     ) {
-        let b = BlendJson { crossover_radps, v_min_mps, accelerometer_scale };
+        let b = BlendJson { crossover_radps, v_min_mps, accelerometer_scale, roll_gravity: None };
         let outputs: &[Measurement] = if with_ay {
             &[Measurement::YawRate, Measurement::LateralAcceleration]
         } else {
@@ -340,6 +347,7 @@ fn on_an_exact_anchor_the_blend_forgets_its_initial_error_like_exp_minus_kt() {
         crossover_radps: k,
         v_min_mps: 1.0,
         accelerometer_scale: 1.0,
+        roll_gravity: None,
     };
     let mut obs = Kinematic::new(inner, Some(record));
     let rp = replay_of(&mut obs, &log, (1.0, 20.0));
@@ -475,10 +483,15 @@ fn a_blended_design_is_refused_without_the_lateral_acceleration() {
     let y = Sensed {
         r: 0.1,
         ay: Some(1.0),
+        p: None,
     };
     o.advance(5.0, 0.0, 0.01, &y, 1e-3).unwrap();
     let (x, a) = (o.estimate(), o.anchor());
-    let missing = Sensed { r: 0.1, ay: None };
+    let missing = Sensed {
+        r: 0.1,
+        ay: None,
+        p: None,
+    };
     assert_eq!(
         o.advance(5.0, 0.0, 0.01, &missing, 1e-3),
         Err(RtError::NonFinite)

@@ -73,9 +73,13 @@ fn book_norms_except(t: &[f64], e: &[f64], skip: &[bool]) -> (f64, f64) {
 struct LogColumns {
     values: Vec<Vec<f64>>,
     slot: [Option<usize>; 4],
-    /// The lateral acceleration, corrected for the roll gravity (read
-    /// only for an observer that measures it).
+    /// The lateral acceleration (read only for an observer that measures
+    /// it): corrected for the roll gravity from the map's roll column, or
+    /// the reading as it is for an observer that corrects it online.
     ay: Option<Vec<f64>>,
+    /// The measured roll rate, for an observer that corrects the lateral
+    /// acceleration online ([`SideslipObserver::needs_roll_rate`]).
+    p: Option<Vec<f64>>,
 }
 
 impl LogColumns {
@@ -87,13 +91,15 @@ impl LogColumns {
 
 /// Reads the columns of `text` named by `cols` and checks the time stamps
 /// and the gaps between rows (errors name the log, the row and the line);
-/// `needs_ay`: the observer measures the lateral acceleration.
+/// `needs_ay`: the observer measures the lateral acceleration;
+/// `roll_online`: it corrects it for the roll gravity itself from the
+/// measured roll rate (the map's `[roll_rate]`, read as it is).
 fn read_log(
     log: &Path,
     text: &str,
     cols: &Columns,
     needs_steering: bool,
-    needs_ay: bool,
+    (needs_ay, roll_online): (bool, bool),
 ) -> Result<LogColumns, CliError> {
     let input = |message: String| CliError::Input {
         path: log.to_path_buf(),
@@ -140,21 +146,34 @@ fn read_log(
     let n_core = wanted.len();
     if let Some(c) = ay_col {
         wanted.push((c.name.as_str(), "lateral_acceleration", c.factor));
-        match &cols.roll {
-            Some(Roll::Angle(c)) => wanted.push((c.name.as_str(), "roll_angle", c.factor)),
-            Some(Roll::Rate(c)) => wanted.push((c.name.as_str(), "roll_rate", c.factor)),
-            None => {}
+        match (&cols.roll, roll_online) {
+            (Some(Roll::Rate(c)), _) => wanted.push((c.name.as_str(), "roll_rate", c.factor)),
+            (Some(Roll::Angle(c)), false) => {
+                wanted.push((c.name.as_str(), "roll_angle", c.factor))
+            }
+            (_, true) => return Err(CliError::Usage(
+                "the design corrects the lateral acceleration for the roll gravity online from a roll-rate \
+                 gyro (kinematic_blend.roll_gravity): the column map needs a [roll_rate] table"
+                    .into(),
+            )),
+            (None, false) => {}
         }
     }
     let mut values = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
     let mut extra = values.split_off(n_core).into_iter();
-    let ay = extra.next().map(|mut a| {
-        if let (Some(r), Some(x)) = (&cols.roll, extra.next()) {
-            let phi = roll_angle(r, &values[0], x, &a);
-            remove_roll_gravity(&mut a, &phi);
+    let mut ay = extra.next();
+    let roll = extra.next();
+    let p = match (&mut ay, roll) {
+        (Some(_), Some(x)) if roll_online => Some(x),
+        (Some(a), Some(x)) => {
+            if let Some(r) = &cols.roll {
+                let phi = roll_angle(r, &values[0], x, a);
+                remove_roll_gravity(a, &phi);
+            }
+            None
         }
-        a
-    });
+        _ => None,
+    };
     let t = &values[0];
     check_time(t, |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
     for i in 0..t.len().saturating_sub(1) {
@@ -167,7 +186,12 @@ fn read_log(
             )));
         }
     }
-    Ok(LogColumns { values, slot, ay })
+    Ok(LogColumns {
+        values,
+        slot,
+        ay,
+        p,
+    })
 }
 
 /// The columns of `replay.csv` (`kappa`: with `kappa_1ps`; `anchor`: a
@@ -197,6 +221,9 @@ fn output_columns(
     columns.extend(innovation_columns(outputs));
     if log.ay.is_some() {
         columns.push("ay_meas_mps2".into());
+    }
+    if log.p.is_some() {
+        columns.extend(["p_meas_radps".into(), "ay_corrected_mps2".into()]);
     }
     if kappa {
         columns.push("kappa_1ps".into());
@@ -246,6 +273,11 @@ fn step_rows(
     for i in 0..n {
         let x = obs.estimate();
         let anchor = obs.anchor();
+        let corrected = data
+            .ay
+            .as_ref()
+            .and_then(|a| obs.corrected_ay(a[i]))
+            .or(data.p.as_ref().map(|_| f64::NAN));
         let delta = data.get(0, i).unwrap_or(0.0);
         let mz = data.get(1, i).unwrap_or(0.0);
         let (h, steps) = if i + 1 < n {
@@ -256,6 +288,7 @@ fn step_rows(
         let sensed = Sensed {
             r: r[i],
             ay: data.ay.as_ref().map(|a| a[i]),
+            p: data.p.as_ref().map(|p| p[i]),
         };
         let failed = |err: RtError| CliError::Input {
             path: log.to_path_buf(),
@@ -290,6 +323,9 @@ fn step_rows(
         row.extend_from_slice(&nu0[..ny]);
         if let Some(a) = sensed.ay {
             row.push(a);
+        }
+        if let (Some(p), Some(c)) = (sensed.p, corrected) {
+            row.extend([p, c]);
         }
         if kappa {
             row.push(kappa0);
@@ -373,7 +409,8 @@ pub fn replay_with(
 ) -> Result<Replay, CliError> {
     let outputs = obs.outputs().to_vec();
     let needs_ay = outputs.contains(&Measurement::LateralAcceleration);
-    let data = read_log(log, text, cols, needs_steering, needs_ay)?;
+    let roll_online = needs_ay && obs.needs_roll_rate();
+    let data = read_log(log, text, cols, needs_steering, (needs_ay, roll_online))?;
     let (t, vx) = (&data.values[0], &data.values[1]);
     let n = t.len();
     let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);

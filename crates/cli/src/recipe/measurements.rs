@@ -163,6 +163,9 @@ pub struct Sensed {
     /// The measured lateral acceleration [m/s²], if the log or the
     /// simulator has one.
     pub ay: Option<f64>,
+    /// The measured roll rate [rad/s], if the log or the simulator has one
+    /// (the online roll-gravity correction of [`crate::recipe::kinematic`]).
+    pub p: Option<f64>,
 }
 
 impl Sensed {

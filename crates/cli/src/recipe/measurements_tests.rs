@@ -206,7 +206,11 @@ fn a_design_with_the_lateral_acceleration_needs_its_column() {
     // The online block refuses a step without it.
     let mut o = OnlineObserver::new(&d).unwrap();
     use crate::recipe::sideslip::SideslipObserver;
-    let y = crate::recipe::measurements::Sensed { r: 0.0, ay: None };
+    let y = crate::recipe::measurements::Sensed {
+        r: 0.0,
+        ay: None,
+        p: None,
+    };
     assert!(o.advance(10.0, 0.0, 0.0, &y, 1e-3).is_err());
 }
 

@@ -29,6 +29,7 @@ pub mod detailed;
 pub mod erased;
 pub mod fault_detector;
 pub mod finite_frequency_observer;
+pub mod finite_table;
 pub mod input_constrained;
 pub mod kinematic;
 pub mod log_replay;
@@ -176,7 +177,8 @@ impl Serialize for RecipeSpec {
 
 impl<'de> Deserialize<'de> for RecipeSpec {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<RecipeSpec, D::Error> {
-        RecipeSpec::from_table(Value::deserialize(d)?).map_err(serde::de::Error::custom)
+        let table = finite_table::deserialize_at(d, "recipe")?;
+        RecipeSpec::from_table(table).map_err(serde::de::Error::custom)
     }
 }
 

@@ -77,6 +77,15 @@ pub struct Spec {
     /// ([`crate::recipe::kinematic`]); absent: 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kinematic_scale: Option<f64>,
+    /// The crossover `ω` [1/s] of the online roll-gravity correction of
+    /// the accelerometer from a roll-rate gyro
+    /// ([`crate::recipe::kinematic`]); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_crossover: Option<f64>,
+    /// The roll gradient `K` [rad per m/s² of the reading] of that
+    /// correction ([`crate::recipe::kinematic`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_gradient: Option<f64>,
 }
 
 /// `[recipe] disturbance` of an `observer` spec: the scales of the
@@ -134,8 +143,12 @@ impl Spec {
         &self,
     ) -> Result<Option<crate::recipe::kinematic::BlendSettings>, SpecError> {
         crate::recipe::kinematic::settings(
-            self.kinematic_crossover,
-            self.kinematic_scale,
+            crate::recipe::kinematic::BlendKeys {
+                crossover: self.kinematic_crossover,
+                scale: self.kinematic_scale,
+                roll_crossover: self.roll_crossover,
+                roll_gradient: self.roll_gradient,
+            },
             &self.measurement_set()?,
         )
     }

@@ -48,6 +48,18 @@ pub trait SideslipObserver {
     fn anchor(&self) -> Option<f64> {
         None
     }
+    /// Whether the observer corrects the lateral acceleration for the roll
+    /// gravity online and so needs the measured roll rate
+    /// ([`crate::recipe::kinematic`]).
+    fn needs_roll_rate(&self) -> bool {
+        false
+    }
+    /// The accelerometer's `reading` corrected for the roll gravity as the
+    /// next step will correct it (`None` without a correction, or for a
+    /// non-finite reading).
+    fn corrected_ay(&self, _reading: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// The observer of an observer-based feedback and the speed measurement

@@ -50,6 +50,7 @@ impl Controller for FeedbackBlock {
                 let sensed = crate::recipe::measurements::Sensed {
                     r: y.r,
                     ay: Some(y.ay),
+                    p: Some(y.p),
                 };
                 if o.advance(speed(y), self.mz, delta, &sensed, self.period)
                     .is_err()
