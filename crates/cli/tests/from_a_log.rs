@@ -84,6 +84,7 @@ fn the_readme_walk_from_a_log_to_an_observer_runs_as_written() {
         ("replay_ay", true),
         ("replay_blend", true),
         ("replay_blend_roll", true),
+        ("replay_blend_roll_online", true),
     ] {
         let m = json(&dir.join(run).join("metrics.json"));
         let (e, peak, b) = (
@@ -102,6 +103,42 @@ fn the_readme_walk_from_a_log_to_an_observer_runs_as_written() {
             "{run}: {header}"
         );
     }
+    // The roll gradient identify reports from the roll-rate gyro against
+    // the simulator's true roll (least squares of `roll_rad` on the
+    // reading along the identification drive), and the example's value is
+    // what identify reports.
+    let trace = std::fs::read_to_string(dir.join("run_ident_car/trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (ka, kp) = (
+        head.iter().position(|h| *h == "ay_meas_mps2").unwrap(),
+        head.iter().position(|h| *h == "roll_rad").unwrap(),
+    );
+    let (a, phi): (Vec<f64>, Vec<f64>) = lines
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[ka].parse::<f64>().unwrap(), v[kp].parse::<f64>().unwrap())
+        })
+        .unzip();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ma, mp) = (mean(&a), mean(&phi));
+    let saa: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let sap: f64 = a.iter().zip(&phi).map(|(x, y)| (x - ma) * (y - mp)).sum();
+    let truth = sap / saa;
+    let id = json(&dir.join("identified_car_roll/identification.json"));
+    let k = id["fit"]["roll_gradient_rad_per_mps2"].as_f64().unwrap();
+    eprintln!("roll gradient: identified {k:.5e}, true roll {truth:.5e} rad per m/s²");
+    assert_eq!(id["fit"]["roll_source"], "roll_rate");
+    assert!((k / truth - 1.0).abs() < 0.03, "{k} vs {truth}");
+    let example: toml::Table = toml::from_str(
+        &std::fs::read_to_string(dir.join("examples/observer_from_log_blend_roll.toml")).unwrap(),
+    )
+    .unwrap();
+    let written = example["recipe"]["roll_gradient"].as_float().unwrap();
+    assert!(
+        (written / k - 1.0).abs() < 0.01,
+        "example {written} vs identify {k}"
+    );
     // The blended design's own observer is the observer of observer_ay
     // (the same spec without the crossover): its column is that replay's
     // estimate.

@@ -1,9 +1,11 @@
 //! The kinematic blend of an observer design (`[recipe]
 //! kinematic_crossover`) as a user meets it: spec errors exit 2 naming
 //! the field and write nothing; a blended design simulates and replays
-//! with the observer's own estimate beside the blend's and exports it;
-//! a replay without the lateral acceleration and the export of a blended
-//! sliding-mode observer are refused by name.
+//! with the observer's own estimate beside the blend's and exports it
+//! (the two-output sliding-mode observer too); a replay without the
+//! lateral acceleration is refused by name.  With the online roll-gravity
+//! correction (`roll_crossover`, `roll_gradient`) the replay needs the
+//! roll rate and writes the corrected reading.
 
 mod common;
 
@@ -144,7 +146,7 @@ fn a_blended_design_runs_with_simulate_replay_and_export() {
 }
 
 #[test]
-fn a_blended_sliding_mode_observer_is_not_exported() {
+fn a_blended_sliding_mode_observer_exports_its_blend() {
     let dir = scratch("blend-smo");
     let text: String = std::fs::read_to_string(example("ch2_sliding_mode_observer.toml"))
         .unwrap()
@@ -166,15 +168,104 @@ fn a_blended_sliding_mode_observer_is_not_exported() {
     let out = lpvev(&["-q", "design", &s(&spec), "-o", &s(&design)]);
     assert!(out.status.success(), "{}", stderr(&out));
     let header = dir.join("design.h");
-    let out = lpvev(&["export", &s(&design), "--c", &s(&header)]);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let out = lpvev(&["-q", "export", &s(&design), "--c", &s(&header)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let h = std::fs::read_to_string(&header).unwrap();
     assert!(
-        err.contains("kinematic_blend")
-            && err.contains("kinematic_crossover")
-            && err.contains("nothing written"),
-        "{err}"
+        h.contains("#define LPVEV_NY 2") && h.contains("lpvev_blend_step"),
+        "{h}"
     );
-    assert!(!header.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_roll_corrected_design_replays_from_the_roll_rate_and_refuses_a_map_without_it() {
+    let dir = scratch("blend-roll");
+    let spec = dir.join("spec.toml");
+    std::fs::write(
+        &spec,
+        ch1(&format!(
+            "{TWO}kinematic_crossover = 2.0\nroll_crossover = 0.5\nroll_gradient = 0.008\n"
+        )),
+    )
+    .unwrap();
+    let design = dir.join("design.json");
+    let out = lpvev(&["-q", "design", &s(&spec), "-o", &s(&design)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        json(&design)["kinematic_blend"]["roll_gravity"]["gradient_rad_per_mps2"],
+        0.008
+    );
+    let run = dir.join("run_sim");
+    let out = lpvev(&[
+        "-q",
+        "simulate",
+        &example("scenario_sine.toml"),
+        "--design",
+        &s(&design),
+        "-o",
+        &s(&run),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let m = json(&run.join("metrics.json"));
+    assert!(m["beta_error_rms_rad"].as_f64().unwrap().is_finite(), "{m}");
+    let base = std::fs::read_to_string(example("replay_columns.toml")).unwrap()
+        + "\n[lateral_acceleration]\ncolumn = \"ay_meas_mps2\"\nunit = \"m/s^2\"\n";
+    let replay = dir.join("replay");
+    let replay_with = |map_text: &str| {
+        let map = dir.join("map.toml");
+        std::fs::write(&map, map_text).unwrap();
+        lpvev(&[
+            "-q",
+            "replay",
+            &s(&run.join("trace.csv")),
+            "--design",
+            &s(&design),
+            "--map",
+            &s(&map),
+            "-o",
+            &s(&replay),
+        ])
+    };
+    for refused in [
+        base.clone(),
+        format!("{base}[roll_angle]\ncolumn = \"p_meas_radps\"\nunit = \"rad\"\n"),
+    ] {
+        let out = replay_with(&refused);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("[roll_rate]") && err.contains("roll_gravity"),
+            "{err}"
+        );
+        assert!(!replay.exists());
+    }
+    let out = replay_with(&format!(
+        "{base}[roll_rate]\ncolumn = \"p_meas_radps\"\nunit = \"rad/s\"\n"
+    ));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(replay.join("replay.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| {
+        head.iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}: {head:?}"))
+    };
+    let (am, ac) = (col("ay_meas_mps2"), col("ay_corrected_mps2"));
+    col("p_meas_radps");
+    // The correction removes g sin φ̂: it differs from the reading once the
+    // filter has a roll, and never by more than the gravity of a 5° roll.
+    let mut moved: f64 = 0.0;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        let d = (v[ac] - v[am]).abs();
+        assert!(
+            d < 9.81 * 5f64.to_radians().sin() + 0.05 * v[am].abs(),
+            "{l}"
+        );
+        moved = moved.max(d);
+    }
+    assert!(moved > 1e-3, "the correction never acted: {moved}");
     let _ = std::fs::remove_dir_all(&dir);
 }

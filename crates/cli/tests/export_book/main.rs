@@ -55,6 +55,7 @@ use common::{example, find_rt, find_tool, lpvev, ok, s, scratch};
 
 mod feedback;
 mod lateral_acceleration;
+mod roll_gravity;
 mod sliding_mode;
 mod sliding_mode_two;
 
