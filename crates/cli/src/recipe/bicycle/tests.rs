@@ -33,7 +33,13 @@ fn the_design_file_round_trips_exactly() {
     .unwrap();
     let text = serde_json::to_string_pretty(&f).unwrap();
     let back: BicycleDesign = serde_json::from_str(&text).unwrap();
-    assert_eq!(back, f, "every f64 reads back bit for bit");
+    // The tightness is measured by `design` and printed by `--json`, not
+    // written into the file (format 2 unchanged): it reads back as `None`.
+    assert!(f.certificate.tightness.is_some());
+    assert!(!text.contains("gamma_over_true_peak") && !text.contains("true_peak"));
+    let mut written = f.clone();
+    written.certificate.tightness = None;
+    assert_eq!(back, written, "every f64 reads back bit for bit");
     assert!(back.check().is_ok());
 }
 
