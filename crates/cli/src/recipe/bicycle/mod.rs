@@ -271,16 +271,32 @@ fn certificate_tightness(ctx: &Context, p: &Parts) -> Result<Tightness, CliError
     }
     if ctx.uncertainty.is_some() {
         let corners = robustness::corner_systems(&ctx.bicycle, p, &ctx.uncertainty, ROBUST_GRID)?;
-        let beyond = tightness::scaled_tightness(
+        // Beyond what γ* covers: reported, never a reason to refuse the
+        // design (the exact sweep stands when the LMI cross-check of a
+        // corner misses its margin).
+        let beyond = match tightness::scaled_tightness(
             design.gamma,
             "the [uncertainty] corners × the robustness grid",
-            corners,
+            corners.clone(),
             settings,
-        )
-        .map_err(failed)?;
+        ) {
+            Ok(b) => format!("{}, γ* over that peak {:.4}", b.how, b.ratio),
+            Err(e) => {
+                let mut worst: f64 = 0.0;
+                for f in &corners {
+                    worst = worst.max(f.system.hinf_norm().map_err(|e| failed(e.into()))?);
+                }
+                format!(
+                    "the [uncertainty] corners × the robustness grid: exact H∞ norm (Bruinsma–Steinbuch) of {} frozen \
+                     systems, worst {worst:.6}, γ* over that peak {:.4} (the bounded-real cross-check was not met: {e})",
+                    corners.len(),
+                    design.gamma / worst
+                )
+            }
+        };
         t.how = format!(
-            "{}; not covered by γ* (a frozen-parameter check): {}, γ* over that peak {:.4}",
-            t.how, beyond.how, beyond.ratio
+            "{}; not covered by γ* (a frozen-parameter check): {beyond}",
+            t.how
         );
     }
     Ok(t)
