@@ -69,8 +69,6 @@
 //! | `design.observerN.lmi_margin` | tightest strict-LMI eigenvalue margin | – |
 //! | `design.observerN.grid_worst_hinf` | largest frozen H∞ norm over grid × k corners | – |
 //! | `design.observerN.k_corners` | number of `k` corners verified | – |
-//! | `design.observerN.gamma_over_true_peak` | `γ*` over the true worst case of the frozen error systems (docs/theory/ch2.md#tightness) | – |
-//! | `design.observerN.tightness` | `{certified, true_peak, ratio, how}`: the sweep (speeds × `k` corners, exact H∞, bounded-real LMI at the worst) | – |
 //! | `design.observerN.psi` | `[ψ₁, ψ₂, ψ₃]` | – |
 //! | `design.observerN.gain_at_5mps` | `L(α̂)` at 5 m/s, `[L_β, L_r]` | 1, 1/s |
 //! | `design_model.design`, `.simulator` | `m`, `iz`, `lf`, `lr`, `cf`, `cr`, `a21` of the design model (identified with the book's model) and of the simulator's linearisation | kg, kg·m², m, N/rad, s⁻² |
@@ -92,6 +90,15 @@
 //! | `variants.<key>.*` | every key above for the variant `<key>` (`rp_random_factor`, `planar_wheel_speeds`, `planar_random_factor`) | |
 //!
 //! (`T` ∈ {1, 2}, `N` ∈ {1, 2}.)
+//!
+//! # How tight the certificates are, in summary.json
+//!
+//! Beside the keys above, `design.observerN` (and `variants.<key>.design.observerN`) carries:
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `design.observerN.gamma_over_true_peak` | `γ*` over the true worst case of the frozen error systems (docs/theory/ch2.md#tightness) | – |
+//! | `design.observerN.tightness` | `{certified, true_peak, ratio, how}`: the sweep (speeds × `k` corners, exact H∞, bounded-real LMI at the worst) | – |
 
 pub mod design;
 pub mod estimate;
