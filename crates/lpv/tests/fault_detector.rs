@@ -234,3 +234,65 @@ fn bad_settings_are_errors_naming_the_field() {
         .to_string();
     assert!(e.contains("kappa"), "{e}");
 }
+
+/// docs/theory/ch4.md#tightness: the reported true band peak of `|G_d|`
+/// and band minimum of `|G_f|` agree with an independent sweep — the
+/// hand-written 2×2 algebra of [`gains`] on 1001 equally spaced
+/// frequencies at the same frozen points — to that grid's resolution; the
+/// least `γ` of Theorem 4.6 with the gains fixed is sound (≥ the true
+/// peak) and far below the fixed `γ = 100`, whose reported ratio is
+/// `100 / (this sweep's peak)`; `β*` is below the true minimum and its
+/// ratio is `true minimum / β*`.
+#[test]
+fn tightness_agrees_with_an_independent_sweep_of_the_frozen_grid() {
+    use lpvev_lpv::synthesis::fault_detector::tightness::{tightness, true_extremes};
+    let model = placeholder_model();
+    let d = half_hertz();
+    let settings = DetectorSettings {
+        band: d.band,
+        ..DetectorSettings::default()
+    };
+    let t0 = std::time::Instant::now();
+    let t = tightness(d, &settings, 11, 3).unwrap();
+    eprintln!(
+        "tightness on 11 × 3 × 3: {:.2} s\n{t:#?}",
+        t0.elapsed().as_secs_f64()
+    );
+    let ex = true_extremes(d, 11, 3).unwrap();
+    assert_eq!(ex.count, 11 * 9);
+    let (mut peak, mut minimum) = (0.0f64, f64::INFINITY);
+    for s in 0..11 {
+        for a in 0..3 {
+            for b in 0..3 {
+                let p = FrozenPoint {
+                    vx_hat: 1.0 + 0.9 * s as f64,
+                    n1: -1.0 + a as f64,
+                    m1: -1.0 + b as f64,
+                };
+                for q in 0..=1000 {
+                    let (gf, gd) = gains(&model, d, &p, d.band * q as f64 / 1000.0);
+                    peak = peak.max(gd);
+                    minimum = minimum.min(gf);
+                }
+            }
+        }
+    }
+    let truth = t.fixed_gamma.true_peak;
+    assert!(
+        peak <= truth * (1.0 + 1e-9) && peak >= truth * (1.0 - 1e-3),
+        "{peak} vs {truth}"
+    );
+    let true_min = t.beta.true_peak;
+    assert!(
+        minimum >= true_min * (1.0 - 1e-9) && minimum <= true_min * (1.0 + 1e-3),
+        "{minimum} vs {true_min}"
+    );
+    assert!((t.fixed_gamma.ratio - 100.0 / peak).abs() <= 1e-3 * t.fixed_gamma.ratio);
+    let least = t.least_gamma.certified;
+    // The design is feasible at its fixed γ, so the least γ is at most that.
+    assert!(
+        least >= truth * (1.0 - 1e-6) && least <= d.gamma * (1.0 + 1e-6),
+        "{least}"
+    );
+    assert!(d.beta <= minimum && (t.beta.ratio - minimum / d.beta).abs() <= 1e-3 * t.beta.ratio);
+}

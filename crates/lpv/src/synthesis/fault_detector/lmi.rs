@@ -154,8 +154,17 @@ pub(crate) fn build(
     // ---- Theorems 4.4 (H−, fault channel) and 4.6 (H∞, δ_d channel):
     // the Finsler form of the low-band GKYP with the structured slacks
     // X₁₂ = H₁, X₂₁ = S₁, X₂₂ = H₂, X₃₂ = H₃, X₄₁ = S₂, X₄₂ = H₄ (resp. H₅…H₈, S₃, S₄).
-    for (theorem, sensitive) in [("Thm 4.4 (4.41)", true), ("Thm 4.6 (4.49)", false)] {
-        finite_frequency_channel(lmi, v, fx, &vars, theorem, sensitive)?;
+    let gamma2 = Expr::scalar(fx.gamma2);
+    let channels = [
+        ("Thm 4.4 (4.41)", true, vars.beta2.clone()),
+        ("Thm 4.6 (4.49)", false, gamma2),
+    ];
+    for (theorem, sensitive, level) in channels {
+        let gains = Gains {
+            g2: &vars.g2,
+            lt: &vars.lt,
+        };
+        finite_frequency_channel(lmi, v, fx, gains, &level, theorem, sensitive)?;
     }
     let Vars {
         g2,
@@ -222,14 +231,52 @@ fn theorem_42(
     impose(lmi, "Thm 4.2 (4.31)", n, phi1)
 }
 
-/// Theorem 4.4 (`sensitive`: the H− index of the fault channel, (4.41)) or
-/// Theorem 4.6 (the H∞ bound of the `δ_d` channel, (4.49)): the low-band
-/// GKYP multipliers, the structured slacks, and the vertex LMIs.
+/// The detector gains `G₂,ᵢ`, `L̃ᵢ` as the vertex LMIs use them: decision
+/// variables in the synthesis, constants in the analysis of [`least_gamma`].
+#[derive(Clone, Copy)]
+struct Gains<'a> {
+    g2: &'a [Expr],
+    lt: &'a [Expr],
+}
+
+/// The analysis of docs/theory/ch4.md#tightness: condition (4.49) of
+/// Theorem 4.6 with the designed gains `G₂,ᵢ`, `L̃ᵢ` (scaled units) fixed
+/// and the squared level `γ²` a decision variable (its slacks, multipliers
+/// and `ψ`'s free, `λ₄ … λ₆` and the band of `fx`); returns `γ²` to
+/// minimise.  `fx.gamma2` is not used.
+pub(crate) fn least_gamma(
+    lmi: &mut Problem,
+    v: &[DetectorVertex],
+    fx: &Fixed,
+    g2: &[Mat<f64>],
+    lt: &[Mat<f64>],
+) -> Result<Expr, LmiError> {
+    let g2: Vec<Expr> = g2.iter().map(Expr::from).collect();
+    let lt: Vec<Expr> = lt.iter().map(Expr::from).collect();
+    let gamma2 = lmi.scalar("γ²");
+    let gains = Gains { g2: &g2, lt: &lt };
+    finite_frequency_channel(
+        lmi,
+        v,
+        fx,
+        gains,
+        &gamma2,
+        "Thm 4.6 (4.49), gains fixed",
+        false,
+    )?;
+    Ok(gamma2)
+}
+
+/// Theorem 4.4 (`sensitive`: the H− index of the fault channel, (4.41),
+/// `level = β²`) or Theorem 4.6 (the H∞ bound of the `δ_d` channel,
+/// (4.49), `level = γ²`): the low-band GKYP multipliers, the structured
+/// slacks, and the vertex LMIs.
 fn finite_frequency_channel(
     lmi: &mut Problem,
     v: &[DetectorVertex],
     fx: &Fixed,
-    vars: &Vars,
+    gains: Gains<'_>,
+    level: &Expr,
     theorem: &str,
     sensitive: bool,
 ) -> Result<(), LmiError> {
@@ -239,7 +286,7 @@ fn finite_frequency_channel(
     let hs = Mat::from_fn(1, 2, |_, _| 1.0);
     let k = Mat::<f64>::identity(2, 2) * faer::Scale(fx.kappa);
     let lam = fx.lambdas;
-    let (g2, lt) = (&vars.g2, &vars.lt);
+    let (g2, lt) = (gains.g2, gains.lt);
     let band = Band::Low { omega: fx.band };
     let tag = if sensitive {
         ["1", "S1", "S2", "H1..4"]
@@ -261,10 +308,10 @@ fn finite_frequency_channel(
     } else {
         (lam[3], lam[4], lam[5])
     };
-    let (perf, level) = if sensitive {
-        (Performance::Hminus, vars.beta2.clone())
+    let perf = if sensitive {
+        Performance::Hminus
     } else {
-        (Performance::Hinf, Expr::scalar(fx.gamma2))
+        Performance::Hinf
     };
     let phi = |i: usize, j: usize| -> Result<Expr, LmiError> {
         let (a, b) = (&v[j].a, &v[j].b);
@@ -298,7 +345,7 @@ fn finite_frequency_channel(
                 x42: Some(hd[i].clone()),
             },
             perf,
-            &level,
+            level,
         )?;
         let ucal = block![[Expr::zeros(4, 2)], [&u], [Expr::zeros(1, 2)], [&w]];
         let h_f1 = hstack(&[zeros(2, 4), f1(), zeros(2, 2), zeros(2, 1), zeros(2, 1)]);

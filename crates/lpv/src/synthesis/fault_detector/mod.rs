@@ -44,6 +44,7 @@
 pub mod lmi;
 /// The design model, defined in [`crate::model::fault_detector`].
 pub use crate::model::fault_detector as model;
+pub mod tightness;
 pub mod verify;
 
 use faer::Mat;
@@ -177,14 +178,12 @@ fn check_settings(s: &DetectorSettings) -> Result<(), LpvError> {
     Ok(())
 }
 
-/// Corollary 4.1: the detector maximising `β` for the fixed `γ`, `λ`'s,
-/// disks and band of `settings`, certified (see the module doc).
-pub fn fault_detector(
+/// The vertex data, disks and band divided by `s₀` (docs/theory/ch4.md#time-scaling)
+/// and the designer's fixed scalars, as the LMIs of [`lmi`] take them.
+fn scaled_data(
     model: &DetectorModel,
     settings: &DetectorSettings,
-) -> Result<DetectorDesign, LpvError> {
-    model.validate()?;
-    check_settings(settings)?;
+) -> (Vec<DetectorVertex>, lmi::Fixed) {
     let s0 = settings.time_scale;
     let scaled: Vec<DetectorVertex> = model
         .vertices()
@@ -209,6 +208,94 @@ pub fn fault_detector(
         kappa: model.kappa,
         gamma2: settings.gamma * settings.gamma,
     };
+    (scaled, fixed)
+}
+
+/// The least H∞ level of `δ_d → Rₑ` on the band that the design's own LMI
+/// family certifies for its gains (docs/theory/ch4.md#tightness): condition
+/// (4.49) of Theorem 4.6 over the polytope, with the norm-bounded and
+/// weight uncertainty eliminated as in the synthesis, `G₂,ᵢ` and `L̃ᵢ`
+/// fixed to the design's, `γ²` minimised.  `settings` must be the ones the
+/// design was made with (its `γ` is not used; the strict margin is
+/// [`LEAST_GAMMA_MARGIN`], ×10 and ×100 if the certificate fails).  Errors
+/// when no attempt is certified.
+pub fn least_gamma(
+    design: &DetectorDesign,
+    settings: &DetectorSettings,
+) -> Result<LeastGamma, LpvError> {
+    const WHAT: &str = "least γ of Thm 4.6 for the designed detector gains";
+    check_settings(settings)?;
+    let s0 = settings.time_scale;
+    let (scaled, fixed) = scaled_data(&design.model, settings);
+    let lt: Vec<Mat<f64>> = design
+        .l_tilde
+        .iter()
+        .map(|m| m * faer::Scale(1.0 / s0))
+        .collect();
+    let wrap = |e| LpvError::from_lmi(WHAT, e);
+    let mut last = None;
+    for k in 0..3 {
+        let margin = LEAST_GAMMA_MARGIN * 10f64.powi(k);
+        let lmi_settings = Settings {
+            strict_margin: margin,
+            margin_retries: 0,
+            ..settings.settings.clone()
+        };
+        let mut problem = Problem::new();
+        let gamma2 =
+            lmi::least_gamma(&mut problem, &scaled, &fixed, &design.g2, &lt).map_err(wrap)?;
+        problem.minimise(&gamma2).map_err(wrap)?;
+        match problem.solve(&lmi_settings) {
+            Ok(sol) if sol.certificate().holds() => {
+                let g2 = sol.scalar(&gamma2).map_err(wrap)?;
+                return Ok(LeastGamma {
+                    gamma: g2.max(0.0).sqrt(),
+                    margin,
+                });
+            }
+            Ok(sol) => {
+                last = Some(LpvError::CertificateFailed {
+                    recipe: WHAT,
+                    reason: format!(
+                        "LMI {:?}",
+                        sol.certificate().first_failure().map(|e| &e.name)
+                    ),
+                })
+            }
+            Err(e) => last = Some(wrap(e)),
+        }
+    }
+    Err(last.unwrap_or(LpvError::CertificateFailed {
+        recipe: WHAT,
+        reason: "no margin tried".into(),
+    }))
+}
+
+/// Strict margin (time-scaled units) of [`least_gamma`]'s first attempt.
+/// With `γ²` of order 10³–10⁴ in these LMIs the built-in solver's residual
+/// exceeds margins below ~10⁻⁵; the margin moves `γ` by well under 1 %
+/// (docs/theory/ch4.md#tightness).
+pub const LEAST_GAMMA_MARGIN: f64 = 1e-4;
+
+/// The result of [`least_gamma`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeastGamma {
+    /// The least certified `γ`.
+    pub gamma: f64,
+    /// The strict margin it was certified with.
+    pub margin: f64,
+}
+
+/// Corollary 4.1: the detector maximising `β` for the fixed `γ`, `λ`'s,
+/// disks and band of `settings`, certified (see the module doc).
+pub fn fault_detector(
+    model: &DetectorModel,
+    settings: &DetectorSettings,
+) -> Result<DetectorDesign, LpvError> {
+    model.validate()?;
+    check_settings(settings)?;
+    let s0 = settings.time_scale;
+    let (scaled, fixed) = scaled_data(model, settings);
     let wrap = |e| LpvError::from_lmi(RECIPE, e);
     let mut problem = Problem::new();
     let shared = lmi::build(&mut problem, &scaled, &fixed).map_err(wrap)?;
