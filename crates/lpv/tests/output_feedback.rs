@@ -200,6 +200,41 @@ fn reference_design_is_certified_and_matches_the_prototype() {
     assert!(d.grid.holds() && d.grid.worst_hinf <= d.gamma * (1.0 + 1e-6));
     assert!(d.max_nominal_pole_modulus < 200.0);
 
+    // docs/theory/ch5.md#tightness: the reported true peak against this
+    // test's own sweep of σ̄ on a log grid (400 frequencies, 10⁻² … 10⁴
+    // rad/s) of the unbalanced frozen loops on the same vx × λ grid.
+    let t1 = std::time::Instant::now();
+    let (tight, analysed) = lpvev_lpv::synthesis::output_feedback::tightness::tightness(
+        &plant,
+        &d,
+        21,
+        5,
+        &quick_options().settings,
+    )
+    .unwrap();
+    println!("tightness {:.2} s: {tight:?}", t1.elapsed().as_secs_f64());
+    let mut peak = 0.0f64;
+    for k in 0..21 {
+        let vx = 20.0 + 20.0 * k as f64 / 20.0;
+        let eta = plant.map().weights(&[vx]).unwrap();
+        for lambda in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+            let t = closed_loop(&plant, &d.controller, &eta, lambda, d.effort_weight_si).unwrap();
+            for q in 0..400 {
+                let w = 10f64.powf(-2.0 + 6.0 * q as f64 / 399.0);
+                peak = peak.max(t.sigma_max(w).unwrap());
+            }
+        }
+    }
+    assert!(
+        peak <= tight.true_peak * (1.0 + 1e-9) && peak >= tight.true_peak * (1.0 - 1e-2),
+        "sweep {peak} vs true peak {}",
+        tight.true_peak
+    );
+    assert!(
+        d.gamma >= tight.true_peak && (tight.ratio - d.gamma / peak).abs() <= 1e-2 * tight.ratio
+    );
+    assert!(analysed.certified == d.analysis.gamma && analysed.true_peak == tight.true_peak);
+
     // T5.9: the M = I factorisation gives another state basis of the same
     // controller: identical frozen closed-loop responses.
     let alt = reconstruct(

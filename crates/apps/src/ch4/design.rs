@@ -1,11 +1,17 @@
 //! Identify, design and verify: the chapter-4 design model of the
 //! simulator's vehicle, Corollary 4.1 per band (Table 4.1), each design
 //! certified by its LMI margins and frozen-point verification and
-//! re-checked by a dense frequency sweep of the frozen residual system.
+//! re-checked by a dense frequency sweep of the frozen residual system,
+//! and each of its bounds (the fixed `γ`, the least `γ` its LMI family
+//! certifies for its gains, `β*`) set against the true worst case of the
+//! frozen residual systems (docs/theory/ch4.md#tightness).
 
 use std::time::Instant;
 
 use lpvev_lpv::model::BicycleParams;
+use lpvev_lpv::synthesis::fault_detector::tightness::{
+    tightness, DetectorTightness, TRUE_PEAK_GRID,
+};
 use lpvev_lpv::synthesis::fault_detector::{
     fault_detector, verify, DetectorDesign, DetectorModel, DetectorSettings, FrozenPoint,
 };
@@ -32,14 +38,67 @@ pub fn design_model() -> DetectorModel {
     })
 }
 
-/// A band-limited design (Corollary 4.1 with the book's settings).
-pub fn design(model: &DetectorModel, band_hz: f64) -> Result<DetectorDesign, AppError> {
-    let settings = DetectorSettings {
+/// The book's settings of Corollary 4.1 on the band `[−f, f]`, `f = band_hz`.
+pub fn settings(band_hz: f64) -> DetectorSettings {
+    DetectorSettings {
         band: 2.0 * std::f64::consts::PI * band_hz,
         ..DetectorSettings::default()
-    };
-    fault_detector(model, &settings)
+    }
+}
+
+/// A band-limited design (Corollary 4.1 with the book's settings).
+pub fn design(model: &DetectorModel, band_hz: f64) -> Result<DetectorDesign, AppError> {
+    fault_detector(model, &settings(band_hz))
         .map_err(AppError::design(format!("chapter 4, band {band_hz} Hz")))
+}
+
+/// Largest `true minimum of |G_f| / β*` the `h_minus_true_minimum` check
+/// accepts (docs/theory/ch4.md#tightness).
+pub const BETA_FACTOR: f64 = 10.0;
+/// Relative agreement of the σ̄ sweep with the true extremes.
+const SWEEP_AGREEMENT: f64 = 1e-3;
+
+/// The checks of one band that can fail (docs/theory/ch4.md#tightness): the
+/// dense σ̄ sweep agrees with the true extremes (two algorithms); the least
+/// `γ` is sound (≥ the true peak) and at most the fixed `γ`; `β*` is sound
+/// and within [`BETA_FACTOR`] of the true minimum.
+fn check_tightness(
+    out: &mut ChapterOutput,
+    band_hz: f64,
+    t: &DetectorTightness,
+    (min_f, max_d): (f64, f64),
+    sweep_points: usize,
+) {
+    let agrees = |sweep: f64, truth: f64, max: bool| {
+        let (hi, lo) = if max {
+            (truth * (1.0 + 1e-6), truth * (1.0 - SWEEP_AGREEMENT))
+        } else {
+            (truth * (1.0 + SWEEP_AGREEMENT), truth * (1.0 - 1e-6))
+        };
+        sweep <= hi && sweep >= lo
+    };
+    let (fixed, least, beta) = (&t.fixed_gamma, &t.least_gamma, &t.beta);
+    out.check(
+        format!("h_inf_true_peak_{band_hz}hz"),
+        agrees(max_d, fixed.true_peak, true)
+            && least.true_peak <= least.certified * (1.0 + 1e-6)
+            && least.certified <= fixed.certified * (1.0 + 1e-6),
+        format!(
+            "max |G_d| over the band ({sweep_points} frequencies, 24 frozen points) = {max_d:.6}, true band peak {:.6} \
+             (relative agreement {SWEEP_AGREEMENT:e}); least γ of Thm 4.6 for the designed gains {:.4} \
+             (gamma_over_true_peak {:.1}) ≤ fixed γ = {} (ratio {:.1}); {}",
+            fixed.true_peak, least.certified, least.ratio, fixed.certified, fixed.ratio, least.how
+        ),
+    );
+    out.check(
+        format!("h_minus_true_minimum_{band_hz}hz"),
+        agrees(min_f, beta.true_peak, false) && beta.ratio >= 1.0 - 1e-6 && beta.ratio <= BETA_FACTOR,
+        format!(
+            "min |G_f| over the band ({sweep_points} frequencies) = {min_f:.6}, true band minimum {:.6}; \
+             true minimum / β* = {:.3} in [1, {BETA_FACTOR}] (β* = {:.4}); {}",
+            beta.true_peak, beta.ratio, beta.certified, beta.how
+        ),
+    );
 }
 
 /// Dense sweep (`points` frequencies on `[0, ϖ]`) of `|G_f|` and `|G_d|`
@@ -86,6 +145,7 @@ pub(super) fn table_4_1(
     quick: bool,
 ) -> Result<(Vec<serde_json::Value>, Vec<DetectorDesign>), AppError> {
     let sweep_points = if quick { 4001 } else { 20_001 };
+    let (speeds, levels) = TRUE_PEAK_GRID;
     let mut table = Vec::new();
     let mut designs = Vec::new();
     for &(band_hz, book) in &BOOK_TABLE_4_1 {
@@ -93,6 +153,9 @@ pub(super) fn table_4_1(
         let d = design(model, band_hz)?;
         let secs = t0.elapsed().as_secs_f64();
         let (min_f, max_d) = dense_sweep(model, &d, sweep_points)?;
+        let t = tightness(&d, &settings(band_hz), speeds, levels).map_err(AppError::design(
+            format!("chapter 4, true worst case of the {band_hz} Hz design"),
+        ))?;
         out.check(
             format!("certificate_{band_hz}hz"),
             d.lmi_margin() > 0.0 && d.lmi.holds(),
@@ -102,19 +165,7 @@ pub(super) fn table_4_1(
                 d.verification.points.len()
             ),
         );
-        out.check(
-            format!("h_minus_sweep_{band_hz}hz"),
-            min_f >= d.beta,
-            format!(
-                "min |G_f| over the band = {min_f:.4} ≥ β* = {:.4} ({sweep_points} frequencies)",
-                d.beta
-            ),
-        );
-        out.check(
-            format!("h_inf_sweep_{band_hz}hz"),
-            max_d <= d.gamma,
-            format!("max |G_d| over the band = {max_d:.4} ≤ γ = {}", d.gamma),
-        );
+        check_tightness(out, band_hz, &t, (min_f, max_d), sweep_points);
         table.push(json!({
             "band_hz": band_hz,
             "beta": d.beta,
@@ -122,6 +173,14 @@ pub(super) fn table_4_1(
             "sweep_min_fault_gain": min_f,
             "sweep_max_disturbance_gain": max_d,
             "tightness": d.beta / min_f,
+            "gamma": d.gamma,
+            "gamma_over_true_peak": t.fixed_gamma.ratio,
+            "gamma_tightness": tightness_json(&t.fixed_gamma),
+            "least_gamma": t.least_gamma.certified,
+            "least_gamma_over_true_peak": t.least_gamma.ratio,
+            "least_gamma_tightness": tightness_json(&t.least_gamma),
+            "true_min_over_beta": t.beta.ratio,
+            "beta_tightness": tightness_json(&t.beta),
             "lmi_margin": d.lmi_margin(),
             "design_s": secs,
         }));
@@ -138,4 +197,9 @@ pub(super) fn table_4_1(
         betas[0] >= betas[1] * (1.0 - 1e-4) && betas[1] > betas[2],
     );
     Ok((table, designs))
+}
+
+/// A [`lpvev_lpv::analysis::Tightness`] as JSON.
+fn tightness_json(t: &lpvev_lpv::analysis::Tightness) -> serde_json::Value {
+    serde_json::to_value(t).unwrap_or(serde_json::Value::Null)
 }

@@ -115,6 +115,20 @@
 //! `book` ((4.18) from 0, servo-model input), `window` (`J_T`, the chosen
 //! detector), `loss` (`θ̂`), `loss_cusum` (`g`), `window_or_loss` and
 //! `window_or_cusum` (the detector beyond the book).
+//!
+//! # summary.json keys of the certificates' tightness
+//!
+//! (docs/theory/ch4.md#tightness; the frozen grid is `TRUE_PEAK_GRID` of
+//! `lpvev_lpv::synthesis::fault_detector::tightness`: 41 speeds × 5 values
+//! of `N₁` × 5 of `m₁`)
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `table_4_1[k].gamma` | the fixed H∞ level `γ` of Corollary 4.1 | – |
+//! | `table_4_1[k].gamma_over_true_peak`, `.gamma_tightness` | `γ` / the true band peak of `|G_d|` over the frozen grid; the record (`certified`, `true_peak`, `ratio`, `how`) | – |
+//! | `table_4_1[k].least_gamma` | the least `γ` of Thm 4.6 (4.49) with the designed `G₂ᵢ`, `L̃ᵢ` fixed | – |
+//! | `table_4_1[k].least_gamma_over_true_peak`, `.least_gamma_tightness` | that `γ` / the same true peak; its record | – |
+//! | `table_4_1[k].true_min_over_beta`, `.beta_tightness` | the true band minimum of `|G_f|` over the frozen grid / `β*` (≥ 1); its record (`certified` = `β*`, `true_peak` = the true minimum) | – |
 
 mod design;
 mod detector;

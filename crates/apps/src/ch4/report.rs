@@ -121,6 +121,8 @@ pub(super) fn markdown(
 ) {
     let book = book_betas();
     let num = |k: usize, key: &str| table[k][key].as_f64().unwrap_or(f64::NAN);
+    let fold =
+        |f: &dyn Fn(usize) -> f64, init: f64, op: fn(f64, f64) -> f64| (0..3).map(f).fold(init, op);
     let mut md = String::new();
     md.push_str("## Chapter 4 — mixed H−/H∞ steering-actuator fault detector\n\n");
     md.push_str(&campaign_table(c, f));
@@ -143,6 +145,47 @@ pub(super) fn markdown(
     md.push_str(&row("max |G_d| on the band (sweep)", &|k| {
         format!("{:.4}", num(k, "sweep_max_disturbance_gain"))
     }));
+    md.push_str(&row("true band peak of |G_d| (frozen grid)", &|k| {
+        format!(
+            "{:.5}",
+            table[k]["gamma_tightness"]["true_peak"]
+                .as_f64()
+                .unwrap_or(f64::NAN)
+        )
+    }));
+    md.push_str(&row("least γ of Thm 4.6, gains fixed", &|k| {
+        format!("{:.2}", num(k, "least_gamma"))
+    }));
+    md.push_str(&row("γ / true peak: fixed γ = 100; least γ", &|k| {
+        format!(
+            "{:.0}; {:.0}",
+            num(k, "gamma_over_true_peak"),
+            num(k, "least_gamma_over_true_peak")
+        )
+    }));
+    md.push_str(&row("true min |G_f| / β*", &|k| {
+        format!("{:.2}", num(k, "true_min_over_beta"))
+    }));
+    md.push_str(&format!(
+        "\n**How tight the bounds are** (docs/theory/ch4.md#tightness): on {} frozen residual systems the true band peak of \
+         |G_d| is {:.4}–{:.4} over the bands, so the fixed γ = 100 is {:.0}–{:.0} times it and a check \"max |G_d| ≤ γ\" \
+         cannot fail; the least γ the same LMI family (4.49) certifies with the designed gains fixed is {:.1}–{:.1}, still \
+         {:.0}–{:.0} times the true peak. The true band minimum of |G_f| is {:.2}–{:.2} times β*.\n",
+        table[0]["gamma_tightness"]["how"]
+            .as_str()
+            .and_then(|h| h.split(' ').next())
+            .unwrap_or("?"),
+        fold(&|k| table[k]["gamma_tightness"]["true_peak"].as_f64().unwrap_or(f64::NAN), f64::INFINITY, f64::min),
+        fold(&|k| table[k]["gamma_tightness"]["true_peak"].as_f64().unwrap_or(f64::NAN), 0.0, f64::max),
+        fold(&|k| num(k, "gamma_over_true_peak"), f64::INFINITY, f64::min),
+        fold(&|k| num(k, "gamma_over_true_peak"), 0.0, f64::max),
+        fold(&|k| num(k, "least_gamma"), f64::INFINITY, f64::min),
+        fold(&|k| num(k, "least_gamma"), 0.0, f64::max),
+        fold(&|k| num(k, "least_gamma_over_true_peak"), f64::INFINITY, f64::min),
+        fold(&|k| num(k, "least_gamma_over_true_peak"), 0.0, f64::max),
+        fold(&|k| num(k, "true_min_over_beta"), f64::INFINITY, f64::min),
+        fold(&|k| num(k, "true_min_over_beta"), 0.0, f64::max),
+    ));
     md.push_str(&format!(
         "\nβ* decreases as the band widens, as in Table 4.1. The certified β* is {:.0}–{:.0} % of the swept minimum of |G_f| \
          (a bound for the whole uncertainty set with the book's fixed slack scalars λ, not the frozen minimum). The 0.5 Hz \

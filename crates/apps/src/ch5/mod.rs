@@ -80,6 +80,17 @@
 //! (λ = 0), `controlled_lambda_m1`, `controlled_lambda_p1`, `static_best`
 //! (the best static gain of the sweep, λ = 0), `static_best_lambda_m1`,
 //! `static_best_lambda_p1`, `uncontrolled`}.
+//!
+//! # summary.json keys of the certificate's tightness
+//!
+//! (docs/theory/ch5.md#tightness; the frozen grid is [`true_peak_grid`] of
+//! the verification grid: 161 speeds × 9 values of λ in quick mode)
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `design.gamma_over_true_peak` | γ / the largest exact frozen closed-loop H∞ norm on the dense vx × λ grid | – |
+//! | `design.tightness` | that record: `certified` (γ), `true_peak`, `ratio`, `how` (grid, worst loop, bounded-real LMI there) | – |
+//! | `design.analysis_gamma_over_true_peak`, `design.analysis_tightness` | the same for the γ of Theorem 5.1 re-solved for the controller | – |
 
 pub mod baseline;
 mod figures;
@@ -89,8 +100,11 @@ pub mod sim;
 
 use std::time::Instant;
 
+use lpvev_lpv::analysis::Tightness;
+use lpvev_lpv::synthesis::output_feedback::tightness::{tightness, true_peak_grid};
 use lpvev_lpv::synthesis::output_feedback::{
-    output_feedback, OutputFeedbackDesign, OutputFeedbackOptions, ANALYSIS_REL_TOL,
+    output_feedback, OutputFeedbackDesign, OutputFeedbackOptions, OutputFeedbackPlant,
+    ANALYSIS_REL_TOL,
 };
 use lpvev_vehicle::{presets, VehicleParams};
 use serde_json::{json, Map, Value};
@@ -143,12 +157,16 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let design =
         output_feedback(&plant, &options).map_err(AppError::design("chapter 5, Theorem 5.2"))?;
     let solve_time = t0.elapsed().as_secs_f64();
+    let tight = design_tightness(&plant, &design, &options)?;
     let mut summary = Map::new();
-    summary.insert(
-        "design".into(),
-        design_summary(&design, &params, &options, solve_time),
-    );
+    let mut design_json = design_summary(&design, &params, &options, solve_time);
+    design_json["gamma_over_true_peak"] = json!(tight.0.ratio);
+    design_json["tightness"] = serde_json::to_value(&tight.0).unwrap_or(Value::Null);
+    design_json["analysis_gamma_over_true_peak"] = json!(tight.1.ratio);
+    design_json["analysis_tightness"] = serde_json::to_value(&tight.1).unwrap_or(Value::Null);
+    summary.insert("design".into(), design_json);
     design_checks(&mut out, &design, &options);
+    check_tightness(&mut out, &design, &tight);
     out.add_figure("ch5_design", &design_figure(&design))?;
 
     let mut md = format!(
@@ -157,6 +175,8 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
          Theorem 5.1 re-solved for the reconstructed controller gives γ = {:.4}; \
          worst frozen H∞ norm over {} grid loops {:.4}; D_k = {:.3e} N·m/(rad/s), DC gain K(0) = {:.3e} (40 m/s), \
          {:.3e} (20 m/s) N·m/(rad/s).\n\n\
+         **How tight the certificate is** (docs/theory/ch5.md#tightness): the true worst frozen H∞ norm is {:.5} ({}); \
+         γ is `gamma_over_true_peak` = {:.3} times it, the analysis γ {:.3} times.\n\n\
          | manoeuvre | case | RMS(Ω_z − r_r) [deg/s] | peak [deg/s] | RMS/RMS(r_r) | final rel. error | corr(δ, δ_h) | peak F_x cmd [N] |\n\
          |---|---|---|---|---|---|---|---|\n",
         design.gamma,
@@ -169,6 +189,10 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         design.controller.dk[(0, 0)],
         baseline::dc_gain(&design.controller, 0),
         baseline::dc_gain(&design.controller, 1),
+        tight.0.true_peak,
+        tight.0.how,
+        tight.0.ratio,
+        tight.1.ratio,
     );
     let mut sweeps = Vec::new();
     for (name, manoeuvre) in sim::manoeuvres() {
@@ -243,6 +267,47 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.markdown = md + &out.markdown;
     out.summary = Value::Object(summary);
     Ok(out)
+}
+
+/// Largest `γ / true peak` the `gamma_within_factor_of_true_peak` check
+/// accepts (docs/theory/ch5.md#tightness).
+pub const TIGHT_FACTOR: f64 = 2.0;
+
+/// The synthesis and analysis `γ` against the true worst frozen closed
+/// loop on [`true_peak_grid`] of the design's verification grid
+/// (docs/theory/ch5.md#tightness).
+pub fn design_tightness(
+    plant: &OutputFeedbackPlant,
+    design: &OutputFeedbackDesign,
+    options: &OutputFeedbackOptions,
+) -> Result<(Tightness, Tightness), AppError> {
+    let (speeds, levels) = true_peak_grid(options.grid_points);
+    tightness(plant, design, speeds, levels, &options.settings)
+        .map_err(AppError::design("chapter 5, true worst frozen closed loop"))
+}
+
+/// The check that can fail: γ is sound against the true worst frozen loop
+/// and at most [`TIGHT_FACTOR`] above it; the verification grid's worst
+/// (a subset of the dense grid) does not exceed the dense grid's.
+fn check_tightness(out: &mut ChapterOutput, d: &OutputFeedbackDesign, t: &(Tightness, Tightness)) {
+    let (synthesis, analysis) = t;
+    out.check(
+        "gamma_within_factor_of_true_peak",
+        synthesis.within(TIGHT_FACTOR, 1e-6)
+            && analysis.true_peak <= analysis.certified * (1.0 + 1e-6)
+            && d.grid.worst_hinf <= synthesis.true_peak * (1.0 + 1e-9),
+        format!(
+            "γ = {:.5}, true peak {:.5}: gamma_over_true_peak = {:.3} ≤ {TIGHT_FACTOR}; analysis γ {:.5} (ratio {:.3}); \
+             verification grid worst {:.5}; {}",
+            synthesis.certified,
+            synthesis.true_peak,
+            synthesis.ratio,
+            analysis.certified,
+            analysis.ratio,
+            d.grid.worst_hinf,
+            synthesis.how
+        ),
+    );
 }
 
 fn design_summary(

@@ -232,7 +232,7 @@ fn theorem_42(
 }
 
 /// The detector gains `G₂,ᵢ`, `L̃ᵢ` as the vertex LMIs use them: decision
-/// variables in the synthesis, constants in the analysis of [`least_gamma`].
+/// variables in the synthesis, constants in the analysis of [`fixed_gains_hinf`].
 #[derive(Clone, Copy)]
 struct Gains<'a> {
     g2: &'a [Expr],
@@ -241,30 +241,28 @@ struct Gains<'a> {
 
 /// The analysis of docs/theory/ch4.md#tightness: condition (4.49) of
 /// Theorem 4.6 with the designed gains `G₂,ᵢ`, `L̃ᵢ` (scaled units) fixed
-/// and the squared level `γ²` a decision variable (its slacks, multipliers
-/// and `ψ`'s free, `λ₄ … λ₆` and the band of `fx`); returns `γ²` to
-/// minimise.  `fx.gamma2` is not used.
-pub(crate) fn least_gamma(
+/// and the squared level `level` (`γ²`: a decision variable to minimise,
+/// or a constant to test), its slacks, multipliers and `ψ`'s free, `λ₄ … λ₆`
+/// and the band of `fx`.  `fx.gamma2` is not used.
+pub(crate) fn fixed_gains_hinf(
     lmi: &mut Problem,
     v: &[DetectorVertex],
     fx: &Fixed,
-    g2: &[Mat<f64>],
-    lt: &[Mat<f64>],
-) -> Result<Expr, LmiError> {
+    (g2, lt): (&[Mat<f64>], &[Mat<f64>]),
+    level: &Expr,
+) -> Result<(), LmiError> {
     let g2: Vec<Expr> = g2.iter().map(Expr::from).collect();
     let lt: Vec<Expr> = lt.iter().map(Expr::from).collect();
-    let gamma2 = lmi.scalar("γ²");
     let gains = Gains { g2: &g2, lt: &lt };
     finite_frequency_channel(
         lmi,
         v,
         fx,
         gains,
-        &gamma2,
+        level,
         "Thm 4.6 (4.49), gains fixed",
         false,
-    )?;
-    Ok(gamma2)
+    )
 }
 
 /// Theorem 4.4 (`sensitive`: the H− index of the fault channel, (4.41),

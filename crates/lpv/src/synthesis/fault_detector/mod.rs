@@ -48,7 +48,7 @@ pub mod tightness;
 pub mod verify;
 
 use faer::Mat;
-use lpvev_lmi::{Certificate, Problem, Settings};
+use lpvev_lmi::{Certificate, Expr, Problem, Settings};
 
 pub use model::{DetectorModel, DetectorVertex, FrozenPoint};
 pub use verify::{Verification, VerificationOptions};
@@ -215,13 +215,18 @@ fn scaled_data(
 /// family certifies for its gains (docs/theory/ch4.md#tightness): condition
 /// (4.49) of Theorem 4.6 over the polytope, with the norm-bounded and
 /// weight uncertainty eliminated as in the synthesis, `G₂,ᵢ` and `L̃ᵢ`
-/// fixed to the design's, `γ²` minimised.  `settings` must be the ones the
-/// design was made with (its `γ` is not used; the strict margin is
-/// [`LEAST_GAMMA_MARGIN`], ×10 and ×100 if the certificate fails).  Errors
-/// when no attempt is certified.
+/// fixed to the design's.  `settings` must be the ones the design was made
+/// with (its `γ` is not used).
+///
+/// First `γ²` is minimised (strict margin [`LEAST_GAMMA_MARGIN`], then ×10);
+/// where the solver fails on that (the infimum is approached with growing
+/// slacks), `γ` is bisected in `log γ` between `floor` (a known lower bound,
+/// e.g. the true peak) and the design's `γ` by [`BISECTION_STEPS`]
+/// feasibility problems.  Errors when the design's own `γ` is not certified.
 pub fn least_gamma(
     design: &DetectorDesign,
     settings: &DetectorSettings,
+    floor: f64,
 ) -> Result<LeastGamma, LpvError> {
     const WHAT: &str = "least γ of Thm 4.6 for the designed detector gains";
     check_settings(settings)?;
@@ -233,8 +238,8 @@ pub fn least_gamma(
         .map(|m| m * faer::Scale(1.0 / s0))
         .collect();
     let wrap = |e| LpvError::from_lmi(WHAT, e);
-    let mut last = None;
-    for k in 0..3 {
+    let gains = (&design.g2[..], &lt[..]);
+    for k in 0..2 {
         let margin = LEAST_GAMMA_MARGIN * 10f64.powi(k);
         let lmi_settings = Settings {
             strict_margin: margin,
@@ -242,33 +247,49 @@ pub fn least_gamma(
             ..settings.settings.clone()
         };
         let mut problem = Problem::new();
-        let gamma2 =
-            lmi::least_gamma(&mut problem, &scaled, &fixed, &design.g2, &lt).map_err(wrap)?;
+        let gamma2 = problem.scalar("γ²");
+        lmi::fixed_gains_hinf(&mut problem, &scaled, &fixed, gains, &gamma2).map_err(wrap)?;
         problem.minimise(&gamma2).map_err(wrap)?;
-        match problem.solve(&lmi_settings) {
-            Ok(sol) if sol.certificate().holds() => {
+        if let Ok(sol) = problem.solve(&lmi_settings) {
+            if sol.certificate().holds() {
                 let g2 = sol.scalar(&gamma2).map_err(wrap)?;
                 return Ok(LeastGamma {
                     gamma: g2.max(0.0).sqrt(),
+                    below: None,
                     margin,
                 });
             }
-            Ok(sol) => {
-                last = Some(LpvError::CertificateFailed {
-                    recipe: WHAT,
-                    reason: format!(
-                        "LMI {:?}",
-                        sol.certificate().first_failure().map(|e| &e.name)
-                    ),
-                })
-            }
-            Err(e) => last = Some(wrap(e)),
         }
     }
-    Err(last.unwrap_or(LpvError::CertificateFailed {
-        recipe: WHAT,
-        reason: "no margin tried".into(),
-    }))
+    let feasible = |g: f64| -> Result<bool, LpvError> {
+        let mut problem = Problem::new();
+        lmi::fixed_gains_hinf(&mut problem, &scaled, &fixed, gains, &Expr::scalar(g * g))
+            .map_err(wrap)?;
+        Ok(problem
+            .solve(&settings.settings)
+            .is_ok_and(|sol| sol.certificate().holds()))
+    };
+    let mut hi = design.gamma;
+    if !feasible(hi)? {
+        return Err(LpvError::CertificateFailed {
+            recipe: WHAT,
+            reason: format!("the design's own γ = {hi} is not certified with its gains fixed"),
+        });
+    }
+    let mut lo = floor.clamp(f64::MIN_POSITIVE, hi);
+    for _ in 0..BISECTION_STEPS {
+        let mid = (lo * hi).sqrt();
+        if feasible(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(LeastGamma {
+        gamma: hi,
+        below: Some(lo),
+        margin: settings.settings.strict_margin,
+    })
 }
 
 /// Strict margin (time-scaled units) of [`least_gamma`]'s first attempt.
@@ -277,11 +298,18 @@ pub fn least_gamma(
 /// (docs/theory/ch4.md#tightness).
 pub const LEAST_GAMMA_MARGIN: f64 = 1e-4;
 
+/// Feasibility problems of [`least_gamma`]'s bisection.
+pub const BISECTION_STEPS: usize = 8;
+
 /// The result of [`least_gamma`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeastGamma {
-    /// The least certified `γ`.
+    /// The least certified `γ` found.
     pub gamma: f64,
+    /// For a bisection: the largest `γ` found not certified (the least
+    /// `γ` of the family lies in `(below, gamma]`); `None` when `γ²` was
+    /// minimised directly.
+    pub below: Option<f64>,
     /// The strict margin it was certified with.
     pub margin: f64,
 }

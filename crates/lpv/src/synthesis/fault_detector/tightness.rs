@@ -10,7 +10,8 @@
 //! At the worst frozen system each is re-solved by the exact analysis LMI
 //! of that one LTI system (the generalised KYP lemma, H∞ resp. H− form,
 //! lossless), on the time-scaled system of docs/theory/ch4.md#time-scaling
-//! (the gains are invariant), and the two algorithms must agree to
+//! (the gains are invariant) with its state balanced by a diagonal
+//! similarity, and the two algorithms must agree to
 //! [`AGREEMENT`] or the computation is an error.
 //!
 //! Three bounds are compared with these truths: the fixed `γ` of the
@@ -25,11 +26,12 @@ use lpvev_lmi::Settings;
 
 use super::model::FrozenPoint;
 use super::verify::{linspace, residual_channels};
-use super::{least_gamma, DetectorDesign, DetectorSettings};
+use super::{least_gamma, DetectorDesign, DetectorSettings, BISECTION_STEPS};
 use crate::analysis::finite_frequency::{finite_frequency_gain, finite_frequency_index, Band};
 use crate::analysis::Tightness;
 use crate::error::LpvError;
 use crate::lti::StateSpace;
+use crate::synthesis::output_feedback::tightness::balance;
 
 /// Default grid of [`true_extremes`]: speeds × values of each of `N₁`,
 /// `m₁` (41 × 5 × 5 = 1025 frozen systems).
@@ -198,20 +200,32 @@ fn cross_check(
 ) -> Result<(f64, f64), LpvError> {
     let (gf, gd) = residual_channels(&design.model, design, &worst.point)?;
     let s0 = settings.time_scale;
-    let sys = time_scaled(if hinf { &gd } else { &gf }, s0)?;
+    let sys = balance(&time_scaled(if hinf { &gd } else { &gf }, s0)?)?;
     let band = Band::Low {
         omega: design.band / s0,
     };
-    // The exact bound: no strict margin that would move a small level.
-    let exact = Settings {
-        strict_margin: settings.settings.strict_margin.min(1e-10),
-        ..settings.settings.clone()
-    };
-    let lmi = if hinf {
-        finite_frequency_gain(&sys, &band, &exact)?.value
-    } else {
-        finite_frequency_index(&sys, &band, &exact)?.value
-    };
+    // The exact bound: a strict margin far below the level (≥ 10⁻³ here),
+    // raised tenfold while the solver's residual exceeds it.
+    let mut result = None;
+    for margin in [1e-10, 1e-9, 1e-8, 1e-7] {
+        let exact = Settings {
+            strict_margin: settings.settings.strict_margin.min(margin),
+            ..settings.settings.clone()
+        };
+        let bound = if hinf {
+            finite_frequency_gain(&sys, &band, &exact)
+        } else {
+            finite_frequency_index(&sys, &band, &exact)
+        };
+        match bound {
+            Ok(b) => {
+                result = Some(Ok(b.value));
+                break;
+            }
+            Err(e) => result = Some(Err(e)),
+        }
+    }
+    let lmi = result.unwrap_or(Ok(f64::NAN))?;
     let agree = (lmi - worst.value).abs() / worst.value;
     if agree.is_nan() || agree > AGREEMENT {
         return Err(LpvError::CertificateFailed {
@@ -253,14 +267,17 @@ pub fn tightness(
         point_text(&peak.point),
         peak.value
     );
-    let least = least_gamma(design, settings)?;
+    let least = least_gamma(design, settings, peak.value)?;
     let fixed_gamma = Tightness::new(design.gamma, peak.value, how_d.clone());
     let least_gamma = Tightness::new(
         least.gamma,
         peak.value,
         format!(
-            "least γ of Thm 4.6 (4.49) over the polytope with the designed G₂ᵢ, L̃ᵢ fixed, γ² minimised \
+            "least γ of Thm 4.6 (4.49) over the polytope with the designed G₂ᵢ, L̃ᵢ fixed, {} \
              (strict margin {:.0e}, scaled units); {how_d}",
+            least.below.map_or("γ² minimised".to_string(), |b| format!(
+                "bisected by feasibility ({BISECTION_STEPS} steps: not certified at {b:.4})"
+            )),
             least.margin
         ),
     );

@@ -48,6 +48,7 @@ pub mod controller;
 pub mod plant;
 pub mod theorem51;
 pub mod theorem52;
+pub mod tightness;
 
 use faer::c64;
 use lpvev_lmi::{Certificate, Settings};
