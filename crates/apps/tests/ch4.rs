@@ -137,6 +137,19 @@ fn chapter_4_quick_run_reproduces_the_claims() {
         assert!(min_f >= b);
         assert!((r["tightness"].as_f64().unwrap() - b / min_f).abs() < 1e-12);
         assert!(r["sweep_max_disturbance_gain"].as_f64().unwrap() <= 100.0);
+        // docs/theory/ch4.md#tightness: the 4001-frequency sweep (which
+        // includes the truth's worst points) agrees with the true extremes;
+        // the ratios are the records' quotients; the least γ is sound.
+        let peak = r["gamma_tightness"]["true_peak"].as_f64().unwrap();
+        let max_d = r["sweep_max_disturbance_gain"].as_f64().unwrap();
+        assert!(max_d <= peak * (1.0 + 1e-6) && max_d >= peak * (1.0 - 1e-3));
+        let ratio = r["gamma_over_true_peak"].as_f64().unwrap();
+        assert!((ratio - 100.0 / max_d).abs() <= 1e-3 * ratio);
+        let least = r["least_gamma"].as_f64().unwrap();
+        assert!(least >= peak && least <= 100.0 * (1.0 + 1e-6), "{least}");
+        let true_min = r["beta_tightness"]["true_peak"].as_f64().unwrap();
+        assert!(min_f >= true_min * (1.0 - 1e-6) && min_f <= true_min * (1.0 + 1e-3));
+        assert!((r["true_min_over_beta"].as_f64().unwrap() - true_min / b).abs() < 1e-12);
     }
     assert!(s["poles"]["plant_disk_ratio"].as_f64().unwrap() <= 1.0);
     assert!(s["poles"]["error_disk_ratio"].as_f64().unwrap() <= 1.0);

@@ -84,7 +84,7 @@ fn check_tightness(
             && least.true_peak <= least.certified * (1.0 + 1e-6)
             && least.certified <= fixed.certified * (1.0 + 1e-6),
         format!(
-            "max |G_d| over the band ({sweep_points} frequencies, 24 frozen points) = {max_d:.6}, true band peak {:.6} \
+            "max |G_d| over the band ({sweep_points} frequencies; 24 frozen points and the truth's two worst) = {max_d:.6}, true band peak {:.6} \
              (relative agreement {SWEEP_AGREEMENT:e}); least γ of Thm 4.6 for the designed gains {:.4} \
              (gamma_over_true_peak {:.1}) ≤ fixed γ = {} (ratio {:.1}); {}",
             fixed.true_peak, least.certified, least.ratio, fixed.certified, fixed.ratio, least.how
@@ -102,13 +102,15 @@ fn check_tightness(
 }
 
 /// Dense sweep (`points` frequencies on `[0, ϖ]`) of `|G_f|` and `|G_d|`
-/// at frozen points spread over speed and uncertainty: `(min |G_f|, max |G_d|)`.
+/// at frozen points spread over speed and uncertainty and at `extra`:
+/// `(min |G_f|, max |G_d|)`.
 pub fn dense_sweep(
     model: &DetectorModel,
     d: &DetectorDesign,
     points: usize,
+    extra: &[FrozenPoint],
 ) -> Result<(f64, f64), AppError> {
-    let err = AppError::design("chapter 4 dense sweep");
+    let err = || AppError::design("chapter 4 dense sweep");
     let mut lo = f64::INFINITY;
     let mut hi = 0.0f64;
     let corners = [
@@ -119,20 +121,20 @@ pub fn dense_sweep(
         (0.0, 0.0),
         (0.5, -0.3),
     ];
+    let mut frozen = Vec::new();
     for (k, &(n1, m1)) in corners.iter().enumerate() {
         for vx_hat in [1.0, 1.7 + 0.3 * k as f64, 4.5, 10.0] {
-            let p = FrozenPoint { vx_hat, n1, m1 };
-            let (gf, gd) = verify::residual_channels(model, d, &p)
-                .map_err(AppError::design("chapter 4 dense sweep"))?;
-            let (f_lo, _) = verify::band_extremes(&gf, d.band, points)
-                .map_err(AppError::design("chapter 4 dense sweep"))?;
-            let (_, d_hi) = verify::band_extremes(&gd, d.band, points)
-                .map_err(AppError::design("chapter 4 dense sweep"))?;
-            lo = lo.min(f_lo);
-            hi = hi.max(d_hi);
+            frozen.push(FrozenPoint { vx_hat, n1, m1 });
         }
     }
-    let _ = err;
+    frozen.extend_from_slice(extra);
+    for p in frozen {
+        let (gf, gd) = verify::residual_channels(model, d, &p).map_err(err())?;
+        let (f_lo, _) = verify::band_extremes(&gf, d.band, points).map_err(err())?;
+        let (_, d_hi) = verify::band_extremes(&gd, d.band, points).map_err(err())?;
+        lo = lo.min(f_lo);
+        hi = hi.max(d_hi);
+    }
     Ok((lo, hi))
 }
 
@@ -152,10 +154,17 @@ pub(super) fn table_4_1(
         let t0 = Instant::now();
         let d = design(model, band_hz)?;
         let secs = t0.elapsed().as_secs_f64();
-        let (min_f, max_d) = dense_sweep(model, &d, sweep_points)?;
+        let t1 = Instant::now();
         let t = tightness(&d, &settings(band_hz), speeds, levels).map_err(AppError::design(
             format!("chapter 4, true worst case of the {band_hz} Hz design"),
         ))?;
+        let tightness_s = t1.elapsed().as_secs_f64();
+        // The sweep's own points and the two worst frozen points of the truth.
+        let worst = [
+            t.extremes.disturbance_peak.point,
+            t.extremes.fault_minimum.point,
+        ];
+        let (min_f, max_d) = dense_sweep(model, &d, sweep_points, &worst)?;
         out.check(
             format!("certificate_{band_hz}hz"),
             d.lmi_margin() > 0.0 && d.lmi.holds(),
@@ -183,6 +192,7 @@ pub(super) fn table_4_1(
             "beta_tightness": tightness_json(&t.beta),
             "lmi_margin": d.lmi_margin(),
             "design_s": secs,
+            "tightness_s": tightness_s,
         }));
         designs.push(d);
     }

@@ -129,6 +129,7 @@
 //! | `table_4_1[k].least_gamma` | the least `γ` of Thm 4.6 (4.49) with the designed `G₂ᵢ`, `L̃ᵢ` fixed | – |
 //! | `table_4_1[k].least_gamma_over_true_peak`, `.least_gamma_tightness` | that `γ` / the same true peak; its record | – |
 //! | `table_4_1[k].true_min_over_beta`, `.beta_tightness` | the true band minimum of `|G_f|` over the frozen grid / `β*` (≥ 1); its record (`certified` = `β*`, `true_peak` = the true minimum) | – |
+//! | `table_4_1[k].tightness_s` | wall time of the sweep, the cross-checks and the least `γ` | s |
 
 mod design;
 mod detector;

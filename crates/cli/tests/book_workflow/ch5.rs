@@ -8,17 +8,41 @@ use super::*;
 #[test]
 fn chapter_5_controller_meets_its_hinf_bound_on_frozen_loops() {
     let dir = scratch("ch5");
-    let v = design_example(&dir, "ch5_output_feedback");
+    let (v, line) = design_example_json(&dir, "ch5_output_feedback");
     assert_eq!(v["recipe"], "output_feedback");
-    ch5_frozen_loops_meet_gamma(&v);
+    let peak = ch5_frozen_loops_meet_gamma(&v);
+    ch5_design_json_reports_the_tightness(&v, &line, peak);
     ch5_controller_on_the_simulator(&dir, &v);
     ch5_exported_header_gives_the_frozen_controller(&dir, &v);
     ch5_range_reaches_the_plant(&dir, &v);
 }
 
+/// docs/theory/ch5.md#tightness: `design --json` prints
+/// `gamma_over_true_peak`; its true peak (a dense grid, four times the
+/// verification's speeds × 9 values of λ, containing this test's 9 × 3) is at least this test's own
+/// σ̄ sweep of the rebuilt loops and within 10⁻³ of it (the worst loop is a
+/// corner of both grids), and the ratio is γ* over this sweep's peak.
+fn ch5_design_json_reports_the_tightness(v: &Value, line: &Value, peak: f64) {
+    let gamma = v["gamma"].as_f64().unwrap();
+    let true_peak = line["tightness"]["true_peak"].as_f64().unwrap();
+    let ratio = line["gamma_over_true_peak"].as_f64().unwrap();
+    assert!(
+        true_peak >= peak * (1.0 - 1e-9) && true_peak <= peak * (1.0 + 1e-3),
+        "true peak {true_peak} vs sweep {peak}"
+    );
+    assert!(
+        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
+        "{ratio} vs {gamma} / {peak}"
+    );
+    assert!(ratio >= 1.0 && ratio <= 2.0, "{ratio}");
+    assert!(v["certificate"].get("tightness").is_none());
+}
+
 /// Chapter 5: every frozen closed loop (9 speeds, λ ∈ {−1, 0, 1}) is
-/// stable, its H∞ norm bounds a dense sweep and stays within γ*.
-fn ch5_frozen_loops_meet_gamma(v: &Value) {
+/// stable, its H∞ norm bounds a dense sweep and stays within γ*; returns
+/// the largest σ̄ of the loops `d → z` on 2000 log-spaced frequencies
+/// (SVD of the frequency response, not the Hamiltonian norm).
+fn ch5_frozen_loops_meet_gamma(v: &Value) -> f64 {
     let gamma = v["gamma"].as_f64().unwrap();
     let d = &v;
     let p = &d["plant"];
@@ -48,6 +72,10 @@ fn ch5_frozen_loops_meet_gamma(v: &Value) {
     assert_eq!((lo, hi), (20.0, 40.0));
     let (n, nk) = (a0[0].nrows(), ak[0][0].nrows());
     let mut worst = 0.0f64;
+    let mut sigma_peak = 0.0f64;
+    let freqs: Vec<f64> = (0..2000)
+        .map(|k| 10f64.powf(-2.0 + 5.0 * k as f64 / 1999.0))
+        .collect();
     for vx in lin(lo, hi, 9) {
         // Vertex 1 at v̄, vertex 2 at v̲, affine in 1/vx.
         let h1 = (1.0 / vx - 1.0 / lo) / (1.0 / hi - 1.0 / lo);
@@ -117,6 +145,11 @@ fn ch5_frozen_loops_meet_gamma(v: &Value) {
                 assert!(pk <= hinf * (1.0 + 1e-6), "sweep {pk} > H∞ {hinf}");
             }
             worst = worst.max(hinf);
+            sigma_peak = sys
+                .sigma_sweep(&freqs)
+                .unwrap()
+                .into_iter()
+                .fold(sigma_peak, f64::max);
         }
     }
     assert!(
@@ -124,6 +157,7 @@ fn ch5_frozen_loops_meet_gamma(v: &Value) {
         "frozen H∞ {worst} vs γ* {gamma}"
     );
     assert!(worst > 0.1 * gamma, "frozen H∞ {worst} ≪ γ* {gamma}");
+    sigma_peak
 }
 
 /// Chapter 5: the controller on the simulator beats the uncontrolled run;

@@ -314,3 +314,94 @@ fn the_exported_detector_header_builds_and_gives_the_gain() {
     }
     assert_eq!(text.lines().count(), speeds.len());
 }
+
+/// `L(v̂x) = G₂(α̂)⁻¹ L̃(α̂)` from the file's numbers: the bilinear box
+/// weights over `[1, 10]` m/s and the 2×2 inverse written out.
+fn file_gain(g2: &[Mat<f64>], lt: &[Mat<f64>], v: f64) -> [f64; 2] {
+    let (a, b) = (1.0 / 10.0, 1.0);
+    let w1 = (1.0 / v - a) / (b - a);
+    let w2 = (1.0 / (v * v) - a * a) / (b * b - a * a);
+    let eta = [
+        (1.0 - w1) * (1.0 - w2),
+        w1 * (1.0 - w2),
+        (1.0 - w1) * w2,
+        w1 * w2,
+    ];
+    let mut g = Mat::<f64>::zeros(2, 2);
+    let mut t = Mat::<f64>::zeros(2, 1);
+    for j in 0..4 {
+        g += &g2[j] * faer::Scale(eta[j]);
+        t += &lt[j] * faer::Scale(eta[j]);
+    }
+    let det = g[(0, 0)] * g[(1, 1)] - g[(0, 1)] * g[(1, 0)];
+    [
+        (g[(1, 1)] * t[(0, 0)] - g[(0, 1)] * t[(1, 0)]) / det,
+        (g[(0, 0)] * t[(1, 0)] - g[(1, 0)] * t[(0, 0)]) / det,
+    ]
+}
+
+/// docs/theory/ch4.md#tightness: `design --json` of the example prints
+/// `gamma_over_true_peak` = the fixed γ over the true band peak of
+/// `δ_d → Rₑ`; this test rebuilds the residual system (4.15)–(4.17) by
+/// hand from the file's gains and the design model's uncertain plant at
+/// 5 speeds × `N₁, m₁ ∈ {−1, 0, 1}` (a subset of the reported grid) and
+/// sweeps `|G_d|` on 2001 frequencies of the band (own complex solve): the
+/// reported true peak is at least that sweep and within 10⁻³ of it, the
+/// ratio is γ over it to 10⁻³, and the least γ and β* in `how` are sound.
+#[test]
+fn design_json_reports_how_tight_the_detector_bounds_are() {
+    use lpvev_lpv::synthesis::fault_detector::FrozenPoint;
+    let dir = scratch("ch4t");
+    let (d, line) = design_example_json(&dir, "ch4_fault_detector");
+    let g2: Vec<Mat<f64>> = d["g2"].as_array().unwrap().iter().map(mat).collect();
+    let lt: Vec<Mat<f64>> = d["gains"].as_array().unwrap().iter().map(mat).collect();
+    let band = d["band_radps"].as_f64().unwrap();
+    let gamma = d["gamma"].as_f64().unwrap();
+    let model = lpvev_apps::ch4::design_model();
+    let omegas: Vec<f64> = (0..=2000).map(|k| band * k as f64 / 2000.0).collect();
+    let mut peak = 0.0f64;
+    for vx_hat in [1.0, 3.25, 5.5, 7.75, 10.0] {
+        let l = file_gain(&g2, &lt, vx_hat);
+        let (an, bn) = model.nominal(vx_hat).unwrap();
+        for n1 in [-1.0, 0.0, 1.0] {
+            for m1 in [-1.0, 0.0, 1.0] {
+                let p = FrozenPoint { vx_hat, n1, m1 };
+                let (ap, bp) = model.uncertain_plant(&p).unwrap();
+                // ξ = [x; e]: ẋ = A_p x + B_p δ_d,
+                // ė = (A_p − Ā) x + (Ā − L C_y) e + (B_p − B̄) δ_d, Rₑ = e₂.
+                let a = Mat::from_fn(4, 4, |r, c| match (r < 2, c < 2) {
+                    (true, true) => ap[(r, c)],
+                    (true, false) => 0.0,
+                    (false, true) => ap[(r - 2, c)] - an[(r - 2, c)],
+                    (false, false) => an[(r - 2, c - 2)] - if c == 3 { l[r - 2] } else { 0.0 },
+                });
+                let b = Mat::from_fn(4, 1, |r, _| {
+                    if r < 2 {
+                        bp[(r, 0)]
+                    } else {
+                        bp[(r - 2, 0)] - bn[(r - 2, 0)]
+                    }
+                });
+                let c = Mat::from_fn(1, 4, |_, j| if j == 3 { 1.0 } else { 0.0 });
+                peak = peak.max(sweep_peak(&a, &b, &c, &omegas));
+            }
+        }
+    }
+    let t = &line["tightness"];
+    let true_peak = t["true_peak"].as_f64().unwrap();
+    let ratio = line["gamma_over_true_peak"].as_f64().unwrap();
+    assert!(
+        true_peak >= peak * (1.0 - 1e-9) && true_peak <= peak * (1.0 + 1e-3),
+        "true peak {true_peak} vs sweep {peak}"
+    );
+    assert!(
+        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
+        "{ratio} vs {gamma} / {peak}"
+    );
+    let how = t["how"].as_str().unwrap();
+    assert!(
+        how.contains("least γ of Thm 4.6") && how.contains("β*"),
+        "{how}"
+    );
+    assert!(d["certificate"].get("tightness").is_none());
+}

@@ -50,6 +50,26 @@ fn design_example(dir: &Path, name: &str) -> Value {
     json(&out)
 }
 
+/// `lpvev design <example> -o <file> --json`: the design file and the
+/// `--json` line.
+fn design_example_json(dir: &Path, name: &str) -> (Value, Value) {
+    let out = dir.join(format!("{name}.json"));
+    let o = lpvev(&[
+        "design",
+        &example(&format!("{name}.toml")),
+        "-o",
+        &s(&out),
+        "--json",
+    ]);
+    ok(&o);
+    let line = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .last()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .expect("a --json line");
+    (json(&out), line)
+}
+
 fn mat(v: &Value) -> Mat<f64> {
     let rows = v.as_array().expect("rows");
     let nc = rows.first().and_then(|r| r.as_array()).map_or(0, Vec::len);

@@ -16,6 +16,10 @@ pub mod simulate;
 use std::path::Path;
 
 use lpvev_apps::ch4;
+use lpvev_lpv::analysis::Tightness;
+use lpvev_lpv::synthesis::fault_detector::tightness::{
+    tightness, DetectorTightness, TRUE_PEAK_GRID,
+};
 use lpvev_lpv::synthesis::fault_detector::{fault_detector, DetectorSettings};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -133,7 +137,24 @@ pub struct Data {
     pub worst_disturbance_gain: f64,
 }
 
-/// Runs Cor 4.1 on the spec and verifies the design on the frozen points.
+/// The fixed `γ`'s record with the least `γ` and `β*` of the same design
+/// in its `how` (docs/theory/ch4.md#tightness): `design --json` prints one
+/// `gamma_over_true_peak`, the one of the `γ` in the design file.
+fn combined(t: &DetectorTightness) -> Tightness {
+    let (f, l, b) = (&t.fixed_gamma, &t.least_gamma, &t.beta);
+    Tightness::new(
+        f.certified,
+        f.true_peak,
+        format!(
+            "{}; the least γ of Thm 4.6 for these gains is {:.6} (ratio {:.2}: {}); β* = {:.6} against a true \
+             band minimum of |G_f| of {:.6} (true minimum / β* = {:.3}: {})",
+            f.how, l.certified, l.ratio, l.how, b.certified, b.true_peak, b.ratio, b.how
+        ),
+    )
+}
+
+/// Runs Cor 4.1 on the spec, verifies the design on the frozen points and
+/// measures the tightness of its bounds.
 fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     let (v_min, v_max) = speed_range(spec)?;
     let band_hz = s.band_hz.unwrap_or(0.5);
@@ -150,6 +171,8 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         .apply_lmi(&mut settings.settings)
         .map_err(crate::recipe::detailed::bad_spec)?;
     let d = fault_detector(&model, &settings).map_err(failed)?;
+    let (speeds, levels) = TRUE_PEAK_GRID;
+    let t = tightness(&d, &settings, speeds, levels).map_err(failed)?;
     let v = &d.verification;
     let ok = v.points.iter().all(|c| {
         c.min_gain_fault >= d.beta * (1.0 - 1e-6)
@@ -188,7 +211,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             v.worst_fault_gain, v.worst_disturbance_gain
         ),
         lmi: d.lmi,
-        tightness: None,
+        tightness: Some(combined(&t)),
     })
 }
 

@@ -15,7 +15,9 @@ use std::path::Path;
 
 use faer::Mat;
 use lpvev_apps::ch5;
+use lpvev_lpv::analysis::Tightness;
 use lpvev_lpv::synthesis::output_feedback::output_feedback;
+use lpvev_lpv::synthesis::output_feedback::tightness::{tightness, true_peak_grid};
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
@@ -170,6 +172,17 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     }
     o.grid_points = options.grid_points;
     let d = output_feedback(&plant, &o).map_err(failed)?;
+    // docs/theory/ch5.md#tightness: γ against the true worst frozen loop.
+    let (speeds, levels) = true_peak_grid(o.grid_points);
+    let (t, analysed) = tightness(&plant, &d, speeds, levels, &o.settings).map_err(failed)?;
+    let t = Tightness::new(
+        t.certified,
+        t.true_peak,
+        format!(
+            "{}; the γ of Theorem 5.1 re-solved for the controller is {:.6} (ratio {:.3})",
+            t.how, analysed.certified, analysed.ratio
+        ),
+    );
     let k = &d.controller;
     let nv = k.bk.len();
     let gains = (0..nv)
@@ -237,7 +250,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         lmi_margin: d.lmi.strict_margin(),
         lmi: d.lmi,
-        tightness: None,
+        tightness: Some(t),
     })
 }
 

@@ -78,6 +78,8 @@ pub struct DetectorTightness {
     /// `β*` against the true band minimum of `|G_f|`; `ratio` = true
     /// minimum / `β*`.
     pub beta: Tightness,
+    /// The sweep's extremes and where they are attained.
+    pub extremes: Extremes,
 }
 
 /// `min_{0 ≤ ω ≤ ϖ} |G(jω)|` of a one-input one-output system: the
@@ -297,5 +299,6 @@ pub fn tightness(
         fixed_gamma,
         least_gamma,
         beta,
+        extremes: ex,
     })
 }
