@@ -159,12 +159,10 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let solve_time = t0.elapsed().as_secs_f64();
     let tight = design_tightness(&plant, &design, &options)?;
     let mut summary = Map::new();
-    let mut design_json = design_summary(&design, &params, &options, solve_time);
-    design_json["gamma_over_true_peak"] = json!(tight.0.ratio);
-    design_json["tightness"] = serde_json::to_value(&tight.0).unwrap_or(Value::Null);
-    design_json["analysis_gamma_over_true_peak"] = json!(tight.1.ratio);
-    design_json["analysis_tightness"] = serde_json::to_value(&tight.1).unwrap_or(Value::Null);
-    summary.insert("design".into(), design_json);
+    summary.insert(
+        "design".into(),
+        design_summary(&design, &params, &options, solve_time, &tight),
+    );
     design_checks(&mut out, &design, &options);
     check_tightness(&mut out, &design, &tight);
     out.add_figure("ch5_design", &design_figure(&design))?;
@@ -315,9 +313,15 @@ fn design_summary(
     p: &VehicleParams,
     o: &OutputFeedbackOptions,
     solve_time: f64,
+    (tight, analysed): &(Tightness, Tightness),
 ) -> Value {
     let margin = d.lmi.strict_margin();
+    let record = |t: &Tightness| serde_json::to_value(t).unwrap_or(Value::Null);
     json!({
+        "gamma_over_true_peak": tight.ratio,
+        "tightness": record(tight),
+        "analysis_gamma_over_true_peak": analysed.ratio,
+        "analysis_tightness": record(analysed),
         "gamma": d.gamma,
         "epsilon1": d.epsilon1,
         "sweep": d.sweep.iter().map(|s| json!([s.epsilon1, s.gamma])).collect::<Vec<_>>(),
