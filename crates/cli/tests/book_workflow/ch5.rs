@@ -34,7 +34,7 @@ fn ch5_design_json_reports_the_tightness(v: &Value, line: &Value, peak: f64) {
         (ratio - gamma / peak).abs() <= 1e-3 * ratio,
         "{ratio} vs {gamma} / {peak}"
     );
-    assert!(ratio >= 1.0 && ratio <= 2.0, "{ratio}");
+    assert!((1.0..=2.0).contains(&ratio), "{ratio}");
     assert!(v["certificate"].get("tightness").is_none());
 }
 
