@@ -210,7 +210,9 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         "two_disk_d_stability",
         v.worst_disks.0 <= 1.0 && v.worst_disks.1 <= 1.0 && v.worst_lyapunov < 0.0,
         format!(
-            "largest |λ + ς|/r: plant {:.4}, error {:.4}; Lyapunov derivative λmax {:.3e}",
+            "largest |λ + ς|/r: plant {:.4}, error {:.4}; Lyapunov derivative λmax {:.3e} (a constraint the \
+             design model's own poles meet as well, so it re-verifies the certificate's region and does not \
+             measure what the detector adds: the true-peak and true-minimum checks above do)",
             v.worst_disks.0, v.worst_disks.1, v.worst_lyapunov
         ),
     );

@@ -382,7 +382,12 @@ fn design_checks(out: &mut ChapterOutput, d: &OutputFeedbackDesign, o: &OutputFe
         out.check(
             "nominal_poles_in_disk",
             d.max_nominal_pole_modulus < r,
-            format!("max |pole| {:.1} < {r} rad/s", d.max_nominal_pole_modulus),
+            format!(
+                "max |pole| {:.1} < {r} rad/s (a bound on the controller's speed, which the uncontrolled car \
+                 meets as well: it re-verifies the certificate's region; what the controller achieves is \
+                 checked by the γ tightness and judged by the claims)",
+                d.max_nominal_pole_modulus
+            ),
         );
     }
 }
