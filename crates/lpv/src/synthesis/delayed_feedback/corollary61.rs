@@ -123,3 +123,57 @@ fn solve(
         |eta, gains| closed_loop(&sys, gains, eta),
     )
 }
+
+/// The least `γ₁` (6.32) certifies for the given gain `k`: the same LMI
+/// with `X₁ = K P̄₁` (linear in `P̄₁` once `K` is fixed), `P̄₁ ≻ 0`,
+/// `ε₃ > 0`, minimising `γ₁²` (docs/theory/ch6.md#tightness).  For a design
+/// at a prescribed `γ₁` ([`delay_free_least_gain`]) this is the bound its
+/// gain actually earns in the LMI family it was designed in.
+pub fn delay_free_analysis(
+    plant: &UncertainPlant,
+    k: &Mat<f64>,
+    settings: &lpvev_lmi::Settings,
+) -> Result<f64, LpvError> {
+    const RECIPE_ANALYSIS: &str = "delay-free robust H∞ analysis (Cor 6.1 with K fixed, min γ₁)";
+    let wrap = |e| LpvError::from_lmi(RECIPE_ANALYSIS, e);
+    let (n, m, q, p) = plant.dims();
+    if k.nrows() != m || k.ncols() != n {
+        return Err(LpvError::Shape {
+            vertex: 0,
+            field: "K",
+            rows: k.nrows(),
+            cols: k.ncols(),
+            expected: format!("{m}×{n}"),
+        });
+    }
+    let acl = &plant.a0 + &plant.b0 * k;
+    let ecl_t = (&plant.e1 + &plant.e2 * k).transpose().to_owned();
+    let ct = plant.c.transpose().to_owned();
+    let id_q = Mat::<f64>::identity(q, q);
+    let mut lmi = Problem::new();
+    let pb = lmi.symmetric("P̄₁", n);
+    let e3 = lmi.scalar("ε₃");
+    let g2 = lmi.scalar("γ₁²");
+    #[rustfmt::skip]
+    let big = block![
+        [(&acl * &pb).he(), Expr::identity(n),               &pb * &ct,          e3.times(&plant.h), &pb * &ecl_t],
+        [Star,              -g2.times(&Mat::identity(n, n)), Mat::zeros(n, p),   Mat::zeros(n, q),   Mat::zeros(n, q)],
+        [Star,              Star,                            -Expr::identity(p), Mat::zeros(p, q),   Mat::zeros(p, q)],
+        [Star,              Star,                            Star,               -e3.times(&id_q),   Mat::zeros(q, q)],
+        [Star,              Star,                            Star,               Star,               -e3.times(&id_q)],
+    ];
+    lmi.negative_definite("(6.32), K fixed", &big)
+        .map_err(wrap)?;
+    lmi.positive_definite("ε₃ > 0", &e3).map_err(wrap)?;
+    lmi.positive_definite("P̄₁ ≻ 0", &pb).map_err(wrap)?;
+    lmi.minimise(&g2).map_err(wrap)?;
+    let sol = lmi.solve(settings).map_err(wrap)?;
+    let cert = sol.certificate();
+    if !cert.holds() {
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE_ANALYSIS,
+            reason: format!("LMI {:?}", cert.first_failure().map(|e| &e.name)),
+        });
+    }
+    Ok(sol.scalar(&g2).map_err(wrap)?.max(0.0).sqrt())
+}

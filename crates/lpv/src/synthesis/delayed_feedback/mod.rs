@@ -18,6 +18,8 @@
 //! | [`delay_free_state_feedback`] | Cor. 6.1 (6.32), min γ₁ | ch6.md#cor-6-1 |
 //! | [`delay_free_least_gain`] | Cor. 6.1 at a prescribed γ₁ with the least-gain objective (default Controller 2) | ch6.md#controller-2 |
 //! | [`delay_margin`], [`delayed_hinf`], [`sampled_delay_radius`] | the independent delay tests T6.3(a)–(c) | ch6.md#delay-tests |
+//! | [`delay_free_analysis`] | Cor. 6.1 with `K` fixed: the least `γ₁` of a given gain | ch6.md#tightness |
+//! | [`delayed_tightness`] | `γ` against the constant-delay frozen peak over `λ` and `τ` | ch6.md#tightness |
 //!
 //! # Soundness of the book's Theorem 6.1
 //!
@@ -59,11 +61,13 @@ mod analysis;
 mod corollary61;
 mod frequency;
 mod theorem61;
+mod tightness;
 
 pub use analysis::{delay_analysis, DelayAnalysis};
-pub use corollary61::{delay_free_least_gain, delay_free_state_feedback};
+pub use corollary61::{delay_free_analysis, delay_free_least_gain, delay_free_state_feedback};
 pub use frequency::{delay_margin, delayed_hinf, omega_grid, sampled_delay_radius};
 pub use theorem61::delayed_state_feedback;
+pub use tightness::{delayed_tightness, DelaySweep, SWEEP_AGREEMENT};
 
 use faer::Mat;
 
