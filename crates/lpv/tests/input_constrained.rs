@@ -7,7 +7,8 @@
 use faer::Mat;
 use lpvev_lpv::lti::logspace;
 use lpvev_lpv::synthesis::input_constrained::{
-    gamma1_min, input_constrained, InputConstraint, UncertainPlant, UncertainVertex,
+    fixed_gain_gammas, gamma1_min, input_constrained, InputConstraint, UncertainPlant,
+    UncertainVertex,
 };
 use lpvev_lpv::synthesis::DesignOptions;
 use lpvev_lpv::{LpvError, SchedulingMap, StateSpace};
@@ -90,6 +91,43 @@ fn bounds_hold_for_random_admissible_uncertainty() {
         let kq = (&k * &d.q * k.transpose())[(0, 0)];
         assert!((CONSTRAINT.zeta * kq).sqrt() <= CONSTRAINT.u_max * (1.0 + 1e-6));
     }
+}
+
+/// The least `γ₁`, `γ₂` the designed gains earn (Π₂, Π₃ with the gains
+/// fixed): no larger than the design's (its own `Q` is feasible there), and
+/// still above the worst σ̄ of random admissible plants swept here (full
+/// `N₁`), so a bound that holds.  The prescribed `γ₁ = 1.5 γ₁*` is never
+/// minimised: the analysis must find it slack.
+#[test]
+fn fixed_gain_gammas_are_sound_and_below_the_design() {
+    let p = plant();
+    let g1 = gamma1_min(&p, &CONSTRAINT, &opts()).unwrap();
+    let d = input_constrained(&p, &CONSTRAINT, 1.5 * g1, &opts()).unwrap();
+    let least = fixed_gain_gammas(&p, &CONSTRAINT, &d.gains, &opts().settings).unwrap();
+    assert!(least.gamma1 <= d.gamma1 * (1.0 + 1e-6), "{least:?} vs {}", d.gamma1);
+    assert!(least.gamma2 <= d.gamma2 * (1.0 + 1e-6), "{least:?} vs {}", d.gamma2);
+    assert!(least.gamma1 < 0.95 * d.gamma1, "{least:?}: γ₁ = 1.5 γ₁* is not slack");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let w = logspace(-3.0, 3.0, 1500);
+    let (mut pd, mut pw) = (0.0f64, 0.0f64);
+    for _ in 0..40 {
+        let th: f64 = rng.gen_range(0.0..1.0);
+        let mut n1 = Mat::from_fn(2, 2, |_, _| rng.gen_range(-1.0..1.0));
+        let fro = n1.norm_l2();
+        n1 = faer::Scale(rng.gen_range(0.0..1.0) / fro) * &n1;
+        let (n2, n3): (f64, f64) = (rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+        let a = m(&[&[-1.0, 1.0 + th], &[1.5, -0.5]]) + faer::Scale(0.1) * &n1;
+        let b1 = m(&[&[0.0], &[1.0 + 0.1 * n2]]);
+        let b2 = m(&[&[1.0 + 0.1 * n3], &[th]]);
+        let acl = &a + &b1 * &d.gain(&[th]).unwrap();
+        let c = Mat::identity(2, 2);
+        let td = StateSpace::new(acl.clone(), Mat::identity(2, 2), c.clone(), Mat::zeros(2, 2));
+        let tw = StateSpace::new(acl, b2, c, Mat::zeros(2, 1)).unwrap();
+        let peak = |s: &StateSpace| s.sigma_sweep(&w).unwrap().into_iter().fold(0.0, f64::max);
+        pd = pd.max(peak(&td.unwrap()));
+        pw = pw.max(peak(&tw));
+    }
+    assert!(pd <= least.gamma1 && pw <= least.gamma2, "{pd} {pw} {least:?}");
 }
 
 #[test]

@@ -57,6 +57,11 @@
 //! plants), and the input bound `√(ζ K(ρ) Q K(ρ)ᵀ) ≤ u_max` on the grid.
 //! A design whose certificate fails is an `Err`.
 //!
+//! **Tightness** (docs/theory/ch7.md#tightness): [`fixed_gain_gammas`]
+//! solves Π₂ and Π₃ with the gains fixed for the least `γ₁`, `γ₂` they
+//! earn; [`corner_tightness`] sweeps the frozen corner loops over the whole
+//! premise rectangle against a `γ`.
+//!
 //! Deviation from the book: Lemma 7.1 is stated there as "if and only
 //! if"; with a common `Q` these conditions are only sufficient (docs/theory/ch7.md#lemma-7-1).
 
@@ -68,6 +73,9 @@ use crate::analysis::{verify_on_grid, GridReport, BOUND_REL_TOL};
 use crate::error::LpvError;
 use crate::lti::StateSpace;
 use crate::polytope::{blend, PolytopicSystem, SchedulingMap, VertexSystem};
+
+mod analysis;
+pub use analysis::{corner_tightness, fixed_gain_gammas, rectangle_weights, FixedGainGammas};
 
 const RECIPE: &str = "input-constrained gain-scheduled H∞ state feedback (Thm 7.2)";
 const RECIPE_STEP0: &str = "input-constrained design, step 0: min γ₁ (Thm 7.2)";
@@ -368,6 +376,16 @@ struct Formulation<'a> {
 
 impl<'a> Formulation<'a> {
     fn new(plant: &'a UncertainPlant, constraint: &InputConstraint) -> Result<Self, LpvError> {
+        Formulation::build(plant, constraint, None)
+    }
+
+    /// The variables of Theorem 7.2 with `Hᵢ` a variable, or, with
+    /// `gains`, fixed by the gains as `Hᵢ = Kᵢ Q / u_max` (linear in `Q`).
+    fn build(
+        plant: &'a UncertainPlant,
+        constraint: &InputConstraint,
+        gains: Option<&[Mat<f64>]>,
+    ) -> Result<Self, LpvError> {
         let dims = plant.validate()?;
         for (field, v) in [("u_max", constraint.u_max), ("zeta", constraint.zeta)] {
             if !(v.is_finite() && v > 0.0) {
@@ -382,9 +400,15 @@ impl<'a> Formulation<'a> {
         let n = plant.vertices.len();
         let mut lmi = Problem::new();
         let q = lmi.symmetric("Q", nx);
-        let h = (0..n)
-            .map(|i| lmi.full(&format!("H{}", i + 1), nu, nx))
-            .collect();
+        let h = match gains {
+            Some(g) => g
+                .iter()
+                .map(|k| &(faer::Scale(1.0 / constraint.u_max) * k) * &q)
+                .collect(),
+            None => (0..n)
+                .map(|i| lmi.full(&format!("H{}", i + 1), nu, nx))
+                .collect(),
+        };
         let eps = (0..n)
             .map(|i| std::array::from_fn(|k| lmi.scalar(&format!("ε{}{}", k + 1, i + 1))))
             .collect();
