@@ -44,11 +44,15 @@
 //! | `design.c1.sampled_radius_max` | largest spectral radius of the lifted ZOH loop, D ≤ 17 | — |
 //! | `design.c1.lmi_margin` | tightest strict margin of the synthesis LMI at the solution | — |
 //! | `design.c1.delay_margins_s` | `[λ, τ_dm]` pairs, Nyquist margin per λ of the grid | —, s |
+//! | `design.c1.gamma_over_true_peak`, `design.c1.tightness` | `γ_cert` (40 ms) over the constant-delay frozen peak on λ × τ ∈ [0, 40 ms]: `{certified, true_peak, ratio, how}` (docs/theory/ch6.md#tightness) | — |
+//! | `design.c1.gamma_cert_strict_over_true_peak`, `design.c1.tightness_strict` | the same at 42.5 ms | — |
 //! | `design.c1_jensen.*` | the same for Thm 6.1-J | |
 //! | `design.c2_min.gamma`, `design.c2_min.gain` | Cor. 6.1 min γ₁ and its gain | —, as above |
 //! | `design.c2.gamma` | γ₁ of Controller 2 (= 1.03 γ₁,min) | — |
 //! | `design.c2.gain` | Controller 2 `K` | as above |
 //! | `design.c2.delay_margin_s` | Nyquist delay margins at λ = −1, 0, 1 | s |
+//! | `design.c2_min.gamma_over_true_peak`, `design.c2_min.tightness`, `design.c2.gamma_over_true_peak`, `design.c2.tightness` | γ₁ over the delay-free frozen peak on the λ grid | — |
+//! | `design.c2.gamma_least`, `design.c2.gamma_least_over_true_peak`, `design.c2.tightness_least` | the least γ₁ of Cor. 6.1 with Controller 2's gain fixed, and its tightness | — |
 //! | `runs.<road>.<run>.<metric>` | run metrics, `road` ∈ {`slc`, `dlc`}, `run` ∈ {`c1_tau40`, `c2_tau40`, `c2_tau0`, `c1_network`, `c2_network`}; metrics: `e_rms_m`, `e_peak_m`, `psi_rms_rad`, `psi_peak_rad`, `delta_peak_rad`, `steer_total_variation_rad`, `steer_rate_rms_radps`, `max_age_s`, `ay_peak_mps2`, `vx_deviation_mps`, `cone_clearance_m` (DLC), `diverged`, `t_diverged_s`, `delta_decay_ratio`, `e_decay_ratio`, `delta_settle_peaks_rad` (`[A₁, A₂]`, peak \|δ_f\| over the second-to-last and last 2 s), `stable`, `in_lane` | SI as named |
 //! | `design.c1_relaxation_delay_margin_s`, `design.c2_relaxation_delay_margin_s` | Nyquist margin of the design model with the simulator's tyre relaxation, λ = 0 (prediction of the tolerated delay) | s |
 //! | `tolerated_delay_s.<road>.<c1\|c2>` | `[lower, upper]` bracket of the largest stable constant delay | s |
@@ -60,6 +64,7 @@ mod claims;
 pub mod design;
 pub mod diagnosis;
 pub mod scenario;
+pub mod tightness;
 
 use serde_json::json;
 
@@ -70,7 +75,9 @@ use crate::RunOptions;
 use claims::{scenario_checks, RoadRuns, Tolerated};
 use design::{designs, gain_array, Designs};
 use lpvev_lpv::synthesis::delayed_feedback::DelayedDesign;
+use lpvev_lpv::analysis::Tightness;
 use scenario::{simulate, tolerated_delay, Link, Road, Run, LANE_WIDTH};
+use tightness::tightness_json as tj;
 
 /// The runs per road: key, title, which controller (1 or 2), link.
 fn run_list() -> Vec<(&'static str, &'static str, usize, Link)> {
@@ -103,9 +110,13 @@ fn run_list() -> Vec<(&'static str, &'static str, usize, Link)> {
     ]
 }
 
-fn delayed_json(d: &DelayedDesign) -> serde_json::Value {
+fn delayed_json(d: &DelayedDesign, t: [&Tightness; 2]) -> serde_json::Value {
     let tau = d.tau_max;
     json!({
+        "gamma_over_true_peak": t[0].ratio,
+        "tightness": tj(t[0]),
+        "gamma_cert_strict_over_true_peak": t[1].ratio,
+        "tightness_strict": tj(t[1]),
         "gain": gain_array(d.gain()),
         "gamma_lmi": d.gamma_lmi,
         "gamma_cert": d.gamma_certified(),
@@ -136,6 +147,8 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let k2 = gain_array(&d.c2.gains[0]);
 
     design_checks(&mut out, &d);
+    let tight = tightness::tightness(&d)?;
+    tightness::check_tightness(&mut out, &tight);
 
     // Scenario runs.
     let mut runs_json = serde_json::Map::new();
@@ -207,7 +220,9 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             )?;
         }
     }
-    out.markdown = markdown(&d, &all_runs, &tolerated, iterations) + &diag.markdown();
+    out.markdown = markdown(&d, &all_runs, &tolerated, iterations)
+        + &tightness::markdown(&tight, d.c1.gamma_lmi)
+        + &diag.markdown();
     for (road, runs) in &all_runs {
         out.add_figure(
             &format!("{}_errors_steering", road.key()),
@@ -222,10 +237,24 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.summary = json!({
         "design": {
             "factorisation_error": d.factorisation_error,
-            "c1": delayed_json(&d.c1),
-            "c1_jensen": delayed_json(&d.c1_jensen),
-            "c2_min": { "gamma": d.c2_min.gamma, "gain": gain_array(&d.c2_min.gains[0]) },
-            "c2": { "gamma": d.c2.gamma, "gain": k2, "delay_margin_s": d.c2_delay_margins },
+            "c1": delayed_json(&d.c1, [&tight.c1, &tight.c1_strict]),
+            "c1_jensen": delayed_json(&d.c1_jensen, [&tight.c1_jensen, &tight.c1_jensen_strict]),
+            "c2_min": {
+                "gamma": d.c2_min.gamma,
+                "gain": gain_array(&d.c2_min.gains[0]),
+                "gamma_over_true_peak": tight.c2_min.ratio,
+                "tightness": tj(&tight.c2_min),
+            },
+            "c2": {
+                "gamma": d.c2.gamma,
+                "gain": k2,
+                "delay_margin_s": d.c2_delay_margins,
+                "gamma_over_true_peak": tight.c2.ratio,
+                "tightness": tj(&tight.c2),
+                "gamma_least": tight.c2_least.certified,
+                "gamma_least_over_true_peak": tight.c2_least.ratio,
+                "tightness_least": tj(&tight.c2_least),
+            },
             "c1_relaxation_delay_margin_s": d.c1_relaxation_margin,
             "c2_relaxation_delay_margin_s": d.c2_relaxation_margin,
         },

@@ -46,12 +46,12 @@ pub struct DelaySweep {
 }
 
 impl Default for DelaySweep {
-    /// 21 values of `λ`, 9 delays, 2000 frequencies.
+    /// 11 values of `λ` (step 0.2), 5 delays (step `τ̄/4`), 1000 frequencies.
     fn default() -> Self {
         DelaySweep {
-            lambdas: 21,
-            delays: 9,
-            omega_points: 2000,
+            lambdas: 11,
+            delays: 5,
+            omega_points: 1000,
         }
     }
 }
@@ -118,20 +118,63 @@ pub fn delayed_tightness(
                 at_zero = at_zero.max(g);
             }
         }
-        let n = a.nrows();
-        let system = StateSpace::new(
-            &a + &b * k,
-            Mat::identity(n, n),
-            plant.c.clone(),
-            Mat::zeros(plant.c.nrows(), n),
-        )?;
-        frozen.push(Frozen {
-            label: format!("λ = {lambda:.2}"),
-            system,
-        });
+        frozen.push((lambda, &a + &b * k));
     }
-    let grid = format!("τ = 0, λ ∈ [−1, 1] ({} values)", lambdas.len());
-    let exact = hinf_tightness(certified, &grid, frozen, settings)?;
+    // The bounded-real LMI is solved on the loops with the output scaled by
+    // 1/(the sweep's peak at τ = 0), so that their norm is about one: a
+    // known scalar factor of the norm, and an LMI that stays well posed
+    // (unscaled, the norm of order 20 leaves its certificate at the solver's
+    // residual).
+    if !(at_zero.is_finite() && at_zero > 0.0) {
+        return Err(failed(format!("the sweep's peak at τ = 0 is {at_zero}")));
+    }
+    let scale = 1.0 / at_zero;
+    let c = faer::Scale(scale) * &plant.c;
+    let n = plant.a0.nrows();
+    let realise = |balance: bool| -> Result<Vec<Frozen>, LpvError> {
+        frozen
+            .iter()
+            .map(|(lambda, acl)| {
+                let (b, d) = (Mat::identity(n, n), Mat::zeros(c.nrows(), n));
+                let system = if balance {
+                    balanced(acl.clone(), b, c.clone(), d)?
+                } else {
+                    StateSpace::new(acl.clone(), b, c.clone(), d)?
+                };
+                Ok(Frozen {
+                    label: format!("λ = {lambda:.2}"),
+                    system,
+                })
+            })
+            .collect()
+    };
+    let grid = |how: &str| {
+        format!(
+            "τ = 0, λ ∈ [−1, 1] ({} values), output scaled by {scale:.6e}{how}",
+            lambdas.len()
+        )
+    };
+    // The state as modelled first; if its LMI fails, the balanced
+    // realisation (the same transfer functions).
+    // realisation (the same transfer functions); if that fails too (a
+    // stiff loop: Cor. 6.1's min-γ₁ gain of order 10⁵ puts poles six
+    // decades apart), the exact norms alone, cross-checked by the sweep.
+    let exact = match hinf_tightness(certified * scale, &grid(""), realise(false)?, settings) {
+        Ok(t) => Ok(t),
+        Err(_) => hinf_tightness(
+            certified * scale,
+            &grid(", state balanced"),
+            realise(true)?,
+            settings,
+        ),
+    };
+    let exact = match exact {
+        Ok(mut t) => {
+            t.true_peak /= scale;
+            t
+        }
+        Err(e) => exact_norms_only(certified, &realise(false)?, scale, &e)?,
+    };
     let agree = (at_zero - exact.true_peak).abs() / exact.true_peak.max(f64::MIN_POSITIVE);
     if agree.is_nan() || agree > SWEEP_AGREEMENT {
         return Err(failed(format!(
@@ -167,6 +210,77 @@ pub fn delayed_tightness(
         )
     };
     Ok(Tightness::new(certified, peak, how))
+}
+
+/// The largest exact (Bruinsma–Steinbuch) norm of `systems` (output
+/// scaled by `scale`), when the bounded-real LMI failed with `lmi_error`.
+fn exact_norms_only(
+    certified: f64,
+    systems: &[Frozen],
+    scale: f64,
+    lmi_error: &LpvError,
+) -> Result<Tightness, LpvError> {
+    let mut worst = (f64::NEG_INFINITY, String::new());
+    for f in systems {
+        let g = f.system.hinf_norm()? / scale;
+        if !g.is_finite() {
+            return Err(LpvError::CertificateFailed {
+                recipe: "true worst case of the delayed frozen loops",
+                reason: format!("the frozen loop at {} is not stable", f.label),
+            });
+        }
+        if g > worst.0 {
+            worst = (g, f.label.clone());
+        }
+    }
+    let how = format!(
+        "τ = 0: exact H∞ norm (Bruinsma–Steinbuch) of {} frozen systems; worst at {}: {:.6}; the bounded-real \
+         LMI of that system could not be solved on the modelled nor on the balanced state ({lmi_error})",
+        systems.len(),
+        worst.1,
+        worst.0
+    );
+    Ok(Tightness::new(certified, worst.0, how))
+}
+
+/// `(D⁻¹AD, D⁻¹B, CD, D₀)` with the diagonal `D` (powers of two) that
+/// balances the off-diagonal row and column norms of `A` (Osborne's
+/// iteration): the same transfer function, hence the same H∞ norm, and a
+/// better scaled bounded-real LMI (a least-γ gain of order 10⁵ makes rows
+/// of `A + BK` ten decades larger than the kinematic ones).
+fn balanced(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<StateSpace, LpvError> {
+    let n = a.nrows();
+    let mut a = a;
+    let mut scale = vec![1.0f64; n];
+    for _ in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut col, mut row) = (0.0f64, 0.0f64);
+            for j in (0..n).filter(|&j| j != i) {
+                col += a[(j, i)].abs();
+                row += a[(i, j)].abs();
+            }
+            if col == 0.0 || row == 0.0 {
+                continue;
+            }
+            let f = (row / col).sqrt().log2().round().exp2();
+            if f != 1.0 {
+                // D⁻¹AD with D = diag(…, f, …): column i times f, row i over f.
+                for j in 0..n {
+                    a[(j, i)] *= f;
+                    a[(i, j)] /= f;
+                }
+                scale[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let b = Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / scale[i]);
+    let c = Mat::from_fn(c.nrows(), c.ncols(), |i, j| c[(i, j)] * scale[j]);
+    Ok(StateSpace::new(a, b, c, d)?)
 }
 
 #[cfg(test)]
@@ -266,5 +380,19 @@ mod tests {
         let t = delayed_tightness(gu, &unc, &k, 0.0, &DelaySweep::default(), &Settings::default())
             .unwrap();
         assert!(t.true_peak <= gu * (1.0 + 1e-6) && gu > exact, "{gu} {t:?}");
+    }
+
+    /// Balancing is a similarity: the norm of a badly scaled system is
+    /// unchanged (Bruinsma–Steinbuch on both), the rows are levelled.
+    #[test]
+    fn balancing_keeps_the_norm() {
+        let a = m(2, 2, &[-1.0, 1e-4, -3e5, -40.0]);
+        let (b, c) = (m(2, 1, &[1.0, 2.0]), m(1, 2, &[1.0, 1.0]));
+        let raw = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(1, 1)).unwrap();
+        let bal = balanced(a, b, c, Mat::zeros(1, 1)).unwrap();
+        let (g0, g1) = (raw.hinf_norm().unwrap(), bal.hinf_norm().unwrap());
+        assert!((g0 - g1).abs() < 1e-9 * g0, "{g0} vs {g1}");
+        let ab = bal.a();
+        assert!(ab[(1, 0)].abs() / ab[(0, 1)].abs() < 4.0, "{ab:?}");
     }
 }
