@@ -287,3 +287,82 @@ fn delayed_feedback_error_paths_name_the_problem() {
     assert!(stderr(&o).contains("manoeuvre.kind"), "{}", stderr(&o));
     assert!(!dir.join("sine_run").exists());
 }
+
+/// `A(λ)`, `B(λ)` of the chapter-6 design model written out here from the
+/// book's vehicle (docs/theory/ch6.md#lateral-dynamics: m = 1500 kg,
+/// I_z = 2500 kg·m², l_f = 1.3 m, l_r = 1.4 m, C₀ = 40 000 N/rad ± 20 %,
+/// v_x = 25 m/s), `x = [e, ψ, β, r]`.
+fn book_plant(lambda: f64) -> ([[f64; 4]; 4], [f64; 4]) {
+    let (m, iz, lf, lr, vx) = (1500.0, 2500.0, 1.3, 1.4, 25.0);
+    let c = 40_000.0 * (1.0 + 0.2 * lambda);
+    let a11 = -(c + c) / (m * vx);
+    let a12 = -1.0 - (lf * c - lr * c) / (m * vx * vx);
+    let a21 = (lr * c - lf * c) / iz;
+    let a22 = -(lf * lf * c + lr * lr * c) / (iz * vx);
+    (
+        [
+            [0.0, vx, vx, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [0.0, 0.0, a11, a12],
+            [0.0, 0.0, a21, a22],
+        ],
+        [0.0, 0.0, c / (m * vx), lf * c / iz],
+    )
+}
+
+/// `lpvev design --json` prints `gamma_over_true_peak`: the certified γ
+/// over the worst constant-delay H∞ norm, equal to γ over the peak swept
+/// here — `σ̄(M⁻¹) = 1/σ_min(M)`, `M = jωI − A(λ) − B(λ)K e^{−jωτ}`, on
+/// 21 λ × 9 delays in [0, 40 ms] × ω = 0 and a 600-point log grid — to
+/// 1e-3, and the γ is sound (at least that peak).
+#[test]
+fn design_json_reports_gamma_over_the_true_delayed_peak() {
+    use faer::{c64, Mat};
+    let dir = scratch("tight");
+    let out = dir.join("design_tight.json");
+    let o = lpvev(&[
+        "design",
+        &example("ch6_delayed_feedback.toml"),
+        "-o",
+        &s(&out),
+        "--json",
+    ]);
+    ok(&o);
+    let line: Value = common::stdout(&o)
+        .lines()
+        .last()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .expect("a --json line");
+    let k = gain(&json(&out));
+    let mut omegas = vec![0.0];
+    omegas.extend((0..600).map(|i| 10f64.powf(-2.0 + 5.0 * i as f64 / 599.0)));
+    let mut peak: f64 = 0.0;
+    for li in 0..21 {
+        let (a, b) = book_plant(-1.0 + 0.1 * li as f64);
+        for ti in 0..9 {
+            let tau = 0.040 * ti as f64 / 8.0;
+            for &w in &omegas {
+                let z = c64::new((w * tau).cos(), -(w * tau).sin());
+                let m = Mat::from_fn(4, 4, |i, j| {
+                    let eye = if i == j { c64::new(0.0, w) } else { c64::new(0.0, 0.0) };
+                    eye - c64::new(a[i][j], 0.0) - z * c64::new(b[i] * k[j], 0.0)
+                });
+                let sv = m.singular_values().unwrap();
+                let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+                peak = peak.max(1.0 / smin);
+            }
+        }
+    }
+    let gamma = line["gamma"].as_f64().expect("gamma");
+    let ratio = line["gamma_over_true_peak"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no gamma_over_true_peak: {line}"));
+    assert!(gamma >= peak, "γ {gamma} below the swept peak {peak}");
+    assert!(
+        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
+        "gamma_over_true_peak {ratio} vs γ/peak {} (peak {peak})",
+        gamma / peak
+    );
+    let t = &line["tightness"];
+    assert!((t["true_peak"].as_f64().unwrap() - peak).abs() <= 1e-3 * peak, "{t}");
+}

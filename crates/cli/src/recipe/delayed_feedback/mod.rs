@@ -3,7 +3,9 @@
 //! `[scheduling]` (20–30 m/s: the book's 25 m/s) for input delays
 //! `τ ≤ tau_max`, verified at frozen speeds over the whole range (delay
 //! margin and closed-loop stability at every `λ`; a failure names the
-//! speed), the plant of [`plant`].
+//! speed), the plant of [`plant`].  `design --json` reports
+//! `gamma_over_true_peak`: `γ_cert` over the constant-delay frozen peak at
+//! the design speed (docs/theory/ch6.md#tightness).
 //!
 //! `simulate` ([`simulate`]) runs the chapter-6 path-following feedback
 //! over the scenario's channel, `export` ([`export`]) writes the gain and
@@ -15,7 +17,9 @@ pub mod simulate;
 
 use std::path::Path;
 
-use lpvev_lpv::synthesis::delayed_feedback::{delayed_state_feedback, DelayOptions, Thm61};
+use lpvev_lpv::synthesis::delayed_feedback::{
+    delayed_state_feedback, delayed_tightness, DelayOptions, DelaySweep, Thm61,
+};
 use lpvev_lpv::synthesis::DesignOptions;
 use serde::{Deserialize, Serialize};
 
@@ -138,6 +142,17 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         .iter()
         .map(|c| c.delay_margin)
         .fold(f64::INFINITY, f64::min);
+    // γ_cert against the constant-delay frozen peak at the design speed
+    // (docs/theory/ch6.md#tightness).
+    let tightness = delayed_tightness(
+        d.gamma_certified(),
+        &plant,
+        d.gain(),
+        d.tau_max,
+        &DelaySweep::default(),
+        &opts.design.settings,
+    )
+    .map_err(failed)?;
     let over_range = ch6_range_check(&params, (v_min, v_max), d.gain())?;
     let range_margin = over_range.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
     if range_margin <= d.tau_max {
@@ -191,7 +206,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         lmi_margin: d.design.lmi_margin(),
         lmi: d.design.lmi,
-        tightness: None,
+        tightness: Some(tightness),
     })
 }
 
