@@ -53,6 +53,10 @@
 //! | `design.worst_hinf_d`, `design.worst_hinf_w` | largest frozen `‖T_dz‖∞`, `‖T_wz‖∞` over the 27 corner plants × grid | – |
 //! | `design.exact_worst_abscissa` | largest closed-loop `Re λ` of the exact bilinear plants (v grid × N_c, N_m ∈ {−1, −½, 0, ½, 1}) | 1/s |
 //! | `design.exact_worst_hinf_d`, `design.exact_worst_hinf_w` | the same plants' largest H∞ norms | – |
+//! | `design.gamma_over_true_peak`, `design.tightness` | γ₂ over the worst frozen ‖T_wz‖∞ of the 27 corner plants on an 11 × 11 grid of the premise rectangle: `{certified, true_peak, ratio, how}` (docs/theory/ch7.md#tightness) | – |
+//! | `design.gamma1_over_true_peak`, `design.tightness_gamma1` | the same for γ₁ and ‖T_dz‖∞ | – |
+//! | `design.tightness_exact.gamma1`, `….gamma2` | γ₁, γ₂ against the exact bilinear plants (31 speeds × N_c, N_m grid) | – |
+//! | `design.tightness_fixed_gains.gamma1`, `….gamma2` | the least γ₁, γ₂ of Π₂, Π₃ with the gains fixed, against the corner peak | – |
 //! | `design.input_peak_nm` | `max √(ζ K Q Kᵀ)` on the grid | N·m |
 //! | `design.u_max_nm`, `design.zeta` | input bound and ellipsoid level | N·m, – |
 //! | `design.prototype_gamma1_star`, `design.prototype_gamma2` | the prototype values of docs/theory/ch7.md#design-procedure (4.093, 20.38) | – |

@@ -25,6 +25,8 @@ pub(super) struct DesignStep {
     pub(super) ex_hw: f64,
     /// The linear simulations of the input bound.
     pub(super) ib: InputBoundSim,
+    /// How tight `γ₁` and `γ₂` are (docs/theory/ch7.md#tightness).
+    pub(super) tight: super::tightness::Tightnesses,
 }
 
 /// Designs and records the design checks.
@@ -92,6 +94,8 @@ pub(super) fn design(
             100.0 * rel2
         ),
     );
+    let tight = super::tightness::tightness(data, &des)?;
+    super::tightness::check(out, &tight);
     let ib = ch7::input_bound_simulation(data, &des)?;
     out.check(
         "input_bound_linear_simulation",
@@ -116,5 +120,6 @@ pub(super) fn design(
         ex_hd,
         ex_hw,
         ib,
+        tight,
     })
 }

@@ -10,6 +10,7 @@ mod files;
 mod runs;
 mod sensitivity;
 mod tabulate;
+mod tightness;
 mod wheel_level;
 
 use lpvev_rt::allocation::Allocator;
@@ -63,7 +64,8 @@ pub(super) fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
         &sc.scen_metrics,
         &sc.variant_metrics,
         &lower,
-    ) + &out.markdown;
+    ) + &tightness::markdown(&ds.tight)
+        + &out.markdown;
     Ok(out)
 }
 

@@ -29,7 +29,9 @@ pub(super) fn summary(
         ex_hd,
         ex_hw,
         ib,
+        tight,
     } = ds;
+    let tj = super::tightness::tightness_json;
     let AllocationStep {
         qp_err,
         cases,
@@ -61,6 +63,12 @@ pub(super) fn summary(
             "exact_worst_abscissa": ex_abs,
             "exact_worst_hinf_d": ex_hd,
             "exact_worst_hinf_w": ex_hw,
+            "gamma_over_true_peak": tight.g2_corners.ratio,
+            "tightness": tj(&tight.g2_corners),
+            "gamma1_over_true_peak": tight.g1_corners.ratio,
+            "tightness_gamma1": tj(&tight.g1_corners),
+            "tightness_exact": { "gamma1": tj(&tight.g1_exact), "gamma2": tj(&tight.g2_exact) },
+            "tightness_fixed_gains": { "gamma1": tj(&tight.g1_least), "gamma2": tj(&tight.g2_least) },
             "input_peak_nm": des.input_peak,
             "u_max_nm": data.u_max,
             "zeta": data.zeta,

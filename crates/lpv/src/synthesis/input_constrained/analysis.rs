@@ -12,7 +12,8 @@
 //!   `nₖ ∈ {−1, 0, 1}`) on a tensor grid of the whole premise rectangle
 //!   `(ρ₁, ρ₂)` (the set the vertex conditions cover, which holds the
 //!   physical curve `ρ₂ = ρ₁²` and the four vertices), through
-//!   [`hinf_tightness`] (the worst re-solved by the bounded-real LMI).
+//!   [`normalised_tightness`] (the worst re-solved by the bounded-real
+//!   LMI, output scaled to a norm of one).
 
 use faer::Mat;
 use lpvev_lmi::Settings;
@@ -23,6 +24,7 @@ use super::{
 };
 use crate::analysis::{hinf_tightness, Frozen, Tightness};
 use crate::error::LpvError;
+use crate::lti::StateSpace;
 use crate::polytope::SchedulingMap;
 
 /// The least `γ₁`, `γ₂` of fixed gains ([`fixed_gain_gammas`]).
@@ -141,7 +143,70 @@ pub fn corner_tightness(
         "channel {what}: 27 corner plants × {points}×{points} premise grid of the rectangle \
          [1/{v_max}, 1/{v_min}] × [1/{v_max}², 1/{v_min}²] (vertices included)"
     );
-    hinf_tightness(certified, &grid, systems, settings)
+    normalised_tightness(certified, &grid, systems, settings)
+}
+
+/// [`hinf_tightness`] on the systems with their output scaled by one over
+/// the largest exact norm (a known factor of every norm), so that the
+/// bounded-real LMI of the worst one is solved at a norm of one: unscaled,
+/// a norm of order 10 leaves its certificate at the solver's residual.  The
+/// result is in the original units; `how` names the factor.
+pub fn normalised_tightness(
+    certified: f64,
+    grid: &str,
+    systems: Vec<Frozen>,
+    settings: &Settings,
+) -> Result<Tightness, LpvError> {
+    let mut peak: f64 = 0.0;
+    let mut at = String::new();
+    for f in &systems {
+        let g = f.system.hinf_norm()?;
+        if g > peak {
+            (peak, at) = (g, f.label.clone());
+        }
+    }
+    if !(peak.is_finite() && peak > 0.0) {
+        return Err(LpvError::CertificateFailed {
+            recipe: RECIPE,
+            reason: format!("{grid}: the largest frozen H∞ norm is {peak}"),
+        });
+    }
+    let scale = 1.0 / peak;
+    let scaled = systems
+        .into_iter()
+        .map(|f| {
+            let s = &f.system;
+            Ok(Frozen {
+                label: f.label,
+                system: StateSpace::new(
+                    s.a().clone(),
+                    s.b().clone(),
+                    faer::Scale(scale) * s.c(),
+                    faer::Scale(scale) * s.d(),
+                )?,
+            })
+        })
+        .collect::<Result<Vec<_>, LpvError>>()?;
+    let count = scaled.len();
+    let scaled_grid = format!("{grid}, output scaled by {scale:.6e}");
+    match hinf_tightness(certified * scale, &scaled_grid, scaled, settings) {
+        Ok(mut t) => {
+            t.true_peak /= scale;
+            t.certified = certified;
+            Ok(t)
+        }
+        // A worst system whose bounded-real LMI the solver cannot certify
+        // (a lightly damped off-curve corner): the exact norms alone, and
+        // `how` says so with the solver's message.
+        Err(e) => Ok(Tightness::new(
+            certified,
+            peak,
+            format!(
+                "{grid}: exact H∞ norm (Bruinsma–Steinbuch) of {count} frozen systems; worst at {at}: {peak:.6}; \
+                 the bounded-real LMI of that system was not certified ({e})"
+            ),
+        )),
+    }
 }
 
 #[cfg(test)]

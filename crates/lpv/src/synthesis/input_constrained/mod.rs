@@ -75,7 +75,9 @@ use crate::lti::StateSpace;
 use crate::polytope::{blend, PolytopicSystem, SchedulingMap, VertexSystem};
 
 mod analysis;
-pub use analysis::{corner_tightness, fixed_gain_gammas, rectangle_weights, FixedGainGammas};
+pub use analysis::{
+    corner_tightness, fixed_gain_gammas, normalised_tightness, rectangle_weights, FixedGainGammas,
+};
 
 const RECIPE: &str = "input-constrained gain-scheduled H∞ state feedback (Thm 7.2)";
 const RECIPE_STEP0: &str = "input-constrained design, step 0: min γ₁ (Thm 7.2)";
