@@ -1,7 +1,9 @@
 //! `input_constrained`: the input-constrained gain-scheduled yaw
 //! controller (Thm 7.2) of the Table 7.1 vehicle
 //! (`lpvev_apps::ch7::model::DesignData`) on the rectangle polytope of
-//! `[scheduling]`'s speed range: `γ₁ = gamma1_factor · γ₁*`.
+//! `[scheduling]`'s speed range: `γ₁ = gamma1_factor · γ₁*`.  `design
+//! --json` reports `gamma_over_true_peak` of `γ₂` against the 27 corner
+//! plants over the premise rectangle (docs/theory/ch7.md#tightness).
 //!
 //! `simulate` ([`simulate`]) runs the chapter-7 controller stack (yaw
 //! moment and torque allocation), `export` ([`export`]) writes the vertex
@@ -13,7 +15,9 @@ pub mod simulate;
 use std::path::Path;
 
 use lpvev_apps::ch7;
-use lpvev_lpv::synthesis::input_constrained::{gamma1_min, input_constrained, InputConstraint};
+use lpvev_lpv::synthesis::input_constrained::{
+    corner_tightness, gamma1_min, input_constrained, Channel, InputConstraint,
+};
 use serde::{Deserialize, Serialize};
 
 use super::design_file::{rows_of, AnyDesign, DetailedDesign};
@@ -73,6 +77,9 @@ pub struct Data {
     pub input_peak: f64,
 }
 
+/// Premise grid points per axis of the tightness sweep of `γ₂`.
+const TIGHTNESS_POINTS: usize = 11;
+
 /// The recipe.
 pub struct InputConstrained;
 
@@ -98,6 +105,17 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     };
     let g1 = gamma1_min(&plant, &c, &options).map_err(failed)?;
     let d = input_constrained(&plant, &c, factor * g1, &options).map_err(failed)?;
+    // γ₂ against the corner plants over the premise rectangle
+    // (docs/theory/ch7.md#tightness).
+    let tightness = corner_tightness(
+        &plant,
+        &d.gains,
+        Channel::W,
+        d.gamma2,
+        TIGHTNESS_POINTS,
+        &options.settings,
+    )
+    .map_err(failed)?;
     let range = d.map.speed_range().unwrap_or((0.0, 0.0));
     Ok(Certified {
         theorem: "Theorem 7.2 (input-constrained gain scheduling)".into(),
@@ -123,7 +141,7 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
         ),
         lmi_margin: d.lmi_margin(),
         lmi: d.lmi,
-        tightness: None,
+        tightness: Some(tightness),
     })
 }
 
