@@ -344,7 +344,11 @@ fn design_json_reports_gamma_over_the_true_delayed_peak() {
             for &w in &omegas {
                 let z = c64::new((w * tau).cos(), -(w * tau).sin());
                 let m = Mat::from_fn(4, 4, |i, j| {
-                    let eye = if i == j { c64::new(0.0, w) } else { c64::new(0.0, 0.0) };
+                    let eye = if i == j {
+                        c64::new(0.0, w)
+                    } else {
+                        c64::new(0.0, 0.0)
+                    };
                     eye - c64::new(a[i][j], 0.0) - z * c64::new(b[i] * k[j], 0.0)
                 });
                 let sv = m.singular_values().unwrap();
@@ -364,5 +368,8 @@ fn design_json_reports_gamma_over_the_true_delayed_peak() {
         gamma / peak
     );
     let t = &line["tightness"];
-    assert!((t["true_peak"].as_f64().unwrap() - peak).abs() <= 1e-3 * peak, "{t}");
+    assert!(
+        (t["true_peak"].as_f64().unwrap() - peak).abs() <= 1e-3 * peak,
+        "{t}"
+    );
 }

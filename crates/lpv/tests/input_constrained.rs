@@ -104,9 +104,20 @@ fn fixed_gain_gammas_are_sound_and_below_the_design() {
     let g1 = gamma1_min(&p, &CONSTRAINT, &opts()).unwrap();
     let d = input_constrained(&p, &CONSTRAINT, 1.5 * g1, &opts()).unwrap();
     let least = fixed_gain_gammas(&p, &CONSTRAINT, &d.gains, &opts().settings).unwrap();
-    assert!(least.gamma1 <= d.gamma1 * (1.0 + 1e-6), "{least:?} vs {}", d.gamma1);
-    assert!(least.gamma2 <= d.gamma2 * (1.0 + 1e-6), "{least:?} vs {}", d.gamma2);
-    assert!(least.gamma1 < 0.95 * d.gamma1, "{least:?}: γ₁ = 1.5 γ₁* is not slack");
+    assert!(
+        least.gamma1 <= d.gamma1 * (1.0 + 1e-6),
+        "{least:?} vs {}",
+        d.gamma1
+    );
+    assert!(
+        least.gamma2 <= d.gamma2 * (1.0 + 1e-6),
+        "{least:?} vs {}",
+        d.gamma2
+    );
+    assert!(
+        least.gamma1 < 0.95 * d.gamma1,
+        "{least:?}: γ₁ = 1.5 γ₁* is not slack"
+    );
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
     let w = logspace(-3.0, 3.0, 1500);
     let (mut pd, mut pw) = (0.0f64, 0.0f64);
@@ -121,13 +132,21 @@ fn fixed_gain_gammas_are_sound_and_below_the_design() {
         let b2 = m(&[&[1.0 + 0.1 * n3], &[th]]);
         let acl = &a + &b1 * &d.gain(&[th]).unwrap();
         let c = Mat::identity(2, 2);
-        let td = StateSpace::new(acl.clone(), Mat::identity(2, 2), c.clone(), Mat::zeros(2, 2));
+        let td = StateSpace::new(
+            acl.clone(),
+            Mat::identity(2, 2),
+            c.clone(),
+            Mat::zeros(2, 2),
+        );
         let tw = StateSpace::new(acl, b2, c, Mat::zeros(2, 1)).unwrap();
         let peak = |s: &StateSpace| s.sigma_sweep(&w).unwrap().into_iter().fold(0.0, f64::max);
         pd = pd.max(peak(&td.unwrap()));
         pw = pw.max(peak(&tw));
     }
-    assert!(pd <= least.gamma1 && pw <= least.gamma2, "{pd} {pw} {least:?}");
+    assert!(
+        pd <= least.gamma1 && pw <= least.gamma2,
+        "{pd} {pw} {least:?}"
+    );
 }
 
 #[test]

@@ -74,8 +74,8 @@ use crate::plot::{Figure, Panel, Series};
 use crate::RunOptions;
 use claims::{scenario_checks, RoadRuns, Tolerated};
 use design::{designs, gain_array, Designs};
-use lpvev_lpv::synthesis::delayed_feedback::DelayedDesign;
 use lpvev_lpv::analysis::Tightness;
+use lpvev_lpv::synthesis::delayed_feedback::DelayedDesign;
 use scenario::{simulate, tolerated_delay, Link, Road, Run, LANE_WIDTH};
 use tightness::tightness_json as tj;
 

@@ -14,8 +14,7 @@
 
 use lpvev_lpv::analysis::Tightness;
 use lpvev_lpv::synthesis::delayed_feedback::{
-    delay_free_analysis, delayed_tightness, DelayOptions, DelaySweep, DelayedDesign,
-    UncertainPlant,
+    delay_free_analysis, delayed_tightness, DelayOptions, DelaySweep, DelayedDesign, UncertainPlant,
 };
 use lpvev_lpv::synthesis::Design;
 use serde_json::{json, Value};
@@ -70,7 +69,9 @@ fn delayed(
         &DelaySweep::default(),
         &settings(),
     )
-    .map_err(AppError::design(format!("chapter 6, true worst case of {what}")))
+    .map_err(AppError::design(format!(
+        "chapter 6, true worst case of {what}"
+    )))
 }
 
 fn delay_free(
@@ -87,15 +88,17 @@ fn delay_free(
         &DelaySweep::default(),
         &settings(),
     )
-    .map_err(AppError::design(format!("chapter 6, true worst case of {what}")))
+    .map_err(AppError::design(format!(
+        "chapter 6, true worst case of {what}"
+    )))
 }
 
 /// Sweeps every design of `d` (module docs).
 pub fn tightness(d: &Designs) -> Result<Tightnesses, AppError> {
     let p = &d.plant;
-    let least = delay_free_analysis(p, &d.c2.gains[0], &settings()).map_err(
-        AppError::design("chapter 6, Controller 2: Cor. 6.1 with the gain fixed"),
-    )?;
+    let least = delay_free_analysis(p, &d.c2.gains[0], &settings()).map_err(AppError::design(
+        "chapter 6, Controller 2: Cor. 6.1 with the gain fixed",
+    ))?;
     Ok(Tightnesses {
         c1: delayed(p, &d.c1, 0, "Controller 1")?,
         c1_strict: delayed(p, &d.c1, 1, "Controller 1 (42.5 ms)")?,

@@ -14,8 +14,8 @@ use lpvev_lpv::synthesis::DesignOptions;
 use lpvev_lpv::StateSpace;
 use serde_json::{json, Value};
 
-use crate::ch7::model::DesignData;
 use crate::ch7::exact_plant;
+use crate::ch7::model::DesignData;
 use crate::{AppError, ChapterOutput};
 
 /// Premise grid points per axis of the corner sweep.

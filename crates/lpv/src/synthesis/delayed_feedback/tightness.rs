@@ -333,8 +333,14 @@ mod tests {
                 }
             }
         }
-        assert!((t.true_peak - truth).abs() <= 1e-6 * truth, "{t:?} vs {truth}");
-        assert!(t.true_peak > 1.0 / (k - 0.2) * 1.01, "the delay raises the peak: {t:?}");
+        assert!(
+            (t.true_peak - truth).abs() <= 1e-6 * truth,
+            "{t:?} vs {truth}"
+        );
+        assert!(
+            t.true_peak > 1.0 / (k - 0.2) * 1.01,
+            "the delay raises the peak: {t:?}"
+        );
         assert!((t.ratio - 3.0 / truth).abs() < 1e-9, "{t:?}");
         // Delay-free: the hand-derived 1/(k − 0.2).
         let t0 = delayed_tightness(3.0, &plant, &gain, 0.0, &sweep, &Settings::default()).unwrap();
@@ -363,8 +369,13 @@ mod tests {
         )
         .unwrap();
         let g = delay_free_analysis(&zero, &k, &Settings::default()).unwrap();
-        let sys = StateSpace::new(&a0 + &b0 * &k, Mat::identity(2, 2), c.clone(), Mat::zeros(1, 2))
-            .unwrap();
+        let sys = StateSpace::new(
+            &a0 + &b0 * &k,
+            Mat::identity(2, 2),
+            c.clone(),
+            Mat::zeros(1, 2),
+        )
+        .unwrap();
         let exact = sys.hinf_norm().unwrap();
         assert!((g - exact).abs() < 1e-4 * exact, "{g} vs {exact}");
         let unc = UncertainPlant::new(
@@ -377,8 +388,15 @@ mod tests {
         )
         .unwrap();
         let gu = delay_free_analysis(&unc, &k, &Settings::default()).unwrap();
-        let t = delayed_tightness(gu, &unc, &k, 0.0, &DelaySweep::default(), &Settings::default())
-            .unwrap();
+        let t = delayed_tightness(
+            gu,
+            &unc,
+            &k,
+            0.0,
+            &DelaySweep::default(),
+            &Settings::default(),
+        )
+        .unwrap();
         assert!(t.true_peak <= gu * (1.0 + 1e-6) && gu > exact, "{gu} {t:?}");
     }
 

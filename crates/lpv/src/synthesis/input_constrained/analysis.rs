@@ -19,8 +19,8 @@ use faer::Mat;
 use lpvev_lmi::Settings;
 
 use super::{
-    frozen_closed_loop, uncertainty_corners, Channel, Formulation, InputConstraint,
-    UncertainPlant, RECIPE,
+    frozen_closed_loop, uncertainty_corners, Channel, Formulation, InputConstraint, UncertainPlant,
+    RECIPE,
 };
 use crate::analysis::{hinf_tightness, Frozen, Tightness};
 use crate::error::LpvError;
