@@ -121,3 +121,85 @@ fn the_input_constrained_stack_beats_the_uncontrolled_car() {
     assert!(stderr(&o).contains("gains[2]"), "{}", stderr(&o));
     assert!(!dir.join("bad_run").exists());
 }
+
+/// `lpvev design --json` of the example prints `gamma_over_true_peak` of
+/// γ₂: γ₂ over the corner-plant peak it reports.  Truth written here: the
+/// physical bicycles of Table 7.1 (m, I_z at both ends of their ranges,
+/// tied as the design's N_m ties them; C_f, C_r at 0.7, 1 and 1.3 of
+/// nominal) on 26 speeds of [5, 30] m/s in closed loop with the design
+/// file's gains blended by the rectangle's bilinear weights, `|T_wz(jω)|`
+/// swept on 400 log-spaced frequencies (2 × 2 inverse by hand): γ₂ bounds
+/// them, and so does the reported true peak (the covered set holds them).
+#[test]
+fn design_json_reports_gamma2_over_its_true_peak() {
+    let dir: PathBuf = std::env::temp_dir().join(format!("lpvev-ch7-tight-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let design = dir.join("design_ch7.json");
+    let o = lpvev(&[
+        "design",
+        &example("ch7_input_constrained.toml"),
+        "-o",
+        &s(&design),
+        "--json",
+    ]);
+    ok(&o);
+    let line: Value = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .last()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .expect("a --json line");
+    let d = json(&design);
+    let k: Vec<[f64; 2]> = (0..4)
+        .map(|i| [0, 1].map(|j| d["gains"][i][0][j].as_f64().unwrap()))
+        .collect();
+    let (lf, lr, cf0, cr0) = (1.0, 1.0, 22_000.0, 25_000.0);
+    let (a, b) = (1.0 / 30.0, 1.0 / 5.0);
+    let mut peak: f64 = 0.0;
+    for i in 0..26 {
+        let v = 5.0 + i as f64;
+        let (s1, t1) = (
+            (1.0 / v - a) / (b - a),
+            (1.0 / (v * v) - a * a) / (b * b - a * a),
+        );
+        let wts = [
+            (1.0 - s1) * (1.0 - t1),
+            s1 * (1.0 - t1),
+            (1.0 - s1) * t1,
+            s1 * t1,
+        ];
+        let kv = [0, 1].map(|j| (0..4).map(|q| wts[q] * k[q][j]).sum::<f64>());
+        for (m, iz) in [(900.0, 1200.0), (1200.0, 1600.0)] {
+            for f in [0.7, 1.0, 1.3] {
+                let (cf, cr) = (cf0 * f, cr0 * f);
+                let a11 = -(cf + cr) / (m * v);
+                let a12 = -1.0 + (cr * lr - cf * lf) / (m * v * v);
+                let a21 = (cr * lr - cf * lf) / iz + kv[0] / iz;
+                let a22 = -(cf * lf * lf + cr * lr * lr) / (iz * v) + kv[1] / iz;
+                let (b1, b2) = (cf / (m * v), cf * lf / iz);
+                for wi in 0..400 {
+                    let w = 10f64.powf(-2.0 + 4.0 * wi as f64 / 399.0);
+                    // (jωI − A)⁻¹ b = adj(jωI − A) b / det.
+                    let (p, q) = ((-a11, w), (-a22, w)); // diagonal entries
+                    let det = (p.0 * q.0 - p.1 * q.1 - a12 * a21, p.0 * q.1 + p.1 * q.0);
+                    let x1 = (q.0 * b1 + a12 * b2, q.1 * b1);
+                    let x2 = (a21 * b1 + p.0 * b2, p.1 * b2);
+                    let dn = det.0 * det.0 + det.1 * det.1;
+                    let n1 = (x1.0 * x1.0 + x1.1 * x1.1) / dn;
+                    let n2 = (x2.0 * x2.0 + x2.1 * x2.1) / dn;
+                    peak = peak.max((25.0 * n1 + n2).sqrt());
+                }
+            }
+        }
+    }
+    let gamma = line["gamma"].as_f64().expect("gamma");
+    let ratio = line["gamma_over_true_peak"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no gamma_over_true_peak: {line}"));
+    let true_peak = line["tightness"]["true_peak"].as_f64().expect("true_peak");
+    assert!(
+        gamma >= true_peak && true_peak >= peak,
+        "γ₂ {gamma}, reported {true_peak}, swept {peak}"
+    );
+    assert!((ratio - gamma / true_peak).abs() <= 1e-9 * ratio, "{line}");
+    assert!(ratio >= 1.0 && gamma / peak > ratio, "{ratio} {peak}");
+}

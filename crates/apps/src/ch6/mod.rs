@@ -44,21 +44,28 @@
 //! | `design.c1.sampled_radius_max` | largest spectral radius of the lifted ZOH loop, D ≤ 17 | — |
 //! | `design.c1.lmi_margin` | tightest strict margin of the synthesis LMI at the solution | — |
 //! | `design.c1.delay_margins_s` | `[λ, τ_dm]` pairs, Nyquist margin per λ of the grid | —, s |
-//! | `design.c1.gamma_over_true_peak`, `design.c1.tightness` | `γ_cert` (40 ms) over the constant-delay frozen peak on λ × τ ∈ [0, 40 ms]: `{certified, true_peak, ratio, how}` (docs/theory/ch6.md#tightness) | — |
-//! | `design.c1.gamma_cert_strict_over_true_peak`, `design.c1.tightness_strict` | the same at 42.5 ms | — |
 //! | `design.c1_jensen.*` | the same for Thm 6.1-J | |
 //! | `design.c2_min.gamma`, `design.c2_min.gain` | Cor. 6.1 min γ₁ and its gain | —, as above |
 //! | `design.c2.gamma` | γ₁ of Controller 2 (= 1.03 γ₁,min) | — |
 //! | `design.c2.gain` | Controller 2 `K` | as above |
 //! | `design.c2.delay_margin_s` | Nyquist delay margins at λ = −1, 0, 1 | s |
-//! | `design.c2_min.gamma_over_true_peak`, `design.c2_min.tightness`, `design.c2.gamma_over_true_peak`, `design.c2.tightness` | γ₁ over the delay-free frozen peak on the λ grid | — |
-//! | `design.c2.gamma_least`, `design.c2.gamma_least_over_true_peak`, `design.c2.tightness_least` | the least γ₁ of Cor. 6.1 with Controller 2's gain fixed, and its tightness | — |
 //! | `runs.<road>.<run>.<metric>` | run metrics, `road` ∈ {`slc`, `dlc`}, `run` ∈ {`c1_tau40`, `c2_tau40`, `c2_tau0`, `c1_network`, `c2_network`}; metrics: `e_rms_m`, `e_peak_m`, `psi_rms_rad`, `psi_peak_rad`, `delta_peak_rad`, `steer_total_variation_rad`, `steer_rate_rms_radps`, `max_age_s`, `ay_peak_mps2`, `vx_deviation_mps`, `cone_clearance_m` (DLC), `diverged`, `t_diverged_s`, `delta_decay_ratio`, `e_decay_ratio`, `delta_settle_peaks_rad` (`[A₁, A₂]`, peak \|δ_f\| over the second-to-last and last 2 s), `stable`, `in_lane` | SI as named |
 //! | `design.c1_relaxation_delay_margin_s`, `design.c2_relaxation_delay_margin_s` | Nyquist margin of the design model with the simulator's tyre relaxation, λ = 0 (prediction of the tolerated delay) | s |
 //! | `tolerated_delay_s.<road>.<c1\|c2>` | `[lower, upper]` bracket of the largest stable constant delay | s |
 //! | `bisection.iterations`, `bisection.upper_start_s` | bisection settings | —, s |
 //! | `diagnosis.responses` | linear curvature response per run (`run`, `tau_s`, `dc_m2` = \|e/ρ\|(0), `slc_m2` = \|e/ρ\|(j·1.047), `slc_amplitude_m`, `dlc_steady_m`) | s, m², m² , m, m |
 //! | `diagnosis.gamma1_sweep` | Controller 2 at `γ₁ = factor·γ₁,min`: `factor`, `gamma1`, `gain`, `delay_margin_s`, and per road (`slc`, `dlc`) `e_rms_tau0_m`, `e_rms_tau40_m`, `residual_delta_tau40_rad`, `diverged_tau40` | –, –, as above, s, m, m, rad, – |
+//!
+//! # summary.json keys of the tightness sweeps
+//!
+//! Next to the γ they measure (docs/theory/tightness.md#rule):
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `design.c1.gamma_over_true_peak`, `design.c1.tightness` | `γ_cert` (40 ms) over the constant-delay frozen peak on λ × τ ∈ [0, 40 ms]: `{certified, true_peak, ratio, how}` (docs/theory/ch6.md#tightness) | — |
+//! | `design.c1.gamma_cert_strict_over_true_peak`, `design.c1.tightness_strict` | the same at 42.5 ms | — |
+//! | `design.c2_min.gamma_over_true_peak`, `design.c2_min.tightness`, `design.c2.gamma_over_true_peak`, `design.c2.tightness` | γ₁ over the delay-free frozen peak on the λ grid | — |
+//! | `design.c2.gamma_least`, `design.c2.gamma_least_over_true_peak`, `design.c2.tightness_least` | the least γ₁ of Cor. 6.1 with Controller 2's gain fixed, and its tightness | — |
 
 mod claims;
 pub mod design;

@@ -53,10 +53,6 @@
 //! | `design.worst_hinf_d`, `design.worst_hinf_w` | largest frozen `‖T_dz‖∞`, `‖T_wz‖∞` over the 27 corner plants × grid | – |
 //! | `design.exact_worst_abscissa` | largest closed-loop `Re λ` of the exact bilinear plants (v grid × N_c, N_m ∈ {−1, −½, 0, ½, 1}) | 1/s |
 //! | `design.exact_worst_hinf_d`, `design.exact_worst_hinf_w` | the same plants' largest H∞ norms | – |
-//! | `design.gamma_over_true_peak`, `design.tightness` | γ₂ over the worst frozen ‖T_wz‖∞ of the 27 corner plants on an 11 × 11 grid of the premise rectangle: `{certified, true_peak, ratio, how}` (docs/theory/ch7.md#tightness) | – |
-//! | `design.gamma1_over_true_peak`, `design.tightness_gamma1` | the same for γ₁ and ‖T_dz‖∞ | – |
-//! | `design.tightness_exact.gamma1`, `….gamma2` | γ₁, γ₂ against the exact bilinear plants (31 speeds × N_c, N_m grid) | – |
-//! | `design.tightness_fixed_gains.gamma1`, `….gamma2` | the least γ₁, γ₂ of Π₂, Π₃ with the gains fixed, against the corner peak | – |
 //! | `design.input_peak_nm` | `max √(ζ K Q Kᵀ)` on the grid | N·m |
 //! | `design.u_max_nm`, `design.zeta` | input bound and ellipsoid level | N·m, – |
 //! | `design.prototype_gamma1_star`, `design.prototype_gamma2` | the prototype values of docs/theory/ch7.md#design-procedure (4.093, 20.38) | – |
@@ -79,6 +75,17 @@
 //! | `s1.peak_slips`, `s2.peak_slips` | `κ^peak` and `α^peak` per wheel used by the weights and the bounds (A7-15, static load) | –, rad |
 //! | `sensitivity.s1_30deg`, `sensitivity.s2_60deg` | S1 with a 30° and S2 with a 60° hand-wheel amplitude (docs/theory/ch7.md#scenarios), `controlled` and `uncontrolled`: `max_slip_circle`, `rms_yaw_error_radps`, `max_abs_beta_rad`, `spin_time_s` | –, rad/s, rad, s |
 //! | `wheel.layer_loop`, `wheel.layer_loop_spec_phi` | linearised boundary-layer loop over vx ∈ [5, 35] m/s × loads, for Φ = 250 N and Φ = 100 N: `phi_n`, `worst_abscissa` (largest Re λ), `at_speed_mps`, `at_load_n`, `freq_hz` (of that pole), `min_damping` (smallest damping ratio of the oscillatory poles) | N, 1/s, m/s, N, Hz, – |
+//!
+//! # summary.json keys of the tightness sweeps
+//!
+//! Next to the γ they measure (docs/theory/tightness.md#rule):
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `design.gamma_over_true_peak`, `design.tightness` | γ₂ over the worst frozen ‖T_wz‖∞ of the 27 corner plants on an 11 × 11 grid of the premise rectangle: `{certified, true_peak, ratio, how}` (docs/theory/ch7.md#tightness) | – |
+//! | `design.gamma1_over_true_peak`, `design.tightness_gamma1` | the same for γ₁ and ‖T_dz‖∞ | – |
+//! | `design.tightness_exact.gamma1`, `….gamma2` | γ₁, γ₂ against the exact bilinear plants (31 speeds × N_c, N_m grid) | – |
+//! | `design.tightness_fixed_gains.gamma1`, `….gamma2` | the least γ₁, γ₂ of Π₂, Π₃ with the gains fixed, against the corner peak | – |
 
 pub mod allocation_check;
 pub mod controller;
