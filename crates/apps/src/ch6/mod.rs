@@ -55,11 +55,23 @@
 //! | `bisection.iterations`, `bisection.upper_start_s` | bisection settings | —, s |
 //! | `diagnosis.responses` | linear curvature response per run (`run`, `tau_s`, `dc_m2` = \|e/ρ\|(0), `slc_m2` = \|e/ρ\|(j·1.047), `slc_amplitude_m`, `dlc_steady_m`) | s, m², m² , m, m |
 //! | `diagnosis.gamma1_sweep` | Controller 2 at `γ₁ = factor·γ₁,min`: `factor`, `gamma1`, `gain`, `delay_margin_s`, and per road (`slc`, `dlc`) `e_rms_tau0_m`, `e_rms_tau40_m`, `residual_delta_tau40_rad`, `diverged_tau40` | –, –, as above, s, m, m, rad, – |
+//!
+//! # summary.json keys of the tightness sweeps
+//!
+//! Next to the γ they measure (docs/theory/tightness.md#rule):
+//!
+//! | key | meaning | unit |
+//! |---|---|---|
+//! | `design.c1.gamma_over_true_peak`, `design.c1.tightness` | `γ_cert` (40 ms) over the constant-delay frozen peak on λ × τ ∈ [0, 40 ms]: `{certified, true_peak, ratio, how}` (docs/theory/ch6.md#tightness) | — |
+//! | `design.c1.gamma_cert_strict_over_true_peak`, `design.c1.tightness_strict` | the same at 42.5 ms | — |
+//! | `design.c2_min.gamma_over_true_peak`, `design.c2_min.tightness`, `design.c2.gamma_over_true_peak`, `design.c2.tightness` | γ₁ over the delay-free frozen peak on the λ grid | — |
+//! | `design.c2.gamma_least`, `design.c2.gamma_least_over_true_peak`, `design.c2.tightness_least` | the least γ₁ of Cor. 6.1 with Controller 2's gain fixed, and its tightness | — |
 
 mod claims;
 pub mod design;
 pub mod diagnosis;
 pub mod scenario;
+pub mod tightness;
 
 use serde_json::json;
 
@@ -69,8 +81,10 @@ use crate::plot::{Figure, Panel, Series};
 use crate::RunOptions;
 use claims::{scenario_checks, RoadRuns, Tolerated};
 use design::{designs, gain_array, Designs};
+use lpvev_lpv::analysis::Tightness;
 use lpvev_lpv::synthesis::delayed_feedback::DelayedDesign;
 use scenario::{simulate, tolerated_delay, Link, Road, Run, LANE_WIDTH};
+use tightness::tightness_json as tj;
 
 /// The runs per road: key, title, which controller (1 or 2), link.
 fn run_list() -> Vec<(&'static str, &'static str, usize, Link)> {
@@ -103,9 +117,13 @@ fn run_list() -> Vec<(&'static str, &'static str, usize, Link)> {
     ]
 }
 
-fn delayed_json(d: &DelayedDesign) -> serde_json::Value {
+fn delayed_json(d: &DelayedDesign, t: [&Tightness; 2]) -> serde_json::Value {
     let tau = d.tau_max;
     json!({
+        "gamma_over_true_peak": t[0].ratio,
+        "tightness": tj(t[0]),
+        "gamma_cert_strict_over_true_peak": t[1].ratio,
+        "tightness_strict": tj(t[1]),
         "gain": gain_array(d.gain()),
         "gamma_lmi": d.gamma_lmi,
         "gamma_cert": d.gamma_certified(),
@@ -136,6 +154,8 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     let k2 = gain_array(&d.c2.gains[0]);
 
     design_checks(&mut out, &d);
+    let tight = tightness::tightness(&d)?;
+    tightness::check_tightness(&mut out, &tight);
 
     // Scenario runs.
     let mut runs_json = serde_json::Map::new();
@@ -207,7 +227,9 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             )?;
         }
     }
-    out.markdown = markdown(&d, &all_runs, &tolerated, iterations) + &diag.markdown();
+    out.markdown = markdown(&d, &all_runs, &tolerated, iterations)
+        + &tightness::markdown(&tight, d.c1.gamma_lmi)
+        + &diag.markdown();
     for (road, runs) in &all_runs {
         out.add_figure(
             &format!("{}_errors_steering", road.key()),
@@ -222,10 +244,24 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     out.summary = json!({
         "design": {
             "factorisation_error": d.factorisation_error,
-            "c1": delayed_json(&d.c1),
-            "c1_jensen": delayed_json(&d.c1_jensen),
-            "c2_min": { "gamma": d.c2_min.gamma, "gain": gain_array(&d.c2_min.gains[0]) },
-            "c2": { "gamma": d.c2.gamma, "gain": k2, "delay_margin_s": d.c2_delay_margins },
+            "c1": delayed_json(&d.c1, [&tight.c1, &tight.c1_strict]),
+            "c1_jensen": delayed_json(&d.c1_jensen, [&tight.c1_jensen, &tight.c1_jensen_strict]),
+            "c2_min": {
+                "gamma": d.c2_min.gamma,
+                "gain": gain_array(&d.c2_min.gains[0]),
+                "gamma_over_true_peak": tight.c2_min.ratio,
+                "tightness": tj(&tight.c2_min),
+            },
+            "c2": {
+                "gamma": d.c2.gamma,
+                "gain": k2,
+                "delay_margin_s": d.c2_delay_margins,
+                "gamma_over_true_peak": tight.c2.ratio,
+                "tightness": tj(&tight.c2),
+                "gamma_least": tight.c2_least.certified,
+                "gamma_least_over_true_peak": tight.c2_least.ratio,
+                "tightness_least": tj(&tight.c2_least),
+            },
             "c1_relaxation_delay_margin_s": d.c1_relaxation_margin,
             "c2_relaxation_delay_margin_s": d.c2_relaxation_margin,
         },
