@@ -268,18 +268,7 @@ fn design_json_reports_gamma_over_the_true_peak_of_the_closed_loops() {
         open = open.max(sigma_peak(a, e, &cz[..2], &freqs));
     }
     let gamma = num(&d, "gamma");
-    let true_peak = num(&line["tightness"], "true_peak");
-    assert!(peak <= gamma * (1.0 + 1e-6), "{peak} > γ* {gamma}");
-    assert!(
-        peak <= true_peak * (1.0 + 1e-9) && peak >= true_peak * (1.0 - 1e-3),
-        "sweep {peak} vs reported true peak {true_peak}"
-    );
-    let ratio = num(&line, "gamma_over_true_peak");
-    assert!(
-        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
-        "{ratio} vs {}",
-        gamma / peak
-    );
+    agrees_with_sweep(&line, gamma, peak);
     // The feedback does something: below the uncontrolled car (K = 0).
     assert!(peak < open, "closed loop {peak} vs uncontrolled {open}");
 }

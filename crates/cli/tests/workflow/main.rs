@@ -148,6 +148,24 @@ fn sigma_peak(m: [[f64; 2]; 2], e: [f64; 2], cz: &[[f64; 2]], freqs: &[f64]) -> 
 
 /// `lpvev design <example> -o <out> --json`: the printed object and the
 /// design file.
+/// The `design --json` line's `tightness.true_peak` against the test's own
+/// sweep `peak` (a lower bound, to its grid's resolution 1e-3), `γ*` above
+/// it, and `gamma_over_true_peak` = `γ*` / that sweep to 1e-3.
+fn agrees_with_sweep(line: &Value, gamma: f64, peak: f64) {
+    let true_peak = num(&line["tightness"], "true_peak");
+    assert!(peak <= gamma * (1.0 + 1e-6), "{peak} > γ* {gamma}");
+    assert!(
+        peak <= true_peak * (1.0 + 1e-9) && peak >= true_peak * (1.0 - 1e-3),
+        "sweep {peak} vs reported true peak {true_peak}"
+    );
+    let ratio = num(line, "gamma_over_true_peak");
+    assert!(
+        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
+        "{ratio} vs {}",
+        gamma / peak
+    );
+}
+
 fn design_with_json(example_name: &str, out: &Path) -> (Value, Value) {
     let o = lpvev(&["design", &example(example_name), "-o", &s(out), "--json"]);
     ok(&o);

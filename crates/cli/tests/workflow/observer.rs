@@ -457,18 +457,7 @@ fn design_json_reports_gamma_over_the_true_peak_of_a_rebuilt_sweep() {
         peak = peak.max(sigma_peak(m, e, &[[1.0, 0.0], [0.0, 1.0]], &freqs));
     }
     let gamma = num(&d, "gamma");
-    let true_peak = num(&line["tightness"], "true_peak");
-    assert!(peak <= gamma * (1.0 + 1e-6), "{peak} > γ* {gamma}");
-    assert!(
-        peak <= true_peak * (1.0 + 1e-9) && peak >= true_peak * (1.0 - 1e-3),
-        "sweep {peak} vs reported true peak {true_peak}"
-    );
-    let ratio = num(&line, "gamma_over_true_peak");
-    assert!(
-        (ratio - gamma / peak).abs() <= 1e-3 * ratio,
-        "{ratio} vs {}",
-        gamma / peak
-    );
+    agrees_with_sweep(&line, gamma, peak);
     // The [uncertainty] corners are reported beside the ratio, not in it.
     let how = line["tightness"]["how"].as_str().unwrap();
     assert!(how.contains("[uncertainty] corners"), "{how}");

@@ -54,15 +54,7 @@ pub fn delay_analysis(
     settings: &Settings,
 ) -> Result<DelayAnalysis, LpvError> {
     let (n, m, q, p) = plant.dims();
-    if k.nrows() != m || k.ncols() != n {
-        return Err(LpvError::Shape {
-            vertex: 0,
-            field: "K",
-            rows: k.nrows(),
-            cols: k.ncols(),
-            expected: format!("{m}×{n}"),
-        });
-    }
+    super::check_gain(k, m, n)?;
     crate::model::positive("tau_max", tau_max)?;
     let wrap = |e| LpvError::from_lmi(RECIPE, e);
     let t = tau_max;

@@ -137,15 +137,7 @@ pub fn delay_free_analysis(
     const RECIPE_ANALYSIS: &str = "delay-free robust H∞ analysis (Cor 6.1 with K fixed, min γ₁)";
     let wrap = |e| LpvError::from_lmi(RECIPE_ANALYSIS, e);
     let (n, m, q, p) = plant.dims();
-    if k.nrows() != m || k.ncols() != n {
-        return Err(LpvError::Shape {
-            vertex: 0,
-            field: "K",
-            rows: k.nrows(),
-            cols: k.ncols(),
-            expected: format!("{m}×{n}"),
-        });
-    }
+    super::check_gain(k, m, n)?;
     let acl = &plant.a0 + &plant.b0 * k;
     let ecl_t = (&plant.e1 + &plant.e2 * k).transpose().to_owned();
     let ct = plant.c.transpose().to_owned();

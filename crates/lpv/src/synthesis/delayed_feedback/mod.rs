@@ -451,3 +451,17 @@ impl DelayedDesign {
         self.delay.analyses[0].gamma
     }
 }
+
+/// Errors unless the gain `k` is `m × n` (inputs × states).
+fn check_gain(k: &Mat<f64>, m: usize, n: usize) -> Result<(), LpvError> {
+    if k.nrows() != m || k.ncols() != n {
+        return Err(LpvError::Shape {
+            vertex: 0,
+            field: "K",
+            rows: k.nrows(),
+            cols: k.ncols(),
+            expected: format!("{m}×{n}"),
+        });
+    }
+    Ok(())
+}
