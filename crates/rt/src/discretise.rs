@@ -17,6 +17,9 @@
 //! [`crate::observer::Observer`] with `A_dⱼ = Φⱼ + Γyⱼ C`, `B_dⱼ = Γuⱼ`,
 //! `L_dⱼ = Γyⱼ` ([`observer_data`]): its innovation form
 //! `x̂⁺ = A_d(η) x̂ + B_d(η) u + L_d(η)(y − C x̂)` expands to the blend above.
+//! When the `Cⱼ` differ (a lateral-acceleration output) the innovation
+//! form would add the cross terms `Γyⱼ Cₖ`; [`blend_data`] runs the blend
+//! itself ([`Form::DiscreteBlend`], the gains on `y`).
 //!
 //! At each frozen `η` the blend `Σ ηⱼ Φⱼ` is an approximation of the exact
 //! `e^{(A(η) − L(η)C) T}` (exact at the vertices); and a blend of stable
@@ -159,6 +162,44 @@ pub fn observer_data<
     }
 }
 
+/// The [`Form::DiscreteBlend`] observer data that runs the per-vertex ZOH
+/// blend `x̂⁺ = Σⱼ ηⱼ (Φⱼ x̂ + Γuⱼ u + Γyⱼ y)` at the period `t` (seconds)
+/// for output matrices `Cⱼ` that may differ per vertex (an observer of the
+/// lateral acceleration, whose row carries `1/vx`): `A_dⱼ = Φⱼ`,
+/// `B_dⱼ = Γuⱼ`, `L_dⱼ = Γyⱼ`, and the `Cⱼ` kept for `ŷ` and the
+/// innovation.  For a common `C` it is the step of [`observer_data`] with
+/// the operations in another order.  `y` is the measurement the
+/// continuous-time observer steps on (with a known-input feedthrough, the
+/// measurement less `D(η) u`, [`crate::feedthrough::remove_feedthrough`]).
+///
+/// Errors as [`observer_vertex`], and [`RtError::InvalidData`] for no
+/// vertex.
+pub fn blend_data<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize>(
+    a: &[Mat<R, NX, NX>; NV],
+    b: &[Mat<R, NX, NU>; NV],
+    c: &[Mat<R, NY, NX>; NV],
+    l: &[Mat<R, NX, NY>; NV],
+    t: R,
+) -> Result<ObserverData<R, NX, NU, NY, NV>, RtError> {
+    if NV == 0 {
+        return Err(RtError::InvalidData);
+    }
+    let mut out = ObserverData {
+        a: [[[R::ZERO; NX]; NX]; NV],
+        b: [[[R::ZERO; NU]; NX]; NV],
+        c: *c,
+        l: [[[R::ZERO; NY]; NX]; NV],
+        form: Form::DiscreteBlend,
+    };
+    for j in 0..NV {
+        let v = observer_vertex(&a[j], &b[j], &c[j], &l[j], t)?;
+        out.a[j] = v.phi;
+        out.b[j] = v.gamma_u;
+        out.l[j] = v.gamma_y;
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,6 +279,117 @@ mod tests {
                 assert!((obs.state()[r] - x[r]).abs() <= 1e-12 * (1.0 + x[r].abs()));
             }
         }
+    }
+
+    #[test]
+    fn blend_data_runs_the_vertex_blend_with_outputs_that_differ() {
+        // Two outputs whose second row differs per vertex (a lateral
+        // acceleration, C carrying 1/vx): the step is Σ ηⱼ (Φⱼ x̂ + Γuⱼ u +
+        // Γyⱼ y) with Φⱼ, Γⱼ from lpvev-lpv's Padé c2d_zoh of
+        // (Aⱼ − LⱼCⱼ, [Bⱼ Lⱼ]); at a vertex it is the exact held-input step
+        // of that vertex observer (Observer::step_exact, a second algorithm).
+        let (a, b, _, _) = vertices();
+        let c = [[[0.0, 1.0], [-46.0, 0.9]], [[0.0, 1.0], [-46.0, 0.2]]];
+        let l = [[[62.5, -0.01], [755.5, 0.4]], [[81.7, -0.02], [759.1, 0.3]]];
+        let t = 0.01;
+        let data = blend_data(&a, &b, &c, &l, t).unwrap();
+        assert_eq!(data.form, Form::DiscreteBlend);
+        assert_eq!(observer_data(&a, &b, &c, &l, t), Err(RtError::InvalidData));
+        let zoh: [_; 2] = core::array::from_fn(|j| {
+            let m: [[f64; 2]; 2] = core::array::from_fn(|r| {
+                core::array::from_fn(|k| {
+                    a[j][r][k] - l[j][r][0] * c[j][0][k] - l[j][r][1] * c[j][1][k]
+                })
+            });
+            let bl: [[f64; 4]; 2] =
+                core::array::from_fn(|r| [b[j][r][0], b[j][r][1], l[j][r][0], l[j][r][1]]);
+            let sys = lpvev_lpv::lti::ss(&m, &bl, &[[1.0, 0.0]], &[[0.0; 4]]).unwrap();
+            sys.c2d_zoh(t).unwrap()
+        });
+        let mut obs = Observer::new(data, [0.01, -0.02]).unwrap();
+        let mut x = [0.01, -0.02];
+        for k in 0..50 {
+            let s = k as f64 / 49.0;
+            let eta = [1.0 - s, s];
+            let u = [100.0 * libm::sin(0.3 * k as f64), 0.02];
+            let y = [
+                0.1 * libm::cos(0.2 * k as f64),
+                2.0 * libm::sin(0.1 * k as f64),
+            ];
+            let nu = obs.step(&eta, &u, &y).unwrap();
+            let w = [u[0], u[1], y[0], y[1]];
+            let mut next = [0.0; 2];
+            for j in 0..2 {
+                let (ad, bd) = (zoh[j].a(), zoh[j].b());
+                for r in 0..2 {
+                    let mut s = ad[(r, 0)] * x[0] + ad[(r, 1)] * x[1];
+                    for (i, wi) in w.iter().enumerate() {
+                        s += bd[(r, i)] * wi;
+                    }
+                    next[r] += eta[j] * s;
+                }
+            }
+            // The innovation is that of C(η) before the step.
+            for i in 0..2 {
+                let ci: f64 = (0..2)
+                    .map(|q| (eta[0] * c[0][i][q] + eta[1] * c[1][i][q]) * x[q])
+                    .sum();
+                assert!((nu[i] - (y[i] - ci)).abs() <= 1e-12 * (1.0 + ci.abs()));
+            }
+            x = next;
+            for r in 0..2 {
+                assert!(
+                    (obs.state()[r] - x[r]).abs() <= 1e-10 * (1.0 + x[r].abs()),
+                    "step {k}: {:?} vs {x:?}",
+                    obs.state()
+                );
+            }
+        }
+        // At each vertex: the exact held-input step of that vertex observer.
+        for j in 0..2 {
+            let eta = if j == 0 { [1.0, 0.0] } else { [0.0, 1.0] };
+            let euler = ObserverData {
+                a,
+                b,
+                c,
+                l,
+                form: Form::Euler { h: 1e-3 },
+            };
+            let mut exact = Observer::new(euler, [0.03, 0.1]).unwrap();
+            let mut disc =
+                Observer::new(blend_data(&a, &b, &c, &l, t).unwrap(), [0.03, 0.1]).unwrap();
+            for k in 0..20 {
+                let u = [50.0 * libm::cos(0.4 * k as f64), -0.01];
+                let y = [0.05 * libm::sin(0.5 * k as f64), 1.0];
+                exact.step_exact(&eta, &u, &y, t).unwrap();
+                disc.step(&eta, &u, &y).unwrap();
+                for r in 0..2 {
+                    let (p, q) = (disc.state()[r], exact.state()[r]);
+                    assert!(
+                        (p - q).abs() <= 1e-11 * (1.0 + q.abs()),
+                        "vertex {j}: {p} vs {q}"
+                    );
+                }
+            }
+        }
+        // For a common C it is the innovation-form step of observer_data.
+        let (a, b, c1, l1) = vertices();
+        let mut inn = Observer::new(observer_data(&a, &b, &c1, &l1, t).unwrap(), [0.0; 2]).unwrap();
+        let mut bl = Observer::new(blend_data(&a, &b, &c1, &l1, t).unwrap(), [0.0; 2]).unwrap();
+        for k in 0..30 {
+            let eta = [0.3, 0.7];
+            let u = [10.0, 0.01 * k as f64];
+            let y = [0.02 * libm::sin(k as f64)];
+            assert!(inn.step(&eta, &u, &y).is_ok() && bl.step(&eta, &u, &y).is_ok());
+            for r in 0..2 {
+                let (p, q) = (bl.state()[r], inn.state()[r]);
+                assert!((p - q).abs() <= 1e-12 * (1.0 + q.abs()), "{p} vs {q}");
+            }
+        }
+        assert_eq!(
+            blend_data::<f64, 2, 2, 1, 0>(&[], &[], &[], &[], t),
+            Err(RtError::InvalidData)
+        );
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //!   ŷ = C(η) x̂,      ν = y − ŷ   (innovation),
 //!   Euler:     x̂⁺ = x̂ + h (A(η) x̂ + B(η) u + L(η) ν)
 //!   Discrete:  x̂⁺ =      A_d(η) x̂ + B_d(η) u + L_d(η) ν
+//!   DiscreteBlend: x̂⁺ =  A_d(η) x̂ + B_d(η) u + L_d(η) y
 //! ```
 //!
 //! with `M(η) = Σⱼ ηⱼ Mⱼ` for every vertex matrix.  [`Form::Euler`] takes
@@ -13,6 +14,11 @@
 //! [`Form::Discrete`] takes matrices already discretised by the caller
 //! (e.g. exact ZOH per vertex, `A_d = e^{A h}`; note that blending ZOH
 //! vertex matrices is itself an approximation of the ZOH of `A(η)`).
+//! [`Form::DiscreteBlend`] applies the discretised gains to the
+//! measurement itself, so that the step is the vertex blend
+//! `Σⱼ ηⱼ (Φⱼ x̂ + Γuⱼ u + Γyⱼ y)` also when the output matrices `Cⱼ` differ
+//! per vertex (a lateral-acceleration output); the `Cⱼ` then give only `ŷ`
+//! and the returned innovation (`crate::discretise::blend_data`).
 //!
 //! **Exact step for any interval** ([`Observer::step_exact`]): the
 //! continuous-time vertex matrices (of a [`Form::Euler`] data, whose `h` it
@@ -52,6 +58,11 @@ pub enum Form<R: Real> {
     },
     /// Discrete-time `(A_dⱼ, B_dⱼ, L_dⱼ)` supplied by the caller.
     Discrete,
+    /// Discrete-time `(A_dⱼ, B_dⱼ, L_dⱼ)` supplied by the caller, with
+    /// `L_dⱼ` acting on the measurement `y` instead of the innovation:
+    /// `x̂⁺ = Σⱼ ηⱼ (A_dⱼ x̂ + B_dⱼ u + L_dⱼ y)`; the `Cⱼ` give `ŷ = C(η) x̂`
+    /// and the returned innovation only.
+    DiscreteBlend,
 }
 
 /// Vertex data of a polytopic observer with `NX` states, `NU` inputs,
@@ -141,7 +152,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
             && all_finite(&x0)
             && match data.form {
                 Form::Euler { h } => h.is_finite() && h > R::ZERO,
-                Form::Discrete => true,
+                Form::Discrete | Form::DiscreteBlend => true,
             };
         if ok {
             Ok(Observer {
@@ -220,7 +231,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
         y: &[R; NY],
         h: R,
     ) -> Result<[R; NY], RtError> {
-        if let Form::Discrete = self.data.form {
+        if let Form::Discrete | Form::DiscreteBlend = self.data.form {
             return Err(RtError::InvalidData);
         }
         if !(h.is_finite() && h > R::ZERO) {
@@ -307,17 +318,22 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
             nu[i] = y[i] - yh[i];
         }
         let d = &self.data;
+        // What the gains act on: the innovation, or the measurement itself.
+        let drive = match d.form {
+            Form::DiscreteBlend => y,
+            _ => &nu,
+        };
         let mut f = [R::ZERO; NX];
         for j in 0..NV {
             let e = eta[j];
             add_scaled_matvec(&mut f, e, &d.a[j], &self.x);
             add_scaled_matvec(&mut f, e, &d.b[j], u);
             if gain.is_none() {
-                add_scaled_matvec(&mut f, e, &d.l[j], &nu);
+                add_scaled_matvec(&mut f, e, &d.l[j], drive);
             }
         }
         if let Some(g) = gain {
-            add_scaled_matvec(&mut f, R::ONE, g, &nu);
+            add_scaled_matvec(&mut f, R::ONE, g, drive);
         }
         let next = match d.form {
             Form::Euler { h } => {
@@ -327,7 +343,7 @@ impl<R: Real, const NX: usize, const NU: usize, const NY: usize, const NV: usize
                 }
                 n
             }
-            Form::Discrete => f,
+            Form::Discrete | Form::DiscreteBlend => f,
         };
         if !(all_finite(&next) && all_finite(&nu)) {
             return Err(RtError::Overflow);

@@ -358,12 +358,17 @@ fn dense_observer_step(
     let c = dense_blend(&d.c.iter().map(dense).collect::<Vec<_>>(), eta);
     let l = gain.unwrap_or_else(|| dense_blend(&d.l.iter().map(dense).collect::<Vec<_>>(), eta));
     let nu: Vec<f64> = y.iter().zip(matvec(&c, x)).map(|(y, c)| y - c).collect();
+    // DiscreteBlend: the gains act on the measurement, not the innovation.
+    let drive: &[f64] = match d.form {
+        Form::DiscreteBlend => y,
+        _ => &nu,
+    };
     let f: Vec<f64> = (0..x.len())
-        .map(|i| matvec(&a, x)[i] + matvec(&b, u)[i] + matvec(&l, &nu)[i])
+        .map(|i| matvec(&a, x)[i] + matvec(&b, u)[i] + matvec(&l, drive)[i])
         .collect();
     let next = match d.form {
         Form::Euler { h } => x.iter().zip(&f).map(|(x, f)| x + h * f).collect(),
-        Form::Discrete => f,
+        Form::Discrete | Form::DiscreteBlend => f,
     };
     (next, nu)
 }
@@ -371,7 +376,7 @@ fn dense_observer_step(
 #[test]
 fn observer_step_matches_the_dense_formula_euler_and_discrete() {
     let map = BoxWeights::<f64, 2, 4>::new([5.0, 0.3], [30.0, 1.0]).unwrap();
-    for form in [Form::Euler { h: 1e-2 }, Form::Discrete] {
+    for form in [Form::Euler { h: 1e-2 }, Form::Discrete, Form::DiscreteBlend] {
         let data = vehicle_like(form);
         let mut obs = Observer::new(data, [0.3, -0.2]).unwrap();
         let mut x = vec![0.3, -0.2];

@@ -7,9 +7,8 @@
 //! `lpvev_rt::feedthrough`), with the weights checked against
 //! `lpvev_lpv`'s `SchedulingMap::InverseSpeedTriangle`, and the chapter-1
 //! design's kinematic blend (`kinematic_crossover`) the `lpvev-rt`
-//! `KinematicBlend` stepped before the observer with its `β̂`;
-//! `--sample-period` and the sliding-mode observer of two outputs are
-//! refused with the reason, nothing written.
+//! `KinematicBlend` stepped before the observer with its `β̂` (their
+//! `--sample-period` step: `tests/export_period/two_outputs.rs`).
 
 use lpvev_rt::feedthrough::remove_feedthrough;
 use lpvev_rt::kinematic::KinematicBlend;
@@ -312,12 +311,8 @@ fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
                 && header.contains("LPVEV_D[LPVEV_NV][LPVEV_NY][LPVEV_NU]"),
             "{header}"
         );
-        // The header does not offer the period form it would refuse.
-        assert!(
-            header.contains("no --sample-period form")
-                && !header.contains("Export with --sample-period"),
-            "{header}"
-        );
+        // The header offers the period form (tests/export_period/two_outputs.rs).
+        assert!(header.contains("Export with --sample-period"), "{header}");
         let log = recorded(&dir, &dir.join("design.json"));
         let (want, feed) = reference(&d, &log);
         // The drive exercises the observer and the feedthrough, and the
@@ -367,33 +362,4 @@ fn two_output_observers_export_the_runtime_step_with_the_feedthrough() {
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
-}
-
-#[test]
-fn two_output_exports_refuse_what_they_cannot_write() {
-    let dir = scratch("export_ay_refusals");
-    let design = dir.join("ch1.json");
-    let spec = two_output_spec(&dir, "ch1_observer.toml", &[]);
-    ok(&lpvev(&["design", &spec, "-o", &s(&design), "--quiet"]));
-    let header = dir.join("at_period.h");
-    let o = lpvev(&[
-        "export",
-        &s(&design),
-        "--c",
-        &s(&header),
-        "--sample-period",
-        "10ms",
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
-    let err = common::stderr(&o);
-    assert!(
-        err.contains(&s(&design))
-            && err.contains("ay_meas_mps2")
-            && err.contains("export without --sample-period")
-            && err.contains("nothing written"),
-        "{err}"
-    );
-    assert!(!header.exists());
-
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -24,6 +24,8 @@
 //!   recomputed here with `lpvev_lpv`'s exponential, above
 //!   `--max-blend-error`) is refused: exit 2, the reason, a period that
 //!   works (checked), nothing written; as is a malformed period;
+//! * observers of the yaw rate and the lateral acceleration run the blend
+//!   form (`two_outputs.rs`);
 //! * the chapter-2 and 4 exports refuse `--sample-period`, chapter 6 above
 //!   its verified 2.5 ms, chapters 5 and 7 accept it (exit 2 with the
 //!   reason and nothing written, or the step form in `--json`).
@@ -42,6 +44,7 @@ use common::{example, find_rt, find_tool, json, lpvev, ok, s, scratch, stderr, s
 
 mod refusals;
 mod step;
+mod two_outputs;
 
 type M2 = [[f64; 2]; 2];
 

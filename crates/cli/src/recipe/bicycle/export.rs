@@ -6,7 +6,7 @@
 
 use std::fmt::Write as _;
 
-use super::period::{euler_step_max, ObserverAtPeriod};
+use super::period::{euler_step_max, ObserverAtPeriod, PeriodForm};
 use crate::recipe::codegen::{c_array, c_weights, num, rs_array};
 use crate::recipe::design_file::{BicycleDesign, OnlineKind, NU, NX};
 use crate::spec::design::Polytope;
@@ -86,23 +86,29 @@ fn about_step(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> Vec<String>
                     if im < 0.0 { "-" } else { "+" },
                     im.abs()
                 ),
-                if d.data.outputs.len() == 1 {
-                    "Export with --sample-period for an exact step at the ECU's period.".into()
-                } else {
-                    "Two outputs: no --sample-period form (C_j differ per vertex); call in substeps of h below that bound.".into()
-                },
+                "Export with --sample-period for an exact step at the ECU's period.".into(),
             ]
         }
         Some(o) => {
             let c = &o.certificate;
+            let (run, map) = match o.form {
+                PeriodForm::Innovation => (
+                    "blended: xhat+ = sum_j eta_j (Phi_j xhat + Gu_j u + Gy_j y), run as AD(eta) xhat + BD(eta) u + LD(eta) (y - C xhat).",
+                    "AD_j - LD_j C",
+                ),
+                PeriodForm::Blend => (
+                    "blended: xhat+ = sum_j eta_j (Phi_j xhat + Gu_j u + Gy_j y), run as AD(eta) xhat + BD(eta) u + LD(eta) y (AD_j = Phi_j; C_j differ, so not on the innovation).",
+                    "AD_j",
+                ),
+            };
             vec![
                 format!(
-                    "Step: sample period T = {:?} s, exact zero-order hold of each vertex observer (A_j - L_j C, [B_j L_j]),",
+                    "Step: sample period T = {:?} s, exact zero-order hold of each vertex observer (A_j - L_j C_j, [B_j L_j]),",
                     o.period
                 ),
-                "blended: xhat+ = sum_j eta_j (Phi_j xhat + Gu_j u + Gy_j y), run as AD(eta) xhat + BD(eta) u + LD(eta) (y - C xhat).".into(),
+                run.into(),
                 format!(
-                    "Certificate: P = {:?} > 0 with M_j' P M_j - P < 0 for every vertex map M_j = AD_j - LD_j C",
+                    "Certificate: P = {:?} > 0 with M_j' P M_j - P < 0 for every vertex map M_j = {map}",
                     c.p
                 ),
                 format!(
@@ -110,7 +116,7 @@ fn about_step(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> Vec<String>
                     c.lmi_margin, c.contraction, c.vertex_spectral_radius
                 ),
                 format!(
-                    "Accuracy: max over {} speeds of ||sum_j eta_j M_j - exp((A(eta) - L(eta) C) T)||_2 = {:e} (at vx = {:?} m/s);",
+                    "Accuracy: max over {} speeds of ||sum_j eta_j M_j - exp((A(eta) - L(eta) C(eta)) T)||_2 = {:e} (at vx = {:?} m/s);",
                     c.grid_points, c.blend_error, c.blend_error_speed_mps
                 ),
                 format!(
@@ -175,11 +181,15 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
                 let [ad, bd, ld] = discrete_rows(o);
                 let _ = write!(
                     h,
-                    "/* The step at the sample period LPVEV_SAMPLE_PERIOD [s]: AD_j = Phi_j + Gy_j C, BD_j = Gu_j, LD_j = Gy_j. */\n\
+                    "/* The step at the sample period LPVEV_SAMPLE_PERIOD [s]: AD_j = {}, BD_j = Gu_j, LD_j = Gy_j. */\n\
                      static const double LPVEV_SAMPLE_PERIOD = {};\n\
                      static const double LPVEV_AD[LPVEV_NV][LPVEV_NX][LPVEV_NX] = {};\n\
                      static const double LPVEV_BD[LPVEV_NV][LPVEV_NX][LPVEV_NU] = {};\n\
                      static const double LPVEV_LD[LPVEV_NV][LPVEV_NX][LPVEV_NY] = {};\n\n",
+                    match o.form {
+                        PeriodForm::Innovation => "Phi_j + Gy_j C",
+                        PeriodForm::Blend => "Phi_j (LD acts on the measurement, not on the innovation)",
+                    },
                     num(o.period),
                     c_array(&slices(&ad)),
                     c_array(&slices(&bd)),
@@ -198,7 +208,7 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
     }
     h.push_str(&c_weights(d.polytope()));
     match d.data.kind {
-        OnlineKind::Observer => h.push_str(&c_observer_step(disc.is_some(), dm.is_some())),
+        OnlineKind::Observer => h.push_str(&c_observer_step(disc.map(|o| o.form), dm.is_some())),
         OnlineKind::StateFeedback => h.push_str(
             "/* Yaw-moment feedback M_z = sat(K(eta) z), z = [beta, r]; sets *saturated.\n   \
              Returns 0, or -1 on non-finite inputs or result. */\n\
@@ -222,17 +232,31 @@ pub fn c_header(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String {
 
 /// `lpvev_observer_step` in C: explicit Euler (`xhat += h f`, `h` an
 /// argument) or, `discrete`, the step with `LPVEV_AD`, `LPVEV_BD`,
-/// `LPVEV_LD` (`xhat = f`): the operations of
-/// `lpvev_rt::observer::Observer::step` with `Form::Euler` or
-/// `Form::Discrete`, in the same order; with `feedthrough`, on the
-/// measurement `y − D(η) u` (`LPVEV_D`) computed first with the operations
-/// of `lpvev_rt::feedthrough::remove_feedthrough`.
-fn c_observer_step(discrete: bool, feedthrough: bool) -> String {
-    let step = c_observer_step_of(discrete);
+/// `LPVEV_LD` (`xhat = f`, `LPVEV_LD` on the innovation or, in the blend
+/// form, on the measurement): the operations of
+/// `lpvev_rt::observer::Observer::step` with `Form::Euler`,
+/// `Form::Discrete` or `Form::DiscreteBlend`, in the same order; with
+/// `feedthrough`, on the measurement `y − D(η) u` (`LPVEV_D`) computed
+/// first with the operations of `lpvev_rt::feedthrough::remove_feedthrough`.
+fn c_observer_step(discrete: Option<PeriodForm>, feedthrough: bool) -> String {
+    let mut step = c_observer_step_of(discrete.is_some());
+    if discrete == Some(PeriodForm::Blend) {
+        step = step
+            .replace(
+                "xhat = AD(eta) xhat + BD(eta) u + LD(eta) nu.",
+                "xhat = AD(eta) xhat + BD(eta) u + LD(eta) y (the gains on the measurement).",
+            )
+            .replace("LPVEV_LD[j][i][k] * nu[k]", "LPVEV_LD[j][i][k] * y[k]");
+    }
     if !feedthrough {
         return step;
     }
     step.replace(
+        "LD(eta) y (the gains on the measurement).",
+        "LD(eta) ym (the gains on the measurement).",
+    )
+    .replace("LPVEV_LD[j][i][k] * y[k]", "LPVEV_LD[j][i][k] * ym[k]")
+    .replace(
         "   nu = y - C(eta) xhat;",
         "   ym = y - D(eta) u (the known-input feedthrough);  nu = ym - C(eta) xhat;",
     )
@@ -308,7 +332,7 @@ fn discrete_rows(o: &ObserverAtPeriod) -> [Vec<Vec<Vec<f64>>>; 3] {
             .map(|v| v.iter().map(|r| r.to_vec()).collect())
             .collect()
     }
-    [rows(&o.ad), rows(&o.bd), rows(&o.ld)]
+    [rows(&o.ad), rows(&o.bd), o.ld.clone()]
 }
 
 fn slices(m: &[Vec<Vec<f64>>]) -> Vec<&[Vec<f64>]> {
@@ -374,16 +398,21 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
                  form: lpvev_rt::observer::Form::Euler {{ h }},\n        }},\n        [0.0; {NX}],\n    )\n}}\n",
                 rs_array(&g)
             );
-            let vs = &d.data.vertices;
-            if vs.iter().all(|v| v.c == vs[0].c) {
-                let _ = write!(
-                    s,
-                    "\n/// The observer discretised at start-up at the sample period `period` (in s): the exact\n\
-                     /// ZOH of each vertex observer, blended (`lpvev_rt::discretise`), from `x̂ = 0`.\n\
-                     pub fn observer_at(\n    period: f64,\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {ny}, NV>, RtError> {{\n    \
-                     lpvev_rt::observer::Observer::new(\n        lpvev_rt::discretise::observer_data(&A, &B, &C, &L, period)?,\n        [0.0; {NX}],\n    )\n}}\n"
-                );
-            }
+            let form = super::period::period_form(d);
+            let (data_fn, on) = match form {
+                PeriodForm::Innovation => ("observer_data", ""),
+                PeriodForm::Blend => (
+                    "blend_data",
+                    "\n/// The gains act on the measurement (less `D(η) u`: `measurement`), the `Cⱼ` differing per vertex.",
+                ),
+            };
+            let _ = write!(
+                s,
+                "\n/// The observer discretised at start-up at the sample period `period` (in s): the exact\n\
+                 /// ZOH of each vertex observer, blended (`lpvev_rt::discretise`), from `x̂ = 0`.{on}\n\
+                 pub fn observer_at(\n    period: f64,\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {ny}, NV>, RtError> {{\n    \
+                 lpvev_rt::observer::Observer::new(\n        lpvev_rt::discretise::{data_fn}(&A, &B, &C, &L, period)?,\n        [0.0; {NX}],\n    )\n}}\n"
+            );
             if let Some(dm) = feedthrough(d) {
                 let _ = write!(
                     s,
@@ -398,19 +427,23 @@ pub fn rust_module(d: &BicycleDesign, disc: Option<&ObserverAtPeriod>) -> String
             }
             if let Some(o) = disc {
                 let [ad, bd, ld] = discrete_rows(o);
+                let (ad_is, form_name) = match o.form {
+                    PeriodForm::Innovation => ("Φⱼ + Γyⱼ C", "Discrete"),
+                    PeriodForm::Blend => ("Φⱼ", "DiscreteBlend"),
+                };
                 let _ = write!(
                     s,
                     "\n/// The sample period `AD`, `BD`, `LD` are discretised at, in s.\n\
                      pub const SAMPLE_PERIOD: f64 = {};\n\
-                     /// `A_dⱼ = Φⱼ + Γyⱼ C` at `SAMPLE_PERIOD`.\npub const AD: [[[f64; {NX}]; {NX}]; NV] = {};\n\
+                     /// `A_dⱼ = {ad_is}` at `SAMPLE_PERIOD`.\npub const AD: [[[f64; {NX}]; {NX}]; NV] = {};\n\
                      /// `B_dⱼ = Γuⱼ` at `SAMPLE_PERIOD`.\npub const BD: [[[f64; {NU}]; {NX}]; NV] = {};\n\
                      /// `L_dⱼ = Γyⱼ` at `SAMPLE_PERIOD`.\npub const LD: [[[f64; {ny}]; {NX}]; NV] = {};\n\n\
-                     /// The observer at `SAMPLE_PERIOD` (`Form::Discrete` with `AD`, `BD`, `C`, `LD`) from `x̂ = 0`:\n\
+                     /// The observer at `SAMPLE_PERIOD` (`Form::{form_name}` with `AD`, `BD`, `C`, `LD`) from `x̂ = 0`:\n\
                      /// the numbers of `observer_at(SAMPLE_PERIOD)`, computed at export.\n\
                      pub fn observer_discrete(\n) -> Result<lpvev_rt::observer::Observer<f64, {NX}, {NU}, {ny}, NV>, RtError> {{\n    \
                      lpvev_rt::observer::Observer::new(\n        lpvev_rt::observer::ObserverData {{\n            \
                      a: AD,\n            b: BD,\n            c: C,\n            l: LD,\n            \
-                     form: lpvev_rt::observer::Form::Discrete,\n        }},\n        [0.0; {NX}],\n    )\n}}\n",
+                     form: lpvev_rt::observer::Form::{form_name},\n        }},\n        [0.0; {NX}],\n    )\n}}\n",
                     num(o.period),
                     rs_array(&slices(&ad)),
                     rs_array(&slices(&bd)),

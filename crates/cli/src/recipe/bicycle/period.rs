@@ -3,21 +3,29 @@
 //! certificate and its accuracy (`crates/cli/SPECS.md`, "ECU sample
 //! period (`lpvev export --sample-period`)").
 //!
-//! * Discretisation ([`lpvev_rt::discretise::observer_data`]): the ZOH of
-//!   each vertex observer `(Aⱼ − LⱼC, [Bⱼ Lⱼ])` at `T`, run as
+//! * Discretisation: the ZOH of each vertex observer `(Aⱼ − LⱼCⱼ, [Bⱼ Lⱼ])`
+//!   at `T`, blended: `x̂⁺ = Σ ηⱼ (Φⱼ x̂ + Γuⱼ u + Γyⱼ y)`.  With one output
+//!   matrix `C` (the yaw rate alone) it runs in innovation form
+//!   ([`lpvev_rt::discretise::observer_data`]),
 //!   `x̂⁺ = A_d(η) x̂ + B_d(η) u + L_d(η)(y − C x̂)` with
-//!   `A_dⱼ = Φⱼ + Γyⱼ C`, `B_dⱼ = Γuⱼ`, `L_dⱼ = Γyⱼ`, which is
-//!   `Σ ηⱼ (Φⱼ x̂ + Γuⱼ u + Γyⱼ y)`.
+//!   `A_dⱼ = Φⱼ + Γyⱼ C`, `B_dⱼ = Γuⱼ`, `L_dⱼ = Γyⱼ`.  When the `Cⱼ` differ
+//!   (the lateral acceleration, whose row carries `1/vx`) the innovation
+//!   form would add the cross terms `Γyⱼ Cₖ`, so the blend runs as it is
+//!   ([`lpvev_rt::discretise::blend_data`], `A_dⱼ = Φⱼ`, the gains on the
+//!   measurement less its feedthrough), docs/theory/ch1.md#measurements-export.
 //! * Certificate: a common `P ≻ 0` with `MⱼᵀPMⱼ − P ≺ 0` for the vertex
-//!   maps `Mⱼ = A_dⱼ − L_dⱼ C` the exported step runs (`= Φⱼ` up to
-//!   rounding).  `X ↦ XᵀPX` is convex, so `M(η)ᵀPM(η) ⪯ Σ ηⱼ MⱼᵀPMⱼ ≺ P`
+//!   maps `Mⱼ` of `x̂` the exported step runs (`A_dⱼ − L_dⱼ C`, or `A_dⱼ`
+//!   in the blend form; `= Φⱼ` up to rounding).  `X ↦ XᵀPX` is convex, so `M(η)ᵀPM(η) ⪯ Σ ηⱼ MⱼᵀPMⱼ ≺ P`
 //!   for every convex blend, and `V = eᵀPe` decreases at every step under
 //!   any (even time-varying) weights.  Solved with `lpvev-lmi` as
 //!   `min t` s.t. `I ⪯ P ⪯ tI`, `MⱼᵀPMⱼ − P ⪯ −I` (the strict LMI scaled),
 //!   then re-checked here with closed-form 2 × 2 eigenvalues.
-//! * Accuracy: the largest `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C) T}‖₂` over a grid
-//!   of speeds (the exponential from `lpvev_lpv::lti::expm`, a Padé
-//!   approximant, independent of the runtime's Taylor series).
+//! * Accuracy: the largest `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C(η)) T}‖₂` over a
+//!   grid of speeds, against the frozen observer that `simulate` and
+//!   `replay` integrate (`L(η)C(η)` the product of the blends, the double
+//!   sum Thm 1.5 certifies), and of the input matrices likewise (the
+//!   exponential from `lpvev_lpv::lti::expm`, a Padé approximant,
+//!   independent of the runtime's Taylor series).
 //!
 //! Without `--sample-period` the observer export stays explicit Euler;
 //! [`euler_step_max`] gives the largest stable Euler step of the design's
@@ -28,14 +36,12 @@
 
 use faer::Mat;
 use lpvev_lmi::{Expr, Problem, Settings};
-use lpvev_rt::discretise::observer_data;
+use lpvev_rt::discretise::{blend_data, observer_data};
 use lpvev_rt::observer::ObserverData;
 
 use crate::error::CliError;
 use crate::recipe::codegen::ExportStep;
 use crate::recipe::design_file::{BicycleDesign, NU, NX};
-/// Outputs of a discretised observer (the yaw rate).
-const NY: usize = 1;
 use crate::spec::quantity::{positive, Dim, Quantity};
 
 /// The Euler step the observer export assumes without `--sample-period`
@@ -55,17 +61,41 @@ const SUGGEST_HALVINGS: usize = 10;
 /// 2 × 2 matrix.
 pub type M2 = [[f64; 2]; 2];
 
+/// How the discretised gains enter the step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PeriodForm {
+    /// One output matrix `C`: `x̂⁺ = A_d(η) x̂ + B_d(η) u + L_d(η)(y − C x̂)`,
+    /// `A_dⱼ = Φⱼ + Γyⱼ C` (`lpvev_rt::observer::Form::Discrete`).
+    Innovation,
+    /// Output matrices that differ per vertex:
+    /// `x̂⁺ = A_d(η) x̂ + B_d(η) u + L_d(η) y`, `A_dⱼ = Φⱼ`
+    /// (`lpvev_rt::observer::Form::DiscreteBlend`).
+    Blend,
+}
+
+impl PeriodForm {
+    /// The name in `lpvev export --json` (`step.form`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PeriodForm::Innovation => "zoh_per_vertex",
+            PeriodForm::Blend => "zoh_per_vertex_blend",
+        }
+    }
+}
+
 /// The observer discretised at one period, certified.
 #[derive(Clone, Debug)]
 pub struct ObserverAtPeriod {
     /// The period `T`, in s.
     pub period: f64,
-    /// `A_dⱼ = Φⱼ + Γyⱼ C`.
+    /// How the gains enter the step.
+    pub form: PeriodForm,
+    /// `A_dⱼ`: `Φⱼ + Γyⱼ C`, or `Φⱼ` in the blend form.
     pub ad: Vec<M2>,
     /// `B_dⱼ = Γuⱼ`.
     pub bd: Vec<[[f64; NU]; NX]>,
-    /// `L_dⱼ = Γyⱼ`.
-    pub ld: Vec<[[f64; NY]; NX]>,
+    /// `L_dⱼ = Γyⱼ`, `NX` rows of one entry per output.
+    pub ld: Vec<Vec<Vec<f64>>>,
     /// The stability certificate and the accuracy.
     pub certificate: PeriodCertificate,
 }
@@ -82,7 +112,7 @@ pub struct PeriodCertificate {
     pub contraction: f64,
     /// Largest spectral radius of a vertex map `Mⱼ`.
     pub vertex_spectral_radius: f64,
-    /// The largest `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C) T}‖₂` over the grid.
+    /// The largest `‖Σ ηⱼ Mⱼ − e^{(A(η) − L(η)C(η)) T}‖₂` over the grid.
     pub blend_error: f64,
     /// The speed of that largest error, in m/s.
     pub blend_error_speed_mps: f64,
@@ -189,6 +219,35 @@ pub fn error_dynamics(d: &BicycleDesign) -> Vec<M2> {
         .collect()
 }
 
+/// `A(η) − L(η) C(η)` of the frozen observer at the weights `eta`: the
+/// product of the blends (the double sum `Σᵢⱼ ηᵢηⱼ (Aᵢ − LⱼCᵢ)` that
+/// Thm 1.5 certifies), which for one output matrix is the blend of
+/// [`error_dynamics`].
+pub fn frozen_dynamics(d: &BicycleDesign, eta: &[f64]) -> M2 {
+    let ny = d.data.outputs.len();
+    let mut a = [[0.0; NX]; NX];
+    let mut l = vec![vec![0.0; ny]; NX];
+    let mut c = vec![vec![0.0; NX]; ny];
+    for ((v, g), &e) in d.data.vertices.iter().zip(&d.data.gains).zip(eta) {
+        for i in 0..NX {
+            for k in 0..NX {
+                a[i][k] += e * v.a[i][k];
+            }
+            for q in 0..ny {
+                l[i][q] += e * g[i][q];
+            }
+        }
+        for q in 0..ny {
+            for k in 0..NX {
+                c[q][k] += e * v.c[q][k];
+            }
+        }
+    }
+    core::array::from_fn(|i| {
+        core::array::from_fn(|k| a[i][k] - (0..ny).map(|q| l[i][q] * c[q][k]).sum::<f64>())
+    })
+}
+
 /// The frozen `Σ ηⱼ Xⱼ` at `GRID_POINTS` speeds of the design's range,
 /// with the weights of `lpvev_lpv`'s scheduling map: `(vx, η)` pairs.
 fn grid(d: &BicycleDesign) -> Vec<(f64, Vec<f64>)> {
@@ -215,13 +274,13 @@ fn blend2(m: &[M2], eta: &[f64]) -> M2 {
 }
 
 /// The largest explicit-Euler step `h` with `|1 + hλ| < 1` for every pole
-/// `λ` of `Aⱼ − LⱼC` at the vertices and of `A(η) − L(η)C` on the grid
+/// `λ` of `Aⱼ − LⱼCⱼ` at the vertices and of `A(η) − L(η)C(η)` on the grid
 /// (`h < −2 Re λ / |λ|²`), in s; 0 when a pole has `Re λ ≥ 0`.  With the
 /// fastest pole `λ` (the one that fixes it).
 pub fn euler_step_max(d: &BicycleDesign) -> (f64, (f64, f64)) {
     let m = error_dynamics(d);
     let mut mats = m.clone();
-    mats.extend(grid(d).iter().map(|(_, eta)| blend2(&m, eta)));
+    mats.extend(grid(d).iter().map(|(_, eta)| frozen_dynamics(d, eta)));
     let mut best = (f64::INFINITY, (0.0, 0.0));
     for a in &mats {
         for (re, im) in eig2(a) {
@@ -238,36 +297,57 @@ pub fn euler_step_max(d: &BicycleDesign) -> (f64, (f64, f64)) {
     best
 }
 
-fn vertex_data<const NV: usize>(
+/// The form of the exported step: the innovation form for one output
+/// matrix, the blend form when the `Cⱼ` differ.
+pub fn period_form(d: &BicycleDesign) -> PeriodForm {
+    let vs = &d.data.vertices;
+    if vs.iter().all(|v| v.c == vs[0].c) {
+        PeriodForm::Innovation
+    } else {
+        PeriodForm::Blend
+    }
+}
+
+fn vertex_data<const NV: usize, const NY: usize>(
     d: &BicycleDesign,
     t: f64,
-) -> Result<ObserverData<f64, NX, NU, NY, NV>, lpvev_rt::RtError> {
+    form: PeriodForm,
+) -> Result<Vertices, lpvev_rt::RtError> {
     let a = core::array::from_fn(|j| crate::matrix::checked::<NX, NX>(&d.data.vertices[j].a));
     let b = core::array::from_fn(|j| crate::matrix::checked::<NX, NU>(&d.data.vertices[j].b));
     let c = core::array::from_fn(|j| crate::matrix::checked::<NY, NX>(&d.data.vertices[j].c));
     let l = core::array::from_fn(|j| crate::matrix::checked::<NX, NY>(&d.data.gains[j]));
-    observer_data(&a, &b, &c, &l, t)
+    let o: ObserverData<f64, NX, NU, NY, NV> = match form {
+        PeriodForm::Innovation => observer_data(&a, &b, &c, &l, t)?,
+        PeriodForm::Blend => blend_data(&a, &b, &c, &l, t)?,
+    };
+    Ok((
+        o.a.to_vec(),
+        o.b.to_vec(),
+        o.l.iter()
+            .map(|m| m.iter().map(|r| r.to_vec()).collect())
+            .collect(),
+    ))
 }
 
-type Vertices = (Vec<M2>, Vec<[[f64; NU]; NX]>, Vec<[[f64; NY]; NX]>);
+type Vertices = (Vec<M2>, Vec<[[f64; NU]; NX]>, Vec<Vec<Vec<f64>>>);
 
 /// The per-vertex ZOH data of the runtime at the period `t`.
-fn discretise(d: &BicycleDesign, t: f64) -> Result<Vertices, String> {
-    fn take<const NV: usize>(o: ObserverData<f64, NX, NU, NY, NV>) -> Vertices {
-        (o.a.to_vec(), o.b.to_vec(), o.l.to_vec())
-    }
-    let r = match d.nv() {
-        2 => vertex_data::<2>(d, t).map(take),
-        3 => vertex_data::<3>(d, t).map(take),
-        4 => vertex_data::<4>(d, t).map(take),
-        n => return Err(format!("{n} vertices (expected 2–4)")),
-    };
-    r.map_err(|e| match e {
-        lpvev_rt::RtError::InvalidData => {
-            "the vertex output matrices C differ (the discretised step needs one C)".to_string()
+fn discretise(d: &BicycleDesign, t: f64, form: PeriodForm) -> Result<Vertices, String> {
+    let r = match (d.nv(), d.data.outputs.len()) {
+        (2, 1) => vertex_data::<2, 1>(d, t, form),
+        (3, 1) => vertex_data::<3, 1>(d, t, form),
+        (4, 1) => vertex_data::<4, 1>(d, t, form),
+        (2, 2) => vertex_data::<2, 2>(d, t, form),
+        (3, 2) => vertex_data::<3, 2>(d, t, form),
+        (4, 2) => vertex_data::<4, 2>(d, t, form),
+        (n, p) => {
+            return Err(format!(
+                "{n} vertices and {p} outputs (expected 2–4 and 1–2)"
+            ))
         }
-        e => format!("the exact discretisation failed ({e})"),
-    })
+    };
+    r.map_err(|e| format!("the exact discretisation failed ({e})"))
 }
 
 /// Solves and re-checks the common-`P` LMI for the vertex maps `m`.
@@ -348,15 +428,25 @@ fn vertex_radius(m: &[M2]) -> Result<f64, String> {
 
 /// Discretises and certifies at `t`; `Err(reason)` when it cannot run.
 fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<ObserverAtPeriod, String> {
-    let (ad, bd, ld) = discretise(d, t)?;
-    let c = crate::matrix::checked::<NY, NX>(&d.data.vertices[0].c);
-    let m: Vec<M2> = ad
-        .iter()
-        .zip(&ld)
-        .map(|(a, l)| {
-            core::array::from_fn(|i| core::array::from_fn(|k| a[i][k] - l[i][0] * c[0][k]))
-        })
-        .collect();
+    let form = period_form(d);
+    let ny = d.data.outputs.len();
+    let (ad, bd, ld) = discretise(d, t, form)?;
+    let c = &d.data.vertices[0].c;
+    // The maps of x̂ the step runs: A_dⱼ − L_dⱼ C, or A_dⱼ in the blend form.
+    let m: Vec<M2> = match form {
+        PeriodForm::Innovation => ad
+            .iter()
+            .zip(&ld)
+            .map(|(a, l)| {
+                core::array::from_fn(|i| {
+                    core::array::from_fn(|k| {
+                        a[i][k] - (0..ny).map(|q| l[i][q] * c[q][k]).sum::<f64>()
+                    })
+                })
+            })
+            .collect(),
+        PeriodForm::Blend => ad.clone(),
+    };
     let radius = vertex_radius(&m)?;
     let (p, lmi_margin, contraction) = certify(&m).map_err(|e| {
         format!(
@@ -364,43 +454,45 @@ fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<Observer
              so a time-varying blend of them may diverge: {e}"
         )
     })?;
-    let cont = error_dynamics(d);
-    // [Bⱼ Lⱼ] (NX × (NU + NY)) and the discretised [Γuⱼ Γyⱼ].
-    let inputs = |b: &[[f64; NU]; NX], l: &[[f64; NY]; NX]| -> [[f64; NU + NY]; NX] {
-        core::array::from_fn(|i| {
-            core::array::from_fn(|k| if k < NU { b[i][k] } else { l[i][k - NU] })
-        })
+    // [Bⱼ Lⱼ] (NX × (NU + ny)) and the discretised [Γuⱼ Γyⱼ].
+    let inputs = |b: &[[f64; NU]; NX], l: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        (0..NX)
+            .map(|i| {
+                (0..NU + ny)
+                    .map(|k| if k < NU { b[i][k] } else { l[i][k - NU] })
+                    .collect()
+            })
+            .collect()
     };
     let bl: Vec<_> = d
         .data
         .vertices
         .iter()
         .zip(&d.data.gains)
-        .map(|(v, l)| {
-            inputs(
-                &crate::matrix::checked::<NX, NU>(&v.b),
-                &crate::matrix::checked::<NX, NY>(l),
-            )
-        })
+        .map(|(v, l)| inputs(&crate::matrix::checked::<NX, NU>(&v.b), l))
         .collect();
     let gamma: Vec<_> = bd.iter().zip(&ld).map(|(b, l)| inputs(b, l)).collect();
+    let blend_rows = |ms: &[Vec<Vec<f64>>], eta: &[f64]| -> Vec<Vec<f64>> {
+        let mut out = vec![vec![0.0; NU + ny]; NX];
+        for (mj, &e) in ms.iter().zip(eta) {
+            for i in 0..NX {
+                for k in 0..NU + ny {
+                    out[i][k] += e * mj[i][k];
+                }
+            }
+        }
+        out
+    };
     let mut blend_error: f64 = 0.0;
     let mut input_blend_error: f64 = 0.0;
     let mut at = d.scheduling.v_min_mps;
     let grid = grid(d);
-    const N: usize = NX + NU + NY;
+    let n = NX + NU + ny;
     for (v, eta) in &grid {
-        let f = blend2(&cont, eta);
+        let f = frozen_dynamics(d, eta);
         // e^{[[F, [B L]], [0, 0]] T} = [[Φ̄, [Γ̄u Γ̄y]], [0, I]] (Van Loan).
-        let mut g = [[0.0; NU + NY]; NX];
-        for (gj, &e) in bl.iter().zip(eta) {
-            for i in 0..NX {
-                for k in 0..NU + NY {
-                    g[i][k] += e * gj[i][k];
-                }
-            }
-        }
-        let aug = Mat::from_fn(N, N, |i, k| match (i < NX, k < NX) {
+        let g = blend_rows(&bl, eta);
+        let aug = Mat::from_fn(n, n, |i, k| match (i < NX, k < NX) {
             (true, true) => f[i][k] * t,
             (true, false) => g[i][k - NX] * t,
             _ => 0.0,
@@ -409,24 +501,17 @@ fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<Observer
         let b = blend2(&m, eta);
         let diff: M2 = core::array::from_fn(|i| core::array::from_fn(|k| b[i][k] - exact[(i, k)]));
         let e = norm2(&diff);
-        let mut gb = [[0.0; NU + NY]; NX];
-        for (gj, &w) in gamma.iter().zip(eta) {
-            for i in 0..NX {
-                for k in 0..NU + NY {
-                    gb[i][k] += w * gj[i][k];
-                }
-            }
-        }
-        // ‖D‖₂ of the NX × (NU + NY) difference: √λmax(D Dᵀ).
+        let gb = blend_rows(&gamma, eta);
+        // ‖D‖₂ of the NX × (NU + ny) difference: √λmax(D Dᵀ).
         let dg: Vec<Vec<f64>> = (0..NX)
             .map(|i| {
-                (0..NU + NY)
+                (0..NU + ny)
                     .map(|k| gb[i][k] - exact[(i, NX + k)])
                     .collect()
             })
             .collect();
         let ddt: M2 = core::array::from_fn(|i| {
-            core::array::from_fn(|j| (0..NU + NY).map(|k| dg[i][k] * dg[j][k]).sum())
+            core::array::from_fn(|j| (0..NU + ny).map(|k| dg[i][k] * dg[j][k]).sum())
         });
         let eg = sym_eig2(&ddt).1.max(0.0).sqrt();
         if !(e.is_finite() && eg.is_finite()) {
@@ -441,12 +526,13 @@ fn at_period(d: &BicycleDesign, t: f64, max_blend_error: f64) -> Result<Observer
     if blend_error.is_nan() || blend_error > max_blend_error {
         return Err(format!(
             "the blend of the vertex ZOHs is too far from the exact ZOH of the frozen observer: \
-             ‖Σ ηⱼ Mⱼ − e^{{(A(η) − L(η)C)T}}‖₂ = {blend_error:.3e} at vx = {at:.3} m/s exceeds \
+             ‖Σ ηⱼ Mⱼ − e^{{(A(η) − L(η)C(η))T}}‖₂ = {blend_error:.3e} at vx = {at:.3} m/s exceeds \
              --max-blend-error {max_blend_error}"
         ));
     }
     Ok(ObserverAtPeriod {
         period: t,
+        form,
         ad,
         bd,
         ld,
@@ -472,23 +558,6 @@ pub fn observer_at_period(
     t: f64,
     max_blend_error: f64,
 ) -> Result<ObserverAtPeriod, CliError> {
-    if d.data.outputs.len() != NY {
-        // docs/theory/ch1.md#measurements-export: the lateral-acceleration row of
-        // Cⱼ carries 1/vx, so Cⱼ differs at every vertex, and the blended
-        // per-vertex ZOH step below needs one C.
-        return Err(CliError::Input {
-            path: path.to_path_buf(),
-            message: format!(
-                "cannot run at --sample-period {}: the design measures {:?}; the exact per-vertex \
-                 step xhat+ = AD(eta) xhat + BD(eta) u + LD(eta) (y - C xhat) takes one output map C, \
-                 and the lateral acceleration's C_j differs at each vertex; export without \
-                 --sample-period (the explicit-Euler step on y - D(eta) u, called with h below the \
-                 stable step it reports) or redesign with measurements = [\"yaw_rate\"]; nothing written",
-                show_period(t),
-                d.data.outputs
-            ),
-        });
-    }
     at_period(d, t, max_blend_error).map_err(|reason| {
         let hint = (1..=SUGGEST_HALVINGS)
             .map(|k| t / f64::powi(2.0, k as i32))
@@ -505,16 +574,9 @@ pub fn observer_at_period(
     })
 }
 
-/// What to do when the explicit-Euler step does not fit the ECU task:
-/// `--sample-period`, or, for an observer of two outputs (which it
-/// refuses, [`observer_at_period`]), substeps.
-pub fn euler_remedy(d: &BicycleDesign) -> &'static str {
-    if d.data.outputs.len() == NY {
-        "export with --sample-period PERIOD (the ECU task's period) for an exact, certified step"
-    } else {
-        "call it in substeps below that h (--sample-period takes an observer of the yaw rate alone)"
-    }
-}
+/// What to do when the explicit-Euler step does not fit the ECU task.
+pub const EULER_REMEDY: &str =
+    "export with --sample-period PERIOD (the ECU task's period) for an exact, certified step";
 
 /// The step of a bicycle design file (observer or state feedback) at
 /// `period` (`--sample-period`) or, without it, the explicit-Euler step,
@@ -539,7 +601,7 @@ pub fn block_step(
             Ok((
                 ExportStep {
                     json: serde_json::json!({
-                        "form": "zoh_per_vertex",
+                        "form": o.form.name(),
                         "sample_period_s": t,
                         "max_blend_error": max_blend_error,
                         "certificate": c.json(),
@@ -570,7 +632,7 @@ pub fn block_step(
                     show_period(ASSUMED_EULER_STEP),
                     if im < 0.0 { "-" } else { "+" },
                     im.abs(),
-                    euler_remedy(d)
+                    EULER_REMEDY
                 ));
             }
             Ok((ExportStep {
@@ -584,7 +646,7 @@ pub fn block_step(
                     "observer step: explicit Euler, lpvev_observer_step(…, h, …) with the caller's h \
                      (assumed {} as in lpvev simulate/replay); stable only for h < {h:.3e} s; {}",
                     show_period(ASSUMED_EULER_STEP),
-                    euler_remedy(d)
+                    EULER_REMEDY
                 ),
                 warnings,
             }, None))
