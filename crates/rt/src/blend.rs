@@ -73,6 +73,9 @@ pub fn solve<R: Real, const N: usize, const M: usize>(
     if scale <= R::ZERO {
         return Err(RtError::Singular);
     }
+    // The pivots' reciprocals, kept for the back substitution (the same
+    // numbers it would recompute: `a[k][k]` does not change after step k).
+    let mut invs = [R::ZERO; N];
     for k in 0..N {
         let mut p = k;
         for i in k + 1..N {
@@ -86,6 +89,7 @@ pub fn solve<R: Real, const N: usize, const M: usize>(
         a.swap(k, p);
         x.swap(k, p);
         let inv = R::ONE / a[k][k];
+        invs[k] = inv;
         for i in k + 1..N {
             let m = a[i][k] * inv;
             for j in k..N {
@@ -99,7 +103,7 @@ pub fn solve<R: Real, const N: usize, const M: usize>(
         }
     }
     for k in (0..N).rev() {
-        let inv = R::ONE / a[k][k];
+        let inv = invs[k];
         for j in 0..M {
             let mut s = x[k][j];
             for i in k + 1..N {
