@@ -477,7 +477,7 @@ fn two_output_period_whose_blend_is_inaccurate_is_refused_with_one_that_works() 
     // "… = 3.148e0 at vx = 3.880 m/s exceeds --max-blend-error 0.1; … at --sample-period X ms"
     let after = |key: &str| -> f64 {
         let rest = &err[err.find(key).unwrap_or_else(|| panic!("{key}: {err}")) + key.len()..];
-        rest.split(|c: char| c == ' ' || c == ';')
+        rest.split([' ', ';'])
             .find(|w| !w.is_empty())
             .unwrap()
             .parse()
