@@ -215,6 +215,41 @@ fn run_exe(exe: &Path, input: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// Compiles the exported Rust `module` (in `dir`, `-D warnings`) against
+/// the `lpvev-rt` library of this build and `driver` as its main; the
+/// executable, or `None` (saying SKIPPED) without `rustc` or the library.
+fn rust_driver(dir: &Path, module: &Path, driver: &str) -> Option<std::path::PathBuf> {
+    let (Some(rc), Some(rt)) = (find_tool("rustc"), find_rt()) else {
+        eprintln!("SKIPPED: no rustc or no lpvev-rt library, the Rust module was not run");
+        return None;
+    };
+    let rustc = |args: &[&str]| {
+        let o = Command::new(&rc)
+            .args(["--edition", "2021"])
+            .arg("--extern")
+            .arg(format!("lpvev_rt={}", rt.0.display()))
+            .arg("-L")
+            .arg(format!("dependency={}", rt.1.display()))
+            .args(args)
+            .output()
+            .expect("rustc runs");
+        ok(&o);
+    };
+    rustc(&[
+        "--crate-type",
+        "lib",
+        "-D",
+        "warnings",
+        "--out-dir",
+        &s(dir),
+        &s(module),
+    ]);
+    std::fs::write(dir.join("main.rs"), driver).unwrap();
+    let exe = dir.join("rust_driver");
+    rustc(&["-O", "-o", &s(&exe), &s(&dir.join("main.rs"))]);
+    Some(exe)
+}
+
 fn build_c(cc: &Path, dir: &Path, name: &str, euler: bool) -> std::path::PathBuf {
     let exe = dir.join(name);
     let mut cmd = Command::new(cc);

@@ -405,34 +405,9 @@ fn two_output_observer_at_100_hz_follows_the_continuous_observer() {
     assert!(diverged.is_some_and(|k| k < 1000), "{diverged:?}");
 
     // The Rust module: the C numbers bit for bit.
-    let (Some(rc), Some(rt)) = (find_tool("rustc"), find_rt()) else {
-        eprintln!("SKIPPED: no rustc or no lpvev-rt library, the Rust module was not run");
+    let Some(exe) = rust_driver(&dir, &module, RUST_DRIVER_TWO) else {
         return;
     };
-    let rustc = |args: &[&str]| {
-        let o = Command::new(&rc)
-            .args(["--edition", "2021"])
-            .arg("--extern")
-            .arg(format!("lpvev_rt={}", rt.0.display()))
-            .arg("-L")
-            .arg(format!("dependency={}", rt.1.display()))
-            .args(args)
-            .output()
-            .expect("rustc runs");
-        ok(&o);
-    };
-    rustc(&[
-        "--crate-type",
-        "lib",
-        "-D",
-        "warnings",
-        "--out-dir",
-        &s(&dir),
-        &s(&module),
-    ]);
-    std::fs::write(dir.join("main.rs"), RUST_DRIVER_TWO).unwrap();
-    let exe = dir.join("rust_driver");
-    rustc(&["-O", "-o", &s(&exe), &s(&dir.join("main.rs"))]);
     let r_out = run_exe(&exe, &input);
     assert_eq!(r_out.len(), c_out.len());
     for (k, (r, c)) in r_out.iter().zip(&c_out).enumerate() {
