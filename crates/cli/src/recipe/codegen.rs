@@ -55,19 +55,21 @@ const C_CHORD_COORDINATE: &str =
      const double v = lpvev_clip(vx, LPVEV_V_MIN, LPVEV_V_MAX);\n        \
      const double s = lpvev_clip((1.0 / v - a) * inv_ba, 0.0, 1.0);\n";
 
-/// The body of `lpvev_weights` of the rectangle in `(1/vx, 1/vx²)` in C.
+/// The body of `lpvev_weights` of the rectangle in `(1/vx, 1/vx²)` in C:
+/// the operations of `lpvev_rt::weights::BoxWeights` for two parameters,
+/// its loop over the parameters written out (the products are the same:
+/// after the first parameter η = (w₀₀, w₁₀), since 1·w is exact), so that
+/// the constants `lo`, `hi` and the reciprocal widths fold at compile time.
 const C_RECTANGLE_WEIGHTS: &str =
     "    {\n        const double a = 1.0 / LPVEV_V_MAX, b = 1.0 / LPVEV_V_MIN;\n        \
-     const double lo[2] = {a, a * a}, hi[2] = {b, b * b};\n        \
-     double v = vx < LPVEV_V_MIN ? LPVEV_V_MIN : (vx > LPVEV_V_MAX ? LPVEV_V_MAX : vx);\n        \
-     const double theta[2] = {1.0 / v, 1.0 / (v * v)};\n        \
-     int j, i, len = 1;\n        eta[0] = 1.0;\n        \
-     for (j = 0; j < 2; ++j) {\n            \
-     const double t = lpvev_clip(theta[j], lo[j], hi[j]);\n            \
-     const double w1 = lpvev_clip((t - lo[j]) * (1.0 / (hi[j] - lo[j])), 0.0, 1.0);\n            \
-     const double w0 = 1.0 - w1;\n            \
-     for (i = 0; i < len; ++i) {\n                const double e = eta[i];\n                \
-     eta[i] = e * w0;\n                eta[i + len] = e * w1;\n            }\n            len <<= 1;\n        }\n    \
+     const double lo0 = a, lo1 = a * a, hi0 = b, hi1 = b * b;\n        \
+     const double iw0 = 1.0 / (hi0 - lo0), iw1 = 1.0 / (hi1 - lo1);\n        \
+     const double v = vx < LPVEV_V_MIN ? LPVEV_V_MIN : (vx > LPVEV_V_MAX ? LPVEV_V_MAX : vx);\n        \
+     const double t0 = lpvev_clip(1.0 / v, lo0, hi0), t1 = lpvev_clip(1.0 / (v * v), lo1, hi1);\n        \
+     const double w10 = lpvev_clip((t0 - lo0) * iw0, 0.0, 1.0), w00 = 1.0 - w10;\n        \
+     const double w11 = lpvev_clip((t1 - lo1) * iw1, 0.0, 1.0), w01 = 1.0 - w11;\n        \
+     eta[0] = w00 * w01;\n        eta[1] = w10 * w01;\n        \
+     eta[2] = w00 * w11;\n        eta[3] = w10 * w11;\n    \
      }\n    return 0;\n}\n\n";
 
 /// `lpvev_clip` and `lpvev_weights` (η from the measured speed, out-of-range
