@@ -6,6 +6,13 @@
 //! A recipe error or a failing certificate is exit code 1 and no file.
 //! The file written is sealed with its SHA-256 digest
 //! ([`crate::integrity::sealed_text`]).
+//!
+//! `--json` reports `sdp`: the number of SDPs the design solved and the
+//! time spent inside the solver (`lpvev_lmi::record::tally`), the rest of
+//! `seconds` being modelling, certificates and the tightness sweeps.
+//! `--dump-sdp DIR` writes those SDPs as the solver received them
+//! (`NNNN.dat-s`, SDPA sparse format) with `solves.json` (per file: the
+//! solver's wall time, status, cᵀx, iterations), an lpvev output folder.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -20,14 +27,38 @@ use crate::recipe::DesignSpec;
 use crate::spec::{in_file, read_toml};
 
 /// Runs the subcommand.
-pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<ExitCode, CliError> {
+pub fn run(
+    spec_path: &Path,
+    out: &Path,
+    dump_sdp: Option<&Path>,
+    json: bool,
+    quiet: bool,
+) -> Result<ExitCode, CliError> {
     let guard = Guard::new(out, &[spec_path])?;
     guard.check_file(FileKind::Design)?;
+    let dump = match dump_sdp {
+        Some(dir) => {
+            let g = Guard::new(dir, &[spec_path])?;
+            g.distinct_from(&guard)?;
+            g.check_folder()?;
+            Some(g)
+        }
+        None => None,
+    };
     let spec: DesignSpec = read_toml(spec_path)?;
     spec.validate().map_err(in_file(spec_path))?;
     bicycle_table_fits(&spec).map_err(in_file(spec_path))?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
-    let mut any = spec.recipe.recipe().design(&spec)?;
+    if dump.is_some() {
+        lpvev_lmi::record::start_recording();
+    }
+    let start = std::time::Instant::now();
+    let (solves0, solver0) = lpvev_lmi::record::tally();
+    let designed = spec.recipe.recipe().design(&spec);
+    let (solves1, solver1) = lpvev_lmi::record::tally();
+    let seconds = start.elapsed().as_secs_f64();
+    let recorded = lpvev_lmi::record::take_recording();
+    let mut any = designed?;
     let text = match &mut any {
         AnyDesign::Bicycle(f) => crate::integrity::sealed_text(&mut **f)?,
         AnyDesign::Detailed(f) => crate::integrity::sealed_text(&mut **f)?,
@@ -37,7 +68,15 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
         summary["fastest_pole_1ps"] = p.fastest_pole_1ps.into();
         summary["max_sample_period_s"] = p.max_sample_period_s.into();
     }
+    summary["seconds"] = seconds.into();
+    summary["sdp"] = serde_json::json!({
+        "solves": solves1 - solves0,
+        "solver_seconds": solver1.saturating_sub(solver0).as_secs_f64(),
+    });
     progress.finish_and_clear();
+    if let Some(g) = &dump {
+        g.write_folder("design --dump-sdp", &dump_files(&recorded))?;
+    }
     guard.write_file(FileKind::Design, text.as_bytes())?;
     if json {
         summary["design"] = out.display().to_string().into();
@@ -49,6 +88,38 @@ pub fn run(spec_path: &Path, out: &Path, json: bool, quiet: bool) -> Result<Exit
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The files of `--dump-sdp`: one SDPA file per solve and the index.
+fn dump_files(recorded: &[lpvev_lmi::record::Solve]) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::with_capacity(recorded.len() + 1);
+    let mut index = Vec::with_capacity(recorded.len());
+    for (k, s) in recorded.iter().enumerate() {
+        let name = format!("{:04}.dat-s", k + 1);
+        files.push((
+            name.clone(),
+            lpvev_sdp::sdpa::write_sdpa(&s.problem).into_bytes(),
+        ));
+        index.push(serde_json::json!({
+            "file": name,
+            "solver_seconds": s.seconds,
+            "status": s.status.as_str(),
+            "primal_objective": finite_or_null(s.primal_objective),
+            "iterations": s.iterations,
+            "variables": s.problem.num_vars(),
+        }));
+    }
+    let text = serde_json::to_string_pretty(&Value::Array(index)).unwrap_or_default();
+    files.push(("solves.json".to_string(), text.into_bytes()));
+    files
+}
+
+fn finite_or_null(x: f64) -> Value {
+    if x.is_finite() {
+        x.into()
+    } else {
+        Value::Null
+    }
 }
 
 /// A `[vehicle]` bicycle table (no preset, only `m, iz, lf, lr, cf, cr`)

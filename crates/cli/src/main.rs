@@ -115,6 +115,12 @@ enum Command {
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
+        /// Also write every SDP the design solves, as the solver received
+        /// it, to this folder (SDPA files and `solves.json` with each
+        /// solve's time, status and objective), for timing other solvers
+        /// on the same problems (bench/design_peers.py).
+        #[arg(long, value_name = "DIR")]
+        dump_sdp: Option<PathBuf>,
     },
     /// Run a design in closed loop with the nonlinear vehicle simulator.
     Simulate {
@@ -272,7 +278,12 @@ fn main() -> ExitCode {
             strict,
         ),
         Command::Norm { file, json } => Ok(norm::run(&file, json)),
-        Command::Design { spec, out, json } => design::run(&spec, &out, json, cli.quiet),
+        Command::Design {
+            spec,
+            out,
+            json,
+            dump_sdp,
+        } => design::run(&spec, &out, dump_sdp.as_deref(), json, cli.quiet),
         Command::Simulate {
             scenario,
             design,

@@ -545,3 +545,71 @@ fn quiet_reproduce_prints_nothing_and_still_writes_the_report() {
     assert!(stderr(&out).contains("index.html"), "{}", stderr(&out));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `design --dump-sdp`: one SDPA file per solve the `--json` tally counts;
+/// each file, read back and solved again by `lpvev sdp`, ends as the design's
+/// solve did (status, cᵀx to the solvers' tolerance); and a folder holding a user's file is refused
+/// before anything is written.
+#[test]
+fn design_dump_sdp_writes_the_problems_the_design_solved() {
+    let dir = scratch("dump_sdp");
+    let dump = dir.join("sdps");
+    let design = dir.join("design.json");
+    let spec = common::example("ch1_observer.toml");
+    let out = lpvev(&[
+        "design",
+        &spec,
+        "-o",
+        &common::s(&design),
+        "--json",
+        "--dump-sdp",
+        &common::s(&dump),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let summary: serde_json::Value = serde_json::from_str(stdout(&out).trim()).expect("one object");
+    let solves = summary["sdp"]["solves"].as_u64().expect("solves");
+    assert!(solves > 0);
+    assert!(summary["sdp"]["solver_seconds"].as_f64().expect("seconds") > 0.0);
+    let index = common::json(&dump.join("solves.json"));
+    let index = index.as_array().expect("a list");
+    assert_eq!(index.len() as u64, solves);
+    for item in index {
+        let file = dump.join(item["file"].as_str().expect("file"));
+        let again = lpvev(&["sdp", &common::s(&file), "--json"]);
+        assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+        let again = one_json_object(&stdout(&again));
+        assert_eq!(again["status"], item["status"], "{}", file.display());
+        let (a, b) = (
+            again["objective"].as_f64().expect("objective"),
+            item["primal_objective"].as_f64().expect("objective"),
+        );
+        // Both are optima of the same problem to the solver's relative gap
+        // (1e-8 by default; a design may ask for another): 1e-6 apart at most.
+        assert!(
+            (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
+            "{}: {a} vs {b}",
+            file.display()
+        );
+    }
+
+    let user = dir.join("mine");
+    std::fs::create_dir_all(&user).unwrap();
+    std::fs::write(user.join("notes.txt"), "keep me").unwrap();
+    let design2 = dir.join("design2.json");
+    let out = lpvev(&[
+        "design",
+        &spec,
+        "-o",
+        &common::s(&design2),
+        "--dump-sdp",
+        &common::s(&user),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "stderr: {}", stderr(&out));
+    assert!(stderr(&out).contains("notes.txt"), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read_to_string(user.join("notes.txt")).unwrap(),
+        "keep me"
+    );
+    assert!(!design2.exists(), "nothing written");
+    let _ = std::fs::remove_dir_all(&dir);
+}

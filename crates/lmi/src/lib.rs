@@ -84,6 +84,7 @@ pub mod elimination;
 mod error;
 mod expr;
 mod problem;
+pub mod record;
 mod settings;
 mod solve;
 mod sparse;

@@ -69,6 +69,17 @@ fn run_backend(
     problem: &lpvev_sdp::Problem,
     settings: &lpvev_sdp::Settings,
 ) -> Result<lpvev_sdp::Solution, LmiError> {
+    let start = std::time::Instant::now();
+    let solution = run_backend_untimed(backend, problem, settings)?;
+    crate::record::note(problem, &solution, start.elapsed());
+    Ok(solution)
+}
+
+fn run_backend_untimed(
+    backend: Backend,
+    problem: &lpvev_sdp::Problem,
+    settings: &lpvev_sdp::Settings,
+) -> Result<lpvev_sdp::Solution, LmiError> {
     match backend {
         Backend::Builtin => Ok(lpvev_sdp::solve(problem, settings)),
         Backend::Clarabel => {
