@@ -16,8 +16,10 @@
 //! `{"case": k, "speed_mps", "mu", "mass_scale", "delay_s", "seed", "metrics": {…}}`
 //! (the keys of `simulate`'s metrics.json), or `"error": "…"` instead of
 //! `metrics` when that case's simulation failed.  `OUT/summary.json`:
-//! `metric`, `cases`, `failed`, `min`, `max`, `mean`, `worst_case`; the
-//! figure `summary.svg`/`.png` plots the metric against the speed, one
+//! `metric`, `cases`, `total_cases`, `shard` (`"i/N"`, or null), `failed`,
+//! `min`, `max`, `mean`, `worst_case` and `campaign_digest`, the SHA-256 of
+//! the campaign spec, its scenario and the design ([`campaign_digest`]);
+//! the figure `summary.svg`/`.png` plots the metric against the speed, one
 //! series per (μ, mass scale, delay); `OUT/design.json` is the design used.
 //!
 //! `--jsonl` streams the same lines to stdout as the cases finish (in
@@ -38,7 +40,7 @@ use crate::recipe::RecipeOptions;
 use crate::simulate::{figure_files, run_design};
 use crate::spec::campaign::CampaignSpec;
 use crate::spec::scenario::{Overrides, ScenarioSpec};
-use crate::spec::{in_file, read_toml, SpecError};
+use crate::spec::{in_file, read_text, read_toml, SpecError};
 
 /// A shard `i/N` (1 ≤ i ≤ N).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,6 +49,19 @@ pub struct Shard {
     pub index: usize,
     /// Number of shards.
     pub count: usize,
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl Shard {
+    /// Whether case `k` (from 0) belongs to this shard.
+    pub fn holds(self, k: usize) -> bool {
+        k % self.count == self.index - 1
+    }
 }
 
 impl std::str::FromStr for Shard {
@@ -118,6 +133,7 @@ pub fn run(
     guard.check_folder()?;
     let d = AnyDesign::read(&design_path)?;
     let integrity = crate::integrity::verify(&design_path, &d, allow_uncertified)?;
+    let digest = campaign_digest(spec_path, &scenario_path, &design_path)?;
     let metric = match &spec.metric {
         Some(m) => m.clone(),
         None => d.recipe().campaign_metric(&d).into(),
@@ -128,7 +144,7 @@ pub fn run(
         .iter()
         .copied()
         .enumerate()
-        .filter(|(k, _)| shard.is_none_or(|s| k % s.count == s.index - 1))
+        .filter(|(k, _)| shard.is_none_or(|s| s.holds(*k)))
         .collect();
     let resolved = selected
         .iter()
@@ -163,47 +179,101 @@ pub fn run(
         .collect();
     progress.finish_and_clear();
 
+    let summary =
+        summarise(&metric, &lines, cases.len(), shard, &digest).ok_or_else(|| CliError::Spec {
+            path: spec_path.to_path_buf(),
+            source: SpecError::field(
+                "metric",
+                format!("\"{metric}\""),
+                format!("not among the run metrics of a {kind} design"),
+            ),
+        })?;
+    let run = json!({
+        "command": "campaign",
+        "campaign": spec_path.display().to_string(),
+        "scenario": scenario_path.display().to_string(),
+        "design": design_path.display().to_string(),
+        "design_integrity": integrity.record(allow_uncertified),
+        "software": software(),
+    });
+    let files = output_files(&lines, &summary, d.to_json_vec()?, &run)?;
+    guard.write_folder("campaign", &files)?;
+    print_summary(&summary, out, json, quiet || jsonl);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The version that runs, as `run.json` records it.
+fn software() -> String {
+    format!("lpvev {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// The files of a campaign folder, from its case lines (in case order) and
+/// its summary: the same for a run and for a merge of shards.
+fn output_files(
+    lines: &[Value],
+    summary: &Value,
+    design: Vec<u8>,
+    run: &Value,
+) -> Result<Vec<(String, Vec<u8>)>, CliError> {
     let mut results = String::new();
-    for l in &lines {
+    for l in lines {
         results.push_str(&serde_json::to_string(l)?);
         results.push('\n');
     }
-    let summary = summarise(spec_path, &metric, &kind, &lines, cases.len(), shard)?;
+    let metric = summary["metric"].as_str().unwrap_or_default();
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("results.jsonl".into(), results.into_bytes()),
-        ("summary.json".into(), serde_json::to_vec_pretty(&summary)?),
-        ("design.json".into(), d.to_json_vec()?),
-        (
-            "run.json".into(),
-            serde_json::to_vec_pretty(&json!({
-                "command": "campaign",
-                "campaign": spec_path.display().to_string(),
-                "scenario": scenario_path.display().to_string(),
-                "design": design_path.display().to_string(),
-                "design_integrity": integrity.record(allow_uncertified),
-                "software": format!("lpvev {}", env!("CARGO_PKG_VERSION")),
-            }))?,
-        ),
+        ("summary.json".into(), serde_json::to_vec_pretty(summary)?),
+        ("design.json".into(), design),
+        ("run.json".into(), serde_json::to_vec_pretty(run)?),
     ];
-    files.extend(figure_files(
-        "summary",
-        &summary_figure(&metric, &lines, &cases),
-    )?);
-    guard.write_folder("campaign", &files)?;
+    files.extend(figure_files("summary", &summary_figure(metric, lines))?);
+    Ok(files)
+}
+
+/// The summary on stdout: one JSON object with `--json`, else one line of
+/// text unless `quiet`.
+fn print_summary(summary: &Value, out: &Path, json: bool, quiet: bool) {
     if json {
         println!("{summary}");
-    } else if !quiet && !jsonl {
+    } else if !quiet {
         println!(
-            "{} cases ({} failed); {metric}: min {}, max {}, mean {}; written to {}",
-            lines.len(),
+            "{} cases ({} failed); {}: min {}, max {}, mean {}; written to {}",
+            summary["cases"],
             summary["failed"],
+            summary["metric"].as_str().unwrap_or_default(),
             summary["min"],
             summary["max"],
             summary["mean"],
             out.display()
         );
     }
-    Ok(ExitCode::SUCCESS)
+}
+
+/// The identity of a campaign, which the shards of one campaign share:
+/// the SHA-256 ([`crate::integrity::digest`]) of the canonical JSON of
+/// `{"campaign": SPEC, "scenario": SCENARIO, "design": D}`, with the two
+/// TOML files as parsed (so layout and comments do not count) and `D` the
+/// digest of the design file's contents.
+pub fn campaign_digest(
+    spec_path: &Path,
+    scenario_path: &Path,
+    design_path: &Path,
+) -> Result<String, CliError> {
+    let toml_json = |p: &Path| -> Result<Value, CliError> {
+        let v: toml::Value = crate::spec::parse_toml(p, &read_text(p)?)?;
+        Ok(serde_json::to_value(v)?)
+    };
+    let design: Value =
+        serde_json::from_str(&read_text(design_path)?).map_err(|e| CliError::Parse {
+            path: design_path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    Ok(crate::integrity::digest(&json!({
+        "campaign": toml_json(spec_path)?,
+        "scenario": toml_json(scenario_path)?,
+        "design": crate::integrity::digest(&design),
+    })))
 }
 
 /// The design file of a campaign: `--design`, or the spec's `design`
@@ -230,15 +300,15 @@ fn design_path(
 }
 
 /// `summary.json`: the metric's range and mean over the cases and the
-/// worst case (an error naming the metric when no case reports it).
+/// worst case; `None` when no case reports the metric and not every case
+/// failed (the metric is not one of the design's).
 fn summarise(
-    spec_path: &Path,
     metric: &str,
-    kind: &str,
     lines: &[Value],
     total_cases: usize,
     shard: Option<Shard>,
-) -> Result<Value, CliError> {
+    digest: &str,
+) -> Option<Value> {
     let values: Vec<(usize, f64)> = lines
         .iter()
         .filter_map(|l| {
@@ -250,14 +320,7 @@ fn summarise(
         .collect();
     let failed = lines.iter().filter(|l| l.get("error").is_some()).count();
     if values.is_empty() && failed < lines.len() {
-        return Err(CliError::Spec {
-            path: spec_path.to_path_buf(),
-            source: SpecError::field(
-                "metric",
-                format!("\"{metric}\""),
-                format!("not among the run metrics of a {kind} design"),
-            ),
-        });
+        return None;
     }
     let worst = values
         .iter()
@@ -267,37 +330,39 @@ fn summarise(
             _ => Some((k, v)),
         });
     let n = values.len().max(1) as f64;
-    let summary = json!({
+    Some(json!({
         "metric": metric,
         "cases": lines.len(),
         "total_cases": total_cases,
-        "shard": shard.map(|s| format!("{}/{}", s.index, s.count)),
+        "shard": shard.map(|s| s.to_string()),
         "failed": failed,
         "min": values.iter().map(|v| v.1).fold(f64::INFINITY, f64::min),
         "max": values.iter().map(|v| v.1).fold(f64::NEG_INFINITY, f64::max),
         "mean": values.iter().map(|v| v.1).sum::<f64>() / n,
         "worst_case": worst.map(|w| w.0),
-    });
-    Ok(summary)
+        "campaign_digest": digest,
+    }))
 }
 
-/// The metric against the speed, one series per (μ, mass scale).
-fn summary_figure(metric: &str, lines: &[Value], cases: &[Overrides]) -> Figure {
+/// The metric against the speed, one series per (μ, mass scale, delay),
+/// from the case lines alone (so a merge of shards draws the same figure).
+fn summary_figure(metric: &str, lines: &[Value]) -> Figure {
     let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for l in lines {
         let (Some(k), Some(v)) = (l["case"].as_u64(), l["metrics"][metric].as_f64()) else {
             continue;
         };
-        let o = &cases[k as usize];
         let mut label = format!(
             "μ = {}, mass × {}",
-            o.mu.map_or("spec".into(), |m| m.to_string()),
-            o.mass_scale.map_or("1".into(), |m| m.to_string())
+            l["mu"].as_f64().map_or("spec".into(), |m| m.to_string()),
+            l["mass_scale"]
+                .as_f64()
+                .map_or("1".into(), |m| m.to_string())
         );
-        if let Some(d) = o.delay {
+        if let Some(d) = l["delay_s"].as_f64() {
             label.push_str(&format!(", τ ≤ {} ms", d * 1e3));
         }
-        let x = o.speed.map_or(k as f64, |v| v * 3.6);
+        let x = l["speed_mps"].as_f64().map_or(k as f64, |v| v * 3.6);
         match groups.iter_mut().find(|g| g.0 == label) {
             Some(g) => g.1.push((x, v)),
             None => groups.push((label, vec![(x, v)])),
