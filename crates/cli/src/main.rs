@@ -11,6 +11,7 @@
 //! lpvev export design.json --c design.h | --rust design.rs
 //! lpvev identify LOG.csv --map columns.toml --vehicle known.toml -o OUT/ [--validate LOG2.csv] [--relaxation-length fit|L] [--offset yaw-rate|lateral-acceleration|steering]
 //! lpvev campaign CAMPAIGN.toml [--design design.json] [--shard i/N] [--jsonl] [--allow-uncertified] -o OUT/
+//! lpvev campaign merge SHARD_DIR… -o OUT/ [--json]
 //! ```
 //!
 //! `simulate`, `replay`, `campaign` and `export` verify the SHA-256 digest
@@ -212,10 +213,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Robustness sweep of a scenario (speed, μ, mass, delay, seeds) in parallel.
+    /// Robustness sweep of a scenario (speed, μ, mass, delay, seeds) in
+    /// parallel; `campaign merge` joins the folders of its shards.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Campaign {
+        /// `merge SHARD_DIR… -o OUT/`.
+        #[command(subcommand)]
+        action: Option<CampaignAction>,
         /// The campaign spec (see examples/campaign.toml).
-        spec: PathBuf,
+        #[arg(required = true)]
+        spec: Option<PathBuf>,
         /// The design file (overrides the spec's `design`).
         #[arg(long)]
         design: Option<PathBuf>,
@@ -229,8 +236,8 @@ enum Command {
         #[arg(long)]
         allow_uncertified: bool,
         /// The output folder (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
-        #[arg(short, long)]
-        out: PathBuf,
+        #[arg(short, long, required = true)]
+        out: Option<PathBuf>,
         /// Print the summary as one JSON object.
         #[arg(long, conflicts_with = "jsonl")]
         json: bool,
@@ -244,6 +251,23 @@ enum Command {
         /// The system file.
         file: PathBuf,
         /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum CampaignAction {
+    /// Join the folders of the N shards of one campaign (`--shard i/N`)
+    /// into the folder the unsharded run writes.
+    Merge {
+        /// The shard folders, in any order (every i of 1..=N once).
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
+        /// The output folder (an lpvev output folder is replaced as a whole; any other non-empty folder is refused).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Print the summary as one JSON object.
         #[arg(long)]
         json: bool,
     },
@@ -336,11 +360,16 @@ fn main() -> ExitCode {
             cli.quiet,
         ),
         Command::Campaign {
-            spec,
+            action: Some(CampaignAction::Merge { shards, out, json }),
+            ..
+        } => campaign::merge::run(&shards, &out, json, cli.quiet),
+        Command::Campaign {
+            action: None,
+            spec: Some(spec),
             design,
             shard,
             allow_uncertified,
-            out,
+            out: Some(out),
             json,
             jsonl,
         } => campaign::run(
@@ -353,6 +382,10 @@ fn main() -> ExitCode {
             cli.quiet,
             allow_uncertified,
         ),
+        Command::Campaign { .. } => Err(error::CliError::Usage(
+            "campaign: give CAMPAIGN.toml and -o OUT/, or `campaign merge SHARD_DIR… -o OUT/`"
+                .into(),
+        )),
     };
     match result {
         Ok(code) => code,

@@ -22,6 +22,9 @@
 //! the figure `summary.svg`/`.png` plots the metric against the speed, one
 //! series per (μ, mass scale, delay); `OUT/design.json` is the design used.
 //!
+//! `lpvev campaign merge SHARD_DIR… -o OUT/` ([`merge`]) joins the `N`
+//! shard folders of one campaign into the folder the unsharded run writes.
+//!
 //! `--jsonl` streams the same lines to stdout as the cases finish (in
 //! completion order, which depends on the threads; each line carries its
 //! `case`), and prints nothing else there; the file keeps case order.
@@ -42,6 +45,9 @@ use crate::spec::campaign::CampaignSpec;
 use crate::spec::scenario::{Overrides, ScenarioSpec};
 use crate::spec::{in_file, read_text, read_toml, SpecError};
 
+pub mod merge;
+pub mod shard_dir;
+
 /// A shard `i/N` (1 ≤ i ≤ N).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
@@ -61,6 +67,11 @@ impl Shard {
     /// Whether case `k` (from 0) belongs to this shard.
     pub fn holds(self, k: usize) -> bool {
         k % self.count == self.index - 1
+    }
+
+    /// How many of `total` cases the shard holds.
+    pub fn cases_of(self, total: usize) -> usize {
+        total / self.count + usize::from(total % self.count >= self.index)
     }
 }
 

@@ -156,3 +156,72 @@ fn system_json_files() {
     );
     assert_mixed(r, "system files");
 }
+
+/// A shard folder as `lpvev campaign --shard 2/3` writes it for a campaign
+/// of 8 cases (one case failed), in `dir`: the input of `campaign merge`.
+fn shard_folder(dir: &Path) {
+    let mut results = String::new();
+    for (j, k) in [1, 4, 7].iter().enumerate() {
+        let outcome = if j == 1 {
+            r#""error":"simulation failed: the vehicle spun""#.to_string()
+        } else {
+            format!(
+                r#""metrics":{{"beta_error_rms_rad":{},"beta_error_max_rad":0.03,"steps":2000}}"#,
+                0.001 * (*k as f64 + 0.5)
+            )
+        };
+        results.push_str(&format!(
+            r#"{{"case":{k},"delay_s":null,"mass_scale":1.2,"mu":0.9,"seed":{},"speed_mps":{}.5,{outcome}}}"#,
+            k % 2 + 1,
+            10 + k
+        ));
+        results.push('\n');
+    }
+    let summary = serde_json::json!({
+        "metric": "beta_error_rms_rad", "cases": 3, "total_cases": 8, "shard": "2/3",
+        "failed": 1, "min": 0.0015, "max": 0.0075, "mean": 0.0045, "worst_case": 7,
+        "campaign_digest": "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef",
+    });
+    let design = crate::integrity::sealed_text(&mut observer().clone()).expect("sealed");
+    let files: Vec<(String, Vec<u8>)> = vec![
+        ("results.jsonl".into(), results.into_bytes()),
+        (
+            "summary.json".into(),
+            serde_json::to_vec_pretty(&summary).expect("json"),
+        ),
+        ("design.json".into(), design.into_bytes()),
+        ("run.json".into(), br#"{"command": "campaign"}"#.to_vec()),
+    ];
+    for (name, bytes) in &files {
+        std::fs::write(dir.join(name), bytes).expect("write the fixture");
+    }
+    let manifest = serde_json::json!({
+        "format": "lpvev-output/1",
+        "command": "campaign",
+        "files": files.iter().map(|f| f.0.clone()).collect::<Vec<_>>(),
+    });
+    std::fs::write(dir.join(crate::output_dir::MANIFEST), manifest.to_string())
+        .expect("write the manifest");
+}
+
+#[test]
+fn campaign_shard_folders() {
+    let read = |p: &Path| crate::campaign::shard_dir::read(p.parent().unwrap_or(p));
+    for (file, cases) in [("results.jsonl", 1500), ("summary.json", 600)] {
+        let dir = scratch(&format!("shard-{file}"));
+        shard_folder(&dir);
+        assert!(read(&dir.join(file)).is_ok(), "the fixture reads");
+        let base = vec![std::fs::read(dir.join(file)).expect("the fixture")];
+        let r = fuzz_in(
+            &dir,
+            "shard",
+            file,
+            &base,
+            JSON_VALUES,
+            cases,
+            read,
+            no_extra,
+        );
+        assert_mixed(r, &format!("campaign shard {file}"));
+    }
+}

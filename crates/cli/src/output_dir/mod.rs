@@ -413,6 +413,12 @@ pub fn add_to_manifest(dir: &Path, name: &str) -> Result<(), CliError> {
     staging.commit()
 }
 
+/// The command that wrote the lpvev output folder `dir` (as its manifest
+/// records it), or `None` when `dir` carries no lpvev manifest.
+pub fn written_by(dir: &Path) -> Option<String> {
+    read_manifest(dir).map(|m| m.command)
+}
+
 fn read_manifest(dir: &Path) -> Option<Manifest> {
     let bytes = fs::read(dir.join(MANIFEST)).ok()?;
     let m: Manifest = serde_json::from_slice(&bytes).ok()?;

@@ -92,3 +92,51 @@ pub fn find_rt() -> Option<(PathBuf, PathBuf)> {
         .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())?;
     Some((newest.path(), deps))
 }
+
+/// Runs a failing command: exit 2, the message pieces on stderr, nothing
+/// on stdout, and `out` not created.
+pub fn fails_with(args: &[&str], out: &Path, pieces: &[&str]) {
+    let o = lpvev(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert!(
+        o.stdout.is_empty(),
+        "stdout: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    for p in pieces {
+        assert!(err.contains(p), "`{p}` not in: {err}");
+    }
+    assert!(!out.exists(), "{} was created", out.display());
+    let parent = out.parent().unwrap();
+    let leftovers: Vec<_> = std::fs::read_dir(parent)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "staging left behind: {leftovers:?}");
+}
+
+/// Copies the files of the folder `from` (not its sub-folders) into a new
+/// folder `to`.
+pub fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("create the copy");
+    for e in std::fs::read_dir(from).expect("read the folder").flatten() {
+        if e.path().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).expect("copy a file");
+        }
+    }
+}
+
+/// The observer design of `examples/ch1_observer.toml`, written into `dir`.
+pub fn observer_design(dir: &Path) -> PathBuf {
+    let out = dir.join("design_observer.json");
+    ok(&lpvev(&[
+        "design",
+        &example("ch1_observer.toml"),
+        "-o",
+        &s(&out),
+        "--quiet",
+    ]));
+    out
+}

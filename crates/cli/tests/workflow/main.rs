@@ -4,14 +4,14 @@
 //! 2×2 stability tests of the vertex matrices, a C compiler's build of the
 //! exported header, and the full campaign against the union of its shards.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
 
 #[path = "../common/mod.rs"]
 mod common;
-use common::{example, json, lpvev, ok, s, scratch, stderr};
+use common::{example, fails_with, json, lpvev, observer_design, ok, s, scratch, stderr};
 
 mod campaign;
 mod errors;
@@ -43,19 +43,6 @@ fn mat(v: &Value) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The observer design of the example, shared by several tests.
-fn observer_design(dir: &Path) -> PathBuf {
-    let out = dir.join("design_observer.json");
-    ok(&lpvev(&[
-        "design",
-        &example("ch1_observer.toml"),
-        "-o",
-        &s(&out),
-        "--quiet",
-    ]));
-    out
-}
-
 /// Rows of a CSV as numbers (header dropped).
 fn table(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut lines = text.lines();
@@ -82,30 +69,6 @@ fn find_cc() -> Option<String> {
         .map(|p| p.join("cc"))
         .find(|p| p.is_file())
         .map(|p| s(&p))
-}
-
-/// Runs a failing command: exit 2, the message pieces on stderr, nothing
-/// on stdout, and `out` not created.
-fn fails_with(args: &[&str], out: &Path, pieces: &[&str]) {
-    let o = lpvev(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert!(
-        o.stdout.is_empty(),
-        "stdout: {}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    for p in pieces {
-        assert!(err.contains(p), "`{p}` not in: {err}");
-    }
-    assert!(!out.exists(), "{} was created", out.display());
-    let parent = out.parent().unwrap();
-    let leftovers: Vec<_> = std::fs::read_dir(parent)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
-        .collect();
-    assert!(leftovers.is_empty(), "staging left behind: {leftovers:?}");
 }
 
 /// `ω = 0` and 1400 frequencies log-spaced over `[10⁻³, 10⁴]` rad/s.
