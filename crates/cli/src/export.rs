@@ -1,6 +1,7 @@
-//! `lpvev export design.json --c header.h | --rust module.rs`: the vertex
-//! matrices, gains and scheduling constants of a design for an embedded
-//! target.
+//! `lpvev export design.json --c header.h | --rust module.rs | --fmu
+//! block.fmu`: the vertex matrices, gains and scheduling constants of a
+//! design for an embedded target, or its online block for a simulation
+//! tool.
 //!
 //! * `--c`: a self-contained C99 header (`<math.h>` only, no allocation)
 //!   with the constants and `static` functions `lpvev_weights` (η from the
@@ -12,6 +13,9 @@
 //!   so a C build without FMA contraction reproduces the Rust step.
 //! * `--rust`: a module with the same constants as Rust arrays and
 //!   constructors of the `lpvev-rt` blocks (`eta`, `observer` or `feedback`).
+//! * `--fmu`: an FMI 2.0 co-simulation FMU of the online block, built from
+//!   the `--c` header with the system `cc` ([`crate::fmu`]; `crates/cli/SPECS.md`,
+//!   "FMU export").
 //! * `--sample-period T` (observer designs): the observer step at the
 //!   ECU's period instead of explicit Euler, the exact ZOH of every vertex
 //!   observer blended online, certified for any weights by a common
@@ -51,31 +55,48 @@ use crate::output_dir::{FileKind, Guard};
 use crate::recipe::design_file::AnyDesign;
 use crate::recipe::Exported;
 
+/// The files `export` writes (at least one).
+#[derive(Clone, Copy, Debug)]
+pub struct Outputs<'a> {
+    /// `--c`.
+    pub c: Option<&'a Path>,
+    /// `--rust`.
+    pub rust: Option<&'a Path>,
+    /// `--fmu`.
+    pub fmu: Option<&'a Path>,
+}
+
 /// Runs the subcommand; `sample_period`: `--sample-period` as written
 /// (see `crate::recipe::bicycle::period` and `crates/cli/SPECS.md`, "ECU sample
 /// period").
 pub fn run(
     design: &Path,
-    c: Option<&Path>,
-    rust: Option<&Path>,
+    outputs: Outputs,
     sample_period: Option<&str>,
     max_blend_error: Option<f64>,
     json: bool,
     quiet: bool,
 ) -> Result<ExitCode, CliError> {
-    if c.is_none() && rust.is_none() {
+    let Outputs { c, rust, fmu } = outputs;
+    if c.is_none() && rust.is_none() && fmu.is_none() {
         return Err(CliError::Usage(
-            "export needs --c FILE and/or --rust FILE".into(),
+            "export needs --c FILE, --rust FILE and/or --fmu FILE".into(),
         ));
     }
-    let guards = [c, rust].map(|p| p.map(|p| Guard::new(p, &[design])).transpose());
-    let [gc, gr] = guards;
-    let (gc, gr) = (gc?, gr?);
-    if let (Some(a), Some(b)) = (&gc, &gr) {
-        a.distinct_from(b)?;
+    let guards = [c, rust, fmu].map(|p| p.map(|p| Guard::new(p, &[design])).transpose());
+    let [gc, gr, gf] = guards;
+    let (gc, gr, gf) = (gc?, gr?, gf?);
+    let all: Vec<&Guard> = [&gc, &gr, &gf].into_iter().flatten().collect();
+    for (i, a) in all.iter().enumerate() {
+        for b in &all[i + 1..] {
+            a.distinct_from(b)?;
+        }
     }
     for g in [&gc, &gr].into_iter().flatten() {
         g.check_file(FileKind::Code)?;
+    }
+    if let Some(g) = &gf {
+        g.check_file(FileKind::Fmu)?;
     }
     let period = sample_period
         .map(crate::recipe::bicycle::period::parse_sample_period)
@@ -103,6 +124,12 @@ pub fn run(
     } = any.recipe().export(&any, design, period, max_blend_error)?;
     // After the export data: a corrupted field is named first.
     crate::integrity::verify_for_export(design, &integrity)?;
+    // Built before anything is written: a design without an FMU block, a
+    // missing compiler or a failed build leave every output untouched.
+    let fmu_bytes = gf
+        .as_ref()
+        .map(|g| crate::fmu::build(&any, design, &header, g.path()))
+        .transpose()?;
     for w in &step.warnings {
         eprintln!("warning: {}: {w}", design.display());
     }
@@ -112,6 +139,10 @@ pub fn run(
             g.write_file(FileKind::Code, text.as_bytes())?;
             written.push(g.path().display().to_string());
         }
+    }
+    if let (Some(g), Some(bytes)) = (gf, fmu_bytes) {
+        g.write_file(FileKind::Fmu, &bytes)?;
+        written.push(g.path().display().to_string());
     }
     if json {
         println!(

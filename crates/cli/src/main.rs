@@ -31,6 +31,7 @@ mod csv_log;
 mod design;
 mod error;
 mod export;
+mod fmu;
 #[cfg(test)]
 mod fuzz;
 mod identify;
@@ -199,6 +200,9 @@ enum Command {
         /// Write a Rust module using the lpvev-rt crate.
         #[arg(long)]
         rust: Option<PathBuf>,
+        /// Write an FMI 2.0 co-simulation FMU (linux64 binary built with cc).
+        #[arg(long)]
+        fmu: Option<PathBuf>,
         /// The ECU task's sample period (`10ms`, `0.01 s`, `0.01`): the
         /// observer is discretised exactly per vertex at it and certified.
         #[arg(long, value_name = "PERIOD")]
@@ -323,13 +327,17 @@ fn main() -> ExitCode {
             design,
             c,
             rust,
+            fmu,
             sample_period,
             max_blend_error,
             json,
         } => export::run(
             &design,
-            c.as_deref(),
-            rust.as_deref(),
+            export::Outputs {
+                c: c.as_deref(),
+                rust: rust.as_deref(),
+                fmu: fmu.as_deref(),
+            },
             sample_period.as_deref(),
             max_blend_error,
             json,

@@ -30,7 +30,7 @@ fn outputs(d: &BicycleDesign) -> usize {
 /// The known-input feedthrough `Dⱼ` (NY × NU) of every vertex, a vertex
 /// without one as zero, as the online block has it
 /// (`crate::recipe::bicycle::online`); `None` when no vertex has one.
-fn feedthrough(d: &BicycleDesign) -> Option<Vec<Vec<Vec<f64>>>> {
+pub(crate) fn feedthrough(d: &BicycleDesign) -> Option<Vec<Vec<Vec<f64>>>> {
     let vs = &d.data.vertices;
     if vs.iter().all(|v| v.d.is_none()) {
         return None;
