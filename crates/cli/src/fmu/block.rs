@@ -7,6 +7,7 @@
 //! |---|---|---|---|
 //! | observer (chapters 1, 3) | `yaw_rate`, `speed`, `steering`, `yaw_moment`, (`lateral_acceleration`) | `sideslip_hat`, `yaw_rate_hat` | exact ZOH over `h` ([`super::exact_c`]), as `lpvev replay` |
 //! | state feedback (chapter 1) | `speed`, `sideslip`, `yaw_rate` | `yaw_moment`, `saturated` | `lpvev_feedback_step` |
+//! | `sliding_mode_observer` (chapter 2, the yaw rate measured) | `yaw_rate`, `speed`, `steering`, `yaw_moment` | `sideslip_hat`, `yaw_rate_hat` | `SlidingModeObserver::step_exact_with_known_input` in C ([`super::exact_c`]), as `lpvev replay` |
 //! | `fault_detector` (chapter 4) | `steering` (commanded), `yaw_rate`, `speed`; parameters `threshold`, `warmup` | `residual`, `J`, `alarm` (the sample at the step's start, given at its end) | the `lpvev-rt` detector behind the actuator model, exact ZOH over `h` ([`super::exact_c`]) |
 //! | `output_feedback` (chapter 5) | `speed`, `yaw_rate_error` | `yaw_moment` | `lpvev_controller_at`, state by exact ZOH over `h` (`DynamicOutputFeedback::step`) |
 //! | `delayed_feedback` (chapter 6) | `lateral_error`, `heading_error`, `sideslip`, `yaw_rate` | `steering`, `saturated` | `lpvev_feedback_step` |
@@ -49,6 +50,7 @@ pub fn of(any: &AnyDesign, design: &Path) -> Result<Block, CliError> {
             "input_constrained" => Ok(input_constrained(d)),
             "output_feedback" => Ok(output_feedback(d)),
             "fault_detector" => fault_detector(d),
+            "sliding_mode_observer" => sliding_mode_observer(d, design),
             other => Err(unsupported(design, other)),
         },
     }
@@ -132,21 +134,8 @@ const NO_CHECK: &str =
 const STATIC_ADVANCE: &str = "static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {\n    \
      (void)d;\n    (void)h;\n    return 0;\n}\n";
 
-fn observer(d: &BicycleDesign, design: &Path) -> Result<Block, CliError> {
-    if d.data.kinematic_blend.is_some() {
-        return Err(CliError::Input {
-            path: design.to_path_buf(),
-            message: "an observer with a kinematic blend has no FMU export yet (its blend runs \
-                      alongside the observer; export --c and --rust do)"
-                .into(),
-        });
-    }
-    let outputs =
-        crate::recipe::measurements::of_outputs(&d.data.outputs).map_err(|m| CliError::Input {
-            path: design.to_path_buf(),
-            message: m,
-        })?;
-    let mut v = Variables::default();
+/// The observer inputs and outputs (chapters 1 to 3).
+fn observer_variables(v: &mut Variables) {
     v.input(
         "yaw_rate",
         "rad/s",
@@ -163,6 +152,40 @@ fn observer(d: &BicycleDesign, design: &Path) -> Result<Block, CliError> {
         "N.m",
         "applied yaw moment M_z (0 when none is applied)",
     );
+}
+
+fn observer_outputs(v: &mut Variables) {
+    v.output(
+        "sideslip_hat",
+        Some("rad"),
+        "estimated sideslip angle beta_hat",
+    );
+    v.output("yaw_rate_hat", Some("rad/s"), "estimated yaw rate r_hat");
+}
+
+/// `lpvev_fmu_outputs` of an observer: `x̂(t) = [β̂, r̂]`.
+const OBSERVER_OUTPUTS: &str =
+    "\n/* The outputs are the estimate x_hat(t) = [beta_hat, r_hat]. */\n\
+     static int lpvev_fmu_outputs(lpvev_fmu_data *d) {\n    \
+     d->r[LPVEV_FMU_R_SIDESLIP_HAT] = d->state[0];\n    \
+     d->r[LPVEV_FMU_R_YAW_RATE_HAT] = d->state[1];\n    return 0;\n}\n\n";
+
+fn observer(d: &BicycleDesign, design: &Path) -> Result<Block, CliError> {
+    if d.data.kinematic_blend.is_some() {
+        return Err(CliError::Input {
+            path: design.to_path_buf(),
+            message: "an observer with a kinematic blend has no FMU export yet (its blend runs \
+                      alongside the observer; export --c and --rust do)"
+                .into(),
+        });
+    }
+    let outputs =
+        crate::recipe::measurements::of_outputs(&d.data.outputs).map_err(|m| CliError::Input {
+            path: design.to_path_buf(),
+            message: m,
+        })?;
+    let mut v = Variables::default();
+    observer_variables(&mut v);
     if outputs.contains(&Measurement::LateralAcceleration) {
         v.input(
             "lateral_acceleration",
@@ -189,13 +212,10 @@ fn observer(d: &BicycleDesign, design: &Path) -> Result<Block, CliError> {
     c.push_str(exact_c::ZOH);
     c.push('\n');
     c.push_str(&exact_c::observer_step(feedthrough));
+    c.push_str(OBSERVER_OUTPUTS);
     let _ = write!(
         c,
-        "\n/* The outputs are the estimate x_hat(t) = [beta_hat, r_hat]. */\n\
-         static int lpvev_fmu_outputs(lpvev_fmu_data *d) {{\n    \
-         d->r[LPVEV_FMU_R_SIDESLIP_HAT] = d->state[0];\n    \
-         d->r[LPVEV_FMU_R_YAW_RATE_HAT] = d->state[1];\n    return 0;\n}}\n\n\
-         /* x_hat(t + h) from x_hat(t) with the inputs of t held and eta frozen at the speed of t. */\n\
+        "/* x_hat(t + h) from x_hat(t) with the inputs of t held and eta frozen at the speed of t. */\n\
          static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {{\n    \
          const double u[LPVEV_NU] = {{d->r[LPVEV_FMU_R_YAW_MOMENT], d->r[LPVEV_FMU_R_STEERING]}};\n    \
          const double y[LPVEV_NY] = {{{}}};\n    \
@@ -572,6 +592,211 @@ static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {
     d->state[2] = delta + step;
     d->state[3] = sum;
     d->state[4] = count;
+    return 0;
+}
+"#;
+
+/// The chapter-2 sliding-mode observer of the yaw rate, as `lpvev replay`
+/// runs it (`OnlineSmo`): `α̂` from the speed, the exact hold of the
+/// Luenberger part with the known yaw moment through `B₂`, the switching
+/// injection taken implicitly over `h` with the dead-zone stop.
+fn sliding_mode_observer(d: &DetailedDesign, design: &Path) -> Result<Block, CliError> {
+    use crate::recipe::sliding_mode_observer::online::{smo_data, smo_outputs};
+    use crate::recipe::sliding_mode_observer::SwitchingForm;
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    if smo_outputs(d).map_err(input)?.len() != 1 {
+        return Err(input(
+            "a sliding-mode observer of the yaw rate and the lateral acceleration has no FMU \
+             export yet (export --c and --rust do)"
+                .into(),
+        ));
+    }
+    let x = smo_data::<1>(d).map_err(input)?;
+    let mut v = Variables::default();
+    observer_variables(&mut v);
+    observer_outputs(&mut v);
+    let mut c = data_c(&v, 2);
+    c.push_str(NO_CHECK);
+    c.push_str(exact_c::ZOH);
+    c.push('\n');
+    c.push_str(exact_c::SOLVE);
+    let gain = match x.switching {
+        SwitchingForm::DeadZone => {
+            "    kappa = sqrt(n2) > LPVEV_EPS_Y ? c / ((1.0 + 1.0) * n2) : 0.0;\n"
+        }
+        SwitchingForm::BoundaryLayer => {
+            "    kappa = c / ((1.0 + 1.0) * (n2 > LPVEV_EPS_Y * LPVEV_EPS_Y ? n2 : LPVEV_EPS_Y * LPVEV_EPS_Y));\n"
+        }
+        SwitchingForm::Off => "    kappa = 0.0;\n    (void)c;\n",
+    };
+    let dead_zone = if x.switching == SwitchingForm::DeadZone {
+        SMO_DEAD_ZONE
+    } else {
+        ""
+    };
+    c.push_str(OBSERVER_OUTPUTS);
+    c.push_str(SMO_HEAD);
+    c.push_str(gain);
+    c.push_str(SMO_INJECT);
+    c.push_str(dead_zone);
+    c.push_str(SMO_TAIL);
+    Ok(Block {
+        name: "lpvev sliding-mode observer (sliding_mode_observer)".into(),
+        description: format!(
+            "Gain-scheduled sliding-mode sideslip observer: {} (lpvev export --fmu)",
+            d.theorem
+        ),
+        variables: v,
+        feedthrough: false,
+        c,
+    })
+}
+
+/// The sliding-mode step in C up to the switching gain `kappa`
+/// (`SlidingModeObserver::step_inner` with `zoh_free`).
+const SMO_HEAD: &str = r#"/* x_hat(t + h): SlidingModeObserver::step_exact_with_known_input of lpvev-rt. */
+static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {
+    const double vx = d->r[LPVEV_FMU_R_SPEED], delta = d->r[LPVEV_FMU_R_STEERING];
+    const double y = d->r[LPVEV_FMU_R_YAW_RATE], mz = d->r[LPVEV_FMU_R_YAW_MOMENT];
+    double alpha[LPVEV_NV], a[2][2], b1[2][1], b2[2][1], f[2][2], lh[2][1], l[2][1], ct[2][1];
+    double w[2][1], cw, m[2][2], phi[2][2], psi[2][2], bw[2], bu[2], ly[2], g[2], px[2], pg[2];
+    double rhs[2], next[2], cx, ey, n2, c1 = 0.0, c2 = 0.0, xx, c, kappa;
+    int i, j, k;
+    if (!isfinite(mz)) return -1;
+    if (lpvev_weights(vx, alpha)) return -1;
+    if (!(isfinite(h) && h > 0.0) || !isfinite(delta) || !isfinite(y)) return -1;
+    memset(a, 0, sizeof a);
+    memset(b1, 0, sizeof b1);
+    memset(b2, 0, sizeof b2);
+    memset(f, 0, sizeof f);
+    memset(lh, 0, sizeof lh);
+    for (j = 0; j < LPVEV_NV; ++j)
+        for (i = 0; i < 2; ++i) b2[i][0] += alpha[j] * LPVEV_B2[j][i][0];
+    for (i = 0; i < 2; ++i) {
+        double s = 0.0;
+        s += b2[i][0] * mz;
+        bw[i] = s;
+    }
+    if (!lpvev_fmu_all_finite(2, bw)) return -1;
+    for (j = 0; j < LPVEV_NV; ++j)
+        for (i = 0; i < 2; ++i)
+            for (k = 0; k < 2; ++k) a[i][k] += alpha[j] * LPVEV_A[j][i][k];
+    for (j = 0; j < LPVEV_NV; ++j)
+        for (i = 0; i < 2; ++i) b1[i][0] += alpha[j] * LPVEV_B1[j][i][0];
+    for (j = 0; j < LPVEV_NV; ++j)
+        for (i = 0; i < 2; ++i)
+            for (k = 0; k < 2; ++k) f[i][k] += alpha[j] * LPVEV_F[j][i][k];
+    for (j = 0; j < LPVEV_NV; ++j)
+        for (i = 0; i < 2; ++i) lh[i][0] += alpha[j] * LPVEV_L_HAT[j][i][0];
+    if (lpvev_fmu_solve(2, 1, &f[0][0], &lh[0][0], &l[0][0])) return -1;
+    /* W = P^-1 C^T and C W, as SlidingModeObserver::new computes them. */
+    ct[0][0] = LPVEV_C[0][0];
+    ct[1][0] = LPVEV_C[0][1];
+    if (lpvev_fmu_solve(2, 1, &LPVEV_P[0][0], &ct[0][0], &w[0][0])) return -1;
+    cw = 0.0;
+    for (k = 0; k < 2; ++k) cw += LPVEV_C[0][k] * w[k][0];
+    cx = 0.0;
+    for (k = 0; k < 2; ++k) cx += LPVEV_C[0][k] * d->state[k];
+    ey = y - cx;
+    for (i = 0; i < 2; ++i) {
+        double s = 0.0;
+        s += b1[i][0] * delta;
+        bu[i] = s;
+    }
+    for (i = 0; i < 2; ++i)
+        for (j = 0; j < 2; ++j) {
+            double s = 0.0;
+            s += l[i][0] * LPVEV_C[0][j];
+            m[i][j] = a[i][j] - s;
+        }
+    lpvev_fmu_zoh(2, &m[0][0], h, &phi[0][0], &psi[0][0]);
+    for (i = 0; i < 2; ++i) {
+        double s = 0.0;
+        s += l[i][0] * y;
+        ly[i] = s;
+    }
+    for (i = 0; i < 2; ++i) g[i] = bu[i] + ly[i] + bw[i];
+    for (i = 0; i < 2; ++i) {
+        double s = 0.0, t = 0.0;
+        for (j = 0; j < 2; ++j) s += phi[i][j] * d->state[j];
+        for (j = 0; j < 2; ++j) t += psi[i][j] * g[j];
+        px[i] = s;
+        pg[i] = t;
+    }
+    for (i = 0; i < 2; ++i) rhs[i] = px[i] + pg[i];
+    n2 = 0.0;
+    n2 += ey * ey;
+    for (j = 0; j < LPVEV_NV; ++j) {
+        c1 += alpha[j] * LPVEV_C1[j];
+        c2 += alpha[j] * LPVEV_C2[j];
+    }
+    xx = 0.0;
+    for (i = 0; i < 2; ++i) xx += d->state[i] * d->state[i];
+    c = c1 + c2 * xx;
+"#;
+
+/// The implicit injection over `h` (`inject`), up to the dead-zone stop.
+const SMO_INJECT: &str = r#"    if (!isfinite(kappa)) return -1;
+    next[0] = rhs[0];
+    next[1] = rhs[1];
+    if (kappa > 0.0) {
+        const double hk = h * kappa;
+        double cr = 0.0, mm, rr, z, zv, implicit[2];
+        for (k = 0; k < 2; ++k) cr += LPVEV_C[0][k] * rhs[k];
+        mm = hk * cw;
+        mm += 1.0;
+        rr = y - cr;
+        if (lpvev_fmu_solve(1, 1, &mm, &rr, &z)) return -1;
+        zv = hk * z;
+        for (i = 0; i < 2; ++i) {
+            double s = 0.0;
+            s += w[i][0] * zv;
+            implicit[i] = rhs[i] + s;
+        }
+        next[0] = implicit[0];
+        next[1] = implicit[1];
+"#;
+
+/// The dead-zone stop (`stop_at_dead_zone`): the implicit step is cut
+/// where `|e_y|` reaches `ε_y`.
+const SMO_DEAD_ZONE: &str = r#"        {
+            double cf = 0.0, ci = 0.0, e0, e1, dd, qa, qb, q0, disc, theta, eps2, d00, d11;
+            for (k = 0; k < 2; ++k) cf += LPVEV_C[0][k] * rhs[k];
+            for (k = 0; k < 2; ++k) ci += LPVEV_C[0][k] * implicit[k];
+            e0 = y - cf;
+            e1 = y - ci;
+            eps2 = LPVEV_EPS_Y * LPVEV_EPS_Y;
+            d00 = 0.0;
+            d00 += e0 * e0;
+            d11 = 0.0;
+            d11 += e1 * e1;
+            if (d00 <= eps2) {
+                next[0] = rhs[0];
+                next[1] = rhs[1];
+            } else if (!(d11 >= eps2)) {
+                dd = e1 - e0;
+                qa = 0.0;
+                qa += dd * dd;
+                qb = 0.0;
+                qb += e0 * dd;
+                q0 = 0.0;
+                q0 += e0 * e0;
+                q0 -= eps2;
+                disc = qb * qb - qa * q0;
+                if (!(disc > 0.0)) disc = 0.0;
+                theta = qa > 0.0 ? lpvev_clip((-qb - sqrt(disc)) / qa, 0.0, 1.0) : 1.0;
+                for (i = 0; i < 2; ++i) next[i] = rhs[i] + theta * (implicit[i] - rhs[i]);
+            }
+        }
+"#;
+
+const SMO_TAIL: &str = r#"    }
+    if (!(lpvev_fmu_all_finite(2, next) && isfinite(ey))) return -1;
+    d->state[0] = next[0];
+    d->state[1] = next[1];
     return 0;
 }
 "#;

@@ -11,7 +11,9 @@
 //! An observer's `fmi2DoStep(t, h)` is `lpvev replay`'s step: the inputs
 //! set for `t` held over `[t, t + h)`, the scheduling frozen at the speed
 //! of `t`, the exact zero-order hold of the frozen observer over `h`
-//! ([`exact_c`]); the outputs read at `t` are `x̂(t)`, replay's row at `t`.
+//! ([`exact_c`]; the sliding-mode observer's implicit switching step in
+//! [`block`]); the outputs read at `t` are `x̂(t)`, replay's row at `t`.
+//! The fault detector's decision on the sample of `t` is output at `t + h`.
 //! The controllers' outputs are their exported step at the inputs set
 //! (a static law, or the dynamic output feedback's `C_K x_K + D_K y`
 //! with its state held exactly over each step).

@@ -3,7 +3,7 @@
 
 Usage: check_fmpy.py LPVEV_BINARY WORK_DIR
 
-For every block an FMU covers (the observers of chapters 1 and 3, the
+For every block an FMU covers (the observers of chapters 1, 2 and 3, the
 chapter-1 observer of the yaw rate and the lateral acceleration, the
 chapter-4 fault detector, and the controllers of chapters 1, 5, 6 and 7) it designs the example spec,
 exports the FMU and asserts that `fmpy.validation.validate_fmu` finds no
@@ -189,6 +189,8 @@ def main():
     os.makedirs(work, exist_ok=True)
     diffs = {
         "ch1_observer": observer(lpvev, work, "ch1_observer", "ch1_observer.toml", False),
+        "ch2_sliding_mode_observer": observer(lpvev, work, "ch2_sliding_mode_observer",
+                                              "ch2_sliding_mode_observer.toml", False),
         "ch3_observer": observer(lpvev, work, "ch3_observer", "ch3_finite_frequency_observer.toml", False),
         "ch1_observer_ay": observer(lpvev, work, "ch1_observer_ay", "ch1_observer.toml", True),
         "ch4_fault_detector": detector(lpvev, work, "ch4_fault_detector"),

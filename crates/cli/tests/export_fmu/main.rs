@@ -5,7 +5,7 @@
 //!   here; `modelDescription.xml` names every variable with its unit and
 //!   causality;
 //! * a co-simulation master written here in C (`driver.c`, `dlopen` of
-//!   `binaries/linux64/ID.so`) steps the observers of chapters 1 and 3
+//!   `binaries/linux64/ID.so`) steps the observers of chapters 1, 2 and 3
 //!   (one output, and with the lateral acceleration) over a recorded log
 //!   with irregular intervals and speeds beyond the range, and every
 //!   `sideslip_hat`, `yaw_rate_hat` equals `lpvev replay`'s

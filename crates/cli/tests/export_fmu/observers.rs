@@ -111,6 +111,15 @@ fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
             max = max.max((x - w).abs());
         }
     }
+    if let Some(kk) = h.iter().position(|c| c == "kappa_1ps") {
+        // The sliding-mode observer: steps injecting and inside the dead zone.
+        let active = replayed.iter().filter(|r| r[kk] > 0.0).count();
+        assert!(
+            active > 10 && active + 10 < replayed.len(),
+            "{active} steps with κ > 0"
+        );
+        eprintln!("{tag}: {active} of {} steps inject (κ > 0)", replayed.len());
+    }
     let moving = replayed.iter().any(|r| r[kb].abs() > 1e-3);
     assert!(moving, "the drive excites the observer");
     eprintln!(
@@ -136,6 +145,14 @@ fn the_chapter_3_observer_fmu_steps_as_replay_bit_for_bit() {
         return;
     }
     fmu_equals_replay("ch3", &example("ch3_finite_frequency_observer.toml"), false);
+}
+
+#[test]
+fn the_chapter_2_sliding_mode_observer_fmu_steps_as_replay_bit_for_bit() {
+    if cc().is_none() {
+        return;
+    }
+    fmu_equals_replay("ch2", &example("ch2_sliding_mode_observer.toml"), false);
 }
 
 #[test]

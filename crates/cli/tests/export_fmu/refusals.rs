@@ -85,14 +85,17 @@ fn a_design_without_an_fmu_block_is_refused_by_name() {
         return;
     }
     let dir = scratch("no-block");
+    // An observer with the kinematic blend (on a preset vehicle).
+    let spec = dir.join("blend.toml");
+    let text = std::fs::read_to_string(example("observer_from_log_blend.toml")).unwrap();
+    std::fs::write(
+        &spec,
+        format!("[vehicle]\npreset = \"sedan_c_class\"\n{text}"),
+    )
+    .unwrap();
     let design = dir.join("fd.json");
-    ok(&lpvev(&[
-        "design",
-        &example("ch2_sliding_mode_observer.toml"),
-        "-o",
-        &s(&design),
-        "--quiet",
-    ]));
+    ok(&lpvev(&["design", &s(&spec), "-o", &s(&design), "--quiet"]));
+    std::fs::remove_file(&spec).unwrap();
     let fmu = dir.join("fd.fmu");
     let o = lpvev(&[
         "export",
@@ -105,7 +108,7 @@ fn a_design_without_an_fmu_block_is_refused_by_name() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("fd.json") && e.contains("sliding_mode_observer"),
+        e.contains("fd.json") && e.contains("kinematic blend"),
         "{e}"
     );
     assert_eq!(files(&dir), ["fd.json"]);
