@@ -34,7 +34,7 @@ use crate::recipe::design_file::AnyDesign;
 /// The name of the exported header inside `sources/`.
 pub const HEADER: &str = "lpvev_design.h";
 
-/// The communication step of the default experiment [s] (100 Hz).
+/// The communication step of the default experiment, in s (100 Hz).
 const DEFAULT_STEP: f64 = 0.01;
 
 /// The model identifier of the FMU written to `out`: its file stem with

@@ -25,7 +25,7 @@ pub struct Model<'a> {
     pub name: &'a str,
     /// `description`.
     pub description: &'a str,
-    /// `DefaultExperiment stepSize` [s].
+    /// `DefaultExperiment stepSize` (s).
     pub step_size: f64,
     /// The variables in declaration order.
     pub variables: &'a [Variable],
