@@ -23,8 +23,15 @@ fn padded((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
     }
 }
 
-/// The panel's data ranges after log transform, padding and aspect.
-pub(super) fn ranges(panel: &Panel, width_px: f64, height_px: f64) -> ((f64, f64), (f64, f64)) {
+/// The panel's data ranges after log transform, padding and aspect;
+/// `headroom` is the fraction of the height kept free above the data (for
+/// the legend), `0` for none.
+pub(super) fn ranges(
+    panel: &Panel,
+    width_px: f64,
+    height_px: f64,
+    headroom: f64,
+) -> ((f64, f64), (f64, f64)) {
     let tx = |x: f64| if panel.log_x { x.log10() } else { x };
     let xs = panel
         .series
@@ -55,6 +62,9 @@ pub(super) fn ranges(panel: &Panel, width_px: f64, height_px: f64) -> ((f64, f64
         Some(r) => r,
         None => padded(finite_range(ys).unwrap_or((0.0, 1.0)), 0.06),
     };
+    if headroom > 0.0 && headroom < 1.0 {
+        y.1 = y.0 + (y.1 - y.0) / (1.0 - headroom);
+    }
     if panel.equal_aspect && width_px > 0.0 && height_px > 0.0 {
         // Grow the smaller extent so one data unit has the same length on
         // both axes.
@@ -105,7 +115,7 @@ mod tests {
         let p = Panel::new("Re", "Im")
             .equal_aspect()
             .series(Series::points("poles", [(-10.0, 1.0), (0.0, -1.0)]));
-        let ((x0, x1), (y0, y1)) = ranges(&p, 400.0, 200.0);
+        let ((x0, x1), (y0, y1)) = ranges(&p, 400.0, 200.0, 0.0);
         let sx = (x1 - x0) / 400.0;
         let sy = (y1 - y0) / 200.0;
         assert!((sx - sy).abs() < 1e-12 * sx);

@@ -6,7 +6,14 @@
 //! line or point [`Series`], horizontal/vertical reference lines, a shaded
 //! x-band (e.g. the certified frequency band), circles (pole regions, cone
 //! positions) and an optional log-scaled x axis.  Everything an engineer
-//! reads is labelled: axis names with units, a legend per panel.
+//! reads is labelled: axis names with units ([`states_unit`]: a bracketed
+//! unit, `[-]` for a dimensionless quantity; a chapter's figure without one
+//! is an error), a legend per panel placed where it hides no data (the
+//! y axis grows at the top when no corner is free).  Each palette colour
+//! has its own dash pattern, so curves stay apart in a grey-scale print.
+//! An observer comparison adds an error panel ([`Panel::errors_against`],
+//! [`Figure::comparison`]: estimate − truth in the same colours), and a
+//! singular-value plot its certified bound ([`Panel::certified_bound`]).
 //!
 //! ```
 //! use lpvev_apps::plot::{Figure, Panel, Series};
@@ -31,5 +38,5 @@ mod figure;
 mod render;
 mod thin;
 
-pub use figure::{Circle, Figure, Mark, Panel, RefLine, Series};
+pub use figure::{states_unit, Circle, Figure, Mark, Panel, RefLine, Series, ERROR_PANEL_TITLE};
 pub use render::PALETTE;

@@ -6,6 +6,7 @@ use std::sync::Once;
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
@@ -19,12 +20,37 @@ impl Figure {
         TITLE_HEIGHT + self.panel_height * self.panels.len().max(1) as u32
     }
 
+    /// The width of the legend strip on the right of every panel: 0 when
+    /// every legend fits inside its panel (a free corner, or headroom of
+    /// at most [`MAX_HEADROOM`]); otherwise the widest legend, the same in
+    /// every panel so that the x axes stay aligned.  The strip widens the
+    /// figure, so the plotting areas keep their size.
+    fn legend_strip(&self) -> u32 {
+        let inside = self.panels.iter().all(|p| {
+            let (w, h) = plot_size(p, (self.width, self.panel_height), 0);
+            layout(p, w, h).is_some()
+        });
+        if inside {
+            return 0;
+        }
+        self.panels
+            .iter()
+            .filter(|p| !legend_labels(p).is_empty())
+            .map(|p| legend_px(p).0.ceil() as u32 + LEGEND_GAP)
+            .max()
+            .unwrap_or(0)
+    }
+
+    fn total_width(&self) -> u32 {
+        self.width + self.legend_strip()
+    }
+
     /// The figure as a standalone SVG document.
     pub fn to_svg(&self) -> Result<String, AppError> {
         let mut svg = String::new();
         {
-            let root =
-                SVGBackend::with_string(&mut svg, (self.width, self.height())).into_drawing_area();
+            let root = SVGBackend::with_string(&mut svg, (self.total_width(), self.height()))
+                .into_drawing_area();
             self.draw(&root)?;
             root.present().map_err(plot_error)?;
         }
@@ -33,7 +59,7 @@ impl Figure {
 
     /// The figure as a PNG image (8-bit RGB).
     pub fn to_png(&self) -> Result<Vec<u8>, AppError> {
-        let (w, h) = (self.width, self.height());
+        let (w, h) = (self.total_width(), self.height());
         let mut buffer = vec![0u8; (w as usize) * (h as usize) * 3];
         // The raster text renderer places glyphs one by one and cannot
         // stack combining accents (β̂, σ̄, ẋ); they become spacing accents.
@@ -89,20 +115,62 @@ impl Figure {
         register_fonts();
         root.fill(&WHITE).map_err(plot_error)?;
         let (top, rest) = root.split_vertically(TITLE_HEIGHT);
-        top.titled(&self.title, ("sans-serif", 22))
+        top.titled(&self.title, ("sans-serif", TITLE_FONT))
             .map_err(plot_error)?;
         if self.panels.is_empty() {
             return Ok(());
         }
         let areas = rest.split_evenly((self.panels.len(), 1));
+        let strip = self.legend_strip();
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
-            draw_panel(panel, area)?;
+            draw_panel(panel, area, strip)?;
         }
         Ok(())
     }
 }
 
-const TITLE_HEIGHT: u32 = 36;
+const TITLE_HEIGHT: u32 = 40;
+
+/// Font sizes in pixels at the SVG's native size, chosen to stay readable
+/// when a 900-px figure fills a slide: figure title, panel title, axis
+/// titles, tick labels, legend entries.
+/// plotters writes an SVG font size of `size / 1.24`: tick labels and
+/// legend come out at 12.9 and 12.1 px, axis and panel titles at 16.1 px.
+const TITLE_FONT: u32 = 26;
+const CAPTION_FONT: u32 = 20;
+const AXIS_TITLE_FONT: u32 = 20;
+const TICK_FONT: u32 = 16;
+const LEGEND_FONT: u32 = 15;
+
+/// The largest fraction of a panel's height given to a legend above the
+/// data; a taller legend goes into a strip on the right.
+const MAX_HEADROOM: f64 = 0.4;
+/// The gap between the plotting area and a legend strip.
+const LEGEND_GAP: u32 = 12;
+
+/// The pixels around the plotting area: left (tick labels and y title),
+/// bottom (tick labels and x title), right, and the top margin plus the
+/// panel title.
+const Y_LABEL_AREA: u32 = 84;
+const X_LABEL_AREA: u32 = 50;
+const MARGIN: u32 = 8;
+const MARGIN_RIGHT: u32 = 20;
+
+/// Dash pattern (dash, gap in pixels) of each palette colour, so that the
+/// curves stay apart in a grey-scale print; `None` is solid.
+const DASHES: [Option<(u32, u32)>; 8] = [
+    None,
+    Some((14, 4)),
+    Some((5, 3)),
+    Some((2, 3)),
+    Some((22, 5)),
+    Some((9, 3)),
+    Some((3, 7)),
+    Some((11, 8)),
+];
+
+/// The pattern of a `Mark::Dashed` series whose colour is drawn solid.
+const DEFAULT_DASH: (u32, u32) = (8, 5);
 
 /// Colour-blind-friendly palette (Okabe–Ito), black first for "truth".
 pub const PALETTE: [RGBColor; 8] = [
@@ -164,82 +232,240 @@ struct Extent {
     y: (f64, f64),
 }
 
+/// The plotting area's size (pixels) of a panel drawn in an area of
+/// `(w, h)` pixels with a legend strip of `strip` pixels on the right.
+fn plot_size(panel: &Panel, (w, h): (u32, u32), strip: u32) -> (f64, f64) {
+    let caption = if panel.title.is_empty() {
+        0
+    } else {
+        CAPTION_FONT + 6
+    };
+    (
+        (w as f64 - (Y_LABEL_AREA + MARGIN + MARGIN_RIGHT + strip) as f64).max(10.0),
+        (h as f64 - (X_LABEL_AREA + 2 * MARGIN + caption) as f64).max(10.0),
+    )
+}
+
+/// One panel; `strip > 0`: its legend in a strip of that width on the
+/// right of the plotting area instead of inside it.
 fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     area: &DrawingArea<DB, Shift>,
+    strip: u32,
 ) -> Result<(), AppError>
 where
     DB::ErrorType: 'static,
 {
-    let (w, h) = area.dim_in_pixel();
-    let plot_w = (w as f64 - 90.0).max(10.0);
-    let plot_h = (h as f64 - 70.0).max(10.0);
-    let (x, y) = ranges(panel, plot_w, plot_h);
-    let extent = Extent { x, y };
-    let mut chart = axes_and_mesh(panel, area, extent)?;
+    let (plot_w, plot_h) = plot_size(panel, area.dim_in_pixel(), strip);
+    let layout = match (strip, layout(panel, plot_w, plot_h)) {
+        (0, Some(l)) => l,
+        _ => {
+            let (x, y) = ranges(panel, plot_w, plot_h, 0.0);
+            Layout {
+                extent: Extent { x, y },
+                corner: SeriesLabelPosition::Coordinate(plot_w as i32 + LEGEND_GAP as i32, 0),
+            }
+        }
+    };
+    let extent = layout.extent;
+    let mut chart = axes_and_mesh(panel, area, extent, strip)?;
+    let layout = match layout.corner {
+        // Placed from the plotting area plotters laid out.
+        SeriesLabelPosition::Coordinate(_, _) => Layout {
+            corner: SeriesLabelPosition::Coordinate(
+                chart.plotting_area().dim_in_pixel().0 as i32 + LEGEND_GAP as i32,
+                0,
+            ),
+            ..layout
+        },
+        _ => layout,
+    };
     draw_band(&mut chart, panel, extent)?;
     draw_circles(&mut chart, panel)?;
-    let mut colour_slot = 0usize;
-    for series in &panel.series {
-        let c = series.colour.unwrap_or_else(|| {
-            let c = colour_slot;
-            colour_slot += 1;
-            c
-        });
-        let colour = PALETTE[c % PALETTE.len()];
-        draw_series(&mut chart, series, colour, panel.log_x, extent, plot_w)?;
+    for (series, c) in panel.series.iter().zip(panel.colours()) {
+        draw_series(&mut chart, series, c, panel.log_x, extent, plot_w)?;
     }
     draw_reference_lines(&mut chart, panel, extent)?;
-    draw_legend(
-        &mut chart,
-        panel,
-        legend_corner(panel, extent, plot_w, plot_h),
+    draw_legend(&mut chart, panel, layout.corner)
+}
+
+/// Where a panel's data and legend go: the drawn ranges and the legend's
+/// corner.
+struct Layout {
+    extent: Extent,
+    corner: SeriesLabelPosition,
+}
+
+/// The legend entries of a panel, in the order the legend lists them.
+fn legend_labels(panel: &Panel) -> Vec<&str> {
+    let mut labels: Vec<&str> = Vec::new();
+    labels.extend(panel.band.iter().map(|b| b.2.as_str()));
+    labels.extend(
+        panel
+            .circles
+            .iter()
+            .map(|c| c.label.as_str())
+            .filter(|l| !l.is_empty()),
+    );
+    labels.extend(panel.series.iter().map(|s| s.label.as_str()));
+    labels.extend(
+        panel
+            .hlines
+            .iter()
+            .chain(&panel.vlines)
+            .map(|l| l.label.as_str())
+            .filter(|l| !l.is_empty()),
+    );
+    labels
+}
+
+/// The legend box's size as fractions of a `plot_w` × `plot_h` plotting
+/// area, estimated as plotters lays it out: rows of `LEGEND_FONT`-px text
+/// (1.25 line height, average glyph 0.6 em), a 30-px sample, 10-px
+/// margins and the 5-px offset from the corner.
+fn legend_size(panel: &Panel, plot_w: f64, plot_h: f64) -> (f64, f64) {
+    let (w, h) = legend_px(panel);
+    ((w / plot_w).min(1.0), (h / plot_h).min(1.0))
+}
+
+/// The legend box's width and height in pixels (see [`legend_size`]).
+fn legend_px(panel: &Panel) -> (f64, f64) {
+    let labels = legend_labels(panel);
+    let f = LEGEND_FONT as f64;
+    let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    (
+        0.55 * f * longest as f64 + 30.0 + 20.0 + 5.0,
+        1.25 * f * labels.len() as f64 + 20.0 + 5.0,
     )
 }
 
-/// The corner of the legend box: of the four, the one that covers the
-/// fewest data points (the upper right on a tie).  The box is sized from
-/// the entries as the legend draws them (13-px labels, 18-px rows).
-fn legend_corner(panel: &Panel, extent: Extent, plot_w: f64, plot_h: f64) -> SeriesLabelPosition {
-    let entries = panel.series.len() + panel.hlines.len() + panel.vlines.len();
-    let longest = panel
-        .series
-        .iter()
-        .map(|s| s.label.chars().count())
-        .chain(panel.hlines.iter().map(|l| l.label.chars().count()))
-        .chain(panel.vlines.iter().map(|l| l.label.chars().count()))
-        .max()
-        .unwrap_or(0);
-    let fw = ((7.0 * longest as f64 + 45.0) / plot_w).min(1.0);
-    let fh = ((18.0 * entries.max(1) as f64 + 12.0) / plot_h).min(1.0);
+/// Whether the segment `p`–`q` (unit coordinates of the plotting area)
+/// meets the box `u0..u1` × `v0..v1` (Liang–Barsky clipping).
+fn segment_meets_box(
+    p: (f64, f64),
+    q: (f64, f64),
+    (u0, u1): (f64, f64),
+    (v0, v1): (f64, f64),
+) -> bool {
+    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (d, lo, hi, start) in [(dx, u0, u1, p.0), (dy, v0, v1, p.1)] {
+        if d == 0.0 {
+            if start < lo || start > hi {
+                return false;
+            }
+        } else {
+            let (a, b) = ((lo - start) / d, (hi - start) / d);
+            let (a, b) = if a < b { (a, b) } else { (b, a) };
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// How much of the panel's data a legend box of `size` (fractions) in the
+/// corner (`right`, `upper`) would hide: the samples inside it, the line
+/// segments through it and the reference lines across it.
+fn covered(panel: &Panel, extent: Extent, size: (f64, f64), right: bool, upper: bool) -> usize {
     let ((x0, x1), (y0, y1)) = (extent.x, extent.y);
     let (dx, dy) = (
         (x1 - x0).max(f64::MIN_POSITIVE),
         (y1 - y0).max(f64::MIN_POSITIVE),
     );
-    let corners = [
+    let (fw, fh) = size;
+    let bu = if right { (1.0 - fw, 1.0) } else { (0.0, fw) };
+    let bv = if upper { (1.0 - fh, 1.0) } else { (0.0, fh) };
+    let unit = |&(x, y): &(f64, f64)| ((axis_x(panel.log_x, x) - x0) / dx, (y - y0) / dy);
+    let inside = |(u, v): (f64, f64)| u >= bu.0 && u <= bu.1 && v >= bv.0 && v <= bv.1;
+    let mut n = 0;
+    for s in &panel.series {
+        let pts: Vec<(f64, f64)> = s.points.iter().map(unit).collect();
+        n += pts
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite() && inside(**p))
+            .count();
+        if matches!(s.mark, Mark::Line | Mark::Dashed) {
+            n += pts
+                .windows(2)
+                .filter(|w| {
+                    w.iter().all(|p| p.0.is_finite() && p.1.is_finite())
+                        && !inside(w[0])
+                        && !inside(w[1])
+                        && segment_meets_box(w[0], w[1], bu, bv)
+                })
+                .count();
+        }
+    }
+    n += panel
+        .hlines
+        .iter()
+        .filter(|l| {
+            let v = (l.at - y0) / dy;
+            v >= bv.0 && v <= bv.1
+        })
+        .count();
+    n += panel
+        .vlines
+        .iter()
+        .filter(|l| {
+            let u = (axis_x(panel.log_x, l.at) - x0) / dx;
+            u >= bu.0 && u <= bu.1
+        })
+        .count();
+    n
+}
+
+/// The corner of the legend box that hides the least data (the upper
+/// right on a tie), with what it hides.
+fn best_corner(panel: &Panel, extent: Extent, size: (f64, f64)) -> (SeriesLabelPosition, usize) {
+    [
         (SeriesLabelPosition::UpperRight, true, true),
         (SeriesLabelPosition::UpperLeft, false, true),
         (SeriesLabelPosition::LowerRight, true, false),
         (SeriesLabelPosition::LowerLeft, false, false),
-    ];
-    let covered = |right: bool, upper: bool| -> usize {
-        panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|&&(x, y)| {
-                let (u, v) = ((axis_x(panel.log_x, x) - x0) / dx, (y - y0) / dy);
-                let in_x = if right { u >= 1.0 - fw } else { u <= fw };
-                let in_y = if upper { v >= 1.0 - fh } else { v <= fh };
-                u.is_finite() && v.is_finite() && in_x && in_y
-            })
-            .count()
-    };
-    corners
-        .into_iter()
-        .min_by_key(|&(_, right, upper)| covered(right, upper))
-        .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+    ]
+    .into_iter()
+    .map(|(c, right, upper)| (c, covered(panel, extent, size, right, upper)))
+    .min_by_key(|c| c.1)
+    .unwrap_or((SeriesLabelPosition::UpperRight, 0))
+}
+
+/// The ranges and the legend corner of a panel: the corner that hides no
+/// data if there is one; otherwise the y axis grows at the top until the
+/// legend fits above the data (headroom of the legend's height); `None`
+/// when that would take more than [`MAX_HEADROOM`] of the height.
+fn layout(panel: &Panel, plot_w: f64, plot_h: f64) -> Option<Layout> {
+    let size = legend_size(panel, plot_w, plot_h);
+    let (x, y) = ranges(panel, plot_w, plot_h, 0.0);
+    let extent = Extent { x, y };
+    if legend_labels(panel).is_empty() {
+        return Some(Layout {
+            extent,
+            corner: SeriesLabelPosition::UpperRight,
+        });
+    }
+    let (corner, hidden) = best_corner(panel, extent, size);
+    if hidden == 0 {
+        return Some(Layout { extent, corner });
+    }
+    let headroom = size.1 + 0.03;
+    if headroom > MAX_HEADROOM {
+        return None;
+    }
+    let (x, y) = ranges(panel, plot_w, plot_h, headroom);
+    let extent = Extent { x, y };
+    // Data clipped by a fixed y range can still cross the headroom.
+    [
+        (SeriesLabelPosition::UpperRight, true),
+        (SeriesLabelPosition::UpperLeft, false),
+    ]
+    .into_iter()
+    .find(|&(_, right)| covered(panel, extent, size, right, true) == 0)
+    .map(|(corner, _)| Layout { extent, corner })
 }
 
 /// The chart with its caption, axis descriptions, tick labels and grid.
@@ -247,6 +473,7 @@ fn axes_and_mesh<'a, DB: DrawingBackend>(
     panel: &Panel,
     area: &'a DrawingArea<DB, Shift>,
     extent: Extent,
+    strip: u32,
 ) -> Result<Chart<'a, DB>, AppError>
 where
     DB::ErrorType: 'static,
@@ -254,11 +481,11 @@ where
     let ((x0, x1), (y0, y1)) = (extent.x, extent.y);
     let log = panel.log_x;
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 16))
-        .margin(8)
-        .margin_right(20)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
+        .caption(&panel.title, ("sans-serif", CAPTION_FONT))
+        .margin(MARGIN)
+        .margin_right(MARGIN_RIGHT + strip)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(plot_error)?;
     let x_fmt = |v: &f64| format_tick(*v, log);
@@ -271,8 +498,8 @@ where
         .y_label_formatter(&y_fmt)
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(205, 205, 205))
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", TICK_FONT))
+        .axis_desc_style(("sans-serif", AXIS_TITLE_FONT))
         .draw()
         .map_err(plot_error)?;
     Ok(chart)
@@ -339,12 +566,13 @@ where
     Ok(())
 }
 
-/// One series in its colour: lines split at non-finite samples and
-/// thinned to the `plot_w` pixel columns (one legend entry), or markers.
+/// One series in the palette colour `c` and its dash pattern: lines
+/// split at non-finite samples and thinned to the `plot_w` pixel columns
+/// (one legend entry), or markers.
 fn draw_series<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     series: &Series,
-    colour: RGBColor,
+    c: usize,
     log: bool,
     extent: Extent,
     plot_w: f64,
@@ -352,32 +580,34 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
+    let colour = PALETTE[c % PALETTE.len()];
     let style = ShapeStyle::from(&colour).stroke_width(2);
     let segments = split_finite(&series.points, |x| axis_x(log, x));
     match series.mark {
         Mark::Line | Mark::Dashed => {
+            let dash = match (series.mark, DASHES[c % DASHES.len()]) {
+                (_, Some(d)) => Some(d),
+                (Mark::Dashed, None) => Some(DEFAULT_DASH),
+                _ => None,
+            };
             let mut first = true;
             let columns = plot_w.ceil() as usize;
             for segment in segments {
                 let segment = thin(segment, extent.x, columns);
-                let drawn = if series.mark == Mark::Line {
-                    chart
+                let drawn = match dash {
+                    None => chart
                         .draw_series(LineSeries::new(segment, style))
-                        .map_err(plot_error)?
-                } else {
-                    chart
-                        .draw_series(DashedLineSeries::new(segment, 8, 5, style))
-                        .map_err(plot_error)?
+                        .map_err(plot_error)?,
+                    Some((on, off)) => chart
+                        .draw_series(DashedLineSeries::new(segment, on, off, style))
+                        .map_err(plot_error)?,
                 };
                 if first {
                     first = false;
-                    let dashed = series.mark == Mark::Dashed;
                     drawn.label(series.label.as_str()).legend(move |(x, y)| {
-                        if dashed {
-                            PathElement::new(vec![(x, y), (x + 8, y)], style)
-                        } else {
-                            PathElement::new(vec![(x, y), (x + 18, y)], style)
-                        }
+                        // A solid line is a dash longer than the sample.
+                        let (on, off) = dash.unwrap_or((100, 1));
+                        DashedPathElement::new(vec![(x, y), (x + 26, y)], on, off, style)
                     });
                 }
             }
@@ -425,31 +655,38 @@ where
     let grey = RGBColor(90, 90, 90);
     for (k, line) in panel.hlines.iter().enumerate() {
         let colour = if k == 0 { RGBColor(200, 30, 30) } else { grey };
-        let style = ShapeStyle::from(&colour).stroke_width(1);
-        chart
+        let style = ShapeStyle::from(&colour).stroke_width(2);
+        let drawn = chart
             .draw_series(DashedLineSeries::new(
                 vec![(x0, line.at), (x1, line.at)],
                 10,
                 5,
                 style,
             ))
-            .map_err(plot_error)?
-            .label(line.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            .map_err(plot_error)?;
+        // A line without a label (the mirror of a ± pair) has no entry.
+        if !line.label.is_empty() {
+            drawn
+                .label(line.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
     }
     for line in &panel.vlines {
         let colour = RGBColor(130, 60, 160);
-        let style = ShapeStyle::from(&colour).stroke_width(1);
-        chart
+        let style = ShapeStyle::from(&colour).stroke_width(2);
+        let drawn = chart
             .draw_series(DashedLineSeries::new(
                 vec![(axis_x(log, line.at), y0), (axis_x(log, line.at), y1)],
                 10,
                 5,
                 style,
             ))
-            .map_err(plot_error)?
-            .label(line.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            .map_err(plot_error)?;
+        if !line.label.is_empty() {
+            drawn
+                .label(line.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
     }
     Ok(())
 }
@@ -473,7 +710,7 @@ where
             .position(corner)
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
-            .label_font(("sans-serif", 13))
+            .label_font(("sans-serif", LEGEND_FONT))
             .draw()
             .map_err(plot_error)?;
     }
@@ -497,33 +734,146 @@ mod tests {
         assert!(fig.to_png().is_ok());
     }
 
+    /// The legend box of `layout` of `panel` on an 800 × 250 px plotting
+    /// area, in unit coordinates.
+    fn legend_box(panel: &Panel, l: &Layout) -> ((f64, f64), (f64, f64)) {
+        let (fw, fh) = legend_size(panel, 800.0, 250.0);
+        match l.corner {
+            SeriesLabelPosition::UpperRight => ((1.0 - fw, 1.0), (1.0 - fh, 1.0)),
+            SeriesLabelPosition::UpperLeft => ((0.0, fw), (1.0 - fh, 1.0)),
+            SeriesLabelPosition::LowerRight => ((1.0 - fw, 1.0), (0.0, fh)),
+            _ => ((0.0, fw), (0.0, fh)),
+        }
+    }
+
+    /// The samples of `panel` that fall inside the legend box of `l`.
+    fn hidden_points(panel: &Panel, l: &Layout) -> usize {
+        let ((u0, u1), (v0, v1)) = legend_box(panel, l);
+        let ((x0, x1), (y0, y1)) = (l.extent.x, l.extent.y);
+        panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|&&(x, y)| {
+                let (u, v) = ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
+                u >= u0 && u <= u1 && v >= v0 && v <= v1
+            })
+            .count()
+    }
+
     #[test]
-    fn the_legend_goes_to_the_corner_with_the_fewest_points() {
-        // Hand-made case: a ramp that fills the upper right and lower left;
-        // the two free corners are the upper left and the lower right, and
-        // the upper left comes first in the order of preference.
-        let ramp: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64, k as f64)).collect();
-        let p = Panel::new("x", "y").series(Series::line("ramp", ramp.clone()));
-        let e = Extent {
-            x: (0.0, 100.0),
-            y: (0.0, 100.0),
-        };
+    fn the_legend_goes_to_the_corner_without_data() {
+        // Data filling the upper right quarter: the legend goes to the
+        // upper left, the first free corner in the order of preference.
+        let cloud: Vec<(f64, f64)> = (0..400)
+            .map(|k| (50.0 + (k % 20) as f64 * 2.5, 50.0 + (k / 20) as f64 * 2.5))
+            .chain([(0.0, 0.0)])
+            .collect();
+        let p = Panel::new("x [m]", "y [m]").series(Series::points("cloud", cloud));
+        let l = layout(&p, 800.0, 250.0).unwrap();
+        assert!(matches!(l.corner, SeriesLabelPosition::UpperLeft));
+        assert_eq!(hidden_points(&p, &l), 0);
+        // A ramp leaves the upper left and lower right free; its line
+        // segments, not only its two samples, count.
+        let ramp =
+            Panel::new("x [m]", "y [m]").series(Series::line("ramp", [(0.0, 0.0), (1.0, 1.0)]));
         assert!(matches!(
-            legend_corner(&p, e, 800.0, 300.0),
+            layout(&ramp, 800.0, 250.0).unwrap().corner,
             SeriesLabelPosition::UpperLeft
         ));
-        // Points only in the upper half: a lower corner.
-        let top =
-            Panel::new("x", "y").series(Series::line("top", ramp.iter().map(|&(x, _)| (x, 95.0))));
+        // A panel without legend entries keeps the upper right.
+        let empty = layout(&Panel::new("x [m]", "y [m]"), 800.0, 250.0).unwrap();
+        assert!(matches!(empty.corner, SeriesLabelPosition::UpperRight));
+    }
+
+    #[test]
+    fn a_legend_without_a_free_corner_gets_headroom_above_the_data() {
+        // A sine over the whole width touches all four corners.
+        let sine: Vec<(f64, f64)> = (0..=2000)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                (t, (2.0 * std::f64::consts::PI * t).sin())
+            })
+            .collect();
+        let p = Panel::new("t [s]", "y [m]")
+            .series(Series::line("sine", sine.clone()))
+            .series(Series::dashed(
+                "shifted",
+                sine.iter().map(|&(t, y)| (t, -y)),
+            ))
+            .hline(1.0, "upper bound");
+        let plain = ranges(&p, 800.0, 250.0, 0.0);
+        let l = layout(&p, 800.0, 250.0).unwrap();
+        assert!(l.extent.y.1 > plain.1 .1, "the y axis grew at the top");
+        assert_eq!(l.extent.y.0, plain.1 .0);
         assert!(matches!(
-            legend_corner(&top, e, 800.0, 300.0),
-            SeriesLabelPosition::LowerRight
+            l.corner,
+            SeriesLabelPosition::UpperRight | SeriesLabelPosition::UpperLeft
         ));
-        // An empty panel keeps the upper right.
-        assert!(matches!(
-            legend_corner(&Panel::new("x", "y"), e, 800.0, 300.0),
-            SeriesLabelPosition::UpperRight
-        ));
+        assert_eq!(hidden_points(&p, &l), 0);
+        assert_eq!(
+            covered(
+                &p,
+                l.extent,
+                legend_size(&p, 800.0, 250.0),
+                l_right(&l),
+                true
+            ),
+            0,
+            "no sample, segment or reference line under the legend"
+        );
+    }
+
+    fn l_right(l: &Layout) -> bool {
+        matches!(
+            l.corner,
+            SeriesLabelPosition::UpperRight | SeriesLabelPosition::LowerRight
+        )
+    }
+
+    #[test]
+    fn a_legend_too_tall_for_headroom_goes_beside_every_panel() {
+        let sine: Vec<(f64, f64)> = (0..=200)
+            .map(|k| (k as f64, (k as f64 * 0.3).sin()))
+            .collect();
+        let mut tall = Panel::new("t [s]", "y [m]");
+        for k in 0..9 {
+            tall = tall.series(Series::line(format!("curve {k}"), sine.clone()));
+        }
+        assert!(layout(&tall, 800.0, 230.0).is_none());
+        let fig = Figure::new("f")
+            .panel(tall)
+            .panel(Panel::new("t [s]", "y [m]").series(Series::line("one", sine)));
+        let svg = fig.to_svg().unwrap();
+        // Both panels keep their legend entries, now in a strip that
+        // widens the figure.
+        assert!(svg.contains("curve 8") && svg.contains(">one<"));
+        assert!(fig.legend_strip() > 0 && fig.total_width() > fig.width);
+        assert!(svg.contains(&format!("width=\"{}\"", fig.total_width())));
+        assert!(fig.to_png().is_ok());
+    }
+
+    #[test]
+    fn figures_use_presentation_fonts_and_dashes() {
+        let fig = Figure::new("f").panel(
+            Panel::new("t [s]", "y [m]")
+                .series(Series::line("a", [(0.0, 0.0), (1.0, 1.0)]))
+                .series(Series::line("b", [(0.0, 1.0), (1.0, 0.0)])),
+        );
+        let svg = fig.to_svg().unwrap();
+        let sizes: Vec<f64> = svg
+            .match_indices("font-size=\"")
+            .filter_map(|(i, m)| {
+                let rest = &svg[i + m.len()..];
+                rest[..rest.find('"')?].trim_end_matches("px").parse().ok()
+            })
+            .collect();
+        assert!(!sizes.is_empty());
+        assert!(sizes.iter().all(|&s| s >= 12.0), "{sizes:?}");
+        assert!(sizes.iter().any(|&s| s >= 16.0), "axis titles: {sizes:?}");
+        // The second series is dashed: more path pieces than two solid lines.
+        assert_ne!(DASHES[0], DASHES[1]);
+        assert!(DASHES.iter().skip(1).all(|d| d.is_some()));
     }
 
     #[test]
