@@ -147,7 +147,16 @@ impl ChapterOutput {
     }
 
     /// Adds `STEM.svg` and `STEM.png` and a markdown image link to the SVG.
+    /// A figure with an axis whose label states no unit
+    /// ([`crate::plot::states_unit`]) is an error.
     pub fn add_figure(&mut self, stem: &str, figure: &Figure) -> Result<(), AppError> {
+        let missing = figure.axes_without_unit();
+        if !missing.is_empty() {
+            return Err(AppError::Plot(format!(
+                "{stem}: axis without a unit: {}",
+                missing.join("; ")
+            )));
+        }
         self.files.push(Artifact {
             name: format!("{stem}.svg"),
             bytes: figure.to_svg()?.into_bytes(),

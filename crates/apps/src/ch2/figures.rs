@@ -4,7 +4,7 @@
 use super::scenario::Test;
 use super::trials::TestRun;
 use super::Ch2Config;
-use crate::plot::{Figure, Panel, Series};
+use crate::plot::{Figure, Panel, Series, ERROR_PANEL_TITLE};
 use crate::{AppError, ChapterOutput};
 
 /// The traces of one test at 100 Hz.
@@ -134,12 +134,14 @@ fn inputs(c: &Columns, title: &str) -> Figure {
 
 fn yaw_rate(c: &Columns, title: &str, zoom: (f64, f64)) -> Figure {
     Figure::new(format!("{title}: yaw rate"))
-        .panel(
+        .comparison(
             Panel::new("t [s]", "r [rad/s]")
                 .title("yaw rate")
                 .series(Series::line("measured", c.pick(&c.rm)).colour(0))
                 .series(Series::dashed("Observer 1", c.pick(&c.r1)).colour(1))
                 .series(Series::dashed("Observer 2", c.pick(&c.r2)).colour(2)),
+            "measured",
+            "r̂ − r_meas [rad/s]",
         )
         .panel(
             Panel::new("t [s]", "r [rad/s]")
@@ -162,8 +164,8 @@ fn sideslip(c: &Columns, title: &str, zoom: (f64, f64), sample_period: f64) -> F
             .map(|(&a, &b)| (a, b))
             .collect()
     };
-    let et1: Vec<f64> = c.bt.iter().zip(&c.b1).map(|(m, b)| m - b).collect();
-    let et2: Vec<f64> = c.bt.iter().zip(&c.b2).map(|(m, b)| m - b).collect();
+    let et1: Vec<f64> = c.bt.iter().zip(&c.b1).map(|(m, b)| b - m).collect();
+    let et2: Vec<f64> = c.bt.iter().zip(&c.b2).map(|(m, b)| b - m).collect();
     let true_peak = sampled(&et1)
         .iter()
         .chain(&sampled(&et2))
@@ -191,8 +193,10 @@ fn sideslip(c: &Columns, title: &str, zoom: (f64, f64), sample_period: f64) -> F
                 .series(Series::points("Observer 1", sampled(&c.e1)).colour(1)),
         )
         .panel(
-            Panel::new("t [s]", "β − β̂ [rad]")
-                .title("error against the simulator's true sideslip (0.1 s samples)")
+            Panel::new("t [s]", "β̂ − β [rad]")
+                .title(format!(
+                    "{ERROR_PANEL_TITLE} (truth: the simulator's sideslip, 0.1 s samples)"
+                ))
                 .y_range(-1.1 * true_peak, 1.1 * true_peak)
                 .series(Series::line("Observer 1", sampled(&et1)).colour(1))
                 .series(Series::line("Observer 2", sampled(&et2)).colour(2)),

@@ -8,10 +8,10 @@ use lpvev_lpv::synthesis::finite_frequency_observer::FfObserverDesign;
 use super::bands::{BandDesigns, DECOUPLED_BANDS, PRINTED_BANDS};
 use super::model_fit::ModelFit;
 use super::trials::Trial;
-use super::verify::{poles_of, VertexPoles};
+use super::verify::{poles_of, Tightnesses, VertexPoles};
 use super::{BOOK_TABLE_3_2, DISK, V_MAX, V_MIN};
 use crate::error::AppError;
-use crate::plot::{Figure, Panel, Series};
+use crate::plot::{Figure, Panel, RefLine, Series};
 use crate::ChapterOutput;
 
 /// Every CSV and figure: the estimation tests, the identification and
@@ -21,6 +21,7 @@ pub(super) fn plot(
     fit: &ModelFit,
     bands: &BandDesigns,
     poles: &VertexPoles,
+    tightness: &Tightnesses,
     trials: &[Trial],
 ) -> Result<(), AppError> {
     for trial in trials {
@@ -29,7 +30,7 @@ pub(super) fn plot(
     // --- Figures: identification, poles, singular values ------------------
     identification(out, fit)?;
     pole_map(out, bands, poles)?;
-    singular_values(out, &bands.main)?;
+    singular_values(out, &bands.main, tightness.main.true_peak)?;
     gamma_against_band(out, bands)
 }
 
@@ -38,7 +39,6 @@ fn estimation(out: &mut ChapterOutput, trial: &Trial) -> Result<(), AppError> {
     let (name, run) = (trial.name, &trial.run);
     let (bh, rh) = &trial.observer;
     let bo = &trial.open_loop.0;
-    let eo = trial.beta_error();
     let t = &run.log.t;
     out.add_csv(
         format!("{name}.csv"),
@@ -55,28 +55,30 @@ fn estimation(out: &mut ChapterOutput, trial: &Trial) -> Result<(), AppError> {
             ("r_hat_radps", rh),
         ],
     )?;
+    let beta = Panel::new("t [s]", "sideslip β [rad]")
+        .title("sideslip: truth, GPS measurement, observer and the nominal model")
+        .series(Series::trace("measured v_y/v_x (GPS)", t, &run.log.beta).colour(1))
+        .series(Series::trace("true (simulator)", t, &run.beta_true).colour(0))
+        .series(Series::trace("estimated β̂ (observer)", t, bh).colour(2))
+        .series(
+            Series::dashed(
+                "nominal model, L = 0",
+                t.iter().copied().zip(bo.iter().copied()),
+            )
+            .colour(4),
+        );
+    let yaw = Panel::new("t [s]", "yaw rate ω [rad/s]")
+        .title("yaw rate: measured and estimated")
+        .series(Series::trace("measured (filtered gyro)", t, &run.log.r))
+        .series(Series::trace("estimated ω̂", t, rh));
     let fig = Figure::new(format!("Chapter 3 estimation, {name} (cf. Figs 3.11–3.14)"))
+        .comparison(beta, "true (simulator)", "β̂ − β [rad]")
+        .comparison(yaw, "measured (filtered gyro)", "ω̂ − ω [rad/s]")
         .panel(
-            Panel::new("t [s]", "sideslip β [rad]")
-                .series(Series::trace("measured v_y/v_x (GPS)", t, &run.log.beta).colour(1))
-                .series(Series::trace("true (simulator)", t, &run.beta_true).colour(0))
-                .series(Series::trace("estimated β̂ (observer)", t, bh).colour(2))
-                .series(Series::dashed(
-                    "nominal model, L = 0",
-                    t.iter().copied().zip(bo.iter().copied()),
-                )),
-        )
-        .panel(
-            Panel::new("t [s]", "yaw rate ω [rad/s]")
-                .series(Series::trace("measured (filtered gyro)", t, &run.log.r))
-                .series(Series::trace("estimated ω̂", t, rh)),
-        )
-        .panel(Panel::new("t [s]", "β − β̂ [rad]").series(Series::trace("observer error", t, &eo)))
-        .panel(Panel::new("t [s]", "v_x [m/s]").series(Series::trace(
-            "measured speed",
-            t,
-            &run.log.vx,
-        )));
+            Panel::new("t [s]", "v_x [m/s]")
+                .title("speed (scheduling parameter)")
+                .series(Series::trace("measured speed", t, &run.log.vx)),
+        );
     out.add_figure(&format!("fig_estimation_{name}"), &fig)
 }
 
@@ -107,15 +109,21 @@ fn identification(out: &mut ChapterOutput, fit: &ModelFit) -> Result<(), AppErro
         let fig = Figure::new(format!(
             "Identified model on the {name} log (cf. Figs 3.4–3.7)"
         ))
-        .panel(
+        .comparison(
             Panel::new("t [s]", "sideslip β [rad]")
+                .title("sideslip")
                 .series(Series::trace("measured v_y/v_x", t, &run.log.beta))
                 .series(Series::trace("identified model", t, b)),
+            "measured v_y/v_x",
+            "model − measured β [rad]",
         )
-        .panel(
+        .comparison(
             Panel::new("t [s]", "yaw rate ω [rad/s]")
+                .title("yaw rate")
                 .series(Series::trace("measured", t, &run.log.r))
                 .series(Series::trace("identified model", t, r)),
+            "measured",
+            "model − measured ω [rad/s]",
         )
         .panel(Panel::new("t [s]", "v_x [m/s]").series(Series::trace(
             "measured speed",
@@ -162,13 +170,38 @@ fn pole_map(
 }
 
 /// `σ̄` of five frozen error systems over frequency (CSV and figure).
-fn singular_values(out: &mut ChapterOutput, main: &FfObserverDesign) -> Result<(), AppError> {
+/// `true_peak`: the band peak of the frozen error systems on the dense
+/// grid, against which the certified γ* is drawn.
+fn singular_values(
+    out: &mut ChapterOutput,
+    main: &FfObserverDesign,
+    true_peak: f64,
+) -> Result<(), AppError> {
     let omega_b = 0.8 * PI;
     let wgrid = lpvev_lpv::lti::logspace(-2.0, 2.0, 400);
-    let mut sig_panel = Panel::new("ω [rad/s]", "σ̄ of δ → β − β̂")
-        .log_x()
-        .band(1e-2, omega_b, "design band |ω| ≤ 0.8π")
-        .hline(main.gamma, format!("γ* = {:.3}", main.gamma));
+    // In dB: the bound sits an order of magnitude above the curves.
+    let db = |v: f64| 20.0 * v.log10();
+    let mut sig_panel = Panel::new("ω [rad/s]", "σ̄(δ → β − β̂) [dB]").log_x().band(
+        1e-2,
+        omega_b,
+        "design band |ω| ≤ 0.8π",
+    );
+    sig_panel.hlines.push(RefLine {
+        at: db(main.gamma),
+        label: format!(
+            "certified γ* = {:.3} ({:.1} dB; γ / true peak = {:.3})",
+            main.gamma,
+            db(main.gamma),
+            main.gamma / true_peak
+        ),
+    });
+    sig_panel.hlines.push(RefLine {
+        at: db(true_peak),
+        label: format!(
+            "true worst-case band peak = {true_peak:.4} ({:.1} dB)",
+            db(true_peak)
+        ),
+    });
     let mut sigma_cols: Vec<(String, Vec<f64>)> = vec![("omega_radps".into(), wgrid.clone())];
     for (ci, (v, nn)) in [
         (1.0, 1.0),
@@ -189,7 +222,7 @@ fn singular_values(out: &mut ChapterOutput, main: &FfObserverDesign) -> Result<(
         sig_panel = sig_panel.series(
             Series::line(
                 format!("vx = {v} m/s, N = {nn}"),
-                wgrid.iter().copied().zip(s.iter().copied()),
+                wgrid.iter().copied().zip(s.iter().map(|&v| db(v))),
             )
             .colour(ci),
         );
@@ -212,7 +245,7 @@ fn gamma_against_band(out: &mut ChapterOutput, bands: &BandDesigns) -> Result<()
     let (printed, decoupled, entire) = (&bands.printed, &bands.decoupled, &bands.entire);
     let block_diagonal = bands.block_diagonal.gamma;
     // The as-printed ϖ = 10 value (hundreds) is listed in the table, not drawn.
-    let mut gam_panel = Panel::new("band upper bound ϖ [rad/s]", "γ*")
+    let mut gam_panel = Panel::new("band upper bound ϖ [rad/s]", "γ* [rad/rad]")
         .log_x()
         .y_range(0.0, 3.5);
     gam_panel = gam_panel

@@ -178,7 +178,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     verify::check_poles(&mut out, &poles);
     let trials = trials::simulate_trials(&p, &bands, opts)?;
     trials::check_trials(&mut out, &trials);
-    figures::plot(&mut out, &fit, &bands, &poles, &trials)?;
+    figures::plot(&mut out, &fit, &bands, &poles, &tightness, &trials)?;
 
     let results = Results {
         fit,

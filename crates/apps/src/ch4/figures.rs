@@ -69,7 +69,7 @@ fn fault_figure(
         None => p,
     };
     let stats_panel = |lo: f64, hi: f64, title: String| {
-        let p = Panel::new("t [s]", "statistic / its threshold")
+        let p = Panel::new("t [s]", "statistic / its threshold [-]")
             .title(title)
             .series(Series::line(
                 "chosen: J_T / J_th (band-limited, T = 1 s)",

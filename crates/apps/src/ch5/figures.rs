@@ -111,8 +111,10 @@ pub(super) fn manoeuvre_figure(
         .size(1000, 300)
 }
 
-pub(super) fn design_figure(d: &OutputFeedbackDesign) -> Figure {
-    let sweep = Panel::new("ε₁", "γ")
+/// `true_peak`: the true worst frozen closed loop's H∞ norm, against
+/// which the certified γ is drawn.
+pub(super) fn design_figure(d: &OutputFeedbackDesign, true_peak: f64) -> Figure {
+    let sweep = Panel::new("ε₁ [-]", "γ [-]")
         .title("ε₁ line search of Theorem 5.2")
         .series(Series::points(
             "certified γ",
@@ -121,9 +123,9 @@ pub(super) fn design_figure(d: &OutputFeedbackDesign) -> Figure {
                 .filter_map(|s| s.gamma.map(|g| (s.epsilon1, g))),
         ))
         .log_x();
-    let mut grid = Panel::new("v_x [m/s]", "‖T_zd‖∞")
-        .title("frozen closed loops: H∞ norm vs speed for each λ")
-        .hline(d.gamma, "certified γ");
+    let mut grid = Panel::new("v_x [m/s]", "‖T_zd‖∞ [-]")
+        .title("frozen closed loops: H∞ norm (weighted z/d) vs speed for each λ")
+        .certified_bound(d.gamma, Some(true_peak));
     let mut lambdas: Vec<f64> = Vec::new();
     for p in &d.grid.points {
         if let GridLocation::Theta(t) = &p.location {

@@ -165,7 +165,7 @@ pub fn run(opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     );
     design_checks(&mut out, &design, &options);
     check_tightness(&mut out, &design, &tight);
-    out.add_figure("ch5_design", &design_figure(&design))?;
+    out.add_figure("ch5_design", &design_figure(&design, tight.0.true_peak))?;
 
     let mut md = format!(
         "## Chapter 5 — robust H∞ dynamic output-feedback yaw control\n\n\

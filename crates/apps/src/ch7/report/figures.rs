@@ -340,13 +340,20 @@ pub(super) fn wheel_figure(
         ("violated: ramps 60 kN/s", viol),
     ] {
         let pick = |j: usize| w.samples.iter().map(move |s| (s[0], s[j]));
-        fig = fig.panel(
-            Panel::new("t [s]", "F_x [N]")
-                .title(title)
-                .series(Series::dashed("reference F_x0", pick(1)).colour(REF))
-                .series(Series::line("estimate F̂_x", pick(2)).colour(CTL))
-                .series(Series::line("tyre force F_x", pick(3)).colour(UNC)),
-        );
+        let traces = Panel::new("t [s]", "F_x [N]")
+            .title(title)
+            .series(Series::dashed("reference F_x0", pick(1)).colour(REF))
+            .series(Series::line("estimate F̂_x", pick(2)).colour(CTL))
+            .series(Series::line("tyre force F_x", pick(3)).colour(UNC));
+        // The observer's error only (the reference is the controller's).
+        let observer = Panel {
+            series: traces.series[1..].to_vec(),
+            ..traces.clone()
+        };
+        fig = fig.panel(traces);
+        if let Some(errors) = observer.errors_against("tyre force F_x", "F̂_x − F_x [N]") {
+            fig = fig.panel(errors);
+        }
     }
     out.add_figure("wheel_smc", &fig)
 }
