@@ -282,6 +282,28 @@ fn summarise(
 }
 
 /// The metric against the speed, one series per (μ, mass scale).
+/// The axis label of a metric: its name and the unit its suffix names
+/// (`beta_error_rms_rad` → `[rad]`), `[-]` for a count or a ratio.
+fn metric_axis_label(metric: &str) -> String {
+    const SUFFIXES: [(&str, &str); 10] = [
+        ("_radps", "rad/s"),
+        ("_rad", "rad"),
+        ("_mps2", "m/s²"),
+        ("_mps", "m/s"),
+        ("_nm", "N·m"),
+        ("_1ps", "1/s"),
+        ("_deg", "deg"),
+        ("_m", "m"),
+        ("_s", "s"),
+        ("_n", "N"),
+    ];
+    let unit = SUFFIXES
+        .iter()
+        .find(|(suffix, _)| metric.ends_with(suffix))
+        .map_or("-", |s| s.1);
+    format!("{metric} [{unit}]")
+}
+
 fn summary_figure(metric: &str, lines: &[Value], cases: &[Overrides]) -> Figure {
     let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for l in lines {
@@ -303,10 +325,34 @@ fn summary_figure(metric: &str, lines: &[Value], cases: &[Overrides]) -> Figure 
             None => groups.push((label, vec![(x, v)])),
         }
     }
-    let mut panel = Panel::new("speed [km/h] (case index without a speed axis)", metric)
-        .title(format!("{metric} over the sweep (every seed)"));
+    let mut panel = Panel::new(
+        "speed [km/h] (case index without a speed axis)",
+        metric_axis_label(metric),
+    )
+    .title(format!("{metric} over the sweep (every seed)"));
     for (label, pts) in groups {
         panel = panel.series(Series::points(label, pts));
     }
     Figure::new("campaign summary").panel(panel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_summary_axis_names_the_metric_unit() {
+        assert_eq!(
+            metric_axis_label("beta_error_rms_rad"),
+            "beta_error_rms_rad [rad]"
+        );
+        assert_eq!(
+            metric_axis_label("r_error_rms_radps"),
+            "r_error_rms_radps [rad/s]"
+        );
+        assert_eq!(metric_axis_label("rt_errors"), "rt_errors [-]");
+        let fig = summary_figure("max_abs_ay_mps2", &[], &[]);
+        assert!(fig.axes_without_unit().is_empty());
+        assert!(fig.panels[0].y_label.ends_with("[m/s²]"));
+    }
 }

@@ -80,8 +80,16 @@ use crate::recipe::{names_where, RecipeOptions, Simulated};
 use crate::spec::scenario::{Overrides, Scenario, ScenarioSpec};
 use crate::spec::{in_file, read_toml};
 
-/// SVG and PNG files of a figure.
+/// SVG and PNG files of a figure; a figure with an axis whose label
+/// states no unit is an error.
 pub fn figure_files(stem: &str, fig: &Figure) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let missing = fig.axes_without_unit();
+    if !missing.is_empty() {
+        return Err(CliError::Plot(format!(
+            "{stem}: axis without a unit: {}",
+            missing.join("; ")
+        )));
+    }
     let plot = |e: lpvev_apps::AppError| CliError::Plot(e.to_string());
     Ok(vec![
         (

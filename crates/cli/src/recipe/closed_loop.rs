@@ -203,17 +203,19 @@ pub(crate) fn observer_metrics(m: &mut Map<String, Value>, trace: &Trace) -> Res
     Ok(())
 }
 
+/// The legend entry of the simulator's sideslip, the truth of the
+/// observer panels' error panels.
+pub(crate) const BETA_TRUTH: &str = "β (simulator)";
+/// The legend entry of the simulator's yaw rate.
+pub(crate) const R_TRUTH: &str = "r (simulator)";
+
 /// The sideslip and yaw-rate panels of an observer run (true and estimated).
 pub(crate) fn observer_panels(trace: &Trace) -> Result<[Panel; 2], CliError> {
     let t = col(trace, "t_s")?;
     let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
     let mut beta = Panel::new("t [s]", "β [deg]")
         .title("sideslip: true and estimated")
-        .series(Series::trace(
-            "β (simulator)",
-            &t,
-            &deg(col(trace, "beta_rad")?),
-        ));
+        .series(Series::trace(BETA_TRUTH, &t, &deg(col(trace, "beta_rad")?)));
     let estimate = |label: &str, name: &str| -> Result<Series, CliError> {
         Ok(Series::dashed(
             label,
@@ -230,11 +232,7 @@ pub(crate) fn observer_panels(trace: &Trace) -> Result<[Panel; 2], CliError> {
         beta,
         Panel::new("t [s]", "r [deg/s]")
             .title("yaw rate")
-            .series(Series::trace(
-                "r (simulator)",
-                &t,
-                &deg(col(trace, "r_radps")?),
-            ))
+            .series(Series::trace(R_TRUTH, &t, &deg(col(trace, "r_radps")?)))
             .series(Series::dashed(
                 "r̂ (observer)",
                 t.iter().copied().zip(deg(col(trace, "r_hat_radps")?)),

@@ -512,9 +512,16 @@ pub fn figure(theorem: &str, rp: &Replay, eps_y: Option<f64>) -> Figure {
     if let Some(k) = col("r_ref_radps") {
         r = r.series(Series::line("r (reference)", series(k)));
     }
+    // The error panels against the log's reference, or the measured yaw
+    // rate when the log has no reference.
+    let r_truth = if col("r_ref_radps").is_some() {
+        "r (reference)"
+    } else {
+        "r (measured)"
+    };
     let mut fig = Figure::new(format!("{theorem} — log replay"))
-        .panel(beta)
-        .panel(r);
+        .comparison(beta, "β (reference)", "β̂ − β_ref [deg]")
+        .comparison(r, r_truth, "r̂ − r [deg/s]");
     if let Some(eps) = eps_y {
         fig = fig.panel(
             Panel::new("t [s]", "e_y [deg/s]")

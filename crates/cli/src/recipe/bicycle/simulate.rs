@@ -13,7 +13,7 @@ use super::online::OnlineFeedback;
 use crate::error::CliError;
 use crate::recipe::closed_loop::{
     base_metrics, col, max_abs, observer_metrics, observer_panels, simulation, speed_panel,
-    ObserverBlock,
+    ObserverBlock, BETA_TRUTH, R_TRUTH,
 };
 use crate::recipe::design_file::{BicycleDesign, OnlineKind};
 use crate::recipe::sideslip::LoopObserver;
@@ -199,8 +199,8 @@ pub fn figure(d: &BicycleDesign, c: &CaseResult) -> Result<Figure, CliError> {
         OnlineKind::Observer => {
             let [b, y] = observer_panels(&c.trace)?;
             Figure::new(format!("{} — closed-loop simulation", d.theorem))
-                .panel(b)
-                .panel(y)
+                .comparison(b, BETA_TRUTH, "β̂ − β [deg]")
+                .comparison(y, R_TRUTH, "r̂ − r [deg/s]")
         }
         OnlineKind::StateFeedback => {
             let base = c

@@ -29,7 +29,9 @@ use serde_json::{json, Map, Value};
 
 use crate::error::CliError;
 use crate::recipe::closed_loop::col;
-use crate::recipe::closed_loop::{base_metrics, observer_metrics, observer_panels, ObserverBlock};
+use crate::recipe::closed_loop::{
+    base_metrics, observer_metrics, observer_panels, ObserverBlock, BETA_TRUTH, R_TRUTH,
+};
 use crate::recipe::design_file::DetailedDesign;
 use crate::recipe::log_replay::{book_norms, every_period, NORM_PERIOD};
 use crate::spec::scenario::Scenario;
@@ -99,7 +101,7 @@ fn figure(theorem: &str, trace: &Trace, eps_y: f64) -> Result<Figure, CliError> 
             )
             .colour(7),
         )
-        .series(Series::trace("β (simulator)", &t, &deg(col(trace, "beta_rad")?)).colour(0))
+        .series(Series::trace(BETA_TRUTH, &t, &deg(col(trace, "beta_rad")?)).colour(0))
         .series(
             Series::dashed(
                 "β̂ (sliding-mode observer)",
@@ -127,8 +129,8 @@ fn figure(theorem: &str, trace: &Trace, eps_y: f64) -> Result<Figure, CliError> 
             t.iter().copied().zip(col(trace, "vx_factor_mps")?),
         ));
     Ok(Figure::new(format!("{theorem} — closed-loop simulation"))
-        .panel(beta)
-        .panel(r)
+        .comparison(beta, BETA_TRUTH, "β̂ − β [deg]")
+        .comparison(r, R_TRUTH, "r̂ − r [deg/s]")
         .panel(residual)
         .panel(speed))
 }
