@@ -188,6 +188,22 @@ fn assert_index_html(report: &Path, experiments: &[(&str, &str)]) {
             "dangling link #{anchor}"
         );
     }
+    // Every verdict badge says its verdict in words, not only in colour.
+    let badges: Vec<&str> = html
+        .match_indices("<span class=\"badge ")
+        .map(|(k, _)| {
+            let rest = &html[k..];
+            let open = rest.find('>').expect("badge tag") + 1;
+            &rest[open..rest.find("</span>").expect("badge end")]
+        })
+        .collect();
+    assert!(!badges.is_empty());
+    for text in &badges {
+        assert!(
+            ["PASS", "FAIL", "reproduced", "not reproduced"].contains(text),
+            "badge without its verdict: {text:?}"
+        );
+    }
     let mut svg_files = 0;
     for (name, json) in experiments {
         let value: serde_json::Value =
@@ -376,6 +392,25 @@ fn a_claim_not_reproduced_exits_0_and_1_with_strict() {
     assert_eq!(top["passed"], true);
     assert_eq!(top["claims_not_reproduced"], serde_json::json!(missed));
     assert_index_html(&report, &[("ch3", "ch3/summary.json")]);
+    // The figures an engineer would show: the singular values under the
+    // certified bound with its tightness, the estimates with their error
+    // panel.
+    let svg = |name: &str| std::fs::read_to_string(report.join("ch3").join(name)).expect(name);
+    let sigma = svg("fig_singular_values.svg");
+    assert!(sigma.contains("certified γ* = "), "no γ line");
+    assert!(sigma.contains("γ / true peak = "), "no tightness");
+    let estimation: Vec<String> = std::fs::read_dir(report.join("ch3"))
+        .expect("ch3 folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|f| f.starts_with("fig_estimation_") && f.ends_with(".svg"))
+        .collect();
+    assert!(!estimation.is_empty());
+    for f in &estimation {
+        assert!(
+            svg(f).contains("estimation error: estimate − truth"),
+            "{f}: no error panel"
+        );
+    }
 
     // With --strict the same run exits 1, and writes the same report.
     let out = lpvev(&[
@@ -473,9 +508,9 @@ fn reproduce_sdplib_writes_a_complete_report() {
     for p in problems {
         let name = p["name"].as_str().expect("name");
         let row = if p["passed"] == true {
-            format!("<tr><td><code>{name}</code></td><td><span class=\"pass\">pass</span>")
+            format!("<tr><td><code>{name}</code></td><td><span class=\"badge pass\">PASS</span>")
         } else {
-            format!("<tr class=\"failed\"><td><code>{name}</code></td><td><span class=\"fail\">FAIL</span>")
+            format!("<tr class=\"failed\"><td><code>{name}</code></td><td><span class=\"badge fail\">FAIL</span>")
         };
         assert!(html.contains(&row), "{name}: no row {row}");
     }

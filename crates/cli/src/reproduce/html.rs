@@ -46,24 +46,37 @@ code,pre{font-family:ui-monospace,'SFMono-Regular',Menlo,Consolas,monospace;font
 code{background:#f3f3f3;padding:0 .2em;border-radius:3px}
 pre{background:#f6f6f6;border:1px solid #ddd;padding:.6em;overflow-x:auto}
 pre code{background:none;padding:0}
-.badge{display:inline-block;min-width:3em;text-align:center;padding:1px 8px;border-radius:4px;color:#fff;font-weight:bold;font-size:.85em;text-decoration:none}
-.badge.pass{background:#2e7d32}.badge.fail{background:#c62828}
+.badge{display:inline-block;min-width:3em;text-align:center;padding:1px 8px;border-radius:4px;color:#fff;font-weight:bold;font-size:.85em;text-decoration:none;white-space:nowrap}
+.badge.pass{background:#2e7d32}
+.badge.fail{background:#c62828}
+.badge.reproduced{background:#2e7d32}
+.badge.missed{background:#a14a00}
 tr.failed td{background:#fdecea}
 tr.missed td{background:#fff4e5}
-.missed{color:#b35c00;font-weight:bold}
-.pass{color:#2e7d32;font-weight:bold}.fail{color:#c62828;font-weight:bold}
 figure{margin:1.5em 0;text-align:center}
 figure svg{max-width:100%;height:auto}
 figcaption{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:.85em;color:#555}
 .top{font-size:.85em}
 ";
 
+/// The verdict of checks as a badge that says it: `PASS` or `FAIL` (the
+/// colour only repeats the word).
 fn badge(passed: bool) -> &'static str {
     if passed {
         "<span class=\"badge pass\">PASS</span>"
     } else {
         "<span class=\"badge fail\">FAIL</span>"
     }
+}
+
+/// The verdict of a claim as a badge in words: `reproduced` or `not
+/// reproduced`.
+fn claim_badge(reproduced: bool) -> String {
+    format!(
+        "<span class=\"badge {}\">{}</span>",
+        if reproduced { "reproduced" } else { "missed" },
+        claim_verdict(reproduced)
+    )
 }
 
 /// The SVG element of an SVG document (its XML prologue dropped), so it
@@ -155,15 +168,12 @@ fn claims_table(html: &mut String, claims: &[(&str, &Claim)], experiment: bool) 
     let mut rows: Vec<&(&str, &Claim)> = claims.iter().filter(|(_, c)| !c.reproduced).collect();
     rows.extend(claims.iter().filter(|(_, c)| c.reproduced));
     for (name, c) in rows {
-        let (row, class) = if c.reproduced {
-            ("", "pass")
+        let row = if c.reproduced {
+            ""
         } else {
-            (" class=\"missed\"", "missed")
+            " class=\"missed\""
         };
-        let verdict = format!(
-            "<span class=\"{class}\">{}</span>",
-            claim_verdict(c.reproduced)
-        );
+        let verdict = claim_badge(c.reproduced);
         let _ = write!(html, "<tr{row}>");
         if experiment {
             let id = escape(name);
@@ -281,11 +291,8 @@ fn section(html: &mut String, s: &Section) {
              </thead>\n<tbody>\n",
         );
         for c in &s.checks {
-            let (row, verdict) = if c.passed {
-                ("", "<span class=\"pass\">pass</span>")
-            } else {
-                (" class=\"failed\"", "<span class=\"fail\">FAIL</span>")
-            };
+            let row = if c.passed { "" } else { " class=\"failed\"" };
+            let verdict = badge(c.passed);
             let _ = writeln!(
                 html,
                 "<tr{row}><td><code>{}</code></td><td>{verdict}</td><td>{}</td></tr>",
@@ -407,13 +414,50 @@ mod tests {
         assert!(top < missed && missed < kept && kept < contents, "{html}");
         assert!(html.contains(
             "<tr class=\"missed\"><td><a href=\"#ch2\"><code>ch2</code></a></td>\
-             <td>ch2.missed holds &lt;b&gt;</td><td><span class=\"missed\">not reproduced</span></td>\
+             <td>ch2.missed holds &lt;b&gt;</td><td><span class=\"badge missed\">not reproduced</span></td>\
              <td>2 &gt; 1</td><td><code>ch2.missed</code></td></tr>"
         ), "{html}");
-        assert!(html.contains("<span class=\"pass\">reproduced</span>"));
+        assert!(html.contains("<span class=\"badge reproduced\">reproduced</span>"));
+        // Every check's verdict is a badge with its word.
+        assert!(html.contains(
+            "<tr class=\"failed\"><td><code>b</code></td><td><span class=\"badge fail\">FAIL</span></td>"
+        ));
+        assert!(
+            html.contains("<td><code>a</code></td><td><span class=\"badge pass\">PASS</span></td>")
+        );
+        assert!(!html.contains("class=\"badge pass\"></span>"));
         assert!(html.contains("1 of 2 reproduced, 1 not reproduced"));
         assert_eq!(html.matches("<code>ch2.missed</code>").count(), 2);
         assert!(html.contains("<td>1 / 2</td><td>1 / 2</td>"), "{html}");
+    }
+
+    /// The WCAG contrast ratio of white text on the colour `#rrggbb`.
+    fn contrast_with_white(hex: &str) -> f64 {
+        let channel = |k: usize| {
+            let c = u8::from_str_radix(&hex[k..k + 2], 16).unwrap() as f64 / 255.0;
+            if c <= 0.03928 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let l = 0.2126 * channel(0) + 0.7152 * channel(2) + 0.0722 * channel(4);
+        1.05 / (l + 0.05)
+    }
+
+    #[test]
+    fn every_badge_says_its_verdict_in_white_on_a_dark_enough_colour() {
+        assert!(badge(true).contains(">PASS<") && badge(false).contains(">FAIL<"));
+        assert!(claim_badge(true).contains(">reproduced<"));
+        assert!(claim_badge(false).contains(">not reproduced<"));
+        assert!(STYLE.contains(".badge{") && STYLE.contains("color:#fff"));
+        for class in ["pass", "fail", "reproduced", "missed"] {
+            let rule = format!(".badge.{class}{{background:#");
+            let at = STYLE.find(&rule).expect(&rule) + rule.len();
+            let ratio = contrast_with_white(&STYLE[at..at + 6]);
+            // WCAG AA for normal text.
+            assert!(ratio >= 4.5, "{class}: contrast {ratio:.2}");
+        }
     }
 
     #[test]
