@@ -98,7 +98,7 @@ fn fault_figure(
         50.0,
         t_end,
         format!(
-            "chosen detector J_T (J_th = {:.2e} (rad/s)²); variants θ̂ (θ_th = {:.3}) and g (g_th = {:.2e} (rad/s)²); ratios clipped at {cap}",
+            "J_th = {:.2e} (rad/s)², θ_th = {:.3}, g_th = {:.2e} (rad/s)²; ratios clipped at {cap}",
             thresholds[WINDOW], thresholds[LOSS], thresholds[CUSUM]
         ),
     );

@@ -8,6 +8,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
 use super::axes::{format_tick, ranges};
@@ -135,8 +136,9 @@ const TITLE_HEIGHT: u32 = 40;
 /// when a 900-px figure fills a slide: figure title, panel title, axis
 /// titles, tick labels, legend entries.
 /// plotters writes an SVG font size of `size / 1.24`: tick labels and
-/// legend come out at 12.9 and 12.1 px, axis and panel titles at 16.1 px.
-const TITLE_FONT: u32 = 26;
+/// legend come out at 12.9 and 12.1 px, axis and panel titles at 16.1 px,
+/// the figure title at 19.4 px.
+const TITLE_FONT: u32 = 24;
 const CAPTION_FONT: u32 = 20;
 const AXIS_TITLE_FONT: u32 = 20;
 const TICK_FONT: u32 = 16;
@@ -269,25 +271,136 @@ where
     };
     let extent = layout.extent;
     let mut chart = axes_and_mesh(panel, area, extent, strip)?;
-    let layout = match layout.corner {
-        // Placed from the plotting area plotters laid out.
-        SeriesLabelPosition::Coordinate(_, _) => Layout {
-            corner: SeriesLabelPosition::Coordinate(
-                chart.plotting_area().dim_in_pixel().0 as i32 + LEGEND_GAP as i32,
-                0,
-            ),
-            ..layout
-        },
-        _ => layout,
-    };
+    if strip > 0 {
+        // plotters clips its own legend to the plotting area: the strip's
+        // legend is drawn on the panel, right of the plotting area.
+        let (left, top) = {
+            let (x, y) = chart.plotting_area().get_pixel_range();
+            (
+                x.end - area.get_base_pixel().0 + LEGEND_GAP as i32,
+                y.start - area.get_base_pixel().1,
+            )
+        };
+        draw_strip_legend(panel, area, (left, top))?;
+    }
     draw_band(&mut chart, panel, extent)?;
     draw_circles(&mut chart, panel)?;
     for (series, c) in panel.series.iter().zip(panel.colours()) {
         draw_series(&mut chart, series, c, panel.log_x, extent, plot_w)?;
     }
     draw_reference_lines(&mut chart, panel, extent)?;
+    if strip > 0 {
+        return Ok(());
+    }
     draw_legend(&mut chart, panel, layout.corner)
 }
+
+/// How a legend entry shows its curve.
+enum Sample {
+    /// The shaded band.
+    Band,
+    /// A line in a colour, width and dash pattern (`None`: solid).
+    Line(RGBColor, u32, Option<(u32, u32)>),
+    /// A marker.
+    Point(RGBColor),
+    /// A cross.
+    Cross(RGBColor),
+}
+
+/// The legend entries with their samples, in the order of
+/// [`legend_labels`] and in the styles the layers draw.
+fn legend_samples(panel: &Panel) -> Vec<(&str, Sample)> {
+    let mut entries: Vec<(&str, Sample)> = Vec::new();
+    if let Some(band) = &panel.band {
+        entries.push((band.2.as_str(), Sample::Band));
+    }
+    let grey = RGBColor(120, 120, 120);
+    for c in panel.circles.iter().filter(|c| !c.label.is_empty()) {
+        entries.push((c.label.as_str(), Sample::Line(grey, 1, Some((6, 4)))));
+    }
+    for (series, c) in panel.series.iter().zip(panel.colours()) {
+        let colour = PALETTE[c % PALETTE.len()];
+        let sample = match series.mark {
+            Mark::Line | Mark::Dashed => Sample::Line(colour, 2, dash_of(series.mark, c)),
+            Mark::Points => Sample::Point(colour),
+            Mark::Crosses => Sample::Cross(colour),
+        };
+        entries.push((series.label.as_str(), sample));
+    }
+    for (k, line) in panel.hlines.iter().enumerate() {
+        let colour = if k == 0 { RED_LINE } else { GREY_LINE };
+        if !line.label.is_empty() {
+            entries.push((line.label.as_str(), Sample::Line(colour, 2, Some((10, 5)))));
+        }
+    }
+    for line in panel.vlines.iter().filter(|l| !l.label.is_empty()) {
+        entries.push((
+            line.label.as_str(),
+            Sample::Line(PURPLE_LINE, 2, Some((10, 5))),
+        ));
+    }
+    entries
+}
+
+/// The legend in the strip right of the plotting area, from its upper
+/// left corner `at` (pixels of the panel's area): one row per entry.
+fn draw_strip_legend<DB: DrawingBackend>(
+    panel: &Panel,
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+) -> Result<(), AppError>
+where
+    DB::ErrorType: 'static,
+{
+    let row = (1.25 * LEGEND_FONT as f64).round() as i32;
+    let text = TextStyle::from(("sans-serif", LEGEND_FONT).into_font())
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (label, sample)) in legend_samples(panel).into_iter().enumerate() {
+        let (x, y) = (at.0, at.1 + row * k as i32 + row / 2);
+        match sample {
+            Sample::Band => area.draw(&Rectangle::new(
+                [(x, y - 5), (x + 26, y + 5)],
+                BAND_SHADE.filled(),
+            )),
+            Sample::Line(colour, width, dash) => {
+                let (on, off) = dash.unwrap_or((100, 1));
+                let style = ShapeStyle::from(&colour).stroke_width(width);
+                area.draw(&DashedPathElement::new(
+                    vec![(x, y), (x + 26, y)],
+                    on,
+                    off,
+                    style,
+                ))
+            }
+            Sample::Point(colour) => area.draw(&plotters::element::Circle::new(
+                (x + 13, y),
+                3,
+                colour.filled(),
+            )),
+            Sample::Cross(colour) => area.draw(&Cross::new((x + 13, y), 4, colour.stroke_width(2))),
+        }
+        .map_err(plot_error)?;
+        area.draw(&Text::new(label.to_string(), (x + 34, y), text.clone()))
+            .map_err(plot_error)?;
+    }
+    Ok(())
+}
+
+/// The dash pattern of a line series of palette colour `c`.
+fn dash_of(mark: Mark, c: usize) -> Option<(u32, u32)> {
+    match (mark, DASHES[c % DASHES.len()]) {
+        (_, Some(d)) => Some(d),
+        (Mark::Dashed, None) => Some(DEFAULT_DASH),
+        _ => None,
+    }
+}
+
+/// The colours of the first horizontal line (the bound), the others, the
+/// vertical lines and the band.
+const RED_LINE: RGBColor = RGBColor(200, 30, 30);
+const GREY_LINE: RGBColor = RGBColor(90, 90, 90);
+const PURPLE_LINE: RGBColor = RGBColor(130, 60, 160);
+const BAND_SHADE: RGBAColor = RGBAColor(0, 114, 178, 0.12);
 
 /// Where a panel's data and legend go: the drawn ranges and the legend's
 /// corner.
@@ -334,7 +447,7 @@ fn legend_px(panel: &Panel) -> (f64, f64) {
     let f = LEGEND_FONT as f64;
     let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
     (
-        0.55 * f * longest as f64 + 30.0 + 20.0 + 5.0,
+        0.5 * f * longest as f64 + 30.0 + 20.0 + 5.0,
         1.25 * f * labels.len() as f64 + 20.0 + 5.0,
     )
 }
@@ -517,7 +630,7 @@ where
     let ((x0, x1), (y0, y1)) = (extent.x, extent.y);
     let log = panel.log_x;
     if let Some((lo, hi, label)) = &panel.band {
-        let shade = RGBColor(0, 114, 178).mix(0.12);
+        let shade = BAND_SHADE;
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [
@@ -585,11 +698,7 @@ where
     let segments = split_finite(&series.points, |x| axis_x(log, x));
     match series.mark {
         Mark::Line | Mark::Dashed => {
-            let dash = match (series.mark, DASHES[c % DASHES.len()]) {
-                (_, Some(d)) => Some(d),
-                (Mark::Dashed, None) => Some(DEFAULT_DASH),
-                _ => None,
-            };
+            let dash = dash_of(series.mark, c);
             let mut first = true;
             let columns = plot_w.ceil() as usize;
             for segment in segments {
@@ -652,9 +761,8 @@ where
 {
     let ((x0, x1), (y0, y1)) = (extent.x, extent.y);
     let log = panel.log_x;
-    let grey = RGBColor(90, 90, 90);
     for (k, line) in panel.hlines.iter().enumerate() {
-        let colour = if k == 0 { RGBColor(200, 30, 30) } else { grey };
+        let colour = if k == 0 { RED_LINE } else { GREY_LINE };
         let style = ShapeStyle::from(&colour).stroke_width(2);
         let drawn = chart
             .draw_series(DashedLineSeries::new(
@@ -672,8 +780,7 @@ where
         }
     }
     for line in &panel.vlines {
-        let colour = RGBColor(130, 60, 160);
-        let style = ShapeStyle::from(&colour).stroke_width(2);
+        let style = ShapeStyle::from(&PURPLE_LINE).stroke_width(2);
         let drawn = chart
             .draw_series(DashedLineSeries::new(
                 vec![(axis_x(log, line.at), y0), (axis_x(log, line.at), y1)],
@@ -843,11 +950,12 @@ mod tests {
         assert!(layout(&tall, 800.0, 230.0).is_none());
         let fig = Figure::new("f")
             .panel(tall)
-            .panel(Panel::new("t [s]", "y [m]").series(Series::line("one", sine)));
+            .panel(Panel::new("t [s]", "y [m]").series(Series::line("the only curve", sine)));
         let svg = fig.to_svg().unwrap();
-        // Both panels keep their legend entries, now in a strip that
-        // widens the figure.
-        assert!(svg.contains("curve 8") && svg.contains(">one<"));
+        // Both panels keep their legend entries with their samples, now in
+        // a strip that widens the figure.
+        assert!(svg.contains("curve 8") && svg.contains("the only curve"));
+        assert_eq!(legend_samples(&fig.panels[0]).len(), 9);
         assert!(fig.legend_strip() > 0 && fig.total_width() > fig.width);
         assert!(svg.contains(&format!("width=\"{}\"", fig.total_width())));
         assert!(fig.to_png().is_ok());
