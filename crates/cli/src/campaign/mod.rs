@@ -427,7 +427,7 @@ mod tests {
             "r_error_rms_radps [rad/s]"
         );
         assert_eq!(metric_axis_label("rt_errors"), "rt_errors [-]");
-        let fig = summary_figure("max_abs_ay_mps2", &[], &[]);
+        let fig = summary_figure("max_abs_ay_mps2", &[]);
         assert!(fig.axes_without_unit().is_empty());
         assert!(fig.panels[0].y_label.ends_with("[m/s²]"));
     }

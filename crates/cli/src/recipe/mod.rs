@@ -456,6 +456,17 @@ pub trait Recipe: Sync {
         Err(self.not_applicable(design))
     }
 
+    /// The FMU of this recipe's design (`lpvev export --fmu`,
+    /// [`crate::fmu::block`]); the chapter-1/3 layout's designs are
+    /// handled there by their online kind.
+    fn fmu_block(
+        &self,
+        _any: &AnyDesign,
+        design: &Path,
+    ) -> Result<crate::fmu::block::Block, CliError> {
+        Err(crate::fmu::block::unsupported(design, self.name()))
+    }
+
     /// The campaign's summary metric when the spec names none.
     fn campaign_metric(&self, any: &AnyDesign) -> &'static str;
 

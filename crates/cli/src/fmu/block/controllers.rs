@@ -68,7 +68,7 @@ pub(super) fn state_feedback(d: &BicycleDesign) -> Block {
     }
 }
 
-pub(super) fn delayed_feedback(d: &DetailedDesign) -> Block {
+pub(crate) fn delayed_feedback(d: &DetailedDesign) -> Block {
     let mut v = Variables::default();
     v.input("lateral_error", "m", "lateral path error e");
     v.input("heading_error", "rad", "heading error e_psi");
@@ -104,7 +104,7 @@ pub(super) fn delayed_feedback(d: &DetailedDesign) -> Block {
     }
 }
 
-pub(super) fn input_constrained(d: &DetailedDesign) -> Block {
+pub(crate) fn input_constrained(d: &DetailedDesign) -> Block {
     let mut v = Variables::default();
     v.input(
         "speed",
@@ -148,7 +148,7 @@ pub(super) fn input_constrained(d: &DetailedDesign) -> Block {
     }
 }
 
-pub(super) fn output_feedback(d: &DetailedDesign) -> Block {
+pub(crate) fn output_feedback(d: &DetailedDesign) -> Block {
     let mut v = Variables::default();
     v.input(
         "speed",

@@ -14,7 +14,7 @@ use crate::recipe::design_file::DetailedDesign;
 /// yaw rate against `r̂(t)`, `J` = the mean of the squared residuals so
 /// far, the alarm once `t + h` is past the warm-up) and outputs it at
 /// `t + h`, then propagates `x̂` and the actuator over `h`.
-pub(super) fn fault_detector(d: &DetailedDesign) -> Result<Block, CliError> {
+pub(crate) fn fault_detector(d: &DetailedDesign) -> Result<Block, CliError> {
     let actuator = crate::recipe::fault_detector::online::actuator_of(d)?;
     let mut v = Variables::default();
     v.input(

@@ -27,9 +27,10 @@ mod controllers;
 mod detector;
 mod sliding_mode;
 
-use controllers::{delayed_feedback, input_constrained, output_feedback, state_feedback};
-use detector::fault_detector;
-use sliding_mode::sliding_mode_observer;
+use controllers::state_feedback;
+pub(crate) use controllers::{delayed_feedback, input_constrained, output_feedback};
+pub(crate) use detector::fault_detector;
+pub(crate) use sliding_mode::sliding_mode_observer;
 
 /// The FMU of one design.
 #[derive(Debug)]
@@ -53,18 +54,12 @@ pub fn of(any: &AnyDesign, design: &Path) -> Result<Block, CliError> {
             OnlineKind::Observer => observer(d, design),
             OnlineKind::StateFeedback => Ok(state_feedback(d)),
         },
-        AnyDesign::Detailed(d) => match d.recipe.as_str() {
-            "delayed_feedback" => Ok(delayed_feedback(d)),
-            "input_constrained" => Ok(input_constrained(d)),
-            "output_feedback" => Ok(output_feedback(d)),
-            "fault_detector" => fault_detector(d),
-            "sliding_mode_observer" => sliding_mode_observer(d, design),
-            other => Err(unsupported(design, other)),
-        },
+        AnyDesign::Detailed(_) => any.recipe().fmu_block(any, design),
     }
 }
 
-fn unsupported(design: &Path, recipe: &str) -> CliError {
+/// The refusal of a design that has no FMU.
+pub(crate) fn unsupported(design: &Path, recipe: &str) -> CliError {
     CliError::Input {
         path: design.to_path_buf(),
         message: format!(

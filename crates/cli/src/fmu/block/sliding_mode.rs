@@ -12,7 +12,7 @@ use crate::recipe::design_file::DetailedDesign;
 /// runs it (`OnlineSmo`): `α̂` from the speed, the exact hold of the
 /// Luenberger part with the known yaw moment through `B₂`, the switching
 /// injection taken implicitly over `h` with the dead-zone stop.
-pub(super) fn sliding_mode_observer(d: &DetailedDesign, design: &Path) -> Result<Block, CliError> {
+pub(crate) fn sliding_mode_observer(d: &DetailedDesign, design: &Path) -> Result<Block, CliError> {
     use crate::recipe::sliding_mode_observer::online::{smo_data, smo_outputs};
     use crate::recipe::sliding_mode_observer::SwitchingForm;
     let input = |message: String| CliError::Input {

@@ -211,6 +211,16 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
 }
 
 impl Recipe for DelayedFeedback {
+    fn fmu_block(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+    ) -> Result<crate::fmu::block::Block, CliError> {
+        Ok(crate::fmu::block::delayed_feedback(detailed(
+            self, any, design,
+        )?))
+    }
+
     fn name(&self) -> &'static str {
         "delayed_feedback"
     }

@@ -216,6 +216,14 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
 }
 
 impl Recipe for FaultDetector {
+    fn fmu_block(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+    ) -> Result<crate::fmu::block::Block, CliError> {
+        crate::fmu::block::fault_detector(detailed(self, any, design)?)
+    }
+
     fn name(&self) -> &'static str {
         "fault_detector"
     }

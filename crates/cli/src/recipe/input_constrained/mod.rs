@@ -146,6 +146,16 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
 }
 
 impl Recipe for InputConstrained {
+    fn fmu_block(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+    ) -> Result<crate::fmu::block::Block, CliError> {
+        Ok(crate::fmu::block::input_constrained(detailed(
+            self, any, design,
+        )?))
+    }
+
     fn name(&self) -> &'static str {
         "input_constrained"
     }

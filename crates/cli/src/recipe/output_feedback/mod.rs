@@ -255,6 +255,16 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
 }
 
 impl Recipe for OutputFeedback {
+    fn fmu_block(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+    ) -> Result<crate::fmu::block::Block, CliError> {
+        Ok(crate::fmu::block::output_feedback(detailed(
+            self, any, design,
+        )?))
+    }
+
     fn name(&self) -> &'static str {
         "output_feedback"
     }

@@ -403,6 +403,14 @@ fn pole_rate_of<const NY: usize>(data: &online::SmoFileData<NY>) -> Option<PoleR
 }
 
 impl Recipe for SlidingModeObserver {
+    fn fmu_block(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+    ) -> Result<crate::fmu::block::Block, CliError> {
+        crate::fmu::block::sliding_mode_observer(detailed(self, any, design)?, design)
+    }
+
     fn name(&self) -> &'static str {
         "sliding_mode_observer"
     }
