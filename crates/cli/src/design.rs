@@ -46,8 +46,7 @@ pub fn run(
         None => None,
     };
     let spec: DesignSpec = read_toml(spec_path)?;
-    spec.validate().map_err(in_file(spec_path))?;
-    bicycle_table_fits(&spec).map_err(in_file(spec_path))?;
+    check_spec(&spec, spec_path)?;
     let progress = crate::progress::spinner(quiet, "designing (LMIs + certificate)");
     if dump.is_some() {
         lpvev_lmi::record::start_recording();
@@ -58,11 +57,7 @@ pub fn run(
     let (solves1, solver1) = lpvev_lmi::record::tally();
     let seconds = start.elapsed().as_secs_f64();
     let recorded = lpvev_lmi::record::take_recording();
-    let mut any = designed?;
-    let text = match &mut any {
-        AnyDesign::Bicycle(f) => crate::integrity::sealed_text(&mut **f)?,
-        AnyDesign::Detailed(f) => crate::integrity::sealed_text(&mut **f)?,
-    };
+    let (any, text) = sealed(designed?)?;
     let (mut summary, line, rate) = summary(&any);
     if let Some(p) = &rate {
         summary["fastest_pole_1ps"] = p.fastest_pole_1ps.into();
@@ -88,6 +83,21 @@ pub fn run(
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The checks of a read spec before its design (errors name `path`).
+pub fn check_spec(spec: &DesignSpec, path: &Path) -> Result<(), CliError> {
+    spec.validate().map_err(in_file(path))?;
+    bicycle_table_fits(spec).map_err(in_file(path))
+}
+
+/// The design with its digest, and the text of the design file.
+pub fn sealed(mut any: AnyDesign) -> Result<(AnyDesign, String), CliError> {
+    let text = match &mut any {
+        AnyDesign::Bicycle(f) => crate::integrity::sealed_text(&mut **f)?,
+        AnyDesign::Detailed(f) => crate::integrity::sealed_text(&mut **f)?,
+    };
+    Ok((any, text))
 }
 
 /// The files of `--dump-sdp`: one SDPA file per solve and the index.
@@ -143,7 +153,7 @@ pub fn bicycle_table_fits(spec: &DesignSpec) -> Result<(), crate::spec::SpecErro
 
 /// The `--json` fields, the text line before "— certified" and the pole
 /// rate of a design.
-fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
+pub fn summary(any: &AnyDesign) -> (Value, String, Option<PoleRate>) {
     match any {
         AnyDesign::Detailed(f) => {
             let c = &f.certificate;

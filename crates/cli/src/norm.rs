@@ -125,8 +125,43 @@ pub(crate) fn analyse(file: &Path) -> Result<Report, NormError> {
         matrix("c", "C")?,
         matrix("d", "D")?,
     );
+    report(&path, a, b, c, d)
+}
+
+/// [`analyse`] of a system given as rows (`name` stands for the file in
+/// messages).
+pub(crate) fn analyse_rows(
+    name: &str,
+    a: &[Vec<f64>],
+    b: &[Vec<f64>],
+    c: &[Vec<f64>],
+    d: &[Vec<f64>],
+) -> Result<Report, NormError> {
+    let matrix = |label: &'static str, rows: &[Vec<f64>]| {
+        mat_from_rows(label, rows).map_err(|source| NormError::System {
+            path: name.to_string(),
+            source,
+        })
+    };
+    report(
+        name,
+        matrix("A", a)?,
+        matrix("B", b)?,
+        matrix("C", c)?,
+        matrix("D", d)?,
+    )
+}
+
+/// Poles and norms of `(A, B, C, D)`.
+fn report(
+    path: &str,
+    a: faer::Mat<f64>,
+    b: faer::Mat<f64>,
+    c: faer::Mat<f64>,
+    d: faer::Mat<f64>,
+) -> Result<Report, NormError> {
     let system_err = |source| NormError::System {
-        path: path.clone(),
+        path: path.to_string(),
         source,
     };
     let sys = StateSpace::new(a, b, c, d).map_err(system_err)?;

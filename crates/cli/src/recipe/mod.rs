@@ -321,6 +321,25 @@ pub struct Exported {
     pub step: ExportStep,
 }
 
+/// A design's frozen loop at one speed ([`Recipe::frozen_loop`]).
+#[derive(Clone, Debug)]
+pub struct FrozenLoop {
+    /// Which loop, in words.
+    pub what: String,
+    /// The continuous-time system.
+    pub system: lpvev_lpv::StateSpace,
+    /// State names.
+    pub states: Vec<String>,
+    /// Input names.
+    pub inputs: Vec<String>,
+    /// Output names.
+    pub outputs: Vec<String>,
+    /// The speed [m/s].
+    pub vx: f64,
+    /// The design's `γ*`, which bounds the system's H∞ norm.
+    pub gamma: f64,
+}
+
 /// A design recipe (object safe; one implementation per module).
 pub trait Recipe: Sync {
     /// The name of `[recipe] kind` and of the design file's `recipe`.
@@ -465,6 +484,29 @@ pub trait Recipe: Sync {
         design: &Path,
     ) -> Result<crate::fmu::block::Block, CliError> {
         Err(crate::fmu::block::unsupported(design, self.name()))
+    }
+
+    /// The frozen loop whose H∞ norm `γ*` bounds, at the speed `vx`
+    /// (`lpvev_cli::api::Design::frozen_loop`, Python's `to_control`).
+    fn frozen_loop(
+        &self,
+        _any: &AnyDesign,
+        design: &Path,
+        _vx: f64,
+    ) -> Result<FrozenLoop, CliError> {
+        Err(CliError::Input {
+            path: design.to_path_buf(),
+            message: format!(
+                "a `{}` design has no frozen loop yet (recipes with one: {})",
+                self.name(),
+                names_where(|r| r.has_frozen_loop())
+            ),
+        })
+    }
+
+    /// Whether [`Recipe::frozen_loop`] gives this recipe's loop.
+    fn has_frozen_loop(&self) -> bool {
+        false
     }
 
     /// The campaign's summary metric when the spec names none.

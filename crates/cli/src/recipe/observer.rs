@@ -16,7 +16,7 @@ use super::design_file::{rows_of, AnyDesign, OnlineKind, VertexJson};
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
 use crate::recipe::measurements::measurement_set;
-use crate::recipe::Settings;
+use crate::recipe::{wrong_spec, Settings};
 use crate::spec::SpecError;
 
 /// What the observer's performance output weighs (`z = H_z e`).
@@ -172,7 +172,18 @@ pub struct Observer;
 pub static RECIPE: Observer = Observer;
 
 /// Runs Thm 1.5 / Cor 1.1 on the chapter-1 observer plant.
-fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
+/// The observer's polytopic plants: the online model, the plant the LMI
+/// certifies when a disturbance model makes it differ, the performance
+/// weight `H_z` and the measurements.
+type Plants = (
+    lpvev_lpv::PolytopicSystem,
+    Option<lpvev_lpv::PolytopicSystem>,
+    Mat<f64>,
+    MeasurementSet,
+);
+
+/// The plants of [`parts`] (no LMI solved).
+fn plants(ctx: &Context, s: &Spec) -> Result<Plants, CliError> {
     let set = s
         .measurement_set()
         .map_err(|e| CliError::DesignFailed(format!("spec: {e}")))?;
@@ -199,11 +210,16 @@ fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
                 .map_err(failed)?,
         ),
     };
-    let feedthrough = !set.is_yaw_rate_only();
     let hz = match s.output {
         ObserverOutput::FullState => Mat::identity(2, 2),
         ObserverOutput::Sideslip => Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 }),
     };
+    Ok((plant, designed, hz, set))
+}
+
+fn parts(ctx: &Context, s: &Spec) -> Result<Parts, CliError> {
+    let (plant, designed, hz, set) = plants(ctx, s)?;
+    let feedthrough = !set.is_yaw_rate_only();
     let design =
         observer(designed.as_ref().unwrap_or(&plant), &hz, &ctx.options).map_err(failed)?;
     let known = s.steering == SteeringInput::Known;
@@ -258,6 +274,31 @@ impl Recipe for Observer {
         let ctx = Context::of(spec)?;
         let f = assemble(self, spec, &ctx, parts(&ctx, s)?)?;
         Ok(AnyDesign::Bicycle(Box::new(f)))
+    }
+
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &std::path::Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        let d = super::bicycle::frozen::bicycle(any, design)?;
+        let Some(s) = d.spec.recipe.settings::<Spec>() else {
+            return Err(wrong_spec(&d.spec, self));
+        };
+        let ctx = Context::of(&d.spec)?;
+        let (plant, designed, hz, _) = plants(&ctx, s)?;
+        super::bicycle::frozen::at(
+            d,
+            designed.as_ref().unwrap_or(&plant),
+            super::bicycle::tightness::Loop::Observer(&hz),
+            design,
+            vx,
+        )
     }
 
     fn observes(&self) -> bool {

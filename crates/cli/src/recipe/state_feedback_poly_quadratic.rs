@@ -83,16 +83,51 @@ impl Recipe for StateFeedbackPolyQuadratic {
         if let Some(t) = &s.taus {
             ctx.options.taus = t.clone();
         }
-        let rate = ctx.sched.rate_max;
-        let plant = ctx
-            .bicycle
-            .state_feedback_polytope(ctx.sched.map.clone(), w)
-            .and_then(|p| p.with_parameter_rates(&[(-rate, rate)]))
-            .map_err(failed)?;
+        let plant = feedback_plant(&ctx, s)?;
         let d = state_feedback_poly_quadratic(&plant, &ctx.options).map_err(failed)?;
         let f = assemble(self, spec, &ctx, feedback_parts(plant, d, w))?;
         Ok(AnyDesign::Bicycle(Box::new(f)))
     }
 
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &std::path::Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        let d = super::bicycle::frozen::bicycle(any, design)?;
+        let Some(s) = d.spec.recipe.settings::<Spec>() else {
+            return Err(wrong_spec(&d.spec, self));
+        };
+        let mut ctx = Context::of(&d.spec)?;
+        if let Some(t) = &s.taus {
+            ctx.options.taus = t.clone();
+        }
+        let plant = feedback_plant(&ctx, s)?;
+        super::bicycle::frozen::at(
+            d,
+            &plant,
+            super::bicycle::tightness::Loop::StateFeedback,
+            design,
+            vx,
+        )
+    }
+
     bicycle_methods!();
+}
+
+/// The polytopic plant of the design (no LMI solved).
+fn feedback_plant(ctx: &Context, s: &Spec) -> Result<lpvev_lpv::PolytopicSystem, CliError> {
+    let w = s.input_weight.unwrap_or(INPUT_WEIGHT);
+    let rate = ctx.sched.rate_max;
+    let plant = ctx
+        .bicycle
+        .state_feedback_polytope(ctx.sched.map.clone(), w)
+        .and_then(|p| p.with_parameter_rates(&[(-rate, rate)]))
+        .map_err(failed)?;
+    Ok(plant)
 }

@@ -95,14 +95,46 @@ impl Recipe for StateFeedbackQuadratic {
         };
         let ctx = Context::of(spec)?;
         let w = s.input_weight.unwrap_or(INPUT_WEIGHT);
-        let plant = ctx
-            .bicycle
-            .state_feedback_polytope(ctx.sched.map.clone(), w)
-            .map_err(failed)?;
+        let plant = feedback_plant(&ctx, s)?;
         let d = state_feedback_quadratic(&plant, &ctx.options).map_err(failed)?;
         let f = assemble(self, spec, &ctx, feedback_parts(plant, d, w))?;
         Ok(AnyDesign::Bicycle(Box::new(f)))
     }
 
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &std::path::Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        let d = super::bicycle::frozen::bicycle(any, design)?;
+        let Some(s) = d.spec.recipe.settings::<Spec>() else {
+            return Err(wrong_spec(&d.spec, self));
+        };
+        let ctx = Context::of(&d.spec)?;
+        let plant = feedback_plant(&ctx, s)?;
+        super::bicycle::frozen::at(
+            d,
+            &plant,
+            super::bicycle::tightness::Loop::StateFeedback,
+            design,
+            vx,
+        )
+    }
+
     bicycle_methods!();
+}
+
+/// The polytopic plant of the design (no LMI solved).
+fn feedback_plant(ctx: &Context, s: &Spec) -> Result<lpvev_lpv::PolytopicSystem, CliError> {
+    let w = s.input_weight.unwrap_or(INPUT_WEIGHT);
+    let plant = ctx
+        .bicycle
+        .state_feedback_polytope(ctx.sched.map.clone(), w)
+        .map_err(failed)?;
+    Ok(plant)
 }

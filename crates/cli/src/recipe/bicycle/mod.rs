@@ -15,6 +15,7 @@
 use std::path::Path;
 
 pub mod export;
+pub mod frozen;
 pub mod online;
 pub mod period;
 pub mod robustness;

@@ -1,0 +1,96 @@
+//! The frozen loop of a bicycle-layout design at one speed
+//! ([`crate::recipe::Recipe::frozen_loop`]): the system whose H∞ norm the
+//! design's `γ*` bounds — the observer error system `(A − L C, E − L F,
+//! H_z)` or the state feedback's closed loop `(A + B K, E, C + D K, F)` —
+//! of the design model rebuilt from the spec the design file echoes and
+//! the gains it holds, at the vertex weights of that speed
+//! (docs/theory/ch1.md#tightness sweeps the same systems).
+
+use std::path::Path;
+
+use faer::Mat;
+use lpvev_lpv::PolytopicSystem;
+
+use super::tightness::{frozen, Loop};
+use crate::error::CliError;
+use crate::recipe::design_file::{AnyDesign, BicycleDesign};
+use crate::recipe::FrozenLoop;
+
+/// The bicycle design of `any` (an error naming `design` for another
+/// layout).
+pub fn bicycle<'a>(any: &'a AnyDesign, design: &Path) -> Result<&'a BicycleDesign, CliError> {
+    match any {
+        AnyDesign::Bicycle(d) => Ok(d),
+        AnyDesign::Detailed(d) => Err(CliError::Input {
+            path: design.to_path_buf(),
+            message: format!("a {} design is not of the bicycle layout", d.recipe),
+        }),
+    }
+}
+
+/// The frozen loop of `plant` (the design model) with the gains of `d` at
+/// the speed `vx`, inside the design's scheduling range.
+pub fn at(
+    d: &BicycleDesign,
+    plant: &PolytopicSystem,
+    lp: Loop<'_>,
+    design: &Path,
+    vx: f64,
+) -> Result<FrozenLoop, CliError> {
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    let (lo, hi) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    if !(vx.is_finite() && vx >= lo && vx <= hi) {
+        return Err(input(format!(
+            "speed {vx} m/s is outside the design's scheduling range [{lo}, {hi}] m/s"
+        )));
+    }
+    let gains = d
+        .data
+        .gains
+        .iter()
+        .map(|rows| {
+            let (r, c) = (rows.len(), rows.first().map_or(0, Vec::len));
+            if rows.iter().any(|row| row.len() != c) {
+                return Err(input("`gains`: rows of different lengths".into()));
+            }
+            Ok(Mat::from_fn(r, c, |i, j| rows[i][j]))
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+    if gains.len() != plant.vertices().len() {
+        return Err(input(format!(
+            "`gains` has {} vertices, the design model {}",
+            gains.len(),
+            plant.vertices().len()
+        )));
+    }
+    let system = frozen(plant, &gains, lp, &[vx]).map_err(|e| input(e.to_string()))?;
+    let (what, states, z) = match lp {
+        Loop::Observer(_) => (
+            "observer error system (A − L C, E − L F, H_z): disturbance and noise to the weighted estimation error",
+            vec!["e_beta".to_string(), "e_r".to_string()],
+            "z",
+        ),
+        Loop::StateFeedback => (
+            "closed loop (A + B K, E, C + D K, F): disturbance to the performance output",
+            vec!["beta".to_string(), "r".to_string()],
+            "z",
+        ),
+    };
+    let names = |p: &str, n: usize| (1..=n).map(|k| format!("{p}{k}")).collect();
+    Ok(FrozenLoop {
+        what: what.to_string(),
+        states: if system.a().nrows() == states.len() {
+            states
+        } else {
+            names("x", system.a().nrows())
+        },
+        inputs: names("w", system.b().ncols()),
+        outputs: names(z, system.c().nrows()),
+        system,
+        vx,
+        gamma: d.gamma,
+    })
+}
