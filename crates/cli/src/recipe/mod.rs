@@ -321,7 +321,7 @@ pub struct Exported {
     pub step: ExportStep,
 }
 
-/// A design's frozen loop at one speed ([`Recipe::frozen_loop`]).
+/// A design's frozen loop at one speed (`Recipe::frozen_loop`).
 #[derive(Clone, Debug)]
 pub struct FrozenLoop {
     /// Which loop, in words.

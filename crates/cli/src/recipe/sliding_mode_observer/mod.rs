@@ -54,7 +54,7 @@ use online::OnlineSmo;
 /// `‖e_y‖ ≤ ε_y`, the book), `boundary_layer` (`e_yᵀe_y → max(e_yᵀe_y,
 /// ε_y²)`, continuous) or `off` (no switching terms: the Luenberger part
 /// alone, to see what the terms add): the runtime's one type, named in
-/// specs and design files through [`switching`].
+/// specs and design files through the `switching` module.
 pub use lpvev_rt::sliding_mode::SwitchingForm;
 
 /// Default `ε_y` of the sliding-mode observer [rad/s].
