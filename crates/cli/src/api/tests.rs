@@ -2,6 +2,7 @@
 //! hand-derived cases.
 
 use super::*;
+use crate::recipe::Recipe;
 
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -25,7 +26,7 @@ fn a_dict_spec_is_the_toml_file_it_stands_for() {
     .unwrap();
     assert_eq!(from_file.json(), from_json.json());
     assert!(from_file.certified());
-    assert_eq!(from_file.recipe(), "observer");
+    assert_eq!(from_file.recipe(), crate::recipe::observer::RECIPE.name());
 }
 
 #[test]

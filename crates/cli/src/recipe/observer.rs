@@ -16,7 +16,7 @@ use super::design_file::{rows_of, AnyDesign, OnlineKind, VertexJson};
 use super::{DesignSpec, Recipe, RecipeSpec};
 use crate::error::CliError;
 use crate::recipe::measurements::measurement_set;
-use crate::recipe::{wrong_spec, Settings};
+use crate::recipe::Settings;
 use crate::spec::SpecError;
 
 /// What the observer's performance output weighs (`z = H_z e`).
@@ -286,19 +286,10 @@ impl Recipe for Observer {
         design: &std::path::Path,
         vx: f64,
     ) -> Result<super::FrozenLoop, CliError> {
-        let d = super::bicycle::frozen::bicycle(any, design)?;
-        let Some(s) = d.spec.recipe.settings::<Spec>() else {
-            return Err(wrong_spec(&d.spec, self));
-        };
-        let ctx = Context::of(&d.spec)?;
-        let (plant, designed, hz, _) = plants(&ctx, s)?;
-        super::bicycle::frozen::at(
-            d,
-            designed.as_ref().unwrap_or(&plant),
-            super::bicycle::tightness::Loop::Observer(&hz),
-            design,
-            vx,
-        )
+        super::bicycle::frozen::of::<Spec>(self, any, design, vx, |ctx, s| {
+            let (plant, designed, hz, _) = plants(ctx, s)?;
+            Ok((designed.unwrap_or(plant), Some(hz)))
+        })
     }
 
     fn observes(&self) -> bool {

@@ -99,22 +99,12 @@ impl Recipe for StateFeedbackPolyQuadratic {
         design: &std::path::Path,
         vx: f64,
     ) -> Result<super::FrozenLoop, CliError> {
-        let d = super::bicycle::frozen::bicycle(any, design)?;
-        let Some(s) = d.spec.recipe.settings::<Spec>() else {
-            return Err(wrong_spec(&d.spec, self));
-        };
-        let mut ctx = Context::of(&d.spec)?;
-        if let Some(t) = &s.taus {
-            ctx.options.taus = t.clone();
-        }
-        let plant = feedback_plant(&ctx, s)?;
-        super::bicycle::frozen::at(
-            d,
-            &plant,
-            super::bicycle::tightness::Loop::StateFeedback,
-            design,
-            vx,
-        )
+        super::bicycle::frozen::of::<Spec>(self, any, design, vx, |ctx, s| {
+            if let Some(t) = &s.taus {
+                ctx.options.taus = t.clone();
+            }
+            Ok((feedback_plant(ctx, s)?, None))
+        })
     }
 
     bicycle_methods!();

@@ -111,19 +111,9 @@ impl Recipe for StateFeedbackQuadratic {
         design: &std::path::Path,
         vx: f64,
     ) -> Result<super::FrozenLoop, CliError> {
-        let d = super::bicycle::frozen::bicycle(any, design)?;
-        let Some(s) = d.spec.recipe.settings::<Spec>() else {
-            return Err(wrong_spec(&d.spec, self));
-        };
-        let ctx = Context::of(&d.spec)?;
-        let plant = feedback_plant(&ctx, s)?;
-        super::bicycle::frozen::at(
-            d,
-            &plant,
-            super::bicycle::tightness::Loop::StateFeedback,
-            design,
-            vx,
-        )
+        super::bicycle::frozen::of::<Spec>(self, any, design, vx, |ctx, s| {
+            Ok((feedback_plant(ctx, s)?, None))
+        })
     }
 
     bicycle_methods!();

@@ -12,9 +12,34 @@ use faer::Mat;
 use lpvev_lpv::PolytopicSystem;
 
 use super::tightness::{frozen, Loop};
+use super::Context;
 use crate::error::CliError;
 use crate::recipe::design_file::{AnyDesign, BicycleDesign};
-use crate::recipe::FrozenLoop;
+use crate::recipe::{wrong_spec, FrozenLoop, Recipe};
+
+/// [`Recipe::frozen_loop`] of a bicycle recipe whose settings are `S`:
+/// `model` rebuilds the design model from the echoed spec (no LMI
+/// solved) and gives the observer's performance weight `H_z` (`None`: a
+/// state feedback).
+pub fn of<S: 'static>(
+    recipe: &dyn Recipe,
+    any: &AnyDesign,
+    design: &Path,
+    vx: f64,
+    model: impl FnOnce(&mut Context, &S) -> Result<(PolytopicSystem, Option<Mat<f64>>), CliError>,
+) -> Result<FrozenLoop, CliError> {
+    let d = bicycle(any, design)?;
+    let Some(s) = d.spec.recipe.settings::<S>() else {
+        return Err(wrong_spec(&d.spec, recipe));
+    };
+    let mut ctx = Context::of(&d.spec)?;
+    let (plant, hz) = model(&mut ctx, s)?;
+    let lp = match &hz {
+        Some(h) => Loop::Observer(h),
+        None => Loop::StateFeedback,
+    };
+    at(d, &plant, lp, design, vx)
+}
 
 /// The bicycle design of `any` (an error naming `design` for another
 /// layout).
