@@ -30,6 +30,14 @@ pub enum Recipe {
     SlidingModeObserver,
     /// Chapter 3, `finite_frequency_observer` (Thm 3.2).
     FiniteFrequencyObserver,
+    /// A trial, not a registry recipe: chapter 1's Thm 1.5 with the H∞
+    /// disturbance a front-axle force error of a large scale and a rear one
+    /// of a small scale (`super::rear_axle::front_force_design`).
+    ObserverFrontForce,
+    /// A trial, not a registry recipe and no observer: the sideslip of the
+    /// identified rear tyre law with the axle force from the measured `a_y`
+    /// and `r` (`super::rear_axle`).
+    RearAxle,
 }
 
 impl Recipe {
@@ -40,12 +48,19 @@ impl Recipe {
         Recipe::FiniteFrequencyObserver,
     ];
 
-    /// The recipe's name in the command line's registry.
+    /// The trials after the recipes, in table order (`r, a_y` and
+    /// `r, a_y + blend` only; docs/theory/sideslip_benchmark.md#rear-axle).
+    pub const TRIALS: [Recipe; 2] = [Recipe::ObserverFrontForce, Recipe::RearAxle];
+
+    /// The recipe's name in the command line's registry (for
+    /// [`Recipe::ALL`]; the trials' names are the table's labels only).
     pub fn name(self) -> &'static str {
         match self {
             Recipe::Observer => "observer",
             Recipe::SlidingModeObserver => "sliding_mode_observer",
             Recipe::FiniteFrequencyObserver => "finite_frequency_observer",
+            Recipe::ObserverFrontForce => "observer (front-force H∞)",
+            Recipe::RearAxle => "rear-axle anchor",
         }
     }
 }
@@ -237,5 +252,13 @@ pub fn design(
             .map_err(AppError::design(what))?;
             Ok(Designed::FiniteFrequency(Box::new(d)))
         }
+        Recipe::ObserverFrontForce => super::rear_axle::front_force_design(
+            model,
+            s,
+            &super::rear_axle::FrontForceWeights::default(),
+        ),
+        Recipe::RearAxle => Err(AppError::Other(format!(
+            "{what}: the rear-axle anchor has no design"
+        ))),
     }
 }

@@ -8,6 +8,7 @@ use super::designs::{design, Designed, Outputs, Recipe};
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
 use super::online::{estimate, kinematic_blend, open_loop, roll_corrected};
+use super::rear_axle::{rear_axle_anchor, rear_axle_blend, RearChannel};
 use super::BenchmarkSettings;
 use crate::error::AppError;
 
@@ -123,7 +124,24 @@ pub fn benchmark(
             designs.push((recipe, outputs, d));
         }
     }
+    // The trials (docs/theory/sideslip_benchmark.md#rear-axle): the
+    // front-force design, alone and blended; the rear-axle anchor below.
+    let front = design(
+        Recipe::ObserverFrontForce,
+        Outputs::YawRateAndLateralAcceleration,
+        &model.params,
+        s,
+    )?;
+    for outputs in [Outputs::YawRateAndLateralAcceleration, Outputs::KinematicBlend] {
+        designs.push((Recipe::ObserverFrontForce, outputs, front.clone()));
+    }
     let plain = kinematic_channel(&model, bs);
+    let rear = RearChannel {
+        offsets: plain.offsets,
+        scale: plain.scale,
+        crossover: s.kinematic_crossover,
+        v_min: s.v_range.0,
+    };
     let rolled_ch = rolled_channel(&model, bs);
     let mut rows = Vec::new();
     for log in evals {
@@ -148,6 +166,26 @@ pub fn benchmark(
                 peak_ay: log.peak_ay(),
                 recipe: *recipe,
                 outputs: *outputs,
+                observer: ErrorStats::of(&b, &log.beta_true),
+                open_loop: ol,
+            });
+        }
+        for (outputs, b) in [
+            (
+                Outputs::YawRateAndLateralAcceleration,
+                rear_axle_anchor(&model.params, log, &rear)?,
+            ),
+            (
+                Outputs::KinematicBlend,
+                rear_axle_blend(&model.params, log, &rear)?,
+            ),
+        ] {
+            rows.push(Row {
+                car: car.to_owned(),
+                log: log.name.clone(),
+                peak_ay: log.peak_ay(),
+                recipe: Recipe::RearAxle,
+                outputs,
                 observer: ErrorStats::of(&b, &log.beta_true),
                 open_loop: ol,
             });

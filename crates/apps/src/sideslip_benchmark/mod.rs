@@ -21,6 +21,7 @@ pub mod evaluate;
 pub mod identify;
 pub mod logs;
 pub mod online;
+pub mod rear_axle;
 pub mod report;
 pub mod table;
 

@@ -125,9 +125,12 @@ pub fn summary(res: &CarResult) -> String {
         "| {} | outputs | median RMS ratio | median peak ratio | worst RMS ratio | worst peak ratio | logs passing |\n|---|---|---:|---:|---:|---:|---:|",
         res.car
     );
-    for recipe in Recipe::ALL {
+    for recipe in Recipe::ALL.into_iter().chain(Recipe::TRIALS) {
         for outputs in Outputs::ALL {
             let rows = rows_of(res, recipe, outputs);
+            if rows.is_empty() {
+                continue;
+            }
             let mut rr: Vec<f64> = rows.iter().map(|r| r.rms_ratio()).collect();
             let mut pr: Vec<f64> = rows.iter().map(|r| r.peak_ratio()).collect();
             let worst = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
