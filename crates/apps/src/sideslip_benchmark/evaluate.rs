@@ -141,6 +141,7 @@ pub fn benchmark(
         scale: plain.scale,
         crossover: s.kinematic_crossover,
         v_min: s.v_range.0,
+        rate_bandwidth: REAR_RATE_BANDWIDTH,
     };
     let rolled_ch = rolled_channel(&model, bs);
     let mut rows = Vec::new();
@@ -206,6 +207,11 @@ pub fn benchmark(
         rows,
     })
 }
+
+/// Bandwidth [1/s] of the rear-axle anchor's `ṙ` term when it runs alone
+/// (not blended): above the logs' steering band (random steering cut off at
+/// 1.5 Hz ≈ 9.4 rad/s).  Fixed before the run.
+pub const REAR_RATE_BANDWIDTH: f64 = 20.0;
 
 /// What the blend's kinematic channel subtracts and divides by, and the
 /// roll-gravity correction before it.

@@ -75,6 +75,10 @@ impl Default for FrontForceWeights {
 /// the blend (the anchor's `ṙ` term is band-limited at `k`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RearChannel {
+    /// Bandwidth [1/s] of the `ṙ` term of the anchor alone
+    /// ([`rear_axle_anchor`]): `ω s/(s+ω) r`.  In the blend the term is
+    /// realised through the blend's own low-pass (bandwidth `crossover`).
+    pub rate_bandwidth: f64,
     /// Yaw-rate and lateral-acceleration offsets `(b_r, b)`.
     pub offsets: (f64, f64),
     /// Kinematic scale `s` of the accelerometer.
@@ -87,23 +91,24 @@ pub struct RearChannel {
 
 /// The two parts of `β_rear` along `log`, one value per sample: the static
 /// part `l_r r/v_x − m l_f a_y/(L c_r)` and the `ṙ` part
-/// `c k (r − r_f)`, `r_f = k/(s+k) r` (exact step, input held).
+/// `c k (r − r_f)`, `r_f = k/(s+k) r` (exact step, input held), `k` the
+/// bandwidth `k`.
 fn rear_parts(
     model: &BicycleParams,
     log: &BenchLog,
     ch: &RearChannel,
+    k: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), AppError> {
     let BicycleParams {
         m, iz, lf, lr, cr, ..
     } = *model;
     let l = lf + lr;
-    if !(ch.scale.is_finite() && ch.scale > 0.0 && cr > 0.0 && ch.crossover > 0.0) {
+    if !(ch.scale.is_finite() && ch.scale > 0.0 && cr > 0.0 && k.is_finite() && k > 0.0) {
         return Err(AppError::Other(
-            "rear-axle anchor: needs a finite positive kinematic scale, c_r and crossover".into(),
+            "rear-axle anchor: needs a finite positive kinematic scale, c_r and bandwidth".into(),
         ));
     }
     let c = iz / (l * cr);
-    let k = ch.crossover;
     let n = log.t.len();
     let (mut stat, mut dyn_) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let mut r_f = log.r.first().map_or(0.0, |r| r - ch.offsets.0);
@@ -121,13 +126,13 @@ fn rear_parts(
     Ok((stat, dyn_))
 }
 
-/// `β_rear` along `log` (the `ṙ` term band-limited at the crossover).
+/// `β_rear` along `log` (the `ṙ` term band-limited at `rate_bandwidth`).
 pub fn rear_axle_anchor(
     model: &BicycleParams,
     log: &BenchLog,
     ch: &RearChannel,
 ) -> Result<Vec<f64>, AppError> {
-    let (s, d) = rear_parts(model, log, ch)?;
+    let (s, d) = rear_parts(model, log, ch, ch.rate_bandwidth)?;
     Ok(s.iter().zip(&d).map(|(a, b)| a + b).collect())
 }
 
@@ -138,7 +143,7 @@ pub fn rear_axle_blend(
     log: &BenchLog,
     ch: &RearChannel,
 ) -> Result<Vec<f64>, AppError> {
-    let (stat, dyn_) = rear_parts(model, log, ch)?;
+    let (stat, dyn_) = rear_parts(model, log, ch, ch.crossover)?;
     let what = "rear-axle blend";
     let err = |j: usize| {
         move |e: lpvev_rt::RtError| AppError::Runtime {
@@ -147,10 +152,13 @@ pub fn rear_axle_blend(
         }
     };
     let n = stat.len();
-    let Some(&b0) = stat.first() else {
+    if n == 0 {
         return Ok(Vec::new());
-    };
-    let mut blend = KinematicBlend::new(ch.crossover, ch.v_min, b0, log.vx[0])
+    }
+    // Started at 0 like every estimate of the benchmark (each log starts
+    // straight ahead); the anchor's first sample carries the whole `ṙ`
+    // transient of a log that starts steering.
+    let mut blend = KinematicBlend::new(ch.crossover, ch.v_min, 0.0, log.vx[0])
         .and_then(|b| b.with_scale(ch.scale))
         .map_err(err(0))?;
     let mut beta = Vec::with_capacity(n);
@@ -247,7 +255,7 @@ mod tests {
         let d = 0.02;
         let beta = -(a[(1, 1)] * b[(0, 0)] - a[(0, 1)] * b[(1, 0)]) * d / det;
         let r = -(a[(0, 0)] * b[(1, 0)] - a[(1, 0)] * b[(0, 0)]) * d / det;
-        let n = 200;
+        let n = 1000;
         let log = BenchLog {
             t: (0..n).map(|k| 0.01 * k as f64).collect(),
             vx: vec![vx; n],
@@ -262,15 +270,17 @@ mod tests {
             scale: 1.0,
             crossover: 2.0,
             v_min: 5.0,
+            rate_bandwidth: 20.0,
         };
-        for b in [
-            rear_axle_anchor(&p, &log, &ch).unwrap(),
-            rear_axle_blend(&p, &log, &ch).unwrap(),
-        ] {
-            for x in &b {
-                assert!((x - beta).abs() <= 1e-12 * beta.abs().max(1e-3), "{x} vs {beta}");
-            }
+        let tol = 1e-12 * beta.abs();
+        for x in rear_axle_anchor(&p, &log, &ch).unwrap() {
+            assert!((x - beta).abs() <= tol, "{x} vs {beta}");
         }
+        // The blend starts at 0 and reaches the anchor as e^{−k t}.
+        let b = rear_axle_blend(&p, &log, &ch).unwrap();
+        assert!(b[0] == 0.0);
+        let last = b[n - 1];
+        assert!((last - beta).abs() <= 1e-6 * beta.abs(), "{last} vs {beta}");
     }
 
     #[test]
@@ -292,8 +302,9 @@ mod tests {
             scale: 1.0,
             crossover: 2.0,
             v_min: 5.0,
+            rate_bandwidth: 20.0,
         };
-        let (_, d) = rear_parts(&p, &log, &ch).unwrap();
+        let (_, d) = rear_parts(&p, &log, &ch, 2.0).unwrap();
         let want = p.iz / ((p.lf + p.lr) * p.cr) * rho;
         // The held-input step lags half a sample: k c ρ h/2 at most.
         let tol = 2.0 * p.iz / ((p.lf + p.lr) * p.cr) * rho * 0.01;
