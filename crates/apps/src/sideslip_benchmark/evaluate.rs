@@ -8,7 +8,7 @@ use super::designs::{design, Designed, Outputs, Recipe};
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
 use super::online::{estimate, kinematic_blend, open_loop, roll_corrected};
-use super::rear_axle::{rear_axle_anchor, rear_axle_blend, RearChannel};
+use super::rear_axle::{front_force_design, rear_axle_anchor, rear_axle_blend, RearChannel};
 use super::BenchmarkSettings;
 use crate::error::AppError;
 
@@ -126,16 +126,12 @@ pub fn benchmark(
     }
     // The trials (docs/theory/sideslip_benchmark.md#rear-axle): the
     // front-force design, alone and blended; the rear-axle anchor below.
-    let front = design(
-        Recipe::ObserverFrontForce,
-        Outputs::YawRateAndLateralAcceleration,
-        &model.params,
-        s,
-    )?;
+    let front = front_force_design(&model.params, s, &bs.front_force)?;
     for outputs in [Outputs::YawRateAndLateralAcceleration, Outputs::KinematicBlend] {
         designs.push((Recipe::ObserverFrontForce, outputs, front.clone()));
     }
     let plain = kinematic_channel(&model, bs);
+    let rolled_ch = rolled_channel(&model, bs);
     let rear = RearChannel {
         offsets: plain.offsets,
         scale: plain.scale,
@@ -143,7 +139,11 @@ pub fn benchmark(
         v_min: s.v_range.0,
         rate_bandwidth: REAR_RATE_BANDWIDTH,
     };
-    let rolled_ch = rolled_channel(&model, bs);
+    let rear_rolled = RearChannel {
+        offsets: rolled_ch.offsets,
+        scale: rolled_ch.scale,
+        ..rear
+    };
     let mut rows = Vec::new();
     for log in evals {
         let ol = ErrorStats::of(&open_loop(&model.params, s.v_range, log)?, &log.beta_true);
@@ -179,6 +179,10 @@ pub fn benchmark(
             (
                 Outputs::KinematicBlend,
                 rear_axle_blend(&model.params, log, &rear)?,
+            ),
+            (
+                Outputs::RollCorrectedBlend,
+                rear_axle_blend(&model.params, &rolled, &rear_rolled)?,
             ),
         ] {
             rows.push(Row {

@@ -109,6 +109,10 @@ pub struct BenchmarkSettings {
     /// Entry speeds of the ISO 3888-2 lane changes [m/s].  Default
     /// `[13, 15, 17]` (the last reaches |a_y| ≈ 0.8–0.9 g on μ = 1).
     pub iso_speeds: Vec<f64>,
+    /// The unknown-input scales of the front-force trial design
+    /// (docs/theory/sideslip_benchmark.md#rear-axle).  Default
+    /// [`rear_axle::FrontForceWeights::default`].
+    pub front_force: rear_axle::FrontForceWeights,
 }
 
 impl Default for BenchmarkSettings {
@@ -118,6 +122,7 @@ impl Default for BenchmarkSettings {
             subtract_offsets: true,
             random_duration: 60.0,
             iso_speeds: vec![13.0, 15.0, 17.0],
+            front_force: rear_axle::FrontForceWeights::default(),
         }
     }
 }
