@@ -325,4 +325,31 @@ mod tests {
         assert!((v.f[(1, 1)] - w.front / p.m).abs() <= 1e-9);
         assert!((v.f[(1, 2)] - w.rear / p.m).abs() <= 1e-12);
     }
+
+    #[test]
+    fn the_front_force_design_cancels_the_front_force() {
+        // E − L F = 0 in the front column needs L_{:,a_y} = [ρ₁; m l_f/I_z]
+        // at every vertex (the unknown-input observer of the front force);
+        // the design comes close to it.
+        let p = car();
+        let s = ObserverSettings::default();
+        let Designed::Luenberger { sys, gains, gamma, .. } =
+            front_force_design(&p, &s, &FrontForceWeights::default()).unwrap()
+        else {
+            panic!("a Luenberger design");
+        };
+        for (rho, l) in sys.map().vertex_premises().iter().zip(&gains) {
+            let want = [rho[0], p.m * p.lf / p.iz];
+            for i in 0..2 {
+                let got = l[(i, 1)];
+                // Measured: within 2–10 % (the H∞ optimum does not need the
+                // exact cancellation once the rear column sets γ).
+                let tol = 0.15 * want[i].abs();
+                assert!((got - want[i]).abs() <= tol, "L[{i}][1] {got} vs {}", want[i]);
+            }
+        }
+        // What is left is the rear force: at ω = 0 its gain to e_β is 1/c_r.
+        let rear = FrontForceWeights::default().rear / p.cr;
+        assert!(gamma >= rear && gamma <= 1.05 * rear, "γ {gamma} vs {rear}");
+    }
 }
