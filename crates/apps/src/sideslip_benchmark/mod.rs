@@ -11,6 +11,8 @@
 //! (`L = 0`, the same block) ([`evaluate`], [`table`]).  The logs are drives
 //! of the roll/pitch simulator with realistic sensors, and the CommonRoad
 //! vehicle-3 multi-body logs with the same sensor errors added ([`logs`]).
+//! Two trials that take the front axle out of the estimate follow the
+//! recipes' rows ([`rear_axle`]).
 //!
 //! [`ObserverSettings`] holds every design setting of the observers, with
 //! documented defaults, for the command line's recipes to use the same
