@@ -127,7 +127,10 @@ pub fn benchmark(
     // The trials (docs/theory/sideslip_benchmark.md#rear-axle): the
     // front-force design, alone and blended; the rear-axle anchor below.
     let front = front_force_design(&model.params, s, &bs.front_force)?;
-    for outputs in [Outputs::YawRateAndLateralAcceleration, Outputs::KinematicBlend] {
+    for outputs in [
+        Outputs::YawRateAndLateralAcceleration,
+        Outputs::KinematicBlend,
+    ] {
         designs.push((Recipe::ObserverFrontForce, outputs, front.clone()));
     }
     let plain = kinematic_channel(&model, bs);

@@ -185,8 +185,8 @@ pub fn front_force_polytope(
 ) -> Result<PolytopicSystem, AppError> {
     let what = "observer (front-force H∞)";
     let set = Outputs::YawRateAndLateralAcceleration.set(s)?;
-    let map = SchedulingMap::chord_polytope(s.v_range.0, s.v_range.1)
-        .map_err(AppError::design(what))?;
+    let map =
+        SchedulingMap::chord_polytope(s.v_range.0, s.v_range.1).map_err(AppError::design(what))?;
     let dist = DisturbanceModel {
         steering: w.steering,
         axle_force: w.front,
@@ -195,13 +195,15 @@ pub fn front_force_polytope(
         .observer_polytope_disturbed(map.clone(), &set, &dist)
         .map_err(AppError::design(what))?;
     let q = w.rear / w.front;
-    let rescale = |m: &Mat<f64>| Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
-        if j == 2 {
-            q * m[(i, j)]
-        } else {
-            m[(i, j)]
-        }
-    });
+    let rescale = |m: &Mat<f64>| {
+        Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
+            if j == 2 {
+                q * m[(i, j)]
+            } else {
+                m[(i, j)]
+            }
+        })
+    };
     let verts = sys
         .vertices()
         .iter()
@@ -333,8 +335,9 @@ mod tests {
         // the design comes close to it.
         let p = car();
         let s = ObserverSettings::default();
-        let Designed::Luenberger { sys, gains, gamma, .. } =
-            front_force_design(&p, &s, &FrontForceWeights::default()).unwrap()
+        let Designed::Luenberger {
+            sys, gains, gamma, ..
+        } = front_force_design(&p, &s, &FrontForceWeights::default()).unwrap()
         else {
             panic!("a Luenberger design");
         };
@@ -345,7 +348,11 @@ mod tests {
                 // Measured: within 2–10 % (the H∞ optimum does not need the
                 // exact cancellation once the rear column sets γ).
                 let tol = 0.15 * want[i].abs();
-                assert!((got - want[i]).abs() <= tol, "L[{i}][1] {got} vs {}", want[i]);
+                assert!(
+                    (got - want[i]).abs() <= tol,
+                    "L[{i}][1] {got} vs {}",
+                    want[i]
+                );
             }
         }
         // What is left is the rear force: at ω = 0 its gain to e_β is 1/c_r.
