@@ -9,7 +9,7 @@ use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop, roll_co
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use lpvev_apps::sideslip_benchmark::{
     commonroad_benchmark, commonroad_dir, identify, plant_benchmark, BenchmarkSettings, CarResult,
-    ErrorStats, Outputs,
+    ErrorStats, Outputs, Recipe,
 };
 use lpvev_lpv::model::BicycleParams;
 use lpvev_vehicle::sensors::SensorConfig;
@@ -333,7 +333,9 @@ fn assert_thresholds(res: &CarResult, outputs: Outputs) {
     let bad: Vec<String> = res
         .rows
         .iter()
-        .filter(|r| r.outputs == outputs && !table::passes(r))
+        // The recipes only: the trial rows (`Recipe::TRIALS`) are reported,
+        // not part of the criterion.
+        .filter(|r| r.outputs == outputs && Recipe::ALL.contains(&r.recipe) && !table::passes(r))
         .map(|r| {
             format!(
                 "{} {} on {}: RMS ratio {:.3} (≤ {RMS_RATIO_MAX}), peak ratio {:.3} (≤ {PEAK_RATIO_MAX})",
