@@ -8,6 +8,7 @@ use super::designs::{design, Designed, Outputs, Recipe};
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
 use super::online::{estimate, kinematic_blend, open_loop, roll_corrected};
+use super::rear_axle::{front_force_design, rear_axle_anchor, rear_axle_blend, RearChannel};
 use super::BenchmarkSettings;
 use crate::error::AppError;
 
@@ -123,8 +124,29 @@ pub fn benchmark(
             designs.push((recipe, outputs, d));
         }
     }
+    // The trials (docs/theory/sideslip_benchmark.md#rear-axle): the
+    // front-force design, alone and blended; the rear-axle anchor below.
+    let front = front_force_design(&model.params, s, &bs.front_force)?;
+    for outputs in [
+        Outputs::YawRateAndLateralAcceleration,
+        Outputs::KinematicBlend,
+    ] {
+        designs.push((Recipe::ObserverFrontForce, outputs, front.clone()));
+    }
     let plain = kinematic_channel(&model, bs);
     let rolled_ch = rolled_channel(&model, bs);
+    let rear = RearChannel {
+        offsets: plain.offsets,
+        scale: plain.scale,
+        crossover: s.kinematic_crossover,
+        v_min: s.v_range.0,
+        rate_bandwidth: REAR_RATE_BANDWIDTH,
+    };
+    let rear_rolled = RearChannel {
+        offsets: rolled_ch.offsets,
+        scale: rolled_ch.scale,
+        ..rear
+    };
     let mut rows = Vec::new();
     for log in evals {
         let ol = ErrorStats::of(&open_loop(&model.params, s.v_range, log)?, &log.beta_true);
@@ -152,6 +174,30 @@ pub fn benchmark(
                 open_loop: ol,
             });
         }
+        for (outputs, b) in [
+            (
+                Outputs::YawRateAndLateralAcceleration,
+                rear_axle_anchor(&model.params, log, &rear)?,
+            ),
+            (
+                Outputs::KinematicBlend,
+                rear_axle_blend(&model.params, log, &rear)?,
+            ),
+            (
+                Outputs::RollCorrectedBlend,
+                rear_axle_blend(&model.params, &rolled, &rear_rolled)?,
+            ),
+        ] {
+            rows.push(Row {
+                car: car.to_owned(),
+                log: log.name.clone(),
+                peak_ay: log.peak_ay(),
+                recipe: Recipe::RearAxle,
+                outputs,
+                observer: ErrorStats::of(&b, &log.beta_true),
+                open_loop: ol,
+            });
+        }
     }
     Ok(CarResult {
         car: car.to_owned(),
@@ -168,6 +214,11 @@ pub fn benchmark(
         rows,
     })
 }
+
+/// Bandwidth [1/s] of the rear-axle anchor's `ṙ` term when it runs alone
+/// (not blended): above the logs' steering band (random steering cut off at
+/// 1.5 Hz ≈ 9.4 rad/s).  Fixed before the run.
+pub const REAR_RATE_BANDWIDTH: f64 = 20.0;
 
 /// What the blend's kinematic channel subtracts and divides by, and the
 /// roll-gravity correction before it.

@@ -11,6 +11,8 @@
 //! (`L = 0`, the same block) ([`evaluate`], [`table`]).  The logs are drives
 //! of the roll/pitch simulator with realistic sensors, and the CommonRoad
 //! vehicle-3 multi-body logs with the same sensor errors added ([`logs`]).
+//! Two trials that take the front axle out of the estimate follow the
+//! recipes' rows ([`rear_axle`]).
 //!
 //! [`ObserverSettings`] holds every design setting of the observers, with
 //! documented defaults, for the command line's recipes to use the same
@@ -21,6 +23,7 @@ pub mod evaluate;
 pub mod identify;
 pub mod logs;
 pub mod online;
+pub mod rear_axle;
 pub mod report;
 pub mod table;
 
@@ -108,6 +111,10 @@ pub struct BenchmarkSettings {
     /// Entry speeds of the ISO 3888-2 lane changes [m/s].  Default
     /// `[13, 15, 17]` (the last reaches |a_y| ≈ 0.8–0.9 g on μ = 1).
     pub iso_speeds: Vec<f64>,
+    /// The unknown-input scales of the front-force trial design
+    /// (docs/theory/sideslip_benchmark.md#rear-axle).  Default
+    /// [`rear_axle::FrontForceWeights::default`].
+    pub front_force: rear_axle::FrontForceWeights,
 }
 
 impl Default for BenchmarkSettings {
@@ -117,6 +124,7 @@ impl Default for BenchmarkSettings {
             subtract_offsets: true,
             random_duration: 60.0,
             iso_speeds: vec![13.0, 15.0, 17.0],
+            front_force: rear_axle::FrontForceWeights::default(),
         }
     }
 }
