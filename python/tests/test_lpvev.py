@@ -211,3 +211,22 @@ def test_the_readme_tutorial_runs(root, cli, tmp_path, monkeypatch):
     exec(compile(block, "README.md (From Python)", "exec"), scope)
     assert scope["d"].certified and scope["rp"].data.shape[0] > 0
     assert (tmp_path / "design_observer.json").exists()
+
+
+def test_the_type_stubs_match_the_compiled_module():
+    # Every public name of lpvev._native (and of its Design class) is in
+    # _native.pyi, and the stubs declare nothing the module lacks.
+    import ast
+    from pathlib import Path
+
+    from lpvev import _native
+
+    tree = ast.parse((Path(lpvev.__file__).parent / "_native.pyi").read_text())
+    top = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    top |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
+    public = {n for n in dir(_native) if not n.startswith("_")} | {"__version__"}
+    assert top - {"_Run"} == public
+    stub = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Design")
+    methods = {n.name for n in stub.body if isinstance(n, ast.FunctionDef)}
+    assert methods == {n for n in dir(_native.Design) if not n.startswith("_")}
+    assert (Path(lpvev.__file__).parent / "py.typed").exists()
