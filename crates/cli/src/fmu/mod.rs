@@ -13,6 +13,9 @@
 //! of `t`, the exact zero-order hold of the frozen observer over `h`
 //! ([`exact_c`]; the sliding-mode observer's implicit switching step in
 //! [`block`]); the outputs read at `t` are `x̂(t)`, replay's row at `t`.
+//! A blended observer's step runs the roll-gravity correction, the
+//! kinematic blend and the observer in replay's order, with `lpvev-rt`'s
+//! `exp`, `sin` and `cos` ([`libm_c`]).
 //! The fault detector's decision on the sample of `t` is output at `t + h`.
 //! The controllers' outputs are their exported step at the inputs set
 //! (a static law, or the dynamic output feedback's `C_K x_K + D_K y`
@@ -21,6 +24,7 @@
 pub mod block;
 pub mod compile;
 pub mod exact_c;
+pub mod libm_c;
 pub mod model_description;
 pub mod variables;
 pub mod wrapper;
