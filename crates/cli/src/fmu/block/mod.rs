@@ -1,13 +1,17 @@
 //! What each exportable design is as an FMU: its variables (names, units,
 //! causalities) and the C that maps them onto the exported header's step
 //! functions ([`super::wrapper`] calls `lpvev_fmu_outputs` and
-//! `lpvev_fmu_advance`).
+//! `lpvev_fmu_advance`).  An observer's block defines its step as
+//! `lpvev_fmu_inner_step(d, x, ay, h)` (`x̂` in `x`, the lateral
+//! acceleration `ay` it measures, if it does); the plain observer's
+//! advance calls it on the state, a blended observer's around the blend.
 //!
 //! | design | inputs | outputs | step |
 //! |---|---|---|---|
 //! | observer (chapters 1, 3) | `yaw_rate`, `speed`, `steering`, `yaw_moment`, (`lateral_acceleration`) | `sideslip_hat`, `yaw_rate_hat` | exact ZOH over `h` ([`super::exact_c`]), as `lpvev replay` |
 //! | state feedback (chapter 1) | `speed`, `sideslip`, `yaw_rate` | `yaw_moment`, `saturated` | `lpvev_feedback_step` |
-//! | `sliding_mode_observer` (chapter 2, the yaw rate measured) | `yaw_rate`, `speed`, `steering`, `yaw_moment` | `sideslip_hat`, `yaw_rate_hat` | `SlidingModeObserver::step_exact_with_known_input` in C ([`super::exact_c`]), as `lpvev replay` |
+//! | `sliding_mode_observer` (chapter 2) | `yaw_rate`, `speed`, `steering`, `yaw_moment`, (`lateral_acceleration`) | `sideslip_hat`, `yaw_rate_hat` | `SlidingModeObserver::step_exact_with_known_input` in C (`sliding_mode.rs`; with the lateral acceleration `step_exact_scheduled_output_with_known_input`, `sliding_mode_two.rs`), as `lpvev replay` |
+//! | an observer above with a kinematic blend (`kinematic_blend`) | the observer's, `lateral_acceleration`, (`roll_rate` with `roll_gravity`) | `sideslip_hat` (blended), `yaw_rate_hat`, `sideslip_observer` | the roll correction, `lpvev_blend_step`, then the observer's step (`blend.rs`), as `lpvev replay` |
 //! | `fault_detector` (chapter 4) | `steering` (commanded), `yaw_rate`, `speed`; parameters `threshold`, `warmup` | `residual`, `J`, `alarm` (the sample at the step's start, given at its end) | the `lpvev-rt` detector behind the actuator model, exact ZOH over `h` ([`super::exact_c`]) |
 //! | `output_feedback` (chapter 5) | `speed`, `yaw_rate_error` | `yaw_moment` | `lpvev_controller_at`, state by exact ZOH over `h` (`DynamicOutputFeedback::step`) |
 //! | `delayed_feedback` (chapter 6) | `lateral_error`, `heading_error`, `sideslip`, `yaw_rate` | `steering`, `saturated` | `lpvev_feedback_step` |
@@ -22,10 +26,13 @@ use super::exact_c;
 use super::variables::{Causality, Type, Variables};
 use crate::error::CliError;
 use crate::recipe::design_file::{AnyDesign, BicycleDesign, OnlineKind};
+use crate::recipe::kinematic::BlendJson;
 
+mod blend;
 mod controllers;
 mod detector;
 mod sliding_mode;
+mod sliding_mode_two;
 
 use controllers::state_feedback;
 pub(crate) use controllers::{delayed_feedback, input_constrained, output_feedback};
@@ -173,65 +180,99 @@ const OBSERVER_OUTPUTS: &str =
      d->r[LPVEV_FMU_R_SIDESLIP_HAT] = d->state[0];\n    \
      d->r[LPVEV_FMU_R_YAW_RATE_HAT] = d->state[1];\n    return 0;\n}\n\n";
 
-fn observer(d: &BicycleDesign, design: &Path) -> Result<Block, CliError> {
-    if d.data.kinematic_blend.is_some() {
-        return Err(CliError::Input {
-            path: design.to_path_buf(),
-            message: "an observer with a kinematic blend has no FMU export yet (its blend runs \
-                      alongside the observer; export --c and --rust do)"
-                .into(),
-        });
+/// `lpvev_fmu_outputs` and `lpvev_fmu_advance` of an observer without a
+/// blend: `x̂` is the state, stepped by the block's `lpvev_fmu_inner_step`
+/// with the measured lateral acceleration (`ay`: the design measures it).
+fn plain_advance(ay: bool) -> String {
+    format!(
+        "{OBSERVER_OUTPUTS}static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {{\n    \
+         return lpvev_fmu_inner_step(d, d->state, {}, h);\n}}\n",
+        if ay {
+            "d->r[LPVEV_FMU_R_LATERAL_ACCELERATION]"
+        } else {
+            "0.0"
+        }
+    )
+}
+
+/// The lateral-acceleration input of an observer that measures it.
+fn lateral_acceleration_input(v: &mut Variables) {
+    v.input(
+        "lateral_acceleration",
+        "m/s2",
+        "measured lateral acceleration a_y at the centre of gravity",
+    );
+}
+
+/// The variables and the C around an observer's `lpvev_fmu_inner_step`
+/// (`inner`, after the data part): the plain observer, or the observer
+/// inside its kinematic blend ([`blend`]).  `ay`: the design measures
+/// the lateral acceleration.
+fn observer_block(ay: bool, kinematic: Option<&BlendJson>, inner: &str) -> (Variables, String) {
+    let mut v = Variables::default();
+    observer_variables(&mut v);
+    if ay {
+        lateral_acceleration_input(&mut v);
     }
+    match kinematic {
+        Some(b) => {
+            blend::inputs(&mut v, b);
+            blend::outputs(&mut v);
+        }
+        None => observer_outputs(&mut v),
+    }
+    let mut c = data_c(&v, kinematic.map_or(2, |_| blend::STATE));
+    c.push_str(NO_CHECK);
+    c.push_str(inner);
+    match kinematic {
+        Some(b) => c.push_str(&blend::c(b)),
+        None => c.push_str(&plain_advance(ay)),
+    }
+    (v, c)
+}
+
+fn observer(d: &BicycleDesign, design: &Path) -> Result<Block, CliError> {
     let outputs =
         crate::recipe::measurements::of_outputs(&d.data.outputs).map_err(|m| CliError::Input {
             path: design.to_path_buf(),
             message: m,
         })?;
-    let mut v = Variables::default();
-    observer_variables(&mut v);
-    if outputs.contains(&Measurement::LateralAcceleration) {
-        v.input(
-            "lateral_acceleration",
-            "m/s2",
-            "measured lateral acceleration a_y at the centre of gravity",
-        );
-    }
-    v.output(
-        "sideslip_hat",
-        Some("rad"),
-        "estimated sideslip angle beta_hat",
-    );
-    v.output("yaw_rate_hat", Some("rad/s"), "estimated yaw rate r_hat");
+    let ay = outputs.contains(&Measurement::LateralAcceleration);
     let ys: Vec<&str> = outputs
         .iter()
         .map(|m| match m {
             Measurement::YawRate => "d->r[LPVEV_FMU_R_YAW_RATE]",
-            Measurement::LateralAcceleration => "d->r[LPVEV_FMU_R_LATERAL_ACCELERATION]",
+            Measurement::LateralAcceleration => "ay",
         })
         .collect();
     let feedthrough = crate::recipe::bicycle::export::feedthrough(d).is_some();
-    let mut c = data_c(&v, 2);
-    c.push_str(NO_CHECK);
-    c.push_str(exact_c::ZOH);
-    c.push('\n');
-    c.push_str(&exact_c::observer_step(feedthrough));
-    c.push_str(OBSERVER_OUTPUTS);
+    let mut inner = String::from(exact_c::ZOH);
+    inner.push('\n');
+    inner.push_str(&exact_c::observer_step(feedthrough));
     let _ = write!(
-        c,
-        "/* x_hat(t + h) from x_hat(t) with the inputs of t held and eta frozen at the speed of t. */\n\
-         static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {{\n    \
+        inner,
+        "\n/* x_hat(t + h) from x_hat(t) = x with the inputs of t held, the lateral acceleration ay, and\n   \
+         eta frozen at the speed of t. */\n\
+         static int lpvev_fmu_inner_step(lpvev_fmu_data *d, double x[2], double ay, double h) {{\n    \
          const double u[LPVEV_NU] = {{d->r[LPVEV_FMU_R_YAW_MOMENT], d->r[LPVEV_FMU_R_STEERING]}};\n    \
-         const double y[LPVEV_NY] = {{{}}};\n    \
-         return lpvev_fmu_observer_exact(d->state, d->r[LPVEV_FMU_R_SPEED], u, y, h);\n}}\n",
-        ys.join(", ")
+         const double y[LPVEV_NY] = {{{}}};\n    {}\
+         return lpvev_fmu_observer_exact(x, d->r[LPVEV_FMU_R_SPEED], u, y, h);\n}}\n",
+        ys.join(", "),
+        if ay { "" } else { "(void)ay;\n    " }
     );
+    let (variables, c) = observer_block(ay, d.data.kinematic_blend.as_ref(), &inner);
+    let blended = if d.data.kinematic_blend.is_some() {
+        ", blended with the kinematics"
+    } else {
+        ""
+    };
     Ok(Block {
         name: format!("lpvev observer ({})", d.recipe),
         description: format!(
-            "Gain-scheduled sideslip observer: {} (lpvev export --fmu)",
+            "Gain-scheduled sideslip observer{blended}: {} (lpvev export --fmu)",
             d.theorem
         ),
-        variables: v,
+        variables,
         feedthrough: false,
         c,
     })

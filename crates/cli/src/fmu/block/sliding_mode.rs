@@ -1,41 +1,62 @@
-//! The chapter-2 sliding-mode observer's FMU.
+//! The chapter-2 sliding-mode observer's FMU: the yaw rate measured
+//! (here), or the yaw rate and the lateral acceleration
+//! ([`super::sliding_mode_two`]), either inside its kinematic blend
+//! ([`super::blend`]) when the design has one.
 
 use std::path::Path;
 
-use super::{data_c, observer_outputs, observer_variables, Block, NO_CHECK, OBSERVER_OUTPUTS};
+use super::{observer_block, Block};
 use crate::error::CliError;
 use crate::fmu::exact_c;
-use crate::fmu::variables::Variables;
 use crate::recipe::design_file::DetailedDesign;
+use crate::recipe::sliding_mode_observer::SwitchingForm;
 
-/// The chapter-2 sliding-mode observer of the yaw rate, as `lpvev replay`
-/// runs it (`OnlineSmo`): `α̂` from the speed, the exact hold of the
-/// Luenberger part with the known yaw moment through `B₂`, the switching
-/// injection taken implicitly over `h` with the dead-zone stop.
+/// The chapter-2 sliding-mode observer as `lpvev replay` runs it
+/// (`OnlineSmo`, blended by `Kinematic`): `α̂` from the speed, the exact
+/// hold of the Luenberger part with the known yaw moment through `B₂`,
+/// the switching injection taken implicitly over `h` with the dead-zone
+/// stop.
 pub(crate) fn sliding_mode_observer(d: &DetailedDesign, design: &Path) -> Result<Block, CliError> {
     use crate::recipe::sliding_mode_observer::online::{smo_data, smo_outputs};
-    use crate::recipe::sliding_mode_observer::SwitchingForm;
     let input = |message: String| CliError::Input {
         path: design.to_path_buf(),
         message,
     };
-    if smo_outputs(d).map_err(input)?.len() != 1 {
-        return Err(input(
-            "a sliding-mode observer of the yaw rate and the lateral acceleration has no FMU \
-             export yet (export --c and --rust do)"
-                .into(),
-        ));
+    let two = smo_outputs(d).map_err(input)?.len() == 2;
+    let kinematic = crate::recipe::sliding_mode_observer::kinematic_blend(d);
+    if kinematic.is_some() && !two {
+        return Err(crate::recipe::kinematic::refuse_export(design));
     }
-    let x = smo_data::<1>(d).map_err(input)?;
-    let mut v = Variables::default();
-    observer_variables(&mut v);
-    observer_outputs(&mut v);
-    let mut c = data_c(&v, 2);
-    c.push_str(NO_CHECK);
-    c.push_str(exact_c::ZOH);
+    let inner = if two {
+        super::sliding_mode_two::inner_step(&smo_data::<2>(d).map_err(input)?)
+    } else {
+        inner_step(smo_data::<1>(d).map_err(input)?.switching)
+    };
+    let (variables, c) = observer_block(two, kinematic.as_ref(), &inner);
+    let blended = if kinematic.is_some() {
+        ", blended with the kinematics"
+    } else {
+        ""
+    };
+    Ok(Block {
+        name: "lpvev sliding-mode observer (sliding_mode_observer)".into(),
+        description: format!(
+            "Gain-scheduled sliding-mode sideslip observer{blended}: {} (lpvev export --fmu)",
+            d.theorem
+        ),
+        variables,
+        feedthrough: false,
+        c,
+    })
+}
+
+/// `lpvev_fmu_inner_step` of the one-output observer with the switching
+/// form `switching`.
+fn inner_step(switching: SwitchingForm) -> String {
+    let mut c = String::from(exact_c::ZOH);
     c.push('\n');
     c.push_str(exact_c::SOLVE);
-    let gain = match x.switching {
+    let gain = match switching {
         SwitchingForm::DeadZone => {
             "    kappa = sqrt(n2) > LPVEV_EPS_Y ? c / ((1.0 + 1.0) * n2) : 0.0;\n"
         }
@@ -44,39 +65,27 @@ pub(crate) fn sliding_mode_observer(d: &DetailedDesign, design: &Path) -> Result
         }
         SwitchingForm::Off => "    kappa = 0.0;\n    (void)c;\n",
     };
-    let dead_zone = if x.switching == SwitchingForm::DeadZone {
-        SMO_DEAD_ZONE
-    } else {
-        ""
-    };
-    c.push_str(OBSERVER_OUTPUTS);
     c.push_str(SMO_HEAD);
     c.push_str(gain);
     c.push_str(SMO_INJECT);
-    c.push_str(dead_zone);
+    if switching == SwitchingForm::DeadZone {
+        c.push_str(SMO_DEAD_ZONE);
+    }
     c.push_str(SMO_TAIL);
-    Ok(Block {
-        name: "lpvev sliding-mode observer (sliding_mode_observer)".into(),
-        description: format!(
-            "Gain-scheduled sliding-mode sideslip observer: {} (lpvev export --fmu)",
-            d.theorem
-        ),
-        variables: v,
-        feedthrough: false,
-        c,
-    })
+    c
 }
 
 /// The sliding-mode step in C up to the switching gain `kappa`
 /// (`SlidingModeObserver::step_inner` with `zoh_free`).
-const SMO_HEAD: &str = r#"/* x_hat(t + h): SlidingModeObserver::step_exact_with_known_input of lpvev-rt. */
-static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {
+const SMO_HEAD: &str = r#"/* x_hat(t + h) from x_hat(t) = x: SlidingModeObserver::step_exact_with_known_input of lpvev-rt. */
+static int lpvev_fmu_inner_step(lpvev_fmu_data *d, double x[2], double ay, double h) {
     const double vx = d->r[LPVEV_FMU_R_SPEED], delta = d->r[LPVEV_FMU_R_STEERING];
     const double y = d->r[LPVEV_FMU_R_YAW_RATE], mz = d->r[LPVEV_FMU_R_YAW_MOMENT];
     double alpha[LPVEV_NV], a[2][2], b1[2][1], b2[2][1], f[2][2], lh[2][1], l[2][1], ct[2][1];
     double w[2][1], cw, m[2][2], phi[2][2], psi[2][2], bw[2], bu[2], ly[2], g[2], px[2], pg[2];
     double rhs[2], next[2], cx, ey, n2, c1 = 0.0, c2 = 0.0, xx, c, kappa;
     int i, j, k;
+    (void)ay;
     if (!isfinite(mz)) return -1;
     if (lpvev_weights(vx, alpha)) return -1;
     if (!(isfinite(h) && h > 0.0) || !isfinite(delta) || !isfinite(y)) return -1;
@@ -111,7 +120,7 @@ static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {
     cw = 0.0;
     for (k = 0; k < 2; ++k) cw += LPVEV_C[0][k] * w[k][0];
     cx = 0.0;
-    for (k = 0; k < 2; ++k) cx += LPVEV_C[0][k] * d->state[k];
+    for (k = 0; k < 2; ++k) cx += LPVEV_C[0][k] * x[k];
     ey = y - cx;
     for (i = 0; i < 2; ++i) {
         double s = 0.0;
@@ -133,7 +142,7 @@ static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {
     for (i = 0; i < 2; ++i) g[i] = bu[i] + ly[i] + bw[i];
     for (i = 0; i < 2; ++i) {
         double s = 0.0, t = 0.0;
-        for (j = 0; j < 2; ++j) s += phi[i][j] * d->state[j];
+        for (j = 0; j < 2; ++j) s += phi[i][j] * x[j];
         for (j = 0; j < 2; ++j) t += psi[i][j] * g[j];
         px[i] = s;
         pg[i] = t;
@@ -146,7 +155,7 @@ static int lpvev_fmu_advance(lpvev_fmu_data *d, double h) {
         c2 += alpha[j] * LPVEV_C2[j];
     }
     xx = 0.0;
-    for (i = 0; i < 2; ++i) xx += d->state[i] * d->state[i];
+    for (i = 0; i < 2; ++i) xx += x[i] * x[i];
     c = c1 + c2 * xx;
 "#;
 
@@ -207,8 +216,8 @@ const SMO_DEAD_ZONE: &str = r#"        {
 
 const SMO_TAIL: &str = r#"    }
     if (!(lpvev_fmu_all_finite(2, next) && isfinite(ey))) return -1;
-    d->state[0] = next[0];
-    d->state[1] = next[1];
+    x[0] = next[0];
+    x[1] = next[1];
     return 0;
 }
 "#;
