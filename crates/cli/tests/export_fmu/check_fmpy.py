@@ -4,13 +4,16 @@
 Usage: check_fmpy.py LPVEV_BINARY WORK_DIR
 
 For every block an FMU covers (the observers of chapters 1, 2 and 3, the
-chapter-1 observer of the yaw rate and the lateral acceleration, the
-chapter-4 fault detector, and the controllers of chapters 1, 5, 6 and 7) it designs the example spec,
+chapter-1 observer and the chapter-2 sliding-mode observer of the yaw rate
+and the lateral acceleration, an observer blended with the kinematics with
+and without the roll-gravity correction, the chapter-4 fault detector, and
+the controllers of chapters 1, 5, 6 and 7) it designs the example spec,
 exports the FMU and asserts that `fmpy.validation.validate_fmu` finds no
 problem.  For the observers it replays a recorded log with `lpvev replay`
 and simulates the FMU on the same log with `fmpy.simulate_fmu` (inputs
 held per sample: they are discrete), and asserts that every estimate
-equals replay's to 1e-9; the detector's residual, J and alarm at the end
+equals replay's to 1e-9 (a blend's `sideslip_observer` too, against
+replay's `beta_observer_rad`); the detector's residual, J and alarm at the end
 of each step equal replay's row of the step's start.  Exit status 0 when
 everything holds.
 """
@@ -44,12 +47,24 @@ def spec(work, name, two_outputs):
         return path
     lines = []
     for line in open(path).read().splitlines():
+        # The sliding-mode observer of two outputs has exact weights.
+        if line.startswith("k_min") or line.startswith("k_max"):
+            continue
         lines.append(line)
         if line.startswith("kind = ") and "measurements" not in "".join(lines[:-1]):
             lines.append('measurements = ["yaw_rate", "lateral_acceleration"]')
     out = os.path.join(work, "two_outputs_" + name)
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
+    return out
+
+
+def preset_spec(work, name):
+    """The example `name` (no [vehicle] table) on the preset sedan."""
+    out = os.path.join(work, "sedan_" + name)
+    with open(out, "w") as f:
+        f.write('[vehicle]\npreset = "sedan_c_class"\n')
+        f.write(open(os.path.join(ROOT, "examples", name)).read())
     return out
 
 
@@ -65,7 +80,7 @@ def export(lpvev, work, tag, spec_path):
 
 
 def drive(rows, dt):
-    """A recorded drive every dt s: speed 2..45 m/s, steering, yaw rate, a_y."""
+    """A recorded drive every dt s: speed 2..45 m/s, steering, yaw rate, a_y, roll rate."""
     k = np.arange(rows)
     x = k / rows
     t = np.array([float(f"{v}") for v in k * dt])
@@ -73,21 +88,23 @@ def drive(rows, dt):
     d = 0.04 * np.sin(7.1 * x) + 0.01 * np.cos(k // 9)
     r = 0.3 * np.sin(5.3 * x) + 0.02 * ((k // 13) % 3 - 1.0)
     ay = v * r + 0.2 * np.sin(31.0 * x)
-    return t, r, v, d, ay
+    p = 0.004 * ay * np.cos(3.0 * x) + 0.01
+    return t, r, v, d, ay, p
 
 
-def observer(lpvev, work, tag, name, two_outputs):
-    design, fmu = export(lpvev, work, tag, spec(work, name, two_outputs))
+def observer(lpvev, work, tag, spec_path, two_outputs, blend=False, roll=False):
+    design, fmu = export(lpvev, work, tag, spec_path)
     dt = 0.01
-    t, r, v, d, ay = drive(600, dt)
+    t, r, v, d, ay, p = drive(600, dt)
     log = os.path.join(work, tag + "_log.csv")
     with open(log, "w") as f:
-        f.write("t,r,v,d,ay\n")
-        for row in zip(t, r, v, d, ay):
+        f.write("t,r,v,d,ay,p\n")
+        for row in zip(t, r, v, d, ay, p):
             f.write(",".join(repr(float(x)) for x in row) + "\n")
     cmap = os.path.join(work, tag + "_map.toml")
     with open(cmap, "w") as f:
-        f.write(MAP + ('[lateral_acceleration]\ncolumn = "ay"\n' if two_outputs else ""))
+        f.write(MAP + ('[lateral_acceleration]\ncolumn = "ay"\n' if two_outputs else "")
+                + ('[roll_rate]\ncolumn = "p"\n' if roll else ""))
     out = os.path.join(work, tag + "_run")
     run(lpvev, "replay", log, "--design", design, "--map", cmap, "-o", out, "--quiet")
     replay = np.genfromtxt(os.path.join(out, "replay.csv"), delimiter=",", names=True)
@@ -98,7 +115,13 @@ def observer(lpvev, work, tag, name, two_outputs):
     if two_outputs:
         fields.append(("lateral_acceleration", np.double))
         values.append(ay)
+    if roll:
+        fields.append(("roll_rate", np.double))
+        values.append(p)
     signals = np.array(list(zip(*values)), dtype=fields)
+    pairs = [("sideslip_hat", "beta_hat_rad"), ("yaw_rate_hat", "r_hat_radps")]
+    if blend:
+        pairs.append(("sideslip_observer", "beta_observer_rad"))
     result = simulate_fmu(
         fmu,
         fmi_type="CoSimulation",
@@ -106,15 +129,15 @@ def observer(lpvev, work, tag, name, two_outputs):
         stop_time=t[-1],
         output_interval=dt,
         input=signals,
-        output=["sideslip_hat", "yaw_rate_hat"],
+        output=[name for name, _ in pairs],
     )
     assert len(result) == len(replay), (len(result), len(replay))
     assert np.max(np.abs(result["time"] - replay["t_s"])) < 1e-9
-    diff = max(
-        np.max(np.abs(result["sideslip_hat"] - replay["beta_hat_rad"])),
-        np.max(np.abs(result["yaw_rate_hat"] - replay["r_hat_radps"])),
-    )
+    diff = max(np.max(np.abs(result[name] - replay[column])) for name, column in pairs)
     assert np.max(np.abs(replay["beta_hat_rad"])) > 1e-3, "the drive excites the observer"
+    if blend:
+        apart = np.max(np.abs(replay["beta_hat_rad"] - replay["beta_observer_rad"]))
+        assert apart > 1e-3, f"the blend moves the estimate by {apart} at most"
     print(f"{tag}: simulate_fmu vs lpvev replay over {len(result)} rows: max difference {diff:.3e}")
     assert diff <= TOLERANCE, diff
     return diff
@@ -188,11 +211,24 @@ def main():
     lpvev, work = sys.argv[1], sys.argv[2]
     os.makedirs(work, exist_ok=True)
     diffs = {
-        "ch1_observer": observer(lpvev, work, "ch1_observer", "ch1_observer.toml", False),
+        "ch1_observer": observer(lpvev, work, "ch1_observer",
+                                 spec(work, "ch1_observer.toml", False), False),
         "ch2_sliding_mode_observer": observer(lpvev, work, "ch2_sliding_mode_observer",
-                                              "ch2_sliding_mode_observer.toml", False),
-        "ch3_observer": observer(lpvev, work, "ch3_observer", "ch3_finite_frequency_observer.toml", False),
-        "ch1_observer_ay": observer(lpvev, work, "ch1_observer_ay", "ch1_observer.toml", True),
+                                              spec(work, "ch2_sliding_mode_observer.toml", False),
+                                              False),
+        "ch3_observer": observer(lpvev, work, "ch3_observer",
+                                 spec(work, "ch3_finite_frequency_observer.toml", False), False),
+        "ch1_observer_ay": observer(lpvev, work, "ch1_observer_ay",
+                                    spec(work, "ch1_observer.toml", True), True),
+        "ch2_sliding_mode_observer_ay": observer(
+            lpvev, work, "ch2_sliding_mode_observer_ay",
+            spec(work, "ch2_sliding_mode_observer.toml", True), True),
+        "observer_blend": observer(lpvev, work, "observer_blend",
+                                   preset_spec(work, "observer_from_log_blend.toml"), True,
+                                   blend=True),
+        "observer_blend_roll": observer(lpvev, work, "observer_blend_roll",
+                                        preset_spec(work, "observer_from_log_blend_roll.toml"),
+                                        True, blend=True, roll=True),
         "ch4_fault_detector": detector(lpvev, work, "ch4_fault_detector"),
     }
     controller(lpvev, work, "ch1_state_feedback", "ch1_state_feedback.toml",

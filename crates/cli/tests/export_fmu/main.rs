@@ -6,17 +6,19 @@
 //!   causality;
 //! * a co-simulation master written here in C (`driver.c`, `dlopen` of
 //!   `binaries/linux64/ID.so`) steps the observers of chapters 1, 2 and 3
-//!   (one output, and with the lateral acceleration) over a recorded log
-//!   with irregular intervals and speeds beyond the range, and every
-//!   `sideslip_hat`, `yaw_rate_hat` equals `lpvev replay`'s
-//!   `beta_hat_rad`, `r_hat_radps` of the same rows bit for bit;
+//!   (one output, and with the lateral acceleration; blended with the
+//!   kinematics, with and without the roll-gravity correction) over a
+//!   recorded log with irregular intervals and speeds beyond the range,
+//!   and every `sideslip_hat`, `yaw_rate_hat` (and a blend's
+//!   `sideslip_observer`) equals `lpvev replay`'s `beta_hat_rad`,
+//!   `r_hat_radps` (`beta_observer_rad`) of the same rows bit for bit;
 //! * the chapter-4 fault detector's `residual`, `J` and `alarm` at the end
 //!   of each step equal replay's row of the step's start bit for bit, with
 //!   a threshold crossed mid-log and a warm-up;
 //! * the controllers' outputs (chapters 1, 5, 6, 7) equal the exported
 //!   header's own step functions called by a C program including it;
-//! * refusals: a design without an FMU block, an existing file lpvev did
-//!   not write, a missing C compiler: exit 2, nothing written.
+//! * refusals: an existing file lpvev did not write, a missing C
+//!   compiler: exit 2, nothing written.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

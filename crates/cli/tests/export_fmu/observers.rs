@@ -7,9 +7,10 @@ const MAP: &str = "[time]\ncolumn = \"t\"\n[yaw_rate]\ncolumn = \"r\"\n[speed]\n
 
 /// A recorded drive: irregular intervals (5, 10 and 12 ms), the speed
 /// sweeping from 2 to 45 m/s and back (beyond every design range),
-/// sinusoidal steering, a yaw rate with steps and a lateral acceleration
-/// `vx r` plus a ripple.  Rows `(t, r, v, d, ay)`.
-fn drive(rows: usize) -> Vec<[f64; 5]> {
+/// sinusoidal steering, a yaw rate with steps, a lateral acceleration
+/// `vx r` plus a ripple and a roll rate with an offset (a gyro bias).
+/// Rows `(t, r, v, d, ay, p)`.
+fn drive(rows: usize) -> Vec<[f64; 6]> {
     let mut t = 0.0;
     (0..rows)
         .map(|k| {
@@ -18,7 +19,8 @@ fn drive(rows: usize) -> Vec<[f64; 5]> {
             let d = 0.04 * (7.1 * x).sin() + 0.01 * ((k / 9) as f64).cos();
             let r = 0.3 * (5.3 * x).sin() + 0.02 * (((k / 13) % 3) as f64 - 1.0);
             let ay = v * r + 0.2 * (31.0 * x).sin();
-            let row = [t, r, v, d, ay];
+            let p = 0.004 * ay * (3.0 * x).cos() + 0.01;
+            let row = [t, r, v, d, ay, p];
             t += [0.005, 0.01, 0.012][k % 3];
             // The CSV's decimal text read back, as replay reads it.
             row.map(|x| format!("{x}").parse().unwrap())
@@ -37,10 +39,23 @@ fn table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (h, rows)
 }
 
+/// What an observer's FMU takes beside the yaw rate, speed, steering and
+/// yaw moment, and what it gives beside `sideslip_hat`, `yaw_rate_hat`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Case {
+    /// The lateral acceleration is measured (an input).
+    ay: bool,
+    /// A kinematic blend: the `sideslip_observer` output (replay's
+    /// `beta_observer_rad`), `sideslip_hat` the blended estimate.
+    blend: bool,
+    /// The roll-gravity correction: the `roll_rate` input.
+    roll: bool,
+}
+
 /// Exports `spec` as an FMU, replays a drive with `lpvev replay` and
 /// steps the FMU over the same rows; returns the largest difference of
 /// the estimates (asserted to be 0: the same operations in the same order).
-fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
+fn fmu_equals_replay(tag: &str, spec: &str, case: Case) -> f64 {
     let dir = scratch(tag);
     let (design, _, fmu) = design_and_export(&dir, spec, tag);
     let (xml, lib) = unpack(&dir, &fmu, tag);
@@ -51,29 +66,45 @@ fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
         var(&vars, "steering", "input", Some("rad")),
         var(&vars, "yaw_moment", "input", Some("N.m")),
     ];
-    if two_outputs {
+    let absent = |name: &str| assert!(vars.iter().all(|v| v.name != name), "{name} in {vars:?}");
+    if case.ay {
         inputs.push(var(&vars, "lateral_acceleration", "input", Some("m/s2")));
     } else {
-        assert!(vars.iter().all(|v| v.name != "lateral_acceleration"));
+        absent("lateral_acceleration");
     }
-    let outputs = [
+    if case.roll {
+        inputs.push(var(&vars, "roll_rate", "input", Some("rad/s")));
+    } else {
+        absent("roll_rate");
+    }
+    let mut outputs = vec![
         var(&vars, "sideslip_hat", "output", Some("rad")),
         var(&vars, "yaw_rate_hat", "output", Some("rad/s")),
     ];
+    if case.blend {
+        outputs.push(var(&vars, "sideslip_observer", "output", Some("rad")));
+    } else {
+        absent("sideslip_observer");
+    }
     assert!(xml.contains("<Unit name=\"rad/s\">"), "{xml}");
     assert!(xml.contains("fmiVersion=\"2.0\""));
 
     let rows = drive(900);
-    let mut log = String::from("t,r,v,d,ay\n");
+    let mut log = String::from("t,r,v,d,ay,p\n");
     for r in &rows {
-        log.push_str(&format!("{},{},{},{},{}\n", r[0], r[1], r[2], r[3], r[4]));
+        log.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            r[0], r[1], r[2], r[3], r[4], r[5]
+        ));
     }
     std::fs::write(dir.join("log.csv"), log).unwrap();
-    let map = if two_outputs {
-        format!("{MAP}[lateral_acceleration]\ncolumn = \"ay\"\n")
-    } else {
-        MAP.to_string()
-    };
+    let mut map = MAP.to_string();
+    if case.ay {
+        map.push_str("[lateral_acceleration]\ncolumn = \"ay\"\n");
+    }
+    if case.roll {
+        map.push_str("[roll_rate]\ncolumn = \"p\"\n");
+    }
     std::fs::write(dir.join("map.toml"), map).unwrap();
     ok(&lpvev(&[
         "replay",
@@ -87,8 +118,16 @@ fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
         "--quiet",
     ]));
     let (h, replayed) = table(&dir.join("run/replay.csv"));
-    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
-    let (kb, kr) = (col("beta_hat_rad"), col("r_hat_radps"));
+    let col = |n: &str| {
+        h.iter()
+            .position(|c| c == n)
+            .unwrap_or_else(|| panic!("no {n} in {h:?}"))
+    };
+    let mut want_cols = vec![col("beta_hat_rad"), col("r_hat_radps")];
+    if case.blend {
+        want_cols.push(col("beta_observer_rad"));
+    }
+    let kb = want_cols[0];
 
     let fmu_rows: Vec<Vec<f64>> = rows
         .iter()
@@ -96,8 +135,11 @@ fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
         .map(|(k, r)| {
             let step = rows.get(k + 1).map_or(0.0, |n| n[0] - r[0]);
             let mut row = vec![r[0], step, r[1], r[2], r[3], 0.0];
-            if two_outputs {
+            if case.ay {
                 row.push(r[4]);
+            }
+            if case.roll {
+                row.push(r[5]);
             }
             row
         })
@@ -105,11 +147,19 @@ fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
     let got = run_fmu(&dir, &lib, &xml, &inputs, &outputs, &[], &fmu_rows);
     assert_eq!(got.len(), replayed.len());
     let mut max = 0.0f64;
+    let mut first = None;
     for (k, (g, want)) in got.iter().zip(&replayed).enumerate() {
-        for (x, w) in [(g[0], want[kb]), (g[1], want[kr])] {
+        assert_eq!(g.len(), want_cols.len(), "row {k}: {g:?}");
+        for (x, &c) in g.iter().zip(&want_cols) {
             assert!(x.is_finite(), "row {k}: {g:?}");
-            max = max.max((x - w).abs());
+            max = max.max((x - want[c]).abs());
+            if *x != want[c] && first.is_none() {
+                first = Some((k, h[c].clone(), *x, want[c]));
+            }
         }
+    }
+    if let Some((k, c, x, w)) = &first {
+        eprintln!("{tag}: first difference at row {k}, {c}: FMU {x:?}, replay {w:?}");
     }
     if let Some(kk) = h.iter().position(|c| c == "kappa_1ps") {
         // The sliding-mode observer: steps injecting and inside the dead zone.
@@ -122,6 +172,30 @@ fn fmu_equals_replay(tag: &str, spec: &str, two_outputs: bool) -> f64 {
     }
     let moving = replayed.iter().any(|r| r[kb].abs() > 1e-3);
     assert!(moving, "the drive excites the observer");
+    if case.blend {
+        // The blend moves the estimate away from the observer's own.
+        let ko = want_cols[2];
+        let apart = replayed
+            .iter()
+            .map(|r| (r[kb] - r[ko]).abs())
+            .fold(0.0f64, f64::max);
+        assert!(
+            apart > 1e-3,
+            "{tag}: blend and observer differ by {apart:e} at most"
+        );
+    }
+    if case.roll {
+        // The roll correction changes the reading the steps use.
+        let (km, kc) = (col("ay_meas_mps2"), col("ay_corrected_mps2"));
+        let moved = replayed
+            .iter()
+            .map(|r| (r[km] - r[kc]).abs())
+            .fold(0.0f64, f64::max);
+        assert!(
+            moved > 1e-3,
+            "{tag}: the roll correction moves a_y by {moved:e} at most"
+        );
+    }
     eprintln!(
         "{tag}: max |FMU - replay| = {max:e} over {} rows",
         got.len()
@@ -136,7 +210,7 @@ fn the_chapter_1_observer_fmu_steps_as_replay_bit_for_bit() {
     if cc().is_none() {
         return;
     }
-    fmu_equals_replay("ch1", &example("ch1_observer.toml"), false);
+    fmu_equals_replay("ch1", &example("ch1_observer.toml"), Case::default());
 }
 
 #[test]
@@ -144,7 +218,11 @@ fn the_chapter_3_observer_fmu_steps_as_replay_bit_for_bit() {
     if cc().is_none() {
         return;
     }
-    fmu_equals_replay("ch3", &example("ch3_finite_frequency_observer.toml"), false);
+    fmu_equals_replay(
+        "ch3",
+        &example("ch3_finite_frequency_observer.toml"),
+        Case::default(),
+    );
 }
 
 #[test]
@@ -152,7 +230,11 @@ fn the_chapter_2_sliding_mode_observer_fmu_steps_as_replay_bit_for_bit() {
     if cc().is_none() {
         return;
     }
-    fmu_equals_replay("ch2", &example("ch2_sliding_mode_observer.toml"), false);
+    fmu_equals_replay(
+        "ch2",
+        &example("ch2_sliding_mode_observer.toml"),
+        Case::default(),
+    );
 }
 
 #[test]
@@ -162,17 +244,25 @@ fn an_observer_of_the_lateral_acceleration_takes_it_as_an_input_and_steps_as_rep
     }
     let dir = scratch("ay-spec");
     let spec = two_output_spec(&dir, "ch1_observer.toml");
-    fmu_equals_replay("ch1ay", &spec, true);
+    let ay = Case {
+        ay: true,
+        ..Case::default()
+    };
+    fmu_equals_replay("ch1ay", &spec, ay);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The example `name` with `measurements = [yaw rate, lateral
-/// acceleration]` added to its `[recipe]`.
+/// acceleration]` added to its `[recipe]` (the sliding-mode observer's
+/// `k_min`, `k_max` removed: it is designed with exact weights then).
 fn two_output_spec(dir: &Path, name: &str) -> String {
     let text = std::fs::read_to_string(example(name)).unwrap();
     let mut out = String::new();
     let mut added = false;
     for line in text.lines() {
+        if line.starts_with("k_min") || line.starts_with("k_max") {
+            continue;
+        }
         out.push_str(line);
         out.push('\n');
         if line.starts_with("kind = ") && !added {
@@ -184,4 +274,85 @@ fn two_output_spec(dir: &Path, name: &str) -> String {
     let path = dir.join(name);
     std::fs::write(&path, out).unwrap();
     s(&path)
+}
+
+#[test]
+fn a_sliding_mode_observer_of_the_lateral_acceleration_steps_as_replay_bit_for_bit() {
+    if cc().is_none() {
+        return;
+    }
+    let dir = scratch("ay-smo-spec");
+    let spec = two_output_spec(&dir, "ch2_sliding_mode_observer.toml");
+    let ay = Case {
+        ay: true,
+        ..Case::default()
+    };
+    fmu_equals_replay("ch2ay", &spec, ay);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The example `name` (a spec without a `[vehicle]`) on the preset sedan.
+fn preset_spec(dir: &Path, name: &str) -> String {
+    let text = std::fs::read_to_string(example(name)).unwrap();
+    let path = dir.join(name);
+    std::fs::write(
+        &path,
+        format!("[vehicle]\npreset = \"sedan_c_class\"\n{text}"),
+    )
+    .unwrap();
+    s(&path)
+}
+
+#[test]
+fn a_blended_observer_gives_the_blended_estimate_of_replay_bit_for_bit() {
+    if cc().is_none() {
+        return;
+    }
+    let dir = scratch("blend-spec");
+    let spec = preset_spec(&dir, "observer_from_log_blend.toml");
+    let blend = Case {
+        ay: true,
+        blend: true,
+        roll: false,
+    };
+    fmu_equals_replay("blend", &spec, blend);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_blended_observer_with_the_roll_correction_takes_the_roll_rate_and_steps_as_replay() {
+    if cc().is_none() {
+        return;
+    }
+    let dir = scratch("blend-roll-spec");
+    let spec = preset_spec(&dir, "observer_from_log_blend_roll.toml");
+    let roll = Case {
+        ay: true,
+        blend: true,
+        roll: true,
+    };
+    fmu_equals_replay("blendroll", &spec, roll);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_blended_sliding_mode_observer_with_the_roll_correction_steps_as_replay() {
+    if cc().is_none() {
+        return;
+    }
+    let dir = scratch("smo-blend-roll-spec");
+    let spec = two_output_spec(&dir, "ch2_sliding_mode_observer.toml");
+    let text = std::fs::read_to_string(&spec).unwrap().replacen(
+        "measurements = ",
+        "kinematic_crossover = 2.0\nkinematic_scale = 1.07\nroll_crossover = 0.5\nroll_gradient = 0.00834\nmeasurements = ",
+        1,
+    );
+    std::fs::write(&spec, text).unwrap();
+    let roll = Case {
+        ay: true,
+        blend: true,
+        roll: true,
+    };
+    fmu_equals_replay("smoblendroll", &spec, roll);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -78,39 +78,3 @@ fn an_existing_file_lpvev_did_not_write_is_kept_and_a_missing_compiler_writes_no
     assert_eq!(files(&dir), ["block.fmu", "d.json"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
-
-#[test]
-fn a_design_without_an_fmu_block_is_refused_by_name() {
-    if cc().is_none() {
-        return;
-    }
-    let dir = scratch("no-block");
-    // An observer with the kinematic blend (on a preset vehicle).
-    let spec = dir.join("blend.toml");
-    let text = std::fs::read_to_string(example("observer_from_log_blend.toml")).unwrap();
-    std::fs::write(
-        &spec,
-        format!("[vehicle]\npreset = \"sedan_c_class\"\n{text}"),
-    )
-    .unwrap();
-    let design = dir.join("fd.json");
-    ok(&lpvev(&["design", &s(&spec), "-o", &s(&design), "--quiet"]));
-    std::fs::remove_file(&spec).unwrap();
-    let fmu = dir.join("fd.fmu");
-    let o = lpvev(&[
-        "export",
-        &s(&design),
-        "--fmu",
-        &s(&fmu),
-        "--c",
-        &s(&dir.join("fd.h")),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let e = stderr(&o);
-    assert!(
-        e.contains("fd.json") && e.contains("kinematic blend"),
-        "{e}"
-    );
-    assert_eq!(files(&dir), ["fd.json"]);
-    let _ = std::fs::remove_dir_all(&dir);
-}
