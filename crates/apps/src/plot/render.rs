@@ -495,7 +495,7 @@ where
     let ((x0, x1), (y0, y1)) = (extent.x, extent.y);
     let log = panel.log_x;
     for (k, line) in panel.hlines.iter().enumerate() {
-        let colour = if k == 0 { RED_LINE } else { GREY_LINE };
+        let colour = legend::hline_colour(panel, k);
         let style = ShapeStyle::from(&colour).stroke_width(2);
         let drawn = chart
             .draw_series(DashedLineSeries::new(

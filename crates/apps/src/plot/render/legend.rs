@@ -226,7 +226,7 @@ pub(super) fn legend_samples(panel: &Panel) -> Vec<(&str, Sample)> {
         entries.push((series.label.as_str(), sample));
     }
     for (k, line) in panel.hlines.iter().enumerate() {
-        let colour = if k == 0 { RED_LINE } else { GREY_LINE };
+        let colour = hline_colour(panel, k);
         if !line.label.is_empty() {
             entries.push((line.label.as_str(), Sample::Line(colour, 2, Some((10, 5)))));
         }
@@ -282,4 +282,35 @@ where
             .map_err(plot_error)?;
     }
     Ok(())
+}
+
+/// The colour of horizontal line `k`: the first line red, the others
+/// grey; a line without a label (the mirror of a ± pair) takes the
+/// colour of the line before it.
+pub(super) fn hline_colour(panel: &Panel, k: usize) -> RGBColor {
+    let own = (0..=k)
+        .rev()
+        .find(|&j| j == 0 || !panel.hlines[j].label.is_empty())
+        .unwrap_or(0);
+    if own == 0 {
+        RED_LINE
+    } else {
+        GREY_LINE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mirror_of_a_pair_has_the_colour_of_its_line() {
+        let p = Panel::new("t [s]", "e [m]")
+            .hline(1.0, "lane edge")
+            .hline(-1.0, "")
+            .hline(2.0, "limit")
+            .hline(-2.0, "");
+        let c: Vec<RGBColor> = (0..4).map(|k| hline_colour(&p, k)).collect();
+        assert_eq!(c, [RED_LINE, RED_LINE, GREY_LINE, GREY_LINE]);
+    }
 }
