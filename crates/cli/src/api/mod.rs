@@ -138,4 +138,6 @@ fn first_null(v: &serde_json::Value, at: &str) -> Option<String> {
 }
 
 #[cfg(test)]
+mod frozen_tests;
+#[cfg(test)]
 mod tests;

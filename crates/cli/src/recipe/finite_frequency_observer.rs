@@ -26,8 +26,8 @@
 use lpvev_lpv::analysis::finite_frequency::Band;
 use lpvev_lpv::model::MeasurementSet;
 use lpvev_lpv::synthesis::finite_frequency_observer::{
-    finite_frequency_observer, finite_frequency_observer_with, FfObserverDesign, FfObserverOptions,
-    FfSynthesis, GkypCoupling, UncertainBicycle, TRUE_PEAK_GRID,
+    finite_frequency_observer, finite_frequency_observer_with, frozen_augmented, FfObserverDesign,
+    FfObserverOptions, FfSynthesis, GkypCoupling, UncertainBicycle, TRUE_PEAK_GRID,
 };
 use lpvev_lpv::SchedulingMap;
 
@@ -303,6 +303,19 @@ impl Recipe for FiniteFrequencyObserver {
         design(spec).map(|f| AnyDesign::Bicycle(Box::new(f)))
     }
 
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &std::path::Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        frozen_loop(super::bicycle::frozen::bicycle(any, design)?, design, vx)
+    }
+
     fn observes(&self) -> bool {
         true
     }
@@ -343,6 +356,74 @@ pub fn model(spec: &DesignSpec) -> Result<UncertainBicycle, CliError> {
         cr: b.cr,
         dcf: dev * b.cf,
         dcr: dev * b.cr,
+    })
+}
+
+/// The frozen loop of a design at `vx` (docs/theory/ch3.md#tightness):
+/// the augmented error system `[e; x]`, `[δ; v] → β − β̂` with the file's
+/// gains at the worst of the tightness sweep's stiffness values `N` at
+/// this speed (the nominal `N = 0` has no path from `δ` to the error:
+/// with the book's noise-free yaw rate its transfer is zero).
+fn frozen_loop(
+    d: &BicycleDesign,
+    design: &std::path::Path,
+    vx: f64,
+) -> Result<super::FrozenLoop, CliError> {
+    use super::bicycle::frozen::{in_range, matrices, names};
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    let range = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    in_range(range, design, vx)?;
+    let model = model(&d.spec)?;
+    let Some(s) = d.spec.recipe.settings::<Spec>() else {
+        return Err(crate::recipe::wrong_spec(&d.spec, &RECIPE));
+    };
+    let set = s.measurement_set().map_err(|e| input(e.to_string()))?;
+    let omega = match &s.band {
+        Some(q) => band_omega(q).map_err(|e| input(e.to_string()))?,
+        None => Some(BAND),
+    };
+    let gains = matrices(&d.data.gains, design)?;
+    let peak = |sys: &lpvev_lpv::StateSpace| match omega {
+        Some(w) => sys.hinf_norm_band(0.0, w),
+        None => sys.hinf_norm(),
+    };
+    let nn = TRUE_PEAK_GRID.1;
+    let mut worst: Option<(f64, f64, lpvev_lpv::StateSpace)> = None;
+    for t in 0..nn {
+        let n = -1.0 + 2.0 * t as f64 / (nn - 1) as f64;
+        let sys = frozen_augmented(&model, &set, &gains, range, vx, n)
+            .map_err(|e| input(e.to_string()))?;
+        let p = peak(&sys).map_err(|e| input(e.to_string()))?;
+        if worst.as_ref().is_none_or(|w| p > w.0) {
+            worst = Some((p, n, sys));
+        }
+    }
+    let Some((_, n, system)) = worst else {
+        return Err(input("no stiffness value swept".into()));
+    };
+    let bound = match omega {
+        Some(w) => {
+            format!("γ* bounds its peak over the band [0, ω̄] = [0, {w}] rad/s (not its H∞ norm)")
+        }
+        None => "γ* bounds its H∞ norm".into(),
+    };
+    let mut inputs = vec!["delta".to_string()];
+    inputs.extend(names("v", system.b().ncols() - 1));
+    Ok(super::FrozenLoop {
+        what: format!(
+            "augmented error system (state [e; x], input [δ; v], output β − β̂) at the stiffness \
+             c + N Δc with N = {n:+.2}, the worst at this speed of the design's tightness sweep's \
+             {nn} values of N in [−1, 1]; {bound}"
+        ),
+        states: ["e_beta", "e_r", "beta", "r"].map(String::from).to_vec(),
+        inputs,
+        outputs: vec!["e_beta".into()],
+        system,
+        vx,
+        gamma: d.gamma,
     })
 }
 

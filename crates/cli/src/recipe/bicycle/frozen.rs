@@ -28,6 +28,42 @@ pub fn bicycle<'a>(any: &'a AnyDesign, design: &Path) -> Result<&'a BicycleDesig
     }
 }
 
+/// An error naming `vx` unless it is a speed of the scheduling range
+/// `[lo, hi]`.
+pub fn in_range((lo, hi): (f64, f64), design: &Path, vx: f64) -> Result<(), CliError> {
+    if vx.is_finite() && vx >= lo && vx <= hi {
+        return Ok(());
+    }
+    Err(CliError::Input {
+        path: design.to_path_buf(),
+        message: format!(
+            "speed {vx} m/s is outside the design's scheduling range [{lo}, {hi}] m/s"
+        ),
+    })
+}
+
+/// The vertex gains of a design file (rows) as matrices.
+pub fn matrices(gains: &[Vec<Vec<f64>>], design: &Path) -> Result<Vec<Mat<f64>>, CliError> {
+    gains
+        .iter()
+        .map(|rows| {
+            let (r, c) = (rows.len(), rows.first().map_or(0, Vec::len));
+            if rows.iter().any(|row| row.len() != c) {
+                return Err(CliError::Input {
+                    path: design.to_path_buf(),
+                    message: "`gains`: rows of different lengths".into(),
+                });
+            }
+            Ok(Mat::from_fn(r, c, |i, j| rows[i][j]))
+        })
+        .collect()
+}
+
+/// Names `prefix1, prefix2, …` of `n` signals.
+pub fn names(prefix: &str, n: usize) -> Vec<String> {
+    (1..=n).map(|k| format!("{prefix}{k}")).collect()
+}
+
 /// The frozen loop of `plant` (the design model) with the gains of `d` at
 /// the speed `vx`, inside the design's scheduling range.
 pub fn at(
@@ -41,24 +77,8 @@ pub fn at(
         path: design.to_path_buf(),
         message,
     };
-    let (lo, hi) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
-    if !(vx.is_finite() && vx >= lo && vx <= hi) {
-        return Err(input(format!(
-            "speed {vx} m/s is outside the design's scheduling range [{lo}, {hi}] m/s"
-        )));
-    }
-    let gains = d
-        .data
-        .gains
-        .iter()
-        .map(|rows| {
-            let (r, c) = (rows.len(), rows.first().map_or(0, Vec::len));
-            if rows.iter().any(|row| row.len() != c) {
-                return Err(input("`gains`: rows of different lengths".into()));
-            }
-            Ok(Mat::from_fn(r, c, |i, j| rows[i][j]))
-        })
-        .collect::<Result<Vec<_>, CliError>>()?;
+    in_range((d.scheduling.v_min_mps, d.scheduling.v_max_mps), design, vx)?;
+    let gains = matrices(&d.data.gains, design)?;
     if gains.len() != plant.vertices().len() {
         return Err(input(format!(
             "`gains` has {} vertices, the design model {}",
@@ -79,7 +99,6 @@ pub fn at(
             "z",
         ),
     };
-    let names = |p: &str, n: usize| (1..=n).map(|k| format!("{p}{k}")).collect();
     Ok(FrozenLoop {
         what: what.to_string(),
         states: if system.a().nrows() == states.len() {

@@ -145,6 +145,69 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     })
 }
 
+/// The frozen loop of a design at `vx` (docs/theory/ch7.md#tightness):
+/// the closed loop `w → z` (the channel `γ₂ = γ*` bounds) of a corner
+/// plant of the Table 7.1 model rebuilt from the spec the file echoes,
+/// with the file's gains, at the premises of the speed itself,
+/// `(ρ₁, ρ₂) = (1/vx, 1/vx²)` (a point of the premise rectangle the sweep
+/// covers), and at the worst at this speed of the 27 uncertainty corners.
+fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::FrozenLoop, CliError> {
+    use super::bicycle::frozen::{in_range, matrices, names};
+    use lpvev_lpv::synthesis::input_constrained::{frozen_closed_loop, uncertainty_corners};
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    let (v_min, v_max) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    in_range((v_min, v_max), design, vx)?;
+    let Some(s) = d.spec.recipe.settings::<Spec>() else {
+        return Err(wrong_spec(&d.spec, &RECIPE));
+    };
+    let mut data = ch7::model::DesignData {
+        v_range: (v_min, v_max),
+        ..ch7::model::DesignData::default()
+    };
+    if let Some(u) = &s.u_max {
+        data.u_max = *u;
+    }
+    let plant = data.plant();
+    let gains = matrices(&d.data.gains, design)?;
+    let eta = plant.map.weights(&[vx]).map_err(|e| input(e.to_string()))?;
+    let mut worst: Option<(f64, [f64; 3], lpvev_lpv::StateSpace)> = None;
+    for n in uncertainty_corners() {
+        let sys = plant
+            .corner(n, Channel::W)
+            .and_then(|p| frozen_closed_loop(&p, &gains, &eta))
+            .map_err(|e| input(e.to_string()))?;
+        let h = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
+        if worst.as_ref().is_none_or(|w| h > w.0) {
+            worst = Some((h, n, sys));
+        }
+    }
+    let Some((_, n, system)) = worst else {
+        return Err(input("no uncertainty corner".into()));
+    };
+    let nx = system.a().nrows();
+    Ok(super::FrozenLoop {
+        what: format!(
+            "closed loop (A + B K, B_w, C + D K, D_w) of the corner plant N = ({}, {}, {}), the worst at this speed \
+             of the 27 uncertainty corners, with K = Σ ηⱼ Kⱼ at the premises (ρ₁, ρ₂) = (1/vx, 1/vx²) of the speed \
+             (a point of the premise rectangle the design covers): the channel w → z whose H∞ norm γ* = γ₂ bounds",
+            n[0], n[1], n[2]
+        ),
+        states: if nx == 2 {
+            vec!["beta".into(), "r".into()]
+        } else {
+            names("x", nx)
+        },
+        inputs: names("w", system.b().ncols()),
+        outputs: names("z", system.c().nrows()),
+        system,
+        vx,
+        gamma: d.gamma,
+    })
+}
+
 impl Recipe for InputConstrained {
     fn fmu_block(
         &self,
@@ -164,6 +227,19 @@ impl Recipe for InputConstrained {
 
     fn runs_with(&self) -> &'static str {
         "; an input_constrained design runs with simulate and export"
+    }
+
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        frozen_loop(detailed(self, any, design)?, design, vx)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {

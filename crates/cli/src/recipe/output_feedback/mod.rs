@@ -254,6 +254,66 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     })
 }
 
+/// The frozen loop of a design at `vx` (docs/theory/ch5.md#tightness):
+/// the closed loop `d → z` of the design plant rebuilt from the spec the
+/// file echoes and the file's controller, at the worst at this speed of
+/// the tightness sweep's values of `λ` (the uncertainty), its state
+/// balanced as the sweep's.
+fn frozen_loop(
+    d: &DetailedDesign,
+    design: &std::path::Path,
+    vx: f64,
+) -> Result<super::FrozenLoop, CliError> {
+    use super::bicycle::frozen::{in_range, names};
+    use lpvev_lpv::synthesis::output_feedback::closed_loop;
+    use lpvev_lpv::synthesis::output_feedback::tightness::{balance, LAMBDA_LEVELS};
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    let (v_min, v_max) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    in_range((v_min, v_max), design, vx)?;
+    let data = crate::recipe::detailed::own::<Data>(d, RECIPE.name())?;
+    let params = d.spec.vehicle.resolve().map_err(bad_spec)?;
+    let plant = ch5::model::design_plant_in(&params, v_min, v_max).map_err(failed)?;
+    let controller = simulate::controller_of(d)?;
+    let eta = plant
+        .map()
+        .weights(&[vx])
+        .map_err(|e| input(e.to_string()))?;
+    let mut worst: Option<(f64, f64, lpvev_lpv::StateSpace)> = None;
+    for k in 0..LAMBDA_LEVELS {
+        let lambda = -1.0 + 2.0 * k as f64 / (LAMBDA_LEVELS - 1) as f64;
+        let sys = closed_loop(&plant, &controller, &eta, lambda, data.effort_weight_si)
+            .and_then(|t| balance(&t))
+            .map_err(|e| input(e.to_string()))?;
+        let n = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
+        if worst.as_ref().is_none_or(|w| n > w.0) {
+            worst = Some((n, lambda, sys));
+        }
+    }
+    let Some((_, lambda, system)) = worst else {
+        return Err(input("no value of λ swept".into()));
+    };
+    let (np, nk) = (plant.dims().0, controller.bk[0].nrows());
+    let mut states = names("x", np);
+    states.extend(names("xk", nk));
+    Ok(super::FrozenLoop {
+        what: format!(
+            "closed loop of the design plant and the dynamic controller (5.42): disturbance to the performance \
+             output (effort channel included), at the uncertainty λ = {lambda:+.2}, the worst at this speed of the \
+             design's tightness sweep's {LAMBDA_LEVELS} values of λ in [−1, 1]; states: plant then controller, \
+             balanced by a diagonal similarity (powers of two) as the sweep's; γ* bounds its H∞ norm"
+        ),
+        states,
+        inputs: names("d", system.b().ncols()),
+        outputs: names("z", system.c().nrows()),
+        system,
+        vx,
+        gamma: d.gamma,
+    })
+}
+
 impl Recipe for OutputFeedback {
     fn fmu_block(
         &self,
@@ -273,6 +333,19 @@ impl Recipe for OutputFeedback {
 
     fn runs_with(&self) -> &'static str {
         "; an output_feedback design runs with simulate and export"
+    }
+
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &std::path::Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        frozen_loop(detailed(self, any, design)?, design, vx)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {

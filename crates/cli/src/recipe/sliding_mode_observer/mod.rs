@@ -23,7 +23,8 @@ use lpvev_apps::ch2;
 use lpvev_lpv::analysis::BOUND_REL_TOL;
 use lpvev_lpv::model::MeasurementSet;
 use lpvev_lpv::synthesis::sliding_mode_observer::{
-    egv_polytope_with, sliding_mode_observer, SmoProblem, TRUE_PEAK_SPEEDS,
+    egv_polytope_with, frozen_error_system_of, sliding_mode_observer, weight_error_corners_of,
+    SmoProblem, TRUE_PEAK_SPEEDS,
 };
 use serde::{Deserialize, Serialize};
 
@@ -271,8 +272,12 @@ pub struct SlidingModeObserver;
 /// The registry's instance.
 pub static RECIPE: SlidingModeObserver = SlidingModeObserver;
 
-/// Runs Thm 2.1 on the spec.
-fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+/// The chapter-2 configuration, design problem and measured outputs of a
+/// spec (no LMI).
+fn problem_of(
+    spec: &DesignSpec,
+    s: &Spec,
+) -> Result<(ch2::design::DesignConfig, SmoProblem, MeasurementSet), CliError> {
     let params = spec.vehicle.resolve().map_err(bad_spec)?;
     let (v_min, v_max) = speed_range(spec)?;
     let mut cfg = ch2::design::DesignConfig::for_vehicle(&params);
@@ -283,11 +288,6 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     } else {
         (1.0, 1.0)
     };
-    let eps_y = match &s.eps_y {
-        Some(q) => q.si("recipe.eps_y", Dim::AngularRate).map_err(bad_spec)?,
-        None => DEFAULT_EPS_Y,
-    };
-    let switching = s.switching.unwrap_or(SwitchingForm::DeadZone);
     let problem = if set == MeasurementSet::yaw_rate(1.0).map_err(failed)? {
         ch2::design::problem(&cfg, true).map_err(failed)?
     } else {
@@ -300,6 +300,18 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
             g: ch2::design::g_sideslip(),
         }
     };
+    Ok((cfg, problem, set))
+}
+
+/// Runs Thm 2.1 on the spec.
+fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
+    let (cfg, problem, set) = problem_of(spec, s)?;
+    let (v_min, v_max) = speed_range(spec)?;
+    let eps_y = match &s.eps_y {
+        Some(q) => q.si("recipe.eps_y", Dim::AngularRate).map_err(bad_spec)?,
+        None => DEFAULT_EPS_Y,
+    };
+    let switching = s.switching.unwrap_or(SwitchingForm::DeadZone);
     let scheduled = !set.is_yaw_rate_only();
     let d = sliding_mode_observer(&problem, &cfg.options).map_err(failed)?;
     // γ* against the true peak of the frozen error systems it certifies
@@ -375,6 +387,66 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     })
 }
 
+/// The frozen loop of a design at `vx` (docs/theory/ch2.md#tightness):
+/// the error system of the certificate with the file's `Fᵢ` and `L̂ᵢ`, the
+/// design problem rebuilt from the spec the file echoes, at the worst at
+/// this speed of the tightness sweep's weight-error corners `k` (at
+/// `k = 1` the steering does not reach the error).
+fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::FrozenLoop, CliError> {
+    use super::bicycle::frozen::{in_range, matrices, names};
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    in_range((d.scheduling.v_min_mps, d.scheduling.v_max_mps), design, vx)?;
+    let Some(s) = d.spec.recipe.settings::<Spec>() else {
+        return Err(wrong_spec(&d.spec, &RECIPE));
+    };
+    let data = crate::recipe::detailed::own::<Data>(d, RECIPE.name())?;
+    let (_, problem, _) = problem_of(&d.spec, s)?;
+    let f = matrices(&data.f, design)?;
+    let l_hat = matrices(&d.data.gains, design)?;
+    let alpha = problem
+        .sys
+        .map()
+        .weights(&[vx])
+        .map_err(|e| input(e.to_string()))?;
+    let corners = weight_error_corners_of(&problem);
+    let mut worst: Option<(f64, usize, lpvev_lpv::StateSpace)> = None;
+    for (i, k) in corners.iter().enumerate() {
+        let sys = frozen_error_system_of(&problem, &f, &l_hat, &alpha, k)
+            .map_err(|e| input(e.to_string()))?;
+        let n = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
+        if worst.as_ref().is_none_or(|w| n > w.0) {
+            worst = Some((n, i, sys));
+        }
+    }
+    let Some((_, i, system)) = worst else {
+        return Err(input("no weight-error corner".into()));
+    };
+    let nu = problem.sys.vertices()[0].b.ncols();
+    let mut inputs = names("delta", nu);
+    if nu == 1 {
+        inputs = vec!["delta".into()];
+    }
+    inputs.extend(names("v", system.b().ncols() - nu));
+    Ok(super::FrozenLoop {
+        what: format!(
+            "sliding-mode observer error system (Σ α̂ᵢ kᵢ Aᵢ − L C, [Σ α̂ᵢ (kᵢ − 1) B₁ᵢ, −L D], G, 0): steering and \
+             measurement noise to the sideslip error, at the tyre-weight errors k = {:?}, the worst at this speed \
+             of the design's {} weight-error corners; γ* bounds its H∞ norm",
+            corners[i],
+            corners.len()
+        ),
+        states: vec!["e_beta".into(), "e_r".into()],
+        inputs,
+        outputs: vec!["e_beta".into()],
+        system,
+        vx,
+        gamma: d.gamma,
+    })
+}
+
 /// The pole rate of a `sliding_mode_observer` design (`None` for
 /// unusable data): the fastest pole of the frozen `A(η) − L(η) C` over
 /// the speed range ([`crate::recipe::sample_rate`]).
@@ -419,6 +491,19 @@ impl Recipe for SlidingModeObserver {
 
     fn runs_with(&self) -> &'static str {
         "; a sliding_mode_observer design runs with simulate, replay and export"
+    }
+
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        frozen_loop(detailed(self, any, design)?, design, vx)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {

@@ -353,6 +353,31 @@ impl FfObserverDesign {
     }
 }
 
+/// The frozen augmented system of [`FfObserverDesign::augmented_system`]
+/// from a design's data alone: the model, the measured outputs, the
+/// vertex gains `L₁, L₂, L₃` of the triangle on `[v_min, v_max]` (vertex 1
+/// at `v̄`), at the speed `vx` (clamped) and the uncertainty value `n`
+/// (state `[e; x]`, input `[δ; v]`, output `β − β̂`).
+pub fn frozen_augmented(
+    model: &UncertainBicycle,
+    set: &MeasurementSet,
+    gains: &[Mat<f64>],
+    (v_min, v_max): (f64, f64),
+    vx: f64,
+    n: f64,
+) -> Result<StateSpace, LpvError> {
+    let vx = clamp_speed(vx, v_min, v_max)?;
+    let w = SchedulingMap::InverseSpeedTriangle { v_min, v_max }.weights(&[vx])?;
+    if gains.len() != w.len() {
+        return Err(LpvError::Count {
+            what: "vertex gains of the triangle",
+            got: gains.len(),
+            expected: w.len(),
+        });
+    }
+    augmented(model, set, &crate::polytope::blend(gains, &w), vx, n)
+}
+
 fn clamp_speed(vx: f64, v_min: f64, v_max: f64) -> Result<f64, LpvError> {
     if !vx.is_finite() {
         return Err(LpvError::Parameter {

@@ -295,6 +295,30 @@ impl std::fmt::Display for SlidingModeDesign {
     }
 }
 
+/// [`SlidingModeDesign::frozen_error_system`] from a design's data alone:
+/// the problem, the slack matrices `Fᵢ` and the vertex data `L̂ᵢ`.
+pub fn frozen_error_system_of(
+    problem: &SmoProblem,
+    f: &[Mat<f64>],
+    l_hat: &[Mat<f64>],
+    alpha_hat: &[f64],
+    k: &[f64],
+) -> Result<StateSpace, LpvError> {
+    if f.len() != l_hat.len() {
+        return Err(LpvError::Count {
+            what: "slack matrices F",
+            got: f.len(),
+            expected: l_hat.len(),
+        });
+    }
+    certify::frozen(problem, f, l_hat, alpha_hat, k)
+}
+
+/// [`SlidingModeDesign::weight_error_corners`] of a problem.
+pub fn weight_error_corners_of(problem: &SmoProblem) -> Vec<Vec<f64>> {
+    certify::k_corners(problem)
+}
+
 /// The chapter-2 EGV polytope (2.35) on the rectangle in `(1/vx, 1/vx²)`
 /// ([`SchedulingMap::InverseSpeedRectangle`], canonical vertex order; the
 /// book's vertex `i` is canonical `5 − i`): `u = δ` (`B₁ = [c_f/(m vx), l_f c_f/I_z]ᵀ`),
