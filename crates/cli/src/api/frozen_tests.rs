@@ -73,6 +73,7 @@ fn measured(spec: &str, speeds: usize, band: Option<f64>) -> (f64, f64) {
 /// grid includes, the ratio is not more than 1 % larger.
 fn check(spec: &str, band: Option<f64>) {
     let (r, design) = measured(spec, 21, band);
+    eprintln!("{spec}: γ*/max {r}, design's gamma_over_true_peak {design}");
     assert!(
         r >= design * (1.0 - 1e-6),
         "{spec}: {r} < design's {design}"
@@ -102,4 +103,10 @@ fn the_output_feedback_loop_is_bounded_by_gamma() {
 #[test]
 fn the_input_constrained_loop_is_bounded_by_gamma_2() {
     check("ch7_input_constrained.toml", None);
+}
+
+#[test]
+fn the_fault_detector_disturbance_channel_has_its_band_peak_below_gamma() {
+    // The example's band is 0.5 Hz = π rad/s.
+    check("ch4_fault_detector.toml", Some(std::f64::consts::PI));
 }

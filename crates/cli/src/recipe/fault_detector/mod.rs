@@ -215,6 +215,64 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     })
 }
 
+/// The frozen loop of a design at `vx` (docs/theory/ch4.md#tightness):
+/// the residual generator's disturbance channel `G_d` (`δ_d → Rₑ`, the
+/// one `γ*` bounds over the band) of the design model rebuilt from the
+/// spec the file echoes, with the file's `G₂ⱼ` and `L̃ⱼ`, at the measured
+/// speed `v̂x = vx` and the worst at this speed of the tightness sweep's
+/// values of the uncertainties `N₁`, `m₁`.
+fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::FrozenLoop, CliError> {
+    use super::bicycle::frozen::{in_range, matrices};
+    use lpvev_lpv::synthesis::fault_detector::verify::{linspace, residual_channels_of};
+    use lpvev_lpv::synthesis::fault_detector::FrozenPoint;
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    let (v_min, v_max) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    in_range((v_min, v_max), design, vx)?;
+    let data = crate::recipe::detailed::own::<Data>(d, RECIPE.name())?;
+    let mut model = ch4::design_model();
+    model.v_min = v_min;
+    model.v_max = v_max;
+    let g2 = matrices(&data.g2, design)?;
+    let l_tilde = matrices(&d.data.gains, design)?;
+    let levels = TRUE_PEAK_GRID.1;
+    let mut worst: Option<(f64, FrozenPoint, lpvev_lpv::StateSpace)> = None;
+    for n1 in linspace(-1.0, 1.0, levels) {
+        for m1 in linspace(-1.0, 1.0, levels) {
+            let point = FrozenPoint { vx_hat: vx, n1, m1 };
+            let (_, gd) = residual_channels_of(&model, &g2, &l_tilde, &point)
+                .map_err(|e| input(e.to_string()))?;
+            let p = gd
+                .hinf_norm_band(0.0, data.band_radps)
+                .map_err(|e| input(e.to_string()))?;
+            if worst.as_ref().is_none_or(|w| p > w.0) {
+                worst = Some((p, point, gd));
+            }
+        }
+    }
+    let Some((_, p, system)) = worst else {
+        return Err(input("no uncertainty value swept".into()));
+    };
+    let nx = system.a().nrows();
+    Ok(super::FrozenLoop {
+        what: format!(
+            "residual generator's disturbance channel G_d (δ_d → residual), plant and detector error states, at \
+             the measured speed v̂x = vx and the uncertainties N₁ = {:+.2}, m₁ = {:+.2}, the worst at this speed \
+             of the design's tightness sweep's {levels} × {levels} values in [−1, 1]; γ* bounds its peak over the \
+             band [0, ϖ] = [0, {}] rad/s, not its H∞ norm (β* bounds the fault channel from below, not returned)",
+            p.n1, p.m1, data.band_radps
+        ),
+        states: super::bicycle::frozen::names("x", nx),
+        inputs: vec!["delta_d".into()],
+        outputs: vec!["residual".into()],
+        system,
+        vx,
+        gamma: d.gamma,
+    })
+}
+
 impl Recipe for FaultDetector {
     fn fmu_block(
         &self,
@@ -248,6 +306,19 @@ impl Recipe for FaultDetector {
 
     fn runs_with(&self) -> &'static str {
         "; a fault_detector design runs with simulate, replay and export"
+    }
+
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        frozen_loop(detailed(self, any, design)?, design, vx)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {

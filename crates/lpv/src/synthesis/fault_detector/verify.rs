@@ -116,10 +116,39 @@ pub fn residual_channels(
     design: &DetectorDesign,
     point: &FrozenPoint,
 ) -> Result<(StateSpace, StateSpace), LpvError> {
+    channels_with_gain(model, &design.gain(point.vx_hat)?, point)
+}
+
+/// [`residual_channels`] from a design's data alone: the vertex matrices
+/// `G₂ⱼ` and `L̃ⱼ` of the online gain `L(α̂) = G₂(α̂)⁻¹ L̃(α̂)` (4.32).
+pub fn residual_channels_of(
+    model: &DetectorModel,
+    g2: &[Mat<f64>],
+    l_tilde: &[Mat<f64>],
+    point: &FrozenPoint,
+) -> Result<(StateSpace, StateSpace), LpvError> {
+    let alpha = model.weights(point.vx_hat)?;
+    if g2.len() != alpha.len() || l_tilde.len() != alpha.len() {
+        return Err(LpvError::Count {
+            what: "vertex matrices G₂ and L̃ of the detector",
+            got: g2.len().min(l_tilde.len()),
+            expected: alpha.len(),
+        });
+    }
+    let g = crate::polytope::blend(g2, &alpha);
+    let l = crate::polytope::blend(l_tilde, &alpha);
+    let l = crate::synthesis::left_divide(super::RECIPE, &g, &l)?;
+    channels_with_gain(model, &l, point)
+}
+
+fn channels_with_gain(
+    model: &DetectorModel,
+    l: &Mat<f64>,
+    point: &FrozenPoint,
+) -> Result<(StateSpace, StateSpace), LpvError> {
     let (ap, bp) = model.uncertain_plant(point)?;
     let (an, bn) = model.nominal(point.vx_hat)?;
-    let l = design.gain(point.vx_hat)?;
-    let (a, bd, bf) = augmented(&ap, &bp, &an, &bn, &l);
+    let (a, bd, bf) = augmented(&ap, &bp, &an, &bn, l);
     let d = Mat::zeros(1, 1);
     Ok((
         StateSpace::new(a.clone(), bf, c_r(), d.clone())?,
