@@ -110,3 +110,35 @@ fn the_fault_detector_disturbance_channel_has_its_band_peak_below_gamma() {
     // The example's band is 0.5 Hz = π rad/s.
     check("ch4_fault_detector.toml", Some(std::f64::consts::PI));
 }
+
+#[test]
+fn the_delayed_feedback_loop_is_the_delay_free_one_at_the_design_speed() {
+    // γ* covers every constant delay τ ≤ τ_max, τ = 0 among them: the
+    // delay-free loop's exact norm is below it, and at most the delayed
+    // sweep's peak (ratio ≥ the design's).  Every other speed of the
+    // range is refused, naming the design speed.
+    let d = Design::from_spec_file(&example("ch6_delayed_feedback.toml")).unwrap();
+    let s = d.scheduling();
+    let (lo, hi) = (
+        s["v_min_mps"].as_f64().unwrap(),
+        s["v_max_mps"].as_f64().unwrap(),
+    );
+    let mid = 0.5 * (lo + hi);
+    let f = d.frozen_loop(mid).unwrap();
+    assert!(f.system.spectral_abscissa().unwrap() < 0.0);
+    let n = f.system.hinf_norm().unwrap();
+    assert!(n <= d.gamma() * (1.0 + 1e-6), "{n} > γ* {}", d.gamma());
+    let design = d.summary()["gamma_over_true_peak"].as_f64().unwrap();
+    eprintln!(
+        "delayed_feedback: γ*/delay-free peak {}, design's {design}",
+        d.gamma() / n
+    );
+    assert!(d.gamma() / n >= design * (1.0 - 1e-6));
+    // The sweep's worst loop of this design is a delay-free one (its peak
+    // falls with the delay), so the returned loop is it: not 1 % off.
+    assert!(d.gamma() / n <= design * 1.01);
+    let e = d.frozen_loop(lo).unwrap_err();
+    assert!(e.message.contains(&format!("{mid}")), "{}", e.message);
+    let e = d.frozen_loop(hi + 1.0).unwrap_err();
+    assert!(e.message.contains("outside"), "{}", e.message);
+}

@@ -210,6 +210,79 @@ fn certified(spec: &DesignSpec, s: &Spec) -> Result<Certified, CliError> {
     })
 }
 
+/// The frozen loop of a design (docs/theory/ch6.md#tightness): the
+/// delayed loop `u = K x(t − τ)` has no finite-dimensional realisation, so
+/// the delay-free one, `(A(λ) + B(λ) K, I, C, 0)` at `τ = 0` (an admissible
+/// delay of the certificate, so `γ*` bounds its H∞ norm), of the plant at
+/// the design speed rebuilt from the spec the file echoes, at the worst of
+/// the tightness sweep's values of `λ`.  `γ*` is certified at the design
+/// speed only (the rest of the range is verified for the delay margin), so
+/// any other speed is an error naming it.
+fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::FrozenLoop, CliError> {
+    use super::bicycle::frozen::{in_range, matrices, names};
+    let input = |message: String| CliError::Input {
+        path: design.to_path_buf(),
+        message,
+    };
+    let (v_min, v_max) = (d.scheduling.v_min_mps, d.scheduling.v_max_mps);
+    in_range((v_min, v_max), design, vx)?;
+    let data = crate::recipe::detailed::own::<Data>(d, RECIPE.name())?;
+    let speed = data.design_speed_mps;
+    if (vx - speed).abs() > 1e-9 * speed.abs().max(1.0) {
+        return Err(input(format!(
+            "speed {vx} m/s: the γ* of a {} design bounds its loop at the design speed {speed} m/s only \
+             (the range [{v_min}, {v_max}] m/s is verified for the delay margin, not for γ*)",
+            RECIPE.name()
+        )));
+    }
+    let params = d.spec.vehicle.resolve().map_err(bad_spec)?;
+    let plant = ch6_plant(&params, speed)?;
+    let gains = matrices(&d.data.gains, design)?;
+    let Some(k) = gains.first() else {
+        return Err(input("`gains`: no gain".into()));
+    };
+    let lambdas = DelaySweep::default().lambdas;
+    let n = plant.a0.nrows();
+    let mut worst: Option<(f64, f64, lpvev_lpv::StateSpace)> = None;
+    for i in 0..lambdas {
+        let lambda = -1.0 + 2.0 * i as f64 / (lambdas - 1) as f64;
+        let acl = plant.a(lambda) + plant.b(lambda) * k;
+        let sys = lpvev_lpv::StateSpace::new(
+            acl,
+            faer::Mat::identity(n, n),
+            plant.c.clone(),
+            faer::Mat::zeros(plant.c.nrows(), n),
+        )
+        .map_err(|e| input(e.to_string()))?;
+        let h = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
+        if worst.as_ref().is_none_or(|w| h > w.0) {
+            worst = Some((h, lambda, sys));
+        }
+    }
+    let Some((_, lambda, system)) = worst else {
+        return Err(input("no value of λ swept".into()));
+    };
+    Ok(super::FrozenLoop {
+        what: format!(
+            "delay-free closed loop (A(λ) + B(λ) K, I, C, 0), τ = 0, at the design speed {speed} m/s and λ = \
+             {lambda:+.2}, the worst of the design's tightness sweep's {lambdas} values of λ in [−1, 1]: the delayed \
+             loop u = K x(t − τ) has no finite-dimensional realisation; γ* bounds the H∞ norm of the loop for every \
+             τ ≤ τ_max = {} s, this one included",
+            data.tau_max_s
+        ),
+        states: if n == 4 {
+            ["e", "e_psi", "beta", "r"].map(String::from).to_vec()
+        } else {
+            names("x", n)
+        },
+        inputs: names("w", n),
+        outputs: names("z", system.c().nrows()),
+        system,
+        vx,
+        gamma: d.gamma,
+    })
+}
+
 impl Recipe for DelayedFeedback {
     fn fmu_block(
         &self,
@@ -229,6 +302,19 @@ impl Recipe for DelayedFeedback {
 
     fn runs_with(&self) -> &'static str {
         "; a delayed_feedback design runs with simulate and export"
+    }
+
+    fn has_frozen_loop(&self) -> bool {
+        true
+    }
+
+    fn frozen_loop(
+        &self,
+        any: &AnyDesign,
+        design: &Path,
+        vx: f64,
+    ) -> Result<super::FrozenLoop, CliError> {
+        frozen_loop(detailed(self, any, design)?, design, vx)
     }
 
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
