@@ -119,15 +119,21 @@ class Design:
 
     def frozen(self, vx: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` of the frozen loop at the speed ``vx`` [m/s]:
-        the system whose H∞ norm ``γ*`` bounds (the observer error system
-        or the state feedback's closed loop)."""
+        the system whose H∞ norm ``γ*`` bounds (its peak over the design's
+        band for ``finite_frequency_observer`` and ``fault_detector``): the
+        observer error system, the closed loop or the residual generator's
+        disturbance channel, at the worst at ``vx`` of the uncertainty
+        values the design's tightness sweep covers; for
+        ``delayed_feedback`` the delay-free loop, at its design speed only."""
         f = json.loads(self._native.frozen_loop(float(vx)))
         return tuple(np.array(f[k], dtype=float).reshape(_shape(f, k)) for k in "abcd")  # type: ignore[return-value]
 
     def to_control(self, vx: float) -> Any:
         """The frozen loop at ``vx`` [m/s] as a python-control
         ``StateSpace``, with named states, inputs and outputs; its H∞ norm
-        is at most :attr:`gamma`.  Needs the ``control`` package."""
+        (band peak for ``finite_frequency_observer`` and
+        ``fault_detector``) is at most :attr:`gamma` (see :meth:`frozen`).
+        Needs the ``control`` package."""
         try:
             import control  # type: ignore[import-not-found]
         except ImportError as e:  # pragma: no cover - depends on the environment

@@ -62,14 +62,29 @@ def sigma_max(sys, w):
     )
 
 
-@pytest.mark.parametrize("spec", ["ch1_observer.toml", "ch1_state_feedback.toml"])
-def test_to_control_is_a_loop_bounded_by_gamma(root, spec):
+@pytest.mark.parametrize(
+    "spec, band",
+    [
+        ("ch1_observer.toml", None),
+        ("ch1_state_feedback.toml", None),
+        ("ch2_sliding_mode_observer.toml", None),
+        # γ* bounds the peak over the band [0, ω̄] of these two: 0.4 Hz, 0.5 Hz.
+        ("ch3_finite_frequency_observer.toml", 0.8 * np.pi),
+        ("ch4_fault_detector.toml", np.pi),
+        ("ch5_output_feedback.toml", None),
+        ("ch7_input_constrained.toml", None),
+    ],
+)
+def test_to_control_is_a_loop_bounded_by_gamma(root, spec, band):
     # python-control's poles and a dense σ̄ sweep (independent of lpvev's
     # Hamiltonian bisection) against γ*, and the design's own tightness.
     control = pytest.importorskip("control")
     d = lpvev.design(root / "examples" / spec)
     s = d.scheduling
-    w = np.concatenate(([0.0], np.logspace(-2, 4, 600)))
+    if band is None:
+        w = np.concatenate(([0.0], np.logspace(-2, 4, 600)))
+    else:
+        w = np.linspace(0.0, band, 2001)
     peaks = []
     for vx in np.linspace(s["v_min_mps"], s["v_max_mps"], 9):
         sys = d.to_control(vx)
@@ -87,6 +102,23 @@ def test_to_control_is_a_loop_bounded_by_gamma(root, spec):
         d.to_control(s["v_max_mps"] + 1.0)
     a, b, c, dd = d.frozen(s["v_min_mps"])
     np.testing.assert_array_equal(a, d.to_control(s["v_min_mps"]).A)
+
+
+def test_to_control_of_a_delayed_feedback_is_delay_free_at_its_design_speed(root):
+    # γ* covers every delay τ ≤ τ_max, τ = 0 among them, at the design speed
+    # (the middle of the range) only.
+    control = pytest.importorskip("control")
+    d = lpvev.design(root / "examples" / "ch6_delayed_feedback.toml")
+    s = d.scheduling
+    mid = 0.5 * (s["v_min_mps"] + s["v_max_mps"])
+    sys = d.to_control(mid)
+    assert np.all(np.real(control.poles(sys)) < 0)
+    w = np.concatenate(([0.0], np.logspace(-2, 4, 600)))
+    peak = sigma_max(sys, w)
+    assert peak <= d.gamma * (1 + 1e-6)
+    assert d.gamma / peak >= d.summary["gamma_over_true_peak"] * (1 - 1e-3)
+    with pytest.raises(lpvev.InputError, match="design speed"):
+        d.to_control(s["v_min_mps"])
 
 
 def read_csv(path):

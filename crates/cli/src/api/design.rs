@@ -142,9 +142,10 @@ impl Design {
         json
     }
 
-    /// The frozen loop whose H∞ norm `γ*` bounds, at the speed `vx` [m/s]
-    /// inside the scheduling range (an error for a recipe that has none
-    /// yet, naming those that do).
+    /// The frozen loop whose H∞ norm (or band peak, as its `what` says)
+    /// `γ*` bounds, at the speed `vx` [m/s] inside the scheduling range
+    /// (an error naming the speed outside it, or, for a design whose `γ*`
+    /// covers one speed, any other).
     pub fn frozen_loop(&self, vx: f64) -> Result<FrozenLoop, Error> {
         Ok(self.any.recipe().frozen_loop(&self.any, &self.origin, vx)?)
     }

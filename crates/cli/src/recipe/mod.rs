@@ -336,7 +336,8 @@ pub struct FrozenLoop {
     pub outputs: Vec<String>,
     /// The speed [m/s].
     pub vx: f64,
-    /// The design's `γ*`, which bounds the system's H∞ norm.
+    /// The design's `γ*`, which bounds the system's H∞ norm (its band
+    /// peak where `what` names a band).
     pub gamma: f64,
 }
 
