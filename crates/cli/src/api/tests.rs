@@ -25,7 +25,10 @@ fn a_dict_spec_is_the_toml_file_it_stands_for() {
     .unwrap();
     assert_eq!(from_file.json(), from_json.json());
     assert!(from_file.certified());
-    assert_eq!(from_file.recipe(), "observer");
+    assert_eq!(
+        from_file.recipe(),
+        crate::recipe::Recipe::name(&crate::recipe::observer::RECIPE)
+    );
 }
 
 #[test]
