@@ -128,6 +128,16 @@ class Design:
         f = json.loads(self._native.frozen_loop(float(vx)))
         return tuple(np.array(f[k], dtype=float).reshape(_shape(f, k)) for k in "abcd")  # type: ignore[return-value]
 
+    def frozen_loop(self, vx: float) -> Dict[str, Any]:
+        """The frozen loop of :meth:`frozen` with what describes it:
+        ``a``, ``b``, ``c``, ``d`` (numpy arrays), ``states``, ``inputs``,
+        ``outputs`` (names), ``what`` (which loop, at which uncertainty
+        value), ``vx`` and ``gamma`` (the bound)."""
+        f = json.loads(self._native.frozen_loop(float(vx)))
+        for k in "abcd":
+            f[k] = np.array(f[k], dtype=float).reshape(_shape(f, k))
+        return f
+
     def to_control(self, vx: float) -> Any:
         """The frozen loop at ``vx`` [m/s] as a python-control
         ``StateSpace``, with named states, inputs and outputs; its H∞ norm

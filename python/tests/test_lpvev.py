@@ -100,6 +100,10 @@ def test_to_control_is_a_loop_bounded_by_gamma(root, spec, band):
     assert d.gamma / max(peaks) <= ratio * 1.02, (d.gamma / max(peaks), ratio)
     with pytest.raises(lpvev.InputError, match="outside the design's scheduling range"):
         d.to_control(s["v_max_mps"] + 1.0)
+    f = d.frozen_loop(s["v_min_mps"])
+    assert f["what"] and f["gamma"] == d.gamma and f["vx"] == s["v_min_mps"]
+    assert len(f["states"]) == f["a"].shape[0] and len(f["inputs"]) == f["b"].shape[1]
+    np.testing.assert_array_equal(f["b"], d.frozen(s["v_min_mps"])[1])
     a, b, c, dd = d.frozen(s["v_min_mps"])
     np.testing.assert_array_equal(a, d.to_control(s["v_min_mps"]).A)
 
