@@ -53,6 +53,7 @@ pub fn record(log: &BenchLog) -> Record {
         delta: log.delta.clone(),
         r: log.r.clone(),
         ay: Some(log.ay.clone()),
+        beta: None,
     }
 }
 

@@ -3,8 +3,9 @@
 //! covariance (docs/theory/ch3.md#output-error).
 //!
 //! Residual rows: for each segment, for each row `k`, the yaw-rate row
-//! `w_r^{1/2}(r_m,k − r̂_k)` and, with a lateral acceleration, the row
-//! `w_a^{1/2}(a_m,k − â_k)`.  The outputs are affine in the linear
+//! `w_r^{1/2}(r_m,k − r̂_k)`, with a lateral acceleration the row
+//! `w_a^{1/2}(a_m,k − â_k)`, and with a measured sideslip the row
+//! `w_β^{1/2}(β_m,k − β̂_k)` ([`Channel`]).  The outputs are affine in the linear
 //! parameters `ξ = (x₀ per segment, b_δ, b_r, b_a)`:
 //! `ŷ = y_δ(φ) + G(φ) ξ`; for a given `φ`, `ξ̂(φ)` is the weighted
 //! least-squares solution and `e(φ) = z − G ξ̂`.
@@ -12,8 +13,41 @@
 use faer::Mat;
 
 use super::lm::{normal, solve};
-use super::model::{responses, states, Physical};
+use super::model::{responses, states, Physical, Responses};
 use super::{Known, Record, Relaxation, Settings};
+
+/// One measured output of the fit, in the order of its residual rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channel {
+    /// The yaw rate.
+    YawRate = 0,
+    /// The lateral acceleration.
+    LateralAcceleration = 1,
+    /// The sideslip (a navigation system's, the book's Step 2).
+    Sideslip = 2,
+}
+
+/// The measured data of channel `c` in `rec` (`None`: not in the log).
+pub fn measured(rec: &Record, c: Channel) -> Option<&[f64]> {
+    match c {
+        Channel::YawRate => Some(&rec.r),
+        Channel::LateralAcceleration => rec.ay.as_deref(),
+        Channel::Sideslip => rec.beta.as_deref(),
+    }
+}
+
+/// The channels of `rec`, in row order: the yaw rate, then the lateral
+/// acceleration and the sideslip when the log has them.
+pub fn channels(rec: &Record) -> Vec<Channel> {
+    let mut c = vec![Channel::YawRate];
+    if rec.ay.is_some() {
+        c.push(Channel::LateralAcceleration);
+    }
+    if rec.beta.is_some() {
+        c.push(Channel::Sideslip);
+    }
+    c
+}
 
 /// One identification problem on one log.
 pub struct Problem<'a> {
@@ -25,8 +59,9 @@ pub struct Problem<'a> {
     pub set: &'a Settings,
     /// The usable segments.
     pub segs: Vec<std::ops::Range<usize>>,
-    /// Weights `(w_r, w_a)` (inverse noise variances).
-    pub w: (f64, f64),
+    /// Weights `[w_r, w_a, w_β]` (inverse noise variances), indexed by
+    /// [`Channel`]; those of absent channels are unused.
+    pub w: [f64; 3],
 }
 
 /// The assembled weighted data of one `φ`.
@@ -41,6 +76,11 @@ impl Problem<'_> {
     /// Whether the lateral acceleration is an output.
     pub fn uses_ay(&self) -> bool {
         self.rec.ay.is_some()
+    }
+
+    /// The channels of the log, in row order.
+    pub fn channels(&self) -> Vec<Channel> {
+        channels(self.rec)
     }
 
     /// The number of nonlinear parameters.
@@ -104,7 +144,7 @@ impl Problem<'_> {
     /// The rows of each sample (`groups`), the segment of each sample, and
     /// the row index of each sample (for plotting).
     pub fn layout(&self) -> (Vec<Vec<usize>>, Vec<usize>, Vec<usize>) {
-        let per = 1 + usize::from(self.uses_ay());
+        let per = self.channels().len();
         let (mut groups, mut seg_of, mut samples) = (Vec::new(), Vec::new(), Vec::new());
         let mut row = 0;
         for (s, seg) in self.segs.iter().enumerate() {
@@ -121,8 +161,8 @@ impl Problem<'_> {
     /// `z` and `W^{1/2} G` at `φ` (`None` when the model is not finite).
     pub fn assemble(&self, p: &Physical) -> Option<Assembled> {
         let n = states(p);
-        let ay = self.rec.ay.as_deref();
-        let per = 1 + usize::from(ay.is_some());
+        let chans = self.channels();
+        let per = chans.len();
         let rows: usize = self.segs.iter().map(|s| s.len()).sum::<usize>() * per;
         let names = self.linear_names(n);
         let q = names.len();
@@ -130,13 +170,15 @@ impl Problem<'_> {
         let col_db = n * self.segs.len();
         let col_br = col_db + usize::from(o.steering);
         let col_ba = col_br + usize::from(o.yaw_rate);
-        let (wr, wa) = (self.w.0.sqrt(), self.w.1.sqrt());
+        let sw = self.w.map(f64::sqrt);
         let mut z = Vec::with_capacity(rows);
         let mut g = Mat::zeros(rows, q);
         let mut row = 0;
         let rec = self.rec;
         for (s, seg) in self.segs.iter().enumerate() {
-            let (r, a, cols) = responses(p, &rec.t, &rec.vx, &rec.delta, seg.clone(), o.steering)?;
+            let resp: Responses =
+                responses(p, &rec.t, &rec.vx, &rec.delta, seg.clone(), o.steering)?;
+            let cols = resp.cols;
             for (i, k) in seg.clone().enumerate() {
                 let base = i * cols;
                 // One row per output: the weighted residual, the response
@@ -155,9 +197,17 @@ impl Problem<'_> {
                     }
                     row += 1;
                 };
-                push(wr, rec.r[k], &r, o.yaw_rate.then_some(col_br));
-                if let Some(ay) = ay {
-                    push(wa, ay[k], &a, o.lateral_acceleration.then_some(col_ba));
+                for &c in &chans {
+                    let (model, offset) = match c {
+                        Channel::YawRate => (&resp.r, o.yaw_rate.then_some(col_br)),
+                        Channel::LateralAcceleration => {
+                            (&resp.ay, o.lateral_acceleration.then_some(col_ba))
+                        }
+                        Channel::Sideslip => (&resp.beta, None),
+                    };
+                    if let Some(y) = measured(rec, c) {
+                        push(sw[c as usize], y[k], model, offset);
+                    }
                 }
             }
         }

@@ -1,7 +1,8 @@
 //! Output-error identification of the single-track model (3.2) on any
 //! recorded log (docs/theory/ch3.md#output-error): the chapter-3 Steps
 //! 1–3 generalised to a log of measured speed, road-wheel angle, yaw rate
-//! and (optionally) lateral acceleration.
+//! and (optionally) lateral acceleration and sideslip (the book's Step 2
+//! fits the sideslip of a navigation system and the yaw rate).
 //!
 //! Unknowns `φ = (ln c_f, ln c_r[, ln I_z][, ln σ])` (positivity by the
 //! logarithm) and the linear parameters `ξ` (the initial state of each
@@ -10,7 +11,7 @@
 //! ([`model`]), `ξ` is projected out for each `φ` ([`fit`]), and
 //!
 //! ```text
-//!   J(φ) = w_r Σ_k (r_m,k − r̂_k)² + w_a Σ_k (a_m,k − â_k)²,   w = 1/σ̂²
+//!   J(φ) = w_r Σ_k (r_m,k − r̂_k)² + w_a Σ_k (a_m,k − â_k)² + w_β Σ_k (β_m,k − β̂_k)²,   w = 1/σ̂²
 //! ```
 //!
 //! is minimised by Levenberg–Marquardt ([`lm`]) from three starts; the
@@ -46,6 +47,9 @@ pub struct Record {
     pub r: Vec<f64>,
     /// Measured lateral acceleration [m/s²] (gravity from roll removed), if any.
     pub ay: Option<Vec<f64>>,
+    /// Measured sideslip `[rad]` at the centre of gravity, if any (a
+    /// navigation system's, as in the book's Step 1).
+    pub beta: Option<Vec<f64>>,
 }
 
 /// What is known of the vehicle.
@@ -157,6 +161,14 @@ pub struct Prediction {
     pub ay_rms: Option<f64>,
     /// Lateral-acceleration fit.
     pub ay_fit: Option<f64>,
+    /// Measured sideslip `[rad]`.
+    pub beta_meas: Option<Vec<f64>>,
+    /// Predicted sideslip `[rad]`.
+    pub beta_pred: Option<Vec<f64>>,
+    /// RMS sideslip error `[rad]`.
+    pub beta_rms: Option<f64>,
+    /// Sideslip fit.
+    pub beta_fit: Option<f64>,
     /// The usable segments (row ranges).
     pub segments: Vec<std::ops::Range<usize>>,
 }
@@ -172,6 +184,8 @@ pub struct Identification {
     pub offsets: (f64, f64, f64),
     /// Noise standard deviations `(r, a_y)` behind the weights.
     pub noise_std: (f64, Option<f64>),
+    /// Noise standard deviation of the sideslip behind its weight `[rad]`.
+    pub beta_noise_std: Option<f64>,
     /// `s² = ‖e‖²/(rows − parameters)` (≈ 1 when the weights are right).
     pub s2: f64,
     /// Bartlett lag of the Newey–West interval (samples).

@@ -6,8 +6,9 @@
 //!
 //! States `x = [β, r]` (the book's model), or `x = [β, r, α_f', α_r']`
 //! with a tyre relaxation length `σ`: the axle forces act on the lagged
-//! slips `σ α̇' + v α' = v α`.  Outputs: the yaw rate `r` and the lateral
-//! acceleration `a_y = (F_yf + F_yr)/m = C(v) x + D(v) δ`.
+//! slips `σ α̇' + v α' = v α`.  Outputs: the yaw rate `r`, the lateral
+//! acceleration `a_y = (F_yf + F_yr)/m = C(v) x + D(v) δ` and the sideslip
+//! `β` (the first state).
 
 use lpvev_rt::output_feedback::zoh;
 
@@ -61,12 +62,25 @@ fn matrices4(p: &Physical, v: f64) -> ([[f64; 4]; 4], [f64; 4], [f64; 4], f64) {
     (a, [0.0, 0.0, k, 0.0], [0.0, 0.0, cf / m, cr / m], 0.0)
 }
 
+/// The output responses of [`responses`] on one segment, each
+/// `rows × cols` row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Responses {
+    /// The yaw rate [rad/s].
+    pub r: Vec<f64>,
+    /// The lateral acceleration [m/s²].
+    pub ay: Vec<f64>,
+    /// The sideslip `[rad]`.
+    pub beta: Vec<f64>,
+    /// Columns per row.
+    pub cols: usize,
+}
+
 /// The responses of the model on one segment of rows `rows` (a range of
 /// row indices), as columns: column 0 is the response to the measured
 /// input `delta` from `x = 0`; columns `1..=N` the free responses from
 /// `x = e_j`; with `unit_input`, a last column is the response to the
-/// constant input `−1` (a steering offset) from `x = 0`.  Returns
-/// `(r, a_y)`, each `rows.len() × columns` row-major, or `None` when the
+/// constant input `−1` (a steering offset) from `x = 0`.  `None` when the
 /// model is not finite.
 pub fn responses(
     p: &Physical,
@@ -75,7 +89,7 @@ pub fn responses(
     delta: &[f64],
     rows: std::ops::Range<usize>,
     unit_input: bool,
-) -> Option<(Vec<f64>, Vec<f64>, usize)> {
+) -> Option<Responses> {
     if p.sigma > 0.0 {
         run::<4>(t, vx, delta, rows, unit_input, |v| matrices4(p, v))
     } else {
@@ -101,11 +115,12 @@ fn run<const N: usize>(
     rows: std::ops::Range<usize>,
     unit_input: bool,
     mats: impl Fn(f64) -> Mats<N>,
-) -> Option<(Vec<f64>, Vec<f64>, usize)> {
+) -> Option<Responses> {
     let cols = 1 + N + usize::from(unit_input);
     let len = rows.len();
     let mut r = Vec::with_capacity(len * cols);
     let mut ay = Vec::with_capacity(len * cols);
+    let mut beta = Vec::with_capacity(len * cols);
     // x[j][c]: state j of column c.
     let mut x = vec![[0.0; N]; cols];
     for (j, xc) in x.iter_mut().enumerate().skip(1).take(N) {
@@ -124,6 +139,7 @@ fn run<const N: usize>(
         let (a, b, c, d) = mats(vx[k]);
         for (col, xc) in x.iter().enumerate() {
             r.push(xc[1]);
+            beta.push(xc[0]);
             let mut y = d * input(col, k);
             for j in 0..N {
                 y += c[j] * xc[j];
@@ -157,7 +173,7 @@ fn run<const N: usize>(
             return None;
         }
     }
-    Some((r, ay, cols))
+    Some(Responses { r, ay, beta, cols })
 }
 
 #[cfg(test)]
@@ -180,20 +196,24 @@ mod tests {
     fn constant_steer_reaches_the_analytic_steady_state() {
         // Independent truth: the steady-state yaw rate of the linear
         // single-track model, r = v δ / (L (1 + K v²)),
-        // K = m (l_r C_r − l_f C_f) / (L² C_f C_r), and a_y = v r.
+        // K = m (l_r C_r − l_f C_f) / (L² C_f C_r), a_y = v r, and
+        // β = r (l_r / v − m v l_f / (L C_r)) (rear slip from the rear force).
         for sigma in [0.0, 0.3] {
             let p = Physical { sigma, ..car() };
             let n = 1500;
             let t: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
             let v = 8.0;
             let (vx, delta) = (vec![v; n], vec![0.01; n]);
-            let (r, ay, cols) = responses(&p, &t, &vx, &delta, 0..n, false).unwrap();
+            let Responses { r, ay, beta, cols } =
+                responses(&p, &t, &vx, &delta, 0..n, false).unwrap();
             let l = p.lf + p.lr;
             let k = p.m * (p.lr * p.cr - p.lf * p.cf) / (l * l * p.cf * p.cr);
             let r_ss = v * 0.01 / (l * (1.0 + k * v * v));
             let last = (n - 1) * cols;
             assert!((r[last] / r_ss - 1.0).abs() < 1e-9, "{} vs {r_ss}", r[last]);
             assert!((ay[last] / (v * r_ss) - 1.0).abs() < 1e-9);
+            let beta_ss = r_ss * (p.lr / v - p.m * v * p.lf / (l * p.cr));
+            assert!((beta[last] / beta_ss - 1.0).abs() < 1e-9, "{} vs {beta_ss}", beta[last]);
         }
     }
 
@@ -210,7 +230,7 @@ mod tests {
             .map(|k| 5.0 + 3.0 * (0.02 * k as f64).sin())
             .collect();
         let delta: Vec<f64> = (0..n).map(|k| 0.02 * (0.1 * k as f64).sin()).collect();
-        let (r, ay, cols) = responses(&p, &t, &vx, &delta, 0..n, false).unwrap();
+        let Responses { r, ay, cols, .. } = responses(&p, &t, &vx, &delta, 0..n, false).unwrap();
         let mut x = [0.0f64; 2];
         for k in 0..n {
             let (a, b, c, d) = matrices2(&p, vx[k]);

@@ -2,7 +2,7 @@
 //! weights, the starts, the re-weighted fit, the covariance and the
 //! prediction on a log (docs/theory/ch3.md#output-error).
 
-use super::fit::{Assembled, Problem};
+use super::fit::{channels, measured, Assembled, Channel, Problem};
 use super::lm::{minimise, normal, spd_inverse, LmOptions};
 use super::model::{states, Physical};
 use super::stats::{
@@ -33,15 +33,17 @@ fn usable(rec: &Record, s: &Settings) -> Result<Vec<std::ops::Range<usize>>, Ide
     Ok(segs)
 }
 
-/// Noise variances from second differences (floored for noise-free data).
-fn noise_variances(rec: &Record, segs: &[std::ops::Range<usize>]) -> (f64, f64) {
+/// Noise variances from second differences (floored for noise-free data),
+/// indexed by [`Channel`] (1 for an absent channel).
+fn noise_variances(rec: &Record, segs: &[std::ops::Range<usize>]) -> [f64; 3] {
     let floor = |v: f64, y: &[f64]| v.max((1e-6 * rms_deviation(y, segs)).powi(2)).max(1e-30);
-    let vr = floor(second_difference_variance(&rec.r, segs), &rec.r);
-    let va = rec
-        .ay
-        .as_ref()
-        .map_or(1.0, |a| floor(second_difference_variance(a, segs), a));
-    (vr, va)
+    let mut var = [1.0; 3];
+    for c in channels(rec) {
+        if let Some(y) = measured(rec, c) {
+            var[c as usize] = floor(second_difference_variance(y, segs), y);
+        }
+    }
+    var
 }
 
 /// The starts: axle stiffness `k · (axle load)` for `k ∈ {6, 12, 24}` /rad,
@@ -95,13 +97,13 @@ pub fn identify(rec: &Record, known: &Known, set: &Settings) -> Result<Identific
             set.min_steer_rms.to_degrees()
         )));
     }
-    let (vr, va) = noise_variances(rec, &segs);
+    let var = noise_variances(rec, &segs);
     let mut prob = Problem {
         rec,
         known,
         set,
         segs,
-        w: (1.0 / vr, 1.0 / va),
+        w: var.map(|v| 1.0 / v),
     };
     let failed = || IdentError::Failed("no start gave a finite model output".into());
     let mut costs = Vec::new();
@@ -110,19 +112,13 @@ pub fn identify(rec: &Record, known: &Known, set: &Settings) -> Result<Identific
     let a = prob.assemble(&prob.physical(&phi1)).ok_or_else(failed)?;
     let xi = Problem::project(&a).ok_or_else(failed)?;
     let e = Problem::residual_at(&a, &xi);
-    let per = 1 + usize::from(prob.uses_ay());
-    let var = |off: usize, w: f64| {
+    let chans = prob.channels();
+    let per = chans.len();
+    for (off, &c) in chans.iter().enumerate() {
+        let w = prob.w[c as usize];
         let v: Vec<f64> = e.iter().skip(off).step_by(per).map(|x| x * x / w).collect();
-        (v.iter().sum::<f64>() / v.len().max(1) as f64).max(1e-30)
-    };
-    prob.w = (
-        1.0 / var(0, prob.w.0),
-        if per == 2 {
-            1.0 / var(1, prob.w.1)
-        } else {
-            1.0
-        },
-    );
+        prob.w[c as usize] = 1.0 / (v.iter().sum::<f64>() / v.len().max(1) as f64).max(1e-30);
+    }
     let (phi, iterations) = best_fit(&prob, &[phi1], &mut costs).ok_or_else(failed)?;
     covariance_and_result(&prob, &phi, iterations, costs)
 }
@@ -155,7 +151,7 @@ fn covariance_and_result(
     let (rows, q) = (e.len(), jac.ncols());
     let s2 = super::lm::sq(&e) / (rows.saturating_sub(q)).max(1) as f64;
     let (groups, seg_of, _) = prob.layout();
-    let per = 1 + usize::from(prob.uses_ay());
+    let per = prob.channels().len();
     let seqs: Vec<Vec<f64>> = (0..per)
         .map(|o| e.iter().skip(o).step_by(per).copied().collect())
         .collect();
@@ -221,9 +217,14 @@ fn covariance_and_result(
         estimates,
         offsets,
         noise_std: (
-            (1.0 / prob.w.0).sqrt(),
-            prob.uses_ay().then(|| (1.0 / prob.w.1).sqrt()),
+            (1.0 / prob.w[0]).sqrt(),
+            prob.uses_ay().then(|| (1.0 / prob.w[1]).sqrt()),
         ),
+        beta_noise_std: prob
+            .rec
+            .beta
+            .is_some()
+            .then(|| (1.0 / prob.w[Channel::Sideslip as usize]).sqrt()),
         s2,
         nw_lag: lag,
         residual_autocorrelation: autocorrelation(&seqs[0], 1),
@@ -265,7 +266,7 @@ fn predict_on(
     p: &Physical,
     (bd, br, ba): (f64, f64, f64),
     segs: Vec<std::ops::Range<usize>>,
-    w: (f64, f64),
+    w: [f64; 3],
 ) -> Option<Prediction> {
     let shifted = Record {
         delta: rec.delta.iter().map(|d| d - bd).collect(),
@@ -299,43 +300,41 @@ fn predict_on(
     let xi = Problem::project(&a)?;
     let e = Problem::residual_at(&a, &xi);
     let (_, _, samples) = prob.layout();
-    let per = 1 + usize::from(prob.uses_ay());
-    let (wr, wa) = (w.0.sqrt(), w.1.sqrt());
+    let chans = prob.channels();
+    let per = chans.len();
     let t: Vec<f64> = samples.iter().map(|&k| rec.t[k]).collect();
-    let r_meas: Vec<f64> = samples.iter().map(|&k| shifted.r[k]).collect();
-    let r_pred: Vec<f64> = r_meas
-        .iter()
-        .zip(e.iter().step_by(per))
-        .map(|(m, e)| m - e / wr)
-        .collect();
-    let (ay_meas, ay_pred) = match &shifted.ay {
-        Some(ay) => {
-            let m: Vec<f64> = samples.iter().map(|&k| ay[k]).collect();
-            let pr: Vec<f64> = m
-                .iter()
-                .zip(e.iter().skip(1).step_by(per))
-                .map(|(m, e)| m - e / wa)
-                .collect();
-            (Some(m), Some(pr))
-        }
-        None => (None, None),
+    // Measured and predicted of channel `c` (row offset `off`).
+    let pair = |c: Channel| -> Option<(Vec<f64>, Vec<f64>)> {
+        let off = chans.iter().position(|&d| d == c)?;
+        let y = measured(&shifted, c)?;
+        let sw = w[c as usize].sqrt();
+        let m: Vec<f64> = samples.iter().map(|&k| y[k]).collect();
+        let pr: Vec<f64> = m
+            .iter()
+            .zip(e.iter().skip(off).step_by(per))
+            .map(|(m, e)| m - e / sw)
+            .collect();
+        Some((m, pr))
     };
+    let (r_meas, r_pred) = pair(Channel::YawRate)?;
+    let ay = pair(Channel::LateralAcceleration);
+    let beta = pair(Channel::Sideslip);
+    let rms = |q: &Option<(Vec<f64>, Vec<f64>)>| q.as_ref().map(|(m, p)| rms_error(m, p));
+    let fit_of = |q: &Option<(Vec<f64>, Vec<f64>)>| q.as_ref().map(|(m, p)| fit(m, p));
     Some(Prediction {
         r_rms: rms_error(&r_meas, &r_pred),
         r_fit: fit(&r_meas, &r_pred),
-        ay_rms: ay_meas
-            .as_ref()
-            .zip(ay_pred.as_ref())
-            .map(|(m, p)| rms_error(m, p)),
-        ay_fit: ay_meas
-            .as_ref()
-            .zip(ay_pred.as_ref())
-            .map(|(m, p)| fit(m, p)),
+        ay_rms: rms(&ay),
+        ay_fit: fit_of(&ay),
+        beta_rms: rms(&beta),
+        beta_fit: fit_of(&beta),
         t,
         r_meas,
         r_pred,
-        ay_meas,
-        ay_pred,
+        ay_meas: ay.as_ref().map(|q| q.0.clone()),
+        ay_pred: ay.map(|q| q.1),
+        beta_meas: beta.as_ref().map(|q| q.0.clone()),
+        beta_pred: beta.map(|q| q.1),
         segments: segs,
     })
 }
@@ -349,10 +348,11 @@ pub fn predict(
     set: &Settings,
 ) -> Result<Prediction, IdentError> {
     let segs = usable(rec, set)?;
-    let w = (
+    let w = [
         id.noise_std.0.powi(-2),
         id.noise_std.1.map_or(1.0, |s| s.powi(-2)),
-    );
+        id.beta_noise_std.map_or(1.0, |s| s.powi(-2)),
+    ];
     predict_on(rec, &id.physical, id.offsets, segs, w).ok_or_else(|| {
         IdentError::Failed("the model output on the validation log is not finite".into())
     })

@@ -8,7 +8,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-use super::model::{responses, Physical};
+use super::model::{responses, Physical, Responses};
 use super::*;
 
 fn truth() -> Physical {
@@ -29,9 +29,15 @@ fn normal(rng: &mut StdRng) -> f64 {
 }
 
 /// A log of the exact model: multisine steering with random phases to
-/// ≈ 2 Hz, speed 4–10 m/s, white noise of std `(nr, na)` on the outputs
-/// and the offsets `(b_r, b_a)` added.
-fn synthetic(p: &Physical, seed: u64, seconds: f64, noise: (f64, f64), off: (f64, f64)) -> Record {
+/// ≈ 2 Hz, speed 4–10 m/s, white noise of std `(n_r, n_a, n_β)` on the
+/// outputs and the offsets `(b_r, b_a)` added.
+fn synthetic(
+    p: &Physical,
+    seed: u64,
+    seconds: f64,
+    noise: (f64, f64, f64),
+    off: (f64, f64),
+) -> Record {
     let mut rng = StdRng::seed_from_u64(seed);
     let n = (seconds * 100.0) as usize;
     let t: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
@@ -54,20 +60,34 @@ fn synthetic(p: &Physical, seed: u64, seconds: f64, noise: (f64, f64), off: (f64
         .iter()
         .map(|&t| 7.0 + 3.0 * (0.05 * t + seed as f64).sin())
         .collect();
-    let (r, ay, cols) = responses(p, &t, &vx, &delta, 0..n, false).unwrap();
+    let Responses {
+        r, ay, beta, cols, ..
+    } = responses(p, &t, &vx, &delta, 0..n, false).unwrap();
+    // The sideslip is drawn last so that the other channels do not depend
+    // on whether it is used.
+    let beta: Vec<f64> = (0..n).map(|k| beta[k * cols]).collect();
     let r = (0..n)
         .map(|k| r[k * cols] + off.0 + noise.0 * normal(&mut rng))
         .collect();
     let ay = (0..n)
         .map(|k| ay[k * cols] + off.1 + noise.1 * normal(&mut rng))
         .collect();
+    let beta = beta.iter().map(|b| b + noise.2 * normal(&mut rng)).collect();
     Record {
         t,
         vx,
         delta,
         r,
         ay: Some(ay),
+        beta: Some(beta),
     }
+}
+
+/// `rec` without its sideslip (the logs of a car without a navigation
+/// system).
+fn without_sideslip(mut rec: Record) -> Record {
+    rec.beta = None;
+    rec
 }
 
 fn known(p: &Physical) -> Known {
@@ -87,7 +107,7 @@ fn get<'a>(id: &'a Identification, name: &str) -> &'a Estimate {
 fn noise_free_logs_of_the_exact_model_give_back_its_parameters() {
     for sigma in [0.0, 0.3] {
         let p = Physical { sigma, ..truth() };
-        let rec = synthetic(&p, 1, 30.0, (0.0, 0.0), (0.0, 0.0));
+        let rec = without_sideslip(synthetic(&p, 1, 30.0, (0.0, 0.0, 0.0), (0.0, 0.0)));
         let set = Settings {
             relaxation: if sigma > 0.0 {
                 Relaxation::Fit
@@ -125,7 +145,7 @@ fn the_95_percent_intervals_cover_the_truth_in_about_95_percent_of_seeded_runs()
     let mut covered = [0usize; 5];
     let mut width = [0.0f64; 3];
     for seed in 0..runs {
-        let rec = synthetic(&p, 100 + seed, 20.0, (0.005, 0.05), (0.003, -0.1));
+        let rec = without_sideslip(synthetic(&p, 100 + seed, 20.0, (0.005, 0.05, 0.0), (0.003, -0.1)));
         let id = identify(&rec, &known(&p), &set).unwrap();
         let want = [p.cf, p.cr, p.iz, 0.003, -0.1];
         let names = [
@@ -160,9 +180,68 @@ fn the_95_percent_intervals_cover_the_truth_in_about_95_percent_of_seeded_runs()
 }
 
 #[test]
+fn the_yaw_rate_and_the_sideslip_alone_give_back_the_parameters() {
+    // The book's Step 2 fits the navigation system's sideslip and the yaw
+    // rate, without a lateral acceleration.  Noise-free log of the exact
+    // model: the parameters come back to the solver's tolerance.
+    let p = truth();
+    let mut rec = synthetic(&p, 3, 30.0, (0.0, 0.0, 0.0), (0.0, 0.0));
+    rec.ay = None;
+    let id = identify(&rec, &known(&p), &Settings::default()).unwrap();
+    let q = id.physical;
+    for (got, want) in [(q.cf, p.cf), (q.cr, p.cr), (q.iz, p.iz)] {
+        assert!((got - want).abs() <= 1e-5 * want, "{got} vs {want}");
+    }
+    let pr = &id.prediction;
+    assert!(pr.ay_fit.is_none() && pr.beta_fit.unwrap() > 0.999_99, "{pr:?}");
+    assert_eq!(pr.beta_meas.as_ref().unwrap().len(), pr.t.len());
+}
+
+#[test]
+fn a_measured_sideslip_narrows_the_intervals_and_they_still_cover_the_truth() {
+    // Seeded noise on all three channels (the sideslip 0.002 rad, a
+    // navigation system's ≈ 0.1°): the intervals cover the truth in about
+    // 95 % of the runs, and are narrower than those of the same logs
+    // without the sideslip (more information, Fisher's sum).
+    let p = truth();
+    let set = Settings {
+        offsets: Offsets {
+            yaw_rate: true,
+            lateral_acceleration: true,
+            steering: false,
+        },
+        ..Settings::default()
+    };
+    let runs = 30;
+    let mut covered = [0usize; 3];
+    let mut narrower = [0usize; 3];
+    for seed in 0..runs {
+        let rec = synthetic(&p, 300 + seed, 20.0, (0.005, 0.05, 0.002), (0.003, -0.1));
+        let with = identify(&rec, &known(&p), &set).unwrap();
+        let without = identify(&without_sideslip(rec), &known(&p), &set).unwrap();
+        for (i, (name, w)) in [("cf", p.cf), ("cr", p.cr), ("iz", p.iz)].iter().enumerate() {
+            let (a, b) = (get(&with, name), get(&without, name));
+            if a.ci95.0 <= *w && *w <= a.ci95.1 {
+                covered[i] += 1;
+            }
+            if a.ci95.1 - a.ci95.0 < b.ci95.1 - b.ci95.0 {
+                narrower[i] += 1;
+            }
+        }
+        assert!((with.s2 - 1.0).abs() < 0.1, "seed {seed}: s² = {}", with.s2);
+        assert!(with.beta_noise_std.is_some() && without.beta_noise_std.is_none());
+    }
+    eprintln!("with the sideslip: coverage {covered:?}, narrower {narrower:?} of {runs}");
+    for i in 0..3 {
+        assert!(covered[i] as f64 >= 0.85 * runs as f64, "{covered:?}");
+        assert_eq!(narrower[i], runs as usize, "{narrower:?}");
+    }
+}
+
+#[test]
 fn bad_logs_are_refused_with_the_numbers() {
     let p = truth();
-    let mut rec = synthetic(&p, 2, 30.0, (0.001, 0.01), (0.0, 0.0));
+    let mut rec = without_sideslip(synthetic(&p, 2, 30.0, (0.001, 0.01, 0.0), (0.0, 0.0)));
     // Constant steering: too little excitation.
     let mut flat = rec.clone();
     flat.delta = vec![0.02; flat.t.len()];
@@ -219,6 +298,7 @@ fn simulator_log(seed: u64, seconds: f64) -> (Record, lpvev_vehicle::VehiclePara
             .collect(),
         r: col("r_meas_radps"),
         ay: Some(col("ay_meas_mps2")),
+        beta: None,
     };
     (rec, p)
 }
