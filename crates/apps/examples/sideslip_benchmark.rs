@@ -3,15 +3,26 @@
 //! presets `cr_vehicle3` and `sedan_c_class`, and the CommonRoad vehicle-3
 //! logs.  `cargo run --release -p lpvev-apps --example sideslip_benchmark`
 //! (optional arguments: which cars, among `cr_vehicle3`, `sedan_c_class`,
-//! `commonroad`).
+//! `commonroad`; `--identify-with-sideslip`: the identification also fits
+//! the navigation system's sideslip of its log, as the book's Step 2).
 
+use lpvev_apps::sideslip_benchmark::identify::Sideslip;
 use lpvev_apps::sideslip_benchmark::{
     commonroad_benchmark, commonroad_dir, plant_benchmark, table, BenchmarkSettings,
 };
 
 fn main() {
-    let s = BenchmarkSettings::default();
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let flag = "--identify-with-sideslip";
+    let s = BenchmarkSettings {
+        identification: if args.iter().any(|a| a == flag) {
+            Sideslip::Navigation
+        } else {
+            Sideslip::None
+        },
+        ..BenchmarkSettings::default()
+    };
+    args.retain(|a| a != flag);
     let all = ["cr_vehicle3", "sedan_c_class", "commonroad"];
     let cars: Vec<&str> = if args.is_empty() {
         all.to_vec()

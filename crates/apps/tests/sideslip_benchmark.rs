@@ -5,6 +5,7 @@
 
 use lpvev_apps::ch3::output_error::kinematic::{kinematic_fit, roll_fit};
 use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
+use lpvev_apps::sideslip_benchmark::identify::Sideslip;
 use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop, roll_corrected};
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use lpvev_apps::sideslip_benchmark::{
@@ -175,10 +176,10 @@ fn the_identification_never_sees_the_true_sideslip() {
         &logs::sensors(3),
     )
     .unwrap();
-    let a = identify::identify_model(&l, 1478.9, 1.1508, 1.3211).unwrap();
+    let a = identify::identify_model(&l, (1478.9, 1.1508, 1.3211), Sideslip::None).unwrap();
     l.beta_true.iter_mut().for_each(|b| *b = f64::NAN);
     l.ay_true.iter_mut().for_each(|b| *b = f64::NAN);
-    let b = identify::identify_model(&l, 1478.9, 1.1508, 1.3211).unwrap();
+    let b = identify::identify_model(&l, (1478.9, 1.1508, 1.3211), Sideslip::None).unwrap();
     assert_eq!(a, b);
 }
 
@@ -200,7 +201,7 @@ fn the_kinematic_scale_is_the_accelerometers_roll_gain() {
     // a_y + g φ to first order, so s ≈ 1 + g dφ/da_y.
     for name in ["random_20", "random_30", "sine_0p5hz_20"] {
         let l = clean(name);
-        let s = kinematic_fit(&identify::record(&l), 0.0, 0.0)
+        let s = kinematic_fit(&identify::record(&l, Sideslip::None), 0.0, 0.0)
             .unwrap()
             .scale;
         let (roll, ay) = (
@@ -225,7 +226,7 @@ fn the_blend_beats_the_open_loop_model_on_the_independent_model() {
     // accelerometer reads gravity along the rolled axis; the model is
     // identified on `random_20`, the anchor is the open-loop model.
     let train = clean("random_20");
-    let model = identify::identify_model(&train, 1478.9, 1.1508, 1.3211).unwrap();
+    let model = identify::identify_model(&train, (1478.9, 1.1508, 1.3211), Sideslip::None).unwrap();
     let off = (model.yaw_rate_offset, model.kinematic_offset);
     for name in ["random_30", "sine_1p5hz_20", "sine_0p5hz_30"] {
         let l = clean(name);
@@ -300,7 +301,7 @@ fn the_roll_correction_brings_the_blend_near_the_true_roll_removal() {
     let log =
         |n: &str| logs::commonroad(&commonroad_dir().join(format!("{n}.csv")), 16.0, &cfg).unwrap();
     let train = log("random_20");
-    let model = identify::identify_model(&train, 1478.9, 1.1508, 1.3211).unwrap();
+    let model = identify::identify_model(&train, (1478.9, 1.1508, 1.3211), Sideslip::None).unwrap();
     let fit = model.roll.unwrap();
     let off = (model.yaw_rate_offset, model.kinematic_offset);
     for name in ["random_30", "sine_1p5hz_20", "sine_1p5hz_30"] {

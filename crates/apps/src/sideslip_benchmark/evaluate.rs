@@ -104,7 +104,7 @@ pub fn benchmark(
     bs: &BenchmarkSettings,
 ) -> Result<CarResult, AppError> {
     let s = &bs.observers;
-    let model = identify_model(train, m, lf, lr)?;
+    let model = identify_model(train, (m, lf, lr), bs.identification)?;
     let off = if bs.subtract_offsets {
         (model.yaw_rate_offset, model.lateral_acceleration_offset)
     } else {

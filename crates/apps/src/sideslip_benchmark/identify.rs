@@ -4,7 +4,9 @@
 //! and lateral-acceleration offsets as parameters) from the measured speed,
 //! road-wheel angle, yaw rate and lateral acceleration.  `m`, `l_f`, `l_r`
 //! are known; `c_f`, `c_r`, `I_z` and the offsets are identified.  The true
-//! sideslip of the log is not used.
+//! sideslip of the log is not used; with [`Sideslip::Navigation`] the
+//! navigation system's sideslip of the identification log is a fourth
+//! output, as in the book's Step 2.
 
 use lpvev_lpv::model::BicycleParams;
 
@@ -45,15 +47,26 @@ pub struct IdentifiedModel {
     pub roll: Option<RollFit>,
 }
 
-/// The identification record of a log (no sideslip).
-pub fn record(log: &BenchLog) -> Record {
+/// Whether the identification fits a measured sideslip.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Sideslip {
+    /// No sideslip: the yaw rate and the lateral acceleration only.
+    #[default]
+    None,
+    /// The navigation system's sideslip of the identification log
+    /// ([`BenchLog::beta_nav`]), as the book's Step 2.
+    Navigation,
+}
+
+/// The identification record of a log.
+pub fn record(log: &BenchLog, sideslip: Sideslip) -> Record {
     Record {
         t: log.t.clone(),
         vx: log.vx.clone(),
         delta: log.delta.clone(),
         r: log.r.clone(),
         ay: Some(log.ay.clone()),
-        beta: None,
+        beta: (sideslip == Sideslip::Navigation).then(|| log.beta_nav.clone()),
     }
 }
 
@@ -73,12 +86,11 @@ pub fn settings() -> Settings {
 }
 
 /// Identifies `(c_f, c_r, I_z)` and the offsets on `log` with the known
-/// `m`, `l_f`, `l_r`.
+/// `m`, `l_f`, `l_r`, with or without its measured sideslip.
 pub fn identify_model(
     log: &BenchLog,
-    m: f64,
-    lf: f64,
-    lr: f64,
+    (m, lf, lr): (f64, f64, f64),
+    sideslip: Sideslip,
 ) -> Result<IdentifiedModel, AppError> {
     let known = Known {
         m,
@@ -86,7 +98,7 @@ pub fn identify_model(
         lr,
         iz: None,
     };
-    let id: Identification = identify(&record(log), &known, &settings())
+    let id: Identification = identify(&record(log, sideslip), &known, &settings())
         .map_err(|e| AppError::Other(format!("identification on `{}`: {e}", log.name)))?;
     let ph = id.physical;
     let (b_r, b_a) = (id.offsets.1, id.offsets.2);

@@ -40,6 +40,9 @@ pub struct BenchLog {
     pub p: Vec<f64>,
     /// True sideslip at the reference point `[rad]` (evaluation only).
     pub beta_true: Vec<f64>,
+    /// The sideslip a navigation system logs ([`navigation_sideslip`]),
+    /// for the identification with the measured sideslip only.
+    pub beta_nav: Vec<f64>,
     /// True lateral acceleration [m/s²] (for the log table only).
     pub ay_true: Vec<f64>,
     /// True roll angle of the body `[rad]`, positive right side down (the
@@ -151,9 +154,12 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
             .ok_or_else(|| AppError::Other(format!("{name}: the trace has no column `{c}`")))
     };
     let ratio = p.steering_ratio;
+    let beta_true = col("beta_rad")?;
+    let vx = col("vx_wheel_mps")?;
+    let beta_nav = navigation_sideslip(&beta_true, &vx, &sensors(seed));
     Ok(BenchLog {
         t: col("t_s")?,
-        vx: col("vx_wheel_mps")?,
+        vx,
         delta: col("delta_sw_meas_rad")?
             .into_iter()
             .map(|d| d / ratio)
@@ -161,7 +167,8 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
         r: col("r_meas_radps")?,
         ay: col("ay_meas_mps2")?,
         p: col("p_meas_radps")?,
-        beta_true: col("beta_rad")?,
+        beta_true,
+        beta_nav,
         ay_true: col("ay_mps2")?,
         roll_true: col("roll_rad")?,
         name,
@@ -249,12 +256,28 @@ pub fn commonroad(
         r: cols[3].clone(),
         ay: cols[5].clone(),
         beta_true: cols[4].clone(),
+        beta_nav: Vec::new(),
         ay_true: cols[5].clone(),
         roll_true: cols[6].clone(),
         p: cols[7].clone(),
     };
     add_sensor_errors(&mut log, cfg, steering_ratio);
+    log.beta_nav = navigation_sideslip(&log.beta_true, &log.vx, cfg);
     Ok(log)
+}
+
+/// The sideslip a navigation system (GPS/INS) logs for the
+/// identification, as the book's Step 1 collects it: the true sideslip plus
+/// the white noise `σ_v / v_x` of its velocity (`cfg.gps.sigma_v`, the
+/// speed floored at 1 m/s), on the GPS stream of `cfg.seed`, at the log's
+/// rate and time-aligned (post-processed, no latency, no hold).
+pub fn navigation_sideslip(beta_true: &[f64], vx: &[f64], cfg: &SensorConfig) -> Vec<f64> {
+    let mut gps = Stream::new(cfg.seed, lpvev_vehicle::rng::source::GPS);
+    beta_true
+        .iter()
+        .zip(vx)
+        .map(|(b, v)| b + cfg.gps.sigma_v / v.max(1.0) * gps.normal())
+        .collect()
 }
 
 /// Adds the errors of the sensors `cfg` to a noise-free log, with the

@@ -115,6 +115,10 @@ pub struct BenchmarkSettings {
     /// (docs/theory/sideslip_benchmark.md#rear-axle).  Default
     /// [`rear_axle::FrontForceWeights::default`].
     pub front_force: rear_axle::FrontForceWeights,
+    /// Whether the identification fits the navigation system's sideslip of
+    /// the identification log (docs/theory/sideslip_benchmark.md#identification).
+    /// Default [`identify::Sideslip::None`].
+    pub identification: identify::Sideslip,
 }
 
 impl Default for BenchmarkSettings {
@@ -125,6 +129,7 @@ impl Default for BenchmarkSettings {
             random_duration: 60.0,
             iso_speeds: vec![13.0, 15.0, 17.0],
             front_force: rear_axle::FrontForceWeights::default(),
+            identification: identify::Sideslip::None,
         }
     }
 }
