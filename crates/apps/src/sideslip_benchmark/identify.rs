@@ -31,6 +31,9 @@ pub struct IdentifiedModel {
     /// Fit of the yaw rate and the lateral acceleration on the
     /// identification log (1 − ‖e‖/‖y − ȳ‖).
     pub fit: (f64, f64),
+    /// Fit of the navigation system's sideslip when the identification
+    /// used it ([`Sideslip::Navigation`]).
+    pub sideslip_fit: Option<f64>,
     /// The accelerometer's reading per unit of kinematic lateral
     /// acceleration (`crate::ch3::output_error::kinematic::kinematic_scale`):
     /// above 1 by about `g dφ/da_y` on a rolling body; NaN when it cannot be
@@ -121,5 +124,6 @@ pub fn identify_model(
             id.prediction.r_fit,
             id.prediction.ay_fit.unwrap_or(f64::NAN),
         ),
+        sideslip_fit: id.prediction.beta_fit,
     })
 }

@@ -23,10 +23,17 @@
 //! `yaw_rate_lateral_acceleration_and_roll_rate_blended` (the same with the
 //! lateral acceleration corrected for the roll gravity,
 //! docs/theory/kinematic_blend.md#roll).
+//!
+//! The same keys under `identified_with_sideslip.<car>…` are the benchmark
+//! with the model identified also on the navigation system's sideslip of
+//! the identification log (the book's Step 2,
+//! docs/theory/sideslip_benchmark.md#identification); its claims end in
+//! `.identified_with_sideslip`.
 
 use serde_json::{json, Map, Value};
 
 use super::table::{self, median, passes, rows_of, PEAK_RATIO_MAX, RMS_RATIO_MAX};
+use super::identify::Sideslip;
 use super::{
     commonroad_benchmark, commonroad_dir, plant_benchmark, BenchmarkSettings, CarResult, Outputs,
     Recipe,
@@ -38,12 +45,6 @@ use crate::RunOptions;
 /// Runs the benchmark on the three cars (the same with `quick`: the runs
 /// are short and the claims must not change).
 pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
-    let s = BenchmarkSettings::default();
-    let cars = [
-        plant_benchmark(&lpvev_vehicle::presets::cr_vehicle3(), &s)?,
-        plant_benchmark(&lpvev_vehicle::presets::sedan_c_class(), &s)?,
-        commonroad_benchmark(&commonroad_dir(), &s)?,
-    ];
     let mut out = ChapterOutput::new(
         "sideslip",
         "Sideslip observers on cars the design never saw: yaw rate alone, with the lateral acceleration and with a roll-rate gyro, against the identified open-loop model",
@@ -53,14 +54,40 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
          other logs of the car; ratios to the identified open-loop model (docs/theory/sideslip_benchmark.md).\n\n",
     );
     let mut summary = Map::new();
-    for car in &cars {
-        md.push_str(&table::markdown(car));
-        md.push('\n');
-        summary.insert(car.car.clone(), car_summary(car));
-        runs_check(&mut out, car);
-        for recipe in Recipe::ALL {
-            for outputs in [Outputs::KinematicBlend, Outputs::RollCorrectedBlend] {
-                out.claims.push(claim(car, recipe, outputs));
+    for identification in [Sideslip::None, Sideslip::Navigation] {
+        let s = BenchmarkSettings {
+            identification,
+            ..BenchmarkSettings::default()
+        };
+        let cars = [
+            plant_benchmark(&lpvev_vehicle::presets::cr_vehicle3(), &s)?,
+            plant_benchmark(&lpvev_vehicle::presets::sedan_c_class(), &s)?,
+            commonroad_benchmark(&commonroad_dir(), &s)?,
+        ];
+        let (tag, heading) = match identification {
+            Sideslip::None => ("", "Identified from the yaw rate and the lateral acceleration"),
+            Sideslip::Navigation => (
+                ".identified_with_sideslip",
+                "Identified also on the navigation system's sideslip (the book's Step 2)",
+            ),
+        };
+        md.push_str(&format!("### {heading}\n\n"));
+        let mut by_car = Map::new();
+        for car in &cars {
+            md.push_str(&table::markdown(car));
+            md.push('\n');
+            by_car.insert(car.car.clone(), car_summary(car));
+            runs_check(&mut out, car, tag);
+            for recipe in Recipe::ALL {
+                for outputs in [Outputs::KinematicBlend, Outputs::RollCorrectedBlend] {
+                    out.claims.push(claim(car, recipe, outputs, tag));
+                }
+            }
+        }
+        match identification {
+            Sideslip::None => summary.extend(by_car),
+            Sideslip::Navigation => {
+                summary.insert("identified_with_sideslip".into(), Value::Object(by_car));
             }
         }
     }
@@ -103,7 +130,7 @@ fn car_summary(car: &CarResult) -> Value {
 
 /// The check that every recipe and set of outputs ran on `car`: at least
 /// one evaluation log each, every ratio finite (no estimate diverged).
-fn runs_check(out: &mut ChapterOutput, car: &CarResult) {
+fn runs_check(out: &mut ChapterOutput, car: &CarResult, tag: &str) {
     let mut logs = 0;
     let mut bad = Vec::new();
     for recipe in Recipe::ALL {
@@ -119,7 +146,7 @@ fn runs_check(out: &mut ChapterOutput, car: &CarResult) {
         }
     }
     out.check(
-        format!("{}_every_observer_runs", car.car),
+        format!("{}_every_observer_runs{}", car.car, tag.replace('.', "_")),
         bad.is_empty(),
         if bad.is_empty() {
             format!("{logs} runs (recipe × outputs × log), every β error ratio finite")
@@ -130,8 +157,9 @@ fn runs_check(out: &mut ChapterOutput, car: &CarResult) {
 }
 
 /// The acceptance target of `recipe` with the blended `outputs` on `car`,
-/// as a claim: every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1.
-fn claim(car: &CarResult, recipe: Recipe, outputs: Outputs) -> Claim {
+/// as a claim: every log with RMS ratio ≤ 0.7 and peak ratio ≤ 1; `tag`
+/// ends the claim's id (the identification).
+fn claim(car: &CarResult, recipe: Recipe, outputs: Outputs, tag: &str) -> Claim {
     let rows = rows_of(car, recipe, outputs);
     let (suffix, with) = match outputs {
         Outputs::RollCorrectedBlend => (
@@ -145,10 +173,15 @@ fn claim(car: &CarResult, recipe: Recipe, outputs: Outputs) -> Claim {
         rows.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max)
     };
     Claim {
-        id: format!("sideslip.{}.{}.acceptance{suffix}", car.car, recipe.name()),
+        id: format!("sideslip.{}.{}.acceptance{suffix}{tag}", car.car, recipe.name()),
         claim: format!(
-            "on {}, the {} with {with} has a β RMS error ≤ {RMS_RATIO_MAX}× and a β peak error ≤ {PEAK_RATIO_MAX}× the identified open-loop model's on every evaluation log (acceptance target of the project)",
+            "on {}{}, the {} with {with} has a β RMS error ≤ {RMS_RATIO_MAX}× and a β peak error ≤ {PEAK_RATIO_MAX}× the identified open-loop model's on every evaluation log (acceptance target of the project)",
             car.car,
+            if tag.is_empty() {
+                ""
+            } else {
+                " (model identified also on the navigation system's sideslip)"
+            },
             recipe.name()
         ),
         numbers: format!(

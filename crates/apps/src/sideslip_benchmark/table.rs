@@ -57,12 +57,15 @@ pub fn markdown(res: &CarResult) -> String {
     );
     let _ = writeln!(
         s,
-        "#### {}\n\nIdentified on `{}`: c_f = {:.0} N/rad, c_r = {:.0} N/rad, I_z = {:.0} kg·m² \
+        "#### {}\n\nIdentified on `{}`{}: c_f = {:.0} N/rad, c_r = {:.0} N/rad, I_z = {:.0} kg·m² \
          (m = {:.1} kg, l_f = {:.3} m, l_r = {:.3} m known); offsets b_r = {:.2e} rad/s, \
          b_a = {:.3} m/s²; fit r {:.3}, a_y {:.3}; kinematic scale of a_y {:.4}, kinematic \
          offset {:.3} m/s²; {roll}.\n",
         res.car,
         m.log,
+        m.sideslip_fit.map_or(String::new(), |f| format!(
+            " with the navigation system's sideslip (fit β {f:.3})"
+        )),
         p.cf,
         p.cr,
         p.iz,

@@ -196,6 +196,7 @@ pub fn parse_log(
             r: next(),
             delta: next(),
             ay,
+            beta: None,
         },
         report,
     ))
