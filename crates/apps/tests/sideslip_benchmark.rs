@@ -176,11 +176,38 @@ fn the_identification_never_sees_the_true_sideslip() {
         &logs::sensors(3),
     )
     .unwrap();
-    let a = identify::identify_model(&l, (1478.9, 1.1508, 1.3211), Sideslip::None).unwrap();
+    let known = (1478.9, 1.1508, 1.3211);
+    let a = identify::identify_model(&l, known, Sideslip::None).unwrap();
+    let nav = identify::identify_model(&l, known, Sideslip::Navigation).unwrap();
     l.beta_true.iter_mut().for_each(|b| *b = f64::NAN);
     l.ay_true.iter_mut().for_each(|b| *b = f64::NAN);
-    let b = identify::identify_model(&l, (1478.9, 1.1508, 1.3211), Sideslip::None).unwrap();
+    let b = identify::identify_model(&l, known, Sideslip::None).unwrap();
     assert_eq!(a, b);
+    // With the navigation system's sideslip, that measurement and nothing
+    // else of the truth: the same model without the truth columns, and a
+    // different one from the model without it.
+    assert_eq!(nav, identify::identify_model(&l, known, Sideslip::Navigation).unwrap());
+    assert!(nav.sideslip_fit.is_some() && a.sideslip_fit.is_none());
+    assert!(nav.params != a.params);
+}
+
+#[test]
+fn the_navigation_sideslip_has_the_configured_velocity_noise() {
+    // β_nav − β = σ_v/v_x · n with white unit n: the scaled error has mean
+    // 0 (4/√n tolerance), standard deviation 1 (10 %) and no lag-1
+    // correlation (time-aligned, no hold).
+    let cfg = logs::sensors(9);
+    let l = logs::commonroad(&commonroad_dir().join("random_20.csv"), 16.0, &cfg).unwrap();
+    let e: Vec<f64> = (0..l.t.len())
+        .map(|k| (l.beta_nav[k] - l.beta_true[k]) * l.vx[k].max(1.0) / cfg.gps.sigma_v)
+        .collect();
+    let n = e.len() as f64;
+    let mean = e.iter().sum::<f64>() / n;
+    let var = e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let lag1 = e.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum::<f64>() / (n * var);
+    assert!(mean.abs() < 4.0 / n.sqrt(), "{mean}");
+    assert!((var.sqrt() - 1.0).abs() < 0.1, "{var}");
+    assert!(lag1.abs() < 4.0 / n.sqrt(), "{lag1}");
 }
 
 /// Centred moving average over `w` samples (a low-pass written here).
