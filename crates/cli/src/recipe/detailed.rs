@@ -185,3 +185,61 @@ macro_rules! detailed_methods {
 }
 
 pub(crate) use detailed_methods;
+
+/// The value of a design's tightness sweep whose frozen loop has the
+/// largest norm, with that loop (what `Recipe::frozen_loop` of a detailed
+/// recipe returns): `frozen(v)` gives the norm and the loop of one value;
+/// the first of equal norms is kept; `None` for an empty sweep.
+pub fn worst_of<V, E>(
+    values: impl IntoIterator<Item = V>,
+    mut frozen: impl FnMut(&V) -> Result<(f64, lpvev_lpv::StateSpace), E>,
+) -> Result<Option<(V, lpvev_lpv::StateSpace)>, E> {
+    let mut worst: Option<(f64, V, lpvev_lpv::StateSpace)> = None;
+    for v in values {
+        let (norm, system) = frozen(&v)?;
+        if worst.as_ref().is_none_or(|w| norm > w.0) {
+            worst = Some((norm, v, system));
+        }
+    }
+    Ok(worst.map(|(_, v, s)| (v, s)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::worst_of;
+    use lpvev_lpv::StateSpace;
+
+    /// The static gain `g` as a system (its H∞ norm is |g|).
+    fn gain(g: f64) -> StateSpace {
+        StateSpace::new(
+            faer::Mat::from_fn(1, 1, |_, _| -1.0),
+            faer::Mat::zeros(1, 1),
+            faer::Mat::zeros(1, 1),
+            faer::Mat::from_fn(1, 1, |_, _| g),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_worst_value_is_the_first_of_the_largest_norms() {
+        let values = [0.5, -2.0, 2.0, 1.0];
+        let (v, sys) = worst_of(values, |&g| {
+            let s = gain(g);
+            Ok::<_, lpvev_lpv::LpvError>((s.hinf_norm()?, s))
+        })
+        .unwrap()
+        .unwrap();
+        assert_eq!(v, -2.0);
+        assert_eq!(sys.d()[(0, 0)], -2.0);
+        let none = worst_of(Vec::<f64>::new(), |&g| Ok::<_, String>((g, gain(g)))).unwrap();
+        assert!(none.is_none());
+        let e = worst_of([1.0, 2.0], |&g| {
+            if g > 1.5 {
+                Err(format!("bad {g}"))
+            } else {
+                Ok((g, gain(g)))
+            }
+        });
+        assert_eq!(e.unwrap_err(), "bad 2");
+    }
+}

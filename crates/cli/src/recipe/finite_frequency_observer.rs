@@ -391,19 +391,13 @@ fn frozen_loop(
         None => sys.hinf_norm(),
     };
     let nn = TRUE_PEAK_GRID.1;
-    let mut worst: Option<(f64, f64, lpvev_lpv::StateSpace)> = None;
-    for t in 0..nn {
-        let n = -1.0 + 2.0 * t as f64 / (nn - 1) as f64;
+    let values = (0..nn).map(|t| -1.0 + 2.0 * t as f64 / (nn - 1) as f64);
+    let (n, system) = crate::recipe::detailed::worst_of(values, |&n| {
         let sys = frozen_augmented(&model, &set, &gains, range, vx, n)
             .map_err(|e| input(e.to_string()))?;
-        let p = peak(&sys).map_err(|e| input(e.to_string()))?;
-        if worst.as_ref().is_none_or(|w| p > w.0) {
-            worst = Some((p, n, sys));
-        }
-    }
-    let Some((_, n, system)) = worst else {
-        return Err(input("no stiffness value swept".into()));
-    };
+        Ok::<_, CliError>((peak(&sys).map_err(|e| input(e.to_string()))?, sys))
+    })?
+    .ok_or_else(|| input("no stiffness value swept".into()))?;
     let bound = match omega {
         Some(w) => {
             format!("γ* bounds its peak over the band [0, ω̄] = [0, {w}] rad/s (not its H∞ norm)")

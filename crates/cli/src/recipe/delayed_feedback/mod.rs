@@ -243,25 +243,18 @@ fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::Froz
     };
     let lambdas = DelaySweep::default().lambdas;
     let n = plant.a0.nrows();
-    let mut worst: Option<(f64, f64, lpvev_lpv::StateSpace)> = None;
-    for i in 0..lambdas {
-        let lambda = -1.0 + 2.0 * i as f64 / (lambdas - 1) as f64;
-        let acl = plant.a(lambda) + plant.b(lambda) * k;
+    let values = (0..lambdas).map(|i| -1.0 + 2.0 * i as f64 / (lambdas - 1) as f64);
+    let (lambda, system) = crate::recipe::detailed::worst_of(values, |&lambda| {
         let sys = lpvev_lpv::StateSpace::new(
-            acl,
+            plant.a(lambda) + plant.b(lambda) * k,
             faer::Mat::identity(n, n),
             plant.c.clone(),
             faer::Mat::zeros(plant.c.nrows(), n),
-        )
-        .map_err(|e| input(e.to_string()))?;
-        let h = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
-        if worst.as_ref().is_none_or(|w| h > w.0) {
-            worst = Some((h, lambda, sys));
-        }
-    }
-    let Some((_, lambda, system)) = worst else {
-        return Err(input("no value of λ swept".into()));
-    };
+        )?;
+        Ok::<_, lpvev_lpv::LpvError>((sys.hinf_norm()?, sys))
+    })
+    .map_err(|e| input(e.to_string()))?
+    .ok_or_else(|| input("no value of λ swept".into()))?;
     Ok(super::FrozenLoop {
         what: format!(
             "delay-free closed loop (A(λ) + B(λ) K, I, C, 0), τ = 0, at the design speed {speed} m/s and λ = \

@@ -238,23 +238,17 @@ fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::Froz
     let g2 = matrices(&data.g2, design)?;
     let l_tilde = matrices(&d.data.gains, design)?;
     let levels = TRUE_PEAK_GRID.1;
-    let mut worst: Option<(f64, FrozenPoint, lpvev_lpv::StateSpace)> = None;
-    for n1 in linspace(-1.0, 1.0, levels) {
-        for m1 in linspace(-1.0, 1.0, levels) {
-            let point = FrozenPoint { vx_hat: vx, n1, m1 };
-            let (_, gd) = residual_channels_of(&model, &g2, &l_tilde, &point)
-                .map_err(|e| input(e.to_string()))?;
-            let p = gd
-                .hinf_norm_band(0.0, data.band_radps)
-                .map_err(|e| input(e.to_string()))?;
-            if worst.as_ref().is_none_or(|w| p > w.0) {
-                worst = Some((p, point, gd));
-            }
-        }
-    }
-    let Some((_, p, system)) = worst else {
-        return Err(input("no uncertainty value swept".into()));
-    };
+    let points = linspace(-1.0, 1.0, levels).into_iter().flat_map(|n1| {
+        linspace(-1.0, 1.0, levels)
+            .into_iter()
+            .map(move |m1| FrozenPoint { vx_hat: vx, n1, m1 })
+    });
+    let (p, system) = crate::recipe::detailed::worst_of(points, |point| {
+        let (_, gd) = residual_channels_of(&model, &g2, &l_tilde, point)?;
+        Ok::<_, lpvev_lpv::LpvError>((gd.hinf_norm_band(0.0, data.band_radps)?, gd))
+    })
+    .map_err(|e| input(e.to_string()))?
+    .ok_or_else(|| input("no uncertainty value swept".into()))?;
     let nx = system.a().nrows();
     Ok(super::FrozenLoop {
         what: format!(

@@ -173,20 +173,14 @@ fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::Froz
     let plant = data.plant();
     let gains = matrices(&d.data.gains, design)?;
     let eta = plant.map.weights(&[vx]).map_err(|e| input(e.to_string()))?;
-    let mut worst: Option<(f64, [f64; 3], lpvev_lpv::StateSpace)> = None;
-    for n in uncertainty_corners() {
+    let (n, system) = crate::recipe::detailed::worst_of(uncertainty_corners(), |&n| {
         let sys = plant
             .corner(n, Channel::W)
             .and_then(|p| frozen_closed_loop(&p, &gains, &eta))
             .map_err(|e| input(e.to_string()))?;
-        let h = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
-        if worst.as_ref().is_none_or(|w| h > w.0) {
-            worst = Some((h, n, sys));
-        }
-    }
-    let Some((_, n, system)) = worst else {
-        return Err(input("no uncertainty corner".into()));
-    };
+        Ok::<_, CliError>((sys.hinf_norm().map_err(|e| input(e.to_string()))?, sys))
+    })?
+    .ok_or_else(|| input("no uncertainty corner".into()))?;
     let nx = system.a().nrows();
     Ok(super::FrozenLoop {
         what: format!(

@@ -281,20 +281,14 @@ fn frozen_loop(
         .map()
         .weights(&[vx])
         .map_err(|e| input(e.to_string()))?;
-    let mut worst: Option<(f64, f64, lpvev_lpv::StateSpace)> = None;
-    for k in 0..LAMBDA_LEVELS {
-        let lambda = -1.0 + 2.0 * k as f64 / (LAMBDA_LEVELS - 1) as f64;
+    let values = (0..LAMBDA_LEVELS).map(|k| -1.0 + 2.0 * k as f64 / (LAMBDA_LEVELS - 1) as f64);
+    let (lambda, system) = crate::recipe::detailed::worst_of(values, |&lambda| {
         let sys = closed_loop(&plant, &controller, &eta, lambda, data.effort_weight_si)
             .and_then(|t| balance(&t))
             .map_err(|e| input(e.to_string()))?;
-        let n = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
-        if worst.as_ref().is_none_or(|w| n > w.0) {
-            worst = Some((n, lambda, sys));
-        }
-    }
-    let Some((_, lambda, system)) = worst else {
-        return Err(input("no value of λ swept".into()));
-    };
+        Ok::<_, CliError>((sys.hinf_norm().map_err(|e| input(e.to_string()))?, sys))
+    })?
+    .ok_or_else(|| input("no value of λ swept".into()))?;
     let (np, nk) = (plant.dims().0, controller.bk[0].nrows());
     let mut states = names("x", np);
     states.extend(names("xk", nk));

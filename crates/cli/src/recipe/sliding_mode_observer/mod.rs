@@ -412,18 +412,12 @@ fn frozen_loop(d: &DetailedDesign, design: &Path, vx: f64) -> Result<super::Froz
         .weights(&[vx])
         .map_err(|e| input(e.to_string()))?;
     let corners = weight_error_corners_of(&problem);
-    let mut worst: Option<(f64, usize, lpvev_lpv::StateSpace)> = None;
-    for (i, k) in corners.iter().enumerate() {
-        let sys = frozen_error_system_of(&problem, &f, &l_hat, &alpha, k)
+    let (i, system) = crate::recipe::detailed::worst_of(0..corners.len(), |&i| {
+        let sys = frozen_error_system_of(&problem, &f, &l_hat, &alpha, &corners[i])
             .map_err(|e| input(e.to_string()))?;
-        let n = sys.hinf_norm().map_err(|e| input(e.to_string()))?;
-        if worst.as_ref().is_none_or(|w| n > w.0) {
-            worst = Some((n, i, sys));
-        }
-    }
-    let Some((_, i, system)) = worst else {
-        return Err(input("no weight-error corner".into()));
-    };
+        Ok::<_, CliError>((sys.hinf_norm().map_err(|e| input(e.to_string()))?, sys))
+    })?
+    .ok_or_else(|| input("no weight-error corner".into()))?;
     let nu = problem.sys.vertices()[0].b.ncols();
     let mut inputs = names("delta", nu);
     if nu == 1 {
