@@ -4,8 +4,8 @@
 //! BENCHMARKS.md).
 
 use lpvev_apps::ch3::output_error::kinematic::{kinematic_fit, roll_fit};
-use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
 use lpvev_apps::sideslip_benchmark::identify::Sideslip;
+use lpvev_apps::sideslip_benchmark::logs::{self, add_sensor_errors, BenchLog};
 use lpvev_apps::sideslip_benchmark::online::{kinematic_blend, open_loop, roll_corrected};
 use lpvev_apps::sideslip_benchmark::table::{self, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use lpvev_apps::sideslip_benchmark::{
@@ -186,7 +186,10 @@ fn the_identification_never_sees_the_true_sideslip() {
     // With the navigation system's sideslip, that measurement and nothing
     // else of the truth: the same model without the truth columns, and a
     // different one from the model without it.
-    assert_eq!(nav, identify::identify_model(&l, known, Sideslip::Navigation).unwrap());
+    assert_eq!(
+        nav,
+        identify::identify_model(&l, known, Sideslip::Navigation).unwrap()
+    );
     assert!(nav.sideslip_fit.is_some() && a.sideslip_fit.is_none());
     assert!(nav.params != a.params);
 }
@@ -204,7 +207,11 @@ fn the_navigation_sideslip_has_the_configured_velocity_noise() {
     let n = e.len() as f64;
     let mean = e.iter().sum::<f64>() / n;
     let var = e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
-    let lag1 = e.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum::<f64>() / (n * var);
+    let lag1 = e
+        .windows(2)
+        .map(|w| (w[0] - mean) * (w[1] - mean))
+        .sum::<f64>()
+        / (n * var);
     assert!(mean.abs() < 4.0 / n.sqrt(), "{mean}");
     assert!((var.sqrt() - 1.0).abs() < 0.1, "{var}");
     assert!(lag1.abs() < 4.0 / n.sqrt(), "{lag1}");

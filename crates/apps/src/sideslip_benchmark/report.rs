@@ -32,8 +32,8 @@
 
 use serde_json::{json, Map, Value};
 
-use super::table::{self, median, passes, rows_of, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use super::identify::Sideslip;
+use super::table::{self, median, passes, rows_of, PEAK_RATIO_MAX, RMS_RATIO_MAX};
 use super::{
     commonroad_benchmark, commonroad_dir, plant_benchmark, BenchmarkSettings, CarResult, Outputs,
     Recipe,
@@ -65,7 +65,10 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             commonroad_benchmark(&commonroad_dir(), &s)?,
         ];
         let (tag, heading) = match identification {
-            Sideslip::None => ("", "Identified from the yaw rate and the lateral acceleration"),
+            Sideslip::None => (
+                "",
+                "Identified from the yaw rate and the lateral acceleration",
+            ),
             Sideslip::Navigation => (
                 ".identified_with_sideslip",
                 "Identified also on the navigation system's sideslip (the book's Step 2)",

@@ -213,7 +213,11 @@ mod tests {
             assert!((r[last] / r_ss - 1.0).abs() < 1e-9, "{} vs {r_ss}", r[last]);
             assert!((ay[last] / (v * r_ss) - 1.0).abs() < 1e-9);
             let beta_ss = r_ss * (p.lr / v - p.m * v * p.lf / (l * p.cr));
-            assert!((beta[last] / beta_ss - 1.0).abs() < 1e-9, "{} vs {beta_ss}", beta[last]);
+            assert!(
+                (beta[last] / beta_ss - 1.0).abs() < 1e-9,
+                "{} vs {beta_ss}",
+                beta[last]
+            );
         }
     }
 

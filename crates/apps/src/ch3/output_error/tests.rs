@@ -72,7 +72,10 @@ fn synthetic(
     let ay = (0..n)
         .map(|k| ay[k * cols] + off.1 + noise.1 * normal(&mut rng))
         .collect();
-    let beta = beta.iter().map(|b| b + noise.2 * normal(&mut rng)).collect();
+    let beta = beta
+        .iter()
+        .map(|b| b + noise.2 * normal(&mut rng))
+        .collect();
     Record {
         t,
         vx,
@@ -128,24 +131,36 @@ fn noise_free_logs_of_the_exact_model_give_back_its_parameters() {
     }
 }
 
-#[test]
-fn the_95_percent_intervals_cover_the_truth_in_about_95_percent_of_seeded_runs() {
-    // White noise of the gyro (0.005 rad/s) and accelerometer (0.05 m/s²)
-    // and constant offsets, identified with the offsets as parameters.
-    let p = truth();
-    let set = Settings {
+/// The default settings with the yaw-rate and lateral-acceleration
+/// offsets as parameters.
+fn with_offsets() -> Settings {
+    Settings {
         offsets: Offsets {
             yaw_rate: true,
             lateral_acceleration: true,
             steering: false,
         },
         ..Settings::default()
-    };
+    }
+}
+
+#[test]
+fn the_95_percent_intervals_cover_the_truth_in_about_95_percent_of_seeded_runs() {
+    // White noise of the gyro (0.005 rad/s) and accelerometer (0.05 m/s²)
+    // and constant offsets, identified with the offsets as parameters.
+    let p = truth();
+    let set = with_offsets();
     let runs = 40;
     let mut covered = [0usize; 5];
     let mut width = [0.0f64; 3];
     for seed in 0..runs {
-        let rec = without_sideslip(synthetic(&p, 100 + seed, 20.0, (0.005, 0.05, 0.0), (0.003, -0.1)));
+        let rec = without_sideslip(synthetic(
+            &p,
+            100 + seed,
+            20.0,
+            (0.005, 0.05, 0.0),
+            (0.003, -0.1),
+        ));
         let id = identify(&rec, &known(&p), &set).unwrap();
         let want = [p.cf, p.cr, p.iz, 0.003, -0.1];
         let names = [
@@ -193,7 +208,10 @@ fn the_yaw_rate_and_the_sideslip_alone_give_back_the_parameters() {
         assert!((got - want).abs() <= 1e-5 * want, "{got} vs {want}");
     }
     let pr = &id.prediction;
-    assert!(pr.ay_fit.is_none() && pr.beta_fit.unwrap() > 0.999_99, "{pr:?}");
+    assert!(
+        pr.ay_fit.is_none() && pr.beta_fit.unwrap() > 0.999_99,
+        "{pr:?}"
+    );
     assert_eq!(pr.beta_meas.as_ref().unwrap().len(), pr.t.len());
 }
 
@@ -204,14 +222,7 @@ fn a_measured_sideslip_narrows_the_intervals_and_they_still_cover_the_truth() {
     // 95 % of the runs, and are narrower than those of the same logs
     // without the sideslip (more information, Fisher's sum).
     let p = truth();
-    let set = Settings {
-        offsets: Offsets {
-            yaw_rate: true,
-            lateral_acceleration: true,
-            steering: false,
-        },
-        ..Settings::default()
-    };
+    let set = with_offsets();
     let runs = 30;
     let mut covered = [0usize; 3];
     let mut narrower = [0usize; 3];
@@ -219,7 +230,10 @@ fn a_measured_sideslip_narrows_the_intervals_and_they_still_cover_the_truth() {
         let rec = synthetic(&p, 300 + seed, 20.0, (0.005, 0.05, 0.002), (0.003, -0.1));
         let with = identify(&rec, &known(&p), &set).unwrap();
         let without = identify(&without_sideslip(rec), &known(&p), &set).unwrap();
-        for (i, (name, w)) in [("cf", p.cf), ("cr", p.cr), ("iz", p.iz)].iter().enumerate() {
+        for (i, (name, w)) in [("cf", p.cf), ("cr", p.cr), ("iz", p.iz)]
+            .iter()
+            .enumerate()
+        {
             let (a, b) = (get(&with, name), get(&without, name));
             if a.ci95.0 <= *w && *w <= a.ci95.1 {
                 covered[i] += 1;
