@@ -160,8 +160,9 @@ pub fn step(
 }
 
 /// The methods of [`Recipe`] every detailed-layout recipe shares: its
-/// layout, its settings read as the calling module's `Spec` and its design
-/// data as the module's `Data` (its `impl Recipe` adds the rest).
+/// layout, its settings read as the calling module's `Spec`, its design
+/// data as the module's `Data`, and its frozen loop from the module's
+/// `frozen_loop(d, design, vx)` (its `impl Recipe` adds the rest).
 macro_rules! detailed_methods {
     () => {
         fn layout(&self) -> $crate::recipe::Layout {
@@ -180,6 +181,19 @@ macro_rules! detailed_methods {
             keys: serde_json::Value,
         ) -> Result<Box<dyn $crate::recipe::erased::Typed>, String> {
             $crate::recipe::erased::read_data::<Data>(keys)
+        }
+
+        fn has_frozen_loop(&self) -> bool {
+            true
+        }
+
+        fn frozen_loop(
+            &self,
+            any: &$crate::recipe::AnyDesign,
+            design: &std::path::Path,
+            vx: f64,
+        ) -> Result<$crate::recipe::FrozenLoop, $crate::error::CliError> {
+            frozen_loop(detailed(self, any, design)?, design, vx)
         }
     };
 }

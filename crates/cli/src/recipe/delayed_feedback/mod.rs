@@ -297,19 +297,6 @@ impl Recipe for DelayedFeedback {
         "; a delayed_feedback design runs with simulate and export"
     }
 
-    fn has_frozen_loop(&self) -> bool {
-        true
-    }
-
-    fn frozen_loop(
-        &self,
-        any: &AnyDesign,
-        design: &Path,
-        vx: f64,
-    ) -> Result<super::FrozenLoop, CliError> {
-        frozen_loop(detailed(self, any, design)?, design, vx)
-    }
-
     fn design(&self, spec: &DesignSpec) -> Result<AnyDesign, CliError> {
         let Some(s) = spec.recipe.settings::<Spec>() else {
             return Err(wrong_spec(spec, self));
