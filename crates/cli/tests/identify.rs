@@ -1,12 +1,15 @@
 //! `lpvev identify` end to end: a log of the nonlinear simulator
 //! (`lpvev simulate`) identified, its `vehicle.toml` designed on
 //! (`lpvev design`, a spec without a preset) and the design replayed on the
-//! log; bad logs refused with exit 2 and nothing written.
+//! log; the same log identified with its true sideslip fitted
+//! (`--fit-sideslip`); bad logs and a missing sideslip column refused with
+//! exit 2 and nothing written.
 //!
 //! Independent truths: the simulator's own parameters (`egv_ch2`: `I_z`,
 //! and the axle stiffness `2 c_Ky F_z0` of its tyres at the static load),
-//! its true sideslip (the replay's reference column), and the design on
-//! the simulator's preset replayed on the same log.
+//! its true sideslip (the replay's and the identification's reference
+//! column), and the design on the simulator's preset replayed on the same
+//! log.
 
 mod common;
 
@@ -40,20 +43,61 @@ fn simulate(dir: &std::path::Path, seed: u32) -> String {
     run.join("trace.csv").to_string_lossy().into_owned()
 }
 
-#[test]
-fn identify_design_replay_on_a_simulator_log() {
-    let dir = scratch("e2e");
-    let (log, log2) = (simulate(&dir, 11), simulate(&dir, 12));
-    let out = dir.join("identified");
-    let o = lpvev(&[
+/// `examples/identify_columns.toml` with the navigation system's sideslip
+/// `nav_beta_rad` ([`with_nav_sideslip`]) as the `[reference] sideslip`
+/// column, written into `dir`.
+fn map_with_sideslip(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(example("identify_columns.toml")).unwrap();
+    let map = dir.join("columns_sideslip.toml");
+    let reference = "\n[reference]\nsideslip = { column = \"nav_beta_rad\", unit = \"rad\" }\n";
+    std::fs::write(&map, format!("{text}{reference}")).unwrap();
+    s(&map)
+}
+
+/// A GPS-INS sideslip's white noise [rad]: 0.1 deg, the order of a
+/// navigation system's slip-angle accuracy at these speeds.
+const NAV_NOISE: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+/// A copy `dst` of the simulator's log `src` with a column `nav_beta_rad`:
+/// the true sideslip `beta_rad` plus white Gaussian noise of standard
+/// deviation `sigma` (a navigation system's sideslip; `sigma = 0`: the
+/// truth itself).
+fn with_nav_sideslip(src: &str, dst: &std::path::Path, sigma: f64) -> String {
+    let text = std::fs::read_to_string(src).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap();
+    let j = head.split(',').position(|h| h == "beta_rad").unwrap();
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let mut out = format!("{head},nav_beta_rad\n");
+    for l in lines {
+        let beta: f64 = l.split(',').nth(j).unwrap().parse().unwrap();
+        let (u1, u2) = (uniform(), uniform());
+        let n = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+        out.push_str(&format!("{l},{}\n", beta + sigma * n));
+    }
+    std::fs::write(dst, out).unwrap();
+    s(dst)
+}
+
+/// `lpvev identify` of `log` (validated on `log2`) with the map `map`,
+/// the e2e test's options and `extra`, into `out`; its JSON summary.
+fn identify(log: &str, log2: &str, map: &str, out: &std::path::Path, extra: &[&str]) -> Value {
+    let known = example("identify_known.toml");
+    let mut args = vec![
         "identify",
-        &log,
+        log,
         "--map",
-        &example("identify_columns.toml"),
+        map,
         "--vehicle",
-        &example("identify_known.toml"),
+        &known,
         "--validate",
-        &log2,
+        log2,
         "--relaxation-length",
         "fit",
         "--offset",
@@ -61,9 +105,41 @@ fn identify_design_replay_on_a_simulator_log() {
         "-o",
         out.to_str().unwrap(),
         "--json",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = lpvev(&args);
     ok(&o);
-    let summary: Value = serde_json::from_str(stdout(&o).trim()).expect("one JSON object");
+    serde_json::from_str(stdout(&o).trim()).expect("one JSON object")
+}
+
+/// The RMS deviation about its mean of the column `name` of the CSV log
+/// at `path`, over the rows faster than `v_min` (column `vx_wheel_mps`).
+fn column_rms_deviation(path: &str, name: &str, v_min: f64) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (j, jv) = (at(name), at("vx_wheel_mps"));
+    let x: Vec<f64> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[jv].parse::<f64>().unwrap() >= v_min)
+        .map(|f| f[j].parse().unwrap())
+        .collect();
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    (x.iter().map(|b| (b - mean).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+#[test]
+fn identify_design_replay_on_a_simulator_log() {
+    let dir = scratch("e2e");
+    let (log, log2) = (simulate(&dir, 11), simulate(&dir, 12));
+    let out = dir.join("identified");
+    // The map names a navigation system's sideslip (the truth on the
+    // validation log): compared with the model, not fitted.
+    let map = map_with_sideslip(&dir);
+    let nav = with_nav_sideslip(&log, &dir.join("nav_11.csv"), NAV_NOISE);
+    let truth2 = with_nav_sideslip(&log2, &dir.join("truth_12.csv"), 0.0);
+    let summary = identify(&nav, &truth2, &map, &out, &[]);
     let file = read_json(&out.join("identification.json"));
     assert_eq!(summary, file);
     for f in [
@@ -161,8 +237,98 @@ fn identify_design_replay_on_a_simulator_log() {
         "β RMS error {e_id} (identified) vs {e_preset} (preset)"
     );
 
+    fitting_the_sideslip(&dir, &log, &truth2, &map, &file);
     simulate_refuses_the_bicycle_table(&dir, &vt, &d_id);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The identification of `log` with a navigation system's sideslip fitted
+/// (`--fit-sideslip`, [`NAV_NOISE`]): the simulator's stiffnesses and
+/// inertia within the same 5 %, and the sideslip of the validation log
+/// `truth2` (the simulator's true sideslip in the map's column) predicted
+/// within a fraction of its own variation, no worse than by the
+/// identification `base` that did not fit it.  With the noise-free true
+/// sideslip fitted, its weight is that of the model's error alone: the
+/// sideslip is predicted better, the stiffnesses move further.
+fn fitting_the_sideslip(dir: &std::path::Path, log: &str, truth2: &str, map: &str, base: &Value) {
+    let names = |v: &Value| v["fitted_outputs"].clone();
+    assert_eq!(
+        names(base),
+        serde_json::json!(["yaw_rate", "lateral_acceleration"])
+    );
+    assert!(base["fit"]["noise_std_sideslip_rad"].is_null());
+    let nav = s(&dir.join("nav_11.csv"));
+    let out = dir.join("identified_sideslip");
+    let file = identify(&nav, truth2, map, &out, &["--fit-sideslip"]);
+    assert_eq!(
+        names(&file),
+        serde_json::json!(["yaw_rate", "lateral_acceleration", "sideslip"])
+    );
+    let sigma = file["fit"]["noise_std_sideslip_rad"].as_f64().unwrap();
+    assert!(
+        (sigma / NAV_NOISE - 1.0).abs() < 0.1,
+        "sideslip noise {sigma} vs {NAV_NOISE} rad"
+    );
+    let truth_free = with_nav_sideslip(log, &dir.join("truth_11.csv"), 0.0);
+    let exact = identify(
+        &truth_free,
+        truth2,
+        map,
+        &dir.join("identified_exact"),
+        &["--fit-sideslip"],
+    );
+    // The noise-free sideslip weighs the model's own error (the nonlinear
+    // simulator's β against (3.2)'s), so the stiffnesses trade yaw-rate fit
+    // for sideslip fit: a looser bound there.
+    let p = lpvev_vehicle::presets::egv_ch2();
+    for (k, truth) in [("cf", p.cf()), ("cr", p.cr()), ("iz", p.iz)] {
+        for (what, v, tol) in [("navigation", &file, 0.05), ("noise-free", &exact, 0.15)] {
+            let v = v["vehicle"][k].as_f64().unwrap();
+            let rel = v / truth - 1.0;
+            assert!(
+                rel.abs() < tol,
+                "{k}, {what} β: {v} vs {truth} ({:+.2} %)",
+                100.0 * rel
+            );
+        }
+    }
+    // The true sideslip's variation over the validation log's fast rows.
+    let beta_dev = column_rms_deviation(truth2, "beta_rad", 3.0);
+    let err = |v: &Value| v["validation"]["sideslip_rms_error_rad"].as_f64().unwrap();
+    let (e_nav, e_exact, e_base) = (err(&file), err(&exact), err(base));
+    eprintln!(
+        "validation β RMS error {e_nav:.3e} rad (navigation β fitted), {e_exact:.3e} (true β fitted), \
+         {e_base:.3e} (not fitted); β varies by {beta_dev:.3e} rad RMS"
+    );
+    for (what, e) in [
+        ("navigation", e_nav),
+        ("noise-free", e_exact),
+        ("not fitted", e_base),
+    ] {
+        assert!(
+            e < 0.1 * beta_dev,
+            "{what}: β RMS error {e} vs β's {beta_dev}"
+        );
+    }
+    assert!(
+        e_nav <= 1.05 * e_base,
+        "β RMS error {e_nav} fitted vs {e_base} not"
+    );
+    assert!(
+        e_exact <= e_base,
+        "β RMS error {e_exact} (true β fitted) vs {e_base} not"
+    );
+    // On the identification log: measured (noisy) against predicted.
+    for v in [&file, base] {
+        let e = v["fit"]["identification"]["sideslip_rms_error_rad"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            e < 1.2 * NAV_NOISE + 0.1 * beta_dev,
+            "identification-log β error {e}"
+        );
+    }
+    assert!(out.join("identification.png").exists());
 }
 
 /// The simulator needs more than the bicycle table `vt`: a scenario with
@@ -275,4 +441,33 @@ fn bad_logs_are_refused_naming_the_cause() {
         .map(|(i, l)| if i == 5 { l.replace(",7,", ",NaN,") } else { l.to_string() } + "\n")
         .collect();
     refused("nan_row", &nan, &["row 5 (line 6)", "vx_wheel_mps", "NaN"]);
+}
+
+#[test]
+fn fit_sideslip_without_the_column_is_refused() {
+    let dir = scratch("no_sideslip");
+    let log = dir.join("log.csv");
+    std::fs::write(&log, log_text(300, |_| (0.0, 7.0, 0.0, 0.0))).unwrap();
+    let out = dir.join("out");
+    let map = example("identify_columns.toml");
+    fails_with(
+        &[
+            "identify",
+            &s(&log),
+            "--map",
+            &map,
+            "--vehicle",
+            &example("identify_known.toml"),
+            "--fit-sideslip",
+            "-o",
+            &s(&out),
+        ],
+        &out,
+        &[
+            "identify_columns.toml",
+            "reference.sideslip",
+            "--fit-sideslip",
+        ],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -273,7 +273,7 @@ fn identify_column_maps() {
         log.push_str(&format!("{},0.01,7,0.1,0.5,0.2\n", 0.01 * k as f64));
     }
     let read = |p: &Path| -> Result<(), CliError> {
-        let cols = crate::identify::read::map(p)?;
+        let cols = crate::identify::read::map(p, false)?;
         match crate::identify::read::parse_log(Path::new("log.csv"), &log, &cols) {
             Err(CliError::Input { path, message }) if path == Path::new("log.csv") => {
                 let names_column = message.contains("is not in the header");

@@ -1,7 +1,9 @@
 //! The command-line options of `lpvev identify` turned into the
 //! identification settings, and the identification and validation runs
 //! (`lpvev_apps::ch3::output_error`); a log that cannot be identified is
-//! an error of that log (exit 2).
+//! an error of that log (exit 2).  A measured sideslip is an output of the
+//! fit only with `--fit-sideslip`; otherwise the identified model's
+//! sideslip is compared with it on the identification log as a check.
 
 use std::path::Path;
 
@@ -59,15 +61,37 @@ fn of_log(path: &Path) -> impl FnOnce(IdentError) -> CliError + '_ {
     }
 }
 
-/// Identifies on `rec` (read from `log`) and predicts the validation log.
+/// Identifies on `rec` (read from `log`) and predicts the validation log
+/// (with its sideslip when that record has one).  The sideslip of `rec`,
+/// if any, is an output of the fit with `fit_sideslip`; without, the fit
+/// ignores it and the prediction of the identification log compares the
+/// model's sideslip with it (the initial states fitted on the other
+/// outputs, the sideslip weighing 1/rad², nothing against theirs).
 pub fn run(
     log: &Path,
     rec: &Record,
     known: &Known,
     set: &Settings,
+    fit_sideslip: bool,
     validation: Option<(&Path, &Record)>,
 ) -> Result<(Identification, Option<Prediction>), CliError> {
-    let id = identify(rec, known, set).map_err(of_log(log))?;
+    let check = !fit_sideslip && rec.beta.is_some();
+    let mut id = if check {
+        let without = Record {
+            beta: None,
+            ..rec.clone()
+        };
+        identify(&without, known, set)
+    } else {
+        identify(rec, known, set)
+    }
+    .map_err(of_log(log))?;
+    if check {
+        let p = predict(&id, rec, set).map_err(of_log(log))?;
+        let q = &mut id.prediction;
+        (q.beta_meas, q.beta_pred) = (p.beta_meas, p.beta_pred);
+        (q.beta_rms, q.beta_fit) = (p.beta_rms, p.beta_fit);
+    }
     let val = match validation {
         Some((path, r)) => Some(predict(&id, r, set).map_err(of_log(path))?),
         None => None,
@@ -82,21 +106,25 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(48))]
-        /// Any finite log with increasing time: an estimate or an error, never a panic.
+        /// Any finite log with increasing time, its sideslip fitted or
+        /// not: an estimate or an error, never a panic; an estimate has
+        /// the sideslip's prediction error.
         #[test]
         fn wild_logs_give_an_estimate_or_an_error(
             steps in proptest::collection::vec(
                 (1e-3f64..0.6, -5f64..40.0, -1f64..1.0, -1e3f64..1e3, -1e3f64..1e3), 2..80),
             iz in proptest::option::of(1f64..1e4),
+            fit_sideslip: bool,
         ) {
-            let mut rec = Record { ay: Some(Vec::new()), ..Record::default() };
+            let mut rec = Record { ay: Some(Vec::new()), beta: Some(Vec::new()), ..Record::default() };
             let mut t = 0.0;
-            for (dt, v, d, r, a) in &steps {
+            for (i, (dt, v, d, r, a)) in steps.iter().enumerate() {
                 rec.t.push(t);
                 rec.vx.push(*v);
                 rec.delta.push(*d);
                 rec.r.push(*r);
                 if let Some(ay) = rec.ay.as_mut() { ay.push(*a) }
+                if let Some(b) = rec.beta.as_mut() { b.push(0.1 * (d + a * 1e-3) * (i % 3) as f64) }
                 t += dt;
             }
             let known = Known { m: 880.0, lf: 1.1, lr: 0.8, iz };
@@ -105,9 +133,11 @@ mod tests {
                 offsets: Offsets { yaw_rate: true, lateral_acceleration: true, steering: true },
                 ..Settings::default()
             };
-            if let Ok((id, val)) = run(Path::new("log.csv"), &rec, &known, &set, Some((Path::new("v.csv"), &rec))) {
+            if let Ok((id, val)) = run(Path::new("log.csv"), &rec, &known, &set, fit_sideslip, Some((Path::new("v.csv"), &rec))) {
                 prop_assert!(id.physical.cf.is_finite() && id.physical.cr.is_finite());
-                prop_assert!(val.is_some());
+                prop_assert_eq!(id.beta_noise_std.is_some(), fit_sideslip);
+                prop_assert!(id.prediction.beta_rms.is_some());
+                prop_assert!(val.is_some_and(|v| v.beta_rms.is_some()));
             }
         }
     }

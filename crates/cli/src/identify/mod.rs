@@ -3,13 +3,19 @@
 //! `I_z` when not known, optionally a tyre relaxation length and sensor
 //! offsets) of the single-track model (3.2) on a recorded log, by the
 //! output-error method of `lpvev_apps::ch3::output_error`
-//! (docs/theory/ch3.md#output-error).
+//! (docs/theory/ch3.md#output-error).  The outputs fitted are the yaw
+//! rate, the lateral acceleration when the map names it, and with
+//! `--fit-sideslip` the map's `[reference] sideslip` column (a navigation
+//! system's sideslip, the book's Step 2; an error, exit 2, when the map has
+//! none).  Whenever the map names that column, the identified model's
+//! sideslip is compared with it on both logs, fitted or not.
 //!
 //! Writes `OUT/vehicle.toml` (the `[vehicle]` table `m, iz, lf, lr, cf,
 //! cr` in SI, usable as it is in a design spec), `OUT/identification.json`
 //! (values, 95 % intervals, fit metrics, the validation-log prediction
-//! error) and `OUT/identification.svg`/`.png` (and `validation.*`):
-//! measured against predicted yaw rate and lateral acceleration.  A log
+//! error, `fitted_outputs`) and `OUT/identification.svg`/`.png` (and
+//! `validation.*`): measured against predicted yaw rate, lateral
+//! acceleration and sideslip.  A log
 //! that cannot be identified (too little excitation, too slow, a missing
 //! column, a non-numeric value) is an error naming the file and the cause;
 //! exit 2 and nothing written.
@@ -63,6 +69,12 @@ pub struct Args {
     /// Rows slower than this are not used (`3`, `"10 km/h"`).
     #[arg(long, value_name = "SPEED", default_value = "3 m/s")]
     pub min_speed: String,
+    /// Fit the map's `[reference] sideslip` column (a navigation system's
+    /// sideslip) as a further output with its own noise weight, as the
+    /// book's Step 2; without it that column is only compared with the
+    /// model's sideslip.
+    #[arg(long)]
+    pub fit_sideslip: bool,
     /// Print the estimates as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -84,7 +96,7 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
     let guard = Guard::new(&args.out, &inputs)?;
     guard.check_folder()?;
     let known = read::known(&args.vehicle)?;
-    let cols = read::map(&args.map)?;
+    let cols = read::map(&args.map, args.fit_sideslip)?;
     let (rec, roll) = read::log(&args.log, &cols)?;
     let val = match &args.validate {
         Some(p) => Some((p.as_path(), read::log(p, &cols)?.0)),
@@ -97,6 +109,7 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
         &rec,
         &known,
         &set,
+        args.fit_sideslip,
         val.as_ref().map(|(p, r)| (*p, r)),
     )?;
     let echo = outputs::Echo {
@@ -119,10 +132,15 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
             serde_json::to_vec_pretty(&summary)?,
         ),
     ];
-    let fig = plots::figure("identification", &name(&args.log), &id.prediction);
+    let fig = plots::figure(
+        "identification",
+        &name(&args.log),
+        &id.prediction,
+        Some(id.beta_noise_std.is_some()),
+    );
     files.extend(crate::simulate::figure_files("identification", &fig)?);
     if let (Some(p), Some((path, _))) = (&pred, &val) {
-        let fig = plots::figure("validation", &name(path), p);
+        let fig = plots::figure("validation", &name(path), p, None);
         files.extend(crate::simulate::figure_files("validation", &fig)?);
     }
     guard.write_folder("identify", &files)?;
@@ -137,20 +155,32 @@ pub fn run(args: &Args, quiet: bool) -> Result<ExitCode, CliError> {
             );
         }
         let p = &id.prediction;
+        let fitted = if id.beta_noise_std.is_some() {
+            "fitted"
+        } else {
+            "not fitted"
+        };
         println!(
-            "fit on the log: yaw rate {:.4}{}",
+            "fit on the log: yaw rate {:.4}{}{}",
             p.r_fit,
             p.ay_fit
                 .map(|f| format!(", a_y {f:.4}"))
+                .unwrap_or_default(),
+            p.beta_fit
+                .map(|f| format!(", sideslip {f:.4} ({fitted})"))
                 .unwrap_or_default()
         );
         if let Some(v) = &pred {
             println!(
-                "validation: yaw rate RMS error {:.4e} rad/s (fit {:.4}){}",
+                "validation: yaw rate RMS error {:.4e} rad/s (fit {:.4}){}{}",
                 v.r_rms,
                 v.r_fit,
                 v.ay_rms
                     .map(|r| format!(", a_y RMS error {r:.4e} m/s²"))
+                    .unwrap_or_default(),
+                v.beta_rms
+                    .zip(v.beta_fit)
+                    .map(|(r, f)| format!(", sideslip RMS error {r:.4e} rad (fit {f:.4})"))
                     .unwrap_or_default()
             );
         }

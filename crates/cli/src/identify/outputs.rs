@@ -1,7 +1,9 @@
 //! The files of `lpvev identify`: `vehicle.toml` (a `[vehicle]` bicycle
 //! table in SI, accepted as it is by a design spec) and
-//! `identification.json` (estimates, 95 % intervals, fit metrics and the
-//! validation-log prediction error; keys in `crates/cli/SPECS.md`).
+//! `identification.json` (estimates, 95 % intervals, the fitted outputs,
+//! fit metrics and the validation-log prediction error, the sideslip's
+//! when the map names a `[reference] sideslip` column; keys in
+//! `crates/cli/SPECS.md`).
 
 use lpvev_apps::ch3::output_error::{Estimate, Identification, Known, Prediction, Settings};
 use serde_json::{json, Map, Value};
@@ -48,6 +50,8 @@ pub fn prediction(p: &Prediction, t: &[f64]) -> Value {
         "yaw_rate_fit": p.r_fit,
         "lateral_acceleration_rms_error_mps2": p.ay_rms,
         "lateral_acceleration_fit": p.ay_fit,
+        "sideslip_rms_error_rad": p.beta_rms,
+        "sideslip_fit": p.beta_fit,
     })
 }
 
@@ -69,6 +73,19 @@ pub struct Echo<'a> {
     pub roll: Option<&'a super::read::RollReport>,
 }
 
+/// The outputs the fit weighed: the yaw rate, the lateral acceleration
+/// and the sideslip when they were fitted.
+pub fn fitted_outputs(id: &Identification) -> Vec<&'static str> {
+    let mut v = vec!["yaw_rate"];
+    if id.noise_std.1.is_some() {
+        v.push("lateral_acceleration");
+    }
+    if id.beta_noise_std.is_some() {
+        v.push("sideslip");
+    }
+    v
+}
+
 /// `identification.json`.
 pub fn identification_json(e: &Echo, id: &Identification, val: Option<&Prediction>) -> Value {
     let estimates: Map<String, Value> = id
@@ -88,6 +105,7 @@ pub fn identification_json(e: &Echo, id: &Identification, val: Option<&Predictio
         "log": e.log,
         "validation_log": e.validate,
         "model": "single-track model (3.2), exact zero-order-hold discretisation per log interval",
+        "fitted_outputs": fitted_outputs(id),
         "known": {"m": e.known.m, "lf": e.known.lf, "lr": e.known.lr, "iz": e.known.iz},
         "settings": {
             "relaxation_length": relaxation,
@@ -110,6 +128,7 @@ pub fn identification_json(e: &Echo, id: &Identification, val: Option<&Predictio
             "parameters": id.parameters,
             "noise_std_yaw_rate_radps": id.noise_std.0,
             "noise_std_lateral_acceleration_mps2": id.noise_std.1,
+            "noise_std_sideslip_rad": id.beta_noise_std,
             "s2": id.s2,
             "residual_autocorrelation_lag1": id.residual_autocorrelation,
             "newey_west_lag": id.nw_lag,

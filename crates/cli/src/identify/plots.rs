@@ -1,7 +1,7 @@
 //! The figures of `lpvev identify`: measured against predicted yaw rate
-//! (and lateral acceleration) on the identification and validation logs,
-//! over the whole log and over a 10 s excerpt where the signals can be
-//! told apart.
+//! (and lateral acceleration and sideslip) on the identification and
+//! validation logs, over the whole log and over a 10 s excerpt where the
+//! signals can be told apart.
 
 use lpvev_apps::ch3::output_error::Prediction;
 use lpvev_apps::plot::{Figure, Panel, Series};
@@ -35,13 +35,18 @@ fn pair(panel: Panel, t: &[f64], m: &[f64], q: &[f64]) -> Panel {
         .series(Series::trace("model (3.2)", t, q))
 }
 
-/// The figure of one log (`what`: "identification" or "validation").
-pub fn figure(what: &str, log_name: &str, p: &Prediction) -> Figure {
+/// The figure of one log (`what`: "identification" or "validation");
+/// `beta_fitted`: on the identification log, whether the sideslip was an
+/// output of the fit (`None` on the validation log).
+pub fn figure(what: &str, log_name: &str, p: &Prediction, beta_fitted: Option<bool>) -> Figure {
     let title = format!(
-        "{what} log {log_name}: measured and predicted (fit r {:.3}{})",
+        "{what} log {log_name}: measured and predicted (fit r {:.3}{}{})",
         p.r_fit,
         p.ay_fit
             .map(|f| format!(", a_y {f:.3}"))
+            .unwrap_or_default(),
+        p.beta_fit
+            .map(|f| format!(", β {f:.3}"))
             .unwrap_or_default()
     );
     let w = excerpt(p);
@@ -62,6 +67,19 @@ pub fn figure(what: &str, log_name: &str, p: &Prediction) -> Figure {
     if let (Some(m), Some(q)) = (&p.ay_meas, &p.ay_pred) {
         fig = fig.panel(pair(
             Panel::new("t [s]", "lateral acceleration a_y [m/s²]").title("10 s excerpt"),
+            t,
+            &m[w.clone()],
+            &q[w.clone()],
+        ));
+    }
+    if let (Some(m), Some(q)) = (&p.beta_meas, &p.beta_pred) {
+        let note = match beta_fitted {
+            Some(true) => " (fitted)",
+            Some(false) => " (not fitted: a check)",
+            None => "",
+        };
+        fig = fig.panel(pair(
+            Panel::new("t [s]", "sideslip β [rad]").title(format!("10 s excerpt{note}")),
             t,
             &m[w.clone()],
             &q[w],

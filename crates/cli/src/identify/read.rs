@@ -1,7 +1,9 @@
 //! Reading the inputs of `lpvev identify`: the known-vehicle file
 //! (`[vehicle]` with `m`, `lf`, `lr` and optionally `iz`), the column map
 //! and the log, converted to SI; the lateral acceleration corrected for
-//! the gravity of a rolled body (docs/theory/ch3.md#output-error).
+//! the gravity of a rolled body (docs/theory/ch3.md#output-error); the
+//! map's `[reference] sideslip` column (a navigation system's sideslip),
+//! when it names one, read into [`Record::beta`].
 
 use std::path::Path;
 
@@ -61,8 +63,10 @@ pub fn known(path: &Path) -> Result<Known, CliError> {
     f.resolve().map_err(in_file(path))
 }
 
-/// Reads and resolves the column map; the steering column is required.
-pub fn map(path: &Path) -> Result<Columns, CliError> {
+/// Reads and resolves the column map; the steering column is required,
+/// and the `[reference] sideslip` column with `fit_sideslip`
+/// (`--fit-sideslip`).
+pub fn map(path: &Path, fit_sideslip: bool) -> Result<Columns, CliError> {
     let spec: ColumnMap = read_toml(path)?;
     let cols = spec.resolve().map_err(in_file(path))?;
     if cols.steering.is_none() {
@@ -72,6 +76,17 @@ pub fn map(path: &Path) -> Result<Columns, CliError> {
                 "steering",
                 "(missing)",
                 "identification needs the steering angle: add a [steering] table naming its column",
+            ),
+        });
+    }
+    if fit_sideslip && cols.ref_sideslip.is_none() {
+        return Err(CliError::Spec {
+            path: path.to_path_buf(),
+            source: SpecError::field(
+                "reference.sideslip",
+                "(missing)",
+                "--fit-sideslip fits the measured sideslip: name its column in the [reference] table, \
+                 e.g. sideslip = { column = \"beta_rad\", unit = \"rad\" }",
             ),
         });
     }
@@ -124,7 +139,8 @@ fn roll_report(roll: &Roll, t: &[f64], values: &[f64], ay: &[f64]) -> Option<Rol
 
 /// Reads the log at `path` with the map `cols` (errors name the log, the
 /// column, the row and the line), with its roll report when the map has a
-/// roll column and a lateral acceleration.
+/// roll column and a lateral acceleration; the record's `beta` is the
+/// `[reference] sideslip` column when the map names one.
 pub fn log(path: &Path, cols: &Columns) -> Result<(Record, Option<RollReport>), CliError> {
     let text = read_text(path)?;
     parse_log(path, &text, cols)
@@ -163,6 +179,9 @@ pub fn parse_log(
         Some(Roll::Rate(c)) => wanted.push((c.name.as_str(), "roll_rate", c.factor)),
         None => {}
     }
+    if let Some(c) = &cols.ref_sideslip {
+        wanted.push((c.name.as_str(), "reference.sideslip", c.factor));
+    }
     let mut v = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
     check_time(&v[0], |row| line_of_row(text, row)).map_err(|e| input(e.to_string()))?;
     for i in 0..v[0].len() - 1 {
@@ -175,6 +194,7 @@ pub fn parse_log(
             )));
         }
     }
+    let beta = cols.ref_sideslip.as_ref().and_then(|_| v.pop());
     let roll_values = cols.roll.as_ref().and_then(|_| v.pop());
     let mut ay = cols.lateral_acceleration.as_ref().and_then(|_| v.pop());
     let (roll, report) = match (&cols.roll, roll_values, &ay) {
@@ -196,6 +216,7 @@ pub fn parse_log(
             r: next(),
             delta: next(),
             ay,
+            beta,
         },
         report,
     ))
@@ -224,5 +245,36 @@ mod tests {
         for a in rec.ay.unwrap() {
             assert!((a - 2.0).abs() < 1e-12, "{a}");
         }
+    }
+
+    #[test]
+    fn the_reference_sideslip_is_read_in_si_and_bad_values_are_named() {
+        let map: ColumnMap = toml::from_str(
+            "[time]\ncolumn = \"t\"\n[yaw_rate]\ncolumn = \"r\"\n[speed]\ncolumn = \"v\"\n\
+             [steering]\ncolumn = \"d\"\n[reference]\nsideslip = { column = \"nav_beta\", unit = \"deg\" }\n",
+        )
+        .unwrap();
+        let cols = map.resolve().unwrap();
+        let text = "t,r,v,d,nav_beta\n0,0,5,0,2\n0.01,0,5,0,-1.5\n";
+        let (rec, _) = parse_log(Path::new("log.csv"), text, &cols).unwrap();
+        let beta = rec.beta.unwrap();
+        assert_eq!(beta.len(), 2);
+        assert!((beta[0] - 2f64.to_radians()).abs() < 1e-15, "{beta:?}");
+        assert!((beta[1] + 1.5f64.to_radians()).abs() < 1e-15, "{beta:?}");
+        let bad = "t,r,v,d,nav_beta\n0,0,5,0,2\n0.01,0,5,0,n/a\n";
+        let e = parse_log(Path::new("log.csv"), bad, &cols)
+            .unwrap_err()
+            .to_string();
+        for piece in ["log.csv", "row 2", "line 3", "nav_beta", "n/a"] {
+            assert!(e.contains(piece), "`{piece}` not in {e}");
+        }
+        let missing = "t,r,v,d\n0,0,5,0\n";
+        let e = parse_log(Path::new("log.csv"), missing, &cols)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("nav_beta") && e.contains("reference.sideslip"),
+            "{e}"
+        );
     }
 }
