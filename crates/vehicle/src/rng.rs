@@ -27,6 +27,9 @@ pub mod source {
     pub const SPEED: u64 = 9;
     /// Roll-rate gyro noise and bias walk.
     pub const ROLL_GYRO: u64 = 10;
+    /// A reference navigation system's sideslip (identification logs of
+    /// the sideslip benchmark, not a simulator sensor).
+    pub const NAVIGATION: u64 = 11;
 }
 
 fn splitmix64(mut z: u64) -> u64 {

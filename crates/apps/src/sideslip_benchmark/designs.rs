@@ -38,6 +38,11 @@ pub enum Recipe {
     /// identified rear tyre law with the axle force from the measured `a_y`
     /// and `r` (`super::rear_axle`).
     RearAxle,
+    /// A trial, not a registry recipe and no observer: the kinematic blend
+    /// with the sideslip of a GNSS receiver's velocity as its anchor, a
+    /// third sensor the criterion does not name
+    /// (docs/theory/sideslip_benchmark.md#gnss).
+    GnssAnchor,
 }
 
 impl Recipe {
@@ -50,7 +55,11 @@ impl Recipe {
 
     /// The trials after the recipes, in table order (`r, a_y` and
     /// `r, a_y + blend` only; docs/theory/sideslip_benchmark.md#rear-axle).
-    pub const TRIALS: [Recipe; 2] = [Recipe::ObserverFrontForce, Recipe::RearAxle];
+    pub const TRIALS: [Recipe; 3] = [
+        Recipe::ObserverFrontForce,
+        Recipe::RearAxle,
+        Recipe::GnssAnchor,
+    ];
 
     /// The recipe's name in the command line's registry (for
     /// [`Recipe::ALL`]; the trials' names are the table's labels only).
@@ -61,6 +70,7 @@ impl Recipe {
             Recipe::FiniteFrequencyObserver => "finite_frequency_observer",
             Recipe::ObserverFrontForce => "observer (front-force H∞)",
             Recipe::RearAxle => "rear-axle anchor",
+            Recipe::GnssAnchor => "GNSS anchor (third sensor)",
         }
     }
 }
@@ -82,6 +92,13 @@ pub enum Outputs {
     /// (`lpvev_rt::roll_gravity`, docs/theory/kinematic_blend.md#roll),
     /// for the observer and the blend alike.
     RollCorrectedBlend,
+    /// The GNSS trial's second-order filter with offset estimation
+    /// (`super::gnss::gnss_filter`): the yaw rate, the lateral
+    /// acceleration and the GNSS velocity; no observer.
+    GnssFilter,
+    /// The same with the lateral acceleration corrected for the roll
+    /// gravity as in [`Outputs::RollCorrectedBlend`].
+    GnssRollFilter,
 }
 
 impl Outputs {
@@ -93,6 +110,9 @@ impl Outputs {
         Outputs::RollCorrectedBlend,
     ];
 
+    /// The sets of the trials only, after [`Outputs::ALL`] in the tables.
+    pub const TRIALS: [Outputs; 2] = [Outputs::GnssFilter, Outputs::GnssRollFilter];
+
     /// `r`, `r, a_y`, `r, a_y + blend` or `r, a_y, p + blend`.
     pub fn label(self) -> &'static str {
         match self {
@@ -100,16 +120,20 @@ impl Outputs {
             Outputs::YawRateAndLateralAcceleration => "r, a_y",
             Outputs::KinematicBlend => "r, a_y + blend",
             Outputs::RollCorrectedBlend => "r, a_y, p + blend",
+            Outputs::GnssFilter => "r, a_y, v_gnss + bias filter",
+            Outputs::GnssRollFilter => "r, a_y, p, v_gnss + bias filter",
         }
     }
 
     /// The set whose design this set runs: itself, or the yaw rate and the
-    /// lateral acceleration for the blends.
+    /// lateral acceleration for the blends (and the GNSS filter, which runs
+    /// no design).
     pub fn designed(self) -> Outputs {
         match self {
-            Outputs::KinematicBlend | Outputs::RollCorrectedBlend => {
-                Outputs::YawRateAndLateralAcceleration
-            }
+            Outputs::KinematicBlend
+            | Outputs::RollCorrectedBlend
+            | Outputs::GnssFilter
+            | Outputs::GnssRollFilter => Outputs::YawRateAndLateralAcceleration,
             o => o,
         }
     }
@@ -128,7 +152,9 @@ impl Outputs {
             Outputs::YawRate => vec![r],
             Outputs::YawRateAndLateralAcceleration
             | Outputs::KinematicBlend
-            | Outputs::RollCorrectedBlend => vec![r, ay],
+            | Outputs::RollCorrectedBlend
+            | Outputs::GnssFilter
+            | Outputs::GnssRollFilter => vec![r, ay],
         };
         MeasurementSet::new(outs).map_err(AppError::design("measurement set"))
     }
@@ -257,8 +283,9 @@ pub fn design(
             s,
             &super::rear_axle::FrontForceWeights::default(),
         ),
-        Recipe::RearAxle => Err(AppError::Other(format!(
-            "{what}: the rear-axle anchor has no design"
+        Recipe::RearAxle | Recipe::GnssAnchor => Err(AppError::Other(format!(
+            "{what}: the {} has no design",
+            recipe.name()
         ))),
     }
 }

@@ -5,6 +5,7 @@
 use lpvev_vehicle::VehicleParams;
 
 use super::designs::{design, Designed, Outputs, Recipe};
+use super::gnss::gnss_filter;
 use super::identify::{identify_model, IdentifiedModel};
 use super::logs::{simulate, BenchLog, Drive};
 use super::online::{estimate, kinematic_blend, open_loop, roll_corrected};
@@ -193,6 +194,55 @@ pub fn benchmark(
                 log: log.name.clone(),
                 peak_ay: log.peak_ay(),
                 recipe: Recipe::RearAxle,
+                outputs,
+                observer: ErrorStats::of(&b, &log.beta_true),
+                open_loop: ol,
+            });
+        }
+        // The GNSS trial (docs/theory/sideslip_benchmark.md#gnss): the same
+        // blends with the receiver's sideslip as the anchor.
+        let blend = (s.kinematic_crossover, s.v_range.0);
+        for (outputs, b) in [
+            (
+                Outputs::KinematicBlend,
+                kinematic_blend(&log.beta_gnss, log, plain.offsets, plain.scale, blend)?,
+            ),
+            (
+                Outputs::GnssFilter,
+                gnss_filter(
+                    log,
+                    plain.offsets,
+                    plain.scale,
+                    &super::logs::sensors(0).gps,
+                    (s.roll_crossover, s.v_range.0),
+                )?,
+            ),
+            (
+                Outputs::GnssRollFilter,
+                gnss_filter(
+                    &rolled,
+                    rolled_ch.offsets,
+                    rolled_ch.scale,
+                    &super::logs::sensors(0).gps,
+                    (s.roll_crossover, s.v_range.0),
+                )?,
+            ),
+            (
+                Outputs::RollCorrectedBlend,
+                kinematic_blend(
+                    &rolled.beta_gnss,
+                    &rolled,
+                    rolled_ch.offsets,
+                    rolled_ch.scale,
+                    blend,
+                )?,
+            ),
+        ] {
+            rows.push(Row {
+                car: car.to_owned(),
+                log: log.name.clone(),
+                peak_ay: log.peak_ay(),
+                recipe: Recipe::GnssAnchor,
                 outputs,
                 observer: ErrorStats::of(&b, &log.beta_true),
                 open_loop: ol,

@@ -43,6 +43,11 @@ pub struct BenchLog {
     /// The sideslip a navigation system logs ([`navigation_sideslip`]),
     /// for the identification with the measured sideslip only.
     pub beta_nav: Vec<f64>,
+    /// The sideslip of the GNSS receiver's body-frame velocity as the car
+    /// measures it online (the simulator's GPS/INS: 10 Hz, 50 ms latency,
+    /// held; [`gnss_sideslip`] for the CommonRoad logs), for the GNSS
+    /// trial only (a third sensor).
+    pub beta_gnss: Vec<f64>,
     /// True lateral acceleration [m/s²] (for the log table only).
     pub ay_true: Vec<f64>,
     /// True roll angle of the body `[rad]`, positive right side down (the
@@ -157,6 +162,7 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
     let beta_true = col("beta_rad")?;
     let vx = col("vx_wheel_mps")?;
     let beta_nav = navigation_sideslip(&beta_true, &vx, &sensors(seed));
+    let beta_gnss = col("beta_meas_rad")?;
     Ok(BenchLog {
         t: col("t_s")?,
         vx,
@@ -169,6 +175,7 @@ pub fn simulate(p: &VehicleParams, drive: &Drive) -> Result<BenchLog, AppError> 
         p: col("p_meas_radps")?,
         beta_true,
         beta_nav,
+        beta_gnss,
         ay_true: col("ay_mps2")?,
         roll_true: col("roll_rad")?,
         name,
@@ -257,26 +264,65 @@ pub fn commonroad(
         ay: cols[5].clone(),
         beta_true: cols[4].clone(),
         beta_nav: Vec::new(),
+        beta_gnss: Vec::new(),
         ay_true: cols[5].clone(),
         roll_true: cols[6].clone(),
         p: cols[7].clone(),
     };
+    log.beta_gnss = gnss_sideslip(&log.t, &log.vx, &log.beta_true, cfg);
     add_sensor_errors(&mut log, cfg, steering_ratio);
     log.beta_nav = navigation_sideslip(&log.beta_true, &log.vx, cfg);
     Ok(log)
 }
 
+/// The sideslip of a GNSS receiver's body-frame velocity as the
+/// simulator's GPS/INS measures it (docs/theory/simulator.md#sensors): at
+/// `cfg.gps.rate_hz` from the first row, the true velocity
+/// `(v_x, v_x tan β)` (`vx` the true speed) plus white noise `σ_v` on each
+/// component (the GPS stream of `cfg.seed`), available `cfg.gps.latency`
+/// later and held; `β = v_y/v_x` of the held sample (0 before the first
+/// one or below 0.5 m/s, as the simulator's).
+pub fn gnss_sideslip(t: &[f64], vx: &[f64], beta: &[f64], cfg: &SensorConfig) -> Vec<f64> {
+    let mut gps = Stream::new(cfg.seed, lpvev_vehicle::rng::source::GPS);
+    let g = &cfg.gps;
+    let eps = 1e-9;
+    let mut next = t.first().copied().unwrap_or(0.0);
+    let mut queue: std::collections::VecDeque<(f64, (f64, f64))> = Default::default();
+    let mut held = (0.0, 0.0);
+    let mut out = Vec::with_capacity(t.len());
+    for k in 0..t.len() {
+        if t[k] + eps >= next {
+            let v = (
+                vx[k] + g.sigma_v * gps.normal(),
+                vx[k] * beta[k].tan() + g.sigma_v * gps.normal(),
+            );
+            queue.push_back((t[k] + g.latency, v));
+            next += 1.0 / g.rate_hz;
+        }
+        while let Some(&(ready, v)) = queue.front() {
+            if ready <= t[k] + eps {
+                held = v;
+                queue.pop_front();
+            } else {
+                break;
+            }
+        }
+        out.push(if held.0 > 0.5 { held.1 / held.0 } else { 0.0 });
+    }
+    out
+}
+
 /// The sideslip a navigation system (GPS/INS) logs for the
 /// identification, as the book's Step 1 collects it: the true sideslip plus
 /// the white noise `σ_v / v_x` of its velocity (`cfg.gps.sigma_v`, the
-/// speed floored at 1 m/s), on the GPS stream of `cfg.seed`, at the log's
+/// speed floored at 1 m/s), on its own stream of `cfg.seed`, at the log's
 /// rate and time-aligned (post-processed, no latency, no hold).
 pub fn navigation_sideslip(beta_true: &[f64], vx: &[f64], cfg: &SensorConfig) -> Vec<f64> {
-    let mut gps = Stream::new(cfg.seed, lpvev_vehicle::rng::source::GPS);
+    let mut nav = Stream::new(cfg.seed, lpvev_vehicle::rng::source::NAVIGATION);
     beta_true
         .iter()
         .zip(vx)
-        .map(|(b, v)| b + cfg.gps.sigma_v / v.max(1.0) * gps.normal())
+        .map(|(b, v)| b + cfg.gps.sigma_v / v.max(1.0) * nav.normal())
         .collect()
 }
 

@@ -20,6 +20,7 @@
 
 pub mod designs;
 pub mod evaluate;
+pub mod gnss;
 pub mod identify;
 pub mod logs;
 pub mod online;

@@ -105,6 +105,8 @@ fn key(outputs: Outputs) -> &'static str {
         Outputs::YawRateAndLateralAcceleration => "yaw_rate_and_lateral_acceleration",
         Outputs::KinematicBlend => "yaw_rate_and_lateral_acceleration_blended",
         Outputs::RollCorrectedBlend => "yaw_rate_lateral_acceleration_and_roll_rate_blended",
+        Outputs::GnssFilter => "yaw_rate_lateral_acceleration_and_gnss_filtered",
+        Outputs::GnssRollFilter => "yaw_rate_lateral_acceleration_roll_rate_and_gnss_filtered",
     }
 }
 

@@ -129,7 +129,7 @@ pub fn summary(res: &CarResult) -> String {
         res.car
     );
     for recipe in Recipe::ALL.into_iter().chain(Recipe::TRIALS) {
-        for outputs in Outputs::ALL {
+        for outputs in Outputs::ALL.into_iter().chain(Outputs::TRIALS) {
             let rows = rows_of(res, recipe, outputs);
             if rows.is_empty() {
                 continue;
