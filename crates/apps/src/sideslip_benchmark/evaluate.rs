@@ -208,6 +208,16 @@ pub fn benchmark(
                 kinematic_blend(&log.beta_gnss, log, plain.offsets, plain.scale, blend)?,
             ),
             (
+                Outputs::RollCorrectedBlend,
+                kinematic_blend(
+                    &rolled.beta_gnss,
+                    &rolled,
+                    rolled_ch.offsets,
+                    rolled_ch.scale,
+                    blend,
+                )?,
+            ),
+            (
                 Outputs::GnssFilter,
                 gnss_filter(
                     log,
@@ -225,16 +235,6 @@ pub fn benchmark(
                     rolled_ch.scale,
                     &super::logs::sensors(0).gps,
                     (s.roll_crossover, s.v_range.0),
-                )?,
-            ),
-            (
-                Outputs::RollCorrectedBlend,
-                kinematic_blend(
-                    &rolled.beta_gnss,
-                    &rolled,
-                    rolled_ch.offsets,
-                    rolled_ch.scale,
-                    blend,
                 )?,
             ),
         ] {
