@@ -94,6 +94,33 @@ pub struct CarResult {
     pub designs: Vec<DesignSummary>,
     /// One row per evaluation log × recipe × measurement set.
     pub rows: Vec<Row>,
+    /// The sideslip estimates of [`TRACED`] along every evaluation log,
+    /// for the report's figures.
+    pub traces: Vec<Trace>,
+}
+
+/// The estimates kept along every log for the figures: the chapter-1
+/// observer's blends with and without the roll-rate gyro, and the GNSS
+/// trial's filter with it.
+pub const TRACED: [(Recipe, Outputs); 3] = [
+    (Recipe::Observer, Outputs::KinematicBlend),
+    (Recipe::Observer, Outputs::RollCorrectedBlend),
+    (Recipe::GnssAnchor, Outputs::GnssRollFilter),
+];
+
+/// The true sideslip and the estimates along one evaluation log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// The log.
+    pub log: String,
+    /// Time `[s]`.
+    pub t: Vec<f64>,
+    /// The true sideslip `[rad]`.
+    pub beta_true: Vec<f64>,
+    /// The identified open-loop model's sideslip `[rad]`.
+    pub open_loop: Vec<f64>,
+    /// The estimates of [`TRACED`], in its order `[rad]`.
+    pub estimates: Vec<(Recipe, Outputs, Vec<f64>)>,
 }
 
 /// Identifies on `train`, designs every recipe for both sets, evaluates on `evals`.
@@ -149,8 +176,22 @@ pub fn benchmark(
         ..rear
     };
     let mut rows = Vec::new();
+    let mut traces = Vec::new();
     for log in evals {
-        let ol = ErrorStats::of(&open_loop(&model.params, s.v_range, log)?, &log.beta_true);
+        let ol_beta = open_loop(&model.params, s.v_range, log)?;
+        let ol = ErrorStats::of(&ol_beta, &log.beta_true);
+        let mut trace = Trace {
+            log: log.name.clone(),
+            t: log.t.clone(),
+            beta_true: log.beta_true.clone(),
+            open_loop: ol_beta,
+            estimates: Vec::new(),
+        };
+        let mut keep = |recipe: Recipe, outputs: Outputs, b: &[f64]| {
+            if TRACED.contains(&(recipe, outputs)) {
+                trace.estimates.push((recipe, outputs, b.to_vec()));
+            }
+        };
         let rolled = roll_corrected(log, rolled_ch.roll, s.roll_crossover)?;
         for (recipe, outputs, d) in &designs {
             let blend = (s.kinematic_crossover, s.v_range.0);
@@ -165,6 +206,7 @@ pub fn benchmark(
                 }
                 _ => estimate(d, s.v_range, log, off, s.smo_eps_y)?,
             };
+            keep(*recipe, *outputs, &b);
             rows.push(Row {
                 car: car.to_owned(),
                 log: log.name.clone(),
@@ -238,6 +280,7 @@ pub fn benchmark(
                 )?,
             ),
         ] {
+            keep(Recipe::GnssAnchor, outputs, &b);
             rows.push(Row {
                 car: car.to_owned(),
                 log: log.name.clone(),
@@ -248,6 +291,7 @@ pub fn benchmark(
                 open_loop: ol,
             });
         }
+        traces.push(trace);
     }
     Ok(CarResult {
         car: car.to_owned(),
@@ -262,6 +306,7 @@ pub fn benchmark(
             })
             .collect(),
         rows,
+        traces,
     })
 }
 

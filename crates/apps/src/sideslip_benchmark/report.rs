@@ -40,6 +40,7 @@ use super::{
 };
 use crate::error::AppError;
 use crate::output::{ChapterOutput, Claim};
+use crate::plot::{Figure, Panel, Series};
 use crate::RunOptions;
 
 /// Runs the benchmark on the three cars (the same with `quick`: the runs
@@ -54,6 +55,7 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
          other logs of the car; ratios to the identified open-loop model (docs/theory/sideslip_benchmark.md).\n\n",
     );
     let mut summary = Map::new();
+    let mut figures = Vec::new();
     for identification in [Sideslip::None, Sideslip::Navigation] {
         let s = BenchmarkSettings {
             identification,
@@ -88,15 +90,71 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
             }
         }
         match identification {
-            Sideslip::None => summary.extend(by_car),
+            Sideslip::None => {
+                summary.extend(by_car);
+                for car in &cars {
+                    figures.extend(worst_log_figure(car));
+                }
+            }
             Sideslip::Navigation => {
                 summary.insert("identified_with_sideslip".into(), Value::Object(by_car));
             }
         }
     }
+    md.push_str(
+        "### Figures\n\nPer car, the evaluation log on which the chapter-1 observer's `r, a_y + blend` has its \
+         largest RMS ratio, with the same observer and the roll-rate gyro, and the GNSS trial's filter \
+         (docs/theory/sideslip_benchmark.md#gnss).\n",
+    );
     out.markdown = md;
+    for (stem, fig) in &figures {
+        out.add_figure(stem, fig)?;
+    }
     out.summary = Value::Object(summary);
     Ok(out)
+}
+
+/// The figure of `car`'s log on which the chapter-1 observer's
+/// `r, a_y + blend` has its largest RMS ratio: the true sideslip, the
+/// identified open-loop model and the estimates of
+/// [`super::evaluate::TRACED`], with their errors (`None` without rows).
+fn worst_log_figure(car: &CarResult) -> Option<(String, Figure)> {
+    let worst = rows_of(car, Recipe::Observer, Outputs::KinematicBlend)
+        .into_iter()
+        .max_by(|a, b| a.rms_ratio().total_cmp(&b.rms_ratio()))?;
+    let tr = car.traces.iter().find(|t| t.log == worst.log)?;
+    let t = &tr.t;
+    let mrad = |b: &[f64]| b.iter().map(|v| 1e3 * v).collect::<Vec<f64>>();
+    let mut panel = Panel::new("t [s]", "sideslip β [mrad]")
+        .title(format!(
+            "{}: RMS ratio {:.2} of the chapter-1 r, a_y blend, the worst of the car's logs",
+            tr.log,
+            worst.rms_ratio()
+        ))
+        .series(Series::trace("true sideslip", t, &mrad(&tr.beta_true)).colour(0))
+        .series(
+            Series::dashed(
+                "identified model, L = 0",
+                t.iter().copied().zip(mrad(&tr.open_loop)),
+            )
+            .colour(4),
+        );
+    for (k, (recipe, outputs, b)) in tr.estimates.iter().enumerate() {
+        panel = panel.series(
+            Series::trace(
+                format!("{}, {}", recipe.name(), outputs.label()),
+                t,
+                &mrad(b),
+            )
+            .colour(1 + k),
+        );
+    }
+    let fig = Figure::new(format!(
+        "{}: sideslip on the log where the chapter-1 (r, a_y) blend does worst",
+        car.car
+    ))
+    .comparison(panel, "true sideslip", "estimate − true β [mrad]");
+    Some((format!("fig_{}", car.car), fig))
 }
 
 fn key(outputs: Outputs) -> &'static str {
