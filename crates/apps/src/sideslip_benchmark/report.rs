@@ -1,6 +1,8 @@
 //! The benchmark as a `reproduce` experiment (`lpvev reproduce sideslip`):
-//! the tables of every car, the medians in `summary.json` and two claims
-//! per car and recipe, the project's acceptance target: with the lateral
+//! the tables of every car, one figure per car (`fig_<car>`: the log on
+//! which the chapter-1 observer's `r, a_y + blend` does worst, with the
+//! estimates of `super::evaluate::TRACED`), the medians in `summary.json`
+//! and two claims per car and recipe, the project's acceptance target: with the lateral
 //! acceleration and the kinematic blend, and the same with the roll-rate
 //! gyro's roll-gravity correction
 //! (docs/theory/sideslip_benchmark.md#metrics).
