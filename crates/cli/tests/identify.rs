@@ -277,14 +277,35 @@ fn fitting_the_sideslip(dir: &std::path::Path, log: &str, truth2: &str, map: &st
         &dir.join("identified_exact"),
         &["--fit-sideslip"],
     );
+    // The same noise-free sideslip with its noise fixed at the navigation
+    // system's stated accuracy (`--sideslip-noise`): weighed as a real
+    // sensor, it no longer pulls the stiffnesses.
+    let stated = identify(
+        &truth_free,
+        truth2,
+        map,
+        &dir.join("identified_stated"),
+        &["--fit-sideslip", "--sideslip-noise", "0.1 deg"],
+    );
+    let fixed = stated["fit"]["noise_std_sideslip_rad"].as_f64().unwrap();
+    assert!((fixed - 0.1f64.to_radians()).abs() < 1e-15, "{fixed}");
+    assert_eq!(
+        stated["settings"]["sideslip_noise_rad"].as_f64(),
+        Some(fixed)
+    );
     // The noise-free sideslip weighs the model's own error (the nonlinear
     // simulator's β against (3.2)'s), so the stiffnesses trade yaw-rate fit
     // for sideslip fit: a looser bound there.
     let p = lpvev_vehicle::presets::egv_ch2();
     for (k, truth) in [("cf", p.cf()), ("cr", p.cr()), ("iz", p.iz)] {
-        for (what, v, tol) in [("navigation", &file, 0.05), ("noise-free", &exact, 0.15)] {
+        for (what, v, tol) in [
+            ("navigation", &file, 0.05),
+            ("noise-free", &exact, 0.15),
+            ("noise-free, stated noise", &stated, 0.05),
+        ] {
             let v = v["vehicle"][k].as_f64().unwrap();
             let rel = v / truth - 1.0;
+            eprintln!("{k}, {what} β: {:+.2} %", 100.0 * rel);
             assert!(
                 rel.abs() < tol,
                 "{k}, {what} β: {v} vs {truth} ({:+.2} %)",
@@ -441,6 +462,31 @@ fn bad_logs_are_refused_naming_the_cause() {
         .map(|(i, l)| if i == 5 { l.replace(",7,", ",NaN,") } else { l.to_string() } + "\n")
         .collect();
     refused("nan_row", &nan, &["row 5 (line 6)", "vx_wheel_mps", "NaN"]);
+}
+
+#[test]
+fn a_sideslip_noise_without_fit_sideslip_is_refused() {
+    let dir = scratch("noise_without_fit");
+    let log = dir.join("log.csv");
+    std::fs::write(&log, log_text(300, |_| (0.0, 7.0, 0.0, 0.0))).unwrap();
+    let out = dir.join("out");
+    fails_with(
+        &[
+            "identify",
+            &s(&log),
+            "--map",
+            &example("identify_columns.toml"),
+            "--vehicle",
+            &example("identify_known.toml"),
+            "--sideslip-noise",
+            "0.1 deg",
+            "-o",
+            &s(&out),
+        ],
+        &out,
+        &["--sideslip-noise", "--fit-sideslip"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -45,10 +45,21 @@ pub fn settings(args: &Args, has_ay: bool) -> Result<Settings, CliError> {
                 .into(),
         ));
     }
+    let sideslip_noise = match args.sideslip_noise.as_deref() {
+        None => None,
+        Some(_) if !args.fit_sideslip => {
+            return Err(CliError::Usage(
+                "--sideslip-noise: the sideslip's weight needs --fit-sideslip (the sideslip is not fitted without it)"
+                    .into(),
+            ))
+        }
+        Some(text) => Some(quantity("sideslip-noise", text, Dim::Angle)?),
+    };
     Ok(Settings {
         relaxation,
         offsets,
         v_min: quantity("min-speed", &args.min_speed, Dim::Speed)?,
+        sideslip_noise,
         ..Settings::default()
     })
 }

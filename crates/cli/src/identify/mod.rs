@@ -75,6 +75,12 @@ pub struct Args {
     /// model's sideslip.
     #[arg(long)]
     pub fit_sideslip: bool,
+    /// With `--fit-sideslip`: the sideslip's noise standard deviation
+    /// behind its weight, fixed (the navigation system's stated accuracy,
+    /// `0.0017`, `"0.1 deg"`); default: estimated from the data like the
+    /// other outputs (a nearly noise-free sideslip then dominates the fit).
+    #[arg(long, value_name = "ANGLE")]
+    pub sideslip_noise: Option<String>,
     /// Print the estimates as one JSON object.
     #[arg(long)]
     pub json: bool,

@@ -116,6 +116,7 @@ pub fn identification_json(e: &Echo, id: &Identification, val: Option<&Predictio
             },
             "min_speed_mps": s.v_min,
             "min_segment_s": s.min_segment,
+            "sideslip_noise_rad": s.sideslip_noise,
         },
         "vehicle": {
             "m": id.physical.m, "iz": id.physical.iz, "lf": id.physical.lf,

@@ -105,6 +105,12 @@ pub struct Settings {
     /// Largest accepted standard error of `ln c_f`, `ln c_r`, `ln I_z`
     /// (relative standard error).
     pub max_relative_se: f64,
+    /// The sideslip's noise standard deviation `[rad]` behind its weight,
+    /// fixed (e.g. the navigation system's stated accuracy); `None`: from
+    /// the data like the other outputs.  A nearly noise-free sideslip
+    /// otherwise weighs only the model's own error and dominates the fit
+    /// (docs/theory/ch3.md#output-error-sideslip).
+    pub sideslip_noise: Option<f64>,
 }
 
 impl Default for Settings {
@@ -117,6 +123,7 @@ impl Default for Settings {
             min_duration: 10.0,
             min_steer_rms: 1e-3,
             max_relative_se: 0.25,
+            sideslip_noise: None,
         }
     }
 }

@@ -97,7 +97,16 @@ pub fn identify(rec: &Record, known: &Known, set: &Settings) -> Result<Identific
             set.min_steer_rms.to_degrees()
         )));
     }
-    let var = noise_variances(rec, &segs);
+    let mut var = noise_variances(rec, &segs);
+    let fixed = set.sideslip_noise.filter(|_| rec.beta.is_some());
+    if let Some(s) = fixed {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(IdentError::Failed(format!(
+                "the sideslip's noise standard deviation must be finite and > 0, not {s} rad"
+            )));
+        }
+        var[Channel::Sideslip as usize] = s * s;
+    }
     let mut prob = Problem {
         rec,
         known,
@@ -115,6 +124,9 @@ pub fn identify(rec: &Record, known: &Known, set: &Settings) -> Result<Identific
     let chans = prob.channels();
     let per = chans.len();
     for (off, &c) in chans.iter().enumerate() {
+        if c == Channel::Sideslip && fixed.is_some() {
+            continue;
+        }
         let w = prob.w[c as usize];
         let v: Vec<f64> = e.iter().skip(off).step_by(per).map(|x| x * x / w).collect();
         prob.w[c as usize] = 1.0 / (v.iter().sum::<f64>() / v.len().max(1) as f64).max(1e-30);

@@ -345,3 +345,33 @@ fn a_simulator_log_in_the_linear_regime_gives_its_axle_stiffness_and_inertia() {
     assert!(ef.abs() < 5.0 && er.abs() < 5.0 && ei.abs() < 5.0);
     assert!(id.prediction.r_fit > 0.95);
 }
+
+#[test]
+fn a_fixed_sideslip_noise_is_the_sideslips_weight() {
+    // The stated accuracy replaces the data's estimate (no re-weighting of
+    // the sideslip), the parameters of the exact model still come back,
+    // and a noise that is not a positive number is refused.
+    let p = truth();
+    let rec = synthetic(&p, 4, 30.0, (0.0, 0.0, 0.0), (0.0, 0.0));
+    let id = identify(&rec, &known(&p), &set_with(0.002)).unwrap();
+    assert_eq!(id.beta_noise_std, Some(0.002));
+    let q = id.physical;
+    for (got, want) in [(q.cf, p.cf), (q.cr, p.cr), (q.iz, p.iz)] {
+        assert!((got - want).abs() <= 1e-5 * want, "{got} vs {want}");
+    }
+    for bad in [0.0, -1.0, f64::NAN] {
+        let e = identify(&rec, &known(&p), &set_with(bad)).unwrap_err();
+        assert!(e.to_string().contains("noise standard deviation"), "{e}");
+    }
+    // Without a sideslip in the log the setting has nothing to weigh.
+    let id = identify(&without_sideslip(rec), &known(&p), &set_with(0.002)).unwrap();
+    assert!(id.beta_noise_std.is_none());
+}
+
+/// The default settings with the sideslip's noise fixed.
+fn set_with(sideslip_noise: f64) -> Settings {
+    Settings {
+        sideslip_noise: Some(sideslip_noise),
+        ..Settings::default()
+    }
+}
