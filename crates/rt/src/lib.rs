@@ -17,7 +17,8 @@
 //!    [`kinematic`]: the kinematic blend of a sideslip estimate with the
 //!    measured lateral acceleration and yaw rate, after the observer step;
 //!    [`roll_gravity`]: the roll-gravity correction of that acceleration
-//!    from a measured roll rate.
+//!    from a measured roll rate; [`gnss`]: the kinematic sideslip anchored
+//!    to a GNSS receiver's lateral velocity, fused at its measurement time.
 //!
 //! **No panics on finite inputs.** Every fallible call returns
 //! `Result<_, `[`RtError`]`>`; a call that fails leaves its state exactly as
@@ -43,6 +44,7 @@ pub mod detector;
 pub mod discretise;
 pub mod error;
 pub mod fault_detector;
+pub mod gnss;
 pub mod feedthrough;
 pub mod kinematic;
 pub mod observer;
