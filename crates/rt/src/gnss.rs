@@ -210,7 +210,7 @@ impl<R: Real, const N: usize> GnssFusion<R, N> {
                 let back = (age - elapsed) / h;
                 return Ok(end + (v0 - end) * back);
             }
-            elapsed = elapsed + h;
+            elapsed += h;
             end = v0;
         }
         Err(RtError::InvalidData)
@@ -256,11 +256,11 @@ impl<R: Real, const N: usize> GnssFusion<R, N> {
         let mut start = R::ZERO;
         for j in 0..self.len {
             let i = self.entry(j);
-            start = start + self.history[i].1;
+            start += self.history[i].1;
             if start > age {
                 break;
             }
-            self.history[i].0 = self.history[i].0 + k1 * e + k2 * e * (age - start);
+            self.history[i].0 += k1 * e + k2 * e * (age - start);
         }
         self.vy = vy;
         self.offset = offset;
