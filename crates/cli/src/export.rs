@@ -117,6 +117,7 @@ pub fn run(
     };
     let any = AnyDesign::read(design)?;
     let integrity = crate::integrity::check(design, &any)?;
+    crate::recipe::gnss::refuse_export(design, &any)?;
     let Exported {
         header,
         module,

@@ -200,6 +200,7 @@ mod tests {
             ref_yaw_rate: None,
             lateral_acceleration: None,
             roll: None,
+            gnss: None,
         }
     }
 

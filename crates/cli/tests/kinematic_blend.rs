@@ -269,3 +269,112 @@ fn a_roll_corrected_design_replays_from_the_roll_rate_and_refuses_a_map_without_
     assert!(moved > 1e-3, "the correction never acted: {moved}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A constant-radius drive (30 m, 6 → 11 m/s) of the `egv_ch2` simulator
+/// with its default sensors, its GPS receiver (10 Hz, 50 ms latency).
+const CIRCLE: &str = "[vehicle]\npreset = \"egv_ch2\"\n[manoeuvre]\nkind = \"constant_radius\"\n\
+    radius = 30\nspeed = 6\nfinal_speed = 11\naccel = 0.2\n[road]\nmu = 0.9\n\
+    [sensors]\nnoise = \"default\"\nseed = 1\n";
+
+#[test]
+fn a_gnss_anchor_takes_out_the_steady_error_of_a_wrong_tyre_law() {
+    // The truth is the simulator's sideslip.  The designs are made with a
+    // rear cornering stiffness 30 % low (56 000 against the preset's
+    // 80 000 N/rad): in steady cornering the blend is then the observer's
+    // sideslip, which the kinematics cannot correct, while the receiver
+    // observes it.
+    let dir = scratch("blend-gnss");
+    let wrong = |extra: &str| {
+        ch1(&format!("{TWO}kinematic_crossover = 2.0\n{extra}")).replacen(
+            "preset = \"egv_ch2\"",
+            "preset = \"egv_ch2\"\ncr = 56000",
+            1,
+        )
+    };
+    // The keys: the receiver belongs to the blend.
+    let spec = dir.join("bad.toml");
+    std::fs::write(&spec, ch1(&format!("{TWO}gnss_crossover = 0.5\n"))).unwrap();
+    let out = lpvev(&["design", &s(&spec), "-o", &s(&dir.join("bad.json"))]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("recipe.gnss_crossover") && err.contains("kinematic_crossover"),
+        "{err}"
+    );
+    assert!(!dir.join("bad.json").exists());
+
+    let scenario = dir.join("circle.toml");
+    std::fs::write(&scenario, CIRCLE).unwrap();
+    let mut rms = Vec::new();
+    for (name, extra) in [("blend", ""), ("gnss", "gnss_crossover = 0.5\n")] {
+        let spec = dir.join(format!("{name}.toml"));
+        std::fs::write(&spec, wrong(extra)).unwrap();
+        let design = dir.join(format!("{name}.json"));
+        let out = lpvev(&["-q", "design", &s(&spec), "-o", &s(&design)]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let run = dir.join(format!("run_{name}"));
+        let out = lpvev(&[
+            "-q",
+            "simulate",
+            &s(&scenario),
+            "--design",
+            &s(&design),
+            "-o",
+            &s(&run),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let sim = json(&run.join("metrics.json"))["beta_error_rms_rad"]
+            .as_f64()
+            .unwrap();
+        let map = std::fs::read_to_string(example("replay_columns.toml")).unwrap()
+            + "\n[lateral_acceleration]\ncolumn = \"ay_meas_mps2\"\nunit = \"m/s^2\"\n";
+        let replay = |map_text: &str, to: &str| {
+            let m = dir.join(format!("{to}.toml"));
+            std::fs::write(&m, map_text).unwrap();
+            lpvev(&[
+                "-q",
+                "replay",
+                &s(&run.join("trace.csv")),
+                "--design",
+                &s(&design),
+                "--map",
+                &s(&m),
+                "-o",
+                &s(&dir.join(to)),
+            ])
+        };
+        if name == "gnss" {
+            // Without the receiver's column the replay is refused by name.
+            let out = replay(&map, "replay_no_gnss");
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{err}");
+            assert!(err.contains("[gnss]"), "{err}");
+            assert!(!dir.join("replay_no_gnss").exists());
+            // Export does not generate the receiver's fusion: refused,
+            // nothing written.
+            let header = dir.join("gnss.h");
+            let out = lpvev(&["-q", "export", &s(&design), "--c", &s(&header)]);
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{err}");
+            assert!(err.contains("kinematic_blend.gnss"), "{err}");
+            assert!(!header.exists());
+        }
+        let gnss = "\n[gnss]\ncolumn = \"vy_gps_mps\"\nunit = \"m/s\"\nlatency = 0.05\n";
+        let out = replay(&format!("{map}{gnss}"), &format!("replay_{name}"));
+        assert!(out.status.success(), "{}", stderr(&out));
+        let m = json(&dir.join(format!("replay_{name}")).join("metrics.json"));
+        let rep = m["beta_error_rms_rad"].as_f64().unwrap();
+        eprintln!("{name}: sideslip RMS error {sim:.3e} rad (simulate), {rep:.3e} rad (replay)");
+        rms.push((sim, rep));
+    }
+    // Measured: 6.2 mrad with the blend alone, 1.3–1.4 mrad with the
+    // receiver, in simulate and in replay alike.
+    let ((blend_sim, blend_rep), (gnss_sim, gnss_rep)) = (rms[0], rms[1]);
+    assert!(blend_sim > 4e-3 && blend_rep > 4e-3, "{rms:?}");
+    assert!(
+        gnss_sim < 0.4 * blend_sim && gnss_rep < 0.4 * blend_rep,
+        "{rms:?}"
+    );
+    assert!((gnss_rep - gnss_sim).abs() < 0.25 * gnss_sim, "{rms:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -213,11 +213,18 @@ impl<R: Real, const N: usize> GnssFusion<R, N> {
             elapsed += h;
             end = v0;
         }
-        Err(RtError::InvalidData)
+        // Before the first step the estimate was its initial value; a
+        // full history that does not reach back is a sample too old.
+        if self.len < N {
+            Ok(end)
+        } else {
+            Err(RtError::InvalidData)
+        }
     }
 
     /// Fuses the receiver's lateral velocity `vg` `[m/s]` measured `age`
-    /// `[s]` ago (its latency; `0 ≤ age` within the last `N` steps).  The
+    /// `[s]` ago (its latency; `0 ≤ age` within the last `N` steps, or
+    /// before the first step: the initial estimate).  The
     /// first sample after a silence corrects nothing and starts the
     /// receiver's clock.  Errors: [`RtError::NonFinite`] for a non-finite
     /// input or a negative `age`, [`RtError::InvalidData`] for a sample
@@ -246,7 +253,10 @@ impl<R: Real, const N: usize> GnssFusion<R, N> {
             longest
         };
         let e = vg - past;
-        let (k1, k2) = (two * self.omega * interval, self.omega * self.omega * interval);
+        let (k1, k2) = (
+            two * self.omega * interval,
+            self.omega * self.omega * interval,
+        );
         let vy = self.vy + k1 * e + k2 * e * age;
         let offset = self.offset - k2 * e;
         if !all_finite(&[vy, offset]) {

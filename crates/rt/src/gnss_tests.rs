@@ -24,7 +24,10 @@ fn constructor_refuses_bad_data() {
             assert_eq!(Fusion::new(s, 0.0, 10.0), Err(RtError::InvalidData));
         }
     }
-    assert_eq!(Fusion::new(SETTINGS, f64::NAN, 10.0), Err(RtError::NonFinite));
+    assert_eq!(
+        Fusion::new(SETTINGS, f64::NAN, 10.0),
+        Err(RtError::NonFinite)
+    );
     assert_eq!(
         Fusion::new(SETTINGS, 0.0, 10.0).unwrap().with_scale(0.0),
         Err(RtError::InvalidData)
@@ -35,7 +38,10 @@ fn constructor_refuses_bad_data() {
 fn a_silent_receiver_leaves_the_kinematic_blend() {
     // A second algorithm: without samples the fusion is the kinematic
     // blend of crossover k (offset 0), step for step.
-    let mut f = Fusion::new(SETTINGS, 0.01, 20.0).unwrap().with_scale(1.1).unwrap();
+    let mut f = Fusion::new(SETTINGS, 0.01, 20.0)
+        .unwrap()
+        .with_scale(1.1)
+        .unwrap();
     let mut b = KinematicBlend::new(2.0, 5.0, 0.01, 20.0)
         .unwrap()
         .with_scale(1.1)
@@ -113,7 +119,11 @@ fn a_constant_kinematic_offset_is_estimated() {
         }
         f.step(0.0, 0.05, 0.0, v, h).unwrap();
     }
-    assert!(f.lateral_velocity().abs() < 1e-4, "{}", f.lateral_velocity());
+    assert!(
+        f.lateral_velocity().abs() < 1e-4,
+        "{}",
+        f.lateral_velocity()
+    );
     assert!((f.offset() - 0.05).abs() < 1e-4);
 }
 
@@ -149,12 +159,25 @@ fn bad_samples_leave_the_state() {
     let before = f;
     assert_eq!(f.fuse(f64::NAN, 0.0), Err(RtError::NonFinite));
     assert_eq!(f.fuse(0.2, -0.01), Err(RtError::NonFinite));
-    // Older than the history (11 steps of 10 ms).
-    assert_eq!(f.fuse(0.2, 0.5), Err(RtError::InvalidData));
+    // Older than a full history (8 steps of 10 ms); before the first
+    // step of a history not yet full, the initial estimate.
+    let mut short = GnssFusion::<f64, 8>::new(SETTINGS, 0.01, 20.0).unwrap();
+    let mut early = short;
+    early.fuse(0.2, 0.5).unwrap();
+    for _ in 0..8 {
+        short.step(0.01, 0.0, 0.0, 20.0, 0.01).unwrap();
+    }
+    let full = short;
+    assert_eq!(short.fuse(0.2, 0.085), Err(RtError::InvalidData));
+    assert_eq!(short, full);
+    short.fuse(0.2, 0.075).unwrap();
     // Measured before the last sample fused.
     assert_eq!(f.fuse(0.2, 0.02), Err(RtError::InvalidData));
     assert_eq!(f.step(0.0, 0.0, 0.0, 20.0, 0.0), Err(RtError::NonFinite));
-    assert_eq!(f.step(0.0, 1e308, -1e308, 1e308, 1.0), Err(RtError::Overflow));
+    assert_eq!(
+        f.step(0.0, 1e308, -1e308, 1e308, 1.0),
+        Err(RtError::Overflow)
+    );
     assert_eq!(f, before);
     assert_eq!(f.sideslip(f64::NAN), Err(RtError::NonFinite));
     assert!((f.sideslip(1.0).unwrap() - f.lateral_velocity() / 5.0).abs() < 1e-15);

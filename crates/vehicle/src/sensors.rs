@@ -230,6 +230,9 @@ pub struct Measurement {
     pub vx_factor: f64,
     /// GPS v_x, v_y [m/s] (held between GPS updates).
     pub v_gps: (f64, f64),
+    /// The age of the held GPS sample: the time since it was measured [s]
+    /// (its latency when it arrives; infinite before the first sample).
+    pub gps_age: f64,
     /// GPS pose X, Y `[m]`, ψ `[rad]`.
     pub pose_gps: (f64, f64, f64),
     /// Measured sideslip `v_y,m/v_x,m` `[rad]`.
@@ -260,6 +263,8 @@ pub struct DriverCommand {
 struct GpsSample {
     v: (f64, f64),
     pose: (f64, f64, f64),
+    /// The time it was measured (`None`: no sample yet).
+    t: Option<f64>,
 }
 
 /// The sensor set with its noise streams and held outputs.
@@ -401,6 +406,7 @@ impl SensorSuite {
                     s.y() + g.sigma_pos * self.gps.normal(),
                     s.psi() + g.sigma_psi * self.gps.normal(),
                 ),
+                t: Some(t),
             };
             self.gps_queue.push_back((t + g.latency, sample));
             self.gps_next += 1.0 / g.rate_hz;
@@ -429,6 +435,7 @@ impl SensorSuite {
             vx_wheel,
             vx_factor,
             v_gps: self.gps_held.v,
+            gps_age: self.gps_held.t.map_or(f64::INFINITY, |tm| t - tm),
             pose_gps: self.gps_held.pose,
             beta_gps,
             delta_sw,

@@ -11,6 +11,7 @@ use lpvev_vehicle::sensors::Measurement;
 use serde_json::{json, Map, Value};
 
 use crate::error::CliError;
+use crate::recipe::gnss::GnssSample;
 use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sideslip::SideslipObserver;
 use crate::spec::scenario::Scenario;
@@ -33,6 +34,25 @@ pub(crate) struct ObserverBlock<O: SideslipObserver> {
     pub innovation: [f64; MAX_OUTPUTS],
     pub kappa: f64,
     pub error: bool,
+    /// The age of the GNSS sample held at the last update.
+    pub gps_age: Option<f64>,
+}
+
+/// The GNSS receiver's sample of `y` when a new one has arrived since the
+/// update at which the held sample's age was `last` (the age falls; the
+/// first finite age is a new sample), for an observer that takes it
+/// (`uses`); `last` becomes the age of `y`.
+pub(crate) fn gnss_sample(
+    uses: bool,
+    y: &Measurement,
+    last: &mut Option<f64>,
+) -> Option<GnssSample> {
+    let new = y.gps_age.is_finite() && last.is_none_or(|a| !a.is_finite() || y.gps_age < a);
+    *last = Some(y.gps_age);
+    (uses && new).then_some(GnssSample {
+        lateral_velocity: y.v_gps.1,
+        age: y.gps_age,
+    })
 }
 
 impl<O: SideslipObserver> ObserverBlock<O> {
@@ -47,6 +67,7 @@ impl<O: SideslipObserver> ObserverBlock<O> {
             innovation: [0.0; MAX_OUTPUTS],
             kappa: 0.0,
             error: false,
+            gps_age: None,
         }
     }
 }
@@ -61,6 +82,7 @@ impl<O: SideslipObserver> Controller for ObserverBlock<O> {
             r: y.r,
             ay: Some(y.ay),
             p: Some(y.p),
+            gnss: gnss_sample(self.obs.uses_gnss(), y, &mut self.gps_age),
         };
         match self
             .obs

@@ -49,6 +49,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::CliError;
 use crate::recipe::design_file::NX;
+use crate::recipe::gnss::{self, Fusion, GnssJson};
 use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sideslip::SideslipObserver;
 use crate::spec::SpecError;
@@ -101,6 +102,8 @@ pub struct BlendSettings {
     pub scale: f64,
     /// The roll-gravity correction of the reading (`None`: none).
     pub roll: Option<RollJson>,
+    /// The GNSS anchor ([`crate::recipe::gnss`]; `None`: none).
+    pub gnss: Option<GnssJson>,
 }
 
 /// The keys of a recipe's kinematic blend, as its `[recipe]` table has
@@ -115,6 +118,10 @@ pub struct BlendKeys {
     pub roll_crossover: Option<f64>,
     /// `roll_gradient`.
     pub roll_gradient: Option<f64>,
+    /// `gnss_crossover`.
+    pub gnss_crossover: Option<f64>,
+    /// `gnss_timeout`.
+    pub gnss_timeout: Option<f64>,
 }
 
 /// The spec fields of the roll-gravity correction.
@@ -177,6 +184,7 @@ fn roll(keys: &BlendKeys, blended: bool) -> Result<Option<RollJson>, SpecError> 
 pub fn settings(keys: BlendKeys, set: &MeasurementSet) -> Result<Option<BlendSettings>, SpecError> {
     let k = crossover(keys.crossover, set)?;
     let roll = roll(&keys, k.is_some())?;
+    let gnss = gnss::settings(keys.gnss_crossover, keys.gnss_timeout, k.is_some())?;
     match (k, keys.scale) {
         (None, None) => Ok(None),
         (None, Some(s)) => Err(SpecError::field(
@@ -197,6 +205,7 @@ pub fn settings(keys: BlendKeys, set: &MeasurementSet) -> Result<Option<BlendSet
                 crossover,
                 scale,
                 roll,
+                gnss,
             }))
         }
     }
@@ -226,6 +235,9 @@ pub struct BlendJson {
     /// The online roll-gravity correction of the reading (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roll_gravity: Option<RollJson>,
+    /// The GNSS anchor (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gnss: Option<GnssJson>,
 }
 
 /// `kinematic_blend.roll_gravity` of a design file: the roll filter's
@@ -261,6 +273,7 @@ impl BlendJson {
             v_min_mps: v_min,
             accelerometer_scale: b.scale,
             roll_gravity: b.roll,
+            gnss: b.gnss,
         })
     }
 
@@ -292,6 +305,9 @@ impl BlendJson {
                 ));
             }
         }
+        if let Some(g) = &self.gnss {
+            g.check()?;
+        }
         if !outputs.contains(&Measurement::LateralAcceleration) {
             return Err(
                 "field `kinematic_blend`: the design does not measure the lateral acceleration \
@@ -318,14 +334,62 @@ pub fn refuse_export(design: &Path) -> CliError {
     }
 }
 
+/// The runtime block of a blend: the kinematic blend, or with a GNSS
+/// anchor the fusion (whose silent steps are the blend's).
+#[derive(Clone, Debug)]
+enum Runtime {
+    Blend(KinematicBlend<f64>),
+    Gnss(Box<Fusion>),
+}
+
+impl Runtime {
+    /// The block of `record`, from the sideslip `beta0` at the speed `vx0`.
+    fn new(record: &BlendJson, beta0: f64, vx0: f64) -> Result<Runtime, RtError> {
+        let (k, v_min, s) = (
+            record.crossover_radps,
+            record.v_min_mps,
+            record.accelerometer_scale,
+        );
+        Ok(match &record.gnss {
+            Some(g) => Runtime::Gnss(Box::new(g.fusion((k, v_min, s), beta0, vx0)?)),
+            None => Runtime::Blend(KinematicBlend::new(k, v_min, beta0, vx0)?.with_scale(s)?),
+        })
+    }
+
+    /// The sample `y.gnss` fused (with a receiver), then the step over
+    /// `h`; returns the sideslip at `vx`.
+    fn advance(
+        &mut self,
+        anchor: f64,
+        ay: f64,
+        y: &Sensed,
+        vx: f64,
+        h: f64,
+    ) -> Result<f64, RtError> {
+        match self {
+            Runtime::Blend(b) => {
+                b.step(anchor, ay, y.r, vx, h)?;
+                b.sideslip(vx)
+            }
+            Runtime::Gnss(f) => {
+                if let Some(g) = y.gnss {
+                    f.fuse(g.lateral_velocity, g.age)?;
+                }
+                f.step(anchor, ay, y.r, vx, h)?;
+                f.sideslip(vx)
+            }
+        }
+    }
+}
+
 /// The blend of a [`Kinematic`] observer: its settings and, once stepped,
 /// its state and sideslip.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 struct Blend {
     record: BlendJson,
     /// The runtime block and its `β̂ = v_y / max(v_x, v_min)` at the last
     /// speed (`None` before the first step).
-    state: Option<(KinematicBlend<f64>, f64)>,
+    state: Option<(Runtime, f64)>,
     /// The roll filter of `record.roll_gravity` (`None` before the first
     /// step).
     roll: Option<RollGravity<f64>>,
@@ -369,8 +433,8 @@ impl<O: SideslipObserver> Kinematic<O> {
 impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
     fn estimate(&self) -> [f64; NX] {
         let x = self.inner.estimate();
-        match self.blend.and_then(|b| b.state) {
-            Some((_, beta)) => [beta, x[1]],
+        match self.blend.as_ref().and_then(|b| b.state.as_ref()) {
+            Some(&(_, beta)) => [beta, x[1]],
             None => x,
         }
     }
@@ -411,13 +475,11 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
         let Some(b) = &mut self.blend else {
             return Err(RtError::InvalidData);
         };
-        let mut kb = match b.state {
-            Some((kb, _)) => kb,
-            None => KinematicBlend::new(b.record.crossover_radps, b.record.v_min_mps, anchor, vx)?
-                .with_scale(b.record.accelerometer_scale)?,
+        let mut kb = match &b.state {
+            Some((kb, _)) => kb.clone(),
+            None => Runtime::new(&b.record, anchor, vx)?,
         };
-        kb.step(anchor, ay, y.r, vx, h)?;
-        let beta = kb.sideslip(vx)?;
+        let beta = kb.advance(anchor, ay, y, vx, h)?;
         let sensed = Sensed { ay: Some(ay), ..*y };
         let out = self.inner.advance(vx, mz, delta, &sensed, h)?;
         b.state = Some((kb, beta));
@@ -426,7 +488,13 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
     }
 
     fn needs_roll_rate(&self) -> bool {
-        self.blend.is_some_and(|b| b.record.roll_gravity.is_some())
+        self.blend
+            .as_ref()
+            .is_some_and(|b| b.record.roll_gravity.is_some())
+    }
+
+    fn uses_gnss(&self) -> bool {
+        self.blend.as_ref().is_some_and(|b| b.record.gnss.is_some())
     }
 
     fn corrected_ay(&self, reading: f64) -> Option<f64> {
@@ -434,7 +502,7 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
     }
 
     fn anchor(&self) -> Option<f64> {
-        self.blend.map(|_| self.inner.estimate()[0])
+        self.blend.as_ref().map(|_| self.inner.estimate()[0])
     }
 }
 

@@ -159,7 +159,7 @@ proptest! {
         accelerometer_scale in proptest::num::f64::ANY,
         with_ay in any::<bool>(),
     ) {
-        let b = BlendJson { crossover_radps, v_min_mps, accelerometer_scale, roll_gravity: None };
+        let b = BlendJson { crossover_radps, v_min_mps, accelerometer_scale, roll_gravity: None, gnss: None };
         let outputs: &[Measurement] = if with_ay {
             &[Measurement::YawRate, Measurement::LateralAcceleration]
         } else {
@@ -348,6 +348,7 @@ fn on_an_exact_anchor_the_blend_forgets_its_initial_error_like_exp_minus_kt() {
         v_min_mps: 1.0,
         accelerometer_scale: 1.0,
         roll_gravity: None,
+        gnss: None,
     };
     let mut obs = Kinematic::new(inner, Some(record));
     let rp = replay_of(&mut obs, &log, (1.0, 20.0));
@@ -484,6 +485,7 @@ fn a_blended_design_is_refused_without_the_lateral_acceleration() {
         r: 0.1,
         ay: Some(1.0),
         p: None,
+        gnss: None,
     };
     o.advance(5.0, 0.0, 0.01, &y, 1e-3).unwrap();
     let (x, a) = (o.estimate(), o.anchor());
@@ -491,6 +493,7 @@ fn a_blended_design_is_refused_without_the_lateral_acceleration() {
         r: 0.1,
         ay: None,
         p: None,
+        gnss: None,
     };
     assert_eq!(
         o.advance(5.0, 0.0, 0.01, &missing, 1e-3),

@@ -16,6 +16,7 @@ use crate::csv_log::{check_time, line_of_row, read_columns};
 use crate::error::CliError;
 use crate::lateral_acceleration::{remove_roll_gravity, roll_angle};
 use crate::recipe::closed_loop::innovation_columns;
+use crate::recipe::gnss::GnssSample;
 use crate::recipe::measurements::{Sensed, MAX_OUTPUTS};
 use crate::recipe::sample_rate::{OutsideRange, PoleRate, RangeMode};
 use crate::recipe::sideslip::SideslipObserver;
@@ -80,6 +81,9 @@ struct LogColumns {
     /// The measured roll rate, for an observer that corrects the lateral
     /// acceleration online ([`SideslipObserver::needs_roll_rate`]).
     p: Option<Vec<f64>>,
+    /// The GNSS receiver's held lateral velocity and its latency, for an
+    /// observer with a GNSS anchor ([`SideslipObserver::uses_gnss`]).
+    gnss: Option<(Vec<f64>, f64)>,
 }
 
 impl LogColumns {
@@ -93,13 +97,14 @@ impl LogColumns {
 /// and the gaps between rows (errors name the log, the row and the line);
 /// `needs_ay`: the observer measures the lateral acceleration;
 /// `roll_online`: it corrects it for the roll gravity itself from the
-/// measured roll rate (the map's `[roll_rate]`, read as it is).
+/// measured roll rate (the map's `[roll_rate]`, read as it is);
+/// `needs_gnss`: it fuses the map's `[gnss]` receiver.
 fn read_log(
     log: &Path,
     text: &str,
     cols: &Columns,
     needs_steering: bool,
-    (needs_ay, roll_online): (bool, bool),
+    (needs_ay, roll_online, needs_gnss): (bool, bool, bool),
 ) -> Result<LogColumns, CliError> {
     let input = |message: String| CliError::Input {
         path: log.to_path_buf(),
@@ -159,7 +164,20 @@ fn read_log(
             (None, false) => {}
         }
     }
+    let gnss = match (&cols.gnss, needs_gnss) {
+        (Some(g), true) => {
+            wanted.push((g.column.name.as_str(), "gnss", g.column.factor));
+            Some(g.latency)
+        }
+        (_, false) => None,
+        (None, true) => return Err(CliError::Usage(
+            "the design anchors its kinematic blend to a GNSS receiver (kinematic_blend.gnss): \
+             the column map needs a [gnss] table (column, unit, latency)"
+                .into(),
+        )),
+    };
     let mut values = read_columns(text, &wanted).map_err(|e| input(e.to_string()))?;
+    let gnss = gnss.and_then(|latency| values.pop().map(|v| (v, latency)));
     let mut extra = values.split_off(n_core).into_iter();
     let mut ay = extra.next();
     let roll = extra.next();
@@ -191,6 +209,7 @@ fn read_log(
         slot,
         ay,
         p,
+        gnss,
     })
 }
 
@@ -289,6 +308,12 @@ fn step_rows(
             r: r[i],
             ay: data.ay.as_ref().map(|a| a[i]),
             p: data.p.as_ref().map(|p| p[i]),
+            gnss: data.gnss.as_ref().and_then(|(v, latency)| {
+                (i == 0 || v[i] != v[i - 1]).then_some(GnssSample {
+                    lateral_velocity: v[i],
+                    age: *latency,
+                })
+            }),
         };
         let failed = |err: RtError| CliError::Input {
             path: log.to_path_buf(),
@@ -410,7 +435,14 @@ pub fn replay_with(
     let outputs = obs.outputs().to_vec();
     let needs_ay = outputs.contains(&Measurement::LateralAcceleration);
     let roll_online = needs_ay && obs.needs_roll_rate();
-    let data = read_log(log, text, cols, needs_steering, (needs_ay, roll_online))?;
+    let needs_gnss = obs.uses_gnss();
+    let data = read_log(
+        log,
+        text,
+        cols,
+        needs_steering,
+        (needs_ay, roll_online, needs_gnss),
+    )?;
     let (t, vx) = (&data.values[0], &data.values[1]);
     let n = t.len();
     let outside = OutsideRange::count(t, vx, limits.range.0, limits.range.1);

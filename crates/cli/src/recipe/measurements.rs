@@ -166,6 +166,9 @@ pub struct Sensed {
     /// The measured roll rate [rad/s], if the log or the simulator has one
     /// (the online roll-gravity correction of [`crate::recipe::kinematic`]).
     pub p: Option<f64>,
+    /// The GNSS receiver's sample that arrives with this row, if one does
+    /// (the GNSS anchor of [`crate::recipe::gnss`]).
+    pub gnss: Option<crate::recipe::gnss::GnssSample>,
 }
 
 impl Sensed {

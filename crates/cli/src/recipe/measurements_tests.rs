@@ -210,6 +210,7 @@ fn a_design_with_the_lateral_acceleration_needs_its_column() {
         r: 0.0,
         ay: None,
         p: None,
+        gnss: None,
     };
     assert!(o.advance(10.0, 0.0, 0.0, &y, 1e-3).is_err());
 }

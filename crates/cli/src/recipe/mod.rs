@@ -30,6 +30,7 @@ pub mod erased;
 pub mod fault_detector;
 pub mod finite_frequency_observer;
 pub mod finite_table;
+pub mod gnss;
 pub mod input_constrained;
 pub mod kinematic;
 pub mod log_replay;

@@ -138,12 +138,14 @@ fn the_online_correction_removes_the_roll_gravity_and_feeds_blend_and_observer()
             r,
             ay: Some(am),
             p: Some(p),
+            gnss: None,
         };
         rolled.advance(20.0, 0.0, 0.0, &with_p, h).unwrap();
         let fed = Sensed {
             r,
             ay: Some(want),
             p: None,
+            gnss: None,
         };
         outside.advance(20.0, 0.0, 0.0, &fed, h).unwrap();
         f.step(am, p, h).unwrap();
@@ -170,6 +172,7 @@ fn the_online_correction_removes_the_roll_gravity_and_feeds_blend_and_observer()
         r: 0.0,
         ay: Some(1.0),
         p: None,
+        gnss: None,
     };
     assert_eq!(
         rolled.advance(20.0, 0.0, 0.0, &missing, 1e-3).unwrap_err(),

@@ -54,6 +54,12 @@ pub trait SideslipObserver {
     fn needs_roll_rate(&self) -> bool {
         false
     }
+    /// Whether the observer's blend is anchored to a GNSS receiver
+    /// ([`crate::recipe::gnss`]) and so takes its samples
+    /// ([`Sensed::gnss`]).
+    fn uses_gnss(&self) -> bool {
+        false
+    }
     /// The accelerometer's `reading` corrected for the roll gravity as the
     /// next step will correct it (`None` without a correction, or for a
     /// non-finite reading).

@@ -27,6 +27,19 @@
 //! With `[lateral_acceleration]`, an optional `[roll_angle]` or
 //! `[roll_rate]` column removes the gravity the rolled accelerometer
 //! senses (docs/theory/ch3.md#output-error).
+//!
+//! A design with a GNSS anchor (`recipe.gnss_crossover`) replays with a
+//! `[gnss]` table: the receiver's lateral velocity in the body axes, held
+//! between its samples (each change of the value is a new sample, as is
+//! the first row), and its latency, the time from a sample's measurement
+//! to its first row (docs/theory/kinematic_blend.md#gnss):
+//!
+//! ```toml
+//! [gnss]
+//! column = "vy_gps_mps"
+//! unit = "m/s"               # a speed unit
+//! latency = 0.05             # s, ≥ 0 (default 0)
+//! ```
 
 use serde::{Deserialize, Serialize};
 
@@ -92,6 +105,32 @@ pub struct ColumnMap {
     pub roll_angle: Option<ColumnSpec>,
     /// Measured body roll rate [rad/s] (optional, instead of the angle).
     pub roll_rate: Option<ColumnSpec>,
+    /// The GNSS receiver's lateral velocity (optional; a design with a
+    /// GNSS anchor needs it).
+    pub gnss: Option<GnssColumnSpec>,
+}
+
+/// `[gnss]`: the receiver's lateral velocity in the body axes, held
+/// between samples, and its latency.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GnssColumnSpec {
+    /// Header name of the column.
+    pub column: String,
+    /// Unit of the values (a speed; default m/s).
+    pub unit: Option<String>,
+    /// The time from a sample's measurement to the first row it is on
+    /// `[s]` (≥ 0; default 0).
+    pub latency: Option<f64>,
+}
+
+/// The resolved `[gnss]` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GnssColumn {
+    /// The lateral velocity's column.
+    pub column: Column,
+    /// The latency `[s]`.
+    pub latency: f64,
 }
 
 /// A resolved column: name and factor to SI.
@@ -153,6 +192,8 @@ pub struct Columns {
     pub lateral_acceleration: Option<Column>,
     /// The roll signal of the gravity correction.
     pub roll: Option<Roll>,
+    /// The GNSS receiver's lateral velocity.
+    pub gnss: Option<GnssColumn>,
 }
 
 /// The roll signal of the gravity correction of `a_y`.
@@ -218,9 +259,29 @@ impl ColumnMap {
                 "the roll signal corrects the lateral acceleration: add a [lateral_acceleration] table",
             ));
         }
+        let gnss = match &self.gnss {
+            None => None,
+            Some(g) => {
+                let latency = g.latency.unwrap_or(0.0);
+                if !(latency.is_finite() && latency >= 0.0) {
+                    return Err(SpecError::field(
+                        "gnss.latency",
+                        format!("{latency}"),
+                        "must be a finite time ≥ 0 in s",
+                    ));
+                }
+                let column = ColumnSpec {
+                    column: g.column.clone(),
+                    unit: g.unit.clone(),
+                }
+                .resolve("gnss", Dim::Speed)?;
+                Some(GnssColumn { column, latency })
+            }
+        };
         Ok(Columns {
             lateral_acceleration,
             roll,
+            gnss,
             time: self.time.resolve("time", Dim::Time)?,
             yaw_rate: self.yaw_rate.resolve("yaw_rate", Dim::AngularRate)?,
             speed: self.speed.resolve("speed", Dim::Speed)?,

@@ -36,6 +36,8 @@ struct FeedbackBlock {
     mz: f64,
     saturated: bool,
     error: bool,
+    /// The age of the GNSS sample held at the last update.
+    gps_age: Option<f64>,
 }
 
 impl Controller for FeedbackBlock {
@@ -51,6 +53,11 @@ impl Controller for FeedbackBlock {
                     r: y.r,
                     ay: Some(y.ay),
                     p: Some(y.p),
+                    gnss: crate::recipe::closed_loop::gnss_sample(
+                        o.uses_gnss(),
+                        y,
+                        &mut self.gps_age,
+                    ),
                 };
                 if o.advance(speed(y), self.mz, delta, &sensed, self.period)
                     .is_err()
@@ -147,6 +154,7 @@ pub fn run_case(
                 mz: 0.0,
                 saturated: false,
                 error: false,
+                gps_age: None,
             })
         }
     };

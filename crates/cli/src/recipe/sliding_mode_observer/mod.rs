@@ -102,6 +102,13 @@ pub struct Spec {
     /// correction ([`crate::recipe::kinematic`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roll_gradient: Option<f64>,
+    /// The crossover `ω` [1/s] of the GNSS anchor of the blend
+    /// ([`crate::recipe::gnss`]); absent: no receiver.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gnss_crossover: Option<f64>,
+    /// The receiver's timeout [s] ([`crate::recipe::gnss`]); absent: 1 s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gnss_timeout: Option<f64>,
 }
 
 /// The default noise weight of the yaw rate `[rad/s]`: 1, the chapter-2
@@ -129,6 +136,8 @@ impl Spec {
                 scale: self.kinematic_scale,
                 roll_crossover: self.roll_crossover,
                 roll_gradient: self.roll_gradient,
+                gnss_crossover: self.gnss_crossover,
+                gnss_timeout: self.gnss_timeout,
             },
             &self.measurement_set()?,
         )
