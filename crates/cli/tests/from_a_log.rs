@@ -85,6 +85,7 @@ fn the_readme_walk_from_a_log_to_an_observer_runs_as_written() {
         ("replay_blend", true),
         ("replay_blend_roll", true),
         ("replay_blend_roll_online", true),
+        ("replay_blend_gnss", true),
     ] {
         let m = json(&dir.join(run).join("metrics.json"));
         let (e, peak, b) = (

@@ -152,6 +152,13 @@ pub fn benchmark(
             designs.push((recipe, outputs, d));
         }
     }
+    // The anchor of the GNSS fusion while the receiver is silent: the
+    // chapter-1 (r, a_y) observer, as in a design with gnss_crossover.
+    let ch1 = designs
+        .iter()
+        .find(|(r, o, _)| *r == Recipe::Observer && *o == Outputs::YawRateAndLateralAcceleration)
+        .map(|(_, _, d)| d.clone())
+        .ok_or_else(|| AppError::Other("no chapter-1 (r, a_y) design".into()))?;
     // The trials (docs/theory/sideslip_benchmark.md#rear-axle): the
     // front-force design, alone and blended; the rear-axle anchor below.
     let front = front_force_design(&model.params, s, &bs.front_force)?;
@@ -263,20 +270,20 @@ pub fn benchmark(
                 Outputs::GnssFilter,
                 gnss_filter(
                     log,
-                    plain.offsets,
-                    plain.scale,
+                    (plain.offsets, plain.scale),
                     &super::logs::sensors(0).gps,
-                    (s.roll_crossover, s.v_range.0),
+                    (s.roll_crossover, s.kinematic_crossover, s.v_range.0),
+                    &estimate(&ch1, s.v_range, log, off, s.smo_eps_y)?,
                 )?,
             ),
             (
                 Outputs::GnssRollFilter,
                 gnss_filter(
                     &rolled,
-                    rolled_ch.offsets,
-                    rolled_ch.scale,
+                    (rolled_ch.offsets, rolled_ch.scale),
                     &super::logs::sensors(0).gps,
-                    (s.roll_crossover, s.v_range.0),
+                    (s.roll_crossover, s.kinematic_crossover, s.v_range.0),
+                    &estimate(&ch1, s.v_range, &rolled, off, s.smo_eps_y)?,
                 )?,
             ),
         ] {

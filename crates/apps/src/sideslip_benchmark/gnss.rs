@@ -7,74 +7,95 @@
 //! * the first-order kinematic blend of the observers
 //!   (`super::online::kinematic_blend`, crossover `k` = 2 s⁻¹) with the GNSS
 //!   sideslip as its anchor, the held receiver value taken as current;
-//! * [`gnss_filter`]: a second-order complementary filter that also
-//!   estimates the offset `c` of the kinematic rate and fuses each receiver
-//!   sample once, at its arrival, against the estimate at its own
-//!   measurement time (the receiver's latency known, as its time stamp
-//!   gives it): between samples `v̇_y = a_y/s − v_x r − c`; at the arrival
-//!   of the sample of time `t_m`, `e = v_g − v̂_y(t_m)`,
-//!   `v̂_y += k₁ e + k₂ e (t − t_m)`, `c −= k₂ e` with `k₁ = 2ωT`,
-//!   `k₂ = ω²T` (`T` the receiver period; the discrete form of the
-//!   continuous filter `2ω`, `ω²` of crossover `ω`), `ω` = the roll
-//!   crossover 0.5 s⁻¹.
+//! * [`gnss_filter`]: the recipes' GNSS anchor, `lpvev_rt::gnss::GnssFusion`
+//!   (docs/theory/kinematic_blend.md#gnss), the same block `lpvev replay`
+//!   and `lpvev simulate` run for a design with `gnss_crossover`: between
+//!   samples `v̇_y = a_y/s − v_x r − c`; each receiver sample fused once, at
+//!   its arrival, against the estimate at its own measurement time `t_m`
+//!   (the receiver's latency known, as its time stamp gives it), with the
+//!   offset `c` of the kinematic rate estimated; the observer's estimate
+//!   the anchor while the receiver is silent (before its first sample).
+//!   Crossover `ω` = the roll crossover 0.5 s⁻¹, the timeout the recipes'
+//!   default.
 
+use lpvev_rt::gnss::{GnssFusion, GnssSettings};
 use lpvev_vehicle::sensors::GpsConfig;
 
 use super::logs::BenchLog;
 use super::online::Offsets;
 use crate::error::AppError;
 
+/// The history of the fusion (the recipes' `HISTORY`, 2.56 s at 100 Hz).
+const HISTORY: usize = 256;
+
+/// The timeout of the fusion [s] (the recipes' default `gnss_timeout`).
+const TIMEOUT: f64 = 1.0;
+
 /// [`gnss_filter`]'s estimate `β = v̂_y / max(v_x, v_min)` per sample of
-/// `log`, started at `v̂_y = 0`, `c = 0`; the measured `a_y` and `r` with
-/// the offsets `off` subtracted and `a_y` divided by the kinematic scale
+/// `log`, before the sample's step as `lpvev replay` writes it: from the
+/// observer's sideslip `anchor[0]`, the measured `a_y` and `r` with the
+/// offsets `off` subtracted and `a_y` divided by the kinematic scale
 /// `scale`, held over each interval; the receiver samples of `gps` (rate,
-/// latency) from the log's first row, `v_g = β_gnss · max(v_x(t_m), v_min)`.
+/// latency) from the log's first row, each fused at the first row at or
+/// after its arrival with the age since its measurement time,
+/// `v_g = β_gnss · max(v_x(t_m), v_min)`; `anchor` (the observer's
+/// sideslip) with the blend's crossover `k` while the receiver is silent.
 pub fn gnss_filter(
     log: &BenchLog,
-    off: Offsets,
-    scale: f64,
+    (off, scale): (Offsets, f64),
     gps: &GpsConfig,
-    (omega, v_min): (f64, f64),
+    (omega, k, v_min): (f64, f64, f64),
+    anchor: &[f64],
 ) -> Result<Vec<f64>, AppError> {
-    let n = log.t.len().min(log.beta_gnss.len());
+    let n = log.t.len().min(log.beta_gnss.len()).min(anchor.len());
     let period = 1.0 / gps.rate_hz;
-    if !(period.is_finite() && period > 0.0 && omega > 0.0 && gps.latency >= 0.0) {
-        return Err(AppError::Other(format!(
-            "GNSS filter: rate {} Hz, latency {} s, crossover {omega} 1/s (all > 0 needed)",
+    let failed = |what: String| AppError::Runtime {
+        what: "GNSS fusion".into(),
+        message: what,
+    };
+    if !(period.is_finite() && period > 0.0 && gps.latency >= 0.0) {
+        return Err(failed(format!(
+            "rate {} Hz, latency {} s (a finite rate > 0 and a latency ≥ 0 needed)",
             gps.rate_hz, gps.latency
         )));
     }
-    let (k1, k2) = (2.0 * omega * period, omega * omega * period);
+    let Some(&b0) = anchor.first() else {
+        return Ok(Vec::new());
+    };
+    let settings = GnssSettings {
+        omega,
+        crossover: k,
+        v_min,
+        timeout: TIMEOUT,
+    };
+    let mut f = GnssFusion::<f64, HISTORY>::new(settings, b0, log.vx[0])
+        .and_then(|f| f.with_scale(scale))
+        .map_err(|e| failed(format!("{e:?}")))?;
     let eps = 1e-9;
-    let t0 = log.t.first().copied().unwrap_or(0.0);
-    let (mut v, mut c) = (0.0f64, 0.0f64);
+    let t0 = log.t[0];
     let (mut sample, mut row_m) = (0usize, 0usize);
-    let mut history = Vec::with_capacity(n);
     let mut beta = Vec::with_capacity(n);
     for j in 0..n {
-        history.push(v);
+        beta.push(
+            f.sideslip(log.vx[j])
+                .map_err(|e| failed(format!("row {j}: {e:?}")))?,
+        );
+        if j + 1 == n {
+            break;
+        }
         let ts = t0 + sample as f64 * period;
         if log.t[j] + eps >= ts + gps.latency {
             while row_m + 1 < j && log.t[row_m + 1] <= ts + eps {
                 row_m += 1;
             }
             let vg = log.beta_gnss[j] * log.vx[row_m].max(v_min);
-            let e = vg - history[row_m];
-            v += k1 * e + k2 * e * (log.t[j] - log.t[row_m]);
-            c -= k2 * e;
+            f.fuse(vg, (log.t[j] - ts).max(0.0))
+                .map_err(|e| failed(format!("row {j}: {e:?}")))?;
             sample += 1;
         }
-        let speed = log.vx[j].max(v_min);
-        beta.push(v / speed);
-        if j + 1 < n {
-            let rate = (log.ay[j] - off.1) / scale - speed * (log.r[j] - off.0) - c;
-            v += rate * (log.t[j + 1] - log.t[j]);
-            if !v.is_finite() {
-                return Err(AppError::Other(format!(
-                    "GNSS filter: not finite at row {j}"
-                )));
-            }
-        }
+        let (r, ay) = (log.r[j] - off.0, log.ay[j] - off.1);
+        f.step(anchor[j], ay, r, log.vx[j], log.t[j + 1] - log.t[j])
+            .map_err(|e| failed(format!("row {j}: {e:?}")))?;
     }
     Ok(beta)
 }
@@ -102,7 +123,9 @@ mod tests {
             ..BenchLog::default()
         };
         let gps = lpvev_vehicle::sensors::SensorConfig::default().gps;
-        let b = gnss_filter(&log, (0.0, 0.0), 1.0, &gps, (0.5, 5.0)).unwrap();
+        // The observer's anchor (used only before the first sample) wrong.
+        let anchor = vec![0.0; n];
+        let b = gnss_filter(&log, ((0.0, 0.0), 1.0), &gps, (0.5, 2.0, 5.0), &anchor).unwrap();
         let last = b[n - 1];
         assert!((last - beta0).abs() < 1e-6 * beta0, "{last} vs {beta0}");
         // And an offset of the anchor, not of the rate, passes to the
@@ -112,7 +135,7 @@ mod tests {
             ay: vec![0.0; n],
             ..log
         };
-        let b2 = gnss_filter(&log2, (0.0, 0.0), 1.0, &gps, (0.5, 5.0)).unwrap();
+        let b2 = gnss_filter(&log2, ((0.0, 0.0), 1.0), &gps, (0.5, 2.0, 5.0), &anchor).unwrap();
         assert!((b2[n - 1] - (beta0 + 0.002)).abs() < 1e-6 * beta0);
     }
 
@@ -152,10 +175,19 @@ mod tests {
             beta_gnss: gnss,
             ..BenchLog::default()
         };
-        let b = gnss_filter(&log, (0.0, 0.0), 1.0, &cfg.gps, (0.5, 5.0)).unwrap();
+        // The observer's anchor (before the first sample) is the truth.
+        let anchor: Vec<f64> = beta.iter().map(|b| b.tan()).collect();
+        let b = gnss_filter(&log, ((0.0, 0.0), 1.0), &cfg.gps, (0.5, 2.0, 5.0), &anchor).unwrap();
+        // Before the first sample the anchor is held over each step: an
+        // error of k a h²/2 = 2e-5 m/s per step on the ramp, 1e-4 m/s
+        // (5e-6 rad) after the five silent steps, which the receiver then
+        // takes out slowly (ω = 0.5 1/s); a sample fused with an age off by
+        // one row would be 0.2 m/s² × 10 ms = 2e-3 m/s (1e-4 rad) off.
+        let mut worst: f64 = 0.0;
         for k in 0..n {
             let truth = beta[k].tan();
-            assert!((b[k] - truth).abs() < 1e-12, "row {k}: {} vs {truth}", b[k]);
+            worst = worst.max((b[k] - truth).abs());
         }
+        assert!(worst < 1e-5, "{worst}");
     }
 }

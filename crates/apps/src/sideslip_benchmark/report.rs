@@ -105,7 +105,7 @@ pub fn run(_opts: &RunOptions) -> Result<ChapterOutput, AppError> {
     }
     md.push_str(
         "### Figures\n\nPer car, the evaluation log on which the chapter-1 observer's `r, a_y + blend` has its \
-         largest RMS ratio, with the same observer and the roll-rate gyro, and the GNSS trial's filter \
+         largest RMS ratio, with the same observer and the roll-rate gyro, and the recipes' GNSS anchor \
          (docs/theory/sideslip_benchmark.md#gnss).\n",
     );
     out.markdown = md;
