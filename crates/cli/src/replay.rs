@@ -26,7 +26,11 @@
 //! and its observer's own after it as `beta_observer_rad`), for a design that measures the
 //! lateral acceleration `innovation_ay_mps2` and `ay_meas_mps2` (the
 //! column map's `[lateral_acceleration]`, less `g sin φ` with a roll
-//! column), for a sliding-mode
+//! column; with the online roll correction `p_meas_radps,
+//! ay_corrected_mps2`), for a design with a GNSS anchor
+//! (`crate::recipe::gnss`) `vy_gnss_mps` (the map's `[gnss]` column) and
+//! `gnss_fresh` (1 while the receiver anchors the estimate of the row,
+//! else 0), for a sliding-mode
 //! observer `kappa_1ps` (the switching gain `κ` of (2.16) at that step, 0
 //! inside the dead zone), then `beta_ref_rad,
 //! beta_error_rad` (and `beta_observer_error_rad` of a blended design) and

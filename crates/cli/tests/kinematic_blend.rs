@@ -364,6 +364,25 @@ fn a_gnss_anchor_takes_out_the_steady_error_of_a_wrong_tyre_law() {
         assert!(out.status.success(), "{}", stderr(&out));
         let m = json(&dir.join(format!("replay_{name}")).join("metrics.json"));
         let rep = m["beta_error_rms_rad"].as_f64().unwrap();
+        // The receiver anchors every row after its first samples (10 Hz,
+        // within the 1-s timeout); a design without it writes no column.
+        let csv =
+            std::fs::read_to_string(dir.join(format!("replay_{name}")).join("replay.csv")).unwrap();
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let fresh = head.iter().position(|c| *c == "gnss_fresh");
+        assert_eq!(fresh.is_some(), name == "gnss", "{head:?}");
+        if let Some(k) = fresh {
+            let flags: Vec<f64> = lines
+                .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+                .collect();
+            let anchored = flags.iter().filter(|&&f| f == 1.0).count();
+            assert!(
+                flags[0] == 0.0 && anchored + 30 > flags.len(),
+                "{anchored} of {}",
+                flags.len()
+            );
+        }
         eprintln!("{name}: sideslip RMS error {sim:.3e} rad (simulate), {rep:.3e} rad (replay)");
         rms.push((sim, rep));
     }

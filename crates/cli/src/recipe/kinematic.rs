@@ -497,6 +497,13 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
         self.blend.as_ref().is_some_and(|b| b.record.gnss.is_some())
     }
 
+    fn gnss_fresh(&self) -> bool {
+        matches!(
+            self.blend.as_ref().and_then(|b| b.state.as_ref()),
+            Some((Runtime::Gnss(f), _)) if f.is_fresh()
+        )
+    }
+
     fn corrected_ay(&self, reading: f64) -> Option<f64> {
         self.roll_filter()?.and_then(|f| f.corrected(reading)).ok()
     }

@@ -244,6 +244,9 @@ fn output_columns(
     if log.p.is_some() {
         columns.extend(["p_meas_radps".into(), "ay_corrected_mps2".into()]);
     }
+    if log.gnss.is_some() {
+        columns.extend(["vy_gnss_mps".into(), "gnss_fresh".into()]);
+    }
     if kappa {
         columns.push("kappa_1ps".into());
     }
@@ -292,6 +295,7 @@ fn step_rows(
     for i in 0..n {
         let x = obs.estimate();
         let anchor = obs.anchor();
+        let fresh = obs.gnss_fresh();
         let corrected = data
             .ay
             .as_ref()
@@ -351,6 +355,9 @@ fn step_rows(
         }
         if let (Some(p), Some(c)) = (sensed.p, corrected) {
             row.extend([p, c]);
+        }
+        if let Some((v, _)) = &data.gnss {
+            row.extend([v[i], f64::from(u8::from(fresh))]);
         }
         if kappa {
             row.push(kappa0);

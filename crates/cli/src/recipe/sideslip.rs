@@ -60,6 +60,11 @@ pub trait SideslipObserver {
     fn uses_gnss(&self) -> bool {
         false
     }
+    /// Whether the GNSS receiver anchors the estimate now (a fused sample
+    /// measured at most the timeout ago); `false` without a receiver.
+    fn gnss_fresh(&self) -> bool {
+        false
+    }
     /// The accelerometer's `reading` corrected for the roll gravity as the
     /// next step will correct it (`None` without a correction, or for a
     /// non-finite reading).
