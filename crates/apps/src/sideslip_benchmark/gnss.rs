@@ -75,7 +75,7 @@ pub fn gnss_filter(
     let t0 = log.t[0];
     let (mut sample, mut row_m) = (0usize, 0usize);
     let mut beta = Vec::with_capacity(n);
-    for j in 0..n {
+    for (j, &a) in anchor.iter().enumerate().take(n) {
         beta.push(
             f.sideslip(log.vx[j])
                 .map_err(|e| failed(format!("row {j}: {e:?}")))?,
@@ -94,7 +94,7 @@ pub fn gnss_filter(
             sample += 1;
         }
         let (r, ay) = (log.r[j] - off.0, log.ay[j] - off.1);
-        f.step(anchor[j], ay, r, log.vx[j], log.t[j + 1] - log.t[j])
+        f.step(a, ay, r, log.vx[j], log.t[j + 1] - log.t[j])
             .map_err(|e| failed(format!("row {j}: {e:?}")))?;
     }
     Ok(beta)
