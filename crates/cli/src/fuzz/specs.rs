@@ -148,6 +148,7 @@ fn column_maps() {
         "replay_columns.toml",
         "replay_columns_ch2.toml",
         "replay_columns_detector.toml",
+        "identify_columns_car_gnss.toml",
     ];
     // What `lpvev replay` does with its map: read, resolve, then find the
     // columns in a log (an unknown column is an error of the log naming
