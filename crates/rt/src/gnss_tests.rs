@@ -249,3 +249,61 @@ fn a_late_sample_is_fused_as_if_it_had_come_at_once() {
     // The filter did correct: the offset is estimated.
     assert!((now[fused - 1].1 - bias).abs() < 0.01 * bias);
 }
+
+/// The steady amplitude of the fusion's error on a straight drive
+/// (truth `v_y = 0`) with a receiver error `a_g sin(Ωt)` at 10 Hz without
+/// latency and a kinematic-rate error `a_n sin(Ωt)`: the largest `|v̂_y|`
+/// over 20 periods after 60 s.
+fn amplitude(omega_drive: f64, (a_g, a_n): (f64, f64)) -> f64 {
+    let (v, h, period) = (20.0, 0.01, 0.1);
+    let mut f = Fusion::new(SETTINGS, 0.0, v).unwrap();
+    f.fuse(0.0, 0.0).unwrap();
+    let mut next = period;
+    // 20 periods after 60 s of transient (30 time constants of ω).
+    let tail = (20.0 * 2.0 * core::f64::consts::PI / omega_drive / h) as usize;
+    let n = tail + 6000;
+    let mut peak: f64 = 0.0;
+    for k in 0..n {
+        let t = h * k as f64;
+        if t + 1e-9 >= next {
+            f.fuse(a_g * (omega_drive * next).sin(), (t - next).max(0.0))
+                .unwrap();
+            next += period;
+        }
+        if k + tail >= n {
+            peak = peak.max(f.lateral_velocity().abs());
+        }
+        // The kinematic rate's error, held over the step at its midpoint.
+        let rate = a_n * (omega_drive * (t + 0.5 * h)).sin();
+        f.step(0.0, rate, 0.0, v, h).unwrap();
+    }
+    peak
+}
+
+#[test]
+fn the_gains_of_the_fusion_are_those_of_its_continuous_filter() {
+    // Hand-derived (docs/theory/kinematic_blend.md#gnss-gains): the error
+    // e = s/(s+ω)² n + (2ωs+ω²)/(s+ω)² e_g, whose L₂ gains are 2/√3 from
+    // the receiver's error (at Ω = ω/√2) and 1/(2ω) from the kinematic
+    // rate's (at Ω = ω).  The discrete fusion (ωT = 0.05) is within 3 %.
+    let w = SETTINGS.omega;
+    let g = amplitude(w / 2f64.sqrt(), (1.0, 0.0));
+    assert!(
+        (g / (2.0 / 3f64.sqrt()) - 1.0).abs() < 0.03,
+        "receiver gain {g}"
+    );
+    assert!(g > 1.0, "the receiver's error is amplified near ω: {g}");
+    let gn = amplitude(w, (0.0, 1.0));
+    assert!((gn * 2.0 * w - 1.0).abs() < 0.03, "kinematic gain {gn}");
+    // Off the peak frequencies the gains are lower.
+    for f in [0.2, 3.0] {
+        let (off_g, off_n) = (
+            amplitude(f * w / 2f64.sqrt(), (1.0, 0.0)),
+            amplitude(f * w, (0.0, 1.0)),
+        );
+        assert!(
+            off_g < g && off_n < gn,
+            "{f}: {off_g} vs {g}, {off_n} vs {gn}"
+        );
+    }
+}
