@@ -38,6 +38,7 @@
 //! step, whose `v_y` is linear in time with held inputs).
 
 use crate::error::RtError;
+use crate::kinematic::{sideslip_at, speed_floor};
 use crate::real::{all_finite, Real};
 
 /// The GNSS-anchored kinematic sideslip with a history of `N` steps.
@@ -122,11 +123,7 @@ impl<R: Real, const N: usize> GnssFusion<R, N> {
     }
 
     fn speed(vx: R, v_min: R) -> R {
-        if vx > v_min {
-            vx
-        } else {
-            v_min
-        }
+        speed_floor(vx, v_min)
     }
 
     /// The estimated lateral velocity `v_y` `[m/s]`.
@@ -149,15 +146,7 @@ impl<R: Real, const N: usize> GnssFusion<R, N> {
     /// [`RtError::NonFinite`] for a non-finite `vx`, [`RtError::Overflow`]
     /// for a non-finite quotient.
     pub fn sideslip(&self, vx: R) -> Result<R, RtError> {
-        if !vx.is_finite() {
-            return Err(RtError::NonFinite);
-        }
-        let beta = self.vy / Self::speed(vx, self.v_min);
-        if beta.is_finite() {
-            Ok(beta)
-        } else {
-            Err(RtError::Overflow)
-        }
+        sideslip_at(self.vy, vx, self.v_min)
     }
 
     /// One exact zero-order-hold step over `h > 0` with the observer's

@@ -80,11 +80,7 @@ impl<R: Real> KinematicBlend<R> {
     }
 
     fn speed(vx: R, v_min: R) -> R {
-        if vx > v_min {
-            vx
-        } else {
-            v_min
-        }
+        speed_floor(vx, v_min)
     }
 
     /// The crossover `k` `[1/s]`.
@@ -101,15 +97,7 @@ impl<R: Real> KinematicBlend<R> {
     /// Errors: [`RtError::NonFinite`] for a non-finite `vx`,
     /// [`RtError::Overflow`] for a non-finite quotient (a tiny `v_min`).
     pub fn sideslip(&self, vx: R) -> Result<R, RtError> {
-        if !vx.is_finite() {
-            return Err(RtError::NonFinite);
-        }
-        let beta = self.vy / Self::speed(vx, self.v_min);
-        if beta.is_finite() {
-            Ok(beta)
-        } else {
-            Err(RtError::Overflow)
-        }
+        sideslip_at(self.vy, vx, self.v_min)
     }
 
     /// One exact zero-order-hold step over `h > 0` with the observer's
@@ -131,6 +119,30 @@ impl<R: Real> KinematicBlend<R> {
         }
         self.vy = vy;
         Ok(vy)
+    }
+}
+
+/// `max(v_x, v_min)`: the speed the kinematics use.
+pub(crate) fn speed_floor<R: Real>(vx: R, v_min: R) -> R {
+    if vx > v_min {
+        vx
+    } else {
+        v_min
+    }
+}
+
+/// The sideslip `v_y / max(v_x, v_min)` of a lateral velocity.  Errors:
+/// [`RtError::NonFinite`] for a non-finite `vx`, [`RtError::Overflow`] for
+/// a non-finite quotient.
+pub(crate) fn sideslip_at<R: Real>(vy: R, vx: R, v_min: R) -> Result<R, RtError> {
+    if !vx.is_finite() {
+        return Err(RtError::NonFinite);
+    }
+    let beta = vy / speed_floor(vx, v_min);
+    if beta.is_finite() {
+        Ok(beta)
+    } else {
+        Err(RtError::Overflow)
     }
 }
 
