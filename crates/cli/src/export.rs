@@ -32,7 +32,10 @@
 //! * An observer with the kinematic blend (`kinematic_blend` in its design
 //!   file): the header adds `lpvev_blend_init`, `lpvev_blend_step` and
 //!   `lpvev_blend_sideslip`, the module `blend` (the operations of
-//!   `lpvev_rt::kinematic::KinematicBlend`, `crate::recipe::kinematic`).
+//!   `lpvev_rt::kinematic::KinematicBlend`, `crate::recipe::kinematic`);
+//!   with a GNSS anchor (`kinematic_blend.gnss`) also `lpvev_gnss_init`,
+//!   `lpvev_gnss_step`, `lpvev_gnss_fuse` and `lpvev_gnss_sideslip`, the
+//!   module `gnss` (the operations of `lpvev_rt::gnss::GnssFusion`).
 //!
 //! A `fault_detector` design exports its vertex data, gains and scheduling
 //! constants ([`crate::recipe::fault_detector::export`]), an `output_feedback` design its
@@ -117,7 +120,6 @@ pub fn run(
     };
     let any = AnyDesign::read(design)?;
     let integrity = crate::integrity::check(design, &any)?;
-    crate::recipe::gnss::refuse_export(design, &any)?;
     let Exported {
         header,
         module,

@@ -5,7 +5,9 @@
 //! (the two-output sliding-mode observer too); a replay without the
 //! lateral acceleration is refused by name.  With the online roll-gravity
 //! correction (`roll_crossover`, `roll_gradient`) the replay needs the
-//! roll rate and writes the corrected reading.
+//! roll rate and writes the corrected reading.  With a GNSS anchor
+//! (`gnss_crossover`) the replay needs the `[gnss]` column and export
+//! generates the fusion.
 
 mod common;
 
@@ -350,14 +352,37 @@ fn a_gnss_anchor_takes_out_the_steady_error_of_a_wrong_tyre_law() {
             assert_eq!(out.status.code(), Some(2), "{err}");
             assert!(err.contains("[gnss]"), "{err}");
             assert!(!dir.join("replay_no_gnss").exists());
-            // Export does not generate the receiver's fusion: refused,
-            // nothing written.
-            let header = dir.join("gnss.h");
-            let out = lpvev(&["-q", "export", &s(&design), "--c", &s(&header)]);
-            let err = stderr(&out);
-            assert_eq!(out.status.code(), Some(2), "{err}");
-            assert!(err.contains("kinematic_blend.gnss"), "{err}");
-            assert!(!header.exists());
+            // Export generates the receiver's fusion in the header and
+            // the module.
+            let (header, module) = (dir.join("gnss.h"), dir.join("gnss.rs"));
+            let out = lpvev(&[
+                "-q",
+                "export",
+                &s(&design),
+                "--c",
+                &s(&header),
+                "--rust",
+                &s(&module),
+            ]);
+            assert!(out.status.success(), "{}", stderr(&out));
+            let h = std::fs::read_to_string(&header).unwrap();
+            for f in [
+                "static const double LPVEV_GNSS_OMEGA = 0.5;",
+                "static const double LPVEV_GNSS_TIMEOUT = 1.0;",
+                "#define LPVEV_GNSS_HISTORY 256",
+                "lpvev_gnss_state",
+                "lpvev_gnss_init(",
+                "lpvev_gnss_step(",
+                "lpvev_gnss_fuse(",
+                "lpvev_gnss_sideslip(",
+            ] {
+                assert!(h.contains(f), "{f} not in the header");
+            }
+            let m = std::fs::read_to_string(&module).unwrap();
+            assert!(
+                m.contains("pub const GNSS_CROSSOVER: f64 = 0.5;") && m.contains("pub fn gnss("),
+                "{m}"
+            );
         }
         let gnss = "\n[gnss]\ncolumn = \"vy_gps_mps\"\nunit = \"m/s\"\nlatency = 0.05\n";
         let out = replay(&format!("{map}{gnss}"), &format!("replay_{name}"));

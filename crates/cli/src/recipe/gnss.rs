@@ -137,28 +137,6 @@ impl GnssJson {
     }
 }
 
-/// `export` of a design whose blend has a GNSS anchor: refused (exit 2,
-/// nothing written).  The exported header, module and FMU of this version
-/// run the blend without the receiver's history; `replay` and `simulate`
-/// run the design.
-pub fn refuse_export(
-    design: &std::path::Path,
-    any: &crate::recipe::design_file::AnyDesign,
-) -> Result<(), crate::error::CliError> {
-    let value = any.to_value().unwrap_or_default();
-    if value["kinematic_blend"].get("gnss").is_some() {
-        return Err(crate::error::CliError::Input {
-            path: design.to_path_buf(),
-            message: "field `kinematic_blend.gnss`: the design anchors its blend to a GNSS \
-                      receiver (recipe.gnss_crossover), which export does not generate in this \
-                      version (lpvev replay and lpvev simulate run it); design again without \
-                      gnss_crossover to export; nothing written"
-                .into(),
-        });
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

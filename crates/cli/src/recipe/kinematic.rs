@@ -508,6 +508,7 @@ impl<O: SideslipObserver> SideslipObserver for Kinematic<O> {
 
 #[path = "kinematic_export.rs"]
 mod export;
+pub(crate) use export::c_gnss_step;
 pub use export::{c_blend, rs_blend};
 
 #[cfg(test)]

@@ -37,7 +37,12 @@
 //!   the two-output sliding-mode observer run the recorded drive and match,
 //!   to 1e-12 relative, the `lpvev-rt` observer built here from
 //!   `design.json` (`step_scheduled_output` on `y − D(η)δ`), status codes
-//!   included.
+//!   included;
+//! * chapter 1 with the kinematic blend and its GNSS anchor: the header's
+//!   `lpvev_gnss_*` functions and the module's `gnss()` run a drive with
+//!   receiver samples and match the `lpvev-rt` `GnssFusion` built here
+//!   from `design.json`, statuses included (the module bit for bit, the
+//!   header to 1e-12 relative: the C library's `exp`).
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -54,6 +59,7 @@ mod common;
 use common::{example, find_rt, find_tool, lpvev, ok, s, scratch};
 
 mod feedback;
+mod gnss;
 mod lateral_acceleration;
 mod roll_gravity;
 mod sliding_mode;
