@@ -7,7 +7,8 @@
 //! * a co-simulation master written here in C (`driver.c`, `dlopen` of
 //!   `binaries/linux64/ID.so`) steps the observers of chapters 1, 2 and 3
 //!   (one output, and with the lateral acceleration; blended with the
-//!   kinematics, with and without the roll-gravity correction) over a
+//!   kinematics, with and without the roll-gravity correction, with a
+//!   GNSS anchor taking a `[gnss]` column) over a
 //!   recorded log with irregular intervals and speeds beyond the range,
 //!   and every `sideslip_hat`, `yaw_rate_hat` (and a blend's
 //!   `sideslip_observer`) equals `lpvev replay`'s `beta_hat_rad`,

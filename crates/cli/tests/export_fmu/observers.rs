@@ -8,9 +8,12 @@ const MAP: &str = "[time]\ncolumn = \"t\"\n[yaw_rate]\ncolumn = \"r\"\n[speed]\n
 /// A recorded drive: irregular intervals (5, 10 and 12 ms), the speed
 /// sweeping from 2 to 45 m/s and back (beyond every design range),
 /// sinusoidal steering, a yaw rate with steps, a lateral acceleration
-/// `vx r` plus a ripple and a roll rate with an offset (a gyro bias).
-/// Rows `(t, r, v, d, ay, p)`.
-fn drive(rows: usize) -> Vec<[f64; 6]> {
+/// `vx r` plus a ripple, a roll rate with an offset (a gyro bias) and a
+/// GNSS receiver's lateral velocity held between samples (a new one
+/// every 9 rows, none for rows 400 to 480: the receiver goes silent).
+/// Rows `(t, r, v, d, ay, p, g)`.
+fn drive(rows: usize) -> Vec<[f64; 7]> {
+    let mut g = 0.0;
     let mut t = 0.0;
     (0..rows)
         .map(|k| {
@@ -20,7 +23,10 @@ fn drive(rows: usize) -> Vec<[f64; 6]> {
             let r = 0.3 * (5.3 * x).sin() + 0.02 * (((k / 13) % 3) as f64 - 1.0);
             let ay = v * r + 0.2 * (31.0 * x).sin();
             let p = 0.004 * ay * (3.0 * x).cos() + 0.01;
-            let row = [t, r, v, d, ay, p];
+            if k % 9 == 0 && !(400..480).contains(&k) {
+                g = 0.4 * (2.3 * x).sin() + 0.01 * (k / 9) as f64;
+            }
+            let row = [t, r, v, d, ay, p, g];
             t += [0.005, 0.01, 0.012][k % 3];
             // The CSV's decimal text read back, as replay reads it.
             row.map(|x| format!("{x}").parse().unwrap())
@@ -50,7 +56,13 @@ struct Case {
     blend: bool,
     /// The roll-gravity correction: the `roll_rate` input.
     roll: bool,
+    /// The GNSS anchor: the `gnss_lateral_velocity` and `gnss_latency`
+    /// inputs, replay's `[gnss]` table.
+    gnss: bool,
 }
+
+/// The receiver's latency [s] of the drive.
+const LATENCY: f64 = 0.05;
 
 /// Exports `spec` as an FMU, replays a drive with `lpvev replay` and
 /// steps the FMU over the same rows; returns the largest difference of
@@ -77,6 +89,13 @@ fn fmu_equals_replay(tag: &str, spec: &str, case: Case) -> f64 {
     } else {
         absent("roll_rate");
     }
+    if case.gnss {
+        inputs.push(var(&vars, "gnss_lateral_velocity", "input", Some("m/s")));
+        inputs.push(var(&vars, "gnss_latency", "input", Some("s")));
+    } else {
+        absent("gnss_lateral_velocity");
+        absent("gnss_latency");
+    }
     let mut outputs = vec![
         var(&vars, "sideslip_hat", "output", Some("rad")),
         var(&vars, "yaw_rate_hat", "output", Some("rad/s")),
@@ -90,11 +109,11 @@ fn fmu_equals_replay(tag: &str, spec: &str, case: Case) -> f64 {
     assert!(xml.contains("fmiVersion=\"2.0\""));
 
     let rows = drive(900);
-    let mut log = String::from("t,r,v,d,ay,p\n");
+    let mut log = String::from("t,r,v,d,ay,p,g\n");
     for r in &rows {
         log.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            r[0], r[1], r[2], r[3], r[4], r[5]
+            "{},{},{},{},{},{},{}\n",
+            r[0], r[1], r[2], r[3], r[4], r[5], r[6]
         ));
     }
     std::fs::write(dir.join("log.csv"), log).unwrap();
@@ -104,6 +123,11 @@ fn fmu_equals_replay(tag: &str, spec: &str, case: Case) -> f64 {
     }
     if case.roll {
         map.push_str("[roll_rate]\ncolumn = \"p\"\n");
+    }
+    if case.gnss {
+        map.push_str(&format!(
+            "[gnss]\ncolumn = \"g\"\nunit = \"m/s\"\nlatency = {LATENCY:?}\n"
+        ));
     }
     std::fs::write(dir.join("map.toml"), map).unwrap();
     ok(&lpvev(&[
@@ -140,6 +164,9 @@ fn fmu_equals_replay(tag: &str, spec: &str, case: Case) -> f64 {
             }
             if case.roll {
                 row.push(r[5]);
+            }
+            if case.gnss {
+                row.extend([r[6], LATENCY]);
             }
             row
         })
@@ -195,6 +222,31 @@ fn fmu_equals_replay(tag: &str, spec: &str, case: Case) -> f64 {
             moved > 1e-3,
             "{tag}: the roll correction moves a_y by {moved:e} at most"
         );
+    }
+    if case.gnss {
+        // The receiver's samples move the estimate: held at its first
+        // value (one sample, at the first step), the FMU gives another.
+        let first = rows[0][6];
+        let held: Vec<Vec<f64>> = fmu_rows
+            .iter()
+            .map(|r| {
+                let mut r = r.clone();
+                let n = r.len();
+                r[n - 2] = first;
+                r
+            })
+            .collect();
+        let other = run_fmu(&dir, &lib, &xml, &inputs, &outputs, &[], &held);
+        let moved = other
+            .iter()
+            .zip(&got)
+            .map(|(a, b)| (a[0] - b[0]).abs())
+            .fold(0.0f64, f64::max);
+        assert!(
+            moved > 1e-3,
+            "{tag}: the receiver moves the estimate by {moved:e} at most"
+        );
+        eprintln!("{tag}: the receiver's samples move sideslip_hat by {moved:.3e} rad at most");
     }
     eprintln!(
         "{tag}: max |FMU - replay| = {max:e} over {} rows",
@@ -314,6 +366,7 @@ fn a_blended_observer_gives_the_blended_estimate_of_replay_bit_for_bit() {
         ay: true,
         blend: true,
         roll: false,
+        gnss: false,
     };
     fmu_equals_replay("blend", &spec, blend);
     let _ = std::fs::remove_dir_all(&dir);
@@ -330,6 +383,7 @@ fn a_blended_observer_with_the_roll_correction_takes_the_roll_rate_and_steps_as_
         ay: true,
         blend: true,
         roll: true,
+        gnss: false,
     };
     fmu_equals_replay("blendroll", &spec, roll);
     let _ = std::fs::remove_dir_all(&dir);
@@ -352,7 +406,62 @@ fn a_blended_sliding_mode_observer_with_the_roll_correction_steps_as_replay() {
         ay: true,
         blend: true,
         roll: true,
+        gnss: false,
     };
     fmu_equals_replay("smoblendroll", &spec, roll);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `spec` with the GNSS anchor `extra` after its `kinematic_crossover`.
+fn with_gnss(spec: &str, extra: &str) {
+    let text = std::fs::read_to_string(spec).unwrap();
+    let (at, _) = text
+        .match_indices("kinematic_crossover")
+        .next()
+        .expect("a blended spec");
+    let end = at + text[at..].find('\n').unwrap() + 1;
+    std::fs::write(spec, format!("{}{extra}{}", &text[..end], &text[end..])).unwrap();
+}
+
+#[test]
+fn a_blended_observer_with_a_gnss_anchor_takes_the_receiver_and_steps_as_replay() {
+    if cc().is_none() {
+        return;
+    }
+    let dir = scratch("blend-gnss-spec");
+    let spec = preset_spec(&dir, "observer_from_log_blend.toml");
+    // A timeout shorter than the drive's silence: fresh and silent steps.
+    with_gnss(&spec, "gnss_crossover = 0.5\ngnss_timeout = 0.3\n");
+    let gnss = Case {
+        ay: true,
+        blend: true,
+        roll: false,
+        gnss: true,
+    };
+    fmu_equals_replay("blendgnss", &spec, gnss);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_blended_sliding_mode_observer_with_the_roll_correction_and_a_gnss_anchor_steps_as_replay() {
+    if cc().is_none() {
+        return;
+    }
+    let dir = scratch("smo-blend-roll-gnss-spec");
+    let spec = two_output_spec(&dir, "ch2_sliding_mode_observer.toml");
+    let text = std::fs::read_to_string(&spec).unwrap().replacen(
+        "measurements = ",
+        "kinematic_crossover = 2.0\nkinematic_scale = 1.07\nroll_crossover = 0.5\nroll_gradient = 0.00834\nmeasurements = ",
+        1,
+    );
+    std::fs::write(&spec, text).unwrap();
+    with_gnss(&spec, "gnss_crossover = 0.8\n");
+    let all = Case {
+        ay: true,
+        blend: true,
+        roll: true,
+        gnss: true,
+    };
+    fmu_equals_replay("smoblendrollgnss", &spec, all);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -10,12 +10,20 @@
 //! 2. the blend takes its step (`KinematicBlend::step`) with the
 //!    observer's `β̂ₐ(t)`, the (corrected) reading, the yaw rate and the
 //!    speed held, started at the first step from `β̂ₐ` at the first speed
-//!    (`lpvev_blend_init` of the header);
+//!    (`lpvev_blend_init` of the header); with a GNSS anchor
+//!    (`kinematic_blend.gnss`) the fusion replaces it, started likewise
+//!    (`lpvev_gnss_init`): at the first step and at each step whose
+//!    `gnss_lateral_velocity` input differs from its value at the
+//!    previous step, a sample of that value and of age `gnss_latency` is
+//!    fused first (`GnssFusion::fuse`, the header's `lpvev_gnss_fuse`),
+//!    as `lpvev replay` takes a `[gnss]` column, then the fusion takes
+//!    its step (`GnssFusion::step`);
 //! 3. the inner observer takes its step with the (corrected) reading
 //!    (`lpvev_fmu_inner_step` of the observer's block).
 //!
-//! The header's `lpvev_blend_step`, `lpvev_roll_corrected` and
-//! `lpvev_roll_step` take `exp`, `sin` and `cos` from the C library; the
+//! The header's `lpvev_blend_step`, `lpvev_gnss_step`,
+//! `lpvev_roll_corrected` and `lpvev_roll_step` take `exp`, `sin` and
+//! `cos` from the C library; the
 //! FMU's copies of them here take `lpvev-rt`'s
 //! ([`crate::fmu::libm_c`]), the same operations otherwise, with the
 //! header's constants.
@@ -29,20 +37,44 @@ use std::fmt::Write as _;
 
 use super::Variables;
 use crate::fmu::libm_c;
-use crate::recipe::kinematic::BlendJson;
+use crate::recipe::kinematic::{c_gnss_step, BlendJson};
 
 /// The block state: `x̂[2]` of the observer, then `v_y`, the blended
-/// `β̂`, whether the blend has started (0 or 1), and the roll filter's
-/// `{φ̂, b̂}`.
-pub(super) const STATE: usize = 7;
+/// `β̂`, whether the blend has started (0 or 1), the roll filter's
+/// `{φ̂, b̂}` and the `gnss_lateral_velocity` input of the last step; with
+/// a GNSS anchor the fusion's state is the data's `gnss` ([`member`]).
+pub(super) const STATE: usize = 8;
 
-/// The `roll_rate` input of a design with the roll-gravity correction.
+/// The member of the block data beside `state`: the header's
+/// `lpvev_gnss_state` of a design with a GNSS anchor.
+pub(super) fn member(b: &BlendJson) -> &'static str {
+    if b.gnss.is_some() {
+        "    lpvev_gnss_state gnss;\n"
+    } else {
+        ""
+    }
+}
+
+/// The `roll_rate` input of a design with the roll-gravity correction,
+/// `gnss_lateral_velocity` and `gnss_latency` of one with a GNSS anchor.
 pub(super) fn inputs(v: &mut Variables, b: &BlendJson) {
     if b.roll_gravity.is_some() {
         v.input(
             "roll_rate",
             "rad/s",
             "measured roll rate p_m (roll-rate gyro) of the roll-gravity correction of the lateral acceleration",
+        );
+    }
+    if b.gnss.is_some() {
+        v.input(
+            "gnss_lateral_velocity",
+            "m/s",
+            "the GNSS receiver's lateral velocity in the body axes, held between samples: the first step and each step at which it changes carry a new sample",
+        );
+        v.input(
+            "gnss_latency",
+            "s",
+            "the age of a new GNSS sample's measurement at the step it arrives at (>= 0)",
         );
     }
 }
@@ -76,7 +108,17 @@ pub(super) fn c(b: &BlendJson) -> String {
         ("    ay = ay_m;\n    (void)roll;\n", "")
     };
     let mut s = String::from(libm_c::LIBM);
-    s.push_str(BLEND_STEP);
+    let (anchor_step, gnss_commit) = if b.gnss.is_some() {
+        s.push_str("\n/* GnssFusion::step (the header's lpvev_gnss_step with lpvev_fmu_exp). */\n");
+        s.push_str(&c_gnss_step(
+            "static int lpvev_fmu_gnss_step",
+            "lpvev_fmu_exp",
+        ));
+        (GNSS_ADVANCE, "    d->gnss = g;\n    d->state[7] = vg;\n")
+    } else {
+        s.push_str(BLEND_STEP);
+        (BLEND_ADVANCE, "")
+    };
     if b.roll_gravity.is_some() {
         s.push_str(ROLL_STEP);
     }
@@ -91,17 +133,39 @@ pub(super) fn c(b: &BlendJson) -> String {
          double x[2], roll[2] = {{0.0, 0.0}}, ay, vy = d->state[2], beta, anchor;\n    \
          if (!isfinite(ay_m)) return -1;\n\
          {roll_first}    \
-         x[0] = d->state[0];\n    x[1] = d->state[1];\n    anchor = x[0];\n    \
-         if (d->state[4] == 0.0 && lpvev_blend_init(&vy, anchor, vx)) return -1;\n    \
-         if (lpvev_fmu_blend_step(&vy, anchor, ay, d->r[LPVEV_FMU_R_YAW_RATE], vx, h)) return -1;\n    \
-         if (lpvev_blend_sideslip(vy, vx, &beta)) return -1;\n    \
+         x[0] = d->state[0];\n    x[1] = d->state[1];\n    anchor = x[0];\n\
+         {anchor_step}    \
          if (lpvev_fmu_inner_step(d, x, ay, h)) return -1;\n    \
          d->state[0] = x[0];\n    d->state[1] = x[1];\n    \
          d->state[2] = vy;\n    d->state[3] = beta;\n    d->state[4] = 1.0;\n\
-         {roll_commit}    return 0;\n}}\n"
+         {roll_commit}{gnss_commit}    return 0;\n}}\n"
     );
     s
 }
+
+/// The blend's step in `lpvev_fmu_advance`: `vy` and `beta` from the
+/// observer's `anchor` (`KinematicBlend::{new, step, sideslip}`).
+const BLEND_ADVANCE: &str = "    \
+    if (d->state[4] == 0.0 && lpvev_blend_init(&vy, anchor, vx)) return -1;
+    if (lpvev_fmu_blend_step(&vy, anchor, ay, d->r[LPVEV_FMU_R_YAW_RATE], vx, h)) return -1;
+    if (lpvev_blend_sideslip(vy, vx, &beta)) return -1;
+";
+
+/// The GNSS fusion's step in `lpvev_fmu_advance`, on a copy `g` of the
+/// data's: started from the observer's `anchor` at the first step, the
+/// sample fused at the first step and when `gnss_lateral_velocity`
+/// changes, the step, `vy` and `beta` (`GnssFusion::{new, fuse, step,
+/// sideslip}`, `Runtime::advance` of `crate::recipe::kinematic`).
+const GNSS_ADVANCE: &str = "    \
+    lpvev_gnss_state g = d->gnss;
+    const double vg = d->r[LPVEV_FMU_R_GNSS_LATERAL_VELOCITY];
+    if (d->state[4] == 0.0 && lpvev_gnss_init(&g, anchor, vx)) return -1;
+    if ((d->state[4] == 0.0 || vg != d->state[7]) && lpvev_gnss_fuse(&g, vg, d->r[LPVEV_FMU_R_GNSS_LATENCY]))
+        return -1;
+    if (lpvev_fmu_gnss_step(&g, anchor, ay, d->r[LPVEV_FMU_R_YAW_RATE], vx, h)) return -1;
+    if (lpvev_gnss_sideslip(&g, vx, &beta)) return -1;
+    vy = g.vy;
+";
 
 const BLEND_OUTPUTS: &str = r#"
 /* The outputs: the blended beta_hat (the observer's before the first step), r_hat, beta_a. */

@@ -11,7 +11,7 @@
 //! | observer (chapters 1, 3) | `yaw_rate`, `speed`, `steering`, `yaw_moment`, (`lateral_acceleration`) | `sideslip_hat`, `yaw_rate_hat` | exact ZOH over `h` ([`super::exact_c`]), as `lpvev replay` |
 //! | state feedback (chapter 1) | `speed`, `sideslip`, `yaw_rate` | `yaw_moment`, `saturated` | `lpvev_feedback_step` |
 //! | `sliding_mode_observer` (chapter 2) | `yaw_rate`, `speed`, `steering`, `yaw_moment`, (`lateral_acceleration`) | `sideslip_hat`, `yaw_rate_hat` | `SlidingModeObserver::step_exact_with_known_input` in C (`sliding_mode.rs`; with the lateral acceleration `step_exact_scheduled_output_with_known_input`, `sliding_mode_two.rs`), as `lpvev replay` |
-//! | an observer above with a kinematic blend (`kinematic_blend`) | the observer's, `lateral_acceleration`, (`roll_rate` with `roll_gravity`) | `sideslip_hat` (blended), `yaw_rate_hat`, `sideslip_observer` | the roll correction, `lpvev_blend_step`, then the observer's step (`blend.rs`), as `lpvev replay` |
+//! | an observer above with a kinematic blend (`kinematic_blend`) | the observer's, `lateral_acceleration`, (`roll_rate` with `roll_gravity`; `gnss_lateral_velocity`, `gnss_latency` with `gnss`) | `sideslip_hat` (blended), `yaw_rate_hat`, `sideslip_observer` | the roll correction, `lpvev_blend_step` (with `gnss`: `lpvev_gnss_fuse` at the first step and when `gnss_lateral_velocity` changes, then `lpvev_gnss_step`), then the observer's step (`blend.rs`), as `lpvev replay` |
 //! | `fault_detector` (chapter 4) | `steering` (commanded), `yaw_rate`, `speed`; parameters `threshold`, `warmup` | `residual`, `J`, `alarm` (the sample at the step's start, given at its end) | the `lpvev-rt` detector behind the actuator model, exact ZOH over `h` ([`super::exact_c`]) |
 //! | `output_feedback` (chapter 5) | `speed`, `yaw_rate_error` | `yaw_moment` | `lpvev_controller_at`, state by exact ZOH over `h` (`DynamicOutputFeedback::step`) |
 //! | `delayed_feedback` (chapter 6) | `lateral_error`, `heading_error`, `sideslip`, `yaw_rate` | `steering`, `saturated` | `lpvev_feedback_step` |
@@ -89,6 +89,12 @@ fn vr_name(ty: Type, name: &str) -> String {
 /// data (the variables' arrays and `state` doubles of block state), the
 /// start values and causalities.
 fn data_c(vars: &Variables, state: usize) -> String {
+    data_c_with(vars, state, "")
+}
+
+/// [`data_c`] with `member`, declarations of more block state (zero at
+/// the start), after `state` in the instance data.
+fn data_c_with(vars: &Variables, state: usize, member: &str) -> String {
     let nr = vars.count(Type::Real);
     let nb = vars.count(Type::Boolean);
     let mut s = format!(
@@ -101,7 +107,7 @@ fn data_c(vars: &Variables, state: usize) -> String {
     let _ = write!(
         s,
         "\ntypedef struct {{\n    double r[LPVEV_FMU_NR];\n    int b[LPVEV_FMU_NB + 1];\n    \
-         double state[{}];\n    double time, start;\n}} lpvev_fmu_data;\n\n",
+         double state[{}];\n{member}    double time, start;\n}} lpvev_fmu_data;\n\n",
         state.max(1)
     );
     let reals: Vec<_> = vars.list().iter().filter(|v| v.ty == Type::Real).collect();
@@ -221,7 +227,11 @@ fn observer_block(ay: bool, kinematic: Option<&BlendJson>, inner: &str) -> (Vari
         }
         None => observer_outputs(&mut v),
     }
-    let mut c = data_c(&v, kinematic.map_or(2, |_| blend::STATE));
+    let mut c = data_c_with(
+        &v,
+        kinematic.map_or(2, |_| blend::STATE),
+        kinematic.map_or("", blend::member),
+    );
     c.push_str(NO_CHECK);
     c.push_str(inner);
     match kinematic {
