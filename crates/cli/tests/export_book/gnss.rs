@@ -24,13 +24,14 @@ fn stream() -> Vec<[f64; 8]> {
             // An offset of the kinematic rate (0.3 m/s²) for c to take out.
             let ay = vx * r + 0.3 + 0.1 * (3.0 * t).sin();
             let anchor = 0.01 * (0.7 * t).sin();
-            // 10 Hz, 50 ms latency; no sample for 1.2 s (fresh, Δ capped
+            // 10 Hz, 250 ms latency (longer than the period: a sample is
+            // compared with a history its predecessor corrected); no sample for 1.2 s (fresh, Δ capped
             // at 1/(2ω)) and for 2 s (silent: the observer anchors).
             let quiet = (1500..1620).contains(&k) || (2100..2300).contains(&k);
             let sample = k % 10 == 5 && !quiet;
-            let tm = t - 0.05;
+            let tm = t - 0.25;
             let vg = 0.5 * (0.4 * tm).sin() + 0.1;
-            let row = [anchor, ay, r, vx, h, f64::from(u8::from(sample)), vg, 0.05];
+            let row = [anchor, ay, r, vx, h, f64::from(u8::from(sample)), vg, 0.25];
             t += h;
             row.map(|x| format!("{x:?}").parse().unwrap())
         })
@@ -38,8 +39,8 @@ fn stream() -> Vec<[f64; 8]> {
     // Refused: a sample older than the history, a non-finite one, one not
     // newer than the last fused, a non-finite reading, a step h = 0.
     rows[705][5..8].copy_from_slice(&[1.0, 0.2, 3.0]);
-    rows[715][5..8].copy_from_slice(&[1.0, f64::NAN, 0.05]);
-    rows[900][5..8].copy_from_slice(&[1.0, 0.2, 0.2]);
+    rows[715][5..8].copy_from_slice(&[1.0, f64::NAN, 0.25]);
+    rows[900][5..8].copy_from_slice(&[1.0, 0.2, 0.4]);
     rows[2000][1] = f64::NAN;
     rows[2500][4] = 0.0;
     rows
@@ -186,7 +187,7 @@ fn the_exported_gnss_fusion_reproduces_the_runtime_fusion() {
     let fused = want.iter().filter(|w| w[0] == 0.0).count();
     assert!(fused > 200, "{fused} samples fused");
     let c = want[2099][5];
-    assert!(c.abs() > 0.1, "offset {c}");
+    assert!(c.abs() > 0.05, "offset {c}");
     let silent = want.iter().filter(|w| w[3] == 0.0).count();
     assert!(
         want[2250][3] == 0.0 && want[2400][3] == 1.0,

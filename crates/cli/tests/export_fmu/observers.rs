@@ -61,8 +61,9 @@ struct Case {
     gnss: bool,
 }
 
-/// The receiver's latency [s] of the drive.
-const LATENCY: f64 = 0.05;
+/// The receiver's latency [s] of the drive: longer than its period, so
+/// that a sample meets a history its predecessor corrected.
+const LATENCY: f64 = 0.2;
 
 /// Exports `spec` as an FMU, replays a drive with `lpvev replay` and
 /// steps the FMU over the same rows; returns the largest difference of
