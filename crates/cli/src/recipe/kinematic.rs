@@ -18,8 +18,9 @@
 //! beside the recipe's data, the speed floor being the
 //! design's lowest scheduled speed (docs/theory/kinematic_blend.md#settings);
 //! a design without the key has none and runs as before.  `export` of a
-//! chapter-1 or chapter-3 observer appends the blend to the header
-//! ([`c_blend`]) and the module ([`rs_blend`]), and so does that of a
+//! chapter-1 or chapter-3 observer appends the blend (with its roll
+//! correction and GNSS anchor) to the header ([`c_blend`]) and the module
+//! ([`rs_blend`]), and so does that of a
 //! two-output sliding-mode observer (the only kind a blend can have: it
 //! measures the lateral acceleration; [`refuse_export`] otherwise).
 //!
