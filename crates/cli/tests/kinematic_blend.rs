@@ -22,6 +22,58 @@ fn ch1(extra: &str) -> String {
         .replacen("[recipe]\n", &format!("[recipe]\n{extra}"), 1)
 }
 
+/// The example replay map with the accelerometer's column.
+fn ay_map() -> String {
+    std::fs::read_to_string(example("replay_columns.toml")).unwrap()
+        + "\n[lateral_acceleration]\ncolumn = \"ay_meas_mps2\"\nunit = \"m/s^2\"\n"
+}
+
+/// `lpvev replay` of `run`'s trace with `design` and the map `map_text`
+/// (written beside `to`) into `to`.
+fn replay_map(
+    run: &std::path::Path,
+    design: &std::path::Path,
+    map_text: &str,
+    to: &std::path::Path,
+) -> std::process::Output {
+    let map = to.with_extension("map.toml");
+    std::fs::write(&map, map_text).unwrap();
+    lpvev(&[
+        "-q",
+        "replay",
+        &s(&run.join("trace.csv")),
+        "--design",
+        &s(design),
+        "--map",
+        &s(&map),
+        "-o",
+        &s(to),
+    ])
+}
+
+/// `lpvev export` of `design` into the C `header` and the Rust `module`;
+/// their texts.
+fn export_code(
+    design: &std::path::Path,
+    header: &std::path::Path,
+    module: &std::path::Path,
+) -> (String, String) {
+    let out = lpvev(&[
+        "-q",
+        "export",
+        &s(design),
+        "--c",
+        &s(header),
+        "--rust",
+        &s(module),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    (
+        std::fs::read_to_string(header).unwrap(),
+        std::fs::read_to_string(module).unwrap(),
+    )
+}
+
 #[test]
 fn a_bad_crossover_exits_2_naming_the_field_and_writes_no_design() {
     let dir = scratch("blend-spec");
@@ -61,22 +113,11 @@ fn a_blended_design_runs_with_simulate_replay_and_export() {
 
     // Export: the header and the module carry the blend.
     let (header, module) = (dir.join("design.h"), dir.join("design.rs"));
-    let out = lpvev(&[
-        "-q",
-        "export",
-        &s(&design),
-        "--c",
-        &s(&header),
-        "--rust",
-        &s(&module),
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let h = std::fs::read_to_string(&header).unwrap();
+    let (h, m) = export_code(&design, &header, &module);
     assert!(
         h.contains("static const double LPVEV_BLEND_K = 2.0;") && h.contains("lpvev_blend_step"),
         "{h}"
     );
-    let m = std::fs::read_to_string(&module).unwrap();
     assert!(m.contains("pub const BLEND_CROSSOVER: f64 = 2.0;"), "{m}");
 
     // Simulate: the blend's β̂ and the observer's own.
@@ -211,24 +252,9 @@ fn a_roll_corrected_design_replays_from_the_roll_rate_and_refuses_a_map_without_
     assert!(out.status.success(), "{}", stderr(&out));
     let m = json(&run.join("metrics.json"));
     assert!(m["beta_error_rms_rad"].as_f64().unwrap().is_finite(), "{m}");
-    let base = std::fs::read_to_string(example("replay_columns.toml")).unwrap()
-        + "\n[lateral_acceleration]\ncolumn = \"ay_meas_mps2\"\nunit = \"m/s^2\"\n";
+    let base = ay_map();
     let replay = dir.join("replay");
-    let replay_with = |map_text: &str| {
-        let map = dir.join("map.toml");
-        std::fs::write(&map, map_text).unwrap();
-        lpvev(&[
-            "-q",
-            "replay",
-            &s(&run.join("trace.csv")),
-            "--design",
-            &s(&design),
-            "--map",
-            &s(&map),
-            "-o",
-            &s(&replay),
-        ])
-    };
+    let replay_with = |map_text: &str| replay_map(&run, &design, map_text, &replay);
     for refused in [
         base.clone(),
         format!("{base}[roll_angle]\ncolumn = \"p_meas_radps\"\nunit = \"rad\"\n"),
@@ -328,23 +354,8 @@ fn a_gnss_anchor_takes_out_the_steady_error_of_a_wrong_tyre_law() {
         let sim = json(&run.join("metrics.json"))["beta_error_rms_rad"]
             .as_f64()
             .unwrap();
-        let map = std::fs::read_to_string(example("replay_columns.toml")).unwrap()
-            + "\n[lateral_acceleration]\ncolumn = \"ay_meas_mps2\"\nunit = \"m/s^2\"\n";
-        let replay = |map_text: &str, to: &str| {
-            let m = dir.join(format!("{to}.toml"));
-            std::fs::write(&m, map_text).unwrap();
-            lpvev(&[
-                "-q",
-                "replay",
-                &s(&run.join("trace.csv")),
-                "--design",
-                &s(&design),
-                "--map",
-                &s(&m),
-                "-o",
-                &s(&dir.join(to)),
-            ])
-        };
+        let map = ay_map();
+        let replay = |map_text: &str, to: &str| replay_map(&run, &design, map_text, &dir.join(to));
         if name == "gnss" {
             // Without the receiver's column the replay is refused by name.
             let out = replay(&map, "replay_no_gnss");
@@ -355,17 +366,7 @@ fn a_gnss_anchor_takes_out_the_steady_error_of_a_wrong_tyre_law() {
             // Export generates the receiver's fusion in the header and
             // the module.
             let (header, module) = (dir.join("gnss.h"), dir.join("gnss.rs"));
-            let out = lpvev(&[
-                "-q",
-                "export",
-                &s(&design),
-                "--c",
-                &s(&header),
-                "--rust",
-                &s(&module),
-            ]);
-            assert!(out.status.success(), "{}", stderr(&out));
-            let h = std::fs::read_to_string(&header).unwrap();
+            let (h, m) = export_code(&design, &header, &module);
             for f in [
                 "static const double LPVEV_GNSS_OMEGA = 0.5;",
                 "static const double LPVEV_GNSS_TIMEOUT = 1.0;",
@@ -378,7 +379,6 @@ fn a_gnss_anchor_takes_out_the_steady_error_of_a_wrong_tyre_law() {
             ] {
                 assert!(h.contains(f), "{f} not in the header");
             }
-            let m = std::fs::read_to_string(&module).unwrap();
             assert!(
                 m.contains("pub const GNSS_CROSSOVER: f64 = 0.5;") && m.contains("pub fn gnss("),
                 "{m}"
