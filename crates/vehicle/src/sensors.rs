@@ -230,7 +230,7 @@ pub struct Measurement {
     pub vx_factor: f64,
     /// GPS v_x, v_y [m/s] (held between GPS updates).
     pub v_gps: (f64, f64),
-    /// The age of the held GPS sample: the time since it was measured [s]
+    /// The age of the held GPS sample: the time since it was measured `[s]`
     /// (its latency when it arrives; infinite before the first sample).
     pub gps_age: f64,
     /// GPS pose X, Y `[m]`, ψ `[rad]`.
