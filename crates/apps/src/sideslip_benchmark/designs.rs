@@ -38,10 +38,10 @@ pub enum Recipe {
     /// identified rear tyre law with the axle force from the measured `a_y`
     /// and `r` (`super::rear_axle`).
     RearAxle,
-    /// A trial, not a registry recipe and no observer: the kinematic blend
-    /// with the sideslip of a GNSS receiver's velocity as its anchor, a
-    /// third sensor the criterion does not name
-    /// (docs/theory/sideslip_benchmark.md#gnss).
+    /// A third sensor the criterion does not name: the kinematic blend
+    /// with the sideslip of a GNSS receiver's velocity as its anchor, and
+    /// the recipes' GNSS anchor (`[recipe] gnss_crossover`,
+    /// docs/theory/sideslip_benchmark.md#gnss).
     GnssAnchor,
 }
 
@@ -92,9 +92,10 @@ pub enum Outputs {
     /// (`lpvev_rt::roll_gravity`, docs/theory/kinematic_blend.md#roll),
     /// for the observer and the blend alike.
     RollCorrectedBlend,
-    /// The GNSS trial's second-order filter with offset estimation
-    /// (`super::gnss::gnss_filter`): the yaw rate, the lateral
-    /// acceleration and the GNSS velocity; no observer.
+    /// The recipes' GNSS anchor, a second-order filter with offset
+    /// estimation (`super::gnss::gnss_filter`, `lpvev_rt::gnss`): the yaw
+    /// rate, the lateral acceleration and the GNSS velocity, the chapter-1
+    /// observer as anchor only before the receiver's first sample.
     GnssFilter,
     /// The same with the lateral acceleration corrected for the roll
     /// gravity as in [`Outputs::RollCorrectedBlend`].
