@@ -41,6 +41,13 @@ use crate::error::RtError;
 use crate::kinematic::{sideslip_at, speed_floor};
 use crate::real::{all_finite, Real};
 
+/// The history length of the lpvev recipes' fusion: 256 steps, 2.56 s at
+/// 100 Hz.
+pub const HISTORY: usize = 256;
+
+/// The lpvev recipes' default timeout `[s]` of the receiver.
+pub const DEFAULT_TIMEOUT: f64 = 1.0;
+
 /// The GNSS-anchored kinematic sideslip with a history of `N` steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GnssFusion<R: Real, const N: usize> {

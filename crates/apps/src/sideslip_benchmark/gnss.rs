@@ -18,18 +18,12 @@
 //!   Crossover `ω` = the roll crossover 0.5 s⁻¹, the timeout the recipes'
 //!   default.
 
-use lpvev_rt::gnss::{GnssFusion, GnssSettings};
+use lpvev_rt::gnss::{GnssFusion, GnssSettings, DEFAULT_TIMEOUT, HISTORY};
 use lpvev_vehicle::sensors::GpsConfig;
 
 use super::logs::BenchLog;
 use super::online::Offsets;
 use crate::error::AppError;
-
-/// The history of the fusion (the recipes' `HISTORY`, 2.56 s at 100 Hz).
-const HISTORY: usize = 256;
-
-/// The timeout of the fusion [s] (the recipes' default `gnss_timeout`).
-const TIMEOUT: f64 = 1.0;
 
 /// [`gnss_filter`]'s estimate `β = v̂_y / max(v_x, v_min)` per sample of
 /// `log`, before the sample's step as `lpvev replay` writes it: from the
@@ -66,7 +60,7 @@ pub fn gnss_filter(
         omega,
         crossover: k,
         v_min,
-        timeout: TIMEOUT,
+        timeout: DEFAULT_TIMEOUT,
     };
     let mut f = GnssFusion::<f64, HISTORY>::new(settings, b0, log.vx[0])
         .and_then(|f| f.with_scale(scale))

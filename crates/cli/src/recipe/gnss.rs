@@ -22,11 +22,11 @@ use crate::spec::SpecError;
 pub const FIELDS: [&str; 2] = ["recipe.gnss_crossover", "recipe.gnss_timeout"];
 
 /// The default `gnss_timeout` [s].
-pub const DEFAULT_TIMEOUT: f64 = 1.0;
+pub const DEFAULT_TIMEOUT: f64 = lpvev_rt::gnss::DEFAULT_TIMEOUT;
 
 /// The steps of history the online fusion keeps (2.56 s at 100 Hz): a
 /// sample older than that is refused ([`RtError::InvalidData`]).
-pub const HISTORY: usize = 256;
+pub const HISTORY: usize = lpvev_rt::gnss::HISTORY;
 
 /// The online fusion of a design with a receiver.
 pub type Fusion = GnssFusion<f64, HISTORY>;

@@ -338,9 +338,12 @@ pub fn refuse_export(design: &Path) -> CliError {
 /// The runtime block of a blend: the kinematic blend, or with a GNSS
 /// anchor the fusion (whose silent steps are the blend's).
 #[derive(Clone, Debug)]
+// One per observer; inline, so that the copy each step takes (an error
+// leaves every state unchanged) needs no allocation.
+#[allow(clippy::large_enum_variant)]
 enum Runtime {
     Blend(KinematicBlend<f64>),
-    Gnss(Box<Fusion>),
+    Gnss(Fusion),
 }
 
 impl Runtime {
@@ -352,7 +355,7 @@ impl Runtime {
             record.accelerometer_scale,
         );
         Ok(match &record.gnss {
-            Some(g) => Runtime::Gnss(Box::new(g.fusion((k, v_min, s), beta0, vx0)?)),
+            Some(g) => Runtime::Gnss(g.fusion((k, v_min, s), beta0, vx0)?),
             None => Runtime::Blend(KinematicBlend::new(k, v_min, beta0, vx0)?.with_scale(s)?),
         })
     }
